@@ -1,0 +1,5 @@
+import sys
+
+from encapverify.cli import main
+
+sys.exit(main())

@@ -1,0 +1,602 @@
+"""The parameter model: a parameter file parsed into frozen, exact, validated values.
+
+Every number is the exact decimal the user wrote, held as a :class:`fractions.Fraction`
+(``0.07`` is 7/100). Validation lives in this module alone; every message names the file,
+the key, the TOML line where it can be found, the value and what would be valid.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from decimal import Decimal
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+from encapverify.errors import ExpressionError, ParamError
+
+LAWS = ("inverse_square", "linear", "exponential", "expression")
+SHAPES = ("rectangle", "disk", "polygon")
+NOISE_MODES = ("per_sensor", "per_robot", "per_swarm")
+SOURCE_KINDS = ("robot", "target", "boundary")
+
+
+@dataclass(frozen=True)
+class SignalLaw:
+    """A signal law ``B_s(d)`` for ``0 < d < beta`` (zero beyond). Paper Sec. II, Asm. 3."""
+
+    law: str
+    strength: Fraction = Fraction(1)
+    scale: Fraction | None = None
+    expr: str | None = None
+    expression: Any = field(default=None, compare=False, repr=False)
+    """The parsed expression tree (:mod:`encapverify.expression`) for ``law = "expression"``."""
+
+    def describe(self) -> str:
+        if self.law == "expression":
+            return f"expression {self.expr!r} (strength {fmt(self.strength)})"
+        if self.law == "exponential":
+            return f"exponential (strength {fmt(self.strength)}, scale {fmt(self.scale or 0)})"
+        return f"{self.law} (strength {fmt(self.strength)})"
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A robot: disk of radius ``r_r`` with ``p`` sensors on its rim. Sec. II, Eq. 1."""
+
+    radius: Fraction
+    sensor_angles_deg: tuple[Fraction, ...]
+    symmetric: bool
+    d_max: Fraction
+    r_safe: Fraction
+    beta: Fraction
+    signal: SignalLaw
+
+    @property
+    def p(self) -> int:
+        return len(self.sensor_angles_deg)
+
+    def gaps_deg(self) -> tuple[Fraction, ...]:
+        """Counter-clockwise angle from each sensor to the next, in degrees."""
+        a = self.sensor_angles_deg
+        return tuple(((a[(i + 1) % len(a)] - a[i]) % 360) or Fraction(360) for i in range(len(a)))
+
+    def half_max_gap_deg(self) -> Fraction:
+        """Half the largest gap between adjacent sensors, in degrees (``pi/p`` when symmetric)."""
+        return max(self.gaps_deg()) / 2
+
+
+@dataclass(frozen=True)
+class Environment:
+    """The convex workspace ``E`` and its boundary line source. Sec. II."""
+
+    shape: str
+    r_safe: Fraction
+    beta: Fraction
+    signal: SignalLaw
+    width: Fraction | None = None
+    height: Fraction | None = None
+    radius: Fraction | None = None
+    vertices: tuple[tuple[Fraction, Fraction], ...] = ()
+
+    def polygon(self) -> tuple[tuple[Fraction, Fraction], ...]:
+        """Vertices counter-clockwise for a rectangle or polygon (empty for a disk)."""
+        if self.shape == "rectangle":
+            w, h = self.width, self.height
+            assert w is not None and h is not None
+            z = Fraction(0)
+            return ((z, z), (w, z), (w, h), (z, h))
+        return self.vertices
+
+
+@dataclass(frozen=True)
+class Target:
+    """A target ``g = (c_g, r_g)`` with its annulus and signal. Sec. II, Eq. 4."""
+
+    name: str
+    center: tuple[Fraction, Fraction]
+    radius: Fraction
+    r_safe: Fraction
+    r_encap: Fraction
+    beta: Fraction
+    required: int
+    signal: SignalLaw
+
+
+@dataclass(frozen=True)
+class Swarm:
+    count: int
+    initial: tuple[tuple[Fraction, Fraction, Fraction], ...] | None = None
+
+
+@dataclass(frozen=True)
+class Noise:
+    """Eq. 3 noise, used by the simulator only."""
+
+    level: Fraction = Fraction(0)
+    mode: str = "per_sensor"
+    truncate: Fraction = Fraction(1)
+    truncate_static: Fraction = Fraction(1)
+    static_threshold_scale: Fraction = Fraction(1)
+
+
+@dataclass(frozen=True)
+class Simulation:
+    steps: int = 3000
+    episodes: int = 100
+    seed: int = 1
+    update_period: tuple[int, ...] = (1,)
+    start_offset: tuple[int, ...] = (0,)
+
+
+@dataclass(frozen=True)
+class Controller:
+    """Choices where Algorithm 1 is silent (see docs/algorithm.md)."""
+
+    values: tuple[tuple[str, Any], ...] = ()
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return dict(self.values).get(key, default)
+
+
+@dataclass(frozen=True)
+class Params:
+    """A validated parameter file."""
+
+    path: str
+    name: str
+    robot: Robot
+    swarm: Swarm
+    environment: Environment
+    targets: tuple[Target, ...]
+    noise: Noise = Noise()
+    simulation: Simulation = Simulation()
+    controller: Controller = Controller()
+    counterexample: tuple[tuple[str, Any], ...] | None = None
+    source_text: str = field(default="", compare=False, repr=False)
+
+    def source(self, kind: str, target: Target | None = None) -> tuple[Fraction, Fraction, SignalLaw]:
+        """``(r_safe, beta, law)`` of a source kind (robot / target / boundary)."""
+        if kind == "robot":
+            return self.robot.r_safe, self.robot.beta, self.robot.signal
+        if kind == "boundary":
+            e = self.environment
+            return e.r_safe, e.beta, e.signal
+        t = target or self.targets[0]
+        return t.r_safe, t.beta, t.signal
+
+
+def fmt(x: Fraction | int | Decimal) -> str:
+    """An exact number as the shortest decimal that states it, or a fraction."""
+    f = Fraction(x)
+    if f.denominator == 1:
+        return str(f.numerator)
+    d = f.denominator
+    while d % 2 == 0:
+        d //= 2
+    while d % 5 == 0:
+        d //= 5
+    if d == 1:
+        return format(Decimal(f.numerator) / Decimal(f.denominator), "f")
+    return f"{f.numerator}/{f.denominator}"
+
+
+# --------------------------------------------------------------------------------------
+# Loading
+
+
+def load(path: str | Path) -> Params:
+    """Read and validate a parameter file. Raises :class:`ParamError`."""
+    p = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise ParamError(p, None, "no such file; give the path of a TOML parameter file") from None
+    except IsADirectoryError:
+        raise ParamError(p, None, "is a directory, not a parameter file") from None
+    except OSError as exc:
+        raise ParamError(p, None, f"cannot be read ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ParamError(p, None, "is not UTF-8 text; a TOML parameter file is expected") from None
+    return loads(text, p)
+
+
+def loads(text: str, path: str = "<string>") -> Params:
+    """Parse and validate parameter-file text. Raises :class:`ParamError`."""
+    try:
+        data = tomllib.loads(text, parse_float=Decimal)
+    except tomllib.TOMLDecodeError as exc:
+        msg = str(exc)
+        m = re.search(r"line (\d+)", msg)
+        line = int(m.group(1)) if m else None
+        raise ParamError(path, None, f"TOML syntax error: {msg}", line) from None
+    return _Validator(path, text).params(data)
+
+
+_TOP = ("name", "robot", "swarm", "environment", "target_defaults", "targets", "noise", "simulation", "controller", "counterexample")
+_ROBOT = ("radius", "sensors", "sensor_angles_deg", "d_max", "r_safe", "beta", "signal")
+_SWARM = ("count", "initial")
+_ENV = ("shape", "width", "height", "radius", "vertices", "r_safe", "beta", "signal")
+_TARGET = ("name", "center", "radius", "r_safe", "r_encap", "beta", "required", "signal")
+_TARGET_DEFAULTS = tuple(k for k in _TARGET if k not in ("name", "center"))
+_NOISE = ("level", "mode", "truncate", "truncate_static", "static_threshold_scale")
+_SIM = ("steps", "episodes", "seed", "update_period", "start_offset")
+_SIGNAL = ("law", "strength", "scale", "expr")
+_COUNTEREXAMPLE = ("lemma", "seed", "episode", "step", "robots", "what", "margin", "found_by")
+
+CONTROLLER_KEYS: dict[str, tuple[str, ...] | type] = {
+    # key: allowed string values, or a Python type for numbers/booleans.
+    "zero_reading": ("no_source", "far"),
+    "negative_discriminant": ("stop", "clip"),
+    "lower_root": ("paper", "exact"),
+    "fallback": ("dist_avo_dyn_obs", "straight"),
+    "deadlock_tolerance": Fraction,
+}
+"""The ``[controller]`` table: Algorithm 1's open choices (docs/algorithm.md)."""
+
+MAX_TARGETS = 10_000
+MAX_ROBOTS = 1_000_000
+
+
+class _Validator:
+    def __init__(self, path: str, text: str):
+        self.path = path
+        self.text = text
+        self.lines = text.splitlines()
+
+    # -- errors ------------------------------------------------------------------------
+
+    def fail(self, key: str, message: str) -> ParamError:
+        return ParamError(self.path, key, message, self.line_of(key))
+
+    def line_of(self, key: str) -> int | None:
+        """Best-effort TOML line of a dotted key such as ``targets[1].center``."""
+        parts = re.findall(r"[A-Za-z_][A-Za-z0-9_]*|\[\d+\]", key)
+        if not parts:
+            return None
+        table, index, rest = parts[0], None, parts[1:]
+        if rest and rest[0].startswith("["):
+            index = int(rest[0][1:-1])
+            rest = rest[1:]
+        header_re = re.compile(r"^\s*(\[\[?)\s*([A-Za-z0-9_.\-\"]+)\s*\]\]?")
+        key_re = re.compile(r"^\s*([A-Za-z0-9_\-\"]+)\s*=")
+        current, seen = "", -1
+        best = None
+        for no, line in enumerate(self.lines, start=1):
+            h = header_re.match(line)
+            if h:
+                current = h.group(2).strip('"')
+                if current == table and h.group(1) == "[[":
+                    seen += 1
+                if current == table and (index is None or seen == index) and not rest:
+                    return no
+                continue
+            k = key_re.match(line)
+            if not k:
+                continue
+            name = k.group(1).strip('"')
+            if not rest:
+                if current == "" and name == table:
+                    return no
+                continue
+            if current == table and (index is None or seen == index) and name == rest[0]:
+                return no
+            if current == "" and name == table:
+                best = best or no
+        return best
+
+    # -- primitives --------------------------------------------------------------------
+
+    def table(self, value: Any, key: str, allowed: tuple[str, ...]) -> Mapping[str, Any]:
+        if not isinstance(value, dict):
+            raise self.fail(key, f"must be a table, got {_show(value)}")
+        for k in value:
+            if k not in allowed:
+                close = difflib.get_close_matches(k, allowed, n=1, cutoff=0.6)
+                hint = f"; did you mean '{close[0]}'?" if close else ""
+                raise self.fail(f"{key}.{k}" if key else k, f"unknown key '{k}'{hint} Valid keys: {', '.join(allowed)}")
+        return value
+
+    def require(self, tab: Mapping[str, Any], key: str, prefix: str) -> Any:
+        if key not in tab:
+            raise self.fail(prefix or key, f"missing required key '{key}'" + (f" in [{prefix}]" if prefix else ""))
+        return tab[key]
+
+    def number(self, value: Any, key: str, *, low: Fraction | None = None, low_open: bool = False, high: Fraction | None = None, high_open: bool = False) -> Fraction:
+        if isinstance(value, bool) or not isinstance(value, (int, Decimal)):
+            raise self.fail(key, f"must be a number, got {_show(value)}")
+        if isinstance(value, Decimal) and not value.is_finite():
+            raise self.fail(key, f"must be a finite number, got {value}")
+        x = Fraction(value)
+        valid = _range_text(low, low_open, high, high_open)
+        if low is not None and (x < low or (low_open and x == low)):
+            raise self.fail(key, f"is {fmt(x)}; it must be {valid}")
+        if high is not None and (x > high or (high_open and x == high)):
+            raise self.fail(key, f"is {fmt(x)}; it must be {valid}")
+        return x
+
+    def positive(self, value: Any, key: str) -> Fraction:
+        return self.number(value, key, low=Fraction(0), low_open=True)
+
+    def integer(self, value: Any, key: str, *, low: int, high: int | None = None) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, Decimal) and value.is_finite() and value == value.to_integral_value():
+                raise self.fail(key, f"must be a whole number written without a decimal point, got {value}")
+            raise self.fail(key, f"must be a whole number, got {_show(value)}")
+        if value < low or (high is not None and value > high):
+            rng = f">= {low}" if high is None else f"between {low} and {high}"
+            raise self.fail(key, f"is {value}; it must be a whole number {rng}")
+        return value
+
+    def string(self, value: Any, key: str, choices: tuple[str, ...] | None = None) -> str:
+        if not isinstance(value, str):
+            raise self.fail(key, f"must be a string, got {_show(value)}")
+        if choices is not None and value not in choices:
+            close = difflib.get_close_matches(value, choices, n=1, cutoff=0.6)
+            hint = f"; did you mean \"{close[0]}\"?" if close else ""
+            raise self.fail(key, f"is \"{value}\"{hint} Valid values: " + ", ".join(f'"{c}"' for c in choices))
+        return value
+
+    def array(self, value: Any, key: str, *, min_len: int = 0) -> list[Any]:
+        if not isinstance(value, list):
+            raise self.fail(key, f"must be an array, got {_show(value)}")
+        if len(value) < min_len:
+            raise self.fail(key, f"has {len(value)} entries; at least {min_len} are needed")
+        return value
+
+    def point(self, value: Any, key: str, size: int = 2) -> tuple[Fraction, ...]:
+        arr = self.array(value, key)
+        if len(arr) != size:
+            raise self.fail(key, f"must be an array of {size} numbers, got {len(arr)} entries")
+        return tuple(self.number(v, f"{key}[{i}]") for i, v in enumerate(arr))
+
+    # -- sections ----------------------------------------------------------------------
+
+    def signal(self, value: Any, key: str, default: Mapping[str, Any] | None = None) -> SignalLaw:
+        if value is None:
+            value = default if default is not None else {"law": "inverse_square"}
+        tab = self.table(value, key, _SIGNAL)
+        law = self.string(self.require(tab, "law", key), f"{key}.law", LAWS)
+        strength = self.number(tab.get("strength", 1), f"{key}.strength")
+        scale = None
+        expr = None
+        expression = None
+        extra = {"inverse_square": (), "linear": (), "exponential": ("scale",), "expression": ("expr",)}[law]
+        for k in ("scale", "expr"):
+            if k in tab and k not in extra:
+                raise self.fail(f"{key}.{k}", f"'{k}' does not apply to law \"{law}\"; it is only for " + ("exponential" if k == "scale" else "expression"))
+        if law == "exponential":
+            scale = self.number(self.require(tab, "scale", key), f"{key}.scale")
+            if scale == 0:
+                raise self.fail(f"{key}.scale", "is 0; the exponential law's scale must be a non-zero number (positive for a decreasing signal)")
+        if law == "expression":
+            expr = self.string(self.require(tab, "expr", key), f"{key}.expr")
+            from encapverify import expression as _expression
+
+            try:
+                expression = _expression.parse(expr)
+            except ExpressionError as exc:
+                raise self.fail(f"{key}.expr", f"\"{_clip(expr)}\" is not a valid expression: {exc}. Allowed: numbers, d, beta, strength, + - * / ^ **, exp log sqrt, parentheses") from None
+        return SignalLaw(law=law, strength=strength, scale=scale, expr=expr, expression=expression)
+
+    def robot(self, value: Any) -> Robot:
+        tab = self.table(value, "robot", _ROBOT)
+        radius = self.positive(self.require(tab, "radius", "robot"), "robot.radius")
+        if "sensors" in tab and "sensor_angles_deg" in tab:
+            raise self.fail("robot.sensor_angles_deg", "give either 'sensors' (equally spaced) or 'sensor_angles_deg' (asymmetric placement), not both")
+        if "sensors" in tab:
+            p = self.integer(tab["sensors"], "robot.sensors", low=1, high=3600)
+            angles = tuple(Fraction(360 * k, p) for k in range(p))
+            symmetric = True
+        elif "sensor_angles_deg" in tab:
+            arr = self.array(tab["sensor_angles_deg"], "robot.sensor_angles_deg", min_len=1)
+            if len(arr) > 3600:
+                raise self.fail("robot.sensor_angles_deg", f"has {len(arr)} sensors; at most 3600 are supported")
+            angles = tuple(self.number(v, f"robot.sensor_angles_deg[{i}]", low=Fraction(0), high=Fraction(360), high_open=True) for i, v in enumerate(arr))
+            for i in range(1, len(angles)):
+                if angles[i] <= angles[i - 1]:
+                    raise self.fail("robot.sensor_angles_deg", f"angles must increase strictly (counter-clockwise from the heading, in [0, 360)); entry {i} ({fmt(angles[i])}) follows {fmt(angles[i - 1])}")
+            symmetric = False
+        else:
+            raise self.fail("robot", "missing 'sensors' (number of equally spaced sensors) or 'sensor_angles_deg' (list of angles in degrees)")
+        d_max = self.positive(self.require(tab, "d_max", "robot"), "robot.d_max")
+        r_safe = self.positive(self.require(tab, "r_safe", "robot"), "robot.r_safe")
+        beta = self.positive(self.require(tab, "beta", "robot"), "robot.beta")
+        signal = self.signal(tab.get("signal"), "robot.signal")
+        return Robot(radius, angles, symmetric, d_max, r_safe, beta, signal)
+
+    def swarm(self, value: Any) -> Swarm:
+        tab = self.table(value, "swarm", _SWARM)
+        count = self.integer(self.require(tab, "count", "swarm"), "swarm.count", low=1, high=MAX_ROBOTS)
+        initial = None
+        if "initial" in tab:
+            arr = self.array(tab["initial"], "swarm.initial")
+            if len(arr) != count:
+                raise self.fail("swarm.initial", f"has {len(arr)} entries but swarm.count is {count}; give one [x, y, heading_deg] per robot")
+            initial = tuple(self.point(v, f"swarm.initial[{i}]", 3) for i, v in enumerate(arr))
+        return Swarm(count, initial)  # type: ignore[arg-type]
+
+    def environment(self, value: Any) -> Environment:
+        tab = self.table(value, "environment", _ENV)
+        shape = self.string(self.require(tab, "shape", "environment"), "environment.shape", SHAPES)
+        needs = {"rectangle": ("width", "height"), "disk": ("radius",), "polygon": ("vertices",)}[shape]
+        for k in ("width", "height", "radius", "vertices"):
+            if k in tab and k not in needs:
+                raise self.fail(f"environment.{k}", f"'{k}' does not apply to shape \"{shape}\", which takes: {', '.join(needs)}")
+        kw: dict[str, Any] = {}
+        if shape == "rectangle":
+            kw["width"] = self.positive(self.require(tab, "width", "environment"), "environment.width")
+            kw["height"] = self.positive(self.require(tab, "height", "environment"), "environment.height")
+        elif shape == "disk":
+            kw["radius"] = self.positive(self.require(tab, "radius", "environment"), "environment.radius")
+        else:
+            arr = self.array(self.require(tab, "vertices", "environment"), "environment.vertices", min_len=3)
+            kw["vertices"] = tuple(self.point(v, f"environment.vertices[{i}]") for i, v in enumerate(arr))
+        r_safe = self.positive(self.require(tab, "r_safe", "environment"), "environment.r_safe")
+        beta = self.positive(self.require(tab, "beta", "environment"), "environment.beta")
+        signal = self.signal(tab.get("signal"), "environment.signal")
+        return Environment(shape=shape, r_safe=r_safe, beta=beta, signal=signal, **kw)
+
+    def targets(self, data: Mapping[str, Any]) -> tuple[Target, ...]:
+        defaults = self.table(data.get("target_defaults", {}), "target_defaults", _TARGET_DEFAULTS)
+        arr = data.get("targets")
+        if arr is None:
+            raise self.fail("targets", "missing; add at least one [[targets]] table with 'center' = [x, y]")
+        if isinstance(arr, dict):
+            raise self.fail("targets", "must be an array of tables: write [[targets]], not [targets]")
+        arr = self.array(arr, "targets", min_len=1)
+        if len(arr) > MAX_TARGETS:
+            raise self.fail("targets", f"has {len(arr)} entries; at most {MAX_TARGETS} are supported")
+        out = []
+        names: set[str] = set()
+        for i, entry in enumerate(arr):
+            key = f"targets[{i}]"
+            tab = self.table(entry, key, _TARGET)
+            merged = {**defaults, **tab}
+
+            def get(k: str, key: str = key, merged: dict[str, Any] = merged) -> Any:
+                if k not in merged:
+                    raise self.fail(key, f"missing '{k}': set it in this [[targets]] entry or in [target_defaults]")
+                return merged[k]
+
+            def where(k: str, key: str = key, tab: Mapping[str, Any] = tab) -> str:
+                return f"{key}.{k}" if k in tab else f"target_defaults.{k}"
+
+            name = self.string(tab.get("name", f"t{i + 1}"), f"{key}.name")
+            if not re.fullmatch(r"[A-Za-z0-9_\-]+", name):
+                raise self.fail(f"{key}.name", f"\"{_clip(name)}\" must be letters, digits, '_' or '-' (it becomes part of check ids)")
+            if name in names:
+                raise self.fail(f"{key}.name", f"\"{name}\" is used by an earlier target; target names must be unique")
+            names.add(name)
+            center = self.point(self.require(tab, "center", key), f"{key}.center")
+            out.append(Target(
+                name=name,
+                center=(center[0], center[1]),
+                radius=self.positive(get("radius"), where("radius")),
+                r_safe=self.positive(get("r_safe"), where("r_safe")),
+                r_encap=self.positive(get("r_encap"), where("r_encap")),
+                beta=self.positive(get("beta"), where("beta")),
+                required=self.integer(get("required"), where("required"), low=1, high=MAX_ROBOTS),
+                signal=self.signal(merged.get("signal"), where("signal")),
+            ))
+        return tuple(out)
+
+    def noise(self, value: Any) -> Noise:
+        tab = self.table(value, "noise", _NOISE)
+        one, zero = Fraction(1), Fraction(0)
+        return Noise(
+            level=self.number(tab.get("level", 0), "noise.level", low=zero),
+            mode=self.string(tab.get("mode", "per_sensor"), "noise.mode", NOISE_MODES),
+            truncate=self.number(tab.get("truncate", 1), "noise.truncate", low=zero, high=one),
+            truncate_static=self.number(tab.get("truncate_static", 1), "noise.truncate_static", low=zero, high=one),
+            static_threshold_scale=self.number(tab.get("static_threshold_scale", 1), "noise.static_threshold_scale", low=zero, low_open=True),
+        )
+
+    def simulation(self, value: Any) -> Simulation:
+        tab = self.table(value, "simulation", _SIM)
+
+        def ints(k: str, low: int, default: tuple[int, ...]) -> tuple[int, ...]:
+            if k not in tab:
+                return default
+            arr = self.array(tab[k], f"simulation.{k}", min_len=1)
+            return tuple(self.integer(v, f"simulation.{k}[{i}]", low=low, high=1_000_000) for i, v in enumerate(arr))
+
+        return Simulation(
+            steps=self.integer(tab.get("steps", 3000), "simulation.steps", low=1, high=10_000_000),
+            episodes=self.integer(tab.get("episodes", 100), "simulation.episodes", low=1, high=10_000_000),
+            seed=self.integer(tab.get("seed", 1), "simulation.seed", low=0, high=2**63 - 1),
+            update_period=ints("update_period", 1, (1,)),
+            start_offset=ints("start_offset", 0, (0,)),
+        )
+
+    def controller(self, value: Any) -> Controller:
+        tab = self.table(value, "controller", tuple(CONTROLLER_KEYS))
+        out = []
+        for k, v in tab.items():
+            spec = CONTROLLER_KEYS[k]
+            if spec is Fraction:
+                out.append((k, self.number(v, f"controller.{k}", low=Fraction(0))))
+            elif spec is bool:
+                if not isinstance(v, bool):
+                    raise self.fail(f"controller.{k}", f"must be true or false, got {_show(v)}")
+                out.append((k, v))
+            else:
+                assert isinstance(spec, tuple)
+                out.append((k, self.string(v, f"controller.{k}", spec)))
+        return Controller(tuple(sorted(out)))
+
+    def counterexample(self, value: Any) -> tuple[tuple[str, Any], ...]:
+        tab = self.table(value, "counterexample", _COUNTEREXAMPLE)
+        out: dict[str, Any] = {}
+        out["lemma"] = self.string(self.require(tab, "lemma", "counterexample"), "counterexample.lemma", ("safety", "deadlock", "liveness"))
+        for k in ("seed", "episode", "step"):
+            out[k] = self.integer(self.require(tab, k, "counterexample"), f"counterexample.{k}", low=0)
+        robots = self.array(tab.get("robots", []), "counterexample.robots")
+        out["robots"] = tuple(self.integer(r, f"counterexample.robots[{i}]", low=0) for i, r in enumerate(robots))
+        out["what"] = self.string(tab.get("what", ""), "counterexample.what")
+        if "margin" in tab:
+            out["margin"] = self.number(tab["margin"], "counterexample.margin")
+        if "found_by" in tab:
+            out["found_by"] = self.string(tab["found_by"], "counterexample.found_by")
+        return tuple(out.items())
+
+    def params(self, data: Mapping[str, Any]) -> Params:
+        self.table(data, "", _TOP)
+        name = self.string(data.get("name", Path(self.path).stem), "name")
+        robot = self.robot(self.require(data, "robot", ""))
+        swarm = self.swarm(self.require(data, "swarm", ""))
+        env = self.environment(self.require(data, "environment", ""))
+        targets = self.targets(data)
+        params = Params(
+            path=self.path,
+            name=name,
+            robot=robot,
+            swarm=swarm,
+            environment=env,
+            targets=targets,
+            noise=self.noise(data.get("noise", {})),
+            simulation=self.simulation(data.get("simulation", {})),
+            controller=self.controller(data.get("controller", {})),
+            counterexample=self.counterexample(data["counterexample"]) if "counterexample" in data else None,
+            source_text=self.text,
+        )
+        return params
+
+
+def _range_text(low: Fraction | None, low_open: bool, high: Fraction | None, high_open: bool) -> str:
+    parts = []
+    if low is not None:
+        parts.append(("> " if low_open else ">= ") + fmt(low))
+    if high is not None:
+        parts.append(("< " if high_open else "<= ") + fmt(high))
+    return " and ".join(parts) if parts else "a number"
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f"the string \"{_clip(value)}\""
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, list):
+        return "an array"
+    if isinstance(value, Decimal):
+        return str(value)
+    return type(value).__name__ + f" {value}"
+
+
+def _clip(s: str, n: int = 60) -> str:
+    return s if len(s) <= n else s[: n - 3] + "..."
+
+
+def cos_deg_float(deg: Fraction) -> float:
+    """Float cosine of an angle in degrees (margins and plots only)."""
+    return math.cos(math.radians(float(deg)))
