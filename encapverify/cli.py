@@ -1,0 +1,79 @@
+"""The ``encapverify`` command line: argument parsing and dispatch.
+
+Each subcommand lives in :mod:`encapverify.commands` as a module with ``configure(parser)``
+and ``run(args, out, err) -> int``. Command modules import heavy libraries inside ``run`` so
+that ``encapverify check`` starts fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import sys
+from typing import TextIO
+
+from encapverify import __version__
+from encapverify.errors import EncapverifyError
+
+COMMANDS = {
+    "check": "decide every premise of Lemmas V.2, V.3 and V.5 for parameter files",
+    "bounds": "derived quantities and the feasible range of each parameter",
+    "derive": "rebuild Eqs. 6-18 step by step, each step verified",
+    "simulate": "run Algorithm 1 in the reference simulator",
+    "falsify": "search the simulator for counterexamples to the lemmas",
+    "replay": "replay a saved counterexample exactly",
+    "experiment": "reproduce a Section VI experiment",
+    "prove": "re-decide the proof obligations in proofs/",
+    "synth": "synthesise parameters at an exact optimum under every premise",
+    "report": "write a Markdown or PDF proof report",
+}
+
+EPILOG = """exit status:
+  0  every check holds (check), nothing falsified (falsify), command succeeded
+  1  some check is violated, or a counterexample was found or replayed
+  2  bad input: missing file, TOML syntax, unknown or mistyped key, out-of-range value
+  3  some check is unknown (solver time limit) and none violated
+"""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="encapverify",
+        description="Exact checks of swarm target-encapsulation parameters (Sinhmar, Kress-Gazit).",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"encapverify {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, help_text in COMMANDS.items():
+        if importlib.util.find_spec(f"encapverify.commands.{name}") is None:
+            continue
+        module = importlib.import_module(f"encapverify.commands.{name}")
+        p = sub.add_parser(name, help=help_text, description=help_text, epilog=EPILOG,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+        module.configure(p)
+        p.set_defaults(_module=module)
+    return parser
+
+
+def main(argv: list[str] | None = None, out: TextIO | None = None, err: TextIO | None = None) -> int:
+    """Run the command line; returns the exit status (see ``EPILOG``)."""
+    out = out or sys.stdout
+    err = err or sys.stderr
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse exits 2 on bad usage, 0 on --help
+        return int(exc.code or 0)
+    if not getattr(args, "command", None):
+        parser.print_help(out)
+        return 2
+    try:
+        return int(args._module.run(args, out, err))
+    except EncapverifyError as exc:
+        print(f"encapverify {args.command}: {exc}", file=err)
+        return 2
+    except KeyboardInterrupt:
+        print("encapverify: interrupted", file=err)
+        return 130

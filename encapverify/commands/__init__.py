@@ -1,0 +1,1 @@
+"""Subcommands of the encapverify command line."""
