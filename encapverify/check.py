@@ -1,0 +1,563 @@
+"""The exact checker: every premise of Lemmas V.2, V.3 and V.5 decided for one parameter set.
+
+The bounds are the formulas that :mod:`encapverify.derivations` rebuilds from the paper's
+premises, read from the generated cache :mod:`encapverify._formulas` (no CAS on this path).
+Comparisons go through :func:`encapverify.exact.decide`: interval arithmetic first, z3 for
+ties and near-ties; ``unknown`` never becomes ``holds``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any
+
+from encapverify import exact, geometry
+from encapverify._formulas import FORMULAS
+from encapverify.exact import CosPi, Interval, Tree, Value
+from encapverify.params import Params, SignalLaw, Target, fmt
+from encapverify.verdict import Verdict
+
+PAPER = {
+    "model.geometry": "Sec. II",
+    "assumption1.target_separation": "Assumption 1",
+    "assumption3.monotone": "Assumption 3",
+    "problem.robot_count": "Sec. III",
+    "safety.influence": "Lemma V.2 (1), Eq. 10",
+    "safety.initial_clearance": "Lemma V.2 (2)",
+    "deadlock.placement": "Lemma V.3 (1)",
+    "deadlock.beta_r_lower": "Lemma V.3 (2), Eqs. 10, 15",
+    "deadlock.beta_r_upper": "Lemma V.3 (2)",
+    "deadlock.d_max": "Lemma V.3 (3), Eq. 17",
+    "deadlock.sensor_count": "Lemma V.3 (4)",
+    "liveness.capacity": "Lemma V.5 (1), Eq. 18",
+    "liveness.annulus": "Lemma V.5 (2)",
+}
+
+KIND_SYMBOL = {"robot": "r", "target": "g", "boundary": "e"}
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    """The verdict on one premise, with its margin and, when violated, the repair."""
+
+    id: str
+    paper: str
+    verdict: Verdict
+    margin: float | None
+    message: str
+    repair: str | None = None
+    method: str = ""
+    values: tuple[tuple[str, str], ...] = ()
+    witness: Any = field(default=None, compare=False)
+
+    def to_json(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"id": self.id, "paper": self.paper, "verdict": str(self.verdict),
+                               "margin": _round(self.margin), "message": self.message}
+        if self.repair:
+            out["repair"] = self.repair
+        if self.method:
+            out["method"] = self.method
+        if self.values:
+            out["values"] = dict(self.values)
+        return out
+
+
+@dataclass(frozen=True)
+class Derived:
+    """Derived quantities of a parameter set, as floats for display (INTERFACE section 3)."""
+
+    I_safe: dict[str, float | None]
+    I_safe_targets: dict[str, float | None]
+    d_max_bound: float
+    beta_r_min: float
+    beta_r_max: float
+    n0: dict[str, float | None]
+    r_encap_min: dict[str, float]
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "I_safe": {k: _round(v) for k, v in self.I_safe.items()},
+            "I_safe_targets": {k: _round(v) for k, v in self.I_safe_targets.items()},
+            "d_max_bound": _round(self.d_max_bound),
+            "beta_r_min": _round(self.beta_r_min),
+            "beta_r_max": _round(self.beta_r_max),
+            "n0": {k: _round(v) for k, v in self.n0.items()},
+            "r_encap_min": {k: _round(v) for k, v in self.r_encap_min.items()},
+        }
+
+
+@dataclass(frozen=True)
+class FileResult:
+    """All checks of one parameter file; ``error`` set (and no checks) on bad input."""
+
+    path: str
+    verdict: Verdict | None
+    checks: tuple[CheckResult, ...] = ()
+    derived: Derived | None = None
+    error: str | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        if self.error is not None:
+            return {"path": self.path, "verdict": "error", "error": self.error}
+        assert self.derived is not None
+        return {"path": self.path, "verdict": str(self.verdict),
+                "checks": [c.to_json() for c in self.checks], "derived": self.derived.to_json()}
+
+    def by_id(self, check_id: str) -> CheckResult:
+        for c in self.checks:
+            if c.id == check_id:
+                return c
+        raise KeyError(check_id)
+
+
+def _round(x: float | None, digits: int = 5) -> float | None:
+    if x is None or not math.isfinite(x):
+        return None
+    return round(x, digits)
+
+
+# --------------------------------------------------------------------------------------
+# Shared values
+
+
+def half_gap(params: Params) -> CosPi:
+    """``cos`` of half the largest sensor gap: ``cos(pi/p)`` when symmetric. Eqs. 6, 10, 17."""
+    return CosPi(params.robot.half_max_gap_deg() / 180)
+
+
+def env_for(params: Params, r_s: Fraction, R: Fraction | None = None) -> dict[str, Value]:
+    r = params.robot
+    env: dict[str, Value] = {"r_r": r.radius, "r_s": r_s, "c": half_gap(params), "d_max": r.d_max, "beta_r": r.beta}
+    if R is not None:
+        env["R"] = R
+    return env
+
+
+def bound_text(tree: Tree, env: dict[str, Value], direction: str, digits: int = 5) -> str:
+    """A bound to ``digits`` decimals, rounded to nearest, as users read it.
+
+    Where the rounded decimal falls on the infeasible side of the exact bound, the text adds
+    the nearest decimal on the feasible side: ``"0.45116 (0.45115 holds)"``. ``direction`` is
+    ``"upper"`` for a bound the parameter must stay below and ``"lower"`` for one it must
+    exceed. An exact rational bound is printed exactly.
+    """
+    iv = exact.evaluate(tree, env, 96)
+    if iv.is_point and (iv.lo * 10**digits).denominator == 1:
+        return fmt(iv.lo)
+    scale = 10**digits
+    mid = (iv.lo + iv.hi) / 2
+    nearest = Fraction(round(mid * scale), scale)
+    text = format(float(nearest), f".{digits}f")
+    if direction == "upper" and nearest >= iv.lo:
+        safe = Fraction(math.ceil(iv.lo * scale) - 1, scale)
+        return f"{text} ({format(float(safe), f'.{digits}f')} holds)"
+    if direction == "lower" and nearest <= iv.hi:
+        safe = Fraction(math.floor(iv.hi * scale) + 1, scale)
+        return f"{text} ({format(float(safe), f'.{digits}f')} holds)"
+    return text
+
+
+def bound_value(text: str) -> str:
+    """The rounded number of a :func:`bound_text`, without the feasible-side note."""
+    return text.split(" ", 1)[0]
+
+
+def _fl(tree: Tree, env: dict[str, Value]) -> float:
+    return exact.evaluate_float(tree, env)
+
+
+def p_text(params: Params) -> str:
+    if params.robot.symmetric:
+        return f"p = {params.robot.p}"
+    return f"p = {params.robot.p} asymmetric, half the largest gap = {fmt(params.robot.half_max_gap_deg())} deg"
+
+
+# --------------------------------------------------------------------------------------
+# The checks
+
+
+def check_params(params: Params, *, timeout: float = 10.0) -> FileResult:
+    """Decide every premise of INTERFACE section 2 for ``params``."""
+    ctx = _Context(params, timeout)
+    checks: list[CheckResult] = []
+    checks.append(ctx.geometry())
+    checks.append(ctx.target_separation())
+    checks.extend(ctx.monotone(kind) for kind in ("robot", "target", "boundary"))
+    checks.append(ctx.robot_count())
+    checks.extend(ctx.influence(kind) for kind in ("robot", "target", "boundary"))
+    checks.append(ctx.initial_clearance())
+    checks.append(ctx.placement())
+    checks.append(ctx.beta_r_lower())
+    checks.append(ctx.beta_r_upper())
+    checks.append(ctx.d_max())
+    checks.append(ctx.sensor_count())
+    for t in params.targets:
+        checks.append(ctx.capacity(t))
+    for t in params.targets:
+        checks.append(ctx.annulus(t))
+    verdict = Verdict.worst(c.verdict for c in checks)
+    return FileResult(params.path, verdict, tuple(checks), ctx.derived())
+
+
+class _Context:
+    def __init__(self, params: Params, timeout: float):
+        self.p = params
+        self.timeout = timeout
+        self.robot = params.robot
+        self._mono: dict[str, Any] = {}
+
+    # -- helpers -----------------------------------------------------------------------
+
+    def decide(self, check_id: str, lhs: Tree, op: str, rhs: Tree, env: dict[str, Value],
+               message: Callable[[bool], str], repair: Callable[[], str], values: Sequence[tuple[str, str]] = ()) -> CheckResult:
+        d = exact.decide(lhs, op, rhs, env, timeout=self.timeout)
+        base = check_id.split(".")
+        paper = PAPER.get(".".join(base[:2]), "")
+        ok = d.verdict == Verdict.HOLDS
+        rep = None if ok else repair()
+        msg = message(ok)
+        if d.verdict == Verdict.UNKNOWN:
+            msg += f" (undecided: {d.method})"
+        return CheckResult(check_id, paper, d.verdict, d.margin, msg, rep, d.method, tuple(values))
+
+    def simple(self, check_id: str, ok: bool, margin: float | None, message: str, repair: str | None,
+               method: str = "exact (rational arithmetic)", witness: Any = None, verdict: Verdict | None = None) -> CheckResult:
+        v = verdict if verdict is not None else (Verdict.HOLDS if ok else Verdict.VIOLATED)
+        paper = PAPER.get(".".join(check_id.split(".")[:2]), "")
+        return CheckResult(check_id, paper, v, margin, message, None if v == Verdict.HOLDS else repair, method, (), witness)
+
+    def source(self, kind: str, t: Target | None = None) -> tuple[Fraction, Fraction, SignalLaw]:
+        return self.p.source(kind, t)
+
+    # -- Sec. II ----------------------------------------------------------------------
+
+    def geometry(self) -> CheckResult:
+        p, r = self.p, self.robot
+        env = p.environment
+        problems: list[str] = []
+        fixes: list[str] = []
+        if env.shape == "polygon":
+            why = geometry.polygon_problem(env.vertices)
+            if why:
+                problems.append(f"environment.vertices: {why}")
+                fixes.append("list the vertices of a convex polygon counter-clockwise")
+        if r.r_safe < 2 * r.radius:
+            problems.append(f"robot.r_safe = {fmt(r.r_safe)} < 2 r_r = {fmt(2 * r.radius)}")
+            fixes.append(f"robot.r_safe = {fmt(r.r_safe)} must be >= 2 r_r = {fmt(2 * r.radius)}")
+        if env.r_safe < r.radius:
+            problems.append(f"environment.r_safe = {fmt(env.r_safe)} < r_r = {fmt(r.radius)}")
+            fixes.append(f"environment.r_safe = {fmt(env.r_safe)} must be >= r_r = {fmt(r.radius)}")
+        polygon_ok = not (env.shape == "polygon" and problems and problems[0].startswith("environment.vertices"))
+        for t in p.targets:
+            if t.r_safe < t.radius + r.radius:
+                problems.append(f"target {t.name}: r_safe = {fmt(t.r_safe)} < r_g + r_r = {fmt(t.radius + r.radius)}")
+                fixes.append(f"target {t.name}: r_safe = {fmt(t.r_safe)} must be >= r_g + r_r = {fmt(t.radius + r.radius)}")
+            if t.r_encap <= t.r_safe:
+                problems.append(f"target {t.name}: r_encap = {fmt(t.r_encap)} <= r_safe = {fmt(t.r_safe)} (the annulus is empty)")
+                fixes.append(f"target {t.name}: r_encap must be > r_safe = {fmt(t.r_safe)}")
+            if polygon_ok and not geometry.clearance_at_least(env, t.center, t.r_encap):
+                problems.append(f"target {t.name} at ({fmt(t.center[0])}, {fmt(t.center[1])}): its annulus (radius r_encap = {fmt(t.r_encap)}) is not inside the environment")
+                fixes.append(f"move target {t.name} at least r_encap = {fmt(t.r_encap)} from the boundary")
+        if problems:
+            return self.simple("model.geometry", False, None, "; ".join(problems), "; ".join(fixes))
+        shape = {"rectangle": "rectangle", "disk": "disk", "polygon": f"convex polygon with {len(env.vertices)} vertices"}[env.shape]
+        return self.simple("model.geometry", True, None,
+                           f"{shape}; every annulus inside; r_r^safe >= 2 r_r, r_g^safe >= r_g + r_r, r_e^safe >= r_r", None)
+
+    def target_separation(self) -> CheckResult:
+        ts, rr = self.p.targets, self.robot.radius
+        if len(ts) < 2:
+            return self.simple("assumption1.target_separation", True, None, "one target: holds vacuously", None)
+        worst: tuple[float, str, str] | None = None
+        bad: list[str] = []
+        for i in range(len(ts)):
+            for j in range(i + 1, len(ts)):
+                a, b = ts[i], ts[j]
+                need = a.beta + b.beta + 2 * rr
+                d2 = geometry.dist2(a.center, b.center)
+                margin = math.sqrt(float(d2)) - float(need)
+                if worst is None or margin < worst[0]:
+                    worst = (margin, a.name, b.name)
+                if not d2 > need * need:
+                    bad.append(f"{a.name} and {b.name} are {math.sqrt(float(d2)):.5g} apart; they must be more than beta_g + beta_g' + 2 r_r = {fmt(need)} apart")
+        assert worst is not None
+        if bad:
+            return self.simple("assumption1.target_separation", False, worst[0], "; ".join(bad), "move the targets apart: " + "; ".join(bad))
+        return self.simple("assumption1.target_separation", True, worst[0],
+                           f"closest pair {worst[1]}, {worst[2]} is {worst[0]:.5g} beyond beta_g + beta_g' + 2 r_r", None)
+
+    # -- Assumption 3 -----------------------------------------------------------------
+
+    def _monotone(self, law: SignalLaw, beta: Fraction) -> Any:
+        from encapverify.assumption3 import monotone
+
+        key = (law, beta)
+        if key not in self._mono:
+            self._mono[key] = monotone(law, beta, timeout=self.timeout)
+        return self._mono[key]
+
+    def _laws(self, kind: str) -> list[tuple[str, SignalLaw, Fraction]]:
+        if kind == "target":
+            return [(f"target {t.name}", t.signal, t.beta) for t in self.p.targets]
+        _, beta, law = self.source(kind)
+        return [(kind, law, beta)]
+
+    def monotone(self, kind: str) -> CheckResult:
+        cid = f"assumption3.monotone.{kind}"
+        results = []
+        seen: set[tuple[SignalLaw, Fraction]] = set()
+        for who, law, beta in self._laws(kind):
+            if (law, beta) in seen:
+                continue
+            seen.add((law, beta))
+            m = self._monotone(law, beta)
+            results.append((who, law, m))
+        verdict = Verdict.worst(Verdict[m.verdict.upper()] for _, _, m in results)
+        msg = "; ".join(f"{who}: B_{KIND_SYMBOL[kind]} = {law.describe()}: {m.reason}" for who, law, m in results if len(results) > 1 or True)
+        repair = None
+        if verdict != Verdict.HOLDS:
+            repair = "use a law that is positive and strictly decreasing on (0, beta): " + "; ".join(
+                f"{who}: {m.reason}" for who, _, m in results if m.verdict != "holds")
+        return CheckResult(cid, PAPER["assumption3.monotone"], verdict, None, msg, repair, "exact", ())
+
+    # -- Sec. III ---------------------------------------------------------------------
+
+    def robot_count(self) -> CheckResult:
+        n = self.p.swarm.count
+        need = sum(t.required for t in self.p.targets)
+        ok = n >= need
+        return self.simple("problem.robot_count", ok, float(n - need),
+                           f"n = {n} {'>=' if ok else '<'} sum of n_g = {need}",
+                           f"swarm.count = {n} must be >= sum of required = {need}")
+
+    # -- Lemma V.2 --------------------------------------------------------------------
+
+    def influence(self, kind: str) -> CheckResult:
+        cid = f"safety.influence.{kind}"
+        tree = FORMULAS["threshold_distance"]
+        sym = KIND_SYMBOL[kind]
+        entries = [(t.name, t) for t in self.p.targets] if kind == "target" else [(kind, None)]
+        results = []
+        for name, t in entries:
+            r_s, beta, _law = self.source(kind, t)
+            env = env_for(self.p, r_s)
+            where = f"target {name}: " if kind == "target" else ""
+            env["beta_s"] = beta
+            bt = bound_text(tree, env, "lower")
+
+            def message(ok: bool, beta: Fraction = beta, bt: str = bt, where: str = where, r_s: Fraction = r_s) -> str:
+                if ok:
+                    return (f"{where}beta_{sym} = {fmt(beta)} > B_{sym}^-1(I_{sym}^safe) = d_max + sqrt(r_{sym}^safe^2 + r_r^2 - 2 r_r r_{sym}^safe cos) = {bound_value(bt)} "
+                            f"(Eq. 10, {p_text(self.p)}, r_{sym}^safe = {fmt(r_s)})")
+                return (f"{where}beta_{sym} = {fmt(beta)} does not exceed the Eq. 10 threshold distance {bound_value(bt)}: I_{sym}^safe = 0, so avoidance never triggers")
+
+            def repair(beta: Fraction = beta, bt: str = bt, where: str = where, r_s: Fraction = r_s) -> str:
+                return (f"{where}beta_{sym} = {fmt(beta)} must be > {bt} (Lemma V.2 (1) with Eq. 10, {p_text(self.p)}, r_r = {fmt(self.robot.radius)}, "
+                        f"r_{sym}^safe = {fmt(r_s)}, d_max = {fmt(self.robot.d_max)}), or lower d_max or r_{sym}^safe")
+
+            res = self.decide(cid, tree, "<", ("sym", "beta_s"), env, message, repair,
+                              [("beta", fmt(beta)), ("threshold_distance", bound_value(bt))])
+            results.append(res)
+        return _combine(cid, results)
+
+    def initial_clearance(self) -> CheckResult:
+        cid = "safety.initial_clearance"
+        init = self.p.swarm.initial
+        if init is None:
+            return self.simple(cid, True, None, "no swarm.initial: the simulator draws safe random placements (holds vacuously)", None)
+        r, env = self.robot, self.p.environment
+        bad: list[str] = []
+        pts = [(x, y) for x, y, _ in init]
+        margin = math.inf
+        for i, a in enumerate(pts):
+            if not geometry.clearance_at_least(env, a, env.r_safe):
+                bad.append(f"robot {i} at ({fmt(a[0])}, {fmt(a[1])}) is closer than r_e^safe = {fmt(env.r_safe)} to the boundary")
+            for t in self.p.targets:
+                d2 = geometry.dist2(a, t.center)
+                margin = min(margin, math.sqrt(float(d2)) - float(t.r_safe))
+                if d2 < t.r_safe**2:
+                    bad.append(f"robot {i} is {math.sqrt(float(d2)):.5g} from target {t.name}, closer than r_g^safe = {fmt(t.r_safe)}")
+            for j in range(i + 1, len(pts)):
+                d2 = geometry.dist2(a, pts[j])
+                margin = min(margin, math.sqrt(float(d2)) - float(r.r_safe))
+                if d2 < r.r_safe**2:
+                    bad.append(f"robots {i} and {j} are {math.sqrt(float(d2)):.5g} apart, closer than r_r^safe = {fmt(r.r_safe)}")
+        m = None if margin == math.inf else margin
+        if bad:
+            shown = bad[:5] + ([f"and {len(bad) - 5} more"] if len(bad) > 5 else [])
+            return self.simple(cid, False, m, "; ".join(shown), "move the listed robots in swarm.initial: " + "; ".join(shown))
+        return self.simple(cid, True, m, f"all {len(pts)} initial positions keep r_s^safe from every source", None)
+
+    # -- Lemma V.3 --------------------------------------------------------------------
+
+    def placement(self) -> CheckResult:
+        from encapverify.placement import place
+
+        res = place(self.p)
+        return self.simple("deadlock.placement", res.verdict == Verdict.HOLDS, res.margin, res.message, res.repair,
+                           res.method, witness=res.points, verdict=res.verdict)
+
+    def beta_r_lower(self) -> CheckResult:
+        r = self.robot
+        env = env_for(self.p, r.r_safe)
+        tree = FORMULAS["beta_r_lower"]
+        bt = bound_text(tree, env, "lower")
+        return self.decide(
+            "deadlock.beta_r_lower", tree, "<", ("sym", "beta_r"), env,
+            lambda ok: f"B_r^-1(I_r^safe) + d_max = 2 d_max + sqrt(r_r^safe^2 + r_r^2 - 2 r_r r_r^safe cos) = {bound_value(bt)} {'<' if ok else '>='} beta_r = {fmt(r.beta)}",
+            lambda: f"beta_r = {fmt(r.beta)} must be > {bt} (Lemma V.3 (2) with Eq. 10, {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)}, d_max = {fmt(r.d_max)}), or lower d_max",
+            [("beta_r", fmt(r.beta)), ("beta_r_min", bound_value(bt))])
+
+    def beta_r_upper(self) -> CheckResult:
+        r = self.robot
+        env = env_for(self.p, r.r_safe)
+        tree = FORMULAS["beta_r_upper"]
+        bt = bound_text(tree, env, "upper")
+        return self.decide(
+            "deadlock.beta_r_upper", ("sym", "beta_r"), "<", tree, env,
+            lambda ok: f"beta_r = {fmt(r.beta)} {'<' if ok else '>='} r_r^safe + r_r cos = {bound_value(bt)}",
+            lambda: f"beta_r = {fmt(r.beta)} must be < {bt} (Lemma V.3 (2), {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)}), or raise r_r^safe or p",
+            [("beta_r", fmt(r.beta)), ("beta_r_max", bound_value(bt))])
+
+    def d_max(self) -> CheckResult:
+        r = self.robot
+        env = env_for(self.p, r.r_safe)
+        tree = FORMULAS["d_max_bound"]
+        bt = bound_text(tree, env, "upper")
+        return self.decide(
+            "deadlock.d_max", ("sym", "d_max"), "<", tree, env,
+            lambda ok: f"d_max = {fmt(r.d_max)} {'<' if ok else '>='} {bound_value(bt)} (Eq. 17)",
+            lambda: f"d_max = {fmt(r.d_max)} must be < {bt} (Eq. 17, {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)})",
+            [("d_max", fmt(r.d_max)), ("d_max_bound", bound_value(bt))])
+
+    def sensor_count(self) -> CheckResult:
+        p = self.robot.p
+        ok = p >= 3
+        return self.simple("deadlock.sensor_count", ok, float(p - 3), f"p = {p} {'>=' if ok else '<'} 3",
+                           f"p = {p} must be >= 3 (Lemma V.3 (4)): set robot.sensors = 3 or more")
+
+    # -- Lemma V.5 --------------------------------------------------------------------
+
+    def capacity(self, t: Target) -> CheckResult:
+        cid = f"liveness.capacity.{t.name}"
+        r = self.robot
+        env = env_for(self.p, t.r_safe, t.r_encap)
+        n0 = self.n0(t)
+        n0s = "undefined (beta_r + r_r > 2 r_g^encap: one robot fits)" if n0 is None else f"{n0:.5f}"
+        L = r.beta + r.radius
+        if t.required == 1:
+            return self.simple(cid, True, None if n0 is None else n0 - 1,
+                               f"n_g = 1 <= n_0 = {n0s}: one robot always fits", None)
+        env["cos_n"] = CosPi(Fraction(2, t.required))
+        rmin = self.r_encap_for_capacity(t)
+
+        def message(ok: bool) -> str:
+            return (f"n_g = {t.required} {'<=' if ok else '>'} n_0 = {n0s} (Eq. 18 with beta_r = {fmt(r.beta)}, r_r = {fmt(r.radius)}, "
+                    f"r_g^encap = {fmt(t.r_encap)}; decided as 1 - (beta_r + r_r)^2/(2 R^2) >= cos(2 pi/n_g))")
+
+        def repair() -> str:
+            most = self.largest_required(t)
+            return (f"target {t.name}: required = {t.required} must be <= {most} (n_0 = {n0s}, Eq. 18), "
+                    f"or r_encap = {fmt(t.r_encap)} must be >= {rmin} = (beta_r + r_r)/(2 sin(pi/n_g)), "
+                    f"or beta_r + r_r = {fmt(L)} smaller")
+
+        d = self.decide(cid, ("sym", "cos_n"), "<=", FORMULAS["capacity_cos"], env, message, repair,
+                        [("required", str(t.required)), ("n0", n0s)])
+        return CheckResult(d.id, d.paper, d.verdict, None if n0 is None else n0 - t.required, d.message, d.repair, d.method, d.values)
+
+    def annulus(self, t: Target) -> CheckResult:
+        cid = f"liveness.annulus.{t.name}"
+        env = env_for(self.p, t.r_safe, t.r_encap)
+        tree = FORMULAS["annulus_min"]
+        bt = bound_text(tree, env, "lower")
+        return self.decide(
+            cid, tree, "<=", ("sym", "R"), env,
+            lambda ok: f"r_g^encap = {fmt(t.r_encap)} {'>=' if ok else '<'} r_g^safe + 2 d_max = {bound_value(bt)}",
+            lambda: f"target {t.name}: r_encap = {fmt(t.r_encap)} must be >= {bt} = r_g^safe + 2 d_max (Lemma V.5 (2)), or lower d_max",
+            [("r_encap", fmt(t.r_encap)), ("r_encap_min", bound_value(bt))])
+
+    # -- derived values ---------------------------------------------------------------
+
+    def n0(self, t: Target) -> float | None:
+        env = env_for(self.p, t.r_safe, t.r_encap)
+        x = _fl(FORMULAS["capacity_cos"], env)
+        if x < -1:
+            return None
+        return _fl(FORMULAS["n0"], env)
+
+    def largest_required(self, t: Target) -> int:
+        """The largest ``n_g`` with ``n_g <= n_0``, decided exactly. Eq. 18."""
+        env = env_for(self.p, t.r_safe, t.r_encap)
+        n0 = self.n0(t)
+        guess = 1 if n0 is None else max(1, int(math.floor(n0)))
+
+        def fits(n: int) -> bool:
+            if n == 1:
+                return True
+            e = dict(env, cos_n=CosPi(Fraction(2, n)))
+            return exact.decide(("sym", "cos_n"), "<=", FORMULAS["capacity_cos"], e, timeout=self.timeout).verdict == Verdict.HOLDS
+
+        while guess > 1 and not fits(guess):
+            guess -= 1
+        while fits(guess + 1):
+            guess += 1
+        return guess
+
+    def r_encap_for_capacity(self, t: Target) -> str:
+        """Smallest r_g^encap with n_g <= n_0: (beta_r + r_r) / (2 sin(pi/n_g)), rounded up."""
+        L = self.robot.beta + self.robot.radius
+        n = t.required
+        # sin(pi/n) = cos(pi/2 - pi/n) = cos((n - 2) pi / (2 n))
+        s = exact.cos_pi(Fraction(n - 2, 2 * n), 96)
+        hi = Interval.point(L, 96) / (Interval.point(2, 96) * s)
+        v = Fraction(math.ceil(hi.hi * 10**5), 10**5)
+        return format(float(v), ".5f")
+
+    def derived(self) -> Derived:
+        from encapverify import signals
+
+        p, r = self.p, self.robot
+        I: dict[str, float | None] = {}
+        It: dict[str, float | None] = {}
+        hg = float(half_gap(p))
+        for kind in ("robot", "boundary"):
+            r_s, beta, law = self.source(kind)
+            x = _fl(FORMULAS["threshold_distance"], env_for(p, r_s))
+            I[kind] = _law_value(signals, kind, law, beta, x)
+        for t in p.targets:
+            x = _fl(FORMULAS["threshold_distance"], env_for(p, t.r_safe))
+            It[t.name] = _law_value(signals, "target", t.signal, t.beta, x)
+        I["target"] = It[p.targets[0].name]
+        env = env_for(p, r.r_safe)
+        del hg
+        n0 = {t.name: self.n0(t) for t in p.targets}
+        rmin: dict[str, float] = {}
+        for t in p.targets:
+            ann = _fl(FORMULAS["annulus_min"], env_for(p, t.r_safe))
+            cap = 0.0 if t.required == 1 else float(r.beta + r.radius) / (2 * math.sin(math.pi / t.required))
+            rmin[t.name] = max(ann, cap)
+        return Derived(I, It, _fl(FORMULAS["d_max_bound"], env), _fl(FORMULAS["beta_r_lower"], env),
+                       _fl(FORMULAS["beta_r_upper"], env), n0, rmin)
+
+
+def _law_value(signals: Any, kind: str, law: SignalLaw, beta: Fraction, x: float) -> float | None:
+    try:
+        if kind == "boundary":
+            return float(signals.line_source(law, float(beta), x))
+        return float(signals.B(law, float(beta), x))
+    except (ValueError, ArithmeticError):
+        return None
+
+
+def _combine(cid: str, results: list[CheckResult]) -> CheckResult:
+    """One check from several per-target decisions: the worst verdict, the smallest margin."""
+    if len(results) == 1:
+        return results[0]
+    worst = max(results, key=lambda c: (c.verdict, -(c.margin if c.margin is not None else math.inf)))
+    margins = [c.margin for c in results if c.margin is not None]
+    repairs = [c.repair for c in results if c.repair]
+    return CheckResult(cid, worst.paper, worst.verdict, min(margins) if margins else None,
+                       "; ".join(c.message for c in results), "; ".join(repairs) or None, worst.method, worst.values)

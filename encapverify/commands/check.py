@@ -1,0 +1,218 @@
+"""``encapverify check FILE|DIR|GLOB...``: the gate over parameter files."""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import os
+from pathlib import Path
+from typing import TextIO
+from xml.sax.saxutils import escape, quoteattr
+
+FORMATS = ("text", "json", "junit", "github")
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("paths", nargs="+", metavar="FILE|DIR|GLOB",
+                   help="parameter files; a directory means every *.toml below it; globs are expanded (quote them)")
+    p.add_argument("--format", choices=FORMATS, default="text", help="output format (default: text)")
+    p.add_argument("--timeout", type=_positive_float, default=10.0, metavar="SECONDS",
+                   help="wall-clock limit for each solver call (default: 10); a check the solver cannot decide in time is unknown")
+    p.add_argument("--suggest", action="store_true",
+                   help="for a violated file, the smallest change of each single parameter that makes every check hold")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not v > 0 or v != v or v == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive finite number of seconds, got {text!r}")
+    return v
+
+
+def expand(paths: list[str]) -> list[tuple[str, str | None]]:
+    """Files named by the arguments, each with an error text when the argument names none."""
+    out: list[tuple[str, str | None]] = []
+    for arg in paths:
+        if os.path.isdir(arg):
+            found = sorted(str(p) for p in Path(arg).rglob("*.toml") if p.is_file())
+            if not found:
+                out.append((arg, "directory contains no *.toml parameter files"))
+            out.extend((f, None) for f in found)
+        elif glob.has_magic(arg):
+            found = sorted(f for f in glob.glob(arg, recursive=True) if os.path.isfile(f))
+            if not found:
+                out.append((arg, "pattern matches no files"))
+            out.extend((f, None) for f in found)
+        else:
+            out.append((arg, None))
+    return out
+
+
+def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    from encapverify import params as params_mod
+    from encapverify.check import FileResult, check_params
+    from encapverify.errors import ParamError
+    from encapverify.verdict import Verdict
+
+    results: list[FileResult] = []
+    suggestions: dict[str, list[str]] = {}
+    for path, problem in expand(args.paths):
+        if problem:
+            results.append(FileResult(path, None, error=f"{path}: {problem}"))
+            continue
+        try:
+            prm = params_mod.load(path)
+        except ParamError as exc:
+            results.append(FileResult(path, None, error=str(exc)))
+            continue
+        res = check_params(prm, timeout=args.timeout)
+        results.append(res)
+        if args.suggest and res.verdict == Verdict.VIOLATED:
+            suggestions[path] = _suggest(prm)
+
+    if args.format == "json":
+        payload = {"files": [r.to_json() for r in results]}
+        if args.suggest:
+            payload["suggestions"] = suggestions
+        out.write(json.dumps(payload, indent=2) + "\n")
+    elif args.format == "junit":
+        out.write(render_junit(results))
+    elif args.format == "github":
+        out.write(render_github(results))
+    else:
+        render_text(results, suggestions, out)
+    if args.format != "text":
+        for r in results:
+            if r.error:
+                err.write(r.error + "\n")
+    return exit_status(results)
+
+
+def exit_status(results: list) -> int:
+    """2 on bad input, else 1 on a violation, else 3 on an unknown, else 0 (INTERFACE section 3)."""
+    from encapverify.verdict import Verdict
+
+    if any(r.error for r in results):
+        return 2
+    worst = Verdict.worst(r.verdict for r in results)
+    return worst.exit_code
+
+
+def _suggest(prm: object) -> list[str]:
+    from encapverify import synth
+
+    return [s.text() if hasattr(s, "text") else str(s) for s in synth.suggest(prm)]
+
+
+def _margin(m: float | None) -> str:
+    return "" if m is None else f"{m:+.5g}"
+
+
+def render_text(results: list, suggestions: dict[str, list[str]], out: TextIO) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console(file=out, width=None if out.isatty() else 150, highlight=False,
+                      force_terminal=None if out.isatty() else False, soft_wrap=False)
+    style = {"holds": "green", "violated": "bold red", "unknown": "yellow"}
+    for r in results:
+        if r.error:
+            console.print(f"[bold red]error[/] {r.error}", markup=True)
+            continue
+        counts: dict[str, int] = {}
+        for c in r.checks:
+            counts[str(c.verdict)] = counts.get(str(c.verdict), 0) + 1
+        summary = ", ".join(f"{n} {v}" for v, n in sorted(counts.items()))
+        table = Table(title=f"{r.path}: {r.verdict} ({summary})", title_justify="left", show_lines=False)
+        table.add_column("check", no_wrap=True)
+        table.add_column("paper", no_wrap=True)
+        table.add_column("verdict", no_wrap=True)
+        table.add_column("margin", justify="right", no_wrap=True)
+        table.add_column("why", overflow="fold")
+        for c in r.checks:
+            v = str(c.verdict)
+            table.add_row(c.id, c.paper, f"[{style[v]}]{v}[/]", _margin(c.margin), c.message)
+        console.print(table)
+        bad = [c for c in r.checks if c.repair]
+        if bad:
+            console.print("What to change:")
+            for c in bad:
+                console.print(f"  [{style[str(c.verdict)]}]{c.id}[/]: {c.repair}")
+        for s in suggestions.get(r.path, []):
+            console.print(f"  suggestion: {s}")
+    n_files = len(results)
+    n_bad = sum(1 for r in results if r.error)
+    if n_files > 1:
+        from collections import Counter
+
+        cnt = Counter("error" if r.error else str(r.verdict) for r in results)
+        console.print(f"{n_files} files: " + ", ".join(f"{k} {v}" for k, v in sorted(cnt.items())))
+    del n_bad
+
+
+def render_junit(results: list) -> str:
+    """JUnit XML: one test suite per file, one test case per check."""
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>']
+    total = sum(max(1, len(r.checks)) for r in results)
+    fails = sum(1 for r in results for c in r.checks if str(c.verdict) == "violated")
+    errors = sum(1 for r in results if r.error) + sum(1 for r in results for c in r.checks if str(c.verdict) == "unknown")
+    lines.append(f'<testsuites name="encapverify" tests="{total}" failures="{fails}" errors="{errors}">')
+    for r in results:
+        if r.error:
+            lines.append(f'  <testsuite name={quoteattr(r.path)} tests="1" failures="0" errors="1">')
+            lines.append(f'    <testcase classname={quoteattr(r.path)} name="parameters">')
+            lines.append(f'      <error message={quoteattr(r.error)} type="bad-input">{escape(r.error)}</error>')
+            lines.append("    </testcase>")
+            lines.append("  </testsuite>")
+            continue
+        f = sum(1 for c in r.checks if str(c.verdict) == "violated")
+        e = sum(1 for c in r.checks if str(c.verdict) == "unknown")
+        lines.append(f'  <testsuite name={quoteattr(r.path)} tests="{len(r.checks)}" failures="{f}" errors="{e}">')
+        for c in r.checks:
+            lines.append(f'    <testcase classname={quoteattr(r.path)} name={quoteattr(c.id)}>')
+            text = f"{c.paper}: {c.message}" + (f"\nrepair: {c.repair}" if c.repair else "")
+            if str(c.verdict) == "violated":
+                lines.append(f'      <failure message={quoteattr(c.repair or c.message)} type="violated">{escape(text)}</failure>')
+            elif str(c.verdict) == "unknown":
+                lines.append(f'      <error message={quoteattr(c.message)} type="unknown">{escape(text)}</error>')
+            else:
+                lines.append(f"      <system-out>{escape(text)}</system-out>")
+            lines.append("    </testcase>")
+        lines.append("  </testsuite>")
+    lines.append("</testsuites>")
+    return "\n".join(lines) + "\n"
+
+
+def _gh(text: str) -> str:
+    return text.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+
+
+def _gh_prop(text: str) -> str:
+    return _gh(text).replace(":", "%3A").replace(",", "%2C")
+
+
+def render_github(results: list) -> str:
+    """GitHub Actions workflow commands: an annotation per violated or unknown check."""
+    lines = []
+    for r in results:
+        if r.error:
+            line = ""
+            import re
+
+            m = re.match(r"^[^:]+:(\d+):", r.error)
+            if m:
+                line = f",line={m.group(1)}"
+            lines.append(f"::error file={_gh_prop(r.path)}{line},title=encapverify bad input::{_gh(r.error)}")
+            continue
+        for c in r.checks:
+            v = str(c.verdict)
+            if v == "violated":
+                lines.append(f"::error file={_gh_prop(r.path)},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.repair or c.message)}")
+            elif v == "unknown":
+                lines.append(f"::warning file={_gh_prop(r.path)},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.message)}")
+        lines.append(f"{r.path}: {r.verdict}")
+    return "\n".join(lines) + "\n"

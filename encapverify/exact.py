@@ -1,0 +1,451 @@
+"""Exact real arithmetic for the checker: rigorous rational intervals, algebraic cosines, z3.
+
+A quantity is decided in two stages. First, rigorous interval arithmetic over
+:class:`fractions.Fraction` at increasing precision: every operation rounds outward, so an
+interval that excludes zero proves the sign. A point interval arises only from exact
+computation (rational inputs, perfect squares, the rational cosines of Niven's theorem), so a
+zero point interval proves a tie. Second, what intervals cannot decide (a tie hidden behind an
+irrational, or a difference below 2^-512) goes to a fresh z3 solver: ``cos(q pi)`` by its
+minimal polynomial and an isolating interval, a square root as ``s >= 0, s*s = e``, a
+reciprocal as ``r * e = 1``. Both z3 answers (the condition and its negation) are asked, and
+they must disagree, since every variable is determined uniquely; otherwise the result is
+unknown.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import threading
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+from encapverify.verdict import Verdict
+
+PRECISIONS = (64, 160, 512)
+"""Bits of precision tried by interval arithmetic before z3 is asked."""
+
+
+# --------------------------------------------------------------------------------------
+# Outward rounding
+
+
+def _down(x: Fraction, prec: int) -> Fraction:
+    n, d = x.numerator, x.denominator
+    if n == 0 or d.bit_length() <= prec:
+        return x
+    e = prec - (n.bit_length() - d.bit_length())
+    if e >= 0:
+        return Fraction((n << e) // d, 1 << e)
+    return Fraction((n // (d << -e)) << -e)
+
+
+def _up(x: Fraction, prec: int) -> Fraction:
+    return -_down(-x, prec)
+
+
+@dataclass(frozen=True, slots=True)
+class Interval:
+    """A closed interval ``[lo, hi]`` of rationals containing the true value."""
+
+    lo: Fraction
+    hi: Fraction
+    prec: int = 64
+
+    @staticmethod
+    def point(x: Fraction | int, prec: int = 64) -> Interval:
+        f = Fraction(x)
+        return Interval(f, f, prec)
+
+    @property
+    def is_point(self) -> bool:
+        return self.lo == self.hi
+
+    def mid(self) -> float:
+        return float((self.lo + self.hi) / 2)
+
+    def sign(self) -> int | None:
+        """+1 / -1 / 0 when the sign is proved, ``None`` when the interval straddles 0."""
+        if self.lo > 0:
+            return 1
+        if self.hi < 0:
+            return -1
+        if self.lo == 0 and self.hi == 0:
+            return 0
+        return None
+
+    def _r(self, lo: Fraction, hi: Fraction) -> Interval:
+        return Interval(_down(lo, self.prec), _up(hi, self.prec), self.prec)
+
+    def __add__(self, o: Interval) -> Interval:
+        return self._r(self.lo + o.lo, self.hi + o.hi)
+
+    def __sub__(self, o: Interval) -> Interval:
+        return self._r(self.lo - o.hi, self.hi - o.lo)
+
+    def __neg__(self) -> Interval:
+        return Interval(-self.hi, -self.lo, self.prec)
+
+    def __mul__(self, o: Interval) -> Interval:
+        if self.lo >= 0 and o.lo >= 0:
+            return self._r(self.lo * o.lo, self.hi * o.hi)
+        c = (self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi)
+        return self._r(min(c), max(c))
+
+    def reciprocal(self) -> Interval:
+        if self.lo <= 0 <= self.hi:
+            raise DomainError("division by an interval containing zero")
+        return self._r(1 / self.hi, 1 / self.lo)
+
+    def __truediv__(self, o: Interval) -> Interval:
+        return self * o.reciprocal()
+
+    def __pow__(self, k: int) -> Interval:
+        if k < 0:
+            return (self ** (-k)).reciprocal()
+        if k == 0:
+            return Interval.point(1, self.prec)
+        if k % 2 == 1 or self.lo >= 0:
+            return self._r(self.lo**k, self.hi**k)
+        if self.hi <= 0:
+            return self._r(self.hi**k, self.lo**k)
+        return self._r(Fraction(0), max(self.lo**k, self.hi**k))
+
+    def sqrt(self) -> Interval:
+        if self.hi < 0:
+            raise DomainError("square root of a negative quantity")
+        lo = _sqrt_down(max(self.lo, Fraction(0)), self.prec)
+        hi = _sqrt_up(self.hi, self.prec)
+        return Interval(lo, hi, self.prec)
+
+
+class DomainError(ArithmeticError):
+    """A formula left its domain (a negative square root, a zero divisor)."""
+
+
+def _sqrt_down(x: Fraction, prec: int) -> Fraction:
+    n, d = x.numerator, x.denominator
+    r = math.isqrt(n * d)
+    if r * r == n * d:
+        return Fraction(r, d)
+    k = max(0, prec - (r.bit_length() - d.bit_length()) + 2)
+    return Fraction(math.isqrt((n * d) << (2 * k)), d << k)
+
+
+def _sqrt_up(x: Fraction, prec: int) -> Fraction:
+    n, d = x.numerator, x.denominator
+    r = math.isqrt(n * d)
+    if r * r == n * d:
+        return Fraction(r, d)
+    k = max(0, prec - (r.bit_length() - d.bit_length()) + 2)
+    return Fraction(math.isqrt((n * d) << (2 * k)) + 1, d << k)
+
+
+# --------------------------------------------------------------------------------------
+# pi and cos(q pi)
+
+
+@functools.lru_cache(maxsize=16)
+def pi_interval(prec: int) -> Interval:
+    """Rigorous enclosure of pi (Machin's formula in fixed point)."""
+    g = prec + 32
+    one = 1 << g
+
+    def atan_inv(x: int) -> tuple[int, int]:
+        total, k, x2 = 0, 0, x * x
+        power = one // x
+        while power:
+            term = power // (2 * k + 1)
+            total += -term if k % 2 else term
+            power //= x2
+            k += 1
+        return total, k + 2  # value, error bound in units
+
+    a, ea = atan_inv(5)
+    b, eb = atan_inv(239)
+    val = 16 * a - 4 * b
+    err = 16 * ea + 4 * eb + 4
+    return Interval(_down(Fraction(val - err, one), prec), _up(Fraction(val + err, one), prec), prec)
+
+
+_EXACT_COS = {Fraction(0): Fraction(1), Fraction(1, 3): Fraction(1, 2), Fraction(1, 2): Fraction(0)}
+
+
+def _cos_fixed(r: Fraction, prec: int) -> tuple[Fraction, Fraction]:
+    """Enclosure of cos(r) for a rational 0 <= r <= 2 (Taylor series, fixed point)."""
+    g = prec + 40
+    R = (r.numerator << g) // r.denominator  # floor(r 2^g), error < 1 unit
+    R2 = R * R
+    total, term, k = 0, 1 << g, 0
+    while term:
+        total += -term if k % 2 else term
+        term = term * R2 // ((2 * k + 1) * (2 * k + 2)) >> (2 * g)
+        k += 1
+    err = 4 * (k + 2) ** 2 + 2
+    scale = 1 << g
+    return _down(Fraction(total - err, scale), prec), _up(Fraction(total + err, scale), prec)
+
+
+@functools.lru_cache(maxsize=4096)
+def cos_pi(q: Fraction, prec: int = 64) -> Interval:
+    """Rigorous enclosure of ``cos(q pi)`` for rational ``q``; exact where Niven allows."""
+    q = q % 2
+    if q > 1:
+        q = 2 - q
+    sign = 1
+    if q > Fraction(1, 2):
+        q, sign = 1 - q, -1
+    if q in _EXACT_COS:
+        v = sign * _EXACT_COS[q]
+        return Interval(v, v, prec)
+    pi = pi_interval(prec + 8)
+    x_lo, x_hi = q * pi.lo, q * pi.hi
+    lo, _ = _cos_fixed(x_hi, prec)  # cos decreasing on [0, pi/2]
+    _, hi = _cos_fixed(x_lo, prec)
+    if sign < 0:
+        lo, hi = -hi, -lo
+    return Interval(max(lo, Fraction(-1)), min(hi, Fraction(1)), prec)
+
+
+# --------------------------------------------------------------------------------------
+# Exact values and formula trees
+
+
+@dataclass(frozen=True)
+class CosPi:
+    """The algebraic number ``cos(q pi)`` for rational ``q``."""
+
+    q: Fraction
+
+    def interval(self, prec: int) -> Interval:
+        return cos_pi(self.q, prec)
+
+    def __float__(self) -> float:
+        return math.cos(math.pi * self.q)
+
+
+Value = Fraction | CosPi
+Tree = tuple[Any, ...]
+
+
+def to_interval(v: Value, prec: int) -> Interval:
+    if isinstance(v, CosPi):
+        return v.interval(prec)
+    return Interval.point(v, prec)
+
+
+def evaluate(tree: Tree, env: Mapping[str, Value], prec: int) -> Interval:
+    """Evaluate a formula tree (see :mod:`encapverify._formulas`) over intervals."""
+    op = tree[0]
+    if op == "sym":
+        return to_interval(env[tree[1]], prec)
+    if op == "rat":
+        return Interval.point(Fraction(tree[1], tree[2]), prec)
+    if op == "add":
+        acc = evaluate(tree[1], env, prec)
+        for t in tree[2:]:
+            acc = acc + evaluate(t, env, prec)
+        return acc
+    if op == "mul":
+        acc = evaluate(tree[1], env, prec)
+        for t in tree[2:]:
+            acc = acc * evaluate(t, env, prec)
+        return acc
+    if op == "pow":
+        return evaluate(tree[1], env, prec) ** int(tree[2])
+    if op == "sqrt":
+        return evaluate(tree[1], env, prec).sqrt()
+    if op == "pi":
+        return pi_interval(prec)
+    raise ValueError(f"formula node {op!r} cannot be evaluated exactly")
+
+
+def evaluate_float(tree: Tree, env: Mapping[str, Value]) -> float:
+    """Float value of a formula tree (margins and display only)."""
+    op = tree[0]
+    if op == "sym":
+        return float(env[tree[1]])
+    if op == "rat":
+        return tree[1] / tree[2]
+    if op == "add":
+        return math.fsum(evaluate_float(t, env) for t in tree[1:])
+    if op == "mul":
+        out = 1.0
+        for t in tree[1:]:
+            out *= evaluate_float(t, env)
+        return out
+    if op == "pow":
+        return float(evaluate_float(tree[1], env) ** int(tree[2]))
+    if op == "sqrt":
+        return math.sqrt(max(evaluate_float(tree[1], env), 0.0))
+    if op == "acos":
+        return math.acos(min(1.0, max(-1.0, evaluate_float(tree[1], env))))
+    if op == "pi":
+        return math.pi
+    raise ValueError(f"unknown formula node {op!r}")
+
+
+# --------------------------------------------------------------------------------------
+# Deciding a comparison
+
+
+@dataclass(frozen=True)
+class Decision:
+    """The exact outcome of ``lhs OP rhs``."""
+
+    verdict: Verdict
+    margin: float | None
+    method: str
+
+
+def decide(lhs: Tree, op: str, rhs: Tree, env: Mapping[str, Value], *, timeout: float = 10.0) -> Decision:
+    """Decide ``lhs op rhs`` (op in ``< <= >= >``) exactly; margin is the signed slack."""
+    strict = op in ("<", ">")
+    # positive slack means the condition has room: for < and <= it is rhs - lhs
+    pos, neg = (rhs, lhs) if op in ("<", "<=") else (lhs, rhs)
+    margin = None
+    try:
+        margin = evaluate_float(pos, env) - evaluate_float(neg, env)
+    except (ValueError, ZeroDivisionError, OverflowError):
+        margin = None
+    for prec in PRECISIONS:
+        try:
+            diff = evaluate(pos, env, prec) - evaluate(neg, env, prec)
+        except DomainError as exc:
+            return Decision(Verdict.VIOLATED, margin, f"outside the formula's domain: {exc}")
+        s = diff.sign()
+        if s is None:
+            continue
+        if margin is None or (s != 0 and math.copysign(1, margin) != s):
+            margin = diff.mid()
+        if s == 0:
+            return Decision(Verdict.VIOLATED if strict else Verdict.HOLDS, 0.0, "exact (a tie)")
+        return Decision(Verdict.HOLDS if s > 0 else Verdict.VIOLATED, margin, f"interval arithmetic ({prec} bits)")
+    return _decide_z3(pos, neg, strict, env, timeout, margin)
+
+
+def _decide_z3(pos: Tree, neg: Tree, strict: bool, env: Mapping[str, Value], timeout: float, margin: float | None) -> Decision:
+    start = time.monotonic()
+    results = []
+    for want in (True, False):
+        remaining = timeout - (time.monotonic() - start)
+        if remaining <= 0:
+            return Decision(Verdict.UNKNOWN, margin, f"z3 gave no answer within {timeout:g} s")
+        r = _z3_sat(pos, neg, strict, env, want, remaining)
+        results.append(r)
+    holds_sat, fails_sat = results
+    if holds_sat == "sat" and fails_sat == "unsat":
+        return Decision(Verdict.HOLDS, 0.0 if margin is None else margin, "z3 (nlsat, both polarities)")
+    if holds_sat == "unsat" and fails_sat == "sat":
+        return Decision(Verdict.VIOLATED, 0.0 if margin is None else margin, "z3 (nlsat, both polarities)")
+    return Decision(Verdict.UNKNOWN, margin, f"z3 answered {holds_sat}/{fails_sat} within {timeout:g} s")
+
+
+def _z3_sat(pos: Tree, neg: Tree, strict: bool, env: Mapping[str, Value], want: bool, timeout: float) -> str:
+    """Is ``pos - neg (>|>=) 0`` (``want``) or its negation satisfiable?"""
+    import z3
+
+    ctx = z3.Context()
+    solver = z3.SolverFor("QF_NRA", ctx=ctx)
+    side: list[Any] = []
+    counter = [0]
+    cache: dict[Any, Any] = {}
+
+    def fresh(prefix: str) -> Any:
+        counter[0] += 1
+        return z3.Real(f"{prefix}{counter[0]}", ctx)
+
+    def val(v: Value) -> Any:
+        if isinstance(v, CosPi):
+            key = ("cos", v.q)
+            if key not in cache:
+                c = fresh("c")
+                poly, lo, hi = _minpoly_isolated(v.q)
+                expr = z3.RealVal(0, ctx)
+                for i, a in enumerate(poly):
+                    expr = expr + z3.RealVal(str(a), ctx) * (c**i if i else z3.RealVal(1, ctx))
+                side.extend([expr == 0, c >= z3.RealVal(str(lo), ctx), c <= z3.RealVal(str(hi), ctx)])
+                cache[key] = c
+            return cache[key]
+        return z3.RealVal(f"{v.numerator}/{v.denominator}", ctx)
+
+    def term(t: Tree) -> Any:
+        op = t[0]
+        if op == "sym":
+            return val(env[t[1]])
+        if op == "rat":
+            return z3.RealVal(f"{t[1]}/{t[2]}", ctx)
+        if op == "add":
+            out = term(t[1])
+            for u in t[2:]:
+                out = out + term(u)
+            return out
+        if op == "mul":
+            out = term(t[1])
+            for u in t[2:]:
+                out = out * term(u)
+            return out
+        if op == "pow":
+            base, k = term(t[1]), int(t[2])
+            if k >= 0:
+                out = z3.RealVal(1, ctx)
+                for _ in range(k):
+                    out = out * base
+                return out
+            r = fresh("r")
+            side.append(r * base == 1)
+            out = z3.RealVal(1, ctx)
+            for _ in range(-k):
+                out = out * r
+            return out
+        if op == "sqrt":
+            s = fresh("s")
+            side.extend([s >= 0, s * s == term(t[1])])
+            return s
+        raise ValueError(f"formula node {op!r} has no exact encoding")
+
+    diff = term(pos) - term(neg)
+    zero = z3.RealVal(0, ctx)
+    cond = (diff > zero) if strict else (diff >= zero)
+    solver.add(*side)
+    solver.add(cond if want else z3.Not(cond))
+    solver.set("timeout", max(1, int(timeout * 1000)))
+    answer: list[str] = []
+
+    def work() -> None:
+        answer.append(str(solver.check()))
+
+    th = threading.Thread(target=work, daemon=True)
+    th.start()
+    th.join(timeout)
+    if th.is_alive():
+        ctx.interrupt()
+        th.join(1.0)
+        return "unknown"
+    return answer[0] if answer else "unknown"
+
+
+@functools.lru_cache(maxsize=256)
+def _minpoly_isolated(q: Fraction) -> tuple[tuple[Fraction, ...], Fraction, Fraction]:
+    """Minimal polynomial of cos(q pi) (coefficients, ascending) and an isolating interval."""
+    import sympy
+
+    x = sympy.Symbol("x")
+    poly = sympy.Poly(sympy.minimal_polynomial(sympy.cos(sympy.pi * sympy.Rational(q.numerator, q.denominator)), x), x)
+    coeffs = tuple(Fraction(int(sympy.fraction(a)[0]), int(sympy.fraction(a)[1])) for a in reversed(poly.all_coeffs()))
+    prec = 64
+    while True:
+        enc = cos_pi(q, prec)
+        hits = []
+        for (lo, hi), _mult in poly.intervals():
+            lo_f, hi_f = Fraction(str(lo)), Fraction(str(hi))
+            if hi_f >= enc.lo and lo_f <= enc.hi:
+                hits.append((lo_f, hi_f))
+        if len(hits) == 1:
+            return coeffs, max(hits[0][0], enc.lo), min(hits[0][1], enc.hi)
+        prec *= 2
+        if prec > 4096:
+            raise ArithmeticError(f"could not isolate cos({q} pi)")
