@@ -300,8 +300,8 @@ class _Validator:
         for k in value:
             if k not in allowed:
                 close = difflib.get_close_matches(k, allowed, n=1, cutoff=0.6)
-                hint = f"; did you mean '{close[0]}'?" if close else ""
-                raise self.fail(f"{key}.{k}" if key else k, f"unknown key '{k}'{hint} Valid keys: {', '.join(allowed)}")
+                hint = f" (did you mean '{close[0]}'?)" if close else ""
+                raise self.fail(f"{key}.{k}" if key else k, f"unknown key '{k}'{hint}; valid keys: {', '.join(allowed)}")
         return value
 
     def require(self, tab: Mapping[str, Any], key: str, prefix: str) -> Any:
@@ -340,8 +340,8 @@ class _Validator:
             raise self.fail(key, f"must be a string, got {_show(value)}")
         if choices is not None and value not in choices:
             close = difflib.get_close_matches(value, choices, n=1, cutoff=0.6)
-            hint = f"; did you mean \"{close[0]}\"?" if close else ""
-            raise self.fail(key, f"is \"{value}\"{hint} Valid values: " + ", ".join(f'"{c}"' for c in choices))
+            hint = f" (did you mean \"{close[0]}\"?)" if close else ""
+            raise self.fail(key, f"is \"{_clip(value)}\"{hint}; valid values: " + ", ".join(f'"{c}"' for c in choices))
         return value
 
     def array(self, value: Any, key: str, *, min_len: int = 0) -> list[Any]:

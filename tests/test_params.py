@@ -1,0 +1,134 @@
+"""The parameter model: exact values, and a clear message for every kind of bad input."""
+
+from fractions import Fraction
+
+import pytest
+
+from encapverify import params
+from encapverify.errors import ParamError
+from tests.conftest import EXAMPLES
+
+
+def test_reference_values_are_exact() -> None:
+    p = params.load(EXAMPLES / "reference.toml")
+    assert p.robot.d_max == Fraction(7, 100)
+    assert p.robot.beta == Fraction(138, 100)
+    assert p.robot.p == 8 and p.robot.symmetric
+    assert p.robot.half_max_gap_deg() == Fraction(45, 2)
+    assert p.targets[0].r_encap == Fraction(214, 100)
+    assert p.targets[0].required == 6
+    assert p.environment.polygon()[2] == (Fraction(20), Fraction(20))
+    assert p.simulation.steps == 3000 and p.noise.level == 0
+
+
+def test_asymmetric_gaps() -> None:
+    p = params.load(EXAMPLES / "asymmetric.toml")
+    assert p.robot.gaps_deg() == (70, 80, 65, 75, 70)
+    assert p.robot.half_max_gap_deg() == 40
+    assert not p.robot.symmetric
+
+
+def test_target_defaults_and_overrides() -> None:
+    p = params.load(EXAMPLES / "three-targets.toml")
+    assert [t.name for t in p.targets] == ["t1", "t2", "t3"]
+    assert [t.required for t in p.targets] == [6, 4, 7]
+    assert p.targets[2].r_encap == Fraction(5, 2)
+    assert p.targets[1].r_encap == Fraction(214, 100)
+
+
+def _mutate(text: str, old: str, new: str) -> str:
+    assert old in text, old
+    return text.replace(old, new, 1)
+
+
+# (old, new, fragments expected in the message, line expected or None)
+BAD = [
+    ("d_max = 0.07", "d_max = -0.07", ["robot.d_max", "is -0.07", "> 0"], 8),
+    ("d_max = 0.07", "d_max = nan", ["robot.d_max", "finite"], 8),
+    ("d_max = 0.07", "d_max = inf", ["robot.d_max", "finite"], 8),
+    ("d_max = 0.07", "d_max = \"0.07\"", ["robot.d_max", "must be a number", "string"], 8),
+    ("d_max = 0.07", "d_max = true", ["robot.d_max", "must be a number", "true"], 8),
+    ("d_max = 0.07", "dmax = 0.07", ["robot.dmax", "unknown key 'dmax'", "did you mean 'd_max'"], 8),
+    ("sensors = 8", "sensors = 8.0", ["robot.sensors", "whole number"], 7),
+    ("sensors = 8", "sensors = 0", ["robot.sensors", "between 1 and 3600"], 7),
+    ("sensors = 8", "sensors = 8\nsensor_angles_deg = [0, 90, 180]", ["robot.sensor_angles_deg", "not both"], None),
+    ("sensors = 8", "sensor_angles_deg = [0, 180, 90]", ["robot.sensor_angles_deg", "increase strictly"], 7),
+    ("sensors = 8", "sensor_angles_deg = [0, 360]", ["robot.sensor_angles_deg[1]", "< 360"], 7),
+    ("sensors = 8", "", ["robot", "missing 'sensors'"], None),
+    ("shape = \"rectangle\"", "shape = \"rectangel\"", ["environment.shape", "did you mean \"rectangle\""], None),
+    ("width = 20.0", "radius = 20.0", ["environment.radius", "does not apply to shape \"rectangle\""], None),
+    ("count = 10", "count = 10\ninitial = [[1.0, 2.0, 0.0]]", ["swarm.initial", "1 entries", "swarm.count is 10"], None),
+    ("count = 10", "count = 2\ninitial = [[1.0, 2.0], [3.0, 4.0, 0.0]]", ["swarm.initial[0]", "3 numbers"], None),
+    ("law = \"inverse_square\", strength = 1.0", "law = \"quadratic\"", ["robot.signal.law", "valid values"], 11),
+    ("law = \"inverse_square\", strength = 1.0", "law = \"inverse_square\", scale = 2.0", ["robot.signal.scale", "does not apply"], 11),
+    ("law = \"inverse_square\", strength = 1.0", "law = \"exponential\"", ["robot.signal", "missing required key 'scale'"], 11),
+    ("law = \"inverse_square\", strength = 1.0", "law = \"exponential\", scale = 0", ["robot.signal.scale", "non-zero"], 11),
+    ("required = 6", "required = 0", ["target_defaults.required", "between 1 and"], None),
+    ("center = [10.0, 10.0]", "center = [10.0]", ["targets[0].center", "2 numbers"], None),
+    ("center = [10.0, 10.0]", "centre = [10.0, 10.0]", ["targets[0].centre", "did you mean 'center'"], None),
+    ("mode = \"per_sensor\"", "mode = \"per_sensr\"", ["noise.mode", "did you mean \"per_sensor\""], None),
+    ("truncate = 1.0", "truncate = 1.5", ["noise.truncate", "<= 1"], None),
+    ("steps = 3000", "steps = 0", ["simulation.steps", "between 1"], None),
+    ("update_period = [1]", "update_period = []", ["simulation.update_period", "at least 1"], None),
+    ("[noise]", "[nosie]", ["nosie", "did you mean 'noise'"], None),
+]
+
+
+@pytest.mark.parametrize("old,new,fragments,line", BAD, ids=[b[1][:40] for b in BAD])
+def test_bad_input_messages(reference_text: str, old: str, new: str, fragments: list[str], line: int | None) -> None:
+    text = _mutate(reference_text, old, new)
+    with pytest.raises(ParamError) as info:
+        params.loads(text, "bad.toml")
+    msg = str(info.value)
+    assert msg.startswith("bad.toml")
+    for f in fragments:
+        assert f in msg, (f, msg)
+    if line is not None:
+        assert info.value.line is not None
+        assert info.value.line == line, msg
+        last = info.value.key.split(".")[-1].split("[")[0]
+        assert last in text.splitlines()[line - 1], msg
+
+
+def test_toml_syntax_error_names_line(reference_text: str) -> None:
+    text = _mutate(reference_text, "d_max = 0.07", "d_max = = 0.07")
+    with pytest.raises(ParamError) as info:
+        params.loads(text, "syn.toml")
+    assert "TOML syntax error" in str(info.value)
+    assert info.value.line == 8
+
+
+def test_missing_tables(reference_text: str) -> None:
+    with pytest.raises(ParamError, match="missing required key 'robot'"):
+        params.loads("name = 'x'\n", "m.toml")
+    text = reference_text.split("[[targets]]")[0]
+    with pytest.raises(ParamError, match=r"targets: missing; add at least one \[\[targets\]\]"):
+        params.loads(text, "m.toml")
+
+
+def test_missing_target_key_without_defaults(reference_text: str) -> None:
+    text = _mutate(reference_text, "r_encap = 2.14", "")
+    with pytest.raises(ParamError, match=r"targets\[0\]: missing 'r_encap'.*\[target_defaults\]"):
+        params.loads(text, "m.toml")
+
+
+def test_duplicate_target_names(reference_text: str) -> None:
+    text = reference_text + '\n[[targets]]\nname = "t1"\ncenter = [3.0, 3.0]\n'
+    with pytest.raises(ParamError, match=r"targets\[1\].name.*unique"):
+        params.loads(text, "d.toml")
+
+
+def test_missing_file_and_directory(tmp_path) -> None:
+    with pytest.raises(ParamError, match="no such file"):
+        params.load(tmp_path / "nope.toml")
+    with pytest.raises(ParamError, match="is a directory"):
+        params.load(tmp_path)
+    (tmp_path / "bin.toml").write_bytes(b"\xff\xfe\x00")
+    with pytest.raises(ParamError, match="not UTF-8"):
+        params.load(tmp_path / "bin.toml")
+
+
+def test_fmt() -> None:
+    assert params.fmt(Fraction(7, 100)) == "0.07"
+    assert params.fmt(Fraction(1, 3)) == "1/3"
+    assert params.fmt(Fraction(5)) == "5"
