@@ -1,0 +1,225 @@
+"""The exact checker against an independent 50-digit computation, on both sides of every bound."""
+
+from __future__ import annotations
+
+from decimal import Decimal
+
+import mpmath
+import pytest
+from hypothesis import assume, given
+
+from encapverify import params
+from encapverify.check import check_params
+from encapverify.verdict import Verdict
+from tests.conftest import EXAMPLES
+from tests.strategies import parameter_texts
+
+mpmath.mp.dps = 50
+
+
+def M(x) -> mpmath.mpf:
+    return mpmath.mpf(str(x))
+
+
+def oracle(v: dict) -> dict[str, tuple[bool, mpmath.mpf]]:
+    """Each premise's truth and signed slack, straight from the paper's formulas (mpmath)."""
+    c = mpmath.cos(mpmath.pi * M(v["half_gap"]) / 180)
+    r_r, d = M(v["r_r"]), M(v["d_max"])
+
+    def thr(r_s):
+        return d + mpmath.sqrt(r_s**2 + r_r**2 - 2 * r_r * r_s * c)
+
+    r_s, beta_r = M(v["r_s"]), M(v["beta_r"])
+    out = {
+        "safety.influence.robot": M(v["beta_r"]) - thr(r_s),
+        "safety.influence.target": M(v["beta_g"]) - thr(M(v["r_gs"])),
+        "safety.influence.boundary": M(v["beta_e"]) - thr(M(v["r_es"])),
+        "deadlock.beta_r_lower": beta_r - (thr(r_s) + d),
+        "deadlock.beta_r_upper": r_s + r_r * c - beta_r,
+        "deadlock.d_max": (r_s + r_r * c - mpmath.sqrt(r_s**2 + r_r**2 - 2 * r_r * r_s * c)) / 2 - d,
+        "liveness.annulus.t1": M(v["r_encap"]) - (M(v["r_gs"]) + 2 * d),
+    }
+    res = {k: (m > 0, m) for k, m in out.items()}
+    res["liveness.annulus.t1"] = (out["liveness.annulus.t1"] >= 0, out["liveness.annulus.t1"])
+    X = 1 - (beta_r + r_r) ** 2 / (2 * M(v["r_encap"]) ** 2)
+    n_g = v["n_g"]
+    if n_g == 1:
+        res["liveness.capacity.t1"] = (True, mpmath.mpf(1))
+    elif X < -1:
+        res["liveness.capacity.t1"] = (False, mpmath.mpf(-1))
+    else:
+        n0 = 2 * mpmath.pi / mpmath.acos(X)
+        res["liveness.capacity.t1"] = (n0 >= n_g, n0 - n_g)
+    return res
+
+
+@given(parameter_texts())
+def test_verdicts_match_independent_computation(case) -> None:
+    text, values = case
+    truth = oracle(values)
+    assume(all(abs(m) > mpmath.mpf(10) ** -40 for _, m in truth.values()))
+    res = check_params(params.loads(text, "gen.toml"))
+    for cid, (ok, m) in truth.items():
+        c = res.by_id(cid)
+        assert c.verdict == (Verdict.HOLDS if ok else Verdict.VIOLATED), (cid, c, m)
+        if c.margin is not None and cid != "liveness.capacity.t1":
+            assert c.margin == pytest.approx(float(m), rel=1e-9, abs=1e-12), cid
+    sensors_ok = values["half_gap"] <= 60  # p >= 3 when symmetric
+    if "sensors =" in text:
+        assert (res.by_id("deadlock.sensor_count").verdict == Verdict.HOLDS) == sensors_ok
+
+
+@given(parameter_texts())
+def test_derived_values_match(case) -> None:
+    text, v = case
+    res = check_params(params.loads(text, "gen.toml"))
+    c = mpmath.cos(mpmath.pi * M(v["half_gap"]) / 180)
+    r_r, r_s, d = M(v["r_r"]), M(v["r_s"]), M(v["d_max"])
+    sq = mpmath.sqrt(r_s**2 + r_r**2 - 2 * r_r * r_s * c)
+    assert res.derived.d_max_bound == pytest.approx(float((r_s + r_r * c - sq) / 2), rel=1e-12, abs=1e-15)
+    assert res.derived.beta_r_min == pytest.approx(float(2 * d + sq), rel=1e-12)
+    assert res.derived.beta_r_max == pytest.approx(float(r_s + r_r * c), rel=1e-12)
+    rob = 1 / (d + sq) ** 2 - 1 / M(v["beta_r"]) ** 2 if d + sq < M(v["beta_r"]) else 0
+    assert res.derived.I_safe["robot"] == pytest.approx(float(rob), rel=1e-9, abs=1e-12)
+
+
+def test_reference_file_values() -> None:
+    res = check_params(params.load(EXAMPLES / "reference.toml"))
+    assert res.verdict == Verdict.HOLDS
+    d = res.derived.to_json()
+    assert d["I_safe"] == {"robot": 0.63203, "target": 0.36545, "boundary": 2.93534}
+    assert d["d_max_bound"] == 0.45116 and d["beta_r_min"] == 0.99963 and d["beta_r_max"] == 1.76194
+    assert d["n0"] == {"t1": 6.90815} and d["r_encap_min"] == {"t1": 2.14}
+    assert res.by_id("deadlock.d_max").to_json()["margin"] == 0.38116
+    # the annulus bound is a tie (2.14 = 2 + 2 * 0.07), and a tie on a non-strict bound holds
+    ann = res.by_id("liveness.annulus.t1")
+    assert ann.verdict == Verdict.HOLDS and ann.margin == 0 and "tie" in ann.method
+
+
+def _exact_bound(expr: mpmath.mpf, digits: int = 45) -> Decimal:
+    return Decimal(mpmath.nstr(expr, digits + 5, strip_zeros=False))
+
+
+def _ref_bounds() -> dict[str, mpmath.mpf]:
+    mpmath.mp.dps = 80
+    c = mpmath.cos(mpmath.pi / 8)
+    r_r, r_s, d = M("0.5"), M("1.3"), M("0.07")
+    sq = lambda rs: mpmath.sqrt(rs**2 + r_r**2 - 2 * r_r * rs * c)  # noqa: E731
+    out = {
+        "deadlock.d_max": ("d_max = 0.07 ", (r_s + r_r * c - sq(r_s)) / 2, "upper"),
+        "deadlock.beta_r_upper": ("beta = 1.38 ", r_s + r_r * c, "upper"),
+        "deadlock.beta_r_lower": ("beta = 1.38 ", 2 * d + sq(r_s), "lower"),
+        "safety.influence.robot": ("beta = 1.38 ", d + sq(r_s), "lower"),
+        "safety.influence.target": ("beta = 8.0 ", d + sq(M(2)), "lower"),
+        "safety.influence.boundary": ("beta = 2.0 ", d + sq(M(1)), "lower"),
+    }
+    mpmath.mp.dps = 50
+    return out
+
+
+@pytest.mark.parametrize("cid", list(_ref_bounds()))
+@pytest.mark.parametrize("side", ["inside", "outside"])
+def test_strict_bounds_at_1e_30(reference_text: str, cid: str, side: str) -> None:
+    key, bound, kind = _ref_bounds()[cid]
+    mpmath.mp.dps = 80
+    eps = mpmath.mpf(10) ** -30
+    inside = (bound - eps) if kind == "upper" else (bound + eps)
+    outside = (bound + eps) if kind == "upper" else (bound - eps)
+    value = mpmath.nstr(inside if side == "inside" else outside, 60)
+    mpmath.mp.dps = 50
+    name = key.split(" = ")[0]
+    text = reference_text.replace(key, f"{name} = {value} ", 1)
+    res = check_params(params.loads(text, "edge.toml"))
+    want = Verdict.HOLDS if side == "inside" else Verdict.VIOLATED
+    assert res.by_id(cid).verdict == want, res.by_id(cid)
+
+
+@pytest.mark.parametrize("r_encap,verdict", [("1.88", Verdict.HOLDS), ("1.879999999999999999999999999999", Verdict.VIOLATED),
+                                             ("1.880000000000000000000000000001", Verdict.HOLDS)])
+def test_capacity_tie_holds(reference_text: str, r_encap: str, verdict: Verdict) -> None:
+    # n_g = 6: cos(2 pi / 6) = 1/2 = 1 - L^2 / (2 R^2) exactly when R = L = beta_r + r_r = 1.88
+    text = reference_text.replace("r_encap = 2.14", f"r_encap = {r_encap}")
+    assert check_params(params.loads(text, "tie.toml")).by_id("liveness.capacity.t1").verdict == verdict
+
+
+def test_annulus_just_below(reference_text: str) -> None:
+    text = reference_text.replace("r_encap = 2.14", "r_encap = 2.139999999999999999999999999999")
+    assert check_params(params.loads(text, "a.toml")).by_id("liveness.annulus.t1").verdict == Verdict.VIOLATED
+
+
+P3_TIE = """
+[robot]
+radius = 0.3
+sensors = 3
+d_max = {d_max}
+r_safe = 0.8
+beta = {beta}
+[swarm]
+count = 3
+[environment]
+shape = "disk"
+radius = 30
+r_safe = 0.5
+beta = 2.0
+[[targets]]
+center = [0, 0]
+radius = 1.0
+r_safe = 1.5
+r_encap = 4.0
+beta = 8.0
+required = 2
+"""
+
+
+def test_strict_ties_at_p3_are_violated() -> None:
+    # p = 3: cos(pi/3) = 1/2 and sqrt(0.8^2 + 0.3^2 - 0.3 * 0.8) = 0.7, so every bound is rational
+    res = check_params(params.loads(P3_TIE.format(d_max="0.125", beta="0.95"), "p3.toml"))
+    for cid in ("deadlock.d_max", "deadlock.beta_r_upper"):
+        c = res.by_id(cid)
+        assert c.verdict == Verdict.VIOLATED and c.margin == 0 and "tie" in c.method, c
+    res = check_params(params.loads(P3_TIE.format(d_max="0.1", beta="0.9"), "p3.toml"))
+    c = res.by_id("deadlock.beta_r_lower")  # 2 * 0.1 + 0.7 = 0.9
+    assert c.verdict == Verdict.VIOLATED and "tie" in c.method
+
+
+def test_repair_message_names_the_bound(reference_text: str) -> None:
+    text = reference_text.replace("d_max = 0.07", "d_max = 0.5").replace("r_encap = 2.14", "r_encap = 3.0")
+    c = check_params(params.loads(text, "r.toml")).by_id("deadlock.d_max")
+    assert c.verdict == Verdict.VIOLATED
+    assert c.repair.startswith("d_max = 0.5 must be < 0.45116")
+    assert "Eq. 17, p = 8, r_r = 0.5, r_r^safe = 1.3" in c.repair
+    assert c.to_json()["margin"] == pytest.approx(0.45116 - 0.5, abs=1e-5)
+
+
+def _declared(path) -> list[str]:
+    for line in path.read_text().splitlines():
+        if line.startswith("# violates:"):
+            return line.split(":", 1)[1].split()
+    raise AssertionError(f"{path} does not declare what it violates")
+
+
+@pytest.mark.parametrize("path", sorted((EXAMPLES / "broken").glob("*.toml")), ids=lambda p: p.stem)
+def test_broken_examples_violate_exactly_what_they_declare(path) -> None:
+    res = check_params(params.load(path))
+    got = sorted(c.id for c in res.checks if c.verdict != Verdict.HOLDS)
+    assert got == sorted(_declared(path))
+    for c in res.checks:
+        if c.verdict == Verdict.VIOLATED:
+            assert c.repair, c.id
+
+
+@pytest.mark.parametrize("name", ["reference", "asymmetric", "three-targets"])
+def test_good_examples_hold(name: str) -> None:
+    res = check_params(params.load(EXAMPLES / f"{name}.toml"))
+    assert res.verdict == Verdict.HOLDS, [c for c in res.checks if c.verdict != Verdict.HOLDS]
+
+
+def test_placement_witness_is_valid() -> None:
+    p = params.load(EXAMPLES / "three-targets.toml")
+    c = check_params(p).by_id("deadlock.placement")
+    pts = c.witness
+    s = p.robot.beta + p.robot.radius
+    assert len(pts) >= p.swarm.count
+    for i in range(len(pts)):
+        for j in range(i + 1, len(pts)):
+            assert (pts[i][0] - pts[j][0]) ** 2 + (pts[i][1] - pts[j][1]) ** 2 >= s * s
