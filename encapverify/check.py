@@ -160,6 +160,13 @@ def bound_text(tree: Tree, env: dict[str, Value], direction: str, digits: int = 
     return text
 
 
+def safe_note(text: str) -> str:
+    """``"; 0.45115 holds"`` when the rounded bound needs it, else ``""``."""
+    if " (" not in text:
+        return ""
+    return "; " + text.split(" (", 1)[1].rstrip(")")
+
+
 def bound_value(text: str) -> str:
     """The rounded number of a :func:`bound_text`, without the feasible-side note."""
     return text.split(" ", 1)[0]
@@ -355,8 +362,8 @@ class _Context:
                 return (f"{where}beta_{sym} = {fmt(beta)} does not exceed the Eq. 10 threshold distance {bound_value(bt)}: I_{sym}^safe = 0, so avoidance never triggers")
 
             def repair(beta: Fraction = beta, bt: str = bt, where: str = where, r_s: Fraction = r_s) -> str:
-                return (f"{where}beta_{sym} = {fmt(beta)} must be > {bt} (Lemma V.2 (1) with Eq. 10, {p_text(self.p)}, r_r = {fmt(self.robot.radius)}, "
-                        f"r_{sym}^safe = {fmt(r_s)}, d_max = {fmt(self.robot.d_max)}), or lower d_max or r_{sym}^safe")
+                return (f"{where}beta_{sym} = {fmt(beta)} must be > {bound_value(bt)} (Lemma V.2 (1) with Eq. 10, {p_text(self.p)}, r_r = {fmt(self.robot.radius)}, "
+                        f"r_{sym}^safe = {fmt(r_s)}, d_max = {fmt(self.robot.d_max)}{safe_note(bt)}), or lower d_max or r_{sym}^safe")
 
             res = self.decide(cid, tree, "<", ("sym", "beta_s"), env, message, repair,
                               [("beta", fmt(beta)), ("threshold_distance", bound_value(bt))])
@@ -408,7 +415,7 @@ class _Context:
         return self.decide(
             "deadlock.beta_r_lower", tree, "<", ("sym", "beta_r"), env,
             lambda ok: f"B_r^-1(I_r^safe) + d_max = 2 d_max + sqrt(r_r^safe^2 + r_r^2 - 2 r_r r_r^safe cos) = {bound_value(bt)} {'<' if ok else '>='} beta_r = {fmt(r.beta)}",
-            lambda: f"beta_r = {fmt(r.beta)} must be > {bt} (Lemma V.3 (2) with Eq. 10, {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)}, d_max = {fmt(r.d_max)}), or lower d_max",
+            lambda: f"beta_r = {fmt(r.beta)} must be > {bound_value(bt)} (Lemma V.3 (2) with Eq. 10, {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)}, d_max = {fmt(r.d_max)}{safe_note(bt)}), or lower d_max",
             [("beta_r", fmt(r.beta)), ("beta_r_min", bound_value(bt))])
 
     def beta_r_upper(self) -> CheckResult:
@@ -419,7 +426,7 @@ class _Context:
         return self.decide(
             "deadlock.beta_r_upper", ("sym", "beta_r"), "<", tree, env,
             lambda ok: f"beta_r = {fmt(r.beta)} {'<' if ok else '>='} r_r^safe + r_r cos = {bound_value(bt)}",
-            lambda: f"beta_r = {fmt(r.beta)} must be < {bt} (Lemma V.3 (2), {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)}), or raise r_r^safe or p",
+            lambda: f"beta_r = {fmt(r.beta)} must be < {bound_value(bt)} (Lemma V.3 (2), {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)}{safe_note(bt)}), or raise r_r^safe or p",
             [("beta_r", fmt(r.beta)), ("beta_r_max", bound_value(bt))])
 
     def d_max(self) -> CheckResult:
@@ -430,8 +437,16 @@ class _Context:
         return self.decide(
             "deadlock.d_max", ("sym", "d_max"), "<", tree, env,
             lambda ok: f"d_max = {fmt(r.d_max)} {'<' if ok else '>='} {bound_value(bt)} (Eq. 17)",
-            lambda: f"d_max = {fmt(r.d_max)} must be < {bt} (Eq. 17, {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)})",
+            lambda: self._d_max_repair(bt),
             [("d_max", fmt(r.d_max)), ("d_max_bound", bound_value(bt))])
+
+    def _d_max_repair(self, bt: str) -> str:
+        r = self.robot
+        text = (f"d_max = {fmt(r.d_max)} must be < {bound_value(bt)} (Eq. 17, {p_text(self.p)}, r_r = {fmt(r.radius)}, "
+                f"r_r^safe = {fmt(r.r_safe)}{safe_note(bt)})")
+        if bound_value(bt).startswith("-") or bound_value(bt) == "0":
+            text += "; the bound is not positive, so no step size works: raise p or r_r^safe"
+        return text
 
     def sensor_count(self) -> CheckResult:
         p = self.robot.p
@@ -476,7 +491,7 @@ class _Context:
         return self.decide(
             cid, tree, "<=", ("sym", "R"), env,
             lambda ok: f"r_g^encap = {fmt(t.r_encap)} {'>=' if ok else '<'} r_g^safe + 2 d_max = {bound_value(bt)}",
-            lambda: f"target {t.name}: r_encap = {fmt(t.r_encap)} must be >= {bt} = r_g^safe + 2 d_max (Lemma V.5 (2)), or lower d_max",
+            lambda: f"target {t.name}: r_encap = {fmt(t.r_encap)} must be >= {bound_value(bt)} = r_g^safe + 2 d_max (Lemma V.5 (2){safe_note(bt)}), or lower d_max",
             [("r_encap", fmt(t.r_encap)), ("r_encap_min", bound_value(bt))])
 
     # -- derived values ---------------------------------------------------------------

@@ -1,0 +1,165 @@
+"""The command line, run in-process: exit codes, formats, messages, golden output."""
+
+from __future__ import annotations
+
+import io
+import json
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import mpmath
+import pytest
+
+from encapverify.cli import main
+from tests.conftest import EXAMPLES, ROOT
+
+GOLDEN = Path(__file__).parent / "golden"
+
+
+def run(*argv: str) -> tuple[int, str, str]:
+    out, err = io.StringIO(), io.StringIO()
+    code = main(list(argv), out=out, err=err)
+    return code, out.getvalue(), err.getvalue()
+
+
+def test_check_reference_text() -> None:
+    code, out, _ = run("check", str(EXAMPLES / "reference.toml"))
+    assert code == 0
+    assert "reference.toml: holds" in out
+    for cid in ("deadlock.d_max", "liveness.capacity.t1", "safety.influence.boundary"):
+        assert cid in out
+
+
+def test_check_json_schema() -> None:
+    code, out, _ = run("check", str(EXAMPLES / "reference.toml"), "--format", "json")
+    assert code == 0
+    data = json.loads(out)
+    f = data["files"][0]
+    assert f["verdict"] == "holds"
+    ids = [c["id"] for c in f["checks"]]
+    assert len(ids) == len(set(ids)) == 17
+    for c in f["checks"]:
+        assert set(c) >= {"id", "paper", "verdict", "margin", "message"}
+    assert set(f["derived"]) >= {"I_safe", "d_max_bound", "beta_r_min", "beta_r_max", "n0", "r_encap_min"}
+
+
+def test_check_violated_exit_1_and_repair() -> None:
+    code, out, _ = run("check", str(EXAMPLES / "broken" / "liveness-capacity.toml"))
+    assert code == 1
+    assert "What to change" in out and "required = 7 must be <= 6" in out
+
+
+def test_directory_and_glob() -> None:
+    code, out, _ = run("check", str(EXAMPLES / "broken"), "--format", "json")
+    data = json.loads(out)
+    assert code == 1 and len(data["files"]) == len(list((EXAMPLES / "broken").glob("*.toml")))
+    code, out, _ = run("check", str(EXAMPLES / "*.toml"), "--format", "json")
+    assert code == 0 and len(json.loads(out)["files"]) == 3
+    code, _, err = run("check", str(EXAMPLES / "*.nothing"), "--format", "json")
+    assert code == 2 and "pattern matches no files" in err
+
+
+def test_junit() -> None:
+    code, out, _ = run("check", str(EXAMPLES / "reference.toml"), str(EXAMPLES / "broken" / "liveness-annulus.toml"), "--format", "junit")
+    assert code == 1
+    root = ET.fromstring(out)
+    suites = root.findall("testsuite")
+    assert len(suites) == 2
+    assert len(suites[0].findall("testcase")) == 17
+    failures = [tc.get("name") for tc in root.iter("testcase") if tc.find("failure") is not None]
+    assert failures == ["liveness.annulus.t1"]
+
+
+def test_github_annotations() -> None:
+    path = str(EXAMPLES / "broken" / "deadlock-beta-r-upper.toml")
+    code, out, _ = run("check", path, "--format", "github")
+    assert code == 1
+    errors = [line for line in out.splitlines() if line.startswith("::error ")]
+    assert len(errors) == 1
+    assert f"file={path}" in errors[0] and "deadlock.beta_r_upper" in errors[0]
+    assert "beta_r = 1.8 must be < 1.76194 (Lemma V.3 (2), p = 8, r_r = 0.5, r_r^safe = 1.3; 1.76193 holds)" in errors[0]
+
+
+BAD_CASES = [
+    ("d_max = 0.07", "d_max = -1", "robot.d_max: is -1; it must be > 0"),
+    ("[noise]", "[noize]", "unknown key 'noize' (did you mean 'noise'?)"),
+    ("d_max = 0.07", "d_max = 0.07 0.08", "TOML syntax error"),
+]
+
+
+@pytest.mark.parametrize("old,new,fragment", BAD_CASES)
+def test_bad_input_exit_2_no_traceback(tmp_path, reference_text: str, old: str, new: str, fragment: str) -> None:
+    f = tmp_path / "bad.toml"
+    f.write_text(reference_text.replace(old, new, 1))
+    for fmt in ("text", "json", "github", "junit"):
+        code, out, err = run("check", str(f), "--format", fmt)
+        assert code == 2
+        assert "Traceback" not in out + err
+        assert fragment in out + err
+        assert str(f) in out + err
+
+
+def test_bad_input_wins_over_violation(tmp_path) -> None:
+    f = tmp_path / "bad.toml"
+    f.write_text("[robot]\nradius = 0\n")
+    code, out, _ = run("check", str(f), str(EXAMPLES / "broken" / "liveness-annulus.toml"), "--format", "json")
+    assert code == 2
+    data = json.loads(out)
+    assert data["files"][0]["verdict"] == "error" and "robot.radius" in data["files"][0]["error"]
+
+
+def test_missing_file_and_bad_flag() -> None:
+    code, out, err = run("check", "no/such/file.toml")
+    assert code == 2 and "no such file" in out + err
+    code, _, _ = run("check", str(EXAMPLES / "reference.toml"), "--timeout", "-1")
+    assert code == 2
+
+
+def test_unknown_exit_3_when_the_solver_runs_out_of_time(tmp_path, reference_text: str) -> None:
+    # beta_r 1e-200 below r_r^safe + r_r cos(pi/8): beyond 512-bit intervals, so z3 decides it
+    mpmath.mp.dps = 300
+    bound = mpmath.mpf("1.3") + mpmath.mpf("0.5") * mpmath.cos(mpmath.pi / 8)
+    value = mpmath.nstr(bound - mpmath.mpf(10) ** -200, 260)
+    mpmath.mp.dps = 50
+    f = tmp_path / "near.toml"
+    f.write_text(reference_text.replace("beta = 1.38", f"beta = {value}").replace("r_encap = 2.14", "r_encap = 3.0"))
+
+    def upper(argv: list[str]) -> tuple[int, dict]:
+        code, out, _ = run("check", str(f), "--format", "json", *argv)
+        checks = json.loads(out)["files"][0]["checks"]
+        return code, [c for c in checks if c["id"] == "deadlock.beta_r_upper"][0]
+
+    code, c = upper(["--timeout", "0.000001"])
+    assert c["verdict"] == "unknown" and code == 3
+    code, c = upper([])
+    assert c["verdict"] == "holds" and c["method"].startswith("z3") and code == 0
+
+
+def test_python_dash_m(tmp_path) -> None:
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "encapverify", "check", str(EXAMPLES / "reference.toml"), "--format", "json"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode == 0 and json.loads(r.stdout)["files"][0]["verdict"] == "holds"
+
+
+GOLDEN_FILES = sorted([*EXAMPLES.glob("*.toml"), *(EXAMPLES / "broken").glob("*.toml")])
+
+
+@pytest.mark.parametrize("path", GOLDEN_FILES, ids=lambda p: p.stem)
+def test_golden_json(path: Path, update_golden: bool) -> None:
+    rel = path.relative_to(ROOT)
+    import os
+
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        code, out, _ = run("check", str(rel), "--format", "json")
+    finally:
+        os.chdir(cwd)
+    golden = GOLDEN / f"{path.stem}.json"
+    if update_golden or not golden.exists():
+        golden.write_text(out)
+    assert out == golden.read_text(), f"{golden} is stale; rerun pytest with --update-golden after checking the change"
+    assert code == (0 if "broken" not in str(rel) else 1)
