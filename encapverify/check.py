@@ -176,6 +176,13 @@ def _fl(tree: Tree, env: dict[str, Value]) -> float:
     return exact.evaluate_float(tree, env)
 
 
+def cos_text(params: Params) -> str:
+    """``cos(pi/8)``, or ``cos(40 deg)`` (half the largest gap) for asymmetric sensors."""
+    if params.robot.symmetric:
+        return f"cos(pi/{params.robot.p})"
+    return f"cos({fmt(params.robot.half_max_gap_deg())} deg)"
+
+
 def p_text(params: Params) -> str:
     if params.robot.symmetric:
         return f"p = {params.robot.p}"
@@ -357,7 +364,7 @@ class _Context:
 
             def message(ok: bool, beta: Fraction = beta, bt: str = bt, where: str = where, r_s: Fraction = r_s) -> str:
                 if ok:
-                    return (f"{where}beta_{sym} = {fmt(beta)} > B_{sym}^-1(I_{sym}^safe) = d_max + sqrt(r_{sym}^safe^2 + r_r^2 - 2 r_r r_{sym}^safe cos) = {bound_value(bt)} "
+                    return (f"{where}beta_{sym} = {fmt(beta)} > B_{sym}^-1(I_{sym}^safe) = d_max + sqrt(r_{sym}^safe^2 + r_r^2 - 2 r_r r_{sym}^safe {cos_text(self.p)}) = {bound_value(bt)} "
                             f"(Eq. 10, {p_text(self.p)}, r_{sym}^safe = {fmt(r_s)})")
                 return (f"{where}beta_{sym} = {fmt(beta)} does not exceed the Eq. 10 threshold distance {bound_value(bt)}: I_{sym}^safe = 0, so avoidance never triggers")
 
@@ -414,7 +421,7 @@ class _Context:
         bt = bound_text(tree, env, "lower")
         return self.decide(
             "deadlock.beta_r_lower", tree, "<", ("sym", "beta_r"), env,
-            lambda ok: f"B_r^-1(I_r^safe) + d_max = 2 d_max + sqrt(r_r^safe^2 + r_r^2 - 2 r_r r_r^safe cos) = {bound_value(bt)} {'<' if ok else '>='} beta_r = {fmt(r.beta)}",
+            lambda ok: f"B_r^-1(I_r^safe) + d_max = 2 d_max + sqrt(r_r^safe^2 + r_r^2 - 2 r_r r_r^safe {cos_text(self.p)}) = {bound_value(bt)} {'<' if ok else '>='} beta_r = {fmt(r.beta)}",
             lambda: f"beta_r = {fmt(r.beta)} must be > {bound_value(bt)} (Lemma V.3 (2) with Eq. 10, {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)}, d_max = {fmt(r.d_max)}{safe_note(bt)}), or lower d_max",
             [("beta_r", fmt(r.beta)), ("beta_r_min", bound_value(bt))])
 
@@ -425,7 +432,7 @@ class _Context:
         bt = bound_text(tree, env, "upper")
         return self.decide(
             "deadlock.beta_r_upper", ("sym", "beta_r"), "<", tree, env,
-            lambda ok: f"beta_r = {fmt(r.beta)} {'<' if ok else '>='} r_r^safe + r_r cos = {bound_value(bt)}",
+            lambda ok: f"beta_r = {fmt(r.beta)} {'<' if ok else '>='} r_r^safe + r_r {cos_text(self.p)} = {bound_value(bt)}",
             lambda: f"beta_r = {fmt(r.beta)} must be < {bound_value(bt)} (Lemma V.3 (2), {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)}{safe_note(bt)}), or raise r_r^safe or p",
             [("beta_r", fmt(r.beta)), ("beta_r_max", bound_value(bt))])
 

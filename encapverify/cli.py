@@ -34,6 +34,7 @@ EPILOG = """exit status:
   1  some check is violated, or a counterexample was found or replayed
   2  bad input: missing file, TOML syntax, unknown or mistyped key, out-of-range value
   3  some check is unknown (solver time limit) and none violated
+  70 internal error (a bug in encapverify; please report it)
 """
 
 
@@ -77,3 +78,7 @@ def main(argv: list[str] | None = None, out: TextIO | None = None, err: TextIO |
     except KeyboardInterrupt:
         print("encapverify: interrupted", file=err)
         return 130
+    except Exception as exc:  # a bug: say so in one line rather than with a traceback
+        print(f"encapverify {args.command}: internal error ({type(exc).__name__}: {exc}); "
+              "please report it with the input that caused it", file=err)
+        return 70
