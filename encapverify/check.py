@@ -221,7 +221,7 @@ class _Context:
         self.p = params
         self.timeout = timeout
         self.robot = params.robot
-        self._mono: dict[str, Any] = {}
+        self._mono: dict[tuple[SignalLaw, Fraction], Any] = {}
 
     # -- helpers -----------------------------------------------------------------------
 
@@ -542,26 +542,24 @@ class _Context:
         from encapverify import signals
 
         p, r = self.p, self.robot
-        I: dict[str, float | None] = {}
+        i_safe: dict[str, float | None] = {}
         It: dict[str, float | None] = {}
-        hg = float(half_gap(p))
         for kind in ("robot", "boundary"):
             r_s, beta, law = self.source(kind)
             x = _fl(FORMULAS["threshold_distance"], env_for(p, r_s))
-            I[kind] = _law_value(signals, kind, law, beta, x)
+            i_safe[kind] = _law_value(signals, kind, law, beta, x)
         for t in p.targets:
             x = _fl(FORMULAS["threshold_distance"], env_for(p, t.r_safe))
             It[t.name] = _law_value(signals, "target", t.signal, t.beta, x)
-        I["target"] = It[p.targets[0].name]
+        i_safe["target"] = It[p.targets[0].name]
         env = env_for(p, r.r_safe)
-        del hg
         n0 = {t.name: self.n0(t) for t in p.targets}
         rmin: dict[str, float] = {}
         for t in p.targets:
             ann = _fl(FORMULAS["annulus_min"], env_for(p, t.r_safe))
             cap = 0.0 if t.required == 1 else float(r.beta + r.radius) / (2 * math.sin(math.pi / t.required))
             rmin[t.name] = max(ann, cap)
-        return Derived(I, It, _fl(FORMULAS["d_max_bound"], env), _fl(FORMULAS["beta_r_lower"], env),
+        return Derived(i_safe, It, _fl(FORMULAS["d_max_bound"], env), _fl(FORMULAS["beta_r_lower"], env),
                        _fl(FORMULAS["beta_r_upper"], env), n0, rmin)
 
 

@@ -518,7 +518,7 @@ class _Validator:
 
     def controller(self, value: Any) -> Controller:
         tab = self.table(value, "controller", tuple(CONTROLLER_KEYS))
-        out = []
+        out: list[tuple[str, Any]] = []
         for k, v in tab.items():
             spec = CONTROLLER_KEYS[k]
             if spec is Fraction:

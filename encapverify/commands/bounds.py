@@ -28,7 +28,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         outdir.mkdir(parents=True, exist_ok=True)
         written = [str(p) for p in plots.design_plots(prm, outdir)]
     if args.format == "json":
-        payload = {"path": prm.path, "quantities": [q.to_json() for q in qs]}
+        payload: dict[str, object] = {"path": prm.path, "quantities": [q.to_json() for q in qs]}
         if written:
             payload["plots"] = written
         out.write(json.dumps(payload, indent=2) + "\n")

@@ -75,7 +75,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             suggestions[path] = _suggest(prm)
 
     if args.format == "json":
-        payload = {"files": [r.to_json() for r in results]}
+        payload: dict[str, object] = {"files": [r.to_json() for r in results]}
         if args.suggest:
             payload["suggestions"] = suggestions
         out.write(json.dumps(payload, indent=2) + "\n")
