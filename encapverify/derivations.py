@@ -991,20 +991,20 @@ def render_text(ds: Sequence[Derivation]) -> str:
     return "\n".join(lines) + "\n"
 
 
+_TEX_SPECIAL = {"_": r"\_", "^": r"\^{}", "&": r"\&", "%": r"\%", "#": r"\#", "{": r"\{", "}": r"\}",
+                "$": r"\$", "~": r"\~{}", "\\": r"\textbackslash{}"}
+
+
 def _tex_escape(s: str) -> str:
-    out = s
-    for ch, rep in (("\\", r"\textbackslash{}"), ("_", r"\_"), ("^", r"\^{}"), ("&", r"\&"), ("%", r"\%"),
-                    ("#", r"\#"), ("{", r"\{"), ("}", r"\}"), ("$", r"\$")):
-        if ch == "\\":
-            continue
-        out = out.replace(ch, rep)
-    return out
+    """Plain text made safe for LaTeX text mode."""
+    return "".join(_TEX_SPECIAL.get(ch, ch) for ch in s)
 
 
 def render_latex(ds: Sequence[Derivation]) -> str:
     """A LaTeX document with every derivation, its steps as formulas, and the notes on the paper."""
     parts = [
         r"\documentclass{article}",
+        r"\usepackage[T1]{fontenc}",
         r"\usepackage{amsmath,amssymb}",
         r"\usepackage[margin=2cm]{geometry}",
         r"\begin{document}",
@@ -1097,25 +1097,32 @@ def tree_from_sympy(expr: Any) -> tuple:
     raise ValueError(f"{e} ({type(e).__name__}) has no form in the formula cache")
 
 
-def sympy_from_tree(tree: tuple) -> Any:
-    """Convert a cache tree back to sympy, with the derivations' symbols (and their assumptions)."""
+def sympy_from_tree(tree: tuple, values: Mapping[str, Any] | None = None) -> Any:
+    """Convert a cache tree back to sympy, with the derivations' symbols (and their assumptions).
+
+    ``values`` maps symbol names to what replaces them (numbers, sympy expressions), matched by
+    name, so callers need not rebuild the symbols with the same assumptions.
+    """
     tag = tree[0]
     if tag == "sym":
+        if values is not None and tree[1] in values:
+            return sp.sympify(values[tree[1]])
         return SYMBOLS[tree[1]] if tree[1] in SYMBOLS else sp.Symbol(tree[1])
     if tag == "rat":
         return sp.Rational(tree[1], tree[2])
     if tag == "pi":
         return sp.pi
+    kids = [sympy_from_tree(kid, values) for kid in tree[1:] if isinstance(kid, tuple)]
     if tag == "add":
-        return sp.Add(*(sympy_from_tree(t) for t in tree[1:]))
+        return sp.Add(*kids)
     if tag == "mul":
-        return sp.Mul(*(sympy_from_tree(t) for t in tree[1:]))
+        return sp.Mul(*kids)
     if tag == "pow":
-        return sp.Pow(sympy_from_tree(tree[1]), sp.Integer(tree[2]))
+        return sp.Pow(kids[0], sp.Integer(tree[2]))
     if tag == "sqrt":
-        return sp.sqrt(sympy_from_tree(tree[1]))
+        return sp.sqrt(kids[0])
     if tag == "acos":
-        return sp.acos(sympy_from_tree(tree[1]))
+        return sp.acos(kids[0])
     raise ValueError(f"unknown tree node {tag!r}")
 
 
