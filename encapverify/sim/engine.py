@@ -1,0 +1,284 @@
+"""Running episodes: random streams, safe placement, schedules, batches. Sec. VI, Lemma V.2 (2).
+
+Episode ``k`` of seed ``S`` draws everything from ``SeedSequence(S, spawn_key=(k,))``, the
+stream ``SeedSequence(S).spawn`` gives its ``k``-th child, so an episode is the same whatever
+batch, worker or episode count it runs in.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from encapverify.errors import ParamError, UsageError
+from encapverify.params import Params
+from encapverify.sim import numpy_path as NP
+from encapverify.sim.result import KINDS, EpisodeResult, SimResult, Trace, Violation
+from encapverify.sim.setup import TWO_PI, Setup, build, needs_numpy
+
+CHUNK = 64
+BATCH = 128
+PLACEMENT_TRIES = 2000
+
+
+def episode_streams(seed: int, k: int) -> dict[str, np.random.Generator]:
+    """Independent generators of episode ``k``: placement, schedule, heading, tie, noise."""
+    ss = np.random.SeedSequence(seed, spawn_key=(k,))
+    names = ("placement", "schedule", "theta", "tie", "argmax", "noise")
+    return {nm: np.random.Generator(np.random.PCG64(child)) for nm, child in zip(names, ss.spawn(len(names)), strict=True)}
+
+
+def place(setup: Setup, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Random initial state: every robot ``r_s^safe`` from every source. Lemma V.2 (2)."""
+    n = setup.n
+    x0, y0, x1, y1 = setup.bbox
+    rs, re = setup.r_safe_robot, setup.env_r_safe
+    cell = max(rs, 1e-9)
+    grid: dict[tuple[int, int], list[int]] = {}
+    pts = np.zeros((n, 2))
+    placed = 0
+    tries = 0
+    limit = PLACEMENT_TRIES * n + 10_000
+    while placed < n:
+        batch = rng.random((64, 2))
+        cx = x0 + re + batch[:, 0] * max(x1 - x0 - 2 * re, 0.0)
+        cy = y0 + re + batch[:, 1] * max(y1 - y0 - 2 * re, 0.0)
+        ok = NP.boundary_clearance(setup, cx, cy) >= re
+        if setup.m:
+            dx = cx[:, None] - setup.target_center[None, :, 0]
+            dy = cy[:, None] - setup.target_center[None, :, 1]
+            ok &= np.all(np.sqrt(dx * dx + dy * dy) >= setup.target_r_safe[None, :], axis=1)
+        for q in range(batch.shape[0]):
+            tries += 1
+            if tries > limit:
+                raise ParamError(setup.params.path, "swarm.count",
+                                 f"cannot place {n} robots at random with every clearance r_safe "
+                                 f"(placed {placed} in {limit} tries); use fewer robots, a larger environment, or swarm.initial")
+            if not ok[q]:
+                continue
+            gx, gy = int(math.floor(cx[q] / cell)), int(math.floor(cy[q] / cell))
+            clash = False
+            for ax in (gx - 1, gx, gx + 1):
+                for ay in (gy - 1, gy, gy + 1):
+                    for j in grid.get((ax, ay), ()):
+                        ddx, ddy = pts[j, 0] - cx[q], pts[j, 1] - cy[q]
+                        if ddx * ddx + ddy * ddy < rs * rs:
+                            clash = True
+                            break
+                    if clash:
+                        break
+                if clash:
+                    break
+            if clash:
+                continue
+            pts[placed] = (cx[q], cy[q])
+            grid.setdefault((gx, gy), []).append(placed)
+            placed += 1
+            if placed == n:
+                break
+    headings = rng.random(n) * TWO_PI
+    return pts, headings
+
+
+def initial_state(setup: Setup, streams: dict[str, np.random.Generator], initial: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Positions, headings, update periods and start offsets of one episode. Sec. VI."""
+    params = setup.params
+    if initial is None and params.swarm.initial is not None:
+        initial = np.array([[float(v) for v in row] for row in params.swarm.initial])
+    if initial is not None:
+        initial = np.asarray(initial, dtype=float)
+        if initial.shape != (setup.n, 3):
+            raise UsageError(f"initial state must have shape ({setup.n}, 3) as [x, y, heading_deg] rows, got {initial.shape}")
+        pos = initial[:, :2].copy()
+        gam = np.array([math.radians(h) % TWO_PI for h in initial[:, 2]])
+        gam = np.where(gam >= TWO_PI, gam - TWO_PI, gam)
+    else:
+        pos, gam = place(setup, streams["placement"])
+    sch = streams["schedule"]
+    periods = np.array(params.simulation.update_period, dtype=np.int64)
+    offsets = np.array(params.simulation.start_offset, dtype=np.int64)
+    period = periods[sch.integers(0, len(periods), setup.n)]
+    offset = offsets[sch.integers(0, len(offsets), setup.n)]
+    return pos, gam, period, offset
+
+
+def truncated_normal(u: np.ndarray, sigma: float, bound: float) -> np.ndarray:
+    """Normal ``N(0, sigma^2)`` truncated to ``[-bound, bound]`` from uniforms, by inverse CDF. Eq. 3."""
+    from scipy.special import ndtr, ndtri
+
+    if sigma <= 0 or bound <= 0:
+        return np.zeros(u.shape)
+    a = ndtr(-bound / sigma)
+    b = ndtr(bound / sigma)
+    return np.clip(sigma * ndtri(a + u * (b - a)), -bound, bound)
+
+
+def noise_chunk(setup: Setup, rng: np.random.Generator, steps: int) -> np.ndarray:
+    """Multipliers ``1 - n_s^k`` for ``steps`` steps: (steps, n, p, 3) for robot, target, boundary. Eq. 3."""
+    n, p = setup.n, setup.p
+    shape = {"per_sensor": (steps, n, p, 3), "per_robot": (steps, n, 1, 3), "per_swarm": (steps, 1, 1, 3)}[setup.noise_mode]
+    u = rng.random(shape)
+    nz = np.empty(shape)
+    nz[..., 0] = truncated_normal(u[..., 0], setup.noise_level, setup.noise_trunc)
+    nz[..., 1:] = truncated_normal(u[..., 1:], setup.noise_level, setup.noise_trunc_static)
+    return np.broadcast_to(1.0 - nz, (steps, n, p, 3))
+
+
+@dataclass
+class _Batch:
+    setup: Setup
+    episodes: list[int]
+    streams: list[dict[str, np.random.Generator]]
+    state: NP.State
+    margins: np.ndarray
+    positions: np.ndarray | None
+    headings: np.ndarray | None
+
+
+def choose_kernel(setup: Setup, kernel: str | None) -> str:
+    """``numba`` when available and every law has a compiled form, else ``numpy``."""
+    want = kernel or setup.options["kernel"]
+    if want == "numpy":
+        return "numpy"
+    if needs_numpy(setup):
+        if want == "numba":
+            raise UsageError("the compiled kernel has no form for law = \"expression\"; use kernel = \"numpy\"")
+        return "numpy"
+    try:
+        from encapverify.sim import kernel as _k  # noqa: F401
+    except ImportError:
+        if want == "numba":
+            raise UsageError("numba is not installed; use kernel = \"numpy\"") from None
+        return "numpy"
+    return "numba"
+
+
+def run_batch(setup: Setup, episodes: Sequence[int], steps: int, seed: int, *, initial: np.ndarray | None = None,
+              trace: bool = False, kernel: str = "numpy", progress: Callable[[int], None] | None = None) -> tuple[list[EpisodeResult], Trace | None]:
+    """Simulate ``episodes`` of one parameter set together (vectorised over episodes)."""
+    streams = [episode_streams(seed, k) for k in episodes]
+    E, n = len(episodes), setup.n
+    inits = [initial_state(setup, s, initial) for s in streams]
+    pos = np.stack([a[0] for a in inits])
+    gam = np.stack([a[1] for a in inits])
+    st = NP.new_state(setup, pos, gam, np.stack([a[2] for a in inits]), np.stack([a[3] for a in inits]))
+    margins = np.full((E, steps + 1, 3), np.inf)
+    positions = np.zeros((E, steps + 1, n, 2)) if trace else None
+    headings = np.zeros((E, steps + 1, n)) if trace else None
+    if positions is not None and headings is not None:
+        positions[:, 0] = st.pos
+        headings[:, 0] = st.gam
+    margins[:, 0] = NP.observe(setup, st, 0)
+    runner = None
+    if kernel == "numba":
+        from encapverify.sim import kernel as K
+
+        runner = K.Runner(setup, st)
+    t = 0
+    noise = setup.noise_level > 0
+    while t < steps and not st.done.all():
+        c = min(CHUNK, steps - t)
+        u_theta = np.stack([s["theta"].random((c, n)) for s in streams], axis=1)   # (c, E, n)
+        u_tie = np.stack([s["tie"].random((c, n)) for s in streams], axis=1)
+        u_arg = np.stack([s["argmax"].random((c, n)) for s in streams], axis=1)
+        mult = np.stack([noise_chunk(setup, s["noise"], c) for s in streams], axis=1) if noise else None
+        if runner is not None:
+            runner.run(t, c, u_theta, u_tie, u_arg, mult, margins, positions, headings)
+        else:
+            for s in range(c):
+                m = NP.step(setup, st, t + s + 1, u_theta[s], u_tie[s], u_arg[s], None if mult is None else mult[s])
+                margins[:, t + s + 1] = m
+                if positions is not None and headings is not None:
+                    positions[:, t + s + 1] = st.pos
+                    headings[:, t + s + 1] = st.gam
+        t += c
+        if progress is not None:
+            progress(c)
+    end = np.where(st.end_step >= 0, st.end_step, t)
+    if positions is not None and headings is not None:
+        for q in range(E):
+            positions[q, end[q] + 1:] = positions[q, end[q]]
+            headings[q, end[q] + 1:] = headings[q, end[q]]
+    results = [_episode(setup, st, q, k, seed, int(end[q]), margins[q, : end[q] + 1]) for q, k in enumerate(episodes)]
+    tr = None
+    if positions is not None and headings is not None:
+        tr = Trace(positions, headings, setup.target_center.copy(), st.enc_at.copy(), end.astype(np.int64), np.array(list(episodes)), seed)
+    return results, tr
+
+
+def _episode(setup: Setup, st: NP.State, q: int, k: int, seed: int, end: int, margins: np.ndarray) -> EpisodeResult:
+    names = [t.name for t in setup.params.targets]
+    enc = {nm: (int(v) if v >= 0 else None) for nm, v in zip(names, st.enc_at[q], strict=True)}
+    fv = None
+    if st.first[q, 0] >= 0:
+        kind = KINDS[int(st.first[q, 1])]
+        other = int(st.first[q, 3]) if st.first[q, 3] >= 0 else None
+        oname = {"robot": f"robot {other}", "target": names[other] if other is not None else None, "boundary": "boundary"}[kind]
+        fv = Violation(int(st.first[q, 0]), kind, int(st.first[q, 2]), other, oname, float(st.first_margin[q]))
+    bc = st.branch_count[q]
+    return EpisodeResult(
+        index=k, seed=seed, success=bool(all(v is not None for v in enc.values())), encapsulated_at=enc,
+        path_length=float(st.path[q]), collisions={kd: int(st.coll[q, i]) for i, kd in enumerate(KINDS)},
+        min_clearance={kd: float(st.minclr[q, i]) for i, kd in enumerate(KINDS)},
+        deadlock_steps=int(st.deadlock[q]), steps_run=end, first_violation=fv,
+        branch_counts={"avoid": int(bc[0]), "attract": int(bc[1]), "walk": int(bc[2]), "fallback": int(bc[3]), "zero_step": int(bc[4])},
+        update_period=tuple(int(v) for v in st.period[q]), start_offset=tuple(int(v) for v in st.offset[q]),
+        margins=margins.copy(),
+    )
+
+
+def simulate(params: Params, episodes: Sequence[int] | int | None = None, steps: int | None = None, seed: int | None = None, *,
+             initial: np.ndarray | None = None, trace: bool = False, kernel: str | None = None,
+             progress: Callable[[int], None] | None = None, batch: int = BATCH) -> SimResult:
+    """Run Algorithm 1 on ``params``: episodes (indices or a count), in batches. INTERFACE sec. 4."""
+    setup = build(params)
+    sim = params.simulation
+    if episodes is None:
+        episodes = sim.episodes
+    idx = list(range(episodes)) if isinstance(episodes, int) else [int(k) for k in episodes]
+    if not idx or min(idx) < 0:
+        raise UsageError("episodes must be a positive count or a list of non-negative indices")
+    steps = sim.steps if steps is None else int(steps)
+    if steps < 1:
+        raise UsageError(f"steps must be at least 1, got {steps}")
+    seed = sim.seed if seed is None else int(seed)
+    kern = choose_kernel(setup, kernel)
+    t0 = time.perf_counter()
+    results: list[EpisodeResult] = []
+    traces: list[Trace] = []
+    per = max(1, batch)
+    for s in range(0, len(idx), per):
+        res, tr = run_batch(setup, idx[s: s + per], steps, seed, initial=initial, trace=trace, kernel=kern, progress=progress)
+        results.extend(res)
+        if tr is not None:
+            traces.append(tr)
+    seconds = time.perf_counter() - t0
+    return SimResult(params.name, params.path, seed, steps, setup.n, tuple(t.name for t in params.targets), tuple(results),
+                     kern, seconds, merge_traces(traces) if trace else None)
+
+
+def merge_traces(traces: Sequence[Trace]) -> Trace:
+    """One trace from batches run separately (episode order kept)."""
+    first = traces[0]
+    return Trace(np.concatenate([t.positions for t in traces]), np.concatenate([t.headings for t in traces]),
+                 first.target_centers, np.concatenate([t.encapsulated_at for t in traces]),
+                 np.concatenate([t.end_step for t in traces]), np.concatenate([t.episodes for t in traces]), first.seed)
+
+
+def combine(results: Sequence[SimResult]) -> SimResult:
+    """One result from parts of a run (e.g. from several workers), episodes in index order."""
+    eps = sorted((e for r in results for e in r.episodes), key=lambda e: e.index)
+    first = results[0]
+    trs = [r.trace for r in results if r.trace is not None]
+    tr = None
+    if trs:
+        merged = merge_traces(trs)
+        order = np.argsort(merged.episodes, kind="stable")
+        tr = Trace(merged.positions[order], merged.headings[order], merged.target_centers, merged.encapsulated_at[order],
+                   merged.end_step[order], merged.episodes[order], merged.seed)
+    return SimResult(first.name, first.path, first.seed, first.steps, first.n, first.targets, tuple(eps), first.kernel,
+                     max(r.seconds for r in results), tr)

@@ -1,0 +1,550 @@
+"""Algorithm 1 vectorised with numpy over episodes, robots and sensors. Algorithm 1, Eqs. 1-14.
+
+The reference path: it runs every signal law (``expression`` included) and gives results
+identical, bit for bit, to the compiled kernel in :mod:`encapverify.sim.kernel` for the
+built-in laws. To that end it sums sources in index order and takes every transcendental
+function from the C library (:mod:`encapverify.signals`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from encapverify import signals as S
+from encapverify.sim.setup import TWO_PI, Setup, wrap
+
+INF = math.inf
+HALF_PI = 0.5 * math.pi
+CAP_SHRINK = 1e-9
+
+
+@dataclass
+class State:
+    """The mutable state of a batch of episodes (arrays over episodes first)."""
+
+    pos: np.ndarray        # (E, n, 2)
+    gam: np.ndarray        # (E, n) heading, radians in [0, 2 pi)
+    stopped: np.ndarray    # (E, n) bool: Assumption 2
+    active: np.ndarray     # (E, m) bool: target still emitting
+    last_d: np.ndarray     # (E, n) last step length (for hold = "repeat")
+    enc_at: np.ndarray     # (E, m) int, -1 when not (yet) encapsulated
+    done: np.ndarray       # (E,) bool
+    end_step: np.ndarray   # (E,) int
+    period: np.ndarray     # (E, n) int
+    offset: np.ndarray     # (E, n) int
+    path: np.ndarray       # (E,) summed step lengths
+    deadlock: np.ndarray   # (E,) int
+    coll: np.ndarray       # (E, 3) int robot-steps below r_safe: robot, target, boundary
+    minclr: np.ndarray     # (E, 3) smallest raw clearance seen
+    first: np.ndarray      # (E, 4) int: step, kind, robot, other (-1 when none)
+    first_margin: np.ndarray  # (E,) margin of the first violation
+    branch_count: np.ndarray  # (E, 5) int: avoidance, attraction, random walk, fallback, zero step
+
+
+def new_state(setup: Setup, pos: np.ndarray, gam: np.ndarray, period: np.ndarray, offset: np.ndarray) -> State:
+    E, n = gam.shape
+    return State(
+        pos=pos.astype(float).copy(), gam=gam.astype(float).copy(),
+        stopped=np.zeros((E, n), dtype=bool), active=np.ones((E, setup.m), dtype=bool),
+        last_d=np.zeros((E, n)), enc_at=np.full((E, setup.m), -1, dtype=np.int64),
+        done=np.zeros(E, dtype=bool), end_step=np.full(E, -1, dtype=np.int64),
+        period=period.astype(np.int64), offset=offset.astype(np.int64),
+        path=np.zeros(E), deadlock=np.zeros(E, dtype=np.int64), coll=np.zeros((E, 3), dtype=np.int64),
+        minclr=np.full((E, 3), INF), first=np.full((E, 4), -1, dtype=np.int64), first_margin=np.zeros(E),
+        branch_count=np.zeros((E, 5), dtype=np.int64),
+    )
+
+
+# ------------------------------------------------------------------------------------
+# Sensing (Eq. 2, Eq. 3)
+
+
+def sensor_points(setup: Setup, x: np.ndarray, y: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sensor positions ``c + r_r (cos(gamma + phi_k), sin(gamma + phi_k))``, shape (R, p). Eq. 1 frame."""
+    cg = S.cos(g)[:, None]
+    sg = S.sin(g)[:, None]
+    dx = cg * setup.cos_phi[None, :] - sg * setup.sin_phi[None, :]
+    dy = sg * setup.cos_phi[None, :] + cg * setup.sin_phi[None, :]
+    return x[:, None] + setup.r * dx, y[:, None] + setup.r * dy
+
+
+def robot_readings(setup: Setup, pos: np.ndarray, e: np.ndarray, i: np.ndarray, sx: np.ndarray, sy: np.ndarray) -> np.ndarray:
+    """``z_r^k``: every other robot's signal summed in robot order. Eq. 2."""
+    z = np.zeros(sx.shape)
+    beta = setup.beta_r
+    for j in range(setup.n):
+        qx = pos[e, j, 0][:, None]
+        qy = pos[e, j, 1][:, None]
+        dx = sx - qx
+        dy = sy - qy
+        d = np.sqrt(dx * dx + dy * dy)
+        d = np.where((i == j)[:, None], INF, d)
+        z = z + S.B(setup.robot_law, beta, d)
+    return z
+
+
+def target_readings(setup: Setup, active: np.ndarray, sx: np.ndarray, sy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``z_g^k`` over emitting targets, and the target contributing most at each sensor. Eq. 2."""
+    z = np.zeros(sx.shape)
+    best = np.zeros(sx.shape)
+    dom = np.zeros(sx.shape, dtype=np.int64)
+    for g in range(setup.m):
+        dx = sx - setup.target_center[g, 0]
+        dy = sy - setup.target_center[g, 1]
+        d = np.sqrt(dx * dx + dy * dy)
+        d = np.where(active[:, g][:, None], d, INF)
+        v = S.B(setup.target_laws[g], float(setup.target_beta[g]), d)
+        z = z + v
+        dom = np.where(v > best, g, dom)
+        best = np.maximum(best, v)
+    return z, dom
+
+
+def boundary_readings(setup: Setup, sx: np.ndarray, sy: np.ndarray) -> np.ndarray:
+    """``z_e^k``: the boundary within ``beta_e`` as a line source. Eq. 2, INTERFACE sec. 1."""
+    law, beta = setup.env_law, setup.env_beta
+    if setup.env_shape == 1:
+        rho = np.sqrt(sx * sx + sy * sy)
+        h = np.abs(setup.disk_radius - rho)
+        out = np.zeros(sx.shape)
+        near = h < beta
+        if np.any(near):
+            out[near] = S._arc_integral(law, beta, setup.disk_radius, rho[near], h[near])
+        return out
+    z = np.zeros(sx.shape)
+    for ax, ay, ux, uy, ln in setup.edges:
+        px = ax - sx
+        py = ay - sy
+        ta = px * ux + py * uy
+        tb = ta + ln
+        h = np.abs(px * uy - py * ux)
+        v = np.zeros(sx.shape)
+        near = h < beta
+        if np.any(near):
+            hn = h[near]
+            T = np.sqrt(beta * beta - hn * hn)
+            lo = np.maximum(ta[near], -T)
+            hi = np.minimum(tb[near], T)
+            ok = lo < hi
+            val = np.zeros(hn.shape)
+            if np.any(ok):
+                val[ok] = S.segment_integral(law, beta, hn[ok], lo[ok], hi[ok])
+            v[near] = val
+        z = z + v
+    return z
+
+
+# ------------------------------------------------------------------------------------
+# DistAvoDynObs (Eq. 14) and its exact argmax
+
+
+def clearance_K(setup: Setup, zr: np.ndarray) -> np.ndarray:
+    """``K = d_r^k - r_r^safe - d_max`` per sensor (``inf``: no robot read). Eq. 13."""
+    d = S.B_inverse(setup.robot_law, setup.beta_r, zr)
+    K = d - setup.r_safe_robot - setup.d_max
+    if setup.options["zero_reading"] == "no_source":
+        K = np.where(zr > 0, K, INF)
+    return K
+
+
+def step_bound(setup: Setup, K: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Largest ``d <= d_max`` with Eq. 13 for one sensor, ``c = cos(phi^l - theta)`` (0: none). Eq. 14."""
+    r, dm = setup.r, setup.d_max
+    with np.errstate(invalid="ignore"):
+        disc = K * K - r * r * (1.0 - c * c)
+        sq = np.sqrt(np.maximum(disc, 0.0))
+        hi = r * c + sq
+        ok = (K >= 0) & (disc >= 0) & (hi > 0)
+        if setup.options["lower_root"] == "respect":
+            ok &= (r * c - sq) <= dm
+        out = np.where(ok, np.minimum(hi, dm), 0.0)
+    return np.where(K == INF, dm, out)
+
+
+def dist_avo_dyn_obs(setup: Setup, zr: np.ndarray, K: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """``DistAvoDynObs`` at headings ``theta`` (R, C), capped at ``d_max``. Eq. 14, Fig. 8."""
+    p = setup.p
+    phi = setup.phi
+    j = np.searchsorted(phi, theta, side="right") - 1
+    j = np.where(j < 0, p - 1, j)
+    j1 = (j + 1) % p
+    exact = phi[j] == theta
+    rows = np.arange(theta.shape[0])[:, None]
+    Kj, Kj1 = K[rows, j], K[rows, j1]
+    zj, zj1 = zr[rows, j], zr[rows, j1]
+    Fj = step_bound(setup, Kj, S.cos(theta - phi[j]))
+    Fj1 = step_bound(setup, Kj1, S.cos(theta - phi[j1]))
+    both = np.minimum(Fj, Fj1)
+    if setup.options["bracket"] == "stronger":
+        val = np.where(zj > zj1, Fj, np.where(zj1 > zj, Fj1, both))
+    else:
+        val = both
+    return np.where(exact, Fj, val)
+
+
+def cap_halfwidth(setup: Setup, K: np.ndarray) -> np.ndarray:
+    """Half-width of the headings around sensor ``l`` where Eq. 14 allows ``d_max`` (-1: none)."""
+    r, dm = setup.r, setup.d_max
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c1 = (dm * dm + r * r - K * K) / (2.0 * dm * r)
+        if setup.options["lower_root"] == "ignore":
+            c2 = np.sqrt(np.maximum(1.0 - (K * K) / (r * r), 0.0))
+            cs = np.minimum(c1, np.maximum(dm / r, c2))
+        else:
+            cs = c1
+        w = S.acos(np.clip(cs, -1.0, 1.0)) - CAP_SHRINK
+    w = np.where(cs <= -1.0, math.pi, np.maximum(w, 0.0))
+    return np.where((K >= 0) & (K < INF) & (cs <= 1.0), w, -1.0)
+
+
+def argmax_heading(setup: Setup, zr: np.ndarray, K: np.ndarray, start: np.ndarray, width: np.ndarray, center: np.ndarray, u_arg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Exact ``argmax`` of ``DistAvoDynObs`` over the arc ``[start, start + width]``. Alg. 1 lines 2, 5.
+
+    ``DistAvoDynObs`` depends on the heading only through the two sensors around it and is
+    non-increasing in the angle from the stronger one, so the maximum lies at an end of the arc,
+    at a sensor angle, or (for ties at ``d_max``) at an edge of a sensor's ``d_max`` range; the
+    centre is a candidate too. Between consecutive candidates the value is either all at the
+    maximum or all below it, so the set of maximisers is known exactly. Ties: uniform over that
+    set (``argmax_ties = "random"``), the maximiser nearest the centre (``"center"``) or the first
+    counter-clockwise from ``start`` (``"first"``).
+    """
+    R = zr.shape[0]
+    rows = np.arange(R)
+    w = cap_halfwidth(setup, K)
+    phi = setup.phi[None, :]
+    cand = np.concatenate([center[:, None], start[:, None], wrap(start + width)[:, None],
+                           np.broadcast_to(phi, (R, setup.p)), wrap(phi - w), wrap(phi + w)], axis=1)
+    u = wrap(cand - start[:, None])
+    u[:, 1] = 0.0
+    u[:, 2] = width
+    valid = u <= width[:, None]
+    valid[:, 3 + setup.p:] &= np.concatenate([w, w], axis=1) >= 0
+    val = dist_avo_dyn_obs(setup, zr, K, cand)
+    val = np.where(valid, val, -1.0)
+    best = val.max(axis=1)
+    is_max = val == best[:, None]
+    mode = setup.options["argmax_ties"]
+    if mode != "random":
+        if mode == "center":
+            key = np.abs(wrap(cand - center[:, None] + math.pi) - math.pi)
+        else:
+            key = u
+        key = np.where(is_max, key, INF)
+        pick = np.argmin(key, axis=1)
+        return cand[rows, pick], best
+    # uniform over the maximisers
+    us = np.sort(np.where(valid, u, 0.0), axis=1)
+    length = us[:, 1:] - us[:, :-1]
+    mid = wrap(start[:, None] + 0.5 * (us[:, 1:] + us[:, :-1]))
+    mval = dist_avo_dyn_obs(setup, zr, K, mid)
+    inm = (mval == best[:, None]) & (length > 0)
+    seg = np.where(inm, length, 0.0)
+    cum = _ordered_cumsum(seg)
+    total = cum[:, -1]
+    target = u_arg * total
+    k = np.minimum(np.sum(cum <= target[:, None], axis=1), seg.shape[1] - 1)
+    k = _first_positive_at_or_after(seg, k)
+    before = np.where(k > 0, cum[rows, np.maximum(k - 1, 0)], 0.0)
+    theta_int = wrap(start + us[rows, k] + np.minimum(target - before, seg[rows, k]))
+    # isolated maximisers: pick among distinct candidate points, in order along the arc
+    us_m = np.sort(np.where(is_max, u, INF), axis=1)
+    distinct = np.isfinite(us_m) & np.concatenate([np.ones((R, 1), dtype=bool), us_m[:, 1:] != us_m[:, :-1]], axis=1)
+    count = distinct.sum(axis=1)
+    pick = np.minimum(np.floor(u_arg * count).astype(np.int64), count - 1)
+    order = np.cumsum(distinct, axis=1) - 1
+    j = np.argmax(distinct & (order == pick[:, None]), axis=1)
+    theta_pt = wrap(start + us_m[rows, j])
+    theta = np.where(total > 0, theta_int, theta_pt)
+    zero = best <= 0
+    theta = np.where(zero, wrap(start + u_arg * width), theta)
+    return theta, best
+
+
+def _ordered_cumsum(a: np.ndarray) -> np.ndarray:
+    out = np.empty(a.shape)
+    acc = np.zeros(a.shape[0])
+    for j in range(a.shape[1]):
+        acc = acc + a[:, j]
+        out[:, j] = acc
+    return out
+
+
+def _first_positive_at_or_after(seg: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """Index of the first segment of positive length at or after ``k`` (else the last positive one)."""
+    C = seg.shape[1]
+    idx = np.arange(C)[None, :]
+    after = (seg > 0) & (idx >= k[:, None])
+    has = after.any(axis=1)
+    first_after = np.argmax(after, axis=1)
+    last_pos = C - 1 - np.argmax((seg > 0)[:, ::-1], axis=1)
+    return np.where(has, first_after, last_pos)
+
+
+def fallback(setup: Setup, zr: np.ndarray, K: np.ndarray, u_tie: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lines 7-10 and 14-17: turn to the sensor with the weakest robot signal and bound the step."""
+    if setup.options["fallback_ties"] == "first":
+        k = np.argmin(zr, axis=1)
+    else:
+        lowest = zr == zr.min(axis=1)[:, None]
+        count = lowest.sum(axis=1)
+        pick = np.minimum(np.floor(u_tie * count).astype(np.int64), count - 1)
+        order = np.cumsum(lowest, axis=1) - 1
+        k = np.argmax(lowest & (order == pick[:, None]), axis=1)
+    rows = np.arange(zr.shape[0])
+    d = step_bound(setup, K[rows, k], np.ones(zr.shape[0]))
+    return setup.phi[k], d
+
+
+def angdist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Unsigned angle between two directions, in ``[0, pi]``."""
+    return np.abs(wrap(a - b + math.pi) - math.pi)
+
+
+def dist_attract_target(setup: Setup, dg: np.ndarray, kg: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """``DistAttractTarget``: ``min(2 d_g cos(gamma_g), d_max)`` over the target's sector. Eq. 8."""
+    if setup.options["attract_angle"] == "worst_case":
+        worst = np.maximum(angdist(theta, setup.att_lo[kg]), angdist(theta, setup.att_hi[kg]))
+        c = S.cos(worst)
+        v = np.where(worst >= HALF_PI, 0.0, np.minimum(2.0 * dg * c, setup.d_max))
+    else:
+        c = S.cos(theta - setup.phi[kg])
+        v = np.minimum(2.0 * dg * c, setup.d_max)
+    return np.maximum(v, 0.0)
+
+
+def intersect_arcs(a1: np.ndarray, w1: np.ndarray, a2: np.ndarray, w2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Intersection of two arcs of widths below pi each (width -1 when empty)."""
+    u2 = wrap(a2 - a1)
+    u1 = wrap(a1 - a2)
+    in1 = u2 <= w1
+    in2 = u1 <= w2
+    start = np.where(in1, a2, a1)
+    width = np.where(in1, np.minimum(w2, w1 - u2), np.where(in2, np.minimum(w1, w2 - u1), -1.0))
+    return start, width
+
+
+def decide(setup: Setup, zr: np.ndarray, zg: np.ndarray, gdom: np.ndarray, ze: np.ndarray, u_theta: np.ndarray, u_tie: np.ndarray, u_arg: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Algorithm 1 for R robots at once: ``(theta, d, branch)`` (branch 0/1/2, +3 after fall-back)."""
+    R = zr.shape[0]
+    rows = np.arange(R)
+    K = clearance_K(setup, zr)
+    ke = np.argmax(ze, axis=1)
+    Ze = ze[rows, ke]
+    kg = np.argmax(zg, axis=1)
+    Zg = zg[rows, kg]
+    gstar = gdom[rows, kg]
+    Ig = setup.target_I_safe[gstar]
+    Ie = setup.env_I_safe
+    trig_e = (Ze >= Ie) & (Ze > 0)
+    trig_g = (Zg >= Ig) & (Zg > 0)
+    avoid = trig_e | trig_g
+    attract = ~avoid & (Zg > 0)
+    walk = ~avoid & ~attract
+
+    theta = np.zeros(R)
+    d = np.zeros(R)
+    branch = np.where(avoid, 0, np.where(attract, 1, 2))
+
+    # Lines 1-3: static avoidance in Theta_s^avo (Eq. 12).
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio_e = Ze / Ie
+        ratio_g = Zg / Ig
+    use_e = trig_e & (~trig_g | (ratio_e >= ratio_g))
+    start = np.where(use_e, setup.avo_start[ke], setup.avo_start[kg])
+    width = np.where(use_e, setup.width[ke], setup.width[kg])
+    center = np.where(use_e, setup.avo_center[ke], setup.avo_center[kg])
+    both = trig_e & trig_g
+    if setup.options["static_conflict"] == "intersect" and np.any(both):
+        s2, w2 = intersect_arcs(setup.avo_start[ke], setup.width[ke], setup.avo_start[kg], setup.width[kg])
+        ok = both & (w2 >= 0)
+        start = np.where(ok, s2, start)
+        width = np.where(ok, w2, width)
+        center = np.where(ok, wrap(s2 + 0.5 * w2), center)
+    # Lines 4-6: attraction in Theta_g^att (Eq. 9).
+    start = np.where(attract, setup.att_start[kg], start)
+    width = np.where(attract, setup.width[kg], width)
+    center = np.where(attract, setup.att_center[kg], center)
+
+    arc = (avoid | attract) & (width >= 0)
+    if np.any(arc):
+        th, best = argmax_heading(setup, zr[arc], K[arc], start[arc], width[arc], center[arc], u_arg[arc])
+        theta[arc] = th
+        d[arc] = best
+    empty = (avoid | attract) & (width < 0)
+    theta[empty] = center[empty]
+
+    if np.any(attract):
+        a = np.flatnonzero(attract)
+        dk = np.zeros(a.size)
+        for g in np.unique(gstar[a]):
+            sel = gstar[a] == g
+            dk[sel] = S.B_inverse(setup.target_laws[g], float(setup.target_beta[g]), Zg[a][sel])
+        ca, sa = setup.cos_alpha[kg[a]], setup.sin_alpha[kg[a]]
+        r = setup.r
+        dg = r * ca + np.sqrt(np.maximum(dk * dk - r * r * (sa * sa), 0.0))
+        att = dist_attract_target(setup, dg, kg[a], theta[a])
+        d[a] = np.minimum(d[a], att)
+
+    # Lines 11-13: random walk.
+    if np.any(walk):
+        th = u_theta[walk] * TWO_PI
+        theta[walk] = th
+        d[walk] = dist_avo_dyn_obs(setup, zr[walk], K[walk], th[:, None])[:, 0]
+
+    # Lines 7-10 and 14-17: fall back to the weakest robot-signal sensor.
+    fb = (attract | walk) & (d <= setup.min_step)
+    if np.any(fb):
+        th, dd = fallback(setup, zr[fb], K[fb], u_tie[fb])
+        theta[fb] = th
+        d[fb] = dd
+        branch = np.where(fb, branch + 3, branch)
+    return theta, d, branch
+
+
+# ------------------------------------------------------------------------------------
+# One step of a batch
+
+
+def step(setup: Setup, st: State, t: int, u_theta: np.ndarray, u_tie: np.ndarray, u_arg: np.ndarray, mult: np.ndarray | None) -> np.ndarray:
+    """Advance every unfinished episode from step ``t - 1`` to ``t``; returns per-episode margins (E, 3)."""
+    E, n = st.gam.shape
+    live = ~st.done[:, None] & ~st.stopped
+    sched = live & (t - 1 >= st.offset) & ((t - 1 - st.offset) % st.period == 0)
+    e, i = np.nonzero(sched)
+    d_all = np.zeros((E, n))
+    theta_all = np.zeros((E, n))
+    if e.size:
+        x = st.pos[e, i, 0]
+        y = st.pos[e, i, 1]
+        sx, sy = sensor_points(setup, x, y, st.gam[e, i])
+        zr = robot_readings(setup, st.pos, e, i, sx, sy)
+        zg, gdom = target_readings(setup, st.active[e], sx, sy)
+        ze = boundary_readings(setup, sx, sy)
+        if mult is not None:
+            zr = zr * mult[e, i, :, 0]
+            zg = zg * mult[e, i, :, 1]
+            ze = ze * mult[e, i, :, 2]
+        theta, d, branch = decide(setup, zr, zg, gdom, ze, u_theta[e, i], u_tie[e, i], u_arg[e, i])
+        d_all[e, i] = d
+        theta_all[e, i] = theta
+        for b in range(3):
+            np.add.at(st.branch_count[:, b], e, (branch % 3 == b))
+        np.add.at(st.branch_count[:, 3], e, branch >= 3)
+        np.add.at(st.branch_count[:, 4], e, d <= 0)
+    repeat = live & ~sched
+    if setup.options["hold"] == "repeat":
+        d_all = np.where(repeat, st.last_d, d_all)
+    st.last_d = np.where(sched, d_all, st.last_d)
+    gam = np.where(sched, wrap(st.gam + theta_all), st.gam)
+    st.gam = gam
+    cg = S.cos(gam)
+    sg = S.sin(gam)
+    st.pos[:, :, 0] = st.pos[:, :, 0] + d_all * cg
+    st.pos[:, :, 1] = st.pos[:, :, 1] + d_all * sg
+    st.path = st.path + _ordered_sum(d_all)
+    any_sched = sched.any(axis=1)
+    moved = (d_all > 0).any(axis=1)
+    st.deadlock = st.deadlock + (any_sched & ~moved)
+    return observe(setup, st, t)
+
+
+def observe(setup: Setup, st: State, t: int) -> np.ndarray:
+    """Encapsulation (Eq. 4), monitors and the end of successful episodes at step ``t``."""
+    running = ~st.done
+    encapsulation(setup, st, t, running)
+    margins = monitor(setup, st, t, running)
+    finished = running & ~st.active.any(axis=1)
+    if not setup.run_after_success:
+        st.end_step = np.where(finished, t, st.end_step)
+        st.done = st.done | finished
+    return margins
+
+
+def _ordered_sum(a: np.ndarray) -> np.ndarray:
+    """Row sums added left to right (numpy's pairwise sum would round differently)."""
+    out = np.zeros(a.shape[0])
+    for j in range(a.shape[1]):
+        out = out + a[:, j]
+    return out
+
+
+def encapsulation(setup: Setup, st: State, t: int, running: np.ndarray) -> None:
+    """Eq. 4 and Assumption 2: count robots in each annulus; shut a full target off."""
+    x = st.pos[:, :, 0]
+    y = st.pos[:, :, 1]
+    for g in range(setup.m):
+        dx = x - setup.target_center[g, 0]
+        dy = y - setup.target_center[g, 1]
+        dist = np.sqrt(dx * dx + dy * dy)
+        inside = (dist > setup.target_r_safe[g]) & (dist <= setup.target_r_encap[g])
+        cnt = inside.sum(axis=1)
+        req = setup.target_required[g]
+        hit = cnt == req if setup.options["encapsulation"] == "exactly" else cnt >= req
+        hit &= running & st.active[:, g]
+        if np.any(hit):
+            st.active[hit, g] = False
+            st.enc_at[hit, g] = t
+            st.stopped[hit] |= inside[hit]
+
+
+def boundary_clearance(setup: Setup, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Signed distance from robot centres to the boundary (negative outside)."""
+    if setup.env_shape == 1:
+        return setup.disk_radius - np.sqrt(x * x + y * y)
+    out = np.full(x.shape, INF)
+    for ax, ay, ux, uy, _ in setup.edges:
+        out = np.minimum(out, ux * (y - ay) - uy * (x - ax))
+    return out
+
+
+def monitor(setup: Setup, st: State, t: int, running: np.ndarray) -> np.ndarray:
+    """Clearance monitors of Lemma V.2 at step ``t``: counts, minima, the first violation."""
+    E, n = st.gam.shape
+    x = st.pos[:, :, 0]
+    y = st.pos[:, :, 1]
+    margins = np.full((E, 3), INF)
+    # robots
+    if n > 1:
+        dx = x[:, :, None] - x[:, None, :]
+        dy = y[:, :, None] - y[:, None, :]
+        dd = np.sqrt(dx * dx + dy * dy)
+        idx = np.arange(n)
+        dd[:, idx, idx] = INF
+        near = np.min(dd, axis=2)
+        who = np.argmin(dd, axis=2)
+    else:
+        near = np.full((E, n), INF)
+        who = np.zeros((E, n), dtype=np.int64)
+    rs = setup.r_safe_robot
+    bad_r = near < rs
+    # targets
+    dx = x[:, :, None] - setup.target_center[None, None, :, 0]
+    dy = y[:, :, None] - setup.target_center[None, None, :, 1]
+    td = np.sqrt(dx * dx + dy * dy)
+    tm = td - setup.target_r_safe[None, None, :]
+    tmin = np.min(tm, axis=2)
+    twho = np.argmin(tm, axis=2)
+    bad_t = tmin < 0
+    # boundary
+    bc = boundary_clearance(setup, x, y)
+    bad_b = bc < setup.env_r_safe
+
+    for k, bad, raw, marg in ((0, bad_r, near, near.min(axis=1) - rs), (1, bad_t, td.min(axis=2), tmin.min(axis=1)),
+                              (2, bad_b, bc, bc.min(axis=1) - setup.env_r_safe)):
+        st.coll[:, k] += np.where(running, bad.sum(axis=1), 0)
+        st.minclr[:, k] = np.where(running, np.minimum(st.minclr[:, k], raw.min(axis=1)), st.minclr[:, k])
+        margins[:, k] = np.where(running, marg, INF)
+    rows = np.arange(E)
+    for k, bad, other, marg in ((0, bad_r, who, near - rs), (1, bad_t, twho, tmin), (2, bad_b, np.full((E, n), -1), bc - setup.env_r_safe)):
+        new = running & (st.first[:, 0] < 0) & bad.any(axis=1)
+        if np.any(new):
+            i = np.argmax(bad, axis=1)
+            st.first[new, 0] = t
+            st.first[new, 1] = k
+            st.first[new, 2] = i[new]
+            st.first[new, 3] = other[rows, i][new]
+            st.first_margin[new] = marg[rows, i][new]
+    return margins
