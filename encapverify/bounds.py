@@ -48,15 +48,9 @@ def _sym_env(params: Params, r_s: Fraction, R: Fraction | None = None) -> dict[s
 
 
 def _closed(tree: Any, env: dict[str, Any]) -> Any:
-    import sympy
-
     from encapverify.derivations import sympy_from_tree
 
-    expr = sympy_from_tree(tree)
-    subs = {sympy.Symbol(k, positive=True): v for k, v in env.items()}
-    subs.update({sympy.Symbol(k): v for k, v in env.items()})
-    out = expr.xreplace(subs)
-    return sympy.nsimplify(out) if out.is_Rational else out
+    return sympy_from_tree(tree, env)
 
 
 def _q(key: str, name: str, paper: str, expr: Any, note: str = "") -> Quantity:

@@ -144,20 +144,40 @@ def bound_text(tree: Tree, env: dict[str, Value], direction: str, digits: int = 
     ``"upper"`` for a bound the parameter must stay below and ``"lower"`` for one it must
     exceed. An exact rational bound is printed exactly.
     """
-    iv = exact.evaluate(tree, env, 96)
-    if iv.is_point and (iv.lo * 10**digits).denominator == 1:
-        return fmt(iv.lo)
     scale = 10**digits
-    mid = (iv.lo + iv.hi) / 2
-    nearest = Fraction(round(mid * scale), scale)
+    if _is_rational(tree, env):
+        iv = exact.evaluate(tree, env, 64)  # no roots, no cosines: exact
+        lo, hi = iv.lo, iv.hi
+    else:
+        try:
+            flo, fhi = exact.evaluate_fast(tree, env)
+            lo, hi = Fraction(flo), Fraction(fhi)
+        except (exact.DomainError, OverflowError, ValueError):
+            iv = exact.evaluate(tree, env, 96)
+            lo, hi = iv.lo, iv.hi
+    if lo == hi and (lo * scale).denominator == 1:
+        return fmt(lo)
+    nearest = Fraction(round((lo + hi) / 2 * scale), scale)
+    if (nearest >= lo) != (nearest >= hi) or (nearest <= hi) != (nearest <= lo):
+        iv = exact.evaluate(tree, env, 160)  # the rounding boundary is inside the float enclosure
+        lo, hi = iv.lo, iv.hi
     text = format(float(nearest), f".{digits}f")
-    if direction == "upper" and nearest >= iv.lo:
-        safe = Fraction(math.ceil(iv.lo * scale) - 1, scale)
+    if direction == "upper" and nearest >= lo:
+        safe = Fraction(math.ceil(lo * scale) - 1, scale)
         return f"{text} ({format(float(safe), f'.{digits}f')} holds)"
-    if direction == "lower" and nearest <= iv.hi:
-        safe = Fraction(math.floor(iv.hi * scale) + 1, scale)
+    if direction == "lower" and nearest <= hi:
+        safe = Fraction(math.floor(hi * scale) + 1, scale)
         return f"{text} ({format(float(safe), f'.{digits}f')} holds)"
     return text
+
+
+def _is_rational(tree: Tree, env: dict[str, Value]) -> bool:
+    op = tree[0]
+    if op == "sym":
+        return not isinstance(env[tree[1]], CosPi)
+    if op in ("sqrt", "acos", "pi"):
+        return False
+    return all(_is_rational(t, env) for t in tree[1:] if isinstance(t, tuple))
 
 
 def safe_note(text: str) -> str:

@@ -289,6 +289,79 @@ def evaluate_float(tree: Tree, env: Mapping[str, Value]) -> float:
 
 
 # --------------------------------------------------------------------------------------
+# Float intervals: the fast first pass
+
+
+_INF = math.inf
+
+
+def _fdown(x: float) -> float:
+    return math.nextafter(x, -_INF)
+
+
+def _fup(x: float) -> float:
+    return math.nextafter(x, _INF)
+
+
+def _float_enclosure(v: Value) -> tuple[float, float]:
+    if isinstance(v, CosPi):
+        iv = cos_pi(v.q, 64)
+        return _fdown(float(iv.lo)), _fup(float(iv.hi))
+    f = float(v)  # correctly rounded, so the value lies within one ulp
+    if Fraction(f) == v:
+        return f, f
+    return _fdown(f), _fup(f)
+
+
+def evaluate_fast(tree: Tree, env: Mapping[str, Value]) -> tuple[float, float]:
+    """Rigorous float enclosure of a formula tree.
+
+    IEEE 754 rounds ``+ - * / sqrt`` correctly, so widening each result by one ulp on each
+    side keeps the true value inside.
+    """
+    op = tree[0]
+    if op == "sym":
+        return _float_enclosure(env[tree[1]])
+    if op == "rat":
+        return _float_enclosure(Fraction(tree[1], tree[2]))
+    if op == "add":
+        lo, hi = evaluate_fast(tree[1], env)
+        for t in tree[2:]:
+            a, b = evaluate_fast(t, env)
+            lo, hi = _fdown(lo + a), _fup(hi + b)
+        return lo, hi
+    if op == "mul":
+        lo, hi = evaluate_fast(tree[1], env)
+        for t in tree[2:]:
+            a, b = evaluate_fast(t, env)
+            c = (lo * a, lo * b, hi * a, hi * b)
+            lo, hi = _fdown(min(c)), _fup(max(c))
+        return lo, hi
+    if op == "pow":
+        lo, hi = evaluate_fast(tree[1], env)
+        k = int(tree[2])
+        rlo, rhi = 1.0, 1.0
+        for _ in range(abs(k)):
+            c = (rlo * lo, rlo * hi, rhi * lo, rhi * hi)
+            rlo, rhi = _fdown(min(c)), _fup(max(c))
+        if k % 2 == 0 and lo < 0 < hi:
+            rlo = 0.0
+        if k < 0:
+            if rlo <= 0 <= rhi:
+                raise DomainError("division by an interval containing zero")
+            rlo, rhi = _fdown(1 / rhi), _fup(1 / rlo)
+        return rlo, rhi
+    if op == "sqrt":
+        lo, hi = evaluate_fast(tree[1], env)
+        if hi < 0:
+            raise DomainError("square root of a negative quantity")
+        return (_fdown(math.sqrt(lo)) if lo > 0 else 0.0), _fup(math.sqrt(hi))
+    if op == "pi":
+        return _fdown(math.pi), _fup(math.pi)
+    raise ValueError(f"formula node {op!r} cannot be evaluated exactly")
+
+
+# --------------------------------------------------------------------------------------
 # Deciding a comparison
 
 
@@ -311,6 +384,16 @@ def decide(lhs: Tree, op: str, rhs: Tree, env: Mapping[str, Value], *, timeout: 
         margin = evaluate_float(pos, env) - evaluate_float(neg, env)
     except (ValueError, ZeroDivisionError, OverflowError):
         margin = None
+    try:
+        plo, phi = evaluate_fast(pos, env)
+        nlo, nhi = evaluate_fast(neg, env)
+        dlo, dhi = _fdown(plo - nhi), _fup(phi - nlo)
+        if dlo > 0:
+            return Decision(Verdict.HOLDS, margin, "interval arithmetic (floats, outward rounding)")
+        if dhi < 0:
+            return Decision(Verdict.VIOLATED, margin, "interval arithmetic (floats, outward rounding)")
+    except (DomainError, OverflowError, ZeroDivisionError):
+        pass  # the exact pass below says what is wrong
     for prec in PRECISIONS:
         try:
             diff = evaluate(pos, env, prec) - evaluate(neg, env, prec)

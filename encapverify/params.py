@@ -8,6 +8,7 @@ the key, the TOML line where it can be found, the value and what would be valid.
 from __future__ import annotations
 
 import difflib
+import functools
 import math
 import re
 import tomllib
@@ -66,9 +67,15 @@ class Robot:
         a = self.sensor_angles_deg
         return tuple(((a[(i + 1) % len(a)] - a[i]) % 360) or Fraction(360) for i in range(len(a)))
 
+    @functools.cached_property
+    def _half_max_gap(self) -> Fraction:
+        if self.symmetric:
+            return Fraction(180, self.p)
+        return max(self.gaps_deg()) / 2
+
     def half_max_gap_deg(self) -> Fraction:
         """Half the largest gap between adjacent sensors, in degrees (``pi/p`` when symmetric)."""
-        return max(self.gaps_deg()) / 2
+        return self._half_max_gap
 
 
 @dataclass(frozen=True)

@@ -17,12 +17,13 @@ When neither decides, the verdict is unknown.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
 
 from encapverify import exact, geometry
 from encapverify.exact import Interval
-from encapverify.params import Params, fmt
+from encapverify.params import Environment, Params, fmt
 from encapverify.verdict import Verdict
 
 HEX_ROW = Fraction(866026, 1000000)
@@ -43,31 +44,56 @@ class Placement:
 
 
 def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: int) -> list[tuple[Fraction, Fraction]] | None:
+    """Lattice points in the safe region; screened in floats, every accepted point checked exactly."""
     env = params.environment
     r_e = env.r_safe
     xmin, ymin, xmax, ymax = geometry.bounding_box(env)
     h = s * row
+    targets = [(float(t.center[0]), float(t.center[1]), float(t.r_safe) ** 2 * (1 - 1e-12), t) for t in params.targets]
+    fs, fh, fr = float(s), float(h), float(r_e)
+    fx0, fy0 = float(xmin + r_e), float(ymin + r_e)
+    ny = int(math.floor((ymax - ymin - 2 * r_e) / h)) + 1 if ymax - ymin >= 2 * r_e else 0
+    nx = int(math.floor((xmax - xmin - 2 * r_e) / s)) + 1 if xmax - xmin >= 2 * r_e else 0
+    if nx * ny > MAX_CANDIDATES:
+        return None
+    screen = _float_screen(env, fr)
     out: list[tuple[Fraction, Fraction]] = []
-    y = ymin + r_e
-    j = 0
-    seen = 0
-    while y <= ymax - r_e:
-        x = xmin + r_e + (s / 2 if shifted and j % 2 else 0)
-        while x <= xmax - r_e:
-            seen += 1
-            if seen > MAX_CANDIDATES:
-                return None
-            pt = (x, y)
+    for j in range(ny):
+        off = 0.5 if shifted and j % 2 else 0.0
+        fy = fy0 + j * fh
+        for i in range(nx):
+            fx = fx0 + (i + off) * fs
+            if not screen(fx, fy) or any((fx - cx) ** 2 + (fy - cy) ** 2 < r2 for cx, cy, r2, _ in targets):
+                continue
+            pt = (xmin + r_e + (i + (Fraction(1, 2) if off else 0)) * s, ymin + r_e + j * h)
             if geometry.clearance_at_least(env, pt, r_e) and all(
-                geometry.dist2(pt, t.center) >= t.r_safe**2 for t in params.targets
+                geometry.dist2(pt, t.center) >= t.r_safe**2 for *_, t in targets
             ):
                 out.append(pt)
                 if len(out) >= need:
                     return out
-            x += s
-        y += h
-        j += 1
     return out
+
+
+def _float_screen(env: Environment, r: float) -> Callable[[float, float], bool]:
+    """A generous float test for ``clearance_at_least`` (false negatives only by 1e-9)."""
+    tol = 1e-9
+    if env.shape == "rectangle":
+        assert env.width is not None and env.height is not None
+        w, h = float(env.width), float(env.height)
+        return lambda x, y: r - tol <= x <= w - r + tol and r - tol <= y <= h - r + tol
+    if env.shape == "disk":
+        assert env.radius is not None
+        room = float(env.radius) - r + tol
+        return lambda x, y: x * x + y * y <= room * room
+    edges = []
+    vs = env.vertices
+    for k in range(len(vs)):
+        (ax, ay), (bx, by) = vs[k], vs[(k + 1) % len(vs)]
+        ax_, ay_, bx_, by_ = float(ax), float(ay), float(bx), float(by)
+        length = math.hypot(bx_ - ax_, by_ - ay_)
+        edges.append((ax_, ay_, bx_ - ax_, by_ - ay_, length))
+    return lambda x, y: all((ex * (y - ay_) - ey * (x - ax_)) >= (r - tol) * ln for ax_, ay_, ex, ey, ln in edges)
 
 
 def oler_bound(params: Params, s: Fraction, prec: int = 96) -> Interval:

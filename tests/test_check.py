@@ -14,7 +14,12 @@ from encapverify.verdict import Verdict
 from tests.conftest import EXAMPLES
 from tests.strategies import parameter_texts
 
-mpmath.mp.dps = 50
+
+
+@pytest.fixture(autouse=True)
+def _digits():
+    with mpmath.workdps(50):
+        yield
 
 
 def M(x) -> mpmath.mpf:

@@ -11,7 +11,12 @@ from encapverify import exact
 from encapverify.exact import CosPi, Interval, decide
 from encapverify.verdict import Verdict
 
-mpmath.mp.dps = 200
+
+
+@pytest.fixture(autouse=True)
+def _digits():
+    with mpmath.workdps(200):
+        yield
 
 
 def mp(f: F) -> mpmath.mpf:
