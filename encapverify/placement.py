@@ -43,8 +43,9 @@ class Placement:
     points: tuple[tuple[Fraction, Fraction], ...] = ()
 
 
-def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: int) -> list[tuple[Fraction, Fraction]] | None:
-    """Lattice points in the safe region; screened in floats, every accepted point checked exactly."""
+def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: int) -> tuple[list[tuple[Fraction, Fraction]], int] | None:
+    """Up to ``need`` lattice points in the safe region, each checked exactly, and how many
+    points pass the float screen in all (an estimate of the room, for the margin only)."""
     env = params.environment
     r_e = env.r_safe
     xmin, ymin, xmax, ymax = geometry.bounding_box(env)
@@ -58,6 +59,7 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
         return None
     screen = _float_screen(env, fr)
     out: list[tuple[Fraction, Fraction]] = []
+    screened = 0
     for j in range(ny):
         off = 0.5 if shifted and j % 2 else 0.0
         fy = fy0 + j * fh
@@ -65,14 +67,15 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
             fx = fx0 + (i + off) * fs
             if not screen(fx, fy) or any((fx - cx) ** 2 + (fy - cy) ** 2 < r2 for cx, cy, r2, _ in targets):
                 continue
+            screened += 1
+            if len(out) >= need:
+                continue
             pt = (xmin + r_e + (i + (Fraction(1, 2) if off else 0)) * s, ymin + r_e + j * h)
             if geometry.clearance_at_least(env, pt, r_e) and all(
                 geometry.dist2(pt, t.center) >= t.r_safe**2 for *_, t in targets
             ):
                 out.append(pt)
-                if len(out) >= need:
-                    return out
-    return out
+    return out, screened
 
 
 def _float_screen(env: Environment, r: float) -> Callable[[float, float], bool]:
@@ -131,14 +134,15 @@ def place(params: Params) -> Placement:
     s = r.beta + r.radius
     best: list[tuple[Fraction, Fraction]] = []
     for row, shifted in ((HEX_ROW, True), (Fraction(1), False)):
-        pts = _lattice(params, s, row, shifted, max(2 * n, n + 10))
-        if pts is None:
+        found = _lattice(params, s, row, shifted, n)
+        if found is None:
             continue
+        pts, room = found
         if len(pts) >= n:
             kind = "hexagonal" if shifted else "square"
             return Placement(Verdict.HOLDS,
-                             f"{n} robots placed (room for at least {len(pts)}) on a {kind} lattice of spacing beta_r + r_r = {fmt(s)}, each >= r_e^safe from the boundary and r_g^safe from every target (witness checked exactly)",
-                             None, f"constructive ({kind} lattice witness)", float(len(pts) - n), tuple(pts))
+                             f"{n} robots placed (the lattice has room for about {room}) on a {kind} lattice of spacing beta_r + r_r = {fmt(s)}, each >= r_e^safe from the boundary and r_g^safe from every target (witness checked exactly)",
+                             None, f"constructive ({kind} lattice witness)", float(room - n), tuple(pts))
         if len(pts) > len(best):
             best = pts
     bound = oler_bound(params, s)

@@ -54,25 +54,21 @@ def expand(paths: list[str]) -> list[tuple[str, str | None]]:
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify import params as params_mod
-    from encapverify.check import FileResult, check_params
-    from encapverify.errors import ParamError
+    from encapverify.check import FileResult
     from encapverify.verdict import Verdict
 
     results: list[FileResult] = []
     suggestions: dict[str, list[str]] = {}
-    for path, problem in expand(args.paths):
+    todo = expand(args.paths)
+    checked = _check_all([p for p, problem in todo if not problem], args.timeout)
+    for path, problem in todo:
         if problem:
             results.append(FileResult(path, None, error=f"{path}: {problem}"))
             continue
-        try:
-            prm = params_mod.load(path)
-        except ParamError as exc:
-            results.append(FileResult(path, None, error=str(exc)))
-            continue
-        res = check_params(prm, timeout=args.timeout)
+        res = checked[path]
         results.append(res)
         if args.suggest and res.verdict == Verdict.VIOLATED:
-            suggestions[path] = _suggest(prm)
+            suggestions[path] = _suggest(params_mod.load(path))
 
     if args.format == "json":
         payload: dict[str, object] = {"files": [r.to_json() for r in results]}
@@ -90,6 +86,39 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             if r.error:
                 err.write(r.error + "\n")
     return exit_status(results)
+
+
+PARALLEL_FROM = 64
+"""Batches at least this large are checked in a process pool, one worker per core."""
+
+
+def check_file(path: str, timeout: float) -> object:
+    """Load and check one file; bad input becomes a result with ``error`` set."""
+    from encapverify import params as params_mod
+    from encapverify.check import FileResult, check_params
+    from encapverify.errors import ParamError
+
+    try:
+        prm = params_mod.load(path)
+    except ParamError as exc:
+        return FileResult(path, None, error=str(exc))
+    return check_params(prm, timeout=timeout)
+
+
+def _check_all(paths: list[str], timeout: float) -> dict:
+    workers = min(os.cpu_count() or 1, 8)
+    unique = list(dict.fromkeys(paths))
+    if len(unique) < PARALLEL_FROM or workers < 2:
+        return {p: check_file(p, timeout) for p in unique}
+    import concurrent.futures
+    import functools
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
+    with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        chunk = max(1, len(unique) // (workers * 8))
+        results = list(pool.map(functools.partial(check_file, timeout=timeout), unique, chunksize=chunk))
+    return dict(zip(unique, results, strict=True))
 
 
 def exit_status(results: list) -> int:
