@@ -8,7 +8,6 @@ import json
 import os
 from pathlib import Path
 from typing import TextIO
-from xml.sax.saxutils import escape, quoteattr
 
 FORMATS = ("text", "json", "junit", "github")
 
@@ -185,6 +184,8 @@ def render_text(results: list, suggestions: dict[str, list[str]], out: TextIO) -
 
 def render_junit(results: list) -> str:
     """JUnit XML: one test suite per file, one test case per check."""
+    from xml.sax.saxutils import escape, quoteattr
+
     lines = ['<?xml version="1.0" encoding="UTF-8"?>']
     total = sum(max(1, len(r.checks)) for r in results)
     fails = sum(1 for r in results for c in r.checks if str(c.verdict) == "violated")
