@@ -64,7 +64,10 @@ def _q(key: str, name: str, paper: str, expr: Any, note: str = "") -> Quantity:
 
 
 def smallest_p(params: Params, timeout: float = 10.0) -> int | None:
-    """Smallest number of equally spaced sensors for which every V.3 (2)-(4) bound holds."""
+    """Smallest number of equally spaced sensors for which every p-dependent bound holds.
+
+    Those are V.2 (1) for every source and V.3 (2)-(4).
+    """
     r = params.robot
 
     def ok(p: int) -> bool:
@@ -76,7 +79,13 @@ def smallest_p(params: Params, timeout: float = 10.0) -> int | None:
             (("sym", "beta_r"), "<", FORMULAS["beta_r_upper"]),
             (("sym", "d_max"), "<", FORMULAS["d_max_bound"]),
         ]
-        return all(exact.decide(a, op, b, env, timeout=timeout).verdict == Verdict.HOLDS for a, op, b in checks)
+        sources = [(params.environment.r_safe, params.environment.beta), (r.r_safe, r.beta)]
+        sources += [(t.r_safe, t.beta) for t in params.targets]
+        for r_s, beta in sources:
+            e = dict(env_for(prm, r_s), beta_s=beta)
+            if exact.decide(FORMULAS["threshold_distance"], "<", ("sym", "beta_s"), e, timeout=timeout).verdict != Verdict.HOLDS:
+                return False
+        return p >= 3 and all(exact.decide(a, op, b, env, timeout=timeout).verdict == Verdict.HOLDS for a, op, b in checks)
 
     # every bound improves as p grows (cos(pi/p) increases), so the feasible p form a ray
     if not ok(MAX_P):
@@ -147,7 +156,7 @@ def quantities(params: Params, timeout: float = 10.0) -> list[Quantity]:
         out.append(_q(f"r_encap_min.{t.name}", f"smallest r_g^encap ({t.name})", "Lemma V.5 (1), (2)", rmin,
                       "max of r_g^safe + 2 d_max and (beta_r + r_r) / (2 sin(pi/n_g))"))
     pmin = smallest_p(params, timeout)
-    out.append(_q("p_min", "smallest p (equally spaced)", "Lemma V.3 (2)-(4)",
+    out.append(_q("p_min", "smallest p (equally spaced)", "Lemmas V.2 (1), V.3 (2)-(4)",
                   sympy.Integer(pmin) if pmin is not None else sympy.nan,
                   "for these radii, beta_r and d_max" if pmin is not None else f"no p up to {MAX_P} satisfies V.3 with these values"))
     return out
