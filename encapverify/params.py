@@ -239,12 +239,20 @@ _SIGNAL = ("law", "strength", "scale", "expr")
 _COUNTEREXAMPLE = ("lemma", "seed", "episode", "step", "robots", "what", "margin", "found_by")
 
 CONTROLLER_KEYS: dict[str, tuple[str, ...] | type] = {
-    # key: allowed string values, or a Python type for numbers/booleans.
-    "zero_reading": ("no_source", "far"),
-    "negative_discriminant": ("stop", "clip"),
-    "lower_root": ("paper", "exact"),
-    "fallback": ("dist_avo_dyn_obs", "straight"),
-    "deadlock_tolerance": Fraction,
+    # key: allowed string values (the first is the default), or a Python type for numbers/booleans.
+    "zero_reading": ("no_source", "beta"),
+    "lower_root": ("ignore", "respect"),
+    "bracket": ("stronger", "both"),
+    "argmax_ties": ("random", "center", "first"),
+    "fallback_ties": ("first", "random"),
+    "static_conflict": ("intersect", "stronger"),
+    "attract_angle": ("worst_case", "sensor"),
+    "encapsulation": ("at_least", "exactly"),
+    "hold": ("stay", "repeat"),
+    "kernel": ("auto", "numba", "numpy"),
+    "grid": ("auto", "always", "never"),
+    "min_step": Fraction,
+    "run_after_success": bool,
 }
 """The ``[controller]`` table: Algorithm 1's open choices (docs/algorithm.md)."""
 

@@ -217,7 +217,12 @@ def _episode(setup: Setup, st: NP.State, q: int, k: int, seed: int, end: int, ma
     if st.first[q, 0] >= 0:
         kind = KINDS[int(st.first[q, 1])]
         other = int(st.first[q, 3]) if st.first[q, 3] >= 0 else None
-        oname = {"robot": f"robot {other}", "target": names[other] if other is not None else None, "boundary": "boundary"}[kind]
+        if kind == "robot":
+            oname = f"robot {other}"
+        elif kind == "target" and other is not None:
+            oname = names[other]
+        else:
+            oname = "boundary"
         fv = Violation(int(st.first[q, 0]), kind, int(st.first[q, 2]), other, oname, float(st.first_margin[q]))
     bc = st.branch_count[q]
     return EpisodeResult(

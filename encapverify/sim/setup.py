@@ -16,24 +16,12 @@ from typing import Any
 import numpy as np
 
 from encapverify import signals
-from encapverify.params import Params, SignalLaw
+from encapverify.params import CONTROLLER_KEYS, Params, SignalLaw
 
 TWO_PI = 2.0 * math.pi
 SNAP = 1e-9
 
-OPTIONS: dict[str, tuple[str, ...]] = {
-    "zero_reading": ("no_source", "beta"),
-    "lower_root": ("ignore", "respect"),
-    "bracket": ("stronger", "both"),
-    "argmax_ties": ("random", "center", "first"),
-    "fallback_ties": ("first", "random"),
-    "static_conflict": ("intersect", "stronger"),
-    "attract_angle": ("worst_case", "sensor"),
-    "encapsulation": ("at_least", "exactly"),
-    "hold": ("stay", "repeat"),
-    "kernel": ("auto", "numba", "numpy"),
-    "grid": ("auto", "always", "never"),
-}
+OPTIONS: dict[str, tuple[str, ...]] = {k: v for k, v in CONTROLLER_KEYS.items() if isinstance(v, tuple)}
 """Choices where Algorithm 1 is silent; the first of each is the default (docs/algorithm.md)."""
 
 GRID_ABOVE = 256

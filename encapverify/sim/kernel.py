@@ -1,0 +1,907 @@
+"""Algorithm 1 compiled with numba: the same arithmetic as :mod:`numpy_path`, robot by robot. Alg. 1.
+
+Every formula here is written in the operation order of the numpy path and every
+transcendental function is the C library's, so both paths give bit-identical trajectories.
+Robots are sensed and decided in parallel (one task per robot of every episode), then moved
+and monitored per episode. Above ``GRID_ABOVE`` robots neighbours come from a cell grid of
+side ``max(beta_r + r_r, r_r^safe)``; contributions are still summed in robot order.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from encapverify.sim.setup import OPTIONS, Setup
+
+INF = math.inf
+PI = math.pi
+TWO_PI = 2.0 * math.pi
+HALF_PI = 0.5 * math.pi
+CAP_SHRINK = 1e-9
+MAXNB = 96
+
+# float parameters
+F_R, F_DM, F_RS, F_BR, F_SR, F_SCR, F_EB, F_ES, F_ESC, F_EI, F_ERS, F_DR, F_MIN, F_CELL, F_GX, F_GY = range(16)
+# int parameters
+(I_LR, I_EL, I_SHAPE, I_ZERO, I_LOWER, I_BRACKET, I_TIES, I_FBTIES, I_CONFLICT, I_ATTRACT,
+ I_ENCAP, I_HOLD, I_GRID, I_NOISE, I_AFTER, I_NX, I_NY, I_TRACE) = range(18)
+# sensor table rows
+(S_PHI, S_CPHI, S_SPHI, S_HM, S_HP, S_CA, S_SA, S_W, S_ATS, S_ATC, S_AVS, S_AVC, S_ALO, S_AHI) = range(14)
+# target table columns
+T_BETA, T_LAW, T_STR, T_SC, T_RS, T_RE, T_REQ, T_I = range(8)
+
+jit = nb.njit(cache=True, error_model="numpy", nogil=True)
+
+
+@jit
+def wrap(x):
+    y = x - TWO_PI * math.floor(x / TWO_PI)
+    if y >= TWO_PI:
+        y = y - TWO_PI
+    return y
+
+
+@jit
+def law_B(law, s, sc, beta, d):
+    if not d < beta:
+        return 0.0
+    if law == 0:
+        return s * (1.0 / (d * d) - 1.0 / (beta * beta))
+    if law == 1:
+        return s * (1.0 - d / beta)
+    return s * (math.exp(-d / sc) - math.exp(-beta / sc))
+
+
+@jit
+def law_B_inverse(law, s, sc, beta, z):
+    if not z > 0:
+        return beta
+    if law == 0:
+        d = 1.0 / math.sqrt(z / s + 1.0 / (beta * beta))
+    elif law == 1:
+        d = beta * (1.0 - z / s)
+    else:
+        d = -sc * math.log(max(z / s + math.exp(-beta / sc), 5e-324))
+    if d < 0.0:
+        d = 0.0
+    if d > beta:
+        d = beta
+    return d
+
+
+@jit
+def antiderivative(law, s, beta, h, t):
+    if law == 0:
+        return s * (math.atan(t / h) / h - t / (beta * beta))
+    r = math.sqrt(h * h + t * t)
+    tail = h * h * math.asinh(t / h) if h > 0 else 0.0
+    return s * (t - (t * r + tail) / (2.0 * beta))
+
+
+@jit
+def segment_integral(law, s, sc, beta, h, t0, t1, qx, qw):
+    if law == 0 or law == 1:
+        return antiderivative(law, s, beta, h, t1) - antiderivative(law, s, beta, h, t0)
+    hh = max(h, 1e-12 * beta)
+    u0 = math.asinh(t0 / hh)
+    u1 = math.asinh(t1 / hh)
+    span = u1 - u0
+    out = 0.0
+    for q in range(qx.size):
+        u = u0 + qx[q] * span
+        rho = hh * (0.5 * (math.exp(u) + math.exp(-u)))
+        out = out + qw[q] * (law_B(law, s, sc, beta, rho) * rho)
+    return out * span
+
+
+@jit
+def arc_integral(law, s, sc, beta, R, rho, h, qx, qw):
+    rho = max(rho, 1e-9 * R)
+    hh = max(h, 1e-12 * beta)
+    four = 4.0 * R * rho
+    sm = min(math.sqrt((beta * beta - h * h) / four), 1.0)
+    half = math.sqrt(0.5)
+    s1 = min(sm, half)
+    root = math.sqrt(four)
+    u1 = math.asinh(root * s1 / hh)
+    total = 0.0
+    for q in range(qx.size):
+        u = qx[q] * u1
+        eu = math.exp(u)
+        sh = 0.5 * (eu - 1.0 / eu)
+        ch = 0.5 * (eu + 1.0 / eu)
+        dist = hh * ch
+        sn = hh * sh / root
+        cs = math.sqrt(max(1.0 - sn * sn, 0.0))
+        jac = 2.0 * hh * ch / (root * cs)
+        total = total + qw[q] * (law_B(law, s, sc, beta, dist) * jac)
+    total = total * u1
+    if sm > half:
+        phim = 2.0 * math.asin(sm)
+        span = phim - 0.5 * PI
+        acc = 0.0
+        for q in range(qx.size):
+            phi = 0.5 * PI + qx[q] * span
+            sn = math.sin(0.5 * phi)
+            dist = math.sqrt(h * h + four * sn * sn)
+            acc = acc + qw[q] * law_B(law, s, sc, beta, dist)
+        total = total + acc * span
+    return 2.0 * R * total
+
+
+@jit
+def boundary_reading(fp, ip, edges, qx, qw, sx, sy):
+    beta = fp[F_EB]
+    law = ip[I_EL]
+    s = fp[F_ES]
+    sc = fp[F_ESC]
+    if ip[I_SHAPE] == 1:
+        rho = math.sqrt(sx * sx + sy * sy)
+        h = abs(fp[F_DR] - rho)
+        if h < beta:
+            return arc_integral(law, s, sc, beta, fp[F_DR], rho, h, qx, qw)
+        return 0.0
+    z = 0.0
+    for k in range(edges.shape[0]):
+        px = edges[k, 0] - sx
+        py = edges[k, 1] - sy
+        ux = edges[k, 2]
+        uy = edges[k, 3]
+        ta = px * ux + py * uy
+        tb = ta + edges[k, 4]
+        h = abs(px * uy - py * ux)
+        v = 0.0
+        if h < beta:
+            T = math.sqrt(beta * beta - h * h)
+            lo = max(ta, -T)
+            hi = min(tb, T)
+            if lo < hi:
+                v = segment_integral(law, s, sc, beta, h, lo, hi, qx, qw)
+        z = z + v
+    return z
+
+
+@jit
+def step_bound(fp, ip, K, c):
+    r = fp[F_R]
+    dm = fp[F_DM]
+    if K == INF:
+        return dm
+    disc = K * K - r * r * (1.0 - c * c)
+    sq = math.sqrt(max(disc, 0.0))
+    hi = r * c + sq
+    ok = K >= 0 and disc >= 0 and hi > 0
+    if ip[I_LOWER] == 1:
+        ok = ok and (r * c - sq) <= dm
+    if ok:
+        return min(hi, dm)
+    return 0.0
+
+
+@jit
+def dist_avo(fp, ip, sens, zr, K, theta):
+    p = zr.size
+    phi = sens[S_PHI]
+    # searchsorted(phi, theta, side="right") - 1
+    j = -1
+    for k in range(p):
+        if phi[k] <= theta:
+            j = k
+    if j < 0:
+        j = p - 1
+    j1 = (j + 1) % p
+    if phi[j] == theta:
+        return step_bound(fp, ip, K[j], 1.0 if K[j] == INF else math.cos(theta - phi[j]))
+    Fj = fp[F_DM] if K[j] == INF else step_bound(fp, ip, K[j], math.cos(theta - phi[j]))
+    Fj1 = fp[F_DM] if K[j1] == INF else step_bound(fp, ip, K[j1], math.cos(theta - phi[j1]))
+    both = min(Fj, Fj1)
+    if ip[I_BRACKET] == 0:
+        if zr[j] > zr[j1]:
+            return Fj
+        if zr[j1] > zr[j]:
+            return Fj1
+    return both
+
+
+@jit
+def cap_halfwidth(fp, ip, K):
+    r = fp[F_R]
+    dm = fp[F_DM]
+    if not (K >= 0 and K < INF):
+        return -1.0
+    c1 = (dm * dm + r * r - K * K) / (2.0 * dm * r)
+    if ip[I_LOWER] == 0:
+        c2 = math.sqrt(max(1.0 - (K * K) / (r * r), 0.0))
+        cs = min(c1, max(dm / r, c2))
+    else:
+        cs = c1
+    if cs > 1.0:
+        return -1.0
+    if cs <= -1.0:
+        return PI
+    w = math.acos(min(max(cs, -1.0), 1.0)) - CAP_SHRINK
+    return max(w, 0.0)
+
+
+@jit
+def insertion_sort(a, n):
+    for i in range(1, n):
+        v = a[i]
+        j = i - 1
+        while j >= 0 and a[j] > v:
+            a[j + 1] = a[j]
+            j -= 1
+        a[j + 1] = v
+
+
+@jit
+def argmax_heading(fp, ip, sens, zr, K, start, width, center, u_arg, cand, uu, val, us, w):
+    p = zr.size
+    C = 3 + 3 * p
+    for k in range(p):
+        w[k] = cap_halfwidth(fp, ip, K[k])
+    phi = sens[S_PHI]
+    cand[0] = center
+    cand[1] = start
+    cand[2] = wrap(start + width)
+    for k in range(p):
+        cand[3 + k] = phi[k]
+        cand[3 + p + k] = wrap(phi[k] - w[k])
+        cand[3 + 2 * p + k] = wrap(phi[k] + w[k])
+    best = -1.0
+    for c in range(C):
+        u = wrap(cand[c] - start)
+        if c == 1:
+            u = 0.0
+        elif c == 2:
+            u = width
+        uu[c] = u
+        ok = u <= width
+        if c >= 3 + p:
+            ok = ok and w[(c - 3 - p) % p] >= 0
+        if ok:
+            v = dist_avo(fp, ip, sens, zr, K, cand[c])
+        else:
+            v = -1.0
+        val[c] = v
+        if v > best:
+            best = v
+    mode = ip[I_TIES]
+    if mode != 0:
+        pick = 0
+        bk = INF
+        for c in range(C):
+            if val[c] == best:
+                if mode == 1:
+                    key = abs(wrap(cand[c] - center + PI) - PI)
+                else:
+                    key = uu[c]
+                if key < bk:
+                    bk = key
+                    pick = c
+        return cand[pick], best
+    if best <= 0:
+        return wrap(start + u_arg * width), best
+    # uniform over the maximisers: segments between sorted candidates
+    for c in range(C):
+        us[c] = uu[c] if val[c] >= 0 else 0.0
+    insertion_sort(us, C)
+    total = 0.0
+    for c in range(C - 1):
+        ln = us[c + 1] - us[c]
+        seg = 0.0
+        if ln > 0:
+            mid = wrap(start + 0.5 * (us[c + 1] + us[c]))
+            if dist_avo(fp, ip, sens, zr, K, mid) == best:
+                seg = ln
+        total = total + seg
+        val[c] = seg
+    if total > 0:
+        target = u_arg * total
+        cum = 0.0
+        k = -1
+        count = 0
+        for c in range(C - 1):
+            cum = cum + val[c]
+            if cum <= target:
+                count += 1
+        k = min(count, C - 2)
+        kk = -1
+        for c in range(k, C - 1):
+            if val[c] > 0:
+                kk = c
+                break
+        if kk < 0:
+            for c in range(C - 2, -1, -1):
+                if val[c] > 0:
+                    kk = c
+                    break
+        before = 0.0
+        cum = 0.0
+        for c in range(kk):
+            cum = cum + val[c]
+        if kk > 0:
+            before = cum
+        return wrap(start + us[kk] + min(target - before, val[kk])), best
+    # isolated maximisers: recompute which candidates attain best
+    n_m = 0
+    for c in range(C):
+        u = wrap(cand[c] - start)
+        if c == 1:
+            u = 0.0
+        elif c == 2:
+            u = width
+        ok = u <= width
+        if c >= 3 + p:
+            ok = ok and w_valid(fp, ip, K[(c - 3 - p) % p])
+        v = dist_avo(fp, ip, sens, zr, K, cand[c]) if ok else -1.0
+        if v == best:
+            us[n_m] = u
+            n_m += 1
+    insertion_sort(us, n_m)
+    distinct = 0
+    for c in range(n_m):
+        if c == 0 or us[c] != us[c - 1]:
+            distinct += 1
+    pick = min(int(math.floor(u_arg * distinct)), distinct - 1)
+    seen = -1
+    for c in range(n_m):
+        if c == 0 or us[c] != us[c - 1]:
+            seen += 1
+            if seen == pick:
+                return wrap(start + us[c]), best
+    return wrap(start + us[0]), best
+
+
+@jit
+def w_valid(fp, ip, K):
+    return cap_halfwidth(fp, ip, K) >= 0
+
+
+@jit
+def angdist(a, b):
+    return abs(wrap(a - b + PI) - PI)
+
+
+@jit
+def decide(fp, ip, sens, tpar, zr, zg, gdom, ze, K, u_theta, u_tie, u_arg, cand, uu, val, us, w):
+    p = zr.size
+    r = fp[F_R]
+    dm = fp[F_DM]
+    zero_no_source = ip[I_ZERO] == 0
+    for k in range(p):
+        d = law_B_inverse(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], zr[k])
+        Kk = d - fp[F_RS] - dm
+        if zero_no_source and not zr[k] > 0:
+            Kk = INF
+        K[k] = Kk
+    ke = 0
+    kg = 0
+    for k in range(1, p):
+        if ze[k] > ze[ke]:
+            ke = k
+        if zg[k] > zg[kg]:
+            kg = k
+    Ze = ze[ke]
+    Zg = zg[kg]
+    gstar = gdom[kg]
+    Ig = tpar[gstar, T_I]
+    Ie = fp[F_EI]
+    trig_e = Ze >= Ie and Ze > 0
+    trig_g = Zg >= Ig and Zg > 0
+    avoid = trig_e or trig_g
+    attract = (not avoid) and Zg > 0
+    walk = (not avoid) and (not attract)
+    branch = 0 if avoid else (1 if attract else 2)
+    theta = 0.0
+    d = 0.0
+    ratio_e = Ze / Ie
+    ratio_g = Zg / Ig
+    use_e = trig_e and ((not trig_g) or ratio_e >= ratio_g)
+    kk = ke if use_e else kg
+    start = sens[S_AVS, kk]
+    width = sens[S_W, kk]
+    center = sens[S_AVC, kk]
+    if ip[I_CONFLICT] == 0 and trig_e and trig_g:
+        a1 = sens[S_AVS, ke]
+        w1 = sens[S_W, ke]
+        a2 = sens[S_AVS, kg]
+        w2 = sens[S_W, kg]
+        u2 = wrap(a2 - a1)
+        u1 = wrap(a1 - a2)
+        if u2 <= w1:
+            s2 = a2
+            ww = min(w2, w1 - u2)
+        elif u1 <= w2:
+            s2 = a1
+            ww = min(w1, w2 - u1)
+        else:
+            s2 = a1
+            ww = -1.0
+        if ww >= 0:
+            start = s2
+            width = ww
+            center = wrap(s2 + 0.5 * ww)
+    if attract:
+        start = sens[S_ATS, kg]
+        width = sens[S_W, kg]
+        center = sens[S_ATC, kg]
+    if avoid or attract:
+        if width >= 0:
+            theta, d = argmax_heading(fp, ip, sens, zr, K, start, width, center, u_arg, cand, uu, val, us, w)
+        else:
+            theta = center
+            d = 0.0
+    if attract:
+        dk = law_B_inverse(int(tpar[gstar, T_LAW]), tpar[gstar, T_STR], tpar[gstar, T_SC], tpar[gstar, T_BETA], Zg)
+        ca = sens[S_CA, kg]
+        sa = sens[S_SA, kg]
+        dg = r * ca + math.sqrt(max(dk * dk - r * r * (sa * sa), 0.0))
+        if ip[I_ATTRACT] == 0:
+            worst = max(angdist(theta, sens[S_ALO, kg]), angdist(theta, sens[S_AHI, kg]))
+            c = math.cos(worst)
+            v = 0.0 if worst >= HALF_PI else min(2.0 * dg * c, dm)
+        else:
+            c = math.cos(theta - sens[S_PHI, kg])
+            v = min(2.0 * dg * c, dm)
+        att = max(v, 0.0)
+        d = min(d, att)
+    if walk:
+        theta = u_theta * TWO_PI
+        d = dist_avo(fp, ip, sens, zr, K, theta)
+    if (attract or walk) and d <= fp[F_MIN]:
+        if ip[I_FBTIES] == 0:
+            k = 0
+            for q in range(1, p):
+                if zr[q] < zr[k]:
+                    k = q
+        else:
+            lo = zr[0]
+            for q in range(1, p):
+                if zr[q] < lo:
+                    lo = zr[q]
+            count = 0
+            for q in range(p):
+                if zr[q] == lo:
+                    count += 1
+            pick = min(int(math.floor(u_tie * count)), count - 1)
+            seen = -1
+            k = 0
+            for q in range(p):
+                if zr[q] == lo:
+                    seen += 1
+                    if seen == pick:
+                        k = q
+                        break
+        theta = sens[S_PHI, k]
+        d = step_bound(fp, ip, K[k], 1.0)
+        branch += 3
+    return theta, d, branch
+
+
+@jit
+def gather(cell_start, cell_items, e, cx, cy, nx, ny, skip, out):
+    """Robots in the 3x3 cells around (cx, cy), ascending; -1 when more than ``out`` holds."""
+    cnt = 0
+    for ax in range(max(cx - 1, 0), min(cx + 2, nx)):
+        for ay in range(max(cy - 1, 0), min(cy + 2, ny)):
+            c = ax * ny + ay
+            for q in range(cell_start[e, c], cell_start[e, c + 1]):
+                j = cell_items[e, q]
+                if j == skip:
+                    continue
+                if cnt >= out.size:
+                    return -1
+                out[cnt] = j
+                cnt += 1
+    for i in range(1, cnt):
+        v = out[i]
+        j = i - 1
+        while j >= 0 and out[j] > v:
+            out[j + 1] = out[j]
+            j -= 1
+        out[j + 1] = v
+    return cnt
+
+
+@jit
+def cell_of(fp, ip, x, y):
+    cx = int(math.floor((x - fp[F_GX]) / fp[F_CELL])) + 1
+    cy = int(math.floor((y - fp[F_GY]) / fp[F_CELL])) + 1
+    cx = min(max(cx, 0), ip[I_NX] - 1)
+    cy = min(max(cy, 0), ip[I_NY] - 1)
+    return cx, cy
+
+
+@jit
+def build_grid(fp, ip, pos, e, cell_start, cell_items, cell_fill):
+    n = pos.shape[1]
+    nc = ip[I_NX] * ip[I_NY]
+    for c in range(nc + 1):
+        cell_start[e, c] = 0
+    for i in range(n):
+        cx, cy = cell_of(fp, ip, pos[e, i, 0], pos[e, i, 1])
+        cell_start[e, cx * ip[I_NY] + cy + 1] += 1
+    for c in range(nc):
+        cell_start[e, c + 1] += cell_start[e, c]
+    for c in range(nc):
+        cell_fill[e, c] = cell_start[e, c]
+    for i in range(n):
+        cx, cy = cell_of(fp, ip, pos[e, i, 0], pos[e, i, 1])
+        c = cx * ip[I_NY] + cy
+        cell_items[e, cell_fill[e, c]] = i
+        cell_fill[e, c] += 1
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def run_steps(fp, ip, sens, tpar, tc, edges, qx, qw,
+              pos, gam, stopped, active, last_d, enc_at, done, end_step, period, offset,
+              path, deadlock, coll, minclr, first, first_margin, branch_count,
+              t0, nsteps, u_theta, u_tie, u_arg, mult, margins, positions, headings,
+              cell_start, cell_items, cell_fill, nbr,
+              zr_s, zg_s, gd_s, ze_s, K_s, cand_s, uu_s, val_s, us_s, w_s, theta_s, d_s, br_s, sched_s):
+    E = pos.shape[0]
+    n = pos.shape[1]
+    p = sens.shape[1]
+    m = tc.shape[0]
+    r = fp[F_R]
+    use_grid = ip[I_GRID] == 1
+    for s in range(nsteps):
+        t = t0 + s + 1
+        # phase 1: sense and decide, one task per robot
+        for qq in nb.prange(E * n):
+            e = qq // n
+            i = qq % n
+            live = (not done[e]) and (not stopped[e, i])
+            sch = live and (t - 1 >= offset[e, i]) and ((t - 1 - offset[e, i]) % period[e, i] == 0)
+            sched_s[qq] = sch
+            theta_s[qq] = 0.0
+            d_s[qq] = 0.0
+            if not sch:
+                continue
+            x = pos[e, i, 0]
+            y = pos[e, i, 1]
+            cg = math.cos(gam[e, i])
+            sg = math.sin(gam[e, i])
+            cnt = -1
+            if use_grid:
+                cx, cy = cell_of(fp, ip, x, y)
+                cnt = gather(cell_start, cell_items, e, cx, cy, ip[I_NX], ip[I_NY], i, nbr[qq])
+            for k in range(p):
+                dx = cg * sens[S_CPHI, k] - sg * sens[S_SPHI, k]
+                dy = sg * sens[S_CPHI, k] + cg * sens[S_SPHI, k]
+                sx = x + r * dx
+                sy = y + r * dy
+                z = 0.0
+                if cnt >= 0:
+                    for a in range(cnt):
+                        j = nbr[qq, a]
+                        ddx = sx - pos[e, j, 0]
+                        ddy = sy - pos[e, j, 1]
+                        dd = math.sqrt(ddx * ddx + ddy * ddy)
+                        if dd < fp[F_BR]:
+                            z = z + law_B(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], dd)
+                else:
+                    for j in range(n):
+                        if j == i:
+                            continue
+                        ddx = sx - pos[e, j, 0]
+                        ddy = sy - pos[e, j, 1]
+                        dd = math.sqrt(ddx * ddx + ddy * ddy)
+                        if dd < fp[F_BR]:
+                            z = z + law_B(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], dd)
+                zt = 0.0
+                best = 0.0
+                dom = 0
+                for g in range(m):
+                    if not active[e, g]:
+                        continue
+                    ddx = sx - tc[g, 0]
+                    ddy = sy - tc[g, 1]
+                    dd = math.sqrt(ddx * ddx + ddy * ddy)
+                    v = law_B(int(tpar[g, T_LAW]), tpar[g, T_STR], tpar[g, T_SC], tpar[g, T_BETA], dd)
+                    zt = zt + v
+                    if v > best:
+                        dom = g
+                        best = v
+                zb = boundary_reading(fp, ip, edges, qx, qw, sx, sy)
+                if ip[I_NOISE] == 1:
+                    z = z * mult[s, e, i, k, 0]
+                    zt = zt * mult[s, e, i, k, 1]
+                    zb = zb * mult[s, e, i, k, 2]
+                zr_s[qq, k] = z
+                zg_s[qq, k] = zt
+                gd_s[qq, k] = dom
+                ze_s[qq, k] = zb
+            th, dd, br = decide(fp, ip, sens, tpar, zr_s[qq], zg_s[qq], gd_s[qq], ze_s[qq], K_s[qq],
+                                u_theta[s, e, i], u_tie[s, e, i], u_arg[s, e, i],
+                                cand_s[qq], uu_s[qq], val_s[qq], us_s[qq], w_s[qq])
+            theta_s[qq] = th
+            d_s[qq] = dd
+            br_s[qq] = br
+        # phase 2: move, encapsulation, monitors, per episode
+        for e in nb.prange(E):
+            running = not done[e]
+            any_sched = False
+            moved = False
+            acc = 0.0
+            for i in range(n):
+                qq = e * n + i
+                live = running and not stopped[e, i]
+                di = 0.0
+                if sched_s[qq]:
+                    di = d_s[qq]
+                    any_sched = True
+                    br = br_s[qq]
+                    branch_count[e, br % 3] += 1
+                    if br >= 3:
+                        branch_count[e, 3] += 1
+                    if di <= 0:
+                        branch_count[e, 4] += 1
+                elif live and ip[I_HOLD] == 1:
+                    di = last_d[e, i]
+                if sched_s[qq]:
+                    last_d[e, i] = di
+                    gam[e, i] = wrap(gam[e, i] + theta_s[qq])
+                c = math.cos(gam[e, i])
+                sn = math.sin(gam[e, i])
+                pos[e, i, 0] = pos[e, i, 0] + di * c
+                pos[e, i, 1] = pos[e, i, 1] + di * sn
+                acc = acc + di
+                if di > 0:
+                    moved = True
+            path[e] = path[e] + acc
+            if any_sched and not moved:
+                deadlock[e] += 1
+            if use_grid:
+                build_grid(fp, ip, pos, e, cell_start, cell_items, cell_fill)
+            observe(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_step, coll, minclr,
+                    first, first_margin, margins, e, t, cell_start, cell_items, nbr[e * n])
+            if ip[I_TRACE] == 1:
+                for i in range(n):
+                    positions[e, t, i, 0] = pos[e, i, 0]
+                    positions[e, t, i, 1] = pos[e, i, 1]
+                    headings[e, t, i] = gam[e, i]
+
+
+@jit
+def observe(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_step, coll, minclr,
+            first, first_margin, margins, e, t, cell_start, cell_items, nbr):
+    n = pos.shape[1]
+    m = tc.shape[0]
+    running = not done[e]
+    if not running:
+        margins[e, t, 0] = INF
+        margins[e, t, 1] = INF
+        margins[e, t, 2] = INF
+        return
+    # encapsulation, Eq. 4 and Assumption 2
+    for g in range(m):
+        if not active[e, g]:
+            continue
+        cnt = 0
+        for i in range(n):
+            dx = pos[e, i, 0] - tc[g, 0]
+            dy = pos[e, i, 1] - tc[g, 1]
+            dist = math.sqrt(dx * dx + dy * dy)
+            if dist > tpar[g, T_RS] and dist <= tpar[g, T_RE]:
+                cnt += 1
+        req = int(tpar[g, T_REQ])
+        hit = (cnt == req) if ip[I_ENCAP] == 1 else (cnt >= req)
+        if hit:
+            active[e, g] = False
+            enc_at[e, g] = t
+            for i in range(n):
+                dx = pos[e, i, 0] - tc[g, 0]
+                dy = pos[e, i, 1] - tc[g, 1]
+                dist = math.sqrt(dx * dx + dy * dy)
+                if dist > tpar[g, T_RS] and dist <= tpar[g, T_RE]:
+                    stopped[e, i] = True
+    rs = fp[F_RS]
+    re = fp[F_ERS]
+    rmin = INF
+    tmin_all = INF
+    traw = INF
+    bmin = INF
+    nbad_r = 0
+    nbad_t = 0
+    nbad_b = 0
+    fr_i = -1
+    fr_o = -1
+    fr_m = 0.0
+    ft_i = -1
+    ft_o = -1
+    ft_m = 0.0
+    fb_i = -1
+    fb_m = 0.0
+    use_grid = ip[I_GRID] == 1
+    found_close = False
+    for i in range(n):
+        x = pos[e, i, 0]
+        y = pos[e, i, 1]
+        near = INF
+        who = 0
+        if n > 1:
+            cnt = -1
+            if use_grid:
+                cx, cy = cell_of(fp, ip, x, y)
+                cnt = gather(cell_start, cell_items, e, cx, cy, ip[I_NX], ip[I_NY], i, nbr)
+            if cnt >= 0:
+                for a in range(cnt):
+                    j = nbr[a]
+                    dx = x - pos[e, j, 0]
+                    dy = y - pos[e, j, 1]
+                    dd = math.sqrt(dx * dx + dy * dy)
+                    if dd < near:
+                        near = dd
+                        who = j
+            else:
+                for j in range(n):
+                    if j == i:
+                        continue
+                    dx = x - pos[e, j, 0]
+                    dy = y - pos[e, j, 1]
+                    dd = math.sqrt(dx * dx + dy * dy)
+                    if dd < near:
+                        near = dd
+                        who = j
+        if near <= fp[F_CELL]:
+            found_close = True
+        if near < rmin:
+            rmin = near
+        if near < rs:
+            nbad_r += 1
+            if fr_i < 0:
+                fr_i = i
+                fr_o = who
+                fr_m = near - rs
+        tm_i = INF
+        tw = 0
+        for g in range(m):
+            dx = x - tc[g, 0]
+            dy = y - tc[g, 1]
+            td = math.sqrt(dx * dx + dy * dy)
+            if td < traw:
+                traw = td
+            tm = td - tpar[g, T_RS]
+            if tm < tm_i:
+                tm_i = tm
+                tw = g
+        if tm_i < tmin_all:
+            tmin_all = tm_i
+        if tm_i < 0:
+            nbad_t += 1
+            if ft_i < 0:
+                ft_i = i
+                ft_o = tw
+                ft_m = tm_i
+        if ip[I_SHAPE] == 1:
+            bc = fp[F_DR] - math.sqrt(x * x + y * y)
+        else:
+            bc = INF
+            for k in range(edges.shape[0]):
+                v = edges[k, 2] * (y - edges[k, 1]) - edges[k, 3] * (x - edges[k, 0])
+                bc = min(bc, v)
+        if bc < bmin:
+            bmin = bc
+        if bc < re:
+            nbad_b += 1
+            if fb_i < 0:
+                fb_i = i
+                fb_m = bc - re
+    if use_grid and n > 1 and not found_close:
+        # every pair farther apart than a cell: the smallest distance needs all pairs
+        for i in range(n):
+            for j in range(n):
+                if j == i:
+                    continue
+                dx = pos[e, i, 0] - pos[e, j, 0]
+                dy = pos[e, i, 1] - pos[e, j, 1]
+                dd = math.sqrt(dx * dx + dy * dy)
+                if dd < rmin:
+                    rmin = dd
+    coll[e, 0] += nbad_r
+    coll[e, 1] += nbad_t
+    coll[e, 2] += nbad_b
+    minclr[e, 0] = min(minclr[e, 0], rmin)
+    minclr[e, 1] = min(minclr[e, 1], traw)
+    minclr[e, 2] = min(minclr[e, 2], bmin)
+    margins[e, t, 0] = rmin - rs
+    margins[e, t, 1] = tmin_all
+    margins[e, t, 2] = bmin - re
+    if first[e, 0] < 0:
+        if fr_i >= 0:
+            first[e, 0] = t
+            first[e, 1] = 0
+            first[e, 2] = fr_i
+            first[e, 3] = fr_o
+            first_margin[e] = fr_m
+        elif ft_i >= 0:
+            first[e, 0] = t
+            first[e, 1] = 1
+            first[e, 2] = ft_i
+            first[e, 3] = ft_o
+            first_margin[e] = ft_m
+        elif fb_i >= 0:
+            first[e, 0] = t
+            first[e, 1] = 2
+            first[e, 2] = fb_i
+            first[e, 3] = -1
+            first_margin[e] = fb_m
+    finished = True
+    for g in range(m):
+        if active[e, g]:
+            finished = False
+    if finished and ip[I_AFTER] == 0:
+        end_step[e] = t
+        done[e] = True
+
+
+class Runner:
+    """The compiled kernel bound to one batch's state (shared with the numpy path's arrays)."""
+
+    def __init__(self, setup: Setup, st) -> None:
+        self.setup = setup
+        self.st = st
+        E, n = st.gam.shape
+        p, m = setup.p, setup.m
+        from encapverify import signals
+
+        lr, sr, scr = signals.law_numbers(setup.robot_law)
+        el, es, esc = signals.law_numbers(setup.env_law)
+        cell = setup.cell
+        x0, y0, x1, y1 = setup.bbox
+        nx = int(math.ceil((x1 - x0) / cell)) + 3
+        ny = int(math.ceil((y1 - y0) / cell)) + 3
+        self.fp = np.array([setup.r, setup.d_max, setup.r_safe_robot, setup.beta_r, sr, scr, setup.env_beta, es, esc,
+                            setup.env_I_safe, setup.env_r_safe, setup.disk_radius, setup.min_step, cell, x0, y0])
+        opt = setup.option
+        self.ip = np.array([lr, el, setup.env_shape, opt("zero_reading"), opt("lower_root"), opt("bracket"),
+                            opt("argmax_ties"), opt("fallback_ties"), opt("static_conflict"), opt("attract_angle"),
+                            opt("encapsulation"), opt("hold"), int(setup.use_grid), 0, int(setup.run_after_success),
+                            nx, ny, 0], dtype=np.int64)
+        self.sens = np.stack([setup.phi, setup.cos_phi, setup.sin_phi, setup.h_minus, setup.h_plus, setup.cos_alpha,
+                              setup.sin_alpha, setup.width, setup.att_start, setup.att_center, setup.avo_start,
+                              setup.avo_center, setup.att_lo, setup.att_hi]).astype(float)
+        self.tpar = np.stack([setup.target_beta, setup.target_law.astype(float), setup.target_strength, setup.target_scale,
+                              setup.target_r_safe, setup.target_r_encap, setup.target_required.astype(float),
+                              setup.target_I_safe], axis=1).reshape(m, 8)
+        self.edges = setup.edges.reshape(-1, 5) if setup.edges.size else np.zeros((0, 5))
+        Q = E * n
+        C = 3 + 3 * p
+        nc = nx * ny if setup.use_grid else 1
+        self.cell_start = np.zeros((E, nc + 1), dtype=np.int64)
+        self.cell_items = np.zeros((E, n if setup.use_grid else 1), dtype=np.int64)
+        self.cell_fill = np.zeros((E, nc), dtype=np.int64)
+        self.nbr = np.zeros((Q, MAXNB), dtype=np.int64)
+        self.scratch = (np.zeros((Q, p)), np.zeros((Q, p)), np.zeros((Q, p), dtype=np.int64), np.zeros((Q, p)), np.zeros((Q, p)),
+                        np.zeros((Q, C)), np.zeros((Q, C)), np.zeros((Q, C)), np.zeros((Q, C)), np.zeros((Q, max(p, C))),
+                        np.zeros(Q), np.zeros(Q), np.zeros(Q, dtype=np.int64), np.zeros(Q, dtype=np.bool_))
+        if setup.use_grid:
+            for e in range(E):
+                build_grid(self.fp, self.ip, st.pos, e, self.cell_start, self.cell_items, self.cell_fill)
+
+    def run(self, t0: int, c: int, u_theta, u_tie, u_arg, mult, margins, positions, headings) -> None:
+        st = self.st
+        ip = self.ip.copy()
+        ip[I_NOISE] = 0 if mult is None else 1
+        ip[I_TRACE] = 0 if positions is None else 1
+        E, n = st.gam.shape
+        if mult is None:
+            mult = np.ones((1, 1, 1, 1, 3))
+        else:
+            mult = np.ascontiguousarray(mult)
+        if positions is None:
+            positions = np.zeros((1, 1, 1, 2))
+            headings = np.zeros((1, 1, 1))
+        run_steps(self.fp, ip, self.sens, self.tpar, self.setup.target_center, self.edges, self.setup.quad_x, self.setup.quad_w,
+                  st.pos, st.gam, st.stopped, st.active, st.last_d, st.enc_at, st.done, st.end_step, st.period, st.offset,
+                  st.path, st.deadlock, st.coll, st.minclr, st.first, st.first_margin, st.branch_count,
+                  t0, c, np.ascontiguousarray(u_theta), np.ascontiguousarray(u_tie), np.ascontiguousarray(u_arg), mult,
+                  margins, positions, headings, self.cell_start, self.cell_items, self.cell_fill, self.nbr, *self.scratch)
+
+
+assert OPTIONS["argmax_ties"][0] == "random" and OPTIONS["zero_reading"][0] == "no_source"
