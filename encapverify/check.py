@@ -147,27 +147,36 @@ def bound_text(tree: Tree, env: dict[str, Value], direction: str, digits: int = 
     scale = 10**digits
     if _is_rational(tree, env):
         iv = exact.evaluate(tree, env, 64)  # no roots, no cosines: exact
-        lo, hi = iv.lo, iv.hi
+        if iv.lo == iv.hi and (iv.lo * scale).denominator == 1:
+            return fmt(iv.lo)
+        lo_f, hi_f = float(iv.lo), float(iv.hi)
     else:
         try:
-            flo, fhi = exact.evaluate_fast(tree, env)
-            lo, hi = Fraction(flo), Fraction(fhi)
+            lo_f, hi_f = exact.evaluate_fast(tree, env)
         except (exact.DomainError, OverflowError, ValueError):
             iv = exact.evaluate(tree, env, 96)
-            lo, hi = iv.lo, iv.hi
-    if lo == hi and (lo * scale).denominator == 1:
-        return fmt(lo)
-    nearest = Fraction(round((lo + hi) / 2 * scale), scale)
-    if (nearest >= lo) != (nearest >= hi) or (nearest <= hi) != (nearest <= lo):
-        iv = exact.evaluate(tree, env, 160)  # the rounding boundary is inside the float enclosure
-        lo, hi = iv.lo, iv.hi
-    text = format(float(nearest), f".{digits}f")
-    if direction == "upper" and nearest >= lo:
-        safe = Fraction(math.ceil(lo * scale) - 1, scale)
-        return f"{text} ({format(float(safe), f'.{digits}f')} holds)"
-    if direction == "lower" and nearest <= hi:
-        safe = Fraction(math.floor(hi * scale) + 1, scale)
-        return f"{text} ({format(float(safe), f'.{digits}f')} holds)"
+            lo_f, hi_f = float(iv.lo), float(iv.hi)
+    n = round((lo_f + hi_f) / 2 * scale)
+    # which side of the exact bound the decimal n / scale lies on, decided in floats when the
+    # enclosure is clear of it, exactly otherwise
+    x = n / scale
+    gap = 4 * (abs(x) + 1) * 2.0**-52
+    if x - gap > hi_f:
+        above, below = True, False
+    elif x + gap < lo_f:
+        above, below = False, True
+    else:
+        iv = exact.evaluate(tree, env, 160)
+        q = Fraction(n, scale)
+        above, below = q >= iv.lo, q <= iv.hi
+        lo_f, hi_f = float(iv.lo), float(iv.hi)
+    text = format(x, f".{digits}f")
+    if direction == "upper" and above:
+        safe = math.ceil(lo_f * scale - 1e-9) - 1
+        return f"{text} ({format(safe / scale, f'.{digits}f')} holds)"
+    if direction == "lower" and below:
+        safe = math.floor(hi_f * scale + 1e-9) + 1
+        return f"{text} ({format(safe / scale, f'.{digits}f')} holds)"
     return text
 
 
@@ -193,7 +202,11 @@ def bound_value(text: str) -> str:
 
 
 def _fl(tree: Tree, env: dict[str, Value]) -> float:
-    return exact.evaluate_float(tree, env)
+    try:
+        lo, hi = exact.evaluate_fast(tree, env)
+    except (exact.DomainError, OverflowError, ValueError):
+        return exact.evaluate_float(tree, env)
+    return (lo + hi) / 2
 
 
 def cos_text(params: Params) -> str:

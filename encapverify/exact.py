@@ -303,6 +303,7 @@ def _fup(x: float) -> float:
     return math.nextafter(x, _INF)
 
 
+@functools.lru_cache(maxsize=8192)
 def _float_enclosure(v: Value) -> tuple[float, float]:
     if isinstance(v, CosPi):
         iv = cos_pi(v.q, 64)
@@ -313,7 +314,25 @@ def _float_enclosure(v: Value) -> tuple[float, float]:
     return _fdown(f), _fup(f)
 
 
+_FAST_CACHE: dict[tuple[int, tuple[tuple[str, Value], ...]], tuple[Tree, tuple[float, float]]] = {}
+
+
 def evaluate_fast(tree: Tree, env: Mapping[str, Value]) -> tuple[float, float]:
+    """:func:`_evaluate_fast`, memoised (by tree identity and environment) for repeated formulas."""
+    if tree[0] in ("sym", "rat"):
+        return _evaluate_fast(tree, env)
+    key = (id(tree), tuple(env.items()))
+    hit = _FAST_CACHE.get(key)
+    if hit is not None and hit[0] is tree:
+        return hit[1]
+    val = _evaluate_fast(tree, env)
+    if len(_FAST_CACHE) > 4096:
+        _FAST_CACHE.clear()
+    _FAST_CACHE[key] = (tree, val)
+    return val
+
+
+def _evaluate_fast(tree: Tree, env: Mapping[str, Value]) -> tuple[float, float]:
     """Rigorous float enclosure of a formula tree.
 
     IEEE 754 rounds ``+ - * / sqrt`` correctly, so widening each result by one ulp on each
@@ -325,20 +344,20 @@ def evaluate_fast(tree: Tree, env: Mapping[str, Value]) -> tuple[float, float]:
     if op == "rat":
         return _float_enclosure(Fraction(tree[1], tree[2]))
     if op == "add":
-        lo, hi = evaluate_fast(tree[1], env)
+        lo, hi = _evaluate_fast(tree[1], env)
         for t in tree[2:]:
-            a, b = evaluate_fast(t, env)
+            a, b = _evaluate_fast(t, env)
             lo, hi = _fdown(lo + a), _fup(hi + b)
         return lo, hi
     if op == "mul":
-        lo, hi = evaluate_fast(tree[1], env)
+        lo, hi = _evaluate_fast(tree[1], env)
         for t in tree[2:]:
-            a, b = evaluate_fast(t, env)
+            a, b = _evaluate_fast(t, env)
             c = (lo * a, lo * b, hi * a, hi * b)
             lo, hi = _fdown(min(c)), _fup(max(c))
         return lo, hi
     if op == "pow":
-        lo, hi = evaluate_fast(tree[1], env)
+        lo, hi = _evaluate_fast(tree[1], env)
         k = int(tree[2])
         rlo, rhi = 1.0, 1.0
         for _ in range(abs(k)):
@@ -352,7 +371,7 @@ def evaluate_fast(tree: Tree, env: Mapping[str, Value]) -> tuple[float, float]:
             rlo, rhi = _fdown(1 / rhi), _fup(1 / rlo)
         return rlo, rhi
     if op == "sqrt":
-        lo, hi = evaluate_fast(tree[1], env)
+        lo, hi = _evaluate_fast(tree[1], env)
         if hi < 0:
             raise DomainError("square root of a negative quantity")
         return (_fdown(math.sqrt(lo)) if lo > 0 else 0.0), _fup(math.sqrt(hi))
@@ -379,20 +398,18 @@ def decide(lhs: Tree, op: str, rhs: Tree, env: Mapping[str, Value], *, timeout: 
     strict = op in ("<", ">")
     # positive slack means the condition has room: for < and <= it is rhs - lhs
     pos, neg = (rhs, lhs) if op in ("<", "<=") else (lhs, rhs)
-    margin = None
-    try:
-        margin = evaluate_float(pos, env) - evaluate_float(neg, env)
-    except (ValueError, ZeroDivisionError, OverflowError):
-        margin = None
+    margin: float | None = None
     try:
         plo, phi = evaluate_fast(pos, env)
         nlo, nhi = evaluate_fast(neg, env)
         dlo, dhi = _fdown(plo - nhi), _fup(phi - nlo)
+        if math.isfinite(dlo) and math.isfinite(dhi):
+            margin = (dlo + dhi) / 2
         if dlo > 0:
             return Decision(Verdict.HOLDS, margin, "interval arithmetic (floats, outward rounding)")
         if dhi < 0:
             return Decision(Verdict.VIOLATED, margin, "interval arithmetic (floats, outward rounding)")
-    except (DomainError, OverflowError, ZeroDivisionError):
+    except (DomainError, OverflowError, ZeroDivisionError, ValueError):
         pass  # the exact pass below says what is wrong
     for prec in PRECISIONS:
         try:
@@ -402,8 +419,8 @@ def decide(lhs: Tree, op: str, rhs: Tree, env: Mapping[str, Value], *, timeout: 
         s = diff.sign()
         if s is None:
             continue
-        if margin is None or (s != 0 and math.copysign(1, margin) != s):
-            margin = diff.mid()
+        if margin is None or s == 0 or math.copysign(1, margin) != s:
+            margin = 0.0 if s == 0 else diff.mid()
         if s == 0:
             return Decision(Verdict.VIOLATED if strict else Verdict.HOLDS, 0.0, "exact (a tie)")
         return Decision(Verdict.HOLDS if s > 0 else Verdict.VIOLATED, margin, f"interval arithmetic ({prec} bits)")

@@ -58,23 +58,37 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
     if nx * ny > MAX_CANDIDATES:
         return None
     screen = _float_screen(env, fr)
+    # exact acceptance in integers: every coordinate is a multiple of 1/D
+    half = s / 2
+    D = math.lcm(*(q.denominator for q in (xmin, ymin, r_e, half, h, *(c for t in params.targets for c in (*t.center, t.r_safe)))))
+    X0, Y0, S2, H = int((xmin + r_e) * D), int((ymin + r_e) * D), int(half * D), int(h * D)
+    exact_targets = [(int(t.center[0] * D), int(t.center[1] * D), int(t.r_safe * D) ** 2) for t in params.targets]
+    if env.shape == "rectangle":
+        assert env.width is not None and env.height is not None
+        lo_, hx, hy = int(r_e * D), int((env.width - r_e) * D), int((env.height - r_e) * D)
+
+        def inside(X: int, Y: int) -> bool:
+            return lo_ <= X <= hx and lo_ <= Y <= hy
+    else:
+
+        def inside(X: int, Y: int) -> bool:
+            return geometry.clearance_at_least(env, (Fraction(X, D), Fraction(Y, D)), r_e)
+
     out: list[tuple[Fraction, Fraction]] = []
     screened = 0
     for j in range(ny):
-        off = 0.5 if shifted and j % 2 else 0.0
+        odd = 1 if shifted and j % 2 else 0
         fy = fy0 + j * fh
         for i in range(nx):
-            fx = fx0 + (i + off) * fs
+            fx = fx0 + (i + 0.5 * odd) * fs
             if not screen(fx, fy) or any((fx - cx) ** 2 + (fy - cy) ** 2 < r2 for cx, cy, r2, _ in targets):
                 continue
             screened += 1
             if len(out) >= need:
                 continue
-            pt = (xmin + r_e + (i + (Fraction(1, 2) if off else 0)) * s, ymin + r_e + j * h)
-            if geometry.clearance_at_least(env, pt, r_e) and all(
-                geometry.dist2(pt, t.center) >= t.r_safe**2 for *_, t in targets
-            ):
-                out.append(pt)
+            X, Y = X0 + (2 * i + odd) * S2, Y0 + j * H
+            if inside(X, Y) and all((X - cx) ** 2 + (Y - cy) ** 2 >= r2 for cx, cy, r2 in exact_targets):
+                out.append((Fraction(X, D), Fraction(Y, D)))
     return out, screened
 
 
