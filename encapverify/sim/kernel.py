@@ -536,135 +536,199 @@ def build_grid(fp, ip, pos, e, cell_start, cell_items, cell_fill):
         cell_fill[e, c] += 1
 
 
-@nb.njit(cache=True, error_model="numpy", parallel=True)
-def run_steps(fp, ip, sens, tpar, tc, edges, qx, qw,
+@jit
+def robot_phase(qq, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
               pos, gam, stopped, active, last_d, enc_at, done, end_step, period, offset,
               path, deadlock, coll, minclr, first, first_margin, branch_count,
-              t0, nsteps, u_theta, u_tie, u_arg, mult, margins, positions, headings,
+              u_theta, u_tie, u_arg, mult, margins, positions, headings,
               cell_start, cell_items, cell_fill, nbr,
               zr_s, zg_s, gd_s, ze_s, K_s, cand_s, uu_s, val_s, us_s, w_s, theta_s, d_s, br_s, sched_s):
-    E = pos.shape[0]
+    """Sense (Eq. 2, 3) and decide (Alg. 1) for robot ``qq`` of the flattened batch."""
     n = pos.shape[1]
     p = sens.shape[1]
     m = tc.shape[0]
     r = fp[F_R]
     use_grid = ip[I_GRID] == 1
+    e = qq // n
+    i = qq % n
+    live = (not done[e]) and (not stopped[e, i])
+    sch = live and (t - 1 >= offset[e, i]) and ((t - 1 - offset[e, i]) % period[e, i] == 0)
+    sched_s[qq] = sch
+    theta_s[qq] = 0.0
+    d_s[qq] = 0.0
+    if not sch:
+        return
+    x = pos[e, i, 0]
+    y = pos[e, i, 1]
+    cg = math.cos(gam[e, i])
+    sg = math.sin(gam[e, i])
+    cnt = -1
+    if use_grid:
+        cx, cy = cell_of(fp, ip, x, y)
+        cnt = gather(cell_start, cell_items, e, cx, cy, ip[I_NX], ip[I_NY], i, nbr[qq])
+    for k in range(p):
+        dx = cg * sens[S_CPHI, k] - sg * sens[S_SPHI, k]
+        dy = sg * sens[S_CPHI, k] + cg * sens[S_SPHI, k]
+        sx = x + r * dx
+        sy = y + r * dy
+        z = 0.0
+        if cnt >= 0:
+            for a in range(cnt):
+                j = nbr[qq, a]
+                ddx = sx - pos[e, j, 0]
+                ddy = sy - pos[e, j, 1]
+                dd = math.sqrt(ddx * ddx + ddy * ddy)
+                if dd < fp[F_BR]:
+                    z = z + law_B(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], dd)
+        else:
+            for j in range(n):
+                if j == i:
+                    continue
+                ddx = sx - pos[e, j, 0]
+                ddy = sy - pos[e, j, 1]
+                dd = math.sqrt(ddx * ddx + ddy * ddy)
+                if dd < fp[F_BR]:
+                    z = z + law_B(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], dd)
+        zt = 0.0
+        best = 0.0
+        dom = 0
+        for g in range(m):
+            if not active[e, g]:
+                continue
+            ddx = sx - tc[g, 0]
+            ddy = sy - tc[g, 1]
+            dd = math.sqrt(ddx * ddx + ddy * ddy)
+            v = law_B(int(tpar[g, T_LAW]), tpar[g, T_STR], tpar[g, T_SC], tpar[g, T_BETA], dd)
+            zt = zt + v
+            if v > best:
+                dom = g
+                best = v
+        zb = boundary_reading(fp, ip, edges, qx, qw, sx, sy)
+        if ip[I_NOISE] == 1:
+            z = z * mult[s, e, i, k, 0]
+            zt = zt * mult[s, e, i, k, 1]
+            zb = zb * mult[s, e, i, k, 2]
+        zr_s[qq, k] = z
+        zg_s[qq, k] = zt
+        gd_s[qq, k] = dom
+        ze_s[qq, k] = zb
+    th, dd, br = decide(fp, ip, sens, tpar, zr_s[qq], zg_s[qq], gd_s[qq], ze_s[qq], K_s[qq],
+                        u_theta[s, e, i], u_tie[s, e, i], u_arg[s, e, i],
+                        cand_s[qq], uu_s[qq], val_s[qq], us_s[qq], w_s[qq])
+    theta_s[qq] = th
+    d_s[qq] = dd
+    br_s[qq] = br
+
+
+@jit
+def episode_phase(e, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
+              pos, gam, stopped, active, last_d, enc_at, done, end_step, period, offset,
+              path, deadlock, coll, minclr, first, first_margin, branch_count,
+              u_theta, u_tie, u_arg, mult, margins, positions, headings,
+              cell_start, cell_items, cell_fill, nbr,
+              zr_s, zg_s, gd_s, ze_s, K_s, cand_s, uu_s, val_s, us_s, w_s, theta_s, d_s, br_s, sched_s):
+    """Move (Eq. 1), then encapsulation (Eq. 4) and monitors for episode ``e`` at step ``t``."""
+    n = pos.shape[1]
+    use_grid = ip[I_GRID] == 1
+    running = not done[e]
+    any_sched = False
+    moved = False
+    acc = 0.0
+    for i in range(n):
+        qq = e * n + i
+        live = running and not stopped[e, i]
+        di = 0.0
+        if sched_s[qq]:
+            di = d_s[qq]
+            any_sched = True
+            br = br_s[qq]
+            branch_count[e, br % 3] += 1
+            if br >= 3:
+                branch_count[e, 3] += 1
+            if di <= 0:
+                branch_count[e, 4] += 1
+        elif live and ip[I_HOLD] == 1:
+            di = last_d[e, i]
+        if sched_s[qq]:
+            last_d[e, i] = di
+            gam[e, i] = wrap(gam[e, i] + theta_s[qq])
+        c = math.cos(gam[e, i])
+        sn = math.sin(gam[e, i])
+        pos[e, i, 0] = pos[e, i, 0] + di * c
+        pos[e, i, 1] = pos[e, i, 1] + di * sn
+        acc = acc + di
+        if di > 0:
+            moved = True
+    path[e] = path[e] + acc
+    if any_sched and not moved:
+        deadlock[e] += 1
+    if use_grid:
+        build_grid(fp, ip, pos, e, cell_start, cell_items, cell_fill)
+    observe(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_step, coll, minclr,
+            first, first_margin, margins, e, t, cell_start, cell_items, nbr[e * n])
+    if ip[I_TRACE] == 1:
+        for i in range(n):
+            positions[e, t, i, 0] = pos[e, i, 0]
+            positions[e, t, i, 1] = pos[e, i, 1]
+            headings[e, t, i] = gam[e, i]
+
+
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def run_episodes(t0, nsteps, fp, ip, sens, tpar, tc, edges, qx, qw,
+              pos, gam, stopped, active, last_d, enc_at, done, end_step, period, offset,
+              path, deadlock, coll, minclr, first, first_margin, branch_count,
+              u_theta, u_tie, u_arg, mult, margins, positions, headings,
+              cell_start, cell_items, cell_fill, nbr,
+              zr_s, zg_s, gd_s, ze_s, K_s, cand_s, uu_s, val_s, us_s, w_s, theta_s, d_s, br_s, sched_s):
+    """Steps ``t0+1 .. t0+nsteps``, one parallel task per episode (no barrier per step)."""
+    E = pos.shape[0]
+    n = pos.shape[1]
+    for e in nb.prange(E):
+        for s in range(nsteps):
+            t = t0 + s + 1
+            for i in range(n):
+                robot_phase(e * n + i, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
+              pos, gam, stopped, active, last_d, enc_at, done, end_step, period, offset,
+              path, deadlock, coll, minclr, first, first_margin, branch_count,
+              u_theta, u_tie, u_arg, mult, margins, positions, headings,
+              cell_start, cell_items, cell_fill, nbr,
+              zr_s, zg_s, gd_s, ze_s, K_s, cand_s, uu_s, val_s, us_s, w_s, theta_s, d_s, br_s, sched_s)
+            episode_phase(e, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
+              pos, gam, stopped, active, last_d, enc_at, done, end_step, period, offset,
+              path, deadlock, coll, minclr, first, first_margin, branch_count,
+              u_theta, u_tie, u_arg, mult, margins, positions, headings,
+              cell_start, cell_items, cell_fill, nbr,
+              zr_s, zg_s, gd_s, ze_s, K_s, cand_s, uu_s, val_s, us_s, w_s, theta_s, d_s, br_s, sched_s)
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def run_robots(t0, nsteps, fp, ip, sens, tpar, tc, edges, qx, qw,
+              pos, gam, stopped, active, last_d, enc_at, done, end_step, period, offset,
+              path, deadlock, coll, minclr, first, first_margin, branch_count,
+              u_theta, u_tie, u_arg, mult, margins, positions, headings,
+              cell_start, cell_items, cell_fill, nbr,
+              zr_s, zg_s, gd_s, ze_s, K_s, cand_s, uu_s, val_s, us_s, w_s, theta_s, d_s, br_s, sched_s):
+    """Steps ``t0+1 .. t0+nsteps``, robots in parallel within each step (for few, large episodes)."""
+    E = pos.shape[0]
+    n = pos.shape[1]
     for s in range(nsteps):
         t = t0 + s + 1
-        # phase 1: sense and decide, one task per robot
         for qq in nb.prange(E * n):
-            e = qq // n
-            i = qq % n
-            live = (not done[e]) and (not stopped[e, i])
-            sch = live and (t - 1 >= offset[e, i]) and ((t - 1 - offset[e, i]) % period[e, i] == 0)
-            sched_s[qq] = sch
-            theta_s[qq] = 0.0
-            d_s[qq] = 0.0
-            if not sch:
-                continue
-            x = pos[e, i, 0]
-            y = pos[e, i, 1]
-            cg = math.cos(gam[e, i])
-            sg = math.sin(gam[e, i])
-            cnt = -1
-            if use_grid:
-                cx, cy = cell_of(fp, ip, x, y)
-                cnt = gather(cell_start, cell_items, e, cx, cy, ip[I_NX], ip[I_NY], i, nbr[qq])
-            for k in range(p):
-                dx = cg * sens[S_CPHI, k] - sg * sens[S_SPHI, k]
-                dy = sg * sens[S_CPHI, k] + cg * sens[S_SPHI, k]
-                sx = x + r * dx
-                sy = y + r * dy
-                z = 0.0
-                if cnt >= 0:
-                    for a in range(cnt):
-                        j = nbr[qq, a]
-                        ddx = sx - pos[e, j, 0]
-                        ddy = sy - pos[e, j, 1]
-                        dd = math.sqrt(ddx * ddx + ddy * ddy)
-                        if dd < fp[F_BR]:
-                            z = z + law_B(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], dd)
-                else:
-                    for j in range(n):
-                        if j == i:
-                            continue
-                        ddx = sx - pos[e, j, 0]
-                        ddy = sy - pos[e, j, 1]
-                        dd = math.sqrt(ddx * ddx + ddy * ddy)
-                        if dd < fp[F_BR]:
-                            z = z + law_B(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], dd)
-                zt = 0.0
-                best = 0.0
-                dom = 0
-                for g in range(m):
-                    if not active[e, g]:
-                        continue
-                    ddx = sx - tc[g, 0]
-                    ddy = sy - tc[g, 1]
-                    dd = math.sqrt(ddx * ddx + ddy * ddy)
-                    v = law_B(int(tpar[g, T_LAW]), tpar[g, T_STR], tpar[g, T_SC], tpar[g, T_BETA], dd)
-                    zt = zt + v
-                    if v > best:
-                        dom = g
-                        best = v
-                zb = boundary_reading(fp, ip, edges, qx, qw, sx, sy)
-                if ip[I_NOISE] == 1:
-                    z = z * mult[s, e, i, k, 0]
-                    zt = zt * mult[s, e, i, k, 1]
-                    zb = zb * mult[s, e, i, k, 2]
-                zr_s[qq, k] = z
-                zg_s[qq, k] = zt
-                gd_s[qq, k] = dom
-                ze_s[qq, k] = zb
-            th, dd, br = decide(fp, ip, sens, tpar, zr_s[qq], zg_s[qq], gd_s[qq], ze_s[qq], K_s[qq],
-                                u_theta[s, e, i], u_tie[s, e, i], u_arg[s, e, i],
-                                cand_s[qq], uu_s[qq], val_s[qq], us_s[qq], w_s[qq])
-            theta_s[qq] = th
-            d_s[qq] = dd
-            br_s[qq] = br
-        # phase 2: move, encapsulation, monitors, per episode
+            robot_phase(qq, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
+              pos, gam, stopped, active, last_d, enc_at, done, end_step, period, offset,
+              path, deadlock, coll, minclr, first, first_margin, branch_count,
+              u_theta, u_tie, u_arg, mult, margins, positions, headings,
+              cell_start, cell_items, cell_fill, nbr,
+              zr_s, zg_s, gd_s, ze_s, K_s, cand_s, uu_s, val_s, us_s, w_s, theta_s, d_s, br_s, sched_s)
         for e in nb.prange(E):
-            running = not done[e]
-            any_sched = False
-            moved = False
-            acc = 0.0
-            for i in range(n):
-                qq = e * n + i
-                live = running and not stopped[e, i]
-                di = 0.0
-                if sched_s[qq]:
-                    di = d_s[qq]
-                    any_sched = True
-                    br = br_s[qq]
-                    branch_count[e, br % 3] += 1
-                    if br >= 3:
-                        branch_count[e, 3] += 1
-                    if di <= 0:
-                        branch_count[e, 4] += 1
-                elif live and ip[I_HOLD] == 1:
-                    di = last_d[e, i]
-                if sched_s[qq]:
-                    last_d[e, i] = di
-                    gam[e, i] = wrap(gam[e, i] + theta_s[qq])
-                c = math.cos(gam[e, i])
-                sn = math.sin(gam[e, i])
-                pos[e, i, 0] = pos[e, i, 0] + di * c
-                pos[e, i, 1] = pos[e, i, 1] + di * sn
-                acc = acc + di
-                if di > 0:
-                    moved = True
-            path[e] = path[e] + acc
-            if any_sched and not moved:
-                deadlock[e] += 1
-            if use_grid:
-                build_grid(fp, ip, pos, e, cell_start, cell_items, cell_fill)
-            observe(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_step, coll, minclr,
-                    first, first_margin, margins, e, t, cell_start, cell_items, nbr[e * n])
-            if ip[I_TRACE] == 1:
-                for i in range(n):
-                    positions[e, t, i, 0] = pos[e, i, 0]
-                    positions[e, t, i, 1] = pos[e, i, 1]
-                    headings[e, t, i] = gam[e, i]
+            episode_phase(e, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
+              pos, gam, stopped, active, last_d, enc_at, done, end_step, period, offset,
+              path, deadlock, coll, minclr, first, first_margin, branch_count,
+              u_theta, u_tie, u_arg, mult, margins, positions, headings,
+              cell_start, cell_items, cell_fill, nbr,
+              zr_s, zg_s, gd_s, ze_s, K_s, cand_s, uu_s, val_s, us_s, w_s, theta_s, d_s, br_s, sched_s)
 
 
 @jit
@@ -761,6 +825,8 @@ def observe(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_ste
         tm_i = INF
         tw = 0
         for g in range(m):
+            if not active[e, g]:
+                continue
             dx = x - tc[g, 0]
             dy = y - tc[g, 1]
             td = math.sqrt(dx * dx + dy * dy)
@@ -897,11 +963,12 @@ class Runner:
         if positions is None:
             positions = np.zeros((1, 1, 1, 2))
             headings = np.zeros((1, 1, 1))
-        run_steps(self.fp, ip, self.sens, self.tpar, self.setup.target_center, self.edges, self.setup.quad_x, self.setup.quad_w,
-                  st.pos, st.gam, st.stopped, st.active, st.last_d, st.enc_at, st.done, st.end_step, st.period, st.offset,
-                  st.path, st.deadlock, st.coll, st.minclr, st.first, st.first_margin, st.branch_count,
-                  t0, c, np.ascontiguousarray(u_theta), np.ascontiguousarray(u_tie), np.ascontiguousarray(u_arg), mult,
-                  margins, positions, headings, self.cell_start, self.cell_items, self.cell_fill, self.nbr, *self.scratch)
+        driver = run_episodes if E >= 2 else run_robots
+        driver(t0, c, self.fp, ip, self.sens, self.tpar, self.setup.target_center, self.edges, self.setup.quad_x, self.setup.quad_w,
+               st.pos, st.gam, st.stopped, st.active, st.last_d, st.enc_at, st.done, st.end_step, st.period, st.offset,
+               st.path, st.deadlock, st.coll, st.minclr, st.first, st.first_margin, st.branch_count,
+               np.ascontiguousarray(u_theta), np.ascontiguousarray(u_tie), np.ascontiguousarray(u_arg), mult,
+               margins, positions, headings, self.cell_start, self.cell_items, self.cell_fill, self.nbr, *self.scratch)
 
 
 assert OPTIONS["argmax_ties"][0] == "random" and OPTIONS["zero_reading"][0] == "no_source"

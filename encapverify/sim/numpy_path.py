@@ -524,6 +524,7 @@ def monitor(setup: Setup, st: State, t: int, running: np.ndarray) -> np.ndarray:
     dx = x[:, :, None] - setup.target_center[None, None, :, 0]
     dy = y[:, :, None] - setup.target_center[None, None, :, 1]
     td = np.sqrt(dx * dx + dy * dy)
+    td = np.where(st.active[:, None, :], td, INF)   # a silent target is no source (Assumption 2)
     tm = td - setup.target_r_safe[None, None, :]
     tmin = np.min(tm, axis=2)
     twho = np.argmin(tm, axis=2)
