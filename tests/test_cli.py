@@ -163,3 +163,17 @@ def test_golden_json(path: Path, update_golden: bool) -> None:
         golden.write_text(out)
     assert out == golden.read_text(), f"{golden} is stale; rerun pytest with --update-golden after checking the change"
     assert code == (0 if "broken" not in str(rel) else 1)
+
+
+@pytest.mark.parametrize("expr", ["(" * 100000 + "d" + ")" * 100000, "d^" * 5000 + "d", "__import__('os').system('true')",
+                                  "d" + "+d" * 100000, "sin(d)", "d^99999999"])
+def test_hostile_expressions_exit_2_fast(tmp_path, reference_text: str, expr: str) -> None:
+    import time
+
+    f = tmp_path / "hostile.toml"
+    f.write_text(reference_text.replace('signal = { law = "inverse_square", strength = 1.0 }',
+                                        f"signal = {{ law = \"expression\", expr = \"{expr}\" }}"))
+    t = time.perf_counter()
+    code, out, err = run("check", str(f))
+    assert time.perf_counter() - t < 2.0
+    assert code == 2 and "robot.signal.expr" in out + err and "Traceback" not in out + err
