@@ -287,3 +287,33 @@ def combine(results: Sequence[SimResult]) -> SimResult:
                    merged.end_step[order], merged.episodes[order], merged.seed)
     return SimResult(first.name, first.path, first.seed, first.steps, first.n, first.targets, tuple(eps), first.kernel,
                      max(r.seconds for r in results), tr)
+
+
+def simulate_text(text: str, path: str, episodes: Sequence[int], steps: int, seed: int, trace: bool,
+                  kernel: str | None, initial: np.ndarray | None = None) -> SimResult:
+    """:func:`simulate` from parameter-file text: the task a Dask worker runs."""
+    from encapverify.params import loads
+
+    return simulate(loads(text, path), list(episodes), steps, seed, initial=initial, trace=trace, kernel=kernel)
+
+
+def split(episodes: Sequence[int], parts: int) -> list[list[int]]:
+    """Episodes cut into about ``parts`` contiguous groups (at least one episode each)."""
+    eps = list(episodes)
+    parts = max(1, min(parts, len(eps)))
+    size = -(-len(eps) // parts)
+    return [eps[i: i + size] for i in range(0, len(eps), size)]
+
+
+def simulate_dask(params: Params, episodes: Sequence[int], steps: int, seed: int, *, client: object, trace: bool = False,
+                  kernel: str | None = None, initial: np.ndarray | None = None, parts: int | None = None) -> SimResult:
+    """Run episode groups as tasks on a Dask ``client``; identical to :func:`simulate`. Sec. 4 of INTERFACE."""
+    workers = len(getattr(client, "scheduler_info")().get("workers", {})) or 1  # noqa: B009
+    groups = split(episodes, parts or 4 * workers)
+    t0 = time.perf_counter()
+    futures = [client.submit(simulate_text, params.source_text, params.path, g, steps, seed, trace, kernel, initial, pure=False)  # type: ignore[attr-defined]
+               for g in groups]
+    parts_done = client.gather(futures)  # type: ignore[attr-defined]
+    res = combine(parts_done)
+    return SimResult(res.name, res.path, res.seed, res.steps, res.n, res.targets, res.episodes, res.kernel,
+                     time.perf_counter() - t0, res.trace)

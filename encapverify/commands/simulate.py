@@ -1,0 +1,172 @@
+"""``encapverify simulate FILE``: run Algorithm 1 and report success, times, paths, collisions.
+
+INTERFACE.md section 4. Exit 0 on a completed simulation, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any, TextIO
+
+from encapverify.errors import UsageError
+
+PROGRESS_ABOVE = 2_000_000
+"""Robot-steps above which a progress bar is shown (when stderr is a terminal)."""
+
+
+def _count(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {v}")
+    return v
+
+
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or more, got {v}")
+    return v
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", metavar="FILE", help="parameter file (TOML)")
+    p.add_argument("--episodes", type=_count, metavar="N", help="number of episodes (default: simulation.episodes)")
+    p.add_argument("--first", type=_seed, default=0, metavar="K", help="index of the first episode (default: 0); episode K is the same in any run")
+    p.add_argument("--steps", type=_count, metavar="T", help="time steps per episode (default: simulation.steps)")
+    p.add_argument("--seed", type=_seed, metavar="S", help="seed of the run (default: simulation.seed)")
+    p.add_argument("--trace", metavar="OUT.npz", help="write positions, headings, target centres and encapsulation steps")
+    p.add_argument("--animate", metavar="OUT.gif", help="write an animation of the first episode")
+    p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
+    p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None,
+                   help="implementation: compiled (numba) or numpy; both give identical results (default: controller.kernel, else auto)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=_count, metavar="N", help="run on a local Dask cluster of N worker processes")
+    g.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask scheduler, e.g. tcp://host:8786")
+
+
+def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    import numpy as np
+
+    from encapverify.params import load
+
+    params = load(args.file)
+    for opt, suffix in (("trace", ".npz"), ("animate", ".gif")):
+        val = getattr(args, opt)
+        if val is not None and not val.endswith(suffix):
+            raise UsageError(f"--{opt} {val}: the file name must end in {suffix}")
+    count = args.episodes or params.simulation.episodes
+    episodes = list(range(args.first, args.first + count))
+    steps = args.steps or params.simulation.steps
+    seed = params.simulation.seed if args.seed is None else args.seed
+    want_trace = bool(args.trace or args.animate)
+    kernel = None if args.kernel in (None, "auto") else args.kernel
+    if args.workers or args.scheduler:
+        result = _run_dask(args, params, episodes, steps, seed, want_trace, kernel)
+    else:
+        result = _run_local(params, episodes, steps, seed, want_trace, kernel, err)
+    if args.trace and result.trace is not None:
+        np.savez_compressed(args.trace, **result.trace.arrays())
+    if args.animate and result.trace is not None:
+        from encapverify.sim.animate import animation
+
+        anim = animation(params, result.trace, 0)
+        from matplotlib.animation import PillowWriter
+
+        anim.save(args.animate, writer=PillowWriter(fps=12))
+    if args.format == "json":
+        json.dump(result.to_json(), out, indent=1, allow_nan=False, default=_json_default)
+        out.write("\n")
+    else:
+        out.write(render_text(result, params))
+    return 0
+
+
+def _json_default(o: Any) -> Any:
+    import numpy as np
+
+    if isinstance(o, np.integer):
+        return int(o)
+    if isinstance(o, np.floating):
+        return float(o)
+    raise TypeError(type(o).__name__)
+
+
+def _run_local(params: Any, episodes: list[int], steps: int, seed: int, trace: bool, kernel: str | None, err: TextIO) -> Any:
+    from encapverify.sim import engine
+
+    total = len(episodes) * steps
+    work = total * params.swarm.count
+    if work >= PROGRESS_ABOVE and getattr(err, "isatty", lambda: False)():
+        from rich.console import Console
+        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+        with Progress(TextColumn("simulating"), BarColumn(), TextColumn("{task.completed}/{task.total} episode-steps"),
+                      TimeRemainingColumn(), console=Console(file=err), transient=True) as bar:
+            task = bar.add_task("sim", total=total)
+            batch_size = engine.BATCH
+
+            def advance(n: int) -> None:
+                bar.advance(task, n * min(batch_size, len(episodes)))
+
+            return engine.simulate(params, episodes, steps, seed, trace=trace, kernel=kernel, progress=advance)
+    return engine.simulate(params, episodes, steps, seed, trace=trace, kernel=kernel)
+
+
+def _run_dask(args: argparse.Namespace, params: Any, episodes: list[int], steps: int, seed: int, trace: bool, kernel: str | None) -> Any:
+    from distributed import Client, LocalCluster
+
+    from encapverify.sim import engine
+
+    if args.scheduler:
+        try:
+            client = Client(args.scheduler, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise UsageError(f"--scheduler {args.scheduler}: cannot connect ({exc})") from None
+        with client:
+            return engine.simulate_dask(params, episodes, steps, seed, client=client, trace=trace, kernel=kernel)
+    with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
+        return engine.simulate_dask(params, episodes, steps, seed, client=client, trace=trace, kernel=kernel)
+
+
+def render_text(result: Any, params: Any) -> str:
+    """The short text summary of a simulation run."""
+    s = result.summary()
+    ok = sum(e.success for e in result.episodes)
+    rate = s["robot_steps_per_second"]
+    lines = [
+        f"{result.name}: {s['episodes']} episodes x {s['steps']} steps, {s['robots']} robots, {len(result.targets)} target(s); "
+        f"kernel {s['kernel']}, {s['seconds']:.2f} s" + (f" ({rate:.3g} robot-steps/s)" if rate else ""),
+        f"success rate      {100 * s['success_rate']:.1f} % ({ok}/{s['episodes']} episodes encapsulate every target)",
+    ]
+    if s["median_time"] is not None:
+        lines.append(f"time to encapsulate  median {s['median_time']:g}, mean {s['mean_time']:.1f} steps (successful episodes)")
+    else:
+        lines.append("time to encapsulate  none within the step limit")
+    lines.append(f"path length       median {s['median_path_length']:.2f}, mean {s['mean_path_length']:.2f} (summed over robots)")
+    c = s["collisions"]
+    lines.append(f"collisions        robot {c['robot']}, target {c['target']}, boundary {c['boundary']} robot-steps below r_safe "
+                 f"({s['episodes_with_collisions']} episodes)")
+    mc = s["min_clearance"]
+    rs = {"robot": float(params.robot.r_safe), "boundary": float(params.environment.r_safe),
+          "target": min(float(t.r_safe) for t in params.targets)}
+    parts = [f"{k} {_num(mc[k])} (r_safe {rs[k]:g})" for k in ("robot", "target", "boundary")]
+    lines.append("min clearance     " + ", ".join(parts))
+    lines.append(f"deadlock steps    {s['deadlock_steps']}")
+    firsts = [e for e in result.episodes if e.first_violation is not None]
+    if firsts:
+        e = firsts[0]
+        v = e.first_violation
+        lines.append(f"first violation   episode {e.index}, step {v.step}: {v.kind} clearance {v.margin:+.4f} below r_safe, "
+                     f"robots {list(v.robots())}" + (f", {v.other_name}" if v.kind != "robot" else ""))
+    return "\n".join(lines) + "\n"
+
+
+def _num(x: float | None) -> str:
+    return "-" if x is None else f"{x:.4f}"
