@@ -1,0 +1,60 @@
+"""``encapverify report FILE -o OUT.pdf|OUT.md``: a proof report of one parameter file."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import TextIO
+
+NOTE = """The report gives the parameters with units, every derived quantity in closed form
+and decimal, every check with its verdict, margin, paper reference and the derivation chain
+of its bound, the proof obligations each lemma rests on, and the design plots. A violated
+file's report opens with what to change. OUT.md writes its figures into OUT_files/ beside it;
+OUT.pdf is typeset by Typst. Exit status: 0 when the report was written (whatever the
+verdict; use `encapverify check` to gate), 2 on bad input."""
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of episodes, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected at least 1 episode, got {v}")
+    return v
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not v > 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text}")
+    return v
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("path", metavar="FILE", help="a parameter file")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.pdf (Typst) or OUT.md (Markdown, figures in OUT_files/)")
+    p.add_argument("--simulate", type=_positive_int, metavar="EPISODES",
+                   help="add a simulation of EPISODES episodes: success rate, times, collisions by kind, a trajectory figure")
+    p.add_argument("--falsify", type=_positive_float, metavar="SECONDS",
+                   help="add a falsification campaign of SECONDS seconds and any counterexample")
+    p.add_argument("--timeout", type=_positive_float, default=10.0, metavar="SECONDS", help="wall-clock limit per solver call")
+    p.description = (p.description or "") + ". " + NOTE
+
+
+def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    from encapverify import report
+
+    command = f"encapverify report {args.path} -o {args.output}"
+    if args.simulate:
+        command += f" --simulate {args.simulate}"
+    if args.falsify:
+        command += f" --falsify {args.falsify:g}"
+    opts = report.Options(simulate=args.simulate, falsify=args.falsify, timeout=args.timeout, command=command)
+    written = report.write(args.path, Path(args.output), opts)
+    for w in written:
+        out.write(f"wrote {w}\n")
+    return 0

@@ -1,0 +1,74 @@
+"""Proof reports in Markdown and PDF: what was assumed, derived, decided and observed.
+
+:func:`write` turns one parameter file into ``OUT.md`` (figures in ``OUT_files/`` beside it)
+or ``OUT.pdf`` (through Typst). Both render the same :class:`~.model.Report`, built once by
+:func:`~.model.build`. :mod:`.regen` keeps ``reports/`` in step with ``examples/``
+(``python -m encapverify.report --regenerate`` / ``--check-fresh``). Lemmas V.2, V.3, V.5.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+from encapverify.errors import UsageError
+from encapverify.params import Params, load
+from encapverify.report.model import Options, Report, build
+
+__all__ = ["Options", "Report", "build", "figures_dir", "load_source", "write", "write_markdown", "write_pdf"]
+
+FORMATS = (".md", ".pdf")
+
+
+def figures_dir(out: Path) -> Path:
+    """The directory of a Markdown report's images: ``OUT_files`` beside ``OUT.md``."""
+    return out.with_name(out.stem + "_files")
+
+
+def load_source(path: str | Path) -> tuple[Params, bytes]:
+    """The parameters of ``path`` and its exact bytes (hashed in the footer)."""
+    params = load(path)
+    return params, Path(path).read_bytes()
+
+
+def write_markdown(report: Report, out: Path) -> list[Path]:
+    """Write the Markdown report (its figures are already in :func:`figures_dir`)."""
+    from encapverify.report import markdown
+
+    out.write_text(markdown.render(report, figures_dir(out).name), encoding="utf-8")
+    return [out] + [figures_dir(out) / f for f in figure_files(report)]
+
+
+def write_pdf(report: Report, figdir: Path, out: Path) -> list[Path]:
+    """Compile the PDF report, with the figure files found in ``figdir``."""
+    from encapverify.report import typstdoc
+
+    source = typstdoc.render(report, "")
+    typstdoc.compile_pdf(source, [figdir / f for f in figure_files(report)], out)
+    return [out]
+
+
+def figure_files(report: Report) -> list[str]:
+    """Names of every figure file the report shows."""
+    names = [f.filename for f in report.figures]
+    if report.simulation is not None and report.simulation.trajectory is not None:
+        names.append(report.simulation.trajectory.filename)
+    return names
+
+
+def write(path: str | Path, out: str | Path, options: Options | None = None) -> list[Path]:
+    """Write the report of parameter file ``path`` to ``out`` (``.md`` or ``.pdf``); returns the files written."""
+    dest = Path(out)
+    if dest.suffix.lower() not in FORMATS:
+        raise UsageError(f"-o {out}: the report must end in .md or .pdf")
+    if not dest.parent.exists():
+        raise UsageError(f"-o {out}: directory {dest.parent} does not exist")
+    options = options or Options()
+    params, source = load_source(path)
+    if dest.suffix.lower() == ".md":
+        figdir = figures_dir(dest)
+        report = build(params, source, figdir, options)
+        return write_markdown(report, dest)
+    with tempfile.TemporaryDirectory(prefix="encapverify-figures-") as tmp:
+        report = build(params, source, Path(tmp), options)
+        return write_pdf(report, Path(tmp), dest)

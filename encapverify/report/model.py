@@ -1,0 +1,706 @@
+"""The content of a proof report as frozen values, gathered from the checker and its neighbours.
+
+:func:`build` collects everything a report shows: the parameters with units, the derived
+quantities (:func:`encapverify.bounds.quantities`), every check (:func:`encapverify.check.
+check_params`) with the derivation chain behind its bound (:mod:`.derivcache`), the proof
+obligations of ``proofs/status.json``, the design plots (:mod:`encapverify.plots`), and, when
+asked, a simulation (:mod:`encapverify.sim`) and a falsification campaign
+(:mod:`encapverify.falsify`). The renderers (:mod:`.markdown`, :mod:`.typstdoc`) only format
+a :class:`Report`; nothing is computed while rendering. Lemmas V.2, V.3, V.5.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import importlib.util
+import json
+import math
+import platform
+import re
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+from encapverify import __version__
+from encapverify.params import Params, SignalLaw, fmt
+from encapverify.report import derivcache
+from encapverify.verdict import Verdict
+
+# --------------------------------------------------------------------------------------
+# The report's values
+
+
+@dataclass(frozen=True)
+class ParamRow:
+    """One parameter as written in the file, with its symbol and unit."""
+
+    group: str
+    key: str
+    symbol: str          # LaTeX, "" when the parameter has no symbol in the paper
+    value: str
+    unit: str
+    meaning: str
+
+
+@dataclass(frozen=True)
+class QuantityRow:
+    """A derived quantity: closed form (LaTeX) and decimal. Eqs. 10, 17, 18."""
+
+    key: str
+    name: str
+    symbol: str
+    paper: str
+    closed: str          # LaTeX
+    decimal: str
+    note: str
+
+
+@dataclass(frozen=True)
+class Obligation:
+    """A proof obligation of ``proofs/``: id, paper reference and status."""
+
+    id: str
+    paper: str
+    status: str
+    statement: str = ""
+
+
+@dataclass(frozen=True)
+class CheckEntry:
+    """One check as the report shows it: verdict, margin, condition and derivation chain."""
+
+    id: str
+    paper: str
+    verdict: str
+    margin: str
+    message: str
+    repair: str | None
+    method: str
+    condition: str                 # LaTeX of the premise
+    where: str                     # LaTeX legend for the symbols of ``condition``
+    instance: str                  # LaTeX of the premise with this file's numbers, "" if none
+    chain: tuple[str, ...]         # derivation ids, premises first
+    lemma: str                     # "Lemma V.3", "Assumption 3", "Sec. II", ...
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A figure file written for the report."""
+
+    key: str
+    filename: str
+    title: str
+    caption: str
+
+
+@dataclass(frozen=True)
+class SimulationSummary:
+    """What the simulator saw: success, times, collisions by kind. Sec. VI, Lemmas V.2, V.5."""
+
+    episodes: int
+    steps: int
+    seed: int
+    robots: int
+    kernel: str
+    success_rate: float
+    median_time: float | None
+    mean_time: float | None
+    median_path_length: float | None
+    collisions: tuple[tuple[str, int], ...]
+    episodes_with_collisions: int
+    min_clearance: tuple[tuple[str, float | None, str], ...]   # kind, clearance, r_safe
+    deadlock_steps: int
+    first_violations: tuple[tuple[int, int, str, str, float], ...]  # episode, step, kind, robots, margin
+    rows: tuple[tuple[int, bool, str, str, str], ...]   # episode, success, time, collisions, min clearance
+    trajectory: Figure | None
+
+
+@dataclass(frozen=True)
+class FalsifySummary:
+    """A falsification campaign: per lemma, falsified or not, and any counterexample. Sec. V."""
+
+    budget: float
+    lemmas: tuple[tuple[str, bool, int, int | None, float | None], ...]  # lemma, falsified, examples, to first, best margin
+    counterexamples: tuple[tuple[str, str, str], ...]   # lemma, path, what
+
+
+@dataclass(frozen=True)
+class Report:
+    """Everything one proof report shows, in order. Lemmas V.2, V.3, V.5."""
+
+    title: str
+    name: str
+    path: str
+    verdict: str
+    counts: tuple[tuple[str, int], ...]
+    repairs: tuple[tuple[str, str], ...]        # check id, what to change (violated, then unknown)
+    params: tuple[ParamRow, ...]
+    quantities: tuple[QuantityRow, ...]
+    quantities_note: str
+    checks: tuple[CheckEntry, ...]
+    derivations: tuple[derivcache.DerivationEntry, ...]
+    symbols: tuple[tuple[str, str], ...]        # LaTeX symbol, meaning (the derivations' symbols)
+    obligations: tuple[Obligation, ...]
+    obligations_note: str
+    figures: tuple[Figure, ...]
+    figures_note: str
+    simulation: SimulationSummary | None
+    simulation_note: str
+    falsification: FalsifySummary | None
+    falsification_note: str
+    footer: tuple[tuple[str, str], ...]
+    versions: tuple[tuple[str, str], ...]
+
+    def check(self, check_id: str) -> CheckEntry:
+        for c in self.checks:
+            if c.id == check_id:
+                return c
+        raise KeyError(check_id)
+
+    def obligations_for(self, lemma: str) -> tuple[Obligation, ...]:
+        """The obligations whose paper reference names ``lemma`` (e.g. ``Lemma V.3``)."""
+        return tuple(o for o in self.obligations if lemma and lemma in lemma_keys(o.paper))
+
+
+# --------------------------------------------------------------------------------------
+# Parameters
+
+
+UNIT_LEN = "length"
+
+
+def _law_text(law: SignalLaw) -> str:
+    return law.describe()
+
+
+def _law_formula(law: SignalLaw) -> str:
+    """LaTeX of ``B(d)`` for ``0 < d < beta`` (INTERFACE section 1)."""
+    k = fmt(law.strength)
+    if law.law == "inverse_square":
+        return rf"{k}\left(\frac{{1}}{{d^2}} - \frac{{1}}{{\beta^2}}\right)"
+    if law.law == "linear":
+        return rf"{k}\left(1 - \frac{{d}}{{\beta}}\right)"
+    if law.law == "exponential":
+        s = fmt(law.scale or 0)
+        return rf"{k}\left(e^{{-d/{s}}} - e^{{-\beta/{s}}}\right)"
+    return ""
+
+
+def parameter_rows(params: Params) -> tuple[ParamRow, ...]:
+    """The parameter table: every value the file sets, with symbol and unit. Sec. II."""
+    r, env, sw = params.robot, params.environment, params.swarm
+    rows: list[ParamRow] = []
+
+    def add(group: str, key: str, symbol: str, value: str, unit: str, meaning: str) -> None:
+        rows.append(ParamRow(group, key, symbol, value, unit, meaning))
+
+    add("robot", "robot.radius", "r_r", fmt(r.radius), UNIT_LEN, "robot radius")
+    if r.symmetric:
+        add("robot", "robot.sensors", "p", str(r.p), "sensors", "equally spaced, sensor 1 on the heading")
+    else:
+        add("robot", "robot.sensor_angles_deg", "p", f"{r.p}: " + ", ".join(fmt(a) for a in r.sensor_angles_deg),
+            "deg", "asymmetric placement, counter-clockwise from the heading")
+    add("robot", "robot.d_max", r"d_{\max}", fmt(r.d_max), "length per step", "largest step per time step")
+    add("robot", "robot.r_safe", r"r_r^{\text{safe}}", fmt(r.r_safe), UNIT_LEN, "centre-to-centre distance kept from other robots")
+    add("robot", "robot.beta", r"\beta_r", fmt(r.beta), UNIT_LEN, "influence distance of a robot's emitter")
+    add("robot", "robot.signal", "B_r", _law_text(r.signal), "signal", "robot emitter law")
+    add("swarm", "swarm.count", "n", str(sw.count), "robots", "swarm size")
+    add("swarm", "swarm.initial", "", "drawn at random, safely" if sw.initial is None else f"{len(sw.initial)} fixed positions",
+        "", "initial state")
+    shape = env.shape
+    if shape == "rectangle":
+        assert env.width is not None and env.height is not None
+        add("environment", "environment.shape", "E", f"rectangle {fmt(env.width)} x {fmt(env.height)}, corner at (0, 0)", UNIT_LEN, "workspace")
+    elif shape == "disk":
+        assert env.radius is not None
+        add("environment", "environment.shape", "E", f"disk of radius {fmt(env.radius)}, centre (0, 0)", UNIT_LEN, "workspace")
+    else:
+        pts = "; ".join(f"({fmt(x)}, {fmt(y)})" for x, y in env.vertices)
+        add("environment", "environment.shape", "E", f"convex polygon {pts}", UNIT_LEN, "workspace, counter-clockwise")
+    add("environment", "environment.r_safe", r"r_e^{\text{safe}}", fmt(env.r_safe), UNIT_LEN, "robot centre to boundary")
+    add("environment", "environment.beta", r"\beta_e", fmt(env.beta), UNIT_LEN, "influence distance of the boundary")
+    add("environment", "environment.signal", "B_e", _law_text(env.signal), "signal", "boundary law (a line source)")
+    for t in params.targets:
+        g = f"target {t.name}"
+        key = f"targets.{t.name}"
+        add(g, f"{key}.center", "c_g", f"({fmt(t.center[0])}, {fmt(t.center[1])})", UNIT_LEN, "target centre")
+        add(g, f"{key}.radius", "r_g", fmt(t.radius), UNIT_LEN, "target radius")
+        add(g, f"{key}.r_safe", r"r_g^{\text{safe}}", fmt(t.r_safe), UNIT_LEN, "robot centre to target centre")
+        add(g, f"{key}.r_encap", r"r_g^{\text{encap}}", fmt(t.r_encap), UNIT_LEN, "outer radius of the annulus")
+        add(g, f"{key}.beta", r"\beta_g", fmt(t.beta), UNIT_LEN, "influence distance of the target")
+        add(g, f"{key}.required", "n_g", str(t.required), "robots", "robots required in the annulus")
+        add(g, f"{key}.signal", "B_g", _law_text(t.signal), "signal", "target emitter law")
+    nz, sim = params.noise, params.simulation
+    add("noise", "noise.level", r"\sigma", fmt(nz.level), "1", "standard deviation of the Eq. 3 noise")
+    add("noise", "noise.mode", "", nz.mode, "", "noise granularity")
+    add("noise", "noise.truncate", "", fmt(nz.truncate), "1", "bound on every noise sample")
+    add("noise", "noise.truncate_static", "", fmt(nz.truncate_static), "1", "bound for target and boundary signals")
+    add("noise", "noise.static_threshold_scale", "", fmt(nz.static_threshold_scale), "1", "scales I_g^safe and I_e^safe")
+    add("simulation", "simulation.steps", "T", str(sim.steps), "steps", "steps per episode")
+    add("simulation", "simulation.episodes", "", str(sim.episodes), "episodes", "episodes per run")
+    add("simulation", "simulation.seed", "", str(sim.seed), "", "random seed")
+    add("simulation", "simulation.update_period", "", ", ".join(map(str, sim.update_period)), "steps", "sensing and control period, drawn per robot")
+    add("simulation", "simulation.start_offset", "", ", ".join(map(str, sim.start_offset)), "steps", "first update step, drawn per robot")
+    for k, v in params.controller.values:
+        add("controller", f"controller.{k}", "", _show(v), "", "controller option")
+    return tuple(rows)
+
+
+def _show(v: Any) -> str:
+    if isinstance(v, Fraction):
+        return fmt(v)
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (list, tuple)):
+        return ", ".join(_show(x) for x in v)
+    return str(v)
+
+
+# --------------------------------------------------------------------------------------
+# Derived quantities
+
+_Q_SYMBOL = {
+    "I_safe.robot": r"I_r^{\text{safe}}",
+    "I_safe.boundary": r"I_e^{\text{safe}}",
+    "I_safe.target": r"I_g^{\text{safe}}",
+    "threshold_distance.robot": r"B_r^{-1}(I_r^{\text{safe}})",
+    "threshold_distance.boundary": r"B_e^{-1}(I_e^{\text{safe}})",
+    "threshold_distance.target": r"B_g^{-1}(I_g^{\text{safe}})",
+    "d_max_bound": r"\overline{d}_{\max}",
+    "beta_r_min": r"\underline{\beta}_r",
+    "beta_r_max": r"\overline{\beta}_r",
+    "n0": r"n_0",
+    "required_max": r"\overline{n}_g",
+    "r_encap_min": r"\underline{r}_g^{\text{encap}}",
+    "p_min": r"\underline{p}",
+}
+
+
+def _q_symbol(key: str) -> str:
+    parts = key.split(".")
+    for n in (2, 1):
+        if ".".join(parts[:n]) in _Q_SYMBOL:
+            return _Q_SYMBOL[".".join(parts[:n])]
+    return ""
+
+
+def _num(x: float | None) -> str:
+    if x is None or not math.isfinite(x):
+        return "undefined"
+    return format(x, ".6g")
+
+
+def _fallback_decimal(key: str, derived: Any) -> float | None:
+    """The checker's float for a quantity whose closed form sympy left symbolic."""
+    if derived is None:
+        return None
+    parts = key.split(".")
+    if parts[0] == "I_safe":
+        if parts[1] == "target" and len(parts) > 2:
+            return derived.I_safe_targets.get(parts[2])
+        return derived.I_safe.get(parts[1])
+    if key in ("d_max_bound", "beta_r_min", "beta_r_max"):
+        return float(getattr(derived, key))
+    if parts[0] == "n0" and len(parts) > 1:
+        return derived.n0.get(parts[1])
+    if parts[0] == "r_encap_min" and len(parts) > 1:
+        return derived.r_encap_min.get(parts[1])
+    return None
+
+
+def cos_legend(params: Params) -> tuple[str, str]:
+    """``c`` of the derivations for this file: LaTeX and decimal. Eqs. 6, 10, 17."""
+    from encapverify.check import half_gap
+
+    r = params.robot
+    if r.symmetric:
+        latex = rf"c = \cos\frac{{\pi}}{{{r.p}}}"
+    else:
+        latex = rf"c = \cos {fmt(r.half_max_gap_deg())}^\circ"
+    return latex, _num(float(half_gap(params)))
+
+
+def quantity_rows(params: Params, derived: Any, timeout: float) -> tuple[tuple[QuantityRow, ...], str]:
+    """The derived quantities of :func:`encapverify.bounds.quantities` as report rows."""
+    from encapverify import bounds
+
+    rows: list[QuantityRow] = []
+    uses_c = False
+    for q in bounds.quantities(params, timeout=timeout):
+        dec = q.decimal
+        if dec is None or (isinstance(dec, float) and math.isnan(dec)):
+            dec = _fallback_decimal(q.key, derived)
+        if re.search(r"(?<![A-Za-z_\\])c(?![A-Za-z_])", q.closed_form):
+            uses_c = True
+        rows.append(QuantityRow(q.key, q.name, _q_symbol(q.key), q.paper, q.latex, _num(dec), q.note))
+    c_latex, c_dec = cos_legend(params)
+    rows.insert(0, QuantityRow("c", "cos of half the largest sensor gap", c_latex.split(" = ")[0], "Eqs. 6, 10, 17",
+                               c_latex.split(" = ", 1)[1], c_dec,
+                               "pi/p for equally spaced sensors" if params.robot.symmetric else "half the largest gap between adjacent sensors"))
+    note = ("Closed forms are exact; where they contain c, it stands for " + c_latex.split(" = ", 1)[1].replace("\\", "")
+            + ", kept symbolic.") if uses_c else ""
+    return tuple(rows), note
+
+
+# --------------------------------------------------------------------------------------
+# Checks: conditions and derivation chains
+
+
+@dataclass(frozen=True)
+class _Spec:
+    condition: Callable[[dict[str, derivcache.DerivationEntry]], str]
+    where: str
+    chain: tuple[str, ...]
+    instance: Callable[[Mapping[str, str], bool], str] | None = None
+
+
+def _res(deriv: str, name: str) -> Callable[[dict[str, derivcache.DerivationEntry]], str]:
+    return lambda d: d[deriv].result(name) if deriv in d else ""
+
+
+def _rel(ok: bool, rel: str) -> str:
+    neg = {"<": r"\geq", r"\leq": ">", r"\geq": "<", ">": r"\leq"}
+    return rel if ok else neg[rel]
+
+
+def _numeric(s: str) -> bool:
+    return re.fullmatch(r"-?\d+(\.\d+)?(/\d+)?", s) is not None
+
+
+def _inst(lhs_key: str, rel: str, rhs_key: str, lhs_sym: str = "", rhs_sym: str = "") -> Callable[[Mapping[str, str], bool], str]:
+    def f(v: Mapping[str, str], ok: bool) -> str:
+        a, b = v.get(lhs_key, ""), v.get(rhs_key, "")
+        if not (_numeric(a) and _numeric(b)):
+            return ""
+        left = f"{lhs_sym} = {a}" if lhs_sym else a
+        right = f"{b} = {rhs_sym}" if rhs_sym else b
+        return f"{left} {_rel(ok, rel)} {right}"
+    return f
+
+
+_CHAIN_SENSOR = ("eq5", "eq6", "eq10")
+_RS = {"robot": r"r_s = r_r^{\text{safe}}", "target": r"r_s = r_g^{\text{safe}}", "boundary": r"r_s = r_e^{\text{safe}}"}
+_BETA = {"robot": r"\beta_r", "target": r"\beta_g", "boundary": r"\beta_e"}
+_SUB = {"robot": "r", "target": "g", "boundary": "e"}
+
+
+def _influence(kind: str) -> _Spec:
+    s = _SUB[kind]
+
+    def cond(d: dict[str, derivcache.DerivationEntry]) -> str:
+        thr = d["eq10"].result("threshold_distance") if "eq10" in d else ""
+        return rf"{_BETA[kind]} \geq B_{s}^{{-1}}(I_{s}^{{\text{{safe}}}}) \iff {thr} < {_BETA[kind]}"
+    return _Spec(cond, _RS[kind], (*_CHAIN_SENSOR, "v2_influence"),
+                 _inst("threshold_distance", "<", "beta", rhs_sym=_BETA[kind]))
+
+
+SPECS: dict[str, _Spec] = {
+    "model.geometry": _Spec(lambda d: r"r_r^{\text{safe}} \geq 2 r_r,\quad r_g^{\text{safe}} \geq r_g + r_r,\quad "
+                            r"r_e^{\text{safe}} \geq r_r,\quad r_g^{\text{encap}} > r_g^{\text{safe}},\quad "
+                            r"\text{annulus of every } g \subset E", "", ()),
+    "assumption1.target_separation": _Spec(lambda d: r"\lVert c_g - c_{g'} \rVert > \beta_g + \beta_{g'} + 2 r_r", "", ()),
+    "assumption3.monotone": _Spec(lambda d: r"B_s(d) > 0 \text{ and } B_s \text{ strictly decreasing on } (0, \beta_s)", "",
+                                  ("v2_influence",)),
+    "problem.robot_count": _Spec(lambda d: r"n \geq \sum_g n_g", "", ()),
+    "safety.influence.robot": _influence("robot"),
+    "safety.influence.target": _influence("target"),
+    "safety.influence.boundary": _influence("boundary"),
+    "safety.initial_clearance": _Spec(lambda d: r"\lVert c_i - c_j \rVert \geq r_r^{\text{safe}},\quad \lVert c_i - c_g \rVert "
+                                      r"\geq r_g^{\text{safe}},\quad \operatorname{dist}(c_i, \partial E) \geq r_e^{\text{safe}}", "", ()),
+    "deadlock.placement": _Spec(lambda d: r"n \text{ robots in } E \text{ pairwise at least } \beta_r + r_r \text{ apart}", "", ()),
+    "deadlock.beta_r_lower": _Spec(lambda d: r"B_r^{-1}(I_r^{\text{safe}}) + d_{\max} = " + _res("eq16", "beta_r_lower")(d) + r" < \beta_r",
+                                   _RS["robot"], (*_CHAIN_SENSOR, "eq16"), _inst("beta_r_min", "<", "beta_r", rhs_sym=r"\beta_r")),
+    "deadlock.beta_r_upper": _Spec(lambda d: r"\beta_r < " + _res("eq16", "beta_r_upper")(d), _RS["robot"],
+                                   (*_CHAIN_SENSOR, "eq16"), _inst("beta_r", "<", "beta_r_max", lhs_sym=r"\beta_r")),
+    "deadlock.d_max": _Spec(lambda d: r"d_{\max} < " + _res("eq17", "d_max_bound")(d), _RS["robot"],
+                            (*_CHAIN_SENSOR, "eq16", "eq17"), _inst("d_max", "<", "d_max_bound", lhs_sym=r"d_{\max}")),
+    "deadlock.sensor_count": _Spec(lambda d: r"p \geq 3", "", ("eq17",)),
+    "liveness.capacity": _Spec(lambda d: r"n_g \leq n_0 = " + _res("eq18", "n0")(d) + r" \iff \cos\frac{2\pi}{n_g} \leq "
+                               + _res("eq18", "capacity_cos")(d), r"R = r_g^{\text{encap}}", ("eq18",),
+                               _inst("required", r"\leq", "n0", lhs_sym="n_g", rhs_sym="n_0")),
+    "liveness.annulus": _Spec(lambda d: r"r_g^{\text{encap}} \geq " + _res("eq18", "annulus_min")(d),
+                              r"r_s = r_g^{\text{safe}}", ("eq18",), _inst("r_encap_min", r"\leq", "r_encap", rhs_sym=r"r_g^{\text{encap}}")),
+}
+
+
+def spec_for(check_id: str) -> _Spec | None:
+    """The condition template of a check id (per-target ids by their prefix)."""
+    if check_id in SPECS:
+        return SPECS[check_id]
+    prefix = ".".join(check_id.split(".")[:2])
+    return SPECS.get(prefix)
+
+
+_LEMMA = re.compile(r"Lemma V\.\d|Assumption \d|Asm\. \d|Sec\. [IVX]+")
+
+
+def lemma_keys(paper: str) -> tuple[str, ...]:
+    """The lemmas and assumptions a paper reference names, normalised (``Asm. 3`` is ``Assumption 3``)."""
+    keys = []
+    for m in _LEMMA.findall(paper):
+        keys.append(m.replace("Asm.", "Assumption"))
+    return tuple(dict.fromkeys(keys))
+
+
+def _margin_text(m: float | None) -> str:
+    if m is None or not math.isfinite(m):
+        return "n/a"
+    return format(m, "+.6g")
+
+
+def check_entries(result: Any, params: Params) -> tuple[CheckEntry, ...]:
+    """Every check of ``result`` with its condition, legend, instance and derivation chain."""
+    ds = derivcache.by_id()
+    c_latex, _ = cos_legend(params)
+    out = []
+    for c in result.checks:
+        spec = spec_for(c.id)
+        ok = c.verdict == Verdict.HOLDS
+        chain: tuple[str, ...] = ()
+        if spec is None:
+            cond, where, inst = "", "", ""
+        else:
+            cond = spec.condition(ds)
+            uses_c = bool(re.search(r"(?<![A-Za-z\\])c(?![A-Za-z_])", cond))
+            where = ",\\quad ".join(x for x in (spec.where, c_latex if uses_c else "") if x)
+            chain = tuple(x for x in spec.chain if x in ds)
+            inst = spec.instance(dict(c.values), ok) if spec.instance and c.verdict != Verdict.UNKNOWN else ""
+        keys = lemma_keys(c.paper)
+        out.append(CheckEntry(c.id, c.paper, str(c.verdict), _margin_text(c.margin), c.message, c.repair,
+                              c.method, cond, where, inst, chain, keys[0] if keys else ""))
+    return tuple(out)
+
+
+SYMBOLS = (
+    ("r_r", "robot radius"),
+    ("r_s", r"the $r^{\text{safe}}$ of the source in question ($r_r^{\text{safe}}$ in Eqs. 14-17)"),
+    ("c", r"cosine of half the largest sensor gap: $\cos(\pi/p)$ for equally spaced sensors"),
+    ("a", "half the sensor gap, $\\pi/p$ when equally spaced"),
+    ("d_k", "sensor-to-virtual-source distance"),
+    ("R", r"$r_g^{\text{encap}}$"),
+    ("L", r"chord $\beta_r + r_r$ (Eq. 18)"),
+    ("C,\\ S", "cosine and sine of an angle, with $C^2 + S^2 = 1$"),
+    ("P", r"$\pi$ where only its bounds are used (linear reasoning in z3)"),
+)
+
+
+# --------------------------------------------------------------------------------------
+# Proof obligations, plots, simulation, falsification
+
+
+def proofs_dir() -> Path:
+    """``proofs/`` of the source tree this package runs from."""
+    return Path(__file__).resolve().parents[2] / "proofs"
+
+
+def load_obligations(path: Path | None = None) -> tuple[tuple[Obligation, ...], str]:
+    """The obligations of ``proofs/status.json`` and a note when there are none to show."""
+    p = path or proofs_dir() / "status.json"
+    if not p.is_file():
+        return (), f"Proof obligations not available: {p.parent.name}/{p.name} does not exist in this installation."
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except ValueError as exc:
+        return (), f"Proof obligations not available: {p.parent.name}/{p.name} is not valid JSON ({exc})."
+    items = data.get("obligations", []) if isinstance(data, dict) else data
+    out = []
+    for o in items if isinstance(items, list) else []:
+        if not isinstance(o, dict) or "id" not in o:
+            continue
+        out.append(Obligation(str(o["id"]), str(o.get("paper", "")), str(o.get("status", "unknown")),
+                              str(o.get("statement", o.get("title", "")))))
+    out.sort(key=lambda o: o.id)
+    if not out:
+        return (), f"Proof obligations not available: {p.parent.name}/{p.name} lists none."
+    return tuple(out), ""
+
+
+_FIGURE_TITLES = (
+    (("eq17", "d_max", "dmax", "step"), "The Eq. 17 step bound against p",
+     "The bound on d_max of Eq. 17 as a function of the number of sensors p, with this design marked."),
+    (("n0", "capacity"), "Capacity n_0 against r_g^encap",
+     "Eq. 18: the number of robots n_0 the annulus holds as r_g^encap varies, with this design and n_g marked."),
+    (("region", "feasible", "beta"), "Feasible (d_max, beta_r) region",
+     "The region of (d_max, beta_r) where every premise of Lemma V.3 (2)-(3) holds, with this design marked."),
+)
+
+
+def _figure_for(path: Path) -> Figure:
+    stem = path.stem.lower()
+    for words, title, caption in _FIGURE_TITLES:
+        if any(w in stem for w in words):
+            return Figure(path.stem, path.name, title, caption)
+    return Figure(path.stem, path.name, path.stem.replace("_", " "), "")
+
+
+def design_figures(params: Params, figdir: Path) -> tuple[tuple[Figure, ...], str]:
+    """The design plots of :mod:`encapverify.plots` written into ``figdir``, or why there are none."""
+    if importlib.util.find_spec("encapverify.plots") is None:
+        return (), ("Design plots not available: this version of encapverify has no plotting module "
+                    "(encapverify.plots), so the Eq. 17, n_0 and feasible-region plots are omitted.")
+    plots = importlib.import_module("encapverify.plots")
+    figdir.mkdir(parents=True, exist_ok=True)
+    paths = sorted(Path(p) for p in plots.design_plots(params, figdir))
+    return tuple(_figure_for(p) for p in paths), ""
+
+
+def simulation_summary(params: Params, episodes: int, figdir: Path) -> SimulationSummary:
+    """Run ``episodes`` episodes of Algorithm 1 and summarise them, with a trajectory of episode 0."""
+    from encapverify import sim
+    from encapverify.report import figures
+
+    res = sim.simulate(params, episodes)
+    s = res.summary()
+    tr = sim.simulate(params, [0], trace=True).trace
+    fig = None
+    if tr is not None:
+        figdir.mkdir(parents=True, exist_ok=True)
+        name = figures.trajectory(params, tr, figdir / "trajectory.png")
+        fig = Figure("trajectory", name, "Trajectories of episode 0",
+                     f"Robot paths of episode 0 (seed {res.seed}), start as circles, end as filled disks; targets with their annuli.")
+    r_safe = {"robot": fmt(params.robot.r_safe), "boundary": fmt(params.environment.r_safe),
+              "target": ", ".join(sorted({fmt(t.r_safe) for t in params.targets}))}
+    kinds = ("robot", "target", "boundary")
+    fv = []
+    rows = []
+    for e in res.episodes:
+        if e.first_violation is not None:
+            v = e.first_violation
+            fv.append((e.index, v.step, v.kind, ", ".join(map(str, v.robots())), float(v.margin)))
+        clr = min((x for x in e.min_clearance.values() if math.isfinite(x)), default=math.inf)
+        rows.append((e.index, e.success, "-" if e.time is None else str(e.time),
+                     str(e.collision_total), _num(clr if math.isfinite(clr) else None)))
+    mc = s["min_clearance"]
+    return SimulationSummary(
+        episodes=int(s["episodes"]), steps=int(s["steps"]), seed=res.seed, robots=int(s["robots"]), kernel=str(s["kernel"]),
+        success_rate=float(s["success_rate"]), median_time=s["median_time"], mean_time=s["mean_time"],
+        median_path_length=s["median_path_length"],
+        collisions=tuple((k, int(s["collisions"][k])) for k in kinds),
+        episodes_with_collisions=int(s["episodes_with_collisions"]),
+        min_clearance=tuple((k, mc.get(k), r_safe[k]) for k in kinds),
+        deadlock_steps=int(s["deadlock_steps"]), first_violations=tuple(fv[:20]), rows=tuple(rows[:50]), trajectory=fig)
+
+
+def falsify_summary(params: Params, budget: float) -> tuple[FalsifySummary | None, str]:
+    """Run a falsification campaign of ``budget`` seconds, or say why it cannot run."""
+    if importlib.util.find_spec("encapverify.falsify") is None:
+        return None, "Falsification not available: this version of encapverify has no falsifier (encapverify.falsify)."
+    falsify = importlib.import_module("encapverify.falsify")
+    runner = getattr(falsify, "campaign", None) or getattr(falsify, "run", None)
+    if runner is None:
+        return None, "Falsification not available: encapverify.falsify has no campaign entry point."
+    result = runner(params, budget=budget)
+    data = result.to_json() if hasattr(result, "to_json") else result
+    lemmas = []
+    cex = []
+    for name in sorted(data.get("lemmas", {})):
+        d = data["lemmas"][name]
+        lemmas.append((name, bool(d.get("falsified")), int(d.get("examples", 0)), d.get("simulations_to_first"),
+                       d.get("best_margin")))
+        for path in d.get("counterexamples", []):
+            what = ""
+            try:
+                from encapverify.params import load
+
+                ce = dict(load(path).counterexample or ())
+                what = str(ce.get("what", ""))
+            except Exception:  # a counterexample file that no longer loads: show its path only
+                what = ""
+            cex.append((name, str(path), what))
+    return FalsifySummary(budget, tuple(lemmas), tuple(cex)), ""
+
+
+# --------------------------------------------------------------------------------------
+# Reproducibility
+
+
+VERSIONED = ("sympy", "z3-solver", "numpy", "scipy", "matplotlib", "typst", "numba")
+
+
+def versions() -> tuple[tuple[str, str], ...]:
+    """Versions of encapverify, Python and every package that shapes a report's bytes."""
+    from importlib import metadata
+
+    out = [("encapverify", __version__), ("python", platform.python_version())]
+    for name in VERSIONED:
+        try:
+            out.append((name, metadata.version(name)))
+        except metadata.PackageNotFoundError:
+            out.append((name, "not installed"))
+    return tuple(out)
+
+
+def file_digest(source: bytes) -> str:
+    return hashlib.sha256(source).hexdigest()
+
+
+# --------------------------------------------------------------------------------------
+# Building
+
+
+@dataclass(frozen=True)
+class Options:
+    """What to include beyond the checks: simulation episodes and a falsification budget."""
+
+    simulate: int | None = None
+    falsify: float | None = None
+    timeout: float = 10.0
+    figures: bool = True
+    command: str = ""
+    extra: tuple[tuple[str, str], ...] = field(default=())
+
+
+def build(params: Params, source: bytes, figdir: Path, options: Options | None = None) -> Report:
+    """Gather every part of the report for ``params`` (file bytes ``source``); figures go to ``figdir``."""
+    options = options or Options()
+    from encapverify.check import check_params
+
+    result = check_params(params, timeout=options.timeout)
+    verdict = result.verdict if result.verdict is not None else Verdict.UNKNOWN
+    checks = check_entries(result, params)
+    counts = tuple((str(v), sum(1 for c in result.checks if c.verdict == v)) for v in (Verdict.HOLDS, Verdict.VIOLATED, Verdict.UNKNOWN))
+    repairs = tuple((c.id, c.repair or c.message) for v in (Verdict.VIOLATED, Verdict.UNKNOWN)
+                    for c in result.checks if c.verdict == v)
+    quantities, qnote = quantity_rows(params, result.derived, options.timeout)
+    obligations, onote = load_obligations()
+    if options.figures:
+        figs, fnote = design_figures(params, figdir)
+    else:
+        figs, fnote = (), "Design plots omitted (--no-figures)."
+    simulation, snote = None, ""
+    if options.simulate:
+        simulation = simulation_summary(params, options.simulate, figdir)
+    else:
+        snote = "No simulation in this report (run with --simulate EPISODES to add one)."
+    falsification, xnote = None, ""
+    if options.falsify:
+        falsification, xnote = falsify_summary(params, options.falsify)
+    else:
+        xnote = "No falsification campaign in this report (run with --falsify SECONDS to add one)."
+    vers = versions()
+    footer = [("parameter file", params.path), ("sha256 of the parameter file", file_digest(source)),
+              ("simulation seed", str(params.simulation.seed))]
+    if options.simulate:
+        footer.append(("simulated episodes", f"{options.simulate} (episodes 0 to {options.simulate - 1}, seed {params.simulation.seed})"))
+    if options.falsify:
+        footer.append(("falsification budget", f"{options.falsify:g} s"))
+    footer.append(("solver time limit", f"{options.timeout:g} s per call"))
+    if options.command:
+        footer.append(("command", options.command))
+    footer.extend(options.extra)
+    title = f"Proof report: {params.name}" if params.name else f"Proof report: {Path(params.path).stem}"
+    return Report(
+        title=title, name=params.name, path=params.path, verdict=str(verdict), counts=counts, repairs=repairs,
+        params=parameter_rows(params), quantities=quantities, quantities_note=qnote, checks=checks,
+        derivations=derivcache.load(), symbols=SYMBOLS, obligations=obligations, obligations_note=onote,
+        figures=figs, figures_note=fnote, simulation=simulation, simulation_note=snote,
+        falsification=falsification, falsification_note=xnote, footer=tuple(footer), versions=vers)
+
+
+def chain_text(chain: Sequence[str], derivations: Sequence[derivcache.DerivationEntry]) -> list[derivcache.DerivationEntry]:
+    """The derivations of ``chain`` in order."""
+    by = {d.id: d for d in derivations}
+    return [by[c] for c in chain if c in by]

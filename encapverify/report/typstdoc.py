@@ -1,0 +1,287 @@
+"""A :class:`~encapverify.report.model.Report` as a Typst document, compiled to PDF.
+
+Typst (the ``typst`` package embeds the compiler, so no TeX is needed) typesets the LaTeX of
+the model through :func:`encapverify.report.texmath.to_typst`. The document date is unset and
+system fonts are ignored, so that the same inputs give the same PDF bytes. Rendering only:
+every value comes from the report model.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import tempfile
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+from encapverify.report.derivcache import DerivationEntry
+from encapverify.report.model import CheckEntry, Figure, Report
+from encapverify.report.texmath import UnsupportedLatex, split_math, text_of, to_typst
+
+_SPECIAL = re.compile(r"([\\#$*_`<>@\[\]~/=+\-\"'{}])")
+
+VERDICT_COLOR = {"holds": "rgb(\"#1e7b34\")", "violated": "rgb(\"#b3261e\")", "unknown": "rgb(\"#8a6d00\")"}
+
+
+def esc(text: str) -> str:
+    """Plain text made literal in Typst markup."""
+    return _SPECIAL.sub(r"\\\1", text).replace("\n", " ")
+
+
+def math(latex: str, block: bool = False) -> str:
+    """Typst math for LaTeX; text-only formulas become text."""
+    if not latex:
+        return ""
+    plain = text_of(latex)
+    if plain is not None:
+        return esc(plain)
+    try:
+        body = to_typst(latex)
+    except UnsupportedLatex as exc:
+        raise RuntimeError(f"cannot typeset {latex!r}: {exc}") from None
+    return f"$ {body} $" if block else f"${body}$"
+
+
+def mixed(text: str) -> str:
+    return "".join(math(p) if is_math else esc(p) for is_math, p in split_math(text))
+
+
+def raw(text: str) -> str:
+    """Monospace text (check ids, keys, paths)."""
+    return "#raw(" + '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"' + ")"
+
+
+def verdict(v: str) -> str:
+    color = VERDICT_COLOR.get(v, "black")
+    return f"#text(fill: {color}, weight: \"bold\")[{esc(v)}]"
+
+
+def _cell(content: str) -> str:
+    return f"[{content}]"
+
+
+def _table(columns: str, header: Sequence[str], rows: Iterable[Sequence[str]], size: str = "8.5pt") -> list[str]:
+    out = [f"#text(size: {size})[#table(", f"  columns: {columns},", "  stroke: 0.4pt + luma(180),",
+           "  inset: (x: 4pt, y: 3pt),", "  align: left + horizon,",
+           "  table.header(" + ", ".join(_cell(f"*{esc(h)}*") for h in header) + "),"]
+    for r in rows:
+        out.append("  " + ", ".join(_cell(c) for c in r) + ",")
+    out.append(")]")
+    return out + [""]
+
+
+def label_of(d: DerivationEntry) -> str:
+    return f"deriv-{d.id.replace('_', '-')}"
+
+
+PREAMBLE = """#set document(title: {title}, date: none)
+#set page(paper: "a4", margin: (x: 2cm, y: 2.2cm), numbering: "1 / 1",
+  header: context {{ if counter(page).get().first() > 1 [#text(size: 8pt, fill: luma(110))[{short}]] }})
+#set text(size: 10pt, lang: "en")
+#set par(justify: true)
+#set heading(numbering: "1.1")
+#show heading.where(level: 1): set text(size: 13pt)
+#show heading.where(level: 2): set text(size: 11pt)
+#show link: set text(fill: rgb("#1a4f8b"))
+"""
+
+
+def render(report: Report, figdir: str) -> str:
+    """The Typst source of the report; figures are read from ``figdir/<file>`` (relative)."""
+    title_str = '"' + report.title.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    L: list[str] = [PREAMBLE.format(title=title_str, short=esc(report.title))]
+    counts = dict(report.counts)
+    total = sum(counts.values())
+    L += [f"#align(center)[#text(size: 17pt, weight: \"bold\")[{esc(report.title)}]]", ""]
+    L += [f"#align(center)[Parameter file {raw(report.path)} #h(1em) Verdict: {verdict(report.verdict)}]", ""]
+    L += [f"#align(center)[{total} checks: {counts.get('holds', 0)} hold, {counts.get('violated', 0)} violated, "
+          f"{counts.get('unknown', 0)} unknown]", ""]
+    L += ["#text(size: 9pt)[Checked against the guarantees of Sinhmar and Kress-Gazit, _Decentralized Control of "
+          "Minimalistic Robotic Swarms For Guaranteed Target Encapsulation_: safety (Lemma V.2), no deadlock (Lemma V.3) "
+          "and liveness (Lemma V.5). Every verdict is decided exactly; margins and decimals are for reading only.]", ""]
+    if report.repairs:
+        L += _what_to_change(report)
+    L += _summary(report)
+    L += _parameters(report)
+    L += _quantities(report)
+    L += _checks(report)
+    L += _obligations(report)
+    L += _figures(report, figdir)
+    L += _simulation(report, figdir)
+    L += _falsification(report)
+    L += _derivations(report)
+    L += _footer(report)
+    return "\n".join(L).rstrip("\n") + "\n"
+
+
+def _what_to_change(report: Report) -> list[str]:
+    by = {c.id: c for c in report.checks}
+    L = ["= What to change", "",
+         "The guarantees of the paper do not apply to this file until these change:", ""]
+    for cid, fix in report.repairs:
+        c = by[cid]
+        L.append(f"+ {raw(cid)} ({esc(c.paper)}, {verdict(c.verdict)}): {esc(fix)}")
+    return L + [""]
+
+
+def _summary(report: Report) -> list[str]:
+    L = ["= Summary", ""]
+    rows = [(raw(c.id), esc(c.paper), verdict(c.verdict), esc(c.margin)) for c in report.checks]
+    L += _table("(auto, 1fr, auto, auto)", ("check", "paper", "verdict", "margin"), rows)
+    return L + ["Margins are the signed slack of each condition in its own units (positive: room to spare).", ""]
+
+
+def _parameters(report: Report) -> list[str]:
+    L = ["= Parameters", "", "Every number is the exact decimal the file states. Lengths share the file's unit.", ""]
+    rows = [(esc(p.group), raw(p.key), math(p.symbol), esc(p.value), esc(p.unit), esc(p.meaning)) for p in report.params]
+    return L + _table("(auto, auto, auto, 1fr, auto, 1.3fr)", ("group", "key", "symbol", "value", "unit", "meaning"), rows, "8pt")
+
+
+def _quantities(report: Report) -> list[str]:
+    L = ["= Derived quantities", ""]
+    if report.quantities_note:
+        L += [esc(report.quantities_note), ""]
+    rows = [(esc(q.name), math(q.symbol), esc(q.paper), math(q.closed), esc(q.decimal), esc(q.note)) for q in report.quantities]
+    return L + _table("(1fr, auto, auto, 2fr, auto, 1fr)", ("quantity", "symbol", "paper", "closed form", "decimal", "note"), rows, "8pt")
+
+
+def _chain(c: CheckEntry, report: Report) -> str:
+    by = {d.id: d for d in report.derivations}
+    parts = []
+    for cid in c.chain:
+        d = by[cid]
+        mark = "verified" if d.verified else "NOT verified"
+        parts.append(f"#link(<{label_of(d)}>)[{esc(d.equation)}] ({len(d.steps)} steps, {mark})")
+    return " #sym.arrow.r ".join(parts)
+
+
+def _checks(report: Report) -> list[str]:
+    L = ["= Checks", ""]
+    for c in report.checks:
+        L += [f"== {raw(c.id)}: {verdict(c.verdict)}", ""]
+        L += [f"#text(size: 9pt)[{esc(c.paper)} #h(1em) margin {esc(c.margin)} #h(1em) decided by {esc(c.method) or 'n/a'}]", ""]
+        if c.condition:
+            L += ["Condition:", "", math(c.condition, block=True), ""]
+            if c.where:
+                L += [f"where {math(c.where)}.", ""]
+        if c.instance:
+            L += [f"With this file's values: {math(c.instance)}.", ""]
+        L += [f"Result: {esc(c.message)}", ""]
+        if c.repair:
+            L += [f"#block(fill: rgb(\"#fdecea\"), inset: 6pt, radius: 3pt, width: 100%)[*What to change:* {esc(c.repair)}]", ""]
+        if c.chain:
+            L += [f"Bound derived in: {_chain(c, report)}.", ""]
+        obs = report.obligations_for(c.lemma)
+        if obs:
+            L += [f"Proof obligations of {esc(c.lemma)}: " + ", ".join(f"{raw(o.id)} {esc(o.status)}" for o in obs) + ".", ""]
+    return L
+
+
+def _obligations(report: Report) -> list[str]:
+    L = ["= Proof obligations", ""]
+    if not report.obligations:
+        return L + [esc(report.obligations_note), ""]
+    rows = [(raw(o.id), esc(o.paper), esc(o.status), esc(o.statement)) for o in report.obligations]
+    return L + ["The obligations in #raw(\"proofs/\") that the lemmas rest on, with the status of their last proof run.", ""] + \
+        _table("(auto, auto, auto, 1fr)", ("obligation", "paper", "status", "statement"), rows)
+
+
+def _figure(fig: Figure, figdir: str) -> list[str]:
+    path = f"{figdir}/{fig.filename}" if figdir else fig.filename
+    return [f"#figure(image(\"{path}\", width: 75%), caption: [{esc(fig.caption or fig.title)}])", ""]
+
+
+def _figures(report: Report, figdir: str) -> list[str]:
+    L = ["= Design plots", ""]
+    if not report.figures:
+        return L + [esc(report.figures_note), ""]
+    for f in report.figures:
+        L += _figure(f, figdir)
+    return L
+
+
+def _simulation(report: Report, figdir: str) -> list[str]:
+    L = ["= Simulation", ""]
+    s = report.simulation
+    if s is None:
+        return L + [esc(report.simulation_note), ""]
+    L += [esc(f"{s.episodes} episodes of {s.steps} steps, {s.robots} robots, seed {s.seed} (kernel {s.kernel})."), ""]
+    rows = [("success rate", f"{100 * s.success_rate:.1f} %"),
+            ("median time to encapsulation", "-" if s.median_time is None else f"{s.median_time:g} steps"),
+            ("mean time to encapsulation", "-" if s.mean_time is None else f"{s.mean_time:.1f} steps"),
+            ("median path length", "-" if s.median_path_length is None else f"{s.median_path_length:.2f}"),
+            ("episodes with a collision", str(s.episodes_with_collisions)),
+            ("deadlock steps", str(s.deadlock_steps))]
+    L += _table("(auto, auto)", ("measure", "value"), [(esc(a), esc(b)) for a, b in rows])
+    crow = [(esc(k), str(n), "-" if clr is None else esc(f"{clr:.5g}"), esc(rs))
+            for (k, n), (_, clr, rs) in zip(s.collisions, s.min_clearance, strict=True)]
+    L += ["Collisions by kind (robot-steps closer than that kind's $r^\"safe\"$) and the smallest clearance seen:", ""]
+    L += _table("(auto, auto, auto, auto)", ("kind", "collisions", "smallest clearance", "r_safe"), crow)
+    if s.first_violations:
+        L += ["First safety violation per episode:", ""]
+        L += _table("(auto, auto, auto, auto, auto)", ("episode", "step", "kind", "robots", "margin"),
+                    [(str(e), str(st), esc(k), esc(rb), esc(f"{m:.4g}")) for e, st, k, rb, m in s.first_violations])
+    if s.trajectory is not None:
+        L += _figure(s.trajectory, figdir)
+    return L
+
+
+def _falsification(report: Report) -> list[str]:
+    L = ["= Falsification", ""]
+    f = report.falsification
+    if f is None:
+        return L + [esc(report.falsification_note), ""]
+    L += [esc(f"Budget {f.budget:g} s."), ""]
+    rows = [(esc(n), "yes" if fz else "no", str(ex), "-" if first is None else str(first), "-" if bm is None else esc(f"{bm:.4g}"))
+            for n, fz, ex, first, bm in f.lemmas]
+    L += _table("(auto, auto, auto, auto, auto)", ("lemma", "falsified", "examples", "simulations to first", "best margin"), rows)
+    if f.counterexamples:
+        L += ["Counterexamples (replay each with #raw(\"encapverify replay FILE\")):", ""]
+        L += [f"- {esc(n)}: {raw(p)}{': ' + esc(w) if w else ''}" for n, p, w in f.counterexamples] + [""]
+    return L
+
+
+def _derivations(report: Report) -> list[str]:
+    L = ["= Derivations", "",
+         "Each bound the checker evaluates is rebuilt from the paper's premises step by step; every step is verified "
+         "exactly (sympy simplification to zero, or z3 on its polynomial form). Symbols:", ""]
+    L += [f"- {math(sym)}: {mixed(meaning)}" for sym, meaning in report.symbols] + [""]
+    for d in report.derivations:
+        L += [f"== {esc(d.equation)}: {esc(d.title)} <{label_of(d)}>", ""]
+        state = "Every step verified." if d.verified else f"*{len([s for s in d.steps if not s.verified])} step(s) not verified.*"
+        L += [f"{esc(d.paper)}. {state}", ""]
+        L += ["Premises:", ""] + [f"- {esc(p)}" for p in d.premises] + [""]
+        for i, st in enumerate(d.steps, 1):
+            mark = "verified" if st.verified else "*NOT verified*"
+            L += [f"{i}. {esc(st.text)}", "", f"  #text(size: 9pt)[{math(st.latex, block=True)}]", "",
+                  f"  #text(size: 8.5pt, fill: luma(90))[{mark} by {esc(st.method)}: {esc(st.detail)}]", ""]
+        if d.results:
+            L += ["Results:", ""] + [f"- {raw(name)}: {math(latex)}" for name, latex in d.results] + [""]
+        if d.notes:
+            L += ["Notes on the paper:", ""] + [f"- {esc(n)}" for n in d.notes] + [""]
+    return L
+
+
+def _footer(report: Report) -> list[str]:
+    L = ["= Reproducibility", ""]
+    L += _table("(auto, 1fr)", ("input", "value"),
+                [(esc(k), raw(v) if k.startswith(("sha256", "command", "parameter")) else esc(v)) for k, v in report.footer])
+    L += _table("(auto, 1fr)", ("package", "version"), [(esc(k), esc(v)) for k, v in report.versions])
+    L += ["The same inputs and package versions give this document byte for byte.", ""]
+    return L
+
+
+def compile_pdf(source: str, figures: Iterable[Path], out: Path) -> None:
+    """Compile Typst ``source`` with its figure files into ``out`` (a PDF), in a scratch directory."""
+    import typst
+
+    with tempfile.TemporaryDirectory(prefix="encapverify-report-") as tmp:
+        root = Path(tmp)
+        for f in figures:
+            shutil.copyfile(f, root / f.name)
+        (root / "report.typ").write_text(source, encoding="utf-8")
+        try:
+            pdf = typst.compile(str(root / "report.typ"), root=str(root), ignore_system_fonts=True, pdf_tags=False)
+        except Exception as exc:  # typst raises its own error types; a failure here is a bug of this module
+            raise RuntimeError(f"typst could not compile the report: {exc}") from None
+        out.write_bytes(pdf)
