@@ -289,12 +289,10 @@ def combine(results: Sequence[SimResult]) -> SimResult:
                      max(r.seconds for r in results), tr)
 
 
-def simulate_text(text: str, path: str, episodes: Sequence[int], steps: int, seed: int, trace: bool,
+def simulate_part(params: Params, episodes: Sequence[int], steps: int, seed: int, trace: bool,
                   kernel: str | None, initial: np.ndarray | None = None) -> SimResult:
-    """:func:`simulate` from parameter-file text: the task a Dask worker runs."""
-    from encapverify.params import loads
-
-    return simulate(loads(text, path), list(episodes), steps, seed, initial=initial, trace=trace, kernel=kernel)
+    """:func:`simulate` with positional arguments: the task a Dask worker runs."""
+    return simulate(params, list(episodes), steps, seed, initial=initial, trace=trace, kernel=kernel)
 
 
 def split(episodes: Sequence[int], parts: int) -> list[list[int]]:
@@ -311,7 +309,7 @@ def simulate_dask(params: Params, episodes: Sequence[int], steps: int, seed: int
     workers = len(getattr(client, "scheduler_info")().get("workers", {})) or 1  # noqa: B009
     groups = split(episodes, parts or 4 * workers)
     t0 = time.perf_counter()
-    futures = [client.submit(simulate_text, params.source_text, params.path, g, steps, seed, trace, kernel, initial, pure=False)  # type: ignore[attr-defined]
+    futures = [client.submit(simulate_part, params, g, steps, seed, trace, kernel, initial, pure=False)  # type: ignore[attr-defined]
                for g in groups]
     parts_done = client.gather(futures)  # type: ignore[attr-defined]
     res = combine(parts_done)

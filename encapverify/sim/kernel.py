@@ -14,7 +14,7 @@ import math
 import numba as nb
 import numpy as np
 
-from encapverify.sim.setup import OPTIONS, Setup
+from encapverify.sim.setup import GRID_ABOVE, OPTIONS, Setup
 
 INF = math.inf
 PI = math.pi
@@ -963,7 +963,7 @@ class Runner:
         if positions is None:
             positions = np.zeros((1, 1, 1, 2))
             headings = np.zeros((1, 1, 1))
-        driver = run_episodes if E >= 2 else run_robots
+        driver = run_robots if (E == 1 and n > GRID_ABOVE) else run_episodes
         driver(t0, c, self.fp, ip, self.sens, self.tpar, self.setup.target_center, self.edges, self.setup.quad_x, self.setup.quad_w,
                st.pos, st.gam, st.stopped, st.active, st.last_d, st.enc_at, st.done, st.end_step, st.period, st.offset,
                st.path, st.deadlock, st.coll, st.minclr, st.first, st.first_margin, st.branch_count,

@@ -303,6 +303,13 @@ def angdist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.abs(wrap(a - b + math.pi) - math.pi)
 
 
+def virtual_source_distance(setup: Setup, dk: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """Closest virtual source ``d_s = r_r cos a + sqrt(d_s^k^2 - r_r^2 sin^2 a)`` for sensor ``k``. Eq. 6."""
+    ca, sa = setup.cos_alpha[k], setup.sin_alpha[k]
+    r = setup.r
+    return r * ca + np.sqrt(np.maximum(dk * dk - r * r * (sa * sa), 0.0))
+
+
 def dist_attract_target(setup: Setup, dg: np.ndarray, kg: np.ndarray, theta: np.ndarray) -> np.ndarray:
     """``DistAttractTarget``: ``min(2 d_g cos(gamma_g), d_max)`` over the target's sector. Eq. 8."""
     if setup.options["attract_angle"] == "worst_case":
@@ -382,9 +389,7 @@ def decide(setup: Setup, zr: np.ndarray, zg: np.ndarray, gdom: np.ndarray, ze: n
         for g in np.unique(gstar[a]):
             sel = gstar[a] == g
             dk[sel] = S.B_inverse(setup.target_laws[g], float(setup.target_beta[g]), Zg[a][sel])
-        ca, sa = setup.cos_alpha[kg[a]], setup.sin_alpha[kg[a]]
-        r = setup.r
-        dg = r * ca + np.sqrt(np.maximum(dk * dk - r * r * (sa * sa), 0.0))
+        dg = virtual_source_distance(setup, dk, kg[a])
         att = dist_attract_target(setup, dg, kg[a], theta[a])
         d[a] = np.minimum(d[a], att)
 
