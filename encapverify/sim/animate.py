@@ -15,7 +15,7 @@ from encapverify.sim import numpy_path as NP
 from encapverify.sim.result import Trace
 from encapverify.sim.setup import build
 
-MAX_FRAMES = 150
+MAX_FRAMES = 100
 TRAIL = 60
 
 
@@ -38,7 +38,7 @@ def animation(params: Params, trace: Trace, episode: int = 0, max_frames: int = 
         frames.append(end)
     enc = trace.encapsulated_at[episode]
 
-    fig, ax = plt.subplots(figsize=(6, 6))
+    fig, ax = plt.subplots(figsize=(5, 5), dpi=80)
     env = params.environment
     if env.shape == "disk":
         R = float(env.radius or 0)
@@ -51,6 +51,8 @@ def animation(params: Params, trace: Trace, episode: int = 0, max_frames: int = 
         ax.set_xlim(vs[:, 0].min() - 0.5, vs[:, 0].max() + 0.5)
         ax.set_ylim(vs[:, 1].min() - 0.5, vs[:, 1].max() + 0.5)
     ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
     target_patches = []
     for t in params.targets:
         c = (float(t.center[0]), float(t.center[1]))
