@@ -1,0 +1,1972 @@
+"""Proof obligations: the geometric claims of Sec. IV-V as SMT-LIB 2, decided by z3 (Lemmas V.1-V.5).
+
+Each obligation is one claim of the paper (or one it leaves implicit, or a corrected statement,
+or the tightness of a bound), with its paper reference, its quantifiers in words and its
+encoding: hypotheses plus the NEGATION of the claim, so `unsat` proves it and `sat` refutes it.
+
+Obligations are written with :class:`Term`, a tiny builder whose text is SMT-LIB 2. A file is
+decided by the z3 executable (or z3's own SMT-LIB front end when the executable is missing) in a
+subprocess, so the wall-clock limit is ours. Every ``sat`` answer is re-checked: the file's
+assertions are evaluated at the model with exact rationals and real algebraic numbers (sympy),
+never with z3's arithmetic, because nlsat has had soundness bugs.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import sys
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+Number = int | Fraction
+
+
+class Term:
+    """An SMT-LIB 2 term; arithmetic and comparison operators build larger terms."""
+
+    __slots__ = ("s",)
+
+    def __init__(self, s: str):
+        self.s = s
+
+    def __repr__(self) -> str:
+        return f"Term({self.s})"
+
+    def __bool__(self) -> bool:
+        raise TypeError("a Term has no truth value; use And/Or/Implies (chained comparisons are a bug)")
+
+    def __add__(self, o: Any) -> Term:
+        return Term(f"(+ {self.s} {lift(o).s})")
+
+    def __radd__(self, o: Any) -> Term:
+        return lift(o) + self
+
+    def __sub__(self, o: Any) -> Term:
+        return Term(f"(- {self.s} {lift(o).s})")
+
+    def __rsub__(self, o: Any) -> Term:
+        return lift(o) - self
+
+    def __mul__(self, o: Any) -> Term:
+        return Term(f"(* {self.s} {lift(o).s})")
+
+    def __rmul__(self, o: Any) -> Term:
+        return lift(o) * self
+
+    def __truediv__(self, o: Any) -> Term:
+        if isinstance(o, Term):
+            raise TypeError("divide only by constants; multiply denominators out")
+        return self * (Fraction(1) / Fraction(o))
+
+    def __neg__(self) -> Term:
+        return Term(f"(- {self.s})")
+
+    def __pow__(self, n: int) -> Term:
+        if not isinstance(n, int) or n < 1:
+            raise TypeError("only positive integer powers")
+        return self if n == 1 else Term("(* " + " ".join([self.s] * n) + ")")
+
+    def __le__(self, o: Any) -> Term:  # type: ignore[override]
+        return Term(f"(<= {self.s} {lift(o).s})")
+
+    def __lt__(self, o: Any) -> Term:  # type: ignore[override]
+        return Term(f"(< {self.s} {lift(o).s})")
+
+    def __ge__(self, o: Any) -> Term:  # type: ignore[override]
+        return Term(f"(>= {self.s} {lift(o).s})")
+
+    def __gt__(self, o: Any) -> Term:  # type: ignore[override]
+        return Term(f"(> {self.s} {lift(o).s})")
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+def num(x: Number | str) -> Term:
+    """An exact rational constant."""
+    f = Fraction(x)
+    n, d = abs(f.numerator), f.denominator
+    body = f"{n}.0" if d == 1 else f"(/ {n}.0 {d}.0)"
+    return Term(f"(- {body})" if f < 0 else body)
+
+
+def lift(x: Any) -> Term:
+    if isinstance(x, Term):
+        return x
+    if isinstance(x, (int, Fraction)) and not isinstance(x, bool):
+        return num(x)
+    raise TypeError(f"not a term: {x!r}")
+
+
+def eq(a: Any, b: Any) -> Term:
+    return Term(f"(= {lift(a).s} {lift(b).s})")
+
+
+def And(*xs: Term) -> Term:
+    return xs[0] if len(xs) == 1 else Term("(and " + " ".join(x.s for x in xs) + ")")
+
+
+def Or(*xs: Term) -> Term:
+    return xs[0] if len(xs) == 1 else Term("(or " + " ".join(x.s for x in xs) + ")")
+
+
+def Not(x: Term) -> Term:
+    return Term(f"(not {x.s})")
+
+
+def Implies(a: Term, b: Term) -> Term:
+    return Term(f"(=> {a.s} {b.s})")
+
+
+def Iff(a: Term, b: Term) -> Term:
+    return Term(f"(= {a.s} {b.s})")
+
+
+def poly(coeffs: Iterable[int], x: Term) -> Term:
+    """``sum c_i x^i`` for integer coefficients listed from the highest degree down."""
+    cs = list(coeffs)
+    deg = len(cs) - 1
+    terms = []
+    for i, c in enumerate(cs):
+        k = deg - i
+        if c == 0:
+            continue
+        mono = num(c) if k == 0 else (num(c) * x**k if c != 1 else x**k)
+        terms.append(mono)
+    if not terms:
+        return num(0)
+    return terms[0] if len(terms) == 1 else Term("(+ " + " ".join(t.s for t in terms) + ")")
+
+
+# --------------------------------------------------------------------------------------
+# Blocks: one check-sat each
+
+
+@dataclass
+class Block:
+    """Declarations, hypotheses and a claim: the SMT text asserts the claim's negation."""
+
+    label: str = ""
+    logic: str = "QF_NRA"
+    decls: list[str] = field(default_factory=list)
+    funs: list[tuple[str, int]] = field(default_factory=list)
+    hyps: list[tuple[Term, str]] = field(default_factory=list)
+    claim_term: Term | None = None
+
+    def real(self, name: str) -> Term:
+        if name in self.decls:
+            raise ValueError(f"{name} declared twice")
+        self.decls.append(name)
+        return Term(name)
+
+    def reals(self, names: str) -> tuple[Term, ...]:
+        return tuple(self.real(n) for n in names.split())
+
+    def fun(self, name: str, arity: int) -> Callable[..., Term]:
+        self.funs.append((name, arity))
+
+        def apply(*args: Any) -> Term:
+            return Term(f"({name} " + " ".join(lift(a).s for a in args) + ")")
+
+        return apply
+
+    def assume(self, t: Term, why: str = "") -> None:
+        self.hyps.append((t, why))
+
+    def sqrt(self, name: str, radicand: Term, why: str = "") -> Term:
+        """A fresh ``v >= 0`` with ``v*v = radicand`` (the caller makes sure radicand >= 0)."""
+        v = self.real(name)
+        self.assume(And(v >= 0, eq(v * v, radicand)), why or f"{name} = sqrt(...)")
+        return v
+
+    def unit(self, cname: str, sname: str, why: str = "") -> tuple[Term, Term]:
+        """A direction as its (cos, sin) pair."""
+        c, s = self.real(cname), self.real(sname)
+        self.assume(eq(c * c + s * s, 1), why or f"({cname}, {sname}) is a unit vector")
+        return c, s
+
+    def claim(self, t: Term) -> None:
+        self.claim_term = t
+
+    def text(self) -> str:
+        assert self.claim_term is not None, "block without a claim"
+        out = [f"; block: {self.label}" if self.label else "; block",
+               "(set-option :produce-models true)", f"(set-logic {self.logic})"]
+        out += [f"(declare-fun {n} () Real)" for n in self.decls]
+        out += [f"(declare-fun {n} ({' '.join(['Real'] * a)}) Real)" for n, a in self.funs]
+        for t, why in self.hyps:
+            if why:
+                out.append(f"; {why}")
+            out.append(f"(assert {t.s})")
+        out.append("; the negation of the claim")
+        out.append(f"(assert (not {self.claim_term.s}))")
+        out += ["(check-sat)", "(get-model)"]
+        return "\n".join(out) + "\n"
+
+    def vacuity_text(self) -> str:
+        """The hypotheses alone (sat means the claim is not vacuously true)."""
+        out = ["(set-option :produce-models true)", f"(set-logic {self.logic})"]
+        out += [f"(declare-fun {n} () Real)" for n in self.decls]
+        out += [f"(declare-fun {n} ({' '.join(['Real'] * a)}) Real)" for n, a in self.funs]
+        out += [f"(assert {t.s})" for t, _ in self.hyps]
+        out += ["(check-sat)", "(get-model)"]
+        return "\n".join(out) + "\n"
+
+
+def script(header: Iterable[str], blocks: list[Block]) -> str:
+    """A self-contained SMT-LIB 2 file: one check-sat per block, separated by (reset)."""
+    lines = [f"; {h}" if h else ";" for h in header]
+    parts = ["\n".join(lines) + "\n"]
+    for i, b in enumerate(blocks):
+        if i:
+            parts.append("(reset)\n")
+        parts.append(b.text())
+    return "".join(parts)
+
+
+# --------------------------------------------------------------------------------------
+# S-expressions
+
+
+_TOKEN = re.compile(r"\s*(?:(;[^\n]*)|(\()|(\))|(\"(?:[^\"]|\"\")*\")|(\|[^|]*\|)|([^\s()\";|]+))")
+
+
+def parse_sexprs(text: str) -> list[Any]:
+    """S-expressions of a script or solver output (comments dropped; ``; block:`` kept)."""
+    stack: list[list[Any]] = [[]]
+    pos = 0
+    while True:
+        m = _TOKEN.match(text, pos)
+        if not m or m.end() == pos:
+            break
+        pos = m.end()
+        comment, lp, rp, string, quoted, atom = m.groups()
+        if comment is not None:
+            if comment.startswith("; block:") and len(stack) == 1:
+                stack[0].append(("block", comment[len("; block:"):].strip()))
+            continue
+        if lp:
+            stack.append([])
+        elif rp:
+            if len(stack) == 1:
+                raise ValueError("unbalanced ')'")
+            done = stack.pop()
+            stack[-1].append(done)
+        elif string is not None:
+            stack[-1].append(("str", string[1:-1]))
+        elif quoted is not None:
+            stack[-1].append(quoted[1:-1])
+        else:
+            stack[-1].append(atom)
+    if len(stack) != 1:
+        raise ValueError("unbalanced '('")
+    return stack[0]
+
+
+@dataclass(frozen=True)
+class ScriptBlock:
+    """One check-sat of a script: its label, declarations and assertions."""
+
+    label: str
+    decls: tuple[str, ...]
+    funs: tuple[str, ...]
+    asserts: tuple[Any, ...]
+
+
+def split_script(text: str) -> list[ScriptBlock]:
+    blocks: list[ScriptBlock] = []
+    label = ""
+    decls: list[str] = []
+    funs: list[str] = []
+    asserts: list[Any] = []
+    for cmd in parse_sexprs(text):
+        if isinstance(cmd, tuple) and cmd[0] == "block":
+            label = cmd[1]
+            continue
+        if not isinstance(cmd, list) or not cmd:
+            continue
+        head = cmd[0]
+        if head == "declare-fun":
+            (funs if cmd[2] else decls).append(cmd[1])
+        elif head == "declare-const":
+            decls.append(cmd[1])
+        elif head == "assert":
+            asserts.append(cmd[1])
+        elif head == "check-sat":
+            blocks.append(ScriptBlock(label, tuple(decls), tuple(funs), tuple(asserts)))
+        elif head == "reset":
+            label, decls, funs, asserts = "", [], [], []
+    return blocks
+
+
+# --------------------------------------------------------------------------------------
+# Running z3
+
+
+@dataclass(frozen=True)
+class Answer:
+    """z3's answer to one check-sat, with its model (raw s-expressions) when sat."""
+
+    status: str  # sat | unsat | unknown | timeout | error
+    model: tuple[Any, ...] = ()
+    detail: str = ""
+
+
+def z3_executable() -> str | None:
+    cand = Path(sys.executable).parent / "z3"
+    if cand.exists():
+        return str(cand)
+    return shutil.which("z3")
+
+
+_PY_RUNNER = (
+    "import sys, z3\n"
+    "text = sys.stdin.read()\n"
+    "try:\n"
+    "    out = z3.Z3_eval_smtlib2_string(z3.main_ctx().ref(), text)\n"
+    "except z3.Z3Exception as exc:\n"
+    "    out = exc.value.decode() if isinstance(exc.value, bytes) else str(exc.value)\n"
+    "sys.stdout.write(out if isinstance(out, str) else out.decode())\n"
+)
+
+
+def run_z3(text: str, timeout: float) -> tuple[list[Answer], bool]:
+    """Decide every check-sat of ``text``; returns the answers and whether time ran out."""
+    exe = z3_executable()
+    cmd = [exe, "-in", "-smt2"] if exe else [sys.executable, "-c", _PY_RUNNER]
+    try:
+        proc = subprocess.run(cmd, input=text, capture_output=True, text=True, timeout=timeout)
+        out, timed_out = proc.stdout, False
+    except subprocess.TimeoutExpired as exc:
+        raw = exc.stdout or ""
+        out = raw.decode() if isinstance(raw, bytes) else raw
+        timed_out = True
+    return parse_answers(out), timed_out
+
+
+def parse_answers(out: str) -> list[Answer]:
+    answers: list[Answer] = []
+    for item in parse_sexprs(out):
+        if item in ("sat", "unsat", "unknown"):
+            answers.append(Answer(item))
+        elif isinstance(item, list) and answers and answers[-1].status == "sat" and not answers[-1].model:
+            if item and item[0] == "error":
+                continue
+            body = item[1:] if item and item[0] == "model" else item
+            answers[-1] = Answer("sat", tuple(body))
+    return answers
+
+
+# --------------------------------------------------------------------------------------
+# Exact evaluation
+
+
+class EvalError(Exception):
+    """The evaluator met a construct or value it cannot decide exactly."""
+
+
+def _sympy() -> Any:
+    import sympy
+
+    return sympy
+
+
+def _to_number(tok: str) -> Any:
+    sp = _sympy()
+    if re.fullmatch(r"\d+", tok):
+        return sp.Integer(int(tok))
+    if re.fullmatch(r"\d+\.\d*", tok):
+        return sp.Rational(Fraction(tok))
+    raise EvalError(f"not a number: {tok}")
+
+
+class _Fun:
+    def __init__(self, params: list[str], body: Any, env: Mapping[str, Any]):
+        self.params, self.body, self.env = params, body, env
+
+    def __call__(self, *args: Any) -> Any:
+        local = dict(self.env)
+        local.update(zip(self.params, args, strict=True))
+        return evaluate(self.body, local)
+
+
+def model_values(model: Iterable[Any]) -> dict[str, Any]:
+    """A z3 model (``define-fun`` s-expressions) as exact sympy numbers and functions."""
+    env: dict[str, Any] = {}
+    for d in model:
+        if not (isinstance(d, list) and d and d[0] == "define-fun"):
+            continue
+        name, params, _sort, body = d[1], d[2], d[3], d[4]
+        if params:
+            env[name] = _Fun([p[0] for p in params], body, env)
+        else:
+            env[name] = evaluate(body, env)
+    return env
+
+
+def sign(x: Any) -> int:
+    """The exact sign of a real algebraic number given as a sympy expression."""
+    sp = _sympy()
+    x = sp.sympify(x)
+    if x.is_Rational:
+        return int(bool(x > 0)) - int(bool(x < 0))
+    x = sp.expand(x)
+    if x.is_Rational:
+        return int(bool(x > 0)) - int(bool(x < 0))
+    v = x.evalf(60)
+    if v.is_Number and abs(v) > sp.Float("1e-45"):
+        return 1 if v > 0 else -1
+    X = sp.Dummy("X")
+    try:
+        mp = sp.minimal_polynomial(x, X)
+    except Exception as exc:  # pragma: no cover - sympy failure is reported as unknown
+        raise EvalError(f"cannot decide the sign of {x}: {exc}") from None
+    if sp.Poly(mp, X).as_expr() == X:
+        return 0
+    for prec in (200, 1000, 4000):
+        v = x.evalf(prec)
+        if v.is_Number and abs(v) > sp.Float(f"1e-{prec - 20}"):
+            return 1 if v > 0 else -1
+    raise EvalError(f"cannot decide the sign of {x}")  # pragma: no cover
+
+
+def evaluate(t: Any, env: Mapping[str, Any]) -> Any:
+    """Evaluate an SMT-LIB term exactly: numbers as sympy algebraics, formulas as bool."""
+    sp = _sympy()
+    if isinstance(t, str):
+        if t == "true":
+            return True
+        if t == "false":
+            return False
+        if t in env:
+            return env[t]
+        return _to_number(t)
+    if not isinstance(t, list) or not t:
+        raise EvalError(f"cannot evaluate {t!r}")
+    head, args = t[0], t[1:]
+    if head == "let":
+        local = dict(env)
+        for name, val in args[0]:
+            local[name] = evaluate(val, env)
+        return evaluate(args[1], local)
+    if head == "root-obj":
+        X = sp.Symbol("x")
+        p = evaluate(args[0], {"x": X})
+        idx = int(args[1])
+        return sp.CRootOf(sp.Poly(p, X), idx - 1)
+    if head == "ite":
+        return evaluate(args[1], env) if evaluate(args[0], env) else evaluate(args[2], env)
+    if head == "and":
+        return all(evaluate(a, env) for a in args)
+    if head == "or":
+        return any(evaluate(a, env) for a in args)
+    if head == "not":
+        return not evaluate(args[0], env)
+    if head == "=>":
+        return (not evaluate(args[0], env)) or bool(evaluate(args[1], env))
+    vals = [evaluate(a, env) for a in args]
+    if head == "=":
+        if all(isinstance(v, bool) for v in vals):
+            return all(v == vals[0] for v in vals)
+        return all(sign(v - vals[0]) == 0 for v in vals[1:])
+    if head in ("<", "<=", ">", ">="):
+        ok = {"<": lambda s: s < 0, "<=": lambda s: s <= 0, ">": lambda s: s > 0, ">=": lambda s: s >= 0}[head]
+        return all(ok(sign(a - b)) for a, b in zip(vals, vals[1:], strict=False))
+    if head == "+":
+        return sp.Add(*vals)
+    if head == "-":
+        return -vals[0] if len(vals) == 1 else vals[0] - sp.Add(*vals[1:])
+    if head == "*":
+        return sp.Mul(*vals)
+    if head == "/":
+        if sign(vals[1]) == 0:
+            raise EvalError("division by zero")
+        return vals[0] / vals[1]
+    if head == "^":
+        return vals[0] ** vals[1]
+    if head in env and callable(env[head]):
+        return env[head](*vals)
+    raise EvalError(f"unknown operator {head}")
+
+
+def holds_at(block: ScriptBlock, values: Mapping[str, Any]) -> tuple[bool, str]:
+    """Whether every assertion of ``block`` (hypotheses and the negated claim) is true at
+    ``values``; the second item names the first false assertion."""
+    env = dict(values)
+    missing = [d for d in block.decls + block.funs if d not in env]
+    if missing:
+        return False, "no value for " + ", ".join(missing)
+    for i, a in enumerate(block.asserts):
+        try:
+            ok = evaluate(a, env)
+        except EvalError as exc:
+            return False, f"assertion {i + 1}: {exc}"
+        if not ok:
+            return False, f"assertion {i + 1} is false"
+    return True, ""
+
+
+def show_value(v: Any) -> str:
+    """An exact value as text: a fraction, or an algebraic number with its decimal value."""
+    sp = _sympy()
+    if callable(v) and not isinstance(v, sp.Basic):
+        return "(function)"
+    v = sp.sympify(v)
+    if v.is_Rational:
+        f = Fraction(int(v.p), int(v.q))
+        return str(f.numerator) if f.denominator == 1 else f"{f.numerator}/{f.denominator}"
+    if isinstance(v, sp.CRootOf):
+        return f"{sp.N(v, 8)} (root of {sp.sstr(v.expr.as_expr())})"
+    return f"{sp.N(v, 8)} (= {sp.sstr(v)})"
+
+
+# ======================================================================================
+# The obligations
+
+
+def _alpha(b: Block, sine: bool = True) -> tuple[Term, Term | None]:
+    """alpha in (0, pi]: its cosine, and its sine when the claim needs it."""
+    why = ("alpha = half the largest gap between adjacent sensors (pi/p when symmetric); "
+           "(c, s) = (cos alpha, sin alpha), 0 < alpha <= pi")
+    if not sine:
+        c = b.real("c")
+        b.assume(And(c >= -1, c < 1), why.replace("(c, s) = (cos alpha, sin alpha)", "c = cos alpha"))
+        return c, None
+    c, s = b.unit("c", "s", why)
+    b.assume(And(s >= 0, c < 1), "0 < alpha <= pi")
+    return c, s
+
+
+def _offset(b: Block, c: Term, what: str, at_least: bool = True) -> Term:
+    """The cosine of an angle delta between a sensor and a direction: |delta| <= alpha
+    (``at_least``: cos delta >= cos alpha) or |delta| >= pi - alpha (cos delta <= -cos alpha)."""
+    cd = b.real("cd")
+    if at_least:
+        b.assume(And(cd >= c, cd <= 1), f"cd = cos delta, delta = {what}; |delta| <= alpha")
+    else:
+        b.assume(And(cd >= -1, cd <= -c), f"cd = cos delta, delta = {what}; |delta| >= pi - alpha")
+    return cd
+
+
+def _half_gaps(b: Block, strict: bool = False) -> tuple[Term, Term, Term, Term]:
+    c1, s1 = b.unit("c1", "s1", "a1 = half the gap to sensor k-1: (c1, s1) = (cos a1, sin a1)")
+    c2, s2 = b.unit("c2", "s2", "a2 = half the gap to sensor k+1: (c2, s2) = (cos a2, sin a2)")
+    b.assume(And(s1 >= 0, s2 >= 0), "0 <= a1, a2 <= pi")
+    if strict:
+        b.assume(c1 + c2 > 0, "a1 + a2 < pi (two adjacent gaps of p >= 3 sensors)")
+    else:
+        b.assume(c1 + c2 >= 0, "a1 + a2 <= pi (two adjacent gaps never exceed a full turn)")
+    return c1, s1, c2, s2
+
+
+def _in_arc(start: tuple[Any, Any], end: tuple[Any, Any], u: tuple[Term, Term]) -> Term:
+    """Unit vector ``u`` lies on the counter-clockwise arc from ``start`` to ``end`` (length <= pi)."""
+    sx, sy = start
+    ex, ey = end
+    ux, uy = u
+    return And(lift(sx * uy - sy * ux) >= 0, lift(ux * ey - uy * ex) >= 0,
+               lift(ux * (sx + ex) + uy * (sy + ey)) >= 0)
+
+
+def _g(b: Block, name: str, rs: Term, r: Term, c: Term) -> Term:
+    """sqrt(rs^2 + r^2 - 2 r rs cos alpha): the distance from a sensor at the edge of its
+    wedge to a source ``rs`` from the robot's centre (Eq. 10's root)."""
+    return b.sqrt(name, rs * rs + r * r - 2 * r * rs * c,
+                  f"{name} = sqrt({rs.s}^2 + r^2 - 2 r {rs.s} cos alpha) (Eq. 10's root)")
+
+
+# -- Lemma V.1 ---------------------------------------------------------------------------
+
+
+def _v1_reading(signed: bool = False, nudge: bool = False) -> list[Block]:
+    b = Block(logic="QF_UFLRA")
+    beta = b.real("beta")
+    B = b.fun("B", 1)
+    e, dl, zk, zl = b.reals("e dl zk zl")
+    b.assume(And(beta > 0, dl > 0), "beta_s > 0; dl = distance from sensor l to a source q")
+    pts = [e, dl]
+    if signed:
+        d2 = b.real("d2")
+        b.assume(And(d2 > 0, d2 < beta), "a second source within beta_s of sensor l")
+        pts.append(d2)
+    for x in pts:
+        b.assume(Implies(x >= beta, eq(B(x), 0)), "B_s vanishes at and beyond beta_s (Sec. II)")
+        if not signed:
+            b.assume(Implies(And(x > 0, x < beta), B(x) > 0), "B_s positive on (0, beta_s)")
+    for x in pts:
+        for y in pts:
+            if x is not y:
+                b.assume(Implies(And(x > 0, x < y, y < beta), B(x) > B(y)),
+                         "B_s strictly decreasing on (0, beta_s) (Asm. 3)")
+    if signed:
+        b.assume(eq(zl, B(dl) + B(d2)), "Eq. 2: sensor l reads the sum of both sources")
+    else:
+        rest = b.real("rest")
+        b.assume(rest >= (num(0) if not nudge else -b.real("eps")),
+                 "the other sources' terms at sensor l, any number of them, each B_s >= 0")
+        if nudge:
+            b.assume(Term("eps") > 0, "the wrong variant lets the other terms sum below zero")
+        b.assume(eq(zl, B(dl) + rest), "Eq. 2: sensor l reads the sum over all sources")
+    b.assume(zk >= zl, "sensor k has the strongest reading")
+    b.assume(Implies(zk > 0, And(e > 0, e < beta, eq(B(e), zk))), "e = B_s^-1(z_k) (Asm. 3)")
+    b.assume(Implies(zk <= 0, eq(e, beta)), "a zero reading is read as the influence distance beta_s")
+    b.claim(e <= dl)
+    return [b]
+
+
+def _v1_estimate(corrected: bool = False, nudge: bool = False, defined_only: bool = False) -> list[Block]:
+    b = Block()
+    r, D = b.reals("r D")
+    b.assume(And(r > 0, D >= 0), "r = r_r; D = distance from the robot's centre to the nearest source")
+    c, s = _alpha(b)
+    assert s is not None
+    cd = _offset(b, c, "the angle between that source and the sensor nearest to it")
+    e = b.real("e")
+    b.assume(And(e >= 0, e * e <= D * D + r * r - 2 * D * r * cd),
+             "e = B_s^-1(strongest reading) is at most that sensor's distance to the source (v1.reading)")
+    if defined_only:
+        b.assume(D >= r, "the source is outside the robot's disk")
+        b.claim(e * e >= r * r * s * s)
+        return [b]
+    b.assume(e * e >= r * r * s * s, "Eq. 6's root is real")
+    q = b.sqrt("q", e * e - r * r * s * s, "q = sqrt(e^2 - r^2 sin^2 alpha) (Eq. 6)")
+    if corrected:
+        lo = r * c - b.real("eps") if nudge else r * c
+        if nudge:
+            b.assume(Term("eps") > 0, "the wrong variant lowers the premise by eps > 0")
+        b.assume(D >= lo, "the nearest source is at least r_r cos alpha from the centre")
+    b.claim(r * c + q <= D)
+    return [b]
+
+
+def _eq6_closest(far: bool = False, nudge: bool = False) -> list[Block]:
+    b = Block()
+    r, e = b.reals("r e")
+    b.assume(And(r > 0, e >= 0), "r = r_r; e = the reading's distance d_s^k from sensor A = (r, 0)")
+    c, s = _alpha(b)
+    assert s is not None
+    b.assume(e * e >= r * r * s * s, "Eq. 6's root is real")
+    q = b.sqrt("q", e * e - r * r * s * s, "q = sqrt(e^2 - r^2 sin^2 alpha) (Eq. 6)")
+    if far:
+        lo = r - b.real("eps") if nudge else r
+        if nudge:
+            b.assume(Term("eps") > 0, "the wrong variant lowers the premise by eps > 0")
+        b.assume(e > lo, "the reading's distance exceeds r_r")
+    x, y = b.reals("x y")
+    b.assume(eq((x - r) * (x - r) + y * y, e * e), "S = (x, y) is e from the sensor (Eq. 5's circle)")
+    n = b.sqrt("n", x * x + y * y, "n = |RS|")
+    b.assume(x >= c * n, "angle SRA within [-alpha, alpha]")
+    b.claim(n >= r * c + q)
+    return [b]
+
+
+# -- Eqs. 8, 9, 11, 12 ------------------------------------------------------------------
+
+
+def _wedge(b: Block, c1: Term, s1: Term, c2: Term, s2: Term, name: str = "w",
+           first: tuple[Any, Any] | None = None) -> tuple[Term, Term]:
+    w = b.unit(f"{name}x", f"{name}y", f"{name} = direction of the source, seen from the robot")
+    b.assume(_in_arc(first or (c1, -s1), (c2, s2), w),
+             "it lies in sensor k's wedge [phi^k - a1, phi^k + a2] (phi^k = 0)")
+    return w
+
+
+def _turn(b: Block, v: tuple[Any, Any], ccw: bool) -> tuple[Any, Any]:
+    """``v`` turned by a small angle t (cos t = 1 - eps): the wrong variants' nudge."""
+    eps = b.real("eps")
+    b.assume(And(eps > 0, eps < num(Fraction(1, 100))), "the wrong variant turns one edge by t, cos t = 1 - eps")
+    ct = 1 - eps
+    st = b.sqrt("st", 1 - ct * ct, "st = sin t")
+    x, y = v
+    return (x * ct - y * st, x * st + y * ct) if ccw else (x * ct + y * st, -x * st + y * ct)
+
+
+def _range_claim(kind: str, maximal: bool, nudge: bool) -> list[Block]:
+    """Eq. 9 (``att``) or Eq. 12 (``avo``): the heading range and its maximality."""
+    b = Block(label="" if (maximal or kind == "att") else "cos")
+    c1, s1, c2, s2 = _half_gaps(b, strict=maximal)
+    if nudge:
+        b.assume(c1 + c2 >= num(Fraction(1, 2)), "a1 + a2 well below pi, so the nudged arcs stay short")
+    u = b.unit("ux", "uy", "u = the heading theta")
+    if kind == "att":
+        start, end = (s2, -c2), (s1, c1)
+        name = "Theta_g^att = [phi^k + a2 + 3pi/2, phi^k - a1 + pi/2] (Eq. 9)"
+    else:
+        start, end = (-s2, c2), (-s1, -c1)
+        name = "Theta_s^avo = [phi^k + a2 + pi/2, phi^k - a1 + 3pi/2] (Eq. 12)"
+    e1: tuple[Any, Any] = (c1, -s1)
+    if maximal:
+        b.assume(Not(_in_arc(start, end, u)), "theta outside " + name)
+        if nudge:
+            e1 = _turn(b, e1, ccw=True)  # a narrower wedge in the claim
+        d1 = u[0] * e1[0] + u[1] * e1[1]
+        d2 = u[0] * c2 + u[1] * s2
+        b.claim(Or(d1 < 0, d2 < 0) if kind == "att" else Or(d1 > 0, d2 > 0))
+        return [b]
+    b.assume(_in_arc(start, end, u), "theta in " + name)
+    w = _wedge(b, c1, s1, c2, s2, first=_turn(b, e1, ccw=False) if nudge else None)
+    cos_g = u[0] * w[0] + u[1] * w[1]
+    if kind == "att":
+        b.claim(cos_g >= 0)
+        return [b]
+    b.claim(cos_g <= 0)
+    b2 = Block(label="eq11")
+    k, D, d = b2.reals("k D d")
+    b2.assume(k <= 0, "k = cos(gamma_o) <= 0 (block cos)")
+    b2.assume(And(D >= 0, d >= 0), "D = distance to the static obstacle, d = step length")
+    b2.claim(d * d - 2 * d * D * k >= 0)
+    return [b, b2]
+
+
+def _eq9(maximal: bool = False, nudge: bool = False) -> list[Block]:
+    return _range_claim("att", maximal, nudge)
+
+
+def _eq12(maximal: bool = False, nudge: bool = False) -> list[Block]:
+    return _range_claim("avo", maximal, nudge)
+
+
+def _eq12_corner(obtuse: bool = False, nudge: bool = False) -> list[Block]:
+    b = Block()
+    c, s = _alpha(b)
+    assert s is not None
+    b.assume(c > 0, "alpha < pi/2")
+    ce, se = b.unit("ce", "se", "the corner's exterior angle e: edge normals n1 = (1, 0), n2 = (cos e, sin e)")
+    b.assume(se > 0, "0 < e < pi (a convex corner)")
+    if obtuse:
+        if nudge:
+            eps = b.real("eps")
+            b.assume(eps > 0, "the wrong variant admits corners slightly sharper")
+            b.assume(ce >= c - eps, "e <= alpha, nudged")
+        else:
+            b.assume(ce >= c, "e <= alpha: the exterior angle is at most half the sensor gap")
+    f = b.unit("fx", "fy", "f = the strongest sensor's direction")
+    b.assume(_in_arc((1, 0), (ce, se), f), "f lies between the two edge normals")
+    # Theta_avo(f): from f + alpha + pi/2 to f - alpha + 3pi/2
+    start = (f[0] * (-s) - f[1] * c, f[1] * (-s) + f[0] * c)
+    end = (f[0] * (-s) - f[1] * (-c), f[1] * (-s) + f[0] * (-c))
+    u = b.unit("ux", "uy", "u = the heading")
+    b.assume(_in_arc(start, end, u), "u in Theta_e^avo of the strongest sensor (Eq. 12)")
+    b.claim(And(u[0] <= 0, u[0] * ce + u[1] * se <= 0))
+    return [b]
+
+
+def _eq8_step(worst_case: bool = True, nudge: bool = False) -> list[Block]:
+    if not worst_case:
+        b = Block()
+        c1, s1, c2, s2 = _half_gaps(b)
+        u = b.unit("ux", "uy", "u = the heading theta")
+        b.assume(_in_arc((s2, -c2), (s1, c1), u), "theta in Theta_g^att (Eq. 9)")
+        w = _wedge(b, c1, s1, c2, s2)
+        D, dg, d = b.reals("D dg d")
+        b.assume(And(dg >= 0, dg <= D), "d_g = the estimate of ||c_g - c_r||, never above it (Lemma V.1)")
+        b.assume(d >= 0, "d = the step")
+        b.assume(d <= 2 * dg * u[0], "d <= 2 d_g cos(theta - phi^k): gamma measured from the strongest sensor")
+        b.claim(d * d - 2 * d * D * (u[0] * w[0] + u[1] * w[1]) <= 0)
+        return [b]
+    b = Block(label="edge")
+    p1, q1 = b.unit("p1", "q1", "in the heading's frame (theta = 0), e1 = the wedge's edge phi^k - a1")
+    p2, q2 = b.unit("p2", "q2", "and e2 = the edge phi^k + a2")
+    b.assume(And(p1 >= 0, p2 >= 0, q1 <= q2),
+             "theta in Theta_g^att: both edges within pi/2 of the heading, e1 clockwise of e2 (eq9.attraction, eq9.maximal)")
+    w = b.unit("wx", "wy", "w = the target's direction")
+    b.assume(_in_arc((p1, q1), (p2, q2), w), "w in the wedge")
+    b.claim(Or(w[0] >= p1, w[0] >= p2))
+    b2 = Block(label="step")
+    k, m, D, dg, d = b2.reals("k m D dg d")
+    b2.assume(And(m >= 0, k >= m), "k = cos(gamma_g) >= m = the smaller edge cosine >= 0 (block edge)")
+    b2.assume(And(dg >= 0, dg <= D), "d_g = the estimate of ||c_g - c_r||, never above it (Lemma V.1)")
+    kk = 2 + b2.real("eps") if nudge else num(2)
+    if nudge:
+        b2.assume(Term("eps") > 0, "the wrong variant allows (2 + eps) d_g m")
+    b2.assume(And(d >= 0, d <= kk * dg * m), "0 <= d <= 2 d_g m: the worst case over the wedge")
+    b2.claim(d * d - 2 * d * D * k <= 0)
+    return [b, b2]
+
+
+
+
+# -- Eq. 10 -------------------------------------------------------------------------------
+
+
+def _eq10_point(tight: bool = False, nudge: bool = False) -> list[Block]:
+    blocks = []
+    for part in ("bound", "attained") if tight else ("bound",):
+        b = Block(label=part if tight else "")
+        r, rs, dm, D = b.reals("r rs dm D")
+        b.assume(And(r > 0, rs >= r, dm > 0), "r = r_r, rs = r_s^safe >= r_r (model.geometry), dm = d_max")
+        c, _s = _alpha(b, sine=False)
+        if part == "attained":
+            cd = c
+            b.assume(eq(D, rs + dm), "the extreme configuration: D = r_s^safe + d_max, delta = alpha")
+        else:
+            cd = _offset(b, c, "the offset of the sensor nearest to the source")
+            b.assume(And(D >= rs, D <= rs + dm), "the robot is safe now but one step could bring it within r_s^safe")
+        t = b.sqrt("t", D * D + r * r - 2 * D * r * cd, "t = that sensor's distance to the source")
+        if tight:
+            ts = b.sqrt("ts", (rs + dm) * (rs + dm) + r * r - 2 * (rs + dm) * r * c,
+                        "ts = sqrt((rs + dm)^2 + r^2 - 2 (rs + dm) r cos alpha), the tight threshold distance")
+            if part == "attained":
+                b.claim(eq(t, ts))
+            elif nudge:
+                eps = b.real("eps")
+                b.assume(eps > 0, "the wrong variant lowers the tight threshold by eps")
+                b.claim(t <= ts - eps)
+            else:
+                b.claim(t <= ts)
+        else:
+            g = _g(b, "g", rs, r, c)
+            b.claim(t <= dm + g)
+        blocks.append(b)
+    return blocks
+
+
+def _eq10_line(tight: bool = False, nudge: bool = False) -> list[Block]:
+    blocks = []
+    for part in ("bound", "attained") if tight else ("bound",):
+        b = Block(label=part if tight else "")
+        r, re_, dm, H = b.reals("r re dm H")
+        b.assume(And(r > 0, re_ >= r, dm > 0), "r = r_r, re = r_e^safe >= r_r (model.geometry), dm = d_max")
+        c, _s = _alpha(b, sine=False)
+        if part == "attained":
+            cd = c
+            b.assume(eq(H, re_ + dm), "the extreme configuration: H = r_e^safe + d_max, delta = alpha")
+        else:
+            cd = _offset(b, c, "the offset of the sensor nearest to the edge's normal")
+            b.assume(And(H >= re_, H <= re_ + dm), "the centre is H from the edge's line, within one step of r_e^safe")
+        h = H - r * cd
+        if tight:
+            hs = re_ + dm - r * c
+            if part == "attained":
+                b.claim(eq(h, hs))
+            elif nudge:
+                eps = b.real("eps")
+                b.assume(eps > 0, "the wrong variant lowers the tight threshold by eps")
+                b.claim(h <= hs - eps)
+            else:
+                b.claim(h <= hs)
+        else:
+            g = _g(b, "g", re_, r, c)
+            b.claim(h <= dm + g)
+        blocks.append(b)
+    return blocks
+
+
+# -- Eqs. 13 and 14 --------------------------------------------------------------------------
+
+
+def _eq13_triangle(nudge: bool = False) -> list[Block]:
+    b = Block(label="cosine-rule")
+    r, d = b.reals("r d")
+    b.assume(And(r > 0, d >= 0), "r = r_r, d = the step")
+    ct, st = b.unit("ct", "st", "the heading theta relative to sensor l: (cos, sin)(theta - phi^l)")
+    px, py = d * ct - r, d * st  # c_{T+1} with sensor l at the origin and c_T = (-r, 0)
+    m = b.sqrt("m", d * d + r * r - 2 * d * r * ct, "m = Eq. 13's root")
+    b.claim(eq(px * px + py * py, m * m))
+    b2 = Block(label="triangle")
+    K, L, m2 = b2.reals("K L m")
+    b2.assume(And(K > 0, L >= 0, m2 >= 0), "K = r_r^safe + d_max, L = d_r^l, m = |c_{T+1} - A_l| (block cosine-rule)")
+    b2.assume(L - m2 >= K, "Eq. 13")
+    x, y = b2.reals("x y")
+    b2.assume((x - m2) * (x - m2) + y * y >= L * L,
+              "S = (x, y) in the frame of c_{T+1} with A_l = (m, 0): at least d_r^l from sensor l (Lemma V.1)")
+    k = K + b2.real("eps") if nudge else K
+    if nudge:
+        b2.assume(Term("eps") > 0, "the wrong variant asks for eps more")
+    b2.claim(x * x + y * y >= k * k)
+    return [b, b2]
+
+
+
+
+def _eq14_common(b: Block) -> tuple[Term, ...]:
+    r, K, L, C, d = b.reals("r K L C d")
+    b.assume(And(r > 0, K > 0, L >= 0, C >= -1, C <= 1, d >= 0),
+             "r = r_r, K = r_r^safe + d_max, L = d_r^l, C = cos(phi^l - theta), d = the step")
+    m = b.sqrt("m", d * d + r * r - 2 * d * r * C, "m = |c_{T+1} - A_l|")
+    delta = (L - K) * (L - K) - r * r * (1 - C * C)
+    q = b.real("q")
+    b.assume(And(q >= 0, Implies(delta >= 0, eq(q * q, delta))), "q = sqrt(Delta) where Delta >= 0 (Eq. 14's root)")
+    eq13 = L - m >= K
+    eq14 = And(delta >= 0, d <= r * C + q)
+    return r, K, L, C, d, m, delta, q, eq13, eq14
+
+
+def _eq14(variant: str, nudge: bool = False) -> list[Block]:
+    b = Block()
+    r, K, L, C, d, m, delta, q, eq13, eq14 = _eq14_common(b)
+    if variant == "solution_set":
+        b.claim(Iff(eq13, eq14))
+    elif variant == "exact":
+        lo = r * C - q + b.real("eps") if nudge else r * C - q
+        if nudge:
+            b.assume(Term("eps") > 0, "the wrong variant raises the lower root by eps")
+        b.claim(Iff(eq13, And(L >= K, delta >= 0, lo <= d, d <= r * C + q)))
+    elif variant == "far":
+        lo = r - b.real("eps") if nudge else r
+        if nudge:
+            b.assume(Term("eps") > 0, "the wrong variant lowers the premise by eps")
+        b.assume(L - K >= lo, "d_r^l - r_r^safe - d_max >= r_r")
+        b.claim(Iff(eq13, eq14))
+    elif variant == "step":
+        rs, dm = b.reals("rs dm")
+        b.assume(And(rs >= 2 * r, dm > 0, eq(K, rs + dm)), "K = r_r^safe + d_max, r_r^safe >= 2 r_r")
+        b.assume(delta >= 0, "Eq. 14's root is real")
+        b.assume(And(d <= dm, d <= r * C + q, Or(eq(d, dm), eq(d, r * C + q))),
+                 "d = min(d_max, Eq. 14's upper end): the step DistAvoDynObs returns")
+        b.claim(eq13)
+    return [b]
+
+
+def _eq13_flanking() -> list[Block]:
+    b = Block()
+    r, rs, dm = num(Fraction(1, 2)), num(Fraction(13, 10)), num(Fraction(7, 100))
+    c, sn = b.unit("c", "s", "alpha = half the gap: (c, s) = (cos alpha, sin alpha)")
+    b.assume(And(sn > 0, c >= num(Fraction(1, 2))), "0 < alpha <= pi/3 (p >= 3)")
+    beta = b.real("beta")
+    g = _g(b, "g", rs, r, c)
+    b.assume(And(2 * dm + g < beta, beta < rs + r * c),
+             "the reference robot (r_r = 1/2, r_r^safe = 13/10, d_max = 7/100) and any beta_r allowed by V.3 (2) with Eq. 10")
+    x, y = b.reals("x y")
+    b.assume(x * x + y * y >= rs * rs, "a neighbour S = (x, y) at least r_r^safe away now")
+    d = dm
+    b.assume((x - d) * (x - d) + y * y < x * x + y * y,
+             "a step of d_max along the heading (1, 0), midway between sensors k and l at -alpha and +alpha, approaches S")
+    b.assume((x - d) * (x - d) + y * y < (rs + dm) * (rs + dm), "and leaves less than r_r^safe + d_max to it")
+    seen_k = (x - r * c) * (x - r * c) + (y + r * sn) * (y + r * sn) < beta * beta
+    seen_l = (x - r * c) * (x - r * c) + (y - r * sn) * (y - r * sn) < beta * beta
+    b.claim(Or(seen_k, seen_l))
+    return [b]
+
+
+def _zero_unseen(tight: bool = False, nudge: bool = False) -> list[Block]:
+    blocks = []
+    for part in ("bound", "attained") if tight else ("bound",):
+        b = Block(label=part if tight else "")
+        r, rs, dm, beta, D = b.reals("r rs dm beta D")
+        b.assume(And(r > 0, rs >= 2 * r, dm > 0, beta > 0, D >= 0),
+                 "r = r_r, rs = r_r^safe >= 2 r_r, dm = d_max; D = distance to a neighbour S")
+        c, _s = _alpha(b, sine=False)
+        cd = c if (tight and part == "attained") else _offset(b, c, "the offset of the sensor nearest to S")
+        t = b.sqrt("t", D * D + r * r - 2 * D * r * cd, "t = that sensor's distance to S")
+        if tight:
+            gt = b.sqrt("gt", (rs + 2 * dm) * (rs + 2 * dm) + r * r - 2 * (rs + 2 * dm) * r * c,
+                        "gt = sqrt((rs + 2dm)^2 + r^2 - 2 (rs + 2dm) r cos alpha)")
+            if part == "attained":
+                b.assume(And(eq(D, rs + 2 * dm), eq(beta, gt)), "the extreme configuration: D = r_s + 2 d_max, delta = alpha")
+                b.claim(eq(t, beta))
+            else:
+                b.assume(t >= beta, "that sensor reads zero")
+                lo = gt - b.real("eps") if nudge else gt
+                if nudge:
+                    b.assume(Term("eps") > 0, "the wrong variant lowers the tight bound by eps")
+                b.assume(beta >= lo, "beta_r >= gt")
+                b.claim(D >= rs + 2 * dm)
+        else:
+            b.assume(t >= beta, "that sensor reads zero")
+            g = _g(b, "g", rs, r, c)
+            b.assume(beta > 2 * dm + g, "V.3 (2) lower bound with Eq. 10: beta_r > B_r^-1(I_r^safe) + d_max")
+            b.claim(D >= rs + 2 * dm)
+        blocks.append(b)
+    return blocks
+
+
+# -- Lemma V.2 (1), Lemma V.3 (2)-(4), Eqs. 15-17 ---------------------------------------------
+
+
+def _v2_influence() -> list[Block]:
+    b = Block()
+    r, rs, dm, beta = b.reals("r rs dm beta")
+    b.assume(And(r > 0, rs >= r, dm > 0), "r = r_r, rs = r_s^safe >= r_r, dm = d_max")
+    c, _s = _alpha(b, sine=False)
+    g = _g(b, "g", rs, r, c)
+    b.assume(beta >= dm + g, "V.2 (1): beta_s >= B_s^-1(I_s^safe) = d_max + g (Eq. 10)")
+    b.claim(beta >= rs)
+    return [b]
+
+
+def _bound_vars(b: Block) -> tuple[Term, ...]:
+    r, rs, dm = b.reals("r rs dm")
+    b.assume(And(r > 0, rs > 0), "r = r_r, rs = r_r^safe")
+    c, s = _alpha(b)
+    assert s is not None
+    g = _g(b, "g", rs, r, c)
+    return r, rs, dm, c, s, g
+
+
+def _eq16(nudge: bool = False) -> list[Block]:
+    b = Block()
+    r, rs, dm, c, s, g = _bound_vars(b)
+    b.assume(dm > 0, "dm = d_max")
+    T = dm + g  # B_r^-1(I_r^safe) by Eq. 10
+    eq15 = T + dm < rs + r * c
+    eq16 = 2 * dm + g < rs + r * c
+    eq17 = (dm < rs + r * c - g) if nudge else (2 * dm < rs + r * c - g)
+    b.claim(And(Iff(eq15, eq16), Iff(eq16, eq17)))
+    return [b]
+
+
+def _eq17_nonempty(nudge: bool = False) -> list[Block]:
+    b = Block()
+    r, rs, dm, c, s, g = _bound_vars(b)
+    b.assume(dm > 0, "dm = d_max")
+    beta = b.real("beta")
+    T = dm + g
+    eq17 = 2 * dm < rs + r * c - g + (b.real("eps") if nudge else 0)
+    if nudge:
+        b.assume(Term("eps") > 0, "the wrong variant relaxes Eq. 17 by eps")
+    mid = (T + dm + rs + r * c) / 2
+    b.claim(And(Implies(And(T + dm < beta, beta < rs + r * c), eq17),
+                Implies(eq17, And(T + dm < mid, mid < rs + r * c))))
+    return [b]
+
+
+def _eq17_sign(variant: str, nudge: bool = False) -> list[Block]:
+    b = Block()
+    r, rs, dm, c, s, g = _bound_vars(b)
+    bound2 = rs + r * c - g  # twice Eq. 17's bound
+    if variant == "p_le_2":
+        hi = b.real("eps") if nudge else num(0)
+        if nudge:
+            b.assume(Term("eps") > 0, "the wrong variant admits cos alpha up to eps > 0")
+        b.assume(c <= hi, "alpha >= pi/2: p <= 2, or a gap of at least 180 degrees")
+        b.assume(dm > 0, "dm = d_max > 0")
+        b.claim(Not(2 * dm < bound2))
+    elif variant == "positive":
+        extra = b.real("eps") if nudge else num(0)
+        if nudge:
+            b.assume(Term("eps") > 0, "the wrong variant asks for eps more")
+        b.claim(Iff(bound2 > 0, 4 * rs * c > r * s * s + extra))
+    elif variant == "p3":
+        lo = num(0) if nudge else num(Fraction(1, 2))
+        b.assume(c >= lo, "alpha <= pi/3: p >= 3 equally spaced, or every gap at most 120 degrees"
+                 if not nudge else "the wrong variant: alpha <= pi/2 (p >= 2)")
+        b.assume(rs >= 2 * r, "r_r^safe >= 2 r_r (model.geometry)")
+        b.claim(And(bound2 > 0, bound2 < 2 * r))
+    elif variant == "asymmetric":
+        b.assume(And(c <= num(Fraction(1, 2)), s > 0), "pi/3 <= alpha < pi: the largest gap of p >= 3 sensors")
+        b.assume(rs >= 2 * r, "r_r^safe >= 2 r_r (model.geometry)")
+        b.claim(bound2 > 0)
+    return [b]
+
+
+def _eq17_tight(nudge: bool = False) -> list[Block]:
+    b = Block()
+    r, rs, dm, c, s, g = _bound_vars(b)
+    U = b.sqrt("U", rs * rs + r * r + 2 * rs * r * c, "U = sqrt(rs^2 + r^2 + 2 rs r cos alpha) (v3.upper.tight)")
+    b.assume(dm > 0, "dm = d_max")
+    beta = b.real("beta")
+    T = dm + g
+    cond = 2 * dm < U - g + (b.real("eps") if nudge else 0)
+    if nudge:
+        b.assume(Term("eps") > 0, "the wrong variant relaxes the bound by eps")
+    mid = (T + dm + U) / 2
+    b.claim(And(Implies(And(T + dm < beta, beta <= U), cond), Implies(cond, And(T + dm < mid, mid <= U))))
+    return [b]
+
+
+def cos_pi_over(p: int) -> tuple[list[int], Fraction, Fraction]:
+    """cos(pi/p) as its minimal polynomial (integer coefficients, highest degree first) and a
+    rational interval isolating it: the largest real root. Lemma V.3 (3), Eq. 17."""
+    import sympy as sp
+
+    X = sp.Symbol("x")
+    mp = sp.Poly(sp.minimal_polynomial(sp.cos(sp.pi / p), X), X)
+    coeffs = [int(k) for k in mp.all_coeffs()]
+    (lo, hi), _mult = mp.intervals()[-1]
+    lo, hi = mp.refine_root(lo, hi, eps=sp.Rational(1, 10**9))
+    if mp.count_roots(lo, hi) != 1:  # pragma: no cover - sympy guarantees isolation
+        raise ArithmeticError(f"interval for cos(pi/{p}) does not isolate one root")
+    return coeffs, Fraction(int(lo.p), int(lo.q)), Fraction(int(hi.p), int(hi.q))
+
+
+def _exact_cos(b: Block, p: int, name: str = "c") -> Term:
+    coeffs, lo, hi = cos_pi_over(p)
+    c = b.real(name)
+    b.assume(And(eq(poly(coeffs, c), 0), c >= num(lo), c <= num(hi)),
+             f"{name} = cos(pi/{p}): a root of its minimal polynomial, isolated in [{lo}, {hi}]")
+    return c
+
+
+def _eq17_family(nudge: bool = False, ps: Iterable[int] = range(3, 65)) -> list[Block]:
+    blocks = []
+    for p in ps:
+        coeffs, lo, hi = cos_pi_over(p)
+        b = Block(label=f"p={p}")
+        r, rs = b.reals("r rs")
+        b.assume(And(r > 0, rs >= 2 * r), "r = r_r, rs = r_r^safe >= 2 r_r (model.geometry)")
+        c = b.real("c")
+        b.assume(And(c >= num(lo), c <= num(hi)),
+                 f"c in [{lo}, {hi}], which isolates cos(pi/{p}), the largest root of "
+                 + " ".join(f"{k:+d}x^{len(coeffs) - 1 - i}" for i, k in enumerate(coeffs) if k))
+        g = _g(b, "g", rs, r, c)
+        U = b.sqrt("U", rs * rs + r * r + 2 * rs * r * c, "U = the exact upper limit of beta_r (v3.upper.tight)")
+        paper2 = rs + r * c - g  # twice Eq. 17's bound
+        exact2 = U - g  # twice the exact bound (eq17.tight)
+        if nudge:
+            b.claim(exact2 <= paper2)
+        else:
+            b.claim(And(paper2 > 0, paper2 < exact2, exact2 < 2 * r))
+        blocks.append(b)
+    return blocks
+
+
+
+
+def _v3_upper(tight: bool = False, nudge: bool = False) -> list[Block]:
+    blocks = []
+    for part in ("bound", "attained") if tight else ("bound",):
+        b = Block(label=part if tight else "")
+        r, rs, D = b.reals("r rs D")
+        b.assume(And(r > 0, rs >= 2 * r), "r = r_r, rs = r_r^safe >= 2 r_r (model.geometry)")
+        c, _s = _alpha(b, sine=False)
+        if part == "attained":
+            cd = b.real("cd")
+            b.assume(And(cd >= -c, cd <= 1), "cd = cos delta, delta = the angle of any sensor of robot 1 from the "
+                     "direction of robot 2; the worst orientation puts every sensor within pi - alpha of it")
+        else:
+            cd = _offset(b, c, "the angle from the direction of robot 2 of robot 1's sensor nearest the "
+                         "opposite direction", at_least=False)
+        t = b.sqrt("t", D * D + r * r - 2 * D * r * cd, "t = that sensor's distance to robot 2's centre")
+        beta = b.real("beta")
+        if part == "attained":
+            U = b.sqrt("U", rs * rs + r * r + 2 * rs * r * c, "U = sqrt(rs^2 + r^2 + 2 rs r cos alpha)")
+            b.assume(eq(D, rs), "the robots are r_r^safe apart")
+            b.claim(t <= U)
+        else:
+            b.assume(D >= rs, "the robots are at least r_r^safe apart")
+            if tight:
+                U = b.sqrt("U", rs * rs + r * r + 2 * rs * r * c, "U = sqrt(rs^2 + r^2 + 2 rs r cos alpha)")
+                hi = U + b.real("eps") if nudge else U
+                if nudge:
+                    b.assume(Term("eps") > 0, "the wrong variant allows eps more")
+                b.assume(And(beta > 0, beta <= hi), "beta_r <= U")
+            else:
+                b.assume(And(beta > 0, beta < rs + r * c), "V.3 (2): beta_r < r_r^safe + r_r cos alpha")
+            b.claim(t >= beta)
+        blocks.append(b)
+    return blocks
+
+
+# -- Eq. 18 and Lemma V.5 (2) ----------------------------------------------------------------
+
+
+def _eq18(variant: str, nudge: bool = False) -> list[Block]:
+    b = Block()
+    R, ell, w, rho = b.reals("R ell w rho")
+    b.assume(And(R > 0, ell > 0, ell <= 2 * R), "R = r_g^encap, ell = beta_r + r_r <= 2 R")
+    b.assume(And(w >= -1, w < 1), "w = cos(2 pi / n) for n >= 2 robots")
+    chord2 = 2 * rho * rho * (1 - w)  # squared distance of neighbours, n equally spaced at radius rho
+    if variant == "outer":
+        b.assume(2 * R * R * w <= 2 * R * R - ell * ell, "n <= n_0 (Eq. 18), i.e. w <= 1 - ell^2 / (2 R^2)")
+        b.assume(eq(rho, R), "the robots on the outer circle")
+        extra = b.real("eps") if nudge else num(0)
+        if nudge:
+            b.assume(Term("eps") > 0, "the wrong variant asks for eps more")
+        b.claim(chord2 >= ell * ell + extra)
+    elif variant == "anywhere":
+        rgs = b.real("rgs")
+        b.assume(And(rgs > 0, rgs < R), "rgs = r_g^safe < r_g^encap")
+        b.assume(2 * R * R * w <= 2 * R * R - ell * ell, "n <= n_0 (Eq. 18)")
+        b.assume(And(rho > rgs, rho <= R), "the robots rest on a circle of the annulus (Eq. 4)")
+        b.claim(chord2 >= ell * ell)
+    elif variant == "inner":
+        rgs = b.real("rgs")
+        b.assume(And(rgs > 0, rgs < R), "rgs = r_g^safe < r_g^encap")
+        b.assume(2 * rgs * rgs * w <= 2 * rgs * rgs - ell * ell, "n <= n_0 evaluated at r_g^safe")
+        lo = rgs - b.real("eps") if nudge else rgs
+        if nudge:
+            b.assume(Term("eps") > 0, "the wrong variant admits circles slightly inside r_g^safe")
+        b.assume(And(rho >= lo, rho <= R), "the robots rest on a circle of the annulus")
+        b.claim(chord2 >= ell * ell)
+    return [b]
+
+
+def _v5_annulus(exact: bool = False, nudge: bool = False) -> list[Block]:
+    blocks = []
+    for part in ("bound", "attained") if exact else ("bound",):
+        b = Block(label=part if exact else "")
+        r, rgs, dm, R, D = b.reals("r rgs dm R D")
+        b.assume(And(r > 0, rgs > r, dm > 0), "r = r_r, rgs = r_g^safe > r_r, dm = d_max")
+        c, _s = _alpha(b, sine=False)
+        g = _g(b, "g", rgs, r, c)
+        if exact:
+            lo = r + 2 * dm + g - (b.real("eps") if nudge else 0)
+            if nudge:
+                b.assume(Term("eps") > 0, "the wrong variant lowers the corrected bound by eps")
+            b.assume(R >= lo, "R = r_g^encap >= r_r + 2 d_max + g (the corrected condition)")
+        else:
+            b.assume(R >= rgs + 2 * dm, "V.5 (2): r_g^encap >= r_g^safe + 2 d_max")
+        cd = b.real("cd")
+        t = b.sqrt("t", D * D + r * r - 2 * D * r * cd, "t = that sensor's distance to the target's centre")
+        ux, uy = b.unit("ux", "uy", "the step's direction; the robot is at (D, 0), the target at the origin")
+        d = b.real("d")
+        newd2 = (D + d * ux) * (D + d * ux) + (d * uy) * (d * uy)
+        if part == "attained":
+            b.assume(And(eq(D, r + dm + g), eq(cd, 1), eq(ux, 1), eq(d, dm)),
+                     "a sensor points at the target from D = r_r + d_max + g; the robot steps d_max straight out")
+            b.claim(And(t <= dm + g, D <= R, D > rgs, eq(newd2, (r + 2 * dm + g) * (r + 2 * dm + g))))
+        else:
+            b.assume(And(D > rgs, D <= R), "the robot is in the annulus (Eq. 4)")
+            b.assume(And(cd >= c, cd <= 1), "cd = cos delta, delta = the offset of the sensor nearest to the target; |delta| <= alpha")
+            b.assume(t <= dm + g, "the target's signal triggers avoidance: max(Z_g) >= I_g^safe (Eq. 10)")
+            b.assume(ux >= 0, "the step does not approach the target (Eq. 11)")
+            b.assume(And(d >= 0, d <= dm), "0 <= d <= d_max")
+            b.claim(newd2 <= R * R)
+        blocks.append(b)
+    return blocks
+
+
+# --------------------------------------------------------------------------------------
+# Registry
+
+
+@dataclass(frozen=True)
+class Obligation:
+    """One claim of the paper (or one it leaves implicit), with its encoding and expected status."""
+
+    id: str
+    paper: str
+    title: str
+    kind: str  # paper | corrected | implicit | tightness
+    expected: str  # proved | refuted
+    statement: str
+    build: Callable[[], list[Block]]
+    wrong: Callable[[], list[Block]] | None = None
+    wrong_note: str = ""
+    witness: Callable[[], dict[str, Any]] | None = None
+    note: str = ""
+
+    def blocks(self) -> list[Block]:
+        return self.build()
+
+    def smt2(self) -> str:
+        header = [f"{self.id}: {self.title}", f"paper: {self.paper}", f"expected: {self.expected}",
+                  "each block asserts the NEGATION of the claim: unsat = proved, sat = refuted (the model is a counterexample)",
+                  "generated by `python -m encapverify.proofs --write`; do not edit"]
+        return script(header, self.blocks())
+
+
+def _w(**kv: Any) -> Callable[[], dict[str, Any]]:
+    """A witness given as sympy-parsable text (our own constants, never user input)."""
+
+    def make() -> dict[str, Any]:
+        import sympy as sp
+
+        return {k: (v if callable(v) else sp.sympify(v)) for k, v in kv.items()}
+
+    return make
+
+
+def _lin_law(x: Any) -> Any:
+    import sympy as sp
+
+    return 1 - sp.Rational(4, 3) * x if 0 < x < 1 else sp.Integer(0)
+
+
+_P6 = {"c": "sqrt(3)/2", "s": "1/2"}
+_P8 = {"c": "sqrt(2 + sqrt(2))/2", "s": "sqrt(2 - sqrt(2))/2"}
+
+OBLIGATIONS: tuple[Obligation, ...] = (
+    Obligation(
+        "v1.reading", "Lemma V.1 (proof), Eq. 2, Asm. 3",
+        "the strongest sensor's reading bounds the distance from every sensor to every source",
+        "paper", "proved",
+        "For every influence distance beta_s > 0, every signal law B_s that vanishes from beta_s on "
+        "and is positive and strictly decreasing on (0, beta_s), every number of sources, every sensor "
+        "l and every source q at distance dl from it: if sensor k has the strongest reading z_k and "
+        "e = B_s^-1(z_k) (e = beta_s when z_k = 0), then e <= dl. The other sources enter only through "
+        "their sum `rest` at sensor l, which is >= 0, so one encoding covers any number of them; B_s is "
+        "an uninterpreted function constrained at the points used.",
+        lambda: _v1_reading(),
+        lambda: _v1_reading(nudge=True), "the other sources' sum may be below zero by eps",
+    ),
+    Obligation(
+        "v1.reading.signed", "Lemma V.1 (proof): 'because B_s(d) is always positive'",
+        "without B_s >= 0, a second source can make the reading overstate the distance",
+        "paper", "refuted",
+        "The same claim when B_s is only strictly decreasing on (0, beta_s) (Assumption 3 as written) "
+        "and may be negative there: for two sources at dl and d2 from sensor l, e <= dl. Refuted: "
+        "Lemma V.1 needs B_s >= 0, which Assumption 3 does not state (check's "
+        "assumption3.monotone demands it).",
+        lambda: _v1_reading(signed=True),
+        witness=_w(beta="1", dl="1/2", d2="9/10", zl="2/15", zk="2/15", e="13/20", B=_lin_law),
+        note="Witness: B_s(d) = 1 - 4d/3 on (0, 1) (strictly decreasing, negative beyond 3/4), "
+             "sources at 1/2 and 9/10 from sensor l: the reading 2/15 is read as 13/20 > 1/2.",
+    ),
+    Obligation(
+        "v1.estimate", "Lemma V.1, Eq. 6",
+        "the Eq. 6 estimate never exceeds the distance to the nearest source",
+        "paper", "refuted",
+        "For every r_r > 0, every alpha in (0, pi] (half the largest sensor gap; pi/p when symmetric), "
+        "every distance D >= 0 from the robot's centre to the nearest source, every offset delta "
+        "(|delta| <= alpha) of the sensor nearest that source, and every reading distance e with "
+        "0 <= e <= that sensor's distance to the source (v1.reading) for which Eq. 6 is real: "
+        "d_s = r_r cos(alpha) + sqrt(e^2 - r_r^2 sin^2(alpha)) <= D.",
+        lambda: _v1_estimate(),
+        witness=_w(r="1/2", D="1/4", cd="1", sd="0", e="1/4", q="0", **_P6),
+        note="Fails exactly when the source is closer than r_r cos(alpha) to the centre (inside the "
+             "robot's disk): the estimate is then 2 r_r cos(alpha) - D > D. Witness: p = 6, "
+             "r_r = 1/2, a source 1/4 from the centre straight in front of a sensor.",
+    ),
+    Obligation(
+        "v1.estimate.outside", "Lemma V.1, Eq. 6 (corrected)",
+        "the Eq. 6 estimate never exceeds the distance to a nearest source at least r_r cos(alpha) away",
+        "corrected", "proved",
+        "As v1.estimate, for every nearest source at D >= r_r cos(alpha); in particular for every "
+        "source outside the robot's disk, which model.geometry (every r_s^safe >= r_r) and safety "
+        "guarantee.",
+        lambda: _v1_estimate(corrected=True),
+        lambda: _v1_estimate(corrected=True, nudge=True), "D >= r_r cos(alpha) - eps",
+    ),
+    Obligation(
+        "v1.estimate.defined", "Lemma V.1, Eq. 6 (its root)",
+        "Eq. 6 is real whenever the nearest source is outside the robot",
+        "implicit", "refuted",
+        "For every r_r, alpha, D >= r_r and reading distance e as in v1.estimate: e >= r_r sin(alpha), "
+        "so that Eq. 6's root is real.",
+        lambda: _v1_estimate(defined_only=True),
+        witness=_w(r="1/2", D="2", cd="1", sd="0", e="1/10", **_P6),
+        note="Several sources summed at one sensor can make e arbitrarily small, and a reading above "
+             "sup B_s has no inverse at all; Eq. 6 then has no value and Algorithm 1 does not say what "
+             "to use (0 is the safe reading).",
+    ),
+    Obligation(
+        "eq6.closest", "Eqs. 5-6",
+        "Eq. 6 is the smallest distance to a virtual source in the sensor's wedge",
+        "paper", "refuted",
+        "For every r_r > 0, alpha in (0, pi], reading distance e with Eq. 6 real, and every point S at "
+        "distance e from the sensor A with angle SRA in [-alpha, alpha]: |RS| >= r_r cos(alpha) + "
+        "sqrt(e^2 - r_r^2 sin^2(alpha)).",
+        lambda: _eq6_closest(),
+        witness=_w(r="1/2", e="3/10", q="sqrt(11)/20", x="1/5", y="0", n="1/5", **_P6),
+        note="Eq. 5 drops the root r_r cos - sqrt(...), which is a real point of the circle when "
+             "e < r_r (the circle around A then contains points between R and A).",
+    ),
+    Obligation(
+        "eq6.closest.far", "Eqs. 5-6 (corrected)",
+        "Eq. 6 is the smallest such distance whenever e >= r_r",
+        "corrected", "proved",
+        "As eq6.closest, for every reading distance e >= r_r.",
+        lambda: _eq6_closest(far=True),
+        lambda: _eq6_closest(far=True, nudge=True), "e >= r_r - eps",
+    ),
+    Obligation(
+        "eq9.attraction", "Eq. 9 (with Eq. 8)",
+        "every heading in Theta_g^att meets Eq. 8's necessary condition cos(gamma_g) >= 0",
+        "paper", "proved",
+        "For every pair of half-gaps a1, a2 in [0, pi] with a1 + a2 <= pi (symmetric: a1 = a2 = pi/p; "
+        "asymmetric: half the gaps to sensors k-1 and k+1), every target direction psi in sensor k's "
+        "wedge [phi^k - a1, phi^k + a2] and every heading theta in Theta_g^att = "
+        "[phi^k + a2 + 3pi/2, phi^k - a1 + pi/2]: cos(theta - psi) >= 0. Angles are unit vectors; "
+        "arcs are tested with cross products.",
+        lambda: _eq9(),
+        lambda: _eq9(nudge=True), "the target may lie an angle t beyond the wedge (cos t = 1 - eps)",
+    ),
+    Obligation(
+        "eq9.maximal", "Eq. 9",
+        "Theta_g^att is the largest such range",
+        "tightness", "proved",
+        "For every a1, a2 with a1 + a2 < pi and every heading theta outside Theta_g^att, one edge of "
+        "the wedge has cos(theta - psi) < 0: no heading could be added.",
+        lambda: _eq9(maximal=True),
+        lambda: _eq9(maximal=True, nudge=True), "one wedge edge turned inwards by an angle t",
+    ),
+    Obligation(
+        "eq8.step", "Eq. 8, DistAttractTarget",
+        "d <= 2 d_g cos(theta - phi^k) keeps Eq. 8",
+        "implicit", "refuted",
+        "Algorithm 1 bounds the attraction step by 2 d_g cos(gamma_g), but gamma_g is unknown within "
+        "the wedge. Claim: with gamma_g measured from the strongest sensor's direction, for every "
+        "heading in Theta_g^att, every target direction in the wedge and every estimate "
+        "0 <= d_g <= ||c_g - c_r||, Eq. 8 holds.",
+        lambda: _eq8_step(worst_case=False),
+        witness=_w(c1="sqrt(3)/2", s1="1/2", c2="sqrt(3)/2", s2="1/2", ux="1/2", uy="sqrt(3)/2",
+                   wx="sqrt(3)/2", wy="-1/2", D="1", dg="1", d="1"),
+        note="p = 6: heading 60 degrees off the sensor, target at -30 degrees: cos(gamma_g) = 0 but the "
+             "step may be d_g.",
+    ),
+    Obligation(
+        "eq8.step.worst", "Eq. 8, DistAttractTarget (corrected)",
+        "d <= 2 d_g min over the wedge's edges of cos(gamma) keeps Eq. 8",
+        "corrected", "proved",
+        "As eq8.step with d <= 2 d_g cos(theta - psi) for both edges psi = phi^k - a1 and "
+        "phi^k + a2 of the wedge. Block edge: in the heading's frame, every direction of the wedge has "
+        "cos(gamma_g) at least the smaller edge cosine; block step: that bound keeps Eq. 8.",
+        lambda: _eq8_step(worst_case=True),
+        lambda: _eq8_step(worst_case=True, nudge=True), "d <= (2 + eps) d_g cos(...)",
+    ),
+    Obligation(
+        "eq12.avoidance", "Eq. 12 (with Eq. 11)",
+        "every heading in Theta_s^avo satisfies Eq. 11 for every obstacle in the wedge",
+        "paper", "proved",
+        "For every a1, a2 as in eq9.attraction, every obstacle direction psi in the wedge, every "
+        "distance D >= 0, every step d >= 0 and every heading theta in Theta_s^avo = "
+        "[phi^k + a2 + pi/2, phi^k - a1 + 3pi/2]: d^2 - 2 d D cos(theta - psi) >= 0 (the robot does not "
+        "get closer to the obstacle, or to the line of a straight edge whose normal is psi). Block cos: "
+        "cos(theta - psi) <= 0; block eq11: then Eq. 11 holds for every d, D >= 0 (the paper's own "
+        "two steps).",
+        lambda: _eq12(),
+        lambda: _eq12(nudge=True), "the obstacle may lie an angle t beyond the wedge",
+    ),
+    Obligation(
+        "eq12.maximal", "Eq. 12",
+        "Theta_s^avo is the largest such range",
+        "tightness", "proved",
+        "For every a1 + a2 < pi and every heading outside Theta_s^avo, one edge of the wedge has "
+        "cos(theta - psi) > 0.",
+        lambda: _eq12(maximal=True),
+        lambda: _eq12(maximal=True, nudge=True), "one wedge edge turned inwards by an angle t",
+    ),
+    Obligation(
+        "eq12.corner", "Eq. 12 at a polygon corner (Lemma V.2 for s = e)",
+        "moving away from the strongest boundary sensor keeps a robot off both edges of a corner",
+        "implicit", "refuted",
+        "For every alpha < pi/2, every convex corner with exterior angle e in (0, pi) (edge normals "
+        "n1, n2), every strongest-sensor direction between n1 and n2 and every heading in that "
+        "sensor's Theta_e^avo: the heading approaches neither edge (u.n1 <= 0 and u.n2 <= 0).",
+        lambda: _eq12_corner(),
+        witness=_w(ce="0", se="1", fx="0", fy="1", ux="1/2", uy="-sqrt(3)/2", **_P6),
+        note="A rectangle's corner, p = 6, the strongest sensor pointing at one edge: the heading "
+             "300 degrees lies in Theta_e^avo and approaches the other edge.",
+    ),
+    Obligation(
+        "eq12.corner.obtuse", "Eq. 12 at a polygon corner (corrected)",
+        "it does when the corner's exterior angle is at most alpha",
+        "corrected", "proved",
+        "As eq12.corner for every corner whose exterior angle e <= alpha (interior angle >= 180 - "
+        "alpha degrees). A convex polygon's exterior angles sum to 360 degrees, so this needs at least "
+        "2p sides for p equally spaced sensors; no rectangle qualifies.",
+        lambda: _eq12_corner(obtuse=True),
+        lambda: _eq12_corner(obtuse=True, nudge=True), "cos e >= cos alpha - eps",
+    ),
+    Obligation(
+        "eq10.point", "Eq. 10, Lemma V.2 (1)",
+        "the threshold fires before a robot can get within r_s^safe of a point source",
+        "paper", "proved",
+        "For every r_r > 0, r_s^safe >= r_r, d_max > 0, alpha in (0, pi], every distance D of a point "
+        "source with r_s^safe <= D <= r_s^safe + d_max (one step could bring the robot within "
+        "r_s^safe) and every offset |delta| <= alpha of the nearest sensor: that sensor's distance "
+        "t satisfies t <= d_max + sqrt(r_s^2 + r_r^2 - 2 r_r r_s cos(alpha)), so with B_s strictly "
+        "decreasing its reading (and the strongest one, other sources adding >= 0) is >= I_s^safe.",
+        lambda: _eq10_point(),
+        lambda: _eq10_point(tight=True, nudge=True)[:1], "the tight threshold distance minus eps",
+    ),
+    Obligation(
+        "eq10.point.tight", "Eq. 10 (tightness)",
+        "the least threshold distance that still fires: sqrt((r_s + d_max)^2 + r_r^2 - 2 (r_s + d_max) r_r cos(alpha))",
+        "tightness", "proved",
+        "Block bound: every configuration of eq10.point has t <= ts = sqrt((r_s^safe + d_max)^2 + "
+        "r_r^2 - 2 (r_s^safe + d_max) r_r cos(alpha)). Block attained: D = r_s^safe + d_max, "
+        "delta = alpha gives t = ts. So ts is the exact (attained) supremum; Eq. 10's distance exceeds "
+        "it (the root is 1-Lipschitz in D).",
+        lambda: _eq10_point(tight=True),
+        lambda: _eq10_point(tight=True, nudge=True)[:1], "ts - eps",
+    ),
+    Obligation(
+        "eq10.line", "Eq. 10 for the boundary, Lemma V.2 (1)",
+        "the threshold fires before a robot can get within r_e^safe of a straight edge",
+        "paper", "proved",
+        "For every r_r > 0, r_e^safe >= r_r, d_max > 0, alpha, every perpendicular distance H of the "
+        "centre from an edge's line with r_e^safe <= H <= r_e^safe + d_max, and every offset "
+        "|delta| <= alpha of the sensor nearest the normal: that sensor's distance h = H - r_r cos "
+        "(delta) to the line is <= d_max + sqrt(r_e^2 + r_r^2 - 2 r_r r_e cos(alpha)), so its reading "
+        "L_e(h) >= I_e^safe (L_e decreasing, the edge long enough that the reading is the full "
+        "L_e(h) of INTERFACE.md).",
+        lambda: _eq10_line(),
+        lambda: _eq10_line(tight=True, nudge=True)[:1], "the tight threshold minus eps",
+    ),
+    Obligation(
+        "eq10.line.tight", "Eq. 10 for the boundary (tightness)",
+        "the least threshold distance for an edge: r_e^safe + d_max - r_r cos(alpha)",
+        "tightness", "proved",
+        "Block bound: h <= r_e^safe + d_max - r_r cos(alpha); block attained: equality at "
+        "H = r_e^safe + d_max, delta = alpha.",
+        lambda: _eq10_line(tight=True),
+        lambda: _eq10_line(tight=True, nudge=True)[:1], "minus eps",
+    ),
+    Obligation(
+        "v2.influence_rsafe", "Lemma V.2 (proof): 'Condition (1) ensures ... at least r_s^safe'",
+        "beta_s >= B_s^-1(I_s^safe) makes beta_s >= r_s^safe",
+        "paper", "refuted",
+        "For every r_r, r_s^safe >= r_r, d_max, alpha and beta_s >= d_max + sqrt(r_s^2 + r_r^2 - "
+        "2 r_r r_s cos(alpha)): beta_s >= r_s^safe.",
+        lambda: _v2_influence(),
+        witness=_w(r="1/2", rs="13/10", dm="7/100", beta="1",
+                   g="sqrt(194/100 - 13*sqrt(3)/20)", **_P6),
+        note="Harmless: what the proof needs is that a source at r_s^safe is within beta_s of the "
+             "nearest sensor, which eq10.point gives.",
+    ),
+    Obligation(
+        "eq13.triangle", "Eq. 13",
+        "Eq. 13 keeps r_r^safe + d_max from every source at least d_r^l from sensor l",
+        "paper", "proved",
+        "For every r_r > 0, K = r_r^safe + d_max > 0, reading distance L = d_r^l >= 0, heading, step "
+        "d >= 0 and source S with |S - A_l| >= L: if L - |c_{T+1} - A_l| >= K (Eq. 13) then "
+        "|c_{T+1} - S| >= K. Block cosine-rule: Eq. 13's root is |c_{T+1} - A_l|; block triangle: "
+        "in the frame of c_{T+1} with A_l on the x axis, every S at least L from A_l is at least K "
+        "from c_{T+1}.",
+        lambda: _eq13_triangle(),
+        lambda: _eq13_triangle(nudge=True), "asks for K + eps",
+    ),
+    Obligation(
+        "eq14.solution_set", "Eq. 14",
+        "Eq. 14 is exactly the solution set of Eq. 13",
+        "paper", "refuted",
+        "For every r_r, K, L >= 0, C = cos(phi^l - theta) in [-1, 1] and d >= 0: Eq. 13 holds iff "
+        "Delta = (L - K)^2 - r_r^2 sin^2 >= 0 and d <= r_r C + sqrt(Delta).",
+        lambda: _eq14("solution_set"),
+        witness=_w(r="1/2", K="11/10", L="7/5", C="1", d="0", m="1/2", q="3/10"),
+        note="Squaring Eq. 13 loses two things: the sign of L - K (for L < K Eq. 13 has no solution "
+             "yet Eq. 14 may admit steps) and the lower root r_r C - sqrt(Delta), which is positive "
+             "when L - K < r_r (then d = 0 violates Eq. 13). Witness: r_r = 1/2, r_r^safe = 1, "
+             "d_max = 1/10, d_r^l = 7/5, heading at sensor l, d = 0.",
+    ),
+    Obligation(
+        "eq14.exact", "Eq. 14 (corrected)",
+        "the exact solution set of Eq. 13",
+        "corrected", "proved",
+        "For every r_r, K, L, C, d >= 0: Eq. 13 holds iff L >= K, Delta >= 0 and "
+        "r_r C - sqrt(Delta) <= d <= r_r C + sqrt(Delta).",
+        lambda: _eq14("exact"),
+        lambda: _eq14("exact", nudge=True), "the lower root raised by eps",
+    ),
+    Obligation(
+        "eq14.far", "Eq. 14 (its lower root)",
+        "Eq. 14 is exact when d_r^l - r_r^safe - d_max >= r_r",
+        "corrected", "proved",
+        "As eq14.solution_set for every L - K >= r_r: then the lower root is <= 0 and Eq. 14's "
+        "0 <= d is right.",
+        lambda: _eq14("far"),
+        lambda: _eq14("far", nudge=True), "L - K >= r_r - eps",
+    ),
+    Obligation(
+        "eq14.step", "Eq. 14, DistAvoDynObs",
+        "the step min(d_max, Eq. 14's upper end) satisfies Eq. 13",
+        "implicit", "refuted",
+        "For every r_r, r_r^safe >= 2 r_r, d_max, L, C with Delta >= 0: d = min(d_max, r_r C + "
+        "sqrt(Delta)) satisfies Eq. 13.",
+        lambda: _eq14("step"),
+        witness=_w(r="1/2", K="11/10", L="7/5", C="1", d="1/10", m="2/5", q="3/10", rs="1", dm="1/10"),
+        note="When d_max is below the lower root the capped step is not covered by Lemma V.2's "
+             "argument (controller option lower_root = exact avoids it).",
+    ),
+    Obligation(
+        "eq13.flanking", "Eq. 13 (which sensor), Lemma V.2 for s = r",
+        "the two sensors flanking the heading see every robot the step comes close to",
+        "implicit", "refuted",
+        "For every r_r, r_r^safe >= 2 r_r, d_max, alpha <= pi/3 and beta_r within V.3 (2) "
+        "(2 d_max + sqrt(r_s^2 + r_r^2 - 2 r_r r_s cos(alpha)) < beta_r < r_r^safe + r_r cos(alpha)), "
+        "every pair of adjacent sensors k, l flanking the heading, every neighbour S at least "
+        "r_r^safe away and every step 0 < d <= d_max that approaches S and leaves less than "
+        "r_r^safe + d_max to it: S is within beta_r of sensor k or l (so DistAvoDynObs sees it). The file "
+        "decides the special case of the reference robot (r_r = 1/2, r_r^safe = 13/10, d_max = 7/100), "
+        "a full step and a heading midway between k and l; a counterexample to it is one to the claim.",
+        lambda: _eq13_flanking(),
+        witness=_w(beta="21/20", g="sqrt(194/100 - 13*sqrt(3)/20)", x="6/25", y="27/20", **_P6),
+        note="Eq. 13 uses one sensor l; a neighbour seen only by other sensors is ignored. Corrected "
+             "reading: apply Eq. 13 at every sensor with a non-zero reading; eq13.triangle then covers "
+             "seen neighbours and zero.unseen the others.",
+    ),
+    Obligation(
+        "zero.unseen", "Algorithm 1 with zero readings; V.3 (2) lower bound",
+        "a robot no sensor reads is at least r_r^safe + 2 d_max away",
+        "implicit", "proved",
+        "For every r_r, r_r^safe >= 2 r_r, d_max > 0, alpha, beta_r > B_r^-1(I_r^safe) + d_max = "
+        "2 d_max + sqrt(r_s^2 + r_r^2 - 2 r_r r_s cos(alpha)) (V.3 (2) with Eq. 10) and every "
+        "neighbour at distance D whose nearest sensor (offset |delta| <= alpha) reads zero (is at "
+        "least beta_r away): D >= r_r^safe + 2 d_max. So a zero reading may be read as 'no robot': "
+        "both robots can step d_max and keep r_r^safe.",
+        lambda: _zero_unseen(),
+        lambda: _zero_unseen(tight=True, nudge=True)[:1], "beta_r >= the tight bound - eps",
+    ),
+    Obligation(
+        "zero.unseen.tight", "V.3 (2) lower bound (tightness)",
+        "the least beta_r for which unseen robots are harmless",
+        "tightness", "proved",
+        "Block bound: beta_r >= gt = sqrt((r_s + 2 d_max)^2 + r_r^2 - 2 (r_s + 2 d_max) r_r cos(alpha)) "
+        "suffices; block attained: at D = r_s + 2 d_max, delta = alpha the nearest sensor is exactly "
+        "gt away.",
+        lambda: _zero_unseen(tight=True),
+        lambda: _zero_unseen(tight=True, nudge=True)[:1], "gt - eps",
+    ),
+    Obligation(
+        "eq16.substitution", "Eqs. 15, 16, 17 with Eq. 10",
+        "Eq. 15 with Eq. 10 substituted is Eq. 16, which is Eq. 17",
+        "paper", "proved",
+        "For every r_r, r_r^safe > 0, d_max > 0, alpha, with B_r^-1(I_r^safe) = d_max + sqrt(r_s^2 + "
+        "r_r^2 - 2 r_r r_s cos(alpha)) (Eq. 10): Eq. 15 iff Eq. 16 iff Eq. 17.",
+        lambda: _eq16(),
+        lambda: _eq16(nudge=True), "Eq. 17 without its factor 1/2",
+    ),
+    Obligation(
+        "eq17.nonempty", "Lemma V.3 (2)-(3), Eq. 17",
+        "Eq. 17 holds exactly when V.3 (2)'s interval for beta_r is non-empty",
+        "paper", "proved",
+        "For every r_r, r_r^safe, d_max > 0, alpha: some beta_r has B_r^-1(I_r^safe) + d_max < "
+        "beta_r < r_r^safe + r_r cos(alpha) iff Eq. 17 (the midpoint is the witness).",
+        lambda: _eq17_nonempty(),
+        lambda: _eq17_nonempty(nudge=True), "Eq. 17 relaxed by eps",
+    ),
+    Obligation(
+        "eq17.p_le_2", "Lemma V.3 (4)",
+        "p >= 3 is necessary: with alpha >= pi/2 no d_max > 0 meets Eq. 17",
+        "paper", "proved",
+        "For every r_r, r_r^safe > 0, d_max > 0 and alpha >= pi/2 (cos alpha <= 0: p <= 2 equally "
+        "spaced, or any placement with a gap of at least 180 degrees): Eq. 17 fails.",
+        lambda: _eq17_sign("p_le_2"),
+        lambda: _eq17_sign("p_le_2", nudge=True), "cos alpha <= eps",
+    ),
+    Obligation(
+        "eq17.positive", "Lemma V.3 (3)-(4), Eq. 17",
+        "what positivity of the bound needs: 4 r_r^safe cos(alpha) > r_r sin^2(alpha)",
+        "corrected", "proved",
+        "For every r_r, r_r^safe > 0 and alpha: Eq. 17's bound is positive iff "
+        "4 r_r^safe cos(alpha) > r_r sin^2(alpha).",
+        lambda: _eq17_sign("positive"),
+        lambda: _eq17_sign("positive", nudge=True), "asks for eps more",
+    ),
+    Obligation(
+        "eq17.p3", "Lemma V.3 (3)-(4), Fig. 5",
+        "with p >= 3 equally spaced sensors and r_r^safe >= 2 r_r: 0 < bound < r_r",
+        "paper", "proved",
+        "For every r_r > 0, r_r^safe >= 2 r_r and alpha <= pi/3: 0 < Eq. 17's bound < r_r.",
+        lambda: _eq17_sign("p3"),
+        lambda: _eq17_sign("p3", nudge=True), "alpha <= pi/2 (p >= 2)",
+    ),
+    Obligation(
+        "eq17.asymmetric", "Lemma V.3 (4) for asymmetric placements",
+        "p >= 3 sensors make the bound positive for any placement",
+        "paper", "refuted",
+        "For every r_r > 0, r_r^safe >= 2 r_r and every largest gap 2 alpha in [120, 360) degrees "
+        "(any placement of p >= 3 sensors): Eq. 17's bound is positive.",
+        lambda: _eq17_sign("asymmetric"),
+        witness=_w(c="0", s="1", r="1/2", rs="1", dm="1/10", g="sqrt(5)/2"),
+        note="Sensors at 0, 90 and 180 degrees: the 180-degree gap makes the bound negative. For "
+             "asymmetric placements the condition is on the largest gap (eq17.positive), not on p.",
+    ),
+    Obligation(
+        "eq17.tight", "Eq. 17 (tightness)",
+        "the exact supremum of d_max: (sqrt(r_s^2 + r_r^2 + 2 r_s r_r cos(alpha)) - sqrt(r_s^2 + r_r^2 - 2 r_s r_r cos(alpha))) / 2",
+        "tightness", "proved",
+        "With the exact upper limit U of beta_r (v3.upper.tight) in place of r_r^safe + r_r cos(alpha) "
+        "and Eq. 10 as written: some beta_r has B_r^-1(I_r^safe) + d_max < beta_r <= U iff "
+        "2 d_max < U - sqrt(r_s^2 + r_r^2 - 2 r_s r_r cos(alpha)).",
+        lambda: _eq17_tight(),
+        lambda: _eq17_tight(nudge=True), "relaxed by eps",
+    ),
+    Obligation(
+        "eq17.family", "Eq. 17, Fig. 5, for p = 3..64",
+        "for each p = 3..64: 0 < Eq. 17's bound < the exact bound < r_r",
+        "paper", "proved",
+        "For each p from 3 to 64 and every r_r > 0, r_r^safe >= 2 r_r: 0 < Eq. 17's bound < "
+        "eq17.tight's bound < r_r at alpha = pi/p. Each block proves it for every cos(alpha) in a "
+        "rational interval of width < 1e-9 that isolates cos(pi/p) among the roots of its minimal "
+        "polynomial (sympy's minimal_polynomial and Sturm counting; the polynomial is quoted in the "
+        "hypothesis): a stronger statement than for the one algebraic number, and one nlsat decides "
+        "in milliseconds where the degree-32 polynomial of p = 64 would stall it.",
+        lambda: _eq17_family(),
+        lambda: _eq17_family(nudge=True, ps=(3, 8, 64)), "the exact bound is at most the paper's",
+    ),
+    Obligation(
+        "v3.upper", "Lemma V.3 (2) upper bound",
+        "two robots r_r^safe apart each keep a sensor outside the other's beta_r",
+        "paper", "proved",
+        "For every r_r, r_r^safe > 0, alpha, distance D >= r_r^safe and beta_r < r_r^safe + r_r "
+        "cos(alpha): the sensor of robot 1 nearest the direction away from robot 2 (within alpha of "
+        "it) is at least beta_r from robot 2's centre, so it reads nothing from robot 2.",
+        lambda: _v3_upper(),
+        lambda: _v3_upper(tight=True, nudge=True)[:1], "beta_r <= U + eps",
+    ),
+    Obligation(
+        "v3.upper.tight", "Lemma V.3 (2) upper bound (tightness)",
+        "the exact supremum of beta_r: sqrt(r_s^2 + r_r^2 + 2 r_s r_r cos(alpha))",
+        "tightness", "proved",
+        "Block bound: beta_r <= U = sqrt(r_s^2 + r_r^2 + 2 r_s r_r cos(alpha)) suffices. Block "
+        "attained: two robots r_r^safe apart, the direction away from robot 2 in the middle of the "
+        "largest gap: every sensor is within U, so for beta_r > U none is outside.",
+        lambda: _v3_upper(tight=True),
+        lambda: _v3_upper(tight=True, nudge=True)[:1], "U + eps",
+    ),
+    Obligation(
+        "eq18.outer", "Eq. 18, Lemma V.5 (1)",
+        "n_g <= n_0 robots fit on the outer circle pairwise beta_r + r_r apart",
+        "paper", "proved",
+        "For every r_g^encap = R > 0, ell = beta_r + r_r in (0, 2R] and n >= 2 (w = cos(2pi/n) in "
+        "[-1, 1)) with n <= n_0, i.e. w <= 1 - ell^2/(2R^2) (acos is decreasing): n robots equally "
+        "spaced on the circle of radius R are ell apart from their neighbours (cosine rule).",
+        lambda: _eq18("outer"),
+        lambda: _eq18("outer", nudge=True), "asks for eps more",
+    ),
+    Obligation(
+        "eq18.anywhere", "Eq. 18, Lemma V.5 (proof)",
+        "n_0 robots resting on any circle of the annulus fit",
+        "paper", "refuted",
+        "For every r_g^safe < R, ell, n <= n_0 and every radius rho in (r_g^safe, R]: n robots equally "
+        "spaced on the circle of radius rho are ell apart.",
+        lambda: _eq18("anywhere"),
+        witness=_w(R="2", ell="19/10", w="1/2", rho="8/5", rgs="3/2"),
+        note="Robots stop wherever they are in the annulus (Asm. 2); nearer r_g^safe the chord is "
+             "shorter and fewer fit. Witness: n = 6, R = 2, r_g^safe = 3/2, ell = 19/10, rho = 8/5.",
+    ),
+    Obligation(
+        "eq18.inner", "Eq. 18 (corrected)",
+        "n robots fit on every circle of the annulus when n <= n_0 evaluated at r_g^safe",
+        "corrected", "proved",
+        "As eq18.anywhere with n <= 2pi / acos(1 - ell^2 / (2 r_g^safe^2)) and every rho in "
+        "[r_g^safe, R].",
+        lambda: _eq18("inner"),
+        lambda: _eq18("inner", nudge=True), "rho >= r_g^safe - eps",
+    ),
+    Obligation(
+        "v5.annulus", "Lemma V.5 (2) and its proof",
+        "with r_g^encap >= r_g^safe + 2 d_max a robot oscillating in the annulus stays in it",
+        "paper", "refuted",
+        "For every r_r, r_g^safe > r_r, d_max, alpha, r_g^encap >= r_g^safe + 2 d_max, every robot in "
+        "the annulus whose target reading triggers avoidance (nearest sensor within Eq. 10's "
+        "distance) and every step of at most d_max that does not approach the target: the robot is "
+        "still within r_g^encap.",
+        lambda: _v5_annulus(),
+        witness=_w(r="1/2", rgs="2", dm="7/100", R="107/50", D="21/10", g="sqrt(17/4 - sqrt(2 + sqrt(2)))",
+                   cd="1", sd="0", t="8/5", ux="1", uy="0", d="7/100", **_P8),
+        note="The trigger fires up to r_r + I-distance from the target's centre, not at r_g^safe + "
+             "d_max. Witness: examples/reference.toml: a robot 2.1 from t1 with a sensor pointing "
+             "at it reads distance 1.6 <= 1.6199, avoids, and one step of 0.07 straight out takes "
+             "it to 2.17 > r_g^encap = 2.14.",
+    ),
+    Obligation(
+        "v5.annulus.exact", "Lemma V.5 (2) (corrected)",
+        "the least r_g^encap that keeps oscillating robots in: r_r + 2 d_max + sqrt(r_gs^2 + r_r^2 - 2 r_r r_gs cos(alpha))",
+        "tightness", "proved",
+        "Block bound: with r_g^encap >= r_r + 2 d_max + sqrt(r_g^safe^2 + r_r^2 - 2 r_r r_g^safe "
+        "cos(alpha)) the claim of v5.annulus holds. Block attained: a robot at r_r + d_max + sqrt(...) "
+        "with a sensor pointing at the target triggers, and a step of d_max straight out reaches the "
+        "bound exactly.",
+        lambda: _v5_annulus(exact=True),
+        lambda: _v5_annulus(exact=True, nudge=True)[:1], "the bound minus eps",
+    ),
+)
+
+BY_ID = {o.id: o for o in OBLIGATIONS}
+
+
+# --------------------------------------------------------------------------------------
+# Deciding
+
+
+@dataclass(frozen=True)
+class BlockResult:
+    label: str
+    status: str  # proved | refuted | unknown
+    counterexample: dict[str, str] | None = None
+    detail: str = ""
+
+
+@dataclass(frozen=True)
+class Result:
+    """The decision of one obligation (INTERFACE.md section 7)."""
+
+    id: str
+    paper: str
+    status: str  # proved | refuted | unknown
+    counterexample: dict[str, Any] | None
+    seconds: float
+    blocks: tuple[BlockResult, ...] = ()
+    detail: str = ""
+
+    def as_json(self) -> dict[str, Any]:
+        return {"id": self.id, "paper": self.paper, "status": self.status,
+                "counterexample": self.counterexample, "seconds": round(self.seconds, 3)}
+
+
+def _complete(block: ScriptBlock, values: dict[str, Any]) -> dict[str, Any]:
+    """Variables z3 left out of a model are unconstrained: give them 0."""
+    import sympy as sp
+
+    out = dict(values)
+    for d in block.decls:
+        out.setdefault(d, sp.Integer(0))
+    for f in block.funs:
+        out.setdefault(f, lambda *a: sp.Integer(0))
+    return out
+
+
+def recheck(block: ScriptBlock, model: Iterable[Any]) -> tuple[bool, dict[str, str], str]:
+    """Evaluate a sat answer's model exactly against the block's own assertions."""
+    try:
+        values = _complete(block, model_values(model))
+    except EvalError as exc:
+        return False, {}, f"model not understood: {exc}"
+    ok, why = holds_at(block, values)
+    shown = {k: show_value(v) for k, v in values.items() if k in block.decls}
+    return ok, shown, why
+
+
+def decide_text(text: str, timeout: float = 60.0) -> tuple[str, dict[str, Any] | None, tuple[BlockResult, ...], str]:
+    """Decide every block of an SMT-LIB script and combine: refuted if any block is refuted
+    (with an exactly re-checked model), proved if every block is unsat, unknown otherwise."""
+    blocks = split_script(text)
+    answers, timed_out = run_z3(text, timeout)
+    results = []
+    for i, blk in enumerate(blocks):
+        ans = answers[i] if i < len(answers) else Answer("timeout" if timed_out else "error")
+        if ans.status == "unsat":
+            results.append(BlockResult(blk.label, "proved"))
+        elif ans.status == "sat":
+            ok, shown, why = recheck(blk, ans.model)
+            if ok:
+                results.append(BlockResult(blk.label, "refuted", shown))
+            else:
+                results.append(BlockResult(blk.label, "unknown", shown, f"z3's model fails the exact re-check: {why}"))
+        else:
+            results.append(BlockResult(blk.label, "unknown", None, f"z3 answered {ans.status}"))
+    refuted = [b for b in results if b.status == "refuted"]
+    if refuted:
+        first = refuted[0]
+        cx: dict[str, Any] = dict(first.counterexample or {})
+        if first.label:
+            cx = {"block": first.label, **cx}
+        return "refuted", cx, tuple(results), ""
+    if results and all(b.status == "proved" for b in results):
+        return "proved", None, tuple(results), ""
+    detail = "; ".join(f"{b.label or 'block'}: {b.detail}" for b in results if b.status == "unknown")
+    return "unknown", None, tuple(results), detail or "no answer"
+
+
+def decide(ob: Obligation, text: str | None = None, timeout: float = 60.0) -> Result:
+    """Decide one obligation from its SMT-LIB text (generated when not given)."""
+    import time
+
+    text = ob.smt2() if text is None else text
+    t0 = time.monotonic()
+    status, cx, blocks, detail = decide_text(text, timeout)
+    return Result(ob.id, ob.paper, status, cx, time.monotonic() - t0, blocks, detail)
+
+
+def check_witness(ob: Obligation) -> tuple[bool, str]:
+    """Whether the obligation's exact counterexample satisfies its hypotheses and violates its
+    claim (every assertion of the block named by the witness, or the first)."""
+    if ob.witness is None:
+        return False, "no witness"
+    values = ob.witness()
+    label = str(values.pop("block", ""))
+    blocks = split_script(ob.smt2())
+    blk = next((b for b in blocks if b.label == label), blocks[0])
+    return holds_at(blk, values)
+
+
+# --------------------------------------------------------------------------------------
+# The committed artefacts: proofs/<id>.smt2, proofs/<id>.md, proofs/status.json
+
+
+KIND_TEXT = {"paper": "a claim of the paper", "corrected": "a corrected statement",
+             "implicit": "a claim the paper leaves implicit", "tightness": "the tightness of a bound"}
+
+
+def markdown(ob: Obligation) -> str:
+    blocks = ob.blocks()
+    lines = [f"# {ob.id}: {ob.title}", "",
+             f"- Paper: {ob.paper}",
+             f"- Kind: {KIND_TEXT[ob.kind]}",
+             f"- Expected status: **{ob.expected}**",
+             f"- SMT-LIB: [`{ob.id}.smt2`]({ob.id}.smt2), {len(blocks)} check-sat block{'s' if len(blocks) != 1 else ''}"
+             + (f" ({blocks[0].label} ... {blocks[-1].label})" if len(blocks) > 2 else
+                (" (" + ", ".join(b.label for b in blocks) + ")" if len(blocks) == 2 else "")),
+             "", "## Claim", "", ob.statement, "", "## Hypotheses, as encoded", ""]
+    seen: list[str] = []
+    for b in blocks[:2] if len(blocks) <= 2 else blocks[:1]:
+        if len(blocks) == 2:
+            lines.append(f"Block `{b.label}`:")
+            lines.append("")
+            seen = []
+        for _t, why in b.hyps:
+            if why and why not in seen:
+                seen.append(why)
+                lines.append(f"- {why}")
+        lines.append("")
+    if len(blocks) > 2:
+        lines += ["(The same hypotheses in every block, with that block's exact cos(pi/p).)", ""]
+    lines += ["The file asserts the hypotheses and the negation of the claim: `unsat` proves the "
+              "claim, `sat` refutes it and the model is a counterexample, which `encapverify prove` "
+              "re-checks with exact arithmetic.", ""]
+    if ob.wrong is not None:
+        lines += ["## Deliberately wrong variant", "",
+                  f"Nudged the wrong way ({ob.wrong_note}); the tests check that z3 refutes it.", ""]
+    if ob.witness is not None:
+        values = ob.witness()
+        label = values.pop("block", "")
+        lines += ["## Counterexample (exact)", ""]
+        if label:
+            lines += [f"Block `{label}`.", ""]
+        lines += ["| variable | value |", "|---|---|"]
+        for k, v in values.items():
+            lines.append(f"| `{k}` | {show_value(v) if not callable(v) or hasattr(v, 'is_Number') else 'see below'} |")
+        lines.append("")
+    if ob.note:
+        lines += [ob.note, ""]
+    return "\n".join(lines)
+
+
+def status_json() -> str:
+    import json
+
+    return json.dumps({o.id: o.expected for o in OBLIGATIONS}, indent=2) + "\n"
+
+
+def index_markdown() -> str:
+    lines = ["# Proof obligations", "",
+             "One file pair per claim: `<id>.md` states the claim, its paper reference and its "
+             "quantifiers; `<id>.smt2` is self-contained SMT-LIB 2 that z3 decides on its own "
+             "(`z3 <id>.smt2`). `status.json` records the expected status; `encapverify prove` "
+             "re-decides every file and exits 1 when a status changes. Generated by "
+             "`python -m encapverify.proofs --write`; the audit of these results is "
+             "[`docs/audit.md`](../docs/audit.md).", "",
+             "| id | paper | kind | expected | claim |", "|---|---|---|---|---|"]
+    for o in OBLIGATIONS:
+        lines.append(f"| [`{o.id}`]({o.id}.md) | {o.paper} | {o.kind} | {o.expected} | {o.title} |")
+    return "\n".join(lines) + "\n"
+
+
+def artefacts() -> dict[str, str]:
+    """Every file of ``proofs/`` by name."""
+    files = {"README.md": index_markdown(), "status.json": status_json()}
+    for o in OBLIGATIONS:
+        files[f"{o.id}.smt2"] = o.smt2()
+        files[f"{o.id}.md"] = markdown(o)
+    return files
+
+
+def default_dir() -> Path:
+    return Path(__file__).resolve().parent.parent / "proofs"
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m encapverify.proofs",
+                                 description="write or check the proof obligations in proofs/")
+    ap.add_argument("--write", action="store_true", help="(re)write every file of the directory")
+    ap.add_argument("--check", action="store_true", help="exit 1 when a committed file is stale")
+    ap.add_argument("--dir", type=Path, default=default_dir())
+    args = ap.parse_args(argv)
+    files = artefacts()
+    stale = [n for n, t in files.items() if not (args.dir / n).exists() or (args.dir / n).read_text() != t]
+    if args.write:
+        args.dir.mkdir(parents=True, exist_ok=True)
+        for n in stale:
+            (args.dir / n).write_text(files[n])
+        sys.stdout.write(f"wrote {len(stale)} of {len(files)} files in {args.dir}\n")
+        return 0
+    if stale:
+        sys.stdout.write("stale: " + ", ".join(stale) + "\n")
+        return 1
+    sys.stdout.write(f"{len(files)} files fresh in {args.dir}\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
