@@ -1,0 +1,172 @@
+"""``encapverify falsify FILE``: search the simulator for runs that break Lemmas V.2, V.3, V.5.
+
+INTERFACE.md section 5. Exit 0 when nothing was falsified within the budget, 1 when a
+counterexample was found, replayed and saved, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+from typing import Any, TextIO
+
+from encapverify.errors import UsageError
+
+LEMMA_CHOICES = ("safety", "deadlock", "liveness", "all")
+
+
+def _count(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {v}")
+    return v
+
+
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or more, got {v}")
+    return v
+
+
+def _seconds(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not v > 0 or not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text!r}")
+    return v
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", metavar="FILE", help="parameter file (TOML)")
+    p.add_argument("--lemma", choices=LEMMA_CHOICES, default="all", help="which lemma's conclusion to attack (default: all)")
+    p.add_argument("--examples", type=_count, metavar="N",
+                   help="cases per lemma, split over the shards (default: 20 unless --budget is given)")
+    p.add_argument("--budget", type=_seconds, metavar="SECONDS", help="wall-clock budget for the whole campaign")
+    p.add_argument("--out", default="counterexamples", metavar="DIR", help="where counterexample files go (default: counterexamples)")
+    p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
+    p.add_argument("--seed", type=_seed, metavar="S", help="campaign seed (default: simulation.seed); same seed, same campaign")
+    p.add_argument("--shards", type=_count, default=4, metavar="K",
+                   help="independent searches per lemma (default: 4); results do not depend on --workers")
+    p.add_argument("--episodes", type=_count, default=2, metavar="E", help="episodes simulated per case (default: 2)")
+    p.add_argument("--steps", type=_count, metavar="T", help="step budget of a run (default: simulation.steps)")
+    p.add_argument("--explore", action="store_true", help="draw parameters across the whole feasible region, not only around the file's values")
+    p.add_argument("--fixed", action="store_true", help="keep the file's parameters; vary only initial states, seeds and schedules")
+    p.add_argument("--async", dest="schedules", action="store_true",
+                   help="also draw asynchronous schedules (update periods from {1,2,3,4}, start offsets from {0..5})")
+    p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=_count, metavar="N", help="run the shards on a local Dask cluster of N worker processes")
+    g.add_argument("--scheduler", metavar="ADDRESS", help="run the shards on an existing Dask scheduler, e.g. tcp://host:8786")
+
+
+def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    from encapverify.falsify import Config, SearchSpace, campaign
+    from encapverify.falsify.monitors import LEMMAS
+    from encapverify.falsify.strategies import violated_premises
+    from encapverify.params import load
+
+    base = load(args.file)
+    if args.explore and args.fixed:
+        raise UsageError("--explore and --fixed contradict each other; give one of them")
+    lemmas = LEMMAS if args.lemma == "all" else (args.lemma,)
+    examples = args.examples if args.examples is not None else (None if args.budget is not None else 20)
+    steps = args.steps or base.simulation.steps
+    space = SearchSpace(explore=args.explore, schedules=args.schedules, steps=steps,
+                        allowed=violated_premises(base), perturb=not args.fixed)
+    kernel = None if args.kernel in (None, "auto") else args.kernel
+    seed = base.simulation.seed if args.seed is None else args.seed
+    config = Config(lemmas=lemmas, examples=examples, budget=args.budget, seed=seed, shards=args.shards,
+                    episodes=args.episodes, space=space, kernel=kernel)
+    result = campaign(base, config, workers=args.workers, scheduler=args.scheduler)
+    paths = save(result, args.out)
+    payload = result.to_json()
+    for lemma, entry in payload["lemmas"].items():
+        key = "evidence" if lemma == "liveness" else "counterexamples"
+        entry[key] = [paths[name] for name in entry[key]]
+    if args.format == "json":
+        json.dump(payload, out, indent=1, allow_nan=False)
+        out.write("\n")
+    else:
+        out.write(render_text(result, paths))
+    return 1 if result.falsified else 0
+
+
+def save(result: Any, directory: str) -> dict[str, str]:
+    """Write every counterexample of a campaign; returns name -> path."""
+    paths: dict[str, str] = {}
+    ces = [s.counterexample for s in result.shards if s.counterexample is not None]
+    if not ces:
+        return paths
+    try:
+        os.makedirs(directory, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out {directory}: cannot create the directory ({exc.strerror})") from None
+    for ce in ces:
+        path = os.path.join(directory, ce.name + ".toml")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(ce.text)
+        paths[ce.name] = path
+    return paths
+
+
+def _margin(x: float | None) -> str:
+    return "-" if x is None else f"{x:+.5f}"
+
+
+def render_text(result: Any, paths: dict[str, str]) -> str:
+    """The campaign summary: per lemma, ARCH-COMP style, then what each counterexample shows."""
+    from encapverify.falsify.monitors import PAPER
+    from encapverify.falsify.strategies import describe_space
+
+    c = result.config
+    space = describe_space(c.space)
+    lines = [f"falsify {result.path}: seed {c.seed}, {c.shards} shards x {len(c.lemmas)} lemmas, "
+             f"{c.episodes} episodes per case, {space['steps']} steps, {result.seconds:.1f} s on {result.workers} worker(s)"]
+    lines.append(f"search space: parameters {space['region']}; schedules {space['schedules']}; noise "
+                 + ("as the file sets it (the lemmas assume noiseless sensors)" if result.noise else "off"))
+    if result.premises_hold:
+        lines.append("premises: every check holds, so a counterexample below is a finding against the paper")
+    else:
+        lines.append("premises: " + ", ".join(result.failing_premises) + " fail for this file, so counterexamples are "
+                     "expected here and are not findings against the paper")
+    lines.append("")
+    head = f"{'lemma':<10} {'paper':<10} {'examples':>8} {'sims':>6} {'falsified':>10} {'sims to 1st':>11} {'best margin':>12}"
+    lines.append(head)
+    lines.append("-" * len(head))
+    for lemma, s in result.lemmas.items():
+        fals = "no*" if lemma == "liveness" else ("yes" if s.falsified else "no")
+        first = "-" if s.simulations_to_first is None else str(s.simulations_to_first)
+        lines.append(f"{lemma:<10} {PAPER[lemma]:<10} {s.examples:>8} {s.simulations:>6} {fals:>10} {first:>11} {_margin(s.best_margin):>12}")
+    lines.append("")
+    lines.append("best margin: safety, smallest clearance minus r_s^safe (file units); deadlock, smallest share of "
+                 "unfinished robots that moved at their latest update; liveness, share of the step budget left (negative: targets missed)")
+    if "liveness" in result.lemmas:
+        s = result.lemmas["liveness"]
+        if s.runs:
+            lo, hi = s.ci95
+            lines.append(f"* liveness cannot be refuted by a finite run: {s.failures} of {s.runs} runs missed a target within "
+                         f"{space['steps']} steps, failure rate {100 * s.failures / s.runs:.1f} % "
+                         f"(95 % Wilson interval {100 * lo:.1f} %-{100 * hi:.1f} %); evidence, not proof")
+    for shard in result.shards:
+        ce = shard.counterexample
+        if ce is None:
+            continue
+        kind = "evidence" if ce.lemma == "liveness" else "counterexample"
+        lines.append("")
+        lines.append(f"{kind} ({PAPER[ce.lemma]}, shard {shard.shard}): {paths.get(ce.name, ce.name)}")
+        lines.append(f"  {ce.finding.what}")
+        lines.append(f"  case: {ce.description}")
+        lines.append(f"  episode {ce.finding.episode}, step {ce.finding.step}; "
+                     + ("replays exactly" if ce.replayed else "DID NOT REPLAY EXACTLY (simulator not deterministic?)"))
+    return "\n".join(lines) + "\n"

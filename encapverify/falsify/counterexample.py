@@ -1,0 +1,242 @@
+"""Counterexample files and their exact replay. INTERFACE section 5; Lemmas V.2, V.3, V.5.
+
+A counterexample is a complete parameter file (``swarm.initial`` fixed, every number an exact
+decimal) plus a ``[counterexample]`` table naming the lemma, seed, episode, step and robots.
+Episode ``k`` of seed ``S`` is the same whatever batch it runs in, so replaying the file
+reruns exactly the recorded trajectory and the monitors of :mod:`encapverify.falsify.monitors`
+find the same violation at the same step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from encapverify import params as params_mod
+from encapverify import tomlwrite
+from encapverify.errors import UsageError
+from encapverify.falsify import monitors
+from encapverify.falsify.monitors import PAPER, EpisodeCheck, Finding
+from encapverify.params import Params, fmt
+
+
+@dataclass(frozen=True)
+class Counterexample:
+    """A saved counterexample: its file text and what it shows."""
+
+    lemma: str
+    name: str
+    text: str
+    finding: Finding
+    premises_hold: bool
+    failing_premises: tuple[str, ...]
+    description: str
+    replayed: bool
+
+    def to_json(self) -> dict[str, Any]:
+        f = self.finding
+        return {"lemma": self.lemma, "name": self.name, "episode": f.episode, "step": f.step, "robots": list(f.robots),
+                "what": f.what, "margin": f.margin, "premises_hold": self.premises_hold,
+                "failing_premises": list(self.failing_premises), "case": self.description, "replayed": self.replayed}
+
+
+@dataclass(frozen=True)
+class ReplayResult:
+    """What a replay of a counterexample file found."""
+
+    path: str
+    lemma: str
+    recorded: dict[str, Any]
+    check: EpisodeCheck
+    finding: Finding | None
+    recurs: bool
+    exact: bool
+    narrative: tuple[str, ...]
+    trace: Any = field(repr=False, compare=False)
+    """The replayed episode's :class:`encapverify.sim.Trace` (for animation)."""
+
+    def to_json(self) -> dict[str, Any]:
+        f = self.finding
+        return {"path": self.path, "lemma": self.lemma, "paper": PAPER[self.lemma], "recorded": self.recorded,
+                "recurs": self.recurs, "exact": self.exact,
+                "found": None if f is None else {"episode": f.episode, "step": f.step, "robots": list(f.robots),
+                                                  "what": f.what, "margin": f.margin},
+                "margins": self.check.margins, "narrative": list(self.narrative)}
+
+
+def _decimal(x: float, places: int = 9) -> Fraction:
+    return Fraction(f"{x:.{places}f}") if math.isfinite(x) else Fraction(0)
+
+
+def header(lemma: str, source: str, premises_hold: bool, failing: tuple[str, ...], finding: Finding) -> str:
+    """The comment block at the top of a counterexample file."""
+    lines = [f"Counterexample to {PAPER[lemma]} ({lemma}) found by `encapverify falsify {source}`.",
+             finding.what + "."]
+    if lemma == "liveness":
+        lines.append("A finite run cannot refute liveness: this is evidence, not proof.")
+    if premises_hold:
+        lines.append("Every premise `encapverify check` decides holds for this file: the violation is a finding against the paper")
+        lines.append("(or against the simulator's reading of Algorithm 1; see docs/algorithm.md).")
+    else:
+        lines.append("Premises that fail for this file: " + ", ".join(failing) + ".")
+        lines.append("A counterexample is expected here; it is not a finding against the paper.")
+    lines.append("Replay it exactly with: encapverify replay THIS_FILE")
+    return "\n".join(lines)
+
+
+def build(case_params: Params, finding: Finding, *, source: str, name: str, premises_hold: bool,
+          failing: tuple[str, ...], description: str, found_by: str) -> Counterexample:
+    """A counterexample file for ``finding`` on ``case_params``, verified by replaying it.
+
+    For safety and deadlock the step budget is cut to the violation step (the trajectory up to
+    it is unchanged: every random stream is drawn step by step); if the cut file did not
+    reproduce the finding, the uncut one is used.
+    """
+    sim = case_params.simulation
+    base = replace(case_params, name=name, counterexample=None, source_text="", path=name + ".toml")
+    candidates = []
+    if finding.lemma != "liveness":
+        candidates.append(max(1, finding.step))
+    candidates.append(sim.steps)
+    table = {"lemma": finding.lemma, "seed": sim.seed, "episode": finding.episode, "step": finding.step,
+             "robots": list(finding.robots), "what": finding.what, "margin": _decimal(finding.margin), "found_by": found_by}
+    head = header(finding.lemma, source, premises_hold, failing, finding)
+    text = ""
+    for steps in candidates:
+        prm = replace(base, simulation=replace(sim, steps=steps, episodes=finding.episode + 1))
+        text = tomlwrite.dumps(prm, header=head, extra={"counterexample": table})
+        result = replay(params_mod.loads(text, prm.path))
+        if result.exact:
+            return Counterexample(finding.lemma, name, text, finding, premises_hold, failing, description, True)
+    return Counterexample(finding.lemma, name, text, finding, premises_hold, failing, description, False)
+
+
+def recorded(params: Params) -> dict[str, Any]:
+    """The ``[counterexample]`` table of a file (a :class:`UsageError` if it has none)."""
+    if params.counterexample is None:
+        raise UsageError(f"{params.path}: not a counterexample file: it has no [counterexample] table "
+                         "(write one with `encapverify falsify`)")
+    rec = dict(params.counterexample)
+    if params.swarm.initial is None:
+        raise UsageError(f"{params.path}: a counterexample needs a fixed swarm.initial; this file draws its start at random")
+    return rec
+
+
+def replay(params: Params, *, kernel: str | None = None) -> ReplayResult:
+    """Rerun the recorded episode of a counterexample file and look for the recorded violation."""
+    from encapverify.sim import simulate
+
+    rec = recorded(params)
+    lemma = str(rec["lemma"])
+    seed, episode = int(rec["seed"]), int(rec["episode"])
+    steps = params.simulation.steps
+    res = simulate(params, episodes=[episode], steps=steps, seed=seed, trace=True, kernel=kernel)
+    tr = res.trace
+    assert tr is not None
+    ep = res.episodes[0]
+    end = int(tr.end_step[0])
+    chk = monitors.check_episode(params, tr.positions[0], end, tr.encapsulated_at[0], ep.update_period,
+                                 ep.start_offset, steps, episode)
+    found = chk.findings[lemma]
+    robots = tuple(int(r) for r in rec.get("robots", ()))
+    exact = found is not None and found.step == int(rec["step"]) and found.robots == robots
+    story = narrate(params, lemma, found, tr.positions[0], tr.headings[0], end, tr.encapsulated_at[0])
+    rec_json = {k: (float(v) if isinstance(v, Fraction) else list(v) if isinstance(v, tuple) else v) for k, v in rec.items()}
+    return ReplayResult(params.path, lemma, rec_json, chk, found, found is not None, exact, story, tr)
+
+
+def _xy(p: np.ndarray) -> str:
+    return f"({p[0]:.4f}, {p[1]:.4f})"
+
+
+def narrate(params: Params, lemma: str, found: Finding | None, pos: np.ndarray, head: np.ndarray, end: int,
+            enc_at: np.ndarray) -> tuple[str, ...]:
+    """What happened where: the run around the violation, in a few lines."""
+    out: list[str] = []
+    for g, tg in enumerate(params.targets):
+        at = int(enc_at[g])
+        out.append(f"target {tg.name} at ({fmt(tg.center[0])}, {fmt(tg.center[1])}): "
+                   + (f"encapsulated at step {at}" if at >= 0 else "not encapsulated") + f"; run ends at step {end}")
+    if found is None:
+        out.append(f"no {lemma} violation in this run")
+        return tuple(out)
+    out.append(found.what)
+    t = found.step
+    if lemma == "safety" and len(found.robots) == 2:
+        i, j = found.robots
+        reach = float(params.robot.beta + params.robot.radius)
+        d = np.sqrt(((pos[: t + 1, i] - pos[: t + 1, j]) ** 2).sum(axis=1))
+        within = np.flatnonzero(d < reach)
+        if within.size:
+            first = int(within[0])
+            out.append(f"they came within beta_r + r_r = {reach:g} (where a sensor can first read the other) at step {first}")
+        else:
+            out.append(f"they never came within beta_r + r_r = {reach:g}: neither could sense the other")
+    for s in range(max(0, t - 4), t + 1):
+        parts = []
+        for i in found.robots[:6]:
+            step = float(np.hypot(*(pos[s, i] - pos[s - 1, i]))) if s > 0 else 0.0
+            parts.append(f"robot {i} at {_xy(pos[s, i])} heading {math.degrees(head[s, i]):.1f} deg, moved {step:.5f}")
+        if len(found.robots) == 2:
+            i, j = found.robots
+            parts.append(f"distance {float(np.hypot(*(pos[s, i] - pos[s, j]))):.6f}")
+        if parts:
+            out.append(f"step {s}: " + "; ".join(parts))
+    if t > 0:
+        for i in found.robots[:4]:
+            out.append(sensing(params, pos, head, enc_at, t, i))
+    if lemma == "deadlock" and found.robots:
+        idx = list(found.robots)
+        P = pos[t, idx]
+        if len(idx) > 1:
+            dd = np.sqrt(((P[:, None] - P[None, :]) ** 2).sum(axis=-1))
+            dd[np.arange(len(idx)), np.arange(len(idx))] = np.inf
+            out.append(f"closest pair of stuck robots: {float(dd.min()):.6f} apart (r_r^safe = {fmt(params.robot.r_safe)}, "
+                       f"beta_r + r_r = {fmt(params.robot.beta + params.robot.radius)})")
+    return tuple(out)
+
+
+def sensing(params: Params, pos: np.ndarray, head: np.ndarray, enc_at: np.ndarray, t: int, i: int) -> str:
+    """What robot ``i`` read before its move into step ``t`` and which branch of Algorithm 1 that selects.
+
+    Readings are recomputed noiselessly from the trace with the simulator's sensor model
+    (Eq. 2); the branch follows Algorithm 1's tests against ``I_s^safe`` (Eq. 10).
+    """
+    from encapverify.sim import numpy_path as NP
+    from encapverify.sim.setup import build
+
+    setup = build(params)
+    s = t - 1
+    x, y, g = pos[s, i, 0:1], pos[s, i, 1:2], head[s, i: i + 1]
+    sx, sy = NP.sensor_points(setup, x, y, g)
+    zr = NP.robot_readings(setup, pos[s][None], np.zeros(1, dtype=np.int64), np.array([i]), sx, sy)[0]
+    active = np.array([[enc_at[k] < 0 or enc_at[k] >= s for k in range(setup.m)]], dtype=bool)
+    zg, gdom = NP.target_readings(setup, active, sx, sy)
+    ze = NP.boundary_readings(setup, sx, sy)[0]
+    zg = zg[0]
+    ke, kg, kr = int(np.argmax(ze)), int(np.argmax(zg)), int(np.argmax(zr))
+    Ie = setup.env_I_safe
+    Ig = float(setup.target_I_safe[int(gdom[0, kg])]) if setup.m else math.inf
+    turn_to = math.degrees(head[t, i]) % 360
+
+    def arc(start: float, width: float) -> str:
+        a = math.degrees(start + head[s, i]) % 360
+        return f"[{a:.1f}, {(a + math.degrees(width)) % 360:.1f}] deg"
+
+    parts = [f"before step {t}, robot {i} read: boundary {ze[ke]:.4g} at sensor {ke + 1} (I_e^safe = {Ie:.4g}), "
+             f"target {zg[kg]:.4g} at sensor {kg + 1} (I_g^safe = {Ig:.4g}), robots {zr[kr]:.4g} at sensor {kr + 1}"]
+    if ze[ke] >= Ie and ze[ke] > 0 or zg[kg] >= Ig and zg[kg] > 0:
+        k = ke if ze[ke] / Ie >= (zg[kg] / Ig if Ig > 0 else 0) else kg
+        what = "boundary" if k == ke else "target"
+        parts.append(f"so it avoided the {what} (Algorithm 1 lines 1-3) and turned to {turn_to:.1f} deg; "
+                     f"Theta_s^avo of sensor {k + 1} (Eq. 12) is {arc(float(setup.avo_start[k]), float(setup.width[k]))}")
+    elif zg[kg] > 0:
+        parts.append(f"so it was attracted (lines 4-10) and turned to {turn_to:.1f} deg; Theta_g^att of sensor {kg + 1} "
+                     f"(Eq. 9) is {arc(float(setup.att_start[kg]), float(setup.width[kg]))}")
+    else:
+        parts.append(f"so it walked at random (lines 11-17) and turned to {turn_to:.1f} deg")
+    return "; ".join(parts)

@@ -1,0 +1,289 @@
+"""The lemmas' conclusions as monitors over a recorded trajectory. Lemmas V.2, V.3 and V.5.
+
+Each monitor reads only the trace (positions of every step), the schedule and the parameter
+file, never the simulator's own counters, so a finding is recomputed independently of the
+code that produced the trajectory. Floats find candidate steps; a safety violation is then
+confirmed with exact rationals on the recorded float positions, and only a shortfall larger
+than :data:`TOLERANCE` (relative to ``r_s^safe``) counts: the simulated trajectory carries
+float rounding, and no verdict may rest on it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+from encapverify import geometry
+from encapverify.params import Params, fmt
+
+LEMMAS = ("safety", "deadlock", "liveness")
+PAPER = {"safety": "Lemma V.2", "deadlock": "Lemma V.3", "liveness": "Lemma V.5"}
+
+TOLERANCE = Fraction(1, 10**7)
+"""A clearance short of ``r_s^safe`` by less than ``TOLERANCE * r_s^safe`` is a near miss."""
+
+MARGIN_CLAMP = 1e9
+_BLOCK = 2_000_000
+_MAX_CANDIDATES = 100_000
+
+
+@dataclass(frozen=True)
+class Finding:
+    """Where and how one episode breaks a lemma's conclusion."""
+
+    lemma: str
+    episode: int
+    step: int
+    robots: tuple[int, ...]
+    what: str
+    margin: float
+
+
+@dataclass(frozen=True)
+class EpisodeCheck:
+    """The three conclusions on one episode: margins (negative: broken) and findings."""
+
+    episode: int
+    margins: dict[str, float]
+    findings: dict[str, Finding | None]
+    success: bool
+    time: int | None
+
+
+def _clamp(x: float) -> float:
+    if math.isnan(x):
+        return -MARGIN_CLAMP
+    return max(-MARGIN_CLAMP, min(MARGIN_CLAMP, x))
+
+
+def stop_steps(params: Params, positions: np.ndarray, enc_at: np.ndarray) -> np.ndarray:
+    """Step from which each robot is stopped by Assumption 2 (``len(positions)`` if never).
+
+    A robot inside a target's annulus (Eq. 4) at the step the target is encapsulated sets
+    ``u = 0`` from the next step on.
+    """
+    T1, n = positions.shape[0], positions.shape[1]
+    stop = np.full(n, T1, dtype=np.int64)
+    for g, t in enumerate(params.targets):
+        at = int(enc_at[g])
+        if at < 0 or at >= T1:
+            continue
+        c = np.array([float(t.center[0]), float(t.center[1])])
+        d = np.sqrt(((positions[at] - c) ** 2).sum(axis=1))
+        inside = (d > float(t.r_safe)) & (d <= float(t.r_encap))
+        stop = np.where(inside, np.minimum(stop, at + 1), stop)
+    return stop
+
+
+def _boundary_clearance(params: Params, xy: np.ndarray) -> np.ndarray:
+    """Signed distance of points (..., 2) to the workspace boundary (negative outside)."""
+    env = params.environment
+    if env.shape == "disk":
+        assert env.radius is not None
+        return float(env.radius) - np.sqrt((xy ** 2).sum(axis=-1))
+    vs = [(float(x), float(y)) for x, y in env.polygon()]
+    out = np.full(xy.shape[:-1], math.inf)
+    for i, a in enumerate(vs):
+        b = vs[(i + 1) % len(vs)]
+        ex, ey = b[0] - a[0], b[1] - a[1]
+        ln = math.hypot(ex, ey)
+        out = np.minimum(out, (ex * (xy[..., 1] - a[1]) - ey * (xy[..., 0] - a[0])) / ln)
+    return out
+
+
+def _exact_point(xy: np.ndarray) -> tuple[Fraction, Fraction]:
+    return Fraction(float(xy[0])), Fraction(float(xy[1]))
+
+
+def safety(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, episode: int = 0) -> tuple[float, Finding | None]:
+    """Smallest clearance minus ``r_s^safe`` over the run, and the first confirmed violation. Lemma V.2.
+
+    Robots keep ``r_r^safe`` centre to centre, ``r_g^safe`` from the centre of every target
+    that still emits (Assumption 2: an encapsulated target stops being a source) and
+    ``r_e^safe`` from the boundary, from step 0 to ``end``.
+    """
+    pos = positions[: end + 1]
+    T1, n = pos.shape[0], pos.shape[1]
+    rs_r = params.robot.r_safe
+    rs_e = params.environment.r_safe
+    margin = math.inf
+    candidates: list[tuple[int, str, int, int]] = []   # (step, kind, robot, other)
+    block = max(1, _BLOCK // max(1, n * n))
+    shrink = 1 - float(TOLERANCE) / 2
+    for t0 in range(0, T1, block):
+        P = pos[t0: t0 + block]
+        if n > 1:
+            diff = P[:, :, None, :] - P[:, None, :, :]
+            dd = np.sqrt((diff ** 2).sum(axis=-1))
+            iu = np.triu_indices(n, 1)
+            pair = dd[:, iu[0], iu[1]]
+            margin = min(margin, float(pair.min()) - float(rs_r))
+            for s, k in zip(*np.nonzero(pair < float(rs_r) * shrink), strict=True):
+                candidates.append((t0 + int(s), "robot", int(iu[0][k]), int(iu[1][k])))
+        for g, tg in enumerate(params.targets):
+            off = int(enc_at[g])
+            quiet = off if off >= 0 else T1           # a target is a source until it is encapsulated
+            if t0 >= quiet:
+                continue
+            c = np.array([float(tg.center[0]), float(tg.center[1])])
+            d = np.sqrt(((P[: quiet - t0] - c) ** 2).sum(axis=-1))
+            margin = min(margin, float(d.min()) - float(tg.r_safe))
+            for s, i in zip(*np.nonzero(d < float(tg.r_safe) * shrink), strict=True):
+                candidates.append((t0 + int(s), "target", int(i), g))
+        bc = _boundary_clearance(params, P)
+        margin = min(margin, float(bc.min()) - float(rs_e))
+        for s, i in zip(*np.nonzero(bc < float(rs_e) * shrink), strict=True):
+            candidates.append((t0 + int(s), "boundary", int(i), -1))
+        del candidates[_MAX_CANDIDATES:]
+    candidates.sort()
+    for step, kind, i, j in candidates:
+        f = _confirm(params, pos, step, kind, i, j, episode)
+        if f is not None:
+            return _clamp(margin), f
+    return _clamp(margin), None
+
+
+def _confirm(params: Params, pos: np.ndarray, step: int, kind: str, i: int, j: int, episode: int) -> Finding | None:
+    """Exact check, on the recorded float positions, that the shortfall exceeds the tolerance."""
+    a = _exact_point(pos[step, i])
+    if kind == "robot":
+        rs = params.robot.r_safe
+        b = _exact_point(pos[step, j])
+        d2 = geometry.dist2(a, b)
+        limit = rs * (1 - TOLERANCE)
+        if d2 >= limit * limit:
+            return None
+        d = math.sqrt(float(d2))
+        return Finding("safety", episode, step, (i, j),
+                       f"robots {i} and {j} are {d:.6f} apart at step {step}, closer than r_r^safe = {fmt(rs)} "
+                       f"(short by {float(rs) - d:.6f})", d - float(rs))
+    if kind == "target":
+        tg = params.targets[j]
+        c = (tg.center[0], tg.center[1])
+        d2 = geometry.dist2(a, c)
+        limit = tg.r_safe * (1 - TOLERANCE)
+        if d2 >= limit * limit:
+            return None
+        d = math.sqrt(float(d2))
+        return Finding("safety", episode, step, (i,),
+                       f"robot {i} is {d:.6f} from the centre of target {tg.name} at step {step}, closer than "
+                       f"r_g^safe = {fmt(tg.r_safe)} (short by {float(tg.r_safe) - d:.6f})", d - float(tg.r_safe))
+    env = params.environment
+    limit = env.r_safe * (1 - TOLERANCE)
+    if geometry.clearance_at_least(env, a, limit):
+        return None
+    d = float(_boundary_clearance(params, pos[step, i][None, :])[0])
+    return Finding("safety", episode, step, (i,),
+                   f"robot {i} is {d:.6f} from the boundary at step {step}, closer than r_e^safe = {fmt(env.r_safe)} "
+                   f"(short by {float(env.r_safe) - d:.6f})", d - float(env.r_safe))
+
+
+def scheduled(period: tuple[int, ...], offset: tuple[int, ...], steps: int) -> np.ndarray:
+    """``(steps + 1, n)``: whether robot ``i`` senses and decides on the move into step ``t``. Sec. VI."""
+    t = np.arange(steps + 1)[:, None] - 1
+    per = np.array(period, dtype=np.int64)[None, :]
+    off = np.array(offset, dtype=np.int64)[None, :]
+    out = (t >= off) & (((t - off) % per) == 0)
+    out[0] = False
+    return out
+
+
+def deadlock(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, period: tuple[int, ...],
+             offset: tuple[int, ...], episode: int = 0) -> tuple[float, Finding | None]:
+    """Smallest share of unfinished robots whose latest step moved them, and the first deadlock. Lemma V.3.
+
+    At step ``t`` a robot is unfinished unless Assumption 2 stopped it; its latest move is the
+    step length of its most recent update (every step when synchronous). A deadlock is a step
+    at which every unfinished robot has started and its latest move was exactly zero: no
+    robot of the swarm has ``u != 0``. Zero is exact in floats (a position plus ``0 * cos``).
+    """
+    pos = positions[: end + 1]
+    T1, n = pos.shape[0], pos.shape[1]
+    if T1 < 2:
+        return MARGIN_CLAMP, None
+    stop = stop_steps(params, pos, enc_at)
+    sched = scheduled(period, offset, T1 - 1)
+    moved = np.zeros((T1, n), dtype=bool)
+    moved[1:] = np.any(pos[1:] != pos[:-1], axis=-1)
+    disp = np.zeros((T1, n))
+    disp[1:] = np.sqrt(((pos[1:] - pos[:-1]) ** 2).sum(axis=-1))
+    disp = np.where(moved, np.maximum(disp, np.finfo(float).tiny), 0.0)
+    steps = np.arange(T1)
+    # the latest update of each robot at or before step t (0: not started yet)
+    latest = np.maximum.accumulate(np.where(sched, steps[:, None], 0), axis=0)
+    cols = np.arange(n)[None, :]
+    last = disp[latest, cols]
+    started = latest > 0
+    unfinished = stop[None, :] > steps[:, None]
+    active = unfinished.any(axis=1) & np.all(started | ~unfinished, axis=1)
+    active[0] = False
+    free = np.where(unfinished, last, -np.inf).max(axis=1)
+    stuck = active & (free <= 0)
+    share = (unfinished & (last > 0)).sum(axis=1) / np.maximum(unfinished.sum(axis=1), 1)
+    margin = float(share[active].min()) if active.any() else math.inf
+    hits = np.flatnonzero(stuck)
+    if hits.size == 0:
+        return _clamp(margin), None
+    t = int(hits[0])
+    who = tuple(int(i) for i in np.flatnonzero(unfinished[t]))
+    moves = np.where(moved[: t + 1] & unfinished[t][None, :], steps[: t + 1, None], 0).max()
+    return 0.0, Finding("deadlock", episode, t, who,
+                        f"at step {t} none of the {len(who)} unfinished robots moves: the latest step of every one "
+                        f"is 0 (all stuck since step {int(moves) + 1})", 0.0)
+
+
+def liveness(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, steps: int, episode: int = 0) -> tuple[float, Finding | None]:
+    """Share of the step budget left when the last target was encapsulated (negative: not). Lemma V.5.
+
+    A target counts as encapsulated when the simulator shut it off (Assumption 2); the
+    monitor re-counts the robots in its annulus (Eq. 4) at that step and rejects the claim
+    if fewer than ``n_g`` were there.
+    """
+    m = len(params.targets)
+    missing: list[str] = []
+    last = 0
+    for g, tg in enumerate(params.targets):
+        at = int(enc_at[g])
+        if at < 0:
+            missing.append(tg.name)
+            continue
+        c = np.array([float(tg.center[0]), float(tg.center[1])])
+        d = np.sqrt(((positions[at] - c) ** 2).sum(axis=1))
+        count = int(((d > float(tg.r_safe)) & (d <= float(tg.r_encap))).sum())
+        if count < tg.required:
+            missing.append(tg.name)
+            continue
+        last = max(last, at)
+    if not missing:
+        return (steps - last) / steps, None
+    best = []
+    for tg in params.targets:
+        if tg.name not in missing:
+            continue
+        c = np.array([float(tg.center[0]), float(tg.center[1])])
+        d = np.sqrt(((positions[: end + 1] - c) ** 2).sum(axis=-1))
+        count = ((d > float(tg.r_safe)) & (d <= float(tg.r_encap))).sum(axis=1)
+        best.append(f"{tg.name}: at most {int(count.max())} of n_g = {tg.required} robots in its annulus (step {int(count.argmax())})")
+    what = (f"{len(missing)} of {m} targets not encapsulated within {steps} steps (" + "; ".join(best)
+            + "); a finite run is evidence, not proof, against eventual encapsulation")
+    return -len(missing) / m, Finding("liveness", episode, steps, (), what, -len(missing) / m)
+
+
+def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, period: tuple[int, ...],
+                  offset: tuple[int, ...], steps: int, episode: int, lemmas: tuple[str, ...] = LEMMAS) -> EpisodeCheck:
+    """The conclusions of ``lemmas`` on one recorded episode."""
+    margins: dict[str, float] = {}
+    findings: dict[str, Finding | None] = {}
+    if "safety" in lemmas:
+        margins["safety"], findings["safety"] = safety(params, positions, end, enc_at, episode)
+    if "deadlock" in lemmas:
+        margins["deadlock"], findings["deadlock"] = deadlock(params, positions, end, enc_at, period, offset, episode)
+    ml, fl = liveness(params, positions, end, enc_at, steps, episode)
+    if "liveness" in lemmas:
+        margins["liveness"], findings["liveness"] = ml, fl
+    times = [int(v) for v in enc_at if v >= 0]
+    success = fl is None
+    return EpisodeCheck(episode, margins, findings, success, max(times) if success and times else None)

@@ -1,0 +1,385 @@
+"""The falsification campaign: Hypothesis searches the simulator for broken conclusions. Lemmas V.2, V.3, V.5.
+
+Each lemma is searched in a fixed number of shards; a shard is one Hypothesis search
+(``@given`` over :func:`encapverify.falsify.strategies.cases`, run programmatically with its
+own seed) that simulates every case, reports the lemma's margin to ``hypothesis.target`` and
+raises when the monitors find a violation, so Hypothesis shrinks it to a minimal case.
+Shards are independent, so a campaign gives the same results whether they run one after
+the other or across a Dask cluster. Liveness cannot be refuted by a finite run: its shards
+first run every example to measure the failure rate, then shrink the first failure into
+evidence.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+from encapverify import params as params_mod
+from encapverify.errors import UsageError
+from encapverify.falsify import counterexample as cx
+from encapverify.falsify import monitors
+from encapverify.falsify.monitors import LEMMAS, PAPER, EpisodeCheck, Finding
+from encapverify.falsify.strategies import (
+    Case,
+    SearchSpace,
+    cases,
+    describe_space,
+    violated_premises,
+)
+from encapverify.params import Params
+
+UNLIMITED = 10**6
+
+
+@dataclass(frozen=True)
+class Config:
+    """A campaign's settings."""
+
+    lemmas: tuple[str, ...] = LEMMAS
+    examples: int | None = 20
+    budget: float | None = None
+    seed: int = 0
+    shards: int = 4
+    episodes: int = 2
+    space: SearchSpace = SearchSpace()
+    kernel: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.examples is None and self.budget is None:
+            raise UsageError("give --examples N or --budget SECONDS (or both)")
+        if self.shards < 1 or self.episodes < 1:
+            raise UsageError("shards and episodes per example must be at least 1")
+        for lemma in self.lemmas:
+            if lemma not in LEMMAS:
+                raise UsageError(f"unknown lemma {lemma!r}; choose from {', '.join(LEMMAS)} or all")
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One simulated case: its lemma margin (smallest over its episodes) and first finding."""
+
+    case: Case
+    margin: float
+    finding: Finding | None
+    checks: tuple[EpisodeCheck, ...]
+
+
+@dataclass(frozen=True)
+class ShardResult:
+    """One shard's search for one lemma."""
+
+    lemma: str
+    shard: int
+    seed: int
+    examples: int
+    simulations: int
+    simulations_to_first: int | None
+    best_margin: float
+    counterexample: cx.Counterexample | None
+    runs: int
+    failures: int
+    shrink_runs: int
+    stopped: str
+    seconds: float
+    near_misses: int = 0
+
+
+@dataclass(frozen=True)
+class LemmaSummary:
+    """A lemma's results over every shard, ARCH-COMP style."""
+
+    lemma: str
+    falsified: bool
+    examples: int
+    simulations: int
+    simulations_to_first: int | None
+    best_margin: float | None
+    counterexamples: tuple[str, ...]
+    runs: int
+    failures: int
+    ci95: tuple[float, float] | None
+    stopped: tuple[str, ...]
+    near_misses: int
+
+    def to_json(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"paper": PAPER[self.lemma], "falsified": self.falsified, "examples": self.examples,
+                               "simulations": self.simulations, "simulations_to_first": self.simulations_to_first,
+                               "best_margin": _finite(self.best_margin), "counterexamples": list(self.counterexamples),
+                               "near_misses": self.near_misses}
+        if self.lemma == "liveness":
+            out["falsified"] = False
+            out["evidence"] = out.pop("counterexamples")
+            out["runs"] = self.runs
+            out["failures"] = self.failures
+            out["failure_rate"] = self.failures / self.runs if self.runs else None
+            out["ci95"] = list(self.ci95) if self.ci95 else None
+        return out
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """A whole campaign: per lemma summaries and the shards behind them."""
+
+    path: str
+    name: str
+    premises_hold: bool
+    failing_premises: tuple[str, ...]
+    config: Config
+    lemmas: dict[str, LemmaSummary]
+    shards: tuple[ShardResult, ...]
+    seconds: float
+    workers: int
+    noise: bool = False
+
+    @property
+    def falsified(self) -> bool:
+        return any(s.falsified for k, s in self.lemmas.items() if k != "liveness")
+
+    def to_json(self) -> dict[str, Any]:
+        c = self.config
+        return {"path": self.path, "premises_hold": self.premises_hold, "failing_premises": list(self.failing_premises),
+                "seed": c.seed, "shards": c.shards, "episodes_per_example": c.episodes, "examples": c.examples,
+                "budget": c.budget, "space": describe_space(c.space), "workers": self.workers, "noise": self.noise,
+                "seconds": round(self.seconds, 3),
+                "lemmas": {k: v.to_json() for k, v in self.lemmas.items()}}
+
+
+def _finite(x: float | None) -> float | None:
+    if x is None or not math.isfinite(x):
+        return None
+    return float(x)
+
+
+def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score interval for ``k`` successes in ``n`` trials (95 % by default)."""
+    if n == 0:
+        return 0.0, 1.0
+    p = k / n
+    den = 1 + z * z / n
+    mid = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return max(0.0, mid - half), min(1.0, mid + half)
+
+
+def shard_seed(seed: int, lemma: str, shard: int) -> int:
+    """The Hypothesis seed of one shard, fixed by the campaign seed."""
+    return (seed * 1_000_003 + LEMMAS.index(lemma) * 10_007 + shard * 101 + 17) % (2**63)
+
+
+def share(total: int | None, shards: int, shard: int) -> int | None:
+    """Examples of one shard when ``total`` are split as evenly as possible."""
+    if total is None:
+        return None
+    return total // shards + (1 if shard < total % shards else 0)
+
+
+class _Found(Exception):
+    def __init__(self, evaluation: Evaluation):
+        super().__init__(evaluation.finding.what if evaluation.finding else "")
+        self.evaluation = evaluation
+
+
+class _OutOfTime(BaseException):
+    """Raised inside the search when the shard's time is up (passes through Hypothesis)."""
+
+
+def evaluate(case: Case, lemma: str, kernel: str | None = None) -> Evaluation:
+    """Simulate a case's episodes and apply the lemma's monitor to each."""
+    from encapverify.sim import simulate
+
+    prm = case.params
+    sim = prm.simulation
+    res = simulate(prm, episodes=sim.episodes, steps=sim.steps, seed=sim.seed, trace=True, kernel=kernel)
+    tr = res.trace
+    assert tr is not None
+    checks = []
+    for q, ep in enumerate(res.episodes):
+        checks.append(monitors.check_episode(prm, tr.positions[q], int(tr.end_step[q]), tr.encapsulated_at[q],
+                                             ep.update_period, ep.start_offset, sim.steps, ep.index, (lemma,)))
+    margin = min(c.margins[lemma] for c in checks)
+    finding = next((c.findings[lemma] for c in checks if c.findings[lemma] is not None), None)
+    return Evaluation(case, margin, finding, tuple(checks))
+
+
+def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Config, deadline: float | None) -> ShardResult:
+    """One Hypothesis search for a violation of ``lemma`` (``deadline``: wall-clock ``time.time()``)."""
+    from hypothesis import HealthCheck, Phase, Verbosity, given, settings, target
+    from hypothesis import seed as hseed
+    from hypothesis.errors import Unsatisfiable
+
+    t0 = time.time()
+    base = params_mod.loads(base_text, base_path)
+    space = config.space
+    if lemma == "liveness":
+        space = replace(space, shrink_steps=False)
+    strategy = cases(base, space, config.episodes)
+    sseed = shard_seed(config.seed, lemma, shard)
+    budget = share(config.examples, config.shards, shard)
+    max_examples = budget if budget is not None else UNLIMITED
+    cache: dict[Params, Evaluation] = {}
+    log: list[Evaluation] = []
+    sims = [0]
+    sims_at_first: list[int] = []
+
+    def run(raising: bool, phases: Sequence[Any]) -> tuple[str, Evaluation | None]:
+        @hseed(sseed)
+        @settings(database=None, max_examples=max(1, max_examples), deadline=None, derandomize=False,
+                  phases=list(phases), suppress_health_check=list(HealthCheck), verbosity=Verbosity.quiet,
+                  report_multiple_bugs=False, print_blob=False)
+        @given(strategy)
+        def probe(case: Case) -> None:
+            if deadline is not None and time.time() > deadline:
+                raise _OutOfTime()
+            ev = cache.get(case.params)
+            if ev is None:
+                ev = evaluate(case, lemma, config.kernel)
+                cache[case.params] = ev
+                sims[0] += case.params.simulation.episodes
+                log.append(ev)
+                if ev.finding is not None and not sims_at_first:
+                    sims_at_first.append(sims[0])
+            target(max(-monitors.MARGIN_CLAMP, min(monitors.MARGIN_CLAMP, -ev.margin)), label=f"{lemma} margin")
+            if raising and ev.finding is not None:
+                raise _Found(ev)
+
+        try:
+            probe()
+        except _Found as exc:
+            return "falsified", exc.evaluation
+        except _OutOfTime:
+            return "budget", None
+        except Unsatisfiable:
+            return "unsatisfiable", None
+        return "examples", None
+
+    shrink = [Phase.generate, Phase.target, Phase.shrink]
+    rate_phase = 0
+    if budget == 0:
+        stopped, found = "examples", None
+    elif lemma == "liveness":
+        # rate phase: every example runs to the end; then the first failure is found again
+        # (from the cache: the same seed draws the same examples) and shrunk
+        stopped, found = run(False, [Phase.generate, Phase.target])
+        rate_phase = len(log)
+        if any(ev.finding is not None for ev in log) and stopped != "budget":
+            stopped, found = run(True, shrink)
+    else:
+        stopped, found = run(True, shrink)
+    failing = [ev for ev in log if ev.finding is not None]
+    if found is None and failing:
+        found = failing[-1]                         # time ran out while shrinking: the smallest so far
+    first_index = next((i for i, ev in enumerate(log) if ev.finding is not None), None)
+    if lemma == "liveness":
+        counted = log[:rate_phase]
+    else:
+        counted = log if first_index is None else log[: first_index + 1]
+    runs = sum(len(ev.checks) for ev in counted)
+    failures = sum(sum(c.findings[lemma] is not None for c in ev.checks) for ev in counted)
+    examples = len(counted)
+    ce = None
+    if found is not None and found.finding is not None:
+        failing_premises = found.case.failing_premises
+        hold = not failing_premises
+        name = f"{base.name}.{lemma}.{shard}"
+        found_by = (f"encapverify falsify --lemma {lemma}, seed {config.seed}, shard {shard}, "
+                    f"hypothesis seed {sseed}; case: {found.case.describe()}")
+        ce = cx.build(found.case.params, found.finding, source=base_path, name=name, premises_hold=hold,
+                      failing=failing_premises, description=found.case.describe(), found_by=found_by)
+    best = min((ev.margin for ev in log), default=math.inf)
+    near = sum(1 for ev in log for c in ev.checks
+               if lemma == "safety" and c.findings["safety"] is None and c.margins["safety"] < 0)
+    return ShardResult(lemma, shard, sseed, examples, sum(ev.case.params.simulation.episodes for ev in log),
+                       sims_at_first[0] if sims_at_first else None, best, ce, runs, failures,
+                       len(log) - examples, stopped, time.time() - t0, near)
+
+
+# --------------------------------------------------------------------------------------
+# the campaign
+
+
+def _client(workers: int | None, scheduler: str | None) -> Any:
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler)
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    return Client(cluster)
+
+
+def _summaries(config: Config, shards: Sequence[ShardResult]) -> dict[str, LemmaSummary]:
+    out = {}
+    for lemma in config.lemmas:
+        mine = sorted((s for s in shards if s.lemma == lemma), key=lambda s: s.shard)
+        first = None
+        before = 0
+        for s in mine:
+            if s.simulations_to_first is not None:
+                first = before + s.simulations_to_first
+                break
+            before += s.simulations
+        ces = tuple(s.counterexample.name for s in mine if s.counterexample is not None)
+        runs = sum(s.runs for s in mine)
+        fails = sum(s.failures for s in mine)
+        margins = [s.best_margin for s in mine if math.isfinite(s.best_margin)]
+        out[lemma] = LemmaSummary(
+            lemma=lemma, falsified=lemma != "liveness" and any(s.counterexample is not None and s.counterexample.replayed for s in mine),
+            examples=sum(s.examples for s in mine), simulations=sum(s.simulations for s in mine),
+            simulations_to_first=first, best_margin=min(margins) if margins else None, counterexamples=ces,
+            runs=runs, failures=fails, ci95=wilson(fails, runs) if lemma == "liveness" and runs else None,
+            stopped=tuple(s.stopped for s in mine), near_misses=sum(s.near_misses for s in mine))
+    return out
+
+
+def campaign(base: Params, config: Config, *, workers: int | None = None, scheduler: str | None = None,
+             progress: Callable[[ShardResult], None] | None = None) -> Campaign:
+    """Run every shard of every lemma (locally, or on a Dask cluster) and summarise."""
+    from encapverify import tomlwrite
+
+    t0 = time.time()
+    text = base.source_text or tomlwrite.dumps(base)
+    failing = tuple(sorted(violated_premises(base)))
+    tasks = [(lemma, k) for lemma in config.lemmas for k in range(config.shards)]
+    slots = 1
+    client = None
+    if workers is not None or scheduler is not None:
+        client = _client(workers, scheduler)
+        slots = max(1, sum(client.nthreads().values()))
+    deadline = None
+    if config.budget is not None:
+        # shards run in waves of `slots`; each gets an equal share of the wall-clock budget
+        waves = math.ceil(len(tasks) / slots)
+        per = config.budget / waves
+    results: list[ShardResult] = []
+    try:
+        if client is None:
+            for i, (lemma, k) in enumerate(tasks):
+                if config.budget is not None:
+                    deadline = t0 + per * (i + 1)
+                r = run_shard(text, base.path, lemma, k, config, deadline)
+                results.append(r)
+                if progress:
+                    progress(r)
+        else:
+            futures = []
+            for i, (lemma, k) in enumerate(tasks):
+                if config.budget is not None:
+                    deadline = t0 + per * (i // slots + 1)
+                futures.append(client.submit(run_shard, text, base.path, lemma, k, config, deadline, pure=False))
+            for f in futures:
+                r = f.result()
+                results.append(r)
+                if progress:
+                    progress(r)
+    finally:
+        if client is not None:
+            cluster = getattr(client, "cluster", None)
+            client.close()
+            if cluster is not None and scheduler is None:
+                cluster.close()
+    results.sort(key=lambda s: (LEMMAS.index(s.lemma), s.shard))
+    return Campaign(base.path, base.name, not failing, failing, config, _summaries(config, results), tuple(results),
+                    time.time() - t0, slots, base.noise.level > 0)

@@ -1,0 +1,368 @@
+"""Hypothesis strategies for falsification cases inside the region ``check`` accepts. Lemmas V.2-V.5.
+
+A case is a complete parameter file: parameters (around the file's values, or anywhere in
+the feasible region with ``explore``), a fixed initial state (``swarm.initial``: random safe
+placements and adversarial ones), a seed, a step budget and a schedule. Every case is run
+through :func:`encapverify.check.check_params`; a case is kept only if every premise that
+holds for the file holds for the case too (for a file whose premises all hold: exactly the
+region ``check`` accepts). Every number is an exact decimal, so the case written to disk is
+the case simulated.
+
+Draws are ordered so that Hypothesis's shrinking (towards smaller choices) means fewer
+steps (drawn first, so that the shrinker shortens runs early), fewer targets, fewer robots,
+parameters back at the file's values and placements at their simplest.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from fractions import Fraction
+from typing import Any
+
+from hypothesis import assume
+from hypothesis import strategies as st
+
+from encapverify.check import check_params
+from encapverify.params import Environment, Params, Robot, Swarm, Target, fmt
+from encapverify.verdict import Verdict
+
+PLACEMENTS = ("random", "annulus", "cluster", "wall", "corner", "blind_spot", "near_robot")
+"""Initial-condition kinds, simplest first (shrinking moves towards the first)."""
+
+PERIODS = (1, 2, 3, 4)
+OFFSETS = (0, 1, 2, 3, 4, 5)
+STEP = Fraction(1, 50)          # around the file: each value times 1 + k/50, |k| <= 10
+PLACES = 4                      # decimals of positions and explored parameters
+ATTEMPTS = 8                    # tries per robot before the case is rejected
+
+
+@dataclass(frozen=True)
+class SearchSpace:
+    """What the strategies vary. ``allowed``: premise ids a case may violate (those the file does)."""
+
+    explore: bool = False
+    schedules: bool = False
+    steps: int = 3000
+    shrink_steps: bool = True
+    allowed: frozenset[str] = frozenset()
+    perturb: bool = True
+
+
+@dataclass(frozen=True)
+class Case:
+    """One falsification case: a complete parameter set and how it was built."""
+
+    params: Params
+    placements: tuple[str, ...]
+    changed: tuple[tuple[str, str], ...]
+    failing_premises: tuple[str, ...]
+
+    def describe(self) -> str:
+        kinds: dict[str, int] = {}
+        for k in self.placements:
+            kinds[k] = kinds.get(k, 0) + 1
+        place = ", ".join(f"{v} {k}" for k, v in kinds.items())
+        ch = ", ".join(f"{k} = {v}" for k, v in self.changed) or "the file's values"
+        return f"{self.params.swarm.count} robots ({place}); {ch}"
+
+
+def violated_premises(params: Params, timeout: float = 10.0) -> frozenset[str]:
+    """Ids of every check that does not hold (violated or unknown) for ``params``."""
+    res = check_params(params, timeout=timeout)
+    return frozenset(c.id for c in res.checks if c.verdict != Verdict.HOLDS)
+
+
+def _q(x: float, places: int = PLACES) -> Fraction:
+    """A float as an exact decimal with ``places`` digits."""
+    return Fraction(round(x * 10**places), 10**places)
+
+
+def _unit(draw: st.DrawFn, lo: int = 0, hi: int = 1000) -> float:
+    """A number in ``[lo/1000, hi/1000]`` (shrinks towards ``lo``)."""
+    return draw(st.integers(lo, hi)) / 1000
+
+
+# --------------------------------------------------------------------------------------
+# parameters
+
+
+def _scale(x: Fraction, k: int) -> Fraction:
+    return x * (1 + k * STEP)
+
+
+def _around(draw: st.DrawFn, base: Params, targets: list[Target]) -> tuple[Robot, Environment, list[Target], list[tuple[str, str]]]:
+    """Every parameter within 20 % of the file's value (shrinks back to the file's value)."""
+    changed: list[tuple[str, str]] = []
+
+    def k(key: str, x: Fraction) -> Fraction:
+        j = draw(st.integers(-10, 10))
+        if j:
+            y = _scale(x, j)
+            changed.append((key, fmt(y)))
+            return y
+        return x
+
+    r = base.robot
+    angles = r.sensor_angles_deg
+    if r.symmetric:
+        dp = draw(st.integers(-2, 2))
+        p = max(3 if r.p >= 3 else 1, r.p + dp)
+        if p != r.p:
+            angles = tuple(Fraction(360 * i, p) for i in range(p))
+            changed.append(("robot.sensors", str(p)))
+    robot = replace(r, sensor_angles_deg=angles, d_max=k("robot.d_max", r.d_max), r_safe=k("robot.r_safe", r.r_safe),
+                    beta=k("robot.beta", r.beta))
+    e = base.environment
+    env = replace(e, r_safe=k("environment.r_safe", e.r_safe), beta=k("environment.beta", e.beta))
+    out = [replace(t, beta=k(f"{t.name}.beta", t.beta), r_safe=k(f"{t.name}.r_safe", t.r_safe),
+                   r_encap=k(f"{t.name}.r_encap", t.r_encap)) for t in targets]
+    return robot, env, out, changed
+
+
+def _explore(draw: st.DrawFn, base: Params, targets: list[Target]) -> tuple[Robot, Environment, list[Target], list[tuple[str, str]]]:
+    """Parameters drawn across the feasible region of Lemmas V.2, V.3 and V.5 (Eqs. 10, 15-18)."""
+    r = base.robot
+    rr = float(r.radius)
+    angles = r.sensor_angles_deg
+    if r.symmetric:
+        p = draw(st.integers(3, 16))
+        angles = tuple(Fraction(360 * i, p) for i in range(p))
+        half = math.pi / p
+    else:
+        half = math.radians(float(r.half_max_gap_deg()))
+    c = math.cos(half)
+    rs = 2 * rr + _unit(draw, 0, 1000) * 2 * rr
+    root = math.sqrt(rs * rs + rr * rr - 2 * rr * rs * c)
+    d_bound = (rs + rr * c - root) / 2                                   # Eq. 17
+    d_max = max(d_bound * _unit(draw, 20, 980), 10.0 ** -PLACES)
+    lo, hi = 2 * d_max + root, rs + rr * c                              # V.3 (2)
+    beta_r = lo + (hi - lo) * _unit(draw, 20, 980)
+    e = base.environment
+    res = rr + _unit(draw, 0, 1000) * rr
+    root_e = math.sqrt(res * res + rr * rr - 2 * rr * res * c)
+    beta_e = d_max + root_e + _unit(draw, 20, 1000) * 2 * rr            # V.2 (1)
+    robot = replace(r, sensor_angles_deg=angles, d_max=_q(d_max), r_safe=_q(rs), beta=_q(beta_r))
+    env = replace(e, r_safe=_q(res), beta=_q(beta_e))
+    out = []
+    for t in targets:
+        rg = float(t.radius)
+        rgs = rg + rr + _unit(draw, 0, 1000) * rr
+        root_g = math.sqrt(rgs * rgs + rr * rr - 2 * rr * rgs * c)
+        beta_g = d_max + root_g + (float(t.beta) - d_max - root_g) * _unit(draw, 20, 1000) if float(t.beta) > d_max + root_g else d_max + root_g + 0.5
+        ng = t.required
+        cap = (beta_r + rr) / (2 * math.sin(math.pi / ng)) if ng >= 2 else 0.0   # n_g <= n_0, Eq. 18
+        r_enc = max(rgs + 2 * d_max, cap) * (1 + 0.001) + _unit(draw, 0, 1000) * rr
+        out.append(replace(t, r_safe=_q(rgs), beta=_q(beta_g), r_encap=_q(r_enc)))
+    changed = [("robot.sensors", str(len(angles))), ("robot.d_max", fmt(robot.d_max)), ("robot.r_safe", fmt(robot.r_safe)),
+               ("robot.beta", fmt(robot.beta)), ("environment.r_safe", fmt(env.r_safe)), ("environment.beta", fmt(env.beta))]
+    for t in out:
+        changed += [(f"{t.name}.r_safe", fmt(t.r_safe)), (f"{t.name}.beta", fmt(t.beta)), (f"{t.name}.r_encap", fmt(t.r_encap))]
+    return robot, env, out, changed
+
+
+# --------------------------------------------------------------------------------------
+# initial conditions
+
+
+class _World:
+    """Float geometry of a candidate parameter set for placing robots."""
+
+    def __init__(self, params: Params):
+        self.params = params
+        env = params.environment
+        self.env = env
+        self.rr = float(params.robot.radius)
+        self.rs = float(params.robot.r_safe)
+        self.beta = float(params.robot.beta)
+        self.re = float(env.r_safe)
+        self.beta_e = float(env.beta)
+        self.targets = [(float(t.center[0]), float(t.center[1]), float(t.r_safe), float(t.r_encap)) for t in params.targets]
+        self.angles = [math.radians(float(a)) for a in params.robot.sensor_angles_deg]
+        self.gaps = [math.radians(float(g)) for g in params.robot.gaps_deg()]
+        if env.shape == "disk":
+            assert env.radius is not None
+            R = float(env.radius)
+            self.vertices: list[tuple[float, float]] = []
+            self.bbox = (-R, -R, R, R)
+        else:
+            self.vertices = [(float(x), float(y)) for x, y in env.polygon()]
+            xs = [v[0] for v in self.vertices]
+            ys = [v[1] for v in self.vertices]
+            self.bbox = (min(xs), min(ys), max(xs), max(ys))
+
+    def boundary(self, x: float, y: float) -> float:
+        if self.env.shape == "disk":
+            assert self.env.radius is not None
+            return float(self.env.radius) - math.hypot(x, y)
+        out = math.inf
+        vs = self.vertices
+        for i, a in enumerate(vs):
+            b = vs[(i + 1) % len(vs)]
+            ex, ey = b[0] - a[0], b[1] - a[1]
+            out = min(out, (ex * (y - a[1]) - ey * (x - a[0])) / math.hypot(ex, ey))
+        return out
+
+    def safe(self, x: float, y: float, placed: Sequence[tuple[float, float, float]]) -> bool:
+        slack = 10.0 ** -PLACES
+        if self.boundary(x, y) < self.re + slack:
+            return False
+        for cx, cy, rgs, _ in self.targets:
+            if math.hypot(x - cx, y - cy) < rgs + slack:
+                return False
+        return all(math.hypot(x - px, y - py) >= self.rs + slack for px, py, _ in placed)
+
+
+def _heading(draw: st.DrawFn, towards: float) -> float:
+    """A heading in degrees: ``towards`` turned by a drawn offset (shrinks to no offset)."""
+    return towards + draw(st.integers(-1800, 1800)) / 10
+
+
+def _place_one(draw: st.DrawFn, w: _World, kind: str, placed: list[tuple[float, float, float]], annulus: list[tuple[int, float]]) -> tuple[float, float, float, int | None]:
+    """``(x, y, heading_deg, target)`` of one robot of the given kind (``target``: its annulus)."""
+    x0, y0, x1, y1 = w.bbox
+    if kind in ("blind_spot", "near_robot") and not placed:
+        kind = "random"
+    if kind in ("annulus", "cluster") and not w.targets:
+        kind = "random"
+    if kind == "corner" and not w.vertices:
+        kind = "wall"
+    if kind == "random":
+        x = x0 + (x1 - x0) * _unit(draw, 0, 10000) / 10
+        y = y0 + (y1 - y0) * _unit(draw, 0, 10000) / 10
+        return x, y, draw(st.integers(0, 3599)) / 10, None
+    if kind in ("annulus", "cluster"):
+        g = draw(st.integers(0, len(w.targets) - 1))
+        cx, cy, rgs, renc = w.targets[g]
+        rho = rgs + (renc - rgs + w.beta) * _unit(draw, 1, 1000)
+        previous = [a for gg, a in annulus if gg == g]
+        if kind == "cluster" and previous:
+            chord = w.rs * (1 + _unit(draw, 1, 200))
+            step = 2 * math.asin(min(1.0, chord / (2 * rho)))
+            a = previous[-1] + step * (1 if draw(st.booleans()) else -1)
+        else:
+            a = math.radians(draw(st.integers(0, 3599)) / 10)
+        x, y = cx + rho * math.cos(a), cy + rho * math.sin(a)
+        return x, y, _heading(draw, math.degrees(a) + 180), g
+    if kind == "wall":
+        h = w.re + w.beta_e * _unit(draw, 1, 1000)
+        if not w.vertices:
+            assert w.env.radius is not None
+            a = math.radians(draw(st.integers(0, 3599)) / 10)
+            rho = float(w.env.radius) - h
+            return rho * math.cos(a), rho * math.sin(a), _heading(draw, math.degrees(a)), None
+        i = draw(st.integers(0, len(w.vertices) - 1))
+        ax, ay = w.vertices[i]
+        bx, by = w.vertices[(i + 1) % len(w.vertices)]
+        ln = math.hypot(bx - ax, by - ay)
+        ux, uy = (bx - ax) / ln, (by - ay) / ln
+        s = ln * _unit(draw, 0, 1000)
+        x, y = ax + ux * s - uy * h, ay + uy * s + ux * h                 # inward normal of a ccw edge
+        return x, y, _heading(draw, math.degrees(math.atan2(-ux, uy))), None
+    if kind == "corner":
+        i = draw(st.integers(0, len(w.vertices) - 1))
+        vx, vy = w.vertices[i]
+        px, py = w.vertices[i - 1]
+        nx, ny = w.vertices[(i + 1) % len(w.vertices)]
+        a1 = math.atan2(py - vy, px - vx)
+        a2 = math.atan2(ny - vy, nx - vx)
+        bis = math.atan2(math.sin(a1) + math.sin(a2), math.cos(a1) + math.cos(a2))
+        half = abs(math.remainder(a1 - a2, 2 * math.pi)) / 2
+        h = w.re + w.beta_e * _unit(draw, 1, 1000)
+        dist = h / max(math.sin(half), 1e-9)
+        return vx + dist * math.cos(bis), vy + dist * math.sin(bis), _heading(draw, math.degrees(bis) + 180), None
+    j = draw(st.integers(0, len(placed) - 1))
+    px, py, ph = placed[j]
+    if kind == "blind_spot":
+        k = draw(st.integers(0, len(w.angles) - 1))
+        a = math.radians(ph) + w.angles[k] + w.gaps[k] / 2                 # middle of the gap after sensor k
+        dist = w.rs + (w.beta + w.rr) * _unit(draw, 1, 1000)
+    else:
+        a = math.radians(draw(st.integers(0, 3599)) / 10)
+        dist = w.rs * (1 + _unit(draw, 1, 1000))
+    x, y = px + dist * math.cos(a), py + dist * math.sin(a)
+    return x, y, _heading(draw, math.degrees(a) + 180), None
+
+
+def _placements(draw: st.DrawFn, params: Params) -> tuple[tuple[tuple[Fraction, Fraction, Fraction], ...], tuple[str, ...]]:
+    w = _World(params)
+    placed: list[tuple[float, float, float]] = []
+    rows: list[tuple[Fraction, Fraction, Fraction]] = []
+    annulus: list[tuple[int, float]] = []
+    kinds: list[str] = []
+    for _ in range(params.swarm.count):
+        for _attempt in range(ATTEMPTS):
+            kind = draw(st.sampled_from(PLACEMENTS))
+            x, y, h, g = _place_one(draw, w, kind, placed, annulus)
+            row = (_q(x), _q(y), _q(h % 360, 1) % 360)
+            qx, qy = float(row[0]), float(row[1])
+            if w.safe(qx, qy, placed):
+                placed.append((qx, qy, float(row[2])))
+                rows.append(row)
+                kinds.append(kind)
+                if g is not None:
+                    cx, cy = w.targets[g][0], w.targets[g][1]
+                    annulus.append((g, math.atan2(qy - cy, qx - cx)))
+                break
+        else:
+            assume(False)   # no safe spot for this robot: reject the case
+    return tuple(rows), tuple(kinds)
+
+
+# --------------------------------------------------------------------------------------
+# the case
+
+
+def _schedule(draw: st.DrawFn, values: Sequence[int]) -> tuple[int, ...]:
+    chosen = draw(st.lists(st.sampled_from(values), min_size=1, max_size=len(values), unique=True))
+    return tuple(sorted(chosen))
+
+
+@st.composite
+def cases(draw: st.DrawFn, base: Params, space: SearchSpace, episodes: int) -> Case:
+    """A falsification case around ``base`` (or across the feasible region), checked exactly."""
+    # the step budget first: the shrinker then cuts it early, and every later run is short
+    sim = base.simulation
+    if space.shrink_steps:
+        # half of the draws run the whole budget; a violation at step t fails for every
+        # budget >= t, so the shrinker's search on this integer finds the budget t itself
+        steps = min(space.steps, draw(st.integers(1, 2 * space.steps)))
+    else:
+        steps = space.steps
+    seed = draw(st.integers(0, 2**32 - 1))
+    period, offset = sim.update_period, sim.start_offset
+    if space.schedules:
+        period = _schedule(draw, PERIODS)
+        offset = _schedule(draw, OFFSETS)
+    m = len(base.targets)
+    chosen = sorted(draw(st.sets(st.integers(0, m - 1), min_size=1, max_size=m))) if m > 1 else [0]
+    targets = [replace(base.targets[i], required=draw(st.integers(1, base.targets[i].required))) for i in chosen]
+    changed: list[tuple[str, str]] = []
+    if space.explore:
+        robot, env, targets, changed = _explore(draw, base, targets)
+    elif space.perturb:
+        robot, env, targets, changed = _around(draw, base, targets)
+    else:
+        robot, env = base.robot, base.environment
+    need = sum(t.required for t in targets)
+    extra = draw(st.integers(0, max(0, base.swarm.count - need)))
+    n = need + extra
+    prm = replace(base, robot=robot, environment=env, targets=tuple(targets), swarm=Swarm(n, None),
+                  counterexample=None, source_text="")
+    initial, kinds = _placements(draw, prm)
+    prm = replace(prm, swarm=Swarm(n, initial),
+                  simulation=replace(sim, steps=steps, seed=seed, episodes=episodes, update_period=period, start_offset=offset))
+    bad = violated_premises(prm)
+    if not bad <= space.allowed:
+        assume(False)   # outside the accepted region: reject the case
+    if len(chosen) < m:
+        changed.insert(0, ("targets", ",".join(t.name for t in targets)))
+    return Case(prm, kinds, tuple(changed), tuple(sorted(bad)))
+
+
+def describe_space(space: SearchSpace) -> dict[str, Any]:
+    """The search space as plain data, for reports."""
+    return {"region": "feasible region" if space.explore else ("around the file's values" if space.perturb else "the file's values"),
+            "schedules": "explored" if space.schedules else "the file's", "steps": space.steps,
+            "allowed_failing_premises": sorted(space.allowed)}
