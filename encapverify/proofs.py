@@ -13,6 +13,7 @@ never with z3's arithmetic, because nlsat has had soundness bugs.
 
 from __future__ import annotations
 
+import functools
 import re
 import shutil
 import subprocess
@@ -1069,14 +1070,15 @@ def _eq17_tight(nudge: bool = False) -> list[Block]:
     return [b]
 
 
-def cos_pi_over(p: int) -> tuple[list[int], Fraction, Fraction]:
+@functools.cache
+def cos_pi_over(p: int) -> tuple[tuple[int, ...], Fraction, Fraction]:
     """cos(pi/p) as its minimal polynomial (integer coefficients, highest degree first) and a
     rational interval isolating it: the largest real root. Lemma V.3 (3), Eq. 17."""
     import sympy as sp
 
     X = sp.Symbol("x")
     mp = sp.Poly(sp.minimal_polynomial(sp.cos(sp.pi / p), X), X)
-    coeffs = [int(k) for k in mp.all_coeffs()]
+    coeffs = tuple(int(k) for k in mp.all_coeffs())
     (lo, hi), _mult = mp.intervals()[-1]
     lo, hi = mp.refine_root(lo, hi, eps=sp.Rational(1, 10**9))
     if mp.count_roots(lo, hi) != 1:  # pragma: no cover - sympy guarantees isolation

@@ -1,0 +1,212 @@
+"""The proof obligations: re-decided from their SMT-LIB files alone, wrong variants refuted,
+counterexamples checked exactly, hypotheses not vacuous, the prove command's contract."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import shutil
+from concurrent.futures import ThreadPoolExecutor
+from fractions import Fraction
+from pathlib import Path
+
+import mpmath
+import pytest
+import sympy as sp
+
+from encapverify import proofs
+from encapverify.cli import main
+
+PROOFS = Path(__file__).resolve().parent.parent / "proofs"
+RECORD = json.loads((PROOFS / "status.json").read_text())
+
+
+def test_committed_files_are_fresh():
+    files = proofs.artefacts()
+    stale = [n for n, t in files.items() if not (PROOFS / n).exists() or (PROOFS / n).read_text() != t]
+    assert stale == [], f"regenerate with `python -m encapverify.proofs --write`: {stale}"
+    extra = {p.name for p in PROOFS.iterdir()} - set(files)
+    assert extra == set()
+
+
+def test_every_claim_of_the_brief_is_covered():
+    ids = set(RECORD)
+    for need in ("v1.reading", "v1.estimate", "eq9.attraction", "eq12.avoidance", "eq14.solution_set",
+                 "eq10.point", "eq10.line", "eq16.substitution", "eq17.nonempty", "eq17.p_le_2",
+                 "eq17.positive", "v3.upper", "eq18.outer", "eq18.anywhere", "eq17.family"):
+        assert need in ids
+    assert RECORD == {o.id: o.expected for o in proofs.OBLIGATIONS}
+
+
+def _decide_file(name: str) -> tuple[str, proofs.Result]:
+    text = (PROOFS / f"{name}.smt2").read_text()
+    status, cx, blocks, detail = proofs.decide_text(text, timeout=60)
+    return name, proofs.Result(name, "", status, cx, 0.0, blocks, detail)
+
+
+def test_every_obligation_redecided_from_its_file_alone():
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = dict(pool.map(_decide_file, RECORD))
+    wrong = {k: (r.status, r.detail) for k, r in results.items() if r.status != RECORD[k]}
+    assert wrong == {}
+    for k, r in results.items():
+        if r.status == "refuted":
+            assert r.counterexample, k
+
+
+@pytest.mark.parametrize("ob", [o for o in proofs.OBLIGATIONS if o.wrong is not None], ids=lambda o: o.id)
+def test_wrong_variant_is_refuted(ob):
+    text = proofs.script([f"{ob.id} wrong variant"], ob.wrong())
+    status, cx, _blocks, detail = proofs.decide_text(text, timeout=60)
+    assert status == "refuted", detail
+    assert cx
+
+
+def test_every_proved_claim_has_a_wrong_variant_and_every_refuted_one_a_witness():
+    for o in proofs.OBLIGATIONS:
+        if o.expected == "proved":
+            assert o.wrong is not None, o.id
+        else:
+            assert o.witness is not None, o.id
+
+
+@pytest.mark.parametrize("ob", [o for o in proofs.OBLIGATIONS if o.witness is not None], ids=lambda o: o.id)
+def test_witness_is_an_exact_counterexample(ob):
+    ok, why = proofs.check_witness(ob)
+    assert ok, why
+
+
+@pytest.mark.parametrize("ob", [o for o in proofs.OBLIGATIONS if o.expected == "proved"], ids=lambda o: o.id)
+def test_hypotheses_are_satisfiable(ob):
+    blocks = ob.blocks()
+    for b in blocks[:3] + blocks[-1:]:
+        answers, _ = proofs.run_z3(b.vacuity_text(), 30)
+        assert answers and answers[0].status == "sat", f"{ob.id} {b.label}: hypotheses contradictory"
+
+
+def test_witness_with_claim_true_is_rejected():
+    # the reference file's robot 2.0 from the target: not triggered, so the v5.annulus witness breaks
+    ob = proofs.BY_ID["v5.annulus"]
+    blk = proofs.split_script(ob.smt2())[0]
+    values = ob.witness()
+    values["D"] = sp.Rational(209, 100)
+    values["t"] = sp.Rational(159, 100)
+    values["d"] = sp.Rational(1, 100)
+    ok, why = proofs.holds_at(blk, values)
+    assert not ok and "false" in why
+
+
+def test_recheck_rejects_a_wrong_model():
+    text = proofs.script([], [_square_block()])
+    blk = proofs.split_script(text)[0]
+    good = proofs.parse_sexprs("((define-fun x () Real (root-obj (+ (^ x 2) (- 2)) 2)) (define-fun y () Real 1.0))")[0]
+    bad = proofs.parse_sexprs("((define-fun x () Real (/ 141421.0 100000.0)) (define-fun y () Real 1.0))")[0]
+    assert proofs.recheck(blk, good)[0]
+    ok, _shown, why = proofs.recheck(blk, bad)
+    assert not ok and why
+
+
+def _square_block() -> proofs.Block:
+    b = proofs.Block()
+    x, y = b.reals("x y")
+    b.assume(proofs.eq(x * x, 2))
+    b.assume(x > 0)
+    b.claim(x * y <= 1)
+    return b
+
+
+def test_decide_text_finds_sat_and_unsat():
+    status, cx, _, _ = proofs.decide_text(proofs.script([], [_square_block()]))
+    assert status == "refuted"
+    assert cx is not None and cx["x"].startswith("1.414213")
+
+
+def test_sign_of_algebraic_numbers():
+    s2 = sp.sqrt(2)
+    assert proofs.sign(s2 * s2 - 2) == 0
+    assert proofs.sign(sp.CRootOf(sp.Poly(sp.Symbol("x") ** 2 - 2), 1) - s2) == 0
+    assert proofs.sign(sp.sqrt(2) + sp.sqrt(3) - sp.sqrt(10)) == -1  # 3.1462... < 3.1623...
+    assert proofs.sign(sp.Rational(1, 10**40)) == 1
+
+
+@pytest.mark.parametrize("p", [3, 4, 5, 7, 8, 12, 31, 64])
+def test_cos_pi_over_p_is_isolated(p):
+    coeffs, lo, hi = proofs.cos_pi_over(p)
+    with mpmath.workdps(60):
+        c = mpmath.cos(mpmath.pi / p)
+        tol = mpmath.mpf(10) ** -50
+        assert mpmath.mpf(lo.numerator) / lo.denominator - tol <= c <= mpmath.mpf(hi.numerator) / hi.denominator + tol
+        value = sum(k * c ** (len(coeffs) - 1 - i) for i, k in enumerate(coeffs))
+        assert abs(value) < mpmath.mpf(10) ** -40
+    assert hi - lo < Fraction(1, 10**8)
+    x = sp.Symbol("x")
+    P = sp.Poly(coeffs, x)
+    assert P.count_roots(sp.Rational(lo.numerator, lo.denominator), sp.Rational(hi.numerator, hi.denominator)) == 1
+    assert len(sp.factor_list(P.as_expr())[1]) == 1  # irreducible
+    assert P.degree() == (sp.totient(2 * p) // 2)
+
+
+def test_families_cover_p_3_to_64():
+    blocks = proofs.BY_ID["eq17.family"].blocks()
+    assert [b.label for b in blocks] == [f"p={p}" for p in range(3, 65)]
+
+
+def test_prove_json_contract():
+    out, err = io.StringIO(), io.StringIO()
+    rc = main(["prove", "--obligation", "eq17.p3", "--obligation", "eq14.solution_set", "--format", "json"], out, err)
+    assert rc == 0, err.getvalue()
+    data = json.loads(out.getvalue())
+    rows = {r["id"]: r for r in data["obligations"]}
+    assert set(rows) == {"eq17.p3", "eq14.solution_set"}
+    assert rows["eq17.p3"]["status"] == "proved" and rows["eq17.p3"]["counterexample"] is None
+    assert rows["eq14.solution_set"]["status"] == "refuted" and rows["eq14.solution_set"]["counterexample"]
+    assert set(rows["eq17.p3"]) == {"id", "paper", "status", "counterexample", "seconds"}
+    assert rows["eq17.p3"]["paper"].startswith("Lemma V.3")
+
+
+def test_prove_exits_1_when_a_status_changes(tmp_path):
+    d = tmp_path / "proofs"
+    shutil.copytree(PROOFS, d)
+    record = json.loads((d / "status.json").read_text())
+    record["eq14.solution_set"] = "proved"
+    (d / "status.json").write_text(json.dumps(record))
+    out, err = io.StringIO(), io.StringIO()
+    rc = main(["prove", "--dir", str(d), "--obligation", "eq14.solution_set"], out, err)
+    assert rc == 1
+    assert "eq14.solution_set is refuted, recorded as proved" in err.getvalue()
+
+
+def test_prove_exits_3_on_unknown_and_notes_edited_files(tmp_path):
+    d = tmp_path / "proofs"
+    shutil.copytree(PROOFS, d)
+    # an obligation the solver cannot answer in a millisecond
+    (d / "eq17.family.smt2").write_text((d / "eq17.family.smt2").read_text() + "\n")
+    out, err = io.StringIO(), io.StringIO()
+    rc = main(["prove", "--dir", str(d), "--obligation", "eq17.family", "--timeout", "0.001"], out, err)
+    assert rc == 3, out.getvalue()
+    assert "unknown" in out.getvalue()
+    assert "differs from the generator" in err.getvalue()
+
+
+def test_prove_rejects_unknown_obligation():
+    out, err = io.StringIO(), io.StringIO()
+    assert main(["prove", "--obligation", "no.such"], out, err) == 2
+    assert "no such obligation" in err.getvalue()
+
+
+def test_v5_witness_is_the_reference_design():
+    """The v5.annulus counterexample uses examples/reference.toml's numbers, recomputed in floats."""
+    from encapverify.params import load
+
+    prm = load(Path(__file__).resolve().parent.parent / "examples" / "reference.toml")
+    r, t = prm.robot, prm.targets[0]
+    alpha = math.radians(float(prm.robot.half_max_gap_deg()))
+    g = math.sqrt(float(t.r_safe) ** 2 + float(r.radius) ** 2 - 2 * float(r.radius) * float(t.r_safe) * math.cos(alpha))
+    trigger = float(r.d_max) + g
+    D = 2.1
+    assert D - float(r.radius) <= trigger  # a sensor pointing at the target triggers avoidance
+    assert float(t.r_safe) < D <= float(t.r_encap)
+    assert D + float(r.d_max) > float(t.r_encap)  # one step straight out leaves the annulus
+    w = proofs.BY_ID["v5.annulus"].witness()
+    assert w["R"] == sp.Rational(str(t.r_encap)) and w["dm"] == sp.Rational(str(r.d_max))
