@@ -172,12 +172,14 @@ def run_batch(setup: Setup, episodes: Sequence[int], steps: int, seed: int, *, i
     if positions is not None and headings is not None:
         positions[:, 0] = st.pos
         headings[:, 0] = st.gam
-    margins[:, 0] = NP.observe(setup, st, 0)
     runner = None
     if kernel == "numba":
         from encapverify.sim import kernel as K
 
         runner = K.Runner(setup, st)
+        runner.observe(0, margins)
+    else:
+        margins[:, 0] = NP.observe(setup, st, 0)
     t = 0
     noise = setup.noise_level > 0
     while t < steps and not st.done.all():

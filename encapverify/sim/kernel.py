@@ -10,18 +10,24 @@ side ``max(beta_r + r_r, r_r^safe)``; contributions are still summed in robot or
 from __future__ import annotations
 
 import math
+import os
 
-import numba as nb
-import numpy as np
+# Idle OpenMP threads sleep instead of spinning: on a shared machine spinning waits cost more
+# than they save (measured 16 us instead of 2 us per robot-step at n = 1000). Set before the
+# thread pool starts; a user's own setting wins.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-from encapverify.sim.setup import GRID_ABOVE, OPTIONS, Setup
+import numba as nb  # noqa: E402
+import numpy as np  # noqa: E402
+
+from encapverify.sim.setup import GRID_ABOVE, OPTIONS, Setup  # noqa: E402
 
 INF = math.inf
 PI = math.pi
 TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
 CAP_SHRINK = 1e-9
-MAXNB = 96
+MAXNB = 48
 
 # float parameters
 F_R, F_DM, F_RS, F_BR, F_SR, F_SCR, F_EB, F_ES, F_ESC, F_EI, F_ERS, F_DR, F_MIN, F_CELL, F_GX, F_GY = range(16)
@@ -549,6 +555,7 @@ def robot_phase(qq, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
     m = tc.shape[0]
     r = fp[F_R]
     use_grid = ip[I_GRID] == 1
+    tid = nb.get_thread_id()
     e = qq // n
     i = qq % n
     live = (not done[e]) and (not stopped[e, i])
@@ -565,7 +572,7 @@ def robot_phase(qq, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
     cnt = -1
     if use_grid:
         cx, cy = cell_of(fp, ip, x, y)
-        cnt = gather(cell_start, cell_items, e, cx, cy, ip[I_NX], ip[I_NY], i, nbr[qq])
+        cnt = gather(cell_start, cell_items, e, cx, cy, ip[I_NX], ip[I_NY], i, nbr[tid])
     for k in range(p):
         dx = cg * sens[S_CPHI, k] - sg * sens[S_SPHI, k]
         dy = sg * sens[S_CPHI, k] + cg * sens[S_SPHI, k]
@@ -574,7 +581,7 @@ def robot_phase(qq, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
         z = 0.0
         if cnt >= 0:
             for a in range(cnt):
-                j = nbr[qq, a]
+                j = nbr[tid, a]
                 ddx = sx - pos[e, j, 0]
                 ddy = sy - pos[e, j, 1]
                 dd = math.sqrt(ddx * ddx + ddy * ddy)
@@ -608,13 +615,13 @@ def robot_phase(qq, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
             z = z * mult[s, e, i, k, 0]
             zt = zt * mult[s, e, i, k, 1]
             zb = zb * mult[s, e, i, k, 2]
-        zr_s[qq, k] = z
-        zg_s[qq, k] = zt
-        gd_s[qq, k] = dom
-        ze_s[qq, k] = zb
-    th, dd, br = decide(fp, ip, sens, tpar, zr_s[qq], zg_s[qq], gd_s[qq], ze_s[qq], K_s[qq],
+        zr_s[tid, k] = z
+        zg_s[tid, k] = zt
+        gd_s[tid, k] = dom
+        ze_s[tid, k] = zb
+    th, dd, br = decide(fp, ip, sens, tpar, zr_s[tid], zg_s[tid], gd_s[tid], ze_s[tid], K_s[tid],
                         u_theta[s, e, i], u_tie[s, e, i], u_arg[s, e, i],
-                        cand_s[qq], uu_s[qq], val_s[qq], us_s[qq], w_s[qq])
+                        cand_s[tid], uu_s[tid], val_s[tid], us_s[tid], w_s[tid])
     theta_s[qq] = th
     d_s[qq] = dd
     br_s[qq] = br
@@ -665,7 +672,7 @@ def episode_phase(e, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
     if use_grid:
         build_grid(fp, ip, pos, e, cell_start, cell_items, cell_fill)
     observe(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_step, coll, minclr,
-            first, first_margin, margins, e, t, cell_start, cell_items, nbr[e * n])
+            first, first_margin, margins, e, t, cell_start, cell_items, nbr[nb.get_thread_id()])
     if ip[I_TRACE] == 1:
         for i in range(n):
             positions[e, t, i, 0] = pos[e, i, 0]
@@ -729,6 +736,35 @@ def run_robots(t0, nsteps, fp, ip, sens, tpar, tc, edges, qx, qw,
               u_theta, u_tie, u_arg, mult, margins, positions, headings,
               cell_start, cell_items, cell_fill, nbr,
               zr_s, zg_s, gd_s, ze_s, K_s, cand_s, uu_s, val_s, us_s, w_s, theta_s, d_s, br_s, sched_s)
+
+
+@jit
+def closest_pair(fp, ip, pos, e, cell_start, cell_items):
+    """Smallest centre distance when no pair is within one cell: rings of cells out to the best so far."""
+    n = pos.shape[1]
+    nx = ip[I_NX]
+    ny = ip[I_NY]
+    dx = pos[e, 0, 0] - pos[e, 1, 0]
+    dy = pos[e, 0, 1] - pos[e, 1, 1]
+    best = math.sqrt(dx * dx + dy * dy)
+    for i in range(n):
+        x = pos[e, i, 0]
+        y = pos[e, i, 1]
+        cx, cy = cell_of(fp, ip, x, y)
+        R = min(int(math.ceil(best / fp[F_CELL])), max(nx, ny))
+        for ax in range(max(cx - R, 0), min(cx + R + 1, nx)):
+            for ay in range(max(cy - R, 0), min(cy + R + 1, ny)):
+                c = ax * ny + ay
+                for q in range(cell_start[e, c], cell_start[e, c + 1]):
+                    j = cell_items[e, q]
+                    if j == i:
+                        continue
+                    ddx = x - pos[e, j, 0]
+                    ddy = y - pos[e, j, 1]
+                    dd = math.sqrt(ddx * ddx + ddy * ddy)
+                    if dd < best:
+                        best = dd
+    return best
 
 
 @jit
@@ -859,16 +895,7 @@ def observe(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_ste
                 fb_i = i
                 fb_m = bc - re
     if use_grid and n > 1 and not found_close:
-        # every pair farther apart than a cell: the smallest distance needs all pairs
-        for i in range(n):
-            for j in range(n):
-                if j == i:
-                    continue
-                dx = pos[e, i, 0] - pos[e, j, 0]
-                dy = pos[e, i, 1] - pos[e, j, 1]
-                dd = math.sqrt(dx * dx + dy * dy)
-                if dd < rmin:
-                    rmin = dd
+        rmin = closest_pair(fp, ip, pos, e, cell_start, cell_items)
     coll[e, 0] += nbad_r
     coll[e, 1] += nbad_t
     coll[e, 2] += nbad_b
@@ -904,6 +931,16 @@ def observe(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_ste
     if finished and ip[I_AFTER] == 0:
         end_step[e] = t
         done[e] = True
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def observe_all(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_step, coll, minclr,
+                first, first_margin, margins, t, cell_start, cell_items, nbr):
+    """Encapsulation and monitors of every episode at step ``t`` (the initial state)."""
+    E = pos.shape[0]
+    for e in nb.prange(E):
+        observe(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_step, coll, minclr,
+                first, first_margin, margins, e, t, cell_start, cell_items, nbr[nb.get_thread_id()])
 
 
 class Runner:
@@ -942,13 +979,21 @@ class Runner:
         self.cell_start = np.zeros((E, nc + 1), dtype=np.int64)
         self.cell_items = np.zeros((E, n if setup.use_grid else 1), dtype=np.int64)
         self.cell_fill = np.zeros((E, nc), dtype=np.int64)
-        self.nbr = np.zeros((Q, MAXNB), dtype=np.int64)
-        self.scratch = (np.zeros((Q, p)), np.zeros((Q, p)), np.zeros((Q, p), dtype=np.int64), np.zeros((Q, p)), np.zeros((Q, p)),
-                        np.zeros((Q, C)), np.zeros((Q, C)), np.zeros((Q, C)), np.zeros((Q, C)), np.zeros((Q, max(p, C))),
+        T = nb.config.NUMBA_NUM_THREADS       # scratch rows: one per thread, indexed by thread id
+        self.nbr = np.zeros((T, MAXNB), dtype=np.int64)
+        self.scratch = (np.zeros((T, p)), np.zeros((T, p)), np.zeros((T, p), dtype=np.int64), np.zeros((T, p)), np.zeros((T, p)),
+                        np.zeros((T, C)), np.zeros((T, C)), np.zeros((T, C)), np.zeros((T, C)), np.zeros((T, max(p, C))),
                         np.zeros(Q), np.zeros(Q), np.zeros(Q, dtype=np.int64), np.zeros(Q, dtype=np.bool_))
         if setup.use_grid:
             for e in range(E):
                 build_grid(self.fp, self.ip, st.pos, e, self.cell_start, self.cell_items, self.cell_fill)
+
+    def observe(self, t: int, margins) -> None:
+        """Encapsulation and monitors at step ``t`` without moving (the initial state)."""
+        st = self.st
+        observe_all(self.fp, self.ip, self.tpar, self.setup.target_center, self.edges, st.pos, st.stopped, st.active,
+                    st.enc_at, st.done, st.end_step, st.coll, st.minclr, st.first, st.first_margin, margins, t,
+                    self.cell_start, self.cell_items, self.nbr)
 
     def run(self, t0: int, c: int, u_theta, u_tie, u_arg, mult, margins, positions, headings) -> None:
         st = self.st

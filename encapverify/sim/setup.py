@@ -24,7 +24,7 @@ SNAP = 1e-9
 OPTIONS: dict[str, tuple[str, ...]] = {k: v for k, v in CONTROLLER_KEYS.items() if isinstance(v, tuple)}
 """Choices where Algorithm 1 is silent; the first of each is the default (docs/algorithm.md)."""
 
-GRID_ABOVE = 256
+GRID_ABOVE = 128
 """Robot count above which ``grid = "auto"`` senses through a cell grid."""
 
 
@@ -95,6 +95,8 @@ class Setup:
     noise_trunc_static: float = 1.0
     use_grid: bool = False
     cell: float = 1.0
+    """Grid cell side: at least the reach of a robot's signal (``beta_r + r_r``) and ``r_r^safe``,
+    and no smaller than the area per robot, so that cells never outnumber robots."""
 
     def option(self, key: str) -> int:
         """Index of the chosen value of a controller option (0 is the default)."""
@@ -189,7 +191,7 @@ def build(params: Params) -> Setup:
         run_after_success=bool(params.controller.get("run_after_success", False)),
         noise_level=float(nz.level), noise_mode=nz.mode, noise_trunc=float(nz.truncate),
         noise_trunc_static=float(min(nz.truncate, nz.truncate_static)),
-        use_grid=use_grid, cell=max(beta_r + r, float(rb.r_safe)),
+        use_grid=use_grid, cell=max(beta_r + r, float(rb.r_safe), math.sqrt((bbox[2] - bbox[0]) * (bbox[3] - bbox[1]) / max(n, 1))),
     )
 
 
