@@ -979,7 +979,7 @@ class Runner:
         self.cell_start = np.zeros((E, nc + 1), dtype=np.int64)
         self.cell_items = np.zeros((E, n if setup.use_grid else 1), dtype=np.int64)
         self.cell_fill = np.zeros((E, nc), dtype=np.int64)
-        T = nb.config.NUMBA_NUM_THREADS       # scratch rows: one per thread, indexed by thread id
+        T = int(getattr(nb.config, "NUMBA_NUM_THREADS"))  # noqa: B009  (scratch rows: one per thread id)
         self.nbr = np.zeros((T, MAXNB), dtype=np.int64)
         self.scratch = (np.zeros((T, p)), np.zeros((T, p)), np.zeros((T, p), dtype=np.int64), np.zeros((T, p)), np.zeros((T, p)),
                         np.zeros((T, C)), np.zeros((T, C)), np.zeros((T, C)), np.zeros((T, C)), np.zeros((T, max(p, C))),
