@@ -1070,6 +1070,21 @@ def _eq17_tight(nudge: bool = False) -> list[Block]:
     return [b]
 
 
+def _eq17_both(nudge: bool = False) -> list[Block]:
+    b = Block()
+    r, rs, dm = b.reals("r rs dm")
+    b.assume(And(r > 0, rs >= 2 * r, dm > 0), "r = r_r, rs = r_r^safe >= 2 r_r, dm = d_max")
+    c, _s = _alpha(b, sine=False)
+    b.assume(c > 0, "alpha < pi/2")
+    gt2 = (rs + 2 * dm) * (rs + 2 * dm) + r * r - 2 * (rs + 2 * dm) * r * c  # zero.unseen.tight's limit, squared
+    U2 = rs * rs + r * r + 2 * rs * r * c  # v3.upper.tight's limit, squared
+    hi = r * c + (b.real("eps") if nudge else 0)
+    if nudge:
+        b.assume(Term("eps") > 0, "the wrong variant relaxes the bound by eps")
+    b.claim(Iff(gt2 <= U2, dm <= hi))
+    return [b]
+
+
 @functools.cache
 def cos_pi_over(p: int) -> tuple[tuple[int, ...], Fraction, Fraction]:
     """cos(pi/p) as its minimal polynomial (integer coefficients, highest degree first) and a
@@ -1351,11 +1366,12 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     ),
     Obligation(
         "eq6.closest.far", "Eqs. 5-6 (corrected)",
-        "Eq. 6 is the smallest such distance whenever e >= r_r",
+        "Eq. 6 is the smallest such distance whenever e > r_r",
         "corrected", "proved",
-        "As eq6.closest, for every reading distance e >= r_r.",
+        "As eq6.closest, for every reading distance e > r_r (at e = r_r the circle passes through "
+        "the centre R itself).",
         lambda: _eq6_closest(far=True),
-        lambda: _eq6_closest(far=True, nudge=True), "e >= r_r - eps",
+        lambda: _eq6_closest(far=True, nudge=True), "e > r_r - eps",
     ),
     Obligation(
         "eq9.attraction", "Eq. 9 (with Eq. 8)",
@@ -1660,6 +1676,19 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "2 d_max < U - sqrt(r_s^2 + r_r^2 - 2 r_s r_r cos(alpha)).",
         lambda: _eq17_tight(),
         lambda: _eq17_tight(nudge=True), "relaxed by eps",
+    ),
+    Obligation(
+        "eq17.exact_both", "Eq. 17 with both limits of V.3 (2) exact",
+        "with both limits of beta_r exact the step bound is d_max <= r_r cos(alpha)",
+        "tightness", "proved",
+        "For every r_r > 0, r_r^safe >= 2 r_r, d_max > 0 and alpha < pi/2: the exact lower limit "
+        "sqrt((r_s + 2 d_max)^2 + r_r^2 - 2 (r_s + 2 d_max) r_r cos(alpha)) (zero.unseen.tight) is at "
+        "most the exact upper limit sqrt(r_s^2 + r_r^2 + 2 r_s r_r cos(alpha)) (v3.upper.tight) iff "
+        "d_max <= r_r cos(alpha): the supremum of d_max for which V.3 (2)'s geometric argument can "
+        "still choose beta_r, independent of r_r^safe. Both limits are non-negative lengths, so the "
+        "file compares their squares.",
+        lambda: _eq17_both(),
+        lambda: _eq17_both(nudge=True), "d_max <= r_r cos(alpha) + eps",
     ),
     Obligation(
         "eq17.family", "Eq. 17, Fig. 5, for p = 3..64",

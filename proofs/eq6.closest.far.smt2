@@ -1,4 +1,4 @@
-; eq6.closest.far: Eq. 6 is the smallest such distance whenever e >= r_r
+; eq6.closest.far: Eq. 6 is the smallest such distance whenever e > r_r
 ; paper: Eqs. 5-6 (corrected)
 ; expected: proved
 ; each block asserts the NEGATION of the claim: unsat = proved, sat = refuted (the model is a counterexample)

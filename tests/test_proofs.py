@@ -210,3 +210,47 @@ def test_v5_witness_is_the_reference_design():
     assert D + float(r.d_max) > float(t.r_encap)  # one step straight out leaves the annulus
     w = proofs.BY_ID["v5.annulus"].witness()
     assert w["R"] == sp.Rational(str(t.r_encap)) and w["dm"] == sp.Rational(str(r.d_max))
+
+
+def test_audit_is_fresh():
+    from encapverify import audit
+
+    text = audit.render()
+    assert audit.AUDIT.read_text() == text, "regenerate with `python -m encapverify.audit --write`"
+
+
+def test_audit_states_every_failure_with_its_counterexample():
+    from encapverify import audit
+
+    text = audit.render()
+    for o in proofs.OBLIGATIONS:
+        assert f"`{o.id}`" in text
+        if o.expected == "refuted" and o.kind in ("paper", "implicit"):
+            assert f"### `{o.id}`" in text
+            for f in audit.CORRECTIONS[o.id]:
+                assert proofs.BY_ID[f].expected == "proved"
+    assert "Lemma V.5 (2)'s bound is too small" in text
+
+
+def test_audit_bounds_agree_with_float_geometry():
+    """Independent float recomputation of the reference design's exact bounds."""
+    from encapverify import audit
+    from encapverify.params import load
+
+    prm = load(audit.REFERENCE)
+    r, rs, dm = 0.5, 1.3, 0.07
+    a = math.pi / 8
+    rows = {b.name: b for b in audit.bounds(prm)}
+    U = math.sqrt(rs**2 + r**2 + 2 * rs * r * math.cos(a))
+    assert float(rows["beta_r upper limit"].exact_value) == pytest.approx(U, abs=1e-12)
+    # brute force: the farthest sensor over orientations at distance rs, minimised
+    worst = min(max(math.hypot(rs - r * math.cos(t + k * math.pi / 4), r * math.sin(t + k * math.pi / 4))
+                    for k in range(8)) for t in [i * math.pi / 4000 for i in range(1000)])
+    assert worst == pytest.approx(U, abs=1e-6)
+    g = lambda x: math.sqrt(x * x + r * r - 2 * r * x * math.cos(a))  # noqa: E731
+    assert float(rows["d_max (Eq. 17)"].exact_value) == pytest.approx((U - g(rs)) / 2, abs=1e-12)
+    # the threshold distance needed: the nearest sensor's largest distance over D in [rs, rs + dm]
+    need = max(min(math.hypot(D - r * math.cos(t + k * math.pi / 4), r * math.sin(t + k * math.pi / 4))
+                   for k in range(8)) for D in (rs + dm * i / 50 for i in range(51))
+               for t in [i * math.pi / 2000 for i in range(500)])
+    assert float(rows["Eq. 10 threshold distance, robots"].exact_value) == pytest.approx(need, abs=1e-6)
