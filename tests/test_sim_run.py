@@ -257,3 +257,20 @@ def test_cli_bad_input(tmp_path: Path) -> None:
     code, _, err = run_cli(str(EXAMPLES / "reference.toml"), "--trace", str(tmp_path / "x.txt"))
     assert code == 2 and ".npz" in err
     assert run_cli(str(EXAMPLES / "reference.toml"), "--episodes", "0")[0] == 2
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_bar_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
+    from encapverify.commands import simulate as cmd
+
+    monkeypatch.setattr(cmd, "PROGRESS_ABOVE", 1)
+    err = _Terminal()
+    p = loads(REF, "ref.toml")
+    res = cmd._run_local(p, [0, 1], 100, 1, False, "numba", err)
+    plain = simulate(p, episodes=2, steps=100, seed=1, kernel="numba")
+    assert [e.to_json() for e in res.episodes] == [e.to_json() for e in plain.episodes]
+    assert "simulating" in err.getvalue()

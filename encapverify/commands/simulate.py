@@ -108,12 +108,12 @@ def _run_local(params: Any, episodes: list[int], steps: int, seed: int, trace: b
         from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
         with Progress(TextColumn("simulating"), BarColumn(), TextColumn("{task.completed}/{task.total} episode-steps"),
-                      TimeRemainingColumn(), console=Console(file=err), transient=True) as bar:
+                      TimeRemainingColumn(), console=Console(file=err), transient=True,
+                      redirect_stdout=False, redirect_stderr=False) as bar:
             task = bar.add_task("sim", total=total)
-            batch_size = engine.BATCH
 
             def advance(n: int) -> None:
-                bar.advance(task, n * min(batch_size, len(episodes)))
+                bar.advance(task, n)
 
             return engine.simulate(params, episodes, steps, seed, trace=trace, kernel=kernel, progress=advance)
     return engine.simulate(params, episodes, steps, seed, trace=trace, kernel=kernel)

@@ -159,7 +159,10 @@ def choose_kernel(setup: Setup, kernel: str | None) -> str:
 
 def run_batch(setup: Setup, episodes: Sequence[int], steps: int, seed: int, *, initial: np.ndarray | None = None,
               trace: bool = False, kernel: str = "numpy", progress: Callable[[int], None] | None = None) -> tuple[list[EpisodeResult], Trace | None]:
-    """Simulate ``episodes`` of one parameter set together (vectorised over episodes)."""
+    """Simulate ``episodes`` of one parameter set together (vectorised over episodes).
+
+    ``progress`` is called with the number of episode-steps completed since its last call.
+    """
     streams = [episode_streams(seed, k) for k in episodes]
     E, n = len(episodes), setup.n
     inits = [initial_state(setup, s, initial) for s in streams]
@@ -199,7 +202,9 @@ def run_batch(setup: Setup, episodes: Sequence[int], steps: int, seed: int, *, i
                     headings[:, t + s + 1] = st.gam
         t += c
         if progress is not None:
-            progress(c)
+            progress(c * E)
+    if progress is not None and t < steps:
+        progress((steps - t) * E)   # episodes that ended early count as done
     end = np.where(st.end_step >= 0, st.end_step, t)
     if positions is not None and headings is not None:
         for q in range(E):
