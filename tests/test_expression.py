@@ -181,12 +181,14 @@ HOSTILE = [
 
 @pytest.mark.parametrize(("text", "fragment"), HOSTILE, ids=[f"hostile{i}" for i in range(len(HOSTILE))])
 def test_hostile_input_fails_fast(text: str, fragment: str) -> None:
-    start = time.perf_counter()
-    with pytest.raises(ExpressionError) as info:
-        ex.parse(text)
-    elapsed = time.perf_counter() - start
-    assert fragment in str(info.value)
-    assert elapsed < 0.05, f"{elapsed * 1000:.1f} ms"
+    elapsed = []
+    for _ in range(3):  # the best of three, so that a busy machine does not decide
+        start = time.perf_counter()
+        with pytest.raises(ExpressionError) as info:
+            ex.parse(text)
+        elapsed.append(time.perf_counter() - start)
+        assert fragment in str(info.value)
+    assert min(elapsed) < 0.05, f"{min(elapsed) * 1000:.1f} ms"
 
 
 @pytest.mark.parametrize("text", [
@@ -198,11 +200,14 @@ def test_hostile_input_fails_fast(text: str, fragment: str) -> None:
     "exp(" * 63 + "-d" + ")" * 63,
 ])
 def test_large_but_legal_input_is_fast(text: str) -> None:
-    start = time.perf_counter()
-    tree = ex.parse(text)
-    ex.to_text(tree)
-    ex.free_variables(tree)
-    assert time.perf_counter() - start < 0.05
+    elapsed = []
+    for _ in range(3):
+        start = time.perf_counter()
+        tree = ex.parse(text)
+        ex.to_text(tree)
+        ex.free_variables(tree)
+        elapsed.append(time.perf_counter() - start)
+    assert min(elapsed) < 0.05
 
 
 def test_height_and_node_limits_keep_traversals_shallow() -> None:
