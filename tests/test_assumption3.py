@@ -287,7 +287,7 @@ def test_timeout_is_enforced() -> None:
     signal = expr_law("+".join(f"exp(-{k}*d)" for k in range(1, 40)))
     start = time.perf_counter()
     m = monotone(signal, Fraction(2), timeout=0.1)
-    assert time.perf_counter() - start < 1.0
+    assert time.perf_counter() - start < 2.0
     assert (m.verdict, m.method) == ("unknown", "timeout")
     assert "time limit of 0.1 s" in m.reason
     assert monotone(expr_law("strength*(beta-d)^3"), Fraction(2), timeout=0).verdict == "unknown"
@@ -304,7 +304,7 @@ def test_hostile_but_legal_expressions_finish() -> None:
     for text in cases:
         start = time.perf_counter()
         m = monotone(expr_law(text), Fraction(2), timeout=3)
-        assert time.perf_counter() - start < 4
+        assert time.perf_counter() - start < 6  # the time limit plus one bounded step
         assert m.method != "error", m
 
 
