@@ -512,17 +512,19 @@ def monitor(setup: Setup, st: State, t: int, running: np.ndarray) -> np.ndarray:
     y = st.pos[:, :, 1]
     margins = np.full((E, 3), INF)
     # robots
+    near = np.full((E, n), INF)
+    who = np.zeros((E, n), dtype=np.int64)
     if n > 1:
-        dx = x[:, :, None] - x[:, None, :]
-        dy = y[:, :, None] - y[:, None, :]
-        dd = np.sqrt(dx * dx + dy * dy)
-        idx = np.arange(n)
-        dd[:, idx, idx] = INF
-        near = np.min(dd, axis=2)
-        who = np.argmin(dd, axis=2)
-    else:
-        near = np.full((E, n), INF)
-        who = np.zeros((E, n), dtype=np.int64)
+        rows = max(1, 4_000_000 // (n * E))   # bound the (E, rows, n) block in memory
+        for a in range(0, n, rows):
+            b = min(n, a + rows)
+            dx = x[:, a:b, None] - x[:, None, :]
+            dy = y[:, a:b, None] - y[:, None, :]
+            dd = np.sqrt(dx * dx + dy * dy)
+            idx = np.arange(a, b)
+            dd[:, idx - a, idx] = INF
+            near[:, a:b] = np.min(dd, axis=2)
+            who[:, a:b] = np.argmin(dd, axis=2)
     rs = setup.r_safe_robot
     bad_r = near < rs
     # targets
