@@ -8,10 +8,10 @@ beside the Markdown file. Rendering only: every value comes from the report mode
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 from encapverify.report.derivcache import DerivationEntry
-from encapverify.report.model import CheckEntry, Figure, Report
+from encapverify.report.model import CheckEntry, Figure, Obligation, Report
 from encapverify.report.texmath import split_math, text_of
 
 _MD_SPECIAL = re.compile(r"([\\`*_{}\[\]<>|$#!~])")
@@ -162,18 +162,42 @@ def _checks(report: Report) -> list[str]:
             L += [f"Bound derived in: {_chain(c, report)}.", ""]
         obs = report.obligations_for(c.lemma)
         if obs:
-            shown = ", ".join(f"{code(o.id)} {o.status}" for o in obs)
-            L += [f"Proof obligations of {esc(c.lemma)}: {shown}.", ""]
+            L += [f"{esc(c.lemma)} rests on {len(obs)} proof obligations: {esc(status_counts(obs))} "
+                  f"(see [Proof obligations](#proof-obligations))." + refuted_text(obs, code), ""]
     return L
+
+
+def status_counts(obs: Sequence[Obligation]) -> str:
+    counts: dict[str, int] = {}
+    for o in obs:
+        counts[o.status] = counts.get(o.status, 0) + 1
+    return ", ".join(f"{n} {k}" for k, n in sorted(counts.items()))
+
+
+def refuted_text(obs: Sequence[Obligation], fmt_id: Callable[[str], str]) -> str:
+    bad = [o.id for o in obs if o.status != "proved"]
+    if not bad:
+        return ""
+    return " Not proved as stated: " + ", ".join(fmt_id(b) for b in bad) + "."
+
+
+OBLIGATIONS_INTRO = ("The claims of the paper that the lemmas rest on, each an SMT-LIB 2 file in proofs/ decided by z3. "
+                     "proved: the claim holds for all values; refuted: the claim as stated is false and z3 gives a "
+                     "counterexample (a corrected obligation, kind corrected, states what does hold).")
 
 
 def _obligations(report: Report) -> list[str]:
     L = ["## Proof obligations", ""]
     if not report.obligations:
         return L + [esc(report.obligations_note), ""]
-    rows = [(code(o.id), esc(o.paper), esc(o.status), esc(o.statement)) for o in report.obligations]
-    return L + ["The obligations in `proofs/` that the lemmas rest on, with the status of their last proof run.", ""] + \
-        _table(("obligation", "paper", "status", "statement"), rows)
+    L += [esc(OBLIGATIONS_INTRO), ""]
+    if report.obligations_note:
+        L += [esc(report.obligations_note), ""]
+    for lemma, obs in report.obligation_groups:
+        L += [f"### {esc(lemma)}: {len(obs)} obligations, {esc(status_counts(obs))}", ""]
+        rows = [(code(o.id), esc(o.paper), esc(o.kind), esc(o.status), esc(o.statement)) for o in obs]
+        L += _table(("obligation", "paper", "kind", "status", "claim"), rows)
+    return L
 
 
 def _figures(report: Report, figdir: str) -> list[str]:
@@ -215,13 +239,15 @@ def _falsification(report: Report) -> list[str]:
     f = report.falsification
     if f is None:
         return L + [esc(report.falsification_note), ""]
-    L += [f"Budget {f.budget:g} s.", ""]
+    L += [f"Budget {f.budget:g} s, seed {f.seed}.", ""]
     rows = [(esc(n), "yes" if fz else "no", str(ex), "-" if first is None else str(first), "-" if bm is None else f"{bm:.4g}")
             for n, fz, ex, first, bm in f.lemmas]
     L += _table(("lemma", "falsified", "examples", "simulations to first", "best margin"), rows)
-    if f.counterexamples:
-        L += ["Counterexamples (replay each with `encapverify replay FILE`):", ""]
-        L += [f"- {esc(n)}: {code(p)}{': ' + esc(w) if w else ''}" for n, p, w in f.counterexamples] + [""]
+    if not f.premises_hold:
+        L += ["Some premises of the lemmas are violated in this file, so a counterexample here does not contradict the paper.", ""]
+    for lemma, name, what, text in f.counterexamples:
+        L += [f"### Counterexample to {esc(lemma)}: {code(name)}", "", esc(what), "",
+              "Save the file below and replay it with `encapverify replay FILE`:", "", "```toml", text.rstrip("\n"), "```", ""]
     return L
 
 

@@ -66,6 +66,7 @@ class Obligation:
     paper: str
     status: str
     statement: str = ""
+    kind: str = ""          # paper | corrected | implicit | tightness
 
 
 @dataclass(frozen=True)
@@ -123,8 +124,10 @@ class FalsifySummary:
     """A falsification campaign: per lemma, falsified or not, and any counterexample. Sec. V."""
 
     budget: float
+    seed: int
     lemmas: tuple[tuple[str, bool, int, int | None, float | None], ...]  # lemma, falsified, examples, to first, best margin
-    counterexamples: tuple[tuple[str, str, str], ...]   # lemma, path, what
+    counterexamples: tuple[tuple[str, str, str, str], ...]   # lemma, name, what, parameter file text
+    premises_hold: bool
 
 
 @dataclass(frozen=True)
@@ -144,6 +147,7 @@ class Report:
     derivations: tuple[derivcache.DerivationEntry, ...]
     symbols: tuple[tuple[str, str], ...]        # LaTeX symbol, meaning (the derivations' symbols)
     obligations: tuple[Obligation, ...]
+    obligation_groups: tuple[tuple[str, tuple[Obligation, ...]], ...]
     obligations_note: str
     figures: tuple[Figure, ...]
     figures_note: str
@@ -161,8 +165,8 @@ class Report:
         raise KeyError(check_id)
 
     def obligations_for(self, lemma: str) -> tuple[Obligation, ...]:
-        """The obligations whose paper reference names ``lemma`` (e.g. ``Lemma V.3``)."""
-        return tuple(o for o in self.obligations if lemma and lemma in lemma_keys(o.paper))
+        """The obligations ``lemma`` (e.g. ``Lemma V.3``) rests on, by their paper references."""
+        return tuple(o for o in self.obligations if rests_on(lemma, o.paper))
 
 
 # --------------------------------------------------------------------------------------
@@ -496,35 +500,75 @@ def proofs_dir() -> Path:
     return Path(__file__).resolve().parents[2] / "proofs"
 
 
+_EQS = re.compile(r"Eqs?\. ((?:\d+(?:\s*[-,]\s*|\s+and\s+)?)+)")
+
+LEMMA_REFS: dict[str, tuple[frozenset[str], frozenset[int]]] = {
+    # a lemma rests on its own obligations and on those of the equations its proof uses
+    "Lemma V.2": (frozenset({"V.1", "V.2"}), frozenset({5, 6, 10, 11, 12, 13, 14})),
+    "Lemma V.3": (frozenset({"V.3"}), frozenset({15, 16, 17})),
+    "Lemma V.5": (frozenset({"V.5"}), frozenset({8, 9, 18})),
+}
+
+
+def paper_refs(paper: str) -> tuple[frozenset[str], frozenset[int]]:
+    """The lemmas (``V.3``) and equation numbers a paper reference names."""
+    lemmas = frozenset(re.findall(r"V\.\d", paper))
+    eqs: set[int] = set()
+    for m in _EQS.finditer(paper):
+        for part in re.split(r"\s*,\s*|\s+and\s+", m.group(1).strip(" ,")):
+            if "-" in part:
+                a, b = (int(x) for x in part.split("-", 1))
+                eqs.update(range(a, b + 1))
+            elif part.strip().isdigit():
+                eqs.add(int(part))
+    return lemmas, frozenset(eqs)
+
+
+def rests_on(lemma: str, paper: str) -> bool:
+    """Whether an obligation with reference ``paper`` is one that ``lemma`` rests on."""
+    if lemma not in LEMMA_REFS:
+        return False
+    want_l, want_e = LEMMA_REFS[lemma]
+    got_l, got_e = paper_refs(paper)
+    return bool(want_l & got_l or want_e & got_e)
+
+
 def load_obligations(path: Path | None = None) -> tuple[tuple[Obligation, ...], str]:
-    """The obligations of ``proofs/status.json`` and a note when there are none to show."""
+    """The obligations of :mod:`encapverify.proofs` with the statuses of ``proofs/status.json``."""
     p = path or proofs_dir() / "status.json"
-    if not p.is_file():
-        return (), f"Proof obligations not available: {p.parent.name}/{p.name} does not exist in this installation."
-    try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except ValueError as exc:
-        return (), f"Proof obligations not available: {p.parent.name}/{p.name} is not valid JSON ({exc})."
-    items = data.get("obligations", []) if isinstance(data, dict) else data
+    recorded: dict[str, str] = {}
+    note = ""
+    if p.is_file():
+        try:
+            data = json.loads(p.read_text(encoding="utf-8"))
+        except ValueError as exc:
+            return (), f"Proof obligations not available: proofs/{p.name} is not valid JSON ({exc})."
+        items = data.get("obligations", data) if isinstance(data, dict) else data
+        if isinstance(items, dict):
+            recorded = {str(k): str(v.get("status", "unknown") if isinstance(v, dict) else v) for k, v in items.items()}
+        elif isinstance(items, list):
+            recorded = {str(o["id"]): str(o.get("status", "unknown")) for o in items if isinstance(o, dict) and "id" in o}
+    else:
+        note = "proofs/status.json is absent: each status is the one its obligation declares."
+    if importlib.util.find_spec("encapverify.proofs") is None:
+        if not recorded:
+            return (), "Proof obligations not available: this version of encapverify has no proofs/ obligations."
+        return tuple(Obligation(k, "", v) for k, v in sorted(recorded.items())), note
+    proofs = importlib.import_module("encapverify.proofs")
     out = []
-    for o in items if isinstance(items, list) else []:
-        if not isinstance(o, dict) or "id" not in o:
-            continue
-        out.append(Obligation(str(o["id"]), str(o.get("paper", "")), str(o.get("status", "unknown")),
-                              str(o.get("statement", o.get("title", "")))))
-    out.sort(key=lambda o: o.id)
-    if not out:
-        return (), f"Proof obligations not available: {p.parent.name}/{p.name} lists none."
-    return tuple(out), ""
+    for o in proofs.OBLIGATIONS:
+        status = recorded.get(o.id, o.expected)
+        out.append(Obligation(o.id, o.paper, status, o.title, getattr(o, "kind", "")))
+    return tuple(out), note
 
 
 _FIGURE_TITLES = (
-    (("eq17", "d_max", "dmax", "step"), "The Eq. 17 step bound against p",
-     "The bound on d_max of Eq. 17 as a function of the number of sensors p, with this design marked."),
+    (("region", "feasible"), "Feasible (d_max, beta_r) region",
+     "The region of (d_max, beta_r) where the premises of Lemma V.3 (2)-(3) hold, with this design marked."),
     (("n0", "capacity"), "Capacity n_0 against r_g^encap",
      "Eq. 18: the number of robots n_0 the annulus holds as r_g^encap varies, with this design and n_g marked."),
-    (("region", "feasible", "beta"), "Feasible (d_max, beta_r) region",
-     "The region of (d_max, beta_r) where every premise of Lemma V.3 (2)-(3) holds, with this design marked."),
+    (("dmax", "d_max", "eq17"), "The Eq. 17 step bound against p",
+     "The bound on d_max of Eq. 17 as a function of the number of sensors p, with this design marked."),
 )
 
 
@@ -536,15 +580,63 @@ def _figure_for(path: Path) -> Figure:
     return Figure(path.stem, path.name, path.stem.replace("_", " "), "")
 
 
+_NO_PLOTS = ("Design plots not available: this version of encapverify has no plotting module "
+             "(encapverify.plots), so the Eq. 17, n_0 and feasible-region plots are omitted.")
+
+
 def design_figures(params: Params, figdir: Path) -> tuple[tuple[Figure, ...], str]:
     """The design plots of :mod:`encapverify.plots` written into ``figdir``, or why there are none."""
     if importlib.util.find_spec("encapverify.plots") is None:
-        return (), ("Design plots not available: this version of encapverify has no plotting module "
-                    "(encapverify.plots), so the Eq. 17, n_0 and feasible-region plots are omitted.")
+        return (), _NO_PLOTS
     plots = importlib.import_module("encapverify.plots")
     figdir.mkdir(parents=True, exist_ok=True)
-    paths = sorted(Path(p) for p in plots.design_plots(params, figdir))
+    paths = [Path(p) for p in plots.design_plots(params, figdir)]
     return tuple(_figure_for(p) for p in paths), ""
+
+
+def _plot_child(params: Params, figdir: Path, conn: Any) -> None:
+    try:
+        figs, note = design_figures(params, figdir)
+        conn.send(("ok", [f.filename for f in figs], note))
+    except BaseException as exc:  # reported to the parent, which raises it there
+        conn.send(("error", f"{type(exc).__name__}: {exc}", ""))
+    finally:
+        conn.close()
+
+
+def design_figures_async(params: Params, figdir: Path) -> Callable[[], tuple[tuple[Figure, ...], str]]:
+    """Start :func:`design_figures` in a forked process (matplotlib runs beside sympy); call the result to wait.
+
+    Where ``fork`` is unavailable, or other threads run, the plots are drawn when the result is called.
+    """
+    import multiprocessing
+    import threading
+
+    if importlib.util.find_spec("encapverify.plots") is None:
+        return lambda: ((), _NO_PLOTS)
+    try:
+        ctx = multiprocessing.get_context("fork")
+    except ValueError:
+        return lambda: design_figures(params, figdir)
+    if threading.active_count() > 1:  # forking a threaded process is unsafe: draw in turn
+        return lambda: design_figures(params, figdir)
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_plot_child, args=(params, figdir, child), daemon=True)
+    proc.start()
+    child.close()
+
+    def finish() -> tuple[tuple[Figure, ...], str]:
+        try:
+            status, payload, note = parent.recv()
+        except EOFError:
+            status, payload, note = "error", f"the plotting process ended with status {proc.exitcode}", ""
+        proc.join()
+        parent.close()
+        if status != "ok":
+            raise RuntimeError(f"design plots failed: {payload}")
+        return tuple(_figure_for(figdir / name) for name in payload), note
+
+    return finish
 
 
 def simulation_summary(params: Params, episodes: int, figdir: Path) -> SimulationSummary:
@@ -585,32 +677,26 @@ def simulation_summary(params: Params, episodes: int, figdir: Path) -> Simulatio
 
 
 def falsify_summary(params: Params, budget: float) -> tuple[FalsifySummary | None, str]:
-    """Run a falsification campaign of ``budget`` seconds, or say why it cannot run."""
+    """Run a falsification campaign of ``budget`` seconds, or say why it cannot run. Sec. V."""
     if importlib.util.find_spec("encapverify.falsify") is None:
         return None, "Falsification not available: this version of encapverify has no falsifier (encapverify.falsify)."
     falsify = importlib.import_module("encapverify.falsify")
-    runner = getattr(falsify, "campaign", None) or getattr(falsify, "run", None)
-    if runner is None:
-        return None, "Falsification not available: encapverify.falsify has no campaign entry point."
-    result = runner(params, budget=budget)
-    data = result.to_json() if hasattr(result, "to_json") else result
+    camp = falsify.campaign(params, falsify.Config(examples=None, budget=budget))
     lemmas = []
+    for name, summ in camp.lemmas.items():
+        bm = summ.best_margin
+        lemmas.append((name, bool(summ.falsified), int(summ.examples), summ.simulations_to_first,
+                       None if bm is None or not math.isfinite(bm) else float(bm)))
     cex = []
-    for name in sorted(data.get("lemmas", {})):
-        d = data["lemmas"][name]
-        lemmas.append((name, bool(d.get("falsified")), int(d.get("examples", 0)), d.get("simulations_to_first"),
-                       d.get("best_margin")))
-        for path in d.get("counterexamples", []):
-            what = ""
-            try:
-                from encapverify.params import load
-
-                ce = dict(load(path).counterexample or ())
-                what = str(ce.get("what", ""))
-            except Exception:  # a counterexample file that no longer loads: show its path only
-                what = ""
-            cex.append((name, str(path), what))
-    return FalsifySummary(budget, tuple(lemmas), tuple(cex)), ""
+    for shard in camp.shards:
+        ce = shard.counterexample
+        if ce is None:
+            continue
+        f = ce.finding
+        what = (f"{f.what} (episode {f.episode}, step {f.step}, robots {', '.join(map(str, f.robots))}, margin {f.margin:.4g})"
+                + ("" if ce.premises_hold else f"; premises violated: {', '.join(ce.failing_premises)}"))
+        cex.append((ce.lemma, ce.name, what, ce.text))
+    return FalsifySummary(budget, camp.config.seed, tuple(lemmas), tuple(cex[:5]), bool(camp.premises_hold)), ""
 
 
 # --------------------------------------------------------------------------------------
@@ -649,6 +735,7 @@ class Options:
     falsify: float | None = None
     timeout: float = 10.0
     figures: bool = True
+    parallel: bool = True
     command: str = ""
     extra: tuple[tuple[str, str], ...] = field(default=())
 
@@ -658,6 +745,9 @@ def build(params: Params, source: bytes, figdir: Path, options: Options | None =
     options = options or Options()
     from encapverify.check import check_params
 
+    figures_done = None
+    if options.figures:
+        figures_done = design_figures_async(params, figdir) if options.parallel else (lambda: design_figures(params, figdir))
     result = check_params(params, timeout=options.timeout)
     verdict = result.verdict if result.verdict is not None else Verdict.UNKNOWN
     checks = check_entries(result, params)
@@ -666,10 +756,10 @@ def build(params: Params, source: bytes, figdir: Path, options: Options | None =
                     for c in result.checks if c.verdict == v)
     quantities, qnote = quantity_rows(params, result.derived, options.timeout)
     obligations, onote = load_obligations()
-    if options.figures:
-        figs, fnote = design_figures(params, figdir)
+    if figures_done is not None:
+        figs, fnote = figures_done()
     else:
-        figs, fnote = (), "Design plots omitted (--no-figures)."
+        figs, fnote = (), "Design plots omitted."
     simulation, snote = None, ""
     if options.simulate:
         simulation = simulation_summary(params, options.simulate, figdir)
@@ -696,6 +786,7 @@ def build(params: Params, source: bytes, figdir: Path, options: Options | None =
         title=title, name=params.name, path=params.path, verdict=str(verdict), counts=counts, repairs=repairs,
         params=parameter_rows(params), quantities=quantities, quantities_note=qnote, checks=checks,
         derivations=derivcache.load(), symbols=SYMBOLS, obligations=obligations, obligations_note=onote,
+        obligation_groups=tuple((lm, tuple(o for o in obligations if rests_on(lm, o.paper))) for lm in LEMMA_REFS),
         figures=figs, figures_note=fnote, simulation=simulation, simulation_note=snote,
         falsification=falsification, falsification_note=xnote, footer=tuple(footer), versions=vers)
 

@@ -52,7 +52,7 @@ def _one(root: str, example: str, dest: str) -> Written:
     md = out / rel.with_suffix(".md")
     md.parent.mkdir(parents=True, exist_ok=True)
     figdir = figures_dir(md)
-    report = build(params, src, figdir, Options(command=COMMAND))
+    report = build(params, src, figdir, Options(command=COMMAND, parallel=False))
     write_markdown(report, md)
     write_pdf(report, figdir, md.with_suffix(".pdf"))
     if figdir.exists() and not any(figdir.iterdir()):

@@ -15,6 +15,7 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 from encapverify.report.derivcache import DerivationEntry
+from encapverify.report.markdown import OBLIGATIONS_INTRO, refuted_text, status_counts
 from encapverify.report.model import CheckEntry, Figure, Report
 from encapverify.report.texmath import UnsupportedLatex, split_math, text_of, to_typst
 
@@ -49,6 +50,11 @@ def mixed(text: str) -> str:
 def raw(text: str) -> str:
     """Monospace text (check ids, keys, paths)."""
     return "#raw(" + '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"' + ")"
+
+
+def raw_block(text: str) -> str:
+    """A monospace block of ``text``, line breaks kept."""
+    return "#raw(block: true, lang: \"toml\", " + '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"' + ")"
 
 
 def verdict(v: str) -> str:
@@ -173,17 +179,23 @@ def _checks(report: Report) -> list[str]:
             L += [f"Bound derived in: {_chain(c, report)}.", ""]
         obs = report.obligations_for(c.lemma)
         if obs:
-            L += [f"Proof obligations of {esc(c.lemma)}: " + ", ".join(f"{raw(o.id)} {esc(o.status)}" for o in obs) + ".", ""]
+            L += [f"{esc(c.lemma)} rests on {len(obs)} proof obligations: {esc(status_counts(obs))} "
+                  f"(see @proof-obligations)." + refuted_text(obs, raw), ""]
     return L
 
 
 def _obligations(report: Report) -> list[str]:
-    L = ["= Proof obligations", ""]
+    L = ["= Proof obligations <proof-obligations>", ""]
     if not report.obligations:
         return L + [esc(report.obligations_note), ""]
-    rows = [(raw(o.id), esc(o.paper), esc(o.status), esc(o.statement)) for o in report.obligations]
-    return L + ["The obligations in #raw(\"proofs/\") that the lemmas rest on, with the status of their last proof run.", ""] + \
-        _table("(auto, auto, auto, 1fr)", ("obligation", "paper", "status", "statement"), rows)
+    L += [esc(OBLIGATIONS_INTRO), ""]
+    if report.obligations_note:
+        L += [esc(report.obligations_note), ""]
+    for lemma, obs in report.obligation_groups:
+        L += [f"== {esc(lemma)}: {len(obs)} obligations, {esc(status_counts(obs))}", ""]
+        rows = [(raw(o.id), esc(o.paper), esc(o.kind), esc(o.status), esc(o.statement)) for o in obs]
+        L += _table("(auto, 1fr, auto, auto, 1.6fr)", ("obligation", "paper", "kind", "status", "claim"), rows, "8pt")
+    return L
 
 
 def _figure(fig: Figure, figdir: str) -> list[str]:
@@ -231,13 +243,16 @@ def _falsification(report: Report) -> list[str]:
     f = report.falsification
     if f is None:
         return L + [esc(report.falsification_note), ""]
-    L += [esc(f"Budget {f.budget:g} s."), ""]
+    L += [esc(f"Budget {f.budget:g} s, seed {f.seed}."), ""]
     rows = [(esc(n), "yes" if fz else "no", str(ex), "-" if first is None else str(first), "-" if bm is None else esc(f"{bm:.4g}"))
             for n, fz, ex, first, bm in f.lemmas]
     L += _table("(auto, auto, auto, auto, auto)", ("lemma", "falsified", "examples", "simulations to first", "best margin"), rows)
-    if f.counterexamples:
-        L += ["Counterexamples (replay each with #raw(\"encapverify replay FILE\")):", ""]
-        L += [f"- {esc(n)}: {raw(p)}{': ' + esc(w) if w else ''}" for n, p, w in f.counterexamples] + [""]
+    if not f.premises_hold:
+        L += ["Some premises of the lemmas are violated in this file, so a counterexample here does not contradict the paper.", ""]
+    for lemma, name, what, text in f.counterexamples:
+        L += [f"== Counterexample to {esc(lemma)}: {raw(name)}", "", esc(what), "",
+              "Save the file below and replay it with #raw(\"encapverify replay FILE\"):", "",
+              "#text(size: 7.5pt)[" + raw_block(text) + "]", ""]
     return L
 
 

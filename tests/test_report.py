@@ -1,0 +1,364 @@
+"""Proof reports: PDF and Markdown contents, figures, reproducibility, freshness of reports/."""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+import io
+import math
+import re
+from pathlib import Path
+
+import pypdf
+import pytest
+import typst
+from markdown_it import MarkdownIt
+
+from encapverify import params as P
+from encapverify.check import check_params
+from encapverify.cli import main
+from encapverify.report import (
+    derivcache,
+    figures_dir,
+    load_source,
+    markdown,
+    model,
+    regen,
+    texmath,
+    typstdoc,
+    write,
+    write_markdown,
+    write_pdf,
+)
+from encapverify.report.model import Options
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+REFERENCE = EXAMPLES / "reference.toml"
+VIOLATED = EXAMPLES / "broken" / "deadlock-d-max.toml"
+
+
+@functools.lru_cache(maxsize=8)
+def pdf_text(path: Path) -> str:
+    return "\n".join(page.extract_text() for page in pypdf.PdfReader(path).pages)
+
+
+def small_file(tmp_path: Path) -> Path:
+    """The reference design with a short simulation on the numpy kernel."""
+    text = REFERENCE.read_text().replace("steps = 3000", "steps = 120").replace("episodes = 100", "episodes = 3")
+    p = tmp_path / "small.toml"
+    p.write_text(text + '\n[controller]\nkernel = "numpy"\n')
+    return p
+
+
+def render_both(src: Path, out_dir: Path, stem: str, options: Options | None = None) -> tuple[Path, Path]:
+    """One report model written as Markdown and as PDF, as reports/ is."""
+    prm, data = load_source(src)
+    md = out_dir / f"{stem}.md"
+    rep = model.build(prm, data, figures_dir(md), options or Options())
+    write_markdown(rep, md)
+    write_pdf(rep, figures_dir(md), out_dir / f"{stem}.pdf")
+    return md, out_dir / f"{stem}.pdf"
+
+
+@pytest.fixture(scope="module")
+def reference_files(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    return render_both(REFERENCE, tmp_path_factory.mktemp("ref"), "reference")
+
+
+@pytest.fixture(scope="module")
+def violated_files(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    return render_both(VIOLATED, tmp_path_factory.mktemp("bad"), "violated")
+
+
+@pytest.fixture(scope="module")
+def reference_pdf(reference_files: tuple[Path, Path]) -> Path:
+    return reference_files[1]
+
+
+@pytest.fixture(scope="module")
+def violated_pdf(violated_files: tuple[Path, Path]) -> Path:
+    return violated_files[1]
+
+
+# --------------------------------------------------------------------------------------
+# LaTeX to Typst
+
+
+@pytest.mark.parametrize(("latex", "expected"), [
+    (r"\frac{a}{b}", "frac(a, b)"),
+    (r"\sqrt{x^{2} + 1}", "sqrt(x^2 + 1)"),
+    (r"\sqrt[3]{x}", "root(3, x)"),
+    (r"r_{r}^{2}", "r_r^2"),
+    (r"d_{max} + d_{\max}", 'd_"max" + d_(max)'),
+    (r"r_r^{\text{safe}}", 'r_r^("safe")'),
+    (r"\cos{\left(\frac{\pi}{p} \right)}", "cos ( frac(pi, p) )"),
+    (r"\sin^{2}{\left(\alpha \right)}", "sin^2 ( alpha )"),
+    (r"\operatorname{acos}{\left(x \right)}", "arccos ( x )"),
+    (r"\operatorname{dist}(a)", 'op("dist") ( a )'),
+    (r"a \geq b \wedge c \Rightarrow d \Leftrightarrow e", "a ≥ b ∧ c ⇒ d ⇔ e"),
+    (r"\left\{a, b\right\}", "{ a , b }"),
+    (r"x^{-1}", "x^(- 1)"),
+    (r"ab", "a b"),
+    (r"\lVert c_g - c_{g'} \rVert", "norm(c_g - c_(g '))"),
+    (r"\cos 40^{\circ}", "cos 40°"),
+    (r"\frac{(a, b)}{2}", "frac(( a , b ), 2)"),
+    (r"\frac{a, b}{2}", "frac(a \\, b, 2)"),
+    (r"\text{a \_ b}", '"a _ b"'),
+])
+def test_latex_to_typst(latex: str, expected: str) -> None:
+    assert texmath.to_typst(latex) == expected
+
+
+@pytest.mark.parametrize("latex", [r"\unknowncommand{x}", r"a}", r"\frac{a}", r"a & b"])
+def test_unsupported_latex_is_refused(latex: str) -> None:
+    with pytest.raises(texmath.UnsupportedLatex):
+        texmath.to_typst(latex)
+
+
+def test_text_only_formulas_and_inline_math() -> None:
+    assert texmath.text_of(r"\text{B\_s > 0}") == "B_s > 0"
+    assert texmath.text_of(r"\text{a} + \text{b}") is None
+    assert texmath.split_math("the $x$ and $y^2$") == [(False, "the "), (True, "x"), (False, " and "), (True, "y^2")]
+
+
+def test_every_cached_formula_typesets(tmp_path: Path) -> None:
+    """Each derivation step, result and derived quantity of two examples compiles as Typst math."""
+    formulas = [s.latex for d in derivcache.load() for s in d.steps] + [x for d in derivcache.load() for _, x in d.results]
+    for f in (REFERENCE, EXAMPLES / "asymmetric.toml"):
+        prm = P.load(f)
+        rows, _ = model.quantity_rows(prm, check_params(prm).derived, 10.0)
+        formulas += [r.closed for r in rows] + [r.symbol for r in rows if r.symbol]
+    assert len(formulas) > 100
+    body = "\n\n".join(typstdoc.math(f, block=True) for f in formulas)
+    src = tmp_path / "all.typ"
+    src.write_text("#set document(date: none)\n#set page(width: 40cm, height: auto)\n" + body)
+    pdf = typst.compile(str(src), ignore_system_fonts=True)
+    assert pdf.startswith(b"%PDF")
+
+
+# --------------------------------------------------------------------------------------
+# Escaping: text survives both renderers literally
+
+TRICKY = "a*b_c #d $e$ [f] <g> @h ~i // j -- k = l + m \\o 'p' {q} `r` |s| !t"
+
+
+def test_typst_escape_keeps_text_literal(tmp_path: Path) -> None:
+    src = tmp_path / "esc.typ"
+    src.write_text("#set document(date: none)\n" + typstdoc.esc(TRICKY) + "\n")
+    text = pdf_text_bytes(typst.compile(str(src), ignore_system_fonts=True))
+    assert " ".join(text.split()) == TRICKY
+
+
+def pdf_text_bytes(data: bytes) -> str:
+    return "\n".join(p.extract_text() for p in pypdf.PdfReader(io.BytesIO(data)).pages)
+
+
+def test_markdown_escape_keeps_text_literal() -> None:
+    md = MarkdownIt("commonmark").enable("table")
+    tokens = md.parseInline(markdown.esc(TRICKY))
+    text = "".join(t.content for t in tokens[0].children or [] if t.type == "text")
+    assert text == TRICKY
+    # and inside a table cell
+    html = md.render("| a |\n|---|\n| " + markdown.esc(TRICKY) + " |\n")
+    assert html.count("<td>") == 1
+
+
+def test_slug_matches_heading_anchors() -> None:
+    assert markdown.slug("Eq. 17: The step bound d_max") == "eq-17-the-step-bound-d_max"
+    assert markdown.slug("Lemma V.2 (1): Influence distance of a source") == "lemma-v2-1-influence-distance-of-a-source"
+
+
+# --------------------------------------------------------------------------------------
+# PDF
+
+
+def test_pdf_names_every_check_and_verdict(reference_pdf: Path, violated_pdf: Path) -> None:
+    for source, pdf in ((REFERENCE, reference_pdf), (VIOLATED, violated_pdf)):
+        result = check_params(P.load(source))
+        lines = pdf_text(pdf).splitlines()
+        for c in result.checks:
+            rows = [ln for ln in lines if ln.startswith(c.id + " ")]
+            assert rows, f"{c.id} missing from the summary of {pdf.name}"
+            assert str(c.verdict) in rows[0].split(), (c.id, rows[0])
+        assert f"Verdict: {result.verdict}" in pdf_text(pdf)
+
+
+def test_pdf_leads_violated_file_with_what_to_change(violated_pdf: Path) -> None:
+    text = pdf_text(violated_pdf)
+    result = check_params(P.load(VIOLATED))
+    bad = [c for c in result.checks if str(c.verdict) == "violated"]
+    assert bad
+    first_heading = re.search(r"^1 (.+)$", text, re.M)
+    assert first_heading is not None and first_heading.group(1).strip() == "What to change"
+    section = text[first_heading.end(): text.index("\n2 Summary")]
+    flat = " ".join(section.split())
+    for c in bad:
+        assert c.id in flat
+        assert c.repair is not None and " ".join(c.repair.split())[:40] in flat
+
+
+def test_pdf_of_a_design_that_holds_has_no_repairs(reference_pdf: Path) -> None:
+    text = pdf_text(reference_pdf)
+    assert "What to change" not in text
+    assert re.search(r"^1 Summary$", text, re.M)
+
+
+# --------------------------------------------------------------------------------------
+# Markdown
+
+
+def images(md_path: Path) -> list[Path]:
+    return [md_path.parent / m for m in re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md_path.read_text())]
+
+
+def test_markdown_images_exist_beside_it(tmp_path: Path) -> None:
+    out = tmp_path / "r.md"
+    write(small_file(tmp_path), out, Options(simulate=2))
+    imgs = images(out)
+    assert imgs, "the simulated report shows a trajectory"
+    for img in imgs:
+        assert img.parent == tmp_path / "r_files"
+        assert img.read_bytes().startswith(b"\x89PNG")
+    if importlib.util.find_spec("encapverify.plots") is not None:
+        assert len(imgs) >= 4
+    else:
+        assert "Design plots not available" in out.read_text()
+
+
+def test_markdown_sections_and_math(reference_files: tuple[Path, Path]) -> None:
+    text = reference_files[0].read_text()
+    headings = re.findall(r"^## (.+)$", text, re.M)
+    assert headings[:5] == ["Summary", "Parameters", "Derived quantities", "Checks", "Proof obligations"]
+    assert headings[-2:] == ["Derivations", "Reproducibility"]
+    # every check has its own section; every derivation link points at a heading
+    result = check_params(P.load(REFERENCE))
+    for c in result.checks:
+        assert f"### `{c.id}`: {c.verdict}" in text
+    anchors = {markdown.slug(h) for h in re.findall(r"^#+ (.+)$", text, re.M)}
+    links = re.findall(r"\]\(#([^)]+)\)", text)
+    assert links and set(links) <= anchors
+    assert "```math" in text and "$`" in text
+    # the parameter file's hash is in the footer
+    import hashlib
+
+    assert hashlib.sha256(REFERENCE.read_bytes()).hexdigest() in text
+
+
+def test_markdown_leads_violated_file_with_what_to_change(violated_files: tuple[Path, Path]) -> None:
+    text = violated_files[0].read_text()
+    assert re.findall(r"^## (.+)$", text, re.M)[0] == "What to change"
+    section = text.split("## What to change", 1)[1].split("\n## ", 1)[0]
+    result = check_params(P.load(VIOLATED))
+    for c in result.checks:
+        assert (f"`{c.id}`" in section) == (str(c.verdict) != "holds")
+
+
+def test_report_values_match_an_independent_computation(tmp_path: Path) -> None:
+    """Eq. 17 for the reference design, computed here from the paper's formula."""
+    prm = P.load(REFERENCE)
+    rep = model.build(prm, REFERENCE.read_bytes(), tmp_path, Options(figures=False))
+    c = math.cos(math.pi / 8)
+    rs, rr = 1.3, 0.5
+    bound = (rs + rr * c) / 2 - math.sqrt(rs**2 + rr**2 - 2 * rr * rs * c) / 2
+    row = next(q for q in rep.quantities if q.key == "d_max_bound")
+    assert float(row.decimal) == pytest.approx(bound, rel=1e-5)
+    entry = rep.check("deadlock.d_max")
+    assert entry.instance == rf"d_{{\max}} = 0.07 < {bound:.5f}"
+    assert entry.chain == ("eq5", "eq6", "eq10", "eq16", "eq17")
+    n0 = 2 * math.pi / math.acos(1 - (1.38 + 0.5) ** 2 / (2 * 2.14**2))
+    assert float(next(q for q in rep.quantities if q.key == "n0.t1").decimal) == pytest.approx(n0, rel=1e-5)
+
+
+def test_obligations_map_to_lemmas_by_paper_reference() -> None:
+    assert model.paper_refs("Eqs. 15, 16, 17 with Eq. 10") == (frozenset(), frozenset({10, 15, 16, 17}))
+    assert model.paper_refs("Eqs. 5-6 (corrected)") == (frozenset(), frozenset({5, 6}))
+    assert model.paper_refs("Algorithm 1 with zero readings; V.3 (2) lower bound")[0] == frozenset({"V.3"})
+    assert model.rests_on("Lemma V.3", "Lemma V.3 (3)-(4), Eq. 17")
+    assert model.rests_on("Lemma V.5", "Eq. 18, Lemma V.5 (1)")
+    assert not model.rests_on("Lemma V.5", "Eq. 17 (tightness)")
+    assert not model.rests_on("Sec. II", "Eq. 17")
+
+
+# --------------------------------------------------------------------------------------
+# Reproducibility and reports/
+
+
+def test_two_runs_give_identical_files(tmp_path: Path) -> None:
+    src = small_file(tmp_path)
+    outs = []
+    for run in ("a", "b"):
+        d = tmp_path / run
+        d.mkdir()
+        render_both(src, d, "r", Options(simulate=1))
+        outs.append({p.relative_to(d).as_posix(): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()})
+    assert outs[0].keys() == outs[1].keys() and {"r.md", "r.pdf", "r_files/trajectory.png"} <= outs[0].keys()
+    for k in outs[0]:
+        assert outs[0][k] == outs[1][k], k
+
+
+def test_reports_of_two_examples_are_fresh(tmp_path: Path) -> None:
+    for ex in (REFERENCE, VIOLATED):
+        regen._one(str(ROOT), str(ex), str(tmp_path))
+    for f in sorted(p for p in tmp_path.rglob("*") if p.is_file()):
+        rel = f.relative_to(tmp_path)
+        committed = ROOT / "reports" / rel
+        assert committed.exists(), f"reports/{rel} missing: run python -m encapverify.report --regenerate"
+        assert committed.read_bytes() == f.read_bytes(), f"reports/{rel} is stale: run python -m encapverify.report --regenerate"
+
+
+@pytest.mark.slow
+def test_every_report_and_the_derivation_cache_are_fresh() -> None:
+    assert regen.stale() == []
+    assert not regen.derivations_stale()
+
+
+@pytest.mark.slow
+def test_check_fresh_detects_a_stale_report(tmp_path: Path) -> None:
+    (tmp_path / "examples").mkdir()
+    (tmp_path / "examples" / "reference.toml").write_bytes(REFERENCE.read_bytes())
+    regen.generate(tmp_path, tmp_path / "reports", workers=1)
+    assert regen.stale(tmp_path) == []
+    md = tmp_path / "reports" / "reference.md"
+    md.write_text(md.read_text().replace("holds", "h0lds", 1))
+    (tmp_path / "reports" / "extra.md").write_text("x")
+    assert regen.stale(tmp_path) == ["reports/extra.md: no longer generated",
+                                     "reports/reference.md: differs from a fresh rendering"]
+
+
+# --------------------------------------------------------------------------------------
+# Command line
+
+
+def test_cli_writes_a_report(tmp_path: Path) -> None:
+    out, err = io.StringIO(), io.StringIO()
+    assert main(["report", str(VIOLATED), "-o", str(tmp_path / "x.pdf")], out, err) == 0
+    assert out.getvalue() == f"wrote {tmp_path / 'x.pdf'}\n"
+    assert (tmp_path / "x.pdf").read_bytes().startswith(b"%PDF")
+
+
+@pytest.mark.parametrize(("argv", "needle"), [
+    (["report", "REF", "-o", "OUT/x.txt"], "must end in .md or .pdf"),
+    (["report", "missing.toml", "-o", "OUT/x.md"], "missing.toml"),
+    (["report", "REF", "-o", "OUT/nodir/x.md"], "does not exist"),
+    (["report", "REF", "-o", "OUT/x.md", "--simulate", "0"], "at least 1 episode"),
+    (["report", "REF", "-o", "OUT/x.md", "--falsify", "-3"], "positive number of seconds"),
+])
+def test_cli_bad_input_exits_2(tmp_path: Path, argv: list[str], needle: str) -> None:
+    argv = [a.replace("REF", str(REFERENCE)).replace("OUT", str(tmp_path)) for a in argv]
+    out, err = io.StringIO(), io.StringIO()
+    import contextlib
+
+    with contextlib.redirect_stderr(err):
+        code = main(argv, out, err)
+    assert code == 2
+    assert needle in err.getvalue()
+    assert "Traceback" not in err.getvalue()
+
+
+@pytest.mark.slow
+def test_falsification_section(tmp_path: Path) -> None:
+    out = tmp_path / "f.md"
+    write(small_file(tmp_path), out, Options(falsify=4))
+    section = out.read_text().split("## Falsification", 1)[1].split("\n## ", 1)[0]
+    assert "| safety |" in section and "| deadlock |" in section and "| liveness |" in section
