@@ -569,56 +569,108 @@ def robot_phase(qq, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
     y = pos[e, i, 1]
     cg = math.cos(gam[e, i])
     sg = math.sin(gam[e, i])
+    # Sources that cannot reach any sensor (centre farther than beta + r_r, with a margin far
+    # above rounding) contribute exactly 0 and are skipped; the sums keep source order.
+    slack = 1e-7 * (1.0 + abs(x) + abs(y))
+    reach = fp[F_BR] + r + slack
+    reach2 = reach * reach
+    row = nbr[tid]
     cnt = -1
     if use_grid:
         cx, cy = cell_of(fp, ip, x, y)
-        cnt = gather(cell_start, cell_items, e, cx, cy, ip[I_NX], ip[I_NY], i, nbr[tid])
+        cnt = gather(cell_start, cell_items, e, cx, cy, ip[I_NX], ip[I_NY], i, row)
+    near = 0
+    if cnt >= 0:
+        for a in range(cnt):
+            j = row[a]
+            ddx = x - pos[e, j, 0]
+            ddy = y - pos[e, j, 1]
+            if ddx * ddx + ddy * ddy <= reach2:
+                row[near] = j
+                near += 1
+    else:
+        for j in range(n):
+            if j == i:
+                continue
+            ddx = x - pos[e, j, 0]
+            ddy = y - pos[e, j, 1]
+            if ddx * ddx + ddy * ddy <= reach2:
+                if near < row.size:
+                    row[near] = j
+                near += 1
+    full = near > row.size
+    zr = zr_s[tid]
+    zg = zg_s[tid]
+    gd = gd_s[tid]
+    ze = ze_s[tid]
+    sx_a = cand_s[tid]
+    sy_a = uu_s[tid]
     for k in range(p):
         dx = cg * sens[S_CPHI, k] - sg * sens[S_SPHI, k]
         dy = sg * sens[S_CPHI, k] + cg * sens[S_SPHI, k]
-        sx = x + r * dx
-        sy = y + r * dy
-        z = 0.0
-        if cnt >= 0:
-            for a in range(cnt):
-                j = nbr[tid, a]
-                ddx = sx - pos[e, j, 0]
-                ddy = sy - pos[e, j, 1]
-                dd = math.sqrt(ddx * ddx + ddy * ddy)
-                if dd < fp[F_BR]:
-                    z = z + law_B(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], dd)
-        else:
-            for j in range(n):
-                if j == i:
-                    continue
-                ddx = sx - pos[e, j, 0]
-                ddy = sy - pos[e, j, 1]
-                dd = math.sqrt(ddx * ddx + ddy * ddy)
-                if dd < fp[F_BR]:
-                    z = z + law_B(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], dd)
-        zt = 0.0
-        best = 0.0
-        dom = 0
-        for g in range(m):
-            if not active[e, g]:
+        sx_a[k] = x + r * dx
+        sy_a[k] = y + r * dy
+        zr[k] = 0.0
+        zg[k] = 0.0
+        gd[k] = 0
+        ze[k] = 0.0
+        val_s[tid, k] = 0.0
+    # robots, in index order
+    if full:
+        for j in range(n):
+            if j == i:
                 continue
-            ddx = sx - tc[g, 0]
-            ddy = sy - tc[g, 1]
+            for k in range(p):
+                ddx = sx_a[k] - pos[e, j, 0]
+                ddy = sy_a[k] - pos[e, j, 1]
+                dd = math.sqrt(ddx * ddx + ddy * ddy)
+                if dd < fp[F_BR]:
+                    zr[k] = zr[k] + law_B(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], dd)
+    else:
+        for a in range(near):
+            j = row[a]
+            for k in range(p):
+                ddx = sx_a[k] - pos[e, j, 0]
+                ddy = sy_a[k] - pos[e, j, 1]
+                dd = math.sqrt(ddx * ddx + ddy * ddy)
+                if dd < fp[F_BR]:
+                    zr[k] = zr[k] + law_B(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], dd)
+    # targets, in index order; val_s holds the best single contribution per sensor
+    for g in range(m):
+        if not active[e, g]:
+            continue
+        ddx = x - tc[g, 0]
+        ddy = y - tc[g, 1]
+        tr = tpar[g, T_BETA] + r + slack
+        if ddx * ddx + ddy * ddy > tr * tr:
+            continue
+        for k in range(p):
+            ddx = sx_a[k] - tc[g, 0]
+            ddy = sy_a[k] - tc[g, 1]
             dd = math.sqrt(ddx * ddx + ddy * ddy)
             v = law_B(int(tpar[g, T_LAW]), tpar[g, T_STR], tpar[g, T_SC], tpar[g, T_BETA], dd)
-            zt = zt + v
-            if v > best:
-                dom = g
-                best = v
-        zb = boundary_reading(fp, ip, edges, qx, qw, sx, sy)
-        if ip[I_NOISE] == 1:
-            z = z * mult[s, e, i, k, 0]
-            zt = zt * mult[s, e, i, k, 1]
-            zb = zb * mult[s, e, i, k, 2]
-        zr_s[tid, k] = z
-        zg_s[tid, k] = zt
-        gd_s[tid, k] = dom
-        ze_s[tid, k] = zb
+            zg[k] = zg[k] + v
+            if v > val_s[tid, k]:
+                gd[k] = g
+                val_s[tid, k] = v
+    # boundary
+    er = fp[F_EB] + r + slack
+    if ip[I_SHAPE] == 1:
+        hc = abs(fp[F_DR] - math.sqrt(x * x + y * y))
+    else:
+        hc = INF
+        for q in range(edges.shape[0]):
+            px = edges[q, 0] - x
+            py = edges[q, 1] - y
+            hc = min(hc, abs(px * edges[q, 3] - py * edges[q, 2]))
+    if hc <= er:
+        for k in range(p):
+            ze[k] = boundary_reading(fp, ip, edges, qx, qw, sx_a[k], sy_a[k])
+    if ip[I_NOISE] == 1:
+        for k in range(p):
+            zr[k] = zr[k] * mult[s, e, i, k, 0]
+            zg[k] = zg[k] * mult[s, e, i, k, 1]
+            ze[k] = ze[k] * mult[s, e, i, k, 2]
     th, dd, br = decide(fp, ip, sens, tpar, zr_s[tid], zg_s[tid], gd_s[tid], ze_s[tid], K_s[tid],
                         u_theta[s, e, i], u_tie[s, e, i], u_arg[s, e, i],
                         cand_s[tid], uu_s[tid], val_s[tid], us_s[tid], w_s[tid])
