@@ -159,8 +159,9 @@ def test_golden_json(path: Path, update_golden: bool) -> None:
     finally:
         os.chdir(cwd)
     golden = GOLDEN / f"{path.stem}.json"
-    if update_golden or not golden.exists():
+    if update_golden:
         golden.write_text(out)
+    assert golden.exists(), f"{golden} is missing; create it with pytest tests/test_cli.py --update-golden"
     assert out == golden.read_text(), f"{golden} is stale; rerun pytest with --update-golden after checking the change"
     assert code == (0 if "broken" not in str(rel) else 1)
 
