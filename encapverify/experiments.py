@@ -35,7 +35,7 @@ MODES = ("per_sensor", "per_robot", "per_swarm")
 ASYNC_P = (4, 6, 8, 10)
 SENSOR_P = (3, 4, 5, 6, 7, 8, 10, 12)
 DEFAULT_RUNS = {"noise": 6, "async": 8, "sensors": 8, "required": 10, "scale": 1}
-DEFAULT_STEPS = {"noise": 3000, "async": 3000, "sensors": 3000, "required": 3000, "scale": 3000}
+DEFAULT_STEPS = {"noise": 3000, "async": 3000, "sensors": 3000, "required": 3000, "scale": 10000}
 PAPER_RUNS = {"noise": 100, "async": 100, "sensors": 100, "required": 100, "scale": 1}
 LATER_NOISE = Noise(level=Fraction("0.15"), mode="per_sensor", truncate=Fraction(1), truncate_static=Fraction("0.3"),
                     static_threshold_scale=Fraction(1))
@@ -157,9 +157,36 @@ def _clean(params: Params) -> Params:
     return replace(params, counterexample=None, source_text="")
 
 
+def widened_annulus(params: Params, scale: Fraction) -> Params:
+    """Targets with ``r_g^encap`` moved out as far as a threshold ``scale * I_g^safe`` moves ``r_g^safe``. Sec. VI, Exp. 2.
+
+    A lower threshold makes a robot turn away from a target at a larger distance: the
+    effective ``r_g^safe`` solves Eq. 10 for the distance at which a sensor reads
+    ``scale * I_g^safe``. The paper: "A decrease in I_s^safe implies that r_s^safe increased,
+    resulting in the increase of r_g^encap or the area of the annular ring"; the annulus keeps
+    its width above the effective ``r_g^safe`` (rounded up to 4 decimals).
+    """
+    from encapverify import signals
+
+    r = params.robot
+    rr, dm = float(r.radius), float(r.d_max)
+    c = math.cos(math.radians(float(r.half_max_gap_deg())))
+    out = []
+    for t in params.targets:
+        i_safe = signals.safe_threshold(t.signal, float(t.beta), float(t.r_safe), rr, dm, math.radians(float(r.half_max_gap_deg())))
+        d = float(signals.B_inverse(t.signal, float(t.beta), np.array([float(scale) * i_safe]))[0])
+        s = max(d - dm, 0.0)
+        eff = rr * c + math.sqrt(max(s * s - rr * rr * (1 - c * c), 0.0))
+        shift = max(0.0, eff - float(t.r_safe))
+        r_encap = t.r_encap + Fraction(math.ceil(shift * 10**4), 10**4)
+        out.append(replace(t, r_encap=r_encap))
+    return replace(params, targets=tuple(out))
+
+
 def noise_points(base: Params, levels: Sequence[str] = LEVELS) -> list[Point]:
     """Experiments 1 and 2: three noise modes, levels 0 to 0.3, ``p = 7``. Sec. VI, Fig. 9."""
     prm = _with_p(_clean(base), 7)
+    wide = widened_annulus(prm, Fraction("0.4"))
     pts = []
     for exp in (1, 2):
         for mode in MODES:
@@ -167,7 +194,8 @@ def noise_points(base: Params, levels: Sequence[str] = LEVELS) -> list[Point]:
                 nz = Noise(level=Fraction(lv), mode=mode, truncate=Fraction(1),
                            truncate_static=Fraction(1) if exp == 1 else Fraction("0.6"),
                            static_threshold_scale=Fraction(1) if exp == 1 else Fraction("0.4"))
-                pts.append(Point((("experiment", exp), ("mode", mode), ("level", float(Fraction(lv)))), replace(prm, noise=nz)))
+                q = prm if exp == 1 else wide
+                pts.append(Point((("experiment", exp), ("mode", mode), ("level", float(Fraction(lv)))), replace(q, noise=nz)))
     return pts
 
 
@@ -356,7 +384,10 @@ def _noise(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, .
             + (", and so do we." if static2 + robot2 == 0 else ", so this run disagrees."))
     paper = ("Exp. 1: collisions with static obstacles increase with the noise level in all three modes; no robot-robot "
              "collisions at any level. Exp. 2: no collisions with static or dynamic obstacles.")
-    notes = ("p = 7 as in the paper; collisions are robot-steps closer than r_s^safe (target and boundary summed as static).",)
+    wide = pts[-1].params.targets[0]
+    notes = ("p = 7 as in the paper; collisions are robot-steps closer than r_s^safe (target and boundary summed as static).",
+             f"Experiment 2 widens the annulus with the lowered threshold: r_g^encap = {float(wide.r_encap):g} "
+             f"(from {float(pts[0].params.targets[0].r_encap):g}), as the paper describes.")
     return cols, "Noise against collisions (Experiments 1 and 2)", paper, text, "noise", notes, {}
 
 

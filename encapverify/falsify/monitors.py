@@ -203,7 +203,7 @@ def deadlock(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray
     pos = positions[: end + 1]
     T1, n = pos.shape[0], pos.shape[1]
     if T1 < 2:
-        return MARGIN_CLAMP, None
+        return 1.0, None
     stop = stop_steps(params, pos, enc_at)
     sched = scheduled(period, offset, T1 - 1)
     moved = np.zeros((T1, n), dtype=bool)
@@ -223,7 +223,7 @@ def deadlock(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray
     free = np.where(unfinished, last, -np.inf).max(axis=1)
     stuck = active & (free <= 0)
     share = (unfinished & (last > 0)).sum(axis=1) / np.maximum(unfinished.sum(axis=1), 1)
-    margin = float(share[active].min()) if active.any() else math.inf
+    margin = float(share[active].min()) if active.any() else 1.0
     hits = np.flatnonzero(stuck)
     if hits.size == 0:
         return _clamp(margin), None

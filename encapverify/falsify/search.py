@@ -12,9 +12,11 @@ evidence.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
-from collections.abc import Callable, Sequence
+import warnings
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -47,6 +49,8 @@ class Config:
     episodes: int = 2
     space: SearchSpace = SearchSpace()
     kernel: str | None = None
+    shrink_limit: int = 300
+    """Simulated cases a shard may spend shrinking its counterexample (a count, so runs repeat)."""
 
     def __post_init__(self) -> None:
         if self.examples is None and self.budget is None:
@@ -177,6 +181,32 @@ def share(total: int | None, shards: int, shard: int) -> int | None:
     return total // shards + (1 if shard < total % shards else 0)
 
 
+@contextlib.contextmanager
+def _no_local_constants() -> Iterator[None]:
+    """Hypothesis without the literals it harvests from every local module in ``sys.modules``.
+
+    Hypothesis (6.13x and later) mixes constants found in the source of imported local
+    modules into its draws, so the same seed gives different cases in processes that
+    imported different modules (a test session, a Dask worker). Searching without them
+    makes a shard's cases depend on its seed alone.
+    """
+    try:
+        from hypothesis.internal.conjecture import providers
+        empty = providers.Constants()
+        original = providers._get_local_constants
+        cache = providers.CONSTANTS_CACHE
+    except (ImportError, AttributeError):     # another Hypothesis: nothing to neutralise
+        yield
+        return
+    cache.cache.clear()
+    providers._get_local_constants = lambda: empty
+    try:
+        yield
+    finally:
+        providers._get_local_constants = original
+        cache.cache.clear()
+
+
 class _Found(Exception):
     def __init__(self, evaluation: Evaluation):
         super().__init__(evaluation.finding.what if evaluation.finding else "")
@@ -187,19 +217,37 @@ class _OutOfTime(BaseException):
     """Raised inside the search when the shard's time is up (passes through Hypothesis)."""
 
 
+PREFIXES = (50, 400)
+"""Step budgets tried before the whole one for safety and deadlock (see :func:`evaluate`)."""
+
+
 def evaluate(case: Case, lemma: str, kernel: str | None = None) -> Evaluation:
-    """Simulate a case's episodes and apply the lemma's monitor to each."""
+    """Simulate a case's episodes and apply the lemma's monitor to each.
+
+    Safety and deadlock violations are decided by the trajectory up to the violating step,
+    and an episode's first ``t`` steps are the same whatever its step budget (every random
+    stream is drawn step by step), so those lemmas run short prefixes first and stop at the
+    first one with a violation; the full budget runs only when the prefixes are clean.
+    """
     from encapverify.sim import simulate
 
     prm = case.params
     sim = prm.simulation
-    res = simulate(prm, episodes=sim.episodes, steps=sim.steps, seed=sim.seed, trace=True, kernel=kernel)
-    tr = res.trace
-    assert tr is not None
-    checks = []
-    for q, ep in enumerate(res.episodes):
-        checks.append(monitors.check_episode(prm, tr.positions[q], int(tr.end_step[q]), tr.encapsulated_at[q],
-                                             ep.update_period, ep.start_offset, sim.steps, ep.index, (lemma,)))
+    budgets = [b for b in PREFIXES if b < sim.steps] if lemma != "liveness" else []
+    budgets.append(sim.steps)
+    checks: list[EpisodeCheck] = []
+    for steps in budgets:
+        res = simulate(prm, episodes=sim.episodes, steps=steps, seed=sim.seed, trace=True, kernel=kernel)
+        tr = res.trace
+        assert tr is not None
+        checks = []
+        for q, ep in enumerate(res.episodes):
+            checks.append(monitors.check_episode(prm, tr.positions[q], int(tr.end_step[q]), tr.encapsulated_at[q],
+                                                 ep.update_period, ep.start_offset, sim.steps, ep.index, (lemma,)))
+        found = any(c.findings[lemma] is not None for c in checks)
+        finished = all(int(e) < steps for e in tr.end_step)
+        if found or finished:
+            break
     margin = min(c.margins[lemma] for c in checks)
     finding = next((c.findings[lemma] for c in checks if c.findings[lemma] is not None), None)
     return Evaluation(case, margin, finding, tuple(checks))
@@ -209,7 +257,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     """One Hypothesis search for a violation of ``lemma`` (``deadline``: wall-clock ``time.time()``)."""
     from hypothesis import HealthCheck, Phase, Verbosity, given, settings, target
     from hypothesis import seed as hseed
-    from hypothesis.errors import Unsatisfiable
+    from hypothesis.errors import HypothesisDeprecationWarning, Unsatisfiable
 
     t0 = time.time()
     base = params_mod.loads(base_text, base_path)
@@ -224,6 +272,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     log: list[Evaluation] = []
     sims = [0]
     sims_at_first: list[int] = []
+    first_failure = [0]
 
     def run(raising: bool, phases: Sequence[Any]) -> tuple[str, Evaluation | None]:
         @hseed(sseed)
@@ -236,18 +285,24 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
                 raise _OutOfTime()
             ev = cache.get(case.params)
             if ev is None:
+                if sims_at_first and raising and len(log) - first_failure[0] > config.shrink_limit:
+                    raise _OutOfTime()              # shrunk long enough: keep the smallest so far
                 ev = evaluate(case, lemma, config.kernel)
                 cache[case.params] = ev
                 sims[0] += case.params.simulation.episodes
                 log.append(ev)
                 if ev.finding is not None and not sims_at_first:
                     sims_at_first.append(sims[0])
+                    first_failure[0] = len(log)
             target(max(-monitors.MARGIN_CLAMP, min(monitors.MARGIN_CLAMP, -ev.margin)), label=f"{lemma} margin")
             if raising and ev.finding is not None:
                 raise _Found(ev)
 
         try:
-            probe()
+            with warnings.catch_warnings(), _no_local_constants():
+                # a Dask worker's own threads touch the global `random` while cases are drawn
+                warnings.filterwarnings("ignore", message="Do not use the `random` module", category=HypothesisDeprecationWarning)
+                probe()
         except _Found as exc:
             return "falsified", exc.evaluation
         except _OutOfTime:

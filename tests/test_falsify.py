@@ -1,0 +1,322 @@
+"""Falsification: monitors against hand-built trajectories, strategies inside the accepted region,
+the broken V.2 file falsified, shrunk and replayed, exact replay, and Dask equal to one process."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import time
+from dataclasses import replace
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+from encapverify import params, tomlwrite
+from encapverify.check import check_params
+from encapverify.cli import main
+from encapverify.falsify import Config, SearchSpace, campaign, replay
+from encapverify.falsify import monitors as M
+from encapverify.falsify.search import shard_seed, share, wilson
+from encapverify.falsify.strategies import cases, violated_premises
+from encapverify.verdict import Verdict
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+CROWDED = EXAMPLES / "broken" / "safety-crowded-target.toml"
+
+
+def run_cli(*argv: str) -> tuple[int, str, str]:
+    out, err = io.StringIO(), io.StringIO()
+    code = main(list(argv), out, err)
+    return code, out.getvalue(), err.getvalue()
+
+
+@pytest.fixture(scope="module")
+def reference() -> params.Params:
+    return params.load(EXAMPLES / "reference.toml")
+
+
+@pytest.fixture(scope="module")
+def crowded_campaign() -> tuple[object, float]:
+    base = params.load(CROWDED)
+    cfg = Config(lemmas=("safety",), examples=4, seed=1, shards=1, episodes=2,
+                 space=SearchSpace(steps=3000, allowed=violated_premises(base)))
+    from encapverify.sim import simulate
+
+    simulate(base, episodes=1, steps=2)                 # load (or compile) the kernel outside the timing
+    t0 = time.perf_counter()
+    result = campaign(base, cfg)
+    return result, time.perf_counter() - t0
+
+
+# ------------------------------------------------------------------ monitors
+
+
+def _still(n: int, steps: int, spacing: float = 5.0) -> np.ndarray:
+    """Robots on a row, far from everything, that never move: (steps + 1, n, 2)."""
+    pos = np.zeros((steps + 1, n, 2))
+    pos[:, :, 0] = 3.0 + spacing * np.arange(n)
+    pos[:, :, 1] = 3.0
+    return pos
+
+
+def test_safety_monitor_finds_the_first_close_pair(reference: params.Params) -> None:
+    pos = _still(3, 10)
+    pos[4:, 1, 0] = pos[4:, 0, 0] + 1.2          # robot 1 jumps to 1.2 from robot 0 at step 4 (r_safe 1.3)
+    margin, f = M.safety(reference, pos, 10, np.array([-1]))
+    assert f is not None and f.step == 4 and f.robots == (0, 1)
+    assert margin == pytest.approx(1.2 - 1.3)
+    assert "1.200000 apart" in f.what
+
+
+def test_safety_monitor_ignores_shortfalls_within_rounding(reference: params.Params) -> None:
+    pos = _still(2, 3)
+    pos[2:, 1, 0] = pos[2:, 0, 0] + 1.3 * (1 - 1e-9)    # short by 1.3e-9: float rounding, not a violation
+    margin, f = M.safety(reference, pos, 3, np.array([-1]))
+    assert f is None and margin < 0
+    pos[2:, 1, 0] = pos[2:, 0, 0] + 1.3 * (1 - 1e-6)
+    assert M.safety(reference, pos, 3, np.array([-1]))[1] is not None
+
+
+def test_safety_monitor_boundary_and_target(reference: params.Params) -> None:
+    pos = _still(2, 5)
+    pos[3:, 0] = (0.95, 5.0)                      # r_e^safe = 1 from the wall x = 0
+    f = M.safety(reference, pos, 5, np.array([-1]))[1]
+    assert f is not None and f.step == 3 and f.robots == (0,) and "boundary" in f.what
+    pos = _still(2, 5)
+    pos[2:, 1] = (11.9, 10.0)                     # 1.9 from the target centre (10, 10), r_g^safe = 2
+    f = M.safety(reference, pos, 5, np.array([-1]))[1]
+    assert f is not None and f.step == 2 and "target t1" in f.what
+    # a target encapsulated at step 1 no longer emits: not a source any more (Assumption 2)
+    assert M.safety(reference, pos, 5, np.array([1]))[1] is None
+
+
+def test_deadlock_monitor(reference: params.Params) -> None:
+    pos = _still(3, 8)
+    for t in range(1, 9):                         # robots 0 and 1 move until step 5; robot 2 never
+        if t < 5:
+            pos[t:, 0, 1] += 0.07
+            pos[t:, 1, 1] += 0.05
+    margin, f = M.deadlock(reference, pos, 8, np.array([-1]), (1, 1, 1), (0, 0, 0))
+    assert f is not None and f.step == 5 and f.robots == (0, 1, 2) and margin == 0.0
+    # the same run cut before step 5 has no deadlock; two of three robots moved each step
+    margin, f = M.deadlock(reference, pos, 4, np.array([-1]), (1, 1, 1), (0, 0, 0))
+    assert f is None and margin == pytest.approx(2 / 3)
+
+
+def test_deadlock_monitor_respects_schedules_and_assumption2(reference: params.Params) -> None:
+    pos = _still(2, 6)
+    for t in (1, 3, 5):                           # robot 0 updates every 2nd step and moves; robot 1 every step, stuck
+        pos[t:, 0, 1] += 0.07
+    f = M.deadlock(reference, pos, 6, np.array([-1]), (2, 1), (0, 0))[1]
+    assert f is None                              # robot 0's latest update always moved it
+    f = M.deadlock(reference, pos, 6, np.array([-1]), (1, 1), (0, 0))[1]
+    assert f is not None and f.step == 2          # synchronous: at step 2 neither moved
+    # a robot that has not started yet is not stuck
+    assert M.deadlock(reference, _still(2, 4), 4, np.array([-1]), (1, 1), (0, 9))[1] is None
+    # a robot stopped in the annulus after encapsulation (Assumption 2) is finished, not stuck:
+    # every unfinished robot moves at every step
+    pos = _still(2, 6)
+    pos[:, 0] = (12.07, 10.0)                     # in t1's annulus (2 < 2.07 <= 2.14)
+    for t in range(1, 7):
+        pos[t:, 1, 1] += 0.07
+    p1 = replace(reference, targets=(replace(reference.targets[0], required=1),))
+    assert list(M.stop_steps(p1, pos, np.array([0]))) == [1, 7]
+    margin, f = M.deadlock(p1, pos, 6, np.array([0]), (1, 1), (0, 0))
+    assert f is None and margin == 1.0
+    margin, f = M.deadlock(p1, pos, 6, np.array([-1]), (1, 1), (0, 0))   # never encapsulated: robot 0 counts
+    assert f is None and margin == 0.5
+
+
+def test_liveness_monitor_recounts_the_annulus(reference: params.Params) -> None:
+    p1 = replace(reference, targets=(replace(reference.targets[0], required=1),))
+    pos = _still(2, 10)
+    pos[4:, 0] = (12.05, 10.0)
+    margin, f = M.liveness(p1, pos, 10, np.array([4]), 10)
+    assert f is None and margin == pytest.approx(0.6)
+    margin, f = M.liveness(p1, pos, 10, np.array([3]), 10)      # claimed at step 3, but nobody was there
+    assert f is not None and margin == -1.0 and "evidence, not proof" in f.what
+    margin, f = M.liveness(p1, pos, 10, np.array([-1]), 10)
+    assert f is not None and "at most 1 of n_g = 1" in f.what
+
+
+def test_wilson_interval() -> None:
+    lo, hi = wilson(0, 10)
+    assert lo == 0.0 and hi == pytest.approx(0.27753, abs=1e-4)
+    lo, hi = wilson(5, 10)
+    assert lo == pytest.approx(0.23659, abs=1e-4) and hi == pytest.approx(0.76341, abs=1e-4)
+
+
+def test_shards_split_examples_and_seeds() -> None:
+    assert [share(10, 4, k) for k in range(4)] == [3, 3, 2, 2]
+    assert share(None, 4, 0) is None
+    seeds = {shard_seed(1, lemma, k) for lemma in M.LEMMAS for k in range(4)}
+    assert len(seeds) == 12
+
+
+# ------------------------------------------------------------------ strategies
+
+
+@pytest.mark.parametrize("explore", [False, True], ids=["around", "explore"])
+@pytest.mark.parametrize("name", ["reference", "three-targets"])
+def test_strategies_only_produce_files_check_accepts(name: str, explore: bool) -> None:
+    base = params.load(EXAMPLES / f"{name}.toml")
+    space = SearchSpace(explore=explore, schedules=True, steps=500)
+    seen = []
+
+    @settings(max_examples=12, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @given(cases(base, space, 2))
+    def check(case) -> None:
+        text = tomlwrite.dumps(case.params)          # the file a counterexample would be
+        again = params.loads(text, "case.toml")
+        res = check_params(again)
+        assert res.verdict == Verdict.HOLDS, [c.id for c in res.checks if c.verdict != Verdict.HOLDS]
+        assert again.swarm.initial is not None and len(again.swarm.initial) == again.swarm.count
+        assert again.swarm.count >= sum(t.required for t in again.targets)
+        assert 1 <= again.simulation.steps <= 500
+        seen.append(case)
+
+    check()
+    assert len(seen) >= 6
+
+
+def test_strategies_on_a_broken_file_break_only_what_the_file_breaks() -> None:
+    base = params.load(CROWDED)
+    allowed = violated_premises(base)
+    assert allowed == {"safety.influence.robot", "deadlock.beta_r_lower"}
+
+    @settings(max_examples=10, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @given(cases(base, SearchSpace(steps=100, allowed=allowed), 1))
+    def check(case) -> None:
+        res = check_params(params.loads(tomlwrite.dumps(case.params), "case.toml"))
+        assert {c.id for c in res.checks if c.verdict != Verdict.HOLDS} <= allowed
+
+    check()
+
+
+# ------------------------------------------------------------------ the broken V.2 file
+
+
+def test_broken_v2_file_is_falsified_shrunk_and_replays(crowded_campaign, tmp_path: Path) -> None:
+    result, seconds = crowded_campaign
+    assert seconds < 60
+    s = result.lemmas["safety"]
+    assert s.falsified and s.simulations_to_first is not None and s.best_margin < 0
+    assert not result.premises_hold and "safety.influence.robot" in result.failing_premises
+    ce = next(sh.counterexample for sh in result.shards if sh.counterexample is not None)
+    cex = params.loads(ce.text, "ce.toml")
+    assert cex.swarm.count <= 3 and cex.swarm.initial is not None
+    assert cex.counterexample is not None
+    rec = dict(cex.counterexample)
+    assert rec["lemma"] == "safety" and rec["step"] == cex.simulation.steps
+    assert "A counterexample is expected here" in ce.text
+    # replay: the recorded violation recurs at the same step between the same robots
+    path = tmp_path / "ce.toml"
+    path.write_text(ce.text)
+    code, out, _ = run_cli("replay", str(path))
+    assert code == 1 and "recurs exactly" in out
+    # and an independent look at the trace: the recorded robots really are too close
+    rp = replay(params.load(path))
+    tr = rp.trace
+    i, j = rec["robots"] if len(rec["robots"]) == 2 else (rec["robots"][0], None)
+    if j is not None:
+        d = math.hypot(*(tr.positions[0, rec["step"], i] - tr.positions[0, rec["step"], j]))
+        assert d < float(cex.robot.r_safe)
+    else:
+        assert rp.check.margins["safety"] < 0
+
+
+def test_replay_is_exact_across_runs_and_kernels(crowded_campaign) -> None:
+    result, _ = crowded_campaign
+    ce = next(sh.counterexample for sh in result.shards if sh.counterexample is not None)
+    cex = params.loads(ce.text, "ce.toml")
+    a = replay(cex)
+    b = replay(cex)
+    c = replay(cex, kernel="numpy")
+    assert a.exact and b.exact and c.exact
+    assert np.array_equal(a.trace.positions, b.trace.positions)
+    assert np.array_equal(a.trace.positions, c.trace.positions)
+    assert a.finding == c.finding
+
+
+def test_replay_reports_a_violation_that_no_longer_happens(crowded_campaign, tmp_path: Path) -> None:
+    result, _ = crowded_campaign
+    ce = next(sh.counterexample for sh in result.shards if sh.counterexample is not None)
+    cex = params.loads(ce.text, "ce.toml")
+    assert cex.counterexample is not None
+    if len(dict(cex.counterexample)["robots"]) != 2:
+        pytest.fail("expected a robot-robot counterexample in the disk-shaped broken file")
+    # with beta_r = 1.38 (the reference value) the robots read each other and keep apart
+    fixed = replace(cex, robot=replace(cex.robot, beta=Fraction("1.38")))
+    path = tmp_path / "fixed.toml"
+    path.write_text(tomlwrite.dumps(fixed))
+    code, out, _ = run_cli("replay", str(path), "--format", "json")
+    data = json.loads(out)
+    assert code == 0 and data["recurs"] is False and data["found"] is None
+
+
+def test_replay_needs_a_counterexample_table(tmp_path: Path) -> None:
+    code, _, err = run_cli("replay", str(EXAMPLES / "reference.toml"))
+    assert code == 2 and "no [counterexample] table" in err
+
+
+# ------------------------------------------------------------------ the command
+
+
+def test_falsify_json_follows_the_interface(tmp_path: Path) -> None:
+    code, out, _ = run_cli("falsify", str(CROWDED), "--lemma", "safety", "--examples", "2", "--shards", "1",
+                           "--out", str(tmp_path / "ce"), "--format", "json")
+    data = json.loads(out)
+    assert code == 1
+    s = data["lemmas"]["safety"]
+    assert set(s) >= {"falsified", "examples", "simulations_to_first", "best_margin", "counterexamples"}
+    assert s["falsified"] is True and isinstance(s["simulations_to_first"], int)
+    assert s["counterexamples"] and all(Path(p).exists() for p in s["counterexamples"])
+    assert data["premises_hold"] is False
+
+
+def test_falsify_with_nothing_found_exits_0(tmp_path: Path) -> None:
+    code, out, _ = run_cli("falsify", str(EXAMPLES / "reference.toml"), "--lemma", "deadlock", "--examples", "2",
+                           "--shards", "1", "--steps", "200", "--out", str(tmp_path / "ce"))
+    assert code == 0, out
+    assert "deadlock" in out and "premises: every check holds" in out
+    assert not (tmp_path / "ce").exists()
+
+
+@pytest.mark.parametrize("argv", [["--examples", "0"], ["--budget", "-1"], ["--explore", "--fixed"]])
+def test_falsify_bad_input_exits_2(argv: list[str], tmp_path: Path) -> None:
+    code, _, _ = run_cli("falsify", str(EXAMPLES / "reference.toml"), *argv, "--out", str(tmp_path))
+    assert code == 2
+
+
+def test_falsify_missing_file_exits_2(tmp_path: Path) -> None:
+    code, _, err = run_cli("falsify", str(tmp_path / "nope.toml"))
+    assert code == 2 and "no such file" in err
+
+
+# ------------------------------------------------------------------ Dask
+
+
+@pytest.mark.slow
+def test_two_worker_dask_cluster_gives_the_same_campaign() -> None:
+    base = params.load(CROWDED)
+    cfg = Config(lemmas=("safety", "deadlock"), examples=4, seed=3, shards=2, episodes=1,
+                 space=SearchSpace(steps=300, allowed=violated_premises(base)))
+    one = campaign(base, cfg)
+    two = campaign(base, cfg, workers=2)
+    a, b = one.to_json(), two.to_json()
+    for d in (a, b):
+        d.pop("seconds")
+        d.pop("workers")
+    assert a == b
+    assert a["lemmas"]["safety"]["simulations"] > 0 and a["lemmas"]["deadlock"]["simulations"] > 0
+
+    def texts(c: object) -> list[str | None]:
+        return [s.counterexample.text if s.counterexample else None for s in c.shards]  # type: ignore[attr-defined]
+
+    assert texts(one) == texts(two)
+    assert any(t is not None for t in texts(one))
+    assert two.workers == 2
