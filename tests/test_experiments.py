@@ -1,0 +1,158 @@
+"""Section VI experiments: the data points match the paper's settings, tiny runs give tables that
+agree with their own per-run rows, figures are deterministic, and the command writes its files."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+
+from encapverify import experiments as X
+from encapverify import params, signals
+from encapverify.check import check_params
+from encapverify.cli import main
+from encapverify.verdict import Verdict
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+@pytest.fixture(scope="module")
+def base() -> params.Params:
+    return params.load(EXAMPLES / "reference.toml")
+
+
+def test_noise_points_follow_experiments_1_and_2(base: params.Params) -> None:
+    pts = X.noise_points(base)
+    assert len(pts) == 2 * 3 * 7
+    assert {p.params.robot.p for p in pts} == {7}
+    e1 = [p for p in pts if p.label("experiment") == 1]
+    e2 = [p for p in pts if p.label("experiment") == 2]
+    assert {p.label("mode") for p in e1} == {"per_sensor", "per_robot", "per_swarm"}
+    assert sorted({p.label("level") for p in e1}) == [0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3]
+    assert all(p.params.noise.truncate_static == 1 and p.params.noise.static_threshold_scale == 1 for p in e1)
+    assert all(p.params.noise.truncate_static == Fraction("0.6") and p.params.noise.static_threshold_scale == Fraction("0.4")
+               for p in e2)
+    assert all(p.params.targets == base.targets for p in e1)
+
+
+def test_experiment_2_moves_r_encap_out_with_the_lowered_threshold(base: params.Params) -> None:
+    prm = X._with_p(base, 7)
+    wide = X.widened_annulus(prm, Fraction("0.4"))
+    t, w = prm.targets[0], wide.targets[0]
+    assert w.r_safe == t.r_safe and w.r_encap > t.r_encap
+    # independently: the robot-centre distance at which the strongest sensor reads 0.4 I_g^safe
+    c = math.cos(math.pi / 7)
+    rr, dm = 0.5, 0.07
+    arg = dm + math.sqrt(4 + rr * rr - 2 * rr * 2 * c)
+    i_safe = 1 / arg**2 - 1 / 64
+    d = 1 / math.sqrt(0.4 * i_safe + 1 / 64)          # inverse of 1/d^2 - 1/beta^2
+    s = d - dm
+    eff = rr * c + math.sqrt(s * s - rr * rr * (1 - c * c))
+    assert float(w.r_encap) == pytest.approx(2.14 + (eff - 2.0), abs=1e-4)
+    assert float(w.r_encap) >= 2.14 + (eff - 2.0)        # rounded up, never inside
+    assert signals.safe_threshold(t.signal, 8.0, 2.0, rr, dm, math.pi / 7) == pytest.approx(i_safe)
+
+
+def test_async_points(base: params.Params) -> None:
+    pts = X.async_points(base)
+    assert len(pts) == 2 * len(X.ASYNC_P) * 2
+    for p in pts:
+        sim = p.params.simulation
+        assert all(t.required == 5 for t in p.params.targets)
+        assert p.params.noise.level == Fraction("0.15") and p.params.noise.truncate_static == Fraction("0.3")
+        want = {("a", "sync"): ((1,), (0,)), ("a", "async"): ((1, 2, 3, 4), (0,)),
+                ("b", "sync"): ((2,), (0,)), ("b", "async"): ((2,), (0, 1, 2, 3, 4, 5))}[(p.label("panel"), p.label("control"))]
+        assert (sim.update_period, sim.start_offset) == want
+        assert p.params.robot.p == p.label("p")
+
+
+def test_required_points_and_sensor_points(base: params.Params) -> None:
+    req = X.required_points(base)
+    assert [p.label("required") for p in req] == list(range(1, 11))
+    assert all(p.params.robot.p == 8 and p.params.swarm.count == 10 for p in req)
+    sen = X.sensor_points(base)
+    assert [p.params.robot.p for p in sen] == list(X.SENSOR_P)
+    for p in sen:
+        assert check_params(p.params).verdict == Verdict.HOLDS, p.label("p")
+
+
+def test_scale_parameters_hold_every_premise(base: params.Params) -> None:
+    prm = X.scale_params(base)
+    assert len(prm.targets) == 25 and prm.swarm.count == 200
+    assert sum(t.required for t in prm.targets) <= 200
+    res = check_params(prm)
+    assert res.verdict == Verdict.HOLDS, [c.id for c in res.checks if c.verdict != Verdict.HOLDS]
+
+
+def test_initial_state_is_safe_and_shared(base: params.Params) -> None:
+    init = X.initial_state(base, 1)
+    assert init.shape == (10, 3)
+    again = X.initial_state(base, 1)
+    assert (init == again).all()
+    d = [math.dist(init[i, :2], init[j, :2]) for i in range(10) for j in range(i)]
+    assert min(d) >= 1.3
+    assert all(min(x, y, 20 - x, 20 - y) >= 1.0 for x, y in init[:, :2])
+
+
+def test_tiny_required_run_table_matches_its_runs(base: params.Params) -> None:
+    res = X.run("required", base, runs=2, steps=80, seed=3)
+    table = list(csv.DictReader(io.StringIO(res.csv())))
+    assert list(table[0])[:4] == ["required", "n0", "success_rate", "median_time"]
+    assert [int(r["required"]) for r in table] == list(range(1, 11))
+    runs = list(csv.DictReader(io.StringIO(res.runs_csv())))
+    assert len(runs) == 20
+    for row in table:
+        mine = [r for r in runs if r["required"] == row["required"]]
+        rate = sum(int(r["success"]) for r in mine) / len(mine)
+        assert float(row["success_rate"]) == pytest.approx(rate)
+        times = sorted(int(r["time"]) for r in mine if r["time"])
+        if times:
+            med = (times[(len(times) - 1) // 2] + times[len(times) // 2]) / 2
+            assert float(row["median_time"]) == pytest.approx(med)
+        assert float(row["n0"]) == pytest.approx(6.90815, abs=1e-5)
+    assert "6.9051" in res.comparison and "n_0" in res.comparison
+
+
+def test_figures_are_deterministic(base: params.Params) -> None:
+    res = X.run("sensors", base, runs=1, steps=40, seed=2)
+    blobs = []
+    for _ in range(2):
+        fig = res.figure()
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", metadata={"Software": None})
+        blobs.append(buf.getvalue())
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    assert blobs[0] == blobs[1] and blobs[0].startswith(b"\x89PNG")
+
+
+def test_experiment_command_writes_csv_png_and_comparison(tmp_path: Path) -> None:
+    out, err = io.StringIO(), io.StringIO()
+    code = main(["experiment", "async", str(EXAMPLES / "reference.toml"), "--runs", "1", "--steps", "40",
+                 "--out", str(tmp_path)], out, err)
+    assert code == 0, err.getvalue()
+    text = out.getvalue()
+    assert "paper:" in text and "this run:" in text
+    for name in ("async.csv", "async-runs.csv", "async.png"):
+        assert (tmp_path / name).stat().st_size > 0
+    header = (tmp_path / "async.csv").read_text().splitlines()[0].split(",")
+    assert header[:3] == ["panel", "p", "control"]
+
+
+def test_experiment_command_rejects_unknown_names(tmp_path: Path) -> None:
+    out, err = io.StringIO(), io.StringIO()
+    assert main(["experiment", "weather", str(EXAMPLES / "reference.toml")], out, err) == 2
+
+
+@pytest.mark.slow
+def test_tiny_noise_and_scale_runs(base: params.Params) -> None:
+    res = X.run("noise", base, runs=1, steps=60, seed=1)
+    assert len(res.table) == 42 and {r["experiment"] for r in res.table} == {1, 2}
+    assert "Experiment 1" in res.comparison and "Experiment 2" in res.comparison
+    res = X.run("scale", base, runs=1, steps=30, seed=1)
+    assert res.table[0]["targets"] == 25 and res.table[0]["robots"] == 200
