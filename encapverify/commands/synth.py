@@ -1,0 +1,74 @@
+"""``encapverify synth``: parameters at an exact optimum under every premise of ``check``
+(INTERFACE.md section 7; Lemmas V.2, V.3, V.5).
+
+Exit status: 0 a file was synthesised (every check holds in it); 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import TextIO
+
+from encapverify.errors import UsageError
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("file", metavar="FILE", help="the parameter file to start from")
+    parser.add_argument("--free", required=True, metavar="KEY[,KEY...]",
+                        help="dotted keys the search may change (robot.d_max, target_defaults.r_encap, "
+                             "targets.t1.required, robot.sensors, swarm.count, environment.beta, ...)")
+    goal = parser.add_mutually_exclusive_group(required=True)
+    goal.add_argument("--maximize", metavar="KEY", help="the key to maximise (one of --free)")
+    goal.add_argument("--minimize", metavar="KEY", help="the key to minimise (one of --free)")
+    parser.add_argument("-o", "--output", metavar="OUT.toml", help="write the synthesised parameter file here")
+    parser.add_argument("--format", choices=("text", "json"), default="text")
+    parser.add_argument("--timeout", type=float, default=10.0, help="solver time limit per check, seconds")
+
+
+def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    from encapverify import params as P
+    from encapverify import synth, tomlwrite
+    from encapverify.params import fmt
+
+    prm = P.load(args.file)
+    free = [k.strip() for k in args.free.split(",") if k.strip()]
+    if not free:
+        raise UsageError("--free: give at least one key")
+    sense = "maximize" if args.maximize else "minimize"
+    objective = args.maximize or args.minimize
+    res = synth.synthesize(prm, free, objective, sense, timeout=args.timeout)
+    header = (f"Synthesised by `encapverify synth {args.file} --free {','.join(free)} --{sense} {objective}`.\n"
+              f"{objective} = {fmt(res.value)}; optimum {res.optimum}"
+              + ("" if res.unbounded else (" (attained)" if res.attained else " (not attained: this file is just inside)"
+                                           if res.attained is False else ""))
+              + (f"; binding: {', '.join(res.binding)}" if res.binding else ""))
+    text = tomlwrite.dumps(res.params, header=header)
+    back = P.loads(text, args.output or "<synthesised>")
+    if (back.robot, back.swarm, back.environment, back.targets) != (res.params.robot, res.params.swarm,
+                                                                    res.params.environment, res.params.targets):
+        raise AssertionError("the synthesised file does not read back to the same parameters")  # pragma: no cover
+    if args.output:
+        Path(args.output).write_text(text)
+    if args.format == "json":
+        json.dump({"objective": objective, "sense": sense, "value": fmt(res.value), "optimum": res.optimum,
+                   "optimum_float": res.optimum_float, "attained": res.attained, "unbounded": res.unbounded,
+                   "binding": list(res.binding), "condition": res.condition,
+                   "free": {k: fmt(v) for k, v in res.free_values}, "output": args.output,
+                   "evaluations": res.evaluations}, out, indent=2)
+        out.write("\n")
+        return 0
+    if res.unbounded:
+        out.write(f"{objective} is unbounded ({sense}): no premise binds up to {fmt(res.value)}\n")
+    else:
+        state = ("attained" if res.attained else "a supremum, not attained" if res.attained is False
+                 else "bracketed")
+        out.write(f"{sense} {objective}: optimum {res.optimum} = {res.optimum_float:.10g} ({state})\n")
+        out.write(f"binding: {', '.join(res.binding) or '-'}" + (f" ({res.condition})" if res.condition else "") + "\n")
+    out.write("free keys in the file: " + ", ".join(f"{k} = {fmt(v)}" for k, v in res.free_values) + "\n")
+    if args.output:
+        out.write(f"wrote {args.output}: every check holds\n")
+    else:
+        out.write(text)
+    return 0

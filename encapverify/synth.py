@@ -1,0 +1,566 @@
+"""Synthesis: the exact optimum of one parameter under every premise of ``check``, and the
+smallest single-parameter repairs of a violated file (Lemmas V.2, V.3, V.5; INTERFACE.md s. 7).
+
+The search is exact bisection on the checker (:func:`encapverify.check.check_params`, which
+decides every premise exactly): rational midpoints bracket the optimum between a value where
+every check holds and one where some check fails. The checks that fail just past the bracket
+bind; when a binding premise depends on the objective alone (the other free keys held at their
+chosen values), its condition is solved exactly (sympy) for the closed-form optimum, and the
+condition's strictness says whether the optimum is attained. A supremum that is not attained,
+or not a finite decimal, is written just inside, with as few decimals as keep every check true.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+from encapverify.errors import UsageError
+from encapverify.params import Params, fmt
+from encapverify.verdict import Verdict
+
+# --------------------------------------------------------------------------------------
+# Keys: dotted paths into the parameter file
+
+ROBOT_KEYS = ("radius", "d_max", "r_safe", "beta")
+TARGET_KEYS = ("radius", "r_safe", "r_encap", "beta", "required")
+ENV_KEYS = ("r_safe", "beta", "width", "height", "radius")
+INTEGER_KEYS = ("robot.sensors", "swarm.count")
+
+
+@dataclass(frozen=True)
+class Key:
+    """A parameter the search may change."""
+
+    path: str
+    integer: bool
+    get: Callable[[Params], Fraction]
+    set: Callable[[Params, Fraction], Params]
+    minimum: Fraction  # the smallest admissible value (exclusive for reals, inclusive for integers)
+    maximum: Fraction | None = None  # the largest admissible value (inclusive)
+
+
+def _target_setter(name: str | None, field: str) -> Callable[[Params, Fraction], Params]:
+    def setter(p: Params, v: Fraction) -> Params:
+        val: Any = int(v) if field == "required" else v
+        ts = tuple(dataclasses.replace(t, **{field: val}) if name is None or t.name == name else t for t in p.targets)
+        return dataclasses.replace(p, targets=ts)
+
+    return setter
+
+
+def key(params: Params, path: str) -> Key:
+    """The :class:`Key` for a dotted path (``robot.d_max``, ``target_defaults.r_encap``,
+    ``targets.t1.required``, ``robot.sensors``, ``swarm.count``, ``environment.beta``)."""
+    parts = path.split(".")
+    valid = ("robot." + "|".join(ROBOT_KEYS + ("sensors",)) + ", swarm.count, environment."
+             + "|".join(ENV_KEYS) + ", target_defaults." + "|".join(TARGET_KEYS) + ", targets.<name>.<key>")
+    bad = UsageError(f"key {path!r} cannot be searched; valid keys: {valid}")
+    if parts[0] == "robot" and len(parts) == 2:
+        f = parts[1]
+        if f == "sensors":
+            def set_p(p: Params, v: Fraction) -> Params:
+                n = int(v)
+                angles = tuple(Fraction(360 * k, n) for k in range(n))
+                return dataclasses.replace(p, robot=dataclasses.replace(p.robot, sensor_angles_deg=angles, symmetric=True))
+
+            if not params.robot.symmetric:
+                raise UsageError("robot.sensors: the file places its sensors asymmetrically (sensor_angles_deg); "
+                                 "only an equally spaced count can be searched")
+            return Key(path, True, lambda p: Fraction(p.robot.p), set_p, Fraction(1), Fraction(3600))
+        if f in ROBOT_KEYS:
+            return Key(path, False, lambda p: getattr(p.robot, f),
+                       lambda p, v: dataclasses.replace(p, robot=dataclasses.replace(p.robot, **{f: v})),  # type: ignore[arg-type]
+                       Fraction(0))
+        raise bad
+    if parts == ["swarm", "count"]:
+        return Key(path, True, lambda p: Fraction(p.swarm.count),
+                   lambda p, v: dataclasses.replace(p, swarm=dataclasses.replace(p.swarm, count=int(v), initial=None)),
+                   Fraction(1), Fraction(100_000))
+    if parts[0] == "environment" and len(parts) == 2 and parts[1] in ENV_KEYS:
+        f = parts[1]
+        if getattr(params.environment, f) is None:
+            raise UsageError(f"{path}: the environment is a {params.environment.shape}, which has no {f}")
+        return Key(path, False, lambda p: getattr(p.environment, f),
+                   lambda p, v: dataclasses.replace(p, environment=dataclasses.replace(p.environment, **{f: v})),  # type: ignore[arg-type]
+                   Fraction(0))
+    if parts[0] == "target_defaults" and len(parts) == 2 and parts[1] in TARGET_KEYS:
+        f = parts[1]
+        vals = {getattr(t, f) for t in params.targets}
+        if len(vals) > 1:
+            raise UsageError(f"{path}: the targets differ in {f}; name one with targets.<name>.{f}")
+        return Key(path, f == "required", lambda p: Fraction(getattr(p.targets[0], f)), _target_setter(None, f),
+                   Fraction(1) if f == "required" else Fraction(0), Fraction(100_000) if f == "required" else None)
+    if parts[0] == "targets" and len(parts) == 3 and parts[2] in TARGET_KEYS:
+        name, f = parts[1], parts[2]
+        idx = next((i for i, t in enumerate(params.targets) if t.name == name), None)
+        if idx is None:
+            raise UsageError(f"{path}: no target named {name!r}; targets: " + ", ".join(t.name for t in params.targets))
+        return Key(path, f == "required", lambda p: Fraction(getattr(p.targets[idx], f)), _target_setter(name, f),
+                   Fraction(1) if f == "required" else Fraction(0), Fraction(100_000) if f == "required" else None)
+    raise bad
+
+
+def numeric_keys(params: Params) -> list[str]:
+    """Every key :func:`suggest` tries for this file."""
+    out = [f"robot.{k}" for k in ROBOT_KEYS]
+    if params.robot.symmetric:
+        out.append("robot.sensors")
+    out.append("swarm.count")
+    out += [f"environment.{k}" for k in ENV_KEYS if getattr(params.environment, k) is not None]
+    if len(params.targets) == 1 or all(len({getattr(t, f) for t in params.targets}) == 1 for f in TARGET_KEYS):
+        out += [f"target_defaults.{k}" for k in TARGET_KEYS]
+    else:
+        out += [f"targets.{t.name}.{k}" for t in params.targets for k in TARGET_KEYS]
+    return out
+
+
+# --------------------------------------------------------------------------------------
+# The checker as an oracle
+
+
+class Oracle:
+    """check_params with a cache; ``holds`` is True only when every check holds."""
+
+    def __init__(self, timeout: float = 10.0):
+        self.timeout = timeout
+        self.cache: dict[Any, Any] = {}
+        self.calls = 0
+
+    def result(self, p: Params) -> Any:
+        from encapverify.check import check_params
+
+        k = _fingerprint(p)
+        if k not in self.cache:
+            self.calls += 1
+            try:
+                self.cache[k] = check_params(p, timeout=self.timeout)
+            except (ArithmeticError, ValueError) as exc:  # the checker cannot evaluate this point
+                self.cache[k] = exc
+        return self.cache[k]
+
+    def holds(self, p: Params) -> bool:
+        res = self.result(p)
+        return not isinstance(res, Exception) and res.verdict == Verdict.HOLDS
+
+    def failing(self, p: Params) -> list[str]:
+        res = self.result(p)
+        if isinstance(res, Exception):
+            return [f"check could not evaluate ({type(res).__name__})"]
+        return [c.id for c in res.checks if c.verdict != Verdict.HOLDS]
+
+
+def _fingerprint(p: Params) -> Any:
+    return (p.robot, p.swarm, p.environment, p.targets)
+
+
+def _valid(k: Key, p: Params, v: Fraction) -> Params | None:
+    if v < k.minimum or (not k.integer and v == k.minimum):
+        return None
+    if k.maximum is not None and v > k.maximum:
+        return None
+    if k.integer and v.denominator != 1:
+        return None
+    try:
+        return k.set(p, v)
+    except (ValueError, TypeError):  # pragma: no cover - a setter refusing a value
+        return None
+
+
+def _ok(oracle: Oracle, k: Key, p: Params, v: Fraction) -> bool:
+    q = _valid(k, p, v)
+    return q is not None and oracle.holds(q)
+
+
+def _bisect(oracle: Oracle, k: Key, p: Params, good: Fraction, bad: Fraction, rel: Fraction) -> tuple[Fraction, Fraction]:
+    """Shrink [good, bad] (either order) keeping ``good`` feasible and ``bad`` infeasible."""
+    if k.integer:
+        while abs(bad - good) > 1:
+            mid = Fraction((good + bad) // 2) if good < bad else Fraction(-((-(good + bad)) // 2))
+            if mid in (good, bad):
+                break
+            if _ok(oracle, k, p, mid):
+                good = mid
+            else:
+                bad = mid
+        return good, bad
+    scale = max(abs(good), abs(bad), Fraction(1, 10**6))
+    while abs(bad - good) > rel * scale:
+        mid = (good + bad) / 2
+        if _ok(oracle, k, p, mid):
+            good = mid
+        else:
+            bad = mid
+    return good, bad
+
+
+def _outward(k: Key, v: Fraction, direction: int, steps: int = 21) -> list[Fraction]:
+    """Candidate values moving away from ``v`` (geometric steps), nearest first."""
+    out = []
+    if k.integer:
+        d = 1
+        for _ in range(steps):
+            out.append(v + direction * d)
+            d = d + 1 if d < 8 else d * 2
+        return [x for x in out if k.maximum is None or x <= k.maximum]
+    base = abs(v) if v != 0 else Fraction(1)
+    f = Fraction(1, 1000)
+    halvings = 1
+    for _ in range(steps):
+        if direction < 0 and f >= Fraction(1, 2):
+            out.append(v * Fraction(1, 2) ** halvings)
+            halvings += 1
+        else:
+            out.append(v + direction * base * f)
+            f *= 2
+    return out
+
+
+def nearest_feasible(oracle: Oracle, k: Key, p: Params, direction: int, rel: Fraction = Fraction(1, 10**9)) -> tuple[Fraction, Fraction] | None:
+    """The boundary of the feasible set nearest to the current value in ``direction``
+    (+1 up, -1 down): ``(inside, outside)`` bracketing it, or None when nothing is found."""
+    v = k.get(p)
+    last_bad = v
+    for cand in _outward(k, v, direction):
+        if _valid(k, p, cand) is None:
+            return None
+        if _ok(oracle, k, p, cand):
+            return _bisect(oracle, k, p, cand, last_bad, rel)
+        last_bad = cand
+    return None
+
+
+# --------------------------------------------------------------------------------------
+# Exact conditions of the premises, for the closed form at the optimum
+
+
+@dataclass(frozen=True)
+class Condition:
+    """``slack >= 0`` (or ``> 0`` when strict) for one premise, as a sympy expression."""
+
+    check: str
+    strict: bool
+    slack: Any
+    text: str
+
+
+def conditions(params: Params, sym: dict[str, Any]) -> list[Condition]:
+    """The exact conditions behind the checks whose bounds are closed forms (INTERFACE.md s. 2),
+    with the free keys replaced by the sympy symbols in ``sym`` (path -> symbol)."""
+    import sympy as sp
+
+    def q(path: str, value: Any) -> Any:
+        if path in sym:
+            return sym[path]
+        f = Fraction(value)
+        return sp.Rational(f.numerator, f.denominator)
+
+    rob = params.robot
+    r, rs, dm, beta = (q("robot.radius", rob.radius), q("robot.r_safe", rob.r_safe),
+                       q("robot.d_max", rob.d_max), q("robot.beta", rob.beta))
+    if "robot.sensors" in sym:
+        c = sp.cos(sp.pi / sym["robot.sensors"])
+    else:
+        c = sp.cos(sp.pi * q("", rob.half_max_gap_deg()) / 180)
+
+    def g(x: Any) -> Any:
+        return sp.sqrt(x * x + r * r - 2 * r * x * c)
+
+    e = params.environment
+    re_, be = q("environment.r_safe", e.r_safe), q("environment.beta", e.beta)
+    out = [
+        Condition("deadlock.d_max", True, (rs + r * c - g(rs)) / 2 - dm, "Eq. 17"),
+        Condition("deadlock.beta_r_lower", True, beta - 2 * dm - g(rs), "beta_r > B_r^-1(I_r^safe) + d_max"),
+        Condition("deadlock.beta_r_upper", True, rs + r * c - beta, "beta_r < r_r^safe + r_r cos(pi/p)"),
+        Condition("safety.influence.robot", True, beta - dm - g(rs), "beta_r >= B_r^-1(I_r^safe)"),
+        Condition("safety.influence.boundary", True, be - dm - g(re_), "beta_e >= B_e^-1(I_e^safe)"),
+        Condition("model.geometry", False, rs - 2 * r, "r_r^safe >= 2 r_r"),
+        Condition("model.geometry", False, re_ - r, "r_e^safe >= r_r"),
+    ]
+    for t in params.targets:
+        def tq(f: str, value: Any, t: Any = t) -> Any:
+            for path in (f"targets.{t.name}.{f}", f"target_defaults.{f}"):
+                if path in sym:
+                    return sym[path]
+            return q("", value)
+
+        rgs, R, bg, rg = tq("r_safe", t.r_safe), tq("r_encap", t.r_encap), tq("beta", t.beta), tq("radius", t.radius)
+        out.append(Condition(f"liveness.annulus.{t.name}", False, R - rgs - 2 * dm, "r_g^encap >= r_g^safe + 2 d_max"))
+        out.append(Condition("safety.influence.target", True, bg - dm - g(rgs), f"beta_g >= B_g^-1(I_g^safe) ({t.name})"))
+        out.append(Condition("model.geometry", False, rgs - rg - r, f"r_g^safe >= r_g + r_r ({t.name})"))
+        ng = tq("required", t.required)
+        if not isinstance(ng, sp.Symbol) and ng >= 2:
+            ell = beta + r
+            out.append(Condition(f"liveness.capacity.{t.name}", False,
+                                 1 - ell * ell / (2 * R * R) - sp.cos(2 * sp.pi / ng), "n_g <= n_0 (Eq. 18)"))
+    return out
+
+
+def _exact_boundary(params: Params, k: Key, inside: Fraction, outside: Fraction, failing: list[str],
+                    free: list[str]) -> tuple[Any, Condition] | None:
+    """The exact value in [inside, outside] where a binding premise that depends on ``k`` alone
+    turns false, with that premise; None when no closed form applies."""
+    import sympy as sp
+
+    from encapverify.proofs import sign
+
+    x = sp.Symbol("x", positive=True)
+    lo, hi = sorted((inside, outside))
+    lo_s, hi_s = sp.Rational(lo.numerator, lo.denominator), sp.Rational(hi.numerator, hi.denominator)
+    for cond in conditions(params, {k.path: x}):
+        if not any(f == cond.check or f.startswith(cond.check + ".") for f in failing):
+            continue
+        if x not in cond.slack.free_symbols:
+            continue
+        try:
+            roots = sp.solve(sp.Eq(cond.slack, 0), x)
+        except (NotImplementedError, ValueError):  # pragma: no cover - sympy cannot solve it
+            continue
+        for root in roots:
+            root = sp.nsimplify(root) if root.is_Float else root
+            if not root.is_real:
+                continue
+            if sign(root - lo_s) >= 0 and sign(hi_s - root) >= 0 and sign(cond.slack.subs(x, root)) == 0:
+                return sp.radsimp(root), cond
+    return None
+
+
+# --------------------------------------------------------------------------------------
+# Synthesis
+
+
+@dataclass(frozen=True)
+class SynthResult:
+    """The optimum of ``objective`` over the free keys under every check."""
+
+    objective: str
+    sense: str  # maximize | minimize
+    params: Params  # the file written: every check holds
+    value: Fraction  # the objective's value in that file
+    optimum: str  # the exact optimum (closed form or bracket) as text
+    optimum_float: float
+    attained: bool | None  # None when unbounded
+    binding: tuple[str, ...]
+    condition: str
+    free_values: tuple[tuple[str, Fraction], ...]
+    unbounded: bool = False
+    evaluations: int = 0
+
+
+def _inner(oracle: Oracle, keys: list[Key], p: Params) -> Params | None:
+    """Make every check hold by changing the non-objective free keys one at a time (nearest
+    feasible value of each, two passes); None when that fails."""
+    if oracle.holds(p):
+        return p
+    for _ in range(2):
+        for k in keys:
+            best = None
+            for direction in (1, -1):
+                hit = nearest_feasible(oracle, k, p, direction)
+                if hit is not None:
+                    v = hit[0] if k.integer else _nice(oracle, k, p, hit[0], hit[1])
+                    if best is None or abs(v - k.get(p)) < abs(best - k.get(p)):
+                        best = v
+            if best is not None:
+                p = k.set(p, best)
+                if oracle.holds(p):
+                    return p
+    return p if oracle.holds(p) else None
+
+
+def synthesize(params: Params, free: list[str], objective: str, sense: str, *,
+               timeout: float = 10.0, rel: Fraction = Fraction(1, 10**12)) -> SynthResult:
+    """Optimise ``objective`` (one of ``free``) under every premise of ``check``."""
+    if sense not in ("maximize", "minimize"):
+        raise UsageError(f"sense {sense!r}: use maximize or minimize")
+    if objective not in free:
+        raise UsageError(f"--{sense} {objective}: the objective must be one of the --free keys ({', '.join(free)})")
+    if len(set(free)) != len(free):
+        raise UsageError("--free lists a key twice")
+    keys = [key(params, f) for f in free]
+    k = keys[free.index(objective)]
+    others = [x for x in keys if x.path != objective]
+    oracle = Oracle(timeout)
+    start = _inner(oracle, others, params) if others else (params if oracle.holds(params) else None)
+    if start is None:
+        hit_up = nearest_feasible(oracle, k, params, 1)
+        hit_dn = nearest_feasible(oracle, k, params, -1)
+        cands = [h for h in (hit_up, hit_dn) if h is not None]
+        if not cands:
+            raise UsageError(f"no value of {objective} near {fmt(k.get(params))} makes every check hold "
+                             f"(failing: {', '.join(oracle.failing(params))}); free more keys")
+        start = k.set(params, min(cands, key=lambda h: abs(h[0] - k.get(params)))[0])
+    direction = 1 if sense == "maximize" else -1
+
+    def feasible(v: Fraction) -> Params | None:
+        q = _valid(k, start, v)
+        if q is None:
+            return None
+        return _inner(oracle, others, q) if others else (q if oracle.holds(q) else None)
+
+    good = k.get(start)
+    good_p = start
+    bad: Fraction | None = None
+    step = Fraction(1) if k.integer else max(abs(good), Fraction(1, 10**3)) / 8
+    for _ in range(60):
+        cand = good + direction * step
+        q = feasible(cand)
+        if q is None:
+            bad = cand
+            break
+        good, good_p = cand, q
+        step *= 2
+    if bad is None:
+        return SynthResult(objective, sense, good_p, good, "unbounded (grows without a premise binding)", float(good),
+                           None, (), "", tuple((x.path, x.get(good_p)) for x in keys), True, oracle.calls)
+    # bisection between good and bad
+    scale = max(abs(good), Fraction(1, 10**6))
+    while (abs(bad - good) > 1) if k.integer else (abs(bad - good) > rel * scale):
+        mid = Fraction((good + bad) // 2) if k.integer else (good + bad) / 2
+        if k.integer and mid in (good, bad):
+            mid = good + direction
+            if mid == bad:
+                break
+        q = feasible(mid)
+        if q is None:
+            bad = mid
+        else:
+            good, good_p = mid, q
+    bad_p = k.set(good_p, bad)
+    failing = oracle.failing(bad_p) if _valid(k, good_p, bad) is not None else [f"{objective} out of range"]
+    if k.integer:
+        return SynthResult(objective, sense, good_p, good, fmt(good), float(good), True, tuple(failing),
+                           "", tuple((x.path, x.get(good_p)) for x in keys), False, oracle.calls)
+    exact = _exact_boundary(good_p, k, good, bad, failing, free)
+    if exact is None:
+        lo, hi = sorted((good, bad))
+        return SynthResult(objective, sense, good_p, good, f"in [{fmt(lo)}, {fmt(hi)}] (no closed form for the binding premise)",
+                           float(good), None, tuple(failing), "", tuple((x.path, x.get(good_p)) for x in keys), False, oracle.calls)
+    root, cond = exact
+    import sympy as sp
+
+    rational = root.is_Rational
+    attained = (not cond.strict) and bool(rational)
+    best = good
+    if attained:
+        fr = Fraction(int(root.p), int(root.q))
+        q = _valid(k, good_p, fr)
+        if q is not None and _writable(fr) and oracle.holds(q):
+            best, good_p = fr, q
+        else:
+            attained = False
+    if not attained:
+        best, good_p = _just_inside(oracle, k, good_p, root, direction)
+    return SynthResult(objective, sense, good_p, best, sp.sstr(root), float(sp.N(root, 30)), attained,
+                       tuple(failing), cond.text, tuple((x.path, x.get(good_p)) for x in keys), False, oracle.calls)
+
+
+def _just_inside(oracle: Oracle, k: Key, p: Params, root: Any, direction: int) -> tuple[Fraction, Params]:
+    """The value with the fewest decimals strictly inside the optimum that keeps every check."""
+    import sympy as sp
+
+    from encapverify.tomlwrite import round_inside
+
+    exact = sp.N(root, 60)
+    approx = Fraction(str(exact))
+    # just inside: within 1e-9 of the optimum (relative to its size), then as few decimals as that allows
+    tol = max(abs(approx), Fraction(1)) / 10**9
+    first = next(n for n in range(0, 40) if Fraction(1, 10**n) <= tol)
+    for places in range(first, first + 30):
+        v = round_inside(approx, places, "down" if direction > 0 else "up")
+        if (v - approx) * direction >= 0:  # rounding hit the optimum itself: step inside
+            v -= direction * Fraction(1, 10**places)
+        q = _valid(k, p, v)
+        if q is not None and oracle.holds(q):
+            return v, q
+    return k.get(p), p  # pragma: no cover - the bracket's feasible end is always available
+
+
+# --------------------------------------------------------------------------------------
+# check --suggest
+
+
+@dataclass(frozen=True)
+class Suggestion:
+    """The smallest change of one parameter that makes every check hold."""
+
+    key: str
+    current: Fraction
+    suggested: Fraction
+    note: str
+
+
+def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = None) -> list[Suggestion]:
+    """For a violated file: each single parameter's smallest change that makes every check hold
+    (nearest feasible value, with as few decimals as keep it feasible), nearest first."""
+    oracle = Oracle(timeout)
+    if oracle.holds(params):
+        return []
+    failing = oracle.failing(params)
+    out: list[Suggestion] = []
+    for path in keys or numeric_keys(params):
+        try:
+            k = key(params, path)
+        except UsageError:
+            continue
+        cur = k.get(params)
+        best: tuple[Fraction, Fraction, Params] | None = None
+        for direction in (1, -1):
+            hit = nearest_feasible(oracle, k, params, direction)
+            if hit is None:
+                continue
+            inside, outside = hit
+            v = inside if k.integer else _nice(oracle, k, params, inside, outside, Fraction(1, 10**4))
+            if best is None or abs(v - cur) < abs(best[0] - cur):
+                best = (v, outside, k.set(params, v))
+        if best is not None:
+            v, outside, q = best
+            limit = ""
+            if not k.integer:
+                exact = _exact_boundary(q, k, v, outside, oracle.failing(k.set(q, outside)), [path])
+                if exact is not None:
+                    root, cond = exact
+                    import sympy as sp
+
+                    limit = (f"; the limit is {sp.sstr(root)} = {float(sp.N(root, 20)):.8g}"
+                             f" ({'excluded' if cond.strict else 'allowed'}, {cond.text})")
+                    if not cond.strict and root.is_Rational:
+                        fr = Fraction(int(root.p), int(root.q))
+                        if _writable(fr) and _ok(oracle, k, params, fr):
+                            v = fr
+            verb = "raise" if v > cur else "lower"
+            out.append(Suggestion(path, cur, v, f"{verb} {path} from {fmt(cur)} to {fmt(v)}{limit}; "
+                                  f"now failing: {', '.join(failing)}"))
+    out.sort(key=lambda s: abs(s.suggested - s.current) / max(abs(s.current), Fraction(1, 10**9)))
+    return out
+
+
+def _writable(x: Fraction) -> bool:
+    from encapverify.tomlwrite import decimal_text
+
+    try:
+        decimal_text(x)
+    except ValueError:
+        return False
+    return True
+
+
+def _nice(oracle: Oracle, k: Key, p: Params, inside: Fraction, outside: Fraction,
+          rel: Fraction | None = None) -> Fraction:
+    """The value with the fewest decimals in the feasible part next to ``inside`` (within
+    ``rel`` of the boundary, relative to its size, when given)."""
+    from encapverify.tomlwrite import round_inside
+
+    direction = 1 if inside > outside else -1  # from the boundary into the feasible side
+    first = 0
+    if rel is not None:
+        tol = rel * max(abs(inside), Fraction(1, 10**6))
+        first = next(n for n in range(0, 40) if Fraction(1, 10**n) <= tol)
+    for places in range(first, first + 15):
+        v = round_inside(inside, places, "up" if direction > 0 else "down")
+        if (v - outside) * direction > 0 and _ok(oracle, k, p, v):
+            return v
+    return inside
