@@ -1,0 +1,136 @@
+"""Synthesis and repairs: results pass check, and fail it when nudged past the optimum; the
+optima agree with independent float formulas."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+
+from encapverify import synth
+from encapverify.check import check_params
+from encapverify.cli import main
+from encapverify.params import load, loads
+from encapverify.verdict import Verdict
+
+ROOT = Path(__file__).resolve().parent.parent
+REF = ROOT / "examples" / "reference.toml"
+C8 = math.cos(math.pi / 8)
+
+
+def holds(p) -> bool:
+    return check_params(p).verdict == Verdict.HOLDS
+
+
+def g(x: float, r: float = 0.5, c: float = C8) -> float:
+    return math.sqrt(x * x + r * r - 2 * r * x * c)
+
+
+@pytest.fixture(scope="module")
+def ref():
+    return load(REF)
+
+
+def test_max_d_max_alone_is_attained_at_the_annulus_limit(ref):
+    res = synth.synthesize(ref, ["robot.d_max"], "robot.d_max", "maximize")
+    assert res.attained is True and res.value == Fraction(7, 100)
+    assert res.binding == ("liveness.annulus.t1",)
+    assert holds(res.params)
+    k = synth.key(ref, "robot.d_max")
+    assert not holds(k.set(res.params, res.value + Fraction(1, 10**9)))
+
+
+def test_max_beta_is_attained_at_the_capacity_limit(ref):
+    res = synth.synthesize(ref, ["robot.beta"], "robot.beta", "maximize")
+    # n_g = 6: 1 - (beta + r)^2 / (2 R^2) >= cos(60 deg) <=> beta <= R - r_r
+    assert res.attained is True and res.value == Fraction(214, 100) - Fraction(1, 2)
+    assert holds(res.params)
+    assert not holds(synth.key(ref, "robot.beta").set(res.params, res.value + Fraction(1, 10**9)))
+
+
+def test_min_beta_is_a_supremum_not_attained(ref):
+    res = synth.synthesize(ref, ["robot.beta"], "robot.beta", "minimize")
+    expect = 2 * 0.07 + g(1.3)  # V.3 (2): beta_r > B_r^-1(I_r^safe) + d_max
+    assert res.attained is False
+    assert res.optimum_float == pytest.approx(expect, abs=1e-12)
+    assert res.binding[0] in ("deadlock.beta_r_lower", "safety.influence.robot")
+    assert holds(res.params)
+    assert float(res.value) > expect and float(res.value) - expect < 1e-8
+    past = Fraction(math.floor(expect * 10**12), 10**12)  # just below the supremum
+    assert not holds(synth.key(ref, "robot.beta").set(res.params, past))
+
+
+def test_max_d_max_with_r_encap_free(ref):
+    res = synth.synthesize(ref, ["robot.d_max", "target_defaults.r_encap"], "robot.d_max", "maximize")
+    expect = (1.38 - g(1.3)) / 2  # beta_r > 2 d_max + g binds once r_encap may grow
+    assert res.optimum_float == pytest.approx(expect, abs=1e-12)
+    assert res.attained is False
+    assert holds(res.params)
+    free = dict(res.free_values)
+    assert free["target_defaults.r_encap"] > Fraction(214, 100)
+    past = Fraction(math.ceil(expect * 10**12), 10**12)
+    assert not holds(synth.key(ref, "robot.d_max").set(res.params, past))
+
+
+def test_integer_optimum(ref):
+    res = synth.synthesize(ref, ["target_defaults.required"], "target_defaults.required", "maximize")
+    assert res.value == 6 and res.attained
+    assert not holds(synth.key(ref, "target_defaults.required").set(res.params, Fraction(7)))
+    res = synth.synthesize(ref, ["robot.sensors"], "robot.sensors", "minimize")
+    assert res.params.robot.p == 3 and holds(res.params)
+    assert not holds(synth.key(ref, "robot.sensors").set(res.params, Fraction(2)))
+
+
+def test_cli_writes_a_file_that_passes_and_round_trips(tmp_path):
+    out_file = tmp_path / "out.toml"
+    out, err = io.StringIO(), io.StringIO()
+    rc = main(["synth", str(REF), "--free", "target_defaults.r_encap", "--minimize", "target_defaults.r_encap",
+               "-o", str(out_file), "--format", "json"], out, err)
+    assert rc == 0, err.getvalue()
+    data = json.loads(out.getvalue())
+    assert data["value"] == "2.14" and data["attained"] is True
+    assert data["binding"] == ["liveness.annulus.t1"]
+    p = loads(out_file.read_text(), str(out_file))
+    assert p.targets[0].r_encap == Fraction(214, 100)
+    assert holds(p)
+    assert main(["check", str(out_file)], io.StringIO(), io.StringIO()) == 0
+
+
+def test_cli_rejects_bad_requests():
+    err = io.StringIO()
+    assert main(["synth", str(REF), "--free", "robot.beta", "--maximize", "robot.d_max"], io.StringIO(), err) == 2
+    assert "must be one of the --free keys" in err.getvalue()
+    err = io.StringIO()
+    assert main(["synth", str(REF), "--free", "robot.colour", "--maximize", "robot.colour"], io.StringIO(), err) == 2
+    assert "cannot be searched" in err.getvalue()
+
+
+def test_suggest_is_empty_for_a_passing_file(ref):
+    assert synth.suggest(ref) == []
+
+
+@pytest.mark.parametrize("name", ["liveness-annulus", "problem-robot-count", "deadlock-d-max"])
+def test_suggestions_repair_and_are_smallest(name):
+    prm = load(ROOT / "examples" / "broken" / f"{name}.toml")
+    assert not holds(prm)
+    sugg = synth.suggest(prm)
+    assert sugg
+    for s in sugg:
+        k = synth.key(prm, s.key)
+        fixed = k.set(prm, s.suggested)
+        assert holds(fixed), s
+        # half the change is not enough
+        half = s.current + (s.suggested - s.current) / 2
+        if k.integer:
+            half = Fraction(round(half)) if round(half) not in (s.current, s.suggested) else None
+        if half is not None:
+            assert not holds(k.set(prm, half)), s
+    if name == "liveness-annulus":
+        by = {s.key: s for s in sugg}
+        assert by["target_defaults.r_encap"].suggested == Fraction(214, 100)
+        k = synth.key(prm, "target_defaults.r_encap")
+        assert not holds(k.set(prm, Fraction(214, 100) - Fraction(1, 10**9)))
