@@ -492,6 +492,9 @@ class Suggestion:
     suggested: Fraction
     note: str
 
+    def text(self) -> str:
+        return self.note
+
 
 def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = None) -> list[Suggestion]:
     """For a violated file: each single parameter's smallest change that makes every check hold
