@@ -21,7 +21,17 @@ from typing import Any
 from encapverify import proofs
 from encapverify.params import Params, fmt, load
 
-ROOT = Path(__file__).resolve().parent.parent
+
+def _root() -> Path:
+    """The repository: beside the package, else the working directory (an installed package)."""
+    here = Path(__file__).resolve().parent.parent
+    for cand in (here, Path.cwd()):
+        if (cand / "examples" / "reference.toml").is_file():
+            return cand
+    return here
+
+
+ROOT = _root()
 REFERENCE = ROOT / "examples" / "reference.toml"
 AUDIT = ROOT / "docs" / "audit.md"
 
