@@ -125,7 +125,14 @@ def test_text_only_formulas_and_inline_math() -> None:
 def test_every_cached_formula_typesets(tmp_path: Path) -> None:
     """Each derivation step, result and derived quantity of two examples compiles as Typst math."""
     formulas = [s.latex for d in derivcache.load() for s in d.steps] + [x for d in derivcache.load() for _, x in d.results]
-    for f in (REFERENCE, EXAMPLES / "asymmetric.toml"):
+    laws = REFERENCE.read_text().replace(
+        'signal = { law = "inverse_square", strength = 1.0 }',
+        'signal = { law = "expression", expr = "strength*(beta-d)^3 + exp(-d)*log(2) - exp(-beta)*log(2)", strength = 2.0 }', 1)
+    laws = laws.replace('signal = { law = "inverse_square" }', 'signal = { law = "exponential", scale = 0.7 }', 1)
+    laws = laws.replace('signal = { law = "inverse_square" }', 'signal = { law = "linear", strength = 3.0 }', 1)
+    assert laws.count("inverse_square") == 0
+    (tmp_path / "laws.toml").write_text(laws)
+    for f in (REFERENCE, EXAMPLES / "asymmetric.toml", tmp_path / "laws.toml"):
         prm = P.load(f)
         rows, _ = model.quantity_rows(prm, check_params(prm).derived, 10.0)
         formulas += [r.closed for r in rows] + [r.symbol for r in rows if r.symbol]
@@ -362,3 +369,48 @@ def test_falsification_section(tmp_path: Path) -> None:
     write(small_file(tmp_path), out, Options(falsify=4))
     section = out.read_text().split("## Falsification", 1)[1].split("\n## ", 1)[0]
     assert "| safety |" in section and "| deadlock |" in section and "| liveness |" in section
+
+
+def test_falsification_and_counterexample_render_in_both_formats(tmp_path: Path) -> None:
+    """A campaign summary with a counterexample, rendered without running a campaign."""
+    import dataclasses
+
+    rep = model.build(P.load(REFERENCE), REFERENCE.read_bytes(), tmp_path, Options(figures=False))
+    toml_text = 'name = "cx.safety.0"\n\n[robot]\nradius = 0.5\nsignal = { law = "inverse_square" }\n'
+    fs = model.FalsifySummary(7.0, 3, (("safety", True, 4, 2, -0.0384), ("deadlock", False, 9, None, 0.5)),
+                              (("safety", "cx.safety.0", "robots 0 and 6 are 1.1 apart at step 1", toml_text),),
+                              False, ("deadlock.d_max",))
+    rep = dataclasses.replace(rep, falsification=fs)
+    md = markdown.render(rep, "f_files")
+    section = md.split("## Falsification", 1)[1].split("\n## ", 1)[0]
+    assert "| safety | yes | 4 | 2 | -0.0384 |" in section
+    assert "| deadlock | no | 9 | - | 0.5 |" in section
+    assert "deadlock.d\\_max" in section and "```toml\n" + toml_text.rstrip("\n") + "\n```" in section
+    src = tmp_path / "f.typ"
+    src.write_text(typstdoc.render(rep, ""))
+    text = pdf_text_bytes(typst.compile(str(src), ignore_system_fonts=True))
+    flat = text.split("Falsification", 2)[-1]
+    assert 'name = "cx.safety.0"' in flat and "radius = 0.5" in flat
+    assert "Counterexample to safety" in flat
+
+
+def test_markdown_tables_are_well_formed(reference_files: tuple[Path, Path], violated_files: tuple[Path, Path]) -> None:
+    """Every table row has its header's number of cells: no cell text splits a row."""
+    cell_bar = re.compile(r"(?<!\\)\|")
+    for md in (reference_files[0], violated_files[0]):
+        lines = md.read_text().splitlines()
+        i = 0
+        tables = 0
+        while i < len(lines):
+            if lines[i].startswith("| ") and i + 1 < len(lines) and lines[i + 1].startswith("|---"):
+                width = len(cell_bar.findall(lines[i]))
+                j = i + 2
+                while j < len(lines) and lines[j].startswith("|"):
+                    assert len(cell_bar.findall(lines[j])) == width, (md.name, lines[j])
+                    j += 1
+                tables += 1
+                i = j
+            else:
+                i += 1
+        assert tables >= 6
+    assert markdown.im(r"\left|x\right|") == r"$`\left\vert x\right\vert `$"

@@ -25,8 +25,8 @@ def esc(text: str) -> str:
 
 
 def im(latex: str) -> str:
-    """Inline math."""
-    return f"$`{latex}`$" if latex else ""
+    """Inline math (a ``|`` would end a table cell, so it is spelled ``\\vert``)."""
+    return f"$`{latex.replace('|', chr(92) + 'vert ')}`$" if latex else ""
 
 
 def mixed(text: str) -> str:
@@ -244,7 +244,8 @@ def _falsification(report: Report) -> list[str]:
             for n, fz, ex, first, bm in f.lemmas]
     L += _table(("lemma", "falsified", "examples", "simulations to first", "best margin"), rows)
     if not f.premises_hold:
-        L += ["Some premises of the lemmas are violated in this file, so a counterexample here does not contradict the paper.", ""]
+        L += [esc(f"Premises that do not hold for this file: {', '.join(f.failing_premises)}. The campaign draws its "
+                  "cases from the region the checker accepts, so its counterexamples are parameter sets of their own."), ""]
     for lemma, name, what, text in f.counterexamples:
         L += [f"### Counterexample to {esc(lemma)}: {code(name)}", "", esc(what), "",
               "Save the file below and replay it with `encapverify replay FILE`:", "", "```toml", text.rstrip("\n"), "```", ""]

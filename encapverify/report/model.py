@@ -56,6 +56,7 @@ class QuantityRow:
     closed: str          # LaTeX
     decimal: str
     note: str
+    closed_text: str = ""  # the same in sympy's plain notation
 
 
 @dataclass(frozen=True)
@@ -128,6 +129,7 @@ class FalsifySummary:
     lemmas: tuple[tuple[str, bool, int, int | None, float | None], ...]  # lemma, falsified, examples, to first, best margin
     counterexamples: tuple[tuple[str, str, str, str], ...]   # lemma, name, what, parameter file text
     premises_hold: bool
+    failing_premises: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -283,6 +285,31 @@ _Q_SYMBOL = {
 }
 
 
+_Q_NAME = {
+    "I_safe": "safety threshold",
+    "threshold_distance": "threshold distance",
+    "d_max_bound": "step bound",
+    "beta_r_min": "lower bound on beta_r",
+    "beta_r_max": "upper bound on beta_r",
+    "n0": "capacity of the annulus",
+    "required_max": "largest n_g that fits",
+    "r_encap_min": "smallest r_g^encap",
+    "p_min": "fewest equally spaced sensors",
+}
+
+
+def _q_name(key: str, fallback: str) -> str:
+    """A reader's name for a derived quantity: what it is, and of which source or target."""
+    parts = key.split(".")
+    base = _Q_NAME.get(parts[0])
+    if base is None:
+        return fallback
+    if parts[0] in ("I_safe", "threshold_distance"):
+        who = f"target {parts[2]}" if parts[1] == "target" and len(parts) > 2 else parts[1]
+        return f"{base}, {who}"
+    return f"{base}, target {parts[1]}" if len(parts) > 1 else base
+
+
 def _q_symbol(key: str) -> str:
     parts = key.split(".")
     for n in (2, 1):
@@ -339,7 +366,8 @@ def quantity_rows(params: Params, derived: Any, timeout: float) -> tuple[tuple[Q
             dec = _fallback_decimal(q.key, derived)
         if re.search(r"(?<![A-Za-z_\\])c(?![A-Za-z_])", q.closed_form):
             uses_c = True
-        rows.append(QuantityRow(q.key, q.name, _q_symbol(q.key), q.paper, q.latex, _num(dec), q.note))
+        rows.append(QuantityRow(q.key, _q_name(q.key, q.name), _q_symbol(q.key), q.paper, q.latex, _num(dec), q.note,
+                                q.closed_form))
     c_latex, c_dec = cos_legend(params)
     rows.insert(0, QuantityRow("c", "cos of half the largest sensor gap", c_latex.split(" = ")[0], "Eqs. 6, 10, 17",
                                c_latex.split(" = ", 1)[1], c_dec,
@@ -693,10 +721,13 @@ def falsify_summary(params: Params, budget: float) -> tuple[FalsifySummary | Non
         if ce is None:
             continue
         f = ce.finding
-        what = (f"{f.what} (episode {f.episode}, step {f.step}, robots {', '.join(map(str, f.robots))}, margin {f.margin:.4g})"
-                + ("" if ce.premises_hold else f"; premises violated: {', '.join(ce.failing_premises)}"))
+        what = (f"{f.what} (episode {f.episode}, step {f.step}, robots {', '.join(map(str, f.robots))}, margin {f.margin:.4g}). "
+                + ("Every premise the checker decides holds for this counterexample: it is a finding against the lemma "
+                   "(or against the simulator's reading of Algorithm 1)." if ce.premises_hold
+                   else f"Premises violated in this counterexample: {', '.join(ce.failing_premises)}; it does not contradict the paper."))
         cex.append((ce.lemma, ce.name, what, ce.text))
-    return FalsifySummary(budget, camp.config.seed, tuple(lemmas), tuple(cex[:5]), bool(camp.premises_hold)), ""
+    return FalsifySummary(budget, camp.config.seed, tuple(lemmas), tuple(cex[:5]), bool(camp.premises_hold),
+                          tuple(camp.failing_premises)), ""
 
 
 # --------------------------------------------------------------------------------------

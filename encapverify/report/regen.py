@@ -9,6 +9,7 @@ checks that the derivation cache matches a fresh derivation.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import shutil
 import tempfile
@@ -77,7 +78,8 @@ def generate(root: Path, dest: Path, workers: int | None = None) -> list[Written
     exs = examples(root)
     n = workers or min(2, os.cpu_count() or 1)
     if n > 1 and len(exs) > 1:
-        with ProcessPoolExecutor(max_workers=n) as pool:
+        # spawn, not fork: the caller may run threads (a test runner, a numba pool) that fork would copy mid-lock
+        with ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn")) as pool:
             written = list(pool.map(_one, [str(root)] * len(exs), [str(e) for e in exs], [str(dest)] * len(exs)))
     else:
         written = [_one(str(root), str(e), str(dest)) for e in exs]

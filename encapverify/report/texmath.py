@@ -43,7 +43,7 @@ SYMBOLS = {
     "infty": "∞", "partial": "∂", "circ": "∘", "ldots": "…", "dots": "…", "cdots": "⋯",
     "prime": "′", "mid": "|", "vert": "|", "lVert": "‖", "rVert": "‖", "Vert": "‖", "|": "‖",
     "langle": "⟨", "rangle": "⟩", "lfloor": "⌊", "rfloor": "⌋", "lceil": "⌈", "rceil": "⌉",
-    "sum": "∑", "prod": "∏", "int": "∫", "deg": "°",
+    "sum": "∑", "prod": "∏", "int": "∫", "iint": "∬", "oint": "∮", "deg": "°",
 }
 
 FUNCTIONS = {
@@ -172,7 +172,9 @@ def _sequence(r: _Reader, stop: tuple[str, ...]) -> list[str]:
             script = _script(r)
             atoms.append(base + "°" if tok == "^" and script in ("∘", "(∘)") else base + tok + script)
             continue
-        atoms.append(_atom(r))
+        atom = _atom(r)
+        if atom:
+            atoms.append(atom)
 
 
 def _script(r: _Reader) -> str:
@@ -314,6 +316,6 @@ def _command(r: _Reader, tok: str) -> str:
         return f"quad (mod {_argument(r)})"
     if name == "bmod":
         return "mod"
-    if name == "displaystyle":
+    if name in ("displaystyle", "limits", "nolimits"):
         return ""
     raise UnsupportedLatex(f"command {tok}")

@@ -43,6 +43,14 @@ def math(latex: str, block: bool = False) -> str:
     return f"$ {body} $" if block else f"${body}$"
 
 
+def math_or_text(latex: str, plain: str) -> str:
+    """Typst math for ``latex``; its plain form in monospace when the translator does not know a construct."""
+    try:
+        return math(latex)
+    except RuntimeError:
+        return raw(plain or latex)
+
+
 def mixed(text: str) -> str:
     return "".join(math(p) if is_math else esc(p) for is_math, p in split_math(text))
 
@@ -147,7 +155,8 @@ def _quantities(report: Report) -> list[str]:
     L = ["= Derived quantities", ""]
     if report.quantities_note:
         L += [esc(report.quantities_note), ""]
-    rows = [(esc(q.name), math(q.symbol), esc(q.paper), math(q.closed), esc(q.decimal), esc(q.note)) for q in report.quantities]
+    rows = [(esc(q.name), math(q.symbol), esc(q.paper), math_or_text(q.closed, q.closed_text), esc(q.decimal), esc(q.note))
+            for q in report.quantities]
     return L + _table("(1fr, auto, auto, 2fr, auto, 1fr)", ("quantity", "symbol", "paper", "closed form", "decimal", "note"), rows, "8pt")
 
 
@@ -248,7 +257,8 @@ def _falsification(report: Report) -> list[str]:
             for n, fz, ex, first, bm in f.lemmas]
     L += _table("(auto, auto, auto, auto, auto)", ("lemma", "falsified", "examples", "simulations to first", "best margin"), rows)
     if not f.premises_hold:
-        L += ["Some premises of the lemmas are violated in this file, so a counterexample here does not contradict the paper.", ""]
+        L += [esc(f"Premises that do not hold for this file: {', '.join(f.failing_premises)}. The campaign draws its "
+                  "cases from the region the checker accepts, so its counterexamples are parameter sets of their own."), ""]
     for lemma, name, what, text in f.counterexamples:
         L += [f"== Counterexample to {esc(lemma)}: {raw(name)}", "", esc(what), "",
               "Save the file below and replay it with #raw(\"encapverify replay FILE\"):", "",
