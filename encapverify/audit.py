@@ -166,8 +166,7 @@ def _status_word(ob: proofs.Obligation, status: str) -> str:
 def _witness_table(ob: proofs.Obligation) -> list[str]:
     if ob.witness is None:
         return []
-    values = ob.witness()
-    label = values.pop("block", "")
+    label, values = proofs.witness_values(ob)
     lines = ["| variable | value |", "|---|---|"]
     for k, v in values.items():
         shown = "see the note" if callable(v) and not hasattr(v, "is_Number") else proofs.show_value(v)

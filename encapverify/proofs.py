@@ -1878,6 +1878,18 @@ def decide(ob: Obligation, text: str | None = None, timeout: float = 60.0) -> Re
     return Result(ob.id, ob.paper, status, cx, time.monotonic() - t0, blocks, detail)
 
 
+def witness_values(ob: Obligation) -> tuple[str, dict[str, Any]]:
+    """The witness's block label and its values, restricted to that block's variables."""
+    if ob.witness is None:
+        return "", {}
+    values = ob.witness()
+    label = str(values.pop("block", ""))
+    blocks = split_script(ob.smt2())
+    blk = next((b for b in blocks if b.label == label), blocks[0])
+    names = set(blk.decls) | set(blk.funs)
+    return label, {k: v for k, v in values.items() if k in names}
+
+
 def check_witness(ob: Obligation) -> tuple[bool, str]:
     """Whether the obligation's exact counterexample satisfies its hypotheses and violates its
     claim (every assertion of the block named by the witness, or the first)."""
@@ -1928,8 +1940,7 @@ def markdown(ob: Obligation) -> str:
         lines += ["## Deliberately wrong variant", "",
                   f"Nudged the wrong way ({ob.wrong_note}); the tests check that z3 refutes it.", ""]
     if ob.witness is not None:
-        values = ob.witness()
-        label = values.pop("block", "")
+        label, values = witness_values(ob)
         lines += ["## Counterexample (exact)", ""]
         if label:
             lines += [f"Block `{label}`.", ""]
