@@ -11,7 +11,7 @@ import re
 from collections.abc import Callable, Iterable, Sequence
 
 from encapverify.report.derivcache import DerivationEntry
-from encapverify.report.model import CheckEntry, Figure, Obligation, Report
+from encapverify.report.model import INTRO, CheckEntry, Figure, Obligation, Report
 from encapverify.report.texmath import split_math, text_of
 
 _MD_SPECIAL = re.compile(r"([\\`*_{}\[\]<>|$#!~])")
@@ -77,7 +77,7 @@ def render(report: Report, figdir: str) -> str:
     total = sum(counts.values())
     L += [f"**Verdict: {report.verdict}.** {total} checks: {counts.get('holds', 0)} hold, "
           f"{counts.get('violated', 0)} violated, {counts.get('unknown', 0)} unknown. "
-          f"Parameter file {code(report.path)}.", ""]
+          f"Parameter file {code(report.path)}.", "", esc(INTRO), ""]
     if report.repairs:
         L += _what_to_change(report)
     L += _summary(report)

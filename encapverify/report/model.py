@@ -171,6 +171,12 @@ class Report:
         return tuple(o for o in self.obligations if rests_on(lemma, o.paper))
 
 
+INTRO = ("Checked against the guarantees of Sinhmar and Kress-Gazit, Decentralized Control of Minimalistic Robotic "
+         "Swarms For Guaranteed Target Encapsulation: safety (Lemma V.2), no deadlock (Lemma V.3) and liveness "
+         "(Lemma V.5). Each premise of those lemmas, and Assumptions 1 and 3, is decided exactly for this file (unknown when a solver runs out of time); "
+         "margins and decimals are for reading only. Assumption 2 (robots in the annulus stop but keep emitting) "
+         "is a property of the controller, not of the parameters, and is not checked here.")
+
 # --------------------------------------------------------------------------------------
 # Parameters
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from encapverify.report.derivcache import DerivationEntry
 from encapverify.report.markdown import OBLIGATIONS_INTRO, refuted_text, status_counts
-from encapverify.report.model import CheckEntry, Figure, Report
+from encapverify.report.model import INTRO, CheckEntry, Figure, Report
 from encapverify.report.texmath import UnsupportedLatex, split_math, text_of, to_typst
 
 _SPECIAL = re.compile(r"([\\#$*_`<>@\[\]~/=+\-\"'{}])")
@@ -110,9 +110,7 @@ def render(report: Report, figdir: str) -> str:
     L += [f"#align(center)[Parameter file {raw(report.path)} #h(1em) Verdict: {verdict(report.verdict)}]", ""]
     L += [f"#align(center)[{total} checks: {counts.get('holds', 0)} hold, {counts.get('violated', 0)} violated, "
           f"{counts.get('unknown', 0)} unknown]", ""]
-    L += ["#text(size: 9pt)[Checked against the guarantees of Sinhmar and Kress-Gazit, _Decentralized Control of "
-          "Minimalistic Robotic Swarms For Guaranteed Target Encapsulation_: safety (Lemma V.2), no deadlock (Lemma V.3) "
-          "and liveness (Lemma V.5). Every verdict is decided exactly; margins and decimals are for reading only.]", ""]
+    L += [f"#text(size: 9pt)[{esc(INTRO)}]", ""]
     if report.repairs:
         L += _what_to_change(report)
     L += _summary(report)
