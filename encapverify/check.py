@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Any
 
@@ -98,13 +98,18 @@ class FileResult:
     checks: tuple[CheckResult, ...] = ()
     derived: Derived | None = None
     error: str | None = None
+    audit: tuple[CheckResult, ...] = ()
+    """Premises as corrected by docs/audit.md; they count towards ``verdict`` only when asked."""
 
     def to_json(self) -> dict[str, Any]:
         if self.error is not None:
             return {"path": self.path, "verdict": "error", "error": self.error}
         assert self.derived is not None
-        return {"path": self.path, "verdict": str(self.verdict),
-                "checks": [c.to_json() for c in self.checks], "derived": self.derived.to_json()}
+        out: dict[str, Any] = {"path": self.path, "verdict": str(self.verdict),
+                               "checks": [c.to_json() for c in self.checks], "derived": self.derived.to_json()}
+        if self.audit:
+            out["audit"] = [c.to_json() for c in self.audit]
+        return out
 
     def by_id(self, check_id: str) -> CheckResult:
         for c in self.checks:
@@ -202,11 +207,16 @@ def bound_value(text: str) -> str:
 
 
 def _fl(tree: Tree, env: dict[str, Value]) -> float:
+    """Float value of a formula for display; ``nan`` outside its domain or range."""
     try:
         lo, hi = exact.evaluate_fast(tree, env)
-    except (exact.DomainError, OverflowError, ValueError):
+        return (lo + hi) / 2
+    except (exact.DomainError, OverflowError, ValueError, ZeroDivisionError):
+        pass
+    try:
         return exact.evaluate_float(tree, env)
-    return (lo + hi) / 2
+    except (exact.DomainError, OverflowError, ValueError, ZeroDivisionError):
+        return math.nan
 
 
 def cos_text(params: Params) -> str:
@@ -226,8 +236,12 @@ def p_text(params: Params) -> str:
 # The checks
 
 
-def check_params(params: Params, *, timeout: float = 10.0) -> FileResult:
-    """Decide every premise of INTERFACE section 2 for ``params``."""
+def check_params(params: Params, *, timeout: float = 10.0, audit: bool = False) -> FileResult:
+    """Decide every premise of INTERFACE section 2 for ``params``.
+
+    Also decides the corrected premises of docs/audit.md (ids ``audit.*``); with ``audit`` they
+    count towards the verdict, otherwise they are reported beside it.
+    """
     ctx = _Context(params, timeout)
     checks: list[CheckResult] = []
     checks.append(ctx.geometry())
@@ -245,8 +259,12 @@ def check_params(params: Params, *, timeout: float = 10.0) -> FileResult:
         checks.append(ctx.capacity(t))
     for t in params.targets:
         checks.append(ctx.annulus(t))
-    verdict = Verdict.worst(c.verdict for c in checks)
-    return FileResult(params.path, verdict, tuple(checks), ctx.derived())
+    extra: list[CheckResult] = []
+    for t in params.targets:
+        extra.append(ctx.audit_annulus(t))
+        extra.append(ctx.audit_capacity(t))
+    verdict = Verdict.worst(c.verdict for c in (checks + extra if audit else checks))
+    return FileResult(params.path, verdict, tuple(checks), ctx.derived(), audit=tuple(extra))
 
 
 class _Context:
@@ -533,6 +551,46 @@ class _Context:
             lambda ok: f"r_g^encap = {fmt(t.r_encap)} {'>=' if ok else '<'} r_g^safe + 2 d_max = {bound_value(bt)}",
             lambda: f"target {t.name}: r_encap = {fmt(t.r_encap)} must be >= {bound_value(bt)} = r_g^safe + 2 d_max (Lemma V.5 (2){safe_note(bt)}), or lower d_max",
             [("r_encap", fmt(t.r_encap)), ("r_encap_min", bound_value(bt))])
+
+    # -- corrected premises (docs/audit.md) ---------------------------------------------
+
+    def audit_annulus(self, t: Target) -> CheckResult:
+        """V.5 (2) corrected: a robot avoiding the target from anywhere its reading triggers
+        stays in the annulus. Obligation ``v5.annulus.exact`` (proved); the paper's
+        ``r_g^safe + 2 d_max`` is refuted by ``v5.annulus``."""
+        cid = f"audit.liveness.annulus.{t.name}"
+        env = env_for(self.p, t.r_safe, t.r_encap)
+        # the trigger fires up to r_r beyond Eq. 10's distance; one step of d_max more
+        tree = ("add", ("sym", "r_r"), ("sym", "d_max"), FORMULAS["threshold_distance"])
+        bt = bound_text(tree, env, "lower")
+        res = self.decide(
+            cid, tree, "<=", ("sym", "R"), env,
+            lambda ok: (f"r_g^encap = {fmt(t.r_encap)} {'>=' if ok else '<'} r_r + 2 d_max + sqrt(r_g^safe^2 + r_r^2 - 2 r_r r_g^safe {cos_text(self.p)}) = {bound_value(bt)}: "
+                        + ("a robot avoiding the target stays in the annulus" if ok else "a robot avoiding the target can step out of the annulus")),
+            lambda: (f"target {t.name}: r_encap = {fmt(t.r_encap)} must be >= {bound_value(bt)} for the corrected Lemma V.5 (2) "
+                     f"(docs/audit.md, obligation v5.annulus.exact{safe_note(bt)})"),
+            [("r_encap", fmt(t.r_encap)), ("r_encap_min", bound_value(bt))])
+        return replace(res, paper="Lemma V.5 (2), corrected (audit: v5.annulus)")
+
+    def audit_capacity(self, t: Target) -> CheckResult:
+        """V.5 (1) corrected: ``n_g`` robots fit wherever in the annulus they stop, i.e. on the
+        inner circle too. Obligation ``eq18.inner`` (proved); ``eq18.anywhere`` refuted."""
+        cid = f"audit.liveness.capacity.{t.name}"
+        env = env_for(self.p, t.r_safe, t.r_safe)  # Eq. 18 at R = r_g^safe
+        x = _fl(FORMULAS["capacity_cos"], env)
+        n_in = _fl(FORMULAS["n0"], env) if -1 <= x <= 1 else None
+        n_text = "undefined (one robot fits)" if n_in is None else f"{n_in:.5f}"
+        if t.required == 1:
+            return CheckResult(cid, "Eq. 18 at r_g^safe (audit: eq18.anywhere)", Verdict.HOLDS, None,
+                               "n_g = 1: one robot always fits", None, "exact")
+        env["cos_n"] = CosPi(Fraction(2, t.required))
+        res = self.decide(
+            cid, ("sym", "cos_n"), "<=", FORMULAS["capacity_cos"], env,
+            lambda ok: f"n_g = {t.required} {'<=' if ok else '>'} n_0 at the inner circle r_g^safe = {fmt(t.r_safe)}: {n_text}",
+            lambda: (f"target {t.name}: required = {t.required} robots do not fit on the inner circle of the annulus (n_0 there = {n_text}); "
+                     f"lower required or beta_r + r_r, or raise r_safe (docs/audit.md, obligation eq18.inner)"),
+            [("required", str(t.required)), ("n0_inner", n_text)])
+        return replace(res, paper="Eq. 18 at r_g^safe (audit: eq18.anywhere)", margin=None if n_in is None else n_in - t.required)
 
     # -- derived values ---------------------------------------------------------------
 

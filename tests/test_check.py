@@ -228,3 +228,26 @@ def test_placement_witness_is_valid() -> None:
     for i in range(len(pts)):
         for j in range(i + 1, len(pts)):
             assert (pts[i][0] - pts[j][0]) ** 2 + (pts[i][1] - pts[j][1]) ** 2 >= s * s
+
+
+def test_audit_premises_reported_beside_the_paper(reference_text: str) -> None:
+    res = check_params(params.loads(reference_text, "ref.toml"))
+    assert res.verdict == Verdict.HOLDS  # the paper's premises
+    ann = {c.id: c for c in res.audit}["audit.liveness.annulus.t1"]
+    with mpmath.workdps(50):
+        c = mpmath.cos(mpmath.pi / 8)
+        need = mpmath.mpf("0.5") + 2 * mpmath.mpf("0.07") + mpmath.sqrt(4 + mpmath.mpf("0.25") - 2 * c)
+    assert ann.verdict == Verdict.VIOLATED and ann.margin == pytest.approx(float(mpmath.mpf("2.14") - need), rel=1e-9)
+    assert check_params(params.loads(reference_text, "ref.toml"), audit=True).verdict == Verdict.VIOLATED
+    wide = reference_text.replace("r_encap = 2.14", "r_encap = 2.19")
+    res = check_params(params.loads(wide, "w.toml"), audit=True)
+    assert res.verdict == Verdict.HOLDS, [c for c in res.audit if c.verdict != Verdict.HOLDS]
+
+
+def test_audit_capacity_at_the_inner_circle(reference_text: str) -> None:
+    # n_0 at r_g^safe = 2 is 2 pi / acos(1 - 1.88^2 / 8) = 6.4207: 6 fit, 7 do not
+    text = reference_text.replace("required = 6", "required = 7").replace("r_encap = 2.14", "r_encap = 2.3")
+    res = check_params(params.loads(text, "c.toml"))
+    assert res.by_id("liveness.capacity.t1").verdict == Verdict.HOLDS
+    cap = {c.id: c for c in res.audit}["audit.liveness.capacity.t1"]
+    assert cap.verdict == Verdict.VIOLATED and cap.margin == pytest.approx(6.42071 - 7, abs=1e-5)

@@ -178,3 +178,15 @@ def test_hostile_expressions_exit_2_fast(tmp_path, reference_text: str, expr: st
     code, out, err = run("check", str(f))
     assert time.perf_counter() - t < 2.0
     assert code == 2 and "robot.signal.expr" in out + err and "Traceback" not in out + err
+
+
+def test_audit_flag_counts_corrected_premises() -> None:
+    ref = str(EXAMPLES / "reference.toml")
+    code, out, _ = run("check", ref)
+    assert code == 0 and "audit.liveness.annulus.t1" in out and "not counted without --audit" in out
+    code, out, _ = run("check", ref, "--audit")
+    assert code == 1
+    code, out, _ = run("check", ref, "--format", "github")
+    assert "::warning file=" in out and "::error" not in out
+    code, out, _ = run("check", ref, "--format", "github", "--audit")
+    assert "::error file=" in out and "audit.liveness.annulus.t1" in out

@@ -7,7 +7,7 @@ import glob
 import json
 import os
 from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
 FORMATS = ("text", "json", "junit", "github")
 
@@ -18,6 +18,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=FORMATS, default="text", help="output format (default: text)")
     p.add_argument("--timeout", type=_positive_float, default=10.0, metavar="SECONDS",
                    help="wall-clock limit for each solver call (default: 10); a check the solver cannot decide in time is unknown")
+    p.add_argument("--audit", action="store_true",
+                   help="let the corrected premises of docs/audit.md (checks audit.*) count towards the verdict and exit status; "
+                        "without it they are reported beside the paper's premises")
     p.add_argument("--suggest", action="store_true",
                    help="for a violated file, the smallest change of each single parameter that makes every check hold")
 
@@ -59,7 +62,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     results: list[FileResult] = []
     suggestions: dict[str, list[str]] = {}
     todo = expand(args.paths)
-    checked = _check_all([p for p, problem in todo if not problem], args.timeout)
+    checked = _check_all([p for p, problem in todo if not problem], args.timeout, args.audit)
     for path, problem in todo:
         if problem:
             results.append(FileResult(path, None, error=f"{path}: {problem}"))
@@ -75,11 +78,11 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             payload["suggestions"] = suggestions
         out.write(json.dumps(payload, indent=2) + "\n")
     elif args.format == "junit":
-        out.write(render_junit(results))
+        out.write(render_junit(results, args.audit))
     elif args.format == "github":
-        out.write(render_github(results))
+        out.write(render_github(results, args.audit))
     else:
-        render_text(results, suggestions, out)
+        render_text(results, suggestions, out, args.audit)
     if args.format != "text":
         for r in results:
             if r.error:
@@ -91,7 +94,7 @@ PARALLEL_FROM = 64
 """Batches at least this large are checked in a process pool, one worker per core."""
 
 
-def check_file(path: str, timeout: float) -> object:
+def check_file(path: str, timeout: float, audit: bool = False) -> object:
     """Load and check one file; bad input becomes a result with ``error`` set."""
     from encapverify import params as params_mod
     from encapverify.check import FileResult, check_params
@@ -101,14 +104,14 @@ def check_file(path: str, timeout: float) -> object:
         prm = params_mod.load(path)
     except ParamError as exc:
         return FileResult(path, None, error=str(exc))
-    return check_params(prm, timeout=timeout)
+    return check_params(prm, timeout=timeout, audit=audit)
 
 
-def _check_all(paths: list[str], timeout: float) -> dict:
+def _check_all(paths: list[str], timeout: float, audit: bool = False) -> dict:
     workers = min(os.cpu_count() or 1, 8)
     unique = list(dict.fromkeys(paths))
     if len(unique) < PARALLEL_FROM or workers < 2:
-        return {p: check_file(p, timeout) for p in unique}
+        return {p: check_file(p, timeout, audit) for p in unique}
     import concurrent.futures
     import functools
     import multiprocessing
@@ -116,7 +119,7 @@ def _check_all(paths: list[str], timeout: float) -> dict:
     ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
     with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
         chunk = max(1, len(unique) // (workers * 8))
-        results = list(pool.map(functools.partial(check_file, timeout=timeout), unique, chunksize=chunk))
+        results = list(pool.map(functools.partial(check_file, timeout=timeout, audit=audit), unique, chunksize=chunk))
     return dict(zip(unique, results, strict=True))
 
 
@@ -130,7 +133,7 @@ def exit_status(results: list) -> int:
     return worst.exit_code
 
 
-def _suggest(prm: object) -> list[str]:
+def _suggest(prm: Any) -> list[str]:
     from encapverify import synth
 
     return [s.text() if hasattr(s, "text") else str(s) for s in synth.suggest(prm)]
@@ -140,7 +143,7 @@ def _margin(m: float | None) -> str:
     return "" if m is None else f"{m:+.5g}"
 
 
-def render_text(results: list, suggestions: dict[str, list[str]], out: TextIO) -> None:
+def render_text(results: list, suggestions: dict[str, list[str]], out: TextIO, strict: bool = False) -> None:
     from rich.console import Console
     from rich.table import Table
 
@@ -172,6 +175,12 @@ def render_text(results: list, suggestions: dict[str, list[str]], out: TextIO) -
                 console.print(f"  [{style[str(c.verdict)]}]{c.id}[/]: {c.repair}")
         for s in suggestions.get(r.path, []):
             console.print(f"  suggestion: {s}")
+        if r.audit:
+            head = "Corrected premises (docs/audit.md" + ("; counted, --audit)" if strict else "; not counted without --audit)")
+            console.print(head + ":")
+            for c in r.audit:
+                v = str(c.verdict)
+                console.print(f"  [{style[v]}]{v:8}[/] {c.id} ({c.paper}): {c.message}")
     n_files = len(results)
     n_bad = sum(1 for r in results if r.error)
     if n_files > 1:
@@ -182,14 +191,18 @@ def render_text(results: list, suggestions: dict[str, list[str]], out: TextIO) -
     del n_bad
 
 
-def render_junit(results: list) -> str:
-    """JUnit XML: one test suite per file, one test case per check."""
+def _cases(r: object, strict: bool) -> tuple:
+    return tuple(r.checks) + (tuple(r.audit) if strict else ())  # type: ignore[attr-defined]
+
+
+def render_junit(results: list, strict: bool = False) -> str:
+    """JUnit XML: one test suite per file, one test case per check (``audit.*`` ones with ``--audit``)."""
     from xml.sax.saxutils import escape, quoteattr
 
     lines = ['<?xml version="1.0" encoding="UTF-8"?>']
-    total = sum(max(1, len(r.checks)) for r in results)
-    fails = sum(1 for r in results for c in r.checks if str(c.verdict) == "violated")
-    errors = sum(1 for r in results if r.error) + sum(1 for r in results for c in r.checks if str(c.verdict) == "unknown")
+    total = sum(max(1, len(_cases(r, strict))) for r in results)
+    fails = sum(1 for r in results for c in _cases(r, strict) if str(c.verdict) == "violated")
+    errors = sum(1 for r in results if r.error) + sum(1 for r in results for c in _cases(r, strict) if str(c.verdict) == "unknown")
     lines.append(f'<testsuites name="encapverify" tests="{total}" failures="{fails}" errors="{errors}">')
     for r in results:
         if r.error:
@@ -199,10 +212,10 @@ def render_junit(results: list) -> str:
             lines.append("    </testcase>")
             lines.append("  </testsuite>")
             continue
-        f = sum(1 for c in r.checks if str(c.verdict) == "violated")
-        e = sum(1 for c in r.checks if str(c.verdict) == "unknown")
-        lines.append(f'  <testsuite name={quoteattr(r.path)} tests="{len(r.checks)}" failures="{f}" errors="{e}">')
-        for c in r.checks:
+        f = sum(1 for c in _cases(r, strict) if str(c.verdict) == "violated")
+        e = sum(1 for c in _cases(r, strict) if str(c.verdict) == "unknown")
+        lines.append(f'  <testsuite name={quoteattr(r.path)} tests="{len(_cases(r, strict))}" failures="{f}" errors="{e}">')
+        for c in _cases(r, strict):
             lines.append(f'    <testcase classname={quoteattr(r.path)} name={quoteattr(c.id)}>')
             text = f"{c.paper}: {c.message}" + (f"\nrepair: {c.repair}" if c.repair else "")
             if str(c.verdict) == "violated":
@@ -225,8 +238,10 @@ def _gh_prop(text: str) -> str:
     return _gh(text).replace(":", "%3A").replace(",", "%2C")
 
 
-def render_github(results: list) -> str:
-    """GitHub Actions workflow commands: an annotation per violated or unknown check."""
+def render_github(results: list, strict: bool = False) -> str:
+    """GitHub Actions workflow commands: an annotation per violated or unknown check.
+
+    Corrected premises (``audit.*``) annotate as warnings unless ``strict`` (``--audit``)."""
     lines = []
     for r in results:
         if r.error:
@@ -238,10 +253,11 @@ def render_github(results: list) -> str:
                 line = f",line={m.group(1)}"
             lines.append(f"::error file={_gh_prop(r.path)}{line},title=encapverify bad input::{_gh(r.error)}")
             continue
-        for c in r.checks:
+        for c, counted in [(c, True) for c in r.checks] + [(c, strict) for c in r.audit]:
             v = str(c.verdict)
+            level = "error" if counted and v == "violated" else "warning"
             if v == "violated":
-                lines.append(f"::error file={_gh_prop(r.path)},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.repair or c.message)}")
+                lines.append(f"::{level} file={_gh_prop(r.path)},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.repair or c.message)}")
             elif v == "unknown":
                 lines.append(f"::warning file={_gh_prop(r.path)},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.message)}")
         lines.append(f"{r.path}: {r.verdict}")
