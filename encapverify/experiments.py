@@ -34,7 +34,7 @@ LEVELS = ("0", "0.05", "0.1", "0.15", "0.2", "0.25", "0.3")
 MODES = ("per_sensor", "per_robot", "per_swarm")
 ASYNC_P = (4, 6, 8, 10)
 SENSOR_P = (3, 4, 5, 6, 7, 8, 10, 12)
-DEFAULT_RUNS = {"noise": 6, "async": 8, "sensors": 8, "required": 10, "scale": 1}
+DEFAULT_RUNS = {"noise": 20, "async": 20, "sensors": 20, "required": 20, "scale": 1}
 DEFAULT_STEPS = {"noise": 3000, "async": 3000, "sensors": 3000, "required": 3000, "scale": 10000}
 PAPER_RUNS = {"noise": 100, "async": 100, "sensors": 100, "required": 100, "scale": 1}
 LATER_NOISE = Noise(level=Fraction("0.15"), mode="per_sensor", truncate=Fraction(1), truncate_static=Fraction("0.3"),

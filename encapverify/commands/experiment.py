@@ -40,7 +40,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("name", choices=NAMES, metavar="NAME", help="experiment: " + " | ".join(NAMES))
     p.add_argument("file", metavar="FILE", help="base parameter file (TOML), e.g. examples/reference.toml")
     p.add_argument("--runs", type=_count, metavar="N",
-                   help="runs per data point (defaults: noise 6, async 8, sensors 8, required 10, scale 1; the paper ran 100)")
+                   help="runs per data point (default: 20, scale 1; the paper ran 100)")
     p.add_argument("--steps", type=_count, metavar="T", help="time steps per run (default: 3000 as in the paper; scale: 10000)")
     p.add_argument("--seed", type=_seed, metavar="S", help="seed (default: simulation.seed)")
     p.add_argument("--out", default="experiments", metavar="DIR", help="output directory (default: experiments)")

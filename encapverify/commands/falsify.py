@@ -91,9 +91,10 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     result = campaign(base, config, workers=args.workers, scheduler=args.scheduler)
     paths = save(result, args.out)
     payload = result.to_json()
-    for lemma, entry in payload["lemmas"].items():
-        key = "evidence" if lemma == "liveness" else "counterexamples"
-        entry[key] = [paths[name] for name in entry[key]]
+    for entry in payload["lemmas"].values():
+        for key in ("counterexamples", "evidence"):
+            if key in entry:
+                entry[key] = [paths[name] for name in entry[key]]
     if args.format == "json":
         json.dump(payload, out, indent=1, allow_nan=False)
         out.write("\n")

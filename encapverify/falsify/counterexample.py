@@ -10,6 +10,7 @@ find the same violation at the same step.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Any
@@ -188,7 +189,7 @@ def narrate(params: Params, lemma: str, found: Finding | None, pos: np.ndarray, 
             out.append(f"step {s}: " + "; ".join(parts))
     if t > 0:
         for i in found.robots[:4]:
-            out.append(sensing(params, pos, head, enc_at, t, i))
+            out.append(sensing(params, pos, head, enc_at, t, i, [j for j in found.robots if j != i]))
     if lemma == "deadlock" and found.robots:
         idx = list(found.robots)
         P = pos[t, idx]
@@ -200,7 +201,8 @@ def narrate(params: Params, lemma: str, found: Finding | None, pos: np.ndarray, 
     return tuple(out)
 
 
-def sensing(params: Params, pos: np.ndarray, head: np.ndarray, enc_at: np.ndarray, t: int, i: int) -> str:
+def sensing(params: Params, pos: np.ndarray, head: np.ndarray, enc_at: np.ndarray, t: int, i: int,
+            others: Sequence[int] = ()) -> str:
     """What robot ``i`` read before its move into step ``t`` and which branch of Algorithm 1 that selects.
 
     Readings are recomputed noiselessly from the trace with the simulator's sensor model
@@ -229,9 +231,11 @@ def sensing(params: Params, pos: np.ndarray, head: np.ndarray, enc_at: np.ndarra
 
     parts = [f"before step {t}, robot {i} read: boundary {ze[ke]:.4g} at sensor {ke + 1} (I_e^safe = {Ie:.4g}), "
              f"target {zg[kg]:.4g} at sensor {kg + 1} (I_g^safe = {Ig:.4g}), robots {zr[kr]:.4g} at sensor {kr + 1}"]
-    if ze[ke] >= Ie and ze[ke] > 0 or zg[kg] >= Ig and zg[kg] > 0:
-        k = ke if ze[ke] / Ie >= (zg[kg] / Ig if Ig > 0 else 0) else kg
-        what = "boundary" if k == ke else "target"
+    trig_e = ze[ke] >= Ie and ze[ke] > 0
+    trig_g = zg[kg] >= Ig and zg[kg] > 0
+    if trig_e or trig_g:
+        use_e = trig_e and (not trig_g or ze[ke] / Ie >= zg[kg] / Ig)
+        k, what = (ke, "boundary") if use_e else (kg, "target")
         parts.append(f"so it avoided the {what} (Algorithm 1 lines 1-3) and turned to {turn_to:.1f} deg; "
                      f"Theta_s^avo of sensor {k + 1} (Eq. 12) is {arc(float(setup.avo_start[k]), float(setup.width[k]))}")
     elif zg[kg] > 0:
@@ -239,4 +243,22 @@ def sensing(params: Params, pos: np.ndarray, head: np.ndarray, enc_at: np.ndarra
                      f"(Eq. 9) is {arc(float(setup.att_start[kg]), float(setup.width[kg]))}")
     else:
         parts.append(f"so it walked at random (lines 11-17) and turned to {turn_to:.1f} deg")
+    # the sensors around the new heading bound the step (DistAvoDynObs, Eq. 14)
+    rel = (math.radians(turn_to) - head[s, i]) % (2 * math.pi)
+    phi = setup.phi
+    j = int(np.searchsorted(phi, rel, side="right") - 1) % setup.p
+    j1 = (j + 1) % setup.p
+    gap = abs((rel - phi[j] + math.pi) % (2 * math.pi) - math.pi)
+    if gap < 1e-9:
+        parts.append(f"the new heading is sensor {j + 1}'s own direction, so that sensor's robot reading {zr[j]:.4g} "
+                     "alone bounds its step (Eq. 14; the paper's phi^k < theta < phi^l has no solution there)")
+    else:
+        parts.append(f"the new heading lies between sensors {j + 1} and {j1 + 1}, whose robot readings {zr[j]:.4g} and "
+                     f"{zr[j1]:.4g} bound its step (Eq. 14)")
+    for o in others:
+        dx, dy = pos[s, o] - pos[s, i]
+        bearing = math.degrees(math.atan2(dy, dx)) % 360
+        off = abs((bearing - turn_to + 180) % 360 - 180)
+        parts.append(f"robot {o} was at bearing {bearing:.1f} deg, {off:.1f} deg off that heading "
+                     f"({'towards' if off < 90 else 'away from'} it)")
     return "; ".join(parts)

@@ -116,7 +116,8 @@ class LemmaSummary:
                                "near_misses": self.near_misses}
         if self.lemma == "liveness":
             out["falsified"] = False
-            out["evidence"] = out.pop("counterexamples")
+            out["evidence"] = out["counterexamples"]
+            out["counterexamples"] = []
             out["runs"] = self.runs
             out["failures"] = self.failures
             out["failure_rate"] = self.failures / self.runs if self.runs else None
