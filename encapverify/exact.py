@@ -18,7 +18,7 @@ import functools
 import math
 import threading
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -223,6 +223,12 @@ class CosPi:
     def interval(self, prec: int) -> Interval:
         return cos_pi(self.q, prec)
 
+    @functools.cached_property
+    def floats(self) -> tuple[float, float]:
+        """A float enclosure, rounded outward."""
+        iv = cos_pi(self.q, 64)
+        return _fdown(float(iv.lo)), _fup(float(iv.hi))
+
     def __float__(self) -> float:
         return math.cos(math.pi * self.q)
 
@@ -303,81 +309,135 @@ def _fup(x: float) -> float:
     return math.nextafter(x, _INF)
 
 
-@functools.lru_cache(maxsize=8192)
 def _float_enclosure(v: Value) -> tuple[float, float]:
     if isinstance(v, CosPi):
-        iv = cos_pi(v.q, 64)
-        return _fdown(float(iv.lo)), _fup(float(iv.hi))
-    f = float(v)  # correctly rounded, so the value lies within one ulp
-    if Fraction(f) == v:
+        return v.floats
+    if v.denominator == 1 and abs(v.numerator) < 2**53:
+        f = float(v.numerator)
         return f, f
+    f = float(v)  # correctly rounded, so the value lies within one ulp
     return _fdown(f), _fup(f)
 
 
-_FAST_CACHE: dict[tuple[int, tuple[tuple[str, Value], ...]], tuple[Tree, tuple[float, float]]] = {}
+FloatEnv = Mapping[str, tuple[float, float]]
+FastFn = Callable[[FloatEnv], tuple[float, float]]
+
+
+_ENCLOSURES: dict[int, tuple[Value, tuple[float, float]]] = {}
+
+
+def float_env(env: Mapping[str, Value]) -> dict[str, tuple[float, float]]:
+    """Float enclosures of every value of ``env`` (remembered per value object)."""
+    out = {}
+    cache = _ENCLOSURES
+    for k, v in env.items():
+        hit = cache.get(id(v))
+        if hit is None or hit[0] is not v:
+            if len(cache) > 65536:
+                cache.clear()
+            hit = (v, _float_enclosure(v))
+            cache[id(v)] = hit
+        out[k] = hit[1]
+    return out
 
 
 def evaluate_fast(tree: Tree, env: Mapping[str, Value]) -> tuple[float, float]:
-    """:func:`_evaluate_fast`, memoised (by tree identity and environment) for repeated formulas."""
-    if tree[0] in ("sym", "rat"):
-        return _evaluate_fast(tree, env)
-    key = (id(tree), tuple(env.items()))
-    hit = _FAST_CACHE.get(key)
-    if hit is not None and hit[0] is tree:
-        return hit[1]
-    val = _evaluate_fast(tree, env)
-    if len(_FAST_CACHE) > 4096:
-        _FAST_CACHE.clear()
-    _FAST_CACHE[key] = (tree, val)
-    return val
-
-
-def _evaluate_fast(tree: Tree, env: Mapping[str, Value]) -> tuple[float, float]:
     """Rigorous float enclosure of a formula tree.
 
     IEEE 754 rounds ``+ - * / sqrt`` correctly, so widening each result by one ulp on each
     side keeps the true value inside.
     """
+    return compile_fast(tree)(float_env(env))
+
+
+_COMPILED: dict[int, tuple[Tree, FastFn]] = {}
+
+
+def compile_fast(tree: Tree) -> FastFn:
+    """The float-interval evaluator of a tree as nested closures, compiled once per tree."""
+    hit = _COMPILED.get(id(tree))
+    if hit is not None and hit[0] is tree:
+        return hit[1]
+    fn = _compile(tree)
+    if len(_COMPILED) > 4096:
+        _COMPILED.clear()
+    _COMPILED[id(tree)] = (tree, fn)
+    return fn
+
+
+def _compile(tree: Tree) -> FastFn:
     op = tree[0]
+    down, up = _fdown, _fup
     if op == "sym":
-        return _float_enclosure(env[tree[1]])
+        name = tree[1]
+        return lambda e: e[name]
     if op == "rat":
-        return _float_enclosure(Fraction(tree[1], tree[2]))
+        num, den = int(tree[1]), int(tree[2])
+        if den == 1 and abs(num) < 2**53:
+            const = (float(num), float(num))
+        elif abs(num) < 2**53 and den < 2**53:
+            q = num / den  # one correctly rounded division
+            const = (down(q), up(q))
+        else:
+            const = _float_enclosure(Fraction(num, den))
+        return lambda e: const
     if op == "add":
-        lo, hi = _evaluate_fast(tree[1], env)
-        for t in tree[2:]:
-            a, b = _evaluate_fast(t, env)
-            lo, hi = _fdown(lo + a), _fup(hi + b)
-        return lo, hi
+        parts = [_compile(t) for t in tree[1:]]
+
+        def add(e: FloatEnv) -> tuple[float, float]:
+            lo, hi = parts[0](e)
+            for p in parts[1:]:
+                a, b = p(e)
+                lo, hi = down(lo + a), up(hi + b)
+            return lo, hi
+        return add
     if op == "mul":
-        lo, hi = _evaluate_fast(tree[1], env)
-        for t in tree[2:]:
-            a, b = _evaluate_fast(t, env)
-            c = (lo * a, lo * b, hi * a, hi * b)
-            lo, hi = _fdown(min(c)), _fup(max(c))
-        return lo, hi
+        parts = [_compile(t) for t in tree[1:]]
+
+        def mul(e: FloatEnv) -> tuple[float, float]:
+            lo, hi = parts[0](e)
+            for p in parts[1:]:
+                a, b = p(e)
+                if lo >= 0 and a >= 0:
+                    lo, hi = down(lo * a), up(hi * b)
+                else:
+                    c = (lo * a, lo * b, hi * a, hi * b)
+                    lo, hi = down(min(c)), up(max(c))
+            return lo, hi
+        return mul
     if op == "pow":
-        lo, hi = _evaluate_fast(tree[1], env)
-        k = int(tree[2])
-        rlo, rhi = 1.0, 1.0
-        for _ in range(abs(k)):
-            c = (rlo * lo, rlo * hi, rhi * lo, rhi * hi)
-            rlo, rhi = _fdown(min(c)), _fup(max(c))
-        if k % 2 == 0 and lo < 0 < hi:
-            rlo = 0.0
-        if k < 0:
-            if rlo <= 0 <= rhi:
-                raise DomainError("division by an interval containing zero")
-            rlo, rhi = _fdown(1 / rhi), _fup(1 / rlo)
-        return rlo, rhi
+        base, k = _compile(tree[1]), int(tree[2])
+
+        def power(e: FloatEnv) -> tuple[float, float]:
+            lo, hi = base(e)
+            rlo, rhi = 1.0, 1.0
+            for _ in range(abs(k)):
+                c = (rlo * lo, rlo * hi, rhi * lo, rhi * hi)
+                rlo, rhi = down(min(c)), up(max(c))
+            if k % 2 == 0 and lo < 0 < hi:
+                rlo = 0.0
+            if k < 0:
+                if rlo <= 0 <= rhi:
+                    raise DomainError("division by an interval containing zero")
+                rlo, rhi = down(1 / rhi), up(1 / rlo)
+            return rlo, rhi
+        return power
     if op == "sqrt":
-        lo, hi = _evaluate_fast(tree[1], env)
-        if hi < 0:
-            raise DomainError("square root of a negative quantity")
-        return (_fdown(math.sqrt(lo)) if lo > 0 else 0.0), _fup(math.sqrt(hi))
+        arg = _compile(tree[1])
+
+        def root(e: FloatEnv) -> tuple[float, float]:
+            lo, hi = arg(e)
+            if hi < 0:
+                raise DomainError("square root of a negative quantity")
+            return (down(math.sqrt(lo)) if lo > 0 else 0.0), up(math.sqrt(hi))
+        return root
     if op == "pi":
-        return _fdown(math.pi), _fup(math.pi)
-    raise ValueError(f"formula node {op!r} cannot be evaluated exactly")
+        const = (down(math.pi), up(math.pi))
+        return lambda e: const
+
+    def unsupported(e: FloatEnv) -> tuple[float, float]:
+        raise ValueError(f"formula node {op!r} cannot be evaluated exactly")
+    return unsupported
 
 
 # --------------------------------------------------------------------------------------
@@ -400,8 +460,9 @@ def decide(lhs: Tree, op: str, rhs: Tree, env: Mapping[str, Value], *, timeout: 
     pos, neg = (rhs, lhs) if op in ("<", "<=") else (lhs, rhs)
     margin: float | None = None
     try:
-        plo, phi = evaluate_fast(pos, env)
-        nlo, nhi = evaluate_fast(neg, env)
+        fenv = float_env(env)
+        plo, phi = compile_fast(pos)(fenv)
+        nlo, nhi = compile_fast(neg)(fenv)
         dlo, dhi = _fdown(plo - nhi), _fup(phi - nlo)
         if math.isfinite(dlo) and math.isfinite(dhi):
             margin = (dlo + dhi) / 2
