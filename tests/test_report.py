@@ -139,7 +139,7 @@ def test_every_cached_formula_typesets(tmp_path: Path) -> None:
     assert len(formulas) > 100
     body = "\n\n".join(typstdoc.math(f, block=True) for f in formulas)
     src = tmp_path / "all.typ"
-    src.write_text("#set document(date: none)\n#set page(width: 40cm, height: auto)\n" + body)
+    src.write_text("#set document(date: none)\n#set page(width: 40cm, height: auto)\n" + typstdoc.FIT + body)
     pdf = typst.compile(str(src), ignore_system_fonts=True)
     assert pdf.startswith(b"%PDF")
 
@@ -414,3 +414,17 @@ def test_markdown_tables_are_well_formed(reference_files: tuple[Path, Path], vio
                 i += 1
         assert tables >= 6
     assert markdown.im(r"\left|x\right|") == r"$`\left\vert x\right\vert `$"
+
+
+def test_long_formulas_break_before_top_level_implications() -> None:
+    short = texmath.to_typst(r"a \Rightarrow b")
+    assert texmath.break_lines(short) == [short]
+    long_hyp = " + ".join(f"x_{{{i}}}" for i in range(40))
+    typ = texmath.to_typst(rf"\left({long_hyp} \geq 0\right) \Rightarrow y \leq 1 \Leftrightarrow z > 2")
+    lines = texmath.break_lines(typ)
+    assert lines[0].startswith("(") and lines[0].endswith(")")
+    assert lines[1] == "⇒ y ≤ 1" and lines[2] == "⇔ z > 2"
+    assert " ".join(lines).replace("⇒ ", "⇒ ").split() == typ.split()
+    # relations inside brackets are never cut
+    inner = texmath.to_typst(rf"\left({long_hyp} = 1 \Rightarrow w\right)")
+    assert texmath.break_lines(inner) == [inner]

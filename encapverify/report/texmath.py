@@ -14,7 +14,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-__all__ = ["UnsupportedLatex", "split_math", "to_typst", "text_of", "typst_string"]
+__all__ = ["UnsupportedLatex", "break_lines", "split_math", "to_typst", "text_of", "typst_string"]
 
 
 class UnsupportedLatex(ValueError):
@@ -319,3 +319,50 @@ def _command(r: _Reader, tok: str) -> str:
     if name in ("displaystyle", "limits", "nolimits"):
         return ""
     raise UnsupportedLatex(f"command {tok}")
+
+
+BREAK_AT = (("⇒", "⇔"), ("=", "≤", "≥", "<", ">", "≡", "∈"))
+
+
+def _top_level(typ: str, ops: tuple[str, ...]) -> list[tuple[str, str]]:
+    """``typ`` cut before each top-level (unbracketed, unquoted) operator of ``ops``: (operator, piece) pairs."""
+    tokens = typ.split(" ")
+    pieces: list[tuple[str, list[str]]] = [("", [])]
+    depth, in_str = 0, False
+    for tok in tokens:
+        if not in_str and depth == 0 and tok in ops:
+            pieces.append((tok, []))
+            continue
+        pieces[-1][1].append(tok)
+        for i, ch in enumerate(tok):
+            if ch == '"' and (i == 0 or tok[i - 1] != "\\"):
+                in_str = not in_str
+            elif not in_str and ch in "([{" and (i == 0 or tok[i - 1] != "\\"):
+                depth += 1
+            elif not in_str and ch in ")]}" and (i == 0 or tok[i - 1] != "\\"):
+                depth -= 1
+    return [(op, " ".join(toks)) for op, toks in pieces]
+
+
+def break_lines(typ: str, width: int = 160) -> list[str]:
+    """Lines for a long Typst formula, cut before top-level implications, then relations.
+
+    A formula of at most ``width`` characters stays one line. Each further line starts with
+    the operator it was cut before.
+    """
+    if len(typ) <= width:
+        return [typ]
+    for ops in BREAK_AT:
+        parts = _top_level(typ, ops)
+        if len(parts) < 2:
+            continue
+        lines: list[str] = []
+        for op, piece in parts:
+            text = f"{op} {piece}".strip()
+            if lines and len(lines[-1]) + len(text) + 1 <= width and op not in BREAK_AT[0]:
+                lines[-1] += " " + text
+            else:
+                lines.append(text)
+        if len(lines) > 1:
+            return lines
+    return [typ]

@@ -17,7 +17,7 @@ from pathlib import Path
 from encapverify.report.derivcache import DerivationEntry
 from encapverify.report.markdown import OBLIGATIONS_INTRO, refuted_text, status_counts
 from encapverify.report.model import INTRO, CheckEntry, Figure, Report
-from encapverify.report.texmath import UnsupportedLatex, split_math, text_of, to_typst
+from encapverify.report.texmath import UnsupportedLatex, break_lines, split_math, text_of, to_typst
 
 _SPECIAL = re.compile(r"([\\#$*_`<>@\[\]~/=+\-\"'{}])")
 
@@ -40,7 +40,12 @@ def math(latex: str, block: bool = False) -> str:
         body = to_typst(latex)
     except UnsupportedLatex as exc:
         raise RuntimeError(f"cannot typeset {latex!r}: {exc}") from None
-    return f"$ {body} $" if block else f"${body}$"
+    if not block:
+        return f"${body}$"
+    lines = break_lines(body)
+    if len(lines) == 1:
+        return f"#fit[$ {body} $]"
+    return "#fit[$ " + " \\\n  ".join(("& " if i == 0 else "& quad ") + ln for i, ln in enumerate(lines)) + " $]"
 
 
 def math_or_text(latex: str, plain: str) -> str:
@@ -99,11 +104,18 @@ PREAMBLE = """#set document(title: {title}, date: none)
 #show link: set text(fill: rgb("#1a4f8b"))
 """
 
+FIT = """#let fit(body) = layout(size => {
+  let w = measure(body).width
+  if w > size.width { scale(x: size.width / w * 100%, y: size.width / w * 100%, reflow: true, body) } else { body }
+})
+"""
+"""``fit``: a display formula wider than the line is scaled down to fit it."""
+
 
 def render(report: Report, figdir: str) -> str:
     """The Typst source of the report; figures are read from ``figdir/<file>`` (relative)."""
     title_str = '"' + report.title.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    L: list[str] = [PREAMBLE.format(title=title_str, short=esc(report.title))]
+    L: list[str] = [PREAMBLE.format(title=title_str, short=esc(report.title)) + FIT]
     counts = dict(report.counts)
     total = sum(counts.values())
     L += [f"#align(center)[#text(size: 17pt, weight: \"bold\")[{esc(report.title)}]]", ""]
