@@ -394,8 +394,9 @@ def _noise(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, .
 def _async(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, ...], steps: int) -> tuple[Any, ...]:
     cols = ("panel", "p", "control", "runs", "success_rate", "median_time", "mean_time", "collisions_robot", "premises")
     parts = []
-    slower = total = 0
+    verdicts = []
     for panel in ("a", "b"):
+        slower = total = 0
         for p in sorted({r["p"] for r in table}):
             s = next(r for r in table if r["panel"] == panel and r["p"] == p and r["control"] == "sync")
             a = next(r for r in table if r["panel"] == panel and r["p"] == p and r["control"] == "async")
@@ -403,9 +404,10 @@ def _async(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, .
                 total += 1
                 slower += a["median_time"] > s["median_time"]
             parts.append(f"({panel}) p = {p}: median {_fmt(s['median_time'])} sync vs {_fmt(a['median_time'])} async")
-    verdict = "agrees" if total and slower == total else "partly agrees" if slower else "disagrees"
-    text = (f"The run {verdict} with the paper (asynchronous control takes longer): async is slower at {slower} of {total} "
-            "(panel, p) pairs with a finite median; " + "; ".join(parts) + ".")
+        word = "agrees" if total and slower == total else "partly agrees" if slower else "disagrees"
+        verdicts.append(f"({panel}) {word}: async slower at {slower} of {total} values of p")
+    text = ("Against the paper (asynchronous control takes longer): " + "; ".join(verdicts) + ". Medians of "
+            "successful runs: " + "; ".join(parts) + ".")
     paper = ("(a) update periods drawn from {1,2,3,4} take longer than synchronous updates every step; (b) start offsets "
              "drawn from {0..5} with period 2 take longer than all robots starting at 0 with period 2.")
     notes = ("n_g = 5; noise level 0.15 per sensor, static signals truncated to 0.3 (two standard deviations);"
