@@ -7,6 +7,7 @@ design plots, Typst. Usage: python benchmarks/report_speed.py [FILE] [RUNS]
 from __future__ import annotations
 
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -23,15 +24,19 @@ def main() -> int:
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     with tempfile.TemporaryDirectory() as tmp:
         for suffix in (".pdf", ".md"):
-            times = []
+            times, cpu = [], []
             for _ in range(runs):
                 out = Path(tmp) / f"r{suffix}"
+                before = resource.getrusage(resource.RUSAGE_CHILDREN)
                 t0 = time.perf_counter()
                 subprocess.run([sys.executable, "-m", "encapverify", "report", path, "-o", str(out)],
                                check=True, env=env, stdout=subprocess.DEVNULL)
                 times.append(time.perf_counter() - t0)
-            print(f"report {suffix}: median {statistics.median(times):.2f} s, min {min(times):.2f} s, "
-                  f"max {max(times):.2f} s over {runs} runs (load average {os.getloadavg()[0]:.2f})")
+                after = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpu.append(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
+            print(f"report {suffix}: wall median {statistics.median(times):.2f} s (min {min(times):.2f}, "
+                  f"max {max(times):.2f}), CPU median {statistics.median(cpu):.2f} s, over {runs} runs "
+                  f"(load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores)")
     return 0
 
 
