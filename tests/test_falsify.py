@@ -183,6 +183,18 @@ def test_strategies_only_produce_files_check_accepts(name: str, explore: bool) -
     assert len(seen) >= 6
 
 
+def test_fixed_strategies_keep_the_file_parameters(reference: params.Params) -> None:
+    @settings(max_examples=8, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @given(cases(reference, SearchSpace(steps=100, perturb=False), 1))
+    def check(case) -> None:
+        p = case.params
+        assert p.robot == reference.robot and p.environment == reference.environment
+        assert p.targets == reference.targets and p.swarm.count == reference.swarm.count
+        assert check_params(p).verdict == Verdict.HOLDS
+
+    check()
+
+
 def test_strategies_on_a_broken_file_break_only_what_the_file_breaks() -> None:
     base = params.load(CROWDED)
     allowed = violated_premises(base)

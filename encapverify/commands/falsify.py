@@ -141,6 +141,10 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
     else:
         lines.append("premises: " + ", ".join(result.failing_premises) + " fail for this file, so counterexamples are "
                      "expected here and are not findings against the paper")
+    starved = sorted({s.lemma for s in result.shards if s.stopped == "unsatisfiable"})
+    if starved:
+        lines.append("warning: no case inside the accepted region could be drawn for " + ", ".join(starved)
+                     + " (the region around the file's values may be too thin: try --explore or --fixed)")
     lines.append("")
     head = f"{'lemma':<10} {'paper':<10} {'examples':>8} {'sims':>6} {'falsified':>10} {'sims to 1st':>11} {'best margin':>12}"
     lines.append(head)

@@ -40,7 +40,11 @@ ATTEMPTS = 8                    # tries per robot before the case is rejected
 
 @dataclass(frozen=True)
 class SearchSpace:
-    """What the strategies vary. ``allowed``: premise ids a case may violate (those the file does)."""
+    """What the strategies vary. ``allowed``: premise ids a case may violate (those the file does).
+
+    ``perturb = False`` (and no ``explore``) keeps the file's parameters, targets and robot
+    count: only initial states, seeds, step budgets and schedules vary.
+    """
 
     explore: bool = False
     schedules: bool = False
@@ -336,8 +340,13 @@ def cases(draw: st.DrawFn, base: Params, space: SearchSpace, episodes: int) -> C
         period = _schedule(draw, PERIODS)
         offset = _schedule(draw, OFFSETS)
     m = len(base.targets)
-    chosen = sorted(draw(st.sets(st.integers(0, m - 1), min_size=1, max_size=m))) if m > 1 else [0]
-    targets = [replace(base.targets[i], required=draw(st.integers(1, base.targets[i].required))) for i in chosen]
+    fixed = not space.explore and not space.perturb
+    if fixed:
+        chosen = list(range(m))
+        targets = list(base.targets)
+    else:
+        chosen = sorted(draw(st.sets(st.integers(0, m - 1), min_size=1, max_size=m))) if m > 1 else [0]
+        targets = [replace(base.targets[i], required=draw(st.integers(1, base.targets[i].required))) for i in chosen]
     changed: list[tuple[str, str]] = []
     if space.explore:
         robot, env, targets, changed = _explore(draw, base, targets)
@@ -346,7 +355,7 @@ def cases(draw: st.DrawFn, base: Params, space: SearchSpace, episodes: int) -> C
     else:
         robot, env = base.robot, base.environment
     need = sum(t.required for t in targets)
-    extra = draw(st.integers(0, max(0, base.swarm.count - need)))
+    extra = max(0, base.swarm.count - need) if fixed else draw(st.integers(0, max(0, base.swarm.count - need)))
     n = need + extra
     prm = replace(base, robot=robot, environment=env, targets=tuple(targets), swarm=Swarm(n, None),
                   counterexample=None, source_text="")
