@@ -813,7 +813,9 @@ def build(params: Params, source: bytes, figdir: Path, options: Options | None =
     if options.simulate:
         footer.append(("simulated episodes", f"{options.simulate} (episodes 0 to {options.simulate - 1}, seed {params.simulation.seed})"))
     if options.falsify:
-        footer.append(("falsification budget", f"{options.falsify:g} s"))
+        seed = f", seed {falsification.seed}" if falsification is not None else ""
+        footer.append(("falsification budget", f"{options.falsify:g} s{seed} (a time budget: the number of examples "
+                                                "depends on the machine; each counterexample replays exactly)"))
     footer.append(("solver time limit", f"{options.timeout:g} s per call"))
     if options.command:
         footer.append(("command", options.command))
