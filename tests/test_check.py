@@ -15,7 +15,6 @@ from tests.conftest import EXAMPLES
 from tests.strategies import parameter_texts
 
 
-
 @pytest.fixture(autouse=True)
 def _digits():
     with mpmath.workdps(50):

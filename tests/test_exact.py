@@ -12,7 +12,6 @@ from encapverify.exact import CosPi, Interval, decide
 from encapverify.verdict import Verdict
 
 
-
 @pytest.fixture(autouse=True)
 def _digits():
     with mpmath.workdps(200):

@@ -22,11 +22,11 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     qs = bounds.quantities(prm, timeout=args.timeout)
     written: list[str] = []
     if args.plot:
-        from encapverify import plots
+        from encapverify.plots import design_plots
 
         outdir = Path(args.plot)
         outdir.mkdir(parents=True, exist_ok=True)
-        written = [str(p) for p in plots.design_plots(prm, outdir)]
+        written = [str(p) for p in design_plots(prm, outdir)]
     if args.format == "json":
         payload: dict[str, object] = {"path": prm.path, "quantities": [q.to_json() for q in qs]}
         if written:
