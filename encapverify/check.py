@@ -38,6 +38,10 @@ PAPER = {
 
 KIND_SYMBOL = {"robot": "r", "target": "g", "boundary": "e"}
 
+_AUDIT_ANNULUS: Tree = ("add", ("sym", "r_r"), ("sym", "d_max"), FORMULAS["threshold_distance"])
+"""The corrected V.5 (2) bound (obligation v5.annulus.exact): the trigger fires up to r_r
+beyond Eq. 10's distance, and one step of d_max more takes the robot out."""
+
 
 @dataclass(frozen=True)
 class CheckResult:
@@ -574,8 +578,7 @@ class _Context:
         ``r_g^safe + 2 d_max`` is refuted by ``v5.annulus``."""
         cid = f"audit.liveness.annulus.{t.name}"
         env = env_for(self.p, t.r_safe, t.r_encap)
-        # the trigger fires up to r_r beyond Eq. 10's distance; one step of d_max more
-        tree = ("add", ("sym", "r_r"), ("sym", "d_max"), FORMULAS["threshold_distance"])
+        tree = _AUDIT_ANNULUS
         bt = bound_text(tree, env, "lower")
         res = self.decide(
             cid, tree, "<=", ("sym", "R"), env,

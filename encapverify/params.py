@@ -180,17 +180,24 @@ class Params:
 
 def fmt(x: Fraction | int | Decimal) -> str:
     """An exact number as the shortest decimal that states it, or a fraction."""
+    if type(x) is Fraction:
+        return _fmt(x.numerator, x.denominator)
     f = Fraction(x)
-    if f.denominator == 1:
-        return str(f.numerator)
-    d = f.denominator
-    while d % 2 == 0:
-        d //= 2
-    while d % 5 == 0:
-        d //= 5
+    return _fmt(f.numerator, f.denominator)
+
+
+@functools.lru_cache(maxsize=4096)
+def _fmt(n: int, d: int) -> str:
     if d == 1:
-        return format(Decimal(f.numerator) / Decimal(f.denominator), "f")
-    return f"{f.numerator}/{f.denominator}"
+        return str(n)
+    k = d
+    while k % 2 == 0:
+        k //= 2
+    while k % 5 == 0:
+        k //= 5
+    if k == 1:
+        return format(Decimal(n) / Decimal(d), "f")
+    return f"{n}/{d}"
 
 
 # --------------------------------------------------------------------------------------
@@ -243,6 +250,7 @@ CONTROLLER_KEYS: dict[str, tuple[str, ...] | type] = {
     "zero_reading": ("no_source", "beta"),
     "lower_root": ("ignore", "respect"),
     "bracket": ("stronger", "both"),
+    "on_sensor": ("both_sides", "sensor"),
     "argmax_ties": ("random", "center", "first"),
     "fallback_ties": ("first", "random"),
     "static_conflict": ("intersect", "stronger"),
