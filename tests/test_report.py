@@ -236,7 +236,8 @@ def test_markdown_images_exist_beside_it(tmp_path: Path) -> None:
 def test_markdown_sections_and_math(reference_files: tuple[Path, Path]) -> None:
     text = reference_files[0].read_text()
     headings = re.findall(r"^## (.+)$", text, re.M)
-    assert headings[:5] == ["Summary", "Parameters", "Derived quantities", "Checks", "Proof obligations"]
+    assert headings[:6] == ["Summary", "Parameters", "Derived quantities", "Checks",
+                            "Corrected premises (beyond the paper)", "Proof obligations"]
     assert headings[-2:] == ["Derivations", "Reproducibility"]
     # every check has its own section; every derivation link points at a heading
     result = check_params(P.load(REFERENCE))
@@ -250,6 +251,43 @@ def test_markdown_sections_and_math(reference_files: tuple[Path, Path]) -> None:
     import hashlib
 
     assert hashlib.sha256(REFERENCE.read_bytes()).hexdigest() in text
+
+
+def test_corrected_premises_section_in_both_formats(reference_files: tuple[Path, Path]) -> None:
+    """The audit's corrected Lemma V.5 (2) bound, computed here from obligation v5.annulus.exact, is violated
+    by the reference design; the section lists every audit check and leaves the paper verdict alone."""
+    prm = P.load(REFERENCE)
+    result = check_params(prm)
+    r_r, d_max, r_gs = (float(x) for x in (prm.robot.radius, prm.robot.d_max, prm.targets[0].r_safe))
+    bound = r_r + 2 * d_max + math.sqrt(r_gs**2 + r_r**2 - 2 * r_r * r_gs * math.cos(math.pi / 8))
+    assert f"{bound:.5f}" == "2.18992"
+    assert {c.id for c in result.audit} == {"audit.liveness.annulus.t1", "audit.liveness.capacity.t1"}
+    assert str(result.verdict) == "holds"
+
+    md, pdf = reference_files
+    text = md.read_text()
+    section = text.split("\n## Corrected premises (beyond the paper)\n", 1)[1].split("\n## ", 1)[0]
+    summary = text.split("\n## Summary\n", 1)[1].split("\n## ", 1)[0]
+    assert text.startswith(f"# Proof report: reference\n\n**Verdict: {result.verdict}.**")
+    assert "do not count towards the verdict" in section
+    for c in result.audit:
+        sub = section.split(f"### `{c.id}`: {c.verdict}\n", 1)[1].split("\n### ", 1)[0]
+        assert f"margin {markdown.esc(model._margin_text(c.margin))}" in sub
+        assert markdown.esc(c.message) in sub
+        assert (c.repair is None) == ("Repair (beyond the paper)" not in sub)
+        assert (f"`{c.id}`" in summary) == (str(c.verdict) == "violated")
+    ann = section.split("### `audit.liveness.annulus.t1`: violated\n", 1)[1].split("\n### ", 1)[0]
+    assert f"{bound:.5f} > {float(prm.targets[0].r_encap):g} = r_g^{{\\text{{encap}}}}" in ann
+    assert "[`v5.annulus`](#lemma-v5-" in ann and "[`v5.annulus.exact`](#lemma-v5-" in ann
+    anchors = {markdown.slug(h) for h in re.findall(r"^#+ (.+)$", text, re.M)}
+    assert set(re.findall(r"\]\(#([^)]+)\)", section)) <= anchors
+    assert "Beyond the paper:" in summary and "corrected-premises-beyond-the-paper" in summary
+
+    flat = " ".join(pdf_text(pdf).split())
+    assert f"Verdict: {result.verdict}" in flat
+    assert "Corrected premises (beyond the paper)" in flat and "Beyond the paper: 1 corrected premise" in flat
+    assert "audit.liveness.annulus.t1: violated" in flat and "audit.liveness.capacity.t1: holds" in flat
+    assert "must be >= 2.18992" in flat and "v5.annulus.exact (proved" in flat and "eq18.inner (proved" in flat
 
 
 def test_markdown_leads_violated_file_with_what_to_change(violated_files: tuple[Path, Path]) -> None:

@@ -11,7 +11,15 @@ import re
 from collections.abc import Callable, Iterable, Sequence
 
 from encapverify.report.derivcache import DerivationEntry
-from encapverify.report.model import INTRO, CheckEntry, Figure, Obligation, Report
+from encapverify.report.model import (
+    AUDIT_INTRO,
+    INTRO,
+    AuditEntry,
+    CheckEntry,
+    Figure,
+    Obligation,
+    Report,
+)
 from encapverify.report.texmath import split_math, text_of
 
 _MD_SPECIAL = re.compile(r"([\\`*_{}\[\]<>|$#!~])")
@@ -84,6 +92,7 @@ def render(report: Report, figdir: str) -> str:
     L += _parameters(report)
     L += _quantities(report)
     L += _checks(report)
+    L += _audit(report)
     L += _obligations(report)
     L += _figures(report, figdir)
     L += _simulation(report, figdir)
@@ -115,8 +124,41 @@ def _what_to_change(report: Report) -> list[str]:
 def _summary(report: Report) -> list[str]:
     L = ["## Summary", ""]
     rows = [(code(c.id), esc(c.paper), VERDICT_MARK.get(c.verdict, c.verdict), esc(c.margin)) for c in report.checks]
-    return L + _table(("check", "paper", "verdict", "margin"), rows) + [
+    L += _table(("check", "paper", "verdict", "margin"), rows) + [
         "Margins are the signed slack of each condition in its own units (positive: room to spare).", ""]
+    bad = report.audit_attention()
+    if bad:
+        items = ", ".join(f"{code(a.check.id)} ({a.check.verdict}, margin {esc(a.check.margin)})" for a in bad)
+        L += [f"**Beyond the paper:** {esc(audit_attention_text(bad))}: {items}. The verdict above, on the paper's "
+              f"premises, stands; see [{esc(AUDIT_TITLE)}](#{slug(AUDIT_TITLE)}).", ""]
+    return L
+
+
+AUDIT_TITLE = "Corrected premises (beyond the paper)"
+
+
+def audit_attention_text(bad: Sequence[AuditEntry]) -> str:
+    """How many corrected premises are violated or undecided, in words."""
+    n_bad = sum(1 for a in bad if a.check.verdict == "violated")
+    parts = []
+    if n_bad:
+        parts.append(f"{n_bad} corrected premise{'s' if n_bad != 1 else ''} of the project's audit "
+                     f"{'are' if n_bad != 1 else 'is'} violated")
+    if len(bad) - n_bad:
+        parts.append(f"{len(bad) - n_bad} undecided")
+    return "; ".join(parts)
+
+
+def obligation_group(report: Report, oid: str) -> str | None:
+    """The lemma under whose heading of the proof obligations ``oid`` is listed."""
+    for lemma, obs in report.obligation_groups:
+        if any(o.id == oid for o in obs):
+            return lemma
+    return None
+
+
+def obligation_group_heading(lemma: str, obs: Sequence[Obligation]) -> str:
+    return f"{lemma}: {len(obs)} obligations, {status_counts(obs)}"
 
 
 def _parameters(report: Report) -> list[str]:
@@ -167,6 +209,45 @@ def _checks(report: Report) -> list[str]:
     return L
 
 
+def _obligation_ref(report: Report, o: Obligation) -> str:
+    groups = dict(report.obligation_groups)
+    lemma = obligation_group(report, o.id)
+    target = slug(esc(obligation_group_heading(lemma, groups[lemma]))) if lemma else "proof-obligations"
+    claim = f": {esc(o.statement)}" if o.statement else ""
+    return f"[{code(o.id)}](#{target}) ({esc(o.status)}{claim}; proofs/{esc(o.id)}.md)"
+
+
+def _audit(report: Report) -> list[str]:
+    if not report.audit:
+        return []
+    L = [f"## {esc(AUDIT_TITLE)}", "", esc(AUDIT_INTRO), ""]
+    rows = [(code(a.check.id), esc(a.check.paper), VERDICT_MARK.get(a.check.verdict, a.check.verdict), esc(a.check.margin))
+            for a in report.audit]
+    L += _table(("check", "paper", "verdict", "margin"), rows)
+    for a in report.audit:
+        c = a.check
+        L += [f"### {code(c.id)}: {c.verdict}", ""]
+        L += [f"- Paper: {esc(c.paper)}", f"- Verdict: {VERDICT_MARK.get(c.verdict, c.verdict)}; margin {esc(c.margin)}",
+              f"- Decided by: {esc(c.method) or 'n/a'}"]
+        if a.refuted is not None:
+            L.append(f"- The paper's claim, refuted: {_obligation_ref(report, a.refuted)}")
+        if a.corrected is not None:
+            L.append(f"- The corrected statement: {_obligation_ref(report, a.corrected)}")
+        L.append("")
+        if c.condition:
+            L += ["Corrected condition:", ""] + display(c.condition)
+            if c.where:
+                L += [f"where {im(c.where)}.", ""]
+        if c.instance:
+            L += [f"With this file's values: {im(c.instance)}", ""]
+        L += [f"Result: {esc(c.message)}", ""]
+        if c.repair:
+            L += [f"**Repair (beyond the paper):** {esc(c.repair)}", ""]
+        if c.chain:
+            L += [f"Bound derived in: {_chain(c, report)}.", ""]
+    return L
+
+
 def status_counts(obs: Sequence[Obligation]) -> str:
     counts: dict[str, int] = {}
     for o in obs:
@@ -194,7 +275,7 @@ def _obligations(report: Report) -> list[str]:
     if report.obligations_note:
         L += [esc(report.obligations_note), ""]
     for lemma, obs in report.obligation_groups:
-        L += [f"### {esc(lemma)}: {len(obs)} obligations, {esc(status_counts(obs))}", ""]
+        L += [f"### {esc(obligation_group_heading(lemma, obs))}", ""]
         rows = [(code(o.id), esc(o.paper), esc(o.kind), esc(o.status), esc(o.statement)) for o in obs]
         L += _table(("obligation", "paper", "kind", "status", "claim"), rows)
     return L

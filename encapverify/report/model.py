@@ -89,6 +89,16 @@ class CheckEntry:
 
 
 @dataclass(frozen=True)
+class AuditEntry:
+    """A premise as corrected by the project's audit (docs/audit.md), with the paper's refuted claim
+    and the proved correction it rests on. Lemma V.5 (2), Eq. 18."""
+
+    check: CheckEntry
+    refuted: Obligation | None     # the paper's claim, refuted by z3
+    corrected: Obligation | None   # the corrected statement, proved
+
+
+@dataclass(frozen=True)
 class Figure:
     """A figure file written for the report."""
 
@@ -146,6 +156,7 @@ class Report:
     quantities: tuple[QuantityRow, ...]
     quantities_note: str
     checks: tuple[CheckEntry, ...]
+    audit: tuple[AuditEntry, ...]               # corrected premises; not counted in ``verdict``
     derivations: tuple[derivcache.DerivationEntry, ...]
     symbols: tuple[tuple[str, str], ...]        # LaTeX symbol, meaning (the derivations' symbols)
     obligations: tuple[Obligation, ...]
@@ -166,6 +177,16 @@ class Report:
                 return c
         raise KeyError(check_id)
 
+    def audit_check(self, check_id: str) -> AuditEntry:
+        for a in self.audit:
+            if a.check.id == check_id:
+                return a
+        raise KeyError(check_id)
+
+    def audit_attention(self) -> tuple[AuditEntry, ...]:
+        """The corrected premises that are violated or undecided."""
+        return tuple(a for a in self.audit if a.check.verdict != str(Verdict.HOLDS))
+
     def obligations_for(self, lemma: str) -> tuple[Obligation, ...]:
         """The obligations ``lemma`` (e.g. ``Lemma V.3``) rests on, by their paper references."""
         return tuple(o for o in self.obligations if rests_on(lemma, o.paper))
@@ -176,6 +197,18 @@ INTRO = ("Checked against the guarantees of Sinhmar and Kress-Gazit, Decentraliz
          "(Lemma V.5). Each premise of those lemmas, and Assumptions 1 and 3, is decided exactly for this file (unknown when a solver runs out of time); "
          "margins and decimals are for reading only. Assumption 2 (robots in the annulus stop but keep emitting) "
          "is a property of the controller, not of the parameters, and is not checked here.")
+
+AUDIT_INTRO = ("These premises are not the paper's: they come from the project's audit of its claims (docs/audit.md). "
+               "Where z3 refutes a premise of the paper as stated, the audit proves a corrected one, and the checker "
+               "decides the corrected premise for this file exactly as it decides the checks above. They do not count "
+               "towards the verdict of this report, which is the verdict on the paper's premises; "
+               "encapverify check --audit counts them.")
+
+AUDIT_OBLIGATIONS: dict[str, tuple[str, str]] = {
+    # check id prefix: (the paper's claim refuted by z3, the corrected statement proved)
+    "audit.liveness.annulus": ("v5.annulus", "v5.annulus.exact"),
+    "audit.liveness.capacity": ("eq18.anywhere", "eq18.inner"),
+}
 
 # --------------------------------------------------------------------------------------
 # Parameters
@@ -459,6 +492,12 @@ SPECS: dict[str, _Spec] = {
     "liveness.capacity": _Spec(lambda d: r"n_g \leq n_0 = " + _res("eq18", "n0")(d) + r" \iff \cos\frac{2\pi}{n_g} \leq "
                                + _res("eq18", "capacity_cos")(d), r"R = r_g^{\text{encap}}", ("eq18",),
                                _inst("required", r"\leq", "n0", lhs_sym="n_g", rhs_sym="n_0")),
+    "audit.liveness.capacity": _Spec(lambda d: r"n_g \leq n_0(r_g^{\text{safe}}) \iff \cos\frac{2\pi}{n_g} \leq "
+                                     + _res("eq18", "capacity_cos")(d), r"R = r_g^{\text{safe}}", ("eq18",),
+                                     _inst("required", r"\leq", "n0_inner", lhs_sym="n_g", rhs_sym=r"n_0(r_g^{\text{safe}})")),
+    "audit.liveness.annulus": _Spec(lambda d: r"r_g^{\text{encap}} \geq r_r + 2 d_{\max} + \sqrt{(r_g^{\text{safe}})^2 + r_r^2 "
+                                    r"- 2 r_r r_g^{\text{safe}} c}", "", (),
+                                    _inst("r_encap_min", r"\leq", "r_encap", rhs_sym=r"r_g^{\text{encap}}")),
     "liveness.annulus": _Spec(lambda d: r"r_g^{\text{encap}} \geq " + _res("eq18", "annulus_min")(d),
                               r"r_s = r_g^{\text{safe}}", ("eq18",), _inst("r_encap_min", r"\leq", "r_encap", rhs_sym=r"r_g^{\text{encap}}")),
 }
@@ -466,10 +505,12 @@ SPECS: dict[str, _Spec] = {
 
 def spec_for(check_id: str) -> _Spec | None:
     """The condition template of a check id (per-target ids by their prefix)."""
-    if check_id in SPECS:
-        return SPECS[check_id]
-    prefix = ".".join(check_id.split(".")[:2])
-    return SPECS.get(prefix)
+    parts = check_id.split(".")
+    for n in (len(parts), 3, 2):
+        spec = SPECS.get(".".join(parts[:n]))
+        if spec is not None:
+            return spec
+    return None
 
 
 _LEMMA = re.compile(r"Lemma V\.\d|Assumption \d|Asm\. \d|Sec\. [IVX]+")
@@ -489,12 +530,12 @@ def _margin_text(m: float | None) -> str:
     return format(m, "+.6g")
 
 
-def check_entries(result: Any, params: Params) -> tuple[CheckEntry, ...]:
-    """Every check of ``result`` with its condition, legend, instance and derivation chain."""
+def check_entries(result: Any, params: Params, checks: Sequence[Any] | None = None) -> tuple[CheckEntry, ...]:
+    """Every check of ``result`` (or ``checks``) with its condition, legend, instance and derivation chain."""
     ds = derivcache.by_id()
     c_latex, _ = cos_legend(params)
     out = []
-    for c in result.checks:
+    for c in (result.checks if checks is None else checks):
         spec = spec_for(c.id)
         ok = c.verdict == Verdict.HOLDS
         chain: tuple[str, ...] = ()
@@ -509,6 +550,31 @@ def check_entries(result: Any, params: Params) -> tuple[CheckEntry, ...]:
         keys = lemma_keys(c.paper)
         out.append(CheckEntry(c.id, c.paper, str(c.verdict), _margin_text(c.margin), c.message, c.repair,
                               c.method, cond, where, inst, chain, keys[0] if keys else ""))
+    return tuple(out)
+
+
+def audit_obligation_ids(check_id: str, paper: str) -> tuple[str | None, str | None]:
+    """The refuted and the corrected obligation behind an ``audit.*`` check (docs/audit.md)."""
+    prefix = ".".join(check_id.split(".")[:3])
+    if prefix in AUDIT_OBLIGATIONS:
+        return AUDIT_OBLIGATIONS[prefix]
+    m = re.search(r"audit: ([\w.]+)", paper)
+    return (m.group(1) if m else None), None
+
+
+def audit_entries(result: Any, params: Params, obligations: Sequence[Obligation]) -> tuple[AuditEntry, ...]:
+    """The corrected premises of ``result.audit`` with the obligations they rest on. Lemma V.5, Eq. 18."""
+    by = {o.id: o for o in obligations}
+
+    def find(oid: str | None) -> Obligation | None:
+        if oid is None:
+            return None
+        return by.get(oid, Obligation(oid, "", "not available"))
+
+    out = []
+    for entry in check_entries(result, params, getattr(result, "audit", ())):
+        refuted, corrected = audit_obligation_ids(entry.id, entry.paper)
+        out.append(AuditEntry(entry, find(refuted), find(corrected)))
     return tuple(out)
 
 
@@ -793,6 +859,7 @@ def build(params: Params, source: bytes, figdir: Path, options: Options | None =
                     for c in result.checks if c.verdict == v)
     quantities, qnote = quantity_rows(params, result.derived, options.timeout)
     obligations, onote = load_obligations()
+    audit = audit_entries(result, params, obligations)
     if figures_done is not None:
         figs, fnote = figures_done()
     else:
@@ -823,7 +890,7 @@ def build(params: Params, source: bytes, figdir: Path, options: Options | None =
     title = f"Proof report: {params.name}" if params.name else f"Proof report: {Path(params.path).stem}"
     return Report(
         title=title, name=params.name, path=params.path, verdict=str(verdict), counts=counts, repairs=repairs,
-        params=parameter_rows(params), quantities=quantities, quantities_note=qnote, checks=checks,
+        params=parameter_rows(params), quantities=quantities, quantities_note=qnote, checks=checks, audit=audit,
         derivations=derivcache.load(), symbols=SYMBOLS, obligations=obligations, obligations_note=onote,
         obligation_groups=tuple((lm, tuple(o for o in obligations if rests_on(lm, o.paper))) for lm in LEMMA_REFS),
         figures=figs, figures_note=fnote, simulation=simulation, simulation_note=snote,

@@ -15,8 +15,16 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 from encapverify.report.derivcache import DerivationEntry
-from encapverify.report.markdown import OBLIGATIONS_INTRO, refuted_text, status_counts
-from encapverify.report.model import INTRO, CheckEntry, Figure, Report
+from encapverify.report.markdown import (
+    AUDIT_TITLE,
+    OBLIGATIONS_INTRO,
+    audit_attention_text,
+    obligation_group,
+    obligation_group_heading,
+    refuted_text,
+    status_counts,
+)
+from encapverify.report.model import AUDIT_INTRO, INTRO, CheckEntry, Figure, Obligation, Report
 from encapverify.report.texmath import UnsupportedLatex, break_lines, split_math, text_of, to_typst
 
 _SPECIAL = re.compile(r"([\\#$*_`<>@\[\]~/=+\-\"'{}])")
@@ -129,6 +137,7 @@ def render(report: Report, figdir: str) -> str:
     L += _parameters(report)
     L += _quantities(report)
     L += _checks(report)
+    L += _audit(report)
     L += _obligations(report)
     L += _figures(report, figdir)
     L += _simulation(report, figdir)
@@ -152,7 +161,13 @@ def _summary(report: Report) -> list[str]:
     L = ["= Summary", ""]
     rows = [(raw(c.id), esc(c.paper), verdict(c.verdict), esc(c.margin)) for c in report.checks]
     L += _table("(auto, 1fr, auto, auto)", ("check", "paper", "verdict", "margin"), rows)
-    return L + ["Margins are the signed slack of each condition in its own units (positive: room to spare).", ""]
+    L += ["Margins are the signed slack of each condition in its own units (positive: room to spare).", ""]
+    bad = report.audit_attention()
+    if bad:
+        items = ", ".join(f"{raw(a.check.id)} ({verdict(a.check.verdict)}, margin {esc(a.check.margin)})" for a in bad)
+        L += [f"*Beyond the paper:* {esc(audit_attention_text(bad))}: {items}. The verdict above, on the paper's "
+              f"premises, stands; see @corrected-premises.", ""]
+    return L
 
 
 def _parameters(report: Report) -> list[str]:
@@ -203,6 +218,47 @@ def _checks(report: Report) -> list[str]:
     return L
 
 
+def group_label(lemma: str) -> str:
+    """The Typst label of the proof-obligation heading of ``lemma`` (``Lemma V.5``: ``obligations-lemma-v-5``)."""
+    return "obligations-" + re.sub(r"[^a-z0-9]+", "-", lemma.lower()).strip("-")
+
+
+def _obligation_ref(report: Report, o: Obligation) -> str:
+    lemma = obligation_group(report, o.id)
+    target = group_label(lemma) if lemma else "proof-obligations"
+    claim = f": {esc(o.statement)}" if o.statement else ""
+    return f"#link(<{target}>)[{raw(o.id)}] ({esc(o.status)}{claim}; {raw(f'proofs/{o.id}.md')})"
+
+
+def _audit(report: Report) -> list[str]:
+    if not report.audit:
+        return []
+    L = [f"= {esc(AUDIT_TITLE)} <corrected-premises>", "", esc(AUDIT_INTRO), ""]
+    rows = [(raw(a.check.id), esc(a.check.paper), verdict(a.check.verdict), esc(a.check.margin)) for a in report.audit]
+    L += _table("(auto, 1fr, auto, auto)", ("check", "paper", "verdict", "margin"), rows)
+    for a in report.audit:
+        c = a.check
+        L += [f"== {raw(c.id)}: {verdict(c.verdict)}", ""]
+        L += [f"#text(size: 9pt)[{esc(c.paper)} #h(1em) margin {esc(c.margin)} #h(1em) decided by {esc(c.method) or 'n/a'}]", ""]
+        if a.refuted is not None:
+            L += [f"The paper's claim, refuted: {_obligation_ref(report, a.refuted)}.", ""]
+        if a.corrected is not None:
+            L += [f"The corrected statement: {_obligation_ref(report, a.corrected)}.", ""]
+        if c.condition:
+            L += ["Corrected condition:", "", math(c.condition, block=True), ""]
+            if c.where:
+                L += [f"where {math(c.where)}.", ""]
+        if c.instance:
+            L += [f"With this file's values: {math(c.instance)}.", ""]
+        L += [f"Result: {esc(c.message)}", ""]
+        if c.repair:
+            L += [f"#block(fill: rgb(\"#fdecea\"), inset: 6pt, radius: 3pt, width: 100%)[*Repair (beyond the paper):* "
+                  f"{esc(c.repair)}]", ""]
+        if c.chain:
+            L += [f"Bound derived in: {_chain(c, report)}.", ""]
+    return L
+
+
 def _obligations(report: Report) -> list[str]:
     L = ["= Proof obligations <proof-obligations>", ""]
     if not report.obligations:
@@ -211,7 +267,7 @@ def _obligations(report: Report) -> list[str]:
     if report.obligations_note:
         L += [esc(report.obligations_note), ""]
     for lemma, obs in report.obligation_groups:
-        L += [f"== {esc(lemma)}: {len(obs)} obligations, {esc(status_counts(obs))}", ""]
+        L += [f"== {esc(obligation_group_heading(lemma, obs))} <{group_label(lemma)}>", ""]
         rows = [(raw(o.id), esc(o.paper), esc(o.kind), esc(o.status), esc(o.statement)) for o in obs]
         L += _table("(auto, 1fr, auto, auto, 1.6fr)", ("obligation", "paper", "kind", "status", "claim"), rows, "8pt")
     return L
