@@ -387,7 +387,7 @@ def test_cli_writes_a_report(tmp_path: Path) -> None:
     (["report", "missing.toml", "-o", "OUT/x.md"], "missing.toml"),
     (["report", "REF", "-o", "OUT/nodir/x.md"], "does not exist"),
     (["report", "REF", "-o", "OUT/x.md", "--simulate", "0"], "at least 1 episode"),
-    (["report", "REF", "-o", "OUT/x.md", "--falsify", "-3"], "positive number of seconds"),
+    (["report", "REF", "-o", "OUT/x.md", "--falsify", "-3"], "positive finite number of seconds"),
 ])
 def test_cli_bad_input_exits_2(tmp_path: Path, argv: list[str], needle: str) -> None:
     argv = [a.replace("REF", str(REFERENCE)).replace("OUT", str(tmp_path)) for a in argv]

@@ -9,6 +9,8 @@ import os
 from pathlib import Path
 from typing import Any, TextIO
 
+from encapverify.commands import _args
+
 FORMATS = ("text", "json", "junit", "github")
 
 
@@ -16,23 +18,13 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("paths", nargs="+", metavar="FILE|DIR|GLOB",
                    help="parameter files; a directory means every *.toml below it; globs are expanded (quote them)")
     p.add_argument("--format", choices=FORMATS, default="text", help="output format (default: text)")
-    p.add_argument("--timeout", type=_positive_float, default=10.0, metavar="SECONDS",
+    p.add_argument("--timeout", type=_args.seconds, default=10.0, metavar="SECONDS",
                    help="wall-clock limit for each solver call (default: 10); a check the solver cannot decide in time is unknown")
     p.add_argument("--audit", action="store_true",
                    help="let the corrected premises of docs/audit.md (checks audit.*) count towards the verdict and exit status; "
                         "without it they are reported beside the paper's premises")
     p.add_argument("--suggest", action="store_true",
                    help="for a violated file, the smallest change of each single parameter that makes every check hold")
-
-
-def _positive_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
-    if not v > 0 or v != v or v == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a positive finite number of seconds, got {text!r}")
-    return v
 
 
 def expand(paths: list[str]) -> list[tuple[str, str | None]]:

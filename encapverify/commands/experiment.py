@@ -11,42 +11,23 @@ import argparse
 import os
 from typing import TextIO
 
+from encapverify.commands import _args
 from encapverify.errors import UsageError
 
 NAMES = ("noise", "async", "sensors", "required", "scale")
 
 
-def _count(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {v}")
-    return v
-
-
-def _seed(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be 0 or more, got {v}")
-    return v
-
-
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("name", choices=NAMES, metavar="NAME", help="experiment: " + " | ".join(NAMES))
     p.add_argument("file", metavar="FILE", help="base parameter file (TOML), e.g. examples/reference.toml")
-    p.add_argument("--runs", type=_count, metavar="N",
+    p.add_argument("--runs", type=_args.count, metavar="N",
                    help="runs per data point (default: 20, scale 1; the paper ran 100)")
-    p.add_argument("--steps", type=_count, metavar="T", help="time steps per run (default: 3000 as in the paper; scale: 10000)")
-    p.add_argument("--seed", type=_seed, metavar="S", help="seed (default: simulation.seed)")
+    p.add_argument("--steps", type=_args.count, metavar="T", help="time steps per run (default: 3000 as in the paper; scale: 10000)")
+    p.add_argument("--seed", type=_args.seed, metavar="S", help="seed (default: simulation.seed)")
     p.add_argument("--out", default="experiments", metavar="DIR", help="output directory (default: experiments)")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=_count, metavar="N", help="run the data points on a local Dask cluster of N worker processes")
+    g.add_argument("--workers", type=_args.count, metavar="N", help="run the data points on a local Dask cluster of N worker processes")
     g.add_argument("--scheduler", metavar="ADDRESS", help="run the data points on an existing Dask scheduler, e.g. tcp://host:8786")
 
 

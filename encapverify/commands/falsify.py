@@ -8,65 +8,35 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 from typing import Any, TextIO
 
+from encapverify.commands import _args
 from encapverify.errors import UsageError
 
 LEMMA_CHOICES = ("safety", "deadlock", "liveness", "all")
 
 
-def _count(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {v}")
-    return v
-
-
-def _seed(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be 0 or more, got {v}")
-    return v
-
-
-def _seconds(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
-    if not v > 0 or not math.isfinite(v):
-        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text!r}")
-    return v
-
-
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", metavar="FILE", help="parameter file (TOML)")
     p.add_argument("--lemma", choices=LEMMA_CHOICES, default="all", help="which lemma's conclusion to attack (default: all)")
-    p.add_argument("--examples", type=_count, metavar="N",
+    p.add_argument("--examples", type=_args.count, metavar="N",
                    help="cases per lemma, split over the shards (default: 20 unless --budget is given)")
-    p.add_argument("--budget", type=_seconds, metavar="SECONDS", help="wall-clock budget for the whole campaign")
+    p.add_argument("--budget", type=_args.seconds, metavar="SECONDS", help="wall-clock budget for the whole campaign")
     p.add_argument("--out", default="counterexamples", metavar="DIR", help="where counterexample files go (default: counterexamples)")
     p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
-    p.add_argument("--seed", type=_seed, metavar="S", help="campaign seed (default: simulation.seed); same seed, same campaign")
-    p.add_argument("--shards", type=_count, default=4, metavar="K",
+    p.add_argument("--seed", type=_args.seed, metavar="S", help="campaign seed (default: simulation.seed); same seed, same campaign")
+    p.add_argument("--shards", type=_args.count, default=4, metavar="K",
                    help="independent searches per lemma (default: 4); results do not depend on --workers")
-    p.add_argument("--episodes", type=_count, default=2, metavar="E", help="episodes simulated per case (default: 2)")
-    p.add_argument("--steps", type=_count, metavar="T", help="step budget of a run (default: simulation.steps)")
+    p.add_argument("--episodes", type=_args.count, default=2, metavar="E", help="episodes simulated per case (default: 2)")
+    p.add_argument("--steps", type=_args.count, metavar="T", help="step budget of a run (default: simulation.steps)")
     p.add_argument("--explore", action="store_true", help="draw parameters across the whole feasible region, not only around the file's values")
     p.add_argument("--fixed", action="store_true", help="keep the file's parameters; vary only initial states, seeds and schedules")
     p.add_argument("--async", dest="schedules", action="store_true",
                    help="also draw asynchronous schedules (update periods from {1,2,3,4}, start offsets from {0..5})")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=_count, metavar="N", help="run the shards on a local Dask cluster of N worker processes")
+    g.add_argument("--workers", type=_args.count, metavar="N", help="run the shards on a local Dask cluster of N worker processes")
     g.add_argument("--scheduler", metavar="ADDRESS", help="run the shards on an existing Dask scheduler, e.g. tcp://host:8786")
 
 

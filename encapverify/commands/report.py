@@ -6,6 +6,8 @@ import argparse
 from pathlib import Path
 from typing import TextIO
 
+from encapverify.commands import _args
+
 NOTE = """The report gives the parameters with units, every derived quantity in closed form
 and decimal, every check with its verdict, margin, paper reference and the derivation chain
 of its bound, the proof obligations each lemma rests on, and the design plots. A violated
@@ -24,24 +26,14 @@ def _positive_int(text: str) -> int:
     return v
 
 
-def _positive_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
-    if not v > 0:
-        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text}")
-    return v
-
-
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("path", metavar="FILE", help="a parameter file")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.pdf (Typst) or OUT.md (Markdown, figures in OUT_files/)")
     p.add_argument("--simulate", type=_positive_int, metavar="EPISODES",
                    help="add a simulation of EPISODES episodes: success rate, times, collisions by kind, a trajectory figure")
-    p.add_argument("--falsify", type=_positive_float, metavar="SECONDS",
+    p.add_argument("--falsify", type=_args.seconds, metavar="SECONDS",
                    help="add a falsification campaign of SECONDS seconds and any counterexample")
-    p.add_argument("--timeout", type=_positive_float, default=10.0, metavar="SECONDS", help="wall-clock limit per solver call")
+    p.add_argument("--timeout", type=_args.seconds, default=10.0, metavar="SECONDS", help="wall-clock limit per solver call")
     p.description = (p.description or "") + ". " + NOTE
 
 

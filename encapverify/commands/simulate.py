@@ -9,45 +9,26 @@ import argparse
 import json
 from typing import Any, TextIO
 
+from encapverify.commands import _args
 from encapverify.errors import UsageError
 
 PROGRESS_ABOVE = 2_000_000
 """Robot-steps above which a progress bar is shown (when stderr is a terminal)."""
 
 
-def _count(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {v}")
-    return v
-
-
-def _seed(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be 0 or more, got {v}")
-    return v
-
-
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", metavar="FILE", help="parameter file (TOML)")
-    p.add_argument("--episodes", type=_count, metavar="N", help="number of episodes (default: simulation.episodes)")
-    p.add_argument("--first", type=_seed, default=0, metavar="K", help="index of the first episode (default: 0); episode K is the same in any run")
-    p.add_argument("--steps", type=_count, metavar="T", help="time steps per episode (default: simulation.steps)")
-    p.add_argument("--seed", type=_seed, metavar="S", help="seed of the run (default: simulation.seed)")
+    p.add_argument("--episodes", type=_args.count, metavar="N", help="number of episodes (default: simulation.episodes)")
+    p.add_argument("--first", type=_args.seed, default=0, metavar="K", help="index of the first episode (default: 0); episode K is the same in any run")
+    p.add_argument("--steps", type=_args.count, metavar="T", help="time steps per episode (default: simulation.steps)")
+    p.add_argument("--seed", type=_args.seed, metavar="S", help="seed of the run (default: simulation.seed)")
     p.add_argument("--trace", metavar="OUT.npz", help="write positions, headings, target centres and encapsulation steps")
     p.add_argument("--animate", metavar="OUT.gif", help="write an animation of the first episode")
     p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None,
                    help="implementation: compiled (numba) or numpy; both give identical results (default: controller.kernel, else auto)")
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=_count, metavar="N", help="run on a local Dask cluster of N worker processes")
+    g.add_argument("--workers", type=_args.count, metavar="N", help="run on a local Dask cluster of N worker processes")
     g.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask scheduler, e.g. tcp://host:8786")
 
 
