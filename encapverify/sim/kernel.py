@@ -27,13 +27,14 @@ PI = math.pi
 TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
 CAP_SHRINK = 1e-9
+BESIDE = 1e-9
 MAXNB = 48
 
 # float parameters
 F_R, F_DM, F_RS, F_BR, F_SR, F_SCR, F_EB, F_ES, F_ESC, F_EI, F_ERS, F_DR, F_MIN, F_CELL, F_GX, F_GY = range(16)
 # int parameters
 (I_LR, I_EL, I_SHAPE, I_ZERO, I_LOWER, I_BRACKET, I_TIES, I_FBTIES, I_CONFLICT, I_ATTRACT,
- I_ENCAP, I_HOLD, I_GRID, I_NOISE, I_AFTER, I_NX, I_NY, I_TRACE) = range(18)
+ I_ENCAP, I_HOLD, I_GRID, I_NOISE, I_AFTER, I_NX, I_NY, I_TRACE, I_ONSENSOR) = range(19)
 # sensor table rows
 (S_PHI, S_CPHI, S_SPHI, S_HM, S_HP, S_CA, S_SA, S_W, S_ATS, S_ATC, S_AVS, S_AVC, S_ALO, S_AHI) = range(14)
 # target table columns
@@ -188,6 +189,16 @@ def step_bound(fp, ip, K, c):
 
 
 @jit
+def pair_bound(ip, za, zb, Fa, Fb):
+    if ip[I_BRACKET] == 0:
+        if za > zb:
+            return Fa
+        if zb > za:
+            return Fb
+    return min(Fa, Fb)
+
+
+@jit
 def dist_avo(fp, ip, sens, zr, K, theta):
     p = zr.size
     phi = sens[S_PHI]
@@ -199,17 +210,16 @@ def dist_avo(fp, ip, sens, zr, K, theta):
     if j < 0:
         j = p - 1
     j1 = (j + 1) % p
+    Fj = step_bound(fp, ip, K[j], math.cos(theta - phi[j]))
+    if phi[j] == theta and ip[I_ONSENSOR] == 1:
+        return Fj
+    Fj1 = step_bound(fp, ip, K[j1], math.cos(theta - phi[j1]))
+    val = pair_bound(ip, zr[j], zr[j1], Fj, Fj1)
     if phi[j] == theta:
-        return step_bound(fp, ip, K[j], 1.0 if K[j] == INF else math.cos(theta - phi[j]))
-    Fj = fp[F_DM] if K[j] == INF else step_bound(fp, ip, K[j], math.cos(theta - phi[j]))
-    Fj1 = fp[F_DM] if K[j1] == INF else step_bound(fp, ip, K[j1], math.cos(theta - phi[j1]))
-    both = min(Fj, Fj1)
-    if ip[I_BRACKET] == 0:
-        if zr[j] > zr[j1]:
-            return Fj
-        if zr[j1] > zr[j]:
-            return Fj1
-    return both
+        jm = j - 1 if j > 0 else p - 1
+        Fjm = step_bound(fp, ip, K[jm], math.cos(theta - phi[jm]))
+        return min(pair_bound(ip, zr[jm], zr[j], Fjm, Fj), val)
+    return val
 
 
 @jit
@@ -246,7 +256,7 @@ def insertion_sort(a, n):
 @jit
 def argmax_heading(fp, ip, sens, zr, K, start, width, center, u_arg, cand, uu, val, us, w):
     p = zr.size
-    C = 3 + 3 * p
+    C = n_candidates(ip, p)
     for k in range(p):
         w[k] = cap_halfwidth(fp, ip, K[k])
     phi = sens[S_PHI]
@@ -257,6 +267,9 @@ def argmax_heading(fp, ip, sens, zr, K, start, width, center, u_arg, cand, uu, v
         cand[3 + k] = phi[k]
         cand[3 + p + k] = wrap(phi[k] - w[k])
         cand[3 + 2 * p + k] = wrap(phi[k] + w[k])
+        if C > 3 + 3 * p:
+            cand[3 + 3 * p + k] = wrap(phi[k] - BESIDE)
+            cand[3 + 4 * p + k] = wrap(phi[k] + BESIDE)
     best = -1.0
     for c in range(C):
         u = wrap(cand[c] - start)
@@ -266,7 +279,7 @@ def argmax_heading(fp, ip, sens, zr, K, start, width, center, u_arg, cand, uu, v
             u = width
         uu[c] = u
         ok = u <= width
-        if c >= 3 + p:
+        if c >= 3 + p and c < 3 + 3 * p:
             ok = ok and w[(c - 3 - p) % p] >= 0
         if ok:
             v = dist_avo(fp, ip, sens, zr, K, cand[c])
@@ -331,7 +344,8 @@ def argmax_heading(fp, ip, sens, zr, K, start, width, center, u_arg, cand, uu, v
             cum = cum + val[c]
         if kk > 0:
             before = cum
-        return wrap(start + us[kk] + min(target - before, val[kk])), best
+        theta = wrap(start + us[kk] + min(target - before, val[kk]))
+        return theta, min(best, dist_avo(fp, ip, sens, zr, K, theta))
     # isolated maximisers: recompute which candidates attain best
     n_m = 0
     for c in range(C):
@@ -341,7 +355,7 @@ def argmax_heading(fp, ip, sens, zr, K, start, width, center, u_arg, cand, uu, v
         elif c == 2:
             u = width
         ok = u <= width
-        if c >= 3 + p:
+        if c >= 3 + p and c < 3 + 3 * p:
             ok = ok and w_valid(fp, ip, K[(c - 3 - p) % p])
         v = dist_avo(fp, ip, sens, zr, K, cand[c]) if ok else -1.0
         if v == best:
@@ -358,8 +372,16 @@ def argmax_heading(fp, ip, sens, zr, K, start, width, center, u_arg, cand, uu, v
         if c == 0 or us[c] != us[c - 1]:
             seen += 1
             if seen == pick:
-                return wrap(start + us[c]), best
-    return wrap(start + us[0]), best
+                theta = wrap(start + us[c])
+                return theta, min(best, dist_avo(fp, ip, sens, zr, K, theta))
+    theta = wrap(start + us[0])
+    return theta, min(best, dist_avo(fp, ip, sens, zr, K, theta))
+
+
+@jit
+def n_candidates(ip, p):
+    """Argmax candidates: centre, both ends, sensors, d_max-range edges (and beside each sensor)."""
+    return 3 + 5 * p if ip[I_ONSENSOR] == 0 else 3 + 3 * p
 
 
 @jit
@@ -483,7 +505,7 @@ def decide(fp, ip, sens, tpar, zr, zg, gdom, ze, K, u_theta, u_tie, u_arg, cand,
                         k = q
                         break
         theta = sens[S_PHI, k]
-        d = step_bound(fp, ip, K[k], 1.0)
+        d = dist_avo(fp, ip, sens, zr, K, theta)
         branch += 3
     return theta, d, branch
 
@@ -1017,7 +1039,7 @@ class Runner:
         self.ip = np.array([lr, el, setup.env_shape, opt("zero_reading"), opt("lower_root"), opt("bracket"),
                             opt("argmax_ties"), opt("fallback_ties"), opt("static_conflict"), opt("attract_angle"),
                             opt("encapsulation"), opt("hold"), int(setup.use_grid), 0, int(setup.run_after_success),
-                            nx, ny, 0], dtype=np.int64)
+                            nx, ny, 0, opt("on_sensor")], dtype=np.int64)
         self.sens = np.stack([setup.phi, setup.cos_phi, setup.sin_phi, setup.h_minus, setup.h_plus, setup.cos_alpha,
                               setup.sin_alpha, setup.width, setup.att_start, setup.att_center, setup.avo_start,
                               setup.avo_center, setup.att_lo, setup.att_hi]).astype(float)
@@ -1026,7 +1048,7 @@ class Runner:
                               setup.target_I_safe], axis=1).reshape(m, 8)
         self.edges = setup.edges.reshape(-1, 5) if setup.edges.size else np.zeros((0, 5))
         Q = E * n
-        C = 3 + 3 * p
+        C = 3 + 5 * p
         nc = nx * ny if setup.use_grid else 1
         self.cell_start = np.zeros((E, nc + 1), dtype=np.int64)
         self.cell_items = np.zeros((E, n if setup.use_grid else 1), dtype=np.int64)

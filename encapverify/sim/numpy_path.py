@@ -19,6 +19,9 @@ from encapverify.sim.setup import TWO_PI, Setup, wrap
 INF = math.inf
 HALF_PI = 0.5 * math.pi
 CAP_SHRINK = 1e-9
+BESIDE = 1e-9
+"""Offset of the argmax candidates beside each sensor angle (``on_sensor = "both_sides"``): small
+enough that its cosine rounds to 1, so a pair's bound there equals its limit at the sensor."""
 
 
 @dataclass
@@ -164,8 +167,21 @@ def step_bound(setup: Setup, K: np.ndarray, c: np.ndarray) -> np.ndarray:
     return np.where(K == INF, dm, out)
 
 
+def _pair_bound(setup: Setup, za: np.ndarray, zb: np.ndarray, Fa: np.ndarray, Fb: np.ndarray) -> np.ndarray:
+    """The bound of one bracketing pair: the stronger sensor's (``bracket = "stronger"``) or the smaller. Eq. 14."""
+    both = np.minimum(Fa, Fb)
+    if setup.options["bracket"] == "stronger":
+        return np.where(za > zb, Fa, np.where(zb > za, Fb, both))
+    return both
+
+
 def dist_avo_dyn_obs(setup: Setup, zr: np.ndarray, K: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """``DistAvoDynObs`` at headings ``theta`` (R, C), capped at ``d_max``. Eq. 14, Fig. 8."""
+    """``DistAvoDynObs`` at headings ``theta`` (R, C), capped at ``d_max``. Eq. 14, Fig. 8.
+
+    Between sensors ``j`` and ``j + 1`` the pair ``(j, j + 1)`` bounds the step. On a sensor
+    direction ``phi^j`` the smaller of the bounds of the pairs ``(j - 1, j)`` and ``(j, j + 1)``
+    (``on_sensor = "both_sides"``, the limit from either side) or sensor ``j`` alone (``"sensor"``).
+    """
     p = setup.p
     phi = setup.phi
     j = np.searchsorted(phi, theta, side="right") - 1
@@ -177,12 +193,15 @@ def dist_avo_dyn_obs(setup: Setup, zr: np.ndarray, K: np.ndarray, theta: np.ndar
     zj, zj1 = zr[rows, j], zr[rows, j1]
     Fj = step_bound(setup, Kj, S.cos(theta - phi[j]))
     Fj1 = step_bound(setup, Kj1, S.cos(theta - phi[j1]))
-    both = np.minimum(Fj, Fj1)
-    if setup.options["bracket"] == "stronger":
-        val = np.where(zj > zj1, Fj, np.where(zj1 > zj, Fj1, both))
-    else:
-        val = both
-    return np.where(exact, Fj, val)
+    val = _pair_bound(setup, zj, zj1, Fj, Fj1)
+    if setup.options["on_sensor"] == "sensor":
+        return np.where(exact, Fj, val)
+    if not np.any(exact):
+        return val
+    jm = (j - 1) % p
+    Fjm = step_bound(setup, K[rows, jm], S.cos(theta - phi[jm]))
+    left = _pair_bound(setup, zr[rows, jm], zj, Fjm, Fj)
+    return np.where(exact, np.minimum(left, val), val)
 
 
 def cap_halfwidth(setup: Setup, K: np.ndarray) -> np.ndarray:
@@ -206,7 +225,8 @@ def argmax_heading(setup: Setup, zr: np.ndarray, K: np.ndarray, start: np.ndarra
     ``DistAvoDynObs`` depends on the heading only through the two sensors around it and is
     non-increasing in the angle from the stronger one, so the maximum lies at an end of the arc,
     at a sensor angle, or (for ties at ``d_max``) at an edge of a sensor's ``d_max`` range; the
-    centre is a candidate too. Between consecutive candidates the value is either all at the
+    centre is a candidate too. With ``on_sensor = "both_sides"`` the value on a sensor angle is
+    the smaller of its two one-sided limits, so the larger one is taken ``BESIDE`` the angle. Between consecutive candidates the value is either all at the
     maximum or all below it, so the set of maximisers is known exactly. Ties: uniform over that
     set (``argmax_ties = "random"``), the maximiser nearest the centre (``"center"``) or the first
     counter-clockwise from ``start`` (``"first"``).
@@ -214,14 +234,18 @@ def argmax_heading(setup: Setup, zr: np.ndarray, K: np.ndarray, start: np.ndarra
     R = zr.shape[0]
     rows = np.arange(R)
     w = cap_halfwidth(setup, K)
+    p = setup.p
     phi = setup.phi[None, :]
-    cand = np.concatenate([center[:, None], start[:, None], wrap(start + width)[:, None],
-                           np.broadcast_to(phi, (R, setup.p)), wrap(phi - w), wrap(phi + w)], axis=1)
+    parts = [center[:, None], start[:, None], wrap(start + width)[:, None],
+             np.broadcast_to(phi, (R, p)), wrap(phi - w), wrap(phi + w)]
+    if setup.options["on_sensor"] == "both_sides":
+        parts += [np.broadcast_to(wrap(phi - BESIDE), (R, p)), np.broadcast_to(wrap(phi + BESIDE), (R, p))]
+    cand = np.concatenate(parts, axis=1)
     u = wrap(cand - start[:, None])
     u[:, 1] = 0.0
     u[:, 2] = width
     valid = u <= width[:, None]
-    valid[:, 3 + setup.p:] &= np.concatenate([w, w], axis=1) >= 0
+    valid[:, 3 + p:3 + 3 * p] &= np.concatenate([w, w], axis=1) >= 0
     val = dist_avo_dyn_obs(setup, zr, K, cand)
     val = np.where(valid, val, -1.0)
     best = val.max(axis=1)
@@ -260,7 +284,17 @@ def argmax_heading(setup: Setup, zr: np.ndarray, K: np.ndarray, start: np.ndarra
     theta = np.where(total > 0, theta_int, theta_pt)
     zero = best <= 0
     theta = np.where(zero, wrap(start + u_arg * width), theta)
-    return theta, best
+    return theta, _at_heading(setup, zr, K, theta, best)
+
+
+def _at_heading(setup: Setup, zr: np.ndarray, K: np.ndarray, theta: np.ndarray, best: np.ndarray) -> np.ndarray:
+    """``best``, lowered to ``DistAvoDynObs(theta)`` should the chosen heading fall off a maximiser.
+
+    A heading rebuilt from its offset along the arc can land an ulp beside a sensor angle, or
+    (``on_sensor = "both_sides"``) exactly on one where the bound dips; the step must keep Eq. 13
+    at the heading actually taken.
+    """
+    return np.minimum(best, dist_avo_dyn_obs(setup, zr, K, theta[:, None])[:, 0])
 
 
 def _ordered_cumsum(a: np.ndarray) -> np.ndarray:
@@ -293,9 +327,8 @@ def fallback(setup: Setup, zr: np.ndarray, K: np.ndarray, u_tie: np.ndarray) -> 
         pick = np.minimum(np.floor(u_tie * count).astype(np.int64), count - 1)
         order = np.cumsum(lowest, axis=1) - 1
         k = np.argmax(lowest & (order == pick[:, None]), axis=1)
-    rows = np.arange(zr.shape[0])
-    d = step_bound(setup, K[rows, k], np.ones(zr.shape[0]))
-    return setup.phi[k], d
+    theta = setup.phi[k]
+    return theta, dist_avo_dyn_obs(setup, zr, K, theta[:, None])[:, 0]
 
 
 def angdist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
