@@ -109,29 +109,44 @@ def test_eq14_step_bound(lower: str) -> None:
     assert NP.step_bound(su, np.array([math.inf]), np.array([0.3]))[0] == su.d_max
 
 
-def grid_values(su, zr, K, start, width, m=20001):
+def grid_values(su, zr, K, start, width, m=20001, sensors=False):
+    """``DistAvoDynObs`` on an even grid over the arc; with ``sensors``, also on every sensor
+    direction in the arc and 1e-7 either side of it."""
     th = wrap(start + np.linspace(0.0, width, m))
+    if sensors:
+        near = np.concatenate([su.phi, wrap(su.phi - 1e-7), wrap(su.phi + 1e-7)])
+        th = np.concatenate([th, near[wrap(near - start) <= width]])
     return th, NP.dist_avo_dyn_obs(su, zr[None, :], K[None, :], th[None, :])[0]
 
 
+# d_max above r_r cos(gap): Eq. 14 bounds take values strictly between 0 and d_max
+WIDE = REF.replace("d_max = 0.07", "d_max = 0.9").replace("r_safe = 1.3", "r_safe = 0.2")
+ARGMAX_CASES = [(name, text, c) for name, text in (("ref", REF), ("wide", WIDE))
+                for c in ("", 'lower_root = "respect"', 'bracket = "both"', 'on_sensor = "sensor"')
+                if not (name == "wide" and c == 'bracket = "both"')]
+
+
 @pytest.mark.parametrize("ties", ["random", "center", "first"])
-@pytest.mark.parametrize("controller", ["", 'lower_root = "respect"', 'bracket = "both"'])
-def test_exact_argmax_against_a_fine_grid(ties: str, controller: str) -> None:
-    su = setup_of(REF, controller + f'\nargmax_ties = "{ties}"')
+@pytest.mark.parametrize(("geometry", "text", "controller"), ARGMAX_CASES, ids=[f"{a}-{c or 'default'}" for a, _, c in ARGMAX_CASES])
+def test_exact_argmax_against_a_fine_grid(ties: str, geometry: str, text: str, controller: str) -> None:
+    su = setup_of(text, controller + f'\nargmax_ties = "{ties}"')
     rng = np.random.default_rng(11)
+    zmax = 0.8 if geometry == "ref" else 0.3
     for trial in range(60):
-        zr = np.where(rng.random(su.p) < 0.5, 0.0, rng.uniform(0.0, 0.8, su.p))
+        zr = np.where(rng.random(su.p) < 0.5, 0.0, rng.uniform(0.0, zmax, su.p))
         K = NP.clearance_K(su, zr[None, :])[0]
         k = rng.integers(su.p)
         start, width, center = (su.att_start[k], su.width[k], su.att_center[k]) if trial % 2 else (su.avo_start[k], su.width[k], su.avo_center[k])
         u = rng.random(1)
         th, best = NP.argmax_heading(su, zr[None, :], K[None, :], np.array([start]), np.array([width]), np.array([center]), u)
-        gth, gval = grid_values(su, zr, K, start, width)
-        # the exact maximum dominates every grid point and is attained at the returned heading
+        gth, gval = grid_values(su, zr, K, start, width, sensors=True)
+        # the exact maximum dominates every grid point (sensor directions included) and is
+        # attained at the returned heading
         assert best[0] >= gval.max() - 1e-12
         assert NP.dist_avo_dyn_obs(su, zr[None, :], K[None, :], th[None, :])[0, 0] == best[0]
         assert wrap(th[0] - start) <= width + 1e-12
-        inner = np.array([*wrap(su.phi - start)[wrap(su.phi - start) <= width], 0.0, width])
+        beside = np.concatenate([su.phi, wrap(su.phi - NP.BESIDE), wrap(su.phi + NP.BESIDE)])
+        inner = np.array([*wrap(beside - start)[wrap(beside - start) <= width], 0.0, width])
         pts = wrap(start + inner)
         special = NP.dist_avo_dyn_obs(su, zr[None, :], K[None, :], pts[None, :])[0]
         assert best[0] == max(gval.max(), special.max())
@@ -205,13 +220,111 @@ def test_branch_random_walk(ref) -> None:
 def test_fallback_to_the_weakest_sensor(ref) -> None:
     """Lines 14-17: a random heading blocked by neighbours falls back to argmin(Z_r)."""
     zr = np.full(ref.p, 0.5)
-    zr[6] = 0.0
-    th, d, br = decide_one(ref, zr, np.zeros(ref.p), np.zeros(ref.p), u_theta=0.1)
-    assert br == 5 and th == ref.phi[6] and d == ref.d_max
+    zr[[7, 0, 1]] = 0.0
+    th, d, br = decide_one(ref, zr, np.zeros(ref.p), np.zeros(ref.p), u_theta=0.4)
+    assert br == 5 and th == ref.phi[0] and d == ref.d_max
     zg = np.zeros(ref.p)
-    zg[0] = 0.5 * ref.target_I_safe[0]
+    zg[4] = 0.5 * ref.target_I_safe[0]
     th, d, br = decide_one(ref, zr, zg, np.zeros(ref.p))
-    assert br == 4 and th == ref.phi[6]
+    assert br == 4 and th == ref.phi[0]
+
+
+def test_fallback_step_is_bounded_by_the_neighbours_too() -> None:
+    """Lines 14-17: the weakest sensor reads nothing, both neighbours read a robot within reach."""
+    zr = np.full(8, 0.5)
+    zr[6] = 0.0
+    for controller, want in (("", 0.0), ('on_sensor = "sensor"', 0.07)):
+        su = setup_of(REF, controller)
+        th, d, br = decide_one(su, zr, np.zeros(su.p), np.zeros(su.p), u_theta=0.1)
+        assert br == 5 and th == su.phi[6] and d == want
+
+
+@pytest.mark.parametrize("text", [REF, WIDE, ASYM], ids=["ref", "wide", "asymmetric"])
+def test_on_a_sensor_the_bound_is_the_smaller_one_sided_limit(text: str) -> None:
+    """Eq. 14 on ``theta = phi^j``: the smaller limit from either side (default), or sensor j alone."""
+    su, old = setup_of(text), setup_of(text, 'on_sensor = "sensor"')
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        zr = np.where(rng.random(su.p) < 0.5, 0.0, rng.uniform(0.0, 0.3, su.p))
+        K = NP.clearance_K(su, zr[None, :])[0]
+        th = np.concatenate([su.phi, wrap(su.phi - 1e-12), wrap(su.phi + 1e-12)])[None, :]
+        v = NP.dist_avo_dyn_obs(su, zr[None, :], K[None, :], th)[0]
+        p = su.p
+        assert np.array_equal(v[:p], np.minimum(v[p:2 * p], v[2 * p:]))
+        alone = NP.dist_avo_dyn_obs(old, zr[None, :], K[None, :], th[:, :p])[0]
+        assert np.array_equal(alone, NP.step_bound(su, K, np.ones(p)))
+
+
+FOUR = (REF.replace("sensors = 8", "sensors = 4").replace("r_safe = 1.3", "r_safe = 1.482")
+        .replace("beta = 1.38", "beta = 2.2").replace("count = 10", "count = 2"))
+
+
+def test_heading_on_a_silent_sensor_keeps_eq13_for_the_neighbour() -> None:
+    """Eq. 13: robot 0 heads along sensor 1 (reads nothing); sensor 2 (90 deg) reads robot 1.
+
+    The end point must stay ``r_r^safe + d_max`` from every virtual source of sensor 2, i.e.
+    within ``K = d_r^2 - r_r^safe - d_max`` of that sensor. Sensor 1's reading alone allows
+    ``d_max``, which leaves that disk.
+    """
+    r, rs, dm, beta = 0.5, 1.482, 0.07, 2.2
+    K_want = 0.502                                   # just above r_r: Eq. 13 allows a step below d_max
+    s2 = np.array([0.0, r])
+    d2 = K_want + rs + dm
+    other = s2 + d2 * np.array([-math.sqrt(0.5), math.sqrt(0.5)])
+    pos = np.array([[[0.0, 0.0], other]])
+    steps = {}
+    for controller in ("", 'on_sensor = "sensor"'):
+        su = setup_of(FOUR, controller)
+        sx, sy = NP.sensor_points(su, pos[0, :, 0], pos[0, :, 1], np.zeros(2))
+        zr = NP.robot_readings(su, pos, np.zeros(2, dtype=int), np.arange(2), sx, sy)[0]
+        # sensors 1 and 4 (0 and 270 deg) are beyond beta_r of robot 1, sensor 2 reads it
+        assert zr[0] == 0.0 and zr[3] == 0.0 and zr[1] > 0.0
+        assert math.dist((sx[0, 0], sy[0, 0]), other) >= beta
+        th, d, br = decide_one(su, zr, np.zeros(su.p), np.zeros(su.p), u_theta=0.0)
+        assert br == 2 and th == 0.0 == su.phi[0]
+        d_r = float(signals.B_inverse(su.robot_law, beta, zr[1:2])[0])
+        assert d_r == pytest.approx(d2, rel=1e-12)
+        end = np.array([d, 0.0])
+        # Eq. 13 unsquared: d_r^l - |c' - A_l| >= r_r^safe + d_max
+        steps[controller] = (d, d_r - math.dist(end, s2) - (rs + dm))
+    d_new, slack_new = steps[""]
+    d_old, slack_old = steps['on_sensor = "sensor"']
+    assert 0 < d_new < dm and slack_new >= -1e-12
+    assert d_new == pytest.approx(math.sqrt(K_want ** 2 - r * r), rel=1e-9)
+    assert d_old == dm and slack_old < -1e-3
+
+
+def test_heading_on_a_silent_sensor_keeps_robots_apart() -> None:
+    """Lemma V.2 (1) with r_r^safe = 1.482: a robot at 70 deg, 0.01 beyond r_r^safe, heard only by
+    the 45-degree sensor; the mover heads along its silent forward sensor."""
+    text = REF.replace("r_safe = 1.3", "r_safe = 1.482").replace("count = 10", "count = 2")
+    rs = 1.482
+    other = (rs + 0.01) * np.array([math.cos(math.radians(70)), math.sin(math.radians(70))])
+    pos = np.array([[[0.0, 0.0], other]])
+    after = {}
+    for controller in ("", 'on_sensor = "sensor"'):
+        su = setup_of(text, controller)
+        sx, sy = NP.sensor_points(su, pos[0, :, 0], pos[0, :, 1], np.zeros(2))
+        zr = NP.robot_readings(su, pos, np.zeros(2, dtype=int), np.arange(2), sx, sy)[0]
+        assert zr[0] == 0.0 and zr[1] > 0.0
+        th, d, _ = decide_one(su, zr, np.zeros(su.p), np.zeros(su.p), u_theta=0.0)
+        assert th == 0.0
+        after[controller] = math.dist((d, 0.0), other)
+    assert after[""] >= rs
+    assert after['on_sensor = "sensor"'] < rs
+
+
+@pytest.mark.parametrize("controller", ['on_sensor = "sensor"', 'on_sensor = "sensor"\nbracket = "both"\nlower_root = "respect"'])
+def test_kernel_matches_numpy_with_the_sensor_only_rule(controller: str) -> None:
+    from encapverify.sim.engine import simulate
+
+    p = loads(REF.replace("update_period = [1]", "update_period = [1, 2]") + "\n[controller]\n" + controller, "x.toml")
+    a = simulate(p, episodes=[0, 3], steps=150, seed=4, trace=True, kernel="numba")
+    b = simulate(p, episodes=[0, 3], steps=150, seed=4, trace=True, kernel="numpy")
+    assert a.trace is not None and b.trace is not None
+    assert np.array_equal(a.trace.positions, b.trace.positions)
+    assert np.array_equal(a.trace.headings, b.trace.headings)
+    assert [e.to_json() for e in a.episodes] == [e.to_json() for e in b.episodes]
 
 
 def test_static_conflict_intersects_the_two_ranges() -> None:
