@@ -332,3 +332,36 @@ def test_two_worker_dask_cluster_gives_the_same_campaign() -> None:
     assert texts(one) == texts(two)
     assert any(t is not None for t in texts(one))
     assert two.workers == 2
+
+
+# ------------------------------------------------------------------ replay narrative
+
+
+@pytest.mark.parametrize("rule", ["both_sides", "sensor"])
+def test_narrative_states_the_on_sensor_rule_in_force(reference: params.Params, rule: str) -> None:
+    from encapverify.falsify.counterexample import sensing
+    from encapverify.params import Controller
+
+    ctl = dict(reference.controller.values)
+    if rule == "sensor":
+        ctl["on_sensor"] = "sensor"
+    else:
+        ctl.pop("on_sensor", None)                       # the default must be read as both_sides
+    prm = replace(reference, controller=Controller(tuple(sorted(ctl.items()))), swarm=replace(reference.swarm, count=2))
+    pos = np.array([[[6.0, 10.0], [6.0, 11.2]]] * 2)     # robot 1 straight ahead of sensor 3 of robot 0
+    enc = np.full(len(prm.targets), -1)
+    on = np.array([[0.0, 0.0], [math.pi / 2, 0.0]])      # robot 0 turns onto sensor 3 (90 deg, p = 8)
+    text = sensing(prm, pos, on, enc, 1, 0)
+    if rule == "sensor":
+        assert "sensor 3's own direction, so that sensor's robot reading" in text and "alone bounds its step" in text
+        assert "both bracketing" not in text
+    else:
+        assert "both bracketing pairs, sensors 2 and 3" in text and "sensors 3 and 4" in text
+        assert "alone" not in text
+    beside = on.copy()
+    beside[1, 0] += 1e-9                                 # strictly inside the sector of sensors 3 and 4
+    text = sensing(prm, pos, beside, enc, 1, 0)
+    assert "lies between sensors 3 and 4" in text and "own direction" not in text
+    below = on.copy()
+    below[1, 0] = np.nextafter(math.pi / 2, 0.0)         # an ulp short still counts as on sensor 3
+    assert "sensor 3's own direction" in sensing(prm, pos, below, enc, 1, 0)

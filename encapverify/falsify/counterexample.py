@@ -201,6 +201,31 @@ def narrate(params: Params, lemma: str, found: Finding | None, pos: np.ndarray, 
     return tuple(out)
 
 
+ON_SENSOR_TOL = 1e-12
+"""Largest angle (rad) between a replayed heading and a sensor direction still read as that direction.
+
+Smaller than the simulator's ``1e-9`` rad argmax candidates beside each sensor, which lie strictly
+inside a sector; larger than the rounding of ``heading_after - heading_before``.
+"""
+
+
+def on_sensor_rule(params: Params, j: int, zr: Sequence[float]) -> str:
+    """How ``DistAvoDynObs`` bounds a step whose heading is sensor ``j``'s own direction. Eq. 14.
+
+    The paper's bracket ``phi^k < theta < phi^l`` has no solution there; the rule in force is the
+    file's ``controller.on_sensor``: both bracketing pairs (``"both_sides"``) or sensor ``j`` alone.
+    """
+    p = len(zr)
+    if params.controller.get("on_sensor", "both_sides") == "sensor":
+        return (f"the new heading is sensor {j + 1}'s own direction, so that sensor's robot reading {zr[j]:.4g} "
+                "alone bounds its step (on_sensor = \"sensor\"; Eq. 14's phi^k < theta < phi^l has no solution there)")
+    jm, j1 = (j - 1) % p, (j + 1) % p
+    return (f"the new heading is sensor {j + 1}'s own direction, so the smaller of the bounds of both bracketing "
+            f"pairs, sensors {jm + 1} and {j + 1} (robot readings {zr[jm]:.4g} and {zr[j]:.4g}) and sensors {j + 1} "
+            f"and {j1 + 1} ({zr[j]:.4g} and {zr[j1]:.4g}), bounds its step (on_sensor = \"both_sides\", the limit of "
+            "Eq. 14 from either side; its phi^k < theta < phi^l has no solution there)")
+
+
 def sensing(params: Params, pos: np.ndarray, head: np.ndarray, enc_at: np.ndarray, t: int, i: int,
             others: Sequence[int] = ()) -> str:
     """What robot ``i`` read before its move into step ``t`` and which branch of Algorithm 1 that selects.
@@ -244,14 +269,13 @@ def sensing(params: Params, pos: np.ndarray, head: np.ndarray, enc_at: np.ndarra
     else:
         parts.append(f"so it walked at random (lines 11-17) and turned to {turn_to:.1f} deg")
     # the sensors around the new heading bound the step (DistAvoDynObs, Eq. 14)
-    rel = (math.radians(turn_to) - head[s, i]) % (2 * math.pi)
+    rel = (float(head[t, i]) - float(head[s, i])) % (2 * math.pi)
     phi = setup.phi
     j = int(np.searchsorted(phi, rel, side="right") - 1) % setup.p
     j1 = (j + 1) % setup.p
-    gap = abs((rel - phi[j] + math.pi) % (2 * math.pi) - math.pi)
-    if gap < 1e-9:
-        parts.append(f"the new heading is sensor {j + 1}'s own direction, so that sensor's robot reading {zr[j]:.4g} "
-                     "alone bounds its step (Eq. 14; the paper's phi^k < theta < phi^l has no solution there)")
+    gaps = [abs((rel - phi[k] + math.pi) % (2 * math.pi) - math.pi) for k in (j, j1)]
+    if min(gaps) < ON_SENSOR_TOL:
+        parts.append(on_sensor_rule(params, j if gaps[0] <= gaps[1] else j1, zr))
     else:
         parts.append(f"the new heading lies between sensors {j + 1} and {j1 + 1}, whose robot readings {zr[j]:.4g} and "
                      f"{zr[j1]:.4g} bound its step (Eq. 14)")
