@@ -176,7 +176,7 @@ def test_strategies_only_produce_files_check_accepts(name: str, explore: bool) -
         assert res.verdict == Verdict.HOLDS, [c.id for c in res.checks if c.verdict != Verdict.HOLDS]
         assert again.swarm.initial is not None and len(again.swarm.initial) == again.swarm.count
         assert again.swarm.count >= sum(t.required for t in again.targets)
-        assert 1 <= again.simulation.steps <= 500
+        assert again.simulation.steps in range(1, 501)
         seen.append(case)
 
     check()
