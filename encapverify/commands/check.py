@@ -174,13 +174,11 @@ def render_text(results: list, suggestions: dict[str, list[str]], out: TextIO, s
                 v = str(c.verdict)
                 console.print(f"  [{style[v]}]{v:8}[/] {c.id} ({c.paper}): {c.message}")
     n_files = len(results)
-    n_bad = sum(1 for r in results if r.error)
     if n_files > 1:
         from collections import Counter
 
         cnt = Counter("error" if r.error else str(r.verdict) for r in results)
         console.print(f"{n_files} files: " + ", ".join(f"{k} {v}" for k, v in sorted(cnt.items())))
-    del n_bad
 
 
 def _cases(r: object, strict: bool) -> tuple:
