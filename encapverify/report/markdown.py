@@ -185,23 +185,35 @@ def _chain(c: CheckEntry, report: Report) -> str:
     return " → ".join(parts)
 
 
+def _check_head(c: CheckEntry) -> list[str]:
+    """Heading and the paper / verdict / method bullets of one check."""
+    return [f"### {code(c.id)}: {c.verdict}", "",
+            f"- Paper: {esc(c.paper)}", f"- Verdict: {VERDICT_MARK.get(c.verdict, c.verdict)}; margin {esc(c.margin)}",
+            f"- Decided by: {esc(c.method) or 'n/a'}"]
+
+
+def _check_body(c: CheckEntry, report: Report, condition: str, repair: str) -> list[str]:
+    """Condition, this file's values, result, repair and derivation chain of one check."""
+    L: list[str] = []
+    if c.condition:
+        L += [f"{condition}:", ""] + display(c.condition)
+        if c.where:
+            L += [f"where {im(c.where)}.", ""]
+    if c.instance:
+        L += [f"With this file's values: {im(c.instance)}", ""]
+    L += [f"Result: {esc(c.message)}", ""]
+    if c.repair:
+        L += [f"**{repair}:** {esc(c.repair)}", ""]
+    if c.chain:
+        L += [f"Bound derived in: {_chain(c, report)}.", ""]
+    return L
+
+
 def _checks(report: Report) -> list[str]:
     L = ["## Checks", ""]
     for c in report.checks:
-        L += [f"### {code(c.id)}: {c.verdict}", ""]
-        L += [f"- Paper: {esc(c.paper)}", f"- Verdict: {VERDICT_MARK.get(c.verdict, c.verdict)}; margin {esc(c.margin)}",
-              f"- Decided by: {esc(c.method) or 'n/a'}", ""]
-        if c.condition:
-            L += ["Condition:", ""] + display(c.condition)
-            if c.where:
-                L += [f"where {im(c.where)}.", ""]
-        if c.instance:
-            L += [f"With this file's values: {im(c.instance)}", ""]
-        L += [f"Result: {esc(c.message)}", ""]
-        if c.repair:
-            L += [f"**What to change:** {esc(c.repair)}", ""]
-        if c.chain:
-            L += [f"Bound derived in: {_chain(c, report)}.", ""]
+        L += _check_head(c) + [""]
+        L += _check_body(c, report, "Condition", "What to change")
         obs = report.obligations_for(c.lemma)
         if obs:
             L += [f"{esc(c.lemma)} rests on {len(obs)} proof obligations: {esc(status_counts(obs))} "
@@ -226,25 +238,13 @@ def _audit(report: Report) -> list[str]:
     L += _table(("check", "paper", "verdict", "margin"), rows)
     for a in report.audit:
         c = a.check
-        L += [f"### {code(c.id)}: {c.verdict}", ""]
-        L += [f"- Paper: {esc(c.paper)}", f"- Verdict: {VERDICT_MARK.get(c.verdict, c.verdict)}; margin {esc(c.margin)}",
-              f"- Decided by: {esc(c.method) or 'n/a'}"]
+        L += _check_head(c)
         if a.refuted is not None:
             L.append(f"- The paper's claim, refuted: {_obligation_ref(report, a.refuted)}")
         if a.corrected is not None:
             L.append(f"- The corrected statement: {_obligation_ref(report, a.corrected)}")
         L.append("")
-        if c.condition:
-            L += ["Corrected condition:", ""] + display(c.condition)
-            if c.where:
-                L += [f"where {im(c.where)}.", ""]
-        if c.instance:
-            L += [f"With this file's values: {im(c.instance)}", ""]
-        L += [f"Result: {esc(c.message)}", ""]
-        if c.repair:
-            L += [f"**Repair (beyond the paper):** {esc(c.repair)}", ""]
-        if c.chain:
-            L += [f"Bound derived in: {_chain(c, report)}.", ""]
+        L += _check_body(c, report, "Corrected condition", "Repair (beyond the paper)")
     return L
 
 

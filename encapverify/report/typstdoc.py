@@ -195,22 +195,34 @@ def _chain(c: CheckEntry, report: Report) -> str:
     return " #sym.arrow.r ".join(parts)
 
 
+def _check_head(c: CheckEntry) -> list[str]:
+    """Heading and the paper / margin / method line of one check."""
+    return [f"== {raw(c.id)}: {verdict(c.verdict)}", "",
+            f"#text(size: 9pt)[{esc(c.paper)} #h(1em) margin {esc(c.margin)} #h(1em) decided by {esc(c.method) or 'n/a'}]", ""]
+
+
+def _check_body(c: CheckEntry, report: Report, condition: str, repair: str) -> list[str]:
+    """Condition, this file's values, result, repair and derivation chain of one check."""
+    L: list[str] = []
+    if c.condition:
+        L += [f"{condition}:", "", math(c.condition, block=True), ""]
+        if c.where:
+            L += [f"where {math(c.where)}.", ""]
+    if c.instance:
+        L += [f"With this file's values: {math(c.instance)}.", ""]
+    L += [f"Result: {esc(c.message)}", ""]
+    if c.repair:
+        L += [f"#block(fill: rgb(\"#fdecea\"), inset: 6pt, radius: 3pt, width: 100%)[*{repair}:* {esc(c.repair)}]", ""]
+    if c.chain:
+        L += [f"Bound derived in: {_chain(c, report)}.", ""]
+    return L
+
+
 def _checks(report: Report) -> list[str]:
     L = ["= Checks", ""]
     for c in report.checks:
-        L += [f"== {raw(c.id)}: {verdict(c.verdict)}", ""]
-        L += [f"#text(size: 9pt)[{esc(c.paper)} #h(1em) margin {esc(c.margin)} #h(1em) decided by {esc(c.method) or 'n/a'}]", ""]
-        if c.condition:
-            L += ["Condition:", "", math(c.condition, block=True), ""]
-            if c.where:
-                L += [f"where {math(c.where)}.", ""]
-        if c.instance:
-            L += [f"With this file's values: {math(c.instance)}.", ""]
-        L += [f"Result: {esc(c.message)}", ""]
-        if c.repair:
-            L += [f"#block(fill: rgb(\"#fdecea\"), inset: 6pt, radius: 3pt, width: 100%)[*What to change:* {esc(c.repair)}]", ""]
-        if c.chain:
-            L += [f"Bound derived in: {_chain(c, report)}.", ""]
+        L += _check_head(c)
+        L += _check_body(c, report, "Condition", "What to change")
         obs = report.obligations_for(c.lemma)
         if obs:
             L += [f"{esc(c.lemma)} rests on {len(obs)} proof obligations: {esc(status_counts(obs))} "
@@ -238,24 +250,12 @@ def _audit(report: Report) -> list[str]:
     L += _table("(auto, 1fr, auto, auto)", ("check", "paper", "verdict", "margin"), rows)
     for a in report.audit:
         c = a.check
-        L += [f"== {raw(c.id)}: {verdict(c.verdict)}", ""]
-        L += [f"#text(size: 9pt)[{esc(c.paper)} #h(1em) margin {esc(c.margin)} #h(1em) decided by {esc(c.method) or 'n/a'}]", ""]
+        L += _check_head(c)
         if a.refuted is not None:
             L += [f"The paper's claim, refuted: {_obligation_ref(report, a.refuted)}.", ""]
         if a.corrected is not None:
             L += [f"The corrected statement: {_obligation_ref(report, a.corrected)}.", ""]
-        if c.condition:
-            L += ["Corrected condition:", "", math(c.condition, block=True), ""]
-            if c.where:
-                L += [f"where {math(c.where)}.", ""]
-        if c.instance:
-            L += [f"With this file's values: {math(c.instance)}.", ""]
-        L += [f"Result: {esc(c.message)}", ""]
-        if c.repair:
-            L += [f"#block(fill: rgb(\"#fdecea\"), inset: 6pt, radius: 3pt, width: 100%)[*Repair (beyond the paper):* "
-                  f"{esc(c.repair)}]", ""]
-        if c.chain:
-            L += [f"Bound derived in: {_chain(c, report)}.", ""]
+        L += _check_body(c, report, "Corrected condition", "Repair (beyond the paper)")
     return L
 
 
