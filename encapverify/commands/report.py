@@ -16,20 +16,11 @@ OUT.pdf is typeset by Typst. Exit status: 0 when the report was written (whateve
 verdict; use `encapverify check` to gate), 2 on bad input."""
 
 
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number of episodes, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected at least 1 episode, got {v}")
-    return v
-
 
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("path", metavar="FILE", help="a parameter file")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.pdf (Typst) or OUT.md (Markdown, figures in OUT_files/)")
-    p.add_argument("--simulate", type=_positive_int, metavar="EPISODES",
+    p.add_argument("--simulate", type=_args.count_of("episode", "episodes"), metavar="EPISODES",
                    help="add a simulation of EPISODES episodes: success rate, times, collisions by kind, a trajectory figure")
     p.add_argument("--falsify", type=_args.seconds, metavar="SECONDS",
                    help="add a falsification campaign of SECONDS seconds and any counterexample")
