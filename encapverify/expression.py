@@ -28,6 +28,7 @@ from fractions import Fraction
 from typing import TYPE_CHECKING, Any
 
 from encapverify.errors import ExpressionError
+from encapverify.params import decimal_places
 
 if TYPE_CHECKING:
     import numpy as np
@@ -457,24 +458,13 @@ def _plain(x: Fraction) -> str:
 
 
 def _terminates(x: Fraction) -> bool:
-    q = x.denominator
-    for f in (2, 5):
-        while q % f == 0:
-            q //= f
-    return q == 1
+    return decimal_places(x.denominator) is not None
 
 
 def _decimal_text(x: Fraction) -> str:
     """Canonical literal for a terminating non-negative decimal: plain or ``Me±E``."""
-    q = x.denominator
-    a = b = 0
-    while q % 2 == 0:
-        q //= 2
-        a += 1
-    while q % 5 == 0:
-        q //= 5
-        b += 1
-    m = max(a, b)
+    m = decimal_places(x.denominator)
+    assert m is not None, "only terminating decimals have a literal"
     digits = x.numerator * 10**m // x.denominator  # exact: x = digits / 10^m
     if digits == 0:
         return "0"

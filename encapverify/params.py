@@ -186,16 +186,24 @@ def fmt(x: Fraction | int | Decimal) -> str:
     return _fmt(f.numerator, f.denominator)
 
 
+def decimal_places(denominator: int) -> int | None:
+    """Decimal places of a fraction with this (reduced) denominator, or ``None`` when its
+    expansion does not terminate (a factor other than 2 and 5)."""
+    q, twos, fives = denominator, 0, 0
+    while q % 2 == 0:
+        q //= 2
+        twos += 1
+    while q % 5 == 0:
+        q //= 5
+        fives += 1
+    return max(twos, fives) if q == 1 else None
+
+
 @functools.lru_cache(maxsize=4096)
 def _fmt(n: int, d: int) -> str:
     if d == 1:
         return str(n)
-    k = d
-    while k % 2 == 0:
-        k //= 2
-    while k % 5 == 0:
-        k //= 5
-    if k == 1:
+    if decimal_places(d) is not None:
         return format(Decimal(n) / Decimal(d), "f")
     return f"{n}/{d}"
 

@@ -12,7 +12,7 @@ from decimal import Decimal
 from fractions import Fraction
 from typing import Any
 
-from encapverify.params import Params, SignalLaw
+from encapverify.params import Params, SignalLaw, decimal_places
 
 
 def decimal_text(x: Fraction | int | Decimal) -> str:
@@ -20,17 +20,9 @@ def decimal_text(x: Fraction | int | Decimal) -> str:
     f = Fraction(x)
     if f.denominator == 1:
         return f"{f.numerator}.0"
-    d = f.denominator
-    twos = fives = 0
-    while d % 2 == 0:
-        d //= 2
-        twos += 1
-    while d % 5 == 0:
-        d //= 5
-        fives += 1
-    if d != 1:
+    places = decimal_places(f.denominator)
+    if places is None:
         raise ValueError(f"{f} has no finite decimal expansion; round it before writing")
-    places = max(twos, fives)
     scaled = f * 10**places
     assert scaled.denominator == 1
     s = str(abs(scaled.numerator)).rjust(places + 1, "0")
