@@ -132,23 +132,17 @@ def _round(x: float | None, digits: int = 5) -> float | None:
 # Shared values
 
 
-_HALF_GAP: dict[int, tuple[Params, CosPi]] = {}
-
-
 def _half_gap_cached(params: Params) -> CosPi:
     """:func:`half_gap`, one object per parameter set (its float enclosure is cached on it)."""
-    hit = _HALF_GAP.get(id(params))
-    if hit is None or hit[0] is not params:
-        if len(_HALF_GAP) > 64:
-            _HALF_GAP.clear()
-        hit = (params, half_gap(params))
-        _HALF_GAP[id(params)] = hit
-    return hit[1]
+    return _half_gaps(params)
 
 
 def half_gap(params: Params) -> CosPi:
     """``cos`` of half the largest sensor gap: ``cos(pi/p)`` when symmetric. Eqs. 6, 10, 17."""
     return CosPi(params.robot.half_max_gap_deg() / 180)
+
+
+_half_gaps: exact.IdentityMemo[Params, CosPi] = exact.IdentityMemo(half_gap, 64)
 
 
 def env_for(params: Params, r_s: Fraction, R: Fraction | None = None) -> dict[str, Value]:

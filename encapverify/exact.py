@@ -21,9 +21,33 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 from encapverify.verdict import Verdict
+
+K = TypeVar("K")
+V = TypeVar("V")
+
+
+class IdentityMemo(Generic[K, V]):
+    """Values computed once per object, keyed by identity (for unhashable or costly-to-hash
+    keys). The key object is kept alive with its value, so its ``id`` cannot be reused."""
+
+    def __init__(self, compute: Callable[[K], V], size: int):
+        self._compute = compute
+        self._size = size
+        self._items: dict[int, tuple[K, V]] = {}
+
+    def __call__(self, key: K) -> V:
+        hit = self._items.get(id(key))
+        if hit is not None and hit[0] is key:
+            return hit[1]
+        value = self._compute(key)
+        if len(self._items) >= self._size:
+            self._items.clear()
+        self._items[id(key)] = (key, value)
+        return value
+
 
 PRECISIONS = (64, 160, 512)
 """Bits of precision tried by interval arithmetic before z3 is asked."""
@@ -323,22 +347,12 @@ FloatEnv = Mapping[str, tuple[float, float]]
 FastFn = Callable[[FloatEnv], tuple[float, float]]
 
 
-_ENCLOSURES: dict[int, tuple[Value, tuple[float, float]]] = {}
+_enclosure_of: IdentityMemo[Value, tuple[float, float]] = IdentityMemo(_float_enclosure, 65536)
 
 
 def float_env(env: Mapping[str, Value]) -> dict[str, tuple[float, float]]:
     """Float enclosures of every value of ``env`` (remembered per value object)."""
-    out = {}
-    cache = _ENCLOSURES
-    for k, v in env.items():
-        hit = cache.get(id(v))
-        if hit is None or hit[0] is not v:
-            if len(cache) > 65536:
-                cache.clear()
-            hit = (v, _float_enclosure(v))
-            cache[id(v)] = hit
-        out[k] = hit[1]
-    return out
+    return {k: _enclosure_of(v) for k, v in env.items()}
 
 
 def evaluate_fast(tree: Tree, env: Mapping[str, Value]) -> tuple[float, float]:
@@ -350,19 +364,9 @@ def evaluate_fast(tree: Tree, env: Mapping[str, Value]) -> tuple[float, float]:
     return compile_fast(tree)(float_env(env))
 
 
-_COMPILED: dict[int, tuple[Tree, FastFn]] = {}
-
-
 def compile_fast(tree: Tree) -> FastFn:
     """The float-interval evaluator of a tree as nested closures, compiled once per tree."""
-    hit = _COMPILED.get(id(tree))
-    if hit is not None and hit[0] is tree:
-        return hit[1]
-    fn = _compile(tree)
-    if len(_COMPILED) > 4096:
-        _COMPILED.clear()
-    _COMPILED[id(tree)] = (tree, fn)
-    return fn
+    return _compiled(tree)
 
 
 def _compile(tree: Tree) -> FastFn:
@@ -438,6 +442,9 @@ def _compile(tree: Tree) -> FastFn:
     def unsupported(e: FloatEnv) -> tuple[float, float]:
         raise ValueError(f"formula node {op!r} cannot be evaluated exactly")
     return unsupported
+
+
+_compiled: IdentityMemo[Tree, FastFn] = IdentityMemo(_compile, 4096)
 
 
 # --------------------------------------------------------------------------------------
