@@ -9,7 +9,7 @@ ties and near-ties; ``unknown`` never becomes ``holds``.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Any
@@ -153,7 +153,7 @@ def env_for(params: Params, r_s: Fraction, R: Fraction | None = None) -> dict[st
     return env
 
 
-def bound_text(tree: Tree, env: dict[str, Value], direction: str, digits: int = 5) -> str:
+def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, digits: int = 5) -> str:
     """A bound to ``digits`` decimals, rounded to nearest, as users read it.
 
     Where the rounded decimal falls on the infeasible side of the exact bound, the text adds
@@ -162,16 +162,18 @@ def bound_text(tree: Tree, env: dict[str, Value], direction: str, digits: int = 
     exceed. An exact rational bound is printed exactly.
     """
     scale = 10**digits
-    if _is_rational(tree, env):
-        iv = exact.evaluate(tree, env, 64)  # no roots, no cosines: exact
+    ev = env if isinstance(env, exact.Env) else exact.Env(env)
+    values = ev.values
+    if _is_rational(tree, values):
+        iv = exact.evaluate(tree, values, 64)  # no roots, no cosines: exact
         if iv.lo == iv.hi and (iv.lo * scale).denominator == 1:
             return fmt(iv.lo)
         lo_f, hi_f = float(iv.lo), float(iv.hi)
     else:
         try:
-            lo_f, hi_f = exact.evaluate_fast(tree, env)
+            lo_f, hi_f = ev.fast(tree)
         except (exact.DomainError, OverflowError, ValueError):
-            iv = exact.evaluate(tree, env, 96)
+            iv = exact.evaluate(tree, values, 96)
             lo_f, hi_f = float(iv.lo), float(iv.hi)
     n = round((lo_f + hi_f) / 2 * scale)
     # which side of the exact bound the decimal n / scale lies on, decided in floats when the
@@ -183,7 +185,7 @@ def bound_text(tree: Tree, env: dict[str, Value], direction: str, digits: int = 
     elif x + gap < lo_f:
         above, below = False, True
     else:
-        iv = exact.evaluate(tree, env, 160)
+        iv = exact.evaluate(tree, values, 160)
         q = Fraction(n, scale)
         above, below = q >= iv.lo, q <= iv.hi
         lo_f, hi_f = float(iv.lo), float(iv.hi)
@@ -197,7 +199,7 @@ def bound_text(tree: Tree, env: dict[str, Value], direction: str, digits: int = 
     return text
 
 
-def _is_rational(tree: Tree, env: dict[str, Value]) -> bool:
+def _is_rational(tree: Tree, env: Mapping[str, Value]) -> bool:
     op = tree[0]
     if op == "sym":
         return not isinstance(env[tree[1]], CosPi)
@@ -218,15 +220,16 @@ def bound_value(text: str) -> str:
     return text.split(" ", 1)[0]
 
 
-def _fl(tree: Tree, env: dict[str, Value]) -> float:
+def _fl(tree: Tree, env: dict[str, Value] | exact.Env) -> float:
     """Float value of a formula for display; ``nan`` outside its domain or range."""
+    ev = env if isinstance(env, exact.Env) else exact.Env(env)
     try:
-        lo, hi = exact.evaluate_fast(tree, env)
+        lo, hi = ev.fast(tree)
         return (lo + hi) / 2
     except (exact.DomainError, OverflowError, ValueError, ZeroDivisionError):
         pass
     try:
-        return exact.evaluate_float(tree, env)
+        return exact.evaluate_float(tree, ev.values)
     except (exact.DomainError, OverflowError, ValueError, ZeroDivisionError):
         return math.nan
 
@@ -285,10 +288,21 @@ class _Context:
         self.timeout = timeout
         self.robot = params.robot
         self._mono: dict[tuple[SignalLaw, Fraction], Any] = {}
+        self._envs: dict[tuple[int, int], exact.Env] = {}
+        self._n0: dict[str, float | None] = {}
+
+    def env(self, r_s: Fraction, R: Fraction | None = None) -> exact.Env:
+        """:func:`env_for` as an :class:`exact.Env`, one per pair of values (so each formula is
+        evaluated once per file). Keyed by identity: the values are the parameter set's own."""
+        key = (id(r_s), id(R))
+        hit = self._envs.get(key)
+        if hit is None:
+            hit = self._envs[key] = exact.Env(env_for(self.p, r_s, R))
+        return hit
 
     # -- helpers -----------------------------------------------------------------------
 
-    def decide(self, check_id: str, lhs: Tree, op: str, rhs: Tree, env: dict[str, Value],
+    def decide(self, check_id: str, lhs: Tree, op: str, rhs: Tree, env: exact.Env | Mapping[str, Value],
                message: Callable[[bool], str], repair: Callable[[], str], values: Sequence[tuple[str, str]] = ()) -> CheckResult:
         d = exact.decide(lhs, op, rhs, env, timeout=self.timeout)
         base = check_id.split(".")
@@ -420,10 +434,10 @@ class _Context:
         results = []
         for name, t in entries:
             r_s, beta, _law = self.source(kind, t)
-            env = env_for(self.p, r_s)
+            base = self.env(r_s)
             where = f"target {name}: " if kind == "target" else ""
-            env["beta_s"] = beta
-            bt = bound_text(tree, env, "lower")
+            bt = bound_text(tree, base, "lower")
+            env = base.with_values(beta_s=beta)
 
             def message(ok: bool, beta: Fraction = beta, bt: str = bt, where: str = where, r_s: Fraction = r_s) -> str:
                 if ok:
@@ -479,7 +493,7 @@ class _Context:
 
     def beta_r_lower(self) -> CheckResult:
         r = self.robot
-        env = env_for(self.p, r.r_safe)
+        env = self.env(r.r_safe)
         tree = FORMULAS["beta_r_lower"]
         bt = bound_text(tree, env, "lower")
         return self.decide(
@@ -490,7 +504,7 @@ class _Context:
 
     def beta_r_upper(self) -> CheckResult:
         r = self.robot
-        env = env_for(self.p, r.r_safe)
+        env = self.env(r.r_safe)
         tree = FORMULAS["beta_r_upper"]
         bt = bound_text(tree, env, "upper")
         return self.decide(
@@ -501,7 +515,7 @@ class _Context:
 
     def d_max(self) -> CheckResult:
         r = self.robot
-        env = env_for(self.p, r.r_safe)
+        env = self.env(r.r_safe)
         tree = FORMULAS["d_max_bound"]
         bt = bound_text(tree, env, "upper")
         return self.decide(
@@ -529,15 +543,13 @@ class _Context:
     def capacity(self, t: Target) -> CheckResult:
         cid = f"liveness.capacity.{t.name}"
         r = self.robot
-        env = env_for(self.p, t.r_safe, t.r_encap)
         n0 = self.n0(t)
         n0s = "undefined (beta_r + r_r > 2 r_g^encap: one robot fits)" if n0 is None else f"{n0:.5f}"
         L = r.beta + r.radius
         if t.required == 1:
             return self.simple(cid, True, None if n0 is None else n0 - 1,
                                f"n_g = 1 <= n_0 = {n0s}: one robot always fits", None)
-        env["cos_n"] = CosPi(Fraction(2, t.required))
-        rmin = self.r_encap_for_capacity(t)
+        env = self.env(t.r_safe, t.r_encap).with_values(cos_n=CosPi(Fraction(2, t.required)))
 
         def message(ok: bool) -> str:
             return (f"n_g = {t.required} {'<=' if ok else '>'} n_0 = {n0s} (Eq. 18 with beta_r = {fmt(r.beta)}, r_r = {fmt(r.radius)}, "
@@ -545,6 +557,7 @@ class _Context:
 
         def repair() -> str:
             most = self.largest_required(t)
+            rmin = self.r_encap_for_capacity(t)
             return (f"target {t.name}: required = {t.required} must be <= {most} (n_0 = {n0s}, Eq. 18), "
                     f"or r_encap = {fmt(t.r_encap)} must be >= {rmin} = (beta_r + r_r)/(2 sin(pi/n_g)), "
                     f"or beta_r + r_r = {fmt(L)} smaller")
@@ -555,7 +568,7 @@ class _Context:
 
     def annulus(self, t: Target) -> CheckResult:
         cid = f"liveness.annulus.{t.name}"
-        env = env_for(self.p, t.r_safe, t.r_encap)
+        env = self.env(t.r_safe, t.r_encap)
         tree = FORMULAS["annulus_min"]
         bt = bound_text(tree, env, "lower")
         return self.decide(
@@ -571,7 +584,7 @@ class _Context:
         stays in the annulus. Obligation ``v5.annulus.exact`` (proved); the paper's
         ``r_g^safe + 2 d_max`` is refuted by ``v5.annulus``."""
         cid = f"audit.liveness.annulus.{t.name}"
-        env = env_for(self.p, t.r_safe, t.r_encap)
+        env = self.env(t.r_safe, t.r_encap)
         tree = _AUDIT_ANNULUS
         bt = bound_text(tree, env, "lower")
         res = self.decide(
@@ -587,14 +600,14 @@ class _Context:
         """V.5 (1) corrected: ``n_g`` robots fit wherever in the annulus they stop, i.e. on the
         inner circle too. Obligation ``eq18.inner`` (proved); ``eq18.anywhere`` refuted."""
         cid = f"audit.liveness.capacity.{t.name}"
-        env = env_for(self.p, t.r_safe, t.r_safe)  # Eq. 18 at R = r_g^safe
+        env = self.env(t.r_safe, t.r_safe)  # Eq. 18 at R = r_g^safe
         x = _fl(FORMULAS["capacity_cos"], env)
         n_in = _fl(FORMULAS["n0"], env) if -1 <= x <= 1 else None
         n_text = "undefined (one robot fits)" if n_in is None else f"{n_in:.5f}"
         if t.required == 1:
             return CheckResult(cid, "Eq. 18 at r_g^safe (audit: eq18.anywhere)", Verdict.HOLDS, None,
                                "n_g = 1: one robot always fits", None, "exact")
-        env["cos_n"] = CosPi(Fraction(2, t.required))
+        env = env.with_values(cos_n=CosPi(Fraction(2, t.required)))
         res = self.decide(
             cid, ("sym", "cos_n"), "<=", FORMULAS["capacity_cos"], env,
             lambda ok: f"n_g = {t.required} {'<=' if ok else '>'} n_0 at the inner circle r_g^safe = {fmt(t.r_safe)}: {n_text}",
@@ -606,22 +619,22 @@ class _Context:
     # -- derived values ---------------------------------------------------------------
 
     def n0(self, t: Target) -> float | None:
-        env = env_for(self.p, t.r_safe, t.r_encap)
-        x = _fl(FORMULAS["capacity_cos"], env)
-        if x < -1:
-            return None
-        return _fl(FORMULAS["n0"], env)
+        if t.name not in self._n0:
+            env = self.env(t.r_safe, t.r_encap)
+            x = _fl(FORMULAS["capacity_cos"], env)
+            self._n0[t.name] = None if x < -1 else _fl(FORMULAS["n0"], env)
+        return self._n0[t.name]
 
     def largest_required(self, t: Target) -> int:
         """The largest ``n_g`` with ``n_g <= n_0``, decided exactly. Eq. 18."""
-        env = env_for(self.p, t.r_safe, t.r_encap)
+        env = self.env(t.r_safe, t.r_encap)
         n0 = self.n0(t)
         guess = 1 if n0 is None else max(1, int(math.floor(n0)))
 
         def fits(n: int) -> bool:
             if n == 1:
                 return True
-            e = dict(env, cos_n=CosPi(Fraction(2, n)))
+            e = env.with_values(cos_n=CosPi(Fraction(2, n)))
             return exact.decide(("sym", "cos_n"), "<=", FORMULAS["capacity_cos"], e, timeout=self.timeout).verdict == Verdict.HOLDS
 
         while guess > 1 and not fits(guess):
@@ -648,17 +661,17 @@ class _Context:
         It: dict[str, float | None] = {}
         for kind in ("robot", "boundary"):
             r_s, beta, law = self.source(kind)
-            x = _fl(FORMULAS["threshold_distance"], env_for(p, r_s))
+            x = _fl(FORMULAS["threshold_distance"], self.env(r_s))
             i_safe[kind] = _law_value(signals, kind, law, beta, x)
         for t in p.targets:
-            x = _fl(FORMULAS["threshold_distance"], env_for(p, t.r_safe))
+            x = _fl(FORMULAS["threshold_distance"], self.env(t.r_safe))
             It[t.name] = _law_value(signals, "target", t.signal, t.beta, x)
         i_safe["target"] = It[p.targets[0].name]
-        env = env_for(p, r.r_safe)
+        env = self.env(r.r_safe)
         n0 = {t.name: self.n0(t) for t in p.targets}
         rmin: dict[str, float] = {}
         for t in p.targets:
-            ann = _fl(FORMULAS["annulus_min"], env_for(p, t.r_safe))
+            ann = _fl(FORMULAS["annulus_min"], self.env(t.r_safe))
             cap = 0.0 if t.required == 1 else float(r.beta + r.radius) / (2 * math.sin(math.pi / t.required))
             rmin[t.name] = max(ann, cap)
         return Derived(i_safe, It, _fl(FORMULAS["d_max_bound"], env), _fl(FORMULAS["beta_r_lower"], env),

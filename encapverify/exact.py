@@ -355,93 +355,204 @@ def float_env(env: Mapping[str, Value]) -> dict[str, tuple[float, float]]:
     return {k: _enclosure_of(v) for k, v in env.items()}
 
 
-def evaluate_fast(tree: Tree, env: Mapping[str, Value]) -> tuple[float, float]:
+def evaluate_fast(tree: Tree, env: Mapping[str, Value] | Env) -> tuple[float, float]:
     """Rigorous float enclosure of a formula tree.
 
     IEEE 754 rounds ``+ - * / sqrt`` correctly, so widening each result by one ulp on each
     side keeps the true value inside.
     """
+    if isinstance(env, Env):
+        return env.fast(tree)
     return compile_fast(tree)(float_env(env))
 
 
+class Env:
+    """The values of a formula's symbols, with their float enclosures and the float enclosure
+    of each tree evaluated over them, each computed once.
+
+    A checker evaluates the same few formulas over the same values several times (to decide,
+    to round the bound it prints, to report derived values); an ``Env`` shares that work. The
+    values must not change once given. Trees are remembered by identity (and kept alive with
+    their result, so an identity cannot be reused)."""
+
+    __slots__ = ("values", "_floats", "_fast")
+
+    def __init__(self, values: Mapping[str, Value], floats: dict[str, tuple[float, float]] | None = None):
+        self.values: Mapping[str, Value] = values
+        self._floats = floats
+        self._fast: dict[int, tuple[Tree, tuple[float, float] | None, Exception | None]] = {}
+
+    def floats(self) -> dict[str, tuple[float, float]]:
+        if self._floats is None:
+            self._floats = float_env(self.values)
+        return self._floats
+
+    def with_values(self, **more: Value) -> Env:
+        """These values and ``more``. Enclosures already computed are kept when ``more`` only
+        adds symbols: a tree that was evaluated without them does not depend on them."""
+        floats = None if self._floats is None else {**self._floats, **float_env(more)}
+        out = Env({**self.values, **more}, floats)
+        if not any(k in self.values for k in more):
+            out._fast = dict(self._fast)
+        return out
+
+    def fast(self, tree: Tree) -> tuple[float, float]:
+        """:func:`evaluate_fast` of ``tree`` over these values (raising as it does)."""
+        hit = self._fast.get(id(tree))
+        if hit is None or hit[0] is not tree:
+            try:
+                hit = (tree, compile_fast(tree)(self.floats()), None)
+            except (DomainError, OverflowError, ZeroDivisionError, ValueError) as exc:
+                hit = (tree, None, exc)
+            self._fast[id(tree)] = hit
+        if hit[2] is not None:
+            raise type(hit[2])(*hit[2].args)
+        assert hit[1] is not None
+        return hit[1]
+
+
 def compile_fast(tree: Tree) -> FastFn:
-    """The float-interval evaluator of a tree as nested closures, compiled once per tree."""
+    """The float-interval evaluator of a tree, compiled once per tree (see :func:`_compile`)."""
     return _compiled(tree)
 
 
 def _compile(tree: Tree) -> FastFn:
-    op = tree[0]
-    down, up = _fdown, _fup
-    if op == "sym":
-        name = tree[1]
-        return lambda e: e[name]
-    if op == "rat":
-        num, den = int(tree[1]), int(tree[2])
-        if den == 1 and abs(num) < 2**53:
-            const = (float(num), float(num))
-        elif abs(num) < 2**53 and den < 2**53:
-            q = num / den  # one correctly rounded division
-            const = (down(q), up(q))
-        else:
-            const = _float_enclosure(Fraction(num, den))
-        return lambda e: const
-    if op == "add":
-        parts = [_compile(t) for t in tree[1:]]
+    """Straight-line Python for the enclosure of ``tree``: one local pair per node.
 
-        def add(e: FloatEnv) -> tuple[float, float]:
-            lo, hi = parts[0](e)
-            for p in parts[1:]:
-                a, b = p(e)
-                lo, hi = down(lo + a), up(hi + b)
-            return lo, hi
-        return add
-    if op == "mul":
-        parts = [_compile(t) for t in tree[1:]]
+    The source is generated from the tree's structure only: symbol names are looked up with
+    ``repr`` of the name and constants are passed in as arguments, never spliced as text.
+    Each operation rounds outward by one ulp, as :func:`_fdown` and :func:`_fup` do.
+    """
+    lines: list[str] = []
+    consts: list[tuple[float, float]] = []
+    counter = [0]
 
-        def mul(e: FloatEnv) -> tuple[float, float]:
-            lo, hi = parts[0](e)
-            for p in parts[1:]:
-                a, b = p(e)
-                if lo >= 0 and a >= 0:
-                    lo, hi = down(lo * a), up(hi * b)
+    def emit(t: Tree) -> tuple[str, str]:
+        k = counter[0] = counter[0] + 1
+        lo, hi = f"l{k}", f"h{k}"
+        op = t[0]
+        if op == "sym":
+            lines.append(f"{lo}, {hi} = e[{t[1]!r}]")
+        elif op == "rat" or op == "pi":
+            consts.append(_const_enclosure(t))
+            lines.append(f"{lo}, {hi} = k[{len(consts) - 1}]")
+        elif op == "add":
+            a, b = emit(t[1])
+            lines.append(f"{lo}, {hi} = {a}, {b}")
+            for u in t[2:]:
+                c, d = emit(u)
+                lines.append(f"{lo}, {hi} = nxt({lo} + {c}, -inf), nxt({hi} + {d}, inf)")
+        elif op == "mul":
+            first, rest = t[1], t[2:]
+            if first[0] in ("rat", "pi") and rest:
+                # a constant factor: its sign is known now, the other's is tested once
+                x, y = _const_enclosure(first)
+                consts.append((x, y))
+                index = len(consts) - 1
+                c, d = emit(rest[0])
+                lines.append(f"x, y = k[{index}]")
+                if x > 0 or y < 0:
+                    lines.append(f"if {c} >= 0:")
+                    lines.append(f"    {lo}, {hi} = nxt(x * {c}, -inf), nxt(y * {d}, inf)" if x > 0 else
+                                 f"    {lo}, {hi} = nxt(x * {d}, -inf), nxt(y * {c}, inf)")
+                    lines.append("else:")
+                    lines.extend(_products("x", "y", c, d, lo, hi))
                 else:
-                    c = (lo * a, lo * b, hi * a, hi * b)
-                    lo, hi = down(min(c)), up(max(c))
-            return lo, hi
-        return mul
-    if op == "pow":
-        base, k = _compile(tree[1]), int(tree[2])
+                    lines.append("if True:")
+                    lines.extend(_products("x", "y", c, d, lo, hi))
+                rest = rest[1:]
+            else:
+                a, b = emit(first)
+                lines.append(f"{lo}, {hi} = {a}, {b}")
+            for u in rest:
+                c, d = emit(u)
+                lines.append(f"if {lo} >= 0 and {c} >= 0:")
+                lines.append(f"    {lo}, {hi} = nxt({lo} * {c}, -inf), nxt({hi} * {d}, inf)")
+                lines.append("else:")
+                lines.extend(_products(lo, hi, c, d))
+        elif op == "pow":
+            a, b = emit(t[1])
+            n = int(t[2])
+            if n == 0:
+                lines.append(f"{lo}, {hi} = 1.0, 1.0")
+            elif abs(n) == 2:
+                lines.append(f"if {a} >= 0:")
+                lines.append(f"    {lo}, {hi} = nxt({a} * {a}, -inf), nxt({b} * {b}, inf)")
+                lines.append(f"elif {b} <= 0:")
+                lines.append(f"    {lo}, {hi} = nxt({b} * {b}, -inf), nxt({a} * {a}, inf)")
+                lines.append("else:")
+                lines.append(f"    {lo}, {hi} = 0.0, nxt(max({a} * {a}, {b} * {b}), inf)")
+            else:
+                # repeated products, then the sign case of an even power
+                lines.append(f"{lo}, {hi} = {a}, {b}")
+                for _ in range(abs(n) - 1):
+                    lines.append(f"if {lo} >= 0 and {a} >= 0:")
+                    lines.append(f"    {lo}, {hi} = nxt({lo} * {a}, -inf), nxt({hi} * {b}, inf)")
+                    lines.append("else:")
+                    lines.extend(_products(lo, hi, a, b))
+                if n % 2 == 0:
+                    lines.append(f"if {lo} < 0:")  # an even power is never negative
+                    lines.append(f"    {lo} = 0.0")
+            if n < 0:
+                lines.append(f"if {lo} <= 0 <= {hi}:")
+                lines.append("    raise DomainError('division by an interval containing zero')")
+                lines.append(f"{lo}, {hi} = nxt(1 / {hi}, -inf), nxt(1 / {lo}, inf)")
+        elif op == "sqrt":
+            a, b = emit(t[1])
+            lines.append(f"if {b} < 0:")
+            lines.append("    raise DomainError('square root of a negative quantity')")
+            lines.append(f"{lo}, {hi} = (nxt(sqrt({a}), -inf) if {a} > 0 else 0.0), nxt(sqrt({b}), inf)")
+        else:
+            raise _Unsupported(op)
+        return lo, hi
 
-        def power(e: FloatEnv) -> tuple[float, float]:
-            lo, hi = base(e)
-            rlo, rhi = 1.0, 1.0
-            for _ in range(abs(k)):
-                c = (rlo * lo, rlo * hi, rhi * lo, rhi * hi)
-                rlo, rhi = down(min(c)), up(max(c))
-            if k % 2 == 0 and lo < 0 < hi:
-                rlo = 0.0
-            if k < 0:
-                if rlo <= 0 <= rhi:
-                    raise DomainError("division by an interval containing zero")
-                rlo, rhi = down(1 / rhi), up(1 / rlo)
-            return rlo, rhi
-        return power
-    if op == "sqrt":
-        arg = _compile(tree[1])
+    try:
+        lo, hi = emit(tree)
+    except _Unsupported as exc:
+        what = exc.args[0]
 
-        def root(e: FloatEnv) -> tuple[float, float]:
-            lo, hi = arg(e)
-            if hi < 0:
-                raise DomainError("square root of a negative quantity")
-            return (down(math.sqrt(lo)) if lo > 0 else 0.0), up(math.sqrt(hi))
-        return root
-    if op == "pi":
-        const = (down(math.pi), up(math.pi))
-        return lambda e: const
+        def unsupported(e: FloatEnv) -> tuple[float, float]:
+            raise ValueError(f"formula node {what!r} cannot be evaluated exactly")
+        return unsupported
+    # an overflow (or a NaN from one) anywhere leaves the result non-finite: the exact pass decides
+    lines.append(f"if not -inf < {lo} <= {hi} < inf:")
+    lines.append("    raise OverflowError('float enclosure overflowed')")
+    body = "\n    ".join([*lines, f"return {lo}, {hi}"])
+    source = f"def fast(e, k=k, nxt=nxt, sqrt=sqrt, inf=inf, DomainError=DomainError):\n    {body}\n"
+    scope: dict[str, Any] = {"k": tuple(consts), "nxt": math.nextafter, "sqrt": math.sqrt, "inf": math.inf,
+                             "DomainError": DomainError}
+    exec(compile(source, "<encapverify.exact: compiled formula>", "exec"), scope)  # noqa: S102 - generated from the tree's structure
+    fn: FastFn = scope["fast"]
+    return fn
 
-    def unsupported(e: FloatEnv) -> tuple[float, float]:
-        raise ValueError(f"formula node {op!r} cannot be evaluated exactly")
-    return unsupported
+
+def _const_enclosure(t: Tree) -> tuple[float, float]:
+    """Float enclosure of a ``rat`` or ``pi`` node."""
+    if t[0] == "pi":
+        return _fdown(math.pi), _fup(math.pi)
+    num, den = int(t[1]), int(t[2])
+    if den == 1 and abs(num) < 2**53:
+        return float(num), float(num)
+    if abs(num) < 2**53 and den < 2**53:
+        q = num / den  # one correctly rounded division
+        return _fdown(q), _fup(q)
+    return _float_enclosure(Fraction(num, den))
+
+
+def _products(lo: str, hi: str, c: str, d: str, out_lo: str | None = None, out_hi: str | None = None) -> list[str]:
+    """Source lines (indented one level) for ``[lo, hi] * [c, d]`` by the four end-point
+    products; a NaN among them (``inf * 0``), which ``min`` and ``max`` would silently drop,
+    raises instead."""
+    out_lo, out_hi = out_lo or lo, out_hi or hi
+    return [f"    p = ({lo} * {c}, {lo} * {d}, {hi} * {c}, {hi} * {d})",
+            "    s = p[0] + p[1] + p[2] + p[3]",
+            "    if s != s:",
+            "        raise OverflowError('float enclosure overflowed')",
+            f"    {out_lo}, {out_hi} = nxt(min(p), -inf), nxt(max(p), inf)"]
+
+
+class _Unsupported(Exception):
+    """A node the float pass does not evaluate (``acos``)."""
 
 
 _compiled: IdentityMemo[Tree, FastFn] = IdentityMemo(_compile, 4096)
@@ -460,16 +571,17 @@ class Decision:
     method: str
 
 
-def decide(lhs: Tree, op: str, rhs: Tree, env: Mapping[str, Value], *, timeout: float = 10.0) -> Decision:
+def decide(lhs: Tree, op: str, rhs: Tree, env: Mapping[str, Value] | Env, *, timeout: float = 10.0) -> Decision:
     """Decide ``lhs op rhs`` (op in ``< <= >= >``) exactly; margin is the signed slack."""
     strict = op in ("<", ">")
     # positive slack means the condition has room: for < and <= it is rhs - lhs
     pos, neg = (rhs, lhs) if op in ("<", "<=") else (lhs, rhs)
     margin: float | None = None
+    ev = env if isinstance(env, Env) else Env(env)
+    env = ev.values
     try:
-        fenv = float_env(env)
-        plo, phi = compile_fast(pos)(fenv)
-        nlo, nhi = compile_fast(neg)(fenv)
+        plo, phi = ev.fast(pos)
+        nlo, nhi = ev.fast(neg)
         dlo, dhi = _fdown(plo - nhi), _fup(phi - nlo)
         if math.isfinite(dlo) and math.isfinite(dhi):
             margin = (dlo + dhi) / 2

@@ -113,3 +113,102 @@ def test_z3_timeout_is_unknown_never_holds() -> None:
 def test_domain_error_is_violation() -> None:
     d = decide(("sqrt", ("rat", -1, 1)), "<", ("rat", 1, 1), {})
     assert d.verdict == Verdict.VIOLATED
+
+
+# the compiled float pass: random trees over every node it supports, checked for the inclusion
+# property (the enclosure over a box of inputs contains the value at every point of the box)
+
+_LEAF = st.one_of(
+    st.sampled_from([S("a"), S("b"), S("c"), ("pi",)]),
+    st.builds(lambda n, d: ("rat", n, d), st.integers(-50, 50), st.integers(1, 12)),
+    st.just(("rat", 0, 1)),
+    st.builds(lambda n: ("rat", n, 10**400), st.integers(-3, 3)),  # below the smallest float
+)
+
+
+def _trees() -> st.SearchStrategy:
+    return st.recursive(_LEAF, lambda sub: st.one_of(
+        st.builds(lambda xs: ("add", *xs), st.lists(sub, min_size=2, max_size=3)),
+        st.builds(lambda xs: ("mul", *xs), st.lists(sub, min_size=2, max_size=3)),
+        st.builds(lambda t, k: ("pow", t, k), sub, st.sampled_from([-3, -2, -1, 0, 1, 2, 3, 4])),
+        st.builds(lambda t: ("sqrt", t), sub),
+    ), max_leaves=8)
+
+
+def _mp_eval(t: tuple, env: dict) -> mpmath.mpf:
+    op = t[0]
+    if op == "sym":
+        return mpmath.mpf(env[t[1]])
+    if op == "rat":
+        return mpmath.mpf(t[1]) / t[2]
+    if op == "pi":
+        return +mpmath.pi
+    if op == "add":
+        return mpmath.fsum(_mp_eval(u, env) for u in t[1:])
+    if op == "mul":
+        out = mpmath.mpf(1)
+        for u in t[1:]:
+            out *= _mp_eval(u, env)
+        return out
+    if op == "pow":
+        base = _mp_eval(t[1], env)
+        if t[2] < 0 and base == 0:
+            raise ZeroDivisionError
+        return base ** t[2]
+    x = _mp_eval(t[1], env)
+    if x < 0:
+        raise ValueError
+    return mpmath.sqrt(x)
+
+
+_BOUND = st.floats(-20, 20, allow_nan=False) | st.sampled_from([0.0, -0.0, 1.0, -1.0, 5e-324])
+_BOX = st.tuples(_BOUND, _BOUND).map(sorted).map(tuple)
+
+
+@given(_trees(), st.fixed_dictionaries({"a": _BOX, "b": _BOX, "c": _BOX}),
+       st.lists(st.tuples(st.floats(0, 1), st.floats(0, 1), st.floats(0, 1)), min_size=1, max_size=4))
+def test_compiled_float_pass_encloses(tree: tuple, box: dict, where: list) -> None:
+    try:
+        lo, hi = exact.compile_fast(tree)(box)
+    except (exact.DomainError, OverflowError):
+        return  # the exact pass decides these
+    corners = [(0.0, 0.0, 0.0), (1.0, 1.0, 1.0), (0.0, 1.0, 0.0), (1.0, 0.0, 1.0)]
+    for fa, fb, fc in corners + where:
+        point = {k: box[k][0] + f * (box[k][1] - box[k][0]) for k, f in zip("abc", (fa, fb, fc), strict=True)}
+        point = {k: min(max(v, box[k][0]), box[k][1]) for k, v in point.items()}
+        try:
+            true = _mp_eval(tree, point)
+        except (ValueError, ZeroDivisionError):
+            continue  # outside the domain at this point
+        assert mpmath.mpf(lo) <= true <= mpmath.mpf(hi), (tree, box, point, lo, hi, true)
+
+
+def test_compiled_float_pass_on_every_sign_case() -> None:
+    boxes = [(-3.0, -1.0), (-2.0, 0.0), (-1.5, 2.5), (-4.0, 1.0), (0.0, 0.0), (0.0, 3.0), (0.5, 4.0)]
+    consts = [("rat", -2, 1), ("rat", -1, 3), ("rat", 0, 1), ("rat", 3, 1), ("rat", 1, 7), ("pi",)]
+    shapes = [("mul", k, S("a")) for k in consts] + [("mul", k, S("a"), S("b")) for k in consts]
+    shapes += [("mul", S("a"), S("b")), ("mul", S("a"), S("b"), S("a"))]
+    shapes += [("pow", S("a"), n) for n in (-3, -2, -1, 1, 2, 3, 4)]
+    for tree in shapes:
+        for ba in boxes:
+            for bb in boxes:
+                box = {"a": ba, "b": bb}
+                try:
+                    lo, hi = exact.compile_fast(tree)(box)
+                except exact.DomainError:
+                    assert ba[0] <= 0 <= ba[1]
+                    continue
+                for x in (ba[0], ba[1], (ba[0] + ba[1]) / 2):
+                    for y in (bb[0], bb[1], (bb[0] + bb[1]) / 2):
+                        true = _mp_eval(tree, {"a": x, "b": y})
+                        assert lo <= true <= hi, (tree, box, x, y, lo, hi)
+
+
+def test_compiled_float_pass_refuses_overflow() -> None:
+    big = {"a": F(10**200), "b": F(0)}
+    with pytest.raises(OverflowError):
+        exact.evaluate_fast(("mul", S("a"), S("a")), big)
+    with pytest.raises(OverflowError):  # inf * 0 would be NaN, which min/max drop silently
+        exact.evaluate_fast(("mul", ("add", ("mul", S("a"), S("a")), ("rat", -1, 1)), ("add", S("b"), ("rat", -1, 1)), S("b")), big)
+    with pytest.raises(ValueError, match="acos"):
+        exact.evaluate_fast(("acos", S("b")), big)
