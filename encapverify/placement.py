@@ -20,6 +20,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Any
 
 from encapverify import exact, geometry
 from encapverify.exact import Interval
@@ -46,18 +47,18 @@ class Placement:
 def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: int) -> tuple[list[tuple[Fraction, Fraction]], int] | None:
     """Up to ``need`` lattice points in the safe region, each checked exactly, and how many
     points pass the float screen in all (an estimate of the room, for the margin only)."""
+    import numpy as np
+
     env = params.environment
     r_e = env.r_safe
     xmin, ymin, xmax, ymax = geometry.bounding_box(env)
     h = s * row
-    targets = [(float(t.center[0]), float(t.center[1]), float(t.r_safe) ** 2 * (1 - 1e-12), t) for t in params.targets]
     fs, fh, fr = float(s), float(h), float(r_e)
     fx0, fy0 = float(xmin + r_e), float(ymin + r_e)
     ny = int(math.floor((ymax - ymin - 2 * r_e) / h)) + 1 if ymax - ymin >= 2 * r_e else 0
     nx = int(math.floor((xmax - xmin - 2 * r_e) / s)) + 1 if xmax - xmin >= 2 * r_e else 0
     if nx * ny > MAX_CANDIDATES:
         return None
-    screen = _float_screen(env, fr)
     # exact acceptance in integers: every coordinate is a multiple of 1/D
     half = s / 2
     D = math.lcm(*(q.denominator for q in (xmin, ymin, r_e, half, h, *(c for t in params.targets for c in (*t.center, t.r_safe)))))
@@ -74,31 +75,42 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
         def inside(X: int, Y: int) -> bool:
             return geometry.clearance_at_least(env, (Fraction(X, D), Fraction(Y, D)), r_e)
 
+    # the float screen over whole blocks of rows, in the lattice's row-major order
     out: list[tuple[Fraction, Fraction]] = []
     screened = 0
-    for j in range(ny):
-        odd = 1 if shifted and j % 2 else 0
-        fy = fy0 + j * fh
-        for i in range(nx):
-            fx = fx0 + (i + 0.5 * odd) * fs
-            if not screen(fx, fy) or any((fx - cx) ** 2 + (fy - cy) ** 2 < r2 for cx, cy, r2, _ in targets):
-                continue
-            screened += 1
-            if len(out) >= need:
-                continue
-            X, Y = X0 + (2 * i + odd) * S2, Y0 + j * H
+    cols = np.arange(nx, dtype=float)
+    rows_per_block = max(1, (1 << 16) // max(nx, 1))
+    for j0 in range(0, ny, rows_per_block):
+        js = np.arange(j0, min(ny, j0 + rows_per_block))
+        odd = (js % 2 == 1) if shifted else np.zeros(js.shape, dtype=bool)
+        fx = fx0 + (cols[None, :] + 0.5 * odd[:, None]) * fs
+        fy = np.broadcast_to((fy0 + js * fh)[:, None], fx.shape)
+        ok = _float_screen(env, fr)(fx, fy)
+        for t in params.targets:
+            cx, cy, r2 = float(t.center[0]), float(t.center[1]), float(t.r_safe) ** 2 * (1 - 1e-12)
+            ok &= (fx - cx) ** 2 + (fy - cy) ** 2 >= r2
+        screened += int(np.count_nonzero(ok))
+        if len(out) >= need:
+            continue
+        for k in np.flatnonzero(ok):
+            j, i = j0 + int(k) // nx, int(k) % nx
+            o = 1 if shifted and j % 2 else 0
+            X, Y = X0 + (2 * i + o) * S2, Y0 + j * H
             if inside(X, Y) and all((X - cx) ** 2 + (Y - cy) ** 2 >= r2 for cx, cy, r2 in exact_targets):
                 out.append((Fraction(X, D), Fraction(Y, D)))
+                if len(out) >= need:
+                    break
     return out, screened
 
 
-def _float_screen(env: Environment, r: float) -> Callable[[float, float], bool]:
-    """A generous float test for ``clearance_at_least`` (false negatives only by 1e-9)."""
+def _float_screen(env: Environment, r: float) -> Callable[[Any, Any], Any]:
+    """A generous float test for ``clearance_at_least`` over arrays of points (false
+    negatives only by 1e-9)."""
     tol = 1e-9
     if env.shape == "rectangle":
         assert env.width is not None and env.height is not None
         w, h = float(env.width), float(env.height)
-        return lambda x, y: r - tol <= x <= w - r + tol and r - tol <= y <= h - r + tol
+        return lambda x, y: (r - tol <= x) & (x <= w - r + tol) & (r - tol <= y) & (y <= h - r + tol)
     if env.shape == "disk":
         assert env.radius is not None
         room = float(env.radius) - r + tol
@@ -110,7 +122,13 @@ def _float_screen(env: Environment, r: float) -> Callable[[float, float], bool]:
         ax_, ay_, bx_, by_ = float(ax), float(ay), float(bx), float(by)
         length = math.hypot(bx_ - ax_, by_ - ay_)
         edges.append((ax_, ay_, bx_ - ax_, by_ - ay_, length))
-    return lambda x, y: all((ex * (y - ay_) - ey * (x - ax_)) >= (r - tol) * ln for ax_, ay_, ex, ey, ln in edges)
+
+    def screen(x: Any, y: Any) -> Any:
+        ok = True
+        for ax_, ay_, ex, ey, ln in edges:
+            ok = ok & ((ex * (y - ay_) - ey * (x - ax_)) >= (r - tol) * ln)
+        return ok
+    return screen
 
 
 def oler_bound(params: Params, s: Fraction, prec: int = 96) -> Interval:
