@@ -11,13 +11,14 @@ import difflib
 import functools
 import math
 import re
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
+
+import tomli
 
 from encapverify.errors import ExpressionError, ParamError
 
@@ -233,12 +234,11 @@ def load(path: str | Path) -> Params:
 def loads(text: str, path: str = "<string>") -> Params:
     """Parse and validate parameter-file text. Raises :class:`ParamError`."""
     try:
-        data = tomllib.loads(text, parse_float=Decimal)
-    except tomllib.TOMLDecodeError as exc:
-        msg = str(exc)
-        m = re.search(r"line (\d+)", msg)
-        line = int(m.group(1)) if m else None
-        raise ParamError(path, None, f"TOML syntax error: {msg}", line) from None
+        data = tomli.loads(text, parse_float=Decimal)
+    except tomli.TOMLDecodeError as exc:
+        # tomli: the standard library's tomllib parser, compiled (the same messages, faster)
+        line = getattr(exc, "lineno", None)
+        raise ParamError(path, None, f"TOML syntax error: {exc}", line) from None
     return _Validator(path, text).params(data)
 
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import glob
-import json
 import os
 from pathlib import Path
 from typing import Any, TextIO
@@ -68,7 +67,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         payload: dict[str, object] = {"files": [r.to_json() for r in results]}
         if args.suggest:
             payload["suggestions"] = suggestions
-        out.write(json.dumps(payload, indent=2) + "\n")
+        out.write(dumps_json(payload))
     elif args.format == "junit":
         out.write(render_junit(results, args.audit))
     elif args.format == "github":
@@ -80,6 +79,18 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             if r.error:
                 err.write(r.error + "\n")
     return exit_status(results)
+
+
+def dumps_json(payload: object) -> str:
+    """``payload`` as JSON indented by two spaces, with a final newline.
+
+    orjson writes the same values as ``json.dumps(payload, indent=2)`` and parses back to
+    the same objects; it spells two things differently: non-ASCII text stays UTF-8 rather than
+    ``\\u`` escapes, and very small or large floats get another shortest form (``0.00001`` for
+    ``1e-05``, ``1e16`` for ``1e+16``). It is about ten times faster on a large batch."""
+    import orjson
+
+    return orjson.dumps(payload, option=orjson.OPT_INDENT_2).decode() + "\n"
 
 
 PARALLEL_FROM = 64
@@ -108,11 +119,15 @@ def _check_all(paths: list[str], timeout: float, audit: bool = False) -> dict:
     import functools
     import multiprocessing
 
+    # the first file is checked here, before the workers fork: they inherit every module and
+    # compiled formula it needed instead of each loading them again
+    first = {unique[0]: check_file(unique[0], timeout, audit)}
+    rest = unique[1:]
     ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
     with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        chunk = max(1, len(unique) // (workers * 8))
-        results = list(pool.map(functools.partial(check_file, timeout=timeout, audit=audit), unique, chunksize=chunk))
-    return dict(zip(unique, results, strict=True))
+        chunk = max(1, len(rest) // (workers * 8))
+        results = list(pool.map(functools.partial(check_file, timeout=timeout, audit=audit), rest, chunksize=chunk))
+    return first | dict(zip(rest, results, strict=True))
 
 
 def exit_status(results: list) -> int:
