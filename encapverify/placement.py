@@ -22,6 +22,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
 
+import numpy as np
+
 from encapverify import exact, geometry
 from encapverify.exact import Interval
 from encapverify.params import Environment, Params, fmt
@@ -46,30 +48,42 @@ class Placement:
 
 def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: int) -> tuple[list[tuple[Fraction, Fraction]], int] | None:
     """Up to ``need`` lattice points in the safe region, each checked exactly, and how many
-    points pass the float screen in all (an estimate of the room, for the margin only)."""
-    import numpy as np
+    points pass the float screen in all (an estimate of the room, for the margin only).
 
+    Exact arithmetic is done in integers: every length involved is a multiple of ``1/D``."""
     env = params.environment
     r_e = env.r_safe
-    xmin, ymin, xmax, ymax = geometry.bounding_box(env)
     h = s * row
-    fs, fh, fr = float(s), float(h), float(r_e)
-    fx0, fy0 = float(xmin + r_e), float(ymin + r_e)
-    ny = int(math.floor((ymax - ymin - 2 * r_e) / h)) + 1 if ymax - ymin >= 2 * r_e else 0
-    nx = int(math.floor((xmax - xmin - 2 * r_e) / s)) + 1 if xmax - xmin >= 2 * r_e else 0
+    half = s / 2
+    box = (-env.radius,) * 2 + (env.radius,) * 2 if env.radius is not None else None
+    corners = env.polygon()
+    lengths = [r_e, half, h, *(c for v in corners for c in v), *(box or ()),
+               *(c for t in params.targets for c in (*t.center, t.r_safe))]
+    D = math.lcm(*(q.denominator for q in lengths))
+
+    def I(q: Fraction) -> int:  # noqa: E743 - q * D, exactly an integer
+        return q.numerator * (D // q.denominator)
+
+    RE, S2, H = I(r_e), I(half), I(h)
+    if box is not None:
+        XMIN, YMIN, XMAX, YMAX = (I(b) for b in box)
+    else:
+        XMIN, YMIN = min(I(v[0]) for v in corners), min(I(v[1]) for v in corners)
+        XMAX, YMAX = max(I(v[0]) for v in corners), max(I(v[1]) for v in corners)
+    ny = (YMAX - YMIN - 2 * RE) // H + 1 if YMAX - YMIN >= 2 * RE else 0
+    nx = (XMAX - XMIN - 2 * RE) // (2 * S2) + 1 if XMAX - XMIN >= 2 * RE else 0
     if nx * ny > MAX_CANDIDATES:
         return None
-    # exact acceptance in integers: every coordinate is a multiple of 1/D
-    half = s / 2
-    D = math.lcm(*(q.denominator for q in (xmin, ymin, r_e, half, h, *(c for t in params.targets for c in (*t.center, t.r_safe)))))
-    X0, Y0, S2, H = int((xmin + r_e) * D), int((ymin + r_e) * D), int(half * D), int(h * D)
-    exact_targets = [(int(t.center[0] * D), int(t.center[1] * D), int(t.r_safe * D) ** 2) for t in params.targets]
+    X0, Y0 = XMIN + RE, YMIN + RE
+    # correctly rounded, as float() of the fractions would be
+    fs, fh, fr, fx0, fy0 = 2 * S2 / D, H / D, RE / D, X0 / D, Y0 / D
+    exact_targets = [(I(t.center[0]), I(t.center[1]), I(t.r_safe) ** 2) for t in params.targets]
     if env.shape == "rectangle":
         assert env.width is not None and env.height is not None
-        lo_, hx, hy = int(r_e * D), int((env.width - r_e) * D), int((env.height - r_e) * D)
+        HX, HY = I(env.width) - RE, I(env.height) - RE
 
         def inside(X: int, Y: int) -> bool:
-            return lo_ <= X <= hx and lo_ <= Y <= hy
+            return RE <= X <= HX and RE <= Y <= HY
     else:
 
         def inside(X: int, Y: int) -> bool:
@@ -78,6 +92,8 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
     # the float screen over whole blocks of rows, in the lattice's row-major order
     out: list[tuple[Fraction, Fraction]] = []
     screened = 0
+    screen = _float_screen(env, fr)
+    floats = [(cx / D, cy / D, float(t.r_safe) ** 2 * (1 - 1e-12)) for (cx, cy, _), t in zip(exact_targets, params.targets, strict=True)]
     cols = np.arange(nx, dtype=float)
     rows_per_block = max(1, (1 << 16) // max(nx, 1))
     for j0 in range(0, ny, rows_per_block):
@@ -85,15 +101,14 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
         odd = (js % 2 == 1) if shifted else np.zeros(js.shape, dtype=bool)
         fx = fx0 + (cols[None, :] + 0.5 * odd[:, None]) * fs
         fy = np.broadcast_to((fy0 + js * fh)[:, None], fx.shape)
-        ok = _float_screen(env, fr)(fx, fy)
-        for t in params.targets:
-            cx, cy, r2 = float(t.center[0]), float(t.center[1]), float(t.r_safe) ** 2 * (1 - 1e-12)
+        ok = screen(fx, fy)
+        for cx, cy, r2 in floats:
             ok &= (fx - cx) ** 2 + (fy - cy) ** 2 >= r2
         screened += int(np.count_nonzero(ok))
         if len(out) >= need:
             continue
-        for k in np.flatnonzero(ok):
-            j, i = j0 + int(k) // nx, int(k) % nx
+        for k in np.flatnonzero(ok).tolist():
+            j, i = j0 + k // nx, k % nx
             o = 1 if shifted and j % 2 else 0
             X, Y = X0 + (2 * i + o) * S2, Y0 + j * H
             if inside(X, Y) and all((X - cx) ** 2 + (Y - cy) ** 2 >= r2 for cx, cy, r2 in exact_targets):
