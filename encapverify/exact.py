@@ -380,7 +380,7 @@ class Env:
     def __init__(self, values: Mapping[str, Value], floats: dict[str, tuple[float, float]] | None = None):
         self.values: Mapping[str, Value] = values
         self._floats = floats
-        self._fast: dict[int, tuple[Tree, tuple[float, float] | None, Exception | None]] = {}
+        self._fast: dict[int, tuple[Tree, tuple[float, float] | None, tuple[type[Exception], tuple[Any, ...]] | None]] = {}
 
     def floats(self) -> dict[str, tuple[float, float]]:
         if self._floats is None:
@@ -403,10 +403,13 @@ class Env:
             try:
                 hit = (tree, compile_fast(tree)(self.floats()), None)
             except (DomainError, OverflowError, ZeroDivisionError, ValueError) as exc:
-                hit = (tree, None, exc)
+                # the type and message only: the exception itself (its traceback holds this
+                # frame and so this Env) would make a reference cycle
+                hit = (tree, None, (type(exc), exc.args))
             self._fast[id(tree)] = hit
         if hit[2] is not None:
-            raise type(hit[2])(*hit[2].args)
+            kind, args = hit[2]
+            raise kind(*args)
         assert hit[1] is not None
         return hit[1]
 

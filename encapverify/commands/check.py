@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import gc
 import glob
 import os
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -111,23 +114,63 @@ def check_file(path: str, timeout: float, audit: bool = False) -> object:
 
 
 def _check_all(paths: list[str], timeout: float, audit: bool = False) -> dict:
-    workers = min(os.cpu_count() or 1, 8)
     unique = list(dict.fromkeys(paths))
-    if len(unique) < PARALLEL_FROM or workers < 2:
-        return {p: check_file(p, timeout, audit) for p in unique}
-    import concurrent.futures
-    import functools
-    import multiprocessing
+    workers = min(_cores(), 8)
+    with _batch_gc():
+        if len(unique) < PARALLEL_FROM or workers < 2:
+            return dict(zip(unique, _check_chunk(unique, timeout, audit), strict=True))
+        import concurrent.futures
+        import functools
+        import multiprocessing
 
-    # the first file is checked here, before the workers fork: they inherit every module and
-    # compiled formula it needed instead of each loading them again
-    first = {unique[0]: check_file(unique[0], timeout, audit)}
-    rest = unique[1:]
-    ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
-    with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        chunk = max(1, len(rest) // (workers * 8))
-        results = list(pool.map(functools.partial(check_file, timeout=timeout, audit=audit), rest, chunksize=chunk))
-    return first | dict(zip(rest, results, strict=True))
+        # the first file is checked here, before the workers fork: they inherit every module
+        # and compiled formula it needed instead of each loading them again
+        first = {unique[0]: check_file(unique[0], timeout, audit)}
+        rest = unique[1:]
+        size = max(1, len(rest) // (workers * 8))
+        chunks = [rest[i:i + size] for i in range(0, len(rest), size)]
+        ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
+        with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            done = pool.map(functools.partial(_check_chunk, timeout=timeout, audit=audit), chunks)
+            results = [r for chunk in done for r in chunk]
+        return first | dict(zip(rest, results, strict=True))
+
+
+def _check_chunk(paths: list[str], timeout: float, audit: bool) -> list:
+    """:func:`check_file` for each path; then the young objects are swept for cycles, which
+    keeps memory bounded while :func:`_batch_gc` holds automatic collection off."""
+    out = [check_file(p, timeout, audit) for p in paths]
+    if not gc.isenabled():
+        gc.collect(0)
+    return out
+
+
+@contextlib.contextmanager
+def _batch_gc() -> Iterator[None]:
+    """Automatic cyclic garbage collection off while a batch is checked.
+
+    Checking allocates many small objects and keeps every result, so the collector would run
+    often and rescan everything that lives on (the modules included): about a third of the
+    time of a large batch. Checking makes no reference cycles of its own; those of other
+    libraries are swept after each chunk by :func:`_check_chunk`. Objects alive at the start
+    are frozen (never rescanned, and not copied into forked workers by the collector)."""
+    was_enabled = gc.isenabled()
+    gc.freeze()
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
+        if was_enabled:
+            gc.enable()
+
+
+def _cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 def exit_status(results: list) -> int:
