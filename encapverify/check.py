@@ -8,6 +8,7 @@ ties and near-ties; ``unknown`` never becomes ``holds``.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -200,12 +201,22 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
 
 
 def _is_rational(tree: Tree, env: Mapping[str, Value]) -> bool:
+    """Whether ``tree`` over ``env`` is a rational function of rationals (no roots, no pi, no
+    cosines), so its value is computed exactly."""
+    irrational_ops, symbols = _tree_shape(tree)
+    return not irrational_ops and not any(isinstance(env[n], CosPi) for n in symbols)
+
+
+def _shape(tree: Tree) -> tuple[bool, frozenset[str]]:
     op = tree[0]
     if op == "sym":
-        return not isinstance(env[tree[1]], CosPi)
-    if op in ("sqrt", "acos", "pi"):
-        return False
-    return all(_is_rational(t, env) for t in tree[1:] if isinstance(t, tuple))
+        return False, frozenset((tree[1],))
+    parts = [_shape(t) for t in tree[1:] if isinstance(t, tuple)]
+    return (op in ("sqrt", "acos", "pi") or any(p[0] for p in parts),
+            frozenset().union(*(p[1] for p in parts)))
+
+
+_tree_shape: exact.IdentityMemo[Tree, tuple[bool, frozenset[str]]] = exact.IdentityMemo(_shape, 1024)
 
 
 def safe_note(text: str) -> str:
@@ -289,6 +300,7 @@ class _Context:
         self.robot = params.robot
         self._mono: dict[tuple[SignalLaw, Fraction], Any] = {}
         self._envs: dict[tuple[int, int], exact.Env] = {}
+        self._base: dict[str, tuple[float, float]] = {}
         self._n0: dict[str, float | None] = {}
 
     def env(self, r_s: Fraction, R: Fraction | None = None) -> exact.Env:
@@ -297,7 +309,11 @@ class _Context:
         key = (id(r_s), id(R))
         hit = self._envs.get(key)
         if hit is None:
-            hit = self._envs[key] = exact.Env(env_for(self.p, r_s, R))
+            if not self._envs:
+                self._base = exact.float_env(env_for(self.p, Fraction(0)))
+            values = env_for(self.p, r_s, R)
+            floats = {**self._base, **exact.float_env({"r_s": r_s} if R is None else {"r_s": r_s, "R": R})}
+            hit = self._envs[key] = exact.Env(values, floats)
         return hit
 
     # -- helpers -----------------------------------------------------------------------
@@ -383,11 +399,9 @@ class _Context:
     # -- Assumption 3 -----------------------------------------------------------------
 
     def _monotone(self, law: SignalLaw, beta: Fraction) -> Any:
-        from encapverify.assumption3 import monotone
-
         key = (law, beta)
         if key not in self._mono:
-            self._mono[key] = monotone(law, beta, timeout=self.timeout)
+            self._mono[key] = _monotone_memo(law, beta, self.timeout)
         return self._mono[key]
 
     def _laws(self, kind: str) -> list[tuple[str, SignalLaw, Fraction]]:
@@ -678,11 +692,21 @@ class _Context:
                        _fl(FORMULAS["beta_r_upper"], env), n0, rmin)
 
 
+@functools.lru_cache(maxsize=256)
+def _monotone_memo(law: SignalLaw, beta: Fraction, timeout: float) -> Any:
+    """Assumption 3 for a law and cutoff, decided once per process: files of a repository
+    usually share their signal laws. A pure function of its arguments; an unknown (a timeout)
+    is remembered only for the same timeout."""
+    from encapverify.assumption3 import monotone
+
+    return monotone(law, beta, timeout=timeout)
+
+
 def _law_value(signals: Any, kind: str, law: SignalLaw, beta: Fraction, x: float) -> float | None:
     try:
         if kind == "boundary":
-            return float(signals.line_source(law, float(beta), x))
-        return float(signals.B(law, float(beta), x))
+            return signals.line_reading(law, float(beta), x)
+        return signals.reading(law, float(beta), x)
     except (ValueError, ArithmeticError):
         return None
 

@@ -133,3 +133,15 @@ def test_libm_functions_are_the_c_library() -> None:
     x = np.linspace(-3, 3, 101)
     assert all(signals.exp(x)[i] == math.exp(v) for i, v in enumerate(x))
     assert all(signals.atan(x)[i] == math.atan(v) for i, v in enumerate(x))
+
+
+@pytest.mark.parametrize("law", [*LAWS, expr_law("strength*(beta - d)^2")], ids=lambda x: x.law)
+def test_scalar_readings_are_the_array_ones(law: SignalLaw) -> None:
+    rng = np.random.default_rng(3)
+    for beta in (0.7, 2.0, 8.0):
+        for d in [0.0, beta, beta * 1.5, *rng.uniform(1e-3, beta, 40)]:
+            d = float(d)
+            if d > 0:
+                assert signals.reading(law, beta, d) == float(signals.B(law, beta, d))
+            assert signals.line_reading(law, beta, d) == float(signals.line_source(law, beta, d))
+            assert signals.line_reading(law, beta, -d) == float(signals.line_source(law, beta, -d))
