@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Any
 
-from encapverify import exact, geometry
+from encapverify import exact, geometry, readings
 from encapverify._formulas import FORMULAS
 from encapverify.exact import CosPi, Interval, Tree, Value
 from encapverify.params import Params, SignalLaw, Target, fmt
@@ -668,18 +668,16 @@ class _Context:
         return format(float(v), ".5f")
 
     def derived(self) -> Derived:
-        from encapverify import signals
-
         p, r = self.p, self.robot
         i_safe: dict[str, float | None] = {}
         It: dict[str, float | None] = {}
         for kind in ("robot", "boundary"):
             r_s, beta, law = self.source(kind)
             x = _fl(FORMULAS["threshold_distance"], self.env(r_s))
-            i_safe[kind] = _law_value(signals, kind, law, beta, x)
+            i_safe[kind] = _law_value(kind, law, beta, x)
         for t in p.targets:
             x = _fl(FORMULAS["threshold_distance"], self.env(t.r_safe))
-            It[t.name] = _law_value(signals, "target", t.signal, t.beta, x)
+            It[t.name] = _law_value("target", t.signal, t.beta, x)
         i_safe["target"] = It[p.targets[0].name]
         env = self.env(r.r_safe)
         n0 = {t.name: self.n0(t) for t in p.targets}
@@ -702,11 +700,11 @@ def _monotone_memo(law: SignalLaw, beta: Fraction, timeout: float) -> Any:
     return monotone(law, beta, timeout=timeout)
 
 
-def _law_value(signals: Any, kind: str, law: SignalLaw, beta: Fraction, x: float) -> float | None:
+def _law_value(kind: str, law: SignalLaw, beta: Fraction, x: float) -> float | None:
     try:
         if kind == "boundary":
-            return signals.line_reading(law, float(beta), x)
-        return signals.reading(law, float(beta), x)
+            return readings.line_reading(law, float(beta), x)
+        return readings.reading(law, float(beta), x)
     except (ValueError, ArithmeticError):
         return None
 

@@ -20,9 +20,6 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
-
-import numpy as np
 
 from encapverify import exact, geometry
 from encapverify.exact import Interval
@@ -89,61 +86,96 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
         def inside(X: int, Y: int) -> bool:
             return geometry.clearance_at_least(env, (Fraction(X, D), Fraction(Y, D)), r_e)
 
-    # the float screen over whole blocks of rows, in the lattice's row-major order
+    # a float screen row by row: the safe region cuts each row to an interval of columns and
+    # each target removes an open interval from it; only the points that pass are tested exactly
     out: list[tuple[Fraction, Fraction]] = []
     screened = 0
-    screen = _float_screen(env, fr)
+    row_span = _row_screen(env, fr)
     floats = [(cx / D, cy / D, float(t.r_safe) ** 2 * (1 - 1e-12)) for (cx, cy, _), t in zip(exact_targets, params.targets, strict=True)]
-    cols = np.arange(nx, dtype=float)
-    rows_per_block = max(1, (1 << 16) // max(nx, 1))
-    for j0 in range(0, ny, rows_per_block):
-        js = np.arange(j0, min(ny, j0 + rows_per_block))
-        odd = (js % 2 == 1) if shifted else np.zeros(js.shape, dtype=bool)
-        fx = fx0 + (cols[None, :] + 0.5 * odd[:, None]) * fs
-        fy = np.broadcast_to((fy0 + js * fh)[:, None], fx.shape)
-        ok = screen(fx, fy)
-        for cx, cy, r2 in floats:
-            ok &= (fx - cx) ** 2 + (fy - cy) ** 2 >= r2
-        screened += int(np.count_nonzero(ok))
-        if len(out) >= need:
+    for j in range(ny):
+        fy = fy0 + j * fh
+        span = row_span(fy)
+        if span is None:
             continue
-        for k in np.flatnonzero(ok).tolist():
-            j, i = j0 + k // nx, k % nx
-            o = 1 if shifted and j % 2 else 0
-            X, Y = X0 + (2 * i + o) * S2, Y0 + j * H
-            if inside(X, Y) and all((X - cx) ** 2 + (Y - cy) ** 2 >= r2 for cx, cy, r2 in exact_targets):
-                out.append((Fraction(X, D), Fraction(Y, D)))
+        o = 0.5 if shifted and j % 2 else 0.0
+        first = max(0, math.ceil((span[0] - fx0) / fs - o))
+        last = min(nx - 1, math.floor((span[1] - fx0) / fs - o))
+        if first > last:
+            continue
+        cuts = []
+        for cx, cy, r2 in floats:
+            dy2 = (fy - cy) ** 2
+            if dy2 < r2:
+                w = math.sqrt(r2 - dy2)
+                a = math.floor((cx - w - fx0) / fs - o) + 1
+                b = math.ceil((cx + w - fx0) / fs - o) - 1
+                if a <= b and b >= first and a <= last:
+                    cuts.append((max(a, first), min(b, last)))
+        runs = _subtract(first, last, cuts)
+        screened += sum(b - a + 1 for a, b in runs)
+        for a, b in runs:
+            for i in range(a, b + 1):
                 if len(out) >= need:
                     break
+                X, Y = X0 + (2 * i + (1 if o else 0)) * S2, Y0 + j * H
+                if inside(X, Y) and all((X - cx) ** 2 + (Y - cy) ** 2 >= r2 for cx, cy, r2 in exact_targets):
+                    out.append((Fraction(X, D), Fraction(Y, D)))
     return out, screened
 
 
-def _float_screen(env: Environment, r: float) -> Callable[[Any, Any], Any]:
-    """A generous float test for ``clearance_at_least`` over arrays of points (false
-    negatives only by 1e-9)."""
+def _subtract(first: int, last: int, cuts: list[tuple[int, int]]) -> list[tuple[int, int]]:
+    """The runs of ``first..last`` (inclusive) left after removing the inclusive ``cuts``."""
+    runs = []
+    at = first
+    for a, b in sorted(cuts):
+        if a > at:
+            runs.append((at, a - 1))
+        at = max(at, b + 1)
+    if at <= last:
+        runs.append((at, last))
+    return runs
+
+
+def _row_screen(env: Environment, r: float) -> Callable[[float], tuple[float, float] | None]:
+    """For a row at height ``y``, the closed interval of ``x`` that passes a generous float
+    test for ``clearance_at_least`` (false negatives only by 1e-9), or None."""
     tol = 1e-9
     if env.shape == "rectangle":
         assert env.width is not None and env.height is not None
         w, h = float(env.width), float(env.height)
-        return lambda x, y: (r - tol <= x) & (x <= w - r + tol) & (r - tol <= y) & (y <= h - r + tol)
+        span = (r - tol, w - r + tol)
+        return lambda y: span if r - tol <= y <= h - r + tol else None
     if env.shape == "disk":
         assert env.radius is not None
         room = float(env.radius) - r + tol
-        return lambda x, y: x * x + y * y <= room * room
+
+        def disk(y: float) -> tuple[float, float] | None:
+            if room < 0 or y * y > room * room:
+                return None
+            half = math.sqrt(room * room - y * y)
+            return -half, half
+        return disk
     edges = []
     vs = env.vertices
     for k in range(len(vs)):
         (ax, ay), (bx, by) = vs[k], vs[(k + 1) % len(vs)]
         ax_, ay_, bx_, by_ = float(ax), float(ay), float(bx), float(by)
-        length = math.hypot(bx_ - ax_, by_ - ay_)
-        edges.append((ax_, ay_, bx_ - ax_, by_ - ay_, length))
+        edges.append((ax_, ay_, bx_ - ax_, by_ - ay_, math.hypot(bx_ - ax_, by_ - ay_)))
 
-    def screen(x: Any, y: Any) -> Any:
-        ok = True
+    def polygon(y: float) -> tuple[float, float] | None:
+        # edge k keeps ex (y - ay) - ey (x - ax) >= (r - tol) |e|: a half-line in x
+        lo, hi = -math.inf, math.inf
         for ax_, ay_, ex, ey, ln in edges:
-            ok = ok & ((ex * (y - ay_) - ey * (x - ax_)) >= (r - tol) * ln)
-        return ok
-    return screen
+            c = (r - tol) * ln - ex * (y - ay_)
+            if ey == 0:
+                if c > 0:
+                    return None
+            elif ey < 0:
+                lo = max(lo, ax_ + c / -ey)
+            else:
+                hi = min(hi, ax_ - c / ey)
+        return (lo, hi) if lo <= hi else None
+    return polygon
 
 
 def oler_bound(params: Params, s: Fraction, prec: int = 96) -> Interval:

@@ -186,38 +186,6 @@ def line_source(law: SignalLaw, beta: float, h: Any) -> np.ndarray:
     return out
 
 
-def reading(law: SignalLaw, beta: float, d: float) -> float:
-    """:func:`B` at one distance, for reports: the same formulas on floats, without arrays."""
-    if not d < beta:
-        return 0.0
-    s = float(law.strength)
-    if law.law == "inverse_square":
-        return s * (1.0 / (d * d) - 1.0 / (beta * beta))
-    if law.law == "linear":
-        return s * (1.0 - d / beta)
-    if law.law == "exponential":
-        sc = float(law.scale or 1)
-        return s * (math.exp(-d / sc) - math.exp(-beta / sc))
-    return float(B(law, beta, d))
-
-
-def line_reading(law: SignalLaw, beta: float, h: float) -> float:
-    """:func:`line_source` at one distance, for reports (closed forms without arrays)."""
-    h = abs(h)
-    if not h < beta:
-        return 0.0
-    if law.law not in ("inverse_square", "linear") or h == 0:
-        return float(line_source(law, beta, h))
-    s = float(law.strength)
-    t = math.sqrt(beta * beta - h * h)
-    if law.law == "inverse_square":
-        g = s * (math.atan(t / h) / h - t / (beta * beta))
-    else:
-        r = math.sqrt(h * h + t * t)
-        g = s * (t - (t * r + h * h * math.asinh(t / h)) / (2.0 * beta))
-    return g - -g  # G(t) - G(-t); G is odd
-
-
 def line_source_inverse(law: SignalLaw, beta: float, z: Any) -> np.ndarray:
     """Perpendicular distance at which one straight edge reads ``z`` (``z <= 0`` gives ``beta``)."""
     z = np.asarray(z, dtype=float)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from encapverify import expression, signals
+from encapverify import expression, readings, signals
 from encapverify.params import SignalLaw
 
 LAWS = [
@@ -142,6 +142,6 @@ def test_scalar_readings_are_the_array_ones(law: SignalLaw) -> None:
         for d in [0.0, beta, beta * 1.5, *rng.uniform(1e-3, beta, 40)]:
             d = float(d)
             if d > 0:
-                assert signals.reading(law, beta, d) == float(signals.B(law, beta, d))
-            assert signals.line_reading(law, beta, d) == float(signals.line_source(law, beta, d))
-            assert signals.line_reading(law, beta, -d) == float(signals.line_source(law, beta, -d))
+                assert readings.reading(law, beta, d) == float(signals.B(law, beta, d))
+            assert readings.line_reading(law, beta, d) == float(signals.line_source(law, beta, d))
+            assert readings.line_reading(law, beta, -d) == float(signals.line_source(law, beta, -d))

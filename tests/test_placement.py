@@ -1,0 +1,97 @@
+"""Lemma V.3 (1) by lattice witness: the row-by-row screen against a point-by-point one."""
+
+from __future__ import annotations
+
+import math
+from decimal import Decimal
+from fractions import Fraction as F
+
+from hypothesis import given
+from hypothesis import strategies as st
+
+from encapverify import geometry, params, placement
+
+
+def _text(shape: str, size: str, r_e: str, beta: str, targets: list[tuple[str, str, str]]) -> str:
+    half, quarter = str(Decimal(size) / 2), str(Decimal(size) / 4)
+    env = {"rectangle": f'shape = "rectangle"\nwidth = {size}\nheight = {size}',
+           "disk": f'shape = "disk"\nradius = {size}',
+           # a convex hexagon: the square with two opposite corners cut off (slanted edges on
+           # both sides, so both kinds of half-line bound a row)
+           "polygon": f'shape = "polygon"\nvertices = [[{quarter}, 0], [{size}, 0], [{size}, {half}], [{half}, {size}], [0, {size}], [0, {half}]]'}[shape]
+    tg = "".join(f'\n[[targets]]\nname = "t{i}"\ncenter = [{x}, {y}]\nr_safe = {r}\nr_encap = {Decimal(r) + 1}\n'
+                 for i, (x, y, r) in enumerate(targets))
+    return f"""
+[robot]
+radius = 0.5
+sensors = 8
+d_max = 0.07
+r_safe = 1.3
+beta = {beta}
+signal = {{ law = "inverse_square" }}
+[swarm]
+count = 10
+[environment]
+{env}
+r_safe = {r_e}
+beta = 2.0
+signal = {{ law = "inverse_square" }}
+[target_defaults]
+radius = 0.1
+beta = 1.0
+required = 1
+signal = {{ law = "inverse_square" }}
+{tg}"""
+
+
+def _pointwise_room(p: params.Params, s: F, row: F, shifted: bool) -> int:
+    """How many lattice points pass the float screen, testing every point."""
+    env, r = p.environment, float(p.environment.r_safe)
+    xmin, ymin, xmax, ymax = geometry.bounding_box(env)
+    h = s * row
+    ny = math.floor((ymax - ymin - 2 * env.r_safe) / h) + 1 if ymax - ymin >= 2 * env.r_safe else 0
+    nx = math.floor((xmax - xmin - 2 * env.r_safe) / s) + 1 if xmax - xmin >= 2 * env.r_safe else 0
+    fx0, fy0, fs, fh = float(xmin + env.r_safe), float(ymin + env.r_safe), float(s), float(h)
+    tol, count = 1e-9, 0
+    for j in range(ny):
+        for i in range(nx):
+            x, y = fx0 + (i + (0.5 if shifted and j % 2 else 0)) * fs, fy0 + j * fh
+            if env.shape == "rectangle":
+                ok = r - tol <= x <= float(env.width) - r + tol and r - tol <= y <= float(env.height) - r + tol
+            elif env.shape == "disk":
+                room = float(env.radius) - r + tol
+                ok = x * x + y * y <= room * room
+            else:
+                vs = [(float(a), float(b)) for a, b in env.vertices]
+                ok = all((bx - ax) * (y - ay) - (by - ay) * (x - ax) >= (r - tol) * math.hypot(bx - ax, by - ay)
+                         for (ax, ay), (bx, by) in zip(vs, vs[1:] + vs[:1], strict=True))
+            ok = ok and all((x - float(t.center[0])) ** 2 + (y - float(t.center[1])) ** 2 >= float(t.r_safe) ** 2 * (1 - 1e-12)
+                            for t in p.targets)
+            count += ok
+    return count
+
+
+_NUM = st.decimals("0.5", "3", places=2).map(str)
+
+
+@given(st.sampled_from(["rectangle", "disk", "polygon"]), st.decimals("6", "30", places=1).map(str), _NUM,
+       st.decimals("0.6", "4", places=2).map(str),
+       st.lists(st.tuples(st.decimals("3", "20", places=1).map(str), st.decimals("3", "20", places=1).map(str), _NUM),
+                min_size=1, max_size=3),
+       st.booleans())
+def test_row_screen_counts_what_the_point_screen_counts(shape: str, size: str, r_e: str, beta: str,
+                                                        targets: list, shifted: bool) -> None:
+    if shape == "disk":  # centred at the origin
+        targets = [(str(Decimal(x) / 4), str(Decimal(y) / 4), r) for x, y, r in targets]
+    p = params.loads(_text(shape, size, r_e, beta, targets), "lattice.toml")
+    s = p.robot.beta + p.robot.radius
+    row = placement.HEX_ROW if shifted else F(1)
+    found = placement._lattice(p, s, row, shifted, p.swarm.count)
+    assert found is not None
+    pts, room = found
+    assert room == _pointwise_room(p, s, row, shifted)
+    for k, a in enumerate(pts):  # the witness, exactly
+        assert geometry.clearance_at_least(p.environment, a, p.environment.r_safe)
+        assert all(geometry.dist2(a, t.center) >= t.r_safe**2 for t in p.targets)
+        assert all(geometry.dist2(a, b) >= s * s for b in pts[k + 1:])
+    assert len(pts) == min(p.swarm.count, room) or len(pts) < p.swarm.count
