@@ -343,18 +343,21 @@ class _Validator:
     def number(self, value: Any, key: str, *, low: Fraction | None = None, low_open: bool = False, high: Fraction | None = None, high_open: bool = False) -> Fraction:
         if isinstance(value, bool) or not isinstance(value, (int, Decimal)):
             raise self.fail(key, f"must be a number, got {_show(value)}")
-        if isinstance(value, Decimal) and not value.is_finite():
-            raise self.fail(key, f"must be a finite number, got {value}")
-        x = Fraction(value)
-        valid = _range_text(low, low_open, high, high_open)
-        if low is not None and (x < low or (low_open and x == low)):
-            raise self.fail(key, f"is {fmt(x)}; it must be {valid}")
-        if high is not None and (x > high or (high_open and x == high)):
-            raise self.fail(key, f"is {fmt(x)}; it must be {valid}")
+        if type(value) is Decimal:
+            if not value.is_finite():
+                raise self.fail(key, f"must be a finite number, got {value}")
+            x = Fraction(*value.as_integer_ratio())
+        else:
+            x = Fraction(value)
+        if (low is not None and (x < low or (low_open and x == low))) or (high is not None and (x > high or (high_open and x == high))):
+            raise self.fail(key, f"is {fmt(x)}; it must be {_range_text(low, low_open, high, high_open)}")
         return x
 
     def positive(self, value: Any, key: str) -> Fraction:
-        return self.number(value, key, low=Fraction(0), low_open=True)
+        x = self.number(value, key)
+        if x.numerator <= 0:
+            raise self.fail(key, f"is {fmt(x)}; it must be {_range_text(Fraction(0), True, None, False)}")
+        return x
 
     def integer(self, value: Any, key: str, *, low: int, high: int | None = None) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
@@ -424,7 +427,7 @@ class _Validator:
             raise self.fail("robot.sensor_angles_deg", "give either 'sensors' (equally spaced) or 'sensor_angles_deg' (asymmetric placement), not both")
         if "sensors" in tab:
             p = self.integer(tab["sensors"], "robot.sensors", low=1, high=3600)
-            angles = tuple(Fraction(360 * k, p) for k in range(p))
+            angles = _equal_angles(p)
             symmetric = True
         elif "sensor_angles_deg" in tab:
             arr = self.array(tab["sensor_angles_deg"], "robot.sensor_angles_deg", min_len=1)
@@ -599,6 +602,12 @@ class _Validator:
             source_text=self.text,
         )
         return params
+
+
+@functools.lru_cache(maxsize=64)
+def _equal_angles(p: int) -> tuple[Fraction, ...]:
+    """Directions of ``p`` equally spaced sensors, in degrees from the heading."""
+    return tuple(Fraction(360 * k, p) for k in range(p))
 
 
 def _range_text(low: Fraction | None, low_open: bool, high: Fraction | None, high_open: bool) -> str:
