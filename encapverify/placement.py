@@ -16,10 +16,12 @@ When neither decides, the verdict is unknown.
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Any, overload
 
 from encapverify import exact, geometry
 from encapverify.exact import Interval
@@ -40,10 +42,35 @@ class Placement:
     repair: str | None
     method: str
     margin: float | None
-    points: tuple[tuple[Fraction, Fraction], ...] = ()
+    points: Sequence[tuple[Fraction, Fraction]] = ()
 
 
-def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: int) -> tuple[list[tuple[Fraction, Fraction]], int] | None:
+class LatticePoints(Sequence[tuple[Fraction, Fraction]]):
+    """Points ``(X / D, Y / D)`` of integers ``X, Y``: the witness, made rational only when read."""
+
+    def __init__(self, coords: list[tuple[int, int]], D: int):
+        self.coords, self.D = coords, D
+
+    @functools.cached_property
+    def _points(self) -> tuple[tuple[Fraction, Fraction], ...]:
+        return tuple((Fraction(X, self.D), Fraction(Y, self.D)) for X, Y in self.coords)
+
+    def __len__(self) -> int:
+        return len(self.coords)
+
+    @overload
+    def __getitem__(self, i: int) -> tuple[Fraction, Fraction]: ...
+    @overload
+    def __getitem__(self, i: slice) -> Sequence[tuple[Fraction, Fraction]]: ...
+
+    def __getitem__(self, i: int | slice) -> Any:
+        return self._points[i]
+
+    def __repr__(self) -> str:
+        return f"LatticePoints({list(self._points)!r})"
+
+
+def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: int) -> tuple[LatticePoints, int] | None:
     """Up to ``need`` lattice points in the safe region, each checked exactly, and how many
     points pass the float screen in all (an estimate of the room, for the margin only).
 
@@ -88,7 +115,7 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
 
     # a float screen row by row: the safe region cuts each row to an interval of columns and
     # each target removes an open interval from it; only the points that pass are tested exactly
-    out: list[tuple[Fraction, Fraction]] = []
+    out: list[tuple[int, int]] = []
     screened = 0
     row_span = _row_screen(env, fr)
     floats = [(cx / D, cy / D, float(t.r_safe) ** 2 * (1 - 1e-12)) for (cx, cy, _), t in zip(exact_targets, params.targets, strict=True)]
@@ -119,8 +146,8 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
                     break
                 X, Y = X0 + (2 * i + (1 if o else 0)) * S2, Y0 + j * H
                 if inside(X, Y) and all((X - cx) ** 2 + (Y - cy) ** 2 >= r2 for cx, cy, r2 in exact_targets):
-                    out.append((Fraction(X, D), Fraction(Y, D)))
-    return out, screened
+                    out.append((X, Y))
+    return LatticePoints(out, D), screened
 
 
 def _subtract(first: int, last: int, cuts: list[tuple[int, int]]) -> list[tuple[int, int]]:
@@ -211,7 +238,7 @@ def place(params: Params) -> Placement:
     n = params.swarm.count
     r = params.robot
     s = r.beta + r.radius
-    best: list[tuple[Fraction, Fraction]] = []
+    best: Sequence[tuple[Fraction, Fraction]] = ()
     for row, shifted in ((HEX_ROW, True), (Fraction(1), False)):
         found = _lattice(params, s, row, shifted, n)
         if found is None:
@@ -221,7 +248,7 @@ def place(params: Params) -> Placement:
             kind = "hexagonal" if shifted else "square"
             return Placement(Verdict.HOLDS,
                              f"{n} robots placed (the lattice has room for about {room}) on a {kind} lattice of spacing beta_r + r_r = {fmt(s)}, each >= r_e^safe from the boundary and r_g^safe from every target (witness checked exactly)",
-                             None, f"constructive ({kind} lattice witness)", float(room - n), tuple(pts))
+                             None, f"constructive ({kind} lattice witness)", float(room - n), pts)
         if len(pts) > len(best):
             best = pts
     bound = oler_bound(params, s)
