@@ -190,3 +190,38 @@ def test_audit_flag_counts_corrected_premises() -> None:
     assert "::warning file=" in out and "::error" not in out
     code, out, _ = run("check", ref, "--format", "github", "--audit")
     assert "::error file=" in out and "audit.liveness.annulus.t1" in out
+
+
+def _batch(tmp_path: Path, reference_text: str, n: int) -> Path:
+    """``n`` variants of the reference file (some violated) and one bad file."""
+    for i in range(n):
+        (tmp_path / f"p{i:03d}.toml").write_text(reference_text.replace("d_max = 0.07", f"d_max = {0.05 + 0.01 * (i % 50):.2f}"))
+    (tmp_path / "zz-bad.toml").write_text(reference_text.replace("sensors = 8", "sensors = 8.5"))
+    return tmp_path
+
+
+@pytest.mark.parametrize("fmt", ["json", "junit", "github", "text"])
+def test_a_batch_checked_in_workers_equals_one_by_one(tmp_path, reference_text: str, fmt: str, monkeypatch) -> None:
+    from encapverify.commands import check as check_cmd
+
+    d = _batch(tmp_path, reference_text, check_cmd.PARALLEL_FROM + 6)
+    code, pooled, err = run("check", str(d), "--format", fmt)
+    monkeypatch.setattr(check_cmd, "PARALLEL_FROM", 10**9)
+    code1, serial, err1 = run("check", str(d), "--format", fmt)
+    assert (code, pooled, err) == (code1, serial, err1)
+    assert code == 2 and "robot.sensors" in err + pooled
+
+
+def test_json_joined_entry_by_entry_is_the_whole_document(tmp_path, reference_text: str) -> None:
+    from encapverify import params
+    from encapverify.check import FileResult, check_params
+    from encapverify.commands.check import _json_record, dumps_json, join_json
+
+    results = [check_params(params.loads(reference_text, "a.toml")), FileResult("b.toml", None, error="b.toml: bad"),
+               check_params(params.loads(reference_text.replace("d_max = 0.07", "d_max = 0.5"), "c.toml"))]
+    for subset in ([], results[:1], results):
+        for sugg in (None, {}, {"c.toml": ["robot.d_max = 0.45115", "ünïcode ≥"]}):
+            whole: dict[str, object] = {"files": [r.to_json() for r in subset]}
+            if sugg is not None:
+                whole["suggestions"] = sugg
+            assert join_json([_json_record(r) for r in subset], sugg) == dumps_json(whole)

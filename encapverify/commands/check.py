@@ -7,7 +7,8 @@ import contextlib
 import gc
 import glob
 import os
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -53,13 +54,16 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify.check import FileResult
     from encapverify.verdict import Verdict
 
-    results: list[FileResult] = []
+    # JSON is rendered file by file where the file is checked (in the workers of a batch)
+    render = _json_record if args.format == "json" else None
+    results: list[Any] = []
     suggestions: dict[str, list[str]] = {}
     todo = expand(args.paths)
-    checked = _check_all([p for p, problem in todo if not problem], args.timeout, args.audit)
+    checked = _check_all([p for p, problem in todo if not problem], args.timeout, args.audit, render)
     for path, problem in todo:
         if problem:
-            results.append(FileResult(path, None, error=f"{path}: {problem}"))
+            bad = FileResult(path, None, error=f"{path}: {problem}")
+            results.append(render(bad) if render else bad)
             continue
         res = checked[path]
         results.append(res)
@@ -67,10 +71,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             suggestions[path] = _suggest(params_mod.load(path))
 
     if args.format == "json":
-        payload: dict[str, object] = {"files": [r.to_json() for r in results]}
-        if args.suggest:
-            payload["suggestions"] = suggestions
-        out.write(dumps_json(payload))
+        out.write(join_json(results, suggestions if args.suggest else None))
     elif args.format == "junit":
         out.write(render_junit(results, args.audit))
     elif args.format == "github":
@@ -82,6 +83,38 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             if r.error:
                 err.write(r.error + "\n")
     return exit_status(results)
+
+
+@dataclass(frozen=True)
+class JsonRecord:
+    """One file's entry of the JSON report, already written, with what the exit status needs."""
+
+    path: str
+    verdict: Any
+    error: str | None
+    text: bytes
+
+
+def _json_record(res: Any) -> JsonRecord:
+    import orjson
+
+    return JsonRecord(res.path, res.verdict, res.error, orjson.dumps(res.to_json(), option=orjson.OPT_INDENT_2))
+
+
+def join_json(records: list[JsonRecord], suggestions: dict[str, list[str]] | None) -> str:
+    """The JSON report ``{"files": [...], "suggestions": {...}}`` from entries written one by one:
+    byte for byte what :func:`dumps_json` writes for the whole (each entry is indented two
+    levels deeper; JSON text has newlines only between tokens)."""
+    import orjson
+
+    if records:
+        files = b"[\n    " + b",\n    ".join(r.text.replace(b"\n", b"\n    ") for r in records) + b"\n  ]"
+    else:
+        files = b"[]"
+    body = b'{\n  "files": ' + files
+    if suggestions is not None:
+        body += b',\n  "suggestions": ' + orjson.dumps(suggestions, option=orjson.OPT_INDENT_2).replace(b"\n", b"\n  ")
+    return (body + b"\n}\n").decode()
 
 
 def dumps_json(payload: object) -> str:
@@ -113,33 +146,37 @@ def check_file(path: str, timeout: float, audit: bool = False) -> object:
     return check_params(prm, timeout=timeout, audit=audit)
 
 
-def _check_all(paths: list[str], timeout: float, audit: bool = False) -> dict:
+def _check_all(paths: list[str], timeout: float, audit: bool = False, render: Callable[[Any], Any] | None = None) -> dict:
+    """Each path's result (or ``render`` of it, computed where the file is checked)."""
     unique = list(dict.fromkeys(paths))
     workers = min(_cores(), 8)
     with _batch_gc():
         if len(unique) < PARALLEL_FROM or workers < 2:
-            return dict(zip(unique, _check_chunk(unique, timeout, audit), strict=True))
+            return dict(zip(unique, _check_chunk(unique, timeout, audit, render), strict=True))
         import concurrent.futures
         import functools
         import multiprocessing
 
         # the first file is checked here, before the workers fork: they inherit every module
         # and compiled formula it needed instead of each loading them again
-        first = {unique[0]: check_file(unique[0], timeout, audit)}
+        first = dict(zip(unique[:1], _check_chunk(unique[:1], timeout, audit, render), strict=True))
         rest = unique[1:]
         size = max(1, len(rest) // (workers * 8))
         chunks = [rest[i:i + size] for i in range(0, len(rest), size)]
         ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
         with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            done = pool.map(functools.partial(_check_chunk, timeout=timeout, audit=audit), chunks)
+            done = pool.map(functools.partial(_check_chunk, timeout=timeout, audit=audit, render=render), chunks)
             results = [r for chunk in done for r in chunk]
         return first | dict(zip(rest, results, strict=True))
 
 
-def _check_chunk(paths: list[str], timeout: float, audit: bool) -> list:
-    """:func:`check_file` for each path; then the young objects are swept for cycles, which
-    keeps memory bounded while :func:`_batch_gc` holds automatic collection off."""
+def _check_chunk(paths: list[str], timeout: float, audit: bool, render: Callable[[Any], Any] | None = None) -> list:
+    """:func:`check_file` (then ``render``) for each path; then the young objects are swept
+    for cycles, which keeps memory bounded while :func:`_batch_gc` holds automatic collection
+    off."""
     out = [check_file(p, timeout, audit) for p in paths]
+    if render is not None:
+        out = [render(r) for r in out]
     if not gc.isenabled():
         gc.collect(0)
     return out
