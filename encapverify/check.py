@@ -140,7 +140,7 @@ def _half_gap_cached(params: Params) -> CosPi:
 
 def half_gap(params: Params) -> CosPi:
     """``cos`` of half the largest sensor gap: ``cos(pi/p)`` when symmetric. Eqs. 6, 10, 17."""
-    return CosPi(params.robot.half_max_gap_deg() / 180)
+    return exact.cos_of(params.robot.half_max_gap_deg() / 180)
 
 
 _half_gaps: exact.IdentityMemo[Params, CosPi] = exact.IdentityMemo(half_gap, 64)
@@ -155,7 +155,8 @@ def env_for(params: Params, r_s: Fraction, R: Fraction | None = None) -> dict[st
 
 
 def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, digits: int = 5) -> str:
-    """A bound to ``digits`` decimals, rounded to nearest, as users read it.
+    """A bound to ``digits`` decimals, rounded to nearest (an exact tie of a rational bound
+    upwards), as users read it.
 
     Where the rounded decimal falls on the infeasible side of the exact bound, the text adds
     the nearest decimal on the feasible side: ``"0.45116 (0.45115 holds)"``. ``direction`` is
@@ -166,10 +167,17 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
     ev = env if isinstance(env, exact.Env) else exact.Env(env)
     values = ev.values
     if _is_rational(tree, values):
-        iv = exact.evaluate(tree, values, 64)  # no roots, no cosines: exact
-        if iv.lo == iv.hi and (iv.lo * scale).denominator == 1:
-            return fmt(iv.lo)
-        lo_f, hi_f = float(iv.lo), float(iv.hi)
+        # no roots, no cosines: the bound is a fraction, and the decimal is placed exactly
+        q = exact.evaluate_rational(tree, values)
+        if (q * scale).denominator == 1:
+            return fmt(q)
+        n = math.floor(q * scale + Fraction(1, 2))  # to nearest, a tie upwards
+        text = format(n / scale, f".{digits}f")
+        if direction == "upper" and Fraction(n, scale) >= q:
+            return f"{text} ({format((math.ceil(q * scale) - 1) / scale, f'.{digits}f')} holds)"
+        if direction == "lower" and Fraction(n, scale) <= q:
+            return f"{text} ({format((math.floor(q * scale) + 1) / scale, f'.{digits}f')} holds)"
+        return text
     else:
         try:
             lo_f, hi_f = ev.fast(tree)
@@ -563,7 +571,7 @@ class _Context:
         if t.required == 1:
             return self.simple(cid, True, None if n0 is None else n0 - 1,
                                f"n_g = 1 <= n_0 = {n0s}: one robot always fits", None)
-        env = self.env(t.r_safe, t.r_encap).with_values(cos_n=CosPi(Fraction(2, t.required)))
+        env = self.env(t.r_safe, t.r_encap).with_values(cos_n=exact.cos_of(Fraction(2, t.required)))
 
         def message(ok: bool) -> str:
             return (f"n_g = {t.required} {'<=' if ok else '>'} n_0 = {n0s} (Eq. 18 with beta_r = {fmt(r.beta)}, r_r = {fmt(r.radius)}, "
@@ -621,7 +629,7 @@ class _Context:
         if t.required == 1:
             return CheckResult(cid, "Eq. 18 at r_g^safe (audit: eq18.anywhere)", Verdict.HOLDS, None,
                                "n_g = 1: one robot always fits", None, "exact")
-        env = env.with_values(cos_n=CosPi(Fraction(2, t.required)))
+        env = env.with_values(cos_n=exact.cos_of(Fraction(2, t.required)))
         res = self.decide(
             cid, ("sym", "cos_n"), "<=", FORMULAS["capacity_cos"], env,
             lambda ok: f"n_g = {t.required} {'<=' if ok else '>'} n_0 at the inner circle r_g^safe = {fmt(t.r_safe)}: {n_text}",
@@ -648,7 +656,7 @@ class _Context:
         def fits(n: int) -> bool:
             if n == 1:
                 return True
-            e = env.with_values(cos_n=CosPi(Fraction(2, n)))
+            e = env.with_values(cos_n=exact.cos_of(Fraction(2, n)))
             return exact.decide(("sym", "cos_n"), "<=", FORMULAS["capacity_cos"], e, timeout=self.timeout).verdict == Verdict.HOLDS
 
         while guess > 1 and not fits(guess):

@@ -238,6 +238,12 @@ def cos_pi(q: Fraction, prec: int = 64) -> Interval:
 # Exact values and formula trees
 
 
+def cos_of(q: Fraction) -> CosPi:
+    """The :class:`CosPi` of ``q``, one object per value (so its float enclosure is computed
+    once per process)."""
+    return _cos_of(Fraction(q))
+
+
 @dataclass(frozen=True)
 class CosPi:
     """The algebraic number ``cos(q pi)`` for rational ``q``."""
@@ -256,6 +262,8 @@ class CosPi:
     def __float__(self) -> float:
         return math.cos(math.pi * self.q)
 
+
+_cos_of = functools.lru_cache(maxsize=4096)(CosPi)
 
 Value = Fraction | CosPi
 Tree = tuple[Any, ...]
@@ -293,29 +301,79 @@ def evaluate(tree: Tree, env: Mapping[str, Value], prec: int) -> Interval:
     raise ValueError(f"formula node {op!r} cannot be evaluated exactly")
 
 
-def evaluate_float(tree: Tree, env: Mapping[str, Value]) -> float:
-    """Float value of a formula tree (margins and display only)."""
+def evaluate_rational(tree: Tree, env: Mapping[str, Value]) -> Fraction:
+    """The exact value of a tree of ``+ * ^`` over rationals (no roots, cosines or pi)."""
     op = tree[0]
     if op == "sym":
-        return float(env[tree[1]])
+        v = env[tree[1]]
+        if not isinstance(v, Fraction):
+            raise ValueError(f"{tree[1]} = {v} is not rational")
+        return v
     if op == "rat":
-        return tree[1] / tree[2]
+        return Fraction(tree[1], tree[2])
     if op == "add":
-        return math.fsum(evaluate_float(t, env) for t in tree[1:])
+        return sum((evaluate_rational(t, env) for t in tree[2:]), evaluate_rational(tree[1], env))
     if op == "mul":
-        out = 1.0
-        for t in tree[1:]:
-            out *= evaluate_float(t, env)
+        out = evaluate_rational(tree[1], env)
+        for t in tree[2:]:
+            out *= evaluate_rational(t, env)
         return out
     if op == "pow":
-        return float(evaluate_float(tree[1], env) ** int(tree[2]))
-    if op == "sqrt":
-        return math.sqrt(max(evaluate_float(tree[1], env), 0.0))
-    if op == "acos":
-        return math.acos(min(1.0, max(-1.0, evaluate_float(tree[1], env))))
-    if op == "pi":
-        return math.pi
-    raise ValueError(f"unknown formula node {op!r}")
+        base, k = evaluate_rational(tree[1], env), int(tree[2])
+        if k < 0 and base == 0:
+            raise DomainError("division by zero")
+        return base**k
+    raise ValueError(f"formula node {op!r} is not rational")
+
+
+def evaluate_float(tree: Tree, env: Mapping[str, Value]) -> float:
+    """Float value of a formula tree (margins and display only)."""
+    return _compiled_float(tree)(env)
+
+
+def _compile_float(tree: Tree) -> Callable[[Mapping[str, Value]], float]:
+    """Straight-line Python for the float value of ``tree``: sums by ``fsum``, square roots and
+    ``acos`` clamped to their domain (as a display value should be, never a decision)."""
+    lines: list[str] = []
+    counter = [0]
+
+    def emit(t: Tree) -> str:
+        k = counter[0] = counter[0] + 1
+        v = f"v{k}"
+        op = t[0]
+        if op == "sym":
+            lines.append(f"{v} = float(e[{t[1]!r}])")
+        elif op == "rat":
+            lines.append(f"{v} = {int(t[1])!r} / {int(t[2])!r}")
+        elif op == "pi":
+            lines.append(f"{v} = pi")
+        elif op == "add":
+            parts = [emit(u) for u in t[1:]]
+            lines.append(f"{v} = fsum(({', '.join(parts)},))")
+        elif op == "mul":
+            parts = [emit(u) for u in t[1:]]
+            lines.append(f"{v} = 1.0")
+            lines.extend(f"{v} *= {p}" for p in parts)
+        elif op == "pow":
+            lines.append(f"{v} = float({emit(t[1])} ** {int(t[2])!r})")
+        elif op == "sqrt":
+            lines.append(f"{v} = sqrt(max({emit(t[1])}, 0.0))")
+        elif op == "acos":
+            lines.append(f"{v} = acos(min(1.0, max(-1.0, {emit(t[1])})))")
+        else:
+            raise ValueError(f"unknown formula node {op!r}")
+        return v
+
+    result = emit(tree)
+    body = "\n    ".join([*lines, f"return {result}"])
+    scope: dict[str, Any] = {"fsum": math.fsum, "sqrt": math.sqrt, "acos": math.acos, "pi": math.pi}
+    exec(compile(f"def value(e, fsum=fsum, sqrt=sqrt, acos=acos, pi=pi):\n    {body}\n",  # noqa: S102 - from the tree's structure
+                 "<encapverify.exact: float formula>", "exec"), scope)
+    fn: Callable[[Mapping[str, Value]], float] = scope["value"]
+    return fn
+
+
+_compiled_float: IdentityMemo[Tree, Callable[[Mapping[str, Value]], float]] = IdentityMemo(_compile_float, 4096)
 
 
 # --------------------------------------------------------------------------------------
