@@ -38,7 +38,9 @@ EPILOG = """exit status:
 """
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser of every command; with ``only``, the options of that command alone are set up
+    (the others keep their one-line help), so a run imports one command module, not all."""
     parser = argparse.ArgumentParser(
         prog="encapverify",
         description="Exact checks of swarm target-encapsulation parameters (Sinhmar, Kress-Gazit).",
@@ -50,11 +52,12 @@ def build_parser() -> argparse.ArgumentParser:
     for name, help_text in COMMANDS.items():
         if importlib.util.find_spec(f"encapverify.commands.{name}") is None:
             continue
-        module = importlib.import_module(f"encapverify.commands.{name}")
         p = sub.add_parser(name, help=help_text, description=help_text, epilog=EPILOG,
                            formatter_class=argparse.RawDescriptionHelpFormatter)
-        module.configure(p)
-        p.set_defaults(_module=module)
+        if only is None or name == only:
+            module = importlib.import_module(f"encapverify.commands.{name}")
+            module.configure(p)
+            p.set_defaults(_module=module)
     return parser
 
 
@@ -62,7 +65,8 @@ def main(argv: list[str] | None = None, out: TextIO | None = None, err: TextIO |
     """Run the command line; returns the exit status (see ``EPILOG``)."""
     out = out or sys.stdout
     err = err or sys.stderr
-    parser = build_parser()
+    words = sys.argv[1:] if argv is None else argv
+    parser = build_parser(words[0] if words and words[0] in COMMANDS else None)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse exits 2 on bad usage, 0 on --help

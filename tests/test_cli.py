@@ -224,4 +224,18 @@ def test_json_joined_entry_by_entry_is_the_whole_document(tmp_path, reference_te
             whole: dict[str, object] = {"files": [r.to_json() for r in subset]}
             if sugg is not None:
                 whole["suggestions"] = sugg
-            assert join_json([_json_record(r) for r in subset], sugg) == dumps_json(whole)
+            assert join_json([_json_record(r) for r in subset], sugg).decode() == dumps_json(whole)
+
+
+def test_json_to_a_stream_that_is_not_utf8(reference_text: str, tmp_path) -> None:
+    from encapverify.commands.check import _write_bytes
+
+    class Latin1(io.StringIO):
+        encoding = "latin-1"
+
+    out = Latin1()
+    _write_bytes(out, '{"message": "n ≥ 3, é 😀"}\n'.encode())
+    assert out.getvalue().isascii() and json.loads(out.getvalue()) == {"message": "n ≥ 3, é 😀"}
+    out = io.StringIO()
+    _write_bytes(out, '{"m": "≥"}'.encode())
+    assert out.getvalue() == '{"m": "≥"}'

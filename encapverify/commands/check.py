@@ -6,7 +6,9 @@ import argparse
 import contextlib
 import gc
 import glob
+import json
 import os
+import re
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,7 +37,7 @@ def expand(paths: list[str]) -> list[tuple[str, str | None]]:
     out: list[tuple[str, str | None]] = []
     for arg in paths:
         if os.path.isdir(arg):
-            found = sorted(str(p) for p in Path(arg).rglob("*.toml") if p.is_file())
+            found = sorted(_toml_files(str(Path(arg))))
             if not found:
                 out.append((arg, "directory contains no *.toml parameter files"))
             out.extend((f, None) for f in found)
@@ -47,6 +49,17 @@ def expand(paths: list[str]) -> list[tuple[str, str | None]]:
         else:
             out.append((arg, None))
     return out
+
+
+def _toml_files(top: str) -> Iterator[str]:
+    """Every ``*.toml`` file below ``top``, as ``Path(top).rglob("*.toml")`` finds them
+    (symbolic links to directories are not followed)."""
+    with os.scandir(top) as entries:
+        for e in entries:
+            if e.is_dir() and not e.is_symlink():
+                yield from _toml_files(os.path.join(top, e.name))
+            elif e.name.endswith(".toml") and e.is_file():
+                yield os.path.join(top, e.name)
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
@@ -71,7 +84,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             suggestions[path] = _suggest(params_mod.load(path))
 
     if args.format == "json":
-        out.write(join_json(results, suggestions if args.suggest else None))
+        _write_bytes(out, join_json(results, suggestions if args.suggest else None))
     elif args.format == "junit":
         out.write(render_junit(results, args.audit))
     elif args.format == "github":
@@ -87,7 +100,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
 @dataclass(frozen=True)
 class JsonRecord:
-    """One file's entry of the JSON report, already written, with what the exit status needs."""
+    """One file's entry of the JSON report, already written (indented as an element of
+    ``"files"``), with what the exit status needs."""
 
     path: str
     verdict: Any
@@ -98,23 +112,40 @@ class JsonRecord:
 def _json_record(res: Any) -> JsonRecord:
     import orjson
 
-    return JsonRecord(res.path, res.verdict, res.error, orjson.dumps(res.to_json(), option=orjson.OPT_INDENT_2))
+    text = orjson.dumps(res.to_json(), option=orjson.OPT_INDENT_2).replace(b"\n", b"\n    ")
+    return JsonRecord(res.path, res.verdict, res.error, text)
 
 
-def join_json(records: list[JsonRecord], suggestions: dict[str, list[str]] | None) -> str:
-    """The JSON report ``{"files": [...], "suggestions": {...}}`` from entries written one by one:
-    byte for byte what :func:`dumps_json` writes for the whole (each entry is indented two
-    levels deeper; JSON text has newlines only between tokens)."""
+def join_json(records: list[JsonRecord], suggestions: dict[str, list[str]] | None) -> bytes:
+    """The JSON report ``{"files": [...], "suggestions": {...}}`` (UTF-8) from entries written
+    one by one: byte for byte what :func:`dumps_json` writes for the whole (JSON text has
+    newlines only between tokens, so an entry is indented by indenting its lines)."""
     import orjson
 
-    if records:
-        files = b"[\n    " + b",\n    ".join(r.text.replace(b"\n", b"\n    ") for r in records) + b"\n  ]"
-    else:
-        files = b"[]"
-    body = b'{\n  "files": ' + files
+    parts = [b'{\n  "files": [']
+    for k, r in enumerate(records):
+        parts += (b",\n    " if k else b"\n    "), r.text
+    parts.append(b"\n  ]" if records else b"]")
     if suggestions is not None:
-        body += b',\n  "suggestions": ' + orjson.dumps(suggestions, option=orjson.OPT_INDENT_2).replace(b"\n", b"\n  ")
-    return (body + b"\n}\n").decode()
+        parts += b',\n  "suggestions": ', orjson.dumps(suggestions, option=orjson.OPT_INDENT_2).replace(b"\n", b"\n  ")
+    parts.append(b"\n}\n")
+    return b"".join(parts)
+
+
+def _write_bytes(out: TextIO, data: bytes) -> None:
+    """UTF-8 JSON ``data`` to ``out``: straight to its byte buffer when that takes UTF-8; to a
+    stream of another encoding with non-ASCII characters escaped (they occur only in strings)."""
+    buffer = getattr(out, "buffer", None)
+    encoding = (getattr(out, "encoding", None) or "utf-8").lower().replace("-", "").replace("_", "")
+    if buffer is not None and encoding == "utf8":
+        out.flush()
+        buffer.write(data)
+        buffer.flush()
+        return
+    text = data.decode()
+    if encoding != "utf8" and not text.isascii():
+        text = re.sub(r"[^\x00-\x7f]", lambda m: json.dumps(m.group(0)).strip('"'), text)
+    out.write(text)
 
 
 def dumps_json(payload: object) -> str:
