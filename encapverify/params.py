@@ -217,7 +217,8 @@ def load(path: str | Path) -> Params:
     """Read and validate a parameter file. Raises :class:`ParamError`."""
     p = str(path)
     try:
-        raw = Path(path).read_bytes()
+        with open(path, "rb") as f:
+            raw = f.read()
     except FileNotFoundError:
         raise ParamError(p, None, "no such file; give the path of a TOML parameter file") from None
     except IsADirectoryError:
