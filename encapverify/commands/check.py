@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import functools
 import gc
 import glob
 import json
@@ -67,8 +68,17 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify.check import FileResult
     from encapverify.verdict import Verdict
 
-    # JSON is rendered file by file where the file is checked (in the workers of a batch)
-    render = _json_record if args.format == "json" else None
+    # every format (text without --suggest, whose lines are added here) is rendered file by
+    # file where the file is checked: in the workers of a batch
+    render: Callable[[Any], Any] | None = None
+    if args.format == "json":
+        render = _json_record
+    elif args.format == "junit":
+        render = functools.partial(junit_block, strict=args.audit)
+    elif args.format == "github":
+        render = functools.partial(github_block, strict=args.audit)
+    elif not args.suggest:
+        render = functools.partial(_text_record, strict=args.audit, look=text_look(out))
     results: list[Any] = []
     suggestions: dict[str, list[str]] = {}
     todo = expand(args.paths)
@@ -99,24 +109,34 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
 
 @dataclass(frozen=True)
-class JsonRecord:
-    """One file's entry of the JSON report, already written (indented as an element of
-    ``"files"``), with what the exit status needs."""
+class Rendered:
+    """One file's part of a report, already written where the file was checked, with what
+    the exit status and the report's totals need (``counts``: JUnit tests, failures, errors)."""
 
     path: str
     verdict: Any
     error: str | None
-    text: bytes
+    text: str | bytes
+    counts: tuple[int, int, int] = (0, 0, 0)
+
+    def as_str(self) -> str:
+        assert isinstance(self.text, str)
+        return self.text
+
+    def as_bytes(self) -> bytes:
+        assert isinstance(self.text, bytes)
+        return self.text
 
 
-def _json_record(res: Any) -> JsonRecord:
+def _json_record(res: Any) -> Rendered:
+    """One file's entry of the JSON report (UTF-8, indented as an element of ``"files"``)."""
     import orjson
 
     text = orjson.dumps(res.to_json(), option=orjson.OPT_INDENT_2).replace(b"\n", b"\n    ")
-    return JsonRecord(res.path, res.verdict, res.error, text)
+    return Rendered(res.path, res.verdict, res.error, text)
 
 
-def join_json(records: list[JsonRecord], suggestions: dict[str, list[str]] | None) -> bytes:
+def join_json(records: list[Rendered], suggestions: dict[str, list[str]] | None) -> bytes:
     """The JSON report ``{"files": [...], "suggestions": {...}}`` (UTF-8) from entries written
     one by one: byte for byte what :func:`dumps_json` writes for the whole (JSON text has
     newlines only between tokens, so an entry is indented by indenting its lines)."""
@@ -124,7 +144,7 @@ def join_json(records: list[JsonRecord], suggestions: dict[str, list[str]] | Non
 
     parts = [b'{\n  "files": [']
     for k, r in enumerate(records):
-        parts += (b",\n    " if k else b"\n    "), r.text
+        parts += (b",\n    " if k else b"\n    "), r.as_bytes()
     parts.append(b"\n  ]" if records else b"]")
     if suggestions is not None:
         parts += b',\n  "suggestions": ', orjson.dumps(suggestions, option=orjson.OPT_INDENT_2).replace(b"\n", b"\n  ")
@@ -185,7 +205,6 @@ def _check_all(paths: list[str], timeout: float, audit: bool = False, render: Ca
         if len(unique) < PARALLEL_FROM or workers < 2:
             return dict(zip(unique, _check_chunk(unique, timeout, audit, render), strict=True))
         import concurrent.futures
-        import functools
         import multiprocessing
 
         # the first file is checked here, before the workers fork: they inherit every module
@@ -262,49 +281,86 @@ def _margin(m: float | None) -> str:
 
 
 def render_text(results: list, suggestions: dict[str, list[str]], out: TextIO, strict: bool = False) -> None:
-    from rich.console import Console
-    from rich.table import Table
-
-    console = Console(file=out, width=None if out.isatty() else 150, highlight=False,
-                      force_terminal=None if out.isatty() else False, soft_wrap=False)
-    style = {"holds": "green", "violated": "bold red", "unknown": "yellow"}
+    """A rich table per file (with what to change), then a count of verdicts for a batch.
+    Entries already rendered (:class:`Rendered`) are written as they are."""
+    look = text_look(out)
     for r in results:
-        if r.error:
-            console.print(f"[bold red]error[/] {r.error}", markup=True)
-            continue
-        counts: dict[str, int] = {}
-        for c in r.checks:
-            counts[str(c.verdict)] = counts.get(str(c.verdict), 0) + 1
-        summary = ", ".join(f"{n} {v}" for v, n in sorted(counts.items()))
-        table = Table(title=f"{r.path}: {r.verdict} ({summary})", title_justify="left", show_lines=False)
-        table.add_column("check", no_wrap=True)
-        table.add_column("paper", no_wrap=True)
-        table.add_column("verdict", no_wrap=True)
-        table.add_column("margin", justify="right", no_wrap=True)
-        table.add_column("why", overflow="fold")
-        for c in r.checks:
-            v = str(c.verdict)
-            table.add_row(c.id, c.paper, f"[{style[v]}]{v}[/]", _margin(c.margin), c.message)
-        console.print(table)
-        bad = [c for c in r.checks if c.repair]
-        if bad:
-            console.print("What to change:")
-            for c in bad:
-                console.print(f"  [{style[str(c.verdict)]}]{c.id}[/]: {c.repair}")
-        for s in suggestions.get(r.path, []):
-            console.print(f"  suggestion: {s}")
-        if r.audit:
-            head = "Corrected premises (docs/audit.md" + ("; counted, --audit)" if strict else "; not counted without --audit)")
-            console.print(head + ":")
-            for c in r.audit:
-                v = str(c.verdict)
-                console.print(f"  [{style[v]}]{v:8}[/] {c.id} ({c.paper}): {c.message}")
+        out.write(r.as_str() if isinstance(r, Rendered) else text_block(r, suggestions.get(r.path, []), strict, look))
     n_files = len(results)
     if n_files > 1:
         from collections import Counter
 
         cnt = Counter("error" if r.error else str(r.verdict) for r in results)
-        console.print(f"{n_files} files: " + ", ".join(f"{k} {v}" for k, v in sorted(cnt.items())))
+        _console(out, look).print(f"{n_files} files: " + ", ".join(f"{k} {v}" for k, v in sorted(cnt.items())))
+
+
+TextLook = tuple[bool, int | None, str | None]
+"""How text is rendered: ``(terminal, width, colour system)``."""
+
+
+def text_look(out: TextIO) -> TextLook:
+    """Colour and width of ``out``: the terminal's, or plain text 150 columns wide."""
+    if out.isatty():
+        from rich.console import Console
+
+        c = Console(file=out)
+        return True, c.width, c.color_system
+    return False, 150, None
+
+
+def _console(file: TextIO, look: TextLook) -> Any:
+    from rich.console import Console
+
+    tty, width, colors = look
+    if tty:
+        return Console(file=file, width=width, highlight=False, force_terminal=True, color_system=colors, soft_wrap=False)  # type: ignore[arg-type]
+    return Console(file=file, width=width, highlight=False, force_terminal=False, soft_wrap=False)
+
+
+def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> str:
+    """One file's part of the text report."""
+    import io
+
+    from rich.table import Table
+
+    buf = io.StringIO()
+    console = _console(buf, look)
+    style = {"holds": "green", "violated": "bold red", "unknown": "yellow"}
+    if r.error:
+        console.print(f"[bold red]error[/] {r.error}", markup=True)
+        return buf.getvalue()
+    counts: dict[str, int] = {}
+    for c in r.checks:
+        counts[str(c.verdict)] = counts.get(str(c.verdict), 0) + 1
+    summary = ", ".join(f"{n} {v}" for v, n in sorted(counts.items()))
+    table = Table(title=f"{r.path}: {r.verdict} ({summary})", title_justify="left", show_lines=False)
+    table.add_column("check", no_wrap=True)
+    table.add_column("paper", no_wrap=True)
+    table.add_column("verdict", no_wrap=True)
+    table.add_column("margin", justify="right", no_wrap=True)
+    table.add_column("why", overflow="fold")
+    for c in r.checks:
+        v = str(c.verdict)
+        table.add_row(c.id, c.paper, f"[{style[v]}]{v}[/]", _margin(c.margin), c.message)
+    console.print(table)
+    bad = [c for c in r.checks if c.repair]
+    if bad:
+        console.print("What to change:")
+        for c in bad:
+            console.print(f"  [{style[str(c.verdict)]}]{c.id}[/]: {c.repair}")
+    for s in suggestions:
+        console.print(f"  suggestion: {s}")
+    if r.audit:
+        head = "Corrected premises (docs/audit.md" + ("; counted, --audit)" if strict else "; not counted without --audit)")
+        console.print(head + ":")
+        for c in r.audit:
+            v = str(c.verdict)
+            console.print(f"  [{style[v]}]{v:8}[/] {c.id} ({c.paper}): {c.message}")
+    return buf.getvalue()
+
+
+def _text_record(res: Any, strict: bool, look: TextLook) -> Rendered:
+    return Rendered(res.path, res.verdict, res.error, text_block(res, [], strict, look))
 
 
 def _cases(r: object, strict: bool) -> tuple:
@@ -313,37 +369,40 @@ def _cases(r: object, strict: bool) -> tuple:
 
 def render_junit(results: list, strict: bool = False) -> str:
     """JUnit XML: one test suite per file, one test case per check (``audit.*`` ones with ``--audit``)."""
+    blocks = [r if isinstance(r, Rendered) else junit_block(r, strict) for r in results]
+    total, fails, errors = (sum(b.counts[k] for b in blocks) for k in range(3))
+    head = f'<?xml version="1.0" encoding="UTF-8"?>\n<testsuites name="encapverify" tests="{total}" failures="{fails}" errors="{errors}">\n'
+    return head + "".join(b.as_str() for b in blocks) + "</testsuites>\n"
+
+
+def junit_block(r: Any, strict: bool) -> Rendered:
+    """One file's test suite, with its counts of tests, failures and errors."""
     from xml.sax.saxutils import escape, quoteattr
 
-    lines = ['<?xml version="1.0" encoding="UTF-8"?>']
-    total = sum(max(1, len(_cases(r, strict))) for r in results)
-    fails = sum(1 for r in results for c in _cases(r, strict) if str(c.verdict) == "violated")
-    errors = sum(1 for r in results if r.error) + sum(1 for r in results for c in _cases(r, strict) if str(c.verdict) == "unknown")
-    lines.append(f'<testsuites name="encapverify" tests="{total}" failures="{fails}" errors="{errors}">')
-    for r in results:
-        if r.error:
-            lines.append(f'  <testsuite name={quoteattr(r.path)} tests="1" failures="0" errors="1">')
-            lines.append(f'    <testcase classname={quoteattr(r.path)} name="parameters">')
-            lines.append(f'      <error message={quoteattr(r.error)} type="bad-input">{escape(r.error)}</error>')
-            lines.append("    </testcase>")
-            lines.append("  </testsuite>")
-            continue
-        f = sum(1 for c in _cases(r, strict) if str(c.verdict) == "violated")
-        e = sum(1 for c in _cases(r, strict) if str(c.verdict) == "unknown")
-        lines.append(f'  <testsuite name={quoteattr(r.path)} tests="{len(_cases(r, strict))}" failures="{f}" errors="{e}">')
-        for c in _cases(r, strict):
-            lines.append(f'    <testcase classname={quoteattr(r.path)} name={quoteattr(c.id)}>')
-            text = f"{c.paper}: {c.message}" + (f"\nrepair: {c.repair}" if c.repair else "")
-            if str(c.verdict) == "violated":
-                lines.append(f'      <failure message={quoteattr(c.repair or c.message)} type="violated">{escape(text)}</failure>')
-            elif str(c.verdict) == "unknown":
-                lines.append(f'      <error message={quoteattr(c.message)} type="unknown">{escape(text)}</error>')
-            else:
-                lines.append(f"      <system-out>{escape(text)}</system-out>")
-            lines.append("    </testcase>")
+    lines = []
+    if r.error:
+        lines.append(f'  <testsuite name={quoteattr(r.path)} tests="1" failures="0" errors="1">')
+        lines.append(f'    <testcase classname={quoteattr(r.path)} name="parameters">')
+        lines.append(f'      <error message={quoteattr(r.error)} type="bad-input">{escape(r.error)}</error>')
+        lines.append("    </testcase>")
         lines.append("  </testsuite>")
-    lines.append("</testsuites>")
-    return "\n".join(lines) + "\n"
+        return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n", (1, 0, 1))
+    cases = _cases(r, strict)
+    f = sum(1 for c in cases if str(c.verdict) == "violated")
+    e = sum(1 for c in cases if str(c.verdict) == "unknown")
+    lines.append(f'  <testsuite name={quoteattr(r.path)} tests="{len(cases)}" failures="{f}" errors="{e}">')
+    for c in cases:
+        lines.append(f'    <testcase classname={quoteattr(r.path)} name={quoteattr(c.id)}>')
+        text = f"{c.paper}: {c.message}" + (f"\nrepair: {c.repair}" if c.repair else "")
+        if str(c.verdict) == "violated":
+            lines.append(f'      <failure message={quoteattr(c.repair or c.message)} type="violated">{escape(text)}</failure>')
+        elif str(c.verdict) == "unknown":
+            lines.append(f'      <error message={quoteattr(c.message)} type="unknown">{escape(text)}</error>')
+        else:
+            lines.append(f"      <system-out>{escape(text)}</system-out>")
+        lines.append("    </testcase>")
+    lines.append("  </testsuite>")
+    return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n", (max(1, len(cases)), f, e))
 
 
 def _gh(text: str) -> str:
@@ -358,23 +417,25 @@ def render_github(results: list, strict: bool = False) -> str:
     """GitHub Actions workflow commands: an annotation per violated or unknown check.
 
     Corrected premises (``audit.*``) annotate as warnings unless ``strict`` (``--audit``)."""
-    lines = []
-    for r in results:
-        if r.error:
-            line = ""
-            import re
+    return "".join((r if isinstance(r, Rendered) else github_block(r, strict)).as_str() for r in results)
 
-            m = re.match(r"^[^:]+:(\d+):", r.error)
-            if m:
-                line = f",line={m.group(1)}"
-            lines.append(f"::error file={_gh_prop(r.path)}{line},title=encapverify bad input::{_gh(r.error)}")
-            continue
-        for c, counted in [(c, True) for c in r.checks] + [(c, strict) for c in r.audit]:
-            v = str(c.verdict)
-            level = "error" if counted and v == "violated" else "warning"
-            if v == "violated":
-                lines.append(f"::{level} file={_gh_prop(r.path)},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.repair or c.message)}")
-            elif v == "unknown":
-                lines.append(f"::warning file={_gh_prop(r.path)},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.message)}")
-        lines.append(f"{r.path}: {r.verdict}")
-    return "\n".join(lines) + "\n"
+
+def github_block(r: Any, strict: bool) -> Rendered:
+    """One file's annotations and its verdict line."""
+    lines = []
+    if r.error:
+        line = ""
+        m = re.match(r"^[^:]+:(\d+):", r.error)
+        if m:
+            line = f",line={m.group(1)}"
+        lines.append(f"::error file={_gh_prop(r.path)}{line},title=encapverify bad input::{_gh(r.error)}")
+        return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n")
+    for c, counted in [(c, True) for c in r.checks] + [(c, strict) for c in r.audit]:
+        v = str(c.verdict)
+        level = "error" if counted and v == "violated" else "warning"
+        if v == "violated":
+            lines.append(f"::{level} file={_gh_prop(r.path)},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.repair or c.message)}")
+        elif v == "unknown":
+            lines.append(f"::warning file={_gh_prop(r.path)},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.message)}")
+    lines.append(f"{r.path}: {r.verdict}")
+    return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n")
