@@ -8,7 +8,6 @@ ties and near-ties; ``unknown`` never becomes ``holds``.
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -306,9 +305,10 @@ class _Context:
         self.p = params
         self.timeout = timeout
         self.robot = params.robot
-        self._mono: dict[tuple[SignalLaw, Fraction], Any] = {}
+        self._mono: dict[tuple[Any, ...], Any] = {}
         self._envs: dict[tuple[int, int], exact.Env] = {}
         self._base: dict[str, tuple[float, float]] = {}
+        self._base_values: dict[str, Value] = {}
         self._n0: dict[str, float | None] = {}
 
     def env(self, r_s: Fraction, R: Fraction | None = None) -> exact.Env:
@@ -318,9 +318,12 @@ class _Context:
         hit = self._envs.get(key)
         if hit is None:
             if not self._envs:
-                self._base = exact.float_env(env_for(self.p, Fraction(0)))
-            values = env_for(self.p, r_s, R)
-            floats = {**self._base, **exact.float_env({"r_s": r_s} if R is None else {"r_s": r_s, "R": R})}
+                self._base_values = env_for(self.p, r_s)
+                self._base = exact.float_env(self._base_values)
+            values, floats = dict(self._base_values), dict(self._base)
+            values["r_s"], floats["r_s"] = r_s, exact.enclosure(r_s)
+            if R is not None:
+                values["R"], floats["R"] = R, exact.enclosure(R)
             hit = self._envs[key] = exact.Env(values, floats)
         return hit
 
@@ -407,9 +410,9 @@ class _Context:
     # -- Assumption 3 -----------------------------------------------------------------
 
     def _monotone(self, law: SignalLaw, beta: Fraction) -> Any:
-        key = (law, beta)
+        key = (_law_key(law), beta.numerator, beta.denominator)
         if key not in self._mono:
-            self._mono[key] = _monotone_memo(law, beta, self.timeout)
+            self._mono[key] = _monotone_memo(law, beta, self.timeout, key)
         return self._mono[key]
 
     def _laws(self, kind: str) -> list[tuple[str, SignalLaw, Fraction]]:
@@ -421,15 +424,15 @@ class _Context:
     def monotone(self, kind: str) -> CheckResult:
         cid = f"assumption3.monotone.{kind}"
         results = []
-        seen: set[tuple[SignalLaw, Fraction]] = set()
+        seen: set[int] = set()
         for who, law, beta in self._laws(kind):
-            if (law, beta) in seen:
-                continue
-            seen.add((law, beta))
             m = self._monotone(law, beta)
+            if id(m) in seen:  # the same law and cutoff as an earlier source
+                continue
+            seen.add(id(m))
             results.append((who, law, m))
         verdict = Verdict.worst(Verdict[m.verdict.upper()] for _, _, m in results)
-        msg = "; ".join(f"{who}: B_{KIND_SYMBOL[kind]} = {law.describe()}: {m.reason}" for who, law, m in results if len(results) > 1 or True)
+        msg = "; ".join(f"{who}: B_{KIND_SYMBOL[kind]} = {law.describe()}: {m.reason}" for who, law, m in results)
         repair = None
         if verdict != Verdict.HOLDS:
             repair = "use a law that is positive and strictly decreasing on (0, beta): " + "; ".join(
@@ -698,14 +701,29 @@ class _Context:
                        _fl(FORMULAS["beta_r_upper"], env), n0, rmin)
 
 
-@functools.lru_cache(maxsize=256)
-def _monotone_memo(law: SignalLaw, beta: Fraction, timeout: float) -> Any:
+def _monotone_memo(law: SignalLaw, beta: Fraction, timeout: float, key: tuple[Any, ...]) -> Any:
     """Assumption 3 for a law and cutoff, decided once per process: files of a repository
-    usually share their signal laws. A pure function of its arguments; an unknown (a timeout)
-    is remembered only for the same timeout."""
-    from encapverify.assumption3 import monotone
+    usually share their signal laws. A pure function of its arguments (``key`` is the law
+    and cutoff in integers and text, which hash fast); an unknown (a timeout) is remembered
+    only for the same timeout."""
+    k = (key, timeout)
+    hit = _MONOTONE.get(k)
+    if hit is None:
+        from encapverify.assumption3 import monotone
 
-    return monotone(law, beta, timeout=timeout)
+        if len(_MONOTONE) >= 256:
+            _MONOTONE.clear()
+        hit = _MONOTONE[k] = monotone(law, beta, timeout=timeout)
+    return hit
+
+
+_MONOTONE: dict[tuple[Any, ...], Any] = {}
+
+
+def _law_key(law: SignalLaw) -> tuple[Any, ...]:
+    """A signal law as a tuple of strings and integers: equal laws give equal keys."""
+    s, sc = law.strength, law.scale
+    return (law.law, law.expr, s.numerator, s.denominator, None if sc is None else (sc.numerator, sc.denominator))
 
 
 def _law_value(kind: str, law: SignalLaw, beta: Fraction, x: float) -> float | None:

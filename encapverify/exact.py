@@ -241,7 +241,8 @@ def cos_pi(q: Fraction, prec: int = 64) -> Interval:
 def cos_of(q: Fraction) -> CosPi:
     """The :class:`CosPi` of ``q``, one object per value (so its float enclosure is computed
     once per process)."""
-    return _cos_of(Fraction(q))
+    q = Fraction(q)
+    return _cos_of(q.numerator, q.denominator)  # ints hash much faster than a Fraction
 
 
 @dataclass(frozen=True)
@@ -263,7 +264,9 @@ class CosPi:
         return math.cos(math.pi * self.q)
 
 
-_cos_of = functools.lru_cache(maxsize=4096)(CosPi)
+@functools.lru_cache(maxsize=4096)
+def _cos_of(numerator: int, denominator: int) -> CosPi:
+    return CosPi(Fraction(numerator, denominator))
 
 Value = Fraction | CosPi
 Tree = tuple[Any, ...]
@@ -406,6 +409,11 @@ FastFn = Callable[[FloatEnv], tuple[float, float]]
 
 
 _enclosure_of: IdentityMemo[Value, tuple[float, float]] = IdentityMemo(_float_enclosure, 65536)
+
+
+def enclosure(v: Value) -> tuple[float, float]:
+    """A float enclosure of one value (remembered per value object)."""
+    return _enclosure_of(v)
 
 
 def float_env(env: Mapping[str, Value]) -> dict[str, tuple[float, float]]:
