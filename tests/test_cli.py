@@ -200,14 +200,15 @@ def _batch(tmp_path: Path, reference_text: str, n: int) -> Path:
     return tmp_path
 
 
-@pytest.mark.parametrize("fmt", ["json", "junit", "github", "text"])
+@pytest.mark.parametrize("fmt", ["json", "junit", "github", "text", "brief"])
 def test_a_batch_checked_in_workers_equals_one_by_one(tmp_path, reference_text: str, fmt: str, monkeypatch) -> None:
     from encapverify.commands import check as check_cmd
 
     d = _batch(tmp_path, reference_text, check_cmd.PARALLEL_FROM + 6)
-    code, pooled, err = run("check", str(d), "--format", fmt)
+    how = ["--brief"] if fmt == "brief" else ["--format", fmt]
+    code, pooled, err = run("check", str(d), *how)
     monkeypatch.setattr(check_cmd, "PARALLEL_FROM", 10**9)
-    code1, serial, err1 = run("check", str(d), "--format", fmt)
+    code1, serial, err1 = run("check", str(d), *how)
     assert (code, pooled, err) == (code1, serial, err1)
     assert code == 2 and "robot.sensors" in err + pooled
 
@@ -239,3 +240,19 @@ def test_json_to_a_stream_that_is_not_utf8(reference_text: str, tmp_path) -> Non
     out = io.StringIO()
     _write_bytes(out, '{"m": "≥"}'.encode())
     assert out.getvalue() == '{"m": "≥"}'
+
+
+def test_brief_is_a_line_per_file_and_what_to_change(tmp_path, reference_text: str) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text(reference_text.replace("d_max = 0.07", "d_max = 0.5"))
+    code, out, _ = run("check", str(EXAMPLES / "reference.toml"), str(bad), "--brief")
+    lines = out.splitlines()
+    assert code == 1
+    assert lines[0] == f"{EXAMPLES / 'reference.toml'}: holds (17 holds)"
+    assert any(ln.startswith(f"{bad}: violated (") and ln.endswith(" violated)") for ln in lines)
+    assert any(ln.startswith("  violated deadlock.d_max (Lemma V.3 (3), Eq. 17): d_max = 0.5 must be < 0.45116") for ln in lines)
+    assert any("audit.liveness.annulus.t1" in ln and "not counted without --audit" in ln for ln in lines)
+    assert lines[-1] == "2 files: holds 1, violated 1"
+    assert "\u2503" not in out and "\u2501" not in out  # no table
+    code, out, _ = run("check", str(bad), "--brief", "--suggest")
+    assert code == 1 and "  suggestion: " in out

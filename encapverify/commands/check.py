@@ -31,6 +31,8 @@ def configure(p: argparse.ArgumentParser) -> None:
                         "without it they are reported beside the paper's premises")
     p.add_argument("--suggest", action="store_true",
                    help="for a violated file, the smallest change of each single parameter that makes every check hold")
+    p.add_argument("--brief", action="store_true",
+                   help="text format: one line per file and what to change, instead of a table per file")
 
 
 def expand(paths: list[str]) -> list[tuple[str, str | None]]:
@@ -78,7 +80,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     elif args.format == "github":
         render = functools.partial(github_block, strict=args.audit)
     elif not args.suggest:
-        render = functools.partial(_text_record, strict=args.audit, look=text_look(out))
+        render = functools.partial(_text_record, strict=args.audit, look=text_look(out), brief=args.brief)
     results: list[Any] = []
     suggestions: dict[str, list[str]] = {}
     todo = expand(args.paths)
@@ -100,7 +102,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     elif args.format == "github":
         out.write(render_github(results, args.audit))
     else:
-        render_text(results, suggestions, out, args.audit)
+        render_text(results, suggestions, out, args.audit, args.brief)
     if args.format != "text":
         for r in results:
             if r.error:
@@ -280,12 +282,18 @@ def _margin(m: float | None) -> str:
     return "" if m is None else f"{m:+.5g}"
 
 
-def render_text(results: list, suggestions: dict[str, list[str]], out: TextIO, strict: bool = False) -> None:
-    """A rich table per file (with what to change), then a count of verdicts for a batch.
-    Entries already rendered (:class:`Rendered`) are written as they are."""
+def render_text(results: list, suggestions: dict[str, list[str]], out: TextIO, strict: bool = False, brief: bool = False) -> None:
+    """A rich table per file (with what to change), or with ``brief`` one line per file and
+    what to change; then a count of verdicts for a batch. Entries already rendered
+    (:class:`Rendered`) are written as they are."""
     look = text_look(out)
     for r in results:
-        out.write(r.as_str() if isinstance(r, Rendered) else text_block(r, suggestions.get(r.path, []), strict, look))
+        if isinstance(r, Rendered):
+            out.write(r.as_str())
+        elif brief:
+            out.write(brief_block(r, suggestions.get(r.path, []), strict))
+        else:
+            out.write(text_block(r, suggestions.get(r.path, []), strict, look))
     n_files = len(results)
     if n_files > 1:
         from collections import Counter
@@ -359,8 +367,29 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
     return buf.getvalue()
 
 
-def _text_record(res: Any, strict: bool, look: TextLook) -> Rendered:
-    return Rendered(res.path, res.verdict, res.error, text_block(res, [], strict, look))
+def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
+    """One file in a line (its verdict and how many checks have each verdict), then every
+    check that does not hold with what to change, and the corrected premises that do not."""
+    if r.error:
+        return f"error {r.error}\n"
+    counts: dict[str, int] = {}
+    for c in r.checks:
+        counts[str(c.verdict)] = counts.get(str(c.verdict), 0) + 1
+    lines = [f"{r.path}: {r.verdict} (" + ", ".join(f"{n} {v}" for v, n in sorted(counts.items())) + ")"]
+    for c in r.checks:
+        if str(c.verdict) != "holds":
+            lines.append(f"  {c.verdict} {c.id} ({c.paper}): {c.repair or c.message}")
+    lines.extend(f"  suggestion: {s}" for s in suggestions)
+    for c in r.audit:
+        if str(c.verdict) != "holds":
+            counted = "counted, --audit" if strict else "not counted without --audit"
+            lines.append(f"  {c.verdict} {c.id} ({c.paper}; {counted}): {c.repair or c.message}")
+    return "\n".join(lines) + "\n"
+
+
+def _text_record(res: Any, strict: bool, look: TextLook, brief: bool = False) -> Rendered:
+    text = brief_block(res, [], strict) if brief else text_block(res, [], strict, look)
+    return Rendered(res.path, res.verdict, res.error, text)
 
 
 def _cases(r: object, strict: bool) -> tuple:
