@@ -347,7 +347,11 @@ class _Validator:
         if type(value) is Decimal:
             if not value.is_finite():
                 raise self.fail(key, f"must be a finite number, got {value}")
-            x = Fraction(*value.as_integer_ratio())
+            x = _FRACTIONS.get(value)
+            if x is None:
+                if len(_FRACTIONS) >= 4096:
+                    _FRACTIONS.clear()
+                x = _FRACTIONS[value] = Fraction(*value.as_integer_ratio())
         else:
             x = Fraction(value)
         if (low is not None and (x < low or (low_open and x == low))) or (high is not None and (x > high or (high_open and x == high))):
@@ -584,7 +588,7 @@ class _Validator:
 
     def params(self, data: Mapping[str, Any]) -> Params:
         self.table(data, "", _TOP)
-        name = self.string(data.get("name", Path(self.path).stem), "name")
+        name = self.string(data["name"] if "name" in data else Path(self.path).stem, "name")
         robot = self.robot(self.require(data, "robot", ""))
         swarm = self.swarm(self.require(data, "swarm", ""))
         env = self.environment(self.require(data, "environment", ""))
@@ -603,6 +607,10 @@ class _Validator:
             source_text=self.text,
         )
         return params
+
+
+_FRACTIONS: dict[Decimal, Fraction] = {}
+"""The exact value of each decimal read, shared by the files of a batch (they repeat values)."""
 
 
 @functools.lru_cache(maxsize=64)
