@@ -7,7 +7,6 @@ import contextlib
 import functools
 import gc
 import glob
-import json
 import os
 import re
 from collections.abc import Callable, Iterator
@@ -166,6 +165,8 @@ def _write_bytes(out: TextIO, data: bytes) -> None:
         return
     text = data.decode()
     if encoding != "utf8" and not text.isascii():
+        import json
+
         text = re.sub(r"[^\x00-\x7f]", lambda m: json.dumps(m.group(0)).strip('"'), text)
     out.write(text)
 
