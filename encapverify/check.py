@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
@@ -139,7 +139,10 @@ def _half_gap_cached(params: Params) -> CosPi:
 
 def half_gap(params: Params) -> CosPi:
     """``cos`` of half the largest sensor gap: ``cos(pi/p)`` when symmetric. Eqs. 6, 10, 17."""
-    return exact.cos_of(params.robot.half_max_gap_deg() / 180)
+    r = params.robot
+    if r.symmetric:
+        return exact.cos_of(Fraction(1, r.p))  # half of 360/p degrees is pi/p
+    return exact.cos_of(r.half_max_gap_deg() / 180)
 
 
 _half_gaps: exact.IdentityMemo[Params, CosPi] = exact.IdentityMemo(half_gap, 64)
@@ -330,16 +333,20 @@ class _Context:
     # -- helpers -----------------------------------------------------------------------
 
     def decide(self, check_id: str, lhs: Tree, op: str, rhs: Tree, env: exact.Env | Mapping[str, Value],
-               message: Callable[[bool], str], repair: Callable[[], str], values: Sequence[tuple[str, str]] = ()) -> CheckResult:
+               message: Callable[[bool], str], repair: Callable[[], str], values: Sequence[tuple[str, str]] = (),
+               paper: str | None = None, margin: Callable[[float | None], float | None] | None = None) -> CheckResult:
+        """The check ``lhs op rhs``; ``paper`` overrides the reference looked up from the id and
+        ``margin`` maps the decision's margin to the one reported."""
         d = exact.decide(lhs, op, rhs, env, timeout=self.timeout)
-        base = check_id.split(".")
-        paper = PAPER.get(".".join(base[:2]), "")
+        if paper is None:
+            paper = PAPER.get(".".join(check_id.split(".")[:2]), "")
         ok = d.verdict == Verdict.HOLDS
         rep = None if ok else repair()
         msg = message(ok)
         if d.verdict == Verdict.UNKNOWN:
             msg += f" (undecided: {d.method})"
-        return CheckResult(check_id, paper, d.verdict, d.margin, msg, rep, d.method, tuple(values))
+        m = d.margin if margin is None else margin(d.margin)
+        return CheckResult(check_id, paper, d.verdict, m, msg, rep, d.method, tuple(values))
 
     def simple(self, check_id: str, ok: bool, margin: float | None, message: str, repair: str | None,
                method: str = "exact (rational arithmetic)", witness: Any = None, verdict: Verdict | None = None) -> CheckResult:
@@ -612,14 +619,13 @@ class _Context:
         env = self.env(t.r_safe, t.r_encap)
         tree = _AUDIT_ANNULUS
         bt = bound_text(tree, env, "lower")
-        res = self.decide(
+        return self.decide(
             cid, tree, "<=", ("sym", "R"), env,
             lambda ok: (f"r_g^encap = {fmt(t.r_encap)} {'>=' if ok else '<'} r_r + 2 d_max + sqrt(r_g^safe^2 + r_r^2 - 2 r_r r_g^safe {cos_text(self.p)}) = {bound_value(bt)}: "
                         + ("a robot avoiding the target stays in the annulus" if ok else "a robot avoiding the target can step out of the annulus")),
             lambda: (f"target {t.name}: r_encap = {fmt(t.r_encap)} must be >= {bound_value(bt)} for the corrected Lemma V.5 (2) "
                      f"(docs/audit.md, obligation v5.annulus.exact{safe_note(bt)})"),
-            [("r_encap", fmt(t.r_encap)), ("r_encap_min", bound_value(bt))])
-        return replace(res, paper="Lemma V.5 (2), corrected (audit: v5.annulus)")
+            [("r_encap", fmt(t.r_encap)), ("r_encap_min", bound_value(bt))], paper="Lemma V.5 (2), corrected (audit: v5.annulus)")
 
     def audit_capacity(self, t: Target) -> CheckResult:
         """V.5 (1) corrected: ``n_g`` robots fit wherever in the annulus they stop, i.e. on the
@@ -633,13 +639,13 @@ class _Context:
             return CheckResult(cid, "Eq. 18 at r_g^safe (audit: eq18.anywhere)", Verdict.HOLDS, None,
                                "n_g = 1: one robot always fits", None, "exact")
         env = env.with_values(cos_n=exact.cos_of(Fraction(2, t.required)))
-        res = self.decide(
+        return self.decide(
             cid, ("sym", "cos_n"), "<=", FORMULAS["capacity_cos"], env,
             lambda ok: f"n_g = {t.required} {'<=' if ok else '>'} n_0 at the inner circle r_g^safe = {fmt(t.r_safe)}: {n_text}",
             lambda: (f"target {t.name}: required = {t.required} robots do not fit on the inner circle of the annulus (n_0 there = {n_text}); "
                      f"lower required or beta_r + r_r, or raise r_safe (docs/audit.md, obligation eq18.inner)"),
-            [("required", str(t.required)), ("n0_inner", n_text)])
-        return replace(res, paper="Eq. 18 at r_g^safe (audit: eq18.anywhere)", margin=None if n_in is None else n_in - t.required)
+            [("required", str(t.required)), ("n0_inner", n_text)], paper="Eq. 18 at r_g^safe (audit: eq18.anywhere)",
+            margin=lambda _: None if n_in is None else n_in - t.required)
 
     # -- derived values ---------------------------------------------------------------
 
