@@ -212,3 +212,20 @@ def test_compiled_float_pass_refuses_overflow() -> None:
         exact.evaluate_fast(("mul", ("add", ("mul", S("a"), S("a")), ("rat", -1, 1)), ("add", S("b"), ("rat", -1, 1)), S("b")), big)
     with pytest.raises(ValueError, match="acos"):
         exact.evaluate_fast(("acos", S("b")), big)
+
+
+def test_env_remembers_each_formula_and_forgets_on_a_changed_value() -> None:
+    tree = ("add", S("a"), ("sqrt", S("b")))
+    env = exact.Env({"a": F(1), "b": F(4)})
+    assert env.fast(tree) == exact.evaluate_fast(tree, {"a": F(1), "b": F(4)})
+    assert env.fast(tree) is env.fast(tree)  # computed once
+    more = env.with_values(c=F(9))  # a new symbol: what is known stays known
+    assert more.fast(tree) is env.fast(tree)
+    changed = env.with_values(b=F(9))  # a changed value: evaluated again
+    lo, hi = changed.fast(tree)
+    assert lo <= 4 <= hi and changed.values["b"] == 9 and env.values["b"] == 4
+    bad = exact.Env({"a": F(1), "b": F(-4)})
+    for _ in range(2):  # the failure is remembered and raised afresh each time
+        with pytest.raises(exact.DomainError, match="negative"):
+            bad.fast(tree)
+    assert decide(tree, "<", ("rat", 4, 1), env).verdict == Verdict.HOLDS  # an Env is accepted
