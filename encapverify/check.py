@@ -132,11 +132,6 @@ def _round(x: float | None, digits: int = 5) -> float | None:
 # Shared values
 
 
-def _half_gap_cached(params: Params) -> CosPi:
-    """:func:`half_gap`, one object per parameter set (its float enclosure is cached on it)."""
-    return _half_gaps(params)
-
-
 def half_gap(params: Params) -> CosPi:
     """``cos`` of half the largest sensor gap: ``cos(pi/p)`` when symmetric. Eqs. 6, 10, 17."""
     r = params.robot
@@ -145,12 +140,9 @@ def half_gap(params: Params) -> CosPi:
     return exact.cos_of(r.half_max_gap_deg() / 180)
 
 
-_half_gaps: exact.IdentityMemo[Params, CosPi] = exact.IdentityMemo(half_gap, 64)
-
-
 def env_for(params: Params, r_s: Fraction, R: Fraction | None = None) -> dict[str, Value]:
     r = params.robot
-    env: dict[str, Value] = {"r_r": r.radius, "r_s": r_s, "c": _half_gap_cached(params), "d_max": r.d_max, "beta_r": r.beta}
+    env: dict[str, Value] = {"r_r": r.radius, "r_s": r_s, "c": half_gap(params), "d_max": r.d_max, "beta_r": r.beta}
     if R is not None:
         env["R"] = R
     return env
@@ -308,7 +300,6 @@ class _Context:
         self.p = params
         self.timeout = timeout
         self.robot = params.robot
-        self._mono: dict[tuple[Any, ...], Any] = {}
         self._envs: dict[tuple[int, int], exact.Env] = {}
         self._base: dict[str, tuple[float, float]] = {}
         self._base_values: dict[str, Value] = {}
@@ -417,10 +408,7 @@ class _Context:
     # -- Assumption 3 -----------------------------------------------------------------
 
     def _monotone(self, law: SignalLaw, beta: Fraction) -> Any:
-        key = (_law_key(law), beta.numerator, beta.denominator)
-        if key not in self._mono:
-            self._mono[key] = _monotone_memo(law, beta, self.timeout, key)
-        return self._mono[key]
+        return _monotone_memo(law, beta, self.timeout)
 
     def _laws(self, kind: str) -> list[tuple[str, SignalLaw, Fraction]]:
         if kind == "target":
@@ -431,13 +419,13 @@ class _Context:
     def monotone(self, kind: str) -> CheckResult:
         cid = f"assumption3.monotone.{kind}"
         results = []
-        seen: set[int] = set()
+        seen: set[tuple[Any, ...]] = set()
         for who, law, beta in self._laws(kind):
-            m = self._monotone(law, beta)
-            if id(m) in seen:  # the same law and cutoff as an earlier source
+            key = (_law_key(law), beta.numerator, beta.denominator)
+            if key in seen:  # the same law and cutoff as an earlier source
                 continue
-            seen.add(id(m))
-            results.append((who, law, m))
+            seen.add(key)
+            results.append((who, law, self._monotone(law, beta)))
         verdict = Verdict.worst(Verdict[m.verdict.upper()] for _, _, m in results)
         msg = "; ".join(f"{who}: B_{KIND_SYMBOL[kind]} = {law.describe()}: {m.reason}" for who, law, m in results)
         repair = None
@@ -707,12 +695,12 @@ class _Context:
                        _fl(FORMULAS["beta_r_upper"], env), n0, rmin)
 
 
-def _monotone_memo(law: SignalLaw, beta: Fraction, timeout: float, key: tuple[Any, ...]) -> Any:
+def _monotone_memo(law: SignalLaw, beta: Fraction, timeout: float) -> Any:
     """Assumption 3 for a law and cutoff, decided once per process: files of a repository
-    usually share their signal laws. A pure function of its arguments (``key`` is the law
-    and cutoff in integers and text, which hash fast); an unknown (a timeout) is remembered
-    only for the same timeout."""
-    k = (key, timeout)
+    usually share their signal laws. A pure function of its arguments, remembered under the
+    law and cutoff in integers and text (they hash fast); an unknown (a timeout) is
+    remembered only for the same timeout."""
+    k = (_law_key(law), beta.numerator, beta.denominator, timeout)
     hit = _MONOTONE.get(k)
     if hit is None:
         from encapverify.assumption3 import monotone
