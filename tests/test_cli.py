@@ -216,7 +216,13 @@ def test_a_batch_checked_in_workers_equals_one_by_one(tmp_path, reference_text: 
 def test_json_joined_entry_by_entry_is_the_whole_document(tmp_path, reference_text: str) -> None:
     from encapverify import params
     from encapverify.check import FileResult, check_params
-    from encapverify.commands.check import _json_record, dumps_json, join_json
+    from encapverify.commands.check import _json_record, join_json
+
+    def dumps_json(payload: object) -> str:
+        """The whole document at once, as orjson writes it."""
+        import orjson
+
+        return orjson.dumps(payload, option=orjson.OPT_INDENT_2).decode() + "\n"
 
     results = [check_params(params.loads(reference_text, "a.toml")), FileResult("b.toml", None, error="b.toml: bad"),
                check_params(params.loads(reference_text.replace("d_max = 0.07", "d_max = 0.5"), "c.toml"))]

@@ -139,8 +139,12 @@ def _json_record(res: Any) -> Rendered:
 
 def join_json(records: list[Rendered], suggestions: dict[str, list[str]] | None) -> bytes:
     """The JSON report ``{"files": [...], "suggestions": {...}}`` (UTF-8) from entries written
-    one by one: byte for byte what :func:`dumps_json` writes for the whole (JSON text has
-    newlines only between tokens, so an entry is indented by indenting its lines)."""
+    one by one: byte for byte what orjson writes for the whole with a two-space indent (JSON text
+    has newlines only between tokens, so an entry is indented by indenting its lines).
+
+    The values are those of ``json.dumps(payload, indent=2)``, spelled differently in two ways:
+    non-ASCII text stays UTF-8 rather than ``\\u`` escapes, and very small or large floats get
+    another shortest form (``0.00001`` for ``1e-05``, ``1e16`` for ``1e+16``)."""
     import orjson
 
     parts = [b'{\n  "files": [']
@@ -169,18 +173,6 @@ def _write_bytes(out: TextIO, data: bytes) -> None:
 
         text = re.sub(r"[^\x00-\x7f]", lambda m: json.dumps(m.group(0)).strip('"'), text)
     out.write(text)
-
-
-def dumps_json(payload: object) -> str:
-    """``payload`` as JSON indented by two spaces, with a final newline.
-
-    orjson writes the same values as ``json.dumps(payload, indent=2)`` and parses back to
-    the same objects; it spells two things differently: non-ASCII text stays UTF-8 rather than
-    ``\\u`` escapes, and very small or large floats get another shortest form (``0.00001`` for
-    ``1e-05``, ``1e16`` for ``1e+16``). It is about ten times faster on a large batch."""
-    import orjson
-
-    return orjson.dumps(payload, option=orjson.OPT_INDENT_2).decode() + "\n"
 
 
 PARALLEL_FROM = 64
