@@ -7,14 +7,16 @@ laws without a closed form fall back to it.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 from encapverify.params import SignalLaw
 
 
-def reading(law: SignalLaw, beta: float, d: float) -> float:
-    """:func:`encapverify.signals.B` at one distance: the same formulas on floats."""
-    if not d < beta:
-        return 0.0
+def point_law(law: SignalLaw, beta: float, d: Any, exp: Callable[[Any], Any] = math.exp) -> Any:
+    """``B(d)`` of a built-in law by its formula, without the cutoff, or None for an
+    ``expression`` law. ``d`` is a float, or an array with an array ``exp``: the one formula
+    serves this module and :mod:`encapverify.signals`."""
     s = float(law.strength)
     if law.law == "inverse_square":
         return s * (1.0 / (d * d) - 1.0 / (beta * beta))
@@ -22,7 +24,17 @@ def reading(law: SignalLaw, beta: float, d: float) -> float:
         return s * (1.0 - d / beta)
     if law.law == "exponential":
         sc = float(law.scale or 1)
-        return s * (math.exp(-d / sc) - math.exp(-beta / sc))
+        return s * (exp(-d / sc) - math.exp(-beta / sc))
+    return None
+
+
+def reading(law: SignalLaw, beta: float, d: float) -> float:
+    """:func:`encapverify.signals.B` at one distance: the same formulas on floats."""
+    if not d < beta:
+        return 0.0
+    value = point_law(law, beta, d)
+    if value is not None:
+        return float(value)
     from encapverify import signals
 
     return float(signals.B(law, beta, d))

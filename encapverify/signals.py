@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from encapverify import readings
 from encapverify.params import SignalLaw
 
 LAW_CODES = {"inverse_square": 0, "linear": 1, "exponential": 2, "expression": 3}
@@ -60,16 +61,11 @@ def _expression_fn(law: SignalLaw) -> Callable[..., Any]:
 
 def _raw(law: SignalLaw, beta: float, d: np.ndarray) -> np.ndarray:
     """``B(d)`` by the law's formula, without the cutoff."""
-    s = float(law.strength)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        if law.law == "inverse_square":
-            return s * (1.0 / (d * d) - 1.0 / (beta * beta))
-        if law.law == "linear":
-            return s * (1.0 - d / beta)
-        if law.law == "exponential":
-            sc = float(law.scale or 1)
-            return s * (exp(-d / sc) - math.exp(-beta / sc))
-        out = _expression_fn(law)(d, beta, s)
+        value = readings.point_law(law, beta, d, exp)
+        if value is not None:
+            return value
+        out = _expression_fn(law)(d, beta, float(law.strength))
         return np.broadcast_to(np.asarray(out, dtype=float), d.shape).copy()
 
 
