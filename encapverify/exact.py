@@ -141,8 +141,8 @@ class Interval:
     def sqrt(self) -> Interval:
         if self.hi < 0:
             raise DomainError("square root of a negative quantity")
-        lo = _sqrt_down(max(self.lo, Fraction(0)), self.prec)
-        hi = _sqrt_up(self.hi, self.prec)
+        lo = _sqrt_bound(max(self.lo, Fraction(0)), self.prec, up=False)
+        hi = _sqrt_bound(self.hi, self.prec, up=True)
         return Interval(lo, hi, self.prec)
 
 
@@ -150,22 +150,16 @@ class DomainError(ArithmeticError):
     """A formula left its domain (a negative square root, a zero divisor)."""
 
 
-def _sqrt_down(x: Fraction, prec: int) -> Fraction:
+def _sqrt_bound(x: Fraction, prec: int, up: bool) -> Fraction:
+    """A rational below (or, with ``up``, above) ``sqrt(x)`` within about ``2^-prec``
+    relatively; the root itself when ``x`` is a rational square."""
     n, d = x.numerator, x.denominator
     r = math.isqrt(n * d)
     if r * r == n * d:
         return Fraction(r, d)
     k = max(0, prec - (r.bit_length() - d.bit_length()) + 2)
-    return Fraction(math.isqrt((n * d) << (2 * k)), d << k)
+    return Fraction(math.isqrt((n * d) << (2 * k)) + up, d << k)
 
-
-def _sqrt_up(x: Fraction, prec: int) -> Fraction:
-    n, d = x.numerator, x.denominator
-    r = math.isqrt(n * d)
-    if r * r == n * d:
-        return Fraction(r, d)
-    k = max(0, prec - (r.bit_length() - d.bit_length()) + 2)
-    return Fraction(math.isqrt((n * d) << (2 * k)) + 1, d << k)
 
 
 # --------------------------------------------------------------------------------------
