@@ -166,39 +166,33 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
         if (q * scale).denominator == 1:
             return fmt(q)
         n = math.floor(q * scale + Fraction(1, 2))  # to nearest, a tie upwards
-        text = format(n / scale, f".{digits}f")
-        if direction == "upper" and Fraction(n, scale) >= q:
-            return f"{text} ({format((math.ceil(q * scale) - 1) / scale, f'.{digits}f')} holds)"
-        if direction == "lower" and Fraction(n, scale) <= q:
-            return f"{text} ({format((math.floor(q * scale) + 1) / scale, f'.{digits}f')} holds)"
-        return text
+        above, below = Fraction(n, scale) >= q, Fraction(n, scale) <= q
+        safe_upper, safe_lower = math.ceil(q * scale) - 1, math.floor(q * scale) + 1
     else:
         try:
             lo_f, hi_f = ev.fast(tree)
         except (exact.DomainError, OverflowError, ValueError):
             iv = exact.evaluate(tree, values, 96)
             lo_f, hi_f = float(iv.lo), float(iv.hi)
-    n = round((lo_f + hi_f) / 2 * scale)
-    # which side of the exact bound the decimal n / scale lies on, decided in floats when the
-    # enclosure is clear of it, exactly otherwise
-    x = n / scale
-    gap = 4 * (abs(x) + 1) * 2.0**-52
-    if x - gap > hi_f:
-        above, below = True, False
-    elif x + gap < lo_f:
-        above, below = False, True
-    else:
-        iv = exact.evaluate(tree, values, 160)
-        q = Fraction(n, scale)
-        above, below = q >= iv.lo, q <= iv.hi
-        lo_f, hi_f = float(iv.lo), float(iv.hi)
-    text = format(x, f".{digits}f")
+        n = round((lo_f + hi_f) / 2 * scale)
+        # which side of the exact bound the decimal n / scale lies on, decided in floats when
+        # the enclosure is clear of it, exactly otherwise
+        x = n / scale
+        gap = 4 * (abs(x) + 1) * 2.0**-52
+        if x - gap > hi_f:
+            above, below = True, False
+        elif x + gap < lo_f:
+            above, below = False, True
+        else:
+            iv = exact.evaluate(tree, values, 160)
+            above, below = Fraction(n, scale) >= iv.lo, Fraction(n, scale) <= iv.hi
+            lo_f, hi_f = float(iv.lo), float(iv.hi)
+        safe_upper, safe_lower = math.ceil(lo_f * scale - 1e-9) - 1, math.floor(hi_f * scale + 1e-9) + 1
+    text = format(n / scale, f".{digits}f")
     if direction == "upper" and above:
-        safe = math.ceil(lo_f * scale - 1e-9) - 1
-        return f"{text} ({format(safe / scale, f'.{digits}f')} holds)"
+        return f"{text} ({format(safe_upper / scale, f'.{digits}f')} holds)"
     if direction == "lower" and below:
-        safe = math.floor(hi_f * scale + 1e-9) + 1
-        return f"{text} ({format(safe / scale, f'.{digits}f')} holds)"
+        return f"{text} ({format(safe_lower / scale, f'.{digits}f')} holds)"
     return text
 
 
