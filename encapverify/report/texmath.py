@@ -179,14 +179,7 @@ def _sequence(r: _Reader, stop: tuple[str, ...]) -> list[str]:
 
 def _script(r: _Reader) -> str:
     """A sub- or superscript argument: a single token bare, several in parentheses."""
-    tok = r.peek()
-    if tok == "{":
-        r.next()
-        inner = _sequence(r, stop=("}",))
-        _expect(r, "}")
-        src = _join(inner)
-    else:
-        src = _atom(r)
+    src = _group_or_atom(r)
     if re.fullmatch(r"[a-zA-Z]|\d+", src):
         return src
     if re.fullmatch(r"(?:[a-zA-Z] )+[a-zA-Z]", src):  # d_{max}: a word, set upright
@@ -202,14 +195,17 @@ def _expect(r: _Reader, tok: str) -> None:
 
 def _argument(r: _Reader) -> str:
     """A command argument: a ``{...}`` group or a single token; commas escaped for Typst calls."""
+    return _escape_top_commas(_group_or_atom(r))
+
+
+def _group_or_atom(r: _Reader) -> str:
+    """A ``{...}`` group or a single token, translated."""
     if r.peek() == "{":
         r.next()
         inner = _sequence(r, stop=("}",))
         _expect(r, "}")
-        src = _join(inner)
-    else:
-        src = _atom(r)
-    return _escape_top_commas(src)
+        return _join(inner)
+    return _atom(r)
 
 
 def _escape_top_commas(src: str) -> str:
