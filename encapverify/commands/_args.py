@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from typing import Any
+
+from encapverify.errors import UsageError
 
 
 def _whole(text: str, minimum: int, of: str = "", below: str | None = None) -> int:
@@ -46,3 +50,31 @@ def seconds(text: str) -> float:
     if not v > 0 or not math.isfinite(v):
         raise argparse.ArgumentTypeError(f"must be a positive finite number of seconds, got {text!r}")
     return v
+
+
+def add_cluster(p: argparse.ArgumentParser, what: str) -> None:
+    """``--workers N`` or ``--scheduler ADDRESS``: where ``what`` (e.g. "the shards") runs."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=count, metavar="N", help=f"run {what} on a local Dask cluster of N worker processes")
+    g.add_argument("--scheduler", metavar="ADDRESS", help=f"run {what} on an existing Dask scheduler, e.g. tcp://host:8786")
+
+
+@contextlib.contextmanager
+def dask_client(args: argparse.Namespace) -> Iterator[Any]:
+    """The Dask client that ``--scheduler`` or ``--workers`` ask for (None for neither), closed
+    afterwards with the local cluster it started."""
+    if not (args.workers or args.scheduler):
+        yield None
+        return
+    from distributed import Client, LocalCluster
+
+    if args.scheduler:
+        try:
+            client = Client(args.scheduler, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise UsageError(f"--scheduler {args.scheduler}: cannot connect ({exc})") from None
+        with client:
+            yield client
+        return
+    with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
+        yield client

@@ -26,9 +26,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=_args.seed, metavar="S", help="seed (default: simulation.seed)")
     p.add_argument("--out", default="experiments", metavar="DIR", help="output directory (default: experiments)")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=_args.count, metavar="N", help="run the data points on a local Dask cluster of N worker processes")
-    g.add_argument("--scheduler", metavar="ADDRESS", help="run the data points on an existing Dask scheduler, e.g. tcp://host:8786")
+    _args.add_cluster(p, "the data points")
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
@@ -41,25 +39,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     except OSError as exc:
         raise UsageError(f"--out {args.out}: cannot create the directory ({exc.strerror})") from None
     kernel = None if args.kernel in (None, "auto") else args.kernel
-    client = cluster = None
-    if args.workers or args.scheduler:
-        from distributed import Client, LocalCluster
-
-        if args.scheduler:
-            try:
-                client = Client(args.scheduler, timeout="10s")
-            except (OSError, TimeoutError) as exc:
-                raise UsageError(f"--scheduler {args.scheduler}: cannot connect ({exc})") from None
-        else:
-            cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None)
-            client = Client(cluster)
-    try:
+    with _args.dask_client(args) as client:
         result = experiments.run(args.name, base, runs=args.runs, steps=args.steps, seed=args.seed, kernel=kernel, client=client)
-    finally:
-        if client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
     stem = os.path.join(args.out, args.name)
     with open(stem + ".csv", "w", encoding="utf-8") as f:
         f.write(result.csv())

@@ -35,9 +35,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--async", dest="schedules", action="store_true",
                    help="also draw asynchronous schedules (update periods from {1,2,3,4}, start offsets from {0..5})")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=_args.count, metavar="N", help="run the shards on a local Dask cluster of N worker processes")
-    g.add_argument("--scheduler", metavar="ADDRESS", help="run the shards on an existing Dask scheduler, e.g. tcp://host:8786")
+    _args.add_cluster(p, "the shards")
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:

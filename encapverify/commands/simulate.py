@@ -27,9 +27,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None,
                    help="implementation: compiled (numba) or numpy; both give identical results (default: controller.kernel, else auto)")
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=_args.count, metavar="N", help="run on a local Dask cluster of N worker processes")
-    g.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask scheduler, e.g. tcp://host:8786")
+    _args.add_cluster(p, "the episodes")
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
@@ -101,18 +99,9 @@ def _run_local(params: Any, episodes: list[int], steps: int, seed: int, trace: b
 
 
 def _run_dask(args: argparse.Namespace, params: Any, episodes: list[int], steps: int, seed: int, trace: bool, kernel: str | None) -> Any:
-    from distributed import Client, LocalCluster
-
     from encapverify.sim import engine
 
-    if args.scheduler:
-        try:
-            client = Client(args.scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
-            raise UsageError(f"--scheduler {args.scheduler}: cannot connect ({exc})") from None
-        with client:
-            return engine.simulate_dask(params, episodes, steps, seed, client=client, trace=trace, kernel=kernel)
-    with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
+    with _args.dask_client(args) as client:
         return engine.simulate_dask(params, episodes, steps, seed, client=client, trace=trace, kernel=kernel)
 
 
