@@ -26,6 +26,7 @@ from encapverify.derivations import (
     verify_identity,
     verify_implication,
 )
+from tests.oracle import mp_eval
 
 ROOT = Path(__file__).resolve().parent.parent
 mpmath.mp.dps = 50
@@ -40,28 +41,6 @@ REF = {
     "beta_r": mpmath.mpf(138) / 100,
     "R": mpmath.mpf(214) / 100,
 }
-
-
-def mp_eval(tree: tuple, env: dict[str, mpmath.mpf]) -> mpmath.mpf:
-    """Evaluate a cache tree with mpmath, following the documented node set only."""
-    tag = tree[0]
-    if tag == "sym":
-        return env[tree[1]]
-    if tag == "rat":
-        return mpmath.mpf(tree[1]) / tree[2]
-    if tag == "pi":
-        return +mpmath.pi
-    if tag == "add":
-        return mpmath.fsum(mp_eval(t, env) for t in tree[1:])
-    if tag == "mul":
-        return mpmath.fprod(mp_eval(t, env) for t in tree[1:])
-    if tag == "pow":
-        return mp_eval(tree[1], env) ** tree[2]
-    if tag == "sqrt":
-        return mpmath.sqrt(mp_eval(tree[1], env))
-    if tag == "acos":
-        return mpmath.acos(mp_eval(tree[1], env))
-    raise AssertionError(f"node {tag!r} is not in the documented tree format")
 
 
 def walk(tree: tuple):

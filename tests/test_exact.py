@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from encapverify import exact
 from encapverify.exact import CosPi, Interval, decide
 from encapverify.verdict import Verdict
+from tests.oracle import mp_eval
 
 
 @pytest.fixture(autouse=True)
@@ -136,29 +137,11 @@ def _trees() -> st.SearchStrategy:
 
 
 def _mp_eval(t: tuple, env: dict) -> mpmath.mpf:
-    op = t[0]
-    if op == "sym":
-        return mpmath.mpf(env[t[1]])
-    if op == "rat":
-        return mpmath.mpf(t[1]) / t[2]
-    if op == "pi":
-        return +mpmath.pi
-    if op == "add":
-        return mpmath.fsum(_mp_eval(u, env) for u in t[1:])
-    if op == "mul":
-        out = mpmath.mpf(1)
-        for u in t[1:]:
-            out *= _mp_eval(u, env)
-        return out
-    if op == "pow":
-        base = _mp_eval(t[1], env)
-        if t[2] < 0 and base == 0:
-            raise ZeroDivisionError
-        return base ** t[2]
-    x = _mp_eval(t[1], env)
-    if x < 0:
-        raise ValueError
-    return mpmath.sqrt(x)
+    """The tree's value at a point; ValueError when a square root of a negative is met."""
+    v = mp_eval(t, {k: mpmath.mpf(x) for k, x in env.items()})
+    if isinstance(v, mpmath.mpc):
+        raise ValueError("outside the domain")
+    return v
 
 
 _BOUND = st.floats(-20, 20, allow_nan=False) | st.sampled_from([0.0, -0.0, 1.0, -1.0, 5e-324])
