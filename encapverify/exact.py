@@ -362,12 +362,22 @@ def _compile_float(tree: Tree) -> Callable[[Mapping[str, Value]], float]:
         return v
 
     result = emit(tree)
-    body = "\n    ".join([*lines, f"return {result}"])
-    scope: dict[str, Any] = {"fsum": math.fsum, "sqrt": math.sqrt, "acos": math.acos, "pi": math.pi}
-    exec(compile(f"def value(e, fsum=fsum, sqrt=sqrt, acos=acos, pi=pi):\n    {body}\n",  # noqa: S102 - from the tree's structure
-                 "<encapverify.exact: float formula>", "exec"), scope)
-    fn: Callable[[Mapping[str, Value]], float] = scope["value"]
+    fn: Callable[[Mapping[str, Value]], float] = _define(
+        [*lines, f"return {result}"], {"fsum": math.fsum, "sqrt": math.sqrt, "acos": math.acos, "pi": math.pi})
     return fn
+
+
+def _define(lines: list[str], names: dict[str, Any]) -> Any:
+    """The function ``(e) -> ...`` whose body is ``lines``, with ``names`` bound as locals.
+
+    The lines are generated from a formula tree's structure by the compilers here: symbol
+    names enter only as ``repr`` of strings and numbers as ``repr`` of ints or through
+    ``names``; never user text."""
+    body = "\n    ".join(lines)
+    bound = ", ".join(f"{n}={n}" for n in names)
+    scope = dict(names)
+    exec(compile(f"def compiled(e, {bound}):\n    {body}\n", "<encapverify.exact: compiled formula>", "exec"), scope)  # noqa: S102
+    return scope["compiled"]
 
 
 _compiled_float: IdentityMemo[Tree, Callable[[Mapping[str, Value]], float]] = IdentityMemo(_compile_float, 4096)
@@ -580,12 +590,8 @@ def _compile(tree: Tree) -> FastFn:
     # an overflow (or a NaN from one) anywhere leaves the result non-finite: the exact pass decides
     lines.append(f"if not -inf < {lo} <= {hi} < inf:")
     lines.append("    raise OverflowError('float enclosure overflowed')")
-    body = "\n    ".join([*lines, f"return {lo}, {hi}"])
-    source = f"def fast(e, k=k, nxt=nxt, sqrt=sqrt, inf=inf, DomainError=DomainError):\n    {body}\n"
-    scope: dict[str, Any] = {"k": tuple(consts), "nxt": math.nextafter, "sqrt": math.sqrt, "inf": math.inf,
-                             "DomainError": DomainError}
-    exec(compile(source, "<encapverify.exact: compiled formula>", "exec"), scope)  # noqa: S102 - generated from the tree's structure
-    fn: FastFn = scope["fast"]
+    fn: FastFn = _define([*lines, f"return {lo}, {hi}"], {"k": tuple(consts), "nxt": math.nextafter, "sqrt": math.sqrt,
+                                                         "inf": math.inf, "DomainError": DomainError})
     return fn
 
 
