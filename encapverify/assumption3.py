@@ -1,7 +1,7 @@
 """Assumption 3 decided exactly: the signal law is positive and strictly decreasing on (0, beta).
 
 Assumption 3 (``AdistKnown``) asks that ``B_s`` be strictly decreasing, hence invertible, and
-the proof of Lemma V.1 uses that ``B_s`` is positive. INTERFACE section 1 defines the laws:
+the proof of Lemma V.1 uses that ``B_s`` is positive. docs/interface.md section 1 defines the laws:
 the formula applies for ``0 < d < beta`` and ``B = 0`` beyond.
 
 - Built-in laws are decided from their parameters in closed form.
@@ -83,7 +83,7 @@ def _rational(x: Any) -> Any:
 
 
 def law_sympy(law: SignalLaw, beta: Any, d: Any) -> sympy.Expr:
-    """The exact ``B(d)`` of a law for ``0 < d < beta`` (zero beyond). INTERFACE 1, Asm. 3.
+    """The exact ``B(d)`` of a law for ``0 < d < beta`` (zero beyond). docs/interface.md section 1, Asm. 3.
 
     ``beta`` may be a number (taken exactly) or a sympy expression; ``d`` a sympy symbol.
     """

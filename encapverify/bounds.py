@@ -103,7 +103,7 @@ def smallest_p(params: Params, timeout: float = 10.0) -> int | None:
 
 
 def quantities(params: Params, timeout: float = 10.0) -> list[Quantity]:
-    """Every derived quantity of ``params`` (INTERFACE section 3, ``bounds``)."""
+    """Every derived quantity of ``params`` (docs/interface.md section 3, ``bounds``)."""
     import sympy
 
     from encapverify.assumption3 import law_sympy

@@ -71,7 +71,7 @@ class CheckResult:
 
 @dataclass(frozen=True)
 class Derived:
-    """Derived quantities of a parameter set, as floats for display (INTERFACE section 3)."""
+    """Derived quantities of a parameter set, as floats for display (docs/interface.md section 3)."""
 
     I_safe: dict[str, float | None]
     I_safe_targets: dict[str, float | None]
@@ -259,7 +259,7 @@ def p_text(params: Params) -> str:
 
 
 def check_params(params: Params, *, timeout: float = 10.0, audit: bool = False) -> FileResult:
-    """Decide every premise of INTERFACE section 2 for ``params``.
+    """Decide every premise of docs/interface.md section 2 for ``params``.
 
     Also decides the corrected premises of docs/audit.md (ids ``audit.*``); with ``audit`` they
     count towards the verdict, otherwise they are reported beside it.

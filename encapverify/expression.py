@@ -1,6 +1,6 @@
 """Signal-law expressions: a whitelist grammar, its exact tree, sympy and numpy forms.
 
-The user's formula for ``B_s(d)`` (INTERFACE section 1, law ``expression``; Assumption 3)
+The user's formula for ``B_s(d)`` (docs/interface.md section 1, law ``expression``; Assumption 3)
 is read by a hand-written tokenizer and recursive-descent parser; no user text ever reaches
 ``eval``, ``compile``, ``ast`` or a computer-algebra parser. Grammar, loosest first::
 
@@ -433,7 +433,7 @@ def _fold(op: str, a: Fraction | _NotRational | None, b: Fraction | _NotRational
 
 
 def parse(text: str) -> Node:
-    """Parse a signal-law formula in ``d``, ``beta``, ``strength``. Assumption 3, INTERFACE 1.
+    """Parse a signal-law formula in ``d``, ``beta``, ``strength``. Assumption 3, docs/interface.md section 1.
 
     Raises :class:`~encapverify.errors.ExpressionError` with a message and a 0-based
     character position for anything outside the grammar or its size limits.

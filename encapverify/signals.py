@@ -1,7 +1,7 @@
 """Numeric signal laws: point sources ``B_s``, the boundary line source ``L_e`` and inverses.
 
 Floats for simulation only; the exact checker lives elsewhere. Paper Sec. II (Eq. 2),
-Assumption 3, and INTERFACE.md section 1 (the laws and the line-source reading).
+Assumption 3, and docs/interface.md section 1 (the laws and the line-source reading).
 
 Every transcendental function here is the C library's (through :mod:`math`), not numpy's
 SIMD variant, so the numpy simulator path and the compiled kernel round identically.
@@ -170,7 +170,7 @@ def segment_integral(law: SignalLaw, beta: float, h: Any, t0: Any, t1: Any) -> n
 
 
 def line_source(law: SignalLaw, beta: float, h: Any) -> np.ndarray:
-    """``L_e(h)``: a straight edge's reading at perpendicular distance ``h``. INTERFACE sec. 1."""
+    """``L_e(h)``: a straight edge's reading at perpendicular distance ``h``. docs/interface.md section 1."""
     h = np.abs(np.asarray(h, dtype=float))
     beta = float(beta)
     inside = h < beta

@@ -1,5 +1,5 @@
 """Synthesis: the exact optimum of one parameter under every premise of ``check``, and the
-smallest single-parameter repairs of a violated file (Lemmas V.2, V.3, V.5; INTERFACE.md s. 7).
+smallest single-parameter repairs of a violated file (Lemmas V.2, V.3, V.5; docs/interface.md section 7).
 
 The search is exact bisection on the checker (:func:`encapverify.check.check_params`, which
 decides every premise exactly): rational midpoints bracket the optimum between a value where
@@ -248,7 +248,7 @@ class Condition:
 
 
 def conditions(params: Params, sym: dict[str, Any]) -> list[Condition]:
-    """The exact conditions behind the checks whose bounds are closed forms (INTERFACE.md s. 2),
+    """The exact conditions behind the checks whose bounds are closed forms (docs/interface.md section 2),
     with the free keys replaced by the sympy symbols in ``sym`` (path -> symbol)."""
     import sympy as sp
 

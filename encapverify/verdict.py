@@ -20,5 +20,5 @@ class Verdict(enum.IntEnum):
 
     @property
     def exit_code(self) -> int:
-        """Exit status of ``check`` for this overall verdict (INTERFACE section 3)."""
+        """Exit status of ``check`` for this overall verdict (docs/interface.md section 3)."""
         return {Verdict.HOLDS: 0, Verdict.VIOLATED: 1, Verdict.UNKNOWN: 3}[self]

@@ -39,10 +39,10 @@ def test_plots_differ_between_files(tmp_path):
 def test_curves_match_the_exact_values():
     c = math.cos(math.pi / 8)
     paper, exact, both = plots.dmax_bounds(1.3, 0.5, c)
-    assert paper == pytest.approx(0.45116, abs=1e-5)  # INTERFACE.md's derived d_max_bound
+    assert paper == pytest.approx(0.45116, abs=1e-5)  # the reference file's derived d_max_bound
     assert exact == pytest.approx(0.45634, abs=1e-5)
     assert both == pytest.approx(0.5 * c)
-    assert plots.n0(2.14, 1.88) == pytest.approx(6.90815, abs=1e-5)  # INTERFACE.md's n0
+    assert plots.n0(2.14, 1.88) == pytest.approx(6.90815, abs=1e-5)  # the reference file's n0
     assert plots.n0(1.0, 3.0) == 1.0
     # n_0 grows with R: more robots fit on a larger circle
     assert plots.n0(3.0, 1.88) > plots.n0(2.14, 1.88)

@@ -24,7 +24,7 @@ def expr_law(text: str) -> SignalLaw:
 
 
 def point(law: SignalLaw, beta: float, d: float) -> float:
-    """The law of INTERFACE sec. 1, written out independently."""
+    """The law of docs/interface.md section 1, written out independently."""
     if d >= beta:
         return 0.0
     s = float(law.strength)
@@ -122,7 +122,7 @@ def test_line_source_inverse_round_trip() -> None:
 
 
 def test_threshold_is_eq10_of_the_reference() -> None:
-    # INTERFACE sec. 3: I_safe of the reference file (robot 0.63203, target 0.36545, boundary 2.93534)
+    # docs/interface.md section 3: I_safe of the reference file (robot 0.63203, target 0.36545, boundary 2.93534)
     a = math.pi / 8
     assert signals.safe_threshold(LAWS[0], 1.38, 1.3, 0.5, 0.07, a) == pytest.approx(0.63203, abs=1e-5)
     assert signals.safe_threshold(LAWS[0], 8.0, 2.0, 0.5, 0.07, a) == pytest.approx(0.36545, abs=1e-5)

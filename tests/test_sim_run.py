@@ -1,4 +1,4 @@
-"""Whole runs: identical paths, determinism, monitors recomputed from traces, the CLI. INTERFACE sec. 4."""
+"""Whole runs: identical paths, determinism, monitors recomputed from traces, the CLI. docs/interface.md section 4."""
 
 from __future__ import annotations
 

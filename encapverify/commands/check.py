@@ -256,7 +256,7 @@ def _cores() -> int:
 
 
 def exit_status(results: list) -> int:
-    """2 on bad input, else 1 on a violation, else 3 on an unknown, else 0 (INTERFACE section 3)."""
+    """2 on bad input, else 1 on a violation, else 3 on an unknown, else 0 (docs/interface.md section 3)."""
     from encapverify.verdict import Verdict
 
     if any(r.error for r in results):

@@ -1,4 +1,4 @@
-"""``encapverify prove``: re-decide the proof obligations of ``proofs/`` (INTERFACE.md section 7).
+"""``encapverify prove``: re-decide the proof obligations of ``proofs/`` (docs/interface.md section 7).
 
 Exit status: 0 every obligation has its recorded status (``proofs/status.json``); 1 some decided
 status differs from the record (CI fails); 3 some obligation is unknown and none changed.

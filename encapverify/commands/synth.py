@@ -1,5 +1,5 @@
 """``encapverify synth``: parameters at an exact optimum under every premise of ``check``
-(INTERFACE.md section 7; Lemmas V.2, V.3, V.5).
+(docs/interface.md section 7; Lemmas V.2, V.3, V.5).
 
 Exit status: 0 a file was synthesised (every check holds in it); 2 bad input.
 """

@@ -4,7 +4,7 @@
 :mod:`~encapverify.falsify.monitors` recomputes each lemma's conclusion from the trajectory,
 :mod:`~encapverify.falsify.search` runs the campaign (shrinking, targeting, Dask) and
 :mod:`~encapverify.falsify.counterexample` writes and replays counterexample files.
-INTERFACE section 5.
+docs/interface.md section 5.
 """
 
 from encapverify.falsify.counterexample import Counterexample, ReplayResult, replay

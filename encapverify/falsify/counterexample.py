@@ -1,4 +1,4 @@
-"""Counterexample files and their exact replay. INTERFACE section 5; Lemmas V.2, V.3, V.5.
+"""Counterexample files and their exact replay. docs/interface.md section 5; Lemmas V.2, V.3, V.5.
 
 A counterexample is a complete parameter file (``swarm.initial`` fixed, every number an exact
 decimal) plus a ``[counterexample]`` table naming the lemma, seed, episode, step and robots.

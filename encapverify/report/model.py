@@ -222,7 +222,7 @@ def _law_text(law: SignalLaw) -> str:
 
 
 def _law_formula(law: SignalLaw) -> str:
-    """LaTeX of ``B(d)`` for ``0 < d < beta`` (INTERFACE section 1)."""
+    """LaTeX of ``B(d)`` for ``0 < d < beta`` (docs/interface.md section 1)."""
     k = fmt(law.strength)
     if law.law == "inverse_square":
         return rf"{k}\left(\frac{{1}}{{d^2}} - \frac{{1}}{{\beta^2}}\right)"

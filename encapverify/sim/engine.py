@@ -246,7 +246,7 @@ def _episode(setup: Setup, st: NP.State, q: int, k: int, seed: int, end: int, ma
 def simulate(params: Params, episodes: Sequence[int] | int | None = None, steps: int | None = None, seed: int | None = None, *,
              initial: np.ndarray | None = None, trace: bool = False, kernel: str | None = None,
              progress: Callable[[int], None] | None = None, batch: int = BATCH) -> SimResult:
-    """Run Algorithm 1 on ``params``: episodes (indices or a count), in batches. INTERFACE sec. 4."""
+    """Run Algorithm 1 on ``params``: episodes (indices or a count), in batches. docs/interface.md section 4."""
     setup = build(params)
     sim = params.simulation
     if episodes is None:
@@ -312,7 +312,7 @@ def split(episodes: Sequence[int], parts: int) -> list[list[int]]:
 
 def simulate_dask(params: Params, episodes: Sequence[int], steps: int, seed: int, *, client: object, trace: bool = False,
                   kernel: str | None = None, initial: np.ndarray | None = None, parts: int | None = None) -> SimResult:
-    """Run episode groups as tasks on a Dask ``client``; identical to :func:`simulate`. Sec. 4 of INTERFACE."""
+    """Run episode groups as tasks on a Dask ``client``; identical to :func:`simulate`. docs/interface.md section 4."""
     workers = len(getattr(client, "scheduler_info")().get("workers", {})) or 1  # noqa: B009
     groups = split(episodes, parts or 4 * workers)
     t0 = time.perf_counter()

@@ -50,7 +50,7 @@ def boundary_distance(params: Params, xy: np.ndarray) -> np.ndarray:
 
 
 def recompute(params: Params, positions: np.ndarray, encapsulated_at: np.ndarray, end_step: int) -> Recomputed:
-    """Every monitor of one episode from its positions ``(steps + 1, n, 2)``. INTERFACE sec. 4."""
+    """Every monitor of one episode from its positions ``(steps + 1, n, 2)``. docs/interface.md section 4."""
     P = np.asarray(positions, dtype=float)[: end_step + 1]
     T1, n, _ = P.shape
     rs_r = float(params.robot.r_safe)

@@ -1,4 +1,4 @@
-"""Simulation results as frozen values: per episode, the whole run, and the trace. INTERFACE sec. 4."""
+"""Simulation results as frozen values: per episode, the whole run, and the trace. docs/interface.md section 4."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ class Violation:
 
 @dataclass(frozen=True)
 class EpisodeResult:
-    """One episode's monitors and metrics. INTERFACE sec. 4."""
+    """One episode's monitors and metrics. docs/interface.md section 4."""
 
     index: int
     seed: int
@@ -81,7 +81,7 @@ def _finite(x: float) -> float | None:
 
 @dataclass(frozen=True)
 class Trace:
-    """Positions and headings of every step, enough to recompute every monitor. INTERFACE sec. 4."""
+    """Positions and headings of every step, enough to recompute every monitor. docs/interface.md section 4."""
 
     positions: np.ndarray        # (episodes, steps + 1, n, 2)
     headings: np.ndarray         # (episodes, steps + 1, n), radians
@@ -99,7 +99,7 @@ class Trace:
 
 @dataclass(frozen=True)
 class SimResult:
-    """A simulation run: its episodes, summary and optional trace. INTERFACE sec. 4."""
+    """A simulation run: its episodes, summary and optional trace. docs/interface.md section 4."""
 
     name: str
     path: str
