@@ -108,7 +108,7 @@ def bounds(prm: Params) -> list[Bound]:
         Bound("Eq. 10 threshold distance, targets", "Eq. 10", "d_max + sqrt(r_g^2 + r_r^2 - 2 r_r r_g cos a)",
               "sqrt((r_g + d_max)^2 + r_r^2 - 2 (r_g + d_max) r_r cos a)", ("eq10.point", "eq10.point.tight"),
               dm + g(rgs), g(rgs + dm), "upper", "as for robots, with r_g^safe"),
-        Bound("Eq. 10 threshold distance, boundary edge", "Eq. 10, INTERFACE.md L_e",
+        Bound("Eq. 10 threshold distance, boundary edge", "Eq. 10, L_e of docs/interface.md section 1",
               "d_max + sqrt(r_e^2 + r_r^2 - 2 r_r r_e cos a)", "r_e + d_max - r_r cos a",
               ("eq10.line", "eq10.line.tight"), dm + g(re), re + dm - r * c, "upper",
               "perpendicular distance of the nearest sensor from the edge's line"),
@@ -351,7 +351,7 @@ def main(argv: list[str] | None = None) -> int:
         args.out.write_text(text)
         sys.stdout.write(f"wrote {args.out}\n")
         return 0
-    fresh = args.out.exists() and args.out.read_text() == text
+    fresh = args.out.exists() and proofs.comparable(args.out.read_text()) == proofs.comparable(text)
     sys.stdout.write(("fresh: " if fresh else "stale: ") + str(args.out) + "\n")
     return 0 if fresh else 1
 

@@ -1159,7 +1159,7 @@ def render_formulas_module(ds: Sequence[Derivation] | None = None) -> str:
     lines = [
         "# This file is produced from encapverify/derivations.py; do not edit it by hand.",
         "# Regenerate: python -m encapverify.derivations --write",
-        "# CI compares it with a fresh rendering (tests/test_derivations.py).",
+        "# CI compares its formulas with a fresh derivation (tests/test_derivations.py).",
         '"""Formulas the checker evaluates, each the result of a verified derivation. Eqs. 10, 15-18.',
         "",
         "Trees: (\"sym\", name), (\"rat\", num, den), (\"add\", t, ...), (\"mul\", t, ...),",
@@ -1178,6 +1178,25 @@ def render_formulas_module(ds: Sequence[Derivation] | None = None) -> str:
         lines += _format_tree(trees[name], f'    "{name}": ', "    ", ",")
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+def formulas_differences(committed: Mapping[str, tuple], ds: Sequence[Derivation] | None = None) -> list[str]:
+    """How the cached trees differ in meaning from a fresh derivation (empty when fresh).
+
+    A sympy release may order the terms of a sum or product differently, which changes the
+    bytes of :mod:`encapverify._formulas` but not what it computes, so the trees are compared
+    as formulas: the same names, each pair equal (``simplify(committed - fresh) == 0``). Eqs. 10, 15-18.
+    """
+    exprs = checker_formulas(derive_all() if ds is None else ds)
+    out = [f"{n}: no longer derived" for n in committed if n not in exprs]
+    for name in FORMULA_NAMES:
+        if name not in committed:
+            out.append(f"{name}: missing from the cache")
+            continue
+        old = sympy_from_tree(committed[name])
+        if old != exprs[name] and sp.simplify(old - exprs[name]) != 0:
+            out.append(f"{name}: cached {old}, derived {exprs[name]}")
+    return out
 
 
 def _format_tree(tree: tuple, head: str, indent: str, tail: str, width: int = 99) -> list[str]:
@@ -1227,10 +1246,12 @@ def _main(argv: Sequence[str] | None = None) -> int:
     if args.write:
         target.write_text(text, encoding="utf-8")
         return 0
-    current = target.read_text(encoding="utf-8") if target.exists() else ""
-    if current != text:
-        print(f"encapverify.derivations: {target} is stale; run python -m encapverify.derivations --write",  # noqa: T201
-              file=sys.stderr)
+    from encapverify import _formulas
+
+    changes = formulas_differences(_formulas.FORMULAS)
+    if changes:
+        print(f"encapverify.derivations: {target} means something else now; review, then run "  # noqa: T201
+              "python -m encapverify.report --regenerate:\n  " + "\n  ".join(changes), file=sys.stderr)
         return 1
     return 0
 

@@ -1494,7 +1494,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "|delta| <= alpha of the sensor nearest the normal: that sensor's distance h = H - r_r cos "
         "(delta) to the line is <= d_max + sqrt(r_e^2 + r_r^2 - 2 r_r r_e cos(alpha)), so its reading "
         "L_e(h) >= I_e^safe (L_e decreasing, the edge long enough that the reading is the full "
-        "L_e(h) of INTERFACE.md).",
+        "L_e(h) of docs/interface.md section 1).",
         lambda: _eq10_line(),
         lambda: _eq10_line(tight=True, nudge=True)[:1], "the tight threshold minus eps",
     ),
@@ -1799,7 +1799,7 @@ class BlockResult:
 
 @dataclass(frozen=True)
 class Result:
-    """The decision of one obligation (INTERFACE.md section 7)."""
+    """The decision of one obligation (docs/interface.md section 7)."""
 
     id: str
     paper: str
@@ -1986,6 +1986,26 @@ def default_dir() -> Path:
     return Path(__file__).resolve().parent.parent / "proofs"
 
 
+_SYMPY_FORM = re.compile(r" \((?:=|root of) [^|\n]*?\)(?= \||$)", re.MULTILINE)
+
+
+def comparable(text: str) -> str:
+    """``text`` without the closed forms that sympy prints beside an exact value's decimal (a sympy
+    release may order their terms differently); the value's eight-digit decimal stays."""
+    return _SYMPY_FORM.sub("", text)
+
+
+def stale_files(directory: Path | None = None) -> list[str]:
+    """The files of ``proofs/`` that are missing or mean something else than a fresh rendering."""
+    directory = directory or default_dir()
+    out = []
+    for n, t in artefacts().items():
+        f = directory / n
+        if not f.exists() or comparable(f.read_text(encoding="utf-8")) != comparable(t):
+            out.append(n)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     import argparse
 
@@ -1996,7 +2016,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dir", type=Path, default=default_dir())
     args = ap.parse_args(argv)
     files = artefacts()
-    stale = [n for n, t in files.items() if not (args.dir / n).exists() or (args.dir / n).read_text() != t]
+    stale = stale_files(args.dir)
     if args.write:
         args.dir.mkdir(parents=True, exist_ok=True)
         for n in stale:

@@ -11,6 +11,7 @@ import mpmath
 import pytest
 
 from encapverify.cli import main
+from encapverify.report import meaning
 from tests.conftest import EXAMPLES, ROOT
 
 GOLDEN = Path(__file__).parent / "golden"
@@ -161,9 +162,21 @@ def test_golden_json(path: Path, update_golden: bool) -> None:
     golden = GOLDEN / f"{path.stem}.json"
     if update_golden:
         golden.write_text(out)
-    assert golden.exists(), f"{golden} is missing; create it with pytest tests/test_cli.py --update-golden"
-    assert out == golden.read_text(), f"{golden} is stale; rerun pytest with --update-golden after checking the change"
+    assert golden.exists(), f"{golden} is missing; create it with python -m encapverify.report --regenerate"
+    # compared by meaning: the same values, whatever the JSON library's spelling of them
+    changes = meaning.differences(json.loads(golden.read_text()), json.loads(out))
+    assert changes == [], f"{golden} is stale; review, then run python -m encapverify.report --regenerate: {changes}"
     assert code == (0 if "broken" not in str(rel) else 1)
+
+
+def test_golden_comparison_sees_a_changed_verdict_but_not_spelling() -> None:
+    text = (GOLDEN / "reference.json").read_text()
+    doc = json.loads(text)
+    assert meaning.differences(doc, json.loads(json.dumps(doc, indent=None, separators=(",", ":")))) == []
+    doc["files"][0]["checks"][0]["verdict"] = "violated"
+    assert meaning.differences(json.loads(text), doc) == ['files[0].checks[0].verdict: "holds" -> "violated"']
+    del doc["files"][0]["checks"][1]
+    assert 'files[0].checks[assumption1.target_separation]: removed' in meaning.differences(json.loads(text), doc)
 
 
 @pytest.mark.parametrize("expr", ["(" * 100000 + "d" + ")" * 100000, "d^" * 5000 + "d", "__import__('os').system('true')",

@@ -264,10 +264,22 @@ def test_cache_refuses_unverified_derivations():
 
 
 def test_cache_is_fresh():
-    """CI gate: regenerating the cache gives exactly the committed encapverify/_formulas.py."""
-    committed = (ROOT / "encapverify" / "_formulas.py").read_text(encoding="utf-8")
-    assert derivations.render_formulas_module() == committed, "run: python -m encapverify.derivations --write"
+    """CI gate: the committed encapverify/_formulas.py computes what a fresh derivation derives."""
+    assert derivations.formulas_differences(_formulas.FORMULAS) == [], "run: python -m encapverify.report --regenerate"
     assert derivations.formulas_digest(_formulas.FORMULAS) == _formulas.SOURCE_DIGEST
+
+
+def test_a_changed_formula_is_stale_and_a_reordered_one_is_not():
+    reordered = dict(_formulas.FORMULAS)
+    tree = reordered["beta_r_upper"]
+    assert tree[0] == "add"
+    reordered["beta_r_upper"] = (tree[0], *reversed(tree[1:]))
+    assert derivations.formulas_differences(reordered) == []
+    changed = dict(_formulas.FORMULAS)
+    changed["beta_r_upper"] = ("add", tree, ("rat", 1, 1000))
+    assert derivations.formulas_differences(changed) == [
+        f"beta_r_upper: cached {derivations.sympy_from_tree(changed['beta_r_upper'])}, "
+        f"derived {derivations.sympy_from_tree(tree)}"]
 
 
 def test_cached_formulas_equal_the_derivation_results():

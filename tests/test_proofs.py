@@ -24,10 +24,20 @@ RECORD = json.loads((PROOFS / "status.json").read_text())
 
 def test_committed_files_are_fresh():
     files = proofs.artefacts()
-    stale = [n for n, t in files.items() if not (PROOFS / n).exists() or (PROOFS / n).read_text() != t]
-    assert stale == [], f"regenerate with `python -m encapverify.proofs --write`: {stale}"
+    stale = proofs.stale_files(PROOFS)
+    assert stale == [], f"review, then regenerate with `python -m encapverify.report --regenerate`: {stale}"
     extra = {p.name for p in PROOFS.iterdir()} - set(files)
     assert extra == set()
+
+
+def test_comparison_ignores_only_sympy_closed_forms():
+    row = "| `c` | 0.92387953 (= sqrt(sqrt(2) + 2)/2) |"
+    assert proofs.comparable(row) == "| `c` | 0.92387953 |"
+    assert proofs.comparable(row) == proofs.comparable("| `c` | 0.92387953 (= sqrt(2 + sqrt(2))/2) |")
+    assert proofs.comparable(row) != proofs.comparable("| `c` | 0.92387954 (= sqrt(2 + sqrt(2))/2) |")
+    root = "| `x` | 1.3247180 (root of x**3 - x - 1) |"
+    assert proofs.comparable(root) == "| `x` | 1.3247180 |"
+    assert proofs.comparable("the claim (= what it says) holds") == "the claim (= what it says) holds"
 
 
 def test_every_claim_of_the_brief_is_covered():
@@ -216,7 +226,8 @@ def test_audit_is_fresh():
     from encapverify import audit
 
     text = audit.render()
-    assert audit.AUDIT.read_text() == text, "regenerate with `python -m encapverify.audit --write`"
+    assert proofs.comparable(audit.AUDIT.read_text()) == proofs.comparable(text), \
+        "review, then regenerate with `python -m encapverify.report --regenerate`"
 
 
 def test_audit_states_every_failure_with_its_counterexample():

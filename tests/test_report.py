@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import importlib.util
 import io
+import json
 import math
 import re
 from pathlib import Path
@@ -17,6 +18,7 @@ from markdown_it import MarkdownIt
 from encapverify import params as P
 from encapverify.check import check_params
 from encapverify.cli import main
+from encapverify.report import meaning
 from encapverify.report import (
     derivcache,
     figures_dir,
@@ -191,6 +193,22 @@ def test_pdf_names_every_check_and_verdict(reference_pdf: Path, violated_pdf: Pa
         assert f"Verdict: {result.verdict}" in pdf_text(pdf)
 
 
+def test_pdf_shows_every_design_figure(reference_pdf: Path, tmp_path: Path) -> None:
+    """The PDF embeds one image per design figure of the model and captions each (a report without
+    its figures section fails here, whatever the committed meaning says)."""
+    rep = model.build(P.load(REFERENCE), REFERENCE.read_bytes(), tmp_path, Options())
+    if importlib.util.find_spec("encapverify.plots") is None:
+        pytest.fail("the design plots module is part of the package")
+    assert len(rep.figures) >= 3
+    reader = pypdf.PdfReader(reference_pdf)
+    embedded = sum(len(page.images) for page in reader.pages)
+    assert embedded >= len(rep.figures)
+    flat = " ".join(pdf_text(reference_pdf).split())
+    for f in rep.figures:
+        shown = " ".join((f.caption or f.title).split())[:60]
+        assert shown in flat, shown
+
+
 def test_pdf_leads_violated_file_with_what_to_change(violated_pdf: Path) -> None:
     text = pdf_text(violated_pdf)
     result = check_params(P.load(VIOLATED))
@@ -344,18 +362,33 @@ def test_two_runs_give_identical_files(tmp_path: Path) -> None:
 
 def test_reports_of_two_examples_are_fresh(tmp_path: Path) -> None:
     for ex in (REFERENCE, VIOLATED):
-        regen._one(str(ROOT), str(ex), str(tmp_path))
-    for f in sorted(p for p in tmp_path.rglob("*") if p.is_file()):
-        rel = f.relative_to(tmp_path)
-        committed = ROOT / "reports" / rel
-        assert committed.exists(), f"reports/{rel} missing: run python -m encapverify.report --regenerate"
-        assert committed.read_bytes() == f.read_bytes(), f"reports/{rel} is stale: run python -m encapverify.report --regenerate"
+        w = regen._one(str(ROOT), str(ex), str(tmp_path))
+        committed = ROOT / "reports" / f"{w.stem}.json"
+        assert committed.exists(), f"reports/{w.stem}.json missing: run python -m encapverify.report --regenerate"
+        fresh = json.loads((tmp_path / f"{w.stem}.json").read_text())
+        assert meaning.differences(json.loads(committed.read_text()), fresh) == []
+        assert {f"{w.stem}.md", f"{w.stem}.pdf"} <= {p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*")}
+
+
+def test_meaning_leaves_out_versions_and_typesetting(tmp_path: Path) -> None:
+    import dataclasses
+
+    rep = model.build(P.load(REFERENCE), REFERENCE.read_bytes(), tmp_path, Options(figures=False))
+    other = dataclasses.replace(rep, versions=(("sympy", "0.0"), ("z3-solver", "9.9.9.9")),
+                                checks=tuple(dataclasses.replace(c, condition=c.condition + r"\,") for c in rep.checks))
+    assert meaning.meaning(other) == meaning.meaning(rep)
+    assert "9.9.9.9" not in meaning.dumps(meaning.meaning(other))
+    worse = dataclasses.replace(rep, checks=(dataclasses.replace(rep.checks[0], verdict="violated"), *rep.checks[1:]))
+    assert meaning.differences(meaning.meaning(rep), meaning.meaning(worse)) == [
+        f'checks[0].verdict: "holds" -> "violated"']
+    shown = dataclasses.replace(rep, figures=(model.Figure("eq17", "eq17.png", "Eq. 17 against p", "caption"),))
+    assert meaning.differences(meaning.meaning(shown), meaning.meaning(rep)) == ["figures[eq17]: removed"]
 
 
 @pytest.mark.slow
 def test_every_report_and_the_derivation_cache_are_fresh() -> None:
     assert regen.stale() == []
-    assert not regen.derivations_stale()
+    assert regen.derivations_stale() == []
 
 
 @pytest.mark.slow
@@ -364,11 +397,27 @@ def test_check_fresh_detects_a_stale_report(tmp_path: Path) -> None:
     (tmp_path / "examples" / "reference.toml").write_bytes(REFERENCE.read_bytes())
     regen.generate(tmp_path, tmp_path / "reports", workers=1)
     assert regen.stale(tmp_path) == []
-    md = tmp_path / "reports" / "reference.md"
-    md.write_text(md.read_text().replace("holds", "h0lds", 1))
-    (tmp_path / "reports" / "extra.md").write_text("x")
-    assert regen.stale(tmp_path) == ["reports/extra.md: no longer generated",
-                                     "reports/reference.md: differs from a fresh rendering"]
+    js = tmp_path / "reports" / "reference.json"
+    doc = json.loads(js.read_text())
+    doc["checks"][2]["verdict"] = "violated"
+    js.write_text(json.dumps(doc))
+    (tmp_path / "reports" / "extra.json").write_text("{}")
+    (tmp_path / "reports" / "reference.md").write_text("edited by hand: not compared")
+    assert regen.stale(tmp_path) == ["reports/extra.json: no longer generated",
+                                     "reports/reference.json: means something else now:",
+                                     '    checks[2].verdict: "violated" -> "holds"']
+
+
+def test_derivation_cache_compared_without_typesetting() -> None:
+    from encapverify.report import derivcache
+
+    old = json.loads(derivcache.CACHE_PATH.read_text())
+    retyped = json.loads(json.dumps(old))
+    retyped["derivations"][0]["steps"][0]["latex"] += r"\,"
+    retyped["derivations"][0]["results"][0][1] = "x"
+    assert derivcache.differences(old, retyped) == []
+    retyped["derivations"][0]["steps"][0]["verified"] = False
+    assert len(derivcache.differences(old, retyped)) == 1
 
 
 # --------------------------------------------------------------------------------------

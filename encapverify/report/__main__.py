@@ -1,18 +1,106 @@
 """``python -m encapverify.report --regenerate | --check-fresh | --write-derivations``.
 
-``--regenerate`` rewrites the derivation cache and ``reports/`` from ``examples/``;
-``--check-fresh`` exits 1 when either is stale (CI runs it); ``--write-derivations`` rewrites
-only the cache.
+Every generated file of the repository, in the order each depends on the one before:
+
+1. ``encapverify/_formulas.py``: the formulas the checker evaluates (from the derivations);
+2. ``encapverify/report/_derivations.json``: the derivations as reports show them;
+3. ``proofs/``: the proof obligations, their SMT-LIB files and ``status.json``;
+4. ``docs/audit.md``: the audit of the paper's claims (from the obligations);
+5. ``reports/``: what the report of every example says (from all of the above);
+6. ``tests/golden/``: ``check --format json`` of every example (from the formulas).
+
+``--regenerate`` rewrites each one whose meaning changed and lists what changed;
+``--check-fresh`` (CI runs it) exits 1 when any is stale and shows, value by value, what a
+fresh generation would change, so the change can be reviewed before it is committed. Files are
+compared by meaning, not bytes: what a dependency's release may print differently (sympy's term
+order, package versions, typesetting) is left out of the comparison. ``--write-derivations``
+rewrites only the derivation cache.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import TextIO
 
 from encapverify.report import regen
+
+REVIEW = "review the differences, then run: python -m encapverify.report --regenerate, and commit"
+
+
+def _formulas(write: bool) -> list[str]:
+    from encapverify import _formulas, derivations
+
+    target = Path(derivations.__file__).with_name("_formulas.py")
+    changes = derivations.formulas_differences(_formulas.FORMULAS)
+    if write and changes:
+        target.write_text(derivations.render_formulas_module(), encoding="utf-8")
+    return changes
+
+
+def _derivations(write: bool) -> list[str]:
+    changes = regen.derivations_stale()
+    if write and changes:
+        regen.write_derivations()
+    return changes
+
+
+def _proofs(write: bool) -> list[str]:
+    from encapverify import proofs
+
+    stale = proofs.stale_files()
+    if write:
+        files = proofs.artefacts()
+        for n in stale:
+            (proofs.default_dir() / n).write_text(files[n], encoding="utf-8")
+    return [f"proofs/{n}" for n in stale]
+
+
+def _audit(write: bool) -> list[str]:
+    from encapverify import audit, proofs
+
+    text = audit.render()
+    fresh = audit.AUDIT.exists() and proofs.comparable(audit.AUDIT.read_text(encoding="utf-8")) == proofs.comparable(text)
+    if write and not fresh:
+        audit.AUDIT.write_text(text, encoding="utf-8")
+    return [] if fresh else ["docs/audit.md: differs from a fresh rendering of the obligations"]
+
+
+def _reports(write: bool) -> list[str]:
+    return regen.regenerate() if write else regen.stale()
+
+
+def _golden(write: bool) -> list[str]:
+    root = regen.repo_root()
+    gold = root / "tests" / "golden"
+    if not gold.is_dir():
+        return []
+    out = []
+    for name, text in regen.golden_outputs(root).items():
+        f = gold / name
+        if not f.exists():
+            out.append(f"tests/golden/{name}: missing")
+        else:
+            from encapverify.report import meaning
+
+            out += [f"tests/golden/{name}: {c}" for c in meaning.differences(json.loads(f.read_text(encoding="utf-8")),
+                                                                               json.loads(text))]
+        if write and (not f.exists() or any(x.startswith(f"tests/golden/{name}") for x in out)):
+            f.write_text(text, encoding="utf-8")
+    return out
+
+
+STAGES: tuple[tuple[str, Callable[[bool], list[str]]], ...] = (
+    ("encapverify/_formulas.py", _formulas),
+    ("encapverify/report/_derivations.json", _derivations),
+    ("proofs/", _proofs),
+    ("docs/audit.md", _audit),
+    ("reports/", _reports),
+    ("tests/golden/", _golden),
+)
 
 
 def main(argv: Sequence[str] | None = None, out: TextIO | None = None, err: TextIO | None = None) -> int:
@@ -20,34 +108,37 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None, err: Text
     out = out or sys.stdout
     err = err or sys.stderr
     parser = argparse.ArgumentParser(prog="python -m encapverify.report",
-                                     description="Keep reports/ and the derivation cache in step with their inputs.")
+                                     description="Keep every generated file in step with its inputs.")
     group = parser.add_mutually_exclusive_group(required=True)
-    group.add_argument("--regenerate", action="store_true", help="rewrite the derivation cache and reports/")
-    group.add_argument("--check-fresh", action="store_true", help="exit 1 when reports/ or the derivation cache is stale")
+    group.add_argument("--regenerate", action="store_true", help="rewrite every generated file whose meaning changed")
+    group.add_argument("--check-fresh", action="store_true", help="exit 1 when a generated file is stale, showing what changed")
     group.add_argument("--write-derivations", action="store_true", help="rewrite only the derivation cache")
     args = parser.parse_args(argv)
     if args.write_derivations:
         changed = regen.write_derivations()
         out.write(f"derivation cache {'updated' if changed else 'unchanged'}: {regen.derivcache.CACHE_PATH}\n")
         return 0
-    if args.regenerate:
-        if regen.write_derivations():
-            out.write(f"derivation cache updated: {regen.derivcache.CACHE_PATH}\n")
-        files = regen.regenerate()
-        out.write(f"reports/: {len(files)} file(s) changed\n")
-        for c in files:
-            out.write(f"  {c}\n")
-        return 0
-    problems = []
-    if regen.derivations_stale():
-        problems.append(f"{regen.derivcache.CACHE_PATH.name}: differs from a fresh derivation")
-    problems += regen.stale()
-    if problems:
-        err.write("stale generated files (run: python -m encapverify.report --regenerate, then commit):\n")
-        for p in problems:
-            err.write(f"  {p}\n")
+    stale = False
+    for i, (name, stage) in enumerate(STAGES):
+        changes = stage(args.regenerate)
+        if args.regenerate:
+            out.write(f"{name}: {'updated' if changes else 'unchanged'}\n")
+            out.writelines(f"  {c}\n" for c in changes)
+            if i == 0 and changes:
+                # the checker of this process has the old formulas loaded: continue in a fresh one
+                import subprocess
+
+                out.flush()
+                return subprocess.run([sys.executable, "-m", "encapverify.report", "--regenerate"], check=False).returncode
+        elif changes:
+            stale = True
+            err.write(f"{name}: stale\n")
+            err.writelines(f"  {c}\n" for c in changes)
+    if stale:
+        err.write(REVIEW + "\n")
         return 1
-    out.write("reports/ and the derivation cache are fresh\n")
+    if not args.regenerate:
+        out.write("every generated file is fresh\n")
     return 0
 
 

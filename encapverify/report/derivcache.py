@@ -5,7 +5,8 @@ step); a report must render in under three. The cache ``_derivations.json`` besi
 holds what a report shows of each derivation (steps, their LaTeX, how each was verified,
 results, notes), with solver timings removed so that the file, and every report, is the same
 on every run. ``python -m encapverify.report --write-derivations`` rewrites it and
-``--check-fresh`` (run by CI) fails when it differs from a fresh derivation. Eqs. 5-18,
+``--check-fresh`` (run by CI) fails when it differs in meaning from a fresh derivation (the
+typeset step text may differ with the sympy release; :func:`differences` ignores it). Eqs. 5-18,
 Lemmas V.2, V.3, V.5.
 """
 
@@ -80,6 +81,23 @@ def fresh_records() -> dict[str, Any]:
             "notes": list(d["notes"]),
         })
     return {"source": "encapverify.derivations.derive_all", "derivations": out}
+
+
+def _meaning(records: dict[str, Any]) -> dict[str, Any]:
+    """The cache without its typesetting (step text and LaTeX as sympy prints them, which a sympy
+    release may change): ids, equations, premises, how each step was verified, result names, notes."""
+    return {d["id"]: {"equation": d["equation"], "title": d["title"], "paper": d["paper"],
+                      "premises": list(d["premises"]),
+                      "steps": [[s["method"], bool(s["verified"]), s["detail"]] for s in d["steps"]],
+                      "results": [name for name, _ in d["results"]], "notes": list(d["notes"])}
+            for d in records["derivations"]}
+
+
+def differences(old: dict[str, Any], new: dict[str, Any]) -> list[str]:
+    """How two caches differ in meaning, one line per value (empty when only typesetting differs)."""
+    from encapverify.report import meaning
+
+    return meaning.differences(_meaning(old), _meaning(new))
 
 
 def render(records: dict[str, Any]) -> str:
