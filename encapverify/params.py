@@ -12,7 +12,7 @@ import functools
 import math
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
@@ -144,12 +144,52 @@ class Simulation:
 
 @dataclass(frozen=True)
 class Controller:
-    """Choices where Algorithm 1 is silent (see docs/algorithm.md)."""
+    """Choices where Algorithm 1 is silent (see docs/algorithm.md).
+
+    ``values`` are the keys the file gives explicitly. A key it does not give takes the value of
+    the file's ``preset`` (:data:`PRESETS`), else its default; explicit keys override the preset.
+    """
 
     values: tuple[tuple[str, Any], ...] = ()
 
     def get(self, key: str, default: Any = None) -> Any:
-        return dict(self.values).get(key, default)
+        """The explicit value of ``key``, else the preset's, else ``default``."""
+        vals = dict(self.values)
+        if key in vals:
+            return vals[key]
+        return PRESETS[vals.get("preset", "paper")].get(key, default)
+
+    @property
+    def preset(self) -> str:
+        """The named configuration the options start from (``"paper"`` unless given)."""
+        return str(dict(self.values).get("preset", "paper"))
+
+    def effective(self, key: str) -> Any:
+        """The value of ``key`` this controller runs with (explicit, preset, or default)."""
+        return self.get(key, controller_default(key))
+
+    @property
+    def covered_by_preset(self) -> bool:
+        """Whether every option that changes a robot's decision equals the preset's value.
+
+        False as soon as an explicit key moves an option away from the preset (docs/algorithm.md,
+        "The corrected controller"). Implementation choices (:data:`NOT_DECISIONS`) never count.
+        """
+        base = PRESETS[self.preset]
+        for k, v in self.values:
+            if k == "preset" or k in NOT_DECISIONS:
+                continue
+            if v != base.get(k, controller_default(k)):
+                return False
+        return True
+
+    def with_preset(self, name: str) -> Controller:
+        """This controller with its preset replaced by ``name``; explicit keys still override it."""
+        if name not in PRESETS:
+            raise ValueError(f"unknown controller preset {name!r}; valid: {', '.join(PRESETS)}")
+        vals = dict(self.values)
+        vals["preset"] = name
+        return Controller(tuple(sorted(vals.items())))
 
 
 @dataclass(frozen=True)
@@ -270,8 +310,36 @@ CONTROLLER_KEYS: dict[str, tuple[str, ...] | type] = {
     "grid": ("auto", "always", "never"),
     "min_step": Fraction,
     "run_after_success": bool,
+    "robot_avoidance": ("eq14", "certificate"),
+    "preset": ("paper", "corrected"),
 }
 """The ``[controller]`` table: Algorithm 1's open choices (docs/algorithm.md)."""
+
+PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {},
+    "corrected": {"robot_avoidance": "certificate"},
+}
+"""Named controller configurations (``controller.preset``, ``--controller``): the options each
+sets; every other option keeps its default. ``"corrected"`` replaces Eqs. 13-14 by the
+certificate of docs/algorithm.md, "The corrected controller"."""
+
+NOT_DECISIONS = ("kernel", "grid", "run_after_success")
+"""Controller keys that change no robot's decision (the implementation, the neighbour search,
+running on after success): they never take a run outside its preset."""
+
+
+def controller_default(key: str) -> Any:
+    """The default of a ``[controller]`` key (the first listed value, 0 or false)."""
+    spec = CONTROLLER_KEYS[key]
+    if isinstance(spec, tuple):
+        return spec[0]
+    return Fraction(0) if spec is Fraction else False
+
+
+def with_controller_preset(params: Params, name: str) -> Params:
+    """``params`` with ``controller.preset = name`` (``--controller``); the file's explicit keys
+    still override the preset. The source text is dropped: it no longer describes the run."""
+    return replace(params, controller=params.controller.with_preset(name), source_text="")
 
 MAX_TARGETS = 10_000
 MAX_ROBOTS = 1_000_000

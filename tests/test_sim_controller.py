@@ -336,3 +336,21 @@ def test_static_conflict_intersects_the_two_ranges() -> None:
     th, d, br = decide_one(su, np.zeros(su.p), zg, ze)
     assert br == 0
     assert in_arc(th, su.avo_start[0], su.width[0]) and in_arc(th, su.avo_start[1], su.width[1])
+
+
+def test_corrected_preset_keeps_the_paper_defaults_elsewhere() -> None:
+    """``preset = "corrected"`` changes only ``robot_avoidance``; the paper preset is Eqs. 13-14."""
+    paper, corrected = setup_of(REF), setup_of(REF, 'preset = "corrected"')
+    assert paper.options["robot_avoidance"] == "eq14" and corrected.options["robot_avoidance"] == "certificate"
+    differ = {k for k in paper.options if paper.options[k] != corrected.options[k]}
+    assert differ == {"preset", "robot_avoidance"}
+    # the certificate never takes a step the paper's rule would call a collision course: a robot
+    # straight ahead at r_r^safe + d_max / 2 blocks the forward step under both rules
+    rs, dm = paper.r_safe_robot, paper.d_max
+    q = np.array([rs + dm / 2, 0.0])
+    zr = signals.B(paper.robot_law, paper.beta_r, np.hypot(paper.r * paper.cos_phi - q[0], paper.r * paper.sin_phi - q[1]))
+    zero = np.zeros(paper.p)
+    for su in (paper, corrected):
+        th, d, br = decide_one(su, zr, zero, zero, u_theta=0.0)
+        assert br == 5
+        assert math.hypot(d * math.cos(th) - q[0], d * math.sin(th) - q[1]) >= rs

@@ -48,6 +48,11 @@ VARIANTS = [
     variant("disk", (RECT, 'shape = "disk"\nradius = 11.0'), ("center = [10.0, 10.0]", "center = [0.0, 0.0]")),
     variant("polygon", (RECT, 'shape = "polygon"\nvertices = [[0, 0], [20, 0], [24, 10], [20, 20], [0, 20]]')),
     ("asymmetric", (EXAMPLES / "asymmetric.toml").read_text()),
+    variant("corrected", controller='preset = "corrected"'),
+    variant("corrected_async", ("update_period = [1]", "update_period = [1, 2, 3]"), ("start_offset = [0]", "start_offset = [0, 1, 2]"),
+            controller='preset = "corrected"\nargmax_ties = "center"\nfallback_ties = "random"\nattract_angle = "sensor"\nmin_step = 0.01'),
+    variant("corrected_noise", ("level = 0.0", "level = 0.15"), controller='preset = "corrected"\nargmax_ties = "first"'),
+    ("corrected_asymmetric", (EXAMPLES / "asymmetric.toml").read_text() + '\n[controller]\npreset = "corrected"\n'),
 ]
 
 CROWDED = REF.replace("beta = 1.38", "beta = 0.6").replace("required = 6", "required = 9").replace("count = 10", "count = 14")

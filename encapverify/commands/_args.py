@@ -6,9 +6,12 @@ import argparse
 import contextlib
 import math
 from collections.abc import Callable, Iterator
-from typing import Any
+from typing import Any, TextIO
 
 from encapverify.errors import UsageError
+
+CONTROLLER_WARNING = ("controller options differ from the corrected preset: "
+                      "the corrected theory's theorem does not cover this run")
 
 
 def _whole(text: str, minimum: int, of: str = "", below: str | None = None) -> int:
@@ -78,3 +81,25 @@ def dask_client(args: argparse.Namespace) -> Iterator[Any]:
         return
     with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
         yield client
+
+
+def add_controller(p: argparse.ArgumentParser) -> None:
+    """``--controller paper|corrected``: the controller preset (docs/algorithm.md, "The corrected controller")."""
+    from encapverify.params import PRESETS
+
+    p.add_argument("--controller", choices=tuple(PRESETS), default=None,
+                   help="controller preset: paper (Algorithm 1 with Eqs. 13-14) or corrected (certified robot-robot steps); "
+                        "replaces the file's controller.preset, whose explicit [controller] keys still apply (default: the file's)")
+
+
+def controller_params(params: Any, args: argparse.Namespace, err: TextIO) -> Any:
+    """``params`` under ``--controller`` (when given), with a warning on ``err`` when the corrected
+    preset is selected but explicit keys move an option away from it."""
+    from encapverify.params import with_controller_preset
+
+    name = getattr(args, "controller", None)
+    if name is not None:
+        params = with_controller_preset(params, name)
+    if params.controller.preset == "corrected" and not params.controller.covered_by_preset:
+        err.write(f"warning: {CONTROLLER_WARNING}\n")
+    return params

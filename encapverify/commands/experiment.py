@@ -1,6 +1,6 @@
 """``encapverify experiment NAME FILE``: reproduce a Section VI experiment.
 
-INTERFACE.md section 6. Prints a table, writes ``DIR/NAME.csv`` (one row per data point),
+docs/interface.md section 6. Prints a table, writes ``DIR/NAME.csv`` (one row per data point),
 ``DIR/NAME-runs.csv`` (one row per run) and ``DIR/NAME.png`` (box plots like the paper's),
 and says how the result compares with the paper's own finding. Exit 0, or 2 on bad input.
 """
@@ -26,6 +26,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=_args.seed, metavar="S", help="seed (default: simulation.seed)")
     p.add_argument("--out", default="experiments", metavar="DIR", help="output directory (default: experiments)")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
+    _args.add_controller(p)
     _args.add_cluster(p, "the data points")
 
 
@@ -33,7 +34,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify import experiments
     from encapverify.params import load
 
-    base = load(args.file)
+    base = _args.controller_params(load(args.file), args, err)
     try:
         os.makedirs(args.out, exist_ok=True)
     except OSError as exc:

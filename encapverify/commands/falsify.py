@@ -1,6 +1,6 @@
 """``encapverify falsify FILE``: search the simulator for runs that break Lemmas V.2, V.3, V.5.
 
-INTERFACE.md section 5. Exit 0 when nothing was falsified within the budget, 1 when a
+docs/interface.md section 5. Exit 0 when nothing was falsified within the budget, 1 when a
 counterexample was found, replayed and saved, 2 on bad input.
 """
 
@@ -35,6 +35,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--async", dest="schedules", action="store_true",
                    help="also draw asynchronous schedules (update periods from {1,2,3,4}, start offsets from {0..5})")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
+    _args.add_controller(p)
     _args.add_cluster(p, "the shards")
 
 
@@ -44,7 +45,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify.falsify.strategies import violated_premises
     from encapverify.params import load
 
-    base = load(args.file)
+    base = _args.controller_params(load(args.file), args, err)
     if args.explore and args.fixed:
         raise UsageError("--explore and --fixed contradict each other; give one of them")
     lemmas = LEMMAS if args.lemma == "all" else (args.lemma,)

@@ -1,6 +1,6 @@
 """``encapverify replay COUNTEREXAMPLE.toml``: rerun a saved counterexample exactly.
 
-INTERFACE.md section 5. Exit 1 when the recorded violation happens again, 0 when it does
+docs/interface.md section 5. Exit 1 when the recorded violation happens again, 0 when it does
 not, 2 on bad input (including a file without a ``[counterexample]`` table).
 """
 
@@ -10,6 +10,7 @@ import argparse
 import json
 from typing import TextIO
 
+from encapverify.commands import _args
 from encapverify.errors import UsageError
 
 
@@ -19,6 +20,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None,
                    help="simulator implementation; both give identical trajectories (default: auto)")
+    _args.add_controller(p)
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
@@ -30,7 +32,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
     if args.animate is not None and not args.animate.endswith(".gif"):
         raise UsageError(f"--animate {args.animate}: the file name must end in .gif")
-    params = load(args.file)
+    params = _args.controller_params(load(args.file), args, err)
     kernel = None if args.kernel in (None, "auto") else args.kernel
     res = replay(params, kernel=kernel)
     failing = sorted(c.id for c in check_params(params).checks if c.verdict != Verdict.HOLDS)

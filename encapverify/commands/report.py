@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import tempfile
 from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
 from encapverify.commands import _args
+from encapverify.errors import UsageError
 
 NOTE = """The report gives the parameters with units, every derived quantity in closed form
 and decimal, every check with its verdict, margin, paper reference and the derivation chain
@@ -25,6 +27,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--falsify", type=_args.seconds, metavar="SECONDS",
                    help="add a falsification campaign of SECONDS seconds and any counterexample")
     p.add_argument("--timeout", type=_args.seconds, default=10.0, metavar="SECONDS", help="wall-clock limit per solver call")
+    _args.add_controller(p)
     p.description = (p.description or "") + ". " + NOTE
 
 
@@ -36,8 +39,29 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         command += f" --simulate {args.simulate}"
     if args.falsify:
         command += f" --falsify {args.falsify:g}"
+    if args.controller:
+        command += f" --controller {args.controller}"
     opts = report.Options(simulate=args.simulate, falsify=args.falsify, timeout=args.timeout, command=command)
-    written = report.write(args.path, Path(args.output), opts)
+    written = _write(args.path, Path(args.output), opts, lambda params: _args.controller_params(params, args, err))
     for w in written:
         out.write(f"wrote {w}\n")
     return 0
+
+
+def _write(path: str, dest: Path, options: Any, prepare: Any) -> list[Path]:
+    """:func:`encapverify.report.write`, with the parameters passed through ``prepare``
+    (``--controller``) before the report is built."""
+    from encapverify import report
+
+    if dest.suffix.lower() not in report.FORMATS:
+        raise UsageError(f"-o {dest}: the report must end in .md or .pdf")
+    if not dest.parent.exists():
+        raise UsageError(f"-o {dest}: directory {dest.parent} does not exist")
+    params, source = report.load_source(path)
+    params = prepare(params)
+    if dest.suffix.lower() == ".md":
+        built = report.build(params, source, report.figures_dir(dest), options)
+        return report.write_markdown(built, dest)
+    with tempfile.TemporaryDirectory(prefix="encapverify-figures-") as tmp:
+        built = report.build(params, source, Path(tmp), options)
+        return report.write_pdf(built, Path(tmp), dest)

@@ -1,6 +1,6 @@
 """``encapverify simulate FILE``: run Algorithm 1 and report success, times, paths, collisions.
 
-INTERFACE.md section 4. Exit 0 on a completed simulation, 2 on bad input.
+docs/interface.md section 4. Exit 0 on a completed simulation, 2 on bad input.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None,
                    help="implementation: compiled (numba) or numpy; both give identical results (default: controller.kernel, else auto)")
+    _args.add_controller(p)
     _args.add_cluster(p, "the episodes")
 
 
@@ -35,7 +36,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
     from encapverify.params import load
 
-    params = load(args.file)
+    params = _args.controller_params(load(args.file), args, err)
     for opt, suffix in (("trace", ".npz"), ("animate", ".gif")):
         val = getattr(args, opt)
         if val is not None and not val.endswith(suffix):

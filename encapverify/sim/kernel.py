@@ -20,7 +20,7 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 import numba as nb  # noqa: E402
 import numpy as np  # noqa: E402
 
-from encapverify.sim.setup import GRID_ABOVE, OPTIONS, Setup  # noqa: E402
+from encapverify.sim.setup import CERT_INTERIOR, CERT_LEVELS, GRID_ABOVE, OPTIONS, Setup  # noqa: E402
 
 INF = math.inf
 PI = math.pi
@@ -31,10 +31,11 @@ BESIDE = 1e-9
 MAXNB = 48
 
 # float parameters
-F_R, F_DM, F_RS, F_BR, F_SR, F_SCR, F_EB, F_ES, F_ESC, F_EI, F_ERS, F_DR, F_MIN, F_CELL, F_GX, F_GY = range(16)
+(F_R, F_DM, F_RS, F_BR, F_SR, F_SCR, F_EB, F_ES, F_ESC, F_EI, F_ERS, F_DR, F_MIN, F_CELL, F_GX, F_GY,
+ F_CTOL, F_CERT) = range(18)
 # int parameters
 (I_LR, I_EL, I_SHAPE, I_ZERO, I_LOWER, I_BRACKET, I_TIES, I_FBTIES, I_CONFLICT, I_ATTRACT,
- I_ENCAP, I_HOLD, I_GRID, I_NOISE, I_AFTER, I_NX, I_NY, I_TRACE, I_ONSENSOR) = range(19)
+ I_ENCAP, I_HOLD, I_GRID, I_NOISE, I_AFTER, I_NX, I_NY, I_TRACE, I_ONSENSOR, I_ROBOT) = range(20)
 # sensor table rows
 (S_PHI, S_CPHI, S_SPHI, S_HM, S_HP, S_CA, S_SA, S_W, S_ATS, S_ATC, S_AVS, S_AVC, S_ALO, S_AHI) = range(14)
 # target table columns
@@ -395,17 +396,9 @@ def angdist(a, b):
 
 
 @jit
-def decide(fp, ip, sens, tpar, zr, zg, gdom, ze, K, u_theta, u_tie, u_arg, cand, uu, val, us, w):
-    p = zr.size
-    r = fp[F_R]
-    dm = fp[F_DM]
-    zero_no_source = ip[I_ZERO] == 0
-    for k in range(p):
-        d = law_B_inverse(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], zr[k])
-        Kk = d - fp[F_RS] - dm
-        if zero_no_source and not zr[k] > 0:
-            Kk = INF
-        K[k] = Kk
+def select_branch(fp, ip, sens, tpar, zg, gdom, ze):
+    """Algorithm 1's branch and its arc ``Theta`` (Eq. 12 or Eq. 9) from the static readings."""
+    p = zg.size
     ke = 0
     kg = 0
     for k in range(1, p):
@@ -424,8 +417,6 @@ def decide(fp, ip, sens, tpar, zr, zg, gdom, ze, K, u_theta, u_tie, u_arg, cand,
     attract = (not avoid) and Zg > 0
     walk = (not avoid) and (not attract)
     branch = 0 if avoid else (1 if attract else 2)
-    theta = 0.0
-    d = 0.0
     ratio_e = Ze / Ie
     ratio_g = Zg / Ig
     use_e = trig_e and ((not trig_g) or ratio_e >= ratio_g)
@@ -457,6 +448,47 @@ def decide(fp, ip, sens, tpar, zr, zg, gdom, ze, K, u_theta, u_tie, u_arg, cand,
         start = sens[S_ATS, kg]
         width = sens[S_W, kg]
         center = sens[S_ATC, kg]
+    return avoid, attract, walk, branch, start, width, center, kg, gstar, Zg
+
+
+@jit
+def attract_dg(fp, sens, tpar, kg, gstar, Zg):
+    """``d_g``, the closest virtual source of Eq. 6 from the strongest target sensor."""
+    r = fp[F_R]
+    dk = law_B_inverse(int(tpar[gstar, T_LAW]), tpar[gstar, T_STR], tpar[gstar, T_SC], tpar[gstar, T_BETA], Zg)
+    ca = sens[S_CA, kg]
+    sa = sens[S_SA, kg]
+    return r * ca + math.sqrt(max(dk * dk - r * r * (sa * sa), 0.0))
+
+
+@jit
+def attract_step(fp, ip, sens, kg, dg, theta):
+    """``DistAttractTarget(theta)``, Eq. 8 (the arithmetic of ``numpy_path.dist_attract_target``)."""
+    dm = fp[F_DM]
+    if ip[I_ATTRACT] == 0:
+        worst = max(angdist(theta, sens[S_ALO, kg]), angdist(theta, sens[S_AHI, kg]))
+        c = math.cos(worst)
+        v = 0.0 if worst >= HALF_PI else min(2.0 * dg * c, dm)
+    else:
+        c = math.cos(theta - sens[S_PHI, kg])
+        v = min(2.0 * dg * c, dm)
+    return max(v, 0.0)
+
+
+@jit
+def decide(fp, ip, sens, tpar, zr, zg, gdom, ze, K, u_theta, u_tie, u_arg, cand, uu, val, us, w):
+    p = zr.size
+    dm = fp[F_DM]
+    zero_no_source = ip[I_ZERO] == 0
+    for k in range(p):
+        d = law_B_inverse(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], zr[k])
+        Kk = d - fp[F_RS] - dm
+        if zero_no_source and not zr[k] > 0:
+            Kk = INF
+        K[k] = Kk
+    avoid, attract, walk, branch, start, width, center, kg, gstar, Zg = select_branch(fp, ip, sens, tpar, zg, gdom, ze)
+    theta = 0.0
+    d = 0.0
     if avoid or attract:
         if width >= 0:
             theta, d = argmax_heading(fp, ip, sens, zr, K, start, width, center, u_arg, cand, uu, val, us, w)
@@ -464,48 +496,294 @@ def decide(fp, ip, sens, tpar, zr, zg, gdom, ze, K, u_theta, u_tie, u_arg, cand,
             theta = center
             d = 0.0
     if attract:
-        dk = law_B_inverse(int(tpar[gstar, T_LAW]), tpar[gstar, T_STR], tpar[gstar, T_SC], tpar[gstar, T_BETA], Zg)
-        ca = sens[S_CA, kg]
-        sa = sens[S_SA, kg]
-        dg = r * ca + math.sqrt(max(dk * dk - r * r * (sa * sa), 0.0))
-        if ip[I_ATTRACT] == 0:
-            worst = max(angdist(theta, sens[S_ALO, kg]), angdist(theta, sens[S_AHI, kg]))
-            c = math.cos(worst)
-            v = 0.0 if worst >= HALF_PI else min(2.0 * dg * c, dm)
-        else:
-            c = math.cos(theta - sens[S_PHI, kg])
-            v = min(2.0 * dg * c, dm)
-        att = max(v, 0.0)
-        d = min(d, att)
+        dg = attract_dg(fp, sens, tpar, kg, gstar, Zg)
+        d = min(d, attract_step(fp, ip, sens, kg, dg, theta))
     if walk:
         theta = u_theta * TWO_PI
         d = dist_avo(fp, ip, sens, zr, K, theta)
     if (attract or walk) and d <= fp[F_MIN]:
-        if ip[I_FBTIES] == 0:
-            k = 0
-            for q in range(1, p):
-                if zr[q] < zr[k]:
-                    k = q
-        else:
-            lo = zr[0]
-            for q in range(1, p):
-                if zr[q] < lo:
-                    lo = zr[q]
-            count = 0
-            for q in range(p):
-                if zr[q] == lo:
-                    count += 1
-            pick = min(int(math.floor(u_tie * count)), count - 1)
-            seen = -1
-            k = 0
-            for q in range(p):
-                if zr[q] == lo:
-                    seen += 1
-                    if seen == pick:
-                        k = q
-                        break
+        k = fallback_first(ip, zr, u_tie)
         theta = sens[S_PHI, k]
         d = dist_avo(fp, ip, sens, zr, K, theta)
+        branch += 3
+    return theta, d, branch
+
+
+@jit
+def fallback_first(ip, zr, u_tie):
+    """The weakest robot-signal sensor: the first (``fallback_ties = "first"``) or a uniform one."""
+    p = zr.size
+    if ip[I_FBTIES] == 0:
+        k = 0
+        for q in range(1, p):
+            if zr[q] < zr[k]:
+                k = q
+        return k
+    lo = zr[0]
+    for q in range(1, p):
+        if zr[q] < lo:
+            lo = zr[q]
+    count = 0
+    for q in range(p):
+        if zr[q] == lo:
+            count += 1
+    pick = min(int(math.floor(u_tie * count)), count - 1)
+    seen = -1
+    for q in range(p):
+        if zr[q] == lo:
+            seen += 1
+            if seen == pick:
+                return q
+    return 0
+
+
+# ------------------------------------------------------------------------------------
+# The certificate (robot_avoidance = "certificate"): docs/algorithm.md, "The corrected controller".
+# The arithmetic of numpy_path.cert_geometry, cert_distance, safe_step, cert_argmax, cert_fallback.
+
+
+@jit
+def cert_geometry(fp, ip, sens, zr, ox, oy, rad, cx, cy):
+    """The disks ``D(c, r_r^safe)`` and ``D(A_k, delta_k)`` in the robot's frame, and the corners
+    of ``F`` (pairwise circle intersections outside every other open disk); returns their number."""
+    p = zr.size
+    M = p + 1
+    r = fp[F_R]
+    tol = fp[F_CTOL]
+    ox[0] = 0.0
+    oy[0] = 0.0
+    rad[0] = fp[F_RS]
+    for k in range(p):
+        ox[k + 1] = r * sens[S_CPHI, k]
+        oy[k + 1] = r * sens[S_SPHI, k]
+        rad[k + 1] = law_B_inverse(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], zr[k])
+    n = 0
+    for i in range(M):
+        for j in range(i + 1, M):
+            x1 = ox[i]
+            y1 = oy[i]
+            r1 = rad[i]
+            dx = ox[j] - x1
+            dy = oy[j] - y1
+            r2 = rad[j]
+            D2 = dx * dx + dy * dy
+            D = math.sqrt(D2)
+            if not (D > 0 and D <= r1 + r2 + tol and D >= abs(r1 - r2) - tol):
+                continue
+            a = (r1 * r1 - r2 * r2 + D2) / (2.0 * D)
+            h = math.sqrt(max(r1 * r1 - a * a, 0.0))
+            ux = dx / D
+            uy = dy / D
+            bx = x1 + a * ux
+            by = y1 + a * uy
+            for side in range(2):
+                if side == 0:
+                    qx = bx - h * uy
+                    qy = by + h * ux
+                else:
+                    qx = bx + h * uy
+                    qy = by - h * ux
+                ok = True
+                for m in range(M):
+                    if m == i or m == j:
+                        continue
+                    ex = qx - ox[m]
+                    ey = qy - oy[m]
+                    if math.sqrt(ex * ex + ey * ey) < rad[m] - tol:
+                        ok = False
+                        break
+                if ok:
+                    cx[n] = qx
+                    cy[n] = qy
+                    n += 1
+    return n
+
+
+@jit
+def cert_distance(fp, ox, oy, rad, cx, cy, n, px, py):
+    """``dist(c', F)`` for ``c' = (px, py)`` in the robot's frame (0 outside ``U``)."""
+    M = ox.size
+    tol = fp[F_CTOL]
+    covered = False
+    for m in range(M):
+        dx = px - ox[m]
+        dy = py - oy[m]
+        if math.sqrt(dx * dx + dy * dy) < rad[m]:
+            covered = True
+            break
+    if not covered:
+        return 0.0
+    best = INF
+    for q in range(n):
+        ex = cx[q] - px
+        ey = cy[q] - py
+        dd = math.sqrt(ex * ex + ey * ey)
+        if dd < best:
+            best = dd
+    for i in range(M):
+        dx = px - ox[i]
+        dy = py - oy[i]
+        L = math.sqrt(dx * dx + dy * dy)
+        dn = abs(rad[i] - L)
+        if not dn < best:
+            continue
+        if L > 0:
+            sc = rad[i] / L
+            qx = ox[i] + sc * dx
+            qy = oy[i] + sc * dy
+        else:
+            qx = ox[i] + rad[i]
+            qy = oy[i]
+        ok = True
+        for m in range(M):
+            if m == i:
+                continue
+            ex = qx - ox[m]
+            ey = qy - oy[m]
+            if math.sqrt(ex * ex + ey * ey) < rad[m] - tol:
+                ok = False
+                break
+        if ok:
+            best = dn
+    if best == INF:
+        return 0.0
+    return best
+
+
+@jit
+def safe_step(fp, ox, oy, rad, cx, cy, n, theta, cap):
+    """``SafeStep(theta, cap)``: the largest certified ``cap m / 8``, ``m = 8 .. 1``, else 0."""
+    if not cap > 0:
+        return 0.0
+    ct = math.cos(theta)
+    st = math.sin(theta)
+    for m in range(CERT_LEVELS, 0, -1):
+        d = cap * m / CERT_LEVELS
+        if cert_distance(fp, ox, oy, rad, cx, cy, n, d * ct, d * st) >= fp[F_CERT]:
+            return d
+    return 0.0
+
+
+@jit
+def cert_argmax(fp, ip, sens, ox, oy, rad, cx, cy, n, start, width, center, u_arg, attract, kg, dg):
+    """The certificate's heading in ``[start, start + width]`` and its ``SafeStep``. Alg. 1 lines 2, 5."""
+    p = sens.shape[1]
+    C = 3 + CERT_INTERIOR + p
+    cand = np.empty(C)
+    uu = np.empty(C)
+    val = np.empty(C)
+    cand[0] = center
+    cand[1] = start
+    cand[2] = wrap(start + width)
+    for q in range(CERT_INTERIOR):
+        cand[3 + q] = wrap(start + width * ((q + 1) / (CERT_INTERIOR + 1.0)))
+    for k in range(p):
+        cand[3 + CERT_INTERIOR + k] = sens[S_PHI, k]
+    best = -1.0
+    for c in range(C):
+        u = wrap(cand[c] - start)
+        if c == 1:
+            u = 0.0
+        elif c == 2:
+            u = width
+        uu[c] = u
+        v = -1.0
+        if u <= width:
+            cap = attract_step(fp, ip, sens, kg, dg, cand[c]) if attract else fp[F_DM]
+            v = safe_step(fp, ox, oy, rad, cx, cy, n, cand[c], cap)
+        val[c] = v
+        if v > best:
+            best = v
+    mode = ip[I_TIES]
+    if mode != 0:
+        pick = 0
+        bk = INF
+        for c in range(C):
+            if val[c] == best:
+                if mode == 1:
+                    key = abs(wrap(cand[c] - center + PI) - PI)
+                else:
+                    key = uu[c]
+                if key < bk:
+                    bk = key
+                    pick = c
+        return cand[pick], best
+    # uniform over the distinct tied headings, ordered by offset along the arc (then index)
+    idx = np.empty(C, dtype=np.int64)
+    cnt = 0
+    for c in range(C):
+        if val[c] == best:
+            j = cnt
+            while j > 0 and uu[idx[j - 1]] > uu[c]:
+                idx[j] = idx[j - 1]
+                j -= 1
+            idx[j] = c
+            cnt += 1
+    distinct = 0
+    for q in range(cnt):
+        if q == 0 or uu[idx[q]] != uu[idx[q - 1]]:
+            distinct += 1
+    pick = min(int(math.floor(u_arg * distinct)), distinct - 1)
+    seen = -1
+    for q in range(cnt):
+        if q == 0 or uu[idx[q]] != uu[idx[q - 1]]:
+            seen += 1
+            if seen == pick:
+                return cand[idx[q]], val[idx[q]]
+    return cand[idx[0]], val[idx[0]]
+
+
+@jit
+def cert_fallback(fp, ip, sens, ox, oy, rad, cx, cy, n, zr, u_tie):
+    """Sensor directions by increasing reading (ties ``fallback_ties``): the first with a positive
+    ``SafeStep``, else the weakest with ``d = 0``. Lines 7-10, 14-17."""
+    p = zr.size
+    k0 = 0 if ip[I_FBTIES] == 0 else fallback_first(ip, zr, u_tie)
+    used = np.zeros(p, dtype=np.bool_)
+    first = -1
+    for _ in range(p):
+        b = -1
+        for k in range(p):
+            if used[k]:
+                continue
+            if b < 0 or zr[k] < zr[b] or (zr[k] == zr[b] and (k - k0) % p < (b - k0) % p):
+                b = k
+        used[b] = True
+        if first < 0:
+            first = b
+        dd = safe_step(fp, ox, oy, rad, cx, cy, n, sens[S_PHI, b], fp[F_DM])
+        if dd > 0:
+            return sens[S_PHI, b], dd
+    return sens[S_PHI, first], 0.0
+
+
+@jit
+def decide_cert(fp, ip, sens, tpar, zr, zg, gdom, ze, u_theta, u_tie, u_arg):
+    """Algorithm 1 with every ``DistAvoDynObs`` replaced by the certificate's ``SafeStep``."""
+    p = zr.size
+    M = p + 1
+    ox = np.empty(M)
+    oy = np.empty(M)
+    rad = np.empty(M)
+    cx = np.empty(M * p)
+    cy = np.empty(M * p)
+    n = cert_geometry(fp, ip, sens, zr, ox, oy, rad, cx, cy)
+    avoid, attract, walk, branch, start, width, center, kg, gstar, Zg = select_branch(fp, ip, sens, tpar, zg, gdom, ze)
+    theta = 0.0
+    d = 0.0
+    dg = 0.0
+    if attract:
+        dg = attract_dg(fp, sens, tpar, kg, gstar, Zg)
+    if avoid or attract:
+        if width >= 0:
+            theta, d = cert_argmax(fp, ip, sens, ox, oy, rad, cx, cy, n, start, width, center, u_arg, attract, kg, dg)
+        else:
+            theta = center
+    if walk:
+        theta = u_theta * TWO_PI
+        d = safe_step(fp, ox, oy, rad, cx, cy, n, theta, fp[F_DM])
+    if (attract or walk) and d <= fp[F_MIN]:
+        theta, d = cert_fallback(fp, ip, sens, ox, oy, rad, cx, cy, n, zr, u_tie)
         branch += 3
     return theta, d, branch
 
@@ -693,9 +971,13 @@ def robot_phase(qq, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
             zr[k] = zr[k] * mult[s, e, i, k, 0]
             zg[k] = zg[k] * mult[s, e, i, k, 1]
             ze[k] = ze[k] * mult[s, e, i, k, 2]
-    th, dd, br = decide(fp, ip, sens, tpar, zr_s[tid], zg_s[tid], gd_s[tid], ze_s[tid], K_s[tid],
-                        u_theta[s, e, i], u_tie[s, e, i], u_arg[s, e, i],
-                        cand_s[tid], uu_s[tid], val_s[tid], us_s[tid], w_s[tid])
+    if ip[I_ROBOT] == 1:
+        th, dd, br = decide_cert(fp, ip, sens, tpar, zr_s[tid], zg_s[tid], gd_s[tid], ze_s[tid],
+                                 u_theta[s, e, i], u_tie[s, e, i], u_arg[s, e, i])
+    else:
+        th, dd, br = decide(fp, ip, sens, tpar, zr_s[tid], zg_s[tid], gd_s[tid], ze_s[tid], K_s[tid],
+                            u_theta[s, e, i], u_tie[s, e, i], u_arg[s, e, i],
+                            cand_s[tid], uu_s[tid], val_s[tid], us_s[tid], w_s[tid])
     theta_s[qq] = th
     d_s[qq] = dd
     br_s[qq] = br
@@ -1034,12 +1316,13 @@ class Runner:
         nx = int(math.ceil((x1 - x0) / cell)) + 3
         ny = int(math.ceil((y1 - y0) / cell)) + 3
         self.fp = np.array([setup.r, setup.d_max, setup.r_safe_robot, setup.beta_r, sr, scr, setup.env_beta, es, esc,
-                            setup.env_I_safe, setup.env_r_safe, setup.disk_radius, setup.min_step, cell, x0, y0])
+                            setup.env_I_safe, setup.env_r_safe, setup.disk_radius, setup.min_step, cell, x0, y0,
+                            setup.cert_tol, setup.cert_threshold])
         opt = setup.option
         self.ip = np.array([lr, el, setup.env_shape, opt("zero_reading"), opt("lower_root"), opt("bracket"),
                             opt("argmax_ties"), opt("fallback_ties"), opt("static_conflict"), opt("attract_angle"),
                             opt("encapsulation"), opt("hold"), int(setup.use_grid), 0, int(setup.run_after_success),
-                            nx, ny, 0, opt("on_sensor")], dtype=np.int64)
+                            nx, ny, 0, opt("on_sensor"), opt("robot_avoidance")], dtype=np.int64)
         self.sens = np.stack([setup.phi, setup.cos_phi, setup.sin_phi, setup.h_minus, setup.h_plus, setup.cos_alpha,
                               setup.sin_alpha, setup.width, setup.att_start, setup.att_center, setup.avo_start,
                               setup.avo_center, setup.att_lo, setup.att_hi]).astype(float)

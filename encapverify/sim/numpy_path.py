@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from encapverify import signals as S
-from encapverify.sim.setup import TWO_PI, Setup, wrap
+from encapverify.sim.setup import CERT_INTERIOR, CERT_LEVELS, TWO_PI, Setup, wrap
 
 INF = math.inf
 HALF_PI = 0.5 * math.pi
@@ -107,7 +107,7 @@ def target_readings(setup: Setup, active: np.ndarray, sx: np.ndarray, sy: np.nda
 
 
 def boundary_readings(setup: Setup, sx: np.ndarray, sy: np.ndarray) -> np.ndarray:
-    """``z_e^k``: the boundary within ``beta_e`` as a line source. Eq. 2, INTERFACE sec. 1."""
+    """``z_e^k``: the boundary within ``beta_e`` as a line source. Eq. 2, docs/interface.md section 1."""
     law, beta = setup.env_law, setup.env_beta
     if setup.env_shape == 1:
         rho = np.sqrt(sx * sx + sy * sy)
@@ -366,6 +366,217 @@ def intersect_arcs(a1: np.ndarray, w1: np.ndarray, a2: np.ndarray, w2: np.ndarra
     return start, width
 
 
+# ------------------------------------------------------------------------------------
+# The certificate (robot_avoidance = "certificate"): docs/algorithm.md, "The corrected controller"
+
+
+@dataclass(frozen=True)
+class CertGeometry:
+    """The open disks whose union ``U`` holds no other robot centre, in each robot's own frame
+    (centre at the origin, heading along x), and the corners of ``F``, the complement of ``U``.
+
+    Disk 0 is ``D(c, r_r^safe)`` (the induction invariant); disk ``k + 1`` is ``D(A_k, delta_k)``
+    with ``delta_k = B_r^-1(z_k)``, ``beta_r`` for a zero reading (Assumption 3). The corners are
+    the pairwise intersection points of the circles that lie on or outside every other open disk.
+    """
+
+    ox: np.ndarray    # (R, p + 1) disk centres
+    oy: np.ndarray
+    rad: np.ndarray   # (R, p + 1) radii
+    cx: np.ndarray    # (R, (p + 1) p) corner points (pairs in order, two points each)
+    cy: np.ndarray
+    cok: np.ndarray   # (R, (p + 1) p) whether the corner exists and lies in F
+
+
+def cert_geometry(setup: Setup, zr: np.ndarray) -> CertGeometry:
+    """The disks of Assumption 3 and the induction invariant, and the corners of ``F``."""
+    R, p = zr.shape
+    M = p + 1
+    ox = np.zeros((R, M))
+    oy = np.zeros((R, M))
+    rad = np.empty((R, M))
+    ox[:, 1:] = setup.r * setup.cos_phi[None, :]
+    oy[:, 1:] = setup.r * setup.sin_phi[None, :]
+    rad[:, 0] = setup.r_safe_robot
+    rad[:, 1:] = S.B_inverse(setup.robot_law, setup.beta_r, zr)
+    return cert_corners(setup, ox, oy, rad)
+
+
+def cert_corners(setup: Setup, ox: np.ndarray, oy: np.ndarray, rad: np.ndarray) -> CertGeometry:
+    """The geometry of the open disks ``D((ox, oy), rad)`` (rows: robots) with the corners of ``F``."""
+    R, M = ox.shape
+    tol = setup.cert_tol
+    first, second = np.triu_indices(M, 1)
+    x1, y1, r1 = ox[:, first], oy[:, first], rad[:, first]
+    dx = ox[:, second] - x1
+    dy = oy[:, second] - y1
+    r2 = rad[:, second]
+    D2 = dx * dx + dy * dy
+    D = np.sqrt(D2)
+    meet = (D > 0) & (D <= r1 + r2 + tol) & (D >= np.abs(r1 - r2) - tol)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = (r1 * r1 - r2 * r2 + D2) / (2.0 * D)
+        h = np.sqrt(np.maximum(r1 * r1 - a * a, 0.0))
+        ux = dx / D
+        uy = dy / D
+        bx = x1 + a * ux
+        by = y1 + a * uy
+        cx = np.stack([bx - h * uy, bx + h * uy], axis=2)
+        cy = np.stack([by + h * ux, by - h * ux], axis=2)
+    ok = np.repeat(meet[:, :, None], 2, axis=2)
+    for m in range(M):
+        ex = cx - ox[:, m, None, None]
+        ey = cy - oy[:, m, None, None]
+        with np.errstate(invalid="ignore"):
+            inside = np.sqrt(ex * ex + ey * ey) < (rad[:, m] - tol)[:, None, None]
+        own = ((first == m) | (second == m))[None, :, None]
+        ok &= ~inside | own
+    return CertGeometry(ox, oy, rad, cx.reshape(R, -1), cy.reshape(R, -1), ok.reshape(R, -1))
+
+
+def cert_distance(setup: Setup, geo: CertGeometry, ri: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    """``dist(c', F)`` for the points ``(px, py)`` of robots ``ri`` (flat arrays, robot frame).
+
+    0 when ``c'`` lies outside ``U``; otherwise the nearest point of ``F`` is on the boundary of
+    ``U``: the point of some circle nearest to ``c'`` that is outside every other open disk, or
+    a corner. A point within ``cert_tol`` of a disk's boundary counts as outside it (safer).
+    """
+    out = np.zeros(px.shape)
+    M = geo.ox.shape[1]
+    tol = setup.cert_tol
+    eye = np.eye(M, dtype=bool)[None, :, :]
+    rows = max(1, 2_000_000 // (M * M))
+    for a in range(0, px.size, rows):
+        b = min(px.size, a + rows)
+        r = ri[a:b]
+        X, Y, Rr = geo.ox[r], geo.oy[r], geo.rad[r]
+        qx0, qy0 = px[a:b, None], py[a:b, None]
+        dx = qx0 - X
+        dy = qy0 - Y
+        L = np.sqrt(dx * dx + dy * dy)
+        covered = (L < Rr).any(axis=1)
+        ex = geo.cx[r] - qx0
+        ey = geo.cy[r] - qy0
+        with np.errstate(invalid="ignore"):
+            dc = np.where(geo.cok[r], np.sqrt(ex * ex + ey * ey), INF)
+        best = dc.min(axis=1) if dc.shape[1] else np.full(b - a, INF)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sc = Rr / L
+            qx = np.where(L > 0, X + sc * dx, X + Rr)
+            qy = np.where(L > 0, Y + sc * dy, Y)
+        fx = qx[:, :, None] - X[:, None, :]
+        fy = qy[:, :, None] - Y[:, None, :]
+        inside = np.sqrt(fx * fx + fy * fy) < (Rr - tol)[:, None, :]
+        inside &= ~eye
+        dn = np.where(inside.any(axis=2), INF, np.abs(Rr - L))
+        best = np.minimum(best, dn.min(axis=1))
+        out[a:b] = np.where(covered & (best < INF), best, 0.0)
+    return out
+
+
+def safe_step(setup: Setup, geo: CertGeometry, ri: np.ndarray, theta: np.ndarray, cap: np.ndarray) -> np.ndarray:
+    """``SafeStep(theta, cap)``: the largest ``cap m / 8`` (``m = 8 .. 1``) that is certified, else 0.
+
+    A step ``(theta, d)`` is certified when ``d = 0`` or ``dist(c', F) >= rho (1 + 1e-9)``,
+    ``c' = d (cos theta, sin theta)`` in the robot's frame and ``rho = r_r^safe + d_max``.
+    """
+    ct = S.cos(theta)
+    st = S.sin(theta)
+    out = np.zeros(theta.shape)
+    todo = cap > 0
+    thr = setup.cert_threshold
+    for m in range(CERT_LEVELS, 0, -1):
+        idx = np.flatnonzero(todo)
+        if idx.size == 0:
+            break
+        d = cap[idx] * m / CERT_LEVELS
+        ok = cert_distance(setup, geo, ri[idx], d * ct[idx], d * st[idx]) >= thr
+        out[idx[ok]] = d[ok]
+        todo[idx[ok]] = False
+    return out
+
+
+def cert_argmax(setup: Setup, geo: CertGeometry, ri: np.ndarray, start: np.ndarray, width: np.ndarray, center: np.ndarray,
+                u_arg: np.ndarray, attract: np.ndarray, kg: np.ndarray, dg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The certificate's heading in the arc ``[start, start + width]``. Alg. 1 lines 2, 5.
+
+    Candidates: the centre, both ends, ``CERT_INTERIOR`` equally spaced interior headings and
+    every sensor angle in the arc. Each is worth ``SafeStep(theta, cap)`` with ``cap = d_max``
+    (static avoidance) or ``DistAttractTarget(theta)`` (attraction, Eq. 8); the largest wins.
+    Ties follow ``argmax_ties``: uniform over the distinct tied headings (``"random"``, from the
+    episode's argmax stream), nearest the centre (``"center"``), first counter-clockwise (``"first"``).
+    """
+    R = ri.size
+    rows = np.arange(R)
+    p = setup.p
+    frac = np.arange(1, CERT_INTERIOR + 1) / (CERT_INTERIOR + 1.0)
+    cand = np.concatenate([center[:, None], start[:, None], wrap(start + width)[:, None],
+                           wrap(start[:, None] + width[:, None] * frac[None, :]),
+                           np.broadcast_to(setup.phi[None, :], (R, p))], axis=1)
+    C = cand.shape[1]
+    u = wrap(cand - start[:, None])
+    u[:, 1] = 0.0
+    u[:, 2] = width
+    valid = u <= width[:, None]
+    cap = np.full((R, C), setup.d_max)
+    if np.any(attract):
+        att = dist_attract_target(setup, np.broadcast_to(dg[:, None], (R, C)), np.broadcast_to(kg[:, None], (R, C)), cand)
+        cap = np.where(attract[:, None], att, cap)
+    flat = np.flatnonzero(valid)
+    val = np.full(R * C, -1.0)
+    val[flat] = safe_step(setup, geo, np.repeat(ri, C)[flat], cand.reshape(-1)[flat], cap.reshape(-1)[flat])
+    val = val.reshape(R, C)
+    best = val.max(axis=1)
+    is_max = val == best[:, None]
+    mode = setup.options["argmax_ties"]
+    if mode != "random":
+        key = np.abs(wrap(cand - center[:, None] + math.pi) - math.pi) if mode == "center" else u
+        pick = np.argmin(np.where(is_max, key, INF), axis=1)
+        return cand[rows, pick], best
+    idx = np.broadcast_to(np.arange(C)[None, :], (R, C))
+    um = np.where(is_max, u, INF)
+    order = np.lexsort((idx, um), axis=-1)
+    us = um[rows[:, None], order]
+    distinct = np.isfinite(us) & np.concatenate([np.ones((R, 1), dtype=bool), us[:, 1:] != us[:, :-1]], axis=1)
+    count = distinct.sum(axis=1)
+    pick = np.minimum(np.floor(u_arg * count).astype(np.int64), count - 1)
+    seen = np.cumsum(distinct, axis=1) - 1
+    pos = np.argmax(distinct & (seen == pick[:, None]), axis=1)
+    c = order[rows, pos]
+    return cand[rows, c], val[rows, c]
+
+
+def cert_fallback(setup: Setup, geo: CertGeometry, ri: np.ndarray, zr: np.ndarray, u_tie: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lines 7-10 and 14-17 under the certificate: the sensor directions by increasing robot
+    reading (ties: ``fallback_ties``), the first with ``SafeStep(phi^k, d_max) > 0``; else the
+    weakest direction with ``d = 0``."""
+    R, p = zr.shape
+    rows = np.arange(R)
+    if setup.options["fallback_ties"] == "first":
+        k0 = np.zeros(R, dtype=np.int64)
+    else:
+        lowest = zr == zr.min(axis=1)[:, None]
+        count = lowest.sum(axis=1)
+        pick = np.minimum(np.floor(u_tie * count).astype(np.int64), count - 1)
+        k0 = np.argmax(lowest & ((np.cumsum(lowest, axis=1) - 1) == pick[:, None]), axis=1)
+    rot = (np.arange(p)[None, :] - k0[:, None]) % p
+    order = np.lexsort((rot, zr), axis=-1)
+    th = setup.phi[order]
+    ss = safe_step(setup, geo, np.repeat(ri, p), th.reshape(-1), np.full(R * p, setup.d_max)).reshape(R, p)
+    pos = ss > 0
+    first = np.where(pos.any(axis=1), np.argmax(pos, axis=1), 0)
+    return th[rows, first], ss[rows, first]
+
+
+def _attract_dg(setup: Setup, a: np.ndarray, gstar: np.ndarray, Zg: np.ndarray, kg: np.ndarray) -> np.ndarray:
+    """``d_g`` of Eq. 6 for the attracting robots ``a``."""
+    dk = np.zeros(a.size)
+    for g in np.unique(gstar[a]):
+        sel = gstar[a] == g
+        dk[sel] = S.B_inverse(setup.target_laws[g], float(setup.target_beta[g]), Zg[a][sel])
+    return virtual_source_distance(setup, dk, kg[a])
+
+
 def decide(setup: Setup, zr: np.ndarray, zg: np.ndarray, gdom: np.ndarray, ze: np.ndarray, u_theta: np.ndarray, u_tie: np.ndarray, u_arg: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Algorithm 1 for R robots at once: ``(theta, d, branch)`` (branch 0/1/2, +3 after fall-back)."""
     R = zr.shape[0]
@@ -408,6 +619,9 @@ def decide(setup: Setup, zr: np.ndarray, zg: np.ndarray, gdom: np.ndarray, ze: n
     width = np.where(attract, setup.width[kg], width)
     center = np.where(attract, setup.att_center[kg], center)
 
+    if setup.options["robot_avoidance"] == "certificate":
+        return _decide_certificate(setup, zr, u_theta, u_tie, u_arg, attract, walk, branch, start, width, center, kg, gstar, Zg)
+
     arc = (avoid | attract) & (width >= 0)
     if np.any(arc):
         th, best = argmax_heading(setup, zr[arc], K[arc], start[arc], width[arc], center[arc], u_arg[arc])
@@ -418,11 +632,7 @@ def decide(setup: Setup, zr: np.ndarray, zg: np.ndarray, gdom: np.ndarray, ze: n
 
     if np.any(attract):
         a = np.flatnonzero(attract)
-        dk = np.zeros(a.size)
-        for g in np.unique(gstar[a]):
-            sel = gstar[a] == g
-            dk[sel] = S.B_inverse(setup.target_laws[g], float(setup.target_beta[g]), Zg[a][sel])
-        dg = virtual_source_distance(setup, dk, kg[a])
+        dg = _attract_dg(setup, a, gstar, Zg, kg)
         att = dist_attract_target(setup, dg, kg[a], theta[a])
         d[a] = np.minimum(d[a], att)
 
@@ -436,6 +646,42 @@ def decide(setup: Setup, zr: np.ndarray, zg: np.ndarray, gdom: np.ndarray, ze: n
     fb = (attract | walk) & (d <= setup.min_step)
     if np.any(fb):
         th, dd = fallback(setup, zr[fb], K[fb], u_tie[fb])
+        theta[fb] = th
+        d[fb] = dd
+        branch = np.where(fb, branch + 3, branch)
+    return theta, d, branch
+
+
+def _decide_certificate(setup: Setup, zr: np.ndarray, u_theta: np.ndarray, u_tie: np.ndarray, u_arg: np.ndarray,
+                        attract: np.ndarray, walk: np.ndarray, branch: np.ndarray, start: np.ndarray, width: np.ndarray,
+                        center: np.ndarray, kg: np.ndarray, gstar: np.ndarray, Zg: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Algorithm 1's branches with every ``DistAvoDynObs`` replaced by the certificate's ``SafeStep``."""
+    R = zr.shape[0]
+    geo = cert_geometry(setup, zr)
+    theta = np.zeros(R)
+    d = np.zeros(R)
+    dg = np.zeros(R)
+    if np.any(attract):
+        a = np.flatnonzero(attract)
+        dg[a] = _attract_dg(setup, a, gstar, Zg, kg)
+    arcs = ~walk
+    arc = arcs & (width >= 0)
+    if np.any(arc):
+        ri = np.flatnonzero(arc)
+        th, best = cert_argmax(setup, geo, ri, start[arc], width[arc], center[arc], u_arg[arc], attract[arc], kg[arc], dg[arc])
+        theta[arc] = th
+        d[arc] = best
+    empty = arcs & (width < 0)
+    theta[empty] = center[empty]
+    if np.any(walk):
+        ri = np.flatnonzero(walk)
+        th = u_theta[walk] * TWO_PI
+        theta[walk] = th
+        d[walk] = safe_step(setup, geo, ri, th, np.full(ri.size, setup.d_max))
+    fb = (attract | walk) & (d <= setup.min_step)
+    if np.any(fb):
+        ri = np.flatnonzero(fb)
+        th, dd = cert_fallback(setup, geo, ri, zr[fb], u_tie[fb])
         theta[fb] = th
         d[fb] = dd
         branch = np.where(fb, branch + 3, branch)

@@ -27,6 +27,17 @@ OPTIONS: dict[str, tuple[str, ...]] = {k: v for k, v in CONTROLLER_KEYS.items() 
 GRID_ABOVE = 128
 """Robot count above which ``grid = "auto"`` senses through a cell grid."""
 
+CERT_LEVELS = 8
+"""SafeStep tries ``cap * m / CERT_LEVELS`` for ``m = CERT_LEVELS, ..., 1`` (docs/algorithm.md,
+"The corrected controller")."""
+CERT_INTERIOR = 16
+"""Equally spaced interior headings of an arc ``Theta`` the certificate's argmax evaluates."""
+CERT_MARGIN = 1e-9
+"""Relative float margin of the certificate: ``dist(c', F) >= rho (1 + CERT_MARGIN)``."""
+CERT_TOL = 1e-12
+"""Relative tolerance (of ``r_r^safe + beta_r + r_r + d_max``) within which a point on a
+circle's boundary counts as outside that open disk (the conservative direction)."""
+
 
 def wrap(x: Any) -> Any:
     """An angle (or array of angles) reduced to ``[0, 2 pi)``."""
@@ -105,6 +116,23 @@ class Setup:
     @property
     def r_safe_robot(self) -> float:
         return float(self.r_safe[0])
+
+    @property
+    def covered_by_preset(self) -> bool:
+        """Whether the options are exactly the preset's (``controller.preset``); see
+        :attr:`encapverify.params.Controller.covered_by_preset`."""
+        return self.params.controller.covered_by_preset
+
+    @property
+    def cert_threshold(self) -> float:
+        """``rho (1 + 1e-9)`` with ``rho = r_r^safe + d_max``: a step is certified when its end
+        point is at least this far from every possible robot centre (docs/algorithm.md)."""
+        return (self.r_safe_robot + self.d_max) * (1.0 + CERT_MARGIN)
+
+    @property
+    def cert_tol(self) -> float:
+        """Absolute boundary tolerance of the certificate's "outside every other disk" test."""
+        return CERT_TOL * (self.r_safe_robot + self.beta_r + self.r + self.d_max)
 
 
 def _snap(angle: float, phi: np.ndarray) -> float:
