@@ -1242,6 +1242,82 @@ def _v5_annulus(exact: bool = False, nudge: bool = False) -> list[Block]:
 # Registry
 
 
+# --------------------------------------------------------------------------------------
+# The corrected controller's robot-avoidance certificate (docs/theory.md)
+
+
+def _cert_pair(moves_i: bool, moves_j: bool, nudge: bool = False) -> Block:
+    """One case of a step of two robots i and j under the certificate, in the frame with j's centre
+    at step t at the origin and i's centre at step t + 1 on the positive x axis (a rotation)."""
+    label = {(True, True): "both-move", (True, False): "only-i-moves", (False, True): "only-j-moves",
+             (False, False): "neither-moves"}[(moves_i, moves_j)]
+    b = Block(label=label)
+    rs, dm, X, u, v = b.reals("rs dm X u v")
+    b.assume(And(rs > 0, dm > 0, X >= 0), "rs = r_r^safe > 0, dm = d_max > 0; i's next centre is (X, 0), j's centre at t is (0, 0)")
+    rho = rs if nudge else rs + dm  # the wrong variant certifies against r_r^safe alone
+    if moves_i:
+        b.assume(X >= rho, "i moves: the certificate puts its next centre at least r_r^safe + d_max from j's centre at t")
+    else:
+        b.assume(X >= rs, "i stays (d = 0, always certified); the pair was at least r_r^safe apart at t")
+    if moves_j:
+        b.assume(u * u + v * v <= dm * dm, "j moves at most d_max (Eq. 1) to (u, v)")
+        if not moves_i:
+            b.assume((X - u) * (X - u) + v * v >= rho * rho,
+                     "j's certificate: (u, v) at least r_r^safe + d_max from i's centre at t, which i keeps")
+    else:
+        b.assume(And(eq(u, 0), eq(v, 0)), "j stays (d = 0)")
+    b.claim((X - u) * (X - u) + v * v >= rs * rs)
+    return b
+
+
+def _cert_step(nudge: bool = False) -> list[Block]:
+    cases = [(True, True), (True, False), (False, True), (False, False)]
+    return [_cert_pair(i, j, nudge) for i, j in (cases[:1] if nudge else cases)]
+
+
+def _cert_arc(nudge: bool = False) -> list[Block]:
+    b = Block(label="arc")
+    R, px, py = b.reals("R px py")
+    b.assume(R > 0, "a circle of radius R about the origin; p = the next centre minus the circle's centre")
+    u1, v1 = b.unit("u1", "v1", "a point of the circle in direction (u1, v1)")
+    u2, v2 = b.unit("u2", "v2", "another point in direction (u2, v2)")
+    closer = px * u1 + py * v1 >= px * u2 + py * v2
+    b.assume(closer if not nudge else px * u1 + py * v1 <= px * u2 + py * v2,
+             "direction 1 is at least as close in angle to p as direction 2" if not nudge else
+             "the wrong variant takes the direction farther in angle")
+    b.claim((px - R * u1) ** 2 + (py - R * v1) ** 2 <= (px - R * u2) ** 2 + (py - R * v2) ** 2)
+    return [b]
+
+
+def _cert_free(nudge: bool = False) -> list[Block]:
+    b = Block(label="silent-sensors")
+    r, rs, dm, beta, ca, t = b.reals("r rs dm beta ca t")
+    b.assume(And(r > 0, rs > 0, dm > 0, ca > 0, ca <= 1), "r = r_r, rs = r_r^safe, dm = d_max, ca = cos(alpha), alpha < pi/2")
+    T = rs + 2 * dm
+    b.assume(And(beta > r, beta * beta > T * T + r * r - 2 * r * T * ca) if not nudge else beta > r,
+             "the premise corrected.certificate.free_step" if not nudge else "the wrong variant drops the premise")
+    C = b.real("C")
+    b.assume(And(C >= ca, C <= 1), "C = cos of the angle between q's direction and the nearest sensor's, within alpha")
+    b.assume(And(t >= 0, t <= T), "t = |q - c| <= r_r^safe + 2 d_max: q within r_r^safe + d_max of a next centre at most d_max away")
+    b.claim(t * t + r * r - 2 * t * r * C < beta * beta)  # |q - A_k|^2 by the cosine rule
+    return [b]
+
+
+def _eq13_infeasible(nudge: bool = False) -> list[Block]:
+    b = Block(label="under-V.3-(2)")
+    r, rs, dm, beta, ca, L, d, m = b.reals("r rs dm beta ca L d m")
+    b.assume(And(r > 0, rs > 0, dm > 0, ca > 0, ca <= 1), "r = r_r, rs = r_r^safe, dm = d_max, ca = cos(alpha)")
+    if not nudge:
+        b.assume(beta < rs + r * ca, "Lemma V.3 (2), upper bound: beta_r < r_r^safe + r_r cos(pi/p)")
+    else:
+        b.assume(beta > 0, "the wrong variant drops V.3 (2)'s upper bound on beta_r")
+    b.assume(And(L >= 0, L < beta), "sensor l reads a robot: d_r^l = B_r^-1(z_r^l) < beta_r")
+    b.assume(And(d >= 0, d <= dm), "a step 0 <= d <= d_max")
+    b.assume(And(m >= 0, m >= r - d), "m = |c_{T+1} - A_l| >= r_r - d (the sensor sits r_r from c_T)")
+    b.claim(L - m < rs + dm)
+    return [b]
+
+
 @dataclass(frozen=True)
 class Obligation:
     """One claim of the paper (or one it leaves implicit), with its encoding and expected status."""
@@ -1779,6 +1855,53 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "bound exactly.",
         lambda: _v5_annulus(exact=True),
         lambda: _v5_annulus(exact=True, nudge=True)[:1], "the bound minus eps",
+    ),    Obligation(
+        "cert.step", "corrected controller (docs/theory.md T1)",
+        "a step certified against r_r^safe + d_max keeps every pair at least r_r^safe apart, whoever moves",
+        "corrected", "proved",
+        "For every r_r^safe > 0, d_max > 0 and robots i, j at centres a, b with |a - b| >= r_r^safe at "
+        "step t: if each robot either stays (d = 0) or moves at most d_max to a next centre at least "
+        "r_r^safe + d_max from the other's centre at step t, then the centres at t + 1 are at least "
+        "r_r^safe apart. Four blocks: both move (synchronous), only i, only j (asynchronous), neither.",
+        lambda: _cert_step(),
+        lambda: _cert_step(nudge=True), "certifies against r_r^safe instead of r_r^safe + d_max",
+    ),
+    Obligation(
+        "cert.arc", "corrected controller (docs/theory.md T1)",
+        "along a circle the distance to a point falls as the direction turns towards it",
+        "corrected", "proved",
+        "For every circle (radius R > 0) and point p: of two points of the circle, the one whose "
+        "direction from the centre has the larger projection on p is at least as close to p. So on an "
+        "arc of the boundary of the union of disks the nearest point to the next centre is the radial "
+        "point when the arc contains it, else an end of the arc, an intersection of two circles: the "
+        "candidates the certificate computes dist(c', F) from.",
+        lambda: _cert_arc(),
+        lambda: _cert_arc(nudge=True), "takes the direction farther in angle",
+    ),
+    Obligation(
+        "cert.free_step", "corrected controller (docs/theory.md T2)",
+        "a robot whose sensors hear no robot has a full step certified in every direction",
+        "corrected", "proved",
+        "For every r_r, r_r^safe, d_max > 0 and alpha < pi/2 (half the largest sensor gap) with "
+        "beta_r > r_r and beta_r^2 > (r_r^safe + 2 d_max)^2 + r_r^2 - 2 r_r (r_r^safe + 2 d_max) cos(alpha) "
+        "(premise corrected.certificate.free_step): every point q within r_r^safe + 2 d_max of the centre "
+        "is closer than beta_r to the sensor nearest its direction. With every sensor silent, the "
+        "known-free disks of radius beta_r then cover the disk of radius r_r^safe + d_max about any next "
+        "centre at most d_max away, so every step of d_max is certified.",
+        lambda: _cert_free(),
+        lambda: _cert_free(nudge=True), "drops the premise",
+    ),
+    Obligation(
+        "eq13.infeasible", "Eq. 13, Lemma V.3 (2)",
+        "under V.3 (2), no step meets Eq. 13 at a sensor that reads a robot",
+        "corrected", "proved",
+        "For every r_r, r_r^safe, d_max > 0, alpha and beta_r < r_r^safe + r_r cos(alpha) (Lemma V.3 (2)): "
+        "if sensor l reads a robot (d_r^l < beta_r), then every step 0 <= d <= d_max violates Eq. 13: "
+        "d_r^l - |c_{T+1} - A_l| < r_r^safe + d_max, because |c_{T+1} - A_l| >= r_r - d. The paper's robot "
+        "safety (Lemma V.2 through Eq. 13) and its deadlock freedom (Lemma V.3, a non-zero step towards the "
+        "weakest sensor) need the opposite near every neighbour; the paper's chain breaks here.",
+        lambda: _eq13_infeasible(),
+        lambda: _eq13_infeasible(nudge=True), "drops V.3 (2)'s upper bound",
     ),
 )
 
