@@ -38,6 +38,12 @@ PAPER = {
 
 KIND_SYMBOL = {"robot": "r", "target": "g", "boundary": "e"}
 
+_FREE_REACH: Tree = ("add", ("sym", "r_s"), ("mul", ("rat", 2, 1), ("sym", "d_max")))
+_FREE_STEP: Tree = ("add", ("pow", _FREE_REACH, 2), ("pow", ("sym", "r_r"), 2),
+                    ("mul", ("rat", -2, 1), ("sym", "r_r"), _FREE_REACH, ("sym", "c")))
+"""The premise of obligation cert.free_step: beta_r^2 must exceed this (with beta_r > r_r) for a robot
+whose sensors hear no robot to have every step of d_max certified (docs/theory.md T2)."""
+
 _AUDIT_ANNULUS: Tree = ("add", ("sym", "r_r"), ("sym", "d_max"), FORMULAS["threshold_distance"])
 """The corrected V.5 (2) bound (obligation v5.annulus.exact): the trigger fires up to r_r
 beyond Eq. 10's distance, and one step of d_max more takes the robot out."""
@@ -104,16 +110,29 @@ class FileResult:
     error: str | None = None
     audit: tuple[CheckResult, ...] = ()
     """Premises as corrected by docs/audit.md; they count towards ``verdict`` only when asked."""
+    corrected: tuple[CheckResult, ...] = ()
+    """The corrected theory's own premises and its open links (docs/theory.md)."""
+    theory: str = "paper"
+    verdicts: tuple[tuple[str, Verdict], ...] = ()
+    """The verdict under each theory: ``paper`` (the paper's premises), ``corrected`` (the paper's,
+    the audit's and the corrected theory's premises, and every open link as unknown)."""
 
     def to_json(self) -> dict[str, Any]:
         if self.error is not None:
             return {"path": self.path, "verdict": "error", "error": self.error}
         assert self.derived is not None
-        out: dict[str, Any] = {"path": self.path, "verdict": str(self.verdict),
+        out: dict[str, Any] = {"path": self.path, "verdict": str(self.verdict), "theory": self.theory,
+                               "verdicts": {k: str(v) for k, v in self.verdicts},
                                "checks": [c.to_json() for c in self.checks], "derived": self.derived.to_json()}
         if self.audit:
             out["audit"] = [c.to_json() for c in self.audit]
+        if self.corrected:
+            out["corrected"] = [c.to_json() for c in self.corrected]
         return out
+
+    def theory_verdict(self, theory: str) -> Verdict | None:
+        """The verdict under ``theory`` (``paper`` or ``corrected``)."""
+        return dict(self.verdicts).get(theory)
 
     def by_id(self, check_id: str) -> CheckResult:
         for c in self.checks:
@@ -258,12 +277,18 @@ def p_text(params: Params) -> str:
 # The checks
 
 
-def check_params(params: Params, *, timeout: float = 10.0, audit: bool = False) -> FileResult:
+def check_params(params: Params, *, timeout: float = 10.0, audit: bool = False, theory: str = "paper") -> FileResult:
     """Decide every premise of docs/interface.md section 2 for ``params``.
 
     Also decides the corrected premises of docs/audit.md (ids ``audit.*``); with ``audit`` they
-    count towards the verdict, otherwise they are reported beside it.
+    count towards the verdict, otherwise they are reported beside it. And the corrected theory
+    (docs/theory.md, :mod:`encapverify.theory`): its premises (ids ``corrected.*``) and its open
+    links; ``theory`` says which theory's verdict is ``verdict``; both are in ``verdicts``.
     """
+    from encapverify import theory as th
+
+    if theory not in th.THEORIES:
+        raise ValueError(f"theory must be one of {', '.join(th.THEORIES)}, got {theory!r}")
     ctx = _Context(params, timeout)
     checks: list[CheckResult] = []
     checks.append(ctx.geometry())
@@ -285,8 +310,15 @@ def check_params(params: Params, *, timeout: float = 10.0, audit: bool = False) 
     for t in params.targets:
         extra.append(ctx.audit_annulus(t))
         extra.append(ctx.audit_capacity(t))
-    verdict = Verdict.worst(c.verdict for c in (checks + extra if audit else checks))
-    return FileResult(params.path, verdict, tuple(checks), ctx.derived(), audit=tuple(extra))
+    corrected = [ctx.free_step()] + [ctx.open_link(c) for c in th.open_conclusions()]
+    paper_verdict = Verdict.worst(c.verdict for c in checks)
+    corrected_verdict = Verdict.worst(c.verdict for c in checks + extra + corrected)
+    if theory == "corrected":
+        verdict = corrected_verdict
+    else:
+        verdict = Verdict.worst(c.verdict for c in (checks + extra if audit else checks))
+    return FileResult(params.path, verdict, tuple(checks), ctx.derived(), audit=tuple(extra), corrected=tuple(corrected),
+                      theory=theory, verdicts=(("paper", paper_verdict), ("corrected", corrected_verdict)))
 
 
 class _Context:
@@ -628,6 +660,37 @@ class _Context:
                      f"lower required or beta_r + r_r, or raise r_safe (docs/audit.md, obligation eq18.inner)"),
             [("required", str(t.required)), ("n0_inner", n_text)], paper="Eq. 18 at r_g^safe (audit: eq18.anywhere)",
             margin=lambda _: None if n_in is None else n_in - t.required)
+
+    # -- the corrected theory (docs/theory.md) -----------------------------------------
+
+    def free_step(self) -> CheckResult:
+        """T2: ``beta_r > r_r`` and ``beta_r^2 > (r_r^safe + 2 d_max)^2 + r_r^2 - 2 r_r (r_r^safe + 2 d_max) cos(alpha)``:
+        a robot whose sensors hear no robot has every step of d_max certified (obligation cert.free_step)."""
+        cid = "corrected.certificate.free_step"
+        r = self.robot
+        env = self.env(r.r_safe)
+        bt = bound_text(("sqrt", _FREE_STEP), env, "lower")
+        paper = "corrected controller, docs/theory.md T2 (obligation cert.free_step)"
+        if r.beta <= r.radius:
+            return CheckResult(cid, paper, Verdict.VIOLATED, float(r.beta - r.radius),
+                               f"beta_r = {fmt(r.beta)} <= r_r = {fmt(r.radius)}: a silent sensor leaves its own robot's rim uncovered",
+                               f"raise robot.beta above r_r = {fmt(r.radius)} and above {bound_value(bt)}", "exact (rational arithmetic)")
+        res = self.decide(
+            cid, _FREE_STEP, "<", ("pow", ("sym", "beta_r"), 2), env,
+            lambda ok: (f"beta_r = {fmt(r.beta)} {'>' if ok else '<='} sqrt((r_r^safe + 2 d_max)^2 + r_r^2 - 2 r_r (r_r^safe + 2 d_max) "
+                        f"{cos_text(self.p)}) = {bound_value(bt)}: " + ("a robot hearing no robot can step d_max any way"
+                                                                        if ok else "even a robot hearing no robot may find no certified step")),
+            lambda: (f"raise robot.beta above {bound_value(bt)}, or lower r_safe or d_max (docs/theory.md T2, obligation "
+                     f"cert.free_step{safe_note(bt)})"),
+            [("beta", fmt(r.beta)), ("beta_min", bound_value(bt))], paper=paper,
+            margin=lambda _: float(r.beta) - _fl(("sqrt", _FREE_STEP), env))
+        return res
+
+    def open_link(self, c: Any) -> CheckResult:
+        """An open link of the corrected theory's chain: ``unknown`` whatever the parameters."""
+        return CheckResult(f"corrected.open.{c.id}", "docs/theory.md", Verdict.UNKNOWN, None,
+                           f"not proved for the corrected controller: {c.what}; open link: {c.open}",
+                           "no parameter change closes this link; docs/theory.md says what is proved", "theory")
 
     # -- derived values ---------------------------------------------------------------
 

@@ -18,12 +18,12 @@ from markdown_it import MarkdownIt
 from encapverify import params as P
 from encapverify.check import check_params
 from encapverify.cli import main
-from encapverify.report import meaning
 from encapverify.report import (
     derivcache,
     figures_dir,
     load_source,
     markdown,
+    meaning,
     model,
     regen,
     texmath,
@@ -380,7 +380,7 @@ def test_meaning_leaves_out_versions_and_typesetting(tmp_path: Path) -> None:
     assert "9.9.9.9" not in meaning.dumps(meaning.meaning(other))
     worse = dataclasses.replace(rep, checks=(dataclasses.replace(rep.checks[0], verdict="violated"), *rep.checks[1:]))
     assert meaning.differences(meaning.meaning(rep), meaning.meaning(worse)) == [
-        f'checks[0].verdict: "holds" -> "violated"']
+        'checks[0].verdict: "holds" -> "violated"']
     shown = dataclasses.replace(rep, figures=(model.Figure("eq17", "eq17.png", "Eq. 17 against p", "caption"),))
     assert meaning.differences(meaning.meaning(shown), meaning.meaning(rep)) == ["figures[eq17]: removed"]
 

@@ -28,6 +28,10 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--audit", action="store_true",
                    help="let the corrected premises of docs/audit.md (checks audit.*) count towards the verdict and exit status; "
                         "without it they are reported beside the paper's premises")
+    p.add_argument("--theory", choices=("paper", "corrected"), default="paper",
+                   help="which theory the verdict and exit status follow: paper (the lemmas' premises as the paper "
+                        "states them; default) or corrected (the corrected controller's proved chain, docs/theory.md); "
+                        "every format reports both verdicts")
     p.add_argument("--suggest", action="store_true",
                    help="for a violated file, the smallest change of each single parameter that makes every check hold")
     p.add_argument("--brief", action="store_true",
@@ -83,7 +87,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     results: list[Any] = []
     suggestions: dict[str, list[str]] = {}
     todo = expand(args.paths)
-    checked = _check_all([p for p, problem in todo if not problem], args.timeout, args.audit, render)
+    checked = _check_all([p for p, problem in todo if not problem], args.timeout, args.audit, render, args.theory)
     for path, problem in todo:
         if problem:
             bad = FileResult(path, None, error=f"{path}: {problem}")
@@ -179,7 +183,7 @@ PARALLEL_FROM = 64
 """Batches at least this large are checked in a process pool, one worker per core."""
 
 
-def check_file(path: str, timeout: float, audit: bool = False) -> object:
+def check_file(path: str, timeout: float, audit: bool = False, theory: str = "paper") -> object:
     """Load and check one file; bad input becomes a result with ``error`` set."""
     from encapverify import params as params_mod
     from encapverify.check import FileResult, check_params
@@ -189,37 +193,39 @@ def check_file(path: str, timeout: float, audit: bool = False) -> object:
         prm = params_mod.load(path)
     except ParamError as exc:
         return FileResult(path, None, error=str(exc))
-    return check_params(prm, timeout=timeout, audit=audit)
+    return check_params(prm, timeout=timeout, audit=audit, theory=theory)
 
 
-def _check_all(paths: list[str], timeout: float, audit: bool = False, render: Callable[[Any], Any] | None = None) -> dict:
+def _check_all(paths: list[str], timeout: float, audit: bool = False, render: Callable[[Any], Any] | None = None,
+               theory: str = "paper") -> dict:
     """Each path's result (or ``render`` of it, computed where the file is checked)."""
     unique = list(dict.fromkeys(paths))
     workers = min(_cores(), 8)
     with _batch_gc():
         if len(unique) < PARALLEL_FROM or workers < 2:
-            return dict(zip(unique, _check_chunk(unique, timeout, audit, render), strict=True))
+            return dict(zip(unique, _check_chunk(unique, timeout, audit, render, theory), strict=True))
         import concurrent.futures
         import multiprocessing
 
         # the first file is checked here, before the workers fork: they inherit every module
         # and compiled formula it needed instead of each loading them again
-        first = dict(zip(unique[:1], _check_chunk(unique[:1], timeout, audit, render), strict=True))
+        first = dict(zip(unique[:1], _check_chunk(unique[:1], timeout, audit, render, theory), strict=True))
         rest = unique[1:]
         size = max(1, len(rest) // (workers * 8))
         chunks = [rest[i:i + size] for i in range(0, len(rest), size)]
         ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
         with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            done = pool.map(functools.partial(_check_chunk, timeout=timeout, audit=audit, render=render), chunks)
+            done = pool.map(functools.partial(_check_chunk, timeout=timeout, audit=audit, render=render, theory=theory), chunks)
             results = [r for chunk in done for r in chunk]
         return first | dict(zip(rest, results, strict=True))
 
 
-def _check_chunk(paths: list[str], timeout: float, audit: bool, render: Callable[[Any], Any] | None = None) -> list:
+def _check_chunk(paths: list[str], timeout: float, audit: bool, render: Callable[[Any], Any] | None = None,
+                 theory: str = "paper") -> list:
     """:func:`check_file` (then ``render``) for each path; then the young objects are swept
     for cycles, which keeps memory bounded while :func:`_batch_gc` holds automatic collection
     off."""
-    out = [check_file(p, timeout, audit) for p in paths]
+    out = [check_file(p, timeout, audit, theory) for p in paths]
     if render is not None:
         out = [render(r) for r in out]
     if not gc.isenabled():
@@ -330,6 +336,7 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
     if r.error:
         console.print(f"[bold red]error[/] {r.error}", markup=True)
         return buf.getvalue()
+    console.print(theory_line(r), markup=False, highlight=False, soft_wrap=True)
     counts: dict[str, int] = {}
     for c in r.checks:
         counts[str(c.verdict)] = counts.get(str(c.verdict), 0) + 1
@@ -357,7 +364,29 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
         for c in r.audit:
             v = str(c.verdict)
             console.print(f"  [{style[v]}]{v:8}[/] {c.id} ({c.paper}): {c.message}")
+    if r.corrected:
+        counted = "counted" if r.theory == "corrected" else "not counted without --theory corrected"
+        console.print(f"Corrected theory (docs/theory.md; {counted}):")
+        for c in r.corrected:
+            v = str(c.verdict)
+            console.print(f"  [{style[v]}]{v:8}[/] {c.id}: {c.message}")
     return buf.getvalue()
+
+
+def theory_line(r: Any) -> str:
+    """Both theories' verdicts in one sentence, the one the exit status follows first."""
+    names = {"paper": "the paper's premises", "corrected": "the corrected theory"}
+    parts = []
+    for name in sorted(dict(r.verdicts), key=lambda n: n != r.theory):
+        v = str(dict(r.verdicts)[name])
+        why = ""
+        if name == "corrected" and v != "holds":
+            bad = [c.id for c in (*r.checks, *r.audit, *r.corrected) if str(c.verdict) == "violated"]
+            opened = [c.id.removeprefix("corrected.open.") for c in r.corrected if c.id.startswith("corrected.open.")]
+            why = ": " + "; ".join(x for x in (f"violated {', '.join(bad)}" if bad else "",
+                                                f"open links {', '.join(opened)}" if opened else "") if x)
+        parts.append(f"{v} under {names[name]}{why}")
+    return "; ".join(parts)
 
 
 def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
@@ -368,14 +397,15 @@ def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
     counts: dict[str, int] = {}
     for c in r.checks:
         counts[str(c.verdict)] = counts.get(str(c.verdict), 0) + 1
-    lines = [f"{r.path}: {r.verdict} (" + ", ".join(f"{n} {v}" for v, n in sorted(counts.items())) + ")"]
+    lines = [f"{r.path}: {r.verdict} (" + ", ".join(f"{n} {v}" for v, n in sorted(counts.items())) + ")",
+             f"  {theory_line(r)}"]
     for c in r.checks:
         if str(c.verdict) != "holds":
             lines.append(f"  {c.verdict} {c.id} ({c.paper}): {c.repair or c.message}")
     lines.extend(f"  suggestion: {s}" for s in suggestions)
     for c in r.audit:
         if str(c.verdict) != "holds":
-            counted = "counted, --audit" if strict else "not counted without --audit"
+            counted = "counted" if strict or r.theory == "corrected" else "not counted without --audit"
             lines.append(f"  {c.verdict} {c.id} ({c.paper}; {counted}): {c.repair or c.message}")
     return "\n".join(lines) + "\n"
 
@@ -385,8 +415,9 @@ def _text_record(res: Any, strict: bool, look: TextLook, brief: bool = False) ->
     return Rendered(res.path, res.verdict, res.error, text)
 
 
-def _cases(r: object, strict: bool) -> tuple:
-    return tuple(r.checks) + (tuple(r.audit) if strict else ())  # type: ignore[attr-defined]
+def _cases(r: Any, strict: bool) -> tuple:
+    corrected = r.theory == "corrected"
+    return tuple(r.checks) + (tuple(r.audit) if strict or corrected else ()) + (tuple(r.corrected) if corrected else ())
 
 
 def render_junit(results: list, strict: bool = False) -> str:

@@ -1,0 +1,85 @@
+"""The two theories a verdict can certify: the paper's premises, and the corrected theory.
+
+``paper``: the premises of Lemmas V.2, V.3 and V.5 as the paper states them (the checks of
+:mod:`encapverify.check` without a ``corrected.`` or ``audit.`` id). A ``holds`` under it says
+the file meets the paper's premises, not that the paper's conclusions follow: several links of
+the paper's chain are refuted (docs/audit.md, docs/theory.md).
+
+``corrected``: the premises under which the ``corrected`` controller's conclusions are proved
+as a chain of obligations in ``proofs/`` (docs/theory.md). Each conclusion is declared once
+here with the links it rests on; a conclusion whose chain still has an open link is decided
+``unknown`` under the corrected theory, with the open link named, so that no ``holds`` is given
+for what is not proved.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+THEORIES = ("paper", "corrected")
+
+
+@dataclass(frozen=True)
+class Conclusion:
+    """One conclusion of the corrected theory: what it says, the obligations it rests on, and
+    the open link (empty when the chain is complete)."""
+
+    id: str
+    what: str
+    links: tuple[str, ...]
+    premises: tuple[str, ...]
+    open: str = ""
+
+
+CONCLUSIONS: tuple[Conclusion, ...] = (
+    Conclusion(
+        "robot_safety",
+        "every pair of robots stays at least r_r^safe apart at every step, synchronous or asynchronous "
+        "(noise-free readings; docs/theory.md T1)",
+        ("v1.reading", "cert.arc", "cert.step"),
+        ("assumption3.monotone.robot", "safety.initial_clearance"),
+    ),
+    Conclusion(
+        "robot_free_step",
+        "a robot whose sensors hear no robot has a certified step of d_max in every direction "
+        "(docs/theory.md T2)",
+        ("cert.free_step",),
+        ("corrected.certificate.free_step",),
+    ),
+    Conclusion(
+        "boundary_safety",
+        "every robot stays at least r_e^safe from the boundary",
+        ("eq12.avoidance",),
+        ("safety.influence.boundary",),
+        open="the corrected controller keeps the paper's boundary rule (Eq. 12), which a wall corner breaks "
+             "(eq12.corner, refuted); no boundary rule safe at every corner of a convex polygon is proved yet",
+    ),
+    Conclusion(
+        "target_safety",
+        "every robot stays at least r_g^safe from every target",
+        ("eq12.avoidance", "eq10.point"),
+        ("safety.influence.target",),
+        open="the paper's chain rests on the virtual-source estimate of Lemma V.1, refuted for sources close "
+             "to the robot (v1.estimate); the corrected estimate is not yet tied to the avoidance rule",
+    ),
+    Conclusion(
+        "deadlock",
+        "no two or more robots are stuck with d = 0 for good",
+        ("cert.free_step",),
+        ("deadlock.placement",),
+        open="a robot with a neighbour near may have no certified step (the certificate is conservative), and "
+             "no argument yet shows that some robot of every reachable configuration moves",
+    ),
+    Conclusion(
+        "liveness",
+        "every target is eventually encapsulated by n_g robots (Assumption 2)",
+        ("v5.annulus.exact", "eq18.inner"),
+        ("audit.liveness.annulus", "audit.liveness.capacity"),
+        open="rests on deadlock freedom (open) and on the attraction rule reaching the annulus under the certificate",
+    ),
+)
+
+
+def open_conclusions() -> tuple[Conclusion, ...]:
+    """The corrected theory's conclusions that are not proved yet."""
+    return tuple(c for c in CONCLUSIONS if c.open)

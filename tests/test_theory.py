@@ -1,0 +1,107 @@
+"""The two theories: every declared link exists with its status, the corrected premises are
+decided exactly (strictness at a tie), and every output format carries both verdicts."""
+
+from __future__ import annotations
+
+import io
+import json
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+
+from encapverify import params as P
+from encapverify import proofs, theory
+from encapverify.check import check_params
+from encapverify.cli import main
+from encapverify.verdict import Verdict
+from tests.conftest import EXAMPLES
+
+REFERENCE = EXAMPLES / "reference.toml"
+CORRECTED = EXAMPLES / "corrected.toml"
+RECORD = json.loads((Path(proofs.__file__).resolve().parent.parent / "proofs" / "status.json").read_text())
+
+
+def run(*argv: str) -> tuple[int, str]:
+    out, err = io.StringIO(), io.StringIO()
+    return main(list(argv), out=out, err=err), out.getvalue()
+
+
+@pytest.mark.parametrize("c", theory.CONCLUSIONS, ids=lambda c: c.id)
+def test_every_link_is_an_obligation_with_its_status(c: theory.Conclusion) -> None:
+    for link in c.links:
+        assert link in proofs.BY_ID, link
+        assert RECORD[link] == proofs.BY_ID[link].expected
+        if not c.open:  # a closed chain rests only on proved links, each with a refuted wrong variant
+            assert RECORD[link] == "proved", link
+            assert proofs.BY_ID[link].wrong is not None, link
+    ids = {x.id for x in check_params(P.load(REFERENCE)).checks}
+    res = check_params(P.load(REFERENCE))
+    ids |= {x.id for x in res.audit} | {x.id for x in res.corrected}
+    for prem in c.premises:
+        assert any(i == prem or i.startswith(prem + ".") for i in ids), prem
+
+
+def test_the_paper_chain_breaks_where_docs_theory_says() -> None:
+    text = (Path(proofs.__file__).resolve().parent.parent / "docs" / "theory.md").read_text()
+    for broken in ("eq14.solution_set", "eq13.flanking", "eq12.corner", "v1.estimate", "v5.annulus", "eq18.anywhere"):
+        assert RECORD[broken] == "refuted" and f"`{broken}` refuted" in text
+    assert RECORD["eq13.infeasible"] == "proved"
+    for c in theory.CONCLUSIONS:
+        for link in c.links:
+            assert f"`{link}`" in text, link
+        if c.open:
+            assert f"corrected.open.{c.id}" in {x.id for x in check_params(P.load(REFERENCE)).corrected}
+
+
+def _free_step_file(tmp_path: Path, beta: str) -> Path:
+    """p = 3 (cos(pi/3) = 1/2), r_r = 1/2, r_r^safe + 2 d_max = 4/5: the bound is exactly 7/10."""
+    text = REFERENCE.read_text()
+    for old, new in (("sensors = 8", "sensors = 3"), ("d_max = 0.07", "d_max = 0.1"), ("r_safe = 1.3 ", "r_safe = 0.6 "),
+                     ("beta = 1.38", f"beta = {beta}")):
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    f = tmp_path / f"free-{beta}.toml"
+    f.write_text(text)
+    return f
+
+
+@pytest.mark.parametrize(("beta", "verdict"), [("0.7", Verdict.VIOLATED), ("0.7000000000000000000001", Verdict.HOLDS),
+                                               ("0.6999999999999999999999", Verdict.VIOLATED)])
+def test_free_step_is_strict_at_an_exact_tie(tmp_path: Path, beta: str, verdict: Verdict) -> None:
+    r, T, c = Fraction(1, 2), Fraction(4, 5), Fraction(1, 2)
+    assert T * T + r * r - 2 * r * T * c == Fraction(7, 10) ** 2  # the tie, computed independently
+    res = check_params(P.load(_free_step_file(tmp_path, beta)), theory="corrected")
+    step = next(x for x in res.corrected if x.id == "corrected.certificate.free_step")
+    assert step.verdict == verdict, step.message
+
+
+def test_verdicts_per_theory_and_exit_codes() -> None:
+    ref = check_params(P.load(REFERENCE))
+    assert dict(ref.verdicts) == {"paper": Verdict.HOLDS, "corrected": Verdict.VIOLATED}
+    assert run("check", str(REFERENCE))[0] == 0
+    code, out = run("check", str(REFERENCE), "--theory", "corrected")
+    assert code == 1 and "audit.liveness.annulus.t1" in out
+    cor = check_params(P.load(CORRECTED), theory="corrected")
+    assert dict(cor.verdicts) == {"paper": Verdict.HOLDS, "corrected": Verdict.UNKNOWN}
+    assert all(x.verdict == Verdict.HOLDS for x in cor.checks + cor.audit if True)
+    assert {x.id for x in cor.corrected if x.verdict == Verdict.UNKNOWN} == {f"corrected.open.{c.id}" for c in theory.open_conclusions()}
+    assert run("check", str(CORRECTED), "--theory", "corrected")[0] == 3
+
+
+@pytest.mark.parametrize("fmt", ["json", "text", "junit", "github"])
+def test_every_format_reports_both_verdicts(fmt: str) -> None:
+    code, out = run("check", str(REFERENCE), "--format", fmt, "--theory", "corrected")
+    assert code == 1
+    if fmt == "json":
+        doc = json.loads(out)["files"][0]
+        assert doc["verdicts"] == {"paper": "holds", "corrected": "violated"} and doc["verdict"] == "violated"
+        assert doc["theory"] == "corrected"
+        assert {c["id"] for c in doc["corrected"]} >= {"corrected.certificate.free_step"}
+    elif fmt == "text":
+        first = out.lstrip().splitlines()[0]
+        assert first.startswith("violated under the corrected theory") and "holds under the paper's premises" in out
+    elif fmt == "junit":
+        assert "corrected.open.deadlock" in out and "audit.liveness.annulus.t1" in out
+    else:
+        assert "audit.liveness.annulus.t1" in out
