@@ -55,7 +55,7 @@ def test_directory_and_glob() -> None:
     data = json.loads(out)
     assert code == 1 and len(data["files"]) == len(list((EXAMPLES / "broken").glob("*.toml")))
     code, out, _ = run("check", str(EXAMPLES / "*.toml"), "--format", "json")
-    assert code == 0 and len(json.loads(out)["files"]) == 3
+    assert code == 0 and len(json.loads(out)["files"]) == len(list(EXAMPLES.glob("*.toml"))) == 4
     code, _, err = run("check", str(EXAMPLES / "*.nothing"), "--format", "json")
     assert code == 2 and "pattern matches no files" in err
 
