@@ -365,3 +365,24 @@ def test_narrative_states_the_on_sensor_rule_in_force(reference: params.Params, 
     below = on.copy()
     below[1, 0] = np.nextafter(math.pi / 2, 0.0)         # an ulp short still counts as on sensor 3
     assert "sensor 3's own direction" in sensing(prm, pos, below, enc, 1, 0)
+
+
+def test_safety_monitor_attacks_only_the_kinds_asked() -> None:
+    """A boundary violation is found with every kind monitored and ignored when only robots are."""
+    monitors = M
+    prm = params.load(EXAMPLES / "reference.toml")
+    rs_e = float(prm.environment.r_safe)
+    # two robots far apart; robot 0 steps from 2 r_e^safe to half of r_e^safe from the wall y = 0
+    pos = np.array([[[5.0, 2 * rs_e], [15.0, 10.0]], [[5.0, 0.5 * rs_e], [15.0, 10.0]]])
+    enc = np.full(len(prm.targets), -1)
+    m_all, f_all = monitors.safety(prm, pos, 1, enc)
+    assert f_all is not None and f_all.step == 1 and "boundary" in f_all.what
+    m_rob, f_rob = monitors.safety(prm, pos, 1, enc, kinds=("robot",))
+    assert f_rob is None and m_rob > 0
+    assert m_all == pytest.approx(-0.5 * rs_e)
+
+
+def test_falsify_rejects_an_unknown_kind(tmp_path: Path) -> None:
+    out, err = io.StringIO(), io.StringIO()
+    code = main(["falsify", str(EXAMPLES / "reference.toml"), "--kind", "robot,wall", "--examples", "1", "--out", str(tmp_path)], out, err)
+    assert code == 2 and "choose one or more of robot, target, boundary" in err.getvalue()

@@ -34,6 +34,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fixed", action="store_true", help="keep the file's parameters; vary only initial states, seeds and schedules")
     p.add_argument("--async", dest="schedules", action="store_true",
                    help="also draw asynchronous schedules (update periods from {1,2,3,4}, start offsets from {0..5})")
+    p.add_argument("--kind", default="robot,target,boundary", metavar="KINDS",
+                   help="safety: which clearances to attack, a comma-separated subset of robot,target,boundary "
+                        "(default: all three); a search then goes on past violations of the others")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
     _args.add_controller(p)
     _args.add_cluster(p, "the shards")
@@ -55,8 +58,9 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                         allowed=violated_premises(base), perturb=not args.fixed)
     kernel = None if args.kernel in (None, "auto") else args.kernel
     seed = base.simulation.seed if args.seed is None else args.seed
+    kinds = tuple(k.strip() for k in args.kind.split(",") if k.strip())
     config = Config(lemmas=lemmas, examples=examples, budget=args.budget, seed=seed, shards=args.shards,
-                    episodes=args.episodes, space=space, kernel=kernel)
+                    episodes=args.episodes, space=space, kernel=kernel, kinds=kinds)
     result = campaign(base, config, workers=args.workers, scheduler=args.scheduler)
     paths = save(result, args.out)
     payload = result.to_json()
@@ -105,6 +109,8 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
              f"{c.episodes} episodes per case, {space['steps']} steps, {result.seconds:.1f} s on {result.workers} worker(s)"]
     lines.append(f"search space: parameters {space['region']}; schedules {space['schedules']}; noise "
                  + ("as the file sets it (the lemmas assume noiseless sensors)" if result.noise else "off"))
+    if "safety" in c.lemmas and tuple(c.kinds) != ("robot", "target", "boundary"):
+        lines.append("safety clearances attacked: " + ", ".join(c.kinds) + " (the others are not monitored)")
     if result.premises_hold:
         lines.append("premises: every check holds, so a counterexample below is a finding against the paper")
     else:

@@ -98,12 +98,18 @@ def _exact_point(xy: np.ndarray) -> tuple[Fraction, Fraction]:
     return Fraction(float(xy[0])), Fraction(float(xy[1]))
 
 
-def safety(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, episode: int = 0) -> tuple[float, Finding | None]:
+SAFETY_KINDS = ("robot", "target", "boundary")
+"""The source kinds whose clearance Lemma V.2 promises; a campaign may attack a subset."""
+
+
+def safety(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, episode: int = 0,
+           kinds: tuple[str, ...] = SAFETY_KINDS) -> tuple[float, Finding | None]:
     """Smallest clearance minus ``r_s^safe`` over the run, and the first confirmed violation. Lemma V.2.
 
     Robots keep ``r_r^safe`` centre to centre, ``r_g^safe`` from the centre of every target
     that still emits (Assumption 2: an encapsulated target stops being a source) and
-    ``r_e^safe`` from the boundary, from step 0 to ``end``.
+    ``r_e^safe`` from the boundary, from step 0 to ``end``. Only the clearances of ``kinds``
+    are monitored.
     """
     pos = positions[: end + 1]
     T1, n = pos.shape[0], pos.shape[1]
@@ -115,7 +121,7 @@ def safety(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, 
     shrink = 1 - float(TOLERANCE) / 2
     for t0 in range(0, T1, block):
         P = pos[t0: t0 + block]
-        if n > 1:
+        if n > 1 and "robot" in kinds:
             diff = P[:, :, None, :] - P[:, None, :, :]
             dd = np.sqrt((diff ** 2).sum(axis=-1))
             iu = np.triu_indices(n, 1)
@@ -123,7 +129,7 @@ def safety(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, 
             margin = min(margin, float(pair.min()) - float(rs_r))
             for s, k in zip(*np.nonzero(pair < float(rs_r) * shrink), strict=True):
                 candidates.append((t0 + int(s), "robot", int(iu[0][k]), int(iu[1][k])))
-        for g, tg in enumerate(params.targets):
+        for g, tg in enumerate(params.targets if "target" in kinds else ()):
             off = int(enc_at[g])
             quiet = off if off >= 0 else T1           # a target is a source until it is encapsulated
             if t0 >= quiet:
@@ -133,10 +139,11 @@ def safety(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, 
             margin = min(margin, float(d.min()) - float(tg.r_safe))
             for s, i in zip(*np.nonzero(d < float(tg.r_safe) * shrink), strict=True):
                 candidates.append((t0 + int(s), "target", int(i), g))
-        bc = _boundary_clearance(params, P)
-        margin = min(margin, float(bc.min()) - float(rs_e))
-        for s, i in zip(*np.nonzero(bc < float(rs_e) * shrink), strict=True):
-            candidates.append((t0 + int(s), "boundary", int(i), -1))
+        if "boundary" in kinds:
+            bc = _boundary_clearance(params, P)
+            margin = min(margin, float(bc.min()) - float(rs_e))
+            for s, i in zip(*np.nonzero(bc < float(rs_e) * shrink), strict=True):
+                candidates.append((t0 + int(s), "boundary", int(i), -1))
         del candidates[_MAX_CANDIDATES:]
     candidates.sort()
     for step, kind, i, j in candidates:
@@ -273,12 +280,13 @@ def liveness(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray
 
 
 def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, period: tuple[int, ...],
-                  offset: tuple[int, ...], steps: int, episode: int, lemmas: tuple[str, ...] = LEMMAS) -> EpisodeCheck:
-    """The conclusions of ``lemmas`` on one recorded episode."""
+                  offset: tuple[int, ...], steps: int, episode: int, lemmas: tuple[str, ...] = LEMMAS,
+                  kinds: tuple[str, ...] = SAFETY_KINDS) -> EpisodeCheck:
+    """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``)."""
     margins: dict[str, float] = {}
     findings: dict[str, Finding | None] = {}
     if "safety" in lemmas:
-        margins["safety"], findings["safety"] = safety(params, positions, end, enc_at, episode)
+        margins["safety"], findings["safety"] = safety(params, positions, end, enc_at, episode, kinds)
     if "deadlock" in lemmas:
         margins["deadlock"], findings["deadlock"] = deadlock(params, positions, end, enc_at, period, offset, episode)
     ml, fl = liveness(params, positions, end, enc_at, steps, episode)

@@ -51,6 +51,8 @@ class Config:
     kernel: str | None = None
     shrink_limit: int = 300
     """Simulated cases a shard may spend shrinking its counterexample (a count, so runs repeat)."""
+    kinds: tuple[str, ...] = monitors.SAFETY_KINDS
+    """Which clearances of Lemma V.2 the safety search attacks (robot, target, boundary)."""
 
     def __post_init__(self) -> None:
         if self.examples is None and self.budget is None:
@@ -60,6 +62,9 @@ class Config:
         for lemma in self.lemmas:
             if lemma not in LEMMAS:
                 raise UsageError(f"unknown lemma {lemma!r}; choose from {', '.join(LEMMAS)} or all")
+        bad = [k for k in self.kinds if k not in monitors.SAFETY_KINDS]
+        if bad or not self.kinds:
+            raise UsageError(f"--kind {','.join(self.kinds)}: choose one or more of {', '.join(monitors.SAFETY_KINDS)}")
 
 
 @dataclass(frozen=True)
@@ -149,7 +154,7 @@ class Campaign:
         return {"path": self.path, "premises_hold": self.premises_hold, "failing_premises": list(self.failing_premises),
                 "seed": c.seed, "shards": c.shards, "episodes_per_example": c.episodes, "examples": c.examples,
                 "budget": c.budget, "space": describe_space(c.space), "workers": self.workers, "noise": self.noise,
-                "seconds": round(self.seconds, 3),
+                "seconds": round(self.seconds, 3), "safety_kinds": list(c.kinds),
                 "lemmas": {k: v.to_json() for k, v in self.lemmas.items()}}
 
 
@@ -222,7 +227,8 @@ PREFIXES = (50, 400)
 """Step budgets tried before the whole one for safety and deadlock (see :func:`evaluate`)."""
 
 
-def evaluate(case: Case, lemma: str, kernel: str | None = None) -> Evaluation:
+def evaluate(case: Case, lemma: str, kernel: str | None = None,
+             kinds: tuple[str, ...] = monitors.SAFETY_KINDS) -> Evaluation:
     """Simulate a case's episodes and apply the lemma's monitor to each.
 
     Safety and deadlock violations are decided by the trajectory up to the violating step,
@@ -244,7 +250,7 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None) -> Evaluation:
         checks = []
         for q, ep in enumerate(res.episodes):
             checks.append(monitors.check_episode(prm, tr.positions[q], int(tr.end_step[q]), tr.encapsulated_at[q],
-                                                 ep.update_period, ep.start_offset, sim.steps, ep.index, (lemma,)))
+                                                 ep.update_period, ep.start_offset, sim.steps, ep.index, (lemma,), kinds))
         found = any(c.findings[lemma] is not None for c in checks)
         finished = all(int(e) < steps for e in tr.end_step)
         if found or finished:
@@ -288,7 +294,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
             if ev is None:
                 if sims_at_first and raising and len(log) - first_failure[0] > config.shrink_limit:
                     raise _OutOfTime()              # shrunk long enough: keep the smallest so far
-                ev = evaluate(case, lemma, config.kernel)
+                ev = evaluate(case, lemma, config.kernel, config.kinds)
                 cache[case.params] = ev
                 sims[0] += case.params.simulation.episodes
                 log.append(ev)
