@@ -34,7 +34,8 @@ EPILOG = """exit status:
   1  some check is violated, or a counterexample was found or replayed
   2  bad input: missing file, TOML syntax, unknown or mistyped key, out-of-range value
   3  some check is unknown (solver time limit) and none violated
-  70 internal error (a bug in encapverify; please report it)
+  70 internal error (a bug in encapverify; please report it; ENCAPVERIFY_DEBUG=1 shows the traceback)
+  141 the output pipe was closed by its reader (nothing more is written)
 """
 
 
@@ -82,7 +83,32 @@ def main(argv: list[str] | None = None, out: TextIO | None = None, err: TextIO |
     except KeyboardInterrupt:
         print("encapverify: interrupted", file=err)
         return 130
+    except BrokenPipeError:
+        # the reader went away (``encapverify check examples/ | head -1``): stop quietly, as Unix tools do
+        _silence_stdout()
+        return 141
     except Exception as exc:  # a bug: say so in one line rather than with a traceback
+        if _debug():
+            import traceback
+
+            traceback.print_exc(file=err)
         print(f"encapverify {args.command}: internal error ({type(exc).__name__}: {exc}); "
-              "please report it with the input that caused it", file=err)
+              "please report it with the input that caused it (ENCAPVERIFY_DEBUG=1 shows the traceback)", file=err)
         return 70
+
+
+def _debug() -> bool:
+    import os
+
+    return os.environ.get("ENCAPVERIFY_DEBUG", "") not in ("", "0")
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so the interpreter's final flush does not fail on the closed pipe."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass

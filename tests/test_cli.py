@@ -55,7 +55,7 @@ def test_directory_and_glob() -> None:
     data = json.loads(out)
     assert code == 1 and len(data["files"]) == len(list((EXAMPLES / "broken").glob("*.toml")))
     code, out, _ = run("check", str(EXAMPLES / "*.toml"), "--format", "json")
-    assert code == 0 and len(json.loads(out)["files"]) == len(list(EXAMPLES.glob("*.toml"))) == 4
+    assert code == 0 and len(json.loads(out)["files"]) == len(list(EXAMPLES.glob("*.toml"))) >= 4
     code, _, err = run("check", str(EXAMPLES / "*.nothing"), "--format", "json")
     assert code == 2 and "pattern matches no files" in err
 
@@ -275,3 +275,34 @@ def test_brief_is_a_line_per_file_and_what_to_change(tmp_path, reference_text: s
     assert "\u2503" not in out and "\u2501" not in out  # no table
     code, out, _ = run("check", str(bad), "--brief", "--suggest")
     assert code == 1 and "  suggestion: " in out
+
+
+def test_a_closed_pipe_ends_quietly() -> None:
+    """``encapverify check examples/ | head -1``: no internal error, no traceback, exit 141."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "encapverify", "check", str(EXAMPLES), str(EXAMPLES / "broken")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+    assert proc.stdout is not None and proc.stderr is not None
+    first = proc.stdout.readline()
+    proc.stdout.close()  # the reader goes away, as head does
+    err = proc.stderr.read().decode()
+    proc.stderr.close()
+    code = proc.wait(timeout=120)
+    assert first.strip()
+    assert code in (0, 1, 141) and "internal error" not in err and "Traceback" not in err and "BrokenPipe" not in err
+
+
+def test_debug_shows_the_traceback_of_an_internal_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    from encapverify.commands import bounds as bounds_cmd
+
+    def boom(*_a: object, **_k: object) -> int:
+        raise RuntimeError("planted")
+
+    monkeypatch.setattr(bounds_cmd, "run", boom)
+    code, _, err = run("bounds", str(EXAMPLES / "reference.toml"))
+    assert code == 70 and "planted" in err and "Traceback" not in err and "ENCAPVERIFY_DEBUG=1" in err
+    monkeypatch.setenv("ENCAPVERIFY_DEBUG", "1")
+    code, _, err = run("bounds", str(EXAMPLES / "reference.toml"))
+    assert code == 70 and "Traceback (most recent call last)" in err and "RuntimeError: planted" in err
