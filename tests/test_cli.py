@@ -306,3 +306,18 @@ def test_debug_shows_the_traceback_of_an_internal_error(monkeypatch: pytest.Monk
     monkeypatch.setenv("ENCAPVERIFY_DEBUG", "1")
     code, _, err = run("bounds", str(EXAMPLES / "reference.toml"))
     assert code == 70 and "Traceback (most recent call last)" in err and "RuntimeError: planted" in err
+
+
+@pytest.mark.parametrize("fmt", ["text", "github", "junit", "brief"])
+def test_control_characters_in_a_file_name_are_escaped(tmp_path: Path, fmt: str) -> None:
+    name = "a\n::error file=x::injected\x1b[31m.toml"
+    f = tmp_path / name
+    f.write_text((EXAMPLES / "reference.toml").read_text())
+    argv = ["check", str(f)] + (["--brief"] if fmt == "brief" else ["--format", fmt])
+    code, out, err = run(*argv)
+    assert code == 0
+    assert "\x1b" not in out + err
+    assert not any(line.startswith("::error file=x") for line in out.splitlines())
+    assert "\\n::error file=x::injected\\x1b[31m.toml" in out.replace("%3A", ":").replace("%2C", ",")
+    if fmt == "junit":
+        ET.fromstring(out)  # still well-formed XML

@@ -109,7 +109,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     if args.format != "text":
         for r in results:
             if r.error:
-                err.write(r.error + "\n")
+                err.write(shown(r.error) + "\n")
     return exit_status(results)
 
 
@@ -334,14 +334,14 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
     console = _console(buf, look)
     style = {"holds": "green", "violated": "bold red", "unknown": "yellow"}
     if r.error:
-        console.print(f"[bold red]error[/] {r.error}", markup=True)
+        console.print("[bold red]error[/] " + rich_escape(shown(r.error)), markup=True)
         return buf.getvalue()
     console.print(theory_line(r), markup=False, highlight=False, soft_wrap=True)
     counts: dict[str, int] = {}
     for c in r.checks:
         counts[str(c.verdict)] = counts.get(str(c.verdict), 0) + 1
     summary = ", ".join(f"{n} {v}" for v, n in sorted(counts.items()))
-    table = Table(title=f"{r.path}: {r.verdict} ({summary})", title_justify="left", show_lines=False)
+    table = Table(title=rich_escape(shown(r.path)) + f": {r.verdict} ({summary})", title_justify="left", show_lines=False)
     table.add_column("check", no_wrap=True)
     table.add_column("paper", no_wrap=True)
     table.add_column("verdict", no_wrap=True)
@@ -393,11 +393,11 @@ def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
     """One file in a line (its verdict and how many checks have each verdict), then every
     check that does not hold with what to change, and the corrected premises that do not."""
     if r.error:
-        return f"error {r.error}\n"
+        return f"error {shown(r.error)}\n"
     counts: dict[str, int] = {}
     for c in r.checks:
         counts[str(c.verdict)] = counts.get(str(c.verdict), 0) + 1
-    lines = [f"{r.path}: {r.verdict} (" + ", ".join(f"{n} {v}" for v, n in sorted(counts.items())) + ")",
+    lines = [f"{shown(r.path)}: {r.verdict} (" + ", ".join(f"{n} {v}" for v, n in sorted(counts.items())) + ")",
              f"  {theory_line(r)}"]
     for c in r.checks:
         if str(c.verdict) != "holds":
@@ -434,18 +434,18 @@ def junit_block(r: Any, strict: bool) -> Rendered:
 
     lines = []
     if r.error:
-        lines.append(f'  <testsuite name={quoteattr(r.path)} tests="1" failures="0" errors="1">')
-        lines.append(f'    <testcase classname={quoteattr(r.path)} name="parameters">')
-        lines.append(f'      <error message={quoteattr(r.error)} type="bad-input">{escape(r.error)}</error>')
+        lines.append(f'  <testsuite name={quoteattr(shown(r.path))} tests="1" failures="0" errors="1">')
+        lines.append(f'    <testcase classname={quoteattr(shown(r.path))} name="parameters">')
+        lines.append(f'      <error message={quoteattr(shown(r.error))} type="bad-input">{escape(shown(r.error))}</error>')
         lines.append("    </testcase>")
         lines.append("  </testsuite>")
         return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n", (1, 0, 1))
     cases = _cases(r, strict)
     f = sum(1 for c in cases if str(c.verdict) == "violated")
     e = sum(1 for c in cases if str(c.verdict) == "unknown")
-    lines.append(f'  <testsuite name={quoteattr(r.path)} tests="{len(cases)}" failures="{f}" errors="{e}">')
+    lines.append(f'  <testsuite name={quoteattr(shown(r.path))} tests="{len(cases)}" failures="{f}" errors="{e}">')
     for c in cases:
-        lines.append(f'    <testcase classname={quoteattr(r.path)} name={quoteattr(c.id)}>')
+        lines.append(f'    <testcase classname={quoteattr(shown(r.path))} name={quoteattr(c.id)}>')
         text = f"{c.paper}: {c.message}" + (f"\nrepair: {c.repair}" if c.repair else "")
         if str(c.verdict) == "violated":
             lines.append(f'      <failure message={quoteattr(c.repair or c.message)} type="violated">{escape(text)}</failure>')
@@ -456,6 +456,22 @@ def junit_block(r: Any, strict: bool) -> Rendered:
         lines.append("    </testcase>")
     lines.append("  </testsuite>")
     return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n", (max(1, len(cases)), f, e))
+
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
+
+
+def rich_escape(text: str) -> str:
+    """``text`` with rich's markup brackets escaped (a file named ``[bold]x.toml`` is shown as is)."""
+    from rich.markup import escape
+
+    return escape(text)
+
+
+def shown(text: str) -> str:
+    """``text`` with every control character (ESC, NUL, newline, ...) written as an escape, so a
+    file name can neither drive the terminal nor start a line of its own."""
+    return _CONTROL.sub(lambda m: "\\n" if m.group() == "\n" else f"\\x{ord(m.group()):02x}", text)
 
 
 def _gh(text: str) -> str:
@@ -481,14 +497,16 @@ def github_block(r: Any, strict: bool) -> Rendered:
         m = re.match(r"^[^:]+:(\d+):", r.error)
         if m:
             line = f",line={m.group(1)}"
-        lines.append(f"::error file={_gh_prop(r.path)}{line},title=encapverify bad input::{_gh(r.error)}")
+        lines.append(f"::error file={_gh_prop(shown(r.path))}{line},title=encapverify bad input::{_gh(shown(r.error))}")
         return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n")
-    for c, counted in [(c, True) for c in r.checks] + [(c, strict) for c in r.audit]:
+    corrected = r.theory == "corrected"
+    for c, counted in ([(c, True) for c in r.checks] + [(c, strict or corrected) for c in r.audit]
+                       + [(c, True) for c in (r.corrected if corrected else ())]):
         v = str(c.verdict)
         level = "error" if counted and v == "violated" else "warning"
         if v == "violated":
-            lines.append(f"::{level} file={_gh_prop(r.path)},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.repair or c.message)}")
+            lines.append(f"::{level} file={_gh_prop(shown(r.path))},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.repair or c.message)}")
         elif v == "unknown":
-            lines.append(f"::warning file={_gh_prop(r.path)},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.message)}")
-    lines.append(f"{r.path}: {r.verdict}")
+            lines.append(f"::warning file={_gh_prop(shown(r.path))},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.message)}")
+    lines.append(f"{shown(r.path)}: {r.verdict}")
     return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n")
