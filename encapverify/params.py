@@ -311,17 +311,20 @@ CONTROLLER_KEYS: dict[str, tuple[str, ...] | type] = {
     "min_step": Fraction,
     "run_after_success": bool,
     "robot_avoidance": ("eq14", "certificate"),
+    "boundary_avoidance": ("eq12", "certificate"),
+    "target_avoidance": ("eq12", "certificate"),
     "preset": ("paper", "corrected"),
 }
 """The ``[controller]`` table: Algorithm 1's open choices (docs/algorithm.md)."""
 
 PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
-    "corrected": {"robot_avoidance": "certificate"},
+    "corrected": {"robot_avoidance": "certificate", "boundary_avoidance": "certificate", "target_avoidance": "certificate"},
 }
 """Named controller configurations (``controller.preset``, ``--controller``): the options each
-sets; every other option keeps its default. ``"corrected"`` replaces Eqs. 13-14 by the
-certificate of docs/algorithm.md, "The corrected controller"."""
+sets; every other option keeps its default. ``"corrected"`` replaces Eqs. 13-14 by the robot
+certificate and bounds every step by the boundary and target certificates too (docs/algorithm.md,
+"The corrected controller")."""
 
 NOT_DECISIONS = ("kernel", "grid", "run_after_success")
 """Controller keys that change no robot's decision (the implementation, the neighbour search,

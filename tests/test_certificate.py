@@ -348,7 +348,7 @@ def test_numpy_and_numba_decide_alike_and_every_step_is_certified(text: str, opt
     th, d, br = NP.decide(su, zr, zg, gd, ze, u_theta, u_tie, u_arg)
     for q in range(R):
         kt, kd, kb = K.decide_cert(fp, ip, sens, tpar, zr[q].copy(), zg[q].copy(), gd[q].copy(), ze[q].copy(),
-                                   u_theta[q], u_tie[q], u_arg[q])
+                                   u_theta[q], u_tie[q], u_arg[q], su.quad_x, su.quad_w)
         assert (kt, kd, kb) == (th[q], d[q], br[q]), q
     assert set(np.unique(br)) >= {0, 1, 2, 4, 5}
     assert np.any(d == 0) and np.any(d == su.d_max) and np.any((d > 0) & (d < su.d_max))
@@ -386,8 +386,9 @@ def test_presets_and_overrides() -> None:
     assert paper.options["robot_avoidance"] == "eq14" and paper.options["preset"] == "paper" and paper.covered_by_preset
     corr = setup_of(REF)
     assert corr.options["robot_avoidance"] == "certificate" and corr.covered_by_preset
-    base = {k: v for k, v in paper.options.items() if k not in ("preset", "robot_avoidance")}
-    assert {k: v for k, v in corr.options.items() if k not in ("preset", "robot_avoidance")} == base
+    certs = ("preset", "robot_avoidance", "boundary_avoidance", "target_avoidance")
+    base = {k: v for k, v in paper.options.items() if k not in certs}
+    assert {k: v for k, v in corr.options.items() if k not in certs} == base
     # an explicit key equal to the preset's value keeps the run covered; implementation keys never count
     assert setup_of(REF, 'preset = "corrected"\nargmax_ties = "random"\nkernel = "numpy"\ngrid = "never"').covered_by_preset
     for extra in ('argmax_ties = "center"', 'robot_avoidance = "eq14"', "min_step = 0.01", 'hold = "repeat"'):

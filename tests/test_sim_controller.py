@@ -339,11 +339,11 @@ def test_static_conflict_intersects_the_two_ranges() -> None:
 
 
 def test_corrected_preset_keeps_the_paper_defaults_elsewhere() -> None:
-    """``preset = "corrected"`` changes only ``robot_avoidance``; the paper preset is Eqs. 13-14."""
+    """``preset = "corrected"`` changes only the three avoidance rules; the paper preset is Eqs. 12-14."""
     paper, corrected = setup_of(REF), setup_of(REF, 'preset = "corrected"')
     assert paper.options["robot_avoidance"] == "eq14" and corrected.options["robot_avoidance"] == "certificate"
     differ = {k for k in paper.options if paper.options[k] != corrected.options[k]}
-    assert differ == {"preset", "robot_avoidance"}
+    assert differ == {"preset", "robot_avoidance", "boundary_avoidance", "target_avoidance"}
     # the certificate never takes a step the paper's rule would call a collision course: a robot
     # straight ahead at r_r^safe + d_max / 2 blocks the forward step under both rules
     rs, dm = paper.r_safe_robot, paper.d_max

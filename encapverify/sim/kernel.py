@@ -20,7 +20,15 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 import numba as nb  # noqa: E402
 import numpy as np  # noqa: E402
 
-from encapverify.sim.setup import CERT_INTERIOR, CERT_LEVELS, GRID_ABOVE, OPTIONS, Setup  # noqa: E402
+from encapverify.sim.setup import (  # noqa: E402
+    BND_BISECT,
+    BND_SHRINK,
+    CERT_INTERIOR,
+    CERT_LEVELS,
+    GRID_ABOVE,
+    OPTIONS,
+    Setup,
+)
 
 INF = math.inf
 PI = math.pi
@@ -32,10 +40,11 @@ MAXNB = 48
 
 # float parameters
 (F_R, F_DM, F_RS, F_BR, F_SR, F_SCR, F_EB, F_ES, F_ESC, F_EI, F_ERS, F_DR, F_MIN, F_CELL, F_GX, F_GY,
- F_CTOL, F_CERT) = range(18)
+ F_CTOL, F_CERT, F_TRS, F_TTOL, F_TCERT, F_BEPS) = range(22)
 # int parameters
 (I_LR, I_EL, I_SHAPE, I_ZERO, I_LOWER, I_BRACKET, I_TIES, I_FBTIES, I_CONFLICT, I_ATTRACT,
- I_ENCAP, I_HOLD, I_GRID, I_NOISE, I_AFTER, I_NX, I_NY, I_TRACE, I_ONSENSOR, I_ROBOT) = range(20)
+ I_ENCAP, I_HOLD, I_GRID, I_NOISE, I_AFTER, I_NX, I_NY, I_TRACE, I_ONSENSOR, I_ROBOT, I_BOUND, I_TARGET,
+ I_BSENS) = range(23)
 # sensor table rows
 (S_PHI, S_CPHI, S_SPHI, S_HM, S_HP, S_CA, S_SA, S_W, S_ATS, S_ATC, S_AVS, S_AVC, S_ALO, S_AHI) = range(14)
 # target table columns
@@ -547,9 +556,7 @@ def cert_geometry(fp, ip, sens, zr, ox, oy, rad, cx, cy):
     """The disks ``D(c, r_r^safe)`` and ``D(A_k, delta_k)`` in the robot's frame, and the corners
     of ``F`` (pairwise circle intersections outside every other open disk); returns their number."""
     p = zr.size
-    M = p + 1
     r = fp[F_R]
-    tol = fp[F_CTOL]
     ox[0] = 0.0
     oy[0] = 0.0
     rad[0] = fp[F_RS]
@@ -557,6 +564,13 @@ def cert_geometry(fp, ip, sens, zr, ox, oy, rad, cx, cy):
         ox[k + 1] = r * sens[S_CPHI, k]
         oy[k + 1] = r * sens[S_SPHI, k]
         rad[k + 1] = law_B_inverse(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], zr[k])
+    return cert_corners(ox, oy, rad, fp[F_CTOL], cx, cy)
+
+
+@jit
+def cert_corners(ox, oy, rad, tol, cx, cy):
+    """The corners of ``F`` for the open disks ``D((ox, oy), rad)``; returns their number."""
+    M = ox.size
     n = 0
     for i in range(M):
         for j in range(i + 1, M):
@@ -602,8 +616,13 @@ def cert_geometry(fp, ip, sens, zr, ox, oy, rad, cx, cy):
 @jit
 def cert_distance(fp, ox, oy, rad, cx, cy, n, px, py):
     """``dist(c', F)`` for ``c' = (px, py)`` in the robot's frame (0 outside ``U``)."""
+    return cert_distance_tol(ox, oy, rad, cx, cy, n, px, py, fp[F_CTOL])
+
+
+@jit
+def cert_distance_tol(ox, oy, rad, cx, cy, n, px, py, tol):
+    """``dist(c', F)`` with boundary tolerance ``tol``."""
     M = ox.size
-    tol = fp[F_CTOL]
     covered = False
     for m in range(M):
         dx = px - ox[m]
@@ -651,21 +670,193 @@ def cert_distance(fp, ox, oy, rad, cx, cy, n, px, py):
 
 
 @jit
-def safe_step(fp, ox, oy, rad, cx, cy, n, theta, cap):
-    """``SafeStep(theta, cap)``: the largest certified ``cap m / 8``, ``m = 8 .. 1``, else 0."""
+def target_geometry(fp, sens, tpar, zg, ox, oy, rad, cx, cy):
+    """The target certificate's disks ``D(c, min r_g^safe)``, ``D(A_k, delta^g_k)`` and the corners
+    of ``F_g``; returns their number (numpy_path.target_geometry)."""
+    p = zg.size
+    r = fp[F_R]
+    ox[0] = 0.0
+    oy[0] = 0.0
+    rad[0] = fp[F_TRS]
+    for k in range(p):
+        ox[k + 1] = r * sens[S_CPHI, k]
+        oy[k + 1] = r * sens[S_SPHI, k]
+        v = INF
+        for g in range(tpar.shape[0]):
+            v = min(v, law_B_inverse(int(tpar[g, T_LAW]), tpar[g, T_STR], tpar[g, T_SC], tpar[g, T_BETA], zg[k]))
+        rad[k + 1] = v
+    return cert_corners(ox, oy, rad, fp[F_TTOL], cx, cy)
+
+
+@jit
+def line_source(law, s, sc, beta, h, qx, qw):
+    """``L_e(h)``, one infinite straight edge at perpendicular distance ``h >= 0`` (signals.line_source)."""
+    if not h < beta:
+        return 0.0
+    T = math.sqrt(beta * beta - h * h)
+    return segment_integral(law, s, sc, beta, h, -T, T, qx, qw)
+
+
+@jit
+def support(bx, by, be, ux, uy):
+    """``max_i (P_i . u + e_i)``: the support function of the hull of the disks at ``u``."""
+    s = -INF
+    for m in range(bx.size):
+        v = bx[m] * ux + by[m] * uy + be[m]
+        if v > s:
+            s = v
+    return s
+
+
+@jit
+def boundary_geometry(fp, ip, sens, ze, qx, qw, bx, by, be, ux, uy, sup):
+    """The boundary certificate's disks and the step-independent directions of its hull test
+    (numpy_path.boundary_geometry); returns the number of directions."""
+    p = ze.size
+    M = p + 1
+    r = fp[F_R]
+    beta = fp[F_EB]
+    rs = fp[F_ERS]
+    bx[0] = 0.0
+    by[0] = 0.0
+    be[0] = rs
+    for k in range(p):
+        if ip[I_BSENS] == 1:
+            bx[k + 1] = r * sens[S_CPHI, k]
+            by[k + 1] = r * sens[S_SPHI, k]
+            lo = beta
+            if ze[k] > 0:
+                lo = 0.0
+                hi = beta
+                for _ in range(BND_BISECT):
+                    mid = 0.5 * (lo + hi)
+                    if line_source(ip[I_EL], fp[F_ES], fp[F_ESC], beta, mid, qx, qw) >= ze[k]:
+                        lo = mid
+                    else:
+                        hi = mid
+            be[k + 1] = lo * (1.0 - BND_SHRINK)
+        else:
+            bx[k + 1] = 0.0
+            by[k + 1] = 0.0
+            be[k + 1] = rs
+    nd = 0
+    for i in range(M):
+        for j in range(i + 1, M):
+            wx = bx[i] - bx[j]
+            wy = by[i] - by[j]
+            L = math.sqrt(wx * wx + wy * wy)
+            if not L > 0:
+                continue
+            c = (be[j] - be[i]) / L
+            if not abs(c) <= 1.0 + 1e-12:
+                continue
+            c = min(max(c, -1.0), 1.0)
+            sn = math.sqrt(max(1.0 - c * c, 0.0))
+            hx = wx / L
+            hy = wy / L
+            ux[nd] = c * hx - sn * hy
+            uy[nd] = c * hy + sn * hx
+            ux[nd + 1] = c * hx + sn * hy
+            uy[nd + 1] = c * hy - sn * hx
+            nd += 2
+    for q in range(4):
+        ux[nd + q] = (1.0, 0.0, -1.0, 0.0)[q]
+        uy[nd + q] = (0.0, 1.0, 0.0, -1.0)[q]
+    nd += 4
+    for q in range(nd):
+        sup[q] = support(bx, by, be, ux[q], uy[q])
+    return nd
+
+
+@jit
+def boundary_margin(fp, bx, by, be, ux, uy, sup, nd, px, py):
+    """``min_u g(u)`` of the hull test for ``c' = (px, py)`` (numpy_path.boundary_margin)."""
+    rs = fp[F_ERS]
+    best = INF
+    for q in range(nd):
+        g = sup[q] - (px * ux[q] + py * uy[q] + rs)
+        if g < best:
+            best = g
+    for i in range(bx.size):
+        vx = bx[i] - px
+        vy = by[i] - py
+        L = math.sqrt(vx * vx + vy * vy)
+        if not L > 0:
+            continue
+        wx = -vx / L
+        wy = -vy / L
+        g = support(bx, by, be, wx, wy) - (px * wx + py * wy + rs)
+        if g < best:
+            best = g
+    return best
+
+
+@jit
+def make_certs(fp, ip, sens, tpar, zr, zg, ze, qx, qw):
+    """The certificates ``SafeStep`` checks (only those the options ask for are computed)."""
+    p = zr.size
+    M = p + 1
+    ox = np.zeros(M)
+    oy = np.zeros(M)
+    rad = np.zeros(M)
+    cx = np.empty(M * p)
+    cy = np.empty(M * p)
+    n = 0
+    if ip[I_ROBOT] == 1:
+        n = cert_geometry(fp, ip, sens, zr, ox, oy, rad, cx, cy)
+    tox = np.zeros(M)
+    toy = np.zeros(M)
+    trad = np.zeros(M)
+    tcx = np.empty(M * p)
+    tcy = np.empty(M * p)
+    tn = 0
+    if ip[I_TARGET] == 1:
+        tn = target_geometry(fp, sens, tpar, zg, tox, toy, trad, tcx, tcy)
+    bx = np.zeros(M)
+    by = np.zeros(M)
+    be = np.zeros(M)
+    bux = np.empty(M * p + 4)
+    buy = np.empty(M * p + 4)
+    bsup = np.empty(M * p + 4)
+    nd = 0
+    if ip[I_BOUND] == 1:
+        nd = boundary_geometry(fp, ip, sens, ze, qx, qw, bx, by, be, bux, buy, bsup)
+    return (ox, oy, rad, cx, cy, n, tox, toy, trad, tcx, tcy, tn, bx, by, be, bux, buy, bsup, nd)
+
+
+@jit
+def safe_step(fp, ip, sens, zr, K, geo, theta, cap):
+    """``SafeStep(theta, cap)``: the largest ``cap m / 8``, ``m = 8 .. 1``, passing every certificate
+    asked for (robots, or Eq. 14 with ``robot_avoidance = "eq14"``; targets; boundary), else 0."""
+    ox, oy, rad, cx, cy, n, tox, toy, trad, tcx, tcy, tn, bx, by, be, bux, buy, bsup, nd = geo
     if not cap > 0:
         return 0.0
     ct = math.cos(theta)
     st = math.sin(theta)
+    bound = INF
+    if ip[I_ROBOT] == 0:
+        bound = dist_avo(fp, ip, sens, zr, K, theta)
     for m in range(CERT_LEVELS, 0, -1):
         d = cap * m / CERT_LEVELS
-        if cert_distance(fp, ox, oy, rad, cx, cy, n, d * ct, d * st) >= fp[F_CERT]:
-            return d
+        px = d * ct
+        py = d * st
+        if ip[I_ROBOT] == 1:
+            if not cert_distance_tol(ox, oy, rad, cx, cy, n, px, py, fp[F_CTOL]) >= fp[F_CERT]:
+                continue
+        elif not d <= bound:
+            continue
+        if ip[I_TARGET] == 1:
+            if not cert_distance_tol(tox, toy, trad, tcx, tcy, tn, px, py, fp[F_TTOL]) >= fp[F_TCERT]:
+                continue
+        if ip[I_BOUND] == 1:
+            if not boundary_margin(fp, bx, by, be, bux, buy, bsup, nd, px, py) >= fp[F_BEPS]:
+                continue
+        return d
     return 0.0
 
 
 @jit
-def cert_argmax(fp, ip, sens, ox, oy, rad, cx, cy, n, start, width, center, u_arg, attract, kg, dg):
+def cert_argmax(fp, ip, sens, zr, K, geo, start, width, center, u_arg, attract, kg, dg):
     """The certificate's heading in ``[start, start + width]`` and its ``SafeStep``. Alg. 1 lines 2, 5."""
     p = sens.shape[1]
     C = 3 + CERT_INTERIOR + p
@@ -690,7 +881,7 @@ def cert_argmax(fp, ip, sens, ox, oy, rad, cx, cy, n, start, width, center, u_ar
         v = -1.0
         if u <= width:
             cap = attract_step(fp, ip, sens, kg, dg, cand[c]) if attract else fp[F_DM]
-            v = safe_step(fp, ox, oy, rad, cx, cy, n, cand[c], cap)
+            v = safe_step(fp, ip, sens, zr, K, geo, cand[c], cap)
         val[c] = v
         if v > best:
             best = v
@@ -734,7 +925,7 @@ def cert_argmax(fp, ip, sens, ox, oy, rad, cx, cy, n, start, width, center, u_ar
 
 
 @jit
-def cert_fallback(fp, ip, sens, ox, oy, rad, cx, cy, n, zr, u_tie):
+def cert_fallback(fp, ip, sens, zr, K, geo, u_tie):
     """Sensor directions by increasing reading (ties ``fallback_ties``): the first with a positive
     ``SafeStep``, else the weakest with ``d = 0``. Lines 7-10, 14-17."""
     p = zr.size
@@ -751,23 +942,24 @@ def cert_fallback(fp, ip, sens, ox, oy, rad, cx, cy, n, zr, u_tie):
         used[b] = True
         if first < 0:
             first = b
-        dd = safe_step(fp, ox, oy, rad, cx, cy, n, sens[S_PHI, b], fp[F_DM])
+        dd = safe_step(fp, ip, sens, zr, K, geo, sens[S_PHI, b], fp[F_DM])
         if dd > 0:
             return sens[S_PHI, b], dd
     return sens[S_PHI, first], 0.0
 
 
 @jit
-def decide_cert(fp, ip, sens, tpar, zr, zg, gdom, ze, u_theta, u_tie, u_arg):
-    """Algorithm 1 with every ``DistAvoDynObs`` replaced by the certificate's ``SafeStep``."""
+def decide_cert(fp, ip, sens, tpar, zr, zg, gdom, ze, u_theta, u_tie, u_arg, qx, qw):
+    """Algorithm 1 with every ``DistAvoDynObs`` replaced by the certificates' ``SafeStep``."""
     p = zr.size
-    M = p + 1
-    ox = np.empty(M)
-    oy = np.empty(M)
-    rad = np.empty(M)
-    cx = np.empty(M * p)
-    cy = np.empty(M * p)
-    n = cert_geometry(fp, ip, sens, zr, ox, oy, rad, cx, cy)
+    K = np.empty(p)
+    for k in range(p):
+        dk = law_B_inverse(ip[I_LR], fp[F_SR], fp[F_SCR], fp[F_BR], zr[k])
+        Kk = dk - fp[F_RS] - fp[F_DM]
+        if ip[I_ZERO] == 0 and not zr[k] > 0:
+            Kk = INF
+        K[k] = Kk
+    geo = make_certs(fp, ip, sens, tpar, zr, zg, ze, qx, qw)
     avoid, attract, walk, branch, start, width, center, kg, gstar, Zg = select_branch(fp, ip, sens, tpar, zg, gdom, ze)
     theta = 0.0
     d = 0.0
@@ -776,14 +968,14 @@ def decide_cert(fp, ip, sens, tpar, zr, zg, gdom, ze, u_theta, u_tie, u_arg):
         dg = attract_dg(fp, sens, tpar, kg, gstar, Zg)
     if avoid or attract:
         if width >= 0:
-            theta, d = cert_argmax(fp, ip, sens, ox, oy, rad, cx, cy, n, start, width, center, u_arg, attract, kg, dg)
+            theta, d = cert_argmax(fp, ip, sens, zr, K, geo, start, width, center, u_arg, attract, kg, dg)
         else:
             theta = center
     if walk:
         theta = u_theta * TWO_PI
-        d = safe_step(fp, ox, oy, rad, cx, cy, n, theta, fp[F_DM])
+        d = safe_step(fp, ip, sens, zr, K, geo, theta, fp[F_DM])
     if (attract or walk) and d <= fp[F_MIN]:
-        theta, d = cert_fallback(fp, ip, sens, ox, oy, rad, cx, cy, n, zr, u_tie)
+        theta, d = cert_fallback(fp, ip, sens, zr, K, geo, u_tie)
         branch += 3
     return theta, d, branch
 
@@ -971,9 +1163,9 @@ def robot_phase(qq, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
             zr[k] = zr[k] * mult[s, e, i, k, 0]
             zg[k] = zg[k] * mult[s, e, i, k, 1]
             ze[k] = ze[k] * mult[s, e, i, k, 2]
-    if ip[I_ROBOT] == 1:
+    if ip[I_ROBOT] == 1 or ip[I_BOUND] == 1 or ip[I_TARGET] == 1:
         th, dd, br = decide_cert(fp, ip, sens, tpar, zr_s[tid], zg_s[tid], gd_s[tid], ze_s[tid],
-                                 u_theta[s, e, i], u_tie[s, e, i], u_arg[s, e, i])
+                                 u_theta[s, e, i], u_tie[s, e, i], u_arg[s, e, i], qx, qw)
     else:
         th, dd, br = decide(fp, ip, sens, tpar, zr_s[tid], zg_s[tid], gd_s[tid], ze_s[tid], K_s[tid],
                             u_theta[s, e, i], u_tie[s, e, i], u_arg[s, e, i],
@@ -1317,12 +1509,15 @@ class Runner:
         ny = int(math.ceil((y1 - y0) / cell)) + 3
         self.fp = np.array([setup.r, setup.d_max, setup.r_safe_robot, setup.beta_r, sr, scr, setup.env_beta, es, esc,
                             setup.env_I_safe, setup.env_r_safe, setup.disk_radius, setup.min_step, cell, x0, y0,
-                            setup.cert_tol, setup.cert_threshold])
+                            setup.cert_tol, setup.cert_threshold, setup.target_clear_radius, setup.target_cert_tol,
+                            setup.target_cert_threshold, setup.boundary_eps])
         opt = setup.option
         self.ip = np.array([lr, el, setup.env_shape, opt("zero_reading"), opt("lower_root"), opt("bracket"),
                             opt("argmax_ties"), opt("fallback_ties"), opt("static_conflict"), opt("attract_angle"),
                             opt("encapsulation"), opt("hold"), int(setup.use_grid), 0, int(setup.run_after_success),
-                            nx, ny, 0, opt("on_sensor"), opt("robot_avoidance")], dtype=np.int64)
+                            nx, ny, 0, opt("on_sensor"), opt("robot_avoidance"), opt("boundary_avoidance"),
+                            int(setup.certifies("target_avoidance") and m > 0), int(setup.boundary_sensor_disks)],
+                           dtype=np.int64)
         self.sens = np.stack([setup.phi, setup.cos_phi, setup.sin_phi, setup.h_minus, setup.h_plus, setup.cos_alpha,
                               setup.sin_alpha, setup.width, setup.att_start, setup.att_center, setup.avo_start,
                               setup.avo_center, setup.att_lo, setup.att_hi]).astype(float)

@@ -14,7 +14,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from encapverify import signals as S
-from encapverify.sim.setup import CERT_INTERIOR, CERT_LEVELS, TWO_PI, Setup, wrap
+from encapverify.sim.setup import (
+    BND_BISECT,
+    BND_SHRINK,
+    CERT_INTERIOR,
+    CERT_LEVELS,
+    TWO_PI,
+    Setup,
+    wrap,
+)
 
 INF = math.inf
 HALF_PI = 0.5 * math.pi
@@ -402,10 +410,11 @@ def cert_geometry(setup: Setup, zr: np.ndarray) -> CertGeometry:
     return cert_corners(setup, ox, oy, rad)
 
 
-def cert_corners(setup: Setup, ox: np.ndarray, oy: np.ndarray, rad: np.ndarray) -> CertGeometry:
-    """The geometry of the open disks ``D((ox, oy), rad)`` (rows: robots) with the corners of ``F``."""
+def cert_corners(setup: Setup, ox: np.ndarray, oy: np.ndarray, rad: np.ndarray, tol: float | None = None) -> CertGeometry:
+    """The geometry of the open disks ``D((ox, oy), rad)`` (rows: robots) with the corners of ``F``;
+    ``tol`` is the boundary tolerance (``setup.cert_tol`` unless given)."""
     R, M = ox.shape
-    tol = setup.cert_tol
+    tol = setup.cert_tol if tol is None else tol
     first, second = np.triu_indices(M, 1)
     x1, y1, r1 = ox[:, first], oy[:, first], rad[:, first]
     dx = ox[:, second] - x1
@@ -434,7 +443,7 @@ def cert_corners(setup: Setup, ox: np.ndarray, oy: np.ndarray, rad: np.ndarray) 
     return CertGeometry(ox, oy, rad, cx.reshape(R, -1), cy.reshape(R, -1), ok.reshape(R, -1))
 
 
-def cert_distance(setup: Setup, geo: CertGeometry, ri: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+def cert_distance(setup: Setup, geo: CertGeometry, ri: np.ndarray, px: np.ndarray, py: np.ndarray, tol: float | None = None) -> np.ndarray:
     """``dist(c', F)`` for the points ``(px, py)`` of robots ``ri`` (flat arrays, robot frame).
 
     0 when ``c'`` lies outside ``U``; otherwise the nearest point of ``F`` is on the boundary of
@@ -443,7 +452,7 @@ def cert_distance(setup: Setup, geo: CertGeometry, ri: np.ndarray, px: np.ndarra
     """
     out = np.zeros(px.shape)
     M = geo.ox.shape[1]
-    tol = setup.cert_tol
+    tol = setup.cert_tol if tol is None else tol
     eye = np.eye(M, dtype=bool)[None, :, :]
     rows = max(1, 2_000_000 // (M * M))
     for a in range(0, px.size, rows):
@@ -474,29 +483,210 @@ def cert_distance(setup: Setup, geo: CertGeometry, ri: np.ndarray, px: np.ndarra
     return out
 
 
-def safe_step(setup: Setup, geo: CertGeometry, ri: np.ndarray, theta: np.ndarray, cap: np.ndarray) -> np.ndarray:
+def target_radii(setup: Setup, zg: np.ndarray) -> np.ndarray:
+    """``delta^g_k``: the smallest ``B_g^-1(z_g^k)`` over the targets' laws (the smallest ``beta_g``
+    for a zero reading), a lower bound of every target centre's distance from sensor ``k``."""
+    out = np.full(zg.shape, INF)
+    for g in range(setup.m):
+        out = np.minimum(out, S.B_inverse(setup.target_laws[g], float(setup.target_beta[g]), zg))
+    return out
+
+
+def target_geometry(setup: Setup, zg: np.ndarray) -> CertGeometry:
+    """The target certificate's disks: ``D(c, min r_g^safe)`` and ``D(A_k, delta^g_k)``, with the
+    corners of their complement ``F_g`` (which holds every target centre)."""
+    R, p = zg.shape
+    M = p + 1
+    ox = np.zeros((R, M))
+    oy = np.zeros((R, M))
+    rad = np.empty((R, M))
+    ox[:, 1:] = setup.r * setup.cos_phi[None, :]
+    oy[:, 1:] = setup.r * setup.sin_phi[None, :]
+    rad[:, 0] = setup.target_clear_radius
+    rad[:, 1:] = target_radii(setup, zg)
+    return cert_corners(setup, ox, oy, rad, setup.target_cert_tol)
+
+
+@dataclass(frozen=True)
+class BoundaryGeometry:
+    """The boundary certificate's disks in each robot's frame and the directions its hull test
+    evaluates independently of the step.
+
+    Disk 0 is ``D(c, r_e^safe)`` (the induction invariant); disk ``k + 1`` is ``D(A_k, eta_k)``
+    with ``eta_k`` the shrunk ``L_e^-1(z_e^k)`` (``beta_e`` shrunk for a zero reading). Their
+    convex hull ``H`` lies in the arena. The directions are the crossings of every pair of the
+    disks' support functions and the four axes; ``sup`` is the support function of ``H`` there
+    (``inf`` where a pair has no crossing, so that it never counts).
+    """
+
+    bx: np.ndarray    # (R, p + 1)
+    by: np.ndarray
+    be: np.ndarray
+    ux: np.ndarray    # (R, (p + 1) p + 4)
+    uy: np.ndarray
+    sup: np.ndarray
+
+
+def boundary_radii(setup: Setup, ze: np.ndarray) -> np.ndarray:
+    """``eta_k``: the low end of a ``BND_BISECT``-step bisection of ``L_e(h) >= z_e^k`` on
+    ``(0, beta_e)`` (``beta_e`` for a zero reading), shrunk by ``1 - 1e-9``."""
+    law, beta = setup.env_law, setup.env_beta
+    out = np.full(ze.shape, beta)
+    pos = ze > 0
+    if np.any(pos):
+        z = ze[pos]
+        lo = np.zeros(z.shape)
+        hi = np.full(z.shape, beta)
+        for _ in range(BND_BISECT):
+            mid = 0.5 * (lo + hi)
+            ok = S.line_source(law, beta, mid) >= z
+            lo = np.where(ok, mid, lo)
+            hi = np.where(ok, hi, mid)
+        out[pos] = lo
+    return out * (1.0 - BND_SHRINK)
+
+
+def _support(bx: np.ndarray, by: np.ndarray, be: np.ndarray, ux: np.ndarray, uy: np.ndarray) -> np.ndarray:
+    """``max_i (P_i . u + e_i)`` for rows of disks (N, M) and directions (N, D): shape (N, D)."""
+    return np.max(bx[:, None, :] * ux[:, :, None] + by[:, None, :] * uy[:, :, None] + be[:, None, :], axis=2)
+
+
+def boundary_geometry(setup: Setup, ze: np.ndarray) -> BoundaryGeometry:
+    """The disks of the boundary certificate and the step-independent directions of its hull test."""
+    R, p = ze.shape
+    M = p + 1
+    bx = np.zeros((R, M))
+    by = np.zeros((R, M))
+    be = np.full((R, M), setup.env_r_safe)
+    if setup.boundary_sensor_disks:
+        bx[:, 1:] = setup.r * setup.cos_phi[None, :]
+        by[:, 1:] = setup.r * setup.sin_phi[None, :]
+        be[:, 1:] = boundary_radii(setup, ze)
+    return boundary_hull(bx, by, be)
+
+
+def boundary_hull(bx: np.ndarray, by: np.ndarray, be: np.ndarray) -> BoundaryGeometry:
+    """The hull test's step-independent directions for the disks ``D((bx, by), be)`` (rows: robots)."""
+    R, M = bx.shape
+    first, second = np.triu_indices(M, 1)
+    wx = bx[:, first] - bx[:, second]
+    wy = by[:, first] - by[:, second]
+    L = np.sqrt(wx * wx + wy * wy)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c = (be[:, second] - be[:, first]) / L
+        ok = (L > 0) & (np.abs(c) <= 1.0 + 1e-12)
+        c = np.minimum(np.maximum(c, -1.0), 1.0)
+        sn = np.sqrt(np.maximum(1.0 - c * c, 0.0))
+        hx = wx / L
+        hy = wy / L
+    ux = np.stack([c * hx - sn * hy, c * hx + sn * hy], axis=2)
+    uy = np.stack([c * hy + sn * hx, c * hy - sn * hx], axis=2)
+    ok2 = np.repeat(ok[:, :, None], 2, axis=2).reshape(R, -1)
+    ux = np.where(ok2, ux.reshape(R, -1), 0.0)
+    uy = np.where(ok2, uy.reshape(R, -1), 0.0)
+    ax = np.broadcast_to(np.array([1.0, 0.0, -1.0, 0.0])[None, :], (R, 4))
+    ay = np.broadcast_to(np.array([0.0, 1.0, 0.0, -1.0])[None, :], (R, 4))
+    ux = np.concatenate([ux, ax], axis=1)
+    uy = np.concatenate([uy, ay], axis=1)
+    valid = np.concatenate([ok2, np.ones((R, 4), dtype=bool)], axis=1)
+    sup = np.where(valid, _support(bx, by, be, ux, uy), INF)
+    return BoundaryGeometry(bx, by, be, ux, uy, sup)
+
+
+def boundary_margin(setup: Setup, bg: BoundaryGeometry, ri: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    """``min_u g(u)``, ``g(u) = h_H(u) - (c' . u + r_e^safe)``, for the points ``(px, py)`` of robots
+    ``ri`` (robot frame): exact over the circle of directions, from the crossings of the disks'
+    support functions, the four axes and, for each disk ``i``, the direction opposite ``P_i - c'``
+    (the minimum of that disk's term alone)."""
+    out = np.zeros(px.shape)
+    rs = setup.env_r_safe
+    M = bg.bx.shape[1]
+    rows = max(1, 1_000_000 // (M * M + bg.ux.shape[1]))
+    for a in range(0, px.size, rows):
+        b = min(px.size, a + rows)
+        r = ri[a:b]
+        qx, qy = px[a:b, None], py[a:b, None]
+        ux, uy = bg.ux[r], bg.uy[r]
+        best = np.min(bg.sup[r] - (qx * ux + qy * uy + rs), axis=1)
+        X, Y, E = bg.bx[r], bg.by[r], bg.be[r]
+        vx = X - qx
+        vy = Y - qy
+        L = np.sqrt(vx * vx + vy * vy)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            wx = -vx / L
+            wy = -vy / L
+        wx = np.where(L > 0, wx, 0.0)
+        wy = np.where(L > 0, wy, 0.0)
+        g = _support(X, Y, E, wx, wy) - (qx * wx + qy * wy + rs)
+        best = np.minimum(best, np.min(np.where(L > 0, g, INF), axis=1))
+        out[a:b] = best
+    return out
+
+
+@dataclass(frozen=True)
+class StepCertificates:
+    """What ``SafeStep`` checks a step against: the robot certificate's geometry (``None``: the
+    step is bounded by Eq. 14 instead, ``robot_avoidance = "eq14"``), the target and boundary
+    certificates' (``None``: not checked), and the readings Eq. 14 needs."""
+
+    robot: CertGeometry | None
+    target: CertGeometry | None
+    boundary: BoundaryGeometry | None
+    zr: np.ndarray
+    K: np.ndarray
+
+
+def step_certificates(setup: Setup, zr: np.ndarray, zg: np.ndarray, ze: np.ndarray, K: np.ndarray) -> StepCertificates:
+    """The certificates the controller options ask for, from one decision's readings."""
+    return StepCertificates(
+        robot=cert_geometry(setup, zr) if setup.certifies("robot_avoidance") else None,
+        target=target_geometry(setup, zg) if setup.certifies("target_avoidance") and setup.m else None,
+        boundary=boundary_geometry(setup, ze) if setup.certifies("boundary_avoidance") else None,
+        zr=zr, K=K)
+
+
+def safe_step(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.ndarray, theta: np.ndarray, cap: np.ndarray) -> np.ndarray:
     """``SafeStep(theta, cap)``: the largest ``cap m / 8`` (``m = 8 .. 1``) that is certified, else 0.
 
-    A step ``(theta, d)`` is certified when ``d = 0`` or ``dist(c', F) >= rho (1 + 1e-9)``,
-    ``c' = d (cos theta, sin theta)`` in the robot's frame and ``rho = r_r^safe + d_max``.
+    A step ``(theta, d)`` is certified when ``d = 0`` or it passes every certificate asked for:
+    ``dist(c', F) >= rho (1 + 1e-9)`` (robots, ``rho = r_r^safe + d_max``; with
+    ``robot_avoidance = "eq14"`` instead ``d <= DistAvoDynObs(theta)``), ``dist(c', F_g) >=
+    rho_g (1 + 1e-9)`` (targets) and ``D(c', r_e^safe)`` inside the hull ``H`` (boundary), with
+    ``c' = d (cos theta, sin theta)`` in the robot's frame. A bare :class:`CertGeometry` is the
+    robot certificate alone.
     """
+    certs = geo if isinstance(geo, StepCertificates) else StepCertificates(geo, None, None, np.zeros((0, 0)), np.zeros((0, 0)))
     ct = S.cos(theta)
     st = S.sin(theta)
     out = np.zeros(theta.shape)
     todo = cap > 0
     thr = setup.cert_threshold
+    bound = None
+    if certs.robot is None:
+        bound = dist_avo_dyn_obs(setup, certs.zr[ri], certs.K[ri], theta[:, None])[:, 0]
     for m in range(CERT_LEVELS, 0, -1):
         idx = np.flatnonzero(todo)
         if idx.size == 0:
             break
         d = cap[idx] * m / CERT_LEVELS
-        ok = cert_distance(setup, geo, ri[idx], d * ct[idx], d * st[idx]) >= thr
+        px, py = d * ct[idx], d * st[idx]
+        if certs.robot is not None:
+            ok = cert_distance(setup, certs.robot, ri[idx], px, py) >= thr
+        else:
+            assert bound is not None
+            ok = d <= bound[idx]
+        if certs.target is not None:
+            k = np.flatnonzero(ok)
+            ok[k] = cert_distance(setup, certs.target, ri[idx[k]], px[k], py[k], setup.target_cert_tol) >= setup.target_cert_threshold
+        if certs.boundary is not None:
+            k = np.flatnonzero(ok)
+            ok[k] = boundary_margin(setup, certs.boundary, ri[idx[k]], px[k], py[k]) >= setup.boundary_eps
         out[idx[ok]] = d[ok]
         todo[idx[ok]] = False
     return out
 
 
-def cert_argmax(setup: Setup, geo: CertGeometry, ri: np.ndarray, start: np.ndarray, width: np.ndarray, center: np.ndarray,
+def cert_argmax(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.ndarray, start: np.ndarray, width: np.ndarray, center: np.ndarray,
                 u_arg: np.ndarray, attract: np.ndarray, kg: np.ndarray, dg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The certificate's heading in the arc ``[start, start + width]``. Alg. 1 lines 2, 5.
 
@@ -546,7 +736,7 @@ def cert_argmax(setup: Setup, geo: CertGeometry, ri: np.ndarray, start: np.ndarr
     return cand[rows, c], val[rows, c]
 
 
-def cert_fallback(setup: Setup, geo: CertGeometry, ri: np.ndarray, zr: np.ndarray, u_tie: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def cert_fallback(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.ndarray, zr: np.ndarray, u_tie: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Lines 7-10 and 14-17 under the certificate: the sensor directions by increasing robot
     reading (ties: ``fallback_ties``), the first with ``SafeStep(phi^k, d_max) > 0``; else the
     weakest direction with ``d = 0``."""
@@ -619,8 +809,9 @@ def decide(setup: Setup, zr: np.ndarray, zg: np.ndarray, gdom: np.ndarray, ze: n
     width = np.where(attract, setup.width[kg], width)
     center = np.where(attract, setup.att_center[kg], center)
 
-    if setup.options["robot_avoidance"] == "certificate":
-        return _decide_certificate(setup, zr, u_theta, u_tie, u_arg, attract, walk, branch, start, width, center, kg, gstar, Zg)
+    if setup.uses_certificates:
+        geo = step_certificates(setup, zr, zg, ze, K)
+        return _decide_certificate(setup, geo, zr, u_theta, u_tie, u_arg, attract, walk, branch, start, width, center, kg, gstar, Zg)
 
     arc = (avoid | attract) & (width >= 0)
     if np.any(arc):
@@ -652,12 +843,11 @@ def decide(setup: Setup, zr: np.ndarray, zg: np.ndarray, gdom: np.ndarray, ze: n
     return theta, d, branch
 
 
-def _decide_certificate(setup: Setup, zr: np.ndarray, u_theta: np.ndarray, u_tie: np.ndarray, u_arg: np.ndarray,
+def _decide_certificate(setup: Setup, geo: StepCertificates, zr: np.ndarray, u_theta: np.ndarray, u_tie: np.ndarray, u_arg: np.ndarray,
                         attract: np.ndarray, walk: np.ndarray, branch: np.ndarray, start: np.ndarray, width: np.ndarray,
                         center: np.ndarray, kg: np.ndarray, gstar: np.ndarray, Zg: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Algorithm 1's branches with every ``DistAvoDynObs`` replaced by the certificate's ``SafeStep``."""
+    """Algorithm 1's branches with every ``DistAvoDynObs`` replaced by the certificates' ``SafeStep``."""
     R = zr.shape[0]
-    geo = cert_geometry(setup, zr)
     theta = np.zeros(R)
     d = np.zeros(R)
     dg = np.zeros(R)

@@ -37,6 +37,11 @@ CERT_MARGIN = 1e-9
 CERT_TOL = 1e-12
 """Relative tolerance (of ``r_r^safe + beta_r + r_r + d_max``) within which a point on a
 circle's boundary counts as outside that open disk (the conservative direction)."""
+BND_BISECT = 64
+"""Bisection steps of the boundary certificate's ``L_e^-1`` (docs/algorithm.md, "The corrected
+controller")."""
+BND_SHRINK = 1e-9
+"""Relative shrink of the boundary certificate's radii ``eta_k`` (float error can only make them smaller)."""
 
 
 def wrap(x: Any) -> Any:
@@ -105,6 +110,8 @@ class Setup:
     noise_trunc: float = 1.0
     noise_trunc_static: float = 1.0
     use_grid: bool = False
+    env_diameter: float = 0.0
+    """Diameter of the arena ``C`` (the boundary certificate needs ``2 beta_e < diam(C)``)."""
     cell: float = 1.0
     """Grid cell side: at least the reach of a robot's signal (``beta_r + r_r``) and ``r_r^safe``,
     and no smaller than the area per robot, so that cells never outnumber robots."""
@@ -133,6 +140,42 @@ class Setup:
     def cert_tol(self) -> float:
         """Absolute boundary tolerance of the certificate's "outside every other disk" test."""
         return CERT_TOL * (self.r_safe_robot + self.beta_r + self.r + self.d_max)
+
+    def certifies(self, key: str) -> bool:
+        """Whether ``key`` (``robot_avoidance``, ``boundary_avoidance``, ``target_avoidance``) is ``"certificate"``."""
+        return self.options.get(key) == "certificate"
+
+    @property
+    def uses_certificates(self) -> bool:
+        """Whether any step is certified: Algorithm 1 runs with ``SafeStep`` in place of ``DistAvoDynObs``."""
+        return any(self.certifies(k) for k in ("robot_avoidance", "boundary_avoidance", "target_avoidance"))
+
+    @property
+    def boundary_sensor_disks(self) -> bool:
+        """Whether the boundary certificate may use the sensors' disks ``D(A_k, eta_k)``: the reading
+        lemma needs ``2 beta_e < diam(C)`` and the sensors inside ``C`` (``r_r <= r_e^safe``)."""
+        return 2.0 * self.env_beta < self.env_diameter and self.r <= self.env_r_safe
+
+    @property
+    def boundary_eps(self) -> float:
+        """Float margin of the boundary certificate's hull test: ``1e-9 (r_e^safe + r_r)``."""
+        return CERT_MARGIN * (self.env_r_safe + self.r)
+
+    @property
+    def target_clear_radius(self) -> float:
+        """Radius of the target certificate's disk ``D(c, r_g^safe)``: the smallest ``r_g^safe``."""
+        return float(self.target_r_safe.min()) if self.m else 0.0
+
+    @property
+    def target_cert_threshold(self) -> float:
+        """``rho_g (1 + 1e-9)`` with ``rho_g`` the largest ``r_g^safe`` (targets do not move)."""
+        return (float(self.target_r_safe.max()) if self.m else 0.0) * (1.0 + CERT_MARGIN)
+
+    @property
+    def target_cert_tol(self) -> float:
+        """Absolute boundary tolerance of the target certificate's "outside every other disk" test."""
+        big = float(self.target_r_safe.max() + self.target_beta.max()) if self.m else 0.0
+        return CERT_TOL * (big + self.r + self.d_max)
 
 
 def _snap(angle: float, phi: np.ndarray) -> float:
@@ -172,6 +215,7 @@ def build(params: Params) -> Setup:
         assert env.radius is not None
         shape, edges, R = 1, np.zeros((0, 5)), float(env.radius)
         bbox = (-R, -R, R, R)
+        diam = 2.0 * R
     else:
         shape, R = 0, 0.0
         vs = [(float(x), float(y)) for x, y in env.polygon()]
@@ -184,6 +228,7 @@ def build(params: Params) -> Setup:
         edges = np.array(rows)
         xs, ys = [v[0] for v in vs], [v[1] for v in vs]
         bbox = (min(xs), min(ys), max(xs), max(ys))
+        diam = max(math.hypot(a[0] - b[0], a[1] - b[1]) for a in vs for b in vs)
     e_I = scale * signals.safe_threshold(env.signal, float(env.beta), float(env.r_safe), r, d_max, half_max_gap, line=True)
     qx, qw = signals.quadrature_rule()
 
@@ -219,7 +264,7 @@ def build(params: Params) -> Setup:
         run_after_success=bool(params.controller.get("run_after_success", False)),
         noise_level=float(nz.level), noise_mode=nz.mode, noise_trunc=float(nz.truncate),
         noise_trunc_static=float(min(nz.truncate, nz.truncate_static)),
-        use_grid=use_grid, cell=max(beta_r + r, float(rb.r_safe), math.sqrt((bbox[2] - bbox[0]) * (bbox[3] - bbox[1]) / max(n, 1))),
+        env_diameter=diam, use_grid=use_grid, cell=max(beta_r + r, float(rb.r_safe), math.sqrt((bbox[2] - bbox[0]) * (bbox[3] - bbox[1]) / max(n, 1))),
     )
 
 
