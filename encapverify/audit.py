@@ -44,7 +44,9 @@ CORRECTIONS: dict[str, tuple[str, ...]] = {
     "eq12.corner": ("eq12.corner.obtuse",),
     "v2.influence_rsafe": ("eq10.point",),
     "eq14.solution_set": ("eq14.exact", "eq14.far"),
+    "eq14.sign": ("eq14.exact", "eq13.triangle"),
     "eq14.step": ("eq14.exact",),
+    "eq13.feasible": ("eq13.infeasible", "cert.step"),
     "eq13.flanking": ("eq13.triangle", "zero.unseen"),
     "eq17.asymmetric": ("eq17.positive",),
     "eq18.anywhere": ("eq18.inner",),
@@ -155,9 +157,47 @@ def fig5_rows(prm: Params, ps: tuple[int, ...] = (3, 4, 5, 6, 7, 8, 10, 12, 16, 
     return rows
 
 
+CATEGORY_TAG = {"stated": "stated by the paper", "proof": "a step of a proof", "implicit": "implicit in the paper"}
+
+
+def counts(statuses: Mapping[str, str] | None = None) -> dict[str, tuple[int, int]]:
+    """For each category, (obligations, refuted ones): what the headline says."""
+    st = dict(statuses) if statuses is not None else {o.id: o.expected for o in proofs.OBLIGATIONS}
+    return {c: (sum(o.category == c for o in proofs.OBLIGATIONS),
+                sum(o.category == c and st[o.id] == "refuted" for o in proofs.OBLIGATIONS))
+            for c in proofs.CATEGORIES}
+
+
+def severity_counts(statuses: Mapping[str, str] | None = None) -> dict[str, int]:
+    """How many refuted claims against the paper (stated, proof, implicit) have each severity."""
+    st = dict(statuses) if statuses is not None else {o.id: o.expected for o in proofs.OBLIGATIONS}
+    bad = [o for o in proofs.OBLIGATIONS if st[o.id] == "refuted" and o.category in proofs.AGAINST_THE_PAPER]
+    return {s: sum(o.severity == s for o in bad) for s in proofs.SEVERITIES}
+
+
+def _fail(n: int) -> str:
+    return f"{n} {'fails' if n == 1 else 'fail'}"
+
+
+def headline(statuses: Mapping[str, str] | None = None) -> str:
+    """The audit's first sentences: failures per category; ``not_claimed`` items are not counted."""
+    c = counts(statuses)
+    sv = severity_counts(statuses)
+    n_nc = c["not_claimed"][1]
+    failures = sum(c[k][1] for k in proofs.AGAINST_THE_PAPER)
+    return (f"Of {c['stated'][0]} claims the paper states, {_fail(c['stated'][1])}; of {c['proof'][0]} steps its "
+            f"proofs rely on, {_fail(c['proof'][1])}; of {c['implicit'][0]} conditions the algorithm needs and the "
+            f"paper leaves implicit, {_fail(c['implicit'][1])}; {n_nc} stronger "
+            f"{'reading' if n_nc == 1 else 'readings'} than the paper's {'is' if n_nc == 1 else 'are'} refuted too "
+            f"but kept as remarks, not counted against it. Of those {failures} failures, "
+            f"{sv['collision']} can let robots collide, {sv['deadlock']} can deadlock them, "
+            f"{sv['missed encapsulation']} can leave a target unencapsulated, and {sv['nothing']} "
+            f"{'changes' if sv['nothing'] == 1 else 'change'} nothing a user of the paper's bounds would see.")
+
+
 def _status_word(ob: proofs.Obligation, status: str) -> str:
     if status == "proved":
-        return "holds" if ob.kind != "tightness" else "exact"
+        return "holds" if ob.category != "tightness" else "exact"
     if status == "refuted":
         return "does not hold"
     return "unknown"
@@ -174,14 +214,45 @@ def _witness_table(ob: proofs.Obligation) -> list[str]:
     return ([f"Block `{label}`:", ""] if label else []) + lines + [""]
 
 
+def _refuted_body(o: proofs.Obligation, st: Mapping[str, str], out: list[str]) -> None:
+    """A refuted obligation in the audit: claim, the paper's words, severity, counterexample, corrections."""
+    w = out.append
+    w(f"*{o.paper}.* {o.statement}")
+    w("")
+    w(f"**The paper's words** ({o.section}):")
+    w("")
+    w(f"> {o.quote}")
+    w("")
+    w(f"**Severity: {o.severity}.** {o.severity_note}")
+    w("")
+    w("**Does not hold.** Exact counterexample:")
+    w("")
+    out.extend(_witness_table(o))
+    if o.note:
+        w(o.note)
+        w("")
+    fixes = CORRECTIONS.get(o.id, ())
+    if fixes:
+        w("**What holds instead:**" if o.category == "not_claimed" else
+          "**Corrected statement" + ("s" if len(fixes) > 1 else "") + ":**")
+        w("")
+        for f in fixes:
+            fo = proofs.BY_ID[f]
+            w(f"- [`{f}`](../proofs/{f}.md) ({st[f]}): {fo.statement}")
+        w("")
+    else:
+        w("**No corrected statement:** the algorithm must choose a value (see the note).")
+        w("")
+
+
 def render(statuses: Mapping[str, str] | None = None, reference: Path = REFERENCE) -> str:
     """docs/audit.md as text."""
     st = dict(statuses) if statuses is not None else {o.id: o.expected for o in proofs.OBLIGATIONS}
     prm = load(reference)
     obs = proofs.OBLIGATIONS
-    by = proofs.BY_ID
-    refuted_claims = [o for o in obs if st[o.id] == "refuted" and o.kind in ("paper", "implicit")]
-    held = [o for o in obs if st[o.id] == "proved" and o.kind == "paper"]
+    refuted_claims = [o for o in obs if st[o.id] == "refuted" and o.category in proofs.AGAINST_THE_PAPER]
+    remarks = [o for o in obs if st[o.id] == "refuted" and o.category == "not_claimed"]
+    held = [o for o in obs if st[o.id] == "proved" and o.category in ("stated", "proof")]
     out: list[str] = []
     w = out.append
     w("# Audit of the paper's claims")
@@ -194,55 +265,45 @@ def render(statuses: Mapping[str, str] | None = None, reference: Path = REFERENC
       "(../examples/reference.toml) and rounded only for display. `a` is half the largest gap between "
       "adjacent sensors (pi/p for p equally spaced sensors).")
     w("")
-    n_p = sum(o.kind == "paper" for o in obs)
-    n_bad = sum(o.kind == "paper" and st[o.id] == "refuted" for o in obs)
-    n_imp = sum(o.kind == "implicit" for o in obs)
-    n_imp_bad = sum(o.kind == "implicit" and st[o.id] == "refuted" for o in obs)
-    w(f"**In short.** Of {n_p} claims the paper makes, {n_p - n_bad} hold and {n_bad} do not hold as "
-      f"stated; of {n_imp} claims it leaves implicit, {n_imp - n_imp_bad} "
-      f"{'holds' if n_imp - n_imp_bad == 1 else 'hold'} and {n_imp_bad} do not. "
-      "Every failure comes with an exact counterexample and, where one exists, a corrected statement that "
-      "is proved. The bounds of Lemma V.3 are valid but loose; Lemma V.5 (2)'s bound is too small"
+    w("**In short.** " + headline(st) + " Every failure comes with an exact counterexample, the paper's words "
+      "it tests and, where one exists, a corrected statement that is proved. The bounds of Lemma V.3 are valid "
+      "but loose; Lemma V.5 (2)'s bound is too small"
       + (", and the reference design violates the corrected one." if _violates_v5(prm) else "."))
+    w("")
+    w("Categories: " + "; ".join(f"`{k}`, {v}" for k, v in proofs.CATEGORIES.items()) + ". Severities, what a "
+      "user of the paper's bounds would see go wrong: "
+      + "; ".join(f"`{k}`, {v}" for k, v in proofs.SEVERITIES.items()) + ".")
     w("")
     w("## Every obligation")
     w("")
-    w("| obligation | paper | kind | status | claim |")
-    w("|---|---|---|---|---|")
+    w("| obligation | paper | category | status | severity | claim |")
+    w("|---|---|---|---|---|---|")
     for o in obs:
-        w(f"| [`{o.id}`](../proofs/{o.id}.md) | {o.paper} | {o.kind} | {st[o.id]} ({_status_word(o, st[o.id])}) | {o.title} |")
+        sev = o.severity if st[o.id] == "refuted" and o.severity else "-"
+        w(f"| [`{o.id}`](../proofs/{o.id}.md) | {o.paper} | {o.category} | {st[o.id]} ({_status_word(o, st[o.id])}) "
+          f"| {sev} | {o.title} |")
     w("")
     w("## Claims that do not hold as stated")
     w("")
     for o in refuted_claims:
-        tag = " (implicit in the paper)" if o.kind == "implicit" else ""
-        w(f"### `{o.id}`: {o.title}{tag}")
+        w(f"### `{o.id}`: {o.title} ({CATEGORY_TAG[o.category]})")
         w("")
-        w(f"*{o.paper}.* {o.statement}")
+        _refuted_body(o, st, out)
+    w("## Stronger readings kept as remarks")
+    w("")
+    w("Each of these is refuted, but the paper does not claim it: its words, quoted below, say less. They "
+      "are not counted against the paper.")
+    w("")
+    for o in remarks:
+        w(f"### `{o.id}`: {o.title} (not claimed)")
         w("")
-        w("**Does not hold.** Exact counterexample:")
-        w("")
-        out.extend(_witness_table(o))
-        if o.note:
-            w(o.note)
-            w("")
-        fixes = CORRECTIONS.get(o.id, ())
-        if fixes:
-            w("**Corrected statement" + ("s" if len(fixes) > 1 else "") + ":**")
-            w("")
-            for f in fixes:
-                fo = by[f]
-                w(f"- [`{f}`](../proofs/{f}.md) ({st[f]}): {fo.statement}")
-            w("")
-        else:
-            w("**No corrected statement:** the algorithm must choose a value (see the note).")
-            w("")
+        _refuted_body(o, st, out)
     w("## Claims that hold")
     w("")
     for o in held:
         w(f"- [`{o.id}`](../proofs/{o.id}.md) ({o.paper}): {o.title}.")
     for o in obs:
-        if o.kind == "implicit" and st[o.id] == "proved":
+        if o.category == "implicit" and st[o.id] == "proved":
             w(f"- [`{o.id}`](../proofs/{o.id}.md) ({o.paper}, implicit in the paper): {o.title}.")
     w("")
     w("## Tightness of the bounds")
@@ -315,6 +376,12 @@ def render(statuses: Mapping[str, str] | None = None, reference: Path = REFERENC
       "at d = 0 under V.3 (2) (beta_r - r_r^safe - d_max < r_r, the lower-root case of "
       "[`eq14.solution_set`](../proofs/eq14.solution_set.md)). Eq. 13 at the two sensors flanking the "
       "heading alone misses neighbours ([`eq13.flanking`](../proofs/eq13.flanking.md), refuted).")
+    w("- **Eq. 13 next to a neighbour.** Under V.3 (2) no step, not even d = 0, meets Eq. 13 at a sensor that "
+      "reads a robot ([`eq13.infeasible`](../proofs/eq13.infeasible.md), proved), so the step that the "
+      "deadlock argument of Lemma V.3 needs does not exist ([`eq13.feasible`](../proofs/eq13.feasible.md), "
+      "refuted). Eq. 14 hides this: squaring Eq. 13 drops the sign of d_r^l - r_r^safe - d_max, and Eq. 14 "
+      "then admits steps that bring a neighbour closer than r_r^safe "
+      "([`eq14.sign`](../proofs/eq14.sign.md), refuted).")
     w("- **Polygon corners.** Moving away from the strongest boundary sensor does not keep a robot off "
       "the other edge of a corner ([`eq12.corner`](../proofs/eq12.corner.md), refuted); it does only at "
       "corners whose exterior angle is at most a ([`eq12.corner.obtuse`](../proofs/eq12.corner.obtuse.md)), "

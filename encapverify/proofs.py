@@ -1,8 +1,11 @@
 """Proof obligations: the geometric claims of Sec. IV-V as SMT-LIB 2, decided by z3 (Lemmas V.1-V.5).
 
-Each obligation is one claim of the paper (or one it leaves implicit, or a corrected statement,
-or the tightness of a bound), with its paper reference, its quantifiers in words and its
-encoding: hypotheses plus the NEGATION of the claim, so `unsat` proves it and `sat` refutes it.
+Each obligation is one claim with its paper reference, its category (:data:`CATEGORIES`: the paper
+states it, its proofs rely on it, the algorithm needs it while the paper is silent, a stronger
+reading kept as a remark, or the project's own corrected statement or tightness result), its
+quantifiers in words and its encoding: hypotheses plus the NEGATION of the claim, so `unsat`
+proves it and `sat` refutes it. A refuted obligation quotes the paper's words it tests and names
+what would go wrong (:data:`SEVERITIES`).
 
 Obligations are written with :class:`Term`, a tiny builder whose text is SMT-LIB 2. A file is
 decided by the z3 executable (or z3's own SMT-LIB front end when the executable is missing) in a
@@ -576,8 +579,9 @@ def _in_arc(start: tuple[Any, Any], end: tuple[Any, Any], u: tuple[Term, Term]) 
 def _g(b: Block, name: str, rs: Term, r: Term, c: Term) -> Term:
     """sqrt(rs^2 + r^2 - 2 r rs cos alpha): the distance from a sensor at the edge of its
     wedge to a source ``rs`` from the robot's centre (Eq. 10's root)."""
+    rn = rs.s if re.fullmatch(r"\w+", rs.s) else "r_s"
     return b.sqrt(name, rs * rs + r * r - 2 * r * rs * c,
-                  f"{name} = sqrt({rs.s}^2 + r^2 - 2 r {rs.s} cos alpha) (Eq. 10's root)")
+                  f"{name} = sqrt({rn}^2 + r^2 - 2 r {rn} cos alpha) (Eq. 10's root)")
 
 
 # -- Lemma V.1 ---------------------------------------------------------------------------
@@ -1318,14 +1322,117 @@ def _eq13_infeasible(nudge: bool = False) -> list[Block]:
     return [b]
 
 
+def _eq13_feasible() -> list[Block]:
+    b = Block(label="best-step")
+    r, rs, dm, ca = b.reals("r rs dm ca")
+    b.assume(And(r > 0, rs >= 2 * r, dm > 0, ca > 0, ca <= 1),
+             "r = r_r, rs = r_r^safe >= 2 r_r, dm = d_max, ca = cos(alpha), alpha < pi/2")
+    g = _g(b, "g", rs, r, ca)
+    beta = b.real("beta")
+    b.assume(And(2 * dm + g < beta, beta < rs + r * ca),
+             "Lemma V.3 (2) with Eq. 10: B_r^-1(I_r^safe) + d_max = 2 d_max + g < beta_r < r_r^safe + r_r cos(alpha)")
+    L = b.real("L")
+    b.assume(And(L >= rs - r, L < beta),
+             "sensor l reads a neighbour at least r_r^safe from the centre: r_r^safe - r_r <= d_r^l < beta_r")
+    C, d = b.reals("C d")
+    b.assume(And(eq(C, 1), Or(And(dm <= r, eq(d, dm)), And(dm > r, eq(d, r)))),
+             "the heading at sensor l (C = cos(phi^l - theta) = 1) and the step d = min(d_max, r_r): of all "
+             "headings and steps 0 <= d <= d_max they minimise |c_{T+1} - A_l| (it is at least |r_r - d|), so "
+             "Eq. 13 holds for some step iff it holds for this one")
+    m = b.sqrt("m", d * d + r * r - 2 * d * r * C, "m = |c_{T+1} - A_l| (Eq. 13's root)")
+    b.claim(L - m >= rs + dm)
+    return [b]
+
+
+def _eq14_sign() -> list[Block]:
+    b = Block(label="reference-robot")
+    r, rs, dm = num(Fraction(1, 2)), num(Fraction(13, 10)), num(Fraction(7, 100))
+    K = rs + dm
+    c, s = b.unit("c", "s", "alpha = pi/p, half the gap between adjacent sensors: (c, s) = (cos alpha, sin alpha)")
+    b.assume(And(s > 0, c >= num(Fraction(1, 2))), "0 < alpha <= pi/3 (p >= 3)")
+    g = _g(b, "g", rs, r, c)
+    beta = b.real("beta")
+    b.assume(And(2 * dm + g < beta, beta < rs + r * c),
+             "the reference robot (r_r = 1/2, r_r^safe = 13/10, d_max = 7/100) and any beta_r allowed by "
+             "V.3 (2) with Eq. 10")
+    x, y = b.reals("x y")
+    b.assume(x * x + y * y >= rs * rs,
+             "the robot at the origin heading (1, 0), midway between sensors k at -alpha and l at +alpha; "
+             "a neighbour S = (x, y) at least r_r^safe away now")
+    dl2 = (x - r * c) * (x - r * c) + (y - r * s) * (y - r * s)
+    dk2 = (x - r * c) * (x - r * c) + (y + r * s) * (y + r * s)
+    b.assume(dl2 < dk2, "d_r^l < d_r^k: l is the flanking sensor nearer S, the one Eq. 13 uses")
+    L = b.real("L")
+    b.assume(And(L >= 0, eq(L * L, dl2), L < beta),
+             "L = d_r^l = |S - A_l| < beta_r: S is the only robot sensor l reads, so its reading distance is exact")
+    d = b.real("d")
+    b.assume(And(d >= 0, d <= dm), "a step 0 <= d <= d_max along the heading")
+    delta = (L - K) * (L - K) - r * r * s * s
+    b.assume(And(delta >= 0, Or(d <= r * c, (d - r * c) * (d - r * c) <= delta)),
+             "Eq. 14 as printed admits d: Delta = (d_r^l - r_r^safe - d_max)^2 - r_r^2 sin^2(phi^l - theta) >= 0 and "
+             "d <= r_r cos(phi^l - theta) + sqrt(Delta) (phi^l - theta = alpha)")
+    b.claim((x - d) * (x - d) + y * y >= rs * rs)
+    return [b]
+
+
+def _wall_chord(nudge: bool = False) -> list[Block]:
+    b = Block(label="chord")
+    h, t, yx, yy = b.reals("h t yx yy")
+    b.assume(And(h > 0, t >= h), "a = (0, 0) the sensor, x0 = (h, 0) its nearest boundary point, t in [h, beta_e]")
+    b.assume(eq(yx * yx + yy * yy, t * t), "y on the circle of radius t about a")
+    b.assume(yx <= h if not nudge else yx >= h,
+             "y on a's side of the tangent line x = h at x0, where the convex arena lies" if not nudge else
+             "the wrong variant puts y beyond the tangent line")
+    b.claim((yx - h) * (yx - h) + yy * yy >= t * t - h * h)
+    return [b]
+
+
+def _wall_free(nudge: bool = False) -> list[Block]:
+    b = Block(label="silent-sensors")
+    r, re, dm, beta, ca, C, s = b.reals("r re dm beta ca C s")
+    b.assume(And(r > 0, re > 0, dm > 0, beta > 0, ca > 0, ca <= 1), "r = r_r, re = r_e^safe, dm = d_max, beta = beta_e, ca = cos(alpha)")
+    if not nudge:
+        b.assume(beta + r * ca > re + dm, "the premise corrected.boundary.free_step")
+    b.assume(And(C >= ca, C <= 1), "C = u . v: the sensor nearest in angle to the direction u is within alpha of it")
+    b.assume(And(s >= -dm, s <= dm), "s = u . (c' - c): a step of at most d_max")
+    b.claim(r * C + beta >= s + re)  # support of D(A_k, beta_e) in direction u >= support of D(c', r_e^safe), frame of c
+    return [b]
+
+
+CATEGORIES: dict[str, str] = {
+    "stated": "the paper states it (a lemma, an equation, a sentence presented as a result)",
+    "proof": "a step the paper's proofs rely on",
+    "implicit": "a condition the algorithm needs and the paper leaves implicit",
+    "not_claimed": "a stronger reading than the paper's, kept as a remark (not counted against the paper)",
+    "corrected": "a corrected statement (the project's own)",
+    "tightness": "the tightness of a bound (the project's own)",
+}
+"""What an obligation is, relative to the paper. Only ``stated``, ``proof`` and ``implicit`` are
+claims the paper makes or needs; a refuted ``not_claimed`` item does not count against it."""
+
+AGAINST_THE_PAPER = ("stated", "proof", "implicit")
+
+SEVERITIES: dict[str, str] = {
+    "collision": "a robot can come closer than r_s^safe to another robot, a target or the boundary",
+    "deadlock": "robots can be left with no admissible step",
+    "missed encapsulation": "a target can stay unencapsulated",
+    "nothing": "no user of the paper's bounds would see anything go wrong",
+}
+"""What a user of the paper's bounds would see go wrong when a refuted obligation fails."""
+
+
 @dataclass(frozen=True)
 class Obligation:
-    """One claim of the paper (or one it leaves implicit), with its encoding and expected status."""
+    """One claim of the paper (or one it leaves implicit), with its encoding and expected status.
+
+    A refuted obligation also carries the paper's words it tests (``quote``, verbatim from the
+    paper with the LaTeX markup cleaned, and the ``section`` they stand in) and a ``severity``
+    (one of :data:`SEVERITIES`) with one sentence why (``severity_note``)."""
 
     id: str
     paper: str
     title: str
-    kind: str  # paper | corrected | implicit | tightness
+    category: str  # one of CATEGORIES
     expected: str  # proved | refuted
     statement: str
     build: Callable[[], list[Block]]
@@ -1333,6 +1440,19 @@ class Obligation:
     wrong_note: str = ""
     witness: Callable[[], dict[str, Any]] | None = None
     note: str = ""
+    section: str = ""
+    quote: str = ""
+    severity: str = ""
+    severity_note: str = ""
+
+    @property
+    def kind(self) -> str:
+        """The category under its former name (read by older renderers)."""
+        return self.category
+
+    def words(self) -> str:
+        """The paper's words, with their place: ``Sec. IV-C: "..."`` (empty when none)."""
+        return f'{self.section}: "{self.quote}"' if self.quote else ""
 
     def blocks(self) -> list[Block]:
         return self.build()
@@ -1368,7 +1488,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "v1.reading", "Lemma V.1 (proof), Eq. 2, Asm. 3",
         "the strongest sensor's reading bounds the distance from every sensor to every source",
-        "paper", "proved",
+        "proof", "proved",
         "For every influence distance beta_s > 0, every signal law B_s that vanishes from beta_s on "
         "and is positive and strictly decreasing on (0, beta_s), every number of sources, every sensor "
         "l and every source q at distance dl from it: if sensor k has the strongest reading z_k and "
@@ -1381,20 +1501,28 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "v1.reading.signed", "Lemma V.1 (proof): 'because B_s(d) is always positive'",
         "without B_s >= 0, a second source can make the reading overstate the distance",
-        "paper", "refuted",
+        "not_claimed", "refuted",
         "The same claim when B_s is only strictly decreasing on (0, beta_s) (Assumption 3 as written) "
-        "and may be negative there: for two sources at dl and d2 from sensor l, e <= dl. Refuted: "
-        "Lemma V.1 needs B_s >= 0, which Assumption 3 does not state (check's "
-        "assumption3.monotone demands it).",
+        "and may be negative there: for two sources at dl and d2 from sensor l, e <= dl. Refuted, but "
+        "the paper does not claim it: the proof of Lemma V.1 takes B_s positive, and a law that is negative "
+        "before beta_s and 0 from it on jumps upwards there, so it does not strictly decrease with distance "
+        "(Assumption 3). check's assumption3.monotone demands B_s > 0 on (0, beta_s).",
         lambda: _v1_reading(signed=True),
         witness=_w(beta="1", dl="1/2", d2="9/10", zl="2/15", zk="2/15", e="13/20", B=_lin_law),
         note="Witness: B_s(d) = 1 - 4d/3 on (0, 1) (strictly decreasing, negative beyond 3/4), "
              "sources at 1/2 and 9/10 from sensor l: the reading 2/15 is read as 13/20 > 1/2.",
+        section="Sec. V-A, proof of Lemma V.1",
+        quote=("A sensor receives the sum total of signal strengths from all nearby sources, which is always greater "
+               "than or equal to the signal strength from a single source because B_s(d) is always positive."),
+        severity="nothing",
+        severity_note=("The proof takes B_s positive, and with it the claim holds (v1.reading); the witness law is negative "
+                       "on (3/4, 1) and jumps upwards at beta_s, so it does not strictly decrease with distance as "
+                       "Assumption 3 asks."),
     ),
     Obligation(
         "v1.estimate", "Lemma V.1, Eq. 6",
         "the Eq. 6 estimate never exceeds the distance to the nearest source",
-        "paper", "refuted",
+        "not_claimed", "refuted",
         "For every r_r > 0, every alpha in (0, pi] (half the largest sensor gap; pi/p when symmetric), "
         "every distance D >= 0 from the robot's centre to the nearest source, every offset delta "
         "(|delta| <= alpha) of the sensor nearest that source, and every reading distance e with "
@@ -1405,6 +1533,13 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         note="Fails exactly when the source is closer than r_r cos(alpha) to the centre (inside the "
              "robot's disk): the estimate is then 2 r_r cos(alpha) - D > D. Witness: p = 6, "
              "r_r = 1/2, a source 1/4 from the centre straight in front of a sensor.",
+        section="Sec. V-A, Lemma V.1",
+        quote=("The estimate of the relative distance d_s between a virtual source and robot's center in Eq. (6) is "
+               "always less than or equal to the distance from the actual closest source."),
+        severity="nothing",
+        severity_note=("The counterexample puts a real source inside the robot's own disk (closer than r_r cos(alpha) to its "
+                       "centre), which disk robots, targets and a convex boundary never reach; for every source at least "
+                       "that far the lemma holds (v1.estimate.outside)."),
     ),
     Obligation(
         "v1.estimate.outside", "Lemma V.1, Eq. 6 (corrected)",
@@ -1427,11 +1562,19 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         note="Several sources summed at one sensor can make e arbitrarily small, and a reading above "
              "sup B_s has no inverse at all; Eq. 6 then has no value and Algorithm 1 does not say what "
              "to use (0 is the safe reading).",
+        section="Sec. II-A, Assumption 3",
+        quote=("The inverse of the signal function B_s exists and is known to the robots, i.e. given a signal "
+               "strength reading of source s for the k^th sensor, a robot can compute the distance d^k_s = "
+               "B_s^-1(z^k_s)."),
+        severity="nothing",
+        severity_note=("Algorithm 1 evaluates Eq. 6 only for the target estimate d_g, and with one target in range "
+                       "(Assumption 1) and noiseless sensors that reading distance is the true one, at least r_g^safe - r_r "
+                       ">= r_r sin(alpha) for any target at least as large as a robot, so the root is real."),
     ),
     Obligation(
         "eq6.closest", "Eqs. 5-6",
         "Eq. 6 is the smallest distance to a virtual source in the sensor's wedge",
-        "paper", "refuted",
+        "stated", "refuted",
         "For every r_r > 0, alpha in (0, pi], reading distance e with Eq. 6 real, and every point S at "
         "distance e from the sensor A with angle SRA in [-alpha, alpha]: |RS| >= r_r cos(alpha) + "
         "sqrt(e^2 - r_r^2 sin^2(alpha)).",
@@ -1439,6 +1582,13 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         witness=_w(r="1/2", e="3/10", q="sqrt(11)/20", x="1/5", y="0", n="1/5", **_P6),
         note="Eq. 5 drops the root r_r cos - sqrt(...), which is a real point of the circle when "
              "e < r_r (the circle around A then contains points between R and A).",
+        section="Sec. IV-A",
+        quote=("It can then be seen that the source will be closest to the robot's center when angle SRA = +-pi/p "
+               "and farthest when angle SRA = 0."),
+        severity="nothing",
+        severity_note=("The closer points of the circle that Eq. 5 drops (its other root) lie inside the robot's own disk, "
+                       "where no real source is, and the estimate still bounds every real source outside it "
+                       "(v1.estimate.outside)."),
     ),
     Obligation(
         "eq6.closest.far", "Eqs. 5-6 (corrected)",
@@ -1452,7 +1602,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq9.attraction", "Eq. 9 (with Eq. 8)",
         "every heading in Theta_g^att meets Eq. 8's necessary condition cos(gamma_g) >= 0",
-        "paper", "proved",
+        "stated", "proved",
         "For every pair of half-gaps a1, a2 in [0, pi] with a1 + a2 <= pi (symmetric: a1 = a2 = pi/p; "
         "asymmetric: half the gaps to sensors k-1 and k+1), every target direction psi in sensor k's "
         "wedge [phi^k - a1, phi^k + a2] and every heading theta in Theta_g^att = "
@@ -1483,6 +1633,13 @@ OBLIGATIONS: tuple[Obligation, ...] = (
                    wx="sqrt(3)/2", wy="-1/2", D="1", dg="1", d="1"),
         note="p = 6: heading 60 degrees off the sensor, target at -30 degrees: cos(gamma_g) = 0 but the "
              "step may be d_g.",
+        section="Sec. IV-B",
+        quote=("Let d_g be the estimate of ||c_g - c_{r,T}|| obtained using z^k_g, then from Eq. (8), d <= 2d_g cos "
+               "gamma_g."),
+        severity="missed encapsulation",
+        severity_note=("With gamma_g measured from the strongest sensor an attraction step can take the robot farther from "
+                       "the target, so the Lyapunov decrease on which Lemma V.5's argument that attracted robots reach the "
+                       "annulus rests is lost."),
     ),
     Obligation(
         "eq8.step.worst", "Eq. 8, DistAttractTarget (corrected)",
@@ -1497,7 +1654,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq12.avoidance", "Eq. 12 (with Eq. 11)",
         "every heading in Theta_s^avo satisfies Eq. 11 for every obstacle in the wedge",
-        "paper", "proved",
+        "stated", "proved",
         "For every a1, a2 as in eq9.attraction, every obstacle direction psi in the wedge, every "
         "distance D >= 0, every step d >= 0 and every heading theta in Theta_s^avo = "
         "[phi^k + a2 + pi/2, phi^k - a1 + 3pi/2]: d^2 - 2 d D cos(theta - psi) >= 0 (the robot does not "
@@ -1527,6 +1684,13 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         witness=_w(ce="0", se="1", fx="0", fy="1", ux="1/2", uy="-sqrt(3)/2", **_P6),
         note="A rectangle's corner, p = 6, the strongest sensor pointing at one edge: the heading "
              "300 degrees lies in Theta_e^avo and approaches the other edge.",
+        section="Sec. IV-C",
+        quote=("Let c_o^static be the location of a static obstacle (target or boundary). To avoid collision, the "
+               "robot's motion at time step T should be such that it does not move towards the obstacle, that is "
+               "||c_o^static - c_{r,T+1}|| >= ||c_o^static - c_{r,T}||."),
+        severity="collision",
+        severity_note=("At a corner of a rectangular arena a heading of Theta_e^avo approaches the other edge, so a robot "
+                       "can come closer than r_e^safe to the boundary."),
     ),
     Obligation(
         "eq12.corner.obtuse", "Eq. 12 at a polygon corner (corrected)",
@@ -1541,7 +1705,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq10.point", "Eq. 10, Lemma V.2 (1)",
         "the threshold fires before a robot can get within r_s^safe of a point source",
-        "paper", "proved",
+        "proof", "proved",
         "For every r_r > 0, r_s^safe >= r_r, d_max > 0, alpha in (0, pi], every distance D of a point "
         "source with r_s^safe <= D <= r_s^safe + d_max (one step could bring the robot within "
         "r_s^safe) and every offset |delta| <= alpha of the nearest sensor: that sensor's distance "
@@ -1564,7 +1728,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq10.line", "Eq. 10 for the boundary, Lemma V.2 (1)",
         "the threshold fires before a robot can get within r_e^safe of a straight edge",
-        "paper", "proved",
+        "proof", "proved",
         "For every r_r > 0, r_e^safe >= r_r, d_max > 0, alpha, every perpendicular distance H of the "
         "centre from an edge's line with r_e^safe <= H <= r_e^safe + d_max, and every offset "
         "|delta| <= alpha of the sensor nearest the normal: that sensor's distance h = H - r_r cos "
@@ -1586,7 +1750,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "v2.influence_rsafe", "Lemma V.2 (proof): 'Condition (1) ensures ... at least r_s^safe'",
         "beta_s >= B_s^-1(I_s^safe) makes beta_s >= r_s^safe",
-        "paper", "refuted",
+        "proof", "refuted",
         "For every r_r, r_s^safe >= r_r, d_max, alpha and beta_s >= d_max + sqrt(r_s^2 + r_r^2 - "
         "2 r_r r_s cos(alpha)): beta_s >= r_s^safe.",
         lambda: _v2_influence(),
@@ -1594,11 +1758,16 @@ OBLIGATIONS: tuple[Obligation, ...] = (
                    g="sqrt(194/100 - 13*sqrt(3)/20)", **_P6),
         note="Harmless: what the proof needs is that a source at r_s^safe is within beta_s of the "
              "nearest sensor, which eq10.point gives.",
+        section="Sec. V-A, proof of Lemma V.2",
+        quote=("Condition (1) ensures that the maximum influence distance of a source is at least r_s^safe."),
+        severity="nothing",
+        severity_note=("What the proof needs from condition (1), that a source r_s^safe + d_max away already triggers "
+                       "avoidance, holds (eq10.point)."),
     ),
     Obligation(
         "eq13.triangle", "Eq. 13",
         "Eq. 13 keeps r_r^safe + d_max from every source at least d_r^l from sensor l",
-        "paper", "proved",
+        "stated", "proved",
         "For every r_r > 0, K = r_r^safe + d_max > 0, reading distance L = d_r^l >= 0, heading, step "
         "d >= 0 and source S with |S - A_l| >= L: if L - |c_{T+1} - A_l| >= K (Eq. 13) then "
         "|c_{T+1} - S| >= K. Block cosine-rule: Eq. 13's root is |c_{T+1} - A_l|; block triangle: "
@@ -1610,7 +1779,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq14.solution_set", "Eq. 14",
         "Eq. 14 is exactly the solution set of Eq. 13",
-        "paper", "refuted",
+        "stated", "refuted",
         "For every r_r, K, L >= 0, C = cos(phi^l - theta) in [-1, 1] and d >= 0: Eq. 13 holds iff "
         "Delta = (L - K)^2 - r_r^2 sin^2 >= 0 and d <= r_r C + sqrt(Delta).",
         lambda: _eq14("solution_set"),
@@ -1619,6 +1788,41 @@ OBLIGATIONS: tuple[Obligation, ...] = (
              "yet Eq. 14 may admit steps) and the lower root r_r C - sqrt(Delta), which is positive "
              "when L - K < r_r (then d = 0 violates Eq. 13). Witness: r_r = 1/2, r_r^safe = 1, "
              "d_max = 1/10, d_r^l = 7/5, heading at sensor l, d = 0.",
+        section="Sec. IV-C, Eqs. 13-14",
+        quote=("To ensure safety, ||c_{r,T+1} - S|| >= r_r^safe + d_max. Using the geometry of triangle c_{r,T} A "
+               "c_{r,T+1}, we have"),
+        severity="collision",
+        severity_note=("Eq. 14 admits steps that violate Eq. 13 (every step up to its upper root when d_r^l < r_r^safe + "
+                       "d_max), so the margin Lemma V.2 relies on is lost and a step can end within r_r^safe of a neighbour "
+                       "(eq14.sign)."),
+    ),
+    Obligation(
+        "eq14.sign", "Eq. 14 (the sign of d_r^l - r_r^safe - d_max), Lemma V.2 for s = r",
+        "Eq. 14 as printed never admits a step that brings a neighbour closer than r_r^safe",
+        "stated", "refuted",
+        "For every r_r, r_r^safe, d_max, alpha = pi/p (p >= 3) and beta_r within V.3 (2), every heading midway "
+        "between the two sensors k, l that flank it, every neighbour S at least r_r^safe from the centre that "
+        "sensor l reads as the only robot (d_r^l = |S - A_l| < beta_r) with d_r^l < d_r^k, and every step "
+        "0 <= d <= d_max along the heading that Eq. 14 as printed admits (its root real and d <= r_r "
+        "cos(phi^l - theta) + sqrt((d_r^l - r_r^safe - d_max)^2 - r_r^2 sin^2(phi^l - theta))): the robot ends "
+        "at least r_r^safe from S. The file decides the special case of the reference robot (r_r = 1/2, "
+        "r_r^safe = 13/10, d_max = 7/100) with alpha <= pi/3; a counterexample to it is one to the claim.",
+        lambda: _eq14_sign(),
+        witness=_w(x="13/10", y="1/1000", d="7/100", beta="138/100",
+                   g="sqrt(194/100 - 13*sqrt(2 + sqrt(2))/20)",
+                   L="sqrt((13/10 - sqrt(2 + sqrt(2))/4)**2 + (1/1000 - sqrt(2 - sqrt(2))/4)**2)", **_P8),
+        note="Squaring Eq. 13 drops the sign of d_r^l - r_r^safe - d_max: when it is negative Eq. 13 has no "
+             "solution, yet Eq. 14 admits every step up to its upper root. Witness: the reference robot (p = 8, "
+             "beta_r = 1.38) heading midway between the sensors at -22.5 and +22.5 degrees, a neighbour at "
+             "(1.3, 0.001) in its frame, r_r^safe away: sensor l reads d_r^l = 0.8594 (sensor k 0.8598), so "
+             "d_r^l - r_r^safe - d_max = -0.5106, and Eq. 14 allows d up to 0.4619 + 0.4734 = 0.935; the step "
+             "of d_max = 0.07 towards the neighbour, which has not moved, leaves 1.2300 < r_r^safe = 1.3 to it.",
+        section="Sec. IV-C",
+        quote=("Then the distance that the robot can move is chosen such that it maintains a safe distance of "
+               "r_r^safe from neighboring moving robots after moving d units in the direction of motion."),
+        severity="collision",
+        severity_note=("In the reference design one step that Eq. 14 admits takes a robot from r_r^safe = 1.3 to "
+                       "1.230 from a neighbour that does not move."),
     ),
     Obligation(
         "eq14.exact", "Eq. 14 (corrected)",
@@ -1648,6 +1852,11 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         witness=_w(r="1/2", K="11/10", L="7/5", C="1", d="1/10", m="2/5", q="3/10", rs="1", dm="1/10"),
         note="When d_max is below the lower root the capped step is not covered by Lemma V.2's "
              "argument (controller option lower_root = exact avoids it).",
+        section="Sec. IV-C",
+        quote=("In Algorithm 1, the function DistAvoDynObs computes the maximum possible value of d from Eq. (14)."),
+        severity="collision",
+        severity_note=("The capped step leaves less than r_r^safe + d_max to a neighbour d_r^l from sensor l, so a neighbour "
+                       "that steps d_max towards the robot at the same time can end closer than r_r^safe."),
     ),
     Obligation(
         "eq13.flanking", "Eq. 13 (which sensor), Lemma V.2 for s = r",
@@ -1665,6 +1874,13 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         note="Eq. 13 uses one sensor l; a neighbour seen only by other sensors is ignored. Corrected "
              "reading: apply Eq. 13 at every sensor with a non-zero reading; eq13.triangle then covers "
              "seen neighbours and zero.unseen the others.",
+        section="Sec. IV-C",
+        quote=("At time step T, given the direction of motion theta (shown by the dashed magenta line), let k and l "
+               "be the indices of the sensors that are closest to theta i.e. phi^k < theta < phi^l such that d_r^l < "
+               "d_r^k."),
+        severity="collision",
+        severity_note=("The neighbour neither flanking sensor reads is ignored, and the witness step leaves it about 1.361 < "
+                       "r_r^safe + d_max = 1.37 away, so if it steps d_max towards the robot they end closer than r_r^safe."),
     ),
     Obligation(
         "zero.unseen", "Algorithm 1 with zero readings; V.3 (2) lower bound",
@@ -1691,7 +1907,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq16.substitution", "Eqs. 15, 16, 17 with Eq. 10",
         "Eq. 15 with Eq. 10 substituted is Eq. 16, which is Eq. 17",
-        "paper", "proved",
+        "proof", "proved",
         "For every r_r, r_r^safe > 0, d_max > 0, alpha, with B_r^-1(I_r^safe) = d_max + sqrt(r_s^2 + "
         "r_r^2 - 2 r_r r_s cos(alpha)) (Eq. 10): Eq. 15 iff Eq. 16 iff Eq. 17.",
         lambda: _eq16(),
@@ -1700,7 +1916,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq17.nonempty", "Lemma V.3 (2)-(3), Eq. 17",
         "Eq. 17 holds exactly when V.3 (2)'s interval for beta_r is non-empty",
-        "paper", "proved",
+        "proof", "proved",
         "For every r_r, r_r^safe, d_max > 0, alpha: some beta_r has B_r^-1(I_r^safe) + d_max < "
         "beta_r < r_r^safe + r_r cos(alpha) iff Eq. 17 (the midpoint is the witness).",
         lambda: _eq17_nonempty(),
@@ -1709,7 +1925,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq17.p_le_2", "Lemma V.3 (4)",
         "p >= 3 is necessary: with alpha >= pi/2 no d_max > 0 meets Eq. 17",
-        "paper", "proved",
+        "proof", "proved",
         "For every r_r, r_r^safe > 0, d_max > 0 and alpha >= pi/2 (cos alpha <= 0: p <= 2 equally "
         "spaced, or any placement with a gap of at least 180 degrees): Eq. 17 fails.",
         lambda: _eq17_sign("p_le_2"),
@@ -1727,7 +1943,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq17.p3", "Lemma V.3 (3)-(4), Fig. 5",
         "with p >= 3 equally spaced sensors and r_r^safe >= 2 r_r: 0 < bound < r_r",
-        "paper", "proved",
+        "proof", "proved",
         "For every r_r > 0, r_r^safe >= 2 r_r and alpha <= pi/3: 0 < Eq. 17's bound < r_r.",
         lambda: _eq17_sign("p3"),
         lambda: _eq17_sign("p3", nudge=True), "alpha <= pi/2 (p >= 2)",
@@ -1735,13 +1951,19 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq17.asymmetric", "Lemma V.3 (4) for asymmetric placements",
         "p >= 3 sensors make the bound positive for any placement",
-        "paper", "refuted",
+        "not_claimed", "refuted",
         "For every r_r > 0, r_r^safe >= 2 r_r and every largest gap 2 alpha in [120, 360) degrees "
         "(any placement of p >= 3 sensors): Eq. 17's bound is positive.",
         lambda: _eq17_sign("asymmetric"),
         witness=_w(c="0", s="1", r="1/2", rs="1", dm="1/10", g="sqrt(5)/2"),
         note="Sensors at 0, 90 and 180 degrees: the 180-degree gap makes the bound negative. For "
              "asymmetric placements the condition is on the largest gap (eq17.positive), not on p.",
+        section="Sec. V-B, proof of Lemma V.3",
+        quote=("Furthermore, we require p >= 3 otherwise d_max < 0 for any given r^safe_r > 0."),
+        severity="nothing",
+        severity_note=("The paper gives p >= 3 as necessary, not sufficient, and condition (3) with its asymmetric "
+                       "replacement (half the largest gap) already fails for this placement (the bound is negative), so a "
+                       "user who checks the lemma's conditions sees it."),
     ),
     Obligation(
         "eq17.tight", "Eq. 17 (tightness)",
@@ -1769,7 +1991,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq17.family", "Eq. 17, Fig. 5, for p = 3..64",
         "for each p = 3..64: 0 < Eq. 17's bound < the exact bound < r_r",
-        "paper", "proved",
+        "proof", "proved",
         "For each p from 3 to 64 and every r_r > 0, r_r^safe >= 2 r_r: 0 < Eq. 17's bound < "
         "eq17.tight's bound < r_r at alpha = pi/p. Each block proves it for every cos(alpha) in a "
         "rational interval of width < 1e-9 that isolates cos(pi/p) among the roots of its minimal "
@@ -1782,7 +2004,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "v3.upper", "Lemma V.3 (2) upper bound",
         "two robots r_r^safe apart each keep a sensor outside the other's beta_r",
-        "paper", "proved",
+        "proof", "proved",
         "For every r_r, r_r^safe > 0, alpha, distance D >= r_r^safe and beta_r < r_r^safe + r_r "
         "cos(alpha): the sensor of robot 1 nearest the direction away from robot 2 (within alpha of "
         "it) is at least beta_r from robot 2's centre, so it reads nothing from robot 2.",
@@ -1802,7 +2024,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq18.outer", "Eq. 18, Lemma V.5 (1)",
         "n_g <= n_0 robots fit on the outer circle pairwise beta_r + r_r apart",
-        "paper", "proved",
+        "proof", "proved",
         "For every r_g^encap = R > 0, ell = beta_r + r_r in (0, 2R] and n >= 2 (w = cos(2pi/n) in "
         "[-1, 1)) with n <= n_0, i.e. w <= 1 - ell^2/(2R^2) (acos is decreasing): n robots equally "
         "spaced on the circle of radius R are ell apart from their neighbours (cosine rule).",
@@ -1812,13 +2034,19 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "eq18.anywhere", "Eq. 18, Lemma V.5 (proof)",
         "n_0 robots resting on any circle of the annulus fit",
-        "paper", "refuted",
+        "not_claimed", "refuted",
         "For every r_g^safe < R, ell, n <= n_0 and every radius rho in (r_g^safe, R]: n robots equally "
         "spaced on the circle of radius rho are ell apart.",
         lambda: _eq18("anywhere"),
         witness=_w(R="2", ell="19/10", w="1/2", rho="8/5", rgs="3/2"),
         note="Robots stop wherever they are in the annulus (Asm. 2); nearer r_g^safe the chord is "
              "shorter and fewer fit. Witness: n = 6, R = 2, r_g^safe = 3/2, ell = 19/10, rho = 8/5.",
+        section="Sec. V-C, proof of Lemma V.5",
+        quote=("This, along with condition (2), ensures that there exists a configuration where the robots "
+               "encapsulating a target are in the annular region without any chattering."),
+        severity="nothing",
+        severity_note=("The proof asks only that one such configuration exist, and the outer circle gives it (eq18.outer); "
+                       "no guarantee rests on where in the annulus the robots stop."),
     ),
     Obligation(
         "eq18.inner", "Eq. 18 (corrected)",
@@ -1832,7 +2060,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     Obligation(
         "v5.annulus", "Lemma V.5 (2) and its proof",
         "with r_g^encap >= r_g^safe + 2 d_max a robot oscillating in the annulus stays in it",
-        "paper", "refuted",
+        "proof", "refuted",
         "For every r_r, r_g^safe > r_r, d_max, alpha, r_g^encap >= r_g^safe + 2 d_max, every robot in "
         "the annulus whose target reading triggers avoidance (nearest sensor within Eq. 10's "
         "distance) and every step of at most d_max that does not approach the target: the robot is "
@@ -1844,6 +2072,14 @@ OBLIGATIONS: tuple[Obligation, ...] = (
              "d_max. Witness: examples/reference.toml: a robot 2.1 from t1 with a sensor pointing "
              "at it reads distance 1.6 <= 1.6199, avoids, and one step of 0.07 straight out takes "
              "it to 2.17 > r_g^encap = 2.14.",
+        section="Sec. V-C, proof of Lemma V.5",
+        quote=("Since in the annular region a robot oscillates between getting attracted to a target and maintaining "
+               "a distance of r_g^safe from it, the upper bound on r^encap_g is such that Eq. (4) can be satisfied "
+               "despite these oscillations."),
+        severity="missed encapsulation",
+        severity_note=("In the reference design a robot in the annulus that avoids the target steps out of it (2.17 > "
+                       "r_g^encap = 2.14), so the count of robots in A_g can keep dropping below n_g and the target is not "
+                       "encapsulated."),
     ),
     Obligation(
         "v5.annulus.exact", "Lemma V.5 (2) (corrected)",
@@ -1855,7 +2091,8 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "bound exactly.",
         lambda: _v5_annulus(exact=True),
         lambda: _v5_annulus(exact=True, nudge=True)[:1], "the bound minus eps",
-    ),    Obligation(
+    ),
+    Obligation(
         "cert.step", "corrected controller (docs/theory.md T1)",
         "a step certified against r_r^safe + d_max keeps every pair at least r_r^safe apart, whoever moves",
         "corrected", "proved",
@@ -1903,6 +2140,58 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         lambda: _eq13_infeasible(),
         lambda: _eq13_infeasible(nudge=True), "drops V.3 (2)'s upper bound",
     ),
+    Obligation(
+        "eq13.feasible", "Eq. 13, Lemma V.3 (2) and its proof",
+        "under V.3 (2), a robot whose sensor l reads a neighbour has a step meeting Eq. 13 at l",
+        "implicit", "refuted",
+        "For every r_r, r_r^safe >= 2 r_r, d_max > 0, alpha < pi/2 and beta_r within V.3 (2) (2 d_max + "
+        "sqrt(r_s^2 + r_r^2 - 2 r_r r_s cos(alpha)) < beta_r < r_r^safe + r_r cos(alpha)), and every reading "
+        "r_r^safe - r_r <= d_r^l < beta_r of a neighbour at sensor l: some heading and step 0 <= d <= d_max "
+        "meet Eq. 13, d_r^l - |c_{T+1} - A_l| >= r_r^safe + d_max. The file tests the heading at sensor l "
+        "and d = min(d_max, r_r), which minimise |c_{T+1} - A_l| over every heading and step, so a "
+        "counterexample there is one for every step (eq13.infeasible proves that none exists).",
+        lambda: _eq13_feasible(),
+        witness=_w(r="1/2", rs="13/10", dm="7/100", ca="sqrt(2 + sqrt(2))/2",
+                   g="sqrt(194/100 - 13*sqrt(2 + sqrt(2))/20)", beta="138/100", L="1", C="1", d="7/100",
+                   m="43/100"),
+        note="Witness: the reference robot (r_r = 1/2, r_r^safe = 1.3, d_max = 0.07, p = 8, beta_r = 1.38) reads "
+             "a neighbour at d_r^l = 1 on sensor l; its best step, d_max straight at sensor l, leaves "
+             "|c_{T+1} - A_l| = 0.43 and d_r^l - 0.43 = 0.57 < r_r^safe + d_max = 1.37. Every reading below "
+             "beta_r fails the same way, because beta_r < r_r^safe + r_r cos(alpha) <= r_r^safe + r_r.",
+        section="Sec. V-B, proof of Lemma V.3",
+        quote=("This, along with condition (1), ensures that there always exists at least one robot in the swarm "
+               "which has u != 0 in an obstacle free direction."),
+        severity="deadlock",
+        severity_note=("A robot that applies Eq. 13, as Lemma V.2's safety argument requires, has no admissible step "
+                       "(not even d = 0) while the sensor it applies Eq. 13 at reads a neighbour, so robots within beta_r of "
+                       "one another stop for good; Eq. 14 as printed lets them move instead, and then they can collide "
+                       "(eq14.sign)."),
+    ),
+    Obligation(
+        "wall.chord", "corrected controller (docs/theory.md T3)",
+        "a circle point on the arena's side of the tangent line is at least sqrt(t^2 - h^2) from the tangent point",
+        "corrected", "proved",
+        "For every h > 0, t >= h and point y with |y - a| = t on a's side of the line tangent at x0 to the "
+        "disk D(a, h) (a = the sensor, x0 its nearest boundary point): |y - x0|^2 >= t^2 - h^2. So the "
+        "boundary arc through x0, which stays on that side (the arena is convex), leaves D(a, t) at two "
+        "points each at least sqrt(t^2 - h^2) from x0: its length inside D(a, t) is at least 2 sqrt(t^2 - h^2), "
+        "a straight wall's. With the reading written as the integral over t of that length against -dB_e(t) "
+        "(a layer-cake identity), a sensor at distance h reads at least L_e(h).",
+        lambda: _wall_chord(),
+        lambda: _wall_chord(nudge=True), "puts y beyond the tangent line",
+    ),
+    Obligation(
+        "wall.free_step", "corrected controller (docs/theory.md T3)",
+        "a robot whose sensors read no boundary has every step of d_max boundary-certified",
+        "corrected", "proved",
+        "For every r_r, r_e^safe, d_max, beta_e > 0 and alpha < pi/2 with beta_e + r_r cos(alpha) > r_e^safe + "
+        "d_max (premise corrected.boundary.free_step), every direction u and every step c' - c of at most d_max: "
+        "the sensor nearest u in angle, whose known-inside disk has radius beta_e, reaches at least as far in "
+        "direction u as the disk of radius r_e^safe about c'. So that disk lies in the convex hull of the "
+        "sensors' disks, hence in the arena.",
+        lambda: _wall_free(),
+        lambda: _wall_free(nudge=True), "drops the premise",
+    ),
 )
 
 BY_ID = {o.id: o for o in OBLIGATIONS}
@@ -1931,9 +2220,10 @@ class Result:
     seconds: float
     blocks: tuple[BlockResult, ...] = ()
     detail: str = ""
+    category: str | None = None  # the obligation's category; None for a file the package does not know
 
     def as_json(self) -> dict[str, Any]:
-        return {"id": self.id, "paper": self.paper, "status": self.status,
+        return {"id": self.id, "paper": self.paper, "category": self.category, "status": self.status,
                 "counterexample": self.counterexample, "seconds": round(self.seconds, 3)}
 
 
@@ -1998,7 +2288,8 @@ def decide(ob: Obligation, text: str | None = None, timeout: float = 60.0) -> Re
     text = ob.smt2() if text is None else text
     t0 = time.monotonic()
     status, cx, blocks, detail = decide_text(text, timeout)
-    return Result(ob.id, ob.paper, status, cx, time.monotonic() - t0, blocks, detail)
+    category = ob.category if BY_ID.get(ob.id) is ob else None
+    return Result(ob.id, ob.paper, status, cx, time.monotonic() - t0, blocks, detail, category)
 
 
 def witness_values(ob: Obligation) -> tuple[str, dict[str, Any]]:
@@ -2029,20 +2320,21 @@ def check_witness(ob: Obligation) -> tuple[bool, str]:
 # The committed artefacts: proofs/<id>.smt2, proofs/<id>.md, proofs/status.json
 
 
-KIND_TEXT = {"paper": "a claim of the paper", "corrected": "a corrected statement",
-             "implicit": "a claim the paper leaves implicit", "tightness": "the tightness of a bound"}
-
-
 def markdown(ob: Obligation) -> str:
     blocks = ob.blocks()
     lines = [f"# {ob.id}: {ob.title}", "",
              f"- Paper: {ob.paper}",
-             f"- Kind: {KIND_TEXT[ob.kind]}",
+             f"- Category: `{ob.category}`, {CATEGORIES[ob.category]}",
              f"- Expected status: **{ob.expected}**",
              f"- SMT-LIB: [`{ob.id}.smt2`]({ob.id}.smt2), {len(blocks)} check-sat block{'s' if len(blocks) != 1 else ''}"
              + (f" ({blocks[0].label} ... {blocks[-1].label})" if len(blocks) > 2 else
                 (" (" + ", ".join(b.label for b in blocks) + ")" if len(blocks) == 2 else "")),
-             "", "## Claim", "", ob.statement, "", "## Hypotheses, as encoded", ""]
+             "", "## Claim", "", ob.statement, ""]
+    if ob.quote:
+        lines += ["## The paper's words", "", f"{ob.section}:", "", f"> {ob.quote}", ""]
+    if ob.severity:
+        lines += ["## Severity", "", f"**{ob.severity}** ({SEVERITIES[ob.severity]}). {ob.severity_note}", ""]
+    lines += ["## Hypotheses, as encoded", ""]
     seen: list[str] = []
     for b in blocks[:2] if len(blocks) <= 2 else blocks[:1]:
         if len(blocks) == 2:
@@ -2090,9 +2382,13 @@ def index_markdown() -> str:
              "re-decides every file and exits 1 when a status changes. Generated by "
              "`python -m encapverify.proofs --write`; the audit of these results is "
              "[`docs/audit.md`](../docs/audit.md).", "",
-             "| id | paper | kind | expected | claim |", "|---|---|---|---|---|"]
+             "Categories: " + "; ".join(f"`{k}`, {v}" for k, v in CATEGORIES.items()) + ". A refuted "
+             "obligation's file quotes the paper's words it tests and names its severity: "
+             + "; ".join(f"`{k}`, {v}" for k, v in SEVERITIES.items()) + ".", "",
+             "| id | paper | category | expected | severity | claim |", "|---|---|---|---|---|---|"]
     for o in OBLIGATIONS:
-        lines.append(f"| [`{o.id}`]({o.id}.md) | {o.paper} | {o.kind} | {o.expected} | {o.title} |")
+        lines.append(f"| [`{o.id}`]({o.id}.md) | {o.paper} | {o.category} | {o.expected} | {o.severity or '-'} | "
+                     f"{o.title} |")
     return "\n".join(lines) + "\n"
 
 

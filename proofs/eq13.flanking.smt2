@@ -16,7 +16,7 @@
 (assert (= (+ (* c c) (* s s)) 1.0))
 ; 0 < alpha <= pi/3 (p >= 3)
 (assert (and (> s 0.0) (>= c (/ 1.0 2.0))))
-; g = sqrt((/ 13.0 10.0)^2 + r^2 - 2 r (/ 13.0 10.0) cos alpha) (Eq. 10's root)
+; g = sqrt(r_s^2 + r^2 - 2 r r_s cos alpha) (Eq. 10's root)
 (assert (and (>= g 0.0) (= (* g g) (- (+ (* (/ 13.0 10.0) (/ 13.0 10.0)) (* (/ 1.0 2.0) (/ 1.0 2.0))) (* (* (* 2.0 (/ 1.0 2.0)) (/ 13.0 10.0)) c)))))
 ; the reference robot (r_r = 1/2, r_r^safe = 13/10, d_max = 7/100) and any beta_r allowed by V.3 (2) with Eq. 10
 (assert (and (< (+ (* 2.0 (/ 7.0 100.0)) g) beta) (< beta (+ (/ 13.0 10.0) (* (/ 1.0 2.0) c)))))

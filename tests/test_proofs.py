@@ -44,7 +44,8 @@ def test_every_claim_of_the_brief_is_covered():
     ids = set(RECORD)
     for need in ("v1.reading", "v1.estimate", "eq9.attraction", "eq12.avoidance", "eq14.solution_set",
                  "eq10.point", "eq10.line", "eq16.substitution", "eq17.nonempty", "eq17.p_le_2",
-                 "eq17.positive", "v3.upper", "eq18.outer", "eq18.anywhere", "eq17.family"):
+                 "eq17.positive", "v3.upper", "eq18.outer", "eq18.anywhere", "eq17.family", "eq14.sign",
+                 "eq13.feasible"):
         assert need in ids
     assert RECORD == {o.id: o.expected for o in proofs.OBLIGATIONS}
 
@@ -171,8 +172,9 @@ def test_prove_json_contract():
     assert set(rows) == {"eq17.p3", "eq14.solution_set"}
     assert rows["eq17.p3"]["status"] == "proved" and rows["eq17.p3"]["counterexample"] is None
     assert rows["eq14.solution_set"]["status"] == "refuted" and rows["eq14.solution_set"]["counterexample"]
-    assert set(rows["eq17.p3"]) == {"id", "paper", "status", "counterexample", "seconds"}
+    assert set(rows["eq17.p3"]) == {"id", "paper", "category", "status", "counterexample", "seconds"}
     assert rows["eq17.p3"]["paper"].startswith("Lemma V.3")
+    assert rows["eq17.p3"]["category"] == "proof" and rows["eq14.solution_set"]["category"] == "stated"
 
 
 def test_prove_exits_1_when_a_status_changes(tmp_path):
@@ -236,11 +238,77 @@ def test_audit_states_every_failure_with_its_counterexample():
     text = audit.render()
     for o in proofs.OBLIGATIONS:
         assert f"`{o.id}`" in text
-        if o.expected == "refuted" and o.kind in ("paper", "implicit"):
+        if o.expected == "refuted":
             assert f"### `{o.id}`" in text
+            assert f"> {o.quote}" in text and f"**Severity: {o.severity}.** {o.severity_note}" in text
             for f in audit.CORRECTIONS[o.id]:
                 assert proofs.BY_ID[f].expected == "proved"
+    claims, remarks = text.split("## Stronger readings kept as remarks")
+    for o in proofs.OBLIGATIONS:
+        if o.expected == "refuted":
+            assert (f"### `{o.id}`" in remarks) == (o.category == "not_claimed"), o.id
     assert "Lemma V.5 (2)'s bound is too small" in text
+
+
+def test_every_obligation_has_a_category_and_every_refuted_one_its_words_and_severity():
+    for o in proofs.OBLIGATIONS:
+        assert o.category in proofs.CATEGORIES, o.id
+        assert o.kind == o.category
+        if o.expected == "refuted":
+            assert o.category not in ("corrected", "tightness"), o.id
+            assert o.quote.strip() and o.section.startswith("Sec. "), o.id
+            assert "$" not in o.quote and "\\" not in o.quote, o.id  # LaTeX markup cleaned
+            assert o.severity in proofs.SEVERITIES and o.severity_note.strip(), o.id
+            md = proofs.markdown(o)
+            assert f"`{o.category}`" in md and f"> {o.quote}" in md and f"**{o.severity}**" in md
+        else:
+            assert not o.severity, o.id
+    assert set(proofs.SEVERITIES) == {"collision", "deadlock", "missed encapsulation", "nothing"}
+    assert set(proofs.CATEGORIES) == {"stated", "proof", "implicit", "not_claimed", "corrected", "tightness"}
+
+
+def test_headline_counts_failures_per_category_and_not_the_remarks():
+    from encapverify import audit
+
+    obs = proofs.OBLIGATIONS
+    n = {c: sum(o.category == c for o in obs) for c in proofs.CATEGORIES}
+    bad = {c: sum(o.category == c and o.expected == "refuted" for o in obs) for c in proofs.CATEGORIES}
+    assert bad["not_claimed"] > 0 and bad["corrected"] == bad["tightness"] == 0
+    against = [o for o in obs if o.expected == "refuted" and o.category in ("stated", "proof", "implicit")]
+    assert len(against) == bad["stated"] + bad["proof"] + bad["implicit"]
+
+    def fail(k: int) -> str:
+        return f"{k} {'fails' if k == 1 else 'fail'}"
+
+    head = audit.headline()
+    assert head.startswith(f"Of {n['stated']} claims the paper states, {fail(bad['stated'])}; of {n['proof']} steps its "
+                           f"proofs rely on, {fail(bad['proof'])}; of {n['implicit']} conditions the algorithm needs "
+                           f"and the paper leaves implicit, {fail(bad['implicit'])}; {bad['not_claimed']} stronger")
+    assert f"Of those {len(against)} failures, " in head
+    assert f"{sum(o.severity == 'collision' for o in against)} can let robots collide" in head
+    assert "**In short.** " + head in audit.render()
+    # a remark refuted or not changes no count against the paper
+    flipped = {o.id: ("proved" if o.category == "not_claimed" else o.expected) for o in obs}
+    assert {c: v for c, v in audit.counts(flipped).items() if c != "not_claimed"} == \
+        {c: v for c, v in audit.counts().items() if c != "not_claimed"}
+    assert audit.severity_counts(flipped) == audit.severity_counts()
+
+
+def test_eq14_sign_witness_approaches_the_neighbour():
+    """The eq14.sign counterexample, recomputed in floats: Eq. 14 admits the step, which ends inside r_r^safe."""
+    r, rs, dm, a = 0.5, 1.3, 0.07, math.pi / 8
+    x, y = 1.3, 0.001
+    dl = math.hypot(x - r * math.cos(a), y - r * math.sin(a))
+    dk = math.hypot(x - r * math.cos(a), y + r * math.sin(a))
+    assert dl < dk and math.hypot(x, y) >= rs
+    upper = r * math.cos(a) + math.sqrt((dl - rs - dm) ** 2 - r**2 * math.sin(a) ** 2)
+    assert upper == pytest.approx(0.935, abs=5e-4) and dm <= upper
+    after = math.hypot(x - dm, y)
+    assert after == pytest.approx(1.230, abs=5e-4) and after < rs
+    assert dl - math.hypot(dm - r * math.cos(a), r * math.sin(a)) < rs + dm  # Eq. 13 itself fails
+    w = proofs.BY_ID["eq14.sign"].witness()
+    assert (w["x"], w["y"], w["d"]) == (sp.Rational(13, 10), sp.Rational(1, 1000), sp.Rational(7, 100))
+    assert float(w["L"]) == pytest.approx(dl, abs=1e-12)
 
 
 def test_audit_bounds_agree_with_float_geometry():

@@ -1,5 +1,9 @@
 """``encapverify prove``: re-decide the proof obligations of ``proofs/`` (docs/interface.md section 7).
 
+``--format json`` gives each obligation's ``id``, ``paper``, ``category`` (one of
+``encapverify.proofs.CATEGORIES``; null for a file the package does not know), ``status``,
+``counterexample`` and ``seconds``.
+
 Exit status: 0 every obligation has its recorded status (``proofs/status.json``); 1 some decided
 status differs from the record (CI fails); 3 some obligation is unknown and none changed.
 """
@@ -83,7 +87,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     def work(i: str) -> proofs.Result:
         ob = proofs.BY_ID.get(i)
         if ob is None:
-            ob = proofs.Obligation(i, _paper_of(texts[i]), i, "paper", expected[i], "", lambda: [])
+            # a file the package does not know: its category is unknown (null in JSON)
+            ob = proofs.Obligation(i, _paper_of(texts[i]), i, "", expected[i], "", lambda: [])
         return proofs.decide(ob, texts[i], timeout=args.timeout)
 
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
