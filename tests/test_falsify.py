@@ -323,6 +323,8 @@ def test_two_worker_dask_cluster_gives_the_same_campaign() -> None:
     for d in (a, b):
         d.pop("seconds")
         d.pop("workers")
+        for lm in d["lemmas"].values():  # wall-clock times differ from run to run; the search does not
+            assert lm.pop("seconds_to_first") is None or lm["simulations_to_first"] is not None
     assert a == b
     assert a["lemmas"]["safety"]["simulations"] > 0 and a["lemmas"]["deadlock"]["simulations"] > 0
 

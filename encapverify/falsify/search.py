@@ -95,6 +95,8 @@ class ShardResult:
     stopped: str
     seconds: float
     near_misses: int = 0
+    seconds_to_first: float | None = None
+    """Search time in this shard until its first violation (compile and simulation included)."""
 
 
 @dataclass(frozen=True)
@@ -113,10 +115,14 @@ class LemmaSummary:
     ci95: tuple[float, float] | None
     stopped: tuple[str, ...]
     near_misses: int
+    seconds_to_first: float | None = None
+    """Shard search seconds until the first violation, the shards taken in order (wall-clock time
+    on one worker; with several workers, the sum of the earlier shards' search times)."""
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"paper": PAPER[self.lemma], "falsified": self.falsified, "examples": self.examples,
                                "simulations": self.simulations, "simulations_to_first": self.simulations_to_first,
+                               "seconds_to_first": None if self.seconds_to_first is None else round(self.seconds_to_first, 3),
                                "best_margin": _finite(self.best_margin), "counterexamples": list(self.counterexamples),
                                "near_misses": self.near_misses}
         if self.lemma == "liveness":
@@ -279,6 +285,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     log: list[Evaluation] = []
     sims = [0]
     sims_at_first: list[int] = []
+    secs_at_first: list[float] = []
     first_failure = [0]
 
     def run(raising: bool, phases: Sequence[Any]) -> tuple[str, Evaluation | None]:
@@ -301,6 +308,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
                 if ev.finding is not None and not sims_at_first:
                     sims_at_first.append(sims[0])
                     first_failure[0] = len(log)
+                    secs_at_first.append(time.time() - t0)
             target(max(-monitors.MARGIN_CLAMP, min(monitors.MARGIN_CLAMP, -ev.margin)), label=f"{lemma} margin")
             if raising and ev.finding is not None:
                 raise _Found(ev)
@@ -356,7 +364,8 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
                if lemma == "safety" and c.findings["safety"] is None and c.margins["safety"] < 0)
     return ShardResult(lemma, shard, sseed, examples, sum(ev.case.params.simulation.episodes for ev in log),
                        sims_at_first[0] if sims_at_first else None, best, ce, runs, failures,
-                       len(log) - examples, stopped, time.time() - t0, near)
+                       len(log) - examples, stopped, time.time() - t0, near,
+                       secs_at_first[0] if secs_at_first else None)
 
 
 # --------------------------------------------------------------------------------------
@@ -377,12 +386,15 @@ def _summaries(config: Config, shards: Sequence[ShardResult]) -> dict[str, Lemma
     for lemma in config.lemmas:
         mine = sorted((s for s in shards if s.lemma == lemma), key=lambda s: s.shard)
         first = None
-        before = 0
+        first_s = None
+        before, before_s = 0, 0.0
         for s in mine:
             if s.simulations_to_first is not None:
                 first = before + s.simulations_to_first
+                first_s = None if s.seconds_to_first is None else before_s + s.seconds_to_first
                 break
             before += s.simulations
+            before_s += s.seconds
         ces = tuple(s.counterexample.name for s in mine if s.counterexample is not None)
         runs = sum(s.runs for s in mine)
         fails = sum(s.failures for s in mine)
@@ -392,7 +404,7 @@ def _summaries(config: Config, shards: Sequence[ShardResult]) -> dict[str, Lemma
             examples=sum(s.examples for s in mine), simulations=sum(s.simulations for s in mine),
             simulations_to_first=first, best_margin=min(margins) if margins else None, counterexamples=ces,
             runs=runs, failures=fails, ci95=wilson(fails, runs) if lemma == "liveness" and runs else None,
-            stopped=tuple(s.stopped for s in mine), near_misses=sum(s.near_misses for s in mine))
+            stopped=tuple(s.stopped for s in mine), near_misses=sum(s.near_misses for s in mine), seconds_to_first=first_s)
     return out
 
 
