@@ -1421,6 +1421,19 @@ SEVERITIES: dict[str, str] = {
 """What a user of the paper's bounds would see go wrong when a refuted obligation fails."""
 
 
+def _cert_contact(nudge: bool = False) -> list[Block]:
+    b = Block(label="contact")
+    rs, dm, d = b.reals("rs dm d")
+    b.assume(And(rs > 0, dm > 0), "rs = r_r^safe, dm = d_max; the robot at the origin, a neighbour at (D, 0)")
+    D = rs + dm / 2 if nudge else rs
+    cx, sx = b.unit("cx", "sx", "the heading of the step")
+    b.assume(And(d > 0, d <= dm), "a step 0 < d <= d_max")
+    b.assume((d * cx - D) ** 2 + (d * sx) ** 2 >= (rs + dm) ** 2,
+             "the neighbour's true centre, a point of F, is at least r_r^safe + d_max from the next centre (certified)")
+    b.claim(And(eq(d, dm), eq(cx, -1)))
+    return [b]
+
+
 @dataclass(frozen=True)
 class Obligation:
     """One claim of the paper (or one it leaves implicit), with its encoding and expected status.
@@ -2166,6 +2179,18 @@ OBLIGATIONS: tuple[Obligation, ...] = (
                        "(not even d = 0) while the sensor it applies Eq. 13 at reads a neighbour, so robots within beta_r of "
                        "one another stop for good; Eq. 14 as printed lets them move instead, and then they can collide "
                        "(eq14.sign)."),
+    ),
+    Obligation(
+        "cert.contact", "corrected controller (docs/theory.md, no deadlock)",
+        "next to a neighbour at exactly r_r^safe the only certified step is d_max straight away from it",
+        "corrected", "proved",
+        "For every r_r^safe, d_max > 0, a neighbour at distance exactly r_r^safe and a step 0 < d <= d_max "
+        "that the certificate passes (so the neighbour's true centre, a point of F, ends at least "
+        "r_r^safe + d_max from the next centre): d = d_max and the heading points straight away from the "
+        "neighbour. A robot with two such neighbours that are not opposite has no certified step; nine robots "
+        "on a 3 x 3 grid of spacing r_r^safe never move, so the corrected controller can deadlock.",
+        lambda: _cert_contact(),
+        lambda: _cert_contact(nudge=True), "puts the neighbour d_max / 2 farther",
     ),
     Obligation(
         "wall.chord", "corrected controller (docs/theory.md T3)",
