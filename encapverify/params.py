@@ -253,12 +253,32 @@ def _fmt(n: int, d: int) -> str:
 # Loading
 
 
+MAX_FILE_BYTES = 1_000_000
+"""The largest parameter file read (a million bytes: far beyond any design, and bounded in time)."""
+NUMBER_RANGE = (Fraction(1, 10**12), Fraction(10**12))
+"""Every number of a parameter file is 0 or has a magnitude in this range (1e-12 to 1e12)."""
+MAX_DIGITS = 100
+"""The most significant digits a number may have."""
+MAX_NESTING = 64
+"""The deepest nesting of arrays and tables read (a parameter file needs 3)."""
+
+
 def load(path: str | Path) -> Params:
     """Read and validate a parameter file. Raises :class:`ParamError`."""
+    import os
+    import stat
+
     p = str(path)
     try:
-        with open(path, "rb") as f:
-            raw = f.read()
+        with open(path, "rb", opener=lambda f, flags: os.open(f, flags | os.O_NONBLOCK)) as f:
+            mode = os.fstat(f.fileno()).st_mode
+            if stat.S_ISDIR(mode):
+                raise IsADirectoryError
+            if not stat.S_ISREG(mode):
+                raise ParamError(p, None, "is not a regular file (a pipe, device or socket); give a TOML parameter file") from None
+            raw = f.read(MAX_FILE_BYTES + 1)
+        if len(raw) > MAX_FILE_BYTES:
+            raise ParamError(p, None, f"is larger than {MAX_FILE_BYTES:,} bytes; a parameter file is a few kilobytes")
     except FileNotFoundError:
         raise ParamError(p, None, "no such file; give the path of a TOML parameter file") from None
     except IsADirectoryError:
@@ -274,13 +294,83 @@ def load(path: str | Path) -> Params:
 
 def loads(text: str, path: str = "<string>") -> Params:
     """Parse and validate parameter-file text. Raises :class:`ParamError`."""
+    depth = _nesting(text)
+    if depth > MAX_NESTING:
+        raise ParamError(path, None, f"nests arrays, tables or dotted keys {depth} deep; at most {MAX_NESTING} are read "
+                                     "(a parameter file needs 3)")
     try:
-        data = tomli.loads(text, parse_float=Decimal)
+        data = tomli.loads(text, parse_float=_decimal)
     except tomli.TOMLDecodeError as exc:
         # tomli: the standard library's tomllib parser, compiled (the same messages, faster)
         line = getattr(exc, "lineno", None)
         raise ParamError(path, None, f"TOML syntax error: {exc}", line) from None
+    except _NumberError as exc:
+        raise ParamError(path, None, f"the number {_clip(exc.text)} {exc.why}", _line_of_text(text, exc.text)) from None
+    except (ValueError, RecursionError) as exc:  # an integer beyond Python's digit limit, or deep nesting
+        raise ParamError(path, None, f"cannot be read: {_clip(str(exc))}") from None
     return _Validator(path, text).params(data)
+
+
+class _NumberError(ValueError):
+    def __init__(self, text: str, why: str):
+        super().__init__(text)
+        self.text = text
+        self.why = why
+
+
+def _decimal(text: str) -> Decimal:
+    """A TOML float as an exact Decimal, refused before conversion when its size is out of range."""
+    digits = sum(ch.isdigit() for ch in text.split("e")[0].split("E")[0])
+    if digits > MAX_DIGITS + 2:
+        raise _NumberError(text, f"has {digits} digits; at most {MAX_DIGITS} significant digits are read")
+    m = re.search(r"[eE]([+-]?[0-9_]+)$", text)
+    if m and len(m.group(1).lstrip("+-").replace("_", "").lstrip("0")) > 3:
+        raise _NumberError(text, "has an exponent out of range; numbers must be 0 or between 1e-12 and 1e12 in magnitude")
+    value = Decimal(text)
+    if value and not (-13 <= value.adjusted() <= 12):
+        raise _NumberError(text, "is out of range; numbers must be 0 or between 1e-12 and 1e12 in magnitude")
+    return value
+
+
+def _nesting(text: str) -> int:
+    """An upper bound of the nesting depth of arrays, inline tables and dotted keys (brackets and dots
+    outside strings and comments), computed without parsing."""
+    depth = best = 0
+    dots = 0
+    in_str: str | None = None
+    i, n = 0, len(text)
+    while i < n:
+        ch = text[i]
+        if in_str:
+            if ch == "\\" and in_str == '"':
+                i += 2
+                continue
+            if ch == in_str:
+                in_str = None
+        elif ch in "\"'":
+            in_str = ch
+        elif ch == "#":
+            j = text.find("\n", i)
+            i = n if j < 0 else j
+            continue
+        elif ch in "[{":
+            depth += 1
+            best = max(best, depth)
+        elif ch in "]}":
+            depth = max(0, depth - 1)
+        elif ch == ".":
+            if i + 1 < n and not text[i + 1].isdigit() and not (i and text[i - 1].isdigit()):
+                dots += 1
+                best = max(best, depth + dots)
+        elif ch == "\n":
+            dots = 0
+        i += 1
+    return best
+
+
+def _line_of_text(text: str, needle: str) -> int | None:
+    at = text.find(needle)
+    return None if at < 0 else text.count("\n", 0, at) + 1
 
 
 _TOP = ("name", "robot", "swarm", "environment", "target_defaults", "targets", "noise", "simulation", "controller", "counterexample")
@@ -425,6 +515,8 @@ class _Validator:
                 x = _FRACTIONS[value] = Fraction(*value.as_integer_ratio())
         else:
             x = Fraction(value)
+        if x and not NUMBER_RANGE[0] <= abs(x) <= NUMBER_RANGE[1]:
+            raise self.fail(key, f"is {_clip(str(value))}; numbers must be 0 or between 1e-12 and 1e12 in magnitude")
         if (low is not None and (x < low or (low_open and x == low))) or (high is not None and (x > high or (high_open and x == high))):
             raise self.fail(key, f"is {fmt(x)}; it must be {_range_text(low, low_open, high, high_open)}")
         return x

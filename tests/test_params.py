@@ -1,6 +1,7 @@
 """The parameter model: exact values, and a clear message for every kind of bad input."""
 
 from fractions import Fraction
+from pathlib import Path
 
 import pytest
 
@@ -132,3 +133,68 @@ def test_fmt() -> None:
     assert params.fmt(Fraction(7, 100)) == "0.07"
     assert params.fmt(Fraction(1, 3)) == "1/3"
     assert params.fmt(Fraction(5)) == "5"
+
+
+# --------------------------------------------------------------------------------------
+# Hostile inputs: a refusal (exit 2) naming what is wrong, quickly, for every command that reads a file
+
+_REF = (Path(__file__).resolve().parent.parent / "examples" / "reference.toml").read_text()
+
+
+def _swap(old: str, new: str) -> str:
+    assert old in _REF, old
+    return _REF.replace(old, new, 1)
+
+
+HOSTILE = [
+    ("beta-1e308", lambda: _swap("beta = 1.38", "beta = 1e308"), "between 1e-12 and 1e12"),
+    ("width-1e308", lambda: _swap("width = 20.0", "width = 1e308"), "between 1e-12 and 1e12"),
+    ("width-huge-exponent", lambda: _swap("width = 20.0", "width = 1e100000000"), "exponent out of range"),
+    ("d_max-tiny-exponent", lambda: _swap("d_max = 0.07", "d_max = 1e-100000000"), "exponent out of range"),
+    ("d_max-10000-digits", lambda: _swap("d_max = 0.07", "d_max = 0." + "7" * 10000), "at most 100 significant digits"),
+    ("count-5000-digits", lambda: _swap("count = 10", "count = " + "9" * 5000), "cannot be read"),
+    ("count-1e13", lambda: _swap("count = 10", "count = 10000000000000"), "between 1 and 1000000"),
+    ("initial-nested-5000", lambda: _swap("[swarm]\n", "[swarm]\ninitial = " + "[" * 5000 + "]" * 5000 + "\n"), "nests"),
+    ("inline-table-nested-3000", lambda: _REF + "\nx = " + "{a = " * 3000 + "1" + "}" * 3000 + "\n", "nests"),
+    ("dotted-key-20000", lambda: _REF + "\n" + ".".join(["a"] * 20000) + " = 1\n", "nests"),
+    ("initial-1e308", lambda: _swap("[swarm]\n", "[swarm]\ninitial = [[1e308, 1e308, 0.0]]\n"), "between 1e-12 and 1e12"),
+]
+
+
+@pytest.mark.parametrize(("name", "make", "needle"), HOSTILE, ids=[h[0] for h in HOSTILE])
+@pytest.mark.parametrize("command", ["check", "bounds", "simulate", "report", "falsify", "synth"])
+def test_hostile_input_is_refused_quickly(tmp_path: Path, name: str, make: object, needle: str, command: str) -> None:
+    import io
+    import time
+
+    from encapverify.cli import main
+
+    f = tmp_path / f"{name}.toml"
+    f.write_text(make())  # type: ignore[operator]
+    extra = {"check": [], "bounds": [], "simulate": ["--episodes", "1", "--steps", "1"],
+             "report": ["-o", str(tmp_path / "r.md")], "falsify": ["--examples", "1", "--out", str(tmp_path / "cx")],
+             "synth": ["--free", "robot.d_max", "--maximize", "robot.d_max"]}[command]
+    out, err = io.StringIO(), io.StringIO()
+    t0 = time.perf_counter()
+    code = main([command, str(f), *extra], out, err)
+    took = time.perf_counter() - t0
+    text = " ".join((out.getvalue() + err.getvalue()).split())  # the text format wraps long lines
+    assert code == 2, text[-500:]
+    assert needle in text and f.name in text and "internal error" not in text
+    assert took < 10, f"{took:.1f} s"
+
+
+def test_special_files_are_refused(tmp_path: Path) -> None:
+    import os
+
+    fifo = tmp_path / "pipe.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(params.ParamError, match="not a regular file"):
+        params.load(fifo)
+    if Path("/dev/zero").exists():
+        with pytest.raises(params.ParamError, match="not a regular file"):
+            params.load("/dev/zero")
+    big = tmp_path / "big.toml"
+    big.write_text(_REF + "#" * (params.MAX_FILE_BYTES + 1))
+    with pytest.raises(params.ParamError, match="larger than 1,000,000 bytes"):
+        params.load(big)
