@@ -14,39 +14,20 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
-from encapverify import exact, geometry, readings
+from encapverify import exact, geometry, premises, readings
 from encapverify._formulas import FORMULAS
 from encapverify.exact import CosPi, Interval, Tree, Value
 from encapverify.params import Params, SignalLaw, Target, fmt
+from encapverify.premises import PREMISES, WORDS, holds, premise
 from encapverify.verdict import Verdict
 
-PAPER = {
-    "model.geometry": "Sec. II",
-    "assumption1.target_separation": "Assumption 1",
-    "assumption3.monotone": "Assumption 3",
-    "problem.robot_count": "Sec. III",
-    "safety.influence": "Lemma V.2 (1), Eq. 10",
-    "safety.initial_clearance": "Lemma V.2 (2)",
-    "deadlock.placement": "Lemma V.3 (1)",
-    "deadlock.beta_r_lower": "Lemma V.3 (2), Eqs. 10, 15",
-    "deadlock.beta_r_upper": "Lemma V.3 (2)",
-    "deadlock.d_max": "Lemma V.3 (3), Eq. 17",
-    "deadlock.sensor_count": "Lemma V.3 (4)",
-    "liveness.capacity": "Lemma V.5 (1), Eq. 18",
-    "liveness.annulus": "Lemma V.5 (2)",
-}
+PAPER = {p.id: p.paper for p in PREMISES if p.theory == "paper"}
+"""The paper's reference of each premise of the paper, by id (or id prefix): :mod:`encapverify.premises`."""
 
 KIND_SYMBOL = {"robot": "r", "target": "g", "boundary": "e"}
 
-_FREE_REACH: Tree = ("add", ("sym", "r_s"), ("mul", ("rat", 2, 1), ("sym", "d_max")))
-_FREE_STEP: Tree = ("add", ("pow", _FREE_REACH, 2), ("pow", ("sym", "r_r"), 2),
-                    ("mul", ("rat", -2, 1), ("sym", "r_r"), _FREE_REACH, ("sym", "c")))
-"""The premise of obligation cert.free_step: beta_r^2 must exceed this (with beta_r > r_r) for a robot
-whose sensors hear no robot to have every step of d_max certified (docs/theory.md T2)."""
-
-_AUDIT_ANNULUS: Tree = ("add", ("sym", "r_r"), ("sym", "d_max"), FORMULAS["threshold_distance"])
-"""The corrected V.5 (2) bound (obligation v5.annulus.exact): the trigger fires up to r_r
-beyond Eq. 10's distance, and one step of d_max more takes the robot out."""
+_NOT_WORDS = {">": "does not exceed", ">=": "is below", "<": "is not below", "<=": "exceeds"}
+"""``not (quantity R bound)`` in words, for a message."""
 
 
 @dataclass(frozen=True)
@@ -349,14 +330,15 @@ class _Context:
 
     # -- helpers -----------------------------------------------------------------------
 
-    def decide(self, check_id: str, lhs: Tree, op: str, rhs: Tree, env: exact.Env | Mapping[str, Value],
+    def decide(self, check_id: str, quantity: Tree, bound: Tree, env: exact.Env | Mapping[str, Value],
                message: Callable[[bool], str], repair: Callable[[], str], values: Sequence[tuple[str, str]] = (),
-               paper: str | None = None, margin: Callable[[float | None], float | None] | None = None) -> CheckResult:
-        """The check ``lhs op rhs``; ``paper`` overrides the reference looked up from the id and
-        ``margin`` maps the decision's margin to the one reported."""
-        d = exact.decide(lhs, op, rhs, env, timeout=self.timeout)
-        if paper is None:
-            paper = PAPER.get(".".join(check_id.split(".")[:2]), "")
+               margin: Callable[[float | None], float | None] | None = None) -> CheckResult:
+        """The check ``quantity <relation> bound``, with the relation and the reference of the
+        premise declared for ``check_id`` (:mod:`encapverify.premises`); ``margin`` maps the
+        decision's margin to the one reported."""
+        decl = premise(check_id)
+        d = exact.decide(quantity, decl.rel, bound, env, timeout=self.timeout)
+        paper = decl.paper
         ok = d.verdict == Verdict.HOLDS
         rep = None if ok else repair()
         msg = message(ok)
@@ -368,7 +350,7 @@ class _Context:
     def simple(self, check_id: str, ok: bool, margin: float | None, message: str, repair: str | None,
                method: str = "exact (rational arithmetic)", witness: Any = None, verdict: Verdict | None = None) -> CheckResult:
         v = verdict if verdict is not None else (Verdict.HOLDS if ok else Verdict.VIOLATED)
-        paper = PAPER.get(".".join(check_id.split(".")[:2]), "")
+        paper = premise(check_id).paper
         return CheckResult(check_id, paper, v, margin, message, None if v == Verdict.HOLDS else repair, method, (), witness)
 
     def source(self, kind: str, t: Target | None = None) -> tuple[Fraction, Fraction, SignalLaw]:
@@ -411,6 +393,7 @@ class _Context:
 
     def target_separation(self) -> CheckResult:
         ts, rr = self.p.targets, self.robot.radius
+        rel = premise("assumption1.target_separation").rel
         if len(ts) < 2:
             return self.simple("assumption1.target_separation", True, None, "one target: holds vacuously", None)
         worst: tuple[float, str, str] | None = None
@@ -423,8 +406,8 @@ class _Context:
                 margin = math.sqrt(float(d2)) - float(need)
                 if worst is None or margin < worst[0]:
                     worst = (margin, a.name, b.name)
-                if not d2 > need * need:
-                    bad.append(f"{a.name} and {b.name} are {math.sqrt(float(d2)):.5g} apart; they must be more than beta_g + beta_g' + 2 r_r = {fmt(need)} apart")
+                if not holds(d2, rel, need * need):  # both sides >= 0: compare the squares
+                    bad.append(f"{a.name} and {b.name} are {math.sqrt(float(d2)):.5g} apart; they must be {WORDS[rel]} beta_g + beta_g' + 2 r_r = {fmt(need)} apart")
         assert worst is not None
         if bad:
             return self.simple("assumption1.target_separation", False, worst[0], "; ".join(bad), "move the targets apart: " + "; ".join(bad))
@@ -458,23 +441,25 @@ class _Context:
         if verdict != Verdict.HOLDS:
             repair = "use a law that is positive and strictly decreasing on (0, beta): " + "; ".join(
                 f"{who}: {m.reason}" for who, _, m in results if m.verdict != "holds")
-        return CheckResult(cid, PAPER["assumption3.monotone"], verdict, None, msg, repair, "exact", ())
+        return CheckResult(cid, premise(cid).paper, verdict, None, msg, repair, "exact", ())
 
     # -- Sec. III ---------------------------------------------------------------------
 
     def robot_count(self) -> CheckResult:
         n = self.p.swarm.count
         need = sum(t.required for t in self.p.targets)
-        ok = n >= need
+        decl = premise("problem.robot_count")
+        ok = holds(n, decl.rel, need)
         return self.simple("problem.robot_count", ok, float(n - need),
-                           f"n = {n} {'>=' if ok else '<'} sum of n_g = {need}",
-                           f"swarm.count = {n} must be >= sum of required = {need}")
+                           f"n = {n} {decl.shown(ok)} sum of n_g = {need}",
+                           f"swarm.count = {n} must be {decl.rel} sum of required = {need}")
 
     # -- Lemma V.2 --------------------------------------------------------------------
 
     def influence(self, kind: str) -> CheckResult:
         cid = f"safety.influence.{kind}"
-        tree = FORMULAS["threshold_distance"]
+        decl = premise(cid)
+        tree = decl.tree()
         sym = KIND_SYMBOL[kind]
         entries = [(t.name, t) for t in self.p.targets] if kind == "target" else [(kind, None)]
         results = []
@@ -482,20 +467,20 @@ class _Context:
             r_s, beta, _law = self.source(kind, t)
             base = self.env(r_s)
             where = f"target {name}: " if kind == "target" else ""
-            bt = bound_text(tree, base, "lower")
+            bt = bound_text(tree, base, decl.direction)
             env = base.with_values(beta_s=beta)
 
             def message(ok: bool, beta: Fraction = beta, bt: str = bt, where: str = where, r_s: Fraction = r_s) -> str:
                 if ok:
-                    return (f"{where}beta_{sym} = {fmt(beta)} > B_{sym}^-1(I_{sym}^safe) = d_max + sqrt(r_{sym}^safe^2 + r_r^2 - 2 r_r r_{sym}^safe {cos_text(self.p)}) = {bound_value(bt)} "
+                    return (f"{where}beta_{sym} = {fmt(beta)} {decl.shown(True)} B_{sym}^-1(I_{sym}^safe) = d_max + sqrt(r_{sym}^safe^2 + r_r^2 - 2 r_r r_{sym}^safe {cos_text(self.p)}) = {bound_value(bt)} "
                             f"(Eq. 10, {p_text(self.p)}, r_{sym}^safe = {fmt(r_s)})")
-                return (f"{where}beta_{sym} = {fmt(beta)} does not exceed the Eq. 10 threshold distance {bound_value(bt)}: I_{sym}^safe = 0, so avoidance never triggers")
+                return (f"{where}beta_{sym} = {fmt(beta)} {_NOT_WORDS[decl.rel]} the Eq. 10 threshold distance {bound_value(bt)}: I_{sym}^safe = 0, so avoidance never triggers")
 
             def repair(beta: Fraction = beta, bt: str = bt, where: str = where, r_s: Fraction = r_s) -> str:
-                return (f"{where}beta_{sym} = {fmt(beta)} must be > {bound_value(bt)} (Lemma V.2 (1) with Eq. 10, {p_text(self.p)}, r_r = {fmt(self.robot.radius)}, "
+                return (f"{where}beta_{sym} = {fmt(beta)} must be {decl.rel} {bound_value(bt)} (Lemma V.2 (1) with Eq. 10, {p_text(self.p)}, r_r = {fmt(self.robot.radius)}, "
                         f"r_{sym}^safe = {fmt(r_s)}, d_max = {fmt(self.robot.d_max)}{safe_note(bt)}), or lower d_max or r_{sym}^safe")
 
-            res = self.decide(cid, tree, "<", ("sym", "beta_s"), env, message, repair,
+            res = self.decide(cid, ("sym", "beta_s"), tree, env, message, repair,
                               [("beta", fmt(beta)), ("threshold_distance", bound_value(bt))])
             results.append(res)
         return _combine(cid, results)
@@ -540,39 +525,42 @@ class _Context:
     def beta_r_lower(self) -> CheckResult:
         r = self.robot
         env = self.env(r.r_safe)
-        tree = FORMULAS["beta_r_lower"]
-        bt = bound_text(tree, env, "lower")
+        decl = premise("deadlock.beta_r_lower")
+        tree = decl.tree()
+        bt = bound_text(tree, env, decl.direction)
         return self.decide(
-            "deadlock.beta_r_lower", tree, "<", ("sym", "beta_r"), env,
-            lambda ok: f"B_r^-1(I_r^safe) + d_max = 2 d_max + sqrt(r_r^safe^2 + r_r^2 - 2 r_r r_r^safe {cos_text(self.p)}) = {bound_value(bt)} {'<' if ok else '>='} beta_r = {fmt(r.beta)}",
-            lambda: f"beta_r = {fmt(r.beta)} must be > {bound_value(bt)} (Lemma V.3 (2) with Eq. 10, {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)}, d_max = {fmt(r.d_max)}{safe_note(bt)}), or lower d_max",
+            "deadlock.beta_r_lower", ("sym", "beta_r"), tree, env,
+            lambda ok: f"B_r^-1(I_r^safe) + d_max = 2 d_max + sqrt(r_r^safe^2 + r_r^2 - 2 r_r r_r^safe {cos_text(self.p)}) = {bound_value(bt)} {decl.shown(ok, reverse=True)} beta_r = {fmt(r.beta)}",
+            lambda: f"beta_r = {fmt(r.beta)} must be {decl.rel} {bound_value(bt)} (Lemma V.3 (2) with Eq. 10, {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)}, d_max = {fmt(r.d_max)}{safe_note(bt)}), or lower d_max",
             [("beta_r", fmt(r.beta)), ("beta_r_min", bound_value(bt))])
 
     def beta_r_upper(self) -> CheckResult:
         r = self.robot
         env = self.env(r.r_safe)
-        tree = FORMULAS["beta_r_upper"]
-        bt = bound_text(tree, env, "upper")
+        decl = premise("deadlock.beta_r_upper")
+        tree = decl.tree()
+        bt = bound_text(tree, env, decl.direction)
         return self.decide(
-            "deadlock.beta_r_upper", ("sym", "beta_r"), "<", tree, env,
-            lambda ok: f"beta_r = {fmt(r.beta)} {'<' if ok else '>='} r_r^safe + r_r {cos_text(self.p)} = {bound_value(bt)}",
-            lambda: f"beta_r = {fmt(r.beta)} must be < {bound_value(bt)} (Lemma V.3 (2), {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)}{safe_note(bt)}), or raise r_r^safe or p",
+            "deadlock.beta_r_upper", ("sym", "beta_r"), tree, env,
+            lambda ok: f"beta_r = {fmt(r.beta)} {decl.shown(ok)} r_r^safe + r_r {cos_text(self.p)} = {bound_value(bt)}",
+            lambda: f"beta_r = {fmt(r.beta)} must be {decl.rel} {bound_value(bt)} (Lemma V.3 (2), {p_text(self.p)}, r_r = {fmt(r.radius)}, r_r^safe = {fmt(r.r_safe)}{safe_note(bt)}), or raise r_r^safe or p",
             [("beta_r", fmt(r.beta)), ("beta_r_max", bound_value(bt))])
 
     def d_max(self) -> CheckResult:
         r = self.robot
         env = self.env(r.r_safe)
-        tree = FORMULAS["d_max_bound"]
-        bt = bound_text(tree, env, "upper")
+        decl = premise("deadlock.d_max")
+        tree = decl.tree()
+        bt = bound_text(tree, env, decl.direction)
         return self.decide(
-            "deadlock.d_max", ("sym", "d_max"), "<", tree, env,
-            lambda ok: f"d_max = {fmt(r.d_max)} {'<' if ok else '>='} {bound_value(bt)} (Eq. 17)",
+            "deadlock.d_max", ("sym", "d_max"), tree, env,
+            lambda ok: f"d_max = {fmt(r.d_max)} {decl.shown(ok)} {bound_value(bt)} (Eq. 17)",
             lambda: self._d_max_repair(bt),
             [("d_max", fmt(r.d_max)), ("d_max_bound", bound_value(bt))])
 
     def _d_max_repair(self, bt: str) -> str:
         r = self.robot
-        text = (f"d_max = {fmt(r.d_max)} must be < {bound_value(bt)} (Eq. 17, {p_text(self.p)}, r_r = {fmt(r.radius)}, "
+        text = (f"d_max = {fmt(r.d_max)} must be {premise('deadlock.d_max').rel} {bound_value(bt)} (Eq. 17, {p_text(self.p)}, r_r = {fmt(r.radius)}, "
                 f"r_r^safe = {fmt(r.r_safe)}{safe_note(bt)})")
         if bound_value(bt).startswith("-") or bound_value(bt) == "0":
             text += "; the bound is not positive, so no step size works: raise p or r_r^safe"
@@ -580,47 +568,50 @@ class _Context:
 
     def sensor_count(self) -> CheckResult:
         p = self.robot.p
-        ok = p >= 3
-        return self.simple("deadlock.sensor_count", ok, float(p - 3), f"p = {p} {'>=' if ok else '<'} 3",
-                           f"p = {p} must be >= 3 (Lemma V.3 (4)): set robot.sensors = 3 or more")
+        decl = premise("deadlock.sensor_count")
+        ok = holds(p, decl.rel, 3)
+        return self.simple("deadlock.sensor_count", ok, float(p - 3), f"p = {p} {decl.shown(ok)} 3",
+                           f"p = {p} must be {decl.rel} 3 (Lemma V.3 (4)): set robot.sensors = 3 or more")
 
     # -- Lemma V.5 --------------------------------------------------------------------
 
     def capacity(self, t: Target) -> CheckResult:
         cid = f"liveness.capacity.{t.name}"
+        decl = premise(cid)
         r = self.robot
         n0 = self.n0(t)
         n0s = "undefined (beta_r + r_r > 2 r_g^encap: one robot fits)" if n0 is None else f"{n0:.5f}"
         L = r.beta + r.radius
         if t.required == 1:
             return self.simple(cid, True, None if n0 is None else n0 - 1,
-                               f"n_g = 1 <= n_0 = {n0s}: one robot always fits", None)
+                               f"n_g = 1 {decl.rel} n_0 = {n0s}: one robot always fits", None)
         env = self.env(t.r_safe, t.r_encap).with_values(cos_n=exact.cos_of(Fraction(2, t.required)))
 
         def message(ok: bool) -> str:
-            return (f"n_g = {t.required} {'<=' if ok else '>'} n_0 = {n0s} (Eq. 18 with beta_r = {fmt(r.beta)}, r_r = {fmt(r.radius)}, "
-                    f"r_g^encap = {fmt(t.r_encap)}; decided as 1 - (beta_r + r_r)^2/(2 R^2) >= cos(2 pi/n_g))")
+            return (f"n_g = {t.required} {decl.shown(ok)} n_0 = {n0s} (Eq. 18 with beta_r = {fmt(r.beta)}, r_r = {fmt(r.radius)}, "
+                    f"r_g^encap = {fmt(t.r_encap)}; decided as 1 - (beta_r + r_r)^2/(2 R^2) {decl.shown(True, reverse=True)} cos(2 pi/n_g))")
 
         def repair() -> str:
             most = self.largest_required(t)
             rmin = self.r_encap_for_capacity(t)
-            return (f"target {t.name}: required = {t.required} must be <= {most} (n_0 = {n0s}, Eq. 18), "
-                    f"or r_encap = {fmt(t.r_encap)} must be >= {rmin} = (beta_r + r_r)/(2 sin(pi/n_g)), "
+            return (f"target {t.name}: required = {t.required} must be {decl.rel} {most} (n_0 = {n0s}, Eq. 18), "
+                    f"or r_encap = {fmt(t.r_encap)} must be {decl.shown(True, reverse=True)} {rmin} = (beta_r + r_r)/(2 sin(pi/n_g)), "
                     f"or beta_r + r_r = {fmt(L)} smaller")
 
-        d = self.decide(cid, ("sym", "cos_n"), "<=", FORMULAS["capacity_cos"], env, message, repair,
+        d = self.decide(cid, ("sym", "cos_n"), decl.tree(), env, message, repair,
                         [("required", str(t.required)), ("n0", n0s)])
         return CheckResult(d.id, d.paper, d.verdict, None if n0 is None else n0 - t.required, d.message, d.repair, d.method, d.values)
 
     def annulus(self, t: Target) -> CheckResult:
         cid = f"liveness.annulus.{t.name}"
+        decl = premise(cid)
         env = self.env(t.r_safe, t.r_encap)
-        tree = FORMULAS["annulus_min"]
-        bt = bound_text(tree, env, "lower")
+        tree = decl.tree()
+        bt = bound_text(tree, env, decl.direction)
         return self.decide(
-            cid, tree, "<=", ("sym", "R"), env,
-            lambda ok: f"r_g^encap = {fmt(t.r_encap)} {'>=' if ok else '<'} r_g^safe + 2 d_max = {bound_value(bt)}",
-            lambda: f"target {t.name}: r_encap = {fmt(t.r_encap)} must be >= {bound_value(bt)} = r_g^safe + 2 d_max (Lemma V.5 (2){safe_note(bt)}), or lower d_max",
+            cid, ("sym", "R"), tree, env,
+            lambda ok: f"r_g^encap = {fmt(t.r_encap)} {decl.shown(ok)} r_g^safe + 2 d_max = {bound_value(bt)}",
+            lambda: f"target {t.name}: r_encap = {fmt(t.r_encap)} must be {decl.rel} {bound_value(bt)} = r_g^safe + 2 d_max (Lemma V.5 (2){safe_note(bt)}), or lower d_max",
             [("r_encap", fmt(t.r_encap)), ("r_encap_min", bound_value(bt))])
 
     # -- corrected premises (docs/audit.md) ---------------------------------------------
@@ -630,35 +621,37 @@ class _Context:
         stays in the annulus. Obligation ``v5.annulus.exact`` (proved); the paper's
         ``r_g^safe + 2 d_max`` is refuted by ``v5.annulus``."""
         cid = f"audit.liveness.annulus.{t.name}"
+        decl = premise(cid)
         env = self.env(t.r_safe, t.r_encap)
-        tree = _AUDIT_ANNULUS
-        bt = bound_text(tree, env, "lower")
+        tree = decl.tree()
+        bt = bound_text(tree, env, decl.direction)
         return self.decide(
-            cid, tree, "<=", ("sym", "R"), env,
-            lambda ok: (f"r_g^encap = {fmt(t.r_encap)} {'>=' if ok else '<'} r_r + 2 d_max + sqrt(r_g^safe^2 + r_r^2 - 2 r_r r_g^safe {cos_text(self.p)}) = {bound_value(bt)}: "
+            cid, ("sym", "R"), tree, env,
+            lambda ok: (f"r_g^encap = {fmt(t.r_encap)} {decl.shown(ok)} r_r + 2 d_max + sqrt(r_g^safe^2 + r_r^2 - 2 r_r r_g^safe {cos_text(self.p)}) = {bound_value(bt)}: "
                         + ("a robot avoiding the target stays in the annulus" if ok else "a robot avoiding the target can step out of the annulus")),
-            lambda: (f"target {t.name}: r_encap = {fmt(t.r_encap)} must be >= {bound_value(bt)} for the corrected Lemma V.5 (2) "
+            lambda: (f"target {t.name}: r_encap = {fmt(t.r_encap)} must be {decl.rel} {bound_value(bt)} for the corrected Lemma V.5 (2) "
                      f"(docs/audit.md, obligation v5.annulus.exact{safe_note(bt)})"),
-            [("r_encap", fmt(t.r_encap)), ("r_encap_min", bound_value(bt))], paper="Lemma V.5 (2), corrected (audit: v5.annulus)")
+            [("r_encap", fmt(t.r_encap)), ("r_encap_min", bound_value(bt))])
 
     def audit_capacity(self, t: Target) -> CheckResult:
         """V.5 (1) corrected: ``n_g`` robots fit wherever in the annulus they stop, i.e. on the
         inner circle too. Obligation ``eq18.inner`` (proved); ``eq18.anywhere`` refuted."""
         cid = f"audit.liveness.capacity.{t.name}"
+        decl = premise(cid)
         env = self.env(t.r_safe, t.r_safe)  # Eq. 18 at R = r_g^safe
         x = _fl(FORMULAS["capacity_cos"], env)
         n_in = _fl(FORMULAS["n0"], env) if -1 <= x <= 1 else None
         n_text = "undefined (one robot fits)" if n_in is None else f"{n_in:.5f}"
         if t.required == 1:
-            return CheckResult(cid, "Eq. 18 at r_g^safe (audit: eq18.anywhere)", Verdict.HOLDS, None,
+            return CheckResult(cid, decl.paper, Verdict.HOLDS, None,
                                "n_g = 1: one robot always fits", None, "exact")
         env = env.with_values(cos_n=exact.cos_of(Fraction(2, t.required)))
         return self.decide(
-            cid, ("sym", "cos_n"), "<=", FORMULAS["capacity_cos"], env,
-            lambda ok: f"n_g = {t.required} {'<=' if ok else '>'} n_0 at the inner circle r_g^safe = {fmt(t.r_safe)}: {n_text}",
+            cid, ("sym", "cos_n"), decl.tree(), env,
+            lambda ok: f"n_g = {t.required} {decl.shown(ok)} n_0 at the inner circle r_g^safe = {fmt(t.r_safe)}: {n_text}",
             lambda: (f"target {t.name}: required = {t.required} robots do not fit on the inner circle of the annulus (n_0 there = {n_text}); "
                      f"lower required or beta_r + r_r, or raise r_safe (docs/audit.md, obligation eq18.inner)"),
-            [("required", str(t.required)), ("n0_inner", n_text)], paper="Eq. 18 at r_g^safe (audit: eq18.anywhere)",
+            [("required", str(t.required)), ("n0_inner", n_text)],
             margin=lambda _: None if n_in is None else n_in - t.required)
 
     # -- the corrected theory (docs/theory.md) -----------------------------------------
@@ -667,23 +660,26 @@ class _Context:
         """T2: ``beta_r > r_r`` and ``beta_r^2 > (r_r^safe + 2 d_max)^2 + r_r^2 - 2 r_r (r_r^safe + 2 d_max) cos(alpha)``:
         a robot whose sensors hear no robot has every step of d_max certified (obligation cert.free_step)."""
         cid = "corrected.certificate.free_step"
+        decl = premise(cid)
+        assert decl.guard is not None and decl.guard[0::2] == ("beta_r", "r_r")
+        guard = decl.guard[1]
         r = self.robot
         env = self.env(r.r_safe)
-        bt = bound_text(("sqrt", _FREE_STEP), env, "lower")
-        paper = "corrected controller, docs/theory.md T2 (obligation cert.free_step)"
-        if r.beta <= r.radius:
-            return CheckResult(cid, paper, Verdict.VIOLATED, float(r.beta - r.radius),
-                               f"beta_r = {fmt(r.beta)} <= r_r = {fmt(r.radius)}: a silent sensor leaves its own robot's rim uncovered",
+        tree = decl.tree()
+        bt = bound_text(("sqrt", tree), env, decl.direction)
+        if not holds(r.beta, guard, r.radius):
+            return CheckResult(cid, decl.paper, Verdict.VIOLATED, float(r.beta - r.radius),
+                               f"beta_r = {fmt(r.beta)} {premises.shown(guard, False)} r_r = {fmt(r.radius)}: a silent sensor leaves its own robot's rim uncovered",
                                f"raise robot.beta above r_r = {fmt(r.radius)} and above {bound_value(bt)}", "exact (rational arithmetic)")
         res = self.decide(
-            cid, _FREE_STEP, "<", ("pow", ("sym", "beta_r"), 2), env,
-            lambda ok: (f"beta_r = {fmt(r.beta)} {'>' if ok else '<='} sqrt((r_r^safe + 2 d_max)^2 + r_r^2 - 2 r_r (r_r^safe + 2 d_max) "
+            cid, ("pow", ("sym", "beta_r"), 2), tree, env,
+            lambda ok: (f"beta_r = {fmt(r.beta)} {decl.shown(ok)} sqrt((r_r^safe + 2 d_max)^2 + r_r^2 - 2 r_r (r_r^safe + 2 d_max) "
                         f"{cos_text(self.p)}) = {bound_value(bt)}: " + ("a robot hearing no robot can step d_max any way"
                                                                         if ok else "even a robot hearing no robot may find no certified step")),
             lambda: (f"raise robot.beta above {bound_value(bt)}, or lower r_safe or d_max (docs/theory.md T2, obligation "
                      f"cert.free_step{safe_note(bt)})"),
-            [("beta", fmt(r.beta)), ("beta_min", bound_value(bt))], paper=paper,
-            margin=lambda _: float(r.beta) - _fl(("sqrt", _FREE_STEP), env))
+            [("beta", fmt(r.beta)), ("beta_min", bound_value(bt))],
+            margin=lambda _: float(r.beta) - _fl(("sqrt", tree), env))
         return res
 
     def open_link(self, c: Any) -> CheckResult:
@@ -711,7 +707,8 @@ class _Context:
             if n == 1:
                 return True
             e = env.with_values(cos_n=exact.cos_of(Fraction(2, n)))
-            return exact.decide(("sym", "cos_n"), "<=", FORMULAS["capacity_cos"], e, timeout=self.timeout).verdict == Verdict.HOLDS
+            decl = premise("liveness.capacity")
+            return exact.decide(("sym", "cos_n"), decl.rel, decl.tree(), e, timeout=self.timeout).verdict == Verdict.HOLDS
 
         while guess > 1 and not fits(guess):
             guess -= 1

@@ -24,8 +24,9 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
-from encapverify import __version__
+from encapverify import __version__, premises
 from encapverify.params import Params, SignalLaw, fmt
+from encapverify.premises import lemma_keys
 from encapverify.report import derivcache
 from encapverify.verdict import Verdict
 
@@ -205,10 +206,8 @@ AUDIT_INTRO = ("These premises are not the paper's: they come from the project's
                "encapverify check --audit counts them.")
 
 AUDIT_OBLIGATIONS: dict[str, tuple[str, str]] = {
-    # check id prefix: (the paper's claim refuted by z3, the corrected statement proved)
-    "audit.liveness.annulus": ("v5.annulus", "v5.annulus.exact"),
-    "audit.liveness.capacity": ("eq18.anywhere", "eq18.inner"),
-}
+    p.id: p.obligations for p in premises.PREMISES if p.theory == "audit" and p.obligations is not None}
+"""Check id prefix: (the paper's claim refuted by z3, the corrected statement proved)."""
 
 # --------------------------------------------------------------------------------------
 # Parameters
@@ -428,10 +427,6 @@ class _Spec:
     instance: Callable[[Mapping[str, str], bool], str] | None = None
 
 
-def _res(deriv: str, name: str) -> Callable[[dict[str, derivcache.DerivationEntry]], str]:
-    return lambda d: d[deriv].result(name) if deriv in d else ""
-
-
 def _rel(ok: bool, rel: str) -> str:
     neg = {"<": r"\geq", r"\leq": ">", r"\geq": "<", ">": r"\leq"}
     return rel if ok else neg[rel]
@@ -452,55 +447,24 @@ def _inst(lhs_key: str, rel: str, rhs_key: str, lhs_sym: str = "", rhs_sym: str 
     return f
 
 
-_CHAIN_SENSOR = ("eq5", "eq6", "eq10")
-_RS = {"robot": r"r_s = r_r^{\text{safe}}", "target": r"r_s = r_g^{\text{safe}}", "boundary": r"r_s = r_e^{\text{safe}}"}
-_BETA = {"robot": r"\beta_r", "target": r"\beta_g", "boundary": r"\beta_e"}
-_SUB = {"robot": "r", "target": "g", "boundary": "e"}
-
-
-def _influence(kind: str) -> _Spec:
-    s = _SUB[kind]
+def _spec(p: premises.Premise, kind: str = "") -> _Spec:
+    """The report's condition of a declared premise (:mod:`encapverify.premises`), for one kind of source."""
 
     def cond(d: dict[str, derivcache.DerivationEntry]) -> str:
-        thr = d["eq10"].result("threshold_distance") if "eq10" in d else ""
-        return rf"{_BETA[kind]} \geq B_{s}^{{-1}}(I_{s}^{{\text{{safe}}}}) \iff {thr} < {_BETA[kind]}"
-    return _Spec(cond, _RS[kind], (*_CHAIN_SENSOR, "v2_influence"),
-                 _inst("threshold_distance", "<", "beta", rhs_sym=_BETA[kind]))
+        return p.latex_text(kind, lambda deriv, name: d[deriv].result(name) if deriv in d else "")
+
+    inst = None
+    if p.instance is not None:
+        lsym, rsym = p.instance_symbols(kind)
+        inst = _inst(p.instance.left, p.instance_relation(), p.instance.right, lsym, rsym)
+    return _Spec(cond, p.where_text(kind), p.chain, inst)
 
 
 SPECS: dict[str, _Spec] = {
-    "model.geometry": _Spec(lambda d: r"r_r^{\text{safe}} \geq 2 r_r,\quad r_g^{\text{safe}} \geq r_g + r_r,\quad "
-                            r"r_e^{\text{safe}} \geq r_r,\quad r_g^{\text{encap}} > r_g^{\text{safe}},\quad "
-                            r"\text{annulus of every } g \subset E", "", ()),
-    "assumption1.target_separation": _Spec(lambda d: r"\lVert c_g - c_{g'} \rVert > \beta_g + \beta_{g'} + 2 r_r", "", ()),
-    "assumption3.monotone": _Spec(lambda d: r"B_s(d) > 0 \text{ and } B_s \text{ strictly decreasing on } (0, \beta_s)", "",
-                                  ("v2_influence",)),
-    "problem.robot_count": _Spec(lambda d: r"n \geq \sum_g n_g", "", ()),
-    "safety.influence.robot": _influence("robot"),
-    "safety.influence.target": _influence("target"),
-    "safety.influence.boundary": _influence("boundary"),
-    "safety.initial_clearance": _Spec(lambda d: r"\lVert c_i - c_j \rVert \geq r_r^{\text{safe}},\quad \lVert c_i - c_g \rVert "
-                                      r"\geq r_g^{\text{safe}},\quad \operatorname{dist}(c_i, \partial E) \geq r_e^{\text{safe}}", "", ()),
-    "deadlock.placement": _Spec(lambda d: r"n \text{ robots in } E \text{ pairwise at least } \beta_r + r_r \text{ apart}", "", ()),
-    "deadlock.beta_r_lower": _Spec(lambda d: r"B_r^{-1}(I_r^{\text{safe}}) + d_{\max} = " + _res("eq16", "beta_r_lower")(d) + r" < \beta_r",
-                                   _RS["robot"], (*_CHAIN_SENSOR, "eq16"), _inst("beta_r_min", "<", "beta_r", rhs_sym=r"\beta_r")),
-    "deadlock.beta_r_upper": _Spec(lambda d: r"\beta_r < " + _res("eq16", "beta_r_upper")(d), _RS["robot"],
-                                   (*_CHAIN_SENSOR, "eq16"), _inst("beta_r", "<", "beta_r_max", lhs_sym=r"\beta_r")),
-    "deadlock.d_max": _Spec(lambda d: r"d_{\max} < " + _res("eq17", "d_max_bound")(d), _RS["robot"],
-                            (*_CHAIN_SENSOR, "eq16", "eq17"), _inst("d_max", "<", "d_max_bound", lhs_sym=r"d_{\max}")),
-    "deadlock.sensor_count": _Spec(lambda d: r"p \geq 3", "", ("eq17",)),
-    "liveness.capacity": _Spec(lambda d: r"n_g \leq n_0 = " + _res("eq18", "n0")(d) + r" \iff \cos\frac{2\pi}{n_g} \leq "
-                               + _res("eq18", "capacity_cos")(d), r"R = r_g^{\text{encap}}", ("eq18",),
-                               _inst("required", r"\leq", "n0", lhs_sym="n_g", rhs_sym="n_0")),
-    "audit.liveness.capacity": _Spec(lambda d: r"n_g \leq n_0(r_g^{\text{safe}}) \iff \cos\frac{2\pi}{n_g} \leq "
-                                     + _res("eq18", "capacity_cos")(d), r"R = r_g^{\text{safe}}", ("eq18",),
-                                     _inst("required", r"\leq", "n0_inner", lhs_sym="n_g", rhs_sym=r"n_0(r_g^{\text{safe}})")),
-    "audit.liveness.annulus": _Spec(lambda d: r"r_g^{\text{encap}} \geq r_r + 2 d_{\max} + \sqrt{(r_g^{\text{safe}})^2 + r_r^2 "
-                                    r"- 2 r_r r_g^{\text{safe}} c}", "", (),
-                                    _inst("r_encap_min", r"\leq", "r_encap", rhs_sym=r"r_g^{\text{encap}}")),
-    "liveness.annulus": _Spec(lambda d: r"r_g^{\text{encap}} \geq " + _res("eq18", "annulus_min")(d),
-                              r"r_s = r_g^{\text{safe}}", ("eq18",), _inst("r_encap_min", r"\leq", "r_encap", rhs_sym=r"r_g^{\text{encap}}")),
+    (f"{p.id}.{kind}" if kind else p.id): _spec(p, kind)
+    for p in premises.PREMISES for kind in (premises.KINDS if p.scope == "kind" else ("",))
 }
+"""The condition of every declared premise by check id (per-target ids by their prefix)."""
 
 
 def spec_for(check_id: str) -> _Spec | None:
@@ -511,17 +475,6 @@ def spec_for(check_id: str) -> _Spec | None:
         if spec is not None:
             return spec
     return None
-
-
-_LEMMA = re.compile(r"Lemma V\.\d|Assumption \d|Asm\. \d|Sec\. [IVX]+")
-
-
-def lemma_keys(paper: str) -> tuple[str, ...]:
-    """The lemmas and assumptions a paper reference names, normalised (``Asm. 3`` is ``Assumption 3``)."""
-    keys = []
-    for m in _LEMMA.findall(paper):
-        keys.append(m.replace("Asm.", "Assumption"))
-    return tuple(dict.fromkeys(keys))
 
 
 def _margin_text(m: float | None) -> str:
@@ -547,9 +500,13 @@ def check_entries(result: Any, params: Params, checks: Sequence[Any] | None = No
             where = ",\\quad ".join(x for x in (spec.where, c_latex if uses_c else "") if x)
             chain = tuple(x for x in spec.chain if x in ds)
             inst = spec.instance(dict(c.values), ok) if spec.instance and c.verdict != Verdict.UNKNOWN else ""
-        keys = lemma_keys(c.paper)
+        try:
+            lemma = premises.premise(c.id).lemma
+        except KeyError:  # an open link of the corrected theory: declared in encapverify.theory
+            keys = lemma_keys(c.paper)
+            lemma = keys[0] if keys else ""
         out.append(CheckEntry(c.id, c.paper, str(c.verdict), _margin_text(c.margin), c.message, c.repair,
-                              c.method, cond, where, inst, chain, keys[0] if keys else ""))
+                              c.method, cond, where, inst, chain, lemma))
     return tuple(out)
 
 

@@ -1,0 +1,362 @@
+"""Every premise the checker decides, declared once. Lemmas V.2, V.3, V.5, Assumptions 1 and 3.
+
+A :class:`Premise` says what a check decides and how it is read: its id (or the prefix of a
+per-kind or per-target id), the theory it belongs to, the paper reference and so the lemma,
+the relation between the quantity and its bound (and so whether a tie holds), which bound it
+is (a formula of :mod:`encapverify._formulas`, a tree of :data:`TREES`, or ``n/a``), the
+condition in plain notation for the README and in LaTeX for a report, and the derivations the
+bound comes from. :mod:`encapverify.check` decides each premise with the relation declared
+here and prints it in its messages, :mod:`encapverify.report.model` typesets the condition
+from it, and the README's tables of checks are :func:`readme_table` (the tests compare them).
+
+The relation reads ``quantity <relation> bound``: ``deadlock.d_max`` is ``d_max < bound``, so
+``strict`` and a tie is violated; ``liveness.annulus`` is ``r_g^encap >= bound``, a tie holds.
+The open links of the corrected theory (``corrected.open.*``) are declared in
+:mod:`encapverify.theory`, not here: they are ``unknown`` whatever the parameters.
+"""
+
+from __future__ import annotations
+
+import operator
+import re
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from fractions import Fraction
+from string import Template
+
+from encapverify._formulas import FORMULAS
+from encapverify.exact import Tree
+
+RELATIONS = ("<", "<=", ">=", ">")
+THEORIES = ("paper", "audit", "corrected")
+KINDS = ("robot", "target", "boundary")
+
+CONVERSE = {"<": ">", "<=": ">=", ">=": "<=", ">": "<"}
+"""``a R b`` is ``b CONVERSE[R] a``."""
+NEGATION = {"<": ">=", "<=": ">", ">=": "<", ">": "<="}
+"""``not (a R b)`` is ``a NEGATION[R] b``."""
+LATEX = {"<": "<", "<=": r"\leq", ">=": r"\geq", ">": ">"}
+WORDS = {"<": "less than", "<=": "at most", ">=": "at least", ">": "more than"}
+_COMPARE: dict[str, Callable[[Fraction, Fraction], bool]] = {
+    "<": operator.lt, "<=": operator.le, ">=": operator.ge, ">": operator.gt}
+
+_FREE_REACH: Tree = ("add", ("sym", "r_s"), ("mul", ("rat", 2, 1), ("sym", "d_max")))
+
+TREES: dict[str, Tree] = {
+    # docs/theory.md T2, obligation cert.free_step: beta_r^2 must exceed it (with beta_r > r_r) for a
+    # robot whose sensors hear no robot to have every step of d_max certified; r_s = r_r^safe
+    "free_step": ("add", ("pow", _FREE_REACH, 2), ("pow", ("sym", "r_r"), 2),
+                  ("mul", ("rat", -2, 1), ("sym", "r_r"), _FREE_REACH, ("sym", "c"))),
+    # the corrected V.5 (2) bound, obligation v5.annulus.exact: the trigger fires up to r_r beyond
+    # Eq. 10's distance, and one step of d_max more takes the robot out; r_s = r_g^safe
+    "audit_annulus": ("add", ("sym", "r_r"), ("sym", "d_max"), FORMULAS["threshold_distance"]),
+}
+"""Bounds of the audit and of the corrected theory that are not formulas of the paper."""
+
+
+def holds(a: Fraction | int, relation: str, b: Fraction | int) -> bool:
+    """``a <relation> b`` for exact numbers."""
+    return _COMPARE[relation](Fraction(a), Fraction(b))
+
+
+def shown(relation: str, ok: bool) -> str:
+    """The relation a message prints: ``relation`` when it holds, its negation otherwise."""
+    return relation if ok else NEGATION[relation]
+
+
+_LEMMA = re.compile(r"Lemma V\.\d|Assumption \d|Asm\. \d|Sec\. [IVX]+")
+
+
+def lemma_keys(paper: str) -> tuple[str, ...]:
+    """The lemmas and assumptions a paper reference names, normalised (``Asm. 3`` is ``Assumption 3``)."""
+    keys = []
+    for m in _LEMMA.findall(paper):
+        keys.append(m.replace("Asm.", "Assumption"))
+    return tuple(dict.fromkeys(keys))
+
+
+class _Text(Template):
+    """``$rel`` (the relation), ``$rev`` (its converse, for a condition written bound first),
+    ``$guard``, ``$words``, per kind ``$beta``, ``$s`` and ``$rs``, and in LaTeX
+    ``${eq16.beta_r_upper}``: the result ``beta_r_upper`` of derivation ``eq16``."""
+
+    braceidpattern = r"[a-z_][a-z0-9_]*(?:\.[a-z0-9_]+)?"
+
+
+_KIND_LATEX = {
+    "robot": {"beta": r"\beta_r", "s": "r", "rs": r"r_s = r_r^{\text{safe}}"},
+    "target": {"beta": r"\beta_g", "s": "g", "rs": r"r_s = r_g^{\text{safe}}"},
+    "boundary": {"beta": r"\beta_e", "s": "e", "rs": r"r_s = r_e^{\text{safe}}"},
+}
+
+
+@dataclass(frozen=True)
+class Instance:
+    """How a report shows the premise with a file's numbers: the check's values ``left`` and
+    ``right`` (keys of ``CheckResult.values``), optionally named by a LaTeX symbol. ``reverse``:
+    written bound first, so the relation shown is the converse of the premise's."""
+
+    left: str
+    right: str
+    left_sym: str = ""
+    right_sym: str = ""
+    reverse: bool = False
+
+
+@dataclass(frozen=True)
+class Premise:
+    """One premise: what it compares, with which relation, where the paper states it."""
+
+    id: str
+    """The check id, or for ``scope`` ``kind`` or ``target`` the prefix before ``.<kind>`` or ``.<target>``."""
+    theory: str
+    """``paper``, ``audit`` (a premise as corrected by docs/audit.md) or ``corrected`` (docs/theory.md)."""
+    paper: str
+    """The reference every check of this premise reports (``CheckResult.paper``)."""
+    relation: str | None
+    """``quantity <relation> bound``, one of :data:`RELATIONS`; ``None`` for a compound condition
+    decided by its own code (geometry, Assumption 3, placement, initial clearance)."""
+    quantity: str
+    """What is compared with the bound, in plain notation (``n/a`` for a compound condition)."""
+    bound: str
+    """A key of ``FORMULAS``, a key of :data:`TREES`, or ``n/a`` (a constant or no single bound)."""
+    readme: str
+    """The README's condition column, a template (``$rel``, ``$rev``, ``$guard``, ``$words``)."""
+    latex: str
+    """The report's condition in LaTeX, a template (also ``${derivation.result}`` and, per kind,
+    ``$beta``, ``$s``, ``$rs``)."""
+    where: str = ""
+    """The report's LaTeX legend for the condition's symbols, a template."""
+    chain: tuple[str, ...] = ()
+    """The derivations behind the bound, premises first."""
+    instance: Instance | None = None
+    scope: str = ""
+    """``""`` (one check), ``kind`` (one per kind of source) or ``target`` (one per target)."""
+    guard: tuple[str, str, str] | None = None
+    """A relation decided before the bound (``("beta_r", ">", "r_r")``): it fails, the premise fails."""
+    obligations: tuple[str, str] | None = None
+    """An audit premise's obligations: the paper's claim refuted by z3, the corrected one proved."""
+
+    @property
+    def lemma(self) -> str:
+        """The lemma (or assumption, or section) the reference names first; ``""`` if none."""
+        keys = lemma_keys(self.paper)
+        return keys[0] if keys else ""
+
+    @property
+    def strict(self) -> bool:
+        """Whether a tie violates the premise."""
+        return self.relation in ("<", ">")
+
+    @property
+    def direction(self) -> str:
+        """``lower`` when the bound is one the quantity must exceed, ``upper`` when it must stay below."""
+        return "lower" if self.relation in (">", ">=") else "upper"
+
+    @property
+    def rel(self) -> str:
+        """The relation, for a premise that has one."""
+        if self.relation is None:
+            raise ValueError(f"{self.id} is a compound condition without a single relation")
+        return self.relation
+
+    def shown(self, ok: bool, *, reverse: bool = False) -> str:
+        """The relation a message prints: as declared (or its converse, for a message written
+        bound first) when the premise holds, the negation otherwise."""
+        return shown(CONVERSE[self.rel] if reverse else self.rel, ok)
+
+    def ids(self, names: tuple[str, ...] = ()) -> tuple[str, ...]:
+        """The check ids of this premise; ``names`` are the targets of a per-target premise."""
+        if self.scope == "kind":
+            return tuple(f"{self.id}.{k}" for k in KINDS)
+        if self.scope == "target":
+            return tuple(f"{self.id}.{n}" for n in names)
+        return (self.id,)
+
+    def tree(self) -> Tree:
+        """The bound as a tree."""
+        if self.bound in FORMULAS:
+            return FORMULAS[self.bound]
+        return TREES[self.bound]
+
+    def _fill(self, template: str, values: Mapping[str, str], latex: bool,
+              result: Callable[[str, str], str] | None = None) -> str:
+        rel = LATEX if latex else {r: r for r in RELATIONS}
+        subs: dict[str, str] = dict(values)
+        if self.relation is not None:
+            subs.update(rel=rel[self.relation], rev=rel[CONVERSE[self.relation]], words=WORDS[self.relation])
+        if self.guard is not None:
+            subs["guard"] = rel[self.guard[1]]
+        text = _Text(template)
+        for name in text.get_identifiers():
+            if "." in name:
+                deriv, res = name.split(".", 1)
+                subs[name] = result(deriv, res) if result is not None else ""
+        return text.substitute(subs)
+
+    def readme_text(self) -> str:
+        """The README's condition column."""
+        return self._fill(self.readme, {}, latex=False)
+
+    def latex_text(self, kind: str = "", result: Callable[[str, str], str] | None = None) -> str:
+        """The report's condition; ``result(derivation, name)`` gives a derivation's LaTeX result."""
+        return self._fill(self.latex, _KIND_LATEX.get(kind, {}), latex=True, result=result)
+
+    def where_text(self, kind: str = "") -> str:
+        return self._fill(self.where, _KIND_LATEX.get(kind, {}), latex=True)
+
+    def instance_symbols(self, kind: str = "") -> tuple[str, str]:
+        assert self.instance is not None
+        return (self._fill(self.instance.left_sym, _KIND_LATEX.get(kind, {}), latex=True),
+                self._fill(self.instance.right_sym, _KIND_LATEX.get(kind, {}), latex=True))
+
+    def instance_relation(self) -> str:
+        """The LaTeX relation of :attr:`instance` when the premise holds."""
+        assert self.instance is not None
+        return LATEX[CONVERSE[self.rel] if self.instance.reverse else self.rel]
+
+
+_SENSOR = ("eq5", "eq6", "eq10")
+_RS_ROBOT = r"r_s = r_r^{\text{safe}}"
+_SQRT = "sqrt(r_{s}^safe^2 + r_r^2 - 2 r_r r_{s}^safe cos(pi/p))"
+
+PREMISES: tuple[Premise, ...] = (
+    # -- Sec. II, Assumptions 1 and 3, Sec. III
+    Premise(
+        "model.geometry", "paper", "Sec. II", None, "n/a", "n/a",
+        "environment convex and well formed; every target's annulus inside it; `r_r^safe >= 2 r_r`, "
+        "`r_g^safe >= r_g + r_r`, `r_e^safe >= r_r`, `r_g^encap > r_g^safe`",
+        r"r_r^{\text{safe}} \geq 2 r_r,\quad r_g^{\text{safe}} \geq r_g + r_r,\quad "
+        r"r_e^{\text{safe}} \geq r_r,\quad r_g^{\text{encap}} > r_g^{\text{safe}},\quad "
+        r"\text{annulus of every } g \subset E"),
+    Premise(
+        "assumption1.target_separation", "paper", "Assumption 1", ">", "distance between two targets", "n/a",
+        "every pair of targets $words `beta_g + beta_g' + 2 r_r` apart",
+        r"\lVert c_g - c_{g'} \rVert $rel \beta_g + \beta_{g'} + 2 r_r"),
+    Premise(
+        "assumption3.monotone", "paper", "Assumption 3", None, "n/a", "n/a",
+        "`B_s` positive and strictly decreasing on `(0, beta_s)`, proved for each law (user expressions included)",
+        r"B_s(d) > 0 \text{ and } B_s \text{ strictly decreasing on } (0, \beta_s)",
+        chain=("v2_influence",), scope="kind"),
+    Premise(
+        "problem.robot_count", "paper", "Sec. III", ">=", "n", "n/a",
+        "`n $rel sum of n_g`", r"n $rel \sum_g n_g"),
+    # -- Lemma V.2
+    Premise(
+        "safety.influence", "paper", "Lemma V.2 (1), Eq. 10", ">", "beta_s", "threshold_distance",
+        "`beta_s $rel d_max + " + _SQRT.format(s="s") + "`: the paper's `beta_s >= B_s^-1(I_s^safe)` with Eq. 10",
+        r"$beta \geq B_$s^{-1}(I_$s^{\text{safe}}) \iff ${eq10.threshold_distance} $rev $beta",
+        "$rs", (*_SENSOR, "v2_influence"), Instance("threshold_distance", "beta", right_sym="$beta", reverse=True),
+        scope="kind"),
+    Premise(
+        "safety.initial_clearance", "paper", "Lemma V.2 (2)", None, "n/a", "n/a",
+        "a given `swarm.initial` keeps `r_s^safe` from every source",
+        r"\lVert c_i - c_j \rVert \geq r_r^{\text{safe}},\quad \lVert c_i - c_g \rVert "
+        r"\geq r_g^{\text{safe}},\quad \operatorname{dist}(c_i, \partial E) \geq r_e^{\text{safe}}"),
+    # -- Lemma V.3
+    Premise(
+        "deadlock.placement", "paper", "Lemma V.3 (1)", None, "n/a", "n/a",
+        "`n` robots fit pairwise `>= beta_r + r_r` apart",
+        r"n \text{ robots in } E \text{ pairwise at least } \beta_r + r_r \text{ apart}"),
+    Premise(
+        "deadlock.beta_r_lower", "paper", "Lemma V.3 (2), Eqs. 10, 15", ">", "beta_r", "beta_r_lower",
+        "`B_r^-1(I_r^safe) + d_max $rev beta_r`, that is `2 d_max + " + _SQRT.format(s="r") + " $rev beta_r`",
+        r"B_r^{-1}(I_r^{\text{safe}}) + d_{\max} = ${eq16.beta_r_lower} $rev \beta_r",
+        _RS_ROBOT, (*_SENSOR, "eq16"), Instance("beta_r_min", "beta_r", right_sym=r"\beta_r", reverse=True)),
+    Premise(
+        "deadlock.beta_r_upper", "paper", "Lemma V.3 (2)", "<", "beta_r", "beta_r_upper",
+        "`beta_r $rel r_r^safe + r_r cos(pi/p)`",
+        r"\beta_r $rel ${eq16.beta_r_upper}",
+        _RS_ROBOT, (*_SENSOR, "eq16"), Instance("beta_r", "beta_r_max", left_sym=r"\beta_r")),
+    Premise(
+        "deadlock.d_max", "paper", "Lemma V.3 (3), Eq. 17", "<", "d_max", "d_max_bound",
+        "`d_max $rel (r_r^safe + r_r cos(pi/p) - " + _SQRT.format(s="r") + ")/2`, the step bound",
+        r"d_{\max} $rel ${eq17.d_max_bound}",
+        _RS_ROBOT, (*_SENSOR, "eq16", "eq17"), Instance("d_max", "d_max_bound", left_sym=r"d_{\max}")),
+    Premise(
+        "deadlock.sensor_count", "paper", "Lemma V.3 (4)", ">=", "p", "n/a",
+        "`p $rel 3`", r"p $rel 3", chain=("eq17",)),
+    # -- Lemma V.5
+    Premise(
+        "liveness.capacity", "paper", "Lemma V.5 (1), Eq. 18", "<=", "n_g (decided as cos(2 pi/n_g))", "capacity_cos",
+        "`n_g $rel n_0`, decided as `cos(2 pi/n_g) $rel 1 - (beta_r + r_r)^2/(2 r_g^encap^2)`",
+        r"n_g $rel n_0 = ${eq18.n0} \iff \cos\frac{2\pi}{n_g} $rel ${eq18.capacity_cos}",
+        r"R = r_g^{\text{encap}}", ("eq18",), Instance("required", "n0", "n_g", "n_0"), scope="target"),
+    Premise(
+        "liveness.annulus", "paper", "Lemma V.5 (2)", ">=", "r_g^encap", "annulus_min",
+        "`r_g^encap $rel r_g^safe + 2 d_max`",
+        r"r_g^{\text{encap}} $rel ${eq18.annulus_min}",
+        r"r_s = r_g^{\text{safe}}", ("eq18",),
+        Instance("r_encap_min", "r_encap", right_sym=r"r_g^{\text{encap}}", reverse=True), scope="target"),
+    # -- the audit (docs/audit.md) and the corrected theory (docs/theory.md)
+    Premise(
+        "audit.liveness.annulus", "audit", "Lemma V.5 (2), corrected (audit: v5.annulus)", ">=", "r_g^encap",
+        "audit_annulus",
+        "`r_g^encap $rel r_r + 2 d_max + " + _SQRT.format(s="g") + "` (proved: `v5.annulus.exact`)",
+        r"r_g^{\text{encap}} $rel r_r + 2 d_{\max} + \sqrt{(r_g^{\text{safe}})^2 + r_r^2 "
+        r"- 2 r_r r_g^{\text{safe}} c}",
+        instance=Instance("r_encap_min", "r_encap", right_sym=r"r_g^{\text{encap}}", reverse=True), scope="target",
+        obligations=("v5.annulus", "v5.annulus.exact")),
+    Premise(
+        "audit.liveness.capacity", "audit", "Eq. 18 at r_g^safe (audit: eq18.anywhere)", "<=",
+        "n_g (decided as cos(2 pi/n_g))", "capacity_cos",
+        "`n_g $rel n_0` at `R = r_g^safe`: `n_g` robots fit on the inner circle of the annulus (proved: `eq18.inner`)",
+        r"n_g $rel n_0(r_g^{\text{safe}}) \iff \cos\frac{2\pi}{n_g} $rel ${eq18.capacity_cos}",
+        r"R = r_g^{\text{safe}}", ("eq18",), Instance("required", "n0_inner", "n_g", r"n_0(r_g^{\text{safe}})"),
+        scope="target", obligations=("eq18.anywhere", "eq18.inner")),
+    Premise(
+        "corrected.certificate.free_step", "corrected", "corrected controller, docs/theory.md T2 (obligation cert.free_step)",
+        ">", "beta_r^2", "free_step",
+        "`beta_r $guard r_r` and `beta_r $rel sqrt((r_r^safe + 2 d_max)^2 + r_r^2 - 2 r_r (r_r^safe + 2 d_max) cos(pi/p))`",
+        r"\beta_r $guard r_r,\quad \beta_r^2 $rel (r_r^{\text{safe}} + 2 d_{\max})^2 + r_r^2 "
+        r"- 2 r_r (r_r^{\text{safe}} + 2 d_{\max}) c",
+        _RS_ROBOT, guard=("beta_r", ">", "r_r")),
+)
+
+BY_ID: dict[str, Premise] = {p.id: p for p in PREMISES}
+"""The declarations by id (or id prefix); the checker looks each decision up here when it decides."""
+
+OPEN_PREFIX = "corrected.open"
+"""The corrected theory's open links, declared in :mod:`encapverify.theory`."""
+
+
+def premise(check_id: str) -> Premise:
+    """The declaration of a check id (per-kind and per-target ids by their prefix)."""
+    parts = check_id.split(".")
+    for n in range(len(parts), 0, -1):
+        p = BY_ID.get(".".join(parts[:n]))
+        if p is not None:
+            return p
+    raise KeyError(check_id)
+
+
+def _readme_id(p: Premise) -> str:
+    if p.scope == "kind":
+        return f"`{p.id}.{KINDS[0]}` / " + " / ".join(f"`.{k}`" for k in KINDS[1:])
+    if p.scope == "target":
+        return f"`{p.id}.<target>`"
+    return f"`{p.id}`"
+
+
+def readme_table(theory: str) -> str:
+    """The README's table of checks: ``paper`` (section "The checks"), or ``corrected`` (the
+    audit's and the corrected theory's checks, section "Two theories")."""
+    if theory == "paper":
+        lines = ["| id | paper | condition |", "|---|---|---|"]
+        chosen = [p for p in PREMISES if p.theory == "paper"]
+    elif theory == "corrected":
+        lines = ["| check id | reference | condition |", "|---|---|---|"]
+        chosen = [p for p in PREMISES if p.theory in ("audit", "corrected")]
+    else:
+        raise ValueError(f"theory must be paper or corrected, got {theory!r}")
+    lines += [f"| {_readme_id(p)} | {p.paper} | {p.readme_text()} |" for p in chosen]
+    if theory == "corrected":
+        lines.append(f"| `{OPEN_PREFIX}.<conclusion>` | docs/theory.md | always `unknown`: a conclusion whose chain "
+                     "is not yet proved (declared in `encapverify/theory.py`) |")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":  # pragma: no cover - prints the README's tables
+    import sys
+
+    sys.stdout.write(readme_table("paper") + "\n" + readme_table("corrected"))

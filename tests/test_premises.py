@@ -1,0 +1,299 @@
+"""The premises are declared once (encapverify.premises): the checker decides each with the
+declared relation, the report typesets it, the README's tables are its rendering, and every
+premise with a bound is exact at a tie (a strict one violated, a non-strict one holds)."""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from decimal import Decimal
+from pathlib import Path
+
+import pytest
+
+from encapverify import check, params, premises, theory
+from encapverify._formulas import FORMULAS
+from encapverify.check import check_params
+from encapverify.premises import BY_ID, CONVERSE, PREMISES, RELATIONS, TREES, premise
+from encapverify.report import model
+from encapverify.verdict import Verdict
+from tests.conftest import EXAMPLES, ROOT
+
+README = ROOT / "README.md"
+EXAMPLE_FILES = sorted(EXAMPLES.rglob("*.toml"))
+
+
+def _all_checks(path: Path) -> list[check.CheckResult]:
+    res = check_params(params.load(path))
+    return [*res.checks, *res.audit, *res.corrected]
+
+
+# --------------------------------------------------------------------------------------
+# The declarations
+
+
+def test_declarations_are_well_formed() -> None:
+    assert len(BY_ID) == len(PREMISES)
+    for p in PREMISES:
+        assert p.theory in premises.THEORIES, p.id
+        assert p.scope in ("", "kind", "target"), p.id
+        assert p.relation is None or p.relation in RELATIONS, p.id
+        if p.bound != "n/a":
+            assert p.relation is not None, p.id
+            assert (p.bound in FORMULAS) != (p.bound in TREES), p.id  # one bound, not ambiguous
+            assert p.tree() is not None
+        if p.relation is None:  # a compound condition has no single bound and no relation to print
+            assert p.bound == "n/a" and "$rel" not in p.readme + p.latex and "$rev" not in p.readme + p.latex, p.id
+        else:  # the README and the report print the declared relation
+            assert re.search(r"\$(rel|rev|words)\b", p.readme), p.id
+            assert re.search(r"\$(rel|rev)\b", p.latex), p.id
+        assert p.id.startswith(p.theory + ".") == (p.theory != "paper"), p.id
+        if p.theory == "paper":
+            assert check.PAPER[p.id] == p.paper
+
+
+@pytest.mark.parametrize("path", EXAMPLE_FILES, ids=lambda p: str(p.relative_to(EXAMPLES)))
+def test_every_check_is_declared_with_its_reference(path: Path) -> None:
+    for c in _all_checks(path):
+        if c.id.startswith(premises.OPEN_PREFIX + "."):
+            assert c.id.split(".", 2)[2] in {x.id for x in theory.open_conclusions()}
+            continue
+        p = premise(c.id)
+        assert c.paper == p.paper, c.id
+        assert c.id in p.ids(tuple(t.name for t in params.load(path).targets)), c.id
+
+
+def test_every_declaration_is_checked() -> None:
+    seen = {premise(c.id).id for c in _all_checks(EXAMPLES / "reference.toml")
+            if not c.id.startswith(premises.OPEN_PREFIX + ".")}
+    assert seen == set(BY_ID)
+
+
+def test_report_conditions_come_from_the_declarations() -> None:
+    for p in PREMISES:
+        for cid in p.ids(("t1",)):
+            spec = model.spec_for(cid)
+            assert spec is not None and spec.chain == p.chain, cid
+            if p.relation is not None:
+                rels = {premises.LATEX[p.rel], premises.LATEX[CONVERSE[p.rel]]}
+                assert any(f" {r} " in spec.condition({}) for r in rels), cid
+    assert model.AUDIT_OBLIGATIONS == {"audit.liveness.annulus": ("v5.annulus", "v5.annulus.exact"),
+                                       "audit.liveness.capacity": ("eq18.anywhere", "eq18.inner")}
+
+
+# --------------------------------------------------------------------------------------
+# The README's tables
+
+
+def _readme_table(heading: str) -> list[list[str]]:
+    text = README.read_text(encoding="utf-8")
+    lines = text[text.index(heading):].splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("|"))
+    rows = []
+    for line in lines[start + 2:]:
+        if not line.startswith("|"):
+            break
+        rows.append([cell.strip() for cell in line.strip().strip("|").split(" | ")])
+    return rows
+
+
+def _row_ids(cell: str) -> list[str]:
+    """``a.b.robot` / `.target`` -> ``a.b.robot``, ``a.b.target``."""
+    names = re.findall(r"`([^`]+)`", cell)
+    first = names[0]
+    return [first] + [first.rsplit(".", 1)[0] + n for n in names[1:]]
+
+
+def _declared_ids(theories: tuple[str, ...]) -> set[str]:
+    out: set[str] = set()
+    for p in PREMISES:
+        if p.theory in theories:
+            out |= set(p.ids(("<target>",)))
+    return out
+
+
+@pytest.mark.parametrize("heading,theories", [("## The checks", ("paper",)),
+                                              ("## Two theories", ("audit", "corrected"))])
+def test_readme_tables_list_every_declared_premise(heading: str, theories: tuple[str, ...]) -> None:
+    rows = _readme_table(heading)
+    seen: set[str] = set()
+    for ident, ref, cond in rows:
+        for cid in _row_ids(ident):
+            seen.add(cid)
+            if cid == f"{premises.OPEN_PREFIX}.<conclusion>":  # declared in encapverify.theory
+                assert theories != ("paper",) and theory.open_conclusions()
+                continue
+            p = premise(cid)
+            assert p.theory in theories, cid
+            assert ref == p.paper, cid
+            if p.relation is not None:  # the first comparison shown is the declared relation
+                first = next((x for x in re.findall(r"`([^`]+)`", cond) if re.search("[<>]", x)), "")
+                shown = set(re.findall(r"<=|>=|<|>", first))
+                assert shown == {p.rel} or shown == {CONVERSE[p.rel]} or (
+                    not shown and cond.startswith(f"every pair of targets {premises.WORDS[p.rel]} ")), cid
+    want = _declared_ids(theories)
+    if "corrected" in theories:
+        want.add(f"{premises.OPEN_PREFIX}.<conclusion>")
+    assert seen == want  # every declared premise, and no undeclared id
+
+
+@pytest.mark.parametrize("heading,theory_name", [("## The checks", "paper"), ("## Two theories", "corrected")])
+def test_readme_tables_are_the_rendered_declarations(heading: str, theory_name: str) -> None:
+    text = README.read_text(encoding="utf-8")
+    section = text[text.index(heading):]
+    assert premises.readme_table(theory_name) in section, (
+        f"the README's table under {heading!r} differs from the declarations; "
+        "python -m encapverify.premises prints both tables")
+
+
+# --------------------------------------------------------------------------------------
+# Strictness at an exact tie
+#
+# A tie needs every bound rational: cos(pi/p) is rational for p = 3 (1/2) among equally spaced
+# placements with p >= 3 (cos(pi/4) and cos(pi/6) are irrational), and with c = 1/2 the square
+# root sqrt(r_s^2 + r_r^2 - r_r r_s) is rational at Eisenstein triples: r_r = 0.5 with r_s = 0.8
+# gives 0.7 (5, 8, 7) and with r_s = 2.1 gives 1.9 (5, 21, 19). The capacity needs cos(2 pi/n_g)
+# rational with (beta_r + r_r)/R rational: n_g = 6 (R = beta_r + r_r) or n_g = 2; n_g = 3 and 4
+# would need sqrt(3) and sqrt(2). Every premise with a formula bound has a tie here.
+
+BASE = dict(r_r="0.5", d_max="0.1", r_rs="0.8", beta_r="1.0", count="5", r_es="0.8", beta_e="2",
+            r_gs="2.1", r_encap="3", beta_g="8", n_g="2", sensors="3", x2="")
+
+TEXT = """
+[robot]
+radius = {r_r}
+sensors = {sensors}
+d_max = {d_max}
+r_safe = {r_rs}
+beta = {beta_r}
+[swarm]
+count = {count}
+[environment]
+shape = "disk"
+radius = 100
+r_safe = {r_es}
+beta = {beta_e}
+[[targets]]
+name = "t1"
+center = [0, 0]
+radius = 0.5
+r_safe = {r_gs}
+r_encap = {r_encap}
+beta = {beta_g}
+required = {n_g}
+"""
+
+SECOND_TARGET = """
+[[targets]]
+name = "t2"
+center = [{x2}, 0]
+radius = 0.5
+r_safe = {r_gs}
+r_encap = {r_encap}
+beta = {beta_g}
+required = 1
+"""
+
+
+@dataclasses.dataclass(frozen=True)
+class Tie:
+    cid: str
+    values: dict[str, str]
+    key: str             # the value moved off the tie
+    toward: int          # +1: increasing ``key`` moves towards holds
+    guard: bool = False  # the tie is on the premise's guard, not its bound
+    step: str = "1e-20"
+
+
+TIES = [
+    # beta_s = d_max + sqrt(...): 0.1 + 0.7, 0.1 + 1.9, 0.1 + 0.7
+    Tie("safety.influence.robot", {"beta_r": "0.8"}, "beta_r", +1),
+    Tie("safety.influence.target", {"beta_g": "2.0"}, "beta_g", +1),
+    Tie("safety.influence.boundary", {"beta_e": "0.8"}, "beta_e", +1),
+    Tie("deadlock.beta_r_lower", {"beta_r": "0.9"}, "beta_r", +1),           # 2 * 0.1 + 0.7
+    Tie("deadlock.beta_r_upper", {"beta_r": "1.05"}, "beta_r", -1),          # 0.8 + 0.5 / 2
+    Tie("deadlock.d_max", {"d_max": "0.175"}, "d_max", -1),                  # (0.8 + 0.25 - 0.7) / 2
+    Tie("liveness.capacity.t1", {"n_g": "6", "r_encap": "1.5"}, "r_encap", +1),  # cos(pi/3) = 1 - 1.5^2/(2 1.5^2)
+    Tie("liveness.annulus.t1", {"r_encap": "2.3"}, "r_encap", +1),           # 2.1 + 2 * 0.1
+    Tie("audit.liveness.annulus.t1", {"r_encap": "2.6"}, "r_encap", +1),     # 0.5 + 2 * 0.1 + 1.9
+    Tie("audit.liveness.capacity.t1", {"n_g": "6", "beta_r": "1.6"}, "beta_r", -1),  # beta_r + r_r = r_g^safe
+    # beta_r^2 = X^2 + r_r^2 - r_r X with X = r_r^safe + 2 d_max = 0.8: beta_r = 0.7
+    Tie("corrected.certificate.free_step", {"r_rs": "0.6", "beta_r": "0.7"}, "beta_r", +1),
+    # the guard beta_r > r_r, where the bound holds (X = 0.4: 0.25 > 0.16 + 0.25 - 0.2)
+    Tie("corrected.certificate.free_step", {"r_rs": "0.2", "beta_r": "0.5"}, "beta_r", +1, guard=True),
+    # integers: no 1e-20 either side, the next integer instead
+    Tie("deadlock.sensor_count", {"sensors": "3"}, "sensors", +1, step="1"),
+    Tie("problem.robot_count", {"count": "2"}, "count", +1, step="1"),
+    # two targets exactly beta_g + beta_g' + 2 r_r = 8 + 8 + 1 apart
+    Tie("assumption1.target_separation", {"x2": "17"}, "x2", +1),
+]
+
+
+def _text(values: dict[str, str]) -> str:
+    v = {**BASE, **values}
+    return TEXT.format(**v) + (SECOND_TARGET.format(**v) if v["x2"] else "")
+
+
+def _verdict(tie: Tie, shift: int = 0) -> check.CheckResult:
+    values = dict(tie.values)
+    if shift:
+        x = Decimal(values.get(tie.key, BASE[tie.key])) + shift * Decimal(tie.step)
+        values[tie.key] = format(x, "f")
+    res = check_params(params.loads(_text(values), "tie.toml"))
+    return {c.id: c for c in (*res.checks, *res.audit, *res.corrected)}[tie.cid]
+
+
+def _strict(tie: Tie) -> bool:
+    p = premise(tie.cid)
+    if tie.guard:
+        assert p.guard is not None
+        return p.guard[1] in ("<", ">")
+    return p.strict
+
+
+def _tie_id(t: Tie) -> str:
+    return t.cid + (" guard" if t.guard else "")
+
+
+def test_every_formula_bound_has_a_tie() -> None:
+    assert {premise(t.cid).id for t in TIES if not t.guard} >= {p.id for p in PREMISES if p.bound != "n/a"}
+    assert {premise(t.cid).id for t in TIES if t.guard} == {p.id for p in PREMISES if p.guard is not None}
+
+
+@pytest.mark.parametrize("tie", TIES, ids=_tie_id)
+def test_tie_is_decided_by_the_declared_strictness(tie: Tie) -> None:
+    at = _verdict(tie)
+    assert at.verdict == (Verdict.VIOLATED if _strict(tie) else Verdict.HOLDS), at
+    if not tie.guard and tie.step != "1" and premise(tie.cid).bound != "n/a":
+        assert "tie" in at.method, at  # decided exactly, not by a near miss
+    assert _verdict(tie, tie.toward).verdict == Verdict.HOLDS
+    assert _verdict(tie, -tie.toward).verdict == Verdict.VIOLATED
+
+
+_FLIP = {"<": "<=", "<=": "<", ">": ">=", ">=": ">"}
+"""The other strictness, the same direction."""
+
+
+@pytest.mark.parametrize("tie", TIES, ids=_tie_id)
+def test_flipping_the_declared_strictness_flips_the_tie(tie: Tie, monkeypatch: pytest.MonkeyPatch) -> None:
+    before = _verdict(tie)
+    p = premise(tie.cid)
+    if tie.guard:
+        assert p.guard is not None
+        flipped = dataclasses.replace(p, guard=(p.guard[0], _FLIP[p.guard[1]], p.guard[2]))
+    else:
+        flipped = dataclasses.replace(p, relation=_FLIP[p.rel])
+    monkeypatch.setitem(BY_ID, p.id, flipped)
+    after = _verdict(tie)
+    assert {before.verdict, after.verdict} == {Verdict.HOLDS, Verdict.VIOLATED}, (before, after)
+    assert after.message != before.message
+    ok = after.verdict == Verdict.HOLDS
+    if not tie.guard and (tie.cid, ok) not in _IN_WORDS:  # the message prints the declared relation
+        assert any(f" {flipped.shown(ok, reverse=r)} " in after.message for r in (False, True)) \
+            or premises.WORDS[flipped.rel] in after.message, after.message
+
+
+_IN_WORDS = {("safety.influence.robot", False), ("safety.influence.target", False),
+             ("safety.influence.boundary", False), ("assumption1.target_separation", True)}
+"""Messages that say the relation in other words: "does not exceed the Eq. 10 threshold
+distance" (its wording follows the declaration too), "closest pair is 0 beyond"."""
