@@ -291,7 +291,8 @@ def check_params(params: Params, *, timeout: float = 10.0, audit: bool = False, 
     for t in params.targets:
         extra.append(ctx.audit_annulus(t))
         extra.append(ctx.audit_capacity(t))
-    corrected = [ctx.free_step()] + [ctx.open_link(c) for c in th.open_conclusions()]
+    corrected = ([ctx.free_step(), ctx.boundary_reading(), ctx.boundary_free_step()]
+                 + [ctx.open_link(c) for c in th.open_conclusions()])
     paper_verdict = Verdict.worst(c.verdict for c in checks)
     corrected_verdict = Verdict.worst(c.verdict for c in checks + extra + corrected)
     if theory == "corrected":
@@ -681,6 +682,49 @@ class _Context:
             [("beta", fmt(r.beta)), ("beta_min", bound_value(bt))],
             margin=lambda _: float(r.beta) - _fl(("sqrt", tree), env))
         return res
+
+    def boundary_reading(self) -> CheckResult:
+        """T3: ``2 beta_e < diam(C)``: every sensor of a robot inside the convex arena then reads at
+        least a straight wall's ``L_e`` of its distance to the boundary (obligation wall.chord)."""
+        cid = "corrected.boundary.reading"
+        decl = premise(cid)
+        env = self.p.environment
+        if env.shape == "disk":
+            assert env.radius is not None
+            d2 = (2 * env.radius) ** 2
+        else:
+            vs = env.polygon()
+            if len(vs) <= 500:  # the exact diameter: the farthest pair of vertices
+                d2 = max((ax - bx) ** 2 + (ay - by) ** 2 for (ax, ay) in vs for (bx, by) in vs)
+            else:  # a lower bound of it, in linear time: sound for "2 beta_e < diam"
+                x0, y0 = vs[0]
+                d2 = max(max((x - x0) ** 2 + (y - y0) ** 2 for x, y in vs),
+                         (max(x for x, _ in vs) - min(x for x, _ in vs)) ** 2,
+                         (max(y for _, y in vs) - min(y for _, y in vs)) ** 2)
+        reach2 = (2 * env.beta) ** 2
+        ok = holds(reach2, decl.rel, d2)
+        diam = math.sqrt(d2)
+        return self.simple(cid, ok, diam - 2 * float(env.beta),
+                           f"2 beta_e = {fmt(2 * env.beta)} {decl.shown(ok)} the arena's diameter {diam:.5g}",
+                           f"lower environment.beta below half the arena's diameter, {diam / 2:.5g} (docs/theory.md T3)")
+
+    def boundary_free_step(self) -> CheckResult:
+        """T3: ``beta_e + r_r cos(alpha) > r_e^safe + d_max``: a robot whose sensors read no boundary has
+        every step of d_max boundary-certified (obligation wall.free_step)."""
+        cid = "corrected.boundary.free_step"
+        decl = premise(cid)
+        e = self.p.environment
+        env = self.env(e.r_safe).with_values(beta_e=e.beta)
+        lhs: Tree = ("add", ("sym", "beta_e"), ("mul", ("sym", "r_r"), ("sym", "c")))
+        tree = decl.tree()
+        bt = bound_text(tree, env, "lower")
+        return self.decide(
+            cid, lhs, tree, env,
+            lambda ok: (f"beta_e + r_r {cos_text(self.p)} = {_fl(lhs, env):.5f} {decl.shown(ok)} r_e^safe + d_max = {bound_value(bt)}: "
+                        + ("a robot reading no boundary can step d_max any way" if ok else
+                           "even a robot reading no boundary may find no boundary-certified step")),
+            lambda: f"raise environment.beta, or lower environment.r_safe or d_max, until beta_e + r_r {cos_text(self.p)} exceeds r_e^safe + d_max (docs/theory.md T3)",
+            [("beta_e", fmt(e.beta))])
 
     def open_link(self, c: Any) -> CheckResult:
         """An open link of the corrected theory's chain: ``unknown`` whatever the parameters."""

@@ -50,6 +50,9 @@ TREES: dict[str, Tree] = {
     # the corrected V.5 (2) bound, obligation v5.annulus.exact: the trigger fires up to r_r beyond
     # Eq. 10's distance, and one step of d_max more takes the robot out; r_s = r_g^safe
     "audit_annulus": ("add", ("sym", "r_r"), ("sym", "d_max"), FORMULAS["threshold_distance"]),
+    # docs/theory.md T3, obligation wall.free_step: beta_e + r_r cos(alpha) must exceed it for a robot
+    # whose sensors read no boundary to have every step of d_max boundary-certified; r_s = r_e^safe
+    "boundary_free_step": ("add", ("sym", "r_s"), ("sym", "d_max")),
 }
 """Bounds of the audit and of the corrected theory that are not formulas of the paper."""
 
@@ -311,6 +314,16 @@ PREMISES: tuple[Premise, ...] = (
         r"\beta_r $guard r_r,\quad \beta_r^2 $rel (r_r^{\text{safe}} + 2 d_{\max})^2 + r_r^2 "
         r"- 2 r_r (r_r^{\text{safe}} + 2 d_{\max}) c",
         _RS_ROBOT, guard=("beta_r", ">", "r_r")),
+    Premise(
+        "corrected.boundary.reading", "corrected", "corrected controller, docs/theory.md T3 (obligation wall.chord)",
+        "<", "2 beta_e", "n/a",
+        "`2 beta_e $rel` the arena's diameter (a convex boundary then reads at least the straight wall's `L_e` at each sensor)",
+        r"2 \beta_e $rel \operatorname{diam}(C)"),
+    Premise(
+        "corrected.boundary.free_step", "corrected", "corrected controller, docs/theory.md T3 (obligation wall.free_step)",
+        ">", "beta_e + r_r cos(pi/p)", "boundary_free_step",
+        "`beta_e + r_r cos(pi/p) $rel r_e^safe + d_max`",
+        r"\beta_e + r_r c $rel r_e^{\text{safe}} + d_{\max}", r"r_s = r_e^{\text{safe}}"),
 )
 
 BY_ID: dict[str, Premise] = {p.id: p for p in PREMISES}

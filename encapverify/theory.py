@@ -48,34 +48,40 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
     ),
     Conclusion(
         "boundary_safety",
-        "every robot stays at least r_e^safe from the boundary",
-        ("eq12.avoidance",),
-        ("safety.influence.boundary",),
-        open="the corrected controller keeps the paper's boundary rule (Eq. 12), which a wall corner breaks "
-             "(eq12.corner, refuted); no boundary rule safe at every corner of a convex polygon is proved yet",
+        "every robot stays at least r_e^safe from the boundary of the convex arena at every step "
+        "(noise-free readings; docs/theory.md T3)",
+        ("wall.chord",),
+        ("assumption3.monotone.boundary", "safety.initial_clearance", "corrected.boundary.reading", "model.geometry"),
+    ),
+    Conclusion(
+        "boundary_free_step",
+        "a robot whose sensors read no boundary has every step of d_max boundary-certified (docs/theory.md T3)",
+        ("wall.free_step",),
+        ("corrected.boundary.free_step",),
     ),
     Conclusion(
         "target_safety",
-        "every robot stays at least r_g^safe from every target",
-        ("eq12.avoidance", "eq10.point"),
-        ("safety.influence.target",),
-        open="the paper's chain rests on the virtual-source estimate of Lemma V.1, refuted for sources close "
-             "to the robot (v1.estimate); the corrected estimate is not yet tied to the avoidance rule",
+        "every robot stays at least r_g^safe from every target centre at every step (noise-free readings; "
+        "docs/theory.md T4)",
+        ("v1.reading", "cert.arc"),
+        ("assumption3.monotone.target", "safety.initial_clearance"),
     ),
     Conclusion(
         "deadlock",
         "no two or more robots are stuck with d = 0 for good",
-        ("cert.free_step",),
+        ("cert.free_step", "cert.contact"),
         ("deadlock.placement",),
-        open="a robot with a neighbour near may have no certified step (the certificate is conservative), and "
-             "no argument yet shows that some robot of every reachable configuration moves",
+        open="refuted for starts that Lemma V.2 (2) allows: a robot with a neighbour at exactly r_r^safe may only "
+             "step d_max straight away from it, so nine robots on a 3 x 3 grid of spacing r_r^safe never move "
+             "(tests/test_theory.py); no premise yet keeps robots off such jams",
     ),
     Conclusion(
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
         ("v5.annulus.exact", "eq18.inner"),
         ("audit.liveness.annulus", "audit.liveness.capacity"),
-        open="rests on deadlock freedom (open) and on the attraction rule reaching the annulus under the certificate",
+        open="rests on deadlock freedom, which jams refute (see deadlock), and on the attraction rule reaching the "
+             "annulus under the certificate, which is measured in simulation but not proved",
     ),
 )
 

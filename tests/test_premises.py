@@ -221,6 +221,10 @@ TIES = [
     Tie("corrected.certificate.free_step", {"r_rs": "0.6", "beta_r": "0.7"}, "beta_r", +1),
     # the guard beta_r > r_r, where the bound holds (X = 0.4: 0.25 > 0.16 + 0.25 - 0.2)
     Tie("corrected.certificate.free_step", {"r_rs": "0.2", "beta_r": "0.5"}, "beta_r", +1, guard=True),
+    # beta_e + r_r cos(pi/3) = r_e^safe + d_max: 0.65 + 0.25 = 0.8 + 0.1
+    Tie("corrected.boundary.free_step", {"beta_e": "0.65"}, "beta_e", +1),
+    # 2 beta_e = the disk's diameter, 200
+    Tie("corrected.boundary.reading", {"beta_e": "100"}, "beta_e", -1),
     # integers: no 1e-20 either side, the next integer instead
     Tie("deadlock.sensor_count", {"sensors": "3"}, "sensors", +1, step="1"),
     Tie("problem.robot_count", {"count": "2"}, "count", +1, step="1"),

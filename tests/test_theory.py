@@ -105,3 +105,26 @@ def test_every_format_reports_both_verdicts(fmt: str) -> None:
         assert "corrected.open.deadlock" in out and "audit.liveness.annulus.t1" in out
     else:
         assert "audit.liveness.annulus.t1" in out
+
+
+def test_a_grid_at_contact_spacing_is_frozen_under_the_certificate() -> None:
+    """The deadlock link of the corrected theory fails: nine robots on a 3 x 3 grid of spacing
+    r_r^safe (a start Lemma V.2 (2) allows) each have two or more neighbours at exactly r_r^safe,
+    not all opposite; a certified step would have to end r_r^safe + d_max from each, so none moves."""
+    import numpy as np
+
+    from encapverify.params import loads
+    from encapverify.sim import simulate
+
+    text = CORRECTED.read_text()
+    rs = float(P.load(CORRECTED).robot.r_safe)
+    pts = [[3.0 + rs * i, 3.0 + rs * j, 0.0] for i in range(3) for j in range(3)]
+    assert "count = 10" in text and "[swarm]\n" in text
+    text = text.replace("count = 10", "count = 9").replace("[swarm]\n", f"[swarm]\ninitial = {pts}\n", 1)
+    prm = loads(text + '\n[controller]\npreset = "corrected"\nkernel = "numpy"\n', "grid.toml")
+    assert check_params(prm).by_id("safety.initial_clearance").verdict == Verdict.HOLDS
+    res = simulate(prm, episodes=1, steps=60, seed=1, trace=True)
+    assert res.trace is not None
+    pos = res.trace.positions
+    assert np.array_equal(pos[:, -1], pos[:, 0])  # nobody ever moves
+    assert not any(e.success for e in res.episodes)
