@@ -515,3 +515,14 @@ def test_long_formulas_break_before_top_level_implications() -> None:
     # relations inside brackets are never cut
     inner = texmath.to_typst(rf"\left({long_hyp} = 1 \Rightarrow w\right)")
     assert texmath.break_lines(inner) == [inner]
+
+
+def test_both_theories_in_both_formats(reference_files: tuple[Path, Path]) -> None:
+    md, pdf = reference_files
+    text = " ".join(md.read_text().split())
+    assert "Under the paper's premises: **holds**; under the corrected theory: **violated**." in text
+    for cid in ("corrected.certificate.free_step", "corrected.boundary.reading", "corrected.open.deadlock"):
+        assert f"`{cid}`" in text
+    flat = " ".join(pdf_text(pdf).split())
+    assert "premises: holds under the corrected theory: violated" in flat  # Typst sets the apostrophe typographically
+    assert "corrected.open.deadlock" in flat

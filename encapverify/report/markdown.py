@@ -14,6 +14,7 @@ from encapverify.report.derivcache import DerivationEntry
 from encapverify.report.model import (
     AUDIT_INTRO,
     INTRO,
+    THEORY_TEXT,
     AuditEntry,
     CheckEntry,
     Figure,
@@ -85,7 +86,12 @@ def render(report: Report, figdir: str) -> str:
     total = sum(counts.values())
     L += [f"**Verdict: {report.verdict}.** {total} checks: {counts.get('holds', 0)} hold, "
           f"{counts.get('violated', 0)} violated, {counts.get('unknown', 0)} unknown. "
-          f"Parameter file {code(report.path)}.", "", esc(INTRO), ""]
+          f"Parameter file {code(report.path)}.", ""]
+    if report.theories:
+        th = dict(report.theories)
+        L += [f"Under the paper's premises: **{th.get('paper')}**; under the corrected theory: **{th.get('corrected')}**. "
+              + esc(THEORY_TEXT), ""]
+    L += [esc(INTRO), ""]
     if report.repairs:
         L += _what_to_change(report)
     L += _summary(report)
@@ -229,10 +235,17 @@ def _obligation_ref(report: Report, o: Obligation) -> str:
     return f"[{code(o.id)}](#{target}) ({esc(o.status)}{claim}; proofs/{esc(o.id)}.md)"
 
 
+def _corrected_theory(report: Report) -> list[str]:
+    if not report.corrected:
+        return []
+    rows = [(code(cid), VERDICT_MARK.get(v, v), esc(msg)) for cid, v, msg in report.corrected]
+    return ["The corrected theory's own checks (docs/theory.md):", ""] + _table(("check", "verdict", "what it says"), rows)
+
+
 def _audit(report: Report) -> list[str]:
     if not report.audit:
         return []
-    L = [f"## {esc(AUDIT_TITLE)}", "", esc(AUDIT_INTRO), ""]
+    L = [f"## {esc(AUDIT_TITLE)}", "", esc(AUDIT_INTRO), ""] + _corrected_theory(report)
     rows = [(code(a.check.id), esc(a.check.paper), VERDICT_MARK.get(a.check.verdict, a.check.verdict), esc(a.check.margin))
             for a in report.audit]
     L += _table(("check", "paper", "verdict", "margin"), rows)

@@ -57,6 +57,8 @@ def meaning(report: Report) -> dict[str, Any]:
             "lemmas": [[lm, bool(f)] for lm, f, *_ in report.falsification.lemmas]},
         "falsification_note": report.falsification_note,
         "footer": [[k, v] for k, v in report.footer],
+        "theories": dict(report.theories),
+        "corrected_theory": [[cid, v, msg] for cid, v, msg in report.corrected],
     }
 
 

@@ -171,6 +171,10 @@ class Report:
     falsification_note: str
     footer: tuple[tuple[str, str], ...]
     versions: tuple[tuple[str, str], ...]
+    theories: tuple[tuple[str, str], ...] = ()
+    """The verdict under each theory (docs/theory.md): ``paper`` and ``corrected``."""
+    corrected: tuple[tuple[str, str, str], ...] = ()
+    """The corrected theory's own checks: id, verdict, message (docs/theory.md)."""
 
     def check(self, check_id: str) -> CheckEntry:
         for c in self.checks:
@@ -204,6 +208,10 @@ AUDIT_INTRO = ("These premises are not the paper's: they come from the project's
                "decides the corrected premise for this file exactly as it decides the checks above. They do not count "
                "towards the verdict of this report, which is the verdict on the paper's premises; "
                "encapverify check --audit counts them.")
+
+THEORY_TEXT = ("Every file is decided under two theories (docs/theory.md): the paper's premises, which this report's "
+               "verdict follows, and the corrected theory, whose conclusions are proved for the corrected controller "
+               "(preset = \"corrected\"); a conclusion not yet proved is unknown under it.")
 
 AUDIT_OBLIGATIONS: dict[str, tuple[str, str]] = {
     p.id: p.obligations for p in premises.PREMISES if p.theory == "audit" and p.obligations is not None}
@@ -851,7 +859,9 @@ def build(params: Params, source: bytes, figdir: Path, options: Options | None =
         derivations=derivcache.load(), symbols=SYMBOLS, obligations=obligations, obligations_note=onote,
         obligation_groups=tuple((lm, tuple(o for o in obligations if rests_on(lm, o.paper))) for lm in LEMMA_REFS),
         figures=figs, figures_note=fnote, simulation=simulation, simulation_note=snote,
-        falsification=falsification, falsification_note=xnote, footer=tuple(footer), versions=vers)
+        falsification=falsification, falsification_note=xnote, footer=tuple(footer), versions=vers,
+        theories=tuple((k, str(v)) for k, v in result.verdicts),
+        corrected=tuple((c.id, str(c.verdict), c.message) for c in result.corrected))
 
 
 def chain_text(chain: Sequence[str], derivations: Sequence[derivcache.DerivationEntry]) -> list[derivcache.DerivationEntry]:

@@ -24,7 +24,15 @@ from encapverify.report.markdown import (
     refuted_text,
     status_counts,
 )
-from encapverify.report.model import AUDIT_INTRO, INTRO, CheckEntry, Figure, Obligation, Report
+from encapverify.report.model import (
+    AUDIT_INTRO,
+    INTRO,
+    THEORY_TEXT,
+    CheckEntry,
+    Figure,
+    Obligation,
+    Report,
+)
 from encapverify.report.texmath import UnsupportedLatex, break_lines, split_math, text_of, to_typst
 
 _SPECIAL = re.compile(r"([\\#$*_`<>@\[\]~/=+\-\"'{}])")
@@ -130,6 +138,11 @@ def render(report: Report, figdir: str) -> str:
     L += [f"#align(center)[Parameter file {raw(report.path)} #h(1em) Verdict: {verdict(report.verdict)}]", ""]
     L += [f"#align(center)[{total} checks: {counts.get('holds', 0)} hold, {counts.get('violated', 0)} violated, "
           f"{counts.get('unknown', 0)} unknown]", ""]
+    if report.theories:
+        th = dict(report.theories)
+        L += [f"#align(center)[Under the paper's premises: {verdict(th.get('paper', ''))} #h(1em) "
+              f"under the corrected theory: {verdict(th.get('corrected', ''))}]", "",
+              f"#text(size: 9pt)[{esc(THEORY_TEXT)}]", ""]
     L += [f"#text(size: 9pt)[{esc(INTRO)}]", ""]
     if report.repairs:
         L += _what_to_change(report)
@@ -246,6 +259,10 @@ def _audit(report: Report) -> list[str]:
     if not report.audit:
         return []
     L = [f"= {esc(AUDIT_TITLE)} <corrected-premises>", "", esc(AUDIT_INTRO), ""]
+    if report.corrected:
+        L += ["The corrected theory's own checks (docs/theory.md):", ""]
+        L += _table("(auto, auto, 1fr)", ("check", "verdict", "what it says"),
+                    [(raw(cid), verdict(v), esc(msg)) for cid, v, msg in report.corrected])
     rows = [(raw(a.check.id), esc(a.check.paper), verdict(a.check.verdict), esc(a.check.margin)) for a in report.audit]
     L += _table("(auto, 1fr, auto, auto)", ("check", "paper", "verdict", "margin"), rows)
     for a in report.audit:
