@@ -123,12 +123,24 @@ def numeric_keys(params: Params) -> list[str]:
 
 
 class Oracle:
-    """check_params with a cache; ``holds`` is True only when every check holds."""
+    """check_params with a cache; ``holds`` is True only when every check of ``theory`` holds.
 
-    def __init__(self, timeout: float = 10.0):
+    Under the ``corrected`` theory (docs/theory.md) that is every paper check, every audit check
+    and every corrected premise; its open links (``corrected.open.*``) are unknown whatever the
+    parameters, so no parameter change can be asked of them and they are left out."""
+
+    def __init__(self, timeout: float = 10.0, theory: str = "paper"):
         self.timeout = timeout
+        self.theory = theory
         self.cache: dict[Any, Any] = {}
         self.calls = 0
+
+    def _checks(self, res: Any) -> list[Any]:
+        if self.theory == "paper":
+            return list(res.checks)
+        from encapverify.premises import OPEN_PREFIX
+
+        return [*res.checks, *res.audit, *(c for c in res.corrected if not c.id.startswith(OPEN_PREFIX))]
 
     def result(self, p: Params) -> Any:
         from encapverify.check import check_params
@@ -144,13 +156,13 @@ class Oracle:
 
     def holds(self, p: Params) -> bool:
         res = self.result(p)
-        return not isinstance(res, Exception) and res.verdict == Verdict.HOLDS
+        return not isinstance(res, Exception) and all(c.verdict == Verdict.HOLDS for c in self._checks(res))
 
     def failing(self, p: Params) -> list[str]:
         res = self.result(p)
         if isinstance(res, Exception):
             return [f"check could not evaluate ({type(res).__name__})"]
-        return [c.id for c in res.checks if c.verdict != Verdict.HOLDS]
+        return [c.id for c in self._checks(res) if c.verdict != Verdict.HOLDS]
 
 
 def _fingerprint(p: Params) -> Any:
@@ -372,8 +384,9 @@ def _inner(oracle: Oracle, keys: list[Key], p: Params) -> Params | None:
 
 
 def synthesize(params: Params, free: list[str], objective: str, sense: str, *,
-               timeout: float = 10.0, rel: Fraction = Fraction(1, 10**12)) -> SynthResult:
-    """Optimise ``objective`` (one of ``free``) under every premise of ``check``."""
+               timeout: float = 10.0, rel: Fraction = Fraction(1, 10**12), theory: str = "paper") -> SynthResult:
+    """Optimise ``objective`` (one of ``free``) under every premise of ``theory`` (``paper`` or
+    ``corrected``, whose open links no parameter can close)."""
     if sense not in ("maximize", "minimize"):
         raise UsageError(f"sense {sense!r}: use maximize or minimize")
     if objective not in free:
@@ -383,7 +396,7 @@ def synthesize(params: Params, free: list[str], objective: str, sense: str, *,
     keys = [key(params, f) for f in free]
     k = keys[free.index(objective)]
     others = [x for x in keys if x.path != objective]
-    oracle = Oracle(timeout)
+    oracle = Oracle(timeout, theory)
     start = _inner(oracle, others, params) if others else (params if oracle.holds(params) else None)
     if start is None:
         hit_up = nearest_feasible(oracle, k, params, 1)
@@ -496,10 +509,11 @@ class Suggestion:
         return self.note
 
 
-def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = None) -> list[Suggestion]:
-    """For a violated file: each single parameter's smallest change that makes every check hold
-    (nearest feasible value, with as few decimals as keep it feasible), nearest first."""
-    oracle = Oracle(timeout)
+def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = None,
+            theory: str = "paper") -> list[Suggestion]:
+    """For a violated file: each single parameter's smallest change that makes every check of
+    ``theory`` hold (nearest feasible value, with as few decimals as keep it feasible), nearest first."""
+    oracle = Oracle(timeout, theory)
     if oracle.holds(params):
         return []
     failing = oracle.failing(params)

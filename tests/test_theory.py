@@ -84,7 +84,7 @@ def test_verdicts_per_theory_and_exit_codes() -> None:
     assert code == 1 and "audit.liveness.annulus.t1" in out
     cor = check_params(P.load(CORRECTED), theory="corrected")
     assert dict(cor.verdicts) == {"paper": Verdict.HOLDS, "corrected": Verdict.UNKNOWN}
-    assert all(x.verdict == Verdict.HOLDS for x in cor.checks + cor.audit if True)
+    assert all(x.verdict == Verdict.HOLDS for x in cor.checks + cor.audit)
     assert {x.id for x in cor.corrected if x.verdict == Verdict.UNKNOWN} == {f"corrected.open.{c.id}" for c in theory.open_conclusions()}
     assert run("check", str(CORRECTED), "--theory", "corrected")[0] == 3
 
@@ -128,3 +128,17 @@ def test_a_grid_at_contact_spacing_is_frozen_under_the_certificate() -> None:
     pos = res.trace.positions
     assert np.array_equal(pos[:, -1], pos[:, 0])  # nobody ever moves
     assert not any(e.success for e in res.episodes)
+
+
+def test_suggest_and_synth_meet_the_corrected_theory() -> None:
+    from encapverify import synth
+
+    prm = P.load(REFERENCE)
+    assert synth.suggest(prm) == []  # the paper's premises hold
+    sug = synth.suggest(prm, keys=["target_defaults.r_encap"], theory="corrected")
+    assert len(sug) == 1 and sug[0].suggested > Fraction(218992, 100000) > sug[0].current
+    res = synth.synthesize(prm, ["target_defaults.r_encap"], "target_defaults.r_encap", "minimize", theory="corrected")
+    assert "audit.liveness.annulus.t1" in res.binding
+    fixed = check_params(res.params, theory="corrected")
+    assert all(c.verdict == Verdict.HOLDS for c in fixed.checks + fixed.audit)
+    assert fixed.theory_verdict("corrected") == Verdict.UNKNOWN  # only the open links remain

@@ -96,7 +96,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         res = checked[path]
         results.append(res)
         if args.suggest and res.verdict == Verdict.VIOLATED:
-            suggestions[path] = _suggest(params_mod.load(path))
+            suggestions[path] = _suggest(params_mod.load(path), args.theory)
 
     if args.format == "json":
         _write_bytes(out, join_json(results, suggestions if args.suggest else None))
@@ -271,10 +271,10 @@ def exit_status(results: list) -> int:
     return worst.exit_code
 
 
-def _suggest(prm: Any) -> list[str]:
+def _suggest(prm: Any, theory: str = "paper") -> list[str]:
     from encapverify import synth
 
-    return [s.text() if hasattr(s, "text") else str(s) for s in synth.suggest(prm)]
+    return [s.text() if hasattr(s, "text") else str(s) for s in synth.suggest(prm, theory=theory)]
 
 
 def _margin(m: float | None) -> str:

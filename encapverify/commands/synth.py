@@ -25,6 +25,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--output", metavar="OUT.toml", help="write the synthesised parameter file here")
     parser.add_argument("--format", choices=("text", "json"), default="text")
     parser.add_argument("--timeout", type=float, default=10.0, help="solver time limit per check, seconds")
+    parser.add_argument("--theory", choices=("paper", "corrected"), default="paper",
+                        help="the premises to meet: the paper's (default) or the corrected theory's (docs/theory.md; "
+                             "its open links, which no parameter closes, are left out)")
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
@@ -38,7 +41,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         raise UsageError("--free: give at least one key")
     sense = "maximize" if args.maximize else "minimize"
     objective = args.maximize or args.minimize
-    res = synth.synthesize(prm, free, objective, sense, timeout=args.timeout)
+    res = synth.synthesize(prm, free, objective, sense, timeout=args.timeout, theory=args.theory)
     header = (f"Synthesised by `encapverify synth {args.file} --free {','.join(free)} --{sense} {objective}`.\n"
               f"{objective} = {fmt(res.value)}; optimum {res.optimum}"
               + ("" if res.unbounded else (" (attained)" if res.attained else " (not attained: this file is just inside)"
