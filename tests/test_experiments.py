@@ -156,3 +156,12 @@ def test_tiny_noise_and_scale_runs(base: params.Params) -> None:
     assert "Experiment 1" in res.comparison and "Experiment 2" in res.comparison
     res = X.run("scale", base, runs=1, steps=30, seed=1)
     assert res.table[0]["targets"] == 25 and res.table[0]["robots"] == 200
+
+
+def test_a_success_rate_comes_with_its_count_and_interval() -> None:
+    from encapverify.stats import rate_text, wilson
+
+    assert rate_text(97, 100) == "97.0 % (97/100; 95 % interval 91.5-99.0 %)"
+    lo, hi = wilson(0, 100)
+    assert abs(lo) < 1e-12 and abs(hi - 0.036994) < 1e-6  # z^2 / (n + z^2) for k = 0
+    assert wilson(5, 5)[1] == 1.0 and wilson(0, 0) == (0.0, 1.0)

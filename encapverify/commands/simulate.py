@@ -108,13 +108,15 @@ def _run_dask(args: argparse.Namespace, params: Any, episodes: list[int], steps:
 
 def render_text(result: Any, params: Any) -> str:
     """The short text summary of a simulation run."""
+    from encapverify.stats import rate_text
+
     s = result.summary()
     ok = sum(e.success for e in result.episodes)
     rate = s["robot_steps_per_second"]
     lines = [
         f"{result.name}: {s['episodes']} episodes x {s['steps']} steps, {s['robots']} robots, {len(result.targets)} target(s); "
         f"kernel {s['kernel']}, {s['seconds']:.2f} s" + (f" ({rate:.3g} robot-steps/s)" if rate else ""),
-        f"success rate      {100 * s['success_rate']:.1f} % ({ok}/{s['episodes']} episodes encapsulate every target)",
+        f"success rate      {rate_text(ok, s['episodes'])}: episodes that encapsulate every target",
     ]
     if s["median_time"] is not None:
         lines.append(f"time to encapsulate  median {s['median_time']:g}, mean {s['mean_time']:.1f} steps (successful episodes)")

@@ -33,6 +33,7 @@ from encapverify.falsify.strategies import (
     violated_premises,
 )
 from encapverify.params import Params
+from encapverify.stats import wilson
 
 UNLIMITED = 10**6
 
@@ -168,17 +169,6 @@ def _finite(x: float | None) -> float | None:
     if x is None or not math.isfinite(x):
         return None
     return float(x)
-
-
-def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    """Wilson score interval for ``k`` successes in ``n`` trials (95 % by default)."""
-    if n == 0:
-        return 0.0, 1.0
-    p = k / n
-    den = 1 + z * z / n
-    mid = (p + z * z / (2 * n)) / den
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return max(0.0, mid - half), min(1.0, mid + half)
 
 
 def shard_seed(seed: int, lemma: str, shard: int) -> int:

@@ -34,6 +34,7 @@ from encapverify.report.model import (
     Report,
 )
 from encapverify.report.texmath import UnsupportedLatex, break_lines, split_math, text_of, to_typst
+from encapverify.stats import rate_text
 
 _SPECIAL = re.compile(r"([\\#$*_`<>@\[\]~/=+\-\"'{}])")
 
@@ -310,7 +311,7 @@ def _simulation(report: Report, figdir: str) -> list[str]:
     if s is None:
         return L + [esc(report.simulation_note), ""]
     L += [esc(f"{s.episodes} episodes of {s.steps} steps, {s.robots} robots, seed {s.seed} (kernel {s.kernel})."), ""]
-    rows = [("success rate", f"{100 * s.success_rate:.1f} %"),
+    rows = [("success rate", esc(rate_text(round(s.success_rate * s.episodes), s.episodes))),
             ("median time to encapsulation", "-" if s.median_time is None else f"{s.median_time:g} steps"),
             ("mean time to encapsulation", "-" if s.mean_time is None else f"{s.mean_time:.1f} steps"),
             ("median path length", "-" if s.median_path_length is None else f"{s.median_path_length:.2f}"),
