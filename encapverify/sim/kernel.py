@@ -264,6 +264,24 @@ def insertion_sort(a, n):
 
 
 @jit
+def pick_tie(mode, C, val, best, cand, center, uu):
+    """The candidate a deterministic tie rule takes among those of value ``best``: ``center``
+    (mode 1) the one nearest the arc's centre, ``first`` (mode 2) the first counter-clockwise."""
+    pick = 0
+    bk = INF
+    for c in range(C):
+        if val[c] == best:
+            if mode == 1:
+                key = abs(wrap(cand[c] - center + PI) - PI)
+            else:
+                key = uu[c]
+            if key < bk:
+                bk = key
+                pick = c
+    return pick
+
+
+@jit
 def argmax_heading(fp, ip, sens, zr, K, start, width, center, u_arg, cand, uu, val, us, w):
     p = zr.size
     C = n_candidates(ip, p)
@@ -300,18 +318,7 @@ def argmax_heading(fp, ip, sens, zr, K, start, width, center, u_arg, cand, uu, v
             best = v
     mode = ip[I_TIES]
     if mode != 0:
-        pick = 0
-        bk = INF
-        for c in range(C):
-            if val[c] == best:
-                if mode == 1:
-                    key = abs(wrap(cand[c] - center + PI) - PI)
-                else:
-                    key = uu[c]
-                if key < bk:
-                    bk = key
-                    pick = c
-        return cand[pick], best
+        return cand[pick_tie(mode, C, val, best, cand, center, uu)], best
     if best <= 0:
         return wrap(start + u_arg * width), best
     # uniform over the maximisers: segments between sorted candidates
@@ -887,18 +894,7 @@ def cert_argmax(fp, ip, sens, zr, K, geo, start, width, center, u_arg, attract, 
             best = v
     mode = ip[I_TIES]
     if mode != 0:
-        pick = 0
-        bk = INF
-        for c in range(C):
-            if val[c] == best:
-                if mode == 1:
-                    key = abs(wrap(cand[c] - center + PI) - PI)
-                else:
-                    key = uu[c]
-                if key < bk:
-                    bk = key
-                    pick = c
-        return cand[pick], best
+        return cand[pick_tie(mode, C, val, best, cand, center, uu)], best
     # uniform over the distinct tied headings, ordered by offset along the arc (then index)
     idx = np.empty(C, dtype=np.int64)
     cnt = 0

@@ -398,16 +398,22 @@ class CertGeometry:
 
 def cert_geometry(setup: Setup, zr: np.ndarray) -> CertGeometry:
     """The disks of Assumption 3 and the induction invariant, and the corners of ``F``."""
-    R, p = zr.shape
+    return _sensor_disks(setup, setup.r_safe_robot, S.B_inverse(setup.robot_law, setup.beta_r, zr))
+
+
+def _sensor_disks(setup: Setup, own: float, radii: np.ndarray, tol: float | None = None) -> CertGeometry:
+    """Disk 0 about the centre with radius ``own``, disk ``k + 1`` about sensor ``k`` with radius
+    ``radii[:, k]``, in each robot's own frame, and the corners of their complement."""
+    R, p = radii.shape
     M = p + 1
     ox = np.zeros((R, M))
     oy = np.zeros((R, M))
     rad = np.empty((R, M))
     ox[:, 1:] = setup.r * setup.cos_phi[None, :]
     oy[:, 1:] = setup.r * setup.sin_phi[None, :]
-    rad[:, 0] = setup.r_safe_robot
-    rad[:, 1:] = S.B_inverse(setup.robot_law, setup.beta_r, zr)
-    return cert_corners(setup, ox, oy, rad)
+    rad[:, 0] = own
+    rad[:, 1:] = radii
+    return cert_corners(setup, ox, oy, rad, tol)
 
 
 def cert_corners(setup: Setup, ox: np.ndarray, oy: np.ndarray, rad: np.ndarray, tol: float | None = None) -> CertGeometry:
@@ -495,16 +501,7 @@ def target_radii(setup: Setup, zg: np.ndarray) -> np.ndarray:
 def target_geometry(setup: Setup, zg: np.ndarray) -> CertGeometry:
     """The target certificate's disks: ``D(c, min r_g^safe)`` and ``D(A_k, delta^g_k)``, with the
     corners of their complement ``F_g`` (which holds every target centre)."""
-    R, p = zg.shape
-    M = p + 1
-    ox = np.zeros((R, M))
-    oy = np.zeros((R, M))
-    rad = np.empty((R, M))
-    ox[:, 1:] = setup.r * setup.cos_phi[None, :]
-    oy[:, 1:] = setup.r * setup.sin_phi[None, :]
-    rad[:, 0] = setup.target_clear_radius
-    rad[:, 1:] = target_radii(setup, zg)
-    return cert_corners(setup, ox, oy, rad, setup.target_cert_tol)
+    return _sensor_disks(setup, setup.target_clear_radius, target_radii(setup, zg), setup.target_cert_tol)
 
 
 @dataclass(frozen=True)
