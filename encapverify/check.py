@@ -67,6 +67,9 @@ class Derived:
     beta_r_max: float
     n0: dict[str, float | None]
     r_encap_min: dict[str, float]
+    exact: dict[str, Any] = field(default_factory=dict)
+    """The closed forms of ``d_max_bound``, ``beta_r_min``, ``beta_r_max`` and ``n0`` with this
+    file's exact values in them (plain notation: rationals, ``cos(pi/p)``, ``sqrt``, ``acos``)."""
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -77,6 +80,7 @@ class Derived:
             "beta_r_max": _round(self.beta_r_max),
             "n0": {k: _round(v) for k, v in self.n0.items()},
             "r_encap_min": {k: _round(v) for k, v in self.r_encap_min.items()},
+            "exact": self.exact,
         }
 
 
@@ -122,10 +126,40 @@ class FileResult:
         raise KeyError(check_id)
 
 
-def _round(x: float | None, digits: int = 5) -> float | None:
+def _round(x: float | None) -> float | None:
+    """A float for JSON: every digit of it (the shortest text that reads back as the same float),
+    ``None`` when it is not finite."""
     if x is None or not math.isfinite(x):
         return None
-    return round(x, digits)
+    return float(x)
+
+
+def exact_text(tree: Tree, values: Mapping[str, Value]) -> str:
+    """``tree`` in plain notation with ``values`` in place of its symbols, exactly: rationals as
+    ``p/q``, ``cos(q pi)`` as ``cos(pi/p)`` or ``cos(q*pi)``."""
+    tag = tree[0]
+    if tag == "sym":
+        return _value_text(values[tree[1]])
+    if tag == "rat":
+        return _value_text(Fraction(tree[1], tree[2]))
+    if tag == "pi":
+        return "pi"
+    kids = [exact_text(k, values) for k in tree[1:] if isinstance(k, tuple)]
+    if tag == "add":
+        return "(" + " + ".join(kids) + ")"
+    if tag == "mul":
+        return "*".join(kids)
+    if tag == "pow":
+        return f"{kids[0]}^{tree[2]}" if tree[2] >= 0 else f"{kids[0]}^({tree[2]})"
+    return f"{tag}({kids[0]})"  # sqrt, acos
+
+
+def _value_text(v: Value) -> str:
+    if isinstance(v, CosPi):
+        q = v.q
+        return f"cos(pi/{q.denominator})" if q.numerator == 1 else f"cos({q.numerator}*pi/{q.denominator})"
+    f = Fraction(v)  # type: ignore[arg-type]
+    return str(f.numerator) if f.denominator == 1 else f"({f.numerator}/{f.denominator})"
 
 
 # --------------------------------------------------------------------------------------
@@ -789,8 +823,13 @@ class _Context:
             ann = _fl(FORMULAS["annulus_min"], self.env(t.r_safe))
             cap = 0.0 if t.required == 1 else float(r.beta + r.radius) / (2 * math.sin(math.pi / t.required))
             rmin[t.name] = max(ann, cap)
+        vals = env.values
+        exact = {"d_max_bound": exact_text(FORMULAS["d_max_bound"], vals),
+                 "beta_r_min": exact_text(FORMULAS["beta_r_lower"], vals),
+                 "beta_r_max": exact_text(FORMULAS["beta_r_upper"], vals),
+                 "n0": {t.name: exact_text(FORMULAS["n0"], self.env(t.r_safe, t.r_encap).values) for t in p.targets}}
         return Derived(i_safe, It, _fl(FORMULAS["d_max_bound"], env), _fl(FORMULAS["beta_r_lower"], env),
-                       _fl(FORMULAS["beta_r_upper"], env), n0, rmin)
+                       _fl(FORMULAS["beta_r_upper"], env), n0, rmin, exact)
 
 
 def _monotone_memo(law: SignalLaw, beta: Fraction, timeout: float) -> Any:

@@ -257,7 +257,7 @@ MAX_FILE_BYTES = 1_000_000
 """The largest parameter file read (a million bytes: far beyond any design, and bounded in time)."""
 NUMBER_RANGE = (Fraction(1, 10**12), Fraction(10**12))
 """Every number of a parameter file is 0 or has a magnitude in this range (1e-12 to 1e12)."""
-MAX_DIGITS = 100
+MAX_DIGITS = 1000
 """The most significant digits a number may have."""
 MAX_NESTING = 64
 """The deepest nesting of arrays and tables read (a parameter file needs 3)."""

@@ -91,10 +91,10 @@ def test_reference_file_values() -> None:
     res = check_params(params.load(EXAMPLES / "reference.toml"))
     assert res.verdict == Verdict.HOLDS
     d = res.derived.to_json()
-    assert d["I_safe"] == {"robot": 0.63203, "target": 0.36545, "boundary": 2.93534}
-    assert d["d_max_bound"] == 0.45116 and d["beta_r_min"] == 0.99963 and d["beta_r_max"] == 1.76194
-    assert d["n0"] == {"t1": 6.90815} and d["r_encap_min"] == {"t1": 2.14}
-    assert res.by_id("deadlock.d_max").to_json()["margin"] == 0.38116
+    assert {k: round(v, 5) for k, v in d["I_safe"].items()} == {"robot": 0.63203, "target": 0.36545, "boundary": 2.93534}
+    assert round(d["d_max_bound"], 5) == 0.45116 and round(d["beta_r_min"], 5) == 0.99963 and round(d["beta_r_max"], 5) == 1.76194
+    assert round(d["n0"]["t1"], 5) == 6.90815 and d["r_encap_min"] == {"t1": 2.14}
+    assert round(res.by_id("deadlock.d_max").to_json()["margin"], 5) == 0.38116
     # the annulus bound is a tie (2.14 = 2 + 2 * 0.07), and a tie on a non-strict bound holds
     ann = res.by_id("liveness.annulus.t1")
     assert ann.verdict == Verdict.HOLDS and ann.margin == 0 and "tie" in ann.method

@@ -321,3 +321,22 @@ def test_control_characters_in_a_file_name_are_escaped(tmp_path: Path, fmt: str)
     assert "\\n::error file=x::injected\\x1b[31m.toml" in out.replace("%3A", ":").replace("%2C", ",")
     if fmt == "junit":
         ET.fromstring(out)  # still well-formed XML
+
+
+@pytest.mark.parametrize("name", ["reference.toml", "asymmetric.toml", "three-targets.toml"])
+def test_json_numbers_are_exact_and_round_trip(name: str) -> None:
+    """Every float in the JSON reads back as the same float, and every exact closed form of a
+    derived bound evaluates (independently, with sympy at 50 digits) to its float."""
+    import sympy as sp
+
+    code, out, _ = run("check", str(EXAMPLES / name), "--format", "json")
+    doc = json.loads(out)
+    d = doc["files"][0]["derived"]
+    assert json.loads(json.dumps(doc)) == doc
+    for key, text in [(k, v) for k, v in d["exact"].items() if k != "n0"] + [(f"n0.{t}", v) for t, v in d["exact"]["n0"].items()]:
+        value = sp.N(sp.sympify(text.replace("^", "**")), 50)
+        got = d[key] if "." not in key else d["n0"][key.split(".")[1]]
+        assert abs(float(value) - got) <= 1e-13 * abs(got), (key, text, value, got)
+    # the margin is the float the checker computed, not a rounded one
+    margins = [c["margin"] for c in doc["files"][0]["checks"] if c["margin"] is not None]
+    assert margins and any(len(repr(m)) > 8 for m in margins)

@@ -151,7 +151,7 @@ HOSTILE = [
     ("width-1e308", lambda: _swap("width = 20.0", "width = 1e308"), "between 1e-12 and 1e12"),
     ("width-huge-exponent", lambda: _swap("width = 20.0", "width = 1e100000000"), "exponent out of range"),
     ("d_max-tiny-exponent", lambda: _swap("d_max = 0.07", "d_max = 1e-100000000"), "exponent out of range"),
-    ("d_max-10000-digits", lambda: _swap("d_max = 0.07", "d_max = 0." + "7" * 10000), "at most 100 significant digits"),
+    ("d_max-10000-digits", lambda: _swap("d_max = 0.07", "d_max = 0." + "7" * 10000), "at most 1000 significant digits"),
     ("count-5000-digits", lambda: _swap("count = 10", "count = " + "9" * 5000), "cannot be read"),
     ("count-1e13", lambda: _swap("count = 10", "count = 10000000000000"), "between 1 and 1000000"),
     ("initial-nested-5000", lambda: _swap("[swarm]\n", "[swarm]\ninitial = " + "[" * 5000 + "]" * 5000 + "\n"), "nests"),
