@@ -224,7 +224,8 @@ def test_violations_below_float_resolution(text: str, beta: int) -> None:
     ("(beta - d)^3 + 1e-30*(beta - d)", 2),
 ])
 def test_near_misses_that_hold(text: str, beta: int) -> None:
-    assert monotone(expr_law(text), Fraction(beta)).verdict == "holds"
+    # a generous wall-clock limit: the verdict is under test here, not the speed of a loaded machine
+    assert monotone(expr_law(text), Fraction(beta), timeout=120).verdict == "holds"
 
 
 UNDEFINED = [

@@ -39,6 +39,8 @@ class Written:
     source: str
     verdict: str
     counts: tuple[tuple[str, int], ...]
+    corrected: str = ""
+    """The verdict under the corrected theory (docs/theory.md)."""
 
 
 def repo_root() -> Path:
@@ -65,7 +67,8 @@ def _one(root: str, example: str, dest: str) -> Written:
     if figdir.exists() and not any(figdir.iterdir()):
         figdir.rmdir()
     md.with_suffix(".json").write_text(meaning.dumps(meaning.meaning(report)), encoding="utf-8")
-    return Written(rel.with_suffix("").as_posix(), ex.relative_to(rootp).as_posix(), report.verdict, report.counts)
+    return Written(rel.with_suffix("").as_posix(), ex.relative_to(rootp).as_posix(), report.verdict, report.counts,
+                   dict(report.theories).get("corrected", ""))
 
 
 def _index(written: Sequence[Written]) -> str:
@@ -77,11 +80,12 @@ def _index(written: Sequence[Written]) -> str:
              "reports beside them, `X.md` (figures in `X_files/`) and `X.pdf`; those are not committed, "
              "because their bytes depend on the installed matplotlib, Typst and sympy. To read one "
              "without regenerating all: `encapverify report examples/X.toml -o X.pdf`.", "",
-             "| parameter file | verdict | holds | violated | unknown | meaning |", "|---|---|---|---|---|---|"]
+             "| parameter file | verdict (paper) | holds | violated | unknown | corrected theory | meaning |",
+             "|---|---|---|---|---|---|---|"]
     for w in written:
         c = dict(w.counts)
         lines.append(f"| `{w.source}` | {w.verdict} | {c.get('holds', 0)} | {c.get('violated', 0)} | {c.get('unknown', 0)} | "
-                     f"[{w.stem}.json]({w.stem}.json) |")
+                     f"{w.corrected} | [{w.stem}.json]({w.stem}.json) |")
     return "\n".join(lines) + "\n"
 
 
