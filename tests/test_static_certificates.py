@@ -76,7 +76,8 @@ def test_boundary_reading_is_at_least_the_straight_wall(arena: str, law: str) ->
     su = setup_of(text)
     assert 2 * su.env_beta < su.env_diameter
     rng = np.random.default_rng(5)
-    P = points_near_boundary(su, rng, 4000)
+    # the exponential law's line source is a quadrature, inverted by bisection: fewer points
+    P = points_near_boundary(su, rng, 1000 if "exponential" in law else 4000)
     h = distance_to_boundary(su, P[:, 0], P[:, 1])
     z = NP.boundary_readings(su, P[:, 0], P[:, 1])
     wall = signals.line_source(su.env_law, su.env_beta, h)
