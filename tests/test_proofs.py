@@ -333,3 +333,89 @@ def test_audit_bounds_agree_with_float_geometry():
                    for k in range(8)) for D in (rs + dm * i / 50 for i in range(51))
                for t in [i * math.pi / 2000 for i in range(500)])
     assert float(rows["Eq. 10 threshold distance, robots"].exact_value) == pytest.approx(need, abs=1e-6)
+
+
+# --------------------------------------------------------------------------------------
+# A weakened claim is caught: every claim can fail without its hypotheses, and a claim that is
+# a single comparison is attained (or approached, for a strict one) under them, so slack added
+# to it (``a <= b + 1`` for ``a <= b``) makes its attainment unsatisfiable
+
+
+def _top(s: str) -> tuple[str, list[str]]:
+    inner, parts, depth, cur = s[1:-1], [], 0, ""
+    for ch in inner:
+        depth += (ch == "(") - (ch == ")")
+        if ch == " " and depth == 0:
+            parts.append(cur)
+            cur = ""
+        else:
+            cur += ch
+    return parts[0], parts[1:] + [cur]
+
+
+def _script(b: proofs.Block, extra: str, hyps: bool = True) -> str:
+    out = ["(set-option :produce-models true)", f"(set-logic {b.logic})"]
+    out += [f"(declare-fun {n} () Real)" for n in b.decls]
+    out += [f"(declare-fun {n} ({' '.join(['Real'] * a)}) Real)" for n, a in b.funs]
+    out += [f"(assert {t.s})" for t, _ in b.hyps] if hyps else []
+    return "\n".join(out + [f"(assert {extra})", "(check-sat)"]) + "\n"
+
+
+def _attainment(b: proofs.Block) -> str:
+    """z3's answer to: the hypotheses, and the claim's comparison met with equality (within 1e-6
+    for a strict one); ``compound`` when the claim is not a single comparison."""
+    assert b.claim_term is not None
+    op, args = _top(b.claim_term.s)
+    if op not in ("<=", ">=", "<", ">") or len(args) != 2:
+        return "compound"
+    lo, hi = (args[0], args[1]) if op in ("<", "<=") else (args[1], args[0])
+    tight = f"(= {lo} {hi})" if op in ("<=", ">=") else f"(< (- {hi} {lo}) (/ 1 1000000))"
+    answers, timed_out = proofs.run_z3(_script(b, tight), 60)
+    return "timeout" if timed_out or not answers else answers[0].status
+
+
+def test_a_weakened_claim_is_caught() -> None:
+    """v1.reading's claim e <= dl, weakened to e <= dl + 1, is still proved, but no longer attained."""
+    import copy
+
+    b = proofs.BY_ID["v1.reading"].blocks()[0]
+    assert b.claim_term is not None and b.claim_term.s == "(<= e dl)"
+    assert _attainment(b) == "sat"
+    weak = copy.deepcopy(b)
+    weak.claim(proofs.Term("(<= e (+ dl 1))"))
+    status, *_ = proofs.decide_text(proofs.script(["weakened"], [weak]), timeout=60)
+    assert status == "proved"  # the weakening passes the proof and every test of its status...
+    assert _attainment(weak) == "unsat"  # ...but not this one
+
+
+SLACK = {  # proved comparisons that are not attained under their hypotheses, and why
+    ("v3.upper", ""): "the sensor is strictly outside the other robot's influence: a strict margin by construction",
+    ("zero.unseen", ""): "an unseen robot is at least beta_r away, strictly more than the claimed distance",
+    ("cert.step", "only-i-moves"): "a moving robot keeps r_r^safe + d_max, d_max more than the claim",
+    ("cert.step", "only-j-moves"): "as only-i-moves, for j",
+    ("wall.free_step", "silent-sensors"): "the premise is strict, and the step's projection is at most d_max",
+}
+
+IDENTITIES = {  # claims that are algebraic equivalences, valid for every real value by design
+    "eq16.substitution": "Eq. 15 with Eq. 10 substituted is Eq. 16, which is Eq. 17: a chain of equivalent inequalities",
+    "eq17.nonempty": "V.3 (2)'s interval is non-empty exactly when Eq. 17 holds: an equivalence of inequalities",
+    "eq17.tight": "the same equivalence with the exact upper limit",
+}
+
+_BLOCKS = [(o.id, i, b) for o in proofs.OBLIGATIONS if o.expected == "proved" for i, b in enumerate(o.blocks())]
+
+
+@pytest.mark.parametrize(("oid", "i", "b"), _BLOCKS, ids=[f"{o}[{i}]" for o, i, _ in _BLOCKS])
+def test_a_claim_is_neither_trivial_nor_weaker_than_its_hypotheses_give(oid: str, i: int, b: proofs.Block) -> None:
+    assert b.claim_term is not None
+    answers, _ = proofs.run_z3(_script(b, f"(not {b.claim_term.s})", hyps=False), 30)
+    status = answers[0].status if answers else "timeout"
+    assert status == ("unsat" if oid in IDENTITIES else "sat"), f"{oid}: without hypotheses the negated claim is {status}"
+    status = _attainment(b)
+    if status == "compound":
+        return  # a compound claim: its wrong variant and the first assertion above guard it
+    op = _top(b.claim_term.s)[0]
+    if (oid, b.label) in SLACK:
+        assert status == "unsat", f"{oid} {b.label}: recorded as slack but attained ({status})"
+    else:
+        assert status == "sat", f"{oid} {b.label}: the claim {op} is not attained under its hypotheses ({status})"
