@@ -74,22 +74,22 @@ def _reports(write: bool) -> list[str]:
 
 
 def _golden(write: bool) -> list[str]:
-    root = regen.repo_root()
-    gold = root / "tests" / "golden"
+    from encapverify.report import meaning
+
+    gold = regen.repo_root() / "tests" / "golden"
     if not gold.is_dir():
         return []
     out = []
-    for name, text in regen.golden_outputs(root).items():
+    for name, text in regen.golden_outputs().items():
         f = gold / name
-        if not f.exists():
-            out.append(f"tests/golden/{name}: missing")
+        if f.exists():
+            changes = [f"tests/golden/{name}: {c}" for c in
+                       meaning.differences(json.loads(f.read_text(encoding="utf-8")), json.loads(text))]
         else:
-            from encapverify.report import meaning
-
-            out += [f"tests/golden/{name}: {c}" for c in meaning.differences(json.loads(f.read_text(encoding="utf-8")),
-                                                                               json.loads(text))]
-        if write and (not f.exists() or any(x.startswith(f"tests/golden/{name}") for x in out)):
+            changes = [f"tests/golden/{name}: missing"]
+        if write and changes:
             f.write_text(text, encoding="utf-8")
+        out += changes
     return out
 
 
