@@ -29,6 +29,18 @@ COMMANDS = {
     "report": "write a Markdown or PDF proof report",
 }
 
+NEEDS: dict[str, tuple[str, ...]] = {
+    "simulate": ("sim",), "falsify": ("sim",), "replay": ("sim",), "experiment": ("sim", "report"), "report": ("report",),
+}
+"""The optional dependency groups (:mod:`encapverify.extras`) each command needs; the others need
+only a plain install."""
+
+OPTION_NEEDS: tuple[tuple[str, str], ...] = (
+    ("simulate", "sim"), ("falsify", "sim"), ("plot", "report"), ("animate", "report"),
+    ("workers", "dask"), ("scheduler", "dask"),
+)
+"""Options that need an optional group when given (``report --simulate``, ``bounds --plot``, ...)."""
+
 EPILOG = """exit status:
   0  every check holds (check), nothing falsified (falsify), command succeeded
   1  some check is violated, or a counterexample was found or replayed
@@ -76,7 +88,17 @@ def main(argv: list[str] | None = None, out: TextIO | None = None, err: TextIO |
         parser.print_help(out)
         return 2
     try:
+        _require_extras(args)
         return int(args._module.run(args, out, err))
+    except ModuleNotFoundError as exc:
+        from encapverify import extras
+
+        extra = extras.for_module(exc.name)
+        if extra is None:
+            return _internal(args.command, exc, err)
+        print(f"encapverify {args.command}: needs {exc.name}, which is not installed: run {extras.install_hint((extra,))}",
+              file=err)
+        return 2
     except EncapverifyError as exc:
         print(f"encapverify {args.command}: {exc}", file=err)
         return 2
@@ -88,13 +110,29 @@ def main(argv: list[str] | None = None, out: TextIO | None = None, err: TextIO |
         _silence_stdout()
         return 141
     except Exception as exc:  # a bug: say so in one line rather than with a traceback
-        if _debug():
-            import traceback
+        return _internal(args.command, exc, err)
 
-            traceback.print_exc(file=err)
-        print(f"encapverify {args.command}: internal error ({type(exc).__name__}: {exc}); "
-              "please report it with the input that caused it (ENCAPVERIFY_DEBUG=1 shows the traceback)", file=err)
-        return 70
+
+def _internal(command: str, exc: BaseException, err: TextIO) -> int:
+    if _debug():
+        import traceback
+
+        traceback.print_exception(exc, file=err)
+    print(f"encapverify {command}: internal error ({type(exc).__name__}: {exc}); "
+          "please report it with the input that caused it (ENCAPVERIFY_DEBUG=1 shows the traceback)", file=err)
+    return 70
+
+
+def _require_extras(args: argparse.Namespace) -> None:
+    """Refuse before any work when the command, or an option given, needs a group not installed."""
+    from encapverify import extras
+
+    needed = NEEDS.get(args.command, ())
+    if needed:
+        extras.require(*needed, what="this command")
+    for option, extra in OPTION_NEEDS:
+        if getattr(args, option, None) and extra not in needed:
+            extras.require(extra, what=f"--{option}")
 
 
 def _debug() -> bool:
