@@ -43,6 +43,9 @@ class CheckResult:
     method: str = ""
     values: tuple[tuple[str, str], ...] = ()
     witness: Any = field(default=None, compare=False)
+    exact: str | None = None
+    """The compared relation in closed form with this file's exact values in it
+    (``quantity <relation> bound``), for a check decided by comparing two formulas."""
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"id": self.id, "paper": self.paper, "verdict": str(self.verdict),
@@ -53,7 +56,14 @@ class CheckResult:
             out["method"] = self.method
         if self.values:
             out["values"] = dict(self.values)
+        if self.exact:
+            out["exact"] = self.exact
         return out
+
+    def _repr_html_(self) -> str:
+        from encapverify.display import check_html
+
+        return check_html(self)
 
 
 @dataclass(frozen=True)
@@ -114,6 +124,11 @@ class FileResult:
         if self.corrected:
             out["corrected"] = [c.to_json() for c in self.corrected]
         return out
+
+    def _repr_html_(self) -> str:
+        from encapverify.display import file_html
+
+        return file_html(self)
 
     def theory_verdict(self, theory: str) -> Verdict | None:
         """The verdict under ``theory`` (``paper`` or ``corrected``)."""
@@ -380,7 +395,9 @@ class _Context:
         if d.verdict == Verdict.UNKNOWN:
             msg += f" (undecided: {d.method})"
         m = d.margin if margin is None else margin(d.margin)
-        return CheckResult(check_id, paper, d.verdict, m, msg, rep, d.method, tuple(values))
+        vals = env.values if isinstance(env, exact.Env) else env
+        closed = f"{exact_text(quantity, vals)} {decl.rel} {exact_text(bound, vals)}"
+        return CheckResult(check_id, paper, d.verdict, m, msg, rep, d.method, tuple(values), exact=closed)
 
     def simple(self, check_id: str, ok: bool, margin: float | None, message: str, repair: str | None,
                method: str = "exact (rational arithmetic)", witness: Any = None, verdict: Verdict | None = None) -> CheckResult:

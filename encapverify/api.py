@@ -1,0 +1,288 @@
+"""The Python API: the calls the command line is made of, for scripts and notebooks.
+
+Every function takes a parameter file's path or a :class:`~encapverify.params.Params` (from
+:func:`load`), returns a result object (shown as a table in Jupyter), and raises
+:class:`~encapverify.errors.ParamError` or :class:`~encapverify.errors.UsageError` where the
+command line would exit 2. Nothing here prints. docs/api.md describes each call.
+
+>>> import encapverify as ev
+>>> result = ev.check("examples/reference.toml")
+>>> print(result.verdict)
+holds
+>>> print(result.theory_verdict("corrected"))
+violated
+>>> d = result.by_id("deadlock.d_max")
+>>> print(d.verdict, d.exact)
+holds (7/100) < ((-1/2)*sqrt((-2*cos(pi/8)*(1/2)*(13/10) + (1/2)^2 + (13/10)^2)) + (1/2)*cos(pi/8)*(1/2) + (1/2)*(13/10))
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from encapverify.errors import UsageError
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from encapverify.bounds import Quantity
+    from encapverify.check import FileResult
+    from encapverify.falsify.search import Campaign
+    from encapverify.params import Params
+    from encapverify.sim.result import EpisodeResult, SimResult
+
+Source = "str | os.PathLike[str] | Params"
+"""What every call accepts: a parameter file's path, or parameters already loaded."""
+
+THEORIES = ("paper", "corrected")
+CONTROLLERS = ("paper", "corrected")
+LEMMAS = ("safety", "deadlock", "liveness")
+
+
+def load(path: str | os.PathLike[str]) -> Params:
+    """The parameters of a TOML file, validated (docs/interface.md section 1).
+
+    >>> import encapverify as ev
+    >>> prm = ev.load("examples/reference.toml")
+    >>> prm.robot.d_max, prm.robot.sensors
+    (Fraction(7, 100), 8)
+    """
+    from encapverify import params
+
+    return params.load(os.fspath(path))
+
+
+def loads(text: str, path: str = "<string>") -> Params:
+    """The parameters of TOML text; ``path`` names it in messages."""
+    from encapverify import params
+
+    return params.loads(text, path)
+
+
+def _params(source: Any) -> Params:
+    from encapverify.params import Params
+
+    if isinstance(source, Params):
+        return source
+    if isinstance(source, str | os.PathLike):
+        return load(source)
+    raise TypeError(f"expected a parameter file's path or Params, got {type(source).__name__}")
+
+
+def _controlled(params: Params, controller: str | None) -> Params:
+    if controller is None:
+        return params
+    from encapverify.params import with_controller_preset
+
+    if controller not in CONTROLLERS:
+        raise UsageError(f"controller must be one of {', '.join(CONTROLLERS)}, got {controller!r}")
+    return with_controller_preset(params, controller)
+
+
+def covered_by_theorem(params: Params) -> bool:
+    """Whether the corrected theory's theorem covers runs of ``params``: the corrected preset with
+    no ``[controller]`` option moved away from it (docs/theory.md)."""
+    return params.controller.preset == "corrected" and params.controller.covered_by_preset
+
+
+def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: bool = False) -> FileResult:
+    """Decide every premise of ``source`` exactly: ``encapverify check`` for one file.
+
+    ``theory`` selects which theory's verdict is ``.verdict`` (both are in ``.verdicts``);
+    ``timeout`` bounds each solver call in seconds; ``audit`` counts the audit's corrected
+    premises towards the paper's verdict.
+
+    >>> import encapverify as ev
+    >>> r = ev.check("examples/broken/deadlock-d-max.toml")
+    >>> print(r.verdict, [c.id for c in r.checks if str(c.verdict) == "violated"])
+    violated ['deadlock.d_max']
+    """
+    from encapverify.check import check_params
+
+    if theory not in THEORIES:
+        raise UsageError(f"theory must be one of {', '.join(THEORIES)}, got {theory!r}")
+    if not timeout > 0:
+        raise UsageError(f"timeout must be a positive number of seconds, got {timeout!r}")
+    return check_params(_params(source), timeout=timeout, audit=audit, theory=theory)
+
+
+@dataclass(frozen=True)
+class Bounds(Sequence["Quantity"]):
+    """The derived quantities of one parameter set, in closed form and decimal (``encapverify bounds``)."""
+
+    path: str
+    quantities: tuple[Quantity, ...]
+
+    def __getitem__(self, i: Any) -> Any:
+        return self.quantities[i]
+
+    def __len__(self) -> int:
+        return len(self.quantities)
+
+    def by_key(self, key: str) -> Quantity:
+        """The quantity with this key (e.g. ``d_max_bound``)."""
+        for q in self.quantities:
+            if q.key == key:
+                return q
+        raise KeyError(f"{key!r}; the keys are {', '.join(q.key for q in self.quantities)}")
+
+    def to_json(self) -> dict[str, Any]:
+        return {"path": self.path, "quantities": [q.to_json() for q in self.quantities]}
+
+    def _repr_html_(self) -> str:
+        from encapverify.display import quantities_html
+
+        return quantities_html(self.path, self.quantities)
+
+
+def bounds(source: Any, *, timeout: float = 10.0) -> Bounds:
+    """Every derived quantity of ``source`` (Eqs. 6-18) in closed form and decimal.
+
+    >>> import encapverify as ev
+    >>> b = ev.bounds("examples/reference.toml")
+    >>> q = b.by_key("d_max_bound")
+    >>> q.decimal
+    0.4511569564564246
+    """
+    from encapverify.bounds import quantities
+
+    prm = _params(source)
+    return Bounds(prm.path, tuple(quantities(prm, timeout=timeout)))
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """A simulation run of Algorithm 1 (``encapverify simulate``).
+
+    ``episodes`` holds each episode's result, ``summary`` the run's figures (as in the JSON
+    output), ``trace`` the arrays of the ``--trace`` file (``positions`` of shape
+    ``(episodes, steps + 1, robots, 2)``, ``headings``, ``target_centers``, ``encapsulated_at``,
+    ``end_step``, ``episode_index``, ``seed``) when asked for, and ``covered`` whether the
+    corrected theory's theorem covers the controller that ran."""
+
+    result: SimResult = field(repr=False)
+    covered: bool
+
+    @property
+    def episodes(self) -> tuple[EpisodeResult, ...]:
+        return self.result.episodes
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        return self.result.summary()
+
+    @property
+    def trace(self) -> dict[str, np.ndarray] | None:
+        return None if self.result.trace is None else self.result.trace.arrays()
+
+    @property
+    def success_rate(self) -> float:
+        return float(self.summary["success_rate"])
+
+    def to_json(self) -> dict[str, Any]:
+        return self.result.to_json()
+
+    def __iter__(self) -> Iterator[EpisodeResult]:
+        return iter(self.result.episodes)
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (f"Simulation({self.result.name!r}, episodes={s['episodes']}, steps={s['steps']}, "
+                f"success_rate={s['success_rate']!r}, kernel={s['kernel']!r})")
+
+    def _repr_html_(self) -> str:
+        from encapverify.display import summary_html
+
+        return summary_html(self.result.name, self.summary)
+
+
+def simulate(source: Any, *, episodes: int | Sequence[int] | None = None, steps: int | None = None,
+             seed: int | None = None, controller: str | None = None, kernel: str | None = None,
+             trace: bool = False) -> Simulation:
+    """Run Algorithm 1: ``episodes`` (a count, or episode indices; default ``simulation.episodes``)
+    of ``steps`` steps each, seeded by ``seed``; ``controller`` ``"paper"`` or ``"corrected"``
+    replaces the file's preset; ``kernel`` ``"numba"`` or ``"numpy"`` (identical results).
+
+    >>> import encapverify as ev
+    >>> sim = ev.simulate("examples/reference.toml", episodes=2, steps=50, seed=1, kernel="numpy", trace=True)
+    >>> sim.summary["episodes"], sim.trace["positions"].shape
+    (2, (2, 51, 10, 2))
+    """
+    from encapverify.sim import engine
+
+    if kernel not in (None, "auto", "numba", "numpy"):
+        raise UsageError(f"kernel must be numba, numpy or auto, got {kernel!r}")
+    prm = _controlled(_params(source), controller)
+    res = engine.simulate(prm, episodes, steps, seed, trace=trace, kernel=None if kernel == "auto" else kernel)
+    return Simulation(res, covered_by_theorem(prm))
+
+
+@dataclass(frozen=True)
+class Falsification:
+    """A falsification campaign (``encapverify falsify``): ``falsified`` when a counterexample to
+    Lemma V.2 or V.3 was found; ``counterexamples`` maps each one's name to its TOML text (a file
+    that ``encapverify replay`` reruns)."""
+
+    campaign: Campaign = field(repr=False)
+    covered: bool
+
+    @property
+    def falsified(self) -> bool:
+        return self.campaign.falsified
+
+    @property
+    def counterexamples(self) -> dict[str, str]:
+        return {s.counterexample.name: s.counterexample.text for s in self.campaign.shards if s.counterexample is not None}
+
+    def to_json(self) -> dict[str, Any]:
+        return self.campaign.to_json()
+
+    def __repr__(self) -> str:
+        return f"Falsification({self.campaign.path!r}, falsified={self.falsified!r}, lemmas={list(self.campaign.lemmas)!r})"
+
+    def _repr_html_(self) -> str:
+        from encapverify.display import campaign_html
+
+        return campaign_html(self.to_json())
+
+
+def falsify(source: Any, *, lemma: str = "all", examples: int | None = 20, budget: float | None = None,
+            seed: int | None = None, shards: int = 4, episodes: int = 2, steps: int | None = None,
+            explore: bool = False, fixed: bool = False, schedules: bool = False,
+            kinds: Sequence[str] = ("robot", "target", "boundary"), controller: str | None = None,
+            kernel: str | None = None, workers: int | None = None, scheduler: str | None = None) -> Falsification:
+    """Search the simulator for runs that break Lemmas V.2, V.3 and V.5 (``encapverify falsify``);
+    the same arguments as the command's options. Nothing is written: save
+    ``.counterexamples`` where you like."""
+    from encapverify.falsify import Config, SearchSpace, campaign
+    from encapverify.falsify.strategies import violated_premises
+
+    if explore and fixed:
+        raise UsageError("explore and fixed contradict each other; give one of them")
+    if lemma != "all" and lemma not in LEMMAS:
+        raise UsageError(f"lemma must be one of {', '.join(LEMMAS)} or all, got {lemma!r}")
+    base = _controlled(_params(source), controller)
+    lemmas = LEMMAS if lemma == "all" else (lemma,)
+    space = SearchSpace(explore=explore, schedules=schedules, steps=steps or base.simulation.steps,
+                        allowed=violated_premises(base), perturb=not fixed)
+    config = Config(lemmas=lemmas, examples=examples, budget=budget, seed=base.simulation.seed if seed is None else seed,
+                    shards=shards, episodes=episodes, space=space, kernel=None if kernel == "auto" else kernel,
+                    kinds=tuple(kinds))
+    return Falsification(campaign(base, config, workers=workers, scheduler=scheduler), covered_by_theorem(base))
+
+
+def report(source: str | os.PathLike[str], out: str | os.PathLike[str], *, simulate: int | None = None,
+           falsify: float | None = None, timeout: float = 10.0, controller: str | None = None) -> list[Path]:
+    """Write the proof report of the parameter file ``source`` to ``out`` (``.md``, figures in
+    ``OUT_files/`` beside it, or ``.pdf``); ``simulate`` adds that many episodes, ``falsify`` a
+    campaign of that many seconds. Returns the files written."""
+    from encapverify.report import Options, write
+
+    dest = Path(out)
+    opts = Options(simulate=simulate, falsify=falsify, timeout=timeout,
+                              command=f"encapverify.report({os.fspath(source)!r}, {os.fspath(out)!r})")
+    return write(os.fspath(source), dest, opts, prepare=lambda prm: _controlled(prm, controller))

@@ -1,0 +1,186 @@
+"""The Python API: the same results as the command line, documented examples that run, light imports."""
+
+from __future__ import annotations
+
+import doctest
+import io
+import json
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+import encapverify as ev
+from encapverify import api, extras
+from encapverify.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+REF = ROOT / "examples" / "reference.toml"
+
+
+@pytest.fixture
+def at_root(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(ROOT)
+
+
+def test_the_documented_examples_run(at_root: None) -> None:
+    """Every example in docs/api.md and in the module's docstrings gives the output shown."""
+    res = doctest.testfile(str(ROOT / "docs" / "api.md"), module_relative=False, raise_on_error=False)
+    assert res.attempted >= 20 and res.failed == 0
+    res = doctest.testmod(api, raise_on_error=False)
+    assert res.attempted >= 8 and res.failed == 0
+
+
+def test_check_equals_the_command_line_json() -> None:
+    out = io.StringIO()
+    assert main(["check", str(REF), "--format", "json"], out, io.StringIO()) == 0
+    cli = json.loads(out.getvalue())
+    mine = ev.check(str(REF)).to_json()
+    assert mine == (cli[0] if isinstance(cli, list) else cli)
+
+
+def test_check_accepts_loaded_params_and_selects_the_theory() -> None:
+    prm = ev.load(REF)
+    paper, corrected = ev.check(prm), ev.check(prm, theory="corrected")
+    assert str(paper.verdict) == "holds" and str(corrected.verdict) == "violated"
+    assert paper.verdicts == corrected.verdicts
+    with pytest.raises(ev.UsageError, match="theory must be one of paper, corrected"):
+        ev.check(prm, theory="mine")
+    with pytest.raises(TypeError, match="path or Params"):
+        ev.check(42)
+
+
+def test_every_compared_check_has_its_exact_relation() -> None:
+    r = ev.check(REF)
+    d = r.by_id("deadlock.d_max")
+    assert d.exact is not None and d.exact.startswith("(7/100) < ")
+    assert r.to_json()["checks"][[c.id for c in r.checks].index("deadlock.d_max")]["exact"] == d.exact
+    assert all(c.exact for c in r.checks if c.method.startswith("interval"))
+
+
+def test_bad_files_raise_param_errors(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text(REF.read_text().replace("d_max = 0.07", "d_max = -0.07"))
+    with pytest.raises(ev.ParamError) as info:
+        ev.check(bad)
+    assert info.value.key == "robot.d_max" and info.value.line == 8 and str(bad) in str(info.value)
+
+
+def test_results_display_as_escaped_html_tables(tmp_path: Path) -> None:
+    named = tmp_path / "<b>.toml"
+    named.write_text(REF.read_text())
+    html = ev.check(named)._repr_html_()
+    assert "&lt;b&gt;.toml" in html and "<b>.toml" not in html
+    assert html.count("<tr>") == 1 + len(ev.check(named).checks) + len(ev.check(named).audit) + len(ev.check(named).corrected)
+    assert "0.38115695645642456" in html  # margins in full, never rounded
+    c = ev.check(REF).by_id("deadlock.d_max")
+    assert "deadlock.d_max" in c._repr_html_()
+    assert "d_max_bound" not in ev.bounds(REF)._repr_html_() or "<table>" in ev.bounds(REF)._repr_html_()
+
+
+def test_simulation_and_its_trace_in_the_file_layout(tmp_path: Path) -> None:
+    sim = ev.simulate(REF, episodes=[3, 4], steps=30, seed=2, kernel="numpy", trace=True)
+    assert [e.index for e in sim.episodes] == [3, 4]
+    assert sim.trace is not None and sim.trace["positions"].shape == (2, 31, 10, 2)
+    out = tmp_path / "t.npz"
+    assert main(["simulate", str(REF), "--first", "3", "--episodes", "2", "--steps", "30", "--seed", "2",
+                 "--kernel", "numpy", "--trace", str(out), "--format", "json"], io.StringIO(), io.StringIO()) == 0
+    import numpy as np
+
+    saved = np.load(out)
+    for k, v in sim.trace.items():
+        assert np.array_equal(saved[k], v), k
+    assert "success_rate" in sim._repr_html_()
+    with pytest.raises(ev.UsageError, match="controller must be one of"):
+        ev.simulate(REF, episodes=1, steps=5, controller="fast")
+
+
+def test_import_is_light() -> None:
+    """``import encapverify`` and a check load neither numpy nor the simulator."""
+    code = ("import sys, encapverify as ev; r = ev.check(sys.argv[1]); "
+            "print(str(r.verdict), sorted(m for m in ('numpy', 'numba', 'matplotlib', 'dask', 'typst', 'scipy') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code, str(REF)], capture_output=True, text=True, check=True, cwd=ROOT)
+    assert out.stdout.split() == ["holds", "[]"]
+
+
+def test_exports_are_the_api() -> None:
+    for name in ("load", "loads", "check", "bounds", "simulate", "falsify", "report"):
+        assert callable(getattr(ev, name)) and getattr(ev, name) is getattr(api, name)
+    assert (ROOT / "encapverify" / "py.typed").is_file()
+    with pytest.raises(AttributeError):
+        ev.nonexistent  # noqa: B018
+
+
+# --- the light gate: extras declared once, refused clearly when missing ---------------------
+
+def _pyproject() -> dict:
+    return tomllib.loads((ROOT / "pyproject.toml").read_text())
+
+
+def test_extras_match_the_package_metadata() -> None:
+    opt = _pyproject()["project"]["optional-dependencies"]
+    for name, e in extras.EXTRAS.items():
+        assert sorted(opt[name]) == sorted(e.distributions), name
+    assert opt["all"] == ["encapverify[" + ",".join(extras.EXTRAS) + "]"]
+    assert "encapverify[all]" in opt["test"]
+    core = " ".join(_pyproject()["project"]["dependencies"])
+    for e in extras.EXTRAS.values():
+        for m in e.modules:
+            assert m not in core, f"{m} is in the plain install"
+
+
+@pytest.mark.parametrize(("argv", "extra", "what"), [
+    (["simulate", str(REF)], "sim", "this command"),
+    (["falsify", str(REF)], "sim", "this command"),
+    (["report", str(REF), "-o", "x.md"], "report", "this command"),
+    (["bounds", str(REF), "--plot", "d"], "report", "--plot"),
+    (["check", str(REF)], None, None),
+])
+def test_a_missing_extra_is_refused_before_any_work(monkeypatch: pytest.MonkeyPatch, argv: list[str], extra: str | None,
+                                                     what: str | None) -> None:
+    import importlib.util
+
+    real = importlib.util.find_spec
+    gone = set(extras.EXTRAS[extra].modules) if extra else {"numpy", "numba", "matplotlib"}
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name in gone else real(name, *a))
+    err = io.StringIO()
+    rc = main(argv, io.StringIO(), err)
+    if extra is None:
+        assert rc == 0
+        return
+    assert rc == 2
+    assert f"{what} needs " in err.getvalue() and f"pip install 'encapverify[{extra}]'" in err.getvalue()
+
+
+def test_an_optional_import_failing_late_is_a_refusal_too(monkeypatch: pytest.MonkeyPatch) -> None:
+    from encapverify.commands import bounds as cmd
+
+    def boom(*a: object, **k: object) -> int:
+        raise ModuleNotFoundError("No module named 'matplotlib'", name="matplotlib")
+
+    monkeypatch.setattr(cmd, "run", boom)
+    err = io.StringIO()
+    assert main(["bounds", str(REF)], io.StringIO(), err) == 2
+    assert "needs matplotlib" in err.getvalue() and "encapverify[report]" in err.getvalue()
+
+    def other(*a: object, **k: object) -> int:
+        raise ModuleNotFoundError("No module named 'nothing_of_ours'", name="nothing_of_ours")
+
+    monkeypatch.setattr(cmd, "run", other)
+    assert main(["bounds", str(REF)], io.StringIO(), io.StringIO()) == 70
+
+
+def test_all_names_every_export() -> None:
+    assert set(ev.__all__) == set(ev._EXPORTS) | {"__version__"}
+    assert set(dir(ev)) >= set(ev.__all__)
+
+
+def test_readme_extras_table_is_the_declaration() -> None:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text.split("## Installing", 1)[1].split("\n## ", 1)[0]
+    rows = {r.split("|")[1].strip(" `"): r.split("|")[2].strip() for r in section.splitlines() if r.startswith("| `")}
+    for name, e in extras.EXTRAS.items():
+        listed = {m.strip() for m in rows[name].split(",")}
+        assert listed == set(e.modules), name
