@@ -14,7 +14,6 @@ The checker consumes :func:`checker_formulas` through the generated module
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -908,19 +907,43 @@ def derive_v2_influence() -> Derivation:
         tuple(steps), {"influence_condition": sp.StrictLessThan(x_thr, beta_s)}, notes, ())
 
 
-@functools.lru_cache(maxsize=1)
-def derive_all() -> tuple[Derivation, ...]:
-    """Every derivation in paper order, each feeding the next. Eqs. 5-18, Lemmas V.2, V.3, V.5."""
-    eq5 = derive_eq5()
-    eq6 = derive_eq6(eq5.result["virtual_source"])
-    eq10 = derive_eq10(eq6.result["closest_source"])
-    eq9_12 = derive_eq9_eq12()
-    eq14 = derive_eq14()
-    eq16 = derive_eq16(eq10.result["sensor_distance"])
-    eq17 = derive_eq17(eq16.result["eq16"])
-    eq18 = derive_eq18()
-    v2 = derive_v2_influence()
-    return (eq5, eq6, eq9_12, eq10, eq14, eq16, eq17, eq18, v2)
+DERIVATION_COUNT = 9
+"""How many derivations :func:`derive_all` builds (its progress callback is called once per each)."""
+
+
+def derive_all(progress: Callable[[str], None] | None = None) -> tuple[Derivation, ...]:
+    """Every derivation in paper order, each feeding the next. Eqs. 5-18, Lemmas V.2, V.3, V.5.
+
+    ``progress`` is called with each derivation's equation once it is built (the result is
+    remembered: a second call returns at once, and calls ``progress`` for every derivation)."""
+    if _derived:
+        ds = _derived[0]
+        for d in ds:
+            if progress:
+                progress(d.equation)
+        return ds
+
+    def done(d: Derivation) -> Derivation:
+        if progress:
+            progress(d.equation)
+        return d
+
+    eq5 = done(derive_eq5())
+    eq6 = done(derive_eq6(eq5.result["virtual_source"]))
+    eq10 = done(derive_eq10(eq6.result["closest_source"]))
+    eq9_12 = done(derive_eq9_eq12())
+    eq14 = done(derive_eq14())
+    eq16 = done(derive_eq16(eq10.result["sensor_distance"]))
+    eq17 = done(derive_eq17(eq16.result["eq16"]))
+    eq18 = done(derive_eq18())
+    v2 = done(derive_v2_influence())
+    ds = (eq5, eq6, eq9_12, eq10, eq14, eq16, eq17, eq18, v2)
+    assert len(ds) == DERIVATION_COUNT
+    _derived.append(ds)
+    return ds
+
+
+_derived: list[tuple[Derivation, ...]] = []
 
 
 def _by_id(ds: Iterable[Derivation]) -> dict[str, Derivation]:

@@ -18,8 +18,10 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify import derivations
+    from encapverify.commands._progress import bar
 
-    ds = derivations.derive_all()
+    with bar(err, "deriving", derivations.DERIVATION_COUNT, "equations") as b:
+        ds = derivations.derive_all(lambda eq: b.advance(1, eq))
     if args.format == "json":
         out.write(json.dumps(derivations.to_json(ds), indent=2) + "\n")
     elif args.format == "latex":

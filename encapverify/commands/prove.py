@@ -91,8 +91,15 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             ob = proofs.Obligation(i, _paper_of(texts[i]), i, "", expected[i], "", lambda: [])
         return proofs.decide(ob, texts[i], timeout=args.timeout)
 
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        results = list(pool.map(work, ids))
+    from encapverify.commands._progress import bar
+
+    with bar(err, "proving", len(ids), "obligations") as b, ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        results = []
+        counts = {"proved": 0, "refuted": 0, "unknown": 0}
+        for r in pool.map(work, ids):
+            results.append(r)
+            counts[r.status] = counts.get(r.status, 0) + 1
+            b.advance(1, ", ".join(f"{v} {k}" for k, v in counts.items() if v))
 
     changed = [r for r in results if r.status != "unknown" and r.status != expected[r.id]]
     unknown_ = [r for r in results if r.status == "unknown"]

@@ -1,0 +1,42 @@
+"""Progress bars: drawn on a terminal's stderr, never into a pipe or a log."""
+
+from __future__ import annotations
+
+import io
+
+import pytest
+
+from encapverify.cli import main
+from encapverify.commands import _progress
+
+
+class Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_a_bar_draws_on_a_terminal_only(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("ENCAPVERIFY_PROGRESS", raising=False)
+    term, pipe = Terminal(), io.StringIO()
+    for stream in (term, pipe):
+        with _progress.bar(stream, "working", 3, "items") as b:
+            for k in range(3):
+                b.advance(1, f"best margin {k}")
+        assert b.done == 3
+    assert "working" in term.getvalue() and "items" in term.getvalue()
+    assert pipe.getvalue() == ""
+    monkeypatch.setenv("ENCAPVERIFY_PROGRESS", "0")
+    quiet = Terminal()
+    with _progress.bar(quiet, "working", 1) as b:
+        b.advance()
+    assert quiet.getvalue() == "" and not b.shown
+
+
+@pytest.mark.parametrize("argv", [["prove", "--obligation", "eq13.infeasible"], ["derive"]])
+def test_long_commands_show_progress_on_a_terminal(argv: list[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("ENCAPVERIFY_PROGRESS", raising=False)
+    term, pipe = Terminal(), io.StringIO()
+    assert main(argv, io.StringIO(), term) == 0
+    assert ("proving" if argv[0] == "prove" else "deriving") in term.getvalue()
+    assert main(argv, io.StringIO(), pipe) == 0
+    assert pipe.getvalue() == ""
