@@ -28,6 +28,7 @@ import numpy as np
 
 from encapverify.errors import UsageError
 from encapverify.params import Noise, Params, Swarm, Target
+from encapverify.stats import compare_rate, median_interval, order, wilson
 
 EXPERIMENTS = ("noise", "async", "sensors", "required", "scale")
 LEVELS = ("0", "0.05", "0.1", "0.15", "0.2", "0.25", "0.3")
@@ -361,74 +362,149 @@ def run(name: str, base: Params, *, runs: int | None = None, steps: int | None =
 # comparison with the paper
 
 
+def _by_point(pts: Sequence[Point], runs: tuple[Run, ...]) -> list[list[Run]]:
+    """Each point's runs, in the order of ``pts``."""
+    groups: dict[tuple[tuple[str, Any], ...], list[Run]] = {}
+    for r in runs:
+        groups.setdefault(r.labels, []).append(r)
+    return [groups.get(pt.labels, []) for pt in pts]
+
+
+def _rate(rs: Sequence[Run], hit: Callable[[Run], bool]) -> tuple[int, int, tuple[float, float]]:
+    k = sum(1 for r in rs if hit(r))
+    return k, len(rs), wilson(k, len(rs))
+
+
+def _static(r: Run) -> bool:
+    return r.collisions["target"] + r.collisions["boundary"] > 0
+
+
+def _pct(iv: tuple[float, float]) -> str:
+    return f"{100 * iv[0]:.0f}-{100 * iv[1]:.0f} %"
+
+
+def _interval(iv: tuple[float, float] | None) -> str:
+    return "-" if iv is None else f"{_fmt(iv[0])}-{_fmt(iv[1])}"
+
+
+def _says(word: str) -> str:
+    """``agrees with``, ``disagrees with`` or ``is undecided against`` (the paper)."""
+    return {"agrees": "agrees with", "disagrees": "disagrees with"}.get(word, "is undecided against")
+
+
+def _overall(decided_for: int, decided_against: int, total: int) -> str:
+    """The experiment's word: ``agrees`` only when every comparison is decided for the paper,
+    ``disagrees`` when any is decided against it, else ``undecided`` (the intervals overlap)."""
+    if decided_against:
+        return "disagrees"
+    if decided_for == total and total:
+        return "agrees"
+    return "undecided"
+
+
 def _noise(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, ...], steps: int) -> tuple[Any, ...]:
     cols = ("experiment", "mode", "level", "runs", "collisions_robot", "collisions_target", "collisions_boundary",
             "collisions_static", "success_rate", "median_time", "premises")
-    e1 = [r for r in table if r["experiment"] == 1]
-    e2 = [r for r in table if r["experiment"] == 2]
-    robot1 = sum(r["collisions_robot"] for r in e1)
+    per = _by_point(pts, runs)
+    rows = list(zip(table, per, strict=True))
+    e1 = [(t, rs) for t, rs in rows if t["experiment"] == 1]
+    e2 = [(t, rs) for t, rs in rows if t["experiment"] == 2]
     lines = []
-    rising = 0
+    up = down = 0
     for mode in MODES:
-        rows = sorted((r for r in e1 if r["mode"] == mode), key=lambda r: r["level"])
-        lo, hi = rows[0]["collisions_static"], rows[-1]["collisions_static"]
-        rising += hi > lo
-        lines.append(f"{mode}: static collisions {lo} at level {rows[0]['level']:g} and {hi} at {rows[-1]['level']:g}")
-    static2 = sum(r["collisions_static"] for r in e2)
-    robot2 = sum(r["collisions_robot"] for r in e2)
-    verdict1 = ("agrees" if rising == len(MODES) and robot1 == 0 else "partly agrees" if rising or robot1 == 0 else "disagrees")
-    text = (f"Experiment 1 {verdict1} with the paper (static collisions rise with noise, no robot collisions): "
-            + "; ".join(lines) + f"; robot collisions over every mode and level: {robot1}. "
-            f"Experiment 2 (static noise truncated to 0.6, I_s^safe scaled by 0.4): {static2} static and {robot2} robot "
-            "collisions in total; the paper observed none"
-            + (", and so do we." if static2 + robot2 == 0 else ", so this run disagrees."))
+        mine = sorted((x for x in e1 if x[0]["mode"] == mode), key=lambda x: x[0]["level"])
+        (lo_t, lo_rs), (hi_t, hi_rs) = mine[0], mine[-1]
+        k0, n0, i0 = _rate(lo_rs, _static)
+        k1, n1, i1 = _rate(hi_rs, _static)
+        how = order(i1, i0)
+        word = {"above": "rise", "below": "fall", "undecided": "undecided"}[how]
+        up += how == "above"
+        down += how == "below"
+        lines.append(f"{mode}: runs with a static collision {k0}/{n0} ({_pct(i0)}) at level {lo_t['level']:g} and "
+                     f"{k1}/{n1} ({_pct(i1)}) at {hi_t['level']:g}: {word}")
+    e1_runs = [r for _, rs in e1 for r in rs]
+    kr, nr, ir = _rate(e1_runs, lambda r: r.collisions["robot"] > 0)
+    verdict1 = _overall(up + (kr == 0), down + (kr > 0), len(MODES) + 1)
+    e2_runs = [r for _, rs in e2 for r in rs]
+    k2, n2, i2 = _rate(e2_runs, lambda r: r.collisions["robot"] + r.collisions["target"] + r.collisions["boundary"] > 0)
+    verdict2 = "agrees" if k2 == 0 else "disagrees"
+    text = (f"Experiment 1 {_says(verdict1)} the paper (static collisions rise with noise in every mode, no robot "
+            "collisions; a rise or fall is stated only when the two 95 % intervals are disjoint): " + "; ".join(lines)
+            + f"; runs with a robot collision over every mode and level: {kr}/{nr} ({_pct(ir)}). "
+            f"Experiment 2 (static noise truncated to 0.6, I_s^safe scaled by 0.4) {verdict2}: runs with any collision "
+            f"{k2}/{n2} ({_pct(i2)}); the paper observed none.")
     paper = ("Exp. 1: collisions with static obstacles increase with the noise level in all three modes; no robot-robot "
              "collisions at any level. Exp. 2: no collisions with static or dynamic obstacles.")
     wide = pts[-1].params.targets[0]
     notes = ("p = 7 as in the paper; collisions are robot-steps closer than r_s^safe (target and boundary summed as static).",
+             "A mode's static collisions rise when the share of runs with one is higher at the highest noise level than "
+             "at the lowest, their 95 % Wilson intervals disjoint.",
              f"Experiment 2 widens the annulus with the lowered threshold: r_g^encap = {float(wide.r_encap):g} "
              f"(from {float(pts[0].params.targets[0].r_encap):g}), as the paper describes.")
     return cols, "Noise against collisions (Experiments 1 and 2)", paper, text, "noise", notes, {}
 
 
+def _times(rs: Sequence[Run]) -> list[float]:
+    return [float(r.time) for r in rs if r.time is not None]
+
+
 def _async(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, ...], steps: int) -> tuple[Any, ...]:
     cols = ("panel", "p", "control", "runs", "success_rate", "median_time", "mean_time", "collisions_robot", "premises")
+    rows = list(zip(table, _by_point(pts, runs), strict=True))
+
+    def cell(panel: str, p: int, control: str) -> tuple[dict[str, Any], list[Run]]:
+        return next(x for x in rows if x[0]["panel"] == panel and x[0]["p"] == p and x[0]["control"] == control)
+
     parts = []
     verdicts = []
+    for_ = against = total = 0
     for panel in ("a", "b"):
-        slower = total = 0
+        slower = faster = n_p = 0
         for p in sorted({r["p"] for r in table}):
-            s = next(r for r in table if r["panel"] == panel and r["p"] == p and r["control"] == "sync")
-            a = next(r for r in table if r["panel"] == panel and r["p"] == p and r["control"] == "async")
-            if s["median_time"] is not None and a["median_time"] is not None:
-                total += 1
-                slower += a["median_time"] > s["median_time"]
-            parts.append(f"({panel}) p = {p}: median {_fmt(s['median_time'])} sync vs {_fmt(a['median_time'])} async")
-        word = "agrees" if total and slower == total else "partly agrees" if slower else "disagrees"
-        verdicts.append(f"({panel}) {word}: async slower at {slower} of {total} values of p")
-    text = ("Against the paper (asynchronous control takes longer): " + "; ".join(verdicts) + ". Medians of "
-            "successful runs: " + "; ".join(parts) + ".")
+            (s, s_runs), (a, a_runs) = cell(panel, p, "sync"), cell(panel, p, "async")
+            si, ai = median_interval(_times(s_runs)), median_interval(_times(a_runs))
+            how = order(ai, si)
+            n_p += 1
+            slower += how == "above"
+            faster += how == "below"
+            parts.append(f"({panel}) p = {p}: median {_fmt(s['median_time'])} [{_interval(si)}] sync, "
+                         f"{_fmt(a['median_time'])} [{_interval(ai)}] async: "
+                         + {"above": "slower", "below": "faster", "undecided": "undecided"}[how])
+        word = _overall(slower, faster, n_p)
+        verdicts.append(f"({panel}) {word}: async slower at {slower}, faster at {faster}, undecided at "
+                        f"{n_p - slower - faster} of {n_p} values of p")
+        for_, against, total = for_ + slower, against + faster, total + n_p
+    text = ("Against the paper (asynchronous control takes longer; slower or faster only where the 95 % intervals of "
+            "the two medians are disjoint): " + "; ".join(verdicts) + ". Medians of successful runs with their 95 % "
+            "intervals: " + "; ".join(parts) + ".")
     paper = ("(a) update periods drawn from {1,2,3,4} take longer than synchronous updates every step; (b) start offsets "
              "drawn from {0..5} with period 2 take longer than all robots starting at 0 with period 2.")
     notes = ("n_g = 5; noise level 0.15 per sensor, static signals truncated to 0.3 (two standard deviations);"
-             " times of successful runs only (steps).",)
+             " times of successful runs only (steps).",
+             "Median intervals are distribution-free (order statistics); fewer than 6 successful runs give none.")
     return cols, "Asynchronous against synchronous control", paper, text, "async", notes, {}
 
 
 def _sensors(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, ...], steps: int) -> tuple[Any, ...]:
     cols = ("p", "runs", "median_path_length", "median_path_diameters", "success_rate", "median_time", "premises")
     diam = 2 * float(pts[0].params.robot.radius)
+    per = _by_point(pts, runs)
     for r in table:
         r["median_path_diameters"] = r["median_path_length"] / diam if r["median_path_length"] is not None else None
-    rows = sorted(table, key=lambda r: r["p"])
-    meds = [r["median_path_diameters"] for r in rows]
-    falls = sum(1 for a, b in zip(meds, meds[1:], strict=False) if a is not None and b is not None and b < a)
+    order_p = sorted(range(len(table)), key=lambda i: table[i]["p"])
+    ivs = [median_interval([r.path_length / diam for r in per[i]]) for i in order_p]
+    rows = [table[i] for i in order_p]
+    steps_ = [order(b, a) for a, b in zip(ivs, ivs[1:], strict=False)]
+    falls, rises = steps_.count("below"), steps_.count("above")
     first, last = rows[0], rows[-1]
-    overall = (first["median_path_diameters"] or 0) > (last["median_path_diameters"] or 0)
-    verdict = "agrees" if overall and falls >= (len(rows) - 1) / 2 else "partly agrees" if overall else "disagrees"
-    text = (f"The run {verdict} with the paper (path length falls quickly as p grows): median cumulative path "
-            f"{_fmt(first['median_path_diameters'])} robot diameters at p = {first['p']} and "
-            f"{_fmt(last['median_path_diameters'])} at p = {last['p']}; it falls at {falls} of {len(rows) - 1} steps in p.")
+    overall = order(ivs[-1], ivs[0])
+    verdict = "agrees" if overall == "below" and not rises else "disagrees" if overall == "above" else "undecided"
+    text = (f"The run {_says(verdict)} the paper (path length falls quickly as p grows; a fall is stated only where the "
+            f"95 % intervals of the two medians are disjoint): median cumulative path "
+            f"{_fmt(first['median_path_diameters'])} [{_interval(ivs[0])}] robot diameters at p = {first['p']} and "
+            f"{_fmt(last['median_path_diameters'])} [{_interval(ivs[-1])}] at p = {last['p']}; between consecutive "
+            f"values of p it falls at {falls}, rises at {rises} and is undecided at {len(steps_) - falls - rises} of "
+            f"{len(steps_)}.")
     paper = "The cumulative path length of all robots decreases quickly as the number of sensors p increases."
     notes = ("n_g = 5, synchronous; noise as after Experiment 2; path lengths in robot diameters as in the paper.",)
     return cols, "Cumulative path length against the number of sensors", paper, text, "sensors", notes, {"diameter": diam}
@@ -444,20 +520,25 @@ def _required(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run
     derived = check_params(pts[0].params).derived
     assert derived is not None
     n0 = next(iter(derived.n0.values()))
+    per = _by_point(pts, runs)
     for r in table:
         r["n0"] = n0
     parts = []
-    ok = 0
-    for r in table:
+    words = []
+    for r, rs in zip(table, per, strict=True):
         k = r["required"]
         want = 1.0 if k <= 6 else PAPER_SUCCESS.get(k, 0.0)
-        parts.append(f"n_g = {k}: {100 * r['success_rate']:.0f} % (paper {100 * want:.0f} %)")
-        ok += abs(r["success_rate"] - want) <= 0.25
+        hits, n, iv = _rate(rs, lambda x: x.success)
+        word = compare_rate(hits, n, want, PAPER_RUNS["required"])
+        words.append(word)
+        parts.append(f"n_g = {k}: {hits}/{n} ({_pct(iv)}) against the paper's {100 * want:.0f} %: {word}")
     guaranteed = [r for r in table if n0 is not None and r["required"] <= n0]
     all_ok = all(r["success_rate"] == 1.0 for r in guaranteed)
+    overall = _overall(words.count("agrees"), words.count("differs"), len(words))
     text = (f"n_0 = {_fmt(n0)} (the paper reports 6.9051). Every n_g <= n_0 succeeded in every run: "
-            f"{'yes' if all_ok else 'no'}. Success rates within 25 points of the paper's at {ok} of {len(table)} "
-            "values of n_g: " + "; ".join(parts) + ".")
+            f"{'yes' if all_ok else 'no'}. The run {_says(overall)} the paper's success rates (agrees where this run's 95 % "
+            "interval lies inside the paper's from 100 runs, differs where the two are disjoint, undecided otherwise): "
+            + "; ".join(parts) + ".")
     paper = ("p = 8, n_0 = 6.9051: success 100 % for n_g <= 6, 26 % for n_g = 7 and 0 % for n_g > 7 within 3000 steps "
              "(100 runs, n = 10, one target).")
     notes = ("p = 8, n = 10, one target; noise as after Experiment 2; median time over successful runs (steps).",)

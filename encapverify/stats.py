@@ -22,3 +22,48 @@ def rate_text(k: int, n: int) -> str:
     lo, hi = wilson(k, n)
     pct = 100 * k / n if n else 0.0
     return f"{pct:.1f} % ({k}/{n}; 95 % interval {100 * lo:.1f}-{100 * hi:.1f} %)"
+
+
+Z95 = 1.959963984540054
+
+
+def median_interval(xs: list[float] | tuple[float, ...], z: float = Z95) -> tuple[float, float] | None:
+    """A distribution-free 95 % interval for the median of the population ``xs`` is drawn from:
+    the order statistics at ranks ``n/2 -+ z sqrt(n)/2`` (the normal approximation of the
+    binomial(n, 1/2) rank of the median). ``None`` for fewer than 6 values, where no such interval
+    reaches 95 %."""
+    n = len(xs)
+    if n < 6:
+        return None
+    s = sorted(xs)
+    half = z * math.sqrt(n) / 2
+    lo = max(0, math.floor(n / 2 - half))
+    hi = min(n - 1, math.ceil(n / 2 + half) - 1)
+    return s[lo], s[hi]
+
+
+def order(a: tuple[float, float] | None, b: tuple[float, float] | None) -> str:
+    """How two 95 % intervals compare: ``"below"`` (``a`` entirely below ``b``), ``"above"``, or
+    ``"undecided"`` (they overlap, or one is missing). Two disjoint 95 % intervals separate the
+    two quantities at well under 5 % error."""
+    if a is None or b is None:
+        return "undecided"
+    if a[1] < b[0]:
+        return "below"
+    if a[0] > b[1]:
+        return "above"
+    return "undecided"
+
+
+def compare_rate(k: int, n: int, paper_rate: float, paper_runs: int) -> str:
+    """A measured rate ``k/n`` against a published rate from ``paper_runs`` runs: ``"agrees"`` when
+    this run's 95 % interval lies inside the paper's, ``"differs"`` when the two intervals are
+    disjoint, ``"undecided"`` otherwise (more runs would decide)."""
+    ours = wilson(k, n)
+    pk = round(paper_rate * paper_runs)
+    theirs = wilson(pk, paper_runs)
+    if ours[1] < theirs[0] or ours[0] > theirs[1]:
+        return "differs"
+    if theirs[0] <= ours[0] and ours[1] <= theirs[1]:
+        return "agrees"
+    return "undecided"

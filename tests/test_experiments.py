@@ -165,3 +165,67 @@ def test_a_success_rate_comes_with_its_count_and_interval() -> None:
     lo, hi = wilson(0, 100)
     assert abs(lo) < 1e-12 and abs(hi - 0.036994) < 1e-6  # z^2 / (n + z^2) for k = 0
     assert wilson(5, 5)[1] == 1.0 and wilson(0, 0) == (0.0, 1.0)
+
+
+# --- comparisons with the paper are stated only when the intervals decide ------------------
+
+def test_median_interval_is_the_binomial_order_statistics() -> None:
+    from math import comb
+
+    from encapverify.stats import median_interval
+
+    xs = list(range(100))
+    lo, hi = median_interval(xs)
+    # independent check: the coverage of [x_(lo), x_(hi)] is P(lo < B <= hi) for B ~ binomial(100, 1/2)
+    cover = sum(comb(100, j) for j in range(lo + 1, hi + 1)) / 2**100
+    assert 0.94 <= cover <= 0.97 and (lo, hi) == (40, 59)
+    assert median_interval([1, 2, 3, 4, 5]) is None
+    assert median_interval([5.0] * 10) == (5.0, 5.0)
+
+
+def test_order_and_rate_comparisons() -> None:
+    from encapverify.stats import compare_rate, order
+
+    assert order((0.1, 0.2), (0.3, 0.4)) == "below" and order((0.3, 0.4), (0.1, 0.2)) == "above"
+    assert order((0.1, 0.35), (0.3, 0.4)) == "undecided" and order(None, (0, 1)) == "undecided"
+    assert compare_rate(100, 100, 1.0, 100) == "agrees"    # both intervals 96.3-100 %
+    assert compare_rate(20, 20, 1.0, 100) == "undecided"   # 83.9-100 % is wider than the paper's
+    assert compare_rate(50, 100, 0.26, 100) == "differs"   # 40.4-59.6 % against 18.4-35.4 %
+    assert compare_rate(30, 100, 0.26, 100) == "undecided"
+
+
+def _run(labels: tuple, success: bool, time: int | None, path: float = 1.0, static: int = 0, robot: int = 0) -> X.Run:
+    return X.Run(labels, 0, success, time, path, {"robot": robot, "target": static, "boundary": 0}, int(success),
+                 (), 0)
+
+
+def test_required_states_agreement_only_when_decided(base: params.Params) -> None:
+    pts = X.required_points(base, top=8)[5:8]  # n_g = 6, 7, 8
+    table = [dict(pt.labels) for pt in pts]
+    many = tuple(_run(pts[0].labels, True, 100) for _ in range(100)) + tuple(
+        _run(pts[1].labels, k < 50, 200 if k < 50 else None) for k in range(100)) + tuple(
+        _run(pts[2].labels, False, None) for _ in range(100))
+    for row, pt in zip(table, pts, strict=True):
+        row["success_rate"] = sum(r.success for r in many if r.labels == pt.labels) / 100
+    text = X._required(pts, table, many, 3000)[3]
+    assert "n_g = 6: 100/100 (96-100 %) against the paper's 100 %: agrees" in text
+    assert "n_g = 7: 50/100 (40-60 %) against the paper's 26 %: differs" in text
+    assert "n_g = 8: 0/100 (0-4 %) against the paper's 0 %: agrees" in text
+    assert "The run disagrees with the paper's success rates" in text
+    few = tuple(_run(pts[0].labels, True, 100) for _ in range(5)) + tuple(
+        _run(pts[1].labels, k < 2, 200 if k < 2 else None) for k in range(5)) + tuple(
+        _run(pts[2].labels, False, None) for _ in range(5))
+    text = X._required(pts, table, few, 3000)[3]
+    assert "The run is undecided against the paper's success rates" in text
+    assert text.count(": undecided") >= 2
+
+
+def test_sensors_fall_only_where_the_median_intervals_separate(base: params.Params) -> None:
+    pts = X.sensor_points(base)[:3]
+    table = [dict(pt.labels) | {"median_path_length": float(k + 1)} for k, pt in enumerate(pts)]
+    # path lengths fall clearly from the first p to the second, not from the second to the third
+    runs = tuple(_run(pts[0].labels, True, 1, path=100.0 + j) for j in range(20)) + tuple(
+        _run(pts[1].labels, True, 1, path=50.0 + j) for j in range(20)) + tuple(
+        _run(pts[2].labels, True, 1, path=45.0 + j) for j in range(20))
+    text = X._sensors(pts, table, runs, 100)[3]
+    assert text.startswith("The run agrees with the paper") and "it falls at 1, rises at 0 and is undecided at 1 of 2" in text
