@@ -399,6 +399,8 @@ def render(statuses: Mapping[str, str] | None = None, reference: Path = REFERENC
 
 
 def main(argv: list[str] | None = None) -> int:
+    from encapverify.outputs import atomic_write_text
+
     ap = argparse.ArgumentParser(prog="python -m encapverify.audit", description="write or check docs/audit.md")
     ap.add_argument("--write", action="store_true", help="write docs/audit.md")
     ap.add_argument("--run", action="store_true", help="decide every obligation with z3 first")
@@ -415,7 +417,7 @@ def main(argv: list[str] | None = None) -> int:
     text = render(statuses)
     if args.write:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(text)
+        atomic_write_text(args.out, text)
         sys.stdout.write(f"wrote {args.out}\n")
         return 0
     fresh = args.out.exists() and proofs.comparable(args.out.read_text()) == proofs.comparable(text)

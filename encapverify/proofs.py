@@ -1412,6 +1412,10 @@ claims the paper makes or needs; a refuted ``not_claimed`` item does not count a
 
 AGAINST_THE_PAPER = ("stated", "proof", "implicit")
 
+STATUSES = ("proved", "refuted", "unknown")
+"""The status of a decided obligation: its statement holds (its negation is unsatisfiable), it is
+false (with a counterexample re-checked exactly), or the solver decided nothing in time."""
+
 SEVERITIES: dict[str, str] = {
     "collision": "a robot can come closer than r_s^safe to another robot, a target or the boundary",
     "deadlock": "robots can be left with no admissible step",
@@ -2453,6 +2457,8 @@ def stale_files(directory: Path | None = None) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     import argparse
 
+    from encapverify.outputs import atomic_write_text
+
     ap = argparse.ArgumentParser(prog="python -m encapverify.proofs",
                                  description="write or check the proof obligations in proofs/")
     ap.add_argument("--write", action="store_true", help="(re)write every file of the directory")
@@ -2464,7 +2470,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.write:
         args.dir.mkdir(parents=True, exist_ok=True)
         for n in stale:
-            (args.dir / n).write_text(files[n])
+            atomic_write_text(args.dir / n, files[n])
         sys.stdout.write(f"wrote {len(stale)} of {len(files)} files in {args.dir}\n")
         return 0
     if stale:

@@ -16,22 +16,26 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    from encapverify import bounds, params
+    import encapverify.bounds as bounds
+    import encapverify.params as params
 
+    if args.plot:
+        from encapverify.outputs import check_output_dir
+        from encapverify.plots import FILES
+
+        check_output_dir(args.plot, names=FILES, option="--plot", inputs=(args.path,))
     prm = params.load(args.path)
     qs = bounds.quantities(prm, timeout=args.timeout)
     written: list[str] = []
     if args.plot:
         from encapverify.plots import design_plots
 
-        outdir = Path(args.plot)
-        outdir.mkdir(parents=True, exist_ok=True)
-        written = [str(p) for p in design_plots(prm, outdir)]
+        written = [str(p) for p in design_plots(prm, Path(args.plot), option="--plot")]
     if args.format == "json":
         payload: dict[str, object] = {"path": prm.path, "quantities": [q.to_json() for q in qs]}
         if written:
             payload["plots"] = written
-        out.write(json.dumps(payload, indent=2) + "\n")
+        out.write(json.dumps(payload, indent=2, allow_nan=False) + "\n")
         return 0
     from rich.console import Console
     from rich.table import Table

@@ -8,14 +8,13 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from encapverify.commands import _args
-from encapverify.errors import UsageError
 
 NOTE = """The report gives the parameters with units, every derived quantity in closed form
 and decimal, every check with its verdict, margin, paper reference and the derivation chain
-of its bound, the proof obligations each lemma rests on, and the design plots. A violated
-file's report opens with what to change. OUT.md writes its figures into OUT_files/ beside it;
-OUT.pdf is typeset by Typst. Exit status: 0 when the report was written (whatever the
-verdict; use `encapverify check` to gate), 2 on bad input."""
+of its bound, the proof obligations each lemma rests on, and the design plots. It opens with
+a one-page summary: both verdicts, every premise with its margin, and what to change. OUT.md
+writes its figures into OUT_files/ beside it; OUT.pdf is typeset by Typst. Exit status: 0 when
+the report was written (whatever the verdict; use `encapverify check` to gate), 2 on bad input."""
 
 
 
@@ -32,7 +31,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    from encapverify import report
+    import encapverify.report as report
 
     command = f"encapverify report {args.path} -o {args.output}"
     if args.simulate:
@@ -51,14 +50,15 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 def _write(path: str, dest: Path, options: Any, prepare: Any) -> list[Path]:
     """:func:`encapverify.report.write`, with the parameters passed through ``prepare``
     (``--controller``) before the report is built."""
-    from encapverify import report
+    import encapverify.report as report
 
-    if dest.suffix.lower() not in report.FORMATS:
-        raise UsageError(f"-o {dest}: the report must end in .md or .pdf")
-    if not dest.parent.exists():
-        raise UsageError(f"-o {dest}: directory {dest.parent} does not exist")
+    dest = report.check_destination(path, dest, options)
     params, source = report.load_source(path)
     params = prepare(params)
+    if getattr(options, "simulate", None):
+        from encapverify.sim.engine import check_size
+
+        check_size(params.swarm.count, options.simulate, params.simulation.steps, trace=False)
     if dest.suffix.lower() == ".md":
         built = report.build(params, source, report.figures_dir(dest), options)
         return report.write_markdown(built, dest)

@@ -26,6 +26,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TextIO
 
+from encapverify.outputs import atomic_write_text
 from encapverify.report import regen
 
 REVIEW = "review the differences, then run: python -m encapverify.report --regenerate, and commit"
@@ -37,7 +38,7 @@ def _formulas(write: bool) -> list[str]:
     target = Path(derivations.__file__).with_name("_formulas.py")
     changes = derivations.formulas_differences(_formulas.FORMULAS)
     if write and changes:
-        target.write_text(derivations.render_formulas_module(), encoding="utf-8")
+        atomic_write_text(target, derivations.render_formulas_module())
     return changes
 
 
@@ -55,7 +56,7 @@ def _proofs(write: bool) -> list[str]:
     if write:
         files = proofs.artefacts()
         for n in stale:
-            (proofs.default_dir() / n).write_text(files[n], encoding="utf-8")
+            atomic_write_text(proofs.default_dir() / n, files[n])
     return [f"proofs/{n}" for n in stale]
 
 
@@ -65,7 +66,7 @@ def _audit(write: bool) -> list[str]:
     text = audit.render()
     fresh = audit.AUDIT.exists() and proofs.comparable(audit.AUDIT.read_text(encoding="utf-8")) == proofs.comparable(text)
     if write and not fresh:
-        audit.AUDIT.write_text(text, encoding="utf-8")
+        atomic_write_text(audit.AUDIT, text)
     return [] if fresh else ["docs/audit.md: differs from a fresh rendering of the obligations"]
 
 
@@ -88,7 +89,7 @@ def _golden(write: bool) -> list[str]:
         else:
             changes = [f"tests/golden/{name}: missing"]
         if write and changes:
-            f.write_text(text, encoding="utf-8")
+            atomic_write_text(f, text)
         out += changes
     return out
 

@@ -23,6 +23,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
+from encapverify.outputs import atomic_write_text
 from encapverify.params import loads
 from encapverify.report import derivcache, figures_dir, meaning, write_markdown, write_pdf
 from encapverify.report.model import Options, build
@@ -66,7 +67,7 @@ def _one(root: str, example: str, dest: str) -> Written:
     write_pdf(report, figdir, md.with_suffix(".pdf"))
     if figdir.exists() and not any(figdir.iterdir()):
         figdir.rmdir()
-    md.with_suffix(".json").write_text(meaning.dumps(meaning.meaning(report)), encoding="utf-8")
+    atomic_write_text(md.with_suffix(".json"), meaning.dumps(meaning.meaning(report)))
     return Written(rel.with_suffix("").as_posix(), ex.relative_to(rootp).as_posix(), report.verdict, report.counts,
                    dict(report.theories).get("corrected", ""))
 
@@ -99,7 +100,7 @@ def generate(root: Path, dest: Path, workers: int | None = None) -> list[Written
             written = list(pool.map(_one, [str(root)] * len(exs), [str(e) for e in exs], [str(dest)] * len(exs)))
     else:
         written = [_one(str(root), str(e), str(dest)) for e in exs]
-    (dest / INDEX).write_text(_index(written), encoding="utf-8")
+    atomic_write_text(dest / INDEX, _index(written))
     return written
 
 
@@ -184,6 +185,6 @@ def write_derivations() -> bool:
     """Rewrite the derivation cache; True when it changed."""
     text = derivcache.render(derivcache.fresh_records())
     old = derivcache.CACHE_PATH.read_text(encoding="utf-8") if derivcache.CACHE_PATH.exists() else None
-    derivcache.CACHE_PATH.write_text(text, encoding="utf-8")
+    atomic_write_text(derivcache.CACHE_PATH, text)
     derivcache.load.cache_clear()
     return text != old
