@@ -7,7 +7,7 @@ output round-trips: ``params.loads(dumps(p)) == p`` up to the file path and sour
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from decimal import Decimal
 from fractions import Fraction
 from typing import Any
@@ -113,3 +113,69 @@ def dumps(p: Params, *, header: str = "", extra: Mapping[str, Mapping[str, Any]]
     for name, tab in tables.items():
         out += ["", f"[{name}]"] + [f"{k} = {_value(v)}" for k, v in tab.items()]
     return "\n".join(out) + "\n"
+
+
+def _number_item(v: Fraction | int, integer: bool) -> Any:
+    """A tomlkit item whose text is the exact decimal of ``v`` (never a rounded float)."""
+    import tomlkit
+
+    text = str(int(v)) if integer else decimal_text(v)
+    return tomlkit.parse(f"x = {text}\n")["x"]
+
+
+def edit(source: str, changes: Sequence[tuple[str, Fraction | int]], *, header: str = "") -> str:
+    """``source`` (a parameter file's text) with only the dotted keys of ``changes`` set to their
+    new values (``robot.d_max``, ``robot.sensors``, ``swarm.count``, ``environment.beta``,
+    ``target_defaults.r_encap``, ``targets.<name>.required``), keeping every comment, key order
+    and layout; ``header`` becomes comment lines at the top. Raises ``ValueError`` for a key
+    whose place in the file cannot be determined (the caller then writes the whole file)."""
+    import tomlkit
+    from tomlkit.items import AoT, Table
+
+    doc = tomlkit.parse(source)
+
+    def table(name: str) -> Any:
+        if name not in doc:
+            doc[name] = tomlkit.table()
+        t = doc[name]
+        if not isinstance(t, Table | dict):
+            raise ValueError(f"[{name}] is not a table in the file")
+        return t
+
+    for path, value in changes:
+        parts = path.split(".")
+        integer = parts[-1] in ("sensors", "count", "required")
+        item = _number_item(value, integer)
+        if parts[0] == "robot" and len(parts) == 2:
+            robot = table("robot")
+            if parts[1] == "sensors" and "sensor_angles_deg" in robot:
+                del robot["sensor_angles_deg"]
+            robot[parts[1]] = item
+        elif parts == ["swarm", "count"]:
+            swarm = table("swarm")
+            swarm["count"] = item
+            if "initial" in swarm:
+                del swarm["initial"]  # a new count voids the listed initial states (as the search does)
+        elif parts[0] == "environment" and len(parts) == 2:
+            table("environment")[parts[1]] = item
+        elif parts[0] in ("target_defaults", "targets"):
+            targets = doc.get("targets")
+            entries = list(targets) if isinstance(targets, AoT | list) else []
+            if parts[0] == "target_defaults" and len(parts) == 2:
+                table("target_defaults")[parts[1]] = item
+                for t in entries:  # a target's own value would override the default
+                    if parts[1] in t:
+                        t[parts[1]] = _number_item(value, integer)
+            elif len(parts) == 3:
+                hit = [t for t in entries if t.get("name") == parts[1]]
+                if len(hit) != 1:
+                    raise ValueError(f"{path}: no single [[targets]] entry named {parts[1]!r} in the file")
+                hit[0][parts[2]] = item
+            else:
+                raise ValueError(f"{path}: not a key this function can place")
+        else:
+            raise ValueError(f"{path}: not a key this function can place")
+    text = tomlkit.dumps(doc)
+    if header:
+        text = "\n".join("# " + line if line else "#" for line in header.splitlines()) + "\n" + text
+    return text

@@ -134,3 +134,27 @@ def test_suggestions_repair_and_are_smallest(name):
         assert by["target_defaults.r_encap"].suggested == Fraction(214, 100)
         k = synth.key(prm, "target_defaults.r_encap")
         assert not holds(k.set(prm, Fraction(214, 100) - Fraction(1, 10**9)))
+
+
+def test_cli_output_keeps_the_input_layout(tmp_path):
+    """``synth -o`` changes only the synthesised keys: every other line of the input is kept."""
+    out_file = tmp_path / "out.toml"
+    rc = main(["synth", str(REF), "--free", "robot.d_max,target_defaults.r_encap", "--maximize", "robot.d_max",
+               "-o", str(out_file)], io.StringIO(), io.StringIO())
+    assert rc == 0
+    src, got = REF.read_text().splitlines(), out_file.read_text().splitlines()
+    assert got[0].startswith("# Synthesised by `encapverify synth") and got[1].startswith("# robot.d_max = ")
+    changed = [(a, b) for a, b in zip(src, got[2:], strict=True) if a != b]
+    assert [a.split("=")[0].strip() for a, _ in changed] == ["d_max", "r_encap"]
+    assert all(a.split("#")[1] == b.split("#")[1] for a, b in changed)  # each line keeps its comment
+    p = loads(out_file.read_text(), str(out_file))
+    assert p.robot.d_max > Fraction(7, 100) and holds(p)
+
+
+def test_cli_refuses_to_overwrite_its_input(tmp_path):
+    src = tmp_path / "in.toml"
+    src.write_text(REF.read_text())
+    err = io.StringIO()
+    rc = main(["synth", str(src), "--free", "robot.d_max", "--maximize", "robot.d_max", "-o", str(src)], io.StringIO(), err)
+    assert rc == 2 and "is the input file" in err.getvalue()
+    assert src.read_text() == REF.read_text()

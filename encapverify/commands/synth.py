@@ -8,8 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
 from encapverify.errors import UsageError
 
@@ -30,11 +29,40 @@ def configure(parser: argparse.ArgumentParser) -> None:
                              "its open links, which no parameter closes, are left out)")
 
 
+def synthesised_text(prm: Any, res: Any, header: str) -> str:
+    """The synthesised file: the input's text with only the synthesised keys changed (its comments
+    and layout kept), or, when the input's text is not at hand or the edit does not read back to
+    the synthesised parameters, the whole file written afresh. Either way it reads back exactly."""
+    from encapverify import params as P
+    from encapverify import tomlwrite
+
+    def same(text: str) -> bool:
+        back = P.loads(text, "<synthesised>")
+        return (back.robot, back.swarm, back.environment, back.targets) == (
+            res.params.robot, res.params.swarm, res.params.environment, res.params.targets)
+
+    if prm.source_text:
+        try:
+            edited = tomlwrite.edit(prm.source_text, [(k, v) for k, v in res.free_values], header=header)
+        except ValueError:
+            edited = None
+        if edited is not None and same(edited):
+            return edited
+    text = tomlwrite.dumps(res.params, header=header)
+    if not same(text):
+        raise AssertionError("the synthesised file does not read back to the same parameters")  # pragma: no cover
+    return text
+
+
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify import params as P
-    from encapverify import synth, tomlwrite
+    from encapverify import synth
     from encapverify.params import fmt
 
+    if args.output:
+        from encapverify.outputs import check_output
+
+        check_output(args.output, kind="synthesised parameter file", inputs=(args.file,))
     prm = P.load(args.file)
     free = [k.strip() for k in args.free.split(",") if k.strip()]
     if not free:
@@ -47,13 +75,11 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
               + ("" if res.unbounded else (" (attained)" if res.attained else " (not attained: this file is just inside)"
                                            if res.attained is False else ""))
               + (f"; binding: {', '.join(res.binding)}" if res.binding else ""))
-    text = tomlwrite.dumps(res.params, header=header)
-    back = P.loads(text, args.output or "<synthesised>")
-    if (back.robot, back.swarm, back.environment, back.targets) != (res.params.robot, res.params.swarm,
-                                                                    res.params.environment, res.params.targets):
-        raise AssertionError("the synthesised file does not read back to the same parameters")  # pragma: no cover
+    text = synthesised_text(prm, res, header)
     if args.output:
-        Path(args.output).write_text(text)
+        from encapverify.outputs import atomic_write_text
+
+        atomic_write_text(args.output, text)
     if args.format == "json":
         json.dump({"objective": objective, "sense": sense, "value": fmt(res.value), "optimum": res.optimum,
                    "optimum_float": res.optimum_float, "attained": res.attained, "unbounded": res.unbounded,
