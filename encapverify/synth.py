@@ -550,7 +550,7 @@ def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = N
                             v = fr
             verb = "raise" if v > cur else "lower"
             out.append(Suggestion(path, cur, v, f"{verb} {path} from {fmt(cur)} to {fmt(v)}{limit}; "
-                                  f"now failing: {', '.join(failing)}"))
+                                  f"then every check holds, fixing {', '.join(failing)}"))
     out.sort(key=lambda s: abs(s.suggested - s.current) / max(abs(s.current), Fraction(1, 10**9)))
     return out
 

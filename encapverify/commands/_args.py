@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
+import re
 from collections.abc import Callable, Iterator
 from typing import Any, TextIO
 
@@ -55,11 +56,64 @@ def seconds(text: str) -> float:
     return v
 
 
+WORKERS_PER_CORE = 8
+"""``--workers`` takes 1 to this many worker processes per core (one per core is the useful most;
+each process costs its memory)."""
+SCHEDULER_TIMEOUT = 5
+"""Seconds ``--scheduler`` waits to connect before it refuses the address."""
+_SCHEDULER = re.compile(r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9][A-Za-z0-9.\-_]*):([0-9]{1,5})")
+
+
+def max_workers() -> int:
+    """The largest ``--workers``: :data:`WORKERS_PER_CORE` per core this process may run on."""
+    import os
+
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    return WORKERS_PER_CORE * max(1, cores)
+
+
+def workers(text: str) -> int:
+    """A number of local Dask worker processes: 1 to :func:`max_workers`."""
+    v = _whole(text, 1, " of worker processes", "expected at least 1 worker process, got {}")
+    most = max_workers()
+    if v > most:
+        raise argparse.ArgumentTypeError(f"{v} worker processes is more than {most}, the most allowed "
+                                         f"({WORKERS_PER_CORE} per core, {most // WORKERS_PER_CORE} cores here)")
+    return v
+
+
+def scheduler(text: str) -> str:
+    """A Dask scheduler address ``[PROTOCOL://]HOST:PORT`` (protocol tcp, tls, ws, wss or ucx)."""
+    m = _SCHEDULER.fullmatch(text.strip())
+    if m is None or not 1 <= int(m.group(1)) <= 65535:
+        raise argparse.ArgumentTypeError(f"expected a Dask scheduler address PROTOCOL://HOST:PORT such as tcp://127.0.0.1:8786 "
+                                         f"(PORT from 1 to 65535), got {text!r}")
+    return text.strip()
+
+
 def add_cluster(p: argparse.ArgumentParser, what: str) -> None:
     """``--workers N`` or ``--scheduler ADDRESS``: where ``what`` (e.g. "the shards") runs."""
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=count, metavar="N", help=f"run {what} on a local Dask cluster of N worker processes")
-    g.add_argument("--scheduler", metavar="ADDRESS", help=f"run {what} on an existing Dask scheduler, e.g. tcp://host:8786")
+    g.add_argument("--workers", type=workers, metavar="N",
+                   help=f"run {what} on a local Dask cluster of N worker processes (1 to {WORKERS_PER_CORE} per core)")
+    g.add_argument("--scheduler", type=scheduler, metavar="ADDRESS",
+                   help=f"run {what} on an existing Dask scheduler, e.g. tcp://host:8786 "
+                        f"(refused when it does not answer within {SCHEDULER_TIMEOUT} s)")
+
+
+def connect(address: str) -> Any:
+    """A Dask client of the scheduler at ``address``, or a :class:`UsageError` when it cannot be
+    reached within :data:`SCHEDULER_TIMEOUT` seconds."""
+    from distributed import Client
+
+    try:
+        return Client(address, timeout=f"{SCHEDULER_TIMEOUT}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise UsageError(f"--scheduler {address}: cannot connect to a Dask scheduler there within {SCHEDULER_TIMEOUT} s "
+                         f"({exc}); start one (dask scheduler) or give the address it prints") from None
 
 
 @contextlib.contextmanager
@@ -69,16 +123,12 @@ def dask_client(args: argparse.Namespace) -> Iterator[Any]:
     if not (args.workers or args.scheduler):
         yield None
         return
-    from distributed import Client, LocalCluster
-
     if args.scheduler:
-        try:
-            client = Client(args.scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
-            raise UsageError(f"--scheduler {args.scheduler}: cannot connect ({exc})") from None
-        with client:
+        with connect(args.scheduler) as client:
             yield client
         return
+    from distributed import Client, LocalCluster
+
     with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
         yield client
 
@@ -103,3 +153,16 @@ def controller_params(params: Any, args: argparse.Namespace, err: TextIO) -> Any
     if params.controller.preset == "corrected" and not params.controller.covered_by_preset:
         err.write(f"warning: {CONTROLLER_WARNING}\n")
     return params
+
+
+def save_gif(params: Any, trace: Any, episode: int, path: str) -> None:
+    """Write the animation of episode row ``episode`` of ``trace`` to ``path`` (a GIF), atomically:
+    an interrupted write leaves any earlier file at ``path`` as it was."""
+    from matplotlib.animation import PillowWriter
+
+    from encapverify.outputs import atomic_path
+    from encapverify.sim.animate import animation
+
+    anim = animation(params, trace, episode)
+    with atomic_path(path) as tmp:
+        anim.save(str(tmp), writer=PillowWriter(fps=12))

@@ -12,7 +12,6 @@ import os
 from typing import TextIO
 
 from encapverify.commands import _args
-from encapverify.errors import UsageError
 
 NAMES = ("noise", "async", "sensors", "required", "scale")
 
@@ -32,26 +31,27 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify import experiments
+    from encapverify.outputs import check_output_dir, output_in, write_in
     from encapverify.params import load
 
+    names = (f"{args.name}.csv", f"{args.name}-runs.csv", f"{args.name}.png")
+    check_output_dir(args.out, names=names, option="--out", inputs=(args.file,))
     base = _args.controller_params(load(args.file), args, err)
-    try:
-        os.makedirs(args.out, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"--out {args.out}: cannot create the directory ({exc.strerror})") from None
+    experiments.check_size(args.name, base, args.runs, args.steps)
     kernel = None if args.kernel in (None, "auto") else args.kernel
     with _args.dask_client(args) as client:
         result = experiments.run(args.name, base, runs=args.runs, steps=args.steps, seed=args.seed, kernel=kernel, client=client)
     stem = os.path.join(args.out, args.name)
-    with open(stem + ".csv", "w", encoding="utf-8") as f:
-        f.write(result.csv())
-    with open(stem + "-runs.csv", "w", encoding="utf-8") as f:
-        f.write(result.runs_csv())
+    write_in(args.out, names[0], result.csv(), option="--out")
+    write_in(args.out, names[1], result.runs_csv(), option="--out")
     fig = result.figure()
-    fig.savefig(stem + ".png", dpi=110, metadata={"Software": None})
     import matplotlib.pyplot as plt
 
-    plt.close(fig)
+    try:
+        with output_in(args.out, names[2], option="--out") as tmp:
+            fig.savefig(tmp, format="png", dpi=110, metadata={"Software": None})
+    finally:
+        plt.close(fig)
     lines = [f"experiment {args.name} on {args.file}: {result.title}",
              f"{len(result.table)} data points x {result.episodes} runs x {result.steps} steps in {result.seconds:.1f} s", "",
              result.render_table(), "",

@@ -46,14 +46,19 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify.falsify import Config, SearchSpace, campaign
     from encapverify.falsify.monitors import LEMMAS
     from encapverify.falsify.strategies import violated_premises
+    from encapverify.outputs import check_output_dir
     from encapverify.params import load
 
     base = _args.controller_params(load(args.file), args, err)
     if args.explore and args.fixed:
         raise UsageError("--explore and --fixed contradict each other; give one of them")
     lemmas = LEMMAS if args.lemma == "all" else (args.lemma,)
+    check_output_dir(args.out, names=file_names(base.name, lemmas, args.shards), option="--out", inputs=(args.file,))
     examples = args.examples if args.examples is not None else (None if args.budget is not None else 20)
     steps = args.steps or base.simulation.steps
+    from encapverify.sim.engine import check_size
+
+    check_size(base.swarm.count, args.episodes, steps, trace=True)   # the largest case the search can draw
     space = SearchSpace(explore=args.explore, schedules=args.schedules, steps=steps,
                         allowed=violated_premises(base), perturb=not args.fixed)
     kernel = None if args.kernel in (None, "auto") else args.kernel
@@ -61,7 +66,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     kinds = tuple(k.strip() for k in args.kind.split(",") if k.strip())
     config = Config(lemmas=lemmas, examples=examples, budget=args.budget, seed=seed, shards=args.shards,
                     episodes=args.episodes, space=space, kernel=kernel, kinds=kinds)
-    result = campaign(base, config, workers=args.workers, scheduler=args.scheduler)
+    with _args.dask_client(args) as client:
+        result = campaign(base, config, client=client)
     paths = save(result, args.out)
     payload = result.to_json()
     for entry in payload["lemmas"].values():
@@ -76,21 +82,21 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     return 1 if result.falsified else 0
 
 
+def file_names(name: str, lemmas: Any, shards: int) -> list[str]:
+    """The names of every file a campaign may write into ``--out``: ``NAME.LEMMA.SHARD.toml``."""
+    return [f"{name}.{lemma}.{shard}.toml" for lemma in lemmas for shard in range(shards)]
+
+
 def save(result: Any, directory: str) -> dict[str, str]:
-    """Write every counterexample of a campaign; returns name -> path."""
+    """Write every counterexample of a campaign into the directory of outputs ``directory``
+    (created when there is one to write; :mod:`encapverify.outputs`: atomically, listed in its
+    manifest, never over a file encapverify did not write there); returns name -> path."""
+    from encapverify.outputs import write_in
+
     paths: dict[str, str] = {}
-    ces = [s.counterexample for s in result.shards if s.counterexample is not None]
-    if not ces:
-        return paths
-    try:
-        os.makedirs(directory, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"--out {directory}: cannot create the directory ({exc.strerror})") from None
-    for ce in ces:
-        path = os.path.join(directory, ce.name + ".toml")
-        with open(path, "w", encoding="utf-8") as f:
-            f.write(ce.text)
-        paths[ce.name] = path
+    for ce in (s.counterexample for s in result.shards if s.counterexample is not None):
+        write_in(directory, ce.name + ".toml", ce.text, option="--out")
+        paths[ce.name] = os.path.join(directory, ce.name + ".toml")
     return paths
 
 

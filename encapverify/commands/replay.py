@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import TextIO
+from typing import Any, TextIO
 
 from encapverify.commands import _args
 from encapverify.errors import UsageError
@@ -30,19 +30,18 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify.params import load
     from encapverify.verdict import Verdict
 
-    if args.animate is not None and not args.animate.endswith(".gif"):
-        raise UsageError(f"--animate {args.animate}: the file name must end in .gif")
+    if args.animate is not None:
+        from encapverify.outputs import check_output
+
+        if not args.animate.endswith(".gif"):
+            raise UsageError(f"--animate {args.animate}: the file name must end in .gif")
+        check_output(args.animate, kind="animation", inputs=(args.file,), option="--animate")
     params = _args.controller_params(load(args.file), args, err)
     kernel = None if args.kernel in (None, "auto") else args.kernel
     res = replay(params, kernel=kernel)
     failing = sorted(c.id for c in check_params(params).checks if c.verdict != Verdict.HOLDS)
     if args.animate:
-        from matplotlib.animation import PillowWriter
-
-        from encapverify.sim.animate import animation
-
-        anim = animation(params, res.trace, 0)
-        anim.save(args.animate, writer=PillowWriter(fps=12))
+        _args.save_gif(params, res.trace, 0, args.animate)
     if args.format == "json":
         payload = res.to_json()
         payload["failing_premises"] = failing
@@ -54,17 +53,25 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                  f"{params.simulation.steps} steps, {params.swarm.count} robots"]
         lines.append("premises: " + ("every check holds" if not failing else "failing: " + ", ".join(failing)))
         lines.append(f"recorded: step {rec['step']}, robots {list(rec.get('robots', []))}: {rec.get('what', '')}")
-        if res.exact:
-            lines.append("result: the violation recurs exactly (same step, same robots)")
-        elif res.recurs:
-            assert res.finding is not None
-            lines.append(f"result: a {res.lemma} violation recurs, but not as recorded: step {res.finding.step}, "
-                         f"robots {list(res.finding.robots)}")
-        else:
-            lines.append(f"result: the violation does not recur (the {res.lemma} monitor finds nothing)")
+        lines.append("result: " + result_text(res))
         lines.append("")
         lines.extend(res.narrative)
         if args.animate:
             lines.append(f"animation written to {args.animate}")
         out.write("\n".join(lines) + "\n")
     return 1 if res.recurs else 0
+
+
+def result_text(res: Any) -> str:
+    """What the replay shows, against the record (docs/interface.md section 5.3)."""
+    if res.status == "exact":
+        return ("the violation recurs exactly (the file's parameters and start are those recorded; "
+                "same step, robots and source, margin equal to 1e-12 relative)")
+    if res.status == "unconfirmed":
+        return ("the violation recurs with the recorded step, robots and margin, but the record cannot be confirmed "
+                "exactly: the file has no counterexample.params_sha256 (it was written by an earlier encapverify), so "
+                "nothing shows that its parameters and start are those the violation was found with")
+    if res.status == "differs":
+        return f"a {res.lemma} violation recurs, differs from the record: " + "; ".join(res.differences)
+    tail = f" ({'; '.join(res.differences)})" if res.differences else ""
+    return f"the violation does not recur (the {res.lemma} monitor finds nothing){tail}"

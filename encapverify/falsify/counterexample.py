@@ -1,14 +1,19 @@
 """Counterexample files and their exact replay. docs/interface.md section 5; Lemmas V.2, V.3, V.5.
 
 A counterexample is a complete parameter file (``swarm.initial`` fixed, every number an exact
-decimal) plus a ``[counterexample]`` table naming the lemma, seed, episode, step and robots.
+decimal) plus a ``[counterexample]`` table naming the lemma, seed, episode, step, robots, source
+and margin, and a fingerprint (:func:`fingerprint`) of every parameter the run depends on.
 Episode ``k`` of seed ``S`` is the same whatever batch it runs in, so replaying the file
 reruns exactly the recorded trajectory and the monitors of :mod:`encapverify.falsify.monitors`
-find the same violation at the same step.
+find the same violation at the same step. A replay is *exact* only when the fingerprint of the
+file matches the recorded one and the violation agrees with the record (docs/interface.md
+section 5.3).
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
@@ -59,18 +64,86 @@ class ReplayResult:
     narrative: tuple[str, ...]
     trace: Any = field(repr=False, compare=False)
     """The replayed episode's :class:`encapverify.sim.Trace` (for animation)."""
+    status: str = ""
+    """``"exact"``, ``"differs"`` (recurs, not as recorded), ``"unconfirmed"`` (recurs as recorded,
+    but the file has no fingerprint to confirm its parameters by) or ``"absent"`` (does not recur)."""
+    differences: tuple[str, ...] = ()
+    """What differs from the record, in words (empty when nothing does)."""
+    fingerprint: str = ""
+    """:func:`fingerprint` of the replayed file."""
 
     def to_json(self) -> dict[str, Any]:
         f = self.finding
         return {"path": self.path, "lemma": self.lemma, "paper": PAPER[self.lemma], "recorded": self.recorded,
-                "recurs": self.recurs, "exact": self.exact,
+                "recurs": self.recurs, "exact": self.exact, "status": self.status,
+                "differences": list(self.differences), "params_sha256": self.fingerprint,
                 "found": None if f is None else {"episode": f.episode, "step": f.step, "robots": list(f.robots),
-                                                  "what": f.what, "margin": f.margin},
+                                                  "source": f.source, "what": f.what, "margin": f.margin},
                 "margins": self.check.margins, "narrative": list(self.narrative)}
 
 
-def _decimal(x: float, places: int = 9) -> Fraction:
-    return Fraction(f"{x:.{places}f}") if math.isfinite(x) else Fraction(0)
+MARGIN_REL = 1e-12
+"""Relative agreement of a replayed margin with the recorded one for an exact replay."""
+MARGIN_FLOOR = 1e-12
+"""Margins smaller than this in magnitude are written as 0 (a parameter file reads no smaller
+number) and agree with any margin below it."""
+LEGACY_MARGIN_ABS = 5e-10
+"""Files without ``params_sha256`` (written before it existed) rounded the margin to 9 decimals."""
+FINGERPRINT_FORMAT = "encapverify counterexample fingerprint 1"
+IMPLEMENTATION_KEYS = ("kernel", "grid", "preset")
+"""Controller keys left out of the fingerprint: the implementation and the neighbour search give
+identical trajectories, and a preset is only its options' values, which are in it."""
+
+
+def _margin_value(x: float) -> Fraction:
+    """A margin as the shortest decimal that reads back as the same float (0 below :data:`MARGIN_FLOOR`)."""
+    if not math.isfinite(x) or abs(x) < MARGIN_FLOOR:
+        return Fraction(0)
+    return Fraction(repr(float(x)))
+
+
+def _q(x: Fraction | int) -> str:
+    f = Fraction(x)
+    return f"{f.numerator}/{f.denominator}"
+
+
+def _law(s: params_mod.SignalLaw) -> dict[str, Any]:
+    return {"law": s.law, "strength": _q(s.strength), "scale": None if s.scale is None else _q(s.scale), "expr": s.expr}
+
+
+def fingerprint(params: Params, seed: int, episode: int) -> str:
+    """SHA-256 of a canonical form of everything the replayed episode depends on.
+
+    The parameters of the robots, swarm (with ``swarm.initial``), environment, targets, noise,
+    schedule and step budget, the effective value of every controller option that changes a
+    decision, and the run's seed and episode; exact values as ``p/q`` in sorted JSON. Left out:
+    the name, comments and layout, ``simulation.episodes`` and ``simulation.seed`` (the replay
+    runs episode ``episode`` of ``seed`` alone), and :data:`IMPLEMENTATION_KEYS`.
+    """
+    from encapverify.params import CONTROLLER_KEYS
+
+    r, sw, e, n, sim = params.robot, params.swarm, params.environment, params.noise, params.simulation
+    doc = {
+        "format": FINGERPRINT_FORMAT,
+        "robot": {"radius": _q(r.radius), "sensor_angles_deg": [_q(a) for a in r.sensor_angles_deg], "d_max": _q(r.d_max),
+                  "r_safe": _q(r.r_safe), "beta": _q(r.beta), "signal": _law(r.signal)},
+        "swarm": {"count": sw.count, "initial": None if sw.initial is None else [[_q(v) for v in row] for row in sw.initial]},
+        "environment": {"shape": e.shape, "r_safe": _q(e.r_safe), "beta": _q(e.beta), "signal": _law(e.signal),
+                        "width": None if e.width is None else _q(e.width), "height": None if e.height is None else _q(e.height),
+                        "radius": None if e.radius is None else _q(e.radius), "vertices": [[_q(x), _q(y)] for x, y in e.vertices]},
+        "targets": [{"name": t.name, "center": [_q(t.center[0]), _q(t.center[1])], "radius": _q(t.radius),
+                     "r_safe": _q(t.r_safe), "r_encap": _q(t.r_encap), "beta": _q(t.beta), "required": t.required,
+                     "signal": _law(t.signal)} for t in params.targets],
+        "noise": {"level": _q(n.level), "mode": n.mode, "truncate": _q(n.truncate), "truncate_static": _q(n.truncate_static),
+                  "static_threshold_scale": _q(n.static_threshold_scale)},
+        "simulation": {"steps": sim.steps, "update_period": list(sim.update_period), "start_offset": list(sim.start_offset)},
+        "controller": {k: (_q(v) if isinstance(v, Fraction) else v)
+                       for k in sorted(CONTROLLER_KEYS) if k not in IMPLEMENTATION_KEYS
+                       for v in (params.controller.effective(k),)},
+        "run": {"seed": int(seed), "episode": int(episode)},
+    }
+    text = json.dumps(doc, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
+    return hashlib.sha256(text.encode("ascii")).hexdigest()
 
 
 def header(lemma: str, source: str, premises_hold: bool, failing: tuple[str, ...], finding: Finding) -> str:
@@ -103,12 +176,16 @@ def build(case_params: Params, finding: Finding, *, source: str, name: str, prem
     if finding.lemma != "liveness":
         candidates.append(max(1, finding.step))
     candidates.append(sim.steps)
-    table = {"lemma": finding.lemma, "seed": sim.seed, "episode": finding.episode, "step": finding.step,
-             "robots": list(finding.robots), "what": finding.what, "margin": _decimal(finding.margin), "found_by": found_by}
+    table: dict[str, Any] = {"lemma": finding.lemma, "seed": sim.seed, "episode": finding.episode, "step": finding.step,
+                             "robots": list(finding.robots)}
+    if finding.source:
+        table["source"] = finding.source
+    table.update({"what": finding.what, "margin": _margin_value(finding.margin), "found_by": found_by})
     head = header(finding.lemma, source, premises_hold, failing, finding)
     text = ""
     for steps in candidates:
         prm = replace(base, simulation=replace(sim, steps=steps, episodes=finding.episode + 1))
+        table["params_sha256"] = fingerprint(prm, sim.seed, finding.episode)
         text = tomlwrite.dumps(prm, header=head, extra={"counterexample": table})
         result = replay(params_mod.loads(text, prm.path))
         if result.exact:
@@ -143,11 +220,51 @@ def replay(params: Params, *, kernel: str | None = None) -> ReplayResult:
     chk = monitors.check_episode(params, tr.positions[0], end, tr.encapsulated_at[0], ep.update_period,
                                  ep.start_offset, steps, episode)
     found = chk.findings[lemma]
-    robots = tuple(int(r) for r in rec.get("robots", ()))
-    exact = found is not None and found.step == int(rec["step"]) and found.robots == robots
+    mine = fingerprint(params, seed, episode)
+    status, diffs = compare(rec, found, mine)
     story = narrate(params, lemma, found, tr.positions[0], tr.headings[0], end, tr.encapsulated_at[0])
     rec_json = {k: (float(v) if isinstance(v, Fraction) else list(v) if isinstance(v, tuple) else v) for k, v in rec.items()}
-    return ReplayResult(params.path, lemma, rec_json, chk, found, found is not None, exact, story, tr)
+    return ReplayResult(params.path, lemma, rec_json, chk, found, found is not None, status == "exact", story, tr,
+                        status, tuple(diffs), mine)
+
+
+def _margins_agree(found: float, recorded: float, legacy: bool) -> bool:
+    if legacy:
+        return abs(found - recorded) <= LEGACY_MARGIN_ABS + 1e-15
+    if abs(found) < MARGIN_FLOOR and abs(recorded) < MARGIN_FLOOR:
+        return True
+    return abs(found - recorded) <= MARGIN_REL * max(abs(found), abs(recorded))
+
+
+def compare(rec: dict[str, Any], found: Finding | None, mine: str) -> tuple[str, list[str]]:
+    """How a replay's finding and fingerprint compare with the record: a status (see
+    :attr:`ReplayResult.status`) and what differs, in words.
+
+    Exact means the file's fingerprint is the recorded ``params_sha256`` and the violation has the
+    recorded step, robots and source, and its margin agrees to :data:`MARGIN_REL` relative.
+    """
+    diffs: list[str] = []
+    recorded_hash = rec.get("params_sha256")
+    legacy = recorded_hash is None
+    if not legacy and recorded_hash != mine:
+        diffs.append("the parameters, start, seed or episode are not those the record was made with "
+                     f"(fingerprint {mine[:12]}..., recorded params_sha256 {str(recorded_hash)[:12]}...)")
+    if found is None:
+        return "absent", diffs
+    step = int(rec["step"])
+    if found.step != step:
+        diffs.append(f"step {found.step} (recorded {step})")
+    robots = tuple(int(r) for r in rec.get("robots", ()))
+    if found.robots != robots:
+        diffs.append(f"robots {list(found.robots)} (recorded {list(robots)})")
+    src = rec.get("source")
+    if src is not None and found.source != src:
+        diffs.append(f"source {found.source or '-'} (recorded {src})")
+    if "margin" in rec and not _margins_agree(found.margin, float(rec["margin"]), legacy):
+        diffs.append(f"margin {found.margin!r} (recorded {float(rec['margin'])!r})")
+    if diffs:
+        return "differs", diffs
+    return ("unconfirmed" if legacy else "exact"), diffs
 
 
 def _xy(p: np.ndarray) -> str:

@@ -40,6 +40,8 @@ class Finding:
     robots: tuple[int, ...]
     what: str
     margin: float
+    source: str = ""
+    """For safety, the source whose clearance fell short: ``"robot"``, ``"target NAME"`` or ``"boundary"``."""
 
 
 @dataclass(frozen=True)
@@ -166,7 +168,7 @@ def _confirm(params: Params, pos: np.ndarray, step: int, kind: str, i: int, j: i
         d = math.sqrt(float(d2))
         return Finding("safety", episode, step, (i, j),
                        f"robots {i} and {j} are {d:.6f} apart at step {step}, closer than r_r^safe = {fmt(rs)} "
-                       f"(short by {float(rs) - d:.6f})", d - float(rs))
+                       f"(short by {float(rs) - d:.6f})", d - float(rs), "robot")
     if kind == "target":
         tg = params.targets[j]
         c = (tg.center[0], tg.center[1])
@@ -177,7 +179,7 @@ def _confirm(params: Params, pos: np.ndarray, step: int, kind: str, i: int, j: i
         d = math.sqrt(float(d2))
         return Finding("safety", episode, step, (i,),
                        f"robot {i} is {d:.6f} from the centre of target {tg.name} at step {step}, closer than "
-                       f"r_g^safe = {fmt(tg.r_safe)} (short by {float(tg.r_safe) - d:.6f})", d - float(tg.r_safe))
+                       f"r_g^safe = {fmt(tg.r_safe)} (short by {float(tg.r_safe) - d:.6f})", d - float(tg.r_safe), f"target {tg.name}")
     env = params.environment
     limit = env.r_safe * (1 - TOLERANCE)
     if geometry.clearance_at_least(env, a, limit):
@@ -185,7 +187,7 @@ def _confirm(params: Params, pos: np.ndarray, step: int, kind: str, i: int, j: i
     d = float(_boundary_clearance(params, pos[step, i][None, :])[0])
     return Finding("safety", episode, step, (i,),
                    f"robot {i} is {d:.6f} from the boundary at step {step}, closer than r_e^safe = {fmt(env.r_safe)} "
-                   f"(short by {float(env.r_safe) - d:.6f})", d - float(env.r_safe))
+                   f"(short by {float(env.r_safe) - d:.6f})", d - float(env.r_safe), "boundary")
 
 
 def scheduled(period: tuple[int, ...], offset: tuple[int, ...], steps: int) -> np.ndarray:

@@ -366,7 +366,7 @@ def _client(workers: int | None, scheduler: str | None) -> Any:
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
-        return Client(scheduler)
+        return Client(scheduler, timeout="5s")
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     return Client(cluster)
 
@@ -399,8 +399,11 @@ def _summaries(config: Config, shards: Sequence[ShardResult]) -> dict[str, Lemma
 
 
 def campaign(base: Params, config: Config, *, workers: int | None = None, scheduler: str | None = None,
-             progress: Callable[[ShardResult], None] | None = None) -> Campaign:
-    """Run every shard of every lemma (locally, or on a Dask cluster) and summarise."""
+             progress: Callable[[ShardResult], None] | None = None, client: Any = None) -> Campaign:
+    """Run every shard of every lemma (locally, or on a Dask cluster) and summarise.
+
+    ``client``: a Dask client to run the shards on (left open), instead of one made here from
+    ``workers`` or ``scheduler``."""
     from encapverify import tomlwrite
 
     t0 = time.time()
@@ -408,9 +411,10 @@ def campaign(base: Params, config: Config, *, workers: int | None = None, schedu
     failing = tuple(sorted(violated_premises(base)))
     tasks = [(lemma, k) for lemma in config.lemmas for k in range(config.shards)]
     slots = 1
-    client = None
-    if workers is not None or scheduler is not None:
+    owned = client is None
+    if client is None and (workers is not None or scheduler is not None):
         client = _client(workers, scheduler)
+    if client is not None:
         slots = max(1, sum(client.nthreads().values()))
     deadline = None
     if config.budget is not None:
@@ -439,7 +443,7 @@ def campaign(base: Params, config: Config, *, workers: int | None = None, schedu
                 if progress:
                     progress(r)
     finally:
-        if client is not None:
+        if client is not None and owned:
             cluster = getattr(client, "cluster", None)
             client.close()
             if cluster is not None and scheduler is None:
