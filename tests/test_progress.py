@@ -40,3 +40,18 @@ def test_long_commands_show_progress_on_a_terminal(argv: list[str], monkeypatch:
     assert ("proving" if argv[0] == "prove" else "deriving") in term.getvalue()
     assert main(argv, io.StringIO(), pipe) == 0
     assert pipe.getvalue() == ""
+
+
+def test_falsify_and_experiment_show_progress_on_a_terminal(monkeypatch: pytest.MonkeyPatch, tmp_path) -> None:
+    from tests.conftest import EXAMPLES
+
+    monkeypatch.delenv("ENCAPVERIFY_PROGRESS", raising=False)
+    term = Terminal()
+    rc = main(["falsify", str(EXAMPLES / "reference.toml"), "--lemma", "deadlock", "--examples", "1", "--shards", "2",
+               "--episodes", "1", "--steps", "60", "--fixed", "--kernel", "numpy", "--out", str(tmp_path / "ce")],
+              io.StringIO(), term)
+    assert rc in (0, 1) and "falsifying" in term.getvalue() and "best margin so far: deadlock" in term.getvalue()
+    term = Terminal()
+    rc = main(["experiment", "sensors", str(EXAMPLES / "reference.toml"), "--runs", "1", "--steps", "20", "--kernel", "numpy",
+               "--out", str(tmp_path / "x")], io.StringIO(), term)
+    assert rc == 0 and "experiment sensors" in term.getvalue() and "data points" in term.getvalue()

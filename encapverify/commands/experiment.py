@@ -39,8 +39,12 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     base = _args.controller_params(load(args.file), args, err)
     experiments.check_size(args.name, base, args.runs, args.steps)
     kernel = None if args.kernel in (None, "auto") else args.kernel
-    with _args.dask_client(args) as client:
-        result = experiments.run(args.name, base, runs=args.runs, steps=args.steps, seed=args.seed, kernel=kernel, client=client)
+    from encapverify.commands._progress import bar
+
+    points = len(experiments.points(args.name, base))
+    with _args.dask_client(args) as client, bar(err, f"experiment {args.name}", points, "data points") as b:
+        result = experiments.run(args.name, base, runs=args.runs, steps=args.steps, seed=args.seed, kernel=kernel, client=client,
+                                 progress=lambda done, total: b.advance(done - b.done))
     stem = os.path.join(args.out, args.name)
     write_in(args.out, names[0], result.csv(), option="--out")
     write_in(args.out, names[1], result.runs_csv(), option="--out")

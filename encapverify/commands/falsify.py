@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 from typing import Any, TextIO
 
@@ -66,8 +67,20 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     kinds = tuple(k.strip() for k in args.kind.split(",") if k.strip())
     config = Config(lemmas=lemmas, examples=examples, budget=args.budget, seed=seed, shards=args.shards,
                     episodes=args.episodes, space=space, kernel=kernel, kinds=kinds)
-    with _args.dask_client(args) as client:
-        result = campaign(base, config, client=client)
+    from encapverify.commands._progress import bar
+
+    best: dict[str, float] = {}
+    falsified: set[str] = set()
+
+    def shard_done(r: Any, b: Any) -> None:
+        best[r.lemma] = min(best.get(r.lemma, math.inf), r.best_margin)
+        if r.counterexample is not None:
+            falsified.add(r.lemma)
+        b.advance(1, "best margin so far: " + ", ".join(
+            f"{k} {'falsified' if k in falsified else f'{v:+.4g}'}" for k, v in best.items()))
+
+    with _args.dask_client(args) as client, bar(err, "falsifying", len(lemmas) * args.shards, "shards") as b:
+        result = campaign(base, config, client=client, progress=lambda r: shard_done(r, b))
     paths = save(result, args.out)
     payload = result.to_json()
     for entry in payload["lemmas"].values():
