@@ -41,8 +41,12 @@ VIOLATED = EXAMPLES / "broken" / "deadlock-d-max.toml"
 
 
 @functools.lru_cache(maxsize=8)
+def page_texts(path: Path) -> tuple[str, ...]:
+    return tuple(page.extract_text() for page in pypdf.PdfReader(path).pages)
+
+
 def pdf_text(path: Path) -> str:
-    return "\n".join(page.extract_text() for page in pypdf.PdfReader(path).pages)
+    return "\n".join(page_texts(path))
 
 
 def small_file(tmp_path: Path) -> Path:
@@ -182,15 +186,32 @@ def test_slug_matches_heading_anchors() -> None:
 # PDF
 
 
-def test_pdf_names_every_check_and_verdict(reference_pdf: Path, violated_pdf: Path) -> None:
+DETAIL = ("Condition:", "With this file", "Bound derived in", "robot.radius", "Every number is the exact decimal",
+          "verified by")
+"""Text that only the detail of a report has."""
+
+
+def test_pdf_first_page_is_the_whole_summary(reference_pdf: Path, violated_pdf: Path) -> None:
+    """Page 1 holds both verdicts, every premise with its verdict and margin, what to change and the
+    summary's end marker, and nothing of the detail, which starts on page 2."""
     for source, pdf in ((REFERENCE, reference_pdf), (VIOLATED, violated_pdf)):
         result = check_params(P.load(source))
-        lines = pdf_text(pdf).splitlines()
-        for c in result.checks:
+        pages = page_texts(pdf)
+        first = pages[0]
+        lines = first.splitlines()
+        verdicts = dict(result.verdicts)
+        assert f"The paper's premises {verdicts['paper']}" in lines
+        assert f"The corrected theory {verdicts['corrected']}" in lines
+        for c in (*result.checks, *result.audit, *result.corrected):
             rows = [ln for ln in lines if ln.startswith(c.id + " ")]
-            assert rows, f"{c.id} missing from the summary of {pdf.name}"
-            assert str(c.verdict) in rows[0].split(), (c.id, rows[0])
-        assert f"Verdict: {result.verdict}" in pdf_text(pdf)
+            assert rows, f"{c.id} missing from the first page of {pdf.name}"
+            assert rows[0].split()[1:] == [str(c.verdict), model._margin_text(c.margin)], (c.id, rows[0])
+        assert "What to change" in first and "Where the detail is:" in first
+        assert lines[-2:] == ["End of summary. The detail follows from page 2.", f"1 / {len(pages)}"]
+        for text in DETAIL:
+            assert text not in first, text
+        assert re.search(r"^1 Parameters$", pages[1], re.M)
+        assert "End of summary." not in "".join(pages[1:])
 
 
 def test_pdf_shows_every_design_figure(reference_pdf: Path, tmp_path: Path) -> None:
@@ -205,28 +226,34 @@ def test_pdf_shows_every_design_figure(reference_pdf: Path, tmp_path: Path) -> N
     assert embedded >= len(rep.figures)
     flat = " ".join(pdf_text(reference_pdf).split())
     for f in rep.figures:
-        shown = " ".join((f.caption or f.title).split())[:60]
-        assert shown in flat, shown
+        prose = [" ".join(t.split()) for is_math, t in texmath.split_math(f.caption or f.title) if not is_math]
+        assert [t for t in prose if len(t) > 12], f.caption
+        for t in prose:
+            assert t.strip() in flat, t
 
 
 def test_pdf_leads_violated_file_with_what_to_change(violated_pdf: Path) -> None:
-    text = pdf_text(violated_pdf)
+    first = page_texts(violated_pdf)[0]
     result = check_params(P.load(VIOLATED))
     bad = [c for c in result.checks if str(c.verdict) == "violated"]
     assert bad
-    first_heading = re.search(r"^1 (.+)$", text, re.M)
-    assert first_heading is not None and first_heading.group(1).strip() == "What to change"
-    section = text[first_heading.end(): text.index("\n2 Summary")]
+    section = first[first.index("What to change"): first.index("For the corrected theory:")]
     flat = " ".join(section.split())
+    assert flat.startswith("What to change For the paper’s guarantees: 1. ")
     for c in bad:
-        assert c.id in flat
+        assert f"{c.id} (violated): " in flat
         assert c.repair is not None and " ".join(c.repair.split())[:40] in flat
+    for c in result.checks:
+        if str(c.verdict) == "holds":
+            assert c.id not in flat
 
 
 def test_pdf_of_a_design_that_holds_has_no_repairs(reference_pdf: Path) -> None:
+    first = page_texts(reference_pdf)[0]
+    assert "For the paper’s guarantees: nothing; every premise of the paper holds." in first
     text = pdf_text(reference_pdf)
-    assert "What to change" not in text
-    assert re.search(r"^1 Summary$", text, re.M)
+    assert re.findall(r"^\d+ ([A-Z][\w ()]+)$", text, re.M)[:4] == [
+        "Parameters", "Derived quantities", "Checks", "Corrected premises (beyond the paper)"]
 
 
 # --------------------------------------------------------------------------------------
@@ -254,9 +281,11 @@ def test_markdown_images_exist_beside_it(tmp_path: Path) -> None:
 def test_markdown_sections_and_math(reference_files: tuple[Path, Path]) -> None:
     text = reference_files[0].read_text()
     headings = re.findall(r"^## (.+)$", text, re.M)
-    assert headings[:6] == ["Summary", "Parameters", "Derived quantities", "Checks",
-                            "Corrected premises (beyond the paper)", "Proof obligations"]
+    assert headings[:7] == ["Summary", "Parameters", "Derived quantities", "Checks",
+                            "Corrected premises (beyond the paper)", "Proof obligations", "Design plots"]
     assert headings[-2:] == ["Derivations", "Reproducibility"]
+    summary = text.split("\n## Summary\n", 1)[1].split("\n## ", 1)[0]
+    assert summary.rstrip().endswith("*End of summary.*\n\n---")
     # every check has its own section; every derivation link points at a heading
     result = check_params(P.load(REFERENCE))
     for c in result.checks:
@@ -286,35 +315,42 @@ def test_corrected_premises_section_in_both_formats(reference_files: tuple[Path,
     text = md.read_text()
     section = text.split("\n## Corrected premises (beyond the paper)\n", 1)[1].split("\n## ", 1)[0]
     summary = text.split("\n## Summary\n", 1)[1].split("\n## ", 1)[0]
-    assert text.startswith(f"# Proof report: reference\n\n**Verdict: {result.verdict}.**")
+    changes = summary.split("For the corrected theory:", 1)[1].split("**Where the detail is:**", 1)[0]
+    assert text.startswith("# Proof report: reference\n\n## Summary\n")
+    assert f"| the paper's premises (the verdict of this report) | **{result.verdict}** |" in summary
     assert "do not count towards the verdict" in section
     for c in result.audit:
         sub = section.split(f"### `{c.id}`: {c.verdict}\n", 1)[1].split("\n### ", 1)[0]
         assert f"margin {markdown.esc(model._margin_text(c.margin))}" in sub
-        assert markdown.esc(c.message) in sub
+        # the comparison is shown once, typeset; its plain-notation message is not repeated
+        assert "With this file's values: $`" in sub and markdown.esc(c.message) not in sub
         assert (c.repair is None) == ("Repair (beyond the paper)" not in sub)
-        assert (f"`{c.id}`" in summary) == (str(c.verdict) == "violated")
+        assert f"[`{c.id}`](#{markdown.slug(f'`{c.id}`: {c.verdict}')})" in summary
+        assert (f"`{c.id}`" in changes) == (str(c.verdict) == "violated")
     ann = section.split("### `audit.liveness.annulus.t1`: violated\n", 1)[1].split("\n### ", 1)[0]
     assert f"{bound:.5f} > {float(prm.targets[0].r_encap):g} = r_g^{{\\text{{encap}}}}" in ann
+    assert "A robot avoiding the target can step out of the annulus." in ann
     assert "[`v5.annulus`](#lemma-v5-" in ann and "[`v5.annulus.exact`](#lemma-v5-" in ann
     anchors = {markdown.slug(h) for h in re.findall(r"^#+ (.+)$", text, re.M)}
     assert set(re.findall(r"\]\(#([^)]+)\)", section)) <= anchors
-    assert "Beyond the paper:" in summary and "corrected-premises-beyond-the-paper" in summary
+    assert set(re.findall(r"\]\(#([^)]+)\)", summary)) <= anchors
 
     flat = " ".join(pdf_text(pdf).split())
-    assert f"Verdict: {result.verdict}" in flat
-    assert "Corrected premises (beyond the paper)" in flat and "Beyond the paper: 1 corrected premise" in flat
+    assert f"The paper's premises {result.verdict}" in flat
+    assert "Corrected premises (beyond the paper)" in flat
     assert "audit.liveness.annulus.t1: violated" in flat and "audit.liveness.capacity.t1: holds" in flat
     assert "must be >= 2.18992" in flat and "v5.annulus.exact (proved" in flat and "eq18.inner (proved" in flat
 
 
 def test_markdown_leads_violated_file_with_what_to_change(violated_files: tuple[Path, Path]) -> None:
     text = violated_files[0].read_text()
-    assert re.findall(r"^## (.+)$", text, re.M)[0] == "What to change"
-    section = text.split("## What to change", 1)[1].split("\n## ", 1)[0]
+    assert re.findall(r"^## (.+)$", text, re.M)[0] == "Summary"
+    section = text.split("**What to change**", 1)[1].split("For the corrected theory:", 1)[0]
     result = check_params(P.load(VIOLATED))
     for c in result.checks:
         assert (f"`{c.id}`" in section) == (str(c.verdict) != "holds")
+        if c.repair:
+            assert markdown.esc(c.repair) in section
 
 
 def test_report_values_match_an_independent_computation(tmp_path: Path) -> None:
@@ -503,26 +539,244 @@ def test_markdown_tables_are_well_formed(reference_files: tuple[Path, Path], vio
     assert markdown.im(r"\left|x\right|") == r"$`\left\vert x\right\vert `$"
 
 
-def test_long_formulas_break_before_top_level_implications() -> None:
-    short = texmath.to_typst(r"a \Rightarrow b")
-    assert texmath.break_lines(short) == [short]
-    long_hyp = " + ".join(f"x_{{{i}}}" for i in range(40))
-    typ = texmath.to_typst(rf"\left({long_hyp} \geq 0\right) \Rightarrow y \leq 1 \Leftrightarrow z > 2")
-    lines = texmath.break_lines(typ)
-    assert lines[0].startswith("(") and lines[0].endswith(")")
-    assert lines[1] == "⇒ y ≤ 1" and lines[2] == "⇔ z > 2"
-    assert " ".join(lines).replace("⇒ ", "⇒ ").split() == typ.split()
-    # relations inside brackets are never cut
-    inner = texmath.to_typst(rf"\left({long_hyp} = 1 \Rightarrow w\right)")
-    assert texmath.break_lines(inner) == [inner]
+def joined(points: list[tuple[str, list[str]]]) -> str:
+    return " ".join(" ".join(([op] if op else []) + terms) for op, terms in points)
+
+
+def test_long_formulas_break_only_at_top_level_operators() -> None:
+    typ = texmath.to_typst(r"\left(x_{1} + x_{2} \geq 0\right) \Rightarrow - y + \frac{a + b}{2} \leq 1 \Leftrightarrow z > 2")
+    points = texmath.break_points(typ)
+    assert points == [("", ["( x_1 + x_2 ≥ 0 )"]), ("⇒", ["- y", "+ frac(a + b, 2)"]), ("≤", ["1"]),
+                      ("⇔", ["z"]), (">", ["2"])]
+    assert joined(points) == typ
+    # nothing inside brackets, fractions, roots or strings is cut; a leading minus is unary
+    inner = texmath.to_typst(r"\sqrt{a + b = c} - \text{x + y}")
+    assert texmath.break_points(inner) == [("", ['sqrt(a + b = c)', '- "x + y"'])]
+    assert texmath.break_points("- a") == [("", ["- a"])]
+    # a LaTeX slash stays a slash (a bare "/" would be a fraction in Typst)
+    assert texmath.to_typst(r"\cos(2\pi/n_g)") == "cos ( 2 pi \\/ n_g )"
+
+
+def probe_display(latex: str, width_cm: float) -> dict[str, float]:
+    """The width (as a fraction of the line) and height of a display formula set in a page
+    ``width_cm`` wide, measured by Typst."""
+    import tempfile
+
+    src = ("#set document(date: none)\n" f"#set page(width: {width_cm}cm, height: auto, margin: 1cm)\n" + typstdoc.FIT
+           + "#layout(size => {\n  let b = " + typstdoc.math(latex, block=True)[1:] + "\n"
+           "  let m = measure(b, width: size.width)\n"
+           "  [#b #metadata((width: m.width / size.width, height: m.height.pt())) <probe>]\n})\n")
+    with tempfile.TemporaryDirectory() as tmp:
+        f = Path(tmp) / "probe.typ"
+        f.write_text(src)
+        return json.loads(typst.query(str(f), "<probe>", field="value", one=True, ignore_system_fonts=True))
+
+
+def test_long_formula_breaks_at_a_top_level_sum_and_never_overflows() -> None:
+    """The Eq. 10 boundary threshold I_e^safe of the reference design, a sum of two tall fractions:
+    on one line in a wide page; in a narrow one cut before its top-level + into two lines that fit."""
+    prm = P.load(REFERENCE)
+    rows, _ = model.quantity_rows(prm, check_params(prm).derived, 10.0)
+    closed = next(r.closed for r in rows if r.key == "I_safe.boundary")
+    wide, narrow = probe_display(closed, 40), probe_display(closed, 9)
+    assert wide["width"] < 0.5
+    assert 0.8 < narrow["width"] <= 1.0
+    assert narrow["height"] > 1.6 * wide["height"]  # two lines, each as tall as the formula
+
 
 
 def test_both_theories_in_both_formats(reference_files: tuple[Path, Path]) -> None:
     md, pdf = reference_files
     text = " ".join(md.read_text().split())
-    assert "Under the paper's premises: **holds**; under the corrected theory: **violated**." in text
+    assert ("| the paper's premises (the verdict of this report) | **holds** | 17 checks: 17 hold, 0 violated, 0 unknown |\n"
+            "| the corrected theory (docs/theory.md) | **violated** | 7 further checks: 4 hold, 1 violated, 2 unknown |") \
+        in md.read_text()
     for cid in ("corrected.certificate.free_step", "corrected.boundary.reading", "corrected.open.deadlock"):
         assert f"`{cid}`" in text
     flat = " ".join(pdf_text(pdf).split())
-    assert "premises: holds under the corrected theory: violated" in flat  # Typst sets the apostrophe typographically
+    assert "The paper's premises holds" in flat and "The corrected theory violated" in flat
     assert "corrected.open.deadlock" in flat
+
+
+# --------------------------------------------------------------------------------------
+# What the report prints: sentences, typeset formulas once, defaults, figure labels
+
+TWO_TARGETS = EXAMPLES / "broken" / "assumption1-targets-too-close.toml"
+
+
+def test_decided_by_is_a_sentence_for_every_method() -> None:
+    assert model.decided_by("exact (rational arithmetic)") == "Decided by exact rational arithmetic."
+    assert model.decided_by("interval arithmetic (160 bits)") == (
+        "Decided by interval arithmetic over rationals at 160 bits, rounding outward.")
+    assert model.decided_by("z3 (nlsat, both polarities)").startswith("Decided by z3 (nonlinear real arithmetic)")
+    assert model.decided_by("z3 answered unknown/sat within 10 s") == (
+        "Undecided: z3 answered unknown for the condition and sat for its negation within 10 s.")
+    assert model.decided_by("constructive (square lattice witness)") == (
+        "Decided by construction: a square lattice placement, checked exactly, is a witness.")
+    assert model.decided_by("exact", "assumption3.monotone.robot").startswith("Decided exactly, by a proof for each signal law")
+    assert model.decided_by("exact", "audit.liveness.capacity.t1") == "Decided exactly."
+    assert model.decided_by("a new method") == "Decided by a new method."
+    src = typstdoc.render(model.build(P.load(REFERENCE), REFERENCE.read_bytes(), Path("unused"), Options(figures=False)), "")
+    assert "by exact (" not in src and "decided by interval arithmetic (" not in src.lower()
+    # geometry, target separation, robot count, initial clearance and sensor count
+    assert src.count("Decided by exact rational arithmetic.") == 5
+    assert "Decided exactly: the two sides are equal, a tie" in src  # liveness.annulus.t1, a tie that holds
+
+
+def _prose(typst_source: str) -> str:
+    """The prose of Typst source: display formulas, inline math and monospace text removed."""
+    out, i = [], 0
+    while i < len(typst_source):
+        if typst_source.startswith("#mathlines(", i):
+            depth, in_str, j = 0, False, i + len("#mathlines")
+            while True:
+                ch = typst_source[j]
+                if in_str:
+                    if ch == "\\":
+                        j += 1
+                    elif ch == '"':
+                        in_str = False
+                elif ch == '"':
+                    in_str = True
+                elif ch == "(":
+                    depth += 1
+                elif ch == ")":
+                    depth -= 1
+                    if depth == 0:
+                        break
+                j += 1
+            i = j + 1
+            continue
+        out.append(typst_source[i])
+        i += 1
+    text = "".join(out)
+    text = re.sub(r"(?<!\\)\$[^$]*(?<!\\)\$", " ", text)
+    return re.sub(r'#raw\("(?:[^"\\]|\\.)*"\)', " ", text)
+
+
+@pytest.mark.parametrize("source", [REFERENCE, VIOLATED, EXAMPLES / "broken" / "safety-influence-target.toml"])
+def test_no_formula_printed_in_plain_notation_beside_its_typeset_form(source: Path) -> None:
+    """A check whose comparison is typeset with this file's numbers does not print it again in plain
+    notation, in either format; the quantities' notes and names are typeset too."""
+    rep = model.build(P.load(source), source.read_bytes(), Path("unused"), Options(figures=False))
+    src = typstdoc.render(rep, "")
+    md = markdown.render(rep, "f")
+    shown = [c for c in (*rep.checks, *(a.check for a in rep.audit)) if c.instance]
+    assert len(shown) >= 10
+    for c in shown:
+        assert typstdoc.esc(c.message) not in src and markdown.esc(c.message) not in md, c.id
+        assert typstdoc.math(c.instance) in src and markdown.im(c.instance) in md
+    ascii_forms = ("sqrt(", "^safe", "^encap", "d_max", "beta_", "B_r^-1", "I_r^safe", "pi/p", "cos(pi", ">=", "<=")
+    quantities = src.split("\n= Derived quantities")[1].split("\n= Checks")[0]
+    sections = {c.id: src.split(f" <{typstdoc.check_label(c.id)}>\n", 1)[1].split("\n== ", 1)[0].split("\n= ", 1)[0]
+                for c in shown}
+    for where, text in [("quantities", quantities), *sections.items()]:
+        # a repair names the file's keys; an audit check quotes the paper's refuted claim, in words of its obligation
+        prose = _prose("\n".join(ln for ln in text.splitlines()
+                                 if "#block(fill" not in ln and not ln.startswith("The paper's claim, refuted:")))
+        for ascii_form in ascii_forms:
+            assert typstdoc.esc(ascii_form) not in prose, (where, ascii_form)
+    # a derivation step that is only its own words is printed once
+    steps = [st for d in rep.derivations for st in d.steps if texmath.text_of(st.latex) == st.text]
+    assert steps
+    for st in steps:
+        assert src.count(typstdoc.esc(st.text)) == 1 and md.count(markdown.esc(st.text)) == 1, st.text
+
+
+def test_parameter_table_marks_the_defaults_the_file_does_not_set(tmp_path: Path) -> None:
+    text = REFERENCE.read_text()
+    assert "level = 0.0\n" in text and "seed = 1\n" in text and 'signal = { law = "inverse_square" }\n' in text
+    omitted = text.replace("level = 0.0\n", "").replace("seed = 1\n", "")
+    omitted = omitted.replace('[target_defaults]', '[target_defaults]\n', 1)
+    omitted = re.sub(r'(\[target_defaults\][^\[]*?)signal = \{ law = "inverse_square" \}\n', r"\1", omitted, count=1)
+    f = tmp_path / "omits.toml"
+    f.write_text(omitted)
+    prm = P.load(f)
+    assert {"noise.level", "simulation.seed", "target_defaults.signal"}.isdisjoint(prm.given or ())
+    assert {"noise.mode", "target_defaults.radius", "targets[0].center"} <= (prm.given or frozenset())
+    rows = model.parameter_rows(prm)
+    assert {r.key for r in rows if r.default} == {"noise.level", "simulation.seed", "targets.t1.signal", "swarm.initial"}
+    assert {r.key for r in model.parameter_rows(P.load(REFERENCE)) if r.default} == {"swarm.initial"}
+    rep = model.build(prm, f.read_bytes(), tmp_path, Options(figures=False))
+    assert rep.defaults_known
+    md = markdown.render(rep, "f")
+    assert "| noise | `noise.level` | $`\\sigma`$ | 0 *(default)* | 1 |" in md
+    assert "| simulation | `simulation.seed` |  | 1 *(default)* |" in md
+    assert "| robot | `robot.d_max` | $`d_{\\max}`$ | 0.07 | length per step |" in md
+    src = typstdoc.render(rep, "")
+    assert src.count("[_default_]") == 4 and "Values marked _default_ are not set in the file" in src
+    assert meaning.meaning(rep)["parameter_defaults"] == ["swarm.initial", "targets.t1.signal", "noise.level",
+                                                          "simulation.seed"]
+    # parameters built in code do not know which keys a file set: nothing is marked
+    import dataclasses
+
+    unknown = model.build(dataclasses.replace(prm, given=None), f.read_bytes(), tmp_path, Options(figures=False))
+    assert not unknown.defaults_known and not any(r.default for r in unknown.params)
+    assert "(default)" not in markdown.render(unknown, "f")
+
+
+def _figure_texts(fig: object) -> list[str]:
+    texts = []
+    for ax in fig.axes:  # type: ignore[attr-defined]
+        texts += [ax.get_xlabel(), ax.get_ylabel(), ax.get_title()]
+        legend = ax.get_legend()
+        texts += [t.get_text() for t in legend.get_texts()] if legend is not None else []
+    return texts
+
+
+def test_design_plot_labels_are_mathtext() -> None:
+    import matplotlib.pyplot as plt
+
+    from encapverify import plots
+
+    figs = dict(plots.design_figures(P.load(REFERENCE)))
+    try:
+        ax17, ax18, region = (figs[n].axes[0] for n in plots.FILES)
+        assert (ax17.get_xlabel(), ax17.get_ylabel()) == ("number of sensors $p$", r"$d_{\max}$ bound / $r_r$")
+        assert (ax18.get_xlabel(), ax18.get_ylabel()) == (r"$r_g^{\mathrm{encap}}$", "$n_0$")
+        assert (region.get_xlabel(), region.get_ylabel()) == (r"$d_{\max}$", r"$\beta_r$")
+        assert ax17.get_title() == r"Step bound against $p$ ($r_r^{\mathrm{safe}}$ = 2.6 $r_r$)"
+        legend18 = [t.get_text() for t in ax18.get_legend().get_texts()]
+        assert r"$n_0 = 2\pi / \arccos(1 - (\beta_r + r_r)^2 / (2 R^2))$" in legend18
+        assert r"t1: $r_g^{\mathrm{encap}}$ = 2.14, $n_g$ = 6" in legend18
+        for name, fig in figs.items():
+            texts = _figure_texts(fig)
+            assert sum("$" in t for t in texts) >= 5, name
+            for t in texts:
+                outside = re.sub(r"\$[^$]*\$", "", t)  # no symbol spelled in plain notation outside mathtext
+                assert not re.search(r"[A-Za-z]_[A-Za-z0-9]|\^|beta|pi/", outside), (name, t)
+            fig.canvas.draw()  # mathtext parses every label
+    finally:
+        for fig in figs.values():
+            plt.close(fig)
+
+
+def test_each_target_has_its_own_colour_in_the_design_plots() -> None:
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import to_hex
+
+    from encapverify import plots
+
+    prm = P.load(TWO_TARGETS)
+    assert [t.name for t in prm.targets] == ["t1", "t2"]
+    figs = dict(plots.design_figures(prm))
+    try:
+        def colours(ax: object, prefix: str) -> list[str]:
+            return [to_hex(ln.get_color()) for ln in ax.get_lines() if ln.get_label().startswith(prefix)]  # type: ignore[attr-defined]
+
+        ax18 = figs["n0_vs_r_encap.png"].axes[0]
+        t1, t2 = colours(ax18, "t1:"), colours(ax18, "t2:")
+        assert len(t1) == len(t2) == 1 and t1 != t2
+        curve = colours(ax18, "$n_0 =")
+        assert curve and curve[0] not in t1 + t2
+        region = figs["feasible_dmax_beta.png"].axes[0]
+        for prefix in ("V.5 (2) for", "V.5 (1) for"):
+            a, b = colours(region, f"{prefix} t1"), colours(region, f"{prefix} t2")
+            assert len(a) == len(b) == 1 and a != b, prefix
+            assert a == t1 and b == t2  # a target keeps its colour from plot to plot
+    finally:
+        for fig in figs.values():
+            plt.close(fig)
+    styles = plots.target_styles(20)
+    assert len({to_hex(c) for c, _, _ in styles}) == 20
+    assert [m for _, m, _ in styles[:3]] == ["*", "D", "s"] and styles[0][2] > styles[1][2]

@@ -9,20 +9,41 @@ or ``OUT.pdf`` (through Typst). Both render the same :class:`~.model.Report`, bu
 from __future__ import annotations
 
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 from encapverify.errors import UsageError
 from encapverify.params import Params, load
 from encapverify.report.model import Options, Report, build
 
-__all__ = ["Options", "Report", "build", "figures_dir", "load_source", "write", "write_markdown", "write_pdf"]
+__all__ = ["Options", "Report", "build", "check_destination", "figures_dir", "load_source", "write", "write_markdown",
+           "write_pdf"]
 
 FORMATS = (".md", ".pdf")
+TRAJECTORY = "trajectory.png"
+"""The file name of the trajectory figure (:func:`~.model.simulation_summary`)."""
 
 
 def figures_dir(out: Path) -> Path:
     """The directory of a Markdown report's images: ``OUT_files`` beside ``OUT.md``."""
     return out.with_name(out.stem + "_files")
+
+
+def check_destination(path: str | Path, out: str | Path, options: Options | None = None) -> Path:
+    """``out`` as the destination of the report of ``path``, checked before any work: it ends in
+    ``.md`` or ``.pdf``, its directory exists and is writable, it is not a directory nor the
+    input, and (Markdown) its figures directory takes the figures (:mod:`encapverify.outputs`)."""
+    from encapverify.outputs import check_output, check_output_dir
+    from encapverify.plots import FILES
+
+    dest = Path(out)
+    if dest.suffix.lower() not in FORMATS:
+        raise UsageError(f"-o {out}: the report must end in .md or .pdf")
+    check_output(out, kind="report", inputs=(path,), option="-o")
+    if dest.suffix.lower() == ".md":
+        names = [*FILES, *([TRAJECTORY] if options is not None and options.simulate else [])]
+        check_output_dir(figures_dir(dest), names=names, option=f"-o {out}: figures directory", inputs=(path,))
+    return dest
 
 
 def load_source(path: str | Path) -> tuple[Params, bytes]:
@@ -33,9 +54,10 @@ def load_source(path: str | Path) -> tuple[Params, bytes]:
 
 def write_markdown(report: Report, out: Path) -> list[Path]:
     """Write the Markdown report (its figures are already in :func:`figures_dir`)."""
+    from encapverify.outputs import atomic_write_text
     from encapverify.report import markdown
 
-    out.write_text(markdown.render(report, figures_dir(out).name), encoding="utf-8")
+    atomic_write_text(out, markdown.render(report, figures_dir(out).name))
     return [out] + [figures_dir(out) / f for f in figure_files(report)]
 
 
@@ -56,15 +78,16 @@ def figure_files(report: Report) -> list[str]:
     return names
 
 
-def write(path: str | Path, out: str | Path, options: Options | None = None) -> list[Path]:
-    """Write the report of parameter file ``path`` to ``out`` (``.md`` or ``.pdf``); returns the files written."""
-    dest = Path(out)
-    if dest.suffix.lower() not in FORMATS:
-        raise UsageError(f"-o {out}: the report must end in .md or .pdf")
-    if not dest.parent.exists():
-        raise UsageError(f"-o {out}: directory {dest.parent} does not exist")
+def write(path: str | Path, out: str | Path, options: Options | None = None,
+          prepare: Callable[[Params], Params] | None = None) -> list[Path]:
+    """Write the report of parameter file ``path`` to ``out`` (``.md`` or ``.pdf``); returns the
+    files written. ``prepare`` maps the loaded parameters before the report is built (e.g. to
+    select a controller preset)."""
     options = options or Options()
+    dest = check_destination(path, out, options)
     params, source = load_source(path)
+    if prepare is not None:
+        params = prepare(params)
     if dest.suffix.lower() == ".md":
         figdir = figures_dir(dest)
         report = build(params, source, figdir, options)

@@ -1,25 +1,29 @@
 """A :class:`~encapverify.report.model.Report` as GitHub-flavoured Markdown with LaTeX math.
 
-Display math goes in fenced ``math`` blocks and inline math in ``$`...`$``, the two forms
-code-hosting sites render reliably; figures are relative links into the directory written
-beside the Markdown file. Rendering only: every value comes from the report model.
+The report opens with its summary (the verdicts, every premise with its verdict and margin,
+what to change and where the detail is), ended by a rule; the detail follows. Every formula
+is LaTeX: display math in fenced ``math`` blocks and inline math in ``$`...`$``, the two forms
+code-hosting sites render reliably; a check's comparison is not printed a second time in plain
+notation. Figures are relative links into the directory written beside the Markdown file.
+Rendering only: every value comes from the report model.
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 from encapverify.report.derivcache import DerivationEntry
 from encapverify.report.model import (
     AUDIT_INTRO,
     INTRO,
     THEORY_TEXT,
-    AuditEntry,
     CheckEntry,
     Figure,
     Obligation,
     Report,
+    decided_by,
+    shown_paper,
 )
 from encapverify.report.texmath import split_math, text_of
 from encapverify.stats import rate_text
@@ -27,6 +31,16 @@ from encapverify.stats import rate_text
 _MD_SPECIAL = re.compile(r"([\\`*_{}\[\]<>|$#!~])")
 
 VERDICT_MARK = {"holds": "holds", "violated": "**violated**", "unknown": "*unknown*"}
+
+AUDIT_TITLE = "Corrected premises (beyond the paper)"
+
+PARAMETERS_INTRO = "Every number is the exact decimal the file states. Lengths share the file's unit."
+
+SUMMARY_REPAIRS = 4
+"""The most repairs the summary lists for each theory; the rest are in the detail."""
+
+SUMMARY_END = "End of summary."
+"""The last words of the summary: everything after them is detail."""
 
 
 def esc(text: str) -> str:
@@ -41,7 +55,12 @@ def im(latex: str) -> str:
 
 def mixed(text: str) -> str:
     """Prose with ``$...$`` inline math."""
-    return "".join(im(p) if is_math else esc(p) for is_math, p in split_math(text))
+    return parts(split_math(text))
+
+
+def parts(pieces: Iterable[tuple[bool, str]]) -> str:
+    """``(is_math, text)`` pieces: LaTeX as inline math, prose literal."""
+    return "".join(im(p) if is_math else esc(p) for is_math, p in pieces)
 
 
 def display(latex: str) -> list[str]:
@@ -67,6 +86,10 @@ def deriv_heading(d: DerivationEntry) -> str:
     return f"{d.equation}: {d.title}"
 
 
+def check_heading(c: CheckEntry) -> str:
+    return f"{code(c.id)}: {c.verdict}"
+
+
 def _table(header: Sequence[str], rows: Iterable[Sequence[str]]) -> list[str]:
     out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     out += ["| " + " | ".join(r) + " |" for r in rows]
@@ -74,27 +97,41 @@ def _table(header: Sequence[str], rows: Iterable[Sequence[str]]) -> list[str]:
 
 
 def _figure(fig: Figure, figdir: str) -> list[str]:
-    lines = [f"![{esc(fig.title)}]({figdir}/{fig.filename})", ""]
+    lines = [f"![{esc(text_only(fig.title))}]({figdir}/{fig.filename})", ""]
     if fig.caption:
-        lines += [f"*{esc(fig.caption)}*", ""]
+        lines += [f"*{mixed(fig.caption)}*", ""]
     return lines
+
+
+def text_only(text: str) -> str:
+    """Prose with ``$...$`` math reduced to its letters (an image's alternative text)."""
+    return "".join(re.sub(r"\\(text|mathrm)\{([^}]*)\}", r"\2", p).replace("\\", "") if m else p
+                   for m, p in split_math(text))
+
+
+def sections(report: Report) -> list[tuple[str, str]]:
+    """The detail sections the summary points to, as (Typst label, heading), in order."""
+    out = [("parameters", "Parameters"), ("derived-quantities", "Derived quantities"), ("checks", "Checks")]
+    if report.audit or report.corrected:
+        out.append(("corrected-premises", AUDIT_TITLE))
+    out += [("proof-obligations", "Proof obligations"), ("design-plots", "Design plots")]
+    if report.simulation is not None:
+        out.append(("simulation", "Simulation"))
+    if report.falsification is not None:
+        out.append(("falsification", "Falsification"))
+    return out + [("derivations", "Derivations"), ("reproducibility", "Reproducibility")]
+
+
+def theory_counts(checks: Sequence[CheckEntry]) -> str:
+    """``7 checks: 5 hold, 1 violated, 1 unknown``."""
+    n = {v: sum(1 for c in checks if c.verdict == v) for v in ("holds", "violated", "unknown")}
+    return (f"{len(checks)} further check{'s' if len(checks) != 1 else ''}: {n['holds']} hold, {n['violated']} violated, "
+            f"{n['unknown']} unknown")
 
 
 def render(report: Report, figdir: str) -> str:
     """The report as Markdown; figures are linked as ``figdir/<file>``."""
     L: list[str] = [f"# {esc(report.title)}", ""]
-    counts = dict(report.counts)
-    total = sum(counts.values())
-    L += [f"**Verdict: {report.verdict}.** {total} checks: {counts.get('holds', 0)} hold, "
-          f"{counts.get('violated', 0)} violated, {counts.get('unknown', 0)} unknown. "
-          f"Parameter file {code(report.path)}.", ""]
-    if report.theories:
-        th = dict(report.theories)
-        L += [f"Under the paper's premises: **{th.get('paper')}**; under the corrected theory: **{th.get('corrected')}**. "
-              + esc(THEORY_TEXT), ""]
-    L += [esc(INTRO), ""]
-    if report.repairs:
-        L += _what_to_change(report)
     L += _summary(report)
     L += _parameters(report)
     L += _quantities(report)
@@ -111,49 +148,72 @@ def render(report: Report, figdir: str) -> str:
     return "\n".join(L) + "\n"
 
 
-def _what_to_change(report: Report) -> list[str]:
-    L = ["## What to change", ""]
+# --------------------------------------------------------------------------------------
+# The summary
+
+
+def _premise_rows(entries: Sequence[CheckEntry], anchor: str | None = None) -> list[tuple[str, str, str]]:
+    return [(f"[{code(c.id)}](#{anchor or slug(check_heading(c))})", VERDICT_MARK.get(c.verdict, c.verdict), esc(c.margin))
+            for c in entries]
+
+
+def _changes(report: Report) -> list[str]:
     by = {c.id: c for c in report.checks}
-    n_bad = sum(1 for cid, _ in report.repairs if by[cid].verdict == "violated")
-    n_unk = len(report.repairs) - n_bad
-    intro = []
-    if n_bad:
-        intro.append(f"{n_bad} premise{'s are' if n_bad != 1 else ' is'} violated")
-    if n_unk:
-        intro.append(f"{n_unk} undecided")
-    L += [esc("; ".join(intro)) + ". The guarantees of the paper do not apply to this file until these change:", ""]
-    for i, (cid, fix) in enumerate(report.repairs, 1):
-        c = by[cid]
-        L.append(f"{i}. {code(cid)} ({esc(c.paper)}, {c.verdict}): {esc(fix)}")
-    return L + [""]
-
-
-def _summary(report: Report) -> list[str]:
-    L = ["## Summary", ""]
-    rows = [(code(c.id), esc(c.paper), VERDICT_MARK.get(c.verdict, c.verdict), esc(c.margin)) for c in report.checks]
-    L += _table(("check", "paper", "verdict", "margin"), rows) + [
-        "Margins are the signed slack of each condition in its own units (positive: room to spare).", ""]
-    bad = report.audit_attention()
-    if bad:
-        items = ", ".join(f"{code(a.check.id)} ({a.check.verdict}, margin {esc(a.check.margin)})" for a in bad)
-        L += [f"**Beyond the paper:** {esc(audit_attention_text(bad))}: {items}. The verdict above, on the paper's "
-              f"premises, stands; see [{esc(AUDIT_TITLE)}](#{slug(AUDIT_TITLE)}).", ""]
+    L = ["**What to change**", ""]
+    if report.repairs:
+        L += ["For the paper's guarantees:", ""]
+        for i, (cid, fix) in enumerate(report.repairs[:SUMMARY_REPAIRS], 1):
+            L.append(f"{i}. {code(cid)} ({by[cid].verdict}): {esc(fix)}")
+        more = len(report.repairs) - SUMMARY_REPAIRS
+        if more > 0:
+            L.append(f"{SUMMARY_REPAIRS + 1}. and {more} more, each in its section of [Checks](#checks).")
+        L.append("")
+    else:
+        L += ["For the paper's guarantees: nothing; every premise of the paper holds.", ""]
+    bad = report.corrected_attention()
+    if report.theories and bad:
+        fixable = [c for c in bad if c.method != "theory" and c.repair]
+        rest = [c for c in bad if c not in fixable]
+        L += ["For the corrected theory:", ""]
+        L += [f"- {code(c.id)} ({c.verdict}): {esc(c.repair or '')}" for c in fixable[:SUMMARY_REPAIRS]]
+        if len(fixable) > SUMMARY_REPAIRS:
+            L.append(f"- and {len(fixable) - SUMMARY_REPAIRS} more, in [{esc(AUDIT_TITLE)}](#{slug(AUDIT_TITLE)}).")
+        if rest:
+            why = ("open links of the corrected theory, unknown whatever the parameters (docs/theory.md)."
+                   if all(c.method == "theory" for c in rest) else f"undecided; see [{esc(AUDIT_TITLE)}](#{slug(AUDIT_TITLE)}).")
+            L.append(f"- {', '.join(code(c.id) for c in rest)}: {why}")
+        L.append("")
     return L
 
 
-AUDIT_TITLE = "Corrected premises (beyond the paper)"
+def _summary(report: Report) -> list[str]:
+    counts = dict(report.counts)
+    total = sum(counts.values())
+    L = ["## Summary", "", f"Parameter file {code(report.path)}.", ""]
+    rows = [("the paper's premises (the verdict of this report)", f"**{report.verdict}**",
+             f"{total} checks: {counts.get('holds', 0)} hold, {counts.get('violated', 0)} violated, "
+             f"{counts.get('unknown', 0)} unknown")]
+    th = dict(report.theories)
+    corrected = report.corrected_theory_checks()
+    if report.theories:
+        rows.append(("the corrected theory (docs/theory.md)", f"**{th.get('corrected', '')}**", theory_counts(corrected)))
+    L += _table(("theory", "verdict", "checks"), rows)
+    L += ["**The paper's premises**", ""] + _table(("premise", "verdict", "margin"), _premise_rows(report.checks))
+    if report.theories and corrected:
+        audit_anchor = None if report.audit else slug(AUDIT_TITLE)
+        L += ["**The corrected theory: the audit's corrected premises and its own checks**", ""]
+        L += _table(("premise", "verdict", "margin"),
+                    _premise_rows([a.check for a in report.audit], audit_anchor)
+                    + _premise_rows(report.corrected_checks, slug(AUDIT_TITLE)))
+    L += ["Margins are the signed slack of each condition in its own units (positive: room to spare).", ""]
+    L += _changes(report)
+    L += ["**Where the detail is:** " + " · ".join(f"[{esc(title)}](#{slug(title)})" for _, title in sections(report)), "",
+          f"*{esc(SUMMARY_END)}*", "", "---", ""]
+    return L
 
 
-def audit_attention_text(bad: Sequence[AuditEntry]) -> str:
-    """How many corrected premises are violated or undecided, in words."""
-    n_bad = sum(1 for a in bad if a.check.verdict == "violated")
-    parts = []
-    if n_bad:
-        parts.append(f"{n_bad} corrected premise{'s' if n_bad != 1 else ''} of the project's audit "
-                     f"{'are' if n_bad != 1 else 'is'} violated")
-    if len(bad) - n_bad:
-        parts.append(f"{len(bad) - n_bad} undecided")
-    return "; ".join(parts)
+# --------------------------------------------------------------------------------------
+# The detail
 
 
 def obligation_group(report: Report, oid: str) -> str | None:
@@ -169,8 +229,11 @@ def obligation_group_heading(lemma: str, obs: Sequence[Obligation]) -> str:
 
 
 def _parameters(report: Report) -> list[str]:
-    L = ["## Parameters", "", "Every number is the exact decimal the file states. Lengths share the file's unit.", ""]
-    rows = [(esc(p.group), code(p.key), im(p.symbol), esc(p.value), esc(p.unit), esc(p.meaning)) for p in report.params]
+    L = ["## Parameters", "", PARAMETERS_INTRO, ""]
+    if report.defaults_known and any(p.default for p in report.params):
+        L += ["Values marked *(default)* are not set in the file: encapverify took its default.", ""]
+    rows = [(esc(p.group), code(p.key), im(p.symbol), esc(p.value) + (" *(default)*" if p.default else ""), esc(p.unit),
+             mixed(p.meaning)) for p in report.params]
     return L + _table(("group", "key", "symbol", "value", "unit", "meaning"), rows)
 
 
@@ -178,25 +241,26 @@ def _quantities(report: Report) -> list[str]:
     L = ["## Derived quantities", ""]
     if report.quantities_note:
         L += [esc(report.quantities_note), ""]
-    rows = [(esc(q.name), im(q.symbol), esc(q.paper), im(q.closed), esc(q.decimal), esc(q.note)) for q in report.quantities]
+    rows = [(mixed(q.name), im(q.symbol), esc(q.paper), im(q.closed), esc(q.decimal), mixed(q.shown_note or q.note))
+            for q in report.quantities]
     return L + _table(("quantity", "symbol", "paper", "closed form", "decimal", "note"), rows)
 
 
 def _chain(c: CheckEntry, report: Report) -> str:
     by = {d.id: d for d in report.derivations}
-    parts = []
+    items = []
     for cid in c.chain:
         d = by[cid]
         mark = "verified" if d.verified else "NOT verified"
-        parts.append(f"[{esc(d.equation)}](#{slug(deriv_heading(d))}) ({len(d.steps)} steps, {mark})")
-    return " → ".join(parts)
+        items.append(f"[{esc(d.equation)}](#{slug(deriv_heading(d))}) ({len(d.steps)} steps, {mark})")
+    return " → ".join(items)
 
 
 def _check_head(c: CheckEntry) -> list[str]:
     """Heading and the paper / verdict / method bullets of one check."""
-    return [f"### {code(c.id)}: {c.verdict}", "",
-            f"- Paper: {esc(c.paper)}", f"- Verdict: {VERDICT_MARK.get(c.verdict, c.verdict)}; margin {esc(c.margin)}",
-            f"- Decided by: {esc(c.method) or 'n/a'}"]
+    return [f"### {check_heading(c)}", "",
+            f"- Paper: {mixed(shown_paper(c.paper))}", f"- Verdict: {VERDICT_MARK.get(c.verdict, c.verdict)}; margin {esc(c.margin)}",
+            f"- {esc(decided_by(c.method, c.id)) or 'Decided by: n/a'}"]
 
 
 def _check_body(c: CheckEntry, report: Report, condition: str, repair: str) -> list[str]:
@@ -206,9 +270,12 @@ def _check_body(c: CheckEntry, report: Report, condition: str, repair: str) -> l
         L += [f"{condition}:", ""] + display(c.condition)
         if c.where:
             L += [f"where {im(c.where)}.", ""]
+    result = parts(c.result)
     if c.instance:
-        L += [f"With this file's values: {im(c.instance)}", ""]
-    L += [f"Result: {esc(c.message)}", ""]
+        who = f" ({esc(c.instance_of)})" if c.instance_of else ""
+        L += [f"With this file's values{who}: {im(c.instance)}." + (f" {result}" if result else ""), ""]
+    elif result:
+        L += [f"Result: {result}", ""]
     if c.repair:
         L += [f"**{repair}:** {esc(c.repair)}", ""]
     if c.chain:
@@ -217,46 +284,54 @@ def _check_body(c: CheckEntry, report: Report, condition: str, repair: str) -> l
 
 
 def _checks(report: Report) -> list[str]:
-    L = ["## Checks", ""]
+    L = ["## Checks", "", esc(INTRO), ""]
+    groups = dict(report.obligation_groups)
     for c in report.checks:
         L += _check_head(c) + [""]
         L += _check_body(c, report, "Condition", "What to change")
         obs = report.obligations_for(c.lemma)
         if obs:
-            L += [f"{esc(c.lemma)} rests on {len(obs)} proof obligations: {esc(status_counts(obs))} "
-                  f"(see [Proof obligations](#proof-obligations))." + refuted_text(obs, code), ""]
+            target = (slug(esc(obligation_group_heading(c.lemma, groups[c.lemma]))) if c.lemma in groups
+                      else "proof-obligations")
+            L += [f"{esc(c.lemma)} rests on {len(obs)} proof obligations, {esc(status_counts(obs))}: "
+                  f"[Proof obligations](#{target}).", ""]
     return L
 
 
-def _obligation_ref(report: Report, o: Obligation) -> str:
+def _obligation_ref(report: Report, o: Obligation, claim: bool = True) -> str:
+    """An obligation linked to its table, with its status, its claim unless ``claim`` is false (the
+    corrected condition shown below says it), and its file."""
     groups = dict(report.obligation_groups)
     lemma = obligation_group(report, o.id)
     target = slug(esc(obligation_group_heading(lemma, groups[lemma]))) if lemma else "proof-obligations"
-    claim = f": {esc(o.statement)}" if o.statement else ""
-    return f"[{code(o.id)}](#{target}) ({esc(o.status)}{claim}; proofs/{esc(o.id)}.md)"
+    said = f": {esc(o.statement)}" if o.statement and claim else ""
+    return f"[{code(o.id)}](#{target}) ({esc(o.status)}{said}; proofs/{esc(o.id)}.md)"
 
 
 def _corrected_theory(report: Report) -> list[str]:
-    if not report.corrected:
+    if not report.corrected_checks:
         return []
-    rows = [(code(cid), VERDICT_MARK.get(v, v), esc(msg)) for cid, v, msg in report.corrected]
-    return ["The corrected theory's own checks (docs/theory.md):", ""] + _table(("check", "verdict", "what it says"), rows)
+    rows = [(code(c.id), VERDICT_MARK.get(c.verdict, c.verdict),
+             (im(c.condition) + (f" where {im(c.where)}" if c.where else "")) if c.condition else esc(c.message), esc(c.margin))
+            for c in report.corrected_checks]
+    return (["The corrected theory's own checks (docs/theory.md): each condition, or why it is open:", ""]
+            + _table(("check", "verdict", "condition", "margin"), rows))
 
 
 def _audit(report: Report) -> list[str]:
-    if not report.audit:
+    if not report.audit and not report.corrected:
         return []
-    L = [f"## {esc(AUDIT_TITLE)}", "", esc(AUDIT_INTRO), ""] + _corrected_theory(report)
-    rows = [(code(a.check.id), esc(a.check.paper), VERDICT_MARK.get(a.check.verdict, a.check.verdict), esc(a.check.margin))
-            for a in report.audit]
-    L += _table(("check", "paper", "verdict", "margin"), rows)
+    L = [f"## {esc(AUDIT_TITLE)}", "", esc(AUDIT_INTRO), ""]
+    if report.theories:
+        L += [esc(THEORY_TEXT), ""]
+    L += _corrected_theory(report)
     for a in report.audit:
         c = a.check
         L += _check_head(c)
         if a.refuted is not None:
             L.append(f"- The paper's claim, refuted: {_obligation_ref(report, a.refuted)}")
         if a.corrected is not None:
-            L.append(f"- The corrected statement: {_obligation_ref(report, a.corrected)}")
+            L.append(f"- The corrected statement: {_obligation_ref(report, a.corrected, claim=not c.condition)}")
         L.append("")
         L += _check_body(c, report, "Corrected condition", "Repair (beyond the paper)")
     return L
@@ -267,13 +342,6 @@ def status_counts(obs: Sequence[Obligation]) -> str:
     for o in obs:
         counts[o.status] = counts.get(o.status, 0) + 1
     return ", ".join(f"{n} {k}" for k, n in sorted(counts.items()))
-
-
-def refuted_text(obs: Sequence[Obligation], fmt_id: Callable[[str], str]) -> str:
-    bad = [o.id for o in obs if o.status != "proved"]
-    if not bad:
-        return ""
-    return " Not proved as stated: " + ", ".join(fmt_id(b) for b in bad) + "."
 
 
 OBLIGATIONS_INTRO = ("The claims of the paper that the lemmas rest on, each an SMT-LIB 2 file in proofs/ decided by z3. "
@@ -300,7 +368,7 @@ def _figures(report: Report, figdir: str) -> list[str]:
     if not report.figures:
         return L + [esc(report.figures_note), ""]
     for f in report.figures:
-        L += [f"### {esc(f.title)}", ""] + _figure(f, figdir)
+        L += [f"### {mixed(f.title)}", ""] + _figure(f, figdir)
     return L
 
 
@@ -318,8 +386,9 @@ def _simulation(report: Report, figdir: str) -> list[str]:
             ("deadlock steps", str(s.deadlock_steps))]
     L += _table(("measure", "value"), rows)
     crow = [(k, str(n), "-" if clr is None else f"{clr:.5g}", esc(rs)) for (k, n), (_, clr, rs) in zip(s.collisions, s.min_clearance, strict=True)]
-    L += ["Collisions by kind (robot-steps closer than that kind's r_safe) and the smallest clearance seen:", ""]
-    L += _table(("kind", "collisions", "smallest clearance", "r_safe"), crow)
+    safe = im(r"r^{\text{safe}}")
+    L += [f"Collisions by kind (robot-steps closer than that kind's {safe}) and the smallest clearance seen:", ""]
+    L += _table(("kind", "collisions", "smallest clearance", safe), crow)
     if s.first_violations:
         L += ["First safety violation per episode:", ""]
         L += _table(("episode", "step", "kind", "robots", "margin"),
@@ -359,7 +428,8 @@ def _derivations(report: Report) -> list[str]:
         for i, st in enumerate(d.steps, 1):
             mark = "verified" if st.verified else "**NOT verified**"
             L += [f"{i}. {esc(st.text)}", ""]
-            L += ["   " + x if x else "" for x in display(st.latex)]
+            if text_of(st.latex) != st.text:  # a statement that is only its own words is not printed twice
+                L += ["   " + x if x else "" for x in display(st.latex)]
             L += [f"   *{mark} by {esc(st.method)}: {esc(st.detail)}*", ""]
         if d.results:
             L += ["Results:", ""]

@@ -3,7 +3,8 @@
 A rendered report carries incidental facts: the versions of Python and of the packages that
 drew its figures, typeset its PDF or printed its formulas. Those change with every install and
 say nothing about the design. :func:`meaning` keeps what a reader acts on (verdicts, margins,
-messages, bounds, derived decimals, obligation statuses, which figures and sections there are)
+messages, bounds, derived decimals, which parameters took their defaults, obligation statuses,
+which figures and sections there are)
 as plain JSON values, so ``reports/`` is compared by meaning on any machine, and
 :func:`differences` says what changed, key by key. Lemmas V.2, V.3, V.5.
 """
@@ -35,6 +36,7 @@ def meaning(report: Report) -> dict[str, Any]:
         "counts": dict(report.counts),
         "repairs": [[i, text] for i, text in report.repairs],
         "parameters": [[p.group, p.key, p.value, p.unit] for p in report.params],
+        "parameter_defaults": [p.key for p in report.params if p.default],
         "quantities": [[q.key, q.decimal, q.note] for q in report.quantities],
         "quantities_note": report.quantities_note,
         "checks": [_check(c) for c in report.checks],

@@ -28,6 +28,7 @@ from encapverify import __version__, premises
 from encapverify.params import Params, SignalLaw, fmt
 from encapverify.premises import lemma_keys
 from encapverify.report import derivcache
+from encapverify.report.texmath import split_math
 from encapverify.verdict import Verdict
 
 # --------------------------------------------------------------------------------------
@@ -43,7 +44,9 @@ class ParamRow:
     symbol: str          # LaTeX, "" when the parameter has no symbol in the paper
     value: str
     unit: str
-    meaning: str
+    meaning: str         # prose with $...$ inline LaTeX
+    default: bool = False
+    """The file does not set the key: the value is encapverify's default."""
 
 
 @dataclass(frozen=True)
@@ -58,6 +61,8 @@ class QuantityRow:
     decimal: str
     note: str
     closed_text: str = ""  # the same in sympy's plain notation
+    shown_note: str = ""
+    """``note`` as the report prints it: prose with ``$...$`` inline LaTeX for its formulas."""
 
 
 @dataclass(frozen=True)
@@ -87,6 +92,12 @@ class CheckEntry:
     instance: str                  # LaTeX of the premise with this file's numbers, "" if none
     chain: tuple[str, ...]         # derivation ids, premises first
     lemma: str                     # "Lemma V.3", "Assumption 3", "Sec. II", ...
+    result: tuple[tuple[bool, str], ...] = ()
+    """What the report prints as the result, as ``(is_math, text)`` parts (LaTeX where ``is_math``):
+    the message where no typeset instance shows the comparison, else only what the instance does
+    not say (empty when it says everything)."""
+    instance_of: str = ""
+    """Whose numbers ``instance`` shows when the check covers several targets (``target t2``)."""
 
 
 @dataclass(frozen=True)
@@ -105,7 +116,7 @@ class Figure:
 
     key: str
     filename: str
-    title: str
+    title: str           # prose with $...$ inline LaTeX, as the caption
     caption: str
 
 
@@ -175,6 +186,10 @@ class Report:
     """The verdict under each theory (docs/theory.md): ``paper`` and ``corrected``."""
     corrected: tuple[tuple[str, str, str], ...] = ()
     """The corrected theory's own checks: id, verdict, message (docs/theory.md)."""
+    corrected_checks: tuple[CheckEntry, ...] = ()
+    """The same checks with margin, method and repair, as the summary shows them."""
+    defaults_known: bool = False
+    """Whether the parameter table knows which keys the file set (``ParamRow.default``)."""
 
     def check(self, check_id: str) -> CheckEntry:
         for c in self.checks:
@@ -188,9 +203,14 @@ class Report:
                 return a
         raise KeyError(check_id)
 
-    def audit_attention(self) -> tuple[AuditEntry, ...]:
-        """The corrected premises that are violated or undecided."""
-        return tuple(a for a in self.audit if a.check.verdict != str(Verdict.HOLDS))
+    def corrected_theory_checks(self) -> tuple[CheckEntry, ...]:
+        """Every check the corrected theory adds to the paper's: the audit's corrected premises, then
+        its own checks and open links (docs/theory.md)."""
+        return tuple(a.check for a in self.audit) + self.corrected_checks
+
+    def corrected_attention(self) -> tuple[CheckEntry, ...]:
+        """The checks of :meth:`corrected_theory_checks` that are violated or undecided."""
+        return tuple(c for c in self.corrected_theory_checks() if c.verdict != str(Verdict.HOLDS))
 
     def obligations_for(self, lemma: str) -> tuple[Obligation, ...]:
         """The obligations ``lemma`` (e.g. ``Lemma V.3``) rests on, by their paper references."""
@@ -241,13 +261,32 @@ def _law_formula(law: SignalLaw) -> str:
     return ""
 
 
+def file_sets(params: Params, key: str) -> bool:
+    """Whether the file of ``params`` sets the parameter ``key`` of the parameter table (a target's
+    key ``targets.<name>.<k>`` is set by its ``[[targets]]`` entry or by ``[target_defaults]``).
+    True when the file's keys were not recorded."""
+    given = params.given
+    if given is None:
+        return True
+    parts = key.split(".")
+    if parts[0] == "targets" and len(parts) >= 3:
+        names = [t.name for t in params.targets]
+        i = names.index(parts[1])
+        rest = ".".join(parts[2:])
+        return f"targets[{i}].{rest}" in given or f"target_defaults.{rest}" in given
+    if key == "environment.shape":
+        return True  # required, with the dimensions it takes
+    return key in given
+
+
 def parameter_rows(params: Params) -> tuple[ParamRow, ...]:
-    """The parameter table: every value the file sets, with symbol and unit. Sec. II."""
+    """The parameter table: every parameter with its value, symbol and unit, and whether the file
+    sets it or it took its default. Sec. II."""
     r, env, sw = params.robot, params.environment, params.swarm
     rows: list[ParamRow] = []
 
     def add(group: str, key: str, symbol: str, value: str, unit: str, meaning: str) -> None:
-        rows.append(ParamRow(group, key, symbol, value, unit, meaning))
+        rows.append(ParamRow(group, key, symbol, value, unit, meaning, default=not file_sets(params, key)))
 
     add("robot", "robot.radius", "r_r", fmt(r.radius), UNIT_LEN, "robot radius")
     if r.symmetric:
@@ -290,7 +329,7 @@ def parameter_rows(params: Params) -> tuple[ParamRow, ...]:
     add("noise", "noise.mode", "", nz.mode, "", "noise granularity")
     add("noise", "noise.truncate", "", fmt(nz.truncate), "1", "bound on every noise sample")
     add("noise", "noise.truncate_static", "", fmt(nz.truncate_static), "1", "bound for target and boundary signals")
-    add("noise", "noise.static_threshold_scale", "", fmt(nz.static_threshold_scale), "1", "scales I_g^safe and I_e^safe")
+    add("noise", "noise.static_threshold_scale", "", fmt(nz.static_threshold_scale), "1", r"scales $I_g^{\text{safe}}$ and $I_e^{\text{safe}}$")
     add("simulation", "simulation.steps", "T", str(sim.steps), "steps", "steps per episode")
     add("simulation", "simulation.episodes", "", str(sim.episodes), "episodes", "episodes per run")
     add("simulation", "simulation.seed", "", str(sim.seed), "", "random seed")
@@ -335,13 +374,51 @@ _Q_NAME = {
     "I_safe": "safety threshold",
     "threshold_distance": "threshold distance",
     "d_max_bound": "step bound",
-    "beta_r_min": "lower bound on beta_r",
-    "beta_r_max": "upper bound on beta_r",
+    "beta_r_min": r"lower bound on $\beta_r$",
+    "beta_r_max": r"upper bound on $\beta_r$",
     "n0": "capacity of the annulus",
-    "required_max": "largest n_g that fits",
-    "r_encap_min": "smallest r_g^encap",
+    "required_max": "largest $n_g$ that fits",
+    "r_encap_min": r"smallest $r_g^{\text{encap}}$",
     "p_min": "fewest equally spaced sensors",
 }
+"""A reader's name of each derived quantity: prose with ``$...$`` inline LaTeX."""
+
+_NOTE_MATH: tuple[tuple[str, str], ...] = (
+    (r"B_([rge]) at d_max \+ sqrt\(r_\1\^safe\^2 \+ r_r\^2 - 2 r_r r_\1\^safe c\)",
+     r"$B_\1$ at $d_{\\max} + \\sqrt{(r_\1^{\\text{safe}})^2 + r_r^2 - 2 r_r r_\1^{\\text{safe}} c}$"),
+    (r"^p = (\d+)", r"$p = \1$"),
+    (r"\((\d+(?:\.\d+)?) deg\)", r"($\1^\\circ$)"),
+    (r"needs beta_([rge]) above it", r"needs $\\beta_\1$ above it"),
+    (r"^d_max must be below it$", r"$d_{\\max}$ must be below it"),
+    (r"^beta_r must (exceed it|be below it)$", r"$\\beta_r$ must \1"),
+    (r"decided exactly: 1 - \(beta_r \+ r_r\)\^2/\(2 R\^2\) >= cos\(2 pi/n_g\)",
+     r"decided exactly: $1 - (\\beta_r + r_r)^2/(2 R^2) \\geq \\cos(2\\pi/n_g)$"),
+    (r"^max of r_g\^safe \+ 2 d_max and \(beta_r \+ r_r\) / \(2 sin\(pi/n_g\)\)$",
+     r"the larger of $r_g^{\\text{safe}} + 2 d_{\\max}$ and $(\\beta_r + r_r)/(2 \\sin(\\pi/n_g))$"),
+    (r"for these radii, beta_r and d_max", r"for these radii, $\\beta_r$ and $d_{\\max}$"),
+    (r"^pi/p for equally spaced sensors$", r"$\\pi/p$ for equally spaced sensors"),
+    (r"at distance h$", r"at distance $h$"),
+    (r"^no p up to", r"no $p$ up to"),
+)
+"""The formulas of the derived quantities' notes (:func:`encapverify.bounds.quantities`), each
+spelled in LaTeX: a note the patterns do not cover is printed as it is."""
+
+
+def shown_paper(paper: str) -> str:
+    """A paper reference with the symbols it names as ``$...$`` inline LaTeX (``Eq. 18 at r_g^safe``)."""
+    return re.sub(r"\br_([rge])\^(safe|encap)\b", r"$r_\1^{\\text{\2}}$", paper.replace("$", "\\$"))
+
+
+def shown_note(note: str) -> str:
+    """A quantity's note with its formulas as ``$...$`` inline LaTeX (:data:`_NOTE_MATH`)."""
+    if "$" in note:  # not a formula: kept literal
+        return note.replace("$", "\\$")
+    out = []
+    for part in note.split("; "):
+        for pattern, latex in _NOTE_MATH:
+            part = re.sub(pattern, latex, part)
+        out.append(part)
+    return "; ".join(out)
 
 
 def _q_name(key: str, fallback: str) -> str:
@@ -402,22 +479,22 @@ def cos_legend(params: Params) -> tuple[str, str]:
 
 def quantity_rows(params: Params, derived: Any, timeout: float) -> tuple[tuple[QuantityRow, ...], str]:
     """The derived quantities of :func:`encapverify.bounds.quantities` as report rows."""
-    from encapverify import bounds
+    from encapverify.bounds import quantities
 
     rows: list[QuantityRow] = []
     uses_c = False
-    for q in bounds.quantities(params, timeout=timeout):
+    for q in quantities(params, timeout=timeout):
         dec = q.decimal
         if dec is None or (isinstance(dec, float) and math.isnan(dec)):
             dec = _fallback_decimal(q.key, derived)
         if re.search(r"(?<![A-Za-z_\\])c(?![A-Za-z_])", q.closed_form):
             uses_c = True
         rows.append(QuantityRow(q.key, _q_name(q.key, q.name), _q_symbol(q.key), q.paper, q.latex, _num(dec), q.note,
-                                q.closed_form))
+                                q.closed_form, shown_note(q.note)))
     c_latex, c_dec = cos_legend(params)
+    c_note = "pi/p for equally spaced sensors" if params.robot.symmetric else "half the largest gap between adjacent sensors"
     rows.insert(0, QuantityRow("c", "cos of half the largest sensor gap", c_latex.split(" = ")[0], "Eqs. 6, 10, 17",
-                               c_latex.split(" = ", 1)[1], c_dec,
-                               "pi/p for equally spaced sensors" if params.robot.symmetric else "half the largest gap between adjacent sensors"))
+                               c_latex.split(" = ", 1)[1], c_dec, c_note, shown_note=shown_note(c_note)))
     note = ("Closed forms are exact; where they contain c, it stands for " + c_latex.split(" = ", 1)[1].replace("\\", "")
             + ", kept symbolic.") if uses_c else ""
     return tuple(rows), note
@@ -491,8 +568,103 @@ def _margin_text(m: float | None) -> str:
     return format(m, "+.6g")
 
 
+_METHODS: tuple[tuple[str, str], ...] = (
+    (r"exact \(rational arithmetic\)", "Decided by exact rational arithmetic."),
+    (r"exact \(a tie\)", "Decided exactly: the two sides are equal, a tie (which holds a non-strict bound "
+                          "and violates a strict one)."),
+    (r"exact", "Decided exactly."),
+    (r"interval arithmetic \(floats, outward rounding\)",
+     "Decided by interval arithmetic in floating point, rounding outward: each interval encloses the exact value."),
+    (r"interval arithmetic \((\d+) bits\)",
+     r"Decided by interval arithmetic over rationals at \1 bits, rounding outward."),
+    (r"z3 \(nlsat, both polarities\)",
+     "Decided by z3 (nonlinear real arithmetic), asked both the condition and its negation: exactly one "
+     "is satisfiable."),
+    (r"z3 gave no answer within (.+)", r"Undecided: z3 gave no answer within \1."),
+    (r"z3 answered (\w+)/(\w+) within (.+)",
+     r"Undecided: z3 answered \1 for the condition and \2 for its negation within \3."),
+    (r"outside the formula's domain: (.+)", r"Decided exactly: the bound is outside its formula's domain (\1)."),
+    (r"constructive \((\w+) lattice witness\)",
+     r"Decided by construction: a \1 lattice placement, checked exactly, is a witness."),
+    (r"area bound \(Oler's inequality\)", "Decided by an area bound (Oler's inequality), evaluated exactly."),
+    (r"lattice and area bound", "Undecided by a lattice placement and by the area bound (Oler's inequality)."),
+    (r"theory", "Not a question of the parameters: an open link of the corrected theory (docs/theory.md)."),
+)
+"""How each method of :func:`encapverify.exact.decide`, :mod:`encapverify.placement` and the checker
+reads as a sentence."""
+
+
+def decided_by(method: str, check_id: str = "") -> str:
+    """The sentence that says how check ``check_id`` was decided (``exact (rational arithmetic)``:
+    ``Decided by exact rational arithmetic.``)."""
+    if method == "exact" and check_id.startswith("assumption3."):
+        return ("Decided exactly, by a proof for each signal law: a closed form, real-root isolation, or "
+                "interval bounds on the law and its derivative.")
+    for pattern, sentence in _METHODS:
+        m = re.fullmatch(pattern, method)
+        if m:
+            return m.expand(sentence)
+    return f"Decided by {method}." if method else ""
+
+
+_CONSEQUENCES: dict[tuple[str, str], str] = {
+    ("safety.influence", "violated"): r"So $I_{s}^{\text{safe}} = 0$: avoidance never triggers.",
+    ("audit.liveness.annulus", "holds"): "A robot avoiding the target stays in the annulus.",
+    ("audit.liveness.annulus", "violated"): "A robot avoiding the target can step out of the annulus.",
+}
+"""What follows from a verdict beyond the comparison a typeset instance shows (``{s}`` is the
+source's index), by premise and verdict."""
+
+_KIND_INDEX = {"robot": "r", "target": "g", "boundary": "e"}
+
+
+def _simple_instance(check_id: str, params: Params, ok: bool) -> str:
+    """The typeset comparison of a check whose message is one with this file's numbers: the robot
+    count (Sec. III) and the sensor count (Lemma V.3 (4))."""
+    if check_id == "problem.robot_count":
+        need = sum(t.required for t in params.targets)
+        return rf"n = {params.swarm.count} {_rel(ok, premises.LATEX[premises.premise(check_id).rel])} {need} = \sum_g n_g"
+    if check_id == "deadlock.sensor_count":
+        return rf"p = {params.robot.p} {_rel(ok, premises.LATEX[premises.premise(check_id).rel])} 3"
+    return ""
+
+
+def _instance_of(message: str, values: Sequence[tuple[str, str]]) -> str:
+    """The targets whose part of a several-target message (``target t1: ...; target t2: ...``) holds
+    exactly the values the instance shows: ``target t2``, ``targets t1 and t3``; "" when the message
+    is not by target."""
+    names = []
+    for part in message.split("; "):
+        m = re.match(r"target ([A-Za-z0-9_\-]+): ", part)
+        if m and all(v in part for _, v in values):
+            names.append(m.group(1))
+    if not names:
+        return ""
+    if len(names) == 1:
+        return f"target {names[0]}"
+    return "targets " + ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def _result(check_id: str, verdict: str, message: str, instance: str) -> tuple[tuple[bool, str], ...]:
+    """What the report prints as a check's result: the message, unless a typeset instance shows its
+    comparison; then only what follows from the verdict (:data:`_CONSEQUENCES`)."""
+    if not instance:
+        if check_id == "model.geometry" and verdict == str(Verdict.HOLDS):
+            shape = message.split(";", 1)[0]
+            return ((False, f"The environment is a {shape}; every condition above holds."),)
+        return ((False, message),)
+    parts = check_id.split(".")
+    for n in (3, 2):
+        text = _CONSEQUENCES.get((".".join(parts[:n]), verdict))
+        if text is not None:
+            kind = parts[2] if len(parts) > 2 else ""
+            return tuple(split_math(text.replace("{s}", _KIND_INDEX.get(kind, "s"))))
+    return ()
+
+
 def check_entries(result: Any, params: Params, checks: Sequence[Any] | None = None) -> tuple[CheckEntry, ...]:
-    """Every check of ``result`` (or ``checks``) with its condition, legend, instance and derivation chain."""
+    """Every check of ``result`` (or ``checks``) with its condition, legend, instance, derivation chain
+    and the result the report prints."""
     ds = derivcache.by_id()
     c_latex, _ = cos_legend(params)
     out = []
@@ -500,6 +672,7 @@ def check_entries(result: Any, params: Params, checks: Sequence[Any] | None = No
         spec = spec_for(c.id)
         ok = c.verdict == Verdict.HOLDS
         chain: tuple[str, ...] = ()
+        who = ""
         if spec is None:
             cond, where, inst = "", "", ""
         else:
@@ -507,14 +680,19 @@ def check_entries(result: Any, params: Params, checks: Sequence[Any] | None = No
             uses_c = bool(re.search(r"(?<![A-Za-z\\])c(?![A-Za-z_])", cond))
             where = ",\\quad ".join(x for x in (spec.where, c_latex if uses_c else "") if x)
             chain = tuple(x for x in spec.chain if x in ds)
-            inst = spec.instance(dict(c.values), ok) if spec.instance and c.verdict != Verdict.UNKNOWN else ""
+            inst = ""
+            if c.verdict != Verdict.UNKNOWN:
+                inst = spec.instance(dict(c.values), ok) if spec.instance else _simple_instance(c.id, params, ok)
+            if inst and c.values:
+                who = _instance_of(c.message, c.values)
         try:
             lemma = premises.premise(c.id).lemma
         except KeyError:  # an open link of the corrected theory: declared in encapverify.theory
             keys = lemma_keys(c.paper)
             lemma = keys[0] if keys else ""
         out.append(CheckEntry(c.id, c.paper, str(c.verdict), _margin_text(c.margin), c.message, c.repair,
-                              c.method, cond, where, inst, chain, lemma))
+                              c.method, cond, where, inst, chain, lemma,
+                              _result(c.id, str(c.verdict), c.message, inst), who))
     return tuple(out)
 
 
@@ -628,13 +806,16 @@ def load_obligations(path: Path | None = None) -> tuple[tuple[Obligation, ...], 
 
 
 _FIGURE_TITLES = (
-    (("region", "feasible"), "Feasible (d_max, beta_r) region",
-     "The region of (d_max, beta_r) where the premises of Lemma V.3 (2)-(3) hold, with this design marked."),
-    (("n0", "capacity"), "Capacity n_0 against r_g^encap",
-     "Eq. 18: the number of robots n_0 the annulus holds as r_g^encap varies, with this design and n_g marked."),
-    (("dmax", "d_max", "eq17"), "The Eq. 17 step bound against p",
-     "The bound on d_max of Eq. 17 as a function of the number of sensors p, with this design marked."),
+    (("region", "feasible"), r"Feasible $(d_{\max}, \beta_r)$ region",
+     r"The region of $(d_{\max}, \beta_r)$ where the premises of Lemma V.3 (2)-(3) hold, with this design "
+     "marked and the limits of Lemma V.5 for each target in its colour."),
+    (("n0", "capacity"), r"Capacity $n_0$ against $r_g^{\text{encap}}$",
+     r"Eq. 18: the number of robots $n_0$ the annulus holds as $r_g^{\text{encap}}$ varies, with each target's "
+     r"$n_g$ marked in its colour."),
+    (("dmax", "d_max", "eq17"), "The Eq. 17 step bound against $p$",
+     r"The bound on $d_{\max}$ of Eq. 17 as a function of the number of sensors $p$, with this design marked."),
 )
+"""Title and caption of each design figure (prose with ``$...$`` inline LaTeX), by words of its file name."""
 
 
 def _figure_for(path: Path) -> Figure:
@@ -717,7 +898,8 @@ def simulation_summary(params: Params, episodes: int, figdir: Path) -> Simulatio
         figdir.mkdir(parents=True, exist_ok=True)
         name = figures.trajectory(params, tr, figdir / "trajectory.png")
         fig = Figure("trajectory", name, "Trajectories of episode 0",
-                     f"Robot paths of episode 0 (seed {res.seed}), start as circles, end as filled disks; targets with their annuli.")
+                     f"Robot paths of episode 0 (seed {res.seed}), start as circles, end as filled disks; targets with "
+                     "their annuli, each in its colour.")
     r_safe = {"robot": fmt(params.robot.r_safe), "boundary": fmt(params.environment.r_safe),
               "target": ", ".join(sorted({fmt(t.r_safe) for t in params.targets}))}
     kinds = ("robot", "target", "boundary")
@@ -861,7 +1043,8 @@ def build(params: Params, source: bytes, figdir: Path, options: Options | None =
         figures=figs, figures_note=fnote, simulation=simulation, simulation_note=snote,
         falsification=falsification, falsification_note=xnote, footer=tuple(footer), versions=vers,
         theories=tuple((k, str(v)) for k, v in result.verdicts),
-        corrected=tuple((c.id, str(c.verdict), c.message) for c in result.corrected))
+        corrected=tuple((c.id, str(c.verdict), c.message) for c in result.corrected),
+        corrected_checks=check_entries(result, params, result.corrected), defaults_known=params.given is not None)
 
 
 def chain_text(chain: Sequence[str], derivations: Sequence[derivcache.DerivationEntry]) -> list[derivcache.DerivationEntry]:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-__all__ = ["UnsupportedLatex", "break_lines", "split_math", "to_typst", "text_of", "typst_string"]
+__all__ = ["UnsupportedLatex", "break_points", "split_math", "to_typst", "text_of", "typst_string"]
 
 
 class UnsupportedLatex(ValueError):
@@ -71,11 +71,12 @@ def typst_string(s: str) -> str:
 
 
 def split_math(text: str) -> list[tuple[bool, str]]:
-    """Split prose with ``$...$`` inline math into ``(is_math, piece)`` parts."""
+    """Split prose with ``$...$`` inline math into ``(is_math, piece)`` parts; ``\\$`` in prose is a
+    literal dollar sign."""
     parts: list[tuple[bool, str]] = []
     for i, piece in enumerate(re.split(r"(?<!\\)\$", text)):
         if piece:
-            parts.append((i % 2 == 1, piece))
+            parts.append((i % 2 == 1, piece if i % 2 else piece.replace("\\$", "$")))
     return parts
 
 
@@ -253,7 +254,8 @@ def _atom(r: _Reader) -> str:
     if tok.startswith("\\"):
         return _command(r, tok)
     if tok in "+-=<>(),[]|!'/.:*":
-        return {"*": "∗", ",": ",", ":": ":"}.get(tok, tok) if tok not in "[]" else tok
+        # a LaTeX slash is a slash: Typst would make a bare "/" a fraction
+        return {"*": "∗", ",": ",", ":": ":", "/": "\\/"}.get(tok, tok) if tok not in "[]" else tok
     if tok in "&;#$\"\\~@`":
         raise UnsupportedLatex(f"character {tok!r}")
     if ord(tok) > 127:
@@ -317,16 +319,21 @@ def _command(r: _Reader, tok: str) -> str:
     raise UnsupportedLatex(f"command {tok}")
 
 
-BREAK_AT = (("⇒", "⇔"), ("=", "≤", "≥", "<", ">", "≡", "∈"))
+GROUP_OPS = ("⇒", "⇔", "=", "≤", "≥", "<", ">", "≡", "∈", "≠", "→", "quad", "wide")
+"""Top-level operators a long formula may be cut before: implications, relations, wide spaces."""
+TERM_OPS = ("+", "-", "±", "∓", "∧", "∨")
+"""Top-level operators a group too long for one line may be cut before: sums and conjunctions."""
+SPACE_OPS = ("quad", "wide")
+"""Group separators that are only space: dropped where a line starts with them."""
 
 
-def _top_level(typ: str, ops: tuple[str, ...]) -> list[tuple[str, str]]:
-    """``typ`` cut before each top-level (unbracketed, unquoted) operator of ``ops``: (operator, piece) pairs."""
-    tokens = typ.split(" ")
+def _pieces(tokens: list[str], ops: tuple[str, ...]) -> list[tuple[str, list[str]]]:
+    """``tokens`` cut before each top-level (unbracketed, unquoted) operator of ``ops``: (operator,
+    tokens) pairs. An operator with nothing before it in its piece is unary and stays in the piece."""
     pieces: list[tuple[str, list[str]]] = [("", [])]
     depth, in_str = 0, False
     for tok in tokens:
-        if not in_str and depth == 0 and tok in ops:
+        if not in_str and depth == 0 and tok in ops and (pieces[-1][0] or pieces[-1][1]):
             pieces.append((tok, []))
             continue
         pieces[-1][1].append(tok)
@@ -337,28 +344,18 @@ def _top_level(typ: str, ops: tuple[str, ...]) -> list[tuple[str, str]]:
                 depth += 1
             elif not in_str and ch in ")]}" and (i == 0 or tok[i - 1] != "\\"):
                 depth -= 1
-    return [(op, " ".join(toks)) for op, toks in pieces]
+    return pieces
 
 
-def break_lines(typ: str, width: int = 160) -> list[str]:
-    """Lines for a long Typst formula, cut before top-level implications, then relations.
-
-    A formula of at most ``width`` characters stays one line. Each further line starts with
-    the operator it was cut before.
+def break_points(typ: str) -> list[tuple[str, list[str]]]:
+    """Where a long Typst formula may be cut: ``(operator, terms)`` groups, one before each top-level
+    implication, relation or wide space (:data:`GROUP_OPS`); each group's terms cut before its
+    top-level sums and conjunctions (:data:`TERM_OPS`), every term but the first starting with its
+    operator. Nothing inside brackets, a fraction, a root or a string is ever cut, and the pieces
+    joined with spaces give ``typ`` back.
     """
-    if len(typ) <= width:
-        return [typ]
-    for ops in BREAK_AT:
-        parts = _top_level(typ, ops)
-        if len(parts) < 2:
-            continue
-        lines: list[str] = []
-        for op, piece in parts:
-            text = f"{op} {piece}".strip()
-            if lines and len(lines[-1]) + len(text) + 1 <= width and op not in BREAK_AT[0]:
-                lines[-1] += " " + text
-            else:
-                lines.append(text)
-        if len(lines) > 1:
-            return lines
-    return [typ]
+    out: list[tuple[str, list[str]]] = []
+    for op, toks in _pieces(typ.split(" "), GROUP_OPS):
+        terms = [" ".join(([top] if top else []) + t) for top, t in _pieces(toks, TERM_OPS)]
+        out.append((op, [t for t in terms if t]))
+    return out
