@@ -326,6 +326,20 @@ def _summary(rs: Sequence[Run]) -> dict[str, Any]:
             "deadlock_steps": sum(r.deadlock_steps for r in rs)}
 
 
+def _check_size(pts: Sequence[Point], runs: int, steps: int) -> None:
+    from encapverify.sim.engine import check_size as check
+
+    check(max(pt.params.swarm.count for pt in pts), runs, steps, trace=False)
+
+
+def check_size(name: str, base: Params, runs: int | None = None, steps: int | None = None) -> None:
+    """Refuse (:class:`UsageError`), before any work, an experiment whose runs would keep more
+    per-step records than the simulator's memory limit (:func:`encapverify.sim.engine.check_size`)."""
+    if name not in EXPERIMENTS:
+        raise UsageError(f"unknown experiment {name!r}; choose from {', '.join(EXPERIMENTS)}")
+    _check_size(points(name, base), runs or DEFAULT_RUNS[name], steps or DEFAULT_STEPS[name])
+
+
 def run(name: str, base: Params, *, runs: int | None = None, steps: int | None = None, seed: int | None = None,
         kernel: str | None = None, client: Any = None, progress: Callable[[int, int], None] | None = None) -> ExperimentResult:
     """Run experiment ``name`` on ``base``: simulate every data point and compare with the paper."""
@@ -339,6 +353,7 @@ def run(name: str, base: Params, *, runs: int | None = None, steps: int | None =
     steps = steps or DEFAULT_STEPS[name]
     seed = base.simulation.seed if seed is None else seed
     pts = points(name, base)
+    _check_size(pts, runs, steps)
     t0 = time.perf_counter()
     initial = initial_state(pts[0].params, seed)
     per_point = simulate_points(pts, runs, steps, seed, initial, kernel=kernel, client=client, progress=progress)

@@ -27,13 +27,10 @@ QUAD_NODES = 12
 
 
 def _ufunc(f: Callable[[float], float]) -> Callable[[Any], np.ndarray]:
-    u = np.frompyfunc(f, 1, 1)
-
     def call(x: Any) -> np.ndarray:
         a = np.asarray(x, dtype=float)
-        if a.size == 0:
-            return np.empty(a.shape)
-        return np.asarray(u(a), dtype=float).reshape(a.shape)
+        # ``f`` on each element as a Python float: faster than ``np.frompyfunc`` (no object array)
+        return np.fromiter(map(f, a.ravel().tolist()), float, a.size).reshape(a.shape)
 
     return call
 

@@ -26,7 +26,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--animate", metavar="OUT.gif", help="write an animation of the first episode")
     p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None,
-                   help="implementation: compiled (numba) or numpy; both give identical results (default: controller.kernel, else auto)")
+                   help="implementation: compiled (numba) or numpy; both give identical results. auto takes numba when it is "
+                        "compiled on this machine, else numpy up to 50000 robot-steps (episodes x steps x robots) and numba, "
+                        "compiling it once, above (default: controller.kernel, else auto)")
     _args.add_controller(p)
     _args.add_cluster(p, "the episodes")
 
@@ -34,32 +36,34 @@ def configure(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     import numpy as np
 
+    from encapverify.outputs import atomic_path, check_output
     from encapverify.params import load
 
-    params = _args.controller_params(load(args.file), args, err)
-    for opt, suffix in (("trace", ".npz"), ("animate", ".gif")):
+    for opt, suffix, kind in (("trace", ".npz", "trace"), ("animate", ".gif", "animation")):
         val = getattr(args, opt)
-        if val is not None and not val.endswith(suffix):
-            raise UsageError(f"--{opt} {val}: the file name must end in {suffix}")
+        if val is not None:
+            if not val.endswith(suffix):
+                raise UsageError(f"--{opt} {val}: the file name must end in {suffix}")
+            check_output(val, kind=kind, inputs=(args.file,), option=f"--{opt}")
+    params = _args.controller_params(load(args.file), args, err)
     count = args.episodes or params.simulation.episodes
-    episodes = list(range(args.first, args.first + count))
     steps = args.steps or params.simulation.steps
-    seed = params.simulation.seed if args.seed is None else args.seed
     want_trace = bool(args.trace or args.animate)
+    from encapverify.sim.engine import check_size
+
+    check_size(params.swarm.count, count, steps, trace=want_trace)
+    episodes = list(range(args.first, args.first + count))
+    seed = params.simulation.seed if args.seed is None else args.seed
     kernel = None if args.kernel in (None, "auto") else args.kernel
     if args.workers or args.scheduler:
         result = _run_dask(args, params, episodes, steps, seed, want_trace, kernel)
     else:
         result = _run_local(params, episodes, steps, seed, want_trace, kernel, err)
     if args.trace and result.trace is not None:
-        np.savez_compressed(args.trace, **result.trace.arrays())
+        with atomic_path(args.trace) as tmp:
+            np.savez_compressed(tmp, **result.trace.arrays())
     if args.animate and result.trace is not None:
-        from encapverify.sim.animate import animation
-
-        anim = animation(params, result.trace, 0)
-        from matplotlib.animation import PillowWriter
-
-        anim.save(args.animate, writer=PillowWriter(fps=12))
+        _args.save_gif(params, result.trace, 0, args.animate)
     if args.format == "json":
         json.dump(result.to_json(), out, indent=1, allow_nan=False, default=_json_default)
         out.write("\n")
@@ -95,8 +99,15 @@ def _run_local(params: Any, episodes: list[int], steps: int, seed: int, trace: b
             def advance(n: int) -> None:
                 bar.advance(task, n)
 
-            return engine.simulate(params, episodes, steps, seed, trace=trace, kernel=kernel, progress=advance)
-    return engine.simulate(params, episodes, steps, seed, trace=trace, kernel=kernel)
+            return engine.simulate(params, episodes, steps, seed, trace=trace, kernel=kernel, progress=advance,
+                                   notice=lambda msg: bar.console.print(msg, markup=False, highlight=False))
+    return engine.simulate(params, episodes, steps, seed, trace=trace, kernel=kernel, notice=lambda msg: _say(err, msg))
+
+
+def _say(err: TextIO, msg: str) -> None:
+    """One line on stderr, at once (it comes before a long wait)."""
+    err.write(msg + "\n")
+    err.flush()
 
 
 def _run_dask(args: argparse.Namespace, params: Any, episodes: list[int], steps: int, seed: int, trace: bool, kernel: str | None) -> Any:
@@ -115,7 +126,8 @@ def render_text(result: Any, params: Any) -> str:
     rate = s["robot_steps_per_second"]
     lines = [
         f"{result.name}: {s['episodes']} episodes x {s['steps']} steps, {s['robots']} robots, {len(result.targets)} target(s); "
-        f"kernel {s['kernel']}, {s['seconds']:.2f} s" + (f" ({rate:.3g} robot-steps/s)" if rate else ""),
+        f"kernel {s['kernel']}, {s['seconds']:.2f} s" + (f" ({rate:.3g} robot-steps/s)" if rate else "")
+        + (f" after {s['compile_seconds']:.2f} s compiling or loading the kernel" if s["compile_seconds"] >= 0.005 else ""),
         f"success rate      {rate_text(ok, s['episodes'])}: episodes that encapsulate every target",
     ]
     if s["median_time"] is not None:

@@ -7,7 +7,11 @@ batch, worker or episode count it runs in.
 
 from __future__ import annotations
 
+import glob
+import hashlib
 import math
+import os
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -24,6 +28,58 @@ CHUNK = 64
 BATCH = 128
 PLACEMENT_TRIES = 2000
 
+NUMPY_UP_TO = 50_000
+"""Robot-steps (episodes x steps x robots, summed over the runs of this process) that
+``kernel = "auto"`` runs on the numpy path while the compiled kernel is not compiled on this
+machine. Measured on two shared cores (benchmarks/cold_start.py): compiling takes 73-97 s of one
+core (up to 180 s when the machine is busy); the numpy path runs 2,200 (2 episodes) to 15,500
+(32 episodes) robot-steps/s under Eqs. 13-14 and 1,400 to 3,500 under the corrected controller,
+the compiled kernel 300,000 to 440,000 and 46,000 to 80,000. Compiling pays off for one run
+above about 110,000 (corrected, 2 episodes) to 1,500,000 robot-steps (Eqs. 13-14, 32
+episodes); the threshold is lower because the compiled kernel serves every later run too, and
+keeps the numpy path under about 40 s."""
+
+COMPILE_MESSAGE = "compiling the simulation kernel (once per machine, about 1-2 min)..."
+"""Said (through ``notice``) before the compiled kernel compiles; nothing is said when it is cached."""
+
+_numpy_work = 0
+"""Robot-steps this process ran on the numpy path by the ``auto`` choice (see :data:`NUMPY_UP_TO`)."""
+
+PLACEMENT_STALL = 100_000
+"""Random placement gives up after this many draws in a row (or 20 per robot, if more) found no room."""
+
+MEMORY_LIMIT = 3 * 2**30
+"""Bytes of per-step records a run may keep in memory (3 GiB): refused beforehand when more."""
+RECORD_BYTES = 24
+"""Bytes kept per episode-step (the three clearances of :class:`EpisodeResult` ``margins``) and,
+with a trace, per robot-step (position and heading)."""
+
+
+def check_size(robots: int, episodes: int, steps: int, *, trace: bool) -> None:
+    """Refuse (:class:`UsageError`) a run whose per-step records would exceed :data:`MEMORY_LIMIT`,
+    before anything is allocated."""
+    per = RECORD_BYTES * (1 + (robots if trace else 0))
+    need = episodes * (steps + 1) * per
+    if need <= MEMORY_LIMIT:
+        return
+    what = ("24 bytes per episode-step and, for the trace, 24 per robot-step" if trace else "24 bytes per episode-step")
+    raise UsageError(f"episodes x steps x robots = {episodes} x {steps} x {robots} is too large: the run would keep "
+                     f"{what} in memory, about {need / 2**30:.3g} GiB, and the limit is {MEMORY_LIMIT // 2**30} GiB; "
+                     "use fewer episodes or steps")
+
+
+def fit_bound(setup: Setup) -> int:
+    """An upper bound on how many robots fit pairwise ``r_r^safe`` apart and ``r_e^safe`` from the
+    boundary: Oler's inequality ``N <= 2A/(sqrt(3) s^2) + P/(2s) + 1`` over the bounding box of the
+    region at least ``r_e^safe`` inside the boundary (a convex set containing every centre)."""
+    x0, y0, x1, y1 = setup.bbox
+    re, s = setup.env_r_safe, max(setup.r_safe_robot, 1e-300)
+    w, h = x1 - x0 - 2 * re, y1 - y0 - 2 * re
+    if w < 0 or h < 0:
+        return 0
+    bound = 2 * w * h / (math.sqrt(3) * s * s) + (w + h) / s + 1
+    return int(math.floor(bound * (1 + 1e-9))) if math.isfinite(bound) else 2**63
+
 
 def episode_streams(seed: int, k: int) -> dict[str, np.random.Generator]:
     """Independent generators of episode ``k``: placement, schedule, heading, tie, noise."""
@@ -37,12 +93,20 @@ def place(setup: Setup, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarra
     n = setup.n
     x0, y0, x1, y1 = setup.bbox
     rs, re = setup.r_safe_robot, setup.env_r_safe
+    most = fit_bound(setup)
+    if n > most:
+        raise ParamError(setup.params.path, "swarm.count",
+                         f"is {n}, but at most {most} robots fit pairwise r_r^safe = {rs:g} apart and r_e^safe = {re:g} "
+                         f"from the boundary (Oler's area bound over the {x1 - x0 - 2 * re:g} x {y1 - y0 - 2 * re:g} box "
+                         "of the safe region), so no safe random start exists; use fewer robots, a larger environment, or swarm.initial")
     cell = max(rs, 1e-9)
     grid: dict[tuple[int, int], list[int]] = {}
     pts = np.zeros((n, 2))
     placed = 0
     tries = 0
     limit = PLACEMENT_TRIES * n + 10_000
+    stall_limit = max(PLACEMENT_STALL, 20 * n)
+    stall = 0
     while placed < n:
         batch = rng.random((64, 2))
         cx = x0 + re + batch[:, 0] * max(x1 - x0 - 2 * re, 0.0)
@@ -54,10 +118,12 @@ def place(setup: Setup, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarra
             ok &= np.all(np.sqrt(dx * dx + dy * dy) >= setup.target_r_safe[None, :], axis=1)
         for q in range(batch.shape[0]):
             tries += 1
-            if tries > limit:
+            stall += 1
+            if tries > limit or stall > stall_limit:
+                why = f"in {limit} tries" if tries > limit else f"and the last {stall_limit} draws found no room"
                 raise ParamError(setup.params.path, "swarm.count",
                                  f"cannot place {n} robots at random with every clearance r_safe "
-                                 f"(placed {placed} in {limit} tries); use fewer robots, a larger environment, or swarm.initial")
+                                 f"(placed {placed} {why}); use fewer robots, a larger environment, or swarm.initial")
             if not ok[q]:
                 continue
             gx, gy = int(math.floor(cx[q] / cell)), int(math.floor(cy[q] / cell))
@@ -78,6 +144,7 @@ def place(setup: Setup, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarra
             pts[placed] = (cx[q], cy[q])
             grid.setdefault((gx, gy), []).append(placed)
             placed += 1
+            stall = 0
             if placed == n:
                 break
     headings = rng.random(n) * TWO_PI
@@ -139,22 +206,56 @@ class _Batch:
     headings: np.ndarray | None
 
 
-def choose_kernel(setup: Setup, kernel: str | None) -> str:
-    """``numba`` when available and every law has a compiled form, else ``numpy``."""
+def choose_kernel(setup: Setup, kernel: str | None, work: int = 0, widths: Sequence[int] = (1,), *,
+                  trace: bool = False) -> str:
+    """The path a run of ``work`` robot-steps in batches of ``widths`` episodes takes.
+
+    ``numpy`` when asked for, when a law has no compiled form or when numba is missing;
+    ``numba`` when asked for. ``auto`` (``kernel`` None and ``controller.kernel = "auto"``) takes
+    ``numba`` when the kernel is compiled (in this process or numba's cache), else ``numpy`` as long
+    as this run and the earlier such numpy runs of the process add up to at most
+    :data:`NUMPY_UP_TO`, else ``numba`` (which compiles it). docs/interface.md section 4.
+    """
+    return _choose(setup, kernel, work, widths, trace)[0]
+
+
+def _choose(setup: Setup, kernel: str | None, work: int, widths: Sequence[int], trace: bool) -> tuple[str, bool]:
+    """:func:`choose_kernel`, and whether the choice was ``numpy`` for want of a compiled kernel."""
     want = kernel or setup.options["kernel"]
     if want == "numpy":
-        return "numpy"
+        return "numpy", False
     if needs_numpy(setup):
         if want == "numba":
             raise UsageError("the compiled kernel has no form for law = \"expression\"; use kernel = \"numpy\"")
-        return "numpy"
+        return "numpy", False
+    small = _numpy_work + work <= NUMPY_UP_TO
+    if want != "numba" and small and "encapverify.sim.kernel" not in sys.modules and not _kernel_cache_exists():
+        return "numpy", True   # certainly not compiled: decided without importing numba
     try:
-        from encapverify.sim import kernel as _k  # noqa: F401
+        from encapverify.sim import kernel as K
     except ImportError:
         if want == "numba":
             raise UsageError("numba is not installed; use kernel = \"numpy\"") from None
-        return "numpy"
-    return "numba"
+        return "numpy", False
+    if want == "numba" or not small or K.ready(setup, widths, trace, setup.noise_level > 0):
+        return "numba", False
+    return "numpy", True
+
+
+def _kernel_cache_exists() -> bool:
+    """Whether numba's cache of the compiled kernel may exist: an index file of its
+    ``observe_all`` where numba keeps them on Linux (the directory for ``encapverify/sim`` under
+    ``NUMBA_CACHE_DIR`` when that is set, else ``__pycache__`` beside ``kernel.py`` or the user's
+    cache directory). ``False`` means the kernel is not compiled on this machine (or is cached
+    where this does not look, which costs a small run the numpy path, nothing else)."""
+    here = os.path.dirname(os.path.abspath(NP.__file__))
+    sub = f"{os.path.basename(here)}_{hashlib.sha1(here.encode()).hexdigest()}"
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        places = [os.path.join(os.environ["NUMBA_CACHE_DIR"], sub)]
+    else:
+        home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+        places = [os.path.join(here, "__pycache__"), os.path.join(home, "numba", sub)]
+    return any(glob.glob(os.path.join(glob.escape(d), "kernel.observe_all-*.nbi")) for d in places)
 
 
 def run_batch(setup: Setup, episodes: Sequence[int], steps: int, seed: int, *, initial: np.ndarray | None = None,
@@ -245,24 +346,46 @@ def _episode(setup: Setup, st: NP.State, q: int, k: int, seed: int, end: int, ma
 
 def simulate(params: Params, episodes: Sequence[int] | int | None = None, steps: int | None = None, seed: int | None = None, *,
              initial: np.ndarray | None = None, trace: bool = False, kernel: str | None = None,
-             progress: Callable[[int], None] | None = None, batch: int = BATCH) -> SimResult:
-    """Run Algorithm 1 on ``params``: episodes (indices or a count), in batches. docs/interface.md section 4."""
+             progress: Callable[[int], None] | None = None, batch: int = BATCH,
+             notice: Callable[[str], None] | None = None) -> SimResult:
+    """Run Algorithm 1 on ``params``: episodes (indices or a count), in batches. docs/interface.md section 4.
+
+    The path is :func:`choose_kernel`'s. The compiled kernel is compiled or loaded before the
+    clock of ``seconds`` starts (its time is ``compile_seconds``); ``notice`` is called with
+    :data:`COMPILE_MESSAGE` before it compiles.
+    """
+    global _numpy_work
     setup = build(params)
     sim = params.simulation
     if episodes is None:
         episodes = sim.episodes
-    idx = list(range(episodes)) if isinstance(episodes, int) else [int(k) for k in episodes]
-    if not idx or min(idx) < 0:
-        raise UsageError("episodes must be a positive count or a list of non-negative indices")
     steps = sim.steps if steps is None else int(steps)
     if steps < 1:
         raise UsageError(f"steps must be at least 1, got {steps}")
+    check_size(setup.n, episodes if isinstance(episodes, int) else len(episodes), steps, trace=trace)
+    idx = list(range(episodes)) if isinstance(episodes, int) else [int(k) for k in episodes]
+    if not idx or min(idx) < 0:
+        raise UsageError("episodes must be a positive count or a list of non-negative indices")
     seed = sim.seed if seed is None else int(seed)
-    kern = choose_kernel(setup, kernel)
+    per = max(1, batch)
+    widths = sorted({len(idx[s: s + per]) for s in range(0, len(idx), per)})
+    work = len(idx) * steps * setup.n
+    kern, for_want = _choose(setup, kernel, work, widths, trace)
+    compile_seconds = 0.0
+    if kern == "numba":
+        from encapverify.sim import kernel as K
+
+        noise = setup.noise_level > 0
+        if notice is not None and not K.ready(setup, widths, trace, noise):
+            notice(COMPILE_MESSAGE)
+        c0 = time.perf_counter()
+        K.prepare(setup, widths, trace, noise)
+        compile_seconds = time.perf_counter() - c0
+    elif for_want:
+        _numpy_work += work
     t0 = time.perf_counter()
     results: list[EpisodeResult] = []
     traces: list[Trace] = []
-    per = max(1, batch)
     for s in range(0, len(idx), per):
         res, tr = run_batch(setup, idx[s: s + per], steps, seed, initial=initial, trace=trace, kernel=kern, progress=progress)
         results.extend(res)
@@ -270,7 +393,7 @@ def simulate(params: Params, episodes: Sequence[int] | int | None = None, steps:
             traces.append(tr)
     seconds = time.perf_counter() - t0
     return SimResult(params.name, params.path, seed, steps, setup.n, tuple(t.name for t in params.targets), tuple(results),
-                     kern, seconds, merge_traces(traces) if trace else None)
+                     kern, seconds, merge_traces(traces) if trace else None, compile_seconds=compile_seconds)
 
 
 def merge_traces(traces: Sequence[Trace]) -> Trace:
@@ -293,7 +416,7 @@ def combine(results: Sequence[SimResult]) -> SimResult:
         tr = Trace(merged.positions[order], merged.headings[order], merged.target_centers, merged.encapsulated_at[order],
                    merged.end_step[order], merged.episodes[order], merged.seed)
     return SimResult(first.name, first.path, first.seed, first.steps, first.n, first.targets, tuple(eps), first.kernel,
-                     max(r.seconds for r in results), tr)
+                     max(r.seconds for r in results), tr, compile_seconds=max(r.compile_seconds for r in results))
 
 
 def simulate_part(params: Params, episodes: Sequence[int], steps: int, seed: int, trace: bool,
@@ -321,4 +444,4 @@ def simulate_dask(params: Params, episodes: Sequence[int], steps: int, seed: int
     parts_done = client.gather(futures)  # type: ignore[attr-defined]
     res = combine(parts_done)
     return SimResult(res.name, res.path, res.seed, res.steps, res.n, res.targets, res.episodes, res.kernel,
-                     time.perf_counter() - t0, res.trace)
+                     time.perf_counter() - t0, res.trace, compile_seconds=res.compile_seconds)

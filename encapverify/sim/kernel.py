@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import math
 import os
+import pickle
+from collections.abc import Iterable
+from typing import Any
 
 # Idle OpenMP threads sleep instead of spinning: on a shared machine spinning waits cost more
 # than they save (measured 16 us instead of 2 us per robot-step at n = 1000). Set before the
@@ -1538,17 +1541,24 @@ class Runner:
 
     def observe(self, t: int, margins) -> None:
         """Encapsulation and monitors at step ``t`` without moving (the initial state)."""
+        observe_all(*self.observe_args(t, margins))
+
+    def observe_args(self, t: int, margins) -> tuple:
         st = self.st
-        observe_all(self.fp, self.ip, self.tpar, self.setup.target_center, self.edges, st.pos, st.stopped, st.active,
-                    st.enc_at, st.done, st.end_step, st.coll, st.minclr, st.first, st.first_margin, margins, t,
-                    self.cell_start, self.cell_items, self.nbr)
+        return (self.fp, self.ip, self.tpar, self.setup.target_center, self.edges, st.pos, st.stopped, st.active,
+                st.enc_at, st.done, st.end_step, st.coll, st.minclr, st.first, st.first_margin, margins, t,
+                self.cell_start, self.cell_items, self.nbr)
 
     def run(self, t0: int, c: int, u_theta, u_tie, u_arg, mult, margins, positions, headings) -> None:
+        """Steps ``t0+1 .. t0+c`` of every episode of the batch."""
+        E, n = self.st.gam.shape
+        driver(E, n)(*self.run_args(t0, c, u_theta, u_tie, u_arg, mult, margins, positions, headings))
+
+    def run_args(self, t0: int, c: int, u_theta, u_tie, u_arg, mult, margins, positions, headings) -> tuple:
         st = self.st
         ip = self.ip.copy()
         ip[I_NOISE] = 0 if mult is None else 1
         ip[I_TRACE] = 0 if positions is None else 1
-        E, n = st.gam.shape
         if mult is None:
             mult = np.ones((1, 1, 1, 1, 3))
         else:
@@ -1556,12 +1566,62 @@ class Runner:
         if positions is None:
             positions = np.zeros((1, 1, 1, 2))
             headings = np.zeros((1, 1, 1))
-        driver = run_robots if (E == 1 and n > GRID_ABOVE) else run_episodes
-        driver(t0, c, self.fp, ip, self.sens, self.tpar, self.setup.target_center, self.edges, self.setup.quad_x, self.setup.quad_w,
-               st.pos, st.gam, st.stopped, st.active, st.last_d, st.enc_at, st.done, st.end_step, st.period, st.offset,
-               st.path, st.deadlock, st.coll, st.minclr, st.first, st.first_margin, st.branch_count,
-               np.ascontiguousarray(u_theta), np.ascontiguousarray(u_tie), np.ascontiguousarray(u_arg), mult,
-               margins, positions, headings, self.cell_start, self.cell_items, self.cell_fill, self.nbr, *self.scratch)
+        return (t0, c, self.fp, ip, self.sens, self.tpar, self.setup.target_center, self.edges, self.setup.quad_x, self.setup.quad_w,
+                st.pos, st.gam, st.stopped, st.active, st.last_d, st.enc_at, st.done, st.end_step, st.period, st.offset,
+                st.path, st.deadlock, st.coll, st.minclr, st.first, st.first_margin, st.branch_count,
+                np.ascontiguousarray(u_theta), np.ascontiguousarray(u_tie), np.ascontiguousarray(u_arg), mult,
+                margins, positions, headings, self.cell_start, self.cell_items, self.cell_fill, self.nbr, *self.scratch)
+
+
+def driver(episodes: int, n: int):
+    """The stepping driver of a batch: robots in parallel for one large episode, else episodes."""
+    return run_robots if (episodes == 1 and n > GRID_ABOVE) else run_episodes
+
+
+def _probe_calls(setup: Setup, widths: Iterable[int], trace: bool, noise: bool) -> list[tuple[Any, tuple]]:
+    """The compiled functions batches of ``widths`` episodes call, each with arguments of the types
+    those calls pass (arrays with no episode, so calling them computes nothing)."""
+    from encapverify.sim import numpy_path as NP
+
+    n, p = setup.n, setup.p
+    none = np.zeros((0, n))
+    st = NP.new_state(setup, np.zeros((0, n, 2)), none, none.astype(np.int64), none.astype(np.int64))
+    runner = Runner(setup, st)
+    margins = np.zeros((0, 1, 3))
+    u = np.zeros((0, 0, n))
+    mult = np.ones((0, 0, n, p, 3)) if noise else None
+    positions = np.zeros((0, 1, n, 2)) if trace else None
+    headings = np.zeros((0, 1, n)) if trace else None
+    calls: list[tuple[Any, tuple]] = [(observe_all, runner.observe_args(0, margins))]
+    for d in dict.fromkeys(driver(w, n) for w in widths):
+        calls.append((d, runner.run_args(0, 0, u, u, u, mult, margins, positions, headings)))
+    return calls
+
+
+def _has_code(dispatcher: Any, args: tuple) -> bool:
+    """Machine code for ``args``'s types exists, in this process or in numba's on-disk cache."""
+    sig = tuple(dispatcher.typeof_pyval(a) for a in args)
+    if sig in dispatcher.overloads:
+        return True
+    try:   # numba's cache index (numba.core.caching): the key it would load
+        cache = dispatcher._cache
+        key = cache._index_key(sig, dispatcher.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except (AttributeError, OSError, EOFError, ValueError, TypeError, pickle.UnpicklingError):
+        return False
+
+
+def ready(setup: Setup, widths: Iterable[int], trace: bool = False, noise: bool = False) -> bool:
+    """Whether batches of ``widths`` episodes run without compiling: every function they call is
+    compiled in this process or in numba's cache (``__pycache__`` beside this module, or
+    ``NUMBA_CACHE_DIR``). Compiles nothing."""
+    return all(_has_code(d, a) for d, a in _probe_calls(setup, widths, trace, noise))
+
+
+def prepare(setup: Setup, widths: Iterable[int], trace: bool = False, noise: bool = False) -> None:
+    """Compile (or load from the cache) every function batches of ``widths`` episodes call."""
+    for d, a in _probe_calls(setup, widths, trace, noise):
+        d(*a)
 
 
 assert OPTIONS["argmax_ties"][0] == "random" and OPTIONS["zero_reading"][0] == "no_source"

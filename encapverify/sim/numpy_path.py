@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from encapverify import signals as S
+from encapverify.params import SignalLaw
 from encapverify.sim.setup import (
     BND_BISECT,
     BND_SHRINK,
@@ -438,14 +440,14 @@ def cert_corners(setup: Setup, ox: np.ndarray, oy: np.ndarray, rad: np.ndarray, 
         by = y1 + a * uy
         cx = np.stack([bx - h * uy, bx + h * uy], axis=2)
         cy = np.stack([by + h * ux, by - h * ux], axis=2)
-    ok = np.repeat(meet[:, :, None], 2, axis=2)
-    for m in range(M):
-        ex = cx - ox[:, m, None, None]
-        ey = cy - oy[:, m, None, None]
-        with np.errstate(invalid="ignore"):
-            inside = np.sqrt(ex * ex + ey * ey) < (rad[:, m] - tol)[:, None, None]
-        own = ((first == m) | (second == m))[None, :, None]
-        ok &= ~inside | own
+    # a corner counts when it is inside no disk but its own two: (robot, pair, side, disk)
+    ex = cx[:, :, :, None] - ox[:, None, None, :]
+    ey = cy[:, :, :, None] - oy[:, None, None, :]
+    with np.errstate(invalid="ignore"):
+        inside = np.sqrt(ex * ex + ey * ey) < (rad - tol)[:, None, None, :]
+    disk = np.arange(M)
+    own = ((first[:, None] == disk[None, :]) | (second[:, None] == disk[None, :]))[None, :, None, :]
+    ok = meet[:, :, None] & ~(inside & ~own).any(axis=3)
     return CertGeometry(ox, oy, rad, cx.reshape(R, -1), cy.reshape(R, -1), ok.reshape(R, -1))
 
 
@@ -526,21 +528,73 @@ class BoundaryGeometry:
 
 def boundary_radii(setup: Setup, ze: np.ndarray) -> np.ndarray:
     """``eta_k``: the low end of a ``BND_BISECT``-step bisection of ``L_e(h) >= z_e^k`` on
-    ``(0, beta_e)`` (``beta_e`` for a zero reading), shrunk by ``1 - 1e-9``."""
-    law, beta = setup.env_law, setup.env_beta
+    ``(0, beta_e)`` (``beta_e`` for a zero reading), shrunk by ``1 - 1e-9``.
+
+    The same bisection as the compiled kernel's, in fewer operations: for a closed-form law its
+    first :data:`TREE_LEVELS` steps are read from :func:`bisection_tree`, and it stops once every
+    ``mid`` equals its ``lo`` or ``hi``, after which ``lo`` cannot change (``L_e(lo) >= z`` and
+    ``L_e(hi) < z`` were decided by the same arithmetic)."""
+    law, beta = setup.env_law, float(setup.env_beta)
     out = np.full(ze.shape, beta)
     pos = ze > 0
     if np.any(pos):
         z = ze[pos]
-        lo = np.zeros(z.shape)
-        hi = np.full(z.shape, beta)
-        for _ in range(BND_BISECT):
+        closed = law.law in ("inverse_square", "linear")
+        done = 0
+        if closed:
+            readings, leaf_lo, leaf_hi = bisection_tree(law, beta)
+            node = np.zeros(z.shape, dtype=np.int64)
+            for level in readings:
+                node = 2 * node + (level[node] >= z)
+            lo, hi = leaf_lo[node], leaf_hi[node]
+            done = len(readings)
+        else:
+            lo = np.zeros(z.shape)
+            hi = np.full(z.shape, beta)
+        for k in range(done, BND_BISECT):
             mid = 0.5 * (lo + hi)
-            ok = S.line_source(law, beta, mid) >= z
+            if k >= CONVERGED_AFTER and np.all((mid == lo) | (mid == hi)):
+                break
+            ok = (_bisection_reading(law, beta, mid) if closed else S.line_source(law, beta, mid)) >= z
             lo = np.where(ok, mid, lo)
             hi = np.where(ok, hi, mid)
         out[pos] = lo
     return out * (1.0 - BND_SHRINK)
+
+
+TREE_LEVELS = 16
+"""Steps of the boundary bisection read from a table (``2^16 - 1`` readings, computed once)."""
+
+CONVERGED_AFTER = 48
+"""Bisection step from which :func:`boundary_radii` checks whether every interval has closed."""
+
+
+@lru_cache(maxsize=16)
+def bisection_tree(law: SignalLaw, beta: float) -> tuple[tuple[np.ndarray, ...], np.ndarray, np.ndarray]:
+    """The first :data:`TREE_LEVELS` steps of the bisection on ``(0, beta)`` for every outcome:
+    level ``j``'s ``2^j`` readings ``L_e(mid)`` (node ``i`` leads to ``2i`` when the reading is
+    below ``z``, ``hi = mid``, and to ``2i + 1`` otherwise, ``lo = mid``), then each leaf's
+    ``lo`` and ``hi``, every value by the arithmetic of the step by step bisection."""
+    lo = np.zeros(1)
+    hi = np.full(1, beta)
+    levels = []
+    for _ in range(TREE_LEVELS):
+        mid = 0.5 * (lo + hi)
+        levels.append(_bisection_reading(law, beta, mid))
+        lo = np.stack([lo, mid], axis=1).ravel()
+        hi = np.stack([mid, hi], axis=1).ravel()
+    for a in (*levels, lo, hi):
+        a.flags.writeable = False
+    return tuple(levels), lo, hi
+
+
+def _bisection_reading(law: SignalLaw, beta: float, h: np.ndarray) -> np.ndarray:
+    """``L_e(h)`` for a closed-form law at ``0 <= h <= beta`` as :func:`signals.line_source`
+    computes it (``G(T) - G(-T)``, ``T = sqrt(beta^2 - h^2)``, both ends in one pass); at
+    ``h = beta`` it is ``+-0`` where ``line_source`` gives ``0``, the same against a reading ``z > 0``."""
+    T = np.sqrt(beta * beta - h * h)
+    G = S._antiderivative(law, beta, np.concatenate([h, h]), np.concatenate([T, -T]))
+    return G[: h.size] - G[h.size:]
 
 
 def _support(bx: np.ndarray, by: np.ndarray, be: np.ndarray, ux: np.ndarray, uy: np.ndarray) -> np.ndarray:

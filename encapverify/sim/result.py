@@ -111,6 +111,8 @@ class SimResult:
     kernel: str
     seconds: float
     trace: Trace | None = field(default=None, repr=False, compare=False)
+    compile_seconds: float = 0.0
+    """Time spent compiling or loading the compiled kernel before the stepping (not in ``seconds``)."""
 
     def summary(self) -> dict[str, Any]:
         eps = self.episodes
@@ -132,6 +134,7 @@ class SimResult:
             "deadlock_steps": sum(e.deadlock_steps for e in eps),
             "kernel": self.kernel,
             "seconds": self.seconds,
+            "compile_seconds": self.compile_seconds,
             "robot_steps_per_second": robot_steps / self.seconds if self.seconds > 0 else None,
         }
 
