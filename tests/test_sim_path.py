@@ -179,3 +179,25 @@ def test_a_missing_cache_is_seen_without_numba(tmp_path: Path, monkeypatch: pyte
     su = build(loads(REF, "ref.toml"))
     assert engine.choose_kernel(su, None, 10_000, [2]) == "numpy"
     assert "encapverify.sim.kernel" not in sys.modules
+
+
+def test_commands_other_than_simulate_are_told_before_a_compile(monkeypatch) -> None:
+    """A falsification shard, a replay or an experiment's point that compiles says so once."""
+    import io
+
+    from encapverify.commands import _args
+    from encapverify.params import load
+    from encapverify.sim import engine, kernel
+    from encapverify.sim.setup import build
+    from tests.conftest import EXAMPLES
+
+    setup = build(load(EXAMPLES / "reference.toml"))
+    err = io.StringIO()
+    monkeypatch.setattr(engine, "COMPILE_LISTENERS", [])
+    _args.tell_compiles(err)
+    for cached, told in ((True, ""), (False, engine.COMPILE_MESSAGE + "\n")):
+        monkeypatch.setattr(engine, "_kernel_seen", False)
+        monkeypatch.setattr(kernel, "ready", lambda *a, cached=cached: cached)
+        engine._tell_compile(setup, 2, False)
+        engine._tell_compile(setup, 2, False)  # once per process
+        assert err.getvalue() == told

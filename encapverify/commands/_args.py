@@ -166,3 +166,14 @@ def save_gif(params: Any, trace: Any, episode: int, path: str) -> None:
     anim = animation(params, trace, episode)
     with atomic_path(path) as tmp:
         anim.save(str(tmp), writer=PillowWriter(fps=12))
+
+
+def tell_compiles(err: TextIO) -> None:
+    """Say on ``err`` when the simulation kernel is about to compile (once per process)."""
+    from encapverify.sim import engine
+
+    def say(msg: str) -> None:
+        err.write(msg + "\n")
+        err.flush()
+
+    engine.COMPILE_LISTENERS[:] = [say]

@@ -30,6 +30,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    _args.tell_compiles(err)
     from encapverify import experiments
     from encapverify.outputs import check_output_dir, output_in, write_in
     from encapverify.params import load

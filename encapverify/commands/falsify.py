@@ -44,6 +44,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    _args.tell_compiles(err)
     from encapverify.falsify import Config, SearchSpace, campaign
     from encapverify.falsify.monitors import LEMMAS
     from encapverify.falsify.strategies import violated_premises

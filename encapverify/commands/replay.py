@@ -24,6 +24,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    _args.tell_compiles(err)
     from encapverify.check import check_params
     from encapverify.falsify import replay
     from encapverify.falsify.monitors import PAPER

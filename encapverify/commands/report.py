@@ -31,6 +31,8 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    if args.simulate or args.falsify:
+        _args.tell_compiles(err)
     import encapverify.report as report
 
     command = f"encapverify report {args.path} -o {args.output}"

@@ -258,6 +258,26 @@ def _kernel_cache_exists() -> bool:
     return any(glob.glob(os.path.join(glob.escape(d), "kernel.observe_all-*.nbi")) for d in places)
 
 
+COMPILE_LISTENERS: list[Callable[[str], None]] = []
+"""Told :data:`COMPILE_MESSAGE`, once per process, when a batch run outside :func:`simulate`
+(a falsification shard, a replay, an experiment's point) is about to compile the kernel. The
+command line registers its stderr here; nothing is told when the kernel is cached."""
+
+_kernel_seen = False
+
+
+def _tell_compile(setup: Setup, width: int, trace: bool) -> None:
+    global _kernel_seen
+    if _kernel_seen or not COMPILE_LISTENERS:
+        return
+    from encapverify.sim import kernel as K
+
+    _kernel_seen = True
+    if not K.ready(setup, [width], trace, setup.noise_level > 0):
+        for listener in COMPILE_LISTENERS:
+            listener(COMPILE_MESSAGE)
+
+
 def run_batch(setup: Setup, episodes: Sequence[int], steps: int, seed: int, *, initial: np.ndarray | None = None,
               trace: bool = False, kernel: str = "numpy", progress: Callable[[int], None] | None = None) -> tuple[list[EpisodeResult], Trace | None]:
     """Simulate ``episodes`` of one parameter set together (vectorised over episodes).
@@ -280,6 +300,7 @@ def run_batch(setup: Setup, episodes: Sequence[int], steps: int, seed: int, *, i
     if kernel == "numba":
         from encapverify.sim import kernel as K
 
+        _tell_compile(setup, E, trace)
         runner = K.Runner(setup, st)
         runner.observe(0, margins)
     else:
@@ -375,9 +396,13 @@ def simulate(params: Params, episodes: Sequence[int] | int | None = None, steps:
     if kern == "numba":
         from encapverify.sim import kernel as K
 
+        global _kernel_seen
         noise = setup.noise_level > 0
-        if notice is not None and not K.ready(setup, widths, trace, noise):
-            notice(COMPILE_MESSAGE)
+        tell = [notice] if notice is not None else ([] if _kernel_seen else COMPILE_LISTENERS)
+        if tell and not K.ready(setup, widths, trace, noise):
+            for f in tell:
+                f(COMPILE_MESSAGE)
+        _kernel_seen = True
         c0 = time.perf_counter()
         K.prepare(setup, widths, trace, noise)
         compile_seconds = time.perf_counter() - c0
