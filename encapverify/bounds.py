@@ -7,6 +7,7 @@ Lemmas V.3 and V.5.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from typing import Any
@@ -57,9 +58,11 @@ def _q(key: str, name: str, paper: str, expr: Any, note: str = "") -> Quantity:
     import sympy
 
     try:
-        dec = float(sympy.N(expr, 30))
+        dec: float | None = float(sympy.N(expr, 30))
     except (TypeError, ValueError):
         dec = None
+    if dec is not None and not math.isfinite(dec):
+        dec = None  # sympy's nan (no feasible p) or an infinity: JSON has no such number
     return Quantity(key, name, paper, sympy.sstr(expr), sympy.latex(expr), dec, note)
 
 
