@@ -19,7 +19,7 @@ from fractions import Fraction
 from typing import Any
 
 from encapverify.errors import UsageError
-from encapverify.params import Params, fmt
+from encapverify.params import NUMBER_RANGE, Params, fmt
 from encapverify.verdict import Verdict
 
 # --------------------------------------------------------------------------------------
@@ -418,16 +418,21 @@ def synthesize(params: Params, free: list[str], objective: str, sense: str, *,
     good_p = start
     bad: Fraction | None = None
     step = Fraction(1) if k.integer else max(abs(good), Fraction(1, 10**3)) / 8
+    top = NUMBER_RANGE[1] if k.maximum is None else min(k.maximum, NUMBER_RANGE[1])
     for _ in range(60):
         cand = good + direction * step
+        if direction > 0 and cand > top:
+            cand = top  # the largest number a parameter file takes
         q = feasible(cand)
         if q is None:
             bad = cand
             break
         good, good_p = cand, q
+        if good == top:
+            break
         step *= 2
     if bad is None:
-        return SynthResult(objective, sense, good_p, good, "unbounded (grows without a premise binding)", float(good),
+        return SynthResult(objective, sense, good_p, good, f"unbounded (grows without a premise binding, up to {fmt(good)})", float(good),
                            None, (), "", tuple((x.path, x.get(good_p)) for x in keys), True, oracle.calls)
     # bisection between good and bad
     scale = max(abs(good), Fraction(1, 10**6))

@@ -38,7 +38,7 @@ def test_check_equals_the_command_line_json() -> None:
     assert main(["check", str(REF), "--format", "json"], out, io.StringIO()) == 0
     cli = json.loads(out.getvalue())
     mine = ev.check(str(REF)).to_json()
-    assert mine == (cli[0] if isinstance(cli, list) else cli)
+    assert [mine] == cli["files"]
 
 
 def test_check_accepts_loaded_params_and_selects_the_theory() -> None:

@@ -158,3 +158,11 @@ def test_cli_refuses_to_overwrite_its_input(tmp_path):
     rc = main(["synth", str(src), "--free", "robot.d_max", "--maximize", "robot.d_max", "-o", str(src)], io.StringIO(), err)
     assert rc == 2 and "is the input file" in err.getvalue()
     assert src.read_text() == REF.read_text()
+
+
+def test_an_unbounded_search_stops_at_the_largest_number_a_file_takes(ref):
+    res = synth.synthesize(ref, ["environment.beta"], "environment.beta", "maximize")
+    assert res.unbounded and res.value == Fraction(10**12)
+    out = io.StringIO()
+    assert main(["synth", str(REF), "--free", "environment.beta", "--maximize", "environment.beta"], out, io.StringIO()) == 0
+    assert "no premise binds up to 1000000000000" in out.getvalue()
