@@ -15,6 +15,12 @@ the formula applies for ``0 < d < beta`` and ``B = 0`` beyond.
 Every ``violated`` verdict carries an exact rational witness decided rigorously; ``holds`` is
 never concluded from floating-point evidence. What cannot be concluded within the time limit
 is ``unknown`` with the reason.
+
+The work is bounded by a count, not by the clock: every step of the prover is charged units
+(one per step, plus the size of the expression it builds, differentiates, cancels,
+substitutes into or evaluates), and a law may use :data:`UNITS_PER_SECOND` units per second of
+the time limit. The same law and time limit therefore stop at the same point on every run, on
+every machine. The clock is kept only as a backstop for a step far slower than its charge.
 """
 
 from __future__ import annotations
@@ -35,6 +41,9 @@ if TYPE_CHECKING:
 
 HOLDS, VIOLATED, UNKNOWN = "holds", "violated", "unknown"
 
+CLOCK_NOTE = "the clock ran out before the work allowed: this depends on the machine's speed"
+"""Part of the reason of an ``unknown`` stopped by the clock rather than by the work allowed."""
+
 RATIONAL_DEGREE_CAP = 120
 """Largest ``deg P + deg Q`` of ``B = P/Q`` decided by exact root isolation (else intervals)."""
 TAYLOR_ORDER = 6
@@ -49,6 +58,11 @@ MAX_BOXES = 20000
 """Most boxes one interval proof may examine."""
 MIN_WIDTH_BITS = 40
 """Boxes narrower than ``beta / 2**MIN_WIDTH_BITS`` are not split further."""
+UNITS_PER_SECOND = 4_000
+"""Work units (see the module's docstring) one law's decision may use per second of the time
+limit. A two-core machine runs about 8,000 to 30,000 units a second (3,000 when shared by
+several processes), so the units run out before the clock except on a machine several times
+slower."""
 
 
 @dataclass(frozen=True)
@@ -118,11 +132,12 @@ def _tree(law: SignalLaw) -> ex.Node:
 # Entry point
 
 
-def monotone(law: SignalLaw, beta: Fraction, *, timeout: float = 5.0) -> Monotonicity:
+def monotone(law: SignalLaw, beta: Fraction, *, timeout: float = 10.0) -> Monotonicity:
     """Decide whether ``B`` is positive and strictly decreasing on ``(0, beta)``. Asm. 3.
 
     Built-in laws in closed form; expressions exactly (rational functions) or by rigorous
-    interval arithmetic, within ``timeout`` seconds of wall clock (else ``unknown``).
+    interval arithmetic, within ``UNITS_PER_SECOND * timeout`` units of work (else ``unknown``,
+    the same on every run) and, as a backstop, ``timeout`` seconds of wall clock.
     """
     beta = Fraction(beta)
     if beta <= 0:
@@ -136,13 +151,23 @@ def monotone(law: SignalLaw, beta: Fraction, *, timeout: float = 5.0) -> Monoton
             return Monotonicity(UNKNOWN, "the exponential law has no scale", method="closed form")
         return _exponential(Fraction(law.strength), Fraction(law.scale), beta)
     if law.law == "expression":
-        deadline = time.monotonic() + max(0.0, float(timeout))
+        import mpmath.ctx_iv  # noqa: F401 - loaded before the clock starts: loading is not the decision's work
+        import sympy  # noqa: F401
+
+        limit = max(0.0, float(timeout))
+        deadline = time.monotonic() + limit
         node = _tree(law)
         try:
-            return _Decider(node, beta, Fraction(law.strength), deadline).decide()
-        except _Timeout:
-            return Monotonicity(UNKNOWN, f"not decided within the time limit of {timeout:g} s", method="timeout")
-        except (ArithmeticError, ValueError, TypeError, RecursionError, MemoryError) as exc:
+            return _Decider(node, beta, Fraction(law.strength), deadline, int(UNITS_PER_SECOND * limit)).decide()
+        except _Timeout as exc:
+            if exc.args and exc.args[0] == "clock":
+                return Monotonicity(UNKNOWN, f"not decided within the time limit of {timeout:g} s ({CLOCK_NOTE})", method="timeout")
+            return Monotonicity(UNKNOWN, f"not decided within the work allowed by the time limit of {timeout:g} s "
+                                         f"({int(UNITS_PER_SECOND * limit):,} units; every run stops at the same point)", method="timeout")
+        except MemoryError:
+            return Monotonicity(UNKNOWN, "the prover ran out of memory (the law's values grow beyond what can be held); "
+                                         "not decided", method="error")
+        except (ArithmeticError, ValueError, TypeError, RecursionError) as exc:
             # A computer-algebra failure is never evidence either way: report it as unknown.
             return Monotonicity(UNKNOWN, f"the prover could not complete ({type(exc).__name__}: {exc})", method="error")
     return Monotonicity(UNKNOWN, f"unknown signal law {law.law!r}")
@@ -211,7 +236,7 @@ def _exponential(s: Fraction, c: Fraction, beta: Fraction) -> Monotonicity:
 
 
 class _Timeout(Exception):
-    pass
+    """The work allowed (``"budget"``) or the clock (``"clock"``) ran out."""
 
 
 class _Undecided(Exception):
@@ -405,7 +430,7 @@ class _Outcome:
 
 
 class _Decider:
-    def __init__(self, node: ex.Node, beta: Fraction, strength: Fraction, deadline: float):
+    def __init__(self, node: ex.Node, beta: Fraction, strength: Fraction, deadline: float, units: int):
         import sympy
 
         self.sympy = sympy
@@ -413,6 +438,9 @@ class _Decider:
         self.beta = beta
         self.strength = strength
         self.deadline = deadline
+        self.units = units
+        self.spent = 0
+        self.sizes: dict[Any, int] = {}
         self.d = sympy.Symbol("d", positive=True)
         self.beta_s = sympy.Rational(beta.numerator, beta.denominator)
         self.symbols = {"d": self.d, "beta": self.beta_s, "strength": sympy.Rational(strength.numerator, strength.denominator)}
@@ -424,9 +452,34 @@ class _Decider:
 
     # -- utilities ----------------------------------------------------------------------
 
-    def tick(self) -> None:
+    def tick(self, cost: int = 1) -> None:
+        """Charge ``cost`` units of work; stop when the units (or, as a backstop, the clock) run out."""
+        self.spent += cost
+        if self.spent > self.units:
+            raise _Timeout("budget")
         if time.monotonic() > self.deadline:
-            raise _Timeout
+            raise _Timeout("clock")
+
+    def size(self, e: Any) -> int:
+        """:func:`_cost` of a sympy expression, remembered."""
+        n = self.sizes.get(e)
+        if n is None:
+            if len(self.sizes) > 4096:
+                self.sizes.clear()
+            n = self.sizes[e] = _cost(e)
+        return n
+
+    def work(self, e: Any, weight: int = 1) -> None:
+        """Charge a step on ``e``: one unit and ``weight`` per unit of its size."""
+        self.tick(1 + weight * self.size(e))
+
+    def poly_work(self, *polys: Any, weight: int = 1) -> None:
+        """Charge a step on polynomials: ``weight`` per coefficient and 64 bits of it."""
+        total = 0
+        for p in polys:
+            for c in p.rep.to_list() if hasattr(p.rep, "to_list") else p.all_coeffs():
+                total += 1 + (int(c.numerator).bit_length() + int(c.denominator).bit_length()) // 64
+        self.tick(1 + weight * total)
 
     def ctx(self, prec: int) -> Any:
         c = self.ctxs.get(prec)
@@ -446,6 +499,7 @@ class _Decider:
         prog = self.program(expr)
         if prog is None:
             return None
+        self.work(expr, max(1, prec // 64))
         c = self.ctx(prec)
         try:
             return prog(c, _box(c, lo, hi), mode)
@@ -466,7 +520,7 @@ class _Decider:
         prog = self.program(c)
         if prog is not None:
             for prec in (64, 128, 256, 512, 1024):
-                self.tick()
+                self.work(c, prec // 64)
                 cx = self.ctx(prec)
                 try:
                     s = _iv_sign(prog(cx, cx.mpf(0), STRICT))  # nothing is known of a constant's domain
@@ -474,18 +528,23 @@ class _Decider:
                     break
                 if s is not None:
                     return s
+        if _cost(c) > 50:
+            return None
+        self.work(c, 40)
         try:
-            if _cost(c) <= 50 and sympy.simplify(c) == 0:
+            if sympy.simplify(c) == 0:
                 return 0
         except Exception:  # noqa: BLE001 - a failed simplification only means "undecided"
             return None
         return None
 
     def value_at(self, expr: Any, p: Fraction) -> Any:
+        self.work(expr, 2)
         return expr.subs(self.d, self.sympy.Rational(p.numerator, p.denominator))
 
     def defined(self, v: Any) -> bool:
         sympy = self.sympy
+        self.work(v)
         return not v.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo, sympy.I) and v.is_real is not False
 
     def sign_at(self, expr: Any, p: Fraction) -> int | None:
@@ -603,6 +662,7 @@ class _Decider:
                 num, den = Q1 ** (-k), P1 ** (-k)
         if _deg(num) + _deg(den) > 2 * RATIONAL_DEGREE_CAP:
             return None
+        self.poly_work(num, den, weight=2)
         p, q = num.cancel(den, include=True)
         if _deg(p) + _deg(q) > RATIONAL_DEGREE_CAP:
             return None
@@ -620,7 +680,7 @@ class _Decider:
         bound = _degree_bound(expr, self.d)
         if bound is None or bound > RATIONAL_DEGREE_CAP:
             return None
-        self.tick()
+        self.work(expr, 4)
         num, den = sympy.fraction(sympy.cancel(expr))
         try:
             P = sympy.Poly(num, self.d, domain="QQ")
@@ -640,6 +700,7 @@ class _Decider:
         for p in polys:
             if p.is_zero or p.degree() <= 0:
                 continue
+            self.poly_work(p, weight=2)
             q = p.sqf_part()
             S = q if S is None else (S * q).sqf_part()
         beta = self.beta
@@ -651,7 +712,7 @@ class _Decider:
             return S.eval(QQ(x.numerator, x.denominator))
 
         def count_open(a: Fraction, b: Fraction) -> int:
-            self.tick()
+            self.poly_work(S, weight=2)
             k = int(S.count_roots(QQ(a.numerator, a.denominator), QQ(b.numerator, b.denominator)))
             return k - (at(a) == 0) - (at(b) == 0)
 
@@ -683,6 +744,7 @@ class _Decider:
             self.tick()
             t = s + h
             lo, hi = (s, t) if s < t else (t, s)
+            self.poly_work(*polys, weight=2)
             if all(p.is_zero or p.degree() <= 0 or p.count_roots(QQ(lo.numerator, lo.denominator), QQ(hi.numerator, hi.denominator)) == 0 for p in polys):
                 return t
             h /= 2
@@ -695,10 +757,12 @@ class _Decider:
             if cond.kind == "nonnegative":
                 return _Outcome("proved")
             return _Outcome("refuted", self.beta / 2, f"the {cond.text} is identically 0")
+        self.poly_work(P, Q, weight=4)
         inside = [Fraction(int(r.p), int(r.q)) for r in P.ground_roots() if 0 < r < self.beta_s]
         if cond.kind in ("nonzero", "positive") and inside:
             return _Outcome("refuted", inside[0], f"the {cond.text} is 0 at d = {_pt(inside[0])}")
         for s in self.samples([P, Q]):
+            self.poly_work(P, Q)
             v = P.eval(QQ(s.numerator, s.denominator)) / Q.eval(QQ(s.numerator, s.denominator))
             if (cond.kind == "positive" and v <= 0) or (cond.kind == "nonnegative" and v < 0):
                 return _Outcome("refuted", s, f"the {cond.text} is {_val(Fraction(int(v.numerator), int(v.denominator)))} < 0 at d = {_pt(s)}" if v < 0 else f"the {cond.text} is 0 at d = {_pt(s)}")
@@ -712,6 +776,7 @@ class _Decider:
         QQ = self.sympy.QQ
         if P.degree() <= 0:
             return 0
+        self.poly_work(P, weight=2)
         S = P.sqf_part()
         b = QQ(self.beta.numerator, self.beta.denominator)
         return int(S.count_roots(0, b)) - (S.eval(0) == 0) - (S.eval(b) == 0)
@@ -760,7 +825,9 @@ class _Decider:
             for j in range(TAYLOR_ORDER + 1):
                 self.tick()
                 if j > 0:
+                    self.work(derivs[-1], 2)
                     derivs.append(sympy.diff(derivs[-1], d))
+                self.work(derivs[j], 2)
                 v = derivs[j].subs(d, a_s)
                 if not self.defined(v):
                     break  # g is singular at a: try the next form
@@ -782,6 +849,7 @@ class _Decider:
                         return _Outcome("proved", eps)
                 break
         if depth < MONOTONE_DEPTH:
+            self.work(f, 2)
             inner = self.endpoint(sympy.diff(f, d), -want * direction, a, direction, depth + 1)
             if inner.status == "proved" and inner.point is not None:
                 eps = inner.point
@@ -824,6 +892,7 @@ class _Decider:
         sympy = self.sympy
         if _cost(e) > CANCEL_COST:
             return e
+        self.work(e, 8)
         try:
             return sympy.cancel(e)
         except sympy.PolynomialError:
@@ -835,7 +904,11 @@ class _Decider:
         terms = []
         for t in sympy.Add.make_args(e):
             try:
-                terms.append(sympy.cancel(t) if _cost(t) <= CANCEL_COST else t)
+                if _cost(t) <= CANCEL_COST:
+                    self.work(t, 8)
+                    terms.append(sympy.cancel(t))
+                else:
+                    terms.append(t)
             except sympy.PolynomialError:
                 terms.append(t)
         return sympy.Add(*terms)
@@ -846,9 +919,10 @@ class _Decider:
         sympy = self.sympy
         t = sympy.Symbol("t", positive=True)
         a_s = sympy.Rational(a.numerator, a.denominator)
+        if _cost(f) > LEADING_COST:
+            return None
+        self.work(f, 40)
         try:
-            if _cost(f) > LEADING_COST:
-                return None
             lt = f.subs(self.d, a_s + direction * t).as_leading_term(t)
             coeff, k = lt.as_coeff_exponent(t)
         except Exception:  # noqa: BLE001 - series expansion is only a hint
@@ -867,6 +941,7 @@ class _Decider:
     def branch_and_bound(self, f: Any, want: int, lo: Fraction, hi: Fraction) -> _Outcome:
         """Bisect ``[lo, hi]`` until every box has the wanted sign (natural or mean-value form)."""
         min_width = self.beta / 2**MIN_WIDTH_BITS
+        self.work(f, 2)
         fp = self.sympy.diff(f, self.d)
         stack = [(lo, hi)]
         boxes = 0
@@ -987,10 +1062,12 @@ class _Decider:
             return QQ(x.numerator, x.denominator)
 
         def B_at(x: Fraction) -> Fraction:
+            self.poly_work(P, Q)
             v = P.eval(q(x)) / Q.eval(q(x))
             return Fraction(int(v.numerator), int(v.denominator))
 
         # A point where B <= 0: a rational root of P, or a sample.
+        self.poly_work(P, Q, weight=4)
         inside = sorted(Fraction(int(r.p), int(r.q)) for r in P.ground_roots() if 0 < r < self.beta_s)
         if inside and Q.eval(q(inside[0])) != 0:
             return Monotonicity(VIOLATED, f"{frac}: B({_pt(inside[0])}) = 0, so B is not positive on (0, beta)", inside[0], method="real-root isolation")
@@ -1056,6 +1133,7 @@ class _Decider:
         found = self.scan(B)
         if found is not None:
             return found
+        self.work(B, 2)
         dB = sympy.diff(B, self.d)
         outcome = self.interval_sign(dB, -1)
         deriv = f"B'(d) = {self.show_expr(dB)}"
@@ -1066,6 +1144,7 @@ class _Decider:
             return Monotonicity(UNKNOWN, f"{deriv} is positive at d = {_pt(outcome.point)}, but no increasing pair was confirmed", method="intervals")
         if outcome.status != "proved":
             return Monotonicity(UNKNOWN, f"cannot prove {deriv} < 0 on (0, beta): {outcome.note}", method="intervals")
+        self.work(B, 2)
         end = B.subs(self.d, self.beta_s)
         if self.defined(end):
             s = self.const_sign(end)

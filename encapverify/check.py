@@ -8,9 +8,10 @@ ties and near-ties; ``unknown`` never becomes ``holds``.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Any
 
@@ -111,10 +112,15 @@ class FileResult:
     verdicts: tuple[tuple[str, Verdict], ...] = ()
     """The verdict under each theory: ``paper`` (the paper's premises), ``corrected`` (the paper's,
     the audit's and the corrected theory's premises, and every open link as unknown)."""
+    internal: bool = False
+    """With ``error``: the check of this file failed by an internal error (a bug), not bad input."""
 
     def to_json(self) -> dict[str, Any]:
         if self.error is not None:
-            return {"path": self.path, "verdict": "error", "error": self.error}
+            out_error: dict[str, Any] = {"path": self.path, "verdict": "error", "error": self.error}
+            if self.internal:
+                out_error["internal"] = True
+            return out_error
         assert self.derived is not None
         out: dict[str, Any] = {"path": self.path, "verdict": str(self.verdict), "theory": self.theory,
                                "verdicts": {k: str(v) for k, v in self.verdicts},
@@ -307,55 +313,113 @@ def p_text(params: Params) -> str:
 # The checks
 
 
-def check_params(params: Params, *, timeout: float = 10.0, audit: bool = False, theory: str = "paper") -> FileResult:
+def check_params(params: Params, *, timeout: float = 10.0, audit: bool = False, theory: str = "paper",
+                 progress: Progress | None = None) -> FileResult:
     """Decide every premise of docs/interface.md section 2 for ``params``.
 
     Also decides the corrected premises of docs/audit.md (ids ``audit.*``); with ``audit`` they
     count towards the verdict, otherwise they are reported beside it. And the corrected theory
     (docs/theory.md, :mod:`encapverify.theory`): its premises (ids ``corrected.*``) and its open
     links; ``theory`` says which theory's verdict is ``verdict``; both are in ``verdicts``.
+
+    ``timeout`` sets the work each solver may do (:mod:`encapverify.exact`,
+    :mod:`encapverify.assumption3`); ``progress``, when given, is told the plan and each check as
+    it is decided, so that a decision stopped from outside can still say what it decided.
     """
     from encapverify import theory as th
 
     if theory not in th.THEORIES:
         raise ValueError(f"theory must be one of {', '.join(th.THEORIES)}, got {theory!r}")
     ctx = _Context(params, timeout)
-    checks: list[CheckResult] = []
-    checks.append(ctx.geometry())
-    checks.append(ctx.target_separation())
-    checks.extend(ctx.monotone(kind) for kind in ("robot", "target", "boundary"))
-    checks.append(ctx.robot_count())
-    checks.extend(ctx.influence(kind) for kind in ("robot", "target", "boundary"))
-    checks.append(ctx.initial_clearance())
-    checks.append(ctx.placement())
-    checks.append(ctx.beta_r_lower())
-    checks.append(ctx.beta_r_upper())
-    checks.append(ctx.d_max())
-    checks.append(ctx.sensor_count())
+    steps = _steps(ctx, params, th.open_conclusions())
+    if progress is not None:
+        progress.plan = [(section, cid) for section, cid, _ in steps]
+    done: dict[str, list[CheckResult]] = {"checks": [], "audit": [], "corrected": []}
+    for section, cid, step in steps:
+        if progress is not None:
+            progress.current = cid
+        res = step()
+        done[section].append(res)
+        if progress is not None:
+            progress.done.append((section, res))
+    if progress is not None:
+        progress.current = "derived"
+    return _file_result(params.path, done["checks"], done["audit"], done["corrected"], ctx.derived(), theory, audit)
+
+
+def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tuple[str, str, Callable[[], CheckResult]]]:
+    """Every check of a file in the order of docs/interface.md section 2: ``(section, id, how)``,
+    the section being ``checks`` (the paper's), ``audit`` or ``corrected``."""
+    out: list[tuple[str, str, Callable[[], CheckResult]]] = [
+        ("checks", "model.geometry", ctx.geometry),
+        ("checks", "assumption1.target_separation", ctx.target_separation)]
+    out += [("checks", f"assumption3.monotone.{kind}", functools.partial(ctx.monotone, kind)) for kind in ("robot", "target", "boundary")]
+    out.append(("checks", "problem.robot_count", ctx.robot_count))
+    out += [("checks", f"safety.influence.{kind}", functools.partial(ctx.influence, kind)) for kind in ("robot", "target", "boundary")]
+    out += [("checks", "safety.initial_clearance", ctx.initial_clearance), ("checks", "deadlock.placement", ctx.placement),
+            ("checks", "deadlock.beta_r_lower", ctx.beta_r_lower), ("checks", "deadlock.beta_r_upper", ctx.beta_r_upper),
+            ("checks", "deadlock.d_max", ctx.d_max), ("checks", "deadlock.sensor_count", ctx.sensor_count)]
+    out += [("checks", f"liveness.capacity.{t.name}", functools.partial(ctx.capacity, t)) for t in params.targets]
+    out += [("checks", f"liveness.annulus.{t.name}", functools.partial(ctx.annulus, t)) for t in params.targets]
     for t in params.targets:
-        checks.append(ctx.capacity(t))
-    for t in params.targets:
-        checks.append(ctx.annulus(t))
-    extra: list[CheckResult] = []
-    for t in params.targets:
-        extra.append(ctx.audit_annulus(t))
-        extra.append(ctx.audit_capacity(t))
-    corrected = ([ctx.free_step(), ctx.boundary_reading(), ctx.boundary_free_step()]
-                 + [ctx.open_link(c) for c in th.open_conclusions()])
+        out.append(("audit", f"audit.liveness.annulus.{t.name}", functools.partial(ctx.audit_annulus, t)))
+        out.append(("audit", f"audit.liveness.capacity.{t.name}", functools.partial(ctx.audit_capacity, t)))
+    out += [("corrected", "corrected.certificate.free_step", ctx.free_step), ("corrected", "corrected.boundary.reading", ctx.boundary_reading),
+            ("corrected", "corrected.boundary.free_step", ctx.boundary_free_step)]
+    out += [("corrected", f"corrected.open.{c.id}", functools.partial(ctx.open_link, c)) for c in open_links]
+    return out
+
+
+def _file_result(path: str, checks: Sequence[CheckResult], extra: Sequence[CheckResult], corrected: Sequence[CheckResult],
+                 derived: Derived, theory: str, audit: bool) -> FileResult:
     paper_verdict = Verdict.worst(c.verdict for c in checks)
-    corrected_verdict = Verdict.worst(c.verdict for c in checks + extra + corrected)
+    corrected_verdict = Verdict.worst(c.verdict for c in (*checks, *extra, *corrected))
     if theory == "corrected":
         verdict = corrected_verdict
     else:
-        verdict = Verdict.worst(c.verdict for c in (checks + extra if audit else checks))
-    return FileResult(params.path, verdict, tuple(checks), ctx.derived(), audit=tuple(extra), corrected=tuple(corrected),
+        verdict = Verdict.worst(c.verdict for c in ((*checks, *extra) if audit else checks))
+    return FileResult(path, verdict, tuple(checks), derived, audit=tuple(extra), corrected=tuple(corrected),
                       theory=theory, verdicts=(("paper", paper_verdict), ("corrected", corrected_verdict)))
+
+
+@dataclass
+class Progress:
+    """How far a decision has come: the checks planned (``(section, id)``, once the file is
+    read), those decided so far, and the one under way."""
+
+    plan: list[tuple[str, str]] | None = None
+    done: list[tuple[str, CheckResult]] = field(default_factory=list)
+    current: str | None = None
+
+
+def undecided_result(path: str, progress: Progress, why: str, repair: str, theory: str = "paper", audit: bool = False) -> FileResult:
+    """The result of a decision stopped before it finished (``why``: the bound that was reached):
+    the checks decided keep their verdicts, every other planned check is ``unknown`` saying
+    ``why``; without a plan (the file was not yet read), one ``unknown`` entry ``parameters``
+    says ``why``."""
+    nan = math.nan
+    derived = Derived({}, {}, nan, nan, nan, {}, {})
+    if progress.plan is None:
+        c = CheckResult("parameters", "--timeout", Verdict.UNKNOWN, None, f"not decided: {why}", repair, "not decided (bound reached)")
+        return FileResult(path, Verdict.UNKNOWN, (c,), derived, theory=theory,
+                          verdicts=(("paper", Verdict.UNKNOWN), ("corrected", Verdict.UNKNOWN)))
+    decided = {res.id: replace(res, witness=None) for _, res in progress.done}
+    sections: dict[str, list[CheckResult]] = {"checks": [], "audit": [], "corrected": []}
+    for section, cid in progress.plan:
+        res = decided.get(cid)
+        if res is None:
+            when = "while this premise was being decided" if cid == progress.current else "before this premise was reached"
+            paper = "docs/theory.md" if cid.startswith("corrected.open.") else premise(cid).paper
+            res = CheckResult(cid, paper, Verdict.UNKNOWN, None, f"not decided: {why} {when}", repair, "not decided (bound reached)")
+        sections[section].append(res)
+    return _file_result(path, sections["checks"], sections["audit"], sections["corrected"], derived, theory, audit)
 
 
 class _Context:
     def __init__(self, params: Params, timeout: float):
         self.p = params
         self.timeout = timeout
+        self.z3 = exact.Z3Budget(timeout)  # shared by the file's decisions, in their fixed order
         self.robot = params.robot
         self._envs: dict[tuple[int, int], exact.Env] = {}
         self._base: dict[str, tuple[float, float]] = {}
@@ -387,7 +451,7 @@ class _Context:
         premise declared for ``check_id`` (:mod:`encapverify.premises`); ``margin`` maps the
         decision's margin to the one reported."""
         decl = premise(check_id)
-        d = exact.decide(quantity, decl.rel, bound, env, timeout=self.timeout)
+        d = exact.decide(quantity, decl.rel, bound, env, timeout=self.timeout, budget=self.z3)
         paper = decl.paper
         ok = d.verdict == Verdict.HOLDS
         rep = None if ok else repair()
@@ -419,7 +483,8 @@ class _Context:
             why = geometry.polygon_problem(env.vertices)
             if why:
                 problems.append(f"environment.vertices: {why}")
-                fixes.append("list the vertices of a convex polygon counter-clockwise")
+                fixes.append("reverse the order of environment.vertices: they are listed clockwise" if why == geometry.CLOCKWISE
+                             else "list the vertices of a convex polygon counter-clockwise")
         if r.r_safe < 2 * r.radius:
             problems.append(f"robot.r_safe = {fmt(r.r_safe)} < 2 r_r = {fmt(2 * r.radius)}")
             fixes.append(f"robot.r_safe = {fmt(r.r_safe)} must be >= 2 r_r = {fmt(2 * r.radius)}")
@@ -450,16 +515,31 @@ class _Context:
             return self.simple("assumption1.target_separation", True, None, "one target: holds vacuously", None)
         worst: tuple[float, str, str] | None = None
         bad: list[str] = []
-        for i in range(len(ts)):
-            for j in range(i + 1, len(ts)):
+        # only pairs closer than the largest beta_g + beta_g' + 2 r_r can fail, and the smallest
+        # margin is among the pairs closer than that plus the smallest margin found: pairs are
+        # compared within a radius grown until it covers both (a grid: near-linear, not quadratic)
+        centers = [t.center for t in ts]
+        largest = 2 * max(t.beta for t in ts) + 2 * rr
+        radius = largest
+        while True:
+            pairs, complete = geometry.pairs_within(centers, radius)
+            if not complete:
+                return self.simple("assumption1.target_separation", False, None,
+                                   f"not decided: more than 200,000 pairs of targets lie within {fmt(radius)} of each other",
+                                   "spread the targets out", "not decided (too many close pairs)", verdict=Verdict.UNKNOWN)
+            worst, bad = None, []
+            for i, j, d2 in pairs:
                 a, b = ts[i], ts[j]
                 need = a.beta + b.beta + 2 * rr
-                d2 = geometry.dist2(a.center, b.center)
                 margin = math.sqrt(float(d2)) - float(need)
                 if worst is None or margin < worst[0]:
                     worst = (margin, a.name, b.name)
                 if not holds(d2, rel, need * need):  # both sides >= 0: compare the squares
                     bad.append(f"{a.name} and {b.name} are {math.sqrt(float(d2)):.5g} apart; they must be {WORDS[rel]} beta_g + beta_g' + 2 r_r = {fmt(need)} apart")
+            if worst is not None and float(radius) >= float(largest) + worst[0]:
+                break
+            grown = Fraction(float(largest) + worst[0]) if worst is not None else 2 * radius
+            radius = max(2 * radius, grown)
         assert worst is not None
         if bad:
             return self.simple("assumption1.target_separation", False, worst[0], "; ".join(bad), "move the targets apart: " + "; ".join(bad))
@@ -546,20 +626,39 @@ class _Context:
         bad: list[str] = []
         pts = [(x, y) for x, y, _ in init]
         margin = math.inf
+        if env.shape == "polygon" and geometry.polygon_problem(env.vertices):
+            return self.simple(cid, False, None, "not decided: environment.vertices do not form a convex counter-clockwise "
+                               "polygon (see model.geometry)", "fix environment.vertices first (see model.geometry)",
+                               "not decided (ill-formed environment)", verdict=Verdict.UNKNOWN)
+        # pairs closer than r_r^safe, through a grid (near-linear in the number of robots)
+        close, complete = geometry.pairs_within(pts, r.r_safe)
+        pairs_of: dict[int, list[tuple[int, Fraction]]] = {}
+        for i, j, d2 in close:
+            if d2 < r.r_safe**2:
+                pairs_of.setdefault(i, []).append((j, d2))
+        nearest = min((d2 for _, _, d2 in close), default=None)
+        if nearest is None and complete:
+            nearest = geometry.closest_pair2(pts, 2 * r.r_safe)
+        if nearest is not None:
+            margin = math.sqrt(float(nearest)) - float(r.r_safe)
         for i, a in enumerate(pts):
-            if not geometry.clearance_at_least(env, a, env.r_safe):
+            margin = min(margin, geometry.boundary_distance(env, a) - float(env.r_safe))
+            if not geometry.clearance_at_least(env, a, Fraction(0)):
+                bad.append(f"robot {i} at ({fmt(a[0])}, {fmt(a[1])}) is outside the environment")
+            elif not geometry.clearance_at_least(env, a, env.r_safe):
                 bad.append(f"robot {i} at ({fmt(a[0])}, {fmt(a[1])}) is closer than r_e^safe = {fmt(env.r_safe)} to the boundary")
             for t in self.p.targets:
                 d2 = geometry.dist2(a, t.center)
                 margin = min(margin, math.sqrt(float(d2)) - float(t.r_safe))
                 if d2 < t.r_safe**2:
                     bad.append(f"robot {i} is {math.sqrt(float(d2)):.5g} from target {t.name}, closer than r_g^safe = {fmt(t.r_safe)}")
-            for j in range(i + 1, len(pts)):
-                d2 = geometry.dist2(a, pts[j])
-                margin = min(margin, math.sqrt(float(d2)) - float(r.r_safe))
-                if d2 < r.r_safe**2:
-                    bad.append(f"robots {i} and {j} are {math.sqrt(float(d2)):.5g} apart, closer than r_r^safe = {fmt(r.r_safe)}")
+            for j, d2 in pairs_of.get(i, ()):
+                bad.append(f"robots {i} and {j} are {math.sqrt(float(d2)):.5g} apart, closer than r_r^safe = {fmt(r.r_safe)}")
         m = None if margin == math.inf else margin
+        if not complete and not bad:
+            return self.simple(cid, False, m, "not decided: more than 200,000 pairs of robots lie within r_r^safe "
+                               f"= {fmt(r.r_safe)} of each other to be compared", "spread the robots of swarm.initial out",
+                               "not decided (too many close pairs)", verdict=Verdict.UNKNOWN)
         if bad:
             shown = bad[:5] + ([f"and {len(bad) - 5} more"] if len(bad) > 5 else [])
             return self.simple(cid, False, m, "; ".join(shown), "move the listed robots in swarm.initial: " + "; ".join(shown))
@@ -745,13 +844,11 @@ class _Context:
             d2 = (2 * env.radius) ** 2
         else:
             vs = env.polygon()
-            if len(vs) <= 500:  # the exact diameter: the farthest pair of vertices
-                d2 = max((ax - bx) ** 2 + (ay - by) ** 2 for (ax, ay) in vs for (bx, by) in vs)
-            else:  # a lower bound of it, in linear time: sound for "2 beta_e < diam"
-                x0, y0 = vs[0]
-                d2 = max(max((x - x0) ** 2 + (y - y0) ** 2 for x, y in vs),
-                         (max(x for x, _ in vs) - min(x for x, _ in vs)) ** 2,
-                         (max(y for _, y in vs) - min(y for _, y in vs)) ** 2)
+            if env.shape == "polygon" and geometry.polygon_problem(vs):
+                return self.simple(cid, False, None, "not decided: environment.vertices do not form a convex counter-clockwise "
+                                   "polygon (see model.geometry)", "fix environment.vertices first (see model.geometry)",
+                                   "not decided (ill-formed environment)", verdict=Verdict.UNKNOWN)
+            d2 = geometry.diameter2(vs)  # exact, in linear time (the polygon is convex)
         reach2 = (2 * env.beta) ** 2
         ok = holds(reach2, decl.rel, d2)
         diam = math.sqrt(d2)
@@ -796,14 +893,14 @@ class _Context:
         """The largest ``n_g`` with ``n_g <= n_0``, decided exactly. Eq. 18."""
         env = self.env(t.r_safe, t.r_encap)
         n0 = self.n0(t)
-        guess = 1 if n0 is None else max(1, int(math.floor(n0)))
+        guess = 1 if n0 is None or not math.isfinite(n0) else max(1, int(math.floor(n0)))
 
         def fits(n: int) -> bool:
             if n == 1:
                 return True
             e = env.with_values(cos_n=exact.cos_of(Fraction(2, n)))
             decl = premise("liveness.capacity")
-            return exact.decide(("sym", "cos_n"), decl.rel, decl.tree(), e, timeout=self.timeout).verdict == Verdict.HOLDS
+            return exact.decide(("sym", "cos_n"), decl.rel, decl.tree(), e, timeout=self.timeout, budget=self.z3).verdict == Verdict.HOLDS
 
         while guess > 1 and not fits(guess):
             guess -= 1
@@ -852,16 +949,19 @@ class _Context:
 def _monotone_memo(law: SignalLaw, beta: Fraction, timeout: float) -> Any:
     """Assumption 3 for a law and cutoff, decided once per process: files of a repository
     usually share their signal laws. A pure function of its arguments, remembered under the
-    law and cutoff in integers and text (they hash fast); an unknown (a timeout) is
-    remembered only for the same timeout."""
+    law and cutoff in integers and text (they hash fast); an unknown (out of work) is
+    remembered only for the same timeout; one stopped by the clock or by an error is not
+    remembered."""
     k = (_law_key(law), beta.numerator, beta.denominator, timeout)
     hit = _MONOTONE.get(k)
     if hit is None:
-        from encapverify.assumption3 import monotone
+        from encapverify.assumption3 import CLOCK_NOTE, monotone
 
         if len(_MONOTONE) >= 256:
             _MONOTONE.clear()
-        hit = _MONOTONE[k] = monotone(law, beta, timeout=timeout)
+        hit = monotone(law, beta, timeout=timeout)
+        if hit.method != "error" and CLOCK_NOTE not in hit.reason:  # those two may not recur
+            _MONOTONE[k] = hit
     return hit
 
 

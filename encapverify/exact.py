@@ -10,6 +10,11 @@ minimal polynomial and an isolating interval, a square root as ``s >= 0, s*s = e
 reciprocal as ``r * e = 1``. Both z3 answers (the condition and its negation) are asked, and
 they must disagree, since every variable is determined uniquely; otherwise the result is
 unknown.
+
+Every bound on the work is deterministic, so the same input and time limit give the same
+verdict on every run: the precisions are fixed, and z3 is bounded by its resource count
+(``rlimit``, :data:`Z3_RLIMIT_PER_SECOND` per second of the time limit) rather than by the
+clock; the clock is only a backstop for a solver call that runs far slower than its count.
 """
 
 from __future__ import annotations
@@ -52,6 +57,18 @@ class IdentityMemo(Generic[K, V]):
 PRECISIONS = (64, 160, 512)
 """Bits of precision tried by interval arithmetic before z3 is asked."""
 
+Z3_RLIMIT_PER_SECOND = 5_000
+"""z3's resource count (``rlimit``) allowed per second of the time limit. Low enough that the
+count runs out before the clock even on a slow or loaded machine (nlsat counts between about
+6,000 and 400,000 per second on a shared two-core machine), so the count, not the machine's
+speed, decides when z3 gives up.
+"""
+MAX_COS_DENOMINATOR = 10_000
+"""The largest denominator ``b`` of a ``cos(a/b pi)`` given to z3 (its minimal polynomial has
+degree up to ``b``)."""
+MAX_COS_DEGREE = 64
+"""The largest degree of the minimal polynomial of a cosine given to z3."""
+
 
 # --------------------------------------------------------------------------------------
 # Outward rounding
@@ -89,7 +106,7 @@ class Interval:
         return self.lo == self.hi
 
     def mid(self) -> float:
-        return float((self.lo + self.hi) / 2)
+        return _to_float((self.lo + self.hi) / 2)
 
     def sign(self) -> int | None:
         """+1 / -1 / 0 when the sign is proved, ``None`` when the interval straddles 0."""
@@ -144,6 +161,14 @@ class Interval:
         lo = _sqrt_bound(max(self.lo, Fraction(0)), self.prec, up=False)
         hi = _sqrt_bound(self.hi, self.prec, up=True)
         return Interval(lo, hi, self.prec)
+
+
+def _to_float(x: Fraction) -> float:
+    """``float(x)``, or an infinity of its sign when ``x`` is beyond the float range."""
+    try:
+        return float(x)
+    except OverflowError:
+        return math.inf if x > 0 else -math.inf
 
 
 class DomainError(ArithmeticError):
@@ -404,8 +429,14 @@ def _float_enclosure(v: Value) -> tuple[float, float]:
     if v.denominator == 1 and abs(v.numerator) < 2**53:
         f = float(v.numerator)
         return f, f
-    f = float(v)  # correctly rounded, so the value lies within one ulp
+    f = _to_float(v)  # correctly rounded, so the value lies within one ulp
+    if math.isinf(f):  # beyond the float range: the enclosure reaches infinity
+        big = math.copysign(_MAX_FLOAT, f)
+        return (big, f) if f > 0 else (f, big)
     return _fdown(f), _fup(f)
+
+
+_MAX_FLOAT = 1.7976931348623157e308
 
 
 FloatEnv = Mapping[str, tuple[float, float]]
@@ -640,8 +671,22 @@ class Decision:
     method: str
 
 
-def decide(lhs: Tree, op: str, rhs: Tree, env: Mapping[str, Value] | Env, *, timeout: float = 10.0) -> Decision:
-    """Decide ``lhs op rhs`` (op in ``< <= >= >``) exactly; margin is the signed slack."""
+class Z3Budget:
+    """The z3 resource count (``rlimit``) a run of decisions may still use: one file's checks
+    share one, in the order they are decided, so the whole file is bounded by its time limit
+    and every run spends it the same way."""
+
+    def __init__(self, timeout: float):
+        self.timeout = float(timeout)
+        self.rlimit = max(1, int(Z3_RLIMIT_PER_SECOND * max(0.0, self.timeout)))
+
+
+def decide(lhs: Tree, op: str, rhs: Tree, env: Mapping[str, Value] | Env, *, timeout: float = 10.0,
+           budget: Z3Budget | None = None) -> Decision:
+    """Decide ``lhs op rhs`` (op in ``< <= >= >``) exactly; margin is the signed slack.
+
+    ``timeout`` sets z3's resource count (:class:`Z3Budget`) when ``budget`` is not given, and
+    the clock backstop of each z3 call."""
     strict = op in ("<", ">")
     # positive slack means the condition has room: for < and <= it is rhs - lhs
     pos, neg = (rhs, lhs) if op in ("<", "<=") else (lhs, rhs)
@@ -673,28 +718,44 @@ def decide(lhs: Tree, op: str, rhs: Tree, env: Mapping[str, Value] | Env, *, tim
         if s == 0:
             return Decision(Verdict.VIOLATED if strict else Verdict.HOLDS, 0.0, "exact (a tie)")
         return Decision(Verdict.HOLDS if s > 0 else Verdict.VIOLATED, margin, f"interval arithmetic ({prec} bits)")
-    return _decide_z3(pos, neg, strict, env, timeout, margin)
+    return _decide_z3(pos, neg, strict, env, timeout, margin, budget or Z3Budget(timeout))
 
 
-def _decide_z3(pos: Tree, neg: Tree, strict: bool, env: Mapping[str, Value], timeout: float, margin: float | None) -> Decision:
+class _NoEncoding(ArithmeticError):
+    """A value z3 is not given (a cosine of too high a degree)."""
+
+
+def _decide_z3(pos: Tree, neg: Tree, strict: bool, env: Mapping[str, Value], timeout: float, margin: float | None,
+               budget: Z3Budget) -> Decision:
+    """Both polarities asked of z3: the first may use half of what is left of ``budget``, the
+    second the rest of it. The clock (``timeout`` from the first call) is only a backstop."""
     start = time.monotonic()
     results = []
     for want in (True, False):
+        allowance = budget.rlimit // 2 if want else budget.rlimit
+        if allowance < 1:
+            return Decision(Verdict.UNKNOWN, margin, f"z3's work bound for a time limit of {budget.timeout:g} s is used up")
         remaining = timeout - (time.monotonic() - start)
         if remaining <= 0:
             return Decision(Verdict.UNKNOWN, margin, f"z3 gave no answer within {timeout:g} s")
-        r = _z3_sat(pos, neg, strict, env, want, remaining)
-        results.append(r)
+        try:
+            answer, used = _z3_sat(pos, neg, strict, env, want, remaining, allowance)
+        except _NoEncoding as exc:
+            return Decision(Verdict.UNKNOWN, margin, f"not decided by z3: {exc}")
+        budget.rlimit = max(0, budget.rlimit - used)
+        results.append(answer)
     holds_sat, fails_sat = results
     if holds_sat == "sat" and fails_sat == "unsat":
         return Decision(Verdict.HOLDS, 0.0 if margin is None else margin, "z3 (nlsat, both polarities)")
     if holds_sat == "unsat" and fails_sat == "sat":
         return Decision(Verdict.VIOLATED, 0.0 if margin is None else margin, "z3 (nlsat, both polarities)")
-    return Decision(Verdict.UNKNOWN, margin, f"z3 answered {holds_sat}/{fails_sat} within {timeout:g} s")
+    return Decision(Verdict.UNKNOWN, margin, f"z3 answered {holds_sat}/{fails_sat} within its work bound for a time limit of {budget.timeout:g} s")
 
 
-def _z3_sat(pos: Tree, neg: Tree, strict: bool, env: Mapping[str, Value], want: bool, timeout: float) -> str:
-    """Is ``pos - neg (>|>=) 0`` (``want``) or its negation satisfiable?"""
+def _z3_sat(pos: Tree, neg: Tree, strict: bool, env: Mapping[str, Value], want: bool, timeout: float,
+            rlimit: int) -> tuple[str, int]:
+    """Is ``pos - neg (>|>=) 0`` (``want``) or its negation satisfiable, within z3's resource
+    count ``rlimit`` (and, as a backstop, ``timeout`` seconds)? The answer and the count used."""
     import z3
 
     ctx = z3.Context()
@@ -761,7 +822,8 @@ def _z3_sat(pos: Tree, neg: Tree, strict: bool, env: Mapping[str, Value], want: 
     cond = (diff > zero) if strict else (diff >= zero)
     solver.add(*side)
     solver.add(cond if want else z3.Not(cond))
-    solver.set("timeout", max(1, int(timeout * 1000)))
+    solver.set("rlimit", max(1, min(int(rlimit), 2**32 - 1)))  # an unsigned 32-bit parameter
+    solver.set("timeout", max(1, min(int(timeout * 1000), 2**32 - 1)))
     answer: list[str] = []
 
     def work() -> None:
@@ -773,28 +835,135 @@ def _z3_sat(pos: Tree, neg: Tree, strict: bool, env: Mapping[str, Value], want: 
     if th.is_alive():
         ctx.interrupt()
         th.join(1.0)
-        return "unknown"
-    return answer[0] if answer else "unknown"
+        return "unknown", rlimit
+    used = rlimit
+    try:
+        stats = solver.statistics()
+        if "rlimit count" in stats.keys():
+            used = int(stats.get_key_value("rlimit count"))
+    except z3.Z3Exception:
+        pass
+    return (answer[0] if answer else "unknown"), used
+
+
+# --------------------------------------------------------------------------------------
+# Minimal polynomials of cos(q pi), from cyclotomic polynomials
+
+
+def _cos_order(q: Fraction) -> tuple[int, int]:
+    """``(k, n)`` with ``cos(q pi) = cos(2 pi k / n)``, ``gcd(k, n) = 1`` and ``0 <= k <= n / 2``."""
+    k, n = q.numerator, 2 * q.denominator
+    g = math.gcd(k, n)
+    k, n = (k // g) % (n // g), n // g
+    return min(k, n - k), n
+
+
+def _totient(n: int) -> int:
+    out, m, p = n, n, 2
+    while p * p <= m:
+        if m % p == 0:
+            while m % p == 0:
+                m //= p
+            out -= out // p
+        p += 1
+    if m > 1:
+        out -= out // m
+    return out
+
+
+def _poly_mul(a: list[int], b: list[int]) -> list[int]:
+    out = [0] * (len(a) + len(b) - 1)
+    for i, x in enumerate(a):
+        if x:
+            for j, y in enumerate(b):
+                out[i + j] += x * y
+    return out
+
+
+def _cyclotomic(n: int) -> list[int]:
+    """Coefficients (ascending) of the n-th cyclotomic polynomial: ``z^n - 1`` divided by every
+    ``Phi_d`` of a proper divisor ``d`` of ``n``."""
+    num = [-1] + [0] * (n - 1) + [1]
+    for d in range(1, n):
+        if n % d == 0:
+            div = _cyclotomic_cached(d)
+            # exact long division by a monic polynomial
+            out = [0] * (len(num) - len(div) + 1)
+            rem = list(num)
+            for i in range(len(out) - 1, -1, -1):
+                c = rem[i + len(div) - 1]
+                out[i] = c
+                if c:
+                    for j, y in enumerate(div):
+                        rem[i + j] -= c * y
+            num = out
+    return num
+
+
+_cyclotomic_cached = functools.lru_cache(maxsize=256)(_cyclotomic)
+
+
+def _cos_minpoly(q: Fraction) -> list[int]:
+    """Integer coefficients (ascending) of the minimal polynomial of ``cos(q pi)``.
+
+    With ``cos(q pi) = cos(2 pi k/n)``, ``gcd(k, n) = 1``: ``x - 1`` (n = 1), ``x + 1`` (n = 2),
+    else ``Phi_n(z) = z^m M(x)`` for ``x = (z + 1/z)/2``, ``m = phi(n)/2``, so
+    ``M(x) = a_m + 2 sum_k a_(m+k) T_k(x)`` with ``Phi_n = sum a_j z^j`` and ``T_k`` Chebyshev's
+    polynomials (``z^k + z^-k = 2 T_k(x)``)."""
+    _, n = _cos_order(q)
+    if n == 1:
+        return [-1, 1]
+    if n == 2:
+        return [1, 1]
+    phi = _cyclotomic_cached(n)
+    m = (len(phi) - 1) // 2
+    out = [0] * (m + 1)
+    out[0] = phi[m]
+    t_prev, t_cur = [1], [0, 1]  # T_0, T_1
+    for k in range(1, m + 1):
+        c = 2 * phi[m + k]
+        for i, x in enumerate(t_cur):
+            out[i] += c * x
+        t_prev, t_cur = t_cur, [a - b for a, b in zip([0, *(2 * x for x in t_cur)], [*t_prev, 0, 0], strict=False)]
+    return out
 
 
 @functools.lru_cache(maxsize=256)
 def _minpoly_isolated(q: Fraction) -> tuple[tuple[Fraction, ...], Fraction, Fraction]:
-    """Minimal polynomial of cos(q pi) (coefficients, ascending) and an isolating interval."""
-    import sympy
+    """Minimal polynomial of cos(q pi) (coefficients, ascending) and an isolating interval.
 
-    x = sympy.Symbol("x")
-    poly = sympy.Poly(sympy.minimal_polynomial(sympy.cos(sympy.pi * sympy.Rational(q.numerator, q.denominator)), x), x)
-    coeffs = tuple(Fraction(int(sympy.fraction(a)[0]), int(sympy.fraction(a)[1])) for a in reversed(poly.all_coeffs()))
+    The other roots are the cosines ``cos(2 pi j/n)`` of the other ``j`` prime to ``n``
+    (``0 < j < n/2``); the nearest of them on each side are enclosed until they are clear of
+    the enclosure of ``cos(q pi)``, which then holds no other root. Raises when the degree
+    exceeds :data:`MAX_COS_DEGREE`."""
+    k, n = _cos_order(q)
+    if n > 2 * MAX_COS_DENOMINATOR:
+        raise _NoEncoding(f"cos({q} pi) has a denominator above {MAX_COS_DENOMINATOR:,}; its minimal polynomial is too large for the exact solver")
+    degree = 1 if n <= 2 else _totient(n) // 2
+    if degree > MAX_COS_DEGREE:
+        raise _NoEncoding(f"the minimal polynomial of cos({q} pi) has degree {degree}; the exact solver takes degrees up to {MAX_COS_DEGREE}")
+    coeffs = tuple(Fraction(c) for c in _cos_minpoly(q))
+    neighbours = [j for j in (_coprime_step(k, n, -1), _coprime_step(k, n, 1)) if j is not None]
     prec = 64
     while True:
-        enc = cos_pi(q, prec)
-        hits = []
-        for (lo, hi), _mult in poly.intervals():
-            lo_f, hi_f = Fraction(str(lo)), Fraction(str(hi))
-            if hi_f >= enc.lo and lo_f <= enc.hi:
-                hits.append((lo_f, hi_f))
-        if len(hits) == 1:
-            return coeffs, max(hits[0][0], enc.lo), min(hits[0][1], enc.hi)
+        enc = cos_pi(Fraction(2 * k, n), prec)
+        clear = True
+        for j in neighbours:
+            other = cos_pi(Fraction(2 * j, n), prec)
+            if not (other.hi < enc.lo or other.lo > enc.hi):
+                clear = False
+        if clear:
+            return coeffs, enc.lo, enc.hi
         prec *= 2
-        if prec > 4096:
-            raise ArithmeticError(f"could not isolate cos({q} pi)")
+        if prec > 1 << 16:
+            raise _NoEncoding(f"could not isolate cos({q} pi)")
+
+
+def _coprime_step(k: int, n: int, step: int) -> int | None:
+    """The nearest ``j`` beyond ``k`` in direction ``step`` with ``0 <= j <= n/2`` and ``gcd(j, n) = 1``."""
+    j = k + step
+    while 0 <= j and 2 * j <= n:
+        if math.gcd(j, n) == 1:
+            return j
+        j += step
+    return None

@@ -207,6 +207,10 @@ class Params:
     controller: Controller = Controller()
     counterexample: tuple[tuple[str, Any], ...] | None = None
     source_text: str = field(default="", compare=False, repr=False)
+    given: frozenset[str] | None = field(default=None, compare=False, repr=False)
+    """Every key path the file sets, tables included (``robot``, ``robot.d_max``,
+    ``robot.signal.law``, ``targets[0].center``, ``target_defaults.r_safe``): a key absent from
+    it took its default. ``None`` when the values were not read from a file."""
 
     def source(self, kind: str, target: Target | None = None) -> tuple[Fraction, Fraction, SignalLaw]:
         """``(r_safe, beta, law)`` of a source kind (robot / target / boundary)."""
@@ -240,13 +244,33 @@ def decimal_places(denominator: int) -> int | None:
     return max(twos, fives) if q == 1 else None
 
 
+SCIENTIFIC = (-6, 16)
+"""A decimal whose leading digit has an exponent outside ``[-6, 16)`` is written in exact scientific
+form (``1e-12``, ``1.5e20``: every digit kept) rather than with a run of zeros."""
+
+
 @functools.lru_cache(maxsize=4096)
 def _fmt(n: int, d: int) -> str:
+    if n == 0:
+        return "0"
     if d == 1:
-        return str(n)
-    if decimal_places(d) is not None:
-        return format(Decimal(n) / Decimal(d), "f")
-    return f"{n}/{d}"
+        places = 0
+        digits = str(abs(n))
+    else:
+        dp = decimal_places(d)
+        if dp is None:
+            return f"{n}/{d}"
+        places = dp
+        digits = str(abs(n) * (10**places // d))
+    sign = "-" if n < 0 else ""
+    exponent = len(digits) - 1 - places
+    if SCIENTIFIC[0] <= exponent < SCIENTIFIC[1]:
+        if places == 0:
+            return sign + digits
+        text = digits.rjust(places + 1, "0")
+        return sign + text[:-places] + "." + text[-places:]
+    mantissa = digits.rstrip("0")
+    return sign + mantissa[0] + ("." + mantissa[1:] if len(mantissa) > 1 else "") + f"e{exponent}"
 
 
 # --------------------------------------------------------------------------------------
@@ -382,7 +406,7 @@ _TARGET_DEFAULTS = tuple(k for k in _TARGET if k not in ("name", "center"))
 _NOISE = ("level", "mode", "truncate", "truncate_static", "static_threshold_scale")
 _SIM = ("steps", "episodes", "seed", "update_period", "start_offset")
 _SIGNAL = ("law", "strength", "scale", "expr")
-_COUNTEREXAMPLE = ("lemma", "seed", "episode", "step", "robots", "what", "margin", "found_by")
+_COUNTEREXAMPLE = ("lemma", "seed", "episode", "step", "robots", "source", "what", "margin", "found_by", "params_sha256")
 
 CONTROLLER_KEYS: dict[str, tuple[str, ...] | type] = {
     # key: allowed string values (the first is the default), or a Python type for numbers/booleans.
@@ -436,6 +460,153 @@ def with_controller_preset(params: Params, name: str) -> Params:
 
 MAX_TARGETS = 10_000
 MAX_ROBOTS = 1_000_000
+MAX_STEPS = 10_000_000
+"""The largest ``simulation.steps`` (and ``counterexample.step``)."""
+MAX_EPISODES = 10_000_000
+MAX_SEED = 2**63 - 1
+"""Seeds (``simulation.seed``, ``counterexample.seed``) are whole numbers from 0 to 2^63 - 1."""
+
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_\-]+")
+KeyPath = tuple[str | int, ...]
+
+
+def _toml_key(line: str, i: int) -> tuple[list[str], int] | None:
+    """The dotted key starting at ``line[i]`` (bare, "basic" or 'literal' parts) and where it ends."""
+    parts: list[str] = []
+    n = len(line)
+    while True:
+        while i < n and line[i] in " \t":
+            i += 1
+        if i >= n:
+            return None
+        ch = line[i]
+        if ch == '"':
+            j = i + 1
+            while j < n and line[j] != '"':
+                j += 2 if line[j] == "\\" else 1
+            if j >= n:
+                return None
+            parts.append(line[i + 1: j])
+            i = j + 1
+        elif ch == "'":
+            j = line.find("'", i + 1)
+            if j < 0:
+                return None
+            parts.append(line[i + 1: j])
+            i = j + 1
+        else:
+            m = _BARE_KEY.match(line, i)
+            if m is None:
+                return None
+            parts.append(m.group())
+            i = m.end()
+        while i < n and line[i] in " \t":
+            i += 1
+        if i < n and line[i] == ".":
+            i += 1
+            continue
+        return parts, i
+
+
+def _scan_value(line: str, i: int, depth: int, open_string: str | None) -> tuple[int, str | None]:
+    """Brackets still open and multi-line string still open after ``line[i:]`` (strings and comments skipped)."""
+    n = len(line)
+    while i < n:
+        if open_string is not None:
+            j = line.find(open_string, i)
+            if j < 0:
+                return depth, open_string
+            i, open_string = j + 3, None
+            continue
+        ch = line[i]
+        if ch == "#":
+            break
+        if line.startswith('"""', i) or line.startswith("'''", i):
+            open_string = line[i: i + 3]
+            i += 3
+            continue
+        if ch == '"':
+            j = i + 1
+            while j < n and line[j] != '"':
+                j += 2 if line[j] == "\\" else 1
+            i = j + 1
+            continue
+        if ch == "'":
+            j = line.find("'", i + 1)
+            i = n if j < 0 else j + 1
+            continue
+        if ch in "[{":
+            depth += 1
+        elif ch in "]}":
+            depth = max(0, depth - 1)
+        i += 1
+    return depth, open_string
+
+
+def _in_arrays(path: tuple[str, ...], counts: Mapping[tuple[str, ...], int]) -> KeyPath:
+    """``path`` with the index of the latest element after every array of tables it passes."""
+    out: list[str | int] = []
+    for k in range(len(path)):
+        out.append(path[k])
+        if path[: k + 1] in counts:
+            out.append(counts[path[: k + 1]])
+    return tuple(out)
+
+
+@functools.lru_cache(maxsize=16)
+def key_lines(text: str) -> dict[KeyPath, int]:
+    """The line of every table header and key of a TOML text: ``("robot", "d_max")``, the
+    ``k``-th ``[[targets]]`` as ``("targets", k)`` (and its keys below it), each prefix of a dotted
+    key. Lines inside multi-line values and strings are not read as keys."""
+    out: dict[KeyPath, int] = {}
+    counts: dict[tuple[str, ...], int] = {}
+    current: KeyPath = ()
+    depth, open_string = 0, None
+    for no, line in enumerate(text.splitlines(), start=1):
+        i = 0
+        if depth == 0 and open_string is None:
+            stripped = line.lstrip()
+            i = len(line) - len(stripped)
+            if stripped.startswith("[["):
+                r = _toml_key(line, i + 2)
+                if r is not None and line.startswith("]]", r[1]):
+                    path = tuple(r[0])
+                    counts[path] = counts.get(path, -1) + 1
+                    current = (*_in_arrays(path[:-1], counts), path[-1], counts[path])
+                    for k in range(1, len(current) + 1):
+                        out.setdefault(current[:k], no)
+                continue
+            if stripped.startswith("["):
+                r = _toml_key(line, i + 1)
+                if r is not None and line.startswith("]", r[1]):
+                    current = _in_arrays(tuple(r[0]), counts)
+                    for k in range(1, len(current) + 1):
+                        out.setdefault(current[:k], no)
+                continue
+            if not stripped or stripped.startswith("#"):
+                continue
+            r = _toml_key(line, i)
+            if r is None or not line.startswith("=", r[1]):
+                continue
+            full = (*current, *r[0])
+            for k in range(len(current) + 1, len(full) + 1):
+                out.setdefault(full[:k], no)
+            i = r[1] + 1
+        depth, open_string = _scan_value(line, i, depth, open_string)
+    return out
+
+
+def key_line(text: str, key: str) -> int | None:
+    """The line of ``key`` (``robot.d_max``, ``targets[1].center``, ``swarm.initial[3]``) in a
+    TOML text: of the key itself, else of the nearest enclosing key or table that is written."""
+    path: KeyPath = tuple(int(p[1:-1]) if p.startswith("[") else p for p in re.findall(r"[A-Za-z0-9_\-]+|\[\d+\]", key))
+    lines = key_lines(text)
+    while path:
+        if path in lines:
+            return lines[path]
+        path = path[:-1]
+    return None
 
 
 class _Validator:
@@ -450,40 +621,8 @@ class _Validator:
         return ParamError(self.path, key, message, self.line_of(key))
 
     def line_of(self, key: str) -> int | None:
-        """Best-effort TOML line of a dotted key such as ``targets[1].center``."""
-        parts = re.findall(r"[A-Za-z_][A-Za-z0-9_]*|\[\d+\]", key)
-        if not parts:
-            return None
-        table, index, rest = parts[0], None, parts[1:]
-        if rest and rest[0].startswith("["):
-            index = int(rest[0][1:-1])
-            rest = rest[1:]
-        header_re = re.compile(r"^\s*(\[\[?)\s*([A-Za-z0-9_.\-\"]+)\s*\]\]?")
-        key_re = re.compile(r"^\s*([A-Za-z0-9_\-\"]+)\s*=")
-        current, seen = "", -1
-        best = None
-        for no, line in enumerate(self.lines, start=1):
-            h = header_re.match(line)
-            if h:
-                current = h.group(2).strip('"')
-                if current == table and h.group(1) == "[[":
-                    seen += 1
-                if current == table and (index is None or seen == index) and not rest:
-                    return no
-                continue
-            k = key_re.match(line)
-            if not k:
-                continue
-            name = k.group(1).strip('"')
-            if not rest:
-                if current == "" and name == table:
-                    return no
-                continue
-            if current == table and (index is None or seen == index) and name == rest[0]:
-                return no
-            if current == "" and name == table:
-                best = best or no
-        return best
+        """The TOML line of a dotted key such as ``targets[1].center`` (:func:`key_line`)."""
+        return key_line(self.text, key)
 
     # -- primitives --------------------------------------------------------------------
 
@@ -711,9 +850,9 @@ class _Validator:
             return tuple(self.integer(v, f"simulation.{k}[{i}]", low=low, high=1_000_000) for i, v in enumerate(arr))
 
         return Simulation(
-            steps=self.integer(tab.get("steps", 3000), "simulation.steps", low=1, high=10_000_000),
-            episodes=self.integer(tab.get("episodes", 100), "simulation.episodes", low=1, high=10_000_000),
-            seed=self.integer(tab.get("seed", 1), "simulation.seed", low=0, high=2**63 - 1),
+            steps=self.integer(tab.get("steps", 3000), "simulation.steps", low=1, high=MAX_STEPS),
+            episodes=self.integer(tab.get("episodes", 100), "simulation.episodes", low=1, high=MAX_EPISODES),
+            seed=self.integer(tab.get("seed", 1), "simulation.seed", low=0, high=MAX_SEED),
             update_period=ints("update_period", 1, (1,)),
             start_offset=ints("start_offset", 0, (0,)),
         )
@@ -738,16 +877,45 @@ class _Validator:
         tab = self.table(value, "counterexample", _COUNTEREXAMPLE)
         out: dict[str, Any] = {}
         out["lemma"] = self.string(self.require(tab, "lemma", "counterexample"), "counterexample.lemma", ("safety", "deadlock", "liveness"))
-        for k in ("seed", "episode", "step"):
-            out[k] = self.integer(self.require(tab, k, "counterexample"), f"counterexample.{k}", low=0)
+        for k, high in (("seed", MAX_SEED), ("episode", MAX_EPISODES - 1), ("step", MAX_STEPS)):
+            out[k] = self.integer(self.require(tab, k, "counterexample"), f"counterexample.{k}", low=0, high=high)
         robots = self.array(tab.get("robots", []), "counterexample.robots")
-        out["robots"] = tuple(self.integer(r, f"counterexample.robots[{i}]", low=0) for i, r in enumerate(robots))
+        out["robots"] = tuple(self.integer(r, f"counterexample.robots[{i}]", low=0, high=MAX_ROBOTS - 1) for i, r in enumerate(robots))
+        if len(set(out["robots"])) != len(out["robots"]):
+            raise self.fail("counterexample.robots", f"lists a robot twice ({list(out['robots'])}); give each robot index once")
+        if "source" in tab:
+            src = self.string(tab["source"], "counterexample.source")
+            if not re.fullmatch(r"robot|boundary|target [A-Za-z0-9_\-]+", src):
+                raise self.fail("counterexample.source", f"is \"{_clip(src)}\"; valid values: \"robot\", \"boundary\" or \"target NAME\"")
+            out["source"] = src
         out["what"] = self.string(tab.get("what", ""), "counterexample.what")
         if "margin" in tab:
             out["margin"] = self.number(tab["margin"], "counterexample.margin")
         if "found_by" in tab:
             out["found_by"] = self.string(tab["found_by"], "counterexample.found_by")
+        if "params_sha256" in tab:
+            digest = self.string(tab["params_sha256"], "counterexample.params_sha256")
+            if not re.fullmatch(r"[0-9a-f]{64}", digest):
+                raise self.fail("counterexample.params_sha256", f"is \"{_clip(digest)}\"; it must be 64 lowercase hexadecimal digits "
+                                                                 "(the SHA-256 fingerprint `encapverify falsify` writes)")
+            out["params_sha256"] = digest
         return tuple(out.items())
+
+    def counterexample_fits(self, p: Params) -> None:
+        """The ``[counterexample]`` table against the rest of the file: robots of the swarm, a
+        step within the run, a source the file has."""
+        rec = dict(p.counterexample or ())
+        n = p.swarm.count
+        for i, r in enumerate(rec.get("robots", ())):
+            if r >= n:
+                raise self.fail(f"counterexample.robots[{i}]", f"is {r}; robots are numbered 0 to {n - 1} (swarm.count = {n})")
+        if rec.get("step", 0) > p.simulation.steps:
+            raise self.fail("counterexample.step", f"is {rec['step']}; it must be at most simulation.steps = {p.simulation.steps} "
+                                                   "(the recorded run ends there)")
+        src = rec.get("source", "")
+        if src.startswith("target ") and src[len("target "):] not in {t.name for t in p.targets}:
+            raise self.fail("counterexample.source", f"is \"{src}\", but the file has no target named \"{src[len('target '):]}\"; "
+                                                     "targets: " + ", ".join(t.name for t in p.targets))
 
     def params(self, data: Mapping[str, Any]) -> Params:
         self.table(data, "", _TOP)
@@ -768,8 +936,26 @@ class _Validator:
             controller=self.controller(data.get("controller", {})),
             counterexample=self.counterexample(data["counterexample"]) if "counterexample" in data else None,
             source_text=self.text,
+            given=given_keys(data),
         )
+        if params.counterexample is not None:
+            self.counterexample_fits(params)
         return params
+
+
+def given_keys(data: Mapping[str, Any], prefix: str = "") -> frozenset[str]:
+    """The key paths a parsed TOML document sets: every table and value, an array of tables by index."""
+    out: set[str] = set()
+    for k, v in data.items():
+        path = f"{prefix}{k}"
+        out.add(path)
+        if isinstance(v, Mapping):
+            out |= given_keys(v, path + ".")
+        elif isinstance(v, list) and v and all(isinstance(x, Mapping) for x in v):
+            for i, x in enumerate(v):
+                out.add(f"{path}[{i}]")
+                out |= given_keys(x, f"{path}[{i}].")
+    return frozenset(out)
 
 
 _FRACTIONS: dict[Decimal, Fraction] = {}

@@ -33,6 +33,10 @@ HEX_ROW = Fraction(866026, 1000000)
 assert HEX_ROW * HEX_ROW >= Fraction(3, 4)
 
 MAX_CANDIDATES = 2_000_000
+MAX_LATTICE_WORK = 40_000_000
+"""The most edge and target tests a lattice search may make (rows times edges and targets, and
+robots placed times the same): a polygon of many vertices with a large swarm is decided by the
+area bound alone, in bounded time."""
 
 
 @dataclass(frozen=True)
@@ -97,6 +101,9 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
     ny = (YMAX - YMIN - 2 * RE) // H + 1 if YMAX - YMIN >= 2 * RE else 0
     nx = (XMAX - XMIN - 2 * RE) // (2 * S2) + 1 if XMAX - XMIN >= 2 * RE else 0
     if nx * ny > MAX_CANDIDATES:
+        return None
+    per_test = (len(corners) if env.shape == "polygon" else 1) + len(params.targets)
+    if (ny + min(need, nx * ny)) * per_test > MAX_LATTICE_WORK:
         return None
     X0, Y0 = XMIN + RE, YMIN + RE
     # correctly rounded, as float() of the fractions would be
@@ -238,6 +245,12 @@ def place(params: Params) -> Placement:
     n = params.swarm.count
     r = params.robot
     s = r.beta + r.radius
+    env = params.environment
+    if env.shape == "polygon":
+        why = geometry.polygon_problem(env.vertices)
+        if why:
+            return Placement(Verdict.UNKNOWN, f"not decided: environment.vertices: {why} (see model.geometry)",
+                             "fix environment.vertices first (see model.geometry)", "not decided (ill-formed environment)", None)
     best: Sequence[tuple[Fraction, Fraction]] = ()
     for row, shifted in ((HEX_ROW, True), (Fraction(1), False)):
         found = _lattice(params, s, row, shifted, n)

@@ -130,8 +130,18 @@ def test_unknown_exit_3_when_the_solver_runs_out_of_time(tmp_path, reference_tex
         checks = json.loads(out)["files"][0]["checks"]
         return code, [c for c in checks if c["id"] == "deadlock.beta_r_upper"][0]
 
-    code, c = upper(["--timeout", "0.000001"])
-    assert c["verdict"] == "unknown" and code == 3
+    # z3's work bound follows --timeout: a tiny one leaves the tie undecided
+    from encapverify import params
+    from encapverify.check import check_params
+    from encapverify.verdict import Verdict
+
+    near = params.load(str(f))
+    assert check_params(near, timeout=0.000001).by_id("deadlock.beta_r_upper").verdict == Verdict.UNKNOWN
+    # and on the command line it bounds the whole file: nothing can hold
+    code, out, _ = run("check", str(f), "--format", "json", "--timeout", "0.000001")
+    entry = json.loads(out)["files"][0]
+    assert code == 3 and entry["verdict"] == "unknown"
+    assert all(c["verdict"] == "unknown" for c in entry["checks"] if c["id"] == "deadlock.beta_r_upper")
     code, c = upper([])
     assert c["verdict"] == "holds" and c["method"].startswith("z3") and code == 0
 

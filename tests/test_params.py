@@ -1,5 +1,6 @@
 """The parameter model: exact values, and a clear message for every kind of bad input."""
 
+import functools
 from fractions import Fraction
 from pathlib import Path
 
@@ -198,3 +199,41 @@ def test_special_files_are_refused(tmp_path: Path) -> None:
     big.write_text(_REF + "#" * (params.MAX_FILE_BYTES + 1))
     with pytest.raises(params.ParamError, match="larger than 1,000,000 bytes"):
         params.load(big)
+
+
+def test_key_lines_follow_tables_arrays_of_tables_dotted_and_quoted_keys() -> None:
+    text = "\n".join([
+        'name = "x"',                 # 1
+        "[robot]",                    # 2
+        "radius = 0.5",               # 3
+        'signal = { law = "linear" }',  # 4
+        "[swarm]",                    # 5
+        "initial = [",                # 6
+        "  [1.0, 2.0, 0.0],",         # 7
+        "]",                          # 8
+        'note = """',                 # 9
+        "fake = 1",                   # 10: inside a string, not a key
+        '"""',                        # 11
+        "[[targets]]",                # 12
+        "name = 'a'",                 # 13
+        "[[targets]]",                # 14
+        "center = [1.0, 2.0]",        # 15
+        "[targets.signal]",           # 16
+        'law = "linear"',             # 17
+        "'quoted'.deep = 1",          # 18: in [targets.signal] of the second target
+    ]) + "\n"
+    line = functools.partial(params.key_line, text)
+    assert (line("name"), line("robot.radius"), line("robot.signal.law"), line("swarm.initial[0]")) == (1, 3, 4, 6)
+    assert line("swarm.fake") == 5
+    assert (line("targets[0]"), line("targets[0].name"), line("targets[1].center"), line("targets[1].signal.law")) == (12, 13, 15, 17)
+    assert line("targets[1].signal.quoted.deep") == 18 and line("nothing") is None
+
+
+def test_unknown_keys_anywhere_get_their_line(tmp_path: Path) -> None:
+    base = (EXAMPLES / "reference.toml").read_text()
+    for text, key, at in [(base + "\n[robot.extra]\na = 1\n", "robot.extra", base.count("\n") + 2),
+                          (base + "\nfoo.bar = 1\n", "simulation.foo", base.count("\n") + 2),
+                          ("foo.bar = 1\n" + base, "foo", 1)]:
+        with pytest.raises(ParamError) as info:
+            params.loads(text, "f.toml")
+        assert (info.value.key, info.value.line) == (key, at)

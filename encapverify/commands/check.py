@@ -9,8 +9,9 @@ import gc
 import glob
 import os
 import re
+import sys
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -24,7 +25,8 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="parameter files; a directory means every *.toml below it; globs are expanded (quote them)")
     p.add_argument("--format", choices=FORMATS, default="text", help="output format (default: text)")
     p.add_argument("--timeout", type=_args.seconds, default=10.0, metavar="SECONDS",
-                   help="wall-clock limit for each solver call (default: 10); a check the solver cannot decide in time is unknown")
+                   help="time bound of each file (default: 10), from which the solvers' work bounds are derived (so every run "
+                        "gives the same verdict); a file still undecided then is stopped; what was not decided is unknown")
     p.add_argument("--audit", action="store_true",
                    help="let the corrected premises of docs/audit.md (checks audit.*) count towards the verdict and exit status; "
                         "without it they are reported beside the paper's premises")
@@ -48,13 +50,61 @@ def expand(paths: list[str]) -> list[tuple[str, str | None]]:
                 out.append((arg, "directory contains no *.toml parameter files"))
             out.extend((f, None) for f in found)
         elif glob.has_magic(arg):
-            found = sorted(f for f in glob.glob(arg, recursive=True) if os.path.isfile(f))
+            found = sorted(f for f in _glob(arg) if os.path.isfile(f))
             if not found:
                 out.append((arg, "pattern matches no files"))
             out.extend((f, None) for f in found)
         else:
             out.append((arg, None))
     return out
+
+
+def _glob(pattern: str) -> list[str]:
+    """The paths a glob pattern matches, as ``glob.glob(pattern, recursive=True)`` finds them,
+    except that ``**`` never descends through a symbolic link to a directory: a link that loops
+    back cannot make the walk endless."""
+    if "**" not in pattern:
+        return glob.glob(pattern)
+    base = os.sep if pattern.startswith(os.sep) else ""
+    parts = [p for p in pattern.split(os.sep) if p]
+    out: dict[str, None] = {}
+    _glob_below(base, parts, out)
+    return list(out)
+
+
+def _glob_below(base: str, parts: list[str], out: dict[str, None]) -> None:
+    import fnmatch
+
+    def join(name: str) -> str:
+        return os.path.join(base, name) if base else name
+
+    def entries() -> list[os.DirEntry[str]]:
+        try:
+            with os.scandir(base or os.curdir) as it:
+                return list(it)
+        except OSError:
+            return []
+
+    if not parts:
+        if base:
+            out[base] = None
+        return
+    head, rest = parts[0], parts[1:]
+    if head == "**":
+        _glob_below(base, rest, out)  # no directory at all
+        for e in entries():
+            if e.name.startswith("."):
+                continue
+            if e.is_dir(follow_symlinks=False):
+                _glob_below(join(e.name), parts, out)
+            elif not rest:  # a last "**" matches files too
+                out[join(e.name)] = None
+    elif glob.has_magic(head):
+        for e in entries():
+            if fnmatch.fnmatchcase(e.name, head) and (head.startswith(".") or not e.name.startswith(".")):
+                _glob_below(join(e.name), rest, out)
+    elif os.path.lexists(join(head)):
+        _glob_below(join(head), rest, out)
 
 
 def _toml_files(top: str) -> Iterator[str]:
@@ -106,10 +156,9 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         out.write(render_github(results, args.audit))
     else:
         render_text(results, suggestions, out, args.audit, args.brief)
-    if args.format != "text":
-        for r in results:
-            if r.error:
-                err.write(shown(r.error) + "\n")
+    for r in results:   # bad input goes to standard error in every format (the text report leaves it out)
+        if r.error:
+            err.write(shown(r.error) + "\n")
     return exit_status(results)
 
 
@@ -123,6 +172,8 @@ class Rendered:
     error: str | None
     text: str | bytes
     counts: tuple[int, int, int] = (0, 0, 0)
+    internal: bool = False
+    """``error`` is an internal error (a bug), not bad input."""
 
     def as_str(self) -> str:
         assert isinstance(self.text, str)
@@ -180,11 +231,22 @@ def _write_bytes(out: TextIO, data: bytes) -> None:
 
 
 PARALLEL_FROM = 64
-"""Batches at least this large are checked in a process pool, one worker per core."""
+"""Batches at least this large are checked by one worker per core (up to 8); smaller ones by one."""
+STOP_GRACE = 1.0
+"""Seconds a decision stopped at its time bound has to report what it decided before it is killed."""
+MEMORY_LIMIT = 4 * 2**30
+"""Bytes of address space one worker may add to what it starts with (its decisions beyond it
+are ``unknown``: the memory bound was reached)."""
+PAUSE_LIMIT = 120.0
+"""Seconds a worker may spend loading the computer algebra libraries, outside the time bound."""
 
 
-def check_file(path: str, timeout: float, audit: bool = False, theory: str = "paper") -> object:
-    """Load and check one file; bad input becomes a result with ``error`` set."""
+def check_file(path: str, timeout: float, audit: bool = False, theory: str = "paper", progress: Any = None,
+               loading: Callable[[bool], None] | None = None) -> object:
+    """Load and check one file; bad input becomes a result with ``error`` set. ``progress`` is
+    told what is decided (:class:`encapverify.check.Progress`); ``loading(True)`` and
+    ``loading(False)`` frame the first loading of the computer algebra a signal-law expression
+    needs, which is not part of the file's decision."""
     from encapverify import params as params_mod
     from encapverify.check import FileResult, check_params
     from encapverify.errors import ParamError
@@ -193,44 +255,323 @@ def check_file(path: str, timeout: float, audit: bool = False, theory: str = "pa
         prm = params_mod.load(path)
     except ParamError as exc:
         return FileResult(path, None, error=str(exc))
-    return check_params(prm, timeout=timeout, audit=audit, theory=theory)
+    if loading is not None and "sympy" not in sys.modules and _has_expression(prm):
+        loading(True)
+        import mpmath.ctx_iv  # noqa: F401
+        import sympy  # noqa: F401
+
+        loading(False)
+    return check_params(prm, timeout=timeout, audit=audit, theory=theory, progress=progress)
+
+
+def _has_expression(prm: Any) -> bool:
+    laws = (prm.robot.signal, prm.environment.signal, *(t.signal for t in prm.targets))
+    return any(law.law == "expression" for law in laws)
 
 
 def _check_all(paths: list[str], timeout: float, audit: bool = False, render: Callable[[Any], Any] | None = None,
                theory: str = "paper") -> dict:
-    """Each path's result (or ``render`` of it, computed where the file is checked)."""
-    unique = list(dict.fromkeys(paths))
-    workers = min(_cores(), 8)
-    with _batch_gc():
-        if len(unique) < PARALLEL_FROM or workers < 2:
-            return dict(zip(unique, _check_chunk(unique, timeout, audit, render, theory), strict=True))
-        import concurrent.futures
-        import multiprocessing
+    """Each path's result (or ``render`` of it, computed where the file is checked).
 
-        # the first file is checked here, before the workers fork: they inherit every module
-        # and compiled formula it needed instead of each loading them again
-        first = dict(zip(unique[:1], _check_chunk(unique[:1], timeout, audit, render, theory), strict=True))
-        rest = unique[1:]
-        size = max(1, len(rest) // (workers * 8))
-        chunks = [rest[i:i + size] for i in range(0, len(rest), size)]
-        ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
-        with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            done = pool.map(functools.partial(_check_chunk, timeout=timeout, audit=audit, render=render, theory=theory), chunks)
-            results = [r for chunk in done for r in chunk]
-        return first | dict(zip(rest, results, strict=True))
+    Every file is decided in a worker process that is stopped at the file's time bound
+    (``timeout`` seconds, :func:`_supervise`), so that no file can hang the run, exhaust its
+    memory or take the other files' records with it. Without ``fork`` (not on Linux or macOS)
+    the files are decided here, bounded by the solvers' own limits only."""
+    import multiprocessing
+
+    unique = list(dict.fromkeys(paths))
+    if not unique:
+        return {}
+    with _batch_gc():
+        if "fork" not in multiprocessing.get_all_start_methods():
+            return dict(zip(unique, _check_chunk(unique, timeout, audit, render, theory), strict=True))
+        workers = 1 if len(unique) < PARALLEL_FROM else max(1, min(_cores(), 8))
+        return _supervise(unique, workers, timeout, audit, render, theory)
 
 
 def _check_chunk(paths: list[str], timeout: float, audit: bool, render: Callable[[Any], Any] | None = None,
                  theory: str = "paper") -> list:
-    """:func:`check_file` (then ``render``) for each path; then the young objects are swept
-    for cycles, which keeps memory bounded while :func:`_batch_gc` holds automatic collection
-    off."""
+    """:func:`check_file` (then ``render``) for each path, in this process; then the young
+    objects are swept for cycles, which keeps memory bounded while :func:`_batch_gc` holds
+    automatic collection off."""
     out = [check_file(p, timeout, audit, theory) for p in paths]
     if render is not None:
         out = [render(r) for r in out]
     if not gc.isenabled():
         gc.collect(0)
     return out
+
+
+class _Stop(BaseException):
+    """Raised in a worker when its file reaches the time bound (a ``BaseException``, so that no
+    ``except Exception`` of a library swallows it)."""
+
+
+@dataclass
+class _Slot:
+    """A worker process, the file it is deciding and when that file's time is up."""
+
+    proc: Any
+    conn: Any
+    path: str | None = None
+    deadline: float = 0.0
+    paused: float | None = None
+    kill_at: float | None = None
+
+
+def _supervise(paths: list[str], workers: int, timeout: float, audit: bool, render: Callable[[Any], Any] | None,
+               theory: str) -> dict:
+    """Decide ``paths`` in ``workers`` forked processes, each handed one file at a time.
+
+    A file still undecided ``timeout`` seconds after it was handed over is told to stop; it
+    reports what it decided (the rest is ``unknown``: the time bound was reached), or after
+    :data:`STOP_GRACE` seconds it is killed and every check is ``unknown``. A worker that runs
+    out of memory reports the same way. A worker that fails (an internal error) or dies takes
+    only its file's record with it: that record is an internal error, and a new worker takes
+    the next file."""
+    import multiprocessing
+    import signal
+    import time
+    from collections import deque
+    from multiprocessing.connection import wait
+
+    import encapverify.check  # noqa: F401 - loaded once here, inherited by every worker
+    import encapverify.placement  # noqa: F401
+
+    ctx = multiprocessing.get_context("fork")
+    # the handler of the stop signal is set before the workers fork, so that none can be killed
+    # by a signal that arrives before it would have set its own
+    try:
+        previous = signal.signal(signal.SIGUSR1, _on_stop)
+    except ValueError:  # not the main thread: each worker sets it when it starts
+        previous = None
+    pending = deque(paths)
+    results: dict[str, Any] = {}
+    slots: list[_Slot] = []
+
+    def start() -> _Slot:
+        here, there = ctx.Pipe()
+        proc = ctx.Process(target=_worker, args=(there, timeout, audit, render, theory), daemon=True)
+        proc.start()
+        there.close()
+        # a signal that reached the new process before the interpreter had finished forking
+        # would be lost: its first file is handed over once it says it is ready
+        if here.poll(PAUSE_LIMIT):
+            with contextlib.suppress(EOFError, OSError):
+                here.recv()
+        return _Slot(proc, here)
+
+    def feed(slot: _Slot) -> None:
+        slot.path, slot.paused, slot.kill_at = None, None, None
+        if pending:
+            slot.path = pending.popleft()
+            slot.deadline = time.monotonic() + timeout
+            try:
+                slot.conn.send(slot.path)
+            except OSError:  # the worker is gone: its next message is the end of its pipe
+                pass
+
+    def retire(slot: _Slot) -> None:
+        slots.remove(slot)
+        slot.conn.close()
+        slot.proc.join(1.0)
+        if slot.proc.is_alive():
+            slot.proc.kill()
+            slot.proc.join()
+
+    def record(path: str, res: Any, internal: bool = False) -> None:
+        out = render(res) if render is not None else res
+        if internal and isinstance(out, Rendered):
+            out = replace(out, internal=True)
+        results[path] = out
+
+    try:
+        while pending or any(s.path is not None for s in slots):
+            while len(slots) < workers and pending:
+                slot = start()
+                slots.append(slot)
+                feed(slot)
+            busy = [s for s in slots if s.path is not None]
+            now = time.monotonic()
+            due = [s.kill_at if s.kill_at is not None else (s.paused + PAUSE_LIMIT if s.paused is not None else s.deadline)
+                   for s in busy]
+            for conn in wait([s.conn for s in busy], timeout=max(0.0, min(due) - now) if due else None):
+                slot = next(s for s in busy if s.conn is conn)
+                path = slot.path
+                assert path is not None
+                try:
+                    msg: Any = slot.conn.recv()
+                except (EOFError, OSError):
+                    slot.proc.join(1.0)
+                    code = slot.proc.exitcode
+                    how = f"killed by signal {-code}" if code is not None and code < 0 else f"exit status {code}"
+                    record(path, _internal_result(path, f"the worker deciding it ended unexpectedly ({how})"), True)
+                    retire(slot)
+                    continue
+                kind = msg[0]
+                if kind == "loading":
+                    slot.paused = time.monotonic()
+                elif kind == "loaded":
+                    if slot.paused is not None:
+                        slot.deadline += time.monotonic() - slot.paused
+                    slot.paused = None
+                elif kind == "done":
+                    results[path] = msg[1]
+                    if slot.kill_at is None:
+                        feed(slot)
+                    else:  # told to stop as it finished: the stop may still be on its way
+                        slot.path = None
+                        retire(slot)
+                elif kind == "stopped":
+                    record(path, _stopped_result(path, msg[2], msg[1], timeout, theory, audit))
+                    slot.path = None
+                    retire(slot)
+                else:  # "crashed": an internal error while deciding this file
+                    record(path, _internal_result(path, msg[1]), True)
+                    slot.path = None
+                    retire(slot)
+            now = time.monotonic()
+            for slot in [s for s in slots if s.path is not None]:
+                if slot.kill_at is not None and now >= slot.kill_at:
+                    from encapverify.check import Progress
+
+                    assert slot.path is not None
+                    record(slot.path, _stopped_result(slot.path, Progress(), "killed", timeout, theory, audit))
+                    slot.path = None
+                    retire(slot)
+                elif slot.kill_at is None and slot.paused is None and now >= slot.deadline:
+                    os.kill(slot.proc.pid, signal.SIGUSR1)
+                    slot.kill_at = now + STOP_GRACE
+                elif slot.paused is not None and now >= slot.paused + PAUSE_LIMIT:
+                    slot.proc.kill()  # loading never finished: seen as an ended worker next time round
+    finally:
+        for slot in list(slots):
+            if slot.path is None and slot.proc.is_alive():
+                with contextlib.suppress(OSError):
+                    slot.conn.send(None)
+            else:
+                slot.proc.kill()
+            retire(slot)
+        if previous is not None:
+            signal.signal(signal.SIGUSR1, previous)
+    return results
+
+
+_BUSY = [False, False]
+"""In a worker: whether a file is being decided, and whether a stop came while none was (it
+then stops the file as soon as it starts)."""
+
+
+def _on_stop(signum: int, frame: Any) -> None:
+    if _BUSY[0]:
+        raise _Stop
+    _BUSY[1] = True
+
+
+def _worker(conn: Any, timeout: float, audit: bool, render: Callable[[Any], Any] | None, theory: str) -> None:
+    """A worker: decides the files it is sent, one at a time, until it is sent ``None``.
+
+    It stops a file when told to (``SIGUSR1``, at the file's time bound) and when its memory
+    bound is reached, reporting what it decided, and then ends; so it does after an internal
+    error, which it reports. Interrupts (``SIGINT``) are left to the supervisor."""
+    import signal
+    import traceback
+    from dataclasses import replace as copy
+
+    from encapverify.check import Progress
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGUSR1, _on_stop)
+    _limit_memory(MEMORY_LIMIT)
+    busy = _BUSY
+    conn.send(("ready",))
+
+    def loading(start: bool) -> None:
+        conn.send(("loading",) if start else ("loaded",))
+
+    while True:
+        try:
+            path = conn.recv()
+        except (EOFError, OSError):
+            return
+        if path is None:
+            return
+        progress = Progress()
+        why = ""
+        busy[0] = True
+        try:
+            if busy[1]:
+                raise _Stop
+            res = check_file(path, timeout, audit, theory, progress, loading)
+            out = render(res) if render is not None else res
+            busy[0] = False
+            conn.send(("done", out))
+        except _Stop:
+            why = "time"
+        except MemoryError:
+            why = "memory"
+        except Exception as exc:  # an internal error: this file's record says so
+            busy[0] = False
+            if _debug():
+                traceback.print_exc()
+            conn.send(("crashed", f"{type(exc).__name__}: {exc}"))
+            return
+        finally:
+            busy[0] = False
+        if why:
+            progress.done = [(section, copy(c, witness=None)) for section, c in progress.done]
+            conn.send(("stopped", why, progress))
+            return
+        if not gc.isenabled():
+            gc.collect(0)
+
+
+def _limit_memory(extra: int) -> None:
+    """Cap this process's address space at its present size plus ``extra`` bytes (where the
+    system allows it): an allocation beyond raises ``MemoryError`` instead of exhausting the
+    machine."""
+    try:
+        import resource
+
+        with open("/proc/self/status") as fh:
+            size = next(int(line.split()[1]) * 1024 for line in fh if line.startswith("VmSize:"))
+        soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+        want = size + extra
+        if hard != resource.RLIM_INFINITY:
+            want = min(want, hard)
+        if soft == resource.RLIM_INFINITY or want < soft:
+            resource.setrlimit(resource.RLIMIT_AS, (want, hard))
+    except (ImportError, OSError, ValueError, StopIteration):
+        pass
+
+
+def _debug() -> bool:
+    return os.environ.get("ENCAPVERIFY_DEBUG", "") not in ("", "0")
+
+
+def _stopped_result(path: str, progress: Any, why: str, timeout: float, theory: str, audit: bool) -> Any:
+    """The record of a file whose decision was stopped at its time bound or memory bound."""
+    from encapverify.check import undecided_result
+
+    if why == "memory":
+        size = f"{MEMORY_LIMIT // 2**30} GiB" if MEMORY_LIMIT % 2**30 == 0 else f"{MEMORY_LIMIT // 2**20} MiB"
+        text = f"the memory bound ({size}) was reached"
+        repair = "simplify the file (a simpler signal law, fewer vertices or robots)"
+    else:
+        text = f"the time bound of {timeout:g} s (--timeout) was reached"
+        repair = f"allow more time with --timeout (now {timeout:g} s), or simplify the file"
+    if why == "killed":
+        text += f"; the decision did not stop within {STOP_GRACE:g} s of it and was ended, so nothing it decided is known"
+    elif progress.plan is None:
+        text += " before the file was read"
+    return undecided_result(path, progress, text, repair, theory, audit)
+
+
+def _internal_result(path: str, what: str) -> Any:
+    from encapverify.check import FileResult
+
+    return FileResult(path, None, error=f"{path}: internal error ({what}); please report it with this file "
+                                        "(ENCAPVERIFY_DEBUG=1 shows the traceback)", internal=True)
 
 
 @contextlib.contextmanager
@@ -262,9 +603,12 @@ def _cores() -> int:
 
 
 def exit_status(results: list) -> int:
-    """2 on bad input, else 1 on a violation, else 3 on an unknown, else 0 (docs/interface.md section 3)."""
+    """70 when a file's check failed by an internal error, else 2 on bad input, else 1 on a
+    violation, else 3 on an unknown, else 0 (docs/interface.md section 3)."""
     from encapverify.verdict import Verdict
 
+    if any(getattr(r, "internal", False) for r in results):
+        return 70
     if any(r.error for r in results):
         return 2
     worst = Verdict.worst(r.verdict for r in results)
@@ -334,13 +678,9 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
     console = _console(buf, look)
     style = {"holds": "green", "violated": "bold red", "unknown": "yellow"}
     if r.error:
-        console.print("[bold red]error[/] " + rich_escape(shown(r.error)), markup=True)
-        return buf.getvalue()
+        return ""   # written to standard error by run()
     console.print(theory_line(r), markup=False, highlight=False, soft_wrap=True)
-    counts: dict[str, int] = {}
-    for c in r.checks:
-        counts[str(c.verdict)] = counts.get(str(c.verdict), 0) + 1
-    summary = ", ".join(f"{n} {v}" for v, n in sorted(counts.items()))
+    summary = verdict_counts(r, strict)
     table = Table(title=rich_escape(shown(r.path)) + f": {r.verdict} ({summary})", title_justify="left", show_lines=False)
     table.add_column("check", no_wrap=True)
     table.add_column("paper", no_wrap=True)
@@ -383,8 +723,9 @@ def theory_line(r: Any) -> str:
         if name == "corrected" and v != "holds":
             bad = [c.id for c in (*r.checks, *r.audit, *r.corrected) if str(c.verdict) == "violated"]
             opened = [c.id.removeprefix("corrected.open.") for c in r.corrected if c.id.startswith("corrected.open.")]
-            why = ": " + "; ".join(x for x in (f"violated {', '.join(bad)}" if bad else "",
-                                                f"open links {', '.join(opened)}" if opened else "") if x)
+            why = "; ".join(x for x in (f"violated {', '.join(bad)}" if bad else "",
+                                         f"open links {', '.join(opened)}" if opened else "") if x)
+            why = f": {why}" if why else ""
         parts.append(f"{v} under {names[name]}{why}")
     return "; ".join(parts)
 
@@ -393,12 +734,8 @@ def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
     """One file in a line (its verdict and how many checks have each verdict), then every
     check that does not hold with what to change, and the corrected premises that do not."""
     if r.error:
-        return f"error {shown(r.error)}\n"
-    counts: dict[str, int] = {}
-    for c in r.checks:
-        counts[str(c.verdict)] = counts.get(str(c.verdict), 0) + 1
-    lines = [f"{shown(r.path)}: {r.verdict} (" + ", ".join(f"{n} {v}" for v, n in sorted(counts.items())) + ")",
-             f"  {theory_line(r)}"]
+        return ""   # written to standard error by run()
+    lines = [f"{shown(r.path)}: {r.verdict} ({verdict_counts(r, strict)})", f"  {theory_line(r)}"]
     for c in r.checks:
         if str(c.verdict) != "holds":
             lines.append(f"  {c.verdict} {c.id} ({c.paper}): {c.repair or c.message}")
@@ -413,6 +750,15 @@ def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
 def _text_record(res: Any, strict: bool, look: TextLook, brief: bool = False) -> Rendered:
     text = brief_block(res, [], strict) if brief else text_block(res, [], strict, look)
     return Rendered(res.path, res.verdict, res.error, text)
+
+
+def verdict_counts(r: Any, strict: bool) -> str:
+    """How many of the checks the verdict counts have each verdict (``17 holds, 1 violated``):
+    the paper's, and the ``audit.*`` ones with ``--audit`` or the corrected theory's too under it."""
+    counts: dict[str, int] = {}
+    for c in _cases(r, strict):
+        counts[str(c.verdict)] = counts.get(str(c.verdict), 0) + 1
+    return ", ".join(f"{n} {v}" for v, n in sorted(counts.items()))
 
 
 def _cases(r: Any, strict: bool) -> tuple:
@@ -489,24 +835,89 @@ def render_github(results: list, strict: bool = False) -> str:
     return "".join((r if isinstance(r, Rendered) else github_block(r, strict)).as_str() for r in results)
 
 
+_CHECK_KEYS = {
+    "model.geometry": "environment",
+    "assumption1.target_separation": "targets",
+    "assumption3.monotone.robot": "robot.signal",
+    "assumption3.monotone.boundary": "environment.signal",
+    "problem.robot_count": "swarm.count",
+    "safety.influence.robot": "robot.beta",
+    "safety.influence.boundary": "environment.beta",
+    "safety.initial_clearance": "swarm.initial",
+    "deadlock.placement": "swarm.count",
+    "deadlock.beta_r_lower": "robot.beta",
+    "deadlock.beta_r_upper": "robot.beta",
+    "deadlock.d_max": "robot.d_max",
+}
+"""The parameter-file key each check is about (what a GitHub annotation points at)."""
+_TARGET_CHECK_KEYS = {"liveness.capacity.": "required", "liveness.annulus.": "r_encap",
+                      "audit.liveness.capacity.": "required", "audit.liveness.annulus.": "r_encap"}
+
+
+def check_key(params: Any, check_id: str) -> str | None:
+    """The key of ``params`` (as validation messages name keys) that check ``check_id`` is about:
+    ``robot.d_max`` for ``deadlock.d_max``, ``targets[1].r_encap`` (or ``target_defaults.r_encap``
+    when the target takes it from there) for ``liveness.annulus.t2``; ``None`` when none is."""
+    given: frozenset[str] = getattr(params, "given", frozenset())
+
+    def of_target(i: int, key: str) -> str:
+        return f"targets[{i}].{key}" if f"targets[{i}].{key}" in given else f"target_defaults.{key}"
+
+    if check_id in _CHECK_KEYS:
+        return _CHECK_KEYS[check_id]
+    if check_id == "deadlock.sensor_count":
+        return "robot.sensors" if params.robot.symmetric else "robot.sensor_angles_deg"
+    if check_id in ("assumption3.monotone.target", "safety.influence.target"):
+        return of_target(0, "signal" if check_id.startswith("assumption3") else "beta")
+    for prefix, key in _TARGET_CHECK_KEYS.items():
+        if check_id.startswith(prefix):
+            names = [t.name for t in params.targets]
+            name = check_id[len(prefix):]
+            return of_target(names.index(name), key) if name in names else None
+    return None
+
+
+def _key_lines_of(path: str) -> Callable[[str], int | None]:
+    """The TOML line of the key each check id of the file at ``path`` is about (``None`` when the
+    file no longer reads or the check is about no single key)."""
+    from encapverify import params as params_mod
+    from encapverify.errors import ParamError
+
+    try:
+        prm = params_mod.load(path)
+    except (ParamError, OSError):
+        return lambda check_id: None
+
+    def line(check_id: str) -> int | None:
+        key = check_key(prm, check_id)
+        return None if key is None else params_mod.key_line(prm.source_text, key)
+
+    return line
+
+
 def github_block(r: Any, strict: bool) -> Rendered:
     """One file's annotations and its verdict line."""
     lines = []
     if r.error:
         line = ""
-        m = re.match(r"^[^:]+:(\d+):", r.error)
+        m = re.match(re.escape(r.path) + r":(\d+):", r.error) or re.match(r"^[^:]+:(\d+):", r.error)
         if m:
             line = f",line={m.group(1)}"
         lines.append(f"::error file={_gh_prop(shown(r.path))}{line},title=encapverify bad input::{_gh(shown(r.error))}")
         return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n")
     corrected = r.theory == "corrected"
+    where = _key_lines_of(r.path)
     for c, counted in ([(c, True) for c in r.checks] + [(c, strict or corrected) for c in r.audit]
                        + [(c, True) for c in (r.corrected if corrected else ())]):
         v = str(c.verdict)
         level = "error" if counted and v == "violated" else "warning"
+        if v not in ("violated", "unknown"):
+            continue
+        at = where(c.id)
+        line = f",line={at}" if at is not None else ""
         if v == "violated":
-            lines.append(f"::{level} file={_gh_prop(shown(r.path))},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.repair or c.message)}")
-        elif v == "unknown":
-            lines.append(f"::warning file={_gh_prop(shown(r.path))},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.message)}")
+            lines.append(f"::{level} file={_gh_prop(shown(r.path))}{line},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.repair or c.message)}")
+        else:
+            lines.append(f"::warning file={_gh_prop(shown(r.path))}{line},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.message)}")
     lines.append(f"{shown(r.path)}: {r.verdict}")
     return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n")

@@ -217,6 +217,12 @@ def build(params: Params) -> Setup:
         bbox = (-R, -R, R, R)
         diam = 2.0 * R
     else:
+        from encapverify import geometry
+        from encapverify.errors import ParamError
+
+        why = geometry.polygon_problem(env.vertices) if env.shape == "polygon" else None
+        if why:
+            raise ParamError(params.path, "environment.vertices", f"{why}; the simulator needs a strictly convex polygon")
         shape, R = 0, 0.0
         vs = [(float(x), float(y)) for x, y in env.polygon()]
         rows = []
@@ -228,7 +234,7 @@ def build(params: Params) -> Setup:
         edges = np.array(rows)
         xs, ys = [v[0] for v in vs], [v[1] for v in vs]
         bbox = (min(xs), min(ys), max(xs), max(ys))
-        diam = max(math.hypot(a[0] - b[0], a[1] - b[1]) for a in vs for b in vs)
+        diam = math.sqrt(float(geometry.diameter2(env.polygon())))
     e_I = scale * signals.safe_threshold(env.signal, float(env.beta), float(env.r_safe), r, d_max, half_max_gap, line=True)
     qx, qw = signals.quadrature_rule()
 
