@@ -32,7 +32,7 @@ if TYPE_CHECKING:
         report,
         simulate,
     )
-    from encapverify.check import CheckResult, FileResult
+    from encapverify.checker import CheckResult, FileResult
     from encapverify.errors import EncapverifyError, ParamError, UsageError
     from encapverify.params import Params
     from encapverify.verdict import Verdict
@@ -40,7 +40,7 @@ if TYPE_CHECKING:
 _EXPORTS = {
     **{name: "encapverify.api" for name in ("Bounds", "Falsification", "Simulation", "bounds", "check",
                                              "covered_by_theorem", "falsify", "load", "loads", "report", "simulate")},
-    "CheckResult": "encapverify.check", "FileResult": "encapverify.check",
+    "CheckResult": "encapverify.checker", "FileResult": "encapverify.checker",
     "EncapverifyError": "encapverify.errors", "ParamError": "encapverify.errors", "UsageError": "encapverify.errors",
     "Params": "encapverify.params", "Verdict": "encapverify.verdict",
 }

@@ -29,10 +29,10 @@ from encapverify.errors import UsageError
 if TYPE_CHECKING:
     import numpy as np
 
-    from encapverify.bounds import Quantity
-    from encapverify.check import FileResult
-    from encapverify.falsify.search import Campaign
+    from encapverify.checker import FileResult
+    from encapverify.falsifier.search import Campaign
     from encapverify.params import Params
+    from encapverify.quantities import Quantity
     from encapverify.sim.result import EpisodeResult, SimResult
 
 Source = "str | os.PathLike[str] | Params"
@@ -48,7 +48,7 @@ def load(path: str | os.PathLike[str]) -> Params:
 
     >>> import encapverify as ev
     >>> prm = ev.load("examples/reference.toml")
-    >>> prm.robot.d_max, prm.robot.sensors
+    >>> prm.robot.d_max, prm.robot.p
     (Fraction(7, 100), 8)
     """
     from encapverify import params
@@ -99,9 +99,9 @@ def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: b
     >>> import encapverify as ev
     >>> r = ev.check("examples/broken/deadlock-d-max.toml")
     >>> print(r.verdict, [c.id for c in r.checks if str(c.verdict) == "violated"])
-    violated ['deadlock.d_max']
+    violated ['deadlock.beta_r_lower', 'deadlock.d_max']
     """
-    from encapverify.check import check_params
+    from encapverify.checker import check_params
 
     if theory not in THEORIES:
         raise UsageError(f"theory must be one of {', '.join(THEORIES)}, got {theory!r}")
@@ -146,9 +146,9 @@ def bounds(source: Any, *, timeout: float = 10.0) -> Bounds:
     >>> b = ev.bounds("examples/reference.toml")
     >>> q = b.by_key("d_max_bound")
     >>> q.decimal
-    0.4511569564564246
+    0.45115695645642456
     """
-    from encapverify.bounds import quantities
+    from encapverify.quantities import quantities
 
     prm = _params(source)
     return Bounds(prm.path, tuple(quantities(prm, timeout=timeout)))
@@ -258,8 +258,8 @@ def falsify(source: Any, *, lemma: str = "all", examples: int | None = 20, budge
     """Search the simulator for runs that break Lemmas V.2, V.3 and V.5 (``encapverify falsify``);
     the same arguments as the command's options. Nothing is written: save
     ``.counterexamples`` where you like."""
-    from encapverify.falsify import Config, SearchSpace, campaign
-    from encapverify.falsify.strategies import violated_premises
+    from encapverify.falsifier import Config, SearchSpace, campaign
+    from encapverify.falsifier.strategies import violated_premises
 
     if explore and fixed:
         raise UsageError("explore and fixed contradict each other; give one of them")
@@ -280,9 +280,9 @@ def report(source: str | os.PathLike[str], out: str | os.PathLike[str], *, simul
     """Write the proof report of the parameter file ``source`` to ``out`` (``.md``, figures in
     ``OUT_files/`` beside it, or ``.pdf``); ``simulate`` adds that many episodes, ``falsify`` a
     campaign of that many seconds. Returns the files written."""
-    from encapverify.report import Options, write
+    from encapverify.reporting import Options, write
 
     dest = Path(out)
     opts = Options(simulate=simulate, falsify=falsify, timeout=timeout,
-                              command=f"encapverify.report({os.fspath(source)!r}, {os.fspath(out)!r})")
+                              command=f"encapverify.reporting({os.fspath(source)!r}, {os.fspath(out)!r})")
     return write(os.fspath(source), dest, opts, prepare=lambda prm: _controlled(prm, controller))

@@ -1274,7 +1274,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
     changes = formulas_differences(_formulas.FORMULAS)
     if changes:
         print(f"encapverify.derivations: {target} means something else now; review, then run "  # noqa: T201
-              "python -m encapverify.report --regenerate:\n  " + "\n  ".join(changes), file=sys.stderr)
+              "python -m encapverify.reporting --regenerate:\n  " + "\n  ".join(changes), file=sys.stderr)
         return 1
     return 0
 

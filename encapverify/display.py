@@ -36,14 +36,14 @@ def verdict_html(verdict: Any) -> str:
 
 
 def check_html(c: Any) -> str:
-    """One premise's verdict (:class:`encapverify.check.CheckResult`)."""
+    """One premise's verdict (:class:`encapverify.checker.CheckResult`)."""
     rows = [("id", c.id), ("paper", c.paper), ("verdict", str(c.verdict)), ("margin", c.margin),
             ("message", c.message), ("repair", c.repair), ("method", c.method), ("exact", c.exact)]
     return table(("field", "value"), [r for r in rows if r[1] not in (None, "")])
 
 
 def file_html(r: Any) -> str:
-    """Every premise of one file (:class:`encapverify.check.FileResult`), both theories' verdicts first."""
+    """Every premise of one file (:class:`encapverify.checker.FileResult`), both theories' verdicts first."""
     if r.error is not None:
         return f"<p>{escape(r.path)}: {verdict_html('error')} {escape(r.error)}</p>"
     verdicts = ", ".join(f"{escape(k)}: {verdict_html(v)}" for k, v in r.verdicts)
@@ -53,7 +53,7 @@ def file_html(r: Any) -> str:
 
 
 def quantities_html(path: str, qs: Sequence[Any]) -> str:
-    """Derived quantities (:class:`encapverify.bounds.Quantity`)."""
+    """Derived quantities (:class:`encapverify.quantities.Quantity`)."""
     return table(("quantity", "paper", "decimal", "closed form", "note"),
                  [(q.name, q.paper, q.decimal, q.closed_form, q.note) for q in qs], caption=f"{path}: derived quantities")
 
@@ -67,7 +67,7 @@ def summary_html(name: str, summary: dict[str, Any]) -> str:
 
 
 def campaign_html(payload: dict[str, Any]) -> str:
-    """A falsification campaign (:meth:`encapverify.falsify.search.Campaign.to_json`)."""
+    """A falsification campaign (:meth:`encapverify.falsifier.search.Campaign.to_json`)."""
     rows = [(lemma, v["paper"], v["falsified"], v["examples"], v["simulations"], v["best_margin"], len(v["counterexamples"]))
             for lemma, v in payload["lemmas"].items()]
     return table(("lemma", "paper", "falsified", "examples", "simulations", "best margin", "counterexamples"), rows,

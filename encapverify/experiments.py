@@ -345,7 +345,7 @@ def run(name: str, base: Params, *, runs: int | None = None, steps: int | None =
     """Run experiment ``name`` on ``base``: simulate every data point and compare with the paper."""
     import time
 
-    from encapverify.falsify.strategies import violated_premises
+    from encapverify.falsifier.strategies import violated_premises
 
     if name not in EXPERIMENTS:
         raise UsageError(f"unknown experiment {name!r}; choose from {', '.join(EXPERIMENTS)}")
@@ -529,7 +529,7 @@ PAPER_SUCCESS = {6: 1.0, 7: 0.26, 8: 0.0}
 
 
 def _required(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, ...], steps: int) -> tuple[Any, ...]:
-    from encapverify.check import check_params
+    from encapverify.checker import check_params
 
     cols = ("required", "n0", "success_rate", "median_time", "runs", "mean_time", "premises")
     derived = check_params(pts[0].params).derived

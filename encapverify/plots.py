@@ -1,7 +1,7 @@
 """Design plots: Eq. 17 against p (Fig. 5), n_0 against r_g^encap (Eq. 18) and the feasible
 (d_max, beta_r) region of Lemma V.3 (2)-(3) for one parameter file, its point marked.
 
-Floats for drawing only; the verdicts are :mod:`encapverify.check`'s. Labels are typeset by
+Floats for drawing only; the verdicts are :mod:`encapverify.checker`'s. Labels are typeset by
 matplotlib's mathtext (no TeX installation needed) in the notation of the reports, and every
 target has a colour and a marker of its own (:func:`target_styles`). The PNG files are
 byte-for-byte reproducible (Agg backend, fixed size and dpi, no software or date metadata).

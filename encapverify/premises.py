@@ -5,8 +5,8 @@ per-kind or per-target id), the theory it belongs to, the paper reference and so
 the relation between the quantity and its bound (and so whether a tie holds), which bound it
 is (a formula of :mod:`encapverify._formulas`, a tree of :data:`TREES`, or ``n/a``), the
 condition in plain notation for the README and in LaTeX for a report, and the derivations the
-bound comes from. :mod:`encapverify.check` decides each premise with the relation declared
-here and prints it in its messages, :mod:`encapverify.report.model` typesets the condition
+bound comes from. :mod:`encapverify.checker` decides each premise with the relation declared
+here and prints it in its messages, :mod:`encapverify.reporting.model` typesets the condition
 from it, and the README's tables of checks are :func:`readme_table` (the tests compare them).
 
 The relation reads ``quantity <relation> bound``: ``deadlock.d_max`` is ``d_max < bound``, so

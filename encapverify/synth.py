@@ -1,7 +1,7 @@
 """Synthesis: the exact optimum of one parameter under every premise of ``check``, and the
 smallest single-parameter repairs of a violated file (Lemmas V.2, V.3, V.5; docs/interface.md section 7).
 
-The search is exact bisection on the checker (:func:`encapverify.check.check_params`, which
+The search is exact bisection on the checker (:func:`encapverify.checker.check_params`, which
 decides every premise exactly): rational midpoints bracket the optimum between a value where
 every check holds and one where some check fails. The checks that fail just past the bracket
 bind; when a binding premise depends on the objective alone (the other free keys held at their
@@ -143,7 +143,7 @@ class Oracle:
         return [*res.checks, *res.audit, *(c for c in res.corrected if not c.id.startswith(OPEN_PREFIX))]
 
     def result(self, p: Params) -> Any:
-        from encapverify.check import check_params
+        from encapverify.checker import check_params
 
         k = _fingerprint(p)
         if k not in self.cache:

@@ -1,7 +1,7 @@
 """The two theories a verdict can certify: the paper's premises, and the corrected theory.
 
 ``paper``: the premises of Lemmas V.2, V.3 and V.5 as the paper states them (the checks of
-:mod:`encapverify.check` without a ``corrected.`` or ``audit.`` id). A ``holds`` under it says
+:mod:`encapverify.checker` without a ``corrected.`` or ``audit.`` id). A ``holds`` under it says
 the file meets the paper's premises, not that the paper's conclusions follow: several links of
 the paper's chain are refuted (docs/audit.md, docs/theory.md).
 

@@ -3,7 +3,8 @@
 import mpmath
 import pytest
 
-from encapverify import bounds, params
+from encapverify import params
+from encapverify import quantities as bounds
 from tests.conftest import EXAMPLES
 
 
@@ -36,7 +37,7 @@ def test_smallest_p_is_minimal() -> None:
     from dataclasses import replace
     from fractions import Fraction
 
-    from encapverify.check import check_params
+    from encapverify.checker import check_params
     from encapverify.verdict import Verdict
 
     def deadlock_ok(k: int) -> bool:

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import assume, given
 
 from encapverify import params
-from encapverify.check import check_params
+from encapverify.checker import check_params
 from encapverify.verdict import Verdict
 from tests.conftest import EXAMPLES
 from tests.strategies import parameter_texts

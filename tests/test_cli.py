@@ -11,7 +11,7 @@ import mpmath
 import pytest
 
 from encapverify.cli import main
-from encapverify.report import meaning
+from encapverify.reporting import meaning
 from tests.conftest import EXAMPLES, ROOT
 
 GOLDEN = Path(__file__).parent / "golden"
@@ -132,7 +132,7 @@ def test_unknown_exit_3_when_the_solver_runs_out_of_time(tmp_path, reference_tex
 
     # z3's work bound follows --timeout: a tiny one leaves the tie undecided
     from encapverify import params
-    from encapverify.check import check_params
+    from encapverify.checker import check_params
     from encapverify.verdict import Verdict
 
     near = params.load(str(f))
@@ -172,10 +172,10 @@ def test_golden_json(path: Path, update_golden: bool) -> None:
     golden = GOLDEN / f"{path.stem}.json"
     if update_golden:
         golden.write_text(out)
-    assert golden.exists(), f"{golden} is missing; create it with python -m encapverify.report --regenerate"
+    assert golden.exists(), f"{golden} is missing; create it with python -m encapverify.reporting --regenerate"
     # compared by meaning: the same values, whatever the JSON library's spelling of them
     changes = meaning.differences(json.loads(golden.read_text()), json.loads(out))
-    assert changes == [], f"{golden} is stale; review, then run python -m encapverify.report --regenerate: {changes}"
+    assert changes == [], f"{golden} is stale; review, then run python -m encapverify.reporting --regenerate: {changes}"
     assert code == (0 if "broken" not in str(rel) else 1)
 
 
@@ -238,7 +238,7 @@ def test_a_batch_checked_in_workers_equals_one_by_one(tmp_path, reference_text: 
 
 def test_json_joined_entry_by_entry_is_the_whole_document(tmp_path, reference_text: str) -> None:
     from encapverify import params
-    from encapverify.check import FileResult, check_params
+    from encapverify.checker import FileResult, check_params
     from encapverify.commands.check import _json_record, join_json
 
     def dumps_json(payload: object) -> str:

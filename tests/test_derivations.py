@@ -265,7 +265,7 @@ def test_cache_refuses_unverified_derivations():
 
 def test_cache_is_fresh():
     """CI gate: the committed encapverify/_formulas.py computes what a fresh derivation derives."""
-    assert derivations.formulas_differences(_formulas.FORMULAS) == [], "run: python -m encapverify.report --regenerate"
+    assert derivations.formulas_differences(_formulas.FORMULAS) == [], "run: python -m encapverify.reporting --regenerate"
     assert derivations.formulas_digest(_formulas.FORMULAS) == _formulas.SOURCE_DIGEST
 
 

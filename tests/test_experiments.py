@@ -13,7 +13,7 @@ import pytest
 
 from encapverify import experiments as X
 from encapverify import params, signals
-from encapverify.check import check_params
+from encapverify.checker import check_params
 from encapverify.cli import main
 from encapverify.verdict import Verdict
 

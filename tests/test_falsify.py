@@ -16,12 +16,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 from encapverify import params, tomlwrite
-from encapverify.check import check_params
+from encapverify.checker import check_params
 from encapverify.cli import main
-from encapverify.falsify import Config, SearchSpace, campaign, replay
-from encapverify.falsify import monitors as M
-from encapverify.falsify.search import shard_seed, share, wilson
-from encapverify.falsify.strategies import cases, violated_premises
+from encapverify.falsifier import Config, SearchSpace, campaign, replay
+from encapverify.falsifier import monitors as M
+from encapverify.falsifier.search import shard_seed, share, wilson
+from encapverify.falsifier.strategies import cases, violated_premises
 from encapverify.verdict import Verdict
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -341,7 +341,7 @@ def test_two_worker_dask_cluster_gives_the_same_campaign() -> None:
 
 @pytest.mark.parametrize("rule", ["both_sides", "sensor"])
 def test_narrative_states_the_on_sensor_rule_in_force(reference: params.Params, rule: str) -> None:
-    from encapverify.falsify.counterexample import sensing
+    from encapverify.falsifier.counterexample import sensing
     from encapverify.params import Controller
 
     ctl = dict(reference.controller.values)

@@ -35,12 +35,12 @@ def _refuse_work(*_: Any, **__: Any) -> Any:
 
 # the first expensive step of each command: reaching it makes the command exit 70, not 2
 WORK = {
-    "report": [("encapverify.report", "load_source"), ("encapverify.report", "build")],
-    "bounds": [("encapverify.bounds", "quantities")],
+    "report": [("encapverify.reporting", "load_source"), ("encapverify.reporting", "build")],
+    "bounds": [("encapverify.quantities", "quantities")],
     "simulate": [("encapverify.sim.engine", "simulate")],
-    "falsify": [("encapverify.falsify", "campaign")],
+    "falsify": [("encapverify.falsifier", "campaign")],
     "experiment": [("encapverify.experiments", "run")],
-    "replay": [("encapverify.falsify", "replay")],
+    "replay": [("encapverify.falsifier", "replay")],
 }
 
 

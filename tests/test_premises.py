@@ -11,11 +11,12 @@ from pathlib import Path
 
 import pytest
 
-from encapverify import check, params, premises, theory
+from encapverify import checker as check
+from encapverify import params, premises, theory
 from encapverify._formulas import FORMULAS
-from encapverify.check import check_params
+from encapverify.checker import check_params
 from encapverify.premises import BY_ID, CONVERSE, PREMISES, RELATIONS, TREES, premise
-from encapverify.report import model
+from encapverify.reporting import model
 from encapverify.verdict import Verdict
 from tests.conftest import EXAMPLES, ROOT
 

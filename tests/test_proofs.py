@@ -25,7 +25,7 @@ RECORD = json.loads((PROOFS / "status.json").read_text())
 def test_committed_files_are_fresh():
     files = proofs.artefacts()
     stale = proofs.stale_files(PROOFS)
-    assert stale == [], f"review, then regenerate with `python -m encapverify.report --regenerate`: {stale}"
+    assert stale == [], f"review, then regenerate with `python -m encapverify.reporting --regenerate`: {stale}"
     extra = {p.name for p in PROOFS.iterdir()} - set(files)
     assert extra == set()
 
@@ -229,7 +229,7 @@ def test_audit_is_fresh():
 
     text = audit.render()
     assert proofs.comparable(audit.AUDIT.read_text()) == proofs.comparable(text), \
-        "review, then regenerate with `python -m encapverify.report --regenerate`"
+        "review, then regenerate with `python -m encapverify.reporting --regenerate`"
 
 
 def test_audit_states_every_failure_with_its_counterexample():

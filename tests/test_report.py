@@ -16,9 +16,9 @@ import typst
 from markdown_it import MarkdownIt
 
 from encapverify import params as P
-from encapverify.check import check_params
+from encapverify.checker import check_params
 from encapverify.cli import main
-from encapverify.report import (
+from encapverify.reporting import (
     derivcache,
     figures_dir,
     load_source,
@@ -32,7 +32,7 @@ from encapverify.report import (
     write_markdown,
     write_pdf,
 )
-from encapverify.report.model import Options
+from encapverify.reporting.model import Options
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -400,7 +400,7 @@ def test_reports_of_two_examples_are_fresh(tmp_path: Path) -> None:
     for ex in (REFERENCE, VIOLATED):
         w = regen._one(str(ROOT), str(ex), str(tmp_path))
         committed = ROOT / "reports" / f"{w.stem}.json"
-        assert committed.exists(), f"reports/{w.stem}.json missing: run python -m encapverify.report --regenerate"
+        assert committed.exists(), f"reports/{w.stem}.json missing: run python -m encapverify.reporting --regenerate"
         fresh = json.loads((tmp_path / f"{w.stem}.json").read_text())
         assert meaning.differences(json.loads(committed.read_text()), fresh) == []
         assert {f"{w.stem}.md", f"{w.stem}.pdf"} <= {p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*")}
@@ -445,7 +445,7 @@ def test_check_fresh_detects_a_stale_report(tmp_path: Path) -> None:
 
 
 def test_derivation_cache_compared_without_typesetting() -> None:
-    from encapverify.report import derivcache
+    from encapverify.reporting import derivcache
 
     old = json.loads(derivcache.CACHE_PATH.read_text())
     retyped = json.loads(json.dumps(old))

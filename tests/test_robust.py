@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 
 from encapverify import params, synth, tomlwrite
-from encapverify.check import check_params
+from encapverify.checker import check_params
 from encapverify.cli import main
 from encapverify.commands import _args
-from encapverify.falsify import counterexample as cx
-from encapverify.falsify import replay
+from encapverify.falsifier import counterexample as cx
+from encapverify.falsifier import replay
 from encapverify.params import fmt
 from encapverify.sim import engine
 from encapverify.sim.setup import build
@@ -40,7 +40,7 @@ def run(*argv: str) -> tuple[int, str, str]:
 
 @pytest.fixture(scope="module")
 def record() -> str:
-    """A safety counterexample written by :func:`encapverify.falsify.counterexample.build`: two
+    """A safety counterexample written by :func:`encapverify.falsifier.counterexample.build`: two
     robots start 1 apart (r_r^safe = 1.3), so the violation is at step 0 whatever the seed."""
     base = params.load(REF)
     prm = replace(base, name="pair", swarm=params.Swarm(2, ((Fraction(5), Fraction(5), Fraction(0)),

@@ -18,8 +18,8 @@ import pytest
 from jsonschema import Draft202012Validator
 
 from encapverify import cli, derivations, params, premises, proofs, synth, theory
-from encapverify.falsify import counterexample as cx
-from encapverify.falsify import monitors
+from encapverify.falsifier import counterexample as cx
+from encapverify.falsifier import monitors
 from encapverify.sim import result as sim_result
 from encapverify.verdict import Verdict
 
@@ -249,7 +249,7 @@ def test_check_stopped_at_its_time_bound_and_an_internal_error() -> None:
     doc = output("check", REF, "--timeout", "0.001", codes=(3,))
     (entry,) = doc["files"]
     assert entry["verdict"] == "unknown" and any(c["verdict"] == "unknown" for c in entry["checks"])
-    from encapverify.check import FileResult
+    from encapverify.checker import FileResult
 
     record = FileResult("x.toml", None, error="x.toml: internal error (ZeroDivisionError)", internal=True).to_json()
     assert_valid("check", {"files": [record]})
@@ -307,8 +307,8 @@ def campaign(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, Path]:
     distance: robots come too close), a found violation kept as found (shrinking takes a minute):
     safety saves a counterexample. The file asks for the numpy path, which the counterexample and
     its replay keep."""
-    # the package by its module name: ``encapverify.falsify`` is also the name of an API function
-    falsify = importlib.import_module("encapverify.falsify")
+    # the package by its module name: ``encapverify.falsifier`` is also the name of an API function
+    falsify = importlib.import_module("encapverify.falsifier")
     tmp = tmp_path_factory.mktemp("falsify")
     crowded = tmp / "crowded.toml"
     text, n = re.subn(r"(?m)^beta = 1\.38 .*$", "beta = 0.5", REF.read_text())

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from encapverify import synth
-from encapverify.check import check_params
+from encapverify.checker import check_params
 from encapverify.cli import main
 from encapverify.params import load, loads
 from encapverify.verdict import Verdict

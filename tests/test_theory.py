@@ -12,7 +12,7 @@ import pytest
 
 from encapverify import params as P
 from encapverify import proofs, theory
-from encapverify.check import check_params
+from encapverify.checker import check_params
 from encapverify.cli import main
 from encapverify.verdict import Verdict
 from tests.conftest import EXAMPLES

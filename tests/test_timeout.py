@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from encapverify import exact, geometry, params
-from encapverify.check import _Context, check_params
+from encapverify.checker import _Context, check_params
 from encapverify.cli import main
 from encapverify.commands import check as check_cmd
 from encapverify.verdict import Verdict
@@ -56,7 +56,7 @@ def _expression(reference_text: str, expr: str) -> str:
 
 
 def test_a_check_that_never_finishes_is_stopped_at_the_bound(tmp_path: Path, reference_text: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    from encapverify import check as check_mod
+    from encapverify import checker as check_mod
 
     whole = check_params(params.loads(reference_text, "whole.toml"))
 
@@ -82,7 +82,7 @@ def test_a_check_that_never_finishes_is_stopped_at_the_bound(tmp_path: Path, ref
 
 
 def test_a_decision_that_ignores_the_stop_is_killed(tmp_path: Path, reference_text: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    from encapverify import check as check_mod
+    from encapverify import checker as check_mod
 
     def deaf(self: object) -> None:
         signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGUSR1})
@@ -111,7 +111,7 @@ def test_a_polygon_of_5000_vertices_is_decided_or_stopped_within_the_bound(tmp_p
 
 
 def test_memory_beyond_the_bound_is_unknown(tmp_path: Path, reference_text: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    from encapverify import check as check_mod
+    from encapverify import checker as check_mod
 
     def hungry(self: object) -> None:
         hoard = []
@@ -202,7 +202,7 @@ def test_cosine_minimal_polynomials_are_exact_and_fast() -> None:
 
 
 def test_a_file_that_fails_does_not_take_the_batch_with_it(tmp_path: Path, reference_text: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    from encapverify import check as check_mod
+    from encapverify import checker as check_mod
 
     original = check_mod.check_params
 

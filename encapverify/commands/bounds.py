@@ -16,8 +16,8 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    import encapverify.bounds as bounds
     import encapverify.params as params
+    import encapverify.quantities as bounds
 
     if args.plot:
         from encapverify.outputs import check_output_dir

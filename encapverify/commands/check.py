@@ -120,7 +120,7 @@ def _toml_files(top: str) -> Iterator[str]:
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify import params as params_mod
-    from encapverify.check import FileResult
+    from encapverify.checker import FileResult
     from encapverify.verdict import Verdict
 
     # every format (text without --suggest, whose lines are added here) is rendered file by
@@ -244,11 +244,11 @@ PAUSE_LIMIT = 120.0
 def check_file(path: str, timeout: float, audit: bool = False, theory: str = "paper", progress: Any = None,
                loading: Callable[[bool], None] | None = None) -> object:
     """Load and check one file; bad input becomes a result with ``error`` set. ``progress`` is
-    told what is decided (:class:`encapverify.check.Progress`); ``loading(True)`` and
+    told what is decided (:class:`encapverify.checker.Progress`); ``loading(True)`` and
     ``loading(False)`` frame the first loading of the computer algebra a signal-law expression
     needs, which is not part of the file's decision."""
     from encapverify import params as params_mod
-    from encapverify.check import FileResult, check_params
+    from encapverify.checker import FileResult, check_params
     from encapverify.errors import ParamError
 
     try:
@@ -335,7 +335,7 @@ def _supervise(paths: list[str], workers: int, timeout: float, audit: bool, rend
     from collections import deque
     from multiprocessing.connection import wait
 
-    import encapverify.check  # noqa: F401 - loaded once here, inherited by every worker
+    import encapverify.checker  # noqa: F401 - loaded once here, inherited by every worker
     import encapverify.placement  # noqa: F401
 
     ctx = multiprocessing.get_context("fork")
@@ -433,7 +433,7 @@ def _supervise(paths: list[str], workers: int, timeout: float, audit: bool, rend
             now = time.monotonic()
             for slot in [s for s in slots if s.path is not None]:
                 if slot.kill_at is not None and now >= slot.kill_at:
-                    from encapverify.check import Progress
+                    from encapverify.checker import Progress
 
                     assert slot.path is not None
                     record(slot.path, _stopped_result(slot.path, Progress(), "killed", timeout, theory, audit))
@@ -478,7 +478,7 @@ def _worker(conn: Any, timeout: float, audit: bool, render: Callable[[Any], Any]
     import traceback
     from dataclasses import replace as copy
 
-    from encapverify.check import Progress
+    from encapverify.checker import Progress
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGUSR1, _on_stop)
@@ -551,7 +551,7 @@ def _debug() -> bool:
 
 def _stopped_result(path: str, progress: Any, why: str, timeout: float, theory: str, audit: bool) -> Any:
     """The record of a file whose decision was stopped at its time bound or memory bound."""
-    from encapverify.check import undecided_result
+    from encapverify.checker import undecided_result
 
     if why == "memory":
         size = f"{MEMORY_LIMIT // 2**30} GiB" if MEMORY_LIMIT % 2**30 == 0 else f"{MEMORY_LIMIT // 2**20} MiB"
@@ -568,7 +568,7 @@ def _stopped_result(path: str, progress: Any, why: str, timeout: float, theory: 
 
 
 def _internal_result(path: str, what: str) -> Any:
-    from encapverify.check import FileResult
+    from encapverify.checker import FileResult
 
     return FileResult(path, None, error=f"{path}: internal error ({what}); please report it with this file "
                                         "(ENCAPVERIFY_DEBUG=1 shows the traceback)", internal=True)

@@ -45,9 +45,9 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     _args.tell_compiles(err)
-    from encapverify.falsify import Config, SearchSpace, campaign
-    from encapverify.falsify.monitors import LEMMAS
-    from encapverify.falsify.strategies import violated_premises
+    from encapverify.falsifier import Config, SearchSpace, campaign
+    from encapverify.falsifier.monitors import LEMMAS
+    from encapverify.falsifier.strategies import violated_premises
     from encapverify.outputs import check_output_dir
     from encapverify.params import load
 
@@ -120,8 +120,8 @@ def _margin(x: float | None) -> str:
 
 def render_text(result: Any, paths: dict[str, str]) -> str:
     """The campaign summary: per lemma, ARCH-COMP style, then what each counterexample shows."""
-    from encapverify.falsify.monitors import PAPER
-    from encapverify.falsify.strategies import describe_space
+    from encapverify.falsifier.monitors import PAPER
+    from encapverify.falsifier.strategies import describe_space
 
     c = result.config
     space = describe_space(c.space)

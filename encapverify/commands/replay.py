@@ -25,9 +25,9 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     _args.tell_compiles(err)
-    from encapverify.check import check_params
-    from encapverify.falsify import replay
-    from encapverify.falsify.monitors import PAPER
+    from encapverify.checker import check_params
+    from encapverify.falsifier import replay
+    from encapverify.falsifier.monitors import PAPER
     from encapverify.params import load
     from encapverify.verdict import Verdict
 

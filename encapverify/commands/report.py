@@ -33,7 +33,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     if args.simulate or args.falsify:
         _args.tell_compiles(err)
-    import encapverify.report as report
+    import encapverify.reporting as report
 
     command = f"encapverify report {args.path} -o {args.output}"
     if args.simulate:
@@ -50,9 +50,9 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
 
 def _write(path: str, dest: Path, options: Any, prepare: Any) -> list[Path]:
-    """:func:`encapverify.report.write`, with the parameters passed through ``prepare``
+    """:func:`encapverify.reporting.write`, with the parameters passed through ``prepare``
     (``--controller``) before the report is built."""
-    import encapverify.report as report
+    import encapverify.reporting as report
 
     dest = report.check_destination(path, dest, options)
     params, source = report.load_source(path)

@@ -9,6 +9,7 @@ ties and near-ties; ``unknown`` never becomes ``holds``.
 from __future__ import annotations
 
 import functools
+import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -751,7 +752,7 @@ class _Context:
 
         d = self.decide(cid, ("sym", "cos_n"), decl.tree(), env, message, repair,
                         [("required", str(t.required)), ("n0", n0s)])
-        return CheckResult(d.id, d.paper, d.verdict, None if n0 is None else n0 - t.required, d.message, d.repair, d.method, d.values)
+        return dataclasses.replace(d, margin=None if n0 is None else n0 - t.required)
 
     def annulus(self, t: Target) -> CheckResult:
         cid = f"liveness.annulus.{t.name}"

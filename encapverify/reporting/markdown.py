@@ -1,4 +1,4 @@
-"""A :class:`~encapverify.report.model.Report` as GitHub-flavoured Markdown with LaTeX math.
+"""A :class:`~encapverify.reporting.model.Report` as GitHub-flavoured Markdown with LaTeX math.
 
 The report opens with its summary (the verdicts, every premise with its verdict and margin,
 what to change and where the detail is), ended by a rule; the detail follows. Every formula
@@ -13,8 +13,8 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Sequence
 
-from encapverify.report.derivcache import DerivationEntry
-from encapverify.report.model import (
+from encapverify.reporting.derivcache import DerivationEntry
+from encapverify.reporting.model import (
     AUDIT_INTRO,
     INTRO,
     THEORY_TEXT,
@@ -25,7 +25,7 @@ from encapverify.report.model import (
     decided_by,
     shown_paper,
 )
-from encapverify.report.texmath import split_math, text_of
+from encapverify.reporting.texmath import split_math, text_of
 from encapverify.stats import rate_text
 
 _MD_SPECIAL = re.compile(r"([\\`*_{}\[\]<>|$#!~])")

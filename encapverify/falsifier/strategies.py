@@ -3,7 +3,7 @@
 A case is a complete parameter file: parameters (around the file's values, or anywhere in
 the feasible region with ``explore``), a fixed initial state (``swarm.initial``: random safe
 placements and adversarial ones), a seed, a step budget and a schedule. Every case is run
-through :func:`encapverify.check.check_params`; a case is kept only if every premise that
+through :func:`encapverify.checker.check_params`; a case is kept only if every premise that
 holds for the file holds for the case too (for a file whose premises all hold: exactly the
 region ``check`` accepts). Every number is an exact decimal, so the case written to disk is
 the case simulated.
@@ -24,7 +24,7 @@ from typing import Any
 from hypothesis import assume
 from hypothesis import strategies as st
 
-from encapverify.check import check_params
+from encapverify.checker import check_params
 from encapverify.params import Environment, Params, Robot, Swarm, Target, fmt
 from encapverify.verdict import Verdict
 

@@ -1,7 +1,7 @@
 """The falsification campaign: Hypothesis searches the simulator for broken conclusions. Lemmas V.2, V.3, V.5.
 
 Each lemma is searched in a fixed number of shards; a shard is one Hypothesis search
-(``@given`` over :func:`encapverify.falsify.strategies.cases`, run programmatically with its
+(``@given`` over :func:`encapverify.falsifier.strategies.cases`, run programmatically with its
 own seed) that simulates every case, reports the lemma's margin to ``hypothesis.target`` and
 raises when the monitors find a violation, so Hypothesis shrinks it to a minimal case.
 Shards are independent, so a campaign gives the same results whether they run one after
@@ -22,10 +22,10 @@ from typing import Any
 
 from encapverify import params as params_mod
 from encapverify.errors import UsageError
-from encapverify.falsify import counterexample as cx
-from encapverify.falsify import monitors
-from encapverify.falsify.monitors import LEMMAS, PAPER, EpisodeCheck, Finding
-from encapverify.falsify.strategies import (
+from encapverify.falsifier import counterexample as cx
+from encapverify.falsifier import monitors
+from encapverify.falsifier.monitors import LEMMAS, PAPER, EpisodeCheck, Finding
+from encapverify.falsifier.strategies import (
     Case,
     SearchSpace,
     cases,

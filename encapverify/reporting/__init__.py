@@ -3,7 +3,7 @@
 :func:`write` turns one parameter file into ``OUT.md`` (figures in ``OUT_files/`` beside it)
 or ``OUT.pdf`` (through Typst). Both render the same :class:`~.model.Report`, built once by
 :func:`~.model.build`. :mod:`.regen` keeps ``reports/`` in step with ``examples/``
-(``python -m encapverify.report --regenerate`` / ``--check-fresh``). Lemmas V.2, V.3, V.5.
+(``python -m encapverify.reporting --regenerate`` / ``--check-fresh``). Lemmas V.2, V.3, V.5.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from pathlib import Path
 
 from encapverify.errors import UsageError
 from encapverify.params import Params, load
-from encapverify.report.model import Options, Report, build
+from encapverify.reporting.model import Options, Report, build
 
 __all__ = ["Options", "Report", "build", "check_destination", "figures_dir", "load_source", "write", "write_markdown",
            "write_pdf"]
@@ -55,7 +55,7 @@ def load_source(path: str | Path) -> tuple[Params, bytes]:
 def write_markdown(report: Report, out: Path) -> list[Path]:
     """Write the Markdown report (its figures are already in :func:`figures_dir`)."""
     from encapverify.outputs import atomic_write_text
-    from encapverify.report import markdown
+    from encapverify.reporting import markdown
 
     atomic_write_text(out, markdown.render(report, figures_dir(out).name))
     return [out] + [figures_dir(out) / f for f in figure_files(report)]
@@ -63,7 +63,7 @@ def write_markdown(report: Report, out: Path) -> list[Path]:
 
 def write_pdf(report: Report, figdir: Path, out: Path) -> list[Path]:
     """Compile the PDF report, with the figure files found in ``figdir``."""
-    from encapverify.report import typstdoc
+    from encapverify.reporting import typstdoc
 
     source = typstdoc.render(report, "")
     typstdoc.compile_pdf(source, [figdir / f for f in figure_files(report)], out)

@@ -14,7 +14,7 @@ from typing import Any
 
 from encapverify import exact
 from encapverify._formulas import FORMULAS
-from encapverify.check import _Context, env_for
+from encapverify.checker import _Context, env_for
 from encapverify.params import Params, Robot, fmt
 from encapverify.verdict import Verdict
 

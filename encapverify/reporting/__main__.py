@@ -1,9 +1,9 @@
-"""``python -m encapverify.report --regenerate | --check-fresh | --write-derivations``.
+"""``python -m encapverify.reporting --regenerate | --check-fresh | --write-derivations``.
 
 Every generated file of the repository, in the order each depends on the one before:
 
 1. ``encapverify/_formulas.py``: the formulas the checker evaluates (from the derivations);
-2. ``encapverify/report/_derivations.json``: the derivations as reports show them;
+2. ``encapverify/reporting/_derivations.json``: the derivations as reports show them;
 3. ``proofs/``: the proof obligations, their SMT-LIB files and ``status.json``;
 4. ``docs/audit.md``: the audit of the paper's claims (from the obligations);
 5. ``reports/``: what the report of every example says (from all of the above);
@@ -27,9 +27,9 @@ from pathlib import Path
 from typing import TextIO
 
 from encapverify.outputs import atomic_write_text
-from encapverify.report import regen
+from encapverify.reporting import regen
 
-REVIEW = "review the differences, then run: python -m encapverify.report --regenerate, and commit"
+REVIEW = "review the differences, then run: python -m encapverify.reporting --regenerate, and commit"
 
 
 def _formulas(write: bool) -> list[str]:
@@ -75,7 +75,7 @@ def _reports(write: bool) -> list[str]:
 
 
 def _golden(write: bool) -> list[str]:
-    from encapverify.report import meaning
+    from encapverify.reporting import meaning
 
     gold = regen.repo_root() / "tests" / "golden"
     if not gold.is_dir():
@@ -96,7 +96,7 @@ def _golden(write: bool) -> list[str]:
 
 STAGES: tuple[tuple[str, Callable[[bool], list[str]]], ...] = (
     ("encapverify/_formulas.py", _formulas),
-    ("encapverify/report/_derivations.json", _derivations),
+    ("encapverify/reporting/_derivations.json", _derivations),
     ("proofs/", _proofs),
     ("docs/audit.md", _audit),
     ("reports/", _reports),
@@ -108,7 +108,7 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None, err: Text
     """Run the maintenance command; returns the exit status."""
     out = out or sys.stdout
     err = err or sys.stderr
-    parser = argparse.ArgumentParser(prog="python -m encapverify.report",
+    parser = argparse.ArgumentParser(prog="python -m encapverify.reporting",
                                      description="Keep every generated file in step with its inputs.")
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument("--regenerate", action="store_true", help="rewrite every generated file whose meaning changed")
@@ -130,7 +130,7 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None, err: Text
                 import subprocess
 
                 out.flush()
-                return subprocess.run([sys.executable, "-m", "encapverify.report", "--regenerate"], check=False).returncode
+                return subprocess.run([sys.executable, "-m", "encapverify.reporting", "--regenerate"], check=False).returncode
         elif changes:
             stale = True
             err.write(f"{name}: stale\n")

@@ -4,7 +4,7 @@ A counterexample is a complete parameter file (``swarm.initial`` fixed, every nu
 decimal) plus a ``[counterexample]`` table naming the lemma, seed, episode, step, robots, source
 and margin, and a fingerprint (:func:`fingerprint`) of every parameter the run depends on.
 Episode ``k`` of seed ``S`` is the same whatever batch it runs in, so replaying the file
-reruns exactly the recorded trajectory and the monitors of :mod:`encapverify.falsify.monitors`
+reruns exactly the recorded trajectory and the monitors of :mod:`encapverify.falsifier.monitors`
 find the same violation at the same step. A replay is *exact* only when the fingerprint of the
 file matches the recorded one and the violation agrees with the record (docs/interface.md
 section 5.3).
@@ -25,8 +25,8 @@ import numpy as np
 from encapverify import params as params_mod
 from encapverify import tomlwrite
 from encapverify.errors import UsageError
-from encapverify.falsify import monitors
-from encapverify.falsify.monitors import PAPER, EpisodeCheck, Finding
+from encapverify.falsifier import monitors
+from encapverify.falsifier.monitors import PAPER, EpisodeCheck, Finding
 from encapverify.params import Params, fmt
 
 

@@ -4,7 +4,7 @@
 step); a report must render in under three. The cache ``_derivations.json`` beside this module
 holds what a report shows of each derivation (steps, their LaTeX, how each was verified,
 results, notes), with solver timings removed so that the file, and every report, is the same
-on every run. ``python -m encapverify.report --write-derivations`` rewrites it and
+on every run. ``python -m encapverify.reporting --write-derivations`` rewrites it and
 ``--check-fresh`` (run by CI) fails when it differs in meaning from a fresh derivation (the
 typeset step text may differ with the sympy release; :func:`differences` ignores it). Eqs. 5-18,
 Lemmas V.2, V.3, V.5.
@@ -95,7 +95,7 @@ def _meaning(records: dict[str, Any]) -> dict[str, Any]:
 
 def differences(old: dict[str, Any], new: dict[str, Any]) -> list[str]:
     """How two caches differ in meaning, one line per value (empty when only typesetting differs)."""
-    from encapverify.report import meaning
+    from encapverify.reporting import meaning
 
     return meaning.differences(_meaning(old), _meaning(new))
 
@@ -112,7 +112,7 @@ def load() -> tuple[DerivationEntry, ...]:
         data = json.loads(CACHE_PATH.read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
         raise EncapverifyError(f"the derivation cache {CACHE_PATH} is missing or unreadable ({exc}); "
-                               "rebuild it with: python -m encapverify.report --write-derivations") from None
+                               "rebuild it with: python -m encapverify.reporting --write-derivations") from None
     return tuple(
         DerivationEntry(
             d["id"], d["equation"], d["title"], d["paper"], tuple(d["premises"]),

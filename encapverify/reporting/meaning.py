@@ -15,7 +15,7 @@ import json
 from collections.abc import Iterator
 from typing import Any
 
-from encapverify.report.model import CheckEntry, Report
+from encapverify.reporting.model import CheckEntry, Report
 
 FORMAT = 1
 """Version of the layout below; bump it when a key changes meaning."""

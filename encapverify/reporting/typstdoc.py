@@ -1,11 +1,11 @@
-"""A :class:`~encapverify.report.model.Report` as a Typst document, compiled to PDF.
+"""A :class:`~encapverify.reporting.model.Report` as a Typst document, compiled to PDF.
 
 Typst (the ``typst`` package embeds the compiler, so no TeX is needed) typesets the LaTeX of
-the model through :func:`encapverify.report.texmath.to_typst`. The first page is a summary
+the model through :func:`encapverify.reporting.texmath.to_typst`. The first page is a summary
 that always fits on it (the verdicts, every premise with its verdict and margin, what to
 change and where the detail is); the detail follows from page 2. A display formula is set on
 one line when it fits the line, else cut at its top-level relations and sums
-(:func:`~encapverify.report.texmath.break_points`) into as few lines as fit, measured by
+(:func:`~encapverify.reporting.texmath.break_points`) into as few lines as fit, measured by
 Typst itself, so that no formula overflows or is cut inside a fraction or a root. The
 document date is unset and system fonts are ignored, so that the same inputs give the same
 PDF bytes. Rendering only: every value comes from the report model.
@@ -19,8 +19,8 @@ import tempfile
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
-from encapverify.report.derivcache import DerivationEntry
-from encapverify.report.markdown import (
+from encapverify.reporting.derivcache import DerivationEntry
+from encapverify.reporting.markdown import (
     AUDIT_TITLE,
     OBLIGATIONS_INTRO,
     PARAMETERS_INTRO,
@@ -32,7 +32,7 @@ from encapverify.report.markdown import (
     status_counts,
     theory_counts,
 )
-from encapverify.report.model import (
+from encapverify.reporting.model import (
     AUDIT_INTRO,
     INTRO,
     THEORY_TEXT,
@@ -43,7 +43,7 @@ from encapverify.report.model import (
     decided_by,
     shown_paper,
 )
-from encapverify.report.texmath import (
+from encapverify.reporting.texmath import (
     UnsupportedLatex,
     break_points,
     split_math,

@@ -1,11 +1,11 @@
 """The content of a proof report as frozen values, gathered from the checker and its neighbours.
 
 :func:`build` collects everything a report shows: the parameters with units, the derived
-quantities (:func:`encapverify.bounds.quantities`), every check (:func:`encapverify.check.
+quantities (:func:`encapverify.quantities.quantities`), every check (:func:`encapverify.checker.
 check_params`) with the derivation chain behind its bound (:mod:`.derivcache`), the proof
 obligations of ``proofs/status.json``, the design plots (:mod:`encapverify.plots`), and, when
 asked, a simulation (:mod:`encapverify.sim`) and a falsification campaign
-(:mod:`encapverify.falsify`). The renderers (:mod:`.markdown`, :mod:`.typstdoc`) only format
+(:mod:`encapverify.falsifier`). The renderers (:mod:`.markdown`, :mod:`.typstdoc`) only format
 a :class:`Report`; nothing is computed while rendering. Lemmas V.2, V.3, V.5.
 """
 
@@ -27,8 +27,8 @@ from typing import Any
 from encapverify import __version__, premises
 from encapverify.params import Params, SignalLaw, fmt
 from encapverify.premises import lemma_keys
-from encapverify.report import derivcache
-from encapverify.report.texmath import split_math
+from encapverify.reporting import derivcache
+from encapverify.reporting.texmath import split_math
 from encapverify.verdict import Verdict
 
 # --------------------------------------------------------------------------------------
@@ -400,7 +400,7 @@ _NOTE_MATH: tuple[tuple[str, str], ...] = (
     (r"at distance h$", r"at distance $h$"),
     (r"^no p up to", r"no $p$ up to"),
 )
-"""The formulas of the derived quantities' notes (:func:`encapverify.bounds.quantities`), each
+"""The formulas of the derived quantities' notes (:func:`encapverify.quantities.quantities`), each
 spelled in LaTeX: a note the patterns do not cover is printed as it is."""
 
 
@@ -467,7 +467,7 @@ def _fallback_decimal(key: str, derived: Any) -> float | None:
 
 def cos_legend(params: Params) -> tuple[str, str]:
     """``c`` of the derivations for this file: LaTeX and decimal. Eqs. 6, 10, 17."""
-    from encapverify.check import half_gap
+    from encapverify.checker import half_gap
 
     r = params.robot
     if r.symmetric:
@@ -478,8 +478,8 @@ def cos_legend(params: Params) -> tuple[str, str]:
 
 
 def quantity_rows(params: Params, derived: Any, timeout: float) -> tuple[tuple[QuantityRow, ...], str]:
-    """The derived quantities of :func:`encapverify.bounds.quantities` as report rows."""
-    from encapverify.bounds import quantities
+    """The derived quantities of :func:`encapverify.quantities.quantities` as report rows."""
+    from encapverify.quantities import quantities
 
     rows: list[QuantityRow] = []
     uses_c = False
@@ -888,7 +888,7 @@ def design_figures_async(params: Params, figdir: Path) -> Callable[[], tuple[tup
 def simulation_summary(params: Params, episodes: int, figdir: Path) -> SimulationSummary:
     """Run ``episodes`` episodes of Algorithm 1 and summarise them, with a trajectory of episode 0."""
     from encapverify import sim
-    from encapverify.report import figures
+    from encapverify.reporting import figures
 
     res = sim.simulate(params, episodes)
     s = res.summary()
@@ -925,9 +925,9 @@ def simulation_summary(params: Params, episodes: int, figdir: Path) -> Simulatio
 
 def falsify_summary(params: Params, budget: float) -> tuple[FalsifySummary | None, str]:
     """Run a falsification campaign of ``budget`` seconds, or say why it cannot run. Sec. V."""
-    if importlib.util.find_spec("encapverify.falsify") is None:
-        return None, "Falsification not available: this version of encapverify has no falsifier (encapverify.falsify)."
-    falsify = importlib.import_module("encapverify.falsify")
+    if importlib.util.find_spec("encapverify.falsifier") is None:
+        return None, "Falsification not available: this version of encapverify has no falsifier (encapverify.falsifier)."
+    falsify = importlib.import_module("encapverify.falsifier")
     camp = falsify.campaign(params, falsify.Config(examples=None, budget=budget))
     lemmas = []
     for name, summ in camp.lemmas.items():
@@ -993,7 +993,7 @@ class Options:
 def build(params: Params, source: bytes, figdir: Path, options: Options | None = None) -> Report:
     """Gather every part of the report for ``params`` (file bytes ``source``); figures go to ``figdir``."""
     options = options or Options()
-    from encapverify.check import check_params
+    from encapverify.checker import check_params
 
     figures_done = None
     if options.figures:
