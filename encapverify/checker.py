@@ -9,7 +9,6 @@ ties and near-ties; ``unknown`` never becomes ``holds``.
 from __future__ import annotations
 
 import functools
-import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -116,6 +115,10 @@ class FileResult:
     internal: bool = False
     """With ``error``: the check of this file failed by an internal error (a bug), not bad input."""
 
+    evidence: Any = field(default=None, compare=False)
+    """Quick simulated episodes beside the verdict (:class:`encapverify.evidence.Evidence`,
+    ``check --evidence``); never part of the verdict."""
+
     def to_json(self) -> dict[str, Any]:
         if self.error is not None:
             out_error: dict[str, Any] = {"path": self.path, "verdict": "error", "error": self.error}
@@ -130,6 +133,8 @@ class FileResult:
             out["audit"] = [c.to_json() for c in self.audit]
         if self.corrected:
             out["corrected"] = [c.to_json() for c in self.corrected]
+        if self.evidence is not None:
+            out["evidence"] = self.evidence.to_json()
         return out
 
     def _repr_html_(self) -> str:
@@ -752,7 +757,7 @@ class _Context:
 
         d = self.decide(cid, ("sym", "cos_n"), decl.tree(), env, message, repair,
                         [("required", str(t.required)), ("n0", n0s)])
-        return dataclasses.replace(d, margin=None if n0 is None else n0 - t.required)
+        return replace(d, margin=None if n0 is None else n0 - t.required)
 
     def annulus(self, t: Target) -> CheckResult:
         cid = f"liveness.annulus.{t.name}"

@@ -37,7 +37,7 @@ only a plain install."""
 
 OPTION_NEEDS: tuple[tuple[str, str], ...] = (
     ("simulate", "sim"), ("falsify", "sim"), ("plot", "report"), ("animate", "report"),
-    ("workers", "dask"), ("scheduler", "dask"),
+    ("workers", "dask"), ("scheduler", "dask"), ("evidence", "sim"),
 )
 """Options that need an optional group when given (``report --simulate``, ``bounds --plot``, ...)."""
 

@@ -36,6 +36,9 @@ def configure(p: argparse.ArgumentParser) -> None:
                         "every format reports both verdicts")
     p.add_argument("--suggest", action="store_true",
                    help="for a violated file, the smallest change of each single parameter that makes every check hold")
+    p.add_argument("--evidence", type=_args.count_of("episode", "episodes"), metavar="EPISODES",
+                   help="also simulate EPISODES quick episodes of each file (its own steps and seed) and print the success "
+                        "rate with its 95 %% interval and the median time beside the verdicts; never changes the exit status")
     p.add_argument("--brief", action="store_true",
                    help="text format: one line per file and what to change, instead of a table per file")
 
@@ -137,7 +140,12 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     results: list[Any] = []
     suggestions: dict[str, list[str]] = {}
     todo = expand(args.paths)
-    checked = _check_all([p for p, problem in todo if not problem], args.timeout, args.audit, render, args.theory)
+    checked = _check_all([p for p, problem in todo if not problem], args.timeout, args.audit,
+                         None if args.evidence else render, args.theory)
+    if args.evidence:
+        checked = {path: _with_evidence(res, args.evidence, err) for path, res in checked.items()}
+        if render is not None:
+            checked = {path: render(res) for path, res in checked.items()}
     for path, problem in todo:
         if problem:
             bad = FileResult(path, None, error=f"{path}: {problem}")
@@ -160,6 +168,32 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         if r.error:
             err.write(shown(r.error) + "\n")
     return exit_status(results)
+
+
+def _with_evidence(res: Any, episodes: int, err: TextIO) -> Any:
+    """``res`` with quick simulated episodes of its file beside the verdict (files that could
+    not be read, and records stopped by an internal error, get none)."""
+    if res.error is not None or res.verdict is None:
+        return res
+    from encapverify import params as params_mod
+    from encapverify.commands import _args
+    from encapverify.evidence import gather
+
+    _args.tell_compiles(err)
+    return replace(res, evidence=gather(params_mod.load(res.path), episodes))
+
+
+def evidence_lines(r: Any) -> list[str]:
+    """The evidence line of a file, and the shortfall line when it is far below the promise."""
+    from encapverify.verdict import Verdict
+
+    if getattr(r, "evidence", None) is None:
+        return []
+    lines = [r.evidence.text()]
+    short = r.evidence.shortfall(r.verdict == Verdict.HOLDS)
+    if short:
+        lines.append(short)
+    return lines
 
 
 @dataclass(frozen=True)
@@ -680,6 +714,8 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
     if r.error:
         return ""   # written to standard error by run()
     console.print(theory_line(r), markup=False, highlight=False, soft_wrap=True)
+    for line in evidence_lines(r):
+        console.print(line, markup=False, highlight=False, soft_wrap=True)
     summary = verdict_counts(r, strict)
     table = Table(title=rich_escape(shown(r.path)) + f": {r.verdict} ({summary})", title_justify="left", show_lines=False)
     table.add_column("check", no_wrap=True)
@@ -736,6 +772,7 @@ def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
     if r.error:
         return ""   # written to standard error by run()
     lines = [f"{shown(r.path)}: {r.verdict} ({verdict_counts(r, strict)})", f"  {theory_line(r)}"]
+    lines += [f"  {line}" for line in evidence_lines(r)]
     for c in r.checks:
         if str(c.verdict) != "holds":
             lines.append(f"  {c.verdict} {c.id} ({c.paper}): {c.repair or c.message}")
@@ -919,5 +956,8 @@ def github_block(r: Any, strict: bool) -> Rendered:
             lines.append(f"::{level} file={_gh_prop(shown(r.path))}{line},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.repair or c.message)}")
         else:
             lines.append(f"::warning file={_gh_prop(shown(r.path))}{line},title={_gh_prop(c.id + ' (' + c.paper + ')')}::{_gh(c.message)}")
-    lines.append(f"{shown(r.path)}: {r.verdict}")
+    ev = evidence_lines(r)
+    if len(ev) > 1:   # far below the promise: a notice on the file
+        lines.append(f"::notice file={_gh_prop(shown(r.path))},title=encapverify evidence::{_gh(ev[1])}")
+    lines.append(f"{shown(r.path)}: {r.verdict}" + (f" ({ev[0]})" if ev else ""))
     return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n")
