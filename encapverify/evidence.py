@@ -49,10 +49,13 @@ class Evidence:
                 "success_rate": self.successes / self.episodes, "ci95": [lo, hi], "median_time": self.median_time,
                 "controller": self.controller}
 
-    def text(self) -> str:
+    def rate(self) -> str:
+        """The success rate with its interval and the median time, in words."""
         med = "-" if self.median_time is None else f"{self.median_time:g} steps"
-        return (f"evidence: {self.episodes} episodes x {self.steps} steps (controller {self.controller}): "
-                f"{rate_text(self.successes, self.episodes)} encapsulated every target; median time {med}")
+        return f"{rate_text(self.successes, self.episodes)} encapsulated every target; median time {med}"
+
+    def text(self) -> str:
+        return f"evidence: {self.episodes} episodes x {self.steps} steps (controller {self.controller}): {self.rate()}"
 
     def shortfall(self, premises_hold: bool) -> str | None:
         """One line when the premises hold and the rate is far below their promise, else None."""

@@ -780,3 +780,31 @@ def test_each_target_has_its_own_colour_in_the_design_plots() -> None:
     styles = plots.target_styles(20)
     assert len({to_hex(c) for c, _, _ in styles}) == 20
     assert [m for _, m, _ in styles[:3]] == ["*", "D", "s"] and styles[0][2] > styles[1][2]
+
+
+def test_the_summary_shows_the_simulation_evidence(tmp_path) -> None:
+    """With --simulate, the summary page gives the success rate with its interval, and says when
+    the premises hold but the rate is far below their promise."""
+    import dataclasses
+    import io as _io
+
+    from encapverify.cli import main as cli_main
+    from tests.conftest import EXAMPLES as EX
+
+    short = tmp_path / "short.toml"
+    short.write_text((EX / "reference.toml").read_text().replace("steps = 3000", "steps = 60"))
+    out = tmp_path / "r.md"
+    assert cli_main(["report", str(short), "-o", str(out), "--simulate", "2"], _io.StringIO(), _io.StringIO()) == 0
+    text = out.read_text(encoding="utf-8")
+    summary = text.split("End of summary", 1)[0]
+    assert "**Evidence:** simulation of 2 episodes x 60 steps: " in summary and "95 % interval" in summary
+
+    from encapverify.reporting import load_source
+    from encapverify.reporting.model import Options, build
+
+    prm, src = load_source(short)
+    rep = build(prm, src, tmp_path / "f", Options(simulate=2))
+    assert rep.simulation is not None and rep.verdict == "holds"
+    failing = dataclasses.replace(rep, simulation=dataclasses.replace(rep.simulation, success_rate=0.0, episodes=10))
+    lines = failing.evidence_lines()
+    assert len(lines) == 2 and lines[1].startswith("Far below the promise") and "0 of 10 episodes" in lines[1]

@@ -206,6 +206,9 @@ def _summary(report: Report) -> list[str]:
                     _premise_rows([a.check for a in report.audit], audit_anchor)
                     + _premise_rows(report.corrected_checks, slug(AUDIT_TITLE)))
     L += ["Margins are the signed slack of each condition in its own units (positive: room to spare).", ""]
+    L += [f"**Evidence:** {esc(line)}" if k == 0 else f"**{esc(line)}**" for k, line in enumerate(report.evidence_lines())]
+    if report.evidence_lines():
+        L.append("")
     L += _changes(report)
     L += ["**Where the detail is:** " + " · ".join(f"[{esc(title)}](#{slug(title)})" for _, title in sections(report)), "",
           f"*{esc(SUMMARY_END)}*", "", "---", ""]

@@ -203,6 +203,19 @@ class Report:
                 return a
         raise KeyError(check_id)
 
+    def evidence_lines(self) -> tuple[str, ...]:
+        """The simulation's evidence beside the verdicts, for the summary (``--simulate``): the
+        success rate with its 95 % interval and the median time, and one line more when the
+        premises hold but the rate is far below their promise (:mod:`encapverify.evidence`)."""
+        s = self.simulation
+        if s is None:
+            return ()
+        from encapverify.evidence import Evidence
+
+        ev = Evidence(s.episodes, s.steps, s.seed, round(s.success_rate * s.episodes), s.median_time, "", False)
+        short = ev.shortfall(self.verdict == str(Verdict.HOLDS))
+        return (f"simulation of {s.episodes} episodes x {s.steps} steps: {ev.rate()}.",) + ((short[0].upper() + short[1:] + ".",) if short else ())
+
     def corrected_theory_checks(self) -> tuple[CheckEntry, ...]:
         """Every check the corrected theory adds to the paper's: the audit's corrected premises, then
         its own checks and open links (docs/theory.md)."""

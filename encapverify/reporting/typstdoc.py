@@ -303,6 +303,8 @@ def _summary(report: Report) -> list[str]:
         L += [f"#{left_box}", "", f"#{left}", ""]
     L += ["#v(2pt)", "#text(size: 8.5pt)[Margins are the signed slack of each condition in its own units "
           "(positive: room to spare). Each premise links to its section.]", ""]
+    for k, line in enumerate(report.evidence_lines()):
+        L += [f"#text(size: 9pt)[*Evidence:* {esc(line)}]" if k == 0 else f"#text(size: 9pt)[*{esc(line)}*]", ""]
     L += ["#text(size: 9pt)["] + _changes(report) + ["]"]
     items = " #h(0.6em)·#h(0.6em) ".join(
         f"#box[#link(<{lbl}>)[{esc(title)}, p. #context counter(page).at(<{lbl}>).first()]]" for lbl, title in sections(report))
