@@ -163,7 +163,7 @@ HOSTILE = [
 
 
 @pytest.mark.parametrize(("name", "make", "needle"), HOSTILE, ids=[h[0] for h in HOSTILE])
-@pytest.mark.parametrize("command", ["check", "bounds", "simulate", "report", "falsify", "synth"])
+@pytest.mark.parametrize("command", ["check", "bounds", "simulate", "report", "falsify", "synth", "replay", "experiment"])
 def test_hostile_input_is_refused_quickly(tmp_path: Path, name: str, make: object, needle: str, command: str) -> None:
     import io
     import time
@@ -174,10 +174,12 @@ def test_hostile_input_is_refused_quickly(tmp_path: Path, name: str, make: objec
     f.write_text(make())  # type: ignore[operator]
     extra = {"check": [], "bounds": [], "simulate": ["--episodes", "1", "--steps", "1"],
              "report": ["-o", str(tmp_path / "r.md")], "falsify": ["--examples", "1", "--out", str(tmp_path / "cx")],
-             "synth": ["--free", "robot.d_max", "--maximize", "robot.d_max"]}[command]
+             "synth": ["--free", "robot.d_max", "--maximize", "robot.d_max"], "replay": [],
+             "experiment": ["--runs", "1", "--steps", "1", "--out", str(tmp_path / "x")]}[command]
+    argv = ["experiment", "sensors", str(f), *extra] if command == "experiment" else [command, str(f), *extra]
     out, err = io.StringIO(), io.StringIO()
     t0 = time.perf_counter()
-    code = main([command, str(f), *extra], out, err)
+    code = main(argv, out, err)
     took = time.perf_counter() - t0
     text = " ".join((out.getvalue() + err.getvalue()).split())  # the text format wraps long lines
     assert code == 2, text[-500:]

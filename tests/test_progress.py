@@ -55,3 +55,15 @@ def test_falsify_and_experiment_show_progress_on_a_terminal(monkeypatch: pytest.
     rc = main(["experiment", "sensors", str(EXAMPLES / "reference.toml"), "--runs", "1", "--steps", "20", "--kernel", "numpy",
                "--out", str(tmp_path / "x")], io.StringIO(), term)
     assert rc == 0 and "experiment sensors" in term.getvalue() and "data points" in term.getvalue()
+
+
+def test_report_shows_its_parts_on_a_terminal(monkeypatch: pytest.MonkeyPatch, tmp_path) -> None:
+    from tests.conftest import EXAMPLES
+
+    monkeypatch.delenv("ENCAPVERIFY_PROGRESS", raising=False)
+    term = Terminal()
+    assert main(["report", str(EXAMPLES / "reference.toml"), "-o", str(tmp_path / "r.md")], io.StringIO(), term) == 0
+    assert "report" in term.getvalue() and "parts" in term.getvalue()
+    from encapverify.reporting.model import Options, stages
+
+    assert stages(Options(simulate=2, falsify=1.0)) == ("checks", "derived quantities", "figures", "simulation", "falsification")

@@ -42,8 +42,21 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         command += f" --falsify {args.falsify:g}"
     if args.controller:
         command += f" --controller {args.controller}"
+    from dataclasses import replace
+
+    from encapverify.commands._progress import bar
+    from encapverify.reporting.model import stages
+
     opts = report.Options(simulate=args.simulate, falsify=args.falsify, timeout=args.timeout, command=command)
-    written = _write(args.path, Path(args.output), opts, lambda params: _args.controller_params(params, args, err))
+    parts = stages(opts)
+    with bar(err, "report", len(parts) + 1, "parts") as b:
+        def built(part: str) -> None:
+            nxt = parts.index(part) + 1
+            b.advance(1, f"{part} done; now {parts[nxt] if nxt < len(parts) else 'typesetting'}")
+
+        written = _write(args.path, Path(args.output), replace(opts, progress=built),
+                         lambda params: _args.controller_params(params, args, err))
+        b.advance(1, "written")
     for w in written:
         out.write(f"wrote {w}\n")
     return 0

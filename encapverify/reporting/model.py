@@ -1001,6 +1001,14 @@ class Options:
     parallel: bool = True
     command: str = ""
     extra: tuple[tuple[str, str], ...] = field(default=())
+    progress: Callable[[str], None] | None = field(default=None, compare=False)
+    """Told the name of each part of the report once it is built (:func:`stages` lists them)."""
+
+
+def stages(options: Options) -> tuple[str, ...]:
+    """The parts :func:`build` reports to ``options.progress``, in order."""
+    return ("checks", "derived quantities", "figures") + (("simulation",) if options.simulate else ()) + (
+        ("falsification",) if options.falsify else ())
 
 
 def build(params: Params, source: bytes, figdir: Path, options: Options | None = None) -> Report:
@@ -1011,7 +1019,9 @@ def build(params: Params, source: bytes, figdir: Path, options: Options | None =
     figures_done = None
     if options.figures:
         figures_done = design_figures_async(params, figdir) if options.parallel else (lambda: design_figures(params, figdir))
+    done = options.progress or (lambda part: None)
     result = check_params(params, timeout=options.timeout)
+    done("checks")
     verdict = result.verdict if result.verdict is not None else Verdict.UNKNOWN
     checks = check_entries(result, params)
     counts = tuple((str(v), sum(1 for c in result.checks if c.verdict == v)) for v in (Verdict.HOLDS, Verdict.VIOLATED, Verdict.UNKNOWN))
@@ -1020,18 +1030,22 @@ def build(params: Params, source: bytes, figdir: Path, options: Options | None =
     quantities, qnote = quantity_rows(params, result.derived, options.timeout)
     obligations, onote = load_obligations()
     audit = audit_entries(result, params, obligations)
+    done("derived quantities")
     if figures_done is not None:
         figs, fnote = figures_done()
     else:
         figs, fnote = (), "Design plots omitted."
+    done("figures")
     simulation, snote = None, ""
     if options.simulate:
         simulation = simulation_summary(params, options.simulate, figdir)
+        done("simulation")
     else:
         snote = "No simulation in this report (run with --simulate EPISODES to add one)."
     falsification, xnote = None, ""
     if options.falsify:
         falsification, xnote = falsify_summary(params, options.falsify)
+        done("falsification")
     else:
         xnote = "No falsification campaign in this report (run with --falsify SECONDS to add one)."
     vers = versions()
