@@ -389,7 +389,7 @@ def test_derive_exits_1_on_an_unverified_step(monkeypatch):
     by = {dv.id: dv for dv in derive_all()}
     eq16 = by["eq16"].result["eq16"]
     bad = derivations.derive_eq17(sp.StrictLessThan(eq16.lhs + derivations.d_max, eq16.rhs))
-    monkeypatch.setattr(derivations, "derive_all", lambda: (bad,))
+    monkeypatch.setattr(derivations, "derive_all", lambda progress=None: (bad,))
     code, out, err = run_cli("derive", "--format", "json")
     assert code == 1
     assert json.loads(out)["verified"] is False
