@@ -70,6 +70,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
         if only is None or name == only:
             module = importlib.import_module(f"encapverify.commands.{name}")
             module.configure(p)
+            p.add_argument("--debug", action="store_true",
+                           help="show the traceback behind an internal error (exit 70), as ENCAPVERIFY_DEBUG=1 does")
             p.set_defaults(_module=module)
     return parser
 
@@ -95,7 +97,7 @@ def main(argv: list[str] | None = None, out: TextIO | None = None, err: TextIO |
 
         extra = extras.for_module(exc.name)
         if extra is None:
-            return _internal(args.command, exc, err)
+            return _internal(args.command, exc, err, args.debug)
         print(f"encapverify {args.command}: needs {exc.name}, which is not installed: run {extras.install_hint((extra,))}",
               file=err)
         return 2
@@ -110,16 +112,16 @@ def main(argv: list[str] | None = None, out: TextIO | None = None, err: TextIO |
         _silence_stdout()
         return 141
     except Exception as exc:  # a bug: say so in one line rather than with a traceback
-        return _internal(args.command, exc, err)
+        return _internal(args.command, exc, err, args.debug)
 
 
-def _internal(command: str, exc: BaseException, err: TextIO) -> int:
-    if _debug():
+def _internal(command: str, exc: BaseException, err: TextIO, debug: bool = False) -> int:
+    if debug or _debug():
         import traceback
 
         traceback.print_exception(exc, file=err)
     print(f"encapverify {command}: internal error ({type(exc).__name__}: {exc}); "
-          "please report it with the input that caused it (ENCAPVERIFY_DEBUG=1 shows the traceback)", file=err)
+          "please report it with the input that caused it (--debug or ENCAPVERIFY_DEBUG=1 shows the traceback)", file=err)
     return 70
 
 

@@ -184,3 +184,18 @@ def test_readme_extras_table_is_the_declaration() -> None:
     for name, e in extras.EXTRAS.items():
         listed = {m.strip() for m in rows[name].split(",")}
         assert listed == set(e.modules), name
+
+
+def test_debug_shows_the_traceback_of_an_internal_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    from encapverify.commands import bounds as cmd
+
+    def boom(*a: object, **k: object) -> int:
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(cmd, "run", boom)
+    monkeypatch.delenv("ENCAPVERIFY_DEBUG", raising=False)
+    for extra, shown in (([], False), (["--debug"], True)):
+        err = io.StringIO()
+        assert main(["bounds", str(REF), *extra], io.StringIO(), err) == 70
+        assert ("Traceback (most recent call last)" in err.getvalue()) is shown
+        assert "internal error (ZeroDivisionError: a bug)" in err.getvalue()
