@@ -372,3 +372,15 @@ def test_text_mode_errors_go_to_standard_error(tmp_path: Path, reference_text: s
         assert code == 2
         assert f"{bad}:" not in out and out.splitlines()[-1] == "2 files: error 1, holds 1"
         assert err == f"{bad}:8: robot.d_max: is -1; it must be > 0\n"
+
+
+def test_prove_jobs_is_bounded() -> None:
+    import io
+
+    from encapverify.cli import main
+    from encapverify.commands._args import max_workers
+
+    for jobs in ("0", str(max_workers() + 1), "1000000"):
+        err = io.StringIO()
+        assert main(["prove", "--obligation", "eq13.infeasible", "--jobs", jobs], io.StringIO(), err) == 2
+        assert f"must be from 1 to {max_workers()}" in err.getvalue()

@@ -51,8 +51,10 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
     if args.timeout <= 0:
         raise UsageError(f"--timeout {args.timeout}: must be a positive number of seconds")
-    if args.jobs < 1:
-        raise UsageError(f"--jobs {args.jobs}: must be at least 1")
+    from encapverify.commands._args import WORKERS_PER_CORE, max_workers
+
+    if not 1 <= args.jobs <= max_workers():
+        raise UsageError(f"--jobs {args.jobs}: must be from 1 to {max_workers()} ({WORKERS_PER_CORE} per core)")
     folder = _locate(args.dir)
     if folder is not None:
         try:
