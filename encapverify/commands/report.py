@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import tempfile
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TextIO
 
 from encapverify.commands import _args
 
@@ -54,29 +53,9 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             nxt = parts.index(part) + 1
             b.advance(1, f"{part} done; now {parts[nxt] if nxt < len(parts) else 'typesetting'}")
 
-        written = _write(args.path, Path(args.output), replace(opts, progress=built),
-                         lambda params: _args.controller_params(params, args, err))
+        written = report.write(args.path, Path(args.output), replace(opts, progress=built),
+                               prepare=lambda params: _args.controller_params(params, args, err))
         b.advance(1, "written")
     for w in written:
         out.write(f"wrote {w}\n")
     return 0
-
-
-def _write(path: str, dest: Path, options: Any, prepare: Any) -> list[Path]:
-    """:func:`encapverify.reporting.write`, with the parameters passed through ``prepare``
-    (``--controller``) before the report is built."""
-    import encapverify.reporting as report
-
-    dest = report.check_destination(path, dest, options)
-    params, source = report.load_source(path)
-    params = prepare(params)
-    if getattr(options, "simulate", None):
-        from encapverify.sim.engine import check_size
-
-        check_size(params.swarm.count, options.simulate, params.simulation.steps, trace=False)
-    if dest.suffix.lower() == ".md":
-        built = report.build(params, source, report.figures_dir(dest), options)
-        return report.write_markdown(built, dest)
-    with tempfile.TemporaryDirectory(prefix="encapverify-figures-") as tmp:
-        built = report.build(params, source, Path(tmp), options)
-        return report.write_pdf(built, Path(tmp), dest)

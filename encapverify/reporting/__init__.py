@@ -88,6 +88,10 @@ def write(path: str | Path, out: str | Path, options: Options | None = None,
     params, source = load_source(path)
     if prepare is not None:
         params = prepare(params)
+    if options.simulate:
+        from encapverify.sim.engine import check_size
+
+        check_size(params.swarm.count, options.simulate, params.simulation.steps, trace=False)
     if dest.suffix.lower() == ".md":
         figdir = figures_dir(dest)
         report = build(params, source, figdir, options)
