@@ -258,21 +258,37 @@ def falsify(source: Any, *, lemma: str = "all", examples: int | None = 20, budge
     """Search the simulator for runs that break Lemmas V.2, V.3 and V.5 (``encapverify falsify``);
     the same arguments as the command's options. Nothing is written: save
     ``.counterexamples`` where you like."""
-    from encapverify.falsifier import Config, SearchSpace, campaign
+    from encapverify.falsifier import campaign
+
+    base = _controlled(_params(source), controller)
+    config = falsify_config(base, lemma=lemma, examples=examples, budget=budget, seed=seed, shards=shards,
+                            episodes=episodes, steps=steps, explore=explore, fixed=fixed, schedules=schedules,
+                            kinds=kinds, kernel=kernel)
+    return Falsification(campaign(base, config, workers=workers, scheduler=scheduler), covered_by_theorem(base))
+
+
+def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 20, budget: float | None = None,
+                   seed: int | None = None, shards: int = 4, episodes: int = 2, steps: int | None = None,
+                   explore: bool = False, fixed: bool = False, schedules: bool = False,
+                   kinds: Sequence[str] = ("robot", "target", "boundary"), kernel: str | None = None) -> Any:
+    """The campaign settings (:class:`encapverify.falsifier.Config`) that :func:`falsify` and
+    ``encapverify falsify`` run for ``base``, refused (:class:`UsageError`) when they contradict
+    each other or when the largest case the search can draw exceeds the simulator's memory limit."""
+    from encapverify.falsifier import Config, SearchSpace
     from encapverify.falsifier.strategies import violated_premises
+    from encapverify.sim.engine import check_size
 
     if explore and fixed:
         raise UsageError("explore and fixed contradict each other; give one of them")
     if lemma != "all" and lemma not in LEMMAS:
         raise UsageError(f"lemma must be one of {', '.join(LEMMAS)} or all, got {lemma!r}")
-    base = _controlled(_params(source), controller)
-    lemmas = LEMMAS if lemma == "all" else (lemma,)
-    space = SearchSpace(explore=explore, schedules=schedules, steps=steps or base.simulation.steps,
-                        allowed=violated_premises(base), perturb=not fixed)
-    config = Config(lemmas=lemmas, examples=examples, budget=budget, seed=base.simulation.seed if seed is None else seed,
-                    shards=shards, episodes=episodes, space=space, kernel=None if kernel == "auto" else kernel,
-                    kinds=tuple(kinds))
-    return Falsification(campaign(base, config, workers=workers, scheduler=scheduler), covered_by_theorem(base))
+    steps = steps or base.simulation.steps
+    check_size(base.swarm.count, episodes, steps, trace=True)   # the largest case the search can draw
+    space = SearchSpace(explore=explore, schedules=schedules, steps=steps, allowed=violated_premises(base),
+                        perturb=not fixed)
+    return Config(lemmas=LEMMAS if lemma == "all" else (lemma,), examples=examples, budget=budget,
+                  seed=base.simulation.seed if seed is None else seed, shards=shards, episodes=episodes, space=space,
+                  kernel=None if kernel == "auto" else kernel, kinds=tuple(kinds))
 
 
 def report(source: str | os.PathLike[str], out: str | os.PathLike[str], *, simulate: int | None = None,

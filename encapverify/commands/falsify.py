@@ -45,9 +45,9 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     _args.tell_compiles(err)
-    from encapverify.falsifier import Config, SearchSpace, campaign
+    from encapverify.api import falsify_config
+    from encapverify.falsifier import campaign
     from encapverify.falsifier.monitors import LEMMAS
-    from encapverify.falsifier.strategies import violated_premises
     from encapverify.outputs import check_output_dir
     from encapverify.params import load
 
@@ -56,18 +56,11 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         raise UsageError("--explore and --fixed contradict each other; give one of them")
     lemmas = LEMMAS if args.lemma == "all" else (args.lemma,)
     check_output_dir(args.out, names=file_names(base.name, lemmas, args.shards), option="--out", inputs=(args.file,))
-    examples = args.examples if args.examples is not None else (None if args.budget is not None else 20)
-    steps = args.steps or base.simulation.steps
-    from encapverify.sim.engine import check_size
-
-    check_size(base.swarm.count, args.episodes, steps, trace=True)   # the largest case the search can draw
-    space = SearchSpace(explore=args.explore, schedules=args.schedules, steps=steps,
-                        allowed=violated_premises(base), perturb=not args.fixed)
-    kernel = None if args.kernel in (None, "auto") else args.kernel
-    seed = base.simulation.seed if args.seed is None else args.seed
-    kinds = tuple(k.strip() for k in args.kind.split(",") if k.strip())
-    config = Config(lemmas=lemmas, examples=examples, budget=args.budget, seed=seed, shards=args.shards,
-                    episodes=args.episodes, space=space, kernel=kernel, kinds=kinds)
+    config = falsify_config(base, lemma=args.lemma, budget=args.budget, seed=args.seed, shards=args.shards,
+                            examples=args.examples if args.examples is not None else (None if args.budget is not None else 20),
+                            episodes=args.episodes, steps=args.steps, explore=args.explore, fixed=args.fixed,
+                            schedules=args.schedules, kinds=tuple(k.strip() for k in args.kind.split(",") if k.strip()),
+                            kernel=args.kernel)
     from encapverify.commands._progress import bar
 
     best: dict[str, float] = {}
