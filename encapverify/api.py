@@ -35,11 +35,6 @@ if TYPE_CHECKING:
     from encapverify.quantities import Quantity
     from encapverify.sim.result import EpisodeResult, SimResult
 
-Source = "str | os.PathLike[str] | Params"
-"""What every call accepts: a parameter file's path, or parameters already loaded."""
-
-THEORIES = ("paper", "corrected")
-CONTROLLERS = ("paper", "corrected")
 LEMMAS = ("safety", "deadlock", "liveness")
 
 
@@ -76,10 +71,10 @@ def _params(source: Any) -> Params:
 def _controlled(params: Params, controller: str | None) -> Params:
     if controller is None:
         return params
-    from encapverify.params import with_controller_preset
+    from encapverify.params import PRESETS, with_controller_preset
 
-    if controller not in CONTROLLERS:
-        raise UsageError(f"controller must be one of {', '.join(CONTROLLERS)}, got {controller!r}")
+    if controller not in PRESETS:
+        raise UsageError(f"controller must be one of {', '.join(PRESETS)}, got {controller!r}")
     return with_controller_preset(params, controller)
 
 
@@ -102,6 +97,7 @@ def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: b
     violated ['deadlock.beta_r_lower', 'deadlock.d_max']
     """
     from encapverify.checker import check_params
+    from encapverify.theory import THEORIES
 
     if theory not in THEORIES:
         raise UsageError(f"theory must be one of {', '.join(THEORIES)}, got {theory!r}")
