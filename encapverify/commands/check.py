@@ -143,7 +143,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     checked = _check_all([p for p, problem in todo if not problem], args.timeout, args.audit,
                          None if args.evidence else render, args.theory)
     if args.evidence:
-        checked = {path: _with_evidence(res, args.evidence, err) for path, res in checked.items()}
+        _args.tell_compiles(err)
+        checked = {path: _with_evidence(res, args.evidence) for path, res in checked.items()}
         if render is not None:
             checked = {path: render(res) for path, res in checked.items()}
     for path, problem in todo:
@@ -170,16 +171,14 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     return exit_status(results)
 
 
-def _with_evidence(res: Any, episodes: int, err: TextIO) -> Any:
+def _with_evidence(res: Any, episodes: int) -> Any:
     """``res`` with quick simulated episodes of its file beside the verdict (files that could
     not be read, and records stopped by an internal error, get none)."""
     if res.error is not None or res.verdict is None:
         return res
     from encapverify import params as params_mod
-    from encapverify.commands import _args
     from encapverify.evidence import gather
 
-    _args.tell_compiles(err)
     return replace(res, evidence=gather(params_mod.load(res.path), episodes))
 
 
