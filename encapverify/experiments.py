@@ -417,6 +417,43 @@ def _overall(decided_for: int, decided_against: int, total: int) -> str:
     return "undecided"
 
 
+@dataclass(frozen=True)
+class Finding:
+    """One of the paper's Section VI findings that an experiment can reproduce."""
+
+    id: str
+    experiment: str
+    claim: str
+    """What the paper observed, in short."""
+    quote: str
+    """The paper's words (Sec. VI)."""
+
+
+FINDINGS = (
+    Finding("required.success", "required", "success 100 % for n_g <= 6, 26 % at n_g = 7, 0 % above",
+            "Fig. 12 (p = 8, n_0 = 6.9051): every n_g <= 6 succeeds; 26 % at n_g = 7; none above"),
+    Finding("noise.static_rise", "noise", "static collisions rise with noise in all three modes",
+            "In all cases of added noise, we observed that the number of collisions with static obstacles (targets and "
+            "environment boundary) increased with an increase in the noise levels."),
+    Finding("noise.no_robot_collisions", "noise", "no robot-robot collisions at any noise level",
+            "In contrast, at all noise levels there were no collisions among robots."),
+    Finding("noise.exp2_no_collisions", "noise", "Experiment 2: no collisions at all",
+            "Given this more conservative bound, we did not observe any collisions with static or dynamic obstacles."),
+    Finding("async.slower", "async", "both asynchronous variants take longer than synchronous control",
+            "Less frequent sensor and control updates of some robots in the swarm resulted in a higher total time taken "
+            "for task completion. We observed a similar phenomenon [with] different initial start time"),
+    Finding("sensors.path_falls", "sensors", "the cumulative path length falls as p grows",
+            "The cumulative path length of all robots decreases quickly as the number of sensors p increases."),
+)
+"""The paper's Section VI findings, each decided by one experiment's comparison (``extra["findings"]``)."""
+
+
+def _finding(word: str, agree: int, parts: int) -> dict[str, Any]:
+    """A finding's outcome: ``agrees``/``disagrees``/``undecided`` (also ``differs`` read as
+    ``disagrees``), with how many of its ``parts`` comparisons were decided for the paper."""
+    return {"word": {"differs": "disagrees"}.get(word, word), "agree": agree, "parts": parts}
+
+
 def _noise(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, ...], steps: int) -> tuple[Any, ...]:
     cols = ("experiment", "mode", "level", "runs", "collisions_robot", "collisions_target", "collisions_boundary",
             "collisions_static", "success_rate", "median_time", "premises")
@@ -440,9 +477,14 @@ def _noise(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, .
     e1_runs = [r for _, rs in e1 for r in rs]
     kr, nr, ir = _rate(e1_runs, lambda r: r.collisions["robot"] > 0)
     verdict1 = _overall(up + (kr == 0), down + (kr > 0), len(MODES) + 1)
+    rise = _overall(up, down, len(MODES))
     e2_runs = [r for _, rs in e2 for r in rs]
     k2, n2, i2 = _rate(e2_runs, lambda r: r.collisions["robot"] + r.collisions["target"] + r.collisions["boundary"] > 0)
     verdict2 = "agrees" if k2 == 0 else "disagrees"
+    no_robot = "agrees" if kr == 0 else "disagrees"
+    findings = {"noise.static_rise": _finding(rise, up, len(MODES)),
+                "noise.no_robot_collisions": _finding(no_robot, int(kr == 0), 1),
+                "noise.exp2_no_collisions": _finding(verdict2, int(k2 == 0), 1)}
     text = (f"Experiment 1 {_says(verdict1)} the paper (static collisions rise with noise in every mode, no robot "
             "collisions; a rise or fall is stated only when the two 95 % intervals are disjoint): " + "; ".join(lines)
             + f"; runs with a robot collision over every mode and level: {kr}/{nr} ({_pct(ir)}). "
@@ -456,7 +498,7 @@ def _noise(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, .
              "at the lowest, their 95 % Wilson intervals disjoint.",
              f"Experiment 2 widens the annulus with the lowered threshold: r_g^encap = {float(wide.r_encap):g} "
              f"(from {float(pts[0].params.targets[0].r_encap):g}), as the paper describes.")
-    return cols, "Noise against collisions (Experiments 1 and 2)", paper, text, "noise", notes, {}
+    return cols, "Noise against collisions (Experiments 1 and 2)", paper, text, "noise", notes, {"findings": findings}
 
 
 def _times(rs: Sequence[Run]) -> list[float]:
@@ -497,7 +539,8 @@ def _async(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, .
     notes = ("n_g = 5; noise level 0.15 per sensor, static signals truncated to 0.3 (two standard deviations);"
              " times of successful runs only (steps).",
              "Median intervals are distribution-free (order statistics); fewer than 6 successful runs give none.")
-    return cols, "Asynchronous against synchronous control", paper, text, "async", notes, {}
+    findings = {"async.slower": _finding(_overall(for_, against, total), for_, total)}
+    return cols, "Asynchronous against synchronous control", paper, text, "async", notes, {"findings": findings}
 
 
 def _sensors(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, ...], steps: int) -> tuple[Any, ...]:
@@ -522,7 +565,9 @@ def _sensors(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run,
             f"{len(steps_)}.")
     paper = "The cumulative path length of all robots decreases quickly as the number of sensors p increases."
     notes = ("n_g = 5, synchronous; noise as after Experiment 2; path lengths in robot diameters as in the paper.",)
-    return cols, "Cumulative path length against the number of sensors", paper, text, "sensors", notes, {"diameter": diam}
+    findings = {"sensors.path_falls": _finding(verdict, falls, len(steps_))}
+    return cols, "Cumulative path length against the number of sensors", paper, text, "sensors", notes, {
+        "diameter": diam, "findings": findings}
 
 
 PAPER_SUCCESS = {6: 1.0, 7: 0.26, 8: 0.0}
@@ -557,7 +602,9 @@ def _required(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run
     paper = ("p = 8, n_0 = 6.9051: success 100 % for n_g <= 6, 26 % for n_g = 7 and 0 % for n_g > 7 within 3000 steps "
              "(100 runs, n = 10, one target).")
     notes = ("p = 8, n = 10, one target; noise as after Experiment 2; median time over successful runs (steps).",)
-    return cols, "Success and time against the number of robots required", paper, text, "required", notes, {"n0": n0}
+    findings = {"required.success": _finding(overall, words.count("agrees"), len(words))}
+    return cols, "Success and time against the number of robots required", paper, text, "required", notes, {
+        "n0": n0, "findings": findings}
 
 
 def _scale(pts: Sequence[Point], table: list[dict[str, Any]], runs: tuple[Run, ...], steps: int) -> tuple[Any, ...]:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+from dataclasses import replace
 from fractions import Fraction
 from pathlib import Path
 
@@ -207,7 +208,8 @@ def test_required_states_agreement_only_when_decided(base: params.Params) -> Non
         _run(pts[2].labels, False, None) for _ in range(100))
     for row, pt in zip(table, pts, strict=True):
         row["success_rate"] = sum(r.success for r in many if r.labels == pt.labels) / 100
-    text = X._required(pts, table, many, 3000)[3]
+    text, extra = X._required(pts, table, many, 3000)[3::3]
+    assert extra["findings"] == {"required.success": {"word": "disagrees", "agree": 2, "parts": 3}}
     assert "n_g = 6: 100/100 (96-100 %) against the paper's 100 %: agrees" in text
     assert "n_g = 7: 50/100 (40-60 %) against the paper's 26 %: differs" in text
     assert "n_g = 8: 0/100 (0-4 %) against the paper's 0 %: agrees" in text
@@ -215,7 +217,8 @@ def test_required_states_agreement_only_when_decided(base: params.Params) -> Non
     few = tuple(_run(pts[0].labels, True, 100) for _ in range(5)) + tuple(
         _run(pts[1].labels, k < 2, 200 if k < 2 else None) for k in range(5)) + tuple(
         _run(pts[2].labels, False, None) for _ in range(5))
-    text = X._required(pts, table, few, 3000)[3]
+    text, extra = X._required(pts, table, few, 3000)[3::3]
+    assert extra["findings"]["required.success"]["word"] == "undecided"
     assert "The run is undecided against the paper's success rates" in text
     assert text.count(": undecided") >= 2
 
@@ -227,5 +230,39 @@ def test_sensors_fall_only_where_the_median_intervals_separate(base: params.Para
     runs = tuple(_run(pts[0].labels, True, 1, path=100.0 + j) for j in range(20)) + tuple(
         _run(pts[1].labels, True, 1, path=50.0 + j) for j in range(20)) + tuple(
         _run(pts[2].labels, True, 1, path=45.0 + j) for j in range(20))
-    text = X._sensors(pts, table, runs, 100)[3]
+    text, extra = X._sensors(pts, table, runs, 100)[3::3]
     assert text.startswith("The run agrees with the paper") and "it falls at 1, rises at 0 and is undecided at 1 of 2" in text
+    assert extra["findings"] == {"sensors.path_falls": {"word": "agrees", "agree": 1, "parts": 2}}
+
+
+def test_every_finding_is_scored_by_its_experiment(base: params.Params) -> None:
+    """Each experiment's comparison reports exactly the findings declared for it, with words
+    that match its text."""
+    for name in ("noise", "async", "sensors", "required"):
+        res = X.run(name, base, runs=2, steps=60)
+        mine = {f.id for f in X.FINDINGS if f.experiment == name}
+        assert set(res.extra["findings"]) == mine
+        for out in res.extra["findings"].values():
+            assert out["word"] in ("agrees", "disagrees", "undecided")
+            assert 0 <= out["agree"] <= out["parts"]
+    assert len({f.id for f in X.FINDINGS}) == len(X.FINDINGS)
+
+
+def test_noise_findings_split_the_rise_from_robot_collisions(base: params.Params) -> None:
+    pts = X.noise_points(base, levels=("0", "0.3"))
+    table = [dict(pt.labels) for pt in pts]
+    runs = []
+    for pt in pts:
+        hi = pt.label("level") > 0 and pt.label("experiment") == 1
+        for j in range(30):
+            coll = {"robot": 0, "target": int(hi), "boundary": 0}
+            runs.append(X.Run(pt.labels, j, True, 10, 1.0, coll, 1, (10,), 0))
+    found = X._noise(pts, table, tuple(runs), 100)[6]["findings"]
+    assert found["noise.static_rise"] == {"word": "agrees", "agree": 3, "parts": 3}
+    assert found["noise.no_robot_collisions"]["word"] == "agrees"
+    assert found["noise.exp2_no_collisions"]["word"] == "agrees"
+    # one robot collision anywhere in Experiment 1 breaks that finding alone
+    bad = [replace(r, collisions={**r.collisions, "robot": 1}) if k == 0 else r for k, r in enumerate(runs)]
+    found = X._noise(pts, table, tuple(bad), 100)[6]["findings"]
+    assert found["noise.no_robot_collisions"]["word"] == "disagrees"
+    assert found["noise.static_rise"]["word"] == "agrees"
