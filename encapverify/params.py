@@ -431,9 +431,40 @@ CONTROLLER_KEYS: dict[str, tuple[str, ...] | type] = {
 }
 """The ``[controller]`` table: Algorithm 1's open choices (docs/algorithm.md)."""
 
+LITERAL_READINGS: dict[str, tuple[Any, str]] = {
+    # key: (the value closest to the paper's text, the words it rests on)
+    "zero_reading": ("no_source", "Lemma V.3 (2): a robot has \"at least one sensor outside the influence region\"; a "
+                     "silent sensor has no robot within beta_r"),
+    "lower_root": ("ignore", "Eq. 14 as printed: 0 <= d <= r_r cos(phi^l - theta) + sqrt(...)"),
+    "bracket": ("stronger", "Sec. IV-C: \"phi^k < theta < phi^l such that d_r^l < d_r^k\" (the stronger of the two)"),
+    "on_sensor": ("sensor", "Algorithm 1 lines 8 and 15 set theta = phi^k; Eq. 14 is then read at sensor k alone"),
+    "argmax_ties": ("random", "Sec. VI: \"The randomness in each simulation is due to the random choice of theta\""),
+    "fallback_ties": ("first", "Algorithm 1 lines 7 and 14: k = argmin(Z_r), the first minimiser"),
+    "static_conflict": ("stronger", "Algorithm 1 line 2 takes one range Theta_s^avo, for one source s"),
+    "attract_angle": ("sensor", "Sec. IV-B: gamma_g is measured from the sensor k \"closest to the target\""),
+    "encapsulation": ("exactly", "Eq. 4 and Sec. III: a target is encapsulated by n_g robots"),
+    "hold": ("stay", "Sec. VI: robots update \"every 2 global time steps\"; between updates no control is computed"),
+    "min_step": (Fraction(0), "Algorithm 1 lines 7 and 14: \"if d = 0\""),
+    "run_after_success": (False, "Sec. VI: \"the total time for encapsulating all targets\" ends a run"),
+}
+"""For each open choice of Algorithm 1 that the Section VI study varies, the reading closest to
+the paper's text: the baseline of the study and its tie-break (docs/reproduction.md)."""
+
+STUDY_ALTERNATIVES: dict[str, tuple[Any, ...]] = {
+    **{k: tuple(v for v in spec if v != LITERAL_READINGS[k][0])
+       for k, spec in CONTROLLER_KEYS.items() if k in LITERAL_READINGS and isinstance(spec, tuple)},
+    "min_step": (Fraction(7, 1000),),
+    "run_after_success": (True,),
+}
+"""The other readings the study tries: every other listed value; for ``min_step`` one tenth of
+the reference ``d_max``, for ``run_after_success`` running on for the whole 3000 steps."""
+
 PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
-    "corrected": {"robot_avoidance": "certificate", "boundary_avoidance": "certificate", "target_avoidance": "certificate"},
+    "corrected": {"zero_reading": "no_source", "lower_root": "ignore", "bracket": "stronger", "on_sensor": "both_sides",
+                  "argmax_ties": "random", "fallback_ties": "first", "static_conflict": "intersect",
+                  "attract_angle": "worst_case", "encapsulation": "at_least", "hold": "stay", "min_step": Fraction(0),
+                  "robot_avoidance": "certificate", "boundary_avoidance": "certificate", "target_avoidance": "certificate"},
 }
 """Named controller configurations (``controller.preset``, ``--controller``): the options each
 sets; every other option keeps its default. ``"corrected"`` replaces Eqs. 13-14 by the robot

@@ -13,11 +13,13 @@ from typing import TextIO
 
 from encapverify.commands import _args
 
-NAMES = ("noise", "async", "sensors", "required", "scale")
+NAMES = ("noise", "async", "sensors", "required", "scale", "readings")
 
 
 def configure(p: argparse.ArgumentParser) -> None:
-    p.add_argument("name", choices=NAMES, metavar="NAME", help="experiment: " + " | ".join(NAMES))
+    p.add_argument("name", choices=NAMES, metavar="NAME",
+                   help="experiment: " + " | ".join(NAMES) + " (readings: which reading of Algorithm 1 reproduces the "
+                   "paper's findings, over noise, async, sensors and required)")
     p.add_argument("file", metavar="FILE", help="base parameter file (TOML), e.g. examples/reference.toml")
     p.add_argument("--runs", type=_args.count, metavar="N",
                    help="runs per data point (default: 20, scale 1; the paper ran 100)")
@@ -35,6 +37,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify.outputs import check_output_dir, output_in, write_in
     from encapverify.params import load
 
+    if args.name == "readings":
+        return _readings(args, out, err)
     names = (f"{args.name}.csv", f"{args.name}-runs.csv", f"{args.name}.png")
     check_output_dir(args.out, names=names, option="--out", inputs=(args.file,))
     base = _args.controller_params(load(args.file), args, err)
@@ -64,5 +68,37 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
              "this run: " + result.comparison]
     lines += ["note: " + n for n in result.notes]
     lines.append(f"wrote {stem}.csv, {stem}-runs.csv and {stem}.png")
+    out.write("\n".join(lines) + "\n")
+    return 0
+
+
+def _readings(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
+    from encapverify import preset_study
+    from encapverify.commands._progress import bar
+    from encapverify.outputs import check_output_dir, write_in
+    from encapverify.params import load
+
+    check_output_dir(args.out, names=("readings.csv",), option="--out", inputs=(args.file,))
+    if args.controller is not None:
+        from encapverify.errors import UsageError
+
+        raise UsageError("experiment readings sets the controller itself; drop --controller")
+    base = load(args.file)
+    kernel = None if args.kernel in (None, "auto") else args.kernel
+    configs = preset_study.configurations()
+    total = len(configs) * len(preset_study.STUDY_EXPERIMENTS) + len(preset_study.STUDY_EXPERIMENTS)
+    with _args.dask_client(args) as client, bar(err, "experiment readings", total, "experiments") as b:
+        result = preset_study.study(base, runs=args.runs or 20, steps=args.steps, seed=args.seed, kernel=kernel,
+                                    client=client, progress=lambda _label: b.advance(1))
+    write_in(args.out, "readings.csv", preset_study.csv_text(result), option="--out")
+    secs = sum(r.seconds for r in result.readings) + (result.confirmation.seconds if result.confirmation else 0.0)
+    lines = [f"experiment readings on {args.file}: which reading of Algorithm 1 reproduces Section VI",
+             f"{len(result.readings)} readings x {len(preset_study.STUDY_EXPERIMENTS)} experiments x {result.runs} runs x "
+             f"{result.steps} steps in {secs:.1f} s", "",
+             preset_study.render(result), "",
+             "note: each cell is a finding's word (decided by the experiments' 95 % intervals) and how many of its "
+             "single comparisons were decided for the paper; 'reproduced' counts the findings that agree.",
+             "note: one option is changed at a time from the literal reading; ties go to the literal reading.",
+             f"wrote {os.path.join(args.out, 'readings.csv')}"]
     out.write("\n".join(lines) + "\n")
     return 0
