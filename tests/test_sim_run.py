@@ -216,7 +216,7 @@ def test_dask_workers_give_the_same_episodes() -> None:
 
     p = loads(REF, "ref.toml")
     local = simulate(p, episodes=6, steps=150, seed=5, kernel="numpy", trace=True)
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, Client(cluster) as client:
         far = engine.simulate_dask(p, list(range(6)), 150, 5, client=client, kernel="numpy", trace=True)
     assert [e.to_json() for e in far.episodes] == [e.to_json() for e in local.episodes]
     assert far.trace is not None and local.trace is not None

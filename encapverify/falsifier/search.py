@@ -367,7 +367,7 @@ def _client(workers: int | None, scheduler: str | None) -> Any:
 
     if scheduler:
         return Client(scheduler, timeout="5s")
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
     return Client(cluster)
 
 
