@@ -100,23 +100,43 @@ def test_deadlock_monitor(reference: params.Params) -> None:
         if t < 5:
             pos[t:, 0, 1] += 0.07
             pos[t:, 1, 1] += 0.05
-    margin, f = M.deadlock(reference, pos, 8, np.array([-1]), (1, 1, 1), (0, 0, 0))
-    assert f is not None and f.step == 5 and f.robots == (0, 1, 2) and margin == 0.0
-    # the same run cut before step 5 has no deadlock; two of three robots moved each step
-    margin, f = M.deadlock(reference, pos, 4, np.array([-1]), (1, 1, 1), (0, 0, 0))
+    margin, f = M.deadlock(reference, pos, 8, np.array([-1]), (1, 1, 1), (0, 0, 0), hold=4)
+    assert f is not None and f.step == 8 and f.robots == (0, 1, 2) and margin == 0.0
+    assert "from step 5 to step 8" in f.what
+    # a stall of 4 steps is no deadlock when a deadlock must last 5 (the margin still says 0)
+    margin, f = M.deadlock(reference, pos, 8, np.array([-1]), (1, 1, 1), (0, 0, 0), hold=5)
+    assert f is None and margin == 0.0
+    # the same run cut before step 5 has no stall; two of three robots moved each step
+    margin, f = M.deadlock(reference, pos, 4, np.array([-1]), (1, 1, 1), (0, 0, 0), hold=1)
     assert f is None and margin == pytest.approx(2 / 3)
+
+
+def test_a_transient_stall_is_not_a_deadlock(reference: params.Params) -> None:
+    """Robots that stand still for a few steps and then move again (a memoryless robot draws a
+    new heading at every update) are not deadlocked; only a stall of DEADLOCK_HOLD steps is."""
+    n_steps = M.DEADLOCK_HOLD + 20
+    pos = _still(2, n_steps)
+    for t in range(1, n_steps + 1):
+        if not 10 <= t < 10 + M.DEADLOCK_HOLD - 1:          # a stall one step short of a deadlock
+            pos[t:, 0, 1] += 0.07
+    assert M.deadlock(reference, pos, n_steps, np.array([-1]), (1, 1), (0, 0))[1] is None
+    pos = _still(2, n_steps)
+    for t in range(1, 10):
+        pos[t:, 0, 1] += 0.07
+    f = M.deadlock(reference, pos, n_steps, np.array([-1]), (1, 1), (0, 0))[1]
+    assert f is not None and f.step == 10 + M.DEADLOCK_HOLD - 1
 
 
 def test_deadlock_monitor_respects_schedules_and_assumption2(reference: params.Params) -> None:
     pos = _still(2, 6)
     for t in (1, 3, 5):                           # robot 0 updates every 2nd step and moves; robot 1 every step, stuck
         pos[t:, 0, 1] += 0.07
-    f = M.deadlock(reference, pos, 6, np.array([-1]), (2, 1), (0, 0))[1]
+    f = M.deadlock(reference, pos, 6, np.array([-1]), (2, 1), (0, 0), hold=1)[1]
     assert f is None                              # robot 0's latest update always moved it
-    f = M.deadlock(reference, pos, 6, np.array([-1]), (1, 1), (0, 0))[1]
+    f = M.deadlock(reference, pos, 6, np.array([-1]), (1, 1), (0, 0), hold=1)[1]
     assert f is not None and f.step == 2          # synchronous: at step 2 neither moved
     # a robot that has not started yet is not stuck
-    assert M.deadlock(reference, _still(2, 4), 4, np.array([-1]), (1, 1), (0, 9))[1] is None
+    assert M.deadlock(reference, _still(2, 4), 4, np.array([-1]), (1, 1), (0, 9), hold=1)[1] is None
     # a robot stopped in the annulus after encapsulation (Assumption 2) is finished, not stuck:
     # every unfinished robot moves at every step
     pos = _still(2, 6)
@@ -125,9 +145,9 @@ def test_deadlock_monitor_respects_schedules_and_assumption2(reference: params.P
         pos[t:, 1, 1] += 0.07
     p1 = replace(reference, targets=(replace(reference.targets[0], required=1),))
     assert list(M.stop_steps(p1, pos, np.array([0]))) == [1, 7]
-    margin, f = M.deadlock(p1, pos, 6, np.array([0]), (1, 1), (0, 0))
+    margin, f = M.deadlock(p1, pos, 6, np.array([0]), (1, 1), (0, 0), hold=1)
     assert f is None and margin == 1.0
-    margin, f = M.deadlock(p1, pos, 6, np.array([-1]), (1, 1), (0, 0))   # never encapsulated: robot 0 counts
+    margin, f = M.deadlock(p1, pos, 6, np.array([-1]), (1, 1), (0, 0), hold=1)   # never encapsulated: robot 0 counts
     assert f is None and margin == 0.5
 
 
@@ -193,6 +213,22 @@ def test_fixed_strategies_keep_the_file_parameters(reference: params.Params) -> 
         assert check_params(p).verdict == Verdict.HOLDS
 
     check()
+
+
+def test_block_starts_put_the_swarm_on_a_lattice_just_above_r_safe(reference: params.Params) -> None:
+    """The ``block`` formation: every robot a lattice step from a neighbour, spacing between
+    r_r^safe + 1e-4 and r_r^safe + 0.1 after rounding, and the start accepted by the checker."""
+    from hypothesis import find
+
+    case = find(cases(reference, SearchSpace(steps=100, perturb=False), 1), lambda c: c.placements[0] == "block",
+                settings=settings(max_examples=500, database=None, suppress_health_check=list(HealthCheck)))
+    assert set(case.placements) == {"block"} and len(case.placements) == reference.swarm.count
+    pts = np.array([[float(v) for v in row[:2]] for row in case.params.swarm.initial])
+    d = np.sqrt(((pts[:, None] - pts[None]) ** 2).sum(-1)) + np.eye(len(pts)) * 1e9
+    rs = float(reference.robot.r_safe)
+    nearest = d.min(axis=1)
+    assert np.all(nearest >= rs + 1e-4) and np.all(nearest <= rs + 0.1 + 2e-4)
+    assert check_params(case.params).verdict == Verdict.HOLDS
 
 
 def test_strategies_on_a_broken_file_break_only_what_the_file_breaks() -> None:

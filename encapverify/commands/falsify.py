@@ -113,7 +113,7 @@ def _margin(x: float | None) -> str:
 
 def render_text(result: Any, paths: dict[str, str]) -> str:
     """The campaign summary: per lemma, ARCH-COMP style, then what each counterexample shows."""
-    from encapverify.falsifier.monitors import PAPER
+    from encapverify.falsifier.monitors import DEADLOCK_HOLD, PAPER
     from encapverify.falsifier.strategies import describe_space
 
     c = result.config
@@ -143,7 +143,8 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
         lines.append(f"{lemma:<10} {PAPER[lemma]:<10} {s.examples:>8} {s.simulations:>6} {fals:>10} {first:>11} {_margin(s.best_margin):>12}")
     lines.append("")
     lines.append("best margin: safety, smallest clearance minus r_s^safe (file units); deadlock, smallest share of "
-                 "unfinished robots that moved at their latest update; liveness, share of the step budget left (negative: targets missed)")
+                 "unfinished robots that moved at their latest update (0 without a deadlock: a stall shorter than "
+                 f"{DEADLOCK_HOLD} steps); liveness, share of the step budget left (negative: targets missed)")
     if "liveness" in result.lemmas:
         s = result.lemmas["liveness"]
         if s.runs:

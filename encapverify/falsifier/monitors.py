@@ -26,6 +26,11 @@ TOLERANCE = Fraction(1, 10**7)
 """A clearance short of ``r_s^safe`` by less than ``TOLERANCE * r_s^safe`` is a near miss."""
 
 MARGIN_CLAMP = 1e9
+DEADLOCK_HOLD = 100
+"""Steps a stall must last to count as a deadlock. A memoryless robot that could not move draws a
+new random heading at its next update, so one step without motion is no deadlock ("a
+configuration where none of them can move", Sec. V): a stall is a deadlock only when no
+unfinished robot moves for this many consecutive steps."""
 _BLOCK = 2_000_000
 _MAX_CANDIDATES = 100_000
 
@@ -201,13 +206,15 @@ def scheduled(period: tuple[int, ...], offset: tuple[int, ...], steps: int) -> n
 
 
 def deadlock(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, period: tuple[int, ...],
-             offset: tuple[int, ...], episode: int = 0) -> tuple[float, Finding | None]:
+             offset: tuple[int, ...], episode: int = 0, hold: int = DEADLOCK_HOLD) -> tuple[float, Finding | None]:
     """Smallest share of unfinished robots whose latest step moved them, and the first deadlock. Lemma V.3.
 
     At step ``t`` a robot is unfinished unless Assumption 2 stopped it; its latest move is the
     step length of its most recent update (every step when synchronous). A deadlock is a step
     at which every unfinished robot has started and its latest move was exactly zero: no
     robot of the swarm has ``u != 0``. Zero is exact in floats (a position plus ``0 * cos``).
+    A deadlock is such a stall lasting ``hold`` consecutive steps (:data:`DEADLOCK_HOLD`); the
+    finding's step is the last of them. A shorter stall leaves the margin at 0 without a finding.
     """
     pos = positions[: end + 1]
     T1, n = pos.shape[0], pos.shape[1]
@@ -233,15 +240,22 @@ def deadlock(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray
     stuck = active & (free <= 0)
     share = (unfinished & (last > 0)).sum(axis=1) / np.maximum(unfinished.sum(axis=1), 1)
     margin = float(share[active].min()) if active.any() else 1.0
-    hits = np.flatnonzero(stuck)
+    # the length of the stall ending at each step (consecutive stuck steps with the same robots unfinished)
+    run = np.zeros(T1, dtype=np.int64)
+    for t in range(1, T1):
+        if stuck[t]:
+            same = stuck[t - 1] and bool(np.array_equal(unfinished[t], unfinished[t - 1]))
+            run[t] = run[t - 1] + 1 if same else 1
+    hits = np.flatnonzero(run >= hold)
     if hits.size == 0:
         return _clamp(margin), None
-    t = int(hits[0])
+    end_t = int(hits[0])
+    t = end_t - hold + 1
     who = tuple(int(i) for i in np.flatnonzero(unfinished[t]))
     moves = np.where(moved[: t + 1] & unfinished[t][None, :], steps[: t + 1, None], 0).max()
-    return 0.0, Finding("deadlock", episode, t, who,
-                        f"at step {t} none of the {len(who)} unfinished robots moves: the latest step of every one "
-                        f"is 0 (all stuck since step {int(moves) + 1})", 0.0)
+    return 0.0, Finding("deadlock", episode, end_t, who,
+                        f"from step {t} to step {end_t} none of the {len(who)} unfinished robots moves ({hold} steps; "
+                        f"all stuck since step {int(moves) + 1})", 0.0)
 
 
 def liveness(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, steps: int, episode: int = 0) -> tuple[float, Finding | None]:
