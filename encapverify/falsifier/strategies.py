@@ -31,6 +31,11 @@ from encapverify.verdict import Verdict
 PLACEMENTS = ("random", "annulus", "cluster", "wall", "corner", "blind_spot", "near_robot")
 """Initial-condition kinds, simplest first (shrinking moves towards the first)."""
 
+FORMATIONS = ("free", "block")
+"""How a start is built: ``free``, robot by robot from :data:`PLACEMENTS`; ``block``, the whole
+swarm on a square lattice of spacing just above ``r_r^safe`` (the jams of a crowded start,
+``cert.contact``). Shrinking moves towards ``free``."""
+
 PERIODS = (1, 2, 3, 4)
 OFFSETS = (0, 1, 2, 3, 4, 5)
 STEP = Fraction(1, 50)          # around the file: each value times 1 + k/50, |k| <= 10
@@ -289,8 +294,35 @@ def _place_one(draw: st.DrawFn, w: _World, kind: str, placed: list[tuple[float, 
     return x, y, _heading(draw, math.degrees(a) + 180), None
 
 
+def _block(draw: st.DrawFn, w: _World, n: int) -> tuple[tuple[tuple[Fraction, Fraction, Fraction], ...], tuple[str, ...]]:
+    """The whole swarm on a square lattice: ``cols`` robots per row, spacing ``r_r^safe`` plus
+    3 to 1000 ten-thousandths of a unit, at a drawn corner and orientation (rejected when a robot
+    would stand too close to a wall or a target)."""
+    x0, y0, x1, y1 = w.bbox
+    cols = draw(st.integers(2, max(2, n)))
+    spacing = w.rs + draw(st.integers(3, 1000)) * 10.0 ** -PLACES
+    ox = x0 + (x1 - x0) * _unit(draw, 0, 1000)
+    oy = y0 + (y1 - y0) * _unit(draw, 0, 1000)
+    a = math.radians(draw(st.integers(0, 899)) / 10)
+    ux, uy = math.cos(a), math.sin(a)
+    placed: list[tuple[float, float, float]] = []
+    rows: list[tuple[Fraction, Fraction, Fraction]] = []
+    for k in range(n):
+        i, j = k % cols, k // cols
+        x, y = ox + spacing * (i * ux - j * uy), oy + spacing * (i * uy + j * ux)
+        row = (_q(x), _q(y), _q(draw(st.integers(0, 3599)) / 10, 1))
+        qx, qy = float(row[0]), float(row[1])
+        if not w.safe(qx, qy, placed):
+            assume(False)   # the block does not fit here: reject the case
+        placed.append((qx, qy, float(row[2])))
+        rows.append(row)
+    return tuple(rows), ("block",) * n
+
+
 def _placements(draw: st.DrawFn, params: Params) -> tuple[tuple[tuple[Fraction, Fraction, Fraction], ...], tuple[str, ...]]:
     w = _World(params)
+    if params.swarm.count >= 2 and draw(st.sampled_from(FORMATIONS)) == "block":
+        return _block(draw, w, params.swarm.count)
     placed: list[tuple[float, float, float]] = []
     rows: list[tuple[Fraction, Fraction, Fraction]] = []
     annulus: list[tuple[int, float]] = []
