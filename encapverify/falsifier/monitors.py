@@ -26,7 +26,7 @@ TOLERANCE = Fraction(1, 10**7)
 """A clearance short of ``r_s^safe`` by less than ``TOLERANCE * r_s^safe`` is a near miss."""
 
 MARGIN_CLAMP = 1e9
-DEADLOCK_HOLD = 100
+DEADLOCK_HOLD = 1000
 """Steps a stall must last to count as a deadlock. A memoryless robot that could not move draws a
 new random heading at its next update, so one step without motion is no deadlock ("a
 configuration where none of them can move", Sec. V): a stall is a deadlock only when no
