@@ -43,10 +43,25 @@ class Reading:
     seconds: float
 
     @property
-    def score(self) -> tuple[int, int]:
-        """(findings reproduced, single comparisons decided for the paper)."""
-        return (sum(f["word"] == "agrees" for f in self.findings.values()),
-                sum(int(f["agree"]) for f in self.findings.values()))
+    def reproduced(self) -> int:
+        """Findings this reading reproduces (``agrees``)."""
+        return sum(f["word"] == "agrees" for f in self.findings.values())
+
+    @property
+    def contradicted(self) -> int:
+        """Findings this reading contradicts (``disagrees``: an interval decided against the paper)."""
+        return sum(f["word"] == "disagrees" for f in self.findings.values())
+
+    @property
+    def comparisons(self) -> int:
+        """Single comparisons decided for the paper, over every finding."""
+        return sum(int(f["agree"]) for f in self.findings.values())
+
+    @property
+    def score(self) -> tuple[int, int, int]:
+        """How well the reading reproduces the paper, best highest: findings reproduced, then
+        findings contradicted (fewer is better), then single comparisons for the paper."""
+        return (self.reproduced, -self.contradicted, self.comparisons)
 
 
 @dataclass(frozen=True)
@@ -150,14 +165,13 @@ def csv_text(s: Study) -> str:
     fids = sorted({k for r in s.readings for k in r.findings}, key=lambda k: ids().index(k) if k in ids() else 99)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["reading", "option", "value", "literal", "reproduced", "comparisons", *fids,
+    w.writerow(["reading", "option", "value", "literal", "reproduced", "contradicted", "comparisons", *fids,
                 *(f"{k}.agree" for k in fids), *(f"{k}.parts" for k in fids), "seconds"])
     rows = [*s.readings, *([s.confirmation] if s.confirmation else [])]
     for r in rows:
         lit = r.option is None or r.value == LITERAL_READINGS[r.option][0]
-        got, parts = r.score
         w.writerow([r.label, r.option or "", "" if r.option is None else _value(r.value), int(lit and r.label == "literal"),
-                    got, parts, *(r.findings[k]["word"] for k in fids), *(r.findings[k]["agree"] for k in fids),
+                    r.reproduced, r.contradicted, r.comparisons, *(r.findings[k]["word"] for k in fids), *(r.findings[k]["agree"] for k in fids),
                     *(r.findings[k]["parts"] for k in fids), f"{r.seconds:.1f}"])
     return buf.getvalue()
 
@@ -180,8 +194,8 @@ def read_csv(text: str) -> list[Reading]:
 def render(s: Study) -> str:
     """The study as aligned text: a row per reading, a column per finding, then the choice."""
     fids = ids()
-    heads = ["reading", "reproduced", *fids]
-    rows = [[r.label, f"{r.score[0]} ({r.score[1]})", *(_cell(r.findings[k]) if k in r.findings else "-" for k in fids)]
+    heads = ["reading", "reproduced", "contradicted", *fids]
+    rows = [[r.label, f"{r.reproduced} ({r.comparisons})", str(r.contradicted), *(_cell(r.findings[k]) if k in r.findings else "-" for k in fids)]
             for r in (*s.readings, *([s.confirmation] if s.confirmation else []))]
     widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(heads)]
     lines = ["  ".join(h.ljust(w) for h, w in zip(heads, widths, strict=True)),

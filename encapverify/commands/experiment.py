@@ -97,8 +97,10 @@ def _readings(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
              f"{result.steps} steps in {secs:.1f} s", "",
              preset_study.render(result), "",
              "note: each cell is a finding's word (decided by the experiments' 95 % intervals) and how many of its "
-             "single comparisons were decided for the paper; 'reproduced' counts the findings that agree.",
-             "note: one option is changed at a time from the literal reading; ties go to the literal reading.",
+             "single comparisons were decided for the paper; 'reproduced' counts the findings that agree (and, in brackets, "
+             "the single comparisons), 'contradicted' those that disagree.",
+             "note: one option is changed at a time from the literal reading; an option keeps the reading that reproduces "
+             "the most findings, then contradicts the fewest, then wins the most comparisons; ties go to the literal reading.",
              f"wrote {os.path.join(args.out, 'readings.csv')}"]
     out.write("\n".join(lines) + "\n")
     return 0
