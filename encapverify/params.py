@@ -460,14 +460,20 @@ STUDY_ALTERNATIVES: dict[str, tuple[Any, ...]] = {
 the reference ``d_max``, for ``run_after_success`` running on for the whole 3000 steps."""
 
 PRESETS: dict[str, dict[str, Any]] = {
-    "paper": {},
+    "paper": {"zero_reading": "no_source", "lower_root": "ignore", "bracket": "stronger", "on_sensor": "sensor",
+              "argmax_ties": "random", "fallback_ties": "first", "static_conflict": "stronger", "attract_angle": "sensor",
+              "encapsulation": "exactly", "hold": "stay", "min_step": Fraction(0),
+              "robot_avoidance": "eq14", "boundary_avoidance": "eq12", "target_avoidance": "eq12"},
     "corrected": {"zero_reading": "no_source", "lower_root": "ignore", "bracket": "stronger", "on_sensor": "both_sides",
                   "argmax_ties": "random", "fallback_ties": "first", "static_conflict": "intersect",
                   "attract_angle": "worst_case", "encapsulation": "at_least", "hold": "stay", "min_step": Fraction(0),
                   "robot_avoidance": "certificate", "boundary_avoidance": "certificate", "target_avoidance": "certificate"},
 }
-"""Named controller configurations (``controller.preset``, ``--controller``): the options each
-sets; every other option keeps its default. ``"corrected"`` replaces Eqs. 13-14 by the robot
+"""Named controller configurations (``controller.preset``, ``--controller``): the value of every
+option that changes a robot's decision. ``"paper"`` (what a file without ``[controller]`` runs) is
+Algorithm 1 as the Section VI study chose it (``encapverify experiment readings``,
+docs/reproduction.md): every option at its literal reading, which no other reading beat.
+``"corrected"`` replaces Eqs. 13-14 by the robot
 certificate and bounds every step by the boundary and target certificates too (docs/algorithm.md,
 "The corrected controller")."""
 

@@ -386,9 +386,16 @@ def test_presets_and_overrides() -> None:
     assert paper.options["robot_avoidance"] == "eq14" and paper.options["preset"] == "paper" and paper.covered_by_preset
     corr = setup_of(REF)
     assert corr.options["robot_avoidance"] == "certificate" and corr.covered_by_preset
-    certs = ("preset", "robot_avoidance", "boundary_avoidance", "target_avoidance")
-    base = {k: v for k, v in paper.options.items() if k not in certs}
-    assert {k: v for k, v in corr.options.items() if k not in certs} == base
+    # the presets differ in the three certificates and in the four options the Section VI study
+    # chose at their literal reading for the paper preset (docs/algorithm.md section 13)
+    differ = ("preset", "robot_avoidance", "boundary_avoidance", "target_avoidance",
+              "on_sensor", "static_conflict", "attract_angle", "encapsulation")
+    base = {k: v for k, v in paper.options.items() if k not in differ}
+    assert {k: v for k, v in corr.options.items() if k not in differ} == base
+    assert {k: paper.options[k] for k in differ[4:]} == {
+        "on_sensor": "sensor", "static_conflict": "stronger", "attract_angle": "sensor", "encapsulation": "exactly"}
+    assert {k: corr.options[k] for k in differ[4:]} == {
+        "on_sensor": "both_sides", "static_conflict": "intersect", "attract_angle": "worst_case", "encapsulation": "at_least"}
     # an explicit key equal to the preset's value keeps the run covered; implementation keys never count
     assert setup_of(REF, 'preset = "corrected"\nargmax_ties = "random"\nkernel = "numpy"\ngrid = "never"').covered_by_preset
     for extra in ('argmax_ties = "center"', 'robot_avoidance = "eq14"', "min_step = 0.01", 'hold = "repeat"'):

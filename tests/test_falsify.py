@@ -375,16 +375,17 @@ def test_two_worker_dask_cluster_gives_the_same_campaign() -> None:
 # ------------------------------------------------------------------ replay narrative
 
 
-@pytest.mark.parametrize("rule", ["both_sides", "sensor"])
+@pytest.mark.parametrize("rule", ["both_sides", "sensor", "preset"])
 def test_narrative_states_the_on_sensor_rule_in_force(reference: params.Params, rule: str) -> None:
     from encapverify.falsifier.counterexample import sensing
     from encapverify.params import Controller
 
     ctl = dict(reference.controller.values)
-    if rule == "sensor":
-        ctl["on_sensor"] = "sensor"
+    if rule == "preset":
+        ctl.pop("on_sensor", None)                       # the paper preset's rule must be read: sensor
+        rule = "sensor"
     else:
-        ctl.pop("on_sensor", None)                       # the default must be read as both_sides
+        ctl["on_sensor"] = rule
     prm = replace(reference, controller=Controller(tuple(sorted(ctl.items()))), swarm=replace(reference.swarm, count=2))
     pos = np.array([[[6.0, 10.0], [6.0, 11.2]]] * 2)     # robot 1 straight ahead of sensor 3 of robot 0
     enc = np.full(len(prm.targets), -1)

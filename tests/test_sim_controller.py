@@ -233,7 +233,7 @@ def test_fallback_step_is_bounded_by_the_neighbours_too() -> None:
     """Lines 14-17: the weakest sensor reads nothing, both neighbours read a robot within reach."""
     zr = np.full(8, 0.5)
     zr[6] = 0.0
-    for controller, want in (("", 0.0), ('on_sensor = "sensor"', 0.07)):
+    for controller, want in (('on_sensor = "both_sides"', 0.0), ('on_sensor = "sensor"', 0.07), ("", 0.07)):
         su = setup_of(REF, controller)
         th, d, br = decide_one(su, zr, np.zeros(su.p), np.zeros(su.p), u_theta=0.1)
         assert br == 5 and th == su.phi[6] and d == want
@@ -241,8 +241,9 @@ def test_fallback_step_is_bounded_by_the_neighbours_too() -> None:
 
 @pytest.mark.parametrize("text", [REF, WIDE, ASYM], ids=["ref", "wide", "asymmetric"])
 def test_on_a_sensor_the_bound_is_the_smaller_one_sided_limit(text: str) -> None:
-    """Eq. 14 on ``theta = phi^j``: the smaller limit from either side (default), or sensor j alone."""
-    su, old = setup_of(text), setup_of(text, 'on_sensor = "sensor"')
+    """Eq. 14 on ``theta = phi^j``: the smaller limit from either side (``both_sides``), or sensor j
+    alone (``sensor``, the paper preset)."""
+    su, old = setup_of(text, 'on_sensor = "both_sides"'), setup_of(text)
     rng = np.random.default_rng(3)
     for _ in range(200):
         zr = np.where(rng.random(su.p) < 0.5, 0.0, rng.uniform(0.0, 0.3, su.p))
@@ -273,7 +274,7 @@ def test_heading_on_a_silent_sensor_keeps_eq13_for_the_neighbour() -> None:
     other = s2 + d2 * np.array([-math.sqrt(0.5), math.sqrt(0.5)])
     pos = np.array([[[0.0, 0.0], other]])
     steps = {}
-    for controller in ("", 'on_sensor = "sensor"'):
+    for controller in ('on_sensor = "both_sides"', 'on_sensor = "sensor"'):
         su = setup_of(FOUR, controller)
         sx, sy = NP.sensor_points(su, pos[0, :, 0], pos[0, :, 1], np.zeros(2))
         zr = NP.robot_readings(su, pos, np.zeros(2, dtype=int), np.arange(2), sx, sy)[0]
@@ -287,7 +288,7 @@ def test_heading_on_a_silent_sensor_keeps_eq13_for_the_neighbour() -> None:
         end = np.array([d, 0.0])
         # Eq. 13 unsquared: d_r^l - |c' - A_l| >= r_r^safe + d_max
         steps[controller] = (d, d_r - math.dist(end, s2) - (rs + dm))
-    d_new, slack_new = steps[""]
+    d_new, slack_new = steps['on_sensor = "both_sides"']
     d_old, slack_old = steps['on_sensor = "sensor"']
     assert 0 < d_new < dm and slack_new >= -1e-12
     assert d_new == pytest.approx(math.sqrt(K_want ** 2 - r * r), rel=1e-9)
@@ -302,7 +303,7 @@ def test_heading_on_a_silent_sensor_keeps_robots_apart() -> None:
     other = (rs + 0.01) * np.array([math.cos(math.radians(70)), math.sin(math.radians(70))])
     pos = np.array([[[0.0, 0.0], other]])
     after = {}
-    for controller in ("", 'on_sensor = "sensor"'):
+    for controller in ('on_sensor = "both_sides"', 'on_sensor = "sensor"'):
         su = setup_of(text, controller)
         sx, sy = NP.sensor_points(su, pos[0, :, 0], pos[0, :, 1], np.zeros(2))
         zr = NP.robot_readings(su, pos, np.zeros(2, dtype=int), np.arange(2), sx, sy)[0]
@@ -310,11 +311,12 @@ def test_heading_on_a_silent_sensor_keeps_robots_apart() -> None:
         th, d, _ = decide_one(su, zr, np.zeros(su.p), np.zeros(su.p), u_theta=0.0)
         assert th == 0.0
         after[controller] = math.dist((d, 0.0), other)
-    assert after[""] >= rs
+    assert after['on_sensor = "both_sides"'] >= rs
     assert after['on_sensor = "sensor"'] < rs
 
 
-@pytest.mark.parametrize("controller", ['on_sensor = "sensor"', 'on_sensor = "sensor"\nbracket = "both"\nlower_root = "respect"'])
+@pytest.mark.parametrize("controller", ['on_sensor = "sensor"', 'on_sensor = "sensor"\nbracket = "both"\nlower_root = "respect"',
+                                        'on_sensor = "both_sides"\nstatic_conflict = "intersect"\nattract_angle = "worst_case"'])
 def test_kernel_matches_numpy_with_the_sensor_only_rule(controller: str) -> None:
     from encapverify.sim.engine import simulate
 
@@ -339,11 +341,13 @@ def test_static_conflict_intersects_the_two_ranges() -> None:
 
 
 def test_corrected_preset_keeps_the_paper_defaults_elsewhere() -> None:
-    """``preset = "corrected"`` changes only the three avoidance rules; the paper preset is Eqs. 12-14."""
+    """``preset = "corrected"`` changes the three avoidance rules and the four options the paper
+    preset takes at their literal reading; the paper preset is Eqs. 12-14."""
     paper, corrected = setup_of(REF), setup_of(REF, 'preset = "corrected"')
     assert paper.options["robot_avoidance"] == "eq14" and corrected.options["robot_avoidance"] == "certificate"
     differ = {k for k in paper.options if paper.options[k] != corrected.options[k]}
-    assert differ == {"preset", "robot_avoidance", "boundary_avoidance", "target_avoidance"}
+    assert differ == {"preset", "robot_avoidance", "boundary_avoidance", "target_avoidance",
+                      "on_sensor", "static_conflict", "attract_angle", "encapsulation"}
     # the certificate never takes a step the paper's rule would call a collision course: a robot
     # straight ahead at r_r^safe + d_max / 2 blocks the forward step under both rules
     rs, dm = paper.r_safe_robot, paper.d_max

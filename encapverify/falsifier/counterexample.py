@@ -333,7 +333,7 @@ def on_sensor_rule(params: Params, j: int, zr: Sequence[float]) -> str:
     file's ``controller.on_sensor``: both bracketing pairs (``"both_sides"``) or sensor ``j`` alone.
     """
     p = len(zr)
-    if params.controller.get("on_sensor", "both_sides") == "sensor":
+    if params.controller.effective("on_sensor") == "sensor":
         return (f"the new heading is sensor {j + 1}'s own direction, so that sensor's robot reading {zr[j]:.4g} "
                 "alone bounds its step (on_sensor = \"sensor\"; Eq. 14's phi^k < theta < phi^l has no solution there)")
     jm, j1 = (j - 1) % p, (j + 1) % p
