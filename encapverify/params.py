@@ -183,6 +183,22 @@ class Controller:
                 return False
         return True
 
+    def moved(self) -> tuple[tuple[str, Any], ...]:
+        """The explicit decision keys whose value differs from the preset's."""
+        base = PRESETS[self.preset]
+        return tuple((k, v) for k, v in self.values
+                     if k != "preset" and k not in NOT_DECISIONS and v != base.get(k, controller_default(k)))
+
+    def describe(self) -> str:
+        """One line on what this controller runs: its preset, and the options moved away from it."""
+        what = {"paper": "the paper preset (Algorithm 1 read literally)",
+                "corrected": "the corrected preset (certified steps)"}[self.preset]
+        moved = self.moved()
+        if not moved:
+            return what
+        return what + ", with " + ", ".join(f"{k} = {fmt(v) if isinstance(v, Fraction) else str(v).lower() if isinstance(v, bool) else v}"
+                                             for k, v in moved)
+
     def with_preset(self, name: str) -> Controller:
         """This controller with its preset replaced by ``name``; explicit keys still override it."""
         if name not in PRESETS:

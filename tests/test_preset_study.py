@@ -146,3 +146,17 @@ def test_the_options_table_shows_the_declared_readings_and_presets() -> None:
         for name, cell in (("paper", paper), ("corrected", corrected)):
             want = params.PRESETS[name].get(key, params.controller_default(key))
             assert cell == _shown(want), (key, name)
+
+
+def test_simulate_says_which_controller_ran(capsys: pytest.CaptureFixture[str]) -> None:
+    ref = ROOT / "examples" / "reference.toml"
+    base = params.load(ref)
+    assert base.controller.describe() == "the paper preset (Algorithm 1 read literally)"
+    moved = params.loads(ref.read_text() + '\n[controller]\non_sensor = "both_sides"\nhold = "stay"\nkernel = "numpy"\n', "m.toml")
+    # hold = "stay" is the preset's own value and kernel changes no decision: neither is reported
+    assert moved.controller.describe() == "the paper preset (Algorithm 1 read literally), with on_sensor = both_sides"
+    corr = params.with_controller_preset(base, "corrected")
+    assert corr.controller.describe() == "the corrected preset (certified steps)"
+    assert main(["simulate", str(ref), "--episodes", "1", "--steps", "20", "--kernel", "numpy"]) == 0
+    out = capsys.readouterr().out
+    assert "controller        the paper preset (Algorithm 1 read literally)\n" in out

@@ -128,6 +128,7 @@ def render_text(result: Any, params: Any) -> str:
         f"{result.name}: {s['episodes']} episodes x {s['steps']} steps, {s['robots']} robots, {len(result.targets)} target(s); "
         f"kernel {s['kernel']}, {s['seconds']:.2f} s" + (f" ({rate:.3g} robot-steps/s)" if rate else "")
         + (f" after {s['compile_seconds']:.2f} s compiling or loading the kernel" if s["compile_seconds"] >= 0.005 else ""),
+        f"controller        {params.controller.describe()}",
         f"success rate      {rate_text(ok, s['episodes'])}: episodes that encapsulate every target",
     ]
     if s["median_time"] is not None:
