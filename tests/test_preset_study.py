@@ -160,3 +160,16 @@ def test_simulate_says_which_controller_ran(capsys: pytest.CaptureFixture[str]) 
     assert main(["simulate", str(ref), "--episodes", "1", "--steps", "20", "--kernel", "numpy"]) == 0
     out = capsys.readouterr().out
     assert "controller        the paper preset (Algorithm 1 read literally)\n" in out
+
+
+def test_the_readings_command_runs_every_reading_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    ref = str(ROOT / "examples" / "reference.toml")
+    assert main(["experiment", "readings", ref, "--runs", "1", "--steps", "5", "--kernel", "numpy", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    back = S.read_csv((tmp_path / "readings.csv").read_text(encoding="utf-8"))
+    assert [r.label for r in back] == [c[0] for c in S.configurations()]
+    assert all(set(r.findings) == {f.id for f in X.FINDINGS} for r in back)
+    # five steps encapsulate nothing: n_g = 1 fails in its one run, which the paper's 100 % excludes
+    assert all(r.findings["required.success"]["word"] == "disagrees" for r in back)
+    assert "\nchosen: the literal reading" in out
+    assert f"wrote {tmp_path / 'readings.csv'}" in out
