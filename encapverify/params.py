@@ -175,13 +175,7 @@ class Controller:
         False as soon as an explicit key moves an option away from the preset (docs/algorithm.md,
         "The corrected controller"). Implementation choices (:data:`NOT_DECISIONS`) never count.
         """
-        base = PRESETS[self.preset]
-        for k, v in self.values:
-            if k == "preset" or k in NOT_DECISIONS:
-                continue
-            if v != base.get(k, controller_default(k)):
-                return False
-        return True
+        return not self.moved()
 
     def moved(self) -> tuple[tuple[str, Any], ...]:
         """The explicit decision keys whose value differs from the preset's."""
@@ -196,8 +190,7 @@ class Controller:
         moved = self.moved()
         if not moved:
             return what
-        return what + ", with " + ", ".join(f"{k} = {fmt(v) if isinstance(v, Fraction) else str(v).lower() if isinstance(v, bool) else v}"
-                                             for k, v in moved)
+        return what + ", with " + ", ".join(f"{k} = {option_text(v)}" for k, v in moved)
 
     def with_preset(self, name: str) -> Controller:
         """This controller with its preset replaced by ``name``; explicit keys still override it."""
@@ -475,28 +468,9 @@ STUDY_ALTERNATIVES: dict[str, tuple[Any, ...]] = {
 """The other readings the study tries: every other listed value; for ``min_step`` one tenth of
 the reference ``d_max``, for ``run_after_success`` running on for the whole 3000 steps."""
 
-PRESETS: dict[str, dict[str, Any]] = {
-    "paper": {"zero_reading": "no_source", "lower_root": "ignore", "bracket": "stronger", "on_sensor": "sensor",
-              "argmax_ties": "random", "fallback_ties": "first", "static_conflict": "stronger", "attract_angle": "sensor",
-              "encapsulation": "exactly", "hold": "stay", "min_step": Fraction(0),
-              "robot_avoidance": "eq14", "boundary_avoidance": "eq12", "target_avoidance": "eq12"},
-    "corrected": {"zero_reading": "no_source", "lower_root": "ignore", "bracket": "stronger", "on_sensor": "both_sides",
-                  "argmax_ties": "random", "fallback_ties": "first", "static_conflict": "intersect",
-                  "attract_angle": "worst_case", "encapsulation": "at_least", "hold": "stay", "min_step": Fraction(0),
-                  "robot_avoidance": "certificate", "boundary_avoidance": "certificate", "target_avoidance": "certificate"},
-}
-"""Named controller configurations (``controller.preset``, ``--controller``): the value of every
-option that changes a robot's decision. ``"paper"`` (what a file without ``[controller]`` runs) is
-Algorithm 1 as the Section VI study chose it (``encapverify experiment readings``,
-docs/reproduction.md): every option at its literal reading, which no other reading beat.
-``"corrected"`` replaces Eqs. 13-14 by the robot
-certificate and bounds every step by the boundary and target certificates too (docs/algorithm.md,
-"The corrected controller")."""
-
 NOT_DECISIONS = ("kernel", "grid", "run_after_success")
 """Controller keys that change no robot's decision (the implementation, the neighbour search,
 running on after success): they never take a run outside its preset."""
-
 
 def controller_default(key: str) -> Any:
     """The default of a ``[controller]`` key (the first listed value, 0 or false)."""
@@ -504,6 +478,33 @@ def controller_default(key: str) -> Any:
     if isinstance(spec, tuple):
         return spec[0]
     return Fraction(0) if spec is Fraction else False
+
+
+_DECISIONS = tuple(k for k in CONTROLLER_KEYS if k != "preset" and k not in NOT_DECISIONS)
+_FIRST = {k: controller_default(k) for k in _DECISIONS}
+
+PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {**_FIRST, **{k: v for k, (v, _) in LITERAL_READINGS.items() if k in _DECISIONS}},
+    "corrected": {**_FIRST, "robot_avoidance": "certificate", "boundary_avoidance": "certificate",
+                  "target_avoidance": "certificate"},
+}
+"""Named controller configurations (``controller.preset``, ``--controller``): the value of every
+option that changes a robot's decision. ``"paper"`` (what a file without ``[controller]`` runs) is
+Algorithm 1 as the Section VI study chose it (``encapverify experiment readings``,
+docs/reproduction.md): every option at its literal reading (:data:`LITERAL_READINGS`), which no
+other reading beat; ``tests/test_preset_study.py`` recomputes that choice from the committed
+evidence. ``"corrected"`` is every option at its first-listed value with Eqs. 13-14 replaced by
+the robot certificate and every step bounded by the boundary and target certificates too
+(docs/algorithm.md, "The corrected controller")."""
+
+
+def option_text(value: Any) -> str:
+    """A ``[controller]`` value as a file writes it: ``sensor``, ``0.007``, ``true``."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, Fraction):
+        return fmt(value)
+    return str(value)
 
 
 def with_controller_preset(params: Params, name: str) -> Params:
