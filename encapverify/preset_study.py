@@ -20,11 +20,11 @@ import io
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
-from fractions import Fraction
 from typing import Any
 
 from encapverify import experiments
 from encapverify.params import LITERAL_READINGS, STUDY_ALTERNATIVES, Controller, Params
+from encapverify.params import option_text as _value
 
 STUDY_EXPERIMENTS = ("required", "noise", "async", "sensors")
 """The Section VI experiments whose findings the study scores (``scale`` reports none)."""
@@ -72,6 +72,11 @@ class Study:
     readings: tuple[Reading, ...]
     chosen: dict[str, Any]
     confirmation: Reading | None
+
+    @property
+    def simulated(self) -> tuple[Reading, ...]:
+        """Every reading simulated: the one-option readings, then the confirmation run if any."""
+        return (*self.readings, *((self.confirmation,) if self.confirmation else ()))
 
 
 def literal() -> dict[str, Any]:
@@ -138,17 +143,9 @@ def study(base: Params, *, runs: int, steps: int | None = None, seed: int | None
                 for label, opt, val, vals in configurations(options)]
     chosen = choose(readings)
     confirm = None
-    if chosen != literal() and sum(chosen[k] != v for k, v in literal().items()) > 1:
+    if sum(chosen[k] != v for k, v in literal().items()) > 1:
         confirm = _simulate("chosen", None, None, chosen, base, runs, steps_, seed, kernel, client, names, progress)
     return Study(runs, steps_, seed, tuple(readings), chosen, confirm)
-
-
-def _value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, Fraction):
-        return str(v) if v.denominator == 1 else repr(float(v))
-    return str(v)
 
 
 def _cell(f: dict[str, Any]) -> str:
@@ -162,15 +159,14 @@ def ids(names: Sequence[str] = STUDY_EXPERIMENTS) -> list[str]:
 
 def csv_text(s: Study) -> str:
     """One row per reading: its label, option and value, then each finding's word and parts."""
-    fids = sorted({k for r in s.readings for k in r.findings}, key=lambda k: ids().index(k) if k in ids() else 99)
+    rows = s.simulated
+    fids = [k for k in ids() if any(k in r.findings for r in rows)]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["reading", "option", "value", "literal", "reproduced", "contradicted", "comparisons", *fids,
                 *(f"{k}.agree" for k in fids), *(f"{k}.parts" for k in fids), "seconds"])
-    rows = [*s.readings, *([s.confirmation] if s.confirmation else [])]
     for r in rows:
-        lit = r.option is None or r.value == LITERAL_READINGS[r.option][0]
-        w.writerow([r.label, r.option or "", "" if r.option is None else _value(r.value), int(lit and r.label == "literal"),
+        w.writerow([r.label, r.option or "", "" if r.option is None else _value(r.value), int(r.label == "literal"),
                     r.reproduced, r.contradicted, r.comparisons, *(r.findings[k]["word"] for k in fids), *(r.findings[k]["agree"] for k in fids),
                     *(r.findings[k]["parts"] for k in fids), f"{r.seconds:.1f}"])
     return buf.getvalue()
@@ -196,7 +192,7 @@ def render(s: Study) -> str:
     fids = ids()
     heads = ["reading", "reproduced", "contradicted", *fids]
     rows = [[r.label, f"{r.reproduced} ({r.comparisons})", str(r.contradicted), *(_cell(r.findings[k]) if k in r.findings else "-" for k in fids)]
-            for r in (*s.readings, *([s.confirmation] if s.confirmation else []))]
+            for r in s.simulated]
     widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(heads)]
     lines = ["  ".join(h.ljust(w) for h, w in zip(heads, widths, strict=True)),
              "  ".join("-" * w for w in widths)]

@@ -91,7 +91,7 @@ def _readings(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         result = preset_study.study(base, runs=args.runs or 20, steps=args.steps, seed=args.seed, kernel=kernel,
                                     client=client, progress=lambda _label: b.advance(1))
     write_in(args.out, "readings.csv", preset_study.csv_text(result), option="--out")
-    secs = sum(r.seconds for r in result.readings) + (result.confirmation.seconds if result.confirmation else 0.0)
+    secs = sum(r.seconds for r in result.simulated)
     lines = [f"experiment readings on {args.file}: which reading of Algorithm 1 reproduces Section VI",
              f"{len(result.readings)} readings x {len(preset_study.STUDY_EXPERIMENTS)} experiments x {result.runs} runs x "
              f"{result.steps} steps in {secs:.1f} s", "",
