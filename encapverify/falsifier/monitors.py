@@ -240,12 +240,12 @@ def deadlock(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray
     stuck = active & (free <= 0)
     share = (unfinished & (last > 0)).sum(axis=1) / np.maximum(unfinished.sum(axis=1), 1)
     margin = float(share[active].min()) if active.any() else 1.0
-    # the length of the stall ending at each step (consecutive stuck steps with the same robots unfinished)
-    run = np.zeros(T1, dtype=np.int64)
-    for t in range(1, T1):
-        if stuck[t]:
-            same = stuck[t - 1] and bool(np.array_equal(unfinished[t], unfinished[t - 1]))
-            run[t] = run[t - 1] + 1 if same else 1
+    # the length of the stall ending at each step: consecutive stuck steps with the same robots
+    # unfinished, counted from the step where it began (stuck[0] is always False)
+    goes_on = np.zeros(T1, dtype=bool)
+    goes_on[1:] = stuck[1:] & stuck[:-1] & np.all(unfinished[1:] == unfinished[:-1], axis=1)
+    began = np.maximum.accumulate(np.where(stuck & ~goes_on, steps, 0))
+    run = np.where(stuck, steps - began + 1, 0)
     hits = np.flatnonzero(run >= hold)
     if hits.size == 0:
         return _clamp(margin), None
