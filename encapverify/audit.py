@@ -46,7 +46,7 @@ CORRECTIONS: dict[str, tuple[str, ...]] = {
     "eq14.solution_set": ("eq14.exact", "eq14.far"),
     "eq14.sign": ("eq14.exact", "eq13.triangle"),
     "eq14.step": ("eq14.exact",),
-    "eq13.feasible": ("eq13.infeasible", "cert.step"),
+    "eq13.feasible": ("eq13.infeasible", "cert.reciprocal"),
     "eq13.flanking": ("eq13.triangle", "zero.unseen"),
     "eq17.asymmetric": ("eq17.positive",),
     "eq18.anywhere": ("eq18.inner",),

@@ -814,7 +814,7 @@ class _Context:
     # -- the corrected theory (docs/theory.md) -----------------------------------------
 
     def free_step(self) -> CheckResult:
-        """T2: ``beta_r > r_r`` and ``beta_r^2 > (r_r^safe + 2 d_max)^2 + r_r^2 - 2 r_r (r_r^safe + 2 d_max) cos(alpha)``:
+        """T2: ``beta_r > r_r`` and ``beta_r^2 > T^2 + r_r^2 - 2 r_r T cos(alpha)``, ``T = 2 d_max + sqrt((r_r^safe)^2 + 4 d_max^2)``:
         a robot whose sensors hear no robot has every step of d_max certified (obligation cert.free_step)."""
         cid = "corrected.certificate.free_step"
         decl = premise(cid)
@@ -830,8 +830,8 @@ class _Context:
                                f"raise robot.beta above r_r = {fmt(r.radius)} and above {bound_value(bt)}", "exact (rational arithmetic)")
         res = self.decide(
             cid, ("pow", ("sym", "beta_r"), 2), tree, env,
-            lambda ok: (f"beta_r = {fmt(r.beta)} {decl.shown(ok)} sqrt((r_r^safe + 2 d_max)^2 + r_r^2 - 2 r_r (r_r^safe + 2 d_max) "
-                        f"{cos_text(self.p)}) = {bound_value(bt)}: " + ("a robot hearing no robot can step d_max any way"
+            lambda ok: (f"beta_r = {fmt(r.beta)} {decl.shown(ok)} sqrt(T^2 + r_r^2 - 2 r_r T {cos_text(self.p)}) = "
+                        f"{bound_value(bt)} (T = 2 d_max + sqrt((r_r^safe)^2 + 4 d_max^2)): " + ("a robot hearing no robot can step d_max any way"
                                                                         if ok else "even a robot hearing no robot may find no certified step")),
             lambda: (f"raise robot.beta above {bound_value(bt)}, or lower r_safe or d_max (docs/theory.md T2, obligation "
                      f"cert.free_step{safe_note(bt)})"),

@@ -433,7 +433,7 @@ CONTROLLER_KEYS: dict[str, tuple[str, ...] | type] = {
     "grid": ("auto", "always", "never"),
     "min_step": Fraction,
     "run_after_success": bool,
-    "robot_avoidance": ("eq14", "certificate"),
+    "robot_avoidance": ("eq14", "certificate", "reciprocal"),
     "boundary_avoidance": ("eq12", "certificate"),
     "target_avoidance": ("eq12", "certificate"),
     "preset": ("paper", "corrected"),
@@ -485,7 +485,7 @@ _FIRST = {k: controller_default(k) for k in _DECISIONS}
 
 PRESETS: dict[str, dict[str, Any]] = {
     "paper": {**_FIRST, **{k: v for k, (v, _) in LITERAL_READINGS.items() if k in _DECISIONS}},
-    "corrected": {**_FIRST, "robot_avoidance": "certificate", "boundary_avoidance": "certificate",
+    "corrected": {**_FIRST, "robot_avoidance": "reciprocal", "boundary_avoidance": "certificate",
                   "target_avoidance": "certificate"},
 }
 """Named controller configurations (``controller.preset``, ``--controller``): the value of every
@@ -494,7 +494,7 @@ Algorithm 1 as the Section VI study chose it (``encapverify experiment readings`
 docs/reproduction.md): every option at its literal reading (:data:`LITERAL_READINGS`), which no
 other reading beat; ``tests/test_preset_study.py`` recomputes that choice from the committed
 evidence. ``"corrected"`` is every option at its first-listed value with Eqs. 13-14 replaced by
-the robot certificate and every step bounded by the boundary and target certificates too
+the reciprocal robot certificate and every step bounded by the boundary and target certificates too
 (docs/algorithm.md, "The corrected controller")."""
 
 

@@ -40,11 +40,14 @@ WORDS = {"<": "less than", "<=": "at most", ">=": "at least", ">": "more than"}
 _COMPARE: dict[str, Callable[[Fraction, Fraction], bool]] = {
     "<": operator.lt, "<=": operator.le, ">=": operator.ge, ">": operator.gt}
 
-_FREE_REACH: Tree = ("add", ("sym", "r_s"), ("mul", ("rat", 2, 1), ("sym", "d_max")))
+_FREE_REACH: Tree = ("add", ("mul", ("rat", 2, 1), ("sym", "d_max")),
+                     ("sqrt", ("add", ("pow", ("sym", "r_s"), 2), ("mul", ("rat", 4, 1), ("pow", ("sym", "d_max"), 2)))))
+"""``2 d_max + sqrt(r_s^2 + 4 d_max^2)``: how far from the centre a point of the reciprocal certificate's
+disk ``D(c + 2 s, sqrt(r_s^2 + 4 |s|^2))`` can lie for a step ``|s| <= d_max``."""
 
 TREES: dict[str, Tree] = {
     # docs/theory.md T2, obligation cert.free_step: beta_r^2 must exceed it (with beta_r > r_r) for a
-    # robot whose sensors hear no robot to have every step of d_max certified; r_s = r_r^safe
+    # robot whose sensors hear no robot to have every step of d_max certified; r_s = r_r^safe, T = _FREE_REACH
     "free_step": ("add", ("pow", _FREE_REACH, 2), ("pow", ("sym", "r_r"), 2),
                   ("mul", ("rat", -2, 1), ("sym", "r_r"), _FREE_REACH, ("sym", "c"))),
     # the corrected V.5 (2) bound, obligation v5.annulus.exact: the trigger fires up to r_r beyond
@@ -310,9 +313,9 @@ PREMISES: tuple[Premise, ...] = (
     Premise(
         "corrected.certificate.free_step", "corrected", "corrected controller, docs/theory.md T2 (obligation cert.free_step)",
         ">", "beta_r^2", "free_step",
-        "`beta_r $guard r_r` and `beta_r $rel sqrt((r_r^safe + 2 d_max)^2 + r_r^2 - 2 r_r (r_r^safe + 2 d_max) cos(pi/p))`",
-        r"\beta_r $guard r_r,\quad \beta_r^2 $rel (r_r^{\text{safe}} + 2 d_{\max})^2 + r_r^2 "
-        r"- 2 r_r (r_r^{\text{safe}} + 2 d_{\max}) c",
+        "`beta_r $guard r_r` and `beta_r $rel sqrt(T^2 + r_r^2 - 2 r_r T cos(pi/p))` with `T = 2 d_max + sqrt((r_r^safe)^2 + 4 d_max^2)`",
+        r"\beta_r $guard r_r,\quad \beta_r^2 $rel T^2 + r_r^2 - 2 r_r T c,\quad "
+        r"T = 2 d_{\max} + \sqrt{(r_r^{\text{safe}})^2 + 4 d_{\max}^2}",
         _RS_ROBOT, guard=("beta_r", ">", "r_r")),
     Premise(
         "corrected.boundary.reading", "corrected", "corrected controller, docs/theory.md T3 (obligation wall.chord)",

@@ -1297,14 +1297,24 @@ def _cert_free(nudge: bool = False) -> list[Block]:
     b = Block(label="silent-sensors")
     r, rs, dm, beta, ca, t = b.reals("r rs dm beta ca t")
     b.assume(And(r > 0, rs > 0, dm > 0, ca > 0, ca <= 1), "r = r_r, rs = r_r^safe, dm = d_max, ca = cos(alpha), alpha < pi/2")
-    T = rs + 2 * dm
+    T = b.real("T")
+    b.assume(And(T >= 2 * dm, eq((T - 2 * dm) * (T - 2 * dm), rs * rs + 4 * dm * dm)),
+             "T = 2 d_max + sqrt(rs^2 + 4 d_max^2): every point of D(c + 2 s, sqrt(rs^2 + 4 |s|^2)), |s| <= d_max, is within T of c")
     b.assume(And(beta > r, beta * beta > T * T + r * r - 2 * r * T * ca) if not nudge else beta > r,
              "the premise corrected.certificate.free_step" if not nudge else "the wrong variant drops the premise")
     C = b.real("C")
     b.assume(And(C >= ca, C <= 1), "C = cos of the angle between q's direction and the nearest sensor's, within alpha")
-    b.assume(And(t >= 0, t <= T), "t = |q - c| <= r_r^safe + 2 d_max: q within r_r^safe + d_max of a next centre at most d_max away")
+    b.assume(And(t >= 0, t <= T), "t = |q - c| <= T: q in the reciprocal certificate's disk of a step of at most d_max")
     b.claim(t * t + r * r - 2 * t * r * C < beta * beta)  # |q - A_k|^2 by the cosine rule
-    return [b]
+    if nudge:
+        return [b]
+    reach = Block(label="reach")
+    rs2, dm2, d, T2, w = reach.reals("rs dm d T w")
+    reach.assume(And(rs2 > 0, dm2 > 0, d >= 0, d <= dm2), "a step of length 0 <= d <= d_max")
+    reach.assume(And(T2 >= 2 * dm2, eq((T2 - 2 * dm2) * (T2 - 2 * dm2), rs2 * rs2 + 4 * dm2 * dm2)), "T = 2 d_max + sqrt(rs^2 + 4 d_max^2)")
+    reach.assume(And(w >= 0, eq(w * w, rs2 * rs2 + 4 * d * d)), "w = sqrt(rs^2 + 4 d^2), the certificate disk's radius")
+    reach.claim(2 * d + w <= T2)  # the disk about c + 2 s lies within 2 d + w of c
+    return [b, reach]
 
 
 def _eq13_infeasible(nudge: bool = False) -> list[Block]:
@@ -1423,6 +1433,54 @@ SEVERITIES: dict[str, str] = {
     "nothing": "no user of the paper's bounds would see anything go wrong",
 }
 """What a user of the paper's bounds would see go wrong when a refuted obligation fails."""
+
+
+def _cert_reciprocal_pair(moves_i: bool, moves_j: bool, nudge: bool) -> Block:
+    b = Block(label={(True, True): "both-move", (True, False): "only-i-moves",
+                     (False, True): "only-j-moves", (False, False): "neither-moves"}[(moves_i, moves_j)])
+    rs, D, a, bb, u, v = b.reals("rs D a b u v")
+    b.assume(And(rs > 0, D >= rs),
+             "rs = r_r^safe > 0; i's centre at t is (0, 0), j's is (D, 0), at least r_r^safe apart (the invariant)")
+    k = 2 if nudge else 4  # the wrong variant certifies D(c + s, sqrt(rs^2 + |s|^2)): each robot takes all the slack
+
+    def certified(x: Any, y: Any, p: Any, q: Any) -> Any:
+        # the step (p, q) of a robot whose neighbour's centre, a point of its F, is (x, y) from it
+        w = 2 if not nudge else 1
+        return (x - w * p) ** 2 + (y - w * q) ** 2 >= rs * rs + k * (p * p + q * q)
+
+    if moves_i:
+        b.assume(certified(D, num(0), a, bb),
+                 "i steps by (a, b): its certificate puts j's centre, a point of F_i (v1.reading and the invariant), at "
+                 "least sqrt(rs^2 + 4 |s_i|^2) from c_i + 2 s_i")
+    else:
+        b.assume(And(eq(a, 0), eq(bb, 0)), "i stays (d = 0, always certified)")
+    if moves_j:
+        b.assume(certified(-D, num(0), u, v),
+                 "j steps by (u, v): its certificate puts i's centre, a point of F_j, at least sqrt(rs^2 + 4 |s_j|^2) "
+                 "from c_j + 2 s_j")
+    else:
+        b.assume(And(eq(u, 0), eq(v, 0)), "j stays (d = 0)")
+    b.claim((D + u - a) * (D + u - a) + (v - bb) * (v - bb) >= rs * rs)
+    return b
+
+
+def _cert_reciprocal(nudge: bool = False) -> list[Block]:
+    cases = [(True, True), (True, False), (False, True), (False, False)]
+    return [_cert_reciprocal_pair(i, j, nudge) for i, j in (cases[:1] if nudge else cases)]
+
+
+def _cert_reciprocal_contact(nudge: bool = False) -> list[Block]:
+    b = Block(label="contact")
+    rs, d = b.reals("rs d")
+    b.assume(And(rs > 0, d > 0), "rs = r_r^safe; the robot at the origin, a neighbour's centre at (rs, 0), at contact")
+    cx, sx = b.unit("cx", "sx", "the heading of a step of length d > 0")
+    px, py = d * cx, d * sx
+    if nudge:  # the wrong variant: the worst-case rule, the next centre at least r_r^safe + d from the neighbour
+        passes = (px - rs) ** 2 + py ** 2 >= (rs + d) ** 2
+    else:  # the reciprocal certificate at the neighbour's centre x: |x - 2 s|^2 >= rs^2 + 4 |s|^2
+        passes = (rs - 2 * px) ** 2 + (2 * py) ** 2 >= rs * rs + 4 * d * d
+    b.claim(Iff(passes, cx <= 0))
+    return [b]
 
 
 def _cert_contact(nudge: bool = False) -> list[Block]:
@@ -2137,11 +2195,13 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "a robot whose sensors hear no robot has a full step certified in every direction",
         "corrected", "proved",
         "For every r_r, r_r^safe, d_max > 0 and alpha < pi/2 (half the largest sensor gap) with "
-        "beta_r > r_r and beta_r^2 > (r_r^safe + 2 d_max)^2 + r_r^2 - 2 r_r (r_r^safe + 2 d_max) cos(alpha) "
-        "(premise corrected.certificate.free_step): every point q within r_r^safe + 2 d_max of the centre "
-        "is closer than beta_r to the sensor nearest its direction. With every sensor silent, the "
-        "known-free disks of radius beta_r then cover the disk of radius r_r^safe + d_max about any next "
-        "centre at most d_max away, so every step of d_max is certified.",
+        "beta_r > r_r and beta_r^2 > T^2 + r_r^2 - 2 r_r T cos(alpha), T = 2 d_max + sqrt(r_r^safe^2 + 4 d_max^2) "
+        "(premise corrected.certificate.free_step): every point q within T of the centre is closer than "
+        "beta_r to the sensor nearest its direction (block silent-sensors), and the reciprocal "
+        "certificate's disk D(c + 2 s, sqrt(r_r^safe^2 + 4 |s|^2)) of a step |s| <= d_max lies within T of "
+        "the centre (block reach). With every sensor silent, the known-free disks of radius beta_r then "
+        "cover that disk, so every step of at most d_max, in every direction, is certified. T is at least "
+        "r_r^safe + 2 d_max, so the premise also covers the worst-case rule's disk D(c', r_r^safe + d_max).",
         lambda: _cert_free(),
         lambda: _cert_free(nudge=True), "drops the premise",
     ),
@@ -2183,6 +2243,33 @@ OBLIGATIONS: tuple[Obligation, ...] = (
                        "(not even d = 0) while the sensor it applies Eq. 13 at reads a neighbour, so robots within beta_r of "
                        "one another stop for good; Eq. 14 as printed lets them move instead, and then they can collide "
                        "(eq14.sign)."),
+    ),
+    Obligation(
+        "cert.reciprocal", "corrected controller (docs/theory.md T1)",
+        "a reciprocal step keeps every pair at least r_r^safe apart, whoever moves, at any step length",
+        "corrected", "proved",
+        "For every r_r^safe > 0 and robots i, j at centres c_i, c_j with D = |c_i - c_j| >= r_r^safe at step t: "
+        "if each robot either stays (s = 0) or steps by s with the other's centre x (a point of its F) at "
+        "least sqrt(r_r^safe^2 + 4 |s|^2) from c + 2 s (the reciprocal certificate, equivalently "
+        "s . (x - c) <= (|x - c|^2 - r_r^safe^2) / 4), then the centres at t + 1 are at least r_r^safe apart. "
+        "No bound on the step is needed: each robot takes at most a quarter of the slack D^2 - r_r^safe^2, "
+        "and (D^2 + r_r^safe^2) / (2 D) >= r_r^safe. Four blocks: both move (synchronous), only i, only j "
+        "(asynchronous), neither.",
+        lambda: _cert_reciprocal(),
+        lambda: _cert_reciprocal(nudge=True), "lets each robot take half the slack (sqrt(rs^2 + |s|^2) about c + s)",
+    ),
+    Obligation(
+        "cert.reciprocal.contact", "corrected controller (docs/theory.md T5)",
+        "a neighbour's centre at exactly r_r^safe blocks exactly the reciprocal steps that approach it",
+        "corrected", "proved",
+        "For every r_r^safe > 0, a neighbour's centre x at distance exactly r_r^safe and a step s of length "
+        "d > 0: the point x passes the reciprocal certificate (|x - 2 s|^2 >= r_r^safe^2 + 4 d^2) if and only "
+        "if s . x <= 0. So a neighbour at contact leaves the whole closed half-plane of steps away from it, "
+        "of every length, where the worst-case rule (cert.contact) leaves only d_max straight away. This is "
+        "about the neighbour's own centre; the other points of F (positions the readings do not rule out) "
+        "can block more.",
+        lambda: _cert_reciprocal_contact(),
+        lambda: _cert_reciprocal_contact(nudge=True), "the worst-case rule: r_r^safe + d from the next centre",
     ),
     Obligation(
         "cert.contact", "corrected controller (docs/theory.md, no deadlock)",

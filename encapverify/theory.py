@@ -36,7 +36,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "robot_safety",
         "every pair of robots stays at least r_r^safe apart at every step, synchronous or asynchronous "
         "(noise-free readings; docs/theory.md T1)",
-        ("v1.reading", "cert.arc", "cert.step"),
+        ("v1.reading", "cert.arc", "cert.reciprocal"),
         ("assumption3.monotone.robot", "safety.initial_clearance"),
     ),
     Conclusion(
@@ -69,19 +69,21 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
     Conclusion(
         "deadlock",
         "no two or more robots are stuck with d = 0 for good",
-        ("cert.free_step", "cert.contact"),
+        ("cert.free_step", "cert.reciprocal.contact"),
         ("deadlock.placement",),
-        open="refuted for starts that Lemma V.2 (2) allows: a robot with a neighbour at exactly r_r^safe may only "
-             "step d_max straight away from it, so nine robots on a 3 x 3 grid of spacing r_r^safe never move "
-             "(tests/test_theory.py); no premise yet keeps robots off such jams",
+        open="not proved: the reciprocal certificate leaves a robot every step away from a neighbour at contact "
+             "(cert.reciprocal.contact), where the worst-case rule left none (cert.contact), and the falsifier's block "
+             "starts find no deadlock (docs/theory.md, Evidence); but no theorem shows that in every reachable state some "
+             "robot of every crowd has a certified step, because the points of F the readings do not rule out (several "
+             "robots' signals summed at one sensor) can block more steps than the real neighbours do",
     ),
     Conclusion(
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
         ("v5.annulus.exact", "eq18.inner"),
         ("audit.liveness.annulus", "audit.liveness.capacity"),
-        open="rests on deadlock freedom, which jams refute (see deadlock), and on the attraction rule reaching the "
-             "annulus under the certificate, which is measured in simulation but not proved",
+        open="rests on deadlock freedom, which is not proved (see deadlock), and on the attraction rule reaching the "
+             "annulus under the certificates, which is measured in simulation but not proved",
     ),
 )
 

@@ -12,16 +12,38 @@
 (declare-fun beta () Real)
 (declare-fun ca () Real)
 (declare-fun t () Real)
+(declare-fun T () Real)
 (declare-fun C () Real)
 ; r = r_r, rs = r_r^safe, dm = d_max, ca = cos(alpha), alpha < pi/2
 (assert (and (> r 0.0) (> rs 0.0) (> dm 0.0) (> ca 0.0) (<= ca 1.0)))
+; T = 2 d_max + sqrt(rs^2 + 4 d_max^2): every point of D(c + 2 s, sqrt(rs^2 + 4 |s|^2)), |s| <= d_max, is within T of c
+(assert (and (>= T (* 2.0 dm)) (= (* (- T (* 2.0 dm)) (- T (* 2.0 dm))) (+ (* rs rs) (* (* 4.0 dm) dm)))))
 ; the premise corrected.certificate.free_step
-(assert (and (> beta r) (> (* beta beta) (- (+ (* (+ rs (* 2.0 dm)) (+ rs (* 2.0 dm))) (* r r)) (* (* (* 2.0 r) (+ rs (* 2.0 dm))) ca)))))
+(assert (and (> beta r) (> (* beta beta) (- (+ (* T T) (* r r)) (* (* (* 2.0 r) T) ca)))))
 ; C = cos of the angle between q's direction and the nearest sensor's, within alpha
 (assert (and (>= C ca) (<= C 1.0)))
-; t = |q - c| <= r_r^safe + 2 d_max: q within r_r^safe + d_max of a next centre at most d_max away
-(assert (and (>= t 0.0) (<= t (+ rs (* 2.0 dm)))))
+; t = |q - c| <= T: q in the reciprocal certificate's disk of a step of at most d_max
+(assert (and (>= t 0.0) (<= t T)))
 ; the negation of the claim
 (assert (not (< (- (+ (* t t) (* r r)) (* (* (* 2.0 t) r) C)) (* beta beta))))
+(check-sat)
+(get-model)
+(reset)
+; block: reach
+(set-option :produce-models true)
+(set-logic QF_NRA)
+(declare-fun rs () Real)
+(declare-fun dm () Real)
+(declare-fun d () Real)
+(declare-fun T () Real)
+(declare-fun w () Real)
+; a step of length 0 <= d <= d_max
+(assert (and (> rs 0.0) (> dm 0.0) (>= d 0.0) (<= d dm)))
+; T = 2 d_max + sqrt(rs^2 + 4 d_max^2)
+(assert (and (>= T (* 2.0 dm)) (= (* (- T (* 2.0 dm)) (- T (* 2.0 dm))) (+ (* rs rs) (* (* 4.0 dm) dm)))))
+; w = sqrt(rs^2 + 4 d^2), the certificate disk's radius
+(assert (and (>= w 0.0) (= (* w w) (+ (* rs rs) (* (* 4.0 d) d)))))
+; the negation of the claim
+(assert (not (<= (+ (* 2.0 d) w) T)))
 (check-sat)
 (get-model)

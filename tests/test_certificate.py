@@ -1,10 +1,11 @@
-"""The corrected controller: the certificate replacing Eqs. 13-14 (docs/algorithm.md, "The corrected controller").
+"""The corrected controller: the robot certificates replacing Eqs. 13-14 (docs/algorithm.md, "The corrected controller").
 
-A step ``(theta, d)`` is certified when ``d = 0`` or ``dist(c', F) >= rho (1 + 1e-9)``, with ``F`` the
-points outside ``D(c, r_r^safe)`` and every ``D(A_k, delta_k)`` (Assumption 3) and
-``rho = r_r^safe + d_max``. Here: the distance against independent brute force, wrong variants
-caught, whole runs checked from their traces, both paths compared decision by decision, and the
-preset and ``--controller`` logic.
+``F`` is the set of points outside ``D(c, r_r^safe)`` and every ``D(A_k, delta_k)`` (Assumption 3).
+The corrected preset's reciprocal certificate passes a step ``s`` when ``s = 0`` or
+``dist(c + 2 s, F) >= sqrt((r_r^safe)^2 + 4 |s|^2) (1 + 1e-9)``; the worst-case certificate
+(``robot_avoidance = "certificate"``) when ``dist(c + s, F) >= rho (1 + 1e-9)``, ``rho = r_r^safe + d_max``.
+Here: the distance against independent brute force, wrong variants caught, whole runs checked
+from their traces, both paths compared decision by decision, and the preset and ``--controller`` logic.
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 REF = (EXAMPLES / "reference.toml").read_text()
 ASYM = (EXAMPLES / "asymmetric.toml").read_text()
 CORRECTED = '\n[controller]\npreset = "corrected"\n'
+WORST = 'preset = "corrected"\nrobot_avoidance = "certificate"'
+"""The corrected preset with the worst-case robot certificate in place of the reciprocal one."""
 SIXTEEN = REF.replace("sensors = 8", "sensors = 16")
 
 CROWDED = """
@@ -217,7 +220,7 @@ def worst_margin(su, geo, qx, qy, theta, d_max=None):
 
 
 def test_wrong_variants_certify_steps_into_a_neighbour() -> None:
-    su = setup_of(REF)
+    su = setup_of(REF, WORST)
     rng = np.random.default_rng(8)
     R = 3000
     zr, qx, qy = scene(su, rng, R)
@@ -268,6 +271,71 @@ def test_dropping_a_disk_only_shrinks_the_distance() -> None:
         assert np.any(less < full - 1e-3)
 
 
+def test_reciprocal_certificate_against_brute_force_and_its_wrong_variant() -> None:
+    """Every step the reciprocal certificate passes leaves no point of ``F`` (dense samples) in
+    ``D(c + 2 s, sqrt((r_r^safe)^2 + 4 |s|^2))``, so every real robot ``x`` gets ``s . (x - c) <=
+    (|x - c|^2 - (r_r^safe)^2) / 4``; the wrong variant of ``cert.reciprocal`` (half the slack each,
+    ``D(c + s, sqrt((r_r^safe)^2 + |s|^2))``) passes steps that break it, and two robots each taking
+    such a step towards the other end closer than ``r_r^safe``."""
+    su = setup_of(REF)
+    assert su.reciprocal
+    rng = np.random.default_rng(12)
+    R = 3000
+    zr, qx, qy = scene(su, rng, R, others=3, spread=0.3)
+    theta = rng.uniform(0, TWO_PI, R)
+    rs, rows = su.r_safe_robot, np.arange(R)
+    geo = NP.cert_geometry(su, zr)
+    d = NP.safe_step(su, geo, rows, theta, np.full(R, su.d_max))
+    sx, sy = d * np.cos(theta), d * np.sin(theta)
+    slack = (qx * qx + qy * qy - rs * rs) / 4.0
+    used = sx[:, None] * qx + sy[:, None] * qy - slack
+    assert (d > 0).sum() > R // 4 and np.any((d > 0) & (d < su.d_max))
+    assert used[d > 0].max() <= 1e-12
+    for q in np.flatnonzero(d > 0)[:40]:
+        radius = math.sqrt(rs * rs + 4 * d[q] * d[q]) * (1 - 1e-6)
+        assert no_F_point_within(geo.ox[q], geo.oy[q], geo.rad[q], 2 * sx[q], 2 * sy[q], radius)
+    # each step length was the largest level passing: the next level up fails
+    up = np.minimum(d + su.d_max / 8, su.d_max)
+    nxt = NP.cert_distance(su, geo, rows, 2 * up * np.cos(theta), 2 * up * np.sin(theta))
+    assert np.all((d == su.d_max) | (nxt < su.reciprocal_threshold(up)))
+    # the wrong variant: dist(c + s, F) >= sqrt(rs^2 + |s|^2)
+    wrong = np.zeros(R)
+    for m in range(8, 0, -1):
+        t = su.d_max * m / 8
+        ok = (wrong == 0) & (NP.cert_distance(su, geo, rows, t * np.cos(theta), t * np.sin(theta)) >= math.sqrt(rs * rs + t * t))
+        wrong[ok] = t
+    wx, wy = wrong * np.cos(theta), wrong * np.sin(theta)
+    over = (wx[:, None] * qx + wy[:, None] * qy - slack)[wrong > 0]
+    assert over.max() > 1e-3
+    # two robots D apart, each stepping t straight at the other, both within the wrong rule
+    D = rs + 0.02
+    t = (D * D - rs * rs) / (2 * D)   # the wrong rule's share: s . x <= (D^2 - rs^2) / 2
+    assert D - 2 * t < rs
+    assert D - 2 * (D * D - rs * rs) / (4 * D) >= rs   # the reciprocal share keeps them apart
+
+
+def test_a_neighbour_at_contact_leaves_the_half_plane_away_from_it() -> None:
+    """``cert.reciprocal.contact`` in the simulator: one neighbour at exactly ``r_r^safe`` straight
+    ahead. Steps of d_max at 100 degrees and more from it pass; the worst-case certificate passes no
+    full step (not even straight away, which ends exactly ``r_r^safe + d_max`` away, short of its float
+    margin). Steps towards it (less than 90 degrees) pass under neither."""
+    for controller, passes in (('preset = "corrected"', lambda a: a >= 100), (WORST, lambda a: False)):
+        su = setup_of(REF, controller)
+        rs = su.r_safe_robot
+        ax, ay = su.r * su.cos_phi, su.r * su.sin_phi
+        zr = signals.B(su.robot_law, su.beta_r, np.hypot(ax - rs, ay))[None, :]
+        geo = NP.cert_geometry(su, zr)
+        angles = np.array([0, 45, 80, 100, 120, 150, 170, 180])
+        d = NP.safe_step(su, geo, np.zeros(angles.size, dtype=int), np.radians(angles), np.full(angles.size, su.d_max))
+        for a, dd in zip(angles, d, strict=True):
+            if passes(a):
+                assert dd == su.d_max, (controller, a)
+            elif a < 90:
+                assert dd == 0.0, (controller, a)
+        if not su.reciprocal:
+            assert np.all(d < su.d_max)
+
+
 # ------------------------------------------------------------------------------------
 # Whole runs, checked from their traces
 
@@ -276,11 +344,16 @@ TRACE_CASES = [
     ("crowded_async", CROWDED.replace("update_period = [1]", "update_period = [1, 2, 3]").replace("start_offset = [0]", "start_offset = [0, 1, 2]") + CORRECTED),
     ("crowded_ties", CROWDED + CORRECTED + 'argmax_ties = "first"\nfallback_ties = "random"\n'),
     ("reference", REF.replace("count = 10", "count = 14") + CORRECTED),
+    ("crowded_worst_case", CROWDED + "\n[controller]\n" + WORST + "\n"),
 ]
 
 
 @pytest.mark.parametrize(("name", "text"), TRACE_CASES, ids=[c[0] for c in TRACE_CASES])
-def test_traces_keep_rho_from_every_previous_centre(name: str, text: str) -> None:
+def test_traces_keep_every_step_certified(name: str, text: str) -> None:
+    """From the traces of both paths (identical): every pair stays r_r^safe apart, and every step
+    passes its certificate against every other robot's previous centre (a point of ``F``):
+    ``s . (x - c) <= (|x - c|^2 - (r_r^safe)^2) / 4`` for the reciprocal certificate, ``|c' - x| >=
+    r_r^safe + d_max`` for the worst-case one."""
     p = loads(text, f"{name}.toml")
     su = build(p)
     a = simulate(p, episodes=3, steps=300, seed=3, trace=True, kernel="numba")
@@ -294,6 +367,7 @@ def test_traces_keep_rho_from_every_previous_centre(name: str, text: str) -> Non
     n = su.n
     closest = math.inf
     moves = 0
+    near: list[float] = []
     for q, e in enumerate(a.episodes):
         P = a.trace.positions[q, : e.steps_run + 1]
         pair = np.hypot(P[:, :, None, 0] - P[:, None, :, 0], P[:, :, None, 1] - P[:, None, :, 1])
@@ -306,9 +380,18 @@ def test_traces_keep_rho_from_every_previous_centre(name: str, text: str) -> Non
             moves += moved.size
             for i in moved:
                 others = np.delete(P[t - 1], i, axis=0)
-                assert np.hypot(*(others - P[t, i]).T).min() >= rho - 1e-9, (q, t, i)
+                if su.reciprocal:
+                    x = others - P[t - 1, i]
+                    s = P[t, i] - P[t - 1, i]
+                    slack = (np.sum(x * x, axis=1) - rs * rs) / 4.0
+                    assert np.all(x @ s <= slack + 1e-9), (q, t, i)
+                    near.append(float(np.hypot(*(others - P[t, i]).T).min()))
+                else:
+                    assert np.hypot(*(others - P[t, i]).T).min() >= rho - 1e-9, (q, t, i)
     assert moves > 1000
     assert closest < rho + 2 * su.d_max      # the robots did come close
+    if su.reciprocal:  # steps the worst-case rule refuses: ending within rho of another robot's centre
+        assert sum(d < rho - 1e-6 for d in near) > 10
 
 
 # ------------------------------------------------------------------------------------
@@ -318,11 +401,12 @@ DECISION_OPTIONS = [
     "",
     'argmax_ties = "center"\nfallback_ties = "random"',
     'argmax_ties = "first"\nattract_angle = "sensor"\nstatic_conflict = "stronger"\nmin_step = 0.02',
+    'robot_avoidance = "certificate"',
 ]
 
 
 @pytest.mark.parametrize("text", [REF, ASYM, SIXTEEN], ids=["reference", "asymmetric", "sixteen"])
-@pytest.mark.parametrize("options", DECISION_OPTIONS, ids=["default", "center-random", "first-sensor"])
+@pytest.mark.parametrize("options", DECISION_OPTIONS, ids=["default", "center-random", "first-sensor", "worst-case"])
 def test_numpy_and_numba_decide_alike_and_every_step_is_certified(text: str, options: str) -> None:
     su = setup_of(text, 'preset = "corrected"\n' + options)
     K, fp, ip, sens, tpar = kernel_tables(su)
@@ -354,12 +438,16 @@ def test_numpy_and_numba_decide_alike_and_every_step_is_certified(text: str, opt
     assert np.any(d == 0) and np.any(d == su.d_max) and np.any((d > 0) & (d < su.d_max))
     # the chosen step is always certified
     geo = NP.cert_geometry(su, zr)
-    dist = NP.cert_distance(su, geo, rows, d * np.cos(th), d * np.sin(th))
-    assert np.all((d == 0) | (dist >= su.cert_threshold))
+    if su.reciprocal:
+        dist = NP.cert_distance(su, geo, rows, 2.0 * d * np.cos(th), 2.0 * d * np.sin(th))
+        assert np.all((d == 0) | (dist >= su.reciprocal_threshold(d)))
+    else:
+        dist = NP.cert_distance(su, geo, rows, d * np.cos(th), d * np.sin(th))
+        assert np.all((d == 0) | (dist >= su.cert_threshold))
 
 
 def test_the_random_walk_and_fallback_under_the_certificate() -> None:
-    su = setup_of(REF)
+    su = setup_of(REF, WORST)
     zero = np.zeros((1, su.p))
     th, d, br = NP.decide(su, zero, zero, np.zeros((1, su.p), dtype=np.int64), zero, np.array([0.4]), np.array([0.5]), np.array([0.5]))
     assert br[0] == 2 and d[0] == su.d_max and th[0] == 0.4 * TWO_PI
@@ -385,7 +473,8 @@ def test_presets_and_overrides() -> None:
     paper = build(loads(REF, "a.toml"))
     assert paper.options["robot_avoidance"] == "eq14" and paper.options["preset"] == "paper" and paper.covered_by_preset
     corr = setup_of(REF)
-    assert corr.options["robot_avoidance"] == "certificate" and corr.covered_by_preset
+    assert corr.options["robot_avoidance"] == "reciprocal" and corr.covered_by_preset and corr.reciprocal
+    assert not setup_of(REF, WORST).covered_by_preset and not setup_of(REF, WORST).reciprocal
     # the presets differ in the three certificates and in the four options the Section VI study
     # chose at their literal reading for the paper preset (docs/algorithm.md section 13)
     differ = ("preset", "robot_avoidance", "boundary_avoidance", "target_avoidance",

@@ -218,9 +218,10 @@ TIES = [
     Tie("liveness.annulus.t1", {"r_encap": "2.3"}, "r_encap", +1),           # 2.1 + 2 * 0.1
     Tie("audit.liveness.annulus.t1", {"r_encap": "2.6"}, "r_encap", +1),     # 0.5 + 2 * 0.1 + 1.9
     Tie("audit.liveness.capacity.t1", {"n_g": "6", "beta_r": "1.6"}, "beta_r", -1),  # beta_r + r_r = r_g^safe
-    # beta_r^2 = X^2 + r_r^2 - r_r X with X = r_r^safe + 2 d_max = 0.8: beta_r = 0.7
-    Tie("corrected.certificate.free_step", {"r_rs": "0.6", "beta_r": "0.7"}, "beta_r", +1),
-    # the guard beta_r > r_r, where the bound holds (X = 0.4: 0.25 > 0.16 + 0.25 - 0.2)
+    # beta_r^2 = T^2 + r_r^2 - r_r T with T = 2 d_max + sqrt(r_r^safe^2 + 4 d_max^2) = 0.175 + 0.625 = 0.8:
+    # beta_r = 0.7
+    Tie("corrected.certificate.free_step", {"r_rs": "0.6", "d_max": "0.0875", "beta_r": "0.7"}, "beta_r", +1),
+    # the guard beta_r > r_r, where the bound holds (T = 0.2 + sqrt(0.08) < 0.4829: 0.25 > T^2 + 0.25 - T/2)
     Tie("corrected.certificate.free_step", {"r_rs": "0.2", "beta_r": "0.5"}, "beta_r", +1, guard=True),
     # beta_e + r_r cos(pi/3) = r_e^safe + d_max: 0.65 + 0.25 = 0.8 + 0.1
     Tie("corrected.boundary.free_step", {"beta_e": "0.65"}, "beta_e", +1),

@@ -344,17 +344,21 @@ def test_corrected_preset_keeps_the_paper_defaults_elsewhere() -> None:
     """``preset = "corrected"`` changes the three avoidance rules and the four options the paper
     preset takes at their literal reading; the paper preset is Eqs. 12-14."""
     paper, corrected = setup_of(REF), setup_of(REF, 'preset = "corrected"')
-    assert paper.options["robot_avoidance"] == "eq14" and corrected.options["robot_avoidance"] == "certificate"
+    assert paper.options["robot_avoidance"] == "eq14" and corrected.options["robot_avoidance"] == "reciprocal"
     differ = {k for k in paper.options if paper.options[k] != corrected.options[k]}
     assert differ == {"preset", "robot_avoidance", "boundary_avoidance", "target_avoidance",
                       "on_sensor", "static_conflict", "attract_angle", "encapsulation"}
-    # the certificate never takes a step the paper's rule would call a collision course: a robot
-    # straight ahead at r_r^safe + d_max / 2 blocks the forward step under both rules
+    # a robot straight ahead at r_r^safe + d_max / 2: the paper's rule blocks the forward step and falls
+    # back; the reciprocal certificate lets the walk go on towards it by at most a quarter of the slack,
+    # (D^2 - r_r^safe^2) / (4 D), so that the neighbour may take its own quarter too
     rs, dm = paper.r_safe_robot, paper.d_max
     q = np.array([rs + dm / 2, 0.0])
     zr = signals.B(paper.robot_law, paper.beta_r, np.hypot(paper.r * paper.cos_phi - q[0], paper.r * paper.sin_phi - q[1]))
     zero = np.zeros(paper.p)
-    for su in (paper, corrected):
-        th, d, br = decide_one(su, zr, zero, zero, u_theta=0.0)
-        assert br == 5
-        assert math.hypot(d * math.cos(th) - q[0], d * math.sin(th) - q[1]) >= rs
+    th, d, br = decide_one(paper, zr, zero, zero, u_theta=0.0)
+    assert br == 5
+    assert math.hypot(d * math.cos(th) - q[0], d * math.sin(th) - q[1]) >= rs
+    th, d, br = decide_one(corrected, zr, zero, zero, u_theta=0.0)
+    D = float(q[0])
+    assert br == 2 and th == 0.0 and 0 < d <= (D * D - rs * rs) / (4 * D)
+    assert d == dm / 8  # the largest level within the share (0.0173 here)

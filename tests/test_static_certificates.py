@@ -323,7 +323,9 @@ def test_options_default_and_preset() -> None:
     assert paper.options["boundary_avoidance"] == "eq12" and paper.options["target_avoidance"] == "eq12"
     assert not paper.uses_certificates
     corr = setup_of(REF)
-    assert all(corr.options[k] == "certificate" for k in ("robot_avoidance", "boundary_avoidance", "target_avoidance"))
+    assert [corr.options[k] for k in ("robot_avoidance", "boundary_avoidance", "target_avoidance")] == [
+        "reciprocal", "certificate", "certificate"]
+    assert all(corr.certifies(k) for k in ("robot_avoidance", "boundary_avoidance", "target_avoidance"))
     assert corr.covered_by_preset
     for extra in ('boundary_avoidance = "eq12"', 'target_avoidance = "eq12"'):
         assert not setup_of(REF, extra).covered_by_preset, extra

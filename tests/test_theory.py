@@ -57,7 +57,7 @@ def test_the_paper_chain_breaks_where_docs_theory_says() -> None:
 def _free_step_file(tmp_path: Path, beta: str) -> Path:
     """p = 3 (cos(pi/3) = 1/2), r_r = 1/2, r_r^safe + 2 d_max = 4/5: the bound is exactly 7/10."""
     text = REFERENCE.read_text()
-    for old, new in (("sensors = 8", "sensors = 3"), ("d_max = 0.07", "d_max = 0.1"), ("r_safe = 1.3 ", "r_safe = 0.6 "),
+    for old, new in (("sensors = 8", "sensors = 3"), ("d_max = 0.07", "d_max = 0.0875"), ("r_safe = 1.3 ", "r_safe = 0.6 "),
                      ("beta = 1.38", f"beta = {beta}")):
         assert old in text, old
         text = text.replace(old, new, 1)
@@ -69,7 +69,9 @@ def _free_step_file(tmp_path: Path, beta: str) -> Path:
 @pytest.mark.parametrize(("beta", "verdict"), [("0.7", Verdict.VIOLATED), ("0.7000000000000000000001", Verdict.HOLDS),
                                                ("0.6999999999999999999999", Verdict.VIOLATED)])
 def test_free_step_is_strict_at_an_exact_tie(tmp_path: Path, beta: str, verdict: Verdict) -> None:
-    r, T, c = Fraction(1, 2), Fraction(4, 5), Fraction(1, 2)
+    r, dm, rs, w, c = Fraction(1, 2), Fraction(7, 80), Fraction(3, 5), Fraction(5, 8), Fraction(1, 2)
+    assert w * w == rs * rs + 4 * dm * dm
+    T = 2 * dm + w  # 2 d_max + sqrt(r_r^safe^2 + 4 d_max^2) = 4/5
     assert T * T + r * r - 2 * r * T * c == Fraction(7, 10) ** 2  # the tie, computed independently
     res = check_params(P.load(_free_step_file(tmp_path, beta)), theory="corrected")
     step = next(x for x in res.corrected if x.id == "corrected.certificate.free_step")
@@ -107,10 +109,7 @@ def test_every_format_reports_both_verdicts(fmt: str) -> None:
         assert "audit.liveness.annulus.t1" in out
 
 
-def test_a_grid_at_contact_spacing_is_frozen_under_the_certificate() -> None:
-    """The deadlock link of the corrected theory fails: nine robots on a 3 x 3 grid of spacing
-    r_r^safe (a start Lemma V.2 (2) allows) each have two or more neighbours at exactly r_r^safe,
-    not all opposite; a certified step would have to end r_r^safe + d_max from each, so none moves."""
+def _grid_run(k: int, rule: str, steps: int):
     import numpy as np
 
     from encapverify.params import loads
@@ -118,16 +117,46 @@ def test_a_grid_at_contact_spacing_is_frozen_under_the_certificate() -> None:
 
     text = CORRECTED.read_text()
     rs = float(P.load(CORRECTED).robot.r_safe)
-    pts = [[3.0 + rs * i, 3.0 + rs * j, 0.0] for i in range(3) for j in range(3)]
+    pts = [[3.0 + rs * i, 3.0 + rs * j, 0.0] for i in range(k) for j in range(k)]
     assert "count = 10" in text and "[swarm]\n" in text
-    text = text.replace("count = 10", "count = 9").replace("[swarm]\n", f"[swarm]\ninitial = {pts}\n", 1)
-    prm = loads(text + '\n[controller]\npreset = "corrected"\nkernel = "numpy"\n', "grid.toml")
+    text = text.replace("count = 10", f"count = {k * k}").replace("[swarm]\n", f"[swarm]\ninitial = {pts}\n", 1)
+    prm = loads(text + f'\n[controller]\npreset = "corrected"\nrobot_avoidance = "{rule}"\nkernel = "numpy"\n', "grid.toml")
     assert check_params(prm).by_id("safety.initial_clearance").verdict == Verdict.HOLDS
-    res = simulate(prm, episodes=1, steps=60, seed=1, trace=True)
+    res = simulate(prm, episodes=1, steps=steps, seed=1, trace=True)
     assert res.trace is not None
-    pos = res.trace.positions
-    assert np.array_equal(pos[:, -1], pos[:, 0])  # nobody ever moves
+    pos = res.trace.positions[0, : res.episodes[0].steps_run + 1]
+    pair = np.hypot(pos[:, :, None, 0] - pos[:, None, :, 0], pos[:, :, None, 1] - pos[:, None, :, 1])
+    pair[:, np.arange(k * k), np.arange(k * k)] = np.inf
+    assert pair.min() >= rs - 1e-12  # the start's float spacing, 3.0 + 1.3 i, is 1.3 within rounding
+    return res, pos, rs
+
+
+def test_a_grid_at_contact_spacing_is_frozen_under_the_worst_case_certificate() -> None:
+    """Why the corrected controller uses the reciprocal certificate: nine robots on a 3 x 3 grid of
+    spacing r_r^safe (a start Lemma V.2 (2) allows) each have two or more neighbours at exactly
+    r_r^safe, not all opposite; a worst-case certified step would have to end r_r^safe + d_max from
+    each (cert.contact), so none moves."""
+    import numpy as np
+
+    res, pos, _ = _grid_run(3, "certificate", 60)
+    assert np.array_equal(pos[-1], pos[0])  # nobody ever moves
     assert not any(e.success for e in res.episodes)
+
+
+@pytest.mark.parametrize("k", [3, 5])
+def test_a_grid_at_contact_spacing_moves_under_the_reciprocal_certificate(k: int) -> None:
+    """The same grids under the corrected preset (cert.reciprocal.contact): the four corner robots,
+    whose contact neighbours leave them a quarter-plane, step away at once; a robot on an edge (contact
+    neighbours on both sides and inside leave only the exact outward direction, which the float margin
+    refuses) and an inner one wait; every robot has moved within 60 steps; no pair comes closer than
+    r_r^safe."""
+    import numpy as np
+
+    res, pos, rs = _grid_run(k, "reciprocal", 60)
+    moved = np.any(pos[1:] != pos[:-1], axis=2)
+    corners = [0, k - 1, k * (k - 1), k * k - 1]
+    assert sorted(np.flatnonzero(moved[0])) == corners
+    assert moved.any(axis=0).all()                # every robot, sooner or later
 
 
 def test_suggest_and_synth_meet_the_corrected_theory() -> None:

@@ -28,6 +28,7 @@ from encapverify.sim.setup import (  # noqa: E402
     BND_SHRINK,
     CERT_INTERIOR,
     CERT_LEVELS,
+    CERT_MARGIN,
     GRID_ABOVE,
     OPTIONS,
     Setup,
@@ -812,7 +813,7 @@ def make_certs(fp, ip, sens, tpar, zr, zg, ze, qx, qw):
     cx = np.empty(M * p)
     cy = np.empty(M * p)
     n = 0
-    if ip[I_ROBOT] == 1:
+    if ip[I_ROBOT] >= 1:
         n = cert_geometry(fp, ip, sens, zr, ox, oy, rad, cx, cy)
     tox = np.zeros(M)
     toy = np.zeros(M)
@@ -837,7 +838,8 @@ def make_certs(fp, ip, sens, tpar, zr, zg, ze, qx, qw):
 @jit
 def safe_step(fp, ip, sens, zr, K, geo, theta, cap):
     """``SafeStep(theta, cap)``: the largest ``cap m / 8``, ``m = 8 .. 1``, passing every certificate
-    asked for (robots, or Eq. 14 with ``robot_avoidance = "eq14"``; targets; boundary), else 0."""
+    asked for (robots: reciprocal, worst-case, or Eq. 14 with ``robot_avoidance = "eq14"``; targets;
+    boundary), else 0."""
     ox, oy, rad, cx, cy, n, tox, toy, trad, tcx, tcy, tn, bx, by, be, bux, buy, bsup, nd = geo
     if not cap > 0:
         return 0.0
@@ -852,6 +854,11 @@ def safe_step(fp, ip, sens, zr, K, geo, theta, cap):
         py = d * st
         if ip[I_ROBOT] == 1:
             if not cert_distance_tol(ox, oy, rad, cx, cy, n, px, py, fp[F_CTOL]) >= fp[F_CERT]:
+                continue
+        elif ip[I_ROBOT] == 2:
+            # the reciprocal certificate: dist(c + 2 s, F) >= sqrt((r_r^safe)^2 + 4 |s|^2)
+            need = math.sqrt(fp[F_RS] * fp[F_RS] + 4.0 * d * d) * (1.0 + CERT_MARGIN)
+            if not cert_distance_tol(ox, oy, rad, cx, cy, n, 2.0 * px, 2.0 * py, fp[F_CTOL]) >= need:
                 continue
         elif not d <= bound:
             continue
@@ -1162,7 +1169,7 @@ def robot_phase(qq, s, t, fp, ip, sens, tpar, tc, edges, qx, qw,
             zr[k] = zr[k] * mult[s, e, i, k, 0]
             zg[k] = zg[k] * mult[s, e, i, k, 1]
             ze[k] = ze[k] * mult[s, e, i, k, 2]
-    if ip[I_ROBOT] == 1 or ip[I_BOUND] == 1 or ip[I_TARGET] == 1:
+    if ip[I_ROBOT] >= 1 or ip[I_BOUND] == 1 or ip[I_TARGET] == 1:
         th, dd, br = decide_cert(fp, ip, sens, tpar, zr_s[tid], zg_s[tid], gd_s[tid], ze_s[tid],
                                  u_theta[s, e, i], u_tie[s, e, i], u_arg[s, e, i], qx, qw)
     else:

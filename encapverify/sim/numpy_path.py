@@ -700,8 +700,9 @@ def safe_step(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.ndarray
     """``SafeStep(theta, cap)``: the largest ``cap m / 8`` (``m = 8 .. 1``) that is certified, else 0.
 
     A step ``(theta, d)`` is certified when ``d = 0`` or it passes every certificate asked for:
-    ``dist(c', F) >= rho (1 + 1e-9)`` (robots, ``rho = r_r^safe + d_max``; with
-    ``robot_avoidance = "eq14"`` instead ``d <= DistAvoDynObs(theta)``), ``dist(c', F_g) >=
+    ``dist(c + 2 s, F) >= sqrt((r_r^safe)^2 + 4 d^2) (1 + 1e-9)`` (robots, ``robot_avoidance =
+    "reciprocal"``), ``dist(c', F) >= rho (1 + 1e-9)`` (robots, ``"certificate"``, ``rho = r_r^safe +
+    d_max``; with ``"eq14"`` instead ``d <= DistAvoDynObs(theta)``), ``dist(c', F_g) >=
     rho_g (1 + 1e-9)`` (targets) and ``D(c', r_e^safe)`` inside the hull ``H`` (boundary), with
     ``c' = d (cos theta, sin theta)`` in the robot's frame. A bare :class:`CertGeometry` is the
     robot certificate alone.
@@ -721,7 +722,9 @@ def safe_step(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.ndarray
             break
         d = cap[idx] * m / CERT_LEVELS
         px, py = d * ct[idx], d * st[idx]
-        if certs.robot is not None:
+        if certs.robot is not None and setup.reciprocal:
+            ok = cert_distance(setup, certs.robot, ri[idx], 2.0 * px, 2.0 * py) >= setup.reciprocal_threshold(d)
+        elif certs.robot is not None:
             ok = cert_distance(setup, certs.robot, ri[idx], px, py) >= thr
         else:
             assert bound is not None

@@ -142,8 +142,20 @@ class Setup:
         return CERT_TOL * (self.r_safe_robot + self.beta_r + self.r + self.d_max)
 
     def certifies(self, key: str) -> bool:
-        """Whether ``key`` (``robot_avoidance``, ``boundary_avoidance``, ``target_avoidance``) is ``"certificate"``."""
-        return self.options.get(key) == "certificate"
+        """Whether ``key`` (``robot_avoidance``, ``boundary_avoidance``, ``target_avoidance``) is certified:
+        ``"certificate"``, or for robots also ``"reciprocal"``."""
+        return self.options.get(key) in ("certificate", "reciprocal")
+
+    @property
+    def reciprocal(self) -> bool:
+        """Whether the robot certificate is the reciprocal one: ``dist(c + 2 s, F) >= sqrt((r_r^safe)^2 + 4 |s|^2)``
+        (docs/theory.md T1) instead of ``dist(c + s, F) >= r_r^safe + d_max``."""
+        return self.options.get("robot_avoidance") == "reciprocal"
+
+    def reciprocal_threshold(self, d: np.ndarray) -> np.ndarray:
+        """``sqrt((r_r^safe)^2 + 4 d^2) (1 + 1e-9)``: the reciprocal certificate's radius about ``c + 2 s``."""
+        rs = self.r_safe_robot
+        return np.sqrt(rs * rs + 4.0 * d * d) * (1.0 + CERT_MARGIN)
 
     @property
     def uses_certificates(self) -> bool:
