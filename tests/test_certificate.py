@@ -34,6 +34,7 @@ CORRECTED = '\n[controller]\npreset = "corrected"\n'
 WORST = 'preset = "corrected"\nrobot_avoidance = "certificate"'
 """The corrected preset with the worst-case robot certificate in place of the reciprocal one."""
 SIXTEEN = REF.replace("sensors = 8", "sensors = 16")
+THREE = REF.replace("sensors = 8", "sensors = 3")
 
 CROWDED = """
 name = "crowded"
@@ -405,7 +406,7 @@ DECISION_OPTIONS = [
 ]
 
 
-@pytest.mark.parametrize("text", [REF, ASYM, SIXTEEN], ids=["reference", "asymmetric", "sixteen"])
+@pytest.mark.parametrize("text", [REF, ASYM, SIXTEEN, THREE], ids=["reference", "asymmetric", "sixteen", "three"])
 @pytest.mark.parametrize("options", DECISION_OPTIONS, ids=["default", "center-random", "first-sensor", "worst-case"])
 def test_numpy_and_numba_decide_alike_and_every_step_is_certified(text: str, options: str) -> None:
     su = setup_of(text, 'preset = "corrected"\n' + options)
@@ -444,6 +445,41 @@ def test_numpy_and_numba_decide_alike_and_every_step_is_certified(text: str, opt
     else:
         dist = NP.cert_distance(su, geo, rows, d * np.cos(th), d * np.sin(th))
         assert np.all((d == 0) | (dist >= su.cert_threshold))
+
+
+def test_the_fallback_searches_headings_off_the_sensors() -> None:
+    """When no sensor direction has a certified step, the fall-back tries the 63 headings
+    ``phi^b + 2 pi j / 64`` on from the weakest sensor and takes the first with one (both paths)."""
+    from encapverify.sim.setup import FALLBACK_HEADINGS
+
+    su = setup_of(THREE)
+    K, fp, ip, sens, tpar = kernel_tables(su)
+    rng = np.random.default_rng(5)
+    R, p = 2000, su.p
+    zr = signals.B(su.robot_law, su.beta_r, rng.uniform(0.5, 1.3, (R, p)))
+    zr[rng.random((R, p)) < 0.3] = 0.0
+    zero = np.zeros((R, p))
+    gd = np.zeros((R, p), dtype=np.int64)
+    u_theta, u_tie, u_arg = rng.random(R), rng.random(R), rng.random(R)
+    th, d, br = NP.decide(su, zr, zero, gd, zero, u_theta, u_tie, u_arg)
+    for q in range(0, R, 7):
+        got = K.decide_cert(fp, ip, sens, tpar, zr[q].copy(), zero[q].copy(), gd[q].copy(), zero[q].copy(),
+                            u_theta[q], u_tie[q], u_arg[q], su.quad_x, su.quad_w)
+        assert got == (th[q], d[q], br[q]), q
+    geo = NP.cert_geometry(su, zr)
+    off = np.flatnonzero((br >= 3) & (d > 0) & ~np.isin(th, su.phi))
+    assert off.size >= 10
+    for q in off[:30]:
+        ri = np.full(p, q)
+        assert np.all(NP.safe_step(su, geo, ri, su.phi, np.full(p, su.d_max)) == 0.0)  # no sensor direction
+        weakest = su.phi[np.lexsort((np.arange(p), zr[q]))[0]]
+        seq = (weakest + TWO_PI * np.arange(1, FALLBACK_HEADINGS) / FALLBACK_HEADINGS) % TWO_PI
+        ss = NP.safe_step(su, geo, np.full(seq.size, q), seq, np.full(seq.size, su.d_max))
+        j = int(np.argmax(ss > 0))
+        assert ss[j] > 0 and ss[:j].max(initial=0.0) == 0.0
+        assert th[q] == pytest.approx(seq[j], abs=1e-12) and d[q] == ss[j]
+    # and some rows have no certified heading at all: the robot stays
+    assert np.any((br >= 3) & (d == 0))
 
 
 def test_the_random_walk_and_fallback_under_the_certificate() -> None:
@@ -545,7 +581,7 @@ def test_every_simulating_command_takes_the_flag(command: str) -> None:
 
 
 def test_noise_voids_the_lower_bound() -> None:
-    """Assumption 3's bound ``delta_k`` holds for noise-free readings only: a reading scaled up by
+    """Assumption 3's bound ``delta_k`` holds for noise-free readings only: a reading scaled down by
     noise gives a ``delta_k`` beyond the true distance (docs/algorithm.md)."""
     su = setup_of(REF)
     true = np.array([0.9])

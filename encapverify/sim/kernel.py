@@ -29,6 +29,7 @@ from encapverify.sim.setup import (  # noqa: E402
     CERT_INTERIOR,
     CERT_LEVELS,
     CERT_MARGIN,
+    FALLBACK_HEADINGS,
     GRID_ABOVE,
     OPTIONS,
     Setup,
@@ -558,7 +559,7 @@ def fallback_first(ip, zr, u_tie):
 
 
 # ------------------------------------------------------------------------------------
-# The certificate (robot_avoidance = "certificate"): docs/algorithm.md, "The corrected controller".
+# The certificates (robot_avoidance = "reciprocal" or "certificate"): docs/algorithm.md, "The corrected controller".
 # The arithmetic of numpy_path.cert_geometry, cert_distance, safe_step, cert_argmax, cert_fallback.
 
 
@@ -933,7 +934,8 @@ def cert_argmax(fp, ip, sens, zr, K, geo, start, width, center, u_arg, attract, 
 @jit
 def cert_fallback(fp, ip, sens, zr, K, geo, u_tie):
     """Sensor directions by increasing reading (ties ``fallback_ties``): the first with a positive
-    ``SafeStep``, else the weakest with ``d = 0``. Lines 7-10, 14-17."""
+    ``SafeStep``; else the ``FALLBACK_HEADINGS - 1`` headings on from the weakest, the first with a
+    positive ``SafeStep``; else the weakest with ``d = 0``. Lines 7-10, 14-17."""
     p = zr.size
     k0 = 0 if ip[I_FBTIES] == 0 else fallback_first(ip, zr, u_tie)
     used = np.zeros(p, dtype=np.bool_)
@@ -951,6 +953,12 @@ def cert_fallback(fp, ip, sens, zr, K, geo, u_tie):
         dd = safe_step(fp, ip, sens, zr, K, geo, sens[S_PHI, b], fp[F_DM])
         if dd > 0:
             return sens[S_PHI, b], dd
+    base = sens[S_PHI, first]
+    for j in range(1, FALLBACK_HEADINGS):
+        th = wrap(base + TWO_PI * j / FALLBACK_HEADINGS)
+        dd = safe_step(fp, ip, sens, zr, K, geo, th, fp[F_DM])
+        if dd > 0:
+            return th, dd
     return sens[S_PHI, first], 0.0
 
 

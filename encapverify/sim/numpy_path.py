@@ -21,6 +21,7 @@ from encapverify.sim.setup import (
     BND_SHRINK,
     CERT_INTERIOR,
     CERT_LEVELS,
+    FALLBACK_HEADINGS,
     TWO_PI,
     Setup,
     wrap,
@@ -793,7 +794,8 @@ def cert_argmax(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.ndarr
 def cert_fallback(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.ndarray, zr: np.ndarray, u_tie: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Lines 7-10 and 14-17 under the certificate: the sensor directions by increasing robot
     reading (ties: ``fallback_ties``), the first with ``SafeStep(phi^k, d_max) > 0``; else the
-    weakest direction with ``d = 0``."""
+    headings ``phi^b + 2 pi j / 64`` (``j = 1 .. 63``, ``b`` the weakest), the first with a positive
+    ``SafeStep``; else the weakest direction with ``d = 0``."""
     R, p = zr.shape
     rows = np.arange(R)
     if setup.options["fallback_ties"] == "first":
@@ -808,8 +810,21 @@ def cert_fallback(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.nda
     th = setup.phi[order]
     ss = safe_step(setup, geo, np.repeat(ri, p), th.reshape(-1), np.full(R * p, setup.d_max)).reshape(R, p)
     pos = ss > 0
-    first = np.where(pos.any(axis=1), np.argmax(pos, axis=1), 0)
-    return th[rows, first], ss[rows, first]
+    found = pos.any(axis=1)
+    first = np.where(found, np.argmax(pos, axis=1), 0)
+    out_th, out_d = th[rows, first], ss[rows, first]
+    rest = np.flatnonzero(~found)
+    if rest.size:  # no sensor direction: the other headings on from the weakest sensor's, in order
+        H = FALLBACK_HEADINGS - 1
+        extra = wrap(th[rest, 0][:, None] + TWO_PI * np.arange(1, FALLBACK_HEADINGS) / FALLBACK_HEADINGS)
+        es = safe_step(setup, geo, np.repeat(ri[rest], H), extra.reshape(-1), np.full(rest.size * H, setup.d_max)).reshape(-1, H)
+        epos = es > 0
+        hit = epos.any(axis=1)
+        k = np.argmax(epos, axis=1)
+        sel = rest[hit]
+        out_th[sel] = extra[hit, k[hit]]
+        out_d[sel] = es[hit, k[hit]]
+    return out_th, out_d
 
 
 def _attract_dg(setup: Setup, a: np.ndarray, gstar: np.ndarray, Zg: np.ndarray, kg: np.ndarray) -> np.ndarray:

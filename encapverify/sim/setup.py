@@ -32,6 +32,9 @@ CERT_LEVELS = 8
 "The corrected controller")."""
 CERT_INTERIOR = 16
 """Equally spaced interior headings of an arc ``Theta`` the certificate's argmax evaluates."""
+FALLBACK_HEADINGS = 64
+"""The certified fall-back's second round: when no sensor direction has a certified step, the
+headings ``phi^b + 2 pi j / FALLBACK_HEADINGS`` (``j = 1 .. 63``, ``b`` the weakest sensor), in order."""
 CERT_MARGIN = 1e-9
 """Relative float margin of the certificate: ``dist(c', F) >= rho (1 + CERT_MARGIN)``."""
 CERT_TOL = 1e-12
@@ -132,8 +135,9 @@ class Setup:
 
     @property
     def cert_threshold(self) -> float:
-        """``rho (1 + 1e-9)`` with ``rho = r_r^safe + d_max``: a step is certified when its end
-        point is at least this far from every possible robot centre (docs/algorithm.md)."""
+        """``rho (1 + 1e-9)`` with ``rho = r_r^safe + d_max``: under the worst-case certificate
+        (``robot_avoidance = "certificate"``) a step is certified when its end point is at least this
+        far from every possible robot centre (docs/algorithm.md)."""
         return (self.r_safe_robot + self.d_max) * (1.0 + CERT_MARGIN)
 
     @property
