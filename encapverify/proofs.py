@@ -1306,12 +1306,14 @@ def _cert_free(nudge: bool = False) -> list[Block]:
     b.assume(And(C >= ca, C <= 1), "C = cos of the angle between q's direction and the nearest sensor's, within alpha")
     b.assume(And(t >= 0, t <= T), "t = |q - c| <= T: q in the reciprocal certificate's disk of a step of at most d_max")
     b.claim(t * t + r * r - 2 * t * r * C < beta * beta)  # |q - A_k|^2 by the cosine rule
-    if nudge:
-        return [b]
     reach = Block(label="reach")
     rs2, dm2, d, T2, w = reach.reals("rs dm d T w")
     reach.assume(And(rs2 > 0, dm2 > 0, d >= 0, d <= dm2), "a step of length 0 <= d <= d_max")
-    reach.assume(And(T2 >= 2 * dm2, eq((T2 - 2 * dm2) * (T2 - 2 * dm2), rs2 * rs2 + 4 * dm2 * dm2)), "T = 2 d_max + sqrt(rs^2 + 4 d_max^2)")
+    if nudge:  # the worst-case rule's reach, which the reciprocal disk exceeds
+        reach.assume(eq(T2, rs2 + 2 * dm2), "the wrong variant: T = r_r^safe + 2 d_max")
+    else:
+        reach.assume(And(T2 >= 2 * dm2, eq((T2 - 2 * dm2) * (T2 - 2 * dm2), rs2 * rs2 + 4 * dm2 * dm2)),
+                     "T = 2 d_max + sqrt(rs^2 + 4 d_max^2)")
     reach.assume(And(w >= 0, eq(w * w, rs2 * rs2 + 4 * d * d)), "w = sqrt(rs^2 + 4 d^2), the certificate disk's radius")
     reach.claim(2 * d + w <= T2)  # the disk about c + 2 s lies within 2 d + w of c
     return [b, reach]
@@ -1441,11 +1443,12 @@ def _cert_reciprocal_pair(moves_i: bool, moves_j: bool, nudge: bool) -> Block:
     rs, D, a, bb, u, v = b.reals("rs D a b u v")
     b.assume(And(rs > 0, D >= rs),
              "rs = r_r^safe > 0; i's centre at t is (0, 0), j's is (D, 0), at least r_r^safe apart (the invariant)")
-    k = 2 if nudge else 4  # the wrong variant certifies D(c + s, sqrt(rs^2 + |s|^2)): each robot takes all the slack
+    # the wrong variant certifies |x - s| >= sqrt(rs^2 + |s|^2), i.e. s . x <= (|x|^2 - rs^2) / 2: each robot
+    # takes half the slack instead of a quarter
+    k, w = (1, 1) if nudge else (4, 2)
 
     def certified(x: Any, y: Any, p: Any, q: Any) -> Any:
         # the step (p, q) of a robot whose neighbour's centre, a point of its F, is (x, y) from it
-        w = 2 if not nudge else 1
         return (x - w * p) ** 2 + (y - w * q) ** 2 >= rs * rs + k * (p * p + q * q)
 
     if moves_i:
@@ -2168,7 +2171,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         lambda: _v5_annulus(exact=True, nudge=True)[:1], "the bound minus eps",
     ),
     Obligation(
-        "cert.step", "corrected controller (docs/theory.md T1)",
+        "cert.step", "worst-case robot certificate (docs/algorithm.md section 15)",
         "a step certified against r_r^safe + d_max keeps every pair at least r_r^safe apart, whoever moves",
         "corrected", "proved",
         "For every r_r^safe > 0, d_max > 0 and robots i, j at centres a, b with |a - b| >= r_r^safe at "
@@ -2203,7 +2206,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "cover that disk, so every step of at most d_max, in every direction, is certified. T is at least "
         "r_r^safe + 2 d_max, so the premise also covers the worst-case rule's disk D(c', r_r^safe + d_max).",
         lambda: _cert_free(),
-        lambda: _cert_free(nudge=True), "drops the premise",
+        lambda: _cert_free(nudge=True), "drops the premise, and takes the worst-case rule's reach r_r^safe + 2 d_max",
     ),
     Obligation(
         "eq13.infeasible", "Eq. 13, Lemma V.3 (2)",
@@ -2256,7 +2259,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "and (D^2 + r_r^safe^2) / (2 D) >= r_r^safe. Four blocks: both move (synchronous), only i, only j "
         "(asynchronous), neither.",
         lambda: _cert_reciprocal(),
-        lambda: _cert_reciprocal(nudge=True), "lets each robot take half the slack (sqrt(rs^2 + |s|^2) about c + s)",
+        lambda: _cert_reciprocal(nudge=True), "lets each robot take half the slack (|x - c - s| >= sqrt(rs^2 + |s|^2))",
     ),
     Obligation(
         "cert.reciprocal.contact", "corrected controller (docs/theory.md T5)",
@@ -2272,14 +2275,15 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         lambda: _cert_reciprocal_contact(nudge=True), "the worst-case rule: r_r^safe + d from the next centre",
     ),
     Obligation(
-        "cert.contact", "corrected controller (docs/theory.md, no deadlock)",
+        "cert.contact", "worst-case robot certificate (docs/theory.md, why not the worst case)",
         "next to a neighbour at exactly r_r^safe the only certified step is d_max straight away from it",
         "corrected", "proved",
         "For every r_r^safe, d_max > 0, a neighbour at distance exactly r_r^safe and a step 0 < d <= d_max "
         "that the certificate passes (so the neighbour's true centre, a point of F, ends at least "
         "r_r^safe + d_max from the next centre): d = d_max and the heading points straight away from the "
         "neighbour. A robot with two such neighbours that are not opposite has no certified step; nine robots "
-        "on a 3 x 3 grid of spacing r_r^safe never move, so the corrected controller can deadlock.",
+        "on a 3 x 3 grid of spacing r_r^safe never move, so the worst-case certificate (robot_avoidance = "
+        "\"certificate\") can deadlock; the corrected preset's reciprocal certificate replaced it (cert.reciprocal.contact).",
         lambda: _cert_contact(),
         lambda: _cert_contact(nudge=True), "puts the neighbour d_max / 2 farther",
     ),
