@@ -71,19 +71,19 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "no two or more robots are stuck with d = 0 for good",
         ("cert.free_step", "cert.reciprocal.contact"),
         ("deadlock.placement",),
-        open="not proved: the reciprocal certificate leaves a robot every step away from a neighbour at contact "
-             "(cert.reciprocal.contact), where the worst-case rule left none (cert.contact), and the falsifier's block "
-             "starts find no deadlock (docs/theory.md, Evidence); but no theorem shows that in every reachable state some "
-             "robot of every crowd has a certified step, because the points of F the readings do not rule out (several "
-             "robots' signals summed at one sensor) can block more steps than the real neighbours do",
+        open="refuted for some designs the corrected premises accept, open for the rest: with p = 3 sensors four robots "
+             "in a 2 x 2 block r_r^safe + 0.0003 apart never move, because the points of F the readings do not rule out "
+             "block every heading of each (the falsifier, docs/theory.md Evidence); the reciprocal certificate leaves "
+             "every step away from a neighbour at contact (cert.reciprocal.contact), where the worst-case rule left none "
+             "(cert.contact), but no theorem yet bounds those points for any design",
     ),
     Conclusion(
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
         ("v5.annulus.exact", "eq18.inner"),
         ("audit.liveness.annulus", "audit.liveness.capacity"),
-        open="rests on deadlock freedom, which is not proved (see deadlock), and on the attraction rule reaching the "
-             "annulus under the certificates, which is measured in simulation but not proved",
+        open="rests on deadlock freedom, refuted for some designs and not proved for any (see deadlock), and on the "
+             "attraction rule reaching the annulus under the certificates, which is measured in simulation but not proved",
     ),
 )
 

@@ -159,6 +159,89 @@ def test_a_grid_at_contact_spacing_moves_under_the_reciprocal_certificate(k: int
     assert moved.any(axis=0).all()                # every robot, sooner or later
 
 
+THREE_SENSOR_BLOCK = """
+name = "three-sensor-block"
+[robot]
+radius = 0.5
+sensors = 3
+d_max = 0.0038
+r_safe = 1.0
+beta = 0.8812
+signal = { law = "inverse_square", strength = 1.0 }
+[swarm]
+count = 4
+initial = [[5.0, 5.0, 0.0], [5.0, 6.0003, 0.0], [6.0003, 5.0, 0.0], [6.0003, 6.0003, 0.0]]
+[environment]
+shape = "rectangle"
+width = 20.0
+height = 20.0
+r_safe = 0.5
+beta = 0.5238
+signal = { law = "inverse_square", strength = 1.0 }
+[[targets]]
+name = "t1"
+center = [10.0, 10.0]
+radius = 1.0
+r_safe = 1.5
+r_encap = 1.5092
+beta = 1.4602
+required = 2
+signal = { law = "inverse_square", strength = 1.0 }
+[simulation]
+steps = 2000
+episodes = 1
+seed = 0
+update_period = [1]
+start_offset = [0]
+[controller]
+preset = "corrected"
+kernel = "numpy"
+"""
+"""A design the falsifier found (``--explore``): every premise of both theories that the checker
+decides holds, and a 2 x 2 block at spacing r_r^safe + 0.0003 in open space."""
+
+
+def test_a_three_sensor_block_never_moves_under_the_reciprocal_certificate() -> None:
+    """The deadlock link of the corrected theory fails for some accepted designs: after two steps
+    none of the four robots moves again, and at the final state the robot certificate passes no
+    heading of any robot (3,600 headings, the smallest step), although the real robots alone would
+    leave each of them more than a thousand: points of F that no robot occupies block the rest."""
+    import numpy as np
+
+    from encapverify.params import loads
+    from encapverify.sim import numpy_path as NP
+    from encapverify.sim import simulate
+    from encapverify.sim.setup import build
+
+    prm = loads(THREE_SENSOR_BLOCK, "block.toml")
+    res = check_params(prm, theory="corrected")
+    assert all(c.verdict != Verdict.VIOLATED for c in (*res.checks, *res.corrected)), \
+        [c.id for c in (*res.checks, *res.corrected) if c.verdict == Verdict.VIOLATED]
+    out = simulate(prm, episodes=1, steps=2000, seed=0, trace=True)
+    assert out.trace is not None
+    pos = out.trace.positions[0]
+    moved = np.any(pos[1:] != pos[:-1], axis=2).any(axis=1)
+    assert not moved[3:].any() and not out.episodes[0].success
+    su = build(prm)
+    P, G = pos[-1], out.trace.headings[0, -1]
+    st = NP.new_state(su, P[None].copy(), G[None].copy(), np.ones((1, 4)), np.zeros((1, 4)))
+    sx, sy = NP.sensor_points(su, P[:, 0], P[:, 1], G)
+    zr = NP.robot_readings(su, st.pos, np.zeros(4, dtype=int), np.arange(4), sx, sy)
+    geo = NP.cert_geometry(su, zr)
+    th = np.linspace(0, 2 * np.pi, 3600, endpoint=False)
+    d = su.d_max / 8
+    rs = su.r_safe_robot
+    for r in range(4):
+        px, py = d * np.cos(th), d * np.sin(th)
+        ok = NP.cert_distance(su, geo, np.full(3600, r), 2 * px, 2 * py) >= su.reciprocal_threshold(np.full(3600, d))
+        assert not ok.any(), r
+        rel = np.delete(P, r, axis=0) - P[r]
+        c, s = np.cos(G[r]), np.sin(G[r])
+        ox, oy = rel[:, 0] * c + rel[:, 1] * s, -rel[:, 0] * s + rel[:, 1] * c   # the robot's frame
+        real = np.all(px[:, None] * ox + py[:, None] * oy < (ox * ox + oy * oy - rs * rs) / 4, axis=1)
+        assert real.sum() > 1000, r
+
+
 def test_suggest_and_synth_meet_the_corrected_theory() -> None:
     from encapverify import synth
 
