@@ -55,7 +55,7 @@ def test_the_paper_chain_breaks_where_docs_theory_says() -> None:
 
 
 def _free_step_file(tmp_path: Path, beta: str) -> Path:
-    """p = 3 (cos(pi/3) = 1/2), r_r = 1/2, r_r^safe + 2 d_max = 4/5: the bound is exactly 7/10."""
+    """p = 3 (cos(pi/3) = 1/2), r_r = 1/2, T = 2 d_max + sqrt(r_r^safe^2 + 4 d_max^2) = 4/5: the bound is exactly 7/10."""
     text = REFERENCE.read_text()
     for old, new in (("sensors = 8", "sensors = 3"), ("d_max = 0.07", "d_max = 0.0875"), ("r_safe = 1.3 ", "r_safe = 0.6 "),
                      ("beta = 1.38", f"beta = {beta}")):
