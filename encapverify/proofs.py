@@ -1250,12 +1250,21 @@ def _v5_annulus(exact: bool = False, nudge: bool = False) -> list[Block]:
 # The corrected controller's robot-avoidance certificate (docs/theory.md)
 
 
+_WHO_MOVES = {(True, True): "both-move", (True, False): "only-i-moves", (False, True): "only-j-moves",
+              (False, False): "neither-moves"}
+"""The four cases of a step of robots i and j (whether each moves), by block label."""
+
+
+def _whoever_moves(pair: Callable[[bool, bool, bool], Block], nudge: bool) -> list[Block]:
+    """A pair-separation claim in all four cases; its wrong variant needs only the first (both move)."""
+    cases = list(_WHO_MOVES)
+    return [pair(i, j, nudge) for i, j in (cases[:1] if nudge else cases)]
+
+
 def _cert_pair(moves_i: bool, moves_j: bool, nudge: bool = False) -> Block:
     """One case of a step of two robots i and j under the certificate, in the frame with j's centre
     at step t at the origin and i's centre at step t + 1 on the positive x axis (a rotation)."""
-    label = {(True, True): "both-move", (True, False): "only-i-moves", (False, True): "only-j-moves",
-             (False, False): "neither-moves"}[(moves_i, moves_j)]
-    b = Block(label=label)
+    b = Block(label=_WHO_MOVES[(moves_i, moves_j)])
     rs, dm, X, u, v = b.reals("rs dm X u v")
     b.assume(And(rs > 0, dm > 0, X >= 0), "rs = r_r^safe > 0, dm = d_max > 0; i's next centre is (X, 0), j's centre at t is (0, 0)")
     rho = rs if nudge else rs + dm  # the wrong variant certifies against r_r^safe alone
@@ -1275,8 +1284,7 @@ def _cert_pair(moves_i: bool, moves_j: bool, nudge: bool = False) -> Block:
 
 
 def _cert_step(nudge: bool = False) -> list[Block]:
-    cases = [(True, True), (True, False), (False, True), (False, False)]
-    return [_cert_pair(i, j, nudge) for i, j in (cases[:1] if nudge else cases)]
+    return _whoever_moves(_cert_pair, nudge)
 
 
 def _cert_arc(nudge: bool = False) -> list[Block]:
@@ -1438,8 +1446,7 @@ SEVERITIES: dict[str, str] = {
 
 
 def _cert_reciprocal_pair(moves_i: bool, moves_j: bool, nudge: bool) -> Block:
-    b = Block(label={(True, True): "both-move", (True, False): "only-i-moves",
-                     (False, True): "only-j-moves", (False, False): "neither-moves"}[(moves_i, moves_j)])
+    b = Block(label=_WHO_MOVES[(moves_i, moves_j)])
     rs, D, a, bb, u, v = b.reals("rs D a b u v")
     b.assume(And(rs > 0, D >= rs),
              "rs = r_r^safe > 0; i's centre at t is (0, 0), j's is (D, 0), at least r_r^safe apart (the invariant)")
@@ -1468,8 +1475,7 @@ def _cert_reciprocal_pair(moves_i: bool, moves_j: bool, nudge: bool) -> Block:
 
 
 def _cert_reciprocal(nudge: bool = False) -> list[Block]:
-    cases = [(True, True), (True, False), (False, True), (False, False)]
-    return [_cert_reciprocal_pair(i, j, nudge) for i, j in (cases[:1] if nudge else cases)]
+    return _whoever_moves(_cert_reciprocal_pair, nudge)
 
 
 def _cert_reciprocal_contact(nudge: bool = False) -> list[Block]:
