@@ -1,5 +1,6 @@
 import os
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hypothesis import HealthCheck, settings
@@ -12,6 +13,14 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "dev"))
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
+
+
+def reciprocal_excess(sx: Any, sy: Any, ox: Any, oy: Any, rs: float) -> Any:
+    """``s . x - (|x|^2 - r_r^safe^2) / 4`` for a step ``s`` and another robot ``x`` (both relative to
+    the mover's centre, arrays broadcast): the reciprocal certificate asks it to be at most 0 for
+    every point of ``F``, so for every real robot (docs/theory.md T1). Written out here, apart from the
+    simulator's ``dist(c + 2 s, F)``, so that tests check the rule independently."""
+    return sx * ox + sy * oy - (ox * ox + oy * oy - rs * rs) / 4.0
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:

@@ -26,6 +26,7 @@ from encapverify.params import loads, with_controller_preset
 from encapverify.sim import numpy_path as NP
 from encapverify.sim import simulate
 from encapverify.sim.setup import TWO_PI, build
+from tests.conftest import reciprocal_excess
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 REF = (EXAMPLES / "reference.toml").read_text()
@@ -288,8 +289,7 @@ def test_reciprocal_certificate_against_brute_force_and_its_wrong_variant() -> N
     geo = NP.cert_geometry(su, zr)
     d = NP.safe_step(su, geo, rows, theta, np.full(R, su.d_max))
     sx, sy = d * np.cos(theta), d * np.sin(theta)
-    slack = (qx * qx + qy * qy - rs * rs) / 4.0
-    used = sx[:, None] * qx + sy[:, None] * qy - slack
+    used = reciprocal_excess(sx[:, None], sy[:, None], qx, qy, rs)
     assert (d > 0).sum() > R // 4 and np.any((d > 0) & (d < su.d_max))
     assert used[d > 0].max() <= 1e-12
     for q in np.flatnonzero(d > 0)[:40]:
@@ -306,7 +306,7 @@ def test_reciprocal_certificate_against_brute_force_and_its_wrong_variant() -> N
         ok = (wrong == 0) & (NP.cert_distance(su, geo, rows, t * np.cos(theta), t * np.sin(theta)) >= math.sqrt(rs * rs + t * t))
         wrong[ok] = t
     wx, wy = wrong * np.cos(theta), wrong * np.sin(theta)
-    over = (wx[:, None] * qx + wy[:, None] * qy - slack)[wrong > 0]
+    over = reciprocal_excess(wx[:, None], wy[:, None], qx, qy, rs)[wrong > 0]
     assert over.max() > 1e-3
     # two robots D apart, each stepping t straight at the other, both within the wrong rule
     D = rs + 0.02
@@ -384,8 +384,7 @@ def test_traces_keep_every_step_certified(name: str, text: str) -> None:
                 if su.reciprocal:
                     x = others - P[t - 1, i]
                     s = P[t, i] - P[t - 1, i]
-                    slack = (np.sum(x * x, axis=1) - rs * rs) / 4.0
-                    assert np.all(x @ s <= slack + 1e-9), (q, t, i)
+                    assert np.all(reciprocal_excess(s[0], s[1], x[:, 0], x[:, 1], rs) <= 1e-9), (q, t, i)
                     near.append(float(np.hypot(*(others - P[t, i]).T).min()))
                 else:
                     assert np.hypot(*(others - P[t, i]).T).min() >= rho - 1e-9, (q, t, i)

@@ -15,7 +15,7 @@ from encapverify import proofs, theory
 from encapverify.checker import check_params
 from encapverify.cli import main
 from encapverify.verdict import Verdict
-from tests.conftest import EXAMPLES
+from tests.conftest import EXAMPLES, reciprocal_excess
 
 REFERENCE = EXAMPLES / "reference.toml"
 CORRECTED = EXAMPLES / "corrected.toml"
@@ -238,7 +238,7 @@ def test_a_three_sensor_block_never_moves_under_the_reciprocal_certificate() -> 
         rel = np.delete(P, r, axis=0) - P[r]
         c, s = np.cos(G[r]), np.sin(G[r])
         ox, oy = rel[:, 0] * c + rel[:, 1] * s, -rel[:, 0] * s + rel[:, 1] * c   # the robot's frame
-        real = np.all(px[:, None] * ox + py[:, None] * oy < (ox * ox + oy * oy - rs * rs) / 4, axis=1)
+        real = np.all(reciprocal_excess(px[:, None], py[:, None], ox, oy, rs) < 0, axis=1)
         assert real.sum() > 1000, r
 
 
