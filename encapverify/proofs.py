@@ -1302,18 +1302,11 @@ def _cert_arc(nudge: bool = False) -> list[Block]:
 
 
 def _cert_free(nudge: bool = False) -> list[Block]:
-    b = Block(label="silent-sensors")
-    r, rs, dm, beta, ca, t = b.reals("r rs dm beta ca t")
-    b.assume(And(r > 0, rs > 0, dm > 0, ca > 0, ca <= 1), "r = r_r, rs = r_r^safe, dm = d_max, ca = cos(alpha), alpha < pi/2")
-    T = b.real("T")
-    b.assume(And(T >= 2 * dm, eq((T - 2 * dm) * (T - 2 * dm), rs * rs + 4 * dm * dm)),
-             "T = 2 d_max + sqrt(rs^2 + 4 d_max^2): every point of D(c + 2 s, sqrt(rs^2 + 4 |s|^2)), |s| <= d_max, is within T of c")
-    b.assume(And(beta > r, beta * beta > T * T + r * r - 2 * r * T * ca) if not nudge else beta > r,
-             "the premise corrected.certificate.free_step" if not nudge else "the wrong variant drops the premise")
-    C = b.real("C")
-    b.assume(And(C >= ca, C <= 1), "C = cos of the angle between q's direction and the nearest sensor's, within alpha")
-    b.assume(And(t >= 0, t <= T), "t = |q - c| <= T: q in the reciprocal certificate's disk of a step of at most d_max")
-    b.claim(t * t + r * r - 2 * t * r * C < beta * beta)  # |q - A_k|^2 by the cosine rule
+    def radius(b: Block, T: Term, dm: Term) -> None:
+        b.assume(And(T >= 2 * dm, eq((T - 2 * dm) * (T - 2 * dm), Term("rs") * Term("rs") + 4 * dm * dm)),
+                 "T = 2 d_max + sqrt(rs^2 + 4 d_max^2): every point of D(c + 2 s, sqrt(rs^2 + 4 |s|^2)), |s| <= d_max, is within T of c")
+    b = _silent("silent-sensors", radius, "the premise corrected.certificate.free_step", nudge,
+                t_text="t = |q - c| <= T: q in the reciprocal certificate's disk of a step of at most d_max")
     reach = Block(label="reach")
     rs2, dm2, d, T2, w = reach.reals("rs dm d T w")
     reach.assume(And(rs2 > 0, dm2 > 0, d >= 0, d <= dm2), "a step of length 0 <= d <= d_max")
@@ -1502,6 +1495,134 @@ def _cert_contact(nudge: bool = False) -> list[Block]:
     b.assume((d * cx - D) ** 2 + (d * sx) ** 2 >= (rs + dm) ** 2,
              "the neighbour's true centre, a point of F, is at least r_r^safe + d_max from the next centre (certified)")
     b.claim(And(eq(d, dm), eq(cx, -1)))
+    return [b]
+
+
+def _pair_alpha(b: Block, nudge: bool) -> tuple[Term, Term]:
+    """``ca = cos(alpha)``, ``sa = sin(alpha)`` under the premise corrected.deadlock.sensors (the
+    wrong variant: alpha < pi/4 only)."""
+    ca, sa = b.reals("ca sa")
+    b.assume(And(ca > 0, sa >= 0, eq(ca * ca + sa * sa, 1)), "ca = cos(alpha), sa = sin(alpha), alpha half the largest sensor gap")
+    if nudge:
+        b.assume(2 * ca * ca > 1, "the wrong variant: alpha < pi/4 only")
+    else:
+        b.assume(4 * ca * ca > 3, "the premise corrected.deadlock.sensors: alpha < pi/6 (cos(alpha) > sqrt(3)/2)")
+    return ca, sa
+
+
+def _dead_pair(nudge: bool = False) -> list[Block]:
+    """docs/theory.md T6: the robot at the origin steps d along h = (1, 0), the direction of its sensor
+    nearest in angle to the way straight away from its only neighbour q; x = R (cx, sx) is a point of
+    the certificate's disk outside D(0, r_r^safe), e the direction of the sensor nearest x."""
+    ang = Block(label="angle")
+    ca, sa = _pair_alpha(ang, nudge)
+    ct, st = ang.unit("ct", "st", "tau: the bearing of e from x's direction")
+    ang.assume(ct >= ca, "|tau| <= alpha: e is the sensor nearest x in angle")
+    cw, sw = ang.unit("cw", "sw", "omega: the bearing of w = -q / |q| (straight away from q) from h")
+    ang.assume(cw >= ca, "|omega| <= alpha: h is the sensor direction nearest w in angle")
+    cd, sd = ct * cw + st * sw, st * cw - ct * sw  # cos and sin of tau - omega
+    ang.claim(And(cd >= 2 * ca * ca - 1, sd <= 2 * ca * sa, sd >= -(2 * ca * sa)))
+
+    brg = Block(label="bearing")
+    ca, sa = _pair_alpha(brg, nudge)
+    cx, sx, cd, sd = brg.reals("cx sx cd sd")
+    brg.assume(And(eq(cx * cx + sx * sx, 1), cx >= 0), "x's direction; x lies ahead, x . h >= 0 (block cover-far derives it)")
+    ax = brg.sqrt("ax", sx * sx, "ax = |sin(xi)|")
+    brg.assume(And(cd >= 2 * ca * ca - 1, sd <= 2 * ca * sa, sd >= -(2 * ca * sa)), "cd, sd = cos, sin of tau - omega (block angle)")
+    brg.claim(cx * cd - sx * sd >= cx * (2 * ca * ca - 1) - ax * (2 * ca * sa))  # = e . w by block distances
+
+    mono = Block(label="farther")
+    r, rs, D, C = mono.reals("r rs D C")
+    mono.assume(And(r > 0, rs > r), "r = r_r, rs = r_r^safe > r_r")
+    mono.assume(D >= rs, "D = |q| >= r_r^safe (T1's invariant)")
+    mono.assume(And(C >= -1, C <= 1), "C = e . w")
+    mono.claim(D * D + 2 * r * D * C >= rs * rs + 2 * r * rs * C)  # |q - r e|^2 - r^2 is least at D = r_r^safe
+
+    dist = Block(label="distances")
+    r, D, R = dist.reals("r D R")
+    cx, sx = dist.unit("cx", "sx", "x / |x|, at bearing xi from h = (1, 0)")
+    ct, st = dist.unit("ct", "st", "tau: e is x's direction turned by tau")
+    cw, sw = dist.unit("cw", "sw", "omega: w = -q / |q| = (cw, sw)")
+    ex, ey = cx * ct - sx * st, sx * ct + cx * st  # e
+    qa = (-D * cw - r * ex) ** 2 + (-D * sw - r * ey) ** 2
+    xa = (R * cx - r * ex) ** 2 + (R * sx - r * ey) ** 2
+    cd, sd = ct * cw + st * sw, st * cw - ct * sw  # cos and sin of tau - omega
+    C = cx * cd - sx * sd  # e . w = cos(xi + tau - omega)
+    dist.claim(eq(qa - xa, D * D + 2 * r * D * C - R * R + 2 * r * R * ct))  # |q - A|^2 - |x - A|^2, A = r_r e
+
+    far = Block(label="cover-far")
+    r, rs, dm, d, R, E, ca = far.reals("r rs dm d R E ca")
+    far.assume(And(ca > 0, ca <= 1), "ca = cos(alpha)")
+    far.assume(And(r > 0, rs > r), "r = r_r, rs = r_r^safe > r_r")
+    far.assume(And(dm > 0, 2 * dm <= r * (2 * ca * ca - 1)), "the premise corrected.deadlock.step: 2 d_max <= r_r cos(2 alpha)")
+    far.assume(And(d > 0, d <= dm), "a step of length 0 < d <= d_max along h")
+    cx, sx = far.unit("cx", "sx", "x / |x|")
+    far.assume(And(R >= rs, R * R - 4 * d * R * cx < rs * rs),
+               "x = R (cx, sx) outside D(0, r_r^safe) and inside the certificate's disk: |x - 2 d h|^2 < r_r^safe^2 + 4 d^2")
+    far.assume(And(E >= ca, E <= 1), "E = e . x / |x| = cos(tau) >= cos(alpha)")
+    far.claim(And(cx > 0, rs * rs - R * R + 2 * r * R * E > rs * (2 * r * ca - 4 * d * cx)))
+
+    ahead = Block(label="cover-bearing")
+    ca, sa = _pair_alpha(ahead, nudge)
+    r, dm, d, C = ahead.reals("r dm d C")
+    ahead.assume(And(r > 0, dm > 0, 2 * dm <= r * (2 * ca * ca - 1)), "the premise corrected.deadlock.step")
+    ahead.assume(And(d > 0, d <= dm), "0 < d <= d_max")
+    cx, sx = ahead.unit("cx", "sx", "x / |x|")
+    ahead.assume(cx > 0, "block cover-far")
+    ax = ahead.sqrt("ax", sx * sx, "ax = |sin(xi)|")
+    ahead.assume(C >= cx * (2 * ca * ca - 1) - ax * (2 * ca * sa), "C = e . w (block bearing)")
+    ahead.claim(r * C + r * ca - 2 * d * cx > 0)
+
+    cov = Block(label="cover")
+    r, rs, R, C, E, ca, d, cx, L = cov.reals("r rs R C E ca d cx L")
+    cov.assume(rs > 0, "rs = r_r^safe")
+    cov.assume(eq(L, rs * rs - R * R + 2 * r * R * E), "L = r_r^safe^2 - R^2 + 2 r_r R E")
+    cov.assume(L > rs * (2 * r * ca - 4 * d * cx), "block cover-far")
+    cov.assume(r * C + r * ca - 2 * d * cx > 0, "block cover-bearing")
+    cov.claim(L + 2 * r * rs * C > 0)  # with block farther and distances: |q - r_r e|^2 > |x - r_r e|^2
+    return [ang, brg, mono, dist, far, ahead, cov]
+
+
+def _silent(label: str, reach: Callable[[Block, Term, Term], None], premise_text: str, nudge: bool,
+            rs_name: str = "rs", t_text: str = "t = |q - c| <= T", nearest: bool = False) -> Block:
+    """Every point within ``T`` of the centre is closer than ``beta`` to the sensor nearest its
+    direction, under ``beta^2 > T^2 + r_r^2 - 2 r_r T cos(alpha)`` (the wrong variant drops it);
+    ``reach(block, T, d_max)`` says what ``T`` is. With ``nearest`` false the points run from the
+    centre out and the premise also needs ``beta > r_r``; with ``nearest`` true they run from the
+    smallest ``r_g^safe`` (> r_r) out, the certificate's own disk ``D(c, min r_g^safe)`` holding the
+    rest, and the first premise alone suffices: the squared distance is convex in ``t``, and at
+    ``t = min r_g^safe`` it is below its value at ``T``."""
+    b = Block(label=label)
+    r, rs, dm, beta, ca, t = b.reals(f"r {rs_name} dm beta ca t")
+    b.assume(And(r > 0, rs > 0, dm > 0, ca > 0, ca <= 1),
+             f"r = r_r, {rs_name} = r_{'r' if rs_name == 'rs' else 'g'}^safe, dm = d_max, ca = cos(alpha), alpha < pi/2")
+    T = b.real("T")
+    reach(b, T, dm)
+    if nudge:
+        b.assume(beta > r, "the wrong variant drops the premise")
+    elif nearest:
+        b.assume(beta * beta > T * T + r * r - 2 * r * T * ca, premise_text)
+    else:
+        b.assume(And(beta > r, beta * beta > T * T + r * r - 2 * r * T * ca), premise_text)
+    C = b.real("C")
+    b.assume(And(C >= ca, C <= 1), "C = cos of the angle between q's direction and the nearest sensor's, within alpha")
+    if nearest:
+        lo = b.real("rl")
+        b.assume(And(lo > r, lo <= rs), f"rl = the smallest r_g^safe, > r_r (model.geometry: r_g^safe >= r_g + r_r, r_g > 0); {rs_name} the largest")
+        b.assume(And(t >= lo, t <= T), t_text)
+    else:
+        b.assume(And(t >= 0, t <= T), t_text)
+    b.claim(t * t + r * r - 2 * t * r * C < beta * beta)  # |q - A_k|^2 by the cosine rule
+    return b
+
+
+def _target_free(nudge: bool = False) -> list[Block]:
+    def reach(b: Block, T: Term, dm: Term) -> None:
+        b.assume(eq(T, Term("rg") + dm), "T = max r_g^safe + d_max: every point within max r_g^safe (the certificate's "
+                 "threshold) of a next centre c', |c' - c| <= d_max, is within T of c")
+    b = _silent("silent-sensors", reach, "the premise corrected.target.free_step (beta = beta_g)", nudge, rs_name="rg",
+                t_text="t = |x - c| in [min r_g^safe, T]: x a point of F_g (outside D(c, min r_g^safe)) within T",
+                nearest=True)
     return [b]
 
 
@@ -2279,6 +2400,37 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "can block more.",
         lambda: _cert_reciprocal_contact(),
         lambda: _cert_reciprocal_contact(nudge=True), "the worst-case rule: r_r^safe + d from the next centre",
+    ),
+    Obligation(
+        "dead.pair", "corrected controller (docs/theory.md T6; the two robots r_r^safe apart of Lemma V.3's proof)",
+        "a robot whose sensors hear one neighbour has d_max certified towards its sensor most nearly opposite it",
+        "corrected", "proved",
+        "For every r_r > 0, r_r^safe > r_r, alpha < pi/6 (half the largest sensor gap; premise "
+        "corrected.deadlock.sensors) and 0 < d <= d_max with 2 d_max <= r_r cos(2 alpha) (premise "
+        "corrected.deadlock.step): let the robot's only heard neighbour be q, |q| = D >= r_r^safe, h the "
+        "direction of the sensor nearest in angle to -q (within alpha), x a point of the reciprocal "
+        "certificate's disk of the step d h outside D(0, r_r^safe), and e the direction of the sensor nearest "
+        "x in angle (within alpha). Then e . (-q / D) >= cos(xi) cos(2 alpha) - |sin(xi)| sin(2 alpha), xi the "
+        "bearing of x from h (blocks angle, bearing), and |q - r_r e| > |x - r_r e| (blocks farther, distances, "
+        "cover). The sensor at r_r e reads q alone, so delta_e = min(beta_r, |q - r_r e|); with "
+        "cert.free_step's blocks (x lies within T of the centre, so |x - r_r e| < beta_r), x lies in that "
+        "sensor's known-free disk. So F meets no point of the certificate's disk: the step is certified.",
+        lambda: _dead_pair(),
+        lambda: _dead_pair(nudge=True), "alpha < pi/4 in place of pi/6 (five or six sensors)",
+    ),
+    Obligation(
+        "target.free_step", "corrected controller (docs/theory.md T6)",
+        "a robot whose sensors hear no target has every step of d_max target-certified",
+        "corrected", "proved",
+        "For every r_r, d_max > 0, r_r < min r_g^safe <= max r_g^safe and alpha < pi/2 with beta_g^2 > T^2 + "
+        "r_r^2 - 2 r_r T cos(alpha), T = max r_g^safe + d_max (premise corrected.target.free_step, every "
+        "target g): every point at a distance in [min r_g^safe, T] from the centre is closer than beta_g to "
+        "the sensor nearest its direction (the certificate's own disk D(c, min r_g^safe) holds the nearer "
+        "ones). Every point within max r_g^safe (the certificate's threshold) of a next centre c', |c' - c| <= "
+        "d_max, lies within T of c; with every sensor silent, the known-free disks of radius min beta_g cover "
+        "those of F_g, so the target certificate passes every step of at most d_max.",
+        lambda: _target_free(),
+        lambda: _target_free(nudge=True), "drops the premise",
     ),
     Obligation(
         "cert.contact", "worst-case robot certificate (docs/theory.md, why not the worst case)",
