@@ -372,6 +372,8 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
         out.append(("audit", f"audit.liveness.capacity.{t.name}", functools.partial(ctx.audit_capacity, t)))
     out += [("corrected", "corrected.certificate.free_step", ctx.free_step), ("corrected", "corrected.boundary.reading", ctx.boundary_reading),
             ("corrected", "corrected.boundary.free_step", ctx.boundary_free_step)]
+    out += [("corrected", f"corrected.target.free_step.{t.name}", functools.partial(ctx.target_free_step, t)) for t in params.targets]
+    out += [("corrected", "corrected.deadlock.sensors", ctx.pair_sensors), ("corrected", "corrected.deadlock.step", ctx.pair_step)]
     out += [("corrected", f"corrected.open.{c.id}", functools.partial(ctx.open_link, c)) for c in open_links]
     return out
 
@@ -879,6 +881,61 @@ class _Context:
                            "even a robot reading no boundary may find no boundary-certified step")),
             lambda: f"raise environment.beta, or lower environment.r_safe or d_max, until beta_e + r_r {cos_text(self.p)} exceeds r_e^safe + d_max (docs/theory.md T3)",
             [("beta_e", fmt(e.beta))])
+
+    def target_free_step(self, t: Target) -> CheckResult:
+        """T6: ``beta_g^2 > T^2 + r_r^2 - 2 r_r T cos(alpha)``, ``T = max r_g^safe + d_max`` (the largest
+        ``r_g^safe`` of all targets, the target certificate's threshold): a robot whose sensors hear no
+        target has every step of d_max target-certified (obligation target.free_step)."""
+        cid = f"corrected.target.free_step.{t.name}"
+        decl = premise(cid)
+        widest = max(self.p.targets, key=lambda g: g.r_safe)
+        env = self.env(widest.r_safe).with_values(beta_g=t.beta)
+        tree = decl.tree()
+        bt = bound_text(("sqrt", tree), env, decl.direction)
+        return self.decide(
+            cid, ("pow", ("sym", "beta_g"), 2), tree, env,
+            lambda ok: (f"beta_g = {fmt(t.beta)} {decl.shown(ok)} sqrt(T^2 + r_r^2 - 2 r_r T {cos_text(self.p)}) = {bound_value(bt)} "
+                        "(T = max r_g^safe + d_max): " + ("a robot hearing no target can step d_max any way" if ok else
+                                                      "even a robot hearing no target may find no target-certified step")),
+            lambda: (f"target {t.name}: raise beta above {bound_value(bt)}, or lower the largest r_safe ({fmt(widest.r_safe)}, target "
+                     f"{widest.name}) or robot.d_max (docs/theory.md T6, "
+                     f"obligation target.free_step{safe_note(bt)})"),
+            [("beta", fmt(t.beta)), ("beta_min", bound_value(bt))],
+            margin=lambda _: float(t.beta) - _fl(("sqrt", tree), env))
+
+    def pair_sensors(self) -> CheckResult:
+        """T6: ``cos(alpha) > sqrt(3)/2`` (alpha, half the largest sensor gap, below 30 degrees):
+        the sensor nearest a point ahead lies farther from the one neighbour (obligation dead.pair)."""
+        cid = "corrected.deadlock.sensors"
+        decl = premise(cid)
+        env = self.env(self.robot.r_safe)
+        tree = decl.tree()
+        c = _fl(("sym", "c"), env)
+        return self.decide(
+            cid, ("sym", "c"), tree, env,
+            lambda ok: (f"{cos_text(self.p)} = {c:.5f} {decl.shown(ok)} sqrt(3)/2 = 0.86603: "
+                        + ("half the largest sensor gap is below 30 degrees" if ok else
+                           "half the largest sensor gap is 30 degrees or more, where T6 is not proved")),
+            lambda: (f"add sensors until half the largest gap is below 30 degrees ({p_text(self.p)} now; equally spaced, "
+                     "robot.sensors >= 7; docs/theory.md T6, obligation dead.pair)"),
+            [("c", f"{c:.5f}")], margin=lambda _: c - math.sqrt(3) / 2)
+
+    def pair_step(self) -> CheckResult:
+        """T6: ``d_max <= r_r cos(2 alpha) / 2`` (obligation dead.pair)."""
+        cid = "corrected.deadlock.step"
+        decl = premise(cid)
+        r = self.robot
+        env = self.env(r.r_safe)
+        tree = decl.tree()
+        bt = bound_text(tree, env, decl.direction)
+        return self.decide(
+            cid, ("sym", "d_max"), tree, env,
+            lambda ok: (f"d_max = {fmt(r.d_max)} {decl.shown(ok)} r_r cos(2 alpha) / 2 = {bound_value(bt)} (alpha half the largest "
+                        "sensor gap): " + ("a robot hearing one neighbour has d_max certified away from it" if ok else
+                                           "T6 is not proved for steps this long")),
+            lambda: f"lower robot.d_max to {bound_value(bt)} or less, or add sensors (docs/theory.md T6, obligation dead.pair{safe_note(bt)})",
+            [("d_max", fmt(r.d_max)), ("d_max_pair", bound_value(bt))],
+            margin=lambda _: _fl(tree, env) - float(r.d_max))
 
     def open_link(self, c: Any) -> CheckResult:
         """An open link of the corrected theory's chain: ``unknown`` whatever the parameters."""

@@ -56,6 +56,15 @@ TREES: dict[str, Tree] = {
     # docs/theory.md T3, obligation wall.free_step: beta_e + r_r cos(alpha) must exceed it for a robot
     # whose sensors read no boundary to have every step of d_max boundary-certified; r_s = r_e^safe
     "boundary_free_step": ("add", ("sym", "r_s"), ("sym", "d_max")),
+    # docs/theory.md T6, obligation dead.pair: cos(alpha) must exceed sqrt(3)/2 (alpha < pi/6) for the
+    # sensor nearest a point ahead of a robot to lie farther from its one neighbour than that point
+    "pair_sensors": ("sqrt", ("rat", 3, 4)),
+    # docs/theory.md T6, obligation dead.pair: d_max at most r_r cos(2 alpha) / 2 = r_r (2 c^2 - 1) / 2
+    "pair_step": ("mul", ("rat", 1, 2), ("sym", "r_r"), ("add", ("mul", ("rat", 2, 1), ("pow", ("sym", "c"), 2)), ("rat", -1, 1))),
+    # docs/theory.md T6, obligation target.free_step: beta_g^2 must exceed it for a robot whose sensors
+    # hear no target to have every step of d_max target-certified; r_s = the largest r_g^safe, T = r_s + d_max
+    "target_free_step": ("add", ("pow", ("add", ("sym", "r_s"), ("sym", "d_max")), 2), ("pow", ("sym", "r_r"), 2),
+                         ("mul", ("rat", -2, 1), ("sym", "r_r"), ("add", ("sym", "r_s"), ("sym", "d_max")), ("sym", "c"))),
 }
 """Bounds of the audit and of the corrected theory that are not formulas of the paper."""
 
@@ -317,6 +326,22 @@ PREMISES: tuple[Premise, ...] = (
         r"\beta_r $guard r_r,\quad \beta_r^2 $rel T^2 + r_r^2 - 2 r_r T c,\quad "
         r"T = 2 d_{\max} + \sqrt{(r_r^{\text{safe}})^2 + 4 d_{\max}^2}",
         _RS_ROBOT, guard=("beta_r", ">", "r_r")),
+    Premise(
+        "corrected.target.free_step", "corrected", "corrected controller, docs/theory.md T6 (obligation target.free_step)",
+        ">", "beta_g^2", "target_free_step",
+        "`beta_g $rel sqrt(T^2 + r_r^2 - 2 r_r T cos(pi/p))` with `T = max r_g^safe + d_max`, the largest `r_g^safe` of all targets (a robot hearing no target can step `d_max` any way)",
+        r"\beta_g^2 $rel T^2 + r_r^2 - 2 r_r T c,\quad T = \max_{g'} r_{g'}^{\text{safe}} + d_{\max}",
+        r"r_s = \max_{g'} r_{g'}^{\text{safe}}", scope="target"),
+    Premise(
+        "corrected.deadlock.sensors", "corrected", "corrected controller, docs/theory.md T6 (obligation dead.pair)",
+        ">", "cos(pi/p)", "pair_sensors",
+        "`cos(pi/p) $rel sqrt(3)/2`: half the largest sensor gap below 30 degrees (at least 7 equally spaced sensors)",
+        r"c $rel \tfrac{\sqrt{3}}{2}"),
+    Premise(
+        "corrected.deadlock.step", "corrected", "corrected controller, docs/theory.md T6 (obligation dead.pair)",
+        "<=", "d_max", "pair_step",
+        "`d_max $rel r_r cos(2 pi/p) / 2`",
+        r"d_{\max} $rel \tfrac{1}{2} r_r (2 c^2 - 1)"),
     Premise(
         "corrected.boundary.reading", "corrected", "corrected controller, docs/theory.md T3 (obligation wall.chord)",
         "<", "2 beta_e", "n/a",

@@ -67,22 +67,33 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         ("assumption3.monotone.target", "safety.initial_clearance"),
     ),
     Conclusion(
+        "pair_deadlock",
+        "a robot not stopped by Assumption 2 whose sensors hear one other robot and nothing else (no boundary, no "
+        "target) moves whenever it is scheduled: it has d_max certified along its sensor direction nearest the way "
+        "straight away from that robot, and the fall-back tries every sensor direction; so two such robots never stand "
+        "still together (noise-free readings; docs/theory.md T6)",
+        ("cert.free_step", "dead.pair", "wall.free_step", "target.free_step"),
+        ("model.geometry", "assumption3.monotone.robot", "safety.initial_clearance", "corrected.certificate.free_step",
+         "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors", "corrected.deadlock.step"),
+    ),
+    Conclusion(
         "deadlock",
         "no two or more robots are stuck with d = 0 for good",
-        ("cert.free_step", "cert.reciprocal.contact"),
-        ("deadlock.placement",),
-        open="refuted for some designs the corrected premises accept, open for the rest: with p = 3 sensors four robots "
-             "in a 2 x 2 block r_r^safe + 0.0003 apart never move, because the points of F the readings do not rule out "
-             "block every heading of each (the falsifier, docs/theory.md Evidence); the reciprocal certificate leaves "
-             "every step away from a neighbour at contact (cert.reciprocal.contact), where the worst-case rule left none "
-             "(cert.contact), but no theorem yet bounds those points for any design",
+        ("cert.free_step", "cert.reciprocal.contact", "dead.pair"),
+        ("deadlock.placement", "corrected.deadlock.sensors", "corrected.deadlock.step"),
+        open="proved for two robots that hear only each other (dead.pair, docs/theory.md T6), open for three or more: "
+             "points of F that no robot occupies but the readings do not rule out can block every heading of every robot "
+             "of a crowd, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "
+             "corrected.deadlock.sensors, docs/theory.md Evidence); no theorem yet bounds those points when a sensor hears "
+             "two or more robots, nor covers the boundary and target certificates, the attraction branch and finished "
+             "robots beside a crowd",
     ),
     Conclusion(
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
         ("v5.annulus.exact", "eq18.inner"),
         ("audit.liveness.annulus", "audit.liveness.capacity"),
-        open="rests on deadlock freedom, refuted for some designs and not proved for any (see deadlock), and on the "
+        open="rests on deadlock freedom, proved for isolated pairs only (see deadlock), and on the "
              "attraction rule reaching the annulus under the certificates, which is measured in simulation but not proved",
     ),
 )

@@ -225,6 +225,12 @@ TIES = [
     Tie("corrected.certificate.free_step", {"r_rs": "0.2", "beta_r": "0.5"}, "beta_r", +1, guard=True),
     # beta_e + r_r cos(pi/3) = r_e^safe + d_max: 0.65 + 0.25 = 0.8 + 0.1
     Tie("corrected.boundary.free_step", {"beta_e": "0.65"}, "beta_e", +1),
+    # beta_g^2 = T^2 + r_r^2 - r_r T with T = r_g^safe + d_max = 2.0 + 0.1: beta_g = 1.9 (the triple 5, 21, 19)
+    Tie("corrected.target.free_step.t1", {"r_gs": "2.0", "beta_g": "1.9"}, "beta_g", +1),
+    # cos(pi/6) = sqrt(3)/2 exactly: six equally spaced sensors are the tie
+    Tie("corrected.deadlock.sensors", {"sensors": "6"}, "sensors", +1, step="1"),
+    # d_max = r_r cos(2 pi/6) / 2 = 0.5 * 0.5 / 2
+    Tie("corrected.deadlock.step", {"sensors": "6", "d_max": "0.125"}, "d_max", -1),
     # 2 beta_e = the disk's diameter, 200
     Tie("corrected.boundary.reading", {"beta_e": "100"}, "beta_e", -1),
     # integers: no 1e-20 either side, the next integer instead

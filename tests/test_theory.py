@@ -198,14 +198,15 @@ preset = "corrected"
 kernel = "numpy"
 """
 """A design the falsifier found (``--explore``): every premise of both theories that the checker
-decides holds, and a 2 x 2 block at spacing r_r^safe + 0.0003 in open space."""
+decides holds but T6's two (three sensors), and a 2 x 2 block at spacing r_r^safe + 0.0003 in open space."""
 
 
 def test_a_three_sensor_block_never_moves_under_the_reciprocal_certificate() -> None:
-    """The deadlock link of the corrected theory fails for some accepted designs: after two steps
-    none of the four robots moves again, and at the final state the robot certificate passes no
-    heading of any robot (3,600 headings, the smallest step), although the real robots alone would
-    leave each of them more than a thousand: points of F that no robot occupies block the rest."""
+    """Deadlock freedom fails for this three-sensor design, which only T6's premises reject: after
+    two steps none of the four robots moves again, and at the final state the robot certificate
+    passes no heading of any robot (3,600 headings, the smallest step), although the real robots
+    alone would leave each of them more than a thousand: points of F that no robot occupies block
+    the rest."""
     import numpy as np
 
     from encapverify.params import loads
@@ -215,8 +216,8 @@ def test_a_three_sensor_block_never_moves_under_the_reciprocal_certificate() -> 
 
     prm = loads(THREE_SENSOR_BLOCK, "block.toml")
     res = check_params(prm, theory="corrected")
-    assert all(c.verdict != Verdict.VIOLATED for c in (*res.checks, *res.corrected)), \
-        [c.id for c in (*res.checks, *res.corrected) if c.verdict == Verdict.VIOLATED]
+    assert {c.id for c in (*res.checks, *res.corrected) if c.verdict == Verdict.VIOLATED} == \
+        {"corrected.deadlock.sensors", "corrected.deadlock.step"}
     out = simulate(prm, episodes=1, steps=2000, seed=0, trace=True)
     assert out.trace is not None
     pos = out.trace.positions[0]
@@ -240,6 +241,62 @@ def test_a_three_sensor_block_never_moves_under_the_reciprocal_certificate() -> 
         ox, oy = rel[:, 0] * c + rel[:, 1] * s, -rel[:, 0] * s + rel[:, 1] * c   # the robot's frame
         real = np.all(reciprocal_excess(px[:, None], py[:, None], ox, oy, rs) < 0, axis=1)
         assert real.sum() > 1000, r
+
+
+def _isolated_pairs(sensors: int, n: int = 2000, seed: int = 5):
+    """Robot 0 at the origin (heading 0) and one neighbour, a fifth of them at exactly ``r_r^safe``
+    and the rest up to 1 farther, at uniform bearings; exact Eq. 2 readings, no target or boundary
+    heard. Returns the setup, the certificates, the neighbour and the sensor nearest in angle to
+    the way straight away from it (T6's ``h``)."""
+    import numpy as np
+
+    from encapverify import signals
+    from encapverify.sim import numpy_path as NP
+    from encapverify.sim.setup import TWO_PI, build
+
+    text = CORRECTED.read_text().replace("sensors = 8", f"sensors = {sensors}")
+    su = build(P.loads(text + '\n[controller]\npreset = "corrected"\n', "pair.toml"))
+    rng = np.random.default_rng(seed)
+    rs = su.r_safe_robot
+    D = np.where(rng.random(n) < 0.2, rs, rs + rng.uniform(0.0, 1.0, n))
+    b = rng.uniform(0.0, TWO_PI, n)
+    qx, qy = D * np.cos(b), D * np.sin(b)
+    dist = np.hypot(qx[:, None] - su.r * su.cos_phi[None, :], qy[:, None] - su.r * su.sin_phi[None, :])
+    zr = np.where(dist < su.beta_r, signals.B(su.robot_law, su.beta_r, dist), 0.0)
+    quiet = np.zeros((n, su.p))
+    certs = NP.step_certificates(su, zr, quiet, quiet, NP.clearance_K(su, zr))
+    assert certs.robot is not None and certs.target is not None and certs.boundary is not None
+    h = np.argmax(np.cos(su.phi[None, :] - np.arctan2(-qy, -qx)[:, None]), axis=1)
+    return su, certs, zr, h
+
+
+def test_an_isolated_pair_has_d_max_certified_away_from_its_neighbour() -> None:
+    """T6 in the simulator: for examples/corrected.toml (eight sensors, every premise of T6 holds)
+    every robot of an isolated pair, at contact or up to 1 beyond, has SafeStep(phi^h, d_max) = d_max
+    under all three certificates, and the fall-back moves it. With three sensors (outside
+    corrected.deadlock.sensors) the same claim fails for some pairs, so the check has power; the
+    fall-back still moves those (the premises are sufficient, not necessary)."""
+    import numpy as np
+
+    from encapverify.sim import numpy_path as NP
+
+    prm = P.load(CORRECTED)
+    res = check_params(prm, theory="corrected")
+    assert {c.id: c.verdict for c in res.corrected if "deadlock" in c.id or "free_step" in c.id} == {
+        "corrected.certificate.free_step": Verdict.HOLDS, "corrected.boundary.free_step": Verdict.HOLDS,
+        "corrected.target.free_step.t1": Verdict.HOLDS, "corrected.deadlock.sensors": Verdict.HOLDS,
+        "corrected.deadlock.step": Verdict.HOLDS, "corrected.open.deadlock": Verdict.UNKNOWN}
+    for sensors, short in ((8, 0), (3, None)):
+        su, certs, zr, h = _isolated_pairs(sensors)
+        n = zr.shape[0]
+        assert (zr > 0).any(axis=1).sum() > n // 2  # most neighbours are heard
+        ss = NP.safe_step(su, certs, np.arange(n), su.phi[h], np.full(n, su.d_max))
+        _, d = NP.cert_fallback(su, certs, np.arange(n), zr, np.zeros(n))
+        assert np.all(d > 0), sensors
+        if short is None:
+            assert np.count_nonzero(ss < su.d_max) > n // 20
+        else:
+            assert np.count_nonzero(ss < su.d_max) == short
 
 
 def test_suggest_and_synth_meet_the_corrected_theory() -> None:
