@@ -280,8 +280,9 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
         raise UsageError(f"lemma must be one of {', '.join(LEMMAS)} or all, got {lemma!r}")
     steps = steps or base.simulation.steps
     check_size(base.swarm.count, episodes, steps, trace=True)   # the largest case the search can draw
-    space = SearchSpace(explore=explore, schedules=schedules, steps=steps, allowed=violated_premises(base),
-                        perturb=not fixed)
+    corrected = base.controller.preset == "corrected"  # a corrected campaign stays inside the corrected premises too
+    space = SearchSpace(explore=explore, schedules=schedules, steps=steps,
+                        allowed=violated_premises(base, corrected=corrected), perturb=not fixed, corrected=corrected)
     return Config(lemmas=LEMMAS if lemma == "all" else (lemma,), examples=examples, budget=budget,
                   seed=base.simulation.seed if seed is None else seed, shards=shards, episodes=episodes, space=space,
                   kernel=None if kernel == "auto" else kernel, kinds=tuple(kinds))

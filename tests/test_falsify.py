@@ -245,6 +245,41 @@ def test_strategies_on_a_broken_file_break_only_what_the_file_breaks() -> None:
     check()
 
 
+def test_a_corrected_campaign_draws_only_inside_the_corrected_premises() -> None:
+    """With the corrected preset, --explore draws stay inside both theories' premises (every one
+    decided exactly on the case as written to disk), and at least 7 sensors; the paper's region
+    (the same draws without ``corrected``) has cases the corrected theory rejects, so the filter
+    is what keeps them out."""
+    from encapverify.api import falsify_config
+
+    base = params.with_controller_preset(params.load(EXAMPLES / "corrected.toml"), "corrected")
+    config = falsify_config(base, lemma="deadlock", examples=1, explore=True)
+    assert config.space.corrected and config.space.allowed == frozenset()
+    sensors: set[int] = set()
+
+    @settings(max_examples=12, deadline=None, database=None, derandomize=True, suppress_health_check=list(HealthCheck))
+    @given(cases(base, replace(config.space, steps=50), 1))
+    def inside(case) -> None:
+        prm = params.loads(tomlwrite.dumps(case.params), "case.toml")
+        res = check_params(prm)
+        bad = {c.id for c in (*res.checks, *res.audit, *res.corrected)
+               if c.verdict != Verdict.HOLDS and not c.id.startswith("corrected.open.")}
+        assert bad == set(), bad
+        sensors.add(len(prm.robot.sensor_angles_deg))
+
+    inside()
+    assert sensors and min(sensors) >= 7
+    outside: list[frozenset[str]] = []
+
+    @settings(max_examples=40, deadline=None, database=None, derandomize=True, suppress_health_check=list(HealthCheck))
+    @given(cases(base, replace(config.space, steps=50, corrected=False), 1))
+    def paper_region(case) -> None:
+        outside.append(violated_premises(case.params, corrected=True))
+
+    paper_region()
+    assert any("corrected.deadlock.sensors" in v for v in outside), outside
+
+
 # ------------------------------------------------------------------ the broken V.2 file
 
 

@@ -147,6 +147,14 @@ def test_a_closed_schema_refuses_an_undocumented_field() -> None:
     assert not Draft202012Validator(schema("prove")).is_valid(doc)
 
 
+def premise_pattern() -> str:
+    """The ids a campaign's region may be bound by: every premise of both theories, the corrected
+    theory's open links (never premises) left out."""
+    alts = [id_pattern(t)[2:-2] for t in ("paper", "audit", "corrected")]
+    alts[2] = alts[2].rsplit("|" + re.escape(premises.OPEN_PREFIX), 1)[0]
+    return "^(" + "|".join(alts) + ")$"
+
+
 def test_the_enums_are_the_code_constants() -> None:
     check = schema("check")["$defs"]
     assert set(check["verdict"]["enum"]) == {str(v) for v in Verdict}
@@ -183,14 +191,14 @@ def test_the_enums_are_the_code_constants() -> None:
     assert tuple(fal["lemmas"]["properties"]) == monitors.LEMMAS
     assert {k: v["properties"]["paper"]["const"] for k, v in fal["lemmas"]["properties"].items()} == monitors.PAPER
     assert tuple(fal["safety_kinds"]["items"]["enum"]) == monitors.SAFETY_KINDS
-    assert schema("falsify")["$defs"]["paper_id"]["pattern"] == id_pattern("paper")
+    assert schema("falsify")["$defs"]["premise_id"]["pattern"] == premise_pattern()
 
     rep = schema("replay")
     assert tuple(rep["$defs"]["lemma"]["enum"]) == monitors.LEMMAS
     assert rep["properties"]["paper"]["enum"] == list(monitors.PAPER.values())
     assert tuple(rep["properties"]["recorded"]["properties"]) == params._COUNTEREXAMPLE
     assert tuple(rep["properties"]["margins"]["properties"]) == monitors.LEMMAS
-    assert rep["$defs"]["paper_id"]["pattern"] == id_pattern("paper")
+    assert rep["$defs"]["premise_id"]["pattern"] == premise_pattern()
     # the four results of a replay, as cx.compare gives them
     seen = monitors.Finding("safety", 0, 5, (0, 1), "too close", -0.1, "robot")
     rec = {"step": 5, "robots": (0, 1), "source": "robot", "margin": -0.1, "params_sha256": "a" * 64}

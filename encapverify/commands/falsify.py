@@ -120,15 +120,20 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
     space = describe_space(c.space)
     lines = [f"falsify {result.path}: seed {c.seed}, {c.shards} shards x {len(c.lemmas)} lemmas, "
              f"{c.episodes} episodes per case, {space['steps']} steps, {result.seconds:.1f} s on {result.workers} worker(s)"]
-    lines.append(f"search space: parameters {space['region']}; schedules {space['schedules']}; noise "
+    bound = "the paper's and the corrected theory's premises" if c.space.corrected else "the paper's premises"
+    lines.append(f"search space: parameters {space['region']}, inside {bound}; "
+                 f"schedules {space['schedules']}; noise "
                  + ("as the file sets it (the lemmas assume noiseless sensors)" if result.noise else "off"))
     if "safety" in c.lemmas and tuple(c.kinds) != ("robot", "target", "boundary"):
         lines.append("safety clearances attacked: " + ", ".join(c.kinds) + " (the others are not monitored)")
+    against = "the corrected theory" if c.space.corrected else "the paper"
     if result.premises_hold:
-        lines.append("premises: every check holds, so a counterexample below is a finding against the paper")
+        lines.append("premises: every check holds" + (" (the paper's and the corrected theory's: the corrected preset's "
+                                                       "cases meet both)" if c.space.corrected else "")
+                     + f", so a counterexample below is a finding against {against}")
     else:
         lines.append("premises: " + ", ".join(result.failing_premises) + " fail for this file, so counterexamples are "
-                     "expected here and are not findings against the paper")
+                     f"expected here and are not findings against {against}")
     starved = sorted({s.lemma for s in result.shards if s.stopped == "unsatisfiable"})
     if starved:
         lines.append("warning: no case inside the accepted region could be drawn for " + ", ".join(starved)

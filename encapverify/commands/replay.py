@@ -25,11 +25,10 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     _args.tell_compiles(err)
-    from encapverify.checker import check_params
     from encapverify.falsifier import replay
     from encapverify.falsifier.monitors import PAPER
+    from encapverify.falsifier.strategies import violated_premises
     from encapverify.params import load
-    from encapverify.verdict import Verdict
 
     if args.animate is not None:
         from encapverify.outputs import check_output
@@ -40,7 +39,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     params = _args.controller_params(load(args.file), args, err)
     kernel = None if args.kernel in (None, "auto") else args.kernel
     res = replay(params, kernel=kernel)
-    failing = sorted(c.id for c in check_params(params).checks if c.verdict != Verdict.HOLDS)
+    # a counterexample of the corrected preset was drawn inside the corrected theory's premises too
+    failing = sorted(violated_premises(params, corrected=params.controller.preset == "corrected"))
     if args.animate:
         _args.save_gif(params, res.trace, 0, args.animate)
     if args.format == "json":

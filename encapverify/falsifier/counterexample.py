@@ -146,24 +146,30 @@ def fingerprint(params: Params, seed: int, episode: int) -> str:
     return hashlib.sha256(text.encode("ascii")).hexdigest()
 
 
-def header(lemma: str, source: str, premises_hold: bool, failing: tuple[str, ...], finding: Finding) -> str:
-    """The comment block at the top of a counterexample file."""
+def header(lemma: str, source: str, premises_hold: bool, failing: tuple[str, ...], finding: Finding,
+           corrected: bool = False) -> str:
+    """The comment block at the top of a counterexample file; ``corrected``: found by a campaign of
+    the corrected preset, whose cases meet the corrected theory's premises too."""
     lines = [f"Counterexample to {PAPER[lemma]} ({lemma}) found by `encapverify falsify {source}`.",
              finding.what + "."]
     if lemma == "liveness":
         lines.append("A finite run cannot refute liveness: this is evidence, not proof.")
-    if premises_hold:
+    against = "the corrected theory (docs/theory.md)" if corrected else "the paper"
+    if premises_hold and corrected:
+        lines.append("Every premise of the paper and of the corrected theory holds for this file: the violation is a finding")
+        lines.append("against the corrected theory (or against the simulator's corrected controller; see docs/theory.md).")
+    elif premises_hold:
         lines.append("Every premise `encapverify check` decides holds for this file: the violation is a finding against the paper")
         lines.append("(or against the simulator's reading of Algorithm 1; see docs/algorithm.md).")
     else:
         lines.append("Premises that fail for this file: " + ", ".join(failing) + ".")
-        lines.append("A counterexample is expected here; it is not a finding against the paper.")
+        lines.append(f"A counterexample is expected here; it is not a finding against {against}.")
     lines.append("Replay it exactly with: encapverify replay THIS_FILE")
     return "\n".join(lines)
 
 
 def build(case_params: Params, finding: Finding, *, source: str, name: str, premises_hold: bool,
-          failing: tuple[str, ...], description: str, found_by: str) -> Counterexample:
+          failing: tuple[str, ...], description: str, found_by: str, corrected: bool = False) -> Counterexample:
     """A counterexample file for ``finding`` on ``case_params``, verified by replaying it.
 
     For safety and deadlock the step budget is cut to the violation step (the trajectory up to
@@ -181,7 +187,7 @@ def build(case_params: Params, finding: Finding, *, source: str, name: str, prem
     if finding.source:
         table["source"] = finding.source
     table.update({"what": finding.what, "margin": _margin_value(finding.margin), "found_by": found_by})
-    head = header(finding.lemma, source, premises_hold, failing, finding)
+    head = header(finding.lemma, source, premises_hold, failing, finding, corrected)
     text = ""
     for steps in candidates:
         prm = replace(base, simulation=replace(sim, steps=steps, episodes=finding.episode + 1))

@@ -348,7 +348,8 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
         found_by = (f"encapverify falsify --lemma {lemma}, seed {config.seed}, shard {shard}, "
                     f"hypothesis seed {sseed}; case: {found.case.describe()}")
         ce = cx.build(found.case.params, found.finding, source=base_path, name=name, premises_hold=hold,
-                      failing=failing_premises, description=found.case.describe(), found_by=found_by)
+                      failing=failing_premises, description=found.case.describe(), found_by=found_by,
+                      corrected=config.space.corrected)
     best = min((ev.margin for ev in log), default=math.inf)
     near = sum(1 for ev in log for c in ev.checks
                if lemma == "safety" and c.findings["safety"] is None and c.margins["safety"] < 0)
@@ -408,7 +409,7 @@ def campaign(base: Params, config: Config, *, workers: int | None = None, schedu
 
     t0 = time.time()
     text = base.source_text or tomlwrite.dumps(base)
-    failing = tuple(sorted(violated_premises(base)))
+    failing = tuple(sorted(violated_premises(base, corrected=config.space.corrected)))
     tasks = [(lemma, k) for lemma in config.lemmas for k in range(config.shards)]
     slots = 1
     owned = client is None

@@ -57,6 +57,9 @@ class SearchSpace:
     shrink_steps: bool = True
     allowed: frozenset[str] = frozenset()
     perturb: bool = True
+    corrected: bool = False
+    """The corrected theory's premises bound the region too (a campaign of the corrected preset):
+    a counterexample then counts against the corrected theory, not only against the paper's."""
 
 
 @dataclass(frozen=True)
@@ -77,10 +80,16 @@ class Case:
         return f"{self.params.swarm.count} robots ({place}); {ch}"
 
 
-def violated_premises(params: Params, timeout: float = 10.0) -> frozenset[str]:
-    """Ids of every check that does not hold (violated or unknown) for ``params``."""
+def violated_premises(params: Params, timeout: float = 10.0, corrected: bool = False) -> frozenset[str]:
+    """Ids of every check that does not hold (violated or unknown) for ``params``: the paper's
+    premises, and with ``corrected`` the corrected theory's too: the audit's corrected liveness
+    premises and the corrected controller's (docs/theory.md; its open links, ``corrected.open.*``,
+    are ``unknown`` for every file and are not premises)."""
     res = check_params(params, timeout=timeout)
-    return frozenset(c.id for c in res.checks if c.verdict != Verdict.HOLDS)
+    out = {c.id for c in res.checks if c.verdict != Verdict.HOLDS}
+    if corrected:
+        out |= {c.id for c in (*res.audit, *res.corrected) if c.verdict != Verdict.HOLDS and not c.id.startswith("corrected.open.")}
+    return frozenset(out)
 
 
 def _q(x: float, places: int = PLACES) -> Fraction:
@@ -130,13 +139,18 @@ def _around(draw: st.DrawFn, base: Params, targets: list[Target]) -> tuple[Robot
     return robot, env, out, changed
 
 
-def _explore(draw: st.DrawFn, base: Params, targets: list[Target]) -> tuple[Robot, Environment, list[Target], list[tuple[str, str]]]:
-    """Parameters drawn across the feasible region of Lemmas V.2, V.3 and V.5 (Eqs. 10, 15-18)."""
+def _explore(draw: st.DrawFn, base: Params, targets: list[Target],
+             corrected: bool = False) -> tuple[Robot, Environment, list[Target], list[tuple[str, str]]]:
+    """Parameters drawn across the feasible region of Lemmas V.2, V.3 and V.5 (Eqs. 10, 15-18);
+    with ``corrected``, inside the corrected theory's bounds too (docs/theory.md T2 and T6: at
+    least 7 equally spaced sensors, ``d_max <= r_r cos(2 alpha) / 2``, ``beta_r`` and ``beta_g``
+    above their free-step bounds). The draws are floats; the exact filter in :func:`cases`
+    decides."""
     r = base.robot
     rr = float(r.radius)
     angles = r.sensor_angles_deg
     if r.symmetric:
-        p = draw(st.integers(3, 16))
+        p = draw(st.integers(7 if corrected else 3, 16))
         angles = tuple(Fraction(360 * i, p) for i in range(p))
         half = math.pi / p
     else:
@@ -145,8 +159,14 @@ def _explore(draw: st.DrawFn, base: Params, targets: list[Target]) -> tuple[Robo
     rs = 2 * rr + _unit(draw, 0, 1000) * 2 * rr
     root = math.sqrt(rs * rs + rr * rr - 2 * rr * rs * c)
     d_bound = (rs + rr * c - root) / 2                                   # Eq. 17
+    if corrected:
+        d_bound = min(d_bound, rr * math.cos(2 * half) / 2)               # corrected.deadlock.step
     d_max = max(d_bound * _unit(draw, 20, 980), 10.0 ** -PLACES)
     lo, hi = 2 * d_max + root, rs + rr * c                              # V.3 (2)
+    if corrected:                                                       # corrected.certificate.free_step
+        reach = 2 * d_max + math.sqrt(rs * rs + 4 * d_max * d_max)
+        lo = max(lo, rr, math.sqrt(max(0.0, reach * reach + rr * rr - 2 * rr * reach * c)))
+        assume(lo < hi)
     beta_r = lo + (hi - lo) * _unit(draw, 20, 980)
     e = base.environment
     res = rr + _unit(draw, 0, 1000) * rr
@@ -155,14 +175,23 @@ def _explore(draw: st.DrawFn, base: Params, targets: list[Target]) -> tuple[Robo
     robot = replace(r, sensor_angles_deg=angles, d_max=_q(d_max), r_safe=_q(rs), beta=_q(beta_r))
     env = replace(e, r_safe=_q(res), beta=_q(beta_e))
     out = []
-    for t in targets:
-        rg = float(t.radius)
-        rgs = rg + rr + _unit(draw, 0, 1000) * rr
+    caps = [(beta_r + rr) / (2 * math.sin(math.pi / t.required)) if t.required >= 2 else 0.0 for t in targets]  # n_g <= n_0, Eq. 18
+    # the corrected bound on beta_g needs every r_g^safe first (the paper's draws keep their order),
+    # and the corrected capacity (audit.liveness.capacity) puts n_g robots on the inner circle
+    drawn = [max(float(t.radius) + rr + _unit(draw, 0, 1000) * rr, cap * (1 + 0.001)) for t, cap in zip(targets, caps, strict=True)] \
+        if corrected else []
+    widest = max(drawn, default=0.0) + d_max                           # corrected.target.free_step's T
+    for i, t in enumerate(targets):
+        rgs = drawn[i] if corrected else float(t.radius) + rr + _unit(draw, 0, 1000) * rr
         root_g = math.sqrt(rgs * rgs + rr * rr - 2 * rr * rgs * c)
-        beta_g = d_max + root_g + (float(t.beta) - d_max - root_g) * _unit(draw, 20, 1000) if float(t.beta) > d_max + root_g else d_max + root_g + 0.5
-        ng = t.required
-        cap = (beta_r + rr) / (2 * math.sin(math.pi / ng)) if ng >= 2 else 0.0   # n_g <= n_0, Eq. 18
-        r_enc = max(rgs + 2 * d_max, cap) * (1 + 0.001) + _unit(draw, 0, 1000) * rr
+        floor_g = d_max + root_g                                        # V.2 (1)
+        if corrected:
+            floor_g = max(floor_g, math.sqrt(widest * widest + rr * rr - 2 * rr * widest * c))
+        beta_g = floor_g + (float(t.beta) - floor_g) * _unit(draw, 20, 1000) if float(t.beta) > floor_g else floor_g + 0.5
+        low = max(rgs + 2 * d_max, caps[i])
+        if corrected:                                                   # audit.liveness.annulus
+            low = max(low, rr + 2 * d_max + root_g)
+        r_enc = low * (1 + 0.001) + _unit(draw, 0, 1000) * rr
         out.append(replace(t, r_safe=_q(rgs), beta=_q(beta_g), r_encap=_q(r_enc)))
     changed = [("robot.sensors", str(len(angles))), ("robot.d_max", fmt(robot.d_max)), ("robot.r_safe", fmt(robot.r_safe)),
                ("robot.beta", fmt(robot.beta)), ("environment.r_safe", fmt(env.r_safe)), ("environment.beta", fmt(env.beta))]
@@ -381,7 +410,7 @@ def cases(draw: st.DrawFn, base: Params, space: SearchSpace, episodes: int) -> C
         targets = [replace(base.targets[i], required=draw(st.integers(1, base.targets[i].required))) for i in chosen]
     changed: list[tuple[str, str]] = []
     if space.explore:
-        robot, env, targets, changed = _explore(draw, base, targets)
+        robot, env, targets, changed = _explore(draw, base, targets, space.corrected)
     elif space.perturb:
         robot, env, targets, changed = _around(draw, base, targets)
     else:
@@ -394,7 +423,7 @@ def cases(draw: st.DrawFn, base: Params, space: SearchSpace, episodes: int) -> C
     initial, kinds = _placements(draw, prm)
     prm = replace(prm, swarm=Swarm(n, initial),
                   simulation=replace(sim, steps=steps, seed=seed, episodes=episodes, update_period=period, start_offset=offset))
-    bad = violated_premises(prm)
+    bad = violated_premises(prm, corrected=space.corrected)
     if not bad <= space.allowed:
         assume(False)   # outside the accepted region: reject the case
     if len(chosen) < m:
@@ -405,5 +434,6 @@ def cases(draw: st.DrawFn, base: Params, space: SearchSpace, episodes: int) -> C
 def describe_space(space: SearchSpace) -> dict[str, Any]:
     """The search space as plain data, for reports."""
     return {"region": "feasible region" if space.explore else ("around the file's values" if space.perturb else "the file's values"),
+            "theory": "corrected" if space.corrected else "paper",
             "schedules": "explored" if space.schedules else "the file's", "steps": space.steps,
             "allowed_failing_premises": sorted(space.allowed)}
