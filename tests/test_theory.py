@@ -19,7 +19,7 @@ from tests.conftest import EXAMPLES, reciprocal_excess
 
 REFERENCE = EXAMPLES / "reference.toml"
 CORRECTED = EXAMPLES / "corrected.toml"
-RECORD = json.loads((Path(proofs.__file__).resolve().parent.parent / "proofs" / "status.json").read_text())
+RECORD = json.loads((proofs.default_dir() / "status.json").read_text())
 
 
 def run(*argv: str) -> tuple[int, str]:
@@ -43,7 +43,7 @@ def test_every_link_is_an_obligation_with_its_status(c: theory.Conclusion) -> No
 
 
 def test_the_paper_chain_breaks_where_docs_theory_says() -> None:
-    text = (Path(proofs.__file__).resolve().parent.parent / "docs" / "theory.md").read_text()
+    text = (proofs.default_dir().parent / "docs" / "theory.md").read_text()
     for broken in ("eq14.solution_set", "eq13.flanking", "eq12.corner", "v1.estimate", "v5.annulus", "eq18.anywhere"):
         assert RECORD[broken] == "refuted" and f"`{broken}` refuted" in text
     assert RECORD["eq13.infeasible"] == "proved"

@@ -1,0 +1,290 @@
+"""Encodings of the corrected controller's obligations (docs/theory.md T1-T6): the certificates
+and the free-step and pair lemmas, each with the deliberately wrong variant its ``nudge`` selects."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from encapverify.proofs.terms import And, Block, Iff, Term, eq, num
+
+_WHO_MOVES = {(True, True): "both-move", (True, False): "only-i-moves", (False, True): "only-j-moves",
+              (False, False): "neither-moves"}
+"""The four cases of a step of robots i and j (whether each moves), by block label."""
+
+
+def _whoever_moves(pair: Callable[[bool, bool, bool], Block], nudge: bool) -> list[Block]:
+    """A pair-separation claim in all four cases; its wrong variant needs only the first (both move)."""
+    cases = list(_WHO_MOVES)
+    return [pair(i, j, nudge) for i, j in (cases[:1] if nudge else cases)]
+
+
+def _cert_pair(moves_i: bool, moves_j: bool, nudge: bool = False) -> Block:
+    """One case of a step of two robots i and j under the certificate, in the frame with j's centre
+    at step t at the origin and i's centre at step t + 1 on the positive x axis (a rotation)."""
+    b = Block(label=_WHO_MOVES[(moves_i, moves_j)])
+    rs, dm, X, u, v = b.reals("rs dm X u v")
+    b.assume(And(rs > 0, dm > 0, X >= 0), "rs = r_r^safe > 0, dm = d_max > 0; i's next centre is (X, 0), j's centre at t is (0, 0)")
+    rho = rs if nudge else rs + dm  # the wrong variant certifies against r_r^safe alone
+    if moves_i:
+        b.assume(X >= rho, "i moves: the certificate puts its next centre at least r_r^safe + d_max from j's centre at t")
+    else:
+        b.assume(X >= rs, "i stays (d = 0, always certified); the pair was at least r_r^safe apart at t")
+    if moves_j:
+        b.assume(u * u + v * v <= dm * dm, "j moves at most d_max (Eq. 1) to (u, v)")
+        if not moves_i:
+            b.assume((X - u) * (X - u) + v * v >= rho * rho,
+                     "j's certificate: (u, v) at least r_r^safe + d_max from i's centre at t, which i keeps")
+    else:
+        b.assume(And(eq(u, 0), eq(v, 0)), "j stays (d = 0)")
+    b.claim((X - u) * (X - u) + v * v >= rs * rs)
+    return b
+
+
+def _cert_step(nudge: bool = False) -> list[Block]:
+    return _whoever_moves(_cert_pair, nudge)
+
+
+def _cert_arc(nudge: bool = False) -> list[Block]:
+    b = Block(label="arc")
+    R, px, py = b.reals("R px py")
+    b.assume(R > 0, "a circle of radius R about the origin; p = the next centre minus the circle's centre")
+    u1, v1 = b.unit("u1", "v1", "a point of the circle in direction (u1, v1)")
+    u2, v2 = b.unit("u2", "v2", "another point in direction (u2, v2)")
+    closer = px * u1 + py * v1 >= px * u2 + py * v2
+    b.assume(closer if not nudge else px * u1 + py * v1 <= px * u2 + py * v2,
+             "direction 1 is at least as close in angle to p as direction 2" if not nudge else
+             "the wrong variant takes the direction farther in angle")
+    b.claim((px - R * u1) ** 2 + (py - R * v1) ** 2 <= (px - R * u2) ** 2 + (py - R * v2) ** 2)
+    return [b]
+
+
+def _cert_free(nudge: bool = False) -> list[Block]:
+    def radius(b: Block, T: Term, dm: Term) -> None:
+        b.assume(And(T >= 2 * dm, eq((T - 2 * dm) * (T - 2 * dm), Term("rs") * Term("rs") + 4 * dm * dm)),
+                 "T = 2 d_max + sqrt(rs^2 + 4 d_max^2): every point of D(c + 2 s, sqrt(rs^2 + 4 |s|^2)), |s| <= d_max, is within T of c")
+    b = _silent("silent-sensors", radius, "the premise corrected.certificate.free_step", nudge,
+                t_text="t = |q - c| <= T: q in the reciprocal certificate's disk of a step of at most d_max")
+    reach = Block(label="reach")
+    rs2, dm2, d, T2, w = reach.reals("rs dm d T w")
+    reach.assume(And(rs2 > 0, dm2 > 0, d >= 0, d <= dm2), "a step of length 0 <= d <= d_max")
+    if nudge:  # the worst-case rule's reach, which the reciprocal disk exceeds
+        reach.assume(eq(T2, rs2 + 2 * dm2), "the wrong variant: T = r_r^safe + 2 d_max")
+    else:
+        reach.assume(And(T2 >= 2 * dm2, eq((T2 - 2 * dm2) * (T2 - 2 * dm2), rs2 * rs2 + 4 * dm2 * dm2)),
+                     "T = 2 d_max + sqrt(rs^2 + 4 d_max^2)")
+    reach.assume(And(w >= 0, eq(w * w, rs2 * rs2 + 4 * d * d)), "w = sqrt(rs^2 + 4 d^2), the certificate disk's radius")
+    reach.claim(2 * d + w <= T2)  # the disk about c + 2 s lies within 2 d + w of c
+    return [b, reach]
+
+
+def _wall_chord(nudge: bool = False) -> list[Block]:
+    b = Block(label="chord")
+    h, t, yx, yy = b.reals("h t yx yy")
+    b.assume(And(h > 0, t >= h), "a = (0, 0) the sensor, x0 = (h, 0) its nearest boundary point, t in [h, beta_e]")
+    b.assume(eq(yx * yx + yy * yy, t * t), "y on the circle of radius t about a")
+    b.assume(yx <= h if not nudge else yx >= h,
+             "y on a's side of the tangent line x = h at x0, where the convex arena lies" if not nudge else
+             "the wrong variant puts y beyond the tangent line")
+    b.claim((yx - h) * (yx - h) + yy * yy >= t * t - h * h)
+    return [b]
+
+
+def _wall_free(nudge: bool = False) -> list[Block]:
+    b = Block(label="silent-sensors")
+    r, re, dm, beta, ca, C, s = b.reals("r re dm beta ca C s")
+    b.assume(And(r > 0, re > 0, dm > 0, beta > 0, ca > 0, ca <= 1), "r = r_r, re = r_e^safe, dm = d_max, beta = beta_e, ca = cos(alpha)")
+    if not nudge:
+        b.assume(beta + r * ca > re + dm, "the premise corrected.boundary.free_step")
+    b.assume(And(C >= ca, C <= 1), "C = u . v: the sensor nearest in angle to the direction u is within alpha of it")
+    b.assume(And(s >= -dm, s <= dm), "s = u . (c' - c): a step of at most d_max")
+    b.claim(r * C + beta >= s + re)  # support of D(A_k, beta_e) in direction u >= support of D(c', r_e^safe), frame of c
+    return [b]
+
+
+def _cert_reciprocal_pair(moves_i: bool, moves_j: bool, nudge: bool) -> Block:
+    b = Block(label=_WHO_MOVES[(moves_i, moves_j)])
+    rs, D, a, bb, u, v = b.reals("rs D a b u v")
+    b.assume(And(rs > 0, D >= rs),
+             "rs = r_r^safe > 0; i's centre at t is (0, 0), j's is (D, 0), at least r_r^safe apart (the invariant)")
+    # the wrong variant certifies |x - s| >= sqrt(rs^2 + |s|^2), i.e. s . x <= (|x|^2 - rs^2) / 2: each robot
+    # takes half the slack instead of a quarter
+    k, w = (1, 1) if nudge else (4, 2)
+
+    def certified(x: Any, y: Any, p: Any, q: Any) -> Any:
+        # the step (p, q) of a robot whose neighbour's centre, a point of its F, is (x, y) from it
+        return (x - w * p) ** 2 + (y - w * q) ** 2 >= rs * rs + k * (p * p + q * q)
+
+    if moves_i:
+        b.assume(certified(D, num(0), a, bb),
+                 "i steps by (a, b): its certificate puts j's centre, a point of F_i (v1.reading and the invariant), at "
+                 "least sqrt(rs^2 + 4 |s_i|^2) from c_i + 2 s_i")
+    else:
+        b.assume(And(eq(a, 0), eq(bb, 0)), "i stays (d = 0, always certified)")
+    if moves_j:
+        b.assume(certified(-D, num(0), u, v),
+                 "j steps by (u, v): its certificate puts i's centre, a point of F_j, at least sqrt(rs^2 + 4 |s_j|^2) "
+                 "from c_j + 2 s_j")
+    else:
+        b.assume(And(eq(u, 0), eq(v, 0)), "j stays (d = 0)")
+    b.claim((D + u - a) * (D + u - a) + (v - bb) * (v - bb) >= rs * rs)
+    return b
+
+
+def _cert_reciprocal(nudge: bool = False) -> list[Block]:
+    return _whoever_moves(_cert_reciprocal_pair, nudge)
+
+
+def _cert_reciprocal_contact(nudge: bool = False) -> list[Block]:
+    b = Block(label="contact")
+    rs, d = b.reals("rs d")
+    b.assume(And(rs > 0, d > 0), "rs = r_r^safe; the robot at the origin, a neighbour's centre at (rs, 0), at contact")
+    cx, sx = b.unit("cx", "sx", "the heading of a step of length d > 0")
+    px, py = d * cx, d * sx
+    if nudge:  # the wrong variant: the worst-case rule, the next centre at least r_r^safe + d from the neighbour
+        passes = (px - rs) ** 2 + py ** 2 >= (rs + d) ** 2
+    else:  # the reciprocal certificate at the neighbour's centre x: |x - 2 s|^2 >= rs^2 + 4 |s|^2
+        passes = (rs - 2 * px) ** 2 + (2 * py) ** 2 >= rs * rs + 4 * d * d
+    b.claim(Iff(passes, cx <= 0))
+    return [b]
+
+
+def _cert_contact(nudge: bool = False) -> list[Block]:
+    b = Block(label="contact")
+    rs, dm, d = b.reals("rs dm d")
+    b.assume(And(rs > 0, dm > 0), "rs = r_r^safe, dm = d_max; the robot at the origin, a neighbour at (D, 0)")
+    D = rs + dm / 2 if nudge else rs
+    cx, sx = b.unit("cx", "sx", "the heading of the step")
+    b.assume(And(d > 0, d <= dm), "a step 0 < d <= d_max")
+    b.assume((d * cx - D) ** 2 + (d * sx) ** 2 >= (rs + dm) ** 2,
+             "the neighbour's true centre, a point of F, is at least r_r^safe + d_max from the next centre (certified)")
+    b.claim(And(eq(d, dm), eq(cx, -1)))
+    return [b]
+
+
+def _pair_alpha(b: Block, nudge: bool) -> tuple[Term, Term]:
+    """``ca = cos(alpha)``, ``sa = sin(alpha)`` under the premise corrected.deadlock.sensors (the
+    wrong variant: alpha < pi/4 only)."""
+    ca, sa = b.reals("ca sa")
+    b.assume(And(ca > 0, sa >= 0, eq(ca * ca + sa * sa, 1)), "ca = cos(alpha), sa = sin(alpha), alpha half the largest sensor gap")
+    if nudge:
+        b.assume(2 * ca * ca > 1, "the wrong variant: alpha < pi/4 only")
+    else:
+        b.assume(4 * ca * ca > 3, "the premise corrected.deadlock.sensors: alpha < pi/6 (cos(alpha) > sqrt(3)/2)")
+    return ca, sa
+
+
+def _dead_pair(nudge: bool = False) -> list[Block]:
+    """docs/theory.md T6: the robot at the origin steps d along h = (1, 0), the direction of its sensor
+    nearest in angle to the way straight away from its only neighbour q; x = R (cx, sx) is a point of
+    the certificate's disk outside D(0, r_r^safe), e the direction of the sensor nearest x."""
+    ang = Block(label="angle")
+    ca, sa = _pair_alpha(ang, nudge)
+    ct, st = ang.unit("ct", "st", "tau: the bearing of e from x's direction")
+    ang.assume(ct >= ca, "|tau| <= alpha: e is the sensor nearest x in angle")
+    cw, sw = ang.unit("cw", "sw", "omega: the bearing of w = -q / |q| (straight away from q) from h")
+    ang.assume(cw >= ca, "|omega| <= alpha: h is the sensor direction nearest w in angle")
+    cd, sd = ct * cw + st * sw, st * cw - ct * sw  # cos and sin of tau - omega
+    ang.claim(And(cd >= 2 * ca * ca - 1, sd <= 2 * ca * sa, sd >= -(2 * ca * sa)))
+
+    brg = Block(label="bearing")
+    ca, sa = _pair_alpha(brg, nudge)
+    cx, sx, cd, sd = brg.reals("cx sx cd sd")
+    brg.assume(And(eq(cx * cx + sx * sx, 1), cx >= 0), "x's direction; x lies ahead, x . h >= 0 (block cover-far derives it)")
+    ax = brg.sqrt("ax", sx * sx, "ax = |sin(xi)|")
+    brg.assume(And(cd >= 2 * ca * ca - 1, sd <= 2 * ca * sa, sd >= -(2 * ca * sa)), "cd, sd = cos, sin of tau - omega (block angle)")
+    brg.claim(cx * cd - sx * sd >= cx * (2 * ca * ca - 1) - ax * (2 * ca * sa))  # = e . w by block distances
+
+    mono = Block(label="farther")
+    r, rs, D, C = mono.reals("r rs D C")
+    mono.assume(And(r > 0, rs > r), "r = r_r, rs = r_r^safe > r_r")
+    mono.assume(D >= rs, "D = |q| >= r_r^safe (T1's invariant)")
+    mono.assume(And(C >= -1, C <= 1), "C = e . w")
+    mono.claim(D * D + 2 * r * D * C >= rs * rs + 2 * r * rs * C)  # |q - r e|^2 - r^2 is least at D = r_r^safe
+
+    dist = Block(label="distances")
+    r, D, R = dist.reals("r D R")
+    cx, sx = dist.unit("cx", "sx", "x / |x|, at bearing xi from h = (1, 0)")
+    ct, st = dist.unit("ct", "st", "tau: e is x's direction turned by tau")
+    cw, sw = dist.unit("cw", "sw", "omega: w = -q / |q| = (cw, sw)")
+    ex, ey = cx * ct - sx * st, sx * ct + cx * st  # e
+    qa = (-D * cw - r * ex) ** 2 + (-D * sw - r * ey) ** 2
+    xa = (R * cx - r * ex) ** 2 + (R * sx - r * ey) ** 2
+    cd, sd = ct * cw + st * sw, st * cw - ct * sw  # cos and sin of tau - omega
+    C = cx * cd - sx * sd  # e . w = cos(xi + tau - omega)
+    dist.claim(eq(qa - xa, D * D + 2 * r * D * C - R * R + 2 * r * R * ct))  # |q - A|^2 - |x - A|^2, A = r_r e
+
+    far = Block(label="cover-far")
+    r, rs, dm, d, R, E, ca = far.reals("r rs dm d R E ca")
+    far.assume(And(ca > 0, ca <= 1), "ca = cos(alpha)")
+    far.assume(And(r > 0, rs > r), "r = r_r, rs = r_r^safe > r_r")
+    far.assume(And(dm > 0, 2 * dm <= r * (2 * ca * ca - 1)), "the premise corrected.deadlock.step: 2 d_max <= r_r cos(2 alpha)")
+    far.assume(And(d > 0, d <= dm), "a step of length 0 < d <= d_max along h")
+    cx, sx = far.unit("cx", "sx", "x / |x|")
+    far.assume(And(R >= rs, R * R - 4 * d * R * cx < rs * rs),
+               "x = R (cx, sx) outside D(0, r_r^safe) and inside the certificate's disk: |x - 2 d h|^2 < r_r^safe^2 + 4 d^2")
+    far.assume(And(E >= ca, E <= 1), "E = e . x / |x| = cos(tau) >= cos(alpha)")
+    far.claim(And(cx > 0, rs * rs - R * R + 2 * r * R * E > rs * (2 * r * ca - 4 * d * cx)))
+
+    ahead = Block(label="cover-bearing")
+    ca, sa = _pair_alpha(ahead, nudge)
+    r, dm, d, C = ahead.reals("r dm d C")
+    ahead.assume(And(r > 0, dm > 0, 2 * dm <= r * (2 * ca * ca - 1)), "the premise corrected.deadlock.step")
+    ahead.assume(And(d > 0, d <= dm), "0 < d <= d_max")
+    cx, sx = ahead.unit("cx", "sx", "x / |x|")
+    ahead.assume(cx > 0, "block cover-far")
+    ax = ahead.sqrt("ax", sx * sx, "ax = |sin(xi)|")
+    ahead.assume(C >= cx * (2 * ca * ca - 1) - ax * (2 * ca * sa), "C = e . w (block bearing)")
+    ahead.claim(r * C + r * ca - 2 * d * cx > 0)
+
+    cov = Block(label="cover")
+    r, rs, R, C, E, ca, d, cx, L = cov.reals("r rs R C E ca d cx L")
+    cov.assume(rs > 0, "rs = r_r^safe")
+    cov.assume(eq(L, rs * rs - R * R + 2 * r * R * E), "L = r_r^safe^2 - R^2 + 2 r_r R E")
+    cov.assume(L > rs * (2 * r * ca - 4 * d * cx), "block cover-far")
+    cov.assume(r * C + r * ca - 2 * d * cx > 0, "block cover-bearing")
+    cov.claim(L + 2 * r * rs * C > 0)  # with block farther and distances: |q - r_r e|^2 > |x - r_r e|^2
+    return [ang, brg, mono, dist, far, ahead, cov]
+
+
+def _silent(label: str, reach: Callable[[Block, Term, Term], None], premise_text: str, nudge: bool,
+            rs_name: str = "rs", t_text: str = "t = |q - c| <= T", nearest: bool = False) -> Block:
+    """Every point within ``T`` of the centre is closer than ``beta`` to the sensor nearest its
+    direction, under ``beta^2 > T^2 + r_r^2 - 2 r_r T cos(alpha)`` (the wrong variant drops it);
+    ``reach(block, T, d_max)`` says what ``T`` is. With ``nearest`` false the points run from the
+    centre out and the premise also needs ``beta > r_r``; with ``nearest`` true they run from the
+    smallest ``r_g^safe`` (> r_r) out, the certificate's own disk ``D(c, min r_g^safe)`` holding the
+    rest, and the first premise alone suffices: the squared distance is convex in ``t``, and at
+    ``t = min r_g^safe`` it is below its value at ``T``."""
+    b = Block(label=label)
+    r, rs, dm, beta, ca, t = b.reals(f"r {rs_name} dm beta ca t")
+    b.assume(And(r > 0, rs > 0, dm > 0, ca > 0, ca <= 1),
+             f"r = r_r, {rs_name} = r_{'r' if rs_name == 'rs' else 'g'}^safe, dm = d_max, ca = cos(alpha), alpha < pi/2")
+    T = b.real("T")
+    reach(b, T, dm)
+    if nudge:
+        b.assume(beta > r, "the wrong variant drops the premise")
+    elif nearest:
+        b.assume(beta * beta > T * T + r * r - 2 * r * T * ca, premise_text)
+    else:
+        b.assume(And(beta > r, beta * beta > T * T + r * r - 2 * r * T * ca), premise_text)
+    C = b.real("C")
+    b.assume(And(C >= ca, C <= 1), "C = cos of the angle between q's direction and the nearest sensor's, within alpha")
+    if nearest:
+        lo = b.real("rl")
+        b.assume(And(lo > r, lo <= rs), f"rl = the smallest r_g^safe, > r_r (model.geometry: r_g^safe >= r_g + r_r, r_g > 0); {rs_name} the largest")
+        b.assume(And(t >= lo, t <= T), t_text)
+    else:
+        b.assume(And(t >= 0, t <= T), t_text)
+    b.claim(t * t + r * r - 2 * t * r * C < beta * beta)  # |q - A_k|^2 by the cosine rule
+    return b
+
+
+def _target_free(nudge: bool = False) -> list[Block]:
+    def reach(b: Block, T: Term, dm: Term) -> None:
+        b.assume(eq(T, Term("rg") + dm), "T = max r_g^safe + d_max: every point within max r_g^safe (the certificate's "
+                 "threshold) of a next centre c', |c' - c| <= d_max, is within T of c")
+    b = _silent("silent-sensors", reach, "the premise corrected.target.free_step (beta = beta_g)", nudge, rs_name="rg",
+                t_text="t = |x - c| in [min r_g^safe, T]: x a point of F_g (outside D(c, min r_g^safe)) within T",
+                nearest=True)
+    return [b]
