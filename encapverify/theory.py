@@ -61,8 +61,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
     ),
     Conclusion(
         "target_safety",
-        "every robot stays at least r_g^safe from every target centre at every step (noise-free readings; "
-        "docs/theory.md T4)",
+        "every robot stays at least r_g^safe from every emitting target centre at every step (an encapsulated "
+        "target falls silent, Assumption 2; noise-free readings; docs/theory.md T4)",
         ("v1.reading", "cert.arc"),
         ("assumption3.monotone.target", "safety.initial_clearance"),
     ),
