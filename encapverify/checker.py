@@ -288,6 +288,20 @@ def bound_value(text: str) -> str:
     return text.split(" ", 1)[0]
 
 
+def _root_margin(m: float | None, beta: Fraction, tree: Tree, env: exact.Env) -> float | None:
+    """``beta - sqrt(B)`` from the decision's signed slack ``m = beta^2 - B``: ``m / (beta + sqrt(B))``,
+    so its sign is the exact decision's, never a float difference's near a tie."""
+    return None if m is None else m / (float(beta) + _fl(("sqrt", tree), env))
+
+
+def _agree(x: float, m: float | None) -> float:
+    """A margin ``x`` shown in the units of the parameter, unless its float sign contradicts the
+    exact decision's signed slack ``m`` (near a tie): then ``m`` itself."""
+    if m is None or (m > 0) == (x > 0) and (m == 0) == (x == 0):
+        return x
+    return m
+
+
 def _fl(tree: Tree, env: dict[str, Value] | exact.Env) -> float:
     """Float value of a formula for display; ``nan`` outside its domain or range."""
     ev = env if isinstance(env, exact.Env) else exact.Env(env)
@@ -811,7 +825,7 @@ class _Context:
             lambda: (f"target {t.name}: required = {t.required} robots do not fit on the inner circle of the annulus (n_0 there = {n_text}); "
                      f"lower required or beta_r + r_r, or raise r_safe (docs/audit.md, obligation eq18.inner)"),
             [("required", str(t.required)), ("n0_inner", n_text)],
-            margin=lambda _: None if n_in is None else n_in - t.required)
+            margin=lambda m: None if n_in is None else _agree(n_in - t.required, m))
 
     # -- the corrected theory (docs/theory.md) -----------------------------------------
 
@@ -838,7 +852,7 @@ class _Context:
             lambda: (f"raise robot.beta above {bound_value(bt)}, or lower r_safe or d_max (docs/theory.md T2, obligation "
                      f"cert.free_step{safe_note(bt)})"),
             [("beta", fmt(r.beta)), ("beta_min", bound_value(bt))],
-            margin=lambda _: float(r.beta) - _fl(("sqrt", tree), env))
+            margin=lambda m: _root_margin(m, r.beta, tree, env))
         return res
 
     def boundary_reading(self) -> CheckResult:
@@ -901,7 +915,7 @@ class _Context:
                      f"{widest.name}) or robot.d_max (docs/theory.md T6, "
                      f"obligation target.free_step{safe_note(bt)})"),
             [("beta", fmt(t.beta)), ("beta_min", bound_value(bt))],
-            margin=lambda _: float(t.beta) - _fl(("sqrt", tree), env))
+            margin=lambda m: _root_margin(m, t.beta, tree, env))
 
     def pair_sensors(self) -> CheckResult:
         """T6: ``cos(alpha) > sqrt(3)/2`` (alpha, half the largest sensor gap, below 30 degrees):
@@ -918,7 +932,7 @@ class _Context:
                            "half the largest sensor gap is 30 degrees or more, where T6 is not proved")),
             lambda: (f"add sensors until half the largest gap is below 30 degrees ({p_text(self.p)} now; equally spaced, "
                      "robot.sensors >= 7; docs/theory.md T6, obligation dead.pair)"),
-            [("c", f"{c:.5f}")], margin=lambda _: c - math.sqrt(3) / 2)
+            [("c", f"{c:.5f}")])
 
     def pair_step(self) -> CheckResult:
         """T6: ``d_max <= r_r cos(2 alpha) / 2`` (obligation dead.pair)."""
@@ -928,14 +942,26 @@ class _Context:
         env = self.env(r.r_safe)
         tree = decl.tree()
         bt = bound_text(tree, env, decl.direction)
-        return self.decide(
-            cid, ("sym", "d_max"), tree, env,
-            lambda ok: (f"d_max = {fmt(r.d_max)} {decl.shown(ok)} r_r cos(2 alpha) / 2 = {bound_value(bt)} (alpha half the largest "
-                        "sensor gap): " + ("a robot hearing one neighbour has d_max certified away from it" if ok else
-                                           "T6 is not proved for steps this long")),
-            lambda: f"lower robot.d_max to {bound_value(bt)} or less, or add sensors (docs/theory.md T6, obligation dead.pair{safe_note(bt)})",
-            [("d_max", fmt(r.d_max)), ("d_max_pair", bound_value(bt))],
-            margin=lambda _: _fl(tree, env) - float(r.d_max))
+        sensors_ok = self.pair_sensors().verdict == Verdict.HOLDS
+        positive = exact.decide(tree, ">", ("rat", 0, 1), env, timeout=self.timeout, budget=self.z3).verdict == Verdict.HOLDS
+
+        def message(ok: bool) -> str:
+            head = f"d_max = {fmt(r.d_max)} {decl.shown(ok)} r_r cos(2 alpha) / 2 = {bound_value(bt)} (alpha half the largest sensor gap): "
+            if ok and sensors_ok:
+                return head + "a robot hearing one neighbour has d_max certified away from it"
+            if ok:
+                return head + "T6's step bound, but T6 also needs corrected.deadlock.sensors, which fails"
+            return head + "T6 is not proved for steps this long"
+
+        def repair() -> str:
+            if not positive:
+                return (f"no step size meets it with these sensors (r_r cos(2 alpha) / 2 = {bound_value(bt)} is not positive): "
+                        f"add sensors until half the largest gap is below 30 degrees ({p_text(self.p)} now; equally spaced, "
+                        "robot.sensors >= 7; docs/theory.md T6, obligation dead.pair)")
+            return f"lower robot.d_max to {bound_value(bt)} or less, or add sensors (docs/theory.md T6, obligation dead.pair{safe_note(bt)})"
+
+        return self.decide(cid, ("sym", "d_max"), tree, env, message, repair,
+                           [("d_max", fmt(r.d_max)), ("d_max_pair", bound_value(bt))])
 
     def open_link(self, c: Any) -> CheckResult:
         """An open link of the corrected theory's chain: ``unknown`` whatever the parameters."""

@@ -745,10 +745,12 @@ def _decide_z3(pos: Tree, neg: Tree, strict: bool, env: Mapping[str, Value], tim
         budget.rlimit = max(0, budget.rlimit - used)
         results.append(answer)
     holds_sat, fails_sat = results
+    # the float estimate of the slack keeps its value only where its sign agrees with z3's answer;
+    # otherwise (a tie of irrational values, or a slack within float noise of one) it is 0
     if holds_sat == "sat" and fails_sat == "unsat":
-        return Decision(Verdict.HOLDS, 0.0 if margin is None else margin, "z3 (nlsat, both polarities)")
+        return Decision(Verdict.HOLDS, margin if margin is not None and margin >= 0 else 0.0, "z3 (nlsat, both polarities)")
     if holds_sat == "unsat" and fails_sat == "sat":
-        return Decision(Verdict.VIOLATED, 0.0 if margin is None else margin, "z3 (nlsat, both polarities)")
+        return Decision(Verdict.VIOLATED, margin if margin is not None and margin <= 0 else 0.0, "z3 (nlsat, both polarities)")
     return Decision(Verdict.UNKNOWN, margin, f"z3 answered {holds_sat}/{fails_sat} within its work bound for a time limit of {budget.timeout:g} s")
 
 

@@ -311,3 +311,60 @@ def test_suggest_and_synth_meet_the_corrected_theory() -> None:
     fixed = check_params(res.params, theory="corrected")
     assert all(c.verdict == Verdict.HOLDS for c in fixed.checks + fixed.audit)
     assert fixed.theory_verdict("corrected") == Verdict.UNKNOWN  # only the open links remain
+
+
+def _corrected_file(tmp_path: Path, name: str, *swaps: tuple[str, str]) -> Path:
+    text = CORRECTED.read_text()
+    for old, new in swaps:
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    f = tmp_path / f"{name}.toml"
+    f.write_text(text)
+    return f
+
+
+def test_t6_premises_margins_agree_with_their_verdicts_at_ties(tmp_path: Path) -> None:
+    """At an exact tie of irrational values (decided by z3) and a hair from a bound, the reported
+    margin never has the sign of the other verdict: p = 6 and d_max = r_r cos(2 pi/6) / 2 = 1/8
+    (non-strict: holds, margin 0), and beta_g 1e-25 below the target free-step bound (violated)."""
+    tie = check_params(P.load(_corrected_file(tmp_path, "tie", ("sensors = 8 ", "sensors = 6 "), ("d_max = 0.07 ", "d_max = 0.125 "))),
+                       theory="corrected")
+    got = {c.id: c for c in tie.corrected}
+    assert got["corrected.deadlock.step"].verdict == Verdict.HOLDS and got["corrected.deadlock.step"].margin == 0.0
+    assert got["corrected.deadlock.sensors"].verdict == Verdict.VIOLATED and got["corrected.deadlock.sensors"].margin <= 0
+    low = check_params(P.load(_corrected_file(tmp_path, "low", ("beta = 8.0 ", "beta = 1.6194040162052323423324585 "))),
+                       theory="corrected")
+    c = next(x for x in low.corrected if x.id == "corrected.target.free_step.t1")
+    assert c.verdict == Verdict.VIOLATED and c.margin is not None and c.margin <= 0
+    high = check_params(P.load(_corrected_file(tmp_path, "high", ("beta = 8.0 ", "beta = 1.6194040162052323423324586 "))),
+                        theory="corrected")
+    c = next(x for x in high.corrected if x.id == "corrected.target.free_step.t1")
+    assert c.verdict == Verdict.HOLDS and c.margin is not None and c.margin > 0
+
+
+def test_the_step_premise_says_when_no_step_size_works_and_when_t6_needs_more_sensors(tmp_path: Path) -> None:
+    """Two sensors (alpha = 90 degrees): r_r cos(2 alpha) / 2 < 0, so the repair is to add sensors,
+    not a non-positive d_max; one sensor (alpha = 180 degrees): the bound is positive and holds, but
+    the message does not claim T6's certificate, whose sensor premise fails."""
+    two = check_params(P.load(_corrected_file(tmp_path, "two", ("sensors = 8 ", "sensors = 2 "))), theory="corrected")
+    step = next(x for x in two.corrected if x.id == "corrected.deadlock.step")
+    assert step.verdict == Verdict.VIOLATED and step.repair is not None
+    assert step.repair.startswith("no step size meets it") and "robot.sensors >= 7" in step.repair and "lower robot.d_max" not in step.repair
+    one = check_params(P.load(_corrected_file(tmp_path, "one", ("sensors = 8 ", "sensors = 1 "))), theory="corrected")
+    got = {c.id: c for c in one.corrected}
+    assert got["corrected.deadlock.step"].verdict == Verdict.HOLDS
+    assert "needs corrected.deadlock.sensors, which fails" in got["corrected.deadlock.step"].message
+    assert got["corrected.deadlock.sensors"].verdict == Verdict.VIOLATED
+    seven = check_params(P.load(_corrected_file(tmp_path, "seven", ("sensors = 8 ", "sensors = 7 "), ("d_max = 0.07 ", "d_max = 0.16 "))),
+                         theory="corrected")
+    step = next(x for x in seven.corrected if x.id == "corrected.deadlock.step")
+    assert step.verdict == Verdict.VIOLATED and step.repair is not None and step.repair.startswith("lower robot.d_max to 0.15587 or less")
+
+
+@pytest.mark.parametrize("brief", [True, False], ids=["brief", "text"])
+def test_text_reports_say_what_to_change_for_a_corrected_premise(tmp_path: Path, brief: bool) -> None:
+    f = _corrected_file(tmp_path, "seven", ("sensors = 8 ", "sensors = 7 "), ("d_max = 0.07 ", "d_max = 0.16 "))
+    code, out = run("check", "--theory", "corrected", *(["--brief"] if brief else []), str(f))
+    assert code == 1
+    assert "lower robot.d_max to 0.15587 or less" in " ".join(out.split())
+    assert "no parameter change closes this link" not in out  # the open links are named, not "repaired"

@@ -739,13 +739,23 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
         for c in r.audit:
             v = str(c.verdict)
             console.print(f"  [{style[v]}]{v:8}[/] {c.id} ({c.paper}): {c.message}")
+            if _to_change(c):
+                console.print(f"           what to change: {c.repair}")
     if r.corrected:
         counted = "counted" if r.theory == "corrected" else "not counted without --theory corrected"
         console.print(f"Corrected theory (docs/theory.md; {counted}):")
         for c in r.corrected:
             v = str(c.verdict)
             console.print(f"  [{style[v]}]{v:8}[/] {c.id}: {c.message}")
+            if _to_change(c):
+                console.print(f"           what to change: {c.repair}")
     return buf.getvalue()
+
+
+def _to_change(c: Any) -> bool:
+    """Whether a check of the audit or the corrected theory has a change to show: it does not hold
+    and is a premise (an open link of the corrected chain has none; the theory line names it)."""
+    return str(c.verdict) != "holds" and bool(c.repair) and not c.id.startswith("corrected.open.")
 
 
 def theory_line(r: Any) -> str:
@@ -767,7 +777,8 @@ def theory_line(r: Any) -> str:
 
 def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
     """One file in a line (its verdict and how many checks have each verdict), then every
-    check that does not hold with what to change, and the corrected premises that do not."""
+    check that does not hold with what to change: the paper's, the audit's and the corrected
+    theory's premises (its open links are named in the theory line)."""
     if r.error:
         return ""   # written to standard error by run()
     lines = [f"{shown(r.path)}: {r.verdict} ({verdict_counts(r, strict)})", f"  {theory_line(r)}"]
@@ -780,6 +791,10 @@ def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
         if str(c.verdict) != "holds":
             counted = "counted" if strict or r.theory == "corrected" else "not counted without --audit"
             lines.append(f"  {c.verdict} {c.id} ({c.paper}; {counted}): {c.repair or c.message}")
+    for c in r.corrected:
+        if _to_change(c):
+            counted = "counted" if r.theory == "corrected" else "not counted without --theory corrected"
+            lines.append(f"  {c.verdict} {c.id} ({c.paper}; {counted}): {c.repair}")
     return "\n".join(lines) + "\n"
 
 
