@@ -136,8 +136,15 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
                      f"expected here and are not findings against {against}")
     starved = sorted({s.lemma for s in result.shards if s.stopped == "unsatisfiable"})
     if starved:
+        if c.space.explore:
+            hint = ("no design that --explore draws for this file meets every premise the file meets; `encapverify check"
+                    + (" --theory corrected" if c.space.corrected else "") + "` on the file says which premise binds")
+        elif c.space.perturb:
+            hint = "the region around the file's values may be too thin: try --explore or --fixed"
+        else:
+            hint = "no start the search draws fits the file's arena and clearances: try fewer robots or a larger arena"
         lines.append("warning: no case inside the accepted region could be drawn for " + ", ".join(starved)
-                     + " (the region around the file's values may be too thin: try --explore or --fixed)")
+                     + f" ({hint}); the campaign is no evidence for " + ("it" if len(starved) == 1 else "them"))
     lines.append("")
     head = f"{'lemma':<10} {'paper':<10} {'examples':>8} {'sims':>6} {'falsified':>10} {'sims to 1st':>11} {'best margin':>12}"
     lines.append(head)
