@@ -125,7 +125,7 @@ class LemmaSummary:
                                "simulations": self.simulations, "simulations_to_first": self.simulations_to_first,
                                "seconds_to_first": None if self.seconds_to_first is None else round(self.seconds_to_first, 3),
                                "best_margin": _finite(self.best_margin), "counterexamples": list(self.counterexamples),
-                               "near_misses": self.near_misses}
+                               "near_misses": self.near_misses, "shards_stopped": list(self.stopped)}
         if self.lemma == "liveness":
             out["falsified"] = False
             out["evidence"] = out["counterexamples"]
