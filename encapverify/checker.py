@@ -930,9 +930,12 @@ class _Context:
             lambda ok: (f"{cos_text(self.p)} = {c:.5f} {decl.shown(ok)} sqrt(3)/2 = 0.86603: "
                         + ("half the largest sensor gap is below 30 degrees" if ok else
                            "half the largest sensor gap is 30 degrees or more, where T6 is not proved")),
-            lambda: (f"add sensors until half the largest gap is below 30 degrees ({p_text(self.p)} now; equally spaced, "
-                     "robot.sensors >= 7; docs/theory.md T6, obligation dead.pair)"),
-            [("c", f"{c:.5f}")])
+            self._more_sensors, [("c", f"{c:.5f}")])
+
+    def _more_sensors(self) -> str:
+        """The repair when T6's sensor premise, or a step bound it leaves non-positive, fails."""
+        return (f"add sensors until half the largest gap is below 30 degrees ({p_text(self.p)} now; equally spaced, "
+                "robot.sensors >= 7; docs/theory.md T6, obligation dead.pair)")
 
     def pair_step(self) -> CheckResult:
         """T6: ``d_max <= r_r cos(2 alpha) / 2`` (obligation dead.pair)."""
@@ -942,22 +945,20 @@ class _Context:
         env = self.env(r.r_safe)
         tree = decl.tree()
         bt = bound_text(tree, env, decl.direction)
-        sensors_ok = self.pair_sensors().verdict == Verdict.HOLDS
-        positive = exact.decide(tree, ">", ("rat", 0, 1), env, timeout=self.timeout, budget=self.z3).verdict == Verdict.HOLDS
 
         def message(ok: bool) -> str:
             head = f"d_max = {fmt(r.d_max)} {decl.shown(ok)} r_r cos(2 alpha) / 2 = {bound_value(bt)} (alpha half the largest sensor gap): "
-            if ok and sensors_ok:
+            if not ok:
+                return head + "T6 is not proved for steps this long"
+            if self.pair_sensors().verdict == Verdict.HOLDS:
                 return head + "a robot hearing one neighbour has d_max certified away from it"
-            if ok:
-                return head + "T6's step bound, but T6 also needs corrected.deadlock.sensors, which fails"
-            return head + "T6 is not proved for steps this long"
+            return head + "T6's step bound, but T6 also needs corrected.deadlock.sensors, which fails"
 
         def repair() -> str:
-            if not positive:
+            # d_max > 0 always, so a violated bound is either above zero (lower d_max) or not (no d_max works)
+            if exact.decide(tree, ">", ("rat", 0, 1), env, timeout=self.timeout, budget=self.z3).verdict != Verdict.HOLDS:
                 return (f"no step size meets it with these sensors (r_r cos(2 alpha) / 2 = {bound_value(bt)} is not positive): "
-                        f"add sensors until half the largest gap is below 30 degrees ({p_text(self.p)} now; equally spaced, "
-                        "robot.sensors >= 7; docs/theory.md T6, obligation dead.pair)")
+                        + self._more_sensors())
             return f"lower robot.d_max to {bound_value(bt)} or less, or add sensors (docs/theory.md T6, obligation dead.pair{safe_note(bt)})"
 
         return self.decide(cid, ("sym", "d_max"), tree, env, message, repair,

@@ -26,6 +26,7 @@ from hypothesis import strategies as st
 
 from encapverify.checker import check_params
 from encapverify.params import Environment, Params, Robot, Swarm, Target, fmt
+from encapverify.premises import OPEN_PREFIX
 from encapverify.verdict import Verdict
 
 PLACEMENTS = ("random", "annulus", "cluster", "wall", "corner", "blind_spot", "near_robot")
@@ -88,7 +89,7 @@ def violated_premises(params: Params, timeout: float = 10.0, corrected: bool = F
     res = check_params(params, timeout=timeout)
     out = {c.id for c in res.checks if c.verdict != Verdict.HOLDS}
     if corrected:
-        out |= {c.id for c in (*res.audit, *res.corrected) if c.verdict != Verdict.HOLDS and not c.id.startswith("corrected.open.")}
+        out |= {c.id for c in (*res.audit, *res.corrected) if c.verdict != Verdict.HOLDS and not c.id.startswith(OPEN_PREFIX + ".")}
     return frozenset(out)
 
 
