@@ -215,20 +215,41 @@ def test_fixed_strategies_keep_the_file_parameters(reference: params.Params) -> 
     check()
 
 
-def test_block_starts_put_the_swarm_on_a_lattice_just_above_r_safe(reference: params.Params) -> None:
-    """The ``block`` formation: every robot a lattice step from a neighbour, spacing between
-    r_r^safe + 1e-4 and r_r^safe + 0.1 after rounding, and the start accepted by the checker."""
+@pytest.mark.parametrize("kind", ["block", "hex", "ring"])
+def test_crowded_starts_put_the_swarm_in_its_formation_just_above_r_safe(reference: params.Params, kind: str) -> None:
+    """The crowded formations: every robot a lattice (or ring) step from a neighbour, spacing
+    between r_r^safe + 1e-4 and r_r^safe + 0.1 after rounding, the start accepted by the checker,
+    and the formation's own geometry recomputed from the positions: a square lattice (at most four
+    neighbours at the spacing, all at right angles), a triangular one (at most six, at multiples of
+    60 degrees), a ring (every robot equally far from the centre, two neighbours at the spacing)."""
     from hypothesis import find
 
-    case = find(cases(reference, SearchSpace(steps=100, perturb=False), 1), lambda c: c.placements[0] == "block",
-                settings=settings(max_examples=500, database=None, suppress_health_check=list(HealthCheck)))
-    assert set(case.placements) == {"block"} and len(case.placements) == reference.swarm.count
+    case = find(cases(reference, SearchSpace(steps=100, perturb=False), 1), lambda c: c.placements[0] == kind,
+                settings=settings(max_examples=2000, database=None, suppress_health_check=list(HealthCheck)))
+    n = reference.swarm.count
+    assert set(case.placements) == {kind} and len(case.placements) == n
     pts = np.array([[float(v) for v in row[:2]] for row in case.params.swarm.initial])
     d = np.sqrt(((pts[:, None] - pts[None]) ** 2).sum(-1)) + np.eye(len(pts)) * 1e9
     rs = float(reference.robot.r_safe)
     nearest = d.min(axis=1)
     assert np.all(nearest >= rs + 1e-4) and np.all(nearest <= rs + 0.1 + 2e-4)
     assert check_params(case.params).verdict == Verdict.HOLDS
+    spacing = float(np.median(nearest))
+    near = d <= spacing + 3e-4                      # neighbours at the formation's spacing (rounding: 1e-4)
+    if kind == "ring":
+        centre = pts.mean(axis=0)
+        radius = np.hypot(*(pts - centre).T)
+        assert np.ptp(radius) < 3e-4 and np.allclose(radius, spacing / (2 * math.sin(math.pi / n)), atol=3e-4)
+        assert np.all(near.sum(axis=1) == 2)
+        return
+    unit = 90 if kind == "block" else 60
+    assert near.sum(axis=1).max() <= 360 // unit
+    for i in range(n):
+        js = np.flatnonzero(near[i])
+        ang = np.degrees(np.arctan2(pts[js, 1] - pts[i, 1], pts[js, 0] - pts[i, 0]))
+        for a in ang:
+            off = (ang - a) % unit
+            assert np.all(np.minimum(off, unit - off) < 0.05), (kind, i, ang)
 
 
 def test_strategies_on_a_broken_file_break_only_what_the_file_breaks() -> None:

@@ -32,10 +32,12 @@ from encapverify.verdict import Verdict
 PLACEMENTS = ("random", "annulus", "cluster", "wall", "corner", "blind_spot", "near_robot")
 """Initial-condition kinds, simplest first (shrinking moves towards the first)."""
 
-FORMATIONS = ("free", "block")
-"""How a start is built: ``free``, robot by robot from :data:`PLACEMENTS`; ``block``, the whole
-swarm on a square lattice of spacing just above ``r_r^safe`` (the jams of a crowded start,
-``cert.contact``). Shrinking moves towards ``free``."""
+FORMATIONS = ("free", "block", "hex", "ring")
+"""How a start is built: ``free``, robot by robot from :data:`PLACEMENTS`; otherwise the whole
+swarm in one crowded formation of spacing just above ``r_r^safe`` (:func:`_formation`): ``block``
+a square lattice (the jams of a crowded start, ``cert.contact``), ``hex`` a triangular one (six
+neighbours at that spacing), ``ring`` a circle on which every robot has only a narrow outward
+cone. Shrinking moves towards ``free``."""
 
 PERIODS = (1, 2, 3, 4)
 OFFSETS = (0, 1, 2, 3, 4, 5)
@@ -324,12 +326,19 @@ def _place_one(draw: st.DrawFn, w: _World, kind: str, placed: list[tuple[float, 
     return x, y, _heading(draw, math.degrees(a) + 180), None
 
 
-def _block(draw: st.DrawFn, w: _World, n: int) -> tuple[tuple[tuple[Fraction, Fraction, Fraction], ...], tuple[str, ...]]:
-    """The whole swarm on a square lattice: ``cols`` robots per row, spacing ``r_r^safe`` plus
-    3 to 1000 ten-thousandths of a unit, at a drawn corner and orientation (rejected when a robot
-    would stand too close to a wall or a target)."""
+def _formation(draw: st.DrawFn, w: _World, n: int, kind: str) -> tuple[tuple[tuple[Fraction, Fraction, Fraction], ...], tuple[str, ...]]:
+    """The whole swarm in one crowded formation, neighbours ``r_r^safe`` plus 3 to 1000
+    ten-thousandths of a unit apart, at a drawn place and orientation, each robot with a drawn
+    heading (rejected when a robot would stand too close to a wall or a target):
+
+    - ``block``: a square lattice, ``cols`` robots per row;
+    - ``hex``: a triangular lattice (the densest packing: an inner robot has six neighbours at
+      that spacing), ``cols`` robots per row, odd rows shifted by half a spacing;
+    - ``ring``: every robot on one circle, adjacent robots that spacing apart (chord), so every
+      robot is on the swarm's convex hull with an outward cone of only ``360 / n`` degrees.
+    """
     x0, y0, x1, y1 = w.bbox
-    cols = draw(st.integers(2, max(2, n)))
+    cols = draw(st.integers(2, max(2, n))) if kind != "ring" else n
     spacing = w.rs + draw(st.integers(3, 1000)) * 10.0 ** -PLACES
     ox = x0 + (x1 - x0) * _unit(draw, 0, 1000)
     oy = y0 + (y1 - y0) * _unit(draw, 0, 1000)
@@ -337,22 +346,31 @@ def _block(draw: st.DrawFn, w: _World, n: int) -> tuple[tuple[tuple[Fraction, Fr
     ux, uy = math.cos(a), math.sin(a)
     placed: list[tuple[float, float, float]] = []
     rows: list[tuple[Fraction, Fraction, Fraction]] = []
+    radius = spacing / (2 * math.sin(math.pi / n)) if kind == "ring" else 0.0
     for k in range(n):
-        i, j = k % cols, k // cols
-        x, y = ox + spacing * (i * ux - j * uy), oy + spacing * (i * uy + j * ux)
+        if kind == "ring":
+            b = a + 2 * math.pi * k / n
+            x, y = ox + radius * math.cos(b), oy + radius * math.sin(b)
+        else:
+            col, row_ = k % cols, k // cols
+            i, j = float(col), float(row_)
+            if kind == "hex":
+                i, j = col + 0.5 * (row_ % 2), row_ * math.sqrt(3) / 2
+            x, y = ox + spacing * (i * ux - j * uy), oy + spacing * (i * uy + j * ux)
         row = (_q(x), _q(y), _q(draw(st.integers(0, 3599)) / 10, 1))
         qx, qy = float(row[0]), float(row[1])
         if not w.safe(qx, qy, placed):
-            assume(False)   # the block does not fit here: reject the case
+            assume(False)   # the formation does not fit here: reject the case
         placed.append((qx, qy, float(row[2])))
         rows.append(row)
-    return tuple(rows), ("block",) * n
+    return tuple(rows), (kind,) * n
 
 
 def _placements(draw: st.DrawFn, params: Params) -> tuple[tuple[tuple[Fraction, Fraction, Fraction], ...], tuple[str, ...]]:
     w = _World(params)
-    if params.swarm.count >= 2 and draw(st.sampled_from(FORMATIONS)) == "block":
-        return _block(draw, w, params.swarm.count)
+    formation = draw(st.sampled_from(FORMATIONS)) if params.swarm.count >= 2 else "free"
+    if formation != "free":
+        return _formation(draw, w, params.swarm.count, formation)
     placed: list[tuple[float, float, float]] = []
     rows: list[tuple[Fraction, Fraction, Fraction]] = []
     annulus: list[tuple[int, float]] = []
