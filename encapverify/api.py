@@ -84,12 +84,15 @@ def covered_by_theorem(params: Params) -> bool:
     return params.controller.preset == "corrected" and params.controller.covered_by_preset
 
 
-def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: bool = False) -> FileResult:
+def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: bool = False,
+          conclusions: Sequence[str] | None = None) -> FileResult:
     """Decide every premise of ``source`` exactly: ``encapverify check`` for one file.
 
     ``theory`` selects which theory's verdict is ``.verdict`` (both are in ``.verdicts``);
     ``timeout`` bounds each solver call in seconds; ``audit`` counts the audit's corrected
-    premises towards the paper's verdict.
+    premises towards the paper's verdict; ``conclusions`` (with ``theory="corrected"``, as
+    ``check --conclusions``) lets the corrected verdict cover only those theorems, e.g.
+    ``["safety"]`` (:func:`encapverify.checker.scoped`).
 
     >>> import encapverify as ev
     >>> r = ev.check("examples/broken/deadlock-d-max.toml")
@@ -103,7 +106,23 @@ def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: b
         raise UsageError(f"theory must be one of {', '.join(THEORIES)}, got {theory!r}")
     if not timeout > 0:
         raise UsageError(f"timeout must be a positive number of seconds, got {timeout!r}")
-    return check_params(_params(source), timeout=timeout, audit=audit, theory=theory)
+    if conclusions is not None:
+        from encapverify.theory import resolve
+
+        if theory != "corrected":
+            raise UsageError("conclusions scopes the corrected theory's verdict; give theory='corrected' with it")
+        if isinstance(conclusions, str):
+            raise UsageError(f"conclusions must be a sequence of names, got the string {conclusions!r}")
+        try:
+            resolve(conclusions)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
+    res = check_params(_params(source), timeout=timeout, audit=audit, theory=theory)
+    if conclusions is not None:
+        from encapverify.checker import scoped
+
+        res = scoped(res, conclusions)
+    return res
 
 
 @dataclass(frozen=True)

@@ -114,6 +114,9 @@ class FileResult:
     the audit's and the corrected theory's premises, and every open link as unknown)."""
     internal: bool = False
     """With ``error``: the check of this file failed by an internal error (a bug), not bad input."""
+    scope: tuple[str, ...] = ()
+    """The corrected theory's conclusions its verdict covers (:func:`scoped`), or ``()`` for the
+    whole theory: every premise of the paper, the audit and the corrected theory, and every open link."""
 
     evidence: Any = field(default=None, compare=False)
     """Quick simulated episodes beside the verdict (:class:`encapverify.evidence.Evidence`,
@@ -128,6 +131,7 @@ class FileResult:
         assert self.derived is not None
         out: dict[str, Any] = {"path": self.path, "verdict": str(self.verdict), "theory": self.theory,
                                "verdicts": {k: str(v) for k, v in self.verdicts},
+                               "scope": list(self.scope) if self.scope else None,
                                "checks": [c.to_json() for c in self.checks], "derived": self.derived.to_json()}
         if self.audit:
             out["audit"] = [c.to_json() for c in self.audit]
@@ -402,6 +406,36 @@ def _file_result(path: str, checks: Sequence[CheckResult], extra: Sequence[Check
         verdict = Verdict.worst(c.verdict for c in ((*checks, *extra) if audit else checks))
     return FileResult(path, verdict, tuple(checks), derived, audit=tuple(extra), corrected=tuple(corrected),
                       theory=theory, verdicts=(("paper", paper_verdict), ("corrected", corrected_verdict)))
+
+
+def scoped(r: FileResult, conclusions: Sequence[str]) -> FileResult:
+    """``r`` with its corrected verdict restricted to the theorems ``conclusions`` names
+    (conclusion ids of :data:`encapverify.theory.CONCLUSIONS`, or ``safety`` for the three safety
+    theorems; :func:`encapverify.theory.resolve`): the worst verdict over the premises those
+    theorems declare and their open links. Every check is still reported; ``verdict`` follows the
+    scoped corrected verdict when ``r``'s theory is ``corrected``. A file that could not be
+    checked is returned as it is."""
+    from encapverify import theory as th
+
+    chosen = th.resolve(conclusions)
+    if r.error is not None or r.verdict is None:
+        return r
+    # a decision stopped before the file was read has one entry, ``parameters``: it counts too
+    counted = [c.verdict for c in (*r.checks, *r.audit, *r.corrected) if c.id == "parameters" or th.covers(chosen, c.id)]
+    corrected = Verdict.worst(counted)
+    verdicts = tuple((name, corrected if name == "corrected" else v) for name, v in r.verdicts)
+    verdict = corrected if r.theory == "corrected" else r.verdict
+    return replace(r, verdict=verdict, verdicts=verdicts, scope=tuple(c.id for c in chosen))
+
+
+def counted_by_scope(r: FileResult, check_id: str) -> bool:
+    """Whether the corrected verdict of ``r`` counts the check ``check_id`` (every check when
+    ``r`` is not scoped)."""
+    if not r.scope or check_id == "parameters":
+        return True
+    from encapverify import theory as th
+
+    return th.covers(th.resolve(r.scope), check_id)
 
 
 @dataclass

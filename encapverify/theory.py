@@ -14,7 +14,10 @@ for what is not proved.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
+
+from encapverify.premises import OPEN_PREFIX
 
 THEORIES = ("paper", "corrected")
 
@@ -102,3 +105,38 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
 def open_conclusions() -> tuple[Conclusion, ...]:
     """The corrected theory's conclusions that are not proved yet."""
     return tuple(c for c in CONCLUSIONS if c.open)
+
+
+SCOPES: dict[str, tuple[str, ...]] = {
+    "safety": ("robot_safety", "boundary_safety", "target_safety"),
+}
+"""Names that stand for several conclusions in :func:`resolve` (``check --conclusions safety``)."""
+
+
+def resolve(names: Iterable[str]) -> tuple[Conclusion, ...]:
+    """The conclusions that ``names`` (conclusion ids, or a name of :data:`SCOPES`) select, in
+    the order of :data:`CONCLUSIONS`. ``ValueError`` names what is valid."""
+    by_id = {c.id: c for c in CONCLUSIONS}
+    wanted: set[str] = set()
+    for name in names:
+        if name in SCOPES:
+            wanted.update(SCOPES[name])
+        elif name in by_id:
+            wanted.add(name)
+        else:
+            valid = ", ".join([*SCOPES, *by_id])
+            raise ValueError(f"unknown conclusion {name!r}; valid: {valid}")
+    if not wanted:
+        raise ValueError("no conclusion named; valid: " + ", ".join([*SCOPES, *by_id]))
+    return tuple(c for c in CONCLUSIONS if c.id in wanted)
+
+
+def covers(conclusions: Iterable[Conclusion], check_id: str) -> bool:
+    """Whether ``check_id`` is a premise of one of ``conclusions`` (a premise declared per target,
+    like ``corrected.target.free_step``, covers each target's check) or the open link of one."""
+    for c in conclusions:
+        if c.open and check_id == f"{OPEN_PREFIX}.{c.id}":
+            return True
+        if any(check_id == p or check_id.startswith(p + ".") for p in c.premises):
+            return True
+    return False

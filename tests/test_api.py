@@ -52,6 +52,21 @@ def test_check_accepts_loaded_params_and_selects_the_theory() -> None:
         ev.check(42)
 
 
+def test_check_scopes_the_corrected_verdict_as_the_command_line_does() -> None:
+    out = io.StringIO()
+    args = ["check", str(REF), "--format", "json", "--theory", "corrected", "--conclusions", "safety"]
+    assert main(args, out, io.StringIO()) == 0
+    mine = ev.check(str(REF), theory="corrected", conclusions=["safety"])
+    assert [mine.to_json()] == json.loads(out.getvalue())["files"] and str(mine.verdict) == "holds"
+    assert str(ev.check(str(REF), theory="corrected", conclusions=["liveness"]).verdict) == "violated"
+    with pytest.raises(ev.UsageError, match="give theory='corrected'"):
+        ev.check(str(REF), conclusions=["safety"])
+    with pytest.raises(ev.UsageError, match="unknown conclusion 'safe'"):
+        ev.check(str(REF), theory="corrected", conclusions=["safe"])
+    with pytest.raises(ev.UsageError, match="sequence of names"):
+        ev.check(str(REF), theory="corrected", conclusions="safety")
+
+
 def test_every_compared_check_has_its_exact_relation() -> None:
     r = ev.check(REF)
     d = r.by_id("deadlock.d_max")

@@ -161,6 +161,7 @@ def test_the_enums_are_the_code_constants() -> None:
     file_props = check["file"]["properties"]
     assert tuple(file_props["theory"]["enum"]) == theory.THEORIES
     assert tuple(file_props["verdicts"]["properties"]) == theory.THEORIES
+    assert file_props["scope"]["oneOf"][1]["items"]["enum"] == [c.id for c in theory.CONCLUSIONS]
     assert check["paper_id"]["pattern"] == id_pattern("paper")
     assert check["audit_id"]["pattern"] == id_pattern("audit")
     assert check["corrected_id"]["pattern"] == id_pattern("corrected")
@@ -248,7 +249,9 @@ def test_check_of_every_broken_example_under_both_theories() -> None:
     assert len(doc["files"]) == len(list((EXAMPLES / "broken").glob("*.toml")))
     assert all(f["verdict"] == "violated" for f in doc["files"])
     doc = output("check", EXAMPLES / "corrected.toml", REF, "--theory", "corrected", codes=(1, 3))
-    assert {f["theory"] for f in doc["files"]} == {"corrected"}
+    assert {f["theory"] for f in doc["files"]} == {"corrected"} and {f["scope"] is None for f in doc["files"]} == {True}
+    doc = output("check", EXAMPLES / "corrected.toml", REF, "--theory", "corrected", "--conclusions", "safety", codes=(0,))
+    assert [f["scope"] for f in doc["files"]] == [["robot_safety", "boundary_safety", "target_safety"]] * 2
     doc = output("check", REF, "--suggest")
     assert doc["suggestions"] == {}
 
@@ -257,6 +260,8 @@ def test_check_stopped_at_its_time_bound_and_an_internal_error() -> None:
     doc = output("check", REF, "--timeout", "0.001", codes=(3,))
     (entry,) = doc["files"]
     assert entry["verdict"] == "unknown" and any(c["verdict"] == "unknown" for c in entry["checks"])
+    (scoped,) = output("check", REF, "--timeout", "0.001", "--theory", "corrected", "--conclusions", "safety", codes=(3,))["files"]
+    assert scoped["verdicts"]["corrected"] == "unknown"   # what was not decided stays unknown under a scope
     from encapverify.checker import FileResult
 
     record = FileResult("x.toml", None, error="x.toml: internal error (ZeroDivisionError)", internal=True).to_json()

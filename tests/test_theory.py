@@ -368,3 +368,77 @@ def test_text_reports_say_what_to_change_for_a_corrected_premise(tmp_path: Path,
     assert code == 1
     assert "lower robot.d_max to 0.15587 or less" in " ".join(out.split())
     assert "no parameter change closes this link" not in out  # the open links are named, not "repaired"
+
+
+def _scoped_json(*argv: str) -> tuple[int, dict]:
+    code, out = run("check", "--theory", "corrected", "--format", "json", *argv)
+    return code, json.loads(out)["files"][0]
+
+
+def test_conclusions_scope_the_corrected_verdict_to_the_chosen_theorems(tmp_path: Path) -> None:
+    """``--conclusions``: the corrected verdict is the worst over the premises the chosen theorems
+    declare (recomputed here from the declaration and the unscoped report) and their open links;
+    every check is still reported; the paper's verdict is unchanged."""
+    code, whole = _scoped_json(str(CORRECTED))
+    assert code == 3 and whole["scope"] is None
+    every = {c["id"]: c["verdict"] for key in ("checks", "audit", "corrected") for c in whole.get(key, [])}
+    rank = {"holds": 0, "unknown": 1, "violated": 2}
+    for names, want_code in (("safety", 0), ("robot_safety,pair_deadlock", 0), ("deadlock", 3), ("liveness", 3)):
+        code, doc = _scoped_json("--conclusions", names, str(CORRECTED))
+        chosen = theory.resolve(names.split(","))
+        assert doc["scope"] == [c.id for c in chosen]
+        mine = [v for cid, v in every.items()
+                if any(cid == p or cid.startswith(p + ".") for c in chosen for p in c.premises)
+                or any(c.open and cid == f"corrected.open.{c.id}" for c in chosen)]
+        assert mine and doc["verdicts"]["corrected"] == max(mine, key=rank.__getitem__) == doc["verdict"]
+        assert code == want_code and doc["verdicts"]["paper"] == whole["verdicts"]["paper"]
+        assert {c["id"]: c["verdict"] for key in ("checks", "audit", "corrected") for c in doc.get(key, [])} == every
+    assert set(theory.resolve(["safety"])) == {c for c in theory.CONCLUSIONS if c.id.endswith("_safety")}
+
+
+def test_a_scoped_verdict_fails_on_a_premise_of_its_theorems_only(tmp_path: Path) -> None:
+    """Six sensors break T6's sensor premise: the safety theorems still hold (exit 0), the pair
+    theorem does not (exit 1, naming the premise); a robot started inside r_r^safe breaks T1's
+    induction base, so the safety scope fails too. The reference's annulus (a liveness premise)
+    fails liveness, not safety."""
+    six = _corrected_file(tmp_path, "six", ("sensors = 8 ", "sensors = 6 "))
+    assert _scoped_json("--conclusions", "safety", str(six))[0] == 0
+    code, doc = _scoped_json("--conclusions", "pair_deadlock", str(six))
+    assert code == 1 and doc["verdicts"]["corrected"] == "violated"
+    code, out = run("check", "--theory", "corrected", "--conclusions", "pair_deadlock", "--brief", str(six))
+    assert code == 1 and "violated corrected.deadlock.sensors" in out and "(--conclusions)" in out.splitlines()[1]
+    near = _corrected_file(tmp_path, "near", ("[swarm]\n", "[swarm]\ninitial = [[5.0, 5.0, 0.0], [5.0, 6.0, 0.0]]\n"),
+                           ("count = 10 ", "count = 2 "))
+    code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--brief", str(near))
+    assert code == 1 and "violated safety.initial_clearance" in out
+    assert _scoped_json("--conclusions", "safety", str(REFERENCE))[0] == 0
+    code, out = run("check", "--theory", "corrected", "--conclusions", "liveness", "--brief", str(REFERENCE))
+    assert code == 1 and "violated audit.liveness.annulus.t1" in out
+    code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--brief", str(REFERENCE))
+    assert "audit.liveness.annulus.t1" in out and "not counted: outside --conclusions" in out
+
+
+@pytest.mark.parametrize("fmt", ["junit", "github", "text"])
+def test_a_scoped_verdict_in_every_format(fmt: str) -> None:
+    code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--format", fmt, str(REFERENCE))
+    assert code == 0
+    if fmt == "junit":
+        assert 'failures="0" errors="0"' in out and "audit.liveness.annulus.t1" not in out
+        assert "safety.initial_clearance" in out and "corrected.open.deadlock" not in out
+    elif fmt == "github":
+        assert "::error" not in out and "::warning" in out and "audit.liveness.annulus.t1" in out
+    else:
+        assert out.lstrip().startswith("holds under the corrected theory's robot_safety, boundary_safety, target_safety")
+        assert "not counted: outside --conclusions" in out
+
+
+def test_conclusions_refuses_bad_names_and_the_paper_theory(capsys: pytest.CaptureFixture[str]) -> None:
+    err = io.StringIO()
+    code = main(["check", "--conclusions", "safety", str(CORRECTED)], out=io.StringIO(), err=err)
+    assert code == 2 and "give --theory corrected" in err.getvalue()
+    capsys.readouterr()
+    code = main(["check", "--theory", "corrected", "--conclusions", "safty", str(CORRECTED)], out=io.StringIO(), err=io.StringIO())
+    said = capsys.readouterr().err   # argparse's own refusal
+    assert code == 2 and "unknown conclusion 'safty'" in said and "robot_safety" in said
+    code = main(["check", "--theory", "corrected", "--conclusions", ",", str(CORRECTED)], out=io.StringIO(), err=io.StringIO())
+    assert code == 2 and "no conclusion named" in capsys.readouterr().err

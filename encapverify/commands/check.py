@@ -34,6 +34,11 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="which theory the verdict and exit status follow: paper (the lemmas' premises as the paper "
                         "states them; default) or corrected (the corrected controller's proved chain, docs/theory.md); "
                         "every format reports both verdicts")
+    p.add_argument("--conclusions", type=_conclusion_names, metavar="NAMES",
+                   help="with --theory corrected: let the corrected verdict and exit status cover only these theorems "
+                        "of docs/theory.md, a comma-separated list of conclusion ids or 'safety' (robot_safety, "
+                        "boundary_safety, target_safety): the premises they declare and their open links; every check "
+                        "is still reported (default: the whole theory)")
     p.add_argument("--suggest", action="store_true",
                    help="for a violated file, the smallest change of each single parameter that makes every check hold")
     p.add_argument("--evidence", type=_args.count_of("episode", "episodes"), metavar="EPISODES",
@@ -41,6 +46,26 @@ def configure(p: argparse.ArgumentParser) -> None:
                         "rate with its 95 %% interval and the median time beside the verdicts; never changes the exit status")
     p.add_argument("--brief", action="store_true",
                    help="text format: one line per file and what to change, instead of a table per file")
+
+
+def _conclusion_names(text: str) -> tuple[str, ...]:
+    """``--conclusions``: comma-separated conclusion ids (or ``safety``), each one known."""
+    from encapverify import theory
+
+    names = tuple(w.strip() for w in text.split(",") if w.strip())
+    try:
+        theory.resolve(names)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return names
+
+
+def _scoped_render(conclusions: tuple[str, ...], render: Callable[[Any], Any] | None, res: Any) -> Any:
+    """``render`` of ``res`` with its corrected verdict scoped to ``conclusions`` (``checker.scoped``)."""
+    from encapverify.checker import scoped
+
+    res = scoped(res, conclusions)
+    return render(res) if render is not None else res
 
 
 def expand(paths: list[str]) -> list[tuple[str, str | None]]:
@@ -137,6 +162,11 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         render = functools.partial(github_block, strict=args.audit)
     elif not args.suggest:
         render = functools.partial(_text_record, strict=args.audit, look=text_look(out), brief=args.brief)
+    if args.conclusions and args.theory != "corrected":
+        err.write("encapverify check: --conclusions scopes the corrected theory's verdict; give --theory corrected with it\n")
+        return 2
+    if args.conclusions:
+        render = functools.partial(_scoped_render, args.conclusions, render)
     results: list[Any] = []
     suggestions: dict[str, list[str]] = {}
     todo = expand(args.paths)
@@ -724,32 +754,42 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
     table.add_column("why", overflow="fold")
     for c in r.checks:
         v = str(c.verdict)
-        table.add_row(c.id, c.paper, f"[{style[v]}]{v}[/]", _margin(c.margin), c.message)
+        table.add_row(c.id, c.paper, f"[{style[v]}]{v}[/]", _margin(c.margin), c.message + _not_counted(r, c, strict))
     console.print(table)
     bad = [c for c in r.checks if c.repair]
     if bad:
         console.print("What to change:")
         for c in bad:
-            console.print(f"  [{style[str(c.verdict)]}]{c.id}[/]: {c.repair}")
+            console.print(f"  [{style[str(c.verdict)]}]{c.id}[/]{_not_counted(r, c, strict)}: {c.repair}")
     for s in suggestions:
         console.print(f"  suggestion: {s}")
+    scope = getattr(r, "scope", ())
     if r.audit:
         head = "Corrected premises (docs/audit.md" + ("; counted, --audit)" if strict else "; not counted without --audit)")
+        if r.theory == "corrected":
+            head = "Corrected premises (docs/audit.md; " + ("counted where --conclusions needs them)" if scope else "counted)")
         console.print(head + ":")
         for c in r.audit:
             v = str(c.verdict)
-            console.print(f"  [{style[v]}]{v:8}[/] {c.id} ({c.paper}): {c.message}")
+            console.print(f"  [{style[v]}]{v:8}[/] {c.id} ({c.paper}){_not_counted(r, c, strict)}: {c.message}")
             if _to_change(c):
                 console.print(f"           what to change: {c.repair}")
     if r.corrected:
-        counted = "counted" if r.theory == "corrected" else "not counted without --theory corrected"
-        console.print(f"Corrected theory (docs/theory.md; {counted}):")
+        head = "counted" if r.theory == "corrected" else "not counted without --theory corrected"
+        if scope and r.theory == "corrected":
+            head = "counted where --conclusions needs them"
+        console.print(f"Corrected theory (docs/theory.md; {head}):")
         for c in r.corrected:
             v = str(c.verdict)
-            console.print(f"  [{style[v]}]{v:8}[/] {c.id}: {c.message}")
+            console.print(f"  [{style[v]}]{v:8}[/] {c.id}{_not_counted(r, c, strict)}: {c.message}")
             if _to_change(c):
                 console.print(f"           what to change: {c.repair}")
     return buf.getvalue()
+
+
+def _not_counted(r: Any, c: Any, strict: bool) -> str:
+    """`` (not counted: outside --conclusions)`` for a check a scoped corrected verdict leaves out."""
+    return " (not counted: outside --conclusions)" if getattr(r, "scope", ()) and not counted(r, c, strict) else ""
 
 
 def _to_change(c: Any) -> bool:
@@ -760,14 +800,19 @@ def _to_change(c: Any) -> bool:
 
 def theory_line(r: Any) -> str:
     """Both theories' verdicts in one sentence, the one the exit status follows first."""
+    from encapverify.checker import counted_by_scope
+
     names = {"paper": "the paper's premises", "corrected": "the corrected theory"}
+    if getattr(r, "scope", ()):
+        names["corrected"] = f"the corrected theory's {', '.join(r.scope)} (--conclusions)"
     parts = []
     for name in sorted(dict(r.verdicts), key=lambda n: n != r.theory):
         v = str(dict(r.verdicts)[name])
         why = ""
         if name == "corrected" and v != "holds":
-            bad = [c.id for c in (*r.checks, *r.audit, *r.corrected) if str(c.verdict) == "violated"]
-            opened = [c.id.removeprefix("corrected.open.") for c in r.corrected if c.id.startswith("corrected.open.")]
+            bad = [c.id for c in (*r.checks, *r.audit, *r.corrected) if str(c.verdict) == "violated" and counted_by_scope(r, c.id)]
+            opened = [c.id.removeprefix("corrected.open.") for c in r.corrected
+                      if c.id.startswith("corrected.open.") and counted_by_scope(r, c.id)]
             why = "; ".join(x for x in (f"violated {', '.join(bad)}" if bad else "",
                                          f"open links {', '.join(opened)}" if opened else "") if x)
             why = f": {why}" if why else ""
@@ -785,16 +830,20 @@ def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
     lines += [f"  {line}" for line in evidence_lines(r)]
     for c in r.checks:
         if str(c.verdict) != "holds":
-            lines.append(f"  {c.verdict} {c.id} ({c.paper}): {c.repair or c.message}")
+            lines.append(f"  {c.verdict} {c.id} ({c.paper}){_not_counted(r, c, strict)}: {c.repair or c.message}")
     lines.extend(f"  suggestion: {s}" for s in suggestions)
     for c in r.audit:
         if str(c.verdict) != "holds":
-            counted = "counted" if strict or r.theory == "corrected" else "not counted without --audit"
-            lines.append(f"  {c.verdict} {c.id} ({c.paper}; {counted}): {c.repair or c.message}")
+            how = "counted" if counted(r, c, strict) else "not counted without --audit"
+            if r.theory == "corrected" and not counted(r, c, strict):
+                how = "not counted: outside --conclusions"
+            lines.append(f"  {c.verdict} {c.id} ({c.paper}; {how}): {c.repair or c.message}")
     for c in r.corrected:
         if _to_change(c):
-            counted = "counted" if r.theory == "corrected" else "not counted without --theory corrected"
-            lines.append(f"  {c.verdict} {c.id} ({c.paper}; {counted}): {c.repair}")
+            how = "counted" if counted(r, c, strict) else "not counted without --theory corrected"
+            if r.theory == "corrected" and not counted(r, c, strict):
+                how = "not counted: outside --conclusions"
+            lines.append(f"  {c.verdict} {c.id} ({c.paper}; {how}): {c.repair}")
     return "\n".join(lines) + "\n"
 
 
@@ -813,8 +862,20 @@ def verdict_counts(r: Any, strict: bool) -> str:
 
 
 def _cases(r: Any, strict: bool) -> tuple:
-    corrected = r.theory == "corrected"
-    return tuple(r.checks) + (tuple(r.audit) if strict or corrected else ()) + (tuple(r.corrected) if corrected else ())
+    return tuple(c for c in (*r.checks, *r.audit, *r.corrected) if counted(r, c, strict))
+
+
+def counted(r: Any, c: Any, strict: bool) -> bool:
+    """Whether the verdict of ``r`` counts its check ``c``: under the paper's theory the paper's
+    premises, and the audit's with ``strict`` (``--audit``); under the corrected theory every
+    check, or with ``--conclusions`` those of the chosen theorems (:func:`checker.counted_by_scope`)."""
+    from encapverify.checker import counted_by_scope
+
+    if r.theory == "corrected":
+        return counted_by_scope(r, c.id)
+    if any(c is a for a in r.audit):
+        return strict
+    return not any(c is k for k in r.corrected)
 
 
 def render_junit(results: list, strict: bool = False) -> str:
@@ -958,10 +1019,9 @@ def github_block(r: Any, strict: bool) -> Rendered:
         return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n")
     corrected = r.theory == "corrected"
     where = _key_lines_of(r.path)
-    for c, counted in ([(c, True) for c in r.checks] + [(c, strict or corrected) for c in r.audit]
-                       + [(c, True) for c in (r.corrected if corrected else ())]):
+    for c in (*r.checks, *r.audit, *(r.corrected if corrected else ())):
         v = str(c.verdict)
-        level = "error" if counted and v == "violated" else "warning"
+        level = "error" if counted(r, c, strict) and v == "violated" else "warning"
         if v not in ("violated", "unknown"):
             continue
         at = where(c.id)
