@@ -390,6 +390,23 @@ def test_falsify_with_nothing_found_exits_0(tmp_path: Path) -> None:
     assert not (tmp_path / "ce").exists()
 
 
+def test_a_campaign_counts_the_starts_it_drew(tmp_path: Path) -> None:
+    """``starts`` and ``largest_swarm`` in the JSON and the text: every example counted once, the
+    shards' counts summed, and a one-robot file (no formation fits one robot) only ``free``."""
+    code, out, _ = run_cli("falsify", str(EXAMPLES / "reference.toml"), "--lemma", "deadlock", "--examples", "12",
+                           "--shards", "2", "--steps", "30", "--episodes", "1", "--fixed", "--seed", "4",
+                           "--out", str(tmp_path / "ce"), "--format", "json")
+    s = json.loads(out)["lemmas"]["deadlock"]
+    assert code == 0 and sum(s["starts"].values()) == s["examples"] == 12 and list(s["starts"]) == ["free", "block", "hex", "ring"]
+    assert s["largest_swarm"] == params.load(EXAMPLES / "reference.toml").swarm.count   # --fixed keeps the robot count
+    one = tmp_path / "one.toml"
+    text = (EXAMPLES / "reference.toml").read_text()
+    one.write_text(text.replace("count = 10 ", "count = 1 ").replace("required = 6 ", "required = 1 "))
+    code, out, _ = run_cli("falsify", str(one), "--lemma", "deadlock", "--examples", "4", "--shards", "1", "--steps", "30",
+                           "--episodes", "1", "--fixed", "--out", str(tmp_path / "ce1"))
+    assert code == 0 and "starts of the deadlock examples: free 4, block 0, hex 0, ring 0; up to 1 robots" in out
+
+
 @pytest.mark.parametrize("argv", [["--examples", "0"], ["--budget", "-1"], ["--explore", "--fixed"]])
 def test_falsify_bad_input_exits_2(argv: list[str], tmp_path: Path) -> None:
     code, _, _ = run_cli("falsify", str(EXAMPLES / "reference.toml"), *argv, "--out", str(tmp_path))

@@ -114,7 +114,7 @@ def _margin(x: float | None) -> str:
 def render_text(result: Any, paths: dict[str, str]) -> str:
     """The campaign summary: per lemma, ARCH-COMP style, then what each counterexample shows."""
     from encapverify.falsifier.monitors import DEADLOCK_HOLD, PAPER
-    from encapverify.falsifier.strategies import describe_space
+    from encapverify.falsifier.strategies import FORMATIONS, describe_space
 
     c = result.config
     space = describe_space(c.space)
@@ -154,6 +154,10 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
         first = "-" if s.simulations_to_first is None else str(s.simulations_to_first)
         lines.append(f"{lemma:<10} {PAPER[lemma]:<10} {s.examples:>8} {s.simulations:>6} {fals:>10} {first:>11} {_margin(s.best_margin):>12}")
     lines.append("")
+    for lemma, s in result.lemmas.items():
+        if s.examples:
+            drawn = ", ".join(f"{k} {n}" for k, n in zip(FORMATIONS, s.starts, strict=True))
+            lines.append(f"starts of the {lemma} examples: {drawn}; up to {s.largest_swarm} robots")
     lines.append("best margin: safety, smallest clearance minus r_s^safe (file units); deadlock, smallest share of "
                  "unfinished robots that moved at their latest update (0 without a deadlock: a stall shorter than "
                  f"{DEADLOCK_HOLD} steps); liveness, share of the step budget left (negative: targets missed)")

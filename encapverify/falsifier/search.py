@@ -26,10 +26,12 @@ from encapverify.falsifier import counterexample as cx
 from encapverify.falsifier import monitors
 from encapverify.falsifier.monitors import LEMMAS, PAPER, EpisodeCheck, Finding
 from encapverify.falsifier.strategies import (
+    FORMATIONS,
     Case,
     SearchSpace,
     cases,
     describe_space,
+    formation,
     violated_premises,
 )
 from encapverify.params import Params
@@ -98,6 +100,10 @@ class ShardResult:
     near_misses: int = 0
     seconds_to_first: float | None = None
     """Search time in this shard until its first violation (compile and simulation included)."""
+    starts: tuple[int, ...] = (0,) * len(FORMATIONS)
+    """Of the examples counted, how many started in each of :data:`FORMATIONS`."""
+    largest_swarm: int = 0
+    """The most robots in an example counted."""
 
 
 @dataclass(frozen=True)
@@ -119,13 +125,17 @@ class LemmaSummary:
     seconds_to_first: float | None = None
     """Shard search seconds until the first violation, the shards taken in order (wall-clock time
     on one worker; with several workers, the sum of the earlier shards' search times)."""
+    starts: tuple[int, ...] = (0,) * len(FORMATIONS)
+    largest_swarm: int = 0
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"paper": PAPER[self.lemma], "falsified": self.falsified, "examples": self.examples,
                                "simulations": self.simulations, "simulations_to_first": self.simulations_to_first,
                                "seconds_to_first": None if self.seconds_to_first is None else round(self.seconds_to_first, 3),
                                "best_margin": _finite(self.best_margin), "counterexamples": list(self.counterexamples),
-                               "near_misses": self.near_misses, "shards_stopped": list(self.stopped)}
+                               "near_misses": self.near_misses, "shards_stopped": list(self.stopped),
+                               "starts": dict(zip(FORMATIONS, self.starts, strict=True)),
+                               "largest_swarm": self.largest_swarm}
         if self.lemma == "liveness":
             out["falsified"] = False
             out["evidence"] = out["counterexamples"]
@@ -353,10 +363,12 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     best = min((ev.margin for ev in log), default=math.inf)
     near = sum(1 for ev in log for c in ev.checks
                if lemma == "safety" and c.findings["safety"] is None and c.margins["safety"] < 0)
+    starts = tuple(sum(formation(ev.case) == f for ev in counted) for f in FORMATIONS)
     return ShardResult(lemma, shard, sseed, examples, sum(ev.case.params.simulation.episodes for ev in log),
                        sims_at_first[0] if sims_at_first else None, best, ce, runs, failures,
                        len(log) - examples, stopped, time.time() - t0, near,
-                       secs_at_first[0] if secs_at_first else None)
+                       secs_at_first[0] if secs_at_first else None, starts,
+                       max((ev.case.params.swarm.count for ev in counted), default=0))
 
 
 # --------------------------------------------------------------------------------------
@@ -395,7 +407,9 @@ def _summaries(config: Config, shards: Sequence[ShardResult]) -> dict[str, Lemma
             examples=sum(s.examples for s in mine), simulations=sum(s.simulations for s in mine),
             simulations_to_first=first, best_margin=min(margins) if margins else None, counterexamples=ces,
             runs=runs, failures=fails, ci95=wilson(fails, runs) if lemma == "liveness" and runs else None,
-            stopped=tuple(s.stopped for s in mine), near_misses=sum(s.near_misses for s in mine), seconds_to_first=first_s)
+            stopped=tuple(s.stopped for s in mine), near_misses=sum(s.near_misses for s in mine), seconds_to_first=first_s,
+            starts=tuple(sum(col) for col in zip(*(s.starts for s in mine), strict=True)) if mine else (0,) * len(FORMATIONS),
+            largest_swarm=max((s.largest_swarm for s in mine), default=0))
     return out
 
 

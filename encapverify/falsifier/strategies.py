@@ -65,6 +65,12 @@ class SearchSpace:
     a counterexample then counts against the corrected theory, not only against the paper's."""
 
 
+def formation(case: Case) -> str:
+    """The formation ``case`` started in (:data:`FORMATIONS`): ``free`` when robot by robot."""
+    kind = case.placements[0] if case.placements else "free"
+    return kind if kind in FORMATIONS else "free"
+
+
 @dataclass(frozen=True)
 class Case:
     """One falsification case: a complete parameter set and how it was built."""
