@@ -19,7 +19,7 @@ holds (7/100) < ((-1/2)*sqrt((-2*cos(pi/8)*(1/2)*(13/10) + (1/2)^2 + (13/10)^2))
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -85,7 +85,7 @@ def covered_by_theorem(params: Params) -> bool:
 
 
 def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: bool = False,
-          conclusions: Sequence[str] | None = None) -> FileResult:
+          conclusions: Iterable[str] | None = None) -> FileResult:
     """Decide every premise of ``source`` exactly: ``encapverify check`` for one file.
 
     ``theory`` selects which theory's verdict is ``.verdict`` (both are in ``.verdicts``);
@@ -111,8 +111,11 @@ def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: b
 
         if theory != "corrected":
             raise UsageError("conclusions scopes the corrected theory's verdict; give theory='corrected' with it")
-        if isinstance(conclusions, str):
-            raise UsageError(f"conclusions must be a sequence of names, got the string {conclusions!r}")
+        if isinstance(conclusions, str) or not isinstance(conclusions, Iterable):
+            raise UsageError(f"conclusions must be a sequence of names, got {conclusions!r}")
+        conclusions = tuple(conclusions)
+        if not all(isinstance(n, str) for n in conclusions):
+            raise UsageError(f"conclusions must be names (strings), got {list(conclusions)!r}")
         try:
             resolve(conclusions)
         except ValueError as exc:

@@ -115,8 +115,14 @@ class FileResult:
     internal: bool = False
     """With ``error``: the check of this file failed by an internal error (a bug), not bad input."""
     scope: tuple[str, ...] = ()
-    """The corrected theory's conclusions its verdict covers (:func:`scoped`), or ``()`` for the
-    whole theory: every premise of the paper, the audit and the corrected theory, and every open link."""
+    """With ``--conclusions`` (:func:`scoped`): the corrected theory's conclusions that
+    ``scope_verdict`` covers, which ``verdict`` follows under the corrected theory; ``()`` when the
+    verdict is the whole theory's (every premise of the paper, the audit and the corrected
+    theory, and every open link). ``verdicts`` always holds the whole theories' verdicts."""
+    scope_verdict: Verdict | None = None
+    controller: str = ""
+    """The file's own controller: ``corrected`` (the preset the corrected theory is about, no
+    decision option moved), ``corrected, modified`` (options moved away from it) or ``paper``."""
 
     evidence: Any = field(default=None, compare=False)
     """Quick simulated episodes beside the verdict (:class:`encapverify.evidence.Evidence`,
@@ -131,7 +137,9 @@ class FileResult:
         assert self.derived is not None
         out: dict[str, Any] = {"path": self.path, "verdict": str(self.verdict), "theory": self.theory,
                                "verdicts": {k: str(v) for k, v in self.verdicts},
-                               "scope": list(self.scope) if self.scope else None,
+                               "scope": ({"conclusions": list(self.scope), "verdict": str(self.scope_verdict)}
+                                         if self.scope else None),
+                               "controller": self.controller or None,
                                "checks": [c.to_json() for c in self.checks], "derived": self.derived.to_json()}
         if self.audit:
             out["audit"] = [c.to_json() for c in self.audit]
@@ -368,7 +376,16 @@ def check_params(params: Params, *, timeout: float = 10.0, audit: bool = False, 
             progress.done.append((section, res))
     if progress is not None:
         progress.current = "derived"
-    return _file_result(params.path, done["checks"], done["audit"], done["corrected"], ctx.derived(), theory, audit)
+    out = _file_result(params.path, done["checks"], done["audit"], done["corrected"], ctx.derived(), theory, audit)
+    return replace(out, controller=controller_text(params))
+
+
+def controller_text(params: Params) -> str:
+    """:attr:`FileResult.controller` of ``params``."""
+    c = params.controller
+    if c.preset != "corrected":
+        return c.preset
+    return "corrected" if c.covered_by_preset else "corrected, modified"
 
 
 def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tuple[str, str, Callable[[], CheckResult]]]:
@@ -411,10 +428,10 @@ def _file_result(path: str, checks: Sequence[CheckResult], extra: Sequence[Check
 def scoped(r: FileResult, conclusions: Sequence[str]) -> FileResult:
     """``r`` with its corrected verdict restricted to the theorems ``conclusions`` names
     (conclusion ids of :data:`encapverify.theory.CONCLUSIONS`, or ``safety`` for the three safety
-    theorems; :func:`encapverify.theory.resolve`): the worst verdict over the premises those
-    theorems declare and their open links. Every check is still reported; ``verdict`` follows the
-    scoped corrected verdict when ``r``'s theory is ``corrected``. A file that could not be
-    checked is returned as it is."""
+    theorems; :func:`encapverify.theory.resolve`): ``scope_verdict``, the worst verdict over the
+    premises those theorems declare and their open links, which ``verdict`` follows when ``r``'s
+    theory is ``corrected``. Every check is still reported, and ``verdicts`` keeps both whole
+    theories' verdicts. A file that could not be checked is returned as it is."""
     from encapverify import theory as th
 
     chosen = th.resolve(conclusions)
@@ -422,10 +439,9 @@ def scoped(r: FileResult, conclusions: Sequence[str]) -> FileResult:
         return r
     # a decision stopped before the file was read has one entry, ``parameters``: it counts too
     counted = [c.verdict for c in (*r.checks, *r.audit, *r.corrected) if c.id == "parameters" or th.covers(chosen, c.id)]
-    corrected = Verdict.worst(counted)
-    verdicts = tuple((name, corrected if name == "corrected" else v) for name, v in r.verdicts)
-    verdict = corrected if r.theory == "corrected" else r.verdict
-    return replace(r, verdict=verdict, verdicts=verdicts, scope=tuple(c.id for c in chosen))
+    mine = Verdict.worst(counted)
+    verdict = mine if r.theory == "corrected" else r.verdict
+    return replace(r, verdict=verdict, scope=tuple(c.id for c in chosen), scope_verdict=mine)
 
 
 def counted_by_scope(r: FileResult, check_id: str) -> bool:

@@ -46,9 +46,18 @@ def file_html(r: Any) -> str:
     """Every premise of one file (:class:`encapverify.checker.FileResult`), both theories' verdicts first."""
     if r.error is not None:
         return f"<p>{escape(r.path)}: {verdict_html('error')} {escape(r.error)}</p>"
+    from encapverify.checker import counted_by_scope
+
     verdicts = ", ".join(f"{escape(k)}: {verdict_html(v)}" for k, v in r.verdicts)
-    head = f"<p><b>{escape(r.path)}</b>: {verdict_html(r.verdict)} under the {escape(r.theory)} theory ({verdicts})</p>"
-    rows = [(c.id, c.paper, str(c.verdict), c.margin, c.message) for c in (*r.checks, *r.audit, *r.corrected)]
+    under = f"the {escape(r.theory)} theory"
+    if r.scope and r.theory == "corrected":
+        under = f"the corrected theory's {escape(', '.join(r.scope))} (conclusions; whole theories: {verdicts})"
+    else:
+        under += f" ({verdicts})"
+    head = f"<p><b>{escape(r.path)}</b>: {verdict_html(r.verdict)} under {under}</p>"
+    rows = [(c.id, c.paper, str(c.verdict), c.margin,
+             c.message + ("" if counted_by_scope(r, c.id) else " (not counted: outside the conclusions)"))
+            for c in (*r.checks, *r.audit, *r.corrected)]
     return head + table(("id", "paper", "verdict", "margin", "message"), rows)
 
 

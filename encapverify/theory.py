@@ -95,7 +95,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
         ("v5.annulus.exact", "eq18.inner"),
-        ("audit.liveness.annulus", "audit.liveness.capacity"),
+        ("model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
+         "audit.liveness.capacity"),
         open="rests on deadlock freedom, proved for isolated pairs only (see deadlock), and on the "
              "attraction rule reaching the annulus under the certificates, which is measured in simulation but not proved",
     ),

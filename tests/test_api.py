@@ -65,6 +65,14 @@ def test_check_scopes_the_corrected_verdict_as_the_command_line_does() -> None:
         ev.check(str(REF), theory="corrected", conclusions=["safe"])
     with pytest.raises(ev.UsageError, match="sequence of names"):
         ev.check(str(REF), theory="corrected", conclusions="safety")
+    with pytest.raises(ev.UsageError, match="sequence of names"):
+        ev.check(str(REF), theory="corrected", conclusions=5)  # type: ignore[arg-type]
+    with pytest.raises(ev.UsageError, match="names \\(strings\\)"):
+        ev.check(str(REF), theory="corrected", conclusions=[["safety"]])  # type: ignore[list-item]
+    once = ev.check(str(REF), theory="corrected", conclusions=iter(["deadlock"]))   # a one-shot iterable
+    assert once.scope == ("deadlock",) and str(once.verdict) == "unknown"
+    html = mine._repr_html_()
+    assert "robot_safety" in html and "not counted: outside the conclusions" in html
 
 
 def test_every_compared_check_has_its_exact_relation() -> None:

@@ -161,7 +161,7 @@ def test_the_enums_are_the_code_constants() -> None:
     file_props = check["file"]["properties"]
     assert tuple(file_props["theory"]["enum"]) == theory.THEORIES
     assert tuple(file_props["verdicts"]["properties"]) == theory.THEORIES
-    assert file_props["scope"]["oneOf"][1]["items"]["enum"] == [c.id for c in theory.CONCLUSIONS]
+    assert file_props["scope"]["oneOf"][1]["properties"]["conclusions"]["items"]["enum"] == [c.id for c in theory.CONCLUSIONS]
     assert check["paper_id"]["pattern"] == id_pattern("paper")
     assert check["audit_id"]["pattern"] == id_pattern("audit")
     assert check["corrected_id"]["pattern"] == id_pattern("corrected")
@@ -254,7 +254,9 @@ def test_check_of_every_broken_example_under_both_theories() -> None:
     doc = output("check", EXAMPLES / "corrected.toml", REF, "--theory", "corrected", codes=(1, 3))
     assert {f["theory"] for f in doc["files"]} == {"corrected"} and {f["scope"] is None for f in doc["files"]} == {True}
     doc = output("check", EXAMPLES / "corrected.toml", REF, "--theory", "corrected", "--conclusions", "safety", codes=(0,))
-    assert [f["scope"] for f in doc["files"]] == [["robot_safety", "boundary_safety", "target_safety"]] * 2
+    assert [f["scope"] for f in doc["files"]] == [{"conclusions": ["robot_safety", "boundary_safety", "target_safety"], "verdict": "holds"}] * 2
+    assert [f["verdicts"]["corrected"] for f in doc["files"]] == ["unknown", "violated"]   # the whole theory, unchanged
+    assert [f["controller"] for f in doc["files"]] == ["paper", "paper"]
     doc = output("check", REF, "--suggest")
     assert doc["suggestions"] == {}
 
@@ -264,7 +266,7 @@ def test_check_stopped_at_its_time_bound_and_an_internal_error() -> None:
     (entry,) = doc["files"]
     assert entry["verdict"] == "unknown" and any(c["verdict"] == "unknown" for c in entry["checks"])
     (scoped,) = output("check", REF, "--timeout", "0.001", "--theory", "corrected", "--conclusions", "safety", codes=(3,))["files"]
-    assert scoped["verdicts"]["corrected"] == "unknown"   # what was not decided stays unknown under a scope
+    assert scoped["scope"]["verdict"] == "unknown" == scoped["verdict"]   # what was not decided stays unknown under a scope
     from encapverify.checker import FileResult
 
     record = FileResult("x.toml", None, error="x.toml: internal error (ZeroDivisionError)", internal=True).to_json()

@@ -386,12 +386,12 @@ def test_conclusions_scope_the_corrected_verdict_to_the_chosen_theorems(tmp_path
     for names, want_code in (("safety", 0), ("robot_safety,pair_deadlock", 0), ("deadlock", 3), ("liveness", 3)):
         code, doc = _scoped_json("--conclusions", names, str(CORRECTED))
         chosen = theory.resolve(names.split(","))
-        assert doc["scope"] == [c.id for c in chosen]
+        assert doc["scope"]["conclusions"] == [c.id for c in chosen]
         mine = [v for cid, v in every.items()
                 if any(cid == p or cid.startswith(p + ".") for c in chosen for p in c.premises)
                 or any(c.open and cid == f"corrected.open.{c.id}" for c in chosen)]
-        assert mine and doc["verdicts"]["corrected"] == max(mine, key=rank.__getitem__) == doc["verdict"]
-        assert code == want_code and doc["verdicts"]["paper"] == whole["verdicts"]["paper"]
+        assert mine and doc["scope"]["verdict"] == max(mine, key=rank.__getitem__) == doc["verdict"]
+        assert code == want_code and doc["verdicts"] == whole["verdicts"]   # the whole theories' verdicts stay
         assert {c["id"]: c["verdict"] for key in ("checks", "audit", "corrected") for c in doc.get(key, [])} == every
     assert set(theory.resolve(["safety"])) == {c for c in theory.CONCLUSIONS if c.id.endswith("_safety")}
 
@@ -404,7 +404,7 @@ def test_a_scoped_verdict_fails_on_a_premise_of_its_theorems_only(tmp_path: Path
     six = _corrected_file(tmp_path, "six", ("sensors = 8 ", "sensors = 6 "))
     assert _scoped_json("--conclusions", "safety", str(six))[0] == 0
     code, doc = _scoped_json("--conclusions", "pair_deadlock", str(six))
-    assert code == 1 and doc["verdicts"]["corrected"] == "violated"
+    assert code == 1 and doc["scope"]["verdict"] == "violated"
     code, out = run("check", "--theory", "corrected", "--conclusions", "pair_deadlock", "--brief", str(six))
     assert code == 1 and "violated corrected.deadlock.sensors" in out and "(--conclusions)" in out.splitlines()[1]
     near = _corrected_file(tmp_path, "near", ("[swarm]\n", "[swarm]\ninitial = [[5.0, 5.0, 0.0], [5.0, 6.0, 0.0]]\n"),
@@ -423,13 +423,24 @@ def test_a_scoped_verdict_in_every_format(fmt: str) -> None:
     code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--format", fmt, str(REFERENCE))
     assert code == 0
     if fmt == "junit":
-        assert 'failures="0" errors="0"' in out and "audit.liveness.annulus.t1" not in out
-        assert "safety.initial_clearance" in out and "corrected.open.deadlock" not in out
+        import xml.etree.ElementTree as ET
+
+        suite = ET.fromstring(out).find("testsuite")
+        assert suite is not None and suite.get("failures") == "0" and suite.get("errors") == "0"
+        skipped = {c.get("name") for c in suite if c.find("skipped") is not None}
+        counted = {c.get("name") for c in suite if c.find("skipped") is None}
+        assert {"audit.liveness.annulus.t1", "corrected.open.deadlock", "deadlock.d_max"} <= skipped
+        assert counted == {"model.geometry", "assumption3.monotone.robot", "assumption3.monotone.target",
+                           "assumption3.monotone.boundary", "safety.initial_clearance", "corrected.boundary.reading"}
+        assert int(suite.get("tests", 0)) == len(skipped) + len(counted) == int(suite.get("skipped", 0)) + 6
     elif fmt == "github":
         assert "::error" not in out and "::warning" in out and "audit.liveness.annulus.t1" in out
     else:
-        assert out.lstrip().startswith("holds under the corrected theory's robot_safety, boundary_safety, target_safety")
+        first = out.lstrip().splitlines()[0]
+        assert first.startswith("holds under the corrected theory's robot_safety, boundary_safety, target_safety (--conclusions); "
+                                "violated under the whole corrected theory: violated audit.liveness.annulus.t1; open links")
         assert "not counted: outside --conclusions" in out
+        assert "this file runs the paper preset" in out   # the theorems are about the corrected controller
 
 
 def test_conclusions_refuses_bad_names_and_the_paper_theory(capsys: pytest.CaptureFixture[str]) -> None:
@@ -442,3 +453,42 @@ def test_conclusions_refuses_bad_names_and_the_paper_theory(capsys: pytest.Captu
     assert code == 2 and "unknown conclusion 'safty'" in said and "robot_safety" in said
     code = main(["check", "--theory", "corrected", "--conclusions", ",", str(CORRECTED)], out=io.StringIO(), err=io.StringIO())
     assert code == 2 and "no conclusion named" in capsys.readouterr().err
+
+
+def test_repeated_conclusions_add_up_and_a_scoped_holds_promises_no_encapsulation(tmp_path: Path) -> None:
+    """``--conclusions a --conclusions b`` is ``a,b`` (a gate never loses a scope silently); a
+    ``holds`` for the safety theorems does not claim the far-below-the-promise line of --evidence."""
+    broken = EXAMPLES / "broken" / "safety-initial-clearance.toml"
+    code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--conclusions", "robot_free_step", "--brief", str(broken))
+    assert code == 1 and "violated safety.initial_clearance" in out
+    assert "robot_safety, boundary_safety, target_safety, robot_free_step" not in out   # declaration order
+    assert "robot_safety, robot_free_step, boundary_safety, target_safety (--conclusions)" in out
+    short = _corrected_file(tmp_path, "short", ("steps = 3000", "steps = 20"))
+    code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--evidence", "2", "--brief", str(short))
+    assert code == 0 and "(0/2;" in out and "far below the promise" not in out
+    code, out = run("check", "--evidence", "2", "--brief", str(short))   # the paper's premises do promise it
+    assert code == 0 and "far below the promise" in out
+    code, out = run("check", "--theory", "corrected", "--conclusions", "safety,liveness", "--evidence", "2", "--brief", str(short))
+    assert code == 3 and "far below the promise" not in out   # liveness is not proved: unknown, no promise either
+
+
+@pytest.mark.parametrize("controller, own, said", [
+    ("", "paper", "this file runs the paper preset"),
+    ('[controller]\npreset = "corrected"\n', "corrected", None),
+    ('[controller]\npreset = "corrected"\nrobot_avoidance = "certificate"\n', "corrected, modified",
+     "moves [controller] options away from it"),
+])
+def test_the_corrected_verdict_says_when_the_file_runs_another_controller(tmp_path: Path, controller: str, own: str,
+                                                                           said: str | None) -> None:
+    f = tmp_path / "c.toml"
+    f.write_text(CORRECTED.read_text() + "\n" + controller)
+    code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--brief", str(f))
+    assert code == 0
+    if said is None:
+        assert "note:" not in out
+    else:
+        assert said in " ".join(out.split())
+    doc = json.loads(run("check", "--theory", "corrected", "--format", "json", str(f))[1])["files"][0]
+    assert doc["controller"] == own
+    code, out = run("check", "--brief", str(f))   # the paper's theory: no note
+    assert "note:" not in out

@@ -28,17 +28,19 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="time bound of each file (default: 10), from which the solvers' work bounds are derived (so every run "
                         "gives the same verdict); a file still undecided then is stopped; what was not decided is unknown")
     p.add_argument("--audit", action="store_true",
-                   help="let the corrected premises of docs/audit.md (checks audit.*) count towards the verdict and exit status; "
-                        "without it they are reported beside the paper's premises")
+                   help="let the corrected premises of docs/audit.md (checks audit.*) count towards the paper's verdict and "
+                        "the exit status; without it they are reported beside the paper's premises (under --theory corrected "
+                        "they count anyway, as far as --conclusions needs them)")
     p.add_argument("--theory", choices=("paper", "corrected"), default="paper",
                    help="which theory the verdict and exit status follow: paper (the lemmas' premises as the paper "
                         "states them; default) or corrected (the corrected controller's proved chain, docs/theory.md); "
                         "every format reports both verdicts")
-    p.add_argument("--conclusions", type=_conclusion_names, metavar="NAMES",
+    p.add_argument("--conclusions", type=_conclusion_names, action="append", metavar="NAMES",
                    help="with --theory corrected: let the corrected verdict and exit status cover only these theorems "
                         "of docs/theory.md, a comma-separated list of conclusion ids or 'safety' (robot_safety, "
                         "boundary_safety, target_safety): the premises they declare and their open links; every check "
-                        "is still reported (default: the whole theory)")
+                        "is still reported, and so is the whole theory's verdict; given more than once, the lists "
+                        "add up (default: the whole theory)")
     p.add_argument("--suggest", action="store_true",
                    help="for a violated file, the smallest change of each single parameter that makes every check hold")
     p.add_argument("--evidence", type=_args.count_of("episode", "episodes"), metavar="EPISODES",
@@ -166,7 +168,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         err.write("encapverify check: --conclusions scopes the corrected theory's verdict; give --theory corrected with it\n")
         return 2
     if args.conclusions:
-        render = functools.partial(_scoped_render, args.conclusions, render)
+        names = tuple(dict.fromkeys(n for group in args.conclusions for n in group))
+        render = functools.partial(_scoped_render, names, render)
     results: list[Any] = []
     suggestions: dict[str, list[str]] = {}
     todo = expand(args.paths)
@@ -219,7 +222,9 @@ def evidence_lines(r: Any) -> list[str]:
     if getattr(r, "evidence", None) is None:
         return []
     lines = [r.evidence.text()]
-    short = r.evidence.shortfall(r.verdict == Verdict.HOLDS)
+    # a verdict scoped to theorems that are not liveness promises no encapsulation
+    promised = r.verdict == Verdict.HOLDS and (not getattr(r, "scope", ()) or "liveness" in r.scope)
+    short = r.evidence.shortfall(promised)
     if short:
         lines.append(short)
     return lines
@@ -743,6 +748,9 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
     if r.error:
         return ""   # written to standard error by run()
     console.print(theory_line(r), markup=False, highlight=False, soft_wrap=True)
+    note = controller_note(r)
+    if note:
+        console.print(note, markup=False, highlight=False, soft_wrap=True)
     for line in evidence_lines(r):
         console.print(line, markup=False, highlight=False, soft_wrap=True)
     summary = verdict_counts(r, strict)
@@ -802,22 +810,39 @@ def theory_line(r: Any) -> str:
     """Both theories' verdicts in one sentence, the one the exit status follows first."""
     from encapverify.checker import counted_by_scope
 
-    names = {"paper": "the paper's premises", "corrected": "the corrected theory"}
-    if getattr(r, "scope", ()):
-        names["corrected"] = f"the corrected theory's {', '.join(r.scope)} (--conclusions)"
+    scope = tuple(getattr(r, "scope", ()))
+    names = {"paper": "the paper's premises", "corrected": "the whole corrected theory" if scope else "the corrected theory"}
+    rows = [(name, str(v), False) for name, v in sorted(r.verdicts, key=lambda nv: nv[0] != r.theory)]
+    if scope:
+        rows.insert(0, ("scope", str(r.scope_verdict), True))
+        names["scope"] = f"the corrected theory's {', '.join(scope)} (--conclusions)"
     parts = []
-    for name in sorted(dict(r.verdicts), key=lambda n: n != r.theory):
-        v = str(dict(r.verdicts)[name])
+    for name, v, scoped_row in rows:
         why = ""
-        if name == "corrected" and v != "holds":
-            bad = [c.id for c in (*r.checks, *r.audit, *r.corrected) if str(c.verdict) == "violated" and counted_by_scope(r, c.id)]
+        if name in ("corrected", "scope") and v != "holds":
+            def mine(cid: str, scoped_row: bool = scoped_row) -> bool:
+                return not scoped_row or counted_by_scope(r, cid)
+            bad = [c.id for c in (*r.checks, *r.audit, *r.corrected) if str(c.verdict) == "violated" and mine(c.id)]
             opened = [c.id.removeprefix("corrected.open.") for c in r.corrected
-                      if c.id.startswith("corrected.open.") and counted_by_scope(r, c.id)]
+                      if c.id.startswith("corrected.open.") and mine(c.id)]
             why = "; ".join(x for x in (f"violated {', '.join(bad)}" if bad else "",
                                          f"open links {', '.join(opened)}" if opened else "") if x)
             why = f": {why}" if why else ""
         parts.append(f"{v} under {names[name]}{why}")
     return "; ".join(parts)
+
+
+def controller_note(r: Any) -> str | None:
+    """Under the corrected theory, a line when the file's own controller is not the one the
+    corrected theory's theorems are about."""
+    own = getattr(r, "controller", "")
+    if r.theory != "corrected" or not own or own == "corrected":
+        return None
+    if own == "corrected, modified":
+        return ("note: the corrected theory's theorems are about the corrected preset; this file moves [controller] "
+                "options away from it, so they do not cover its runs")
+    return (f"note: the corrected theory's theorems are about the corrected controller; this file runs the {own} preset "
+            "(set [controller] preset = \"corrected\" or run it with --controller corrected)")
 
 
 def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
@@ -827,6 +852,9 @@ def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
     if r.error:
         return ""   # written to standard error by run()
     lines = [f"{shown(r.path)}: {r.verdict} ({verdict_counts(r, strict)})", f"  {theory_line(r)}"]
+    note = controller_note(r)
+    if note:
+        lines.append(f"  {note}")
     lines += [f"  {line}" for line in evidence_lines(r)]
     for c in r.checks:
         if str(c.verdict) != "holds":
@@ -899,13 +927,18 @@ def junit_block(r: Any, strict: bool) -> Rendered:
         lines.append("  </testsuite>")
         return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n", (1, 0, 1))
     cases = _cases(r, strict)
+    # under --conclusions the checks left out are skipped test cases: still reported, never failing
+    skipped = tuple(c for c in (*r.checks, *r.audit, *r.corrected) if getattr(r, "scope", ()) and not counted(r, c, strict))
     f = sum(1 for c in cases if str(c.verdict) == "violated")
     e = sum(1 for c in cases if str(c.verdict) == "unknown")
-    lines.append(f'  <testsuite name={quoteattr(shown(r.path))} tests="{len(cases)}" failures="{f}" errors="{e}">')
-    for c in cases:
+    skip = f' skipped="{len(skipped)}"' if skipped else ""
+    lines.append(f'  <testsuite name={quoteattr(shown(r.path))} tests="{len(cases) + len(skipped)}" failures="{f}" errors="{e}"{skip}>')
+    for c in (*cases, *skipped):
         lines.append(f'    <testcase classname={quoteattr(shown(r.path))} name={quoteattr(c.id)}>')
         text = f"{c.paper}: {c.message}" + (f"\nrepair: {c.repair}" if c.repair else "")
-        if str(c.verdict) == "violated":
+        if any(c is k for k in skipped):
+            lines.append(f'      <skipped message="not counted: outside --conclusions">{escape(str(c.verdict) + " - " + text)}</skipped>')
+        elif str(c.verdict) == "violated":
             lines.append(f'      <failure message={quoteattr(c.repair or c.message)} type="violated">{escape(text)}</failure>')
         elif str(c.verdict) == "unknown":
             lines.append(f'      <error message={quoteattr(c.message)} type="unknown">{escape(text)}</error>')
@@ -913,7 +946,7 @@ def junit_block(r: Any, strict: bool) -> Rendered:
             lines.append(f"      <system-out>{escape(text)}</system-out>")
         lines.append("    </testcase>")
     lines.append("  </testsuite>")
-    return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n", (max(1, len(cases)), f, e))
+    return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n", (max(1, len(cases) + len(skipped)), f, e))
 
 
 _CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
