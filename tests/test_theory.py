@@ -492,3 +492,64 @@ def test_the_corrected_verdict_says_when_the_file_runs_another_controller(tmp_pa
     assert doc["controller"] == own
     code, out = run("check", "--brief", str(f))   # the paper's theory: no note
     assert "note:" not in out
+
+
+@pytest.mark.parametrize("n", [12, 24])
+def test_a_double_ring_at_contact_spacing_keeps_its_outward_cones(n: int) -> None:
+    """Evidence for the open deadlock link, not a proof. ``n`` robots of ``examples/corrected.toml``
+    on a circle, adjacent ones ``r_r^safe (1 + 1e-4)`` apart, and a second ring nestled inside, each
+    inner robot ``r_r^safe (1 + 1e-4)`` from two outer ones; random headings; open space. Every outer
+    robot has an outward cone of ``360 / n`` degrees whose steps approach no real robot. Its sensors
+    hear two or three robots at once (signals add, the case T6 leaves open), yet the robot
+    certificate passes every one of the 720 headings inside that cone (step ``d_max / 8``); and no
+    certified heading of any robot approaches a real neighbour by more than the reciprocal share
+    (T1, recomputed from the positions by ``reciprocal_excess``)."""
+    import math
+
+    import numpy as np
+
+    from encapverify.sim import numpy_path as NP
+    from encapverify.sim.setup import build
+
+    rs = float(P.load(CORRECTED).robot.r_safe)
+    s = rs * (1 + 1e-4)
+    R = s / (2 * math.sin(math.pi / n))
+    a = 2 * np.pi * np.arange(n) / n
+    outer = np.c_[30 + R * np.cos(a), 30 + R * np.sin(a)]
+    Ri = R * math.cos(math.pi / n) - math.sqrt(s * s - s * s / 4)     # in the gap, s from both outer robots
+    b = a + math.pi / n
+    inner = np.c_[30 + Ri * np.cos(b), 30 + Ri * np.sin(b)]
+    keep = [0]
+    for k in range(1, n):                                    # thin the inner ring to spacing >= s
+        if np.hypot(*(inner[k] - inner[keep[-1]])) >= s and np.hypot(*(inner[k] - inner[0])) >= s:
+            keep.append(k)
+    pos = np.r_[outer, inner[keep]]
+    m = len(pos)
+    gap = np.hypot(pos[:, None, 0] - pos[None, :, 0], pos[:, None, 1] - pos[None, :, 1]) + np.eye(m) * 1e9
+    assert gap.min() >= rs
+    text = CORRECTED.read_text().replace("count = 10 ", f"count = {m} ").replace("width = 20.0", "width = 100.0")
+    text = text.replace("height = 20.0", "height = 100.0").replace("center = [10.0, 10.0]", "center = [90.0, 90.0]")
+    prm = P.loads(text + '\n[controller]\npreset = "corrected"\nkernel = "numpy"\n', "rings.toml")
+    su = build(prm)
+    gam = np.random.default_rng(n).uniform(0, 2 * np.pi, m)
+    st = NP.new_state(su, pos[None].copy(), gam[None].copy(), np.ones((1, m)), np.zeros((1, m)))
+    sx, sy = NP.sensor_points(su, pos[:, 0], pos[:, 1], gam)
+    zr = NP.robot_readings(su, st.pos, np.zeros(m, dtype=int), np.arange(m), sx, sy)
+    dist = np.hypot(sx[:, :, None] - pos[None, None, :, 0], sy[:, :, None] - pos[None, None, :, 1])  # (robot, sensor, other)
+    dist[np.arange(m), :, np.arange(m)] = np.inf
+    heard = (dist < float(prm.robot.beta)).sum(axis=2)                                             # robots each sensor hears
+    assert np.array_equal(heard > 0, zr > 0)
+    geo = NP.cert_geometry(su, zr)
+    th = np.linspace(0, 2 * np.pi, 720, endpoint=False)     # headings in each robot's own frame
+    d = su.d_max / 8
+    px, py = d * np.cos(th), d * np.sin(th)
+    for r in range(m):
+        ok = NP.cert_distance(su, geo, np.full(720, r), 2 * px, 2 * py) >= su.reciprocal_threshold(np.full(720, d))
+        world = th + gam[r]
+        rel = np.delete(pos, r, axis=0) - pos[r]
+        wx, wy = d * np.cos(world), d * np.sin(world)
+        real = np.all(reciprocal_excess(wx[:, None], wy[:, None], rel[:, 0], rel[:, 1], rs) <= 0, axis=1)
+        assert not (ok & ~real).any(), r
+        if r < n:
+            inside = np.abs(np.angle(np.exp(1j * (world - a[r])))) < np.pi / n - 1e-9     # the open outward cone
+            assert heard[r].max() >= 2 and inside.sum() >= 720 // n - 2 and ok[inside].all(), r
