@@ -366,6 +366,7 @@ def check_params(params: Params, *, timeout: float = 10.0, audit: bool = False, 
     steps = _steps(ctx, params, th.open_conclusions())
     if progress is not None:
         progress.plan = [(section, cid) for section, cid, _ in steps]
+        progress.controller = controller_text(params)
     done: dict[str, list[CheckResult]] = {"checks": [], "audit": [], "corrected": []}
     for section, cid, step in steps:
         if progress is not None:
@@ -405,7 +406,7 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
     for t in params.targets:
         out.append(("audit", f"audit.liveness.annulus.{t.name}", functools.partial(ctx.audit_annulus, t)))
         out.append(("audit", f"audit.liveness.capacity.{t.name}", functools.partial(ctx.audit_capacity, t)))
-    out += [("corrected", "corrected.certificate.free_step", ctx.free_step), ("corrected", "corrected.boundary.reading", ctx.boundary_reading),
+    out += [("corrected", "corrected.model", ctx.corrected_model), ("corrected", "corrected.certificate.free_step", ctx.free_step), ("corrected", "corrected.boundary.reading", ctx.boundary_reading),
             ("corrected", "corrected.boundary.free_step", ctx.boundary_free_step)]
     out += [("corrected", f"corrected.target.free_step.{t.name}", functools.partial(ctx.target_free_step, t)) for t in params.targets]
     out += [("corrected", "corrected.deadlock.sensors", ctx.pair_sensors), ("corrected", "corrected.deadlock.step", ctx.pair_step)]
@@ -462,6 +463,8 @@ class Progress:
     plan: list[tuple[str, str]] | None = None
     done: list[tuple[str, CheckResult]] = field(default_factory=list)
     current: str | None = None
+    controller: str = ""
+    """The file's own controller (:func:`controller_text`), once the file is read."""
 
 
 def undecided_result(path: str, progress: Progress, why: str, repair: str, theory: str = "paper", audit: bool = False) -> FileResult:
@@ -484,7 +487,8 @@ def undecided_result(path: str, progress: Progress, why: str, repair: str, theor
             paper = "docs/theory.md" if cid.startswith("corrected.open.") else premise(cid).paper
             res = CheckResult(cid, paper, Verdict.UNKNOWN, None, f"not decided: {why} {when}", repair, "not decided (bound reached)")
         sections[section].append(res)
-    return _file_result(path, sections["checks"], sections["audit"], sections["corrected"], derived, theory, audit)
+    out = _file_result(path, sections["checks"], sections["audit"], sections["corrected"], derived, theory, audit)
+    return replace(out, controller=progress.controller)
 
 
 class _Context:
@@ -904,6 +908,28 @@ class _Context:
             [("beta", fmt(r.beta)), ("beta_min", bound_value(bt))],
             margin=lambda m: _root_margin(m, r.beta, tree, env))
         return res
+
+    def corrected_model(self) -> CheckResult:
+        """Every theorem of docs/theory.md: the robots run the corrected preset (no decision option
+        moved away from it) and read without noise."""
+        cid = "corrected.model"
+        c, noise = self.p.controller, self.p.noise.level
+        moved = c.moved() if c.preset == "corrected" else ()
+        ok = c.preset == "corrected" and not moved and noise == 0
+        runs = "the corrected preset" if c.preset == "corrected" and not moved else (
+            "the corrected preset with " + ", ".join(f"{k} = {v!r}" for k, v in moved) if moved else f"the {c.preset} preset")
+        message = f"the file runs {runs}, noise.level = {fmt(noise)}" + (
+            "" if ok else ": the corrected theory's theorems are about the corrected preset with noise-free readings, "
+                          "so they do not cover this file's runs")
+        fixes = []
+        if c.preset != "corrected":
+            fixes.append('set [controller] preset = "corrected" (simulate, falsify, replay, experiment and report also take '
+                         "--controller corrected)")
+        if moved:
+            fixes.append("remove " + ", ".join(f"controller.{k}" for k, _ in moved) + " (they move away from the preset)")
+        if noise != 0:
+            fixes.append("set noise.level = 0 (with noise the theorems are not proved)")
+        return self.simple(cid, ok, None, message, "; ".join(fixes), method="exact (the file's [controller] and [noise])")
 
     def boundary_reading(self) -> CheckResult:
         """T3: ``2 beta_e < diam(C)``: every sensor of a robot inside the convex arena then reads at

@@ -320,6 +320,11 @@ PREMISES: tuple[Premise, ...] = (
         r"R = r_g^{\text{safe}}", ("eq18",), Instance("required", "n0_inner", "n_g", r"n_0(r_g^{\text{safe}})"),
         scope="target", obligations=("eq18.anywhere", "eq18.inner")),
     Premise(
+        "corrected.model", "corrected", "corrected controller, docs/theory.md (every theorem)", None, "n/a", "n/a",
+        "the file runs the corrected preset (`[controller] preset = \"corrected\"`, no decision option moved away "
+        "from it) with noise-free readings (`noise.level = 0`): what every theorem of the corrected theory is about",
+        r"\text{controller} = \text{the corrected preset},\quad \text{noise level} = 0"),
+    Premise(
         "corrected.certificate.free_step", "corrected", "corrected controller, docs/theory.md T2 (obligation cert.free_step)",
         ">", "beta_r^2", "free_step",
         "`beta_r $guard r_r` and `beta_r $rel sqrt(T^2 + r_r^2 - 2 r_r T cos(pi/p))` with `T = 2 d_max + sqrt((r_r^safe)^2 + 4 d_max^2)`",

@@ -127,7 +127,8 @@ class Oracle:
 
     Under the ``corrected`` theory (docs/theory.md) that is every paper check, every audit check
     and every corrected premise; its open links (``corrected.open.*``) are unknown whatever the
-    parameters, so no parameter change can be asked of them and they are left out."""
+    parameters, and ``corrected.model`` (the controller and noise the theorems are about) is no
+    number, so no parameter change can be asked of them and they are left out."""
 
     def __init__(self, timeout: float = 10.0, theory: str = "paper"):
         self.timeout = timeout
@@ -140,7 +141,8 @@ class Oracle:
             return list(res.checks)
         from encapverify.premises import OPEN_PREFIX
 
-        return [*res.checks, *res.audit, *(c for c in res.corrected if not c.id.startswith(OPEN_PREFIX))]
+        return [*res.checks, *res.audit,
+                *(c for c in res.corrected if not c.id.startswith(OPEN_PREFIX) and c.id != "corrected.model")]
 
     def result(self, p: Params) -> Any:
         from encapverify.checker import check_params

@@ -40,34 +40,35 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "every pair of robots stays at least r_r^safe apart at every step, synchronous or asynchronous "
         "(noise-free readings; docs/theory.md T1)",
         ("v1.reading", "cert.arc", "cert.reciprocal"),
-        ("assumption3.monotone.robot", "safety.initial_clearance"),
+        ("corrected.model", "assumption3.monotone.robot", "safety.initial_clearance"),
     ),
     Conclusion(
         "robot_free_step",
         "a robot whose sensors hear no robot has a certified step of d_max in every direction "
         "(docs/theory.md T2)",
         ("cert.free_step",),
-        ("corrected.certificate.free_step",),
+        ("corrected.model", "corrected.certificate.free_step"),
     ),
     Conclusion(
         "boundary_safety",
         "every robot stays at least r_e^safe from the boundary of the convex arena at every step "
         "(noise-free readings; docs/theory.md T3)",
         ("wall.chord",),
-        ("assumption3.monotone.boundary", "safety.initial_clearance", "corrected.boundary.reading", "model.geometry"),
+        ("corrected.model", "assumption3.monotone.boundary", "safety.initial_clearance", "corrected.boundary.reading",
+         "model.geometry"),
     ),
     Conclusion(
         "boundary_free_step",
         "a robot whose sensors read no boundary has every step of d_max boundary-certified (docs/theory.md T3)",
         ("wall.free_step",),
-        ("corrected.boundary.free_step",),
+        ("corrected.model", "corrected.boundary.free_step"),
     ),
     Conclusion(
         "target_safety",
         "every robot stays at least r_g^safe from every emitting target centre at every step (an encapsulated "
         "target falls silent, Assumption 2; noise-free readings; docs/theory.md T4)",
         ("v1.reading", "cert.arc"),
-        ("assumption3.monotone.target", "safety.initial_clearance"),
+        ("corrected.model", "assumption3.monotone.target", "safety.initial_clearance"),
     ),
     Conclusion(
         "pair_deadlock",
@@ -76,14 +77,14 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "straight away from that robot, and the fall-back tries every sensor direction; so two such robots never stand "
         "still together (noise-free readings; docs/theory.md T6)",
         ("cert.free_step", "dead.pair", "wall.free_step", "target.free_step"),
-        ("model.geometry", "assumption3.monotone.robot", "safety.initial_clearance", "corrected.certificate.free_step",
+        ("corrected.model", "model.geometry", "assumption3.monotone.robot", "safety.initial_clearance", "corrected.certificate.free_step",
          "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors", "corrected.deadlock.step"),
     ),
     Conclusion(
         "deadlock",
         "no two or more robots are stuck with d = 0 for good",
         ("cert.free_step", "cert.reciprocal.contact", "dead.pair"),
-        ("deadlock.placement", "corrected.deadlock.sensors", "corrected.deadlock.step"),
+        ("corrected.model", "deadlock.placement", "corrected.deadlock.sensors", "corrected.deadlock.step"),
         open="proved for two robots that hear only each other (dead.pair, docs/theory.md T6), open for three or more: "
              "points of F that no robot occupies but the readings do not rule out can block every heading of every robot "
              "of a crowd, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "
@@ -95,7 +96,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
         ("v5.annulus.exact", "eq18.inner"),
-        ("model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
+        ("corrected.model", "model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
          "audit.liveness.capacity"),
         open="rests on deadlock freedom, proved for isolated pairs only (see deadlock), and on the "
              "attraction rule reaching the annulus under the certificates, which is measured in simulation but not proved",

@@ -54,11 +54,12 @@ def test_check_accepts_loaded_params_and_selects_the_theory() -> None:
 
 def test_check_scopes_the_corrected_verdict_as_the_command_line_does() -> None:
     out = io.StringIO()
-    args = ["check", str(REF), "--format", "json", "--theory", "corrected", "--conclusions", "safety"]
+    cor = ROOT / "examples" / "corrected.toml"
+    args = ["check", str(cor), "--format", "json", "--theory", "corrected", "--conclusions", "safety"]
     assert main(args, out, io.StringIO()) == 0
-    mine = ev.check(str(REF), theory="corrected", conclusions=["safety"])
+    mine = ev.check(str(cor), theory="corrected", conclusions=["safety"])
     assert [mine.to_json()] == json.loads(out.getvalue())["files"] and str(mine.verdict) == "holds"
-    assert str(ev.check(str(REF), theory="corrected", conclusions=["liveness"]).verdict) == "violated"
+    assert str(ev.check(str(REF), theory="corrected", conclusions=["safety"]).verdict) == "violated"   # corrected.model
     with pytest.raises(ev.UsageError, match="give theory='corrected'"):
         ev.check(str(REF), conclusions=["safety"])
     with pytest.raises(ev.UsageError, match="unknown conclusion 'safe'"):
@@ -69,7 +70,7 @@ def test_check_scopes_the_corrected_verdict_as_the_command_line_does() -> None:
         ev.check(str(REF), theory="corrected", conclusions=5)  # type: ignore[arg-type]
     with pytest.raises(ev.UsageError, match="names \\(strings\\)"):
         ev.check(str(REF), theory="corrected", conclusions=[["safety"]])  # type: ignore[list-item]
-    once = ev.check(str(REF), theory="corrected", conclusions=iter(["deadlock"]))   # a one-shot iterable
+    once = ev.check(str(cor), theory="corrected", conclusions=iter(["deadlock"]))   # a one-shot iterable
     assert once.scope == ("deadlock",) and str(once.verdict) == "unknown"
     html = mine._repr_html_()
     assert "robot_safety" in html and "not counted: outside the conclusions" in html

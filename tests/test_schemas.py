@@ -253,10 +253,11 @@ def test_check_of_every_broken_example_under_both_theories() -> None:
     assert all(f["verdict"] == "violated" for f in doc["files"])
     doc = output("check", EXAMPLES / "corrected.toml", REF, "--theory", "corrected", codes=(1, 3))
     assert {f["theory"] for f in doc["files"]} == {"corrected"} and {f["scope"] is None for f in doc["files"]} == {True}
-    doc = output("check", EXAMPLES / "corrected.toml", REF, "--theory", "corrected", "--conclusions", "safety", codes=(0,))
-    assert [f["scope"] for f in doc["files"]] == [{"conclusions": ["robot_safety", "boundary_safety", "target_safety"], "verdict": "holds"}] * 2
+    doc = output("check", EXAMPLES / "corrected.toml", REF, "--theory", "corrected", "--conclusions", "safety", codes=(1,))
+    ids = ["robot_safety", "boundary_safety", "target_safety"]
+    assert [f["scope"] for f in doc["files"]] == [{"conclusions": ids, "verdict": "holds"}, {"conclusions": ids, "verdict": "violated"}]
     assert [f["verdicts"]["corrected"] for f in doc["files"]] == ["unknown", "violated"]   # the whole theory, unchanged
-    assert [f["controller"] for f in doc["files"]] == ["paper", "paper"]
+    assert [f["controller"] for f in doc["files"]] == ["corrected", "paper"]
     doc = output("check", REF, "--suggest")
     assert doc["suggestions"] == {}
 
@@ -265,7 +266,8 @@ def test_check_stopped_at_its_time_bound_and_an_internal_error() -> None:
     doc = output("check", REF, "--timeout", "0.001", codes=(3,))
     (entry,) = doc["files"]
     assert entry["verdict"] == "unknown" and any(c["verdict"] == "unknown" for c in entry["checks"])
-    (scoped,) = output("check", REF, "--timeout", "0.001", "--theory", "corrected", "--conclusions", "safety", codes=(3,))["files"]
+    (scoped,) = output("check", EXAMPLES / "corrected.toml", "--timeout", "0.001", "--theory", "corrected", "--conclusions", "safety",
+                       codes=(3,))["files"]
     assert scoped["scope"]["verdict"] == "unknown" == scoped["verdict"]   # what was not decided stays unknown under a scope
     from encapverify.checker import FileResult
 

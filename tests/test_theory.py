@@ -22,6 +22,14 @@ CORRECTED = EXAMPLES / "corrected.toml"
 RECORD = json.loads((proofs.default_dir() / "status.json").read_text())
 
 
+def _without_controller() -> str:
+    """``examples/corrected.toml`` without its ``[controller]`` table (its last), for tests that
+    write their own."""
+    text, sep, _ = CORRECTED.read_text().partition("\n[controller]\n")
+    assert sep and "[controller]" not in text
+    return text + "\n"
+
+
 def run(*argv: str) -> tuple[int, str]:
     out, err = io.StringIO(), io.StringIO()
     return main(list(argv), out=out, err=err), out.getvalue()
@@ -115,7 +123,7 @@ def _grid_run(k: int, rule: str, steps: int):
     from encapverify.params import loads
     from encapverify.sim import simulate
 
-    text = CORRECTED.read_text()
+    text = _without_controller()
     rs = float(P.load(CORRECTED).robot.r_safe)
     pts = [[3.0 + rs * i, 3.0 + rs * j, 0.0] for i in range(k) for j in range(k)]
     assert "count = 10" in text and "[swarm]\n" in text
@@ -254,7 +262,7 @@ def _isolated_pairs(sensors: int, n: int = 2000, seed: int = 5):
     from encapverify.sim import numpy_path as NP
     from encapverify.sim.setup import TWO_PI, build
 
-    text = CORRECTED.read_text().replace("sensors = 8", f"sensors = {sensors}")
+    text = _without_controller().replace("sensors = 8", f"sensors = {sensors}")
     su = build(P.loads(text + '\n[controller]\npreset = "corrected"\n', "pair.toml"))
     rng = np.random.default_rng(seed)
     rs = su.r_safe_robot
@@ -310,7 +318,9 @@ def test_suggest_and_synth_meet_the_corrected_theory() -> None:
     assert "audit.liveness.annulus.t1" in res.binding
     fixed = check_params(res.params, theory="corrected")
     assert all(c.verdict == Verdict.HOLDS for c in fixed.checks + fixed.audit)
-    assert fixed.theory_verdict("corrected") == Verdict.UNKNOWN  # only the open links remain
+    left = {c.id for c in fixed.corrected if c.verdict != Verdict.HOLDS}
+    assert left == {"corrected.model", "corrected.open.deadlock", "corrected.open.liveness"}  # no number closes these
+    assert fixed.theory_verdict("corrected") == Verdict.VIOLATED       # the reference runs the paper preset
 
 
 def _corrected_file(tmp_path: Path, name: str, *swaps: tuple[str, str]) -> Path:
@@ -411,16 +421,27 @@ def test_a_scoped_verdict_fails_on_a_premise_of_its_theorems_only(tmp_path: Path
                            ("count = 10 ", "count = 2 "))
     code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--brief", str(near))
     assert code == 1 and "violated safety.initial_clearance" in out
-    assert _scoped_json("--conclusions", "safety", str(REFERENCE))[0] == 0
-    code, out = run("check", "--theory", "corrected", "--conclusions", "liveness", "--brief", str(REFERENCE))
-    assert code == 1 and "violated audit.liveness.annulus.t1" in out
     code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--brief", str(REFERENCE))
+    assert code == 1 and "violated corrected.model" in out        # the reference runs the paper preset
+    ref = _reference_corrected(tmp_path)
+    assert _scoped_json("--conclusions", "safety", str(ref))[0] == 0
+    code, out = run("check", "--theory", "corrected", "--conclusions", "liveness", "--brief", str(ref))
+    assert code == 1 and "violated audit.liveness.annulus.t1" in out
+    code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--brief", str(ref))
     assert "audit.liveness.annulus.t1" in out and "not counted: outside --conclusions" in out
 
 
+def _reference_corrected(tmp_path: Path) -> Path:
+    """``examples/reference.toml`` run by the corrected preset."""
+    f = tmp_path / "reference-corrected.toml"
+    assert "[controller]" not in REFERENCE.read_text()
+    f.write_text(REFERENCE.read_text() + '\n[controller]\npreset = "corrected"\n')
+    return f
+
+
 @pytest.mark.parametrize("fmt", ["junit", "github", "text"])
-def test_a_scoped_verdict_in_every_format(fmt: str) -> None:
-    code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--format", fmt, str(REFERENCE))
+def test_a_scoped_verdict_in_every_format(fmt: str, tmp_path: Path) -> None:
+    code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--format", fmt, str(_reference_corrected(tmp_path)))
     assert code == 0
     if fmt == "junit":
         import xml.etree.ElementTree as ET
@@ -431,8 +452,9 @@ def test_a_scoped_verdict_in_every_format(fmt: str) -> None:
         counted = {c.get("name") for c in suite if c.find("skipped") is None}
         assert {"audit.liveness.annulus.t1", "corrected.open.deadlock", "deadlock.d_max"} <= skipped
         assert counted == {"model.geometry", "assumption3.monotone.robot", "assumption3.monotone.target",
-                           "assumption3.monotone.boundary", "safety.initial_clearance", "corrected.boundary.reading"}
-        assert int(suite.get("tests", 0)) == len(skipped) + len(counted) == int(suite.get("skipped", 0)) + 6
+                           "assumption3.monotone.boundary", "safety.initial_clearance", "corrected.boundary.reading",
+                           "corrected.model"}   # T1, T3 and T4's premises, written out here
+        assert int(suite.get("tests", 0)) == len(skipped) + len(counted) == int(suite.get("skipped", 0)) + 7
     elif fmt == "github":
         assert "::error" not in out and "::warning" in out and "audit.liveness.annulus.t1" in out
     else:
@@ -440,7 +462,6 @@ def test_a_scoped_verdict_in_every_format(fmt: str) -> None:
         assert first.startswith("holds under the corrected theory's robot_safety, boundary_safety, target_safety (--conclusions); "
                                 "violated under the whole corrected theory: violated audit.liveness.annulus.t1; open links")
         assert "not counted: outside --conclusions" in out
-        assert "this file runs the paper preset" in out   # the theorems are about the corrected controller
 
 
 def test_conclusions_refuses_bad_names_and_the_paper_theory(capsys: pytest.CaptureFixture[str]) -> None:
@@ -472,26 +493,33 @@ def test_repeated_conclusions_add_up_and_a_scoped_holds_promises_no_encapsulatio
     assert code == 3 and "far below the promise" not in out   # liveness is not proved: unknown, no promise either
 
 
-@pytest.mark.parametrize("controller, own, said", [
-    ("", "paper", "this file runs the paper preset"),
-    ('[controller]\npreset = "corrected"\n', "corrected", None),
-    ('[controller]\npreset = "corrected"\nrobot_avoidance = "certificate"\n', "corrected, modified",
-     "moves [controller] options away from it"),
+@pytest.mark.parametrize("controller, noise, own, code, said", [
+    ('preset = "paper"\n', "0.0", "paper", 1, 'set [controller] preset = "corrected"'),
+    ("", "0.0", "corrected", 0, None),
+    ('robot_avoidance = "eq14"\n', "0.0", "corrected, modified", 1, "remove controller.robot_avoidance"),
+    ("", "0.3", "corrected", 1, "set noise.level = 0"),
 ])
-def test_the_corrected_verdict_says_when_the_file_runs_another_controller(tmp_path: Path, controller: str, own: str,
-                                                                           said: str | None) -> None:
+def test_the_corrected_theorems_cover_only_the_corrected_preset_without_noise(
+        tmp_path: Path, controller: str, noise: str, own: str, code: int, said: str | None) -> None:
+    """``corrected.model``, a premise of every corrected theorem: a scoped ``holds`` is given only
+    to a file that runs the corrected preset (no decision option moved, here the paper's refuted
+    Eq. 14 rule) with noise-free readings; the paper's theory does not ask it."""
+    text = CORRECTED.read_text()
+    own_line = next(line for line in text.splitlines() if line.startswith("preset = "))
+    mine = controller if controller.startswith("preset") else controller + own_line + "\n"
+    text = text.replace(own_line + "\n", mine, 1).replace("\nlevel = 0.0", f"\nlevel = {noise}", 1)
     f = tmp_path / "c.toml"
-    f.write_text(CORRECTED.read_text() + "\n" + controller)
-    code, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--brief", str(f))
-    assert code == 0
-    if said is None:
-        assert "note:" not in out
-    else:
-        assert said in " ".join(out.split())
+    f.write_text(text)
+    assert P.load(f).noise.level == Fraction(noise)
+    got, out = run("check", "--theory", "corrected", "--conclusions", "safety", "--brief", str(f))
+    assert got == code
+    model = next(c for c in check_params(P.load(f), theory="corrected").corrected if c.id == "corrected.model")
+    assert (model.verdict == Verdict.HOLDS) == (said is None)
+    if said is not None:
+        assert "violated corrected.model" in out and said in " ".join(out.split())
     doc = json.loads(run("check", "--theory", "corrected", "--format", "json", str(f))[1])["files"][0]
     assert doc["controller"] == own
-    code, out = run("check", "--brief", str(f))   # the paper's theory: no note
-    assert "note:" not in out
+    assert run("check", str(f))[0] == 0          # the paper's theory does not ask it
 
 
 @pytest.mark.parametrize("n", [12, 24])
@@ -501,7 +529,8 @@ def test_a_double_ring_at_contact_spacing_keeps_its_outward_cones(n: int) -> Non
     inner robot ``r_r^safe (1 + 1e-4)`` from two outer ones; random headings; open space. Every outer
     robot has an outward cone of ``360 / n`` degrees whose steps approach no real robot. Its sensors
     hear two or three robots at once (signals add, the case T6 leaves open), yet the robot
-    certificate passes every one of the 720 headings inside that cone (step ``d_max / 8``); and no
+    certificate passes every one of the 720 headings tried (step ``d_max / 8``) that lies inside
+    that cone, about ``720 / n`` of them; and no
     certified heading of any robot approaches a real neighbour by more than the reciprocal share
     (T1, recomputed from the positions by ``reciprocal_excess``)."""
     import math
@@ -521,13 +550,14 @@ def test_a_double_ring_at_contact_spacing_keeps_its_outward_cones(n: int) -> Non
     inner = np.c_[30 + Ri * np.cos(b), 30 + Ri * np.sin(b)]
     keep = [0]
     for k in range(1, n):                                    # thin the inner ring to spacing >= s
-        if np.hypot(*(inner[k] - inner[keep[-1]])) >= s and np.hypot(*(inner[k] - inner[0])) >= s:
+        # s (1 - 1e-9): the nestled ring's chords can equal s up to rounding (for n = 12 every other gap)
+        if min(np.hypot(*(inner[k] - inner[keep[-1]])), np.hypot(*(inner[k] - inner[0]))) >= s * (1 - 1e-9):
             keep.append(k)
     pos = np.r_[outer, inner[keep]]
     m = len(pos)
     gap = np.hypot(pos[:, None, 0] - pos[None, :, 0], pos[:, None, 1] - pos[None, :, 1]) + np.eye(m) * 1e9
     assert gap.min() >= rs
-    text = CORRECTED.read_text().replace("count = 10 ", f"count = {m} ").replace("width = 20.0", "width = 100.0")
+    text = _without_controller().replace("count = 10 ", f"count = {m} ").replace("width = 20.0", "width = 100.0")
     text = text.replace("height = 20.0", "height = 100.0").replace("center = [10.0, 10.0]", "center = [90.0, 90.0]")
     prm = P.loads(text + '\n[controller]\npreset = "corrected"\nkernel = "numpy"\n', "rings.toml")
     su = build(prm)
@@ -553,3 +583,15 @@ def test_a_double_ring_at_contact_spacing_keeps_its_outward_cones(n: int) -> Non
         if r < n:
             inside = np.abs(np.angle(np.exp(1j * (world - a[r])))) < np.pi / n - 1e-9     # the open outward cone
             assert heard[r].max() >= 2 and inside.sum() >= 720 // n - 2 and ok[inside].all(), r
+
+
+def test_a_decision_stopped_after_the_file_was_read_keeps_its_controller() -> None:
+    from encapverify.checker import Progress, check_params, undecided_result
+
+    prog = Progress()
+    done = check_params(P.load(CORRECTED), theory="corrected", progress=prog)
+    assert prog.controller == done.controller == "corrected"
+    prog.done = prog.done[:3]                       # as if stopped after three checks
+    stopped = undecided_result(str(CORRECTED), prog, "the time bound", "raise --timeout", theory="corrected")
+    assert stopped.controller == "corrected" and stopped.to_json()["controller"] == "corrected"
+    assert undecided_result(str(CORRECTED), Progress(), "the time bound", "raise --timeout").to_json()["controller"] is None

@@ -748,9 +748,6 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
     if r.error:
         return ""   # written to standard error by run()
     console.print(theory_line(r), markup=False, highlight=False, soft_wrap=True)
-    note = controller_note(r)
-    if note:
-        console.print(note, markup=False, highlight=False, soft_wrap=True)
     for line in evidence_lines(r):
         console.print(line, markup=False, highlight=False, soft_wrap=True)
     summary = verdict_counts(r, strict)
@@ -832,19 +829,6 @@ def theory_line(r: Any) -> str:
     return "; ".join(parts)
 
 
-def controller_note(r: Any) -> str | None:
-    """Under the corrected theory, a line when the file's own controller is not the one the
-    corrected theory's theorems are about."""
-    own = getattr(r, "controller", "")
-    if r.theory != "corrected" or not own or own == "corrected":
-        return None
-    if own == "corrected, modified":
-        return ("note: the corrected theory's theorems are about the corrected preset; this file moves [controller] "
-                "options away from it, so they do not cover its runs")
-    return (f"note: the corrected theory's theorems are about the corrected controller; this file runs the {own} preset "
-            "(set [controller] preset = \"corrected\" or run it with --controller corrected)")
-
-
 def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
     """One file in a line (its verdict and how many checks have each verdict), then every
     check that does not hold with what to change: the paper's, the audit's and the corrected
@@ -852,9 +836,6 @@ def brief_block(r: Any, suggestions: list[str], strict: bool) -> str:
     if r.error:
         return ""   # written to standard error by run()
     lines = [f"{shown(r.path)}: {r.verdict} ({verdict_counts(r, strict)})", f"  {theory_line(r)}"]
-    note = controller_note(r)
-    if note:
-        lines.append(f"  {note}")
     lines += [f"  {line}" for line in evidence_lines(r)]
     for c in r.checks:
         if str(c.verdict) != "holds":
