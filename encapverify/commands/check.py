@@ -233,13 +233,14 @@ def evidence_lines(r: Any) -> list[str]:
 @dataclass(frozen=True)
 class Rendered:
     """One file's part of a report, already written where the file was checked, with what
-    the exit status and the report's totals need (``counts``: JUnit tests, failures, errors)."""
+    the exit status and the report's totals need (``counts``: JUnit tests, failures, errors,
+    skipped)."""
 
     path: str
     verdict: Any
     error: str | None
     text: str | bytes
-    counts: tuple[int, int, int] = (0, 0, 0)
+    counts: tuple[int, int, int, int] = (0, 0, 0, 0)
     internal: bool = False
     """``error`` is an internal error (a bug), not bad input."""
 
@@ -890,8 +891,10 @@ def counted(r: Any, c: Any, strict: bool) -> bool:
 def render_junit(results: list, strict: bool = False) -> str:
     """JUnit XML: one test suite per file, one test case per check (``audit.*`` ones with ``--audit``)."""
     blocks = [r if isinstance(r, Rendered) else junit_block(r, strict) for r in results]
-    total, fails, errors = (sum(b.counts[k] for b in blocks) for k in range(3))
-    head = f'<?xml version="1.0" encoding="UTF-8"?>\n<testsuites name="encapverify" tests="{total}" failures="{fails}" errors="{errors}">\n'
+    total, fails, errors, skipped = (sum(b.counts[k] for b in blocks) for k in range(4))
+    skip = f' skipped="{skipped}"' if skipped else ""
+    head = (f'<?xml version="1.0" encoding="UTF-8"?>\n<testsuites name="encapverify" tests="{total}" failures="{fails}" '
+            f'errors="{errors}"{skip}>\n')
     return head + "".join(b.as_str() for b in blocks) + "</testsuites>\n"
 
 
@@ -906,7 +909,7 @@ def junit_block(r: Any, strict: bool) -> Rendered:
         lines.append(f'      <error message={quoteattr(shown(r.error))} type="bad-input">{escape(shown(r.error))}</error>')
         lines.append("    </testcase>")
         lines.append("  </testsuite>")
-        return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n", (1, 0, 1))
+        return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n", (1, 0, 1, 0))
     cases = _cases(r, strict)
     # under --conclusions the checks left out are skipped test cases: still reported, never failing
     skipped = tuple(c for c in (*r.checks, *r.audit, *r.corrected) if getattr(r, "scope", ()) and not counted(r, c, strict))
@@ -927,7 +930,7 @@ def junit_block(r: Any, strict: bool) -> Rendered:
             lines.append(f"      <system-out>{escape(text)}</system-out>")
         lines.append("    </testcase>")
     lines.append("  </testsuite>")
-    return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n", (max(1, len(cases) + len(skipped)), f, e))
+    return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n", (max(1, len(cases) + len(skipped)), f, e, len(skipped)))
 
 
 _CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")

@@ -346,13 +346,18 @@ def _formation(draw: st.DrawFn, w: _World, n: int, kind: str) -> tuple[tuple[tup
     x0, y0, x1, y1 = w.bbox
     cols = draw(st.integers(2, max(2, n))) if kind != "ring" else n
     spacing = w.rs + draw(st.integers(3, 1000)) * 10.0 ** -PLACES
-    ox = x0 + (x1 - x0) * _unit(draw, 0, 1000)
-    oy = y0 + (y1 - y0) * _unit(draw, 0, 1000)
-    a = math.radians(draw(st.integers(0, 899)) / 10)
+    # a ring's centre is drawn where the whole ring fits in the bounding box, and its orientation
+    # over its own symmetry, 360 / n degrees (a lattice's over 90)
+    radius = spacing / (2 * math.sin(math.pi / n)) if kind == "ring" else 0.0
+    if 2 * radius >= min(x1 - x0, y1 - y0):
+        assume(False)   # the ring cannot fit: reject the case
+    ox = x0 + radius + (x1 - x0 - 2 * radius) * _unit(draw, 0, 1000)
+    oy = y0 + radius + (y1 - y0 - 2 * radius) * _unit(draw, 0, 1000)
+    turn = 360 / n if kind == "ring" else 90.0
+    a = math.radians(draw(st.integers(0, 899)) / 10 * turn / 90)
     ux, uy = math.cos(a), math.sin(a)
     placed: list[tuple[float, float, float]] = []
     rows: list[tuple[Fraction, Fraction, Fraction]] = []
-    radius = spacing / (2 * math.sin(math.pi / n)) if kind == "ring" else 0.0
     for k in range(n):
         if kind == "ring":
             b = a + 2 * math.pi * k / n
