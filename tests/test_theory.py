@@ -446,8 +446,10 @@ def test_a_scoped_verdict_in_every_format(fmt: str, tmp_path: Path) -> None:
     if fmt == "junit":
         import xml.etree.ElementTree as ET
 
-        suite = ET.fromstring(out).find("testsuite")
+        root = ET.fromstring(out)
+        suite = root.find("testsuite")
         assert suite is not None and suite.get("failures") == "0" and suite.get("errors") == "0"
+        assert root.get("skipped") == suite.get("skipped") and root.get("tests") == suite.get("tests")
         skipped = {c.get("name") for c in suite if c.find("skipped") is not None}
         counted = {c.get("name") for c in suite if c.find("skipped") is None}
         assert {"audit.liveness.annulus.t1", "corrected.open.deadlock", "deadlock.d_max"} <= skipped
