@@ -79,9 +79,12 @@ def _controlled(params: Params, controller: str | None) -> Params:
 
 
 def covered_by_theorem(params: Params) -> bool:
-    """Whether the corrected theory's theorem covers runs of ``params``: the corrected preset with
-    no ``[controller]`` option moved away from it (docs/theory.md)."""
-    return params.controller.preset == "corrected" and params.controller.covered_by_preset
+    """Whether the corrected theory's theorems cover runs of ``params``: every decision option at
+    the corrected preset's value and noise-free readings (docs/theory.md;
+    :func:`encapverify.params.theorem_gap`)."""
+    from encapverify.params import theorem_gap
+
+    return not theorem_gap(params)
 
 
 def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: bool = False,

@@ -382,11 +382,14 @@ def check_params(params: Params, *, timeout: float = 10.0, audit: bool = False, 
 
 
 def controller_text(params: Params) -> str:
-    """:attr:`FileResult.controller` of ``params``."""
-    c = params.controller
-    if c.preset != "corrected":
-        return c.preset
-    return "corrected" if c.covered_by_preset else "corrected, modified"
+    """:attr:`FileResult.controller` of ``params``: ``corrected`` when every decision option is at
+    the corrected preset's value, else ``corrected, modified`` (the corrected preset named, options
+    moved) or the preset named."""
+    from encapverify.params import theorem_gap
+
+    if not any(g.startswith("controller.") for g in theorem_gap(params)):
+        return "corrected"
+    return "corrected, modified" if params.controller.preset == "corrected" else params.controller.preset
 
 
 def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tuple[str, str, Callable[[], CheckResult]]]:
@@ -910,26 +913,34 @@ class _Context:
         return res
 
     def corrected_model(self) -> CheckResult:
-        """Every theorem of docs/theory.md: the robots run the corrected preset (no decision option
-        moved away from it) and read without noise."""
+        """Every theorem of docs/theory.md: the robots run the corrected controller (every decision
+        option at the corrected preset's value) and read without noise
+        (:func:`encapverify.params.theorem_gap`)."""
+        from encapverify.params import theorem_gap
+
         cid = "corrected.model"
-        c, noise = self.p.controller, self.p.noise.level
-        moved = c.moved() if c.preset == "corrected" else ()
-        ok = c.preset == "corrected" and not moved and noise == 0
-        runs = "the corrected preset" if c.preset == "corrected" and not moved else (
-            "the corrected preset with " + ", ".join(f"{k} = {v!r}" for k, v in moved) if moved else f"the {c.preset} preset")
-        message = f"the file runs {runs}, noise.level = {fmt(noise)}" + (
-            "" if ok else ": the corrected theory's theorems are about the corrected preset with noise-free readings, "
-                          "so they do not cover this file's runs")
+        gap = theorem_gap(self.p)
+        if not gap:
+            return self.simple(cid, True, None, "the file runs the corrected controller (every decision option at the "
+                               "corrected preset's value) with noise-free readings", None,
+                               method="exact (the file's [controller] and [noise])")
+        c = self.p.controller
+        options = [g for g in gap if g.startswith("controller.")]
+        # the explicit keys that would still differ under the corrected preset
+        explicit = {f"controller.{k}" for k, _ in c.values if k != "preset"}
+        left = [g for g in options if g.split(" = ")[0] in explicit]
         fixes = []
-        if c.preset != "corrected":
-            fixes.append('set [controller] preset = "corrected" (simulate, falsify, replay, experiment and report also take '
+        if len(left) < len(options):
+            fixes.append('set controller.preset = "corrected" (simulate, falsify, replay, experiment and report also take '
                          "--controller corrected)")
-        if moved:
-            fixes.append("remove " + ", ".join(f"controller.{k}" for k, _ in moved) + " (they move away from the preset)")
-        if noise != 0:
+        if left:
+            fixes.append("remove " + ", ".join(g.split(" = ")[0] for g in left)
+                         + (" (they differ from the corrected preset)" if len(left) > 1 else " (it differs from the corrected preset)"))
+        if any(g.startswith("noise.") for g in gap):
             fixes.append("set noise.level = 0 (with noise the theorems are not proved)")
-        return self.simple(cid, ok, None, message, "; ".join(fixes), method="exact (the file's [controller] and [noise])")
+        message = (f"the file runs {c.describe()}, which differs from the corrected controller with noise-free readings "
+                   f"in {', '.join(gap)}: the corrected theory's theorems do not cover its runs")
+        return self.simple(cid, False, None, message, "; ".join(fixes), method="exact (the file's [controller] and [noise])")
 
     def boundary_reading(self) -> CheckResult:
         """T3: ``2 beta_e < diam(C)``: every sensor of a robot inside the convex arena then reads at

@@ -507,6 +507,20 @@ def option_text(value: Any) -> str:
     return str(value)
 
 
+def theorem_gap(params: Params) -> tuple[str, ...]:
+    """What keeps the corrected theory's theorems (docs/theory.md) from covering runs of
+    ``params``, each as ``key = value``: every decision option whose effective value differs from
+    the corrected preset's (whatever preset the file names; :data:`NOT_DECISIONS` never count), and
+    a noise level other than 0 (the theorems assume noise-free readings). Empty when they cover
+    them. Premise ``corrected.model`` and ``encapverify.covered_by_theorem`` read this."""
+    c = params.controller
+    base = PRESETS["corrected"]
+    gap = [f"controller.{k} = {option_text(c.effective(k))}" for k in _DECISIONS if c.effective(k) != base[k]]
+    if params.noise.level != 0:
+        gap.append(f"noise.level = {fmt(params.noise.level)}")
+    return tuple(gap)
+
+
 def with_controller_preset(params: Params, name: str) -> Params:
     """``params`` with ``controller.preset = name`` (``--controller``); the file's explicit keys
     still override the preset. The source text is dropped: it no longer describes the run."""

@@ -516,6 +516,18 @@ class Suggestion:
         return self.note
 
 
+def holds_phrase(params: Params, theory: str) -> str:
+    """``every check holds``, or under the corrected theory for a file whose runs its theorems do
+    not cover, ``every check holds but corrected.model (...)``: no number closes that premise."""
+    from encapverify.params import theorem_gap
+
+    gap = theorem_gap(params) if theory == "corrected" else ()
+    if not gap:
+        return "every check holds"
+    return ("every check holds but corrected.model (the file runs " + ", ".join(gap)
+            + "; the corrected theorems need the corrected controller with noise-free readings)")
+
+
 def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = None,
             theory: str = "paper") -> list[Suggestion]:
     """For a violated file: each single parameter's smallest change that makes every check of
@@ -557,7 +569,7 @@ def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = N
                             v = fr
             verb = "raise" if v > cur else "lower"
             out.append(Suggestion(path, cur, v, f"{verb} {path} from {fmt(cur)} to {fmt(v)}{limit}; "
-                                  f"then every check holds, fixing {', '.join(failing)}"))
+                                  f"then {holds_phrase(params, theory)}, fixing {', '.join(failing)}"))
     out.sort(key=lambda s: abs(s.suggested - s.current) / max(abs(s.current), Fraction(1, 10**9)))
     return out
 

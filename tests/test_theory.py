@@ -496,7 +496,7 @@ def test_repeated_conclusions_add_up_and_a_scoped_holds_promises_no_encapsulatio
 
 
 @pytest.mark.parametrize("controller, noise, own, code, said", [
-    ('preset = "paper"\n', "0.0", "paper", 1, 'set [controller] preset = "corrected"'),
+    ('preset = "paper"\n', "0.0", "paper", 1, 'set controller.preset = "corrected"'),
     ("", "0.0", "corrected", 0, None),
     ('robot_avoidance = "eq14"\n', "0.0", "corrected, modified", 1, "remove controller.robot_avoidance"),
     ("", "0.3", "corrected", 1, "set noise.level = 0"),
@@ -597,3 +597,27 @@ def test_a_decision_stopped_after_the_file_was_read_keeps_its_controller() -> No
     stopped = undecided_result(str(CORRECTED), prog, "the time bound", "raise --timeout", theory="corrected")
     assert stopped.controller == "corrected" and stopped.to_json()["controller"] == "corrected"
     assert undecided_result(str(CORRECTED), Progress(), "the time bound", "raise --timeout").to_json()["controller"] is None
+
+
+def test_corrected_model_reads_the_effective_options() -> None:
+    """The paper preset with every decision option set to the corrected preset's value runs the
+    corrected controller, so the theorems cover it; an explicit option that would still differ
+    under the corrected preset is named in the same repair as the preset; noise takes a run
+    outside the theorems for ``covered_by_theorem`` too; ``synth``'s phrase says what still fails."""
+    from encapverify import api, synth
+    from encapverify.params import PRESETS, option_text
+
+    base = _without_controller()
+    same = "".join(f"{k} = {option_text(v) if isinstance(v, bool) or not isinstance(v, str) else chr(34) + v + chr(34)}\n"
+                   for k, v in PRESETS["corrected"].items() if v != PRESETS["paper"][k])
+    prm = P.loads(base + '[controller]\npreset = "paper"\n' + same, "same.toml")
+    model = next(c for c in check_params(prm, theory="corrected").corrected if c.id == "corrected.model")
+    assert model.verdict == Verdict.HOLDS and api.covered_by_theorem(prm)
+    prm = P.loads(base + '[controller]\npreset = "paper"\nargmax_ties = "center"\n', "two.toml")
+    model = next(c for c in check_params(prm, theory="corrected").corrected if c.id == "corrected.model")
+    assert model.verdict == Verdict.VIOLATED and model.repair is not None
+    assert 'set controller.preset = "corrected"' in model.repair and "remove controller.argmax_ties" in model.repair
+    noisy = P.loads(base.replace("\nlevel = 0.0", "\nlevel = 0.1", 1) + '[controller]\npreset = "corrected"\n', "noisy.toml")
+    assert not api.covered_by_theorem(noisy)
+    assert synth.holds_phrase(noisy, "corrected").startswith("every check holds but corrected.model (the file runs noise.level = 0.1")
+    assert synth.holds_phrase(noisy, "paper") == "every check holds"

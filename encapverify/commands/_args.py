@@ -13,6 +13,8 @@ from encapverify.errors import UsageError
 
 CONTROLLER_WARNING = ("controller options differ from the corrected preset: "
                       "the corrected theory's theorem does not cover this run")
+NOISE_WARNING = ("noise.level is not 0: the corrected theory's theorems assume noise-free readings "
+                 "and do not cover this run")
 
 
 def _whole(text: str, minimum: int, of: str = "", below: str | None = None) -> int:
@@ -152,6 +154,8 @@ def controller_params(params: Any, args: argparse.Namespace, err: TextIO) -> Any
         params = with_controller_preset(params, name)
     if params.controller.preset == "corrected" and not params.controller.covered_by_preset:
         err.write(f"warning: {CONTROLLER_WARNING}\n")
+    elif params.controller.preset == "corrected" and params.noise.level != 0:
+        err.write(f"warning: {NOISE_WARNING}\n")
     return params
 
 

@@ -760,15 +760,15 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
     table.add_column("why", overflow="fold")
     for c in r.checks:
         v = str(c.verdict)
-        table.add_row(c.id, c.paper, f"[{style[v]}]{v}[/]", _margin(c.margin), c.message + _not_counted(r, c, strict))
+        table.add_row(c.id, rich_escape(c.paper), f"[{style[v]}]{v}[/]", _margin(c.margin), rich_escape(c.message + _not_counted(r, c, strict)))
     console.print(table)
     bad = [c for c in r.checks if c.repair]
     if bad:
         console.print("What to change:")
         for c in bad:
-            console.print(f"  [{style[str(c.verdict)]}]{c.id}[/]{_not_counted(r, c, strict)}: {c.repair}")
+            console.print(f"  [{style[str(c.verdict)]}]{c.id}[/]{rich_escape(_not_counted(r, c, strict) + ': ' + c.repair)}")
     for s in suggestions:
-        console.print(f"  suggestion: {s}")
+        console.print(f"  suggestion: {rich_escape(s)}")
     scope = getattr(r, "scope", ())
     if r.audit:
         head = "Corrected premises (docs/audit.md" + ("; counted, --audit)" if strict else "; not counted without --audit)")
@@ -777,9 +777,9 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
         console.print(head + ":")
         for c in r.audit:
             v = str(c.verdict)
-            console.print(f"  [{style[v]}]{v:8}[/] {c.id} ({c.paper}){_not_counted(r, c, strict)}: {c.message}")
+            console.print(f"  [{style[v]}]{v:8}[/] {c.id} {rich_escape(f'({c.paper}){_not_counted(r, c, strict)}: {c.message}')}")
             if _to_change(c):
-                console.print(f"           what to change: {c.repair}")
+                console.print(f"           what to change: {rich_escape(c.repair)}")
     if r.corrected:
         head = "counted" if r.theory == "corrected" else "not counted without --theory corrected"
         if scope and r.theory == "corrected":
@@ -787,9 +787,9 @@ def text_block(r: Any, suggestions: list[str], strict: bool, look: TextLook) -> 
         console.print(f"Corrected theory (docs/theory.md; {head}):")
         for c in r.corrected:
             v = str(c.verdict)
-            console.print(f"  [{style[v]}]{v:8}[/] {c.id}{_not_counted(r, c, strict)}: {c.message}")
+            console.print(f"  [{style[v]}]{v:8}[/] {c.id}{rich_escape(_not_counted(r, c, strict) + ': ' + c.message)}")
             if _to_change(c):
-                console.print(f"           what to change: {c.repair}")
+                console.print(f"           what to change: {rich_escape(c.repair)}")
     return buf.getvalue()
 
 

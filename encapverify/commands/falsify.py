@@ -121,6 +121,8 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
     lines = [f"falsify {result.path}: seed {c.seed}, {c.shards} shards x {len(c.lemmas)} lemmas, "
              f"{c.episodes} episodes per case, {space['steps']} steps, {result.seconds:.1f} s on {result.workers} worker(s)"]
     bound = "the paper's and the corrected theory's premises" if c.space.corrected else "the paper's premises"
+    if not result.premises_hold:
+        bound += " that this file meets"
     lines.append(f"search space: parameters {space['region']}, inside {bound}; "
                  f"schedules {space['schedules']}; noise "
                  + ("as the file sets it (the lemmas assume noiseless sensors)" if result.noise else "off"))
@@ -132,7 +134,8 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
                                                        "cases meet both)" if c.space.corrected else "")
                      + f", so a counterexample below is a finding against {against}")
     else:
-        lines.append("premises: " + ", ".join(result.failing_premises) + " fail for this file, so counterexamples are "
+        verb = "fails" if len(result.failing_premises) == 1 else "fail"
+        lines.append("premises: " + ", ".join(result.failing_premises) + f" {verb} for this file, so counterexamples are "
                      f"expected here and are not findings against {against}")
     starved = sorted({s.lemma for s in result.shards if s.stopped == "unsatisfiable"})
     if starved:

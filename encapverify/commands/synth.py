@@ -97,7 +97,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         out.write(f"binding: {', '.join(res.binding) or '-'}" + (f" ({res.condition})" if res.condition else "") + "\n")
     out.write("free keys in the file: " + ", ".join(f"{k} = {fmt(v)}" for k, v in res.free_values) + "\n")
     if args.output:
-        out.write(f"wrote {args.output}: every check holds\n")
+        out.write(f"wrote {args.output}: {synth.holds_phrase(res.params, args.theory)}\n")
     else:
         out.write(text)
     return 0
