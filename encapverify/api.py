@@ -117,8 +117,6 @@ def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: b
         if isinstance(conclusions, str) or not isinstance(conclusions, Iterable):
             raise UsageError(f"conclusions must be a sequence of names, got {conclusions!r}")
         conclusions = tuple(conclusions)
-        if not all(isinstance(n, str) for n in conclusions):
-            raise UsageError(f"conclusions must be names (strings), got {list(conclusions)!r}")
         try:
             resolve(conclusions)
         except ValueError as exc:

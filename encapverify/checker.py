@@ -441,16 +441,15 @@ def scoped(r: FileResult, conclusions: Sequence[str]) -> FileResult:
     chosen = th.resolve(conclusions)
     if r.error is not None or r.verdict is None:
         return r
-    # a decision stopped before the file was read has one entry, ``parameters``: it counts too
-    counted = [c.verdict for c in (*r.checks, *r.audit, *r.corrected) if c.id == "parameters" or th.covers(chosen, c.id)]
-    mine = Verdict.worst(counted)
-    verdict = mine if r.theory == "corrected" else r.verdict
-    return replace(r, verdict=verdict, scope=tuple(c.id for c in chosen), scope_verdict=mine)
+    out = replace(r, scope=tuple(c.id for c in chosen))
+    mine = Verdict.worst(c.verdict for c in (*r.checks, *r.audit, *r.corrected) if counted_by_scope(out, c.id))
+    return replace(out, verdict=mine if r.theory == "corrected" else r.verdict, scope_verdict=mine)
 
 
 def counted_by_scope(r: FileResult, check_id: str) -> bool:
-    """Whether the corrected verdict of ``r`` counts the check ``check_id`` (every check when
-    ``r`` is not scoped)."""
+    """Whether the corrected verdict of ``r`` counts the check ``check_id``: every check when
+    ``r`` is not scoped; else the chosen theorems' premises and open links, and ``parameters``
+    (the one entry of a decision stopped before the file was read)."""
     if not r.scope or check_id == "parameters":
         return True
     from encapverify import theory as th

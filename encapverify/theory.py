@@ -121,6 +121,8 @@ def resolve(names: Iterable[str]) -> tuple[Conclusion, ...]:
     by_id = {c.id: c for c in CONCLUSIONS}
     wanted: set[str] = set()
     for name in names:
+        if not isinstance(name, str):
+            raise ValueError(f"conclusions must be names (strings), got {name!r}")
         if name in SCOPES:
             wanted.update(SCOPES[name])
         elif name in by_id:

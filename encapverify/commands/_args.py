@@ -146,16 +146,17 @@ def add_controller(p: argparse.ArgumentParser) -> None:
 
 def controller_params(params: Any, args: argparse.Namespace, err: TextIO) -> Any:
     """``params`` under ``--controller`` (when given), with a warning on ``err`` when the corrected
-    preset is selected but explicit keys move an option away from it."""
-    from encapverify.params import with_controller_preset
+    preset is selected but its theorems do not cover the run (:func:`encapverify.params.theorem_gap`:
+    explicit keys move an option away from it, or the readings are noisy)."""
+    from encapverify.params import theorem_gap, with_controller_preset
 
     name = getattr(args, "controller", None)
     if name is not None:
         params = with_controller_preset(params, name)
-    if params.controller.preset == "corrected" and not params.controller.covered_by_preset:
-        err.write(f"warning: {CONTROLLER_WARNING}\n")
-    elif params.controller.preset == "corrected" and params.noise.level != 0:
-        err.write(f"warning: {NOISE_WARNING}\n")
+    gap = theorem_gap(params) if params.controller.preset == "corrected" else ()
+    if gap:
+        options = any(g.startswith("controller.") for g in gap)
+        err.write(f"warning: {CONTROLLER_WARNING if options else NOISE_WARNING}\n")
     return params
 
 
