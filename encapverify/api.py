@@ -294,6 +294,7 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
     ``encapverify falsify`` run for ``base``, refused (:class:`UsageError`) when they contradict
     each other or when the largest case the search can draw exceeds the simulator's memory limit."""
     from encapverify.falsifier import Config, SearchSpace
+    from encapverify.falsifier.monitors import DEADLOCK_HOLD, deadlock_too_short
     from encapverify.falsifier.strategies import violated_premises
     from encapverify.sim.engine import check_size
 
@@ -302,6 +303,8 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
     if lemma != "all" and lemma not in LEMMAS:
         raise UsageError(f"lemma must be one of {', '.join(LEMMAS)} or all, got {lemma!r}")
     steps = steps or base.simulation.steps
+    if lemma == "deadlock" and steps < DEADLOCK_HOLD:
+        raise UsageError(f"steps = {steps}: {deadlock_too_short(steps)}; give steps of at least {DEADLOCK_HOLD}")
     check_size(base.swarm.count, episodes, steps, trace=True)   # the largest case the search can draw
     corrected = base.controller.preset == "corrected"  # a corrected campaign stays inside the corrected premises too
     space = SearchSpace(explore=explore, schedules=schedules, steps=steps,

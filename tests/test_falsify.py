@@ -523,3 +523,70 @@ def test_a_lemma_no_case_could_be_drawn_for_says_so_in_both_formats(tmp_path: Pa
     said = " ".join(out.getvalue().split())
     assert "no case inside the accepted region could be drawn for deadlock" in said and "no evidence for it" in said
     assert "try --explore" not in said
+
+
+# ------------------------------------------------------------------ a deadlock hunt needs DEADLOCK_HOLD steps
+
+
+def test_deadlock_runs_are_drawn_at_least_a_deadlock_long(reference: params.Params) -> None:
+    """A deadlock is a stall of ``DEADLOCK_HOLD`` steps: the strategy gives a run at least
+    ``min_steps`` steps (a shorter one could never show a deadlock), and a budget below that keeps
+    the whole budget."""
+    seen: list[int] = []
+
+    @settings(max_examples=30, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @given(cases(reference, SearchSpace(steps=3000, perturb=False, min_steps=M.DEADLOCK_HOLD), 1))
+    def check(case) -> None:
+        seen.append(case.params.simulation.steps)
+
+    check()
+    assert min(seen) >= M.DEADLOCK_HOLD and max(seen) == 3000
+
+    @settings(max_examples=5, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @given(cases(reference, SearchSpace(steps=300, perturb=False, min_steps=M.DEADLOCK_HOLD), 1))
+    def short(case) -> None:
+        assert case.params.simulation.steps == 300
+
+    short()
+
+
+def test_the_deadlock_search_asks_for_runs_a_deadlock_long(monkeypatch: pytest.MonkeyPatch) -> None:
+    from encapverify.falsifier import search
+
+    spaces: dict[str, SearchSpace] = {}
+    real = search.cases
+
+    def spy(base, space, episodes):
+        spaces[space.min_steps] = space
+        return real(base, space, episodes)
+
+    monkeypatch.setattr(search, "cases", spy)
+    base = params.load(EXAMPLES / "corrected.toml")
+    cfg = Config(lemmas=("safety", "deadlock"), examples=1, seed=1, shards=1, episodes=1,
+                 space=SearchSpace(steps=1000, allowed=violated_premises(base, corrected=True), corrected=True),
+                 kernel="numpy")
+    campaign(base, cfg)
+    assert set(spaces) == {1, M.DEADLOCK_HOLD}
+
+
+def test_a_deadlock_hunt_shorter_than_a_deadlock_is_refused(tmp_path: Path) -> None:
+    code, _, err = run_cli("falsify", str(EXAMPLES / "corrected.toml"), "--lemma", "deadlock", "--steps", "500",
+                           "--out", str(tmp_path / "cx"))
+    assert code == 2 and "--steps 500" in err and "stall of 1000 consecutive steps" in err and "--steps 1000 or more" in err
+    short = tmp_path / "short.toml"
+    text = (EXAMPLES / "corrected.toml").read_text()
+    assert "steps = 3000" in text
+    short.write_text(text.replace("steps = 3000", "steps = 400"))
+    line = 1 + text.split("steps = 3000")[0].count("\n")
+    code, _, err = run_cli("falsify", str(short), "--lemma", "deadlock", "--out", str(tmp_path / "cx"))
+    assert code == 2 and f"{short}:{line}: simulation.steps: 400:" in err and "raise it to 1000 or more" in err
+    assert not (tmp_path / "cx").exists()
+    from encapverify.api import falsify_config
+    from encapverify.errors import UsageError
+
+    with pytest.raises(UsageError, match="steps = 400: a deadlock is a stall of 1000"):
+        falsify_config(params.load(short), lemma="deadlock")
+    code, out, err = run_cli("falsify", str(EXAMPLES / "corrected.toml"), "--steps", "300", "--examples", "1",
+                             "--shards", "1", "--kernel", "numpy", "--format", "json", "--out", str(tmp_path / "cx"))
+    assert code in (0, 1) and "warning: a deadlock is a stall of 1000" in err
+    assert set(json.loads(out)["lemmas"]) == {"safety", "deadlock", "liveness"}

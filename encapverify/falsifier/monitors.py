@@ -31,6 +31,12 @@ DEADLOCK_HOLD = 1000
 new random heading at its next update, so one step without motion is no deadlock ("a
 configuration where none of them can move", Sec. V): a stall is a deadlock only when no
 unfinished robot moves for this many consecutive steps."""
+
+
+def deadlock_too_short(steps: int) -> str:
+    """Why a deadlock hunt of ``steps`` steps (fewer than :data:`DEADLOCK_HOLD`) cannot succeed."""
+    return (f"a deadlock is a stall of {DEADLOCK_HOLD} consecutive steps (docs/algorithm.md section 7), "
+            f"so runs of {steps} steps can never show one")
 _BLOCK = 2_000_000
 _MAX_CANDIDATES = 100_000
 

@@ -24,7 +24,7 @@ from encapverify import params as params_mod
 from encapverify.errors import UsageError
 from encapverify.falsifier import counterexample as cx
 from encapverify.falsifier import monitors
-from encapverify.falsifier.monitors import LEMMAS, PAPER, EpisodeCheck, Finding
+from encapverify.falsifier.monitors import DEADLOCK_HOLD, LEMMAS, PAPER, EpisodeCheck, Finding
 from encapverify.falsifier.strategies import (
     FORMATIONS,
     Case,
@@ -277,6 +277,8 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     space = config.space
     if lemma == "liveness":
         space = replace(space, shrink_steps=False)
+    elif lemma == "deadlock":
+        space = replace(space, min_steps=DEADLOCK_HOLD)
     strategy = cases(base, space, config.episodes)
     sseed = shard_seed(config.seed, lemma, shard)
     budget = share(config.examples, config.shards, shard)

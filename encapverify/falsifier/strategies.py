@@ -58,6 +58,9 @@ class SearchSpace:
     schedules: bool = False
     steps: int = 3000
     shrink_steps: bool = True
+    min_steps: int = 1
+    """The fewest steps a drawn run gets (a deadlock hunt asks for a stall of ``DEADLOCK_HOLD``
+    steps, so its runs get at least that many: a shorter run could never show one)."""
     allowed: frozenset[str] = frozenset()
     perturb: bool = True
     corrected: bool = False
@@ -422,7 +425,7 @@ def cases(draw: st.DrawFn, base: Params, space: SearchSpace, episodes: int) -> C
     if space.shrink_steps:
         # half of the draws run the whole budget; a violation at step t fails for every
         # budget >= t, so the shrinker's search on this integer finds the budget t itself
-        steps = min(space.steps, draw(st.integers(1, 2 * space.steps)))
+        steps = min(space.steps, draw(st.integers(min(space.min_steps, space.steps), 2 * space.steps)))
     else:
         steps = space.steps
     seed = draw(st.integers(0, 2**32 - 1))
