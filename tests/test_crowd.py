@@ -22,14 +22,14 @@ HOME = np.array([60.0, 60.0])
 
 def _design(**swap: str) -> str:
     """``examples/corrected.toml`` in a 400 x 400 arena (open space around ``HOME``), with
-    ``SLOTS`` robots and the robot keys ``swap`` replaced."""
+    ``SLOTS`` robots and the keys ``swap`` (``sensors``, ``beta`` of the robot, ``r_encap``) replaced."""
     text = CORRECTED.read_text()
     for old, new in (("width = 20.0", "width = 400.0"), ("height = 20.0", "height = 400.0"),
                      ("center = [10.0, 10.0]", "center = [390.0, 390.0]"), ("count = 10 ", f"count = {SLOTS} ")):
         assert old in text
         text = text.replace(old, new)
     for key, value in swap.items():
-        old = {"sensors": "sensors = 8 ", "beta": "beta = 1.38 "}[key]
+        old = {"sensors": "sensors = 8 ", "beta": "beta = 1.38 ", "r_encap": "r_encap = 2.2 "}[key]
         assert old in text
         text = text.replace(old, f"{key} = {value} ")
     return text.replace('preset = "corrected"', 'preset = "corrected"\nkernel = "numpy"')
@@ -110,15 +110,17 @@ def test_the_half_plane_samples_have_power_robots_just_in_front_block_the_step()
 
 
 def test_the_half_plane_lemma_depends_on_the_design() -> None:
-    """With ``p = 7`` and ``beta_r = 1.03`` (just above T2's bound; every corrected premise holds)
-    a silent sensor reaches only 47.5 degrees round the contact circle, less than the sensor
-    spacing of 51.4: points of ``F`` beside a neighbour at the edge of the half-plane then block
-    heading 0 in some samples. With every heard robot at least 10 degrees behind the
-    perpendicular, none does. So the lemma needs a premise on the design, which T7 names."""
-    text = _design(sensors="7", beta="1.03")
-    prm = P.loads(text, "crowd.toml")
-    verdicts = {c.id: c.verdict for c in check_params(prm).corrected}
-    assert all(v == Verdict.HOLDS for k, v in verdicts.items() if not k.startswith("corrected.open."))
+    """With ``p = 7`` and ``beta_r = 1.03`` (just above T2's bound) and ``r_g^encap = 2.25`` (above
+    this design's corrected annulus bound), every premise of both theories holds, yet a silent
+    sensor reaches only 47.5 degrees round the contact circle, less than the sensor spacing of 51.4:
+    points of ``F`` beside a neighbour at the edge of the half-plane then block heading 0 in some
+    samples. With every heard robot at least 10 degrees behind the perpendicular, none does. So the
+    lemma needs a premise on the design, which T7 names."""
+    text = _design(sensors="7", beta="1.03", r_encap="2.25")
+    res = check_params(P.loads(text, "crowd.toml"))
+    assert dict(res.verdicts) == {"paper": Verdict.HOLDS, "corrected": Verdict.UNKNOWN}
+    assert {c.id for c in (*res.checks, *res.corrected, *res.audit) if c.verdict != Verdict.HOLDS} == {
+        "corrected.open.deadlock", "corrected.open.liveness"}
     edge, _, _ = _forward(text, 0.0, 200, seed=13)
     assert sum(d == 0 for d in edge) >= 5
     inner, _, _ = _forward(text, 10.0, 200, seed=13)
