@@ -292,7 +292,9 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
                    kinds: Sequence[str] = ("robot", "target", "boundary"), kernel: str | None = None) -> Any:
     """The campaign settings (:class:`encapverify.falsifier.Config`) that :func:`falsify` and
     ``encapverify falsify`` run for ``base``, refused (:class:`UsageError`) when they contradict
-    each other or when the largest case the search can draw exceeds the simulator's memory limit."""
+    each other or when the largest case the search can draw exceeds the simulator's memory limit.
+    A step budget below a deadlock's ``DEADLOCK_HOLD`` steps refuses ``lemma = "deadlock"`` and
+    leaves deadlock out of ``"all"``."""
     from encapverify.falsifier import Config, SearchSpace
     from encapverify.falsifier.monitors import DEADLOCK_HOLD, deadlock_too_short
     from encapverify.falsifier.strategies import violated_premises
@@ -302,14 +304,18 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
         raise UsageError("explore and fixed contradict each other; give one of them")
     if lemma != "all" and lemma not in LEMMAS:
         raise UsageError(f"lemma must be one of {', '.join(LEMMAS)} or all, got {lemma!r}")
+    origin = "steps" if steps else f"{base.path}: simulation.steps"
     steps = steps or base.simulation.steps
-    if lemma == "deadlock" and steps < DEADLOCK_HOLD:
-        raise UsageError(f"steps = {steps}: {deadlock_too_short(steps)}; give steps of at least {DEADLOCK_HOLD}")
+    lemmas: tuple[str, ...] = LEMMAS if lemma == "all" else (lemma,)
+    if steps < DEADLOCK_HOLD:   # no run that short can show a deadlock: refused, or left out of "all"
+        if lemma == "deadlock":
+            raise UsageError(f"{origin} = {steps}: {deadlock_too_short(steps)}; give steps of at least {DEADLOCK_HOLD}")
+        lemmas = tuple(x for x in lemmas if x != "deadlock")
     check_size(base.swarm.count, episodes, steps, trace=True)   # the largest case the search can draw
     corrected = base.controller.preset == "corrected"  # a corrected campaign stays inside the corrected premises too
     space = SearchSpace(explore=explore, schedules=schedules, steps=steps,
                         allowed=violated_premises(base, corrected=corrected), perturb=not fixed, corrected=corrected)
-    return Config(lemmas=LEMMAS if lemma == "all" else (lemma,), examples=examples, budget=budget,
+    return Config(lemmas=lemmas, examples=examples, budget=budget,
                   seed=base.simulation.seed if seed is None else seed, shards=shards, episodes=episodes, space=space,
                   kernel=None if kernel == "auto" else kernel, kinds=tuple(kinds))
 

@@ -88,7 +88,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         open="proved for two robots that hear only each other (dead.pair, docs/theory.md T6), open for three or more: "
              "points of F that no robot occupies but the readings do not rule out can block every heading of every robot "
              "of a crowd, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "
-             "corrected.deadlock.sensors, docs/theory.md Evidence); in open space a crowd of at most 64 robots reduces to "
+             "corrected.deadlock.sensors, docs/theory.md Evidence); in open space a crowd of at most 63 robots reduces to "
              "the half-plane lemma (docs/theory.md T7: the hull robot with the widest exterior angle moves if a robot whose "
              "heard robots all lie behind a heading can step along it), which is not proved and fails for some designs "
              "inside the corrected premises; nothing yet covers the boundary and target certificates, the attraction "

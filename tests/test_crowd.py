@@ -1,6 +1,7 @@
 """Evidence for the open deadlock link for crowds (docs/theory.md T7), not a proof: the hull
-reduction, and the half-plane lemma it rests on, measured on random crowds with the simulator's
-own certificate and fall-back."""
+reduction, and the half-plane lemma it rests on, measured on random crowds in open space with the
+simulator's robot certificate and certificate fall-back (in open space the boundary and target
+certificates pass every step of ``d_max``: ``wall.free_step``, ``target.free_step``)."""
 
 from __future__ import annotations
 
@@ -18,6 +19,9 @@ from tests.conftest import EXAMPLES, reciprocal_excess
 CORRECTED = EXAMPLES / "corrected.toml"
 SLOTS = 90           # robots in the setup; the ones a sample does not use stand far away
 HOME = np.array([60.0, 60.0])
+EPS = math.pi / 4032   # T7: how far behind the perpendicular HP asks the heard robots to be
+# the counts docs/theory.md T7 quotes (fixed seeds; a borderline sample may round the other way)
+SUMMED_EPS, BLOCKED_FRONT, BLOCKED_P7 = 282, 98, 39
 
 
 def _design(**swap: str) -> str:
@@ -51,14 +55,15 @@ def _readings(su, rel: np.ndarray, gam: float, rng: np.random.Generator) -> tupl
 
 
 def _one_sided(rng: np.random.Generator, mu: float, rs: float, reach: float) -> np.ndarray:
-    """Robots at bearings ``[pi/2 + mu, 3 pi/2 - mu]`` from the x axis (all behind the heading 0
-    when ``mu >= 0``; up to ``-mu`` in front of the perpendicular when ``mu < 0``), at least
-    ``rs (1 + 1e-6)`` from each other and ``rs`` from the origin, within ``reach``; most samples put
-    a robot at contact spacing on each edge of the range, the worst place for the lemma."""
+    """Robots at bearings ``[pi/2 + mu, 3 pi/2 - mu]`` from the x axis (all at least ``mu`` behind
+    the perpendicular to heading 0 when ``mu >= 0``; up to ``-mu`` in front of it when ``mu < 0``),
+    at least ``rs (1 + 1e-6)`` from each other and ``rs`` from the origin, within ``reach``. Each
+    edge of the range gets a robot with probability 0.8, at contact spacing (``rs`` exactly, or up
+    to ``1e-3 rs`` farther) with probability 0.7: the worst place for the lemma."""
     pts: list[np.ndarray] = []
     for edge in (math.pi / 2 + mu, -math.pi / 2 - mu):
         if rng.random() < 0.8:
-            r = rs * (1 + rng.uniform(0, 1e-3)) if rng.random() < 0.7 else rng.uniform(rs, rs + 0.5)
+            r = rs * (1 + rng.choice([0.0, rng.uniform(0, 1e-3)])) if rng.random() < 0.7 else rng.uniform(rs, rs + 0.5)
             pts.append(r * np.array([math.cos(edge), math.sin(edge)]))
     for _ in range(400):
         b = rng.uniform(math.pi / 2 + mu, 3 * math.pi / 2 - mu)
@@ -69,7 +74,7 @@ def _one_sided(rng: np.random.Generator, mu: float, rs: float, reach: float) -> 
     return np.array(pts)
 
 
-def _forward(text: str, mu_deg: float, samples: int, seed: int) -> tuple[list[float], int, object]:
+def _forward(text: str, mu: float, samples: int, seed: int) -> tuple[list[float], int, object]:
     """``SafeStep(0, d_max)`` (heading 0, world frame) of robot 0 over ``samples`` one-sided crowds,
     the number of samples in which one of its sensors hears two or more robots, and the file."""
     prm = P.loads(text, "crowd.toml")
@@ -78,7 +83,7 @@ def _forward(text: str, mu_deg: float, samples: int, seed: int) -> tuple[list[fl
     rng = np.random.default_rng(seed)
     steps, summed = [], 0
     for _ in range(samples):
-        rel = _one_sided(rng, math.radians(mu_deg), rs, rs + beta + rr)
+        rel = _one_sided(rng, mu, rs, rs + beta + rr)
         gam = float(rng.uniform(0, 2 * np.pi))
         zr, dist = _readings(su, rel, gam, rng)
         summed += int(((dist < beta).sum(axis=1) >= 2).any())
@@ -92,21 +97,21 @@ def _forward(text: str, mu_deg: float, samples: int, seed: int) -> tuple[list[fl
 
 def test_a_robot_whose_heard_robots_all_lie_behind_it_steps_forward() -> None:
     """The half-plane lemma of docs/theory.md T7, measured for ``examples/corrected.toml``: every
-    robot robot 0 hears lies in the closed half-plane behind heading 0, robots at contact on its
-    edge included, and its certificate passes the full ``d_max`` along heading 0 in every one of
-    300 samples, although in most of them a sensor hears two or more robots at once."""
-    steps, summed, _ = _forward(_design(), 0.0, 300, seed=11)
-    d_max = 0.07
-    assert min(steps) == d_max
-    assert summed >= 200
+    robot robot 0 hears lies at least ``EPS`` behind the perpendicular to heading 0, robots at
+    contact on that edge included, and its robot certificate passes the full ``d_max`` along
+    heading 0 in every one of 300 samples, although in most of them a sensor hears two or more
+    robots at once (the figures of docs/theory.md T7, to within rounding of borderline samples)."""
+    steps, summed, _ = _forward(_design(), EPS, 300, seed=11)
+    assert min(steps) == 0.07
+    assert abs(summed - SUMMED_EPS) <= 3
 
 
 def test_the_half_plane_samples_have_power_robots_just_in_front_block_the_step() -> None:
     """The same sampler with robots up to 3 degrees in front of the perpendicular: a contact
     neighbour there blocks heading 0 (T5), and the samples find that in most cases; so the silence
     of the test above is not the sampler's."""
-    steps, _, _ = _forward(_design(), -3.0, 120, seed=12)
-    assert sum(d == 0 for d in steps) >= 60
+    steps, _, _ = _forward(_design(), math.radians(-3.0), 120, seed=12)
+    assert abs(sum(d == 0 for d in steps) - BLOCKED_FRONT) <= 3 and BLOCKED_FRONT >= 60
 
 
 def test_the_half_plane_lemma_depends_on_the_design() -> None:
@@ -121,9 +126,9 @@ def test_the_half_plane_lemma_depends_on_the_design() -> None:
     assert dict(res.verdicts) == {"paper": Verdict.HOLDS, "corrected": Verdict.UNKNOWN}
     assert {c.id for c in (*res.checks, *res.corrected, *res.audit) if c.verdict != Verdict.HOLDS} == {
         "corrected.open.deadlock", "corrected.open.liveness"}
-    edge, _, _ = _forward(text, 0.0, 200, seed=13)
-    assert sum(d == 0 for d in edge) >= 5
-    inner, _, _ = _forward(text, 10.0, 200, seed=13)
+    edge, _, _ = _forward(text, EPS, 200, seed=13)
+    assert abs(sum(d == 0 for d in edge) - BLOCKED_P7) <= 3 and BLOCKED_P7 >= 10
+    inner, _, _ = _forward(text, math.radians(10.0), 200, seed=13)
     assert min(inner) > 0
 
 
@@ -169,7 +174,7 @@ def _round_pack(rng: np.random.Generator, m: int, rs: float) -> np.ndarray:
 def _widest_vertex_steps(text: str, crowds: int, seed: int) -> list[tuple[float, int, int, float]]:
     """For each of ``crowds`` round packs (6 to 40 robots on the outer circle, up to ``SLOTS`` in
     all) in open space: check the hull's geometry (exterior angles positive, adding up to 360
-    degrees, the widest at least ``360 / h`` and ``360 / 64``, every other robot behind both edges
+    degrees, the widest at least ``360 / h`` and so ``360 / 63`` (T7), every other robot behind both edges
     at the widest vertex) and return the step the certificate fall-back of that vertex takes, with
     the crowd's size, its number of hull vertices and the widest exterior angle (degrees)."""
     prm = P.loads(text, "crowd.toml")
@@ -187,7 +192,7 @@ def _widest_vertex_steps(text: str, crowds: int, seed: int) -> list[tuple[float,
             ext.append(math.atan2(u[0] * v[1] - u[1] * v[0], float(u @ v)))
         assert min(ext) > 0 and math.isclose(sum(ext), 2 * math.pi, rel_tol=1e-9)
         k = int(np.argmax(ext))
-        assert ext[k] >= 2 * math.pi / h - 1e-12 and ext[k] >= 2 * math.pi / FALLBACK_HEADINGS
+        assert h <= FALLBACK_HEADINGS - 1 and ext[k] >= 2 * math.pi / h - 1e-12 >= 2 * math.pi / (FALLBACK_HEADINGS - 1) - 1e-12
         i = hull[k]
         others = np.delete(pts, i, axis=0) - pts[i]
         for edge in (pts[i] - pts[hull[k - 1]], pts[hull[(k + 1) % h]] - pts[i]):

@@ -384,7 +384,7 @@ def test_falsify_json_follows_the_interface(tmp_path: Path) -> None:
 
 def test_falsify_with_nothing_found_exits_0(tmp_path: Path) -> None:
     code, out, _ = run_cli("falsify", str(EXAMPLES / "reference.toml"), "--lemma", "deadlock", "--examples", "2",
-                           "--shards", "1", "--steps", "200", "--out", str(tmp_path / "ce"))
+                           "--shards", "1", "--steps", "1000", "--out", str(tmp_path / "ce"))
     assert code == 0, out
     assert "deadlock" in out and "premises: every check holds" in out
     assert not (tmp_path / "ce").exists()
@@ -394,7 +394,7 @@ def test_a_campaign_counts_the_starts_it_drew(tmp_path: Path) -> None:
     """``starts`` and ``largest_swarm`` in the JSON and the text: every example counted once, the
     shards' counts summed, and a one-robot file (no formation fits one robot) only ``free``."""
     code, out, _ = run_cli("falsify", str(EXAMPLES / "reference.toml"), "--lemma", "deadlock", "--examples", "12",
-                           "--shards", "2", "--steps", "30", "--episodes", "1", "--fixed", "--seed", "4",
+                           "--shards", "2", "--steps", "1000", "--episodes", "1", "--fixed", "--seed", "4",
                            "--out", str(tmp_path / "ce"), "--format", "json")
     s = json.loads(out)["lemmas"]["deadlock"]
     assert code == 0 and sum(s["starts"].values()) == s["examples"] == 12 and list(s["starts"]) == ["free", "block", "hex", "ring"]
@@ -402,7 +402,7 @@ def test_a_campaign_counts_the_starts_it_drew(tmp_path: Path) -> None:
     one = tmp_path / "one.toml"
     text = (EXAMPLES / "reference.toml").read_text()
     one.write_text(text.replace("count = 10 ", "count = 1 ").replace("required = 6 ", "required = 1 "))
-    code, out, _ = run_cli("falsify", str(one), "--lemma", "deadlock", "--examples", "4", "--shards", "1", "--steps", "30",
+    code, out, _ = run_cli("falsify", str(one), "--lemma", "deadlock", "--examples", "4", "--shards", "1", "--steps", "1000",
                            "--episodes", "1", "--fixed", "--out", str(tmp_path / "ce1"))
     assert code == 0 and "starts of the deadlock examples: free 4, block 0, hex 0, ring 0; up to 1 robots" in out
 
@@ -510,7 +510,7 @@ def test_a_lemma_no_case_could_be_drawn_for_says_so_in_both_formats(tmp_path: Pa
     f = tmp_path / "two.toml"
     f.write_text(text)
     argv = ["falsify", str(f), "--controller", "corrected", "--explore", "--lemma", "deadlock", "--examples", "4",
-            "--steps", "300", "--out", str(tmp_path / "cx")]
+            "--steps", "1000", "--out", str(tmp_path / "cx")]
     out, err = io.StringIO(), io.StringIO()
     assert main([*argv, "--format", "json"], out=out, err=err) == 0
     doc = json.loads(out.getvalue())
@@ -584,9 +584,13 @@ def test_a_deadlock_hunt_shorter_than_a_deadlock_is_refused(tmp_path: Path) -> N
     from encapverify.api import falsify_config
     from encapverify.errors import UsageError
 
-    with pytest.raises(UsageError, match="steps = 400: a deadlock is a stall of 1000"):
+    with pytest.raises(UsageError, match=r"short\.toml: simulation\.steps = 400: a deadlock is a stall of 1000"):
         falsify_config(params.load(short), lemma="deadlock")
+    with pytest.raises(UsageError, match="^steps = 999: a deadlock is a stall of 1000"):
+        falsify_config(params.load(EXAMPLES / "corrected.toml"), lemma="deadlock", steps=999)
+    assert falsify_config(params.load(short)).lemmas == ("safety", "liveness")
+    assert falsify_config(params.load(short), steps=1000).lemmas == ("safety", "deadlock", "liveness")
     code, out, err = run_cli("falsify", str(EXAMPLES / "corrected.toml"), "--steps", "300", "--examples", "1",
                              "--shards", "1", "--kernel", "numpy", "--format", "json", "--out", str(tmp_path / "cx"))
-    assert code in (0, 1) and "warning: a deadlock is a stall of 1000" in err
-    assert set(json.loads(out)["lemmas"]) == {"safety", "deadlock", "liveness"}
+    assert code in (0, 1) and "warning: a deadlock is a stall of 1000" in err and "does not attack deadlock" in err
+    assert set(json.loads(out)["lemmas"]) == {"safety", "liveness"}

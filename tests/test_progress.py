@@ -48,7 +48,7 @@ def test_falsify_and_experiment_show_progress_on_a_terminal(monkeypatch: pytest.
     monkeypatch.delenv("ENCAPVERIFY_PROGRESS", raising=False)
     term = Terminal()
     rc = main(["falsify", str(EXAMPLES / "reference.toml"), "--lemma", "deadlock", "--examples", "1", "--shards", "2",
-               "--episodes", "1", "--steps", "60", "--fixed", "--kernel", "numpy", "--out", str(tmp_path / "ce")],
+               "--episodes", "1", "--steps", "1000", "--fixed", "--kernel", "numpy", "--out", str(tmp_path / "ce")],
               io.StringIO(), term)
     assert rc in (0, 1) and "falsifying" in term.getvalue() and "best margin so far: deadlock" in term.getvalue()
     term = Terminal()

@@ -342,14 +342,18 @@ def campaign(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, Path]:
     return doc, Path(path)
 
 
-def test_falsify(campaign: tuple[Any, Path]) -> None:
+def test_falsify(campaign: tuple[Any, Path], tmp_path: Path) -> None:
     doc, path = campaign
-    assert list(doc["lemmas"]) == list(monitors.LEMMAS) and doc["examples"] == 1 and doc["budget"] is None
+    # 50 steps cannot show a deadlock (a stall of DEADLOCK_HOLD steps): "all" leaves it out
+    assert list(doc["lemmas"]) == ["safety", "liveness"] and doc["examples"] == 1 and doc["budget"] is None
     assert doc["failing_premises"] == ["deadlock.beta_r_lower", "safety.influence.robot"]
-    safety, deadlock, live = (doc["lemmas"][k] for k in monitors.LEMMAS)
+    safety, live = doc["lemmas"]["safety"], doc["lemmas"]["liveness"]
     assert safety["falsified"] is True and safety["simulations_to_first"] == 1 and path.exists()
-    assert deadlock["falsified"] is False and deadlock["counterexamples"] == []
     assert live["runs"] == 1 and live["failure_rate"] == live["failures"] and len(live["ci95"]) == 2
+    doc = output("falsify", REF, "--lemma", "deadlock", "--examples", "1", "--shards", "1", "--episodes", "1",
+                 "--steps", str(monitors.DEADLOCK_HOLD), "--fixed", "--out", tmp_path / "ce", *SIM)
+    deadlock = doc["lemmas"]["deadlock"]
+    assert list(doc["lemmas"]) == ["deadlock"] and deadlock["falsified"] is False and deadlock["counterexamples"] == []
 
 
 def test_replay(campaign: tuple[Any, Path], tmp_path: Path) -> None:

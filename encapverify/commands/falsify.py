@@ -48,30 +48,30 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     _args.tell_compiles(err)
     from encapverify.api import falsify_config
     from encapverify.falsifier import campaign
-    from encapverify.falsifier.monitors import DEADLOCK_HOLD, LEMMAS, deadlock_too_short
+    from encapverify.falsifier.monitors import DEADLOCK_HOLD, deadlock_too_short
     from encapverify.outputs import check_output_dir
     from encapverify.params import key_line, load
 
     base = _args.controller_params(load(args.file), args, err)
     if args.explore and args.fixed:
         raise UsageError("--explore and --fixed contradict each other; give one of them")
-    lemmas = LEMMAS if args.lemma == "all" else (args.lemma,)
     steps = args.steps or base.simulation.steps
-    if "deadlock" in lemmas and steps < DEADLOCK_HOLD:
+    if steps < DEADLOCK_HOLD and args.lemma in ("deadlock", "all"):
         why = deadlock_too_short(steps)
-        if args.lemma != "deadlock":
-            err.write(f"warning: {why}: this campaign's deadlock shards cannot find one\n")
+        if args.lemma == "all":
+            err.write(f"warning: {why}: this campaign does not attack deadlock (Lemma V.3)\n")
         elif args.steps is not None:
             raise UsageError(f"--steps {args.steps}: {why}; give --steps {DEADLOCK_HOLD} or more")
         else:
             raise ParamError(args.file, "simulation.steps", f"{steps}: {why}; raise it to {DEADLOCK_HOLD} or more, "
                              f"or give --steps {DEADLOCK_HOLD}", key_line(Path(args.file).read_text(), "simulation.steps"))
-    check_output_dir(args.out, names=file_names(base.name, lemmas, args.shards), option="--out", inputs=(args.file,))
     config = falsify_config(base, lemma=args.lemma, budget=args.budget, seed=args.seed, shards=args.shards,
                             examples=args.examples if args.examples is not None else (None if args.budget is not None else 20),
                             episodes=args.episodes, steps=args.steps, explore=args.explore, fixed=args.fixed,
                             schedules=args.schedules, kinds=tuple(k.strip() for k in args.kind.split(",") if k.strip()),
                             kernel=args.kernel)
+    lemmas = config.lemmas
+    check_output_dir(args.out, names=file_names(base.name, lemmas, args.shards), option="--out", inputs=(args.file,))
     from encapverify.commands._progress import bar
 
     best: dict[str, float] = {}

@@ -423,8 +423,9 @@ def cases(draw: st.DrawFn, base: Params, space: SearchSpace, episodes: int) -> C
     # the step budget first: the shrinker then cuts it early, and every later run is short
     sim = base.simulation
     if space.shrink_steps:
-        # half of the draws run the whole budget; a violation at step t fails for every
-        # budget >= t, so the shrinker's search on this integer finds the budget t itself
+        # about half of the draws run the whole budget (with min_steps = DEADLOCK_HOLD, three in five
+        # of a 3000-step one); a violation at step t fails for every budget >= t, so the shrinker's
+        # search on this integer finds the budget t itself
         steps = min(space.steps, draw(st.integers(min(space.min_steps, space.steps), 2 * space.steps)))
     else:
         steps = space.steps
