@@ -21,7 +21,7 @@ SLOTS = 90           # robots in the setup; the ones a sample does not use stand
 HOME = np.array([60.0, 60.0])
 EPS = math.pi / 4032   # T7: how far behind the perpendicular HP asks the heard robots to be
 # the counts docs/theory.md T7 quotes (fixed seeds; a borderline sample may round the other way)
-SUMMED_EPS, BLOCKED_FRONT, BLOCKED_P7 = 282, 98, 39
+SUMMED_EPS, BLOCKED_FRONT, BLOCKED_P7, BLOCKED_WIDE = 282, 98, 39, 44
 
 
 def _design(**swap: str) -> str:
@@ -130,6 +130,23 @@ def test_the_half_plane_lemma_depends_on_the_design() -> None:
     assert abs(sum(d == 0 for d in edge) - BLOCKED_P7) <= 3 and BLOCKED_P7 >= 10
     inner, _, _ = _forward(text, math.radians(10.0), 200, seed=13)
     assert min(inner) > 0
+
+
+def test_the_half_plane_lemma_fails_when_front_sensors_hear_several_robots() -> None:
+    """The other end: with ``beta_r = 1.7`` (``p = 8``) every premise of the deadlock conclusion
+    holds, a silent sensor would reach 137 degrees, but each sensor hears two or three robots in
+    every sample; their signals add, ``delta_k`` falls below the distance to the nearest of them,
+    and points of ``F`` block heading 0 in about a third of the samples."""
+    from encapverify import theory
+
+    text = _design(beta="1.7", r_encap="2.25")
+    res = check_params(P.loads(text, "crowd.toml"))
+    (dead,) = theory.resolve(["deadlock"])
+    failing = {c.id for c in (*res.checks, *res.corrected, *res.audit) if c.verdict != Verdict.HOLDS}
+    assert "corrected.open.deadlock" in failing
+    assert not {f for f in failing if theory.covers([dead], f)} - {"corrected.open.deadlock"}
+    steps, summed, _ = _forward(text, EPS, 120, seed=21)
+    assert summed == 120 and abs(sum(d == 0 for d in steps) - BLOCKED_WIDE) <= 3 and BLOCKED_WIDE >= 20
 
 
 def _hull(pts: np.ndarray) -> list[int]:
