@@ -15,6 +15,10 @@ from encapverify.proofs.corrected_claims import (
     _cert_reciprocal_contact,
     _cert_step,
     _dead_pair,
+    _hp_behind,
+    _hp_nearest,
+    _hp_sector,
+    _hp_window,
     _target_free,
     _wall_chord,
     _wall_free,
@@ -920,6 +924,53 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "sensors' disks, hence in the arena.",
         lambda: _wall_free(),
         lambda: _wall_free(nudge=True), "drops the premise",
+    ),
+    Obligation(
+        "hp.nearest", "corrected controller (docs/theory.md T7)",
+        "a sensor is at least dmin from every robot of Q_e",
+        "corrected", "proved",
+        "For every r_r > 0, r_r^safe > r_r, a robot q at distance rho >= r_r^safe from the centre and a sensor at "
+        "r_r u, with c the cosine of the angle between q and u and C >= c the cosine of the least angle Delta "
+        "between u and a bearing of Q_e: |q - r_r u|^2 = rho^2 + r_r^2 - 2 rho r_r c >= (r_r^safe)^2 + r_r^2 - "
+        "2 r_r^safe r_r C = dmin^2. So a sensor with dmin >= beta_r hears no robot of Q_e, and one that hears "
+        "only one has delta = B_r^-1(B_r(|q - r_r u|)) >= dmin (Assumption 3).",
+        lambda: _hp_nearest(),
+        lambda: _hp_nearest(nudge=True), "takes Delta as the largest angle to a bearing of Q_e",
+    ),
+    Obligation(
+        "hp.window", "corrected controller (docs/theory.md T7)",
+        "a robot a sensor hears lies within lambda of the sensor's bearing",
+        "corrected", "proved",
+        "For every r_r > 0, r_r^safe > r_r, beta_r > 0 and a robot q at distance rho >= r_r^safe from the centre "
+        "with |q - r_r u| < beta_r: the cosine c of the angle between q and u satisfies 2 r_r^safe r_r c > "
+        "(r_r^safe)^2 + r_r^2 - beta_r^2, so the angle is below lambda, cos(lambda) = ((r_r^safe)^2 + r_r^2 - "
+        "beta_r^2) / (2 r_r^safe r_r). Every robot the sensor hears therefore lies in the annular sector of radii "
+        "r_r^safe .. r_r + beta_r over the bearings of Q_e within lambda of u.",
+        lambda: _hp_window(),
+        lambda: _hp_window(nudge=True), "measures lambda at the sensor's reach r_r + beta_r",
+    ),
+    Obligation(
+        "hp.sector", "corrected controller (docs/theory.md T7)",
+        "two points of an annular sector of width w <= pi are at most S(w) apart",
+        "corrected", "proved",
+        "For every 0 < r_s <= R and two points at distances r1, r2 in [r_s, R] from the centre whose bearings "
+        "differ by at most w <= pi (so the cosine of the difference is at least cos(w)): their squared distance is "
+        "at most S(w)^2 = max(2 R^2 (1 - cos w), R^2 + r_s^2 - 2 R r_s cos w). So when S(w) < r_r^safe the "
+        "sector holds at most one robot (T1's invariant keeps them r_r^safe apart): the sensor hears at most one.",
+        lambda: _hp_sector(),
+        lambda: _hp_sector(nudge=True), "keeps only the outer chord 2 R sin(w / 2)",
+    ),
+    Obligation(
+        "hp.behind", "corrected controller (docs/theory.md T7, step 2)",
+        "a heading e beyond the perpendicular to both hull edges at a vertex has every robot e behind it",
+        "corrected", "proved",
+        "For unit edge directions u1, u2 at a hull vertex c, every robot q with q - c = l1 u1 + l2 u2 (l1, l2 >= 0: "
+        "the hull lies in the cone of its edges at c) and a unit heading v with v . u1 <= -sin(e) and v . u2 <= "
+        "-sin(e) (v at least e inside both ends of the outward normal cone): (q - c) . v <= -|q - c| sin(e). "
+        "Block edges bounds (q - c) . v = l1 v . u1 + l2 v . u2 by -sin(e) (l1 + l2), block triangle bounds "
+        "|q - c| by l1 + l2, and block chain joins the two.",
+        lambda: _hp_behind(),
+        lambda: _hp_behind(nudge=True), "asks only v . u2 <= 0 of the second edge",
     ),
 )
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from encapverify.proofs.terms import And, Block, Iff, Term, eq, num
+from encapverify.proofs.terms import And, Block, Iff, Or, Term, eq, num
 
 _WHO_MOVES = {(True, True): "both-move", (True, False): "only-i-moves", (False, True): "only-j-moves",
               (False, False): "neither-moves"}
@@ -288,3 +288,77 @@ def _target_free(nudge: bool = False) -> list[Block]:
                 t_text="t = |x - c| in [min r_g^safe, T]: x a point of F_g (outside D(c, min r_g^safe)) within T",
                 nearest=True)
     return [b]
+
+
+def _hp_nearest(nudge: bool = False) -> list[Block]:
+    """docs/theory.md T7: the distance from a sensor at ``r_r u`` to a robot ``q`` of ``Q_e`` is at
+    least ``dmin = sqrt(r_s^2 + r_r^2 - 2 r_s r_r cos(Delta))``, ``Delta`` the least angle between
+    ``u`` and a bearing of ``Q_e``."""
+    b = Block(label="nearest")
+    r, rs, rho, C, c = b.reals("r rs rho C c")
+    b.assume(And(r > 0, rs > r), "r = r_r, rs = r_r^safe > r_r (model.geometry: r_r^safe >= 2 r_r)")
+    b.assume(rho >= rs, "q at distance rho >= r_r^safe from the centre (T1's invariant)")
+    b.assume(And(c >= -1, C <= 1), "c = cos of the angle between q and u, C = cos(Delta)")
+    b.assume(c <= C if not nudge else c >= C,
+             "Delta is the least angle between u and a bearing of Q_e, so c <= C" if not nudge else
+             "the wrong variant takes Delta as the largest such angle")
+    b.claim(rho * rho + r * r - 2 * rho * r * c >= rs * rs + r * r - 2 * rs * r * C)
+    return [b]
+
+
+def _hp_window(nudge: bool = False) -> list[Block]:
+    """docs/theory.md T7: a robot a sensor at ``r_r u`` hears (closer than ``beta_r``, at least
+    ``r_r^safe`` from the centre) lies within ``lambda`` of ``u`` in angle, ``cos(lambda) =
+    (r_s^2 + r_r^2 - beta_r^2) / (2 r_s r_r)``."""
+    b = Block(label="window")
+    r, rs, rho, beta, c = b.reals("r rs rho beta c")
+    b.assume(And(r > 0, rs > r, beta > 0), "r = r_r, rs = r_r^safe > r_r, beta = beta_r")
+    b.assume(rho >= rs, "q at distance rho >= r_r^safe from the centre")
+    b.assume(And(c >= -1, c <= 1), "c = cos of the angle between q and u")
+    b.assume(rho * rho + r * r - 2 * rho * r * c < beta * beta, "|q - r_r u| < beta_r: the sensor hears q")
+    reach = rs if not nudge else r + beta  # the wrong variant measures lambda at the sensor's reach
+    b.claim(2 * reach * r * c > reach * reach + r * r - beta * beta)
+    return [b]
+
+
+def _hp_sector(nudge: bool = False) -> list[Block]:
+    """docs/theory.md T7: two points of the annular sector of radii ``rs .. R`` and angular width
+    ``w <= pi`` are at most ``S(w)`` apart, ``S^2 = max(2 R^2 (1 - cos w), R^2 + rs^2 - 2 R rs cos w)``."""
+    b = Block(label="sector")
+    R, rs, r1, r2, cw, cp = b.reals("R rs r1 r2 cw cp")
+    b.assume(And(rs > 0, rs <= r1, r1 <= R, rs <= r2, r2 <= R), "radii r1, r2 in [rs, R]")
+    b.assume(And(cw >= -1, cw <= cp, cp <= 1),
+             "cp = cos of the angle between the two points, at most w <= pi apart in bearing: cp >= cw = cos(w)")
+    lhs = r1 * r1 + r2 * r2 - 2 * r1 * r2 * cp
+    outer = lhs <= 2 * R * R * (1 - cw)
+    b.claim(outer if nudge else Or(outer, lhs <= R * R + rs * rs - 2 * R * rs * cw))
+    return [b]
+
+
+def _hp_behind(nudge: bool = False) -> list[Block]:
+    """docs/theory.md T7, step 2: at a hull vertex whose edges leave along u1 and u2, a direction v
+    at least e beyond the perpendicular to both edges has every robot q at least e behind it. With
+    q - c = l1 u1 + l2 u2: block edges bounds (q - c) . v by -sin(e) (l1 + l2), block triangle bounds
+    |q - c| by l1 + l2, and block chain joins them."""
+    edges = Block(label="edges")
+    l1, l2, s, a1, a2 = edges.reals("l1 l2 s a1 a2")
+    edges.assume(And(l1 >= 0, l2 >= 0), "q - c = l1 u1 + l2 u2: the hull lies in the cone of its two edges at c")
+    edges.assume(And(s >= 0, s <= 1), "s = sin(e)")
+    edges.assume(a1 <= -s, "a1 = v . u1 <= -sin(e): v is at least e beyond the perpendicular to edge 1")
+    if not nudge:
+        edges.assume(a2 <= -s, "a2 = v . u2 <= -sin(e): the same for edge 2")
+    else:
+        edges.assume(a2 <= 0, "the wrong variant asks only v . u2 <= 0 of edge 2")
+    edges.claim(l1 * a1 + l2 * a2 <= -s * (l1 + l2))  # (q - c) . v = l1 a1 + l2 a2
+
+    tri = Block(label="triangle")
+    l1, l2, c12, n = tri.reals("l1 l2 c12 n")
+    tri.assume(And(l1 >= 0, l2 >= 0, c12 >= -1, c12 <= 1), "c12 = u1 . u2")
+    tri.assume(And(n >= 0, eq(n * n, l1 * l1 + l2 * l2 + 2 * l1 * l2 * c12)), "n = |l1 u1 + l2 u2| = |q - c|")
+    tri.claim(n <= l1 + l2)
+
+    chain = Block(label="chain")
+    P, L, n, s = chain.reals("P L n s")
+    chain.assume(And(s >= 0, P <= -s * L, n <= L), "P = (q - c) . v <= -sin(e) L (block edges), n = |q - c| <= L (block triangle)")
+    chain.claim(P <= -s * n)
+    return [edges, tri, chain]

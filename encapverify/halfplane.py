@@ -1,0 +1,370 @@
+"""The half-plane lemma of docs/theory.md T7, decided per file by exact branch and bound.
+
+**HP at margin e.** A robot (centre ``c``, sensors ``A_k = c + r_r u(gamma + 2 pi k / p)``) that
+hears no boundary and no target, and whose heard robots all lie in
+
+``Q_e = { q : (q - c) . h <= -|q - c| sin(e), |q - c| >= r_r^safe }``
+
+for a heading ``h``, has the step ``d = d_max / 8`` along ``h`` certified by the reciprocal robot
+certificate, whatever the orientation ``gamma`` of its sensors. T7 applies it at the hull robot
+with the widest exterior angle, where ``e = pi / n - pi / 64`` for a swarm of ``n <= 63`` robots.
+
+**The condition decided here** (premise ``corrected.deadlock.halfplane``), which implies HP
+(docs/theory.md T7, obligations ``hp.*``). In the robot's frame (``c = 0``, ``h`` along ``x``), a
+step is refused by the certificate exactly when a point of ``F`` lies in
+
+``D = { x : |x| >= r_r^safe, |x - 2 d h| < rho_d }``, ``rho_d = sqrt((r_r^safe)^2 + 4 d^2) (1 + 1e-9)``
+
+(the simulator's threshold, margin included). For a sensor at bearing ``phi`` from ``h`` let
+
+- ``dmin(phi)``: the distance from ``A`` to ``Q_e``, ``sqrt(r_s^2 + r_r^2 - 2 r_s r_r cos(Delta))``
+  with ``Delta`` the angle from ``phi`` to the arc of bearings of ``Q_e`` (``hp.nearest``);
+- ``w(phi)``: the angular width of the hull of the bearings of ``Q_e`` within ``lambda`` of
+  ``phi``, ``cos(lambda) = (r_s^2 + r_r^2 - beta_r^2) / (2 r_s r_r)``: every robot the sensor can
+  hear lies in the annular sector of radii ``r_s .. r_r + beta_r`` over those bearings
+  (``hp.window``), whose diameter is ``S(w)``;
+- ``m(phi) = beta_r`` when ``dmin >= beta_r`` (the sensor is silent), ``dmin`` when ``S(w) <
+  r_r^safe`` (it hears at most one robot, so ``delta = B^-1(B(D)) = D >= dmin``), and 0 otherwise.
+
+Then ``delta_k >= m(phi_k)`` for every sensor, so ``F`` lies in ``{ x : |x - A_k| >= m(phi_k) }``,
+and the condition is that **every point of ``D`` lies strictly within ``m(phi_k)`` of some
+``A_k``, for every orientation**: ``D`` then holds no point of ``F``, so the step is certified
+(``hp.cover``). It is a sufficient condition: a design may satisfy HP and fail it.
+
+The decision is rigorous: angles are rational multiples of ``pi`` and every bound is an
+:class:`encapverify.exact.Interval` (``cos(q pi)`` by :func:`encapverify.exact.cos_pi`). A box of
+(orientation, bearing) is proved when one sensor covers all of it; an uncovered point found at
+exact rational coordinates refutes the condition; a box budget left over gives ``unknown``.
+Pure: no printing, no files.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections import deque
+from dataclasses import dataclass, replace
+from fractions import Fraction
+
+from encapverify.exact import Interval, cos_pi
+from encapverify.verdict import Verdict
+
+PREC = 64
+GRID = 64
+"""The certificate fall-back's headings per turn (docs/algorithm.md): T7's arc must hold one."""
+MAX_ROBOTS = GRID - 1
+LEVELS = 8
+"""``SafeStep`` tries ``cap m / 8``, ``m = 8 .. 1``: HP asks for the shortest, ``d_max / 8``."""
+CERT_MARGIN = Fraction(1, 10**9)
+"""The simulator's relative margin on the certificate's threshold (``encapverify.sim.setup``)."""
+WORK_BUDGET = 200_000
+"""Sensor-box comparisons before the search gives up with ``unknown`` (a few seconds)."""
+
+
+@dataclass(frozen=True)
+class Design:
+    """The quantities HP depends on, exact: ``r_r``, ``r_r^safe``, ``beta_r``, ``d = d_max / 8``,
+    the sensors' bearings on the robot (units of ``pi``), whether they are equally spaced, and the
+    margin ``e`` (units of ``pi``)."""
+
+    r_r: Fraction
+    r_s: Fraction
+    beta: Fraction
+    d: Fraction
+    sensors: tuple[Fraction, ...]
+    symmetric: bool
+    e: Fraction
+
+    @property
+    def p(self) -> int:
+        return len(self.sensors)
+
+
+@dataclass(frozen=True)
+class Decision:
+    """The verdict on the condition, the boxes examined, and for ``violated`` an uncovered point:
+    the sensor orientation ``omega`` (bearing of sensor 0 from ``h``) and the point's bearing
+    ``theta`` and distance ``rho``, angles in units of ``pi``."""
+
+    verdict: Verdict
+    boxes: int
+    omega: Fraction | None = None
+    theta: Fraction | None = None
+    rho: Fraction | None = None
+
+
+def margin_for(n: int) -> Fraction:
+    """``e / pi = 1 / n - 1 / 64``: how far behind the perpendicular every other robot lies from
+    a heading of the fall-back grid at the hull robot with the widest exterior angle (T7), for a
+    swarm of ``n`` robots (one robot alone: as for two). Not positive for ``n >= 64``."""
+    return Fraction(1, max(n, 2)) - Fraction(1, GRID)
+
+
+def design(r_r: Fraction, r_s: Fraction, beta: Fraction, d_max: Fraction, sensors_deg: int | tuple[Fraction, ...],
+           n: int) -> Design:
+    """The :class:`Design` of a robot (``sensors_deg``: ``p`` equally spaced, or their bearings in
+    degrees) in a swarm of ``n``."""
+    if isinstance(sensors_deg, int):
+        bearings = tuple(Fraction(2 * k, sensors_deg) for k in range(sensors_deg))
+        symmetric = True
+    else:
+        bearings = tuple(Fraction(a) / 180 for a in sensors_deg)
+        symmetric = False
+    return Design(Fraction(r_r), Fraction(r_s), Fraction(beta), Fraction(d_max) / LEVELS, bearings, symmetric,
+                  margin_for(n))
+
+
+def _iv(x: Fraction | int) -> Interval:
+    return Interval.point(Fraction(x), PREC)
+
+
+def cos_range(lo: Fraction, hi: Fraction) -> tuple[Fraction, Fraction]:
+    """Rigorous bounds of ``cos(t pi)`` over ``lo <= t <= hi``."""
+    a, b = cos_pi(lo, PREC), cos_pi(hi, PREC)
+    c_lo, c_hi = min(a.lo, b.lo), max(a.hi, b.hi)
+    if hi - lo >= 2:
+        return Fraction(-1), Fraction(1)
+    k = -((-lo) // 1)  # the first integer >= lo
+    while k <= hi:
+        if k % 2 == 0:
+            c_hi = Fraction(1)
+        else:
+            c_lo = Fraction(-1)
+        k += 1
+    return c_lo, c_hi
+
+
+def _circ(t: Fraction) -> Fraction:
+    """The circular distance of ``t pi`` from 0, in units of ``pi`` (``0 .. 1``)."""
+    t = t % 2
+    return min(t, 2 - t)
+
+
+def _circ_range(lo: Fraction, hi: Fraction) -> tuple[Fraction, Fraction]:
+    """Bounds of :func:`_circ` over ``lo .. hi``."""
+    if hi - lo >= 2:
+        return Fraction(0), Fraction(1)
+    ends = (_circ(lo), _circ(hi))
+    k = -((-lo) // 1)
+    has_even = has_odd = False
+    while k <= hi:
+        has_even |= k % 2 == 0
+        has_odd |= k % 2 == 1
+        k += 1
+    return (Fraction(0) if has_even else min(ends)), (Fraction(1) if has_odd else max(ends))
+
+
+class Problem:
+    """The condition for one design, with the design's constants computed once."""
+
+    def __init__(self, dsg: Design):
+        if dsg.p < 1 or dsg.e <= 0:
+            raise ValueError("HP needs p >= 1 sensors and a positive margin e (at most 63 robots)")
+        self.dsg = dsg
+        self.work = 0
+        self._m2: dict[tuple[Fraction, Fraction], tuple[Fraction, Fraction]] = {}
+        a, r, b, d = dsg.r_r, dsg.r_s, dsg.beta, dsg.d
+        self.a2, self.r2, self.b2 = a * a, r * r, b * b
+        self.rho_d2 = (r * r + 4 * d * d) * (1 + CERT_MARGIN) ** 2
+        self.edge = Fraction(1, 2) + dsg.e          # Q_e's bearings: [edge, 2 - edge]
+        self.width_q = 2 - 2 * self.edge            # their arc's width
+        self.R = a + b                              # no robot a sensor hears is farther from c
+        # the largest angle at c between a sensor and a point within beta_r of it and r_s of c
+        g = (r * r + a * a - b * b) / (2 * r * a)
+        self.reach_all = g <= -1                    # lambda = pi
+        self.reach_none = g >= 1                    # no such point: every sensor is silent
+        self.lam_lo, self.lam_hi = self._acos_bounds(g)
+
+    @staticmethod
+    def _acos_bounds(g: Fraction) -> tuple[Fraction, Fraction]:
+        """Rationals ``lo <= acos(g) / pi <= hi`` within ``2^-40``."""
+        if g <= -1:
+            return Fraction(1), Fraction(1)
+        if g >= 1:
+            return Fraction(0), Fraction(0)
+        lo, hi = Fraction(0), Fraction(1)        # cos(lo pi) > g > cos(hi pi)
+        for _ in range(40):
+            mid = (lo + hi) / 2
+            c = cos_pi(mid, PREC)
+            if c.lo > g:
+                lo = mid
+            elif c.hi < g:
+                hi = mid
+            else:                                 # undecided at this precision: widen safely
+                return lo, hi
+        return lo, hi
+
+    # -- per sensor bearing -------------------------------------------------------------
+
+    def _dmin2(self, phi_lo: Fraction, phi_hi: Fraction) -> tuple[Fraction, Fraction]:
+        """Bounds of ``dmin(phi)^2`` over the bearings ``phi_lo .. phi_hi``."""
+        c_min, c_max = _circ_range(phi_lo, phi_hi)
+        delta_lo = max(Fraction(0), self.edge - c_max)
+        delta_hi = max(Fraction(0), self.edge - c_min)
+        two_ra = 2 * self.dsg.r_s * self.dsg.r_r
+        lo = self.r2 + self.a2 - two_ra * cos_pi(delta_lo, PREC).hi
+        hi = self.r2 + self.a2 - two_ra * cos_pi(delta_hi, PREC).lo
+        return lo, hi
+
+    def _window(self, start: Fraction, length: Fraction) -> Fraction:
+        """The width of the hull of the arc ``[start, start + length]`` (units of ``pi``, measured
+        along it) met with Q_e's arc of bearings."""
+        if length >= 2:
+            return self.width_q
+        if length < 0:
+            return Fraction(0)
+        u = (start - self.edge) % 2
+        first = u <= self.width_q
+        second = u + length >= 2
+        if first and second:
+            return min(u + length, 2 + self.width_q) - u
+        if first:
+            return min(u + length, self.width_q) - u
+        if second:
+            return min(u + length, 2 + self.width_q) - 2
+        return Fraction(0)
+
+    def _sector2(self, w: Fraction, upper: bool) -> Fraction:
+        """A bound (upper or lower) of ``S(w)^2``, the squared diameter of the annular sector of
+        radii ``r_s .. R`` and angular width ``w pi``."""
+        R, r = self.R, self.dsg.r_s
+        if w >= 1:
+            return 4 * R * R
+        c = cos_pi(w, PREC)
+        cw = c.lo if upper else c.hi
+        return max(2 * R * R * (1 - cw), R * R + self.r2 - 2 * R * r * cw, (R - r) ** 2)
+
+    def m2(self, phi_lo: Fraction, phi_hi: Fraction) -> tuple[Fraction, Fraction]:
+        """Bounds of ``m(phi)^2`` over the bearings ``phi_lo .. phi_hi`` (a function of the
+        bearings mod ``2 pi``, computed once per range: the boxes share their orientations)."""
+        shift = phi_lo - phi_lo % 2
+        key = (phi_lo - shift, phi_hi - shift)
+        hit = self._m2.get(key)
+        if hit is None:
+            hit = self._m2[key] = self._m2_bounds(*key)
+        return hit
+
+    def _m2_bounds(self, phi_lo: Fraction, phi_hi: Fraction) -> tuple[Fraction, Fraction]:
+        d_lo, d_hi = self._dmin2(phi_lo, phi_hi)
+        if self.reach_none or d_lo >= self.b2:
+            return self.b2, self.b2
+        # the window: largest over the range for the upper bound of S, smallest for the lower
+        w_hi = self._window(phi_lo - self.lam_hi, phi_hi - phi_lo + 2 * self.lam_hi)
+        w_lo = self._window(phi_hi - self.lam_lo, phi_lo - phi_hi + 2 * self.lam_lo)
+        single_sure = self._sector2(w_hi, True) < self.r2
+        single_maybe = self._sector2(w_lo, False) < self.r2
+        lo = min(self.b2, d_lo) if single_sure else Fraction(0)
+        if d_hi >= self.b2:
+            hi = self.b2
+        elif single_maybe:
+            hi = d_hi
+        else:
+            hi = Fraction(0)
+        return lo, hi
+
+    # -- the region D -------------------------------------------------------------------
+
+    def rho_max_hi(self, th_lo: Fraction, th_hi: Fraction) -> Fraction:
+        """An upper bound of ``rho_max(theta) = 2 d cos(theta) + sqrt(rho_d^2 - 4 d^2 sin^2(theta))``,
+        the outer edge of ``D`` at bearing ``theta``, over ``th_lo .. th_hi``."""
+        c_lo, c_hi = cos_range(th_lo, th_hi)
+        c2_hi = max(c_lo * c_lo, c_hi * c_hi)
+        d = self.dsg.d
+        inner = self.rho_d2 - 4 * d * d * (1 - c2_hi)
+        return 2 * d * c_hi + _iv(inner).sqrt().hi
+
+    def covered(self, om_lo: Fraction, om_hi: Fraction, th_lo: Fraction, th_hi: Fraction) -> bool:
+        """Whether every point of ``D`` at bearings ``th_lo .. th_hi`` lies strictly within
+        ``m(phi_k)`` of a sensor, for every orientation ``om_lo .. om_hi`` (proved)."""
+        rho = self.rho_max_hi(th_lo, th_hi)
+        if rho <= self.dsg.r_s:
+            return True  # no point of D at these bearings
+        a = self.dsg.r_r
+        mid = (th_lo + th_hi) / 2 - (om_lo + om_hi) / 2
+        for step in sorted(self.dsg.sensors, key=lambda b: _circ(mid - b)):
+            self.work += 1
+            c_lo, _ = cos_range(th_lo - om_hi - step, th_hi - om_lo - step)
+            dist2 = rho * rho + self.a2 - 2 * rho * a * c_lo
+            m_lo, _ = self.m2(om_lo + step, om_hi + step)
+            if dist2 < m_lo:
+                return True
+        return False
+
+    def uncovered_at(self, omega: Fraction, theta: Fraction) -> Fraction | None:
+        """A distance ``rho`` such that the point at bearing ``theta``, distance ``rho``, lies in
+        ``D`` and within ``m(phi_k)`` of no sensor at orientation ``omega`` (proved), or None."""
+        ct = cos_pi(theta, PREC)
+        d, r = self.dsg.d, self.dsg.r_s
+        candidates = [r]
+        # a second candidate inside D's outer edge: below the edge's lower bound
+        st2_hi = 1 - ct.lo * ct.lo if ct.lo >= 0 else Fraction(1)
+        inner = self.rho_d2 - 4 * d * d * st2_hi
+        if inner > 0:
+            edge_lo = 2 * d * ct.lo + _iv(inner).sqrt().lo
+            if edge_lo > r:
+                candidates.append(r + (edge_lo - r) * Fraction(1023, 1024))
+        for rho in candidates:
+            # in D: rho^2 - 4 d rho cos(theta) + 4 d^2 < rho_d^2 (and rho >= r_s)
+            if not rho * rho - 4 * d * rho * ct.lo + 4 * d * d < self.rho_d2:
+                continue
+            self.work += self.dsg.p
+            if all(self._dist2_lo(omega, theta, rho, b) >= self.m2(omega + b, omega + b)[1] for b in self.dsg.sensors):
+                return rho
+        return None
+
+    def _dist2_lo(self, omega: Fraction, theta: Fraction, rho: Fraction, bearing: Fraction) -> Fraction:
+        c = cos_pi(theta - omega - bearing, PREC)
+        return rho * rho + self.a2 - 2 * rho * self.dsg.r_r * c.hi
+
+    # -- the search ---------------------------------------------------------------------
+
+    def decide(self, budget: int = WORK_BUDGET) -> Decision:
+        """Branch and bound over the orientations (``0 .. 1/p`` for equally spaced sensors, the
+        others following by rotating the sensors and reflecting in ``h``; else ``0 .. 2``) and the
+        bearings ``-1 .. 1``. ``budget`` bounds the sensor-box comparisons, so the verdict does not
+        depend on the machine's speed."""
+        span = Fraction(1, self.dsg.p) if self.dsg.symmetric else Fraction(2)
+        queue: deque[tuple[Fraction, Fraction, Fraction, Fraction]] = deque()
+        pieces = 32
+        for j in range(pieces):
+            queue.append((Fraction(0), span, Fraction(-1) + Fraction(2 * j, pieces), Fraction(-1) + Fraction(2 * j + 2, pieces)))
+        boxes = 0
+        self.work = 0
+        while queue:
+            if self.work > budget:
+                return Decision(Verdict.UNKNOWN, boxes)
+            om_lo, om_hi, th_lo, th_hi = queue.popleft()
+            boxes += 1
+            if self.covered(om_lo, om_hi, th_lo, th_hi):
+                continue
+            om_mid, th_mid = (om_lo + om_hi) / 2, (th_lo + th_hi) / 2
+            rho = self.uncovered_at(om_mid, th_mid)
+            if rho is not None:
+                return Decision(Verdict.VIOLATED, boxes, om_mid, th_mid, rho)
+            # split the wider side, the orientation counted at p times its width (it moves p sensors)
+            if (om_hi - om_lo) * 2 >= th_hi - th_lo:
+                queue += [(om_lo, om_mid, th_lo, th_hi), (om_mid, om_hi, th_lo, th_hi)]
+            else:
+                queue += [(om_lo, om_hi, th_lo, th_mid), (om_lo, om_hi, th_mid, th_hi)]
+        return Decision(Verdict.HOLDS, boxes)
+
+
+@functools.lru_cache(maxsize=256)
+def decide(dsg: Design, budget: int = WORK_BUDGET) -> Decision:
+    """The condition for ``dsg`` (module docstring)."""
+    return Problem(dsg).decide(budget)
+
+
+def largest_swarm(dsg: Design, budget: int = WORK_BUDGET) -> int | None:
+    """The largest ``n <= 63`` for which the condition holds with ``e = margin_for(n)`` (it only
+    gets harder as ``n`` grows, since ``Q_e`` grows), or None when it holds for none; a search
+    that stops on ``unknown`` counts as failing."""
+    lo, hi = 1, MAX_ROBOTS  # it holds at lo; the answer lies in lo .. hi
+    if decide(replace(dsg, e=margin_for(1)), budget).verdict != Verdict.HOLDS:
+        return None
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if decide(replace(dsg, e=margin_for(mid)), budget).verdict == Verdict.HOLDS:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
