@@ -412,7 +412,8 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
     out += [("corrected", "corrected.model", ctx.corrected_model), ("corrected", "corrected.certificate.free_step", ctx.free_step), ("corrected", "corrected.boundary.reading", ctx.boundary_reading),
             ("corrected", "corrected.boundary.free_step", ctx.boundary_free_step)]
     out += [("corrected", f"corrected.target.free_step.{t.name}", functools.partial(ctx.target_free_step, t)) for t in params.targets]
-    out += [("corrected", "corrected.deadlock.sensors", ctx.pair_sensors), ("corrected", "corrected.deadlock.step", ctx.pair_step)]
+    out += [("corrected", "corrected.deadlock.sensors", ctx.pair_sensors), ("corrected", "corrected.deadlock.step", ctx.pair_step),
+            ("corrected", "corrected.deadlock.halfplane", ctx.halfplane)]
     out += [("corrected", f"corrected.open.{c.id}", functools.partial(ctx.open_link, c)) for c in open_links]
     return out
 
@@ -1049,6 +1050,50 @@ class _Context:
 
         return self.decide(cid, ("sym", "d_max"), tree, env, message, repair,
                            [("d_max", fmt(r.d_max)), ("d_max_pair", bound_value(bt))])
+
+    def halfplane(self) -> CheckResult:
+        """T7: the half-plane lemma's sufficient condition at ``e = pi/n - pi/64``, decided by
+        :mod:`encapverify.halfplane` (obligations hp.nearest, hp.window, hp.sector)."""
+        from encapverify import halfplane
+
+        cid = "corrected.deadlock.halfplane"
+        r = self.robot
+        n = self.p.swarm.count
+        method = "exact (branch and bound over rational intervals)"
+        sensors: int | tuple[Fraction, ...] = r.p if r.symmetric else tuple(r.sensor_angles_deg)
+        if n > halfplane.MAX_ROBOTS:
+            dsg = halfplane.design(r.radius, r.r_safe, r.beta, r.d_max, sensors, 2)
+            most = halfplane.largest_swarm(dsg)
+            fix = (f"lower swarm.count to {most} or fewer" if most is not None else
+                   "no swarm size meets it for this robot: change robot.beta, robot.sensors or robot.d_max")
+            return self.simple(cid, False, None,
+                               f"n = {n} robots: T7 needs at most {halfplane.MAX_ROBOTS} (the widest exterior angle of "
+                               f"the hull, at least 2 pi / n, must hold a heading of the fall-back's {halfplane.GRID} "
+                               "with room on both sides)", fix + " (docs/theory.md T7)", method)
+        dsg = halfplane.design(r.radius, r.r_safe, r.beta, r.d_max, sensors, n)
+        res = halfplane.decide(dsg)
+        e_deg = float(dsg.e) * 180
+        head = f"with n = {n} robots (e = {e_deg:.4g} degrees), "
+        values = [("n", str(n)), ("e_deg", f"{e_deg:.17g}"), ("boxes", str(res.boxes))]
+        if res.verdict == Verdict.HOLDS:
+            return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
+                               head + f"every point a step of d_max / 8 along h must keep clear of is ruled out by a sensor, "
+                               f"for every orientation ({res.boxes} boxes): the hull robot with the widest exterior angle "
+                               "has a certified step in open space", None, method, tuple(values))
+        if res.verdict == Verdict.UNKNOWN:
+            return CheckResult(cid, premise(cid).paper, Verdict.UNKNOWN, None,
+                               head + f"the branch and bound neither covered every point nor found an uncovered one within "
+                               f"its budget ({res.boxes} boxes)",
+                               "move the design away from the edge of the condition (docs/theory.md T7)", method, tuple(values))
+        assert res.omega is not None and res.theta is not None and res.rho is not None
+        most = halfplane.largest_swarm(dsg)
+        fix = (f"lower swarm.count to {most} or fewer (a larger margin e), or change robot.beta or robot.sensors"
+               if most is not None else "no swarm size meets it for this robot: change robot.beta, robot.sensors or robot.d_max")
+        where = (f"with the robot's heading (sensor angle 0) at {float(res.omega) * 180:.6g} degrees from h, the point at bearing "
+                 f"{float(res.theta) * 180:.6g} degrees and distance {float(res.rho):.9g} from the centre")
+        return CheckResult(cid, premise(cid).paper, Verdict.VIOLATED, None,
+                           head + f"a point a step of d_max / 8 along h must keep clear of is ruled out by no sensor ({where}): "
+                           "T7 does not cover this design", fix + " (docs/theory.md T7)", method, tuple(values))
 
     def open_link(self, c: Any) -> CheckResult:
         """An open link of the corrected theory's chain: ``unknown`` whatever the parameters."""

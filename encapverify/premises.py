@@ -348,6 +348,13 @@ PREMISES: tuple[Premise, ...] = (
         "`d_max $rel r_r cos(2 pi/p) / 2`",
         r"d_{\max} $rel \tfrac{1}{2} r_r (2 c^2 - 1)"),
     Premise(
+        "corrected.deadlock.halfplane", "corrected",
+        "corrected controller, docs/theory.md T7 (obligations hp.nearest, hp.window, hp.sector)", None, "n/a", "n/a",
+        "`n <= 63`, and with every other robot `e = pi/n - pi/64` behind the perpendicular to a heading `h`, the "
+        "points a step of `d_max / 8` along `h` must keep clear of all lie within the known-free disks the readings "
+        "give at least, for every orientation of the sensors (the half-plane lemma; decided exactly by branch and bound)",
+        r"n \leq 63,\quad D_{d_{\max}/8} \subseteq \cup_k B(A_k, m(\phi_k)) \text{ for every orientation},\quad e = \frac{\pi}{n} - \frac{\pi}{64}"),
+    Premise(
         "corrected.boundary.reading", "corrected", "corrected controller, docs/theory.md T3 (obligation wall.chord)",
         "<", "2 beta_e", "n/a",
         "`2 beta_e $rel` the arena's diameter (a convex boundary then reads at least the straight wall's `L_e` at each sensor)",

@@ -81,18 +81,28 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
          "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors", "corrected.deadlock.step"),
     ),
     Conclusion(
+        "crowd_deadlock",
+        "in open space a swarm of at most 63 robots, none stopped by Assumption 2 and none hearing a boundary or a "
+        "target, has a robot that moves whenever it is scheduled: the hull robot with the widest exterior angle, whose "
+        "heard robots all lie e = pi/n - pi/64 behind the perpendicular to a heading of the certificate fall-back, has "
+        "d_max / 8 certified along it (the half-plane lemma); so with synchronous updates such a swarm never stands "
+        "still (noise-free readings; docs/theory.md T7)",
+        ("hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.free_step", "target.free_step"),
+        ("corrected.model", "model.geometry", "assumption3.monotone.robot", "safety.initial_clearance",
+         "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.halfplane"),
+    ),
+    Conclusion(
         "deadlock",
         "no two or more robots are stuck with d = 0 for good",
         ("cert.free_step", "cert.reciprocal.contact", "dead.pair"),
-        ("corrected.model", "deadlock.placement", "corrected.deadlock.sensors", "corrected.deadlock.step"),
-        open="proved for two robots that hear only each other (dead.pair, docs/theory.md T6), open for three or more: "
-             "points of F that no robot occupies but the readings do not rule out can block every heading of every robot "
-             "of a crowd, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "
-             "corrected.deadlock.sensors, docs/theory.md Evidence); in open space a crowd of at most 63 robots reduces to "
-             "the half-plane lemma (docs/theory.md T7: the hull robot with the widest exterior angle moves if a robot whose "
-             "heard robots all lie behind a heading can step along it), which is not proved and fails for some designs "
-             "inside the corrected premises; nothing yet covers the boundary and target certificates, the attraction "
-             "branch and finished robots beside a crowd",
+        ("corrected.model", "deadlock.placement", "corrected.deadlock.sensors", "corrected.deadlock.step",
+         "corrected.deadlock.halfplane"),
+        open="proved for two robots that hear only each other (dead.pair, docs/theory.md T6) and, in open space, for a "
+             "swarm of at most 63 robots none of which is stopped (crowd_deadlock, docs/theory.md T7, under "
+             "corrected.deadlock.halfplane); open beside a boundary or a target, on the attraction branch and beside "
+             "finished (stopped) robots, where points of F that no robot occupies but the readings do not rule out can "
+             "block every heading of every robot, as in the falsifier's jams of four to six robots with p = 3 sensors "
+             "(designs outside corrected.deadlock.sensors, docs/theory.md Evidence)",
     ),
     Conclusion(
         "liveness",
@@ -100,7 +110,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         ("v5.annulus.exact", "eq18.inner"),
         ("corrected.model", "model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
          "audit.liveness.capacity"),
-        open="rests on deadlock freedom, proved for isolated pairs only (see deadlock), and on the "
+        open="rests on deadlock freedom, proved for isolated pairs and for crowds in open space only (see deadlock), and on the "
              "attraction rule reaching the annulus under the certificates, which is measured in simulation but not proved",
     ),
 )

@@ -120,12 +120,17 @@ def test_the_half_plane_lemma_depends_on_the_design() -> None:
     sensor reaches only 47.5 degrees round the contact circle, less than the sensor spacing of 51.4:
     points of ``F`` beside a neighbour at the edge of the half-plane then block heading 0 in some
     samples. With every heard robot at least 10 degrees behind the perpendicular, none does. So the
-    lemma needs a premise on the design, which T7 names."""
+    lemma needs a premise on the design: ``corrected.deadlock.halfplane`` fails for this design with
+    24 robots (``e`` = 4.69 degrees) and holds with 16 (``e`` = 8.44), and every other premise of both
+    theories holds."""
     text = _design(sensors="7", beta="1.03", r_encap="2.25")
     res = check_params(P.loads(text, "crowd.toml"))
-    assert dict(res.verdicts) == {"paper": Verdict.HOLDS, "corrected": Verdict.UNKNOWN}
+    assert dict(res.verdicts) == {"paper": Verdict.HOLDS, "corrected": Verdict.VIOLATED}
     assert {c.id for c in (*res.checks, *res.corrected, *res.audit) if c.verdict != Verdict.HOLDS} == {
-        "corrected.open.deadlock", "corrected.open.liveness"}
+        "corrected.open.deadlock", "corrected.open.liveness", "corrected.deadlock.halfplane"}
+    for count, verdict in ((24, Verdict.VIOLATED), (16, Verdict.HOLDS)):
+        swarm = check_params(P.loads(text.replace(f"count = {SLOTS} ", f"count = {count} "), "crowd.toml"))
+        assert next(c for c in swarm.corrected if c.id == "corrected.deadlock.halfplane").verdict == verdict
     edge, _, _ = _forward(text, EPS, 200, seed=13)
     assert abs(sum(d == 0 for d in edge) - BLOCKED_P7) <= 3 and BLOCKED_P7 >= 10
     inner, _, _ = _forward(text, math.radians(10.0), 200, seed=13)
@@ -134,9 +139,10 @@ def test_the_half_plane_lemma_depends_on_the_design() -> None:
 
 def test_the_half_plane_lemma_fails_when_front_sensors_hear_several_robots() -> None:
     """The other end: with ``beta_r = 1.7`` (``p = 8``) every premise of the deadlock conclusion
-    holds, a silent sensor would reach 137 degrees, but each sensor hears two or three robots in
-    every sample; their signals add, ``delta_k`` falls below the distance to the nearest of them,
-    and points of ``F`` block heading 0 in about a third of the samples."""
+    but ``corrected.deadlock.halfplane`` holds, a silent sensor would reach 137 degrees, but each
+    sensor hears two or three robots in every sample; their signals add, ``delta_k`` falls below the
+    distance to the nearest of them, and points of ``F`` block heading 0 in about a third of the
+    samples. The half-plane premise sees it: it holds for this design only up to 3 robots."""
     from encapverify import theory
 
     text = _design(beta="1.7", r_encap="2.25")
@@ -144,7 +150,7 @@ def test_the_half_plane_lemma_fails_when_front_sensors_hear_several_robots() -> 
     (dead,) = theory.resolve(["deadlock"])
     failing = {c.id for c in (*res.checks, *res.corrected, *res.audit) if c.verdict != Verdict.HOLDS}
     assert "corrected.open.deadlock" in failing
-    assert not {f for f in failing if theory.covers([dead], f)} - {"corrected.open.deadlock"}
+    assert {f for f in failing if theory.covers([dead], f)} == {"corrected.open.deadlock", "corrected.deadlock.halfplane"}
     steps, summed, _ = _forward(text, EPS, 120, seed=21)
     assert summed == 120 and abs(sum(d == 0 for d in steps) - BLOCKED_WIDE) <= 3 and BLOCKED_WIDE >= 20
 

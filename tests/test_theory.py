@@ -225,7 +225,7 @@ def test_a_three_sensor_block_never_moves_under_the_reciprocal_certificate() -> 
     prm = loads(THREE_SENSOR_BLOCK, "block.toml")
     res = check_params(prm, theory="corrected")
     assert {c.id for c in (*res.checks, *res.corrected) if c.verdict == Verdict.VIOLATED} == \
-        {"corrected.deadlock.sensors", "corrected.deadlock.step"}
+        {"corrected.deadlock.sensors", "corrected.deadlock.step", "corrected.deadlock.halfplane"}
     out = simulate(prm, episodes=1, steps=2000, seed=0, trace=True)
     assert out.trace is not None
     pos = out.trace.positions[0]
@@ -293,7 +293,8 @@ def test_an_isolated_pair_has_d_max_certified_away_from_its_neighbour() -> None:
     assert {c.id: c.verdict for c in res.corrected if "deadlock" in c.id or "free_step" in c.id} == {
         "corrected.certificate.free_step": Verdict.HOLDS, "corrected.boundary.free_step": Verdict.HOLDS,
         "corrected.target.free_step.t1": Verdict.HOLDS, "corrected.deadlock.sensors": Verdict.HOLDS,
-        "corrected.deadlock.step": Verdict.HOLDS, "corrected.open.deadlock": Verdict.UNKNOWN}
+        "corrected.deadlock.step": Verdict.HOLDS, "corrected.deadlock.halfplane": Verdict.HOLDS,
+        "corrected.open.deadlock": Verdict.UNKNOWN}
     for sensors, short in ((8, 0), (3, None)):
         su, certs, zr, h = _isolated_pairs(sensors)
         n = zr.shape[0]

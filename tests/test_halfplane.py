@@ -1,0 +1,187 @@
+"""The half-plane lemma's condition (docs/theory.md T7, premise ``corrected.deadlock.halfplane``):
+the exact branch and bound against an independent float evaluation of the same condition, against
+the simulator's own certificate on crowds behind the line, and against a deliberately wrong variant."""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from encapverify import halfplane as H
+from encapverify import params as P
+from encapverify.checker import check_params
+from encapverify.cli import main
+from encapverify.verdict import Verdict
+from tests.conftest import EXAMPLES
+from tests.test_crowd import _design, _forward
+
+CORRECTED = EXAMPLES / "corrected.toml"
+HALF, SAFE, DMAX = Fraction(1, 2), Fraction(13, 10), Fraction(7, 100)
+
+
+def _dsg(beta: str, p: int, n: int) -> H.Design:
+    return H.design(HALF, SAFE, Fraction(beta), DMAX, p, n)
+
+
+# -- an independent float evaluation of the condition (module docstring of encapverify.halfplane)
+
+
+def _m(dsg: H.Design, phi: float) -> float:
+    """``m(phi)`` by its definition, in floats: beta_r if silent, dmin if the sector holds one robot, else 0."""
+    a, r, b, e = float(dsg.r_r), float(dsg.r_s), float(dsg.beta), float(dsg.e) * math.pi
+    edge = math.pi / 2 + e
+    bearing = abs(math.remainder(phi, 2 * math.pi))
+    delta = max(0.0, edge - bearing)
+    dmin = math.sqrt(r * r + a * a - 2 * r * a * math.cos(delta))
+    if dmin >= b:
+        return b
+    lam = math.acos(max(-1.0, min(1.0, (r * r + a * a - b * b) / (2 * r * a))))
+    # the bearings of Q_e within lam of phi, sampled finely: their hull's width
+    ts = np.linspace(-lam, lam, 20001)
+    inside = np.abs(np.remainder(phi + ts + math.pi, 2 * math.pi) - math.pi) >= edge
+    w = float(ts[inside].max() - ts[inside].min()) if inside.any() else 0.0
+    R = a + b
+    s2 = 4 * R * R if w >= math.pi else max(2 * R * R * (1 - math.cos(w)), R * R + r * r - 2 * R * r * math.cos(w))
+    return dmin if s2 < r * r else 0.0
+
+
+def _uncovered(dsg: H.Design, omega: float, theta: float, rho: float) -> bool:
+    a = float(dsg.r_r)
+    for bearing in dsg.sensors:
+        phi = omega + float(bearing) * math.pi
+        dist = math.sqrt(rho * rho + a * a - 2 * rho * a * math.cos(theta - phi))
+        if dist < _m(dsg, phi):
+            return False
+    return True
+
+
+def _in_d(dsg: H.Design, theta: float, rho: float) -> bool:
+    d, r = float(dsg.d), float(dsg.r_s)
+    rho_d2 = (r * r + 4 * d * d) * (1 + 1e-9) ** 2
+    return rho >= r and rho * rho - 4 * d * rho * math.cos(theta) + 4 * d * d < rho_d2
+
+
+def _rho_max(dsg: H.Design, theta: float) -> float:
+    d, r = float(dsg.d), float(dsg.r_s)
+    rho_d2 = (r * r + 4 * d * d) * (1 + 1e-9) ** 2
+    return 2 * d * math.cos(theta) + math.sqrt(rho_d2 - 4 * d * d * math.sin(theta) ** 2)
+
+
+def _float_uncovered_count(dsg: H.Design, samples: int, seed: int) -> int:
+    rng = np.random.default_rng(seed)
+    bad = 0
+    for _ in range(samples):
+        omega = float(rng.uniform(0, 2 * math.pi))
+        theta = float(rng.uniform(-math.pi / 2, math.pi / 2))
+        top = _rho_max(dsg, theta)
+        if top <= float(dsg.r_s):
+            continue
+        rho = float(dsg.r_s) + (top - float(dsg.r_s)) * float(rng.choice([0.0, rng.random(), 1 - 1e-9]))
+        if _in_d(dsg, theta, rho) and _uncovered(dsg, omega, theta, rho):
+            bad += 1
+    return bad
+
+
+@pytest.mark.parametrize(("beta", "p", "n"), [("1.38", 8, 10), ("1.38", 8, 24), ("1.05", 7, 24), ("1.1", 12, 24), ("1.03", 7, 10)])
+def test_a_holding_design_leaves_no_sampled_point_uncovered(beta: str, p: int, n: int) -> None:
+    dsg = _dsg(beta, p, n)
+    assert H.decide(dsg).verdict == Verdict.HOLDS
+    assert _float_uncovered_count(dsg, 3000, seed=p * 100 + n) == 0
+
+
+@pytest.mark.parametrize(("beta", "p", "n"), [("1.38", 8, 25), ("1.38", 8, 40), ("1.03", 7, 24), ("1.7", 8, 24), ("1.5", 10, 24)])
+def test_a_violating_design_has_an_uncovered_point_that_the_float_evaluation_confirms(beta: str, p: int, n: int) -> None:
+    dsg = _dsg(beta, p, n)
+    res = H.decide(dsg)
+    assert res.verdict == Verdict.VIOLATED
+    assert res.omega is not None and res.theta is not None and res.rho is not None
+    omega, theta, rho = float(res.omega) * math.pi, float(res.theta) * math.pi, float(res.rho)
+    assert _in_d(dsg, theta, rho) and _uncovered(dsg, omega, theta, rho)
+
+
+def test_the_margin_shrinks_with_the_swarm_and_the_largest_swarm_is_where_it_stops_holding() -> None:
+    assert H.margin_for(10) == Fraction(1, 10) - Fraction(1, 64)
+    assert H.margin_for(1) == H.margin_for(2) and H.margin_for(64) == 0
+    dsg = _dsg("1.38", 8, 10)
+    assert H.largest_swarm(dsg) == 24
+    assert H.decide(_dsg("1.38", 8, 24)).verdict == Verdict.HOLDS
+    assert H.decide(_dsg("1.38", 8, 25)).verdict == Verdict.VIOLATED
+    with pytest.raises(ValueError, match="at most 63 robots"):
+        H.Problem(_dsg("1.38", 8, 64))
+
+
+def test_a_search_out_of_budget_is_unknown_not_a_verdict() -> None:
+    assert H.Problem(_dsg("1.38", 8, 24)).decide(budget=50).verdict == Verdict.UNKNOWN
+
+
+def test_sensors_listed_by_angle_decide_as_equally_spaced_ones() -> None:
+    angles = tuple(Fraction(45 * k) for k in range(8))
+    for n, want in ((10, Verdict.HOLDS), (30, Verdict.VIOLATED)):
+        listed = H.design(HALF, SAFE, Fraction("1.38"), DMAX, angles, n)
+        assert not listed.symmetric and H.decide(listed).verdict == want == H.decide(_dsg("1.38", 8, n)).verdict
+
+
+# -- the condition against the simulator's certificate
+
+
+@pytest.mark.parametrize(("sensors", "beta", "n"), [("8", "1.38", 24), ("7", "1.05", 24)])
+def test_where_the_condition_holds_the_simulator_certifies_the_step(sensors: str, beta: str, n: int) -> None:
+    """Crowds at least ``e(n)`` behind the perpendicular (robots at contact on the edge included):
+    the simulator's reciprocal certificate passes a step along the heading in every sample."""
+    assert H.decide(_dsg(beta, int(sensors), n)).verdict == Verdict.HOLDS
+    steps, summed, _ = _forward(_design(sensors=sensors, beta=beta, r_encap="2.25"), float(H.margin_for(n)) * math.pi, 120, seed=31)
+    assert min(steps) > 0 and summed > 0
+
+
+class _NoSector(H.Problem):
+    """The deliberately wrong variant: every sensor that hears a robot is taken to hear only one
+    (the sector bound dropped), so summed signals are ignored."""
+
+    def _sector2(self, w: Fraction, upper: bool) -> Fraction:
+        return Fraction(0)
+
+
+def test_the_wrong_variant_without_the_sector_bound_holds_where_the_simulator_blocks_the_step() -> None:
+    """``beta_r = 1.7``: the front sensors hear two or three robots. The variant says the condition
+    holds at ``n = 24``; the real decision refutes it, and crowds ``e(24)`` behind the line block the
+    step in the simulator, so the variant would certify a false lemma."""
+    dsg = _dsg("1.7", 8, 24)
+    assert _NoSector(dsg).decide().verdict == Verdict.HOLDS
+    assert H.decide(dsg).verdict == Verdict.VIOLATED
+    steps, summed, _ = _forward(_design(beta="1.7", r_encap="2.25"), float(H.margin_for(24)) * math.pi, 150, seed=5)
+    assert summed == 150 and sum(d == 0 for d in steps) >= 3
+
+
+# -- the premise in the checker
+
+
+def _with_count(tmp_path: Path, count: int) -> Path:
+    text = CORRECTED.read_text()
+    assert "count = 10 " in text
+    f = tmp_path / f"count-{count}.toml"
+    f.write_text(text.replace("count = 10 ", f"count = {count} "))
+    return f
+
+
+def _premise(path: Path):
+    res = check_params(P.load(path), theory="corrected")
+    return res, next(c for c in res.corrected if c.id == "corrected.deadlock.halfplane")
+
+
+def test_the_premise_holds_for_the_corrected_example_and_names_the_largest_swarm_when_it_fails(tmp_path: Path) -> None:
+    _, ok = _premise(CORRECTED)
+    assert ok.verdict == Verdict.HOLDS and dict(ok.values)["n"] == "10"
+    res, bad = _premise(_with_count(tmp_path, 25))
+    assert bad.verdict == Verdict.VIOLATED and res.verdict == Verdict.VIOLATED
+    assert "lower swarm.count to 24 or fewer" in (bad.repair or "")
+    _, many = _premise(_with_count(tmp_path, 64))
+    assert many.verdict == Verdict.VIOLATED and "at most 63" in many.message and "24 or fewer" in (many.repair or "")
+
+
+def test_check_conclusions_crowd_deadlock_holds_for_the_corrected_example(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", str(CORRECTED), "--theory", "corrected", "--conclusions", "crowd_deadlock"]) == 0
+    assert main(["check", str(EXAMPLES / "reference.toml"), "--theory", "corrected", "--conclusions", "crowd_deadlock"]) == 1
