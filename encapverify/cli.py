@@ -45,7 +45,8 @@ EPILOG = """exit status:
   0  every check holds (check), nothing falsified (falsify), command succeeded
   1  some check is violated, or a counterexample was found or replayed
   2  bad input: missing file, TOML syntax, unknown or mistyped key, out-of-range value
-  3  some check is unknown (solver time limit) and none violated
+  3  some check is unknown (solver time limit) and none violated; falsify: nothing falsified, but no case
+     could be drawn for some lemma asked for (the campaign is no evidence for it)
   70 internal error (a bug in encapverify; please report it; ENCAPVERIFY_DEBUG=1 shows the traceback)
   141 the output pipe was closed by its reader (nothing more is written)
 """

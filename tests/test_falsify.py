@@ -503,7 +503,8 @@ def test_falsify_rejects_an_unknown_kind(tmp_path: Path) -> None:
 def test_a_lemma_no_case_could_be_drawn_for_says_so_in_both_formats(tmp_path: Path) -> None:
     """Two sensors 180 degrees apart: no design --explore draws meets the corrected premises, so
     every deadlock shard stops `unsatisfiable` with no example; the JSON says so per shard (valid
-    against its schema) and the text warns that the campaign is no evidence for the lemma."""
+    against its schema), the text warns that the campaign is no evidence for the lemma, and the
+    exit status is 3 (no evidence), not 0 (nothing falsified)."""
     from jsonschema import Draft202012Validator
 
     text = (EXAMPLES / "corrected.toml").read_text().replace("sensors = 8 ", "sensor_angles_deg = [0, 180] ", 1)
@@ -512,14 +513,14 @@ def test_a_lemma_no_case_could_be_drawn_for_says_so_in_both_formats(tmp_path: Pa
     argv = ["falsify", str(f), "--controller", "corrected", "--explore", "--lemma", "deadlock", "--examples", "4",
             "--steps", "1000", "--out", str(tmp_path / "cx")]
     out, err = io.StringIO(), io.StringIO()
-    assert main([*argv, "--format", "json"], out=out, err=err) == 0
+    assert main([*argv, "--format", "json"], out=out, err=err) == 3
     doc = json.loads(out.getvalue())
     schema = json.loads((EXAMPLES.parent / "docs" / "schemas" / "falsify.schema.json").read_text())
     assert not list(Draft202012Validator(schema).iter_errors(doc))
     dead = doc["lemmas"]["deadlock"]
     assert dead["examples"] == 0 and dead["shards_stopped"] == ["unsatisfiable"] * 4
     out = io.StringIO()
-    assert main(argv, out=out, err=io.StringIO()) == 0
+    assert main(argv, out=out, err=io.StringIO()) == 3
     said = " ".join(out.getvalue().split())
     assert "no case inside the accepted region could be drawn for deadlock" in said and "no evidence for it" in said
     assert "try --explore" not in said

@@ -97,7 +97,10 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         out.write("\n")
     else:
         out.write(render_text(result, paths))
-    return 1 if result.falsified else 0
+    if result.falsified:
+        return 1
+    # a lemma asked for that drew no case at all: the campaign says nothing about it
+    return 3 if any(s.examples == 0 for s in result.lemmas.values()) else 0
 
 
 def file_names(name: str, lemmas: Any, shards: int) -> list[str]:
