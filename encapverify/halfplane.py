@@ -29,7 +29,9 @@ step is refused by the certificate exactly when a point of ``F`` lies in
 Then ``delta_k >= m(phi_k)`` for every sensor, so ``F`` lies in ``{ x : |x - A_k| >= m(phi_k) }``,
 and the condition is that **every point of ``D`` lies strictly within ``m(phi_k)`` of some
 ``A_k``, for every orientation**: ``D`` then holds no point of ``F``, so the step is certified
-(``hp.cover``). It is a sufficient condition: a design may satisfy HP and fail it.
+(the certificate's own definition). It is a sufficient condition: a design may satisfy HP and fail it.
+The covering is proved with a relative slack of ``COVER_SLACK`` on squared distances, more than
+the simulator's tolerance on the "outside every other disk" test of ``F``'s candidate points.
 
 The decision is rigorous: angles are rational multiples of ``pi`` and every bound is an
 :class:`encapverify.exact.Interval` (``cos(q pi)`` by :func:`encapverify.exact.cos_pi`). A box of
@@ -41,6 +43,7 @@ Pure: no printing, no files.
 from __future__ import annotations
 
 import functools
+import math
 from collections import deque
 from dataclasses import dataclass, replace
 from fractions import Fraction
@@ -57,7 +60,13 @@ LEVELS = 8
 CERT_MARGIN = Fraction(1, 10**9)
 """The simulator's relative margin on the certificate's threshold (``encapverify.sim.setup``)."""
 WORK_BUDGET = 200_000
-"""Sensor-box comparisons before the search gives up with ``unknown`` (a few seconds)."""
+"""Sensor-box comparisons before the search gives up with ``unknown`` (up to about 30 s)."""
+COVER_SLACK = Fraction(1, 10**9)
+"""A box is covered when ``dist^2 (1 + COVER_SLACK) < m^2``: room for the simulator's absolute
+tolerance of about ``3e-12`` (``Setup.cert_tol``) in deciding which points are in ``F``."""
+GRID_SLACK = Fraction(1, 2**40)
+"""Taken off the margin ``e`` (units of ``pi``): the fall-back's headings are computed in floats,
+so one at the very end of T7's arc may lie ``1e-16`` outside it."""
 
 
 @dataclass(frozen=True)
@@ -93,10 +102,11 @@ class Decision:
 
 
 def margin_for(n: int) -> Fraction:
-    """``e / pi = 1 / n - 1 / 64``: how far behind the perpendicular every other robot lies from
-    a heading of the fall-back grid at the hull robot with the widest exterior angle (T7), for a
-    swarm of ``n`` robots (one robot alone: as for two). Not positive for ``n >= 64``."""
-    return Fraction(1, max(n, 2)) - Fraction(1, GRID)
+    """``e / pi = 1 / n - 1 / 64 - 2^-40``: how far behind the perpendicular every other robot lies
+    from a heading of the fall-back grid at the hull robot with the widest exterior angle (T7), for
+    a swarm of ``n`` robots (one robot alone: as for two), less ``GRID_SLACK`` for the float
+    headings. Not positive for ``n >= 64``."""
+    return Fraction(1, max(n, 2)) - Fraction(1, GRID) - GRID_SLACK
 
 
 def design(r_r: Fraction, r_s: Fraction, beta: Fraction, d_max: Fraction, sensors_deg: int | tuple[Fraction, ...],
@@ -206,8 +216,9 @@ class Problem:
         return lo, hi
 
     def _window(self, start: Fraction, length: Fraction) -> Fraction:
-        """The width of the hull of the arc ``[start, start + length]`` (units of ``pi``, measured
-        along it) met with Q_e's arc of bearings."""
+        """A bound on how far apart in bearing two points of the arc ``[start, start + length]``
+        (units of ``pi``) that lie in Q_e's arc of bearings can be: the width of the hull of their
+        intersection, measured along the arc, and never more than Q_e's own width (below ``pi``)."""
         if length >= 2:
             return self.width_q
         if length < 0:
@@ -216,12 +227,14 @@ class Problem:
         first = u <= self.width_q
         second = u + length >= 2
         if first and second:
-            return min(u + length, 2 + self.width_q) - u
-        if first:
-            return min(u + length, self.width_q) - u
-        if second:
-            return min(u + length, 2 + self.width_q) - 2
-        return Fraction(0)
+            hull = min(u + length, 2 + self.width_q) - u
+        elif first:
+            hull = min(u + length, self.width_q) - u
+        elif second:
+            hull = min(u + length, 2 + self.width_q) - 2
+        else:
+            return Fraction(0)
+        return min(hull, self.width_q)
 
     def _sector2(self, w: Fraction, upper: bool) -> Fraction:
         """A bound (upper or lower) of ``S(w)^2``, the squared diameter of the annular sector of
@@ -282,10 +295,18 @@ class Problem:
         mid = (th_lo + th_hi) / 2 - (om_lo + om_hi) / 2
         for step in sorted(self.dsg.sensors, key=lambda b: _circ(mid - b)):
             self.work += 1
+            m_lo, _ = self.m2(om_lo + step, om_hi + step)
+            if m_lo <= 0:
+                continue
+            # a float estimate first, with the most favourable angle: a sensor whose estimate misses
+            # by far cannot pass the exact test below, which only skipping it spares
+            nearest, _ = _circ_range(th_lo - om_hi - step, th_hi - om_lo - step)
+            fr = float(rho)
+            if fr * fr + float(self.a2) - 2 * fr * float(a) * math.cos(math.pi * float(nearest)) > 1.01 * float(m_lo) + 1e-9:
+                continue
             c_lo, _ = cos_range(th_lo - om_hi - step, th_hi - om_lo - step)
             dist2 = rho * rho + self.a2 - 2 * rho * a * c_lo
-            m_lo, _ = self.m2(om_lo + step, om_hi + step)
-            if dist2 < m_lo:
+            if dist2 * (1 + COVER_SLACK) < m_lo:
                 return True
         return False
 
@@ -340,7 +361,7 @@ class Problem:
             rho = self.uncovered_at(om_mid, th_mid)
             if rho is not None:
                 return Decision(Verdict.VIOLATED, boxes, om_mid, th_mid, rho)
-            # split the wider side, the orientation counted at p times its width (it moves p sensors)
+            # split the wider side, the orientation counted at twice its width (it moves every sensor)
             if (om_hi - om_lo) * 2 >= th_hi - th_lo:
                 queue += [(om_lo, om_mid, th_lo, th_hi), (om_mid, om_hi, th_lo, th_hi)]
             else:

@@ -16,7 +16,7 @@
 ; q at distance rho >= r_r^safe from the centre (T1's invariant)
 (assert (>= rho rs))
 ; c = cos of the angle between q and u, C = cos(Delta)
-(assert (and (>= c (- 1.0)) (<= C 1.0)))
+(assert (and (>= c (- 1.0)) (<= c 1.0) (>= C (- 1.0)) (<= C 1.0)))
 ; Delta is the least angle between u and a bearing of Q_e, so c <= C
 (assert (<= c C))
 ; the negation of the claim

@@ -64,7 +64,9 @@ def _one_sided(rng: np.random.Generator, mu: float, rs: float, reach: float) -> 
     for edge in (math.pi / 2 + mu, -math.pi / 2 - mu):
         if rng.random() < 0.8:
             r = rs * (1 + rng.choice([0.0, rng.uniform(0, 1e-3)])) if rng.random() < 0.7 else rng.uniform(rs, rs + 0.5)
-            pts.append(r * np.array([math.cos(edge), math.sin(edge)]))
+            q = r * np.array([math.cos(edge), math.sin(edge)])
+            if all(np.hypot(*(q - x)) >= rs * (1 + 1e-6) for x in pts):  # the two edges meet for mu near pi / 2
+                pts.append(q)
     for _ in range(400):
         b = rng.uniform(math.pi / 2 + mu, 3 * math.pi / 2 - mu)
         r = rs * (1 + rng.uniform(0, 1e-3)) if rng.random() < 0.4 else rng.uniform(rs, reach)

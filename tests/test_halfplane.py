@@ -76,7 +76,9 @@ def _float_uncovered_count(dsg: H.Design, samples: int, seed: int) -> int:
     bad = 0
     for _ in range(samples):
         omega = float(rng.uniform(0, 2 * math.pi))
-        theta = float(rng.uniform(-math.pi / 2, math.pi / 2))
+        # D reaches about 1e-7 beyond the perpendicular (the simulator's margin): some samples go there
+        theta = float(rng.uniform(-math.pi / 2, math.pi / 2)) if rng.random() < 0.9 else \
+            float(rng.choice([-1.0, 1.0])) * (math.pi / 2 + float(rng.uniform(0, 2e-7)))
         top = _rho_max(dsg, theta)
         if top <= float(dsg.r_s):
             continue
@@ -104,8 +106,8 @@ def test_a_violating_design_has_an_uncovered_point_that_the_float_evaluation_con
 
 
 def test_the_margin_shrinks_with_the_swarm_and_the_largest_swarm_is_where_it_stops_holding() -> None:
-    assert H.margin_for(10) == Fraction(1, 10) - Fraction(1, 64)
-    assert H.margin_for(1) == H.margin_for(2) and H.margin_for(64) == 0
+    assert H.margin_for(10) == Fraction(1, 10) - Fraction(1, 64) - H.GRID_SLACK
+    assert H.margin_for(1) == H.margin_for(2) and H.margin_for(64) < 0 < H.margin_for(63)
     dsg = _dsg("1.38", 8, 10)
     assert H.largest_swarm(dsg) == 24
     assert H.decide(_dsg("1.38", 8, 24)).verdict == Verdict.HOLDS
@@ -126,6 +128,55 @@ def test_sensors_listed_by_angle_decide_as_equally_spaced_ones() -> None:
 
 
 # -- the condition against the simulator's certificate
+
+
+def _tightest(sensors: str, beta: str, n: int, problem: H.Problem) -> tuple[float, int]:
+    """The least ``delta_k - m_lo(phi_k)`` over 60 crowds ``e(n)`` behind the perpendicular, and
+    how many of them had a sensor hearing two or more robots."""
+    from encapverify.signals import B_inverse
+    from encapverify.sim import numpy_path as NP
+    from encapverify.sim.setup import build
+    from tests.test_crowd import HOME, _one_sided, _readings
+
+    prm = P.loads(_design(sensors=sensors, beta=beta, r_encap="2.25"), "crowd.toml")
+    su = build(prm)
+    rs, b = float(prm.robot.r_safe), float(prm.robot.beta)
+    e = float(H.margin_for(n)) * math.pi
+    rng = np.random.default_rng(41)
+    tight = math.inf
+    heard_two = 0
+    for _ in range(60):
+        rel = _one_sided(rng, e, rs, rs + b + float(prm.robot.radius))
+        gam = float(rng.uniform(0, 2 * np.pi))
+        zr, dist = _readings(su, rel, gam, rng)
+        heard_two += int(((dist < b).sum(axis=1) >= 2).any())
+        sx, sy = NP.sensor_points(su, np.array([HOME[0]]), np.array([HOME[1]]), np.array([gam]))
+        for k in range(int(sensors)):
+            z = float(zr[0, k])
+            delta = float(B_inverse(prm.robot.signal, b, z)) if z > 0 else b
+            phi = Fraction(math.atan2(float(sy[0, k]) - HOME[1], float(sx[0, k]) - HOME[0]) / math.pi).limit_denominator(10**12)
+            m_lo, _ = problem.m2(phi - Fraction(1, 10**9), phi + Fraction(1, 10**9))
+            tight = min(tight, delta - math.sqrt(float(m_lo)))
+    return tight, heard_two
+
+
+@pytest.mark.parametrize(("sensors", "beta", "n"), [("8", "1.38", 24), ("7", "1.05", 30), ("8", "1.7", 3), ("10", "1.0", 63)])
+def test_the_simulators_known_free_radii_are_at_least_m(sensors: str, beta: str, n: int) -> None:
+    """The lower bound itself, against the simulator's readings: for crowds ``e(n)`` behind the
+    perpendicular (robots at contact on the edges, several near one sensor), every sensor's
+    ``delta_k = B_r^-1(z_k)`` (``beta_r`` when silent) is at least the decision's lower bound on
+    ``m(phi_k)``, at the sensor's own bearing."""
+    tight, heard_two = _tightest(sensors, beta, n, H.Problem(_dsg(beta, int(sensors), n)))
+    assert tight >= -1e-9 and heard_two > 0
+
+
+def test_the_known_free_radii_test_has_power() -> None:
+    """The same comparison with the wrong variant's bound (a sensor that hears robots is taken to
+    hear one): where front sensors hear two or more (``beta_r = 1.7``, ``n = 24``), the simulator's
+    ``delta_k`` falls below it."""
+    tight, heard_two = _tightest("8", "1.7", 24, _NoSector(_dsg("1.7", 8, 24)))
+    assert tight < -1e-3 and heard_two > 0
+
 
 
 @pytest.mark.parametrize(("sensors", "beta", "n"), [("8", "1.38", 24), ("7", "1.05", 24)])

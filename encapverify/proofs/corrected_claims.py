@@ -298,7 +298,7 @@ def _hp_nearest(nudge: bool = False) -> list[Block]:
     r, rs, rho, C, c = b.reals("r rs rho C c")
     b.assume(And(r > 0, rs > r), "r = r_r, rs = r_r^safe > r_r (model.geometry: r_r^safe >= 2 r_r)")
     b.assume(rho >= rs, "q at distance rho >= r_r^safe from the centre (T1's invariant)")
-    b.assume(And(c >= -1, C <= 1), "c = cos of the angle between q and u, C = cos(Delta)")
+    b.assume(And(c >= -1, c <= 1, C >= -1, C <= 1), "c = cos of the angle between q and u, C = cos(Delta)")
     b.assume(c <= C if not nudge else c >= C,
              "Delta is the least angle between u and a bearing of Q_e, so c <= C" if not nudge else
              "the wrong variant takes Delta as the largest such angle")
