@@ -127,6 +127,7 @@ def _iv(x: Fraction | int) -> Interval:
     return Interval.point(Fraction(x), PREC)
 
 
+@functools.lru_cache(maxsize=65536)
 def cos_range(lo: Fraction, hi: Fraction) -> tuple[Fraction, Fraction]:
     """Rigorous bounds of ``cos(t pi)`` over ``lo <= t <= hi``."""
     a, b = cos_pi(lo, PREC), cos_pi(hi, PREC)
@@ -345,9 +346,11 @@ class Problem:
         depend on the machine's speed."""
         span = Fraction(1, self.dsg.p) if self.dsg.symmetric else Fraction(2)
         queue: deque[tuple[Fraction, Fraction, Fraction, Fraction]] = deque()
-        pieces = 32
-        for j in range(pieces):
-            queue.append((Fraction(0), span, Fraction(-1) + Fraction(2 * j, pieces), Fraction(-1) + Fraction(2 * j + 2, pieces)))
+        # the bearings in front (and a little beyond the perpendicular) in 16 pieces, the back in two
+        front = Fraction(9, 16)
+        cuts = [Fraction(-1), -front, *(-front + Fraction(9 * j, 64) for j in range(1, 8)), front, Fraction(1)]
+        for lo, hi in zip(cuts, cuts[1:], strict=False):
+            queue.append((Fraction(0), span, lo, hi))
         boxes = 0
         self.work = 0
         while queue:
