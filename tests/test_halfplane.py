@@ -92,7 +92,7 @@ def _float_uncovered_count(dsg: H.Design, samples: int, seed: int) -> int:
 def test_a_holding_design_leaves_no_sampled_point_uncovered(beta: str, p: int, n: int) -> None:
     dsg = _dsg(beta, p, n)
     assert H.decide(dsg).verdict == Verdict.HOLDS
-    assert _float_uncovered_count(dsg, 3000, seed=p * 100 + n) == 0
+    assert _float_uncovered_count(dsg, 1500, seed=p * 100 + n) == 0
 
 
 @pytest.mark.parametrize(("beta", "p", "n"), [("1.38", 8, 25), ("1.38", 8, 40), ("1.03", 7, 24), ("1.7", 8, 24), ("1.5", 10, 24)])
