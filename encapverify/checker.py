@@ -1061,16 +1061,19 @@ class _Context:
         n = self.p.swarm.count
         method = "exact (branch and bound over rational intervals)"
         sensors: int | tuple[Fraction, ...] = r.p if r.symmetric else tuple(r.sensor_angles_deg)
+        dsg = halfplane.design(r.radius, r.r_safe, r.beta, r.d_max, sensors, min(n, halfplane.MAX_ROBOTS))
+
+        def fewer(more: str) -> str:
+            """The repair: the largest swarm below ``n`` for which the premise holds."""
+            most = halfplane.largest_swarm(dsg, below=n)
+            return (f"lower swarm.count to {most} or fewer{more}" if most is not None else
+                    "no swarm size meets it for this robot: change robot.beta, robot.sensors or robot.d_max") + " (docs/theory.md T7)"
+
         if n > halfplane.MAX_ROBOTS:
-            dsg = halfplane.design(r.radius, r.r_safe, r.beta, r.d_max, sensors, 2)
-            most = halfplane.largest_swarm(dsg)
-            fix = (f"lower swarm.count to {most} or fewer" if most is not None else
-                   "no swarm size meets it for this robot: change robot.beta, robot.sensors or robot.d_max")
             return self.simple(cid, False, None,
                                f"n = {n} robots: T7 needs at most {halfplane.MAX_ROBOTS} (the widest exterior angle of "
                                f"the hull, at least 2 pi / n, must hold a heading of the fall-back's {halfplane.GRID} "
-                               "with room on both sides)", fix + " (docs/theory.md T7)", method)
-        dsg = halfplane.design(r.radius, r.r_safe, r.beta, r.d_max, sensors, n)
+                               "with room on both sides)", fewer(""), method)
         res = halfplane.decide(dsg)
         e_deg = float(dsg.e) * 180
         head = f"with n = {n} robots (e = {e_deg:.4g} degrees), "
@@ -1086,14 +1089,12 @@ class _Context:
                                f"its budget ({res.boxes} boxes)",
                                "move the design away from the edge of the condition (docs/theory.md T7)", method, tuple(values))
         assert res.omega is not None and res.theta is not None and res.rho is not None
-        most = halfplane.largest_swarm(dsg)
-        fix = (f"lower swarm.count to {most} or fewer (a larger margin e), or change robot.beta or robot.sensors"
-               if most is not None else "no swarm size meets it for this robot: change robot.beta, robot.sensors or robot.d_max")
         where = (f"with the robot's heading (sensor angle 0) at {float(res.omega) * 180:.6g} degrees from h, the point at bearing "
                  f"{float(res.theta) * 180:.6g} degrees and distance {float(res.rho):.9g} from the centre")
         return CheckResult(cid, premise(cid).paper, Verdict.VIOLATED, None,
                            head + f"a point a step of d_max / 8 along h must keep clear of is ruled out by no sensor ({where}): "
-                           "T7 does not cover this design", fix + " (docs/theory.md T7)", method, tuple(values))
+                           "T7 does not cover this design", fewer(" (a larger margin e), or change robot.beta or robot.sensors"), method,
+                           tuple(values))
 
     def open_link(self, c: Any) -> CheckResult:
         """An open link of the corrected theory's chain: ``unknown`` whatever the parameters."""

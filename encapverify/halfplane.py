@@ -127,23 +127,6 @@ def _iv(x: Fraction | int) -> Interval:
     return Interval.point(Fraction(x), PREC)
 
 
-@functools.lru_cache(maxsize=65536)
-def cos_range(lo: Fraction, hi: Fraction) -> tuple[Fraction, Fraction]:
-    """Rigorous bounds of ``cos(t pi)`` over ``lo <= t <= hi``."""
-    a, b = cos_pi(lo, PREC), cos_pi(hi, PREC)
-    c_lo, c_hi = min(a.lo, b.lo), max(a.hi, b.hi)
-    if hi - lo >= 2:
-        return Fraction(-1), Fraction(1)
-    k = -((-lo) // 1)  # the first integer >= lo
-    while k <= hi:
-        if k % 2 == 0:
-            c_hi = Fraction(1)
-        else:
-            c_lo = Fraction(-1)
-        k += 1
-    return c_lo, c_hi
-
-
 def _circ(t: Fraction) -> Fraction:
     """The circular distance of ``t pi`` from 0, in units of ``pi`` (``0 .. 1``)."""
     t = t % 2
@@ -162,6 +145,14 @@ def _circ_range(lo: Fraction, hi: Fraction) -> tuple[Fraction, Fraction]:
         has_odd |= k % 2 == 1
         k += 1
     return (Fraction(0) if has_even else min(ends)), (Fraction(1) if has_odd else max(ends))
+
+
+@functools.lru_cache(maxsize=65536)
+def cos_range(lo: Fraction, hi: Fraction) -> tuple[Fraction, Fraction]:
+    """Rigorous bounds of ``cos(t pi)`` over ``lo <= t <= hi``: ``cos(t pi)`` is
+    ``cos(pi circ(t))``, decreasing in the circular distance ``circ(t)`` from 0."""
+    near, far = _circ_range(lo, hi)
+    return cos_pi(far, PREC).lo, cos_pi(near, PREC).hi
 
 
 class Problem:
@@ -378,11 +369,12 @@ def decide(dsg: Design, budget: int = WORK_BUDGET) -> Decision:
     return Problem(dsg).decide(budget)
 
 
-def largest_swarm(dsg: Design, budget: int = WORK_BUDGET) -> int | None:
-    """The largest ``n <= 63`` for which the condition holds with ``e = margin_for(n)`` (it only
-    gets harder as ``n`` grows, since ``Q_e`` grows), or None when it holds for none; a search
-    that stops on ``unknown`` counts as failing."""
-    lo, hi = 1, MAX_ROBOTS  # it holds at lo; the answer lies in lo .. hi
+def largest_swarm(dsg: Design, budget: int = WORK_BUDGET, below: int = MAX_ROBOTS + 1) -> int | None:
+    """The largest ``n < below`` (and ``<= 63``) for which the condition holds with ``e =
+    margin_for(n)`` (it only gets harder as ``n`` grows, since ``Q_e`` grows), or None when it
+    holds for none; a search that stops on ``unknown`` counts as failing. A swarm size already
+    known to fail is a ``below``."""
+    lo, hi = 1, min(MAX_ROBOTS, below - 1)  # it holds at lo; the answer lies in lo .. hi
     if decide(replace(dsg, e=margin_for(1)), budget).verdict != Verdict.HOLDS:
         return None
     while lo < hi:
