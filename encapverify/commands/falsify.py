@@ -56,21 +56,20 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     if args.explore and args.fixed:
         raise UsageError("--explore and --fixed contradict each other; give one of them")
     steps = args.steps or base.simulation.steps
-    if steps < DEADLOCK_HOLD and args.lemma in ("deadlock", "all"):
+    if steps < DEADLOCK_HOLD and args.lemma == "deadlock":  # refused here with the option or the file's line
         why = deadlock_too_short(steps)
-        if args.lemma == "all":
-            err.write(f"warning: {why}: this campaign does not attack deadlock (Lemma V.3)\n")
-        elif args.steps is not None:
+        if args.steps is not None:
             raise UsageError(f"--steps {args.steps}: {why}; give --steps {DEADLOCK_HOLD} or more")
-        else:
-            raise ParamError(args.file, "simulation.steps", f"{steps}: {why}; raise it to {DEADLOCK_HOLD} or more, "
-                             f"or give --steps {DEADLOCK_HOLD}", key_line(Path(args.file).read_text(), "simulation.steps"))
+        raise ParamError(args.file, "simulation.steps", f"{steps}: {why}; raise it to {DEADLOCK_HOLD} or more, "
+                         f"or give --steps {DEADLOCK_HOLD}", key_line(Path(args.file).read_text(), "simulation.steps"))
     config = falsify_config(base, lemma=args.lemma, budget=args.budget, seed=args.seed, shards=args.shards,
                             examples=args.examples if args.examples is not None else (None if args.budget is not None else 20),
                             episodes=args.episodes, steps=args.steps, explore=args.explore, fixed=args.fixed,
                             schedules=args.schedules, kinds=tuple(k.strip() for k in args.kind.split(",") if k.strip()),
                             kernel=args.kernel)
     lemmas = config.lemmas
+    if args.lemma == "all" and "deadlock" not in lemmas:  # falsify_config left it out: too few steps
+        err.write(f"warning: {deadlock_too_short(steps)}: this campaign does not attack deadlock (Lemma V.3)\n")
     check_output_dir(args.out, names=file_names(base.name, lemmas, args.shards), option="--out", inputs=(args.file,))
     from encapverify.commands._progress import bar
 
