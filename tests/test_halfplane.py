@@ -236,3 +236,12 @@ def test_the_premise_holds_for_the_corrected_example_and_names_the_largest_swarm
 def test_check_conclusions_crowd_deadlock_holds_for_the_corrected_example(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["check", str(CORRECTED), "--theory", "corrected", "--conclusions", "crowd_deadlock"]) == 0
     assert main(["check", str(EXAMPLES / "reference.toml"), "--theory", "corrected", "--conclusions", "crowd_deadlock"]) == 1
+
+
+def test_the_decisions_constants_are_the_simulators() -> None:
+    """The decision models the simulator's certificate: its margin, its step levels and its
+    fall-back grid are the simulator's own numbers."""
+    from encapverify.sim import setup
+
+    assert float(H.CERT_MARGIN) == setup.CERT_MARGIN
+    assert H.LEVELS == setup.CERT_LEVELS and H.GRID == setup.FALLBACK_HEADINGS
