@@ -126,6 +126,15 @@ SCOPES: dict[str, tuple[str, ...]] = {
 }
 """Names that stand for several conclusions in :func:`resolve` (``check --conclusions safety``)."""
 
+ATTACKS: dict[str, tuple[str, ...]] = {
+    "safety": SCOPES["safety"],
+    "deadlock": ("pair_deadlock", "crowd_deadlock", "deadlock"),
+    "liveness": tuple(c.id for c in CONCLUSIONS),
+}
+"""The conclusions a falsifier lemma attacks (``falsify --lemma``): under the corrected preset a
+drawn case must meet their premises, and only theirs, so that a counterexample is one to a
+theorem whose premises hold (liveness rests on every other conclusion)."""
+
 
 def resolve(names: Iterable[str]) -> tuple[Conclusion, ...]:
     """The conclusions that ``names`` (conclusion ids, or a name of :data:`SCOPES`) select, in

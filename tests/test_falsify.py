@@ -301,6 +301,46 @@ def test_a_corrected_campaign_draws_only_inside_the_corrected_premises() -> None
     assert any("corrected.deadlock.sensors" in v for v in outside), outside
 
 
+def test_a_corrected_campaign_asks_only_for_the_premises_of_the_conclusions_its_lemma_attacks(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """``examples/corrected.toml`` with 30 robots fails only ``corrected.deadlock.halfplane``
+    (its largest swarm is 24, docs/theory.md T7), a premise of the deadlock conclusions and not
+    of the safety theorems: a safety campaign of the corrected preset on the file's own values
+    draws its cases and counts them against the corrected theory, and its counterexample files
+    would say so. Wrong variant: with the safety lemma bound by every corrected premise (the
+    former filter), no case can be drawn at all."""
+    from encapverify import theory
+    from encapverify.falsifier import counterexample as cx
+    from encapverify.falsifier.strategies import describe_space
+
+    base = params.loads((EXAMPLES / "corrected.toml").read_text().replace("count = 10 ", "count = 30 "), "crowd30.toml")
+    assert violated_premises(base, corrected=True) == {"corrected.deadlock.halfplane"}
+    assert violated_premises(base, corrected=True, conclusions=theory.ATTACKS["safety"]) == frozenset()
+    assert violated_premises(base, corrected=True, conclusions=theory.ATTACKS["deadlock"]) == {"corrected.deadlock.halfplane"}
+    assert violated_premises(base, corrected=False) == frozenset()
+    with pytest.raises(ValueError, match="unknown conclusion 'nope'"):
+        violated_premises(base, corrected=True, conclusions=("nope",))
+    assert theory.ATTACKS["liveness"] == tuple(c.id for c in theory.CONCLUSIONS)
+
+    space = SearchSpace(steps=20, perturb=False, corrected=True)
+    cfg = Config(lemmas=("safety",), examples=1, seed=3, shards=1, episodes=1, space=space, kernel="numpy")
+    result = campaign(base, cfg)
+    assert result.premises_hold and result.failing_premises == ()
+    assert result.lemmas["safety"].examples == 1 and result.shards[0].stopped != "unsatisfiable"
+    assert describe_space(space, ("safety", "deadlock"))["conclusions"] == {
+        "safety": ["robot_safety", "boundary_safety", "target_safety"],
+        "deadlock": ["pair_deadlock", "crowd_deadlock", "deadlock"]}
+    assert describe_space(replace(space, corrected=False), ("safety",))["conclusions"] == {}
+    finding = M.Finding("safety", 0, 1, (0, 1), "two robots 1.2 apart", -0.1)
+    head = cx.header("safety", "crowd30.toml", True, (), finding, corrected=True)
+    assert "robot_safety, boundary_safety, target_safety, holds for this file" in head
+
+    monkeypatch.setitem(theory.ATTACKS, "safety", theory.ATTACKS["liveness"])
+    wrong = campaign(base, cfg)
+    assert not wrong.premises_hold and wrong.lemmas["safety"].examples == 0
+    assert wrong.shards[0].stopped == "unsatisfiable"
+
+
 # ------------------------------------------------------------------ the broken V.2 file
 
 

@@ -193,6 +193,9 @@ def test_the_enums_are_the_code_constants() -> None:
     assert {k: v["properties"]["paper"]["const"] for k, v in fal["lemmas"]["properties"].items()} == monitors.PAPER
     assert tuple(fal["safety_kinds"]["items"]["enum"]) == monitors.SAFETY_KINDS
     assert schema("falsify")["$defs"]["premise_id"]["pattern"] == premise_pattern()
+    attacks = fal["space"]["properties"]["conclusions"]
+    assert tuple(attacks["propertyNames"]["enum"]) == monitors.LEMMAS == tuple(theory.ATTACKS)
+    assert attacks["additionalProperties"]["items"]["enum"] == [c.id for c in theory.CONCLUSIONS]
     from encapverify.falsifier.strategies import FORMATIONS
 
     assert {tuple(v["properties"]["starts"]["required"]) for v in fal["lemmas"]["properties"].values()} == {FORMATIONS}

@@ -130,10 +130,12 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
     from encapverify.falsifier.strategies import FORMATIONS, describe_space
 
     c = result.config
-    space = describe_space(c.space)
+    space = describe_space(c.space, c.lemmas)
     lines = [f"falsify {result.path}: seed {c.seed}, {c.shards} shards x {len(c.lemmas)} lemmas, "
              f"{c.episodes} episodes per case, {space['steps']} steps, {result.seconds:.1f} s on {result.workers} worker(s)"]
-    bound = "the paper's and the corrected theory's premises" if c.space.corrected else "the paper's premises"
+    bound = ("the paper's premises and those of the corrected conclusions each lemma attacks ("
+             + "; ".join(f"{lemma}: {', '.join(ids)}" for lemma, ids in space["conclusions"].items()) + ")"
+             if c.space.corrected else "the paper's premises")
     if not result.premises_hold:
         bound += " that this file meets"
     lines.append(f"search space: parameters {space['region']}, inside {bound}; "
@@ -143,8 +145,9 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
         lines.append("safety clearances attacked: " + ", ".join(c.kinds) + " (the others are not monitored)")
     against = "the corrected theory" if c.space.corrected else "the paper"
     if result.premises_hold:
-        lines.append("premises: every check holds" + (" (the paper's and the corrected theory's: the corrected preset's "
-                                                       "cases meet both)" if c.space.corrected else "")
+        lines.append("premises: every check holds" + (" (the paper's, and the corrected theory's that the lemmas' "
+                                                       "conclusions declare: the corrected preset's cases meet both)"
+                                                       if c.space.corrected else "")
                      + f", so a counterexample below is a finding against {against}")
     else:
         verb = "fails" if len(result.failing_premises) == 1 else "fail"

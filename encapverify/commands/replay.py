@@ -29,6 +29,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify.falsifier.monitors import PAPER
     from encapverify.falsifier.strategies import violated_premises
     from encapverify.params import load
+    from encapverify.theory import ATTACKS
 
     if args.animate is not None:
         from encapverify.outputs import check_output
@@ -39,8 +40,10 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     params = _args.controller_params(load(args.file), args, err)
     kernel = None if args.kernel in (None, "auto") else args.kernel
     res = replay(params, kernel=kernel)
-    # a counterexample of the corrected preset was drawn inside the corrected theory's premises too
-    failing = sorted(violated_premises(params, corrected=params.controller.preset == "corrected"))
+    # a counterexample of the corrected preset was drawn inside the premises of the corrected
+    # conclusions its lemma attacks too
+    failing = sorted(violated_premises(params, corrected=params.controller.preset == "corrected",
+                                       conclusions=ATTACKS[res.lemma]))
     if args.animate:
         _args.save_gif(params, res.trace, 0, args.animate)
     if args.format == "json":

@@ -28,6 +28,7 @@ from encapverify.errors import UsageError
 from encapverify.falsifier import monitors
 from encapverify.falsifier.monitors import PAPER, EpisodeCheck, Finding
 from encapverify.params import Params, fmt
+from encapverify.theory import ATTACKS
 
 
 @dataclass(frozen=True)
@@ -149,15 +150,17 @@ def fingerprint(params: Params, seed: int, episode: int) -> str:
 def header(lemma: str, source: str, premises_hold: bool, failing: tuple[str, ...], finding: Finding,
            corrected: bool = False) -> str:
     """The comment block at the top of a counterexample file; ``corrected``: found by a campaign of
-    the corrected preset, whose cases meet the corrected theory's premises too."""
+    the corrected preset, whose cases meet the premises of the corrected conclusions the lemma
+    attacks too (:data:`encapverify.theory.ATTACKS`)."""
     lines = [f"Counterexample to {PAPER[lemma]} ({lemma}) found by `encapverify falsify {source}`.",
              finding.what + "."]
     if lemma == "liveness":
         lines.append("A finite run cannot refute liveness: this is evidence, not proof.")
     against = "the corrected theory (docs/theory.md)" if corrected else "the paper"
     if premises_hold and corrected:
-        lines.append("Every premise of the paper and of the corrected theory holds for this file: the violation is a finding")
-        lines.append("against the corrected theory (or against the simulator's corrected controller; see docs/theory.md).")
+        lines.append("Every premise of the paper, and of the corrected theory's " + ", ".join(ATTACKS[lemma])
+                     + ", holds for this file: the violation")
+        lines.append("is a finding against the corrected theory (or against the simulator's corrected controller; see docs/theory.md).")
     elif premises_hold:
         lines.append("Every premise `encapverify check` decides holds for this file: the violation is a finding against the paper")
         lines.append("(or against the simulator's reading of Algorithm 1; see docs/algorithm.md).")

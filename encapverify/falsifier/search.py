@@ -21,6 +21,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from encapverify import params as params_mod
+from encapverify import theory
 from encapverify.errors import UsageError
 from encapverify.falsifier import counterexample as cx
 from encapverify.falsifier import monitors
@@ -170,7 +171,7 @@ class Campaign:
         c = self.config
         return {"path": self.path, "premises_hold": self.premises_hold, "failing_premises": list(self.failing_premises),
                 "seed": c.seed, "shards": c.shards, "episodes_per_example": c.episodes, "examples": c.examples,
-                "budget": c.budget, "space": describe_space(c.space), "workers": self.workers, "noise": self.noise,
+                "budget": c.budget, "space": describe_space(c.space, c.lemmas), "workers": self.workers, "noise": self.noise,
                 "seconds": round(self.seconds, 3), "safety_kinds": list(c.kinds),
                 "lemmas": {k: v.to_json() for k, v in self.lemmas.items()}}
 
@@ -279,6 +280,8 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
         space = replace(space, shrink_steps=False)
     elif lemma == "deadlock":
         space = replace(space, min_steps=DEADLOCK_HOLD)
+    if space.corrected:
+        space = replace(space, conclusions=theory.ATTACKS[lemma])
     strategy = cases(base, space, config.episodes)
     sseed = shard_seed(config.seed, lemma, shard)
     budget = share(config.examples, config.shards, shard)
@@ -415,6 +418,13 @@ def _summaries(config: Config, shards: Sequence[ShardResult]) -> dict[str, Lemma
     return out
 
 
+def attacked(lemmas: Sequence[str]) -> tuple[str, ...]:
+    """The corrected theory's conclusions that a campaign of ``lemmas`` attacks
+    (:data:`encapverify.theory.ATTACKS`), in declaration order."""
+    ids = {c for lemma in lemmas for c in theory.ATTACKS[lemma]}
+    return tuple(c.id for c in theory.CONCLUSIONS if c.id in ids)
+
+
 def campaign(base: Params, config: Config, *, workers: int | None = None, scheduler: str | None = None,
              progress: Callable[[ShardResult], None] | None = None, client: Any = None) -> Campaign:
     """Run every shard of every lemma (locally, or on a Dask cluster) and summarise.
@@ -425,7 +435,7 @@ def campaign(base: Params, config: Config, *, workers: int | None = None, schedu
 
     t0 = time.time()
     text = base.source_text or tomlwrite.dumps(base)
-    failing = tuple(sorted(violated_premises(base, corrected=config.space.corrected)))
+    failing = tuple(sorted(violated_premises(base, corrected=config.space.corrected, conclusions=attacked(config.lemmas))))
     tasks = [(lemma, k) for lemma in config.lemmas for k in range(config.shards)]
     slots = 1
     owned = client is None

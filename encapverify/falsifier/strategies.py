@@ -24,6 +24,7 @@ from typing import Any
 from hypothesis import assume
 from hypothesis import strategies as st
 
+from encapverify import theory
 from encapverify.checker import check_params
 from encapverify.params import Environment, Params, Robot, Swarm, Target, fmt
 from encapverify.premises import OPEN_PREFIX
@@ -66,6 +67,9 @@ class SearchSpace:
     corrected: bool = False
     """The corrected theory's premises bound the region too (a campaign of the corrected preset):
     a counterexample then counts against the corrected theory, not only against the paper's."""
+    conclusions: tuple[str, ...] = ()
+    """With ``corrected``: the conclusions whose premises bound the region (the lemma's,
+    :data:`encapverify.theory.ATTACKS`); empty for every corrected premise."""
 
 
 def formation(case: Case) -> str:
@@ -92,15 +96,19 @@ class Case:
         return f"{self.params.swarm.count} robots ({place}); {ch}"
 
 
-def violated_premises(params: Params, timeout: float = 10.0, corrected: bool = False) -> frozenset[str]:
+def violated_premises(params: Params, timeout: float = 10.0, corrected: bool = False,
+                      conclusions: Sequence[str] = ()) -> frozenset[str]:
     """Ids of every check that does not hold (violated or unknown) for ``params``: the paper's
     premises, and with ``corrected`` the corrected theory's too: the audit's corrected liveness
     premises and the corrected controller's (docs/theory.md; its open links, ``corrected.open.*``,
-    are ``unknown`` for every file and are not premises)."""
+    are ``unknown`` for every file and are not premises). ``conclusions`` (conclusion ids of
+    :mod:`encapverify.theory`) keeps, of those, only the premises the named conclusions declare."""
     res = check_params(params, timeout=timeout)
     out = {c.id for c in res.checks if c.verdict != Verdict.HOLDS}
     if corrected:
-        out |= {c.id for c in (*res.audit, *res.corrected) if c.verdict != Verdict.HOLDS and not c.id.startswith(OPEN_PREFIX + ".")}
+        chosen = theory.resolve(conclusions) if conclusions else theory.CONCLUSIONS
+        out |= {c.id for c in (*res.audit, *res.corrected)
+                if c.verdict != Verdict.HOLDS and not c.id.startswith(OPEN_PREFIX + ".") and theory.covers(chosen, c.id)}
     return frozenset(out)
 
 
@@ -457,7 +465,7 @@ def cases(draw: st.DrawFn, base: Params, space: SearchSpace, episodes: int) -> C
     initial, kinds = _placements(draw, prm)
     prm = replace(prm, swarm=Swarm(n, initial),
                   simulation=replace(sim, steps=steps, seed=seed, episodes=episodes, update_period=period, start_offset=offset))
-    bad = violated_premises(prm, corrected=space.corrected)
+    bad = violated_premises(prm, corrected=space.corrected, conclusions=space.conclusions)
     if not bad <= space.allowed:
         assume(False)   # outside the accepted region: reject the case
     if len(chosen) < m:
@@ -465,9 +473,11 @@ def cases(draw: st.DrawFn, base: Params, space: SearchSpace, episodes: int) -> C
     return Case(prm, kinds, tuple(changed), tuple(sorted(bad)))
 
 
-def describe_space(space: SearchSpace) -> dict[str, Any]:
-    """The search space as plain data, for reports."""
+def describe_space(space: SearchSpace, lemmas: Sequence[str] = ()) -> dict[str, Any]:
+    """The search space as plain data, for reports; ``conclusions``: per lemma of ``lemmas``, the
+    corrected conclusions whose premises bound its cases (none for the paper's theory)."""
     return {"region": "feasible region" if space.explore else ("around the file's values" if space.perturb else "the file's values"),
             "theory": "corrected" if space.corrected else "paper",
+            "conclusions": {lemma: list(theory.ATTACKS[lemma]) for lemma in lemmas} if space.corrected else {},
             "schedules": "explored" if space.schedules else "the file's", "steps": space.steps,
             "allowed_failing_premises": sorted(space.allowed)}
