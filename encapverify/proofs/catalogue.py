@@ -14,6 +14,7 @@ from encapverify.proofs.corrected_claims import (
     _cert_reciprocal,
     _cert_reciprocal_contact,
     _cert_step,
+    _dead_corridor,
     _dead_pair,
     _hp_behind,
     _hp_nearest,
@@ -959,6 +960,21 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "sector holds at most one robot (T1's invariant keeps them r_r^safe apart): the sensor hears at most one.",
         lambda: _hp_sector(),
         lambda: _hp_sector(nudge=True), "keeps only the outer chord 2 R sin(w / 2)",
+    ),
+    Obligation(
+        "dead.corridor", "corrected controller (docs/theory.md R1)",
+        "in a chain at contact across two parallel walls every step a robot may take is parallel to the walls",
+        "corrected", "proved",
+        "For every r_r^safe > 0 and step s = d (cos t, sin t) with d > 0, in the frame of a robot of a straight chain "
+        "along the x axis whose neighbours are exactly r_r^safe away: at the end of the chain (the wall x = r_e^safe "
+        "exactly r_e^safe away, a neighbour at (-r_r^safe, 0)) a step that keeps r_e^safe from the wall (T3: the only "
+        "steps the boundary certificate passes) and that the reciprocal certificate passes at the neighbour's centre "
+        "has cos t = 0; in the middle (neighbours at (r_r^safe, 0) and (-r_r^safe, 0)) the two certificates give the "
+        "same. So when two parallel walls are exactly 2 r_e^safe + (k - 1) r_r^safe apart, k robots at contact "
+        "across them can move only along the walls: a heading the random walk draws is one of those two with "
+        "probability 0, so they never move (premise corrected.deadlock.corridor excludes such arenas).",
+        lambda: _dead_corridor(),
+        lambda: _dead_corridor(nudge=True), "puts the neighbour behind g > 0 farther (a chain with slack)",
     ),
     Obligation(
         "hp.behind", "corrected controller (docs/theory.md T7, step 2)",

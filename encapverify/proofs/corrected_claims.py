@@ -362,3 +362,38 @@ def _hp_behind(nudge: bool = False) -> list[Block]:
     chain.assume(And(s >= 0, P <= -s * L, n <= L), "P = (q - c) . v <= -sin(e) L (block edges), n = |q - c| <= L (block triangle)")
     chain.claim(P <= -s * n)
     return [edges, tri, chain]
+
+
+def _dead_corridor(nudge: bool = False) -> list[Block]:
+    """docs/theory.md R1: robots at contact in a straight chain across two parallel walls, the end
+    robots exactly r_e^safe from their wall. In the frame of one robot (at the origin) the chain
+    runs along the x axis. Block end: the wall is the line x = r_e^safe (the arena on x <= r_e^safe)
+    and the neighbour's centre is at (-r_r^safe, 0); block middle: neighbours at (r_r^safe, 0) and
+    (-r_r^safe, 0). Every step s = d (cx, sx), d > 0, that the corrected controller may take is
+    parallel to the walls (cx = 0): the boundary certificate passes only steps that keep r_e^safe
+    from the boundary (T3), and the reciprocal certificate, at a neighbour's centre x (a point of F),
+    only steps with s . x <= (|x|^2 - (r_r^safe)^2) / 4 = 0. The wrong variant puts one neighbour
+    g > 0 farther (a chain with slack), and then a step that is not parallel passes."""
+    blocks = []
+    for label in ("end", "middle"):
+        b = Block(label=label)
+        rs, d, g = b.reals("rs d g")
+        b.assume(And(rs > 0, d > 0), "rs = r_r^safe > 0; a step of length d > 0")
+        cx, sx = b.unit("cx", "sx", "the step's heading, s = d (cx, sx)")
+        if nudge:
+            b.assume(g > 0, "the wrong variant: the neighbour behind is rs + g away, g > 0")
+        else:
+            b.assume(eq(g, 0), "the neighbour behind is at contact, rs away")
+        back = rs + g
+        # the reciprocal certificate at the neighbour's centre (-back, 0): |x - 2 s|^2 >= rs^2 + 4 d^2
+        b.assume((-back - 2 * d * cx) ** 2 + (2 * d * sx) ** 2 >= rs * rs + 4 * d * d,
+                 "the reciprocal certificate passes s at the neighbour's centre (-(rs + g), 0), a point of F")
+        if label == "end":
+            b.assume(d * cx <= 0, "the next centre keeps r_e^safe from the wall x = r_e^safe (T3: the boundary "
+                                  "certificate passes no other step)")
+        else:
+            b.assume((rs - 2 * d * cx) ** 2 + (2 * d * sx) ** 2 >= rs * rs + 4 * d * d,
+                     "the reciprocal certificate passes s at the other neighbour's centre (rs, 0)")
+        b.claim(eq(cx, 0))
+        blocks.append(b)
+    return blocks
