@@ -413,7 +413,7 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
             ("corrected", "corrected.boundary.free_step", ctx.boundary_free_step)]
     out += [("corrected", f"corrected.target.free_step.{t.name}", functools.partial(ctx.target_free_step, t)) for t in params.targets]
     out += [("corrected", "corrected.deadlock.sensors", ctx.pair_sensors), ("corrected", "corrected.deadlock.step", ctx.pair_step),
-            ("corrected", "corrected.deadlock.halfplane", ctx.halfplane)]
+            ("corrected", "corrected.deadlock.halfplane", ctx.halfplane), ("corrected", "corrected.deadlock.corridor", ctx.corridor)]
     out += [("corrected", f"corrected.open.{c.id}", functools.partial(ctx.open_link, c)) for c in open_links]
     return out
 
@@ -1095,6 +1095,60 @@ class _Context:
                            head + f"a point a step of d_max / 8 along h must keep clear of is ruled out by no sensor ({where}): "
                            "T7 does not cover this design", fewer(" (a larger margin e), or change robot.beta or robot.sensors"), method,
                            tuple(values))
+
+    def corridor(self) -> CheckResult:
+        """R1: no two parallel walls exactly ``2 r_e^safe + (k - 1) r_r^safe`` apart, ``2 <= k <= n``,
+        with a chain of ``k`` robots at contact across them in a state that meets the invariants
+        (obligation dead.corridor), decided by :mod:`encapverify.corridor`."""
+        from encapverify import corridor
+
+        cid = "corrected.deadlock.corridor"
+        p, env = self.p, self.p.environment
+        n = p.swarm.count
+        method = "exact (rational arithmetic)"
+        res = corridor.decide(env, env.r_safe, self.robot.r_safe, self.robot.radius, n, p.targets)
+        values = tuple((f"slack {name}", "irrational" if q is None else fmt(q)) for name, q in res.pairs)
+        if env.shape == "disk":
+            return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
+                               "a disk has no parallel walls, so no chain of robots at contact spans two of them", None, method)
+        if not res.pairs:
+            return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
+                               "no two walls of the arena are parallel, so no chain of robots at contact spans two of them",
+                               None, method)
+        spans = "; ".join(f"{name}: (w - 2 r_e^safe) / r_r^safe = " + ("irrational" if q is None else f"{float(q):.6g}")
+                          for name, q in res.pairs)
+        fit = res.violated
+        if fit is not None:
+            assert fit.chain is not None
+            chain = ", ".join(f"({fmt(x)}, {fmt(y)})" for x, y in fit.chain)
+            if env.shape == "rectangle":
+                keys = []
+                for f in res.fits:
+                    if f.chain is not None and f.others is not None:
+                        key = "environment.height" if f.walls.startswith("y") else "environment.width"
+                        now = env.height if key == "environment.height" else env.width
+                        assert now is not None
+                        keys.append(f"{key} to {fmt(now + self.robot.r_safe / 2)}")
+                change = (f"set {' and '.join(keys)} (half a spacing of slack for a chain), or change "
+                          "robot.r_safe or environment.r_safe so that no chain fits exactly")
+            else:
+                change = "move one of the two walls, or change robot.r_safe or environment.r_safe, so that no chain fits exactly"
+            return CheckResult(cid, premise(cid).paper, Verdict.VIOLATED, None,
+                               f"walls {fit.walls} are exactly 2 r_e^safe + {fit.k - 1} r_r^safe apart: {fit.k} robots at "
+                               f"contact across them, centres {chain}, can step only along the walls (obligation "
+                               "dead.corridor), so with probability 1 they never move, in a state that meets every invariant "
+                               "and in which none of them hears a target",
+                               change + "; a near fit leaves long stalls (docs/theory.md R1)", method,
+                               (*values, ("k", str(fit.k)), ("chain", chain)))
+        if res.fits:
+            why = "; ".join(f"{f.k} robots across {f.walls}: {f.why}" for f in res.fits)
+            return CheckResult(cid, premise(cid).paper, Verdict.UNKNOWN, None,
+                               f"a chain of robots at contact fits exactly between parallel walls, but no state with it was "
+                               f"placed ({why})", "move a wall or change robot.r_safe so that no chain fits exactly "
+                               "(docs/theory.md R1)", method, values)
+        return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
+                           f"no two parallel walls are exactly 2 r_e^safe + (k - 1) r_r^safe apart with 2 <= k <= n = {n} "
+                           f"({spans})", None, method, values)
 
     def open_link(self, c: Any) -> CheckResult:
         """An open link of the corrected theory's chain: ``unknown`` whatever the parameters."""

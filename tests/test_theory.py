@@ -294,7 +294,7 @@ def test_an_isolated_pair_has_d_max_certified_away_from_its_neighbour() -> None:
         "corrected.certificate.free_step": Verdict.HOLDS, "corrected.boundary.free_step": Verdict.HOLDS,
         "corrected.target.free_step.t1": Verdict.HOLDS, "corrected.deadlock.sensors": Verdict.HOLDS,
         "corrected.deadlock.step": Verdict.HOLDS, "corrected.deadlock.halfplane": Verdict.HOLDS,
-        "corrected.open.deadlock": Verdict.UNKNOWN}
+        "corrected.deadlock.corridor": Verdict.HOLDS, "corrected.open.deadlock": Verdict.UNKNOWN}
     for sensors, short in ((8, 0), (3, None)):
         su, certs, zr, h = _isolated_pairs(sensors)
         n = zr.shape[0]

@@ -1,0 +1,182 @@
+"""Chains at contact across two parallel walls (docs/theory.md R1, obligation ``dead.corridor``).
+
+When two parallel walls of the arena are exactly ``2 r_e^safe + (k - 1) r_r^safe`` apart, ``k``
+robots can stand in a straight chain across them with every neighbour at exactly ``r_r^safe`` and
+the two end robots at exactly ``r_e^safe`` from their wall. Then every step the corrected
+controller may take is parallel to the walls (``dead.corridor``), a heading that the random walk
+draws is one of those two with probability 0, and the chain never moves. This module decides,
+exactly, whether a file's arena admits such a chain with ``2 <= k <= n`` in a state that meets
+the invariants (every robot at least ``r_e^safe`` from the boundary, ``r_r^safe`` from every
+other robot and ``r_g^safe`` from every target centre), with no robot of the chain hearing a
+target: premise ``corrected.deadlock.corridor``.
+
+A chain runs along the walls' common normal. The distance between two parallel edges is a
+rational cross product over the edge's length, so it can equal the rational
+``2 r_e^safe + (k - 1) r_r^safe`` only when that length, and with it the unit normal, is
+rational: every centre of a chain is then rational and decided exactly. The decision is
+``unknown`` only when a chain fits but no state with it is found. Disks have no parallel walls
+(their own case, two robots on a diameter, is not decided here).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+
+from encapverify import geometry
+from encapverify.params import Environment, Target, fmt
+
+Point = tuple[Fraction, Fraction]
+
+SPOTS = (Fraction(1, 2), Fraction(1, 3), Fraction(2, 3), Fraction(1, 4), Fraction(3, 4), Fraction(1, 8), Fraction(7, 8),
+         Fraction(1, 16), Fraction(15, 16))
+"""Where along the shorter wall's overlap with the other a chain is tried (fractions of the overlap)."""
+
+CANDIDATES = 40_000
+"""The most lattice points tried for the robots outside the chain (beyond it: ``unknown``)."""
+
+
+@dataclass(frozen=True)
+class Fit:
+    """A pair of parallel walls whose distance fits a chain of ``k`` robots exactly."""
+
+    k: int
+    walls: str
+    """Which walls, for messages (``x = 0 and x = 20``, ``edges 1 and 4``)."""
+    chain: tuple[Point, ...] | None
+    """The chain's centres (exact), when placed in a state that meets the invariants."""
+    others: tuple[Point, ...] | None
+    """Centres for the other ``n - k`` robots that complete that state, when found."""
+    why: str = ""
+    """When ``chain`` or ``others`` is ``None``: why the decision could not place them."""
+
+
+@dataclass(frozen=True)
+class Corridor:
+    """The decision: every pair of parallel walls with its slack, and the fits."""
+
+    pairs: tuple[tuple[str, Fraction | None], ...]
+    """Each pair of parallel walls with ``(w - 2 r_e^safe) / r_r^safe`` (``None`` when irrational)."""
+    fits: tuple[Fit, ...]
+
+    @property
+    def violated(self) -> Fit | None:
+        """A fit placed in full (chain and the other robots): the premise fails."""
+        return next((f for f in self.fits if f.chain is not None and f.others is not None), None)
+
+
+def _square_root(q: Fraction) -> Fraction | None:
+    """``sqrt(q)`` when it is rational, else ``None``."""
+    if q < 0:
+        return None
+    a, b = math.isqrt(q.numerator), math.isqrt(q.denominator)
+    return Fraction(a, b) if a * a == q.numerator and b * b == q.denominator else None
+
+
+def _edges(env: Environment) -> list[tuple[Point, Point]]:
+    vs = env.polygon()
+    return [(vs[i], vs[(i + 1) % len(vs)]) for i in range(len(vs))]
+
+
+def _wall_name(env: Environment, i: int, j: int) -> str:
+    if env.shape == "rectangle":
+        assert env.width is not None and env.height is not None
+        return {(0, 2): f"y = 0 and y = {fmt(env.height)}",
+                (1, 3): f"x = {fmt(env.width)} and x = 0"}[(i, j)]
+    return f"edges {i + 1} and {j + 1} of environment.vertices"
+
+
+def _clear(env: Environment, targets: tuple[Target, ...], pts: list[Point], q: Point, r_e: Fraction, r_s: Fraction) -> bool:
+    """Whether ``q`` keeps every invariant with the points already placed (exact)."""
+    if not geometry.clearance_at_least(env, q, r_e):
+        return False
+    if any(geometry.dist2(q, t.center) < t.r_safe * t.r_safe for t in targets):
+        return False
+    return all(geometry.dist2(q, p) >= r_s * r_s for p in pts)
+
+
+def _others(env: Environment, targets: tuple[Target, ...], chain: list[Point], r_e: Fraction, r_s: Fraction,
+            count: int) -> tuple[Point, ...] | None:
+    """``count`` more centres on the lattice of spacing ``r_r^safe`` that keep every invariant with
+    the chain, first fit in lattice order; ``None`` when the lattice (within :data:`CANDIDATES`)
+    has no room."""
+    if count == 0:
+        return ()
+    x0, y0, x1, y1 = geometry.bounding_box(env)
+    cols = int((x1 - x0 - 2 * r_e) / r_s) + 1
+    rows = int((y1 - y0 - 2 * r_e) / r_s) + 1
+    if cols <= 0 or rows <= 0 or cols * rows > CANDIDATES:
+        return None
+    pts = list(chain)
+    out: list[Point] = []
+    for j in range(rows):
+        for i in range(cols):
+            q = (x0 + r_e + i * r_s, y0 + r_e + j * r_s)
+            if _clear(env, targets, pts, q, r_e, r_s):
+                pts.append(q)
+                out.append(q)
+                if len(out) == count:
+                    return tuple(out)
+    return None
+
+
+def decide(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int, targets: tuple[Target, ...]) -> Corridor:
+    """Every pair of parallel walls of ``env``, and each that fits a chain of ``2 <= k <= n``
+    robots exactly, with a state that meets the invariants when one is found (exact arithmetic).
+    The chain's robots are placed at least ``beta_g + r_r`` from every target centre, so that none
+    hears a target: a robot that does takes its heading from the target's direction, which the
+    argument of R1 (headings drawn at random) does not cover."""
+    if env.shape == "disk":
+        return Corridor((), ())
+    edges = _edges(env)
+    pairs: list[tuple[str, Fraction | None]] = []
+    fits: list[Fit] = []
+    for i in range(len(edges)):
+        for j in range(i + 1, len(edges)):
+            (a1, b1), (a2, b2) = edges[i], edges[j]
+            e1 = (b1[0] - a1[0], b1[1] - a1[1])
+            e2 = (b2[0] - a2[0], b2[1] - a2[1])
+            if e1[0] * e2[1] - e1[1] * e2[0] != 0 or e1[0] * e2[0] + e1[1] * e2[1] >= 0:
+                continue    # not opposite walls of a convex polygon (they run in opposite directions)
+            l2 = e1[0] ** 2 + e1[1] ** 2
+            cross = e1[0] * (a2[1] - a1[1]) - e1[1] * (a2[0] - a1[0])   # |e1| times the distance, > 0 (inside on the left)
+            name = _wall_name(env, i, j)
+            w = _square_root(cross * cross / l2)
+            slack = None if w is None else (w - 2 * r_e) / r_s
+            pairs.append((name, slack))
+            if slack is None or slack.denominator != 1 or not 1 <= slack <= n - 1:
+                continue
+            k = int(slack) + 1
+            length = _square_root(Fraction(l2))
+            # w = |cross| / |e1| with a rational cross product: w is rational only when |e1| is, so the
+            # walls' unit normal, and with it every centre of the chain, is rational
+            assert length is not None and w is not None
+            nx, ny = -e1[1] / length, e1[0] / length       # the inward unit normal of edge i
+            ux, uy = e1[0] / length, e1[1] / length
+            # the overlap of the two walls along edge i's direction, in its coordinate from a1
+            s1 = [Fraction(0), length]
+            s2 = sorted(((p[0] - a1[0]) * ux + (p[1] - a1[1]) * uy) for p in (a2, b2))
+            lo, hi = max(s1[0], s2[0]), min(s1[1], s2[1])
+            chain: list[Point] | None = None
+            for f in SPOTS if hi > lo else ():
+                s = lo + f * (hi - lo)
+                foot = (a1[0] + s * ux, a1[1] + s * uy)
+                cand = [(foot[0] + (r_e + m * r_s) * nx, foot[1] + (r_e + m * r_s) * ny) for m in range(k)]
+                placed: list[Point] = []
+                for q in cand:
+                    if not _clear(env, targets, placed, q, r_e, r_s) or any(
+                            geometry.dist2(q, t.center) < (t.beta + r_r) ** 2 for t in targets):
+                        break
+                    placed.append(q)
+                else:
+                    chain = cand
+                    break
+            if chain is None:
+                fits.append(Fit(k, name, None, None, "no chain tried across these walls keeps r_e^safe from the other "
+                                                    "walls and out of every target's hearing (beta_g + r_r)"))
+                continue
+            others = _others(env, targets, chain, r_e, r_s, n - k)
+            fits.append(Fit(k, name, tuple(chain), others,
+                            "" if others is not None else f"the lattice search found no room for the other {n - k} robots"))
+    return Corridor(tuple(pairs), tuple(fits))

@@ -1,0 +1,141 @@
+"""docs/theory.md R1: a chain of robots at contact across two parallel walls never moves. The
+exact decision of premise ``corrected.deadlock.corridor`` (its witness recomputed independently,
+its tie, its messages) and the simulator on the chain, both paths, against a chain with slack."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from encapverify import corridor
+from encapverify import params as P
+from encapverify.checker import check_params
+from encapverify.verdict import Verdict
+from tests.conftest import EXAMPLES
+
+CID = "corrected.deadlock.corridor"
+
+
+def chain_text(width: str = "20.0", count: int = 13, beta_g: str = "8.0", gap: float | None = None) -> str:
+    """``examples/corrected.toml`` with ``r_r^safe = 1.5`` (so 20 = 2 r_e^safe + 12 r_r^safe), the
+    target at (10, 4) and ``count`` robots; with ``gap``, a start on ``y = 17`` whose neighbours are
+    ``1.5 (1 + gap)`` apart across an arena ``2 + 12 x 1.5 (1 + gap)`` wide."""
+    text = (EXAMPLES / "corrected.toml").read_text()
+    for old, new in (("r_safe = 1.3 ", "r_safe = 1.5 "), ("count = 10 ", f"count = {count} "),
+                     ("center = [10.0, 10.0]", "center = [10.0, 4.0]"), ("beta = 8.0 ", f"beta = {beta_g} ")):
+        assert old in text
+        text = text.replace(old, new)
+    if gap is not None:
+        s = 1.5 * (1 + gap)
+        width = repr(2.0 + 12 * s)
+        rows = ", ".join(f"[{1.0 + s * j!r}, 17.0, {(37 * j) % 360}.0]" for j in range(count))
+        text = text.replace("[environment]", f"initial = [{rows}]\n\n[environment]")
+    return text.replace("width = 20.0", f"width = {width}")
+
+
+def result(text: str):
+    res = check_params(P.loads(text, "chain.toml"))
+    return next(c for c in res.corrected if c.id == CID)
+
+
+def test_an_exact_fit_is_violated_with_a_witness_that_meets_every_invariant() -> None:
+    prm = P.loads(chain_text(), "chain.toml")
+    env, r = prm.environment, prm.robot
+    dec = corridor.decide(env, env.r_safe, r.r_safe, r.radius, prm.swarm.count, prm.targets)
+    assert [(name, q) for name, q in dec.pairs] == [("y = 0 and y = 20", 12), ("x = 20 and x = 0", 12)]
+    fit = dec.violated
+    assert fit is not None and fit.k == 13 and fit.others == ()
+    assert fit.chain is not None
+    chain = fit.chain
+    (t,) = prm.targets
+    for x, y in chain:                                   # recomputed here, apart from the decision
+        assert min(x, y, 20 - x, 20 - y) >= env.r_safe
+        assert (x - t.center[0]) ** 2 + (y - t.center[1]) ** 2 >= (t.beta + r.radius) ** 2
+    # on one line along a wall's normal, consecutive robots exactly r_r^safe apart, the ends at r_e^safe
+    assert len({x for x, _ in chain}) == 1 or len({y for _, y in chain}) == 1
+    gaps = {(b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2 for a, b in zip(chain, chain[1:], strict=False)}
+    assert gaps == {r.r_safe ** 2}
+    ends = sorted(y for _, y in chain) if len({x for x, _ in chain}) == 1 else sorted(x for x, _ in chain)
+    assert ends[0] == env.r_safe and ends[-1] == 20 - env.r_safe
+
+    c = result(chain_text())
+    assert c.verdict == Verdict.VIOLATED
+    assert "exactly 2 r_e^safe + 12 r_r^safe apart: 13 robots" in c.message
+    assert c.repair is not None and "environment.height to 20.75 and environment.width to 20.75" in c.repair
+    assert dict(c.values)["k"] == "13"
+
+
+@pytest.mark.parametrize(("width", "count", "verdict"), [
+    ("20.0", 13, Verdict.VIOLATED),          # the exact fit, both axes
+    ("20.000001", 13, Verdict.VIOLATED),     # one axis still fits exactly (the height is 20)
+    ("20.0", 12, Verdict.HOLDS),             # 13 robots would fit, but there are only 12
+])
+def test_the_tie(width: str, count: int, verdict: Verdict) -> None:
+    assert result(chain_text(width, count)).verdict == verdict
+
+
+def test_off_the_tie_it_holds_and_names_the_slack() -> None:
+    text = chain_text("20.000001").replace("height = 20.0", "height = 20.000001")
+    c = result(text)
+    assert c.verdict == Verdict.HOLDS and c.repair is None
+    assert dict(c.values)["slack y = 0 and y = 20.000001"] == str(Fraction("18.000001") / Fraction("1.5"))
+    assert "2 <= k <= n = 13" in c.message
+    assert result((EXAMPLES / "corrected.toml").read_text()).verdict == Verdict.HOLDS
+    disk = result((EXAMPLES / "corrected-disk.toml").read_text())
+    assert disk.verdict == Verdict.HOLDS and "a disk has no parallel walls" in disk.message
+
+
+@pytest.mark.parametrize(("center", "verdict"), [("[10.0, 10.0]", Verdict.UNKNOWN), ("[18.0, 10.0]", Verdict.VIOLATED)])
+def test_a_hexagon_with_a_fitting_pair_of_walls(center: str, verdict: Verdict) -> None:
+    """The hexagon's horizontal edges are 20 apart; its slanted pairs are irrational distances
+    apart. With the target at the centre every chain across the horizontal edges hears it (beta_g = 8
+    reaches every x in [4, 16] at y = 10): unknown. Moved to (18, 10), a chain at x = 8 is out of its
+    hearing and keeps r_e^safe from the slanted edges."""
+    text = (EXAMPLES / "corrected-hexagon.toml").read_text()
+    for old, new in (("r_safe = 1.3 ", "r_safe = 1.5 "), ("count = 10 ", "count = 13 "),
+                     ("center = [10.0, 10.0]", f"center = {center}")):
+        assert old in text
+        text = text.replace(old, new)
+    prm = P.loads(text, "hex.toml")
+    env, r = prm.environment, prm.robot
+    dec = corridor.decide(env, env.r_safe, r.r_safe, r.radius, 13, prm.targets)
+    assert [q for _, q in dec.pairs] == [12, None, None]
+    c = result(text)
+    assert c.verdict == verdict
+    if verdict == Verdict.VIOLATED:
+        assert dec.violated is not None and dec.violated.chain is not None
+        assert {x for x, _ in dec.violated.chain} == {8} and "edges 1 and 4" in c.message
+        assert c.repair is not None and c.repair.startswith("move one of the two walls")
+    else:
+        assert "no state with it was placed" in c.message
+
+
+def test_a_fit_whose_chain_cannot_be_placed_is_unknown() -> None:
+    """With beta_g = 30 every point of the arena hears the target, so no chain is out of its hearing."""
+    c = result(chain_text(beta_g="30.0"))
+    assert c.verdict == Verdict.UNKNOWN
+    assert "out of every target's hearing" in c.message and c.repair is not None
+
+
+def _first_motion(text: str, kernel: str, steps: int) -> tuple[int | None, float, int]:
+    from encapverify.sim import simulate
+
+    res = simulate(P.loads(text, "chain.toml"), 1, steps, seed=1, trace=True, kernel=kernel)
+    assert res.trace is not None
+    pos = res.trace.positions[0]
+    moved = (np.abs(np.diff(pos, axis=0)).sum(axis=-1) > 0).any(axis=1)
+    ep = res.episodes[0]
+    assert ep.collision_total == 0
+    return (int(np.argmax(moved)) + 1 if moved.any() else None), ep.path_length, ep.deadlock_steps
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+def test_the_simulator_chain_at_contact_never_moves_and_one_with_slack_moves_at_once(kernel: str) -> None:
+    """The exact fit: no robot of the 13 moves in 120 steps, every step a deadlock step; with a gap
+    of 1e-2 (the deliberately slack chain) robots move at the first step."""
+    first, length, still = _first_motion(chain_text(gap=0.0), kernel, 120)
+    assert first is None and length == 0.0 and still == 120
+    first, length, still = _first_motion(chain_text(gap=1e-2), kernel, 20)
+    assert first == 1 and length > 0 and still == 0
