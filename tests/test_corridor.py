@@ -139,3 +139,25 @@ def test_the_simulator_chain_at_contact_never_moves_and_one_with_slack_moves_at_
     assert first is None and length == 0.0 and still == 120
     first, length, still = _first_motion(chain_text(gap=1e-2), kernel, 20)
     assert first == 1 and length > 0 and still == 0
+
+
+def test_the_corridor_example_is_this_design_and_the_cli_names_the_premise() -> None:
+    """examples/corridor.toml is the exact fit above (the same parameters as ``chain_text()``);
+    ``check`` holds under the paper's premises (exit 0) and ``--theory corrected`` exits 1 naming
+    corrected.deadlock.corridor and its repair."""
+    import io
+    import json
+
+    from encapverify.cli import main
+
+    path = EXAMPLES / "corridor.toml"
+    ours, theirs = P.load(path), P.loads(chain_text(), "chain.toml")
+    assert (ours.robot, ours.environment, ours.targets, ours.swarm) == (theirs.robot, theirs.environment, theirs.targets, theirs.swarm)
+    out = io.StringIO()
+    assert main(["check", str(path)], out, io.StringIO()) == 0
+    out = io.StringIO()
+    assert main(["check", "--theory", "corrected", str(path), "--format", "json"], out, io.StringIO()) == 1
+    (f,) = json.loads(out.getvalue())["files"]
+    assert f["verdicts"] == {"paper": "holds", "corrected": "violated"}
+    bad = [c for c in f["corrected"] if c["verdict"] == "violated"]
+    assert [c["id"] for c in bad] == [CID] and "environment.width to 20.75" in bad[0]["repair"]
