@@ -437,14 +437,14 @@ def test_a_campaign_counts_the_starts_it_drew(tmp_path: Path) -> None:
                            "--shards", "2", "--steps", "1000", "--episodes", "1", "--fixed", "--seed", "4",
                            "--out", str(tmp_path / "ce"), "--format", "json")
     s = json.loads(out)["lemmas"]["deadlock"]
-    assert code == 0 and sum(s["starts"].values()) == s["examples"] == 12 and list(s["starts"]) == ["free", "block", "hex", "ring"]
+    assert code == 0 and sum(s["starts"].values()) == s["examples"] == 12 and list(s["starts"]) == ["free", "block", "hex", "ring", "edge"]
     assert s["largest_swarm"] == params.load(EXAMPLES / "reference.toml").swarm.count   # --fixed keeps the robot count
     one = tmp_path / "one.toml"
     text = (EXAMPLES / "reference.toml").read_text()
     one.write_text(text.replace("count = 10 ", "count = 1 ").replace("required = 6 ", "required = 1 "))
     code, out, _ = run_cli("falsify", str(one), "--lemma", "deadlock", "--examples", "4", "--shards", "1", "--steps", "1000",
                            "--episodes", "1", "--fixed", "--out", str(tmp_path / "ce1"))
-    assert code == 0 and "starts of the deadlock examples: free 4, block 0, hex 0, ring 0; up to 1 robots" in out
+    assert code == 0 and "starts of the deadlock examples: free 4, block 0, hex 0, ring 0, edge 0; up to 1 robots" in out
 
 
 @pytest.mark.parametrize("argv", [["--examples", "0"], ["--budget", "-1"], ["--explore", "--fixed"]])
@@ -635,3 +635,82 @@ def test_a_deadlock_hunt_shorter_than_a_deadlock_is_refused(tmp_path: Path) -> N
                              "--shards", "1", "--kernel", "numpy", "--format", "json", "--out", str(tmp_path / "cx"))
     assert code in (0, 1) and "warning: a deadlock is a stall of 1000" in err and "does not attack deadlock" in err
     assert set(json.loads(out)["lemmas"]) == {"safety", "liveness"}
+
+
+def test_exactly_safe_allows_ties_and_refuses_a_ten_thousandth_closer() -> None:
+    """The exact start check of the ``edge`` formation: a robot exactly r_e^safe from a wall and
+    exactly r_r^safe from a neighbour is safe (Lemma V.2 (2) allows ties); 1e-4 closer to either
+    is not; on a disk the circle counts, and a target centre r_g^safe away is a tie too."""
+    from encapverify.falsifier.strategies import exactly_safe
+
+    base = params.load(EXAMPLES / "corridor.toml")      # 20 x 20, r_e^safe 1, r_r^safe 3/2, target (10, 4), r_g^safe 2
+    one, eps = Fraction(1), Fraction(1, 10**4)
+    assert exactly_safe(base, one, Fraction(17), [(one + Fraction(3, 2), Fraction(17))])
+    assert not exactly_safe(base, one - eps, Fraction(17), [])
+    assert not exactly_safe(base, one, Fraction(17), [(one + Fraction(3, 2) - eps, Fraction(17))])
+    assert not exactly_safe(base, Fraction(19) + eps, Fraction(17), [])
+    assert exactly_safe(base, Fraction(10), Fraction(6), []) and not exactly_safe(base, Fraction(10), Fraction(6) - eps, [])
+    disk = params.load(EXAMPLES / "corrected-disk.toml")
+    assert disk.environment.radius is not None
+    edge = disk.environment.radius - disk.environment.r_safe
+    assert exactly_safe(disk, edge, Fraction(0), []) and not exactly_safe(disk, edge + eps, Fraction(0), [])
+
+
+def _edge_case(base: params.Params, predicate, examples: int = 3000):
+    from hypothesis import find
+
+    return find(cases(base, SearchSpace(steps=1000, perturb=False), 1),
+                lambda c: c.placements[0] == "edge" and predicate(c),
+                settings=settings(max_examples=examples, database=None, suppress_health_check=list(HealthCheck)))
+
+
+@pytest.mark.parametrize("name", ["corrected.toml", "corrected-hexagon.toml", "corrected-disk.toml"])
+def test_edge_starts_put_the_swarm_against_a_wall(name: str) -> None:
+    """The ``edge`` formation on a rectangle, a hexagon and a disk, recomputed from the positions:
+    the robot nearest the boundary is r_e^safe plus at most 0.1 from it, every robot's nearest
+    neighbour r_r^safe plus at most 0.1 away, and the start is accepted by the checker's exact
+    initial-clearance premise."""
+    from encapverify.falsifier.strategies import _World
+
+    base = params.load(EXAMPLES / name)
+    case = _edge_case(base, lambda c: True)
+    w = _World(case.params)
+    pts = np.array([[float(v) for v in row[:2]] for row in case.params.swarm.initial])
+    assert len(pts) == base.swarm.count and set(case.placements) == {"edge"}
+    wall = min(w.boundary(x, y) for x, y in pts)
+    assert w.re - 1e-9 <= wall <= w.re + 0.1 + 2e-4
+    d = np.sqrt(((pts[:, None] - pts[None]) ** 2).sum(-1)) + np.eye(len(pts)) * 1e9
+    assert np.all(d.min(axis=1) >= w.rs - 1e-9) and np.all(d.min(axis=1) <= w.rs + 0.1 + 3e-4)
+    assert check_params(case.params).by_id("safety.initial_clearance").verdict == Verdict.HOLDS
+
+
+def test_edge_starts_draw_the_chain_across_parallel_walls_and_it_never_moves() -> None:
+    """On examples/corridor.toml (20 = 2 r_e^safe + 12 r_r^safe) the formation draws the chain of
+    docs/theory.md R1 at exact contact: 13 robots on one line along a wall's normal, each
+    neighbour exactly r_r^safe away and both ends exactly r_e^safe from their walls, none within
+    beta_g + r_r of the target (recomputed in rationals). Simulated with the corrected controller,
+    no robot of it moves in 1000 steps, every one a deadlock step."""
+    from encapverify.sim import simulate
+
+    base = params.load(EXAMPLES / "corridor.toml")
+    rs, re = base.robot.r_safe, base.environment.r_safe
+    (tx, ty), hear = base.targets[0].center, base.targets[0].beta + base.robot.radius
+    side = base.environment.width
+    assert side == base.environment.height == 2 * re + 12 * rs
+
+    def spans(c) -> bool:
+        pts = [(p[0], p[1]) for p in c.params.swarm.initial]
+        for axis in (0, 1):
+            if len({p[1 - axis] for p in pts}) == 1:     # one line along this axis
+                line = sorted(p[axis] for p in pts)
+                steps = {b - a for a, b in zip(line, line[1:], strict=False)}
+                return (steps == {rs} and line[0] == re and line[-1] == side - re
+                        and all((x - tx) ** 2 + (y - ty) ** 2 >= hear * hear for x, y in pts))
+        return False
+
+    case = _edge_case(base, spans)
+    assert check_params(case.params).by_id("safety.initial_clearance").verdict == Verdict.HOLDS
+    res = simulate(case.params, 1, 1000, seed=3, trace=True, kernel="numpy")
+    assert res.trace is not None
+    assert not (np.abs(np.diff(res.trace.positions[0], axis=0)).sum(axis=-1) > 0).any()
+    assert res.episodes[0].deadlock_steps == 1000 and res.episodes[0].collision_total == 0

@@ -33,12 +33,14 @@ from encapverify.verdict import Verdict
 PLACEMENTS = ("random", "annulus", "cluster", "wall", "corner", "blind_spot", "near_robot")
 """Initial-condition kinds, simplest first (shrinking moves towards the first)."""
 
-FORMATIONS = ("free", "block", "hex", "ring")
+FORMATIONS = ("free", "block", "hex", "ring", "edge")
 """How a start is built: ``free``, robot by robot from :data:`PLACEMENTS`; otherwise the whole
 swarm in one crowded formation of spacing just above ``r_r^safe`` (:func:`_formation`): ``block``
 a square lattice (the jams of a crowded start, ``cert.contact``), ``hex`` a triangular one (six
 neighbours at that spacing), ``ring`` a circle on which every robot has only a narrow outward
-cone. Shrinking moves towards ``free``."""
+cone; or ``edge`` (:func:`_edge_formation`), a square lattice against one wall, at or just above
+``r_e^safe`` from it and ``r_r^safe`` apart, contact included (the chains of docs/theory.md R1).
+Shrinking moves towards ``free``."""
 
 PERIODS = (1, 2, 3, 4)
 OFFSETS = (0, 1, 2, 3, 4, 5)
@@ -388,9 +390,85 @@ def _formation(draw: st.DrawFn, w: _World, n: int, kind: str) -> tuple[tuple[tup
     return tuple(rows), (kind,) * n
 
 
+def exactly_safe(params: Params, x: Fraction, y: Fraction, placed: Sequence[tuple[Fraction, Fraction]]) -> bool:
+    """Whether a robot at ``(x, y)`` keeps ``r_e^safe`` from the boundary, ``r_g^safe`` from every
+    target centre and ``r_r^safe`` from every robot of ``placed``, decided in exact arithmetic
+    (ties allowed, as Lemma V.2 (2) allows them)."""
+    env = params.environment
+    re = env.r_safe
+    if env.shape == "disk":
+        assert env.radius is not None
+        if env.radius < re or x * x + y * y > (env.radius - re) ** 2:
+            return False
+    else:
+        vs = env.polygon()
+        for i, (ax, ay) in enumerate(vs):
+            bx, by = vs[(i + 1) % len(vs)]
+            ex, ey = bx - ax, by - ay
+            cross = ex * (y - ay) - ey * (x - ax)   # the distance to the edge's line times its length
+            if cross < 0 or cross * cross < re * re * (ex * ex + ey * ey):
+                return False
+    for t in params.targets:
+        if (x - t.center[0]) ** 2 + (y - t.center[1]) ** 2 < t.r_safe ** 2:
+            return False
+    rs2 = params.robot.r_safe ** 2
+    return all((x - px) ** 2 + (y - py) ** 2 >= rs2 for px, py in placed)
+
+
+def _edge_formation(draw: st.DrawFn, w: _World, n: int) -> tuple[tuple[tuple[Fraction, Fraction, Fraction], ...], tuple[str, ...]]:
+    """The whole swarm as a square lattice against one wall: ``cols`` robots in a line along the
+    wall's inward normal (``cols = n``: one chain into the arena), lines side by side along the
+    wall. The first robot of each line is ``r_e^safe`` plus 0 to 1000 ten-thousandths from the
+    wall and neighbours are ``r_r^safe`` plus as much apart, each exactly at contact in half of the
+    draws, and all ``n`` robots form one line in half of them, so a chain
+    that spans two parallel walls exactly (docs/theory.md R1) is drawn where the design makes one
+    fit. Positions are exact decimals and the start is checked exactly (:func:`exactly_safe`),
+    ties allowed; on a disk the wall is the circle at a drawn angle, and each line starts as far
+    from it as the first."""
+    if w.env.shape == "disk":
+        R = float(w.env.radius or 0)
+        a = math.radians(draw(st.integers(0, 3599)) / 10)
+        foot = (R * math.cos(a), R * math.sin(a))
+        u = (-math.cos(a), -math.sin(a))
+    else:
+        vs = w.vertices
+        i = draw(st.integers(0, len(vs) - 1))
+        (ax, ay), (bx, by) = vs[i], vs[(i + 1) % len(vs)]
+        length = math.hypot(bx - ax, by - ay)
+        t0 = ((bx - ax) / length, (by - ay) / length)
+        along = length * _unit(draw, 0, 1000)
+        foot = (ax + along * t0[0], ay + along * t0[1])
+        u = (-t0[1], t0[0])   # inward: the polygon is counter-clockwise
+    t = (-u[1], u[0])
+    # half of the draws each: one line of all n robots, contact with the wall, contact between robots
+    cols = draw(st.one_of(st.just(n), st.integers(1, n)))
+    first = w.re + draw(st.one_of(st.just(0), st.integers(1, 1000))) * 10.0 ** -PLACES
+    spacing = w.rs + draw(st.one_of(st.just(0), st.integers(1, 1000))) * 10.0 ** -PLACES
+    exact: list[tuple[Fraction, Fraction]] = []
+    rows: list[tuple[Fraction, Fraction, Fraction]] = []
+    for k in range(n):
+        j, line = k % cols, k // cols
+        off, side = first + j * spacing, line * spacing
+        if w.env.shape == "disk":
+            # each line's first robot as far from the circle as the first line's, one rounding
+            # quantum further in (a point on a circle is irrational)
+            reach = float(w.env.radius or 0) - first - 10.0 ** -PLACES
+            if reach < side:
+                assume(False)   # this line lies outside the disk: reject the case
+            off = float(w.env.radius or 0) - math.sqrt(reach * reach - side * side) + j * spacing
+        x, y = _q(foot[0] + off * u[0] + side * t[0]), _q(foot[1] + off * u[1] + side * t[1])
+        if not exactly_safe(w.params, x, y, exact):
+            assume(False)   # the lattice does not fit here: reject the case
+        exact.append((x, y))
+        rows.append((x, y, _q(draw(st.integers(0, 3599)) / 10, 1)))
+    return tuple(rows), ("edge",) * n
+
+
 def _placements(draw: st.DrawFn, params: Params) -> tuple[tuple[tuple[Fraction, Fraction, Fraction], ...], tuple[str, ...]]:
     w = _World(params)
     formation = draw(st.sampled_from(FORMATIONS)) if params.swarm.count >= 2 else "free"
+    if formation == "edge":
+        return _edge_formation(draw, w, params.swarm.count)
     if formation != "free":
         return _formation(draw, w, params.swarm.count, formation)
     placed: list[tuple[float, float, float]] = []
