@@ -15,6 +15,7 @@ from encapverify.proofs.corrected_claims import (
     _cert_reciprocal_contact,
     _cert_step,
     _dead_corridor,
+    _dead_diameter,
     _dead_pair,
     _hp_behind,
     _hp_nearest,
@@ -975,6 +976,20 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "probability 0, so they never move (premise corrected.deadlock.corridor excludes such arenas).",
         lambda: _dead_corridor(),
         lambda: _dead_corridor(nudge=True), "puts the neighbour behind g > 0 farther (a chain with slack)",
+    ),
+    Obligation(
+        "dead.diameter", "corrected controller (docs/theory.md R1, on a disk)",
+        "the end robot of a chain at contact along a disk's diameter, r_e^safe from the circle, has no step",
+        "corrected", "proved",
+        "For every r_r^safe > 0, rho = R - r_e^safe > 0 and step s = d (cos t, sin t) with d >= 0, in the frame of "
+        "the end robot of a chain at contact along a diameter of a disk of radius R (the disk's centre at (-rho, 0), "
+        "the neighbour's centre at (-r_r^safe, 0)): a step that keeps r_e^safe from the circle (T3: the only steps "
+        "the boundary certificate passes) and that the reciprocal certificate passes at the neighbour's centre has "
+        "d = 0. With the middle robots of the chain, which can step only perpendicular to the diameter "
+        "(dead.corridor, block middle), a chain of k robots along a diameter when 2 R = 2 r_e^safe + (k - 1) r_r^safe "
+        "never moves with probability 1 (premise corrected.deadlock.corridor excludes such disks).",
+        lambda: _dead_diameter(),
+        lambda: _dead_diameter(nudge=True), "puts the neighbour g > 0 farther (a chain with slack)",
     ),
     Obligation(
         "hp.behind", "corrected controller (docs/theory.md T7, step 2)",

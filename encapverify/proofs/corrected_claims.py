@@ -397,3 +397,29 @@ def _dead_corridor(nudge: bool = False) -> list[Block]:
         b.claim(eq(cx, 0))
         blocks.append(b)
     return blocks
+
+
+def _dead_diameter(nudge: bool = False) -> list[Block]:
+    """docs/theory.md R1 on a disk: the end robot of a chain at contact along a diameter, exactly
+    r_e^safe from the circle, has no step at all. In its frame (at the origin) the disk's centre
+    is at (-rho, 0), rho = R - r_e^safe > 0, so the boundary certificate (T3) passes only steps
+    with |s - (-rho, 0)| <= rho, and the neighbour's centre (-r_r^safe, 0), a point of F, lets the
+    reciprocal certificate pass only steps with s . x <= (|x|^2 - (r_r^safe)^2) / 4 = 0. The first
+    asks s_x <= -d^2 / (2 rho) < 0 for d > 0, the second s_x >= 0: only d = 0 is left. The wrong
+    variant puts the neighbour g > 0 farther, and then a step of some d > 0 passes both."""
+    b = Block(label="end on the circle")
+    rs, rho, d, g = b.reals("rs rho d g")
+    b.assume(And(rs > 0, rho > 0, d >= 0), "rs = r_r^safe > 0; rho = R - r_e^safe > 0; a step of length d >= 0")
+    cx, sx = b.unit("cx", "sx", "the step's heading, s = d (cx, sx)")
+    if nudge:
+        b.assume(g > 0, "the wrong variant: the neighbour is rs + g away, g > 0")
+    else:
+        b.assume(eq(g, 0), "the neighbour is at contact, rs away")
+    back = rs + g
+    b.assume((-back - 2 * d * cx) ** 2 + (2 * d * sx) ** 2 >= rs * rs + 4 * d * d,
+             "the reciprocal certificate passes s at the neighbour's centre (-(rs + g), 0), a point of F")
+    b.assume((d * cx + rho) ** 2 + (d * sx) ** 2 <= rho * rho,
+             "the next centre keeps r_e^safe from the circle: it lies within rho of the disk's centre (-rho, 0) "
+             "(T3: the boundary certificate passes no other step)")
+    b.claim(eq(d, 0))
+    return [b]
