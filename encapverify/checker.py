@@ -1099,7 +1099,8 @@ class _Context:
     def corridor(self) -> CheckResult:
         """R1: no two parallel walls exactly ``2 r_e^safe + (k - 1) r_r^safe`` apart, ``2 <= k <= n``,
         with a chain of ``k`` robots at contact across them in a state that meets the invariants
-        (obligation dead.corridor), decided by :mod:`encapverify.corridor`."""
+        (obligation dead.corridor), and no disk with a diameter that long (dead.diameter), decided
+        by :mod:`encapverify.corridor`."""
         from encapverify import corridor
 
         cid = "corrected.deadlock.corridor"
@@ -1108,20 +1109,22 @@ class _Context:
         method = "exact (rational arithmetic)"
         res = corridor.decide(env, env.r_safe, self.robot.r_safe, self.robot.radius, n, p.targets)
         values = tuple((f"slack {name}", "irrational" if q is None else fmt(q)) for name, q in res.pairs)
-        if env.shape == "disk":
-            return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
-                               "a disk has no parallel walls, so no chain of robots at contact spans two of them", None, method)
+        disk = env.shape == "disk"
         if not res.pairs:
             return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
                                "no two walls of the arena are parallel, so no chain of robots at contact spans two of them",
                                None, method)
-        spans = "; ".join(f"{name}: (w - 2 r_e^safe) / r_r^safe = " + ("irrational" if q is None else f"{float(q):.6g}")
-                          for name, q in res.pairs)
+        spans = "; ".join(f"{name}: ({'2 R' if disk else 'w'} - 2 r_e^safe) / r_r^safe = "
+                          + ("irrational" if q is None else f"{float(q):.6g}") for name, q in res.pairs)
         fit = res.violated
         if fit is not None:
             assert fit.chain is not None
             chain = ", ".join(f"({fmt(x)}, {fmt(y)})" for x, y in fit.chain)
-            if env.shape == "rectangle":
+            if disk:
+                assert env.radius is not None
+                change = (f"set environment.radius to {fmt(env.radius + self.robot.r_safe / 4)} (half a spacing of slack "
+                          "for a chain), or change robot.r_safe or environment.r_safe so that no chain fits exactly")
+            elif env.shape == "rectangle":
                 keys = []
                 for f in res.fits:
                     if f.chain is not None and f.others is not None:
@@ -1133,19 +1136,30 @@ class _Context:
                           "robot.r_safe or environment.r_safe so that no chain fits exactly")
             else:
                 change = "move one of the two walls, or change robot.r_safe or environment.r_safe, so that no chain fits exactly"
+            if disk:
+                what = (f"the disk's diameter is exactly 2 r_e^safe + {fit.k - 1} r_r^safe long: {fit.k} robots at "
+                        f"contact along it, centres {chain}, cannot move: the two at the ends have no step at all "
+                        "(obligation dead.diameter) and the others can step only perpendicular to it (dead.corridor)")
+            else:
+                what = (f"walls {fit.walls} are exactly 2 r_e^safe + {fit.k - 1} r_r^safe apart: {fit.k} robots at "
+                        f"contact across them, centres {chain}, can step only along the walls (obligation "
+                        "dead.corridor)")
             return CheckResult(cid, premise(cid).paper, Verdict.VIOLATED, None,
-                               f"walls {fit.walls} are exactly 2 r_e^safe + {fit.k - 1} r_r^safe apart: {fit.k} robots at "
-                               f"contact across them, centres {chain}, can step only along the walls (obligation "
-                               "dead.corridor), so with probability 1 they never move, in a state that meets every invariant "
+                               what + ", so with probability 1 they never move, in a state that meets every invariant "
                                "and in which none of them hears a target",
                                change + "; a near fit leaves long stalls (docs/theory.md R1)", method,
                                (*values, ("k", str(fit.k)), ("chain", chain)))
         if res.fits:
             why = "; ".join(f"{f.k} robots across {f.walls}: {f.why}" for f in res.fits)
+            where = "along a diameter of the disk" if disk else "between parallel walls"
             return CheckResult(cid, premise(cid).paper, Verdict.UNKNOWN, None,
-                               f"a chain of robots at contact fits exactly between parallel walls, but no state with it was "
-                               f"placed ({why})", "move a wall or change robot.r_safe so that no chain fits exactly "
-                               "(docs/theory.md R1)", method, values)
+                               f"a chain of robots at contact fits exactly {where}, but no state with it was "
+                               f"placed ({why})", ("change environment.radius" if disk else "move a wall")
+                               + " or change robot.r_safe so that no chain fits exactly (docs/theory.md R1)", method, values)
+        if disk:
+            return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
+                               f"the disk's diameter is not 2 r_e^safe + (k - 1) r_r^safe long for any 2 <= k <= n = {n} "
+                               f"({spans})", None, method, values)
         return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
                            f"no two parallel walls are exactly 2 r_e^safe + (k - 1) r_r^safe apart with 2 <= k <= n = {n} "
                            f"({spans})", None, method, values)

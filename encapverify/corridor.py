@@ -14,8 +14,13 @@ A chain runs along the walls' common normal. The distance between two parallel e
 rational cross product over the edge's length, so it can equal the rational
 ``2 r_e^safe + (k - 1) r_r^safe`` only when that length, and with it the unit normal, is
 rational: every centre of a chain is then rational and decided exactly. The decision is
-``unknown`` only when a chain fits but no state with it is found. Disks have no parallel walls
-(their own case, two robots on a diameter, is not decided here).
+``unknown`` only when a chain fits but no state with it is found.
+
+A disk has no parallel walls, but a diameter is normal to the circle at both ends, and a chain of
+``k`` robots along a diameter ``2 R = 2 r_e^safe + (k - 1) r_r^safe`` long never moves either: its
+end robots have no step at all (obligation ``dead.diameter``) and its middle robots can step only
+perpendicular to it (``dead.corridor``, block middle). Such a chain is tried along the diameters
+of :data:`DIRECTIONS`, whose unit vectors are rational, so its centres are rational too.
 """
 
 from __future__ import annotations
@@ -32,6 +37,13 @@ Point = tuple[Fraction, Fraction]
 SPOTS = (Fraction(1, 2), Fraction(1, 3), Fraction(2, 3), Fraction(1, 4), Fraction(3, 4), Fraction(1, 8), Fraction(7, 8),
          Fraction(1, 16), Fraction(15, 16))
 """Where along the shorter wall's overlap with the other a chain is tried (fractions of the overlap)."""
+
+DIRECTIONS: tuple[Point, ...] = tuple(
+    (Fraction(a, c) * sx, Fraction(b, c)) for a, b, c in ((1, 0, 1), (0, 1, 1), (3, 4, 5), (4, 3, 5), (5, 12, 13),
+                                                           (12, 5, 13), (8, 15, 17), (15, 8, 17)) for sx in (1, -1)
+    if sx == 1 or (a != 0 and b != 0))
+"""Diameters a chain is tried along on a disk: rational unit vectors (Pythagorean triples), both
+slopes, so that every centre of the chain is rational."""
 
 CANDIDATES = 40_000
 """The most lattice points tried for the robots outside the chain (beyond it: ``unknown``)."""
@@ -121,6 +133,40 @@ def _others(env: Environment, targets: tuple[Target, ...], chain: list[Point], r
     return None
 
 
+def _chain_clear(env: Environment, targets: tuple[Target, ...], cand: list[Point], r_e: Fraction, r_s: Fraction,
+                 r_r: Fraction) -> bool:
+    """Whether the chain ``cand`` keeps every invariant and none of its robots hears a target."""
+    placed: list[Point] = []
+    for q in cand:
+        if not _clear(env, targets, placed, q, r_e, r_s) or any(
+                geometry.dist2(q, t.center) < (t.beta + r_r) ** 2 for t in targets):
+            return False
+        placed.append(q)
+    return True
+
+
+def _diameter(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int, targets: tuple[Target, ...]) -> Corridor:
+    """A disk (centre at the origin): a chain along a diameter when ``2 R - 2 r_e^safe`` is
+    ``k - 1`` spacings, ``2 <= k <= n``."""
+    assert env.radius is not None
+    name = "a diameter of the disk"
+    slack = (2 * env.radius - 2 * r_e) / r_s
+    if slack.denominator != 1 or not 1 <= slack <= n - 1:
+        return Corridor(((name, slack),), ())
+    k = int(slack) + 1
+    rho = env.radius - r_e
+    for ux, uy in DIRECTIONS:
+        cand = [((m * r_s - rho) * ux, (m * r_s - rho) * uy) for m in range(k)]
+        if _chain_clear(env, targets, cand, r_e, r_s, r_r):
+            others = _others(env, targets, cand, r_e, r_s, n - k)
+            fit = Fit(k, name, tuple(cand), others,
+                      "" if others is not None else f"the lattice search found no room for the other {n - k} robots")
+            return Corridor(((name, slack),), (fit,))
+    return Corridor(((name, slack),), (Fit(k, name, None, None, f"no chain along the {len(DIRECTIONS)} diameters tried "
+                                                               "keeps r_g^safe from every target and out of every "
+                                                               "target's hearing (beta_g + r_r)"),))
+
+
 def decide(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int, targets: tuple[Target, ...]) -> Corridor:
     """Every pair of parallel walls of ``env``, and each that fits a chain of ``2 <= k <= n``
     robots exactly, with a state that meets the invariants when one is found (exact arithmetic).
@@ -128,7 +174,7 @@ def decide(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int
     hears a target: a robot that does takes its heading from the target's direction, which the
     argument of R1 (headings drawn at random) does not cover."""
     if env.shape == "disk":
-        return Corridor((), ())
+        return _diameter(env, r_e, r_s, r_r, n, targets)
     edges = _edges(env)
     pairs: list[tuple[str, Fraction | None]] = []
     fits: list[Fit] = []
@@ -163,13 +209,7 @@ def decide(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int
                 s = lo + f * (hi - lo)
                 foot = (a1[0] + s * ux, a1[1] + s * uy)
                 cand = [(foot[0] + (r_e + m * r_s) * nx, foot[1] + (r_e + m * r_s) * ny) for m in range(k)]
-                placed: list[Point] = []
-                for q in cand:
-                    if not _clear(env, targets, placed, q, r_e, r_s) or any(
-                            geometry.dist2(q, t.center) < (t.beta + r_r) ** 2 for t in targets):
-                        break
-                    placed.append(q)
-                else:
+                if _chain_clear(env, targets, cand, r_e, r_s, r_r):
                     chain = cand
                     break
             if chain is None:

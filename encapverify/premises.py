@@ -355,11 +355,13 @@ PREMISES: tuple[Premise, ...] = (
         "give at least, for every orientation of the sensors (the half-plane lemma; decided exactly by branch and bound)",
         r"n \leq 63,\quad D_{d_{\max}/8} \subseteq \cup_k B(A_k, m(\phi_k)) \text{ for every orientation},\quad e = \frac{\pi}{n} - \frac{\pi}{64}"),
     Premise(
-        "corrected.deadlock.corridor", "corrected", "corrected controller, docs/theory.md R1 (obligation dead.corridor)",
+        "corrected.deadlock.corridor", "corrected",
+        "corrected controller, docs/theory.md R1 (obligations dead.corridor, dead.diameter)",
         None, "n/a", "n/a",
-        "no two parallel walls exactly `2 r_e^safe + (k - 1) r_r^safe` apart (`2 <= k <= n`) with `k` robots at contact "
-        "across them in a state that meets the invariants: such a chain can step only along the walls and never moves",
-        r"w \neq 2 r_e^{\text{safe}} + (k - 1) r_r^{\text{safe}} \text{ for every pair of parallel walls } w \text{ apart},\quad 2 \leq k \leq n"),
+        "no two parallel walls exactly `2 r_e^safe + (k - 1) r_r^safe` apart (`2 <= k <= n`), and no disk with a diameter "
+        "that long, with `k` robots at contact across them in a state that meets the invariants: such a chain never moves",
+        r"w \neq 2 r_e^{\text{safe}} + (k - 1) r_r^{\text{safe}} \text{ for every pair of parallel walls } w \text{ apart "
+        r"and for } w = 2 R \text{ on a disk},\quad 2 \leq k \leq n"),
     Premise(
         "corrected.boundary.reading", "corrected", "corrected controller, docs/theory.md T3 (obligation wall.chord)",
         "<", "2 beta_e", "n/a",

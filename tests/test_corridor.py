@@ -84,7 +84,8 @@ def test_off_the_tie_it_holds_and_names_the_slack() -> None:
     assert "2 <= k <= n = 13" in c.message
     assert result((EXAMPLES / "corrected.toml").read_text()).verdict == Verdict.HOLDS
     disk = result((EXAMPLES / "corrected-disk.toml").read_text())
-    assert disk.verdict == Verdict.HOLDS and "a disk has no parallel walls" in disk.message
+    assert disk.verdict == Verdict.HOLDS and "the disk's diameter is not 2 r_e^safe + (k - 1) r_r^safe long" in disk.message
+    assert dict(disk.values)["slack a diameter of the disk"] == str(Fraction(20) / Fraction("1.3"))
 
 
 @pytest.mark.parametrize(("center", "verdict"), [("[10.0, 10.0]", Verdict.UNKNOWN), ("[18.0, 10.0]", Verdict.VIOLATED)])
@@ -161,3 +162,56 @@ def test_the_corridor_example_is_this_design_and_the_cli_names_the_premise() -> 
     assert f["verdicts"] == {"paper": "holds", "corrected": "violated"}
     bad = [c for c in f["corrected"] if c["verdict"] == "violated"]
     assert [c["id"] for c in bad] == [CID] and "environment.width to 20.75" in bad[0]["repair"]
+
+
+def disk_text(radius: str = "10.0", center: str = "[0.0, -6.0]", gap: float | None = None) -> str:
+    """``examples/corrected-disk.toml`` with ``r_r^safe = 1.5``, 13 robots and the target at
+    ``center`` with ``beta_g = 4``: a radius of 10 makes the diameter 2 r_e^safe + 12 r_r^safe long;
+    with ``gap``, a start on the x axis with neighbours ``1.5 (1 + gap)`` apart and a radius
+    ``1 + 6 x 1.5 (1 + gap)``."""
+    text = (EXAMPLES / "corrected-disk.toml").read_text()
+    for old, new in (("r_safe = 1.3 ", "r_safe = 1.5 "), ("count = 10 ", "count = 13 "), ("radius = 11.0", f"radius = {radius}"),
+                     ("center = [0.0, 0.0]", f"center = {center}"), ("beta = 8.0 ", "beta = 4.0 ")):
+        assert old in text, old
+        text = text.replace(old, new)
+    if gap is not None:
+        s = 1.5 * (1 + gap)
+        text = text.replace(f"radius = {radius}", f"radius = {1.0 + 6 * s!r}")
+        rows = ", ".join(f"[{s * (j - 6)!r}, 0.0, {(37 * j) % 360}.0]" for j in range(13))
+        text = text.replace("[environment]", f"initial = [{rows}]\n\n[environment]")
+    return text
+
+
+def test_a_disk_whose_diameter_fits_a_chain_is_violated_with_the_chain_on_a_diameter() -> None:
+    """2 R = 2 r_e^safe + 12 r_r^safe: the chain of 13 lies on a diameter (recomputed here: on a line
+    through the centre, consecutive robots exactly r_r^safe apart, both ends exactly r_e^safe from the
+    circle, none within beta_g + r_r of the target), the verdict is violated naming dead.diameter,
+    and the repair adds a quarter spacing to the radius. With the target at the centre every diameter
+    hears it: unknown. A radius 1e-6 longer holds."""
+    prm = P.loads(disk_text(), "disk.toml")
+    env, r = prm.environment, prm.robot
+    assert env.radius is not None
+    dec = corridor.decide(env, env.r_safe, r.r_safe, r.radius, 13, prm.targets)
+    fit = dec.violated
+    assert dec.pairs == (("a diameter of the disk", Fraction(12)),) and fit is not None and fit.chain is not None
+    chain, (t,) = fit.chain, prm.targets
+    assert all(x * chain[-1][1] == y * chain[-1][0] for x, y in chain)           # collinear with the centre
+    assert {(b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2 for a, b in zip(chain, chain[1:], strict=False)} == {r.r_safe ** 2}
+    assert {x * x + y * y for x, y in (chain[0], chain[-1])} == {(env.radius - env.r_safe) ** 2}
+    assert all((x - t.center[0]) ** 2 + (y - t.center[1]) ** 2 >= (t.beta + r.radius) ** 2 for x, y in chain)
+    c = result(disk_text())
+    assert c.verdict == Verdict.VIOLATED and "dead.diameter" in c.message and "have no step at all" in c.message
+    assert c.repair is not None and c.repair.startswith("set environment.radius to 10.375")
+    centred = result(disk_text(center="[0.0, 0.0]"))
+    assert centred.verdict == Verdict.UNKNOWN and "along a diameter of the disk" in centred.message
+    assert result(disk_text(radius="10.000001")).verdict == Verdict.HOLDS
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+def test_the_simulator_chain_on_a_diameter_never_moves_and_one_with_slack_moves(kernel: str) -> None:
+    """The exact fit on the disk: no robot of the 13 moves in 120 steps; with a gap of 1e-2 robots
+    move at the first step."""
+    first, length, still = _first_motion(disk_text(gap=0.0), kernel, 120)
+    assert first is None and length == 0.0 and still == 120
+    first, length, still = _first_motion(disk_text(gap=1e-2), kernel, 20)
+    assert first == 1 and length > 0 and still == 0
