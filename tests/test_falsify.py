@@ -714,3 +714,29 @@ def test_edge_starts_draw_the_chain_across_parallel_walls_and_it_never_moves() -
     assert res.trace is not None
     assert not (np.abs(np.diff(res.trace.positions[0], axis=0)).sum(axis=-1) > 0).any()
     assert res.episodes[0].deadlock_steps == 1000 and res.episodes[0].collision_total == 0
+
+
+def test_edge_starts_draw_the_chain_on_a_disks_diameter_and_it_never_moves() -> None:
+    """On a disk whose diameter is 2 r_e^safe + 12 r_r^safe long (docs/theory.md R1, dead.diameter)
+    the formation draws 13 robots on a diameter at exact contact, both ends exactly r_e^safe from the
+    circle, none within beta_g + r_r of the target (recomputed in rationals); simulated with the
+    corrected controller, none moves in 500 steps."""
+    from encapverify.sim import simulate
+    from tests.test_corridor import disk_text
+
+    base = params.loads(disk_text(), "disk.toml")
+    assert base.environment.radius is not None
+    rho2, rs2 = (base.environment.radius - base.environment.r_safe) ** 2, base.robot.r_safe ** 2
+    (tx, ty), hear = base.targets[0].center, base.targets[0].beta + base.robot.radius
+
+    def diameter(c) -> bool:
+        pts = sorted((p[0], p[1]) for p in c.params.swarm.initial)
+        return ({(b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2 for a, b in zip(pts, pts[1:], strict=False)} == {rs2}
+                and {x * x + y * y for x, y in (pts[0], pts[-1])} == {rho2}
+                and all((x - tx) ** 2 + (y - ty) ** 2 >= hear * hear for x, y in pts))
+
+    case = _edge_case(base, diameter)
+    res = simulate(case.params, 1, 500, seed=5, trace=True, kernel="numpy")
+    assert res.trace is not None
+    assert not (np.abs(np.diff(res.trace.positions[0], axis=0)).sum(axis=-1) > 0).any()
+    assert res.episodes[0].deadlock_steps == 500

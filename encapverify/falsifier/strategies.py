@@ -448,15 +448,19 @@ def _edge_formation(draw: st.DrawFn, w: _World, n: int) -> tuple[tuple[tuple[Fra
     rows: list[tuple[Fraction, Fraction, Fraction]] = []
     for k in range(n):
         j, line = k % cols, k // cols
-        off, side = first + j * spacing, line * spacing
-        if w.env.shape == "disk":
-            # each line's first robot as far from the circle as the first line's, one rounding
-            # quantum further in (a point on a circle is irrational)
-            reach = float(w.env.radius or 0) - first - 10.0 ** -PLACES
-            if reach < side:
-                assume(False)   # this line lies outside the disk: reject the case
-            off = float(w.env.radius or 0) - math.sqrt(reach * reach - side * side) + j * spacing
-        x, y = _q(foot[0] + off * u[0] + side * t[0]), _q(foot[1] + off * u[1] + side * t[1])
+        side = line * spacing
+        for quantum in (0, 1):
+            off = first + j * spacing
+            if w.env.shape == "disk":
+                # each line's first robot as far from the circle as the first line's; when rounding
+                # puts it outside (a point on a circle is rarely a decimal), one quantum further in
+                reach = float(w.env.radius or 0) - first - quantum * 10.0 ** -PLACES
+                if reach < side:
+                    assume(False)   # this line lies outside the disk: reject the case
+                off = float(w.env.radius or 0) - math.sqrt(reach * reach - side * side) + j * spacing
+            x, y = _q(foot[0] + off * u[0] + side * t[0]), _q(foot[1] + off * u[1] + side * t[1])
+            if exactly_safe(w.params, x, y, exact) or w.env.shape != "disk":
+                break
         if not exactly_safe(w.params, x, y, exact):
             assume(False)   # the lattice does not fit here: reject the case
         exact.append((x, y))
