@@ -14,6 +14,7 @@ from encapverify.proofs.corrected_claims import (
     _cert_reciprocal,
     _cert_reciprocal_contact,
     _cert_step,
+    _dead_corner,
     _dead_corridor,
     _dead_diameter,
     _dead_pair,
@@ -990,6 +991,21 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "never moves with probability 1 (premise corrected.deadlock.corridor excludes such disks).",
         lambda: _dead_diameter(),
         lambda: _dead_diameter(nudge=True), "puts the neighbour g > 0 farther (a chain with slack)",
+    ),
+    Obligation(
+        "dead.corner", "corrected controller (docs/theory.md R1, at a corner)",
+        "a robot in a corner with a neighbour at contact inside the corner's inward cone has no step",
+        "corrected", "proved",
+        "For every r_r^safe > 0 and step s = d (cos t, sin t) with d >= 0, in the frame of a robot exactly r_e^safe "
+        "from both walls of a corner (outward unit normals a = (1, 0) and b, not parallel) whose neighbour's centre "
+        "x = -(l a + m b), l, m > 0, is exactly r_r^safe away: a step that keeps r_e^safe from both walls (T3: the "
+        "only steps the boundary certificate passes) and that the reciprocal certificate passes at x has d = 0. "
+        "So a straight chain at contact between two corners of the arena inset by r_e^safe (whose direction lies "
+        "strictly inside both corners' cones in a strictly convex polygon) has end robots with no step, and middle "
+        "robots that can step only perpendicular to it (dead.corridor, block middle); premise "
+        "corrected.deadlock.corridor excludes such arenas.",
+        lambda: _dead_corner(),
+        lambda: _dead_corner(nudge=True), "puts the neighbour g > 0 farther (a chain with slack)",
     ),
     Obligation(
         "hp.behind", "corrected controller (docs/theory.md T7, step 2)",

@@ -423,3 +423,31 @@ def _dead_diameter(nudge: bool = False) -> list[Block]:
              "(T3: the boundary certificate passes no other step)")
     b.claim(eq(d, 0))
     return [b]
+
+
+def _dead_corner(nudge: bool = False) -> list[Block]:
+    """docs/theory.md R1 at a corner: a robot exactly r_e^safe from both walls of a corner, with a
+    neighbour at contact in a direction strictly inside the corner's inward cone, has no step at
+    all. In its frame (at the origin) the walls' outward unit normals are a = (1, 0) and
+    b = (b1, b2) with b2 != 0 (not parallel), so the boundary certificate (T3) passes only steps
+    with s . a <= 0 and s . b <= 0, and the neighbour's centre x = -(l a + m b), l, m > 0,
+    |x| = r_r^safe (a point of F) lets the reciprocal certificate pass only steps with s . x <= 0.
+    Then l (s . a) + m (s . b) >= 0 with both terms <= 0, so s . a = s . b = 0 and s = 0. The
+    wrong variant puts the neighbour g > 0 farther, and then a step of some d > 0 passes."""
+    b = Block(label="corner")
+    rs, d, g, b1, b2, lam, mu, x1, x2 = b.reals("rs d g b1 b2 l m x1 x2")
+    b.assume(And(rs > 0, d >= 0), "rs = r_r^safe > 0; a step of length d >= 0")
+    b.assume(And(eq(b1 * b1 + b2 * b2, 1), b2 * b2 > 0), "the second wall's outward unit normal b, not parallel to a = (1, 0)")
+    b.assume(And(lam > 0, mu > 0, eq(x1, -lam - mu * b1), eq(x2, -mu * b2)),
+             "the neighbour's direction x = -(l a + m b) lies strictly inside the corner's inward cone")
+    if nudge:
+        b.assume(And(g > 0, eq(x1 * x1 + x2 * x2, (rs + g) * (rs + g))), "the wrong variant: the neighbour is rs + g away, g > 0")
+    else:
+        b.assume(And(eq(g, 0), eq(x1 * x1 + x2 * x2, rs * rs)), "the neighbour is at contact, rs away")
+    cx, sx = b.unit("cx", "sx", "the step's heading, s = d (cx, sx)")
+    b.assume((x1 - 2 * d * cx) ** 2 + (x2 - 2 * d * sx) ** 2 >= rs * rs + 4 * d * d,
+             "the reciprocal certificate passes s at the neighbour's centre x, a point of F")
+    b.assume(And(d * cx <= 0, d * (cx * b1 + sx * b2) <= 0),
+             "the next centre keeps r_e^safe from both walls (T3: the boundary certificate passes no other step)")
+    b.claim(eq(d, 0))
+    return [b]
