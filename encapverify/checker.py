@@ -18,7 +18,7 @@ from typing import Any
 from encapverify import exact, geometry, premises, readings
 from encapverify._formulas import FORMULAS
 from encapverify.exact import CosPi, Interval, Tree, Value
-from encapverify.params import Params, SignalLaw, Target, fmt
+from encapverify.params import Environment, Params, SignalLaw, Target, fmt
 from encapverify.premises import PREMISES, WORDS, holds, premise
 from encapverify.verdict import Verdict
 
@@ -1097,72 +1097,93 @@ class _Context:
                            tuple(values))
 
     def corridor(self) -> CheckResult:
-        """R1: no two parallel walls exactly ``2 r_e^safe + (k - 1) r_r^safe`` apart, ``2 <= k <= n``,
-        with a chain of ``k`` robots at contact across them in a state that meets the invariants
-        (obligation dead.corridor), and no disk with a diameter that long (dead.diameter), decided
-        by :mod:`encapverify.corridor`."""
+        """R1: no straight chain of ``k <= n`` robots at contact that never moves: none across two
+        parallel walls exactly ``2 r_e^safe + (k - 1) r_r^safe`` apart (obligation dead.corridor),
+        none between two corners of the arena inset by ``r_e^safe`` that are exactly ``(k - 1)
+        r_r^safe`` apart (dead.corner), and no disk with a diameter ``2 r_e^safe + (k - 1)
+        r_r^safe`` long (dead.diameter), each in a state that meets the invariants; decided by
+        :mod:`encapverify.corridor`."""
         from encapverify import corridor
 
         cid = "corrected.deadlock.corridor"
         p, env = self.p, self.p.environment
         n = p.swarm.count
         method = "exact (rational arithmetic)"
+        if env.shape == "polygon" and geometry.polygon_problem(env.vertices):
+            return self.simple(cid, False, None, "not decided: environment.vertices do not form a convex counter-clockwise "
+                               "polygon (see model.geometry)", "fix environment.vertices first (see model.geometry)",
+                               "not decided (ill-formed environment)", verdict=Verdict.UNKNOWN)
         res = corridor.decide(env, env.r_safe, self.robot.r_safe, self.robot.radius, n, p.targets)
         values = tuple((f"slack {name}", "irrational" if q is None else fmt(q)) for name, q in res.pairs)
         disk = env.shape == "disk"
-        if not res.pairs:
-            return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
-                               "no two walls of the arena are parallel, so no chain of robots at contact spans two of them",
-                               None, method)
-        spans = "; ".join(f"{name}: ({'2 R' if disk else 'w'} - 2 r_e^safe) / r_r^safe = "
-                          + ("irrational" if q is None else f"{float(q):.6g}") for name, q in res.pairs)
+        spans = "; ".join([f"{name}: ({'2 R' if disk else 'w'} - 2 r_e^safe) / r_r^safe = "
+                           + ("irrational" if q is None else f"{float(q):.6g}") for name, q in res.pairs]
+                          + [f"{name} inset by r_e^safe: distance / r_r^safe = {q:.6g}" for name, q in res.corners])
         fit = res.violated
         if fit is not None:
             assert fit.chain is not None
             chain = ", ".join(f"({fmt(x)}, {fmt(y)})" for x, y in fit.chain)
             if disk:
-                assert env.radius is not None
-                change = (f"set environment.radius to {fmt(env.radius + self.robot.r_safe / 4)} (half a spacing of slack "
-                          "for a chain), or change robot.r_safe or environment.r_safe so that no chain fits exactly")
-            elif env.shape == "rectangle":
-                keys = []
-                for f in res.fits:
-                    if f.chain is not None and f.others is not None:
-                        key = "environment.height" if f.walls.startswith("y") else "environment.width"
-                        now = env.height if key == "environment.height" else env.width
-                        assert now is not None
-                        keys.append(f"{key} to {fmt(now + self.robot.r_safe / 2)}")
-                change = (f"set {' and '.join(keys)} (half a spacing of slack for a chain), or change "
-                          "robot.r_safe or environment.r_safe so that no chain fits exactly")
-            else:
-                change = "move one of the two walls, or change robot.r_safe or environment.r_safe, so that no chain fits exactly"
-            if disk:
                 what = (f"the disk's diameter is exactly 2 r_e^safe + {fit.k - 1} r_r^safe long: {fit.k} robots at "
                         f"contact along it, centres {chain}, cannot move: the two at the ends have no step at all "
                         "(obligation dead.diameter) and the others can step only perpendicular to it (dead.corridor)")
+            elif fit.walls.startswith("corners"):
+                what = (f"{fit.walls} of the arena, inset by r_e^safe, are exactly {fit.k - 1} r_r^safe apart: {fit.k} "
+                        f"robots at contact from one to the other, centres {chain}, cannot move: the two in the corners "
+                        "have no step at all (obligation dead.corner) and the others can step only perpendicular to the "
+                        "chain (dead.corridor)")
             else:
                 what = (f"walls {fit.walls} are exactly 2 r_e^safe + {fit.k - 1} r_r^safe apart: {fit.k} robots at "
                         f"contact across them, centres {chain}, can step only along the walls (obligation "
                         "dead.corridor)")
             return CheckResult(cid, premise(cid).paper, Verdict.VIOLATED, None,
-                               what + ", so with probability 1 they never move, in a state that meets every invariant "
-                               "and in which none of them hears a target",
-                               change + "; a near fit leaves long stalls (docs/theory.md R1)", method,
-                               (*values, ("k", str(fit.k)), ("chain", chain)))
+                               what + "; a robot tries a step exactly along the walls or perpendicular to the chain only "
+                               "when its heading is aligned with it to a multiple of 2 pi / 64 (the fall-back's headings; "
+                               "the random walk draws such a step with probability 0), so in a state that meets every "
+                               "invariant, in which none of them hears a target and no heading is so aligned, they never "
+                               "move", self._corridor_repair(res) + "; a near fit leaves long stalls (docs/theory.md R1)",
+                               method, (*values, ("k", str(fit.k)), ("chain", chain)))
         if res.fits:
+            where = "along a diameter of the disk" if disk else "between parallel walls or corners"
             why = "; ".join(f"{f.k} robots across {f.walls}: {f.why}" for f in res.fits)
-            where = "along a diameter of the disk" if disk else "between parallel walls"
             return CheckResult(cid, premise(cid).paper, Verdict.UNKNOWN, None,
                                f"a chain of robots at contact fits exactly {where}, but no state with it was "
-                               f"placed ({why})", ("change environment.radius" if disk else "move a wall")
-                               + " or change robot.r_safe so that no chain fits exactly (docs/theory.md R1)", method, values)
+                               f"placed ({why})", self._corridor_repair(res) + " (docs/theory.md R1)", method, values)
         if disk:
             return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
                                f"the disk's diameter is not 2 r_e^safe + (k - 1) r_r^safe long for any 2 <= k <= n = {n} "
                                f"({spans})", None, method, values)
+        walls = ("no two parallel walls are exactly 2 r_e^safe + (k - 1) r_r^safe apart" if res.pairs
+                 else "no two walls of the arena are parallel")
         return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
-                           f"no two parallel walls are exactly 2 r_e^safe + (k - 1) r_r^safe apart with 2 <= k <= n = {n} "
-                           f"({spans})", None, method, values)
+                           f"{walls} and no two corners inset by r_e^safe are exactly (k - 1) r_r^safe apart, for any "
+                           f"2 <= k <= n = {n} ({spans})", None, method, values)
+
+    def _corridor_repair(self, res: Any) -> str:
+        """What to change so that no chain fits exactly: for a rectangle or a disk a concrete new
+        size, offered only when the decision, run again on it, finds no fit at all."""
+        from encapverify import corridor
+
+        env, r = self.p.environment, self.robot
+        generic = "change robot.r_safe or environment.r_safe so that no chain fits exactly"
+        if env.shape == "disk":
+            assert env.radius is not None
+            trial: Environment = replace(env, radius=env.radius + r.r_safe / 4)
+            change = f"set environment.radius to {fmt(env.radius + r.r_safe / 4)} (half a spacing of slack for a chain)"
+        elif env.shape == "rectangle":
+            assert env.width is not None and env.height is not None
+            # the sides whose walls a chain spans (a corner chain spans both)
+            height = any(f.walls.startswith(("y", "corners")) for f in res.fits)
+            width = any(f.walls.startswith(("x", "corners")) for f in res.fits)
+            trial = replace(env, width=env.width + r.r_safe / 2 if width else env.width,
+                            height=env.height + r.r_safe / 2 if height else env.height)
+            keys = [f"environment.{k} to {fmt(v + r.r_safe / 2)}" for k, v, on in
+                    (("height", env.height, height), ("width", env.width, width)) if on]
+            change = f"set {' and '.join(keys)} (half a spacing of slack for a chain)"
+        else:
+            return "move a wall, or " + generic
+        again = corridor.decide(trial, trial.r_safe, r.r_safe, r.radius, self.p.swarm.count, self.p.targets)
+        return f"{change}, or {generic}" if not again.fits else generic
 
     def open_link(self, c: Any) -> CheckResult:
         """An open link of the corrected theory's chain: ``unknown`` whatever the parameters."""

@@ -3,9 +3,14 @@
 When two parallel walls of the arena are exactly ``2 r_e^safe + (k - 1) r_r^safe`` apart, ``k``
 robots can stand in a straight chain across them with every neighbour at exactly ``r_r^safe`` and
 the two end robots at exactly ``r_e^safe`` from their wall. Then every step the corrected
-controller may take is parallel to the walls (``dead.corridor``), a heading that the random walk
-draws is one of those two with probability 0, and the chain never moves. This module decides,
-exactly, whether a file's arena admits such a chain with ``2 <= k <= n`` in a state that meets
+controller may take is parallel to the walls (``dead.corridor``). The random walk draws such a
+step with probability 0 and the fall-back tries one only when a robot's heading is aligned with
+the walls to a multiple of ``2 pi / 64``, so a chain none of whose robots is so aligned never
+moves. The same holds for a straight chain between two corners of the arena inset by
+``r_e^safe`` exactly ``(k - 1) r_r^safe`` apart, whose corner robots have no step at all
+(``dead.corner``). This module decides, exactly (to 60 digits, ``unknown`` near a tie, for
+corners that are irrational points), whether a file's arena admits such a chain with
+``2 <= k <= n`` in a state that meets
 the invariants (every robot at least ``r_e^safe`` from the boundary, ``r_r^safe`` from every
 other robot and ``r_g^safe`` from every target centre), with no robot of the chain hearing a
 target: premise ``corrected.deadlock.corridor``.
@@ -29,6 +34,8 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 
+import mpmath
+
 from encapverify import geometry
 from encapverify.params import Environment, Target, fmt
 
@@ -44,6 +51,9 @@ DIRECTIONS: tuple[Point, ...] = tuple(
     if sx == 1 or (a != 0 and b != 0))
 """Diameters a chain is tried along on a disk: rational unit vectors (Pythagorean triples), both
 slopes, so that every centre of the chain is rational."""
+
+DIGITS = 60
+"""Working digits for corners that are not rational points (polygons with irrational edge lengths)."""
 
 CANDIDATES = 40_000
 """The most lattice points tried for the robots outside the chain (beyond it: ``unknown``)."""
@@ -71,6 +81,9 @@ class Corridor:
     pairs: tuple[tuple[str, Fraction | None], ...]
     """Each pair of parallel walls with ``(w - 2 r_e^safe) / r_r^safe`` (``None`` when irrational)."""
     fits: tuple[Fit, ...]
+    corners: tuple[tuple[str, float], ...] = ()
+    """Each pair of non-adjacent corners of the arena inset by ``r_e^safe``, with their distance
+    over ``r_r^safe`` (for messages; the decision itself is exact)."""
 
     @property
     def violated(self) -> Fit | None:
@@ -167,6 +180,76 @@ def _diameter(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: 
                                                                "target's hearing (beta_g + r_r)"),))
 
 
+def _inset_corners(env: Environment, r_e: Fraction) -> list[tuple[Point | None, tuple[mpmath.mpf, mpmath.mpf]]]:
+    """Each vertex of the arena moved inward to the point ``r_e^safe`` from both of its edges'
+    lines: exact when both edges have rational lengths (always for a rectangle), and to
+    :data:`DIGITS` digits in any case."""
+    vs = env.polygon()
+    out: list[tuple[Point | None, tuple[mpmath.mpf, mpmath.mpf]]] = []
+    with mpmath.workdps(DIGITS):
+        for i, v in enumerate(vs):
+            p, q = vs[i - 1], vs[(i + 1) % len(vs)]
+            e1, e2 = (v[0] - p[0], v[1] - p[1]), (q[0] - v[0], q[1] - v[1])
+            l1, l2 = _square_root(e1[0] ** 2 + e1[1] ** 2), _square_root(e2[0] ** 2 + e2[1] ** 2)
+            exact: Point | None = None
+            if l1 is not None and l2 is not None:
+                n1, n2 = (-e1[1] / l1, e1[0] / l1), (-e2[1] / l2, e2[0] / l2)    # inward unit normals
+                f = r_e / (1 + n1[0] * n2[0] + n1[1] * n2[1])
+                exact = (v[0] + f * (n1[0] + n2[0]), v[1] + f * (n1[1] + n2[1]))
+                approx = (mpmath.mpf(exact[0].numerator) / exact[0].denominator,
+                          mpmath.mpf(exact[1].numerator) / exact[1].denominator)
+            else:
+                def m(x: Fraction) -> mpmath.mpf:
+                    return mpmath.mpf(x.numerator) / x.denominator
+                L1, L2 = mpmath.sqrt(m(e1[0] ** 2 + e1[1] ** 2)), mpmath.sqrt(m(e2[0] ** 2 + e2[1] ** 2))
+                a1, a2 = (-m(e1[1]) / L1, m(e1[0]) / L1), (-m(e2[1]) / L2, m(e2[0]) / L2)
+                f2 = m(r_e) / (1 + a1[0] * a2[0] + a1[1] * a2[1])
+                approx = (m(v[0]) + f2 * (a1[0] + a2[0]), m(v[1]) + f2 * (a1[1] + a2[1]))
+            out.append((exact, approx))
+    return out
+
+
+def _corner_chains(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int,
+                   targets: tuple[Target, ...]) -> tuple[list[tuple[str, float]], list[Fit]]:
+    """Chains at contact between two non-adjacent corners of the arena inset by ``r_e^safe``
+    (obligation ``dead.corner`` at each end): every such pair with its distance over
+    ``r_r^safe``, and a fit wherever that is an integer ``k - 1``, ``2 <= k <= n``. A distance
+    known only to :data:`DIGITS` digits that lies within ``10^-(DIGITS - 10)`` of an integer is a
+    fit that cannot be placed (``unknown``); farther from every integer it is decided."""
+    corners = _inset_corners(env, r_e)
+    named: list[tuple[str, float]] = []
+    fits: list[Fit] = []
+    m = len(corners)
+    for i in range(m):
+        for j in range(i + 2, m):
+            if i == 0 and j == m - 1:
+                continue    # adjacent: a chain along one wall (the parallel-walls case, or open)
+            (pi, ai), (pj, aj) = corners[i], corners[j]
+            name = f"corners {i + 1} and {j + 1}"
+            with mpmath.workdps(DIGITS):
+                ratio = mpmath.sqrt((ai[0] - aj[0]) ** 2 + (ai[1] - aj[1]) ** 2) / (mpmath.mpf(r_s.numerator) / r_s.denominator)
+                named.append((name, float(ratio)))
+                near = int(mpmath.nint(ratio))
+                close = abs(ratio - near) < mpmath.mpf(10) ** -(DIGITS - 10)
+            if pi is not None and pj is not None:
+                q = _square_root(geometry.dist2(pi, pj) / (r_s * r_s))
+                if q is None or q.denominator != 1 or not 1 <= q <= n - 1:
+                    continue
+                k = int(q) + 1
+                cand = [(pi[0] + (pj[0] - pi[0]) * t / (k - 1), pi[1] + (pj[1] - pi[1]) * t / (k - 1)) for t in range(k)]
+                if not _chain_clear(env, targets, cand, r_e, r_s, r_r):
+                    fits.append(Fit(k, name, None, None, "the chain between them comes within r_g^safe of a target or "
+                                                        "within its hearing (beta_g + r_r)"))
+                    continue
+                others = _others(env, targets, cand, r_e, r_s, n - k)
+                fits.append(Fit(k, name, tuple(cand), others,
+                                "" if others is not None else f"the lattice search found no room for the other {n - k} robots"))
+            elif close and 1 <= near <= n - 1:
+                fits.append(Fit(near + 1, name, None, None, f"their distance is within 1e-{DIGITS - 10} of {near} spacings "
+                                                            "and is not decided exactly (an edge's length is irrational)"))
+    return named, fits
+
+
 def decide(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int, targets: tuple[Target, ...]) -> Corridor:
     """Every pair of parallel walls of ``env``, and each that fits a chain of ``2 <= k <= n``
     robots exactly, with a state that meets the invariants when one is found (exact arithmetic).
@@ -219,4 +302,5 @@ def decide(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int
             others = _others(env, targets, chain, r_e, r_s, n - k)
             fits.append(Fit(k, name, tuple(chain), others,
                             "" if others is not None else f"the lattice search found no room for the other {n - k} robots"))
-    return Corridor(tuple(pairs), tuple(fits))
+    named, corner_fits = _corner_chains(env, r_e, r_s, r_r, n, targets)
+    return Corridor(tuple(pairs), tuple(fits) + tuple(corner_fits), tuple(named))

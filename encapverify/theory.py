@@ -94,15 +94,17 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
     Conclusion(
         "deadlock",
         "no two or more robots are stuck with d = 0 for good",
-        ("cert.free_step", "cert.reciprocal.contact", "dead.pair", "dead.corridor", "dead.diameter"),
+        ("cert.free_step", "cert.reciprocal.contact", "dead.pair", "dead.corridor", "dead.diameter",
+         "dead.corner"),
         ("corrected.model", "deadlock.placement", "corrected.deadlock.sensors", "corrected.deadlock.step",
          "corrected.deadlock.halfplane", "corrected.deadlock.corridor"),
         open="proved for two robots that hear only each other (dead.pair, docs/theory.md T6) and, in open space, for a "
              "swarm of at most 63 robots none of which is stopped (crowd_deadlock, docs/theory.md T7, under "
              "corrected.deadlock.halfplane); refuted beside a boundary for a chain of robots at contact across two "
              "parallel walls exactly 2 r_e^safe + (k - 1) r_r^safe apart, which can step only along the walls and never "
-             "moves (dead.corridor, docs/theory.md R1), and along a disk's diameter that long, whose end robots have no "
-             "step at all (dead.diameter); premise corrected.deadlock.corridor rejects such arenas; open "
+             "moves unless a robot's heading is aligned with them (dead.corridor, docs/theory.md R1), along a disk's "
+             "diameter that long and between two corners of the inset arena that far apart, whose end robots have no "
+             "step at all (dead.diameter, dead.corner); premise corrected.deadlock.corridor rejects such arenas; open "
              "beside a boundary otherwise, beside a target, on the attraction branch and beside finished (stopped) "
              "robots, where points of F that no robot occupies but the readings do not rule out can block every heading "
              "of every robot, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "

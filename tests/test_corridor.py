@@ -30,7 +30,7 @@ def chain_text(width: str = "20.0", count: int = 13, beta_g: str = "8.0", gap: f
     if gap is not None:
         s = 1.5 * (1 + gap)
         width = repr(2.0 + 12 * s)
-        rows = ", ".join(f"[{1.0 + s * j!r}, 17.0, {(37 * j) % 360}.0]" for j in range(count))
+        rows = ", ".join(f"[{1.0 + s * j!r}, 17.0, {(37 * j) % 360 + 1}.0]" for j in range(count))
         text = text.replace("[environment]", f"initial = [{rows}]\n\n[environment]")
     return text.replace("width = 20.0", f"width = {width}")
 
@@ -108,7 +108,7 @@ def test_a_hexagon_with_a_fitting_pair_of_walls(center: str, verdict: Verdict) -
     if verdict == Verdict.VIOLATED:
         assert dec.violated is not None and dec.violated.chain is not None
         assert {x for x, _ in dec.violated.chain} == {8} and "edges 1 and 4" in c.message
-        assert c.repair is not None and c.repair.startswith("move one of the two walls")
+        assert c.repair is not None and c.repair.startswith("move a wall")
     else:
         assert "no state with it was placed" in c.message
 
@@ -177,7 +177,7 @@ def disk_text(radius: str = "10.0", center: str = "[0.0, -6.0]", gap: float | No
     if gap is not None:
         s = 1.5 * (1 + gap)
         text = text.replace(f"radius = {radius}", f"radius = {1.0 + 6 * s!r}")
-        rows = ", ".join(f"[{s * (j - 6)!r}, 0.0, {(37 * j) % 360}.0]" for j in range(13))
+        rows = ", ".join(f"[{s * (j - 6)!r}, 0.0, {(37 * j) % 360 + 1}.0]" for j in range(13))
         text = text.replace("[environment]", f"initial = [{rows}]\n\n[environment]")
     return text
 
@@ -215,3 +215,91 @@ def test_the_simulator_chain_on_a_diameter_never_moves_and_one_with_slack_moves(
     assert first is None and length == 0.0 and still == 120
     first, length, still = _first_motion(disk_text(gap=1e-2), kernel, 20)
     assert first == 1 and length > 0 and still == 0
+
+
+def diagonal_text(gap: float | None = None) -> str:
+    """``examples/corrected.toml`` at 11.36 x 14.48 with 13 robots and the target at (8.5, 3.5),
+    ``beta_g = 3.5``: the arena inset by r_e^safe has corners (1, 1) and (10.36, 13.48), exactly
+    12 r_r^safe apart (9.36, 12.48 = 12 x (0.78, 1.04)); with ``gap``, a start on that diagonal
+    with neighbours ``1.3 (1 + gap)`` apart in an arena stretched to match."""
+    f = 1.0 if gap is None else 1 + gap
+    text = (EXAMPLES / "corrected.toml").read_text()
+    for old, new in (("width = 20.0", f"width = {2 + 9.36 * f!r}"), ("height = 20.0", f"height = {2 + 12.48 * f!r}"),
+                     ("count = 10 ", "count = 13 "), ("center = [10.0, 10.0]", "center = [8.5, 3.5]"),
+                     ("beta = 8.0 ", "beta = 3.5 ")):
+        assert old in text, old
+        text = text.replace(old, new)
+    if gap is not None:
+        rows = ", ".join(f"[{1 + 0.78 * f * j!r}, {1 + 1.04 * f * j!r}, {(37 * j) % 360 + 1}.0]" for j in range(13))
+        text = text.replace("[environment]", f"initial = [{rows}]\n\n[environment]")
+    return text
+
+
+def test_a_chain_between_two_corners_is_violated_with_the_chain_recomputed() -> None:
+    """Two corners of the inset arena exactly 12 r_r^safe apart: violated naming dead.corner, the
+    chain from one corner to the other (recomputed: consecutive robots exactly r_r^safe apart, each
+    end exactly r_e^safe from two walls, none within beta_g + r_r of the target), and the repair,
+    decided again, clears it. The parallel walls alone would hold (slacks 7.2 and 9.6)."""
+    prm = P.loads(diagonal_text(), "diag.toml")
+    env, r = prm.environment, prm.robot
+    dec = corridor.decide(env, env.r_safe, r.r_safe, r.radius, 13, prm.targets)
+    assert [q for _, q in dec.pairs] == [Fraction(48, 5), Fraction(36, 5)]   # y walls 14.48 apart, x walls 11.36
+    fit = dec.violated
+    assert fit is not None and fit.chain is not None and fit.walls == "corners 1 and 3" and fit.k == 13
+    chain, (t,) = fit.chain, prm.targets
+    assert {(b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2 for a, b in zip(chain, chain[1:], strict=False)} == {r.r_safe ** 2}
+    assert chain[0] == (1, 1) and chain[-1] == (env.width - 1, env.height - 1)
+    assert all((x - t.center[0]) ** 2 + (y - t.center[1]) ** 2 >= (t.beta + r.radius) ** 2 for x, y in chain)
+    c = result(diagonal_text())
+    assert c.verdict == Verdict.VIOLATED and "dead.corner" in c.message
+    assert c.repair is not None and c.repair.startswith("set environment.height to 15.13 and environment.width to 12.01")
+    fixed = diagonal_text().replace("width = 11.36", "width = 12.01").replace("height = 14.48", "height = 15.13")
+    assert result(fixed).verdict == Verdict.HOLDS
+
+
+def test_a_repair_that_names_one_pair_of_walls_clears_every_fit() -> None:
+    """The corridor design 18.5 high with the target at (10, 9.25): 12 robots fit across the y walls
+    and 13 across the x walls. The repair names both sides, and applied it holds."""
+    text = chain_text().replace("height = 20.0", "height = 18.5").replace("center = [10.0, 4.0]", "center = [10.0, 9.25]")
+    c = result(text)
+    assert c.verdict == Verdict.VIOLATED and c.repair is not None
+    assert c.repair.startswith("set environment.height to 19.25 and environment.width to 20.75")
+    assert result(text.replace("height = 18.5", "height = 19.25").replace("width = 20.0", "width = 20.75")).verdict == Verdict.HOLDS
+
+
+def test_corners_of_a_hexagon_are_decided_and_a_clockwise_one_is_not() -> None:
+    """The hexagon's inset corners are irrational points: their distances are decided to 60 digits,
+    none near an integer number of spacings, and named in the message; the same vertices listed
+    clockwise are not decided (model.geometry rejects them)."""
+    hexagon = (EXAMPLES / "corrected-hexagon.toml").read_text()
+    c = result(hexagon)
+    assert c.verdict == Verdict.HOLDS and "corners 1 and 4 inset by r_e^safe: distance / r_r^safe = 16.1741" in c.message
+    prm = P.loads(hexagon, "hex.toml")
+    cw = list(reversed(prm.environment.vertices))
+    flipped = hexagon.split("vertices = ")[0] + "vertices = [" + ", ".join(f"[{x}, {y}]" for x, y in
+                                                                        ((float(a), float(b)) for a, b in cw)) + "]\n" + \
+        hexagon.split("vertices = ")[1].split("\n", 1)[1]
+    bad = result(flipped)
+    assert bad.verdict == Verdict.UNKNOWN and "convex counter-clockwise" in bad.message
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+def test_the_simulator_chain_between_corners_never_moves_and_one_with_slack_moves(kernel: str) -> None:
+    """The corner-to-corner chain at contact (headings off the fall-back's lattice): no robot moves
+    in 120 steps. Its float clearances may fall 1e-15 below r_r^safe, which the simulator's collision
+    counter counts, so the trace is checked instead: never below r_r^safe (1 - 1e-12). With a gap of
+    1e-2 robots move at the first step."""
+    from encapverify.sim import simulate
+
+    for gap, steps in ((0.0, 120), (1e-2, 20)):
+        prm = P.loads(diagonal_text(gap), "diag.toml")
+        res = simulate(prm, 1, steps, seed=1, trace=True, kernel=kernel)
+        assert res.trace is not None
+        pos = res.trace.positions[0]
+        moved = (np.abs(np.diff(pos, axis=0)).sum(axis=-1) > 0).any(axis=1)
+        d = np.sqrt(((pos[:, :, None] - pos[:, None]) ** 2).sum(-1)) + np.eye(13) * 1e9
+        assert d.min() >= float(prm.robot.r_safe) * (1 - 1e-12)
+        if gap == 0.0:
+            assert not moved.any() and res.episodes[0].deadlock_steps == steps
+        else:
+            assert moved[0]

@@ -973,8 +973,10 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "steps the boundary certificate passes) and that the reciprocal certificate passes at the neighbour's centre "
         "has cos t = 0; in the middle (neighbours at (r_r^safe, 0) and (-r_r^safe, 0)) the two certificates give the "
         "same. So when two parallel walls are exactly 2 r_e^safe + (k - 1) r_r^safe apart, k robots at contact "
-        "across them can move only along the walls: a heading the random walk draws is one of those two with "
-        "probability 0, so they never move (premise corrected.deadlock.corridor excludes such arenas).",
+        "across them can move only along the walls. The random walk draws such a step with probability 0, and the "
+        "fall-back tries one only when a robot's heading is aligned with the walls to a multiple of 2 pi / 64, so a "
+        "chain none of whose robots is so aligned never moves (premise corrected.deadlock.corridor excludes such "
+        "arenas).",
         lambda: _dead_corridor(),
         lambda: _dead_corridor(nudge=True), "puts the neighbour behind g > 0 farther (a chain with slack)",
     ),
@@ -988,7 +990,8 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "the boundary certificate passes) and that the reciprocal certificate passes at the neighbour's centre has "
         "d = 0. With the middle robots of the chain, which can step only perpendicular to the diameter "
         "(dead.corridor, block middle), a chain of k robots along a diameter when 2 R = 2 r_e^safe + (k - 1) r_r^safe "
-        "never moves with probability 1 (premise corrected.deadlock.corridor excludes such disks).",
+        "never moves unless a robot's heading is aligned with the chain's normal to a multiple of 2 pi / 64 (premise "
+        "corrected.deadlock.corridor excludes such disks).",
         lambda: _dead_diameter(),
         lambda: _dead_diameter(nudge=True), "puts the neighbour g > 0 farther (a chain with slack)",
     ),
