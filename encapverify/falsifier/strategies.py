@@ -419,8 +419,9 @@ def _edge_formation(draw: st.DrawFn, w: _World, n: int) -> tuple[tuple[tuple[Fra
     """The whole swarm as a square lattice against one wall: ``cols`` robots in a line along the
     wall's inward normal (``cols = n``: one chain into the arena), lines side by side along the
     wall. The first robot of each line is ``r_e^safe`` plus 0 to 1000 ten-thousandths from the
-    wall and neighbours are ``r_r^safe`` plus as much apart, each exactly at contact in half of the
-    draws, and all ``n`` robots form one line in half of them, so a chain
+    wall and neighbours are ``r_r^safe`` plus as much apart, each gap drawn 0 in half of the draws
+    (positions are then exact only where rounding to 4 decimals keeps them, as along the axes),
+    and all ``n`` robots form one line in half of them, so a chain
     that spans two parallel walls exactly (docs/theory.md R1) is drawn where the design makes one
     fit. Positions are exact decimals and the start is checked exactly (:func:`exactly_safe`),
     ties allowed; on a disk the wall is the circle at a drawn angle, and each line starts as far
@@ -464,7 +465,10 @@ def _edge_formation(draw: st.DrawFn, w: _World, n: int) -> tuple[tuple[tuple[Fra
         if not exactly_safe(w.params, x, y, exact):
             assume(False)   # the lattice does not fit here: reject the case
         exact.append((x, y))
-        rows.append((x, y, _q(draw(st.integers(0, 3599)) / 10, 1)))
+        # headings shrink to 1 degree, off the lattice of the fall-back's headings (multiples of
+        # 2 pi / 64 from a sensor) for walls at multiples of 45 degrees: a chain whose robots all
+        # point along or across an axis-parallel wall would try a step exactly along it
+        rows.append((x, y, _q((draw(st.integers(0, 3599)) + 10) % 3600 / 10, 1)))
     return tuple(rows), ("edge",) * n
 
 
