@@ -299,6 +299,7 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
     from encapverify.falsifier.monitors import DEADLOCK_HOLD, deadlock_too_short
     from encapverify.falsifier.strategies import violated_premises
     from encapverify.sim.engine import check_size
+    from encapverify.sim.setup import build
 
     if explore and fixed:
         raise UsageError("explore and fixed contradict each other; give one of them")
@@ -312,6 +313,7 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
             raise UsageError(f"{origin} = {steps}: {deadlock_too_short(steps)}; give steps of at least {DEADLOCK_HOLD}")
         lemmas = tuple(x for x in lemmas if x != "deadlock")
     check_size(base.swarm.count, episodes, steps, trace=True)   # the largest case the search can draw
+    build(base)   # a file the simulator refuses (an ill-formed polygon) is refused here, not left to every case
     corrected = base.controller.preset == "corrected"  # a corrected campaign stays inside the corrected premises too
     space = SearchSpace(explore=explore, schedules=schedules, steps=steps,
                         allowed=violated_premises(base, corrected=corrected), perturb=not fixed, corrected=corrected)

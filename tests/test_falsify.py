@@ -740,3 +740,19 @@ def test_edge_starts_draw_the_chain_on_a_disks_diameter_and_it_never_moves() -> 
     assert res.trace is not None
     assert not (np.abs(np.diff(res.trace.positions[0], axis=0)).sum(axis=-1) > 0).any()
     assert res.episodes[0].deadlock_steps == 500
+
+
+def test_falsify_refuses_a_file_the_simulator_refuses(tmp_path: Path) -> None:
+    """A clockwise polygon: the simulator refuses it (exit 2), so falsify refuses it before the
+    campaign with the same message, instead of drawing no case and exiting 3."""
+    text = (EXAMPLES / "corrected-hexagon.toml").read_text()
+    prm = params.loads(text, "hex.toml")
+    cw = ", ".join(f"[{float(x)}, {float(y)}]" for x, y in reversed(prm.environment.vertices))
+    start = text.index("vertices = [")
+    end = text.index("\n", start)
+    bad = tmp_path / "cw.toml"
+    bad.write_text(text[:start] + f"vertices = [{cw}]" + text[end:])
+    code, out, err = run_cli("falsify", str(bad), "--lemma", "safety", "--examples", "2", "--shards", "1",
+                             "--out", str(tmp_path / "ce"))
+    assert code == 2 and "environment.vertices" in err and "clockwise" in err and out == ""
+    assert not (tmp_path / "ce").exists()
