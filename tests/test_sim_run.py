@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import json
 import math
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -279,3 +280,23 @@ def test_progress_bar_on_a_terminal(monkeypatch: pytest.MonkeyPatch) -> None:
     plain = simulate(p, episodes=2, steps=100, seed=1, kernel="numba")
     assert [e.to_json() for e in res.episodes] == [e.to_json() for e in plain.episodes]
     assert "simulating" in err.getvalue()
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+def test_a_collision_is_a_shortfall_beyond_the_tolerance(kernel: str) -> None:
+    """The collision counter and the first violation count a clearance only when it is short of
+    r_safe by more than COLLISION_TOLERANCE of it: a chain at exact contact (float clearances
+    about 1e-15 short) and one 1e-9 short count nothing; one 1e-5 short counts from step 0, with
+    the margin recomputed here."""
+    from encapverify.falsifier.monitors import TOLERANCE
+    from encapverify.sim.setup import COLLISION_TOLERANCE
+    from tests.test_corridor import diagonal_text
+
+    assert Fraction(str(COLLISION_TOLERANCE)) == TOLERANCE == Fraction(1, 10**7)
+    for gap, counted in ((0.0, False), (-1e-9, False), (-1e-5, True)):
+        res = simulate(loads(diagonal_text(gap), "diag.toml"), 1, 5, seed=1, kernel=kernel)
+        e = res.episodes[0]
+        assert (e.collisions["robot"] > 0) == counted and (e.first_violation is not None) == counted, gap
+        if counted:
+            assert e.first_violation is not None and e.first_violation.step == 0 and e.first_violation.kind == "robot"
+            assert e.first_violation.margin == pytest.approx(1.3 * (1 - 1e-5) - 1.3, rel=1e-6)

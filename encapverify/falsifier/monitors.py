@@ -18,11 +18,12 @@ import numpy as np
 
 from encapverify import geometry
 from encapverify.params import Params, fmt
+from encapverify.sim.setup import COLLISION_TOLERANCE
 
 LEMMAS = ("safety", "deadlock", "liveness")
 PAPER = {"safety": "Lemma V.2", "deadlock": "Lemma V.3", "liveness": "Lemma V.5"}
 
-TOLERANCE = Fraction(1, 10**7)
+TOLERANCE = Fraction(str(COLLISION_TOLERANCE))
 """A clearance short of ``r_s^safe`` by less than ``TOLERANCE * r_s^safe`` is a near miss."""
 
 MARGIN_CLAMP = 1e9

@@ -29,6 +29,7 @@ from encapverify.sim.setup import (  # noqa: E402
     CERT_INTERIOR,
     CERT_LEVELS,
     CERT_MARGIN,
+    COLLISION_TOLERANCE,
     FALLBACK_HEADINGS,
     GRID_ABOVE,
     OPTIONS,
@@ -1414,7 +1415,7 @@ def observe(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_ste
             found_close = True
         if near < rmin:
             rmin = near
-        if near < rs:
+        if near < rs * (1.0 - COLLISION_TOLERANCE):
             nbad_r += 1
             if fr_i < 0:
                 fr_i = i
@@ -1436,7 +1437,7 @@ def observe(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_ste
                 tw = g
         if tm_i < tmin_all:
             tmin_all = tm_i
-        if tm_i < 0:
+        if tm_i < 0 and tm_i < -COLLISION_TOLERANCE * tpar[tw, T_RS]:
             nbad_t += 1
             if ft_i < 0:
                 ft_i = i
@@ -1451,7 +1452,7 @@ def observe(fp, ip, tpar, tc, edges, pos, stopped, active, enc_at, done, end_ste
                 bc = min(bc, v)
         if bc < bmin:
             bmin = bc
-        if bc < re:
+        if bc < re * (1.0 - COLLISION_TOLERANCE):
             nbad_b += 1
             if fb_i < 0:
                 fb_i = i

@@ -21,6 +21,7 @@ from encapverify.sim.setup import (
     BND_SHRINK,
     CERT_INTERIOR,
     CERT_LEVELS,
+    COLLISION_TOLERANCE,
     FALLBACK_HEADINGS,
     TWO_PI,
     Setup,
@@ -1064,7 +1065,7 @@ def monitor(setup: Setup, st: State, t: int, running: np.ndarray) -> np.ndarray:
             near[:, a:b] = np.min(dd, axis=2)
             who[:, a:b] = np.argmin(dd, axis=2)
     rs = setup.r_safe_robot
-    bad_r = near < rs
+    bad_r = near < rs * (1.0 - COLLISION_TOLERANCE)
     # targets
     dx = x[:, :, None] - setup.target_center[None, None, :, 0]
     dy = y[:, :, None] - setup.target_center[None, None, :, 1]
@@ -1073,10 +1074,10 @@ def monitor(setup: Setup, st: State, t: int, running: np.ndarray) -> np.ndarray:
     tm = td - setup.target_r_safe[None, None, :]
     tmin = np.min(tm, axis=2)
     twho = np.argmin(tm, axis=2)
-    bad_t = tmin < 0
+    bad_t = (tmin < 0) & (tmin < -COLLISION_TOLERANCE * setup.target_r_safe[twho]) if setup.target_r_safe.size else tmin < 0
     # boundary
     bc = boundary_clearance(setup, x, y)
-    bad_b = bc < setup.env_r_safe
+    bad_b = bc < setup.env_r_safe * (1.0 - COLLISION_TOLERANCE)
 
     for k, bad, raw, marg in ((0, bad_r, near, near.min(axis=1) - rs), (1, bad_t, td.min(axis=2), tmin.min(axis=1)),
                               (2, bad_b, bc, bc.min(axis=1) - setup.env_r_safe)):

@@ -35,6 +35,12 @@ CERT_INTERIOR = 16
 FALLBACK_HEADINGS = 64
 """The certified fall-back's second round: when no sensor direction has a certified step, the
 headings ``phi^b + 2 pi j / FALLBACK_HEADINGS`` (``j = 1 .. 63``, ``b`` the weakest sensor), in order."""
+COLLISION_TOLERANCE = 1e-7
+"""A clearance counts as a collision (``collisions``, the first violation) only when it is short of
+its ``r_safe`` by more than this fraction of it: a start at an exact tie, which Lemma V.2 (2)
+allows, has float clearances about 1e-15 short. The falsifier's monitors confirm a violation at
+the same tolerance (:data:`encapverify.falsifier.monitors.TOLERANCE`)."""
+
 CERT_MARGIN = 1e-9
 """Relative float margin of the certificate: ``dist(c', F) >= rho (1 + CERT_MARGIN)``."""
 CERT_TOL = 1e-12
