@@ -1118,7 +1118,9 @@ class _Context:
         disk = env.shape == "disk"
         spans = "; ".join([f"{name}: ({'2 R' if disk else 'w'} - 2 r_e^safe) / r_r^safe = "
                            + ("irrational" if q is None else f"{float(q):.6g}") for name, q in res.pairs]
-                          + [f"{name} inset by r_e^safe: distance / r_r^safe = {q:.6g}" for name, q in res.corners])
+                          + [f"{name} of the inset arena: distance / r_r^safe = {q:.9g}" for name, q in res.corners]
+                          + ([f"these {len(res.corners)} pairs of corners are the nearest to a whole number of spacings"]
+                             if len(res.corners) == 3 else []))
         fit = res.violated
         if fit is not None:
             assert fit.chain is not None
@@ -1128,7 +1130,7 @@ class _Context:
                         f"contact along it, centres {chain}, cannot move: the two at the ends have no step at all "
                         "(obligation dead.diameter) and the others can step only perpendicular to it (dead.corridor)")
             elif fit.walls.startswith("corners"):
-                what = (f"{fit.walls} of the arena, inset by r_e^safe, are exactly {fit.k - 1} r_r^safe apart: {fit.k} "
+                what = (f"{fit.walls} of the inset arena (the points r_e^safe or more from every wall) are exactly {fit.k - 1} r_r^safe apart: {fit.k} "
                         f"robots at contact from one to the other, centres {chain}, cannot move: the two in the corners "
                         "have no step at all (obligation dead.corner) and the others can step only perpendicular to the "
                         "chain (dead.corridor)")
@@ -1156,7 +1158,7 @@ class _Context:
         walls = ("no two parallel walls are exactly 2 r_e^safe + (k - 1) r_r^safe apart" if res.pairs
                  else "no two walls of the arena are parallel")
         return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
-                           f"{walls} and no two corners inset by r_e^safe are exactly (k - 1) r_r^safe apart, for any "
+                           f"{walls} and no two corners of the inset arena are exactly (k - 1) r_r^safe apart, for any "
                            f"2 <= k <= n = {n} ({spans})", None, method, values)
 
     def _corridor_repair(self, res: Any) -> str:

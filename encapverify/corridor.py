@@ -52,8 +52,13 @@ DIRECTIONS: tuple[Point, ...] = tuple(
 """Diameters a chain is tried along on a disk: rational unit vectors (Pythagorean triples), both
 slopes, so that every centre of the chain is rational."""
 
+GENERAL_EDGES = 64
+"""The most edges for which the inset arena's corners are computed pair by pair (only when an edge
+vanishes under the inset)."""
+
 DIGITS = 60
-"""Working digits for corners that are not rational points (polygons with irrational edge lengths)."""
+"""Working digits (plus those of the coordinates' size) for the corners of a polygon with an
+irrational edge length."""
 
 CANDIDATES = 40_000
 """The most lattice points tried for the robots outside the chain (beyond it: ``unknown``)."""
@@ -146,6 +151,14 @@ def _others(env: Environment, targets: tuple[Target, ...], chain: list[Point], r
     return None
 
 
+def _placed(env: Environment, targets: tuple[Target, ...], k: int, name: str, chain: list[Point], r_e: Fraction,
+            r_s: Fraction, n: int) -> Fit:
+    """The fit of a placed chain, with the other ``n - k`` robots when the lattice has room."""
+    others = _others(env, targets, chain, r_e, r_s, n - k)
+    return Fit(k, name, tuple(chain), others,
+               "" if others is not None else f"the lattice search found no room for the other {n - k} robots")
+
+
 def _chain_clear(env: Environment, targets: tuple[Target, ...], cand: list[Point], r_e: Fraction, r_s: Fraction,
                  r_r: Fraction) -> bool:
     """Whether the chain ``cand`` keeps every invariant and none of its robots hears a target."""
@@ -171,83 +184,196 @@ def _diameter(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: 
     for ux, uy in DIRECTIONS:
         cand = [((m * r_s - rho) * ux, (m * r_s - rho) * uy) for m in range(k)]
         if _chain_clear(env, targets, cand, r_e, r_s, r_r):
-            others = _others(env, targets, cand, r_e, r_s, n - k)
-            fit = Fit(k, name, tuple(cand), others,
-                      "" if others is not None else f"the lattice search found no room for the other {n - k} robots")
-            return Corridor(((name, slack),), (fit,))
+            return Corridor(((name, slack),), (_placed(env, targets, k, name, cand, r_e, r_s, n),))
     return Corridor(((name, slack),), (Fit(k, name, None, None, f"no chain along the {len(DIRECTIONS)} diameters tried "
                                                                "keeps r_g^safe from every target and out of every "
                                                                "target's hearing (beta_g + r_r)"),))
 
 
-def _inset_corners(env: Environment, r_e: Fraction) -> list[tuple[Point | None, tuple[mpmath.mpf, mpmath.mpf]]]:
-    """Each vertex of the arena moved inward to the point ``r_e^safe`` from both of its edges'
-    lines: exact when both edges have rational lengths (always for a rectangle), and to
-    :data:`DIGITS` digits in any case."""
-    vs = env.polygon()
-    out: list[tuple[Point | None, tuple[mpmath.mpf, mpmath.mpf]]] = []
-    with mpmath.workdps(DIGITS):
-        for i, v in enumerate(vs):
-            p, q = vs[i - 1], vs[(i + 1) % len(vs)]
-            e1, e2 = (v[0] - p[0], v[1] - p[1]), (q[0] - v[0], q[1] - v[1])
-            l1, l2 = _square_root(e1[0] ** 2 + e1[1] ** 2), _square_root(e2[0] ** 2 + e2[1] ** 2)
-            exact: Point | None = None
-            if l1 is not None and l2 is not None:
-                n1, n2 = (-e1[1] / l1, e1[0] / l1), (-e2[1] / l2, e2[0] / l2)    # inward unit normals
-                f = r_e / (1 + n1[0] * n2[0] + n1[1] * n2[1])
-                exact = (v[0] + f * (n1[0] + n2[0]), v[1] + f * (n1[1] + n2[1]))
-                approx = (mpmath.mpf(exact[0].numerator) / exact[0].denominator,
-                          mpmath.mpf(exact[1].numerator) / exact[1].denominator)
-            else:
-                def m(x: Fraction) -> mpmath.mpf:
-                    return mpmath.mpf(x.numerator) / x.denominator
-                L1, L2 = mpmath.sqrt(m(e1[0] ** 2 + e1[1] ** 2)), mpmath.sqrt(m(e2[0] ** 2 + e2[1] ** 2))
-                a1, a2 = (-m(e1[1]) / L1, m(e1[0]) / L1), (-m(e2[1]) / L2, m(e2[0]) / L2)
-                f2 = m(r_e) / (1 + a1[0] * a2[0] + a1[1] * a2[1])
-                approx = (m(v[0]) + f2 * (a1[0] + a2[0]), m(v[1]) + f2 * (a1[1] + a2[1]))
-            out.append((exact, approx))
-    return out
+def _mp(x: Fraction) -> mpmath.mpf:
+    return mpmath.mpf(x.numerator) / x.denominator
+
+
+def _inset_corners(env: Environment, r_e: Fraction, exact: bool) -> tuple[list[tuple[int, int]], str | None]:
+    """The inset arena's corners as pairs of edges whose inward offset lines meet there. When no
+    edge vanishes under the inset (checked in floats with a margin), each vertex's two edges; else,
+    for at most :data:`GENERAL_EDGES` edges, every pair whose lines meet at a point that keeps
+    ``r_e^safe`` from every edge (exactly, or to :data:`DIGITS` digits keeping near ones); beyond
+    that, a reason the corners are not decided."""
+    m = len(env.polygon())
+    nrm, off = _float_lines(env, r_e)
+    scale = float(_scale(env))
+    clear = True
+    for k in range(m):
+        p = _float_meet(nrm, off, k - 1 if k else m - 1, k)
+        if p is None or any(nrm[j][0] * p[0] + nrm[j][1] * p[1] - off[j] <= 1e-9 * scale
+                            for j in range(m) if j not in (k, (k - 1) % m)):
+            clear = False
+            break
+    if clear:
+        return [((k - 1) % m, k) for k in range(m)], None
+    if m > GENERAL_EDGES:
+        return [], (f"an edge vanishes, or nearly, under the inset by r_e^safe, and with {m} > {GENERAL_EDGES} edges "
+                    "the inset arena's corners are not computed")
+    out: list[tuple[int, int]] = []
+    seen: list[Point] = []
+    with mpmath.workdps(DIGITS + len(str(int(_scale(env) / r_e) + 1))):
+        for a in range(m):
+            for b in range(a + 1, m):
+                if exact:
+                    pt = _meet_exact(env, a, b, r_e)
+                    if pt is not None and pt not in seen and geometry.clearance_at_least(env, pt, r_e):
+                        seen.append(pt)
+                        out.append((a, b))
+                else:
+                    q = _meet_mp(env, a, b, r_e)
+                    if q is not None and min(_slack_mp(env, k, q, r_e) for k in range(m)) > -_tol(env, r_e):
+                        out.append((a, b))   # near ones kept: a superset of the corners
+    return out, None
+
+
+def _float_lines(env: Environment, r_e: Fraction) -> tuple[list[tuple[float, float]], list[float]]:
+    """Each edge's inward unit normal and its offset line's constant, in floats (screening only)."""
+    nrm: list[tuple[float, float]] = []
+    off: list[float] = []
+    for a, b in _edges(env):
+        ex, ey = float(b[0] - a[0]), float(b[1] - a[1])
+        ln = math.hypot(ex, ey)
+        nrm.append((-ey / ln, ex / ln))
+        off.append(nrm[-1][0] * float(a[0]) + nrm[-1][1] * float(a[1]) + float(r_e))
+    return nrm, off
+
+
+def _float_meet(nrm: list[tuple[float, float]], off: list[float], a: int, b: int) -> tuple[float, float] | None:
+    det = nrm[a][0] * nrm[b][1] - nrm[a][1] * nrm[b][0]
+    if det == 0:
+        return None
+    return ((off[a] * nrm[b][1] - nrm[a][1] * off[b]) / det, (nrm[a][0] * off[b] - off[a] * nrm[b][0]) / det)
+
+
+def _normal_exact(env: Environment, k: int) -> Point:
+    (a, b) = _edges(env)[k]
+    L = _square_root((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2)
+    assert L is not None
+    return (-(b[1] - a[1]) / L, (b[0] - a[0]) / L)
+
+
+def _meet_exact(env: Environment, i: int, j: int, r_e: Fraction) -> Point | None:
+    """Where the inward offsets of edges ``i`` and ``j`` meet (rational edge lengths)."""
+    edges = _edges(env)
+    (p1, q1), (p2, q2) = _normal_exact(env, i), _normal_exact(env, j)
+    o1 = p1 * edges[i][0][0] + q1 * edges[i][0][1] + r_e
+    o2 = p2 * edges[j][0][0] + q2 * edges[j][0][1] + r_e
+    det = p1 * q2 - q1 * p2
+    if det == 0:
+        return None
+    return ((o1 * q2 - q1 * o2) / det, (p1 * o2 - o1 * p2) / det)
+
+
+def _line_mp(env: Environment, k: int, r_e: Fraction) -> tuple[mpmath.mpf, mpmath.mpf, mpmath.mpf]:
+    (a, b) = _edges(env)[k]
+    L = mpmath.sqrt(_mp((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2))
+    nx, ny = -_mp(b[1] - a[1]) / L, _mp(b[0] - a[0]) / L
+    return nx, ny, nx * _mp(a[0]) + ny * _mp(a[1]) + _mp(r_e)
+
+
+def _meet_mp(env: Environment, i: int, j: int, r_e: Fraction) -> tuple[mpmath.mpf, mpmath.mpf] | None:
+    (p1, q1, o1), (p2, q2, o2) = _line_mp(env, i, r_e), _line_mp(env, j, r_e)
+    det = p1 * q2 - q1 * p2
+    if abs(det) <= _tol(env, r_e):
+        return None
+    return ((o1 * q2 - q1 * o2) / det, (p1 * o2 - o1 * p2) / det)
+
+
+def _slack_mp(env: Environment, k: int, q: tuple[mpmath.mpf, mpmath.mpf], r_e: Fraction) -> mpmath.mpf:
+    nx, ny, o = _line_mp(env, k, r_e)
+    return nx * q[0] + ny * q[1] - o
+
+
+def _scale(env: Environment) -> Fraction:
+    return max([abs(c) for v in env.polygon() for c in v] + [Fraction(1)])
+
+
+def _tol(env: Environment, r_s: Fraction) -> mpmath.mpf:
+    """The near-tie band: a relative ``10^-(DIGITS - 10)`` of the coordinates' size over ``r_s``."""
+    return mpmath.mpf(10) ** -(DIGITS - 10) * (1 + _mp(_scale(env)) / _mp(r_s))
 
 
 def _corner_chains(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int,
                    targets: tuple[Target, ...]) -> tuple[list[tuple[str, float]], list[Fit]]:
-    """Chains at contact between two non-adjacent corners of the arena inset by ``r_e^safe``
-    (obligation ``dead.corner`` at each end): every such pair with its distance over
-    ``r_r^safe``, and a fit wherever that is an integer ``k - 1``, ``2 <= k <= n``. A distance
-    known only to :data:`DIGITS` digits that lies within ``10^-(DIGITS - 10)`` of an integer is a
-    fit that cannot be placed (``unknown``); farther from every integer it is decided."""
-    corners = _inset_corners(env, r_e)
-    named: list[tuple[str, float]] = []
+    """Chains at contact between two corners of the inset arena (the points ``r_e^safe`` or more
+    from every edge), each where two edges' inward offset lines meet (:func:`_inset_corners`). A
+    pair of corners exactly ``(k - 1) r_r^safe`` apart, ``2 <= k <= n``, whose chain direction lies
+    strictly inside the cone of the inward normals of the two lines at each end (obligation
+    ``dead.corner``), is a fit.
+
+    Exact when every edge has a rational length (so every normal, corner and centre is rational;
+    always for a rectangle). Otherwise the corners are computed to :data:`DIGITS` digits plus those
+    of the coordinates' size, the cone is not tested, and a pair whose distance lies within
+    :func:`_tol` of a whole number of spacings is a fit that is not placed (``unknown``): the
+    decision never says ``holds`` for a tie it cannot rule out. Pairs are screened in floats first
+    (a band of ``1e-6`` plus the floats' error); the messages name the few pairs nearest a tie."""
+    edges = _edges(env)
+    exact = all(_square_root((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2) is not None for a, b in edges)
+    corners, why = _inset_corners(env, r_e, exact)
     fits: list[Fit] = []
-    m = len(corners)
-    for i in range(m):
-        for j in range(i + 2, m):
-            if i == 0 and j == m - 1:
-                continue    # adjacent: a chain along one wall (the parallel-walls case, or open)
-            (pi, ai), (pj, aj) = corners[i], corners[j]
-            name = f"corners {i + 1} and {j + 1}"
-            with mpmath.workdps(DIGITS):
-                ratio = mpmath.sqrt((ai[0] - aj[0]) ** 2 + (ai[1] - aj[1]) ** 2) / (mpmath.mpf(r_s.numerator) / r_s.denominator)
-                named.append((name, float(ratio)))
-                near = int(mpmath.nint(ratio))
-                close = abs(ratio - near) < mpmath.mpf(10) ** -(DIGITS - 10)
-            if pi is not None and pj is not None:
-                q = _square_root(geometry.dist2(pi, pj) / (r_s * r_s))
-                if q is None or q.denominator != 1 or not 1 <= q <= n - 1:
+    if why is not None:
+        return [], [Fit(2, "the inset arena's corners", None, None, why)]
+    # floats: every corner and every pair's distance in spacings, screened for near ties
+    nrm, off = _float_lines(env, r_e)
+    P = [_float_meet(nrm, off, a, b) or (math.nan, math.nan) for a, b in corners]
+    band = 1e-6 + 1e-12 * float(_scale(env)) / float(r_s)
+    rs = float(r_s)
+    scored: list[tuple[float, int, int, float]] = []
+    for x in range(len(P)):
+        for y in range(x + 1, len(P)):
+            q = math.hypot(P[x][0] - P[y][0], P[x][1] - P[y][1]) / rs
+            scored.append((abs(q - round(q)), x, y, q))
+    scored.sort()
+    named = [(f"corners ({P[x][0]:.6g}, {P[x][1]:.6g}) and ({P[y][0]:.6g}, {P[y][1]:.6g})", q)
+             for _, x, y, q in (scored if len(P) <= 6 else scored[:3])]
+    near = [(x, y) for d, x, y, q in scored if d <= band and 1 <= round(q) <= n - 1]
+    for x, y in near:
+        (a1, b1), (a2, b2) = corners[x], corners[y]
+        if exact:
+            Pt, Qt = _meet_exact(env, a1, b1, r_e), _meet_exact(env, a2, b2, r_e)
+            assert Pt is not None and Qt is not None
+            name = f"corners ({fmt(Pt[0])}, {fmt(Pt[1])}) and ({fmt(Qt[0])}, {fmt(Qt[1])})"
+            spacings = _square_root(geometry.dist2(Pt, Qt) / (r_s * r_s))
+            u = (Qt[0] - Pt[0], Qt[1] - Pt[1])
+            if spacings is None or spacings.denominator != 1 or not 1 <= spacings <= n - 1:
+                continue
+            if not (_inside(env, u, (a1, b1)) and _inside(env, (-u[0], -u[1]), (a2, b2))):
+                continue    # an end robot keeps a step (dead.corner needs the normals' cone)
+            k = int(spacings) + 1
+            cand = [(Pt[0] + u[0] * t / (k - 1), Pt[1] + u[1] * t / (k - 1)) for t in range(k)]
+            if not _chain_clear(env, targets, cand, r_e, r_s, r_r):
+                fits.append(Fit(k, name, None, None, "the chain between them comes within r_g^safe of a target or "
+                                                    "within its hearing (beta_g + r_r)"))
+                continue
+            fits.append(_placed(env, targets, k, name, cand, r_e, r_s, n))
+        else:
+            digits = DIGITS + len(str(int(_scale(env) / r_s) + 1))
+            with mpmath.workdps(digits):
+                Pm, Qm = _meet_mp(env, a1, b1, r_e), _meet_mp(env, a2, b2, r_e)
+                if Pm is None or Qm is None:
                     continue
-                k = int(q) + 1
-                cand = [(pi[0] + (pj[0] - pi[0]) * t / (k - 1), pi[1] + (pj[1] - pi[1]) * t / (k - 1)) for t in range(k)]
-                if not _chain_clear(env, targets, cand, r_e, r_s, r_r):
-                    fits.append(Fit(k, name, None, None, "the chain between them comes within r_g^safe of a target or "
-                                                        "within its hearing (beta_g + r_r)"))
-                    continue
-                others = _others(env, targets, cand, r_e, r_s, n - k)
-                fits.append(Fit(k, name, tuple(cand), others,
-                                "" if others is not None else f"the lattice search found no room for the other {n - k} robots"))
-            elif close and 1 <= near <= n - 1:
-                fits.append(Fit(near + 1, name, None, None, f"their distance is within 1e-{DIGITS - 10} of {near} spacings "
-                                                            "and is not decided exactly (an edge's length is irrational)"))
+                rm = mpmath.sqrt((Pm[0] - Qm[0]) ** 2 + (Pm[1] - Qm[1]) ** 2) / _mp(r_s)
+                whole = int(mpmath.nint(rm))
+                if abs(rm - whole) <= _tol(env, r_s) and 1 <= whole <= n - 1:
+                    name = f"corners ({mpmath.nstr(Pm[0], 12)}, {mpmath.nstr(Pm[1], 12)}) and ({mpmath.nstr(Qm[0], 12)}, {mpmath.nstr(Qm[1], 12)})"
+                    fits.append(Fit(whole + 1, name, None, None, f"their distance is within a relative 1e-{DIGITS - 10} "
+                                                                 f"of {whole} spacings and is not decided exactly (an edge's "
+                                                                 "length is irrational)"))
     return named, fits
+
+
+def _inside(env: Environment, u: Point, lines: tuple[int, int]) -> bool:
+    """``u`` strictly inside the cone of the inward normals of the two edges (exact)."""
+    na, nb = _normal_exact(env, lines[0]), _normal_exact(env, lines[1])
+    if na[0] * nb[1] - na[1] * nb[0] < 0:
+        na, nb = nb, na
+    return na[0] * u[1] - na[1] * u[0] > 0 and u[0] * nb[1] - u[1] * nb[0] > 0
 
 
 def decide(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int, targets: tuple[Target, ...]) -> Corridor:
@@ -299,8 +425,6 @@ def decide(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int
                 fits.append(Fit(k, name, None, None, "no chain tried across these walls keeps r_e^safe from the other "
                                                     "walls and out of every target's hearing (beta_g + r_r)"))
                 continue
-            others = _others(env, targets, chain, r_e, r_s, n - k)
-            fits.append(Fit(k, name, tuple(chain), others,
-                            "" if others is not None else f"the lattice search found no room for the other {n - k} robots"))
+            fits.append(_placed(env, targets, k, name, chain, r_e, r_s, n))
     named, corner_fits = _corner_chains(env, r_e, r_s, r_r, n, targets)
     return Corridor(tuple(pairs), tuple(fits) + tuple(corner_fits), tuple(named))

@@ -359,8 +359,9 @@ PREMISES: tuple[Premise, ...] = (
         "corrected controller, docs/theory.md R1 (obligations dead.corridor, dead.diameter, dead.corner)",
         None, "n/a", "n/a",
         "no two parallel walls exactly `2 r_e^safe + (k - 1) r_r^safe` apart (`2 <= k <= n`), no disk with a diameter "
-        "that long, and no two corners of the arena inset by `r_e^safe` exactly `(k - 1) r_r^safe` apart, with `k` robots "
-        "at contact across them in a state that meets the invariants: such a chain never moves",
+        "that long, and no two corners of the inset arena (points `r_e^safe` or more from every wall) exactly `(k - 1) "
+        "r_r^safe` apart, with `k` robots at contact across them in a state that meets the invariants: such a chain "
+        "never moves",
         r"w \neq 2 r_e^{\text{safe}} + (k - 1) r_r^{\text{safe}} \text{ for every pair of parallel walls } w \text{ apart "
         r"and for } w = 2 R \text{ on a disk},\quad \lVert a' - b' \rVert \neq (k - 1) r_r^{\text{safe}} "
         r"\text{ for inset corners } a', b',\quad 2 \leq k \leq n"),

@@ -245,7 +245,7 @@ def test_a_chain_between_two_corners_is_violated_with_the_chain_recomputed() -> 
     dec = corridor.decide(env, env.r_safe, r.r_safe, r.radius, 13, prm.targets)
     assert [q for _, q in dec.pairs] == [Fraction(48, 5), Fraction(36, 5)]   # y walls 14.48 apart, x walls 11.36
     fit = dec.violated
-    assert fit is not None and fit.chain is not None and fit.walls == "corners 1 and 3" and fit.k == 13
+    assert fit is not None and fit.chain is not None and fit.walls == "corners (1, 1) and (10.36, 13.48)" and fit.k == 13
     chain, (t,) = fit.chain, prm.targets
     assert {(b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2 for a, b in zip(chain, chain[1:], strict=False)} == {r.r_safe ** 2}
     assert chain[0] == (1, 1) and chain[-1] == (env.width - 1, env.height - 1)
@@ -269,11 +269,18 @@ def test_a_repair_that_names_one_pair_of_walls_clears_every_fit() -> None:
 
 def test_corners_of_a_hexagon_are_decided_and_a_clockwise_one_is_not() -> None:
     """The hexagon's inset corners are irrational points: their distances are decided to 60 digits,
-    none near an integer number of spacings, and named in the message; the same vertices listed
-    clockwise are not decided (model.geometry rejects them)."""
+    none near an integer number of spacings, and named in the message (one recomputed here); the
+    same vertices listed clockwise are not decided (model.geometry rejects them)."""
+    import math
+
     hexagon = (EXAMPLES / "corrected-hexagon.toml").read_text()
     c = result(hexagon)
-    assert c.verdict == Verdict.HOLDS and "corners 1 and 4 inset by r_e^safe: distance / r_r^safe = 16.1741" in c.message
+    # the inset hexagon's six corners, all 15 pairs; its left and right corners lie on y = 10, at
+    # x = -2 + 1 / sin(h) and 22 - 1 / sin(h), h = atan(10 / 6) half the angle at (-2, 10) and (22, 10)
+    assert c.verdict == Verdict.HOLDS and c.message.count("of the inset arena: distance") == 15
+    inset = 1 / math.sin(math.atan2(10, 6))
+    width = (24 - 2 * inset) / 1.3
+    assert f"corners ({22 - inset:.6g}, 10) and ({-2 + inset:.6g}, 10) of the inset arena: distance / r_r^safe = {width:.9g}" in c.message
     prm = P.loads(hexagon, "hex.toml")
     cw = list(reversed(prm.environment.vertices))
     flipped = hexagon.split("vertices = ")[0] + "vertices = [" + ", ".join(f"[{x}, {y}]" for x, y in
@@ -286,9 +293,9 @@ def test_corners_of_a_hexagon_are_decided_and_a_clockwise_one_is_not() -> None:
 @pytest.mark.parametrize("kernel", ["numpy", "numba"])
 def test_the_simulator_chain_between_corners_never_moves_and_one_with_slack_moves(kernel: str) -> None:
     """The corner-to-corner chain at contact (headings off the fall-back's lattice): no robot moves
-    in 120 steps. Its float clearances may fall 1e-15 below r_r^safe, which the simulator's collision
-    counter counts, so the trace is checked instead: never below r_r^safe (1 - 1e-12). With a gap of
-    1e-2 robots move at the first step."""
+    in 120 steps. Its float clearances fall about 1e-15 below r_r^safe, within the collision
+    tolerance: the trace never goes below r_r^safe (1 - 1e-12) and no collision is counted. With a
+    gap of 1e-2 robots move at the first step."""
     from encapverify.sim import simulate
 
     for gap, steps in ((0.0, 120), (1e-2, 20)):
@@ -299,7 +306,80 @@ def test_the_simulator_chain_between_corners_never_moves_and_one_with_slack_move
         moved = (np.abs(np.diff(pos, axis=0)).sum(axis=-1) > 0).any(axis=1)
         d = np.sqrt(((pos[:, :, None] - pos[:, None]) ** 2).sum(-1)) + np.eye(13) * 1e9
         assert d.min() >= float(prm.robot.r_safe) * (1 - 1e-12)
+        assert res.episodes[0].collision_total == 0
         if gap == 0.0:
             assert not moved.any() and res.episodes[0].deadlock_steps == steps
         else:
             assert moved[0]
+
+
+def polygon_text(vertices: list[tuple[float, float]], center: str = "[8.5, 3.5]", extra: tuple[tuple[str, str], ...] = ()) -> str:
+    """``diagonal_text()``'s design (13 robots, ``beta_g = 3.5``) in a polygon arena."""
+    text = diagonal_text()
+    start = text.index('shape = "rectangle"')
+    end = text.index("height = ", start)
+    end = text.index("\n", end)
+    text = text[:start] + 'shape = "polygon"\nvertices = [' + ", ".join(f"[{x!r}, {y!r}]" for x, y in vertices) + "]" + text[end:]
+    for old, new in (("center = [8.5, 3.5]", f"center = {center}"), *extra):
+        assert old in text, old
+        text = text.replace(old, new)
+    return text
+
+
+def test_an_inset_corner_made_by_a_vanishing_edge_is_a_corner() -> None:
+    """A short edge at (11.36, 14.08)-(11.06, 14.48) vanishes under the inset by r_e^safe: the inset
+    arena's corner (10.36, 13.48) is where the offsets of x = 11.36 and y = 14.48 meet, not the
+    offset of any one vertex. The chain from (1, 1) to it is 12 r_r^safe long: violated. A corner
+    that the same cut takes away (the cut moved inward, so (10.36, 13.48) is only 0.8 from y =
+    14.28) gives no fit at all."""
+    c = result(polygon_text([(0.0, 0.0), (8.36, 0.0), (11.36, 4.0), (11.36, 14.08), (11.06, 14.48), (0.0, 14.48)]))
+    assert c.verdict == Verdict.VIOLATED and "corners (1, 1) and (10.36, 13.48)" in c.message and "dead.corner" in c.message
+    cut = result(polygon_text([(0.0, 0.0), (11.36, 0.0), (11.36, 13.98), (10.96, 14.28), (0.0, 14.28)]))
+    assert cut.verdict == Verdict.HOLDS
+
+
+def test_a_chain_outside_the_cone_of_the_normals_is_no_fit_and_moves() -> None:
+    """A trapezoid whose top corners are obtuse: two of its inset corners are a whole number of
+    spacings apart, but the chain between them leaves the cone of the inward normals at an end
+    (dead.corner needs it inside), where the corner robot keeps a certified step: no fit, and the
+    premise holds."""
+    prm = P.loads(polygon_text([(0.0, 0.0), (22.9, 0.0), (16.9, 8.0), (6.0, 8.0)], "[4.0, 2.0]"), "trap.toml")
+    env, r = prm.environment, prm.robot
+    named, fits = corridor._corner_chains(env, env.r_safe, r.r_safe, r.radius, 13, prm.targets)
+    tie = [name for name, q in named if abs(q - round(q)) < 1e-12 and 1 <= round(q) <= 12]
+    assert tie and fits == []        # a pair is a whole number of spacings apart, yet no fit
+    assert result(polygon_text([(0.0, 0.0), (22.9, 0.0), (16.9, 8.0), (6.0, 8.0)], "[4.0, 2.0]")).verdict == Verdict.HOLDS
+
+
+def test_a_near_tie_far_from_the_origin_is_unknown() -> None:
+    """A polygon with irrational edge lengths whose inset corners are 6 spacings apart, translated
+    by about 1e12: the decision works at a precision scaled to the coordinates, so the tie is still
+    seen (unknown), as it is at the origin."""
+    base = [(0.0, 3.0), (0.0, 0.0), (4.75, 0.0), (9.75, 5.0), (9.75, 12.0), (9.0, 12.0)]
+    for shift in (0.0, 999999999987.0):
+        text = polygon_text([(x + shift, y + shift) for x, y in base], f"[{8.0 + shift!r}, {10.0 + shift!r}]",
+                            (("beta = 3.5 ", "beta = 1.0 "), ("r_safe = 1.3 ", "r_safe = 1.375 "), ("count = 13 ", "count = 7 ")))
+        c = result(text)
+        assert c.verdict == Verdict.UNKNOWN and "within a relative 1e-50 of 6 spacings" in c.message, shift
+
+
+def test_a_large_polygon_is_decided_quickly_and_a_vanishing_edge_in_one_is_not_decided() -> None:
+    """A 100-gon on a circle: no edge vanishes under the inset, so its 100 corners are the offset
+    vertices and the premise holds, naming the three pairs nearest a tie. With one more vertex
+    1e-4 radians from the first, that tiny edge vanishes, and with 101 > GENERAL_EDGES edges the
+    corners are not computed: unknown, saying why."""
+    import math
+    import time
+
+    def ring(extra: bool) -> list[tuple[float, float]]:
+        angles = [2 * math.pi * k / 100 for k in range(100)]
+        if extra:
+            angles.insert(1, 1e-4)
+        return [(round(10 + 9.5 * math.cos(a), 9), round(10 + 9.5 * math.sin(a), 9)) for a in angles]
+
+    start = time.perf_counter()
+    c = result(polygon_text(ring(False), "[10.0, 10.0]"))
+    assert c.verdict == Verdict.HOLDS and "these 3 pairs of corners are the nearest to a whole number of spacings" in c.message
+    bad = result(polygon_text(ring(True), "[10.0, 10.0]"))
+    assert bad.verdict == Verdict.UNKNOWN and f"101 > {corridor.GENERAL_EDGES} edges" in bad.message
+    assert time.perf_counter() - start < 20

@@ -1003,10 +1003,10 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "from both walls of a corner (outward unit normals a = (1, 0) and b, not parallel) whose neighbour's centre "
         "x = -(l a + m b), l, m > 0, is exactly r_r^safe away: a step that keeps r_e^safe from both walls (T3: the "
         "only steps the boundary certificate passes) and that the reciprocal certificate passes at x has d = 0. "
-        "So a straight chain at contact between two corners of the arena inset by r_e^safe (whose direction lies "
-        "strictly inside both corners' cones in a strictly convex polygon) has end robots with no step, and middle "
-        "robots that can step only perpendicular to it (dead.corridor, block middle); premise "
-        "corrected.deadlock.corridor excludes such arenas.",
+        "So a straight chain at contact between two corners of the inset arena (the points r_e^safe or more from "
+        "every wall), whose direction lies strictly inside the cone of the inward normals of the walls at each end, "
+        "has end robots with no step, and middle robots that can step only perpendicular to it (dead.corridor, block "
+        "middle); premise corrected.deadlock.corridor excludes such arenas.",
         lambda: _dead_corner(),
         lambda: _dead_corner(nudge=True), "puts the neighbour g > 0 farther (a chain with slack)",
     ),
