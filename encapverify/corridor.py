@@ -119,11 +119,7 @@ def _wall_name(env: Environment, i: int, j: int) -> str:
 
 def _clear(env: Environment, targets: tuple[Target, ...], pts: list[Point], q: Point, r_e: Fraction, r_s: Fraction) -> bool:
     """Whether ``q`` keeps every invariant with the points already placed (exact)."""
-    if not geometry.clearance_at_least(env, q, r_e):
-        return False
-    if any(geometry.dist2(q, t.center) < t.r_safe * t.r_safe for t in targets):
-        return False
-    return all(geometry.dist2(q, p) >= r_s * r_s for p in pts)
+    return geometry.keeps_clear(env, pts, q, r_e, r_s, ((t.center, t.r_safe) for t in targets))
 
 
 def _others(env: Environment, targets: tuple[Target, ...], chain: list[Point], r_e: Fraction, r_s: Fraction,
@@ -194,14 +190,15 @@ def _mp(x: Fraction) -> mpmath.mpf:
     return mpmath.mpf(x.numerator) / x.denominator
 
 
-def _inset_corners(env: Environment, r_e: Fraction, exact: bool) -> tuple[list[tuple[int, int]], str | None]:
-    """The inset arena's corners as pairs of edges whose inward offset lines meet there. When no
+def _inset_corners(env: Environment, r_e: Fraction, exact: bool, nrm: list[tuple[float, float]],
+                   off: list[float]) -> tuple[list[tuple[int, int]], str | None]:
+    """The inset arena's corners as pairs of edges whose inward offset lines meet there (``nrm``,
+    ``off``: those lines in floats, :func:`_float_lines`). When no
     edge vanishes under the inset (checked in floats with a margin), each vertex's two edges; else,
     for at most :data:`GENERAL_EDGES` edges, every pair whose lines meet at a point that keeps
     ``r_e^safe`` from every edge (exactly, or to :data:`DIGITS` digits keeping near ones); beyond
     that, a reason the corners are not decided."""
-    m = len(env.polygon())
-    nrm, off = _float_lines(env, r_e)
+    m = len(nrm)
     scale = float(_scale(env))
     clear = True
     for k in range(m):
@@ -218,6 +215,8 @@ def _inset_corners(env: Environment, r_e: Fraction, exact: bool) -> tuple[list[t
     out: list[tuple[int, int]] = []
     seen: list[Point] = []
     with mpmath.workdps(DIGITS + len(str(int(_scale(env) / r_e) + 1))):
+        lines = [] if exact else [_line_mp(env, k, r_e) for k in range(m)]
+        tol = _tol(env, r_e)
         for a in range(m):
             for b in range(a + 1, m):
                 if exact:
@@ -226,8 +225,8 @@ def _inset_corners(env: Environment, r_e: Fraction, exact: bool) -> tuple[list[t
                         seen.append(pt)
                         out.append((a, b))
                 else:
-                    q = _meet_mp(env, a, b, r_e)
-                    if q is not None and min(_slack_mp(env, k, q, r_e) for k in range(m)) > -_tol(env, r_e):
+                    q = _meet_mp(lines[a], lines[b], tol)
+                    if q is not None and min(nx * q[0] + ny * q[1] - o for nx, ny, o in lines) > -tol:
                         out.append((a, b))   # near ones kept: a superset of the corners
     return out, None
 
@@ -277,17 +276,14 @@ def _line_mp(env: Environment, k: int, r_e: Fraction) -> tuple[mpmath.mpf, mpmat
     return nx, ny, nx * _mp(a[0]) + ny * _mp(a[1]) + _mp(r_e)
 
 
-def _meet_mp(env: Environment, i: int, j: int, r_e: Fraction) -> tuple[mpmath.mpf, mpmath.mpf] | None:
-    (p1, q1, o1), (p2, q2, o2) = _line_mp(env, i, r_e), _line_mp(env, j, r_e)
+def _meet_mp(l1: tuple[mpmath.mpf, mpmath.mpf, mpmath.mpf], l2: tuple[mpmath.mpf, mpmath.mpf, mpmath.mpf],
+             tol: mpmath.mpf) -> tuple[mpmath.mpf, mpmath.mpf] | None:
+    """Where two offset lines (:func:`_line_mp`) meet; ``None`` when they are parallel within ``tol``."""
+    (p1, q1, o1), (p2, q2, o2) = l1, l2
     det = p1 * q2 - q1 * p2
-    if abs(det) <= _tol(env, r_e):
+    if abs(det) <= tol:
         return None
     return ((o1 * q2 - q1 * o2) / det, (p1 * o2 - o1 * p2) / det)
-
-
-def _slack_mp(env: Environment, k: int, q: tuple[mpmath.mpf, mpmath.mpf], r_e: Fraction) -> mpmath.mpf:
-    nx, ny, o = _line_mp(env, k, r_e)
-    return nx * q[0] + ny * q[1] - o
 
 
 def _scale(env: Environment) -> Fraction:
@@ -315,12 +311,12 @@ def _corner_chains(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction
     (a band of ``1e-6`` plus the floats' error); the messages name the few pairs nearest a tie."""
     edges = _edges(env)
     exact = all(_square_root((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2) is not None for a, b in edges)
-    corners, why = _inset_corners(env, r_e, exact)
+    nrm, off = _float_lines(env, r_e)
+    corners, why = _inset_corners(env, r_e, exact, nrm, off)
     fits: list[Fit] = []
     if why is not None:
         return [], [Fit(2, "the inset arena's corners", None, None, why)]
     # floats: every corner and every pair's distance in spacings, screened for near ties
-    nrm, off = _float_lines(env, r_e)
     P = [_float_meet(nrm, off, a, b) or (math.nan, math.nan) for a, b in corners]
     band = 1e-6 + 1e-12 * float(_scale(env)) / float(r_s)
     rs = float(r_s)
@@ -355,7 +351,9 @@ def _corner_chains(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction
         else:
             digits = DIGITS + len(str(int(_scale(env) / r_s) + 1))
             with mpmath.workdps(digits):
-                Pm, Qm = _meet_mp(env, a1, b1, r_e), _meet_mp(env, a2, b2, r_e)
+                tol = _tol(env, r_e)
+                Pm = _meet_mp(_line_mp(env, a1, r_e), _line_mp(env, b1, r_e), tol)
+                Qm = _meet_mp(_line_mp(env, a2, r_e), _line_mp(env, b2, r_e), tol)
                 if Pm is None or Qm is None:
                     continue
                 rm = mpmath.sqrt((Pm[0] - Qm[0]) ** 2 + (Pm[1] - Qm[1]) ** 2) / _mp(r_s)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from fractions import Fraction
 from typing import Any
 
@@ -135,6 +135,18 @@ def clearance_at_least(env: Environment, point: Point, r: Fraction) -> bool:
         if c * c < scale * L2:
             return False
     return True
+
+
+def keeps_clear(env: Environment, centres: Iterable[Point], q: Point, r_e: Fraction, r_s: Fraction,
+                targets: Iterable[tuple[Point, Fraction]]) -> bool:
+    """Whether a robot at ``q`` keeps ``r_e`` from the boundary, each target's ``r_g^safe`` from its
+    centre (``targets``: pairs of centre and ``r_g^safe``) and ``r_s`` from every centre of
+    ``centres``, ties allowed (exact)."""
+    if not clearance_at_least(env, q, r_e):
+        return False
+    if any(dist2(q, c) < r * r for c, r in targets):
+        return False
+    return all(dist2(q, p) >= r_s * r_s for p in centres)
 
 
 @_by_identity

@@ -24,7 +24,7 @@ from typing import Any
 from hypothesis import assume
 from hypothesis import strategies as st
 
-from encapverify import theory
+from encapverify import geometry, theory
 from encapverify.checker import check_params
 from encapverify.params import Environment, Params, Robot, Swarm, Target, fmt
 from encapverify.premises import OPEN_PREFIX
@@ -394,25 +394,8 @@ def exactly_safe(params: Params, x: Fraction, y: Fraction, placed: Sequence[tupl
     """Whether a robot at ``(x, y)`` keeps ``r_e^safe`` from the boundary, ``r_g^safe`` from every
     target centre and ``r_r^safe`` from every robot of ``placed``, decided in exact arithmetic
     (ties allowed, as Lemma V.2 (2) allows them)."""
-    env = params.environment
-    re = env.r_safe
-    if env.shape == "disk":
-        assert env.radius is not None
-        if env.radius < re or x * x + y * y > (env.radius - re) ** 2:
-            return False
-    else:
-        vs = env.polygon()
-        for i, (ax, ay) in enumerate(vs):
-            bx, by = vs[(i + 1) % len(vs)]
-            ex, ey = bx - ax, by - ay
-            cross = ex * (y - ay) - ey * (x - ax)   # the distance to the edge's line times its length
-            if cross < 0 or cross * cross < re * re * (ex * ex + ey * ey):
-                return False
-    for t in params.targets:
-        if (x - t.center[0]) ** 2 + (y - t.center[1]) ** 2 < t.r_safe ** 2:
-            return False
-    rs2 = params.robot.r_safe ** 2
-    return all((x - px) ** 2 + (y - py) ** 2 >= rs2 for px, py in placed)
+    return geometry.keeps_clear(params.environment, placed, (x, y), params.environment.r_safe, params.robot.r_safe,
+                                ((t.center, t.r_safe) for t in params.targets))
 
 
 def _edge_formation(draw: st.DrawFn, w: _World, n: int) -> tuple[tuple[tuple[Fraction, Fraction, Fraction], ...], tuple[str, ...]]:
@@ -460,9 +443,10 @@ def _edge_formation(draw: st.DrawFn, w: _World, n: int) -> tuple[tuple[tuple[Fra
                     assume(False)   # this line lies outside the disk: reject the case
                 off = float(w.env.radius or 0) - math.sqrt(reach * reach - side * side) + j * spacing
             x, y = _q(foot[0] + off * u[0] + side * t[0]), _q(foot[1] + off * u[1] + side * t[1])
-            if exactly_safe(w.params, x, y, exact) or w.env.shape != "disk":
+            ok = exactly_safe(w.params, x, y, exact)
+            if ok or w.env.shape != "disk":
                 break
-        if not exactly_safe(w.params, x, y, exact):
+        if not ok:
             assume(False)   # the lattice does not fit here: reject the case
         exact.append((x, y))
         # headings shrink to 1 degree, off the lattice of the fall-back's headings (multiples of

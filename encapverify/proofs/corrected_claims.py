@@ -364,6 +364,20 @@ def _hp_behind(nudge: bool = False) -> list[Block]:
     return [edges, tri, chain]
 
 
+def _behind(b: Block, rs: Term, d: Term, g: Term, nudge: bool, where: str = "") -> tuple[Term, Term]:
+    """A step s = d (cx, sx) and a neighbour at (-(rs + g), 0), at contact (g = 0) or, in the wrong
+    variant, g > 0 farther, whose centre (a point of F) the reciprocal certificate passes:
+    |x - 2 s|^2 >= rs^2 + 4 d^2. Returns (cx, sx)."""
+    cx, sx = b.unit("cx", "sx", "the step's heading, s = d (cx, sx)")
+    if nudge:
+        b.assume(g > 0, f"the wrong variant: the neighbour{where} is rs + g away, g > 0")
+    else:
+        b.assume(eq(g, 0), f"the neighbour{where} is at contact, rs away")
+    b.assume((-(rs + g) - 2 * d * cx) ** 2 + (2 * d * sx) ** 2 >= rs * rs + 4 * d * d,
+             "the reciprocal certificate passes s at the neighbour's centre (-(rs + g), 0), a point of F")
+    return cx, sx
+
+
 def _dead_corridor(nudge: bool = False) -> list[Block]:
     """docs/theory.md R1: robots at contact in a straight chain across two parallel walls, the end
     robots exactly r_e^safe from their wall. In the frame of one robot (at the origin) the chain
@@ -379,15 +393,7 @@ def _dead_corridor(nudge: bool = False) -> list[Block]:
         b = Block(label=label)
         rs, d, g = b.reals("rs d g")
         b.assume(And(rs > 0, d > 0), "rs = r_r^safe > 0; a step of length d > 0")
-        cx, sx = b.unit("cx", "sx", "the step's heading, s = d (cx, sx)")
-        if nudge:
-            b.assume(g > 0, "the wrong variant: the neighbour behind is rs + g away, g > 0")
-        else:
-            b.assume(eq(g, 0), "the neighbour behind is at contact, rs away")
-        back = rs + g
-        # the reciprocal certificate at the neighbour's centre (-back, 0): |x - 2 s|^2 >= rs^2 + 4 d^2
-        b.assume((-back - 2 * d * cx) ** 2 + (2 * d * sx) ** 2 >= rs * rs + 4 * d * d,
-                 "the reciprocal certificate passes s at the neighbour's centre (-(rs + g), 0), a point of F")
+        cx, sx = _behind(b, rs, d, g, nudge, " behind")
         if label == "end":
             b.assume(d * cx <= 0, "the next centre keeps r_e^safe from the wall x = r_e^safe (T3: the boundary "
                                   "certificate passes no other step)")
@@ -410,14 +416,7 @@ def _dead_diameter(nudge: bool = False) -> list[Block]:
     b = Block(label="end on the circle")
     rs, rho, d, g = b.reals("rs rho d g")
     b.assume(And(rs > 0, rho > 0, d >= 0), "rs = r_r^safe > 0; rho = R - r_e^safe > 0; a step of length d >= 0")
-    cx, sx = b.unit("cx", "sx", "the step's heading, s = d (cx, sx)")
-    if nudge:
-        b.assume(g > 0, "the wrong variant: the neighbour is rs + g away, g > 0")
-    else:
-        b.assume(eq(g, 0), "the neighbour is at contact, rs away")
-    back = rs + g
-    b.assume((-back - 2 * d * cx) ** 2 + (2 * d * sx) ** 2 >= rs * rs + 4 * d * d,
-             "the reciprocal certificate passes s at the neighbour's centre (-(rs + g), 0), a point of F")
+    cx, sx = _behind(b, rs, d, g, nudge)
     b.assume((d * cx + rho) ** 2 + (d * sx) ** 2 <= rho * rho,
              "the next centre keeps r_e^safe from the circle: it lies within rho of the disk's centre (-rho, 0) "
              "(T3: the boundary certificate passes no other step)")

@@ -1074,7 +1074,7 @@ def monitor(setup: Setup, st: State, t: int, running: np.ndarray) -> np.ndarray:
     tm = td - setup.target_r_safe[None, None, :]
     tmin = np.min(tm, axis=2)
     twho = np.argmin(tm, axis=2)
-    bad_t = (tmin < 0) & (tmin < -COLLISION_TOLERANCE * setup.target_r_safe[twho]) if setup.target_r_safe.size else tmin < 0
+    bad_t = tmin < -COLLISION_TOLERANCE * setup.target_r_safe[twho] if setup.target_r_safe.size else tmin < 0
     # boundary
     bc = boundary_clearance(setup, x, y)
     bad_b = bc < setup.env_r_safe * (1.0 - COLLISION_TOLERANCE)
