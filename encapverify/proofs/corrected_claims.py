@@ -450,3 +450,34 @@ def _dead_corner(nudge: bool = False) -> list[Block]:
              "the next centre keeps r_e^safe from both walls (T3: the boundary certificate passes no other step)")
     b.claim(eq(d, 0))
     return [b]
+
+
+def _wall_below(nudge: bool = False) -> list[Block]:
+    """docs/theory.md T8: Eq. 10's boundary distance ``l_e = d_max + S``, ``S = sqrt(r_e^2 + r_r^2 -
+    2 r_r r_e cos(alpha))``, is a known-inside radius wide enough for ``wall.free_step``:
+    ``l_e + r_r cos(alpha) > r_e + d_max``, that is ``r_r cos(alpha) + S > r_e``."""
+    b = Block(label="below-threshold")
+    r, re, ca, S = b.reals("r re ca S")
+    b.assume(And(r > 0, re > 0, ca > 0), "r = r_r, re = r_e^safe, ca = cos(alpha) with alpha, half the largest sensor gap, below pi/2")
+    b.assume(ca <= 1 if nudge else ca < 1,
+             "the wrong variant admits alpha = 0 (a sensor in every direction)" if nudge else
+             "alpha > 0: p sensors leave gaps, so cos(alpha) < 1")
+    b.assume(And(S >= 0, eq(S * S, re * re + r * r - 2 * r * re * ca)), "S = sqrt(r_e^2 + r_r^2 - 2 r_r r_e cos(alpha)), Eq. 10's term")
+    b.claim(r * ca + S > re)
+    return [b]
+
+
+def _target_below(nudge: bool = False) -> list[Block]:
+    """docs/theory.md T8: ``f(T) = sqrt(T^2 + r_r^2 - 2 r_r T cos(alpha))`` grows more slowly than
+    ``T``: ``f(R + d) < f(R) + d`` for ``d > 0``. With ``R = r_g^safe`` and ``d = d_max``, Eq. 10's
+    target distance ``l_g = d_max + f(r_g^safe)`` exceeds ``f(r_g^safe + d_max)``, the radius
+    ``target.free_step`` asks of every sensor's known-free disk."""
+    b = Block(label="lipschitz")
+    r, R, d, ca, F1, F2 = b.reals("r R d ca F1 F2")
+    b.assume(And(r > 0, R > 0, d > 0, ca > 0), "r = r_r, R = r_g^safe, d = d_max, ca = cos(alpha) with alpha below pi/2")
+    b.assume(ca <= 1 if nudge else ca < 1,
+             "the wrong variant admits alpha = 0" if nudge else "alpha > 0: p sensors leave gaps, so cos(alpha) < 1")
+    b.assume(And(F1 >= 0, eq(F1 * F1, R * R + r * r - 2 * r * R * ca)), "F1 = f(R)")
+    b.assume(And(F2 >= 0, eq(F2 * F2, (R + d) * (R + d) + r * r - 2 * r * (R + d) * ca)), "F2 = f(R + d)")
+    b.claim(F2 < F1 + d)
+    return [b]
