@@ -306,6 +306,18 @@ def _root_margin(m: float | None, beta: Fraction, tree: Tree, env: exact.Env) ->
     return None if m is None else m / (float(beta) + _fl(("sqrt", tree), env))
 
 
+def _below_radius(beta: Tree, env: exact.Env, timeout: float, budget: exact.Z3Budget) -> tuple[Tree, str] | None:
+    """``min(beta, l)``, ``l = d_max + sqrt(r_s^2 + r_r^2 - 2 r_r r_s c)`` (Eq. 10's distance), as a
+    tree and its name: the radius every sensor of a robot below the static threshold knows to be
+    clear (docs/theory.md T8). The two are compared exactly; ``None`` when that is undecided."""
+    ell = FORMULAS["threshold_distance"]
+    d = exact.decide(beta, "<=", ell, env, timeout=timeout, budget=budget)
+    kind = str(beta[1]).split("_")[1]
+    if d.verdict == Verdict.UNKNOWN:
+        return None
+    return (beta, f"beta_{kind}") if d.verdict == Verdict.HOLDS else (ell, f"l_{kind}")
+
+
 def _agree(x: float, m: float | None) -> float:
     """A margin ``x`` shown in the units of the parameter, unless its float sign contradicts the
     exact decision's signed slack ``m`` (near a tie): then ``m`` itself."""
@@ -413,7 +425,9 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
             ("corrected", "corrected.boundary.free_step", ctx.boundary_free_step)]
     out += [("corrected", f"corrected.target.free_step.{t.name}", functools.partial(ctx.target_free_step, t)) for t in params.targets]
     out += [("corrected", "corrected.deadlock.sensors", ctx.pair_sensors), ("corrected", "corrected.deadlock.step", ctx.pair_step),
-            ("corrected", "corrected.deadlock.halfplane", ctx.halfplane), ("corrected", "corrected.deadlock.corridor", ctx.corridor)]
+            ("corrected", "corrected.deadlock.halfplane", ctx.halfplane), ("corrected", "corrected.boundary.below_threshold", ctx.boundary_below)]
+    out += [("corrected", f"corrected.target.below_threshold.{t.name}", functools.partial(ctx.target_below, t)) for t in params.targets]
+    out.append(("corrected", "corrected.deadlock.corridor", ctx.corridor))
     out += [("corrected", f"corrected.open.{c.id}", functools.partial(ctx.open_link, c)) for c in open_links]
     return out
 
@@ -1003,6 +1017,85 @@ class _Context:
                      f"obligation target.free_step{safe_note(bt)})"),
             [("beta", fmt(t.beta)), ("beta_min", bound_value(bt))],
             margin=lambda m: _root_margin(m, t.beta, tree, env))
+
+    def _threshold_scale(self, cid: str) -> CheckResult | None:
+        """T8 reads a robot below a static threshold as one below Eq. 10's distance, which a
+        threshold scaled up (``noise.static_threshold_scale > 1``) no longer gives."""
+        scale = self.p.noise.static_threshold_scale
+        if scale <= 1:
+            return None
+        return self.simple(cid, False, float(1 - scale),
+                           f"noise.static_threshold_scale = {fmt(scale)} > 1: a robot below the scaled threshold may be nearer "
+                           "than Eq. 10's distance",
+                           "set noise.static_threshold_scale to 1 or less (docs/theory.md T8)")
+
+    def boundary_below(self) -> CheckResult:
+        """T8: ``r_r cos(alpha) + min(beta_e, l_e) (1 - 10^-6) > r_e^safe + d_max + 10^-6 (r_e^safe + r_r)``,
+        ``l_e`` Eq. 10's distance: a robot whose boundary readings are below ``I_e^safe`` (on the
+        attraction or random-walk branch) has every step of d_max boundary-certified (obligations
+        wall.below, wall.free_step), with the simulator's floats allowed for."""
+        cid = "corrected.boundary.below_threshold"
+        scaled = self._threshold_scale(cid)
+        if scaled is not None:
+            return scaled
+        decl = premise(cid)
+        e = self.p.environment
+        env = self.env(e.r_safe).with_values(beta_e=e.beta)
+        below = _below_radius(("sym", "beta_e"), env, self.timeout, self.z3)
+        if below is None:
+            return self.simple(cid, False, None, "not decided: beta_e against Eq. 10's distance l_e",
+                               "retry with a larger --timeout", "not decided (timeout)", verdict=Verdict.UNKNOWN)
+        reach, name = below
+        lhs: Tree = ("add", ("mul", ("sym", "r_r"), ("sym", "c")), ("mul", ("rat", 10**6 - 1, 10**6), reach))
+        tree = decl.tree()
+        bt = bound_text(tree, env, "lower")
+        return self.decide(
+            cid, lhs, tree, env,
+            lambda ok: (f"r_r {cos_text(self.p)} + {name} (1 - 10^-6) = {_fl(lhs, env):.7f} {decl.shown(ok)} "
+                        f"r_e^safe + d_max + 10^-6 (r_e^safe + r_r) = {bound_text(tree, env, 'lower', 7)} ({name} = "
+                        f"{_fl(reach, env):.5f}): " + ("a robot below the boundary threshold can step d_max any way" if ok else
+                                                      "a robot below the boundary threshold may find no boundary-certified step")),
+            lambda: (f"raise environment.beta or robot.radius, or lower environment.r_safe or d_max, until r_r {cos_text(self.p)} + "
+                     f"{name} (1 - 10^-6) exceeds {bound_value(bt)} (docs/theory.md T8, obligation wall.below)"),
+            [("radius", f"{_fl(reach, env):.17g}")])
+
+    def target_below(self, t: Target) -> CheckResult:
+        """T8: every target with one signal law and ``beta_g``, and ``(min(beta_g, l_g) (1 - 10^-6))^2 >
+        T^2 + r_r^2 - 2 r_r T cos(alpha)``, ``l_g`` Eq. 10's distance for ``t``, ``T = (1 + 10^-6)
+        max r_g^safe + d_max``: a robot whose target readings are below ``t``'s ``I_g^safe`` has every
+        step of d_max target-certified (obligations target.below, target.free_step)."""
+        cid = f"corrected.target.below_threshold.{t.name}"
+        scaled = self._threshold_scale(cid)
+        if scaled is not None:
+            return scaled
+        other = next((g for g in self.p.targets if (g.signal, g.beta) != (t.signal, t.beta)), None)
+        if other is not None:
+            return self.simple(cid, False, None,
+                               f"not decided: targets {t.name} and {other.name} differ in signal law or beta_g, so a reading "
+                               f"below {t.name}'s threshold bounds the distance to {other.name} by another law",
+                               "give every target the same signal and beta (docs/theory.md T8)",
+                               "not decided (targets with different signals)", verdict=Verdict.UNKNOWN)
+        decl = premise(cid)
+        widest = max(self.p.targets, key=lambda g: g.r_safe)
+        env = self.env(t.r_safe, widest.r_safe).with_values(beta_g=t.beta)
+        below = _below_radius(("sym", "beta_g"), env, self.timeout, self.z3)
+        if below is None:
+            return self.simple(cid, False, None, "not decided: beta_g against Eq. 10's distance l_g",
+                               "retry with a larger --timeout", "not decided (timeout)", verdict=Verdict.UNKNOWN)
+        reach, name = below
+        lhs: Tree = ("pow", ("mul", ("rat", 10**6 - 1, 10**6), reach), 2)
+        tree = decl.tree()
+        bt = bound_text(("sqrt", tree), env, "lower", 7)
+        return self.decide(
+            cid, lhs, tree, env,
+            lambda ok: (f"{name} (1 - 10^-6) = {_fl(('sqrt', lhs), env):.7f} {decl.shown(ok)} sqrt(T^2 + r_r^2 - 2 r_r T "
+                        f"{cos_text(self.p)}) = {bound_value(bt)} (T = (1 + 10^-6) max r_g^safe + d_max): "
+                        + ("a robot below the target threshold can step d_max any way" if ok else
+                           "a robot below the target threshold may find no target-certified step")),
+            lambda: (f"target {t.name}: raise beta or r_safe, or lower the largest r_safe ({fmt(widest.r_safe)}, target "
+                     f"{widest.name}) or robot.d_max, until {name} (1 - 10^-6) exceeds {bound_value(bt)} (docs/theory.md T8, "
+                     "obligation target.below)"),
+            [("radius", f"{_fl(reach, env):.17g}")])
 
     def pair_sensors(self) -> CheckResult:
         """T6: ``cos(alpha) > sqrt(3)/2`` (alpha, half the largest sensor gap, below 30 degrees):

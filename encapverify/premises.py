@@ -45,6 +45,16 @@ _FREE_REACH: Tree = ("add", ("mul", ("rat", 2, 1), ("sym", "d_max")),
 """``2 d_max + sqrt(r_s^2 + 4 d_max^2)``: how far from the centre a point of the reciprocal certificate's
 disk ``D(c + 2 s, sqrt(r_s^2 + 4 |s|^2))`` can lie for a step ``|s| <= d_max``."""
 
+FLOAT_ALLOWANCE = Fraction(1, 10**6)
+"""The relative allowance T8's premises keep for the simulator's floats (docs/theory.md T8): its
+known radii are shrunk by 1e-9 and its certificates ask 1e-9 more than the exact bound, and the
+thresholds and inverses are computed in floats; the premises ask a thousand times that."""
+FLOAT_ALLOWANCE_TREE: Tree = ("rat", 1, 10**6)
+
+_BELOW_REACH: Tree = ("add", ("mul", ("rat", 10**6 + 1, 10**6), ("sym", "R")), ("sym", "d_max"))
+"""``R (1 + FLOAT_ALLOWANCE) + d_max``, ``R`` the largest ``r_g^safe``: how far from the centre a
+point the target certificate must keep clear of can lie for a step of at most ``d_max``."""
+
 TREES: dict[str, Tree] = {
     # docs/theory.md T2, obligation cert.free_step: beta_r^2 must exceed it (with beta_r > r_r) for a
     # robot whose sensors hear no robot to have every step of d_max certified; r_s = r_r^safe, T = _FREE_REACH
@@ -65,6 +75,14 @@ TREES: dict[str, Tree] = {
     # hear no target to have every step of d_max target-certified; r_s = the largest r_g^safe, T = r_s + d_max
     "target_free_step": ("add", ("pow", ("add", ("sym", "r_s"), ("sym", "d_max")), 2), ("pow", ("sym", "r_r"), 2),
                          ("mul", ("rat", -2, 1), ("sym", "r_r"), ("add", ("sym", "r_s"), ("sym", "d_max")), ("sym", "c"))),
+    # docs/theory.md T8, obligations wall.below and wall.free_step: r_r cos(alpha) + min(beta_e, l_e) (1 - FLOAT_ALLOWANCE)
+    # must exceed it for a robot below the boundary threshold to have every step of d_max boundary-certified; r_s = r_e^safe
+    "boundary_below": ("add", ("sym", "r_s"), ("sym", "d_max"), ("mul", FLOAT_ALLOWANCE_TREE, ("add", ("sym", "r_s"), ("sym", "r_r")))),
+    # docs/theory.md T8, obligations target.below and target.free_step: (min(beta_g, l_g) (1 - FLOAT_ALLOWANCE))^2 must
+    # exceed it for a robot below the target threshold to have every step of d_max target-certified; R = the largest
+    # r_g^safe, T = R (1 + FLOAT_ALLOWANCE) + d_max
+    "target_below": ("add", ("pow", _BELOW_REACH, 2), ("pow", ("sym", "r_r"), 2),
+                     ("mul", ("rat", -2, 1), ("sym", "r_r"), _BELOW_REACH, ("sym", "c"))),
 }
 """Bounds of the audit and of the corrected theory that are not formulas of the paper."""
 
@@ -354,6 +372,26 @@ PREMISES: tuple[Premise, ...] = (
         "points a step of `d_max / 8` along `h` must keep clear of all lie within the known-free disks the readings "
         "give at least, for every orientation of the sensors (the half-plane lemma; decided exactly by branch and bound)",
         r"n \leq 63,\quad D_{d_{\max}/8} \subseteq \cup_k B(A_k, m(\phi_k)) \text{ for every orientation},\quad e = \frac{\pi}{n} - \frac{\pi}{64}"),
+    Premise(
+        "corrected.boundary.below_threshold", "corrected",
+        "corrected controller, docs/theory.md T8 (obligations wall.below, wall.free_step)",
+        ">", "r_r cos(pi/p) + min(beta_e, l_e) (1 - 10^-6)", "boundary_below",
+        "`r_r cos(pi/p) + min(beta_e, l_e) (1 - 10^-6) $rel r_e^safe + d_max + 10^-6 (r_e^safe + r_r)` with `l_e = d_max + "
+        "sqrt((r_e^safe)^2 + r_r^2 - 2 r_r r_e^safe cos(pi/p))` (Eq. 10), and `noise.static_threshold_scale <= 1` (a robot "
+        "below the boundary threshold can step `d_max` any way)",
+        r"r_r c + \min(\beta_e, l_e)(1 - 10^{-6}) $rel r_e^{\text{safe}} + d_{\max} + 10^{-6}(r_e^{\text{safe}} + r_r),\quad "
+        r"l_e = d_{\max} + \sqrt{(r_e^{\text{safe}})^2 + r_r^2 - 2 r_r r_e^{\text{safe}} c}", r"r_s = r_e^{\text{safe}}"),
+    Premise(
+        "corrected.target.below_threshold", "corrected",
+        "corrected controller, docs/theory.md T8 (obligations target.below, target.free_step)",
+        ">", "(min(beta_g, l_g) (1 - 10^-6))^2", "target_below",
+        "every target has the same signal law and `beta_g`; `min(beta_g, l_g) (1 - 10^-6) $rel sqrt(T^2 + r_r^2 - 2 r_r T "
+        "cos(pi/p))` with `l_g = d_max + sqrt((r_g^safe)^2 + r_r^2 - 2 r_r r_g^safe cos(pi/p))` (Eq. 10) and `T = (1 + "
+        "10^-6) max r_g^safe + d_max`; and `noise.static_threshold_scale <= 1` (a robot below the target threshold can "
+        "step `d_max` any way)",
+        r"\min(\beta_g, l_g)^2 (1 - 10^{-6})^2 $rel T^2 + r_r^2 - 2 r_r T c,\quad l_g = d_{\max} + \sqrt{(r_g^{\text{safe}})^2 + "
+        r"r_r^2 - 2 r_r r_g^{\text{safe}} c},\quad T = (1 + 10^{-6}) \max_{g'} r_{g'}^{\text{safe}} + d_{\max}",
+        r"r_s = r_g^{\text{safe}}", scope="target"),
     Premise(
         "corrected.deadlock.corridor", "corrected",
         "corrected controller, docs/theory.md R1 (obligations dead.corridor, dead.diameter, dead.corner)",

@@ -92,21 +92,41 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
          "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.halfplane"),
     ),
     Conclusion(
+        "hull_deadlock",
+        "in a swarm of at most 63 robots, every vertex of the robots' convex hull whose exterior angle is at least "
+        "2 pi / n (there is always one) that is not stopped by Assumption 2 and whose boundary and target readings "
+        "are below I_e^safe and I_g^safe (Algorithm 1's attraction or random-walk branch) moves whenever it is "
+        "scheduled: its heard robots all lie e = pi/n - pi/64 behind the perpendicular to a heading of the "
+        "certificate fall-back, which has d_max / 8 robot-certified (the half-plane lemma), and below those "
+        "thresholds the boundary and target certificates pass every step of d_max; so a synchronous step without "
+        "motion needs every such vertex stopped or on the static-avoidance branch (noise-free readings; "
+        "docs/theory.md T8)",
+        ("hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.chord", "wall.below", "wall.free_step",
+         "target.below", "target.free_step"),
+        ("corrected.model", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+         "assumption3.monotone.target", "safety.initial_clearance", "corrected.boundary.reading",
+         "corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold"),
+    ),
+    Conclusion(
         "deadlock",
         "no two or more robots are stuck with d = 0 for good",
-        ("cert.free_step", "cert.reciprocal.contact", "dead.pair", "dead.corridor", "dead.diameter",
-         "dead.corner"),
+        ("cert.free_step", "cert.reciprocal.contact", "dead.pair", "wall.below", "target.below", "dead.corridor",
+         "dead.diameter", "dead.corner"),
         ("corrected.model", "deadlock.placement", "corrected.deadlock.sensors", "corrected.deadlock.step",
-         "corrected.deadlock.halfplane", "corrected.deadlock.corridor"),
-        open="proved for two robots that hear only each other (dead.pair, docs/theory.md T6) and, in open space, for a "
+         "corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold",
+         "corrected.deadlock.corridor"),
+        open="proved for two robots that hear only each other (dead.pair, docs/theory.md T6), in open space for a "
              "swarm of at most 63 robots none of which is stopped (crowd_deadlock, docs/theory.md T7, under "
-             "corrected.deadlock.halfplane); refuted beside a boundary for a chain of robots at contact across two "
+             "corrected.deadlock.halfplane), and for every swarm of at most 63 robots in which a hull vertex whose "
+             "exterior angle is at least 2 pi / n is neither stopped nor on the static-avoidance branch "
+             "(hull_deadlock, docs/theory.md T8: that vertex moves); refuted beside a boundary for a chain of robots at contact across two "
              "parallel walls exactly 2 r_e^safe + (k - 1) r_r^safe apart, which can step only along the walls and never "
              "moves unless a robot's heading is aligned with them (dead.corridor, docs/theory.md R1), along a disk's "
              "diameter that long and between two corners of the inset arena that far apart, whose end robots have no "
              "step at all (dead.diameter, dead.corner); premise corrected.deadlock.corridor rejects such arenas; open "
-             "beside a boundary otherwise, beside a target, on the attraction branch and beside finished (stopped) "
-             "robots, where points of F that no robot occupies but the readings do not rule out can block every heading "
+             "when every hull vertex with an exterior angle of at least 2 pi / n is stopped or on the static-avoidance "
+             "branch (within Eq. 10's distance of a boundary or a target), for more than 63 robots, and for a group "
+             "stuck for good while other robots move, where points of F that no robot occupies but the readings do not rule out can block every heading "
              "of every robot, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "
              "corrected.deadlock.sensors, docs/theory.md Evidence)",
     ),
@@ -116,7 +136,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         ("v5.annulus.exact", "eq18.inner"),
         ("corrected.model", "model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
          "audit.liveness.capacity"),
-        open="rests on deadlock freedom, proved for isolated pairs and for crowds in open space only (see deadlock), and on the "
+        open="rests on deadlock freedom, proved for isolated pairs and for swarms with a wide hull vertex off the static "
+             "branches only (see deadlock), and on the "
              "attraction rule reaching the annulus under the certificates, which is measured in simulation but not proved",
     ),
 )
@@ -134,7 +155,7 @@ SCOPES: dict[str, tuple[str, ...]] = {
 
 ATTACKS: dict[str, tuple[str, ...]] = {
     "safety": SCOPES["safety"],
-    "deadlock": ("pair_deadlock", "crowd_deadlock", "deadlock"),
+    "deadlock": ("pair_deadlock", "crowd_deadlock", "hull_deadlock", "deadlock"),
     "liveness": tuple(c.id for c in CONCLUSIONS),
 }
 """The conclusions a falsifier lemma attacks (``falsify --lemma``): under the corrected preset a

@@ -227,6 +227,14 @@ TIES = [
     Tie("corrected.boundary.free_step", {"beta_e": "0.65"}, "beta_e", +1),
     # beta_g^2 = T^2 + r_r^2 - r_r T with T = r_g^safe + d_max = 2.0 + 0.1: beta_g = 1.9 (the triple 5, 21, 19)
     Tie("corrected.target.free_step.t1", {"r_gs": "2.0", "beta_g": "1.9"}, "beta_g", +1),
+    # T8: r_r cos(pi/3) + beta_e (1 - 10^-6) = r_e^safe + d_max + 10^-6 (r_e^safe + r_r), with beta_e below
+    # l_e = d_max + 0.7: 0.25 + 0.64999935 = 0.8 + 0.09999805 + 0.0000013
+    Tie("corrected.boundary.below_threshold", {"beta_e": "0.65", "d_max": "0.09999805"}, "beta_e", +1),
+    # T8 with two opposite sensors (cos(pi/2) = 0, where the bound is Pythagorean): (beta_g (1 - 10^-6))^2 =
+    # T^2 + r_r^2 with T = (1 + 10^-6) 0.8 + d_max = 0.9375 k and r_r = 0.5 k, k = 1 - 10^-6, beta_g = 1.0625
+    # (the triple 8, 15, 17 scaled by k / 16) and beta_g below l_g = d_max + sqrt(0.64 + r_r^2)
+    Tie("corrected.target.below_threshold.t1", {"sensors": "2", "r_r": "0.4999995", "beta_g": "1.0625", "r_gs": "0.8",
+                                                "d_max": "0.1374982625"}, "beta_g", +1),
     # cos(pi/6) = sqrt(3)/2 exactly: six equally spaced sensors are the tie
     Tie("corrected.deadlock.sensors", {"sensors": "6"}, "sensors", +1, step="1"),
     # d_max = r_r cos(2 pi/6) / 2 = 0.5 * 0.5 / 2
