@@ -837,20 +837,47 @@ def _attract_dg(setup: Setup, a: np.ndarray, gstar: np.ndarray, Zg: np.ndarray, 
     return virtual_source_distance(setup, dk, kg[a])
 
 
-def decide(setup: Setup, zr: np.ndarray, zg: np.ndarray, gdom: np.ndarray, ze: np.ndarray, u_theta: np.ndarray, u_tie: np.ndarray, u_arg: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Algorithm 1 for R robots at once: ``(theta, d, branch)`` (branch 0/1/2, +3 after fall-back)."""
-    R = zr.shape[0]
-    rows = np.arange(R)
-    K = clearance_K(setup, zr)
+@dataclass(frozen=True)
+class Triggers:
+    """Algorithm 1's static thresholds for R robots: the strongest boundary and target sensors
+    ``ke``, ``kg`` (the first on a tie), their readings ``Ze``, ``Zg``, the target ``gstar``
+    contributing most at ``kg`` and its threshold ``Ig``, and whether each threshold fires (a
+    positive reading at or above it: static avoidance, lines 1-3)."""
+
+    ke: np.ndarray
+    Ze: np.ndarray
+    trig_e: np.ndarray
+    kg: np.ndarray
+    Zg: np.ndarray
+    gstar: np.ndarray
+    Ig: np.ndarray
+    trig_g: np.ndarray
+
+    @property
+    def static(self) -> np.ndarray:
+        """The robots on the static-avoidance branch."""
+        return self.trig_e | self.trig_g
+
+
+def triggers(setup: Setup, zg: np.ndarray, gdom: np.ndarray, ze: np.ndarray) -> Triggers:
+    """Which static threshold fires for each robot, from its target and boundary readings."""
+    rows = np.arange(ze.shape[0])
     ke = np.argmax(ze, axis=1)
     Ze = ze[rows, ke]
     kg = np.argmax(zg, axis=1)
     Zg = zg[rows, kg]
     gstar = gdom[rows, kg]
     Ig = setup.target_I_safe[gstar]
+    return Triggers(ke, Ze, (Ze >= setup.env_I_safe) & (Ze > 0), kg, Zg, gstar, Ig, (Zg >= Ig) & (Zg > 0))
+
+
+def decide(setup: Setup, zr: np.ndarray, zg: np.ndarray, gdom: np.ndarray, ze: np.ndarray, u_theta: np.ndarray, u_tie: np.ndarray, u_arg: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Algorithm 1 for R robots at once: ``(theta, d, branch)`` (branch 0/1/2, +3 after fall-back)."""
+    R = zr.shape[0]
+    K = clearance_K(setup, zr)
+    tr = triggers(setup, zg, gdom, ze)
+    ke, Ze, trig_e, kg, Zg, gstar, Ig, trig_g = tr.ke, tr.Ze, tr.trig_e, tr.kg, tr.Zg, tr.gstar, tr.Ig, tr.trig_g
     Ie = setup.env_I_safe
-    trig_e = (Ze >= Ie) & (Ze > 0)
-    trig_g = (Zg >= Ig) & (Zg > 0)
     avoid = trig_e | trig_g
     attract = ~avoid & (Zg > 0)
     walk = ~avoid & ~attract

@@ -1,0 +1,128 @@
+"""Theorem T8 checked on a trace (docs/theory.md T8): in a synchronous run, every vertex of the
+robots' convex hull whose exterior angle is at least ``2 pi / n``, that is not stopped (Assumption
+2) and whose readings are below both static thresholds, moves at the step it decides.
+
+The check recomputes what the theorem's hypotheses need from the trace alone: the hull and its
+exterior angles from the positions, which robots are stopped from the encapsulation steps, and
+each robot's readings and static thresholds from positions, headings and the targets still
+emitting (with the numpy path's reading functions and :func:`numpy_path.triggers`, the rule the
+controller itself applies). A covered robot whose position did not change is a violation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from encapverify.params import Params
+from encapverify.sim import numpy_path as NP
+from encapverify.sim.result import Trace
+from encapverify.sim.setup import Setup, build
+
+ANGLE_SLACK = 1e-9
+"""A vertex counts when its exterior angle is at least ``2 pi / n (1 + ANGLE_SLACK)``, so that a
+float angle a hair above the exact bound never brings in a vertex the theorem does not cover."""
+
+
+@dataclass(frozen=True)
+class HullCheck:
+    """T8 on one episode: how many (step, robot) decisions the theorem covered, how many of those
+    were of robots hearing a boundary or a target (beyond T7's open space), and the covered
+    decisions after which the robot had not moved."""
+
+    covered: int
+    near: int
+    violations: tuple[tuple[int, int], ...]
+
+
+def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
+    """The indices of the hull vertices of ``points`` (shape ``(k, 2)``, distinct) whose exterior
+    angle is at least ``2 pi / n`` (with :data:`ANGLE_SLACK`), ``n >= len(points)``. One point has
+    exterior angle ``2 pi``, the two ends of a segment ``pi`` each (both always count); points
+    inside an edge are not vertices."""
+    k = len(points)
+    if k == 0:
+        return np.zeros(0, dtype=int)
+    order = sorted(range(k), key=lambda j: (float(points[j, 0]), float(points[j, 1])))
+
+    def cross(o: int, a: int, b: int) -> float:
+        return float((points[a, 0] - points[o, 0]) * (points[b, 1] - points[o, 1])
+                     - (points[a, 1] - points[o, 1]) * (points[b, 0] - points[o, 0]))
+
+    def chain(idx: list[int]) -> list[int]:
+        out: list[int] = []
+        for j in idx:
+            while len(out) >= 2 and cross(out[-2], out[-1], j) <= 0:
+                out.pop()
+            out.append(j)
+        return out
+
+    lower, upper = chain(order), chain(order[::-1])
+    hull = lower[:-1] + upper[:-1] if k > 1 else order
+    if len(hull) <= 2:  # exterior angles 2 pi (a point) and pi (a segment's ends), exactly, and n >= k
+        return np.array(hull, dtype=int)
+    bound = 2 * math.pi / n * (1 + ANGLE_SLACK)
+    wide = []
+    for a, v in enumerate(hull):
+        prev, nxt = points[hull[a - 1]], points[hull[(a + 1) % len(hull)]]
+        e1, e2 = points[v] - prev, nxt - points[v]
+        ext = math.atan2(float(e1[0] * e2[1] - e1[1] * e2[0]), float(e1 @ e2))
+        if ext >= bound:
+            wide.append(v)
+    return np.array(wide, dtype=int)
+
+
+def _stopped(setup: Setup, trace: Trace, episode: int, t: int) -> np.ndarray:
+    """The robots stopped before step ``t``: inside the annulus of a target encapsulated at a step
+    before ``t``, at that step (Assumption 2)."""
+    out = np.zeros(setup.n, dtype=bool)
+    for g, s in enumerate(trace.encapsulated_at[episode]):
+        if 0 <= s < t:
+            dist = np.hypot(*(trace.positions[episode, s] - setup.target_center[g]).T)
+            out |= (dist > setup.target_r_safe[g]) & (dist <= setup.target_r_encap[g])
+    return out
+
+
+def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool = True) -> HullCheck:
+    """T8's conclusion at every step of ``episode`` (a row of ``trace``) of a synchronous run.
+    ``ValueError`` for an asynchronous schedule, which the check does not model.
+
+    With ``count = False`` only the steps at which some robot did not move are examined, and only
+    those robots (a robot that moved cannot break the conclusion): the same violations, found
+    faster, with ``covered`` and ``near`` counting only what was examined."""
+    sim = params.simulation
+    if tuple(sim.update_period) != (1,) or tuple(sim.start_offset) != (0,):
+        raise ValueError("the hull check covers synchronous runs only (simulation.update_period = [1], start_offset = [0])")
+    setup = build(params)
+    n = setup.n
+    pos, gam = trace.positions[episode], trace.headings[episode]
+    end = int(trace.end_step[episode])
+    covered = near = 0
+    bad: list[tuple[int, int]] = []
+    rows = np.arange(n)
+    still = np.zeros((len(pos), n), dtype=bool)
+    still[1:] = np.all(pos[1:] == pos[:-1], axis=2)
+    for t in range(1, end + 1):
+        if not count and not still[t].any():
+            continue
+        stopped = _stopped(setup, trace, episode, t)
+        wide = wide_vertices(pos[t - 1], n)
+        wide = wide[~stopped[wide]]
+        if not count:
+            wide = wide[still[t, wide]]
+        if wide.size == 0:
+            continue
+        x, y = pos[t - 1, wide, 0], pos[t - 1, wide, 1]
+        sx, sy = NP.sensor_points(setup, x, y, gam[t - 1, wide])
+        enc = trace.encapsulated_at[episode]
+        active = np.array([not (0 <= s < t) for s in enc], dtype=bool)
+        zg, gdom = NP.target_readings(setup, np.repeat(active[None], wide.size, axis=0), sx, sy)
+        ze = NP.boundary_readings(setup, sx, sy)
+        tr = NP.triggers(setup, zg, gdom, ze)
+        ok = ~tr.static
+        covered += int(ok.sum())
+        near += int((ok & ((tr.Ze > 0) | (tr.Zg > 0))).sum())
+        bad += [(t, int(r)) for r in rows[wide][ok & still[t, wide]]]
+    return HullCheck(covered, near, tuple(bad))

@@ -1,0 +1,157 @@
+"""Theorem T8 (docs/theory.md) checked on traces: every hull vertex with an exterior angle of at
+least 2 pi / n that is neither stopped nor on the static-avoidance branch moves at the step it
+decides. The check (:mod:`encapverify.sim.hull`) is tested on known shapes and against scipy's
+hull, shown to fire on a known jam outside the theorem (the worst-case certificate's grid), and
+run on the corrected design from random starts and from crowds pressed against the walls."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from encapverify import params as P
+from encapverify.checker import check_params
+from encapverify.sim import simulate
+from encapverify.sim.hull import check_trace, wide_vertices
+from encapverify.verdict import Verdict
+from tests.conftest import EXAMPLES
+
+
+def _verdict(prm: P.Params, cid: str) -> Verdict:
+    res = check_params(prm, theory="corrected")
+    return {c.id: c for c in (*res.checks, *res.audit, *res.corrected)}[cid].verdict
+
+CORRECTED = EXAMPLES / "corrected.toml"
+
+
+def test_wide_vertices_of_known_shapes() -> None:
+    # a unit square with a point inside an edge and one inside: four corners of exterior angle pi/2
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.0], [0.5, 0.5]])
+    assert sorted(wide_vertices(square, 6)) == [0, 1, 2, 3]
+    assert wide_vertices(square, 4).size == 0      # pi/2 = 2 pi / 4: the tie is left out
+    triangle = np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 1.0], [1.0, 0.2]])
+    # exterior angles: 90 degrees at the origin, 180 - 14.04 at (4, 0), 90 + 14.04 at (0, 1)
+    assert sorted(wide_vertices(triangle, 5)) == [0, 1, 2]   # all above 72 degrees
+    assert sorted(wide_vertices(triangle, 4)) == [1, 2]      # 90 degrees is the tie
+    assert sorted(wide_vertices(triangle, 3)) == [1]         # above 120 degrees
+    assert list(wide_vertices(np.array([[2.0, 3.0]]), 9)) == [0]
+    assert sorted(wide_vertices(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]), 3)) == [0, 2]
+
+
+def test_wide_vertices_agree_with_scipy_on_random_points() -> None:
+    from scipy.spatial import ConvexHull
+
+    rng = np.random.default_rng(3)
+    for trial in range(200):
+        k = int(rng.integers(3, 40))
+        pts = rng.normal(size=(k, 2)) * rng.uniform(0.1, 10.0)
+        n = int(rng.integers(k, 64))
+        hull = list(ConvexHull(pts).vertices)  # counter-clockwise
+        want = set()
+        for a, v in enumerate(hull):
+            e1 = pts[v] - pts[hull[a - 1]]
+            e2 = pts[hull[(a + 1) % len(hull)]] - pts[v]
+            ext = math.acos(max(-1.0, min(1.0, float(e1 @ e2) / (np.linalg.norm(e1) * np.linalg.norm(e2)))))
+            if abs(ext - 2 * math.pi / n) < 1e-6:
+                break  # too near the bound for two float computations to agree: skip the sample
+            if ext > 2 * math.pi / n:
+                want.add(int(v))
+        else:
+            assert set(wide_vertices(pts, n).tolist()) == want, trial
+
+
+def _grid_file(rule: str) -> P.Params:
+    text = CORRECTED.read_text()
+    rs = float(P.load(CORRECTED).robot.r_safe)
+    pts = [[3.0 + rs * i, 3.0 + rs * j, 0.0] for i in range(3) for j in range(3)]
+    text = text.replace("count = 10 ", "count = 9 ").replace("[swarm]\n", f"[swarm]\ninitial = {pts}\n", 1)
+    return P.loads(text.replace('preset = "corrected"', f'preset = "corrected"\nrobot_avoidance = "{rule}"'), "grid.toml")
+
+
+def test_the_check_fires_on_the_worst_case_certificates_jam() -> None:
+    """The deliberately wrong controller: under the worst-case certificate nine robots on a 3 x 3
+    grid at contact never move (cert.contact), so each corner, a hull vertex of exterior angle
+    pi/2 >= 2 pi / 9 in open space, is a violation at every step; the corrected preset has none."""
+    wrong = _grid_file("certificate")
+    assert _verdict(wrong, "corrected.model") == Verdict.VIOLATED
+    res = simulate(wrong, episodes=1, steps=40, seed=1, trace=True)
+    assert res.trace is not None
+    out = check_trace(wrong, res.trace)
+    corners = {0, 2, 6, 8}
+    assert {r for _, r in out.violations} == corners and len(out.violations) == 4 * 40 == out.covered
+    right = _grid_file("reciprocal")
+    res = simulate(right, episodes=1, steps=40, seed=1, trace=True)
+    assert res.trace is not None
+    good = check_trace(right, res.trace)
+    assert good.violations == () and good.covered >= 4 * 40
+
+
+def test_t8_on_random_starts_of_the_corrected_design() -> None:
+    prm = P.load(CORRECTED)
+    for cid in ("corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold.t1"):
+        assert _verdict(prm, cid) == Verdict.HOLDS, cid
+    sim = simulate(prm, episodes=6, steps=400, seed=5, trace=True)
+    assert sim.trace is not None
+    outs = [check_trace(prm, sim.trace, e) for e in range(6)]
+    assert all(o.violations == () for o in outs)
+    # covered decisions of robots that hear a boundary or a target: beyond T7's open space
+    assert sum(o.covered for o in outs) > 1000 and sum(o.near for o in outs) > 500
+
+
+def _wall_crowd(prm: P.Params) -> str:
+    """Ten robots in two rows of five pressed against the bottom wall and the left wall's corner,
+    at r_e^safe (1 + 1e-6) from the walls and r_r^safe (1 + 1e-6) apart."""
+    rs, re = float(prm.robot.r_safe), float(prm.environment.r_safe)
+    g, w = rs * (1 + 1e-6), re * (1 + 1e-6)
+    pts = [[w + g * i, w + g * j, 0.7 * (i + 5 * j) + 0.1] for j in range(2) for i in range(5)]
+    return f"initial = {pts}\n"
+
+
+def test_t8_on_a_crowd_pressed_into_a_corner() -> None:
+    prm = P.load(CORRECTED)
+    text = CORRECTED.read_text().replace("[swarm]\n", "[swarm]\n" + _wall_crowd(prm), 1)
+    crowd = P.loads(text, "crowd.toml")
+    assert check_params(crowd).by_id("safety.initial_clearance").verdict == Verdict.HOLDS
+    sim = simulate(crowd, episodes=3, steps=300, seed=2, trace=True)
+    assert sim.trace is not None
+    outs = [check_trace(crowd, sim.trace, e) for e in range(3)]
+    assert all(o.violations == () for o in outs)
+    assert sum(o.near for o in outs) > 100
+
+
+def test_the_check_refuses_asynchronous_runs() -> None:
+    text = CORRECTED.read_text().replace("update_period = [1]", "update_period = [1, 2]")
+    prm = P.loads(text, "async.toml")
+    sim = simulate(prm, episodes=1, steps=5, seed=1, trace=True)
+    assert sim.trace is not None
+    with pytest.raises(ValueError, match="synchronous runs only"):
+        check_trace(prm, sim.trace)
+
+
+def test_the_falsifiers_deadlock_monitor_checks_t8_and_its_counterexample_replays() -> None:
+    """In a corrected campaign the deadlock monitor also checks T8 on synchronous episodes, so a
+    violation is found at its first step rather than after a 1000-step stall. On the deliberately
+    wrong controller (the worst-case certificate's frozen grid) it finds one at step 1, which the
+    monitor without the T8 check misses in 100 steps; the counterexample file it writes replays
+    exactly, by the T8 check its record names."""
+    from dataclasses import replace
+
+    from encapverify.falsifier import counterexample as cx
+    from encapverify.falsifier import monitors as M
+    from encapverify.falsifier.search import evaluate
+    from encapverify.falsifier.strategies import Case
+
+    wrong = _grid_file("certificate")
+    wrong = replace(wrong, simulation=replace(wrong.simulation, steps=100, episodes=1))
+    case = Case(wrong, (), (), ("corrected.model",))
+    ev = evaluate(case, "deadlock", kernel="numpy", hull=True)
+    assert ev.finding is not None and ev.finding.what.startswith(M.HULL_WHAT)
+    assert ev.finding.step == 1 and ev.finding.robots[0] in {0, 2, 6, 8} and ev.margin == 0.0
+    assert evaluate(case, "deadlock", kernel="numpy").finding is None
+    cex = cx.build(wrong, ev.finding, source="grid.toml", name="grid-t8", premises_hold=False,
+                   failing=("corrected.model",), description="3 x 3 grid", found_by="test", corrected=True)
+    assert cex.replayed
+    rp = cx.replay(P.loads(cex.text, "grid-t8.toml"))
+    assert rp.exact and rp.finding is not None and rp.finding.step == 1
