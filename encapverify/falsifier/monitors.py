@@ -302,16 +302,47 @@ def liveness(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray
     return -len(missing) / m, Finding("liveness", episode, steps, (), what, -len(missing) / m)
 
 
+HULL_WHAT = "T8 (docs/theory.md):"
+"""How a deadlock finding of the hull check (:func:`hull`) begins, so that a replay knows which
+monitor recorded it."""
+
+
+def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
+         episode: int = 0) -> Finding | None:
+    """The first step of a synchronous episode at which a robot that theorem T8 (docs/theory.md)
+    says moves did not: a vertex of the swarm's hull with an exterior angle of at least ``2 pi / n``,
+    not stopped, and below both static thresholds (:func:`encapverify.sim.hull.check_trace`)."""
+    from encapverify.sim.hull import check_trace
+    from encapverify.sim.result import Trace
+
+    centres = np.array([[float(t.center[0]), float(t.center[1])] for t in params.targets]).reshape(-1, 2)
+    tr = Trace(positions[None], headings[None], centres, np.asarray(enc_at)[None], np.array([end]), np.array([episode]), 0)
+    bad = check_trace(params, tr, 0, count=False).violations
+    if not bad:
+        return None
+    t, r = bad[0]
+    return Finding("deadlock", episode, t, (r,),
+                   f"{HULL_WHAT} robot {r}, a vertex of the swarm's hull with an exterior angle of at least 2 pi / n, "
+                   f"not stopped and below both static thresholds, did not move at step {t}", 0.0)
+
+
 def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, period: tuple[int, ...],
                   offset: tuple[int, ...], steps: int, episode: int, lemmas: tuple[str, ...] = LEMMAS,
-                  kinds: tuple[str, ...] = SAFETY_KINDS) -> EpisodeCheck:
-    """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``)."""
+                  kinds: tuple[str, ...] = SAFETY_KINDS, headings: np.ndarray | None = None) -> EpisodeCheck:
+    """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``).
+    With ``headings`` (the episode's, from its trace), a synchronous episode without a deadlock is
+    also checked against T8 (:func:`hull`), whose violation is a deadlock finding."""
     margins: dict[str, float] = {}
     findings: dict[str, Finding | None] = {}
     if "safety" in lemmas:
         margins["safety"], findings["safety"] = safety(params, positions, end, enc_at, episode, kinds)
     if "deadlock" in lemmas:
         margins["deadlock"], findings["deadlock"] = deadlock(params, positions, end, enc_at, period, offset, episode)
+        if (headings is not None and findings["deadlock"] is None and all(p == 1 for p in period)
+                and all(o == 0 for o in offset)):
+            findings["deadlock"] = hull(params, positions, headings, end, enc_at, episode)
+            if findings["deadlock"] is not None:
+                margins["deadlock"] = 0.0
     ml, fl = liveness(params, positions, end, enc_at, steps, episode)
     if "liveness" in lemmas:
         margins["liveness"], findings["liveness"] = ml, fl

@@ -235,8 +235,9 @@ PREFIXES = (50, 400)
 
 
 def evaluate(case: Case, lemma: str, kernel: str | None = None,
-             kinds: tuple[str, ...] = monitors.SAFETY_KINDS) -> Evaluation:
-    """Simulate a case's episodes and apply the lemma's monitor to each.
+             kinds: tuple[str, ...] = monitors.SAFETY_KINDS, hull: bool = False) -> Evaluation:
+    """Simulate a case's episodes and apply the lemma's monitor to each (``hull``: the deadlock
+    monitor also checks theorem T8 on synchronous episodes, for cases that meet its premises).
 
     Safety and deadlock violations are decided by the trajectory up to the violating step,
     and an episode's first ``t`` steps are the same whatever its step budget (every random
@@ -257,7 +258,8 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None,
         checks = []
         for q, ep in enumerate(res.episodes):
             checks.append(monitors.check_episode(prm, tr.positions[q], int(tr.end_step[q]), tr.encapsulated_at[q],
-                                                 ep.update_period, ep.start_offset, sim.steps, ep.index, (lemma,), kinds))
+                                                 ep.update_period, ep.start_offset, sim.steps, ep.index, (lemma,), kinds,
+                                                 tr.headings[q] if hull else None))
         found = any(c.findings[lemma] is not None for c in checks)
         finished = all(int(e) < steps for e in tr.end_step)
         if found or finished:
@@ -306,7 +308,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
             if ev is None:
                 if sims_at_first and raising and len(log) - first_failure[0] > config.shrink_limit:
                     raise _OutOfTime()              # shrunk long enough: keep the smallest so far
-                ev = evaluate(case, lemma, config.kernel, config.kinds)
+                ev = evaluate(case, lemma, config.kernel, config.kinds, hull=space.corrected)
                 cache[case.params] = ev
                 sims[0] += case.params.simulation.episodes
                 log.append(ev)
