@@ -81,6 +81,7 @@ def test_the_check_fires_on_the_worst_case_certificates_jam() -> None:
     out = check_trace(wrong, res.trace)
     corners = {0, 2, 6, 8}
     assert {r for _, r in out.violations} == corners and len(out.violations) == 4 * 40 == out.covered
+    assert out.steps == out.guaranteed == 40
     right = _grid_file("reciprocal")
     res = simulate(right, episodes=1, steps=40, seed=1, trace=True)
     assert res.trace is not None
@@ -98,6 +99,8 @@ def test_t8_on_random_starts_of_the_corrected_design() -> None:
     assert all(o.violations == () for o in outs)
     # covered decisions of robots that hear a boundary or a target: beyond T7's open space
     assert sum(o.covered for o in outs) > 1000 and sum(o.near for o in outs) > 500
+    assert [o.steps for o in outs] == [int(e) for e in sim.trace.end_step]
+    assert all(0 < o.guaranteed <= o.steps for o in outs)
 
 
 def _wall_crowd(prm: P.Params) -> str:

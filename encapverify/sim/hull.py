@@ -35,6 +35,10 @@ class HullCheck:
     covered: int
     near: int
     violations: tuple[tuple[int, int], ...]
+    steps: int = 0
+    """The steps examined (every step of the episode with ``count``)."""
+    guaranteed: int = 0
+    """Of those, the steps at which T8 covered at least one robot, so that some robot had to move."""
 
 
 def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
@@ -99,7 +103,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
     n = setup.n
     pos, gam = trace.positions[episode], trace.headings[episode]
     end = int(trace.end_step[episode])
-    covered = near = 0
+    covered = near = examined = guaranteed = 0
     bad: list[tuple[int, int]] = []
     rows = np.arange(n)
     still = np.zeros((len(pos), n), dtype=bool)
@@ -107,6 +111,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
     for t in range(1, end + 1):
         if not count and not still[t].any():
             continue
+        examined += 1
         stopped = _stopped(setup, trace, episode, t)
         wide = wide_vertices(pos[t - 1], n)
         wide = wide[~stopped[wide]]
@@ -123,6 +128,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
         tr = NP.triggers(setup, zg, gdom, ze)
         ok = ~tr.static
         covered += int(ok.sum())
+        guaranteed += int(ok.any())
         near += int((ok & ((tr.Ze > 0) | (tr.Zg > 0))).sum())
         bad += [(t, int(r)) for r in rows[wide][ok & still[t, wide]]]
-    return HullCheck(covered, near, tuple(bad))
+    return HullCheck(covered, near, tuple(bad), examined, guaranteed)
