@@ -125,7 +125,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "diameter that long and between two corners of the inset arena that far apart, whose end robots have no "
              "step at all (dead.diameter, dead.corner); premise corrected.deadlock.corridor rejects such arenas; open "
              "when every hull vertex with an exterior angle of at least 2 pi / n is stopped or on the static-avoidance "
-             "branch (within Eq. 10's distance of a boundary or a target), for more than 63 robots, and for a group "
+             "branch (a boundary or target reading at or above its threshold), for more than 63 robots, and for a group "
              "stuck for good while other robots move, where points of F that no robot occupies but the readings do not rule out can block every heading "
              "of every robot, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "
              "corrected.deadlock.sensors, docs/theory.md Evidence)",
@@ -181,6 +181,13 @@ def resolve(names: Iterable[str]) -> tuple[Conclusion, ...]:
     if not wanted:
         raise ValueError("no conclusion named; valid: " + ", ".join([*SCOPES, *by_id]))
     return tuple(c for c in CONCLUSIONS if c.id in wanted)
+
+
+def hull_covers(failing: Iterable[str]) -> bool:
+    """Whether a case whose failing premises are ``failing`` meets every premise of T8
+    (``hull_deadlock``), so that the falsifier may check T8's conclusion on it."""
+    hull = tuple(c for c in CONCLUSIONS if c.id == "hull_deadlock")
+    return not any(covers(hull, f) for f in failing)
 
 
 def covers(conclusions: Iterable[Conclusion], check_id: str) -> bool:

@@ -12,8 +12,8 @@
 (declare-fun ca () Real)
 (declare-fun F1 () Real)
 (declare-fun F2 () Real)
-; r = r_r, R = r_g^safe, d = d_max, ca = cos(alpha) with alpha below pi/2
-(assert (and (> r 0.0) (> R 0.0) (> d 0.0) (> ca 0.0)))
+; r = r_r, R = r_g^safe, d = d_max, ca = cos(alpha) with alpha below pi
+(assert (and (> r 0.0) (> R 0.0) (> d 0.0) (> ca (- 1.0))))
 ; alpha > 0: p sensors leave gaps, so cos(alpha) < 1
 (assert (< ca 1.0))
 ; F1 = f(R)

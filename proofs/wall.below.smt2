@@ -10,8 +10,8 @@
 (declare-fun re () Real)
 (declare-fun ca () Real)
 (declare-fun S () Real)
-; r = r_r, re = r_e^safe, ca = cos(alpha) with alpha, half the largest sensor gap, below pi/2
-(assert (and (> r 0.0) (> re 0.0) (> ca 0.0)))
+; r = r_r, re = r_e^safe, ca = cos(alpha) with alpha, half the largest sensor gap, below pi
+(assert (and (> r 0.0) (> re 0.0) (> ca (- 1.0))))
 ; alpha > 0: p sensors leave gaps, so cos(alpha) < 1
 (assert (< ca 1.0))
 ; S = sqrt(r_e^2 + r_r^2 - 2 r_r r_e cos(alpha)), Eq. 10's term

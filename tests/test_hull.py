@@ -7,6 +7,7 @@ run on the corrected design from random starts and from crowds pressed against t
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -158,3 +159,60 @@ def test_the_falsifiers_deadlock_monitor_checks_t8_and_its_counterexample_replay
     assert cex.replayed
     rp = cx.replay(P.loads(cex.text, "grid-t8.toml"))
     assert rp.exact and rp.finding is not None and rp.finding.step == 1
+
+
+def test_a_threshold_scaled_up_breaks_t8_and_fails_its_premises() -> None:
+    """Why the threshold premises ask ``noise.static_threshold_scale <= 1``: scaled up by 3, a robot
+    pressed into a corner stays off the static branch while the boundary certificate refuses its
+    outward steps, so a covered hull vertex stands still; the checker says both premises fail, and
+    the falsifier does not check T8 on such a case (``theory.hull_covers``)."""
+    from encapverify import theory
+
+    prm = P.load(CORRECTED)
+    text = CORRECTED.read_text().replace("[swarm]\n", "[swarm]\n" + _wall_crowd(prm), 1)
+    assert "static_threshold_scale = 1.0" in text
+    scaled = P.loads(text.replace("static_threshold_scale = 1.0", "static_threshold_scale = 3.0"), "scaled.toml")
+    for cid in ("corrected.boundary.below_threshold", "corrected.target.below_threshold.t1"):
+        assert _verdict(scaled, cid) == Verdict.VIOLATED, cid
+    sim = simulate(scaled, episodes=1, steps=30, seed=2, trace=True)
+    assert sim.trace is not None
+    assert check_trace(scaled, sim.trace).violations
+    assert not theory.hull_covers(("corrected.boundary.below_threshold",))
+    assert not theory.hull_covers(("corrected.target.below_threshold.t1",))
+    assert theory.hull_covers(("corrected.deadlock.corridor", "corrected.deadlock.sensors")) and theory.hull_covers(())
+
+
+def test_the_monitor_checks_an_episode_that_drew_a_synchronous_schedule() -> None:
+    """A file with ``update_period = [1, 2]`` draws each robot's period; an episode whose periods
+    all came out 1 is checked against T8 by its own schedule, and one with a period 2 is not."""
+    from encapverify.falsifier import monitors as M
+
+    text = CORRECTED.read_text().replace("update_period = [1]", "update_period = [1, 2]")
+    prm = P.loads(text, "mixed.toml")
+    sim = simulate(prm, episodes=1, steps=20, seed=1, trace=True)
+    assert sim.trace is not None
+    tr, n = sim.trace, prm.swarm.count
+    ones, zeros = (1,) * n, (0,) * n
+    chk = M.check_episode(prm, tr.positions[0], int(tr.end_step[0]), tr.encapsulated_at[0], ones, zeros, 20, 0,
+                          ("deadlock",), headings=tr.headings[0])
+    assert chk.findings["deadlock"] is None or chk.findings["deadlock"].what.startswith(M.HULL_WHAT)
+    with pytest.raises(ValueError, match="synchronous runs only"):
+        check_trace(prm, tr, 0, schedule=((1, 2) + ones[2:], zeros))
+    assert check_trace(prm, tr, 0, schedule=(ones, zeros)).steps == int(tr.end_step[0])
+
+
+def test_the_target_premise_fails_when_a_smaller_target_sets_the_threshold() -> None:
+    """With two targets of different r_g^safe, a robot below the smaller one's threshold knows
+    every target only ``l_g`` of that one away, which the larger r_g^safe's certificate radius can
+    exceed: the premise is violated for the smaller target and holds for the larger."""
+    text = (EXAMPLES / "three-targets.toml").read_text()
+    prm = P.loads(text, "three.toml")
+    names = [t.name for t in prm.targets]
+    assert len({t.r_safe for t in prm.targets}) == 1
+    big = text.replace("[[targets]]\n", "[[targets]]\nr_safe = 4.0\nr_encap = 4.5\n", 1)
+    two = P.loads(big, "two-sizes.toml")
+    assert {t.r_safe for t in two.targets} == {Fraction(4), prm.targets[1].r_safe}
+    first = two.targets[0].name
+    assert _verdict(two, f"corrected.target.below_threshold.{first}") == Verdict.HOLDS
+    for name in names[1:]:
+        assert _verdict(two, f"corrected.target.below_threshold.{name}") == Verdict.VIOLATED

@@ -308,7 +308,7 @@ monitor recorded it."""
 
 
 def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
-         episode: int = 0) -> Finding | None:
+         period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0) -> Finding | None:
     """The first step of a synchronous episode at which a robot that theorem T8 (docs/theory.md)
     says moves did not: a vertex of the swarm's hull with an exterior angle of at least ``2 pi / n``,
     not stopped, and below both static thresholds (:func:`encapverify.sim.hull.check_trace`)."""
@@ -317,7 +317,7 @@ def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, 
 
     centres = np.array([[float(t.center[0]), float(t.center[1])] for t in params.targets]).reshape(-1, 2)
     tr = Trace(positions[None], headings[None], centres, np.asarray(enc_at)[None], np.array([end]), np.array([episode]), 0)
-    bad = check_trace(params, tr, 0, count=False).violations
+    bad = check_trace(params, tr, 0, count=False, schedule=(period, offset)).violations
     if not bad:
         return None
     t, r = bad[0]
@@ -340,7 +340,7 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
         margins["deadlock"], findings["deadlock"] = deadlock(params, positions, end, enc_at, period, offset, episode)
         if (headings is not None and findings["deadlock"] is None and all(p == 1 for p in period)
                 and all(o == 0 for o in offset)):
-            findings["deadlock"] = hull(params, positions, headings, end, enc_at, episode)
+            findings["deadlock"] = hull(params, positions, headings, end, enc_at, period, offset, episode)
             if findings["deadlock"] is not None:
                 margins["deadlock"] = 0.0
     ml, fl = liveness(params, positions, end, enc_at, steps, episode)

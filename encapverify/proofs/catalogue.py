@@ -934,12 +934,12 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "wall.below", "corrected controller (docs/theory.md T8)",
         "below the boundary threshold, a robot has every step of d_max boundary-certified",
         "corrected", "proved",
-        "For every r_r, r_e^safe > 0 and 0 < alpha < pi/2: r_r cos(alpha) + sqrt((r_e^safe)^2 + r_r^2 - 2 r_r "
+        "For every r_r, r_e^safe > 0 and 0 < alpha < pi: r_r cos(alpha) + sqrt((r_e^safe)^2 + r_r^2 - 2 r_r "
         "r_e^safe cos(alpha)) > r_e^safe. A robot whose strongest boundary reading is below I_e^safe = L_e(l_e), "
         "l_e = d_max + sqrt((r_e^safe)^2 + r_r^2 - 2 r_r r_e^safe cos(alpha)) (Eq. 10), is on the attraction or "
-        "random-walk branch; each sensor then reads less than L_e(l_e), so (wall.chord and Assumption 3: L_e "
-        "decreases) it lies at least min(beta_e, l_e) from the boundary, and l_e + r_r cos(alpha) > r_e^safe + "
-        "d_max. wall.free_step with min(beta_e, l_e) for beta_e then certifies every step of at most d_max "
+        "random-walk branch; each sensor then reads less than L_e(l_e), so (Assumption 3: L_e decreases) its "
+        "known-inside radius L_e^-1(z) (a lower bound of its distance to the boundary by wall.chord) is at least "
+        "min(beta_e, l_e), and l_e + r_r cos(alpha) > r_e^safe + d_max. wall.free_step with min(beta_e, l_e) for beta_e then certifies every step of at most d_max "
         "(premise corrected.boundary.below_threshold decides it with the simulator's float allowance).",
         lambda: _wall_below(),
         lambda: _wall_below(nudge=True), "admits alpha = 0, where the two sides can be equal",
@@ -948,7 +948,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "target.below", "corrected controller (docs/theory.md T8)",
         "below the target threshold, a robot has every step of d_max target-certified",
         "corrected", "proved",
-        "For every r_r, R, d > 0 and 0 < alpha < pi/2, with f(T) = sqrt(T^2 + r_r^2 - 2 r_r T cos(alpha)): "
+        "For every r_r, R, d > 0 and 0 < alpha < pi, with f(T) = sqrt(T^2 + r_r^2 - 2 r_r T cos(alpha)): "
         "f(R + d) < f(R) + d (f is 1-Lipschitz, strictly when alpha > 0). A robot whose strongest target reading "
         "is below I_g^safe = B_g(l_g), l_g = d_max + f(r_g^safe) (Eq. 10), is on the attraction or random-walk "
         "branch; each sensor then knows every target centre at least min(beta_g, l_g) away (Assumption 3), and "

@@ -458,7 +458,7 @@ def _wall_below(nudge: bool = False) -> list[Block]:
     ``l_e + r_r cos(alpha) > r_e + d_max``, that is ``r_r cos(alpha) + S > r_e``."""
     b = Block(label="below-threshold")
     r, re, ca, S = b.reals("r re ca S")
-    b.assume(And(r > 0, re > 0, ca > 0), "r = r_r, re = r_e^safe, ca = cos(alpha) with alpha, half the largest sensor gap, below pi/2")
+    b.assume(And(r > 0, re > 0, ca > -1), "r = r_r, re = r_e^safe, ca = cos(alpha) with alpha, half the largest sensor gap, below pi")
     b.assume(ca <= 1 if nudge else ca < 1,
              "the wrong variant admits alpha = 0 (a sensor in every direction)" if nudge else
              "alpha > 0: p sensors leave gaps, so cos(alpha) < 1")
@@ -474,7 +474,7 @@ def _target_below(nudge: bool = False) -> list[Block]:
     ``target.free_step`` asks of every sensor's known-free disk."""
     b = Block(label="lipschitz")
     r, R, d, ca, F1, F2 = b.reals("r R d ca F1 F2")
-    b.assume(And(r > 0, R > 0, d > 0, ca > 0), "r = r_r, R = r_g^safe, d = d_max, ca = cos(alpha) with alpha below pi/2")
+    b.assume(And(r > 0, R > 0, d > 0, ca > -1), "r = r_r, R = r_g^safe, d = d_max, ca = cos(alpha) with alpha below pi")
     b.assume(ca <= 1 if nudge else ca < 1,
              "the wrong variant admits alpha = 0" if nudge else "alpha > 0: p sensors leave gaps, so cos(alpha) < 1")
     b.assume(And(F1 >= 0, eq(F1 * F1, R * R + r * r - 2 * r * R * ca)), "F1 = f(R)")

@@ -84,20 +84,26 @@ def _stopped(setup: Setup, trace: Trace, episode: int, t: int) -> np.ndarray:
     out = np.zeros(setup.n, dtype=bool)
     for g, s in enumerate(trace.encapsulated_at[episode]):
         if 0 <= s < t:
-            dist = np.hypot(*(trace.positions[episode, s] - setup.target_center[g]).T)
+            dx = trace.positions[episode, s, :, 0] - setup.target_center[g, 0]
+            dy = trace.positions[episode, s, :, 1] - setup.target_center[g, 1]
+            dist = np.sqrt(dx * dx + dy * dy)  # as the simulator's encapsulation test computes it
             out |= (dist > setup.target_r_safe[g]) & (dist <= setup.target_r_encap[g])
     return out
 
 
-def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool = True) -> HullCheck:
-    """T8's conclusion at every step of ``episode`` (a row of ``trace``) of a synchronous run.
-    ``ValueError`` for an asynchronous schedule, which the check does not model.
+def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool = True,
+                schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None) -> HullCheck:
+    """T8's conclusion at every step of ``episode`` (a row of ``trace``) of a synchronous run:
+    ``schedule``, the episode's update periods and start offsets (``EpisodeResult.update_period``,
+    ``start_offset``), all 1 and 0; without it, the file's ``update_period = [1]`` and
+    ``start_offset = [0]``. ``ValueError`` for an asynchronous schedule, which the check does not model.
 
     With ``count = False`` only the steps at which some robot did not move are examined, and only
     those robots (a robot that moved cannot break the conclusion): the same violations, found
     faster, with ``covered`` and ``near`` counting only what was examined."""
     sim = params.simulation
-    if tuple(sim.update_period) != (1,) or tuple(sim.start_offset) != (0,):
+    period, offset = schedule if schedule is not None else (tuple(sim.update_period), tuple(sim.start_offset))
+    if any(int(x) != 1 for x in period) or any(int(x) != 0 for x in offset):
         raise ValueError("the hull check covers synchronous runs only (simulation.update_period = [1], start_offset = [0])")
     setup = build(params)
     n = setup.n
