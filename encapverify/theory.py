@@ -150,8 +150,10 @@ def open_conclusions() -> tuple[Conclusion, ...]:
 
 SCOPES: dict[str, tuple[str, ...]] = {
     "safety": ("robot_safety", "boundary_safety", "target_safety"),
+    "proved": tuple(c.id for c in CONCLUSIONS if not c.open),
 }
-"""Names that stand for several conclusions in :func:`resolve` (``check --conclusions safety``)."""
+"""Names that stand for several conclusions in :func:`resolve`: ``safety`` (``check --conclusions
+safety``) and ``proved``, every conclusion whose chain has no open link."""
 
 ATTACKS: dict[str, tuple[str, ...]] = {
     "safety": SCOPES["safety"],

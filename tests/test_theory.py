@@ -394,7 +394,8 @@ def test_conclusions_scope_the_corrected_verdict_to_the_chosen_theorems(tmp_path
     assert code == 3 and whole["scope"] is None
     every = {c["id"]: c["verdict"] for key in ("checks", "audit", "corrected") for c in whole.get(key, [])}
     rank = {"holds": 0, "unknown": 1, "violated": 2}
-    for names, want_code in (("safety", 0), ("robot_safety,pair_deadlock", 0), ("deadlock", 3), ("liveness", 3)):
+    for names, want_code in (("safety", 0), ("robot_safety,pair_deadlock", 0), ("proved", 0), ("hull_deadlock", 0),
+                             ("deadlock", 3), ("liveness", 3)):
         code, doc = _scoped_json("--conclusions", names, str(CORRECTED))
         chosen = theory.resolve(names.split(","))
         assert doc["scope"]["conclusions"] == [c.id for c in chosen]
@@ -405,6 +406,21 @@ def test_conclusions_scope_the_corrected_verdict_to_the_chosen_theorems(tmp_path
         assert code == want_code and doc["verdicts"] == whole["verdicts"]   # the whole theories' verdicts stay
         assert {c["id"]: c["verdict"] for key in ("checks", "audit", "corrected") for c in doc.get(key, [])} == every
     assert set(theory.resolve(["safety"])) == {c for c in theory.CONCLUSIONS if c.id.endswith("_safety")}
+    # every theorem without an open link, named here by hand so that a change to the declaration shows
+    assert [c.id for c in theory.resolve(["proved"])] == ["robot_safety", "robot_free_step", "boundary_safety",
+                                                          "boundary_free_step", "target_safety", "pair_deadlock",
+                                                          "crowd_deadlock", "hull_deadlock"]
+
+
+def test_the_proved_scope_passes_beside_r1_walls_and_fails_on_the_reference() -> None:
+    """``--conclusions proved`` covers T1 to T8, which need no corridor premise (an R1 chain has
+    both hull ends on the static branch, where T8 claims nothing): ``examples/corridor.toml`` passes
+    it while the whole theory is violated; the reference, on the paper preset, fails it."""
+    corridor = EXAMPLES / "corridor.toml"
+    code, doc = _scoped_json("--conclusions", "proved", str(corridor))
+    assert code == 0 and doc["verdicts"]["corrected"] == "violated"
+    code, doc = _scoped_json("--conclusions", "proved", str(REFERENCE))
+    assert code == 1 and doc["scope"]["verdict"] == "violated"
 
 
 def test_a_scoped_verdict_fails_on_a_premise_of_its_theorems_only(tmp_path: Path) -> None:

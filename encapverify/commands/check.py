@@ -37,8 +37,9 @@ def configure(p: argparse.ArgumentParser) -> None:
                         "every format reports both verdicts")
     p.add_argument("--conclusions", type=_conclusion_names, action="append", metavar="NAMES",
                    help="with --theory corrected: let the corrected verdict and exit status cover only these theorems "
-                        "of docs/theory.md, a comma-separated list of conclusion ids or 'safety' (robot_safety, "
-                        "boundary_safety, target_safety): the premises they declare and their open links; every check "
+                        "of docs/theory.md, a comma-separated list of conclusion ids, 'safety' (robot_safety, "
+                        "boundary_safety, target_safety) or 'proved' (every theorem whose chain has no open link): the "
+                        "premises they declare and their open links; every check "
                         "is still reported, and so is the whole theory's verdict; given more than once, the lists "
                         "add up (default: the whole theory)")
     p.add_argument("--suggest", action="store_true",
@@ -51,7 +52,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def _conclusion_names(text: str) -> tuple[str, ...]:
-    """``--conclusions``: comma-separated conclusion ids (or ``safety``), each one known."""
+    """``--conclusions``: comma-separated conclusion ids (or ``safety``, ``proved``), each one known."""
     from encapverify import theory
 
     names = tuple(w.strip() for w in text.split(",") if w.strip())
