@@ -1092,10 +1092,22 @@ class _Context:
                         f"{cos_text(self.p)}) = {bound_value(bt)} (T = (1 + 10^-6) max r_g^safe + d_max): "
                         + ("a robot below the target threshold can step d_max any way" if ok else
                            "a robot below the target threshold may find no target-certified step")),
-            lambda: (f"target {t.name}: raise beta or r_safe, or lower the largest r_safe ({fmt(widest.r_safe)}, target "
-                     f"{widest.name}) or robot.d_max, until {name} (1 - 10^-6) exceeds {bound_value(bt)} (docs/theory.md T8, "
-                     "obligation target.below)"),
-            [("radius", f"{_fl(reach, env):.17g}")])
+            lambda: self._target_below_repair(t, widest, name, bound_value(bt)),
+            [("radius", f"{_fl(reach, env):.17g}")],
+            margin=lambda m: None if m is None else m / (_fl(("sqrt", lhs), env) + _fl(("sqrt", tree), env)))
+
+    @staticmethod
+    def _target_below_repair(t: Target, widest: Target, name: str, bound: str) -> str:
+        """What to change for ``corrected.target.below_threshold``: with ``beta_g`` binding, raise it or
+        lower the largest ``r_g^safe`` or ``d_max`` (raising ``r_g^safe`` raises the bound); with ``l_g``
+        binding, the targets' ``r_g^safe`` differ (``target.below`` proves the premise for one), so
+        bring ``t``'s up to the largest or the largest down."""
+        if name.startswith("beta"):
+            return (f"target {t.name}: raise beta above {bound}, or lower the largest r_safe ({fmt(widest.r_safe)}, target "
+                    f"{widest.name}) or robot.d_max (docs/theory.md T8, obligation target.free_step)")
+        return (f"target {t.name}: its r_safe ({fmt(t.r_safe)}) is below the largest ({fmt(widest.r_safe)}, target "
+                f"{widest.name}), and its Eq. 10 distance l_g (1 - 10^-6) must exceed {bound}: raise its r_safe towards "
+                f"{fmt(widest.r_safe)} or lower target {widest.name}'s (docs/theory.md T8, obligation target.below)")
 
     def pair_sensors(self) -> CheckResult:
         """T6: ``cos(alpha) > sqrt(3)/2`` (alpha, half the largest sensor gap, below 30 degrees):

@@ -16,6 +16,7 @@ from encapverify import params as P
 from encapverify.checker import check_params
 from encapverify.sim import simulate
 from encapverify.sim.hull import check_trace, wide_vertices
+from encapverify.sim.setup import build
 from encapverify.verdict import Verdict
 from tests.conftest import EXAMPLES
 
@@ -216,3 +217,136 @@ def test_the_target_premise_fails_when_a_smaller_target_sets_the_threshold() -> 
     assert _verdict(two, f"corrected.target.below_threshold.{first}") == Verdict.HOLDS
     for name in names[1:]:
         assert _verdict(two, f"corrected.target.below_threshold.{name}") == Verdict.VIOLATED
+
+
+def test_stopped_robots_and_silent_targets_follow_the_encapsulation_step() -> None:
+    """Three targets under the corrected preset, where a target is encapsulated mid-run: a robot
+    stopped at step s stays put after it (checked on the trace), the stopped set and the silent
+    targets start with the decision of step s + 1, and T8 holds throughout. Ignoring the stopped
+    robots (a deliberately wrong variant of the check) reports false violations on the same trace."""
+    from encapverify.sim import hull as H
+
+    prm = P.with_controller_preset(P.load(EXAMPLES / "three-targets.toml"), "corrected")
+    for cid in ("corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold.t2"):
+        assert _verdict(prm, cid) == Verdict.HOLDS, cid
+    sim = simulate(prm, episodes=3, steps=600, seed=4, trace=True, kernel="numpy")
+    tr = sim.trace
+    assert tr is not None
+    done = [(e, g, int(s)) for e in range(3) for g, s in enumerate(tr.encapsulated_at[e]) if 0 <= s < int(tr.end_step[e])]
+    assert done, "some target must be encapsulated before the run ends"
+    su = build(prm)
+    for e, g, s in done:
+        assert not H._stopped(su, tr, e, s).any() or any(0 <= x < s for x in tr.encapsulated_at[e])
+        stopped = H._stopped(su, tr, e, s + 1)
+        assert stopped.sum() >= prm.targets[g].required
+        pos = tr.positions[e]
+        assert np.all(pos[s + 1:, stopped] == pos[s, stopped])      # stopped robots never move again
+        assert H._emitting(tr, e, s)[g] and not H._emitting(tr, e, s + 1)[g]
+    outs = [check_trace(prm, tr, e) for e in range(3)]
+    assert all(o.violations == () for o in outs)
+    wrong = H._stopped
+    try:
+        H._stopped = lambda setup, trace, episode, t: np.zeros(setup.n, dtype=bool)  # type: ignore[assignment]
+        assert sum(len(check_trace(prm, tr, e).violations) for e, _, _ in done) > 0
+    finally:
+        H._stopped = wrong
+
+
+def test_the_check_decides_from_the_state_before_the_step() -> None:
+    """A synthetic trace of three robots: robot 0 is a hull vertex with a wide exterior angle at
+    step 0 and does not move into step 1, while the other two move round it so that at step 1 it
+    lies inside their hull. The check reads the hull at step 0, so it reports robot 0 at step 1."""
+    from encapverify.sim.result import Trace
+
+    text = CORRECTED.read_text().replace("count = 10 ", "count = 3 ")
+    prm = P.loads(text, "three.toml")
+    before = np.array([[5.0, 15.0], [9.0, 15.0], [9.0, 16.0]])   # robot 0 at the sharp vertex: 166 degrees outside
+    after = np.array([[5.0, 15.0], [3.0, 15.0], [7.0, 15.0]])     # robot 0 now inside the segment between them
+    assert 0 in wide_vertices(before, 3) and 0 not in wide_vertices(after, 3)
+    tr = Trace(np.array([[before, after]]), np.zeros((1, 2, 3)), np.array([[10.0, 10.0]]), np.array([[-1]]),
+               np.array([1]), np.array([0]), 0)
+    out = check_trace(prm, tr)
+    assert out.violations == ((1, 0),) and out.steps == 1
+
+
+def test_an_episode_with_a_start_offset_is_not_checked_against_t8() -> None:
+    from encapverify.falsifier import monitors as M
+
+    prm = P.load(CORRECTED)
+    sim = simulate(prm, episodes=1, steps=10, seed=1, trace=True)
+    assert sim.trace is not None
+    tr, n = sim.trace, prm.swarm.count
+    chk = M.check_episode(prm, tr.positions[0], int(tr.end_step[0]), tr.encapsulated_at[0], (1,) * n, (1,) + (0,) * (n - 1),
+                          10, 0, ("deadlock",), headings=tr.headings[0])
+    assert chk.findings["deadlock"] is None
+
+
+def test_the_target_premise_is_unknown_for_targets_of_different_signals_and_needs_scale_at_most_1() -> None:
+    text = (EXAMPLES / "three-targets.toml").read_text()
+    assert '[[targets]]\nname = "t2"' in text
+    for extra in ("beta = 7.5\n", 'signal = { law = "linear" }\n'):
+        prm = P.loads(text.replace('[[targets]]\nname = "t2"', f'[[targets]]\n{extra}name = "t2"', 1), "mixed.toml")
+        res = check_params(prm, theory="corrected")
+        got = {c.id: c for c in res.corrected}
+        for name in ("t1", "t2", "t3"):
+            c = got[f"corrected.target.below_threshold.{name}"]
+            assert c.verdict == Verdict.UNKNOWN and "differ in signal law or beta_g" in c.message, (extra, c)
+    for scale, want in (("1.0", Verdict.HOLDS), ("0.5", Verdict.HOLDS), ("1.5", Verdict.VIOLATED), ("1.000001", Verdict.VIOLATED)):
+        prm = P.loads(CORRECTED.read_text().replace("static_threshold_scale = 1.0", f"static_threshold_scale = {scale}"), "s.toml")
+        for cid in ("corrected.boundary.below_threshold", "corrected.target.below_threshold.t1"):
+            assert _verdict(prm, cid) == want, (scale, cid)
+
+
+def test_a_corrected_campaign_checks_t8_only_on_cases_that_meet_its_premises(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The campaign's gate: the deadlock monitor is asked to check T8 for a case of
+    ``examples/corrected.toml`` (every premise holds) and not for one of the same file with its
+    thresholds scaled up by 3, which fails T8's threshold premises (a failing premise of the base
+    file is allowed in its cases, but T8 says nothing there)."""
+    import importlib
+    from dataclasses import replace
+
+    from encapverify.falsifier import Config, SearchSpace, campaign
+    from encapverify.falsifier.strategies import violated_premises
+
+    search = importlib.import_module("encapverify.falsifier.search")  # the module, not the package's function
+    seen: list[bool] = []
+    real = search.evaluate
+
+    def spy(case, lemma, kernel=None, kinds=search.monitors.SAFETY_KINDS, hull=False):  # type: ignore[no-untyped-def]
+        seen.append(hull)
+        return real(case, lemma, kernel, kinds, hull=hull)
+
+    monkeypatch.setattr(search, "evaluate", spy)
+    cfg = Config(lemmas=("deadlock",), examples=2, seed=3, shards=1, episodes=1,
+                 space=SearchSpace(steps=1000, perturb=False, corrected=True), kernel="numpy")
+    res = campaign(P.load(CORRECTED), cfg)
+    assert seen and all(seen), (res.lemmas["deadlock"].examples, [sh.stopped for sh in res.shards])
+    seen.clear()
+    text = CORRECTED.read_text().replace("static_threshold_scale = 1.0", "static_threshold_scale = 3.0")
+    scaled = P.loads(text, "scaled.toml")
+    failing = violated_premises(scaled, corrected=True)
+    assert failing == {"corrected.boundary.below_threshold", "corrected.target.below_threshold.t1"}
+    res = campaign(scaled, replace(cfg, space=replace(cfg.space, allowed=failing)))   # as `falsify` builds it
+    assert seen and not any(seen), (res.lemmas["deadlock"].examples, [sh.stopped for sh in res.shards])
+
+
+def test_the_target_premise_margin_is_a_length_and_its_repair_names_the_binding_side() -> None:
+    """The margin is ``l_g (1 - 10^-6) - sqrt(T^2 + r_r^2 - 2 r_r T c)``, in the units of a length
+    (recomputed here from the message's two sides); with ``beta_g`` binding the repair says to raise
+    it (raising ``r_safe`` would raise the bound), with ``l_g`` binding to bring the targets'
+    ``r_safe`` together."""
+    import re
+
+    res = check_params(P.load(CORRECTED), theory="corrected")
+    c = {x.id: x for x in res.corrected}["corrected.target.below_threshold.t1"]
+    left, right = (float(v) for v in re.findall(r"= (\d+\.\d+)", c.message)[:2])
+    assert c.margin is not None and abs(c.margin - (left - right)) < 2e-7
+    low = P.loads(CORRECTED.read_text().replace("beta = 8.0 ", "beta = 1.5 "), "low.toml")
+    c = {x.id: x for x in check_params(low, theory="corrected").corrected}["corrected.target.below_threshold.t1"]
+    assert c.verdict == Verdict.VIOLATED and c.repair is not None and "raise beta above" in c.repair
+    assert "raise its r_safe" not in c.repair and c.margin is not None and -0.2 < c.margin < 0
+    text = (EXAMPLES / "three-targets.toml").read_text().replace("[[targets]]\n", "[[targets]]\nr_safe = 4.0\nr_encap = 4.5\n", 1)
+    two = P.loads(text, "two-sizes.toml")
+    small = two.targets[1]
+    c = {x.id: x for x in check_params(two, theory="corrected").corrected}[f"corrected.target.below_threshold.{small.name}"]
+    assert c.verdict == Verdict.VIOLATED and c.repair is not None and "raise its r_safe towards 4" in c.repair

@@ -91,6 +91,11 @@ def _stopped(setup: Setup, trace: Trace, episode: int, t: int) -> np.ndarray:
     return out
 
 
+def _emitting(trace: Trace, episode: int, t: int) -> np.ndarray:
+    """The targets still emitting when step ``t`` is decided: not encapsulated at a step before ``t``."""
+    return np.array([not (0 <= s < t) for s in trace.encapsulated_at[episode]], dtype=bool)
+
+
 def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool = True,
                 schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None) -> HullCheck:
     """T8's conclusion at every step of ``episode`` (a row of ``trace``) of a synchronous run:
@@ -127,8 +132,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
             continue
         x, y = pos[t - 1, wide, 0], pos[t - 1, wide, 1]
         sx, sy = NP.sensor_points(setup, x, y, gam[t - 1, wide])
-        enc = trace.encapsulated_at[episode]
-        active = np.array([not (0 <= s < t) for s in enc], dtype=bool)
+        active = _emitting(trace, episode, t)
         zg, gdom = NP.target_readings(setup, np.repeat(active[None], wide.size, axis=0), sx, sy)
         ze = NP.boundary_readings(setup, sx, sy)
         tr = NP.triggers(setup, zg, gdom, ze)
