@@ -321,6 +321,9 @@ def test_a_corrected_campaign_checks_t8_only_on_cases_that_meet_its_premises(mon
                  space=SearchSpace(steps=1000, perturb=False, corrected=True), kernel="numpy")
     res = campaign(P.load(CORRECTED), cfg)
     assert seen and all(seen), (res.lemmas["deadlock"].examples, [sh.stopped for sh in res.shards])
+    # the summary counts the episodes checked against T8: one per example here (one episode each)
+    assert res.lemmas["deadlock"].t8_episodes == res.lemmas["deadlock"].examples == 2
+    assert res.lemmas["deadlock"].to_json()["t8_episodes"] == 2
     seen.clear()
     text = CORRECTED.read_text().replace("static_threshold_scale = 1.0", "static_threshold_scale = 3.0")
     scaled = P.loads(text, "scaled.toml")
@@ -328,6 +331,7 @@ def test_a_corrected_campaign_checks_t8_only_on_cases_that_meet_its_premises(mon
     assert failing == {"corrected.boundary.below_threshold", "corrected.target.below_threshold.t1"}
     res = campaign(scaled, replace(cfg, space=replace(cfg.space, allowed=failing)))   # as `falsify` builds it
     assert seen and not any(seen), (res.lemmas["deadlock"].examples, [sh.stopped for sh in res.shards])
+    assert res.lemmas["deadlock"].t8_episodes == 0 < res.lemmas["deadlock"].examples
 
 
 def test_the_target_premise_margin_is_a_length_and_its_repair_names_the_binding_side() -> None:

@@ -177,6 +177,8 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
         if s.examples:
             drawn = ", ".join(f"{k} {n}" for k, n in zip(FORMATIONS, s.starts, strict=True))
             lines.append(f"starts of the {lemma} examples: {drawn}; up to {s.largest_swarm} robots")
+            if lemma == "deadlock" and s.t8_episodes:
+                lines.append(f"theorem T8 (docs/theory.md) also checked at every step of {s.t8_episodes} deadlock episodes")
     lines.append("best margin: safety, smallest clearance minus r_s^safe (file units); deadlock, smallest share of "
                  "unfinished robots that moved at their latest update (0 without a deadlock: a stall shorter than "
                  f"{DEADLOCK_HOLD} steps); liveness, share of the step budget left (negative: targets missed)")

@@ -65,6 +65,8 @@ class EpisodeCheck:
     findings: dict[str, Finding | None]
     success: bool
     time: int | None
+    t8: bool = False
+    """Whether the deadlock monitor also checked theorem T8 on this episode (:func:`hull`)."""
 
 
 def _clamp(x: float) -> float:
@@ -334,12 +336,14 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
     also checked against T8 (:func:`hull`), whose violation is a deadlock finding."""
     margins: dict[str, float] = {}
     findings: dict[str, Finding | None] = {}
+    t8 = False
     if "safety" in lemmas:
         margins["safety"], findings["safety"] = safety(params, positions, end, enc_at, episode, kinds)
     if "deadlock" in lemmas:
         margins["deadlock"], findings["deadlock"] = deadlock(params, positions, end, enc_at, period, offset, episode)
         if (headings is not None and findings["deadlock"] is None and all(p == 1 for p in period)
                 and all(o == 0 for o in offset)):
+            t8 = True
             findings["deadlock"] = hull(params, positions, headings, end, enc_at, period, offset, episode)
             if findings["deadlock"] is not None:
                 margins["deadlock"] = 0.0
@@ -348,4 +352,4 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
         margins["liveness"], findings["liveness"] = ml, fl
     times = [int(v) for v in enc_at if v >= 0]
     success = fl is None
-    return EpisodeCheck(episode, margins, findings, success, max(times) if success and times else None)
+    return EpisodeCheck(episode, margins, findings, success, max(times) if success and times else None, t8)

@@ -105,6 +105,8 @@ class ShardResult:
     """Of the examples counted, how many started in each of :data:`FORMATIONS`."""
     largest_swarm: int = 0
     """The most robots in an example counted."""
+    t8_episodes: int = 0
+    """Of the counted examples' episodes, how many the deadlock monitor also checked against T8."""
 
 
 @dataclass(frozen=True)
@@ -128,6 +130,7 @@ class LemmaSummary:
     on one worker; with several workers, the sum of the earlier shards' search times)."""
     starts: tuple[int, ...] = (0,) * len(FORMATIONS)
     largest_swarm: int = 0
+    t8_episodes: int = 0
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"paper": PAPER[self.lemma], "falsified": self.falsified, "examples": self.examples,
@@ -137,6 +140,8 @@ class LemmaSummary:
                                "near_misses": self.near_misses, "shards_stopped": list(self.stopped),
                                "starts": dict(zip(FORMATIONS, self.starts, strict=True)),
                                "largest_swarm": self.largest_swarm}
+        if self.lemma == "deadlock":
+            out["t8_episodes"] = self.t8_episodes
         if self.lemma == "liveness":
             out["falsified"] = False
             out["evidence"] = out["counterexamples"]
@@ -375,7 +380,8 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
                        sims_at_first[0] if sims_at_first else None, best, ce, runs, failures,
                        len(log) - examples, stopped, time.time() - t0, near,
                        secs_at_first[0] if secs_at_first else None, starts,
-                       max((ev.case.params.swarm.count for ev in counted), default=0))
+                       max((ev.case.params.swarm.count for ev in counted), default=0),
+                       sum(c.t8 for ev in counted for c in ev.checks))
 
 
 # --------------------------------------------------------------------------------------
@@ -416,7 +422,7 @@ def _summaries(config: Config, shards: Sequence[ShardResult]) -> dict[str, Lemma
             runs=runs, failures=fails, ci95=wilson(fails, runs) if lemma == "liveness" and runs else None,
             stopped=tuple(s.stopped for s in mine), near_misses=sum(s.near_misses for s in mine), seconds_to_first=first_s,
             starts=tuple(sum(col) for col in zip(*(s.starts for s in mine), strict=True)) if mine else (0,) * len(FORMATIONS),
-            largest_swarm=max((s.largest_swarm for s in mine), default=0))
+            largest_swarm=max((s.largest_swarm for s in mine), default=0), t8_episodes=sum(s.t8_episodes for s in mine))
     return out
 
 
