@@ -126,17 +126,38 @@ def test_t8_on_a_crowd_pressed_into_a_corner() -> None:
     assert sum(o.near for o in outs) > 100
 
 
-def test_the_check_refuses_asynchronous_runs() -> None:
-    text = CORRECTED.read_text().replace("update_period = [1]", "update_period = [1, 2]")
+def test_an_asynchronous_run_is_checked_by_its_own_schedule() -> None:
+    """A file that draws update periods and offsets needs the episode's schedule; with it, T8 holds
+    for the scheduled robots of the corrected design, and on the worst-case grid updated every
+    second step the corners are violations exactly at the steps they decide (1, 3, 5, ...)."""
+    text = CORRECTED.read_text().replace("update_period = [1]", "update_period = [1, 2]").replace(
+        "start_offset = [0]", "start_offset = [0, 1]")
     prm = P.loads(text, "async.toml")
-    sim = simulate(prm, episodes=1, steps=5, seed=1, trace=True)
+    sim = simulate(prm, episodes=2, steps=300, seed=1, trace=True)
     assert sim.trace is not None
-    with pytest.raises(ValueError, match="synchronous runs only"):
+    with pytest.raises(ValueError, match="give the episode's schedule"):
         check_trace(prm, sim.trace)
+    outs = [check_trace(prm, sim.trace, e, schedule=(ep.update_period, ep.start_offset)) for e, ep in enumerate(sim.episodes)]
+    assert all(o.violations == () for o in outs) and sum(o.covered for o in outs) > 100
+    assert any(set(ep.update_period) == {1, 2} for ep in sim.episodes)
+    wrong = _grid_file("certificate")
+    grid = P.loads(tomlwrite_dumps(wrong).replace("update_period = [1]", "update_period = [2]"), "grid2.toml")
+    res = simulate(grid, episodes=1, steps=20, seed=1, trace=True)
+    assert res.trace is not None
+    ep = res.episodes[0]
+    assert set(ep.update_period) == {2} and set(ep.start_offset) == {0}
+    out = check_trace(grid, res.trace, 0, schedule=(ep.update_period, ep.start_offset))
+    assert {t for t, _ in out.violations} == set(range(1, 21, 2)) and len(out.violations) == 4 * 10
+
+
+def tomlwrite_dumps(prm: P.Params) -> str:
+    from encapverify import tomlwrite
+
+    return tomlwrite.dumps(prm)
 
 
 def test_the_falsifiers_deadlock_monitor_checks_t8_and_its_counterexample_replays() -> None:
-    """In a corrected campaign the deadlock monitor also checks T8 on synchronous episodes, so a
+    """In a corrected campaign the deadlock monitor also checks T8 on every episode, so a
     violation is found at its first step rather than after a 1000-step stall. On the deliberately
     wrong controller (the worst-case certificate's frozen grid) it finds one at step 1, which the
     monitor without the T8 check misses in 100 steps; the counterexample file it writes replays
@@ -183,23 +204,24 @@ def test_a_threshold_scaled_up_breaks_t8_and_fails_its_premises() -> None:
     assert theory.hull_covers(("corrected.deadlock.corridor", "corrected.deadlock.sensors")) and theory.hull_covers(())
 
 
-def test_the_monitor_checks_an_episode_that_drew_a_synchronous_schedule() -> None:
-    """A file with ``update_period = [1, 2]`` draws each robot's period; an episode whose periods
-    all came out 1 is checked against T8 by its own schedule, and one with a period 2 is not."""
+def test_the_monitor_checks_an_episode_by_the_schedule_it_drew() -> None:
+    """A file with ``update_period = [1, 2]`` draws each robot's period. The monitor checks the
+    episode by the schedule it drew and finds nothing; told that every robot decides at every step
+    (the deliberately wrong schedule), it reports a robot of period 2 that was not due to move."""
     from encapverify.falsifier import monitors as M
 
     text = CORRECTED.read_text().replace("update_period = [1]", "update_period = [1, 2]")
     prm = P.loads(text, "mixed.toml")
     sim = simulate(prm, episodes=1, steps=20, seed=1, trace=True)
     assert sim.trace is not None
-    tr, n = sim.trace, prm.swarm.count
-    ones, zeros = (1,) * n, (0,) * n
-    chk = M.check_episode(prm, tr.positions[0], int(tr.end_step[0]), tr.encapsulated_at[0], ones, zeros, 20, 0,
+    tr, n, ep = sim.trace, prm.swarm.count, sim.episodes[0]
+    assert 2 in ep.update_period
+    end = int(tr.end_step[0])
+    chk = M.check_episode(prm, tr.positions[0], end, tr.encapsulated_at[0], ep.update_period, ep.start_offset, 20, 0,
                           ("deadlock",), headings=tr.headings[0])
-    assert chk.findings["deadlock"] is None or chk.findings["deadlock"].what.startswith(M.HULL_WHAT)
-    with pytest.raises(ValueError, match="synchronous runs only"):
-        check_trace(prm, tr, 0, schedule=((1, 2) + ones[2:], zeros))
-    assert check_trace(prm, tr, 0, schedule=(ones, zeros)).steps == int(tr.end_step[0])
+    assert chk.t8 and chk.findings["deadlock"] is None
+    wrong = check_trace(prm, tr, 0, schedule=((1,) * n, (0,) * n))
+    assert wrong.violations and all(ep.update_period[r] == 2 for _, r in wrong.violations)
 
 
 def test_the_target_premise_fails_when_a_smaller_target_sets_the_threshold() -> None:
@@ -269,7 +291,7 @@ def test_the_check_decides_from_the_state_before_the_step() -> None:
     assert out.violations == ((1, 0),) and out.steps == 1
 
 
-def test_an_episode_with_a_start_offset_is_not_checked_against_t8() -> None:
+def test_the_monitor_checks_an_episode_with_start_offsets_by_its_schedule() -> None:
     from encapverify.falsifier import monitors as M
 
     prm = P.load(CORRECTED)
@@ -278,7 +300,7 @@ def test_an_episode_with_a_start_offset_is_not_checked_against_t8() -> None:
     tr, n = sim.trace, prm.swarm.count
     chk = M.check_episode(prm, tr.positions[0], int(tr.end_step[0]), tr.encapsulated_at[0], (1,) * n, (1,) + (0,) * (n - 1),
                           10, 0, ("deadlock",), headings=tr.headings[0])
-    assert chk.findings["deadlock"] is None
+    assert chk.t8 and chk.findings["deadlock"] is None
 
 
 def test_the_target_premise_is_unknown_for_targets_of_different_signals_and_needs_scale_at_most_1() -> None:

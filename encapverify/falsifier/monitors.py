@@ -18,7 +18,7 @@ import numpy as np
 
 from encapverify import geometry
 from encapverify.params import Params, fmt
-from encapverify.sim.setup import COLLISION_TOLERANCE
+from encapverify.sim.setup import COLLISION_TOLERANCE, scheduled
 
 LEMMAS = ("safety", "deadlock", "liveness")
 PAPER = {"safety": "Lemma V.2", "deadlock": "Lemma V.3", "liveness": "Lemma V.5"}
@@ -204,16 +204,6 @@ def _confirm(params: Params, pos: np.ndarray, step: int, kind: str, i: int, j: i
                    f"(short by {float(env.r_safe) - d:.6f})", d - float(env.r_safe), "boundary")
 
 
-def scheduled(period: tuple[int, ...], offset: tuple[int, ...], steps: int) -> np.ndarray:
-    """``(steps + 1, n)``: whether robot ``i`` senses and decides on the move into step ``t``. Sec. VI."""
-    t = np.arange(steps + 1)[:, None] - 1
-    per = np.array(period, dtype=np.int64)[None, :]
-    off = np.array(offset, dtype=np.int64)[None, :]
-    out = (t >= off) & (((t - off) % per) == 0)
-    out[0] = False
-    return out
-
-
 def deadlock(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, period: tuple[int, ...],
              offset: tuple[int, ...], episode: int = 0, hold: int = DEADLOCK_HOLD) -> tuple[float, Finding | None]:
     """Smallest share of unfinished robots whose latest step moved them, and the first deadlock. Lemma V.3.
@@ -311,9 +301,10 @@ monitor recorded it."""
 
 def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
          period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0) -> Finding | None:
-    """The first step of a synchronous episode at which a robot that theorem T8 (docs/theory.md)
-    says moves did not: a vertex of the swarm's hull with an exterior angle of at least ``2 pi / n``,
-    not stopped, and below both static thresholds (:func:`encapverify.sim.hull.check_trace`)."""
+    """The first step of an episode (update periods ``period``, start offsets ``offset``) at which a
+    robot that theorem T8 (docs/theory.md) says moves did not: a scheduled vertex of the swarm's
+    hull with an exterior angle of at least ``2 pi / n``, not stopped, and below both static
+    thresholds (:func:`encapverify.sim.hull.check_trace`)."""
     from encapverify.sim.hull import check_trace
     from encapverify.sim.result import Trace
 
@@ -332,8 +323,8 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
                   offset: tuple[int, ...], steps: int, episode: int, lemmas: tuple[str, ...] = LEMMAS,
                   kinds: tuple[str, ...] = SAFETY_KINDS, headings: np.ndarray | None = None) -> EpisodeCheck:
     """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``).
-    With ``headings`` (the episode's, from its trace), a synchronous episode without a deadlock is
-    also checked against T8 (:func:`hull`), whose violation is a deadlock finding."""
+    With ``headings`` (the episode's, from its trace), an episode without a deadlock is also checked
+    against T8 (:func:`hull`), whose violation is a deadlock finding."""
     margins: dict[str, float] = {}
     findings: dict[str, Finding | None] = {}
     t8 = False
@@ -341,8 +332,7 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
         margins["safety"], findings["safety"] = safety(params, positions, end, enc_at, episode, kinds)
     if "deadlock" in lemmas:
         margins["deadlock"], findings["deadlock"] = deadlock(params, positions, end, enc_at, period, offset, episode)
-        if (headings is not None and findings["deadlock"] is None and all(p == 1 for p in period)
-                and all(o == 0 for o in offset)):
+        if headings is not None and findings["deadlock"] is None:
             t8 = True
             findings["deadlock"] = hull(params, positions, headings, end, enc_at, period, offset, episode)
             if findings["deadlock"] is not None:

@@ -242,7 +242,7 @@ PREFIXES = (50, 400)
 def evaluate(case: Case, lemma: str, kernel: str | None = None,
              kinds: tuple[str, ...] = monitors.SAFETY_KINDS, hull: bool = False) -> Evaluation:
     """Simulate a case's episodes and apply the lemma's monitor to each (``hull``: the deadlock
-    monitor also checks theorem T8 on synchronous episodes, for cases that meet its premises).
+    monitor also checks theorem T8 on every episode, by its schedule, for cases that meet its premises).
 
     Safety and deadlock violations are decided by the trajectory up to the violating step,
     and an episode's first ``t`` steps are the same whatever its step budget (every random

@@ -1,6 +1,6 @@
-"""Theorem T8 checked on a trace (docs/theory.md T8): in a synchronous run, every vertex of the
-robots' convex hull whose exterior angle is at least ``2 pi / n``, that is not stopped (Assumption
-2) and whose readings are below both static thresholds, moves at the step it decides.
+"""Theorem T8 checked on a trace (docs/theory.md T8): every vertex of the robots' convex hull
+whose exterior angle is at least ``2 pi / n``, that is not stopped (Assumption 2) and whose
+readings are below both static thresholds, moves at every step it is scheduled to decide.
 
 The check recomputes what the theorem's hypotheses need from the trace alone: the hull and its
 exterior angles from the positions, which robots are stopped from the encapsulation steps, and
@@ -19,7 +19,7 @@ import numpy as np
 from encapverify.params import Params
 from encapverify.sim import numpy_path as NP
 from encapverify.sim.result import Trace
-from encapverify.sim.setup import Setup, build
+from encapverify.sim.setup import Setup, build, scheduled
 
 ANGLE_SLACK = 1e-9
 """A vertex counts when its exterior angle is at least ``2 pi / n (1 + ANGLE_SLACK)``, so that a
@@ -98,21 +98,25 @@ def _emitting(trace: Trace, episode: int, t: int) -> np.ndarray:
 
 def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool = True,
                 schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None) -> HullCheck:
-    """T8's conclusion at every step of ``episode`` (a row of ``trace``) of a synchronous run:
-    ``schedule``, the episode's update periods and start offsets (``EpisodeResult.update_period``,
-    ``start_offset``), all 1 and 0; without it, the file's ``update_period = [1]`` and
-    ``start_offset = [0]``. ``ValueError`` for an asynchronous schedule, which the check does not model.
+    """T8's conclusion at every step of ``episode`` (a row of ``trace``), for the robots scheduled to
+    decide at that step: ``schedule`` is the episode's update periods and start offsets
+    (``EpisodeResult.update_period``, ``start_offset``). Without it the run must be synchronous
+    (the file's ``update_period = [1]`` and ``start_offset = [0]``); otherwise ``ValueError``,
+    since the file draws each episode's schedule.
 
     With ``count = False`` only the steps at which some robot did not move are examined, and only
     those robots (a robot that moved cannot break the conclusion): the same violations, found
     faster, with ``covered`` and ``near`` counting only what was examined."""
     sim = params.simulation
-    period, offset = schedule if schedule is not None else (tuple(sim.update_period), tuple(sim.start_offset))
-    if any(int(x) != 1 for x in period) or any(int(x) != 0 for x in offset):
-        raise ValueError("the hull check covers synchronous runs only (simulation.update_period = [1], start_offset = [0])")
     setup = build(params)
     n = setup.n
+    if schedule is None:
+        if tuple(sim.update_period) != (1,) or tuple(sim.start_offset) != (0,):
+            raise ValueError("this file draws each episode's update periods or start offsets: give the episode's "
+                             "schedule (EpisodeResult.update_period, start_offset)")
+        schedule = ((1,) * n, (0,) * n)
     pos, gam = trace.positions[episode], trace.headings[episode]
+    decides = scheduled(schedule[0], schedule[1], len(pos) - 1)
     end = int(trace.end_step[episode])
     covered = near = examined = guaranteed = 0
     bad: list[tuple[int, int]] = []
@@ -125,7 +129,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
         examined += 1
         stopped = _stopped(setup, trace, episode, t)
         wide = wide_vertices(pos[t - 1], n)
-        wide = wide[~stopped[wide]]
+        wide = wide[~stopped[wide] & decides[t, wide]]
         if not count:
             wide = wide[still[t, wide]]
         if wide.size == 0:

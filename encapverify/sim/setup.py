@@ -300,3 +300,14 @@ def needs_numpy(setup: Setup) -> bool:
     """Whether a law has no compiled form (``expression``), so only the numpy path can run."""
     laws = (setup.robot_law, setup.env_law, *setup.target_laws)
     return any(law.law == "expression" for law in laws)
+
+
+def scheduled(period: tuple[int, ...], offset: tuple[int, ...], steps: int) -> np.ndarray:
+    """``(steps + 1, n)``: whether robot ``i`` senses and decides on the move into step ``t``, for
+    update periods ``period`` and start offsets ``offset``. Sec. VI."""
+    t = np.arange(steps + 1)[:, None] - 1
+    per = np.array(period, dtype=np.int64)[None, :]
+    off = np.array(offset, dtype=np.int64)[None, :]
+    out = (t >= off) & (((t - off) % per) == 0)
+    out[0] = False
+    return out
