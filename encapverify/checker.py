@@ -1250,6 +1250,15 @@ class _Context:
                                "invariant, in which none of them hears a target and no heading is so aligned, they never "
                                "move", self._corridor_repair(res) + "; a near fit leaves long stalls (docs/theory.md R1)",
                                method, (*values, ("k", str(fit.k)), ("chain", chain)))
+        if res.undecided:
+            also = ("; besides, a chain fits exactly between parallel walls, but no state with it was placed ("
+                    + "; ".join(f"{f.k} robots across {f.walls}: {f.why}" for f in res.fits) + ")") if res.fits else ""
+            return CheckResult(cid, premise(cid).paper, Verdict.UNKNOWN, None,
+                               f"not decided: {res.undecided}, so the chains between corners (dead.corner) are not "
+                               f"looked for{also}",
+                               "list fewer vertices in environment.vertices (at most "
+                               f"{corridor.GENERAL_EDGES} edges), or none that an inset of r_e^safe makes vanish "
+                               "(docs/theory.md R1)", method, values)
         if res.fits:
             where = "along a diameter of the disk" if disk else "between parallel walls or corners"
             why = "; ".join(f"{f.k} robots across {f.walls}: {f.why}" for f in res.fits)

@@ -89,6 +89,8 @@ class Corridor:
     corners: tuple[tuple[str, float], ...] = ()
     """Each pair of non-adjacent corners of the arena inset by ``r_e^safe``, with their distance
     over ``r_r^safe`` (for messages; the decision itself is exact)."""
+    undecided: str = ""
+    """Why the corner chains were not decided at all (the premise is then ``unknown``); empty when they were."""
 
     @property
     def violated(self) -> Fit | None:
@@ -296,7 +298,7 @@ def _tol(env: Environment, r_s: Fraction) -> mpmath.mpf:
 
 
 def _corner_chains(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int,
-                   targets: tuple[Target, ...]) -> tuple[list[tuple[str, float]], list[Fit]]:
+                   targets: tuple[Target, ...]) -> tuple[list[tuple[str, float]], list[Fit], str]:
     """Chains at contact between two corners of the inset arena (the points ``r_e^safe`` or more
     from every edge), each where two edges' inward offset lines meet (:func:`_inset_corners`). A
     pair of corners exactly ``(k - 1) r_r^safe`` apart, ``2 <= k <= n``, whose chain direction lies
@@ -315,7 +317,7 @@ def _corner_chains(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction
     corners, why = _inset_corners(env, r_e, exact, nrm, off)
     fits: list[Fit] = []
     if why is not None:
-        return [], [Fit(2, "the inset arena's corners", None, None, why)]
+        return [], [], why
     # floats: every corner and every pair's distance in spacings, screened for near ties
     P = [_float_meet(nrm, off, a, b) or (math.nan, math.nan) for a, b in corners]
     band = 1e-6 + 1e-12 * float(_scale(env)) / float(r_s)
@@ -363,7 +365,7 @@ def _corner_chains(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction
                     fits.append(Fit(whole + 1, name, None, None, f"their distance is within a relative 1e-{DIGITS - 10} "
                                                                  f"of {whole} spacings and is not decided exactly (an edge's "
                                                                  "length is irrational)"))
-    return named, fits
+    return named, fits, ""
 
 
 def _inside(env: Environment, u: Point, lines: tuple[int, int]) -> bool:
@@ -424,5 +426,5 @@ def decide(env: Environment, r_e: Fraction, r_s: Fraction, r_r: Fraction, n: int
                                                     "walls and out of every target's hearing (beta_g + r_r)"))
                 continue
             fits.append(_placed(env, targets, k, name, chain, r_e, r_s, n))
-    named, corner_fits = _corner_chains(env, r_e, r_s, r_r, n, targets)
-    return Corridor(tuple(pairs), tuple(fits) + tuple(corner_fits), tuple(named))
+    named, corner_fits, undecided = _corner_chains(env, r_e, r_s, r_r, n, targets)
+    return Corridor(tuple(pairs), tuple(fits) + tuple(corner_fits), tuple(named), undecided)

@@ -345,9 +345,9 @@ def test_a_chain_outside_the_cone_of_the_normals_is_no_fit_and_moves() -> None:
     premise holds."""
     prm = P.loads(polygon_text([(0.0, 0.0), (22.9, 0.0), (16.9, 8.0), (6.0, 8.0)], "[4.0, 2.0]"), "trap.toml")
     env, r = prm.environment, prm.robot
-    named, fits = corridor._corner_chains(env, env.r_safe, r.r_safe, r.radius, 13, prm.targets)
+    named, fits, undecided = corridor._corner_chains(env, env.r_safe, r.r_safe, r.radius, 13, prm.targets)
     tie = [name for name, q in named if abs(q - round(q)) < 1e-12 and 1 <= round(q) <= 12]
-    assert tie and fits == []        # a pair is a whole number of spacings apart, yet no fit
+    assert tie and fits == [] and undecided == ""   # a pair is a whole number of spacings apart, yet no fit
     assert result(polygon_text([(0.0, 0.0), (22.9, 0.0), (16.9, 8.0), (6.0, 8.0)], "[4.0, 2.0]")).verdict == Verdict.HOLDS
 
 
@@ -382,4 +382,7 @@ def test_a_large_polygon_is_decided_quickly_and_a_vanishing_edge_in_one_is_not_d
     assert c.verdict == Verdict.HOLDS and "these 3 pairs of corners are the nearest to a whole number of spacings" in c.message
     bad = result(polygon_text(ring(True), "[10.0, 10.0]"))
     assert bad.verdict == Verdict.UNKNOWN and f"101 > {corridor.GENERAL_EDGES} edges" in bad.message
+    # not a claim that a chain fits: the corners were not looked at
+    assert bad.message.startswith("not decided: ") and "fits exactly" not in bad.message
+    assert bad.repair is not None and f"at most {corridor.GENERAL_EDGES} edges" in bad.repair
     assert time.perf_counter() - start < 20
