@@ -306,18 +306,6 @@ def _root_margin(m: float | None, beta: Fraction, tree: Tree, env: exact.Env) ->
     return None if m is None else m / (float(beta) + _fl(("sqrt", tree), env))
 
 
-def _below_radius(beta: Tree, env: exact.Env, timeout: float, budget: exact.Z3Budget) -> tuple[Tree, str] | None:
-    """``min(beta, l)``, ``l = d_max + sqrt(r_s^2 + r_r^2 - 2 r_r r_s c)`` (Eq. 10's distance), as a
-    tree and its name: the radius every sensor of a robot below the static threshold knows to be
-    clear (docs/theory.md T8). The two are compared exactly; ``None`` when that is undecided."""
-    ell = FORMULAS["threshold_distance"]
-    d = exact.decide(beta, "<=", ell, env, timeout=timeout, budget=budget)
-    kind = str(beta[1]).split("_")[1]
-    if d.verdict == Verdict.UNKNOWN:
-        return None
-    return (beta, f"beta_{kind}") if d.verdict == Verdict.HOLDS else (ell, f"l_{kind}")
-
-
 def _agree(x: float, m: float | None) -> float:
     """A margin ``x`` shown in the units of the parameter, unless its float sign contradicts the
     exact decision's signed slack ``m`` (near a tie): then ``m`` itself."""
@@ -1029,6 +1017,19 @@ class _Context:
                            "than Eq. 10's distance",
                            "set noise.static_threshold_scale to 1 or less (docs/theory.md T8)")
 
+    def _below_radius(self, cid: str, kind: str, env: exact.Env) -> tuple[Tree, str] | CheckResult:
+        """``min(beta_s, l_s)``, ``l_s = d_max + sqrt(r_s^2 + r_r^2 - 2 r_r r_s c)`` (Eq. 10's distance;
+        ``kind`` is ``e`` or ``g``), as a tree and its name: the radius every sensor of a robot below the
+        static threshold knows to be clear (docs/theory.md T8). The two are compared exactly; when
+        that is undecided, the check's ``unknown`` result instead."""
+        beta: Tree = ("sym", f"beta_{kind}")
+        ell = FORMULAS["threshold_distance"]
+        d = exact.decide(beta, "<=", ell, env, timeout=self.timeout, budget=self.z3)
+        if d.verdict == Verdict.UNKNOWN:
+            return self.simple(cid, False, None, f"not decided: beta_{kind} against Eq. 10's distance l_{kind}",
+                               "retry with a larger --timeout", "not decided (timeout)", verdict=Verdict.UNKNOWN)
+        return (beta, f"beta_{kind}") if d.verdict == Verdict.HOLDS else (ell, f"l_{kind}")
+
     def boundary_below(self) -> CheckResult:
         """T8: ``r_r cos(alpha) + min(beta_e, l_e) (1 - 10^-6) > r_e^safe + d_max + 10^-6 (r_e^safe + r_r)``,
         ``l_e`` Eq. 10's distance: a robot whose boundary readings are below ``I_e^safe`` (on the
@@ -1041,12 +1042,11 @@ class _Context:
         decl = premise(cid)
         e = self.p.environment
         env = self.env(e.r_safe).with_values(beta_e=e.beta)
-        below = _below_radius(("sym", "beta_e"), env, self.timeout, self.z3)
-        if below is None:
-            return self.simple(cid, False, None, "not decided: beta_e against Eq. 10's distance l_e",
-                               "retry with a larger --timeout", "not decided (timeout)", verdict=Verdict.UNKNOWN)
+        below = self._below_radius(cid, "e", env)
+        if isinstance(below, CheckResult):
+            return below
         reach, name = below
-        lhs: Tree = ("add", ("mul", ("sym", "r_r"), ("sym", "c")), ("mul", ("rat", 10**6 - 1, 10**6), reach))
+        lhs: Tree = ("add", ("mul", ("sym", "r_r"), ("sym", "c")), ("mul", premises.SHRUNK, reach))
         tree = decl.tree()
         bt = bound_text(tree, env, "lower")
         return self.decide(
@@ -1078,12 +1078,11 @@ class _Context:
         decl = premise(cid)
         widest = max(self.p.targets, key=lambda g: g.r_safe)
         env = self.env(t.r_safe, widest.r_safe).with_values(beta_g=t.beta)
-        below = _below_radius(("sym", "beta_g"), env, self.timeout, self.z3)
-        if below is None:
-            return self.simple(cid, False, None, "not decided: beta_g against Eq. 10's distance l_g",
-                               "retry with a larger --timeout", "not decided (timeout)", verdict=Verdict.UNKNOWN)
+        below = self._below_radius(cid, "g", env)
+        if isinstance(below, CheckResult):
+            return below
         reach, name = below
-        lhs: Tree = ("pow", ("mul", ("rat", 10**6 - 1, 10**6), reach), 2)
+        lhs: Tree = ("pow", ("mul", premises.SHRUNK, reach), 2)
         tree = decl.tree()
         bt = bound_text(("sqrt", tree), env, "lower", 7)
         return self.decide(
@@ -1250,9 +1249,10 @@ class _Context:
                                "invariant, in which none of them hears a target and no heading is so aligned, they never "
                                "move", self._corridor_repair(res) + "; a near fit leaves long stalls (docs/theory.md R1)",
                                method, (*values, ("k", str(fit.k)), ("chain", chain)))
+        unplaced = "; ".join(f"{f.k} robots across {f.walls}: {f.why}" for f in res.fits)
         if res.undecided:
-            also = ("; besides, a chain fits exactly between parallel walls, but no state with it was placed ("
-                    + "; ".join(f"{f.k} robots across {f.walls}: {f.why}" for f in res.fits) + ")") if res.fits else ""
+            also = f"; besides, a chain fits exactly between parallel walls, but no state with it was placed ({unplaced})" \
+                if res.fits else ""
             return CheckResult(cid, premise(cid).paper, Verdict.UNKNOWN, None,
                                f"not decided: {res.undecided}, so the chains between corners (dead.corner) are not "
                                f"looked for{also}",
@@ -1261,10 +1261,9 @@ class _Context:
                                "(docs/theory.md R1)", method, values)
         if res.fits:
             where = "along a diameter of the disk" if disk else "between parallel walls or corners"
-            why = "; ".join(f"{f.k} robots across {f.walls}: {f.why}" for f in res.fits)
             return CheckResult(cid, premise(cid).paper, Verdict.UNKNOWN, None,
                                f"a chain of robots at contact fits exactly {where}, but no state with it was "
-                               f"placed ({why})", self._corridor_repair(res) + " (docs/theory.md R1)", method, values)
+                               f"placed ({unplaced})", self._corridor_repair(res) + " (docs/theory.md R1)", method, values)
         if disk:
             return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
                                f"the disk's diameter is not 2 r_e^safe + (k - 1) r_r^safe long for any 2 <= k <= n = {n} "

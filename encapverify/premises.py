@@ -49,9 +49,17 @@ FLOAT_ALLOWANCE = Fraction(1, 10**6)
 """The relative allowance T8's premises keep for the simulator's floats (docs/theory.md T8): its
 known radii are shrunk by 1e-9 and its certificates ask 1e-9 more than the exact bound, and the
 thresholds and inverses are computed in floats; the premises ask a thousand times that."""
-FLOAT_ALLOWANCE_TREE: Tree = ("rat", 1, 10**6)
 
-_BELOW_REACH: Tree = ("add", ("mul", ("rat", 10**6 + 1, 10**6), ("sym", "R")), ("sym", "d_max"))
+
+def _rat(q: Fraction) -> Tree:
+    return ("rat", q.numerator, q.denominator)
+
+
+FLOAT_ALLOWANCE_TREE: Tree = _rat(FLOAT_ALLOWANCE)
+SHRUNK: Tree = _rat(1 - FLOAT_ALLOWANCE)
+"""``1 - FLOAT_ALLOWANCE``: the factor T8's premises shrink a known radius by."""
+
+_BELOW_REACH: Tree = ("add", ("mul", _rat(1 + FLOAT_ALLOWANCE), ("sym", "R")), ("sym", "d_max"))
 """``R (1 + FLOAT_ALLOWANCE) + d_max``, ``R`` the largest ``r_g^safe``: how far from the centre a
 point the target certificate must keep clear of can lie for a step of at most ``d_max``."""
 

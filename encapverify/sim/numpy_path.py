@@ -878,7 +878,7 @@ def decide(setup: Setup, zr: np.ndarray, zg: np.ndarray, gdom: np.ndarray, ze: n
     tr = triggers(setup, zg, gdom, ze)
     ke, Ze, trig_e, kg, Zg, gstar, Ig, trig_g = tr.ke, tr.Ze, tr.trig_e, tr.kg, tr.Zg, tr.gstar, tr.Ig, tr.trig_g
     Ie = setup.env_I_safe
-    avoid = trig_e | trig_g
+    avoid = tr.static
     attract = ~avoid & (Zg > 0)
     walk = ~avoid & ~attract
 
