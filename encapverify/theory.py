@@ -185,11 +185,12 @@ def resolve(names: Iterable[str]) -> tuple[Conclusion, ...]:
     return tuple(c for c in CONCLUSIONS if c.id in wanted)
 
 
-def hull_covers(failing: Iterable[str]) -> bool:
-    """Whether a case whose failing premises are ``failing`` meets every premise of T8
-    (``hull_deadlock``), so that the falsifier may check T8's conclusion on it."""
-    hull = tuple(c for c in CONCLUSIONS if c.id == "hull_deadlock")
-    return not any(covers(hull, f) for f in failing)
+def premises_met(conclusion: str, failing: Iterable[str]) -> bool:
+    """Whether a case whose failing checks are ``failing`` meets every premise of ``conclusion``
+    (a conclusion id), so that its conclusion may be checked on it (the falsifier does so for T8,
+    ``hull_deadlock``)."""
+    chosen = resolve((conclusion,))
+    return not any(covers(chosen, f) for f in failing)
 
 
 def covers(conclusions: Iterable[Conclusion], check_id: str) -> bool:

@@ -187,7 +187,7 @@ def test_a_threshold_scaled_up_breaks_t8_and_fails_its_premises() -> None:
     """Why the threshold premises ask ``noise.static_threshold_scale <= 1``: scaled up by 3, a robot
     pressed into a corner stays off the static branch while the boundary certificate refuses its
     outward steps, so a covered hull vertex stands still; the checker says both premises fail, and
-    the falsifier does not check T8 on such a case (``theory.hull_covers``)."""
+    the falsifier does not check T8 on such a case (``theory.premises_met``)."""
     from encapverify import theory
 
     prm = P.load(CORRECTED)
@@ -199,9 +199,9 @@ def test_a_threshold_scaled_up_breaks_t8_and_fails_its_premises() -> None:
     sim = simulate(scaled, episodes=1, steps=30, seed=2, trace=True)
     assert sim.trace is not None
     assert check_trace(scaled, sim.trace).violations
-    assert not theory.hull_covers(("corrected.boundary.below_threshold",))
-    assert not theory.hull_covers(("corrected.target.below_threshold.t1",))
-    assert theory.hull_covers(("corrected.deadlock.corridor", "corrected.deadlock.sensors")) and theory.hull_covers(())
+    assert not theory.premises_met("hull_deadlock", ("corrected.boundary.below_threshold",))
+    assert not theory.premises_met("hull_deadlock", ("corrected.target.below_threshold.t1",))
+    assert theory.premises_met("hull_deadlock", ("corrected.deadlock.corridor", "corrected.deadlock.sensors")) and theory.premises_met("hull_deadlock", ())
 
 
 def test_the_monitor_checks_an_episode_by_the_schedule_it_drew() -> None:

@@ -313,7 +313,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
             if ev is None:
                 if sims_at_first and raising and len(log) - first_failure[0] > config.shrink_limit:
                     raise _OutOfTime()              # shrunk long enough: keep the smallest so far
-                ev = evaluate(case, lemma, config.kernel, config.kinds, hull=space.corrected and theory.hull_covers(case.failing_premises))
+                ev = evaluate(case, lemma, config.kernel, config.kinds, hull=space.corrected and theory.premises_met("hull_deadlock", case.failing_premises))
                 cache[case.params] = ev
                 sims[0] += case.params.simulation.episodes
                 log.append(ev)

@@ -120,7 +120,6 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
     end = int(trace.end_step[episode])
     covered = near = examined = guaranteed = 0
     bad: list[tuple[int, int]] = []
-    rows = np.arange(n)
     still = np.zeros((len(pos), n), dtype=bool)
     still[1:] = np.all(pos[1:] == pos[:-1], axis=2)
     for t in range(1, end + 1):
@@ -144,5 +143,5 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
         covered += int(ok.sum())
         guaranteed += int(ok.any())
         near += int((ok & ((tr.Ze > 0) | (tr.Zg > 0))).sum())
-        bad += [(t, int(r)) for r in rows[wide][ok & still[t, wide]]]
+        bad += [(t, int(r)) for r in wide[ok & still[t, wide]]]
     return HullCheck(covered, near, tuple(bad), examined, guaranteed)
