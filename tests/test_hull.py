@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from encapverify import params as P
+from encapverify import tomlwrite
 from encapverify.checker import check_params
 from encapverify.sim import simulate
 from encapverify.sim.hull import check_trace, wide_vertices
@@ -141,19 +142,13 @@ def test_an_asynchronous_run_is_checked_by_its_own_schedule() -> None:
     assert all(o.violations == () for o in outs) and sum(o.covered for o in outs) > 100
     assert any(set(ep.update_period) == {1, 2} for ep in sim.episodes)
     wrong = _grid_file("certificate")
-    grid = P.loads(tomlwrite_dumps(wrong).replace("update_period = [1]", "update_period = [2]"), "grid2.toml")
+    grid = P.loads(tomlwrite.dumps(wrong).replace("update_period = [1]", "update_period = [2]"), "grid2.toml")
     res = simulate(grid, episodes=1, steps=20, seed=1, trace=True)
     assert res.trace is not None
     ep = res.episodes[0]
     assert set(ep.update_period) == {2} and set(ep.start_offset) == {0}
     out = check_trace(grid, res.trace, 0, schedule=(ep.update_period, ep.start_offset))
     assert {t for t, _ in out.violations} == set(range(1, 21, 2)) and len(out.violations) == 4 * 10
-
-
-def tomlwrite_dumps(prm: P.Params) -> str:
-    from encapverify import tomlwrite
-
-    return tomlwrite.dumps(prm)
 
 
 def test_the_falsifiers_deadlock_monitor_checks_t8_and_its_counterexample_replays() -> None:
