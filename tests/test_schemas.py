@@ -265,11 +265,25 @@ def test_check_of_every_broken_example_under_both_theories() -> None:
     assert doc["suggestions"] == {}
 
 
-def test_check_stopped_at_its_time_bound_and_an_internal_error() -> None:
-    doc = output("check", REF, "--timeout", "0.001", codes=(3,))
+def test_check_stopped_at_its_time_bound_and_an_internal_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    # a paper premise that takes longer than the bound, so that the stop always comes while the
+    # paper's checks are undecided (a bound of 1 ms alone races the scheduler: a worker can decide
+    # them all before the stop signal reaches it); the forked worker inherits the patch
+    import time
+
+    from encapverify import checker
+
+    real = checker._Context.influence
+
+    def slow(self: Any, kind: str) -> Any:
+        time.sleep(60)
+        return real(self, kind)
+
+    monkeypatch.setattr(checker._Context, "influence", slow)
+    doc = output("check", REF, "--timeout", "0.3", codes=(3,))
     (entry,) = doc["files"]
     assert entry["verdict"] == "unknown" and any(c["verdict"] == "unknown" for c in entry["checks"])
-    (scoped,) = output("check", EXAMPLES / "corrected.toml", "--timeout", "0.001", "--theory", "corrected", "--conclusions", "safety",
+    (scoped,) = output("check", EXAMPLES / "corrected.toml", "--timeout", "0.3", "--theory", "corrected", "--conclusions", "safety",
                        codes=(3,))["files"]
     assert scoped["scope"]["verdict"] == "unknown" == scoped["verdict"]   # what was not decided stays unknown under a scope
     from encapverify.checker import FileResult
