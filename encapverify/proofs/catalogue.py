@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from encapverify.proofs.corrected_claims import (
+    _approach_progress,
     _cert_arc,
     _cert_contact,
     _cert_free,
@@ -958,6 +959,23 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "simulator's float allowance).",
         lambda: _target_below(),
         lambda: _target_below(nudge=True), "admits alpha = 0, where the two sides can be equal",
+    ),
+    Obligation(
+        "approach.progress", "corrected controller (docs/theory.md T9)",
+        "below the target threshold, a step of d_max along the centre of Theta_g^att brings the squared distance "
+        "to the target down by at least 2 r_r d_max cos(alpha)^2",
+        "corrected", "proved",
+        "For every r_r > 0, r_g^safe >= r_r, d_max > 0, alpha <= 60 degrees (half the largest sensor gap) and "
+        "alpha_k <= alpha (sensor k's Eq. 6 angle): if the strongest sensor k is farther than Eq. 10's l_g = d_max + "
+        "f(r_g^safe) from the one target it hears, Eq. 6's estimate d_g = r_r cos(alpha_k) + sqrt(d_k^2 - r_r^2 "
+        "sin^2(alpha_k)) meets 2 d_g cos(w) - d_max >= 2 r_r cos(alpha)^2 at the centre of Theta_g^att, whose worst "
+        "wedge angle w is at most alpha_k, so the worst-case attraction cap there is d_max (block estimate). For "
+        "every distance D >= d_g (v1.estimate.outside) and true target direction with cos(gamma) >= cos(w) "
+        "(eq8.step.worst, block edge), a step of d along the heading has D^2 - |c + s - g|^2 >= d (2 d_g cos(w) - "
+        "d) (block decrease). Together: a decrease of at least 2 r_r d_max cos(alpha)^2.",
+        lambda: _approach_progress(),
+        lambda: _approach_progress(nudge=True),
+        "takes any heading whose attraction cap is d_max, not the centre, and drops D >= d_g",
     ),
     Obligation(
         "hp.nearest", "corrected controller (docs/theory.md T7)",
