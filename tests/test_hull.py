@@ -253,12 +253,12 @@ def test_stopped_robots_and_silent_targets_follow_the_encapsulation_step() -> No
     assert done, "some target must be encapsulated before the run ends"
     su = build(prm)
     for e, g, s in done:
-        assert not H._stopped(su, tr, e, s).any() or any(0 <= x < s for x in tr.encapsulated_at[e])
-        stopped = H._stopped(su, tr, e, s + 1)
+        assert not H.stopped_before(su, tr, e, s).any() or any(0 <= x < s for x in tr.encapsulated_at[e])
+        stopped = H.stopped_before(su, tr, e, s + 1)
         assert stopped.sum() >= prm.targets[g].required
         pos = tr.positions[e]
         assert np.all(pos[s + 1:, stopped] == pos[s, stopped])      # stopped robots never move again
-        assert H._emitting(tr, e, s)[g] and not H._emitting(tr, e, s + 1)[g]
+        assert H.emitting_before(tr, e, s)[g] and not H.emitting_before(tr, e, s + 1)[g]
     outs = [check_trace(prm, tr, e) for e in range(3)]
     assert all(o.violations == () for o in outs)
     wrong = H._stopped

@@ -78,7 +78,7 @@ def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
     return np.array(wide, dtype=int)
 
 
-def _stopped(setup: Setup, trace: Trace, episode: int, t: int) -> np.ndarray:
+def stopped_before(setup: Setup, trace: Trace, episode: int, t: int) -> np.ndarray:
     """The robots stopped before step ``t``: inside the annulus of a target encapsulated at a step
     before ``t``, at that step (Assumption 2)."""
     out = np.zeros(setup.n, dtype=bool)
@@ -91,7 +91,7 @@ def _stopped(setup: Setup, trace: Trace, episode: int, t: int) -> np.ndarray:
     return out
 
 
-def _emitting(trace: Trace, episode: int, t: int) -> np.ndarray:
+def emitting_before(trace: Trace, episode: int, t: int) -> np.ndarray:
     """The targets still emitting when step ``t`` is decided: not encapsulated at a step before ``t``."""
     return np.array([not (0 <= s < t) for s in trace.encapsulated_at[episode]], dtype=bool)
 
@@ -126,7 +126,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
         if not count and not still[t].any():
             continue
         examined += 1
-        stopped = _stopped(setup, trace, episode, t)
+        stopped = stopped_before(setup, trace, episode, t)
         wide = wide_vertices(pos[t - 1], n)
         wide = wide[~stopped[wide] & decides[t, wide]]
         if not count:
@@ -135,7 +135,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
             continue
         x, y = pos[t - 1, wide, 0], pos[t - 1, wide, 1]
         sx, sy = NP.sensor_points(setup, x, y, gam[t - 1, wide])
-        active = _emitting(trace, episode, t)
+        active = emitting_before(trace, episode, t)
         zg, gdom = NP.target_readings(setup, np.repeat(active[None], wide.size, axis=0), sx, sy)
         ze = NP.boundary_readings(setup, sx, sy)
         tr = NP.triggers(setup, zg, gdom, ze)

@@ -1,0 +1,133 @@
+"""Theorem T9 checked on a trace (docs/theory.md T9): a robot alone with one target approaches it.
+
+A decision is *covered* when the robot deciding it is not stopped (Assumption 2), hears no robot,
+reads the boundary below ``I_e^safe``, and hears exactly one emitting target, below that target's
+``I_g^safe``: Algorithm 1 puts it on the attraction branch. T9 says that such a decision never
+takes the robot farther from the target, and that a step along the centre of ``Theta_g^att``
+(taken with probability at least ``1 / (19 + p)``) brings its squared distance down by at least
+``kappa = 2 r_r d_max cos(alpha)^2``. A decision at which the same robot is on the static branch
+for that target alone (the target's threshold fires, the boundary's does not) must leave it within
+``r_g^encap`` (the annulus bound, ``audit.liveness.annulus``).
+
+Everything is recomputed from positions, headings and encapsulation steps, with the numpy path's
+reading functions and :func:`numpy_path.triggers`, the rule the controller itself applies.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from encapverify.params import Params
+from encapverify.sim import numpy_path as NP
+from encapverify.sim.hull import emitting_before, stopped_before
+from encapverify.sim.result import Trace
+from encapverify.sim.setup import CERT_INTERIOR, Setup, build, scheduled
+
+DISTANCE_SLACK = 1e-12
+"""Relative slack on distances compared across a step (positions are floats)."""
+
+
+def kappa(setup: Setup) -> float:
+    """T9's least decrease of the squared distance at a centre step: ``2 r_r d_max cos(alpha)^2``,
+    ``alpha`` half the largest sensor gap (obligation approach.progress)."""
+    c = float(np.min(setup.cos_alpha))
+    return 2.0 * setup.r * setup.d_max * c * c
+
+
+def candidates(setup: Setup) -> int:
+    """At most how many distinct headings the attraction branch chooses among (its centre, both
+    ends, the interior headings and the sensor directions), so that a uniform tie-break takes the
+    centre with probability at least ``1 / candidates``."""
+    return 3 + CERT_INTERIOR + setup.p
+
+
+@dataclass(frozen=True)
+class ApproachCheck:
+    """T9 on one episode."""
+
+    covered: int
+    """Decisions covered by T9's attraction part."""
+    progress: int
+    """Of those, the decisions whose step brought the squared distance down by at least ``kappa``."""
+    farther: tuple[tuple[int, int], ...]
+    """Covered decisions (step, robot) after which the robot was farther from its target: violations."""
+    avoiding: int
+    """Decisions on the static branch for one heard target alone (no robot heard, boundary below its threshold)."""
+    outside: tuple[tuple[int, int], ...]
+    """Of those, the decisions after which the robot was beyond ``r_g^encap``: violations."""
+    runs: tuple[int, ...]
+    """Lengths of the maximal runs of one robot's consecutive covered decisions (its decisions in
+    between all covered), the run still open at the episode's end included."""
+
+
+def _alone(setup: Setup, active: np.ndarray, sx: np.ndarray, sy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each robot (rows of ``sx``): how many emitting targets it hears, and the last one heard."""
+    heard = np.zeros(sx.shape[0], dtype=np.int64)
+    which = np.full(sx.shape[0], -1, dtype=np.int64)
+    for g in np.flatnonzero(active):
+        only = np.zeros((sx.shape[0], setup.m), dtype=bool)
+        only[:, g] = True
+        z, _ = NP.target_readings(setup, only, sx, sy)
+        hit = (z > 0).any(axis=1)
+        heard += hit
+        which = np.where(hit, g, which)
+    return heard, which
+
+
+def check_trace(params: Params, trace: Trace, episode: int = 0, *,
+                schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None) -> ApproachCheck:
+    """T9's conclusions at every decision of ``episode`` (a row of ``trace``) that meets its
+    hypotheses. ``schedule`` is the episode's update periods and start offsets, as for
+    :func:`encapverify.sim.hull.check_trace` (``ValueError`` when the file draws them and none is given)."""
+    setup = build(params)
+    n = setup.n
+    if schedule is None:
+        sim = params.simulation
+        if tuple(sim.update_period) != (1,) or tuple(sim.start_offset) != (0,):
+            raise ValueError("this file draws each episode's update periods or start offsets: give the episode's "
+                             "schedule (EpisodeResult.update_period, start_offset)")
+        schedule = ((1,) * n, (0,) * n)
+    pos, gam = trace.positions[episode], trace.headings[episode]
+    decides = scheduled(schedule[0], schedule[1], len(pos) - 1)
+    end = int(trace.end_step[episode])
+    kap = kappa(setup) * (1 - 1e-9)
+    covered = progress = avoiding = 0
+    farther: list[tuple[int, int]] = []
+    outside: list[tuple[int, int]] = []
+    runs: list[int] = []
+    open_run = np.zeros(n, dtype=np.int64)
+    for t in range(1, end + 1):
+        who = np.flatnonzero(~stopped_before(setup, trace, episode, t) & decides[t])
+        if who.size == 0:
+            continue
+        x, y = pos[t - 1, who, 0], pos[t - 1, who, 1]
+        sx, sy = NP.sensor_points(setup, x, y, gam[t - 1, who])
+        zr = NP.robot_readings(setup, pos[t - 1][None], np.zeros(who.size, dtype=np.int64), who, sx, sy)
+        active = emitting_before(trace, episode, t)
+        zg, gdom = NP.target_readings(setup, np.repeat(active[None], who.size, axis=0), sx, sy)
+        ze = NP.boundary_readings(setup, sx, sy)
+        tr = NP.triggers(setup, zg, gdom, ze)
+        heard, g = _alone(setup, active, sx, sy)
+        base = ~(zr > 0).any(axis=1) & ~tr.trig_e & (heard == 1)
+        attract = base & ~tr.trig_g
+        avoid = base & tr.trig_g
+        gi = np.maximum(g, 0)
+        centre = setup.target_center[gi]
+        before = np.hypot(x - centre[:, 0], y - centre[:, 1])
+        after = np.hypot(pos[t, who, 0] - centre[:, 0], pos[t, who, 1] - centre[:, 1])
+        covered += int(attract.sum())
+        progress += int((attract & (before * before - after * after >= kap)).sum())
+        farther += [(t, int(r)) for r in who[attract & (after > before * (1 + DISTANCE_SLACK))]]
+        avoiding += int(avoid.sum())
+        limit = setup.target_r_encap[gi] * (1 + DISTANCE_SLACK)
+        outside += [(t, int(r)) for r in who[avoid & (after > limit)]]
+        for r, on in zip(who, attract, strict=True):
+            if on:
+                open_run[r] += 1
+            elif open_run[r]:
+                runs.append(int(open_run[r]))
+                open_run[r] = 0
+    runs += [int(v) for v in open_run if v]
+    return ApproachCheck(covered, progress, tuple(farther), avoiding, tuple(outside), tuple(runs))

@@ -1,0 +1,160 @@
+"""Theorem T9 (docs/theory.md): a robot alone with one target approaches it and, once its threshold
+fires, stays in the annulus. Tested on the controller's decision function directly (every tie
+draw of a decision, against the distance computed here), on traces of the corrected designs
+(`encapverify.sim.approach.check_trace`), and for power on the two refuted links of the paper's
+chain it replaces (`eq8.step`: the paper's attraction angle; `v5.annulus`: the reference's annulus)
+and on a trace altered by hand."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from encapverify import params as P
+from encapverify.sim import approach as A
+from encapverify.sim import numpy_path as NP
+from encapverify.sim import simulate
+from encapverify.sim.setup import CERT_INTERIOR, Setup, build
+from tests.conftest import EXAMPLES
+
+CORRECTED = EXAMPLES / "corrected.toml"
+REFERENCE = EXAMPLES / "reference.toml"
+
+
+def _with_controller(path: object, line: str) -> P.Params:
+    text = (EXAMPLES / "corrected.toml").read_text()
+    assert 'preset = "corrected"' in text
+    return P.loads(text.replace('preset = "corrected"', 'preset = "corrected"\n' + line), str(path))
+
+
+def test_kappa_and_the_candidate_count_are_the_theorems() -> None:
+    su = build(P.load(CORRECTED))
+    # 2 r_r d_max cos(pi/8)^2 = 0.07 (1 + cos(pi/4)) / 2, computed independently
+    assert A.kappa(su) == pytest.approx(0.07 * (1 + math.sqrt(0.5)) / 2, rel=1e-12)
+    assert A.candidates(su) == 3 + 16 + 8 == 3 + CERT_INTERIOR + su.p
+
+
+def _lone_decisions(su: Setup, rng: np.random.Generator, states: int, draws: int) -> tuple[np.ndarray, ...]:
+    """``states`` robots alone with the target of ``su`` (3 to 6 from its centre, so no sensor reads
+    a wall of the 20 x 20 arena), each decided under ``draws`` tie draws spread over [0, 1)."""
+    g = su.target_center[0]
+    D = rng.uniform(3.0, 6.0, states)
+    psi = rng.uniform(0, 2 * math.pi, states)
+    gam = rng.uniform(0, 2 * math.pi, states)
+    x = np.repeat(g[0] - D * np.cos(psi), draws)
+    y = np.repeat(g[1] - D * np.sin(psi), draws)
+    gm = np.repeat(gam, draws)
+    sx, sy = NP.sensor_points(su, x, y, gm)
+    R = x.size
+    zg, gdom = NP.target_readings(su, np.ones((R, 1), dtype=bool), sx, sy)
+    ze = NP.boundary_readings(su, sx, sy)
+    assert not ze.any() and zg.any(axis=1).all()
+    u_arg = np.tile((np.arange(draws) + 0.5) / draws, states)
+    theta, d, branch = NP.decide(su, np.zeros_like(zg), zg, gdom, ze, np.full(R, 0.3), np.full(R, 0.3), u_arg)
+    kg = np.argmax(zg, axis=1)
+    return x, y, gm, theta, d, branch, kg
+
+
+def test_every_tie_draw_of_a_lone_attracted_robot_keeps_eq8_and_the_centre_comes_often_enough() -> None:
+    su = build(P.load(CORRECTED))
+    draws = 270
+    x, y, gm, theta, d, branch, kg = _lone_decisions(su, np.random.default_rng(9), 40, draws)
+    g = su.target_center[0]
+    assert (branch == 1).all()                                # the attraction branch, no fall-back
+    nx, ny = x + d * np.cos(gm + theta), y + d * np.sin(gm + theta)
+    before2 = (x - g[0]) ** 2 + (y - g[1]) ** 2
+    after2 = (nx - g[0]) ** 2 + (ny - g[1]) ** 2
+    assert (after2 <= before2 * (1 + 1e-12)).all()            # T9 (1): never farther (Eq. 8)
+    centre = np.isclose(np.cos(theta - su.att_center[kg]), 1.0, rtol=0, atol=1e-15)
+    assert (d[centre] == su.d_max).all()                      # the cap at the centre is d_max
+    assert (before2[centre] - after2[centre] >= A.kappa(su)).all()   # T9 (2): the decrease
+    per_state = centre.reshape(-1, draws).sum(axis=1)
+    assert (per_state >= draws / A.candidates(su)).all()      # taken with probability >= 1 / (19 + p)
+    assert per_state.max() < draws                            # ties are real: other headings are taken too
+
+
+def test_with_the_first_tie_rule_the_centre_is_not_taken() -> None:
+    """The deliberately wrong variant of step 2's tie rule: ``argmax_ties = "first"`` always takes
+    the first tied heading counter-clockwise, which is not the centre, so no decrease of kappa is
+    guaranteed."""
+    prm = _with_controller(CORRECTED, 'argmax_ties = "first"')
+    su = build(prm)
+    x, y, gm, theta, d, branch, kg = _lone_decisions(su, np.random.default_rng(9), 40, 3)
+    centre = np.isclose(np.cos(theta - su.att_center[kg]), 1.0, rtol=0, atol=1e-15)
+    assert not centre.any()
+
+
+def _episodes(prm: P.Params, episodes: list[int], seed: int) -> list[A.ApproachCheck]:
+    res = simulate(prm, episodes, 3000, seed, trace=True)
+    assert res.trace is not None
+    return [A.check_trace(prm, res.trace, q, schedule=(ep.update_period, ep.start_offset))
+            for q, ep in enumerate(res.episodes)]
+
+
+@pytest.mark.parametrize("name", ["corrected.toml", "corrected-disk.toml"])
+def test_corrected_traces_meet_t9(name: str) -> None:
+    prm = P.load(EXAMPLES / name)
+    checks = _episodes(prm, [0, 1, 2], 1)
+    covered = sum(c.covered for c in checks)
+    assert covered > 100 and sum(c.avoiding for c in checks) > 10
+    assert all(not c.farther and not c.outside for c in checks)
+    assert 0 < sum(c.progress for c in checks) <= covered
+    assert all(sum(c.runs) == c.covered for c in checks)
+
+
+def test_asynchronous_traces_meet_t9_and_need_their_schedule() -> None:
+    text = CORRECTED.read_text().replace("update_period = [1]", "update_period = [1, 2, 3]").replace(
+        "start_offset = [0]", "start_offset = [0, 1, 2]")
+    prm = P.loads(text, "async.toml")
+    res = simulate(prm, [0, 1], 3000, 3, trace=True)
+    assert res.trace is not None
+    with pytest.raises(ValueError, match="schedule"):
+        A.check_trace(prm, res.trace, 0)
+    for q, ep in enumerate(res.episodes):
+        c = A.check_trace(prm, res.trace, q, schedule=(ep.update_period, ep.start_offset))
+        assert c.covered > 0 and not c.farther and not c.outside
+
+
+def test_the_paper_attraction_angle_takes_robots_farther() -> None:
+    """Power on ``eq8.step`` (refuted): with ``gamma_g`` measured from the strongest sensor
+    (``attract_angle = "sensor"``) covered decisions take robots farther from the target."""
+    prm = _with_controller(CORRECTED, 'attract_angle = "sensor"')
+    checks = _episodes(prm, [18, 19], 1)
+    assert any(c.farther for c in checks)
+
+
+def test_the_reference_annulus_is_left_by_an_avoiding_robot() -> None:
+    """Power on ``v5.annulus`` (refuted): with the reference's ``r_g^encap = 2.14`` a robot avoiding
+    the target alone steps out of the annulus."""
+    prm = P.load(REFERENCE)
+    checks = _episodes(prm, [0, 1], 1)
+    assert any(c.outside for c in checks)
+
+
+def test_a_trace_altered_to_move_a_robot_away_is_caught() -> None:
+    """A lone robot's trace, with one covered step undone by a micrometre: the check reports that
+    decision (T9 (1) fails there) and nothing before it."""
+    text = CORRECTED.read_text().replace("count = 10 ", "count = 1  ")
+    prm = P.loads(text, "one.toml")
+    assert prm.swarm.count == 1
+    res = simulate(prm, [0], 3000, 4, trace=True)
+    tr = res.trace
+    assert tr is not None
+    clean = A.check_trace(prm, tr, 0)
+    assert clean.covered > 10 and not clean.farther
+    g = np.array([float(v) for v in prm.targets[0].center])
+    pos = tr.positions
+    for t in range(1, int(tr.end_step[0]) + 1):
+        before, after = pos[0, t - 1, 0], pos[0, t, 0]
+        if np.linalg.norm(after - g) >= np.linalg.norm(before - g):
+            continue
+        altered = pos.copy()
+        altered[0, t:, 0] = before + 1e-6 * (before - g) / np.linalg.norm(before - g)
+        bad = A.check_trace(prm, replace(tr, positions=altered, end_step=np.array([t])), 0)
+        if bad.covered:
+            assert bad.farther == ((t, 0),)
+            return
+    pytest.fail("no covered decision to alter")
