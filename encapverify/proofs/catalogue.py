@@ -965,11 +965,12 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "below the target threshold, a step of d_max along the centre of Theta_g^att brings the squared distance "
         "to the target down by at least 2 r_r d_max cos(alpha)^2",
         "corrected", "proved",
-        "For every r_r > 0, r_g^safe >= r_r, d_max > 0, alpha <= 60 degrees (half the largest sensor gap) and "
-        "alpha_k <= alpha (sensor k's Eq. 6 angle): if the strongest sensor k is farther than Eq. 10's l_g = d_max + "
-        "f(r_g^safe) from the one target it hears, Eq. 6's estimate d_g = r_r cos(alpha_k) + sqrt(d_k^2 - r_r^2 "
-        "sin^2(alpha_k)) meets 2 d_g cos(w) - d_max >= 2 r_r cos(alpha)^2 at the centre of Theta_g^att, whose worst "
-        "wedge angle w is at most alpha_k, so the worst-case attraction cap there is d_max (block estimate). For "
+        "For every r_r, r_g^safe, d_max > 0, alpha <= 60 degrees (half the largest sensor gap) and alpha_k <= alpha "
+        "(sensor k's Eq. 6 angle): f(r_g^safe) >= r_r sin(alpha) (block root); if the strongest sensor k is at least "
+        "Eq. 10's l_g = d_max + f(r_g^safe) from the one target it hears, Eq. 6's root sqrt(d_k^2 - r_r^2 "
+        "sin^2(alpha_k)) is at least d_max (block estimate), so the estimate d_g = r_r cos(alpha_k) + that root meets "
+        "2 d_g cos(w) - d_max >= 2 r_r cos(alpha)^2 at the centre of Theta_g^att, whose worst wedge angle w is at most "
+        "alpha_k: the worst-case attraction cap there is d_max (block cap). For "
         "every distance D >= d_g (v1.estimate.outside) and true target direction with cos(gamma) >= cos(w) "
         "(eq8.step.worst, block edge), a step of d along the heading has D^2 - |c + s - g|^2 >= d (2 d_g cos(w) - "
         "d) (block decrease). Together: a decrease of at least 2 r_r d_max cos(alpha)^2.",

@@ -486,35 +486,49 @@ def _target_below(nudge: bool = False) -> list[Block]:
 def _approach_progress(nudge: bool = False) -> list[Block]:
     """docs/theory.md T9: a robot below the target threshold that steps ``d_max`` along the centre of
     ``Theta_g^att`` brings its squared distance to the target down by at least
-    ``kappa = 2 r_r d_max cos(alpha)^2``. Block estimate: below the threshold the strongest sensor is
-    farther than Eq. 10's ``l_g = d_max + f(r_g^safe)`` from the target, so Eq. 6's estimate is at
-    least ``r_r cos(alpha_k) + d_max`` and, at the centre (worst wedge angle at most ``alpha_k``),
-    ``2 d_g cos(worst) - d_max >= 2 r_r cos(alpha)^2``: the attraction cap there is ``d_max``. Block
-    decrease: ``|c + s - g|^2 = D^2 - 2 d D cos(gamma) + d^2`` with ``D >= d_g`` and ``cos(gamma) >=
-    cos(worst)`` gives ``D^2 - |c + s - g|^2 >= d (2 d_g cos(worst) - d)``."""
-    b = Block(label="estimate")
-    r, R, d, c, s, ck, sk, f, dk, G, m = b.reals("r R d c s ck sk f dk G m")
-    b.assume(And(r > 0, R >= r, d > 0), "r = r_r, R = r_g^safe >= r_r (model.geometry), d = d_max")
-    b.assume(And(c * 2 >= 1, s >= 0, eq(c * c + s * s, 1)),
-             "(c, s) = (cos alpha, sin alpha), alpha (half the largest sensor gap) at most 60 degrees "
-             "(corrected.deadlock.sensors asks below 30)")
-    b.assume(And(ck >= c, sk >= 0, eq(ck * ck + sk * sk, 1)), "(ck, sk) = cos and sin of alpha_k <= alpha, sensor k's Eq. 6 angle")
-    b.assume(And(f >= 0, eq(f * f, R * R + r * r - 2 * r * R * c)), "f = f(r_g^safe), Eq. 10's root: l_g = d + f")
-    b.assume(dk > d + f, "below the threshold: the strongest sensor reads less than B_g(l_g), so it is farther than l_g "
-                         "(Assumption 3, one target heard)")
-    b.assume(And(G >= 0, eq(G * G, dk * dk - r * r * sk * sk)), "Eq. 6: d_g = r_r cos(alpha_k) + G, G = sqrt(dk^2 - r_r^2 sin^2(alpha_k))")
-    if nudge:
-        b.assume(And(m >= 0, m <= 1, 2 * m * (r * ck + G) >= d),
-                 "the wrong variant takes any heading whose attraction cap is d_max (2 d_g cos(worst) >= d_max), not the centre")
-    else:
-        b.assume(And(m >= ck, m <= 1), "m = cos(worst) at the centre of Theta_g^att: its worst wedge angle (a1 + a2) / 2 <= alpha_k")
-    dg = r * ck + G
-    b.claim(2 * m * dg - d >= 2 * r * c * c)
-    b2 = Block(label="decrease")
-    D, dg2, d2, k, m2 = b2.reals("D dg d k m")
-    b2.assume(And(dg2 >= 0, D >= 0, d2 >= 0, m2 >= 0, k >= m2, k <= 1),
-              "d_g >= 0, D = the distance to the target, d = the step, k = cos(gamma) of the true target direction >= m = cos(worst) (eq8.step.worst, block edge)")
+    ``kappa = 2 r_r d_max cos(alpha)^2``. Blocks root and estimate: below the threshold the strongest
+    sensor is farther than Eq. 10's ``l_g = d_max + f(r_g^safe)`` from the target and ``f(r_g^safe) >=
+    r_r sin(alpha)``, so Eq. 6's root ``G = sqrt(d_k^2 - r_r^2 sin^2(alpha_k))`` is at least ``d_max``.
+    Block cap: at the centre (worst wedge angle at most ``alpha_k``) ``2 d_g cos(worst) - d_max >=
+    2 r_r cos(alpha)^2``, so the attraction cap there is ``d_max``. Block decrease: ``|c + s - g|^2 =
+    D^2 - 2 d D cos(gamma) + d^2`` with ``D >= d_g`` and ``cos(gamma) >= cos(worst)`` gives
+    ``D^2 - |c + s - g|^2 >= d (2 d_g cos(worst) - d)``. The wrong variant takes any heading whose
+    attraction cap is ``d_max`` instead of the centre, and drops ``D >= d_g``."""
+    out = []
     if not nudge:
-        b2.assume(D >= dg2, "D >= d_g: Eq. 6 never overestimates a target outside the robot (v1.estimate.outside)")
-    b2.claim(D * D - (D * D - 2 * d2 * D * k + d2 * d2) >= d2 * (2 * dg2 * m2 - d2))
-    return [b, b2]
+        b = Block(label="root")
+        r, R, c, s_, f = b.reals("r R c s f")
+        b.assume(And(r > 0, R > 0, s_ >= 0, eq(c * c + s_ * s_, 1)), "r = r_r, R = r_g^safe, (c, s) = (cos alpha, sin alpha)")
+        b.assume(And(f >= 0, eq(f * f, R * R + r * r - 2 * r * R * c)), "f = f(r_g^safe), Eq. 10's root: l_g = d_max + f")
+        b.claim(f >= r * s_)
+        b1 = Block(label="estimate")
+        r, d, s_, sk, f, dk, G = b1.reals("r d s sk f dk G")
+        b1.assume(And(r > 0, d > 0, sk >= 0, s_ >= sk), "r = r_r, d = d_max, sk = sin(alpha_k) <= s = sin(alpha), alpha_k <= alpha <= pi/2")
+        b1.assume(f >= r * s_, "f = f(r_g^safe) >= r_r sin(alpha) (block root)")
+        b1.assume(dk >= d + f, "below the threshold: the strongest sensor reads less than B_g(l_g), so it is farther than "
+                               "l_g = d_max + f (Assumption 3, one target heard)")
+        b1.assume(And(G >= 0, eq(G * G, dk * dk - r * r * sk * sk)), "Eq. 6: d_g = r_r cos(alpha_k) + G, G = sqrt(dk^2 - r_r^2 sin^2(alpha_k))")
+        b1.claim(G >= d)
+        out += [b, b1]
+    b2 = Block(label="cap")
+    r, d, c, ck, G, m = b2.reals("r d c ck G m")
+    b2.assume(And(r > 0, d > 0, c * 2 >= 1, ck >= c, ck <= 1),
+              "r = r_r, d = d_max, c = cos(alpha) >= 1/2 (alpha at most 60 degrees; corrected.deadlock.sensors asks below 30), "
+              "ck = cos(alpha_k) >= c")
+    b2.assume(G >= d, "Eq. 6's root G >= d_max (block estimate); d_g = r_r ck + G")
+    dg = r * ck + G
+    if nudge:
+        b2.assume(And(m >= 0, m <= 1, 2 * m * dg >= d),
+                  "the wrong variant takes any heading whose attraction cap is d_max (2 d_g cos(worst) >= d_max), not the centre")
+    else:
+        b2.assume(And(m >= ck, m <= 1), "m = cos(worst) at the centre of Theta_g^att: its worst wedge angle (a1 + a2) / 2 <= alpha_k")
+    b2.claim(2 * m * dg - d >= 2 * r * c * c)
+    b3 = Block(label="decrease")
+    D, dg3, d3, k, m3 = b3.reals("D dg d k m")
+    b3.assume(And(dg3 >= 0, D >= 0, d3 >= 0, m3 >= 0, k >= m3, k <= 1),
+              "d_g >= 0, D = the distance to the target, d = the step, k = cos(gamma) of the true target direction >= "
+              "m = cos(worst) (eq8.step.worst, block edge)")
+    if not nudge:
+        b3.assume(D >= dg3, "D >= d_g: Eq. 6 never overestimates a target outside the robot (v1.estimate.outside)")
+    b3.claim(D * D - (D * D - 2 * d3 * D * k + d3 * d3) >= d3 * (2 * dg3 * m3 - d3))
+    return [*out, b2, b3]
