@@ -131,14 +131,35 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "corrected.deadlock.sensors, docs/theory.md Evidence)",
     ),
     Conclusion(
+        "target_approach",
+        "a robot not stopped by Assumption 2 that hears no robot, reads the boundary below I_e^safe and hears one "
+        "emitting target alone, below its I_g^safe, is on the attraction branch and never moves farther from that "
+        "target; at each such decision it steps d_max along the centre of Theta_g^att with probability at least "
+        "1 / (19 + p), which brings its squared distance to the target down by at least 2 r_r d_max cos(alpha)^2; "
+        "so, with probability 1, no robot stays in that state at all its decisions for good, and it leaves it "
+        "after at most (19 + p) ((beta_g + r_r)^2 - (r_g^safe)^2) / (2 r_r d_max cos(alpha)^2) such decisions "
+        "on average; and a decision at which that target's threshold fires, the boundary's does not and no robot "
+        "is heard leaves the robot within r_g^encap, in the annulus (noise-free readings; docs/theory.md T9)",
+        ("v1.reading", "v1.estimate.outside", "eq8.step.worst", "cert.free_step", "wall.chord", "wall.below",
+         "wall.free_step", "target.below", "target.free_step", "approach.progress", "v5.annulus.exact"),
+        ("corrected.model", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+         "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
+         "corrected.boundary.reading", "corrected.boundary.below_threshold", "corrected.target.below_threshold",
+         "corrected.deadlock.sensors", "audit.liveness.annulus"),
+    ),
+    Conclusion(
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
-        ("v5.annulus.exact", "eq18.inner"),
+        ("v5.annulus.exact", "eq18.inner", "approach.progress"),
         ("corrected.model", "model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
          "audit.liveness.capacity"),
-        open="rests on deadlock freedom, proved for isolated pairs and for swarms with a wide hull vertex off the static "
-             "branches only (see deadlock), and on the "
-             "attraction rule reaching the annulus under the certificates, which is measured in simulation but not proved",
+        open="proved for a robot alone with one target, which reaches the annulus with probability 1 and stays in it "
+             "while alone (target_approach, docs/theory.md T9), so with probability 1 no target with n_g = 1 stays "
+             "unencapsulated while a robot stays alone with it; open: that robots reach a target's influence region at all (the "
+             "paper cites a random-walk lemma for one robot, not for a swarm whose members block each other), "
+             "approach it while they hear other robots or read a boundary at or above its threshold (where the "
+             "certificates may shorten or refuse the centre step), and that n_g of them are in the annulus at one "
+             "step; these rest on deadlock freedom, proved only in part (see deadlock)",
     ),
 )
 

@@ -261,12 +261,12 @@ def test_stopped_robots_and_silent_targets_follow_the_encapsulation_step() -> No
         assert H.emitting_before(tr, e, s)[g] and not H.emitting_before(tr, e, s + 1)[g]
     outs = [check_trace(prm, tr, e) for e in range(3)]
     assert all(o.violations == () for o in outs)
-    wrong = H._stopped
+    wrong = H.stopped_before
     try:
-        H._stopped = lambda setup, trace, episode, t: np.zeros(setup.n, dtype=bool)  # type: ignore[assignment]
+        H.stopped_before = lambda setup, trace, episode, t: np.zeros(setup.n, dtype=bool)  # type: ignore[assignment]
         assert sum(len(check_trace(prm, tr, e).violations) for e, _, _ in done) > 0
     finally:
-        H._stopped = wrong
+        H.stopped_before = wrong
 
 
 def test_the_check_decides_from_the_state_before_the_step() -> None:
