@@ -158,3 +158,45 @@ def test_a_trace_altered_to_move_a_robot_away_is_caught() -> None:
             assert bad.farther == ((t, 0),)
             return
     pytest.fail("no covered decision to alter")
+
+
+def test_the_falsifiers_liveness_monitor_checks_t9_and_its_counterexample_replays() -> None:
+    """In a corrected campaign the liveness monitor also checks T9 at every decision, so a robot
+    stepping away from its target is a counterexample found at that step, not a missed target. On
+    the deliberately wrong controller (the paper's attraction angle) it finds one; without the T9
+    check the same case only succeeds. The counterexample file replays exactly, by the T9 check its
+    record names."""
+    from encapverify.falsifier import counterexample as cx
+    from encapverify.falsifier import monitors as M
+    from encapverify.falsifier.search import evaluate
+    from encapverify.falsifier.strategies import Case
+
+    drawn = _with_controller(CORRECTED, 'attract_angle = "sensor"')
+    start = simulate(drawn, [0], 1, 16, trace=True).trace
+    assert start is not None
+    pts = [[float(x), float(y), float(h)] for (x, y), h in zip(start.positions[0, 0], start.headings[0, 0], strict=True)]
+    text = CORRECTED.read_text().replace("[swarm]\n", f"[swarm]\ninitial = {pts}\n", 1).replace(
+        'preset = "corrected"', 'preset = "corrected"\nattract_angle = "sensor"').replace("episodes = 100", "episodes = 6")
+    wrong = P.loads(text, "sensor.toml")
+    case = Case(wrong, (), (), ("corrected.model",))
+    ev = evaluate(case, "liveness", kernel="numpy", theorem=True)
+    assert ev.finding is not None and ev.finding.what.startswith(M.APPROACH_WHAT) and ev.margin == -1.0
+    assert "moved farther" in ev.finding.what
+    assert evaluate(case, "liveness", kernel="numpy").finding is None   # every episode encapsulates
+    cex = cx.build(wrong, ev.finding, source="sensor.toml", name="sensor-t9", premises_hold=False,
+                   failing=("corrected.model",), description="the paper's attraction angle", found_by="test", corrected=True)
+    assert cex.replayed
+    rp = cx.replay(P.loads(cex.text, "sensor-t9.toml"))
+    assert rp.exact and rp.finding is not None and (rp.finding.step, rp.finding.robots) == (ev.finding.step, ev.finding.robots)
+
+
+def test_a_corrected_liveness_campaign_checks_t9_on_every_episode() -> None:
+    from encapverify.falsifier import Config, SearchSpace, campaign
+
+    cfg = Config(lemmas=("liveness",), examples=2, seed=3, shards=1, episodes=1,
+                 space=SearchSpace(steps=400, perturb=False, corrected=True), kernel="numpy")
+    res = campaign(P.load(CORRECTED), cfg)
+    s = res.lemmas["liveness"]
+    assert s.examples == 2 and s.t9_episodes == 2 and not s.falsified and s.theorem_counterexamples == ()
+    doc = s.to_json()
+    assert doc["t9_episodes"] == 2 and doc["counterexamples"] == [] and doc["falsified"] is False

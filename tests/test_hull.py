@@ -167,7 +167,7 @@ def test_the_falsifiers_deadlock_monitor_checks_t8_and_its_counterexample_replay
     wrong = _grid_file("certificate")
     wrong = replace(wrong, simulation=replace(wrong.simulation, steps=100, episodes=1))
     case = Case(wrong, (), (), ("corrected.model",))
-    ev = evaluate(case, "deadlock", kernel="numpy", hull=True)
+    ev = evaluate(case, "deadlock", kernel="numpy", theorem=True)
     assert ev.finding is not None and ev.finding.what.startswith(M.HULL_WHAT)
     assert ev.finding.step == 1 and ev.finding.robots[0] in {0, 2, 6, 8} and ev.margin == 0.0
     assert evaluate(case, "deadlock", kernel="numpy").finding is None
@@ -329,9 +329,9 @@ def test_a_corrected_campaign_checks_t8_only_on_cases_that_meet_its_premises(mon
     seen: list[bool] = []
     real = search.evaluate
 
-    def spy(case, lemma, kernel=None, kinds=search.monitors.SAFETY_KINDS, hull=False):  # type: ignore[no-untyped-def]
-        seen.append(hull)
-        return real(case, lemma, kernel, kinds, hull=hull)
+    def spy(case, lemma, kernel=None, kinds=search.monitors.SAFETY_KINDS, theorem=False):  # type: ignore[no-untyped-def]
+        seen.append(theorem)
+        return real(case, lemma, kernel, kinds, theorem=theorem)
 
     monkeypatch.setattr(search, "evaluate", spy)
     cfg = Config(lemmas=("deadlock",), examples=2, seed=3, shards=1, episodes=1,

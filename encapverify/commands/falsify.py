@@ -72,13 +72,14 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         err.write(f"warning: {deadlock_too_short(steps)}: this campaign does not attack deadlock (Lemma V.3)\n")
     check_output_dir(args.out, names=file_names(base.name, lemmas, args.shards), option="--out", inputs=(args.file,))
     from encapverify.commands._progress import bar
+    from encapverify.falsifier.monitors import APPROACH_WHAT
 
     best: dict[str, float] = {}
     falsified: set[str] = set()
 
     def shard_done(r: Any, b: Any) -> None:
         best[r.lemma] = min(best.get(r.lemma, math.inf), r.best_margin)
-        if r.counterexample is not None:
+        if r.counterexample is not None and (r.lemma != "liveness" or r.counterexample.finding.what.startswith(APPROACH_WHAT)):
             falsified.add(r.lemma)
         b.advance(1, "best margin so far: " + ", ".join(
             f"{k} {'falsified' if k in falsified else f'{v:+.4g}'}" for k, v in best.items()))
@@ -126,7 +127,7 @@ def _margin(x: float | None) -> str:
 
 def render_text(result: Any, paths: dict[str, str]) -> str:
     """The campaign summary: per lemma, ARCH-COMP style, then what each counterexample shows."""
-    from encapverify.falsifier.monitors import DEADLOCK_HOLD, PAPER
+    from encapverify.falsifier.monitors import APPROACH_WHAT, DEADLOCK_HOLD, PAPER
     from encapverify.falsifier.strategies import FORMATIONS, describe_space
 
     c = result.config
@@ -169,7 +170,7 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
     lines.append(head)
     lines.append("-" * len(head))
     for lemma, s in result.lemmas.items():
-        fals = "no*" if lemma == "liveness" else ("yes" if s.falsified else "no")
+        fals = "yes" if s.falsified else ("no*" if lemma == "liveness" else "no")
         first = "-" if s.simulations_to_first is None else str(s.simulations_to_first)
         lines.append(f"{lemma:<10} {PAPER[lemma]:<10} {s.examples:>8} {s.simulations:>6} {fals:>10} {first:>11} {_margin(s.best_margin):>12}")
     lines.append("")
@@ -179,6 +180,9 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
             lines.append(f"starts of the {lemma} examples: {drawn}; up to {s.largest_swarm} robots")
             if lemma == "deadlock" and s.t8_episodes:
                 lines.append(f"theorem T8 (docs/theory.md) also checked at every step of {s.t8_episodes} deadlock episodes")
+            if lemma == "liveness" and s.t9_episodes:
+                lines.append(f"theorem T9 (docs/theory.md) also checked at every decision of {s.t9_episodes} liveness episodes"
+                             + (f"; broken in {', '.join(s.theorem_counterexamples)}" if s.theorem_counterexamples else ""))
     lines.append("best margin: safety, smallest clearance minus r_s^safe (file units); deadlock, smallest share of "
                  "unfinished robots that moved at their latest update (0 without a deadlock: a stall shorter than "
                  f"{DEADLOCK_HOLD} steps); liveness, share of the step budget left (negative: targets missed)")
@@ -193,7 +197,7 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
         ce = shard.counterexample
         if ce is None:
             continue
-        kind = "evidence" if ce.lemma == "liveness" else "counterexample"
+        kind = "evidence" if ce.lemma == "liveness" and not ce.finding.what.startswith(APPROACH_WHAT) else "counterexample"
         lines.append("")
         lines.append(f"{kind} ({PAPER[ce.lemma]}, shard {shard.shard}): {paths.get(ce.name, ce.name)}")
         lines.append(f"  {ce.finding.what}")

@@ -226,9 +226,10 @@ def replay(params: Params, *, kernel: str | None = None) -> ReplayResult:
     assert tr is not None
     ep = res.episodes[0]
     end = int(tr.end_step[0])
-    by_hull = str(rec.get("what", "")).startswith(monitors.HULL_WHAT)  # recorded by the T8 check
+    what = str(rec.get("what", ""))
+    by_theorem = what.startswith((monitors.HULL_WHAT, monitors.APPROACH_WHAT))  # recorded by the T8 or T9 check
     chk = monitors.check_episode(params, tr.positions[0], end, tr.encapsulated_at[0], ep.update_period,
-                                 ep.start_offset, steps, episode, headings=tr.headings[0] if by_hull else None)
+                                 ep.start_offset, steps, episode, headings=tr.headings[0] if by_theorem else None)
     found = chk.findings[lemma]
     mine = fingerprint(params, seed, episode)
     status, diffs = compare(rec, found, mine)

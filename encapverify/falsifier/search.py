@@ -107,6 +107,8 @@ class ShardResult:
     """The most robots in an example counted."""
     t8_episodes: int = 0
     """Of the counted examples' episodes, how many the deadlock monitor also checked against T8."""
+    t9_episodes: int = 0
+    """Of the counted examples' episodes, how many the liveness monitor also checked against T9."""
 
 
 @dataclass(frozen=True)
@@ -131,6 +133,10 @@ class LemmaSummary:
     starts: tuple[int, ...] = (0,) * len(FORMATIONS)
     largest_swarm: int = 0
     t8_episodes: int = 0
+    t9_episodes: int = 0
+    theorem_counterexamples: tuple[str, ...] = ()
+    """Of :attr:`counterexamples`, those to a proved theorem (T9, for liveness), which a finite run
+    can refute, unlike a missed target."""
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"paper": PAPER[self.lemma], "falsified": self.falsified, "examples": self.examples,
@@ -143,9 +149,9 @@ class LemmaSummary:
         if self.lemma == "deadlock":
             out["t8_episodes"] = self.t8_episodes
         if self.lemma == "liveness":
-            out["falsified"] = False
-            out["evidence"] = out["counterexamples"]
-            out["counterexamples"] = []
+            out["t9_episodes"] = self.t9_episodes
+            out["evidence"] = [c for c in self.counterexamples if c not in self.theorem_counterexamples]
+            out["counterexamples"] = list(self.theorem_counterexamples)
             out["runs"] = self.runs
             out["failures"] = self.failures
             out["failure_rate"] = self.failures / self.runs if self.runs else None
@@ -170,7 +176,9 @@ class Campaign:
 
     @property
     def falsified(self) -> bool:
-        return any(s.falsified for k, s in self.lemmas.items() if k != "liveness")
+        """A counterexample was found, replayed and saved: of safety or deadlock, or of liveness one
+        to theorem T9 (a missed target is evidence, not a counterexample)."""
+        return any(s.falsified for s in self.lemmas.values())
 
     def to_json(self) -> dict[str, Any]:
         c = self.config
@@ -239,10 +247,23 @@ PREFIXES = (50, 400)
 """Step budgets tried before the whole one for safety and deadlock (see :func:`evaluate`)."""
 
 
+THEOREMS = {"deadlock": "hull_deadlock", "liveness": "target_approach"}
+"""The proved theorem a lemma's monitor also checks on every episode of a corrected campaign
+(T8 and T9 of docs/theory.md), step by step, so that a violation is found where it happens."""
+
+
+def checks_theorem(corrected: bool, lemma: str, failing: Sequence[str]) -> bool:
+    """Whether a case of a campaign (``corrected``: of the corrected preset) whose failing premises
+    are ``failing`` has its episodes checked against ``lemma``'s theorem: only when it meets every
+    premise of that theorem."""
+    return corrected and lemma in THEOREMS and theory.premises_met(THEOREMS[lemma], failing)
+
+
 def evaluate(case: Case, lemma: str, kernel: str | None = None,
-             kinds: tuple[str, ...] = monitors.SAFETY_KINDS, hull: bool = False) -> Evaluation:
-    """Simulate a case's episodes and apply the lemma's monitor to each (``hull``: the deadlock
-    monitor also checks theorem T8 on every episode, by its schedule, for cases that meet its premises).
+             kinds: tuple[str, ...] = monitors.SAFETY_KINDS, theorem: bool = False) -> Evaluation:
+    """Simulate a case's episodes and apply the lemma's monitor to each (``theorem``: the monitor
+    also checks the lemma's theorem of :data:`THEOREMS` on every episode, by its schedule, for
+    cases that meet its premises: T8 for deadlock, T9 for liveness).
 
     Safety and deadlock violations are decided by the trajectory up to the violating step,
     and an episode's first ``t`` steps are the same whatever its step budget (every random
@@ -264,7 +285,7 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None,
         for q, ep in enumerate(res.episodes):
             checks.append(monitors.check_episode(prm, tr.positions[q], int(tr.end_step[q]), tr.encapsulated_at[q],
                                                  ep.update_period, ep.start_offset, sim.steps, ep.index, (lemma,), kinds,
-                                                 tr.headings[q] if hull else None))
+                                                 tr.headings[q] if theorem else None))
         found = any(c.findings[lemma] is not None for c in checks)
         finished = all(int(e) < steps for e in tr.end_step)
         if found or finished:
@@ -313,7 +334,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
             if ev is None:
                 if sims_at_first and raising and len(log) - first_failure[0] > config.shrink_limit:
                     raise _OutOfTime()              # shrunk long enough: keep the smallest so far
-                ev = evaluate(case, lemma, config.kernel, config.kinds, hull=space.corrected and theory.premises_met("hull_deadlock", case.failing_premises))
+                ev = evaluate(case, lemma, config.kernel, config.kinds, theorem=checks_theorem(space.corrected, lemma, case.failing_premises))
                 cache[case.params] = ev
                 sims[0] += case.params.simulation.episodes
                 log.append(ev)
@@ -381,7 +402,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
                        len(log) - examples, stopped, time.time() - t0, near,
                        secs_at_first[0] if secs_at_first else None, starts,
                        max((ev.case.params.swarm.count for ev in counted), default=0),
-                       sum(c.t8 for ev in counted for c in ev.checks))
+                       sum(c.t8 for ev in counted for c in ev.checks), sum(c.t9 for ev in counted for c in ev.checks))
 
 
 # --------------------------------------------------------------------------------------
@@ -412,17 +433,20 @@ def _summaries(config: Config, shards: Sequence[ShardResult]) -> dict[str, Lemma
             before += s.simulations
             before_s += s.seconds
         ces = tuple(s.counterexample.name for s in mine if s.counterexample is not None)
+        proved = tuple(s.counterexample.name for s in mine if s.counterexample is not None and s.counterexample.replayed
+                       and s.counterexample.finding.what.startswith(monitors.APPROACH_WHAT))
         runs = sum(s.runs for s in mine)
         fails = sum(s.failures for s in mine)
         margins = [s.best_margin for s in mine if math.isfinite(s.best_margin)]
         out[lemma] = LemmaSummary(
-            lemma=lemma, falsified=lemma != "liveness" and any(s.counterexample is not None and s.counterexample.replayed for s in mine),
+            lemma=lemma, falsified=bool(proved) if lemma == "liveness" else any(s.counterexample is not None and s.counterexample.replayed for s in mine),
             examples=sum(s.examples for s in mine), simulations=sum(s.simulations for s in mine),
             simulations_to_first=first, best_margin=min(margins) if margins else None, counterexamples=ces,
             runs=runs, failures=fails, ci95=wilson(fails, runs) if lemma == "liveness" and runs else None,
             stopped=tuple(s.stopped for s in mine), near_misses=sum(s.near_misses for s in mine), seconds_to_first=first_s,
             starts=tuple(sum(col) for col in zip(*(s.starts for s in mine), strict=True)) if mine else (0,) * len(FORMATIONS),
-            largest_swarm=max((s.largest_swarm for s in mine), default=0), t8_episodes=sum(s.t8_episodes for s in mine))
+            largest_swarm=max((s.largest_swarm for s in mine), default=0), t8_episodes=sum(s.t8_episodes for s in mine),
+            t9_episodes=sum(s.t9_episodes for s in mine), theorem_counterexamples=proved)
     return out
 
 
