@@ -40,13 +40,13 @@ def main() -> None:
         base = P.with_controller_preset(P.loads(body, str(FILE)), "corrected")
         cases = [Case(replace(base, simulation=replace(base.simulation, steps=1000, episodes=2, seed=s)), (), (), ())
                  for s in range(1, args.cases + 1)]
-        evaluate(cases[0], "deadlock", args.kernel, hull=True)   # warm-up: compile or load the kernel
+        evaluate(cases[0], "deadlock", args.kernel, theorem=True)   # warm-up: compile or load the kernel
         times: dict[bool, list[float]] = {False: [], True: []}
         checked = 0
         for case in cases:
             for hull in (False, True):
                 t0 = time.perf_counter()
-                ev = evaluate(case, "deadlock", args.kernel, hull=hull)
+                ev = evaluate(case, "deadlock", args.kernel, theorem=hull)
                 times[hull].append(time.perf_counter() - t0)
                 if hull:
                     checked += sum(c.t8 for c in ev.checks)

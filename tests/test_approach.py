@@ -17,6 +17,7 @@ from encapverify import params as P
 from encapverify.sim import approach as A
 from encapverify.sim import numpy_path as NP
 from encapverify.sim import simulate
+from encapverify.sim.result import Trace
 from encapverify.sim.setup import CERT_INTERIOR, Setup, build
 from tests.conftest import EXAMPLES
 
@@ -200,3 +201,37 @@ def test_a_corrected_liveness_campaign_checks_t9_on_every_episode() -> None:
     assert s.examples == 2 and s.t9_episodes == 2 and not s.falsified and s.theorem_counterexamples == ()
     doc = s.to_json()
     assert doc["t9_episodes"] == 2 and doc["counterexamples"] == [] and doc["falsified"] is False
+
+
+def _covered_step_by_step(prm: P.Params, tr: Trace, e: int) -> tuple[int, int]:
+    """T9's covered and target-avoidance decisions of episode ``e``, recomputed one step at a time
+    from the hull module's stopped and emitting sets (an oracle for the batched check)."""
+    from encapverify.sim import hull as H
+
+    su = build(prm)
+    pos, gam = tr.positions[e], tr.headings[e]
+    covered = avoiding = 0
+    for t in range(1, int(tr.end_step[e]) + 1):
+        who = np.flatnonzero(~H.stopped_before(su, tr, e, t))
+        sx, sy = NP.sensor_points(su, pos[t - 1, who, 0], pos[t - 1, who, 1], gam[t - 1, who])
+        zr = NP.robot_readings(su, pos[t - 1][None], np.zeros(who.size, dtype=np.int64), who, sx, sy)
+        active = np.repeat(H.emitting_before(tr, e, t)[None], who.size, axis=0)
+        zg, gdom = NP.target_readings(su, active, sx, sy)
+        trig = NP.triggers(su, zg, gdom, NP.boundary_readings(su, sx, sy))
+        heard = sum((NP.target_readings(su, active & (np.arange(su.m) == g)[None], sx, sy)[0] > 0).any(axis=1)
+                    for g in range(su.m))
+        base = ~(zr > 0).any(axis=1) & ~trig.trig_e & (heard == 1)
+        covered += int((base & ~trig.trig_g).sum())
+        avoiding += int((base & trig.trig_g).sum())
+    return covered, avoiding
+
+
+def test_the_batched_check_counts_what_a_step_by_step_recomputation_counts() -> None:
+    prm = P.load(EXAMPLES / "three-targets.toml")
+    prm = P.with_controller_preset(prm, "corrected")
+    res = simulate(prm, [0, 1], 600, 4, trace=True, kernel="numpy")
+    assert res.trace is not None
+    assert any(0 <= s < int(res.trace.end_step[e]) for e in range(2) for s in res.trace.encapsulated_at[e])
+    for e in range(2):
+        c = A.check_trace(prm, res.trace, e)
+        assert (c.covered, c.avoiding) == _covered_step_by_step(prm, res.trace, e) and c.covered > 0

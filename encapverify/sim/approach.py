@@ -21,7 +21,7 @@ import numpy as np
 
 from encapverify.params import Params
 from encapverify.sim import numpy_path as NP
-from encapverify.sim.hull import emitting_before, stopped_before
+from encapverify.sim.hull import stopped_before
 from encapverify.sim.result import Trace
 from encapverify.sim.setup import CERT_INTERIOR, Setup, build, scheduled
 
@@ -63,12 +63,13 @@ class ApproachCheck:
 
 
 def _alone(setup: Setup, active: np.ndarray, sx: np.ndarray, sy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """For each robot (rows of ``sx``): how many emitting targets it hears, and the last one heard."""
+    """For each decision (rows of ``sx``; ``active``, its emitting targets): how many emitting
+    targets it hears, and the last one heard."""
     heard = np.zeros(sx.shape[0], dtype=np.int64)
     which = np.full(sx.shape[0], -1, dtype=np.int64)
-    for g in np.flatnonzero(active):
+    for g in range(setup.m):
         only = np.zeros((sx.shape[0], setup.m), dtype=bool)
-        only[:, g] = True
+        only[:, g] = active[:, g]
         z, _ = NP.target_readings(setup, only, sx, sy)
         hit = (z > 0).any(axis=1)
         heard += hit
@@ -76,11 +77,25 @@ def _alone(setup: Setup, active: np.ndarray, sx: np.ndarray, sy: np.ndarray) -> 
     return heard, which
 
 
+def _stopped_and_emitting(setup: Setup, trace: Trace, episode: int, end: int) -> tuple[np.ndarray, np.ndarray]:
+    """For every step ``t`` (rows ``0 .. end``): the robots stopped before it and the targets still
+    emitting when it is decided (as :func:`encapverify.sim.hull.stopped_before` and
+    :func:`~encapverify.sim.hull.emitting_before` say for one step)."""
+    stopped = np.zeros((end + 1, setup.n), dtype=bool)
+    emitting = np.ones((end + 1, setup.m), dtype=bool)
+    for g, s in enumerate(trace.encapsulated_at[episode]):
+        if 0 <= s < end:
+            stopped[s + 1:] |= stopped_before(setup, trace, episode, s + 1)
+            emitting[s + 1:, g] = False
+    return stopped, emitting
+
+
 def check_trace(params: Params, trace: Trace, episode: int = 0, *,
                 schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None) -> ApproachCheck:
     """T9's conclusions at every decision of ``episode`` (a row of ``trace``) that meets its
     hypotheses. ``schedule`` is the episode's update periods and start offsets, as for
-    :func:`encapverify.sim.hull.check_trace` (``ValueError`` when the file draws them and none is given)."""
+    :func:`encapverify.sim.hull.check_trace` (``ValueError`` when the file draws them and none is given).
+    Every decision of the episode is recomputed at once."""
     setup = build(params)
     n = setup.n
     if schedule is None:
@@ -90,44 +105,37 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
                              "schedule (EpisodeResult.update_period, start_offset)")
         schedule = ((1,) * n, (0,) * n)
     pos, gam = trace.positions[episode], trace.headings[episode]
-    decides = scheduled(schedule[0], schedule[1], len(pos) - 1)
     end = int(trace.end_step[episode])
+    decides = scheduled(schedule[0], schedule[1], len(pos) - 1)[: end + 1]
+    stopped, emitting = _stopped_and_emitting(setup, trace, episode, end)
+    mask = decides & ~stopped
+    mask[0] = False                                    # step 0 is the initial state: nothing is decided
+    tt, who = np.nonzero(mask)                         # in step order, then robot order
+    if tt.size == 0:
+        return ApproachCheck(0, 0, (), 0, (), ())
+    x, y = pos[tt - 1, who, 0], pos[tt - 1, who, 1]
+    sx, sy = NP.sensor_points(setup, x, y, gam[tt - 1, who])
+    zr = NP.robot_readings(setup, pos, tt - 1, who, sx, sy)
+    active = emitting[tt]
+    zg, gdom = NP.target_readings(setup, active, sx, sy)
+    ze = NP.boundary_readings(setup, sx, sy)
+    tr = NP.triggers(setup, zg, gdom, ze)
+    heard, g = _alone(setup, active, sx, sy)
+    base = ~(zr > 0).any(axis=1) & ~tr.trig_e & (heard == 1)
+    attract = base & ~tr.trig_g
+    avoid = base & tr.trig_g
+    gi = np.maximum(g, 0)
+    centre = setup.target_center[gi]
+    before = np.hypot(x - centre[:, 0], y - centre[:, 1])
+    after = np.hypot(pos[tt, who, 0] - centre[:, 0], pos[tt, who, 1] - centre[:, 1])
     kap = kappa(setup) * (1 - 1e-9)
-    covered = progress = avoiding = 0
-    farther: list[tuple[int, int]] = []
-    outside: list[tuple[int, int]] = []
+    farther = attract & (after > before * (1 + DISTANCE_SLACK))
+    outside = avoid & (after > setup.target_r_encap[gi] * (1 + DISTANCE_SLACK))
     runs: list[int] = []
-    open_run = np.zeros(n, dtype=np.int64)
-    for t in range(1, end + 1):
-        who = np.flatnonzero(~stopped_before(setup, trace, episode, t) & decides[t])
-        if who.size == 0:
-            continue
-        x, y = pos[t - 1, who, 0], pos[t - 1, who, 1]
-        sx, sy = NP.sensor_points(setup, x, y, gam[t - 1, who])
-        zr = NP.robot_readings(setup, pos[t - 1][None], np.zeros(who.size, dtype=np.int64), who, sx, sy)
-        active = emitting_before(trace, episode, t)
-        zg, gdom = NP.target_readings(setup, np.repeat(active[None], who.size, axis=0), sx, sy)
-        ze = NP.boundary_readings(setup, sx, sy)
-        tr = NP.triggers(setup, zg, gdom, ze)
-        heard, g = _alone(setup, active, sx, sy)
-        base = ~(zr > 0).any(axis=1) & ~tr.trig_e & (heard == 1)
-        attract = base & ~tr.trig_g
-        avoid = base & tr.trig_g
-        gi = np.maximum(g, 0)
-        centre = setup.target_center[gi]
-        before = np.hypot(x - centre[:, 0], y - centre[:, 1])
-        after = np.hypot(pos[t, who, 0] - centre[:, 0], pos[t, who, 1] - centre[:, 1])
-        covered += int(attract.sum())
-        progress += int((attract & (before * before - after * after >= kap)).sum())
-        farther += [(t, int(r)) for r in who[attract & (after > before * (1 + DISTANCE_SLACK))]]
-        avoiding += int(avoid.sum())
-        limit = setup.target_r_encap[gi] * (1 + DISTANCE_SLACK)
-        outside += [(t, int(r)) for r in who[avoid & (after > limit)]]
-        for r, on in zip(who, attract, strict=True):
-            if on:
-                open_run[r] += 1
-            elif open_run[r]:
-                runs.append(int(open_run[r]))
-                open_run[r] = 0
-    runs += [int(v) for v in open_run if v]
-    return ApproachCheck(covered, progress, tuple(farther), avoiding, tuple(outside), tuple(runs))
+    for r in range(n):
+        on = attract[who == r].astype(np.int8)
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], on, [0]])))
+        runs += [int(b - a) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+    return ApproachCheck(int(attract.sum()), int((attract & (before * before - after * after >= kap)).sum()),
+                         tuple((int(t), int(r)) for t, r in zip(tt[farther], who[farther], strict=True)), int(avoid.sum()),
+                         tuple((int(t), int(r)) for t, r in zip(tt[outside], who[outside], strict=True)), tuple(runs))
