@@ -40,7 +40,7 @@ def main() -> None:
             ev = evaluate(case, "liveness", args.kernel, theorem=theorem)
             times[theorem].append(time.perf_counter() - t0)
             if theorem:
-                checked += sum(c.t9 for c in ev.checks)
+                checked += sum(c.t9_t10 for c in ev.checks)
                 assert ev.finding is None or not ev.finding.what.startswith("T9"), ev.finding
     plain, with_t9 = statistics.median(times[False]), statistics.median(times[True])
     print(f"{'cases':>5} {'T9 episodes':>11} {'without s':>9} {'with s':>7} {'ratio':>6}")

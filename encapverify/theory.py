@@ -148,15 +148,31 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
          "corrected.deadlock.sensors", "audit.liveness.annulus"),
     ),
     Conclusion(
+        "target_search",
+        "a robot not stopped by Assumption 2 that hears nothing (no robot, boundary or target reading) while a target "
+        "emits is on the random-walk branch and steps d_max in a direction uniform on the circle; with probability 1/3 "
+        "that direction is within 60 degrees of a given emitting target, and while the robot is at least beta_g from "
+        "it such a step lowers its squared distance by at least d_max (beta_g - d_max); within beta_g it hears the "
+        "target; so a robot that hears nothing stops hearing nothing within N = ceil((D^2 - beta_g^2) / (d_max "
+        "(beta_g - d_max))) decisions (D its distance to that target) with probability at least 3^-N, and with "
+        "probability 1 no robot hears nothing for good (noise-free readings; docs/theory.md T10)",
+        ("cert.free_step", "wall.free_step", "target.free_step", "walk.progress"),
+        ("corrected.model", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+         "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
+         "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors"),
+    ),
+    Conclusion(
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
-        ("v5.annulus.exact", "eq18.inner", "approach.progress"),
+        ("v5.annulus.exact", "eq18.inner", "approach.progress", "walk.progress"),
         ("corrected.model", "model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
          "audit.liveness.capacity"),
         open="proved for a robot alone with one target, which reaches the annulus with probability 1 and stays in it "
              "while alone (target_approach, docs/theory.md T9), so with probability 1 no target with n_g = 1 stays "
-             "unencapsulated while a robot stays alone with it; open: that robots reach a target's influence region at all (the "
-             "paper cites a random-walk lemma for one robot, not for a swarm whose members block each other), "
+             "unencapsulated while a robot stays alone with it; and for a robot that hears nothing, which with probability 1 "
+             "comes to hear something: a robot, the boundary or a target (target_search, docs/theory.md T10); open: "
+             "that robots reach a target's influence region from beside a boundary or among other robots (the paper "
+             "cites a random-walk lemma for one robot, not for a swarm whose members block each other), that they "
              "approach it while they hear other robots or read a boundary at or above its threshold (where the "
              "certificates may shorten or refuse the centre step), and that n_g of them are in the annulus at one "
              "step; these rest on deadlock freedom, proved only in part (see deadlock)",

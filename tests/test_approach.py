@@ -198,9 +198,9 @@ def test_a_corrected_liveness_campaign_checks_t9_on_every_episode() -> None:
                  space=SearchSpace(steps=400, perturb=False, corrected=True), kernel="numpy")
     res = campaign(P.load(CORRECTED), cfg)
     s = res.lemmas["liveness"]
-    assert s.examples == 2 and s.t9_episodes == 2 and not s.falsified and s.theorem_counterexamples == ()
+    assert s.examples == 2 and s.t9_t10_episodes == 2 and not s.falsified and s.theorem_counterexamples == ()
     doc = s.to_json()
-    assert doc["t9_episodes"] == 2 and doc["counterexamples"] == [] and doc["falsified"] is False
+    assert doc["t9_t10_episodes"] == 2 and doc["counterexamples"] == [] and doc["falsified"] is False
 
 
 def _covered_step_by_step(prm: P.Params, tr: Trace, e: int) -> tuple[int, int]:
@@ -235,3 +235,65 @@ def test_the_batched_check_counts_what_a_step_by_step_recomputation_counts() -> 
     for e in range(2):
         c = A.check_trace(prm, res.trace, e)
         assert (c.covered, c.avoiding) == _covered_step_by_step(prm, res.trace, e) and c.covered > 0
+
+
+# -- T10: a robot that hears nothing walks ---------------------------------------------------
+
+
+def test_a_robot_hearing_nothing_takes_d_max_at_its_uniform_random_heading() -> None:
+    """T10 on the decision function: with every reading zero the robot is on the random-walk branch,
+    turns by exactly ``2 pi u`` for its draw ``u`` and steps exactly ``d_max`` (T2, wall.free_step and
+    target.free_step certify it), so its direction is uniform whatever its heading."""
+    su = build(P.load(CORRECTED))
+    R = 500
+    z = np.zeros((R, su.p))
+    u = (np.arange(R) + 0.5) / R
+    theta, d, branch = NP.decide(su, z, z, np.zeros((R, su.p), dtype=np.int64), z, u, np.full(R, 0.3), np.full(R, 0.3))
+    assert (branch == 2).all() and (d == su.d_max).all()
+    assert np.array_equal(theta, u * 2 * math.pi)
+
+
+def _beta4() -> P.Params:
+    text = CORRECTED.read_text()
+    assert "\nbeta = 8.0 " in text
+    return P.loads(text.replace("\nbeta = 8.0 ", "\nbeta = 4.0 "), "beta4.toml")   # a smaller reach: more silent robots
+
+
+def test_silent_robots_step_d_max_in_uniform_directions_on_traces() -> None:
+    from scipy import stats
+
+    from encapverify.stats import wilson
+
+    prm = _beta4()
+    checks = _episodes(prm, list(range(8)), 11)
+    silent = sum(c.silent for c in checks)
+    toward = sum(c.toward for c in checks)
+    assert silent > 20_000 and all(c.short == () for c in checks)
+    lo, hi = wilson(toward, silent, z=3.29)   # 99.9 %: within 60 degrees of the nearest target with probability 1/3
+    assert lo < 1 / 3 < hi
+    bearings = np.concatenate([np.array(c.bearings) for c in checks]) / (2 * math.pi)
+    assert len(bearings) == silent and stats.kstest(bearings, "uniform").pvalue > 1e-3
+
+
+def test_a_shortened_silent_step_is_a_t10_finding() -> None:
+    from encapverify.falsifier import monitors as M
+
+    prm = _beta4()
+    res = simulate(prm, [0], 3000, 11, trace=True)
+    tr = res.trace
+    assert tr is not None
+    ep = res.episodes[0]
+    first = A.check_trace(prm, tr, 0)
+    assert first.silent and not first.short
+    pos = tr.positions[0]
+    for t in range(1, int(tr.end_step[0]) + 1):
+        step = np.hypot(*(pos[t] - pos[t - 1]).T)
+        for r in np.flatnonzero(step > 0):
+            altered = tr.positions.copy()
+            altered[0, t:, r] -= 0.5 * (pos[t, r] - pos[t - 1, r])     # half the step, kept from then on
+            cut = replace(tr, positions=altered, end_step=np.array([t]))
+            if (t, int(r)) in A.check_trace(prm, cut, 0).short:
+                f = M.approach(prm, altered[0], tr.headings[0], t, tr.encapsulated_at[0], ep.update_period, ep.start_offset)
+                assert f is not None and f.what.startswith(M.T10_WHAT) and (f.step, f.robots) == (t, (int(r),))
+                return
+    pytest.fail("no silent decision to alter")

@@ -180,8 +180,8 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
             lines.append(f"starts of the {lemma} examples: {drawn}; up to {s.largest_swarm} robots")
             if lemma == "deadlock" and s.t8_episodes:
                 lines.append(f"theorem T8 (docs/theory.md) also checked at every step of {s.t8_episodes} deadlock episodes")
-            if lemma == "liveness" and s.t9_episodes:
-                lines.append(f"theorem T9 (docs/theory.md) also checked at every decision of {s.t9_episodes} liveness episodes"
+            if lemma == "liveness" and s.t9_t10_episodes:
+                lines.append(f"theorems T9 and T10 (docs/theory.md) also checked at every decision of {s.t9_t10_episodes} liveness episodes"
                              + (f"; broken in {', '.join(s.theorem_counterexamples)}" if s.theorem_counterexamples else ""))
     lines.append("best margin: safety, smallest clearance minus r_s^safe (file units); deadlock, smallest share of "
                  "unfinished robots that moved at their latest update (0 without a deadlock: a stall shorter than "

@@ -67,8 +67,8 @@ class EpisodeCheck:
     time: int | None
     t8: bool = False
     """Whether the deadlock monitor also checked theorem T8 on this episode (:func:`hull`)."""
-    t9: bool = False
-    """Whether the liveness monitor also checked theorem T9 on this episode (:func:`approach`)."""
+    t9_t10: bool = False
+    """Whether the liveness monitor also checked theorems T9 and T10 on this episode (:func:`approach`)."""
 
 
 def _clamp(x: float) -> float:
@@ -321,29 +321,34 @@ def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, 
                    f"not stopped and below both static thresholds, did not move at step {t}", 0.0)
 
 
-APPROACH_WHAT = "T9 (docs/theory.md):"
+T9_WHAT = "T9 (docs/theory.md):"
+T10_WHAT = "T10 (docs/theory.md):"
+APPROACH_WHAT = (T9_WHAT, T10_WHAT)
 """How a liveness finding of the approach check (:func:`approach`) begins: a counterexample to a
-proved theorem, unlike a run that merely missed a target."""
+proved theorem, unlike a run that merely missed a target (``str.startswith`` takes the tuple)."""
 
 
 def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
              period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0) -> Finding | None:
-    """The first decision of an episode that breaks theorem T9 (docs/theory.md): a robot alone with
-    one target, below every threshold, that moved farther from it, or one avoiding that target alone
-    that ended beyond ``r_g^encap`` (:func:`encapverify.sim.approach.check_trace`)."""
+    """The first decision of an episode that breaks theorem T9 or T10 (docs/theory.md): a robot
+    alone with one target, below every threshold, that moved farther from it, or one avoiding that
+    target alone that ended beyond ``r_g^encap`` (T9); a robot that heard nothing while a target
+    emitted and did not step ``d_max`` (T10) (:func:`encapverify.sim.approach.check_trace`)."""
     from encapverify.sim.approach import check_trace
     from encapverify.sim.result import Trace
 
     centres = np.array([[float(t.center[0]), float(t.center[1])] for t in params.targets]).reshape(-1, 2)
     tr = Trace(positions[None], headings[None], centres, np.asarray(enc_at)[None], np.array([end]), np.array([episode]), 0)
     out = check_trace(params, tr, 0, schedule=(period, offset))
-    bad = sorted([(t, r, "farther") for t, r in out.farther] + [(t, r, "outside") for t, r in out.outside])
+    bad = sorted([(t, r, "farther") for t, r in out.farther] + [(t, r, "outside") for t, r in out.outside]
+                 + [(t, r, "short") for t, r in out.short])
     if not bad:
         return None
     t, r, kind = bad[0]
-    what = ("alone with one target and below every static threshold, moved farther from it" if kind == "farther" else
-            "alone with one target and avoiding it, ended beyond r_g^encap, out of the annulus")
-    return Finding("liveness", episode, t, (r,), f"{APPROACH_WHAT} robot {r}, {what} at step {t}", -1.0)
+    what = {"farther": f"{T9_WHAT} robot {r}, alone with one target and below every static threshold, moved farther from it",
+            "outside": f"{T9_WHAT} robot {r}, alone with one target and avoiding it, ended beyond r_g^encap, out of the annulus",
+            "short": f"{T10_WHAT} robot {r}, hearing nothing while a target emitted, did not step d_max"}[kind]
+    return Finding("liveness", episode, t, (r,), f"{what} at step {t}", -1.0)
 
 
 def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, period: tuple[int, ...],
@@ -352,7 +357,7 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
     """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``).
     With ``headings`` (the episode's, from its trace), an episode without a deadlock is also checked
     against T8 (:func:`hull`), whose violation is a deadlock finding, and every episode against T9
-    (:func:`approach`), whose violation is a liveness finding."""
+    and T10 (:func:`approach`), whose violation is a liveness finding."""
     margins: dict[str, float] = {}
     findings: dict[str, Finding | None] = {}
     t8 = False
@@ -366,14 +371,14 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
             if findings["deadlock"] is not None:
                 margins["deadlock"] = 0.0
     ml, fl = liveness(params, positions, end, enc_at, steps, episode)
-    t9 = False
+    t9_t10 = False
     if "liveness" in lemmas:
         margins["liveness"], findings["liveness"] = ml, fl
         if headings is not None:
-            t9 = True
+            t9_t10 = True
             theorem = approach(params, positions, headings, end, enc_at, period, offset, episode)
             if theorem is not None:
                 margins["liveness"], findings["liveness"] = theorem.margin, theorem
     times = [int(v) for v in enc_at if v >= 0]
     success = fl is None
-    return EpisodeCheck(episode, margins, findings, success, max(times) if success and times else None, t8, t9)
+    return EpisodeCheck(episode, margins, findings, success, max(times) if success and times else None, t8, t9_t10)

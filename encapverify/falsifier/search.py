@@ -107,8 +107,8 @@ class ShardResult:
     """The most robots in an example counted."""
     t8_episodes: int = 0
     """Of the counted examples' episodes, how many the deadlock monitor also checked against T8."""
-    t9_episodes: int = 0
-    """Of the counted examples' episodes, how many the liveness monitor also checked against T9."""
+    t9_t10_episodes: int = 0
+    """Of the counted examples' episodes, how many the liveness monitor also checked against T9 and T10."""
 
 
 @dataclass(frozen=True)
@@ -133,10 +133,10 @@ class LemmaSummary:
     starts: tuple[int, ...] = (0,) * len(FORMATIONS)
     largest_swarm: int = 0
     t8_episodes: int = 0
-    t9_episodes: int = 0
+    t9_t10_episodes: int = 0
     theorem_counterexamples: tuple[str, ...] = ()
-    """Of :attr:`counterexamples`, those to a proved theorem (T9, for liveness), which a finite run
-    can refute, unlike a missed target."""
+    """Of :attr:`counterexamples`, those to a proved theorem (T9 or T10, for liveness), which a
+    finite run can refute, unlike a missed target."""
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"paper": PAPER[self.lemma], "falsified": self.falsified, "examples": self.examples,
@@ -149,7 +149,7 @@ class LemmaSummary:
         if self.lemma == "deadlock":
             out["t8_episodes"] = self.t8_episodes
         if self.lemma == "liveness":
-            out["t9_episodes"] = self.t9_episodes
+            out["t9_t10_episodes"] = self.t9_t10_episodes
             out["evidence"] = [c for c in self.counterexamples if c not in self.theorem_counterexamples]
             out["counterexamples"] = list(self.theorem_counterexamples)
             out["runs"] = self.runs
@@ -177,7 +177,7 @@ class Campaign:
     @property
     def falsified(self) -> bool:
         """A counterexample was found, replayed and saved: of safety or deadlock, or of liveness one
-        to theorem T9 (a missed target is evidence, not a counterexample)."""
+        to theorem T9 or T10 (a missed target is evidence, not a counterexample)."""
         return any(s.falsified for s in self.lemmas.values())
 
     def to_json(self) -> dict[str, Any]:
@@ -247,23 +247,23 @@ PREFIXES = (50, 400)
 """Step budgets tried before the whole one for safety and deadlock (see :func:`evaluate`)."""
 
 
-THEOREMS = {"deadlock": "hull_deadlock", "liveness": "target_approach"}
-"""The proved theorem a lemma's monitor also checks on every episode of a corrected campaign
-(T8 and T9 of docs/theory.md), step by step, so that a violation is found where it happens."""
+THEOREMS = {"deadlock": ("hull_deadlock",), "liveness": ("target_approach", "target_search")}
+"""The proved theorems a lemma's monitor also checks on every episode of a corrected campaign
+(T8; T9 and T10 of docs/theory.md), step by step, so that a violation is found where it happens."""
 
 
 def checks_theorem(corrected: bool, lemma: str, failing: Sequence[str]) -> bool:
     """Whether a case of a campaign (``corrected``: of the corrected preset) whose failing premises
-    are ``failing`` has its episodes checked against ``lemma``'s theorem: only when it meets every
-    premise of that theorem."""
-    return corrected and lemma in THEOREMS and theory.premises_met(THEOREMS[lemma], failing)
+    are ``failing`` has its episodes checked against ``lemma``'s theorems: only when it meets every
+    premise of each."""
+    return corrected and lemma in THEOREMS and all(theory.premises_met(c, failing) for c in THEOREMS[lemma])
 
 
 def evaluate(case: Case, lemma: str, kernel: str | None = None,
              kinds: tuple[str, ...] = monitors.SAFETY_KINDS, theorem: bool = False) -> Evaluation:
     """Simulate a case's episodes and apply the lemma's monitor to each (``theorem``: the monitor
     also checks the lemma's theorem of :data:`THEOREMS` on every episode, by its schedule, for
-    cases that meet its premises: T8 for deadlock, T9 for liveness).
+    cases that meet their premises: T8 for deadlock, T9 and T10 for liveness).
 
     Safety and deadlock violations are decided by the trajectory up to the violating step,
     and an episode's first ``t`` steps are the same whatever its step budget (every random
@@ -402,7 +402,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
                        len(log) - examples, stopped, time.time() - t0, near,
                        secs_at_first[0] if secs_at_first else None, starts,
                        max((ev.case.params.swarm.count for ev in counted), default=0),
-                       sum(c.t8 for ev in counted for c in ev.checks), sum(c.t9 for ev in counted for c in ev.checks))
+                       sum(c.t8 for ev in counted for c in ev.checks), sum(c.t9_t10 for ev in counted for c in ev.checks))
 
 
 # --------------------------------------------------------------------------------------
@@ -446,7 +446,7 @@ def _summaries(config: Config, shards: Sequence[ShardResult]) -> dict[str, Lemma
             stopped=tuple(s.stopped for s in mine), near_misses=sum(s.near_misses for s in mine), seconds_to_first=first_s,
             starts=tuple(sum(col) for col in zip(*(s.starts for s in mine), strict=True)) if mine else (0,) * len(FORMATIONS),
             largest_swarm=max((s.largest_swarm for s in mine), default=0), t8_episodes=sum(s.t8_episodes for s in mine),
-            t9_episodes=sum(s.t9_episodes for s in mine), theorem_counterexamples=proved)
+            t9_t10_episodes=sum(s.t9_t10_episodes for s in mine), theorem_counterexamples=proved)
     return out
 
 

@@ -25,6 +25,7 @@ from encapverify.proofs.corrected_claims import (
     _hp_window,
     _target_below,
     _target_free,
+    _walk_progress,
     _wall_below,
     _wall_chord,
     _wall_free,
@@ -977,6 +978,20 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         lambda: _approach_progress(),
         lambda: _approach_progress(nudge=True),
         "takes any heading whose attraction cap is d_max, not the centre, and drops D >= d_g",
+    ),
+    Obligation(
+        "walk.progress", "corrected controller (docs/theory.md T10)",
+        "a step of d_max within 60 degrees of a target at least beta_g away lowers the squared distance by "
+        "d_max (beta_g - d_max), and within beta_g of it a robot hears it",
+        "corrected", "proved",
+        "For every r_r > 0, r_g^safe >= r_r and d_max > 0: premise corrected.target.free_step, beta_g^2 > T^2 + "
+        "r_r^2 - 2 r_r T cos(alpha) with T = r_g^safe + d_max, gives beta_g > d_max (block reach); a step of d_max "
+        "whose direction is within 60 degrees of the direction to a target at distance D >= beta_g lowers the squared "
+        "distance by at least d_max (beta_g - d_max) (block approach); and at r_g^safe <= D < beta_g, with alpha <= "
+        "60 degrees, the sensor nearest the target's direction in angle is closer than beta_g to it, so the robot "
+        "hears the target (block hear).",
+        lambda: _walk_progress(),
+        lambda: _walk_progress(nudge=True), "lets the heading deviate up to 90 degrees and alpha exceed 60 degrees",
     ),
     Obligation(
         "hp.nearest", "corrected controller (docs/theory.md T7)",

@@ -532,3 +532,38 @@ def _approach_progress(nudge: bool = False) -> list[Block]:
         b3.assume(D >= dg3, "D >= d_g: Eq. 6 never overestimates a target outside the robot (v1.estimate.outside)")
     b3.claim(D * D - (D * D - 2 * d3 * D * k + d3 * d3) >= d3 * (2 * dg3 * m3 - d3))
     return [*out, b2, b3]
+
+
+def _walk_progress(nudge: bool = False) -> list[Block]:
+    """docs/theory.md T10: a robot alone and deep inside the arena walks: its random heading is
+    uniform, and its step is ``d_max``. Block reach: ``corrected.target.free_step`` (with
+    ``r_g^safe >= r_r``) gives ``beta_g > d_max``. Block approach: a step of ``d_max`` within 60
+    degrees of the direction to a target at least ``beta_g`` away lowers the squared distance by at
+    least ``d_max (beta_g - d_max)``. Block hear: within ``beta_g`` of the target (and at least
+    ``r_g^safe >= r_r`` from it, T4), the sensor nearest the target's direction in angle is within
+    ``beta_g`` of it when ``alpha <= 60`` degrees, so the robot hears it. The wrong variant lets the
+    heading deviate up to 90 degrees and alpha exceed 60 degrees."""
+    b = Block(label="reach")
+    r, R, d, c, beta = b.reals("r R d c beta")
+    b.assume(And(r > 0, R >= r, d > 0, c <= 1, beta > 0), "r = r_r, R = the largest r_g^safe >= r_r (model.geometry), d = d_max, c = cos(alpha)")
+    b.assume(beta * beta > (R + d) * (R + d) + r * r - 2 * r * (R + d) * c,
+             "corrected.target.free_step: beta_g^2 > T^2 + r_r^2 - 2 r_r T cos(alpha), T = R + d_max")
+    b.claim(beta > d)
+    b2 = Block(label="approach")
+    D, beta2, d2, k = b2.reals("D beta d k")
+    b2.assume(And(d2 > 0, beta2 > d2, D >= beta2), "d = d_max < beta = beta_g (block reach), D = the distance to the target >= beta_g")
+    if nudge:
+        b2.assume(And(k >= 0, k <= 1), "the wrong variant: the heading within 90 degrees of the target's direction, k = cos >= 0")
+    else:
+        b2.assume(And(k * 2 >= 1, k <= 1), "the heading within 60 degrees of the target's direction: k = cos >= 1/2")
+    b2.claim(D * D - (D * D - 2 * d2 * D * k + d2 * d2) >= d2 * (beta2 - d2))
+    b3 = Block(label="hear")
+    r3, R3, D3, beta3, c3, ct = b3.reals("r R D beta c ct")
+    b3.assume(And(r3 > 0, R3 >= r3, D3 >= R3, D3 < beta3), "r = r_r, D = the distance to the target, r_g^safe = R >= r_r (T4, model.geometry), D < beta_g")
+    if nudge:
+        b3.assume(And(c3 >= 0, ct >= c3, ct <= 1), "the wrong variant: alpha up to 90 degrees, cos(tau) >= cos(alpha) >= 0")
+    else:
+        b3.assume(And(c3 * 2 >= 1, ct >= c3, ct <= 1),
+                  "alpha <= 60 degrees (corrected.deadlock.sensors asks below 30); the nearest sensor in angle is tau <= alpha off")
+    b3.claim(D3 * D3 + r3 * r3 - 2 * r3 * D3 * ct < beta3 * beta3)
+    return [b, b2, b3]

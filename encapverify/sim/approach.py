@@ -27,6 +27,8 @@ from encapverify.sim.setup import CERT_INTERIOR, Setup, build, scheduled
 
 DISTANCE_SLACK = 1e-12
 """Relative slack on distances compared across a step (positions are floats)."""
+STEP_SLACK = 1e-9
+"""Relative slack on a step's length recomputed from two float positions (T10: ``d_max``)."""
 
 
 def kappa(setup: Setup) -> float:
@@ -60,6 +62,16 @@ class ApproachCheck:
     runs: tuple[int, ...]
     """Lengths of the maximal runs of one robot's consecutive covered decisions (its decisions in
     between all covered), the run still open at the episode's end included."""
+    silent: int = 0
+    """T10: decisions of robots that heard nothing (no robot, boundary or target reading) while a
+    target emitted."""
+    short: tuple[tuple[int, int], ...] = ()
+    """Of those, the decisions whose step was not ``d_max``: violations of T10."""
+    toward: int = 0
+    """Of those, the decisions that stepped within 60 degrees of the direction to the nearest emitting
+    target (T10: probability 1/3 each)."""
+    bearings: tuple[float, ...] = ()
+    """The direction of each silent decision's step, in radians in ``[0, 2 pi)`` (T10: uniform)."""
 
 
 def _alone(setup: Setup, active: np.ndarray, sx: np.ndarray, sy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -131,6 +143,17 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
     kap = kappa(setup) * (1 - 1e-9)
     farther = attract & (after > before * (1 + DISTANCE_SLACK))
     outside = avoid & (after > setup.target_r_encap[gi] * (1 + DISTANCE_SLACK))
+    # T10: a robot that hears nothing while a target emits takes a step of d_max in a uniform direction
+    silent = ~(zr > 0).any(axis=1) & ~(ze > 0).any(axis=1) & ~(zg > 0).any(axis=1) & active.any(axis=1)
+    dx, dy = pos[tt, who, 0] - x, pos[tt, who, 1] - y
+    step = np.hypot(dx, dy)
+    short = silent & (np.abs(step - setup.d_max) > setup.d_max * STEP_SLACK)
+    bearing = np.mod(np.arctan2(dy, dx), 2 * np.pi)
+    gx = np.where(active, setup.target_center[None, :, 0], np.inf)
+    gy = np.where(active, setup.target_center[None, :, 1], np.inf)
+    near = np.argmin(np.hypot(gx - x[:, None], gy - y[:, None]), axis=1)
+    to_g = np.arctan2(setup.target_center[near, 1] - y, setup.target_center[near, 0] - x)
+    toward = silent & (np.cos(bearing - to_g) >= 0.5)
     runs: list[int] = []
     for r in range(n):
         on = attract[who == r].astype(np.int8)
@@ -138,4 +161,6 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
         runs += [int(b - a) for a, b in zip(edges[::2], edges[1::2], strict=True)]
     return ApproachCheck(int(attract.sum()), int((attract & (before * before - after * after >= kap)).sum()),
                          tuple((int(t), int(r)) for t, r in zip(tt[farther], who[farther], strict=True)), int(avoid.sum()),
-                         tuple((int(t), int(r)) for t, r in zip(tt[outside], who[outside], strict=True)), tuple(runs))
+                         tuple((int(t), int(r)) for t, r in zip(tt[outside], who[outside], strict=True)), tuple(runs),
+                         int(silent.sum()), tuple((int(t), int(r)) for t, r in zip(tt[short], who[short], strict=True)),
+                         int(toward.sum()), tuple(float(v) for v in bearing[silent]))
