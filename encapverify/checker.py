@@ -415,6 +415,7 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
     out += [("corrected", "corrected.deadlock.sensors", ctx.pair_sensors), ("corrected", "corrected.deadlock.step", ctx.pair_step),
             ("corrected", "corrected.deadlock.halfplane", ctx.halfplane), ("corrected", "corrected.boundary.below_threshold", ctx.boundary_below)]
     out += [("corrected", f"corrected.target.below_threshold.{t.name}", functools.partial(ctx.target_below, t)) for t in params.targets]
+    out.append(("corrected", "corrected.target.threshold_scale", ctx.threshold_scale_one))
     out.append(("corrected", "corrected.deadlock.corridor", ctx.corridor))
     out += [("corrected", f"corrected.open.{c.id}", functools.partial(ctx.open_link, c)) for c in open_links]
     return out
@@ -1016,6 +1017,22 @@ class _Context:
                            f"noise.static_threshold_scale = {fmt(scale)} > 1: a robot below the scaled threshold may be nearer "
                            "than Eq. 10's distance",
                            "set noise.static_threshold_scale to 1 or less (docs/theory.md T8)")
+
+    def threshold_scale_one(self) -> CheckResult:
+        """T9: ``noise.static_threshold_scale = 1``, so that a robot whose target threshold fires has a
+        sensor within Eq. 10's distance of the target and one step leaves it within the corrected
+        annulus bound (obligation v5.annulus.exact); the T8 premises ask only ``<= 1``."""
+        cid = "corrected.target.threshold_scale"
+        scale = self.p.noise.static_threshold_scale
+        if scale == 1:
+            return self.simple(cid, True, 0.0, "noise.static_threshold_scale = 1: the static thresholds are Eq. 10's",
+                               None, method="exact (the file's [noise])")
+        why = ("below 1 a target threshold fires farther than Eq. 10's distance, where a robot avoiding the target can "
+               "step out of the annulus" if scale < 1 else
+               "above 1 a robot nearer than Eq. 10's distance stays off the static branch")
+        return self.simple(cid, False, float(1 - scale) if scale > 1 else float(scale - 1),
+                           f"noise.static_threshold_scale = {fmt(scale)} != 1: {why}",
+                           "set noise.static_threshold_scale to 1 (docs/theory.md T9)", method="exact (the file's [noise])")
 
     def _below_radius(self, cid: str, kind: str, env: exact.Env) -> tuple[Tree, str] | CheckResult:
         """``min(beta_s, l_s)``, ``l_s = d_max + sqrt(r_s^2 + r_r^2 - 2 r_r r_s c)`` (Eq. 10's distance;

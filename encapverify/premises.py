@@ -401,6 +401,13 @@ PREMISES: tuple[Premise, ...] = (
         r"r_r^2 - 2 r_r r_g^{\text{safe}} c},\quad T = (1 + 10^{-6}) \max_{g'} r_{g'}^{\text{safe}} + d_{\max}",
         r"r_s = r_g^{\text{safe}}", scope="target"),
     Premise(
+        "corrected.target.threshold_scale", "corrected",
+        "corrected controller, docs/theory.md T9 (obligations v5.annulus.exact, approach.progress)", None, "n/a", "n/a",
+        "`noise.static_threshold_scale = 1`: the static thresholds at Eq. 10's values, so a robot whose target threshold "
+        "fires has a sensor within Eq. 10's distance `l_g` of the target (scaled down, the threshold fires farther out, "
+        "where a robot avoiding the target can step out of the annulus)",
+        r"\text{noise.static\_threshold\_scale} = 1"),
+    Premise(
         "corrected.deadlock.corridor", "corrected",
         "corrected controller, docs/theory.md R1 (obligations dead.corridor, dead.diameter, dead.corner)",
         None, "n/a", "n/a",

@@ -137,7 +137,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "target; at each such decision it steps d_max along the centre of Theta_g^att with probability at least "
         "1 / (19 + p), which brings its squared distance to the target down by at least 2 r_r d_max cos(alpha)^2; "
         "so, with probability 1, no robot stays in that state at all its decisions for good, and it leaves it "
-        "after at most (19 + p) ((beta_g + r_r)^2 - (r_g^safe)^2) / (2 r_r d_max cos(alpha)^2) such decisions "
+        "after at most (19 + p) ceil(((beta_g + r_r)^2 - (r_g^safe)^2) / (2 r_r d_max cos(alpha)^2)) such decisions "
         "on average; and a decision at which that target's threshold fires, the boundary's does not and no robot "
         "is heard leaves the robot within r_g^encap, in the annulus (noise-free readings; docs/theory.md T9)",
         ("v1.reading", "v1.estimate.outside", "eq8.step.worst", "cert.free_step", "wall.chord", "wall.below",
@@ -145,7 +145,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         ("corrected.model", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
          "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
          "corrected.boundary.reading", "corrected.boundary.below_threshold", "corrected.target.below_threshold",
-         "corrected.deadlock.sensors", "audit.liveness.annulus"),
+         "corrected.target.threshold_scale", "corrected.deadlock.sensors", "audit.liveness.annulus"),
     ),
     Conclusion(
         "target_search",
@@ -154,7 +154,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "that direction is within 60 degrees of a given emitting target, and while the robot is at least beta_g from "
         "it such a step lowers its squared distance by at least d_max (beta_g - d_max); within beta_g it hears the "
         "target; so a robot that hears nothing stops hearing nothing within N = ceil((D^2 - beta_g^2) / (d_max "
-        "(beta_g - d_max))) decisions (D its distance to that target) with probability at least 3^-N, and with "
+        "(beta_g - d_max))) decisions (D the arena's diameter) with probability at least 3^-N, and with "
         "probability 1 no robot hears nothing for good (noise-free readings; docs/theory.md T10)",
         ("cert.free_step", "wall.free_step", "target.free_step", "walk.progress"),
         ("corrected.model", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",

@@ -40,7 +40,8 @@ def test_kappa_and_the_candidate_count_are_the_theorems() -> None:
 
 def _lone_decisions(su: Setup, rng: np.random.Generator, states: int, draws: int) -> tuple[np.ndarray, ...]:
     """``states`` robots alone with the target of ``su`` (3 to 6 from its centre, so no sensor reads
-    a wall of the 20 x 20 arena), each decided under ``draws`` tie draws spread over [0, 1)."""
+    a wall of the 20 x 20 arena), each decided under ``draws`` tie draws spread over [0, 1); the
+    decisions are those of the decision function itself, whatever the sensor layout."""
     g = su.target_center[0]
     D = rng.uniform(3.0, 6.0, states)
     psi = rng.uniform(0, 2 * math.pi, states)
@@ -59,8 +60,37 @@ def _lone_decisions(su: Setup, rng: np.random.Generator, states: int, draws: int
     return x, y, gm, theta, d, branch, kg
 
 
-def test_every_tie_draw_of_a_lone_attracted_robot_keeps_eq8_and_the_centre_comes_often_enough() -> None:
-    su = build(P.load(CORRECTED))
+ASYMMETRIC = ("sensors = 8 ", "sensor_angles_deg = [0, 50, 95, 130, 180, 220, 260, 300, 335]\n#")
+
+
+def _asymmetric() -> P.Params:
+    """``examples/corrected.toml`` with nine unequally spaced sensors (gaps 25 to 50 degrees), where
+    the centre of ``Theta_g^att`` is no sensor direction, and ``r_g^encap = 2.4`` for its annulus bound."""
+    text = CORRECTED.read_text()
+    assert ASYMMETRIC[0] in text and "r_encap = 2.2 " in text
+    return P.loads(text.replace(ASYMMETRIC[0], ASYMMETRIC[1], 1).replace("r_encap = 2.2 ", "r_encap = 2.4 "), "asym9.toml")
+
+
+def test_the_asymmetric_design_meets_t9s_premises_and_its_kappa_uses_the_largest_gap() -> None:
+    from encapverify.checker import check_params
+    from encapverify.theory import premises_met
+    from encapverify.verdict import Verdict
+
+    prm = _asymmetric()
+    res = check_params(prm, theory="corrected")
+    failing = [c.id for c in (*res.checks, *res.audit, *res.corrected) if c.verdict != Verdict.HOLDS]
+    assert premises_met("target_approach", failing), failing
+    su = build(prm)
+    assert su.p == 9 and A.candidates(su) == 28
+    # the largest gap is 50 degrees: alpha = 25 degrees, not the 12.5 of the smallest gap
+    assert A.kappa(su) == pytest.approx(2 * 0.5 * 0.07 * math.cos(math.radians(25)) ** 2, rel=1e-12)
+    centre_is_a_sensor = np.isclose(np.cos(su.att_center[:, None] - su.phi[None, :]), 1.0, rtol=0, atol=1e-15).any(axis=1)
+    assert not centre_is_a_sensor.all()
+
+
+@pytest.mark.parametrize("design", ["symmetric", "asymmetric"])
+def test_every_tie_draw_of_a_lone_attracted_robot_keeps_eq8_and_the_centre_comes_often_enough(design: str) -> None:
+    su = build(P.load(CORRECTED) if design == "symmetric" else _asymmetric())
     draws = 270
     x, y, gm, theta, d, branch, kg = _lone_decisions(su, np.random.default_rng(9), 40, draws)
     g = su.target_center[0]
@@ -297,3 +327,78 @@ def test_a_shortened_silent_step_is_a_t10_finding() -> None:
                 assert f is not None and f.what.startswith(M.T10_WHAT) and (f.step, f.robots) == (t, (int(r),))
                 return
     pytest.fail("no silent decision to alter")
+
+
+def test_a_threshold_scaled_down_breaks_part_4_and_fails_its_premise() -> None:
+    """Why T9 asks ``noise.static_threshold_scale = 1`` (premise corrected.target.threshold_scale):
+    scaled down to 0.3 the target threshold fires 3.32 from the target, farther than Eq. 10's
+    distance, and the avoiding step ends beyond ``r_g^encap = 2.2``. The T8 premises, which ask
+    only ``<= 1``, hold at 0.3."""
+    from encapverify import theory
+    from encapverify.checker import check_params
+    from encapverify.verdict import Verdict
+
+    text = CORRECTED.read_text()
+    assert "static_threshold_scale = 1.0" in text
+    verdicts = {}
+    for scale in ("0.3", "1.0", "1.5"):
+        prm = P.loads(text.replace("static_threshold_scale = 1.0", f"static_threshold_scale = {scale}"), "s.toml")
+        res = check_params(prm, theory="corrected")
+        got = {c.id: c.verdict for c in res.corrected}
+        verdicts[scale] = got["corrected.target.threshold_scale"]
+        if scale == "0.3":
+            assert got["corrected.target.below_threshold.t1"] == Verdict.HOLDS
+            su = build(prm)
+            x, y, g = np.array([7.65]), np.array([12.35]), np.zeros(1)
+            sx, sy = NP.sensor_points(su, x, y, g)
+            zg, gdom = NP.target_readings(su, np.ones((1, 1), dtype=bool), sx, sy)
+            ze = NP.boundary_readings(su, sx, sy)
+            theta, d, branch = NP.decide(su, np.zeros_like(zg), zg, gdom, ze, np.full(1, 0.3), np.full(1, 0.3), np.full(1, 0.3))
+            c = su.target_center[0]
+            after = math.hypot(x[0] + d[0] * math.cos(theta[0]) - c[0], y[0] + d[0] * math.sin(theta[0]) - c[1])
+            assert branch[0] == 0 and math.hypot(x[0] - c[0], y[0] - c[1]) > 3.3 and after > prm.targets[0].r_encap
+    assert verdicts == {"0.3": Verdict.VIOLATED, "1.0": Verdict.HOLDS, "1.5": Verdict.VIOLATED}
+    assert not theory.premises_met("target_approach", ("corrected.target.threshold_scale",))
+
+
+def test_a_shortened_centre_step_is_reported() -> None:
+    """T9 (2) on a trace: a lone robot's step along the centre of ``Theta_g^att``, cut to a hundredth,
+    still does not take it farther, but lowers the squared distance by less than ``kappa``."""
+    text = CORRECTED.read_text().replace("count = 10 ", "count = 1  ")
+    prm = P.loads(text, "one.toml")
+    res = simulate(prm, [0], 3000, 4, trace=True)
+    tr = res.trace
+    assert tr is not None
+    assert A.check_trace(prm, tr, 0).centre > 0 and A.check_trace(prm, tr, 0).slow == ()
+    pos = tr.positions
+    before = 0
+    for t in range(1, int(tr.end_step[0]) + 1):
+        upto = A.check_trace(prm, replace(tr, end_step=np.array([t])), 0).centre
+        if upto == before:
+            continue                                  # the decision of step t was no centre step
+        altered = pos.copy()
+        altered[0, t:, 0] -= 0.99 * (pos[0, t, 0] - pos[0, t - 1, 0])
+        out = A.check_trace(prm, replace(tr, positions=altered, end_step=np.array([t])), 0)
+        assert out.slow == ((t, 0),) and out.farther == () and out.centre == upto
+        return
+    pytest.fail("no centre step to shorten")
+
+
+def test_a_theorem_finding_outranks_a_missed_target_in_an_earlier_episode(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A case whose first episode only missed its target (evidence) and whose second broke T9
+    reports the T9 finding, so the campaign saves a counterexample rather than evidence."""
+    import importlib
+
+    from encapverify.falsifier import monitors as M
+    from encapverify.falsifier.strategies import Case
+
+    search = importlib.import_module("encapverify.falsifier.search")
+    missed = M.Finding("liveness", 0, 400, (), "1 of 1 targets not encapsulated within 400 steps", -1.0)
+    broke = M.Finding("liveness", 1, 7, (3,), f"{M.T9_WHAT} robot 3, alone with one target, moved farther", -1.0)
+    made = iter([M.EpisodeCheck(0, {"liveness": -1.0}, {"liveness": missed}, False, None),
+                 M.EpisodeCheck(1, {"liveness": -1.0}, {"liveness": broke}, True, 90, t9_t10=True)])
+    monkeypatch.setattr(search.monitors, "check_episode", lambda *a, **k: next(made))
+    prm = P.load(CORRECTED)
+    case = Case(replace(prm, simulation=replace(prm.simulation, steps=20, episodes=2)), (), (), ())
+    ev = search.evaluate(case, "liveness", kernel="numpy", theorem=True)
+    assert ev.finding is broke and search.by_theorem(ev.finding) and not search.by_theorem(missed)

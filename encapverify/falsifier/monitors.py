@@ -331,8 +331,9 @@ proved theorem, unlike a run that merely missed a target (``str.startswith`` tak
 def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
              period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0) -> Finding | None:
     """The first decision of an episode that breaks theorem T9 or T10 (docs/theory.md): a robot
-    alone with one target, below every threshold, that moved farther from it, or one avoiding that
-    target alone that ended beyond ``r_g^encap`` (T9); a robot that heard nothing while a target
+    alone with one target, below every threshold, that moved farther from it or stepped along the
+    centre of ``Theta_g^att`` without lowering its squared distance by ``kappa``, or one avoiding
+    that target alone that ended beyond ``r_g^encap`` (T9); a robot that heard nothing while a target
     emitted and did not step ``d_max`` (T10) (:func:`encapverify.sim.approach.check_trace`)."""
     from encapverify.sim.approach import check_trace
     from encapverify.sim.result import Trace
@@ -341,12 +342,14 @@ def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: i
     tr = Trace(positions[None], headings[None], centres, np.asarray(enc_at)[None], np.array([end]), np.array([episode]), 0)
     out = check_trace(params, tr, 0, schedule=(period, offset))
     bad = sorted([(t, r, "farther") for t, r in out.farther] + [(t, r, "outside") for t, r in out.outside]
-                 + [(t, r, "short") for t, r in out.short])
+                 + [(t, r, "slow") for t, r in out.slow] + [(t, r, "short") for t, r in out.short])
     if not bad:
         return None
     t, r, kind = bad[0]
     what = {"farther": f"{T9_WHAT} robot {r}, alone with one target and below every static threshold, moved farther from it",
             "outside": f"{T9_WHAT} robot {r}, alone with one target and avoiding it, ended beyond r_g^encap, out of the annulus",
+            "slow": f"{T9_WHAT} robot {r}, alone with one target and below every static threshold, stepped along the centre of "
+                    "Theta_g^att but lowered its squared distance by less than kappa",
             "short": f"{T10_WHAT} robot {r}, hearing nothing while a target emitted, did not step d_max"}[kind]
     return Finding("liveness", episode, t, (r,), f"{what} at step {t}", -1.0)
 

@@ -291,8 +291,16 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None,
         if found or finished:
             break
     margin = min(c.margins[lemma] for c in checks)
-    finding = next((c.findings[lemma] for c in checks if c.findings[lemma] is not None), None)
+    seen = [c.findings[lemma] for c in checks if c.findings[lemma] is not None]
+    # a counterexample to a proved theorem outranks a missed target in another episode (evidence only)
+    finding = next((f for f in seen if by_theorem(f)), seen[0] if seen else None)
     return Evaluation(case, margin, finding, tuple(checks))
+
+
+def by_theorem(finding: monitors.Finding | None) -> bool:
+    """Whether ``finding`` was recorded by a theorem's check (T8, T9, T10) rather than by a lemma's
+    own monitor."""
+    return finding is not None and finding.what.startswith((monitors.HULL_WHAT, *monitors.APPROACH_WHAT))
 
 
 def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Config, deadline: float | None) -> ShardResult:
@@ -320,6 +328,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     sims_at_first: list[int] = []
     secs_at_first: list[float] = []
     first_failure = [0]
+    want_theorem = [False]
 
     def run(raising: bool, phases: Sequence[Any]) -> tuple[str, Evaluation | None]:
         @hseed(sseed)
@@ -343,7 +352,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
                     first_failure[0] = len(log)
                     secs_at_first.append(time.time() - t0)
             target(max(-monitors.MARGIN_CLAMP, min(monitors.MARGIN_CLAMP, -ev.margin)), label=f"{lemma} margin")
-            if raising and ev.finding is not None:
+            if raising and ev.finding is not None and (not want_theorem[0] or by_theorem(ev.finding)):
                 raise _Found(ev)
 
         try:
@@ -368,11 +377,13 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
         # (from the cache: the same seed draws the same examples) and shrunk
         stopped, found = run(False, [Phase.generate, Phase.target])
         rate_phase = len(log)
+        # a counterexample to T9 or T10 seen in the rate phase is what the shrink keeps, not a missed target
+        want_theorem[0] = any(by_theorem(ev.finding) for ev in log)
         if any(ev.finding is not None for ev in log) and stopped != "budget":
             stopped, found = run(True, shrink)
     else:
         stopped, found = run(True, shrink)
-    failing = [ev for ev in log if ev.finding is not None]
+    failing = [ev for ev in log if ev.finding is not None and (not want_theorem[0] or by_theorem(ev.finding))]
     if found is None and failing:
         found = failing[-1]                         # time ran out while shrinking: the smallest so far
     first_index = next((i for i, ev in enumerate(log) if ev.finding is not None), None)
@@ -381,7 +392,10 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     else:
         counted = log if first_index is None else log[: first_index + 1]
     runs = sum(len(ev.checks) for ev in counted)
-    failures = sum(sum(c.findings[lemma] is not None for c in ev.checks) for ev in counted)
+    if lemma == "liveness":   # the failure rate counts missed targets, whatever else an episode broke
+        failures = sum(sum(not c.success for c in ev.checks) for ev in counted)
+    else:
+        failures = sum(sum(c.findings[lemma] is not None for c in ev.checks) for ev in counted)
     examples = len(counted)
     ce = None
     if found is not None and found.finding is not None:

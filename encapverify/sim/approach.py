@@ -27,6 +27,9 @@ from encapverify.sim.setup import CERT_INTERIOR, Setup, build, scheduled
 
 DISTANCE_SLACK = 1e-12
 """Relative slack on distances compared across a step (positions are floats)."""
+TURN_SLACK = 1e-12
+"""A decision turned to the centre of ``Theta_g^att`` when the cosine of the difference is within
+this of 1 (about 1.4e-6 radians; the candidate headings are at least 1/17 of the arc apart)."""
 STEP_SLACK = 1e-9
 """Relative slack on a step's length recomputed from two float positions (T10: ``d_max``)."""
 
@@ -62,6 +65,10 @@ class ApproachCheck:
     runs: tuple[int, ...]
     """Lengths of the maximal runs of one robot's consecutive covered decisions (its decisions in
     between all covered), the run still open at the episode's end included."""
+    centre: int = 0
+    """Of the covered decisions, those that turned to the centre of ``Theta_g^att`` (T9 (2))."""
+    slow: tuple[tuple[int, int], ...] = ()
+    """Of those, the decisions whose step lowered the squared distance by less than ``kappa``: violations."""
     silent: int = 0
     """T10: decisions of robots that heard nothing (no robot, boundary or target reading) while a
     target emitted."""
@@ -142,6 +149,9 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
     after = np.hypot(pos[tt, who, 0] - centre[:, 0], pos[tt, who, 1] - centre[:, 1])
     kap = kappa(setup) * (1 - 1e-9)
     farther = attract & (after > before * (1 + DISTANCE_SLACK))
+    turn = gam[tt, who] - gam[tt - 1, who]
+    centred = attract & (np.cos(turn - setup.att_center[tr.kg]) >= 1 - TURN_SLACK)
+    slow = centred & (before * before - after * after < kap)
     outside = avoid & (after > setup.target_r_encap[gi] * (1 + DISTANCE_SLACK))
     # T10: a robot that hears nothing while a target emits takes a step of d_max in a uniform direction
     silent = ~(zr > 0).any(axis=1) & ~(ze > 0).any(axis=1) & ~(zg > 0).any(axis=1) & active.any(axis=1)
@@ -162,5 +172,6 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
     return ApproachCheck(int(attract.sum()), int((attract & (before * before - after * after >= kap)).sum()),
                          tuple((int(t), int(r)) for t, r in zip(tt[farther], who[farther], strict=True)), int(avoid.sum()),
                          tuple((int(t), int(r)) for t, r in zip(tt[outside], who[outside], strict=True)), tuple(runs),
+                         int(centred.sum()), tuple((int(t), int(r)) for t, r in zip(tt[slow], who[slow], strict=True)),
                          int(silent.sum()), tuple((int(t), int(r)) for t, r in zip(tt[short], who[short], strict=True)),
                          int(toward.sum()), tuple(float(v) for v in bearing[silent]))
