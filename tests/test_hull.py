@@ -345,7 +345,7 @@ def test_a_corrected_campaign_checks_t8_only_on_cases_that_meet_its_premises(mon
     text = CORRECTED.read_text().replace("static_threshold_scale = 1.0", "static_threshold_scale = 3.0")
     scaled = P.loads(text, "scaled.toml")
     failing = violated_premises(scaled, corrected=True)
-    assert failing == {"corrected.boundary.below_threshold", "corrected.target.below_threshold.t1"}
+    assert failing == {"corrected.boundary.below_threshold", "corrected.target.below_threshold.t1", "corrected.target.threshold_scale"}
     res = campaign(scaled, replace(cfg, space=replace(cfg.space, allowed=failing)))   # as `falsify` builds it
     assert seen and not any(seen), (res.lemmas["deadlock"].examples, [sh.stopped for sh in res.shards])
     assert res.lemmas["deadlock"].t8_episodes == 0 < res.lemmas["deadlock"].examples
