@@ -300,6 +300,12 @@ def bound_value(text: str) -> str:
     return text.split(" ", 1)[0]
 
 
+def _UNSHRUNK_ROOT(tree: Tree) -> Tree:  # noqa: N802 - a tree builder named like the trees it builds
+    """``sqrt(B) / (1 - FLOAT_ALLOWANCE)``: the ``beta`` at which ``(beta (1 - FLOAT_ALLOWANCE))^2 = B``."""
+    a = premises.FLOAT_ALLOWANCE
+    return ("mul", ("rat", a.denominator, a.denominator - a.numerator), ("sqrt", tree))
+
+
 def _root_margin(m: float | None, beta: Fraction, tree: Tree, env: exact.Env) -> float | None:
     """``beta - sqrt(B)`` from the decision's signed slack ``m = beta^2 - B``: ``m / (beta + sqrt(B))``,
     so its sign is the exact decision's, never a float difference's near a tie."""
@@ -890,8 +896,9 @@ class _Context:
     # -- the corrected theory (docs/theory.md) -----------------------------------------
 
     def free_step(self) -> CheckResult:
-        """T2: ``beta_r > r_r`` and ``beta_r^2 > T^2 + r_r^2 - 2 r_r T cos(alpha)``, ``T = 2 d_max + sqrt((r_r^safe)^2 + 4 d_max^2)``:
-        a robot whose sensors hear no robot has every step of d_max certified (obligation cert.free_step)."""
+        """T2: ``beta_r > r_r`` and ``(beta_r (1 - 10^-6))^2 > T^2 + r_r^2 - 2 r_r T cos(alpha)``, ``T = 2 d_max +
+        sqrt((r_r^safe)^2 + 4 d_max^2)``: a robot whose sensors hear no robot has every step of d_max certified
+        (obligation cert.free_step), with the simulator's floats allowed for as in T8."""
         cid = "corrected.certificate.free_step"
         decl = premise(cid)
         assert decl.guard is not None and decl.guard[0::2] == ("beta_r", "r_r")
@@ -899,20 +906,20 @@ class _Context:
         r = self.robot
         env = self.env(r.r_safe)
         tree = decl.tree()
-        bt = bound_text(("sqrt", tree), env, decl.direction)
+        bt = bound_text(_UNSHRUNK_ROOT(tree), env, decl.direction)
         if not holds(r.beta, guard, r.radius):
             return CheckResult(cid, decl.paper, Verdict.VIOLATED, float(r.beta - r.radius),
                                f"beta_r = {fmt(r.beta)} {premises.shown(guard, False)} r_r = {fmt(r.radius)}: a silent sensor leaves its own robot's rim uncovered",
                                f"raise robot.beta above r_r = {fmt(r.radius)} and above {bound_value(bt)}", "exact (rational arithmetic)")
         res = self.decide(
-            cid, ("pow", ("sym", "beta_r"), 2), tree, env,
-            lambda ok: (f"beta_r = {fmt(r.beta)} {decl.shown(ok)} sqrt(T^2 + r_r^2 - 2 r_r T {cos_text(self.p)}) = "
+            cid, ("pow", ("mul", premises.SHRUNK, ("sym", "beta_r")), 2), tree, env,
+            lambda ok: (f"beta_r = {fmt(r.beta)} {decl.shown(ok)} sqrt(T^2 + r_r^2 - 2 r_r T {cos_text(self.p)}) / (1 - 10^-6) = "
                         f"{bound_value(bt)} (T = 2 d_max + sqrt((r_r^safe)^2 + 4 d_max^2)): " + ("a robot hearing no robot can step d_max any way"
                                                                         if ok else "even a robot hearing no robot may find no certified step")),
             lambda: (f"raise robot.beta above {bound_value(bt)}, or lower r_safe or d_max (docs/theory.md T2, obligation "
                      f"cert.free_step{safe_note(bt)})"),
             [("beta", fmt(r.beta)), ("beta_min", bound_value(bt))],
-            margin=lambda m: _root_margin(m, r.beta, tree, env))
+            margin=lambda m: _root_margin(m, r.beta * (1 - premises.FLOAT_ALLOWANCE), tree, env))
         return res
 
     def corrected_model(self) -> CheckResult:
@@ -969,43 +976,47 @@ class _Context:
                            f"lower environment.beta below half the arena's diameter, {diam / 2:.5g} (docs/theory.md T3)")
 
     def boundary_free_step(self) -> CheckResult:
-        """T3: ``beta_e + r_r cos(alpha) > r_e^safe + d_max``: a robot whose sensors read no boundary has
-        every step of d_max boundary-certified (obligation wall.free_step)."""
+        """T3: ``beta_e (1 - 10^-6) + r_r cos(alpha) > r_e^safe + d_max + 10^-6 (r_e^safe + r_r)``: a robot whose
+        sensors read no boundary has every step of d_max boundary-certified (obligation wall.free_step), with
+        the simulator's floats allowed for as in T8."""
         cid = "corrected.boundary.free_step"
         decl = premise(cid)
         e = self.p.environment
         env = self.env(e.r_safe).with_values(beta_e=e.beta)
-        lhs: Tree = ("add", ("sym", "beta_e"), ("mul", ("sym", "r_r"), ("sym", "c")))
+        lhs: Tree = ("add", ("mul", premises.SHRUNK, ("sym", "beta_e")), ("mul", ("sym", "r_r"), ("sym", "c")))
         tree = decl.tree()
-        bt = bound_text(tree, env, "lower")
+        bt = bound_text(tree, env, "lower", 7)
         return self.decide(
             cid, lhs, tree, env,
-            lambda ok: (f"beta_e + r_r {cos_text(self.p)} = {_fl(lhs, env):.5f} {decl.shown(ok)} r_e^safe + d_max = {bound_value(bt)}: "
+            lambda ok: (f"beta_e (1 - 10^-6) + r_r {cos_text(self.p)} = {_fl(lhs, env):.7f} {decl.shown(ok)} r_e^safe + d_max + "
+                        f"10^-6 (r_e^safe + r_r) = {bound_value(bt)}: "
                         + ("a robot reading no boundary can step d_max any way" if ok else
                            "even a robot reading no boundary may find no boundary-certified step")),
-            lambda: f"raise environment.beta, or lower environment.r_safe or d_max, until beta_e + r_r {cos_text(self.p)} exceeds r_e^safe + d_max (docs/theory.md T3)",
+            lambda: (f"raise environment.beta, or lower environment.r_safe or d_max, until beta_e (1 - 10^-6) + r_r {cos_text(self.p)} "
+                     f"exceeds {bound_value(bt)} (docs/theory.md T3)"),
             [("beta_e", fmt(e.beta))])
 
     def target_free_step(self, t: Target) -> CheckResult:
-        """T6: ``beta_g^2 > T^2 + r_r^2 - 2 r_r T cos(alpha)``, ``T = max r_g^safe + d_max`` (the largest
-        ``r_g^safe`` of all targets, the target certificate's threshold): a robot whose sensors hear no
-        target has every step of d_max target-certified (obligation target.free_step)."""
+        """T6: ``(beta_g (1 - 10^-6))^2 > T^2 + r_r^2 - 2 r_r T cos(alpha)``, ``T = (1 + 10^-6) max r_g^safe + d_max``
+        (the largest ``r_g^safe`` of all targets, the target certificate's threshold): a robot whose sensors
+        hear no target has every step of d_max target-certified (obligation target.free_step), with the
+        simulator's floats allowed for as in T8."""
         cid = f"corrected.target.free_step.{t.name}"
         decl = premise(cid)
         widest = max(self.p.targets, key=lambda g: g.r_safe)
-        env = self.env(widest.r_safe).with_values(beta_g=t.beta)
+        env = self.env(widest.r_safe, widest.r_safe).with_values(beta_g=t.beta)
         tree = decl.tree()
-        bt = bound_text(("sqrt", tree), env, decl.direction)
+        bt = bound_text(_UNSHRUNK_ROOT(tree), env, decl.direction)
         return self.decide(
-            cid, ("pow", ("sym", "beta_g"), 2), tree, env,
-            lambda ok: (f"beta_g = {fmt(t.beta)} {decl.shown(ok)} sqrt(T^2 + r_r^2 - 2 r_r T {cos_text(self.p)}) = {bound_value(bt)} "
-                        "(T = max r_g^safe + d_max): " + ("a robot hearing no target can step d_max any way" if ok else
+            cid, ("pow", ("mul", premises.SHRUNK, ("sym", "beta_g")), 2), tree, env,
+            lambda ok: (f"beta_g = {fmt(t.beta)} {decl.shown(ok)} sqrt(T^2 + r_r^2 - 2 r_r T {cos_text(self.p)}) / (1 - 10^-6) = {bound_value(bt)} "
+                        "(T = (1 + 10^-6) max r_g^safe + d_max): " + ("a robot hearing no target can step d_max any way" if ok else
                                                       "even a robot hearing no target may find no target-certified step")),
             lambda: (f"target {t.name}: raise beta above {bound_value(bt)}, or lower the largest r_safe ({fmt(widest.r_safe)}, target "
                      f"{widest.name}) or robot.d_max (docs/theory.md T6, "
                      f"obligation target.free_step{safe_note(bt)})"),
             [("beta", fmt(t.beta)), ("beta_min", bound_value(bt))],
-            margin=lambda m: _root_margin(m, t.beta, tree, env))
+            margin=lambda m: _root_margin(m, t.beta * (1 - premises.FLOAT_ALLOWANCE), tree, env))
 
     def _threshold_scale(self, cid: str) -> CheckResult | None:
         """T8 reads a robot below a static threshold as one below Eq. 10's distance, which a

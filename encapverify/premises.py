@@ -63,6 +63,13 @@ _BELOW_REACH: Tree = ("add", ("mul", _rat(1 + FLOAT_ALLOWANCE), ("sym", "R")), (
 """``R (1 + FLOAT_ALLOWANCE) + d_max``, ``R`` the largest ``r_g^safe``: how far from the centre a
 point the target certificate must keep clear of can lie for a step of at most ``d_max``."""
 
+_BOUNDARY_FREE: Tree = ("add", ("sym", "r_s"), ("sym", "d_max"), ("mul", FLOAT_ALLOWANCE_TREE, ("add", ("sym", "r_s"), ("sym", "r_r"))))
+"""``r_s + d_max + FLOAT_ALLOWANCE (r_s + r_r)``: what ``wall.free_step``'s side must exceed (T3 and T8)."""
+_TARGET_FREE: Tree = ("add", ("pow", _BELOW_REACH, 2), ("pow", ("sym", "r_r"), 2),
+                      ("mul", ("rat", -2, 1), ("sym", "r_r"), _BELOW_REACH, ("sym", "c")))
+"""``T^2 + r_r^2 - 2 r_r T c``, ``T = R (1 + FLOAT_ALLOWANCE) + d_max``: what ``target.free_step``'s side must
+exceed, squared (T6 and T8)."""
+
 TREES: dict[str, Tree] = {
     # docs/theory.md T2, obligation cert.free_step: beta_r^2 must exceed it (with beta_r > r_r) for a
     # robot whose sensors hear no robot to have every step of d_max certified; r_s = r_r^safe, T = _FREE_REACH
@@ -71,26 +78,27 @@ TREES: dict[str, Tree] = {
     # the corrected V.5 (2) bound, obligation v5.annulus.exact: the trigger fires up to r_r beyond
     # Eq. 10's distance, and one step of d_max more takes the robot out; r_s = r_g^safe
     "audit_annulus": ("add", ("sym", "r_r"), ("sym", "d_max"), FORMULAS["threshold_distance"]),
-    # docs/theory.md T3, obligation wall.free_step: beta_e + r_r cos(alpha) must exceed it for a robot
-    # whose sensors read no boundary to have every step of d_max boundary-certified; r_s = r_e^safe
-    "boundary_free_step": ("add", ("sym", "r_s"), ("sym", "d_max")),
+    # docs/theory.md T3, obligation wall.free_step: beta_e (1 - FLOAT_ALLOWANCE) + r_r cos(alpha) must exceed it for
+    # a robot whose sensors read no boundary to have every step of d_max boundary-certified, with the simulator's
+    # floats allowed for as in T8; r_s = r_e^safe
+    "boundary_free_step": _BOUNDARY_FREE,
     # docs/theory.md T6, obligation dead.pair: cos(alpha) must exceed sqrt(3)/2 (alpha < pi/6) for the
     # sensor nearest a point ahead of a robot to lie farther from its one neighbour than that point
     "pair_sensors": ("sqrt", ("rat", 3, 4)),
     # docs/theory.md T6, obligation dead.pair: d_max at most r_r cos(2 alpha) / 2 = r_r (2 c^2 - 1) / 2
     "pair_step": ("mul", ("rat", 1, 2), ("sym", "r_r"), ("add", ("mul", ("rat", 2, 1), ("pow", ("sym", "c"), 2)), ("rat", -1, 1))),
-    # docs/theory.md T6, obligation target.free_step: beta_g^2 must exceed it for a robot whose sensors
-    # hear no target to have every step of d_max target-certified; r_s = the largest r_g^safe, T = r_s + d_max
-    "target_free_step": ("add", ("pow", ("add", ("sym", "r_s"), ("sym", "d_max")), 2), ("pow", ("sym", "r_r"), 2),
-                         ("mul", ("rat", -2, 1), ("sym", "r_r"), ("add", ("sym", "r_s"), ("sym", "d_max")), ("sym", "c"))),
+    # docs/theory.md T6, obligation target.free_step: (beta_g (1 - FLOAT_ALLOWANCE))^2 must exceed it for a robot whose
+    # sensors hear no target to have every step of d_max target-certified, with the simulator's floats allowed for as
+    # in T8; R = the largest r_g^safe, T = R (1 + FLOAT_ALLOWANCE) + d_max
+    "target_free_step": _TARGET_FREE,
     # docs/theory.md T8, obligations wall.below and wall.free_step: r_r cos(alpha) + min(beta_e, l_e) (1 - FLOAT_ALLOWANCE)
-    # must exceed it for a robot below the boundary threshold to have every step of d_max boundary-certified; r_s = r_e^safe
-    "boundary_below": ("add", ("sym", "r_s"), ("sym", "d_max"), ("mul", FLOAT_ALLOWANCE_TREE, ("add", ("sym", "r_s"), ("sym", "r_r")))),
+    # must exceed it (T3's bound, with min(beta_e, l_e) for beta_e) for a robot below the boundary threshold to have every
+    # step of d_max boundary-certified; r_s = r_e^safe
+    "boundary_below": _BOUNDARY_FREE,
     # docs/theory.md T8, obligations target.below and target.free_step: (min(beta_g, l_g) (1 - FLOAT_ALLOWANCE))^2 must
-    # exceed it for a robot below the target threshold to have every step of d_max target-certified; R = the largest
-    # r_g^safe, T = R (1 + FLOAT_ALLOWANCE) + d_max
-    "target_below": ("add", ("pow", _BELOW_REACH, 2), ("pow", ("sym", "r_r"), 2),
-                     ("mul", ("rat", -2, 1), ("sym", "r_r"), _BELOW_REACH, ("sym", "c"))),
+    # exceed it (T6's bound, with min(beta_g, l_g) for beta_g) for a robot below the target threshold to have every step
+    # of d_max target-certified
+    "target_below": _TARGET_FREE,
 }
 """Bounds of the audit and of the corrected theory that are not formulas of the paper."""
 
@@ -352,16 +360,17 @@ PREMISES: tuple[Premise, ...] = (
         r"\text{controller} = \text{the corrected preset},\quad \text{noise level} = 0"),
     Premise(
         "corrected.certificate.free_step", "corrected", "corrected controller, docs/theory.md T2 (obligation cert.free_step)",
-        ">", "beta_r^2", "free_step",
-        "`beta_r $guard r_r` and `beta_r $rel sqrt(T^2 + r_r^2 - 2 r_r T cos(pi/p))` with `T = 2 d_max + sqrt((r_r^safe)^2 + 4 d_max^2)`",
-        r"\beta_r $guard r_r,\quad \beta_r^2 $rel T^2 + r_r^2 - 2 r_r T c,\quad "
+        ">", "(beta_r (1 - 10^-6))^2", "free_step",
+        "`beta_r $guard r_r` and `beta_r (1 - 10^-6) $rel sqrt(T^2 + r_r^2 - 2 r_r T cos(pi/p))` with `T = 2 d_max + sqrt((r_r^safe)^2 + 4 d_max^2)` "
+        "(`10^-6`: the simulator's floats allowed for, as in T8)",
+        r"\beta_r $guard r_r,\quad \beta_r^2 (1 - 10^{-6})^2 $rel T^2 + r_r^2 - 2 r_r T c,\quad "
         r"T = 2 d_{\max} + \sqrt{(r_r^{\text{safe}})^2 + 4 d_{\max}^2}",
         _RS_ROBOT, guard=("beta_r", ">", "r_r")),
     Premise(
         "corrected.target.free_step", "corrected", "corrected controller, docs/theory.md T6 (obligation target.free_step)",
-        ">", "beta_g^2", "target_free_step",
-        "`beta_g $rel sqrt(T^2 + r_r^2 - 2 r_r T cos(pi/p))` with `T = max r_g^safe + d_max`, the largest `r_g^safe` of all targets (a robot hearing no target can step `d_max` any way)",
-        r"\beta_g^2 $rel T^2 + r_r^2 - 2 r_r T c,\quad T = \max_{g'} r_{g'}^{\text{safe}} + d_{\max}",
+        ">", "(beta_g (1 - 10^-6))^2", "target_free_step",
+        "`beta_g (1 - 10^-6) $rel sqrt(T^2 + r_r^2 - 2 r_r T cos(pi/p))` with `T = (1 + 10^-6) max r_g^safe + d_max`, the largest `r_g^safe` of all targets (a robot hearing no target can step `d_max` any way; `10^-6`: the simulator's floats allowed for, as in T8)",
+        r"\beta_g^2 (1 - 10^{-6})^2 $rel T^2 + r_r^2 - 2 r_r T c,\quad T = (1 + 10^{-6}) \max_{g'} r_{g'}^{\text{safe}} + d_{\max}",
         r"r_s = \max_{g'} r_{g'}^{\text{safe}}", scope="target"),
     Premise(
         "corrected.deadlock.sensors", "corrected", "corrected controller, docs/theory.md T6 (obligation dead.pair)",
@@ -425,9 +434,9 @@ PREMISES: tuple[Premise, ...] = (
         r"2 \beta_e $rel \operatorname{diam}(C)"),
     Premise(
         "corrected.boundary.free_step", "corrected", "corrected controller, docs/theory.md T3 (obligation wall.free_step)",
-        ">", "beta_e + r_r cos(pi/p)", "boundary_free_step",
-        "`beta_e + r_r cos(pi/p) $rel r_e^safe + d_max`",
-        r"\beta_e + r_r c $rel r_e^{\text{safe}} + d_{\max}", r"r_s = r_e^{\text{safe}}"),
+        ">", "beta_e (1 - 10^-6) + r_r cos(pi/p)", "boundary_free_step",
+        "`beta_e (1 - 10^-6) + r_r cos(pi/p) $rel r_e^safe + d_max + 10^-6 (r_e^safe + r_r)` (`10^-6`: the simulator's floats allowed for, as in T8)",
+        r"\beta_e (1 - 10^{-6}) + r_r c $rel r_e^{\text{safe}} + d_{\max} + 10^{-6}(r_e^{\text{safe}} + r_r)", r"r_s = r_e^{\text{safe}}"),
 )
 
 BY_ID: dict[str, Premise] = {p.id: p for p in PREMISES}

@@ -218,15 +218,19 @@ TIES = [
     Tie("liveness.annulus.t1", {"r_encap": "2.3"}, "r_encap", +1),           # 2.1 + 2 * 0.1
     Tie("audit.liveness.annulus.t1", {"r_encap": "2.6"}, "r_encap", +1),     # 0.5 + 2 * 0.1 + 1.9
     Tie("audit.liveness.capacity.t1", {"n_g": "6", "beta_r": "1.6"}, "beta_r", -1),  # beta_r + r_r = r_g^safe
-    # beta_r^2 = T^2 + r_r^2 - r_r T with T = 2 d_max + sqrt(r_r^safe^2 + 4 d_max^2) = 0.175 + 0.625 = 0.8:
-    # beta_r = 0.7
-    Tie("corrected.certificate.free_step", {"r_rs": "0.6", "d_max": "0.0875", "beta_r": "0.7"}, "beta_r", +1),
+    # (beta_r (1 - 10^-6))^2 = T^2 + r_r^2 - r_r T with T = 2 d_max + sqrt(r_r^safe^2 + 4 d_max^2): the Pythagorean
+    # 0.175 + 0.625 = 0.8 and the Eisenstein (5, 8, 7) both scaled by k = 1 - 10^-6, so beta_r = 0.7
+    Tie("corrected.certificate.free_step", {"r_r": "0.4999995", "r_rs": "0.5999994", "d_max": "0.0874999125", "beta_r": "0.7"},
+        "beta_r", +1),
     # the guard beta_r > r_r, where the bound holds (T = 0.2 + sqrt(0.08) < 0.4829: 0.25 > T^2 + 0.25 - T/2)
     Tie("corrected.certificate.free_step", {"r_rs": "0.2", "beta_r": "0.5"}, "beta_r", +1, guard=True),
-    # beta_e + r_r cos(pi/3) = r_e^safe + d_max: 0.65 + 0.25 = 0.8 + 0.1
-    Tie("corrected.boundary.free_step", {"beta_e": "0.65"}, "beta_e", +1),
-    # beta_g^2 = T^2 + r_r^2 - r_r T with T = r_g^safe + d_max = 2.0 + 0.1: beta_g = 1.9 (the triple 5, 21, 19)
-    Tie("corrected.target.free_step.t1", {"r_gs": "2.0", "beta_g": "1.9"}, "beta_g", +1),
+    # beta_e (1 - 10^-6) + r_r cos(pi/3) = r_e^safe + d_max + 10^-6 (r_e^safe + r_r):
+    # 0.64999935 + 0.25 = 0.8 + 0.09999805 + 0.0000013 (as T8's boundary tie below)
+    Tie("corrected.boundary.free_step", {"beta_e": "0.65", "d_max": "0.09999805"}, "beta_e", +1),
+    # (beta_g (1 - 10^-6))^2 = T^2 + r_r^2 with two opposite sensors and T = (1 + 10^-6) 0.8 + d_max: the values of
+    # T8's target tie below
+    Tie("corrected.target.free_step.t1", {"sensors": "2", "r_r": "0.4999995", "beta_g": "1.0625", "r_gs": "0.8",
+                                          "d_max": "0.1374982625"}, "beta_g", +1),
     # T8: r_r cos(pi/3) + beta_e (1 - 10^-6) = r_e^safe + d_max + 10^-6 (r_e^safe + r_r), with beta_e below
     # l_e = d_max + 0.7: 0.25 + 0.64999935 = 0.8 + 0.09999805 + 0.0000013
     Tie("corrected.boundary.below_threshold", {"beta_e": "0.65", "d_max": "0.09999805"}, "beta_e", +1),

@@ -63,10 +63,11 @@ def test_the_paper_chain_breaks_where_docs_theory_says() -> None:
 
 
 def _free_step_file(tmp_path: Path, beta: str) -> Path:
-    """p = 3 (cos(pi/3) = 1/2), r_r = 1/2, T = 2 d_max + sqrt(r_r^safe^2 + 4 d_max^2) = 4/5: the bound is exactly 7/10."""
+    """p = 3 (cos(pi/3) = 1/2), and the Pythagorean and Eisenstein triples of the tie scaled by k = 1 - 10^-6:
+    r_r = k/2, T = 2 d_max + sqrt(r_r^safe^2 + 4 d_max^2) = 4k/5, so the bound on beta_r (1 - 10^-6) is exactly 7k/10."""
     text = REFERENCE.read_text()
-    for old, new in (("sensors = 8", "sensors = 3"), ("d_max = 0.07", "d_max = 0.0875"), ("r_safe = 1.3 ", "r_safe = 0.6 "),
-                     ("beta = 1.38", f"beta = {beta}")):
+    for old, new in (("sensors = 8", "sensors = 3"), ("d_max = 0.07", "d_max = 0.0874999125"), ("r_safe = 1.3 ", "r_safe = 0.5999994 "),
+                     ("radius = 0.5 ", "radius = 0.4999995 "), ("beta = 1.38", f"beta = {beta}")):
         assert old in text, old
         text = text.replace(old, new, 1)
     f = tmp_path / f"free-{beta}.toml"
@@ -77,10 +78,11 @@ def _free_step_file(tmp_path: Path, beta: str) -> Path:
 @pytest.mark.parametrize(("beta", "verdict"), [("0.7", Verdict.VIOLATED), ("0.7000000000000000000001", Verdict.HOLDS),
                                                ("0.6999999999999999999999", Verdict.VIOLATED)])
 def test_free_step_is_strict_at_an_exact_tie(tmp_path: Path, beta: str, verdict: Verdict) -> None:
-    r, dm, rs, w, c = Fraction(1, 2), Fraction(7, 80), Fraction(3, 5), Fraction(5, 8), Fraction(1, 2)
+    k = 1 - Fraction(1, 10**6)
+    r, dm, rs, w, c = k / 2, k * Fraction(7, 80), k * Fraction(3, 5), k * Fraction(5, 8), Fraction(1, 2)
     assert w * w == rs * rs + 4 * dm * dm
-    T = 2 * dm + w  # 2 d_max + sqrt(r_r^safe^2 + 4 d_max^2) = 4/5
-    assert T * T + r * r - 2 * r * T * c == Fraction(7, 10) ** 2  # the tie, computed independently
+    T = 2 * dm + w  # 2 d_max + sqrt(r_r^safe^2 + 4 d_max^2) = 4k/5
+    assert T * T + r * r - 2 * r * T * c == (Fraction(7, 10) * k) ** 2  # the tie, computed independently
     res = check_params(P.load(_free_step_file(tmp_path, beta)), theory="corrected")
     step = next(x for x in res.corrected if x.id == "corrected.certificate.free_step")
     assert step.verdict == verdict, step.message
@@ -343,11 +345,11 @@ def test_t6_premises_margins_agree_with_their_verdicts_at_ties(tmp_path: Path) -
     got = {c.id: c for c in tie.corrected}
     assert got["corrected.deadlock.step"].verdict == Verdict.HOLDS and got["corrected.deadlock.step"].margin == 0.0
     assert got["corrected.deadlock.sensors"].verdict == Verdict.VIOLATED and got["corrected.deadlock.sensors"].margin <= 0
-    low = check_params(P.load(_corrected_file(tmp_path, "low", ("beta = 8.0 ", "beta = 1.6194040162052323423324585 "))),
+    low = check_params(P.load(_corrected_file(tmp_path, "low", ("beta = 8.0 ", "beta = 1.6194076216030473910898134 "))),
                        theory="corrected")
     c = next(x for x in low.corrected if x.id == "corrected.target.free_step.t1")
     assert c.verdict == Verdict.VIOLATED and c.margin is not None and c.margin <= 0
-    high = check_params(P.load(_corrected_file(tmp_path, "high", ("beta = 8.0 ", "beta = 1.6194040162052323423324586 "))),
+    high = check_params(P.load(_corrected_file(tmp_path, "high", ("beta = 8.0 ", "beta = 1.6194076216030473910898135 "))),
                         theory="corrected")
     c = next(x for x in high.corrected if x.id == "corrected.target.free_step.t1")
     assert c.verdict == Verdict.HOLDS and c.margin is not None and c.margin > 0
