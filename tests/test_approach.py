@@ -217,6 +217,7 @@ def test_the_falsifiers_liveness_monitor_checks_t9_and_its_counterexample_replay
     cex = cx.build(wrong, ev.finding, source="sensor.toml", name="sensor-t9", premises_hold=False,
                    failing=("corrected.model",), description="the paper's attraction angle", found_by="test", corrected=True)
     assert cex.replayed
+    assert "evidence, not proof" not in cex.text and "breaks a proved theorem" in cex.text
     rp = cx.replay(P.loads(cex.text, "sensor-t9.toml"))
     assert rp.exact and rp.finding is not None and (rp.finding.step, rp.finding.robots) == (ev.finding.step, ev.finding.robots)
 
@@ -402,3 +403,16 @@ def test_a_theorem_finding_outranks_a_missed_target_in_an_earlier_episode(monkey
     case = Case(replace(prm, simulation=replace(prm.simulation, steps=20, episodes=2)), (), (), ())
     ev = search.evaluate(case, "liveness", kernel="numpy", theorem=True)
     assert ev.finding is broke and search.by_theorem(ev.finding) and not search.by_theorem(missed)
+
+
+def test_each_liveness_theorem_is_checked_on_the_cases_that_meet_its_own_premises() -> None:
+    """A case failing only T9's threshold-scale premise is still checked against T10, whose premises
+    it meets; one failing a premise of both is checked against neither; the paper's space, never."""
+    from encapverify.falsifier.search import checks_theorem
+
+    assert checks_theorem(True, "liveness", ()) == ("target_approach", "target_search")
+    assert checks_theorem(True, "liveness", ("corrected.target.threshold_scale",)) == ("target_search",)
+    assert checks_theorem(True, "liveness", ("corrected.boundary.free_step",)) == ("target_approach",)
+    assert checks_theorem(True, "liveness", ("corrected.model",)) == ()
+    assert checks_theorem(False, "liveness", ()) == () and checks_theorem(True, "safety", ()) == ()
+    assert checks_theorem(True, "deadlock", ()) == ("hull_deadlock",)

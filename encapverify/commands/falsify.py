@@ -79,7 +79,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
     def shard_done(r: Any, b: Any) -> None:
         best[r.lemma] = min(best.get(r.lemma, math.inf), r.best_margin)
-        if r.counterexample is not None and (r.lemma != "liveness" or r.counterexample.finding.what.startswith(APPROACH_WHAT)):
+        if r.counterexample is not None and r.counterexample.replayed and (
+                r.lemma != "liveness" or r.counterexample.finding.what.startswith(APPROACH_WHAT)):
             falsified.add(r.lemma)
         b.advance(1, "best margin so far: " + ", ".join(
             f"{k} {'falsified' if k in falsified else f'{v:+.4g}'}" for k, v in best.items()))
@@ -197,7 +198,8 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
         ce = shard.counterexample
         if ce is None:
             continue
-        kind = "evidence" if ce.lemma == "liveness" and not ce.finding.what.startswith(APPROACH_WHAT) else "counterexample"
+        theorem = ce.finding.what.startswith(APPROACH_WHAT) and ce.replayed   # as LemmaSummary counts it
+        kind = "evidence" if ce.lemma == "liveness" and not theorem else "counterexample"
         lines.append("")
         lines.append(f"{kind} ({PAPER[ce.lemma]}, shard {shard.shard}): {paths.get(ce.name, ce.name)}")
         lines.append(f"  {ce.finding.what}")

@@ -154,7 +154,9 @@ def header(lemma: str, source: str, premises_hold: bool, failing: tuple[str, ...
     attacks too (:data:`encapverify.theory.ATTACKS`)."""
     lines = [f"Counterexample to {PAPER[lemma]} ({lemma}) found by `encapverify falsify {source}`.",
              finding.what + "."]
-    if lemma == "liveness":
+    if lemma == "liveness" and finding.what.startswith(monitors.APPROACH_WHAT):
+        lines.append("It breaks a proved theorem about single decisions, which a finite run can refute.")
+    elif lemma == "liveness":
         lines.append("A finite run cannot refute liveness: this is evidence, not proof.")
     against = "the corrected theory (docs/theory.md)" if corrected else "the paper"
     if premises_hold and corrected:
@@ -369,7 +371,8 @@ def sensing(params: Params, pos: np.ndarray, head: np.ndarray, enc_at: np.ndarra
     x, y, g = pos[s, i, 0:1], pos[s, i, 1:2], head[s, i: i + 1]
     sx, sy = NP.sensor_points(setup, x, y, g)
     zr = NP.robot_readings(setup, pos[s][None], np.zeros(1, dtype=np.int64), np.array([i]), sx, sy)[0]
-    active = np.array([[enc_at[k] < 0 or enc_at[k] >= s for k in range(setup.m)]], dtype=bool)
+    # emitting when step t is decided: not encapsulated at a step before t (hull.emitting_before)
+    active = np.array([[not (0 <= enc_at[k] < t) for k in range(setup.m)]], dtype=bool)
     zg, gdom = NP.target_readings(setup, active, sx, sy)
     ze = NP.boundary_readings(setup, sx, sy)[0]
     zg = zg[0]

@@ -328,21 +328,32 @@ APPROACH_WHAT = (T9_WHAT, T10_WHAT)
 proved theorem, unlike a run that merely missed a target (``str.startswith`` takes the tuple)."""
 
 
+LIVENESS_THEOREMS = ("target_approach", "target_search")
+"""The conclusions (docs/theory.md T9, T10) whose violations :func:`approach` reports."""
+
+
 def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
-             period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0) -> Finding | None:
+             period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0,
+             theorems: tuple[str, ...] = LIVENESS_THEOREMS) -> Finding | None:
     """The first decision of an episode that breaks theorem T9 or T10 (docs/theory.md): a robot
     alone with one target, below every threshold, that moved farther from it or stepped along the
     centre of ``Theta_g^att`` without lowering its squared distance by ``kappa``, or one avoiding
     that target alone that ended beyond ``r_g^encap`` (T9); a robot that heard nothing while a target
-    emitted and did not step ``d_max`` (T10) (:func:`encapverify.sim.approach.check_trace`)."""
+    emitted and did not step ``d_max`` (T10) (:func:`encapverify.sim.approach.check_trace`); only those
+    of ``theorems`` (conclusion ids of :data:`LIVENESS_THEOREMS`), the ones whose premises the case meets."""
     from encapverify.sim.approach import check_trace
     from encapverify.sim.result import Trace
 
     centres = np.array([[float(t.center[0]), float(t.center[1])] for t in params.targets]).reshape(-1, 2)
     tr = Trace(positions[None], headings[None], centres, np.asarray(enc_at)[None], np.array([end]), np.array([episode]), 0)
     out = check_trace(params, tr, 0, schedule=(period, offset))
-    bad = sorted([(t, r, "farther") for t, r in out.farther] + [(t, r, "outside") for t, r in out.outside]
-                 + [(t, r, "slow") for t, r in out.slow] + [(t, r, "short") for t, r in out.short])
+    bad: list[tuple[int, int, str]] = []
+    if "target_approach" in theorems:
+        bad += [(t, r, "farther") for t, r in out.farther] + [(t, r, "outside") for t, r in out.outside]
+        bad += [(t, r, "slow") for t, r in out.slow]
+    if "target_search" in theorems:
+        bad += [(t, r, "short") for t, r in out.short]
+    bad.sort()
     if not bad:
         return None
     t, r, kind = bad[0]
@@ -356,11 +367,12 @@ def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: i
 
 def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, period: tuple[int, ...],
                   offset: tuple[int, ...], steps: int, episode: int, lemmas: tuple[str, ...] = LEMMAS,
-                  kinds: tuple[str, ...] = SAFETY_KINDS, headings: np.ndarray | None = None) -> EpisodeCheck:
+                  kinds: tuple[str, ...] = SAFETY_KINDS, headings: np.ndarray | None = None,
+                  theorems: tuple[str, ...] = LIVENESS_THEOREMS) -> EpisodeCheck:
     """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``).
     With ``headings`` (the episode's, from its trace), an episode without a deadlock is also checked
-    against T8 (:func:`hull`), whose violation is a deadlock finding, and every episode against T9
-    and T10 (:func:`approach`), whose violation is a liveness finding."""
+    against T8 (:func:`hull`), whose violation is a deadlock finding, and every episode against those
+    of T9 and T10 named in ``theorems`` (:func:`approach`), whose violation is a liveness finding."""
     margins: dict[str, float] = {}
     findings: dict[str, Finding | None] = {}
     t8 = False
@@ -377,9 +389,9 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
     t9_t10 = False
     if "liveness" in lemmas:
         margins["liveness"], findings["liveness"] = ml, fl
-        if headings is not None:
+        if headings is not None and theorems:
             t9_t10 = True
-            theorem = approach(params, positions, headings, end, enc_at, period, offset, episode)
+            theorem = approach(params, positions, headings, end, enc_at, period, offset, episode, theorems)
             if theorem is not None:
                 margins["liveness"], findings["liveness"] = theorem.margin, theorem
     times = [int(v) for v in enc_at if v >= 0]

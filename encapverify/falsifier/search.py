@@ -252,18 +252,21 @@ THEOREMS = {"deadlock": ("hull_deadlock",), "liveness": ("target_approach", "tar
 (T8; T9 and T10 of docs/theory.md), step by step, so that a violation is found where it happens."""
 
 
-def checks_theorem(corrected: bool, lemma: str, failing: Sequence[str]) -> bool:
-    """Whether a case of a campaign (``corrected``: of the corrected preset) whose failing premises
-    are ``failing`` has its episodes checked against ``lemma``'s theorems: only when it meets every
-    premise of each."""
-    return corrected and lemma in THEOREMS and all(theory.premises_met(c, failing) for c in THEOREMS[lemma])
+def checks_theorem(corrected: bool, lemma: str, failing: Sequence[str]) -> tuple[str, ...]:
+    """The theorems of ``lemma`` (:data:`THEOREMS`) that a case of a campaign (``corrected``: of the
+    corrected preset) whose failing premises are ``failing`` has its episodes checked against: each
+    whose every premise the case meets."""
+    if not corrected:
+        return ()
+    return tuple(c for c in THEOREMS.get(lemma, ()) if theory.premises_met(c, failing))
 
 
 def evaluate(case: Case, lemma: str, kernel: str | None = None,
-             kinds: tuple[str, ...] = monitors.SAFETY_KINDS, theorem: bool = False) -> Evaluation:
+             kinds: tuple[str, ...] = monitors.SAFETY_KINDS, theorem: bool | tuple[str, ...] = False) -> Evaluation:
     """Simulate a case's episodes and apply the lemma's monitor to each (``theorem``: the monitor
     also checks the lemma's theorem of :data:`THEOREMS` on every episode, by its schedule, for
-    cases that meet their premises: T8 for deadlock, T9 and T10 for liveness).
+    cases that meet their premises: T8 for deadlock, T9 and T10 for liveness; ``True`` checks every
+    theorem of the lemma, a tuple only those conclusion ids).
 
     Safety and deadlock violations are decided by the trajectory up to the violating step,
     and an episode's first ``t`` steps are the same whatever its step budget (every random
@@ -276,6 +279,7 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None,
     sim = prm.simulation
     budgets = [b for b in PREFIXES if b < sim.steps] if lemma != "liveness" else []
     budgets.append(sim.steps)
+    chosen = THEOREMS.get(lemma, ()) if theorem is True else tuple(theorem or ())
     checks: list[EpisodeCheck] = []
     for steps in budgets:
         res = simulate(prm, episodes=sim.episodes, steps=steps, seed=sim.seed, trace=True, kernel=kernel)
@@ -285,7 +289,7 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None,
         for q, ep in enumerate(res.episodes):
             checks.append(monitors.check_episode(prm, tr.positions[q], int(tr.end_step[q]), tr.encapsulated_at[q],
                                                  ep.update_period, ep.start_offset, sim.steps, ep.index, (lemma,), kinds,
-                                                 tr.headings[q] if theorem else None))
+                                                 tr.headings[q] if chosen else None, chosen))
         found = any(c.findings[lemma] is not None for c in checks)
         finished = all(int(e) < steps for e in tr.end_step)
         if found or finished:
@@ -380,6 +384,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
         # a counterexample to T9 or T10 seen in the rate phase is what the shrink keeps, not a missed target
         want_theorem[0] = any(by_theorem(ev.finding) for ev in log)
         if any(ev.finding is not None for ev in log) and stopped != "budget":
+            first_failure[0] = len(log)             # the shrink's own limit counts from here, not from the rate phase
             stopped, found = run(True, shrink)
     else:
         stopped, found = run(True, shrink)
