@@ -415,7 +415,9 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
     for t in params.targets:
         out.append(("audit", f"audit.liveness.annulus.{t.name}", functools.partial(ctx.audit_annulus, t)))
         out.append(("audit", f"audit.liveness.capacity.{t.name}", functools.partial(ctx.audit_capacity, t)))
-    out += [("corrected", "corrected.model", ctx.corrected_model), ("corrected", "corrected.certificate.free_step", ctx.free_step), ("corrected", "corrected.boundary.reading", ctx.boundary_reading),
+    out.append(("corrected", "corrected.model", ctx.corrected_model))
+    out += [("corrected", f"corrected.signal.float_reach.{kind}", functools.partial(ctx.float_reach, kind)) for kind in ("robot", "target", "boundary")]
+    out += [("corrected", "corrected.certificate.free_step", ctx.free_step), ("corrected", "corrected.boundary.reading", ctx.boundary_reading),
             ("corrected", "corrected.boundary.free_step", ctx.boundary_free_step)]
     out += [("corrected", f"corrected.target.free_step.{t.name}", functools.partial(ctx.target_free_step, t)) for t in params.targets]
     out += [("corrected", "corrected.deadlock.sensors", ctx.pair_sensors), ("corrected", "corrected.deadlock.step", ctx.pair_step),
@@ -951,6 +953,35 @@ class _Context:
         message = (f"the file runs {c.describe()}, which differs from the corrected controller with noise-free readings "
                    f"in {', '.join(gap)}: the corrected theory's theorems do not cover its runs")
         return self.simple(cid, False, None, message, "; ".join(fixes), method="exact (the file's [controller] and [noise])")
+
+    def float_reach(self, kind: str) -> CheckResult:
+        """Every theorem as the simulator computes it: ``B_s(beta_s (1 - 10^-6)) > 0`` in IEEE doubles (each
+        target's law for ``target``), so that a sensor that near a source reads it; a law that underflows
+        there reads 0 where the certificates take the source to be absent."""
+        from encapverify import readings
+
+        cid = f"corrected.signal.float_reach.{kind}"
+        sym = KIND_SYMBOL[kind]
+        entries = [(t.name, t) for t in self.p.targets] if kind == "target" else [(kind, None)]
+        worst: tuple[float, str] | None = None
+        for name, t in entries:
+            _r_s, beta, law = self.source(kind, t)
+            b = float(beta)
+            value = readings.reading(law, b, b * (1 - float(premises.FLOAT_ALLOWANCE)))
+            where = f"target {name}: " if kind == "target" else ""
+            if not value > 0:
+                return self.simple(cid, False, value,
+                                   f"{where}B_{sym}(beta_{sym} (1 - 10^-6)) = {value!r} in doubles (beta_{sym} = {fmt(beta)}): the law underflows, "
+                                   "so a sensor nearer than beta to a source can read 0, and the certificates then take the source "
+                                   "to be absent",
+                                   f"{where}use a law that stays positive in doubles up to beta_{sym} (an exponential law needs beta / "
+                                   "scale below about 700: raise its scale or lower beta)", method="float (IEEE doubles, as the simulator)")
+            if worst is None or value < worst[0]:
+                worst = (value, where)
+        assert worst is not None
+        return self.simple(cid, True, None,
+                           f"{worst[1]}B_{sym}(beta_{sym} (1 - 10^-6)) = {worst[0]!r} > 0 in doubles: every sensor that near a "
+                           "source reads it", None, method="float (IEEE doubles, as the simulator)")
 
     def boundary_reading(self) -> CheckResult:
         """T3: ``2 beta_e < diam(C)``: every sensor of a robot inside the convex arena then reads at

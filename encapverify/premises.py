@@ -359,6 +359,14 @@ PREMISES: tuple[Premise, ...] = (
         "from it) with noise-free readings (`noise.level = 0`): what every theorem of the corrected theory is about",
         r"\text{controller} = \text{the corrected preset},\quad \text{noise level} = 0"),
     Premise(
+        "corrected.signal.float_reach", "corrected",
+        "corrected controller, docs/theory.md (every theorem, as the simulator computes it)", None, "n/a", "n/a",
+        "`B_s(beta_s (1 - 10^-6)) > 0` evaluated in IEEE doubles as the simulator evaluates it (every target's law "
+        "for `target`; for the boundary, the law whose integral is the reading): a sensor nearer a source than that "
+        "reads it, as the certificates take for granted (an exponential law with `beta / scale` above about 700 "
+        "underflows to 0 there)",
+        r"B_$s\big(\beta_$s (1 - 10^{-6})\big) > 0 \text{ in IEEE doubles}", scope="kind"),
+    Premise(
         "corrected.certificate.free_step", "corrected", "corrected controller, docs/theory.md T2 (obligation cert.free_step)",
         ">", "(beta_r (1 - 10^-6))^2", "free_step",
         "`beta_r $guard r_r` and `beta_r (1 - 10^-6) $rel sqrt(T^2 + r_r^2 - 2 r_r T cos(pi/p))` with `T = 2 d_max + sqrt((r_r^safe)^2 + 4 d_max^2)` "

@@ -474,8 +474,9 @@ def test_a_scoped_verdict_in_every_format(fmt: str, tmp_path: Path) -> None:
         assert {"audit.liveness.annulus.t1", "corrected.open.deadlock", "deadlock.d_max"} <= skipped
         assert counted == {"model.geometry", "assumption3.monotone.robot", "assumption3.monotone.target",
                            "assumption3.monotone.boundary", "safety.initial_clearance", "corrected.boundary.reading",
-                           "corrected.model"}   # T1, T3 and T4's premises, written out here
-        assert int(suite.get("tests", 0)) == len(skipped) + len(counted) == int(suite.get("skipped", 0)) + 7
+                           "corrected.model", "corrected.signal.float_reach.robot", "corrected.signal.float_reach.target",
+                           "corrected.signal.float_reach.boundary"}   # T1, T3 and T4's premises, written out here
+        assert int(suite.get("tests", 0)) == len(skipped) + len(counted) == int(suite.get("skipped", 0)) + 10
     elif fmt == "github":
         assert "::error" not in out and "::warning" in out and "audit.liveness.annulus.t1" in out
     else:
@@ -640,3 +641,30 @@ def test_corrected_model_reads_the_effective_options() -> None:
     assert not api.covered_by_theorem(noisy)
     assert synth.holds_phrase(noisy, "corrected").startswith("every check holds but corrected.model (the file runs noise.level = 0.1")
     assert synth.holds_phrase(noisy, "paper") == "every check holds"
+
+
+def test_a_law_that_underflows_in_doubles_fails_the_float_reach_premise(tmp_path: Path) -> None:
+    """An exponential law with beta / scale = 4000 is 0 in doubles far inside beta, so a robot near
+    the source reads nothing and the certificates take it to be absent; the premise names the kind
+    and the target. The built-in laws of the examples stay positive up to beta (1 - 10^-6)."""
+    import math
+
+    from encapverify import readings
+
+    text = CORRECTED.read_text()
+    assert text.count('signal = { law = "inverse_square" }') == 2
+    f = tmp_path / "under.toml"
+    f.write_text(text.replace('signal = { law = "inverse_square" }', 'signal = { law = "exponential", scale = 0.002 }'))
+    prm = P.load(f)
+    got = {c.id: c for c in check_params(prm, theory="corrected").corrected}
+    assert got["corrected.signal.float_reach.target"].verdict == Verdict.VIOLATED
+    assert "target t1" in got["corrected.signal.float_reach.target"].message
+    assert got["corrected.signal.float_reach.boundary"].verdict == Verdict.VIOLATED
+    assert got["corrected.signal.float_reach.robot"].verdict == Verdict.HOLDS
+    # the exact law is positive there; in doubles both exponentials underflow to 0
+    assert math.exp(-8 * (1 - 1e-6) / 0.002) == 0.0
+    assert readings.reading(prm.targets[0].signal, 8.0, 4.0) == 0.0
+    for path in (CORRECTED, REFERENCE, EXAMPLES / "three-targets.toml"):
+        ok = {c.id: c.verdict for c in check_params(P.load(path), theory="corrected").corrected}
+        assert all(ok[f"corrected.signal.float_reach.{k}"] == Verdict.HOLDS for k in ("robot", "target", "boundary")), path
+    assert not theory.premises_met("robot_safety", ("corrected.signal.float_reach.robot",))
