@@ -306,6 +306,12 @@ def _UNSHRUNK_ROOT(tree: Tree) -> Tree:  # noqa: N802 - a tree builder named lik
     return ("mul", ("rat", a.denominator, a.denominator - a.numerator), ("sqrt", tree))
 
 
+FLOAT_RATIO = (Fraction(1, 10**5), Fraction(600))
+"""The range of ``beta / scale`` over which an exponential law is positive in doubles below ``beta
+(1 - 10^-6)`` and ``B_inverse`` recovers a distance to within ``6e-12`` of ``beta`` (measured over the
+range; docs/theory.md), far inside the certificates' ``1e-9``."""
+
+
 def _root_margin(m: float | None, beta: Fraction, tree: Tree, env: exact.Env) -> float | None:
     """``beta - sqrt(B)`` from the decision's signed slack ``m = beta^2 - B``: ``m / (beta + sqrt(B))``,
     so its sign is the exact decision's, never a float difference's near a tie."""
@@ -955,33 +961,41 @@ class _Context:
         return self.simple(cid, False, None, message, "; ".join(fixes), method="exact (the file's [controller] and [noise])")
 
     def float_reach(self, kind: str) -> CheckResult:
-        """Every theorem as the simulator computes it: ``B_s(beta_s (1 - 10^-6)) > 0`` in IEEE doubles (each
-        target's law for ``target``), so that a sensor that near a source reads it; a law that underflows
-        there reads 0 where the certificates take the source to be absent."""
-        from encapverify import readings
-
+        """Every theorem as the simulator computes it: each law of ``kind`` (each target's for ``target``)
+        reads positive in doubles wherever the exact law is positive below ``beta (1 - 10^-6)``, and
+        ``B_inverse`` recovers a distance to far better than the certificates' ``1e-9`` margin. The
+        inverse-square and linear laws do so for every strength the parser accepts; an exponential law
+        needs ``10^-5 <= beta / scale <= 600`` (decided exactly): above, the law underflows or turns
+        subnormal near ``beta``; below, the difference of two nearly equal exponentials loses the
+        distance. An expression law's double-precision program is not analysed: ``unknown``."""
         cid = f"corrected.signal.float_reach.{kind}"
         sym = KIND_SYMBOL[kind]
         entries = [(t.name, t) for t in self.p.targets] if kind == "target" else [(kind, None)]
-        worst: tuple[float, str] | None = None
+        method = "exact (rational arithmetic)"
         for name, t in entries:
             _r_s, beta, law = self.source(kind, t)
-            b = float(beta)
-            value = readings.reading(law, b, b * (1 - float(premises.FLOAT_ALLOWANCE)))
             where = f"target {name}: " if kind == "target" else ""
-            if not value > 0:
-                return self.simple(cid, False, value,
-                                   f"{where}B_{sym}(beta_{sym} (1 - 10^-6)) = {value!r} in doubles (beta_{sym} = {fmt(beta)}): the law underflows, "
-                                   "so a sensor nearer than beta to a source can read 0, and the certificates then take the source "
-                                   "to be absent",
-                                   f"{where}use a law that stays positive in doubles up to beta_{sym} (an exponential law needs beta / "
-                                   "scale below about 700: raise its scale or lower beta)", method="float (IEEE doubles, as the simulator)")
-            if worst is None or value < worst[0]:
-                worst = (value, where)
-        assert worst is not None
+            if law.law == "expression":
+                return self.simple(cid, False, None,
+                                   f"not decided: {where}an expression law is evaluated in doubles by a program whose rounding "
+                                   "is not analysed, and may read 0 where the exact law is positive",
+                                   f"{where}use a built-in law (inverse_square, linear or exponential) for the corrected theory",
+                                   "not decided (expression law)", verdict=Verdict.UNKNOWN)
+            if law.law == "exponential":
+                ratio = beta / Fraction(law.scale or 1)
+                if not FLOAT_RATIO[0] <= ratio <= FLOAT_RATIO[1]:
+                    why = ("underflows or turns subnormal near beta in doubles" if ratio > FLOAT_RATIO[1] else
+                           "is the difference of two nearly equal exponentials, which doubles resolve too coarsely")
+                    return self.simple(cid, False, float(ratio),
+                                       f"{where}beta_{sym} / scale = {fmt(ratio)} is outside [{fmt(FLOAT_RATIO[0])}, "
+                                       f"{fmt(FLOAT_RATIO[1])}]: the exponential law {why}, so a sensor near a source can "
+                                       "read 0 or a distance the certificates' margin does not cover",
+                                       f"{where}bring beta / scale into [{fmt(FLOAT_RATIO[0])}, {fmt(FLOAT_RATIO[1])}] "
+                                       "(raise or lower the law's scale)", method)
+        laws = sorted({self.source(kind, t)[2].law for _n, t in entries})
         return self.simple(cid, True, None,
-                           f"{worst[1]}B_{sym}(beta_{sym} (1 - 10^-6)) = {worst[0]!r} > 0 in doubles: every sensor that near a "
-                           "source reads it", None, method="float (IEEE doubles, as the simulator)")
+                           f"{', '.join(laws)}: positive in doubles below beta_{sym} (1 - 10^-6) and inverted to within "
+                           "rounding, far inside the certificates' margin", None, method)
 
     def boundary_reading(self) -> CheckResult:
         """T3: ``2 beta_e < diam(C)``: every sensor of a robot inside the convex arena then reads at

@@ -361,11 +361,11 @@ PREMISES: tuple[Premise, ...] = (
     Premise(
         "corrected.signal.float_reach", "corrected",
         "corrected controller, docs/theory.md (every theorem, as the simulator computes it)", None, "n/a", "n/a",
-        "`B_s(beta_s (1 - 10^-6)) > 0` evaluated in IEEE doubles as the simulator evaluates it (every target's law "
-        "for `target`; for the boundary, the law whose integral is the reading): a sensor nearer a source than that "
-        "reads it, as the certificates take for granted (an exponential law with `beta / scale` above about 700 "
-        "underflows to 0 there)",
-        r"B_$s\big(\beta_$s (1 - 10^{-6})\big) > 0 \text{ in IEEE doubles}", scope="kind"),
+        "every law of the kind (every target's for `target`) reads positive in doubles wherever the exact law is "
+        "positive below `beta_s (1 - 10^-6)`, and is inverted to within rounding, as the certificates take for "
+        "granted: inverse-square and linear laws always; an exponential law when `10^-5 <= beta_s / scale <= 600`; "
+        "an expression law is not decided (`unknown`)",
+        r"10^{-5} \leq \beta_$s / \text{scale} \leq 600 \text{ (exponential law)}", scope="kind"),
     Premise(
         "corrected.certificate.free_step", "corrected", "corrected controller, docs/theory.md T2 (obligation cert.free_step)",
         ">", "(beta_r (1 - 10^-6))^2", "free_step",

@@ -668,3 +668,48 @@ def test_a_law_that_underflows_in_doubles_fails_the_float_reach_premise(tmp_path
         ok = {c.id: c.verdict for c in check_params(P.load(path), theory="corrected").corrected}
         assert all(ok[f"corrected.signal.float_reach.{k}"] == Verdict.HOLDS for k in ("robot", "target", "boundary")), path
     assert not theory.premises_met("robot_safety", ("corrected.signal.float_reach.robot",))
+
+
+@pytest.mark.parametrize(("scale", "verdict"), [("0.0023", Verdict.HOLDS), ("0.00229999", Verdict.VIOLATED),
+                                                ("138000", Verdict.HOLDS), ("138000.001", Verdict.VIOLATED)])
+def test_the_exponential_law_range_of_the_float_premise_is_decided_exactly(tmp_path: Path, scale: str, verdict: Verdict) -> None:
+    """beta_r / scale within [10^-5, 600], ends included (beta_r = 1.38: scale 0.0023 gives exactly 600 and
+    138000 exactly 10^-5); measured, over that range B_inverse(B(d)) stays within 6e-12 of d (relative to beta)."""
+    text = CORRECTED.read_text()
+    old = 'signal = { law = "inverse_square", strength = 1.0 }'
+    assert old in text
+    f = tmp_path / "exp.toml"
+    f.write_text(text.replace(old, f'signal = {{ law = "exponential", scale = {scale} }}'))
+    got = {c.id: c for c in check_params(P.load(f), theory="corrected").corrected}["corrected.signal.float_reach.robot"]
+    assert got.verdict == verdict, got.message
+    if verdict == Verdict.VIOLATED:
+        assert "[0.00001, 600]" in got.message and got.repair
+
+
+def test_an_expression_law_leaves_the_float_premise_undecided(tmp_path: Path) -> None:
+    """An expression law that is exactly inverse-square but reads 0 in doubles for most distances below
+    beta (the cancellation ``(a d + 1e16) - 1e16``): the exact monotonicity check holds, so only the
+    float premise can stop it, and it says ``unknown`` for every expression law."""
+    from encapverify import readings
+
+    expr = "strength*(1/d^2 - 1/beta^2)*((0.7272*d + 10000000000000000) - 10000000000000000)/(0.7272*d)"
+    text = CORRECTED.read_text().replace('signal = { law = "inverse_square", strength = 1.0 }',
+                                         f'signal = {{ law = "expression", strength = 1.0, expr = "{expr}" }}')
+    f = tmp_path / "expr.toml"
+    f.write_text(text)
+    prm = P.load(f)
+    assert readings.reading(prm.robot.signal, 1.38, 1.0) == 0.0          # 0 in doubles at d = 1 < beta_r
+    res = check_params(prm, theory="corrected")
+    every = {c.id: c for c in (*res.checks, *res.audit, *res.corrected)}
+    assert every["assumption3.monotone.robot"].verdict == Verdict.HOLDS
+    assert every["corrected.signal.float_reach.robot"].verdict == Verdict.UNKNOWN
+    assert "expression law" in every["corrected.signal.float_reach.robot"].message
+
+
+def test_a_replay_runs_only_the_theorem_check_its_record_names() -> None:
+    from encapverify.falsifier import monitors as M
+
+    assert M.theorems_named(f"{M.T9_WHAT} robot 1 ...") == ("target_approach",)
+    assert M.theorems_named(f"{M.T10_WHAT} robot 1 ...") == ("target_search",)
+    assert M.theorems_named(f"{M.HULL_WHAT} robot 1 ...") == ("hull_deadlock",)
+    assert M.theorems_named("1 of 1 targets not encapsulated") == ()

@@ -228,10 +228,9 @@ def replay(params: Params, *, kernel: str | None = None) -> ReplayResult:
     assert tr is not None
     ep = res.episodes[0]
     end = int(tr.end_step[0])
-    what = str(rec.get("what", ""))
-    by_theorem = what.startswith((monitors.HULL_WHAT, *monitors.APPROACH_WHAT))  # recorded by the T8, T9 or T10 check
+    named = monitors.theorems_named(str(rec.get("what", "")))  # recorded by the T8, T9 or T10 check: that check alone
     chk = monitors.check_episode(params, tr.positions[0], end, tr.encapsulated_at[0], ep.update_period,
-                                 ep.start_offset, steps, episode, headings=tr.headings[0] if by_theorem else None)
+                                 ep.start_offset, steps, episode, headings=tr.headings[0] if named else None, theorems=named)
     found = chk.findings[lemma]
     mine = fingerprint(params, seed, episode)
     status, diffs = compare(rec, found, mine)

@@ -330,6 +330,16 @@ proved theorem, unlike a run that merely missed a target (``str.startswith`` tak
 
 LIVENESS_THEOREMS = ("target_approach", "target_search")
 """The conclusions (docs/theory.md T9, T10) whose violations :func:`approach` reports."""
+THEOREM_CHECKS = ("hull_deadlock", *LIVENESS_THEOREMS)
+"""Every theorem a monitor can check step by step (T8 by :func:`hull`, T9 and T10 by :func:`approach`)."""
+
+
+def theorems_named(what: str) -> tuple[str, ...]:
+    """The theorem whose check recorded a finding that reads ``what`` (its prefix), or ``()``."""
+    for prefix, conclusion in ((HULL_WHAT, "hull_deadlock"), (T9_WHAT, "target_approach"), (T10_WHAT, "target_search")):
+        if what.startswith(prefix):
+            return (conclusion,)
+    return ()
 
 
 def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
@@ -368,7 +378,7 @@ def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: i
 def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, period: tuple[int, ...],
                   offset: tuple[int, ...], steps: int, episode: int, lemmas: tuple[str, ...] = LEMMAS,
                   kinds: tuple[str, ...] = SAFETY_KINDS, headings: np.ndarray | None = None,
-                  theorems: tuple[str, ...] = LIVENESS_THEOREMS) -> EpisodeCheck:
+                  theorems: tuple[str, ...] = THEOREM_CHECKS) -> EpisodeCheck:
     """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``).
     With ``headings`` (the episode's, from its trace), an episode without a deadlock is also checked
     against T8 (:func:`hull`), whose violation is a deadlock finding, and every episode against those
@@ -380,7 +390,7 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
         margins["safety"], findings["safety"] = safety(params, positions, end, enc_at, episode, kinds)
     if "deadlock" in lemmas:
         margins["deadlock"], findings["deadlock"] = deadlock(params, positions, end, enc_at, period, offset, episode)
-        if headings is not None and findings["deadlock"] is None:
+        if headings is not None and findings["deadlock"] is None and "hull_deadlock" in theorems:
             t8 = True
             findings["deadlock"] = hull(params, positions, headings, end, enc_at, period, offset, episode)
             if findings["deadlock"] is not None:
@@ -389,9 +399,10 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
     t9_t10 = False
     if "liveness" in lemmas:
         margins["liveness"], findings["liveness"] = ml, fl
-        if headings is not None and theorems:
+        mine = tuple(c for c in theorems if c in LIVENESS_THEOREMS)
+        if headings is not None and mine:
             t9_t10 = True
-            theorem = approach(params, positions, headings, end, enc_at, period, offset, episode, theorems)
+            theorem = approach(params, positions, headings, end, enc_at, period, offset, episode, mine)
             if theorem is not None:
                 margins["liveness"], findings["liveness"] = theorem.margin, theorem
     times = [int(v) for v in enc_at if v >= 0]
