@@ -300,7 +300,7 @@ def bound_value(text: str) -> str:
     return text.split(" ", 1)[0]
 
 
-def _UNSHRUNK_ROOT(tree: Tree) -> Tree:  # noqa: N802 - a tree builder named like the trees it builds
+def _unshrunk_root(tree: Tree) -> Tree:
     """``sqrt(B) / (1 - FLOAT_ALLOWANCE)``: the ``beta`` at which ``(beta (1 - FLOAT_ALLOWANCE))^2 = B``."""
     a = premises.FLOAT_ALLOWANCE
     return ("mul", ("rat", a.denominator, a.denominator - a.numerator), ("sqrt", tree))
@@ -914,7 +914,7 @@ class _Context:
         r = self.robot
         env = self.env(r.r_safe)
         tree = decl.tree()
-        bt = bound_text(_UNSHRUNK_ROOT(tree), env, decl.direction)
+        bt = bound_text(_unshrunk_root(tree), env, decl.direction)
         if not holds(r.beta, guard, r.radius):
             return CheckResult(cid, decl.paper, Verdict.VIOLATED, float(r.beta - r.radius),
                                f"beta_r = {fmt(r.beta)} {premises.shown(guard, False)} r_r = {fmt(r.radius)}: a silent sensor leaves its own robot's rim uncovered",
@@ -1051,7 +1051,7 @@ class _Context:
         widest = max(self.p.targets, key=lambda g: g.r_safe)
         env = self.env(widest.r_safe, widest.r_safe).with_values(beta_g=t.beta)
         tree = decl.tree()
-        bt = bound_text(_UNSHRUNK_ROOT(tree), env, decl.direction)
+        bt = bound_text(_unshrunk_root(tree), env, decl.direction)
         return self.decide(
             cid, ("pow", ("mul", premises.SHRUNK, ("sym", "beta_g")), 2), tree, env,
             lambda ok: (f"beta_g = {fmt(t.beta)} {decl.shown(ok)} sqrt(T^2 + r_r^2 - 2 r_r T {cos_text(self.p)}) / (1 - 10^-6) = {bound_value(bt)} "

@@ -13,12 +13,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from encapverify import geometry
 from encapverify.params import Params, fmt
 from encapverify.sim.setup import COLLISION_TOLERANCE, scheduled
+
+if TYPE_CHECKING:
+    from encapverify.sim.result import Trace
 
 LEMMAS = ("safety", "deadlock", "liveness")
 PAPER = {"safety": "Lemma V.2", "deadlock": "Lemma V.3", "liveness": "Lemma V.5"}
@@ -301,6 +305,15 @@ HULL_WHAT = "T8 (docs/theory.md):"
 monitor recorded it."""
 
 
+def _one_episode(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
+                 episode: int) -> Trace:
+    """One recorded episode as the one-row :class:`~encapverify.sim.result.Trace` the trace checks read."""
+    from encapverify.sim.result import Trace
+
+    centres = np.array([[float(t.center[0]), float(t.center[1])] for t in params.targets]).reshape(-1, 2)
+    return Trace(positions[None], headings[None], centres, np.asarray(enc_at)[None], np.array([end]), np.array([episode]), 0)
+
+
 def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
          period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0) -> Finding | None:
     """The first step of an episode (update periods ``period``, start offsets ``offset``) at which a
@@ -308,10 +321,8 @@ def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, 
     hull with an exterior angle of at least ``2 pi / n``, not stopped, and below both static
     thresholds (:func:`encapverify.sim.hull.check_trace`)."""
     from encapverify.sim.hull import check_trace
-    from encapverify.sim.result import Trace
 
-    centres = np.array([[float(t.center[0]), float(t.center[1])] for t in params.targets]).reshape(-1, 2)
-    tr = Trace(positions[None], headings[None], centres, np.asarray(enc_at)[None], np.array([end]), np.array([episode]), 0)
+    tr = _one_episode(params, positions, headings, end, enc_at, episode)
     bad = check_trace(params, tr, 0, count=False, schedule=(period, offset)).violations
     if not bad:
         return None
@@ -334,12 +345,13 @@ THEOREM_CHECKS = ("hull_deadlock", *LIVENESS_THEOREMS)
 """Every theorem a monitor can check step by step (T8 by :func:`hull`, T9 and T10 by :func:`approach`)."""
 
 
+WHAT_OF = {"hull_deadlock": HULL_WHAT, "target_approach": T9_WHAT, "target_search": T10_WHAT}
+"""How the finding of each theorem's check begins (its ``what``)."""
+
+
 def theorems_named(what: str) -> tuple[str, ...]:
     """The theorem whose check recorded a finding that reads ``what`` (its prefix), or ``()``."""
-    for prefix, conclusion in ((HULL_WHAT, "hull_deadlock"), (T9_WHAT, "target_approach"), (T10_WHAT, "target_search")):
-        if what.startswith(prefix):
-            return (conclusion,)
-    return ()
+    return tuple(c for c, prefix in WHAT_OF.items() if what.startswith(prefix))[:1]
 
 
 def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
@@ -352,10 +364,8 @@ def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: i
     emitted and did not step ``d_max`` (T10) (:func:`encapverify.sim.approach.check_trace`); only those
     of ``theorems`` (conclusion ids of :data:`LIVENESS_THEOREMS`), the ones whose premises the case meets."""
     from encapverify.sim.approach import check_trace
-    from encapverify.sim.result import Trace
 
-    centres = np.array([[float(t.center[0]), float(t.center[1])] for t in params.targets]).reshape(-1, 2)
-    tr = Trace(positions[None], headings[None], centres, np.asarray(enc_at)[None], np.array([end]), np.array([episode]), 0)
+    tr = _one_episode(params, positions, headings, end, enc_at, episode)
     out = check_trace(params, tr, 0, schedule=(period, offset))
     bad: list[tuple[int, int, str]] = []
     if "target_approach" in theorems:

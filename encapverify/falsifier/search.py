@@ -247,7 +247,7 @@ PREFIXES = (50, 400)
 """Step budgets tried before the whole one for safety and deadlock (see :func:`evaluate`)."""
 
 
-THEOREMS = {"deadlock": ("hull_deadlock",), "liveness": ("target_approach", "target_search")}
+THEOREMS = {"deadlock": ("hull_deadlock",), "liveness": monitors.LIVENESS_THEOREMS}
 """The proved theorems a lemma's monitor also checks on every episode of a corrected campaign
 (T8; T9 and T10 of docs/theory.md), step by step, so that a violation is found where it happens."""
 
@@ -304,7 +304,7 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None,
 def by_theorem(finding: monitors.Finding | None) -> bool:
     """Whether ``finding`` was recorded by a theorem's check (T8, T9, T10) rather than by a lemma's
     own monitor."""
-    return finding is not None and finding.what.startswith((monitors.HULL_WHAT, *monitors.APPROACH_WHAT))
+    return finding is not None and bool(monitors.theorems_named(finding.what))
 
 
 def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Config, deadline: float | None) -> ShardResult:

@@ -23,7 +23,7 @@ from encapverify.params import Params
 from encapverify.sim import numpy_path as NP
 from encapverify.sim.hull import stopped_before
 from encapverify.sim.result import Trace
-from encapverify.sim.setup import CERT_INTERIOR, Setup, build, scheduled
+from encapverify.sim.setup import CERT_INTERIOR, Setup, build, trace_schedule
 
 DISTANCE_SLACK = 1e-12
 """Relative slack on distances compared across a step (positions are floats)."""
@@ -117,15 +117,9 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
     Every decision of the episode is recomputed at once."""
     setup = build(params)
     n = setup.n
-    if schedule is None:
-        sim = params.simulation
-        if tuple(sim.update_period) != (1,) or tuple(sim.start_offset) != (0,):
-            raise ValueError("this file draws each episode's update periods or start offsets: give the episode's "
-                             "schedule (EpisodeResult.update_period, start_offset)")
-        schedule = ((1,) * n, (0,) * n)
     pos, gam = trace.positions[episode], trace.headings[episode]
     end = int(trace.end_step[episode])
-    decides = scheduled(schedule[0], schedule[1], len(pos) - 1)[: end + 1]
+    decides = trace_schedule(params, schedule, len(pos) - 1)[: end + 1]
     stopped, emitting = _stopped_and_emitting(setup, trace, episode, end)
     mask = decides & ~stopped
     mask[0] = False                                    # step 0 is the initial state: nothing is decided

@@ -19,7 +19,7 @@ import numpy as np
 from encapverify.params import Params
 from encapverify.sim import numpy_path as NP
 from encapverify.sim.result import Trace
-from encapverify.sim.setup import Setup, build, scheduled
+from encapverify.sim.setup import Setup, build, trace_schedule
 
 ANGLE_SLACK = 1e-9
 """A vertex counts when its exterior angle is at least ``2 pi / n (1 + ANGLE_SLACK)``, so that a
@@ -107,16 +107,10 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
     With ``count = False`` only the steps at which some robot did not move are examined, and only
     those robots (a robot that moved cannot break the conclusion): the same violations, found
     faster, with ``covered`` and ``near`` counting only what was examined."""
-    sim = params.simulation
     setup = build(params)
     n = setup.n
-    if schedule is None:
-        if tuple(sim.update_period) != (1,) or tuple(sim.start_offset) != (0,):
-            raise ValueError("this file draws each episode's update periods or start offsets: give the episode's "
-                             "schedule (EpisodeResult.update_period, start_offset)")
-        schedule = ((1,) * n, (0,) * n)
     pos, gam = trace.positions[episode], trace.headings[episode]
-    decides = scheduled(schedule[0], schedule[1], len(pos) - 1)
+    decides = trace_schedule(params, schedule, len(pos) - 1)
     end = int(trace.end_step[episode])
     covered = near = examined = guaranteed = 0
     bad: list[tuple[int, int]] = []

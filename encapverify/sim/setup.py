@@ -311,3 +311,18 @@ def scheduled(period: tuple[int, ...], offset: tuple[int, ...], steps: int) -> n
     out = (t >= off) & (((t - off) % per) == 0)
     out[0] = False
     return out
+
+
+def trace_schedule(params: Params, schedule: tuple[tuple[int, ...], tuple[int, ...]] | None, steps: int) -> np.ndarray:
+    """:func:`scheduled` for a trace check: ``schedule`` is an episode's update periods and start
+    offsets (``EpisodeResult.update_period``, ``start_offset``); without it the file must be
+    synchronous (``update_period = [1]``, ``start_offset = [0]``), else ``ValueError``, since the
+    file draws each episode's schedule."""
+    if schedule is None:
+        sim = params.simulation
+        if tuple(sim.update_period) != (1,) or tuple(sim.start_offset) != (0,):
+            raise ValueError("this file draws each episode's update periods or start offsets: give the episode's "
+                             "schedule (EpisodeResult.update_period, start_offset)")
+        n = params.swarm.count
+        schedule = ((1,) * n, (0,) * n)
+    return scheduled(schedule[0], schedule[1], steps)
