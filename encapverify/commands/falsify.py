@@ -72,15 +72,13 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         err.write(f"warning: {deadlock_too_short(steps)}: this campaign does not attack deadlock (Lemma V.3)\n")
     check_output_dir(args.out, names=file_names(base.name, lemmas, args.shards), option="--out", inputs=(args.file,))
     from encapverify.commands._progress import bar
-    from encapverify.falsifier.monitors import APPROACH_WHAT
 
     best: dict[str, float] = {}
     falsified: set[str] = set()
 
     def shard_done(r: Any, b: Any) -> None:
         best[r.lemma] = min(best.get(r.lemma, math.inf), r.best_margin)
-        if r.counterexample is not None and r.counterexample.replayed and (
-                r.lemma != "liveness" or r.counterexample.finding.what.startswith(APPROACH_WHAT)):
+        if r.counterexample is not None and r.counterexample.refutes:
             falsified.add(r.lemma)
         b.advance(1, "best margin so far: " + ", ".join(
             f"{k} {'falsified' if k in falsified else f'{v:+.4g}'}" for k, v in best.items()))
@@ -128,7 +126,7 @@ def _margin(x: float | None) -> str:
 
 def render_text(result: Any, paths: dict[str, str]) -> str:
     """The campaign summary: per lemma, ARCH-COMP style, then what each counterexample shows."""
-    from encapverify.falsifier.monitors import APPROACH_WHAT, DEADLOCK_HOLD, PAPER
+    from encapverify.falsifier.monitors import DEADLOCK_HOLD, PAPER
     from encapverify.falsifier.strategies import FORMATIONS, describe_space
 
     c = result.config
@@ -198,8 +196,7 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
         ce = shard.counterexample
         if ce is None:
             continue
-        theorem = ce.finding.what.startswith(APPROACH_WHAT) and ce.replayed   # as LemmaSummary counts it
-        kind = "evidence" if ce.lemma == "liveness" and not theorem else "counterexample"
+        kind = "evidence" if ce.lemma == "liveness" and not ce.refutes else "counterexample"
         lines.append("")
         lines.append(f"{kind} ({PAPER[ce.lemma]}, shard {shard.shard}): {paths.get(ce.name, ce.name)}")
         lines.append(f"  {ce.finding.what}")

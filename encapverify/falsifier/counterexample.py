@@ -44,6 +44,12 @@ class Counterexample:
     description: str
     replayed: bool
 
+    @property
+    def refutes(self) -> bool:
+        """Whether it counts as falsifying its lemma: it replayed exactly and, for liveness, breaks
+        theorem T9 or T10 (a missed target is evidence, not a counterexample)."""
+        return self.replayed and (self.lemma != "liveness" or self.finding.what.startswith(monitors.APPROACH_WHAT))
+
     def to_json(self) -> dict[str, Any]:
         f = self.finding
         return {"lemma": self.lemma, "name": self.name, "episode": f.episode, "step": f.step, "robots": list(f.robots),

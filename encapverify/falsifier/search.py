@@ -135,8 +135,9 @@ class LemmaSummary:
     t8_episodes: int = 0
     t9_t10_episodes: int = 0
     theorem_counterexamples: tuple[str, ...] = ()
-    """Of :attr:`counterexamples`, those to a proved theorem (T9 or T10, for liveness), which a
-    finite run can refute, unlike a missed target."""
+    """Of :attr:`counterexamples`, those that refute the lemma (:attr:`Counterexample.refutes`): every
+    one that replayed exactly, and for liveness only those to theorem T9 or T10, which a finite run
+    can refute, unlike a missed target."""
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"paper": PAPER[self.lemma], "falsified": self.falsified, "examples": self.examples,
@@ -452,13 +453,12 @@ def _summaries(config: Config, shards: Sequence[ShardResult]) -> dict[str, Lemma
             before += s.simulations
             before_s += s.seconds
         ces = tuple(s.counterexample.name for s in mine if s.counterexample is not None)
-        proved = tuple(s.counterexample.name for s in mine if s.counterexample is not None and s.counterexample.replayed
-                       and s.counterexample.finding.what.startswith(monitors.APPROACH_WHAT))
+        proved = tuple(s.counterexample.name for s in mine if s.counterexample is not None and s.counterexample.refutes)
         runs = sum(s.runs for s in mine)
         fails = sum(s.failures for s in mine)
         margins = [s.best_margin for s in mine if math.isfinite(s.best_margin)]
         out[lemma] = LemmaSummary(
-            lemma=lemma, falsified=bool(proved) if lemma == "liveness" else any(s.counterexample is not None and s.counterexample.replayed for s in mine),
+            lemma=lemma, falsified=bool(proved),
             examples=sum(s.examples for s in mine), simulations=sum(s.simulations for s in mine),
             simulations_to_first=first, best_margin=min(margins) if margins else None, counterexamples=ces,
             runs=runs, failures=fails, ci95=wilson(fails, runs) if lemma == "liveness" and runs else None,
