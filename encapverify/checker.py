@@ -427,6 +427,7 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
             ("corrected", "corrected.boundary.free_step", ctx.boundary_free_step)]
     out += [("corrected", f"corrected.target.free_step.{t.name}", functools.partial(ctx.target_free_step, t)) for t in params.targets]
     out += [("corrected", "corrected.deadlock.sensors", ctx.pair_sensors), ("corrected", "corrected.deadlock.step", ctx.pair_step),
+            ("corrected", "corrected.deadlock.step_floor", ctx.pair_floor), ("corrected", "corrected.deadlock.sensor_margin", ctx.pair_sensor_margin),
             ("corrected", "corrected.deadlock.halfplane", ctx.halfplane), ("corrected", "corrected.boundary.below_threshold", ctx.boundary_below)]
     out += [("corrected", f"corrected.target.below_threshold.{t.name}", functools.partial(ctx.target_below, t)) for t in params.targets]
     out.append(("corrected", "corrected.target.threshold_scale", ctx.threshold_scale_one))
@@ -1227,6 +1228,41 @@ class _Context:
 
         return self.decide(cid, ("sym", "d_max"), tree, env, message, repair,
                            [("d_max", fmt(r.d_max)), ("d_max_pair", bound_value(bt))])
+
+    def pair_floor(self) -> CheckResult:
+        """T6: ``d_max >= 10^-3 r_r^safe``: the full step clears the certificate's float margin (obligation dead.pair)."""
+        cid = "corrected.deadlock.step_floor"
+        decl = premise(cid)
+        r = self.robot
+        env = self.env(r.r_safe)
+        tree = decl.tree()
+        bt = bound_text(tree, env, decl.direction)
+        return self.decide(
+            cid, ("sym", "d_max"), tree, env,
+            lambda ok: (f"d_max = {fmt(r.d_max)} {decl.shown(ok)} 10^-3 r_r^safe = {bound_value(bt)}: "
+                        + ("the full step clears the certificate's 1e-9 float margin at contact" if ok else
+                           "T6 is not proved for steps this short, where the certificate's 1e-9 float margin can refuse every step")),
+            lambda: f"raise robot.d_max to {bound_value(bt)} or more (docs/theory.md T6, obligation dead.pair)",
+            [("d_max", fmt(r.d_max)), ("d_max_floor", bound_value(bt))])
+
+    def pair_sensor_margin(self) -> CheckResult:
+        """T6: ``r_r cos(alpha) (1 - 2 sin(alpha)) >= 10^-3 r_r^safe`` (obligation dead.pair)."""
+        cid = "corrected.deadlock.sensor_margin"
+        decl = premise(cid)
+        r = self.robot
+        env = self.env(r.r_safe)
+        tree = decl.tree()
+        quantity: Tree = ("mul", ("sym", "r_r"), ("sym", "c"),
+                          ("add", ("rat", 1, 1), ("mul", ("rat", -2, 1), ("sqrt", ("add", ("rat", 1, 1), ("mul", ("rat", -1, 1), ("pow", ("sym", "c"), 2)))))))
+        q = _fl(quantity, env)
+        bt = bound_text(tree, env, decl.direction)
+        return self.decide(
+            cid, quantity, tree, env,
+            lambda ok: (f"r_r cos(alpha) (1 - 2 sin(alpha)) = {q:.6g} {decl.shown(ok)} 10^-3 r_r^safe = {bound_value(bt)} "
+                        "(alpha half the largest sensor gap): "
+                        + ("room below 30 degrees for the simulator's floats" if ok else
+                           "half the largest sensor gap is too close to 30 degrees for T6's float allowance")),
+            self._more_sensors, [("sensor_margin", f"{q:.6g}")])
 
     def halfplane(self) -> CheckResult:
         """T7: the half-plane lemma's sufficient condition at ``e = pi/n - pi/64``, decided by

@@ -87,6 +87,12 @@ TREES: dict[str, Tree] = {
     "pair_sensors": ("sqrt", ("rat", 3, 4)),
     # docs/theory.md T6, obligation dead.pair: d_max at most r_r cos(2 alpha) / 2 = r_r (2 c^2 - 1) / 2
     "pair_step": ("mul", ("rat", 1, 2), ("sym", "r_r"), ("add", ("mul", ("rat", 2, 1), ("pow", ("sym", "c"), 2)), ("rat", -1, 1))),
+    # docs/theory.md T6, obligation dead.pair: d_max at least 10^-3 r_r^safe, so that the full step clears the
+    # certificate's float margin at contact; r_s = r_r^safe
+    "pair_floor": ("mul", ("rat", 1, 1000), ("sym", "r_s")),
+    # docs/theory.md T6, obligation dead.pair: r_r cos(alpha) (1 - 2 sin(alpha)) at least 10^-3 r_r^safe, room below
+    # 30 degrees for the float margin; r_s = r_r^safe
+    "pair_sensor_margin": ("mul", ("rat", 1, 1000), ("sym", "r_s")),
     # docs/theory.md T6, obligation target.free_step: (beta_g (1 - FLOAT_ALLOWANCE))^2 must exceed it for a robot whose
     # sensors hear no target to have every step of d_max target-certified, with the simulator's floats allowed for as
     # in T8; R = the largest r_g^safe, T = R (1 + FLOAT_ALLOWANCE) + d_max
@@ -390,6 +396,18 @@ PREMISES: tuple[Premise, ...] = (
         "<=", "d_max", "pair_step",
         "`d_max $rel r_r cos(2 pi/p) / 2`",
         r"d_{\max} $rel \tfrac{1}{2} r_r (2 c^2 - 1)"),
+    Premise(
+        "corrected.deadlock.step_floor", "corrected", "corrected controller, docs/theory.md T6 (obligation dead.pair)",
+        ">=", "d_max", "pair_floor",
+        "`d_max $rel 10^-3 r_r^safe` (the simulator's floats allowed for: below about `5e-10 r_r^safe` the certificate's "
+        "`1e-9` margin refuses every step of a robot at contact)",
+        r"d_{\max} $rel 10^{-3} r_r^{\text{safe}}", _RS_ROBOT),
+    Premise(
+        "corrected.deadlock.sensor_margin", "corrected", "corrected controller, docs/theory.md T6 (obligation dead.pair)",
+        ">=", "r_r cos(pi/p) (1 - 2 sin(pi/p))", "pair_sensor_margin",
+        "`r_r cos(pi/p) (1 - 2 sin(pi/p)) $rel 10^-3 r_r^safe`: half the largest sensor gap far enough below 30 degrees "
+        "for the simulator's floats",
+        r"r_r c (1 - 2 \sqrt{1 - c^2}) $rel 10^{-3} r_r^{\text{safe}}", _RS_ROBOT),
     Premise(
         "corrected.deadlock.halfplane", "corrected",
         "corrected controller, docs/theory.md T7 (obligations hp.nearest, hp.window, hp.sector)", None, "n/a", "n/a",

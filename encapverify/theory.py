@@ -78,7 +78,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "still together (noise-free readings; docs/theory.md T6)",
         ("cert.free_step", "dead.pair", "wall.free_step", "target.free_step"),
         ("corrected.model", "corrected.signal.float_reach", "model.geometry", "assumption3.monotone.robot", "safety.initial_clearance", "corrected.certificate.free_step",
-         "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors", "corrected.deadlock.step"),
+         "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors", "corrected.deadlock.step",
+         "corrected.deadlock.step_floor", "corrected.deadlock.sensor_margin"),
     ),
     Conclusion(
         "crowd_deadlock",
@@ -113,7 +114,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         ("cert.free_step", "cert.reciprocal.contact", "dead.pair", "wall.below", "target.below", "dead.corridor",
          "dead.diameter", "dead.corner"),
         ("corrected.model", "corrected.signal.float_reach", "deadlock.placement", "corrected.deadlock.sensors", "corrected.deadlock.step",
-         "corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold",
+         "corrected.deadlock.step_floor", "corrected.deadlock.sensor_margin", "corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold",
          "corrected.deadlock.corridor"),
         open="proved for two robots that hear only each other (dead.pair, docs/theory.md T6), in open space for a "
              "swarm of at most 63 robots none of which is stopped (crowd_deadlock, docs/theory.md T7, under "

@@ -43,14 +43,14 @@
 (assert (and (> ca 0.0) (>= sa 0.0) (= (+ (* ca ca) (* sa sa)) 1.0)))
 ; the premise corrected.deadlock.sensors: alpha < pi/6 (cos(alpha) > sqrt(3)/2)
 (assert (> (* (* 4.0 ca) ca) 3.0))
-; x's direction; x lies ahead, x . h >= 0 (block cover-far derives it)
-(assert (and (= (+ (* cx cx) (* sx sx)) 1.0) (>= cx 0.0)))
+; x's direction; x lies at most 2 10^-4 behind the perpendicular (block cover-far)
+(assert (and (= (+ (* cx cx) (* sx sx)) 1.0) (> cx (- (/ 1.0 5000.0)))))
 ; ax = |sin(xi)|
 (assert (and (>= ax 0.0) (= (* ax ax) (* sx sx))))
 ; cd, sd = cos, sin of tau - omega (block angle)
-(assert (and (>= cd (- (* (* 2.0 ca) ca) 1.0)) (<= sd (* (* 2.0 ca) sa)) (>= sd (- (* (* 2.0 ca) sa)))))
+(assert (and (>= cd (- (* (* 2.0 ca) ca) 1.0)) (<= cd 1.0) (<= sd (* (* 2.0 ca) sa)) (>= sd (- (* (* 2.0 ca) sa)))))
 ; the negation of the claim
-(assert (not (>= (- (* cx cd) (* sx sd)) (- (* cx (- (* (* 2.0 ca) ca) 1.0)) (* ax (* (* 2.0 ca) sa))))))
+(assert (not (>= (- (* cx cd) (* sx sd)) (- (- (* cx (- (* (* 2.0 ca) ca) 1.0)) (* ax (* (* 2.0 ca) sa))) (* 2.0 (/ 1.0 5000.0))))))
 (check-sat)
 (get-model)
 (reset)
@@ -95,6 +95,88 @@
 (check-sat)
 (get-model)
 (reset)
+; block: cover-behind
+(set-option :produce-models true)
+(set-logic QF_NRA)
+(declare-fun r () Real)
+(declare-fun rs () Real)
+(declare-fun dm () Real)
+(declare-fun d () Real)
+(declare-fun R () Real)
+(declare-fun ca () Real)
+(declare-fun cx () Real)
+(declare-fun sx () Real)
+; ca = cos(alpha)
+(assert (and (> ca 0.0) (<= ca 1.0)))
+; r = r_r, rs = r_r^safe > r_r
+(assert (and (> r 0.0) (> rs r)))
+; the premise corrected.deadlock.step: 2 d_max <= r_r cos(2 alpha)
+(assert (and (> dm 0.0) (<= (* 2.0 dm) (* r (- (* (* 2.0 ca) ca) 1.0)))))
+; the full step d = d_max, at least 10^-3 r_r^safe (premise corrected.deadlock.step_floor)
+(assert (and (>= d (* (/ 1.0 1000.0) rs)) (<= d dm)))
+; x / |x|
+(assert (= (+ (* cx cx) (* sx sx)) 1.0))
+; x = R (cx, sx) outside D(0, r_r^safe (1 - 10^-7)) and inside the certificate's disk widened by 10^-7: |x - 2 d h| < sqrt(r_r^safe^2 + 4 d^2) (1 + 10^-7), room for the simulator's floats
+(assert (and (>= R (* rs (- 1.0 (/ 1.0 10000000.0)))) (< (+ (- (* R R) (* (* (* 4.0 d) R) cx)) (* (* 4.0 d) d)) (* (* (+ (* rs rs) (* (* 4.0 d) d)) (+ 1.0 (/ 1.0 10000000.0))) (+ 1.0 (/ 1.0 10000000.0))))))
+; the negation of the claim
+(assert (not (> cx (- (/ 1.0 5000.0)))))
+(check-sat)
+(get-model)
+(reset)
+; block: cover-slack
+(set-option :produce-models true)
+(set-logic QF_NRA)
+(declare-fun r () Real)
+(declare-fun rs () Real)
+(declare-fun dm () Real)
+(declare-fun d () Real)
+(declare-fun R () Real)
+(declare-fun ca () Real)
+(declare-fun cx () Real)
+(declare-fun sx () Real)
+; ca = cos(alpha)
+(assert (and (> ca 0.0) (<= ca 1.0)))
+; r = r_r, rs = r_r^safe > r_r
+(assert (and (> r 0.0) (> rs r)))
+; the premise corrected.deadlock.step: 2 d_max <= r_r cos(2 alpha)
+(assert (and (> dm 0.0) (<= (* 2.0 dm) (* r (- (* (* 2.0 ca) ca) 1.0)))))
+; the full step d = d_max, at least 10^-3 r_r^safe (premise corrected.deadlock.step_floor)
+(assert (and (>= d (* (/ 1.0 1000.0) rs)) (<= d dm)))
+; x / |x|
+(assert (= (+ (* cx cx) (* sx sx)) 1.0))
+; x = R (cx, sx) outside D(0, r_r^safe (1 - 10^-7)) and inside the certificate's disk widened by 10^-7: |x - 2 d h| < sqrt(r_r^safe^2 + 4 d^2) (1 + 10^-7), room for the simulator's floats
+(assert (and (>= R (* rs (- 1.0 (/ 1.0 10000000.0)))) (< (+ (- (* R R) (* (* (* 4.0 d) R) cx)) (* (* 4.0 d) d)) (* (* (+ (* rs rs) (* (* 4.0 d) d)) (+ 1.0 (/ 1.0 10000000.0))) (+ 1.0 (/ 1.0 10000000.0))))))
+; the negation of the claim
+(assert (not (> (- (* rs rs) (* R R)) (- (* (* (* (- 4.0) d) R) cx) (* (- (* (+ 1.0 (/ 1.0 10000000.0)) (+ 1.0 (/ 1.0 10000000.0))) 1.0) (+ (* rs rs) (* (* 4.0 d) d)))))))
+(check-sat)
+(get-model)
+(reset)
+; block: cover-product
+(set-option :produce-models true)
+(set-logic QF_NRA)
+(declare-fun r () Real)
+(declare-fun rs () Real)
+(declare-fun dm () Real)
+(declare-fun d () Real)
+(declare-fun R () Real)
+(declare-fun E () Real)
+(declare-fun ca () Real)
+(declare-fun cx () Real)
+; ca = cos(alpha), r = r_r, rs = r_r^safe > r_r
+(assert (and (> ca 0.0) (<= ca 1.0) (> r 0.0) (> rs r)))
+; the premise corrected.deadlock.step; 0 < d <= d_max
+(assert (and (> dm 0.0) (<= (* 2.0 dm) (* r (- (* (* 2.0 ca) ca) 1.0))) (> d 0.0) (<= d dm)))
+; cx = cos(xi)
+(assert (<= cx 1.0))
+; x outside D(0, r_r^safe (1 - 10^-7))
+(assert (>= R (* rs (- 1.0 (/ 1.0 10000000.0)))))
+; E = e . x / |x| = cos(tau) >= cos(alpha)
+(assert (and (>= E ca) (<= E 1.0)))
+; the negation of the claim
+(assert (not (>= (* R (- (* (* 2.0 r) E) (* (* 4.0 d) cx))) (* (* rs (- 1.0 (/ 1.0 10000000.0))) (- (* (* 2.0 r) E) (* (* 4.0 d) cx))))))
+(check-sat)
+(get-model)
+(reset)
 ; block: cover-far
 (set-option :produce-models true)
 (set-logic QF_NRA)
@@ -106,27 +188,26 @@
 (declare-fun E () Real)
 (declare-fun ca () Real)
 (declare-fun cx () Real)
-(declare-fun sx () Real)
-; ca = cos(alpha)
-(assert (and (> ca 0.0) (<= ca 1.0)))
-; r = r_r, rs = r_r^safe > r_r
-(assert (and (> r 0.0) (> rs r)))
-; the premise corrected.deadlock.step: 2 d_max <= r_r cos(2 alpha)
-(assert (and (> dm 0.0) (<= (* 2.0 dm) (* r (- (* (* 2.0 ca) ca) 1.0)))))
-; a step of length 0 < d <= d_max along h
-(assert (and (> d 0.0) (<= d dm)))
-; x / |x|
-(assert (= (+ (* cx cx) (* sx sx)) 1.0))
-; x = R (cx, sx) outside D(0, r_r^safe) and inside the certificate's disk: |x - 2 d h|^2 < r_r^safe^2 + 4 d^2
-(assert (and (>= R rs) (< (- (* R R) (* (* (* 4.0 d) R) cx)) (* rs rs))))
+; ca = cos(alpha), r = r_r, rs = r_r^safe > r_r
+(assert (and (> ca 0.0) (<= ca 1.0) (> r 0.0) (> rs r)))
+; the premise corrected.deadlock.step; 0 < d <= d_max
+(assert (and (> dm 0.0) (<= (* 2.0 dm) (* r (- (* (* 2.0 ca) ca) 1.0))) (> d 0.0) (<= d dm)))
+; block cover-behind; cx = cos(xi)
+(assert (and (> cx (- (/ 1.0 5000.0))) (<= cx 1.0)))
+; block cover-slack
+(assert (> (- (* rs rs) (* R R)) (- (* (* (* (- 4.0) d) R) cx) (* (- (* (+ 1.0 (/ 1.0 10000000.0)) (+ 1.0 (/ 1.0 10000000.0))) 1.0) (+ (* rs rs) (* (* 4.0 d) d))))))
+; block cover-product
+(assert (>= (* R (- (* (* 2.0 r) E) (* (* 4.0 d) cx))) (* (* rs (- 1.0 (/ 1.0 10000000.0))) (- (* (* 2.0 r) E) (* (* 4.0 d) cx)))))
 ; E = e . x / |x| = cos(tau) >= cos(alpha)
 (assert (and (>= E ca) (<= E 1.0)))
+; 2 d <= r_r cos(2 alpha) < r_r^safe
+(assert (< (* 2.0 d) rs))
 ; the negation of the claim
-(assert (not (and (> cx 0.0) (> (+ (- (* rs rs) (* R R)) (* (* (* 2.0 r) R) E)) (* rs (- (* (* 2.0 r) ca) (* (* 4.0 d) cx)))))))
+(assert (not (> (+ (- (* rs rs) (* R R)) (* (* (* 2.0 r) R) E)) (- (* rs (- (* (* 2.0 r) ca) (* (* 4.0 d) cx))) (* (* (/ 7.0 10000000.0) rs) rs)))))
 (check-sat)
 (get-model)
 (reset)
-; block: cover-bearing
+; block: cover-lean
 (set-option :produce-models true)
 (set-logic QF_NRA)
 (declare-fun ca () Real)
@@ -136,7 +217,6 @@
 (declare-fun d () Real)
 (declare-fun C () Real)
 (declare-fun cx () Real)
-(declare-fun sx () Real)
 (declare-fun ax () Real)
 ; ca = cos(alpha), sa = sin(alpha), alpha half the largest sensor gap
 (assert (and (> ca 0.0) (>= sa 0.0) (= (+ (* ca ca) (* sa sa)) 1.0)))
@@ -146,16 +226,35 @@
 (assert (and (> r 0.0) (> dm 0.0) (<= (* 2.0 dm) (* r (- (* (* 2.0 ca) ca) 1.0)))))
 ; 0 < d <= d_max
 (assert (and (> d 0.0) (<= d dm)))
-; x / |x|
-(assert (= (+ (* cx cx) (* sx sx)) 1.0))
-; block cover-far
-(assert (> cx 0.0))
-; ax = |sin(xi)|
-(assert (and (>= ax 0.0) (= (* ax ax) (* sx sx))))
+; cx = cos(xi) (block cover-behind), ax = |sin(xi)|
+(assert (and (> cx (- (/ 1.0 5000.0))) (<= cx 1.0) (>= ax 0.0) (<= ax 1.0)))
 ; C = e . w (block bearing)
-(assert (>= C (- (* cx (- (* (* 2.0 ca) ca) 1.0)) (* ax (* (* 2.0 ca) sa)))))
+(assert (>= C (- (- (* cx (- (* (* 2.0 ca) ca) 1.0)) (* ax (* (* 2.0 ca) sa))) (* 2.0 (/ 1.0 5000.0)))))
 ; the negation of the claim
-(assert (not (> (- (+ (* r C) (* r ca)) (* (* 2.0 d) cx)) 0.0)))
+(assert (not (>= (- (+ (* r C) (* r ca)) (* (* 2.0 d) cx)) (- (* (* r ca) (- 1.0 (* 2.0 sa))) (* (* 3.0 (/ 1.0 5000.0)) r)))))
+(check-sat)
+(get-model)
+(reset)
+; block: cover-bearing
+(set-option :produce-models true)
+(set-logic QF_NRA)
+(declare-fun ca () Real)
+(declare-fun sa () Real)
+(declare-fun r () Real)
+(declare-fun rs () Real)
+(declare-fun X () Real)
+; ca = cos(alpha), sa = sin(alpha), alpha half the largest sensor gap
+(assert (and (> ca 0.0) (>= sa 0.0) (= (+ (* ca ca) (* sa sa)) 1.0)))
+; the premise corrected.deadlock.sensors: alpha < pi/6 (cos(alpha) > sqrt(3)/2)
+(assert (> (* (* 4.0 ca) ca) 3.0))
+; r = r_r, rs = r_r^safe > r_r
+(assert (and (> r 0.0) (> rs r)))
+; X = r_r C + r_r cos(alpha) - 2 d cos(xi) (block cover-lean)
+(assert (>= X (- (* (* r ca) (- 1.0 (* 2.0 sa))) (* (* 3.0 (/ 1.0 5000.0)) r))))
+; the premise corrected.deadlock.sensor_margin: r_r cos(alpha) (1 - 2 sin(alpha)) >= 10^-3 r_r^safe
+(assert (>= (* (* r ca) (- 1.0 (* 2.0 sa))) (* (/ 1.0 1000.0) rs)))
+; the negation of the claim
+(assert (not (> (* (* 2.0 rs) X) (+ (* (* (/ 7.0 10000000.0) rs) rs) (* (* (/ 1.0 1000000.0) (+ rs r)) (+ rs r))))))
 (check-sat)
 (get-model)
 (reset)
@@ -176,10 +275,10 @@
 ; L = r_r^safe^2 - R^2 + 2 r_r R E
 (assert (= L (+ (- (* rs rs) (* R R)) (* (* (* 2.0 r) R) E))))
 ; block cover-far
-(assert (> L (* rs (- (* (* 2.0 r) ca) (* (* 4.0 d) cx)))))
+(assert (> L (- (* rs (- (* (* 2.0 r) ca) (* (* 4.0 d) cx))) (* (* (/ 7.0 10000000.0) rs) rs))))
 ; block cover-bearing
-(assert (> (- (+ (* r C) (* r ca)) (* (* 2.0 d) cx)) 0.0))
+(assert (> (* (* 2.0 rs) (- (+ (* r C) (* r ca)) (* (* 2.0 d) cx))) (+ (* (* (/ 7.0 10000000.0) rs) rs) (* (* (/ 1.0 1000000.0) (+ rs r)) (+ rs r)))))
 ; the negation of the claim
-(assert (not (> (+ L (* (* (* 2.0 r) rs) C)) 0.0)))
+(assert (not (> (+ L (* (* (* 2.0 r) rs) C)) (* (* (/ 1.0 1000000.0) (+ rs r)) (+ rs r)))))
 (check-sat)
 (get-model)

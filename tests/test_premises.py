@@ -243,6 +243,8 @@ TIES = [
     Tie("corrected.deadlock.sensors", {"sensors": "6"}, "sensors", +1, step="1"),
     # d_max = r_r cos(2 pi/6) / 2 = 0.5 * 0.5 / 2
     Tie("corrected.deadlock.step", {"sensors": "6", "d_max": "0.125"}, "d_max", -1),
+    # d_max = 10^-3 r_r^safe = 0.0008
+    Tie("corrected.deadlock.step_floor", {"d_max": "0.0008"}, "d_max", +1),
     # 2 beta_e = the disk's diameter, 200
     Tie("corrected.boundary.reading", {"beta_e": "100"}, "beta_e", -1),
     # integers: no 1e-20 either side, the next integer instead
@@ -279,8 +281,17 @@ def _tie_id(t: Tie) -> str:
     return t.cid + (" guard" if t.guard else "")
 
 
+NO_TIE = {
+    "corrected.deadlock.sensor_margin": "r_r cos(alpha) (1 - 2 sin(alpha)) = r_r (cos(alpha) - sin(2 alpha)) is 0 at "
+                                        "alpha = 30 and 90 degrees, where cos and sin are rational, and irrational at every "
+                                        "other angle tried, while 10^-3 r_r^safe is a positive decimal: no file gives a tie",
+}
+"""Premises with a formula bound that no parameter file can meet with equality, and why."""
+
+
 def test_every_formula_bound_has_a_tie() -> None:
-    assert {premise(t.cid).id for t in TIES if not t.guard} >= {p.id for p in PREMISES if p.bound != "n/a"}
+    assert {premise(t.cid).id for t in TIES if not t.guard} >= {p.id for p in PREMISES if p.bound != "n/a"} - set(NO_TIE)
+    assert not {premise(t.cid).id for t in TIES} & set(NO_TIE)
     assert {premise(t.cid).id for t in TIES if t.guard} == {p.id for p in PREMISES if p.guard is not None}
 
 

@@ -394,6 +394,11 @@ SLACK = {  # proved comparisons that are not attained under their hypotheses, an
     ("cert.step", "only-i-moves"): "a moving robot keeps r_r^safe + d_max, d_max more than the claim",
     ("cert.step", "only-j-moves"): "as only-i-moves, for j",
     ("wall.free_step", "silent-sensors"): "the premise is strict, and the step's projection is at most d_max",
+    ("dead.pair", "bearing"): "the float allowance 2 nu (nu = 2 10^-4) is charged whole, though a point behind the "
+                              "perpendicular costs at most nu (1 - cos(2 alpha)), and a point ahead nothing",
+    ("dead.pair", "cover-behind"): "nu = 2 10^-4 rounds up the widened disk's reach behind the perpendicular, about "
+                                   "1.5 10^-7 / 10^-3 = 1.5 10^-4",
+    ("dead.pair", "cover-lean"): "3 nu r_r charges block bearing's 2 nu and a point behind's nu whole, and |sin(xi)| <= 1",
 }
 
 IDENTITIES = {  # claims that are algebraic equivalences, valid for every real value by design

@@ -227,7 +227,7 @@ def test_a_three_sensor_block_never_moves_under_the_reciprocal_certificate() -> 
     prm = loads(THREE_SENSOR_BLOCK, "block.toml")
     res = check_params(prm, theory="corrected")
     assert {c.id for c in (*res.checks, *res.corrected) if c.verdict == Verdict.VIOLATED} == \
-        {"corrected.deadlock.sensors", "corrected.deadlock.step", "corrected.deadlock.halfplane"}
+        {"corrected.deadlock.sensors", "corrected.deadlock.step", "corrected.deadlock.sensor_margin", "corrected.deadlock.halfplane"}
     out = simulate(prm, episodes=1, steps=2000, seed=0, trace=True)
     assert out.trace is not None
     pos = out.trace.positions[0]
@@ -253,7 +253,7 @@ def test_a_three_sensor_block_never_moves_under_the_reciprocal_certificate() -> 
         assert real.sum() > 1000, r
 
 
-def _isolated_pairs(sensors: int, n: int = 2000, seed: int = 5):
+def _isolated_pairs(sensors: int, n: int = 2000, seed: int = 5, d_max: str = "0.07"):
     """Robot 0 at the origin (heading 0) and one neighbour, a fifth of them at exactly ``r_r^safe``
     and the rest up to 1 farther, at uniform bearings; exact Eq. 2 readings, no target or boundary
     heard. Returns the setup, the certificates, the neighbour and the sensor nearest in angle to
@@ -264,7 +264,7 @@ def _isolated_pairs(sensors: int, n: int = 2000, seed: int = 5):
     from encapverify.sim import numpy_path as NP
     from encapverify.sim.setup import TWO_PI, build
 
-    text = _without_controller().replace("sensors = 8", f"sensors = {sensors}")
+    text = _without_controller().replace("sensors = 8", f"sensors = {sensors}").replace("d_max = 0.07", f"d_max = {d_max}")
     su = build(P.loads(text + '\n[controller]\npreset = "corrected"\n', "pair.toml"))
     rng = np.random.default_rng(seed)
     rs = su.r_safe_robot
@@ -278,6 +278,30 @@ def _isolated_pairs(sensors: int, n: int = 2000, seed: int = 5):
     assert certs.robot is not None and certs.target is not None and certs.boundary is not None
     h = np.argmax(np.cos(su.phi[None, :] - np.arctan2(-qy, -qx)[:, None]), axis=1)
     return su, certs, zr, h
+
+
+@pytest.mark.parametrize(("d_max", "holds"), [("0.0013", True), ("0.00000000001", False)])
+def test_t6s_step_floor_is_where_the_float_margin_stops_refusing(d_max: str, holds: bool) -> None:
+    """corrected.deadlock.step_floor (d_max >= 10^-3 r_r^safe): at the floor every isolated pair,
+    contact included, has the full step certified along h; far below it the certificate's relative
+    margin 1e-9 refuses every step of a robot at contact, fall-back included, and the premise fails."""
+    import numpy as np
+
+    from encapverify.sim import numpy_path as NP
+
+    text = _without_controller().replace("d_max = 0.07", f"d_max = {d_max}") + '\n[controller]\npreset = "corrected"\n'
+    res = check_params(P.loads(text, "pair.toml"), theory="corrected")
+    floor = {c.id: c for c in res.corrected}["corrected.deadlock.step_floor"]
+    assert floor.verdict == (Verdict.HOLDS if holds else Verdict.VIOLATED), floor
+    su, certs, zr, h = _isolated_pairs(8, d_max=d_max)
+    n = zr.shape[0]
+    ss = NP.safe_step(su, certs, np.arange(n), su.phi[h], np.full(n, su.d_max))
+    _, fb = NP.cert_fallback(su, certs, np.arange(n), zr, np.zeros(n))
+    contact = np.random.default_rng(5).random(n) < 0.2      # _isolated_pairs' draw: these are at exactly r_r^safe
+    if holds:
+        assert np.all(ss == su.d_max)
+    else:
+        assert np.array_equal((ss == 0) & (fb == 0), contact) and np.all(ss[~contact] == su.d_max)
 
 
 def test_an_isolated_pair_has_d_max_certified_away_from_its_neighbour() -> None:
@@ -295,7 +319,8 @@ def test_an_isolated_pair_has_d_max_certified_away_from_its_neighbour() -> None:
     assert {c.id: c.verdict for c in res.corrected if "deadlock" in c.id or "free_step" in c.id} == {
         "corrected.certificate.free_step": Verdict.HOLDS, "corrected.boundary.free_step": Verdict.HOLDS,
         "corrected.target.free_step.t1": Verdict.HOLDS, "corrected.deadlock.sensors": Verdict.HOLDS,
-        "corrected.deadlock.step": Verdict.HOLDS, "corrected.deadlock.halfplane": Verdict.HOLDS,
+        "corrected.deadlock.step": Verdict.HOLDS, "corrected.deadlock.step_floor": Verdict.HOLDS,
+        "corrected.deadlock.sensor_margin": Verdict.HOLDS, "corrected.deadlock.halfplane": Verdict.HOLDS,
         "corrected.deadlock.corridor": Verdict.HOLDS, "corrected.open.deadlock": Verdict.UNKNOWN}
     for sensors, short in ((8, 0), (3, None)):
         su, certs, zr, h = _isolated_pairs(sensors)

@@ -184,6 +184,9 @@ def _explore(draw: st.DrawFn, base: Params, targets: list[Target],
     if corrected:
         d_bound = min(d_bound, rr * math.cos(2 * half) / 2)               # corrected.deadlock.step
     d_max = max(d_bound * _unit(draw, 20, 980), 10.0 ** -PLACES)
+    if corrected:                                                       # corrected.deadlock.step_floor
+        d_max = max(d_max, 1e-3 * rs + 10.0 ** -PLACES)
+        assume(d_max <= d_bound)
     lo, hi = 2 * d_max + root, rs + rr * c                              # V.3 (2)
     if corrected:                                                       # corrected.certificate.free_step
         reach = 2 * d_max + math.sqrt(rs * rs + 4 * d_max * d_max)

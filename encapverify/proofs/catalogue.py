@@ -866,17 +866,22 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "a robot whose sensors hear one neighbour has d_max certified towards its sensor most nearly opposite it",
         "corrected", "proved",
         "For every r_r > 0, r_r^safe > r_r, alpha < pi/6 (half the largest sensor gap; premise "
-        "corrected.deadlock.sensors) and 0 < d <= d_max with 2 d_max <= r_r cos(2 alpha) (premise "
-        "corrected.deadlock.step): let the robot's only heard neighbour be q, |q| = D >= r_r^safe, h the "
-        "direction of the sensor nearest in angle to -q (within alpha), x a point of the reciprocal "
-        "certificate's disk of the step d h outside D(0, r_r^safe), and e the direction of the sensor nearest "
-        "x in angle (within alpha). Then x lies ahead, x . h > 0 (block cover-far), e . (-q / D) >= cos(xi) cos(2 alpha) "
-        "- |sin(xi)| sin(2 alpha), xi the bearing of x from h (blocks angle, bearing), and |q - r_r e| > |x - r_r e|: "
-        "block distances writes the difference of squares as D^2 + 2 r_r D C - |x|^2 + 2 r_r |x| cos(tau), "
-        "block farther bounds it below by its value at D = r_r^safe, and blocks cover-far, cover-bearing and "
-        "cover make that positive (the three inequalities are chained by hand; each block is decided alone). The sensor at r_r e reads q alone, so delta_e = min(beta_r, |q - r_r e|); with "
-        "cert.free_step's blocks (x lies within T of the centre, so |x - r_r e| < beta_r), x lies in that "
-        "sensor's known-free disk. So F meets no point of the certificate's disk: the step is certified.",
+        "corrected.deadlock.sensors) with r_r cos(alpha) (1 - 2 sin(alpha)) >= 10^-3 r_r^safe (premise "
+        "corrected.deadlock.sensor_margin), and the full step d = d_max with 10^-3 r_r^safe <= d_max <= r_r cos(2 alpha) / 2 "
+        "(premises corrected.deadlock.step_floor, corrected.deadlock.step): let the robot's only heard neighbour be q, "
+        "|q| = D >= r_r^safe, h the direction of the sensor nearest in angle to -q (within alpha), x a point of the "
+        "reciprocal certificate's disk of the step d h widened by 10^-7 (|x - 2 d h| < sqrt(r_r^safe^2 + 4 d^2) (1 + 10^-7)) "
+        "outside D(0, r_r^safe (1 - 10^-7)), room a hundred times the simulator's margin 1e-9, and e the direction of the "
+        "sensor nearest x in angle (within alpha). Then x lies at most 2 10^-4 behind the perpendicular to h (block "
+        "cover-behind), e . (-q / D) >= cos(xi) cos(2 alpha) - |sin(xi)| sin(2 alpha) - 4 10^-4, xi the bearing of x from h "
+        "(blocks angle, bearing), and |q - r_r e|^2 (1 - 10^-6) > |x - r_r e|^2: block distances writes the difference of "
+        "squares as D^2 + 2 r_r D C - |x|^2 + 2 r_r |x| cos(tau), block farther bounds it below by its value at "
+        "D = r_r^safe, and blocks cover-slack, cover-product, cover-far, cover-lean, cover-bearing and cover make that "
+        "exceed 10^-6 (r_r^safe + r_r)^2 (the inequalities are chained by hand; each block is decided alone). The sensor at "
+        "r_r e reads q alone, so delta_e = min(beta_r, |q - r_r e|); with cert.free_step's blocks (x lies within T of the "
+        "centre, so |x - r_r e| < beta_r), x lies inside that sensor's known-free disk with relative room 5 10^-7, beyond "
+        "the inversion's error (premise corrected.signal.float_reach). So F meets no point of the widened disk: the step "
+        "is certified, in exact arithmetic and with the simulator's margins.",
         lambda: _dead_pair(),
         lambda: _dead_pair(nudge=True), "alpha < pi/4 in place of pi/6 (five or six sensors)",
     ),

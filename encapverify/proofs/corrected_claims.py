@@ -4,6 +4,7 @@ and the free-step and pair lemmas, each with the deliberately wrong variant its 
 from __future__ import annotations
 
 from collections.abc import Callable
+from fractions import Fraction
 from typing import Any
 
 from encapverify.proofs.terms import And, Block, Iff, Or, Term, eq, num
@@ -162,6 +163,23 @@ def _cert_contact(nudge: bool = False) -> list[Block]:
     return [b]
 
 
+PAIR_EPS = Fraction(1, 10**7)
+"""T6's room for the simulator's floats: the certificate's disk widened, and the robot's own disk
+narrowed, by this relative amount, a hundred times the certificate's margin ``1e-9``."""
+PAIR_FLOOR = Fraction(1, 1000)
+"""T6's floor on the step: ``d_max >= PAIR_FLOOR r_r^safe`` (premise corrected.deadlock.step_floor)."""
+PAIR_SENSOR_MARGIN = Fraction(1, 1000)
+"""T6's sensor margin: ``r_r cos(alpha) (1 - 2 sin(alpha)) >= PAIR_SENSOR_MARGIN r_r^safe`` (premise
+corrected.deadlock.sensor_margin), room below 30 degrees for the widened disk."""
+PAIR_NU = 2 * PAIR_EPS / PAIR_FLOOR
+"""How far behind the perpendicular to ``h`` a point of the widened disk can lie (``cos(xi) > -PAIR_NU``)."""
+PAIR_KAPPA = 7 * PAIR_EPS
+"""What the widening costs block cover-far, in units of ``(r_r^safe)^2``."""
+PAIR_THETA = Fraction(1, 10**6)
+"""The relative room T6 leaves between a covered point and the neighbour, for the inverted readings:
+``|x - A_e|^2 < (1 - PAIR_THETA) |q - A_e|^2``."""
+
+
 def _pair_alpha(b: Block, nudge: bool) -> tuple[Term, Term]:
     """``ca = cos(alpha)``, ``sa = sin(alpha)`` under the premise corrected.deadlock.sensors (the
     wrong variant: alpha < pi/4 only)."""
@@ -190,10 +208,10 @@ def _dead_pair(nudge: bool = False) -> list[Block]:
     brg = Block(label="bearing")
     ca, sa = _pair_alpha(brg, nudge)
     cx, sx, cd, sd = brg.reals("cx sx cd sd")
-    brg.assume(And(eq(cx * cx + sx * sx, 1), cx >= 0), "x's direction; x lies ahead, x . h >= 0 (block cover-far derives it)")
+    brg.assume(And(eq(cx * cx + sx * sx, 1), cx > -num(PAIR_NU)), "x's direction; x lies at most 2 10^-4 behind the perpendicular (block cover-far)")
     ax = brg.sqrt("ax", sx * sx, "ax = |sin(xi)|")
-    brg.assume(And(cd >= 2 * ca * ca - 1, sd <= 2 * ca * sa, sd >= -(2 * ca * sa)), "cd, sd = cos, sin of tau - omega (block angle)")
-    brg.claim(cx * cd - sx * sd >= cx * (2 * ca * ca - 1) - ax * (2 * ca * sa))  # = e . w by block distances
+    brg.assume(And(cd >= 2 * ca * ca - 1, cd <= 1, sd <= 2 * ca * sa, sd >= -(2 * ca * sa)), "cd, sd = cos, sin of tau - omega (block angle)")
+    brg.claim(cx * cd - sx * sd >= cx * (2 * ca * ca - 1) - ax * (2 * ca * sa) - 2 * num(PAIR_NU))  # = e . w by block distances
 
     mono = Block(label="farther")
     r, rs, D, C = mono.reals("r rs D C")
@@ -214,37 +232,77 @@ def _dead_pair(nudge: bool = False) -> list[Block]:
     C = cx * cd - sx * sd  # e . w = cos(xi + tau - omega)
     dist.claim(eq(qa - xa, D * D + 2 * r * D * C - R * R + 2 * r * R * ct))  # |q - A|^2 - |x - A|^2, A = r_r e
 
+    eps, lam, nu, kap = num(PAIR_EPS), num(PAIR_FLOOR), num(PAIR_NU), num(PAIR_KAPPA)
+
+    def widened(blk: Block) -> tuple[Term, ...]:
+        """The step and a point x = R (cx, sx) of the certificate's disk widened for the floats."""
+        r, rs, dm, d, R, ca = blk.reals("r rs dm d R ca")
+        blk.assume(And(ca > 0, ca <= 1), "ca = cos(alpha)")
+        blk.assume(And(r > 0, rs > r), "r = r_r, rs = r_r^safe > r_r")
+        blk.assume(And(dm > 0, 2 * dm <= r * (2 * ca * ca - 1)), "the premise corrected.deadlock.step: 2 d_max <= r_r cos(2 alpha)")
+        blk.assume(And(d >= lam * rs, d <= dm), "the full step d = d_max, at least 10^-3 r_r^safe (premise corrected.deadlock.step_floor)")
+        cx, sx = blk.unit("cx", "sx", "x / |x|")
+        blk.assume(And(R >= rs * (1 - eps), R * R - 4 * d * R * cx + 4 * d * d < (rs * rs + 4 * d * d) * (1 + eps) * (1 + eps)),
+                   "x = R (cx, sx) outside D(0, r_r^safe (1 - 10^-7)) and inside the certificate's disk widened by 10^-7: "
+                   "|x - 2 d h| < sqrt(r_r^safe^2 + 4 d^2) (1 + 10^-7), room for the simulator's floats")
+        return r, rs, d, R, ca, cx
+
+    behind = Block(label="cover-behind")
+    r, rs, d, R, ca, cx = widened(behind)
+    behind.claim(cx > -nu)
+
+    mu = (1 + eps) * (1 + eps) - 1
+    slack = Block(label="cover-slack")
+    r, rs, d, R, ca, cx = widened(slack)
+    slack.claim(rs * rs - R * R > -4 * d * R * cx - mu * (rs * rs + 4 * d * d))
+
+    prod = Block(label="cover-product")
+    r, rs, dm, d, R, E, ca, cx = prod.reals("r rs dm d R E ca cx")
+    prod.assume(And(ca > 0, ca <= 1, r > 0, rs > r), "ca = cos(alpha), r = r_r, rs = r_r^safe > r_r")
+    prod.assume(And(dm > 0, 2 * dm <= r * (2 * ca * ca - 1), d > 0, d <= dm), "the premise corrected.deadlock.step; 0 < d <= d_max")
+    prod.assume(cx <= 1, "cx = cos(xi)")
+    prod.assume(R >= rs * (1 - eps), "x outside D(0, r_r^safe (1 - 10^-7))")
+    prod.assume(And(E >= ca, E <= 1), "E = e . x / |x| = cos(tau) >= cos(alpha)")
+    prod.claim(R * (2 * r * E - 4 * d * cx) >= rs * (1 - eps) * (2 * r * E - 4 * d * cx))
+
     far = Block(label="cover-far")
-    r, rs, dm, d, R, E, ca = far.reals("r rs dm d R E ca")
-    far.assume(And(ca > 0, ca <= 1), "ca = cos(alpha)")
-    far.assume(And(r > 0, rs > r), "r = r_r, rs = r_r^safe > r_r")
-    far.assume(And(dm > 0, 2 * dm <= r * (2 * ca * ca - 1)), "the premise corrected.deadlock.step: 2 d_max <= r_r cos(2 alpha)")
-    far.assume(And(d > 0, d <= dm), "a step of length 0 < d <= d_max along h")
-    cx, sx = far.unit("cx", "sx", "x / |x|")
-    far.assume(And(R >= rs, R * R - 4 * d * R * cx < rs * rs),
-               "x = R (cx, sx) outside D(0, r_r^safe) and inside the certificate's disk: |x - 2 d h|^2 < r_r^safe^2 + 4 d^2")
+    r, rs, dm, d, R, E, ca, cx = far.reals("r rs dm d R E ca cx")
+    far.assume(And(ca > 0, ca <= 1, r > 0, rs > r), "ca = cos(alpha), r = r_r, rs = r_r^safe > r_r")
+    far.assume(And(dm > 0, 2 * dm <= r * (2 * ca * ca - 1), d > 0, d <= dm), "the premise corrected.deadlock.step; 0 < d <= d_max")
+    far.assume(And(cx > -nu, cx <= 1), "block cover-behind; cx = cos(xi)")
+    far.assume(rs * rs - R * R > -4 * d * R * cx - mu * (rs * rs + 4 * d * d), "block cover-slack")
+    far.assume(R * (2 * r * E - 4 * d * cx) >= rs * (1 - eps) * (2 * r * E - 4 * d * cx), "block cover-product")
     far.assume(And(E >= ca, E <= 1), "E = e . x / |x| = cos(tau) >= cos(alpha)")
-    far.claim(And(cx > 0, rs * rs - R * R + 2 * r * R * E > rs * (2 * r * ca - 4 * d * cx)))
+    far.assume(2 * d < rs, "2 d <= r_r cos(2 alpha) < r_r^safe")
+    far.claim(rs * rs - R * R + 2 * r * R * E > rs * (2 * r * ca - 4 * d * cx) - kap * rs * rs)
+
+    lean = Block(label="cover-lean")
+    ca, sa = _pair_alpha(lean, nudge)
+    r, dm, d, C, cx, ax = lean.reals("r dm d C cx ax")
+    lean.assume(And(r > 0, dm > 0, 2 * dm <= r * (2 * ca * ca - 1)), "the premise corrected.deadlock.step")
+    lean.assume(And(d > 0, d <= dm), "0 < d <= d_max")
+    lean.assume(And(cx > -nu, cx <= 1, ax >= 0, ax <= 1), "cx = cos(xi) (block cover-behind), ax = |sin(xi)|")
+    lean.assume(C >= cx * (2 * ca * ca - 1) - ax * (2 * ca * sa) - 2 * nu, "C = e . w (block bearing)")
+    lean.claim(r * C + r * ca - 2 * d * cx >= r * ca * (1 - 2 * sa) - 3 * nu * r)
 
     ahead = Block(label="cover-bearing")
     ca, sa = _pair_alpha(ahead, nudge)
-    r, dm, d, C = ahead.reals("r dm d C")
-    ahead.assume(And(r > 0, dm > 0, 2 * dm <= r * (2 * ca * ca - 1)), "the premise corrected.deadlock.step")
-    ahead.assume(And(d > 0, d <= dm), "0 < d <= d_max")
-    cx, sx = ahead.unit("cx", "sx", "x / |x|")
-    ahead.assume(cx > 0, "block cover-far")
-    ax = ahead.sqrt("ax", sx * sx, "ax = |sin(xi)|")
-    ahead.assume(C >= cx * (2 * ca * ca - 1) - ax * (2 * ca * sa), "C = e . w (block bearing)")
-    ahead.claim(r * C + r * ca - 2 * d * cx > 0)
+    r, rs, X = ahead.reals("r rs X")
+    ahead.assume(And(r > 0, rs > r), "r = r_r, rs = r_r^safe > r_r")
+    ahead.assume(X >= r * ca * (1 - 2 * sa) - 3 * nu * r, "X = r_r C + r_r cos(alpha) - 2 d cos(xi) (block cover-lean)")
+    if not nudge:
+        ahead.assume(r * ca * (1 - 2 * sa) >= num(PAIR_SENSOR_MARGIN) * rs,
+                     "the premise corrected.deadlock.sensor_margin: r_r cos(alpha) (1 - 2 sin(alpha)) >= 10^-3 r_r^safe")
+    ahead.claim(2 * rs * X > kap * rs * rs + num(PAIR_THETA) * (rs + r) * (rs + r))
 
     cov = Block(label="cover")
     r, rs, R, C, E, ca, d, cx, L = cov.reals("r rs R C E ca d cx L")
     cov.assume(rs > 0, "rs = r_r^safe")
     cov.assume(eq(L, rs * rs - R * R + 2 * r * R * E), "L = r_r^safe^2 - R^2 + 2 r_r R E")
-    cov.assume(L > rs * (2 * r * ca - 4 * d * cx), "block cover-far")
-    cov.assume(r * C + r * ca - 2 * d * cx > 0, "block cover-bearing")
-    cov.claim(L + 2 * r * rs * C > 0)  # with block farther and distances: |q - r_r e|^2 > |x - r_r e|^2
-    return [ang, brg, mono, dist, far, ahead, cov]
+    cov.assume(L > rs * (2 * r * ca - 4 * d * cx) - kap * rs * rs, "block cover-far")
+    cov.assume(2 * rs * (r * C + r * ca - 2 * d * cx) > kap * rs * rs + num(PAIR_THETA) * (rs + r) * (rs + r), "block cover-bearing")
+    cov.claim(L + 2 * r * rs * C > num(PAIR_THETA) * (rs + r) * (rs + r))  # with farther, distances: |q - r_r e|^2 (1 - 10^-6) > |x - r_r e|^2
+    return [ang, brg, mono, dist, behind, slack, prod, far, lean, ahead, cov]
 
 
 def _silent(label: str, reach: Callable[[Block, Term, Term], None], premise_text: str, nudge: bool,
