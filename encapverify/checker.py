@@ -307,6 +307,10 @@ def _unshrunk_root(tree: Tree) -> Tree:
 
 
 FLOAT_RATIO = (Fraction(1, 10**5), Fraction(600))
+FLOAT_SCALE = Fraction(10**3)
+"""``corrected.signal.float_reach``: each ``beta_s`` at most this many times ``r_s^safe``."""
+FLOAT_EXTENT = Fraction(10**5)
+"""``corrected.arena.float_extent``: every coordinate at most this many times ``d_max``."""
 """The range of ``beta / scale`` over which an exponential law is positive in doubles below ``beta
 (1 - 10^-6)`` and ``B_inverse`` recovers a distance to within ``6e-12`` of ``beta`` (measured over the
 range; docs/theory.md), far inside the certificates' ``1e-9``."""
@@ -423,6 +427,7 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
         out.append(("audit", f"audit.liveness.capacity.{t.name}", functools.partial(ctx.audit_capacity, t)))
     out.append(("corrected", "corrected.model", ctx.corrected_model))
     out += [("corrected", f"corrected.signal.float_reach.{kind}", functools.partial(ctx.float_reach, kind)) for kind in ("robot", "target", "boundary")]
+    out.append(("corrected", "corrected.arena.float_extent", ctx.float_extent))
     out += [("corrected", "corrected.certificate.free_step", ctx.free_step), ("corrected", "corrected.boundary.reading", ctx.boundary_reading),
             ("corrected", "corrected.boundary.free_step", ctx.boundary_free_step)]
     out += [("corrected", f"corrected.target.free_step.{t.name}", functools.partial(ctx.target_free_step, t)) for t in params.targets]
@@ -993,10 +998,48 @@ class _Context:
                                        "read 0 or a distance the certificates' margin does not cover",
                                        f"{where}bring beta / scale into [{fmt(FLOAT_RATIO[0])}, {fmt(FLOAT_RATIO[1])}] "
                                        "(raise or lower the law's scale)", method)
+        smallest = min(self.source(kind, t)[0] for _n, t in entries)
+        for name, t in entries:
+            _r_s, beta, _law = self.source(kind, t)
+            if beta > FLOAT_SCALE * smallest:
+                where = f"target {name}: " if kind == "target" else ""
+                of = "the smallest r_g^safe" if kind == "target" else f"r_{sym}^safe"
+                return self.simple(cid, False, float(FLOAT_SCALE * smallest - beta),
+                                   f"{where}beta_{sym} = {fmt(beta)} > 10^3 {of} = {fmt(FLOAT_SCALE * smallest)}: the "
+                                   "certificates' tolerances, 10^-12 of the lengths they compare with beta among them, "
+                                   "then exceed the theorems' float allowances (a target certificate then refuses every "
+                                   "step towards a target)",
+                                   f"{where}lower beta_{sym} to {fmt(FLOAT_SCALE * smallest)} or less, or raise {of}", method)
         laws = sorted({self.source(kind, t)[2].law for _n, t in entries})
         return self.simple(cid, True, None,
                            f"{', '.join(laws)}: positive in doubles below beta_{sym} (1 - 10^-6) and inverted to within "
-                           "rounding, far inside the certificates' margin", None, method)
+                           f"rounding, far inside the certificates' margin; beta_{sym} <= 10^3 r_{sym}^safe", None, method)
+
+    def float_extent(self) -> CheckResult:
+        """Every theorem as the simulator computes it: the arena, the targets and the given initial
+        positions lie within ``10^5 d_max`` of the origin in each coordinate, so that doubles resolve
+        a position to about ``2.2e-11 d_max``, far inside the certificates' ``1e-9`` margins."""
+        cid = "corrected.arena.float_extent"
+        decl = premise(cid)
+        env = self.p.environment
+        coords: list[Fraction] = []
+        if env.shape == "disk":
+            assert env.radius is not None
+            coords.append(env.radius)
+        else:
+            coords += [abs(c) for v in env.polygon() for c in v]
+        coords += [abs(c) for t in self.p.targets for c in t.center]
+        coords += [abs(c) for q in (self.p.swarm.initial or ()) for c in q[:2]]
+        extent = max(coords) if coords else Fraction(0)
+        bound = FLOAT_EXTENT * self.robot.d_max
+        ok = holds(extent, decl.rel, bound)
+        return self.simple(cid, ok, float(bound - extent),
+                           f"the arena's extent max(|x|, |y|) = {fmt(extent)} {decl.shown(ok)} 10^5 d_max = {fmt(bound)}"
+                           + (": doubles resolve positions far inside the certificates' margins" if ok else
+                              ": so far from the origin doubles resolve a position only to about "
+                              f"{2.2e-16 * float(extent):.2g}, which the certificates' 1e-9 margins do not cover"),
+                           f"move the arena towards the origin, or raise robot.d_max to {fmt(extent / FLOAT_EXTENT)} or more "
+                           "(docs/theory.md)")
 
     def boundary_reading(self) -> CheckResult:
         """T3: ``2 beta_e < diam(C)``: every sensor of a robot inside the convex arena then reads at

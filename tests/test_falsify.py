@@ -519,6 +519,21 @@ def test_narrative_states_the_on_sensor_rule_in_force(reference: params.Params, 
     assert "sensor 3's own direction" in sensing(prm, pos, below, enc, 1, 0)
 
 
+def test_narrative_names_the_certificates_under_the_corrected_preset() -> None:
+    """A corrected controller's step is SafeStep's, not Eq. 14's: the narrative says which certificates
+    bounded it, and does not speak of DistAvoDynObs or bracketing pairs."""
+    from encapverify.falsifier.counterexample import sensing
+
+    prm = params.load(EXAMPLES / "corrected.toml")
+    prm = replace(prm, swarm=replace(prm.swarm, count=2))
+    pos = np.array([[[6.0, 10.0], [6.0, 11.4]]] * 2)
+    enc = np.full(len(prm.targets), -1)
+    head = np.array([[0.0, 0.0], [math.pi / 2, 0.0]])
+    text = sensing(prm, pos, head, enc, 1, 0, others=[1])
+    assert "reciprocal robot certificate, the boundary certificate and the target certificate passed (SafeStep" in text
+    assert "Eq. 14" not in text and "bracketing" not in text and "robot 1 was at bearing 90.0 deg" in text
+
+
 def test_safety_monitor_attacks_only_the_kinds_asked() -> None:
     """A boundary violation is found with every kind monitored and ignored when only robots are."""
     monitors = M

@@ -158,7 +158,7 @@ def test_readme_tables_are_the_rendered_declarations(heading: str, theory_name: 
 # would need sqrt(3) and sqrt(2). Every premise with a formula bound has a tie here.
 
 BASE = dict(r_r="0.5", d_max="0.1", r_rs="0.8", beta_r="1.0", count="5", r_es="0.8", beta_e="2",
-            r_gs="2.1", r_encap="3", beta_g="8", n_g="2", sensors="3", x2="")
+            r_gs="2.1", r_encap="3", beta_g="8", n_g="2", sensors="3", x2="", disk="100")
 
 TEXT = """
 [robot]
@@ -171,7 +171,7 @@ beta = {beta_r}
 count = {count}
 [environment]
 shape = "disk"
-radius = 100
+radius = {disk}
 r_safe = {r_es}
 beta = {beta_e}
 [[targets]]
@@ -245,6 +245,8 @@ TIES = [
     Tie("corrected.deadlock.step", {"sensors": "6", "d_max": "0.125"}, "d_max", -1),
     # d_max = 10^-3 r_r^safe = 0.0008
     Tie("corrected.deadlock.step_floor", {"d_max": "0.0008"}, "d_max", +1),
+    # the disk's radius = 10^5 d_max = 10^4
+    Tie("corrected.arena.float_extent", {"disk": "10000"}, "disk", -1),
     # 2 beta_e = the disk's diameter, 200
     Tie("corrected.boundary.reading", {"beta_e": "100"}, "beta_e", -1),
     # integers: no 1e-20 either side, the next integer instead

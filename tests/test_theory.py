@@ -500,8 +500,8 @@ def test_a_scoped_verdict_in_every_format(fmt: str, tmp_path: Path) -> None:
         assert counted == {"model.geometry", "assumption3.monotone.robot", "assumption3.monotone.target",
                            "assumption3.monotone.boundary", "safety.initial_clearance", "corrected.boundary.reading",
                            "corrected.model", "corrected.signal.float_reach.robot", "corrected.signal.float_reach.target",
-                           "corrected.signal.float_reach.boundary"}   # T1, T3 and T4's premises, written out here
-        assert int(suite.get("tests", 0)) == len(skipped) + len(counted) == int(suite.get("skipped", 0)) + 10
+                           "corrected.signal.float_reach.boundary", "corrected.arena.float_extent"}   # T1, T3 and T4's premises, written out here
+        assert int(suite.get("tests", 0)) == len(skipped) + len(counted) == int(suite.get("skipped", 0)) + 11
     elif fmt == "github":
         assert "::error" not in out and "::warning" in out and "audit.liveness.annulus.t1" in out
     else:

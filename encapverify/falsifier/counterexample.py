@@ -404,6 +404,17 @@ def sensing(params: Params, pos: np.ndarray, head: np.ndarray, enc_at: np.ndarra
                      f"(Eq. 9) is {arc(float(setup.att_start[kg]), float(setup.width[kg]))}")
     else:
         parts.append(f"so it walked at random (lines 11-17) and turned to {turn_to:.1f} deg")
+    if setup.uses_certificates:
+        # SafeStep: the largest cap m / 8 that every certificate in force passes (docs/algorithm.md section 15)
+        which = [f"the {'reciprocal' if setup.reciprocal else 'worst-case'} robot certificate"
+                 if setup.certifies("robot_avoidance") else "DistAvoDynObs (Eq. 14) for robots"]
+        which += [f"the {src} certificate" for src, key in (("boundary", "boundary_avoidance"), ("target", "target_avoidance"))
+                  if setup.certifies(key)]
+        parts.append(f"its step was the longest of cap m / 8 (m = 8 .. 1) that {', '.join(which[:-1])} and {which[-1]} "
+                     "passed (SafeStep, docs/algorithm.md section 15)" if len(which) > 1 else
+                     f"its step was the longest of cap m / 8 (m = 8 .. 1) that {which[0]} passed (SafeStep)")
+        _others(parts, pos, s, i, others, turn_to)
+        return "; ".join(parts)
     # the sensors around the new heading bound the step (DistAvoDynObs, Eq. 14)
     rel = (float(head[t, i]) - float(head[s, i])) % (2 * math.pi)
     phi = setup.phi
@@ -415,10 +426,15 @@ def sensing(params: Params, pos: np.ndarray, head: np.ndarray, enc_at: np.ndarra
     else:
         parts.append(f"the new heading lies between sensors {j + 1} and {j1 + 1}, whose robot readings {zr[j]:.4g} and "
                      f"{zr[j1]:.4g} bound its step (Eq. 14)")
+    _others(parts, pos, s, i, others, turn_to)
+    return "; ".join(parts)
+
+
+def _others(parts: list[str], pos: np.ndarray, s: int, i: int, others: Sequence[int], turn_to: float) -> None:
+    """Where each of ``others`` was, seen from robot ``i`` at step ``s``, against its new heading."""
     for o in others:
         dx, dy = pos[s, o] - pos[s, i]
         bearing = math.degrees(math.atan2(dy, dx)) % 360
         off = abs((bearing - turn_to + 180) % 360 - 180)
         parts.append(f"robot {o} was at bearing {bearing:.1f} deg, {off:.1f} deg off that heading "
                      f"({'towards' if off < 90 else 'away from'} it)")
-    return "; ".join(parts)

@@ -1,0 +1,68 @@
+"""The corrected theory's float premises, each shown necessary by the simulator: an arena far from
+the origin (``corrected.arena.float_extent``) and an influence distance far beyond the safe one
+(``corrected.signal.float_reach``'s ``beta_s <= 10^3 r_s^safe``). Every other premise of the
+proved theorems holds for these files, and the simulator breaks a claim of T10 or T9; the same
+design near the origin, or with the reference's ``beta_g``, does not."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from encapverify.checker import check_params
+from encapverify.params import loads
+from encapverify.sim import approach, simulate
+from encapverify.verdict import Verdict
+from tests.conftest import EXAMPLES
+
+CORRECTED = (EXAMPLES / "corrected.toml").read_text()
+
+
+def _shifted(offset: int) -> str:
+    """examples/corrected.toml (a 20 x 20 rectangle at the origin) as a polygon moved by (offset, offset)."""
+    o = offset
+    square = f"[[{o}, {o}], [{o + 20}, {o}], [{o + 20}, {o + 20}], [{o}, {o + 20}]]"
+    text = CORRECTED.replace('shape = "rectangle"', f'shape = "polygon"\nvertices = {square}')
+    text = text.replace("width = 20.0", "").replace("height = 20.0", "").replace("center = [10.0, 10.0]", f"center = [{o + 10}, {o + 10}]")
+    assert f"center = [{o + 10}, {o + 10}]" in text and "width" not in text.split("[environment]")[1].split("[")[0]
+    return text + 'kernel = "numpy"\n'
+
+
+def _verdicts(text: str) -> dict[str, Verdict]:
+    res = check_params(loads(text, "f.toml"), theory="corrected")
+    return {c.id: c.verdict for c in (*res.checks, *res.corrected)}
+
+
+@pytest.mark.parametrize(("offset", "holds"), [(0, True), (5_000_000, False)])
+def test_far_from_the_origin_silent_steps_fall_short_of_d_max(offset: int, holds: bool) -> None:
+    text = _shifted(offset)
+    v = _verdicts(text)
+    assert v["corrected.arena.float_extent"] == (Verdict.HOLDS if holds else Verdict.VIOLATED)
+    assert all(x == Verdict.HOLDS for k, x in v.items() if k.startswith(("corrected.signal", "corrected.certificate",
+                                                                              "corrected.boundary", "corrected.deadlock.step")))
+    prm = loads(text, "f.toml")
+    out = simulate(prm, episodes=1, steps=300, seed=1, trace=True)
+    assert out.trace is not None
+    a = approach.check_trace(prm, out.trace, 0)
+    assert a.silent > 20                       # T10 has something to check
+    assert (len(a.short) == 0) == holds        # at 5e6 the doubles' steps miss d_max by more than 1e-9 of it
+
+
+@pytest.mark.parametrize(("beta_g", "holds"), [("8.0", True), ("1000000000000", False)])
+def test_a_huge_beta_g_makes_the_target_certificate_refuse_the_approach(beta_g: str, holds: bool) -> None:
+    head, sep, tail = CORRECTED.partition("[target_defaults]")
+    text = head + sep + tail.replace("beta = 8.0", f"beta = {beta_g}", 1) + 'kernel = "numpy"\n'
+    v = _verdicts(text)
+    assert v["corrected.signal.float_reach.target"] == (Verdict.HOLDS if holds else Verdict.VIOLATED)
+    assert v["corrected.target.below_threshold.t1"] == Verdict.HOLDS and v["corrected.target.free_step.t1"] == Verdict.HOLDS
+    prm = loads(text, "f.toml")
+    out = simulate(prm, episodes=1, steps=400, seed=1, trace=True)
+    assert out.trace is not None
+    a = approach.check_trace(prm, out.trace, 0)
+    assert a.covered > 100
+    assert (len(a.farther) == 0) == holds      # T9 (1): a covered decision never moves the robot away
+    if not holds:
+        pos = out.trace.positions[0]
+        g = np.array([float(c) for c in prm.targets[0].center])
+        gaps = [float(np.hypot(*(pos[t, r] - g)) - np.hypot(*(pos[t - 1, r] - g))) for t, r in a.farther]
+        assert max(gaps) > 0.01                # not rounding: steps of a sizeable part of d_max = 0.07 away
