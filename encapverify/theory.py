@@ -61,7 +61,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "boundary_free_step",
         "a robot whose sensors read no boundary has every step of d_max boundary-certified (docs/theory.md T3)",
         ("wall.free_step",),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "corrected.boundary.free_step"),
+        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "corrected.boundary.reading",
+         "corrected.boundary.free_step"),
     ),
     Conclusion(
         "target_safety",
@@ -76,10 +77,10 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "target) moves whenever it is scheduled: it has d_max certified along its sensor direction nearest the way "
         "straight away from that robot, and the fall-back tries every sensor direction; so two such robots never stand "
         "still together (noise-free readings; docs/theory.md T6)",
-        ("cert.free_step", "dead.pair", "wall.free_step", "target.free_step"),
+        ("v1.reading", "cert.free_step", "dead.pair", "wall.free_step", "target.free_step"),
         ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "safety.initial_clearance", "corrected.certificate.free_step",
-         "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors", "corrected.deadlock.step",
-         "corrected.deadlock.step_floor", "corrected.deadlock.sensor_margin"),
+         "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors",
+         "corrected.deadlock.step", "corrected.deadlock.step_floor", "corrected.deadlock.sensor_margin"),
     ),
     Conclusion(
         "crowd_deadlock",
@@ -88,9 +89,9 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "heard robots all lie e = pi/n - pi/64 behind the perpendicular to a heading of the certificate fall-back, has "
         "d_max / 8 certified along it (the half-plane lemma); so with synchronous updates such a swarm never stands "
         "still (noise-free readings; docs/theory.md T7)",
-        ("hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.free_step", "target.free_step"),
+        ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.free_step", "target.free_step"),
         ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "safety.initial_clearance",
-         "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.halfplane"),
+         "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.halfplane"),
     ),
     Conclusion(
         "hull_deadlock",
@@ -102,7 +103,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "thresholds the boundary and target certificates pass every step of d_max; so a synchronous step without "
         "motion needs every such vertex stopped or on the static-avoidance branch (noise-free readings; "
         "docs/theory.md T8)",
-        ("hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.chord", "wall.below", "wall.free_step",
+        ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.chord", "wall.below", "wall.free_step",
          "target.below", "target.free_step"),
         ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
          "assumption3.monotone.target", "safety.initial_clearance", "corrected.boundary.reading",
@@ -154,13 +155,14 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "emits is on the random-walk branch and steps d_max in a direction uniform on the circle; with probability 1/3 "
         "that direction is within 60 degrees of a given emitting target, and while the robot is at least beta_g from "
         "it such a step lowers its squared distance by at least d_max (beta_g - d_max); within beta_g it hears the "
-        "target; so a robot that hears nothing stops hearing nothing within N = ceil((D^2 - beta_g^2) / (d_max "
-        "(beta_g - d_max))) decisions (D the arena's diameter) with probability at least 3^-N, and with "
-        "probability 1 no robot hears nothing for good (noise-free readings; docs/theory.md T10)",
+        "target; so a robot that hears nothing stops hearing nothing within N + 1 decisions, N = ceil((D^2 - "
+        "beta_g^2) / (d_max (beta_g - d_max))) (D the arena's diameter), with probability at least 3^-N while that "
+        "target emits, and with probability 1 no robot hears nothing for good while some target emits (noise-free "
+        "readings; docs/theory.md T10)",
         ("cert.free_step", "wall.free_step", "target.free_step", "walk.progress"),
         ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
          "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
-         "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors"),
+         "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors"),
     ),
     Conclusion(
         "liveness",
