@@ -416,3 +416,28 @@ def test_each_liveness_theorem_is_checked_on_the_cases_that_meet_its_own_premise
     assert checks_theorem(True, "liveness", ("corrected.model",)) == ()
     assert checks_theorem(False, "liveness", ()) == () and checks_theorem(True, "safety", ()) == ()
     assert checks_theorem(True, "deadlock", ()) == ("hull_deadlock",)
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+def test_every_silent_turn_is_the_episodes_own_draw(kernel: str) -> None:
+    """T10 (1) on traces, exactly: each silent decision's new heading is the old one turned by
+    2 pi u, u recomputed from the trace's seed and episode (both paths). The check has power: the
+    same trace read with another seed, or with one heading moved by 1e-12, is caught."""
+    prm = _beta4()
+    res = simulate(prm, [0, 3], 1500, 11, trace=True, kernel=kernel)
+    tr = res.trace
+    assert tr is not None
+    for e in range(2):
+        chk = A.check_trace(prm, tr, e)
+        assert chk.turns_checked and chk.silent > 1000 and chk.misturned == ()
+    other = A.check_trace(prm, replace(tr, seed=12), 0)
+    assert len(other.misturned) == other.silent          # another seed's draws match no silent turn
+    t, r = other.misturned[len(other.misturned) // 2]    # a silent decision of episode 0
+    nudged = tr.headings.copy()
+    nudged[0, t, r] += 1e-12
+    assert (t, r) in A.check_trace(prm, replace(tr, headings=nudged), 0).misturned
+    from encapverify.falsifier import monitors as M
+    ep = res.episodes[0]
+    f = M.approach(prm, tr.positions[0], nudged[0], int(tr.end_step[0]), tr.encapsulated_at[0], ep.update_period,
+                   ep.start_offset, seed=11)
+    assert f is not None and f.what.startswith(M.T10_WHAT) and "2 pi u" in f.what and f.step <= t

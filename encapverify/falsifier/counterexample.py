@@ -236,7 +236,8 @@ def replay(params: Params, *, kernel: str | None = None) -> ReplayResult:
     end = int(tr.end_step[0])
     named = monitors.theorems_named(str(rec.get("what", "")))  # recorded by the T8, T9 or T10 check: that check alone
     chk = monitors.check_episode(params, tr.positions[0], end, tr.encapsulated_at[0], ep.update_period,
-                                 ep.start_offset, steps, episode, headings=tr.headings[0] if named else None, theorems=named)
+                                 ep.start_offset, steps, episode, headings=tr.headings[0] if named else None, theorems=named,
+                                 seed=seed)
     found = chk.findings[lemma]
     mine = fingerprint(params, seed, episode)
     status, diffs = compare(rec, found, mine)

@@ -306,12 +306,13 @@ monitor recorded it."""
 
 
 def _one_episode(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
-                 episode: int) -> Trace:
-    """One recorded episode as the one-row :class:`~encapverify.sim.result.Trace` the trace checks read."""
+                 episode: int, seed: int = 0) -> Trace:
+    """One recorded episode (of run ``seed``) as the one-row :class:`~encapverify.sim.result.Trace`
+    the trace checks read."""
     from encapverify.sim.result import Trace
 
     centres = np.array([[float(t.center[0]), float(t.center[1])] for t in params.targets]).reshape(-1, 2)
-    return Trace(positions[None], headings[None], centres, np.asarray(enc_at)[None], np.array([end]), np.array([episode]), 0)
+    return Trace(positions[None], headings[None], centres, np.asarray(enc_at)[None], np.array([end]), np.array([episode]), seed)
 
 
 def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
@@ -356,23 +357,24 @@ def theorems_named(what: str) -> tuple[str, ...]:
 
 def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
              period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0,
-             theorems: tuple[str, ...] = LIVENESS_THEOREMS) -> Finding | None:
+             theorems: tuple[str, ...] = LIVENESS_THEOREMS, seed: int | None = None) -> Finding | None:
     """The first decision of an episode that breaks theorem T9 or T10 (docs/theory.md): a robot
     alone with one target, below every threshold, that moved farther from it or stepped along the
     centre of ``Theta_g^att`` without lowering its squared distance by ``kappa``, or one avoiding
     that target alone that ended beyond ``r_g^encap`` (T9); a robot that heard nothing while a target
-    emitted and did not step ``d_max`` (T10) (:func:`encapverify.sim.approach.check_trace`); only those
-    of ``theorems`` (conclusion ids of :data:`LIVENESS_THEOREMS`), the ones whose premises the case meets."""
+    emitted and did not step ``d_max``, or, given the run's ``seed``, did not turn by ``2 pi u`` (T10)
+    (:func:`encapverify.sim.approach.check_trace`); only those of ``theorems`` (conclusion ids of
+    :data:`LIVENESS_THEOREMS`), the ones whose premises the case meets."""
     from encapverify.sim.approach import check_trace
 
-    tr = _one_episode(params, positions, headings, end, enc_at, episode)
-    out = check_trace(params, tr, 0, schedule=(period, offset))
+    tr = _one_episode(params, positions, headings, end, enc_at, episode, 0 if seed is None else seed)
+    out = check_trace(params, tr, 0, schedule=(period, offset), draws=seed is not None)
     bad: list[tuple[int, int, str]] = []
     if "target_approach" in theorems:
         bad += [(t, r, "farther") for t, r in out.farther] + [(t, r, "outside") for t, r in out.outside]
         bad += [(t, r, "slow") for t, r in out.slow]
     if "target_search" in theorems:
-        bad += [(t, r, "short") for t, r in out.short]
+        bad += [(t, r, "short") for t, r in out.short] + [(t, r, "turn") for t, r in out.misturned]
     bad.sort()
     if not bad:
         return None
@@ -381,14 +383,15 @@ def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: i
             "outside": f"{T9_WHAT} robot {r}, alone with one target and avoiding it, ended beyond r_g^encap, out of the annulus",
             "slow": f"{T9_WHAT} robot {r}, alone with one target and below every static threshold, stepped along the centre of "
                     "Theta_g^att but lowered its squared distance by less than kappa",
-            "short": f"{T10_WHAT} robot {r}, hearing nothing while a target emitted, did not step d_max"}[kind]
+            "short": f"{T10_WHAT} robot {r}, hearing nothing while a target emitted, did not step d_max",
+            "turn": f"{T10_WHAT} robot {r}, hearing nothing while a target emitted, did not turn by 2 pi u, its random-walk draw"}[kind]
     return Finding("liveness", episode, t, (r,), f"{what} at step {t}", -1.0)
 
 
 def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, period: tuple[int, ...],
                   offset: tuple[int, ...], steps: int, episode: int, lemmas: tuple[str, ...] = LEMMAS,
                   kinds: tuple[str, ...] = SAFETY_KINDS, headings: np.ndarray | None = None,
-                  theorems: tuple[str, ...] = THEOREM_CHECKS) -> EpisodeCheck:
+                  theorems: tuple[str, ...] = THEOREM_CHECKS, seed: int | None = None) -> EpisodeCheck:
     """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``).
     With ``headings`` (the episode's, from its trace), an episode without a deadlock is also checked
     against T8 (:func:`hull`), whose violation is a deadlock finding, and every episode against those
@@ -412,7 +415,7 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
         mine = tuple(c for c in theorems if c in LIVENESS_THEOREMS)
         if headings is not None and mine:
             t9_t10 = True
-            theorem = approach(params, positions, headings, end, enc_at, period, offset, episode, mine)
+            theorem = approach(params, positions, headings, end, enc_at, period, offset, episode, mine, seed)
             if theorem is not None:
                 margins["liveness"], findings["liveness"] = theorem.margin, theorem
     times = [int(v) for v in enc_at if v >= 0]

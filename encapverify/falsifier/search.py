@@ -290,7 +290,7 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None,
         for q, ep in enumerate(res.episodes):
             checks.append(monitors.check_episode(prm, tr.positions[q], int(tr.end_step[q]), tr.encapsulated_at[q],
                                                  ep.update_period, ep.start_offset, sim.steps, ep.index, (lemma,), kinds,
-                                                 tr.headings[q] if chosen else None, chosen))
+                                                 tr.headings[q] if chosen else None, chosen, seed=sim.seed))
         found = any(c.findings[lemma] is not None for c in checks)
         finished = all(int(e) < steps for e in tr.end_step)
         if found or finished:

@@ -23,7 +23,7 @@ from encapverify.params import Params
 from encapverify.sim import numpy_path as NP
 from encapverify.sim.hull import stopped_before
 from encapverify.sim.result import Trace
-from encapverify.sim.setup import CERT_INTERIOR, Setup, build, trace_schedule
+from encapverify.sim.setup import CERT_INTERIOR, TWO_PI, Setup, build, trace_schedule, wrap
 
 DISTANCE_SLACK = 1e-12
 """Relative slack on distances compared across a step (positions are floats)."""
@@ -79,6 +79,12 @@ class ApproachCheck:
     target (T10: probability 1/3 each)."""
     bearings: tuple[float, ...] = ()
     """The direction of each silent decision's step, in radians in ``[0, 2 pi)`` (T10: uniform)."""
+    misturned: tuple[tuple[int, int], ...] = ()
+    """Of the silent decisions, those whose new heading is not the old one turned by ``2 pi u``, ``u``
+    the random-walk draw the episode's stream gave that robot at that step, recomputed from the trace's
+    seed (violations of T10; empty when the check ran without the draws)."""
+    turns_checked: bool = False
+    """Whether the silent decisions' turns were checked against the recomputed draws."""
 
 
 def _alone(setup: Setup, active: np.ndarray, sx: np.ndarray, sy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -110,11 +116,13 @@ def _stopped_and_emitting(setup: Setup, trace: Trace, episode: int, end: int) ->
 
 
 def check_trace(params: Params, trace: Trace, episode: int = 0, *,
-                schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None) -> ApproachCheck:
+                schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None, draws: bool = True) -> ApproachCheck:
     """T9's conclusions at every decision of ``episode`` (a row of ``trace``) that meets its
-    hypotheses. ``schedule`` is the episode's update periods and start offsets, as for
-    :func:`encapverify.sim.hull.check_trace` (``ValueError`` when the file draws them and none is given).
-    Every decision of the episode is recomputed at once."""
+    hypotheses, and T10's at every silent decision. ``schedule`` is the episode's update periods and
+    start offsets, as for :func:`encapverify.sim.hull.check_trace` (``ValueError`` when the file draws
+    them and none is given). With ``draws``, the random-walk draws ``u`` of the episode are recomputed
+    from the trace's seed and episode index (docs/algorithm.md section 9), and each silent decision's
+    turn is checked to be exactly ``2 pi u``. Every decision of the episode is recomputed at once."""
     setup = build(params)
     n = setup.n
     pos, gam = trace.positions[episode], trace.headings[episode]
@@ -158,6 +166,12 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
     near = np.argmin(np.hypot(gx - x[:, None], gy - y[:, None]), axis=1)
     to_g = np.arctan2(setup.target_center[near, 1] - y, setup.target_center[near, 0] - x)
     toward = silent & (np.cos(bearing - to_g) >= 0.5)
+    misturned = np.zeros(silent.shape, dtype=bool)
+    if draws:
+        from encapverify.sim.engine import episode_streams
+
+        u = episode_streams(int(trace.seed), int(trace.episodes[episode]))["theta"].random((len(pos) - 1, n))
+        misturned = silent & (gam[tt, who] != wrap(gam[tt - 1, who] + u[tt - 1, who] * TWO_PI))
     runs: list[int] = []
     for r in range(n):
         on = attract[who == r].astype(np.int8)
@@ -168,4 +182,5 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
                          tuple((int(t), int(r)) for t, r in zip(tt[outside], who[outside], strict=True)), tuple(runs),
                          int(centred.sum()), tuple((int(t), int(r)) for t, r in zip(tt[slow], who[slow], strict=True)),
                          int(silent.sum()), tuple((int(t), int(r)) for t, r in zip(tt[short], who[short], strict=True)),
-                         int(toward.sum()), tuple(float(v) for v in bearing[silent]))
+                         int(toward.sum()), tuple(float(v) for v in bearing[silent]),
+                         tuple((int(t), int(r)) for t, r in zip(tt[misturned], who[misturned], strict=True)), draws)
