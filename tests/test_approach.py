@@ -18,7 +18,7 @@ from encapverify.sim import approach as A
 from encapverify.sim import numpy_path as NP
 from encapverify.sim import simulate
 from encapverify.sim.result import Trace
-from encapverify.sim.setup import CERT_INTERIOR, Setup, build
+from encapverify.sim.setup import Setup, build
 from tests.conftest import EXAMPLES
 
 CORRECTED = EXAMPLES / "corrected.toml"
@@ -31,11 +31,23 @@ def _with_controller(path: object, line: str) -> P.Params:
     return P.loads(text.replace('preset = "corrected"', 'preset = "corrected"\n' + line), str(path))
 
 
-def test_kappa_and_the_candidate_count_are_the_theorems() -> None:
+def test_kappa_is_the_theorems() -> None:
     su = build(P.load(CORRECTED))
     # 2 r_r d_max cos(pi/8)^2 = 0.07 (1 + cos(pi/4)) / 2, computed independently
     assert A.kappa(su) == pytest.approx(0.07 * (1 + math.sqrt(0.5)) / 2, rel=1e-12)
-    assert A.candidates(su) == 3 + 16 + 8 == 3 + CERT_INTERIOR + su.p
+
+
+@pytest.mark.parametrize("design", ["symmetric", "asymmetric"])
+def test_the_candidate_count_bounds_the_headings_the_decision_function_ties_among(design: str) -> None:
+    """T9 (2)'s 1 / (19 + p) rests on the attraction branch choosing among at most ``candidates``
+    headings. Counted from the decision function itself: over 1,200 tie draws each, 12 lone robots
+    never chose among more distinct headings than that (about 20 of them, against 27 and 28)."""
+    su = build(P.load(CORRECTED) if design == "symmetric" else _asymmetric())
+    draws = 1200
+    *_, theta, _d, branch, _kg = _lone_decisions(su, np.random.default_rng(9), 12, draws)
+    assert (branch == 1).all()
+    distinct = [len(np.unique(np.round(np.mod(row, 2 * math.pi), 12))) for row in theta.reshape(-1, draws)]
+    assert 1 < min(distinct) and max(distinct) <= A.candidates(su)
 
 
 def _lone_decisions(su: Setup, rng: np.random.Generator, states: int, draws: int) -> tuple[np.ndarray, ...]:
@@ -236,24 +248,42 @@ def test_a_corrected_liveness_campaign_checks_t9_on_every_episode() -> None:
 
 def _covered_step_by_step(prm: P.Params, tr: Trace, e: int) -> tuple[int, int]:
     """T9's covered and target-avoidance decisions of episode ``e``, recomputed one step at a time
-    from the hull module's stopped and emitting sets (an oracle for the batched check)."""
+    from the hull module's stopped and emitting sets (an oracle for the batched check). The static
+    thresholds are Eq. 10's, computed here from the file's values (the boundary's as the straight
+    wall's reading L_e), and fire as docs/algorithm.md section 3 says: the strongest reading at or
+    above its source's threshold, and positive; with one target heard, that target's threshold."""
+    from encapverify import signals as S
     from encapverify.sim import hull as H
 
     su = build(prm)
+    assert prm.robot.symmetric and prm.noise.static_threshold_scale == 1
+    c, r, d = math.cos(math.pi / prm.robot.p), float(prm.robot.radius), float(prm.robot.d_max)
+
+    def eq10(rs: float) -> float:
+        return d + math.sqrt(rs * rs + r * r - 2 * r * rs * c)
+
+    env = prm.environment
+    I_e = float(S.line_source(env.signal, float(env.beta), eq10(float(env.r_safe))))
+    I_g = [float(S.B(t.signal, float(t.beta), eq10(float(t.r_safe)))) for t in prm.targets]
     pos, gam = tr.positions[e], tr.headings[e]
     covered = avoiding = 0
     for t in range(1, int(tr.end_step[e]) + 1):
         who = np.flatnonzero(~H.stopped_before(su, tr, e, t))
         sx, sy = NP.sensor_points(su, pos[t - 1, who, 0], pos[t - 1, who, 1], gam[t - 1, who])
         zr = NP.robot_readings(su, pos[t - 1][None], np.zeros(who.size, dtype=np.int64), who, sx, sy)
-        active = np.repeat(H.emitting_before(tr, e, t)[None], who.size, axis=0)
-        zg, gdom = NP.target_readings(su, active, sx, sy)
-        trig = NP.triggers(su, zg, gdom, NP.boundary_readings(su, sx, sy))
-        heard = sum((NP.target_readings(su, active & (np.arange(su.m) == g)[None], sx, sy)[0] > 0).any(axis=1)
-                    for g in range(su.m))
-        base = ~(zr > 0).any(axis=1) & ~trig.trig_e & (heard == 1)
-        covered += int((base & ~trig.trig_g).sum())
-        avoiding += int((base & trig.trig_g).sum())
+        emitting = H.emitting_before(tr, e, t)
+        ze = NP.boundary_readings(su, sx, sy)
+        for j in range(who.size):
+            own = [NP.target_readings(su, (emitting & (np.arange(su.m) == g))[None], sx[j:j + 1], sy[j:j + 1])[0][0]
+                   for g in range(su.m)]
+            heard = [g for g in range(su.m) if own[g].max() > 0]
+            if (zr[j] > 0).any() or len(heard) != 1 or (ze[j].max() >= I_e and ze[j].max() > 0):
+                continue
+            zg = own[heard[0]].max()
+            if zg >= I_g[heard[0]]:
+                avoiding += 1
+            else:
+                covered += 1
     return covered, avoiding
 
 
