@@ -309,8 +309,12 @@ def _unshrunk_root(tree: Tree) -> Tree:
 FLOAT_RATIO = (Fraction(1, 10**5), Fraction(600))
 FLOAT_SCALE = Fraction(10**3)
 """``corrected.signal.float_reach``: each ``beta_s`` at most this many times ``r_s^safe``."""
+FLOAT_SCALE_EXPONENTIAL = Fraction(10)
+"""``corrected.signal.float_reach``: an exponential law's ``beta_s`` at most this many times ``r_s^safe``
+(its inversion in doubles is accurate to about ``6e-12 beta``)."""
 FLOAT_EXTENT = Fraction(10**5)
-"""``corrected.arena.float_extent``: every coordinate at most this many times ``d_max``."""
+"""``corrected.arena.float_extent``: every coordinate at most this many times the smallest of ``d_max``
+and the safe distances."""
 """The range of ``beta / scale`` over which an exponential law is positive in doubles below ``beta
 (1 - 10^-6)`` and ``B_inverse`` recovers a distance to within ``6e-12`` of ``beta`` (measured over the
 range; docs/theory.md), far inside the certificates' ``1e-9``."""
@@ -973,20 +977,27 @@ class _Context:
         inverse-square and linear laws do so for every strength the parser accepts; an exponential law
         needs ``10^-5 <= beta / scale <= 600`` (decided exactly): above, the law underflows or turns
         subnormal near ``beta``; below, the difference of two nearly equal exponentials loses the
-        distance. An expression law's double-precision program is not analysed: ``unknown``."""
+        distance; and, its inversion error being about ``6e-12 beta``, ``beta <= 10 r_s^safe``. Every
+        law needs ``beta <= 10^3 r_s^safe`` (for ``target``, against the smallest ``r_g^safe``), for the
+        certificates' tolerances. An expression law's double-precision program is not analysed:
+        ``unknown``, unless another of the kind's laws violates the premise."""
         cid = f"corrected.signal.float_reach.{kind}"
         sym = KIND_SYMBOL[kind]
         entries = [(t.name, t) for t in self.p.targets] if kind == "target" else [(kind, None)]
         method = "exact (rational arithmetic)"
+        smallest = min(self.source(kind, t)[0] for _n, t in entries)
+        of = "the smallest r_g^safe" if kind == "target" else f"r_{sym}^safe"
+        undecided: CheckResult | None = None
         for name, t in entries:
             _r_s, beta, law = self.source(kind, t)
             where = f"target {name}: " if kind == "target" else ""
             if law.law == "expression":
-                return self.simple(cid, False, None,
-                                   f"not decided: {where}an expression law is evaluated in doubles by a program whose rounding "
-                                   "is not analysed, and may read 0 where the exact law is positive",
-                                   f"{where}use a built-in law (inverse_square, linear or exponential) for the corrected theory",
-                                   "not decided (expression law)", verdict=Verdict.UNKNOWN)
+                undecided = undecided or self.simple(
+                    cid, False, None,
+                    f"not decided: {where}an expression law is evaluated in doubles by a program whose rounding "
+                    "is not analysed, and may read 0 where the exact law is positive",
+                    f"{where}use a built-in law (inverse_square, linear or exponential) for the corrected theory",
+                    "not decided (expression law)", verdict=Verdict.UNKNOWN)
             if law.law == "exponential":
                 ratio = beta / Fraction(law.scale or 1)
                 if not FLOAT_RATIO[0] <= ratio <= FLOAT_RATIO[1]:
@@ -998,22 +1009,27 @@ class _Context:
                                        "read 0 or a distance the certificates' margin does not cover",
                                        f"{where}bring beta / scale into [{fmt(FLOAT_RATIO[0])}, {fmt(FLOAT_RATIO[1])}] "
                                        "(raise or lower the law's scale)", method)
-        smallest = min(self.source(kind, t)[0] for _n, t in entries)
-        for name, t in entries:
-            _r_s, beta, _law = self.source(kind, t)
+                if beta > FLOAT_SCALE_EXPONENTIAL * smallest:
+                    return self.simple(cid, False, float(FLOAT_SCALE_EXPONENTIAL * smallest - beta),
+                                       f"{where}beta_{sym} = {fmt(beta)} > 10 {of} = {fmt(FLOAT_SCALE_EXPONENTIAL * smallest)}: "
+                                       "an exponential law is inverted in doubles to about 6e-12 beta, which beyond that "
+                                       "exceeds the certificates' 1e-9 margin of the safe distance",
+                                       f"{where}lower beta_{sym} to {fmt(FLOAT_SCALE_EXPONENTIAL * smallest)} or less, raise "
+                                       f"{of}, or use an inverse-square or linear law", method)
             if beta > FLOAT_SCALE * smallest:
-                where = f"target {name}: " if kind == "target" else ""
-                of = "the smallest r_g^safe" if kind == "target" else f"r_{sym}^safe"
                 return self.simple(cid, False, float(FLOAT_SCALE * smallest - beta),
                                    f"{where}beta_{sym} = {fmt(beta)} > 10^3 {of} = {fmt(FLOAT_SCALE * smallest)}: the "
                                    "certificates' tolerances, 10^-12 of the lengths they compare with beta among them, "
                                    "then exceed the theorems' float allowances (a target certificate then refuses every "
                                    "step towards a target)",
                                    f"{where}lower beta_{sym} to {fmt(FLOAT_SCALE * smallest)} or less, or raise {of}", method)
+        if undecided is not None:
+            return undecided
         laws = sorted({self.source(kind, t)[2].law for _n, t in entries})
         return self.simple(cid, True, None,
                            f"{', '.join(laws)}: positive in doubles below beta_{sym} (1 - 10^-6) and inverted to within "
-                           f"rounding, far inside the certificates' margin; beta_{sym} <= 10^3 r_{sym}^safe", None, method)
+                           f"rounding, far inside the certificates' margin; beta_{sym} <= 10^3 {of}"
+                           + (f" (10 {of} for an exponential law)" if "exponential" in laws else ""), None, method)
 
     def float_extent(self) -> CheckResult:
         """Every theorem as the simulator computes it: the arena, the targets and the given initial
@@ -1031,14 +1047,18 @@ class _Context:
         coords += [abs(c) for t in self.p.targets for c in t.center]
         coords += [abs(c) for q in (self.p.swarm.initial or ()) for c in q[:2]]
         extent = max(coords) if coords else Fraction(0)
-        bound = FLOAT_EXTENT * self.robot.d_max
+        lengths = {"d_max": self.robot.d_max, "r_r^safe": self.robot.r_safe, "r_e^safe": env.r_safe,
+                   **({"r_g^safe": min(t.r_safe for t in self.p.targets)} if self.p.targets else {})}
+        which = min(lengths, key=lambda k: lengths[k])
+        bound = FLOAT_EXTENT * lengths[which]
         ok = holds(extent, decl.rel, bound)
         return self.simple(cid, ok, float(bound - extent),
-                           f"the arena's extent max(|x|, |y|) = {fmt(extent)} {decl.shown(ok)} 10^5 d_max = {fmt(bound)}"
+                           f"the arena's extent max(|x|, |y|) = {fmt(extent)} {decl.shown(ok)} 10^5 {which} = {fmt(bound)} "
+                           "(the smallest of d_max and the safe distances)"
                            + (": doubles resolve positions far inside the certificates' margins" if ok else
                               ": so far from the origin doubles resolve a position only to about "
-                              f"{2.2e-16 * float(extent):.2g}, which the certificates' 1e-9 margins do not cover"),
-                           f"move the arena towards the origin, or raise robot.d_max to {fmt(extent / FLOAT_EXTENT)} or more "
+                              f"{2.2e-16 * float(extent):.2g}, which the certificates' 1e-9 margins and the step checks do not cover"),
+                           f"move the arena towards the origin, or raise {which} to {fmt(extent / FLOAT_EXTENT)} or more "
                            "(docs/theory.md)")
 
     def boundary_reading(self) -> CheckResult:

@@ -66,3 +66,56 @@ def test_a_huge_beta_g_makes_the_target_certificate_refuse_the_approach(beta_g: 
         g = np.array([float(c) for c in prm.targets[0].center])
         gaps = [float(np.hypot(*(pos[t, r] - g)) - np.hypot(*(pos[t - 1, r] - g))) for t, r in a.farther]
         assert max(gaps) > 0.01                # not rounding: steps of a sizeable part of d_max = 0.07 away
+
+
+def _robot_law(text: str, law: str, beta: str) -> str:
+    head, sep, tail = text.partition("[robot]")
+    tail = tail.replace('signal = { law = "inverse_square", strength = 1.0 }', law, 1).replace("beta = 1.38", f"beta = {beta}", 1)
+    return head + sep + tail
+
+
+@pytest.mark.parametrize(("beta", "verdict"), [("13", Verdict.HOLDS), ("13.0000001", Verdict.VIOLATED)])
+def test_an_exponential_law_may_reach_ten_safe_distances(beta: str, verdict: Verdict) -> None:
+    """beta_r <= 10 r_r^safe (= 13) for an exponential law, a tie included; the reason, measured: its
+    inversion error grows with beta, to 5.6e-9 r_r^safe at beta = 10^3 r_r^safe, beyond the
+    certificates' 1e-9 margin, where an inverse-square law's stays at rounding."""
+    from fractions import Fraction
+
+    from encapverify import signals as S
+    from encapverify.params import SignalLaw
+
+    text = _robot_law(CORRECTED, f'signal = {{ law = "exponential", scale = {beta} }}', beta)
+    assert _verdicts(text)["corrected.signal.float_reach.robot"] == verdict
+    rs = 1.3
+    d = np.linspace(0.5 * rs, 2 * rs, 4001)
+    expo = SignalLaw("exponential", Fraction(1), Fraction(1300 * 100000), None, None)   # beta / scale = 10^-5
+    isq = SignalLaw("inverse_square", Fraction(1), None, None, None)
+    assert np.abs(S.B_inverse(expo, 1300.0, S.B(expo, 1300.0, d)) - d).max() > 1e-9 * rs
+    assert np.abs(S.B_inverse(isq, 1300.0, S.B(isq, 1300.0, d)) - d).max() < 1e-13 * rs
+
+
+def test_a_decided_violation_outranks_an_undecided_expression_law() -> None:
+    tail = '''
+[[targets]]
+name = "t2"
+center = [15.0, 15.0]
+beta = 1000000000
+'''
+    text = CORRECTED.replace('[[targets]]\nname = "t1"', '[[targets]]\nname = "t1"\nsignal = { law = "expression", expr = "1/d^2 - 1/beta^2" }', 1)
+    assert 'law = "expression"' in text
+    head, sep, rest = text.partition("[noise]")
+    both = head + tail + "\n" + sep + rest
+    res = check_params(loads(both, "f.toml"), theory="corrected")
+    c = {x.id: x for x in res.corrected}["corrected.signal.float_reach.target"]
+    assert c.verdict == Verdict.VIOLATED and "target t2" in c.message
+    alone = check_params(loads(text, "f.toml"), theory="corrected")
+    assert {x.id: x for x in alone.corrected}["corrected.signal.float_reach.target"].verdict == Verdict.UNKNOWN
+
+
+def test_the_extent_is_measured_against_the_smallest_safe_length() -> None:
+    """The extent's unit is the smallest of d_max and the safe distances: with d_max = 2 the arena at
+    (150000, 150000) is within 10^5 d_max but not within 10^5 r_e^safe (r_e^safe = 1), and fails."""
+    for offset, verdict in ((0, Verdict.HOLDS), (150_000, Verdict.VIOLATED)):
+        text = _shifted(offset).replace("d_max = 0.07", "d_max = 2")
+        c = {x.id: x for x in check_params(loads(text, "f.toml"), theory="corrected").corrected}["corrected.arena.float_extent"]
+        assert c.verdict == verdict and "10^5 r_e^safe = 100000" in c.message, c.message

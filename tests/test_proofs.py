@@ -397,7 +397,7 @@ SLACK = {  # proved comparisons that are not attained under their hypotheses, an
     ("dead.pair", "bearing"): "the float allowance 2 nu (nu = 2 10^-4) is charged whole, though a point behind the "
                               "perpendicular costs at most nu (1 - cos(2 alpha)), and a point ahead nothing",
     ("dead.pair", "cover-behind"): "nu = 2 10^-4 rounds up the widened disk's reach behind the perpendicular, about "
-                                   "1.5 10^-7 / 10^-3 = 1.5 10^-4",
+                                   "10^-7 / 10^-3 = 10^-4 at the floor",
     ("dead.pair", "cover-lean"): "3 nu r_r charges block bearing's 2 nu and a point behind's nu whole, and |sin(xi)| <= 1",
 }
 

@@ -883,7 +883,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "the inversion's error (premise corrected.signal.float_reach). So F meets no point of the widened disk: the step "
         "is certified, in exact arithmetic and with the simulator's margins.",
         lambda: _dead_pair(),
-        lambda: _dead_pair(nudge=True), "alpha < pi/4 in place of pi/6 (five or six sensors)",
+        lambda: _dead_pair(nudge=True), "the sensor margin at 0 in place of 10^-3 r_r^safe (alpha up to 30 degrees, no room for the floats)",
     ),
     Obligation(
         "target.free_step", "corrected controller (docs/theory.md T6)",

@@ -290,7 +290,9 @@ def _dead_pair(nudge: bool = False) -> list[Block]:
     r, rs, X = ahead.reals("r rs X")
     ahead.assume(And(r > 0, rs > r), "r = r_r, rs = r_r^safe > r_r")
     ahead.assume(X >= r * ca * (1 - 2 * sa) - 3 * nu * r, "X = r_r C + r_r cos(alpha) - 2 d cos(xi) (block cover-lean)")
-    if not nudge:
+    if nudge:
+        ahead.assume(r * ca * (1 - 2 * sa) >= 0, "the wrong variant: the sensor margin at 0 (alpha up to 30 degrees, no room for the floats)")
+    else:
         ahead.assume(r * ca * (1 - 2 * sa) >= num(PAIR_SENSOR_MARGIN) * rs,
                      "the premise corrected.deadlock.sensor_margin: r_r cos(alpha) (1 - 2 sin(alpha)) >= 10^-3 r_r^safe")
     ahead.claim(2 * rs * X > kap * rs * rs + num(PAIR_THETA) * (rs + r) * (rs + r))
