@@ -307,6 +307,10 @@ def _unshrunk_root(tree: Tree) -> Tree:
 
 
 FLOAT_RATIO = (Fraction(1, 10**5), Fraction(600))
+"""The range of ``beta / scale`` over which an exponential law is positive in doubles below ``beta
+(1 - 10^-6)`` and ``B_inverse`` recovers a distance to within ``6e-12`` of ``beta`` (measured over the
+range; docs/theory.md), far inside the certificates' ``1e-9`` while ``beta`` is at most
+:data:`FLOAT_SCALE_EXPONENTIAL` safe distances."""
 FLOAT_SCALE = Fraction(10**3)
 """``corrected.signal.float_reach``: each ``beta_s`` at most this many times ``r_s^safe``."""
 FLOAT_SCALE_EXPONENTIAL = Fraction(10)
@@ -315,9 +319,6 @@ FLOAT_SCALE_EXPONENTIAL = Fraction(10)
 FLOAT_EXTENT = Fraction(10**5)
 """``corrected.arena.float_extent``: every coordinate at most this many times the smallest of ``d_max``
 and the safe distances."""
-"""The range of ``beta / scale`` over which an exponential law is positive in doubles below ``beta
-(1 - 10^-6)`` and ``B_inverse`` recovers a distance to within ``6e-12`` of ``beta`` (measured over the
-range; docs/theory.md), far inside the certificates' ``1e-9``."""
 
 
 def _root_margin(m: float | None, beta: Fraction, tree: Tree, env: exact.Env) -> float | None:
@@ -1012,8 +1013,9 @@ class _Context:
                 if beta > FLOAT_SCALE_EXPONENTIAL * smallest:
                     return self.simple(cid, False, float(FLOAT_SCALE_EXPONENTIAL * smallest - beta),
                                        f"{where}beta_{sym} = {fmt(beta)} > 10 {of} = {fmt(FLOAT_SCALE_EXPONENTIAL * smallest)}: "
-                                       "an exponential law is inverted in doubles to about 6e-12 beta, which beyond that "
-                                       "exceeds the certificates' 1e-9 margin of the safe distance",
+                                       "an exponential law is inverted in doubles to about 6e-12 beta, which grows with beta "
+                                       "(5.6e-9 of the safe distance at 10^3 of it, beyond the certificates' 1e-9 margin); "
+                                       "10 safe distances keep it far inside",
                                        f"{where}lower beta_{sym} to {fmt(FLOAT_SCALE_EXPONENTIAL * smallest)} or less, raise "
                                        f"{of}, or use an inverse-square or linear law", method)
             if beta > FLOAT_SCALE * smallest:
@@ -1033,8 +1035,9 @@ class _Context:
 
     def float_extent(self) -> CheckResult:
         """Every theorem as the simulator computes it: the arena, the targets and the given initial
-        positions lie within ``10^5 d_max`` of the origin in each coordinate, so that doubles resolve
-        a position to about ``2.2e-11 d_max``, far inside the certificates' ``1e-9`` margins."""
+        positions lie within ``10^5 l`` of the origin in each coordinate, ``l`` the smallest of ``d_max``,
+        ``r_r^safe``, ``r_e^safe`` and the ``r_g^safe``, so that doubles resolve a position to about
+        ``2.2e-11 l``, far inside the certificates' ``1e-9`` margins and the step checks."""
         cid = "corrected.arena.float_extent"
         decl = premise(cid)
         env = self.p.environment

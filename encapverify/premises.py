@@ -374,14 +374,15 @@ PREMISES: tuple[Premise, ...] = (
         "whose inversion is accurate to about `6e-12 beta_s`; for `target`, every `beta_g` against the smallest `r_g^safe`), so "
         "that the certificates' tolerances, `10^-12` of the lengths they compare, `beta_s` among them, and the inversion stay "
         "far inside the theorems' float allowances",
-        r"10^{-5} \leq \beta_$s / \text{scale} \leq 600 \text{ (exponential law)},\quad \beta_$s \leq 10^3 r_$s^{\text{safe}}",
+        r"10^{-5} \leq \beta_$s / \text{scale} \leq 600,\ \beta_$s \leq 10\, r_$s^{\text{safe}} \text{ (exponential law)},\quad "
+        r"\beta_$s \leq 10^3 r_$s^{\text{safe}}",
         scope="kind"),
     Premise(
         "corrected.arena.float_extent", "corrected",
         "corrected controller, docs/theory.md (every theorem, as the simulator computes it)", "<=", "the arena's extent", "n/a",
         "the largest `|x|` or `|y|` of the arena (its vertices, a disk's radius), of every target centre and of every "
-        "`swarm.initial` position `$rel 10^5 m`, `m` the smallest of `d_max`, `r_r^safe`, `r_e^safe` and the `r_g^safe`: the "
-        "simulator's doubles then resolve a position to about `2.2e-11 m`, far inside the certificates' `1e-9` margins "
+        "`swarm.initial` position `$rel 10^5 l`, `l` the smallest of `d_max`, `r_r^safe`, `r_e^safe` and the `r_g^safe`: the "
+        "simulator's doubles then resolve a position to about `2.2e-11 l`, far inside the certificates' `1e-9` margins "
         "and the step checks",
         r"\max(|x|, |y|) $rel 10^5 \min(d_{\max}, r_r^{\text{safe}}, r_e^{\text{safe}}, r_g^{\text{safe}})"),
     Premise(

@@ -61,8 +61,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "boundary_free_step",
         "a robot whose sensors read no boundary has every step of d_max boundary-certified (docs/theory.md T3)",
         ("wall.free_step",),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "corrected.boundary.reading",
-         "corrected.boundary.free_step"),
+        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.boundary",
+         "corrected.boundary.reading", "corrected.boundary.free_step"),
     ),
     Conclusion(
         "target_safety",
@@ -78,7 +78,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "straight away from that robot, and the fall-back tries every sensor direction; so two such robots never stand "
         "still together (noise-free readings; docs/theory.md T6)",
         ("v1.reading", "cert.free_step", "dead.pair", "wall.free_step", "target.free_step"),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "safety.initial_clearance", "corrected.certificate.free_step",
+        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+         "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
          "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors",
          "corrected.deadlock.step", "corrected.deadlock.step_floor", "corrected.deadlock.sensor_margin"),
     ),
@@ -90,7 +91,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "d_max / 8 certified along it (the half-plane lemma); so with synchronous updates such a swarm never stands "
         "still (noise-free readings; docs/theory.md T7)",
         ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.free_step", "target.free_step"),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "safety.initial_clearance",
+        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+         "assumption3.monotone.target", "safety.initial_clearance",
          "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.halfplane"),
     ),
     Conclusion(
@@ -175,7 +177,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "unencapsulated while a robot stays alone with it; and for a robot that hears nothing, which with probability 1 "
              "comes to hear something: a robot, the boundary or a target (target_search, docs/theory.md T10); refuted "
              "in the tip of a sharp corner, where the boundary certificate passes no step in any orientation and a lone "
-             "robot never moves (measured for corners of 16 degrees or less at examples/sharp-corner.toml's parameters, "
+             "robot never moves (measured for corners from 8 to 16 degrees at examples/sharp-corner.toml's parameters, "
              "docs/theory.md R2); open: "
              "that robots reach a target's influence region from beside a boundary or among other robots (the paper "
              "cites a random-walk lemma for one robot, not for a swarm whose members block each other), that they "
