@@ -210,6 +210,11 @@ drawn case must meet their premises, and only theirs, so that a counterexample i
 theorem whose premises hold (liveness rests on every other conclusion)."""
 
 
+def valid_names() -> tuple[str, ...]:
+    """What ``--conclusions`` accepts: the names of :data:`SCOPES`, then every conclusion id."""
+    return (*SCOPES, *(c.id for c in CONCLUSIONS))
+
+
 def resolve(names: Iterable[str]) -> tuple[Conclusion, ...]:
     """The conclusions that ``names`` (conclusion ids, or a name of :data:`SCOPES`) select, in
     the order of :data:`CONCLUSIONS`. ``ValueError`` names what is valid."""
@@ -223,10 +228,9 @@ def resolve(names: Iterable[str]) -> tuple[Conclusion, ...]:
         elif name in by_id:
             wanted.add(name)
         else:
-            valid = ", ".join([*SCOPES, *by_id])
-            raise ValueError(f"unknown conclusion {name!r}; valid: {valid}")
+            raise ValueError(f"unknown conclusion {name!r}; valid: {', '.join(valid_names())}")
     if not wanted:
-        raise ValueError("no conclusion named; valid: " + ", ".join([*SCOPES, *by_id]))
+        raise ValueError("no conclusion named; valid: " + ", ".join(valid_names()))
     return tuple(c for c in CONCLUSIONS if c.id in wanted)
 
 

@@ -771,3 +771,20 @@ def test_falsify_refuses_a_file_the_simulator_refuses(tmp_path: Path) -> None:
                              "--out", str(tmp_path / "ce"))
     assert code == 2 and "environment.vertices" in err and "clockwise" in err and out == ""
     assert not (tmp_path / "ce").exists()
+
+
+def test_a_campaign_whose_shards_partly_ran_dry_says_how_few_cases_it_drew(crowded_campaign) -> None:
+    """A shard that found no case inside the accepted region, beside others that did, makes the text
+    say how many cases were drawn in all (to weigh the campaign by), not that none was."""
+    from dataclasses import replace as dc_replace
+
+    from encapverify.commands.falsify import render_text
+
+    result, _ = crowded_campaign
+    n = result.lemmas["safety"].examples
+    assert n > 0
+    dry = dc_replace(result.shards[0], stopped="unsatisfiable")
+    said = " ".join(render_text(dc_replace(result, shards=(dry, *result.shards[1:])), {}).split())
+    assert f"only {n} case" in said and "1 of its shards found none inside the accepted region" in said
+    assert "no case inside the accepted region could be drawn" not in said
+    assert "warning: only" not in render_text(result, {})        # the campaign as it ran: no shard ran dry

@@ -521,6 +521,10 @@ def test_conclusions_refuses_bad_names_and_the_paper_theory(capsys: pytest.Captu
     assert code == 2 and "unknown conclusion 'safty'" in said and "robot_safety" in said
     code = main(["check", "--theory", "corrected", "--conclusions", ",", str(CORRECTED)], out=io.StringIO(), err=io.StringIO())
     assert code == 2 and "no conclusion named" in capsys.readouterr().err
+    for text in ("proved,", ",proved", "safety,,proved"):
+        code = main(["check", "--theory", "corrected", "--conclusions", text, str(CORRECTED)], out=io.StringIO(), err=io.StringIO())
+        said = capsys.readouterr().err
+        assert code == 2 and "an empty name" in said and "target_search" in said, text
 
 
 def test_repeated_conclusions_add_up_and_a_scoped_holds_promises_no_encapsulation(tmp_path: Path) -> None:

@@ -162,8 +162,15 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
             hint = "the region around the file's values may be too thin: try --explore or --fixed"
         else:
             hint = "no start the search draws fits the file's arena and clearances: try fewer robots or a larger arena"
-        lines.append("warning: no case inside the accepted region could be drawn for " + ", ".join(starved)
-                     + f" ({hint}); the campaign is no evidence for " + ("it" if len(starved) == 1 else "them"))
+        few = {lemma: result.lemmas[lemma].examples for lemma in starved if lemma in result.lemmas and result.lemmas[lemma].examples}
+        none = [lemma for lemma in starved if lemma not in few]
+        if none:
+            lines.append("warning: no case inside the accepted region could be drawn for " + ", ".join(none)
+                         + f" ({hint}); the campaign is no evidence for " + ("it" if len(none) == 1 else "them"))
+        for lemma, n in few.items():
+            stopped = sum(1 for sh in result.shards if sh.lemma == lemma and sh.stopped == "unsatisfiable")
+            lines.append(f"warning: only {n} case{'s' if n != 1 else ''} could be drawn for {lemma}: {stopped} of its shards "
+                         f"found none inside the accepted region ({hint}); weigh the campaign by its {n}, not by its budget")
     lines.append("")
     head = f"{'lemma':<10} {'paper':<10} {'examples':>8} {'sims':>6} {'falsified':>10} {'sims to 1st':>11} {'best margin':>12}"
     lines.append(head)
