@@ -269,6 +269,13 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
     return text
 
 
+
+def declared_bound(check_id: str, env: exact.Env) -> tuple[premises.Premise, Tree, str]:
+    """The declaration of ``check_id``, its bound's tree and that bound as users read it."""
+    decl = premise(check_id)
+    tree = decl.tree()
+    return decl, tree, bound_text(tree, env, decl.direction)
+
 def _is_rational(tree: Tree, env: Mapping[str, Value]) -> bool:
     """Whether ``tree`` over ``env`` is a rational function of rationals (no roots, no pi, no
     cosines), so its value is computed exactly."""
@@ -783,9 +790,7 @@ class _Context:
     def beta_r_lower(self) -> CheckResult:
         r = self.robot
         env = self.env(r.r_safe)
-        decl = premise("deadlock.beta_r_lower")
-        tree = decl.tree()
-        bt = bound_text(tree, env, decl.direction)
+        decl, tree, bt = declared_bound("deadlock.beta_r_lower", env)
         return self.decide(
             "deadlock.beta_r_lower", ("sym", "beta_r"), tree, env,
             lambda ok: f"B_r^-1(I_r^safe) + d_max = 2 d_max + sqrt(r_r^safe^2 + r_r^2 - 2 r_r r_r^safe {cos_text(self.p)}) = {bound_value(bt)} {decl.shown(ok, reverse=True)} beta_r = {fmt(r.beta)}",
@@ -795,9 +800,7 @@ class _Context:
     def beta_r_upper(self) -> CheckResult:
         r = self.robot
         env = self.env(r.r_safe)
-        decl = premise("deadlock.beta_r_upper")
-        tree = decl.tree()
-        bt = bound_text(tree, env, decl.direction)
+        decl, tree, bt = declared_bound("deadlock.beta_r_upper", env)
         return self.decide(
             "deadlock.beta_r_upper", ("sym", "beta_r"), tree, env,
             lambda ok: f"beta_r = {fmt(r.beta)} {decl.shown(ok)} r_r^safe + r_r {cos_text(self.p)} = {bound_value(bt)}",
@@ -807,9 +810,7 @@ class _Context:
     def d_max(self) -> CheckResult:
         r = self.robot
         env = self.env(r.r_safe)
-        decl = premise("deadlock.d_max")
-        tree = decl.tree()
-        bt = bound_text(tree, env, decl.direction)
+        decl, tree, bt = declared_bound("deadlock.d_max", env)
         return self.decide(
             "deadlock.d_max", ("sym", "d_max"), tree, env,
             lambda ok: f"d_max = {fmt(r.d_max)} {decl.shown(ok)} {bound_value(bt)} (Eq. 17)",
@@ -862,10 +863,8 @@ class _Context:
 
     def annulus(self, t: Target) -> CheckResult:
         cid = f"liveness.annulus.{t.name}"
-        decl = premise(cid)
         env = self.env(t.r_safe, t.r_encap)
-        tree = decl.tree()
-        bt = bound_text(tree, env, decl.direction)
+        decl, tree, bt = declared_bound(cid, env)
         return self.decide(
             cid, ("sym", "R"), tree, env,
             lambda ok: f"r_g^encap = {fmt(t.r_encap)} {decl.shown(ok)} r_g^safe + 2 d_max = {bound_value(bt)}",
@@ -879,10 +878,8 @@ class _Context:
         stays in the annulus. Obligation ``v5.annulus.exact`` (proved); the paper's
         ``r_g^safe + 2 d_max`` is refuted by ``v5.annulus``."""
         cid = f"audit.liveness.annulus.{t.name}"
-        decl = premise(cid)
         env = self.env(t.r_safe, t.r_encap)
-        tree = decl.tree()
-        bt = bound_text(tree, env, decl.direction)
+        decl, tree, bt = declared_bound(cid, env)
         return self.decide(
             cid, ("sym", "R"), tree, env,
             lambda ok: (f"r_g^encap = {fmt(t.r_encap)} {decl.shown(ok)} r_r + 2 d_max + sqrt(r_g^safe^2 + r_r^2 - 2 r_r r_g^safe {cos_text(self.p)}) = {bound_value(bt)}: "
@@ -1271,11 +1268,9 @@ class _Context:
     def pair_step(self) -> CheckResult:
         """T6: ``d_max <= r_r cos(2 alpha) / 2`` (obligation dead.pair)."""
         cid = "corrected.deadlock.step"
-        decl = premise(cid)
         r = self.robot
         env = self.env(r.r_safe)
-        tree = decl.tree()
-        bt = bound_text(tree, env, decl.direction)
+        decl, tree, bt = declared_bound(cid, env)
 
         def message(ok: bool) -> str:
             head = f"d_max = {fmt(r.d_max)} {decl.shown(ok)} r_r cos(2 alpha) / 2 = {bound_value(bt)} (alpha half the largest sensor gap): "
@@ -1298,11 +1293,9 @@ class _Context:
     def pair_floor(self) -> CheckResult:
         """T6: ``d_max >= 10^-3 r_r^safe``: the full step clears the certificate's float margin (obligation dead.pair)."""
         cid = "corrected.deadlock.step_floor"
-        decl = premise(cid)
         r = self.robot
         env = self.env(r.r_safe)
-        tree = decl.tree()
-        bt = bound_text(tree, env, decl.direction)
+        decl, tree, bt = declared_bound(cid, env)
         return self.decide(
             cid, ("sym", "d_max"), tree, env,
             lambda ok: (f"d_max = {fmt(r.d_max)} {decl.shown(ok)} 10^-3 r_r^safe = {bound_value(bt)}: "
@@ -1314,14 +1307,11 @@ class _Context:
     def pair_sensor_margin(self) -> CheckResult:
         """T6: ``r_r cos(alpha) (1 - 2 sin(alpha)) >= 10^-3 r_r^safe`` (obligation dead.pair)."""
         cid = "corrected.deadlock.sensor_margin"
-        decl = premise(cid)
-        r = self.robot
-        env = self.env(r.r_safe)
-        tree = decl.tree()
+        env = self.env(self.robot.r_safe)
+        decl, tree, bt = declared_bound(cid, env)
         quantity: Tree = ("mul", ("sym", "r_r"), ("sym", "c"),
                           ("add", ("rat", 1, 1), ("mul", ("rat", -2, 1), ("sqrt", ("add", ("rat", 1, 1), ("mul", ("rat", -1, 1), ("pow", ("sym", "c"), 2)))))))
         q = _fl(quantity, env)
-        bt = bound_text(tree, env, decl.direction)
         return self.decide(
             cid, quantity, tree, env,
             lambda ok: (f"r_r cos(alpha) (1 - 2 sin(alpha)) = {q:.6g} {decl.shown(ok)} 10^-3 r_r^safe = {bound_value(bt)} "
