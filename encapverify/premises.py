@@ -51,6 +51,13 @@ known radii are shrunk by 1e-9 and its certificates ask 1e-9 more than the exact
 thresholds and inverses are computed in floats; the premises ask a thousand times that."""
 
 
+PAIR_FLOOR = Fraction(1, 1000)
+"""T6's floor on the step: ``d_max >= PAIR_FLOOR r_r^safe`` (premise corrected.deadlock.step_floor, obligation dead.pair)."""
+PAIR_SENSOR_MARGIN = Fraction(1, 1000)
+"""T6's sensor margin: ``r_r cos(alpha) (1 - 2 sin(alpha)) >= PAIR_SENSOR_MARGIN r_r^safe`` (premise
+corrected.deadlock.sensor_margin, obligation dead.pair), room below 30 degrees for the widened disk."""
+
+
 def _rat(q: Fraction) -> Tree:
     return ("rat", q.numerator, q.denominator)
 
@@ -89,10 +96,10 @@ TREES: dict[str, Tree] = {
     "pair_step": ("mul", ("rat", 1, 2), ("sym", "r_r"), ("add", ("mul", ("rat", 2, 1), ("pow", ("sym", "c"), 2)), ("rat", -1, 1))),
     # docs/theory.md T6, obligation dead.pair: d_max at least 10^-3 r_r^safe, so that the full step clears the
     # certificate's float margin at contact; r_s = r_r^safe
-    "pair_floor": ("mul", ("rat", 1, 1000), ("sym", "r_s")),
+    "pair_floor": ("mul", _rat(PAIR_FLOOR), ("sym", "r_s")),
     # docs/theory.md T6, obligation dead.pair: r_r cos(alpha) (1 - 2 sin(alpha)) at least 10^-3 r_r^safe, room below
     # 30 degrees for the float margin; r_s = r_r^safe
-    "pair_sensor_margin": ("mul", ("rat", 1, 1000), ("sym", "r_s")),
+    "pair_sensor_margin": ("mul", _rat(PAIR_SENSOR_MARGIN), ("sym", "r_s")),
     # docs/theory.md T6, obligation target.free_step: (beta_g (1 - FLOAT_ALLOWANCE))^2 must exceed it for a robot whose
     # sensors hear no target to have every step of d_max target-certified, with the simulator's floats allowed for as
     # in T8; R = the largest r_g^safe, T = R (1 + FLOAT_ALLOWANCE) + d_max

@@ -7,6 +7,7 @@ from collections.abc import Callable
 from fractions import Fraction
 from typing import Any
 
+from encapverify.premises import PAIR_FLOOR, PAIR_SENSOR_MARGIN
 from encapverify.proofs.terms import And, Block, Iff, Or, Term, eq, num
 
 _WHO_MOVES = {(True, True): "both-move", (True, False): "only-i-moves", (False, True): "only-j-moves",
@@ -166,11 +167,6 @@ def _cert_contact(nudge: bool = False) -> list[Block]:
 PAIR_EPS = Fraction(1, 10**7)
 """T6's room for the simulator's floats: the certificate's disk widened, and the robot's own disk
 narrowed, by this relative amount, a hundred times the certificate's margin ``1e-9``."""
-PAIR_FLOOR = Fraction(1, 1000)
-"""T6's floor on the step: ``d_max >= PAIR_FLOOR r_r^safe`` (premise corrected.deadlock.step_floor)."""
-PAIR_SENSOR_MARGIN = Fraction(1, 1000)
-"""T6's sensor margin: ``r_r cos(alpha) (1 - 2 sin(alpha)) >= PAIR_SENSOR_MARGIN r_r^safe`` (premise
-corrected.deadlock.sensor_margin), room below 30 degrees for the widened disk."""
 PAIR_NU = 2 * PAIR_EPS / PAIR_FLOOR
 """How far behind the perpendicular to ``h`` a point of the widened disk can lie (``cos(xi) > -PAIR_NU``)."""
 PAIR_KAPPA = 7 * PAIR_EPS
