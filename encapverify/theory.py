@@ -34,34 +34,39 @@ class Conclusion:
     open: str = ""
 
 
+EVERY_CONCLUSION = ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent")
+"""The premises every conclusion declares: the file runs the corrected controller with noise-free
+readings, and the simulator's doubles evaluate it as the theorems take for granted."""
+
+
 CONCLUSIONS: tuple[Conclusion, ...] = (
     Conclusion(
         "robot_safety",
         "every pair of robots stays at least r_r^safe apart at every step, synchronous or asynchronous "
         "(noise-free readings; docs/theory.md T1)",
         ("v1.reading", "cert.arc", "cert.reciprocal"),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "assumption3.monotone.robot", "safety.initial_clearance"),
+        (*EVERY_CONCLUSION, "assumption3.monotone.robot", "safety.initial_clearance"),
     ),
     Conclusion(
         "robot_free_step",
         "a robot whose sensors hear no robot has a certified step of d_max in every direction "
         "(docs/theory.md T2)",
         ("cert.free_step",),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "corrected.certificate.free_step"),
+        (*EVERY_CONCLUSION, "corrected.certificate.free_step"),
     ),
     Conclusion(
         "boundary_safety",
         "every robot stays at least r_e^safe from the boundary of the convex arena at every step "
         "(noise-free readings; docs/theory.md T3)",
         ("wall.chord",),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "assumption3.monotone.boundary", "safety.initial_clearance", "corrected.boundary.reading",
+        (*EVERY_CONCLUSION, "assumption3.monotone.boundary", "safety.initial_clearance", "corrected.boundary.reading",
          "model.geometry"),
     ),
     Conclusion(
         "boundary_free_step",
         "a robot whose sensors read no boundary has every step of d_max boundary-certified (docs/theory.md T3)",
         ("wall.free_step",),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.boundary",
+        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.boundary",
          "corrected.boundary.reading", "corrected.boundary.free_step"),
     ),
     Conclusion(
@@ -69,7 +74,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "every robot stays at least r_g^safe from every emitting target centre at every step (an encapsulated "
         "target falls silent, Assumption 2; noise-free readings; docs/theory.md T4)",
         ("v1.reading", "cert.arc"),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "assumption3.monotone.target", "safety.initial_clearance"),
+        (*EVERY_CONCLUSION, "assumption3.monotone.target", "safety.initial_clearance"),
     ),
     Conclusion(
         "pair_deadlock",
@@ -78,7 +83,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "straight away from that robot, and the fall-back tries every sensor direction; so two such robots never stand "
         "still together (noise-free readings; docs/theory.md T6)",
         ("v1.reading", "cert.free_step", "dead.pair", "wall.free_step", "target.free_step"),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
          "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
          "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors",
          "corrected.deadlock.step", "corrected.deadlock.step_floor", "corrected.deadlock.sensor_margin"),
@@ -91,7 +96,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "d_max / 8 certified along it (the half-plane lemma); so with synchronous updates such a swarm never stands "
         "still (noise-free readings; docs/theory.md T7)",
         ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.free_step", "target.free_step"),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
          "assumption3.monotone.target", "safety.initial_clearance",
          "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.halfplane"),
     ),
@@ -107,7 +112,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "docs/theory.md T8)",
         ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.chord", "wall.below", "wall.free_step",
          "target.below", "target.free_step"),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
          "assumption3.monotone.target", "safety.initial_clearance", "corrected.boundary.reading",
          "corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold"),
     ),
@@ -116,7 +121,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "no two or more robots are stuck with d = 0 for good",
         ("cert.free_step", "cert.reciprocal.contact", "dead.pair", "wall.below", "target.below", "dead.corridor",
          "dead.diameter", "dead.corner"),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "deadlock.placement", "corrected.deadlock.sensors", "corrected.deadlock.step",
+        (*EVERY_CONCLUSION, "deadlock.placement", "corrected.deadlock.sensors", "corrected.deadlock.step",
          "corrected.deadlock.step_floor", "corrected.deadlock.sensor_margin", "corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold",
          "corrected.deadlock.corridor"),
         open="proved for two robots that hear only each other (dead.pair, docs/theory.md T6), in open space for a "
@@ -146,7 +151,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "is heard leaves the robot within r_g^encap, in the annulus (noise-free readings; docs/theory.md T9)",
         ("v1.reading", "v1.estimate.outside", "eq8.step.worst", "cert.free_step", "wall.chord", "wall.below",
          "wall.free_step", "target.below", "target.free_step", "approach.progress", "v5.annulus.exact"),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
          "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
          "corrected.boundary.reading", "corrected.boundary.below_threshold", "corrected.target.below_threshold",
          "corrected.target.threshold_scale", "corrected.deadlock.sensors", "audit.liveness.annulus"),
@@ -162,7 +167,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "target emits, and with probability 1 no robot hears nothing for good while some target emits (noise-free "
         "readings; docs/theory.md T10)",
         ("cert.free_step", "wall.free_step", "target.free_step", "walk.progress"),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
          "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
          "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors"),
     ),
@@ -170,7 +175,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
         ("v5.annulus.exact", "eq18.inner", "approach.progress", "walk.progress"),
-        ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent", "model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
+        (*EVERY_CONCLUSION, "model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
          "audit.liveness.capacity"),
         open="proved for a robot alone with one target, which reaches the annulus with probability 1 and stays in it "
              "while alone (target_approach, docs/theory.md T9), so with probability 1 no target with n_g = 1 stays "
