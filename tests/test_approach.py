@@ -39,15 +39,20 @@ def test_kappa_is_the_theorems() -> None:
 
 @pytest.mark.parametrize("design", ["symmetric", "asymmetric"])
 def test_the_candidate_count_bounds_the_headings_the_decision_function_ties_among(design: str) -> None:
-    """T9 (2)'s 1 / (19 + p) rests on the attraction branch choosing among at most ``candidates``
-    headings. Counted from the decision function itself: over 1,200 tie draws each, 12 lone robots
-    never chose among more distinct headings than that (about 20 of them, against 27 and 28)."""
+    """T9 (2)'s 1 / (19 + p) rests on the attraction branch drawing uniformly among the distinct
+    tied headings, of which there are at most ``candidates``. Counted from the decision function
+    itself over 1,200 evenly spaced tie draws for each of 12 lone robots: each robot chose among
+    more than one heading (about 20, against 27 and 28), and took each of them equally often, to
+    within one draw; a candidate counted twice (with eight symmetric sensors the centre of
+    Theta_g^att is also a sensor direction) or a biased draw would break that."""
     su = build(P.load(CORRECTED) if design == "symmetric" else _asymmetric())
     draws = 1200
     *_, theta, _d, branch, _kg = _lone_decisions(su, np.random.default_rng(9), 12, draws)
     assert (branch == 1).all()
-    distinct = [len(np.unique(np.round(np.mod(row, 2 * math.pi), 12))) for row in theta.reshape(-1, draws)]
-    assert 1 < min(distinct) and max(distinct) <= A.candidates(su)
+    for row in theta.reshape(-1, draws):
+        _, counts = np.unique(np.round(np.mod(row, 2 * math.pi), 12), return_counts=True)
+        assert 1 < counts.size <= A.candidates(su)
+        assert counts.max() - counts.min() <= 1          # uniform over the distinct tied headings
 
 
 def _lone_decisions(su: Setup, rng: np.random.Generator, states: int, draws: int) -> tuple[np.ndarray, ...]:
