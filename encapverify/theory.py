@@ -172,6 +172,21 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
          "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors"),
     ),
     Conclusion(
+        "quiet_search",
+        "a robot not stopped by Assumption 2 that hears no robot and no target and reads the boundary below I_e^safe "
+        "(or not at all) while a target emits is on the random-walk branch and steps d_max in a direction uniform on "
+        "the circle, its boundary certificate passing every step of d_max below that threshold (wall.below); so, as "
+        "in T10 with that state in place of hearing nothing, it leaves that state (hears a robot or a target, or reads "
+        "the boundary at or above I_e^safe) within N + 1 decisions with probability at least 3^-N while that target "
+        "emits, and with probability 1 no robot stays in it for good while some target emits (noise-free readings; "
+        "docs/theory.md T11)",
+        ("cert.free_step", "wall.chord", "wall.below", "wall.free_step", "target.free_step", "walk.progress"),
+        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+         "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
+         "corrected.boundary.reading", "corrected.boundary.below_threshold", "corrected.target.free_step",
+         "corrected.deadlock.sensors"),
+    ),
+    Conclusion(
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
         ("v5.annulus.exact", "eq18.inner", "approach.progress", "walk.progress"),
@@ -180,11 +195,14 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         open="proved for a robot alone with one target, which reaches the annulus with probability 1 and stays in it "
              "while alone (target_approach, docs/theory.md T9), so with probability 1 no target with n_g = 1 stays "
              "unencapsulated while a robot stays alone with it; and for a robot that hears nothing, which with probability 1 "
-             "comes to hear something: a robot, the boundary or a target (target_search, docs/theory.md T10); refuted "
+             "comes to hear something: a robot, the boundary or a target (target_search, docs/theory.md T10), and for one "
+             "that hears no robot or target and reads the boundary below I_e^safe, which with probability 1 comes to hear a "
+             "robot or a target or to read the boundary at or above that threshold (quiet_search, docs/theory.md T11); refuted "
              "in the tip of a sharp corner, where the boundary certificate passes no step in any orientation and a lone "
              "robot never moves (measured for corners from 8 to 16 degrees at examples/sharp-corner.toml's parameters, "
              "docs/theory.md R2); open: "
-             "that robots reach a target's influence region from beside a boundary or among other robots (the paper "
+             "that robots reach a target's influence region from beside a boundary (reading it at or above I_e^safe) or "
+             "among other robots (the paper "
              "cites a random-walk lemma for one robot, not for a swarm whose members block each other), that they "
              "approach it while they hear other robots or read a boundary at or above its threshold (where the "
              "certificates may shorten or refuse the centre step), and that n_g of them are in the annulus at one "

@@ -445,9 +445,10 @@ def test_each_liveness_theorem_is_checked_on_the_cases_that_meet_its_own_premise
     it meets; one failing a premise of both is checked against neither; the paper's space, never."""
     from encapverify.falsifier.search import checks_theorem
 
-    assert checks_theorem(True, "liveness", ()) == ("target_approach", "target_search")
-    assert checks_theorem(True, "liveness", ("corrected.target.threshold_scale",)) == ("target_search",)
-    assert checks_theorem(True, "liveness", ("corrected.boundary.free_step",)) == ("target_approach",)
+    assert checks_theorem(True, "liveness", ()) == ("target_approach", "target_search", "quiet_search")
+    assert checks_theorem(True, "liveness", ("corrected.target.threshold_scale",)) == ("target_search", "quiet_search")
+    assert checks_theorem(True, "liveness", ("corrected.boundary.free_step",)) == ("target_approach", "quiet_search")
+    assert checks_theorem(True, "liveness", ("corrected.boundary.below_threshold",)) == ("target_search",)
     assert checks_theorem(True, "liveness", ("corrected.model",)) == ()
     assert checks_theorem(False, "liveness", ()) == () and checks_theorem(True, "safety", ()) == ()
     assert checks_theorem(True, "deadlock", ()) == ("hull_deadlock",)
@@ -476,3 +477,78 @@ def test_every_silent_turn_is_the_episodes_own_draw(kernel: str) -> None:
     f = M.approach(prm, tr.positions[0], nudged[0], int(tr.end_step[0]), tr.encapsulated_at[0], ep.update_period,
                    ep.start_offset, seed=11)
     assert f is not None and f.what.startswith(M.T10_WHAT) and "2 pi u" in f.what and f.step <= t
+
+
+# -- T11: a robot that hears no robot or target, below the boundary's threshold, walks ---------------
+
+
+def _scaled(scale: str) -> P.Params:
+    text = CORRECTED.read_text()
+    assert "static_threshold_scale = 1.0" in text
+    return P.loads(text.replace("static_threshold_scale = 1.0", f"static_threshold_scale = {scale}"), "s.toml")
+
+
+def test_a_quiet_robot_takes_d_max_at_its_uniform_random_heading_and_a_threshold_scaled_up_breaks_it() -> None:
+    """T11 (1) on the decision function: boundary readings at every sensor up to just below
+    ``I_e^safe``, every other reading zero: the random-walk branch, a turn of exactly ``2 pi u``
+    and a step of exactly ``d_max`` (wall.below, wall.free_step). The wrong variant, the threshold
+    scaled up by 2 (so that premise corrected.boundary.below_threshold fails), has the step at
+    its random heading refused for many draws at readings just below its threshold: the fall-back
+    then turns it elsewhere (branch 5)."""
+    from encapverify.checker import check_params
+    from encapverify.verdict import Verdict
+
+    R = 500
+    u = (np.arange(R) + 0.5) / R
+    for scale, full in (("1.0", True), ("2.0", False)):
+        prm = _scaled(scale)
+        su = build(prm)
+        z = np.zeros((R, su.p))
+        got = {c.id: c.verdict for c in check_params(prm, theory="corrected").corrected}
+        assert (got["corrected.boundary.below_threshold"] == Verdict.HOLDS) is full
+        for frac in (1 - 1e-12, 0.999, 0.5):
+            ze = np.full((R, su.p), su.env_I_safe * frac)
+            ze[:, 1:] *= np.linspace(0.2, 1.0, su.p - 1)                 # the others lower, down to a fifth
+            theta, d, branch = NP.decide(su, z, z, np.zeros((R, su.p), dtype=np.int64), ze, u, np.full(R, 0.3),
+                                         np.full(R, 0.3))
+            if full:
+                assert (branch == 2).all() and (d == su.d_max).all() and np.array_equal(theta, u * 2 * math.pi)
+            elif frac > 0.99:
+                broken = (d < su.d_max) | (theta != u * 2 * math.pi)      # refused: the fall-back turned it elsewhere
+                assert broken.sum() > R // 10 and (branch[broken] == 5).all()
+
+
+def test_quiet_robots_step_d_max_and_turn_by_their_draws_on_traces() -> None:
+    """T11 on traces of ``examples/corrected.toml`` (both paths): every decision of a robot that
+    heard no robot or target and read the boundary below its threshold stepped ``d_max`` at the old
+    heading turned by ``2 pi u``; such decisions are many (more than 500 in 4 episodes)."""
+    prm = P.load(CORRECTED)
+    for kernel in ("numpy", "numba"):
+        res = simulate(prm, [0, 1, 2, 3], 2000, 5, trace=True, kernel=kernel)
+        assert res.trace is not None
+        checks = [A.check_trace(prm, res.trace, e) for e in range(4)]
+        assert sum(c.quiet for c in checks) > 500
+        assert all(c.turns_checked and c.quiet_short == () and c.quiet_misturned == () for c in checks)
+
+
+def test_a_threshold_scaled_up_gives_t11_findings_that_the_monitor_reports() -> None:
+    """The trace check's power: with the boundary threshold scaled up by 2 robots nearer the walls
+    than Eq. 10's distance stay off the static branch, and the certificate shortens their steps or
+    refuses their random heading; the check reports both, and the falsifier's monitor reports the
+    first as a T11 finding. T10's silent robots are unaffected."""
+    from encapverify.falsifier import monitors as M
+
+    prm = _scaled("2.0")
+    res = simulate(prm, [0, 1], 3000, 1, trace=True)
+    tr = res.trace
+    assert tr is not None
+    checks = [A.check_trace(prm, tr, e) for e in range(2)]
+    assert any(c.quiet_short for c in checks) and any(c.quiet_misturned for c in checks)
+    assert all(c.short == () and c.misturned == () for c in checks)
+    e = next(i for i, c in enumerate(checks) if c.quiet_short or c.quiet_misturned)
+    first = min(checks[e].quiet_short + checks[e].quiet_misturned)
+    ep = res.episodes[e]
+    f = M.approach(prm, tr.positions[e], tr.headings[e], int(tr.end_step[e]), tr.encapsulated_at[e], ep.update_period,
+                   ep.start_offset, episode=e, seed=1)
+    assert f is not None and f.what.startswith(M.T11_WHAT) and (f.step, f.robots) == (first[0], (first[1],))
+    assert M.theorems_named(f.what) == ("quiet_search",)

@@ -436,11 +436,12 @@ def test_conclusions_scope_the_corrected_verdict_to_the_chosen_theorems(tmp_path
     # every theorem without an open link, named here by hand so that a change to the declaration shows
     assert [c.id for c in theory.resolve(["proved"])] == ["robot_safety", "robot_free_step", "boundary_safety",
                                                           "boundary_free_step", "target_safety", "pair_deadlock",
-                                                          "crowd_deadlock", "hull_deadlock", "target_approach", "target_search"]
+                                                          "crowd_deadlock", "hull_deadlock", "target_approach", "target_search",
+                                                          "quiet_search"]
 
 
 def test_the_proved_scope_passes_beside_r1_walls_and_fails_on_the_reference() -> None:
-    """``--conclusions proved`` covers T1 to T9, which need no corridor premise (an R1 chain has
+    """``--conclusions proved`` covers T1 to T11, which need no corridor premise (an R1 chain has
     both hull ends on the static branch, where T8 claims nothing): ``examples/corridor.toml`` passes
     it while the whole theory is violated; the reference, on the paper preset, fails it."""
     corridor = EXAMPLES / "corridor.toml"

@@ -47,7 +47,7 @@ class Counterexample:
     @property
     def refutes(self) -> bool:
         """Whether it counts as falsifying its lemma: it replayed exactly and, for liveness, breaks
-        theorem T9 or T10 (a missed target is evidence, not a counterexample)."""
+        theorem T9, T10 or T11 (a missed target is evidence, not a counterexample)."""
         return self.replayed and (self.lemma != "liveness" or self.finding.what.startswith(monitors.APPROACH_WHAT))
 
     def to_json(self) -> dict[str, Any]:
@@ -234,7 +234,7 @@ def replay(params: Params, *, kernel: str | None = None) -> ReplayResult:
     assert tr is not None
     ep = res.episodes[0]
     end = int(tr.end_step[0])
-    named = monitors.theorems_named(str(rec.get("what", "")))  # recorded by the T8, T9 or T10 check: that check alone
+    named = monitors.theorems_named(str(rec.get("what", "")))  # recorded by the T8 to T11 check: that check alone
     chk = monitors.check_episode(params, tr.positions[0], end, tr.encapsulated_at[0], ep.update_period,
                                  ep.start_offset, steps, episode, headings=tr.headings[0] if named else None, theorems=named,
                                  seed=seed)

@@ -72,7 +72,7 @@ class EpisodeCheck:
     t8: bool = False
     """Whether the deadlock monitor also checked theorem T8 on this episode (:func:`hull`)."""
     t9_t10: bool = False
-    """Whether the liveness monitor also checked theorems T9 and T10 on this episode (:func:`approach`)."""
+    """Whether the liveness monitor also checked theorems T9 to T11 on this episode (:func:`approach`)."""
 
 
 def _clamp(x: float) -> float:
@@ -335,18 +335,19 @@ def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, 
 
 T9_WHAT = "T9 (docs/theory.md):"
 T10_WHAT = "T10 (docs/theory.md):"
-APPROACH_WHAT = (T9_WHAT, T10_WHAT)
+T11_WHAT = "T11 (docs/theory.md):"
+APPROACH_WHAT = (T9_WHAT, T10_WHAT, T11_WHAT)
 """How a liveness finding of the approach check (:func:`approach`) begins: a counterexample to a
 proved theorem, unlike a run that merely missed a target (``str.startswith`` takes the tuple)."""
 
 
-LIVENESS_THEOREMS = ("target_approach", "target_search")
-"""The conclusions (docs/theory.md T9, T10) whose violations :func:`approach` reports."""
+LIVENESS_THEOREMS = ("target_approach", "target_search", "quiet_search")
+"""The conclusions (docs/theory.md T9, T10, T11) whose violations :func:`approach` reports."""
 THEOREM_CHECKS = ("hull_deadlock", *LIVENESS_THEOREMS)
-"""Every theorem a monitor can check step by step (T8 by :func:`hull`, T9 and T10 by :func:`approach`)."""
+"""Every theorem a monitor can check step by step (T8 by :func:`hull`, T9 to T11 by :func:`approach`)."""
 
 
-WHAT_OF = {"hull_deadlock": HULL_WHAT, "target_approach": T9_WHAT, "target_search": T10_WHAT}
+WHAT_OF = {"hull_deadlock": HULL_WHAT, "target_approach": T9_WHAT, "target_search": T10_WHAT, "quiet_search": T11_WHAT}
 """How the finding of each theorem's check begins (its ``what``)."""
 
 
@@ -358,11 +359,12 @@ def theorems_named(what: str) -> tuple[str, ...]:
 def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
              period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0,
              theorems: tuple[str, ...] = LIVENESS_THEOREMS, seed: int | None = None) -> Finding | None:
-    """The first decision of an episode that breaks theorem T9 or T10 (docs/theory.md): a robot
+    """The first decision of an episode that breaks theorem T9, T10 or T11 (docs/theory.md): a robot
     alone with one target, below every threshold, that moved farther from it or stepped along the
     centre of ``Theta_g^att`` without lowering its squared distance by ``kappa``, or one avoiding
     that target alone that ended beyond ``r_g^encap`` (T9); a robot that heard nothing while a target
-    emitted and did not step ``d_max``, or, given the run's ``seed``, did not turn by ``2 pi u`` (T10)
+    emitted and did not step ``d_max``, or, given the run's ``seed``, did not turn by ``2 pi u`` (T10),
+    and the same for one that heard no robot or target and read the boundary below ``I_e^safe`` (T11)
     (:func:`encapverify.sim.approach.check_trace`); only those of ``theorems`` (conclusion ids of
     :data:`LIVENESS_THEOREMS`), the ones whose premises the case meets."""
     from encapverify.sim.approach import check_trace
@@ -375,6 +377,8 @@ def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: i
         bad += [(t, r, "slow") for t, r in out.slow]
     if "target_search" in theorems:
         bad += [(t, r, "short") for t, r in out.short] + [(t, r, "turn") for t, r in out.misturned]
+    if "quiet_search" in theorems:
+        bad += [(t, r, "quiet_short") for t, r in out.quiet_short] + [(t, r, "quiet_turn") for t, r in out.quiet_misturned]
     bad.sort()
     if not bad:
         return None
@@ -384,7 +388,11 @@ def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: i
             "slow": f"{T9_WHAT} robot {r}, alone with one target and below every static threshold, stepped along the centre of "
                     "Theta_g^att but lowered its squared distance by less than kappa",
             "short": f"{T10_WHAT} robot {r}, hearing nothing while a target emitted, did not step d_max",
-            "turn": f"{T10_WHAT} robot {r}, hearing nothing while a target emitted, did not turn by 2 pi u, its random-walk draw"}[kind]
+            "turn": f"{T10_WHAT} robot {r}, hearing nothing while a target emitted, did not turn by 2 pi u, its random-walk draw",
+            "quiet_short": f"{T11_WHAT} robot {r}, hearing no robot or target and reading the boundary below I_e^safe while a "
+                           "target emitted, did not step d_max",
+            "quiet_turn": f"{T11_WHAT} robot {r}, hearing no robot or target and reading the boundary below I_e^safe while a "
+                          "target emitted, did not turn by 2 pi u, its random-walk draw"}[kind]
     return Finding("liveness", episode, t, (r,), f"{what} at step {t}", -1.0)
 
 
@@ -395,7 +403,7 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
     """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``).
     With ``headings`` (the episode's, from its trace), an episode without a deadlock is also checked
     against T8 (:func:`hull`), whose violation is a deadlock finding, and every episode against those
-    of T9 and T10 named in ``theorems`` (:func:`approach`), whose violation is a liveness finding."""
+    of T9 to T11 named in ``theorems`` (:func:`approach`), whose violation is a liveness finding."""
     margins: dict[str, float] = {}
     findings: dict[str, Finding | None] = {}
     t8 = False

@@ -108,7 +108,7 @@ class ShardResult:
     t8_episodes: int = 0
     """Of the counted examples' episodes, how many the deadlock monitor also checked against T8."""
     t9_t10_episodes: int = 0
-    """Of the counted examples' episodes, how many the liveness monitor also checked against T9 and T10."""
+    """Of the counted examples' episodes, how many the liveness monitor also checked against T9 to T11."""
 
 
 @dataclass(frozen=True)
@@ -136,7 +136,7 @@ class LemmaSummary:
     t9_t10_episodes: int = 0
     theorem_counterexamples: tuple[str, ...] = ()
     """Of :attr:`counterexamples`, those that refute the lemma (:attr:`Counterexample.refutes`): every
-    one that replayed exactly, and for liveness only those to theorem T9 or T10, which a finite run
+    one that replayed exactly, and for liveness only those to theorem T9, T10 or T11, which a finite run
     can refute, unlike a missed target."""
 
     def to_json(self) -> dict[str, Any]:
@@ -178,7 +178,7 @@ class Campaign:
     @property
     def falsified(self) -> bool:
         """A counterexample was found, replayed and saved: of safety or deadlock, or of liveness one
-        to theorem T9 or T10 (a missed target is evidence, not a counterexample)."""
+        to theorem T9, T10 or T11 (a missed target is evidence, not a counterexample)."""
         return any(s.falsified for s in self.lemmas.values())
 
     def to_json(self) -> dict[str, Any]:
@@ -250,7 +250,7 @@ PREFIXES = (50, 400)
 
 THEOREMS = {"deadlock": ("hull_deadlock",), "liveness": monitors.LIVENESS_THEOREMS}
 """The proved theorems a lemma's monitor also checks on every episode of a corrected campaign
-(T8; T9 and T10 of docs/theory.md), step by step, so that a violation is found where it happens."""
+(T8; T9 to T11 of docs/theory.md), step by step, so that a violation is found where it happens."""
 
 
 def checks_theorem(corrected: bool, lemma: str, failing: Sequence[str]) -> tuple[str, ...]:
@@ -266,7 +266,7 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None,
              kinds: tuple[str, ...] = monitors.SAFETY_KINDS, theorem: bool | tuple[str, ...] = False) -> Evaluation:
     """Simulate a case's episodes and apply the lemma's monitor to each (``theorem``: the monitor
     also checks the lemma's theorem of :data:`THEOREMS` on every episode, by its schedule, for
-    cases that meet their premises: T8 for deadlock, T9 and T10 for liveness; ``True`` checks every
+    cases that meet their premises: T8 for deadlock, T9 to T11 for liveness; ``True`` checks every
     theorem of the lemma, a tuple only those conclusion ids).
 
     Safety and deadlock violations are decided by the trajectory up to the violating step,
@@ -303,7 +303,7 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None,
 
 
 def by_theorem(finding: monitors.Finding | None) -> bool:
-    """Whether ``finding`` was recorded by a theorem's check (T8, T9, T10) rather than by a lemma's
+    """Whether ``finding`` was recorded by a theorem's check (T8 to T11) rather than by a lemma's
     own monitor."""
     return finding is not None and bool(monitors.theorems_named(finding.what))
 
@@ -382,7 +382,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
         # (from the cache: the same seed draws the same examples) and shrunk
         stopped, found = run(False, [Phase.generate, Phase.target])
         rate_phase = len(log)
-        # a counterexample to T9 or T10 seen in the rate phase is what the shrink keeps, not a missed target
+        # a counterexample to T9, T10 or T11 seen in the rate phase is what the shrink keeps, not a missed target
         want_theorem[0] = any(by_theorem(ev.finding) for ev in log)
         if any(ev.finding is not None for ev in log) and stopped != "budget":
             first_failure[0] = len(log)             # the shrink's own limit counts from here, not from the rate phase

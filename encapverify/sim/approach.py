@@ -1,4 +1,5 @@
-"""Theorem T9 checked on a trace (docs/theory.md T9): a robot alone with one target approaches it.
+"""Theorems T9, T10 and T11 checked on a trace (docs/theory.md): a robot alone with one target
+approaches it, and one that hears no robot and no target walks at random with full steps.
 
 A decision is *covered* when the robot deciding it is not stopped (Assumption 2), hears no robot,
 reads the boundary below ``I_e^safe``, and hears exactly one emitting target, below that target's
@@ -8,6 +9,10 @@ takes the robot farther from the target, and that a step along the centre of ``T
 ``kappa = 2 r_r d_max cos(alpha)^2``. A decision at which the same robot is on the static branch
 for that target alone (the target's threshold fires, the boundary's does not) must leave it within
 ``r_g^encap`` (the annulus bound, ``audit.liveness.annulus``).
+
+T10 and T11 are checked at the decisions of robots that hear no robot and no target while a target
+emits, and read the boundary not at all (T10) or below ``I_e^safe`` (T11): each must step ``d_max``
+at its random-walk heading, the old heading turned by ``2 pi u``.
 
 Everything is recomputed from positions, headings and encapsulation steps, with the numpy path's
 reading functions and :func:`numpy_path.triggers`, the rule the controller itself applies.
@@ -84,7 +89,15 @@ class ApproachCheck:
     the random-walk draw the episode's stream gave that robot at that step, recomputed from the trace's
     seed (violations of T10; empty when the check ran without the draws)."""
     turns_checked: bool = False
-    """Whether the silent decisions' turns were checked against the recomputed draws."""
+    """Whether the silent and quiet decisions' turns were checked against the recomputed draws."""
+    quiet: int = 0
+    """T11: decisions of robots that heard no robot and no target and read the boundary, below
+    ``I_e^safe``, while a target emitted (T11's state less T10's silent decisions)."""
+    quiet_short: tuple[tuple[int, int], ...] = ()
+    """Of those, the decisions whose step was not ``d_max``: violations of T11."""
+    quiet_misturned: tuple[tuple[int, int], ...] = ()
+    """Of those, the decisions whose new heading is not the old one turned by ``2 pi u`` (violations of
+    T11; empty when the check ran without the draws)."""
 
 
 def _alone(setup: Setup, active: np.ndarray, sx: np.ndarray, sy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -118,11 +131,12 @@ def _stopped_and_emitting(setup: Setup, trace: Trace, episode: int, end: int) ->
 def check_trace(params: Params, trace: Trace, episode: int = 0, *,
                 schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None, draws: bool = True) -> ApproachCheck:
     """T9's conclusions at every decision of ``episode`` (a row of ``trace``) that meets its
-    hypotheses, and T10's at every silent decision. ``schedule`` is the episode's update periods and
+    hypotheses, T10's at every silent decision and T11's at every quiet one (no robot or target heard,
+    the boundary read below ``I_e^safe``). ``schedule`` is the episode's update periods and
     start offsets, as for :func:`encapverify.sim.hull.check_trace` (``ValueError`` when the file draws
     them and none is given). With ``draws``, the random-walk draws ``u`` of the episode are recomputed
-    from the trace's seed and episode index (docs/algorithm.md section 9), and each silent decision's
-    turn is checked to be exactly ``2 pi u``. Every decision of the episode is recomputed at once."""
+    from the trace's seed and episode index (docs/algorithm.md section 9), and each silent or quiet
+    decision's turn is checked to be exactly ``2 pi u``. Every decision of the episode is recomputed at once."""
     setup = build(params)
     n = setup.n
     pos, gam = trace.positions[episode], trace.headings[episode]
@@ -133,7 +147,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
     mask[0] = False                                    # step 0 is the initial state: nothing is decided
     tt, who = np.nonzero(mask)                         # in step order, then robot order
     if tt.size == 0:
-        return ApproachCheck(0, 0, (), 0, (), ())
+        return ApproachCheck(0, 0, (), 0, (), (), turns_checked=draws)
     x, y = pos[tt - 1, who, 0], pos[tt - 1, who, 1]
     sx, sy = NP.sensor_points(setup, x, y, gam[tt - 1, who])
     zr = NP.robot_readings(setup, pos, tt - 1, who, sx, sy)
@@ -157,21 +171,28 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
     outside = avoid & (after > setup.target_r_encap[gi] * (1 + DISTANCE_SLACK))
     # T10: a robot that hears nothing while a target emits takes a step of d_max in a uniform direction
     silent = ~(zr > 0).any(axis=1) & ~(ze > 0).any(axis=1) & ~(zg > 0).any(axis=1) & active.any(axis=1)
+    # T11: so does one that hears no robot and no target and reads the boundary below its threshold
+    quiet = ~(zr > 0).any(axis=1) & (ze > 0).any(axis=1) & ~tr.trig_e & ~(zg > 0).any(axis=1) & active.any(axis=1)
     dx, dy = pos[tt, who, 0] - x, pos[tt, who, 1] - y
     step = np.hypot(dx, dy)
-    short = silent & (np.abs(step - setup.d_max) > setup.d_max * STEP_SLACK)
+    off = np.abs(step - setup.d_max) > setup.d_max * STEP_SLACK
+    short, quiet_short = silent & off, quiet & off
     bearing = np.mod(np.arctan2(dy, dx), 2 * np.pi)
     gx = np.where(active, setup.target_center[None, :, 0], np.inf)
     gy = np.where(active, setup.target_center[None, :, 1], np.inf)
     near = np.argmin(np.hypot(gx - x[:, None], gy - y[:, None]), axis=1)
     to_g = np.arctan2(setup.target_center[near, 1] - y, setup.target_center[near, 0] - x)
     toward = silent & (np.cos(bearing - to_g) >= 0.5)
-    misturned = np.zeros(silent.shape, dtype=bool)
+    turned = np.ones(silent.shape, dtype=bool)
     if draws:
         from encapverify.sim.engine import episode_streams
 
         u = episode_streams(int(trace.seed), int(trace.episodes[episode]))["theta"].random((len(pos) - 1, n))
-        misturned = silent & (gam[tt, who] != wrap(gam[tt - 1, who] + u[tt - 1, who] * TWO_PI))
+        turned = gam[tt, who] == wrap(gam[tt - 1, who] + u[tt - 1, who] * TWO_PI)
+    misturned, quiet_misturned = silent & ~turned, quiet & ~turned
+    def pairs(mask: np.ndarray) -> tuple[tuple[int, int], ...]:
+        return tuple((int(t), int(r)) for t, r in zip(tt[mask], who[mask], strict=True))
+
     runs: list[int] = []
     for r in range(n):
         on = attract[who == r].astype(np.int8)
@@ -183,4 +204,4 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
                          int(centred.sum()), tuple((int(t), int(r)) for t, r in zip(tt[slow], who[slow], strict=True)),
                          int(silent.sum()), tuple((int(t), int(r)) for t, r in zip(tt[short], who[short], strict=True)),
                          int(toward.sum()), tuple(float(v) for v in bearing[silent]),
-                         tuple((int(t), int(r)) for t, r in zip(tt[misturned], who[misturned], strict=True)), draws)
+                         pairs(misturned), draws, int(quiet.sum()), pairs(quiet_short), pairs(quiet_misturned))
