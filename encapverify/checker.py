@@ -19,7 +19,7 @@ from encapverify import exact, geometry, premises, readings
 from encapverify._formulas import FORMULAS
 from encapverify.exact import CosPi, Interval, Tree, Value
 from encapverify.params import Environment, Params, SignalLaw, Target, fmt
-from encapverify.premises import PREMISES, WORDS, holds, premise
+from encapverify.premises import PREMISES, SENSOR_GAP_DEG, WORDS, holds, premise
 from encapverify.verdict import Verdict
 
 PAPER = {p.id: p.paper for p in PREMISES if p.theory == "paper"}
@@ -443,6 +443,7 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
     out += [("corrected", "corrected.certificate.free_step", ctx.free_step), ("corrected", "corrected.boundary.reading", ctx.boundary_reading),
             ("corrected", "corrected.boundary.free_step", ctx.boundary_free_step)]
     out += [("corrected", f"corrected.target.free_step.{t.name}", functools.partial(ctx.target_free_step, t)) for t in params.targets]
+    out.append(("corrected", "corrected.sensors.float_gap", ctx.sensor_gap))
     out += [("corrected", "corrected.deadlock.sensors", ctx.pair_sensors), ("corrected", "corrected.deadlock.step", ctx.pair_step),
             ("corrected", "corrected.deadlock.step_floor", ctx.pair_floor), ("corrected", "corrected.deadlock.sensor_margin", ctx.pair_sensor_margin),
             ("corrected", "corrected.deadlock.halfplane", ctx.halfplane), ("corrected", "corrected.boundary.below_threshold", ctx.boundary_below)]
@@ -1060,6 +1061,27 @@ class _Context:
                               f"{2.2e-16 * float(extent):.2g}, which the certificates' 1e-9 margins and the step checks do not cover"),
                            f"move the arena towards the origin, or raise {which} to {fmt(extent / FLOAT_EXTENT)} or more "
                            "(docs/theory.md)")
+
+    def sensor_gap(self) -> CheckResult:
+        """T9 as the simulator computes it: every gap between adjacent sensors is at least
+        ``10^-4`` degrees, so that doubles place the sensors apart and order their readings as the
+        exact angles do (two sensors ``10^-14`` degrees apart share a double position and tie, and the
+        first one's wedge, cut from the exact gaps, can miss the target's direction)."""
+        cid = "corrected.sensors.float_gap"
+        decl = premise(cid)
+        gaps = self.robot.gaps_deg()
+        k = min(range(len(gaps)), key=lambda i: gaps[i])
+        gap = gaps[k]
+        ok = holds(gap, decl.rel, SENSOR_GAP_DEG)
+        p = len(gaps)
+        pair = f"sensors {k} and {(k + 1) % p}" if p > 1 else "the one sensor and itself"
+        return self.simple(cid, ok, float(gap - SENSOR_GAP_DEG),
+                           f"the smallest sensor gap, between {pair}, is {fmt(gap)} degrees {decl.shown(ok)} 10^-4 degrees"
+                           + (": doubles tell the sensors apart" if ok else
+                              ": doubles place those sensors (almost) together, their readings tie or misorder, and the "
+                              "strongest one's attraction wedge can miss the target's direction"),
+                           "spread robot.sensor_angles_deg so that adjacent angles are at least 10^-4 degrees apart "
+                           "(docs/theory.md T9)")
 
     def boundary_reading(self) -> CheckResult:
         """T3: ``2 beta_e < diam(C)``: every sensor of a robot inside the convex arena then reads at

@@ -51,6 +51,8 @@ known radii are shrunk by 1e-9 and its certificates ask 1e-9 more than the exact
 thresholds and inverses are computed in floats; the premises ask a thousand times that."""
 
 
+SENSOR_GAP_DEG = Fraction(1, 10**4)
+"""T9's least gap between adjacent sensors, in degrees (premise corrected.sensors.float_gap)."""
 PAIR_FLOOR = Fraction(1, 1000)
 """T6's floor on the step: ``d_max >= PAIR_FLOOR r_r^safe`` (premise corrected.deadlock.step_floor, obligation dead.pair)."""
 PAIR_SENSOR_MARGIN = Fraction(1, 1000)
@@ -455,6 +457,13 @@ PREMISES: tuple[Premise, ...] = (
         r"\min(\beta_g, l_g)^2 (1 - 10^{-6})^2 $rel T^2 + r_r^2 - 2 r_r T c,\quad l_g = d_{\max} + \sqrt{(r_g^{\text{safe}})^2 + "
         r"r_r^2 - 2 r_r r_g^{\text{safe}} c},\quad T = (1 + 10^{-6}) \max_{g'} r_{g'}^{\text{safe}} + d_{\max}",
         r"r_s = r_g^{\text{safe}}", scope="target"),
+    Premise(
+        "corrected.sensors.float_gap", "corrected",
+        "corrected controller, docs/theory.md T9 (as the simulator computes it)", ">=", "the smallest sensor gap", "n/a",
+        "every gap between adjacent sensors (the last to the first included) `$rel 10^-4` degrees: the simulator's "
+        "doubles then place the sensors apart and order their readings as the exact angles do, so the strongest "
+        "sensor's wedge, cut from the exact gaps, holds the target's direction",
+        r"\min_k (\varphi^{k+1} - \varphi^k) $rel 10^{-4}\ \text{degrees}"),
     Premise(
         "corrected.target.threshold_scale", "corrected",
         "corrected controller, docs/theory.md T9 (obligations v5.annulus.exact, approach.progress)", None, "n/a", "n/a",

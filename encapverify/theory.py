@@ -154,7 +154,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
          "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
          "corrected.boundary.reading", "corrected.boundary.below_threshold", "corrected.target.below_threshold",
-         "corrected.target.threshold_scale", "corrected.deadlock.sensors", "audit.liveness.annulus"),
+         "corrected.target.threshold_scale", "corrected.deadlock.sensors", "corrected.sensors.float_gap",
+         "audit.liveness.annulus"),
     ),
     Conclusion(
         "target_search",

@@ -1,6 +1,7 @@
 """The corrected theory's float premises, each shown necessary by the simulator: an arena far from
 the origin (``corrected.arena.float_extent``) and an influence distance far beyond the safe one
-(``corrected.signal.float_reach``'s ``beta_s <= 10^3 r_s^safe``). Every other premise of the
+(``corrected.signal.float_reach``'s ``beta_s <= 10^3 r_s^safe``), and two sensors closer than
+doubles resolve (``corrected.sensors.float_gap``). Every other premise of the
 proved theorems holds for these files, and the simulator breaks a claim of T10 or T9; the same
 design near the origin, or with the reference's ``beta_g``, does not."""
 
@@ -119,3 +120,46 @@ def test_the_extent_is_measured_against_the_smallest_safe_length() -> None:
         text = _shifted(offset).replace("d_max = 0.07", "d_max = 2")
         c = {x.id: x for x in check_params(loads(text, "f.toml"), theory="corrected").corrected}["corrected.arena.float_extent"]
         assert c.verdict == verdict and "10^5 r_e^safe = 100000" in c.message, c.message
+
+
+def _nine_sensors(extra: str) -> str:
+    """examples/corrected.toml with a ninth sensor ``extra`` degrees past the one at 315 degrees."""
+    line = "sensors = 8                        # p, equally spaced, sensor 1 on the heading"
+    assert line in CORRECTED
+    return CORRECTED.replace(line, f"sensor_angles_deg = [0, 45, 90, 135, 180, 225, 270, 315, 315.{extra}]")
+
+
+@pytest.mark.parametrize(("extra", "holds"), [("00000000000001", False), ("0001", True)])
+def test_two_sensors_doubles_cannot_tell_apart_break_t9_and_fail_the_gap_premise(extra: str, holds: bool) -> None:
+    """A ninth sensor ``10^-14`` degrees past another: in doubles both sit at one position and read
+    the same, the first wins the tie, and its attraction wedge, cut from the exact gaps, misses a
+    target on the other one's side; covered decisions then move the robot farther from the target,
+    breaking T9 (1). ``10^-4`` degrees apart (the premise's tie), none does, in 4,000 decisions."""
+    import math
+
+    from encapverify.sim import numpy_path as NP
+    from encapverify.sim.setup import build
+
+    text = _nine_sensors(extra)
+    v = _verdicts(text)
+    assert v["corrected.sensors.float_gap"] == (Verdict.HOLDS if holds else Verdict.VIOLATED)
+    assert v["corrected.deadlock.sensors"] == Verdict.HOLDS       # alpha is 22.5 degrees either way
+    su = build(loads(text, "f.toml"))
+    g = su.target_center[0]
+    rng = np.random.default_rng(0)
+    N = 4000
+    D = rng.uniform(2.5, 7, N)
+    psi = np.radians(rng.uniform(315.5, 337, N))     # the target's bearing from the heading: sensor 8's side
+    gm = rng.uniform(0, 2 * math.pi, N)
+    x, y = g[0] - D * np.cos(psi + gm), g[1] - D * np.sin(psi + gm)
+    sx, sy = NP.sensor_points(su, x, y, gm)
+    zg, gdom = NP.target_readings(su, np.ones((N, 1), dtype=bool), sx, sy)
+    ze = NP.boundary_readings(su, sx, sy)
+    theta, d, branch = NP.decide(su, np.zeros_like(zg), zg, gdom, ze, np.full(N, 0.3), np.full(N, 0.3), rng.random(N))
+    after = np.hypot(x + d * np.cos(gm + theta) - g[0], y + d * np.sin(gm + theta) - g[1])
+    covered = (branch == 1) & ~(ze > 0).any(axis=1)
+    assert covered.sum() > 3000
+    farther = covered & (after > D * (1 + approach.DISTANCE_SLACK))
+    assert bool(farther.sum() == 0) == holds
+    if not holds:
+        assert farther.sum() > 40 and (after - D)[farther].max() > 0.1 * su.d_max

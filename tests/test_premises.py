@@ -158,7 +158,7 @@ def test_readme_tables_are_the_rendered_declarations(heading: str, theory_name: 
 # would need sqrt(3) and sqrt(2). Every premise with a formula bound has a tie here.
 
 BASE = dict(r_r="0.5", d_max="0.1", r_rs="0.8", beta_r="1.0", count="5", r_es="0.8", beta_e="2",
-            r_gs="2.1", r_encap="3", beta_g="8", n_g="2", sensors="3", x2="", disk="100")
+            r_gs="2.1", r_encap="3", beta_g="8", n_g="2", sensors="3", x2="", disk="100", gap="")
 
 TEXT = """
 [robot]
@@ -247,6 +247,8 @@ TIES = [
     Tie("corrected.deadlock.step_floor", {"d_max": "0.0008"}, "d_max", +1),
     # the disk's radius = 10^5 d_max = 10^4
     Tie("corrected.arena.float_extent", {"disk": "10000"}, "disk", -1),
+    # two sensors exactly 10^-4 degrees apart
+    Tie("corrected.sensors.float_gap", {"gap": "0.0001"}, "gap", +1),
     # 2 beta_e = the disk's diameter, 200
     Tie("corrected.boundary.reading", {"beta_e": "100"}, "beta_e", -1),
     # integers: no 1e-20 either side, the next integer instead
@@ -259,7 +261,10 @@ TIES = [
 
 def _text(values: dict[str, str]) -> str:
     v = {**BASE, **values}
-    return TEXT.format(**v) + (SECOND_TARGET.format(**v) if v["x2"] else "")
+    text = TEXT.format(**v) + (SECOND_TARGET.format(**v) if v["x2"] else "")
+    if v["gap"]:  # four sensors, the last two ``gap`` degrees apart
+        text = text.replace(f"sensors = {v['sensors']}\n", f"sensor_angles_deg = [0, 120, 240, {Decimal(240) + Decimal(v['gap'])}]\n")
+    return text
 
 
 def _verdict(tie: Tie, shift: int = 0) -> check.CheckResult:
