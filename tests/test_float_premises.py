@@ -163,3 +163,28 @@ def test_two_sensors_doubles_cannot_tell_apart_break_t9_and_fail_the_gap_premise
     assert bool(farther.sum() == 0) == holds
     if not holds:
         assert farther.sum() > 40 and (after - D)[farther].max() > 0.1 * su.d_max
+
+
+def test_the_sensor_disks_are_used_when_2_beta_e_is_below_the_diameter_exactly_but_not_in_doubles() -> None:
+    """Premise corrected.boundary.reading decides ``2 beta_e < diam(C)`` exactly, and so does the
+    simulator's switch to the sensors' disks: with ``beta_e`` 10^-16 below a disk's radius, which
+    doubles round to the radius, the premise holds, the disks are used, and robots that hear no robot
+    or target, below the boundary's threshold, step ``d_max`` at their random heading (T11). Decided
+    in doubles, the switch refused every step of every robot (the certificate then has only
+    ``D(c, r_e^safe)``, which holds no other disk of that radius)."""
+    from encapverify.sim.setup import build
+
+    text = (EXAMPLES / "corrected-disk.toml").read_text()
+    line = "beta = 2.0                         # beta_e"
+    assert line in text and "radius = 11.0" in text
+    text = text.replace(line, "beta = 10.9999999999999999")
+    assert float("10.9999999999999999") == 11.0
+    assert _verdicts(text)["corrected.boundary.reading"] == Verdict.HOLDS
+    prm = loads(text, "f.toml")
+    su = build(prm)
+    assert su.boundary_sensor_disks and not 2.0 * su.env_beta < su.env_diameter
+    res = simulate(prm, [0, 1], 60, 1, trace=True)
+    assert res.trace is not None
+    checks = [approach.check_trace(prm, res.trace, e) for e in range(2)]
+    assert sum(c.quiet for c in checks) > 100
+    assert all(c.quiet_short == () and c.quiet_misturned == () for c in checks)

@@ -121,6 +121,10 @@ class Setup:
     use_grid: bool = False
     env_diameter: float = 0.0
     """Diameter of the arena ``C`` (the boundary certificate needs ``2 beta_e < diam(C)``)."""
+    sensor_disks: bool = False
+    """Whether ``2 beta_e < diam(C)`` and ``r_r <= r_e^safe``, decided exactly from the file's rationals
+    (as premise corrected.boundary.reading is), not in doubles, which can round a strict inequality
+    to an equality."""
     cell: float = 1.0
     """Grid cell side: at least the reach of a robot's signal (``beta_r + r_r``) and ``r_r^safe``,
     and no smaller than the area per robot, so that cells never outnumber robots."""
@@ -175,8 +179,9 @@ class Setup:
     @property
     def boundary_sensor_disks(self) -> bool:
         """Whether the boundary certificate may use the sensors' disks ``D(A_k, eta_k)``: the reading
-        lemma needs ``2 beta_e < diam(C)`` and the sensors inside ``C`` (``r_r <= r_e^safe``)."""
-        return 2.0 * self.env_beta < self.env_diameter and self.r <= self.env_r_safe
+        lemma needs ``2 beta_e < diam(C)`` and the sensors inside ``C`` (``r_r <= r_e^safe``), decided
+        exactly when the setup is built."""
+        return self.sensor_disks
 
     @property
     def boundary_eps(self) -> float:
@@ -238,6 +243,7 @@ def build(params: Params) -> Setup:
         shape, edges, R = 1, np.zeros((0, 5)), float(env.radius)
         bbox = (-R, -R, R, R)
         diam = 2.0 * R
+        diam2 = (2 * env.radius) ** 2
     else:
         from encapverify import geometry
         from encapverify.errors import ParamError
@@ -256,7 +262,8 @@ def build(params: Params) -> Setup:
         edges = np.array(rows)
         xs, ys = [v[0] for v in vs], [v[1] for v in vs]
         bbox = (min(xs), min(ys), max(xs), max(ys))
-        diam = math.sqrt(float(geometry.diameter2(env.polygon())))
+        diam2 = geometry.diameter2(env.polygon())
+        diam = math.sqrt(float(diam2))
     e_I = scale * signals.safe_threshold(env.signal, float(env.beta), float(env.r_safe), r, d_max, half_max_gap, line=True)
     qx, qw = signals.quadrature_rule()
 
@@ -292,7 +299,7 @@ def build(params: Params) -> Setup:
         run_after_success=bool(params.controller.get("run_after_success", False)),
         noise_level=float(nz.level), noise_mode=nz.mode, noise_trunc=float(nz.truncate),
         noise_trunc_static=float(min(nz.truncate, nz.truncate_static)),
-        env_diameter=diam, use_grid=use_grid, cell=max(beta_r + r, float(rb.r_safe), math.sqrt((bbox[2] - bbox[0]) * (bbox[3] - bbox[1]) / max(n, 1))),
+        env_diameter=diam, sensor_disks=(2 * env.beta) ** 2 < diam2 and rb.radius <= env.r_safe, use_grid=use_grid, cell=max(beta_r + r, float(rb.r_safe), math.sqrt((bbox[2] - bbox[0]) * (bbox[3] - bbox[1]) / max(n, 1))),
     )
 
 
