@@ -1073,8 +1073,8 @@ class _Context:
         k = min(range(len(gaps)), key=lambda i: gaps[i])
         gap = gaps[k]
         ok = holds(gap, decl.rel, SENSOR_GAP_DEG)
-        p = len(gaps)
-        pair = f"sensors {k} and {(k + 1) % p}" if p > 1 else "the one sensor and itself"
+        a = self.robot.sensor_angles_deg
+        pair = f"the sensors at {fmt(a[k])} and {fmt(a[(k + 1) % len(a)])} degrees" if len(a) > 1 else "the one sensor and itself"
         return self.simple(cid, ok, float(gap - SENSOR_GAP_DEG),
                            f"the smallest sensor gap, between {pair}, is {fmt(gap)} degrees {decl.shown(ok)} 10^-4 degrees"
                            + (": doubles tell the sensors apart" if ok else

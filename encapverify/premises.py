@@ -461,8 +461,9 @@ PREMISES: tuple[Premise, ...] = (
         "corrected.sensors.float_gap", "corrected",
         "corrected controller, docs/theory.md T9 (as the simulator computes it)", ">=", "the smallest sensor gap", "n/a",
         "every gap between adjacent sensors (the last to the first included) `$rel 10^-4` degrees: the simulator's "
-        "doubles then place the sensors apart and order their readings as the exact angles do, so the strongest "
-        "sensor's wedge, cut from the exact gaps, holds the target's direction",
+        "doubles then place the sensors apart, and a reading order that rounding spoils leaves the target's direction "
+        "only a tiny angle outside the strongest sensor's wedge, which the attraction cap's slack absorbed in every "
+        "measured case (closer, two sensors can share a double position and the wedge can miss the target)",
         r"\min_k (\varphi^{k+1} - \varphi^k) $rel 10^{-4}\ \text{degrees}"),
     Premise(
         "corrected.target.threshold_scale", "corrected",
