@@ -116,6 +116,26 @@ def test_missing_file_and_bad_flag() -> None:
     assert code == 2
 
 
+@pytest.mark.parametrize("value", ["2147484", "1e10", "1e308", "inf", "nan", "0", "-5"])
+@pytest.mark.parametrize("command", [("check", str(EXAMPLES / "reference.toml")), ("bounds", str(EXAMPLES / "reference.toml")),
+                                     ("prove", "--obligation", "v1.reading"),
+                                     ("synth", str(EXAMPLES / "reference.toml"), "--free", "robot.d_max", "--maximize", "robot.d_max")])
+def test_every_time_limit_outside_the_valid_range_is_bad_usage(command: tuple[str, ...], value: str,
+                                                               capsys: pytest.CaptureFixture[str]) -> None:
+    """A time limit must be positive, finite and at most 10^6 seconds: beyond that the operating
+    system's timers overflow (an internal error before), and synth reported it as infeasibility."""
+    code, out, err = run(*command, "--timeout", value)
+    said = out + err + capsys.readouterr().err
+    assert code == 2 and "--timeout" in said and value in said, (code, said)
+    assert "Traceback" not in said
+
+
+def test_a_seed_beyond_2_63_is_bad_usage(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, err = run("simulate", str(EXAMPLES / "reference.toml"), "--seed", str(2**63), "--episodes", "1")
+    said = out + err + capsys.readouterr().err
+    assert code == 2 and "2^63 - 1" in said and str(2**63) in said
+
+
 def test_unknown_exit_3_when_the_solver_runs_out_of_time(tmp_path, reference_text: str) -> None:
     # beta_r 1e-200 below r_r^safe + r_r cos(pi/8): beyond 512-bit intervals, so z3 decides it
     mpmath.mp.dps = 300

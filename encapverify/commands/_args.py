@@ -33,8 +33,13 @@ def count(text: str) -> int:
 
 
 def seed(text: str) -> int:
-    """A whole number >= 0."""
-    return _whole(text, 0)
+    """A whole number from 0 to 2^63 - 1, as ``simulation.seed``."""
+    from encapverify.params import MAX_SEED
+
+    v = _whole(text, 0)
+    if v > MAX_SEED:
+        raise argparse.ArgumentTypeError(f"must be at most 2^63 - 1 = {MAX_SEED}, as simulation.seed, got {v}")
+    return v
 
 
 def count_of(singular: str, plural: str) -> Callable[[str], int]:
@@ -47,14 +52,21 @@ def count_of(singular: str, plural: str) -> Callable[[str], int]:
     return parse
 
 
+MAX_SECONDS = 10**6
+"""The longest time limit an option accepts (about 11.6 days; the operating system's timers take
+at most about 24.8 days)."""
+
+
 def seconds(text: str) -> float:
-    """A positive, finite number of seconds."""
+    """A positive, finite number of seconds, at most :data:`MAX_SECONDS`."""
     try:
         v = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
     if not v > 0 or not math.isfinite(v):
         raise argparse.ArgumentTypeError(f"must be a positive finite number of seconds, got {text!r}")
+    if v > MAX_SECONDS:
+        raise argparse.ArgumentTypeError(f"must be at most {MAX_SECONDS} seconds, got {text!r}")
     return v
 
 

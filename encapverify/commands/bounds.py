@@ -7,12 +7,14 @@ import json
 from pathlib import Path
 from typing import TextIO
 
+from encapverify.commands import _args
+
 
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("path", metavar="FILE", help="a parameter file")
     p.add_argument("--format", choices=("text", "json"), default="text")
     p.add_argument("--plot", metavar="DIR", help="also write the design plots (Eq. 17 against p, n_0 against r_g^encap, the feasible (d_max, beta_r) region) as PNG files into DIR")
-    p.add_argument("--timeout", type=float, default=10.0, metavar="SECONDS", help="wall-clock limit per solver call")
+    p.add_argument("--timeout", type=_args.seconds, default=10.0, metavar="SECONDS", help="wall-clock limit per solver call")
 
 
 def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:

@@ -15,6 +15,7 @@ import json
 from pathlib import Path
 from typing import Any, TextIO
 
+from encapverify.commands import _args
 from encapverify.errors import UsageError
 
 
@@ -25,7 +26,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dir", type=Path, default=None,
                         help="directory of <id>.smt2 files and status.json (default: ./proofs, "
                              "else the one shipped beside the package, else generated in memory)")
-    parser.add_argument("--timeout", type=float, default=60.0,
+    parser.add_argument("--timeout", type=_args.seconds, default=60.0,
                         help="wall-clock seconds per obligation (default 60)")
     parser.add_argument("--jobs", type=int, default=2, help="obligations decided at once (default 2)")
 

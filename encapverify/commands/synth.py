@@ -10,6 +10,7 @@ import argparse
 import json
 from typing import Any, TextIO
 
+from encapverify.commands import _args
 from encapverify.errors import UsageError
 
 
@@ -23,7 +24,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     goal.add_argument("--minimize", metavar="KEY", help="the key to minimise (one of --free)")
     parser.add_argument("-o", "--output", metavar="OUT.toml", help="write the synthesised parameter file here")
     parser.add_argument("--format", choices=("text", "json"), default="text")
-    parser.add_argument("--timeout", type=float, default=10.0, help="solver time limit per check, seconds")
+    parser.add_argument("--timeout", type=_args.seconds, default=10.0, help="solver time limit per check, seconds")
     parser.add_argument("--theory", choices=("paper", "corrected"), default="paper",
                         help="the premises to meet: the paper's (default) or the corrected theory's (docs/theory.md; "
                              "its open links, which no parameter closes, are left out)")
