@@ -164,6 +164,9 @@ def monotone(law: SignalLaw, beta: Fraction, *, timeout: float = 10.0) -> Monoto
                 return Monotonicity(UNKNOWN, f"not decided within the time limit of {timeout:g} s ({CLOCK_NOTE})", method="timeout")
             return Monotonicity(UNKNOWN, f"not decided within the work allowed by the time limit of {timeout:g} s "
                                          f"({int(UNITS_PER_SECOND * limit):,} units; every run stops at the same point)", method="timeout")
+        except _TooLarge:
+            return Monotonicity(UNKNOWN, "a value of the law, an exponential of an exponential, is too large to enclose "
+                                         "(an exp of more than 10^6); not decided", method="intervals")
         except MemoryError:
             return Monotonicity(UNKNOWN, "the prover ran out of memory (the law's values grow beyond what can be held); "
                                          "not decided", method="error")
@@ -239,8 +242,43 @@ class _Timeout(Exception):
     """The work allowed (``"budget"``) or the clock (``"clock"``) ran out."""
 
 
+ROOT_NESTING = 4
+"""How deep fractional powers may nest in a law before its values at rational points are left
+unevaluated (:meth:`_Decider.value_at`)."""
+
+
+def _root_depth(e: Any, sympy: Any) -> int:
+    """How deeply powers with a fractional exponent nest in ``e``, a root of degree ``q`` (sympy
+    merges nested square roots into one of degree ``2^k``) counting as ``log2(q)`` roots."""
+    inner = max((_root_depth(a, sympy) for a in e.args), default=0)
+    if e.is_Pow and e.exp.is_Rational and not e.exp.is_Integer:
+        return inner + max(1, int(e.exp.q).bit_length() - 1)
+    return inner
+
+
+def _tower(e: Any, sympy: Any) -> bool:
+    """Whether ``e`` has an exponential (``exp``, or a power whose exponent is not a rational
+    number) inside another: a value too large for interval arithmetic then makes sympy's numeric
+    evaluation (which its assumptions and ``simplify`` call) run without bound."""
+
+    def growth(x: Any) -> bool:
+        return isinstance(x, sympy.exp) or (x.is_Pow and not x.exp.is_Rational)
+
+    return any(growth(x) and any(growth(y) for y in sympy.preorder_traversal(x) if y is not x)
+               for x in sympy.preorder_traversal(e))
+
+
+class _TooLarge(Exception):
+    """A value of the law, an exponential of an exponential, is too large for interval arithmetic
+    to enclose (an ``exp`` of more than ``10^6``)."""
+
+
 class _Undecided(Exception):
     """An interval evaluation could not enclose the value (domain edge, pole or overflow)."""
+
+
+OVERFLOW = "overflow"
+"""The reason :class:`_Undecided` gives for an ``exp`` whose argument exceeds ``10^6``."""
 
 
 def _context(prec: int) -> Any:
@@ -383,7 +421,7 @@ def _iv_program(expr: Any, d: Any) -> IvProgram:
 
     def exp_of(c: Any, a: Any, mode: int) -> Any:
         if a.a > 10**6 or (a.b > 10**6 and not (mode == EXTENDED and a._mpi_[1] == finf)):
-            raise _Undecided("overflow")
+            raise _Undecided(OVERFLOW)
         if a._mpi_[1] == finf:
             return upper_inf(c, c.exp(point(c, a.a)).a)
         return c.exp(a)
@@ -524,7 +562,15 @@ class _Decider:
                 cx = self.ctx(prec)
                 try:
                     s = _iv_sign(prog(cx, cx.mpf(0), STRICT))  # nothing is known of a constant's domain
-                except (_Undecided, ZeroDivisionError, ValueError, OverflowError):
+                except OverflowError:
+                    if _tower(c, self.sympy):
+                        return None
+                    break
+                except _Undecided as e:
+                    if str(e) == OVERFLOW and _tower(c, self.sympy):  # simplify would evaluate it, without bound
+                        return None
+                    break
+                except (ZeroDivisionError, ValueError):
                     break
                 if s is not None:
                     return s
@@ -539,13 +585,43 @@ class _Decider:
         return None
 
     def value_at(self, expr: Any, p: Fraction) -> Any:
+        """``expr`` at ``d = p``. With roots nested more than :data:`ROOT_NESTING` deep it is left
+        unevaluated: sympy's evaluation of a rational power searches for perfect powers of the
+        integers it builds, without bound (``sqrt`` nested 60 deep); the interval programs and
+        :meth:`const_sign` take the unevaluated tree as it is."""
         self.work(expr, 2)
-        return expr.subs(self.d, self.sympy.Rational(p.numerator, p.denominator))
+        r = self.sympy.Rational(p.numerator, p.denominator)
+        if _root_depth(expr, self.sympy) > ROOT_NESTING:
+            with self.sympy.evaluate(False):
+                return expr.xreplace({self.d: r})
+        return expr.subs(self.d, r)
 
     def defined(self, v: Any) -> bool:
+        """Whether ``v`` is defined and real. A constant that the interval program encloses at 64
+        bits, every function strictly inside its domain, is; one too large to enclose (an ``exp``
+        of more than ``10^6``) with an exponential inside an exponential (:func:`_tower`) stops the
+        decision (:class:`_TooLarge`), since asking sympy would evaluate it numerically, without
+        bound."""
         sympy = self.sympy
         self.work(v)
-        return not v.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo, sympy.I) and v.is_real is not False
+        if v.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo, sympy.I):
+            return False
+        if not v.free_symbols:
+            prog = self.program(v)
+            if prog is not None:
+                cx = self.ctx(64)
+                try:
+                    prog(cx, cx.mpf(0), STRICT)
+                    return True
+                except OverflowError:
+                    if _tower(v, sympy):
+                        raise _TooLarge from None
+                except _Undecided as e:
+                    if str(e) == OVERFLOW and _tower(v, sympy):
+                        raise _TooLarge from None
+                except (ZeroDivisionError, ValueError):
+                    pass
+        return v.is_real is not False
 
     def sign_at(self, expr: Any, p: Fraction) -> int | None:
         """Rigorous sign of ``expr(p)`` at a rational point; None if undefined or undecided."""

@@ -384,3 +384,33 @@ def test_numbers_beyond_the_stated_range_are_refused(tmp_path: Path, reference_t
         for command in ("check", "bounds"):
             code, out, err = run(command, str(f))
             assert code == 2 and ("out of range" in out + err or "significant digits" in out + err), (command, new[:20])
+
+
+@pytest.mark.parametrize(("text", "decided_at"), [
+    # an exponential of an exponential whose values no interval encloses: sympy's own numeric
+    # evaluation of it (in its assumptions and simplify) ran without bound, past every time limit
+    ("exp(exp(exp(exp(2*beta-d))))", None),
+    ("exp(exp(exp(exp(exp(beta-d)))))-exp(exp(exp(exp(exp(0)))))", None),
+    # sqrt nested 60 deep, which sympy merges into one root of degree 2^60: evaluating it at a
+    # rational point searched for perfect powers without bound
+    ("sqrt(" * 60 + "beta-d" + ")" * 60, 40),
+])
+def test_hostile_laws_stop_by_the_work_count_not_the_clock(text: str, decided_at: int | None) -> None:
+    """Each law is decided, or left unknown, within its work count, the same at every time limit
+    up to the one that decides it: never by the clock backstop, so the verdict does not depend on
+    the machine's speed."""
+    from encapverify import expression
+    from encapverify.assumption3 import monotone
+
+    law = params.SignalLaw("expression", Fraction(1), None, text, expression.parse(text))
+    import mpmath.ctx_iv  # noqa: F401 - loaded before: the in-process clock backstop counts loading
+    import sympy  # noqa: F401
+    for timeout in (2, 10, 40):
+        got = monotone(law, Fraction(138, 100), timeout=timeout)
+        assert "time limit of" not in got.reason or "work allowed" in got.reason, got.reason
+        if decided_at is not None and timeout >= decided_at:
+            assert got.verdict == "holds", got
+        else:
+            assert got.verdict == "unknown", got
+            if decided_at is None:
+                assert "too large to enclose" in got.reason, got.reason
