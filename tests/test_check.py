@@ -250,3 +250,18 @@ def test_audit_capacity_at_the_inner_circle(reference_text: str) -> None:
     assert res.by_id("liveness.capacity.t1").verdict == Verdict.HOLDS
     cap = {c.id: c for c in res.audit}["audit.liveness.capacity.t1"]
     assert cap.verdict == Verdict.VIOLATED and cap.margin == pytest.approx(6.42071 - 7, abs=1e-5)
+
+
+def test_each_section_holds_only_its_own_theorys_ids() -> None:
+    """What the text formats count (commands.check.counted) tells the sections apart by id: every
+    audit check's id begins ``audit.``, every corrected one's ``corrected.``, and no paper check's
+    either, for every example file."""
+    from encapverify.commands.check import counted
+
+    for path in sorted(EXAMPLES.rglob("*.toml")):
+        r = check_params(params.load(path))
+        assert all(c.id.startswith("audit.") for c in r.audit), path
+        assert all(c.id.startswith("corrected.") for c in r.corrected), path
+        assert not any(c.id.startswith(("audit.", "corrected.")) for c in r.checks), path
+        assert all(counted(r, c, False) for c in r.checks) and not any(counted(r, c, False) for c in (*r.audit, *r.corrected))
+        assert all(counted(r, c, True) for c in r.audit)

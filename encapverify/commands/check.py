@@ -888,9 +888,11 @@ def counted(r: Any, c: Any, strict: bool) -> bool:
 
     if r.theory == "corrected":
         return counted_by_scope(r, c.id)
-    if any(c is a for a in r.audit):
+    # the sections are told apart by their ids' theory (premises.Premise.id), in constant time: a
+    # file with thousands of targets has thousands of checks, each asked about
+    if c.id.startswith("audit."):
         return strict
-    return not any(c is k for k in r.corrected)
+    return not c.id.startswith("corrected.")
 
 
 def render_junit(results: list, strict: bool = False) -> str:
