@@ -370,3 +370,25 @@ def test_json_numbers_are_exact_and_round_trip(name: str) -> None:
     # the margin is the float the checker computed, not a rounded one
     margins = [c["margin"] for c in doc["files"][0]["checks"] if c["margin"] is not None]
     assert margins and any(len(repr(m)) > 8 for m in margins)
+
+
+@pytest.mark.parametrize(("status", "smt2", "said"), [
+    ('"str"', None, "must be a JSON object"),
+    ("[]", None, "must be a JSON object"),
+    ("{}", None, "an empty one"),
+    ('{"x": "maybe"}', "(check-sat)\n", "recorded as 'maybe'"),
+    ('{"../elsewhere/x": "proved"}', None, "not a plain file name"),
+    ('{"x": "proved"}', "garbage ((((", "not an SMT-LIB script"),
+    ('{"x": "proved"}', b"\xff\xfe\x00garbage", "not UTF-8"),
+])
+def test_a_malformed_proofs_directory_is_bad_input(tmp_path: Path, status: str, smt2: str | bytes | None, said: str) -> None:
+    """prove --dir refuses a status.json that is not an object of obligation ids (plain file names,
+    never a path out of the directory) to "proved" or "refuted", and an obligation file that is not
+    a UTF-8 SMT-LIB script, with exit 2 and the file named (an internal error, exit 70, before)."""
+    (tmp_path / "status.json").write_text(status)
+    if isinstance(smt2, bytes):
+        (tmp_path / "x.smt2").write_bytes(smt2)
+    elif smt2 is not None:
+        (tmp_path / "x.smt2").write_text(smt2)
+    code, out, err = run("prove", "--dir", str(tmp_path))
+    assert code == 2 and said in err and str(tmp_path) in err, (code, out, err)

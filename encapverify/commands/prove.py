@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -62,6 +63,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             expected: dict[str, str] = json.loads((folder / "status.json").read_text())
         except (OSError, ValueError) as exc:
             raise UsageError(f"{folder / 'status.json'}: not readable JSON ({exc})") from None
+        _check_record(folder / "status.json", expected)
     else:
         expected = {o.id: o.expected for o in proofs.OBLIGATIONS}
     ids = list(expected)
@@ -81,6 +83,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                 texts[i] = path.read_text()
             except OSError as exc:
                 raise UsageError(f"{path}: cannot be read ({exc.strerror})") from None
+            except UnicodeDecodeError:
+                raise UsageError(f"{path}: not UTF-8 text, so not an SMT-LIB file") from None
             if ob is None or ob.smt2() != texts[i]:
                 stale.append(i)
         else:
@@ -93,6 +97,15 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             # a file the package does not know: its category is unknown (null in JSON)
             ob = proofs.Obligation(i, _paper_of(texts[i]), i, "", expected[i], "", lambda: [])
         return proofs.decide(ob, texts[i], timeout=args.timeout)
+
+    if folder is not None:
+        from encapverify.proofs.smt import split_script
+
+        for i in ids:
+            try:
+                split_script(texts[i])
+            except ValueError as exc:
+                raise UsageError(f"{folder / (i + '.smt2')}: not an SMT-LIB script this command can run ({exc})") from None
 
     from encapverify.commands._progress import bar
 
@@ -124,6 +137,23 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     if changed:
         return 1
     return 3 if unknown_ else 0
+
+
+_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
+"""An obligation id as a file name: no path separator, no leading dot."""
+
+
+def _check_record(path: Path, expected: Any) -> None:
+    """``status.json`` must map obligation ids (plain file names) to ``proved`` or ``refuted``."""
+    if not isinstance(expected, dict) or not expected:
+        raise UsageError(f"{path}: must be a JSON object mapping obligation ids to their status "
+                         f"(\"proved\" or \"refuted\"), got {type(expected).__name__ if expected else 'an empty one'}")
+    for i, status in expected.items():
+        if not _ID.fullmatch(i) or ".." in i:
+            raise UsageError(f"{path}: obligation id {i!r} is not a plain file name (letters, digits, '_', '.', '-'; "
+                             "no path separator)")
+        if status not in ("proved", "refuted"):
+            raise UsageError(f"{path}: obligation {i} is recorded as {status!r}; valid: \"proved\", \"refuted\"")
 
 
 def _paper_of(text: str) -> str:
