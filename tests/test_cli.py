@@ -392,3 +392,10 @@ def test_a_malformed_proofs_directory_is_bad_input(tmp_path: Path, status: str, 
         (tmp_path / "x.smt2").write_text(smt2)
     code, out, err = run("prove", "--dir", str(tmp_path))
     assert code == 2 and said in err and str(tmp_path) in err, (code, out, err)
+
+
+def test_a_falsify_budget_too_short_for_any_case_exits_3_and_says_so(tmp_path: Path) -> None:
+    code, out, _ = run("falsify", str(EXAMPLES / "corrected.toml"), "--budget", "0.001", "--lemma", "safety",
+                       "--kernel", "numpy", "--shards", "1", "--out", str(tmp_path / "cx"))
+    assert code == 3 and "the budget ran out before any case of safety was checked" in out, out
+    assert "no evidence for it" in out

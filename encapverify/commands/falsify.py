@@ -171,6 +171,11 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
             stopped = sum(1 for sh in result.shards if sh.lemma == lemma and sh.stopped == "unsatisfiable")
             lines.append(f"warning: only {n} case{'s' if n != 1 else ''} could be drawn for {lemma}: {stopped} of its shards "
                          f"found none inside the accepted region ({hint}); weigh the campaign by its {n}, not by its budget")
+    unchecked = [lemma for lemma, st in result.lemmas.items() if st.examples == 0 and lemma not in starved]
+    if unchecked:
+        lines.append("warning: the budget ran out before any case of " + ", ".join(unchecked) + " was checked; the campaign "
+                     "is no evidence for " + ("it" if len(unchecked) == 1 else "them") + " (give a larger --budget, or "
+                     "fewer lemmas)")
     lines.append("")
     head = f"{'lemma':<10} {'paper':<10} {'examples':>8} {'sims':>6} {'falsified':>10} {'sims to 1st':>11} {'best margin':>12}"
     lines.append(head)
