@@ -67,6 +67,23 @@ class Evidence:
                 f"(95 % interval {100 * lo:.1f}-{100 * hi:.1f} %, all below {100 * PROMISE:.0f} %)")
 
 
+@dataclass(frozen=True)
+class NoEvidence:
+    """No episode could be simulated: the simulator refused the file (an arena it cannot run, a
+    swarm it cannot place), which the verdict has already judged. Never changes a verdict."""
+
+    reason: str
+
+    def to_json(self) -> dict[str, Any]:
+        return {"refused": self.reason}
+
+    def text(self) -> str:
+        return f"evidence: none, the simulator refused the file: {self.reason}"
+
+    def shortfall(self, premises_hold: bool) -> str | None:
+        return None
+
+
 def gather(params: Params, episodes: int, *, steps: int | None = None, seed: int | None = None,
            kernel: str | None = None) -> Evidence:
     """Simulate ``episodes`` episodes of ``params`` (its own steps and seed unless given)."""

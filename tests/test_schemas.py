@@ -392,3 +392,20 @@ def test_simulate(campaign: tuple[Any, Path]) -> None:
     rec = dict(params.load(path).counterexample or ())
     doc = output("simulate", path, "--first", str(rec["episode"]), "--episodes", "1", *SIM)
     assert doc["episodes"][0]["first_violation"] is not None
+
+
+def test_evidence_for_a_file_the_simulator_refuses_is_its_reason_and_the_batch_goes_on(tmp_path: Path) -> None:
+    """check --evidence on a batch with a file the simulator cannot run (vertices listed clockwise):
+    every file keeps its own record and verdict, that file's evidence is the simulator's reason, and
+    the exit status is the verdicts' (an exit 2 for the whole batch, with no record, before)."""
+    ref = (EXAMPLES / "reference.toml").read_text()
+    assert 'shape = "rectangle"' in ref and "width = 20.0" in ref and "height = 20.0" in ref
+    cw = ref.replace('shape = "rectangle"', 'shape = "polygon"\nvertices = [[0, 0], [0, 20], [20, 20], [20, 0]]')
+    cw = cw.replace("width = 20.0", "").replace("height = 20.0", "")
+    bad = tmp_path / "clockwise.toml"
+    bad.write_text(cw)
+    doc = output("check", EXAMPLES / "reference.toml", bad, "--evidence", "1", codes=(1,))
+    files = {Path(f["path"]).name: f for f in doc["files"]}
+    assert files["reference.toml"]["verdict"] == "holds" and files["reference.toml"]["evidence"]["episodes"] == 1
+    assert files["clockwise.toml"]["verdict"] == "violated"
+    assert "clockwise" in files["clockwise.toml"]["evidence"]["refused"]

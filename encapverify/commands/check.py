@@ -211,13 +211,19 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
 def _with_evidence(res: Any, episodes: int) -> Any:
     """``res`` with quick simulated episodes of its file beside the verdict (files that could
-    not be read, and records stopped by an internal error, get none)."""
+    not be read, and records stopped by an internal error, get none; a file the simulator refuses
+    gets the reason instead)."""
     if res.error is not None or res.verdict is None:
         return res
     from encapverify import params as params_mod
-    from encapverify.evidence import gather
+    from encapverify.errors import ParamError
+    from encapverify.evidence import NoEvidence, gather
 
-    return replace(res, evidence=gather(params_mod.load(res.path), episodes))
+    prm = params_mod.load(res.path)
+    try:
+        return replace(res, evidence=gather(prm, episodes))
+    except ParamError as exc:   # one file the simulator refuses never stops the others' records
+        return replace(res, evidence=NoEvidence((f"{exc.key}: " if exc.key else "") + exc.detail))
 
 
 def evidence_lines(r: Any) -> list[str]:
