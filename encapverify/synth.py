@@ -421,20 +421,27 @@ def synthesize(params: Params, free: list[str], objective: str, sense: str, *,
     bad: Fraction | None = None
     step = Fraction(1) if k.integer else max(abs(good), Fraction(1, 10**3)) / 8
     top = NUMBER_RANGE[1] if k.maximum is None else min(k.maximum, NUMBER_RANGE[1])
+    # a positive length or strength shrinks at most to the smallest number a parameter file takes
+    bottom = max(k.minimum, NUMBER_RANGE[0]) if not k.integer and k.minimum >= 0 else None
     for _ in range(60):
         cand = good + direction * step
         if direction > 0 and cand > top:
             cand = top  # the largest number a parameter file takes
+        if direction < 0 and bottom is not None and cand < bottom:
+            cand = bottom
         q = feasible(cand)
         if q is None:
             bad = cand
             break
         good, good_p = cand, q
-        if good == top:
+        if good in (top, bottom):
             break
         step *= 2
     if bad is None:
-        return SynthResult(objective, sense, good_p, good, f"unbounded (grows without a premise binding, up to {fmt(good)})", float(good),
+        how = "grows without a premise binding, up to" if direction > 0 else "shrinks without a premise binding, down to"
+        edge = " (the largest number a parameter file takes)" if good == NUMBER_RANGE[1] else (
+            " (the smallest number a parameter file takes)" if good == NUMBER_RANGE[0] else "")
+        return SynthResult(objective, sense, good_p, good, f"unbounded ({how} {fmt(good)}{edge})", float(good),
                            None, (), "", tuple((x.path, x.get(good_p)) for x in keys), True, oracle.calls)
     # bisection between good and bad
     scale = max(abs(good), Fraction(1, 10**6))

@@ -166,3 +166,21 @@ def test_an_unbounded_search_stops_at_the_largest_number_a_file_takes(ref):
     out = io.StringIO()
     assert main(["synth", str(REF), "--free", "environment.beta", "--maximize", "environment.beta"], out, io.StringIO()) == 0
     assert "no premise binds up to 1000000000000" in out.getvalue()
+
+
+@pytest.mark.parametrize("path", ["robot.d_max", "target_defaults.radius"])
+def test_an_unbounded_minimum_stops_at_the_smallest_number_a_file_takes(ref, path: str, tmp_path) -> None:
+    """Minimising a length no premise bounds below stops at 1e-12, the smallest number a file takes,
+    and the file written is one the parser reads and whose checks hold (the search went on to about
+    8e-15 before, and the written file was refused as out of range)."""
+    from encapverify import params
+    from encapverify.checker import check_params
+    from encapverify.verdict import Verdict
+
+    res = synth.synthesize(ref, [path], path, "minimize")
+    assert res.unbounded and res.value == Fraction(1, 10**12)
+    dest = tmp_path / "min.toml"
+    out = io.StringIO()
+    assert main(["synth", str(REF), "--free", path, "--minimize", path, "-o", str(dest)], out, io.StringIO()) == 0
+    assert "no premise binds down to 1e-12" in out.getvalue()
+    assert check_params(params.load(dest)).verdict == Verdict.HOLDS

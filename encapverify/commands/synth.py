@@ -90,7 +90,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         out.write("\n")
         return 0
     if res.unbounded:
-        out.write(f"{objective} is unbounded ({sense}): no premise binds up to {fmt(res.value)}\n")
+        out.write(f"{objective} is unbounded ({sense}): no premise binds {'up' if sense == 'maximize' else 'down'} to {fmt(res.value)}\n")
     else:
         state = ("attained" if res.attained else "a supremum, not attained" if res.attained is False
                  else "bracketed")
