@@ -77,8 +77,11 @@ def key(params: Params, path: str) -> Key:
                        Fraction(0))
         raise bad
     if parts == ["swarm", "count"]:
+        if params.swarm.initial is not None:
+            raise UsageError(f"swarm.count: the file places its {len(params.swarm.initial)} robots (swarm.initial), "
+                             "so their count cannot change without new positions; remove swarm.initial to search it")
         return Key(path, True, lambda p: Fraction(p.swarm.count),
-                   lambda p, v: dataclasses.replace(p, swarm=dataclasses.replace(p.swarm, count=int(v), initial=None)),
+                   lambda p, v: dataclasses.replace(p, swarm=dataclasses.replace(p.swarm, count=int(v))),
                    Fraction(1), Fraction(100_000))
     if parts[0] == "environment" and len(parts) == 2 and parts[1] in ENV_KEYS:
         f = parts[1]
@@ -109,7 +112,8 @@ def numeric_keys(params: Params) -> list[str]:
     out = [f"robot.{k}" for k in ROBOT_KEYS]
     if params.robot.symmetric:
         out.append("robot.sensors")
-    out.append("swarm.count")
+    if params.swarm.initial is None:   # placed robots keep their count
+        out.append("swarm.count")
     out += [f"environment.{k}" for k in ENV_KEYS if getattr(params.environment, k) is not None]
     if len(params.targets) == 1 or all(len({getattr(t, f) for t in params.targets}) == 1 for f in TARGET_KEYS):
         out += [f"target_defaults.{k}" for k in TARGET_KEYS]

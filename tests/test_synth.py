@@ -184,3 +184,20 @@ def test_an_unbounded_minimum_stops_at_the_smallest_number_a_file_takes(ref, pat
     assert main(["synth", str(REF), "--free", path, "--minimize", path, "-o", str(dest)], out, io.StringIO()) == 0
     assert "no premise binds down to 1e-12" in out.getvalue()
     assert check_params(params.load(dest)).verdict == Verdict.HOLDS
+
+
+def test_a_file_that_places_its_robots_keeps_their_count() -> None:
+    """With swarm.initial the count is fixed by the positions: synth refuses to search it (it wrote
+    a count of 116 and dropped the user's positions without a word), and --suggest no longer
+    proposes a count that the positions contradict (raise swarm.count from 10 to 11, which the
+    parser then refuses)."""
+    from encapverify import params
+    from encapverify.errors import UsageError
+
+    placed = params.load(REF.parent / "broken" / "safety-initial-clearance.toml")
+    assert placed.swarm.initial is not None and len(placed.swarm.initial) == placed.swarm.count
+    with pytest.raises(UsageError, match="swarm.initial"):
+        synth.key(placed, "swarm.count")
+    assert "swarm.count" not in synth.numeric_keys(placed)
+    assert not any("swarm.count" in line for line in synth.suggest(placed))
+    assert "swarm.count" in synth.numeric_keys(params.load(REF))
