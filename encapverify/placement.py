@@ -74,9 +74,11 @@ class LatticePoints(Sequence[tuple[Fraction, Fraction]]):
         return f"LatticePoints({list(self._points)!r})"
 
 
-def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: int) -> tuple[LatticePoints, int] | None:
-    """Up to ``need`` lattice points in the safe region, each checked exactly, and how many
-    points pass the float screen in all (an estimate of the room, for the margin only).
+def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: int) -> tuple[LatticePoints, int, bool] | None:
+    """Up to ``need`` lattice points in the safe region, each checked exactly, how many points
+    pass the float screen in all (an estimate of the room, for the margin only), and whether the
+    lattice was clipped to a window of :data:`MAX_CANDIDATES` points at the region's lower left
+    (a room too large to screen whole: the room counted is then a lower bound).
 
     Exact arithmetic is done in integers: every length involved is a multiple of ``1/D``."""
     env = params.environment
@@ -100,8 +102,10 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
         XMAX, YMAX = max(I(v[0]) for v in corners), max(I(v[1]) for v in corners)
     ny = (YMAX - YMIN - 2 * RE) // H + 1 if YMAX - YMIN >= 2 * RE else 0
     nx = (XMAX - XMIN - 2 * RE) // (2 * S2) + 1 if XMAX - XMIN >= 2 * RE else 0
-    if nx * ny > MAX_CANDIDATES:
-        return None
+    clipped = nx * ny > MAX_CANDIDATES
+    if clipped:   # a window of the lattice suffices for a witness; the points are checked exactly all the same
+        nx = min(nx, math.isqrt(MAX_CANDIDATES))
+        ny = min(ny, MAX_CANDIDATES // nx)
     per_test = (len(corners) if env.shape == "polygon" else 1) + len(params.targets)
     if (ny + min(need, nx * ny)) * per_test > MAX_LATTICE_WORK:
         return None
@@ -154,7 +158,7 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
                 X, Y = X0 + (2 * i + (1 if o else 0)) * S2, Y0 + j * H
                 if inside(X, Y) and all((X - cx) ** 2 + (Y - cy) ** 2 >= r2 for cx, cy, r2 in exact_targets):
                     out.append((X, Y))
-    return LatticePoints(out, D), screened
+    return LatticePoints(out, D), screened, clipped
 
 
 def _subtract(first: int, last: int, cuts: list[tuple[int, int]]) -> list[tuple[int, int]]:
@@ -256,11 +260,11 @@ def place(params: Params) -> Placement:
         found = _lattice(params, s, row, shifted, n)
         if found is None:
             continue
-        pts, room = found
+        pts, room, clipped = found
         if len(pts) >= n:
             kind = "hexagonal" if shifted else "square"
             return Placement(Verdict.HOLDS,
-                             f"{n} robots placed (the lattice has room for about {room}) on a {kind} lattice of spacing beta_r + r_r = {fmt(s)}, each >= r_e^safe from the boundary and r_g^safe from every target (witness checked exactly)",
+                             f"{n} robots placed (the lattice has room for {'at least' if clipped else 'about'} {room}) on a {kind} lattice of spacing beta_r + r_r = {fmt(s)}, each >= r_e^safe from the boundary and r_g^safe from every target (witness checked exactly)",
                              None, f"constructive ({kind} lattice witness)", float(room - n), pts)
         if len(pts) > len(best):
             best = pts

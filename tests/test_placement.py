@@ -6,10 +6,12 @@ import math
 from decimal import Decimal
 from fractions import Fraction as F
 
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from encapverify import geometry, params, placement
+from encapverify.verdict import Verdict
 
 
 def _text(shape: str, size: str, r_e: str, beta: str, targets: list[tuple[str, str, str]]) -> str:
@@ -88,10 +90,31 @@ def test_row_screen_counts_what_the_point_screen_counts(shape: str, size: str, r
     row = placement.HEX_ROW if shifted else F(1)
     found = placement._lattice(p, s, row, shifted, p.swarm.count)
     assert found is not None
-    pts, room = found
-    assert room == _pointwise_room(p, s, row, shifted)
+    pts, room, clipped = found
+    assert not clipped and room == _pointwise_room(p, s, row, shifted)
     for k, a in enumerate(pts):  # the witness, exactly
         assert geometry.clearance_at_least(p.environment, a, p.environment.r_safe)
         assert all(geometry.dist2(a, t.center) >= t.r_safe**2 for t in p.targets)
         assert all(geometry.dist2(a, b) >= s * s for b in pts[k + 1:])
     assert len(pts) == min(p.swarm.count, room) or len(pts) < p.swarm.count
+
+
+@pytest.mark.parametrize("side", ["3000", "1000000", "1000000000000"])
+def test_a_room_too_large_to_screen_whole_is_placed_in_a_window(side: str) -> None:
+    """Lemma V.3 (1) in a room whose lattice has more than MAX_CANDIDATES points: a window of it
+    gives the witness, checked exactly (the check was unknown there before, with the advice to
+    enlarge the room)."""
+    from tests.conftest import EXAMPLES
+
+    text = (EXAMPLES / "reference.toml").read_text()
+    assert "width = 20.0" in text and "height = 20.0" in text
+    p = params.loads(text.replace("width = 20.0", f"width = {side}").replace("height = 20.0", f"height = {side}"), "big.toml")
+    got = placement.place(p)
+    assert got.verdict == Verdict.HOLDS and "room for at least" in got.message, got
+    s = p.robot.beta + p.robot.radius
+    pts = got.points
+    assert len(pts) >= p.swarm.count
+    for k, a in enumerate(pts):
+        assert geometry.clearance_at_least(p.environment, a, p.environment.r_safe)
+        assert all(geometry.dist2(a, t.center) >= t.r_safe**2 for t in p.targets)
+        assert all(geometry.dist2(a, b) >= s * s for b in pts[k + 1:])
