@@ -336,10 +336,16 @@ def loads(text: str, path: str = "<string>") -> Params:
     except tomli.TOMLDecodeError as exc:
         # tomli: the standard library's tomllib parser, compiled (the same messages, faster)
         line = getattr(exc, "lineno", None)
-        raise ParamError(path, None, f"TOML syntax error: {exc}", line) from None
+        raise ParamError(path, _key_at(text, line), f"TOML syntax error: {exc}", line) from None
     except _NumberError as exc:
-        raise ParamError(path, None, f"the number {_clip(exc.text)} {exc.why}", _line_of_text(text, exc.text)) from None
+        line = _line_of_text(text, exc.text)
+        raise ParamError(path, _key_at(text, line), f"the number {_clip(exc.text)} {exc.why}", line) from None
     except (ValueError, RecursionError) as exc:  # an integer beyond Python's digit limit, or deep nesting
+        long = re.search(r"[0-9_]{4000,}", text)
+        if long is not None:
+            line = text.count("\n", 0, long.start()) + 1
+            raise ParamError(path, _key_at(text, line), f"has an integer of {sum(c.isdigit() for c in long.group())} digits; "
+                             "numbers must be 0 or between 1e-12 and 1e12 in magnitude", line) from None
         raise ParamError(path, None, f"cannot be read: {_clip(str(exc))}") from None
     return _Validator(path, text).params(data)
 
@@ -399,6 +405,26 @@ def _nesting(text: str) -> int:
             dots = 0
         i += 1
     return best
+
+
+def _key_at(text: str, line: int | None) -> str | None:
+    """The dotted key written on ``line`` (1-based) of ``text``, with the table it is in
+    (``robot.d_max``), read from the text alone, for a message about a value the TOML reader
+    refused before any key was known; None when the line holds no plain ``key = value``."""
+    if line is None:
+        return None
+    lines = text.split("\n")
+    if not 1 <= line <= len(lines):
+        return None
+    m = re.match(r"\s*([A-Za-z0-9_-]+(?:\s*\.\s*[A-Za-z0-9_-]+)*)\s*=", lines[line - 1])
+    if m is None:
+        return None
+    key = re.sub(r"\s+", "", m.group(1))
+    for above in reversed(lines[: line - 1]):
+        h = re.match(r"\s*\[\[?\s*([A-Za-z0-9_.-]+)\s*\]\]?\s*(#.*)?$", above)
+        if h is not None:
+            return f"{h.group(1)}.{key}"
+    return key
 
 
 def _line_of_text(text: str, needle: str) -> int | None:

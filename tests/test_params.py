@@ -153,7 +153,7 @@ HOSTILE = [
     ("width-huge-exponent", lambda: _swap("width = 20.0", "width = 1e100000000"), "exponent out of range"),
     ("d_max-tiny-exponent", lambda: _swap("d_max = 0.07", "d_max = 1e-100000000"), "exponent out of range"),
     ("d_max-10000-digits", lambda: _swap("d_max = 0.07", "d_max = 0." + "7" * 10000), "at most 1000 significant digits"),
-    ("count-5000-digits", lambda: _swap("count = 10", "count = " + "9" * 5000), "cannot be read"),
+    ("count-5000-digits", lambda: _swap("count = 10", "count = " + "9" * 5000), "an integer of 5000 digits"),
     ("count-1e13", lambda: _swap("count = 10", "count = 10000000000000"), "between 1 and 1000000"),
     ("initial-nested-5000", lambda: _swap("[swarm]\n", "[swarm]\ninitial = " + "[" * 5000 + "]" * 5000 + "\n"), "nests"),
     ("inline-table-nested-3000", lambda: _REF + "\nx = " + "{a = " * 3000 + "1" + "}" * 3000 + "\n", "nests"),
@@ -239,3 +239,20 @@ def test_unknown_keys_anywhere_get_their_line(tmp_path: Path) -> None:
         with pytest.raises(ParamError) as info:
             params.loads(text, "f.toml")
         assert (info.value.key, info.value.line) == (key, at)
+
+
+@pytest.mark.parametrize(("text", "line", "key", "said"), [
+    ("[robot]\nradius = 0.5\nsensors = 8\nd_max = 1e300\n", 4, "robot.d_max", "1e300 is out of range"),
+    ("[robot]\nradius = 0.5\nradius = 0.6\n", 3, "robot.radius", "Cannot overwrite a value"),
+    ("[robot]\nradius = " + "9" * 4400 + "\n", 2, "robot.radius", "an integer of 4400 digits"),
+    ("[[targets]]\nname = 't1'\nr_safe = 1e-300\n", 3, "targets.r_safe", "out of range"),
+])
+def test_a_value_the_toml_reader_refuses_is_named_by_line_and_key(text: str, line: int, key: str, said: str) -> None:
+    """A number out of range, a duplicate key and an integer beyond Python's digit limit are
+    refused while the TOML is read, before any key is known; the message still names the line and
+    the key written there (the last gave neither, and a truncated Python message, before)."""
+    with pytest.raises(params.ParamError) as info:
+        params.loads(text, "f.toml")
+    e = info.value
+    assert (e.line, e.key) == (line, key) and said in str(e), str(e)
+    assert str(e).startswith(f"f.toml:{line}: {key}: ")
