@@ -399,3 +399,16 @@ def test_a_falsify_budget_too_short_for_any_case_exits_3_and_says_so(tmp_path: P
                        "--kernel", "numpy", "--shards", "1", "--out", str(tmp_path / "cx"))
     assert code == 3 and "the budget ran out before any case of safety was checked" in out, out
     assert "no evidence for it" in out
+
+
+@pytest.mark.parametrize(("argv", "said"), [
+    (("synth", str(EXAMPLES / "reference.toml"), "--free", "robot.d_max,", "--maximize", "robot.d_max"), "an empty name"),
+    (("synth", str(EXAMPLES / "reference.toml"), "--free", ",robot.d_max", "--maximize", "robot.d_max"), "an empty name"),
+    (("synth", str(EXAMPLES / "reference.toml"), "--free", "robot.d_max", "--maximize", "robot.d_max", "-o", ""), "-o/--output"),
+    (("check", "--brief", "--format", "json", str(EXAMPLES / "reference.toml")), "--brief shapes the text format only"),
+])
+def test_options_that_say_nothing_are_bad_usage(argv: tuple[str, ...], said: str) -> None:
+    """An empty --free name (as --conclusions refuses), an empty -o (taken as no -o before) and
+    --brief with another format (ignored before) are bad usage."""
+    code, out, err = run(*argv)
+    assert code == 2 and said in err, (code, out, err)

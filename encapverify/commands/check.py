@@ -158,6 +158,10 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify.checker import FileResult
     from encapverify.verdict import Verdict
 
+    if args.brief and args.format != "text":
+        from encapverify.errors import UsageError
+
+        raise UsageError(f"--brief shapes the text format only; --format {args.format} has its own layout")
     # every format (text without --suggest, whose lines are added here) is rendered file by
     # file where the file is checked: in the workers of a batch
     render: Callable[[Any], Any] | None = None

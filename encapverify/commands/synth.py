@@ -60,14 +60,19 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify import synth
     from encapverify.params import fmt
 
+    if args.output is not None and not args.output.strip():
+        raise UsageError("-o/--output: an empty name; give the path of the file to write, or leave the option out")
+    free = [k.strip() for k in args.free.split(",")]
+    if not any(free):
+        raise UsageError("--free: give at least one key")
+    if not all(free):
+        raise UsageError(f"--free {args.free!r}: an empty name (a comma at either end or two in a row); "
+                         "give keys separated by single commas")
     if args.output:
         from encapverify.outputs import check_output
 
         check_output(args.output, kind="synthesised parameter file", inputs=(args.file,))
     prm = P.load(args.file)
-    free = [k.strip() for k in args.free.split(",") if k.strip()]
-    if not free:
-        raise UsageError("--free: give at least one key")
     sense = "maximize" if args.maximize else "minimize"
     objective = args.maximize or args.minimize
     res = synth.synthesize(prm, free, objective, sense, timeout=args.timeout, theory=args.theory)
