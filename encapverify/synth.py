@@ -126,6 +126,15 @@ def numeric_keys(params: Params) -> list[str]:
 # The checker as an oracle
 
 
+SUGGEST_CHECKS_PER_SECOND = 100
+""":func:`suggest` decides at most this many variants of the file per second of ``timeout``: a
+count, not the clock, so the same file and time limit give the same suggestions."""
+
+
+class OutOfChecks(Exception):
+    """The oracle decided as many variants as it was allowed to."""
+
+
 class Oracle:
     """check_params with a cache; ``holds`` is True only when every check of ``theory`` holds.
 
@@ -134,11 +143,13 @@ class Oracle:
     parameters, and ``corrected.model`` (the controller and noise the theorems are about) is no
     number, so no parameter change can be asked of them and they are left out."""
 
-    def __init__(self, timeout: float = 10.0, theory: str = "paper"):
+    def __init__(self, timeout: float = 10.0, theory: str = "paper", max_calls: int | None = None):
         self.timeout = timeout
         self.theory = theory
         self.cache: dict[Any, Any] = {}
         self.calls = 0
+        self.max_calls = max_calls
+        """At most this many files decided (:class:`OutOfChecks` beyond), or no bound."""
 
     def _checks(self, res: Any) -> list[Any]:
         if self.theory == "paper":
@@ -153,6 +164,8 @@ class Oracle:
 
         k = _fingerprint(p)
         if k not in self.cache:
+            if self.max_calls is not None and self.calls >= self.max_calls:
+                raise OutOfChecks(self.calls)
             self.calls += 1
             try:
                 self.cache[k] = check_params(p, timeout=self.timeout)
@@ -543,12 +556,29 @@ def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = N
             theory: str = "paper") -> list[Suggestion]:
     """For a violated file: each single parameter's smallest change that makes every check of
     ``theory`` hold (nearest feasible value, with as few decimals as keep it feasible), nearest first."""
-    oracle = Oracle(timeout, theory)
+    limit = max(1, int(SUGGEST_CHECKS_PER_SECOND * timeout))
+    oracle = Oracle(timeout, theory, max_calls=limit + 1)   # the file itself, then the variants
     if oracle.holds(params):
         return []
     failing = oracle.failing(params)
     out: list[Suggestion] = []
-    for path in keys or numeric_keys(params):
+    try:
+        _suggest_keys(oracle, params, keys or numeric_keys(params), failing, theory, out)
+        stopped = False
+    except OutOfChecks:
+        stopped = True
+    out.sort(key=lambda s: abs(s.suggested - s.current) / max(abs(s.current), Fraction(1, 10**9)))
+    if stopped:
+        out.append(Suggestion("", Fraction(0), Fraction(0),
+                              f"(suggestions stopped after deciding {limit} variants of the file, the work a time limit "
+                              f"of {timeout:g} s allows them, {SUGGEST_CHECKS_PER_SECOND} per second; raise --timeout for the rest)"))
+    return out
+
+
+def _suggest_keys(oracle: Oracle, params: Params, paths: list[str], failing: list[str], theory: str,
+                  out: list[Suggestion]) -> None:
+    """:func:`suggest`'s search, key by key, appending to ``out`` (kept when the oracle runs out)."""
+    for path in paths:
         try:
             k = key(params, path)
         except UsageError:
@@ -581,8 +611,6 @@ def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = N
             verb = "raise" if v > cur else "lower"
             out.append(Suggestion(path, cur, v, f"{verb} {path} from {fmt(cur)} to {fmt(v)}{limit}; "
                                   f"then {holds_phrase(params, theory)}, fixing {', '.join(failing)}"))
-    out.sort(key=lambda s: abs(s.suggested - s.current) / max(abs(s.current), Fraction(1, 10**9)))
-    return out
 
 
 def _writable(x: Fraction) -> bool:

@@ -199,5 +199,21 @@ def test_a_file_that_places_its_robots_keeps_their_count() -> None:
     with pytest.raises(UsageError, match="swarm.initial"):
         synth.key(placed, "swarm.count")
     assert "swarm.count" not in synth.numeric_keys(placed)
-    assert not any("swarm.count" in line for line in synth.suggest(placed))
+    assert not any(s.key == "swarm.count" for s in synth.suggest(placed))
     assert "swarm.count" in synth.numeric_keys(params.load(REF))
+
+
+def test_suggest_decides_a_number_of_variants_set_by_the_time_limit() -> None:
+    """--suggest decides at most 100 variants of the file per second of --timeout, a count and not
+    the clock: with 0.03 s it stops after 3 and says so, the same way on every run;
+    with the default it finds the change the file needs (it ignored --timeout before, and a slow
+    file took minutes)."""
+    from encapverify import params
+
+    prm = params.load(REF.parent / "broken" / "liveness-annulus.toml")
+    short = synth.suggest(prm, timeout=0.03)
+    assert short == synth.suggest(prm, timeout=0.03)
+    assert short and short[-1].key == "" and "stopped after deciding 3 variants" in short[-1].text()
+    assert len(short) - 1 <= 3
+    full = synth.suggest(prm)
+    assert full and all(s.key for s in full) and any(s.key == "target_defaults.r_encap" for s in full)

@@ -197,7 +197,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         res = checked[path]
         results.append(res)
         if args.suggest and res.verdict == Verdict.VIOLATED:
-            suggestions[path] = _suggest(params_mod.load(path), args.theory)
+            suggestions[path] = _suggest(params_mod.load(path), args.theory, args.timeout)
 
     if args.format == "json":
         _write_bytes(out, join_json(results, suggestions if args.suggest else None))
@@ -699,10 +699,10 @@ def exit_status(results: list) -> int:
     return worst.exit_code
 
 
-def _suggest(prm: Any, theory: str = "paper") -> list[str]:
+def _suggest(prm: Any, theory: str = "paper", timeout: float = 10.0) -> list[str]:
     from encapverify import synth
 
-    return [s.text() if hasattr(s, "text") else str(s) for s in synth.suggest(prm, theory=theory)]
+    return [s.text() for s in synth.suggest(prm, theory=theory, timeout=timeout)]
 
 
 def _margin(m: float | None) -> str:
