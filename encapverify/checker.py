@@ -615,8 +615,14 @@ class _Context:
                 problems.append(f"target {t.name}: r_encap = {fmt(t.r_encap)} <= r_safe = {fmt(t.r_safe)} (the annulus is empty)")
                 fixes.append(f"target {t.name}: r_encap must be > r_safe = {fmt(t.r_safe)}")
             if polygon_ok and not geometry.clearance_at_least(env, t.center, t.r_encap):
-                problems.append(f"target {t.name} at ({fmt(t.center[0])}, {fmt(t.center[1])}): its annulus (radius r_encap = {fmt(t.r_encap)}) is not inside the environment")
-                fixes.append(f"move target {t.name} at least r_encap = {fmt(t.r_encap)} from the boundary")
+                at = f"({fmt(t.center[0])}, {fmt(t.center[1])})"
+                if not geometry.clearance_at_least(env, t.center, Fraction(0)):
+                    problems.append(f"target {t.name} at {at}: its centre lies outside the environment")
+                    fixes.append(f"move target {t.name} inside the environment, at least r_encap = {fmt(t.r_encap)} "
+                                 "from the boundary")
+                else:
+                    problems.append(f"target {t.name} at {at}: its annulus (radius r_encap = {fmt(t.r_encap)}) is not inside the environment")
+                    fixes.append(f"move target {t.name} at least r_encap = {fmt(t.r_encap)} from the boundary")
         if problems:
             return self.simple("model.geometry", False, None, "; ".join(problems), "; ".join(fixes))
         shape = {"rectangle": "rectangle", "disk": "disk", "polygon": f"convex polygon with {len(env.vertices)} vertices"}[env.shape]

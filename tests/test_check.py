@@ -265,3 +265,14 @@ def test_each_section_holds_only_its_own_theorys_ids() -> None:
         assert not any(c.id.startswith(("audit.", "corrected.")) for c in r.checks), path
         assert all(counted(r, c, False) for c in r.checks) and not any(counted(r, c, False) for c in (*r.audit, *r.corrected))
         assert all(counted(r, c, True) for c in r.audit)
+
+
+def test_a_target_outside_the_environment_is_told_so() -> None:
+    text = (EXAMPLES / "reference.toml").read_text()
+    assert "center = [10.0, 10.0]" in text
+    res = check_params(params.loads(text.replace("center = [10.0, 10.0]", "center = [100.0, 10.0]"), "out.toml"))
+    g = res.by_id("model.geometry")
+    assert g.verdict == Verdict.VIOLATED and "its centre lies outside the environment" in g.message
+    assert g.repair is not None and "inside the environment" in g.repair
+    near = check_params(params.loads(text.replace("center = [10.0, 10.0]", "center = [19.0, 10.0]"), "near.toml"))
+    assert "is not inside the environment" in near.by_id("model.geometry").message
