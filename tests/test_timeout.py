@@ -339,7 +339,7 @@ def test_many_targets_are_separated_in_near_linear_time(reference_text: str) -> 
 
 @pytest.mark.parametrize("vertices,fragment", [
     ("[[1.0, 1.0], [1.0, 1.0], [1.0, 1.0]]", "environment.vertices: vertices 0 and 1 coincide"),
-    ("[[0.0, 0.0], [1e-12, 0.0], [0.0, 1e-12]]", "target t1 at (10, 10): its annulus"),
+    ("[[0.0, 0.0], [1e-12, 0.0], [0.0, 1e-12]]", "target t1 at (10, 10): its centre lies outside the environment"),
 ])
 def test_degenerate_polygons_are_refused_or_decided_never_a_crash(tmp_path: Path, reference_text: str, vertices: str, fragment: str) -> None:
     f = tmp_path / "deg.toml"
@@ -360,7 +360,8 @@ def test_the_simulator_refuses_a_polygon_that_is_not_convex(tmp_path: Path, refe
 
 @pytest.mark.parametrize("change,verdict", [
     (("beta = 1.38", "beta = 1e12"), Verdict.VIOLATED),
-    (("width = 20.0\nheight = 20.0", "width = 1e12\nheight = 1e12"), Verdict.UNKNOWN),
+    # a room of 10^12 x 10^12: decided by a window of the lattice (placement.MAX_CANDIDATES)
+    (("width = 20.0\nheight = 20.0", "width = 1e12\nheight = 1e12"), Verdict.HOLDS),
     (("count = 10 ", "count = 1\ninitial = [[1e12, 1e12, 0.0]]\n#"), Verdict.VIOLATED),
 ])
 def test_the_largest_numbers_allowed_are_decided(reference_text: str, change: tuple[str, str], verdict: Verdict) -> None:
