@@ -18,7 +18,7 @@ from encapverify.sim import approach as A
 from encapverify.sim import numpy_path as NP
 from encapverify.sim import simulate
 from encapverify.sim.result import Trace
-from encapverify.sim.setup import Setup, build
+from encapverify.sim.setup import CERT_INTERIOR, Setup, build
 from tests.conftest import EXAMPLES
 
 CORRECTED = EXAMPLES / "corrected.toml"
@@ -47,12 +47,23 @@ def test_the_candidate_count_bounds_the_headings_the_decision_function_ties_amon
     Theta_g^att is also a sensor direction) or a biased draw would break that."""
     su = build(P.load(CORRECTED) if design == "symmetric" else _asymmetric())
     draws = 1200
-    *_, theta, _d, branch, _kg = _lone_decisions(su, np.random.default_rng(9), 12, draws)
+    *_, theta, _d, branch, kg = _lone_decisions(su, np.random.default_rng(9), 12, draws)
     assert (branch == 1).all()
-    for row in theta.reshape(-1, draws):
-        _, counts = np.unique(np.round(np.mod(row, 2 * math.pi), 12), return_counts=True)
+
+    def key(a: np.ndarray) -> np.ndarray:
+        return np.round(np.mod(a, 2 * math.pi), 12)
+
+    for row, k in zip(theta.reshape(-1, draws), kg.reshape(-1, draws)[:, 0], strict=True):
+        chosen, counts = np.unique(key(row), return_counts=True)
         assert 1 < counts.size <= A.candidates(su)
         assert counts.max() - counts.min() <= 1          # uniform over the distinct tied headings
+        # the candidates of Theta_g^att, enumerated from the arc: the centre, both ends, the interior
+        # headings and the sensor directions inside it; the draw chose among them, the centre included
+        start, width = su.att_start[k], su.width[k]
+        inside = su.phi[np.mod(su.phi - start, 2 * math.pi) <= width]
+        interior = start + width * np.arange(1, CERT_INTERIOR + 1) / (CERT_INTERIOR + 1)
+        arc = np.concatenate([[su.att_center[k], start, start + width], interior, inside])
+        assert set(chosen) <= set(key(arc)) and key(np.array([su.att_center[k]]))[0] in set(chosen)
 
 
 def _lone_decisions(su: Setup, rng: np.random.Generator, states: int, draws: int) -> tuple[np.ndarray, ...]:
