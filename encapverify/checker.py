@@ -993,6 +993,15 @@ class _Context:
         smallest = min(self.source(kind, t)[0] for _n, t in entries)
         of = "the smallest r_g^safe" if kind == "target" else f"r_{sym}^safe"
         undecided: CheckResult | None = None
+
+        def too_far(where: str, beta: Fraction, scale: Fraction, times: str, why: str, also: str) -> CheckResult:
+            """``beta`` beyond ``scale`` times the smallest safe distance: violated, with the reason."""
+            bound = scale * smallest
+            repair = f"raise {of}{also}" if also else f"or raise {of}"
+            return self.simple(cid, False, float(bound - beta),
+                               f"{where}beta_{sym} = {fmt(beta)} > {times} {of} = {fmt(bound)}: {why}",
+                               f"{where}lower beta_{sym} to {fmt(bound)} or less, {repair}", method)
+
         for name, t in entries:
             _r_s, beta, law = self.source(kind, t)
             where = f"target {name}: " if kind == "target" else ""
@@ -1015,20 +1024,15 @@ class _Context:
                                        f"{where}bring beta / scale into [{fmt(FLOAT_RATIO[0])}, {fmt(FLOAT_RATIO[1])}] "
                                        "(raise or lower the law's scale)", method)
                 if beta > FLOAT_SCALE_EXPONENTIAL * smallest:
-                    return self.simple(cid, False, float(FLOAT_SCALE_EXPONENTIAL * smallest - beta),
-                                       f"{where}beta_{sym} = {fmt(beta)} > 10 {of} = {fmt(FLOAT_SCALE_EXPONENTIAL * smallest)}: "
-                                       "an exponential law is inverted in doubles to about 6e-12 beta, which grows with beta "
-                                       "(5.6e-9 of the safe distance at 10^3 of it, beyond the certificates' 1e-9 margin); "
-                                       "10 safe distances keep it far inside",
-                                       f"{where}lower beta_{sym} to {fmt(FLOAT_SCALE_EXPONENTIAL * smallest)} or less, raise "
-                                       f"{of}, or use an inverse-square or linear law", method)
+                    return too_far(where, beta, FLOAT_SCALE_EXPONENTIAL, "10",
+                                   "an exponential law is inverted in doubles to about 6e-12 beta, which grows with beta "
+                                   "(5.6e-9 of the safe distance at 10^3 of it, beyond the certificates' 1e-9 margin); "
+                                   "10 safe distances keep it far inside", ", or use an inverse-square or linear law")
             if beta > FLOAT_SCALE * smallest:
-                return self.simple(cid, False, float(FLOAT_SCALE * smallest - beta),
-                                   f"{where}beta_{sym} = {fmt(beta)} > 10^3 {of} = {fmt(FLOAT_SCALE * smallest)}: the "
-                                   "certificates' tolerances, 10^-12 of the lengths they compare with beta among them, "
-                                   "then exceed the theorems' float allowances (a target certificate then refuses every "
-                                   "step towards a target)",
-                                   f"{where}lower beta_{sym} to {fmt(FLOAT_SCALE * smallest)} or less, or raise {of}", method)
+                return too_far(where, beta, FLOAT_SCALE, "10^3",
+                               "the certificates' tolerances, 10^-12 of the lengths they compare with beta among them, "
+                               "then exceed the theorems' float allowances (a target certificate then refuses every "
+                               "step towards a target)", "")
         if undecided is not None:
             return undecided
         laws = sorted({self.source(kind, t)[2].law for _n, t in entries})
