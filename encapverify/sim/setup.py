@@ -120,11 +120,13 @@ class Setup:
     noise_trunc_static: float = 1.0
     use_grid: bool = False
     env_diameter: float = 0.0
-    """Diameter of the arena ``C`` (the boundary certificate needs ``2 beta_e < diam(C)``)."""
-    sensor_disks: bool = False
-    """Whether ``2 beta_e < diam(C)`` and ``r_r <= r_e^safe``, decided exactly from the file's rationals
-    (as premise corrected.boundary.reading is), not in doubles, which can round a strict inequality
-    to an equality."""
+    """Diameter of the arena ``C`` in doubles (the certificate's ``2 beta_e < diam(C)`` is decided
+    exactly instead: :attr:`boundary_sensor_disks`)."""
+    boundary_sensor_disks: bool = False
+    """Whether the boundary certificate may use the sensors' disks ``D(A_k, eta_k)``: the reading
+    lemma needs ``2 beta_e < diam(C)`` and the sensors inside ``C`` (``r_r <= r_e^safe``), decided
+    exactly from the file's rationals (as premise corrected.boundary.reading is), not in doubles,
+    which can round a strict inequality to an equality."""
     cell: float = 1.0
     """Grid cell side: at least the reach of a robot's signal (``beta_r + r_r``) and ``r_r^safe``,
     and no smaller than the area per robot, so that cells never outnumber robots."""
@@ -175,13 +177,6 @@ class Setup:
     def uses_certificates(self) -> bool:
         """Whether any step is certified: Algorithm 1 runs with ``SafeStep`` in place of ``DistAvoDynObs``."""
         return any(self.certifies(k) for k in ("robot_avoidance", "boundary_avoidance", "target_avoidance"))
-
-    @property
-    def boundary_sensor_disks(self) -> bool:
-        """Whether the boundary certificate may use the sensors' disks ``D(A_k, eta_k)``: the reading
-        lemma needs ``2 beta_e < diam(C)`` and the sensors inside ``C`` (``r_r <= r_e^safe``), decided
-        exactly when the setup is built."""
-        return self.sensor_disks
 
     @property
     def boundary_eps(self) -> float:
@@ -299,7 +294,7 @@ def build(params: Params) -> Setup:
         run_after_success=bool(params.controller.get("run_after_success", False)),
         noise_level=float(nz.level), noise_mode=nz.mode, noise_trunc=float(nz.truncate),
         noise_trunc_static=float(min(nz.truncate, nz.truncate_static)),
-        env_diameter=diam, sensor_disks=(2 * env.beta) ** 2 < diam2 and rb.radius <= env.r_safe, use_grid=use_grid, cell=max(beta_r + r, float(rb.r_safe), math.sqrt((bbox[2] - bbox[0]) * (bbox[3] - bbox[1]) / max(n, 1))),
+        env_diameter=diam, boundary_sensor_disks=(2 * env.beta) ** 2 < diam2 and rb.radius <= env.r_safe, use_grid=use_grid, cell=max(beta_r + r, float(rb.r_safe), math.sqrt((bbox[2] - bbox[0]) * (bbox[3] - bbox[1]) / max(n, 1))),
     )
 
 
