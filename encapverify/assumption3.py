@@ -25,6 +25,7 @@ every machine. The clock is kept only as a backstop for a step far slower than i
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -247,10 +248,11 @@ ROOT_NESTING = 4
 unevaluated (:meth:`_Decider.value_at`)."""
 
 
-def _root_depth(e: Any, sympy: Any) -> int:
+@functools.lru_cache(maxsize=256)
+def _root_depth(e: Any) -> int:
     """How deeply powers with a fractional exponent nest in ``e``, a root of degree ``q`` (sympy
     merges nested square roots into one of degree ``2^k``) counting as ``log2(q)`` roots."""
-    inner = max((_root_depth(a, sympy) for a in e.args), default=0)
+    inner = max((_root_depth(a) for a in e.args), default=0)
     if e.is_Pow and e.exp.is_Rational and not e.exp.is_Integer:
         return inner + max(1, int(e.exp.q).bit_length() - 1)
     return inner
@@ -279,6 +281,11 @@ class _Undecided(Exception):
 
 OVERFLOW = "overflow"
 """The reason :class:`_Undecided` gives for an ``exp`` whose argument exceeds ``10^6``."""
+
+
+def _overflowed(e: Exception) -> bool:
+    """Whether an interval evaluation failed because a value grew too large to enclose."""
+    return isinstance(e, OverflowError) or (isinstance(e, _Undecided) and str(e) == OVERFLOW)
 
 
 def _context(prec: int) -> Any:
@@ -562,15 +569,9 @@ class _Decider:
                 cx = self.ctx(prec)
                 try:
                     s = _iv_sign(prog(cx, cx.mpf(0), STRICT))  # nothing is known of a constant's domain
-                except OverflowError:
-                    if _tower(c, self.sympy):
+                except (_Undecided, ZeroDivisionError, ValueError, OverflowError) as e:
+                    if _overflowed(e) and _tower(c, self.sympy):  # simplify would evaluate it, without bound
                         return None
-                    break
-                except _Undecided as e:
-                    if str(e) == OVERFLOW and _tower(c, self.sympy):  # simplify would evaluate it, without bound
-                        return None
-                    break
-                except (ZeroDivisionError, ValueError):
                     break
                 if s is not None:
                     return s
@@ -591,7 +592,7 @@ class _Decider:
         :meth:`const_sign` take the unevaluated tree as it is."""
         self.work(expr, 2)
         r = self.sympy.Rational(p.numerator, p.denominator)
-        if _root_depth(expr, self.sympy) > ROOT_NESTING:
+        if _root_depth(expr) > ROOT_NESTING:
             with self.sympy.evaluate(False):
                 return expr.xreplace({self.d: r})
         return expr.subs(self.d, r)
@@ -613,14 +614,9 @@ class _Decider:
                 try:
                     prog(cx, cx.mpf(0), STRICT)
                     return True
-                except OverflowError:
-                    if _tower(v, sympy):
+                except (_Undecided, ZeroDivisionError, ValueError, OverflowError) as e:
+                    if _overflowed(e) and _tower(v, sympy):
                         raise _TooLarge from None
-                except _Undecided as e:
-                    if str(e) == OVERFLOW and _tower(v, sympy):
-                        raise _TooLarge from None
-                except (ZeroDivisionError, ValueError):
-                    pass
         return v.is_real is not False
 
     def sign_at(self, expr: Any, p: Fraction) -> int | None:
