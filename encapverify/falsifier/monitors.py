@@ -337,6 +337,10 @@ T9_WHAT = "T9 (docs/theory.md):"
 T10_WHAT = "T10 (docs/theory.md):"
 T11_WHAT = "T11 (docs/theory.md):"
 APPROACH_WHAT = (T9_WHAT, T10_WHAT, T11_WHAT)
+SILENT = "hearing nothing while a target emitted"
+QUIET = "hearing no robot or target and reading the boundary below I_e^safe while a target emitted"
+TURN = "did not turn by 2 pi u, its random-walk draw"
+"""How T10's and T11's findings name the robot's state and a wrong turn."""
 """How a liveness finding of the approach check (:func:`approach`) begins: a counterexample to a
 proved theorem, unlike a run that merely missed a target (``str.startswith`` takes the tuple)."""
 
@@ -387,12 +391,10 @@ def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: i
             "outside": f"{T9_WHAT} robot {r}, alone with one target and avoiding it, ended beyond r_g^encap, out of the annulus",
             "slow": f"{T9_WHAT} robot {r}, alone with one target and below every static threshold, stepped along the centre of "
                     "Theta_g^att but lowered its squared distance by less than kappa",
-            "short": f"{T10_WHAT} robot {r}, hearing nothing while a target emitted, did not step d_max",
-            "turn": f"{T10_WHAT} robot {r}, hearing nothing while a target emitted, did not turn by 2 pi u, its random-walk draw",
-            "quiet_short": f"{T11_WHAT} robot {r}, hearing no robot or target and reading the boundary below I_e^safe while a "
-                           "target emitted, did not step d_max",
-            "quiet_turn": f"{T11_WHAT} robot {r}, hearing no robot or target and reading the boundary below I_e^safe while a "
-                          "target emitted, did not turn by 2 pi u, its random-walk draw"}[kind]
+            "short": f"{T10_WHAT} robot {r}, {SILENT}, did not step d_max",
+            "turn": f"{T10_WHAT} robot {r}, {SILENT}, {TURN}",
+            "quiet_short": f"{T11_WHAT} robot {r}, {QUIET}, did not step d_max",
+            "quiet_turn": f"{T11_WHAT} robot {r}, {QUIET}, {TURN}"}[kind]
     return Finding("liveness", episode, t, (r,), f"{what} at step {t}", -1.0)
 
 
