@@ -269,12 +269,12 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
     return text
 
 
-
 def declared_bound(check_id: str, env: exact.Env) -> tuple[premises.Premise, Tree, str]:
     """The declaration of ``check_id``, its bound's tree and that bound as users read it."""
     decl = premise(check_id)
     tree = decl.tree()
     return decl, tree, bound_text(tree, env, decl.direction)
+
 
 def _is_rational(tree: Tree, env: Mapping[str, Value]) -> bool:
     """Whether ``tree`` over ``env`` is a rational function of rationals (no roots, no pi, no
@@ -1074,9 +1074,10 @@ class _Context:
 
     def sensor_gap(self) -> CheckResult:
         """T9 as the simulator computes it: every gap between adjacent sensors is at least
-        ``10^-4`` degrees, so that doubles place the sensors apart and order their readings as the
-        exact angles do (two sensors ``10^-14`` degrees apart share a double position and tie, and the
-        first one's wedge, cut from the exact gaps, can miss the target's direction)."""
+        ``10^-4`` degrees, so that doubles place the sensors apart and a reading order spoilt by rounding
+        leaves the target's direction only a tiny angle outside the strongest sensor's wedge (two sensors
+        ``10^-14`` degrees apart share a double position and tie, and the first one's wedge, cut from the
+        exact gaps, can miss the target's direction)."""
         cid = "corrected.sensors.float_gap"
         decl = premise(cid)
         gaps = self.robot.gaps_deg()
