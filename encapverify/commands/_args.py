@@ -27,6 +27,14 @@ def _whole(text: str, minimum: int, of: str = "", below: str | None = None) -> i
     return v
 
 
+def comma_names(text: str) -> tuple[tuple[str, ...], bool]:
+    """The comma-separated names of ``text``, stripped, and whether one was empty (a comma at
+    either end or two in a row)."""
+    parts = [w.strip() for w in text.split(",")]
+    names = tuple(w for w in parts if w)
+    return names, len(names) < len(parts)
+
+
 def count(text: str) -> int:
     """A whole number >= 1."""
     return _whole(text, 1)

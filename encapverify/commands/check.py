@@ -55,9 +55,8 @@ def _conclusion_names(text: str) -> tuple[str, ...]:
     """``--conclusions``: comma-separated conclusion ids (or ``safety``, ``proved``), each one known."""
     from encapverify import theory
 
-    parts = [w.strip() for w in text.split(",")]
-    names = tuple(w for w in parts if w)
-    if names and len(names) < len(parts):
+    names, empty = _args.comma_names(text)
+    if names and empty:
         raise argparse.ArgumentTypeError(f"an empty name in {text!r}: give names separated by single commas, "
                                           f"without a comma at either end (valid: {', '.join(theory.valid_names())})")
     try:

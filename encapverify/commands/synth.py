@@ -62,10 +62,11 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
     if args.output is not None and not args.output.strip():
         raise UsageError("-o/--output: an empty name; give the path of the file to write, or leave the option out")
-    free = [k.strip() for k in args.free.split(",")]
-    if not any(free):
+    names, empty = _args.comma_names(args.free)
+    free = list(names)
+    if not free:
         raise UsageError("--free: give at least one key")
-    if not all(free):
+    if empty:
         raise UsageError(f"--free {args.free!r}: an empty name (a comma at either end or two in a row); "
                          "give keys separated by single commas")
     if args.output:
