@@ -603,21 +603,46 @@ def _toml_key(line: str, i: int) -> tuple[list[str], int] | None:
         return parts, i
 
 
-def _scan_value(line: str, i: int, depth: int, open_string: str | None) -> tuple[int, str | None]:
-    """Brackets still open and multi-line string still open after ``line[i:]`` (strings and comments skipped)."""
+class _ValueScan:
+    """Where a scan of a TOML value stands between lines: the key the value belongs to, the index
+    of the current element of every bracket still open (None inside an inline table, whose
+    elements are not indexed), the multi-line string still open, and whether the next
+    character starts an element."""
+
+    def __init__(self, base: KeyPath = ()):
+        self.base = base
+        self.stack: list[int | None] = []
+        self.open_string: str | None = None
+        self.expect = False
+
+    @property
+    def open(self) -> bool:
+        return bool(self.stack) or self.open_string is not None
+
+
+def _scan_value(line: str, i: int, no: int, scan: _ValueScan, out: dict[KeyPath, int]) -> None:
+    """Scan ``line[i:]`` (line ``no``) of a value, recording in ``out`` the line where each array
+    element starts (``("swarm", "initial", 3)``), skipping strings and comments."""
     n = len(line)
     while i < n:
-        if open_string is not None:
-            j = line.find(open_string, i)
+        if scan.open_string is not None:
+            j = line.find(scan.open_string, i)
             if j < 0:
-                return depth, open_string
-            i, open_string = j + 3, None
+                return
+            i, scan.open_string = j + 3, None
             continue
         ch = line[i]
+        if ch in " \t":
+            i += 1
+            continue
         if ch == "#":
-            break
+            return
+        if scan.expect and ch != "]":
+            if None not in scan.stack:
+                out.setdefault((*scan.base, *(k for k in scan.stack if k is not None)), no)
+            scan.expect = False
         if line.startswith('"""', i) or line.startswith("'''", i):
-            open_string = line[i: i + 3]
+            scan.open_string = line[i: i + 3]
             i += 3
             continue
         if ch == '"':
@@ -630,12 +655,18 @@ def _scan_value(line: str, i: int, depth: int, open_string: str | None) -> tuple
             j = line.find("'", i + 1)
             i = n if j < 0 else j + 1
             continue
-        if ch in "[{":
-            depth += 1
+        if ch == "[":
+            scan.stack.append(0)
+            scan.expect = True
+        elif ch == "{":
+            scan.stack.append(None)
         elif ch in "]}":
-            depth = max(0, depth - 1)
+            if scan.stack:
+                scan.stack.pop()
+        elif ch == "," and scan.stack and scan.stack[-1] is not None:
+            scan.stack[-1] += 1
+            scan.expect = True
         i += 1
-    return depth, open_string
 
 
 def _in_arrays(path: tuple[str, ...], counts: Mapping[tuple[str, ...], int]) -> KeyPath:
@@ -652,14 +683,15 @@ def _in_arrays(path: tuple[str, ...], counts: Mapping[tuple[str, ...], int]) -> 
 def key_lines(text: str) -> dict[KeyPath, int]:
     """The line of every table header and key of a TOML text: ``("robot", "d_max")``, the
     ``k``-th ``[[targets]]`` as ``("targets", k)`` (and its keys below it), each prefix of a dotted
-    key. Lines inside multi-line values and strings are not read as keys."""
+    key, and the line where each element of an array value starts (``("swarm", "initial", 3)``;
+    not inside inline tables). Lines inside multi-line values and strings are not read as keys."""
     out: dict[KeyPath, int] = {}
     counts: dict[tuple[str, ...], int] = {}
     current: KeyPath = ()
-    depth, open_string = 0, None
+    scan = _ValueScan()
     for no, line in enumerate(text.splitlines(), start=1):
         i = 0
-        if depth == 0 and open_string is None:
+        if not scan.open:
             stripped = line.lstrip()
             i = len(line) - len(stripped)
             if stripped.startswith("[["):
@@ -687,14 +719,15 @@ def key_lines(text: str) -> dict[KeyPath, int]:
             for k in range(len(current) + 1, len(full) + 1):
                 out.setdefault(full[:k], no)
             i = r[1] + 1
-        depth, open_string = _scan_value(line, i, depth, open_string)
+            scan = _ValueScan(full)
+        _scan_value(line, i, no, scan, out)
     return out
 
 
 def key_line(text: str, key: str) -> int | None:
     """The line of ``key`` (``robot.d_max``, ``targets[1].center``, ``swarm.initial[3]``) in a
     TOML text: of the key itself, else of the nearest enclosing key or table that is written."""
-    path: KeyPath = tuple(int(p[1:-1]) if p.startswith("[") else p for p in re.findall(r"[A-Za-z0-9_\-]+|\[\d+\]", key))
+    path: KeyPath = tuple(int(p[1:-1]) if p.startswith("[") else p for p in re.findall(r"[^.\[\]]+|\[\d+\]", key))
     lines = key_lines(text)
     while path:
         if path in lines:
@@ -740,7 +773,7 @@ class _Validator:
             raise self.fail(key, f"must be a number, got {_show(value)}")
         if type(value) is Decimal:
             if not value.is_finite():
-                raise self.fail(key, f"must be a finite number, got {value}")
+                raise self.fail(key, f"must be a finite number, got {_show(value)}")
             x = _FRACTIONS.get(value)
             if x is None:
                 if len(_FRACTIONS) >= 4096:
@@ -749,7 +782,7 @@ class _Validator:
         else:
             x = Fraction(value)
         if x and not NUMBER_RANGE[0] <= abs(x) <= NUMBER_RANGE[1]:
-            raise self.fail(key, f"is {_clip(str(value))}; numbers must be 0 or between 1e-12 and 1e12 in magnitude")
+            raise self.fail(key, f"is {_clip(_number_text(value))}; numbers must be 0 or between 1e-12 and 1e12 in magnitude")
         if (low is not None and (x < low or (low_open and x == low))) or (high is not None and (x > high or (high_open and x == high))):
             raise self.fail(key, f"is {fmt(x)}; it must be {_range_text(low, low_open, high, high_open)}")
         return x
@@ -763,7 +796,7 @@ class _Validator:
     def integer(self, value: Any, key: str, *, low: int, high: int | None = None) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
             if isinstance(value, Decimal) and value.is_finite() and value == value.to_integral_value():
-                raise self.fail(key, f"must be a whole number written without a decimal point, got {value}")
+                raise self.fail(key, f"must be a whole number written without a decimal point, got {_show(value)}")
             raise self.fail(key, f"must be a whole number, got {_show(value)}")
         if value < low or (high is not None and value > high):
             rng = f">= {low}" if high is None else f"between {low} and {high}"
@@ -1081,8 +1114,15 @@ def _show(value: Any) -> str:
     if isinstance(value, list):
         return "an array"
     if isinstance(value, Decimal):
-        return str(value)
+        return _number_text(value)
     return type(value).__name__ + f" {value}"
+
+
+def _number_text(value: int | Decimal) -> str:
+    """A number read from TOML as TOML spells it: ``3e3``, ``nan``, ``-inf`` (not Decimal's ``3E+3``)."""
+    if isinstance(value, Decimal) and not value.is_finite():
+        return ("-" if value.is_signed() else "") + ("nan" if value.is_nan() else "inf")
+    return str(value).replace("E+", "e").replace("E", "e")
 
 
 def _clip(s: str, n: int = 60) -> str:

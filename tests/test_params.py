@@ -225,10 +225,54 @@ def test_key_lines_follow_tables_arrays_of_tables_dotted_and_quoted_keys() -> No
         "'quoted'.deep = 1",          # 18: in [targets.signal] of the second target
     ]) + "\n"
     line = functools.partial(params.key_line, text)
-    assert (line("name"), line("robot.radius"), line("robot.signal.law"), line("swarm.initial[0]")) == (1, 3, 4, 6)
+    assert (line("name"), line("robot.radius"), line("robot.signal.law"), line("swarm.initial")) == (1, 3, 4, 6)
+    assert line("swarm.initial[0]") == 7 and line("swarm.initial[0][2]") == 7 and line("swarm.initial[1]") == 6
     assert line("swarm.fake") == 5
     assert (line("targets[0]"), line("targets[0].name"), line("targets[1].center"), line("targets[1].signal.law")) == (12, 13, 15, 17)
     assert line("targets[1].signal.quoted.deep") == 18 and line("nothing") is None
+
+
+def test_each_element_of_a_multi_line_array_gets_its_own_line() -> None:
+    text = "\n".join([
+        "[swarm]",                              # 1
+        "initial = [ [0, 1,",                   # 2: element 0 starts here
+        '  2], # a comment, with [brackets]',   # 3
+        "  [3, \"4,]\",",                       # 4: a string holding a comma and a bracket
+        "   5],",                               # 5
+        "  [",                                  # 6: element 2
+        "    6, 7,",                            # 7
+        "    8",                                # 8
+        "  ],",                                 # 9
+        "  ]",                                  # 10
+        "[environment]",                        # 11
+        "vertices = [{x = [1,",                 # 12: inline tables are not indexed inside
+        "  2]}, [3]]",                          # 13
+        '"r\u00e4dius" = 1',                   # 14
+        '"h\u00f6he" = [1,',                   # 15
+        "  2]",                                 # 16
+    ]) + "\n"
+    line = functools.partial(params.key_line, text)
+    assert [line(f"swarm.initial[{k}]") for k in range(3)] == [2, 4, 6]
+    assert [line(f"swarm.initial[0][{k}]") for k in range(3)] == [2, 2, 3]
+    assert [line(f"swarm.initial[1][{k}]") for k in range(3)] == [4, 4, 5]
+    assert [line(f"swarm.initial[2][{k}]") for k in range(3)] == [7, 7, 8]
+    assert line("swarm.initial[3]") == 2
+    assert (line("environment.vertices[0]"), line("environment.vertices[0].x[1]"), line("environment.vertices[1]")) == (12, 12, 13)
+    assert line("environment.r\u00e4dius") == 14 and line("environment.h\u00f6he[1]") == 16
+
+
+def test_a_bad_element_and_a_quoted_key_are_reported_on_their_own_line() -> None:
+    base = (EXAMPLES / "corrected.toml").read_text()
+    spread = base.replace("update_period = [1]", "update_period = [\n  1,\n  \"x\",\n]")
+    with pytest.raises(ParamError) as info:
+        params.loads(spread, "f.toml")
+    at = spread.index('"x"')
+    assert (info.value.key, info.value.line) == ("simulation.update_period[1]", spread.count("\n", 0, at) + 1)
+    quoted = base.replace("radius = 0.5", '"r\u00e4dius" = 0.5', 1)
+    with pytest.raises(ParamError) as info:
+        params.loads(quoted, "f.toml")
+    at = quoted.index("r\u00e4dius")
+    assert (info.value.key, info.value.line) == ("robot.r\u00e4dius", quoted.count("\n", 0, at) + 1)
 
 
 def test_unknown_keys_anywhere_get_their_line(tmp_path: Path) -> None:
@@ -256,3 +300,14 @@ def test_a_value_the_toml_reader_refuses_is_named_by_line_and_key(text: str, lin
     e = info.value
     assert (e.line, e.key) == (line, key) and said in str(e), str(e)
     assert str(e).startswith(f"f.toml:{line}: {key}: ")
+
+
+@pytest.mark.parametrize(("written", "shown"), [
+    ("3e3", "written without a decimal point, got 3e3"), ("2.5E+2", "written without a decimal point, got 2.5e2"),
+    ("1.5e-7", "must be a whole number, got 1.5e-7"), ("nan", "got nan"), ("-inf", "got -inf"), ("+inf", "got inf"),
+])
+def test_a_number_is_quoted_as_toml_spells_it(written: str, shown: str) -> None:
+    base = (EXAMPLES / "reference.toml").read_text()
+    with pytest.raises(ParamError) as info:
+        params.loads(base.replace("steps = 3000", f"steps = {written}"), "f.toml")
+    assert info.value.key == "simulation.steps" and info.value.detail.endswith(shown), info.value.detail
