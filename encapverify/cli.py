@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import importlib.util
+import os
 import sys
 from typing import TextIO
 
@@ -103,7 +104,7 @@ def main(argv: list[str] | None = None, out: TextIO | None = None, err: TextIO |
               file=err)
         return 2
     except EncapverifyError as exc:
-        print(f"encapverify {args.command}: {exc}", file=err)
+        print(f"encapverify {args.command}: {_located(exc)}", file=err)
         return 2
     except KeyboardInterrupt:
         print("encapverify: interrupted", file=err)
@@ -114,6 +115,24 @@ def main(argv: list[str] | None = None, out: TextIO | None = None, err: TextIO |
         return 141
     except Exception as exc:  # a bug: say so in one line rather than with a traceback
         return _internal(args.command, exc, err, args.debug)
+
+
+def _located(exc: EncapverifyError) -> EncapverifyError:
+    """``exc`` with the line of its key in its file, when it names a key of a file on disk but
+    no line: the simulator's refusals (a polygon it cannot run, a swarm that does not fit) are
+    found on the parameters after the file was read."""
+    from encapverify.errors import ParamError
+    from encapverify.params import MAX_FILE_BYTES, key_line
+
+    if not isinstance(exc, ParamError) or exc.line is not None or exc.key is None or not os.path.isfile(exc.path):
+        return exc
+    try:
+        with open(exc.path, "rb") as f:
+            text = f.read(MAX_FILE_BYTES + 1).decode("utf-8")
+    except (OSError, UnicodeDecodeError, ValueError):
+        return exc
+    line = key_line(text, exc.key) if len(text) <= MAX_FILE_BYTES else None
+    return exc if line is None else ParamError(exc.path, exc.key, exc.detail, line)
 
 
 def _internal(command: str, exc: BaseException, err: TextIO, debug: bool = False) -> int:

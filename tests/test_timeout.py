@@ -358,6 +358,21 @@ def test_the_simulator_refuses_a_polygon_that_is_not_convex(tmp_path: Path, refe
         build(prm)
 
 
+def test_the_simulators_refusals_name_the_line_of_their_key(tmp_path: Path, reference_text: str) -> None:
+    """A refusal found on the parameters after reading (a polygon the simulator cannot run, a
+    swarm that does not fit) still gets its key's line in the file."""
+    bad = tmp_path / "deg.toml"
+    bad.write_text(_polygon(reference_text, "[[1.0, 1.0],\n  [1.0, 1.0], [1.0, 1.0]]"))
+    line = bad.read_text().split("\n").index("vertices = [[1.0, 1.0],") + 1
+    code, _, err = run("simulate", str(bad), "--episodes", "1", "--steps", "5")
+    assert code == 2 and f"deg.toml:{line}: environment.vertices: vertices 0 and 1 coincide" in err, err
+    crowd = tmp_path / "crowd.toml"
+    crowd.write_text(reference_text.replace("count = 10 ", "count = 20000 "))
+    line = next(k for k, t in enumerate(crowd.read_text().split("\n"), 1) if t.startswith("count = 20000"))
+    code, _, err = run("simulate", str(crowd), "--episodes", "1", "--steps", "5")
+    assert code == 2 and f"crowd.toml:{line}: swarm.count: is 20000, but at most 250 robots fit" in err, err
+
+
 @pytest.mark.parametrize("change,verdict", [
     (("beta = 1.38", "beta = 1e12"), Verdict.VIOLATED),
     # a room of 10^12 x 10^12: decided by a window of the lattice (placement.MAX_CANDIDATES)
