@@ -1354,32 +1354,36 @@ class _Context:
             self._more_sensors, [("sensor_margin", f"{q:.6g}")])
 
     def halfplane(self) -> CheckResult:
-        """T7: the half-plane lemma's sufficient condition at ``e = pi/n - pi/64``, decided by
-        :mod:`encapverify.halfplane` (obligations hp.nearest, hp.window, hp.sector)."""
+        """T7: the half-plane lemma's sufficient condition at ``e = pi/m - pi/64``, ``m = min(n, H)``
+        the most vertices the robots' hull can have (:func:`geometry.hull_vertices_at_most`), decided
+        by :mod:`encapverify.halfplane` (obligations hp.nearest, hp.window, hp.sector)."""
         from encapverify import halfplane
 
         cid = "corrected.deadlock.halfplane"
         r = self.robot
         n = self.p.swarm.count
+        m = geometry.hull_vertices_at_most(self.p)
         method = "exact (branch and bound over rational intervals)"
         sensors: int | tuple[Fraction, ...] = r.p if r.symmetric else tuple(r.sensor_angles_deg)
-        dsg = halfplane.design(r.radius, r.r_safe, r.beta, r.d_max, sensors, min(n, halfplane.MAX_ROBOTS))
+        dsg = halfplane.design(r.radius, r.r_safe, r.beta, r.d_max, sensors, min(m, halfplane.MAX_ROBOTS))
+        hull = (f"n = {n} robots" if m == n else
+                f"n = {n} robots, whose hull has at most m = {m} vertices in this arena (its perimeter over r_r^safe)")
 
         def fewer(more: str) -> str:
-            """The repair: the largest swarm below ``n`` for which the premise holds."""
-            most = halfplane.largest_swarm(dsg, below=n)
+            """The repair: the largest swarm below ``m`` for which the premise holds."""
+            most = halfplane.largest_swarm(dsg, below=m)
             return (f"lower swarm.count to {most} or fewer{more}" if most is not None else
                     "no swarm size meets it for this robot: change robot.beta, robot.sensors or robot.d_max") + " (docs/theory.md T7)"
 
-        if n > halfplane.MAX_ROBOTS:
+        if m > halfplane.MAX_ROBOTS:
             return self.simple(cid, False, None,
-                               f"n = {n} robots: T7 needs at most {halfplane.MAX_ROBOTS} (the widest exterior angle of "
-                               f"the hull, at least 2 pi / n, must hold a heading of the fall-back's {halfplane.GRID} "
-                               "with room on both sides)", fewer(""), method)
+                               f"{hull}: T7 needs at most {halfplane.MAX_ROBOTS} hull vertices (the widest exterior angle "
+                               f"of the hull, at least 2 pi / m, must hold a heading of the fall-back's {halfplane.GRID} "
+                               "with room on both sides)", fewer(", or make the arena smaller"), method)
         res = halfplane.decide(dsg)
         e_deg = float(dsg.e) * 180
-        head = f"with n = {n} robots (e = {e_deg:.4g} degrees), "
-        values = [("n", str(n)), ("e_deg", f"{e_deg:.17g}"), ("boxes", str(res.boxes))]
+        head = f"with {hull} (e = {e_deg:.4g} degrees), "
+        values = [("n", str(n)), ("m", str(m)), ("e_deg", f"{e_deg:.17g}"), ("boxes", str(res.boxes))]
         if res.verdict == Verdict.HOLDS:
             return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
                                head + f"every point a step of d_max / 8 along h must keep clear of is ruled out by a sensor, "

@@ -13,7 +13,7 @@ from collections.abc import Callable, Iterable
 from fractions import Fraction
 from typing import Any
 
-from encapverify.params import Environment
+from encapverify.params import Environment, Params
 
 Point = tuple[Fraction, Fraction]
 
@@ -223,6 +223,48 @@ def diameter2(vertices: tuple[Point, ...]) -> Fraction:
             j = (j + 1) % n
         best = max(best, d2(a, vs[j]), d2(b, vs[j]))
     return Fraction(best, D * D)
+
+
+def hull_vertex_bound(env: Environment, r_s: Fraction) -> int:
+    """At most how many vertices the convex hull of the robots' centres has, in a state in which
+    every two centres are at least ``r_s`` apart (T1's invariant) and every centre is at least
+    ``env.r_safe`` inside the arena (T3's invariant): ``floor(P / r_s)``, ``P`` the perimeter of
+    the region of such centres, or of the arena for a polygon (docs/theory.md T7).
+
+    The hull lies in that region, which is convex, and a convex set inside another has the
+    smaller perimeter; each hull edge joins two centres, so it is at least ``r_s`` long. ``P`` is
+    exact for a rectangle (``2 (w + h - 4 r_e^safe)``); for a disk (``2 pi (R - r_e^safe)``) and
+    the edges of a polygon it is enclosed in rational intervals, refined until the floor is
+    decided (an integer ratio is exact for rational edges; otherwise the upper end is taken,
+    which can only overcount)."""
+    re_ = env.r_safe
+    if env.shape == "rectangle":
+        assert env.width is not None and env.height is not None
+        per = 2 * (max(env.width - 2 * re_, Fraction(0)) + max(env.height - 2 * re_, Fraction(0)))
+        return math.floor(per / r_s)
+    from encapverify.exact import _sqrt_bound, pi_interval
+
+    def bounds(prec: int) -> tuple[Fraction, Fraction]:
+        if env.shape == "disk":
+            assert env.radius is not None
+            pi, rad = pi_interval(prec), max(env.radius - re_, Fraction(0))
+            return 2 * pi.lo * rad, 2 * pi.hi * rad
+        vs = env.vertices
+        edges = [dist2(vs[i], vs[(i + 1) % len(vs)]) for i in range(len(vs))]
+        return (sum((_sqrt_bound(e, prec, False) for e in edges), Fraction(0)),
+                sum((_sqrt_bound(e, prec, True) for e in edges), Fraction(0)))
+
+    for prec in (64, 128, 256):
+        lo, hi = bounds(prec)
+        if math.floor(lo / r_s) == math.floor(hi / r_s):
+            break
+    return math.floor(hi / r_s)
+
+
+def hull_vertices_at_most(params: Params) -> int:
+    """``min(n, H)``: at most how many vertices the robots' convex hull has in a state that meets
+    T1's and T3's invariants, ``H`` being :func:`hull_vertex_bound` (docs/theory.md T7, step 1)."""
+    return min(params.swarm.count, hull_vertex_bound(params.environment, params.robot.r_safe))
 
 
 def cell_of(x: Fraction, size: Fraction) -> int:

@@ -7,7 +7,8 @@ hears no boundary and no target, and whose heard robots all lie in
 
 for a heading ``h``, has the step ``d = d_max / 8`` along ``h`` certified by the reciprocal robot
 certificate, whatever the orientation ``gamma`` of its sensors. T7 applies it at the hull robot
-with the widest exterior angle, where ``e = pi / n - pi / 64`` for a swarm of ``n <= 63`` robots.
+with the widest exterior angle, where ``e = pi / m - pi / 64`` for a hull of at most ``m <= 63``
+vertices (``m = min(n, H)``, :func:`encapverify.geometry.hull_vertices_at_most`).
 
 **The condition decided here** (premise ``corrected.deadlock.halfplane``), which implies HP
 (docs/theory.md T7, obligations ``hp.*``). In the robot's frame (``c = 0``, ``h`` along ``x``), a
@@ -160,7 +161,7 @@ class Problem:
 
     def __init__(self, dsg: Design):
         if dsg.p < 1 or dsg.e <= 0:
-            raise ValueError("HP needs p >= 1 sensors and a positive margin e (at most 63 robots)")
+            raise ValueError("HP needs p >= 1 sensors and a positive margin e (at most 63 hull vertices)")
         self.dsg = dsg
         self.work = 0
         self._m2: dict[tuple[Fraction, Fraction], tuple[Fraction, Fraction]] = {}

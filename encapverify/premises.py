@@ -433,10 +433,13 @@ PREMISES: tuple[Premise, ...] = (
     Premise(
         "corrected.deadlock.halfplane", "corrected",
         "corrected controller, docs/theory.md T7 (obligations hp.nearest, hp.window, hp.sector)", None, "n/a", "n/a",
-        "`n <= 63`, and with every other robot `e = pi/n - pi/64` behind the perpendicular to a heading `h`, the "
+        "`m <= 63` for `m = min(n, H)`, `H = floor(P / r_r^safe)` the most vertices the robots' hull can have, `P` "
+        "the perimeter of the arena inset by `r_e^safe` (of the arena for a polygon); and with every other robot "
+        "`e = pi/m - pi/64` behind the perpendicular to a heading `h`, the "
         "points a step of `d_max / 8` along `h` must keep clear of all lie within the known-free disks the readings "
         "give at least, for every orientation of the sensors (the half-plane lemma; decided exactly by branch and bound)",
-        r"n \leq 63,\quad D_{d_{\max}/8} \subseteq \cup_k B(A_k, m(\phi_k)) \text{ for every orientation},\quad e = \frac{\pi}{n} - \frac{\pi}{64}"),
+        r"m = \min(n, \lfloor P / r_r^{\text{safe}} \rfloor) \leq 63,\quad D_{d_{\max}/8} \subseteq \cup_k B(A_k, m(\phi_k)) "
+        r"\text{ for every orientation},\quad e = \frac{\pi}{m} - \frac{\pi}{64}"),
     Premise(
         "corrected.boundary.below_threshold", "corrected",
         "corrected controller, docs/theory.md T8 (obligations wall.below, wall.free_step)",

@@ -90,9 +90,10 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
     ),
     Conclusion(
         "crowd_deadlock",
-        "in open space a swarm of at most 63 robots, none stopped by Assumption 2 and none hearing a boundary or a "
+        "in open space a swarm whose hull has at most m = min(n, H) <= 63 vertices (H from the arena's perimeter), "
+        "none stopped by Assumption 2 and none hearing a boundary or a "
         "target, has a robot that moves whenever it is scheduled: the hull robot with the widest exterior angle, whose "
-        "heard robots all lie e = pi/n - pi/64 behind the perpendicular to a heading of the certificate fall-back, has "
+        "heard robots all lie e = pi/m - pi/64 behind the perpendicular to a heading of the certificate fall-back, has "
         "d_max / 8 certified along it (the half-plane lemma); so with synchronous updates such a swarm never stands "
         "still (noise-free readings; docs/theory.md T7)",
         ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.free_step", "target.free_step"),
@@ -102,10 +103,10 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
     ),
     Conclusion(
         "hull_deadlock",
-        "in a swarm of at most 63 robots, every vertex of the robots' convex hull whose exterior angle is at least "
-        "2 pi / n (there is always one) that is not stopped by Assumption 2 and whose boundary and target readings "
+        "in a swarm whose hull has at most m = min(n, H) <= 63 vertices, every vertex of the robots' convex hull "
+        "whose exterior angle is at least 2 pi / m (there is always one) that is not stopped by Assumption 2 and whose boundary and target readings "
         "are below I_e^safe and I_g^safe (Algorithm 1's attraction or random-walk branch) moves whenever it is "
-        "scheduled: its heard robots all lie e = pi/n - pi/64 behind the perpendicular to a heading of the "
+        "scheduled: its heard robots all lie e = pi/m - pi/64 behind the perpendicular to a heading of the "
         "certificate fall-back, which has d_max / 8 robot-certified (the half-plane lemma), and below those "
         "thresholds the boundary and target certificates pass every step of d_max; so a synchronous step without "
         "motion needs every such vertex stopped or on the static-avoidance branch (noise-free readings; "
@@ -125,16 +126,17 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
          "corrected.deadlock.step_floor", "corrected.deadlock.sensor_margin", "corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold",
          "corrected.deadlock.corridor"),
         open="proved for two robots that hear only each other (dead.pair, docs/theory.md T6), in open space for a "
-             "swarm of at most 63 robots none of which is stopped (crowd_deadlock, docs/theory.md T7, under "
-             "corrected.deadlock.halfplane), and for every swarm of at most 63 robots in which a hull vertex whose "
-             "exterior angle is at least 2 pi / n is neither stopped nor on the static-avoidance branch "
+             "swarm whose hull has at most m = min(n, H) <= 63 vertices, none of them stopped (crowd_deadlock, docs/theory.md T7, under "
+             "corrected.deadlock.halfplane), and for every such swarm in which a hull vertex whose "
+             "exterior angle is at least 2 pi / m is neither stopped nor on the static-avoidance branch "
              "(hull_deadlock, docs/theory.md T8: that vertex moves); refuted beside a boundary for a chain of robots at contact across two "
              "parallel walls exactly 2 r_e^safe + (k - 1) r_r^safe apart, which can step only along the walls and never "
              "moves unless a robot's heading is aligned with them (dead.corridor, docs/theory.md R1), along a disk's "
              "diameter that long and between two corners of the inset arena that far apart, whose end robots have no "
              "step at all (dead.diameter, dead.corner); premise corrected.deadlock.corridor rejects such arenas; open "
-             "when every hull vertex with an exterior angle of at least 2 pi / n is stopped or on the static-avoidance "
-             "branch (a boundary or target reading at or above its threshold), for more than 63 robots, and for a group "
+             "when every hull vertex with an exterior angle of at least 2 pi / m is stopped or on the static-avoidance "
+             "branch (a boundary or target reading at or above its threshold), for hulls of more than 63 possible vertices (H = floor(P / r_r^safe), P the perimeter of the arena inset by "
+             "r_e^safe), and for a group "
              "stuck for good while other robots move, where points of F that no robot occupies but the readings do not rule out can block every heading "
              "of every robot, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "
              "corrected.deadlock.sensors, docs/theory.md Evidence)",

@@ -112,7 +112,7 @@ def test_the_margin_shrinks_with_the_swarm_and_the_largest_swarm_is_where_it_sto
     assert H.largest_swarm(dsg) == 24
     assert H.decide(_dsg("1.38", 8, 24)).verdict == Verdict.HOLDS
     assert H.decide(_dsg("1.38", 8, 25)).verdict == Verdict.VIOLATED
-    with pytest.raises(ValueError, match="at most 63 robots"):
+    with pytest.raises(ValueError, match="at most 63 hull vertices"):
         H.Problem(_dsg("1.38", 8, 64))
 
 
@@ -229,8 +229,9 @@ def test_the_premise_holds_for_the_corrected_example_and_names_the_largest_swarm
     res, bad = _premise(_with_count(tmp_path, 25))
     assert bad.verdict == Verdict.VIOLATED and res.verdict == Verdict.VIOLATED
     assert "lower swarm.count to 24 or fewer" in (bad.repair or "")
-    _, many = _premise(_with_count(tmp_path, 64))
-    assert many.verdict == Verdict.VIOLATED and "at most 63" in many.message and "24 or fewer" in (many.repair or "")
+    _, many = _premise(_with_count(tmp_path, 64))      # the 20 x 20 room: at most 55 hull vertices
+    assert many.verdict == Verdict.VIOLATED and "whose hull has at most m = 55 vertices" in many.message
+    assert "24 or fewer" in (many.repair or "")
 
 
 def test_check_conclusions_crowd_deadlock_holds_for_the_corrected_example(capsys: pytest.CaptureFixture[str]) -> None:

@@ -1,5 +1,6 @@
 """Theorem T8 checked on a trace (docs/theory.md T8): every vertex of the robots' convex hull
-whose exterior angle is at least ``2 pi / n``, that is not stopped (Assumption 2) and whose
+whose exterior angle is at least ``2 pi / m`` (``m = min(n, H)``, at most how many vertices the
+hull can have in the arena: :func:`encapverify.geometry.hull_vertices_at_most`), that is not stopped (Assumption 2) and whose
 readings are below both static thresholds, moves at every step it is scheduled to decide.
 
 The check recomputes what the theorem's hypotheses need from the trace alone: the hull and its
@@ -16,13 +17,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from encapverify import geometry
 from encapverify.params import Params
 from encapverify.sim import numpy_path as NP
 from encapverify.sim.result import Trace
 from encapverify.sim.setup import Setup, build, trace_schedule
 
 ANGLE_SLACK = 1e-9
-"""A vertex counts when its exterior angle is at least ``2 pi / n (1 + ANGLE_SLACK)``, so that a
+"""A vertex counts when its exterior angle is at least ``2 pi / m (1 + ANGLE_SLACK)``, so that a
 float angle a hair above the exact bound never brings in a vertex the theorem does not cover."""
 
 
@@ -43,7 +45,7 @@ class HullCheck:
 
 def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
     """The indices of the hull vertices of ``points`` (shape ``(k, 2)``, distinct) whose exterior
-    angle is at least ``2 pi / n`` (with :data:`ANGLE_SLACK`), ``n >= len(points)``. One point has
+    angle is at least ``2 pi / n`` (with :data:`ANGLE_SLACK`), ``n >= 2``. One point has
     exterior angle ``2 pi``, the two ends of a segment ``pi`` each (both always count); points
     inside an edge are not vertices."""
     k = len(points)
@@ -65,7 +67,7 @@ def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
 
     lower, upper = chain(order), chain(order[::-1])
     hull = lower[:-1] + upper[:-1] if k > 1 else order
-    if len(hull) <= 2:  # exterior angles 2 pi (a point) and pi (a segment's ends), exactly, and n >= k
+    if len(hull) <= 2:  # exterior angles 2 pi (a point) and pi (a segment's ends), exactly, and n >= 2
         return np.array(hull, dtype=int)
     bound = 2 * math.pi / n * (1 + ANGLE_SLACK)
     wide = []
@@ -109,6 +111,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
     faster, with ``covered`` and ``near`` counting only what was examined."""
     setup = build(params)
     n = setup.n
+    m = geometry.hull_vertices_at_most(params)
     pos, gam = trace.positions[episode], trace.headings[episode]
     decides = trace_schedule(params, schedule, len(pos) - 1)
     end = int(trace.end_step[episode])
@@ -121,7 +124,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
             continue
         examined += 1
         stopped = stopped_before(setup, trace, episode, t)
-        wide = wide_vertices(pos[t - 1], n)
+        wide = wide_vertices(pos[t - 1], max(m, 2))
         wide = wide[~stopped[wide] & decides[t, wide]]
         if not count:
             wide = wide[still[t, wide]]
