@@ -979,7 +979,8 @@ class _Context:
         """Every theorem as the simulator computes it: each law of ``kind`` (each target's for ``target``)
         reads positive in doubles wherever the exact law is positive below ``beta (1 - 10^-6)``, and
         ``B_inverse`` recovers a distance to far better than the certificates' ``1e-9`` margin. The
-        inverse-square and linear laws do so for every strength the parser accepts; an exponential law
+        inverse-square and linear laws do so for every strength the parser accepts (an exponential
+        boundary law on a disk is ``unknown``: the arc's quadrature error is not bounded); an exponential law
         needs ``10^-5 <= beta / scale <= 600`` (decided exactly): above, the law underflows or turns
         subnormal near ``beta``; below, the difference of two nearly equal exponentials loses the
         distance; and, its inversion error being about ``6e-12 beta``, ``beta <= 10 r_s^safe``. Every
@@ -1012,6 +1013,15 @@ class _Context:
                     "is not analysed, and may read 0 where the exact law is positive",
                     f"{where}use a built-in law (inverse_square, linear or exponential) for the corrected theory",
                     "not decided (expression law)", verdict=Verdict.UNKNOWN)
+            if law.law == "exponential" and kind == "boundary" and self.p.environment.shape == "disk":
+                undecided = undecided or self.simple(
+                    cid, False, None,
+                    "not decided: a disk's boundary reading of an exponential law is a fixed-node quadrature over the "
+                    "arc, whose error is not bounded; inverted as a straight wall's reading it can put a sensor farther "
+                    "from the wall than it is by more than the certificates' margin (measured up to 1.2e-6 beta_e near "
+                    "the wall, for beta_e / scale from 3 to 100 in disks of radius 5 to 10^5 beta_e)",
+                    "use an inverse-square or linear boundary law on a disk, or a polygon arena",
+                    "not decided (quadrature error)", verdict=Verdict.UNKNOWN)
             if law.law == "exponential":
                 ratio = beta / Fraction(law.scale or 1)
                 if not FLOAT_RATIO[0] <= ratio <= FLOAT_RATIO[1]:

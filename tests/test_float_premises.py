@@ -188,3 +188,50 @@ def test_the_sensor_disks_are_used_when_2_beta_e_is_below_the_diameter_exactly_b
     checks = [approach.check_trace(prm, res.trace, e) for e in range(2)]
     assert sum(c.quiet for c in checks) > 100
     assert all(c.quiet_short == () and c.quiet_misturned == () for c in checks)
+
+
+DISK = (EXAMPLES / "corrected-disk.toml").read_text()
+
+
+def _boundary_law(text: str, law: str) -> str:
+    head, env = text.split("[environment]", 1)
+    env_table, rest = env.split("\n[", 1)
+    lines = [law if line.startswith("signal =") else line for line in env_table.split("\n")]
+    assert law in lines
+    return head + "[environment]" + "\n".join(lines) + "\n[" + rest
+
+
+@pytest.mark.parametrize(("base", "law", "verdict"), [
+    (DISK, 'signal = { law = "exponential", scale = 0.2 }', Verdict.UNKNOWN),
+    (DISK, 'signal = { law = "inverse_square" }', Verdict.HOLDS),
+    (DISK, 'signal = { law = "linear" }', Verdict.HOLDS),
+    (CORRECTED, 'signal = { law = "exponential", scale = 0.2 }', Verdict.HOLDS),
+])
+def test_an_exponential_boundary_law_on_a_disk_is_not_decided(base: str, law: str, verdict: Verdict) -> None:
+    """A disk's reading is a quadrature over the arc; for an exponential law its error, inverted as a
+    straight wall's reading, exceeds the certificates' margin (measured below), so the premise leaves
+    it undecided; a polygon's walls and the other laws are decided."""
+    got = check_params(loads(_boundary_law(base, law), "f.toml"), theory="corrected")
+    c = next(c for c in got.corrected if c.id == "corrected.signal.float_reach.boundary")
+    assert c.verdict == verdict, c.message
+    if verdict == Verdict.UNKNOWN:
+        assert "quadrature" in c.message and "inverse-square or linear boundary law" in (c.repair or "")
+
+
+def test_the_arc_quadrature_of_an_exponential_law_overshoots_the_margin() -> None:
+    """The measurement behind the premise: a sensor within 1e-11 beta_e of a disk's wall, with
+    beta_e / scale = 10 in a disk of 10^3 beta_e, is placed about 2e-7 beta_e farther from it by
+    the inverted reading, against a margin of 1e-9 (r_e^safe + r_r); an inverse-square law's error
+    stays below 1e-12 beta_e."""
+    from fractions import Fraction
+
+    from encapverify import signals as S
+    from encapverify.params import SignalLaw
+
+    h = np.geomspace(1e-13, 0.9999, 3000)
+    expo = SignalLaw("exponential", scale=Fraction(1, 10))
+    over = S.line_source_inverse(expo, 1.0, S._arc_integral(expo, 1.0, 1000.0, 1000.0 - h, h)) - h
+    assert over.max() > 1e-7
+    isq = SignalLaw("inverse_square")
+    over = S.line_source_inverse(isq, 1.0, S._arc_integral(isq, 1.0, 1000.0, 1000.0 - h, h)) - h
+    assert over.max() < 1e-12
