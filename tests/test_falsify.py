@@ -203,6 +203,47 @@ def test_strategies_only_produce_files_check_accepts(name: str, explore: bool) -
     assert len(seen) >= 6
 
 
+def _crowded_room() -> params.Params:
+    """80 robots in a 22 x 22 room around one target (T7 and T8 cover them: at most 61 hull vertices)."""
+    text = (EXAMPLES / "corrected.toml").read_text()
+    for old, new in [("count = 10 ", "count = 80 "), ("width = 20.0", "width = 22.0"), ("height = 20.0", "height = 22.0"),
+                     ("center = [10.0, 10.0]", "center = [11.0, 11.0]"), ("beta = 1.38 ", "beta = 1.05 ")]:
+        assert old in text
+        text = text.replace(old, new)
+    return params.loads(text, "crowd.toml")
+
+
+def test_the_strategies_place_a_large_swarm() -> None:
+    """A large swarm is drawn, not rejected: formations are offered where they fit, and a robot with
+    no safe drawn spot gets uniform tries; every start is safe in exact arithmetic."""
+    from encapverify.falsifier import strategies as S
+
+    base = _crowded_room()
+    w = S._World(base)
+    assert not S._ring_fits(w, 80) and S._ring_fits(w, 10)      # a ring of 80 is 33 across
+    lo, hi = S._lattice_cols(w, 80, "block")
+    # the safe box is 20 wide; at the widest spacing, 1.4, a row or a column holds int(20 / 1.4) + 1 = 15
+    assert (lo, hi) == (math.ceil(80 / 15), 15) == (6, 15)
+    assert S._lattice_cols(w, 10, "block") == (2, 10)              # a small swarm: every row length
+    assert S._into_box(w, [(0.0, 5.0), (3.0, 5.0)]) == [(1.0, 5.0), (4.0, 5.0)]
+    assert S._into_box(w, [(0.0, 5.0), (30.0, 5.0)]) == [(0.0, 5.0), (30.0, 5.0)]   # too wide: unchanged
+    seen: list[object] = []
+
+    @settings(max_examples=30, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @given(cases(base, SearchSpace(steps=100, perturb=False), 1))
+    def check(case) -> None:
+        p = case.params
+        assert p.swarm.count == 80 and p.swarm.initial is not None and len(p.swarm.initial) == 80
+        placed: list[tuple[Fraction, Fraction]] = []
+        for x, y, _h in p.swarm.initial:
+            assert S.exactly_safe(p, x, y, placed)
+            placed.append((x, y))
+        seen.append(case)
+
+    check()
+    assert len(seen) == 30
+
+
 def test_fixed_strategies_keep_the_file_parameters(reference: params.Params) -> None:
     @settings(max_examples=8, deadline=None, database=None, suppress_health_check=list(HealthCheck))
     @given(cases(reference, SearchSpace(steps=100, perturb=False), 1))

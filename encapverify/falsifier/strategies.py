@@ -16,6 +16,7 @@ parameters back at the file's values and placements at their simplest.
 from __future__ import annotations
 
 import math
+import random
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from fractions import Fraction
@@ -46,7 +47,8 @@ PERIODS = (1, 2, 3, 4)
 OFFSETS = (0, 1, 2, 3, 4, 5)
 STEP = Fraction(1, 50)          # around the file: each value times 1 + k/50, |k| <= 10
 PLACES = 4                      # decimals of positions and explored parameters
-ATTEMPTS = 8                    # tries per robot before the case is rejected
+ATTEMPTS = 8                    # drawn tries per robot before the uniform fill (_fill) takes over
+FILL_TRIES = 400                # uniform tries per robot of the fill before the case is rejected
 
 
 @dataclass(frozen=True)
@@ -360,7 +362,13 @@ def _formation(draw: st.DrawFn, w: _World, n: int, kind: str) -> tuple[tuple[tup
       robot is on the swarm's convex hull with an outward cone of only ``360 / n`` degrees.
     """
     x0, y0, x1, y1 = w.bbox
-    cols = draw(st.integers(2, max(2, n))) if kind != "ring" else n
+    if kind == "ring":
+        cols = n
+    else:   # only row lengths whose lattice can fit the safe box unrotated (every length, for a small swarm)
+        lo, hi = _lattice_cols(w, n, kind)
+        if lo > hi:
+            assume(False)   # no row length fits: reject the case
+        cols = draw(st.integers(lo, hi))
     spacing = w.rs + draw(st.integers(3, 1000)) * 10.0 ** -PLACES
     # a ring's centre is drawn where the whole ring fits in the bounding box, and its orientation
     # over its own symmetry, 360 / n degrees (a lattice's over 90)
@@ -372,18 +380,21 @@ def _formation(draw: st.DrawFn, w: _World, n: int, kind: str) -> tuple[tuple[tup
     turn = 360 / n if kind == "ring" else 90.0
     a = math.radians(draw(st.integers(0, 899)) / 10 * turn / 90)
     ux, uy = math.cos(a), math.sin(a)
-    placed: list[tuple[float, float, float]] = []
-    rows: list[tuple[Fraction, Fraction, Fraction]] = []
+    points: list[tuple[float, float]] = []
     for k in range(n):
         if kind == "ring":
             b = a + 2 * math.pi * k / n
-            x, y = ox + radius * math.cos(b), oy + radius * math.sin(b)
+            points.append((ox + radius * math.cos(b), oy + radius * math.sin(b)))
         else:
             col, row_ = k % cols, k // cols
             i, j = float(col), float(row_)
             if kind == "hex":
                 i, j = col + 0.5 * (row_ % 2), row_ * math.sqrt(3) / 2
-            x, y = ox + spacing * (i * ux - j * uy), oy + spacing * (i * uy + j * ux)
+            points.append((ox + spacing * (i * ux - j * uy), oy + spacing * (i * uy + j * ux)))
+    points = _into_box(w, points)
+    placed: list[tuple[float, float, float]] = []
+    rows: list[tuple[Fraction, Fraction, Fraction]] = []
+    for x, y in points:
         row = (_q(x), _q(y), _q(draw(st.integers(0, 3599)) / 10, 1))
         qx, qy = float(row[0]), float(row[1])
         if not w.safe(qx, qy, placed):
@@ -391,6 +402,36 @@ def _formation(draw: st.DrawFn, w: _World, n: int, kind: str) -> tuple[tuple[tup
         placed.append((qx, qy, float(row[2])))
         rows.append(row)
     return tuple(rows), (kind,) * n
+
+
+def _lattice_cols(w: _World, n: int, kind: str) -> tuple[int, int]:
+    """The row lengths ``2 .. n`` of an unrotated ``block`` or ``hex`` lattice of ``n`` robots at
+    the widest spacing drawn that fit the box of centres ``r_e^safe`` inside the bounding box."""
+    x0, y0, x1, y1 = w.bbox
+    s = w.rs + 1000 * 10.0 ** -PLACES
+    across = s * (math.sqrt(3) / 2 if kind == "hex" else 1.0)
+    width, height = x1 - x0 - 2 * w.re, y1 - y0 - 2 * w.re
+    most = min(n, int(width / s - (0.5 if kind == "hex" else 0.0)) + 1)
+    lines = int(height / across) + 1 if height >= 0 else 0
+    least = max(2, -(-n // lines)) if lines > 0 else n + 1
+    return (2, max(2, n)) if least <= 2 and most >= n else (least, most)
+
+
+def _into_box(w: _World, points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """``points`` moved as a whole, by the least shift, into the box of centres ``r_e^safe`` inside
+    the bounding box where they stick out of it and would fit; unchanged otherwise (a formation
+    drawn where it sticks out then fits, rather than being rejected)."""
+    x0, y0, x1, y1 = w.bbox
+    lo_x, hi_x, lo_y, hi_y = x0 + w.re, x1 - w.re, y0 + w.re, y1 - w.re
+    xs, ys = [p[0] for p in points], [p[1] for p in points]
+
+    def shift(lo: float, hi: float, a: float, b: float) -> float:
+        if b - a > hi - lo:
+            return 0.0
+        return lo - a if a < lo else hi - b if b > hi else 0.0
+
+    dx, dy = shift(lo_x, hi_x, min(xs), max(xs)), shift(lo_y, hi_y, min(ys), max(ys))
+    return points if dx == dy == 0 else [(x + dx, y + dy) for x, y in points]
 
 
 def exactly_safe(params: Params, x: Fraction, y: Fraction, placed: Sequence[tuple[Fraction, Fraction]]) -> bool:
@@ -459,9 +500,17 @@ def _edge_formation(draw: st.DrawFn, w: _World, n: int) -> tuple[tuple[tuple[Fra
     return tuple(rows), ("edge",) * n
 
 
+def _ring_fits(w: _World, n: int) -> bool:
+    """Whether a ring of ``n`` robots at the least spacing drawn fits the bounding box (a ring
+    formation is offered only then)."""
+    x0, y0, x1, y1 = w.bbox
+    return n < 2 or 2 * (w.rs + 3 * 10.0 ** -PLACES) / (2 * math.sin(math.pi / n)) < min(x1 - x0, y1 - y0)
+
+
 def _placements(draw: st.DrawFn, params: Params) -> tuple[tuple[tuple[Fraction, Fraction, Fraction], ...], tuple[str, ...]]:
     w = _World(params)
-    formation = draw(st.sampled_from(FORMATIONS)) if params.swarm.count >= 2 else "free"
+    options = tuple(f for f in FORMATIONS if f != "ring" or _ring_fits(w, params.swarm.count))
+    formation = draw(st.sampled_from(options)) if params.swarm.count >= 2 else "free"
     if formation == "edge":
         return _edge_formation(draw, w, params.swarm.count)
     if formation != "free":
@@ -470,6 +519,7 @@ def _placements(draw: st.DrawFn, params: Params) -> tuple[tuple[tuple[Fraction, 
     rows: list[tuple[Fraction, Fraction, Fraction]] = []
     annulus: list[tuple[int, float]] = []
     kinds: list[str] = []
+    filler: random.Random | None = None
     for _ in range(params.swarm.count):
         for _attempt in range(ATTEMPTS):
             kind = draw(st.sampled_from(PLACEMENTS))
@@ -485,8 +535,29 @@ def _placements(draw: st.DrawFn, params: Params) -> tuple[tuple[tuple[Fraction, 
                     annulus.append((g, math.atan2(qy - cy, qx - cx)))
                 break
         else:
-            assume(False)   # no safe spot for this robot: reject the case
+            # no drawn spot was safe (the drawn values cluster where a large swarm is already
+            # crowded): uniform tries from one drawn seed, drawn at the first such robot only
+            if filler is None:
+                filler = random.Random(draw(st.integers(0, 2**32 - 1)))
+            spot = _fill(w, filler, placed)
+            if spot is None:
+                assume(False)   # no safe spot for this robot: reject the case
+                return (), ()
+            placed.append((float(spot[0]), float(spot[1]), float(spot[2])))
+            rows.append(spot)
+            kinds.append("random")
     return tuple(rows), tuple(kinds)
+
+
+def _fill(w: _World, rng: random.Random, placed: list[tuple[float, float, float]]) -> tuple[Fraction, Fraction, Fraction] | None:
+    """A safe spot drawn uniformly in the bounding box (up to :data:`FILL_TRIES` tries), with a
+    uniform heading, or None."""
+    x0, y0, x1, y1 = w.bbox
+    for _ in range(FILL_TRIES):
+        row = (_q(x0 + (x1 - x0) * rng.random()), _q(y0 + (y1 - y0) * rng.random()), _q(rng.randrange(3600) / 10, 1))
+        if w.safe(float(row[0]), float(row[1]), placed):
+            return row
+    return None
 
 
 # --------------------------------------------------------------------------------------
