@@ -712,12 +712,15 @@ def test_exactly_safe_allows_ties_and_refuses_a_ten_thousandth_closer() -> None:
     assert exactly_safe(disk, edge, Fraction(0), []) and not exactly_safe(disk, edge + eps, Fraction(0), [])
 
 
-def _edge_case(base: params.Params, predicate, examples: int = 3000):
-    from hypothesis import find
+def _edge_case(base: params.Params, predicate, examples: int = 6000):
+    """The first edge start that meets ``predicate``, searched from a fixed seed (so the test does
+    not depend on the run's randomness), not shrunk."""
+    from hypothesis import Phase, find
 
     return find(cases(base, SearchSpace(steps=1000, perturb=False), 1),
                 lambda c: c.placements[0] == "edge" and predicate(c),
-                settings=settings(max_examples=examples, database=None, suppress_health_check=list(HealthCheck)))
+                settings=settings(max_examples=examples, database=None, derandomize=True, phases=[Phase.generate],
+                                  suppress_health_check=list(HealthCheck)))
 
 
 @pytest.mark.parametrize("name", ["corrected.toml", "corrected-hexagon.toml", "corrected-disk.toml"])
