@@ -225,7 +225,8 @@ def test_the_strategies_place_a_large_swarm() -> None:
     # the safe box is 20 wide; at the widest spacing, 1.4, a row or a column holds int(20 / 1.4) + 1 = 15
     assert (lo, hi) == (math.ceil(80 / 15), 15) == (6, 15)
     assert S._lattice_cols(w, 10, "block") == (2, 10)              # a small swarm: every row length
-    assert S._into_box(w, [(0.0, 5.0), (3.0, 5.0)]) == [(1.0, 5.0), (4.0, 5.0)]
+    moved = S._into_box(w, [(0.0, 5.0), (3.0, 5.0)])          # moved to 2e-4 past r_e^safe = 1 from the wall
+    assert np.allclose(moved, [(1.0002, 5.0), (4.0002, 5.0)], rtol=0, atol=1e-12) and all(w.safe(x, y, []) for x, y in moved)
     assert S._into_box(w, [(0.0, 5.0), (30.0, 5.0)]) == [(0.0, 5.0), (30.0, 5.0)]   # too wide: unchanged
     seen: list[object] = []
 
@@ -242,6 +243,7 @@ def test_the_strategies_place_a_large_swarm() -> None:
 
     check()
     assert len(seen) == 30
+    assert {S.formation(c) for c in seen} > {"free"}               # lattices too, moved into the room
 
 
 def test_fixed_strategies_keep_the_file_parameters(reference: params.Params) -> None:

@@ -418,11 +418,12 @@ def _lattice_cols(w: _World, n: int, kind: str) -> tuple[int, int]:
 
 
 def _into_box(w: _World, points: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """``points`` moved as a whole, by the least shift, into the box of centres ``r_e^safe`` inside
-    the bounding box where they stick out of it and would fit; unchanged otherwise (a formation
-    drawn where it sticks out then fits, rather than being rejected)."""
+    """``points`` moved as a whole, by the least shift, into the box of centres ``r_e^safe`` (and two
+    position quanta) inside the bounding box where they stick out of it and would fit; unchanged
+    otherwise (a formation drawn where it sticks out then fits, rather than being rejected)."""
     x0, y0, x1, y1 = w.bbox
-    lo_x, hi_x, lo_y, hi_y = x0 + w.re, x1 - w.re, y0 + w.re, y1 - w.re
+    pad = w.re + 2 * 10.0 ** -PLACES      # past _World.safe's slack, and past rounding to PLACES decimals
+    lo_x, hi_x, lo_y, hi_y = x0 + pad, x1 - pad, y0 + pad, y1 - pad
     xs, ys = [p[0] for p in points], [p[1] for p in points]
 
     def shift(lo: float, hi: float, a: float, b: float) -> float:
