@@ -565,6 +565,24 @@ _BARE_KEY = re.compile(r"[A-Za-z0-9_\-]+")
 KeyPath = tuple[str | int, ...]
 
 
+_ESCAPES = {"b": "\b", "t": "\t", "n": "\n", "f": "\f", "r": "\r", "e": "\x1b", '"': '"', "\\": "\\"}
+
+
+def _unescape(raw: str) -> str:
+    """A TOML basic string's text with its escapes read (``\\"``, ``\\u00e9``, ...); an invalid
+    escape, which the TOML reader has refused already, is kept as written."""
+    def one(m: re.Match[str]) -> str:
+        e = m.group(1)
+        if e[0] in "uUx":
+            try:
+                return chr(int(e[1:], 16))
+            except ValueError:
+                return m.group(0)
+        return _ESCAPES.get(e, m.group(0))
+
+    return re.sub(r"\\(u[0-9a-fA-F]{4}|U[0-9a-fA-F]{8}|x[0-9a-fA-F]{2}|.)", one, raw)
+
+
 def _toml_key(line: str, i: int) -> tuple[list[str], int] | None:
     """The dotted key starting at ``line[i]`` (bare, "basic" or 'literal' parts) and where it ends."""
     parts: list[str] = []
@@ -581,7 +599,7 @@ def _toml_key(line: str, i: int) -> tuple[list[str], int] | None:
                 j += 2 if line[j] == "\\" else 1
             if j >= n:
                 return None
-            parts.append(line[i + 1: j])
+            parts.append(_unescape(line[i + 1: j]))
             i = j + 1
         elif ch == "'":
             j = line.find("'", i + 1)
@@ -620,16 +638,45 @@ class _ValueScan:
         return bool(self.stack) or self.open_string is not None
 
 
+def _toml_lines(text: str) -> list[str]:
+    """The lines of a TOML text: split at LF (a CRLF's CR is left as trailing blank), not at the
+    other characters Python's ``splitlines`` breaks at (U+2028, U+0085, ...), which TOML reads as
+    ordinary characters."""
+    return [line.removesuffix("\r") for line in text.split("\n")]
+
+
+def _multiline_end(line: str, i: int, delim: str) -> int:
+    """Where a multi-line string opened with ``delim`` ends in ``line[i:]`` (just past its closing
+    run of quotes, which may hold one or two of the string's own), or -1: in a basic string a
+    quote after an odd number of backslashes is escaped."""
+    j = i
+    while True:
+        j = line.find(delim, j)
+        if j < 0:
+            return -1
+        if delim == '"""':
+            k = j
+            while k > i and line[k - 1] == "\\":
+                k -= 1
+            if (j - k) % 2:
+                j += 1
+                continue
+        k = j
+        while k < len(line) and line[k] == delim[0]:
+            k += 1
+        return k
+
+
 def _scan_value(line: str, i: int, no: int, scan: _ValueScan, out: dict[KeyPath, int]) -> None:
     """Scan ``line[i:]`` (line ``no``) of a value, recording in ``out`` the line where each array
     element starts (``("swarm", "initial", 3)``), skipping strings and comments."""
     n = len(line)
     while i < n:
         if scan.open_string is not None:
-            j = line.find(scan.open_string, i)
+            j = _multiline_end(line, i, scan.open_string)
             if j < 0:
                 return
-            i, scan.open_string = j + 3, None
+            i, scan.open_string = j, None
             continue
         ch = line[i]
         if ch in " \t":
@@ -689,7 +736,7 @@ def key_lines(text: str) -> dict[KeyPath, int]:
     counts: dict[tuple[str, ...], int] = {}
     current: KeyPath = ()
     scan = _ValueScan()
-    for no, line in enumerate(text.splitlines(), start=1):
+    for no, line in enumerate(_toml_lines(text), start=1):
         i = 0
         if not scan.open:
             stripped = line.lstrip()
@@ -727,7 +774,18 @@ def key_lines(text: str) -> dict[KeyPath, int]:
 def key_line(text: str, key: str) -> int | None:
     """The line of ``key`` (``robot.d_max``, ``targets[1].center``, ``swarm.initial[3]``) in a
     TOML text: of the key itself, else of the nearest enclosing key or table that is written."""
-    path: KeyPath = tuple(int(p[1:-1]) if p.startswith("[") else p for p in re.findall(r"[^.\[\]]+|\[\d+\]", key))
+    return path_line(text, key_path(key))
+
+
+def key_path(key: str) -> KeyPath:
+    """The parts of a dotted key as :func:`key_lines` names them (``targets[1].center`` is
+    ``("targets", 1, "center")``); a part holding ``.``, ``[`` or ``]`` needs :func:`path_line`."""
+    return tuple(int(p[1:-1]) if p.startswith("[") else p for p in re.findall(r"[^.\[\]]+|\[\d+\]", key))
+
+
+def path_line(text: str, path: KeyPath) -> int | None:
+    """The line of the key or element at ``path`` in a TOML text, else of the nearest enclosing one
+    that is written."""
     lines = key_lines(text)
     while path:
         if path in lines:
@@ -740,7 +798,6 @@ class _Validator:
     def __init__(self, path: str, text: str):
         self.path = path
         self.text = text
-        self.lines = text.splitlines()
 
     # -- errors ------------------------------------------------------------------------
 
@@ -760,7 +817,8 @@ class _Validator:
             if k not in allowed:
                 close = difflib.get_close_matches(k, allowed, n=1, cutoff=0.6)
                 hint = f" (did you mean '{close[0]}'?)" if close else ""
-                raise self.fail(f"{key}.{k}" if key else k, f"unknown key '{k}'{hint}; valid keys: {', '.join(allowed)}")
+                raise ParamError(self.path, f"{key}.{k}" if key else k, f"unknown key '{k}'{hint}; valid keys: {', '.join(allowed)}",
+                                 path_line(self.text, (*key_path(key), k)))
         return value
 
     def require(self, tab: Mapping[str, Any], key: str, prefix: str) -> Any:

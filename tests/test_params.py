@@ -311,3 +311,26 @@ def test_a_number_is_quoted_as_toml_spells_it(written: str, shown: str) -> None:
     with pytest.raises(ParamError) as info:
         params.loads(base.replace("steps = 3000", f"steps = {written}"), "f.toml")
     assert info.value.key == "simulation.steps" and info.value.detail.endswith(shown), info.value.detail
+
+
+@pytest.mark.parametrize(("change", "key"), [
+    (('name = "corrected"', 'name = """abc\\"""def"""'), "robot.d_max"),    # an escaped quote in a multi-line string
+    (('name = "corrected"', 'name = """ab\ncd""""'), "robot.d_max"),        # a closing run of four quotes
+    (("# r_r", "# r_r \u2028 \u0085 \u2029"), "robot.d_max"),               # characters TOML reads as ordinary
+    (("radius = 0.5 ", '"ra.dius" = 0.5 '), "robot.ra.dius"),               # quoted keys holding . [ ] or escapes
+    (("radius = 0.5 ", '"ra[1]" = 0.5 '), "robot.ra[1]"),
+    (("radius = 0.5 ", '"ra\\"d" = 0.5 '), 'robot.ra"d'),
+    (("radius = 0.5 ", '"\\u0041b" = 0.5 '), "robot.Ab"),
+])
+def test_strings_and_quoted_keys_do_not_shift_the_reported_line(change: tuple[str, str], key: str) -> None:
+    base = (EXAMPLES / "corrected.toml").read_text()
+    assert change[0] in base
+    text = base.replace(*change, 1)
+    if key == "robot.d_max":
+        text = text.replace("d_max = 0.07", "d_max = -0.07", 1)
+    want = next(k for k, line in enumerate(text.split("\n"), 1)
+                if line.startswith("d_max" if key == "robot.d_max" else change[1].split(" =")[0]))
+    for body in (text, text.replace("\n", "\r\n")):
+        with pytest.raises(ParamError) as info:
+            params.loads(body, "f.toml")
+        assert (info.value.key, info.value.line) == (key, want), info.value
