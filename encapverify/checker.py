@@ -318,6 +318,13 @@ FLOAT_RATIO = (Fraction(1, 10**5), Fraction(600))
 (1 - 10^-6)`` and ``B_inverse`` recovers a distance to within ``6e-12`` of ``beta`` (measured over the
 range; docs/theory.md), far inside the certificates' ``1e-9`` while ``beta`` is at most
 :data:`FLOAT_SCALE_EXPONENTIAL` safe distances."""
+FLOAT_WALL_GAP = Fraction(1, 100)
+"""``corrected.signal.float_reach.boundary``: with a linear or exponential boundary law every sensor
+stays at least ``beta_e / 100`` from the boundary (``r_e^safe - r_r``). Nearer, the law's reading is
+nearly flat and its inversion in doubles overshoots the sensor's distance: by up to ``8.6e-5 beta_e``
+within ``1e-11 beta_e`` of a straight wall, and by at most ``4.1e-11 beta_e`` (an exponential law of
+``beta / scale = 10^-5``; below ``5e-13 beta_e`` for the others) at ``beta_e / 100`` and beyond, where a
+disk's readings err on the safe side (docs/theory.md)."""
 FLOAT_SCALE = Fraction(10**3)
 """``corrected.signal.float_reach``: each ``beta_s`` at most this many times ``r_s^safe``."""
 FLOAT_SCALE_EXPONENTIAL = Fraction(10)
@@ -979,8 +986,8 @@ class _Context:
         """Every theorem as the simulator computes it: each law of ``kind`` (each target's for ``target``)
         reads positive in doubles wherever the exact law is positive below ``beta (1 - 10^-6)``, and
         ``B_inverse`` recovers a distance to far better than the certificates' ``1e-9`` margin. The
-        inverse-square and linear laws do so for every strength the parser accepts (an exponential
-        boundary law on a disk is ``unknown``: the arc's quadrature error is not bounded); an exponential law
+        inverse-square and linear laws do so for every strength the parser accepts; a linear or exponential
+        boundary law also needs ``r_e^safe - r_r >= beta_e / 100`` (:data:`FLOAT_WALL_GAP`); an exponential law
         needs ``10^-5 <= beta / scale <= 600`` (decided exactly): above, the law underflows or turns
         subnormal near ``beta``; below, the difference of two nearly equal exponentials loses the
         distance; and, its inversion error being about ``6e-12 beta``, ``beta <= 10 r_s^safe``. Every
@@ -1013,15 +1020,17 @@ class _Context:
                     "is not analysed, and may read 0 where the exact law is positive",
                     f"{where}use a built-in law (inverse_square, linear or exponential) for the corrected theory",
                     "not decided (expression law)", verdict=Verdict.UNKNOWN)
-            if law.law == "exponential" and kind == "boundary" and self.p.environment.shape == "disk":
-                undecided = undecided or self.simple(
-                    cid, False, None,
-                    "not decided: a disk's boundary reading of an exponential law is a fixed-node quadrature over the "
-                    "arc, whose error is not bounded; inverted as a straight wall's reading it can put a sensor farther "
-                    "from the wall than it is by more than the certificates' margin (measured up to 1.2e-6 beta_e near "
-                    "the wall, for beta_e / scale from 3 to 100 in disks of radius 5 to 10^5 beta_e)",
-                    "use an inverse-square or linear boundary law on a disk, or a polygon arena",
-                    "not decided (quadrature error)", verdict=Verdict.UNKNOWN)
+            if kind == "boundary" and law.law in ("linear", "exponential"):
+                gap = self.p.environment.r_safe - self.robot.radius
+                if gap < beta * FLOAT_WALL_GAP:
+                    return self.simple(cid, False, float(gap - beta * FLOAT_WALL_GAP),
+                                       f"r_e^safe - r_r = {fmt(gap)} < beta_e / 100 = {fmt(beta * FLOAT_WALL_GAP)}: a sensor "
+                                       f"can come that close to the boundary, where a {law.law} law's reading is nearly flat "
+                                       "and its inversion in doubles puts the sensor farther from the wall than it is, by "
+                                       "more than the certificates' margin (measured up to 8.6e-5 beta_e within 1e-11 "
+                                       "beta_e of a straight wall)",
+                                       f"raise environment.r_safe to r_r + beta_e / 100 = {fmt(self.robot.radius + beta * FLOAT_WALL_GAP)} "
+                                       "or more, lower environment.beta, or use an inverse-square boundary law", method)
             if law.law == "exponential":
                 ratio = beta / Fraction(law.scale or 1)
                 if not FLOAT_RATIO[0] <= ratio <= FLOAT_RATIO[1]:

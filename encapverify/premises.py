@@ -378,13 +378,14 @@ PREMISES: tuple[Premise, ...] = (
         "corrected controller, docs/theory.md (every theorem, as the simulator computes it)", None, "n/a", "n/a",
         "every law of the kind (every target's for `target`) reads positive in doubles wherever the exact law is "
         "positive below `beta_s (1 - 10^-6)`, and is inverted to within rounding, as the certificates take for "
-        "granted: inverse-square and linear laws always; an exponential law when `10^-5 <= beta_s / scale <= 600`; "
+        "granted: inverse-square and linear laws always; an exponential law when `10^-5 <= beta_s / scale <= 600`; a "
+        "linear or exponential boundary law when `r_e^safe - r_r >= beta_e / 100` (nearer the wall its inversion overshoots); "
         "an expression law is not decided (`unknown`); and `beta_s <= 10^3 r_s^safe` (`10 r_s^safe` for an exponential law, "
         "whose inversion is accurate to about `6e-12 beta_s`; for `target`, every `beta_g` against the smallest `r_g^safe`), so "
         "that the certificates' tolerances, `10^-12` of the lengths they compare, `beta_s` among them, and the inversion stay "
         "far inside the theorems' float allowances",
         r"10^{-5} \leq \beta_$s / \text{scale} \leq 600,\ \beta_$s \leq 10\, r_$s^{\text{safe}} \text{ (exponential law)},\quad "
-        r"\beta_$s \leq 10^3 r_$s^{\text{safe}}",
+        r"\beta_$s \leq 10^3 r_$s^{\text{safe}},\quad r_e^{\text{safe}} - r_r \geq \beta_e / 100 \text{ (linear or exponential boundary law)}",
         scope="kind"),
     Premise(
         "corrected.arena.float_extent", "corrected",

@@ -201,37 +201,61 @@ def _boundary_law(text: str, law: str) -> str:
     return head + "[environment]" + "\n".join(lines) + "\n[" + rest
 
 
-@pytest.mark.parametrize(("base", "law", "verdict"), [
-    (DISK, 'signal = { law = "exponential", scale = 0.2 }', Verdict.UNKNOWN),
-    (DISK, 'signal = { law = "inverse_square" }', Verdict.HOLDS),
-    (DISK, 'signal = { law = "linear" }', Verdict.HOLDS),
-    (CORRECTED, 'signal = { law = "exponential", scale = 0.2 }', Verdict.HOLDS),
+def _boundary(base: str, law: str, r_safe: str) -> str:
+    text = _boundary_law(base, law)
+    head, env = text.split("[environment]", 1)
+    table, rest = env.split("\n[", 1)
+    table = "\n".join(f"r_safe = {r_safe}" if line.startswith("r_safe =") else line for line in table.split("\n"))
+    return head + "[environment]" + table + "\n[" + rest
+
+
+EXPO, LINEAR, ISQ = ('signal = { law = "exponential", scale = 0.2 }', 'signal = { law = "linear" }',
+                     'signal = { law = "inverse_square" }')
+
+
+@pytest.mark.parametrize(("base", "law", "r_safe", "verdict"), [
+    # r_r = 0.5, beta_e = 2: the tie is r_e^safe = 0.52
+    (CORRECTED, EXPO, "0.52", Verdict.HOLDS), (CORRECTED, EXPO, "0.5199999", Verdict.VIOLATED),
+    (CORRECTED, EXPO, "0.5", Verdict.VIOLATED), (CORRECTED, LINEAR, "0.52", Verdict.HOLDS),
+    (CORRECTED, LINEAR, "0.5199999", Verdict.VIOLATED), (CORRECTED, ISQ, "0.5", Verdict.HOLDS),
+    (DISK, EXPO, "0.5", Verdict.VIOLATED), (DISK, EXPO, "1.0", Verdict.HOLDS), (DISK, LINEAR, "1.0", Verdict.HOLDS),
 ])
-def test_an_exponential_boundary_law_on_a_disk_is_not_decided(base: str, law: str, verdict: Verdict) -> None:
-    """A disk's reading is a quadrature over the arc; for an exponential law its error, inverted as a
-    straight wall's reading, exceeds the certificates' margin (measured below), so the premise leaves
-    it undecided; a polygon's walls and the other laws are decided."""
-    got = check_params(loads(_boundary_law(base, law), "f.toml"), theory="corrected")
+def test_a_flat_boundary_law_keeps_the_sensors_off_the_wall(base: str, law: str, r_safe: str, verdict: Verdict) -> None:
+    """A linear or exponential boundary law needs ``r_e^safe - r_r >= beta_e / 100`` (the tie
+    included); an inverse-square law does not."""
+    got = check_params(loads(_boundary(base, law, r_safe), "f.toml"), theory="corrected")
     c = next(c for c in got.corrected if c.id == "corrected.signal.float_reach.boundary")
     assert c.verdict == verdict, c.message
-    if verdict == Verdict.UNKNOWN:
-        assert "quadrature" in c.message and "inverse-square or linear boundary law" in (c.repair or "")
+    if verdict == Verdict.VIOLATED:
+        assert "beta_e / 100" in c.message and "raise environment.r_safe to r_r + beta_e / 100" in (c.repair or "")
 
 
-def test_the_arc_quadrature_of_an_exponential_law_overshoots_the_margin() -> None:
-    """The measurement behind the premise: a sensor within 1e-11 beta_e of a disk's wall, with
-    beta_e / scale = 10 in a disk of 10^3 beta_e, is placed about 2e-7 beta_e farther from it by
-    the inverted reading, against a margin of 1e-9 (r_e^safe + r_r); an inverse-square law's error
-    stays below 1e-12 beta_e."""
+def test_near_the_wall_a_flat_law_is_inverted_too_far_and_from_beta_e_over_100_it_is_not() -> None:
+    """The measurement behind the gap: within 1e-11 beta_e of a straight wall the inverted reading
+    of an exponential law overshoots the distance by more than 1e-6 beta_e, and a disk's by more
+    than 1e-7 beta_e; from beta_e / 100 on every overshoot is below 1e-10 beta_e (the margin is at
+    least 1e-9 r_e^safe, and beta_e <= 10 r_e^safe for an exponential law); an inverse-square law
+    overshoots by less than 1e-12 beta_e everywhere."""
     from fractions import Fraction
 
     from encapverify import signals as S
     from encapverify.params import SignalLaw
 
     h = np.geomspace(1e-13, 0.9999, 3000)
+    far = h >= 0.01
+    for ratio in (Fraction(1, 10**5), Fraction(1, 10), 1, 10, 100, 600):
+        law = SignalLaw("exponential", scale=1 / Fraction(ratio))
+        line = S.line_source_inverse(law, 1.0, S.line_source(law, 1.0, h)) - h
+        assert line[far].max() < 1e-10, ratio
+        for radius in (1.01, 100.0, 1e5):
+            arc = S.line_source_inverse(law, 1.0, S._arc_integral(law, 1.0, radius, radius - h, h)) - h
+            assert arc[far].max() <= 0, (ratio, radius)
+    expo = SignalLaw("exponential", scale=Fraction(1, 100))
+    assert (S.line_source_inverse(expo, 1.0, S.line_source(expo, 1.0, h)) - h).max() > 1e-6
     expo = SignalLaw("exponential", scale=Fraction(1, 10))
-    over = S.line_source_inverse(expo, 1.0, S._arc_integral(expo, 1.0, 1000.0, 1000.0 - h, h)) - h
-    assert over.max() > 1e-7
+    assert (S.line_source_inverse(expo, 1.0, S._arc_integral(expo, 1.0, 1000.0, 1000.0 - h, h)) - h).max() > 1e-7
     isq = SignalLaw("inverse_square")
-    over = S.line_source_inverse(isq, 1.0, S._arc_integral(isq, 1.0, 1000.0, 1000.0 - h, h)) - h
-    assert over.max() < 1e-12
+    for radius in (1.01, 1000.0):
+        over = S.line_source_inverse(isq, 1.0, S._arc_integral(isq, 1.0, radius, radius - h, h)) - h
+        assert over.max() < 1e-12
+    assert (S.line_source_inverse(isq, 1.0, S.line_source(isq, 1.0, h)) - h).max() < 1e-12
