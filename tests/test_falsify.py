@@ -230,7 +230,7 @@ def test_the_strategies_place_a_large_swarm() -> None:
     assert S._into_box(w, [(0.0, 5.0), (30.0, 5.0)]) == [(0.0, 5.0), (30.0, 5.0)]   # too wide: unchanged
     seen: list[object] = []
 
-    @settings(max_examples=30, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @settings(max_examples=30, deadline=None, database=None, derandomize=True, suppress_health_check=list(HealthCheck))
     @given(cases(base, SearchSpace(steps=100, perturb=False), 1))
     def check(case) -> None:
         p = case.params

@@ -49,6 +49,10 @@ STEP = Fraction(1, 50)          # around the file: each value times 1 + k/50, |k
 PLACES = 4                      # decimals of positions and explored parameters
 ATTEMPTS = 8                    # drawn tries per robot before the uniform fill (_fill) takes over
 FILL_TRIES = 400                # uniform tries per robot of the fill before the case is rejected
+LARGE_SWARM = 64
+"""Swarms this large get the placement aids: a ring only where it fits (:func:`_ring_fits`), lattice
+rows that fit (:func:`_lattice_cols`), formations moved into the arena (:func:`_into_box`) and the
+uniform fill (:func:`_fill`). Smaller swarms are drawn as they always were."""
 
 
 @dataclass(frozen=True)
@@ -364,8 +368,8 @@ def _formation(draw: st.DrawFn, w: _World, n: int, kind: str) -> tuple[tuple[tup
     x0, y0, x1, y1 = w.bbox
     if kind == "ring":
         cols = n
-    else:   # only row lengths whose lattice can fit the safe box unrotated (every length, for a small swarm)
-        lo, hi = _lattice_cols(w, n, kind)
+    else:   # a large swarm: only row lengths whose lattice can fit the safe box unrotated
+        lo, hi = _lattice_cols(w, n, kind) if n >= LARGE_SWARM else (2, max(2, n))
         if lo > hi:
             assume(False)   # no row length fits: reject the case
         cols = draw(st.integers(lo, hi))
@@ -391,7 +395,8 @@ def _formation(draw: st.DrawFn, w: _World, n: int, kind: str) -> tuple[tuple[tup
             if kind == "hex":
                 i, j = col + 0.5 * (row_ % 2), row_ * math.sqrt(3) / 2
             points.append((ox + spacing * (i * ux - j * uy), oy + spacing * (i * uy + j * ux)))
-    points = _into_box(w, points)
+    if n >= LARGE_SWARM:
+        points = _into_box(w, points)
     placed: list[tuple[float, float, float]] = []
     rows: list[tuple[Fraction, Fraction, Fraction]] = []
     for x, y in points:
@@ -510,18 +515,19 @@ def _ring_fits(w: _World, n: int) -> bool:
 
 def _placements(draw: st.DrawFn, params: Params) -> tuple[tuple[tuple[Fraction, Fraction, Fraction], ...], tuple[str, ...]]:
     w = _World(params)
-    options = tuple(f for f in FORMATIONS if f != "ring" or _ring_fits(w, params.swarm.count))
-    formation = draw(st.sampled_from(options)) if params.swarm.count >= 2 else "free"
+    n = params.swarm.count
+    options = tuple(f for f in FORMATIONS if f != "ring" or n < LARGE_SWARM or _ring_fits(w, n))
+    formation = draw(st.sampled_from(options)) if n >= 2 else "free"
     if formation == "edge":
-        return _edge_formation(draw, w, params.swarm.count)
+        return _edge_formation(draw, w, n)
     if formation != "free":
-        return _formation(draw, w, params.swarm.count, formation)
+        return _formation(draw, w, n, formation)
     placed: list[tuple[float, float, float]] = []
     rows: list[tuple[Fraction, Fraction, Fraction]] = []
     annulus: list[tuple[int, float]] = []
     kinds: list[str] = []
     filler: random.Random | None = None
-    for _ in range(params.swarm.count):
+    for _ in range(n):
         for _attempt in range(ATTEMPTS):
             kind = draw(st.sampled_from(PLACEMENTS))
             x, y, h, g = _place_one(draw, w, kind, placed, annulus)
@@ -537,7 +543,10 @@ def _placements(draw: st.DrawFn, params: Params) -> tuple[tuple[tuple[Fraction, 
                 break
         else:
             # no drawn spot was safe (the drawn values cluster where a large swarm is already
-            # crowded): uniform tries from one drawn seed, drawn at the first such robot only
+            # crowded): in a large swarm, uniform tries from one drawn seed, drawn at the first
+            # such robot only; a smaller swarm's case is rejected, as it always was
+            if n < LARGE_SWARM:
+                assume(False)   # no safe spot for this robot: reject the case
             if filler is None:
                 filler = random.Random(draw(st.integers(0, 2**32 - 1)))
             spot = _fill(w, filler, placed)
