@@ -262,9 +262,11 @@ def hull_vertex_bound(env: Environment, r_s: Fraction) -> int:
 
 
 def hull_vertices_at_most(params: Params) -> int:
-    """``min(n, H)``: at most how many vertices the robots' convex hull has in a state that meets
-    T1's and T3's invariants, ``H`` being :func:`hull_vertex_bound` (docs/theory.md T7, step 1)."""
-    return min(params.swarm.count, hull_vertex_bound(params.environment, params.robot.r_safe))
+    """``min(n, max(H, 2))``: at most how many vertices the robots' convex hull has in a state that
+    meets T1's and T3's invariants, ``H`` being :func:`hull_vertex_bound` (docs/theory.md T7, step 1).
+    The perimeter bound speaks of hulls of two robots and more; one robot is a hull of one vertex, and
+    two robots never have fewer than two."""
+    return min(params.swarm.count, max(hull_vertex_bound(params.environment, params.robot.r_safe), 2))
 
 
 def cell_of(x: Fraction, size: Fraction) -> int:

@@ -138,3 +138,14 @@ def test_the_premise_counts_hull_vertices_not_robots() -> None:
     res = simulate(run, 1, 200, 5, trace=True, kernel="numpy")
     got = check_trace(run, res.trace, 0)
     assert got.steps == 200 and got.guaranteed == 200 and got.covered > 200 and got.violations == ()
+
+
+def test_one_robot_in_a_room_too_small_for_two_is_a_hull_of_one_vertex() -> None:
+    """``H`` counts hulls of two robots and more: in a 2 x 2 room (an inset of one point) it is 0,
+    yet one robot is a hull of one vertex, and the premise says so."""
+    text = _room_text("2.0", count=1).replace("required = 6", "required = 1")
+    prm = P.loads(text, "tiny.toml")
+    assert _bound(prm) == 0 and geometry.hull_vertices_at_most(prm) == 1
+    res = check_params(prm, theory="corrected")
+    c = next(c for c in res.corrected if c.id == "corrected.deadlock.halfplane")
+    assert dict(c.values)["m"] == "1" and "m = 0" not in c.message
