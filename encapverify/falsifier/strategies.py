@@ -419,7 +419,7 @@ def _lattice_cols(w: _World, n: int, kind: str) -> tuple[int, int]:
     most = min(n, int(width / s - (0.5 if kind == "hex" else 0.0)) + 1)
     lines = int(height / across) + 1 if height >= 0 else 0
     least = max(2, -(-n // lines)) if lines > 0 else n + 1
-    return (2, max(2, n)) if least <= 2 and most >= n else (least, most)
+    return least, most
 
 
 def _into_box(w: _World, points: list[tuple[float, float]]) -> list[tuple[float, float]]:
