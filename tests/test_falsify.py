@@ -243,7 +243,19 @@ def test_the_strategies_place_a_large_swarm() -> None:
 
     check()
     assert len(seen) == 30
-    assert {S.formation(c) for c in seen} > {"free"}               # lattices too, moved into the room
+    # a triangular lattice of the 80 drawn from the room's corner, where it sticks out, is moved in
+    # and is then safe: 14 robots a row, 1.31 apart, 6 rows (below the target's r_g^safe disk)
+    s = 1.31
+    lattice = [((k % 14 + 0.5 * (k // 14 % 2)) * s, (k // 14) * s * math.sqrt(3) / 2) for k in range(80)]
+    lo, hi = S._lattice_cols(w, 80, "hex")
+    assert lo <= 14 <= hi
+    moved = S._into_box(w, lattice)
+    assert min(x for x, _ in moved) == pytest.approx(1.0002, abs=1e-12) == min(y for _, y in moved)
+    placed: list[tuple[float, float, float]] = []
+    for x, y in moved:
+        assert w.safe(x, y, placed)
+        placed.append((x, y, 0.0))
+    assert not all(w.safe(x, y, []) for x, y in lattice)          # unmoved, it sticks out of the room
 
 
 def test_fixed_strategies_keep_the_file_parameters(reference: params.Params) -> None:
