@@ -109,8 +109,9 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "scheduled: its heard robots all lie e = pi/m - pi/64 behind the perpendicular to a heading of the "
         "certificate fall-back, which has d_max / 8 robot-certified (the half-plane lemma), and below those "
         "thresholds the boundary and target certificates pass every step of d_max; so a synchronous step without "
-        "motion needs every such vertex stopped or on the static-avoidance branch (noise-free readings; "
-        "docs/theory.md T8)",
+        "motion needs every such vertex stopped or on the static-avoidance branch; the same holds for the hull of "
+        "each hearing group (robots linked by centres less than beta_r + r_r apart), which hears no robot outside "
+        "it (noise-free readings; docs/theory.md T8)",
         ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.chord", "wall.below", "wall.free_step",
          "target.below", "target.free_step"),
         (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
@@ -137,8 +138,9 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "when every hull vertex with an exterior angle of at least 2 pi / m is stopped or on the static-avoidance "
              "branch (a boundary or target reading at or above its threshold), for hulls of more than 63 possible vertices (H = floor(P / r_r^safe), P the perimeter of the arena inset by "
              "r_e^safe), and for a group "
-             "stuck for good while other robots move, where points of F that no robot occupies but the readings do not rule out can block every heading "
-             "of every robot, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "
+             "stuck for good while other robots move, which by T8's corollary for hearing groups needs every wide vertex of "
+             "its own hull stopped or on the static-avoidance branch at every step, and where points of F that no robot "
+             "occupies but the readings do not rule out can block every heading of every robot, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "
              "corrected.deadlock.sensors, docs/theory.md Evidence)",
     ),
     Conclusion(

@@ -92,6 +92,28 @@ def test_the_check_fires_on_the_worst_case_certificates_jam() -> None:
     assert good.violations == () and good.covered >= 4 * 40
 
 
+def test_the_group_check_fires_on_each_of_two_jams() -> None:
+    """Two worst-case 3 x 3 grids far apart are two hearing groups. The whole swarm's hull has only
+    the outer corners of the two grids; each group's hull has its own four, every one a violation
+    at every step (the corollary for groups covers the inner corners too)."""
+    text = CORRECTED.read_text()
+    rs = float(P.load(CORRECTED).robot.r_safe)
+    pts = [[3.0 + rs * i + 11.0 * g, 3.0 + rs * j, 0.0] for g in range(2) for i in range(3) for j in range(3)]
+    text = text.replace("count = 10 ", "count = 18 ").replace("[swarm]\n", f"[swarm]\ninitial = {pts}\n", 1)
+    wrong = P.loads(text.replace('preset = "corrected"', 'preset = "corrected"\nrobot_avoidance = "certificate"'), "grids.toml")
+    res = simulate(wrong, episodes=1, steps=20, seed=1, trace=True)
+    assert res.trace is not None
+    from encapverify.sim.hull import hearing_groups
+
+    groups = hearing_groups(res.trace.positions[0, 0], float(wrong.robot.beta + wrong.robot.radius))
+    assert sorted(sorted(g.tolist()) for g in groups) == [list(range(9)), list(range(9, 18))]
+    out = check_trace(wrong, res.trace)
+    corners = {0, 2, 6, 8, 9, 11, 15, 17}
+    assert {r for _, r in out.violations} == corners and len(out.violations) == 8 * 20 == out.covered
+    # the whole swarm's hull has a vertex of exterior angle >= 2 pi / 18 at the four outer corners only
+    assert wide_vertices(res.trace.positions[0, 0], 18).tolist() != [] and out.grouped == 4 * 20
+
+
 def test_t8_on_random_starts_of_the_corrected_design() -> None:
     prm = P.load(CORRECTED)
     for cid in ("corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold.t1"):

@@ -1,7 +1,9 @@
 """Theorem T8 checked on a trace (docs/theory.md T8): every vertex of the robots' convex hull
 whose exterior angle is at least ``2 pi / m`` (``m = min(n, H)``, at most how many vertices the
 hull can have in the arena: :func:`encapverify.geometry.hull_vertices_at_most`), that is not stopped (Assumption 2) and whose
-readings are below both static thresholds, moves at every step it is scheduled to decide.
+readings are below both static thresholds, moves at every step it is scheduled to decide; and so
+does every such vertex of the hull of each hearing group (robots linked by centres within ``beta_r +
+r_r``, the reach of hearing), which hears no robot outside its group (T8's corollary for groups).
 
 The check recomputes what the theorem's hypotheses need from the trace alone: the hull and its
 exterior angles from the positions, which robots are stopped from the encapsulation steps, and
@@ -23,6 +25,10 @@ from encapverify.sim import numpy_path as NP
 from encapverify.sim.result import Trace
 from encapverify.sim.setup import Setup, build, trace_schedule
 
+HEARING_SLACK = 1e-9
+"""Two robots are in one hearing group when their centres are at most ``(beta_r + r_r) (1 +
+HEARING_SLACK)`` apart: a robot hears another only when one of its sensors is within ``beta_r`` of
+it, so its centre within ``beta_r + r_r`` (the slack makes the groups, if anything, larger)."""
 ANGLE_SLACK = 1e-9
 """A vertex counts when its exterior angle is at least ``2 pi / m (1 + ANGLE_SLACK)``, so that a
 float angle a hair above the exact bound never brings in a vertex the theorem does not cover."""
@@ -41,6 +47,9 @@ class HullCheck:
     """The steps examined (every step of the episode with ``count``)."""
     guaranteed: int = 0
     """Of those, the steps at which T8 covered at least one robot, so that some robot had to move."""
+    grouped: int = 0
+    """Of ``covered``, the decisions covered through a hearing group only (a wide vertex of the group's
+    hull that is not one of the whole swarm's): T8's corollary for groups (docs/theory.md T8)."""
 
 
 def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
@@ -80,6 +89,38 @@ def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
     return np.array(wide, dtype=int)
 
 
+def hearing_groups(points: np.ndarray, reach: float) -> list[np.ndarray]:
+    """The robots of ``points`` split into hearing groups: the connected components of the graph
+    whose edges join centres at most ``reach (1 + HEARING_SLACK)`` apart. No robot hears one
+    outside its group."""
+    from scipy.spatial import cKDTree
+
+    k = len(points)
+    parent = list(range(k))
+
+    def root(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for a, b in cKDTree(points).query_pairs(reach * (1 + HEARING_SLACK), output_type="ndarray"):
+        parent[root(int(a))] = root(int(b))
+    groups: dict[int, list[int]] = {}
+    for a in range(k):
+        groups.setdefault(root(a), []).append(a)
+    return [np.array(g, dtype=int) for g in groups.values()]
+
+
+def wide_group_vertices(points: np.ndarray, reach: float, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices of every hearing group's hull whose exterior angle is at least ``2 pi / m``
+    (:func:`wide_vertices`), and which of them are wide vertices of the whole swarm's hull too."""
+    whole = set(wide_vertices(points, m).tolist())
+    out = [g[wide_vertices(points[g], m)] for g in hearing_groups(points, reach)]
+    wide = np.concatenate(out) if out else np.zeros(0, dtype=int)
+    return wide, np.array([int(v) in whole for v in wide], dtype=bool)
+
+
 def stopped_before(setup: Setup, trace: Trace, episode: int, t: int) -> np.ndarray:
     """The robots stopped before step ``t``: inside the annulus of a target encapsulated at a step
     before ``t``, at that step (Assumption 2)."""
@@ -115,7 +156,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
     pos, gam = trace.positions[episode], trace.headings[episode]
     decides = trace_schedule(params, schedule, len(pos) - 1)
     end = int(trace.end_step[episode])
-    covered = near = examined = guaranteed = 0
+    covered = near = examined = guaranteed = grouped = 0
     bad: list[tuple[int, int]] = []
     still = np.zeros((len(pos), n), dtype=bool)
     still[1:] = np.all(pos[1:] == pos[:-1], axis=2)
@@ -124,10 +165,11 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
             continue
         examined += 1
         stopped = stopped_before(setup, trace, episode, t)
-        wide = wide_vertices(pos[t - 1], max(m, 2))
-        wide = wide[~stopped[wide] & decides[t, wide]]
+        wide, of_swarm = wide_group_vertices(pos[t - 1], setup.beta_r + setup.r, max(m, 2))
+        keep = ~stopped[wide] & decides[t, wide]
         if not count:
-            wide = wide[still[t, wide]]
+            keep &= still[t, wide]
+        wide, of_swarm = wide[keep], of_swarm[keep]
         if wide.size == 0:
             continue
         x, y = pos[t - 1, wide, 0], pos[t - 1, wide, 1]
@@ -138,7 +180,8 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
         tr = NP.triggers(setup, zg, gdom, ze)
         ok = ~tr.static
         covered += int(ok.sum())
+        grouped += int((ok & ~of_swarm).sum())
         guaranteed += int(ok.any())
         near += int((ok & ((tr.Ze > 0) | (tr.Zg > 0))).sum())
         bad += [(t, int(r)) for r in wide[ok & still[t, wide]]]
-    return HullCheck(covered, near, tuple(bad), examined, guaranteed)
+    return HullCheck(covered, near, tuple(bad), examined, guaranteed, grouped)
