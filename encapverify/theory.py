@@ -138,9 +138,10 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "when every hull vertex with an exterior angle of at least 2 pi / m is stopped or on the static-avoidance "
              "branch (a boundary or target reading at or above its threshold), for hulls of more than 63 possible vertices (H = floor(P / r_r^safe), P the perimeter of the arena inset by "
              "r_e^safe), and for a group "
-             "stuck for good while other robots move, which by T8's corollary for hearing groups needs every wide vertex of "
-             "its own hull stopped or on the static-avoidance branch at every step, and where points of F that no robot "
-             "occupies but the readings do not rule out can block every heading of every robot, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "
+             "stuck for good while other robots move within hearing range of it (beta_r + r_r; at a step with none in range, "
+             "T8's corollary for hearing groups needs every wide vertex of the group's own hull stopped or on the "
+             "static-avoidance branch), where points of F that no robot occupies but the readings do not rule out can "
+             "block every heading of every robot, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "
              "corrected.deadlock.sensors, docs/theory.md Evidence)",
     ),
     Conclusion(
