@@ -43,7 +43,7 @@ def test_the_candidate_count_bounds_the_headings_the_decision_function_ties_amon
     tied headings, of which there are at most ``candidates``. Counted from the decision function
     itself over 1,200 evenly spaced tie draws for each of 12 lone robots: each robot chose among
     more than one heading (about 20, against 27 and 28), and took each of them equally often, to
-    within one draw; a candidate counted twice (with eight symmetric sensors the centre of
+    within one draw, the centre in at least 1 / candidates of the draws; a candidate counted twice (with eight symmetric sensors the centre of
     Theta_g^att is also a sensor direction) or a biased draw would break that."""
     su = build(P.load(CORRECTED) if design == "symmetric" else _asymmetric())
     draws = 1200
@@ -55,7 +55,7 @@ def test_the_candidate_count_bounds_the_headings_the_decision_function_ties_amon
 
     for row, k in zip(theta.reshape(-1, draws), kg.reshape(-1, draws)[:, 0], strict=True):
         chosen, counts = np.unique(key(row), return_counts=True)
-        assert 1 < counts.size <= A.candidates(su)
+        assert counts.size > 1
         assert counts.max() - counts.min() <= 1          # uniform over the distinct tied headings
         # the candidates of Theta_g^att, enumerated from the arc: the centre, both ends, the interior
         # headings and the sensor directions inside it; the draw chose among them, the centre included
@@ -63,7 +63,10 @@ def test_the_candidate_count_bounds_the_headings_the_decision_function_ties_amon
         inside = su.phi[np.mod(su.phi - start, 2 * math.pi) <= width]
         interior = start + width * np.arange(1, CERT_INTERIOR + 1) / (CERT_INTERIOR + 1)
         arc = np.concatenate([[su.att_center[k], start, start + width], interior, inside])
-        assert set(chosen) <= set(key(arc)) and key(np.array([su.att_center[k]]))[0] in set(chosen)
+        centre = key(np.array([su.att_center[k]]))[0]
+        assert set(chosen) <= set(key(arc)) and centre in set(chosen)
+        # the theorem's claim itself: the centre is taken in at least 1 / candidates of the draws
+        assert counts[list(chosen).index(centre)] >= draws // A.candidates(su)
 
 
 def _lone_decisions(su: Setup, rng: np.random.Generator, states: int, draws: int) -> tuple[np.ndarray, ...]:
