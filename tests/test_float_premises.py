@@ -182,7 +182,7 @@ def test_the_sensor_disks_are_used_when_2_beta_e_is_below_the_diameter_exactly_b
     assert _verdicts(text)["corrected.boundary.reading"] == Verdict.HOLDS
     prm = loads(text, "f.toml")
     su = build(prm)
-    assert su.boundary_sensor_disks and not 2.0 * su.env_beta < su.env_diameter
+    assert su.boundary_sensor_disks and not 2.0 * su.env_beta < 2.0 * float(prm.environment.radius)
     res = simulate(prm, [0, 1], 60, 1, trace=True)
     assert res.trace is not None
     checks = [approach.check_trace(prm, res.trace, e) for e in range(2)]

@@ -74,7 +74,7 @@ def test_boundary_reading_is_at_least_the_straight_wall(arena: str, law: str) ->
     text = ARENAS[arena].replace('beta = 2.0                         # beta_e\nsignal = { law = "inverse_square" }',
                                  f"beta = 2.0\nsignal = {law}")
     su = setup_of(text)
-    assert 2 * su.env_beta < su.env_diameter
+    assert su.boundary_sensor_disks          # 2 beta_e < diam(C) and r_r <= r_e^safe, decided exactly
     rng = np.random.default_rng(5)
     # the exponential law's line source is a quadrature, inverted by bisection: fewer points
     P = points_near_boundary(su, rng, 1000 if "exponential" in law else 4000)

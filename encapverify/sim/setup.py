@@ -119,9 +119,6 @@ class Setup:
     noise_trunc: float = 1.0
     noise_trunc_static: float = 1.0
     use_grid: bool = False
-    env_diameter: float = 0.0
-    """Diameter of the arena ``C`` in doubles (the certificate's ``2 beta_e < diam(C)`` is decided
-    exactly instead: :attr:`boundary_sensor_disks`)."""
     boundary_sensor_disks: bool = False
     """Whether the boundary certificate may use the sensors' disks ``D(A_k, eta_k)``: the reading
     lemma needs ``2 beta_e < diam(C)`` and the sensors inside ``C`` (``r_r <= r_e^safe``), decided
@@ -237,7 +234,6 @@ def build(params: Params) -> Setup:
         assert env.radius is not None
         shape, edges, R = 1, np.zeros((0, 5)), float(env.radius)
         bbox = (-R, -R, R, R)
-        diam = 2.0 * R
         diam2 = (2 * env.radius) ** 2
     else:
         from encapverify import geometry
@@ -258,7 +254,6 @@ def build(params: Params) -> Setup:
         xs, ys = [v[0] for v in vs], [v[1] for v in vs]
         bbox = (min(xs), min(ys), max(xs), max(ys))
         diam2 = geometry.diameter2(env.polygon())
-        diam = math.sqrt(float(diam2))
     e_I = scale * signals.safe_threshold(env.signal, float(env.beta), float(env.r_safe), r, d_max, half_max_gap, line=True)
     qx, qw = signals.quadrature_rule()
 
@@ -294,7 +289,7 @@ def build(params: Params) -> Setup:
         run_after_success=bool(params.controller.get("run_after_success", False)),
         noise_level=float(nz.level), noise_mode=nz.mode, noise_trunc=float(nz.truncate),
         noise_trunc_static=float(min(nz.truncate, nz.truncate_static)),
-        env_diameter=diam, boundary_sensor_disks=(2 * env.beta) ** 2 < diam2 and rb.radius <= env.r_safe, use_grid=use_grid, cell=max(beta_r + r, float(rb.r_safe), math.sqrt((bbox[2] - bbox[0]) * (bbox[3] - bbox[1]) / max(n, 1))),
+        boundary_sensor_disks=(2 * env.beta) ** 2 < diam2 and rb.radius <= env.r_safe, use_grid=use_grid, cell=max(beta_r + r, float(rb.r_safe), math.sqrt((bbox[2] - bbox[0]) * (bbox[3] - bbox[1]) / max(n, 1))),
     )
 
 
