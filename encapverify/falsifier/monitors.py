@@ -337,12 +337,12 @@ T9_WHAT = "T9 (docs/theory.md):"
 T10_WHAT = "T10 (docs/theory.md):"
 T11_WHAT = "T11 (docs/theory.md):"
 APPROACH_WHAT = (T9_WHAT, T10_WHAT, T11_WHAT)
+"""How a liveness finding of the approach check (:func:`approach`) begins: a counterexample to a
+proved theorem, unlike a run that merely missed a target (``str.startswith`` takes the tuple)."""
 SILENT = "hearing nothing while a target emitted"
 QUIET = "hearing no robot or target and reading the boundary below I_e^safe while a target emitted"
 TURN = "did not turn by 2 pi u, its random-walk draw"
 """How T10's and T11's findings name the robot's state and a wrong turn."""
-"""How a liveness finding of the approach check (:func:`approach`) begins: a counterexample to a
-proved theorem, unlike a run that merely missed a target (``str.startswith`` takes the tuple)."""
 
 
 LIVENESS_THEOREMS = ("target_approach", "target_search", "quiet_search")

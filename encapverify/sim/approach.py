@@ -190,7 +190,9 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
         u = episode_streams(int(trace.seed), int(trace.episodes[episode]))["theta"].random((len(pos) - 1, n))
         turned = gam[tt, who] == wrap(gam[tt - 1, who] + u[tt - 1, who] * TWO_PI)
     misturned, quiet_misturned = silent & ~turned, quiet & ~turned
+
     def pairs(mask: np.ndarray) -> tuple[tuple[int, int], ...]:
+        """The (step, robot) of every decision in ``mask``."""
         return tuple((int(t), int(r)) for t, r in zip(tt[mask], who[mask], strict=True))
 
     runs: list[int] = []
@@ -199,9 +201,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
         edges = np.flatnonzero(np.diff(np.concatenate([[0], on, [0]])))
         runs += [int(b - a) for a, b in zip(edges[::2], edges[1::2], strict=True)]
     return ApproachCheck(int(attract.sum()), int((attract & (before * before - after * after >= kap)).sum()),
-                         tuple((int(t), int(r)) for t, r in zip(tt[farther], who[farther], strict=True)), int(avoid.sum()),
-                         tuple((int(t), int(r)) for t, r in zip(tt[outside], who[outside], strict=True)), tuple(runs),
-                         int(centred.sum()), tuple((int(t), int(r)) for t, r in zip(tt[slow], who[slow], strict=True)),
-                         int(silent.sum()), tuple((int(t), int(r)) for t, r in zip(tt[short], who[short], strict=True)),
+                         pairs(farther), int(avoid.sum()), pairs(outside), tuple(runs),
+                         int(centred.sum()), pairs(slow), int(silent.sum()), pairs(short),
                          int(toward.sum()), tuple(float(v) for v in bearing[silent]),
                          pairs(misturned), draws, int(quiet.sum()), pairs(quiet_short), pairs(quiet_misturned))
