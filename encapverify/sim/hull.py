@@ -93,23 +93,16 @@ def hearing_groups(points: np.ndarray, reach: float) -> list[np.ndarray]:
     """The robots of ``points`` split into hearing groups: the connected components of the graph
     whose edges join centres at most ``reach (1 + HEARING_SLACK)`` apart. No robot hears one
     outside its group."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
 
     k = len(points)
-    parent = list(range(k))
-
-    def root(a: int) -> int:
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
-    for a, b in cKDTree(points).query_pairs(reach * (1 + HEARING_SLACK), output_type="ndarray"):
-        parent[root(int(a))] = root(int(b))
-    groups: dict[int, list[int]] = {}
-    for a in range(k):
-        groups.setdefault(root(a), []).append(a)
-    return [np.array(g, dtype=int) for g in groups.values()]
+    pairs = cKDTree(points).query_pairs(reach * (1 + HEARING_SLACK), output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(k, k))
+    _count, label = connected_components(graph, directed=False)
+    order = np.argsort(label, kind="stable")
+    return np.split(order, np.flatnonzero(np.diff(label[order])) + 1)
 
 
 def wide_group_vertices(points: np.ndarray, reach: float, m: int) -> tuple[np.ndarray, np.ndarray]:
