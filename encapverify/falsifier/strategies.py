@@ -550,9 +550,8 @@ def _placements(draw: st.DrawFn, params: Params) -> tuple[tuple[tuple[Fraction, 
             if filler is None:
                 filler = random.Random(draw(st.integers(0, 2**32 - 1)))
             spot = _fill(w, filler, placed)
-            if spot is None:
-                assume(False)   # no safe spot for this robot: reject the case
-                return (), ()
+            assume(spot is not None)   # no safe spot for this robot: reject the case
+            assert spot is not None
             placed.append((float(spot[0]), float(spot[1]), float(spot[2])))
             rows.append(spot)
             kinds.append("random")
