@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from encapverify.proofs.corrected_claims import (
+    _annulus_keep,
     _approach_progress,
     _cert_arc,
     _cert_contact,
@@ -997,6 +998,20 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "hears the target (block hear).",
         lambda: _walk_progress(),
         lambda: _walk_progress(nudge=True), "lets the heading deviate up to 90 degrees and alpha exceed 60 degrees",
+    ),
+    Obligation(
+        "annulus.keep", "corrected controller (docs/theory.md T12)",
+        "in the annulus, a decision that is not a fall-back keeps the robot within r_g^encap, whatever robots it hears",
+        "corrected", "proved",
+        "For every distance D <= E = r_g^encap to the one target g the robot hears: on the attraction branch, a step "
+        "d <= 2 d_g cos(worst) (the worst-case cap, eq8.step.worst, which the certificates only shorten) with "
+        "D >= d_g (v1.estimate.outside) and cos(gamma) >= cos(worst) >= 0 leaves |c + s - g| <= D <= E (block "
+        "attract); on the static branch for g (its threshold fires, so D <= r_r + d_max + f(r_g^safe)), a step of at "
+        "most d_max in any direction leaves |c + s - g| <= E when E >= r_r + 2 d_max + f(r_g^safe) "
+        "(audit.liveness.annulus; block avoid).",
+        lambda: _annulus_keep(),
+        lambda: _annulus_keep(nudge=True),
+        "also admits the fall-back: a step of at most d_max along any heading from anywhere in the annulus",
     ),
     Obligation(
         "hp.nearest", "corrected controller (docs/theory.md T7)",

@@ -590,6 +590,43 @@ def _approach_progress(nudge: bool = False) -> list[Block]:
     return [*out, b2, b3]
 
 
+def _annulus_keep(nudge: bool = False) -> list[Block]:
+    """docs/theory.md T12: a robot in the annulus ``A_g`` (``D <= r_g^encap``) that hears ``g`` alone and
+    reads the boundary below its threshold is still within ``r_g^encap`` after a decision that is not
+    a fall-back, whatever robots it hears (their certificate only shortens a step). Block attract: on
+    the attraction branch the step ``d`` is at most the worst-case cap ``2 d_g cos(worst)``
+    (eq8.step.worst), with ``D >= d_g`` and the true direction's ``cos(gamma) >= cos(worst)``, so
+    ``|c + s - g|^2 <= D^2 <= (r_g^encap)^2``. Block avoid: when ``g``'s threshold fires some sensor is
+    within ``l_g = d_max + f(r_g^safe)`` of ``g``, so ``D <= r_r + l_g``, and a step of at most
+    ``d_max`` in any direction stays within ``r_r + 2 d_max + f(r_g^safe) <= r_g^encap``
+    (``audit.liveness.annulus``, v5.annulus.exact). The wrong variant also admits the fall-back: a step
+    of at most ``d_max`` in any direction from anywhere in the annulus."""
+    b = Block(label="fall-back" if nudge else "attract")
+    D, E, dg, d, k, m = b.reals("D E dg d k m")
+    b.assume(And(D > 0, D <= E), "D = the distance to g, in the annulus: 0 < r_g^safe < D <= E = r_g^encap")
+    if nudge:
+        dm = b.real("dm")
+        b.assume(And(dm > 0, k >= -1, k <= 1, d >= 0, d <= dm),
+                 "the wrong variant: the fall-back's step, at most d_max = dm along any heading (k = cos(gamma))")
+    else:
+        b.assume(And(dg >= 0, D >= dg), "D >= d_g: Eq. 6 never overestimates a target outside the robot (v1.estimate.outside)")
+        b.assume(And(m >= 0, k >= m, k <= 1),
+                 "k = cos(gamma) of the true target direction >= m = cos(worst) >= 0 (eq8.step.worst, block edge)")
+        b.assume(And(d >= 0, d <= 2 * dg * m),
+                 "0 <= d <= 2 d_g cos(worst): the attraction cap, which the certificates' SafeStep only shortens")
+    b.claim(D * D - 2 * d * D * k + d * d <= E * E)
+    if nudge:
+        return [b]
+    b2 = Block(label="avoid")
+    D, E, r, dm, f, d, k = b2.reals("D E r dm f d k")
+    b2.assume(And(r > 0, dm > 0, f >= 0, D >= 0), "r = r_r, dm = d_max, f = f(r_g^safe) (Eq. 10's root)")
+    b2.assume(D <= r + dm + f, "the threshold fires: some sensor is within l_g = d_max + f of g, so D <= r_r + l_g")
+    b2.assume(E >= r + 2 * dm + f, "audit.liveness.annulus: r_g^encap >= r_r + 2 d_max + f(r_g^safe) (v5.annulus.exact)")
+    b2.assume(And(d >= 0, d <= dm, k >= -1, k <= 1), "a step of at most d_max along any heading (k = cos(gamma))")
+    b2.claim(D * D - 2 * d * D * k + d * d <= E * E)
+    return [b, b2]
+
+
 def _walk_progress(nudge: bool = False) -> list[Block]:
     """docs/theory.md T10: a robot alone and deep inside the arena walks: its random heading is
     uniform, and its step is ``d_max``. Block reach: ``corrected.target.free_step`` (with
