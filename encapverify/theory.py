@@ -193,9 +193,20 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
          "corrected.deadlock.sensors"),
     ),
     Conclusion(
+        "annulus_keep",
+        "a robot not stopped by Assumption 2 that is in the annulus A_g of the one emitting target it hears and reads "
+        "the boundary below I_e^safe is still in A_g after each of its decisions that is not a fall-back, whatever "
+        "robots it hears: on the attraction branch its step never takes it farther from the target, and on the static "
+        "branch for that target it ends within r_g^encap; so while no such robot falls back, the number of robots in "
+        "A_g never falls (noise-free readings; the fall-back can take a robot out, docs/theory.md T12 and R3)",
+        ("v1.reading", "v1.estimate.outside", "eq8.step.worst", "v5.annulus.exact", "annulus.keep", "cert.arc"),
+        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.target", "safety.initial_clearance",
+         "corrected.target.threshold_scale", "corrected.sensors.float_gap", "audit.liveness.annulus"),
+    ),
+    Conclusion(
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
-        ("v5.annulus.exact", "eq18.inner", "approach.progress", "walk.progress"),
+        ("v5.annulus.exact", "eq18.inner", "approach.progress", "walk.progress", "annulus.keep"),
         (*EVERY_CONCLUSION, "model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
          "audit.liveness.capacity"),
         open="proved for a robot alone with one target, which reaches the annulus with probability 1 and stays in it "
@@ -212,7 +223,9 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "cites a random-walk lemma for one robot, not for a swarm whose members block each other), that they "
              "approach it while they hear other robots or read a boundary at or above its threshold (where the "
              "certificates may shorten or refuse the centre step), and that n_g of them are in the annulus at one "
-             "step; these rest on deadlock freedom, proved only in part (see deadlock)",
+             "step: a robot in the annulus stays there at every decision but a fall-back (annulus_keep, docs/theory.md "
+             "T12), and the fall-back does take robots out of it (docs/theory.md R3); these rest on deadlock freedom, "
+             "proved only in part (see deadlock)",
     ),
 )
 

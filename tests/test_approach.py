@@ -456,13 +456,15 @@ def test_a_theorem_finding_outranks_a_missed_target_in_an_earlier_episode(monkey
 
 def test_each_liveness_theorem_is_checked_on_the_cases_that_meet_its_own_premises() -> None:
     """A case failing only T9's threshold-scale premise is still checked against T10, whose premises
-    it meets; one failing a premise of both is checked against neither; the paper's space, never."""
+    it meets; one failing a premise of both is checked against neither; T12 needs the threshold
+    scale and the annulus bound but not the boundary's premises; the paper's space, never."""
     from encapverify.falsifier.search import checks_theorem
 
-    assert checks_theorem(True, "liveness", ()) == ("target_approach", "target_search", "quiet_search")
+    assert checks_theorem(True, "liveness", ()) == ("target_approach", "target_search", "quiet_search", "annulus_keep")
     assert checks_theorem(True, "liveness", ("corrected.target.threshold_scale",)) == ("target_search", "quiet_search")
-    assert checks_theorem(True, "liveness", ("corrected.boundary.free_step",)) == ("target_approach", "quiet_search")
-    assert checks_theorem(True, "liveness", ("corrected.boundary.below_threshold",)) == ("target_search",)
+    assert checks_theorem(True, "liveness", ("corrected.boundary.free_step",)) == ("target_approach", "quiet_search", "annulus_keep")
+    assert checks_theorem(True, "liveness", ("corrected.boundary.below_threshold",)) == ("target_search", "annulus_keep")
+    assert checks_theorem(True, "liveness", ("audit.liveness.annulus",)) == ("target_search", "quiet_search")
     assert checks_theorem(True, "liveness", ("corrected.model",)) == ()
     assert checks_theorem(False, "liveness", ()) == () and checks_theorem(True, "safety", ()) == ()
     assert checks_theorem(True, "deadlock", ()) == ("hull_deadlock",)
@@ -566,3 +568,64 @@ def test_a_threshold_scaled_up_gives_t11_findings_that_the_monitor_reports() -> 
                    ep.start_offset, episode=e, seed=1)
     assert f is not None and f.what.startswith(M.T11_WHAT) and (f.step, f.robots) == (first[0], (first[1],))
     assert M.theorems_named(f.what) == ("quiet_search",)
+
+
+def _target_distance(prm: P.Params, xy: np.ndarray) -> float:
+    cx, cy = (float(v) for v in prm.targets[0].center)
+    return math.hypot(float(xy[0]) - cx, float(xy[1]) - cy)
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+def test_t12_in_the_annulus_only_a_fall_back_takes_a_robot_out(kernel: str) -> None:
+    """T12 and R3 (docs/theory.md) on `examples/corrected.toml`, episode 19 of seed 1: no decision in
+    the annulus that is not a fall-back leaves it, and three fall-backs do, each a full step of d_max
+    that takes the robot farther from the target, which no attraction step can (eq8.step.worst) and no
+    static step does there (its threshold does not fire so far out). Both simulator paths."""
+    prm = P.load(CORRECTED)
+    su = build(prm)
+    res = simulate(prm, [19], 130, 1, trace=True, kernel=kernel)
+    tr = res.trace
+    assert tr is not None
+    out = A.check_trace(prm, tr, 0)
+    assert out.annulus > 100 and out.left == ()
+    assert out.exits == ((121, 6), (123, 4), (125, 4)) and out.fallbacks >= len(out.exits)
+    pos = tr.positions[0]
+    r_safe, r_encap = float(prm.targets[0].r_safe), float(prm.targets[0].r_encap)
+    l_g = su.d_max + math.sqrt(r_safe ** 2 + su.r ** 2 - 2 * su.r * r_safe * math.cos(math.pi / 8))  # Eq. 10
+    for t, r in out.exits:
+        before, after = _target_distance(prm, pos[t - 1, r]), _target_distance(prm, pos[t, r])
+        assert r_safe < before <= r_encap < after and before > l_g + su.r
+        assert math.hypot(*(pos[t, r] - pos[t - 1, r])) == pytest.approx(su.d_max, rel=1e-12)
+        assert after - before > 0.9 * su.d_max
+
+
+def test_t12_check_finds_the_paper_annulus_and_the_monitor_reports_it() -> None:
+    """Power of the T12 check: with `r_g^encap = 2.14`, Lemma V.5 (2)'s bound (`v5.annulus` refuted,
+    premise audit.liveness.annulus violated), robots on the static branch for the target step out of
+    the annulus at decisions that are not fall-backs; the falsifier's monitor reports the first as a T12
+    finding, and not when T12 is left out of the theorems it checks."""
+    from encapverify.falsifier import monitors as M
+
+    text = CORRECTED.read_text()
+    assert "r_encap = 2.2 " in text
+    prm = P.loads(text.replace("r_encap = 2.2 ", "r_encap = 2.14 "), "narrow.toml")
+    su = build(prm)
+    res = simulate(prm, [0, 1, 2], 1500, 1, trace=True)
+    tr = res.trace
+    assert tr is not None
+    checks = [A.check_trace(prm, tr, e) for e in range(3)]
+    e = next(i for i, c in enumerate(checks) if c.left)
+    t, r = checks[e].left[0]
+    pos = tr.positions[e]
+    assert 2.0 < _target_distance(prm, pos[t - 1, r]) <= 2.14 < _target_distance(prm, pos[t, r])
+    x, y = pos[t - 1, r]
+    sx, sy = NP.sensor_points(su, np.array([x]), np.array([y]), tr.headings[e, t - 1, [r]])
+    zg, gdom = NP.target_readings(su, np.ones((1, 1), dtype=bool), sx, sy)
+    assert NP.triggers(su, zg, gdom, NP.boundary_readings(su, sx, sy)).trig_g[0]   # the static branch, no fall-back
+    ep = res.episodes[e]
+    args = (prm, pos, tr.headings[e], int(tr.end_step[e]), tr.encapsulated_at[e], ep.update_period, ep.start_offset)
+    f = M.approach(*args, episode=e, theorems=("annulus_keep",))
+    assert f is not None and f.what.startswith(M.T12_WHAT) and (f.step, f.robots) == (t, (r,))
+    assert M.theorems_named(f.what) == ("annulus_keep",)
+    g = M.approach(*args, episode=e, theorems=("target_search",))
+    assert g is None or not g.what.startswith(M.T12_WHAT)

@@ -437,11 +437,11 @@ def test_conclusions_scope_the_corrected_verdict_to_the_chosen_theorems(tmp_path
     assert [c.id for c in theory.resolve(["proved"])] == ["robot_safety", "robot_free_step", "boundary_safety",
                                                           "boundary_free_step", "target_safety", "pair_deadlock",
                                                           "crowd_deadlock", "hull_deadlock", "target_approach", "target_search",
-                                                          "quiet_search"]
+                                                          "quiet_search", "annulus_keep"]
 
 
 def test_the_proved_scope_passes_beside_r1_walls_and_fails_on_the_reference() -> None:
-    """``--conclusions proved`` covers T1 to T11, which need no corridor premise (an R1 chain has
+    """``--conclusions proved`` covers T1 to T12, which need no corridor premise (an R1 chain has
     both hull ends on the static branch, where T8 claims nothing): ``examples/corridor.toml`` passes
     it while the whole theory is violated; the reference, on the paper preset, fails it."""
     corridor = EXAMPLES / "corridor.toml"

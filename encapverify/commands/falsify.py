@@ -192,7 +192,7 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
             if lemma == "deadlock" and s.t8_episodes:
                 lines.append(f"theorem T8 (docs/theory.md) also checked at every step of {s.t8_episodes} deadlock episodes")
             if lemma == "liveness" and s.t9_t10_episodes:
-                lines.append(f"theorems T9 to T11 (docs/theory.md) also checked at every decision of {s.t9_t10_episodes} liveness episodes"
+                lines.append(f"theorems T9 to T12 (docs/theory.md) also checked at every decision of {s.t9_t10_episodes} liveness episodes"
                              + (f"; broken in {', '.join(s.theorem_counterexamples)}" if s.theorem_counterexamples else ""))
     lines.append("best margin: safety, smallest clearance minus r_s^safe (file units); deadlock, smallest share of "
                  "unfinished robots that moved at their latest update (0 without a deadlock: a stall shorter than "

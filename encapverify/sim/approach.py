@@ -1,4 +1,4 @@
-"""Theorems T9, T10 and T11 checked on a trace (docs/theory.md): a robot alone with one target
+"""Theorems T9 to T12 checked on a trace (docs/theory.md): a robot alone with one target
 approaches it, and one that hears no robot and no target walks at random with full steps.
 
 A decision is *covered* when the robot deciding it is not stopped (Assumption 2), hears no robot,
@@ -98,6 +98,16 @@ class ApproachCheck:
     quiet_misturned: tuple[tuple[int, int], ...] = ()
     """Of those, the decisions whose new heading is not the old one turned by ``2 pi u`` (violations of
     T11; empty when the check ran without the draws)."""
+    annulus: int = 0
+    """T12: decisions of robots in the annulus ``A_g`` of the one emitting target they hear, reading the
+    boundary below ``I_e^safe`` (robots may be heard)."""
+    left: tuple[tuple[int, int], ...] = ()
+    """Of those, the decisions that are not fall-backs after which the robot was out of ``A_g``:
+    violations of T12."""
+    fallbacks: int = 0
+    """Of the annulus decisions, the fall-backs (the attraction branch found no step), which T12 does not cover."""
+    exits: tuple[tuple[int, int], ...] = ()
+    """Of those fall-backs, the decisions after which the robot was out of ``A_g`` (docs/theory.md R3)."""
 
 
 def _alone(setup: Setup, active: np.ndarray, sx: np.ndarray, sy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -190,6 +200,16 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
         u = episode_streams(int(trace.seed), int(trace.episodes[episode]))["theta"].random((len(pos) - 1, n))
         turned = gam[tt, who] == wrap(gam[tt - 1, who] + u[tt - 1, who] * TWO_PI)
     misturned, quiet_misturned = silent & ~turned, quiet & ~turned
+    # T12: in the annulus, hearing that target alone and the boundary below its threshold, a decision
+    # that is not a fall-back keeps the robot in the annulus; whether it is a fall-back is the
+    # controller's own decision on the recomputed readings (it does not depend on the draws there)
+    r_in, r_out = setup.target_r_safe[gi], setup.target_r_encap[gi]
+    ring = (heard == 1) & ~tr.trig_e & (before > r_in) & (before <= r_out)
+    fell = np.zeros(ring.shape, dtype=bool)
+    if ring.any():
+        zero = np.zeros(int(ring.sum()))
+        fell[ring] = NP.decide(setup, zr[ring], zg[ring], gdom[ring], ze[ring], zero, zero, zero)[2] >= 3
+    out_after = (after <= r_in) | (after > r_out * (1 + DISTANCE_SLACK))
 
     def pairs(mask: np.ndarray) -> tuple[tuple[int, int], ...]:
         """The (step, robot) of every decision in ``mask``."""
@@ -204,4 +224,5 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
                          pairs(farther), int(avoid.sum()), pairs(outside), tuple(runs),
                          int(centred.sum()), pairs(slow), int(silent.sum()), pairs(short),
                          int(toward.sum()), tuple(float(v) for v in bearing[silent]),
-                         pairs(misturned), draws, int(quiet.sum()), pairs(quiet_short), pairs(quiet_misturned))
+                         pairs(misturned), draws, int(quiet.sum()), pairs(quiet_short), pairs(quiet_misturned),
+                         int(ring.sum()), pairs(ring & ~fell & out_after), int(fell.sum()), pairs(fell & out_after))
