@@ -453,7 +453,8 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
     out.append(("corrected", "corrected.sensors.float_gap", ctx.sensor_gap))
     out += [("corrected", "corrected.deadlock.sensors", ctx.pair_sensors), ("corrected", "corrected.deadlock.step", ctx.pair_step),
             ("corrected", "corrected.deadlock.step_floor", ctx.pair_floor), ("corrected", "corrected.deadlock.sensor_margin", ctx.pair_sensor_margin),
-            ("corrected", "corrected.deadlock.halfplane", ctx.halfplane), ("corrected", "corrected.boundary.below_threshold", ctx.boundary_below)]
+            ("corrected", "corrected.deadlock.halfplane", ctx.halfplane), ("corrected", "corrected.deadlock.halfplane_random", ctx.halfplane_random),
+            ("corrected", "corrected.boundary.below_threshold", ctx.boundary_below)]
     out += [("corrected", f"corrected.target.below_threshold.{t.name}", functools.partial(ctx.target_below, t)) for t in params.targets]
     out.append(("corrected", "corrected.target.threshold_scale", ctx.threshold_scale_one))
     out.append(("corrected", "corrected.deadlock.corridor", ctx.corridor))
@@ -1376,25 +1377,37 @@ class _Context:
         """T7: the half-plane lemma's sufficient condition at ``e = pi/m - pi/64``, ``m = min(n, H)``
         the most vertices the robots' hull can have (:func:`geometry.hull_vertices_at_most`), decided
         by :mod:`encapverify.halfplane` (obligations hp.nearest, hp.window, hp.sector)."""
+        return self._halfplane("corrected.deadlock.halfplane", False)
+
+    def halfplane_random(self) -> CheckResult:
+        """T13: the same condition at ``e = (63/64) pi/m``, for every ``m``: a uniform random heading
+        lies that far inside the widest outward cone with probability at least ``1 / (64 m)``."""
+        return self._halfplane("corrected.deadlock.halfplane_random", True)
+
+    def _halfplane(self, cid: str, random: bool) -> CheckResult:
+        """The half-plane condition for T7 (``random`` false: the fall-back's grid, ``m <= 63``) or
+        T13 (``random``: the random-walk heading, any ``m``)."""
         from encapverify import halfplane
 
-        cid = "corrected.deadlock.halfplane"
+        theorem = "T13" if random else "T7"
+        margin = halfplane.margin_random if random else halfplane.margin_for
         r = self.robot
         n = self.p.swarm.count
         m = geometry.hull_vertices_at_most(self.p)
         method = "exact (branch and bound over rational intervals)"
         sensors: int | tuple[Fraction, ...] = r.p if r.symmetric else tuple(r.sensor_angles_deg)
-        dsg = halfplane.design(r.radius, r.r_safe, r.beta, r.d_max, sensors, min(m, halfplane.MAX_ROBOTS))
+        dsg = halfplane.design(r.radius, r.r_safe, r.beta, r.d_max, sensors, 1)
+        dsg = replace(dsg, e=margin(m if random else min(m, halfplane.MAX_ROBOTS)))
         hull = (f"n = {n} robots" if m == n else
                 f"n = {n} robots, whose hull has at most m = {m} vertices in this arena (its perimeter over r_r^safe)")
 
         def fewer(more: str) -> str:
             """The repair: the largest swarm below ``m`` for which the premise holds."""
-            most = halfplane.largest_swarm(dsg, below=m)
+            most = halfplane.largest_swarm(dsg, below=m, margin=margin)
             return (f"lower swarm.count to {most} or fewer{more}" if most is not None else
-                    "no swarm size meets it for this robot: change robot.beta, robot.sensors or robot.d_max") + " (docs/theory.md T7)"
+                    "no swarm size meets it for this robot: change robot.beta, robot.sensors or robot.d_max") + f" (docs/theory.md {theorem})"
 
-        if m > halfplane.MAX_ROBOTS:
+        if not random and m > halfplane.MAX_ROBOTS:
             return self.simple(cid, False, None,
                                f"{hull}: T7 needs at most {halfplane.MAX_ROBOTS} hull vertices (the widest exterior angle "
                                f"of the hull, at least 2 pi / m, must hold a heading of the fall-back's {halfplane.GRID} "
@@ -1404,21 +1417,23 @@ class _Context:
         head = f"with {hull} (e = {e_deg:.4g} degrees), "
         values = [("n", str(n)), ("m", str(m)), ("e_deg", f"{e_deg:.17g}"), ("boxes", str(res.boxes))]
         if res.verdict == Verdict.HOLDS:
+            who = ("a hull vertex with an exterior angle of at least 2 pi / m has a certified step along its random heading "
+                   "whenever that heading lies e inside its outward cone" if random else
+                   "the hull robot with the widest exterior angle has a certified step in open space")
             return CheckResult(cid, premise(cid).paper, Verdict.HOLDS, None,
                                head + f"every point a step of d_max / 8 along h must keep clear of is ruled out by a sensor, "
-                               f"for every orientation ({res.boxes} boxes): the hull robot with the widest exterior angle "
-                               "has a certified step in open space", None, method, tuple(values))
+                               f"for every orientation ({res.boxes} boxes): {who}", None, method, tuple(values))
         if res.verdict == Verdict.UNKNOWN:
             return CheckResult(cid, premise(cid).paper, Verdict.UNKNOWN, None,
                                head + f"the branch and bound neither covered every point nor found an uncovered one within "
                                f"its budget ({res.boxes} boxes)",
-                               "move the design away from the edge of the condition (docs/theory.md T7)", method, tuple(values))
+                               f"move the design away from the edge of the condition (docs/theory.md {theorem})", method, tuple(values))
         assert res.omega is not None and res.theta is not None and res.rho is not None
         where = (f"with the robot's heading (sensor angle 0) at {float(res.omega) * 180:.6g} degrees from h, the point at bearing "
                  f"{float(res.theta) * 180:.6g} degrees and distance {float(res.rho):.9g} from the centre")
         return CheckResult(cid, premise(cid).paper, Verdict.VIOLATED, None,
                            head + f"a point a step of d_max / 8 along h must keep clear of is ruled out by no sensor ({where}): "
-                           "T7 does not cover this design", fewer(" (a larger margin e), or change robot.beta or robot.sensors"), method,
+                           f"{theorem} does not cover this design", fewer(" (a larger margin e), or change robot.beta or robot.sensors"), method,
                            tuple(values))
 
     def corridor(self) -> CheckResult:

@@ -46,6 +46,7 @@ from __future__ import annotations
 import functools
 import math
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from fractions import Fraction
 
@@ -108,6 +109,15 @@ def margin_for(n: int) -> Fraction:
     a swarm of ``n`` robots (one robot alone: as for two), less ``GRID_SLACK`` for the float
     headings. Not positive for ``n >= 64``."""
     return Fraction(1, max(n, 2)) - Fraction(1, GRID) - GRID_SLACK
+
+
+def margin_random(n: int) -> Fraction:
+    """``e / pi = 63 / (64 n) - 2^-40``: the margin of T13 (docs/theory.md), for a hull of at most ``n``
+    vertices (one robot alone: as for two). A uniform heading lies at least this far inside both ends
+    of an outward normal cone ``2 pi / n`` wide with probability at least ``1/n - e/pi > 1 / (64 n)``;
+    ``GRID_SLACK`` is taken off for the float headings, as in :func:`margin_for`. Positive for every
+    ``n``, and at least :func:`margin_for`'s."""
+    return Fraction(63, 64 * max(n, 2)) - GRID_SLACK
 
 
 def design(r_r: Fraction, r_s: Fraction, beta: Fraction, d_max: Fraction, sensors_deg: int | tuple[Fraction, ...],
@@ -370,17 +380,18 @@ def decide(dsg: Design, budget: int = WORK_BUDGET) -> Decision:
     return Problem(dsg).decide(budget)
 
 
-def largest_swarm(dsg: Design, budget: int = WORK_BUDGET, below: int = MAX_ROBOTS + 1) -> int | None:
-    """The largest ``n < below`` (and ``<= 63``) for which the condition holds with ``e =
-    margin_for(n)`` (it only gets harder as ``n`` grows, since ``Q_e`` grows), or None when it
-    holds for none; a search that stops on ``unknown`` counts as failing. A swarm size already
-    known to fail is a ``below``."""
-    lo, hi = 1, min(MAX_ROBOTS, below - 1)  # it holds at lo; the answer lies in lo .. hi
-    if decide(replace(dsg, e=margin_for(1)), budget).verdict != Verdict.HOLDS:
+def largest_swarm(dsg: Design, budget: int = WORK_BUDGET, below: int = MAX_ROBOTS + 1,
+                  margin: Callable[[int], Fraction] = margin_for) -> int | None:
+    """The largest ``n < below`` (and ``<= 63`` for :func:`margin_for`) for which the condition holds
+    with ``e = margin(n)`` (it only gets harder as ``n`` grows, since ``e`` shrinks and ``Q_e``
+    grows), or None when it holds for none; a search that stops on ``unknown`` counts as failing. A
+    swarm size already known to fail is a ``below``."""
+    lo, hi = 1, min(MAX_ROBOTS, below - 1) if margin is margin_for else below - 1  # it holds at lo; the answer lies in lo .. hi
+    if decide(replace(dsg, e=margin(1)), budget).verdict != Verdict.HOLDS:
         return None
     while lo < hi:
         mid = (lo + hi + 1) // 2
-        if decide(replace(dsg, e=margin_for(mid)), budget).verdict == Verdict.HOLDS:
+        if decide(replace(dsg, e=margin(mid)), budget).verdict == Verdict.HOLDS:
             lo = mid
         else:
             hi = mid - 1

@@ -442,6 +442,13 @@ PREMISES: tuple[Premise, ...] = (
         r"m = \min(n, \lfloor P / r_r^{\text{safe}} \rfloor) \leq 63,\quad D_{d_{\max}/8} \subseteq \cup_k B(A_k, m(\phi_k)) "
         r"\text{ for every orientation},\quad e = \frac{\pi}{m} - \frac{\pi}{64}"),
     Premise(
+        "corrected.deadlock.halfplane_random", "corrected",
+        "corrected controller, docs/theory.md T13 (obligations hp.nearest, hp.window, hp.sector)", None, "n/a", "n/a",
+        "the half-plane condition of `corrected.deadlock.halfplane` at `e = (63/64) pi/m`, for every `m = min(n, H)` "
+        "(no bound on `m`): a hull vertex whose random-walk heading lies `e` inside its outward cone has a certified "
+        "step along it, which a uniform heading does with probability at least `1 / (64 m)` (decided exactly by branch and bound)",
+        r"D_{d_{\max}/8} \subseteq \cup_k B(A_k, m(\phi_k)) \text{ for every orientation},\quad e = \frac{63 \pi}{64 m}"),
+    Premise(
         "corrected.boundary.below_threshold", "corrected",
         "corrected controller, docs/theory.md T8 (obligations wall.below, wall.free_step)",
         ">", "r_r cos(pi/p) + min(beta_e, l_e) (1 - 10^-6)", "boundary_below",

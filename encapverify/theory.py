@@ -119,6 +119,22 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
          "corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold"),
     ),
     Conclusion(
+        "hull_motion",
+        "for every m = min(n, H) (no bound of 63), every vertex of the robots' convex hull, or of a hearing group's, whose "
+        "exterior angle is at least 2 pi / m, that is not stopped by Assumption 2, hears no target and reads the boundary "
+        "below I_e^safe (Algorithm 1's random-walk branch) moves whenever its random-walk heading lies e = (63/64) pi/m "
+        "inside its outward normal cone: its heard robots then all lie e behind the perpendicular to that heading, which "
+        "has d_max / 8 robot-certified (the half-plane lemma at e), and the boundary and target certificates pass every "
+        "step of d_max there; a fresh uniform heading does so with probability at least 1 / (64 m) at each of its "
+        "decisions, whatever happened before, so such a vertex that keeps its place and state stays still for k of its "
+        "decisions with probability at most (1 - 1 / (64 m))^k (noise-free readings; docs/theory.md T13)",
+        ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.chord", "wall.below", "wall.free_step",
+         "target.free_step"),
+        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+         "assumption3.monotone.target", "safety.initial_clearance", "corrected.boundary.reading",
+         "corrected.deadlock.halfplane_random", "corrected.boundary.below_threshold", "corrected.target.free_step"),
+    ),
+    Conclusion(
         "deadlock",
         "no two or more robots are stuck with d = 0 for good",
         ("cert.free_step", "cert.reciprocal.contact", "dead.pair", "wall.below", "target.below", "dead.corridor",
@@ -137,7 +153,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "step at all (dead.diameter, dead.corner); premise corrected.deadlock.corridor rejects such arenas; open "
              "when every hull vertex with an exterior angle of at least 2 pi / m is stopped or on the static-avoidance "
              "branch (a boundary or target reading at or above its threshold), for hulls of more than 63 possible vertices (H = floor(P / r_r^safe), P the perimeter of the arena inset by "
-             "r_e^safe), and for a group "
+             "r_e^safe) where a wide vertex hears a target (one that hears none moves with probability 1 within finitely many "
+             "of its decisions under corrected.deadlock.halfplane_random: hull_motion, docs/theory.md T13), and for a group "
              "stuck for good while other robots move within hearing range of it (beta_r + r_r; at a step with none in range, "
              "T8's corollary for hearing groups needs every wide vertex of the group's own hull stopped or on the "
              "static-avoidance branch), where points of F that no robot occupies but the readings do not rule out can "
@@ -244,7 +261,7 @@ safety``) and ``proved``, every conclusion whose chain has no open link."""
 
 ATTACKS: dict[str, tuple[str, ...]] = {
     "safety": SCOPES["safety"],
-    "deadlock": ("pair_deadlock", "crowd_deadlock", "hull_deadlock", "deadlock"),
+    "deadlock": ("pair_deadlock", "crowd_deadlock", "hull_deadlock", "hull_motion", "deadlock"),
     "liveness": tuple(c.id for c in CONCLUSIONS),
 }
 """The conclusions a falsifier lemma attacks (``falsify --lemma``): under the corrected preset a

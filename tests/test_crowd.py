@@ -123,16 +123,18 @@ def test_the_half_plane_lemma_depends_on_the_design() -> None:
     points of ``F`` beside a neighbour at the edge of the half-plane then block heading 0 in some
     samples. With every heard robot at least 10 degrees behind the perpendicular, none does. So the
     lemma needs a premise on the design: ``corrected.deadlock.halfplane`` fails for this design with
-    24 robots (``e`` = 4.69 degrees) and holds with 16 (``e`` = 8.44), and every other premise of both
-    theories holds."""
+    24 robots (``e`` = 4.69 degrees) and holds with 16 (``e`` = 8.44), T13's (``e = (63/64) pi/m``)
+    holds up to 22 robots, and every other premise of both theories holds."""
     text = _design(sensors="7", beta="1.03", r_encap="2.25")
     res = check_params(P.loads(text, "crowd.toml"))
     assert dict(res.verdicts) == {"paper": Verdict.HOLDS, "corrected": Verdict.VIOLATED}
     assert {c.id for c in (*res.checks, *res.corrected, *res.audit) if c.verdict != Verdict.HOLDS} == {
-        "corrected.open.deadlock", "corrected.open.liveness", "corrected.deadlock.halfplane"}
-    for count, verdict in ((24, Verdict.VIOLATED), (16, Verdict.HOLDS)):
+        "corrected.open.deadlock", "corrected.open.liveness", "corrected.deadlock.halfplane", "corrected.deadlock.halfplane_random"}
+    for count, verdict, random in ((24, Verdict.VIOLATED, Verdict.VIOLATED), (23, Verdict.VIOLATED, Verdict.VIOLATED),
+                                   (22, Verdict.VIOLATED, Verdict.HOLDS), (16, Verdict.HOLDS, Verdict.HOLDS)):
         swarm = check_params(P.loads(text.replace(f"count = {SLOTS} ", f"count = {count} "), "crowd.toml"))
-        assert next(c for c in swarm.corrected if c.id == "corrected.deadlock.halfplane").verdict == verdict
+        got = {c.id: c.verdict for c in swarm.corrected}
+        assert (got["corrected.deadlock.halfplane"], got["corrected.deadlock.halfplane_random"]) == (verdict, random), count
     edge, _, _ = _forward(text, EPS, 200, seed=13)
     assert abs(sum(d == 0 for d in edge) - BLOCKED_P7) <= 3 and BLOCKED_P7 >= 10
     inner, _, _ = _forward(text, math.radians(10.0), 200, seed=13)

@@ -393,3 +393,87 @@ def test_the_target_premise_margin_is_a_length_and_its_repair_names_the_binding_
     small = two.targets[1]
     c = {x.id: x for x in check_params(two, theory="corrected").corrected}[f"corrected.target.below_threshold.{small.name}"]
     assert c.verdict == Verdict.VIOLATED and c.repair is not None and "raise its r_safe towards 4" in c.repair
+
+
+def test_a_heading_inside_a_wide_cone_leaves_every_other_point_behind() -> None:
+    """The cones of :func:`wide_cones` are the outward normal cones: for a heading ``e`` inside both
+    ends, every other point of the set lies at least ``e`` behind the perpendicular to it
+    (``(q - c) . h <= -|q - c| sin(e)``, obligation hp.behind), recomputed here for random point
+    sets, a segment and a single point; a heading just outside an end has some point in front."""
+    from encapverify.sim.hull import inside_cone, wide_cones
+
+    rng = np.random.default_rng(7)
+    sets = [rng.uniform(0, 10, size=(k, 2)) for k in (3, 5, 12, 40)] + [np.array([[0.0, 0.0], [3.0, 4.0]]), np.array([[1.0, 2.0]])]
+    checked = 0
+    for pts in sets:
+        wide, start, width = wide_cones(pts, 6)
+        assert wide.size > 0 and np.all(width > 0)
+        for v, s0, w in zip(wide, start, width, strict=True):
+            e = min(0.2, w / 4)
+            for frac in np.linspace(0, 1, 9):
+                h = s0 + e + frac * (w - 2 * e)
+                assert inside_cone(np.array([h]), np.array([s0]), np.array([w]), e * 0.999)[0]
+                u = np.array([math.cos(h), math.sin(h)])
+                d = np.delete(pts, v, axis=0) - pts[v]
+                assert np.all(d @ u <= -np.hypot(d[:, 0], d[:, 1]) * math.sin(e) + 1e-9)
+                checked += 1
+            if len(pts) > 1:   # just outside the start: the neighbour along the incoming edge is in front
+                h = s0 - 0.05
+                u = np.array([math.cos(h), math.sin(h)])
+                d = np.delete(pts, v, axis=0) - pts[v]
+                assert np.max(d @ u) > 0
+                assert not inside_cone(np.array([h]), np.array([s0]), np.array([w]), 0.0)[0]
+    assert checked > 100
+
+
+def test_t13_on_the_corrected_design_and_its_premise() -> None:
+    """T13 on traces of `examples/corrected.toml`: every wide vertex on the random-walk branch whose
+    recomputed heading points e inside its outward cone moves, and such decisions are many; read
+    with another seed's draws the headings are other ones, and the count changes."""
+    from dataclasses import replace
+
+    prm = P.load(CORRECTED)
+    assert _verdict(prm, "corrected.deadlock.halfplane_random") == Verdict.HOLDS
+    sim = simulate(prm, episodes=4, steps=400, seed=5, trace=True)
+    assert sim.trace is not None
+    outs = [check_trace(prm, sim.trace, e) for e in range(4)]
+    assert all(o.drawn_violations == () for o in outs) and sum(o.drawn for o in outs) > 300
+    other = sum(check_trace(prm, replace(sim.trace, seed=6), e).drawn for e in range(4))
+    assert other != sum(o.drawn for o in outs)
+    assert all(check_trace(prm, sim.trace, e, draws=False).drawn == 0 for e in range(1))
+
+
+def test_t13_check_fires_on_the_worst_case_certificates_jam() -> None:
+    """The deliberately wrong controller of the T8 test: under the worst-case certificate the 3 x 3
+    grid's corners never move. Corner 0 alone hears no target (the others are within beta_g + r_r of
+    it, on the attraction branch), so each of its decisions whose random heading points e inside its
+    outward cone (a quarter turn wide) is a T13 violation, at the rate the draws give."""
+    wrong = _grid_file("certificate")
+    res = simulate(wrong, episodes=1, steps=400, seed=1, trace=True)
+    assert res.trace is not None
+    out = check_trace(wrong, res.trace)
+    assert out.drawn_violations and len(out.drawn_violations) == out.drawn
+    assert {r for _, r in out.drawn_violations} == {0}
+    # 400 steps, each with a chance (pi/2 - 2 e) / (2 pi) = 0.1406, e = (63/64) pi / 9
+    e = 63 / 64 * math.pi / 9
+    assert 0.6 < out.drawn / (400 * (math.pi / 2 - 2 * e) / (2 * math.pi)) < 1.4
+    right = _grid_file("reciprocal")
+    res = simulate(right, episodes=1, steps=400, seed=1, trace=True)
+    assert res.trace is not None
+    assert check_trace(right, res.trace).drawn_violations == ()
+
+
+def test_the_random_half_plane_premise_covers_swarms_past_the_grid() -> None:
+    """T13's premise has no bound on m: 80 robots in a 22 x 22 room with beta_r = 1.05 give m = 61
+    and a 30 x 30 room m = 86, where T7's premise fails (m > 63) and T13's holds; for the corrected
+    design (beta_r = 1.38) it holds up to 38 robots, where T7's stops at 24 (exact, by bisection)."""
+    from encapverify import halfplane as H
+
+    text = CORRECTED.read_text().replace("count = 10 ", "count = 80 ").replace("beta = 1.38", "beta = 1.05")
+    big = P.loads(text.replace("width = 20.0", "width = 30.0").replace("height = 20.0", "height = 30.0"), "big.toml")
+    assert _verdict(big, "corrected.deadlock.halfplane") == Verdict.VIOLATED
+    assert _verdict(big, "corrected.deadlock.halfplane_random") == Verdict.HOLDS
+    d = H.design(Fraction(1, 2), Fraction(13, 10), Fraction(138, 100), Fraction(7, 100), 8, 1)
+    assert H.largest_swarm(d) == 24
+    assert H.largest_swarm(d, below=100, margin=H.margin_random) == 38
+    assert H.margin_random(64) > 0 >= H.margin_for(64) and all(H.margin_random(k) >= H.margin_for(k) for k in range(1, 64))

@@ -212,7 +212,8 @@ decides holds but T6's two (three sensors), and a 2 x 2 block at spacing r_r^saf
 
 
 def test_a_three_sensor_block_never_moves_under_the_reciprocal_certificate() -> None:
-    """Deadlock freedom fails for this three-sensor design, which only T6's premises reject: after
+    """Deadlock freedom fails for this three-sensor design, which only T6's and T7's premises (T13's
+    too) reject: after
     two steps none of the four robots moves again, and at the final state the robot certificate
     passes no heading of any robot (3,600 headings, the smallest step), although the real robots
     alone would leave each of them more than a thousand: points of F that no robot occupies block
@@ -227,7 +228,8 @@ def test_a_three_sensor_block_never_moves_under_the_reciprocal_certificate() -> 
     prm = loads(THREE_SENSOR_BLOCK, "block.toml")
     res = check_params(prm, theory="corrected")
     assert {c.id for c in (*res.checks, *res.corrected) if c.verdict == Verdict.VIOLATED} == \
-        {"corrected.deadlock.sensors", "corrected.deadlock.step", "corrected.deadlock.sensor_margin", "corrected.deadlock.halfplane"}
+        {"corrected.deadlock.sensors", "corrected.deadlock.step", "corrected.deadlock.sensor_margin", "corrected.deadlock.halfplane",
+         "corrected.deadlock.halfplane_random"}   # T13's premise too: its block stays still, which T13 would rule out
     out = simulate(prm, episodes=1, steps=2000, seed=0, trace=True)
     assert out.trace is not None
     pos = out.trace.positions[0]
@@ -321,6 +323,7 @@ def test_an_isolated_pair_has_d_max_certified_away_from_its_neighbour() -> None:
         "corrected.target.free_step.t1": Verdict.HOLDS, "corrected.deadlock.sensors": Verdict.HOLDS,
         "corrected.deadlock.step": Verdict.HOLDS, "corrected.deadlock.step_floor": Verdict.HOLDS,
         "corrected.deadlock.sensor_margin": Verdict.HOLDS, "corrected.deadlock.halfplane": Verdict.HOLDS,
+        "corrected.deadlock.halfplane_random": Verdict.HOLDS,
         "corrected.deadlock.corridor": Verdict.HOLDS, "corrected.open.deadlock": Verdict.UNKNOWN}
     for sensors, short in ((8, 0), (3, None)):
         su, certs, zr, h = _isolated_pairs(sensors)
@@ -436,7 +439,7 @@ def test_conclusions_scope_the_corrected_verdict_to_the_chosen_theorems(tmp_path
     # every theorem without an open link, named here by hand so that a change to the declaration shows
     assert [c.id for c in theory.resolve(["proved"])] == ["robot_safety", "robot_free_step", "boundary_safety",
                                                           "boundary_free_step", "target_safety", "pair_deadlock",
-                                                          "crowd_deadlock", "hull_deadlock", "target_approach", "target_search",
+                                                          "crowd_deadlock", "hull_deadlock", "hull_motion", "target_approach", "target_search",
                                                           "quiet_search", "annulus_keep"]
 
 
@@ -742,4 +745,5 @@ def test_a_replay_runs_only_the_theorem_check_its_record_names() -> None:
     assert M.theorems_named(f"{M.T9_WHAT} robot 1 ...") == ("target_approach",)
     assert M.theorems_named(f"{M.T10_WHAT} robot 1 ...") == ("target_search",)
     assert M.theorems_named(f"{M.HULL_WHAT} robot 1 ...") == ("hull_deadlock",)
+    assert M.theorems_named(f"{M.T13_WHAT} robot 1 ...") == ("hull_motion",)
     assert M.theorems_named("1 of 1 targets not encapsulated") == ()

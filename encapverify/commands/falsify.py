@@ -190,7 +190,7 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
             drawn = ", ".join(f"{k} {n}" for k, n in zip(FORMATIONS, s.starts, strict=True))
             lines.append(f"starts of the {lemma} examples: {drawn}; up to {s.largest_swarm} robots")
             if lemma == "deadlock" and s.t8_episodes:
-                lines.append(f"theorem T8 (docs/theory.md) also checked at every step of {s.t8_episodes} deadlock episodes")
+                lines.append(f"theorems T8 and T13 (docs/theory.md) also checked at every step of {s.t8_episodes} deadlock episodes")
             if lemma == "liveness" and s.t9_t10_episodes:
                 lines.append(f"theorems T9 to T12 (docs/theory.md) also checked at every decision of {s.t9_t10_episodes} liveness episodes"
                              + (f"; broken in {', '.join(s.theorem_counterexamples)}" if s.theorem_counterexamples else ""))

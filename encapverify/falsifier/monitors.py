@@ -70,7 +70,7 @@ class EpisodeCheck:
     success: bool
     time: int | None
     t8: bool = False
-    """Whether the deadlock monitor also checked theorem T8 on this episode (:func:`hull`)."""
+    """Whether the deadlock monitor also checked theorem T8 or T13 on this episode (:func:`hull`)."""
     t9_t10: bool = False
     """Whether the liveness monitor also checked theorems T9 to T12 on this episode (:func:`approach`)."""
 
@@ -301,6 +301,9 @@ def liveness(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray
 
 
 HULL_WHAT = "T8 (docs/theory.md):"
+T13_WHAT = "T13 (docs/theory.md):"
+HULL_THEOREMS = ("hull_deadlock", "hull_motion")
+"""The conclusions (docs/theory.md T8, T13) whose violations :func:`hull` reports."""
 """How a deadlock finding of the hull check (:func:`hull`) begins, so that a replay knows which
 monitor recorded it."""
 
@@ -316,21 +319,31 @@ def _one_episode(params: Params, positions: np.ndarray, headings: np.ndarray, en
 
 
 def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
-         period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0) -> Finding | None:
+         period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0,
+         theorems: tuple[str, ...] = ("hull_deadlock",), seed: int | None = None) -> Finding | None:
     """The first step of an episode (update periods ``period``, start offsets ``offset``) at which a
-    robot that theorem T8 (docs/theory.md) says moves did not: a scheduled vertex of the swarm's
-    hull with an exterior angle of at least ``2 pi / n``, not stopped, and below both static
-    thresholds (:func:`encapverify.sim.hull.check_trace`)."""
+    robot that theorem T8 or T13 (docs/theory.md) says moves did not: a scheduled vertex of the
+    swarm's hull, or of a hearing group's, with an exterior angle of at least ``2 pi / m``, not
+    stopped, and below both static thresholds (T8), or hearing no target, below the boundary's
+    threshold, whose random-walk heading, recomputed from the run's ``seed``, pointed ``e = (63/64)
+    pi/m`` inside its outward cone (T13) (:func:`encapverify.sim.hull.check_trace`); only those of
+    ``theorems`` (:data:`HULL_THEOREMS`), T13 only given the ``seed``."""
     from encapverify.sim.hull import check_trace
 
-    tr = _one_episode(params, positions, headings, end, enc_at, episode)
-    bad = check_trace(params, tr, 0, count=False, schedule=(period, offset)).violations
+    motion = "hull_motion" in theorems and seed is not None
+    tr = _one_episode(params, positions, headings, end, enc_at, episode, 0 if seed is None else seed)
+    out = check_trace(params, tr, 0, count=False, schedule=(period, offset), draws=motion)
+    bad = [(t, r, "T8") for t, r in out.violations] if "hull_deadlock" in theorems else []
+    bad += [(t, r, "T13") for t, r in out.drawn_violations] if motion else []
     if not bad:
         return None
-    t, r = bad[0]
-    return Finding("deadlock", episode, t, (r,),
-                   f"{HULL_WHAT} robot {r}, a vertex of the swarm's hull with an exterior angle of at least 2 pi / n, "
-                   f"not stopped and below both static thresholds, did not move at step {t}", 0.0)
+    t, r, kind = min(bad)
+    what = (f"{HULL_WHAT} robot {r}, a vertex of the swarm's hull with an exterior angle of at least 2 pi / m, "
+            f"not stopped and below both static thresholds, did not move at step {t}" if kind == "T8" else
+            f"{T13_WHAT} robot {r}, a vertex of the swarm's hull with an exterior angle of at least 2 pi / m, not stopped, "
+            f"hearing no target and below the boundary's threshold, whose random-walk heading pointed e = (63/64) pi/m "
+            f"inside its outward cone, did not move at step {t}")
+    return Finding("deadlock", episode, t, (r,), what, 0.0)
 
 
 T9_WHAT = "T9 (docs/theory.md):"
@@ -348,11 +361,11 @@ TURN = "did not turn by 2 pi u, its random-walk draw"
 
 LIVENESS_THEOREMS = ("target_approach", "target_search", "quiet_search", "annulus_keep")
 """The conclusions (docs/theory.md T9 to T12) whose violations :func:`approach` reports."""
-THEOREM_CHECKS = ("hull_deadlock", *LIVENESS_THEOREMS)
-"""Every theorem a monitor can check step by step (T8 by :func:`hull`, T9 to T12 by :func:`approach`)."""
+THEOREM_CHECKS = (*HULL_THEOREMS, *LIVENESS_THEOREMS)
+"""Every theorem a monitor can check step by step (T8 and T13 by :func:`hull`, T9 to T12 by :func:`approach`)."""
 
 
-WHAT_OF = {"hull_deadlock": HULL_WHAT, "target_approach": T9_WHAT, "target_search": T10_WHAT, "quiet_search": T11_WHAT,
+WHAT_OF = {"hull_deadlock": HULL_WHAT, "hull_motion": T13_WHAT, "target_approach": T9_WHAT, "target_search": T10_WHAT, "quiet_search": T11_WHAT,
            "annulus_keep": T12_WHAT}
 """How the finding of each theorem's check begins (its ``what``)."""
 
@@ -411,8 +424,9 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
                   theorems: tuple[str, ...] = THEOREM_CHECKS, seed: int | None = None) -> EpisodeCheck:
     """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``).
     With ``headings`` (the episode's, from its trace), an episode without a deadlock is also checked
-    against T8 (:func:`hull`), whose violation is a deadlock finding, and every episode against those
-    of T9 to T12 named in ``theorems`` (:func:`approach`), whose violation is a liveness finding."""
+    against those of T8 and T13 named in ``theorems`` (:func:`hull`; T13 given the run's ``seed``), whose
+    violation is a deadlock finding, and every episode against those of T9 to T12 named in ``theorems``
+    (:func:`approach`), whose violation is a liveness finding."""
     margins: dict[str, float] = {}
     findings: dict[str, Finding | None] = {}
     t8 = False
@@ -420,9 +434,10 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
         margins["safety"], findings["safety"] = safety(params, positions, end, enc_at, episode, kinds)
     if "deadlock" in lemmas:
         margins["deadlock"], findings["deadlock"] = deadlock(params, positions, end, enc_at, period, offset, episode)
-        if headings is not None and findings["deadlock"] is None and "hull_deadlock" in theorems:
+        mine_hull = tuple(c for c in theorems if c in HULL_THEOREMS)
+        if headings is not None and findings["deadlock"] is None and mine_hull:
             t8 = True
-            findings["deadlock"] = hull(params, positions, headings, end, enc_at, period, offset, episode)
+            findings["deadlock"] = hull(params, positions, headings, end, enc_at, period, offset, episode, mine_hull, seed)
             if findings["deadlock"] is not None:
                 margins["deadlock"] = 0.0
     ml, fl = liveness(params, positions, end, enc_at, steps, episode)

@@ -106,7 +106,7 @@ class ShardResult:
     largest_swarm: int = 0
     """The most robots in an example counted."""
     t8_episodes: int = 0
-    """Of the counted examples' episodes, how many the deadlock monitor also checked against T8."""
+    """Of the counted examples' episodes, how many the deadlock monitor also checked against T8 or T13."""
     t9_t10_episodes: int = 0
     """Of the counted examples' episodes, how many the liveness monitor also checked against T9 to T12."""
 
@@ -248,9 +248,9 @@ PREFIXES = (50, 400)
 """Step budgets tried before the whole one for safety and deadlock (see :func:`evaluate`)."""
 
 
-THEOREMS = {"deadlock": ("hull_deadlock",), "liveness": monitors.LIVENESS_THEOREMS}
+THEOREMS = {"deadlock": monitors.HULL_THEOREMS, "liveness": monitors.LIVENESS_THEOREMS}
 """The proved theorems a lemma's monitor also checks on every episode of a corrected campaign
-(T8; T9 to T12 of docs/theory.md), step by step, so that a violation is found where it happens."""
+(T8 and T13; T9 to T12 of docs/theory.md), step by step, so that a violation is found where it happens."""
 
 
 def checks_theorem(corrected: bool, lemma: str, failing: Sequence[str]) -> tuple[str, ...]:
@@ -266,7 +266,7 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None,
              kinds: tuple[str, ...] = monitors.SAFETY_KINDS, theorem: bool | tuple[str, ...] = False) -> Evaluation:
     """Simulate a case's episodes and apply the lemma's monitor to each (``theorem``: the monitor
     also checks the lemma's theorem of :data:`THEOREMS` on every episode, by its schedule, for
-    cases that meet their premises: T8 for deadlock, T9 to T12 for liveness; ``True`` checks every
+    cases that meet their premises: T8 and T13 for deadlock, T9 to T12 for liveness; ``True`` checks every
     theorem of the lemma, a tuple only those conclusion ids).
 
     Safety and deadlock violations are decided by the trajectory up to the violating step,

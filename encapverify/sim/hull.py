@@ -20,10 +20,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from encapverify import geometry
+from encapverify.halfplane import margin_random
 from encapverify.params import Params
 from encapverify.sim import numpy_path as NP
 from encapverify.sim.result import Trace
-from encapverify.sim.setup import Setup, build, trace_schedule
+from encapverify.sim.setup import TWO_PI, Setup, build, trace_schedule
 
 HEARING_SLACK = 1e-9
 """Two robots are in one hearing group when their centres are at most ``(beta_r + r_r) (1 +
@@ -50,6 +51,13 @@ class HullCheck:
     grouped: int = 0
     """Of ``covered``, the decisions covered through a hearing group only (a wide vertex of the group's
     hull that is not one of the whole swarm's): T8's corollary for groups (docs/theory.md T8)."""
+    drawn: int = 0
+    """T13: decisions of wide vertices (of the swarm's hull or a hearing group's) that were not stopped,
+    heard no target and read the boundary below ``I_e^safe``, whose random-walk heading (the old
+    heading turned by ``2 pi u``, ``u`` recomputed from the trace's seed) lay ``e = (63/64) pi/m``
+    inside the vertex's outward cone (0 when the check ran without the draws)."""
+    drawn_violations: tuple[tuple[int, int], ...] = ()
+    """Of those, the decisions after which the robot had not moved: violations of T13."""
 
 
 def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
@@ -57,9 +65,16 @@ def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
     angle is at least ``2 pi / n`` (with :data:`ANGLE_SLACK`), ``n >= 2``. One point has
     exterior angle ``2 pi``, the two ends of a segment ``pi`` each (both always count); points
     inside an edge are not vertices."""
+    return wide_cones(points, n)[0]
+
+
+def wide_cones(points: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`wide_vertices` with each vertex's outward normal cone: the direction (radians) at which
+    it starts, the outward normal of the edge into the vertex, and its width counter-clockwise from
+    there, the exterior angle (``2 pi`` for a single point, ``pi`` for a segment's ends)."""
     k = len(points)
     if k == 0:
-        return np.zeros(0, dtype=int)
+        return np.zeros(0, dtype=int), np.zeros(0), np.zeros(0)
     order = sorted(range(k), key=lambda j: (float(points[j, 0]), float(points[j, 1])))
 
     def cross(o: int, a: int, b: int) -> float:
@@ -76,17 +91,32 @@ def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
 
     lower, upper = chain(order), chain(order[::-1])
     hull = lower[:-1] + upper[:-1] if k > 1 else order
-    if len(hull) <= 2:  # exterior angles 2 pi (a point) and pi (a segment's ends), exactly, and n >= 2
-        return np.array(hull, dtype=int)
+    if len(hull) == 1:
+        return np.array(hull, dtype=int), np.zeros(1), np.full(1, 2 * math.pi)
+    if len(hull) == 2:  # exterior angles pi, exactly, and n >= 2: each end's cone faces away from the other
+        a, b = hull
+        ab = math.atan2(float(points[b, 1] - points[a, 1]), float(points[b, 0] - points[a, 0]))
+        return np.array(hull, dtype=int), np.array([ab + math.pi / 2, ab - math.pi / 2]), np.full(2, math.pi)
     bound = 2 * math.pi / n * (1 + ANGLE_SLACK)
-    wide = []
-    for a, v in enumerate(hull):
+    wide, start, width = [], [], []
+    for a, v in enumerate(hull):  # counter-clockwise: an edge's outward normal is its direction turned by -pi/2
         prev, nxt = points[hull[a - 1]], points[hull[(a + 1) % len(hull)]]
         e1, e2 = points[v] - prev, nxt - points[v]
         ext = math.atan2(float(e1[0] * e2[1] - e1[1] * e2[0]), float(e1 @ e2))
         if ext >= bound:
             wide.append(v)
-    return np.array(wide, dtype=int)
+            start.append(math.atan2(float(e1[1]), float(e1[0])) - math.pi / 2)
+            width.append(ext)
+    return np.array(wide, dtype=int), np.array(start), np.array(width)
+
+
+def inside_cone(direction: np.ndarray, start: np.ndarray, width: np.ndarray, margin: float) -> np.ndarray:
+    """Whether each ``direction`` (radians) lies at least ``margin`` inside both ends of its cone
+    (``start``, ``width`` as :func:`wide_cones` gives them), with :data:`ANGLE_SLACK` taken off the
+    room so that a float angle at the very edge does not count."""
+    off = np.mod(direction - start, 2 * math.pi)
+    room = margin + ANGLE_SLACK
+    return (off >= room) & (off <= width - room)
 
 
 def hearing_groups(points: np.ndarray, reach: float) -> list[np.ndarray]:
@@ -105,13 +135,16 @@ def hearing_groups(points: np.ndarray, reach: float) -> list[np.ndarray]:
     return np.split(order, np.flatnonzero(np.diff(label[order])) + 1)
 
 
-def wide_group_vertices(points: np.ndarray, reach: float, m: int) -> tuple[np.ndarray, np.ndarray]:
+def wide_group_vertices(points: np.ndarray, reach: float, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The vertices of every hearing group's hull whose exterior angle is at least ``2 pi / m``
-    (:func:`wide_vertices`), and which of them are wide vertices of the whole swarm's hull too."""
+    (:func:`wide_cones`), which of them are wide vertices of the whole swarm's hull too, and each
+    one's outward cone in its group's hull (start and width)."""
     whole = set(wide_vertices(points, m).tolist())
-    out = [g[wide_vertices(points[g], m)] for g in hearing_groups(points, reach)]
-    wide = np.concatenate(out) if out else np.zeros(0, dtype=int)
-    return wide, np.array([int(v) in whole for v in wide], dtype=bool)
+    parts = [(g, *wide_cones(points[g], m)) for g in hearing_groups(points, reach)]
+    wide = np.concatenate([g[w] for g, w, _s, _c in parts]) if parts else np.zeros(0, dtype=int)
+    start = np.concatenate([s_ for _g, _w, s_, _c in parts]) if parts else np.zeros(0)
+    width = np.concatenate([c for _g, _w, _s, c in parts]) if parts else np.zeros(0)
+    return wide, np.array([int(v) in whole for v in wide], dtype=bool), start, width
 
 
 def stopped_before(setup: Setup, trace: Trace, episode: int, t: int) -> np.ndarray:
@@ -133,24 +166,33 @@ def emitting_before(trace: Trace, episode: int, t: int) -> np.ndarray:
 
 
 def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool = True,
-                schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None) -> HullCheck:
+                schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None, draws: bool = True) -> HullCheck:
     """T8's conclusion at every step of ``episode`` (a row of ``trace``), for the robots scheduled to
     decide at that step: ``schedule`` is the episode's update periods and start offsets
     (``EpisodeResult.update_period``, ``start_offset``). Without it the run must be synchronous
     (the file's ``update_period = [1]`` and ``start_offset = [0]``); otherwise ``ValueError``,
-    since the file draws each episode's schedule.
+    since the file draws each episode's schedule. With ``draws``, T13's too: the random-walk draws
+    of the episode are recomputed from the trace's seed and episode index (docs/algorithm.md section 9).
 
     With ``count = False`` only the steps at which some robot did not move are examined, and only
-    those robots (a robot that moved cannot break the conclusion): the same violations, found
-    faster, with ``covered`` and ``near`` counting only what was examined."""
+    those robots (a robot that moved cannot break either conclusion): the same violations, found
+    faster, with ``covered``, ``near`` and ``drawn`` counting only what was examined."""
     setup = build(params)
     n = setup.n
     m = geometry.hull_vertices_at_most(params)
     pos, gam = trace.positions[episode], trace.headings[episode]
     decides = trace_schedule(params, schedule, len(pos) - 1)
     end = int(trace.end_step[episode])
-    covered = near = examined = guaranteed = grouped = 0
+    covered = near = examined = guaranteed = grouped = drawn = 0
     bad: list[tuple[int, int]] = []
+    drawn_bad: list[tuple[int, int]] = []
+    heading = None
+    if draws:
+        from encapverify.sim.engine import episode_streams
+
+        u = episode_streams(int(trace.seed), int(trace.episodes[episode]))["theta"].random((len(pos) - 1, n))
+        heading = gam[:-1] + u * TWO_PI       # the random-walk heading each robot would take at step t = row + 1
+    e_random = float(margin_random(max(m, 2))) * math.pi
     still = np.zeros((len(pos), n), dtype=bool)
     still[1:] = np.all(pos[1:] == pos[:-1], axis=2)
     for t in range(1, end + 1):
@@ -158,11 +200,11 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
             continue
         examined += 1
         stopped = stopped_before(setup, trace, episode, t)
-        wide, of_swarm = wide_group_vertices(pos[t - 1], setup.beta_r + setup.r, max(m, 2))
+        wide, of_swarm, start, width = wide_group_vertices(pos[t - 1], setup.beta_r + setup.r, max(m, 2))
         keep = ~stopped[wide] & decides[t, wide]
         if not count:
             keep &= still[t, wide]
-        wide, of_swarm = wide[keep], of_swarm[keep]
+        wide, of_swarm, start, width = wide[keep], of_swarm[keep], start[keep], width[keep]
         if wide.size == 0:
             continue
         x, y = pos[t - 1, wide, 0], pos[t - 1, wide, 1]
@@ -177,4 +219,8 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
         guaranteed += int(ok.any())
         near += int((ok & ((tr.Ze > 0) | (tr.Zg > 0))).sum())
         bad += [(t, int(r)) for r in wide[ok & still[t, wide]]]
-    return HullCheck(covered, near, tuple(bad), examined, guaranteed, grouped)
+        if heading is not None:  # T13: a random-walk vertex whose heading points e inside its outward cone
+            walk = ~tr.trig_e & (tr.Zg == 0) & inside_cone(heading[t - 1, wide], start, width, e_random)
+            drawn += int(walk.sum())
+            drawn_bad += [(t, int(r)) for r in wide[walk & still[t, wide]]]
+    return HullCheck(covered, near, tuple(bad), examined, guaranteed, grouped, drawn, tuple(drawn_bad))
