@@ -212,10 +212,12 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
     Conclusion(
         "annulus_keep",
         "a robot not stopped by Assumption 2 that is in the annulus A_g of the one emitting target it hears and reads "
-        "the boundary below I_e^safe is still in A_g after each of its decisions that is not a fall-back, whatever "
-        "robots it hears: on the attraction branch its step never takes it farther from the target, and on the static "
-        "branch for that target it ends within r_g^encap; so while no such robot falls back, the number of robots in "
-        "A_g never falls (noise-free readings; the fall-back can take a robot out, docs/theory.md T12 and R3)",
+        "the boundary below I_e^safe ends each of its decisions that is not a fall-back within r_g^encap of that target "
+        "(and at least r_g^safe from it, T4), whatever robots it hears: on the attraction branch its step never takes "
+        "it farther from the target, and on the static branch for that target it ends within r_g^encap; so at a step at "
+        "which every robot in A_g meets these conditions and none falls back, the number of robots in A_g does not fall "
+        "(noise-free readings; the fall-back can take a robot out, and so can a decision beside the boundary: "
+        "docs/theory.md T12 and R3)",
         ("v1.reading", "v1.estimate.outside", "eq8.step.worst", "v5.annulus.exact", "annulus.keep", "cert.arc"),
         (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.target", "safety.initial_clearance",
          "corrected.target.threshold_scale", "corrected.sensors.float_gap", "audit.liveness.annulus"),
@@ -240,8 +242,10 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "cites a random-walk lemma for one robot, not for a swarm whose members block each other), that they "
              "approach it while they hear other robots or read a boundary at or above its threshold (where the "
              "certificates may shorten or refuse the centre step), and that n_g of them are in the annulus at one "
-             "step: a robot in the annulus stays there at every decision but a fall-back (annulus_keep, docs/theory.md "
-             "T12), and the fall-back does take robots out of it (docs/theory.md R3); these rest on deadlock freedom, "
+             "step: a robot in the annulus that hears that target alone and reads the boundary below I_e^safe stays there "
+             "at every decision but a fall-back (annulus_keep, docs/theory.md T12), the fall-back does take robots out of "
+             "it (docs/theory.md R3), and robots reading the boundary at or above its threshold leave it at other "
+             "decisions too; these rest on deadlock freedom, "
              "proved only in part (see deadlock)",
     ),
 )

@@ -12,7 +12,7 @@
 (declare-fun d () Real)
 (declare-fun k () Real)
 (declare-fun m () Real)
-; D = the distance to g, in the annulus: 0 < r_g^safe < D <= E = r_g^encap
+; D = the distance to g, positive and in the annulus: D <= E = r_g^encap
 (assert (and (> D 0.0) (<= D E)))
 ; D >= d_g: Eq. 6 never overestimates a target outside the robot (v1.estimate.outside)
 (assert (and (>= dg 0.0) (>= D dg)))

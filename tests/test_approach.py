@@ -589,8 +589,8 @@ def test_t12_in_the_annulus_only_a_fall_back_takes_a_robot_out(kernel: str) -> N
     tr = res.trace
     assert tr is not None
     out = A.check_trace(prm, tr, 0)
-    assert out.annulus > 100 and out.left == ()
-    assert out.exits == ((121, 6), (123, 4), (125, 4)) and out.fallbacks >= len(out.exits)
+    assert (out.annulus, out.fallbacks, out.left) == (282, 5, ())
+    assert out.exits == ((121, 6), (123, 4), (125, 4))
     pos = tr.positions[0]
     r_safe, r_encap = float(prm.targets[0].r_safe), float(prm.targets[0].r_encap)
     l_g = su.d_max + math.sqrt(r_safe ** 2 + su.r ** 2 - 2 * su.r * r_safe * math.cos(math.pi / 8))  # Eq. 10
@@ -631,3 +631,64 @@ def test_t12_check_finds_the_paper_annulus_and_the_monitor_reports_it() -> None:
     assert M.theorems_named(f.what) == ("annulus_keep",)
     g = M.approach(*args, episode=e, theorems=("target_search",))
     assert g is None or not g.what.startswith(M.T12_WHAT)
+
+
+def test_t12_covers_only_its_hypotheses_and_catches_an_attraction_step_out() -> None:
+    """The T12 check on its hypotheses and its attraction half. With the target moved beside the left
+    wall (every premise T12 declares holds), robots reading the boundary at or above its threshold
+    leave the annulus at decisions that are not fall-backs: the check does not count them (T12 does not
+    cover them) and reports no violation. And a trace altered by hand, one attraction step of a robot
+    in the annulus pushed out beyond r_g^encap, is caught at that decision, and the monitor reports it."""
+    from encapverify.checker import check_params
+    from encapverify.falsifier import monitors as M
+    from encapverify.verdict import Verdict
+
+    text = CORRECTED.read_text()
+    assert "center = [10.0, 10.0]" in text
+    wall = P.loads(text.replace("center = [10.0, 10.0]", "center = [2.2, 10.0]"), "wall.toml")
+    from encapverify import theory
+
+    res = check_params(wall, theory="corrected")
+    declared = next(c for c in theory.CONCLUSIONS if c.id == "annulus_keep").premises
+    mine = [c for c in (*res.checks, *res.audit, *res.corrected) if any(c.id == q or c.id.startswith(q + ".") for q in declared)]
+    assert len(mine) >= len(declared) and all(c.verdict == Verdict.HOLDS for c in mine)
+    sim = simulate(wall, [0, 1, 2, 3], 3000, 1, trace=True)
+    tr = sim.trace
+    assert tr is not None
+    su = build(wall)
+    exits_outside = 0
+    for e in range(4):
+        out = A.check_trace(wall, tr, e)
+        assert out.left == ()
+        pos, end = tr.positions[e], int(tr.end_step[e])
+        d = np.hypot(pos[: end + 1, :, 0] - 2.2, pos[: end + 1, :, 1] - 10.0)
+        ring = (d > 2.0) & (d <= 2.2)
+        for t, r in zip(*np.nonzero(ring[:-1] & ~ring[1:]), strict=True):
+            if (int(t) + 1, int(r)) not in out.exits:     # not a fall-back: the robot read the wall above its threshold
+                x, y = pos[t, r]
+                sx, sy = NP.sensor_points(su, np.array([x]), np.array([y]), tr.headings[e, t, [r]])
+                assert NP.boundary_readings(su, sx, sy).max() >= su.env_I_safe
+                exits_outside += 1
+    assert exits_outside > 0
+
+    prm = P.load(CORRECTED)
+    sim = simulate(prm, [19], 110, 1, trace=True)
+    tr = sim.trace
+    assert tr is not None
+    pos = tr.positions[0]
+    g = np.array([10.0, 10.0])
+    d = np.hypot(*(pos - g).transpose(2, 0, 1))
+    for t in range(1, 111):
+        for r in np.flatnonzero((d[t - 1] > 2.0) & (d[t - 1] <= 2.2) & (d[t] <= d[t - 1]) & (d[t] < d[t - 1])):
+            altered = tr.positions.copy()
+            out_dir = (pos[t - 1, r] - g) / d[t - 1, r]
+            altered[0, t:, r] = g + out_dir * 2.25      # one step pushed out of the annulus, kept from then on
+            cut = replace(tr, positions=altered, end_step=np.array([t]))
+            chk = A.check_trace(prm, cut, 0)
+            if (t, int(r)) in chk.left:
+                ep = sim.episodes[0]
+                f = M.approach(prm, altered[0], tr.headings[0], t, tr.encapsulated_at[0], ep.update_period, ep.start_offset,
+                               episode=19, theorems=("annulus_keep",))
+                assert f is not None and f.what.startswith(M.T12_WHAT) and (f.step, f.robots) == (t, (int(r),))
+                return
+    pytest.fail("no attraction decision in the annulus to alter")

@@ -603,7 +603,7 @@ def _annulus_keep(nudge: bool = False) -> list[Block]:
     of at most ``d_max`` in any direction from anywhere in the annulus."""
     b = Block(label="fall-back" if nudge else "attract")
     D, E, dg, d, k, m = b.reals("D E dg d k m")
-    b.assume(And(D > 0, D <= E), "D = the distance to g, in the annulus: 0 < r_g^safe < D <= E = r_g^encap")
+    b.assume(And(D > 0, D <= E), "D = the distance to g, positive and in the annulus: D <= E = r_g^encap")
     if nudge:
         dm = b.real("dm")
         b.assume(And(dm > 0, k >= -1, k <= 1, d >= 0, d <= dm),
