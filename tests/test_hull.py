@@ -428,19 +428,30 @@ def test_a_heading_inside_a_wide_cone_leaves_every_other_point_behind() -> None:
 
 def test_t13_on_the_corrected_design_and_its_premise() -> None:
     """T13 on traces of `examples/corrected.toml`: every wide vertex on the random-walk branch whose
-    recomputed heading points e inside its outward cone moves, and such decisions are many; read
-    with another seed's draws the headings are other ones, and the count changes."""
+    recomputed heading points e inside its outward cone turns to that heading and steps at least
+    d_max / 8 along it, and such decisions are many (both paths, and asynchronous). Read with another
+    seed's draws, or another episode's, the headings are other ones: the turns no longer match, and
+    the check reports them."""
     from dataclasses import replace
 
     prm = P.load(CORRECTED)
     assert _verdict(prm, "corrected.deadlock.halfplane_random") == Verdict.HOLDS
-    sim = simulate(prm, episodes=4, steps=400, seed=5, trace=True)
+    for kernel in ("numpy", "numba"):
+        sim = simulate(prm, episodes=4, steps=400, seed=5, trace=True, kernel=kernel)
+        assert sim.trace is not None
+        outs = [check_trace(prm, sim.trace, e) for e in range(4)]
+        assert all(o.drawn_violations == () for o in outs) and sum(o.drawn for o in outs) > 300
+    other = [check_trace(prm, replace(sim.trace, seed=6), e) for e in range(4)]
+    assert sum(len(o.drawn_violations) for o in other) > 0.9 * sum(o.drawn for o in other) > 100
+    shifted = check_trace(prm, replace(sim.trace, episodes=sim.trace.episodes + 1), 0)
+    assert len(shifted.drawn_violations) > 0.9 * shifted.drawn > 20
+    assert check_trace(prm, sim.trace, 0, draws=False).drawn == 0 < outs[0].drawn
+    text = CORRECTED.read_text().replace("update_period = [1]", "update_period = [1, 2, 3]").replace("start_offset = [0]", "start_offset = [0, 1, 2]")
+    asy = P.loads(text, "async.toml")
+    sim = simulate(asy, episodes=3, steps=400, seed=3, trace=True)
     assert sim.trace is not None
-    outs = [check_trace(prm, sim.trace, e) for e in range(4)]
-    assert all(o.drawn_violations == () for o in outs) and sum(o.drawn for o in outs) > 300
-    other = sum(check_trace(prm, replace(sim.trace, seed=6), e).drawn for e in range(4))
-    assert other != sum(o.drawn for o in outs)
-    assert all(check_trace(prm, sim.trace, e, draws=False).drawn == 0 for e in range(1))
+    outs = [check_trace(asy, sim.trace, e, schedule=(ep.update_period, ep.start_offset)) for e, ep in enumerate(sim.episodes)]
+    assert all(o.drawn_violations == () for o in outs) and sum(o.drawn for o in outs) > 100
 
 
 def test_t13_check_fires_on_the_worst_case_certificates_jam() -> None:
@@ -464,9 +475,9 @@ def test_t13_check_fires_on_the_worst_case_certificates_jam() -> None:
 
 
 def test_the_random_half_plane_premise_covers_swarms_past_the_grid() -> None:
-    """T13's premise has no bound on m: 80 robots in a 22 x 22 room with beta_r = 1.05 give m = 61
-    and a 30 x 30 room m = 86, where T7's premise fails (m > 63) and T13's holds; for the corrected
-    design (beta_r = 1.38) it holds up to 38 robots, where T7's stops at 24 (exact, by bisection)."""
+    """T13's premise has no bound on m: 80 robots in a 30 x 30 room (H = 86, so m = 80) with
+    beta_r = 1.05, where T7's premise fails (m > 63) and T13's holds; for the corrected design
+    (beta_r = 1.38) it holds up to 38 robots, where T7's stops at 24 (exact, by bisection)."""
     from encapverify import halfplane as H
 
     text = CORRECTED.read_text().replace("count = 10 ", "count = 80 ").replace("beta = 1.38", "beta = 1.05")

@@ -340,7 +340,7 @@ def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, 
     t, r, kind = min(bad)
     what = (f"{HULL_WHAT} robot {r}, a vertex of the swarm's hull with an exterior angle of at least 2 pi / m, "
             f"not stopped and below both static thresholds, did not move at step {t}" if kind == "T8" else
-            f"{T13_WHAT} robot {r}, a vertex of the swarm's hull with an exterior angle of at least 2 pi / m, not stopped, "
+            f"{T13_WHAT} robot {r}, a vertex of the swarm's hull or of a hearing group's with an exterior angle of at least 2 pi / m, not stopped, "
             f"hearing no target and below the boundary's threshold, whose random-walk heading pointed e = (63/64) pi/m "
             f"inside its outward cone, did not move at step {t}")
     return Finding("deadlock", episode, t, (r,), what, 0.0)

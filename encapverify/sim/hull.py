@@ -24,12 +24,14 @@ from encapverify.halfplane import margin_random
 from encapverify.params import Params
 from encapverify.sim import numpy_path as NP
 from encapverify.sim.result import Trace
-from encapverify.sim.setup import TWO_PI, Setup, build, trace_schedule
+from encapverify.sim.setup import TWO_PI, Setup, build, trace_schedule, wrap
 
 HEARING_SLACK = 1e-9
 """Two robots are in one hearing group when their centres are at most ``(beta_r + r_r) (1 +
 HEARING_SLACK)`` apart: a robot hears another only when one of its sensors is within ``beta_r`` of
 it, so its centre within ``beta_r + r_r`` (the slack makes the groups, if anything, larger)."""
+STEP_SLACK = 1e-9
+"""Relative slack on a step's length recomputed from two float positions (T13: at least ``d_max / 8``)."""
 ANGLE_SLACK = 1e-9
 """A vertex counts when its exterior angle is at least ``2 pi / m (1 + ANGLE_SLACK)``, so that a
 float angle a hair above the exact bound never brings in a vertex the theorem does not cover."""
@@ -57,7 +59,8 @@ class HullCheck:
     heading turned by ``2 pi u``, ``u`` recomputed from the trace's seed) lay ``e = (63/64) pi/m``
     inside the vertex's outward cone (0 when the check ran without the draws)."""
     drawn_violations: tuple[tuple[int, int], ...] = ()
-    """Of those, the decisions after which the robot had not moved: violations of T13."""
+    """Of those, the decisions after which the robot had not turned to that heading and stepped at
+    least ``d_max / 8`` along it: violations of T13 (with ``count = False``, only those that did not move)."""
 
 
 def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
@@ -222,5 +225,7 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
         if heading is not None:  # T13: a random-walk vertex whose heading points e inside its outward cone
             walk = ~tr.trig_e & (tr.Zg == 0) & inside_cone(heading[t - 1, wide], start, width, e_random)
             drawn += int(walk.sum())
-            drawn_bad += [(t, int(r)) for r in wide[walk & still[t, wide]]]
+            step = np.hypot(*(pos[t, wide] - pos[t - 1, wide]).T)
+            off = (gam[t, wide] != wrap(heading[t - 1, wide])) | (step < setup.d_max / 8 * (1 - STEP_SLACK))
+            drawn_bad += [(t, int(r)) for r in wide[walk & (still[t, wide] | off)]]
     return HullCheck(covered, near, tuple(bad), examined, guaranteed, grouped, drawn, tuple(drawn_bad))
