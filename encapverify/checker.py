@@ -458,6 +458,7 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
     out += [("corrected", f"corrected.target.below_threshold.{t.name}", functools.partial(ctx.target_below, t)) for t in params.targets]
     out.append(("corrected", "corrected.target.threshold_scale", ctx.threshold_scale_one))
     out.append(("corrected", "corrected.deadlock.corridor", ctx.corridor))
+    out += [("corrected", f"corrected.liveness.room.{t.name}", functools.partial(ctx.liveness_room, t)) for t in params.targets]
     out += [("corrected", f"corrected.open.{c.id}", functools.partial(ctx.open_link, c)) for c in open_links]
     return out
 
@@ -1435,6 +1436,23 @@ class _Context:
                            head + f"a point a step of d_max / 8 along h must keep clear of is ruled out by no sensor ({where}): "
                            f"{theorem} does not cover this design", fewer(" (a larger margin e), or change robot.beta or robot.sensors"), method,
                            tuple(values))
+
+    def liveness_room(self, t: Target) -> CheckResult:
+        """R4: the whole annulus of ``t`` lies where robot centres may stand, at least ``r_e^safe``
+        from the boundary (decided exactly, :func:`geometry.clearance_at_least`)."""
+        cid = f"corrected.liveness.room.{t.name}"
+        env = self.p.environment
+        need = t.r_encap + env.r_safe
+        ok = geometry.clearance_at_least(env, t.center, need)
+        at = f"({fmt(t.center[0])}, {fmt(t.center[1])})"
+        return self.simple(
+            cid, ok, None,
+            f"target {t.name} at {at} is {'at least' if ok else 'less than'} r_g^encap + r_e^safe = {fmt(need)} from the "
+            "boundary: " + ("every point of its annulus is a place a robot centre may stand" if ok else
+                            "the band r_e^safe wide along the boundary, where no robot centre may stand, cuts into its "
+                            "annulus, which may then hold fewer than n_g robots"),
+            f"move target {t.name} at least r_encap + r_e^safe = {fmt(need)} from the boundary, or lower its r_encap "
+            "(docs/theory.md R4)")
 
     def corridor(self) -> CheckResult:
         """R1: no straight chain of ``k <= n`` robots at contact that never moves: none across two

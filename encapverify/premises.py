@@ -484,6 +484,15 @@ PREMISES: tuple[Premise, ...] = (
         "where a robot avoiding the target can step out of the annulus)",
         r"\text{noise.static\_threshold\_scale} = 1"),
     Premise(
+        "corrected.liveness.room", "corrected",
+        "corrected controller, docs/theory.md R4 (Lemma V.5: the paper is silent on where targets may lie)", ">=",
+        "the target centre's distance to the boundary", "n/a",
+        "the target centre's distance to the boundary `$rel r_g^encap + r_e^safe`: the whole annulus then lies where robot "
+        "centres may stand (at least `r_e^safe` from the boundary); nearer, the boundary can leave room in the annulus for "
+        "fewer than `n_g` robots `r_r^safe` apart, and then no controller that keeps Lemma V.2's clearances encapsulates "
+        "the target",
+        r"\operatorname{dist}(c_g, \partial C) $rel r_g^{\text{encap}} + r_e^{\text{safe}}", scope="target"),
+    Premise(
         "corrected.deadlock.corridor", "corrected",
         "corrected controller, docs/theory.md R1 (obligations dead.corridor, dead.diameter, dead.corner)",
         None, "n/a", "n/a",

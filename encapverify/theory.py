@@ -227,7 +227,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
         ("v5.annulus.exact", "eq18.inner", "approach.progress", "walk.progress", "annulus.keep"),
         (*EVERY_CONCLUSION, "model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
-         "audit.liveness.capacity"),
+         "audit.liveness.capacity", "corrected.liveness.room"),
         open="proved for a robot alone with one target, which reaches the annulus with probability 1 and stays in it "
              "while alone (target_approach, docs/theory.md T9), so with probability 1 no target with n_g = 1 stays "
              "unencapsulated while a robot stays alone with it; and for a robot that hears nothing, which with probability 1 "

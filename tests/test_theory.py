@@ -747,3 +747,50 @@ def test_a_replay_runs_only_the_theorem_check_its_record_names() -> None:
     assert M.theorems_named(f"{M.HULL_WHAT} robot 1 ...") == ("hull_deadlock",)
     assert M.theorems_named(f"{M.T13_WHAT} robot 1 ...") == ("hull_motion",)
     assert M.theorems_named("1 of 1 targets not encapsulated") == ()
+
+
+def test_r4_a_target_in_the_corner_has_room_for_five_robots_only() -> None:
+    """R4 (docs/theory.md): with `examples/corrected.toml`'s target moved to (2.2, 2.2), every premise of
+    the paper holds, but the band r_e^safe wide along the walls cuts into the annulus. Six robots
+    r_r^safe apart do not fit in what is left (the arithmetic of R4, in exact fractions: the arc's span
+    has cosine -24/25, two robots' bearings differ by at least acos(799/968), and T_5(799/968) < -24/25
+    with 799/968 >= cos(pi/5)); five do (placed here). The corrected premise corrected.liveness.room
+    fails there, with its repair, at an exact tie it holds, and in the simulator no episode gets six
+    robots into the annulus."""
+    import math
+    from fractions import Fraction as Fr
+
+    import numpy as np
+
+    from encapverify.sim import simulate
+
+    text = CORRECTED.read_text()
+    assert "center = [10.0, 10.0]" in text
+    corner = P.loads(text.replace("center = [10.0, 10.0]", "center = [2.2, 2.2]"), "corner.toml")
+    res = check_params(corner, theory="corrected")
+    assert dict(res.verdicts)["paper"] == Verdict.HOLDS
+    room = next(c for c in res.corrected if c.id == "corrected.liveness.room.t1")
+    assert room.verdict == Verdict.VIOLATED and room.repair is not None and "3.2" in room.repair
+    assert {c.id for c in (*res.checks, *res.audit, *res.corrected) if c.verdict == Verdict.VIOLATED} == {"corrected.liveness.room.t1"}
+    tie = P.loads(text.replace("center = [10.0, 10.0]", "center = [3.2, 3.2]"), "tie.toml")
+    assert next(c for c in check_params(tie, theory="corrected").corrected if c.id == "corrected.liveness.room.t1").verdict == Verdict.HOLDS
+    near = P.loads(text.replace("center = [10.0, 10.0]", "center = [3.2, 3.1999999999]"), "near.toml")
+    assert next(c for c in check_params(near, theory="corrected").corrected if c.id == "corrected.liveness.room.t1").verdict == Verdict.VIOLATED
+    # the counting, exactly: a = 2.2 - 1, R1 = 2, R2 = 2.2, s = 1.3
+    a, R1, R2, s = Fr(12, 10), Fr(2), Fr(22, 10), Fr(13, 10)
+    assert (R2 - R1) * R2 <= s * s                        # the narrow annulus of block separation
+    t = a / R1
+    u1, u2 = (Fr(4, 5), -t), (-t, Fr(4, 5))               # (1 - t^2) = (4/5)^2
+    assert u1[0] ** 2 + u1[1] ** 2 == 1 and u1[0] * u2[0] + u1[1] * u2[1] == Fr(-24, 25)
+    c = 1 - s * s / (2 * R2 * R2)
+    assert c == Fr(799, 968) and (4 * c - 1) ** 2 >= 5     # c >= cos(pi/5) = (1 + sqrt 5) / 4
+    assert 16 * c ** 5 - 20 * c ** 3 + 5 * c < Fr(-24, 25)
+    # five fit: on the outer circle, 35 degrees apart from -33 degrees
+    g = np.array([2.2, 2.2])
+    pts = np.array([g + 2.2 * np.array([math.cos(math.radians(-33 + 35 * k)), math.sin(math.radians(-33 + 35 * k))])
+                    for k in range(5)])
+    assert np.all(pts >= 1.0) and min(np.hypot(*(pts[i] - pts[j])) for i in range(5) for j in range(i)) >= 1.3
+    sim = simulate(corner, 4, 3000, 1, trace=True)
+    assert sim.trace is not None
+    d = np.hypot(sim.trace.positions[..., 0] - 2.2, sim.trace.positions[..., 1] - 2.2)
+    assert ((d > 2.0) & (d <= 2.2)).sum(axis=-1).max() <= 5 and (sim.trace.encapsulated_at < 0).all()

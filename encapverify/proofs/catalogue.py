@@ -24,6 +24,7 @@ from encapverify.proofs.corrected_claims import (
     _hp_nearest,
     _hp_sector,
     _hp_window,
+    _live_room,
     _target_below,
     _target_free,
     _walk_progress,
@@ -998,6 +999,20 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "hears the target (block hear).",
         lambda: _walk_progress(),
         lambda: _walk_progress(nudge=True), "lets the heading deviate up to 90 degrees and alpha exceed 60 degrees",
+    ),
+    Obligation(
+        "live.room", "corrected controller (docs/theory.md R4)",
+        "beside a corner of the inset arena, robots in a narrow annulus stand on bearings in one arc, pairwise "
+        "at least acos(1 - (r_r^safe)^2 / (2 (r_g^encap)^2)) apart",
+        "corrected", "proved",
+        "With the target at the origin and two walls of the inset arena at x = -a and y = -a: every robot centre more "
+        "than R1 = r_g^safe from the target has its direction u with R1 u_x >= -a and R1 u_y >= -a (block span), and two "
+        "centres in the annulus (R1, R2], R2 = r_g^encap, at least s = r_r^safe apart have directions with u . v <= "
+        "1 - s^2 / (2 R2^2) when R2 - R1 <= s^2 / R2 (block separation). So n of them need n - 1 such gaps within one "
+        "arc (docs/theory.md R4 counts them).",
+        lambda: _live_room(),
+        lambda: _live_room(nudge=True),
+        "drops the narrow-annulus condition R2 - R1 <= s^2 / R2",
     ),
     Obligation(
         "annulus.keep", "corrected controller (docs/theory.md T12)",

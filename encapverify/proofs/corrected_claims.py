@@ -627,6 +627,36 @@ def _annulus_keep(nudge: bool = False) -> list[Block]:
     return [b, b2]
 
 
+def _live_room(nudge: bool = False) -> list[Block]:
+    """docs/theory.md R4: where the boundary's band cuts into an annulus, the annulus holds few robots.
+    With the target at the origin and the inset arena's two walls at ``x = -a`` and ``y = -a``: block
+    span, every robot centre more than ``R1 = r_g^safe`` from the target has its direction ``u`` with
+    ``R1 u_x >= -a`` and ``R1 u_y >= -a``; block separation, two centres in the annulus ``(R1, R2]``
+    (``R2 = r_g^encap``) at least ``s = r_r^safe`` apart have directions whose cosine ``k = u . v <= 1 - s^2 / (2
+    R2^2)``, when the annulus is narrow, ``R2 - R1 <= s^2 / R2``. The wrong variant drops that
+    condition: in a wide annulus two robots at different radii can stand on nearly one bearing."""
+    out = []
+    if not nudge:
+        b = Block(label="span")
+        ux, uy, rho, a, R1 = b.reals("ux uy rho a R1")
+        b.assume(And(eq(ux * ux + uy * uy, 1), R1 > 0, rho > R1, a >= 0),
+                 "u = the direction of a robot centre at distance rho > R1 = r_g^safe from the target; a >= 0")
+        b.assume(And(rho * ux >= -a, rho * uy >= -a), "the centre is in the inset arena: x >= -a, y >= -a")
+        b.claim(And(R1 * ux >= -a, R1 * uy >= -a))
+        out.append(b)
+    b2 = Block(label="separation")
+    p, q, R1, R2, s_, k = b2.reals("p q R1 R2 s k")
+    b2.assume(And(k >= -1, k <= 1), "k = u . v, the cosine of the angle between the directions of two robot centres")
+    b2.assume(And(R1 > 0, R2 > R1, s_ > 0, p > R1, p <= R2, q > R1, q <= R2, p <= q),
+              "their distances p <= q to the target lie in the annulus (R1, R2], R1 = r_g^safe, R2 = r_g^encap; s = r_r^safe")
+    if not nudge:
+        b2.assume((R2 - R1) * R2 <= s_ * s_, "a narrow annulus: R2 - R1 <= s^2 / R2")
+    b2.assume(p * p + q * q - 2 * p * q * k >= s_ * s_,
+              "the two centres are at least r_r^safe apart (T1's invariant): |p u - q v|^2 = p^2 + q^2 - 2 p q k")
+    b2.claim(2 * R2 * R2 * k <= 2 * R2 * R2 - s_ * s_)
+    return [*out, b2]
+
+
 def _walk_progress(nudge: bool = False) -> list[Block]:
     """docs/theory.md T10: a robot alone and deep inside the arena walks: its random heading is
     uniform, and its step is ``d_max``. Block reach: ``corrected.target.free_step`` (with
