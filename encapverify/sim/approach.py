@@ -14,6 +14,10 @@ T10 and T11 are checked at the decisions of robots that hear no robot and no tar
 emits, and read the boundary not at all (T10) or below ``I_e^safe`` (T11): each must step ``d_max``
 at its random-walk heading, the old heading turned by ``2 pi u``.
 
+T12 is checked at the decisions of robots in the annulus of the one emitting target they hear,
+reading the boundary below ``I_e^safe`` (robots may be heard): a decision that is not a fall-back must
+leave the robot in the annulus; the fall-backs, and those of them that leave it, are counted.
+
 Everything is recomputed from positions, headings and encapsulation steps, with the numpy path's
 reading functions and :func:`numpy_path.triggers`, the rule the controller itself applies.
 """
@@ -195,9 +199,9 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
     toward = silent & (np.cos(bearing - to_g) >= 0.5)
     turned = np.ones(silent.shape, dtype=bool)
     if draws:
-        from encapverify.sim.engine import episode_streams
+        from encapverify.sim.engine import walk_draws
 
-        u = episode_streams(int(trace.seed), int(trace.episodes[episode]))["theta"].random((len(pos) - 1, n))
+        u = walk_draws(trace, episode)
         turned = gam[tt, who] == wrap(gam[tt - 1, who] + u[tt - 1, who] * TWO_PI)
     misturned, quiet_misturned = silent & ~turned, quiet & ~turned
     # T12: in the annulus, hearing that target alone and the boundary below its threshold, a decision

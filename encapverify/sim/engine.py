@@ -88,6 +88,14 @@ def episode_streams(seed: int, k: int) -> dict[str, np.random.Generator]:
     return {nm: np.random.Generator(np.random.PCG64(child)) for nm, child in zip(names, ss.spawn(len(names)), strict=True)}
 
 
+def walk_draws(trace: Trace, episode: int) -> np.ndarray:
+    """The random-walk draws ``u`` of a traced episode (a row of ``trace``), recomputed from its seed
+    and episode index: row ``t - 1`` holds every robot's draw for step ``t``, scheduled or not (the
+    stream is drawn step by step for the whole swarm, docs/algorithm.md section 9)."""
+    steps, n = trace.positions.shape[1] - 1, trace.positions.shape[2]
+    return episode_streams(int(trace.seed), int(trace.episodes[episode]))["theta"].random((steps, n))
+
+
 def place(setup: Setup, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """Random initial state: every robot ``r_s^safe`` from every source. Lemma V.2 (2)."""
     n = setup.n

@@ -10,6 +10,11 @@ exterior angles from the positions, which robots are stopped from the encapsulat
 each robot's readings and static thresholds from positions, headings and the targets still
 emitting (with the numpy path's reading functions and :func:`numpy_path.triggers`, the rule the
 controller itself applies). A covered robot whose position did not change is a violation.
+
+Theorem T13 (docs/theory.md T13) is checked at the same vertices: one that is not stopped, hears no
+target and reads the boundary below ``I_e^safe`` is on the random-walk branch, and when its heading
+turned by ``2 pi u`` (the draw recomputed from the trace's seed) points ``e = (63/64) pi/m`` inside its
+outward normal cone, it must turn to that heading and step at least ``d_max / 8``.
 """
 
 from __future__ import annotations
@@ -178,8 +183,9 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
     of the episode are recomputed from the trace's seed and episode index (docs/algorithm.md section 9).
 
     With ``count = False`` only the steps at which some robot did not move are examined, and only
-    those robots (a robot that moved cannot break either conclusion): the same violations, found
-    faster, with ``covered``, ``near`` and ``drawn`` counting only what was examined."""
+    those robots (a robot that moved cannot break T8): the same T8 violations, found faster, and
+    T13's of robots that did not move, with ``covered``, ``near`` and ``drawn`` counting only what
+    was examined."""
     setup = build(params)
     n = setup.n
     m = geometry.hull_vertices_at_most(params)
@@ -191,9 +197,9 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
     drawn_bad: list[tuple[int, int]] = []
     heading = None
     if draws:
-        from encapverify.sim.engine import episode_streams
+        from encapverify.sim.engine import walk_draws
 
-        u = episode_streams(int(trace.seed), int(trace.episodes[episode]))["theta"].random((len(pos) - 1, n))
+        u = walk_draws(trace, episode)
         heading = gam[:-1] + u * TWO_PI       # the random-walk heading each robot would take at step t = row + 1
     e_random = float(margin_random(max(m, 2))) * math.pi
     still = np.zeros((len(pos), n), dtype=bool)
