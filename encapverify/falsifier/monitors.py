@@ -302,10 +302,10 @@ def liveness(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray
 
 HULL_WHAT = "T8 (docs/theory.md):"
 T13_WHAT = "T13 (docs/theory.md):"
+"""How a deadlock finding of the hull check (:func:`hull`) begins, for T8 and for T13, so that a
+replay knows which monitor recorded it."""
 HULL_THEOREMS = ("hull_deadlock", "hull_motion")
 """The conclusions (docs/theory.md T8, T13) whose violations :func:`hull` reports."""
-"""How a deadlock finding of the hull check (:func:`hull`) begins, so that a replay knows which
-monitor recorded it."""
 
 
 def _one_episode(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
