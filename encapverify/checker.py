@@ -1451,8 +1451,7 @@ class _Context:
             "boundary: " + ("every point of its annulus is a place a robot centre may stand" if ok else
                             "the band r_e^safe wide along the boundary, where no robot centre may stand, cuts into its "
                             "annulus, which may then hold fewer than n_g robots"),
-            f"move target {t.name} at least r_encap + r_e^safe = {fmt(need)} from the boundary, or lower its r_encap "
-            "(docs/theory.md R4)")
+            f"move target {t.name} at least r_encap + r_e^safe = {fmt(need)} from the boundary (docs/theory.md R4)")
 
     def corridor(self) -> CheckResult:
         """R1: no straight chain of ``k <= n`` robots at contact that never moves: none across two

@@ -485,7 +485,7 @@ PREMISES: tuple[Premise, ...] = (
         r"\text{noise.static\_threshold\_scale} = 1"),
     Premise(
         "corrected.liveness.room", "corrected",
-        "corrected controller, docs/theory.md R4 (Lemma V.5: the paper is silent on where targets may lie)", ">=",
+        "corrected controller, docs/theory.md R4 (Lemma V.5; Sec. II asks only that targets lie in E)", ">=",
         "the target centre's distance to the boundary", "n/a",
         "the target centre's distance to the boundary `$rel r_g^encap + r_e^safe`: the whole annulus then lies where robot "
         "centres may stand (at least `r_e^safe` from the boundary); nearer, the boundary can leave room in the annulus for "

@@ -236,7 +236,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "robot or a target or to read the boundary at or above that threshold (quiet_search, docs/theory.md T11); refuted "
              "in the tip of a sharp corner, where the boundary certificate passes no step in any orientation and a lone "
              "robot never moves (measured for corners from 8 to 16 degrees at examples/sharp-corner.toml's parameters, "
-             "docs/theory.md R2), and for every controller beside a corner where the band r_e^safe wide along the "
+             "docs/theory.md R2), and for every controller that keeps Lemma V.2's clearances beside a corner where the band r_e^safe wide along the "
              "boundary cuts into the annulus and leaves room for fewer than n_g robots (live.room, docs/theory.md R4; "
              "premise corrected.liveness.room rejects such files); open: "
              "that robots reach a target's influence region from beside a boundary (reading it at or above I_e^safe) or "

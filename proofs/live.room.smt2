@@ -1,4 +1,4 @@
-; live.room: beside a corner of the inset arena, robots in a narrow annulus stand on bearings in one arc, pairwise at least acos(1 - (r_r^safe)^2 / (2 (r_g^encap)^2)) apart
+; live.room: beside two perpendicular walls of the inset arena, robots in a narrow annulus have bearings with R1 u_x >= -a and R1 u_y >= -a, pairwise at least acos(1 - (r_r^safe)^2 / (2 (r_g^encap)^2)) apart
 ; paper: corrected controller (docs/theory.md R4)
 ; expected: proved
 ; each block asserts the NEGATION of the claim: unsat = proved, sat = refuted (the model is a counterexample)

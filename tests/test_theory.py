@@ -785,11 +785,27 @@ def test_r4_a_target_in_the_corner_has_room_for_five_robots_only() -> None:
     c = 1 - s * s / (2 * R2 * R2)
     assert c == Fr(799, 968) and (4 * c - 1) ** 2 >= 5     # c >= cos(pi/5) = (1 + sqrt 5) / 4
     assert 16 * c ** 5 - 20 * c ** 3 + 5 * c < Fr(-24, 25)
-    # five fit: on the outer circle, 35 degrees apart from -33 degrees
+    # five fit: 2.19 from the target, 35.3 degrees apart from -32 degrees
     g = np.array([2.2, 2.2])
-    pts = np.array([g + 2.2 * np.array([math.cos(math.radians(-33 + 35 * k)), math.sin(math.radians(-33 + 35 * k))])
+    pts = np.array([g + 2.19 * np.array([math.cos(math.radians(-32 + 35.3 * k)), math.sin(math.radians(-32 + 35.3 * k))])
                     for k in range(5)])
-    assert np.all(pts >= 1.0) and min(np.hypot(*(pts[i] - pts[j])) for i in range(5) for j in range(i)) >= 1.3
+    radii = np.hypot(*(pts - g).T)
+    assert np.all(pts >= 1.0) and np.all((radii > 2.0) & (radii <= 2.2))
+    assert min(np.hypot(*(pts[i] - pts[j])) for i in range(5) for j in range(i)) >= 1.3
+    # the premise on a disk, a polygon and a second target: exact ties hold, a hair nearer fails
+    disk = text.replace('shape = "rectangle"', 'shape = "disk"').replace("width = 20.0", "radius = 11.0").replace("height = 20.0\n", "")
+    for shape_text, centre, want in ((disk, "[7.8, 0.0]", Verdict.HOLDS), (disk, "[7.8000001, 0.0]", Verdict.VIOLATED),
+                                     (disk, "[4.68, 6.24]", Verdict.HOLDS)):
+        f = P.loads(shape_text.replace("center = [10.0, 10.0]", f"center = {centre}"), "disk.toml")
+        assert next(c for c in check_params(f, theory="corrected").corrected if c.id == "corrected.liveness.room.t1").verdict == want, centre
+    poly = text.replace('shape = "rectangle"', 'shape = "polygon"\nvertices = [[0, 0], [20, 0], [20, 20], [0, 20]]')
+    poly = poly.replace("width = 20.0\n", "").replace("height = 20.0\n", "")
+    for centre, want in (("[16.8, 10.0]", Verdict.HOLDS), ("[16.80000001, 10.0]", Verdict.VIOLATED)):
+        f = P.loads(poly.replace("center = [10.0, 10.0]", f"center = {centre}"), "poly.toml")
+        assert next(c for c in check_params(f, theory="corrected").corrected if c.id == "corrected.liveness.room.t1").verdict == want, centre
+    two = text.replace('center = [10.0, 10.0]', 'center = [10.0, 10.0]\n\n[[targets]]\nname = "t2"\ncenter = [17.0, 2.5]\nrequired = 1')
+    got = {c.id: c.verdict for c in check_params(P.loads(two, "two.toml"), theory="corrected").corrected if "room" in c.id}
+    assert got == {"corrected.liveness.room.t1": Verdict.HOLDS, "corrected.liveness.room.t2": Verdict.VIOLATED}
     sim = simulate(corner, 4, 3000, 1, trace=True)
     assert sim.trace is not None
     d = np.hypot(sim.trace.positions[..., 0] - 2.2, sim.trace.positions[..., 1] - 2.2)

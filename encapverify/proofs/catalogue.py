@@ -1002,14 +1002,14 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     ),
     Obligation(
         "live.room", "corrected controller (docs/theory.md R4)",
-        "beside a corner of the inset arena, robots in a narrow annulus stand on bearings in one arc, pairwise "
-        "at least acos(1 - (r_r^safe)^2 / (2 (r_g^encap)^2)) apart",
+        "beside two perpendicular walls of the inset arena, robots in a narrow annulus have bearings with R1 u_x >= -a "
+        "and R1 u_y >= -a, pairwise at least acos(1 - (r_r^safe)^2 / (2 (r_g^encap)^2)) apart",
         "corrected", "proved",
         "With the target at the origin and two walls of the inset arena at x = -a and y = -a: every robot centre more "
         "than R1 = r_g^safe from the target has its direction u with R1 u_x >= -a and R1 u_y >= -a (block span), and two "
         "centres in the annulus (R1, R2], R2 = r_g^encap, at least s = r_r^safe apart have directions with u . v <= "
-        "1 - s^2 / (2 R2^2) when R2 - R1 <= s^2 / R2 (block separation). So n of them need n - 1 such gaps within one "
-        "arc (docs/theory.md R4 counts them).",
+        "1 - s^2 / (2 R2^2) when R2 - R1 <= s^2 / R2 (block separation). Where those bearings form one arc (a / R1 "
+        "< 1 / sqrt(2)), n robots need n - 1 such gaps within it (docs/theory.md R4 counts them for its file).",
         lambda: _live_room(),
         lambda: _live_room(nudge=True),
         "drops the narrow-annulus condition R2 - R1 <= s^2 / R2",
