@@ -591,6 +591,8 @@ def test_t12_in_the_annulus_only_a_fall_back_takes_a_robot_out(kernel: str) -> N
     out = A.check_trace(prm, tr, 0)
     assert (out.annulus, out.fallbacks, out.left) == (282, 5, ())
     assert out.exits == ((121, 6), (123, 4), (125, 4))
+    fast = A.check_trace(prm, tr, 0, fallbacks=False)     # the monitor's way: only the decisions that left are classified
+    assert (fast.left, fast.exits, fast.fallbacks) == (out.left, out.exits, len(out.exits))
     pos = tr.positions[0]
     r_safe, r_encap = float(prm.targets[0].r_safe), float(prm.targets[0].r_encap)
     l_g = su.d_max + math.sqrt(r_safe ** 2 + su.r ** 2 - 2 * su.r * r_safe * math.cos(math.pi / 8))  # Eq. 10
@@ -617,6 +619,7 @@ def test_t12_check_finds_the_paper_annulus_and_the_monitor_reports_it() -> None:
     assert tr is not None
     checks = [A.check_trace(prm, tr, e) for e in range(3)]
     e = next(i for i, c in enumerate(checks) if c.left)
+    assert A.check_trace(prm, tr, e, fallbacks=False).left == checks[e].left
     t, r = checks[e].left[0]
     pos = tr.positions[e]
     assert 2.0 < _target_distance(prm, pos[t - 1, r]) <= 2.14 < _target_distance(prm, pos[t, r])

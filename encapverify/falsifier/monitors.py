@@ -390,7 +390,7 @@ def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: i
     from encapverify.sim.approach import check_trace
 
     tr = _one_episode(params, positions, headings, end, enc_at, episode, 0 if seed is None else seed)
-    out = check_trace(params, tr, 0, schedule=(period, offset), draws=seed is not None)
+    out = check_trace(params, tr, 0, schedule=(period, offset), draws=seed is not None, fallbacks=False)
     bad: list[tuple[int, int, str]] = []
     if "target_approach" in theorems:
         bad += [(t, r, "farther") for t, r in out.farther] + [(t, r, "outside") for t, r in out.outside]

@@ -143,14 +143,18 @@ def _stopped_and_emitting(setup: Setup, trace: Trace, episode: int, end: int) ->
 
 
 def check_trace(params: Params, trace: Trace, episode: int = 0, *,
-                schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None, draws: bool = True) -> ApproachCheck:
+                schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None, draws: bool = True,
+                fallbacks: bool = True) -> ApproachCheck:
     """T9's conclusions at every decision of ``episode`` (a row of ``trace``) that meets its
     hypotheses, T10's at every silent decision and T11's at every quiet one (no robot or target heard,
     the boundary read below ``I_e^safe``). ``schedule`` is the episode's update periods and
     start offsets, as for :func:`encapverify.sim.hull.check_trace` (``ValueError`` when the file draws
     them and none is given). With ``draws``, the random-walk draws ``u`` of the episode are recomputed
     from the trace's seed and episode index (docs/algorithm.md section 9), and each silent or quiet
-    decision's turn is checked to be exactly ``2 pi u``. Every decision of the episode is recomputed at once."""
+    decision's turn is checked to be exactly ``2 pi u``. Every decision of the episode is recomputed at once.
+    Without ``fallbacks``, T12's fall-back test runs only at the annulus decisions after which the
+    robot was out of the annulus: the same violations and exits, found faster, with ``fallbacks``
+    counting only those."""
     setup = build(params)
     n = setup.n
     pos, gam = trace.positions[episode], trace.headings[episode]
@@ -209,11 +213,12 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
     # controller's own decision on the recomputed readings (it does not depend on the draws there)
     r_in, r_out = setup.target_r_safe[gi], setup.target_r_encap[gi]
     ring = (heard == 1) & ~tr.trig_e & (before > r_in) & (before <= r_out)
-    fell = np.zeros(ring.shape, dtype=bool)
-    if ring.any():
-        zero = np.zeros(int(ring.sum()))
-        fell[ring] = NP.decide(setup, zr[ring], zg[ring], gdom[ring], ze[ring], zero, zero, zero)[2] >= 3
     out_after = (after <= r_in) | (after > r_out * (1 + DISTANCE_SLACK))
+    classify = ring if fallbacks else ring & out_after
+    fell = np.zeros(ring.shape, dtype=bool)
+    if classify.any():
+        zero = np.zeros(int(classify.sum()))
+        fell[classify] = NP.decide(setup, zr[classify], zg[classify], gdom[classify], ze[classify], zero, zero, zero)[2] >= 3
 
     def pairs(mask: np.ndarray) -> tuple[tuple[int, int], ...]:
         """The (step, robot) of every decision in ``mask``."""
