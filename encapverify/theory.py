@@ -37,6 +37,10 @@ class Conclusion:
 EVERY_CONCLUSION = ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent")
 """The premises every conclusion declares: the file runs the corrected controller with noise-free
 readings, and the simulator's doubles evaluate it as the theorems take for granted."""
+SAFE_STATE = (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
+              "assumption3.monotone.target", "safety.initial_clearance")
+"""Those and the premises of the safety invariants (T1, T3, T4) that the theorems about motion and
+liveness start from: a state in which every clearance holds."""
 
 
 CONCLUSIONS: tuple[Conclusion, ...] = (
@@ -83,8 +87,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "straight away from that robot, and the fall-back tries every sensor direction; so two such robots never stand "
         "still together (noise-free readings; docs/theory.md T6)",
         ("v1.reading", "cert.free_step", "dead.pair", "wall.free_step", "target.free_step"),
-        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
-         "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
+        (*SAFE_STATE, "corrected.certificate.free_step",
          "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors",
          "corrected.deadlock.step", "corrected.deadlock.step_floor", "corrected.deadlock.sensor_margin"),
     ),
@@ -97,9 +100,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "d_max / 8 certified along it (the half-plane lemma); so with synchronous updates such a swarm never stands "
         "still (noise-free readings; docs/theory.md T7)",
         ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.free_step", "target.free_step"),
-        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
-         "assumption3.monotone.target", "safety.initial_clearance",
-         "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.halfplane"),
+        (*SAFE_STATE, "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step",
+         "corrected.deadlock.halfplane"),
     ),
     Conclusion(
         "hull_deadlock",
@@ -114,8 +116,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "it (noise-free readings; docs/theory.md T8)",
         ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.chord", "wall.below", "wall.free_step",
          "target.below", "target.free_step"),
-        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
-         "assumption3.monotone.target", "safety.initial_clearance", "corrected.boundary.reading",
+        (*SAFE_STATE, "corrected.boundary.reading",
          "corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold"),
     ),
     Conclusion(
@@ -130,8 +131,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "decisions with probability at most (1 - 1 / (64 m))^k (noise-free readings; docs/theory.md T13)",
         ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.chord", "wall.below", "wall.free_step",
          "target.free_step"),
-        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
-         "assumption3.monotone.target", "safety.initial_clearance", "corrected.boundary.reading",
+        (*SAFE_STATE, "corrected.boundary.reading",
          "corrected.deadlock.halfplane_random", "corrected.boundary.below_threshold", "corrected.target.free_step"),
     ),
     Conclusion(
@@ -173,8 +173,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "is heard leaves the robot within r_g^encap, in the annulus (noise-free readings; docs/theory.md T9)",
         ("v1.reading", "v1.estimate.outside", "eq8.step.worst", "cert.free_step", "wall.chord", "wall.below",
          "wall.free_step", "target.below", "target.free_step", "approach.progress", "v5.annulus.exact"),
-        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
-         "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
+        (*SAFE_STATE, "corrected.certificate.free_step",
          "corrected.boundary.reading", "corrected.boundary.below_threshold", "corrected.target.below_threshold",
          "corrected.target.threshold_scale", "corrected.deadlock.sensors", "corrected.sensors.float_gap",
          "audit.liveness.annulus"),
@@ -190,8 +189,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "target emits, and with probability 1 no robot hears nothing for good while some target emits (noise-free "
         "readings; docs/theory.md T10)",
         ("cert.free_step", "wall.free_step", "target.free_step", "walk.progress"),
-        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
-         "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
+        (*SAFE_STATE, "corrected.certificate.free_step",
          "corrected.boundary.reading", "corrected.boundary.free_step", "corrected.target.free_step", "corrected.deadlock.sensors"),
     ),
     Conclusion(
@@ -204,8 +202,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "emits, and with probability 1 no robot stays in it for good while some target emits (noise-free readings; "
         "docs/theory.md T11)",
         ("cert.free_step", "wall.chord", "wall.below", "wall.free_step", "target.free_step", "walk.progress"),
-        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot", "assumption3.monotone.boundary",
-         "assumption3.monotone.target", "safety.initial_clearance", "corrected.certificate.free_step",
+        (*SAFE_STATE, "corrected.certificate.free_step",
          "corrected.boundary.reading", "corrected.boundary.below_threshold", "corrected.target.free_step",
          "corrected.deadlock.sensors"),
     ),
