@@ -1397,8 +1397,7 @@ class _Context:
         m = geometry.hull_vertices_at_most(self.p)
         method = "exact (branch and bound over rational intervals)"
         sensors: int | tuple[Fraction, ...] = r.p if r.symmetric else tuple(r.sensor_angles_deg)
-        dsg = halfplane.design(r.radius, r.r_safe, r.beta, r.d_max, sensors, 1)
-        dsg = replace(dsg, e=margin(m if random else min(m, halfplane.MAX_ROBOTS)))
+        dsg = halfplane.design(r.radius, r.r_safe, r.beta, r.d_max, sensors, m if random else min(m, halfplane.MAX_ROBOTS), margin)
         hull = (f"n = {n} robots" if m == n else
                 f"n = {n} robots, whose hull has at most m = {m} vertices in this arena (its perimeter over r_r^safe)")
 

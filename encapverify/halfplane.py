@@ -121,9 +121,9 @@ def margin_random(n: int) -> Fraction:
 
 
 def design(r_r: Fraction, r_s: Fraction, beta: Fraction, d_max: Fraction, sensors_deg: int | tuple[Fraction, ...],
-           n: int) -> Design:
+           n: int, margin: Callable[[int], Fraction] = margin_for) -> Design:
     """The :class:`Design` of a robot (``sensors_deg``: ``p`` equally spaced, or their bearings in
-    degrees) in a swarm of ``n``."""
+    degrees) in a swarm of ``n``, at the margin ``margin(n)`` (T7's, or T13's :func:`margin_random`)."""
     if isinstance(sensors_deg, int):
         bearings = tuple(Fraction(2 * k, sensors_deg) for k in range(sensors_deg))
         symmetric = True
@@ -131,7 +131,7 @@ def design(r_r: Fraction, r_s: Fraction, beta: Fraction, d_max: Fraction, sensor
         bearings = tuple(Fraction(a) / 180 for a in sensors_deg)
         symmetric = False
     return Design(Fraction(r_r), Fraction(r_s), Fraction(beta), Fraction(d_max) / LEVELS, bearings, symmetric,
-                  margin_for(n))
+                  margin(n))
 
 
 def _iv(x: Fraction | int) -> Interval:
