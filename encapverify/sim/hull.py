@@ -148,11 +148,13 @@ def wide_group_vertices(points: np.ndarray, reach: float, m: int) -> tuple[np.nd
     (:func:`wide_cones`), which of them are wide vertices of the whole swarm's hull too, and each
     one's outward cone in its group's hull (start and width)."""
     whole = set(wide_vertices(points, m).tolist())
-    parts = [(g, *wide_cones(points[g], m)) for g in hearing_groups(points, reach)]
-    wide = np.concatenate([g[w] for g, w, _s, _c in parts]) if parts else np.zeros(0, dtype=int)
-    start = np.concatenate([s_ for _g, _w, s_, _c in parts]) if parts else np.zeros(0)
-    width = np.concatenate([c for _g, _w, _s, c in parts]) if parts else np.zeros(0)
-    return wide, np.array([int(v) in whole for v in wide], dtype=bool), start, width
+    groups = hearing_groups(points, reach)
+    if not groups:
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=bool), np.zeros(0), np.zeros(0)
+    cones = [wide_cones(points[g], m) for g in groups]
+    wide = np.concatenate([g[w] for g, (w, _s, _c) in zip(groups, cones, strict=True)])
+    return (wide, np.array([int(v) in whole for v in wide], dtype=bool),
+            np.concatenate([s for _w, s, _c in cones]), np.concatenate([c for _w, _s, c in cones]))
 
 
 def stopped_before(setup: Setup, trace: Trace, episode: int, t: int) -> np.ndarray:
