@@ -764,18 +764,22 @@ def test_r4_a_target_in_the_corner_has_room_for_five_robots_only() -> None:
 
     from encapverify.sim import simulate
 
+    def room(prm: P.Params) -> Verdict:
+        """The verdict on corrected.liveness.room.t1."""
+        return next(c for c in check_params(prm, theory="corrected").corrected if c.id == "corrected.liveness.room.t1").verdict
+
     text = CORRECTED.read_text()
     assert "center = [10.0, 10.0]" in text
     corner = P.loads(text.replace("center = [10.0, 10.0]", "center = [2.2, 2.2]"), "corner.toml")
     res = check_params(corner, theory="corrected")
     assert dict(res.verdicts)["paper"] == Verdict.HOLDS
-    room = next(c for c in res.corrected if c.id == "corrected.liveness.room.t1")
-    assert room.verdict == Verdict.VIOLATED and room.repair is not None and "3.2" in room.repair
+    found = next(c for c in res.corrected if c.id == "corrected.liveness.room.t1")
+    assert found.verdict == Verdict.VIOLATED and found.repair is not None and "3.2" in found.repair
     assert {c.id for c in (*res.checks, *res.audit, *res.corrected) if c.verdict == Verdict.VIOLATED} == {"corrected.liveness.room.t1"}
     tie = P.loads(text.replace("center = [10.0, 10.0]", "center = [3.2, 3.2]"), "tie.toml")
-    assert next(c for c in check_params(tie, theory="corrected").corrected if c.id == "corrected.liveness.room.t1").verdict == Verdict.HOLDS
+    assert room(tie) == Verdict.HOLDS
     near = P.loads(text.replace("center = [10.0, 10.0]", "center = [3.2, 3.1999999999]"), "near.toml")
-    assert next(c for c in check_params(near, theory="corrected").corrected if c.id == "corrected.liveness.room.t1").verdict == Verdict.VIOLATED
+    assert room(near) == Verdict.VIOLATED
     # the counting, exactly: a = 2.2 - 1, R1 = 2, R2 = 2.2, s = 1.3
     a, R1, R2, s = Fr(12, 10), Fr(2), Fr(22, 10), Fr(13, 10)
     assert (R2 - R1) * R2 <= s * s                        # the narrow annulus of block separation
@@ -796,13 +800,11 @@ def test_r4_a_target_in_the_corner_has_room_for_five_robots_only() -> None:
     disk = text.replace('shape = "rectangle"', 'shape = "disk"').replace("width = 20.0", "radius = 11.0").replace("height = 20.0\n", "")
     for shape_text, centre, want in ((disk, "[7.8, 0.0]", Verdict.HOLDS), (disk, "[7.8000001, 0.0]", Verdict.VIOLATED),
                                      (disk, "[4.68, 6.24]", Verdict.HOLDS)):
-        f = P.loads(shape_text.replace("center = [10.0, 10.0]", f"center = {centre}"), "disk.toml")
-        assert next(c for c in check_params(f, theory="corrected").corrected if c.id == "corrected.liveness.room.t1").verdict == want, centre
+        assert room(P.loads(shape_text.replace("center = [10.0, 10.0]", f"center = {centre}"), "disk.toml")) == want, centre
     poly = text.replace('shape = "rectangle"', 'shape = "polygon"\nvertices = [[0, 0], [20, 0], [20, 20], [0, 20]]')
     poly = poly.replace("width = 20.0\n", "").replace("height = 20.0\n", "")
     for centre, want in (("[16.8, 10.0]", Verdict.HOLDS), ("[16.80000001, 10.0]", Verdict.VIOLATED)):
-        f = P.loads(poly.replace("center = [10.0, 10.0]", f"center = {centre}"), "poly.toml")
-        assert next(c for c in check_params(f, theory="corrected").corrected if c.id == "corrected.liveness.room.t1").verdict == want, centre
+        assert room(P.loads(poly.replace("center = [10.0, 10.0]", f"center = {centre}"), "poly.toml")) == want, centre
     two = text.replace('center = [10.0, 10.0]', 'center = [10.0, 10.0]\n\n[[targets]]\nname = "t2"\ncenter = [17.0, 2.5]\nrequired = 1')
     got = {c.id: c.verdict for c in check_params(P.loads(two, "two.toml"), theory="corrected").corrected if "room" in c.id}
     assert got == {"corrected.liveness.room.t1": Verdict.HOLDS, "corrected.liveness.room.t2": Verdict.VIOLATED}
