@@ -273,28 +273,33 @@ def falsify(source: Any, *, lemma: str = "all", examples: int | None = 20, budge
             seed: int | None = None, shards: int = 4, episodes: int = 2, steps: int | None = None,
             explore: bool = False, fixed: bool = False, schedules: bool = False,
             kinds: Sequence[str] = ("robot", "target", "boundary"), controller: str | None = None,
-            kernel: str | None = None, workers: int | None = None, scheduler: str | None = None) -> Falsification:
+            kernel: str | None = None, workers: int | None = None, scheduler: str | None = None,
+            conclusions: Sequence[str] | None = None) -> Falsification:
     """Search the simulator for runs that break Lemmas V.2, V.3 and V.5 (``encapverify falsify``);
-    the same arguments as the command's options. Nothing is written: save
-    ``.counterexamples`` where you like."""
+    the same arguments as the command's options (``conclusions``: ``--conclusions``). Nothing is
+    written: save ``.counterexamples`` where you like."""
     from encapverify.falsifier import campaign
 
     base = _controlled(_params(source), controller)
     config = falsify_config(base, lemma=lemma, examples=examples, budget=budget, seed=seed, shards=shards,
                             episodes=episodes, steps=steps, explore=explore, fixed=fixed, schedules=schedules,
-                            kinds=kinds, kernel=kernel)
+                            kinds=kinds, kernel=kernel, conclusions=conclusions)
     return Falsification(campaign(base, config, workers=workers, scheduler=scheduler), covered_by_theorem(base))
 
 
 def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 20, budget: float | None = None,
                    seed: int | None = None, shards: int = 4, episodes: int = 2, steps: int | None = None,
                    explore: bool = False, fixed: bool = False, schedules: bool = False,
-                   kinds: Sequence[str] = ("robot", "target", "boundary"), kernel: str | None = None) -> Any:
+                   kinds: Sequence[str] = ("robot", "target", "boundary"), kernel: str | None = None,
+                   conclusions: Sequence[str] | None = None) -> Any:
     """The campaign settings (:class:`encapverify.falsifier.Config`) that :func:`falsify` and
     ``encapverify falsify`` run for ``base``, refused (:class:`UsageError`) when they contradict
     each other or when the largest case the search can draw exceeds the simulator's memory limit.
     A step budget below a deadlock's ``DEADLOCK_HOLD`` steps refuses ``lemma = "deadlock"`` and
-    leaves deadlock out of ``"all"``."""
+    leaves deadlock out of ``"all"``. ``conclusions`` (names of :func:`encapverify.theory.resolve`,
+    for the corrected preset only) narrows the conclusions each lemma attacks to those it names
+    (:func:`encapverify.theory.attacks`): cases need meet only their premises, and only their
+    theorems are checked; every lemma of the campaign must attack one of them."""
     from encapverify.falsifier import Config, SearchSpace
     from encapverify.falsifier.monitors import DEADLOCK_HOLD, deadlock_too_short
     from encapverify.falsifier.strategies import violated_premises
@@ -315,11 +320,34 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
     check_size(base.swarm.count, episodes, steps, trace=True)   # the largest case the search can draw
     build(base)   # a file the simulator refuses (an ill-formed polygon) is refused here, not left to every case
     corrected = base.controller.preset == "corrected"  # a corrected campaign stays inside the corrected premises too
+    named = _attacked_names(conclusions, lemmas, corrected)
     space = SearchSpace(explore=explore, schedules=schedules, steps=steps,
-                        allowed=violated_premises(base, corrected=corrected), perturb=not fixed, corrected=corrected)
+                        allowed=violated_premises(base, corrected=corrected), perturb=not fixed, corrected=corrected,
+                        named=named)
     return Config(lemmas=lemmas, examples=examples, budget=budget,
                   seed=base.simulation.seed if seed is None else seed, shards=shards, episodes=episodes, space=space,
                   kernel=None if kernel == "auto" else kernel, kinds=tuple(kinds))
+
+
+def _attacked_names(conclusions: Sequence[str] | None, lemmas: Sequence[str], corrected: bool) -> tuple[str, ...]:
+    """``conclusions`` of :func:`falsify_config` checked: names of conclusions (or scopes), for a
+    corrected campaign, each lemma attacking at least one of them; ``()`` for none given."""
+    from encapverify.theory import attacks
+
+    if conclusions is None:
+        return ()
+    if isinstance(conclusions, str) or not isinstance(conclusions, Iterable):
+        raise UsageError(f"conclusions must be a sequence of names, got {conclusions!r}")
+    names = tuple(dict.fromkeys(conclusions))
+    if not corrected:
+        raise UsageError("conclusions narrows what a campaign of the corrected preset attacks; "
+                         "give controller='corrected' (--controller corrected) with it")
+    for lemma in lemmas:
+        try:
+            attacks(lemma, names)
+        except ValueError as exc:
+            raise UsageError(f"conclusions: {exc}; give a lemma that attacks one of them") from None
+    return names
 
 
 def report(source: str | os.PathLike[str], out: str | os.PathLike[str], *, simulate: int | None = None,

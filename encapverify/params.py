@@ -441,7 +441,8 @@ _TARGET_DEFAULTS = tuple(k for k in _TARGET if k not in ("name", "center"))
 _NOISE = ("level", "mode", "truncate", "truncate_static", "static_threshold_scale")
 _SIM = ("steps", "episodes", "seed", "update_period", "start_offset")
 _SIGNAL = ("law", "strength", "scale", "expr")
-_COUNTEREXAMPLE = ("lemma", "seed", "episode", "step", "robots", "source", "what", "margin", "found_by", "params_sha256")
+_COUNTEREXAMPLE = ("lemma", "seed", "episode", "step", "robots", "source", "what", "margin", "found_by", "conclusions",
+                   "params_sha256")
 
 CONTROLLER_KEYS: dict[str, tuple[str, ...] | type] = {
     # key: allowed string values (the first is the default), or a Python type for numbers/booleans.
@@ -1078,6 +1079,8 @@ class _Validator:
             out["margin"] = self.number(tab["margin"], "counterexample.margin")
         if "found_by" in tab:
             out["found_by"] = self.string(tab["found_by"], "counterexample.found_by")
+        if "conclusions" in tab:
+            out["conclusions"] = self.conclusion_names(tab["conclusions"], out["lemma"])
         if "params_sha256" in tab:
             digest = self.string(tab["params_sha256"], "counterexample.params_sha256")
             if not re.fullmatch(r"[0-9a-f]{64}", digest):
@@ -1085,6 +1088,21 @@ class _Validator:
                                                                  "(the SHA-256 fingerprint `encapverify falsify` writes)")
             out["params_sha256"] = digest
         return tuple(out.items())
+
+    def conclusion_names(self, value: Any, lemma: str) -> tuple[str, ...]:
+        """``counterexample.conclusions``: the names ``falsify --conclusions`` was given (conclusion
+        ids of docs/theory.md, ``safety`` or ``proved``), at least one of them attacked by ``lemma``."""
+        from encapverify import theory
+
+        key = "counterexample.conclusions"
+        names = tuple(self.string(v, f"{key}[{i}]") for i, v in enumerate(self.array(value, key)))
+        if not names:
+            raise self.fail(key, "is empty; name at least one conclusion (valid: " + ", ".join(theory.valid_names()) + ")")
+        try:
+            theory.attacks(lemma, names)
+        except ValueError as exc:
+            raise self.fail(key, f"is {list(names)}: {exc}") from None
+        return names
 
     def counterexample_fits(self, p: Params) -> None:
         """The ``[counterexample]`` table against the rest of the file: robots of the swarm, a

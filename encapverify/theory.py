@@ -272,6 +272,22 @@ drawn case must meet their premises, and only theirs, so that a counterexample i
 theorem whose premises hold (liveness rests on every other conclusion)."""
 
 
+def attacks(lemma: str, named: Iterable[str] = ()) -> tuple[str, ...]:
+    """The conclusions a falsifier ``lemma`` attacks (:data:`ATTACKS`), or with ``named`` (names of
+    :func:`resolve`, as ``falsify --conclusions`` takes them) only those of them that ``named``
+    selects, in declaration order. ``ValueError`` when ``named`` selects none of the lemma's."""
+    mine = ATTACKS[lemma]
+    named = tuple(named)
+    if not named:
+        return mine
+    chosen = {c.id for c in resolve(named)}
+    out = tuple(c for c in mine if c in chosen)
+    if not out:
+        raise ValueError(f"{','.join(named)} names no conclusion that the {lemma} lemma attacks; "
+                         f"it attacks {', '.join(mine)}")
+    return out
+
+
 def valid_names() -> tuple[str, ...]:
     """What ``--conclusions`` accepts: the names of :data:`SCOPES`, then every conclusion id."""
     return (*SCOPES, *(c.id for c in CONCLUSIONS))

@@ -35,6 +35,21 @@ def comma_names(text: str) -> tuple[tuple[str, ...], bool]:
     return names, len(names) < len(parts)
 
 
+def conclusion_names(text: str) -> tuple[str, ...]:
+    """``--conclusions``: comma-separated conclusion ids (or ``safety``, ``proved``), each one known."""
+    from encapverify import theory
+
+    names, empty = comma_names(text)
+    if names and empty:
+        raise argparse.ArgumentTypeError(f"an empty name in {text!r}: give names separated by single commas, "
+                                          f"without a comma at either end (valid: {', '.join(theory.valid_names())})")
+    try:
+        theory.resolve(names)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return names
+
+
 def count(text: str) -> int:
     """A whole number >= 1."""
     return _whole(text, 1)

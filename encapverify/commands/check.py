@@ -35,7 +35,7 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="which theory the verdict and exit status follow: paper (the lemmas' premises as the paper "
                         "states them; default) or corrected (the corrected controller's proved chain, docs/theory.md); "
                         "every format reports both verdicts")
-    p.add_argument("--conclusions", type=_conclusion_names, action="append", metavar="NAMES",
+    p.add_argument("--conclusions", type=_args.conclusion_names, action="append", metavar="NAMES",
                    help="with --theory corrected: let the corrected verdict and exit status cover only these theorems "
                         "of docs/theory.md, a comma-separated list of conclusion ids, 'safety' (robot_safety, "
                         "boundary_safety, target_safety) or 'proved' (every theorem whose chain has no open link): the "
@@ -49,21 +49,6 @@ def configure(p: argparse.ArgumentParser) -> None:
                         "rate with its 95 %% interval and the median time beside the verdicts; never changes the exit status")
     p.add_argument("--brief", action="store_true",
                    help="text format: one line per file and what to change, instead of a table per file")
-
-
-def _conclusion_names(text: str) -> tuple[str, ...]:
-    """``--conclusions``: comma-separated conclusion ids (or ``safety``, ``proved``), each one known."""
-    from encapverify import theory
-
-    names, empty = _args.comma_names(text)
-    if names and empty:
-        raise argparse.ArgumentTypeError(f"an empty name in {text!r}: give names separated by single commas, "
-                                          f"without a comma at either end (valid: {', '.join(theory.valid_names())})")
-    try:
-        theory.resolve(names)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
-    return names
 
 
 def _scoped_render(conclusions: tuple[str, ...], render: Callable[[Any], Any] | None, res: Any) -> Any:

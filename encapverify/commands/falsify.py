@@ -41,6 +41,12 @@ def configure(p: argparse.ArgumentParser) -> None:
                         "(default: all three); a search then goes on past violations of the others")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
     _args.add_controller(p)
+    p.add_argument("--conclusions", type=_args.conclusion_names, action="append", metavar="NAMES",
+                   help="corrected preset: attack only these conclusions of docs/theory.md (comma-separated conclusion "
+                        "ids, 'safety' or 'proved'), of those each lemma attacks: cases need meet only their premises "
+                        "and only their theorems are checked, so a theorem is attacked where the others' premises "
+                        "fail; a violation of another conclusion is not counted against the corrected theory; "
+                        "given more than once, the lists add up (default: every conclusion each lemma attacks)")
     _args.add_cluster(p, "the shards")
 
 
@@ -66,7 +72,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                             examples=args.examples if args.examples is not None else (None if args.budget is not None else 20),
                             episodes=args.episodes, steps=args.steps, explore=args.explore, fixed=args.fixed,
                             schedules=args.schedules, kinds=tuple(k.strip() for k in args.kind.split(",") if k.strip()),
-                            kernel=args.kernel)
+                            kernel=args.kernel,
+                            conclusions=[n for group in args.conclusions for n in group] if args.conclusions else None)
     lemmas = config.lemmas
     if args.lemma == "all" and "deadlock" not in lemmas:  # falsify_config left it out: too few steps
         err.write(f"warning: {deadlock_too_short(steps)}: this campaign does not attack deadlock (Lemma V.3)\n")
@@ -122,6 +129,17 @@ def save(result: Any, directory: str) -> dict[str, str]:
 
 def _margin(x: float | None) -> str:
     return "-" if x is None else f"{x:+.5f}"
+
+
+def _labels(space: Any, lemma: str) -> str:
+    """The theorems (``theorems T8 and T13``) that a campaign in ``space`` checks step by step for ``lemma``:
+    those of its monitors among the conclusions it attacks (``--conclusions`` narrows them)."""
+    from encapverify.falsifier.monitors import WHAT_OF
+    from encapverify.falsifier.search import THEOREMS
+    from encapverify.theory import attacks
+
+    mine = [WHAT_OF[c].split(" ", 1)[0] for c in THEOREMS[lemma] if c in attacks(lemma, space.named)]
+    return "theorems " + ", ".join(mine[:-1]) + " and " + mine[-1] if len(mine) > 1 else "theorem " + "".join(mine)
 
 
 def render_text(result: Any, paths: dict[str, str]) -> str:
@@ -190,9 +208,11 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
             drawn = ", ".join(f"{k} {n}" for k, n in zip(FORMATIONS, s.starts, strict=True))
             lines.append(f"starts of the {lemma} examples: {drawn}; up to {s.largest_swarm} robots")
             if lemma == "deadlock" and s.t8_episodes:
-                lines.append(f"theorems T8 and T13 (docs/theory.md) also checked at every step of {s.t8_episodes} deadlock episodes")
+                lines.append(f"{_labels(c.space, lemma)} (docs/theory.md) also checked at every step of "
+                             f"{s.t8_episodes} deadlock episodes")
             if lemma == "liveness" and s.t9_t10_episodes:
-                lines.append(f"theorems T9 to T12 (docs/theory.md) also checked at every decision of {s.t9_t10_episodes} liveness episodes"
+                lines.append(f"{_labels(c.space, lemma)} (docs/theory.md) also checked at every decision of "
+                             f"{s.t9_t10_episodes} liveness episodes"
                              + (f"; broken in {', '.join(s.theorem_counterexamples)}" if s.theorem_counterexamples else ""))
     lines.append("best margin: safety, smallest clearance minus r_s^safe (file units); deadlock, smallest share of "
                  "unfinished robots that moved at their latest update (0 without a deadlock: a stall shorter than "

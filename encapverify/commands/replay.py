@@ -29,7 +29,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     from encapverify.falsifier.monitors import PAPER
     from encapverify.falsifier.strategies import violated_premises
     from encapverify.params import load
-    from encapverify.theory import ATTACKS
+    from encapverify.theory import attacks
 
     if args.animate is not None:
         from encapverify.outputs import check_output
@@ -41,9 +41,9 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     kernel = None if args.kernel in (None, "auto") else args.kernel
     res = replay(params, kernel=kernel)
     # a counterexample of the corrected preset was drawn inside the premises of the corrected
-    # conclusions its lemma attacks too
+    # conclusions its lemma attacks too (those of falsify --conclusions, when it recorded them)
     failing = sorted(violated_premises(params, corrected=params.controller.preset == "corrected",
-                                       conclusions=ATTACKS[res.lemma]))
+                                       conclusions=attacks(res.lemma, res.recorded.get("conclusions", ()))))
     if args.animate:
         _args.save_gif(params, res.trace, 0, args.animate)
     if args.format == "json":

@@ -28,7 +28,7 @@ from encapverify.errors import UsageError
 from encapverify.falsifier import monitors
 from encapverify.falsifier.monitors import PAPER, EpisodeCheck, Finding
 from encapverify.params import Params, fmt
-from encapverify.theory import ATTACKS
+from encapverify.theory import attacks
 
 
 @dataclass(frozen=True)
@@ -153,11 +153,19 @@ def fingerprint(params: Params, seed: int, episode: int) -> str:
     return hashlib.sha256(text.encode("ascii")).hexdigest()
 
 
+def in_scope(finding: Finding, named: Sequence[str] = ()) -> bool:
+    """Whether ``finding`` breaks a conclusion that its campaign attacked: always, unless ``named``
+    (``falsify --conclusions``) narrowed the lemma's conclusions (:func:`encapverify.theory.attacks`)
+    to some that the finding does not break (:func:`~encapverify.falsifier.monitors.broken_conclusion`).
+    A search saves only findings in scope as counterexamples (a missed target stays evidence)."""
+    return not named or monitors.broken_conclusion(finding) in attacks(finding.lemma, named)
+
+
 def header(lemma: str, source: str, premises_hold: bool, failing: tuple[str, ...], finding: Finding,
-           corrected: bool = False) -> str:
+           corrected: bool = False, named: Sequence[str] = ()) -> str:
     """The comment block at the top of a counterexample file; ``corrected``: found by a campaign of
     the corrected preset, whose cases meet the premises of the corrected conclusions the lemma
-    attacks too (:data:`encapverify.theory.ATTACKS`)."""
+    attacks too (:func:`encapverify.theory.attacks`, narrowed by ``named``: ``falsify --conclusions``)."""
     lines = [f"Counterexample to {PAPER[lemma]} ({lemma}) found by `encapverify falsify {source}`.",
              finding.what + "."]
     if lemma == "liveness" and finding.what.startswith(monitors.APPROACH_WHAT):
@@ -166,7 +174,7 @@ def header(lemma: str, source: str, premises_hold: bool, failing: tuple[str, ...
         lines.append("A finite run cannot refute liveness: this is evidence, not proof.")
     against = "the corrected theory (docs/theory.md)" if corrected else "the paper"
     if premises_hold and corrected:
-        lines.append("Every premise of the paper, and of the corrected theory's " + ", ".join(ATTACKS[lemma])
+        lines.append("Every premise of the paper, and of the corrected theory's " + ", ".join(attacks(lemma, named))
                      + ", holds for this file: the violation")
         lines.append("is a finding against the corrected theory (or against the simulator's corrected controller; see docs/theory.md).")
     elif premises_hold:
@@ -180,8 +188,11 @@ def header(lemma: str, source: str, premises_hold: bool, failing: tuple[str, ...
 
 
 def build(case_params: Params, finding: Finding, *, source: str, name: str, premises_hold: bool,
-          failing: tuple[str, ...], description: str, found_by: str, corrected: bool = False) -> Counterexample:
-    """A counterexample file for ``finding`` on ``case_params``, verified by replaying it.
+          failing: tuple[str, ...], description: str, found_by: str, corrected: bool = False,
+          named: Sequence[str] = ()) -> Counterexample:
+    """A counterexample file for ``finding`` on ``case_params``, verified by replaying it
+    (``named``: the conclusion names of ``falsify --conclusions``, recorded in the file so that a
+    replay decides the premises of the same conclusions).
 
     For safety and deadlock the step budget is cut to the violation step (the trajectory up to
     it is unchanged: every random stream is drawn step by step); if the cut file did not
@@ -198,7 +209,9 @@ def build(case_params: Params, finding: Finding, *, source: str, name: str, prem
     if finding.source:
         table["source"] = finding.source
     table.update({"what": finding.what, "margin": _margin_value(finding.margin), "found_by": found_by})
-    head = header(finding.lemma, source, premises_hold, failing, finding, corrected)
+    if named:
+        table["conclusions"] = list(named)
+    head = header(finding.lemma, source, premises_hold, failing, finding, corrected, named)
     text = ""
     for steps in candidates:
         prm = replace(base, simulation=replace(sim, steps=steps, episodes=finding.episode + 1))

@@ -375,6 +375,23 @@ def theorems_named(what: str) -> tuple[str, ...]:
     return tuple(c for c, prefix in WHAT_OF.items() if what.startswith(prefix))[:1]
 
 
+SAFETY_CONCLUSION = {"robot": "robot_safety", "boundary": "boundary_safety", "target": "target_safety"}
+"""The corrected conclusion (docs/theory.md T1, T3, T4) that a safety finding breaks, by the kind of
+source whose clearance fell short (:attr:`Finding.source`, a target's named ``"target NAME"``)."""
+
+
+def broken_conclusion(finding: Finding) -> str:
+    """The corrected theory's conclusion (an id of :data:`encapverify.theory.CONCLUSIONS`) that
+    ``finding`` breaks: the theorem whose check recorded it (T8 to T13), else the clearance's safety
+    conclusion, ``deadlock`` or ``liveness`` (a missed target)."""
+    named = theorems_named(finding.what)
+    if named:
+        return named[0]
+    if finding.lemma == "safety":
+        return SAFETY_CONCLUSION[finding.source.split(" ", 1)[0]]
+    return finding.lemma
+
+
 def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
              period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0,
              theorems: tuple[str, ...] = LIVENESS_THEOREMS, seed: int | None = None) -> Finding | None:

@@ -253,13 +253,14 @@ THEOREMS = {"deadlock": monitors.HULL_THEOREMS, "liveness": monitors.LIVENESS_TH
 (T8 and T13; T9 to T12 of docs/theory.md), step by step, so that a violation is found where it happens."""
 
 
-def checks_theorem(corrected: bool, lemma: str, failing: Sequence[str]) -> tuple[str, ...]:
+def checks_theorem(corrected: bool, lemma: str, failing: Sequence[str], attacked: Sequence[str] | None = None) -> tuple[str, ...]:
     """The theorems of ``lemma`` (:data:`THEOREMS`) that a case of a campaign (``corrected``: of the
     corrected preset) whose failing premises are ``failing`` has its episodes checked against: each
-    whose every premise the case meets."""
+    whose every premise the case meets, and, given ``attacked`` (the conclusions the campaign's
+    lemma attacks, :func:`encapverify.theory.attacks`), that is one of them."""
     if not corrected:
         return ()
-    return tuple(c for c in THEOREMS.get(lemma, ()) if theory.premises_met(c, failing))
+    return tuple(c for c in THEOREMS.get(lemma, ()) if (attacked is None or c in attacked) and theory.premises_met(c, failing))
 
 
 def evaluate(case: Case, lemma: str, kernel: str | None = None,
@@ -322,7 +323,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     elif lemma == "deadlock":
         space = replace(space, min_steps=DEADLOCK_HOLD)
     if space.corrected:
-        space = replace(space, conclusions=theory.ATTACKS[lemma])
+        space = replace(space, conclusions=theory.attacks(lemma, space.named))
     strategy = cases(base, space, config.episodes)
     sseed = shard_seed(config.seed, lemma, shard)
     budget = share(config.examples, config.shards, shard)
@@ -334,6 +335,11 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     secs_at_first: list[float] = []
     first_failure = [0]
     want_theorem = [False]
+
+    def counts(ev: Evaluation) -> bool:
+        # a finding that breaks a conclusion the campaign attacks: falsify --conclusions can leave
+        # the lemma's own out (for liveness, a missed target is kept as evidence either way)
+        return ev.finding is not None and (lemma == "liveness" or cx.in_scope(ev.finding, space.named))
 
     def run(raising: bool, phases: Sequence[Any]) -> tuple[str, Evaluation | None]:
         @hseed(sseed)
@@ -348,16 +354,17 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
             if ev is None:
                 if sims_at_first and raising and len(log) - first_failure[0] > config.shrink_limit:
                     raise _OutOfTime()              # shrunk long enough: keep the smallest so far
-                ev = evaluate(case, lemma, config.kernel, config.kinds, theorem=checks_theorem(space.corrected, lemma, case.failing_premises))
+                ev = evaluate(case, lemma, config.kernel, config.kinds, theorem=checks_theorem(space.corrected, lemma, case.failing_premises,
+                                                                               space.conclusions))
                 cache[case.params] = ev
                 sims[0] += case.params.simulation.episodes
                 log.append(ev)
-                if ev.finding is not None and not sims_at_first:
+                if counts(ev) and not sims_at_first:
                     sims_at_first.append(sims[0])
                     first_failure[0] = len(log)
                     secs_at_first.append(time.time() - t0)
             target(max(-monitors.MARGIN_CLAMP, min(monitors.MARGIN_CLAMP, -ev.margin)), label=f"{lemma} margin")
-            if raising and ev.finding is not None and (not want_theorem[0] or by_theorem(ev.finding)):
+            if raising and counts(ev) and (not want_theorem[0] or by_theorem(ev.finding)):
                 raise _Found(ev)
 
         try:
@@ -389,10 +396,10 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
             stopped, found = run(True, shrink)
     else:
         stopped, found = run(True, shrink)
-    failing = [ev for ev in log if ev.finding is not None and (not want_theorem[0] or by_theorem(ev.finding))]
+    failing = [ev for ev in log if counts(ev) and (not want_theorem[0] or by_theorem(ev.finding))]
     if found is None and failing:
         found = failing[-1]                         # time ran out while shrinking: the smallest so far
-    first_index = next((i for i, ev in enumerate(log) if ev.finding is not None), None)
+    first_index = next((i for i, ev in enumerate(log) if counts(ev)), None)
     if lemma == "liveness":
         counted = log[:rate_phase]
     else:
@@ -412,7 +419,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
                     f"hypothesis seed {sseed}; case: {found.case.describe()}")
         ce = cx.build(found.case.params, found.finding, source=base_path, name=name, premises_hold=hold,
                       failing=failing_premises, description=found.case.describe(), found_by=found_by,
-                      corrected=config.space.corrected)
+                      corrected=config.space.corrected, named=config.space.named)
     best = min((ev.margin for ev in log), default=math.inf)
     near = sum(1 for ev in log for c in ev.checks
                if lemma == "safety" and c.findings["safety"] is None and c.margins["safety"] < 0)
@@ -469,10 +476,10 @@ def _summaries(config: Config, shards: Sequence[ShardResult]) -> dict[str, Lemma
     return out
 
 
-def attacked(lemmas: Sequence[str]) -> tuple[str, ...]:
+def attacked(lemmas: Sequence[str], named: Sequence[str] = ()) -> tuple[str, ...]:
     """The corrected theory's conclusions that a campaign of ``lemmas`` attacks
-    (:data:`encapverify.theory.ATTACKS`), in declaration order."""
-    ids = {c for lemma in lemmas for c in theory.ATTACKS[lemma]}
+    (:func:`encapverify.theory.attacks`, narrowed by ``named``), in declaration order."""
+    ids = {c for lemma in lemmas for c in theory.attacks(lemma, named)}
     return tuple(c.id for c in theory.CONCLUSIONS if c.id in ids)
 
 
@@ -486,7 +493,7 @@ def campaign(base: Params, config: Config, *, workers: int | None = None, schedu
 
     t0 = time.time()
     text = base.source_text or tomlwrite.dumps(base)
-    failing = tuple(sorted(violated_premises(base, corrected=config.space.corrected, conclusions=attacked(config.lemmas))))
+    failing = tuple(sorted(violated_premises(base, corrected=config.space.corrected, conclusions=attacked(config.lemmas, config.space.named))))
     tasks = [(lemma, k) for lemma in config.lemmas for k in range(config.shards)]
     slots = 1
     owned = client is None

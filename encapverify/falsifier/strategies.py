@@ -77,7 +77,11 @@ class SearchSpace:
     a counterexample then counts against the corrected theory, not only against the paper's."""
     conclusions: tuple[str, ...] = ()
     """With ``corrected``: the conclusions whose premises bound the region (the lemma's,
-    :data:`encapverify.theory.ATTACKS`); empty for every corrected premise."""
+    :func:`encapverify.theory.attacks`); empty for every corrected premise."""
+    named: tuple[str, ...] = ()
+    """With ``corrected``: the conclusion names of ``falsify --conclusions`` (names of
+    :func:`encapverify.theory.resolve`), which narrow each lemma's attacked conclusions to those
+    they select; empty: every conclusion each lemma attacks."""
 
 
 def formation(case: Case) -> str:
@@ -631,6 +635,6 @@ def describe_space(space: SearchSpace, lemmas: Sequence[str] = ()) -> dict[str, 
     corrected conclusions whose premises bound its cases (none for the paper's theory)."""
     return {"region": "feasible region" if space.explore else ("around the file's values" if space.perturb else "the file's values"),
             "theory": "corrected" if space.corrected else "paper",
-            "conclusions": {lemma: list(theory.ATTACKS[lemma]) for lemma in lemmas} if space.corrected else {},
+            "conclusions": {lemma: list(theory.attacks(lemma, space.named)) for lemma in lemmas} if space.corrected else {},
             "schedules": "explored" if space.schedules else "the file's", "steps": space.steps,
             "allowed_failing_premises": sorted(space.allowed)}
