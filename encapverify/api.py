@@ -297,9 +297,10 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
     each other or when the largest case the search can draw exceeds the simulator's memory limit.
     A step budget below a deadlock's ``DEADLOCK_HOLD`` steps refuses ``lemma = "deadlock"`` and
     leaves deadlock out of ``"all"``. ``conclusions`` (names of :func:`encapverify.theory.resolve`,
-    for the corrected preset only) narrows the conclusions each lemma attacks to those it names
-    (:func:`encapverify.theory.attacks`): cases need meet only their premises, and only their
-    theorems are checked; every lemma of the campaign must attack one of them."""
+    for the corrected preset only) narrows each lemma's campaign to the theorems its monitor checks
+    step by step that it names (:func:`encapverify.theory.attacks`): cases need meet only their
+    premises, only they are checked, and only their violations count; every lemma of the campaign
+    must check one of them."""
     from encapverify.falsifier import Config, SearchSpace
     from encapverify.falsifier.monitors import DEADLOCK_HOLD, deadlock_too_short
     from encapverify.falsifier.strategies import violated_premises
@@ -330,8 +331,9 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
 
 
 def _attacked_names(conclusions: Sequence[str] | None, lemmas: Sequence[str], corrected: bool) -> tuple[str, ...]:
-    """``conclusions`` of :func:`falsify_config` checked: names of conclusions (or scopes), for a
-    corrected campaign, each lemma attacking at least one of them; ``()`` for none given."""
+    """``conclusions`` of :func:`falsify_config` checked: names of theorems a monitor checks step
+    by step (:func:`encapverify.theory.attacks`), for a corrected campaign, each lemma checking at
+    least one of them; ``()`` for none given."""
     from encapverify.theory import attacks
 
     if conclusions is None:
@@ -339,14 +341,16 @@ def _attacked_names(conclusions: Sequence[str] | None, lemmas: Sequence[str], co
     if isinstance(conclusions, str) or not isinstance(conclusions, Iterable):
         raise UsageError(f"conclusions must be a sequence of names, got {conclusions!r}")
     names = tuple(dict.fromkeys(conclusions))
+    if not names:
+        raise UsageError("conclusions is empty; name at least one theorem, or leave it out to attack every conclusion")
     if not corrected:
-        raise UsageError("conclusions narrows what a campaign of the corrected preset attacks; "
-                         "give controller='corrected' (--controller corrected) with it")
+        raise UsageError("conclusions narrows what a campaign of the corrected preset attacks; give the corrected "
+                         "preset (--controller corrected, or controller='corrected') with it")
     for lemma in lemmas:
         try:
             attacks(lemma, names)
         except ValueError as exc:
-            raise UsageError(f"conclusions: {exc}; give a lemma that attacks one of them") from None
+            raise UsageError(f"conclusions: {exc}") from None
     return names
 
 

@@ -272,19 +272,34 @@ drawn case must meet their premises, and only theirs, so that a counterexample i
 theorem whose premises hold (liveness rests on every other conclusion)."""
 
 
+STEP_CHECKED: dict[str, tuple[str, ...]] = {
+    "deadlock": ("hull_deadlock", "hull_motion"),
+    "liveness": ("target_approach", "target_search", "quiet_search", "annulus_keep"),
+}
+"""The theorems of each falsifier lemma that its monitor checks step by step on a campaign's
+episodes (T8 and T13; T9 to T12), the ones ``falsify --conclusions`` can narrow a campaign to."""
+
+
 def attacks(lemma: str, named: Iterable[str] = ()) -> tuple[str, ...]:
     """The conclusions a falsifier ``lemma`` attacks (:data:`ATTACKS`), or with ``named`` (names of
-    :func:`resolve`, as ``falsify --conclusions`` takes them) only those of them that ``named``
-    selects, in declaration order. ``ValueError`` when ``named`` selects none of the lemma's."""
-    mine = ATTACKS[lemma]
+    :func:`resolve`, as ``falsify --conclusions`` takes them) only the theorems of
+    :data:`STEP_CHECKED` they select, in declaration order. ``ValueError`` when ``named`` selects a
+    conclusion no monitor checks step by step, or none of the lemma's."""
     named = tuple(named)
     if not named:
-        return mine
+        return ATTACKS[lemma]
+    checked = [c for group in STEP_CHECKED.values() for c in group]
     chosen = {c.id for c in resolve(named)}
-    out = tuple(c for c in mine if c in chosen)
+    other = [c for c in (c.id for c in CONCLUSIONS) if c in chosen and c not in checked]
+    if other:
+        raise ValueError(f"{', '.join(other)}: not a theorem a monitor checks step by step; a campaign narrows to "
+                         + "; ".join(f"{lemma_} {', '.join(ids)}" for lemma_, ids in STEP_CHECKED.items()))
+    out = tuple(c for c in STEP_CHECKED.get(lemma, ()) if c in chosen)
     if not out:
-        raise ValueError(f"{','.join(named)} names no conclusion that the {lemma} lemma attacks; "
-                         f"it attacks {', '.join(mine)}")
+        mine = STEP_CHECKED.get(lemma)
+        raise ValueError(f"{','.join(named)} names no theorem that the {lemma} lemma checks step by step; "
+                         + (f"it checks {', '.join(mine)}" if mine else "it checks none (narrow a safety campaign's "
+                                                                        "clearances with --kind)"))
     return out
 
 

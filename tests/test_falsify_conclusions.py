@@ -1,7 +1,7 @@
-"""``falsify --conclusions``: a corrected campaign narrowed to some of the conclusions its lemma
-attacks draws cases inside their premises only, checks only their theorems, and counts only the
-findings that break one of them; the counterexample file records the names, and a replay decides
-the premises of the same conclusions."""
+"""``falsify --conclusions``: a corrected campaign narrowed to some of the theorems its monitors
+check step by step (T8, T13; T9 to T12) draws cases inside their premises only, checks only them,
+and counts only their violations; the counterexample file records the names (in its fingerprint
+too), and a replay decides the premises of the same conclusions."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ from encapverify import params as P
 from encapverify import theory
 from encapverify.api import falsify_config
 from encapverify.cli import main
+from encapverify.commands.falsify import render_text
 from encapverify.errors import ParamError, UsageError
 from encapverify.falsifier import campaign, search
 from encapverify.falsifier import counterexample as cx
@@ -36,16 +37,26 @@ def crowd(count: int = 30) -> P.Params:
     return P.loads(text.replace("count = 10 ", f"count = {count} "), "crowd.toml")
 
 
-def test_attacks_keeps_the_named_conclusions_of_the_lemmas_in_declaration_order() -> None:
+def test_attacks_keeps_the_named_step_checked_theorems_of_the_lemma_in_declaration_order() -> None:
     assert theory.attacks("deadlock") == theory.ATTACKS["deadlock"]
     assert theory.attacks("deadlock", ()) == theory.ATTACKS["deadlock"]
     assert theory.attacks("deadlock", ["hull_motion"]) == ("hull_motion",)
-    assert theory.attacks("deadlock", ["deadlock", "hull_deadlock", "robot_safety"]) == ("hull_deadlock", "deadlock")
-    assert theory.attacks("safety", ["safety"]) == ("robot_safety", "boundary_safety", "target_safety")
+    assert theory.attacks("deadlock", ["hull_motion", "hull_deadlock", "annulus_keep"]) == ("hull_deadlock", "hull_motion")
     assert theory.attacks("liveness", ["annulus_keep", "target_search"]) == ("target_search", "annulus_keep")
-    with pytest.raises(ValueError, match="names no conclusion that the safety lemma attacks; it attacks robot_safety, "
-                                         "boundary_safety, target_safety"):
+    assert set(theory.STEP_CHECKED["deadlock"]) < set(theory.ATTACKS["deadlock"])
+    assert set(theory.STEP_CHECKED["liveness"]) < set(theory.ATTACKS["liveness"])
+    with pytest.raises(ValueError, match="names no theorem that the liveness lemma checks step by step; it checks "
+                                         "target_approach, target_search, quiet_search, annulus_keep"):
+        theory.attacks("liveness", ["hull_motion"])
+    with pytest.raises(ValueError, match="safety lemma checks step by step; it checks none"):
         theory.attacks("safety", ["hull_motion"])
+    # conclusions without a step-by-step check: a stall, a missed target or a clearance has no
+    # theorem behind it whose premises the narrowed cases meet
+    for names, first in ((["deadlock"], "deadlock"), (["safety"], "robot_safety"), (["proved"], "robot_safety"),
+                         (["hull_motion", "crowd_deadlock"], "crowd_deadlock")):
+        with pytest.raises(ValueError, match=f"^{first}.*: not a theorem a monitor checks step by step; a campaign "
+                                             "narrows to deadlock hull_deadlock, hull_motion; liveness target_approach"):
+            theory.attacks("deadlock", names)
     with pytest.raises(ValueError, match="unknown conclusion 'hull'"):
         theory.attacks("deadlock", ["hull"])
 
@@ -59,83 +70,128 @@ def test_only_the_attacked_theorems_whose_premises_a_case_meets_are_checked() ->
     assert checks_theorem(False, "deadlock", (), ("hull_motion",)) == ()
 
 
-def test_a_finding_is_in_scope_when_it_breaks_a_named_conclusion() -> None:
-    t13 = M.Finding("deadlock", 0, 5, (3,), f"{M.T13_WHAT} robot 3 ... did not move at step 5", 0.0)
-    stall = M.Finding("deadlock", 0, 1000, (0, 1), "robots 0 and 1 did not move for 1000 steps", 0.0)
-    target = M.Finding("safety", 0, 2, (1,), "robot 1 is 1.9 from the centre of target t1", -0.1, "target t1")
-    assert [M.broken_conclusion(f) for f in (t13, stall, target)] == ["hull_motion", "deadlock", "target_safety"]
-    assert cx.in_scope(t13, ("hull_motion",)) and cx.in_scope(t13, ())
-    assert not cx.in_scope(stall, ("hull_motion",)) and cx.in_scope(stall, ("deadlock",)) and cx.in_scope(stall, ())
-    assert cx.in_scope(target, ("safety",)) and not cx.in_scope(target, ("boundary_safety",))
+def test_a_stalled_episode_is_still_checked_against_the_hull_theorems() -> None:
+    """The deliberately wrong controller (the worst-case certificate's frozen 3 x 3 grid of
+    tests/test_hull.py) stalls for 1000 steps and breaks T8 at every step: the episode's finding is
+    T8's at step 1, not the stall, which it is without the hull check."""
+    from encapverify.sim import simulate
+    from tests.test_hull import _grid_file
+
+    wrong = _grid_file("certificate")
+    res = simulate(wrong, episodes=1, steps=1000, seed=1, trace=True, kernel="numba")
+    tr, ep = res.trace, res.episodes[0]
+    assert tr is not None
+    args = (wrong, tr.positions[0], int(tr.end_step[0]), tr.encapsulated_at[0], ep.update_period, ep.start_offset, 1000, 0,
+            ("deadlock",))
+    stall = M.check_episode(*args).findings["deadlock"]
+    assert stall is not None and not M.theorems_named(stall.what) and stall.step == 1000
+    t8 = M.check_episode(*args, headings=tr.headings[0], theorems=("hull_deadlock",), seed=1).findings["deadlock"]
+    assert t8 is not None and M.theorems_named(t8.what) == ("hull_deadlock",) and t8.step == 1
 
 
-def test_narrowed_to_t13_a_crowd_beyond_t7s_premise_meets_the_campaigns_premises() -> None:
+def test_narrowed_to_t13_a_crowd_beyond_t7s_premise_meets_the_campaigns_premises(monkeypatch: pytest.MonkeyPatch) -> None:
     """30 robots of the corrected design fail T7's premise and meet T13's: a default deadlock
     campaign says its premises fail (a counterexample would be expected), one narrowed to
-    ``hull_motion`` says they hold and checks T13 alone on every episode."""
+    ``hull_motion`` says they hold, draws cases that meet every premise it asks, checks T13 alone on
+    every episode and says so."""
     base = crowd()
-    kw = dict(lemma="deadlock", examples=1, shards=1, episodes=1, steps=1000, fixed=True, kernel="numba")
+    kw = dict(lemma="deadlock", examples=2, shards=1, episodes=1, steps=1000, fixed=True, kernel="numba")
     wide = falsify_config(base, **kw)
     narrow = falsify_config(base, conclusions=["hull_motion"], **kw)
     assert narrow.space.named == ("hull_motion",) and wide.space.named == ()
     assert describe_space(narrow.space, ("deadlock",))["conclusions"] == {"deadlock": ["hull_motion"]}
     assert HP in violated_premises(base, corrected=True, conclusions=theory.attacks("deadlock"))
     assert violated_premises(base, corrected=True, conclusions=theory.attacks("deadlock", ["hull_motion"])) == frozenset()
+    seen: list[tuple[tuple[str, ...], object]] = []
+    real = search.evaluate
+
+    def spy(case, lemma, kernel=None, kinds=M.SAFETY_KINDS, theorem=False):
+        seen.append((case.failing_premises, theorem))
+        return real(case, lemma, kernel, kinds, theorem)
+
+    monkeypatch.setattr(search, "evaluate", spy)
     res = campaign(base, narrow)
     assert res.premises_hold and res.failing_premises == ()
+    assert len(seen) == 2 and all(f == () and t == ("hull_motion",) for f, t in seen)
     s = res.lemmas["deadlock"]
-    assert s.examples == 1 and s.t8_episodes == 1 and not s.falsified
+    assert s.examples == 2 and s.t8_episodes == 2 and not s.falsified
+    text = render_text(res, {})
+    assert "theorem T13 (docs/theory.md) also checked at every step of 2 deadlock episodes" in text
+    assert "narrowed by --conclusions to theorems checked step by step" in text and "(deadlock: hull_motion)" in text
+    seen.clear()
+    campaign(base, replace(wide, examples=1))
+    assert seen == [((HP,), ("hull_motion",))]     # the default: T7's premise fails, T13 is checked anyway
 
 
-def test_a_stall_outside_the_named_conclusions_is_not_counted(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_stall_counts_only_in_a_campaign_that_is_not_narrowed(monkeypatch: pytest.MonkeyPatch) -> None:
     """R1's chain at contact across a corridor stalls for good. Narrowed to ``hull_motion`` (whose
     check the chain's end robots, reading the walls above the threshold, are outside), the campaign
-    sees the stall (margin 0) but saves no counterexample; narrowed to ``deadlock`` it saves one,
-    which records the names and replays exactly, its premises decided for those conclusions."""
+    sees the stall (margin 0) and saves no counterexample; the default campaign saves one, without a
+    ``conclusions`` record, its premises failing (``corrected.deadlock.corridor``)."""
     chain = P.loads(chain_text(gap=0.0), "chain.toml")
     chain = replace(chain, simulation=replace(chain.simulation, steps=1000, episodes=1))
     outcomes = {}
-    for named in (("hull_motion",), ("deadlock",)):
+    for named in (("hull_motion",), ()):
         cfg = falsify_config(chain, lemma="deadlock", examples=1, shards=1, episodes=1, steps=1000, fixed=True,
-                             kernel="numba", conclusions=list(named))
+                             kernel="numba", conclusions=list(named) or None)
         failing = tuple(sorted(violated_premises(chain, corrected=True, conclusions=theory.attacks("deadlock", named))))
         case = Case(chain, ("edge",), (), failing)
         monkeypatch.setattr(search, "cases", lambda base, space, episodes, case=case: st.just(case))
         outcomes[named] = campaign(chain, cfg)
-    narrow, whole = outcomes[("hull_motion",)], outcomes[("deadlock",)]
+    narrow, whole = outcomes[("hull_motion",)], outcomes[()]
     assert narrow.lemmas["deadlock"].best_margin == 0.0 and narrow.lemmas["deadlock"].counterexamples == ()
     assert not narrow.lemmas["deadlock"].falsified and narrow.lemmas["deadlock"].simulations_to_first is None
     assert whole.lemmas["deadlock"].falsified and "corrected.deadlock.corridor" in whole.failing_premises
     (ce,) = [sh.counterexample for sh in whole.shards if sh.counterexample is not None]
     assert not M.theorems_named(ce.finding.what) and ce.replayed
+    assert "conclusions" not in dict(P.loads(ce.text, "ce.toml").counterexample or ())
+
+
+def test_a_narrowed_counterexample_records_the_names_and_replays_under_their_premises(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The frozen grid's case, its premises taken as met, in a campaign narrowed to
+    ``hull_deadlock``: the T8 violation at step 1 is saved with ``conclusions = ["hull_deadlock"]``
+    in its record and in its fingerprint, so it replays exactly, and a record edited to another
+    name no longer does. Its header names the narrowed theorem."""
+    from tests.test_hull import _grid_file
+
+    grid = _grid_file("certificate")
+    grid = replace(grid, simulation=replace(grid.simulation, steps=1000, episodes=1))
+    cfg = falsify_config(grid, lemma="deadlock", examples=1, shards=1, episodes=1, steps=1000, fixed=True,
+                         kernel="numba", conclusions=["hull_deadlock"])
+    case = Case(grid, ("block",), (), ())
+    monkeypatch.setattr(search, "cases", lambda base, space, episodes: st.just(case))
+    res = campaign(grid, cfg)
+    (ce,) = [sh.counterexample for sh in res.shards if sh.counterexample is not None]
+    assert M.theorems_named(ce.finding.what) == ("hull_deadlock",) and ce.finding.step == 1 and ce.replayed
+    assert "of the corrected theory's hull_deadlock, holds for this file" in ce.text
     rec = P.loads(ce.text, "ce.toml")
-    assert dict(rec.counterexample or ())["conclusions"] == ("deadlock",)
-    assert "of the corrected theory's deadlock" not in ce.text      # premises fail: no claim of a finding
+    assert dict(rec.counterexample or ())["conclusions"] == ("hull_deadlock",)
+    assert cx.replay(rec).exact
+    moved = P.loads(ce.text.replace('conclusions = ["hull_deadlock"]', 'conclusions = ["hull_motion"]'), "ce2.toml")
+    assert cx.replay(moved).status == "differs"
 
 
 def test_the_recorded_names_are_validated_and_decide_the_replays_premises(tmp_path, capsys) -> None:
-    """A counterexample of a campaign narrowed to ``hull_motion`` on the 30-robot crowd: replay
-    says every premise holds; with the record removed it decides every deadlock conclusion's
-    premises again and names T7's as failing. Bad records are refused with the key and what is
-    valid."""
-    base = crowd()
+    """A record of a campaign narrowed to ``hull_motion`` on the 30-robot crowd: replay says every
+    premise holds; with the record removed it decides every deadlock conclusion's premises again and
+    names T7's as failing. Bad records are refused with the key and what is valid."""
     from encapverify import tomlwrite
 
+    base = crowd()
     table = {"lemma": "deadlock", "seed": 1, "episode": 0, "step": 50, "robots": [0],
-             "what": f"{M.T13_WHAT} robot 0 ... did not move at step 50",
-             "conclusions": ["hull_motion"]}
+             "what": f"{M.T13_WHAT} robot 0 ... did not move at step 50", "conclusions": ["hull_motion"]}
     prm = replace(base, swarm=replace(base.swarm, initial=_ring(base.swarm.count)), simulation=replace(base.simulation, steps=50))
     text = tomlwrite.dumps(prm, extra={"counterexample": table})
     path = tmp_path / "ce.toml"
     path.write_text(text)
     main(["replay", str(path), "--format", "json"])     # a made-up record: whether it replays does not matter here
-    out = json.loads(capsys.readouterr().out)
-    assert out["failing_premises"] == []
+    assert json.loads(capsys.readouterr().out)["failing_premises"] == []
     path.write_text(text.replace('conclusions = ["hull_motion"]\n', ""))
     main(["replay", str(path), "--format", "json"])
     assert HP in json.loads(capsys.readouterr().out)["failing_premises"]
     for bad, why in (('["hull"]', "unknown conclusion 'hull'"), ("[]", "is empty"),
-                     ('["robot_safety"]', "names no conclusion that the deadlock lemma attacks"), ("3", "")):
+                     ('["annulus_keep"]', "names no theorem that the deadlock lemma checks"),
+                     ('["deadlock"]', "not a theorem a monitor checks step by step"), ("3", "")):
         with pytest.raises(ParamError) as exc:
             P.loads(text.replace('conclusions = ["hull_motion"]', f"conclusions = {bad}"), "bad.toml")
         assert "counterexample.conclusions" in str(exc.value) and why in str(exc.value)
@@ -154,17 +210,21 @@ def _ring(n: int) -> tuple[tuple[Fraction, Fraction, Fraction], ...]:
 
 def test_the_names_are_refused_where_they_cannot_narrow(capsys) -> None:
     base = crowd()
-    with pytest.raises(UsageError, match="give controller='corrected'"):
+    with pytest.raises(UsageError, match="give the corrected preset"):
         falsify_config(P.with_controller_preset(base, "paper"), lemma="deadlock", conclusions=["hull_motion"])
-    with pytest.raises(UsageError, match="names no conclusion that the safety lemma attacks"):
+    with pytest.raises(UsageError, match="safety lemma checks step by step; it checks none"):
         falsify_config(base, lemma="all", conclusions=["hull_motion"])
     with pytest.raises(UsageError, match="a sequence of names"):
         falsify_config(base, lemma="deadlock", conclusions="hull_motion")
+    with pytest.raises(UsageError, match="conclusions is empty"):
+        falsify_config(base, lemma="deadlock", conclusions=[])
     f = str(EXAMPLES / "corrected.toml")
     assert main(["falsify", f, "--lemma", "deadlock", "--conclusions", "hull", "--examples", "1"]) == 2
     assert "unknown conclusion 'hull'" in capsys.readouterr().err
     assert main(["falsify", f, "--conclusions", "hull_motion", "--examples", "1"]) == 2
-    assert "the safety lemma attacks" in capsys.readouterr().err
+    assert "the safety lemma checks step by step" in capsys.readouterr().err
+    assert main(["falsify", f, "--lemma", "deadlock", "--conclusions", "pair_deadlock", "--examples", "1"]) == 2
+    assert "pair_deadlock: not a theorem a monitor checks step by step" in capsys.readouterr().err
 
 
 def test_evaluate_checks_only_the_named_theorem() -> None:
@@ -177,5 +237,5 @@ def test_evaluate_checks_only_the_named_theorem() -> None:
     case = Case(wrong, (), (), ("corrected.model",))
     t8 = evaluate(case, "deadlock", kernel="numpy", theorem=("hull_deadlock",)).finding
     t13 = evaluate(case, "deadlock", kernel="numpy", theorem=("hull_motion",)).finding
-    assert t8 is not None and M.broken_conclusion(t8) == "hull_deadlock" and t8.step == 1
-    assert t13 is not None and M.broken_conclusion(t13) == "hull_motion"
+    assert t8 is not None and M.theorems_named(t8.what) == ("hull_deadlock",) and t8.step == 1
+    assert t13 is not None and M.theorems_named(t13.what) == ("hull_motion",)

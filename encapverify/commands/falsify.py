@@ -42,11 +42,12 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
     _args.add_controller(p)
     p.add_argument("--conclusions", type=_args.conclusion_names, action="append", metavar="NAMES",
-                   help="corrected preset: attack only these conclusions of docs/theory.md (comma-separated conclusion "
-                        "ids, 'safety' or 'proved'), of those each lemma attacks: cases need meet only their premises "
-                        "and only their theorems are checked, so a theorem is attacked where the others' premises "
-                        "fail; a violation of another conclusion is not counted against the corrected theory; "
-                        "given more than once, the lists add up (default: every conclusion each lemma attacks)")
+                   help="corrected preset: attack only these theorems of docs/theory.md that the monitors check step "
+                        "by step (comma-separated: hull_deadlock, hull_motion for deadlock; target_approach, "
+                        "target_search, quiet_search, annulus_keep for liveness): cases need meet only their premises, "
+                        "only they are checked and only their violations count, so a theorem is attacked where the "
+                        "other conclusions' premises fail; given more than once, the lists add up (default: every "
+                        "conclusion each lemma attacks)")
     _args.add_cluster(p, "the shards")
 
 
@@ -151,7 +152,9 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
     space = describe_space(c.space, c.lemmas)
     lines = [f"falsify {result.path}: seed {c.seed}, {c.shards} shards x {len(c.lemmas)} lemmas, "
              f"{c.episodes} episodes per case, {space['steps']} steps, {result.seconds:.1f} s on {result.workers} worker(s)"]
-    bound = ("the paper's premises and those of the corrected conclusions each lemma attacks ("
+    bound = ("the paper's premises and those of the corrected conclusions each lemma attacks"
+             + (" (narrowed by --conclusions to theorems checked step by step: only their violations count; "
+                "the lemmas' own monitors only guide the search)" if c.space.named else "") + " ("
              + "; ".join(f"{lemma}: {', '.join(ids)}" for lemma, ids in space["conclusions"].items()) + ")"
              if c.space.corrected else "the paper's premises")
     if not result.premises_hold:
@@ -216,14 +219,18 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
                              + (f"; broken in {', '.join(s.theorem_counterexamples)}" if s.theorem_counterexamples else ""))
     lines.append("best margin: safety, smallest clearance minus r_s^safe (file units); deadlock, smallest share of "
                  "unfinished robots that moved at their latest update (0 without a deadlock: a stall shorter than "
-                 f"{DEADLOCK_HOLD} steps); liveness, share of the step budget left (negative: targets missed)")
+                 f"{DEADLOCK_HOLD} steps); liveness, share of the step budget left (negative: targets missed)"
+                 + ("; under --conclusions these guide the search and are no finding (a named theorem's violation "
+                    "sets 0 for deadlock, -1 for liveness)" if c.space.named else ""))
     if "liveness" in result.lemmas:
         s = result.lemmas["liveness"]
         if s.runs:
             lo, hi = s.ci95
             lines.append(f"* liveness cannot be refuted by a finite run: {s.failures} of {s.runs} runs missed a target within "
                          f"{space['steps']} steps, failure rate {100 * s.failures / s.runs:.1f} % "
-                         f"(95 % Wilson interval {100 * lo:.1f} %-{100 * hi:.1f} %); evidence, not proof")
+                         f"(95 % Wilson interval {100 * lo:.1f} %-{100 * hi:.1f} %); evidence, not proof"
+                         + (" (and, under --conclusions, not about the corrected theory's liveness: its premises "
+                            "were not asked of the cases)" if c.space.named else ""))
     for shard in result.shards:
         ce = shard.counterexample
         if ce is None:

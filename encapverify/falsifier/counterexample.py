@@ -118,8 +118,10 @@ def _law(s: params_mod.SignalLaw) -> dict[str, Any]:
     return {"law": s.law, "strength": _q(s.strength), "scale": None if s.scale is None else _q(s.scale), "expr": s.expr}
 
 
-def fingerprint(params: Params, seed: int, episode: int) -> str:
-    """SHA-256 of a canonical form of everything the replayed episode depends on.
+def fingerprint(params: Params, seed: int, episode: int, conclusions: Sequence[str] = ()) -> str:
+    """SHA-256 of a canonical form of everything the replayed episode depends on, and of the
+    ``conclusions`` recorded (``falsify --conclusions``: they choose the premises a replay decides;
+    left out when there are none, so that other files keep their fingerprints).
 
     The parameters of the robots, swarm (with ``swarm.initial``), environment, targets, noise,
     schedule and step budget, the effective value of every controller option that changes a
@@ -149,16 +151,10 @@ def fingerprint(params: Params, seed: int, episode: int) -> str:
                        for v in (params.controller.effective(k),)},
         "run": {"seed": int(seed), "episode": int(episode)},
     }
+    if conclusions:
+        doc["conclusions"] = list(conclusions)
     text = json.dumps(doc, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
     return hashlib.sha256(text.encode("ascii")).hexdigest()
-
-
-def in_scope(finding: Finding, named: Sequence[str] = ()) -> bool:
-    """Whether ``finding`` breaks a conclusion that its campaign attacked: always, unless ``named``
-    (``falsify --conclusions``) narrowed the lemma's conclusions (:func:`encapverify.theory.attacks`)
-    to some that the finding does not break (:func:`~encapverify.falsifier.monitors.broken_conclusion`).
-    A search saves only findings in scope as counterexamples (a missed target stays evidence)."""
-    return not named or monitors.broken_conclusion(finding) in attacks(finding.lemma, named)
 
 
 def header(lemma: str, source: str, premises_hold: bool, failing: tuple[str, ...], finding: Finding,
@@ -215,7 +211,7 @@ def build(case_params: Params, finding: Finding, *, source: str, name: str, prem
     text = ""
     for steps in candidates:
         prm = replace(base, simulation=replace(sim, steps=steps, episodes=finding.episode + 1))
-        table["params_sha256"] = fingerprint(prm, sim.seed, finding.episode)
+        table["params_sha256"] = fingerprint(prm, sim.seed, finding.episode, named)
         text = tomlwrite.dumps(prm, header=head, extra={"counterexample": table})
         result = replay(params_mod.loads(text, prm.path))
         if result.exact:
@@ -252,7 +248,7 @@ def replay(params: Params, *, kernel: str | None = None) -> ReplayResult:
                                  ep.start_offset, steps, episode, headings=tr.headings[0] if named else None, theorems=named,
                                  seed=seed)
     found = chk.findings[lemma]
-    mine = fingerprint(params, seed, episode)
+    mine = fingerprint(params, seed, episode, tuple(rec.get("conclusions", ())))
     status, diffs = compare(rec, found, mine)
     story = narrate(params, lemma, found, tr.positions[0], tr.headings[0], end, tr.encapsulated_at[0])
     rec_json = {k: (float(v) if isinstance(v, Fraction) else list(v) if isinstance(v, tuple) else v) for k, v in rec.items()}

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from encapverify import geometry
+from encapverify import geometry, theory
 from encapverify.params import Params, fmt
 from encapverify.sim.setup import COLLISION_TOLERANCE, scheduled
 
@@ -304,7 +304,7 @@ HULL_WHAT = "T8 (docs/theory.md):"
 T13_WHAT = "T13 (docs/theory.md):"
 """How a deadlock finding of the hull check (:func:`hull`) begins, for T8 and for T13, so that a
 replay knows which monitor recorded it."""
-HULL_THEOREMS = ("hull_deadlock", "hull_motion")
+HULL_THEOREMS = theory.STEP_CHECKED["deadlock"]
 """The conclusions (docs/theory.md T8, T13) whose violations :func:`hull` reports."""
 
 
@@ -359,7 +359,7 @@ TURN = "did not turn by 2 pi u, its random-walk draw"
 """How T10's and T11's findings name the robot's state and a wrong turn."""
 
 
-LIVENESS_THEOREMS = ("target_approach", "target_search", "quiet_search", "annulus_keep")
+LIVENESS_THEOREMS = theory.STEP_CHECKED["liveness"]
 """The conclusions (docs/theory.md T9 to T12) whose violations :func:`approach` reports."""
 THEOREM_CHECKS = (*HULL_THEOREMS, *LIVENESS_THEOREMS)
 """Every theorem a monitor can check step by step (T8 and T13 by :func:`hull`, T9 to T12 by :func:`approach`)."""
@@ -373,23 +373,6 @@ WHAT_OF = {"hull_deadlock": HULL_WHAT, "hull_motion": T13_WHAT, "target_approach
 def theorems_named(what: str) -> tuple[str, ...]:
     """The theorem whose check recorded a finding that reads ``what`` (its prefix), or ``()``."""
     return tuple(c for c, prefix in WHAT_OF.items() if what.startswith(prefix))[:1]
-
-
-SAFETY_CONCLUSION = {"robot": "robot_safety", "boundary": "boundary_safety", "target": "target_safety"}
-"""The corrected conclusion (docs/theory.md T1, T3, T4) that a safety finding breaks, by the kind of
-source whose clearance fell short (:attr:`Finding.source`, a target's named ``"target NAME"``)."""
-
-
-def broken_conclusion(finding: Finding) -> str:
-    """The corrected theory's conclusion (an id of :data:`encapverify.theory.CONCLUSIONS`) that
-    ``finding`` breaks: the theorem whose check recorded it (T8 to T13), else the clearance's safety
-    conclusion, ``deadlock`` or ``liveness`` (a missed target)."""
-    named = theorems_named(finding.what)
-    if named:
-        return named[0]
-    if finding.lemma == "safety":
-        return SAFETY_CONCLUSION[finding.source.split(" ", 1)[0]]
-    return finding.lemma
 
 
 def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
@@ -440,10 +423,10 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
                   kinds: tuple[str, ...] = SAFETY_KINDS, headings: np.ndarray | None = None,
                   theorems: tuple[str, ...] = THEOREM_CHECKS, seed: int | None = None) -> EpisodeCheck:
     """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``).
-    With ``headings`` (the episode's, from its trace), an episode without a deadlock is also checked
-    against those of T8 and T13 named in ``theorems`` (:func:`hull`; T13 given the run's ``seed``), whose
-    violation is a deadlock finding, and every episode against those of T9 to T12 named in ``theorems``
-    (:func:`approach`), whose violation is a liveness finding."""
+    With ``headings`` (the episode's, from its trace), every episode is also checked against those
+    of T8 and T13 named in ``theorems`` (:func:`hull`; T13 given the run's ``seed``), whose violation
+    is the deadlock finding (before a stall), and against those of T9 to T12 named in ``theorems``
+    (:func:`approach`), whose violation is the liveness finding (before a missed target)."""
     margins: dict[str, float] = {}
     findings: dict[str, Finding | None] = {}
     t8 = False
@@ -452,11 +435,12 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
     if "deadlock" in lemmas:
         margins["deadlock"], findings["deadlock"] = deadlock(params, positions, end, enc_at, period, offset, episode)
         mine_hull = tuple(c for c in theorems if c in HULL_THEOREMS)
-        if headings is not None and findings["deadlock"] is None and mine_hull:
+        if headings is not None and mine_hull:
+            # checked in a stalled episode too: a theorem's counterexample outranks the stall
             t8 = True
-            findings["deadlock"] = hull(params, positions, headings, end, enc_at, period, offset, episode, mine_hull, seed)
-            if findings["deadlock"] is not None:
-                margins["deadlock"] = 0.0
+            theorem = hull(params, positions, headings, end, enc_at, period, offset, episode, mine_hull, seed)
+            if theorem is not None:
+                margins["deadlock"], findings["deadlock"] = 0.0, theorem
     ml, fl = liveness(params, positions, end, enc_at, steps, episode)
     t9_t10 = False
     if "liveness" in lemmas:

@@ -248,7 +248,7 @@ PREFIXES = (50, 400)
 """Step budgets tried before the whole one for safety and deadlock (see :func:`evaluate`)."""
 
 
-THEOREMS = {"deadlock": monitors.HULL_THEOREMS, "liveness": monitors.LIVENESS_THEOREMS}
+THEOREMS = theory.STEP_CHECKED
 """The proved theorems a lemma's monitor also checks on every episode of a corrected campaign
 (T8 and T13; T9 to T12 of docs/theory.md), step by step, so that a violation is found where it happens."""
 
@@ -337,9 +337,10 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     want_theorem = [False]
 
     def counts(ev: Evaluation) -> bool:
-        # a finding that breaks a conclusion the campaign attacks: falsify --conclusions can leave
-        # the lemma's own out (for liveness, a missed target is kept as evidence either way)
-        return ev.finding is not None and (lemma == "liveness" or cx.in_scope(ev.finding, space.named))
+        # a finding the campaign counts: narrowed by falsify --conclusions to some theorems, only a
+        # violation of theirs (the lemma's own monitor, whose conclusion's premises need not hold,
+        # then only guides the search)
+        return ev.finding is not None and (not space.named or by_theorem(ev.finding))
 
     def run(raising: bool, phases: Sequence[Any]) -> tuple[str, Evaluation | None]:
         @hseed(sseed)
@@ -391,7 +392,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
         rate_phase = len(log)
         # a counterexample to T9, T10 or T11 seen in the rate phase is what the shrink keeps, not a missed target
         want_theorem[0] = any(by_theorem(ev.finding) for ev in log)
-        if any(ev.finding is not None for ev in log) and stopped != "budget":
+        if any(counts(ev) for ev in log) and stopped != "budget":
             first_failure[0] = len(log)             # the shrink's own limit counts from here, not from the rate phase
             stopped, found = run(True, shrink)
     else:
