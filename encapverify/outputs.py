@@ -64,7 +64,18 @@ def _same_file(a: Path, b: Path) -> bool:
 
 
 def _writable_dir(d: Path) -> bool:
-    return os.access(d, os.W_OK | os.X_OK)
+    """Whether a file can be made in ``d``: the permission bits say so, and a probe file made there
+    (and removed at once) confirms it, for directories such as ``/proc`` whose bits allow what the
+    file system refuses."""
+    if not os.access(d, os.W_OK | os.X_OK):
+        return False
+    try:
+        probe = _temp_beside(d / "encapverify-probe")
+    except OSError:
+        return False
+    with contextlib.suppress(OSError):
+        probe.unlink()
+    return True
 
 
 def check_output(path: StrPath, *, kind: str, inputs: Iterable[StrPath] = (), option: str = "-o") -> Path:

@@ -587,3 +587,45 @@ def test_noise_voids_the_lower_bound() -> None:
     z = signals.B(su.robot_law, su.beta_r, true)
     assert NP.cert_geometry(su, np.full((1, su.p), z[0])).rad[0, 1] == pytest.approx(0.9, rel=1e-12)
     assert NP.cert_geometry(su, np.full((1, su.p), 0.8 * z[0])).rad[0, 1] > 0.9
+
+
+# ------------------------------------------------------------------------------------
+# Many sensors
+
+
+def test_the_corners_are_the_same_in_blocks_of_any_size(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``cert_corners`` tests the corners in blocks of pairs so that memory stays bounded; blocks of
+    one pair give bit for bit the corners and flags of one block, on 25 random disks per robot."""
+    su = setup_of(SIXTEEN)
+    rng = np.random.default_rng(5)
+    ox, oy = rng.uniform(-1, 1, (3, 25)), rng.uniform(-1, 1, (3, 25))
+    rad = rng.uniform(0.2, 1.2, (3, 25))
+    whole = NP.cert_corners(su, ox, oy, rad)
+    monkeypatch.setattr(NP, "CORNER_BLOCK", 1)
+    tiny = NP.cert_corners(su, ox, oy, rad)
+    assert whole.cok.any() and not whole.cok.all()
+    for a, b in ((whole.cx, tiny.cx), (whole.cy, tiny.cy), (whole.cok, tiny.cok)):
+        assert np.array_equal(a, b, equal_nan=True)
+
+
+def test_the_certificates_refuse_more_sensors_than_they_can_take() -> None:
+    """p^3 work per decision: with a certificate option the simulator takes at most 256 sensors,
+    and a file with more is refused with its line and key (exit 2); the paper preset takes them."""
+    from encapverify.errors import ParamError
+    from encapverify.sim.setup import MAX_CERTIFIED_SENSORS
+
+    text = (EXAMPLES / "corrected.toml").read_text()
+    assert MAX_CERTIFIED_SENSORS == 256 and "sensors = 8 " in text
+    build(loads(text.replace("sensors = 8 ", "sensors = 256 "), "p256.toml"))
+    many = text.replace("sensors = 8 ", "sensors = 257 ")
+    with pytest.raises(ParamError) as exc:
+        build(loads(many, "p257.toml"))
+    line = next(i for i, row in enumerate(many.splitlines(), 1) if row.startswith("sensors = 257"))
+    assert exc.value.key == "robot.sensors" and exc.value.line == line
+    assert "is 257; the certificates" in str(exc.value) and "at most 256 sensors" in str(exc.value)
+    build(with_controller_preset(loads(many, "p257.toml"), "paper"))
+    angles = ", ".join(f"{360 * k / 300:.6f}" for k in range(300))
+    listed = text.replace("sensors = 8 ", f"sensor_angles_deg = [{angles}] ")
+    with pytest.raises(ParamError, match="has 300 sensors") as exc:
+        build(loads(listed, "listed.toml"))
+    assert exc.value.key == "robot.sensor_angles_deg"

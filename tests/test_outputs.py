@@ -469,3 +469,18 @@ def test_design_plots_are_listed_in_the_manifest(tmp_path: Path) -> None:
     assert [p.name for p in paths] == list(plots.FILES)
     assert outputs.read_manifest(tmp_path / "plots") == {p.name: {_sha(p.read_bytes())} for p in paths}
     assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == sorted([*plots.FILES, MANIFEST])
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs a /proc file system")
+def test_a_directory_whose_permission_bits_allow_what_the_file_system_refuses_is_refused() -> None:
+    """``/proc`` may let its owner write by its bits while no file can be made in it: a probe file
+    decides, so an output there is refused before the work (exit 2), not after it (exit 70)."""
+    with pytest.raises(UsageError, match="directory /proc is not writable"):
+        outputs.check_output("/proc/x.npz", kind="trace", option="--trace")
+    code, _, err = run("simulate", str(EXAMPLES / "corrected.toml"), "--episodes", "1", "--steps", "2", "--trace", "/proc/x.npz")
+    assert code == 2 and "--trace /proc/x.npz: directory /proc is not writable" in err
+
+
+def test_the_write_probe_leaves_nothing_behind(tmp_path: Path) -> None:
+    out = outputs.check_output(tmp_path / "r.md", kind="report")
+    assert out == tmp_path / "r.md" and list(tmp_path.iterdir()) == []

@@ -420,6 +420,10 @@ def _sensor_disks(setup: Setup, own: float, radii: np.ndarray, tol: float | None
     return cert_corners(setup, ox, oy, rad, tol)
 
 
+CORNER_BLOCK = 4_000_000
+"""How many (robot, pair, side, disk) tests :func:`cert_corners` holds at once."""
+
+
 def cert_corners(setup: Setup, ox: np.ndarray, oy: np.ndarray, rad: np.ndarray, tol: float | None = None) -> CertGeometry:
     """The geometry of the open disks ``D((ox, oy), rad)`` (rows: robots) with the corners of ``F``;
     ``tol`` is the boundary tolerance (``setup.cert_tol`` unless given)."""
@@ -442,14 +446,20 @@ def cert_corners(setup: Setup, ox: np.ndarray, oy: np.ndarray, rad: np.ndarray, 
         by = y1 + a * uy
         cx = np.stack([bx - h * uy, bx + h * uy], axis=2)
         cy = np.stack([by + h * ux, by - h * ux], axis=2)
-    # a corner counts when it is inside no disk but its own two: (robot, pair, side, disk)
-    ex = cx[:, :, :, None] - ox[:, None, None, :]
-    ey = cy[:, :, :, None] - oy[:, None, None, :]
-    with np.errstate(invalid="ignore"):
-        inside = np.sqrt(ex * ex + ey * ey) < (rad - tol)[:, None, None, :]
+    # a corner counts when it is inside no disk but its own two: (robot, pair, side, disk), in
+    # blocks of pairs so that memory stays bounded however many sensors there are
     disk = np.arange(M)
-    own = ((first[:, None] == disk[None, :]) | (second[:, None] == disk[None, :]))[None, :, None, :]
-    ok = meet[:, :, None] & ~(inside & ~own).any(axis=3)
+    ok = np.zeros(cx.shape, dtype=bool)
+    pairs = first.size
+    block = max(1, CORNER_BLOCK // max(1, R * 2 * M))
+    for a0 in range(0, pairs, block):
+        a1 = min(pairs, a0 + block)
+        ex = cx[:, a0:a1, :, None] - ox[:, None, None, :]
+        ey = cy[:, a0:a1, :, None] - oy[:, None, None, :]
+        with np.errstate(invalid="ignore"):
+            inside = np.sqrt(ex * ex + ey * ey) < (rad - tol)[:, None, None, :]
+        own = ((first[a0:a1, None] == disk[None, :]) | (second[a0:a1, None] == disk[None, :]))[None, :, None, :]
+        ok[:, a0:a1] = meet[:, a0:a1, None] & ~(inside & ~own).any(axis=3)
     return CertGeometry(ox, oy, rad, cx.reshape(R, -1), cy.reshape(R, -1), ok.reshape(R, -1))
 
 

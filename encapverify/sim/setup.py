@@ -206,6 +206,11 @@ def _snap(angle: float, phi: np.ndarray) -> float:
     return a
 
 
+MAX_CERTIFIED_SENSORS = 256
+"""The most sensors the simulator takes when a step is certified (:attr:`Setup.uses_certificates`):
+the certificates' work grows as ``p^3`` per decision."""
+
+
 def build(params: Params) -> Setup:
     """The simulator's float model of ``params``."""
     rb = params.robot
@@ -263,7 +268,7 @@ def build(params: Params) -> Setup:
     use_grid = grid == "always" or (grid == "auto" and n > GRID_ABOVE)
     beta_r = float(rb.beta)
     nz = params.noise
-    return Setup(
+    setup = Setup(
         params=params, n=n, p=p, m=m, r=r, d_max=d_max,
         r_safe=np.array([float(rb.r_safe), 0.0, float(env.r_safe)]),
         beta_r=beta_r, robot_law=rb.signal,
@@ -291,6 +296,19 @@ def build(params: Params) -> Setup:
         noise_trunc_static=float(min(nz.truncate, nz.truncate_static)),
         boundary_sensor_disks=(2 * env.beta) ** 2 < diam2 and rb.radius <= env.r_safe, use_grid=use_grid, cell=max(beta_r + r, float(rb.r_safe), math.sqrt((bbox[2] - bbox[0]) * (bbox[3] - bbox[1]) / max(n, 1))),
     )
+    if setup.uses_certificates and p > MAX_CERTIFIED_SENSORS:
+        from encapverify.errors import ParamError
+        from encapverify.params import key_line, key_lines
+
+        text = params.source_text or ""
+        key = "robot.sensor_angles_deg" if ("robot", "sensor_angles_deg") in key_lines(text) else "robot.sensors"
+        line = key_line(text, key) if text else None
+        given = f"is {p}" if key == "robot.sensors" else f"has {p} sensors"
+        raise ParamError(params.path, key, f"{given}; the certificates of the corrected controller compare every "
+                         f"pair of the p + 1 disks with every disk, p^3 work per decision, so the simulator takes at most "
+                         f"{MAX_CERTIFIED_SENSORS} sensors with a certificate option (about 0.5 s a step for 10 robots there); "
+                         "Algorithm 1 without certificates (the paper preset) takes up to 3600", line)
+    return setup
 
 
 def needs_numpy(setup: Setup) -> bool:
