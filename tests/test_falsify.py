@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from encapverify import params, tomlwrite
 from encapverify.checker import check_params
@@ -846,3 +847,18 @@ def test_a_campaign_whose_shards_partly_ran_dry_says_how_few_cases_it_drew(crowd
     assert f"only {n} case" in said and "1 of its shards found none inside the accepted region" in said
     assert "no case inside the accepted region could be drawn" not in said
     assert "warning: only" not in render_text(result, {})        # the campaign as it ran: no shard ran dry
+
+
+@settings(max_examples=40, derandomize=True, deadline=None)
+@given(st.data())
+def test_drawing_around_a_file_never_passes_the_certificates_sensor_limit(data) -> None:
+    """Around a corrected file with 256 sensors (the most the certificates take) the drawn sensor
+    count stays at most 256; around a paper file with 400 it never grows."""
+    from encapverify.falsifier.strategies import _around
+    from encapverify.sim.setup import MAX_CERTIFIED_SENSORS
+
+    text = (EXAMPLES / "corrected.toml").read_text()
+    for p, top in ((MAX_CERTIFIED_SENSORS, MAX_CERTIFIED_SENSORS), (400, 400)):
+        base = params.loads(text.replace("sensors = 8 ", f"sensors = {p} "), "many.toml")
+        robot = _around(data.draw, base, list(base.targets))[0]
+        assert robot.p <= top

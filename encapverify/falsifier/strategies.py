@@ -29,6 +29,7 @@ from encapverify import geometry, theory
 from encapverify.checker import check_params
 from encapverify.params import Environment, Params, Robot, Swarm, Target, fmt
 from encapverify.premises import OPEN_PREFIX
+from encapverify.sim.setup import MAX_CERTIFIED_SENSORS
 from encapverify.verdict import Verdict
 
 PLACEMENTS = ("random", "annulus", "cluster", "wall", "corner", "blind_spot", "near_robot")
@@ -158,7 +159,8 @@ def _around(draw: st.DrawFn, base: Params, targets: list[Target]) -> tuple[Robot
     angles = r.sensor_angles_deg
     if r.symmetric:
         dp = draw(st.integers(-2, 2))
-        p = max(3 if r.p >= 3 else 1, r.p + dp)
+        # never past the certificates' limit unless the file is already (its certificates off)
+        p = min(max(3 if r.p >= 3 else 1, r.p + dp), max(r.p, MAX_CERTIFIED_SENSORS))
         if p != r.p:
             angles = tuple(Fraction(360 * i, p) for i in range(p))
             changed.append(("robot.sensors", str(p)))
