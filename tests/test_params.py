@@ -334,3 +334,14 @@ def test_strings_and_quoted_keys_do_not_shift_the_reported_line(change: tuple[st
         with pytest.raises(ParamError) as info:
             params.loads(body, "f.toml")
         assert (info.value.key, info.value.line) == (key, want), info.value
+
+
+@pytest.mark.parametrize("name", ["", ".", "..", ".hidden", "a/b", "a\\\\b", "tab\\there"])
+def test_a_name_that_would_make_a_hidden_or_misplaced_file_is_refused(name: str) -> None:
+    """``name`` names falsify's counterexample files (``NAME.LEMMA.SHARD.toml``): an empty one or one
+    starting with '.' would write hidden files, a '/' or '\\\\' another directory's."""
+    text = (EXAMPLES / "corrected.toml").read_text().replace('name = "corrected"', f'name = "{name}"')
+    with pytest.raises(ParamError) as exc:
+        params.loads(text, "n.toml")
+    assert exc.value.key == "name" and exc.value.line == 3 and "does not start with '.'" in str(exc.value)
+    assert params.loads(text.replace(f'name = "{name}"', 'name = "a name-1.b"'), "n.toml").name == "a name-1.b"
