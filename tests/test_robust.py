@@ -96,6 +96,15 @@ def test_layout_comments_name_and_spelling_keep_the_fingerprint(record: str, tmp
     assert code == 1 and "recurs exactly" in out
 
 
+def test_the_robots_recorded_in_another_order_are_the_same_robots(record: str, tmp_path: Path) -> None:
+    robots = dict(params.loads(record, "ce.toml").counterexample or ())["robots"]
+    assert len(robots) == 2
+    code, out, _ = _replay_file(tmp_path, _in_table(record, "robots", str(list(reversed(robots)))))
+    assert code == 1 and "recurs exactly" in out
+    code, out, _ = _replay_file(tmp_path, _in_table(record, "robots", str([robots[0]])))
+    assert "differs" in out and f"robots {list(robots)} (recorded [{robots[0]}])" in out
+
+
 def test_a_start_moved_by_a_thousandth_differs_from_the_record(record: str, tmp_path: Path) -> None:
     text = record.replace("initial = [[5.0, 5.0, 0.0]", "initial = [[5.001, 5.0, 0.0]")
     assert text != record

@@ -283,7 +283,7 @@ def compare(rec: dict[str, Any], found: Finding | None, mine: str) -> tuple[str,
     if found.step != step:
         diffs.append(f"step {found.step} (recorded {step})")
     robots = tuple(int(r) for r in rec.get("robots", ()))
-    if found.robots != robots:
+    if sorted(found.robots) != sorted(robots):   # the same robots, in any order
         diffs.append(f"robots {list(found.robots)} (recorded {list(robots)})")
     src = rec.get("source")
     if src is not None and found.source != src:
