@@ -327,6 +327,9 @@ def load(path: str | Path) -> Params:
 
 def loads(text: str, path: str = "<string>") -> Params:
     """Parse and validate parameter-file text. Raises :class:`ParamError`."""
+    if text.startswith("\ufeff"):
+        raise ParamError(path, None, "starts with a byte-order mark (U+FEFF), which TOML does not allow; save the "
+                                     "file as UTF-8 without one", 1)
     depth = _nesting(text)
     if depth > MAX_NESTING:
         raise ParamError(path, None, f"nests arrays, tables or dotted keys {depth} deep; at most {MAX_NESTING} are read "

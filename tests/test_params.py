@@ -345,3 +345,11 @@ def test_a_name_that_would_make_a_hidden_or_misplaced_file_is_refused(name: str)
         params.loads(text, "n.toml")
     assert exc.value.key == "name" and exc.value.line == 3 and "does not start with '.'" in str(exc.value)
     assert params.loads(text.replace(f'name = "{name}"', 'name = "a name-1.b"'), "n.toml").name == "a name-1.b"
+
+
+def test_a_byte_order_mark_is_named_as_the_problem(tmp_path: Path) -> None:
+    f = tmp_path / "bom.toml"
+    f.write_bytes(b"\xef\xbb\xbf" + (EXAMPLES / "corrected.toml").read_bytes())
+    with pytest.raises(ParamError, match="starts with a byte-order mark") as exc:
+        params.load(f)
+    assert exc.value.line == 1 and str(f) in str(exc.value)
