@@ -249,6 +249,19 @@ def test_a_swarm_that_cannot_fit_is_refused_before_placement(tmp_path: Path, ref
     assert time.perf_counter() - t0 < 1
 
 
+def test_an_arena_narrower_than_twice_the_boundary_clearance_is_named_so(reference_text: str) -> None:
+    """A thin triangle: no point is r_e^safe from its boundary, and the message says why instead of
+    giving a box of negative size."""
+    text = reference_text.replace('shape = "rectangle"', 'shape = "polygon"\nvertices = [[0.0, 0.0], [1000000.0, 0.0], [0.0, 0.5]]')
+    text = text.replace("width = 20.0\n", "").replace("height = 20.0\n", "")
+    setup = build(params.loads(text, "thin.toml"))
+    assert engine.fit_bound(setup) == 0
+    with pytest.raises(params.ParamError) as exc:
+        engine.place(setup, np.random.default_rng(0))
+    msg = str(exc.value)
+    assert "bounding box is 1e+06 x 0.5, narrower than 2 r_e^safe = 2" in msg and " x -" not in msg
+
+
 def test_placement_gives_up_after_a_stall(monkeypatch: pytest.MonkeyPatch, reference_text: str) -> None:
     monkeypatch.setattr(engine, "PLACEMENT_STALL", 2000)
     prm = params.loads(reference_text.replace("count = 10 ", "count = 240 "), "dense.toml")   # under the bound, beyond a random fill

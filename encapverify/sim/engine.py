@@ -103,10 +103,14 @@ def place(setup: Setup, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarra
     rs, re = setup.r_safe_robot, setup.env_r_safe
     most = fit_bound(setup)
     if n > most:
+        w, h = x1 - x0 - 2 * re, y1 - y0 - 2 * re
+        where = (f"Oler's area bound over the {w:g} x {h:g} box of the safe region" if w >= 0 and h >= 0 else
+                 f"the arena's bounding box is {x1 - x0:g} x {y1 - y0:g}, narrower than 2 r_e^safe = {2 * re:g}, so no point "
+                 "is r_e^safe from the boundary")
         raise ParamError(setup.params.path, "swarm.count",
                          f"is {n}, but at most {most} robots fit pairwise r_r^safe = {rs:g} apart and r_e^safe = {re:g} "
-                         f"from the boundary (Oler's area bound over the {x1 - x0 - 2 * re:g} x {y1 - y0 - 2 * re:g} box "
-                         "of the safe region), so no safe random start exists; use fewer robots, a larger environment, or swarm.initial")
+                         f"from the boundary ({where}), so no safe random start exists; use fewer robots, a larger "
+                         "environment, or swarm.initial")
     cell = max(rs, 1e-9)
     grid: dict[tuple[int, int], list[int]] = {}
     pts = np.zeros((n, 2))
