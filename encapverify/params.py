@@ -1093,14 +1093,15 @@ class _Validator:
         return tuple(out.items())
 
     def conclusion_names(self, value: Any, lemma: str) -> tuple[str, ...]:
-        """``counterexample.conclusions``: the names ``falsify --conclusions`` was given (conclusion
-        ids of docs/theory.md, ``safety`` or ``proved``), at least one of them attacked by ``lemma``."""
+        """``counterexample.conclusions``: the names ``falsify --conclusions`` was given, ids of
+        theorems the monitors check step by step (``theory.STEP_CHECKED``), at least one of ``lemma``'s."""
         from encapverify import theory
 
         key = "counterexample.conclusions"
         names = tuple(self.string(v, f"{key}[{i}]") for i, v in enumerate(self.array(value, key)))
         if not names:
-            raise self.fail(key, "is empty; name at least one conclusion (valid: " + ", ".join(theory.valid_names()) + ")")
+            raise self.fail(key, "is empty; name at least one theorem checked step by step (valid: "
+                            + "; ".join(f"{lemma_} {', '.join(ids)}" for lemma_, ids in theory.STEP_CHECKED.items()) + ")")
         try:
             theory.attacks(lemma, names)
         except ValueError as exc:

@@ -288,9 +288,9 @@ def attacks(lemma: str, named: Iterable[str] = ()) -> tuple[str, ...]:
     named = tuple(named)
     if not named:
         return ATTACKS[lemma]
-    checked = [c for group in STEP_CHECKED.values() for c in group]
-    chosen = {c.id for c in resolve(named)}
-    other = [c for c in (c.id for c in CONCLUSIONS) if c in chosen and c not in checked]
+    checked = {c for group in STEP_CHECKED.values() for c in group}
+    chosen = [c.id for c in resolve(named)]
+    other = [c for c in chosen if c not in checked]
     if other:
         raise ValueError(f"{', '.join(other)}: not a theorem a monitor checks step by step; a campaign narrows to "
                          + "; ".join(f"{lemma_} {', '.join(ids)}" for lemma_, ids in STEP_CHECKED.items()))
