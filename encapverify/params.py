@@ -1127,9 +1127,6 @@ class _Validator:
     def params(self, data: Mapping[str, Any]) -> Params:
         self.table(data, "", _TOP)
         name = self.string(data["name"] if "name" in data else Path(self.path).stem, "name")
-        if "name" in data and (not name or name.startswith(".") or re.search(r"[/\\\x00-\x1f\x7f]", name)):
-            raise self.fail("name", f"is \"{_clip(name)}\"; give a non-empty name that does not start with '.' and has "
-                                    "no '/', '\\' or control character (it names the files that falsify writes)")
         robot = self.robot(self.require(data, "robot", ""))
         swarm = self.swarm(self.require(data, "swarm", ""))
         env = self.environment(self.require(data, "environment", ""))
@@ -1150,6 +1147,10 @@ class _Validator:
         )
         if params.counterexample is not None:
             self.counterexample_fits(params)
+        if "name" in data and (not name or name.startswith(".") or re.search(r"[/\\\x00-\x1f\x7f]", name)):
+            # checked last, so that a file's other errors are reported as before
+            raise self.fail("name", f"is \"{_clip(name)}\"; give a non-empty name that does not start with '.' and has "
+                                    "no '/', '\\' or control character (it names the files that falsify writes)")
         return params
 
 

@@ -341,8 +341,13 @@ def test_falsify_refuses_a_name_that_leaves_the_directory(tmp_path: Path, no_wor
     bad = tmp_path / "escape.toml"
     bad.write_text('name = "../outside"\n' + REF.read_text().split("\n", 1)[1].replace('name = "reference"\n', ""))
     code, _, err = run("falsify", str(bad), "--lemma", "safety", "--shards", "1", "--out", str(tmp_path / "ce"))
-    assert code == 2 and "'../outside.safety.0.toml' there: it is not a plain file name" in err, err
+    assert code == 2 and 'escape.toml:1: name: is "../outside"; give a non-empty name' in err, err
     assert not (tmp_path / "ce").exists() and not (tmp_path / "outside.safety.0.toml").exists()
+    # a name that the file may not give itself still cannot leave the directory of outputs
+    from encapverify import outputs
+
+    with pytest.raises(outputs.UsageError, match="'../outside.safety.0.toml' there: it is not a plain file name"):
+        outputs.check_output_dir(str(tmp_path / "ce"), names=["../outside.safety.0.toml"], option="--out")
 
 
 def test_falsify_save_writes_through_the_manifest(tmp_path: Path) -> None:
