@@ -13,7 +13,6 @@ or not a finite decimal, is written just inside, with as few decimals as keep ev
 from __future__ import annotations
 
 import dataclasses
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
@@ -132,16 +131,8 @@ SUGGEST_CHECKS_PER_SECOND = 100
 count, not the clock, so the same file and time limit give the same suggestions."""
 
 
-SUGGEST_BACKSTOP = 10
-""":func:`suggest` also stops when this many times ``timeout`` of wall-clock time has passed: a
-backstop for files whose every variant is slow to decide (``examples/corrected.toml`` with a
-million robots: 11 variants in 10 s at ``timeout = 1``), which the count alone would let run for up
-to ``100 timeout^2`` seconds (93 s there). Below it, the
-count decides, so that the same file and time limit give the same suggestions."""
-
-
 class OutOfChecks(Exception):
-    """The oracle decided as many variants as it was allowed to, or its time ran out."""
+    """The oracle decided as many variants as it was allowed to."""
 
 
 class Oracle:
@@ -152,18 +143,13 @@ class Oracle:
     parameters, and ``corrected.model`` (the controller and noise the theorems are about) is no
     number, so no parameter change can be asked of them and they are left out."""
 
-    def __init__(self, timeout: float = 10.0, theory: str = "paper", max_calls: int | None = None,
-                 deadline: float | None = None):
+    def __init__(self, timeout: float = 10.0, theory: str = "paper", max_calls: int | None = None):
         self.timeout = timeout
         self.theory = theory
         self.cache: dict[Any, Any] = {}
         self.calls = 0
         self.max_calls = max_calls
         """At most this many files decided (:class:`OutOfChecks` beyond), or no bound."""
-        self.deadline = deadline
-        """No file after the first is decided past this ``time.monotonic()`` (:class:`OutOfChecks`)."""
-        self.late = False
-        """Whether the deadline, not the count, stopped it."""
 
     def _checks(self, res: Any) -> list[Any]:
         if self.theory == "paper":
@@ -179,9 +165,6 @@ class Oracle:
         k = _fingerprint(p)
         if k not in self.cache:
             if self.max_calls is not None and self.calls >= self.max_calls:
-                raise OutOfChecks(self.calls)
-            if self.deadline is not None and self.calls and time.monotonic() > self.deadline:
-                self.late = True
                 raise OutOfChecks(self.calls)
             self.calls += 1
             try:
@@ -574,9 +557,7 @@ def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = N
     """For a violated file: each single parameter's smallest change that makes every check of
     ``theory`` hold (nearest feasible value, with as few decimals as keep it feasible), nearest first."""
     limit = max(1, int(SUGGEST_CHECKS_PER_SECOND * timeout))
-    start = time.monotonic()
-    oracle = Oracle(timeout, theory, max_calls=limit + 1,    # the file itself, then the variants
-                    deadline=start + SUGGEST_BACKSTOP * timeout)
+    oracle = Oracle(timeout, theory, max_calls=limit + 1)   # the file itself, then the variants
     if oracle.holds(params):
         return []
     failing = oracle.failing(params)
@@ -587,12 +568,7 @@ def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = N
     except OutOfChecks:
         stopped = True
     out.sort(key=lambda s: abs(s.suggested - s.current) / max(abs(s.current), Fraction(1, 10**9)))
-    if stopped and oracle.late:
-        out.append(Suggestion("", Fraction(0), Fraction(0),
-                              f"(suggestions stopped after {time.monotonic() - start:.0f} s and {oracle.calls - 1} variants of "
-                              f"the file, at the backstop of {SUGGEST_BACKSTOP} times the time limit of {timeout:g} s: its "
-                              "variants are slow to decide; raise --timeout for the rest)"))
-    elif stopped:
+    if stopped:
         out.append(Suggestion("", Fraction(0), Fraction(0),
                               f"(suggestions stopped after deciding {limit} variants of the file, the work a time limit "
                               f"of {timeout:g} s allows them, {SUGGEST_CHECKS_PER_SECOND} per second; raise --timeout for the rest)"))

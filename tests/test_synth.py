@@ -217,18 +217,3 @@ def test_suggest_decides_a_number_of_variants_set_by_the_time_limit() -> None:
     assert len(short) - 1 <= 3
     full = synth.suggest(prm)
     assert full and all(s.key for s in full) and any(s.key == "target_defaults.r_encap" for s in full)
-
-
-def test_suggest_stops_at_its_wall_clock_backstop_and_says_so(monkeypatch) -> None:
-    """A backstop of 10 times --timeout bounds the search when every variant is slow to decide;
-    at 0 it stops before the first variant, says why, and keeps the count's message for the count."""
-    from encapverify import params
-
-    prm = params.load(REF.parent / "broken" / "liveness-annulus.toml")
-    monkeypatch.setattr(synth, "SUGGEST_BACKSTOP", 0)
-    out = synth.suggest(prm)
-    assert len(out) == 1 and out[0].key == ""
-    assert "stopped after 0 s and 0 variants of the file, at the backstop of 0 times the time limit" in out[0].text()
-    monkeypatch.setattr(synth, "SUGGEST_BACKSTOP", 10)
-    short = synth.suggest(prm, timeout=0.03)
-    assert "stopped after deciding 3 variants" in short[-1].text()
