@@ -321,7 +321,7 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
     check_size(base.swarm.count, episodes, steps, trace=True)   # the largest case the search can draw
     build(base)   # a file the simulator refuses (an ill-formed polygon) is refused here, not left to every case
     corrected = base.controller.preset == "corrected"  # a corrected campaign stays inside the corrected premises too
-    named = _attacked_names(conclusions, lemmas, corrected)
+    named, lemmas = _attacked_names(conclusions, lemmas, corrected, lemma == "all")
     space = SearchSpace(explore=explore, schedules=schedules, steps=steps,
                         allowed=violated_premises(base, corrected=corrected), perturb=not fixed, corrected=corrected,
                         named=named)
@@ -330,14 +330,16 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
                   kernel=None if kernel == "auto" else kernel, kinds=tuple(kinds))
 
 
-def _attacked_names(conclusions: Sequence[str] | None, lemmas: Sequence[str], corrected: bool) -> tuple[str, ...]:
-    """``conclusions`` of :func:`falsify_config` checked: names of theorems a monitor checks step
-    by step (:func:`encapverify.theory.attacks`), for a corrected campaign, each lemma checking at
-    least one of them; ``()`` for none given."""
-    from encapverify.theory import attacks
+def _attacked_names(conclusions: Sequence[str] | None, lemmas: tuple[str, ...], corrected: bool,
+                    every: bool) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """``conclusions`` of :func:`falsify_config` checked, and the campaign's lemmas: names of
+    theorems a monitor checks step by step (:func:`encapverify.theory.attacks`), for a corrected
+    campaign; of ``lemmas`` (``every``: all of them, ``--lemma all``) those checking one of them, a
+    lemma asked for by name that checks none being refused. ``()`` and ``lemmas`` for none given."""
+    from encapverify.theory import STEP_CHECKED, attacks, narrowed
 
     if conclusions is None:
-        return ()
+        return (), lemmas
     if isinstance(conclusions, str) or not isinstance(conclusions, Iterable):
         raise UsageError(f"conclusions must be a sequence of names, got {conclusions!r}")
     names = tuple(dict.fromkeys(conclusions))
@@ -346,12 +348,17 @@ def _attacked_names(conclusions: Sequence[str] | None, lemmas: Sequence[str], co
     if not corrected:
         raise UsageError("conclusions narrows what a campaign of the corrected preset attacks; give the corrected "
                          "preset (--controller corrected, or controller='corrected') with it")
-    for lemma in lemmas:
-        try:
-            attacks(lemma, names)
-        except ValueError as exc:
-            raise UsageError(f"conclusions: {exc}") from None
-    return names
+    try:
+        chosen = narrowed(names)
+        kept = tuple(lemma for lemma in lemmas if any(c in chosen for c in STEP_CHECKED.get(lemma, ())))
+        for lemma in () if every else lemmas:
+            attacks(lemma, names)       # a lemma asked for by name that checks none of them: refused
+    except ValueError as exc:
+        raise UsageError(f"conclusions: {exc}") from None
+    if not kept:
+        raise UsageError(f"conclusions: {', '.join(names)} names no theorem that the lemmas {', '.join(lemmas)} "
+                         "check step by step")
+    return names, kept
 
 
 def report(source: str | os.PathLike[str], out: str | os.PathLike[str], *, simulate: int | None = None,

@@ -280,20 +280,27 @@ STEP_CHECKED: dict[str, tuple[str, ...]] = {
 episodes (T8 and T13; T9 to T12), the ones ``falsify --conclusions`` can narrow a campaign to."""
 
 
-def attacks(lemma: str, named: Iterable[str] = ()) -> tuple[str, ...]:
-    """The conclusions a falsifier ``lemma`` attacks (:data:`ATTACKS`), or with ``named`` (names of
-    :func:`resolve`, as ``falsify --conclusions`` takes them) only the theorems of
-    :data:`STEP_CHECKED` they select, in declaration order. ``ValueError`` when ``named`` selects a
-    conclusion no monitor checks step by step, or none of the lemma's."""
-    named = tuple(named)
-    if not named:
-        return ATTACKS[lemma]
+def narrowed(named: Iterable[str]) -> tuple[str, ...]:
+    """The theorems of :data:`STEP_CHECKED` that ``named`` (names of :func:`resolve`, as ``falsify
+    --conclusions`` takes them) selects, in declaration order. ``ValueError`` when it selects a
+    conclusion that no monitor checks step by step, or names an unknown one."""
     checked = {c for group in STEP_CHECKED.values() for c in group}
     chosen = [c.id for c in resolve(named)]
     other = [c for c in chosen if c not in checked]
     if other:
         raise ValueError(f"{', '.join(other)}: not a theorem a monitor checks step by step; a campaign narrows to "
-                         + "; ".join(f"{lemma_} {', '.join(ids)}" for lemma_, ids in STEP_CHECKED.items()))
+                         + "; ".join(f"{lemma} {', '.join(ids)}" for lemma, ids in STEP_CHECKED.items()))
+    return tuple(chosen)
+
+
+def attacks(lemma: str, named: Iterable[str] = ()) -> tuple[str, ...]:
+    """The conclusions a falsifier ``lemma`` attacks (:data:`ATTACKS`), or with ``named`` only the
+    theorems it checks step by step that ``named`` selects (:func:`narrowed`), in declaration order.
+    ``ValueError`` when ``named`` selects one no monitor checks, or none of the lemma's."""
+    named = tuple(named)
+    if not named:
+        return ATTACKS[lemma]
+    chosen = narrowed(named)
     out = tuple(c for c in STEP_CHECKED.get(lemma, ()) if c in chosen)
     if not out:
         mine = STEP_CHECKED.get(lemma)

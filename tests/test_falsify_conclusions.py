@@ -213,18 +213,23 @@ def test_the_names_are_refused_where_they_cannot_narrow(capsys) -> None:
     with pytest.raises(UsageError, match="give the corrected preset"):
         falsify_config(P.with_controller_preset(base, "paper"), lemma="deadlock", conclusions=["hull_motion"])
     with pytest.raises(UsageError, match="safety lemma checks step by step; it checks none"):
-        falsify_config(base, lemma="all", conclusions=["hull_motion"])
+        falsify_config(base, lemma="safety", conclusions=["hull_motion"])
+    # --lemma all: the lemmas that check none of the names are left out
+    assert falsify_config(base, lemma="all", conclusions=["hull_motion"]).lemmas == ("deadlock",)
+    assert falsify_config(base, lemma="all", conclusions=["annulus_keep", "hull_motion"]).lemmas == ("deadlock", "liveness")
     with pytest.raises(UsageError, match="a sequence of names"):
         falsify_config(base, lemma="deadlock", conclusions="hull_motion")
     with pytest.raises(UsageError, match="conclusions is empty"):
         falsify_config(base, lemma="deadlock", conclusions=[])
     f = str(EXAMPLES / "corrected.toml")
-    assert main(["falsify", f, "--lemma", "deadlock", "--conclusions", "hull", "--examples", "1"]) == 2
-    assert "unknown conclusion 'hull'" in capsys.readouterr().err
-    assert main(["falsify", f, "--conclusions", "hull_motion", "--examples", "1"]) == 2
+    valid = "valid: hull_deadlock, hull_motion, target_approach, target_search, quiet_search, annulus_keep"
+    for names in ("hull", "pair_deadlock", "safety", "hull_motion,,annulus_keep"):
+        assert main(["falsify", f, "--lemma", "deadlock", "--conclusions", names, "--examples", "1"]) == 2
+        err = capsys.readouterr().err
+        assert valid in err and ("an empty name" in err if ",," in names else
+                                 f"{names}: not a theorem the falsifier's monitors check step by step" in err)
+    assert main(["falsify", f, "--lemma", "safety", "--conclusions", "hull_motion", "--examples", "1"]) == 2
     assert "the safety lemma checks step by step" in capsys.readouterr().err
-    assert main(["falsify", f, "--lemma", "deadlock", "--conclusions", "pair_deadlock", "--examples", "1"]) == 2
-    assert "pair_deadlock: not a theorem a monitor checks step by step" in capsys.readouterr().err
 
 
 def test_evaluate_checks_only_the_named_theorem() -> None:

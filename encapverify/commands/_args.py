@@ -35,19 +35,41 @@ def comma_names(text: str) -> tuple[tuple[str, ...], bool]:
     return names, len(names) < len(parts)
 
 
-def conclusion_names(text: str) -> tuple[str, ...]:
-    """``--conclusions``: comma-separated conclusion ids (or ``safety``, ``proved``), each one known."""
-    from encapverify import theory
-
+def _names(text: str, valid: tuple[str, ...], check: Callable[[tuple[str, ...]], object]) -> tuple[str, ...]:
+    """Comma-separated names of ``text``, none empty, each passing ``check`` (a ``ValueError`` names
+    the bad one); ``valid`` is what the messages list."""
     names, empty = comma_names(text)
     if names and empty:
         raise argparse.ArgumentTypeError(f"an empty name in {text!r}: give names separated by single commas, "
-                                          f"without a comma at either end (valid: {', '.join(theory.valid_names())})")
+                                          f"without a comma at either end (valid: {', '.join(valid)})")
     try:
-        theory.resolve(names)
+        check(names)
     except ValueError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
     return names
+
+
+def conclusion_names(text: str) -> tuple[str, ...]:
+    """``check --conclusions``: comma-separated conclusion ids (or ``safety``, ``proved``), each one known."""
+    from encapverify import theory
+
+    return _names(text, theory.valid_names(), theory.resolve)
+
+
+def step_checked_names(text: str) -> tuple[str, ...]:
+    """``falsify --conclusions``: comma-separated ids of theorems the monitors check step by step
+    (``theory.STEP_CHECKED``)."""
+    from encapverify import theory
+
+    valid = tuple(c for ids in theory.STEP_CHECKED.values() for c in ids)
+
+    def check(names: tuple[str, ...]) -> None:
+        bad = [n for n in names if n not in valid]
+        if bad:
+            raise ValueError(f"{', '.join(bad)}: not a theorem the falsifier's monitors check step by step; "
+                             f"valid: {', '.join(valid)}")
+
+    return _names(text, valid, check)
 
 
 def count(text: str) -> int:

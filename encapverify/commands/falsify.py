@@ -41,13 +41,13 @@ def configure(p: argparse.ArgumentParser) -> None:
                         "(default: all three); a search then goes on past violations of the others")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
     _args.add_controller(p)
-    p.add_argument("--conclusions", type=_args.conclusion_names, action="append", metavar="NAMES",
+    p.add_argument("--conclusions", type=_args.step_checked_names, action="append", metavar="NAMES",
                    help="corrected preset: attack only these theorems of docs/theory.md that the monitors check step "
                         "by step (comma-separated: hull_deadlock, hull_motion for deadlock; target_approach, "
-                        "target_search, quiet_search, annulus_keep for liveness): cases need meet only their premises, "
-                        "only they are checked and only their violations count, so a theorem is attacked where the "
-                        "other conclusions' premises fail; given more than once, the lists add up (default: every "
-                        "conclusion each lemma attacks)")
+                        "target_search, quiet_search, annulus_keep for liveness), leaving out a lemma that checks "
+                        "none: of the corrected premises cases need meet only theirs, only they are checked and only "
+                        "their violations count, so a theorem is attacked where the other conclusions' premises fail; "
+                        "given more than once, the lists add up (default: every conclusion each lemma attacks)")
     _args.add_cluster(p, "the shards")
 
 
@@ -76,7 +76,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                             kernel=args.kernel,
                             conclusions=[n for group in args.conclusions for n in group] if args.conclusions else None)
     lemmas = config.lemmas
-    if args.lemma == "all" and "deadlock" not in lemmas:  # falsify_config left it out: too few steps
+    if args.lemma == "all" and "deadlock" not in lemmas and steps < DEADLOCK_HOLD:  # falsify_config left it out
         err.write(f"warning: {deadlock_too_short(steps)}: this campaign does not attack deadlock (Lemma V.3)\n")
     check_output_dir(args.out, names=file_names(base.name, lemmas, args.shards), option="--out", inputs=(args.file,))
     from encapverify.commands._progress import bar
@@ -221,7 +221,7 @@ def render_text(result: Any, paths: dict[str, str]) -> str:
                  "unfinished robots that moved at their latest update (0 without a deadlock: a stall shorter than "
                  f"{DEADLOCK_HOLD} steps); liveness, share of the step budget left (negative: targets missed)"
                  + ("; under --conclusions these guide the search and are no finding (a named theorem's violation "
-                    "sets 0 for deadlock, -1 for liveness)" if c.space.named else ""))
+                    "is a counterexample, listed below)" if c.space.named else ""))
     if "liveness" in result.lemmas:
         s = result.lemmas["liveness"]
         if s.runs:

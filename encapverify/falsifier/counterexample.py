@@ -152,7 +152,7 @@ def fingerprint(params: Params, seed: int, episode: int, conclusions: Sequence[s
         "run": {"seed": int(seed), "episode": int(episode)},
     }
     if conclusions:
-        doc["conclusions"] = list(conclusions)
+        doc["conclusions"] = sorted(set(conclusions))   # the same names in any order
     text = json.dumps(doc, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
     return hashlib.sha256(text.encode("ascii")).hexdigest()
 
