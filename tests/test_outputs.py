@@ -489,3 +489,14 @@ def test_a_directory_whose_permission_bits_allow_what_the_file_system_refuses_is
 def test_the_write_probe_leaves_nothing_behind(tmp_path: Path) -> None:
     out = outputs.check_output(tmp_path / "r.md", kind="report")
     assert out == tmp_path / "r.md" and list(tmp_path.iterdir()) == []
+
+
+def test_a_directory_where_the_probe_file_cannot_be_made_is_not_writable(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Whatever the user: the permission bits of ``tmp_path`` allow writing, and a probe that cannot
+    be made there (as in ``/proc``) still makes the output refused."""
+    def refuse(dest: Path) -> Path:
+        raise OSError(2, "No such file or directory", str(dest))
+
+    monkeypatch.setattr(outputs, "_temp_beside", refuse)
+    with pytest.raises(UsageError, match="is not writable"):
+        outputs.check_output(tmp_path / "x.npz", kind="trace", option="--trace")
