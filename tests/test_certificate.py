@@ -594,8 +594,9 @@ def test_noise_voids_the_lower_bound() -> None:
 
 
 def test_the_corners_are_the_same_in_blocks_of_any_size(monkeypatch: pytest.MonkeyPatch) -> None:
-    """``cert_corners`` tests the corners in blocks of pairs so that memory stays bounded; blocks of
-    one pair give bit for bit the corners and flags of one block, on 25 random disks per robot."""
+    """``cert_corners`` tests the corners in blocks of pairs, and ``_support`` takes the directions in
+    blocks, so that memory stays bounded; blocks of one give bit for bit what one block gives, on 25
+    random disks per robot."""
     su = setup_of(SIXTEEN)
     rng = np.random.default_rng(5)
     ox, oy = rng.uniform(-1, 1, (3, 25)), rng.uniform(-1, 1, (3, 25))
@@ -606,6 +607,12 @@ def test_the_corners_are_the_same_in_blocks_of_any_size(monkeypatch: pytest.Monk
     assert whole.cok.any() and not whole.cok.all()
     for a, b in ((whole.cx, tiny.cx), (whole.cy, tiny.cy), (whole.cok, tiny.cok)):
         assert np.array_equal(a, b, equal_nan=True)
+    # the boundary certificate's support function, in blocks of directions, likewise
+    ux, uy = rng.normal(size=(3, 40)), rng.normal(size=(3, 40))
+    small = NP._support(ox, oy, rad, ux, uy)
+    monkeypatch.setattr(NP, "CORNER_BLOCK", 4_000_000)
+    assert np.array_equal(small, NP._support(ox, oy, rad, ux, uy))
+    assert np.array_equal(small, np.max(ox[:, None, :] * ux[:, :, None] + oy[:, None, :] * uy[:, :, None] + rad[:, None, :], axis=2))
 
 
 def test_the_certificates_refuse_more_sensors_than_they_can_take() -> None:

@@ -421,7 +421,8 @@ def _sensor_disks(setup: Setup, own: float, radii: np.ndarray, tol: float | None
 
 
 CORNER_BLOCK = 4_000_000
-"""How many (robot, pair, side, disk) tests :func:`cert_corners` holds at once."""
+"""How many (robot, pair, side, disk) tests :func:`cert_corners`, and (robot, direction, disk)
+terms :func:`_support`, hold at once."""
 
 
 def cert_corners(setup: Setup, ox: np.ndarray, oy: np.ndarray, rad: np.ndarray, tol: float | None = None) -> CertGeometry:
@@ -610,8 +611,16 @@ def _bisection_reading(law: SignalLaw, beta: float, h: np.ndarray) -> np.ndarray
 
 
 def _support(bx: np.ndarray, by: np.ndarray, be: np.ndarray, ux: np.ndarray, uy: np.ndarray) -> np.ndarray:
-    """``max_i (P_i . u + e_i)`` for rows of disks (N, M) and directions (N, D): shape (N, D)."""
-    return np.max(bx[:, None, :] * ux[:, :, None] + by[:, None, :] * uy[:, :, None] + be[:, None, :], axis=2)
+    """``max_i (P_i . u + e_i)`` for rows of disks (N, M) and directions (N, D): shape (N, D), in
+    blocks of directions so that memory stays bounded however many sensors there are."""
+    N, D = ux.shape
+    M = bx.shape[1]
+    out = np.empty((N, D))
+    block = max(1, CORNER_BLOCK // max(1, N * M))
+    for a in range(0, D, block):
+        b = min(D, a + block)
+        out[:, a:b] = np.max(bx[:, None, :] * ux[:, a:b, None] + by[:, None, :] * uy[:, a:b, None] + be[:, None, :], axis=2)
+    return out
 
 
 def boundary_geometry(setup: Setup, ze: np.ndarray) -> BoundaryGeometry:
