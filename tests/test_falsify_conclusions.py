@@ -244,3 +244,23 @@ def test_evaluate_checks_only_the_named_theorem() -> None:
     t13 = evaluate(case, "deadlock", kernel="numpy", theorem=("hull_motion",)).finding
     assert t8 is not None and M.theorems_named(t8.what) == ("hull_deadlock",) and t8.step == 1
     assert t13 is not None and M.theorems_named(t13.what) == ("hull_motion",)
+
+
+def test_a_theorem_finding_in_one_episode_outranks_a_stall_in_another(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Within one case, a T8 violation in episode 1 is the case's finding although episode 0 stalled
+    first: a narrowed campaign counts only the former, so it must not be hidden by the latter."""
+    from tests.test_hull import _grid_file
+
+    stall = M.Finding("deadlock", 0, 1000, (0, 1), "from step 1 to step 1000 none of the robots moves", 0.0)
+    t8 = M.Finding("deadlock", 1, 7, (2,), f"{M.HULL_WHAT} robot 2 ... did not move at step 7", 0.0)
+    made = iter((stall, t8))
+
+    def fake(params, positions, end, enc_at, period, offset, steps, episode, *args, **kwargs):
+        f = next(made)
+        return M.EpisodeCheck(episode, {"deadlock": 0.0}, {"deadlock": f}, False, None, True)
+
+    monkeypatch.setattr(M, "check_episode", fake)
+    wrong = _grid_file("certificate")
+    wrong = replace(wrong, simulation=replace(wrong.simulation, steps=10, episodes=2))
+    ev = evaluate(Case(wrong, (), (), ()), "deadlock", kernel="numpy", theorem=("hull_deadlock",))
+    assert ev.finding is t8
