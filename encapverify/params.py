@@ -1126,7 +1126,8 @@ class _Validator:
 
     def params(self, data: Mapping[str, Any]) -> Params:
         self.table(data, "", _TOP)
-        name = self.string(data["name"] if "name" in data else Path(self.path).stem, "name")
+        # a name from the file's stem drops its leading dots, so that no output it names is hidden
+        name = self.string(data["name"] if "name" in data else (Path(self.path).stem.lstrip(".") or "params"), "name")
         robot = self.robot(self.require(data, "robot", ""))
         swarm = self.swarm(self.require(data, "swarm", ""))
         env = self.environment(self.require(data, "environment", ""))

@@ -347,6 +347,13 @@ def test_a_name_that_would_make_a_hidden_or_misplaced_file_is_refused(name: str)
     assert params.loads(text.replace(f'name = "{name}"', 'name = "a name-1.b"'), "n.toml").name == "a name-1.b"
 
 
+def test_a_name_from_a_hidden_files_stem_drops_its_dots() -> None:
+    text = (EXAMPLES / "corrected.toml").read_text().replace('name = "corrected"\n', "")
+    assert params.loads(text, "/tmp/.hid.toml").name == "hid"
+    assert params.loads(text, "/tmp/..toml").name == "params"
+    assert params.loads(text, "/tmp/plain.toml").name == "plain"
+
+
 def test_a_byte_order_mark_is_named_as_the_problem(tmp_path: Path) -> None:
     f = tmp_path / "bom.toml"
     f.write_bytes(b"\xef\xbb\xbf" + (EXAMPLES / "corrected.toml").read_bytes())
