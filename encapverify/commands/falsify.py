@@ -136,10 +136,9 @@ def _labels(space: Any, lemma: str) -> str:
     """The theorems (``theorems T8 and T13``) that a campaign in ``space`` checks step by step for ``lemma``:
     those of its monitors among the conclusions it attacks (``--conclusions`` narrows them)."""
     from encapverify.falsifier.monitors import WHAT_OF
-    from encapverify.falsifier.search import THEOREMS
-    from encapverify.theory import attacks
+    from encapverify.theory import STEP_CHECKED, attacks
 
-    mine = [WHAT_OF[c].split(" ", 1)[0] for c in THEOREMS[lemma] if c in attacks(lemma, space.named)]
+    mine = [WHAT_OF[c].split(" ", 1)[0] for c in STEP_CHECKED[lemma] if c in attacks(lemma, space.named)]
     return "theorems " + ", ".join(mine[:-1]) + " and " + mine[-1] if len(mine) > 1 else "theorem " + "".join(mine)
 
 

@@ -248,25 +248,21 @@ PREFIXES = (50, 400)
 """Step budgets tried before the whole one for safety and deadlock (see :func:`evaluate`)."""
 
 
-THEOREMS = theory.STEP_CHECKED
-"""The proved theorems a lemma's monitor also checks on every episode of a corrected campaign
-(T8 and T13; T9 to T12 of docs/theory.md), step by step, so that a violation is found where it happens."""
-
-
 def checks_theorem(corrected: bool, lemma: str, failing: Sequence[str], attacked: Sequence[str] | None = None) -> tuple[str, ...]:
-    """The theorems of ``lemma`` (:data:`THEOREMS`) that a case of a campaign (``corrected``: of the
-    corrected preset) whose failing premises are ``failing`` has its episodes checked against: each
+    """The theorems that ``lemma``'s monitor checks step by step (:data:`encapverify.theory.STEP_CHECKED`)
+    that a case of a campaign (``corrected``: of the corrected preset) whose failing premises are
+    ``failing`` has its episodes checked against: each
     whose every premise the case meets, and, given ``attacked`` (the conclusions the campaign's
     lemma attacks, :func:`encapverify.theory.attacks`), that is one of them."""
     if not corrected:
         return ()
-    return tuple(c for c in THEOREMS.get(lemma, ()) if (attacked is None or c in attacked) and theory.premises_met(c, failing))
+    return tuple(c for c in theory.STEP_CHECKED.get(lemma, ()) if (attacked is None or c in attacked) and theory.premises_met(c, failing))
 
 
 def evaluate(case: Case, lemma: str, kernel: str | None = None,
              kinds: tuple[str, ...] = monitors.SAFETY_KINDS, theorem: bool | tuple[str, ...] = False) -> Evaluation:
     """Simulate a case's episodes and apply the lemma's monitor to each (``theorem``: the monitor
-    also checks the lemma's theorem of :data:`THEOREMS` on every episode, by its schedule, for
+    also checks the lemma's theorems of :data:`encapverify.theory.STEP_CHECKED` on every episode, by its schedule, for
     cases that meet their premises: T8 and T13 for deadlock, T9 to T12 for liveness; ``True`` checks every
     theorem of the lemma, a tuple only those conclusion ids).
 
@@ -281,7 +277,7 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None,
     sim = prm.simulation
     budgets = [b for b in PREFIXES if b < sim.steps] if lemma != "liveness" else []
     budgets.append(sim.steps)
-    chosen = THEOREMS.get(lemma, ()) if theorem is True else tuple(theorem or ())
+    chosen = theory.STEP_CHECKED.get(lemma, ()) if theorem is True else tuple(theorem or ())
     checks: list[EpisodeCheck] = []
     for steps in budgets:
         res = simulate(prm, episodes=sim.episodes, steps=steps, seed=sim.seed, trace=True, kernel=kernel)
