@@ -49,6 +49,19 @@ def _names(text: str, valid: tuple[str, ...], check: Callable[[tuple[str, ...]],
     return names
 
 
+def add_conclusions(p: argparse.ArgumentParser, parse: Callable[[str], tuple[str, ...]], what: str) -> None:
+    """``--conclusions NAMES``, parsed by ``parse`` (:func:`conclusion_names` or
+    :func:`step_checked_names`), repeatable; ``what`` opens its help."""
+    p.add_argument("--conclusions", type=parse, action="append", metavar="NAMES",
+                   help=what + "; given more than once, the lists add up")
+
+
+def conclusions_given(args: argparse.Namespace) -> tuple[str, ...] | None:
+    """The names of every ``--conclusions`` given, in order, each once; ``None`` without the option."""
+    groups = getattr(args, "conclusions", None)
+    return tuple(dict.fromkeys(n for group in groups for n in group)) if groups else None
+
+
 def conclusion_names(text: str) -> tuple[str, ...]:
     """``check --conclusions``: comma-separated conclusion ids (or ``safety``, ``proved``), each one known."""
     from encapverify import theory

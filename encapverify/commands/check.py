@@ -35,13 +35,12 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="which theory the verdict and exit status follow: paper (the lemmas' premises as the paper "
                         "states them; default) or corrected (the corrected controller's proved chain, docs/theory.md); "
                         "every format reports both verdicts")
-    p.add_argument("--conclusions", type=_args.conclusion_names, action="append", metavar="NAMES",
-                   help="with --theory corrected: let the corrected verdict and exit status cover only these theorems "
-                        "of docs/theory.md, a comma-separated list of conclusion ids, 'safety' (robot_safety, "
-                        "boundary_safety, target_safety) or 'proved' (every theorem whose chain has no open link): the "
-                        "premises they declare and their open links; every check "
-                        "is still reported, and so is the whole theory's verdict; given more than once, the lists "
-                        "add up (default: the whole theory)")
+    _args.add_conclusions(p, _args.conclusion_names,
+                          "with --theory corrected: let the corrected verdict and exit status cover only these theorems "
+                          "of docs/theory.md, a comma-separated list of conclusion ids, 'safety' (robot_safety, "
+                          "boundary_safety, target_safety) or 'proved' (every theorem whose chain has no open link): the "
+                          "premises they declare and their open links; every check is still reported, and so is the "
+                          "whole theory's verdict (default: the whole theory)")
     p.add_argument("--suggest", action="store_true",
                    help="for a violated file, the smallest change of each single parameter that makes every check hold; "
                         "it decides at most 100 variants of the file per second of --timeout, each within --timeout (a "
@@ -163,8 +162,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     if args.conclusions and args.theory != "corrected":
         err.write("encapverify check: --conclusions scopes the corrected theory's verdict; give --theory corrected with it\n")
         return 2
-    if args.conclusions:
-        names = tuple(dict.fromkeys(n for group in args.conclusions for n in group))
+    names = _args.conclusions_given(args)
+    if names:
         render = functools.partial(_scoped_render, names, render)
     results: list[Any] = []
     suggestions: dict[str, list[str]] = {}

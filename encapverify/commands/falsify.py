@@ -41,13 +41,13 @@ def configure(p: argparse.ArgumentParser) -> None:
                         "(default: all three); a search then goes on past violations of the others")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
     _args.add_controller(p)
-    p.add_argument("--conclusions", type=_args.step_checked_names, action="append", metavar="NAMES",
-                   help="corrected preset: attack only these theorems of docs/theory.md that the monitors check step "
-                        "by step (comma-separated: hull_deadlock, hull_motion for deadlock; target_approach, "
-                        "target_search, quiet_search, annulus_keep for liveness), leaving out a lemma that checks "
-                        "none: of the corrected premises cases need meet only theirs, only they are checked and only "
-                        "their violations count, so a theorem is attacked where the other conclusions' premises fail; "
-                        "given more than once, the lists add up (default: every conclusion each lemma attacks)")
+    _args.add_conclusions(p, _args.step_checked_names,
+                          "corrected preset: attack only these theorems of docs/theory.md that the monitors check step "
+                          "by step (comma-separated: hull_deadlock, hull_motion for deadlock; target_approach, "
+                          "target_search, quiet_search, annulus_keep for liveness), leaving out a lemma that checks "
+                          "none: of the corrected premises cases need meet only theirs, only they are checked and only "
+                          "their violations count, so a theorem is attacked where the other conclusions' premises fail "
+                          "(default: every conclusion each lemma attacks)")
     _args.add_cluster(p, "the shards")
 
 
@@ -74,7 +74,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                             episodes=args.episodes, steps=args.steps, explore=args.explore, fixed=args.fixed,
                             schedules=args.schedules, kinds=tuple(k.strip() for k in args.kind.split(",") if k.strip()),
                             kernel=args.kernel,
-                            conclusions=[n for group in args.conclusions for n in group] if args.conclusions else None)
+                            conclusions=_args.conclusions_given(args))
     lemmas = config.lemmas
     if args.lemma == "all" and "deadlock" not in lemmas and steps < DEADLOCK_HOLD:  # falsify_config left it out
         err.write(f"warning: {deadlock_too_short(steps)}: this campaign does not attack deadlock (Lemma V.3)\n")
