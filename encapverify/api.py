@@ -351,8 +351,8 @@ def _attacked_names(conclusions: Sequence[str] | None, lemmas: tuple[str, ...], 
     try:
         chosen = narrowed(names)
         kept = tuple(lemma for lemma in lemmas if any(c in chosen for c in STEP_CHECKED.get(lemma, ())))
-        for lemma in () if every else lemmas:
-            attacks(lemma, names)       # a lemma asked for by name that checks none of them: refused
+        if not every and kept != lemmas:
+            attacks(lemmas[0], names)   # the lemma asked for by name checks none of them: its refusal
     except ValueError as exc:
         raise UsageError(f"conclusions: {exc}") from None
     if not kept:
