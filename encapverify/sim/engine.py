@@ -68,13 +68,20 @@ def check_size(robots: int, episodes: int, steps: int, *, trace: bool) -> None:
                      "use fewer episodes or steps")
 
 
+def safe_box(setup: Setup) -> tuple[float, float]:
+    """Width and height of the arena's bounding box less ``r_e^safe`` on each side (negative when
+    the arena is narrower than ``2 r_e^safe``): a box holding every point a robot centre may take."""
+    x0, y0, x1, y1 = setup.bbox
+    re = setup.env_r_safe
+    return x1 - x0 - 2 * re, y1 - y0 - 2 * re
+
+
 def fit_bound(setup: Setup) -> int:
     """An upper bound on how many robots fit pairwise ``r_r^safe`` apart and ``r_e^safe`` from the
     boundary: Oler's inequality ``N <= 2A/(sqrt(3) s^2) + P/(2s) + 1`` over the bounding box of the
     region at least ``r_e^safe`` inside the boundary (a convex set containing every centre)."""
-    x0, y0, x1, y1 = setup.bbox
-    re, s = setup.env_r_safe, max(setup.r_safe_robot, 1e-300)
-    w, h = x1 - x0 - 2 * re, y1 - y0 - 2 * re
+    s = max(setup.r_safe_robot, 1e-300)
+    w, h = safe_box(setup)
     if w < 0 or h < 0:
         return 0
     bound = 2 * w * h / (math.sqrt(3) * s * s) + (w + h) / s + 1
@@ -101,9 +108,9 @@ def place(setup: Setup, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarra
     n = setup.n
     x0, y0, x1, y1 = setup.bbox
     rs, re = setup.r_safe_robot, setup.env_r_safe
+    w, h = safe_box(setup)
     most = fit_bound(setup)
     if n > most:
-        w, h = x1 - x0 - 2 * re, y1 - y0 - 2 * re
         where = (f"Oler's area bound over the {w:g} x {h:g} box of the safe region" if w >= 0 and h >= 0 else
                  f"the arena's bounding box is {x1 - x0:g} x {y1 - y0:g}, narrower than 2 r_e^safe = {2 * re:g}, so no point "
                  "is r_e^safe from the boundary")
@@ -121,8 +128,8 @@ def place(setup: Setup, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarra
     stall = 0
     while placed < n:
         batch = rng.random((64, 2))
-        cx = x0 + re + batch[:, 0] * max(x1 - x0 - 2 * re, 0.0)
-        cy = y0 + re + batch[:, 1] * max(y1 - y0 - 2 * re, 0.0)
+        cx = x0 + re + batch[:, 0] * max(w, 0.0)
+        cy = y0 + re + batch[:, 1] * max(h, 0.0)
         ok = NP.boundary_clearance(setup, cx, cy) >= re
         if setup.m:
             dx = cx[:, None] - setup.target_center[None, :, 0]
