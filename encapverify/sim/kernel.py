@@ -933,10 +933,11 @@ def cert_argmax(fp, ip, sens, zr, K, geo, start, width, center, u_arg, attract, 
 
 
 @jit
-def cert_fallback(fp, ip, sens, zr, K, geo, u_tie):
+def cert_fallback(fp, ip, sens, zr, K, geo, u_tie, u_theta, attract):
     """Sensor directions by increasing reading (ties ``fallback_ties``): the first with a positive
     ``SafeStep``; else the ``FALLBACK_HEADINGS - 1`` headings on from the weakest, the first with a
-    positive ``SafeStep``; else the weakest with ``d = 0``. Lines 7-10, 14-17."""
+    positive ``SafeStep``; else, on the attraction branch, the random-walk heading ``2 pi u_theta``
+    if its ``SafeStep`` is positive; else the weakest with ``d = 0``. Lines 7-10, 14-17."""
     p = zr.size
     k0 = 0 if ip[I_FBTIES] == 0 else fallback_first(ip, zr, u_tie)
     used = np.zeros(p, dtype=np.bool_)
@@ -957,6 +958,11 @@ def cert_fallback(fp, ip, sens, zr, K, geo, u_tie):
     base = sens[S_PHI, first]
     for j in range(1, FALLBACK_HEADINGS):
         th = wrap(base + TWO_PI * j / FALLBACK_HEADINGS)
+        dd = safe_step(fp, ip, sens, zr, K, geo, th, fp[F_DM])
+        if dd > 0:
+            return th, dd
+    if attract:
+        th = u_theta * TWO_PI
         dd = safe_step(fp, ip, sens, zr, K, geo, th, fp[F_DM])
         if dd > 0:
             return th, dd
@@ -990,7 +996,7 @@ def decide_cert(fp, ip, sens, tpar, zr, zg, gdom, ze, u_theta, u_tie, u_arg, qx,
         theta = u_theta * TWO_PI
         d = safe_step(fp, ip, sens, zr, K, geo, theta, fp[F_DM])
     if (attract or walk) and d <= fp[F_MIN]:
-        theta, d = cert_fallback(fp, ip, sens, zr, K, geo, u_tie)
+        theta, d = cert_fallback(fp, ip, sens, zr, K, geo, u_tie, u_theta, attract)
         branch += 3
     return theta, d, branch
 

@@ -811,11 +811,14 @@ def cert_argmax(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.ndarr
     return cand[rows, c], val[rows, c]
 
 
-def cert_fallback(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.ndarray, zr: np.ndarray, u_tie: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def cert_fallback(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.ndarray, zr: np.ndarray, u_tie: np.ndarray,
+                  u_theta: np.ndarray | None = None, attract: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Lines 7-10 and 14-17 under the certificate: the sensor directions by increasing robot
     reading (ties: ``fallback_ties``), the first with ``SafeStep(phi^k, d_max) > 0``; else the
     headings ``phi^b + 2 pi j / 64`` (``j = 1 .. 63``, ``b`` the weakest), the first with a positive
-    ``SafeStep``; else the weakest direction with ``d = 0``."""
+    ``SafeStep``; else, for a robot on the attraction branch (``attract``), the decision's random-walk
+    heading ``2 pi u_theta`` if its ``SafeStep`` is positive (the random walk has tried it already);
+    else the weakest direction with ``d = 0``."""
     R, p = zr.shape
     rows = np.arange(R)
     if setup.options["fallback_ties"] == "first":
@@ -844,6 +847,14 @@ def cert_fallback(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.nda
         sel = rest[hit]
         out_th[sel] = extra[hit, k[hit]]
         out_d[sel] = es[hit, k[hit]]
+        if u_theta is not None and attract is not None:  # the last resort: the random-walk heading
+            last = rest[~hit & attract[rest]]
+            if last.size:
+                th_r = u_theta[last] * TWO_PI
+                ds = safe_step(setup, geo, ri[last], th_r, np.full(last.size, setup.d_max))
+                moved = ds > 0
+                out_th[last[moved]] = th_r[moved]
+                out_d[last[moved]] = ds[moved]
     return out_th, out_d
 
 
@@ -987,7 +998,7 @@ def _decide_certificate(setup: Setup, geo: StepCertificates, zr: np.ndarray, u_t
     fb = (attract | walk) & (d <= setup.min_step)
     if np.any(fb):
         ri = np.flatnonzero(fb)
-        th, dd = cert_fallback(setup, geo, ri, zr[fb], u_tie[fb])
+        th, dd = cert_fallback(setup, geo, ri, zr[fb], u_tie[fb], u_theta[fb], attract[fb])
         theta[fb] = th
         d[fb] = dd
         branch = np.where(fb, branch + 3, branch)
