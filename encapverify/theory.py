@@ -135,6 +135,22 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
          "corrected.deadlock.halfplane_random", "corrected.boundary.below_threshold", "corrected.target.free_step"),
     ),
     Conclusion(
+        "attract_motion",
+        "for every m = min(n, H) (no bound of 63), every vertex of the robots' convex hull, or of a hearing group's, whose "
+        "exterior angle is at least 2 pi / m, that is not stopped by Assumption 2, hears a target and reads both boundary "
+        "and targets below I_e^safe and I_g^safe (Algorithm 1's attraction branch) moves whenever its random-walk heading "
+        "lies e = (63/64) pi/m inside its outward normal cone: the fall-back's last heading, after the sensor directions "
+        "and the grid, is that heading, along which the half-plane lemma at e certifies d_max / 8 for the robot "
+        "certificate and, below those thresholds, the boundary and target certificates pass every step of d_max; a fresh "
+        "uniform draw does so with probability at least 1 / (64 m) at each decision, so such a vertex that keeps its place "
+        "and state stays still for k of its decisions with probability at most (1 - 1 / (64 m))^k (noise-free readings; "
+        "docs/theory.md T14)",
+        ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.chord", "wall.below", "wall.free_step",
+         "target.below", "target.free_step"),
+        (*SAFE_STATE, "corrected.boundary.reading",
+         "corrected.deadlock.halfplane_random", "corrected.boundary.below_threshold", "corrected.target.below_threshold"),
+    ),
+    Conclusion(
         "deadlock",
         "no two or more robots are stuck with d = 0 for good",
         ("cert.free_step", "cert.reciprocal.contact", "dead.pair", "wall.below", "target.below", "dead.corridor",
@@ -146,15 +162,17 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "swarm whose hull has at most m = min(n, H) <= 63 vertices, none of them stopped (crowd_deadlock, docs/theory.md T7, under "
              "corrected.deadlock.halfplane), and for every such swarm in which a hull vertex whose "
              "exterior angle is at least 2 pi / m is neither stopped nor on the static-avoidance branch "
-             "(hull_deadlock, docs/theory.md T8: that vertex moves); refuted beside a boundary for a chain of robots at contact across two "
+             "(hull_deadlock, docs/theory.md T8: that vertex moves), and for every m, where T8 needs m <= 63 (H = floor(P / "
+             "r_r^safe), P the perimeter of the arena inset by r_e^safe), for a wide vertex below both thresholds, which "
+             "moves with probability 1 within finitely many of its decisions while it keeps its place and state (under "
+             "corrected.deadlock.halfplane_random: hull_motion, docs/theory.md T13, on the random walk; attract_motion, "
+             "docs/theory.md T14, on the attraction branch); refuted beside a boundary for a chain of robots at contact across two "
              "parallel walls exactly 2 r_e^safe + (k - 1) r_r^safe apart, which can step only along the walls and never "
              "moves unless a robot's heading is aligned with them (dead.corridor, docs/theory.md R1), along a disk's "
              "diameter that long and between two corners of the inset arena that far apart, whose end robots have no "
              "step at all (dead.diameter, dead.corner); premise corrected.deadlock.corridor rejects such arenas; open "
              "when every hull vertex with an exterior angle of at least 2 pi / m is stopped or on the static-avoidance "
-             "branch (a boundary or target reading at or above its threshold), for hulls of more than 63 possible vertices (H = floor(P / r_r^safe), P the perimeter of the arena inset by "
-             "r_e^safe) where a wide vertex hears a target (one that hears none moves with probability 1 within finitely many "
-             "of its decisions under corrected.deadlock.halfplane_random: hull_motion, docs/theory.md T13), and for a group "
+             "branch (a boundary or target reading at or above its threshold), and for a group "
              "stuck for good while other robots move within hearing range of it (beta_r + r_r; at a step with none in range, "
              "T8's corollary for hearing groups needs every wide vertex of the group's own hull stopped or on the "
              "static-avoidance branch), where points of F that no robot occupies but the readings do not rule out can "
@@ -264,7 +282,7 @@ safety``) and ``proved``, every conclusion whose chain has no open link."""
 
 ATTACKS: dict[str, tuple[str, ...]] = {
     "safety": SCOPES["safety"],
-    "deadlock": ("pair_deadlock", "crowd_deadlock", "hull_deadlock", "hull_motion", "deadlock"),
+    "deadlock": ("pair_deadlock", "crowd_deadlock", "hull_deadlock", "hull_motion", "attract_motion", "deadlock"),
     "liveness": tuple(c.id for c in CONCLUSIONS),
 }
 """The conclusions a falsifier lemma attacks (``falsify --lemma``): under the corrected preset a
@@ -273,11 +291,11 @@ theorem whose premises hold (liveness rests on every other conclusion)."""
 
 
 STEP_CHECKED: dict[str, tuple[str, ...]] = {
-    "deadlock": ("hull_deadlock", "hull_motion"),
+    "deadlock": ("hull_deadlock", "hull_motion", "attract_motion"),
     "liveness": ("target_approach", "target_search", "quiet_search", "annulus_keep"),
 }
 """The theorems of each falsifier lemma that its monitor checks step by step on a campaign's
-episodes (T8 and T13; T9 to T12), the ones ``falsify --conclusions`` can narrow a campaign to."""
+episodes (T8, T13 and T14; T9 to T12), the ones ``falsify --conclusions`` can narrow a campaign to."""
 
 
 def narrowed(named: Iterable[str]) -> tuple[str, ...]:

@@ -467,9 +467,9 @@ def test_each_liveness_theorem_is_checked_on_the_cases_that_meet_its_own_premise
     assert checks_theorem(True, "liveness", ("audit.liveness.annulus",)) == ("target_search", "quiet_search")
     assert checks_theorem(True, "liveness", ("corrected.model",)) == ()
     assert checks_theorem(False, "liveness", ()) == () and checks_theorem(True, "safety", ()) == ()
-    assert checks_theorem(True, "deadlock", ()) == ("hull_deadlock", "hull_motion")
+    assert checks_theorem(True, "deadlock", ()) == ("hull_deadlock", "hull_motion", "attract_motion")
     assert checks_theorem(True, "deadlock", ("corrected.target.below_threshold.t1",)) == ("hull_motion",)
-    assert checks_theorem(True, "deadlock", ("corrected.deadlock.halfplane",)) == ("hull_motion",)
+    assert checks_theorem(True, "deadlock", ("corrected.deadlock.halfplane",)) == ("hull_motion", "attract_motion")
 
 
 @pytest.mark.parametrize("kernel", ["numpy", "numba"])

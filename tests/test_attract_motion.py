@@ -1,6 +1,8 @@
-"""The certificate fall-back's last heading on the attraction branch, after the sensor directions and
-the grid of 64, is the decision's random-walk heading: a hull vertex whose outward cone falls between
-two grid headings then moves when that heading points out of the hull (both paths)."""
+"""Theorem T14 (docs/theory.md T14): on the attraction branch, a wide hull vertex moves whenever its
+random-walk heading points ``e = (63/64) pi/m`` inside its outward normal cone, because the certificate
+fall-back's last heading, after the sensor directions and the grid of 64, is that heading. Checked on a
+decision built for it (both paths), on traces (``encapverify.sim.hull.check_trace``), and in the
+falsifier's deadlock monitor."""
 
 from __future__ import annotations
 
@@ -87,7 +89,7 @@ def test_past_the_grid_an_attracted_corner_moves_along_its_random_heading_on_bot
     assert d[0] == 0.0
     grid = (su.phi[0] + step * np.arange(FALLBACK_HEADINGS)) % TWO_PI
     assert np.all(NP.safe_step(su, geo, np.zeros(grid.size, dtype=int), grid, np.full(grid.size, su.d_max)) == 0.0)
-    # and the half-plane premise at T13's margin holds for this design at m = 100
+    # and the premise T14 rests on holds for this design at m = 100
     assert _premise(prm, M) == Verdict.HOLDS
 
 
@@ -99,3 +101,58 @@ def _premise(prm: P.Params, n: int) -> Verdict:
     res = check_params(replace(prm, swarm=swarm), theory="corrected")
     return next(c.verdict for c in res.corrected if c.id == "corrected.deadlock.halfplane_random")
 
+
+def test_t14_on_traces_of_the_corrected_design() -> None:
+    """On traces of `examples/corrected.toml`, whose target most robots hear, every wide vertex on the
+    attraction branch whose recomputed random-walk heading pointed e inside its outward cone moved, and
+    such decisions are many (both paths, and asynchronous); without the draws none is counted."""
+    from encapverify.sim import simulate
+    from encapverify.sim.hull import check_trace
+
+    prm = P.load(CORRECTED)
+    for kernel in ("numpy", "numba"):
+        sim = simulate(prm, episodes=4, steps=400, seed=5, trace=True, kernel=kernel)
+        assert sim.trace is not None
+        outs = [check_trace(prm, sim.trace, e) for e in range(4)]
+        assert all(o.attract_violations == () for o in outs) and sum(o.attract_drawn for o in outs) > 100
+    assert check_trace(prm, sim.trace, 0, draws=False).attract_drawn == 0 < outs[0].attract_drawn
+    text = CORRECTED.read_text().replace("update_period = [1]", "update_period = [1, 2, 3]").replace("start_offset = [0]", "start_offset = [0, 1, 2]")
+    asy = P.loads(text, "async.toml")
+    sim = simulate(asy, episodes=3, steps=400, seed=3, trace=True)
+    assert sim.trace is not None
+    outs = [check_trace(asy, sim.trace, e, schedule=(ep.update_period, ep.start_offset)) for e, ep in enumerate(sim.episodes)]
+    assert all(o.attract_violations == () for o in outs) and sum(o.attract_drawn for o in outs) > 30
+
+
+def test_t14_check_fires_on_the_worst_case_certificates_jam() -> None:
+    """The deliberately wrong rule of T8's test: under the worst-case certificate the 3 x 3 grid at contact
+    never moves. Corners 2, 6 and 8 hear the target (within beta_g + r_r of it) below its threshold, so
+    each of their decisions whose random heading points e inside the outward cone (a quarter turn wide)
+    is a T14 violation, at the rate the draws give; corner 0 hears none (T13's). The falsifier's monitor
+    reports the first as a T14 finding. The corrected preset has none."""
+    from encapverify.falsifier import monitors as MON
+    from encapverify.sim import simulate
+    from encapverify.sim.hull import check_trace
+    from tests.test_hull import _grid_file
+
+    wrong = _grid_file("certificate")
+    res = simulate(wrong, episodes=1, steps=400, seed=1, trace=True)
+    assert res.trace is not None
+    out = check_trace(wrong, res.trace)
+    assert out.attract_violations and len(out.attract_violations) == out.attract_drawn
+    assert {r for _, r in out.attract_violations} == {2, 6, 8}
+    e = 63 / 64 * math.pi / 9
+    assert 0.7 < out.attract_drawn / (3 * 400 * (math.pi / 2 - 2 * e) / (2 * math.pi)) < 1.3
+    tr = res.trace
+    ep = res.episodes[0]
+    found = MON.hull(wrong, tr.positions[0], tr.headings[0], int(tr.end_step[0]), tr.encapsulated_at[0], ep.update_period,
+                     ep.start_offset, 0, ("attract_motion",), tr.seed)
+    assert found is not None and found.what.startswith(MON.T14_WHAT) and found.step == min(out.attract_violations)[0]
+    assert MON.theorems_named(found.what) == ("attract_motion",)
+    assert MON.hull(wrong, tr.positions[0], tr.headings[0], int(tr.end_step[0]), tr.encapsulated_at[0], ep.update_period,
+                    ep.start_offset, 0, ("attract_motion",), None) is None      # without the seed, no draws to check
+    right = _grid_file("reciprocal")
+    res = simulate(right, episodes=1, steps=400, seed=1, trace=True)
+    assert res.trace is not None
+    good = check_trace(right, res.trace)
+    assert good.attract_violations == () and good.attract_drawn > 0

@@ -55,14 +55,14 @@ def test_attacks_keeps_the_named_step_checked_theorems_of_the_lemma_in_declarati
     for names, first in ((["deadlock"], "deadlock"), (["safety"], "robot_safety"), (["proved"], "robot_safety"),
                          (["hull_motion", "crowd_deadlock"], "crowd_deadlock")):
         with pytest.raises(ValueError, match=f"^{first}.*: not a theorem a monitor checks step by step; a campaign "
-                                             "narrows to deadlock hull_deadlock, hull_motion; liveness target_approach"):
+                                             "narrows to deadlock hull_deadlock, hull_motion, attract_motion; liveness target_approach"):
             theory.attacks("deadlock", names)
     with pytest.raises(ValueError, match="unknown conclusion 'hull'"):
         theory.attacks("deadlock", ["hull"])
 
 
 def test_only_the_attacked_theorems_whose_premises_a_case_meets_are_checked() -> None:
-    assert checks_theorem(True, "deadlock", (HP,)) == ("hull_motion",)
+    assert checks_theorem(True, "deadlock", (HP,)) == ("hull_motion", "attract_motion")
     assert checks_theorem(True, "deadlock", (), ("hull_motion",)) == ("hull_motion",)
     assert checks_theorem(True, "deadlock", (), ("hull_deadlock", "deadlock")) == ("hull_deadlock",)
     assert checks_theorem(True, "deadlock", (HP,), ("hull_deadlock",)) == ()
@@ -120,7 +120,7 @@ def test_narrowed_to_t13_a_crowd_beyond_t7s_premise_meets_the_campaigns_premises
     assert "narrowed by --conclusions to theorems checked step by step" in text and "(deadlock: hull_motion)" in text
     seen.clear()
     campaign(base, replace(wide, examples=1))
-    assert seen == [((HP,), ("hull_motion",))]     # the default: T7's premise fails, T13 is checked anyway
+    assert seen == [((HP,), ("hull_motion", "attract_motion"))]     # the default: T7's premise fails, T13 and T14 are checked anyway
 
 
 def test_a_stall_counts_only_in_a_campaign_that_is_not_narrowed(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -222,7 +222,7 @@ def test_the_names_are_refused_where_they_cannot_narrow(capsys) -> None:
     with pytest.raises(UsageError, match="conclusions is empty"):
         falsify_config(base, lemma="deadlock", conclusions=[])
     f = str(EXAMPLES / "corrected.toml")
-    valid = "valid: hull_deadlock, hull_motion, target_approach, target_search, quiet_search, annulus_keep"
+    valid = "valid: hull_deadlock, hull_motion, attract_motion, target_approach, target_search, quiet_search, annulus_keep"
     for names in ("hull", "pair_deadlock", "safety", "hull_motion,,annulus_keep"):
         assert main(["falsify", f, "--lemma", "deadlock", "--conclusions", names, "--examples", "1"]) == 2
         err = capsys.readouterr().err

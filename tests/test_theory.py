@@ -439,7 +439,7 @@ def test_conclusions_scope_the_corrected_verdict_to_the_chosen_theorems(tmp_path
     # every theorem without an open link, named here by hand so that a change to the declaration shows
     assert [c.id for c in theory.resolve(["proved"])] == ["robot_safety", "robot_free_step", "boundary_safety",
                                                           "boundary_free_step", "target_safety", "pair_deadlock",
-                                                          "crowd_deadlock", "hull_deadlock", "hull_motion", "target_approach", "target_search",
+                                                          "crowd_deadlock", "hull_deadlock", "hull_motion", "attract_motion", "target_approach", "target_search",
                                                           "quiet_search", "annulus_keep"]
 
 

@@ -243,7 +243,7 @@ def replay(params: Params, *, kernel: str | None = None) -> ReplayResult:
     assert tr is not None
     ep = res.episodes[0]
     end = int(tr.end_step[0])
-    named = monitors.theorems_named(str(rec.get("what", "")))  # recorded by a T8 to T13 check: that check alone
+    named = monitors.theorems_named(str(rec.get("what", "")))  # recorded by a T8 to T14 check: that check alone
     chk = monitors.check_episode(params, tr.positions[0], end, tr.encapsulated_at[0], ep.update_period,
                                  ep.start_offset, steps, episode, headings=tr.headings[0] if named else None, theorems=named,
                                  seed=seed)

@@ -302,10 +302,14 @@ def liveness(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray
 
 HULL_WHAT = "T8 (docs/theory.md):"
 T13_WHAT = "T13 (docs/theory.md):"
-"""How a deadlock finding of the hull check (:func:`hull`) begins, for T8 and for T13, so that a
+T14_WHAT = "T14 (docs/theory.md):"
+"""How a deadlock finding of the hull check (:func:`hull`) begins, for T8, T13 and T14, so that a
 replay knows which monitor recorded it."""
 HULL_THEOREMS = theory.STEP_CHECKED["deadlock"]
-"""The conclusions (docs/theory.md T8, T13) whose violations :func:`hull` reports."""
+"""The conclusions (docs/theory.md T8, T13, T14) whose violations :func:`hull` reports."""
+DRAWN = ("hull_motion", "attract_motion")
+"""The conclusions of :data:`HULL_THEOREMS` about the random-walk draws (T13, T14), checked only given
+the run's seed."""
 
 
 def _one_episode(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
@@ -322,27 +326,30 @@ def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, 
          period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0,
          theorems: tuple[str, ...] = ("hull_deadlock",), seed: int | None = None) -> Finding | None:
     """The first step of an episode (update periods ``period``, start offsets ``offset``) at which a
-    robot that theorem T8 or T13 (docs/theory.md) says moves did not: a scheduled vertex of the
+    robot that theorem T8, T13 or T14 (docs/theory.md) says moves did not: a scheduled vertex of the
     swarm's hull, or of a hearing group's, with an exterior angle of at least ``2 pi / m``, not
-    stopped, and below both static thresholds (T8), or hearing no target, below the boundary's
-    threshold, whose random-walk heading, recomputed from the run's ``seed``, pointed ``e = (63/64)
-    pi/m`` inside its outward cone (T13) (:func:`encapverify.sim.hull.check_trace`); only those of
-    ``theorems`` (:data:`HULL_THEOREMS`), T13 only given the ``seed``."""
+    stopped, and below both static thresholds (T8), or, with its random-walk heading, recomputed from
+    the run's ``seed``, pointing ``e = (63/64) pi/m`` inside its outward cone, hearing no target and
+    below the boundary's threshold (T13) or hearing a target below both thresholds (T14)
+    (:func:`encapverify.sim.hull.check_trace`); only those of ``theorems`` (:data:`HULL_THEOREMS`),
+    T13 and T14 only given the ``seed``."""
     from encapverify.sim.hull import check_trace
 
-    motion = "hull_motion" in theorems and seed is not None
+    drawn = seed is not None and any(c in theorems for c in DRAWN)
     tr = _one_episode(params, positions, headings, end, enc_at, episode, 0 if seed is None else seed)
-    out = check_trace(params, tr, 0, count=False, schedule=(period, offset), draws=motion)
+    out = check_trace(params, tr, 0, count=False, schedule=(period, offset), draws=drawn)
     bad = [(t, r, "T8") for t, r in out.violations] if "hull_deadlock" in theorems else []
-    bad += [(t, r, "T13") for t, r in out.drawn_violations] if motion else []
+    bad += [(t, r, "T13") for t, r in out.drawn_violations] if drawn and "hull_motion" in theorems else []
+    bad += [(t, r, "T14") for t, r in out.attract_violations] if drawn and "attract_motion" in theorems else []
     if not bad:
         return None
     t, r, kind = min(bad)
-    what = (f"{HULL_WHAT} robot {r}, a vertex of the swarm's hull with an exterior angle of at least 2 pi / m, "
-            f"not stopped and below both static thresholds, did not move at step {t}" if kind == "T8" else
-            f"{T13_WHAT} robot {r}, a vertex of the swarm's hull or of a hearing group's with an exterior angle of at least 2 pi / m, not stopped, "
-            f"hearing no target and below the boundary's threshold, whose random-walk heading pointed e = (63/64) pi/m "
-            f"inside its outward cone, did not move at step {t}")
+    vertex = f"robot {r}, a vertex of the swarm's hull or of a hearing group's with an exterior angle of at least 2 pi / m, not stopped, "
+    drawn_heading = f"whose random-walk heading pointed e = (63/64) pi/m inside its outward cone, did not move at step {t}"
+    what = {"T8": f"{HULL_WHAT} robot {r}, a vertex of the swarm's hull with an exterior angle of at least 2 pi / m, "
+                  f"not stopped and below both static thresholds, did not move at step {t}",
+            "T13": f"{T13_WHAT} {vertex}hearing no target and below the boundary's threshold, {drawn_heading}",
+            "T14": f"{T14_WHAT} {vertex}hearing a target below both static thresholds, {drawn_heading}"}[kind]
     return Finding("deadlock", episode, t, (r,), what, 0.0)
 
 
@@ -362,10 +369,10 @@ TURN = "did not turn by 2 pi u, its random-walk draw"
 LIVENESS_THEOREMS = theory.STEP_CHECKED["liveness"]
 """The conclusions (docs/theory.md T9 to T12) whose violations :func:`approach` reports."""
 THEOREM_CHECKS = (*HULL_THEOREMS, *LIVENESS_THEOREMS)
-"""Every theorem a monitor can check step by step (T8 and T13 by :func:`hull`, T9 to T12 by :func:`approach`)."""
+"""Every theorem a monitor can check step by step (T8, T13 and T14 by :func:`hull`, T9 to T12 by :func:`approach`)."""
 
 
-WHAT_OF = {"hull_deadlock": HULL_WHAT, "hull_motion": T13_WHAT, "target_approach": T9_WHAT, "target_search": T10_WHAT, "quiet_search": T11_WHAT,
+WHAT_OF = {"hull_deadlock": HULL_WHAT, "hull_motion": T13_WHAT, "attract_motion": T14_WHAT, "target_approach": T9_WHAT, "target_search": T10_WHAT, "quiet_search": T11_WHAT,
            "annulus_keep": T12_WHAT}
 """How the finding of each theorem's check begins (its ``what``)."""
 
@@ -424,7 +431,7 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
                   theorems: tuple[str, ...] = THEOREM_CHECKS, seed: int | None = None) -> EpisodeCheck:
     """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``).
     With ``headings`` (the episode's, from its trace), every episode is also checked against those
-    of T8 and T13 named in ``theorems`` (:func:`hull`; T13 given the run's ``seed``), whose violation
+    of T8, T13 and T14 named in ``theorems`` (:func:`hull`; T13 and T14 given the run's ``seed``), whose violation
     is the deadlock finding (before a stall), and against those of T9 to T12 named in ``theorems``
     (:func:`approach`), whose violation is the liveness finding (before a missed target)."""
     margins: dict[str, float] = {}

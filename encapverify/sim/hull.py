@@ -14,7 +14,10 @@ controller itself applies). A covered robot whose position did not change is a v
 Theorem T13 (docs/theory.md T13) is checked at the same vertices: one that is not stopped, hears no
 target and reads the boundary below ``I_e^safe`` is on the random-walk branch, and when its heading
 turned by ``2 pi u`` (the draw recomputed from the trace's seed) points ``e = (63/64) pi/m`` inside its
-outward normal cone, it must turn to that heading and step at least ``d_max / 8``.
+outward normal cone, it must turn to that heading and step at least ``d_max / 8``. Theorem T14
+(docs/theory.md T14) at the same vertices, on the attraction branch (below both static thresholds,
+hearing a target): when that heading points ``e`` inside the cone, the vertex must move, since the
+fall-back's last heading is that one.
 """
 
 from __future__ import annotations
@@ -66,6 +69,11 @@ class HullCheck:
     drawn_violations: tuple[tuple[int, int], ...] = ()
     """Of those, the decisions after which the robot had not turned to that heading and stepped at
     least ``d_max / 8`` along it: violations of T13 (with ``count = False``, only those that did not move)."""
+    attract_drawn: int = 0
+    """T14: decisions of such wide vertices that were not stopped and were on the attraction branch (both
+    static thresholds below, a target heard), whose random-walk heading lay ``e`` inside the outward cone."""
+    attract_violations: tuple[tuple[int, int], ...] = ()
+    """Of those, the decisions after which the robot had not moved: violations of T14."""
 
 
 def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
@@ -194,9 +202,10 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
     pos, gam = trace.positions[episode], trace.headings[episode]
     decides = trace_schedule(params, schedule, len(pos) - 1)
     end = int(trace.end_step[episode])
-    covered = near = examined = guaranteed = grouped = drawn = 0
+    covered = near = examined = guaranteed = grouped = drawn = attract_drawn = 0
     bad: list[tuple[int, int]] = []
     drawn_bad: list[tuple[int, int]] = []
+    attract_bad: list[tuple[int, int]] = []
     heading = None
     if draws:
         from encapverify.sim.engine import walk_draws
@@ -230,10 +239,15 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
         guaranteed += int(ok.any())
         near += int((ok & ((tr.Ze > 0) | (tr.Zg > 0))).sum())
         bad += [(t, int(r)) for r in wide[ok & still[t, wide]]]
-        if heading is not None:  # T13: a random-walk vertex whose heading points e inside its outward cone
-            walk = ~tr.trig_e & (tr.Zg == 0) & inside_cone(heading[t - 1, wide], start, width, e_random)
+        if heading is not None:  # T13 and T14: a vertex whose random-walk heading points e inside its outward cone
+            out = inside_cone(heading[t - 1, wide], start, width, e_random)
+            walk = ~tr.trig_e & (tr.Zg == 0) & out
             drawn += int(walk.sum())
             step = np.hypot(*(pos[t, wide] - pos[t - 1, wide]).T)
             off = (gam[t, wide] != wrap(heading[t - 1, wide])) | (step < setup.d_max / 8 * (1 - STEP_SLACK))
             drawn_bad += [(t, int(r)) for r in wide[walk & (still[t, wide] | off)]]
-    return HullCheck(covered, near, tuple(bad), examined, guaranteed, grouped, drawn, tuple(drawn_bad))
+            attract = ok & (tr.Zg > 0) & out
+            attract_drawn += int(attract.sum())
+            attract_bad += [(t, int(r)) for r in wide[attract & still[t, wide]]]
+    return HullCheck(covered, near, tuple(bad), examined, guaranteed, grouped, drawn, tuple(drawn_bad), attract_drawn,
+                     tuple(attract_bad))
