@@ -602,7 +602,7 @@ def test_the_corners_are_the_same_in_blocks_of_any_size(monkeypatch: pytest.Monk
     ox, oy = rng.uniform(-1, 1, (3, 25)), rng.uniform(-1, 1, (3, 25))
     rad = rng.uniform(0.2, 1.2, (3, 25))
     whole = NP.cert_corners(su, ox, oy, rad)
-    monkeypatch.setattr(NP, "CORNER_BLOCK", 1)
+    monkeypatch.setattr(NP, "BLOCK_TERMS", 1)
     tiny = NP.cert_corners(su, ox, oy, rad)
     assert whole.cok.any() and not whole.cok.all()
     for a, b in ((whole.cx, tiny.cx), (whole.cy, tiny.cy), (whole.cok, tiny.cok)):
@@ -610,7 +610,7 @@ def test_the_corners_are_the_same_in_blocks_of_any_size(monkeypatch: pytest.Monk
     # the boundary certificate's support function, in blocks of directions, likewise
     ux, uy = rng.normal(size=(3, 40)), rng.normal(size=(3, 40))
     small = NP._support(ox, oy, rad, ux, uy)
-    monkeypatch.setattr(NP, "CORNER_BLOCK", 4_000_000)
+    monkeypatch.setattr(NP, "BLOCK_TERMS", 4_000_000)
     assert np.array_equal(small, NP._support(ox, oy, rad, ux, uy))
     assert np.array_equal(small, np.max(ox[:, None, :] * ux[:, :, None] + oy[:, None, :] * uy[:, :, None] + rad[:, None, :], axis=2))
 

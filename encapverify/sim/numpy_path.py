@@ -420,7 +420,7 @@ def _sensor_disks(setup: Setup, own: float, radii: np.ndarray, tol: float | None
     return cert_corners(setup, ox, oy, rad, tol)
 
 
-CORNER_BLOCK = 4_000_000
+BLOCK_TERMS = 4_000_000
 """How many (robot, pair, side, disk) tests :func:`cert_corners`, and (robot, direction, disk)
 terms :func:`_support`, hold at once."""
 
@@ -452,7 +452,7 @@ def cert_corners(setup: Setup, ox: np.ndarray, oy: np.ndarray, rad: np.ndarray, 
     disk = np.arange(M)
     ok = np.zeros(cx.shape, dtype=bool)
     pairs = first.size
-    block = max(1, CORNER_BLOCK // max(1, R * 2 * M))
+    block = max(1, BLOCK_TERMS // max(1, R * 2 * M))
     for a0 in range(0, pairs, block):
         a1 = min(pairs, a0 + block)
         ex = cx[:, a0:a1, :, None] - ox[:, None, None, :]
@@ -616,7 +616,7 @@ def _support(bx: np.ndarray, by: np.ndarray, be: np.ndarray, ux: np.ndarray, uy:
     N, D = ux.shape
     M = bx.shape[1]
     out = np.empty((N, D))
-    block = max(1, CORNER_BLOCK // max(1, N * M))
+    block = max(1, BLOCK_TERMS // max(1, N * M))
     for a in range(0, D, block):
         b = min(D, a + block)
         out[:, a:b] = np.max(bx[:, None, :] * ux[:, a:b, None] + by[:, None, :] * uy[:, a:b, None] + be[:, None, :], axis=2)
