@@ -382,16 +382,20 @@ def decide(dsg: Design, budget: int = WORK_BUDGET) -> Decision:
 
 def largest_swarm(dsg: Design, budget: int = WORK_BUDGET, below: int = MAX_ROBOTS + 1,
                   margin: Callable[[int], Fraction] = margin_for) -> int | None:
-    """The largest ``n < below`` (and ``<= 63`` for :func:`margin_for`) for which the condition holds
-    with ``e = margin(n)`` (it only gets harder as ``n`` grows, since ``e`` shrinks and ``Q_e``
-    grows), or None when it holds for none; a search that stops on ``unknown`` counts as failing. A
-    swarm size already known to fail is a ``below``."""
-    lo, hi = 1, min(MAX_ROBOTS, below - 1) if margin is margin_for else below - 1  # it holds at lo; the answer lies in lo .. hi
-    if decide(replace(dsg, e=margin(1)), budget).verdict != Verdict.HOLDS:
+    """The largest ``n < below`` for which ``margin(n)`` is positive (``n <= 63`` for :func:`margin_for`)
+    and the condition holds with ``e = margin(n)`` (it only gets harder as ``n`` grows, since ``e``
+    shrinks and ``Q_e`` grows), or None when it holds for none; a search that stops on ``unknown``
+    counts as failing. A swarm size already known to fail is a ``below``."""
+
+    def holds(n: int) -> bool:
+        return margin(n) > 0 and decide(replace(dsg, e=margin(n)), budget).verdict == Verdict.HOLDS
+
+    lo, hi = 1, below - 1  # it holds at lo; the answer lies in lo .. hi
+    if not holds(1):
         return None
     while lo < hi:
         mid = (lo + hi + 1) // 2
-        if decide(replace(dsg, e=margin(mid)), budget).verdict == Verdict.HOLDS:
+        if holds(mid):
             lo = mid
         else:
             hi = mid - 1
