@@ -1,4 +1,4 @@
-"""What the theorem checks cost the falsifier's monitors: T8 and T13 for deadlock, T9 to T12 for
+"""What the theorem checks cost the falsifier's monitors: T8, T13 and T14 for deadlock, T9 to T12 for
 liveness (docs/theory.md).
 
 Evaluates the same cases of ``examples/corrected.toml`` (the corrected preset, 2 episodes each,
@@ -6,7 +6,7 @@ simulation seeds 1 to ``--cases``) with and without the theorem check, as a corr
 (``encapverify.falsifier.search.evaluate``), and prints the median seconds per case of each and
 their ratio. Deadlock cases run up to 1000 steps from two starts: random, and ten robots pressed into
 a corner (two rows of five, ``r_e^safe (1 + 1e-6)`` from the walls and ``r_r^safe (1 + 1e-6)``
-apart), where robots often stand still and the T8 and T13 check examines more steps. Liveness cases run up to
+apart), where robots often stand still and the T8, T13 and T14 check examines more steps. Liveness cases run up to
 3000 steps from random starts and end when the target is encapsulated. A warm-up evaluation compiles
 or loads the kernel first. Run with
 ``python benchmarks/theorem_check_cost.py [--cases K] [--kernel numba|numpy]``.
@@ -53,16 +53,16 @@ def main() -> None:
     prm = P.load(FILE)
     g, w = float(prm.robot.r_safe) * (1 + 1e-6), float(prm.environment.r_safe) * (1 + 1e-6)
     corner = [[w + g * i, w + g * j, 0.7 * (i + 5 * j) + 0.1] for j in range(2) for i in range(5)]
-    runs = [("T8+T13", "deadlock", "random", text, 1000),
-            ("T8+T13", "deadlock", "corner", text.replace("[swarm]\n", f"[swarm]\ninitial = {corner}\n", 1), 1000),
+    runs = [("T8,T13,T14", "deadlock", "random", text, 1000),
+            ("T8,T13,T14", "deadlock", "corner", text.replace("[swarm]\n", f"[swarm]\ninitial = {corner}\n", 1), 1000),
             ("T9-T12", "liveness", "random", text, 3000)]
-    print(f"{'check':<7} {'start':<7} {'cases':>5} {'episodes':>8} {'without s':>9} {'with s':>7} {'ratio':>6}")
+    print(f"{'check':<10} {'start':<7} {'cases':>5} {'episodes':>8} {'without s':>9} {'with s':>7} {'ratio':>6}")
     for check, lemma, start, body, steps in runs:
         base = P.with_controller_preset(P.loads(body, str(FILE)), "corrected")
         cases = [Case(replace(base, simulation=replace(base.simulation, steps=steps, episodes=2, seed=s)), (), (), ())
                  for s in range(1, args.cases + 1)]
         checked, plain, with_check = _cost(cases, lemma, args.kernel)
-        print(f"{check:<7} {start:<7} {len(cases):>5} {checked:>8} {plain:>9.3f} {with_check:>7.3f} {with_check / plain:>6.2f}")
+        print(f"{check:<10} {start:<7} {len(cases):>5} {checked:>8} {plain:>9.3f} {with_check:>7.3f} {with_check / plain:>6.2f}")
 
 
 if __name__ == "__main__":

@@ -443,7 +443,7 @@ PREMISES: tuple[Premise, ...] = (
         r"\text{ for every orientation},\quad e = \frac{\pi}{m} - \frac{\pi}{64}"),
     Premise(
         "corrected.deadlock.halfplane_random", "corrected",
-        "corrected controller, docs/theory.md T13 (obligations hp.nearest, hp.window, hp.sector)", None, "n/a", "n/a",
+        "corrected controller, docs/theory.md T13, T14 (obligations hp.nearest, hp.window, hp.sector)", None, "n/a", "n/a",
         "the half-plane condition of `corrected.deadlock.halfplane` at `e = (63/64) pi/m`, for every `m = min(n, H)` "
         "(no bound on `m`): a hull vertex whose random-walk heading lies `e` inside its outward cone has a certified "
         "step along it, which a uniform heading does with probability at least `1 / (64 m)` (decided exactly by branch and bound)",

@@ -142,9 +142,9 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "lies e = (63/64) pi/m inside its outward normal cone: the fall-back's last heading, after the sensor directions "
         "and the grid, is that heading, along which the half-plane lemma at e certifies d_max / 8 for the robot "
         "certificate and, below those thresholds, the boundary and target certificates pass every step of d_max; a fresh "
-        "uniform draw does so with probability at least 1 / (64 m) at each decision, so such a vertex that keeps its place "
-        "and state stays still for k of its decisions with probability at most (1 - 1 / (64 m))^k (noise-free readings; "
-        "docs/theory.md T14)",
+        "uniform draw does so with probability at least 1 / (64 m) at each decision, whatever happened before, so a robot "
+        "stays still at k of its decisions at which it is such a vertex with probability at most (1 - 1 / (64 m))^k "
+        "(noise-free readings; docs/theory.md T14)",
         ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.chord", "wall.below", "wall.free_step",
          "target.below", "target.free_step"),
         (*SAFE_STATE, "corrected.boundary.reading",

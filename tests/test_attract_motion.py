@@ -156,3 +156,68 @@ def test_t14_check_fires_on_the_worst_case_certificates_jam() -> None:
     assert res.trace is not None
     good = check_trace(right, res.trace)
     assert good.attract_violations == () and good.attract_drawn > 0
+
+
+def _corner_file(seed: int) -> P.Params:
+    """100 robots (``m = 100``, T7's premise failing, T13's holding) in `_design`'s room: robot 0 at
+    ``HOME`` at a corner of its hearing group's hull 1.2 times ``2 pi / m`` wide, with its outward cone
+    centred on the world's x axis, and turned so that its first random-walk heading (episode 0 of
+    ``seed``) points there; the other 89 robots on a lattice far from it and from the target, each
+    alone in its hearing group."""
+    from encapverify.sim.engine import episode_streams
+
+    u = float(episode_streams(seed, 0)["theta"].random((1, 1))[0, 0])
+    half = 1.2 * math.pi / M
+    rs = float(P.load(CORRECTED).robot.r_safe)
+    x0, y0 = float(HOME[0]), float(HOME[1])
+    pts = [[x0, y0, -360.0 * u]]
+    for a in (math.pi / 2 + half, -math.pi / 2 - half):
+        pts += [[x0 + k * rs * math.cos(a), y0 + k * rs * math.sin(a), 0.0] for k in range(1, 6)]
+    pts += [[80.0 + 3.2 * i, 10.0 + 3.2 * j, 0.0] for i in range(10) for j in range(9)][:89]
+    text = _design().replace("count = 12 ", "count = 100 ").replace("[swarm]\n", f"[swarm]\ninitial = {pts}\n", 1)
+    return P.loads(text, "t14-corner.toml")
+
+
+def test_t14_on_a_traced_corner_past_the_grid_and_without_the_last_heading(monkeypatch) -> None:
+    """The decision test's corner in a run of 100 robots: at step 1 robot 0, on the attraction branch,
+    its first random-walk heading in the middle of its outward cone, steps d_max / 8 or more along it,
+    and the trace check counts that decision and finds no violation (both paths). With the fall-back's
+    last heading taken away (the grid alone, numpy path) the robot stays, and the check reports it;
+    read with another seed's draws the decision is not one T14 covers."""
+    from dataclasses import replace
+
+    from encapverify.falsifier import monitors as MON
+    from encapverify.sim import simulate
+    from encapverify.sim.hull import check_trace
+
+    seed = 5          # its first draw lies 2.78 degrees from the nearest grid heading, beyond the cone's half-width
+    prm = _corner_file(seed)
+    for kernel in ("numpy", "numba"):
+        sim = simulate(prm, episodes=1, steps=3, seed=seed, trace=True, kernel=kernel)
+        assert sim.trace is not None
+        move = sim.trace.positions[0, 1, 0] - sim.trace.positions[0, 0, 0]
+        assert move[0] >= build(prm).d_max / 8 * (1 - 1e-9) and abs(move[1]) < 1e-12
+        out = check_trace(prm, sim.trace)
+        assert out.attract_violations == () and out.drawn_violations == ()
+        assert (1, 0) not in out.violations and out.attract_drawn >= 1
+        other = check_trace(prm, replace(sim.trace, seed=seed + 1))
+        assert other.attract_drawn < out.attract_drawn
+    # a step along that heading shorter than d_max / 8 (the trace edited) is a violation too
+    pos = sim.trace.positions.copy()
+    pos[0, 1, 0] = pos[0, 0, 0] + [build(prm).d_max / 16, 0.0]
+    assert (1, 0) in check_trace(prm, replace(sim.trace, positions=pos)).attract_violations
+    real = NP.cert_fallback
+    monkeypatch.setattr(NP, "cert_fallback", lambda su, geo, ri, zr, u_tie, u_theta=None, attract=None: real(su, geo, ri, zr, u_tie))
+    sim = simulate(prm, episodes=1, steps=3, seed=seed, trace=True, kernel="numpy")
+    tr = sim.trace
+    assert tr is not None
+    assert np.array_equal(tr.positions[0, 1, 0], tr.positions[0, 0, 0])
+    out = check_trace(prm, tr)
+    assert (1, 0) in out.attract_violations and (1, 0) in out.violations
+    # the monitor: T14 alone reports it; with T8 named too, the decision is recorded as T8's, which needs no draw
+    ep = sim.episodes[0]
+    args = (prm, tr.positions[0], tr.headings[0], int(tr.end_step[0]), tr.encapsulated_at[0], ep.update_period, ep.start_offset, 0)
+    alone = MON.hull(*args, ("attract_motion",), seed)
+    both = MON.hull(*args, ("hull_deadlock", "attract_motion"), seed)
+    assert alone is not None and alone.what.startswith(MON.T14_WHAT) and (alone.step, alone.robots) == (1, (0,))
+    assert both is not None and both.what.startswith(MON.HULL_WHAT) and (both.step, both.robots) == (1, (0,))

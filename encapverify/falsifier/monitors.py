@@ -307,6 +307,8 @@ T14_WHAT = "T14 (docs/theory.md):"
 replay knows which monitor recorded it."""
 HULL_THEOREMS = theory.STEP_CHECKED["deadlock"]
 """The conclusions (docs/theory.md T8, T13, T14) whose violations :func:`hull` reports."""
+RANK = {"T8": 0, "T13": 1, "T14": 2}
+"""Which theorem a decision that breaks several is recorded against: T8's check needs no draws."""
 DRAWN = ("hull_motion", "attract_motion")
 """The conclusions of :data:`HULL_THEOREMS` about the random-walk draws (T13, T14), checked only given
 the run's seed."""
@@ -343,7 +345,7 @@ def hull(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, 
     bad += [(t, r, "T14") for t, r in out.attract_violations] if drawn and "attract_motion" in theorems else []
     if not bad:
         return None
-    t, r, kind = min(bad)
+    t, r, kind = min(bad, key=lambda v: (v[0], v[1], RANK[v[2]]))  # at one decision, T8's (no draw needed) first
     vertex = f"robot {r}, a vertex of the swarm's hull or of a hearing group's with an exterior angle of at least 2 pi / m, not stopped, "
     drawn_heading = f"whose random-walk heading pointed e = (63/64) pi/m inside its outward cone, did not move at step {t}"
     what = {"T8": f"{HULL_WHAT} robot {r}, a vertex of the swarm's hull with an exterior angle of at least 2 pi / m, "

@@ -73,7 +73,8 @@ class HullCheck:
     """T14: decisions of such wide vertices that were not stopped and were on the attraction branch (both
     static thresholds below, a target heard), whose random-walk heading lay ``e`` inside the outward cone."""
     attract_violations: tuple[tuple[int, int], ...] = ()
-    """Of those, the decisions after which the robot had not moved: violations of T14."""
+    """Of those, the decisions after which the robot had not moved, or had turned to that heading and stepped
+    less than ``d_max / 8`` along it: violations of T14."""
 
 
 def wide_vertices(points: np.ndarray, n: int) -> np.ndarray:
@@ -248,6 +249,8 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
             drawn_bad += [(t, int(r)) for r in wide[walk & (still[t, wide] | off)]]
             attract = ok & (tr.Zg > 0) & out
             attract_drawn += int(attract.sum())
-            attract_bad += [(t, int(r)) for r in wide[attract & still[t, wide]]]
+            took = gam[t, wide] == wrap(heading[t - 1, wide])   # the fall-back's last heading: at least d_max / 8
+            short = took & (step < setup.d_max / 8 * (1 - STEP_SLACK))
+            attract_bad += [(t, int(r)) for r in wide[attract & (still[t, wide] | short)]]
     return HullCheck(covered, near, tuple(bad), examined, guaranteed, grouped, drawn, tuple(drawn_bad), attract_drawn,
                      tuple(attract_bad))
