@@ -244,13 +244,11 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
             out = inside_cone(heading[t - 1, wide], start, width, e_random)
             walk = ~tr.trig_e & (tr.Zg == 0) & out
             drawn += int(walk.sum())
-            step = np.hypot(*(pos[t, wide] - pos[t - 1, wide]).T)
-            off = (gam[t, wide] != wrap(heading[t - 1, wide])) | (step < setup.d_max / 8 * (1 - STEP_SLACK))
-            drawn_bad += [(t, int(r)) for r in wide[walk & (still[t, wide] | off)]]
-            attract = ok & (tr.Zg > 0) & out
+            took = gam[t, wide] == wrap(heading[t - 1, wide])    # turned to that heading
+            short = np.hypot(*(pos[t, wide] - pos[t - 1, wide]).T) < setup.d_max / 8 * (1 - STEP_SLACK)
+            drawn_bad += [(t, int(r)) for r in wide[walk & (still[t, wide] | ~took | short)]]
+            attract = ok & (tr.Zg > 0) & out                      # T14: along that heading (the fall-back's last), d_max / 8
             attract_drawn += int(attract.sum())
-            took = gam[t, wide] == wrap(heading[t - 1, wide])   # the fall-back's last heading: at least d_max / 8
-            short = took & (step < setup.d_max / 8 * (1 - STEP_SLACK))
-            attract_bad += [(t, int(r)) for r in wide[attract & (still[t, wide] | short)]]
+            attract_bad += [(t, int(r)) for r in wide[attract & (still[t, wide] | (took & short))]]
     return HullCheck(covered, near, tuple(bad), examined, guaranteed, grouped, drawn, tuple(drawn_bad), attract_drawn,
                      tuple(attract_bad))
