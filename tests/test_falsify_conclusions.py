@@ -1,5 +1,5 @@
 """``falsify --conclusions``: a corrected campaign narrowed to some of the theorems its monitors
-check step by step (T8, T13; T9 to T12) draws cases inside their premises only, checks only them,
+check step by step (T8, T13, T14; T9 to T12) draws cases inside their premises only, checks only them,
 and counts only their violations; the counterexample file records the names (in its fingerprint
 too), and a replay decides the premises of the same conclusions."""
 
