@@ -33,16 +33,18 @@ def _design() -> str:
     return text
 
 
+def _corner_points(rs: float, half: float) -> np.ndarray:
+    """Robot 0 at ``HOME``, a vertex of exterior angle ``2 half`` whose outward cone is centred on the
+    world's x axis: the two hull edges leave it at ``+-(pi/2 + half)``, each with five robots at
+    contact spacing ``rs`` along it."""
+    rays = [np.array([math.cos(a), math.sin(a)]) for a in (math.pi / 2 + half, -math.pi / 2 - half)]
+    return np.array([HOME, *(HOME + k * rs * ray for ray in rays for k in range(1, 6))])
+
+
 def _corner(su, gam: float) -> tuple[np.ndarray, ...]:
-    """Robot 0 at ``HOME`` with heading ``gam``, a vertex of exterior angle ``2 pi / M`` whose outward
-    cone is centred on the world's x axis: the two hull edges leave it at ``+-(pi/2 + pi/M)``, each
-    with robots at contact spacing ``r_r^safe`` along it. Robot 0's readings (robot, target,
-    target owner, boundary), one row each."""
-    rs = su.r_safe_robot
-    rays = [np.array([math.cos(a), math.sin(a)]) for a in (math.pi / 2 + math.pi / M, -math.pi / 2 - math.pi / M)]
-    others = [HOME + k * rs * ray for ray in rays for k in range(1, 6)]
-    others.append(np.array([110.0, 110.0]))       # the twelfth robot, far away
-    pos = np.array([HOME, *others])
+    """Robot 0 of :func:`_corner_points` at exterior angle ``2 pi / M``, with heading ``gam``, and a
+    twelfth robot far away: robot 0's readings (robot, target, target owner, boundary), one row each."""
+    pos = np.r_[_corner_points(su.r_safe_robot, math.pi / M), [[110.0, 110.0]]]
     gams = np.zeros(su.n)
     gams[0] = gam
     st = NP.new_state(su, pos[None].copy(), gams[None].copy(), np.ones((1, su.n)), np.zeros((1, su.n)))
@@ -167,12 +169,8 @@ def _corner_file(seed: int) -> P.Params:
     from encapverify.sim.engine import episode_streams
 
     u = float(episode_streams(seed, 0)["theta"].random((1, 1))[0, 0])
-    half = 1.2 * math.pi / M
-    rs = float(P.load(CORRECTED).robot.r_safe)
-    x0, y0 = float(HOME[0]), float(HOME[1])
-    pts = [[x0, y0, -360.0 * u]]
-    for a in (math.pi / 2 + half, -math.pi / 2 - half):
-        pts += [[x0 + k * rs * math.cos(a), y0 + k * rs * math.sin(a), 0.0] for k in range(1, 6)]
+    corner = _corner_points(float(P.load(CORRECTED).robot.r_safe), 1.2 * math.pi / M)
+    pts = [[float(x), float(y), -360.0 * u if i == 0 else 0.0] for i, (x, y) in enumerate(corner)]
     pts += [[80.0 + 3.2 * i, 10.0 + 3.2 * j, 0.0] for i in range(10) for j in range(9)][:89]
     text = _design().replace("count = 12 ", "count = 100 ").replace("[swarm]\n", f"[swarm]\ninitial = {pts}\n", 1)
     return P.loads(text, "t14-corner.toml")
