@@ -127,8 +127,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "inside its outward normal cone: its heard robots then all lie e behind the perpendicular to that heading, which "
         "has d_max / 8 robot-certified (the half-plane lemma at e), and the boundary and target certificates pass every "
         "step of d_max there; a fresh uniform heading does so with probability at least 1 / (64 m) at each of its "
-        "decisions, whatever happened before, so such a vertex that keeps its place and state stays still for k of its "
-        "decisions with probability at most (1 - 1 / (64 m))^k (noise-free readings; docs/theory.md T13)",
+        "decisions, whatever happened before, so a robot stays still at k of its decisions at which it is such a vertex "
+        "with probability at most (1 - 1 / (64 m))^k (noise-free readings; docs/theory.md T13)",
         ("v1.reading", "hp.behind", "hp.nearest", "hp.window", "hp.sector", "cert.arc", "wall.chord", "wall.below", "wall.free_step",
          "target.free_step"),
         (*SAFE_STATE, "corrected.boundary.reading",
@@ -163,8 +163,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "corrected.deadlock.halfplane), and for every such swarm in which a hull vertex whose "
              "exterior angle is at least 2 pi / m is neither stopped nor on the static-avoidance branch "
              "(hull_deadlock, docs/theory.md T8: that vertex moves), and for every m, where T8 needs m <= 63 (H = floor(P / "
-             "r_r^safe), P the perimeter of the arena inset by r_e^safe), for a wide vertex below both thresholds, which "
-             "moves with probability 1 within finitely many of its decisions while it keeps its place and state (under "
+             "r_r^safe), P the perimeter of the arena inset by r_e^safe), for a robot that is a wide vertex below both thresholds: "
+             "that it stays still at infinitely many of the decisions at which it is one has probability 0 (under "
              "corrected.deadlock.halfplane_random: hull_motion, docs/theory.md T13, on the random walk; attract_motion, "
              "docs/theory.md T14, on the attraction branch); refuted beside a boundary for a chain of robots at contact across two "
              "parallel walls exactly 2 r_e^safe + (k - 1) r_r^safe apart, which can step only along the walls and never "
