@@ -1381,16 +1381,16 @@ class _Context:
         return self._halfplane("corrected.deadlock.halfplane", False)
 
     def halfplane_random(self) -> CheckResult:
-        """T13: the same condition at ``e = (63/64) pi/m``, for every ``m``: a uniform random heading
-        lies that far inside the widest outward cone with probability at least ``1 / (64 m)``."""
+        """T13 and T14: the same condition at ``e = (63/64) pi/m``, for every ``m``: a uniform random
+        heading lies that far inside the widest outward cone with probability at least ``1 / (64 m)``."""
         return self._halfplane("corrected.deadlock.halfplane_random", True)
 
     def _halfplane(self, cid: str, random: bool) -> CheckResult:
         """The half-plane condition for T7 (``random`` false: the fall-back's grid, ``m <= 63``) or
-        T13 (``random``: the random-walk heading, any ``m``)."""
+        T13 and T14 (``random``: the random-walk heading, any ``m``)."""
         from encapverify import halfplane
 
-        theorem = "T13" if random else "T7"
+        theorem = "T13 and T14" if random else "T7"
         margin = halfplane.margin_random if random else halfplane.margin_for
         r = self.robot
         n = self.p.swarm.count
@@ -1433,7 +1433,7 @@ class _Context:
                  f"{float(res.theta) * 180:.6g} degrees and distance {float(res.rho):.9g} from the centre")
         return CheckResult(cid, premise(cid).paper, Verdict.VIOLATED, None,
                            head + f"a point a step of d_max / 8 along h must keep clear of is ruled out by no sensor ({where}): "
-                           f"{theorem} does not cover this design", fewer(" (a larger margin e), or change robot.beta or robot.sensors"), method,
+                           f"{theorem} {'do' if random else 'does'} not cover this design", fewer(" (a larger margin e), or change robot.beta or robot.sensors"), method,
                            tuple(values))
 
     def liveness_room(self, t: Target) -> CheckResult:

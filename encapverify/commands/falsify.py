@@ -133,7 +133,7 @@ def _margin(x: float | None) -> str:
 
 
 def _labels(space: Any, lemma: str) -> str:
-    """The theorems (``theorems T8 and T13``) that a campaign in ``space`` checks step by step for ``lemma``:
+    """The theorems (``theorems T8, T13 and T14``) that a campaign in ``space`` checks step by step for ``lemma``:
     those of its monitors among the conclusions it attacks (``--conclusions`` narrows them)."""
     from encapverify.falsifier.monitors import WHAT_OF
     from encapverify.theory import STEP_CHECKED, attacks

@@ -70,7 +70,7 @@ class EpisodeCheck:
     success: bool
     time: int | None
     t8: bool = False
-    """Whether the deadlock monitor also checked theorem T8 or T13 on this episode (:func:`hull`)."""
+    """Whether the deadlock monitor also checked theorem T8, T13 or T14 on this episode (:func:`hull`)."""
     t9_t10: bool = False
     """Whether the liveness monitor also checked theorems T9 to T12 on this episode (:func:`approach`)."""
 

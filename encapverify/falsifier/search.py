@@ -106,7 +106,7 @@ class ShardResult:
     largest_swarm: int = 0
     """The most robots in an example counted."""
     t8_episodes: int = 0
-    """Of the counted examples' episodes, how many the deadlock monitor also checked against T8 or T13."""
+    """Of the counted examples' episodes, how many the deadlock monitor also checked against T8, T13 or T14."""
     t9_t10_episodes: int = 0
     """Of the counted examples' episodes, how many the liveness monitor also checked against T9 to T12."""
 

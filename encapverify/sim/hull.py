@@ -16,8 +16,8 @@ target and reads the boundary below ``I_e^safe`` is on the random-walk branch, a
 turned by ``2 pi u`` (the draw recomputed from the trace's seed) points ``e = (63/64) pi/m`` inside its
 outward normal cone, it must turn to that heading and step at least ``d_max / 8``. Theorem T14
 (docs/theory.md T14) at the same vertices, on the attraction branch (below both static thresholds,
-hearing a target): when that heading points ``e`` inside the cone, the vertex must move, since the
-fall-back's last heading is that one.
+hearing a target): when that heading points ``e`` inside the cone, the vertex must move, and by at
+least ``d_max / 8`` if it turned to that heading, the fall-back's last.
 """
 
 from __future__ import annotations

@@ -817,8 +817,8 @@ def cert_fallback(setup: Setup, geo: CertGeometry | StepCertificates, ri: np.nda
     reading (ties: ``fallback_ties``), the first with ``SafeStep(phi^k, d_max) > 0``; else the
     headings ``phi^b + 2 pi j / 64`` (``j = 1 .. 63``, ``b`` the weakest), the first with a positive
     ``SafeStep``; else, for a robot on the attraction branch (``attract``), the decision's random-walk
-    heading ``2 pi u_theta`` if its ``SafeStep`` is positive (the random walk has tried it already);
-    else the weakest direction with ``d = 0``."""
+    heading ``2 pi u_theta`` if its ``SafeStep`` is positive (a random-walk robot's fall-back leaves it
+    out: that heading was its first); else the weakest direction with ``d = 0``."""
     R, p = zr.shape
     rows = np.arange(R)
     if setup.options["fallback_ties"] == "first":
