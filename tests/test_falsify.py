@@ -385,7 +385,7 @@ def test_a_corrected_campaign_asks_only_for_the_premises_of_the_conclusions_its_
     assert result.lemmas["safety"].examples == 1 and result.shards[0].stopped != "unsatisfiable"
     assert describe_space(space, ("safety", "deadlock"))["conclusions"] == {
         "safety": ["robot_safety", "boundary_safety", "target_safety"],
-        "deadlock": ["pair_deadlock", "crowd_deadlock", "hull_deadlock", "hull_motion", "deadlock"]}
+        "deadlock": ["pair_deadlock", "crowd_deadlock", "hull_deadlock", "hull_motion", "attract_motion", "deadlock"]}
     assert describe_space(replace(space, corrected=False), ("safety",))["conclusions"] == {}
     finding = M.Finding("safety", 0, 1, (0, 1), "two robots 1.2 apart", -0.1)
     head = cx.header("safety", "crowd30.toml", True, (), finding, corrected=True)
