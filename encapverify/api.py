@@ -296,7 +296,8 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
     ``encapverify falsify`` run for ``base``, refused (:class:`UsageError`) when they contradict
     each other or when the largest case the search can draw exceeds the simulator's memory limit.
     A step budget below a deadlock's ``DEADLOCK_HOLD`` steps refuses ``lemma = "deadlock"`` and
-    leaves deadlock out of ``"all"``. ``conclusions`` (names of :func:`encapverify.theory.resolve`,
+    leaves deadlock out of ``"all"``, unless ``conclusions`` is given: a narrowed campaign counts only
+    the named theorems' violations, which need no stall. ``conclusions`` (names of :func:`encapverify.theory.resolve`,
     for the corrected preset only) narrows each lemma's campaign to the theorems its monitor checks
     step by step that it names (:func:`encapverify.theory.attacks`): cases need meet only their
     premises, only they are checked, and only their violations count; every lemma of the campaign
@@ -314,14 +315,14 @@ def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 2
     origin = "steps" if steps else f"{base.path}: simulation.steps"
     steps = steps or base.simulation.steps
     lemmas: tuple[str, ...] = LEMMAS if lemma == "all" else (lemma,)
-    if steps < DEADLOCK_HOLD:   # no run that short can show a deadlock: refused, or left out of "all"
+    corrected = base.controller.preset == "corrected"  # a corrected campaign stays inside the corrected premises too
+    named, lemmas = _attacked_names(conclusions, lemmas, corrected, lemma == "all")
+    if steps < DEADLOCK_HOLD and not named:   # no run that short can show a deadlock: refused, or left out of "all"
         if lemma == "deadlock":
             raise UsageError(f"{origin} = {steps}: {deadlock_too_short(steps)}; give steps of at least {DEADLOCK_HOLD}")
         lemmas = tuple(x for x in lemmas if x != "deadlock")
     check_size(base.swarm.count, episodes, steps, trace=True)   # the largest case the search can draw
     build(base)   # a file the simulator refuses (an ill-formed polygon) is refused here, not left to every case
-    corrected = base.controller.preset == "corrected"  # a corrected campaign stays inside the corrected premises too
-    named, lemmas = _attacked_names(conclusions, lemmas, corrected, lemma == "all")
     space = SearchSpace(explore=explore, schedules=schedules, steps=steps,
                         allowed=violated_premises(base, corrected=corrected), perturb=not fixed, corrected=corrected,
                         named=named)

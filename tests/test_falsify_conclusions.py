@@ -264,3 +264,36 @@ def test_a_theorem_finding_in_one_episode_outranks_a_stall_in_another(monkeypatc
     wrong = replace(wrong, simulation=replace(wrong.simulation, steps=10, episodes=2))
     ev = evaluate(Case(wrong, (), (), ()), "deadlock", kernel="numpy", theorem=("hull_deadlock",))
     assert ev.finding is t8
+
+
+def test_a_narrowed_deadlock_campaign_takes_runs_shorter_than_a_stall(capsys, monkeypatch: pytest.MonkeyPatch, tmp_path) -> None:
+    """A stall of 1000 steps is a deadlock only for a campaign that counts it: narrowed to T13, a
+    deadlock campaign of 300 steps is accepted, draws runs shorter than its budget too (as a
+    safety campaign does), and checks them; without the names it is refused, naming --steps, and
+    ``all`` leaves deadlock out."""
+    base = P.load(EXAMPLES / "corrected.toml")
+    kw = dict(lemma="deadlock", examples=1, shards=1, episodes=1, steps=300, fixed=True, kernel="numba")
+    narrow = falsify_config(base, conclusions=["hull_motion"], **kw)
+    assert narrow.lemmas == ("deadlock",) and narrow.space.steps == 300
+    with pytest.raises(UsageError, match="a deadlock is a stall of 1000"):
+        falsify_config(base, **kw)
+    assert falsify_config(base, **{**kw, "lemma": "all"}).lemmas == ("safety", "liveness")
+    assert falsify_config(base, conclusions=["hull_motion"], **{**kw, "lemma": "all"}).lemmas == ("deadlock",)
+    f = str(EXAMPLES / "corrected.toml")
+    assert main(["falsify", f, "--lemma", "deadlock", "--steps", "300", "--examples", "1"]) == 2
+    assert "--steps 300: a deadlock is a stall of 1000" in capsys.readouterr().err
+    assert main(["falsify", f, "--lemma", "deadlock", "--steps", "300", "--examples", "1", "--shards", "1",
+                 "--conclusions", "hull_motion", "--out", str(tmp_path), "--format", "json"]) == 0
+    assert json.loads(capsys.readouterr().out)["lemmas"]["deadlock"]["t8_episodes"] == 2
+    steps: list[int] = []
+    real = search.evaluate
+
+    def spy(case, lemma, kernel=None, kinds=M.SAFETY_KINDS, theorem=False):
+        steps.append(case.params.simulation.steps)
+        return real(case, lemma, kernel, kinds, theorem)
+
+    monkeypatch.setattr(search, "evaluate", spy)
+    res = campaign(base, replace(narrow, examples=6))
+    s = res.lemmas["deadlock"]
+    assert s.examples == 6 and s.t8_episodes == 6 and not s.falsified
+    assert all(1 <= x <= 300 for x in steps) and min(steps) < 300

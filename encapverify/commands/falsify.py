@@ -63,7 +63,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     if args.explore and args.fixed:
         raise UsageError("--explore and --fixed contradict each other; give one of them")
     steps = args.steps or base.simulation.steps
-    if steps < DEADLOCK_HOLD and args.lemma == "deadlock":  # refused here with the option or the file's line
+    named = _args.conclusions_given(args)
+    if steps < DEADLOCK_HOLD and args.lemma == "deadlock" and not named:  # refused here with the option or the file's line
         why = deadlock_too_short(steps)
         if args.steps is not None:
             raise UsageError(f"--steps {args.steps}: {why}; give --steps {DEADLOCK_HOLD} or more")
@@ -74,9 +75,9 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                             episodes=args.episodes, steps=args.steps, explore=args.explore, fixed=args.fixed,
                             schedules=args.schedules, kinds=tuple(k.strip() for k in args.kind.split(",") if k.strip()),
                             kernel=args.kernel,
-                            conclusions=_args.conclusions_given(args))
+                            conclusions=named)
     lemmas = config.lemmas
-    if args.lemma == "all" and "deadlock" not in lemmas and steps < DEADLOCK_HOLD:  # falsify_config left it out
+    if args.lemma == "all" and "deadlock" not in lemmas and steps < DEADLOCK_HOLD and not named:  # falsify_config left it out
         err.write(f"warning: {deadlock_too_short(steps)}: this campaign does not attack deadlock (Lemma V.3)\n")
     check_output_dir(args.out, names=file_names(base.name, lemmas, args.shards), option="--out", inputs=(args.file,))
     from encapverify.commands._progress import bar

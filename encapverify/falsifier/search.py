@@ -316,7 +316,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     space = config.space
     if lemma == "liveness":
         space = replace(space, shrink_steps=False)
-    elif lemma == "deadlock":
+    elif lemma == "deadlock" and not space.named:   # a stall counts: every run is long enough to show one
         space = replace(space, min_steps=DEADLOCK_HOLD)
     if space.corrected:
         space = replace(space, conclusions=theory.attacks(lemma, space.named))
