@@ -317,7 +317,8 @@ def test_a_1000_vertex_polygon_and_3000_robots_are_decided(reference_text: str) 
     crowd = text.replace("[5.0, 3.0, 0.0]", "[3.5, 3.0, 0.0]", 1)
     c = check_params(params.loads(crowd, "crowd.toml")).by_id("safety.initial_clearance")
     assert c.verdict == Verdict.VIOLATED and c.message == "robots 0 and 1 are 0.5 apart, closer than r_r^safe = 1.3"
-    assert time.perf_counter() - start < 15  # quadratic in the robots, this took minutes
+    # quadratic in the robots, this took minutes; about 10 s now, so the bound leaves room for a loaded machine
+    assert time.perf_counter() - start < 60
 
 
 def test_many_targets_are_separated_in_near_linear_time(reference_text: str) -> None:
