@@ -178,6 +178,23 @@ def test_shards_split_examples_and_seeds() -> None:
     assert len(seeds) == 12
 
 
+def test_a_shard_with_nothing_to_draw_returns_without_setting_up(reference: params.Params) -> None:
+    """A shard that no example falls to, or that starts after the campaign's deadline, returns at once:
+    it does not even read the file (here not TOML at all), so a campaign of many shards stays within
+    its budget. A shard with work reads it, and the bad text is refused."""
+    from encapverify.errors import ParamError
+    from encapverify.falsifier.search import run_shard
+
+    cfg = Config(lemmas=("safety",), examples=2, budget=None, seed=1, shards=5, episodes=1,
+                 space=SearchSpace(explore=False, schedules=False, steps=50))
+    idle = run_shard("not = [toml", "x.toml", "safety", 4, cfg, None)          # share(2, 5, 4) == 0
+    assert (idle.examples, idle.simulations, idle.stopped, idle.counterexample) == (0, 0, "examples", None)
+    late = run_shard("not = [toml", "x.toml", "safety", 0, replace(cfg, examples=None, budget=1.0), time.time() - 1)
+    assert (late.examples, late.simulations, late.stopped, late.best_margin) == (0, 0, "budget", math.inf)
+    with pytest.raises(ParamError):
+        run_shard("not = [toml", "x.toml", "safety", 0, cfg, None)
+
+
 # ------------------------------------------------------------------ strategies
 
 

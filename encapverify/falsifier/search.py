@@ -312,6 +312,13 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     from hypothesis.errors import HypothesisDeprecationWarning, Unsatisfiable
 
     t0 = time.time()
+    sseed = shard_seed(config.seed, lemma, shard)
+    budget = share(config.examples, config.shards, shard)
+    if budget == 0 or (deadline is not None and t0 > deadline):
+        # no example falls to this shard, or the campaign's time ran out before it started: nothing to
+        # draw, so nothing to set up (a campaign of many shards stays within its budget)
+        return ShardResult(lemma, shard, sseed, 0, 0, None, math.inf, None, 0, 0, 0, "examples" if budget == 0 else "budget",
+                           time.time() - t0)
     base = params_mod.loads(base_text, base_path)
     space = config.space
     if lemma == "liveness":
@@ -321,8 +328,6 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
     if space.corrected:
         space = replace(space, conclusions=theory.attacks(lemma, space.named))
     strategy = cases(base, space, config.episodes)
-    sseed = shard_seed(config.seed, lemma, shard)
-    budget = share(config.examples, config.shards, shard)
     max_examples = budget if budget is not None else UNLIMITED
     cache: dict[Params, Evaluation] = {}
     log: list[Evaluation] = []
@@ -379,9 +384,7 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
 
     shrink = [Phase.generate, Phase.target, Phase.shrink]
     rate_phase = 0
-    if budget == 0:
-        stopped, found = "examples", None
-    elif lemma == "liveness":
+    if lemma == "liveness":
         # rate phase: every example runs to the end; then the first failure is found again
         # (from the cache: the same seed draws the same examples) and shrunk
         stopped, found = run(False, [Phase.generate, Phase.target])
