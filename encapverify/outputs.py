@@ -148,11 +148,12 @@ def _remove(path: Path) -> None:
 
 
 @contextlib.contextmanager
-def atomic_path(path: StrPath) -> Iterator[Path]:
+def atomic_path(path: StrPath, *, follow: bool = True) -> Iterator[Path]:
     """A temporary path beside ``path`` for a writer that opens files itself (``savefig``,
-    ``PillowWriter``, ``numpy.savez``); renamed over ``path`` when the block ends normally,
-    removed when it raises (``KeyboardInterrupt`` included), leaving ``path`` untouched."""
-    dest = _target(Path(path))
+    ``PillowWriter``, ``numpy.savez``); renamed over ``path`` (over the file a symbolic link
+    points to, unless ``follow`` is false) when the block ends normally, removed when it raises
+    (``KeyboardInterrupt`` included), leaving ``path`` untouched."""
+    dest = _target(Path(path)) if follow else Path(path)
     tmp = _temp_beside(dest)
     try:
         yield tmp
@@ -217,9 +218,24 @@ def read_manifest(directory: StrPath) -> dict[str, set[str]]:
     return entries
 
 
+def _manifest_problem(directory: Path) -> str | None:
+    """Why the manifest of ``directory`` cannot be read and rewritten, or None: it must be absent or
+    a regular file, not a symbolic link (rewriting one would replace the file it points to)."""
+    try:
+        st = (directory / MANIFEST).lstat()
+    except FileNotFoundError:
+        return None
+    if stat.S_ISLNK(st.st_mode):
+        return "is a symbolic link"
+    if not stat.S_ISREG(st.st_mode):
+        return "is not a regular file"
+    return None
+
+
 def _write_manifest(directory: Path, entries: dict[str, set[str]]) -> None:
     lines = [f"{d}  {name}\n" for name in sorted(entries) for d in sorted(entries[name])]
-    atomic_write_text(directory / MANIFEST, _MANIFEST_HEAD + "".join(lines))
+    with atomic_path(directory / MANIFEST, follow=False) as tmp, open(tmp, "wb") as f:
+        f.write((_MANIFEST_HEAD + "".join(lines)).encode("utf-8"))
 
 
 def _foreign(directory: Path, name: str, entries: dict[str, set[str]]) -> str | None:
@@ -264,9 +280,10 @@ def check_output_dir(path: StrPath, *, names: Iterable[str] = (), option: str = 
             raise UsageError(f"{option} {shown}: is a file, not a directory; {what}")
         if not _writable_dir(d):
             raise UsageError(f"{option} {shown}: directory {shown} is not writable; {what}")
-        manifest = d / MANIFEST
-        if manifest.exists() and not manifest.is_file():
-            raise UsageError(f"{option} {shown}: {manifest} is not a regular file; {what}")
+        bad = _manifest_problem(d)
+        if bad is not None:
+            raise UsageError(f"{option} {shown}: {d / MANIFEST} {bad}; encapverify keeps its list of outputs there "
+                             f"and leaves it alone: move it away or {what[0].lower()}{what[1:]}")
         entries = read_manifest(d)
         for name in names:
             why = _foreign(d, name, entries)
@@ -300,6 +317,9 @@ def output_in(directory: StrPath, name: str, *, option: str | None = None) -> It
     except OSError as exc:
         head = f"{option} {os.fspath(directory)}" if option else os.fspath(directory)
         raise UsageError(f"{head}: cannot create the directory ({exc.strerror})") from None
+    bad = _manifest_problem(d)
+    if bad is not None:
+        raise _refusal(option, directory, d / MANIFEST, bad)
     why = _foreign(d, name, read_manifest(d))
     if why is not None:
         raise _refusal(option, directory, d / name, why)

@@ -500,3 +500,29 @@ def test_a_directory_where_the_probe_file_cannot_be_made_is_not_writable(tmp_pat
     monkeypatch.setattr(outputs, "_temp_beside", refuse)
     with pytest.raises(UsageError, match="is not writable"):
         outputs.check_output(tmp_path / "x.npz", kind="trace", option="--trace")
+
+
+def test_a_manifest_that_is_a_symbolic_link_is_refused_and_what_it_points_to_kept(tmp_path: Path, no_work: None) -> None:
+    """The manifest is rewritten at every output: through a symbolic link that would replace the
+    file the link points to (here the user's parameter file). A directory whose manifest is a link is
+    refused before any work, by bounds, falsify and the writer itself; and a link that appears while
+    a file is being written is replaced by the manifest, never followed."""
+    victim = tmp_path / "victim.toml"
+    victim.write_text(REF.read_text())
+    before = victim.read_bytes()
+    d = tmp_path / "plots"
+    d.mkdir()
+    (d / MANIFEST).symlink_to(victim)
+    code, _, err = run("bounds", str(victim), "--plot", str(d))
+    assert code == 2 and f"--plot {d}: {d / MANIFEST} is a symbolic link" in err
+    code, _, err = run("falsify", str(victim), "--lemma", "safety", "--examples", "1", "--out", str(d))
+    assert code == 2 and f"--out {d}: {d / MANIFEST} is a symbolic link" in err
+    with pytest.raises(UsageError, match="is a symbolic link"):
+        outputs.write_in(d, "a.csv", "x")
+    assert victim.read_bytes() == before and (d / MANIFEST).is_symlink() and not (d / "a.csv").exists()
+    late = tmp_path / "late"
+    with outputs.output_in(late, "a.csv") as tmp:
+        tmp.write_text("x")
+        (late / MANIFEST).symlink_to(victim)
+    assert victim.read_bytes() == before
+    assert not (late / MANIFEST).is_symlink() and "a.csv" in outputs.read_manifest(late)
