@@ -1103,6 +1103,7 @@ class _Validator:
             raise self.fail(key, "is empty; name at least one theorem checked step by step (valid: "
                             + "; ".join(f"{lemma_} {', '.join(ids)}" for lemma_, ids in theory.STEP_CHECKED.items()) + ")")
         try:
+            theory.step_checked(names)
             theory.attacks(lemma, names)
         except ValueError as exc:
             raise self.fail(key, f"is {list(names)}: {exc}") from None

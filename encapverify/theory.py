@@ -298,11 +298,25 @@ STEP_CHECKED: dict[str, tuple[str, ...]] = {
 episodes (T8, T13 and T14; T9 to T12), the ones ``falsify --conclusions`` can narrow a campaign to."""
 
 
+def step_checked_ids() -> tuple[str, ...]:
+    """Every theorem of :data:`STEP_CHECKED`, lemma by lemma: what ``falsify --conclusions`` takes."""
+    return tuple(c for ids in STEP_CHECKED.values() for c in ids)
+
+
+def step_checked(named: Iterable[str]) -> None:
+    """``ValueError`` naming every one of ``named`` that is not a theorem of :data:`STEP_CHECKED`, with
+    the valid names: what ``falsify --conclusions`` and a counterexample's record take."""
+    valid = step_checked_ids()
+    bad = [n for n in named if n not in valid]
+    if bad:
+        raise ValueError(f"{', '.join(bad)}: not a theorem the falsifier's monitors check step by step; valid: {', '.join(valid)}")
+
+
 def narrowed(named: Iterable[str]) -> tuple[str, ...]:
     """The theorems of :data:`STEP_CHECKED` that ``named`` (names of :func:`resolve`, as ``falsify
     --conclusions`` takes them) selects, in declaration order. ``ValueError`` when it selects a
     conclusion that no monitor checks step by step, or names an unknown one."""
-    checked = {c for group in STEP_CHECKED.values() for c in group}
+    checked = set(step_checked_ids())
     chosen = [c.id for c in resolve(named)]
     other = [c for c in chosen if c not in checked]
     if other:

@@ -189,9 +189,11 @@ def test_the_recorded_names_are_validated_and_decide_the_replays_premises(tmp_pa
     path.write_text(text.replace('conclusions = ["hull_motion"]\n', ""))
     main(["replay", str(path), "--format", "json"])
     assert HP in json.loads(capsys.readouterr().out)["failing_premises"]
-    for bad, why in (('["hull"]', "unknown conclusion 'hull'"), ("[]", "is empty"),
+    valid = "valid: hull_deadlock, hull_motion, attract_motion, target_approach, target_search, quiet_search, annulus_keep"
+    for bad, why in (('["hull"]', f"hull: not a theorem the falsifier's monitors check step by step; {valid}"), ("[]", "is empty"),
                      ('["annulus_keep"]', "names no theorem that the deadlock lemma checks"),
-                     ('["deadlock"]', "not a theorem a monitor checks step by step"), ("3", "")):
+                     ('["proved", "robot_safety"]', f"proved, robot_safety: not a theorem the falsifier's monitors check step by step; {valid}"),
+                     ('["deadlock"]', "deadlock: not a theorem the falsifier's monitors check"), ("3", "")):
         with pytest.raises(ParamError) as exc:
             P.loads(text.replace('conclusions = ["hull_motion"]', f"conclusions = {bad}"), "bad.toml")
         assert "counterexample.conclusions" in str(exc.value) and why in str(exc.value)

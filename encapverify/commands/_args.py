@@ -74,15 +74,7 @@ def step_checked_names(text: str) -> tuple[str, ...]:
     (``theory.STEP_CHECKED``)."""
     from encapverify import theory
 
-    valid = tuple(c for ids in theory.STEP_CHECKED.values() for c in ids)
-
-    def check(names: tuple[str, ...]) -> None:
-        bad = [n for n in names if n not in valid]
-        if bad:
-            raise ValueError(f"{', '.join(bad)}: not a theorem the falsifier's monitors check step by step; "
-                             f"valid: {', '.join(valid)}")
-
-    return _names(text, valid, check)
+    return _names(text, theory.step_checked_ids(), theory.step_checked)
 
 
 def count(text: str) -> int:
