@@ -628,6 +628,21 @@ def test_falsify_rejects_an_unknown_kind(tmp_path: Path) -> None:
     assert code == 2 and "choose one or more of robot, target, boundary" in err.getvalue()
 
 
+def test_falsify_refuses_kind_for_a_lemma_without_clearances(tmp_path: Path) -> None:
+    """--kind narrows a safety campaign; with --lemma deadlock or liveness it would be ignored, so it
+    is refused before any work, naming what to do (with --lemma safety or all it is taken)."""
+    for lemma in ("deadlock", "liveness"):
+        out, err = io.StringIO(), io.StringIO()
+        code = main(["falsify", str(EXAMPLES / "reference.toml"), "--lemma", lemma, "--kind", "robot", "--examples", "1",
+                     "--out", str(tmp_path)], out, err)
+        assert code == 2 and f"--kind robot: it chooses the clearances a safety campaign attacks, and --lemma {lemma} attacks none" in err.getvalue()
+        assert not any(tmp_path.iterdir())
+    out, err = io.StringIO(), io.StringIO()
+    code = main(["falsify", str(EXAMPLES / "reference.toml"), "--lemma", "safety", "--kind", "robot", "--examples", "1",
+                 "--shards", "1", "--steps", "50", "--episodes", "1", "--fixed", "--out", str(tmp_path), "--format", "json"], out, err)
+    assert code in (0, 1) and json.loads(out.getvalue())["safety_kinds"] == ["robot"]
+
+
 def test_a_lemma_no_case_could_be_drawn_for_says_so_in_both_formats(tmp_path: Path) -> None:
     """Two sensors 180 degrees apart: no design --explore draws meets the corrected premises, so
     every deadlock shard stops `unsatisfiable` with no example; the JSON says so per shard (valid
