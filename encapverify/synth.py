@@ -410,8 +410,9 @@ def synthesize(params: Params, free: list[str], objective: str, sense: str, *,
         raise UsageError(f"sense {sense!r}: use maximize or minimize")
     if objective not in free:
         raise UsageError(f"--{sense} {objective}: the objective must be one of the --free keys ({', '.join(free)})")
-    if len(set(free)) != len(free):
-        raise UsageError("--free lists a key twice")
+    twice = sorted({f for f in free if free.count(f) > 1})
+    if twice:
+        raise UsageError(f"--free lists {', '.join(twice)} twice; give each key once")
     keys = [key(params, f) for f in free]
     k = keys[free.index(objective)]
     others = [x for x in keys if x.path != objective]

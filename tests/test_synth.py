@@ -52,7 +52,7 @@ def test_max_beta_is_attained_at_the_capacity_limit(ref):
     assert not holds(synth.key(ref, "robot.beta").set(res.params, res.value + Fraction(1, 10**9)))
 
 
-def test_min_beta_is_a_supremum_not_attained(ref):
+def test_min_beta_is_an_infimum_not_attained(ref):
     res = synth.synthesize(ref, ["robot.beta"], "robot.beta", "minimize")
     expect = 2 * 0.07 + g(1.3)  # V.3 (2): beta_r > B_r^-1(I_r^safe) + d_max
     assert res.attained is False
@@ -107,6 +107,18 @@ def test_cli_rejects_bad_requests():
     err = io.StringIO()
     assert main(["synth", str(REF), "--free", "robot.colour", "--maximize", "robot.colour"], io.StringIO(), err) == 2
     assert "cannot be searched" in err.getvalue()
+    err = io.StringIO()
+    assert main(["synth", str(REF), "--free", "robot.d_max,robot.beta,robot.d_max", "--maximize", "robot.d_max"], io.StringIO(), err) == 2
+    assert "--free lists robot.d_max twice; give each key once" in err.getvalue()
+
+
+def test_cli_names_an_unattained_minimum_an_infimum_and_a_maximum_a_supremum() -> None:
+    out = io.StringIO()
+    assert main(["synth", str(REF), "--free", "robot.beta", "--minimize", "robot.beta"], out, io.StringIO()) == 0
+    assert "(an infimum, not attained)" in out.getvalue()
+    out = io.StringIO()
+    assert main(["synth", str(REF), "--free", "robot.r_safe", "--maximize", "robot.r_safe"], out, io.StringIO()) == 0
+    assert "(a supremum, not attained)" in out.getvalue()
 
 
 def test_suggest_is_empty_for_a_passing_file(ref):

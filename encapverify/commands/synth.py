@@ -98,7 +98,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     if res.unbounded:
         out.write(f"{objective} is unbounded ({sense}): no premise binds {'up' if sense == 'maximize' else 'down'} to {fmt(res.value)}\n")
     else:
-        state = ("attained" if res.attained else "a supremum, not attained" if res.attained is False
+        bound = "a supremum" if sense == "maximize" else "an infimum"
+        state = ("attained" if res.attained else f"{bound}, not attained" if res.attained is False
                  else "bracketed")
         out.write(f"{sense} {objective}: optimum {res.optimum} = {res.optimum_float:.10g} ({state})\n")
         out.write(f"binding: {', '.join(res.binding) or '-'}" + (f" ({res.condition})" if res.condition else "") + "\n")
