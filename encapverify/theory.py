@@ -156,8 +156,8 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         ("cert.free_step", "cert.reciprocal.contact", "dead.pair", "wall.below", "target.below", "dead.corridor",
          "dead.diameter", "dead.corner"),
         (*EVERY_CONCLUSION, "deadlock.placement", "corrected.deadlock.sensors", "corrected.deadlock.step",
-         "corrected.deadlock.step_floor", "corrected.deadlock.sensor_margin", "corrected.deadlock.halfplane", "corrected.boundary.below_threshold", "corrected.target.below_threshold",
-         "corrected.deadlock.corridor"),
+         "corrected.deadlock.step_floor", "corrected.deadlock.sensor_margin", "corrected.deadlock.halfplane_random",
+         "corrected.boundary.below_threshold", "corrected.target.below_threshold", "corrected.deadlock.corridor"),
         open="proved for two robots that hear only each other (dead.pair, docs/theory.md T6), in open space for a "
              "swarm whose hull has at most m = min(n, H) <= 63 vertices, none of them stopped (crowd_deadlock, docs/theory.md T7, under "
              "corrected.deadlock.halfplane), and for every such swarm in which a hull vertex whose "

@@ -258,3 +258,25 @@ def test_a_t14_counterexample_is_saved_and_replays(monkeypatch) -> None:
     assert sim.trace is not None
     first = min(check_trace(grid, sim.trace, episode).attract_violations)
     assert first == (ce.finding.step, ce.finding.robots[0])
+
+
+
+def test_the_deadlock_conclusion_asks_the_half_plane_premise_at_t13s_margin(tmp_path, capsys) -> None:
+    """No deadlock for good needs a wide vertex to move with probability 1, which T13 and T14 give for
+    every m under the half-plane premise at their margin; T7's stricter premise is not asked of the
+    whole conclusion. So 30 robots of the corrected design, which fail T7's premise and meet T13's,
+    leave the deadlock conclusion open (unknown, exit 3), not violated, while the whole theory is
+    violated by T7's premise."""
+    import json
+
+    from encapverify import theory
+    from encapverify.cli import main
+
+    (dead,) = theory.resolve(["deadlock"])
+    assert theory.covers([dead], "corrected.deadlock.halfplane_random") and not theory.covers([dead], "corrected.deadlock.halfplane")
+    f = tmp_path / "crowd.toml"
+    f.write_text(CORRECTED.read_text().replace("count = 10 ", "count = 30 "))
+    assert main(["check", "--theory", "corrected", "--conclusions", "deadlock", str(f), "--format", "json"]) == 3
+    (doc,) = json.loads(capsys.readouterr().out)["files"]
+    assert doc["scope"] == {"conclusions": ["deadlock"], "verdict": "unknown"} and doc["verdicts"]["corrected"] == "violated"
+    assert {c["id"]: c["verdict"] for c in doc["corrected"]}["corrected.deadlock.halfplane"] == "violated"
