@@ -165,16 +165,16 @@ def atomic_path(path: StrPath, *, follow: bool = True) -> Iterator[Path]:
     _fsync_dir(dest.parent)
 
 
-def atomic_write_bytes(path: StrPath, data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically (:func:`atomic_path`); returns ``path``."""
-    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+def atomic_write_bytes(path: StrPath, data: bytes, *, follow: bool = True) -> Path:
+    """Write ``data`` to ``path`` atomically (:func:`atomic_path`, ``follow`` as there); returns ``path``."""
+    with atomic_path(path, follow=follow) as tmp, open(tmp, "wb") as f:
         f.write(data)
     return Path(path)
 
 
-def atomic_write_text(path: StrPath, text: str, encoding: str = "utf-8") -> Path:
-    """Write ``text`` to ``path`` atomically (:func:`atomic_path`); returns ``path``."""
-    return atomic_write_bytes(path, text.encode(encoding))
+def atomic_write_text(path: StrPath, text: str, encoding: str = "utf-8", *, follow: bool = True) -> Path:
+    """Write ``text`` to ``path`` atomically (:func:`atomic_path`, ``follow`` as there); returns ``path``."""
+    return atomic_write_bytes(path, text.encode(encoding), follow=follow)
 
 
 # --------------------------------------------------------------------------------------
@@ -234,8 +234,7 @@ def _manifest_problem(directory: Path) -> str | None:
 
 def _write_manifest(directory: Path, entries: dict[str, set[str]]) -> None:
     lines = [f"{d}  {name}\n" for name in sorted(entries) for d in sorted(entries[name])]
-    with atomic_path(directory / MANIFEST, follow=False) as tmp, open(tmp, "wb") as f:
-        f.write((_MANIFEST_HEAD + "".join(lines)).encode("utf-8"))
+    atomic_write_text(directory / MANIFEST, _MANIFEST_HEAD + "".join(lines), follow=False)
 
 
 def _foreign(directory: Path, name: str, entries: dict[str, set[str]]) -> str | None:
