@@ -142,8 +142,9 @@ def test_the_half_plane_lemma_depends_on_the_design() -> None:
 
 
 def test_the_half_plane_lemma_fails_when_front_sensors_hear_several_robots() -> None:
-    """The other end: with ``beta_r = 1.7`` (``p = 8``) every premise of the deadlock conclusion
-    but ``corrected.deadlock.halfplane`` holds, a silent sensor would reach 137 degrees, but each
+    """The other end: with ``beta_r = 1.7`` (``p = 8``) every premise of T7 but
+    ``corrected.deadlock.halfplane`` holds, and of the deadlock conclusion every one but the same
+    condition at T13's margin (``corrected.deadlock.halfplane_random``); a silent sensor would reach 137 degrees, but each
     sensor hears two or three robots in every sample; their signals add, ``delta_k`` falls below the
     distance to the nearest of them, and points of ``F`` block heading 0 in about a third of the
     samples. The half-plane premise sees it: it holds for this design only up to 3 robots."""
@@ -151,10 +152,11 @@ def test_the_half_plane_lemma_fails_when_front_sensors_hear_several_robots() -> 
 
     text = _design(beta="1.7", r_encap="2.25")
     res = check_params(P.loads(text, "crowd.toml"))
-    (dead,) = theory.resolve(["deadlock"])
+    dead, crowd = theory.resolve(["deadlock"])[0], theory.resolve(["crowd_deadlock"])[0]
     failing = {c.id for c in (*res.checks, *res.corrected, *res.audit) if c.verdict != Verdict.HOLDS}
     assert "corrected.open.deadlock" in failing
-    assert {f for f in failing if theory.covers([dead], f)} == {"corrected.open.deadlock", "corrected.deadlock.halfplane"}
+    assert {f for f in failing if theory.covers([crowd], f)} == {"corrected.deadlock.halfplane"}
+    assert {f for f in failing if theory.covers([dead], f)} == {"corrected.open.deadlock", "corrected.deadlock.halfplane_random"}
     steps, summed, _ = _forward(text, EPS, 120, seed=21)
     assert summed == 120 and abs(sum(d == 0 for d in steps) - BLOCKED_WIDE) <= 3 and BLOCKED_WIDE >= 20
 
