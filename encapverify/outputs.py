@@ -218,18 +218,21 @@ def read_manifest(directory: StrPath) -> dict[str, set[str]]:
     return entries
 
 
+def _mode(path: Path) -> int | None:
+    """The mode of ``path`` itself (a symbolic link not followed), or None when nothing is there."""
+    try:
+        return path.lstat().st_mode
+    except FileNotFoundError:
+        return None
+
+
 def _manifest_problem(directory: Path) -> str | None:
     """Why the manifest of ``directory`` cannot be read and rewritten, or None: it must be absent or
     a regular file, not a symbolic link (rewriting one would replace the file it points to)."""
-    try:
-        st = (directory / MANIFEST).lstat()
-    except FileNotFoundError:
+    mode = _mode(directory / MANIFEST)
+    if mode is None or stat.S_ISREG(mode):
         return None
-    if stat.S_ISLNK(st.st_mode):
-        return "is a symbolic link"
-    if not stat.S_ISREG(st.st_mode):
-        return "is not a regular file"
-    return None
+    return "is a symbolic link" if stat.S_ISLNK(mode) else "is not a regular file"
 
 
 def _write_manifest(directory: Path, entries: dict[str, set[str]]) -> None:
@@ -240,13 +243,12 @@ def _write_manifest(directory: Path, entries: dict[str, set[str]]) -> None:
 def _foreign(directory: Path, name: str, entries: dict[str, set[str]]) -> str | None:
     """Why ``directory/name`` must not be replaced, or None when it is free or encapverify's own."""
     path = directory / name
-    try:
-        st = path.lstat()
-    except FileNotFoundError:
+    mode = _mode(path)
+    if mode is None:
         return None
-    if stat.S_ISDIR(st.st_mode):
+    if stat.S_ISDIR(mode):
         return "is a directory"
-    if not stat.S_ISREG(st.st_mode):
+    if not stat.S_ISREG(mode):
         return "exists and is not a regular file encapverify wrote"
     if name not in entries:
         return f"exists and encapverify did not write it (it is not listed in {directory / MANIFEST})"
