@@ -225,27 +225,13 @@ def test_a_t14_counterexample_is_saved_and_replays(monkeypatch) -> None:
     """The frozen grid of the worst-case certificate, its premises taken as met, in a campaign narrowed
     to ``attract_motion``: the first decision of corners 2, 6 or 8 whose draw points inside the cone is
     saved as a T14 counterexample (recorded with the name), and it replays exactly."""
-    from dataclasses import replace
-
-    from hypothesis import strategies as st
-
-    from encapverify.api import falsify_config
-    from encapverify.falsifier import campaign, search
     from encapverify.falsifier import counterexample as cx
     from encapverify.falsifier import monitors as MON
-    from encapverify.falsifier.strategies import Case
     from encapverify.sim import simulate
     from encapverify.sim.hull import check_trace
-    from tests.test_hull import _grid_file
+    from tests.test_falsify_conclusions import grid_counterexample
 
-    grid = _grid_file("certificate")
-    grid = replace(grid, simulation=replace(grid.simulation, steps=1000, episodes=1))
-    cfg = falsify_config(grid, lemma="deadlock", examples=1, shards=1, episodes=1, steps=1000, fixed=True,
-                         kernel="numba", conclusions=["attract_motion"])
-    case = Case(grid, ("block",), (), ())
-    monkeypatch.setattr(search, "cases", lambda base, space, episodes: st.just(case))
-    res = campaign(grid, cfg)
-    (ce,) = [sh.counterexample for sh in res.shards if sh.counterexample is not None]
+    grid, ce = grid_counterexample(monkeypatch, "attract_motion")
     assert MON.theorems_named(ce.finding.what) == ("attract_motion",) and ce.replayed
     assert ce.finding.robots[0] in (2, 6, 8)
     rec = P.loads(ce.text, "ce.toml")

@@ -147,21 +147,29 @@ def test_a_stall_counts_only_in_a_campaign_that_is_not_narrowed(monkeypatch: pyt
     assert "conclusions" not in dict(P.loads(ce.text, "ce.toml").counterexample or ())
 
 
-def test_a_narrowed_counterexample_records_the_names_and_replays_under_their_premises(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The frozen grid's case, its premises taken as met, in a campaign narrowed to
-    ``hull_deadlock``: the T8 violation at step 1 is saved with ``conclusions = ["hull_deadlock"]``
-    in its record and in its fingerprint, so it replays exactly, and a record edited to another
-    name no longer does. Its header names the narrowed theorem."""
+def grid_counterexample(monkeypatch: pytest.MonkeyPatch, named: str) -> tuple[P.Params, cx.Counterexample]:
+    """The worst-case certificate's frozen 3 x 3 grid (docs/theory.md T8's wrong rule), its premises
+    taken as met, as the one case of a deadlock campaign narrowed to ``named``: the grid and the one
+    counterexample saved."""
     from tests.test_hull import _grid_file
 
     grid = _grid_file("certificate")
     grid = replace(grid, simulation=replace(grid.simulation, steps=1000, episodes=1))
     cfg = falsify_config(grid, lemma="deadlock", examples=1, shards=1, episodes=1, steps=1000, fixed=True,
-                         kernel="numba", conclusions=["hull_deadlock"])
+                         kernel="numba", conclusions=[named])
     case = Case(grid, ("block",), (), ())
     monkeypatch.setattr(search, "cases", lambda base, space, episodes: st.just(case))
     res = campaign(grid, cfg)
     (ce,) = [sh.counterexample for sh in res.shards if sh.counterexample is not None]
+    return grid, ce
+
+
+def test_a_narrowed_counterexample_records_the_names_and_replays_under_their_premises(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The frozen grid's case, its premises taken as met, in a campaign narrowed to
+    ``hull_deadlock``: the T8 violation at step 1 is saved with ``conclusions = ["hull_deadlock"]``
+    in its record and in its fingerprint, so it replays exactly, and a record edited to another
+    name no longer does. Its header names the narrowed theorem."""
+    _, ce = grid_counterexample(monkeypatch, "hull_deadlock")
     assert M.theorems_named(ce.finding.what) == ("hull_deadlock",) and ce.finding.step == 1 and ce.replayed
     assert "of the corrected theory's hull_deadlock, holds for this file" in ce.text
     rec = P.loads(ce.text, "ce.toml")
