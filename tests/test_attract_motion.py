@@ -108,22 +108,15 @@ def test_t14_on_traces_of_the_corrected_design() -> None:
     """On traces of `examples/corrected.toml`, whose target most robots hear, every wide vertex on the
     attraction branch whose recomputed random-walk heading pointed e inside its outward cone moved, and
     such decisions are many (both paths, and asynchronous); without the draws none is counted."""
-    from encapverify.sim import simulate
     from encapverify.sim.hull import check_trace
+    from tests.test_hull import corrected_traces
 
-    prm = P.load(CORRECTED)
-    for kernel in ("numpy", "numba"):
-        sim = simulate(prm, episodes=4, steps=400, seed=5, trace=True, kernel=kernel)
-        assert sim.trace is not None
-        outs = [check_trace(prm, sim.trace, e) for e in range(4)]
+    prm, runs, asy_outs = corrected_traces()
+    for _trace, outs in runs.values():
         assert all(o.attract_violations == () for o in outs) and sum(o.attract_drawn for o in outs) > 100
-    assert check_trace(prm, sim.trace, 0, draws=False).attract_drawn == 0 < outs[0].attract_drawn
-    text = CORRECTED.read_text().replace("update_period = [1]", "update_period = [1, 2, 3]").replace("start_offset = [0]", "start_offset = [0, 1, 2]")
-    asy = P.loads(text, "async.toml")
-    sim = simulate(asy, episodes=3, steps=400, seed=3, trace=True)
-    assert sim.trace is not None
-    outs = [check_trace(asy, sim.trace, e, schedule=(ep.update_period, ep.start_offset)) for e, ep in enumerate(sim.episodes)]
-    assert all(o.attract_violations == () for o in outs) and sum(o.attract_drawn for o in outs) > 30
+    trace, outs = runs["numba"]
+    assert check_trace(prm, trace, 0, draws=False).attract_drawn == 0 < outs[0].attract_drawn
+    assert all(o.attract_violations == () for o in asy_outs) and sum(o.attract_drawn for o in asy_outs) > 30
 
 
 def test_t14_check_fires_on_the_worst_case_certificates_jam() -> None:

@@ -6,8 +6,10 @@ run on the corrected design from random starts and from crowds pressed against t
 
 from __future__ import annotations
 
+import functools
 import math
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
 import pytest
@@ -426,6 +428,26 @@ def test_a_heading_inside_a_wide_cone_leaves_every_other_point_behind() -> None:
     assert checked > 100
 
 
+@functools.cache
+def corrected_traces() -> tuple[P.Params, dict[str, tuple[Any, list[Any]]], list[Any]]:
+    """The traced runs the T13 and T14 tests read (once per process): `examples/corrected.toml`, 4
+    episodes of 400 steps of seed 5 on each path, with each episode's ``check_trace``; and the same
+    file asynchronous (periods 1 to 3, offsets 0 to 2), 3 episodes of seed 3, checked by their
+    schedules."""
+    prm = P.load(CORRECTED)
+    runs = {}
+    for kernel in ("numpy", "numba"):
+        sim = simulate(prm, episodes=4, steps=400, seed=5, trace=True, kernel=kernel)
+        assert sim.trace is not None
+        runs[kernel] = (sim.trace, [check_trace(prm, sim.trace, e) for e in range(4)])
+    text = CORRECTED.read_text().replace("update_period = [1]", "update_period = [1, 2, 3]").replace("start_offset = [0]", "start_offset = [0, 1, 2]")
+    asy = P.loads(text, "async.toml")
+    sim = simulate(asy, episodes=3, steps=400, seed=3, trace=True)
+    assert sim.trace is not None
+    return prm, runs, [check_trace(asy, sim.trace, e, schedule=(ep.update_period, ep.start_offset))
+                       for e, ep in enumerate(sim.episodes)]
+
+
 def test_t13_on_the_corrected_design_and_its_premise() -> None:
     """T13 on traces of `examples/corrected.toml`: every wide vertex on the random-walk branch whose
     recomputed heading points e inside its outward cone turns to that heading and steps at least
@@ -434,24 +456,17 @@ def test_t13_on_the_corrected_design_and_its_premise() -> None:
     the check reports them."""
     from dataclasses import replace
 
-    prm = P.load(CORRECTED)
+    prm, runs, asy_outs = corrected_traces()
     assert _verdict(prm, "corrected.deadlock.halfplane_random") == Verdict.HOLDS
-    for kernel in ("numpy", "numba"):
-        sim = simulate(prm, episodes=4, steps=400, seed=5, trace=True, kernel=kernel)
-        assert sim.trace is not None
-        outs = [check_trace(prm, sim.trace, e) for e in range(4)]
+    for _trace, outs in runs.values():
         assert all(o.drawn_violations == () for o in outs) and sum(o.drawn for o in outs) > 300
-    other = [check_trace(prm, replace(sim.trace, seed=6), e) for e in range(4)]
+    trace, outs = runs["numba"]
+    other = [check_trace(prm, replace(trace, seed=6), e) for e in range(4)]
     assert sum(len(o.drawn_violations) for o in other) > 0.9 * sum(o.drawn for o in other) > 100
-    shifted = check_trace(prm, replace(sim.trace, episodes=sim.trace.episodes + 1), 0)
+    shifted = check_trace(prm, replace(trace, episodes=trace.episodes + 1), 0)
     assert len(shifted.drawn_violations) > 0.9 * shifted.drawn > 20
-    assert check_trace(prm, sim.trace, 0, draws=False).drawn == 0 < outs[0].drawn
-    text = CORRECTED.read_text().replace("update_period = [1]", "update_period = [1, 2, 3]").replace("start_offset = [0]", "start_offset = [0, 1, 2]")
-    asy = P.loads(text, "async.toml")
-    sim = simulate(asy, episodes=3, steps=400, seed=3, trace=True)
-    assert sim.trace is not None
-    outs = [check_trace(asy, sim.trace, e, schedule=(ep.update_period, ep.start_offset)) for e, ep in enumerate(sim.episodes)]
-    assert all(o.drawn_violations == () for o in outs) and sum(o.drawn for o in outs) > 100
+    assert check_trace(prm, trace, 0, draws=False).drawn == 0 < outs[0].drawn
+    assert all(o.drawn_violations == () for o in asy_outs) and sum(o.drawn for o in asy_outs) > 100
 
 
 def test_t13_check_fires_on_the_worst_case_certificates_jam() -> None:
