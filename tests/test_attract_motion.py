@@ -196,7 +196,13 @@ def test_t14_on_a_traced_corner_past_the_grid_and_without_the_last_heading(monke
     # a step along that heading shorter than d_max / 8 (the trace edited) is a violation too
     pos = sim.trace.positions.copy()
     pos[0, 1, 0] = pos[0, 0, 0] + [build(prm).d_max / 16, 0.0]
-    assert (1, 0) in check_trace(prm, replace(sim.trace, positions=pos)).attract_violations
+    edited = replace(sim.trace, positions=pos)
+    assert (1, 0) in check_trace(prm, edited).attract_violations
+    assert (1, 0) in check_trace(prm, edited, count=False).attract_violations   # the monitor's check sees it too
+    ep = sim.episodes[0]
+    short = MON.hull(prm, pos[0], edited.headings[0], int(edited.end_step[0]), edited.encapsulated_at[0],
+                     ep.update_period, ep.start_offset, 0, ("attract_motion",), seed)
+    assert short is not None and short.what.startswith(MON.T14_WHAT) and (short.step, short.robots) == (1, (0,))
     real = NP.cert_fallback
     monkeypatch.setattr(NP, "cert_fallback", lambda su, geo, ri, zr, u_tie, u_theta=None, attract=None: real(su, geo, ri, zr, u_tie))
     sim = simulate(prm, episodes=1, steps=3, seed=seed, trace=True, kernel="numpy")

@@ -469,6 +469,34 @@ def test_t13_on_the_corrected_design_and_its_premise() -> None:
     assert all(o.drawn_violations == () for o in asy_outs) and sum(o.drawn for o in asy_outs) > 100
 
 
+def test_the_monitors_fast_check_finds_every_violation_of_the_full_check() -> None:
+    """``check_trace(count=False)``, the falsifier's monitor, examines only the decisions that could break
+    T8, T13 or T14, and finds what the full check finds: on traces read with another seed's draws, where
+    most T13 decisions are violations by a full step along another heading (robots that moved), and on
+    the worst-case certificate's frozen grid (robots that stood still)."""
+    from dataclasses import replace
+
+    prm, runs, _ = corrected_traces()
+    trace, outs = runs["numba"]
+    moved = 0
+    for e in range(4):
+        wrong = replace(trace, seed=6)
+        full, fast = check_trace(prm, wrong, e), check_trace(prm, wrong, e, count=False)
+        assert (fast.violations, fast.drawn_violations, fast.attract_violations) == \
+            (full.violations, full.drawn_violations, full.attract_violations)
+        pos = wrong.positions[e]
+        moved += sum(bool(np.any(pos[t, r] != pos[t - 1, r])) for t, r in full.drawn_violations)
+        assert check_trace(prm, trace, e, count=False).steps < outs[e].steps   # with its own draws, it skips steps
+    assert moved > 100
+    grid = _grid_file("certificate")
+    res = simulate(grid, episodes=1, steps=200, seed=1, trace=True)
+    assert res.trace is not None
+    full, fast = check_trace(grid, res.trace), check_trace(grid, res.trace, count=False)
+    assert full.violations and full.drawn_violations and full.attract_violations
+    assert (fast.violations, fast.drawn_violations, fast.attract_violations) == \
+        (full.violations, full.drawn_violations, full.attract_violations)
+
+
 def test_t13_check_fires_on_the_worst_case_certificates_jam() -> None:
     """The deliberately wrong controller of the T8 test: under the worst-case certificate the 3 x 3
     grid's corners never move. Corner 0 alone hears no target (the others are within beta_g + r_r of

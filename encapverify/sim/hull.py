@@ -68,7 +68,7 @@ class HullCheck:
     inside the vertex's outward cone (0 when the check ran without the draws)."""
     drawn_violations: tuple[tuple[int, int], ...] = ()
     """Of those, the decisions after which the robot had not turned to that heading and stepped at
-    least ``d_max / 8`` along it: violations of T13 (with ``count = False``, only those that did not move)."""
+    least ``d_max / 8`` along it: violations of T13."""
     attract_drawn: int = 0
     """T14: decisions of such wide vertices that were not stopped and were on the attraction branch (both
     static thresholds below, a target heard), whose random-walk heading lay ``e`` inside the outward cone."""
@@ -184,6 +184,43 @@ def emitting_before(trace: Trace, episode: int, t: int) -> np.ndarray:
     return np.array([not (0 <= s < t) for s in trace.encapsulated_at[episode]], dtype=bool)
 
 
+def _quiet(setup: Setup, trace: Trace, episode: int, robots: np.ndarray) -> np.ndarray:
+    """Which decisions of ``robots`` (a mask over the steps and robots of ``episode``, row ``t`` the decision
+    of step ``t``) hear no target and read the boundary below its threshold at the state before their step:
+    T13's hypotheses on the branch (docs/algorithm.md section 3). One reading of every such decision at once."""
+    out = np.zeros_like(robots)
+    t, r = np.nonzero(robots)
+    if t.size:
+        pos, gam = trace.positions[episode, t - 1, r], trace.headings[episode, t - 1, r]
+        sx, sy = NP.sensor_points(setup, pos[:, 0], pos[:, 1], gam)
+        enc = np.asarray(trace.encapsulated_at[episode])
+        active = ~((enc[None] >= 0) & (enc[None] < t[:, None]))      # emitting_before, for each decision's step
+        zg, gdom = NP.target_readings(setup, active, sx, sy)
+        tr = NP.triggers(setup, zg, gdom, NP.boundary_readings(setup, sx, sy))
+        out[t, r] = ~tr.trig_e & (tr.Zg == 0)
+    return out
+
+
+def _open_ahead(setup: Setup, pos: np.ndarray, heading: np.ndarray, robots: np.ndarray, chunk: int = 4096) -> np.ndarray:
+    """Which decisions of ``robots`` (a mask, row ``t`` the decision of step ``t``) have no other robot
+    whose centre is within ``beta_r + r_r`` of theirs at or ahead of the perpendicular to their heading
+    ``heading[t - 1]``: a heading inside a hull vertex's outward cone leaves every other robot of the hull
+    behind (``hp.behind``), and robots that near are of the vertex's hearing group, so of every hull
+    T13 and T14 take."""
+    out = np.zeros_like(robots)
+    t_all, r_all = np.nonzero(robots)
+    reach = setup.beta_r + setup.r
+    for lo in range(0, t_all.size, chunk):
+        t, r = t_all[lo:lo + chunk], r_all[lo:lo + chunk]
+        rel = pos[t - 1] - pos[t - 1, r][:, None]                       # (decisions, robots, 2)
+        h = heading[t - 1, r]
+        ahead = rel[..., 0] * np.cos(h)[:, None] + rel[..., 1] * np.sin(h)[:, None] >= 0
+        near = np.hypot(rel[..., 0], rel[..., 1]) < reach
+        near[np.arange(t.size), r] = False
+        out[t, r] = ~np.any(ahead & near, axis=1)
+    return out
+
+
 def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool = True,
                 schedule: tuple[tuple[int, ...], tuple[int, ...]] | None = None, draws: bool = True) -> HullCheck:
     """T8's conclusion at every step of ``episode`` (a row of ``trace``), for the robots scheduled to
@@ -193,10 +230,14 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
     since the file draws each episode's schedule. With ``draws``, T13's too: the random-walk draws
     of the episode are recomputed from the trace's seed and episode index (docs/algorithm.md section 9).
 
-    With ``count = False`` only the steps at which some robot did not move are examined, and only
-    those robots (a robot that moved cannot break T8): the same T8 violations, found faster, and
-    T13's of robots that did not move, with ``covered``, ``near`` and ``drawn`` counting only what
-    was examined."""
+    With ``count = False`` only the robots that could break a theorem checked are examined: those that
+    moved less than ``d_max / 8`` (standing still among them) and, with ``draws``, those that hear no
+    target, read the boundary below its threshold, have no robot within ``beta_r + r_r`` ahead of their
+    random-walk heading and did not turn to it; only the steps with one of them are. A robot that moved
+    ``d_max / 8`` or more breaks neither T8 nor T14, and breaks T13 only by turning elsewhere while on the
+    random walk below the boundary's threshold with that heading inside its outward cone (so every robot
+    it can hear behind it). So the violations are those of ``count = True``, found faster, with
+    ``covered``, ``near``, ``drawn`` and ``attract_drawn`` counting only what was examined."""
     setup = build(params)
     n = setup.n
     m = geometry.hull_vertices_at_most(params)
@@ -216,15 +257,26 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
     e_random = float(margin_random(max(m, 2))) * math.pi
     still = np.zeros((len(pos), n), dtype=bool)
     still[1:] = np.all(pos[1:] == pos[:-1], axis=2)
+    short = np.zeros((len(pos), n), dtype=bool)  # moved less than d_max / 8 (standing still among them)
+    short[1:] = np.hypot(*(pos[1:] - pos[:-1]).transpose(2, 0, 1)) < setup.d_max / 8 * (1 - STEP_SLACK)
+    took = np.zeros((len(pos), n), dtype=bool)   # turned to its random-walk heading
+    if heading is not None:
+        took[1:] = gam[1:] == wrap(heading)
+    if not count:  # the decisions that could break T8, T13 or T14
+        suspect = short.copy()
+        if heading is not None:
+            turned = ~took & ~short & decides
+            turned[end + 1:] = False
+            suspect |= _quiet(setup, trace, episode, _open_ahead(setup, pos, heading, turned))
     for t in range(1, end + 1):
-        if not count and not still[t].any():
+        if not count and not suspect[t].any():
             continue
         examined += 1
         stopped = stopped_before(setup, trace, episode, t)
         wide, of_swarm, start, width = wide_group_vertices(pos[t - 1], setup.beta_r + setup.r, max(m, 2))
         keep = ~stopped[wide] & decides[t, wide]
         if not count:
-            keep &= still[t, wide]
+            keep &= suspect[t, wide]
         wide, of_swarm, start, width = wide[keep], of_swarm[keep], start[keep], width[keep]
         if wide.size == 0:
             continue
@@ -244,11 +296,9 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *, count: bool =
             out = inside_cone(heading[t - 1, wide], start, width, e_random)
             walk = ~tr.trig_e & (tr.Zg == 0) & out
             drawn += int(walk.sum())
-            took = gam[t, wide] == wrap(heading[t - 1, wide])    # turned to that heading
-            short = np.hypot(*(pos[t, wide] - pos[t - 1, wide]).T) < setup.d_max / 8 * (1 - STEP_SLACK)
-            drawn_bad += [(t, int(r)) for r in wide[walk & (still[t, wide] | ~took | short)]]
+            drawn_bad += [(t, int(r)) for r in wide[walk & (~took[t, wide] | short[t, wide])]]
             attract = ok & (tr.Zg > 0) & out                      # T14: along that heading (the fall-back's last), d_max / 8
             attract_drawn += int(attract.sum())
-            attract_bad += [(t, int(r)) for r in wide[attract & (still[t, wide] | (took & short))]]
+            attract_bad += [(t, int(r)) for r in wide[attract & (still[t, wide] | (took[t, wide] & short[t, wide]))]]
     return HullCheck(covered, near, tuple(bad), examined, guaranteed, grouped, drawn, tuple(drawn_bad), attract_drawn,
                      tuple(attract_bad))
