@@ -469,11 +469,21 @@ def test_t13_on_the_corrected_design_and_its_premise() -> None:
     assert all(o.drawn_violations == () for o in asy_outs) and sum(o.drawn for o in asy_outs) > 100
 
 
+def _same_violations(prm: P.Params, trace: Any, steps: set[int]) -> None:
+    """``check_trace`` finds T13 violations at some of ``steps`` in episode 0 of ``trace``, and its fast
+    mode (``count=False``) finds exactly the violations of T8, T13 and T14 that the full check finds."""
+    full, fast = check_trace(prm, trace, 0), check_trace(prm, trace, 0, count=False)
+    assert {t for t, _ in full.drawn_violations} & steps
+    assert (fast.violations, fast.drawn_violations, fast.attract_violations) == \
+        (full.violations, full.drawn_violations, full.attract_violations)
+
+
 def test_the_monitors_fast_check_finds_every_violation_of_the_full_check() -> None:
     """``check_trace(count=False)``, the falsifier's monitor, examines only the decisions that could break
     T8, T13 or T14, and finds what the full check finds: on traces read with another seed's draws, where
     most T13 decisions are violations by a full step along another heading (robots that moved), and on
-    the worst-case certificate's frozen grid (robots that stood still)."""
+    the worst-case certificate's frozen grid (robots that stood still); on steps cut short, a robot misread
+    at another's point, and two targets of which one falls silent early."""
     from dataclasses import replace
 
     prm, runs, _ = corrected_traces()
@@ -488,6 +498,20 @@ def test_the_monitors_fast_check_finds_every_violation_of_the_full_check() -> No
         moved += sum(bool(np.any(pos[t, r] != pos[t - 1, r])) for t, r in full.drawn_violations)
         assert check_trace(prm, trace, e, count=False).steps < outs[e].steps   # with its own draws, it skips steps
     assert moved > 100
+    # a short step that moved (step 1 of every robot cut to a sixteenth), and a robot misread at another's point
+    pos = trace.positions.copy()
+    pos[0, 1] = pos[0, 0] + (pos[0, 1] - pos[0, 0]) / 16
+    _same_violations(prm, replace(trace, positions=pos), {1})
+    pos = trace.positions.copy()
+    pos[0, 0, 0] = pos[0, 0, 2]
+    _same_violations(prm, replace(trace, positions=pos, seed=6), {1})
+    # two targets, one of which falls silent early: the fast check reads only the targets still emitting
+    text = CORRECTED.read_text().replace("count = 10 ", "count = 14 ").replace(
+        'center = [10.0, 10.0]', 'center = [6.0, 6.0]\n\n[[targets]]\nname = "t2"\ncenter = [14.0, 14.0]')
+    two = P.loads(text, "two-targets.toml")
+    res = simulate(two, episodes=1, steps=600, seed=2, trace=True)
+    assert res.trace is not None and sorted(res.trace.encapsulated_at[0]) == [-1, 84]
+    _same_violations(two, replace(res.trace, seed=7), set(range(85, 601)))
     grid = _grid_file("certificate")
     res = simulate(grid, episodes=1, steps=200, seed=1, trace=True)
     assert res.trace is not None

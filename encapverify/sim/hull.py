@@ -203,10 +203,11 @@ def _quiet(setup: Setup, trace: Trace, episode: int, robots: np.ndarray) -> np.n
 
 def _open_ahead(setup: Setup, pos: np.ndarray, heading: np.ndarray, robots: np.ndarray, chunk: int = 4096) -> np.ndarray:
     """Which decisions of ``robots`` (a mask, row ``t`` the decision of step ``t``) have no other robot
-    whose centre is within ``beta_r + r_r`` of theirs at or ahead of the perpendicular to their heading
+    whose centre is within ``beta_r + r_r`` of theirs strictly ahead of the perpendicular to their heading
     ``heading[t - 1]``: a heading inside a hull vertex's outward cone leaves every other robot of the hull
-    behind (``hp.behind``), and robots that near are of the vertex's hearing group, so of every hull
-    T13 and T14 take."""
+    at another point strictly behind (``hp.behind``), and robots that near are of the vertex's hearing
+    group, so of every hull T13 and T14 take. (A robot at the vertex's own point is neither, so it is not
+    counted against the vertex.)"""
     out = np.zeros_like(robots)
     t_all, r_all = np.nonzero(robots)
     reach = setup.beta_r + setup.r
@@ -214,7 +215,7 @@ def _open_ahead(setup: Setup, pos: np.ndarray, heading: np.ndarray, robots: np.n
         t, r = t_all[lo:lo + chunk], r_all[lo:lo + chunk]
         rel = pos[t - 1] - pos[t - 1, r][:, None]                       # (decisions, robots, 2)
         h = heading[t - 1, r]
-        ahead = rel[..., 0] * np.cos(h)[:, None] + rel[..., 1] * np.sin(h)[:, None] >= 0
+        ahead = rel[..., 0] * np.cos(h)[:, None] + rel[..., 1] * np.sin(h)[:, None] > 0
         near = np.hypot(rel[..., 0], rel[..., 1]) < reach
         near[np.arange(t.size), r] = False
         out[t, r] = ~np.any(ahead & near, axis=1)
