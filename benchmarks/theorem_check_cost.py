@@ -1,4 +1,4 @@
-"""What the theorem checks cost the falsifier's monitors: T8, T13 and T14 for deadlock, T9 to T12 for
+"""What the theorem checks cost the falsifier's monitors: T8, T13 and T14 for deadlock, T9 to T12 and T15 for
 liveness (docs/theory.md).
 
 Evaluates the same cases of ``examples/corrected.toml`` (the corrected preset, 2 episodes each,
@@ -39,7 +39,7 @@ def _cost(cases: list[Case], lemma: str, kernel: str | None) -> tuple[int, float
             times[theorem].append(time.perf_counter() - t0)
             if theorem:
                 checked += sum(c.t8 or c.t9_t10 for c in ev.checks)
-            # no deadlock at all (as the T8 runs were measured); no T9 to T12 violation (a missed target may happen)
+            # no deadlock at all (as the T8 runs were measured); no T9 to T12 or T15 violation (a missed target may happen)
             assert (ev.finding is None) if lemma == "deadlock" else not by_theorem(ev.finding), ev.finding
     return checked, statistics.median(times[False]), statistics.median(times[True])
 

@@ -238,9 +238,19 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
          "corrected.target.threshold_scale", "corrected.sensors.float_gap", "audit.liveness.annulus"),
     ),
     Conclusion(
+        "crowd_approach",
+        "a robot not stopped by Assumption 2 that hears one emitting target and no other, with neither static threshold "
+        "firing (so on the attraction branch), ends each of its decisions that is not a fall-back no farther from that "
+        "target, wherever it is and whatever robots it hears (the certificates only shorten the worst-case attraction "
+        "step); the fall-back can take it farther (noise-free readings; docs/theory.md T15)",
+        ("v1.reading", "v1.estimate.outside", "eq8.step.worst", "cert.arc", "approach.monotone"),
+        (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.target", "safety.initial_clearance",
+         "corrected.sensors.float_gap"),
+    ),
+    Conclusion(
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
-        ("v5.annulus.exact", "eq18.inner", "approach.progress", "walk.progress", "annulus.keep"),
+        ("v5.annulus.exact", "eq18.inner", "approach.progress", "walk.progress", "annulus.keep", "approach.monotone"),
         (*EVERY_CONCLUSION, "model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
          "audit.liveness.capacity", "corrected.liveness.room"),
         open="proved for a robot alone with one target, which reaches the annulus with probability 1 and stays in it "
@@ -258,7 +268,9 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "among other robots (the paper "
              "cites a random-walk lemma for one robot, not for a swarm whose members block each other), that they "
              "approach it while they hear other robots or read a boundary at or above its threshold (where the "
-             "certificates may shorten or refuse the centre step), and that n_g of them are in the annulus at one "
+             "certificates may shorten or refuse the centre step; on the attraction branch a robot that hears one "
+             "target never moves farther from it but at a fall-back, whatever robots it hears: crowd_approach, "
+             "docs/theory.md T15), and that n_g of them are in the annulus at one "
              "step: a robot in the annulus that hears that target alone and reads the boundary below I_e^safe stays there "
              "at every decision but a fall-back (annulus_keep, docs/theory.md T12), the fall-back does take robots out of "
              "it (docs/theory.md R3), and robots reading the boundary at or above its threshold leave it at other "
@@ -292,10 +304,10 @@ theorem whose premises hold (liveness rests on every other conclusion)."""
 
 STEP_CHECKED: dict[str, tuple[str, ...]] = {
     "deadlock": ("hull_deadlock", "hull_motion", "attract_motion"),
-    "liveness": ("target_approach", "target_search", "quiet_search", "annulus_keep"),
+    "liveness": ("target_approach", "target_search", "quiet_search", "annulus_keep", "crowd_approach"),
 }
 """The theorems of each falsifier lemma that its monitor checks step by step on a campaign's
-episodes (T8, T13 and T14; T9 to T12), the ones ``falsify --conclusions`` can narrow a campaign to."""
+episodes (T8, T13 and T14; T9 to T12 and T15), the ones ``falsify --conclusions`` can narrow a campaign to."""
 
 
 def step_checked_ids() -> tuple[str, ...]:

@@ -460,11 +460,15 @@ def test_each_liveness_theorem_is_checked_on_the_cases_that_meet_its_own_premise
     scale and the annulus bound but not the boundary's premises; the paper's space, never."""
     from encapverify.falsifier.search import checks_theorem
 
-    assert checks_theorem(True, "liveness", ()) == ("target_approach", "target_search", "quiet_search", "annulus_keep")
-    assert checks_theorem(True, "liveness", ("corrected.target.threshold_scale",)) == ("target_search", "quiet_search")
-    assert checks_theorem(True, "liveness", ("corrected.boundary.free_step",)) == ("target_approach", "quiet_search", "annulus_keep")
-    assert checks_theorem(True, "liveness", ("corrected.boundary.below_threshold",)) == ("target_search", "annulus_keep")
-    assert checks_theorem(True, "liveness", ("audit.liveness.annulus",)) == ("target_search", "quiet_search")
+    every = ("target_approach", "target_search", "quiet_search", "annulus_keep", "crowd_approach")
+    assert checks_theorem(True, "liveness", ()) == every
+    assert checks_theorem(True, "liveness", ("corrected.target.threshold_scale",)) == ("target_search", "quiet_search", "crowd_approach")
+    assert checks_theorem(True, "liveness", ("corrected.boundary.free_step",)) == ("target_approach", "quiet_search", "annulus_keep",
+                                                                                  "crowd_approach")
+    assert checks_theorem(True, "liveness", ("corrected.boundary.below_threshold",)) == ("target_search", "annulus_keep", "crowd_approach")
+    assert checks_theorem(True, "liveness", ("audit.liveness.annulus",)) == ("target_search", "quiet_search", "crowd_approach")
+    # T15 needs neither the boundary's premises nor the annulus bound, but does need the sensors' float gap
+    assert checks_theorem(True, "liveness", ("corrected.sensors.float_gap",)) == ("target_search", "quiet_search")
     assert checks_theorem(True, "liveness", ("corrected.model",)) == ()
     assert checks_theorem(False, "liveness", ()) == () and checks_theorem(True, "safety", ()) == ()
     assert checks_theorem(True, "deadlock", ()) == ("hull_deadlock", "hull_motion", "attract_motion")

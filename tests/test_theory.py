@@ -440,7 +440,7 @@ def test_conclusions_scope_the_corrected_verdict_to_the_chosen_theorems(tmp_path
     assert [c.id for c in theory.resolve(["proved"])] == ["robot_safety", "robot_free_step", "boundary_safety",
                                                           "boundary_free_step", "target_safety", "pair_deadlock",
                                                           "crowd_deadlock", "hull_deadlock", "hull_motion", "attract_motion", "target_approach", "target_search",
-                                                          "quiet_search", "annulus_keep"]
+                                                          "quiet_search", "annulus_keep", "crowd_approach"]
 
 
 def test_the_proved_scope_passes_beside_r1_walls_and_fails_on_the_reference() -> None:

@@ -44,7 +44,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     _args.add_conclusions(p, _args.step_checked_names,
                           "corrected preset: attack only these theorems of docs/theory.md that the monitors check step "
                           "by step (comma-separated: hull_deadlock, hull_motion, attract_motion for deadlock; target_approach, "
-                          "target_search, quiet_search, annulus_keep for liveness), leaving out a lemma that checks "
+                          "target_search, quiet_search, annulus_keep, crowd_approach for liveness), leaving out a lemma that checks "
                           "none: of the corrected premises cases need meet only theirs, only they are checked and only "
                           "their violations count, so a theorem is attacked where the other conclusions' premises fail "
                           "(default: every conclusion each lemma attacks)")

@@ -72,7 +72,7 @@ class EpisodeCheck:
     t8: bool = False
     """Whether the deadlock monitor also checked theorem T8, T13 or T14 on this episode (:func:`hull`)."""
     t9_t10: bool = False
-    """Whether the liveness monitor also checked theorems T9 to T12 on this episode (:func:`approach`)."""
+    """Whether the liveness monitor also checked theorems T9 to T12 and T15 on this episode (:func:`approach`)."""
 
 
 def _clamp(x: float) -> float:
@@ -359,7 +359,8 @@ T9_WHAT = "T9 (docs/theory.md):"
 T10_WHAT = "T10 (docs/theory.md):"
 T11_WHAT = "T11 (docs/theory.md):"
 T12_WHAT = "T12 (docs/theory.md):"
-APPROACH_WHAT = (T9_WHAT, T10_WHAT, T11_WHAT, T12_WHAT)
+T15_WHAT = "T15 (docs/theory.md):"
+APPROACH_WHAT = (T9_WHAT, T10_WHAT, T11_WHAT, T12_WHAT, T15_WHAT)
 """How a liveness finding of the approach check (:func:`approach`) begins: a counterexample to a
 proved theorem, unlike a run that merely missed a target (``str.startswith`` takes the tuple)."""
 SILENT = "hearing nothing while a target emitted"
@@ -369,13 +370,14 @@ TURN = "did not turn by 2 pi u, its random-walk draw"
 
 
 LIVENESS_THEOREMS = theory.STEP_CHECKED["liveness"]
-"""The conclusions (docs/theory.md T9 to T12) whose violations :func:`approach` reports."""
+"""The conclusions (docs/theory.md T9 to T12, T15) whose violations :func:`approach` reports."""
 THEOREM_CHECKS = (*HULL_THEOREMS, *LIVENESS_THEOREMS)
-"""Every theorem a monitor can check step by step (T8, T13 and T14 by :func:`hull`, T9 to T12 by :func:`approach`)."""
+"""Every theorem a monitor can check step by step (T8, T13 and T14 by :func:`hull`, T9 to T12 and T15 by
+:func:`approach`)."""
 
 
 WHAT_OF = {"hull_deadlock": HULL_WHAT, "hull_motion": T13_WHAT, "attract_motion": T14_WHAT, "target_approach": T9_WHAT, "target_search": T10_WHAT, "quiet_search": T11_WHAT,
-           "annulus_keep": T12_WHAT}
+           "annulus_keep": T12_WHAT, "crowd_approach": T15_WHAT}
 """How the finding of each theorem's check begins (its ``what``)."""
 
 
@@ -387,14 +389,16 @@ def theorems_named(what: str) -> tuple[str, ...]:
 def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: int, enc_at: np.ndarray,
              period: tuple[int, ...], offset: tuple[int, ...], episode: int = 0,
              theorems: tuple[str, ...] = LIVENESS_THEOREMS, seed: int | None = None) -> Finding | None:
-    """The first decision of an episode that breaks theorem T9, T10, T11 or T12 (docs/theory.md): a robot
+    """The first decision of an episode that breaks theorem T9, T10, T11, T12 or T15 (docs/theory.md): a robot
     alone with one target, below every threshold, that moved farther from it or stepped along the
     centre of ``Theta_g^att`` without lowering its squared distance by ``kappa``, or one avoiding
     that target alone that ended beyond ``r_g^encap`` (T9); a robot that heard nothing while a target
     emitted and did not step ``d_max``, or, given the run's ``seed``, did not turn by ``2 pi u`` (T10),
     and the same for one that heard no robot or target and read the boundary below ``I_e^safe`` (T11),
     and a robot in the annulus of the one target it hears, below the boundary's threshold, that left the
-    annulus at a decision that was not a fall-back (T12) (:func:`encapverify.sim.approach.check_trace`); only those of ``theorems`` (conclusion ids of
+    annulus at a decision that was not a fall-back (T12), and a robot on the attraction branch hearing one
+    target that moved farther from it at a decision that was not a fall-back (T15)
+    (:func:`encapverify.sim.approach.check_trace`); only those of ``theorems`` (conclusion ids of
     :data:`LIVENESS_THEOREMS`), the ones whose premises the case meets."""
     from encapverify.sim.approach import check_trace
 
@@ -410,6 +414,8 @@ def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: i
         bad += [(t, r, "quiet_short") for t, r in out.quiet_short] + [(t, r, "quiet_turn") for t, r in out.quiet_misturned]
     if "annulus_keep" in theorems:
         bad += [(t, r, "left") for t, r in out.left]
+    if "crowd_approach" in theorems:
+        bad += [(t, r, "receded") for t, r in out.receded]
     bad.sort()
     if not bad:
         return None
@@ -423,7 +429,9 @@ def approach(params: Params, positions: np.ndarray, headings: np.ndarray, end: i
             "quiet_short": f"{T11_WHAT} robot {r}, {QUIET}, did not step d_max",
             "quiet_turn": f"{T11_WHAT} robot {r}, {QUIET}, {TURN}",
             "left": f"{T12_WHAT} robot {r}, in the annulus of the one target it hears and below the boundary's threshold, "
-                    "left the annulus at a decision that was not a fall-back"}[kind]
+                    "left the annulus at a decision that was not a fall-back",
+            "receded": f"{T15_WHAT} robot {r}, on the attraction branch hearing one target, moved farther from it at a "
+                       "decision that was not a fall-back"}[kind]
     return Finding("liveness", episode, t, (r,), f"{what} at step {t}", -1.0)
 
 
@@ -434,7 +442,7 @@ def check_episode(params: Params, positions: np.ndarray, end: int, enc_at: np.nd
     """The conclusions of ``lemmas`` on one recorded episode (safety for the source ``kinds``).
     With ``headings`` (the episode's, from its trace), every episode is also checked against those
     of T8, T13 and T14 named in ``theorems`` (:func:`hull`; T13 and T14 given the run's ``seed``), whose violation
-    is the deadlock finding (before a stall), and against those of T9 to T12 named in ``theorems``
+    is the deadlock finding (before a stall), and against those of T9 to T12 and T15 named in ``theorems``
     (:func:`approach`), whose violation is the liveness finding (before a missed target)."""
     margins: dict[str, float] = {}
     findings: dict[str, Finding | None] = {}

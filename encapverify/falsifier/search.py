@@ -108,7 +108,7 @@ class ShardResult:
     t8_episodes: int = 0
     """Of the counted examples' episodes, how many the deadlock monitor also checked against T8, T13 or T14."""
     t9_t10_episodes: int = 0
-    """Of the counted examples' episodes, how many the liveness monitor also checked against T9 to T12."""
+    """Of the counted examples' episodes, how many the liveness monitor also checked against T9 to T12 and T15."""
 
 
 @dataclass(frozen=True)
@@ -263,7 +263,7 @@ def evaluate(case: Case, lemma: str, kernel: str | None = None,
              kinds: tuple[str, ...] = monitors.SAFETY_KINDS, theorem: bool | tuple[str, ...] = False) -> Evaluation:
     """Simulate a case's episodes and apply the lemma's monitor to each (``theorem``: the monitor
     also checks the lemma's theorems of :data:`encapverify.theory.STEP_CHECKED` on every episode, by its schedule, for
-    cases that meet their premises: T8, T13 and T14 for deadlock, T9 to T12 for liveness; ``True`` checks every
+    cases that meet their premises: T8, T13 and T14 for deadlock, T9 to T12 and T15 for liveness; ``True`` checks every
     theorem of the lemma, a tuple only those conclusion ids).
 
     Safety and deadlock violations are decided by the trajectory up to the violating step,

@@ -1,4 +1,4 @@
-"""Theorems T9 to T12 checked on a trace (docs/theory.md): a robot alone with one target
+"""Theorems T9 to T12 and T15 checked on a trace (docs/theory.md): a robot alone with one target
 approaches it, and one that hears no robot and no target walks at random with full steps.
 
 A decision is *covered* when the robot deciding it is not stopped (Assumption 2), hears no robot,
@@ -17,6 +17,10 @@ at its random-walk heading, the old heading turned by ``2 pi u``.
 T12 is checked at the decisions of robots in the annulus of the one emitting target they hear,
 reading the boundary below ``I_e^safe`` (robots may be heard): a decision that is not a fall-back must
 leave the robot in the annulus; the fall-backs, and those of them that leave it, are counted.
+
+T15 is checked at the decisions of robots that hear one emitting target and no other, with neither static
+threshold firing (robots may be heard): a decision that is not a fall-back must not leave the robot
+farther from that target; the fall-backs that do are listed.
 
 Everything is recomputed from positions, headings and encapsulation steps, with the numpy path's
 reading functions and :func:`numpy_path.triggers`, the rule the controller itself applies.
@@ -112,6 +116,15 @@ class ApproachCheck:
     """Of the annulus decisions, the fall-backs (the attraction branch found no step), which T12 does not cover."""
     exits: tuple[tuple[int, int], ...] = ()
     """Of those fall-backs, the decisions after which the robot was out of ``A_g`` (docs/theory.md R3)."""
+    crowd: int = 0
+    """T15: decisions of robots that hear one emitting target and no other, with neither static threshold
+    firing (the attraction branch), robots heard or not."""
+    receded: tuple[tuple[int, int], ...] = ()
+    """Of those, the decisions that are not fall-backs after which the robot was farther from that target:
+    violations of T15."""
+    crowd_fallbacks: tuple[tuple[int, int], ...] = ()
+    """Of those decisions, the fall-backs after which the robot was farther from the target, which T15 does
+    not cover."""
 
 
 def _alone(setup: Setup, active: np.ndarray, sx: np.ndarray, sy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -153,8 +166,9 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
     from the trace's seed and episode index (docs/algorithm.md section 9), and each silent or quiet
     decision's turn is checked to be exactly ``2 pi u``. Every decision of the episode is recomputed at once.
     Without ``fallbacks``, T12's fall-back test runs only at the annulus decisions after which the
-    robot was out of the annulus: the same violations and exits, found faster, with ``fallbacks``
-    counting only those."""
+    robot was out of the annulus (and, for T15, at the decisions after which it was farther from its
+    target, which are always classified): the same violations and exits, found faster, with
+    ``fallbacks`` counting only those."""
     setup = build(params)
     n = setup.n
     pos, gam = trace.positions[episode], trace.headings[episode]
@@ -214,7 +228,12 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
     r_in, r_out = setup.target_r_safe[gi], setup.target_r_encap[gi]
     ring = (heard == 1) & ~tr.trig_e & (before > r_in) & (before <= r_out)
     out_after = (after <= r_in) | (after > r_out * (1 + DISTANCE_SLACK))
-    classify = ring if fallbacks else ring & out_after
+    # T15: on the attraction branch, hearing that target alone, a decision that is not a fall-back never
+    # takes the robot farther from it, whatever robots it hears
+    crowd = (heard == 1) & ~tr.static
+    away = crowd & (after > before * (1 + DISTANCE_SLACK))
+    in_ring = ring if fallbacks else ring & out_after
+    classify = in_ring | away
     fell = np.zeros(ring.shape, dtype=bool)
     if classify.any():
         zero = np.zeros(int(classify.sum()))
@@ -234,4 +253,5 @@ def check_trace(params: Params, trace: Trace, episode: int = 0, *,
                          int(centred.sum()), pairs(slow), int(silent.sum()), pairs(short),
                          int(toward.sum()), tuple(float(v) for v in bearing[silent]),
                          pairs(misturned), draws, int(quiet.sum()), pairs(quiet_short), pairs(quiet_misturned),
-                         int(ring.sum()), pairs(ring & ~fell & out_after), int(fell.sum()), pairs(fell & out_after))
+                         int(ring.sum()), pairs(ring & ~fell & out_after), int((in_ring & fell).sum()), pairs(ring & fell & out_after),
+                         int(crowd.sum()), pairs(away & ~fell), pairs(away & fell))
