@@ -70,7 +70,7 @@ def _writable_dir(d: Path) -> bool:
     if not os.access(d, os.W_OK | os.X_OK):
         return False
     try:
-        probe = _temp_beside(d / "encapverify-probe")
+        probe = _temp_beside(d / "encapverify-probe", "")
     except OSError:
         return False
     with contextlib.suppress(OSError):
@@ -106,12 +106,12 @@ def check_output(path: StrPath, *, kind: str, inputs: Iterable[StrPath] = (), op
     return p
 
 
-def _temp_beside(dest: Path) -> Path:
-    """A new, empty, hidden file ``.STEM.tmp-XXXXXXXX.SUFFIX`` in ``dest``'s directory (the suffix
-    kept last, so writers that go by it, such as matplotlib, Pillow and NumPy, still do)."""
+def _temp_beside(dest: Path, suffix: str) -> Path:
+    """A new, empty, hidden file ``.STEM.tmp-XXXXXXXX.SUFFIX`` in ``dest``'s directory (``suffix`` kept
+    last, so writers that go by it, such as matplotlib, Pillow and NumPy, still do)."""
     parent = dest.parent
     for _ in range(100):
-        tmp = parent / f".{dest.stem}.tmp-{secrets.token_hex(4)}{dest.suffix}"
+        tmp = parent / f".{dest.stem}.tmp-{secrets.token_hex(4)}{suffix}"
         try:
             fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)  # less the umask, as open(path, "w")
         except FileExistsError:
@@ -152,9 +152,12 @@ def atomic_path(path: StrPath, *, follow: bool = True) -> Iterator[Path]:
     """A temporary path beside ``path`` for a writer that opens files itself (``savefig``,
     ``PillowWriter``, ``numpy.savez``); renamed over ``path`` (over the file a symbolic link
     points to, unless ``follow`` is false) when the block ends normally, removed when it raises
-    (``KeyboardInterrupt`` included), leaving ``path`` untouched."""
+    (``KeyboardInterrupt`` included), leaving ``path`` untouched. The temporary path ends in the
+    suffix of ``path`` as named, not of a link's target, so that the writer chooses its format by the
+    name the command checked and writes the temporary file itself (NumPy would add ``.npz`` to
+    another name, and matplotlib refuses a suffix it does not know)."""
     dest = _target(Path(path)) if follow else Path(path)
-    tmp = _temp_beside(dest)
+    tmp = _temp_beside(dest, Path(path).suffix)
     try:
         yield tmp
         _fsync_file(tmp)
@@ -325,7 +328,7 @@ def output_in(directory: StrPath, name: str, *, option: str | None = None) -> It
     if why is not None:
         raise _refusal(option, directory, d / name, why)
     dest = d / name
-    tmp = _temp_beside(dest)
+    tmp = _temp_beside(dest, dest.suffix)
     try:
         yield tmp
         _fsync_file(tmp)

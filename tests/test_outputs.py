@@ -251,6 +251,34 @@ def test_simulate_animate_interrupted_mid_file(tmp_path: Path, monkeypatch: pyte
     assert _hidden_temps(tmp_path) == []
 
 
+def test_a_named_link_to_a_file_of_another_suffix_gets_the_whole_output(tmp_path: Path) -> None:
+    """``--trace T.npz`` and ``--animate A.gif`` named as symbolic links to files whose names end
+    otherwise (or not at all): the file linked to is replaced by the whole trace or animation, in the
+    format the name asks, and no temporary file is left. (NumPy adds ``.npz`` to a name without it, and
+    matplotlib refuses a suffix it does not know: the temporary file ends in the named suffix.)"""
+    import numpy as np
+
+    data, bare, anim = tmp_path / "data.txt", tmp_path / "bare", tmp_path / "data.npz"
+    for f in (data, bare, anim):
+        f.write_text("user data")
+    (tmp_path / "t.npz").symlink_to(data)
+    (tmp_path / "u.npz").symlink_to(bare)
+    (tmp_path / "a.gif").symlink_to(anim)
+    for trace in ("t.npz", "u.npz"):
+        code, _, err = run("simulate", str(REF), "--episodes", "1", "--steps", "5", "--kernel", "numpy",
+                           "--trace", str(tmp_path / trace))
+        assert code == 0, err
+    for f in (data, bare):
+        with np.load(f) as z:
+            assert z["positions"].shape[:2] == (1, 6)
+    code, _, err = run("simulate", str(REF), "--episodes", "1", "--steps", "3", "--kernel", "numpy",
+                       "--animate", str(tmp_path / "a.gif"))
+    assert code == 0, err
+    assert anim.read_bytes()[:4] == b"GIF8"
+    assert all(p.is_symlink() for p in (tmp_path / "t.npz", tmp_path / "u.npz", tmp_path / "a.gif"))
+    assert _hidden_temps(tmp_path) == []
+
+
 # --------------------------------------------------------------------------------------
 # directories of outputs: the manifest
 
@@ -494,7 +522,7 @@ def test_the_write_probe_leaves_nothing_behind(tmp_path: Path) -> None:
 def test_a_directory_where_the_probe_file_cannot_be_made_is_not_writable(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Whatever the user: the permission bits of ``tmp_path`` allow writing, and a probe that cannot
     be made there (as in ``/proc``) still makes the output refused."""
-    def refuse(dest: Path) -> Path:
+    def refuse(dest: Path, suffix: str) -> Path:
         raise OSError(2, "No such file or directory", str(dest))
 
     monkeypatch.setattr(outputs, "_temp_beside", refuse)
