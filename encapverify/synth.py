@@ -131,8 +131,25 @@ SUGGEST_CHECKS_PER_SECOND = 100
 count, not the clock, so the same file and time limit give the same suggestions."""
 
 
+SYNTH_CHECKS_PER_SECOND = 1000
+""":func:`synthesize` decides at most this many files per second of ``timeout`` (which also limits each
+check): a count, not the clock, so the same file and time limit give the same result, and a search over
+several free keys, whose checks multiply, still ends."""
+
+
 class OutOfChecks(Exception):
     """The oracle decided as many variants as it was allowed to."""
+
+
+class SearchStopped(Exception):
+    """:func:`synthesize` used up its checks (:data:`SYNTH_CHECKS_PER_SECOND` per second of ``timeout``)
+    before it decided the optimum."""
+
+    def __init__(self, checks: int, timeout: float):
+        self.checks = checks
+        super().__init__(f"stopped after deciding {checks} files ({SYNTH_CHECKS_PER_SECOND} per second of "
+                         f"--timeout {timeout:g}) without deciding the optimum: raise --timeout, or free fewer keys "
+                         "(each free key multiplies the checks the others need)")
 
 
 class Oracle:
@@ -405,7 +422,16 @@ def _inner(oracle: Oracle, keys: list[Key], p: Params) -> Params | None:
 def synthesize(params: Params, free: list[str], objective: str, sense: str, *,
                timeout: float = 10.0, rel: Fraction = Fraction(1, 10**12), theory: str = "paper") -> SynthResult:
     """Optimise ``objective`` (one of ``free``) under every premise of ``theory`` (``paper`` or
-    ``corrected``, whose open links no parameter can close)."""
+    ``corrected``, whose open links no parameter can close). :class:`SearchStopped` when that takes more
+    than ``SYNTH_CHECKS_PER_SECOND * timeout`` checks."""
+    oracle = Oracle(timeout, theory, max_calls=max(1, int(SYNTH_CHECKS_PER_SECOND * timeout)))
+    try:
+        return _synthesize(oracle, params, free, objective, sense, rel)
+    except OutOfChecks as exc:
+        raise SearchStopped(exc.args[0], timeout) from None
+
+
+def _synthesize(oracle: Oracle, params: Params, free: list[str], objective: str, sense: str, rel: Fraction) -> SynthResult:
     if sense not in ("maximize", "minimize"):
         raise UsageError(f"sense {sense!r}: use maximize or minimize")
     if objective not in free:
@@ -416,7 +442,6 @@ def synthesize(params: Params, free: list[str], objective: str, sense: str, *,
     keys = [key(params, f) for f in free]
     k = keys[free.index(objective)]
     others = [x for x in keys if x.path != objective]
-    oracle = Oracle(timeout, theory)
     start = _inner(oracle, others, params) if others else (params if oracle.holds(params) else None)
     if start is None:
         hit_up = nearest_feasible(oracle, k, params, 1)

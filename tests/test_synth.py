@@ -229,3 +229,22 @@ def test_suggest_decides_a_number_of_variants_set_by_the_time_limit() -> None:
     assert len(short) - 1 <= 3
     full = synth.suggest(prm)
     assert full and all(s.key for s in full) and any(s.key == "target_defaults.r_encap" for s in full)
+
+
+def test_the_search_is_bounded_by_its_checks_and_stops_with_exit_3(tmp_path):
+    """Each free key multiplies the checks the others need; the search decides at most
+    ``SYNTH_CHECKS_PER_SECOND`` files per second of ``--timeout`` (a count: the same limit gives the same
+    outcome) and then stops with exit 3, writing nothing. The API raises ``SearchStopped``."""
+    ref = load(REF)
+    limit = int(synth.SYNTH_CHECKS_PER_SECOND * 0.05)
+    with pytest.raises(synth.SearchStopped) as info:
+        synth.synthesize(ref, ["robot.d_max", "target_defaults.r_encap"], "robot.d_max", "maximize", timeout=0.05)
+    assert info.value.checks == limit
+    one = synth.synthesize(ref, ["robot.d_max"], "robot.d_max", "maximize", timeout=0.05)   # 39 checks: within 50
+    assert one.evaluations <= limit and one.optimum == synth.synthesize(ref, ["robot.d_max"], "robot.d_max", "maximize").optimum
+    out_file = tmp_path / "out.toml"
+    err = io.StringIO()
+    rc = main(["synth", str(REF), "--free", "robot.d_max,target_defaults.r_encap", "--maximize", "robot.d_max",
+               "--timeout", "0.05", "-o", str(out_file)], io.StringIO(), err)
+    assert rc == 3 and f"stopped after deciding {limit} files" in err.getvalue() and "raise --timeout" in err.getvalue()
+    assert not out_file.exists()

@@ -1,7 +1,8 @@
 """``encapverify synth``: parameters at an exact optimum under every premise of ``check``
 (docs/interface.md section 7; Lemmas V.2, V.3, V.5).
 
-Exit status: 0 a file was synthesised (every check holds in it); 2 bad input.
+Exit status: 0 a file was synthesised (every check holds in it); 2 bad input; 3 the search used up its
+checks (``SYNTH_CHECKS_PER_SECOND`` per second of ``--timeout``) before deciding the optimum.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from typing import Any, TextIO
 
 from encapverify.commands import _args
 from encapverify.errors import UsageError
+from encapverify.synth import SYNTH_CHECKS_PER_SECOND
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -24,7 +26,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     goal.add_argument("--minimize", metavar="KEY", help="the key to minimise (one of --free)")
     parser.add_argument("-o", "--output", metavar="OUT.toml", help="write the synthesised parameter file here")
     parser.add_argument("--format", choices=("text", "json"), default="text")
-    parser.add_argument("--timeout", type=_args.seconds, default=10.0, help="solver time limit per check, seconds")
+    parser.add_argument("--timeout", type=_args.seconds, default=10.0,
+                        help=f"solver time limit per check, seconds; the search decides at most "
+                             f"{SYNTH_CHECKS_PER_SECOND} files per second of it (exit 3 beyond)")
     parser.add_argument("--theory", choices=("paper", "corrected"), default="paper",
                         help="the premises to meet: the paper's (default) or the corrected theory's (docs/theory.md; "
                              "its open links, which no parameter closes, are left out)")
@@ -76,7 +80,11 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     prm = P.load(args.file)
     sense = "maximize" if args.maximize else "minimize"
     objective = args.maximize or args.minimize
-    res = synth.synthesize(prm, free, objective, sense, timeout=args.timeout, theory=args.theory)
+    try:
+        res = synth.synthesize(prm, free, objective, sense, timeout=args.timeout, theory=args.theory)
+    except synth.SearchStopped as exc:
+        err.write(f"encapverify synth: {exc}\n")
+        return 3
     header = (f"Synthesised by `encapverify synth {args.file} --free {','.join(free)} --{sense} {objective}`.\n"
               f"{objective} = {fmt(res.value)}; optimum {res.optimum}"
               + ("" if res.unbounded else (" (attained)" if res.attained else " (not attained: this file is just inside)"
