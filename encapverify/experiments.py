@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from encapverify.errors import UsageError
-from encapverify.params import Noise, Params, Swarm, Target
+from encapverify.params import Noise, Params, Swarm, Target, fmt
 from encapverify.stats import compare_rate, median_interval, order, wilson
 
 EXPERIMENTS = ("noise", "async", "sensors", "required", "scale")
@@ -107,7 +107,7 @@ class ExperimentResult:
         w.writerow([*keys, "episode", "success", "time", "path_length", "collisions_robot", "collisions_target",
                      "collisions_boundary", "encapsulated", "deadlock_steps"])
         for r in self.runs:
-            w.writerow([*(_cell(v) for _, v in r.labels), r.episode, int(r.success), _cell(r.time), f"{r.path_length:.6f}",
+            w.writerow([*(_cell(v) for _, v in r.labels), r.episode, int(r.success), _cell(r.time), _cell(r.path_length),
                         r.collisions["robot"], r.collisions["target"], r.collisions["boundary"], r.encapsulated,
                         r.deadlock_steps])
         return buf.getvalue()
@@ -115,7 +115,7 @@ class ExperimentResult:
     def render_table(self) -> str:
         """The table as aligned text."""
         cols = list(self.columns)
-        cells = [[_cell(row.get(c)) for c in cols] for row in self.table]
+        cells = [[_shown(row.get(c)) for c in cols] for row in self.table]
         widths = [max(len(c), *(len(r[i]) for r in cells)) if cells else len(c) for i, c in enumerate(cols)]
         out = ["  ".join(c.rjust(w) for c, w in zip(cols, widths, strict=True))]
         out.append("  ".join("-" * w for w in widths))
@@ -127,7 +127,16 @@ class ExperimentResult:
         return figure(self)
 
 
+def _shown(v: Any) -> str:
+    """A cell of the text table, for reading: numbers to 6 significant digits (the CSVs carry them whole)."""
+    if isinstance(v, float) and math.isfinite(v) or isinstance(v, Fraction):
+        return f"{float(v):.6g}"
+    return _cell(v)
+
+
 def _cell(v: Any) -> str:
+    """A CSV cell at full precision: a float as its shortest round-trip decimal, an exact number as the
+    shortest decimal that states it (or a fraction), nothing for a missing or non-finite value."""
     if v is None:
         return ""
     if isinstance(v, bool):
@@ -135,9 +144,9 @@ def _cell(v: Any) -> str:
     if isinstance(v, float):
         if not math.isfinite(v):
             return ""
-        return f"{v:.6g}"
+        return repr(v)
     if isinstance(v, Fraction):
-        return f"{float(v):g}"
+        return fmt(v)
     return str(v)
 
 

@@ -266,3 +266,15 @@ def test_noise_findings_split_the_rise_from_robot_collisions(base: params.Params
     found = X._noise(pts, table, tuple(bad), 100)[6]["findings"]
     assert found["noise.no_robot_collisions"]["word"] == "disagrees"
     assert found["noise.static_rise"]["word"] == "agrees"
+
+
+def test_csv_cells_carry_full_precision(base: params.Params) -> None:
+    """The CSVs are machine outputs: every float round-trips (its shortest decimal), every exact label is
+    exact, as in the JSON outputs."""
+    res = X.run("required", base, runs=2, steps=60, seed=3)
+    table = list(csv.DictReader(io.StringIO(res.csv())))
+    n0 = float(table[0]["n0"])
+    assert n0 == res.table[0]["n0"] and len(table[0]["n0"]) > 8      # 6.908148151439099, not 6.90815
+    runs = list(csv.DictReader(io.StringIO(res.runs_csv())))
+    assert [float(r["path_length"]) for r in runs] == [r.path_length for r in res.runs]
+    assert X._cell(Fraction(1, 3)) == "1/3" and X._cell(Fraction(214, 100)) == "2.14" and X._cell(0.1) == "0.1"
