@@ -3,7 +3,9 @@
 
 Floats for drawing only; the verdicts are :mod:`encapverify.checker`'s. Labels are typeset by
 matplotlib's mathtext (no TeX installation needed) in the notation of the reports, and every
-target has a colour and a marker of its own (:func:`target_styles`). The PNG files are
+target design (targets sharing ``r_g^safe``, ``r_g^encap`` and ``n_g`` draw as one, up to
+:data:`MAX_DESIGNS` of them: :func:`target_designs`) has a colour and a marker of its own
+(:func:`target_styles`). The PNG files are
 byte-for-byte reproducible (Agg backend, fixed size and dpi, no software or date metadata).
 """
 
@@ -45,6 +47,31 @@ def target_styles(n: int) -> list[tuple[Any, str, float]]:
 
         colours = [colorsys.hsv_to_rgb(i / n, 0.85, 0.8) for i in range(n)]
     return [(colours[i], TARGET_MARKERS[i % len(TARGET_MARKERS)], max(12.0 - 1.5 * i, 5.0)) for i in range(n)]
+
+
+MAX_DESIGNS = len(TARGET_COLOURS)
+"""At most this many target designs (distinct ``r_g^safe``, ``r_g^encap``, ``n_g``) are drawn in a design
+plot, each with its own colour and legend entry; the title says how many targets are left out."""
+
+
+def target_designs(targets: Any) -> tuple[list[tuple[Any, str]], int]:
+    """The targets grouped by what the design plots draw of them (``r_g^safe``, ``r_g^encap``, ``n_g``), in
+    the order of the file: one representative and a label naming the group's targets for each of the
+    first :data:`MAX_DESIGNS` groups, and how many targets the groups left out hold."""
+    groups: dict[tuple[Any, Any, int], list[Any]] = {}
+    for t in targets:
+        groups.setdefault((t.r_safe, t.r_encap, t.required), []).append(t)
+    shown = list(groups.values())[:MAX_DESIGNS]
+    left = sum(len(g) for g in list(groups.values())[MAX_DESIGNS:])
+    out = []
+    for g in shown:
+        names = ", ".join(t.name for t in g[:3]) + (f", ... ({len(g)} targets)" if len(g) > 3 else "")
+        out.append((g[0], names))
+    return out, left
+
+
+def _left_out(left: int) -> str:
+    return f" ({left} targets of other designs not drawn)" if left else ""
 
 
 def _g(rs: float, r: float, c: float, d: float = 0.0) -> float:
@@ -155,9 +182,10 @@ def _n0_figure(params: Params) -> Any:
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     ax.plot(xs, [n0(x, ell) for x in xs], "-", color="tab:blue",
             label=rf"$n_0 = 2\pi / \arccos(1 - ({BETA_R} + {R_R})^2 / (2 R^2))$")
-    for t, (colour, marker, size) in zip(targets, target_styles(len(targets)), strict=True):
+    designs, left = target_designs(targets)
+    for (t, names), (colour, marker, size) in zip(designs, target_styles(len(designs)), strict=True):
         ax.plot([float(t.r_encap)], [t.required], marker=marker, ms=size, color=colour, ls="none",
-                label=f"{t.name}: ${R_ENCAP}$ = {float(t.r_encap):.4g}, $n_g$ = {t.required}")
+                label=f"{names}: ${R_ENCAP}$ = {float(t.r_encap):.4g}, $n_g$ = {t.required}")
         ax.axvline(float(t.r_safe) + 2 * dm, color=colour, ls="--", lw=0.8)
         ax.axvline(r + 2 * dm + _g(float(t.r_safe), r, c), color=colour, ls=":", lw=1.0)
         ax.plot([float(t.r_safe)], [n0(float(t.r_safe), ell)], "x", color=colour, ms=7)
@@ -167,7 +195,7 @@ def _n0_figure(params: Params) -> Any:
     ax.set_xlabel(f"${R_ENCAP}$")
     ax.set_ylabel("$n_0$")
     ax.set_ylim(0, max(n0(Rmax, ell), max(t.required for t in targets)) * 1.1)
-    ax.set_title(f"Capacity against the annulus radius (${BETA_R} + {R_R}$ = {ell:.4g})")
+    ax.set_title(f"Capacity against the annulus radius (${BETA_R} + {R_R}$ = {ell:.4g}){_left_out(left)}")
     ax.legend(loc="upper left", fontsize=7)
     fig.tight_layout()
     return fig
@@ -193,18 +221,19 @@ def _region_figure(params: Params) -> Any:
     ax.plot(ds, [_g(rs, r, c, 2 * d) for d in ds], color="tab:blue", ls="--", lw=1,
             label="exact limits (zero.unseen.tight, v3.upper.tight)")
     ax.axhline(U, color="tab:blue", ls="--", lw=1)
-    for t, (colour, _marker, _size) in zip(targets, target_styles(len(targets)), strict=True):
+    designs, left = target_designs(targets)
+    for (t, names), (colour, _marker, _size) in zip(designs, target_styles(len(designs)), strict=True):
         ax.axvline((float(t.r_encap) - float(t.r_safe)) / 2, color=colour, ls="-.", lw=1,
-                   label=f"V.5 (2) for {t.name}: ${D_MAX} \\leq ({R_ENCAP} - {R_SAFE_G})/2$")
+                   label=f"V.5 (2) for {names}: ${D_MAX} \\leq ({R_ENCAP} - {R_SAFE_G})/2$")
         if t.required >= 2:
             cap = math.sqrt(2 * float(t.r_encap) ** 2 * (1 - math.cos(2 * math.pi / t.required))) - r
-            ax.axhline(cap, color=colour, ls=":", lw=1, label=f"V.5 (1) for {t.name}: $n_g \\leq n_0$")
+            ax.axhline(cap, color=colour, ls=":", lw=1, label=f"V.5 (1) for {names}: $n_g \\leq n_0$")
     ax.plot([dm], [beta], "k*", ms=12, label=f"this file: ${D_MAX}$ = {dm:.4g}, ${BETA_R}$ = {beta:.4g}")
     ax.set_xlim(0, dtop)
     ax.set_ylim(min(g0, beta) * 0.9, max(U, beta) * 1.05)
     ax.set_xlabel(f"${D_MAX}$")
     ax.set_ylabel(f"${BETA_R}$")
-    ax.set_title(f"Feasible $({D_MAX}, {BETA_R})$")
+    ax.set_title(f"Feasible $({D_MAX}, {BETA_R})${_left_out(left)}")
     ax.legend(loc="lower right", fontsize=7)
     fig.tight_layout()
     return fig

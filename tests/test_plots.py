@@ -46,3 +46,38 @@ def test_curves_match_the_exact_values():
     assert plots.n0(1.0, 3.0) == 1.0
     # n_0 grows with R: more robots fit on a larger circle
     assert plots.n0(3.0, 1.88) > plots.n0(2.14, 1.88)
+
+
+def test_targets_of_one_design_draw_as_one_and_at_most_max_designs_are_drawn():
+    """Targets sharing r_g^safe, r_g^encap and n_g draw as one legend entry naming them; past
+    MAX_DESIGNS designs the rest are left out and counted in the titles (a file of many targets gives
+    readable plots in bounded time)."""
+    from encapverify.params import loads
+
+    text = REF.read_text()
+    start = text.index("[[targets]]")
+    end = text.index("\n[", start + 5)
+    block = text[start:end]
+    many = [block.replace('name = "t1"', f'name = "s{k}"').replace("center = [10.0, 10.0]", f"center = [{2 + k}.0, 10.0]")
+            for k in range(12)]
+    assert all('name = "s' in b for b in many)
+    other = [b.rstrip("\n") + f"\nr_encap = {2.2 + k / 10:.1f}\n" for k, b in enumerate(many)]
+    same = loads(text[:start] + "\n".join(many) + text[end:], "same.toml")
+    designs, left = plots.target_designs(same.targets)
+    assert left == 0 and len(designs) == 1 and designs[0][1] == "s0, s1, s2, ... (12 targets)"
+    mixed = loads(text[:start] + "\n".join(other) + text[end:], "mixed.toml")
+    designs, left = plots.target_designs(mixed.targets)
+    assert len(designs) == plots.MAX_DESIGNS and left == 12 - plots.MAX_DESIGNS
+    assert [t.name for t, _ in designs] == [f"s{k}" for k in range(plots.MAX_DESIGNS)]
+    figs = dict(plots.design_figures(mixed))
+    import matplotlib.pyplot as plt
+
+    try:
+        for name in ("n0_vs_r_encap.png", "feasible_dmax_beta.png"):
+            ax = figs[name].axes[0]
+            assert f"({12 - plots.MAX_DESIGNS} targets of other designs not drawn)" in ax.get_title()
+        labels = figs["n0_vs_r_encap.png"].axes[0].get_legend_handles_labels()[1]
+        assert sum("$n_g$ =" in lab for lab in labels) == plots.MAX_DESIGNS
+    finally:
+        for f in figs.values():
+            plt.close(f)
