@@ -232,7 +232,7 @@ def _exponential(s: Fraction, c: Fraction, beta: Fraction) -> Monotonicity:
         return Monotonicity(VIOLATED, f"strength = 0, so B(d) = 0 for every d: B({_val(w)}) = 0", w, method="closed form")
     # s/c < 0: B' > 0, B increases to B(beta) = 0, so B < 0 inside.
     approx = float(s) * (math.exp(-float(w) / float(c)) - math.exp(-float(beta) / float(c)))
-    return Monotonicity(VIOLATED, f"{base} > 0 since strength/scale = {_val(s / c)} < 0 (the law increases, e.g. scale < 0), and B(beta) = 0, so B < 0 inside: B({_val(w)}) = strength*(exp(-{_val(w / c)}) - exp(-{_val(beta / c)})) ~ {approx:.6g} < 0", w, method="closed form")
+    return Monotonicity(VIOLATED, f"{base} > 0 since strength/scale = {_val(s / c)} < 0 (the law increases, e.g. scale < 0), and B(beta) = 0, so B < 0 inside: B({_val(w)}) = strength*(exp({_val(-w / c)}) - exp({_val(-beta / c)})) ~ {approx:.6g} < 0", w, method="closed form")
 
 
 # --------------------------------------------------------------------------------------

@@ -103,6 +103,9 @@ def test_builtin_reasons_state_the_derivative() -> None:
     assert "B'(d) = -strength/beta < 0" in monotone(law("linear"), Fraction(2)).reason
     assert "exp(-d/scale)" in monotone(law("exponential", 1, 3), Fraction(2)).reason
     assert "strength = -1 <= 0" in monotone(law("linear", -1), Fraction(2)).reason
+    # a negative scale: the witness's exponents are written with one sign, exp(0.5), never exp(--0.5)
+    why = monotone(law("exponential", 1, -2), Fraction(2)).reason
+    assert "strength*(exp(0.5) - exp(1))" in why and "--" not in why
 
 
 def test_law_sympy_matches_interface_formulas() -> None:
