@@ -3,9 +3,8 @@
 
 Floats for drawing only; the verdicts are :mod:`encapverify.checker`'s. Labels are typeset by
 matplotlib's mathtext (no TeX installation needed) in the notation of the reports, and every
-target design (targets sharing ``r_g^safe``, ``r_g^encap`` and ``n_g`` draw as one, up to
-:data:`MAX_DESIGNS` of them: :func:`target_designs`) has a colour and a marker of its own
-(:func:`target_styles`). The PNG files are
+target (past :data:`MAX_DESIGNS` targets, every target design: :func:`target_designs`) has a colour and
+a marker of its own (:func:`target_styles`). The PNG files are
 byte-for-byte reproducible (Agg backend, fixed size and dpi, no software or date metadata).
 """
 
@@ -50,14 +49,19 @@ def target_styles(n: int) -> list[tuple[Any, str, float]]:
 
 
 MAX_DESIGNS = len(TARGET_COLOURS)
-"""At most this many target designs (distinct ``r_g^safe``, ``r_g^encap``, ``n_g``) are drawn in a design
-plot, each with its own colour and legend entry; the title says how many targets are left out."""
+"""At most this many targets are drawn one by one in a design plot, each with its own colour and legend
+entry; past that, targets sharing ``r_g^safe``, ``r_g^encap`` and ``n_g`` draw as one design, at most this
+many designs, and the title says how many targets are left out."""
 
 
 def target_designs(targets: Any) -> tuple[list[tuple[Any, str]], int]:
-    """The targets grouped by what the design plots draw of them (``r_g^safe``, ``r_g^encap``, ``n_g``), in
-    the order of the file: one representative and a label naming the group's targets for each of the
-    first :data:`MAX_DESIGNS` groups, and how many targets the groups left out hold."""
+    """What the design plots draw of the targets, with a label each, and how many targets they leave out:
+    every target on its own when there are at most :data:`MAX_DESIGNS`; otherwise the targets grouped by
+    what the plots draw of them (``r_g^safe``, ``r_g^encap``, ``n_g``), in the order of the file, one
+    representative and a label naming the group's targets for each of the first :data:`MAX_DESIGNS`
+    groups."""
+    if len(targets) <= MAX_DESIGNS:
+        return [(t, t.name) for t in targets], 0
     groups: dict[tuple[Any, Any, int], list[Any]] = {}
     for t in targets:
         groups.setdefault((t.r_safe, t.r_encap, t.required), []).append(t)

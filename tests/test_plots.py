@@ -49,9 +49,9 @@ def test_curves_match_the_exact_values():
 
 
 def test_targets_of_one_design_draw_as_one_and_at_most_max_designs_are_drawn():
-    """Targets sharing r_g^safe, r_g^encap and n_g draw as one legend entry naming them; past
-    MAX_DESIGNS designs the rest are left out and counted in the titles (a file of many targets gives
-    readable plots in bounded time)."""
+    """Past MAX_DESIGNS targets, targets sharing r_g^safe, r_g^encap and n_g draw as one legend entry
+    naming them, and past MAX_DESIGNS designs the rest are left out and counted in the titles (a file of
+    many targets gives readable plots in bounded time); a few targets are each drawn on their own."""
     from encapverify.params import loads
 
     text = REF.read_text()
@@ -65,6 +65,8 @@ def test_targets_of_one_design_draw_as_one_and_at_most_max_designs_are_drawn():
     same = loads(text[:start] + "\n".join(many) + text[end:], "same.toml")
     designs, left = plots.target_designs(same.targets)
     assert left == 0 and len(designs) == 1 and designs[0][1] == "s0, s1, s2, ... (12 targets)"
+    few = loads(text[:start] + "\n".join(many[:3]) + text[end:], "few.toml")
+    assert plots.target_designs(few.targets) == ([(t, t.name) for t in few.targets], 0)
     mixed = loads(text[:start] + "\n".join(other) + text[end:], "mixed.toml")
     designs, left = plots.target_designs(mixed.targets)
     assert len(designs) == plots.MAX_DESIGNS and left == 12 - plots.MAX_DESIGNS
