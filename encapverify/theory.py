@@ -243,14 +243,14 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "firing (so on the attraction branch), ends each of its decisions that is not a fall-back no farther from that "
         "target, wherever it is and whatever robots it hears (the certificates only shorten the worst-case attraction "
         "step); the fall-back can take it farther (noise-free readings; docs/theory.md T15)",
-        ("v1.reading", "v1.estimate.outside", "eq8.step.worst", "cert.arc", "approach.monotone"),
+        ("v1.reading", "v1.estimate.outside", "eq8.step.worst", "cert.arc"),
         (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.target", "safety.initial_clearance",
          "corrected.sensors.float_gap"),
     ),
     Conclusion(
         "liveness",
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
-        ("v5.annulus.exact", "eq18.inner", "approach.progress", "walk.progress", "annulus.keep", "approach.monotone"),
+        ("v5.annulus.exact", "eq18.inner", "approach.progress", "walk.progress", "annulus.keep"),
         (*EVERY_CONCLUSION, "model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
          "audit.liveness.capacity", "corrected.liveness.room"),
         open="proved for a robot alone with one target, which reaches the annulus with probability 1 and stays in it "

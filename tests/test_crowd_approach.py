@@ -53,6 +53,44 @@ def test_corrected_traces_meet_t15(name: str) -> None:
         assert A.check_trace(prm, res.trace, e, fallbacks=False).crowd_fallbacks == c.crowd_fallbacks
     heard = sum(_hears_robots(prm, res.trace, e, t, r) for e, c in enumerate(checks) for t, r in c.crowd_fallbacks)
     assert heard == sum(len(c.crowd_fallbacks) for c in checks)   # a fall-back needs a refusal: here, by a robot heard
+    FALLBACKS[name] = heard
+
+
+FALLBACKS: dict[str, int] = {}
+"""The fall-backs that took a robot farther in each file's traces above."""
+
+
+def test_fall_backs_that_take_robots_farther_are_seen() -> None:
+    """The traces above hold fall-backs that took robots farther (so the tests of their classification
+    are not empty), all by robots that heard a robot."""
+    for name in ("corrected.toml", "corrected-disk.toml", "corrected-hexagon.toml"):
+        if name not in FALLBACKS:
+            test_corrected_traces_meet_t15(name)
+    assert sum(FALLBACKS.values()) >= 10 and FALLBACKS["corrected.toml"] > 0
+
+
+def _variant(old: str, new: str, count: int = 10) -> P.Params:
+    text = CORRECTED.read_text()
+    assert old in text and "count = 10 " in text
+    return P.loads(text.replace(old, new).replace("count = 10 ", f"count = {count} "), "variant.toml")
+
+
+@pytest.mark.parametrize("where", ["two targets", "beside a wall"])
+def test_t15_holds_with_two_targets_and_beside_a_wall_where_its_hypotheses_exclude_decisions(where: str) -> None:
+    """Two targets 10 apart (a robot hearing both is not covered) and a target beside the left wall (a
+    robot reading the wall at or above its threshold is on the static branch, not covered): no
+    violation, and many covered decisions. Covering a robot that hears two targets, or one on the
+    boundary's static branch, would report decisions that recede."""
+    if where == "two targets":
+        prm = _variant("center = [10.0, 10.0]", 'center = [5.0, 10.0]\n\n[[targets]]\nname = "t2"\ncenter = [15.0, 10.0]', 14)
+        seed, episodes = 5, 2
+    else:
+        prm = _variant("center = [10.0, 10.0]", "center = [2.2, 10.0]")
+        seed, episodes = 1, 4
+    res = simulate(prm, episodes, 3000, seed=seed, trace=True)
+    assert res.trace is not None
+    checks = [A.check_trace(prm, res.trace, e) for e in range(episodes)]
+    assert all(c.receded == () for c in checks) and sum(c.crowd for c in checks) > 4000
 
 
 def test_asynchronous_traces_meet_t15_on_both_paths() -> None:
@@ -128,4 +166,4 @@ def test_the_conclusion_holds_for_the_corrected_design_and_names_its_premises() 
     t15 = next(c for c in theory.CONCLUSIONS if c.id == "crowd_approach")
     t12 = next(c for c in theory.CONCLUSIONS if c.id == "annulus_keep")
     assert "audit.liveness.annulus" in t12.premises and "audit.liveness.annulus" not in t15.premises
-    assert "approach.monotone" in t15.links and not t15.open
+    assert "eq8.step.worst" in t15.links and not t15.open

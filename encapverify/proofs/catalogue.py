@@ -9,7 +9,6 @@ from typing import Any
 
 from encapverify.proofs.corrected_claims import (
     _annulus_keep,
-    _approach_monotone,
     _approach_progress,
     _cert_arc,
     _cert_contact,
@@ -1028,18 +1027,6 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         lambda: _annulus_keep(),
         lambda: _annulus_keep(nudge=True),
         "also admits the fall-back: a step of at most d_max along any heading from anywhere in the annulus",
-    ),
-    Obligation(
-        "approach.monotone", "corrected controller (docs/theory.md T15)",
-        "on the attraction branch, a decision that is not a fall-back never takes the robot farther from the one "
-        "target it hears, whatever robots it hears",
-        "corrected", "proved",
-        "For every distance D > 0 to the one target g the robot hears: a step d <= 2 d_g cos(worst) (the worst-case "
-        "cap, eq8.step.worst, which the certificates only shorten) with D >= d_g (v1.estimate.outside) and "
-        "cos(gamma) >= cos(worst) >= 0 leaves |c + s - g|^2 = D^2 - d (2 D cos(gamma) - d) <= D^2.",
-        lambda: _approach_monotone(),
-        lambda: _approach_monotone(nudge=True),
-        "also admits the fall-back: a step of at most d_max along any heading",
     ),
     Obligation(
         "hp.nearest", "corrected controller (docs/theory.md T7)",

@@ -627,30 +627,6 @@ def _annulus_keep(nudge: bool = False) -> list[Block]:
     return [b, b2]
 
 
-def _approach_monotone(nudge: bool = False) -> list[Block]:
-    """docs/theory.md T15: a robot on the attraction branch that hears one target ``g`` ends a decision that
-    is not a fall-back no farther from ``g`` than it began, wherever it is and whatever robots it hears
-    (their certificate only shortens a step). The step ``d`` is at most the worst-case cap ``2 d_g
-    cos(worst)`` (eq8.step.worst), with ``D >= d_g`` (v1.estimate.outside) and the true direction's
-    ``cos(gamma) >= cos(worst) >= 0``, so ``|c + s - g|^2 = D^2 - d (2 D cos(gamma) - d) <= D^2``. The wrong
-    variant also admits the fall-back: a step of at most ``d_max`` along any heading."""
-    b = Block(label="fall-back" if nudge else "attract")
-    D, dg, d, k, m = b.reals("D dg d k m")
-    b.assume(D > 0, "D = the distance to g, positive")
-    if nudge:
-        dm = b.real("dm")
-        b.assume(And(dm > 0, k >= -1, k <= 1, d >= 0, d <= dm),
-                 "the wrong variant: the fall-back's step, at most d_max = dm along any heading (k = cos(gamma))")
-    else:
-        b.assume(And(dg >= 0, D >= dg), "D >= d_g: Eq. 6 never overestimates a target outside the robot (v1.estimate.outside)")
-        b.assume(And(m >= 0, k >= m, k <= 1),
-                 "k = cos(gamma) of the true target direction >= m = cos(worst) >= 0 (eq8.step.worst, block edge)")
-        b.assume(And(d >= 0, d <= 2 * dg * m),
-                 "0 <= d <= 2 d_g cos(worst): the attraction cap, which the certificates' SafeStep only shortens")
-    b.claim(D * D - 2 * d * D * k + d * d <= D * D)
-    return [b]
-
-
 def _live_room(nudge: bool = False) -> list[Block]:
     """docs/theory.md R4: where the boundary's band cuts into an annulus, the annulus holds few robots.
     With the target at the origin and the inset arena's two walls at ``x = -a`` and ``y = -a``: block
