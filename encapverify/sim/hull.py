@@ -179,9 +179,11 @@ def stopped_before(setup: Setup, trace: Trace, episode: int, t: int) -> np.ndarr
     return out
 
 
-def emitting_before(trace: Trace, episode: int, t: int) -> np.ndarray:
-    """The targets still emitting when step ``t`` is decided: not encapsulated at a step before ``t``."""
-    return np.array([not (0 <= s < t) for s in trace.encapsulated_at[episode]], dtype=bool)
+def emitting_before(trace: Trace, episode: int, t: int | np.ndarray) -> np.ndarray:
+    """The targets still emitting when step ``t`` is decided: not encapsulated at a step before ``t``
+    (``(m,)``; for an array of steps, one row per step)."""
+    enc = np.asarray(trace.encapsulated_at[episode])
+    return ~((enc >= 0) & (enc < np.asarray(t)[..., None]))
 
 
 def _quiet(setup: Setup, trace: Trace, episode: int, robots: np.ndarray) -> np.ndarray:
@@ -193,9 +195,7 @@ def _quiet(setup: Setup, trace: Trace, episode: int, robots: np.ndarray) -> np.n
     if t.size:
         pos, gam = trace.positions[episode, t - 1, r], trace.headings[episode, t - 1, r]
         sx, sy = NP.sensor_points(setup, pos[:, 0], pos[:, 1], gam)
-        enc = np.asarray(trace.encapsulated_at[episode])
-        active = ~((enc[None] >= 0) & (enc[None] < t[:, None]))      # emitting_before, for each decision's step
-        zg, gdom = NP.target_readings(setup, active, sx, sy)
+        zg, gdom = NP.target_readings(setup, emitting_before(trace, episode, t), sx, sy)
         tr = NP.triggers(setup, zg, gdom, NP.boundary_readings(setup, sx, sy))
         out[t, r] = ~tr.trig_e & (tr.Zg == 0)
     return out
