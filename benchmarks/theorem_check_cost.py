@@ -55,7 +55,7 @@ def main() -> None:
     corner = [[w + g * i, w + g * j, 0.7 * (i + 5 * j) + 0.1] for j in range(2) for i in range(5)]
     runs = [("T8,T13,T14", "deadlock", "random", text, 1000),
             ("T8,T13,T14", "deadlock", "corner", text.replace("[swarm]\n", f"[swarm]\ninitial = {corner}\n", 1), 1000),
-            ("T9-T12", "liveness", "random", text, 3000)]
+            ("T9-T12,T15", "liveness", "random", text, 3000)]
     print(f"{'check':<10} {'start':<7} {'cases':>5} {'episodes':>8} {'without s':>9} {'with s':>7} {'ratio':>6}")
     for check, lemma, start, body, steps in runs:
         base = P.with_controller_preset(P.loads(body, str(FILE)), "corrected")
