@@ -607,8 +607,7 @@ class _Context:
             why = geometry.polygon_problem(env.vertices)
             if why:
                 problems.append(f"environment.vertices: {why}")
-                fixes.append("reverse the order of environment.vertices: they are listed clockwise" if why == geometry.CLOCKWISE
-                             else "list the vertices of a convex polygon counter-clockwise")
+                fixes.append(geometry.polygon_repair(env.vertices))
         if r.r_safe < 2 * r.radius:
             problems.append(f"robot.r_safe = {fmt(r.r_safe)} < 2 r_r = {fmt(2 * r.radius)}")
             fixes.append(f"robot.r_safe = {fmt(r.r_safe)} must be >= 2 r_r = {fmt(2 * r.radius)}")

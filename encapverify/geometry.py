@@ -82,6 +82,27 @@ def polygon_problem(vertices: tuple[Point, ...]) -> str | None:
     return None
 
 
+def polygon_repair(vertices: tuple[Point, ...]) -> str:
+    """What to change in a vertex list that :func:`polygon_problem` refuses: drop a vertex that repeats
+    its predecessor or lies on the segment between its neighbours (the polygon is the same without it),
+    reverse a clockwise list, else list a convex polygon counter-clockwise."""
+    n = len(vertices)
+    if n >= 3:
+        for i in range(n):
+            if vertices[i] == vertices[(i + 1) % n]:
+                return f"remove vertex {(i + 1) % n} of environment.vertices: it repeats vertex {i}"
+        vs, _ = scaled(vertices)
+        for i in range(n):
+            a, b, c = vs[i - 1], vs[i], vs[(i + 1) % n]
+            turn = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+            if turn == 0 and (b[0] - a[0]) * (c[0] - b[0]) + (b[1] - a[1]) * (c[1] - b[1]) > 0:
+                return (f"remove vertex {i} of environment.vertices: it lies on the segment from vertex {(i - 1) % n} "
+                        f"to vertex {(i + 1) % n}, so the polygon is the same without it")
+    if polygon_problem(vertices) == CLOCKWISE:
+        return "reverse the order of environment.vertices: they are listed clockwise"
+    return "list the vertices of a convex polygon counter-clockwise"
+
+
 def scaled(points: tuple[Point, ...] | list[Point]) -> tuple[list[tuple[int, int]], int]:
     """The points as integers ``(X, Y) = D (x, y)`` with ``D`` the least common denominator of
     their coordinates (a power of ten for decimals), for fast exact arithmetic."""

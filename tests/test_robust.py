@@ -277,6 +277,26 @@ def _polygon(reference_text: str, vertices: str) -> str:
                                   f'shape = "polygon"\nvertices = {vertices}')
 
 
+@pytest.mark.parametrize(("vertices", "repair", "fixed"), [
+    ("[[0.0, 0.0], [10.0, 0.0], [20.0, 0.0], [20.0, 20.0], [0.0, 20.0]]",
+     "remove vertex 1 of environment.vertices: it lies on the segment from vertex 0 to vertex 2, so the polygon is the same without it",
+     "[[0.0, 0.0], [20.0, 0.0], [20.0, 20.0], [0.0, 20.0]]"),
+    ("[[0.0, 0.0], [20.0, 0.0], [20.0, 20.0], [20.0, 20.0], [0.0, 20.0]]",
+     "remove vertex 3 of environment.vertices: it repeats vertex 2", "[[0.0, 0.0], [20.0, 0.0], [20.0, 20.0], [0.0, 20.0]]"),
+    ("[[0.0, 0.0], [20.0, 0.0], [20.0, 20.0], [0.0, 20.0], [0.0, 0.0]]",
+     "remove vertex 0 of environment.vertices: it repeats vertex 4", "[[20.0, 0.0], [20.0, 20.0], [0.0, 20.0], [0.0, 0.0]]"),
+    ("[[0.0, 0.0], [20.0, 0.0], [10.0, 10.0], [20.0, 20.0], [0.0, 20.0]]",
+     "list the vertices of a convex polygon counter-clockwise", None),
+], ids=["collinear", "repeated", "closed", "concave"])
+def test_a_polygon_repair_names_the_vertex_to_remove(reference_text: str, vertices: str, repair: str, fixed: str | None) -> None:
+    """A vertex on the segment between its neighbours, or one repeating its predecessor, is named in the
+    repair, and the list without it holds; a concave list gets the general repair."""
+    res = check_params(params.loads(_polygon(reference_text, vertices), "poly.toml"))
+    assert res.by_id("model.geometry").verdict == Verdict.VIOLATED and res.by_id("model.geometry").repair == repair
+    if fixed is not None:
+        assert check_params(params.loads(_polygon(reference_text, fixed), "fixed.toml")).by_id("model.geometry").verdict == Verdict.HOLDS
+
+
 def test_a_clockwise_polygon_is_called_clockwise(reference_text: str) -> None:
     text = _polygon(reference_text, "[[0.0, 0.0], [0.0, 20.0], [20.0, 20.0], [20.0, 0.0]]")
     assert "polygon" in text
