@@ -139,6 +139,8 @@ def _cell(v: Any) -> str:
     shortest decimal that states it (or a fraction), nothing for a missing or non-finite value."""
     if v is None:
         return ""
+    if isinstance(v, np.generic):
+        v = v.item()                     # a NumPy scalar, as the Python number it holds
     if isinstance(v, bool):
         return "1" if v else "0"
     if isinstance(v, float):

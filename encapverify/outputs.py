@@ -157,7 +157,8 @@ def atomic_path(path: StrPath, *, follow: bool = True) -> Iterator[Path]:
     name the command checked and writes the temporary file itself (NumPy would add ``.npz`` to
     another name, and matplotlib refuses a suffix it does not know)."""
     dest = _target(Path(path)) if follow else Path(path)
-    tmp = _temp_beside(dest, Path(path).suffix)
+    name = Path(path).name
+    tmp = _temp_beside(dest, name[name.rindex("."):] if "." in name else "")   # ".npz" too, which has no Path.suffix
     try:
         yield tmp
         _fsync_file(tmp)

@@ -75,7 +75,8 @@ def target_designs(targets: Any) -> tuple[list[tuple[Any, str]], int]:
 
 
 def _left_out(left: int) -> str:
-    return f" ({left} targets of other designs not drawn)" if left else ""
+    """The title's second line when targets are left out."""
+    return f"\n({left} target{'s' if left > 1 else ''} of other designs not drawn)" if left else ""
 
 
 def _g(rs: float, r: float, c: float, d: float = 0.0) -> float:

@@ -10,6 +10,7 @@ from dataclasses import replace
 from fractions import Fraction
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from encapverify import experiments as X
@@ -278,3 +279,4 @@ def test_csv_cells_carry_full_precision(base: params.Params) -> None:
     runs = list(csv.DictReader(io.StringIO(res.runs_csv())))
     assert [float(r["path_length"]) for r in runs] == [r.path_length for r in res.runs]
     assert X._cell(Fraction(1, 3)) == "1/3" and X._cell(Fraction(214, 100)) == "2.14" and X._cell(0.1) == "0.1"
+    assert (X._cell(np.float64(0.1)), X._cell(np.bool_(True)), X._cell(np.int64(7))) == ("0.1", "1", "7")

@@ -279,6 +279,22 @@ def test_a_named_link_to_a_file_of_another_suffix_gets_the_whole_output(tmp_path
     assert _hidden_temps(tmp_path) == []
 
 
+
+def test_a_file_named_only_by_its_suffix_gets_the_whole_output(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``--trace .npz`` and ``--animate .gif``: names the suffix check accepts, which ``Path.suffix`` reads as
+    no suffix at all; the files get the whole trace and animation, and no temporary file is left."""
+    import numpy as np
+
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run("simulate", str(REF), "--episodes", "1", "--steps", "3", "--kernel", "numpy",
+                       "--trace", ".npz", "--animate", ".gif")
+    assert code == 0, err
+    with np.load(tmp_path / ".npz") as z:
+        assert z["positions"].shape[:2] == (1, 4)
+    assert (tmp_path / ".gif").read_bytes()[:4] == b"GIF8"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".gif", ".npz"]
+
+
 # --------------------------------------------------------------------------------------
 # directories of outputs: the manifest
 

@@ -77,7 +77,7 @@ def test_targets_of_one_design_draw_as_one_and_at_most_max_designs_are_drawn():
     try:
         for name in ("n0_vs_r_encap.png", "feasible_dmax_beta.png"):
             ax = figs[name].axes[0]
-            assert f"({12 - plots.MAX_DESIGNS} targets of other designs not drawn)" in ax.get_title()
+            assert ax.get_title().endswith(f"\n({12 - plots.MAX_DESIGNS} targets of other designs not drawn)")
         labels = figs["n0_vs_r_encap.png"].axes[0].get_legend_handles_labels()[1]
         assert sum("$n_g$ =" in lab for lab in labels) == plots.MAX_DESIGNS
     finally:
