@@ -42,8 +42,10 @@ def test_the_ring_meets_every_premise_liveness_declares_and_cannot_reach_the_ann
     prm = ring()
     res = check_params(prm, theory="corrected")
     declared = next(c for c in theory.CONCLUSIONS if c.id == "liveness").premises
-    mine = [c for c in (*res.checks, *res.audit, *res.corrected) if any(c.id == q or c.id.startswith(q + ".") for q in declared)]
-    assert len(mine) >= len(declared) and all(c.verdict == Verdict.HOLDS for c in mine)
+    every = (*res.checks, *res.audit, *res.corrected)
+    for q in declared:      # each declared premise is decided, and holds
+        mine = [c for c in every if c.id == q or c.id.startswith(q + ".")]
+        assert mine and all(c.verdict == Verdict.HOLDS for c in mine), q
     shrink = float(prm.robot.r_safe) / (2 * math.sin(math.pi / N))
     assert float(prm.targets[0].r_encap) < shrink < RADIUS
 
