@@ -62,13 +62,12 @@ def polygon_problem(vertices: tuple[Point, ...]) -> str | None:
     n = len(vertices)
     if n < 3:
         return f"a polygon needs at least 3 vertices, got {n}"
-    for i in range(n):
-        if vertices[i] == vertices[(i + 1) % n]:
-            return f"vertices {i} and {(i + 1) % n} coincide"
+    i = _repeated(vertices)
+    if i is not None:
+        return f"vertices {i} and {(i + 1) % n} coincide"
     vs, _ = scaled(vertices)
     for i in range(n):
-        a, b, c = vs[i - 1], vs[i], vs[(i + 1) % n]
-        turn = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        turn, _ahead = _turn(vs, i)
         if turn <= 0:
             if _turns(vs[::-1]) == 1:
                 return CLOCKWISE
@@ -88,19 +87,32 @@ def polygon_repair(vertices: tuple[Point, ...]) -> str:
     reverse a clockwise list, else list a convex polygon counter-clockwise."""
     n = len(vertices)
     if n >= 3:
-        for i in range(n):
-            if vertices[i] == vertices[(i + 1) % n]:
-                return f"remove vertex {(i + 1) % n} of environment.vertices: it repeats vertex {i}"
+        i = _repeated(vertices)
+        if i is not None:
+            return f"remove vertex {(i + 1) % n} of environment.vertices: it repeats vertex {i}"
         vs, _ = scaled(vertices)
         for i in range(n):
-            a, b, c = vs[i - 1], vs[i], vs[(i + 1) % n]
-            turn = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-            if turn == 0 and (b[0] - a[0]) * (c[0] - b[0]) + (b[1] - a[1]) * (c[1] - b[1]) > 0:
+            if _turn(vs, i) == (0, True):
                 return (f"remove vertex {i} of environment.vertices: it lies on the segment from vertex {(i - 1) % n} "
                         f"to vertex {(i + 1) % n}, so the polygon is the same without it")
     if polygon_problem(vertices) == CLOCKWISE:
         return "reverse the order of environment.vertices: they are listed clockwise"
     return "list the vertices of a convex polygon counter-clockwise"
+
+
+def _repeated(vertices: tuple[Point, ...]) -> int | None:
+    """The first ``i`` whose vertex the next one repeats, or ``None``."""
+    n = len(vertices)
+    return next((i for i in range(n) if vertices[i] == vertices[(i + 1) % n]), None)
+
+
+def _turn(vs: list[tuple[int, int]], i: int) -> tuple[int, bool]:
+    """At vertex ``i`` of the integer path ``vs``: the cross product of the edge into it and the next
+    vertex (positive: a left turn), and whether the edge out of it goes on forward (a positive dot
+    product), as it does where vertex ``i`` lies between its neighbours."""
+    a, b, c = vs[i - 1], vs[i], vs[(i + 1) % len(vs)]
+    turn = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    return turn, (b[0] - a[0]) * (c[0] - b[0]) + (b[1] - a[1]) * (c[1] - b[1]) > 0
 
 
 def scaled(points: tuple[Point, ...] | list[Point]) -> tuple[list[tuple[int, int]], int]:
