@@ -6,7 +6,9 @@ liveness monitor, and through the checker's verdict for the conclusion."""
 
 from __future__ import annotations
 
+import functools
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -38,35 +40,37 @@ def _sensor_angle() -> P.Params:
     return P.loads(text.replace('preset = "corrected"', 'preset = "corrected"\nattract_angle = "sensor"'), "sensor.toml")
 
 
-@pytest.mark.parametrize("name", ["corrected.toml", "corrected-disk.toml", "corrected-hexagon.toml"])
+FILES = ("corrected.toml", "corrected-disk.toml", "corrected-hexagon.toml")
+
+
+@functools.cache
+def _traced(name: str) -> tuple[P.Params, Any, list[A.ApproachCheck]]:
+    """6 episodes of seed 4 of ``examples/NAME`` with each episode's check (once per process)."""
+    prm = P.load(EXAMPLES / name)
+    res = simulate(prm, 6, 3000, seed=4, trace=True)
+    assert res.trace is not None
+    return prm, res.trace, [A.check_trace(prm, res.trace, e) for e in range(6)]
+
+
+@pytest.mark.parametrize("name", FILES)
 def test_corrected_traces_meet_t15(name: str) -> None:
     """No decision T15 covers, robots heard or not, takes a robot farther from its target; T15 covers
     more decisions than T9 (robots alone); and fall-backs that do take robots farther are listed apart,
     the same with the monitor's faster classification."""
-    prm = P.load(EXAMPLES / name)
-    res = simulate(prm, 6, 3000, seed=4, trace=True)
-    assert res.trace is not None
-    checks = [A.check_trace(prm, res.trace, e) for e in range(6)]
+    prm, trace, checks = _traced(name)
     assert all(c.receded == () for c in checks)
     assert sum(c.crowd for c in checks) > 1.2 * sum(c.covered for c in checks) > 1000
     for e, c in enumerate(checks):
-        assert A.check_trace(prm, res.trace, e, fallbacks=False).crowd_fallbacks == c.crowd_fallbacks
-    heard = sum(_hears_robots(prm, res.trace, e, t, r) for e, c in enumerate(checks) for t, r in c.crowd_fallbacks)
+        assert A.check_trace(prm, trace, e, fallbacks=False).crowd_fallbacks == c.crowd_fallbacks
+    heard = sum(_hears_robots(prm, trace, e, t, r) for e, c in enumerate(checks) for t, r in c.crowd_fallbacks)
     assert heard == sum(len(c.crowd_fallbacks) for c in checks)   # a fall-back needs a refusal: here, by a robot heard
-    FALLBACKS[name] = heard
-
-
-FALLBACKS: dict[str, int] = {}
-"""The fall-backs that took a robot farther in each file's traces above."""
 
 
 def test_fall_backs_that_take_robots_farther_are_seen() -> None:
     """The traces above hold fall-backs that took robots farther (so the tests of their classification
-    are not empty), all by robots that heard a robot."""
-    for name in ("corrected.toml", "corrected-disk.toml", "corrected-hexagon.toml"):
-        if name not in FALLBACKS:
-            test_corrected_traces_meet_t15(name)
-    assert sum(FALLBACKS.values()) >= 10 and FALLBACKS["corrected.toml"] > 0
+    are not empty)."""
+    farther = {name: sum(len(c.crowd_fallbacks) for c in _traced(name)[2]) for name in FILES}
+    assert sum(farther.values()) >= 10 and farther["corrected.toml"] > 0
 
 
 def _variant(old: str, new: str, count: int = 10) -> P.Params:
