@@ -24,6 +24,7 @@ from encapverify.proofs.corrected_claims import (
     _hp_nearest,
     _hp_sector,
     _hp_window,
+    _live_ring,
     _live_room,
     _target_below,
     _target_free,
@@ -1013,6 +1014,23 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         lambda: _live_room(),
         lambda: _live_room(nudge=True),
         "drops the narrow-annulus condition R2 - R1 <= s^2 / R2",
+    ),
+    Obligation(
+        "live.ring", "corrected controller (docs/theory.md R5)",
+        "a state that a rotation about the target maps onto itself stays so under any deterministic controller, and "
+        "an evenly spaced ring of k robots with r_r^safe > 2 r_g^encap sin(pi/k) has no robot in the annulus",
+        "corrected", "proved",
+        "With the target at the origin, Q a rotation about it, robot B the image of robot A (centre and heading) and a "
+        "source y the image of a source x: a sensor of B is as far from y as the same sensor of A from x, so any reading "
+        "Rd of that distance is the same, and with the turn (T, U) and the step D any functions of the reading, B's next "
+        "centre and heading are the images of A's (block orbit). So under synchronous noise-free updates a state that Q "
+        "maps onto itself (every source the image of a source) stays so, whatever deterministic rule every robot runs. "
+        "And k >= 2 robots evenly spaced at radius R, neighbours at least s = r_r^safe apart (2 R^2 (1 - c) >= s^2, c = "
+        "cos(2 pi/k)), all stand beyond E = r_g^encap when c > 1 - s^2 / (2 E^2) (block spacing).",
+        lambda: _live_ring(),
+        lambda: _live_ring(nudge=True),
+        "takes a mirror instead of a rotation: it reverses the order of the sensors, so the mirror image of a robot does "
+        "not read what the robot reads",
     ),
     Obligation(
         "annulus.keep", "corrected controller (docs/theory.md T12)",

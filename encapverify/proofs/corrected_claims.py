@@ -657,6 +657,65 @@ def _live_room(nudge: bool = False) -> list[Block]:
     return [*out, b2]
 
 
+def _live_ring(nudge: bool = False) -> list[Block]:
+    """docs/theory.md R5: a state that a rotation about the target maps onto itself stays so under any
+    deterministic controller, and a ring of ``k`` robots that does not fit in the annulus never enters it.
+
+    In the frame with the target at the origin, robot B is robot A turned by the rotation ``Q = (w, v)``
+    (centre ``Q a``, heading ``Q h``), and a source ``y`` is the image ``Q x`` of a source ``x``, as every
+    source is when the whole state is invariant. Block distance: B's sensor ``k`` lies as far from ``y`` as
+    A's sensor ``k`` from ``x`` (rotations keep distances and commute in the plane), so every reading of B
+    equals A's. Block step: given equal readings, whatever functions ``T``, ``U`` (the turn, as cos and sin)
+    and ``D`` (the step) of them the robots apply, B's next centre and heading are the images of A's.
+    Block spacing: ``k >= 2`` robots evenly spaced at radius ``R`` about the target, neighbours at least
+    ``s = r_r^safe`` apart (``2 R^2 (1 - c) >= s^2``, ``c = cos(2 pi / k)``), all stand beyond ``E =
+    r_g^encap`` when the premise fails (``c > 1 - s^2 / (2 E^2)``): none is in the annulus. The wrong
+    variant takes a mirror for ``Q``: a mirror reverses the order of the sensors and the sense of a turn, so
+    the mirror image of a robot neither reads nor does what the robot does."""
+    def turn(c: Any, s: Any, px: Any, py: Any) -> tuple[Any, Any]:
+        return c * px - s * py, s * px + c * py
+
+    def frame(blk: Block) -> tuple[Callable[[Any, Any], tuple[Any, Any]], tuple[Any, ...]]:
+        w, v = blk.unit("w", "v", "(w, v): the rotation Q about the target (at the origin), as cos and sin")
+        ax, ay = blk.reals("ax ay")
+        hx, hy = blk.unit("hx", "hy", "(hx, hy): robot A's heading; A's centre is (ax, ay)")
+
+        def image(px: Any, py: Any) -> tuple[Any, Any]:
+            return (w * px + v * py, v * px - w * py) if nudge else turn(w, v, px, py)
+
+        return image, (ax, ay, hx, hy, *image(ax, ay), *image(hx, hy))
+
+    b = Block(label="distance")
+    image, (ax, ay, hx, hy, bx, by, gx, gy) = frame(b)
+    x1, x2, r = b.reals("x1 x2 r")
+    ck, sk = b.unit("ck", "sk", "(ck, sk): the direction of sensor k in the body frame, every robot alike; r = r_r")
+    y1, y2 = image(x1, x2)
+    ux, uy = turn(ck, sk, hx, hy)
+    qx, qy = turn(ck, sk, gx, gy)
+    b.claim(eq((bx + r * qx - y1) ** 2 + (by + r * qy - y2) ** 2, (ax + r * ux - x1) ** 2 + (ay + r * uy - x2) ** 2))
+    b2 = Block(label="step", logic="QF_UFNRA")
+    image, (ax, ay, hx, hy, bx, by, gx, gy) = frame(b2)
+    za, zb = b2.reals("za zb")
+    b2.assume(eq(za, zb), "B's sensor reads what A's does (block distance; a reading is a function of the distances "
+              "to the sources, which Q permutes)")
+    T, U, D = (b2.fun(n, 1) for n in ("T", "U", "D"))
+    # each robot turns by (T, U) of its readings and steps D of them along its new heading: any deterministic rule
+    nax, nay = turn(T(za), U(za), hx, hy)
+    nbx, nby = turn(T(zb), U(zb), gx, gy)
+    ix, iy = image(ax + D(za) * nax, ay + D(za) * nay)
+    jx, jy = image(nax, nay)
+    b2.claim(And(eq(bx + D(zb) * nbx, ix), eq(by + D(zb) * nby, iy), eq(nbx, jx), eq(nby, jy)))
+    if nudge:
+        return [b, b2]
+    b3 = Block(label="spacing")
+    R, c, s_, E = b3.reals("R c s E")
+    b3.assume(And(R > 0, s_ > 0, E > 0, c >= -1, c < 1), "R: the ring's radius; s = r_r^safe; E = r_g^encap; c = cos(2 pi / k), k >= 2")
+    b3.assume(2 * R * R * (1 - c) >= s_ * s_, "neighbours on the ring, 2 R sin(pi / k) apart, keep r_r^safe (T1's invariant)")
+    b3.assume(2 * E * E * c > 2 * E * E - s_ * s_, "the premise fails: c > 1 - s^2 / (2 E^2)")
+    b3.claim(R > E)
+    return [b, b2, b3]
+
+
 def _walk_progress(nudge: bool = False) -> list[Block]:
     """docs/theory.md T10: a robot alone and deep inside the arena walks: its random heading is
     uniform, and its step is ``d_max``. Block reach: ``corrected.target.free_step`` (with
