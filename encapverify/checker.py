@@ -459,6 +459,7 @@ def _steps(ctx: _Context, params: Params, open_links: Sequence[Any]) -> list[tup
     out.append(("corrected", "corrected.target.threshold_scale", ctx.threshold_scale_one))
     out.append(("corrected", "corrected.deadlock.corridor", ctx.corridor))
     out += [("corrected", f"corrected.liveness.room.{t.name}", functools.partial(ctx.liveness_room, t)) for t in params.targets]
+    out += [("corrected", f"corrected.liveness.ring.{t.name}", functools.partial(ctx.liveness_ring, t)) for t in params.targets]
     out += [("corrected", f"corrected.open.{c.id}", functools.partial(ctx.open_link, c)) for c in open_links]
     return out
 
@@ -1450,6 +1451,37 @@ class _Context:
                             "the band r_e^safe wide along the boundary, where no robot centre may stand, cuts into its "
                             "annulus, which may then hold fewer than n_g robots"),
             f"move target {t.name} at least r_encap + r_e^safe = {fmt(need)} from the boundary (docs/theory.md R4)")
+
+    def liveness_ring(self, t: Target) -> CheckResult:
+        """R5: the ``k_g = n - (the other targets' n_g)`` robots fit evenly spaced on the circle of radius
+        ``r_g^encap`` about ``t``, neighbours ``r_r^safe`` apart: ``cos(2 pi / k_g) <= 1 - (r_r^safe)^2 / (2
+        (r_g^encap)^2)``, decided exactly (obligation live.ring: else the ring started about ``t`` on a wider
+        circle can stay out of the annulus under any deterministic rule)."""
+        cid = f"corrected.liveness.ring.{t.name}"
+        decl = premise(cid)
+        k = self.p.swarm.count - sum(o.required for o in self.p.targets if o is not t)
+        rs = self.robot.r_safe
+        env = self.env(rs, t.r_encap)
+        x = _fl(decl.tree(), env)
+        ring = 2 * math.pi / math.acos(x) if -1 <= x < 1 else None
+        fit_text = "any number" if ring is None else f"{ring:.5f}"
+        if k <= 1:
+            return CheckResult(cid, decl.paper, Verdict.HOLDS, None,
+                               f"k_g = {k}: one robot always fits on the circle", None, "exact")
+        need = bound_text(("mul", ("sym", "r_s"), ("pow", ("mul", ("rat", 2, 1), ("sqrt", ("mul", ("rat", 1, 2), ("add", ("rat", 1, 1), ("mul", ("rat", -1, 1), ("sym", "cos_n")))))), -1)),
+                          env.with_values(cos_n=exact.cos_of(Fraction(2, k))), "lower")
+        env = env.with_values(cos_n=exact.cos_of(Fraction(2, k)))
+        others = "" if len(self.p.targets) == 1 else " the other targets do not need"
+        return self.decide(
+            cid, ("sym", "cos_n"), decl.tree(), env,
+            lambda ok: (f"the k_g = {k} robots{others} {'fit' if ok else 'do not fit'} evenly spaced on the circle of radius "
+                        f"r_g^encap = {fmt(t.r_encap)} about target {t.name}, neighbours r_r^safe = {fmt(rs)} apart (room for "
+                        f"{fit_text}: cos(2 pi/{k}) {decl.shown(ok)} 1 - (r_r^safe)^2/(2 (r_g^encap)^2))"),
+            lambda: (f"target {t.name}: the k_g = {k} robots{others} do not fit evenly spaced in its annulus, so started "
+                     f"evenly spaced on a wider circle about it they can stay out for good (docs/theory.md R5); raise r_encap "
+                     f"to at least {need} = r_r^safe / (2 sin(pi/{k})), or use fewer robots (swarm.count), or lower robot.r_safe"),
+            [("k_g", str(k)), ("ring", fit_text)],
+            margin=lambda m: None if ring is None else _agree(ring - k, m))
 
     def corridor(self) -> CheckResult:
         """R1: no straight chain of ``k <= n`` robots at contact that never moves: none across two

@@ -114,6 +114,9 @@ TREES: dict[str, Tree] = {
     # exceed it (T6's bound, with min(beta_g, l_g) for beta_g) for a robot below the target threshold to have every step
     # of d_max target-certified
     "target_below": _TARGET_FREE,
+    # docs/theory.md R5, obligation live.ring: cos(2 pi / k) must be at most it for k robots evenly spaced on the
+    # circle of radius R = r_g^encap about a target to keep r_s = r_r^safe from their neighbours
+    "ring_cos": ("add", ("rat", 1, 1), ("mul", ("rat", -1, 2), ("pow", ("sym", "r_s"), 2), ("pow", ("sym", "R"), -2))),
 }
 """Bounds of the audit and of the corrected theory that are not formulas of the paper."""
 
@@ -492,6 +495,16 @@ PREMISES: tuple[Premise, ...] = (
         "fewer than `n_g` robots `r_r^safe` apart, and then no controller that keeps Lemma V.2's clearances encapsulates "
         "the target",
         r"\operatorname{dist}(c_g, \partial C) $rel r_g^{\text{encap}} + r_e^{\text{safe}}", scope="target"),
+    Premise(
+        "corrected.liveness.ring", "corrected",
+        "corrected controller, docs/theory.md R5 (obligation live.ring; Lemma V.5 bounds n_g, not n)", "<=",
+        "k_g (decided as cos(2 pi/k_g))", "ring_cos",
+        "`k_g $rel` the robots an evenly spaced ring on the annulus's outer circle holds, decided as `cos(2 pi/k_g) $rel 1 - "
+        "(r_r^safe)^2/(2 (r_g^encap)^2)`, `k_g = n -` the other targets' `n_g`: else those robots, started evenly spaced on a "
+        "wider circle about the target, can stay out of its annulus for good (docs/theory.md R5, obligation `live.ring`)",
+        r"k_g $rel \frac{2\pi}{\arccos\left(1 - \frac{(r_r^{\text{safe}})^2}{2 (r_g^{\text{encap}})^2}\right)} \iff "
+        r"\cos\frac{2\pi}{k_g} $rel 1 - \frac{(r_r^{\text{safe}})^2}{2 (r_g^{\text{encap}})^2},\quad k_g = n - \sum_{g' \neq g} n_{g'}",
+        scope="target"),
     Premise(
         "corrected.deadlock.corridor", "corrected",
         "corrected controller, docs/theory.md R1 (obligations dead.corridor, dead.diameter, dead.corner)",

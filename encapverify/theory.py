@@ -252,7 +252,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
         "every target is eventually encapsulated by n_g robots (Assumption 2)",
         ("v5.annulus.exact", "eq18.inner", "approach.progress", "walk.progress", "annulus.keep"),
         (*EVERY_CONCLUSION, "model.geometry", "assumption1.target_separation", "problem.robot_count", "audit.liveness.annulus",
-         "audit.liveness.capacity", "corrected.liveness.room"),
+         "audit.liveness.capacity", "corrected.liveness.room", "corrected.liveness.ring"),
         open="proved for a robot alone with one target, which reaches the annulus with probability 1 and stays in it "
              "while alone (target_approach, docs/theory.md T9), so with probability 1 no target with n_g = 1 stays "
              "unencapsulated while a robot stays alone with it; and for a robot that hears nothing, which with probability 1 "
@@ -263,10 +263,12 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "robot never moves (measured for corners from 8 to 16 degrees at examples/sharp-corner.toml's parameters, "
              "docs/theory.md R2), and for every controller that keeps Lemma V.2's clearances beside a corner where the band r_e^safe wide along the "
              "boundary cuts into the annulus and leaves room for fewer than n_g robots (live.room, docs/theory.md R4; "
-             "premise corrected.liveness.room rejects such files), and, with noise-free synchronous updates, from a symmetric "
-             "ring of 14 robots of examples/corrected.toml about the target and from each start within 1e-5 of it that was "
-             "measured, which cannot shrink into the annulus and repeats a three-step cycle for good, its fall-back taking "
-             "each robot out again (docs/theory.md R5); open: "
+             "premise corrected.liveness.room rejects such files), and, with noise-free synchronous updates, for every "
+             "deterministic rule, from an evenly spaced ring about a target of more robots than the circle of radius "
+             "r_g^encap holds r_r^safe apart, which stays symmetric and so never enters the annulus while every robot hears "
+             "only the target, its ring and a boundary that the rotation maps onto itself (live.ring, docs/theory.md R5; "
+             "premise corrected.liveness.ring rejects such files; the corrected controller's ring of 14 robots of "
+             "examples/corrected.toml repeats a three-step cycle for good, and so did every start drawn within 3e-5 of it); open: "
              "that robots reach a target's influence region from beside a boundary (reading it at or above I_e^safe) or "
              "among other robots (the paper "
              "cites a random-walk lemma for one robot, not for a swarm whose members block each other), that they "

@@ -161,7 +161,8 @@ def test_the_corridor_example_is_this_design_and_the_cli_names_the_premise() -> 
     (f,) = json.loads(out.getvalue())["files"]
     assert f["verdicts"] == {"paper": "holds", "corrected": "violated"}
     bad = [c for c in f["corrected"] if c["verdict"] == "violated"]
-    assert [c["id"] for c in bad] == [CID] and "environment.width to 20.75" in bad[0]["repair"]
+    # its 13 robots also fail R5's ring premise (room for 10.47 on the outer circle)
+    assert [c["id"] for c in bad] == [CID, "corrected.liveness.ring.t1"] and "environment.width to 20.75" in bad[0]["repair"]
 
 
 def disk_text(radius: str = "10.0", center: str = "[0.0, -6.0]", gap: float | None = None) -> str:

@@ -124,12 +124,14 @@ def test_the_half_plane_lemma_depends_on_the_design() -> None:
     samples. With every heard robot at least 10 degrees behind the perpendicular, none does. So the
     lemma needs a premise on the design: ``corrected.deadlock.halfplane`` fails for this design with
     24 robots (``e`` = 4.69 degrees) and holds with 16 (``e`` = 8.44), T13's (``e = (63/64) pi/m``)
-    holds up to 22 robots, and every other premise of both theories holds."""
+    holds up to 22 robots, and every other premise of both theories holds but R5's ring premise, which 24
+    robots fail."""
     text = _design(sensors="7", beta="1.03", r_encap="2.25")
     res = check_params(P.loads(text, "crowd.toml"))
     assert dict(res.verdicts) == {"paper": Verdict.HOLDS, "corrected": Verdict.VIOLATED}
     assert {c.id for c in (*res.checks, *res.corrected, *res.audit) if c.verdict != Verdict.HOLDS} == {
-        "corrected.open.deadlock", "corrected.open.liveness", "corrected.deadlock.halfplane", "corrected.deadlock.halfplane_random"}
+        "corrected.open.deadlock", "corrected.open.liveness", "corrected.deadlock.halfplane", "corrected.deadlock.halfplane_random",
+        "corrected.liveness.ring.t1"}   # R5: 24 robots do not fit evenly spaced on the outer circle
     for count, verdict, random in ((24, Verdict.VIOLATED, Verdict.VIOLATED), (23, Verdict.VIOLATED, Verdict.VIOLATED),
                                    (22, Verdict.VIOLATED, Verdict.HOLDS), (16, Verdict.HOLDS, Verdict.HOLDS)):
         swarm = check_params(P.loads(text.replace(f"count = {SLOTS} ", f"count = {count} "), "crowd.toml"))

@@ -378,7 +378,7 @@ def test_a_corrected_campaign_asks_only_for_the_premises_of_the_conclusions_its_
         monkeypatch: pytest.MonkeyPatch) -> None:
     """``examples/corrected.toml`` with 30 robots fails only ``corrected.deadlock.halfplane``
     (its largest swarm is 24, docs/theory.md T7), a premise of the deadlock conclusions and not
-    of the safety theorems: a safety campaign of the corrected preset on the file's own values
+    of the safety theorems, and the liveness premise ``corrected.liveness.ring`` (R5): a safety campaign of the corrected preset on the file's own values
     draws its cases and counts them against the corrected theory, and its counterexample files
     would say so. Wrong variant: with the safety lemma bound by every corrected premise (the
     former filter), no case can be drawn at all."""
@@ -387,7 +387,7 @@ def test_a_corrected_campaign_asks_only_for_the_premises_of_the_conclusions_its_
     from encapverify.falsifier.strategies import describe_space
 
     base = params.loads((EXAMPLES / "corrected.toml").read_text().replace("count = 10 ", "count = 30 "), "crowd30.toml")
-    assert violated_premises(base, corrected=True) == {"corrected.deadlock.halfplane"}
+    assert violated_premises(base, corrected=True) == {"corrected.deadlock.halfplane", "corrected.liveness.ring.t1"}
     assert violated_premises(base, corrected=True, conclusions=theory.ATTACKS["safety"]) == frozenset()
     assert violated_premises(base, corrected=True, conclusions=theory.ATTACKS["deadlock"]) == {"corrected.deadlock.halfplane"}
     assert violated_premises(base, corrected=False) == frozenset()

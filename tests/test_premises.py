@@ -251,6 +251,9 @@ TIES = [
     Tie("corrected.sensors.float_gap", {"gap": "0.0001"}, "gap", +1),
     # 2 beta_e = the disk's diameter, 200
     Tie("corrected.boundary.reading", {"beta_e": "100"}, "beta_e", -1),
+    # cos(2 pi/6) = 1/2 = 1 - r_r^safe^2 / (2 r_g^encap^2) at r_r^safe = r_g^encap: six robots on the outer circle,
+    # neighbours exactly r_r^safe apart
+    Tie("corrected.liveness.ring.t1", {"count": "6", "r_rs": "3"}, "r_rs", -1),
     # integers: no 1e-20 either side, the next integer instead
     Tie("deadlock.sensor_count", {"sensors": "3"}, "sensors", +1, step="1"),
     Tie("problem.robot_count", {"count": "2"}, "count", +1, step="1"),

@@ -589,12 +589,12 @@ def test_both_theories_in_both_formats(reference_files: tuple[Path, Path]) -> No
     md, pdf = reference_files
     text = " ".join(md.read_text().split())
     assert ("| the paper's premises (the verdict of this report) | **holds** | 17 checks: 17 hold, 0 violated, 0 unknown |\n"
-            "| the corrected theory (docs/theory.md) | **violated** | 25 further checks: 21 hold, 2 violated, 2 unknown |") \
+            "| the corrected theory (docs/theory.md) | **violated** | 26 further checks: 22 hold, 2 violated, 2 unknown |") \
         in md.read_text()
     for cid in ("corrected.certificate.free_step", "corrected.boundary.reading", "corrected.deadlock.sensors",
                 "corrected.target.free_step.t1", "corrected.boundary.below_threshold", "corrected.target.below_threshold.t1",
                 "corrected.target.threshold_scale", "corrected.sensors.float_gap", "corrected.deadlock.corridor",
-                "corrected.open.deadlock"):
+                "corrected.liveness.ring.t1", "corrected.open.deadlock"):
         assert f"`{cid}`" in text
     flat = " ".join(pdf_text(pdf).split())
     assert "The paper's premises holds" in flat and "The corrected theory violated" in flat

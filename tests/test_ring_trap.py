@@ -20,6 +20,11 @@ N, RADIUS = 14, 3.0
 
 def ring(jitter: float = 0.0, seed: int = 0) -> P.Params:
     """The ring start, each coordinate moved by up to ``jitter`` (uniform, seeded)."""
+    return P.loads(ring_text(jitter, seed), "ring.toml")
+
+
+def ring_text(jitter: float = 0.0, seed: int = 0) -> str:
+    """:func:`ring`'s file."""
     rng = np.random.default_rng(seed)
     pts = []
     for i in range(N):
@@ -28,13 +33,13 @@ def ring(jitter: float = 0.0, seed: int = 0) -> P.Params:
         pts.append(f"[{x:.7f}, {y:.7f}, {math.degrees(a + math.pi) % 360:.4f}]")
     text = (EXAMPLES / "corrected.toml").read_text()
     assert "count = 10 " in text
-    return P.loads(text.replace("count = 10 ", f"count = {N}\ninitial = [{', '.join(pts)}]\n#", 1), "ring.toml")
+    return text.replace("count = 10 ", f"count = {N}\ninitial = [{', '.join(pts)}]\n#", 1)
 
 
-def test_the_ring_meets_every_premise_liveness_declares_and_cannot_reach_the_annulus() -> None:
-    """Every premise of the ``liveness`` conclusion holds for the ring (its verdict is ``unknown`` only by
-    its open link); neighbours would come within ``r_r^safe`` below radius ``r_r^safe / (2 sin(pi/14))``,
-    which lies outside the annulus."""
+def test_the_ring_meets_every_premise_liveness_declares_but_the_ring_premise_and_cannot_reach_the_annulus() -> None:
+    """Every premise of the ``liveness`` conclusion holds for the ring but ``corrected.liveness.ring``, which R5
+    adds: neighbours would come within ``r_r^safe`` below radius ``r_r^safe / (2 sin(pi/14))``, which lies outside
+    the annulus, and its repair's radius is one at which the premise holds."""
     from encapverify import theory
     from encapverify.checker import check_params
     from encapverify.verdict import Verdict
@@ -43,11 +48,21 @@ def test_the_ring_meets_every_premise_liveness_declares_and_cannot_reach_the_ann
     res = check_params(prm, theory="corrected")
     declared = next(c for c in theory.CONCLUSIONS if c.id == "liveness").premises
     every = (*res.checks, *res.audit, *res.corrected)
-    for q in declared:      # each declared premise is decided, and holds
+    for q in declared:      # each declared premise is decided, and holds but the ring's
         mine = [c for c in every if c.id == q or c.id.startswith(q + ".")]
-        assert mine and all(c.verdict == Verdict.HOLDS for c in mine), q
+        assert mine and all(c.verdict == (Verdict.VIOLATED if q == "corrected.liveness.ring" else Verdict.HOLDS)
+                            for c in mine), q
     shrink = float(prm.robot.r_safe) / (2 * math.sin(math.pi / N))
     assert float(prm.targets[0].r_encap) < shrink < RADIUS
+    found = next(c for c in every if c.id == "corrected.liveness.ring.t1")
+    assert found.values == (("k_g", "14"), ("ring", f"{2 * math.pi / math.acos(1 - 1.3 ** 2 / (2 * 2.2 ** 2)):.5f}"))
+    assert found.margin == pytest.approx(2 * math.pi / math.acos(1 - 1.3 ** 2 / (2 * 2.2 ** 2)) - 14)
+    assert found.repair is not None and "raise r_encap to at least 2.92107 (2.92108 holds)" in found.repair
+    for r_encap, verdict in (("2.92107", Verdict.VIOLATED), ("2.92108", Verdict.HOLDS)):
+        moved = P.loads(ring_text().replace("r_encap = 2.2 ", f"r_encap = {r_encap} ", 1), "ring.toml")
+        assert next(c for c in check_params(moved, theory="corrected").corrected
+                    if c.id == "corrected.liveness.ring.t1").verdict == verdict
+    assert shrink == pytest.approx(2.9210734848327076, abs=1e-15)
 
 
 @pytest.mark.parametrize("kernel", ["numpy", "numba"])
@@ -72,3 +87,48 @@ def test_starts_within_1e5_of_the_ring_are_trapped_too_and_larger_moves_escape()
         assert all(e.encapsulated_at == {"t1": None} for e in res.episodes)
     res = simulate(ring(1e-3, 3), [0, 1], 1500, seed=13)
     assert all(e.encapsulated_at["t1"] is not None for e in res.episodes)
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "numba"])
+@pytest.mark.parametrize("preset", ["corrected", "paper"])
+def test_a_ring_in_a_disk_about_its_target_stays_symmetric_and_out_of_the_annulus(kernel: str, preset: str) -> None:
+    """live.ring's block orbit on the simulator: in ``examples/corrected-disk.toml`` (the target at the disk's
+    centre) the ring of 14 stays mapped onto itself by the rotation by 2 pi/14 about the target, to rounding, at
+    every step of both presets and both paths, and so never reaches the annulus."""
+    rows = [[RADIUS * math.cos(2 * math.pi * i / N), RADIUS * math.sin(2 * math.pi * i / N),
+             math.degrees(2 * math.pi * i / N + math.pi) % 360] for i in range(N)]
+    text = (EXAMPLES / "corrected-disk.toml").read_text().replace("count = 10 ", f"count = {N}\n#", 1)
+    prm = P.loads(text.replace('preset = "corrected"', f'preset = "{preset}"', 1), "ring-disk.toml")
+    assert prm.targets[0].center == (0, 0) and prm.environment.shape == "disk"
+    steps = 150 if kernel == "numpy" else 1500
+    tr = simulate(prm, [0], steps, seed=5, initial=np.array(rows), trace=True, kernel=kernel).trace
+    assert tr is not None and (tr.encapsulated_at < 0).all()
+    pos, hd, w = tr.positions, tr.headings, 2 * math.pi / N
+    turned = np.stack([math.cos(w) * pos[..., 0] - math.sin(w) * pos[..., 1],
+                       math.sin(w) * pos[..., 0] + math.cos(w) * pos[..., 1]], -1)
+    assert np.abs(turned - np.roll(pos, -1, axis=2)).max() < 1e-11          # robot i turned is robot i + 1
+    assert np.abs((hd + w - np.roll(hd, -1, axis=2) + math.pi) % (2 * math.pi) - math.pi).max() < 1e-11
+    moved = np.hypot(*(pos[0, 1:] - pos[0, :-1]).transpose(2, 0, 1))
+    assert moved.max() > 0.06                                                 # the ring moves: not a standstill
+    assert np.hypot(pos[..., 0], pos[..., 1]).min() > float(prm.targets[0].r_encap) + 0.7
+
+
+def test_the_ring_premise_counts_the_robots_the_other_targets_do_not_need() -> None:
+    """``k_g = n - (the other targets' n_g)``, against the count computed here, and each verdict against the
+    exact comparison ``k_g <= 2 pi / acos(1 - s^2 / (2 E^2))`` (no ties in the file)."""
+    from encapverify.checker import check_params
+    from encapverify.verdict import Verdict
+
+    prm = P.load(EXAMPLES / "three-targets.toml")
+    res = {c.id: c for c in check_params(prm, theory="corrected").corrected}
+    s = float(prm.robot.r_safe)
+    for t in prm.targets:
+        k = prm.swarm.count - sum(o.required for o in prm.targets if o.name != t.name)
+        got = res[f"corrected.liveness.ring.{t.name}"]
+        assert dict(got.values)["k_g"] == str(k)
+        room = 2 * math.pi / math.acos(1 - s * s / (2 * float(t.r_encap) ** 2))
+        assert abs(room - k) > 1e-6 and (got.verdict == Verdict.HOLDS) == (k <= room), (t.name, k, room)
+    crowd = P.loads((EXAMPLES / "three-targets.toml").read_text().replace("count = 20 ", "count = 40 ", 1), "crowd.toml")
+    assert crowd.swarm.count == 40
+    assert any(c.verdict == Verdict.VIOLATED for c in check_params(crowd, theory="corrected").corrected
+               if c.id.startswith("corrected.liveness.ring."))
