@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import re
+
+CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
+"""A control character: C0 (NUL to US), DEL and C1 (U+0080 to U+009F). No name a file or a directory of
+outputs is given may contain one, and messages escape them."""
+
 
 class EncapverifyError(Exception):
     """Root of every error encapverify raises on purpose."""

@@ -33,7 +33,7 @@ import stat
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
-from encapverify.errors import UsageError
+from encapverify.errors import CONTROL, UsageError
 
 MANIFEST = ".encapverify-outputs"
 """The manifest of a directory of outputs: one ``SHA256  NAME`` line per file encapverify wrote there."""
@@ -194,7 +194,7 @@ _PLAIN = f"at most {MAX_NAME_BYTES} bytes, no '/', control characters, '.', '..'
 
 def _plain_name(name: str) -> bool:
     return (name not in ("", ".", "..", MANIFEST) and "/" not in name and os.sep not in name
-            and not (os.altsep and os.altsep in name) and not any(ord(c) < 32 or ord(c) == 127 for c in name)
+            and not (os.altsep and os.altsep in name) and not CONTROL.search(name)
             and len(name.encode("utf-8", "surrogateescape")) <= MAX_NAME_BYTES)
 
 

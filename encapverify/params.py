@@ -20,7 +20,7 @@ from typing import Any
 
 import tomli
 
-from encapverify.errors import ExpressionError, ParamError
+from encapverify.errors import CONTROL, ExpressionError, ParamError
 
 LAWS = ("inverse_square", "linear", "exponential", "expression")
 SHAPES = ("rectangle", "disk", "polygon")
@@ -1149,7 +1149,7 @@ class _Validator:
         )
         if params.counterexample is not None:
             self.counterexample_fits(params)
-        if "name" in data and (not name or name.startswith(".") or re.search(r"[/\\\x00-\x1f\x7f]", name)):
+        if "name" in data and (not name or name.startswith(".") or re.search(r"[/\\]", name) or CONTROL.search(name)):
             # checked last, so that a file's other errors are reported as before
             raise self.fail("name", f"is \"{_clip(name)}\"; give a non-empty name that does not start with '.' and has "
                                     "no '/', '\\' or control character (it names the files that falsify writes)")

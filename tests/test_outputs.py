@@ -347,7 +347,7 @@ def test_a_file_appearing_during_the_work_is_left_alone(tmp_path: Path) -> None:
 
 
 def test_names_that_are_not_plain_file_names_are_refused(tmp_path: Path) -> None:
-    for name in ("../escape.toml", "a/b.toml", "x\n.toml", MANIFEST, "..", "n" * 241):
+    for name in ("../escape.toml", "a/b.toml", "x\n.toml", "x\x85.toml", "x\x9b.toml", MANIFEST, "..", "n" * 241):
         with pytest.raises(UsageError, match="not a plain file name"):
             outputs.check_output_dir(tmp_path, names=(name,))
         with pytest.raises(UsageError, match="not a plain file name"):

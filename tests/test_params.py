@@ -336,10 +336,12 @@ def test_strings_and_quoted_keys_do_not_shift_the_reported_line(change: tuple[st
         assert (info.value.key, info.value.line) == (key, want), info.value
 
 
-@pytest.mark.parametrize("name", ["", ".", "..", ".hidden", "a/b", "a\\\\b", "tab\\there"])
+@pytest.mark.parametrize("name", ["", ".", "..", ".hidden", "a/b", "a\\\\b", "tab\\there", "del\\u007fx", "nel\\u0085x",
+                                  "csi\\u009bx"])
 def test_a_name_that_would_make_a_hidden_or_misplaced_file_is_refused(name: str) -> None:
     """``name`` names falsify's counterexample files (``NAME.LEMMA.SHARD.toml``): an empty one or one
-    starting with '.' would write hidden files, a '/' or '\\\\' another directory's."""
+    starting with '.' would write hidden files, a '/' or '\\\\' another directory's; a control character (C0, DEL
+    or C1: U+0085 is a line break, U+009B a terminal's escape) would go into a file name."""
     text = (EXAMPLES / "corrected.toml").read_text().replace('name = "corrected"', f'name = "{name}"')
     with pytest.raises(ParamError) as exc:
         params.loads(text, "n.toml")

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from encapverify.commands import _args
+from encapverify.errors import CONTROL
 
 FORMATS = ("text", "json", "junit", "github")
 
@@ -936,9 +937,6 @@ def junit_block(r: Any, strict: bool) -> Rendered:
     return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n", (max(1, len(cases) + len(skipped)), f, e, len(skipped)))
 
 
-_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
-
-
 def rich_escape(text: str) -> str:
     """``text`` with rich's markup brackets escaped (a file named ``[bold]x.toml`` is shown as is)."""
     from rich.markup import escape
@@ -949,7 +947,7 @@ def rich_escape(text: str) -> str:
 def shown(text: str) -> str:
     """``text`` with every control character (ESC, NUL, newline, ...) written as an escape, so a
     file name can neither drive the terminal nor start a line of its own."""
-    return _CONTROL.sub(lambda m: "\\n" if m.group() == "\n" else f"\\x{ord(m.group()):02x}", text)
+    return CONTROL.sub(lambda m: "\\n" if m.group() == "\n" else f"\\x{ord(m.group()):02x}", text)
 
 
 def _gh(text: str) -> str:
