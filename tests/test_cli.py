@@ -88,6 +88,18 @@ BAD_CASES = [
 ]
 
 
+def test_github_gives_every_file_its_verdict_line_bad_input_included(tmp_path, reference_text: str) -> None:
+    """docs/interface.md 3.1: the annotations, then a line ``PATH: VERDICT`` per file, in the order given."""
+    bad = tmp_path / "bad.toml"
+    bad.write_text(reference_text.replace("d_max = 0.07", "d_max = nan", 1))
+    ref = str(EXAMPLES / "reference.toml")
+    code, out, _ = run("check", str(bad), ref, "--format", "github")
+    assert code == 2
+    verdicts = [ln for ln in out.splitlines() if not ln.startswith("::")]
+    assert verdicts == [f"{bad}: error", f"{ref}: holds"]
+    assert out.splitlines()[0].startswith(f"::error file={bad},line=") and "title=encapverify bad input" in out
+
+
 @pytest.mark.parametrize("old,new,fragment", BAD_CASES)
 def test_bad_input_exit_2_no_traceback(tmp_path, reference_text: str, old: str, new: str, fragment: str) -> None:
     f = tmp_path / "bad.toml"

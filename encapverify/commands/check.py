@@ -1034,6 +1034,7 @@ def github_block(r: Any, strict: bool) -> Rendered:
         if m:
             line = f",line={m.group(1)}"
         lines.append(f"::error file={_gh_prop(shown(r.path))}{line},title=encapverify bad input::{_gh(shown(r.error))}")
+        lines.append(f"{shown(r.path)}: error")   # the verdict JSON gives bad input
         return Rendered(r.path, r.verdict, r.error, "\n".join(lines) + "\n")
     corrected = r.theory == "corrected"
     where = _key_lines_of(r.path)
