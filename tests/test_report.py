@@ -494,6 +494,33 @@ def test_falsification_section(tmp_path: Path) -> None:
     assert "| safety |" in section and "| deadlock |" in section and "| liveness |" in section
 
 
+@pytest.mark.parametrize("name", ["reference.toml", "corrected.toml"])
+def test_the_report_runs_the_campaign_falsify_runs_with_its_budget(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``report --falsify B`` runs ``encapverify falsify FILE --budget B``'s campaign: the file's own
+    ``simulation.seed`` (docs/interface.md 5.1), and for a corrected-preset file cases inside the corrected
+    premises (the campaign is captured here, not run)."""
+    import encapverify.falsifier as falsifier
+    from encapverify.api import falsify_config
+
+    seen = []
+
+    class Stop(Exception):
+        pass
+
+    def capture(params: object, config: object, **kw: object) -> None:
+        seen.append(config)
+        raise Stop
+
+    monkeypatch.setattr(falsifier, "campaign", capture)
+    prm = P.load(EXAMPLES / name)
+    with pytest.raises(Stop):
+        model.falsify_summary(prm, 3.0)
+    [config] = seen
+    assert config == falsify_config(prm, examples=None, budget=3.0)
+    assert config.seed == prm.simulation.seed == 1 and config.budget == 3.0 and config.examples is None
+    assert config.space.corrected == (name == "corrected.toml")
+
+
 def test_falsification_and_counterexample_render_in_both_formats(tmp_path: Path) -> None:
     """A campaign summary with a counterexample, rendered without running a campaign."""
     import dataclasses

@@ -941,7 +941,14 @@ def falsify_summary(params: Params, budget: float) -> tuple[FalsifySummary | Non
     if importlib.util.find_spec("encapverify.falsifier") is None:
         return None, "Falsification not available: this version of encapverify has no falsifier (encapverify.falsifier)."
     falsify = importlib.import_module("encapverify.falsifier")
-    camp = falsify.campaign(params, falsify.Config(examples=None, budget=budget))
+    from encapverify.api import falsify_config
+    from encapverify.errors import UsageError
+
+    try:   # the campaign `encapverify falsify FILE --budget B` runs: the file's seed, its theory's premises
+        config = falsify_config(params, examples=None, budget=budget)
+    except UsageError as exc:
+        return None, f"Falsification not run: {exc}"
+    camp = falsify.campaign(params, config)
     lemmas = []
     for name, summ in camp.lemmas.items():
         bm = summ.best_margin
