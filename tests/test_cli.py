@@ -418,9 +418,12 @@ def test_a_falsify_budget_too_short_for_any_case_exits_3_and_says_so(tmp_path: P
     (("synth", str(EXAMPLES / "reference.toml"), "--free", ",robot.d_max", "--maximize", "robot.d_max"), "an empty name"),
     (("synth", str(EXAMPLES / "reference.toml"), "--free", "robot.d_max", "--maximize", "robot.d_max", "-o", ""), "-o/--output"),
     (("check", "--brief", "--format", "json", str(EXAMPLES / "reference.toml")), "--brief shapes the text format only"),
+    (("falsify", str(EXAMPLES / "reference.toml"), "--kind", ",robot", "--examples", "1"), "an empty name in ',robot'"),
+    (("falsify", str(EXAMPLES / "reference.toml"), "--kind", "robot,,target", "--examples", "1"), "an empty name"),
+    (("falsify", str(EXAMPLES / "reference.toml"), "--kind", "", "--examples", "1"), "choose one or more of robot"),
 ])
 def test_options_that_say_nothing_are_bad_usage(argv: tuple[str, ...], said: str) -> None:
-    """An empty --free name (as --conclusions refuses), an empty -o (taken as no -o before) and
+    """An empty --free or --kind name (as --conclusions refuses), an empty -o (taken as no -o before) and
     --brief with another format (ignored before) are bad usage."""
     code, out, err = run(*argv)
     assert code == 2 and said in err, (code, out, err)

@@ -623,9 +623,15 @@ def test_safety_monitor_attacks_only_the_kinds_asked() -> None:
 
 
 def test_falsify_rejects_an_unknown_kind(tmp_path: Path) -> None:
-    out, err = io.StringIO(), io.StringIO()
-    code = main(["falsify", str(EXAMPLES / "reference.toml"), "--kind", "robot,wall", "--examples", "1", "--out", str(tmp_path)], out, err)
-    assert code == 2 and "choose one or more of robot, target, boundary" in err.getvalue()
+    code, _, err = run_cli("falsify", str(EXAMPLES / "reference.toml"), "--kind", "robot,wall", "--examples", "1", "--out", str(tmp_path))
+    assert code == 2 and "'wall': choose one or more of robot, target, boundary" in err and not any(tmp_path.iterdir())
+
+
+def test_a_kind_given_twice_counts_once() -> None:
+    """As with --conclusions, a repeated name adds nothing."""
+    from encapverify.commands._args import safety_kinds
+
+    assert safety_kinds("robot, robot,target") == ("robot", "target")
 
 
 def test_falsify_refuses_kind_for_a_lemma_without_clearances(tmp_path: Path) -> None:

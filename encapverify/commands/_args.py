@@ -77,6 +77,19 @@ def step_checked_names(text: str) -> tuple[str, ...]:
     return _names(text, theory.step_checked_ids(), theory.step_checked)
 
 
+def safety_kinds(text: str) -> tuple[str, ...]:
+    """``falsify --kind``: comma-separated clearances of ``SAFETY_KINDS``, none empty, each once (a repeat
+    adds nothing, as with ``--conclusions``)."""
+    from encapverify.falsifier.monitors import SAFETY_KINDS
+
+    def known(names: tuple[str, ...]) -> None:
+        bad = [n for n in names if n not in SAFETY_KINDS]
+        if bad or not names:
+            raise ValueError(f"{', '.join(map(repr, bad)) or repr(text)}: choose one or more of {', '.join(SAFETY_KINDS)}")
+
+    return tuple(dict.fromkeys(_names(text, SAFETY_KINDS, known)))
+
+
 def count(text: str) -> int:
     """A whole number >= 1."""
     return _whole(text, 1)

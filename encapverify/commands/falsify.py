@@ -36,7 +36,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fixed", action="store_true", help="keep the file's parameters; vary only initial states, seeds and schedules")
     p.add_argument("--async", dest="schedules", action="store_true",
                    help="also draw asynchronous schedules (update periods from {1,2,3,4}, start offsets from {0..5})")
-    p.add_argument("--kind", default=None, metavar="KINDS",
+    p.add_argument("--kind", type=_args.safety_kinds, default=None, metavar="KINDS",
                    help="safety: which clearances to attack, a comma-separated subset of robot,target,boundary "
                         "(default: all three); a search then goes on past violations of the others")
     p.add_argument("--kernel", choices=("auto", "numba", "numpy"), default=None, help="simulator implementation (default: auto)")
@@ -55,7 +55,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     _args.tell_compiles(err)
     from encapverify.api import falsify_config
     from encapverify.falsifier import campaign
-    from encapverify.falsifier.monitors import DEADLOCK_HOLD, deadlock_too_short
+    from encapverify.falsifier.monitors import DEADLOCK_HOLD, SAFETY_KINDS, deadlock_too_short
     from encapverify.outputs import check_output_dir
     from encapverify.params import key_line, load
 
@@ -63,9 +63,8 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     if args.explore and args.fixed:
         raise UsageError("--explore and --fixed contradict each other; give one of them")
     if args.kind is not None and args.lemma not in ("safety", "all"):
-        raise UsageError(f"--kind {args.kind}: it chooses the clearances a safety campaign attacks, and --lemma {args.lemma} "
+        raise UsageError(f"--kind {','.join(args.kind)}: it chooses the clearances a safety campaign attacks, and --lemma {args.lemma} "
                          "attacks none; leave --kind out, or give --lemma safety or all")
-    kind = args.kind if args.kind is not None else "robot,target,boundary"
     steps = args.steps or base.simulation.steps
     named = _args.conclusions_given(args)
     if steps < DEADLOCK_HOLD and args.lemma == "deadlock" and not named:  # refused here with the option or the file's line
@@ -77,7 +76,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     config = falsify_config(base, lemma=args.lemma, budget=args.budget, seed=args.seed, shards=args.shards,
                             examples=args.examples if args.examples is not None else (None if args.budget is not None else 20),
                             episodes=args.episodes, steps=args.steps, explore=args.explore, fixed=args.fixed,
-                            schedules=args.schedules, kinds=tuple(k.strip() for k in kind.split(",") if k.strip()),
+                            schedules=args.schedules, kinds=args.kind if args.kind is not None else SAFETY_KINDS,
                             kernel=args.kernel,
                             conclusions=named)
     lemmas = config.lemmas
