@@ -178,9 +178,10 @@ def test_an_unknown_counterexample_key_is_refused_with_its_line(record: str, tmp
 
 @pytest.mark.parametrize("command", [["simulate", str(REF)], ["falsify", str(REF)], ["experiment", "noise", str(REF)]])
 def test_a_scheduler_that_is_not_an_address_is_bad_usage(command: list[str], capsys: pytest.CaptureFixture[str]) -> None:
-    code, _, _ = run(*command, "--scheduler", "notaurl")
-    assert code == 2
-    assert "argument --scheduler: expected a Dask scheduler address PROTOCOL://HOST:PORT" in capsys.readouterr().err
+    code, out, err = run(*command, "--scheduler", "notaurl")
+    assert code == 2 and not out
+    assert "argument --scheduler: expected a Dask scheduler address PROTOCOL://HOST:PORT" in err
+    assert capsys.readouterr() == ("", "")    # main's own err, not the process's
 
 
 def test_an_unreachable_scheduler_is_refused_quickly(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -193,12 +194,12 @@ def test_an_unreachable_scheduler_is_refused_quickly(tmp_path: Path, monkeypatch
     assert not (tmp_path / "exp").exists()
 
 
-def test_workers_are_bounded(capsys: pytest.CaptureFixture[str]) -> None:
+def test_workers_are_bounded() -> None:
     most = _args.max_workers()
     assert most == 8 * (most // 8) >= 8
-    code, _, _ = run("simulate", str(REF), "--workers", "1000000")
+    code, _, err = run("simulate", str(REF), "--workers", "1000000")
     assert code == 2
-    assert f"1000000 worker processes is more than {most}, the most allowed (8 per core" in capsys.readouterr().err
+    assert f"1000000 worker processes is more than {most}, the most allowed (8 per core" in err
     assert _args.workers(str(most)) == most
 
 
