@@ -491,7 +491,10 @@ def test_falsification_section(tmp_path: Path) -> None:
     out = tmp_path / "f.md"
     write(small_file(tmp_path), out, Options(falsify=4))
     section = out.read_text().split("## Falsification", 1)[1].split("\n## ", 1)[0]
-    assert "| safety |" in section and "| deadlock |" in section and "| liveness |" in section
+    assert "| safety |" in section and "| liveness |" in section
+    # as `falsify FILE --budget 4` on a file of 120 steps, the campaign leaves deadlock out, and says why
+    assert "| deadlock |" not in section
+    assert "Not attacked: deadlock (Lemma V.3): a deadlock is a stall of 1000 consecutive steps" in section
 
 
 @pytest.mark.parametrize("name", ["reference.toml", "corrected.toml"])

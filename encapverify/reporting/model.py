@@ -152,6 +152,7 @@ class FalsifySummary:
     counterexamples: tuple[tuple[str, str, str, str], ...]   # lemma, name, what, parameter file text
     premises_hold: bool
     failing_premises: tuple[str, ...] = ()
+    left_out: tuple[tuple[str, str], ...] = ()   # lemma (and its reference), why the campaign does not attack it
 
 
 @dataclass(frozen=True)
@@ -949,6 +950,10 @@ def falsify_summary(params: Params, budget: float) -> tuple[FalsifySummary | Non
     except UsageError as exc:
         return None, f"Falsification not run: {exc}"
     camp = falsify.campaign(params, config)
+    from encapverify.falsifier.monitors import PAPER, deadlock_too_short
+
+    left_out = tuple((f"{name} ({PAPER[name]})", deadlock_too_short(config.space.steps))
+                     for name in ("deadlock",) if name not in config.lemmas)
     lemmas = []
     for name, summ in camp.lemmas.items():
         bm = summ.best_margin
@@ -966,7 +971,7 @@ def falsify_summary(params: Params, budget: float) -> tuple[FalsifySummary | Non
                    else f"Premises violated in this counterexample: {', '.join(ce.failing_premises)}; it does not contradict the paper."))
         cex.append((ce.lemma, ce.name, what, ce.text))
     return FalsifySummary(budget, camp.config.seed, tuple(lemmas), tuple(cex[:5]), bool(camp.premises_hold),
-                          tuple(camp.failing_premises)), ""
+                          tuple(camp.failing_premises), left_out), ""
 
 
 # --------------------------------------------------------------------------------------

@@ -498,6 +498,8 @@ def _falsification(report: Report) -> list[str]:
     rows = [(esc(n), "yes" if fz else "no", str(ex), "-" if first is None else str(first), "-" if bm is None else esc(f"{bm:.4g}"))
             for n, fz, ex, first, bm in f.lemmas]
     L += _table("(auto, auto, auto, auto, auto)", ("lemma", "falsified", "examples", "simulations to first", "best margin"), rows)
+    for lemma, why in f.left_out:
+        L += [esc(f"Not attacked: {lemma}: {why}."), ""]
     if not f.premises_hold:
         L += [esc(f"Premises that do not hold for this file: {', '.join(f.failing_premises)}. The campaign draws its "
                   "cases from the region the checker accepts, so its counterexamples are parameter sets of their own."), ""]
