@@ -516,19 +516,21 @@ def test_a_scoped_verdict_in_every_format(fmt: str, tmp_path: Path) -> None:
 
 
 def test_conclusions_refuses_bad_names_and_the_paper_theory(capsys: pytest.CaptureFixture[str]) -> None:
-    err = io.StringIO()
-    code = main(["check", "--conclusions", "safety", str(CORRECTED)], out=io.StringIO(), err=err)
-    assert code == 2 and "give --theory corrected" in err.getvalue()
-    capsys.readouterr()
-    code = main(["check", "--theory", "corrected", "--conclusions", "safty", str(CORRECTED)], out=io.StringIO(), err=io.StringIO())
-    said = capsys.readouterr().err   # argparse's own refusal
+    def refusal(*argv: str) -> tuple[int, str]:
+        err = io.StringIO()
+        code = main(list(argv), out=io.StringIO(), err=err)
+        return code, err.getvalue()
+
+    code, said = refusal("check", "--conclusions", "safety", str(CORRECTED))
+    assert code == 2 and "give --theory corrected" in said
+    code, said = refusal("check", "--theory", "corrected", "--conclusions", "safty", str(CORRECTED))   # argparse's refusal
     assert code == 2 and "unknown conclusion 'safty'" in said and "robot_safety" in said
-    code = main(["check", "--theory", "corrected", "--conclusions", ",", str(CORRECTED)], out=io.StringIO(), err=io.StringIO())
-    assert code == 2 and "no conclusion named" in capsys.readouterr().err
+    code, said = refusal("check", "--theory", "corrected", "--conclusions", ",", str(CORRECTED))
+    assert code == 2 and "no conclusion named" in said
     for text in ("proved,", ",proved", "safety,,proved"):
-        code = main(["check", "--theory", "corrected", "--conclusions", text, str(CORRECTED)], out=io.StringIO(), err=io.StringIO())
-        said = capsys.readouterr().err
+        code, said = refusal("check", "--theory", "corrected", "--conclusions", text, str(CORRECTED))
         assert code == 2 and "an empty name" in said and "target_search" in said, text
+    assert capsys.readouterr() == ("", "")   # every refusal went to main's err
 
 
 def test_repeated_conclusions_add_up_and_a_scoped_holds_promises_no_encapsulation(tmp_path: Path) -> None:
