@@ -1453,35 +1453,47 @@ class _Context:
             f"move target {t.name} at least r_encap + r_e^safe = {fmt(need)} from the boundary (docs/theory.md R4)")
 
     def liveness_ring(self, t: Target) -> CheckResult:
-        """R5: the ``k_g = n - (the other targets' n_g)`` robots fit evenly spaced on the circle of radius
-        ``r_g^encap`` about ``t``, neighbours ``r_r^safe`` apart: ``cos(2 pi / k_g) <= 1 - (r_r^safe)^2 / (2
-        (r_g^encap)^2)``, decided exactly (obligation live.ring: else the ring started about ``t`` on a wider
-        circle can stay out of the annulus under any deterministic rule)."""
+        """R5: the swarm's ``n`` robots fit evenly spaced on the circle of radius ``r_g^encap`` about ``t``,
+        neighbours ``r_r^safe`` apart: ``cos(2 pi / n) <= 1 - (r_r^safe)^2 / (2 (r_g^encap)^2)``, decided
+        exactly (obligation live.ring: else, started evenly spaced on a wider circle about ``t`` in a disk
+        centred on it, they never enter its annulus under a deterministic rule)."""
         cid = f"corrected.liveness.ring.{t.name}"
         decl = premise(cid)
-        k = self.p.swarm.count - sum(o.required for o in self.p.targets if o is not t)
-        rs = self.robot.r_safe
-        env = self.env(rs, t.r_encap)
-        x = _fl(decl.tree(), env)
-        ring = 2 * math.pi / math.acos(x) if -1 <= x < 1 else None
-        fit_text = "any number" if ring is None else f"{ring:.5f}"
-        if k <= 1:
-            return CheckResult(cid, decl.paper, Verdict.HOLDS, None,
-                               f"k_g = {k}: one robot always fits on the circle", None, "exact")
-        need = bound_text(("mul", ("sym", "r_s"), ("pow", ("mul", ("rat", 2, 1), ("sqrt", ("mul", ("rat", 1, 2), ("add", ("rat", 1, 1), ("mul", ("rat", -1, 1), ("sym", "cos_n")))))), -1)),
-                          env.with_values(cos_n=exact.cos_of(Fraction(2, k))), "lower")
-        env = env.with_values(cos_n=exact.cos_of(Fraction(2, k)))
-        others = "" if len(self.p.targets) == 1 else " the other targets do not need"
+        n, rs, E = self.p.swarm.count, self.robot.r_safe, t.r_encap
+        env = self.env(rs, E)
+
+        def fits(k: int, radius: Fraction = E) -> bool:
+            """Whether ``k`` robots fit evenly spaced on the circle of ``radius`` (exactly)."""
+            if k <= 1:
+                return True
+            at = env if radius == E else self.env(rs, radius)
+            d = exact.decide(("sym", "cos_n"), decl.rel, decl.tree(), at.with_values(cos_n=exact.cos_of(Fraction(2, k))),
+                             timeout=self.timeout, budget=self.z3)
+            return d.verdict == Verdict.HOLDS
+
+        if rs > 2 * E or rs == 2 * E:     # acos leaves [-1, 1): one robot, or two on a diameter
+            room, most = None, 2 if rs == 2 * E else 1
+            room_text = str(most)
+        else:
+            room = 2 * math.pi / math.acos(_fl(decl.tree(), env))
+            most = next(k for k in range(math.floor(room) + 1, 0, -1) if fits(k))
+            room_text = f"{room:.5f}"
+        if n <= 1:
+            return CheckResult(cid, decl.paper, Verdict.HOLDS, None, "one robot: it always fits on the circle", None, "exact")
+        need = math.ceil(float(rs) / (2 * math.sin(math.pi / n)) * 10**5 - 1)
+        need = next(q for q in range(need, need + 4) if fits(n, Fraction(q, 10**5)))
+        env = env.with_values(cos_n=exact.cos_of(Fraction(2, n)))
         return self.decide(
             cid, ("sym", "cos_n"), decl.tree(), env,
-            lambda ok: (f"the k_g = {k} robots{others} {'fit' if ok else 'do not fit'} evenly spaced on the circle of radius "
-                        f"r_g^encap = {fmt(t.r_encap)} about target {t.name}, neighbours r_r^safe = {fmt(rs)} apart (room for "
-                        f"{fit_text}: cos(2 pi/{k}) {decl.shown(ok)} 1 - (r_r^safe)^2/(2 (r_g^encap)^2))"),
-            lambda: (f"target {t.name}: the k_g = {k} robots{others} do not fit evenly spaced in its annulus, so started "
-                     f"evenly spaced on a wider circle about it they can stay out for good (docs/theory.md R5); raise r_encap "
-                     f"to at least {need} = r_r^safe / (2 sin(pi/{k})), or use fewer robots (swarm.count), or lower robot.r_safe"),
-            [("k_g", str(k)), ("ring", fit_text)],
-            margin=lambda m: None if ring is None else _agree(ring - k, m))
+            lambda ok: (f"the n = {n} robots {'fit' if ok else 'do not fit'} evenly spaced on the circle of radius r_g^encap = "
+                        f"{fmt(E)} about target {t.name}, neighbours r_r^safe = {fmt(rs)} apart (room for {room_text}: "
+                        f"cos(2 pi/{n}) {decl.shown(ok)} 1 - (r_r^safe)^2/(2 (r_g^encap)^2))"),
+            lambda: (f"target {t.name}: the circle of radius r_encap = {fmt(E)} about it holds at most {most} robot{'s' if most > 1 else ''} r_r^safe apart, "
+                     f"fewer than the swarm's {n}, which started evenly spaced on a wider circle about it can stay out of its "
+                     f"annulus for good (docs/theory.md R5); raise r_encap to at least {fmt(Fraction(need, 10**5))} "
+                     f"(r_r^safe / (2 sin(pi/{n})) rounded up), or use at most {most} robot{'s' if most > 1 else ''} (swarm.count), or lower robot.r_safe"),
+            [("n", str(n)), ("ring", room_text)],
+            margin=lambda m: None if room is None else _agree(room - n, m))
 
     def corridor(self) -> CheckResult:
         """R1: no straight chain of ``k <= n`` robots at contact that never moves: none across two

@@ -498,12 +498,12 @@ PREMISES: tuple[Premise, ...] = (
     Premise(
         "corrected.liveness.ring", "corrected",
         "corrected controller, docs/theory.md R5 (obligation live.ring; Lemma V.5 bounds n_g, not n)", "<=",
-        "k_g (decided as cos(2 pi/k_g))", "ring_cos",
-        "`k_g $rel` the robots an evenly spaced ring on the annulus's outer circle holds, decided as `cos(2 pi/k_g) $rel 1 - "
-        "(r_r^safe)^2/(2 (r_g^encap)^2)`, `k_g = n -` the other targets' `n_g`: else those robots, started evenly spaced on a "
-        "wider circle about the target, can stay out of its annulus for good (docs/theory.md R5, obligation `live.ring`)",
-        r"k_g $rel \frac{2\pi}{\arccos\left(1 - \frac{(r_r^{\text{safe}})^2}{2 (r_g^{\text{encap}})^2}\right)} \iff "
-        r"\cos\frac{2\pi}{k_g} $rel 1 - \frac{(r_r^{\text{safe}})^2}{2 (r_g^{\text{encap}})^2},\quad k_g = n - \sum_{g' \neq g} n_{g'}",
+        "n (decided as cos(2 pi/n))", "ring_cos",
+        "`n $rel` the robots an evenly spaced ring on the target's outer circle holds, decided as `cos(2 pi/n) $rel 1 - "
+        "(r_r^safe)^2/(2 (r_g^encap)^2)`: else the swarm, started evenly spaced on a wider circle about the target, can stay "
+        "out of its annulus for good (docs/theory.md R5, obligation `live.ring`)",
+        r"n $rel \frac{2\pi}{\arccos\left(1 - \frac{(r_r^{\text{safe}})^2}{2 (r_g^{\text{encap}})^2}\right)} \iff "
+        r"\cos\frac{2\pi}{n} $rel 1 - \frac{(r_r^{\text{safe}})^2}{2 (r_g^{\text{encap}})^2}",
         scope="target"),
     Premise(
         "corrected.deadlock.corridor", "corrected",

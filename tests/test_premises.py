@@ -342,3 +342,29 @@ _IN_WORDS = {("safety.influence.robot", False), ("safety.influence.target", Fals
              ("safety.influence.boundary", False), ("assumption1.target_separation", True)}
 """Messages that say the relation in other words: "does not exceed the Eq. 10 threshold
 distance" (its wording follows the declaration too), "closest pair is 0 beyond"."""
+
+
+@pytest.mark.parametrize(("values", "verdict", "room", "repair"), [
+    ({"count": "6", "r_rs": "3", "r_encap": "2.9"}, Verdict.VIOLATED, "5.77898", "3"),       # r_r^safe / (2 sin(pi/6)) = 3
+    ({"count": "2", "r_rs": "4.5", "r_encap": "2.2"}, Verdict.VIOLATED, "1", "2.25"),        # beyond a diameter: one fits
+    ({"count": "2", "r_rs": "4.4", "r_encap": "2.2"}, Verdict.HOLDS, "2", None),             # two on a diameter, a tie
+    ({"count": "3", "r_rs": "4.5", "r_encap": "2.2"}, Verdict.VIOLATED, "1", "2.59808"),     # 4.5 / sqrt(3) = 2.598076...
+    ({"count": "1", "r_rs": "4.5", "r_encap": "2.2"}, Verdict.HOLDS, None, None),
+])
+def test_the_ring_premise_counts_the_room_and_repairs_to_a_radius_that_holds(values: dict[str, str], verdict: Verdict,
+                                                                             room: str | None, repair: str | None) -> None:
+    """``corrected.liveness.ring``'s room (one robot beyond a diameter, two on it) and its repair: the radius it
+    names, rounded up to 5 decimals, holds exactly (a tie included), and 10^-5 less does not."""
+    got = _verdict(Tie("corrected.liveness.ring.t1", values, "r_encap", +1))
+    assert got.verdict == verdict, got
+    if room is not None:
+        assert f"(room for {room}:" in got.message and dict(got.values)["ring"] == room
+    if repair is None:
+        assert got.repair is None
+        return
+    assert got.repair is not None and f"raise r_encap to at least {repair} (" in got.repair
+    most = int(room) if room is not None and "." not in room else int(float(room or 0))
+    assert f"at most {most} robot{'s' if most > 1 else ''} " in got.repair
+    assert _verdict(Tie("corrected.liveness.ring.t1", {**values, "r_encap": repair}, "r_encap", +1)).verdict == Verdict.HOLDS
+    below = format(Decimal(repair) - Decimal("0.00001"), "f")
+    assert _verdict(Tie("corrected.liveness.ring.t1", {**values, "r_encap": below}, "r_encap", +1)).verdict == Verdict.VIOLATED

@@ -55,9 +55,11 @@ def test_the_ring_meets_every_premise_liveness_declares_but_the_ring_premise_and
     shrink = float(prm.robot.r_safe) / (2 * math.sin(math.pi / N))
     assert float(prm.targets[0].r_encap) < shrink < RADIUS
     found = next(c for c in every if c.id == "corrected.liveness.ring.t1")
-    assert found.values == (("k_g", "14"), ("ring", f"{2 * math.pi / math.acos(1 - 1.3 ** 2 / (2 * 2.2 ** 2)):.5f}"))
-    assert found.margin == pytest.approx(2 * math.pi / math.acos(1 - 1.3 ** 2 / (2 * 2.2 ** 2)) - 14)
-    assert found.repair is not None and "raise r_encap to at least 2.92107 (2.92108 holds)" in found.repair
+    room = 2 * math.pi / math.acos(1 - 1.3 ** 2 / (2 * 2.2 ** 2))
+    assert found.values == (("n", "14"), ("ring", f"{room:.5f}")) and math.floor(room) == 10
+    assert found.margin == pytest.approx(room - 14)
+    assert found.repair is not None and "holds at most 10 robots" in found.repair
+    assert "raise r_encap to at least 2.92108 (r_r^safe / (2 sin(pi/14)) rounded up), or use at most 10 robots" in found.repair
     for r_encap, verdict in (("2.92107", Verdict.VIOLATED), ("2.92108", Verdict.HOLDS)):
         moved = P.loads(ring_text().replace("r_encap = 2.2 ", f"r_encap = {r_encap} ", 1), "ring.toml")
         assert next(c for c in check_params(moved, theory="corrected").corrected
@@ -113,22 +115,58 @@ def test_a_ring_in_a_disk_about_its_target_stays_symmetric_and_out_of_the_annulu
     assert np.hypot(pos[..., 0], pos[..., 1]).min() > float(prm.targets[0].r_encap) + 0.7
 
 
-def test_the_ring_premise_counts_the_robots_the_other_targets_do_not_need() -> None:
-    """``k_g = n - (the other targets' n_g)``, against the count computed here, and each verdict against the
-    exact comparison ``k_g <= 2 pi / acos(1 - s^2 / (2 E^2))`` (no ties in the file)."""
+def test_the_ring_premise_counts_the_whole_swarm_at_every_target() -> None:
+    """Every target's premise counts all ``n`` robots (a ring of the whole swarm about one target, out of hearing
+    of the rest, is R5's start too), each verdict against the comparison ``n <= 2 pi / acos(1 - s^2 / (2 E^2))``
+    computed here (no ties in the files)."""
     from encapverify.checker import check_params
     from encapverify.verdict import Verdict
 
-    prm = P.load(EXAMPLES / "three-targets.toml")
-    res = {c.id: c for c in check_params(prm, theory="corrected").corrected}
-    s = float(prm.robot.r_safe)
-    for t in prm.targets:
-        k = prm.swarm.count - sum(o.required for o in prm.targets if o.name != t.name)
-        got = res[f"corrected.liveness.ring.{t.name}"]
-        assert dict(got.values)["k_g"] == str(k)
-        room = 2 * math.pi / math.acos(1 - s * s / (2 * float(t.r_encap) ** 2))
-        assert abs(room - k) > 1e-6 and (got.verdict == Verdict.HOLDS) == (k <= room), (t.name, k, room)
-    crowd = P.loads((EXAMPLES / "three-targets.toml").read_text().replace("count = 20 ", "count = 40 ", 1), "crowd.toml")
-    assert crowd.swarm.count == 40
-    assert any(c.verdict == Verdict.VIOLATED for c in check_params(crowd, theory="corrected").corrected
-               if c.id.startswith("corrected.liveness.ring."))
+    for name in ("three-targets.toml", "corrected.toml", "corridor.toml", "asymmetric.toml"):
+        prm = P.load(EXAMPLES / name)
+        res = {c.id: c for c in check_params(prm, theory="corrected").corrected}
+        s = float(prm.robot.r_safe)
+        for t in prm.targets:
+            got = res[f"corrected.liveness.ring.{t.name}"]
+            n = prm.swarm.count
+            room = 2 * math.pi / math.acos(1 - s * s / (2 * float(t.r_encap) ** 2))
+            assert dict(got.values) == {"n": str(n), "ring": f"{room:.5f}"}
+            assert abs(room - n) > 1e-6 and (got.verdict == Verdict.HOLDS) == (n <= room), (name, t.name, n, room)
+            assert got.verdict == Verdict.HOLDS or f"use at most {math.floor(room)} robots" in (got.repair or "")
+
+def _disk_ring(count: int, extra: str, seed: int, steps: int = 600) -> tuple[np.ndarray, np.ndarray, float]:
+    """``count`` robots evenly spaced at radius 3 about the target of ``examples/corrected-disk.toml`` (the disk's
+    centre), facing it, ``extra`` added to ``[controller]``: the trace's positions, its encapsulation steps and the
+    largest distance between robot ``i`` turned by ``2 pi / count`` and robot ``i + 1``."""
+    rows = [[RADIUS * math.cos(2 * math.pi * i / count), RADIUS * math.sin(2 * math.pi * i / count),
+             math.degrees(2 * math.pi * i / count + math.pi) % 360] for i in range(count)]
+    text = (EXAMPLES / "corrected-disk.toml").read_text().replace("count = 10 ", f"count = {count}\n#", 1)
+    prm = P.loads(text.replace('preset = "corrected"', 'preset = "corrected"\n' + extra, 1), "ring-disk.toml")
+    tr = simulate(prm, [0], steps, seed=seed, initial=np.array(rows), trace=True).trace
+    assert tr is not None
+    pos, w = tr.positions, 2 * math.pi / count
+    turned = np.stack([math.cos(w) * pos[..., 0] - math.sin(w) * pos[..., 1],
+                       math.sin(w) * pos[..., 0] + math.cos(w) * pos[..., 1]], -1)
+    return pos, tr.encapsulated_at, float(np.abs(turned - np.roll(pos, -1, axis=2)).max())
+
+
+@pytest.mark.parametrize("count", [12, 13])
+def test_the_corrected_presets_random_argmax_ties_break_rings_of_12_and_13_and_fixed_ties_keep_them(count: int) -> None:
+    """live.ring covers deterministic rules; the corrected preset draws its argmax ties (``argmax_ties = "random"``),
+    and a robot facing the target sees a mirror-symmetric neighbourhood, so ties arise: the rings of 12 and 13, which
+    the outer circle cannot hold, encapsulate, differently for two seeds. With ``argmax_ties = "first"`` the rule is
+    deterministic there, and as the theorem says the ring stays symmetric and out of the annulus."""
+    fixed = [_disk_ring(count, 'argmax_ties = "first"', seed) for seed in (13, 99)]
+    assert all((enc < 0).all() and sym < 1e-11 for _, enc, sym in fixed)
+    assert np.array_equal(fixed[0][0], fixed[1][0])
+    drawn = [_disk_ring(count, "", seed) for seed in (13, 99)]
+    assert all((enc >= 0).all() and sym > 0.1 for _, enc, sym in drawn)
+    assert not np.array_equal(drawn[0][0], drawn[1][0])
+
+
+def test_the_14_ring_meets_no_tie_so_its_draws_change_nothing() -> None:
+    """The 14-ring of ``examples/corrected.toml`` is trapped under the corrected preset although its ties are
+    drawn: along its cycle no decision is a tie, and two seeds give the same trace."""
+    a, b = (simulate(ring(), [0], 300, seed=s, trace=True).trace for s in (13, 99))
+    assert a is not None and b is not None and np.array_equal(a.positions, b.positions)
+    assert (a.encapsulated_at < 0).all()

@@ -1017,14 +1017,18 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     ),
     Obligation(
         "live.ring", "corrected controller (docs/theory.md R5)",
-        "a state that a rotation about the target maps onto itself stays so under any deterministic controller, and "
-        "an evenly spaced ring of k robots with r_r^safe > 2 r_g^encap sin(pi/k) has no robot in the annulus",
+        "while the rotation about the target maps the sources every robot hears onto themselves, a state it maps onto "
+        "itself stays so under any deterministic rule, and an evenly spaced ring of k robots with r_r^safe > 2 r_g^encap "
+        "sin(pi/k) has no robot in the annulus",
         "corrected", "proved",
         "With the target at the origin, Q a rotation about it, robot B the image of robot A (centre and heading) and a "
         "source y the image of a source x: a sensor of B is as far from y as the same sensor of A from x, so any reading "
-        "Rd of that distance is the same, and with the turn (T, U) and the step D any functions of the reading, B's next "
-        "centre and heading are the images of A's (block orbit). So under synchronous noise-free updates a state that Q "
-        "maps onto itself (every source the image of a source) stays so, whatever deterministic rule every robot runs. "
+        "of that distance is the same (block distance), and with the turn (T, U) and the step D any functions of the "
+        "reading, B's next centre and heading are the images of A's (block step). The blocks encode one sensor, one source "
+        "and one reading: a reading sums such terms over the sources heard, which Q maps one to one onto themselves (a disk "
+        "boundary centred on the target reads by the distance to its centre alone), and a rule of p readings is a function "
+        "of their tuple. So under synchronous noise-free updates a state that Q maps onto itself stays so while Q maps the "
+        "set of sources every robot hears onto itself, whatever deterministic rule every robot runs. "
         "And k >= 2 robots evenly spaced at radius R, neighbours at least s = r_r^safe apart (2 R^2 (1 - c) >= s^2, c = "
         "cos(2 pi/k)), all stand beyond E = r_g^encap when c > 1 - s^2 / (2 E^2) (block spacing).",
         lambda: _live_ring(),
