@@ -1471,7 +1471,7 @@ class _Context:
                              timeout=self.timeout, budget=self.z3)
             return d.verdict == Verdict.HOLDS
 
-        if rs > 2 * E or rs == 2 * E:     # acos leaves [-1, 1): one robot, or two on a diameter
+        if rs >= 2 * E:     # acos leaves [-1, 1): one robot, or two on a diameter
             room, most = None, 2 if rs == 2 * E else 1
             room_text = str(most)
         else:
@@ -1483,15 +1483,16 @@ class _Context:
         need = math.ceil(float(rs) / (2 * math.sin(math.pi / n)) * 10**5 - 1)
         need = next(q for q in range(need, need + 4) if fits(n, Fraction(q, 10**5)))
         env = env.with_values(cos_n=exact.cos_of(Fraction(2, n)))
+        fewer = f"{most} robot{'s' if most > 1 else ''}"
         return self.decide(
             cid, ("sym", "cos_n"), decl.tree(), env,
             lambda ok: (f"the n = {n} robots {'fit' if ok else 'do not fit'} evenly spaced on the circle of radius r_g^encap = "
                         f"{fmt(E)} about target {t.name}, neighbours r_r^safe = {fmt(rs)} apart (room for {room_text}: "
                         f"cos(2 pi/{n}) {decl.shown(ok)} 1 - (r_r^safe)^2/(2 (r_g^encap)^2))"),
-            lambda: (f"target {t.name}: the circle of radius r_encap = {fmt(E)} about it holds at most {most} robot{'s' if most > 1 else ''} r_r^safe apart, "
+            lambda: (f"target {t.name}: the circle of radius r_encap = {fmt(E)} about it holds at most {fewer} r_r^safe apart, "
                      f"fewer than the swarm's {n}, which started evenly spaced on a wider circle about it can stay out of its "
                      f"annulus for good (docs/theory.md R5); raise r_encap to at least {fmt(Fraction(need, 10**5))} "
-                     f"(r_r^safe / (2 sin(pi/{n})) rounded up), or use at most {most} robot{'s' if most > 1 else ''} (swarm.count), or lower robot.r_safe"),
+                     f"(r_r^safe / (2 sin(pi/{n})) rounded up), or use at most {fewer} (swarm.count), or lower robot.r_safe"),
             [("n", str(n)), ("ring", room_text)],
             margin=lambda m: None if room is None else _agree(room - n, m))
 
