@@ -1455,18 +1455,18 @@ class _Context:
     def liveness_ring(self, t: Target) -> CheckResult:
         """R5: the swarm's ``n`` robots fit evenly spaced on the circle of radius ``r_g^encap`` about ``t``,
         neighbours ``r_r^safe`` apart: ``cos(2 pi / n) <= 1 - (r_r^safe)^2 / (2 (r_g^encap)^2)``, decided
-        exactly (obligation live.ring: else, started evenly spaced on a wider circle about ``t`` in a disk
-        centred on it, they never enter its annulus under a deterministic rule)."""
+        exactly (obligation live.ring: else, in a disk centred on a lone target, a deterministic rule that keeps
+        the clearances never brings such a ring into the annulus; elsewhere the premise is a choice)."""
         cid = f"corrected.liveness.ring.{t.name}"
         decl = premise(cid)
         n, rs, E = self.p.swarm.count, self.robot.r_safe, t.r_encap
         env = self.env(rs, E)
 
-        def fits(k: int, radius: Fraction = E) -> bool:
-            """Whether ``k`` robots fit evenly spaced on the circle of ``radius`` (exactly)."""
+        def fits(k: int, radius: Fraction = E, spacing: Fraction = rs) -> bool:
+            """Whether ``k`` robots fit evenly spaced ``spacing`` apart on the circle of ``radius`` (exactly)."""
             if k <= 1:
                 return True
-            at = env if radius == E else self.env(rs, radius)
+            at = env if (radius, spacing) == (E, rs) else self.env(spacing, radius)
             d = exact.decide(("sym", "cos_n"), decl.rel, decl.tree(), at.with_values(cos_n=exact.cos_of(Fraction(2, k))),
                              timeout=self.timeout, budget=self.z3)
             return d.verdict == Verdict.HOLDS
@@ -1480,19 +1480,26 @@ class _Context:
             room_text = f"{room:.5f}"
         if n <= 1:
             return CheckResult(cid, decl.paper, Verdict.HOLDS, None, "one robot: it always fits on the circle", None, "exact")
-        need = math.ceil(float(rs) / (2 * math.sin(math.pi / n)) * 10**5 - 1)
-        need = next(q for q in range(need, need + 4) if fits(n, Fraction(q, 10**5)))
+        chord = 2 * math.sin(math.pi / n)         # the spacing of n robots on a unit circle
+        wider = math.ceil(float(rs) / chord * 10**5 - 1)
+        wider = next(q for q in range(wider, wider + 4) if fits(n, Fraction(q, 10**5)))
+        closer = math.floor(float(E) * chord * 10**5 + 1)
+        closer = next(q for q in range(closer, closer - 4, -1) if fits(n, E, Fraction(q, 10**5)))
         env = env.with_values(cos_n=exact.cos_of(Fraction(2, n)))
-        fewer = f"{most} robot{'s' if most > 1 else ''}"
+        need = sum(o.required for o in self.p.targets)
+        fewer = (f", or use at most {most} robot{'s' if most > 1 else ''} (swarm.count)" if most >= need else
+                 f"; fewer robots will not do, the targets need {need}")
         return self.decide(
             cid, ("sym", "cos_n"), decl.tree(), env,
             lambda ok: (f"the n = {n} robots {'fit' if ok else 'do not fit'} evenly spaced on the circle of radius r_g^encap = "
                         f"{fmt(E)} about target {t.name}, neighbours r_r^safe = {fmt(rs)} apart (room for {room_text}: "
                         f"cos(2 pi/{n}) {decl.shown(ok)} 1 - (r_r^safe)^2/(2 (r_g^encap)^2))"),
-            lambda: (f"target {t.name}: the circle of radius r_encap = {fmt(E)} about it holds at most {fewer} r_r^safe apart, "
-                     f"fewer than the swarm's {n}, which started evenly spaced on a wider circle about it can stay out of its "
-                     f"annulus for good (docs/theory.md R5); raise r_encap to at least {fmt(Fraction(need, 10**5))} "
-                     f"(r_r^safe / (2 sin(pi/{n})) rounded up), or use at most {fewer} (swarm.count), or lower robot.r_safe"),
+            lambda: (f"target {t.name}: the circle of radius r_encap = {fmt(E)} about it has room for {most} of the swarm's {n} "
+                     f"robots r_r^safe apart; started evenly spaced on a wider circle about it, they can stay out of its annulus "
+                     f"for good (shown for deterministic rules in a disk centred on a lone target, a choice elsewhere: "
+                     f"docs/theory.md R5); raise r_encap to at least {fmt(Fraction(wider, 10**5))} (r_r^safe / (2 sin(pi/{n})), "
+                     f"rounded up), or lower robot.r_safe to at most {fmt(Fraction(closer, 10**5))} (2 r_encap "
+                     f"sin(pi/{n}), rounded down){fewer}"),
             [("n", str(n)), ("ring", room_text)],
             margin=lambda m: None if room is None else _agree(room - n, m))
 

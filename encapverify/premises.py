@@ -501,7 +501,8 @@ PREMISES: tuple[Premise, ...] = (
         "n (decided as cos(2 pi/n))", "ring_cos",
         "`n $rel` the robots an evenly spaced ring on the target's outer circle holds, decided as `cos(2 pi/n) $rel 1 - "
         "(r_r^safe)^2/(2 (r_g^encap)^2)`: else the swarm, started evenly spaced on a wider circle about the target, can stay "
-        "out of its annulus for good (docs/theory.md R5, obligation `live.ring`)",
+        "out of its annulus for good (shown for deterministic rules in a disk centred on a lone target, a choice elsewhere: "
+        "docs/theory.md R5, obligation `live.ring`)",
         r"n $rel \frac{2\pi}{\arccos\left(1 - \frac{(r_r^{\text{safe}})^2}{2 (r_g^{\text{encap}})^2}\right)} \iff "
         r"\cos\frac{2\pi}{n} $rel 1 - \frac{(r_r^{\text{safe}})^2}{2 (r_g^{\text{encap}})^2}",
         scope="target"),

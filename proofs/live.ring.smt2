@@ -1,4 +1,4 @@
-; live.ring: while the rotation about the target maps the sources every robot hears onto themselves, a state it maps onto itself stays so under any deterministic rule, and an evenly spaced ring of k robots with r_r^safe > 2 r_g^encap sin(pi/k) has no robot in the annulus
+; live.ring: with synchronous noise-free updates, while the rotation about the target maps the sources every robot hears onto themselves, a state it maps onto itself stays so under any deterministic rule of the readings, and an evenly spaced ring of k robots whose neighbours stay r_r^safe apart, with r_r^safe > 2 r_g^encap sin(pi/k), has no robot in the annulus
 ; paper: corrected controller (docs/theory.md R5)
 ; expected: proved
 ; each block asserts the NEGATION of the claim: unsat = proved, sat = refuted (the model is a counterexample)

@@ -344,27 +344,33 @@ _IN_WORDS = {("safety.influence.robot", False), ("safety.influence.target", Fals
 distance" (its wording follows the declaration too), "closest pair is 0 beyond"."""
 
 
-@pytest.mark.parametrize(("values", "verdict", "room", "repair"), [
-    ({"count": "6", "r_rs": "3", "r_encap": "2.9"}, Verdict.VIOLATED, "5.77898", "3"),       # r_r^safe / (2 sin(pi/6)) = 3
-    ({"count": "2", "r_rs": "4.5", "r_encap": "2.2"}, Verdict.VIOLATED, "1", "2.25"),        # beyond a diameter: one fits
-    ({"count": "2", "r_rs": "4.4", "r_encap": "2.2"}, Verdict.HOLDS, "2", None),             # two on a diameter, a tie
-    ({"count": "3", "r_rs": "4.5", "r_encap": "2.2"}, Verdict.VIOLATED, "1", "2.59808"),     # 4.5 / sqrt(3) = 2.598076...
-    ({"count": "1", "r_rs": "4.5", "r_encap": "2.2"}, Verdict.HOLDS, None, None),
+@pytest.mark.parametrize(("values", "verdict", "room", "repair", "spacing", "fewer"), [
+    ({"count": "6", "r_rs": "3", "r_encap": "2.9"}, Verdict.VIOLATED, "5.77898", "3", "2.9", "at most 5 robots"),
+    ({"count": "7", "r_rs": "3", "r_encap": "3"}, Verdict.VIOLATED, "6.00000", "3.45715", "2.6033", "at most 6 robots"),
+    ({"count": "2", "r_rs": "4.5", "r_encap": "2.2"}, Verdict.VIOLATED, "1", "2.25", "4.4", "the targets need 2"),
+    ({"count": "2", "r_rs": "4.4", "r_encap": "2.2"}, Verdict.HOLDS, "2", None, None, None),   # two on a diameter, a tie
+    ({"count": "3", "r_rs": "4.5", "r_encap": "2.2"}, Verdict.VIOLATED, "1", "2.59808", "3.81051", "the targets need 2"),
+    ({"count": "1", "r_rs": "4.5", "r_encap": "2.2"}, Verdict.HOLDS, None, None, None, None),
 ])
-def test_the_ring_premise_counts_the_room_and_repairs_to_a_radius_that_holds(values: dict[str, str], verdict: Verdict,
-                                                                             room: str | None, repair: str | None) -> None:
-    """``corrected.liveness.ring``'s room (one robot beyond a diameter, two on it) and its repair: the radius it
-    names, rounded up to 5 decimals, holds exactly (a tie included), and 10^-5 less does not."""
-    got = _verdict(Tie("corrected.liveness.ring.t1", values, "r_encap", +1))
+def test_the_ring_premise_counts_the_room_and_repairs_to_values_that_hold(
+        values: dict[str, str], verdict: Verdict, room: str | None, repair: str | None, spacing: str | None,
+        fewer: str | None) -> None:
+    """``corrected.liveness.ring``'s room (one robot beyond a diameter, two on it, six at the n = 6 tie, which the
+    float room 5.999... would miss) and its repairs: the r_encap it names, rounded up to 5 decimals, and the
+    r_r^safe, rounded down, hold exactly (a tie included) and 10^-5 beyond them does not; fewer robots are offered
+    only when the targets' n_g leave room for them (n_g = 2 here)."""
+    cid = "corrected.liveness.ring.t1"
+    got = _verdict(Tie(cid, values, "r_encap", +1))
     assert got.verdict == verdict, got
     if room is not None:
         assert f"(room for {room}:" in got.message and dict(got.values)["ring"] == room
     if repair is None:
         assert got.repair is None
         return
-    assert got.repair is not None and f"raise r_encap to at least {repair} (" in got.repair
-    most = int(room) if room is not None and "." not in room else int(float(room or 0))
-    assert f"at most {most} robot{'s' if most > 1 else ''} " in got.repair
-    assert _verdict(Tie("corrected.liveness.ring.t1", {**values, "r_encap": repair}, "r_encap", +1)).verdict == Verdict.HOLDS
-    below = format(Decimal(repair) - Decimal("0.00001"), "f")
-    assert _verdict(Tie("corrected.liveness.ring.t1", {**values, "r_encap": below}, "r_encap", +1)).verdict == Verdict.VIOLATED
+    assert spacing is not None and fewer is not None and got.repair is not None
+    assert f"raise r_encap to at least {repair} (" in got.repair and f"lower robot.r_safe to at most {spacing} (" in got.repair
+    assert fewer in got.repair
+    step = Decimal("0.00001")
+    for key, at, off in (("r_encap", repair, -step), ("r_rs", spacing, step)):
+        assert _verdict(Tie(cid, {**values, key: at}, key, +1)).verdict == Verdict.HOLDS, (key, at)
+        assert _verdict(Tie(cid, {**values, key: format(Decimal(at) + off, "f")}, key, +1)).verdict == Verdict.VIOLATED, key

@@ -1,8 +1,8 @@
 """R5 (docs/theory.md R5): fourteen robots of ``examples/corrected.toml`` evenly spaced on a circle of
 radius 3 about the target, facing it, never encapsulate it: the ring can shrink only to the radius at
 which neighbours are ``r_r^safe`` apart, outside the annulus, and the swarm repeats a cycle of three
-steps, on both simulator paths, and so do starts moved by up to 1e-5 (two drawn here). Liveness is
-refuted there, though every premise the conclusion declares holds."""
+steps, on both simulator paths, and so do starts moved by up to 1e-5 (two drawn here). Every other
+premise of the liveness conclusion holds for it; premise corrected.liveness.ring rejects it."""
 
 from __future__ import annotations
 
@@ -58,8 +58,9 @@ def test_the_ring_meets_every_premise_liveness_declares_but_the_ring_premise_and
     room = 2 * math.pi / math.acos(1 - 1.3 ** 2 / (2 * 2.2 ** 2))
     assert found.values == (("n", "14"), ("ring", f"{room:.5f}")) and math.floor(room) == 10
     assert found.margin == pytest.approx(room - 14)
-    assert found.repair is not None and "holds at most 10 robots" in found.repair
-    assert "raise r_encap to at least 2.92108 (r_r^safe / (2 sin(pi/14)) rounded up), or use at most 10 robots" in found.repair
+    assert found.repair is not None and "has room for 10 of the swarm's 14 robots" in found.repair
+    assert ("raise r_encap to at least 2.92108 (r_r^safe / (2 sin(pi/14)), rounded up), or lower robot.r_safe to at most "
+            "0.97909 (2 r_encap sin(pi/14), rounded down), or use at most 10 robots (swarm.count)") in found.repair
     for r_encap, verdict in (("2.92107", Verdict.VIOLATED), ("2.92108", Verdict.HOLDS)):
         moved = P.loads(ring_text().replace("r_encap = 2.2 ", f"r_encap = {r_encap} ", 1), "ring.toml")
         assert next(c for c in check_params(moved, theory="corrected").corrected
@@ -132,7 +133,11 @@ def test_the_ring_premise_counts_the_whole_swarm_at_every_target() -> None:
             room = 2 * math.pi / math.acos(1 - s * s / (2 * float(t.r_encap) ** 2))
             assert dict(got.values) == {"n": str(n), "ring": f"{room:.5f}"}
             assert abs(room - n) > 1e-6 and (got.verdict == Verdict.HOLDS) == (n <= room), (name, t.name, n, room)
-            assert got.verdict == Verdict.HOLDS or f"use at most {math.floor(room)} robots" in (got.repair or "")
+            if got.verdict == Verdict.HOLDS:
+                continue
+            need = sum(o.required for o in prm.targets)       # fewer robots are offered only if the targets allow
+            offer = f"use at most {math.floor(room)} robots" if math.floor(room) >= need else f"the targets need {need}"
+            assert offer in (got.repair or ""), (name, got.repair)
 
 def _disk_ring(count: int, extra: str, seed: int, steps: int = 600) -> tuple[np.ndarray, np.ndarray, float]:
     """``count`` robots evenly spaced at radius 3 about the target of ``examples/corrected-disk.toml`` (the disk's
@@ -164,9 +169,12 @@ def test_the_corrected_presets_random_argmax_ties_break_rings_of_12_and_13_and_f
     assert not np.array_equal(drawn[0][0], drawn[1][0])
 
 
-def test_the_14_ring_meets_no_tie_so_its_draws_change_nothing() -> None:
-    """The 14-ring of ``examples/corrected.toml`` is trapped under the corrected preset although its ties are
-    drawn: along its cycle no decision is a tie, and two seeds give the same trace."""
-    a, b = (simulate(ring(), [0], 300, seed=s, trace=True).trace for s in (13, 99))
+@pytest.mark.parametrize("preset", ["corrected", "paper"])
+def test_the_14_ring_meets_no_tie_so_its_draws_change_nothing(preset: str) -> None:
+    """The 14-ring of ``examples/corrected.toml`` is trapped under either preset although their ties are drawn:
+    along its cycle no decision is a tie, and two seeds give the same trace."""
+    prm = P.loads(ring_text().replace('preset = "corrected"', f'preset = "{preset}"', 1), "ring.toml")
+    assert prm.controller.preset == preset
+    a, b = (simulate(prm, [0], 300, seed=s, trace=True).trace for s in (13, 99))
     assert a is not None and b is not None and np.array_equal(a.positions, b.positions)
     assert (a.encapsulated_at < 0).all()

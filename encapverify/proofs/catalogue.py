@@ -1017,9 +1017,10 @@ OBLIGATIONS: tuple[Obligation, ...] = (
     ),
     Obligation(
         "live.ring", "corrected controller (docs/theory.md R5)",
-        "while the rotation about the target maps the sources every robot hears onto themselves, a state it maps onto "
-        "itself stays so under any deterministic rule, and an evenly spaced ring of k robots with r_r^safe > 2 r_g^encap "
-        "sin(pi/k) has no robot in the annulus",
+        "with synchronous noise-free updates, while the rotation about the target maps the sources every robot hears "
+        "onto themselves, a state it maps onto itself stays so under any deterministic rule of the readings, and an evenly "
+        "spaced ring of k robots whose neighbours stay r_r^safe apart, with r_r^safe > 2 r_g^encap sin(pi/k), has no robot "
+        "in the annulus",
         "corrected", "proved",
         "With the target at the origin, Q a rotation about it, robot B the image of robot A (centre and heading) and a "
         "source y the image of a source x: a sensor of B is as far from y as the same sensor of A from x, so any reading "
