@@ -349,6 +349,26 @@ def _agree(x: float, m: float | None) -> float:
     return m
 
 
+def ring_room(spacing: Fraction, radius: Fraction) -> float | None:
+    """How many robots fit evenly spaced on a circle of ``radius``, neighbours ``spacing`` apart, as a real number:
+    ``2 pi / acos(1 - spacing^2 / (2 radius^2)) = pi / asin(spacing / (2 radius))``, the second form computed, whose
+    doubles keep their digits for large radii (the first loses them to cancellation); ``None`` when ``spacing >
+    2 radius`` (one robot fits). For display and as the start of an exact search (:func:`largest_count`)."""
+    half = Fraction(spacing) / (2 * Fraction(radius))
+    return None if half > 1 else math.pi / math.asin(float(half))
+
+
+def largest_count(fits: Callable[[int], bool], guess: float | None) -> int:
+    """The largest ``k >= 1`` with ``fits(k)``, for a ``fits`` that holds up to some count and fails beyond, searched
+    from ``guess`` (exact decisions, one per count passed)."""
+    k = 1 if guess is None or not math.isfinite(guess) else max(1, math.floor(guess))
+    while k > 1 and not fits(k):
+        k -= 1
+    while fits(k + 1):
+        k += 1
+    return k
+
+
 def _fl(tree: Tree, env: dict[str, Value] | exact.Env) -> float:
     """Float value of a formula for display; ``nan`` outside its domain or range."""
     ev = env if isinstance(env, exact.Env) else exact.Env(env)
@@ -910,8 +930,7 @@ class _Context:
         cid = f"audit.liveness.capacity.{t.name}"
         decl = premise(cid)
         env = self.env(t.r_safe, t.r_safe)  # Eq. 18 at R = r_g^safe
-        x = _fl(FORMULAS["capacity_cos"], env)
-        n_in = _fl(FORMULAS["n0"], env) if -1 <= x <= 1 else None
+        n_in = ring_room(self.robot.beta + self.robot.radius, t.r_safe)
         n_text = "undefined (one robot fits)" if n_in is None else f"{n_in:.5f}"
         if t.required == 1:
             return CheckResult(cid, decl.paper, Verdict.HOLDS, None,
@@ -1471,13 +1490,9 @@ class _Context:
                              timeout=self.timeout, budget=self.z3)
             return d.verdict == Verdict.HOLDS
 
-        if rs >= 2 * E:     # acos leaves [-1, 1): one robot, or two on a diameter
-            room, most = None, 2 if rs == 2 * E else 1
-            room_text = str(most)
-        else:
-            room = 2 * math.pi / math.acos(_fl(decl.tree(), env))
-            most = next(k for k in range(math.floor(room) + 1, 0, -1) if fits(k))
-            room_text = f"{room:.5f}"
+        room = ring_room(rs, E)
+        most = largest_count(fits, room)
+        room_text = f"{room:.5f}" if room is not None else "1"
         if n <= 1:
             return CheckResult(cid, decl.paper, Verdict.HOLDS, None, "one robot: it always fits on the circle", None, "exact")
         chord = 2 * math.sin(math.pi / n)         # the spacing of n robots on a unit circle
@@ -1612,30 +1627,23 @@ class _Context:
     # -- derived values ---------------------------------------------------------------
 
     def n0(self, t: Target) -> float | None:
+        """Eq. 18's ``n_0`` for ``t`` (:func:`ring_room` of ``beta_r + r_r`` on the circle of radius ``r_g^encap``)."""
         if t.name not in self._n0:
-            env = self.env(t.r_safe, t.r_encap)
-            x = _fl(FORMULAS["capacity_cos"], env)
-            self._n0[t.name] = None if x < -1 else _fl(FORMULAS["n0"], env)
+            self._n0[t.name] = ring_room(self.robot.beta + self.robot.radius, t.r_encap)
         return self._n0[t.name]
 
     def largest_required(self, t: Target) -> int:
         """The largest ``n_g`` with ``n_g <= n_0``, decided exactly. Eq. 18."""
         env = self.env(t.r_safe, t.r_encap)
-        n0 = self.n0(t)
-        guess = 1 if n0 is None or not math.isfinite(n0) else max(1, int(math.floor(n0)))
+        decl = premise("liveness.capacity")
 
         def fits(n: int) -> bool:
             if n == 1:
                 return True
             e = env.with_values(cos_n=exact.cos_of(Fraction(2, n)))
-            decl = premise("liveness.capacity")
             return exact.decide(("sym", "cos_n"), decl.rel, decl.tree(), e, timeout=self.timeout, budget=self.z3).verdict == Verdict.HOLDS
 
-        while guess > 1 and not fits(guess):
-            guess -= 1
-        while fits(guess + 1):
-            guess += 1
-        return guess
+        return largest_count(fits, self.n0(t))
 
     def r_encap_for_capacity(self, t: Target) -> str:
         """Smallest r_g^encap with n_g <= n_0: (beta_r + r_r) / (2 sin(pi/n_g)), rounded up."""

@@ -348,7 +348,7 @@ distance" (its wording follows the declaration too), "closest pair is 0 beyond".
     ({"count": "6", "r_rs": "3", "r_encap": "2.9"}, Verdict.VIOLATED, "5.77898", "3", "2.9", "at most 5 robots"),
     ({"count": "7", "r_rs": "3", "r_encap": "3"}, Verdict.VIOLATED, "6.00000", "3.45715", "2.6033", "at most 6 robots"),
     ({"count": "2", "r_rs": "4.5", "r_encap": "2.2"}, Verdict.VIOLATED, "1", "2.25", "4.4", "the targets need 2"),
-    ({"count": "2", "r_rs": "4.4", "r_encap": "2.2"}, Verdict.HOLDS, "2", None, None, None),   # two on a diameter, a tie
+    ({"count": "2", "r_rs": "4.4", "r_encap": "2.2"}, Verdict.HOLDS, "2.00000", None, None, None),   # two on a diameter, a tie
     ({"count": "3", "r_rs": "4.5", "r_encap": "2.2"}, Verdict.VIOLATED, "1", "2.59808", "3.81051", "the targets need 2"),
     ({"count": "1", "r_rs": "4.5", "r_encap": "2.2"}, Verdict.HOLDS, None, None, None, None),
 ])

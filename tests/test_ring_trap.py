@@ -178,3 +178,28 @@ def test_the_14_ring_meets_no_tie_so_its_draws_change_nothing(preset: str) -> No
     a, b = (simulate(prm, [0], 300, seed=s, trace=True).trace for s in (13, 99))
     assert a is not None and b is not None and np.array_equal(a.positions, b.positions)
     assert (a.encapsulated_at < 0).all()
+
+
+def test_the_room_on_a_wide_circle_keeps_its_digits() -> None:
+    """``1 - s^2 / (2 E^2)`` cancels in doubles for a wide circle (E = 10^5, s = 1.3: about 483,322 robots fit); the
+    room is computed as ``pi / asin(s / (2 E))``, so the message, the margin and the most robots that fit agree with
+    the exact verdicts at the last count that fits and the first that does not, and Eq. 18's ``n_0`` with it."""
+    from fractions import Fraction
+
+    from encapverify.checker import check_params
+    from encapverify.verdict import Verdict
+
+    room = math.pi / math.asin(1.3 / 2e5)
+    last = math.floor(room)
+    text = ring_text().replace("r_encap = 2.2 ", "r_encap = 100000 ", 1)
+    text = text.replace("width = 20.0", "width = 1000000").replace("height = 20.0", "height = 1000000")
+    for count, verdict in ((last, Verdict.HOLDS), (last + 1, Verdict.VIOLATED)):
+        prm = P.loads(text.replace(f"count = {N}\n", f"count = {count}\n", 1).replace("initial = [", "# initial = [", 1),
+                      "wide.toml")
+        res = check_params(prm, theory="corrected")
+        got = next(c for c in res.corrected if c.id == "corrected.liveness.ring.t1")
+        assert got.verdict == verdict and dict(got.values)["ring"] == f"{room:.5f}"
+        assert got.margin == pytest.approx(room - count, abs=1e-6)
+        assert verdict == Verdict.HOLDS or f"or use at most {last} robots" in (got.repair or "")
+    beta_r, r_r = Fraction(str(prm.robot.beta)), Fraction(str(prm.robot.radius))
+    assert res.derived.n0["t1"] == pytest.approx(math.pi / math.asin(float((beta_r + r_r) / 200000)), rel=1e-13)
