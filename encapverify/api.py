@@ -38,6 +38,44 @@ if TYPE_CHECKING:
 LEMMAS = ("safety", "deadlock", "liveness")
 
 
+def _option(name: str, value: Any, parse: Any, kind: type) -> Any:
+    """``value`` as the command line's option ``--NAME`` takes it: of ``kind`` (``int``: any integer, numpy's
+    included, never a bool; ``float``: any real number), and within the bounds of the option's parser
+    ``parse`` (:mod:`encapverify.commands._args`, where each bound is declared once), else :class:`UsageError`."""
+    import argparse
+    import numbers
+
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral if kind is int else numbers.Real):
+        raise UsageError(f"{name} must be {'a whole number' if kind is int else 'a number'}, got {value!r}")
+    text = str(int(value)) if isinstance(value, numbers.Integral) else str(float(value))
+    try:
+        return parse(text)
+    except argparse.ArgumentTypeError as exc:
+        raise UsageError(f"{name}: {exc}") from None
+
+
+def _options(**given: tuple[Any, Any, type]) -> None:
+    """:func:`_option` for every ``name=(value, parse, kind)`` whose value is not ``None``."""
+    for name, (value, parse, kind) in given.items():
+        if value is not None:
+            _option(name, value, parse, kind)
+
+
+def _episodes(episodes: Any) -> None:
+    """A count of episodes, or a sequence of episode indices (0 to 2^63 - 1), as ``--episodes`` and ``--first``."""
+    from encapverify.commands import _args
+
+    if episodes is None:
+        return
+    if isinstance(episodes, (str, bytes)) or not isinstance(episodes, Sequence) and not hasattr(episodes, "__index__"):
+        raise UsageError(f"episodes must be a count or a sequence of episode indices, got {episodes!r}")
+    if hasattr(episodes, "__index__") and not isinstance(episodes, Sequence):
+        _option("episodes", episodes, _args.count, int)
+        return
+    for k in episodes:
+        _option("an episode index", k, _args.seed, int)
+
+
 def load(path: str | os.PathLike[str]) -> Params:
     """The parameters of a TOML file, validated (docs/interface.md section 1).
 
@@ -107,8 +145,9 @@ def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: b
 
     if theory not in THEORIES:
         raise UsageError(f"theory must be one of {', '.join(THEORIES)}, got {theory!r}")
-    if not timeout > 0:
-        raise UsageError(f"timeout must be a positive number of seconds, got {timeout!r}")
+    from encapverify.commands import _args
+
+    _option("timeout", timeout, _args.seconds, float)
     if conclusions is not None:
         from encapverify.theory import resolve
 
@@ -167,8 +206,10 @@ def bounds(source: Any, *, timeout: float = 10.0) -> Bounds:
     >>> q.decimal
     0.45115695645642456
     """
+    from encapverify.commands import _args
     from encapverify.quantities import quantities
 
+    _option("timeout", timeout, _args.seconds, float)
     prm = _params(source)
     return Bounds(prm.path, tuple(quantities(prm, timeout=timeout)))
 
@@ -231,11 +272,16 @@ def simulate(source: Any, *, episodes: int | Sequence[int] | None = None, steps:
     >>> sim.summary["episodes"], sim.trace["positions"].shape
     (2, (2, 51, 10, 2))
     """
+    from encapverify.commands import _args
     from encapverify.sim import engine
 
     if kernel not in (None, "auto", "numba", "numpy"):
         raise UsageError(f"kernel must be numba, numpy or auto, got {kernel!r}")
+    _episodes(episodes)
+    _options(steps=(steps, _args.count, int), seed=(seed, _args.seed, int))
     prm = _controlled(_params(source), controller)
+    episodes = episodes if episodes is None or isinstance(episodes, Sequence) else int(episodes)
+    steps, seed = (None if v is None else int(v) for v in (steps, seed))
     res = engine.simulate(prm, episodes, steps, seed, trace=trace, kernel=None if kernel == "auto" else kernel)
     return Simulation(res, covered_by_theorem(prm))
 
@@ -278,8 +324,23 @@ def falsify(source: Any, *, lemma: str = "all", examples: int | None = 20, budge
     """Search the simulator for runs that break Lemmas V.2, V.3 and V.5 (``encapverify falsify``);
     the same arguments as the command's options (``conclusions``: ``--conclusions``). Nothing is
     written: save ``.counterexamples`` where you like."""
+    from encapverify.commands import _args
     from encapverify.falsifier import campaign
 
+    if kernel not in (None, "auto", "numba", "numpy"):
+        raise UsageError(f"kernel must be numba, numpy or auto, got {kernel!r}")
+    _options(examples=(examples, _args.count, int), budget=(budget, _args.seconds, float), seed=(seed, _args.seed, int),
+             shards=(shards, _args.count, int), episodes=(episodes, _args.count, int), steps=(steps, _args.count, int),
+             workers=(workers, _args.workers, int))
+    if scheduler is not None:
+        if not isinstance(scheduler, str):
+            raise UsageError(f"scheduler must be an address PROTOCOL://HOST:PORT, got {scheduler!r}")
+        import argparse
+
+        try:
+            _args.scheduler(scheduler)
+        except argparse.ArgumentTypeError as exc:
+            raise UsageError(f"scheduler: {exc}") from None
     base = _controlled(_params(source), controller)
     config = falsify_config(base, lemma=lemma, examples=examples, budget=budget, seed=seed, shards=shards,
                             episodes=episodes, steps=steps, explore=explore, fixed=fixed, schedules=schedules,
@@ -367,8 +428,11 @@ def report(source: str | os.PathLike[str], out: str | os.PathLike[str], *, simul
     """Write the proof report of the parameter file ``source`` to ``out`` (``.md``, figures in
     ``OUT_files/`` beside it, or ``.pdf``); ``simulate`` adds that many episodes, ``falsify`` a
     campaign of that many seconds. Returns the files written."""
+    from encapverify.commands import _args
     from encapverify.reporting import Options, write
 
+    _options(simulate=(simulate, _args.count_of("episode", "episodes"), int), falsify=(falsify, _args.seconds, float),
+             timeout=(timeout, _args.seconds, float))
     dest = Path(out)
     opts = Options(simulate=simulate, falsify=falsify, timeout=timeout,
                               command=f"encapverify.reporting({os.fspath(source)!r}, {os.fspath(out)!r})")

@@ -5,16 +5,20 @@ from __future__ import annotations
 import doctest
 import io
 import json
+import re
 import subprocess
 import sys
 import tomllib
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pytest
 
 import encapverify as ev
 from encapverify import api, extras
 from encapverify.cli import main
+from encapverify.errors import UsageError
 
 ROOT = Path(__file__).resolve().parent.parent
 REF = ROOT / "examples" / "reference.toml"
@@ -223,3 +227,43 @@ def test_debug_shows_the_traceback_of_an_internal_error(monkeypatch: pytest.Monk
         assert main(["bounds", str(REF), *extra], io.StringIO(), err) == 70
         assert ("Traceback (most recent call last)" in err.getvalue()) is shown
         assert "internal error (ZeroDivisionError: a bug)" in err.getvalue()
+
+
+_REF = str(Path(__file__).resolve().parent.parent / "examples" / "reference.toml")
+
+
+@pytest.mark.parametrize(("call", "said"), [
+    (lambda: ev.falsify(_REF, workers=0, examples=1), "workers: expected at least 1 worker process"),
+    (lambda: ev.falsify(_REF, workers=10**6, examples=1), "worker processes is more than"),
+    (lambda: ev.falsify(_REF, kernel="cuda", examples=1), "kernel must be numba, numpy or auto"),
+    (lambda: ev.falsify(_REF, examples=0), "examples: must be at least 1"),
+    (lambda: ev.falsify(_REF, seed=-1), "seed: must be 0 or more"),
+    (lambda: ev.falsify(_REF, budget=float("nan")), "budget: must be a positive finite number of seconds"),
+    (lambda: ev.falsify(_REF, steps=0), "steps: must be at least 1"),
+    (lambda: ev.falsify(_REF, examples=1.5), "examples must be a whole number"),
+    (lambda: ev.falsify(_REF, scheduler="nope"), "scheduler: expected a Dask scheduler address"),
+    (lambda: ev.simulate(_REF, seed=2**64, episodes=1, steps=2), "seed: must be at most 2^63 - 1"),
+    (lambda: ev.simulate(_REF, episodes=[2**70], steps=2), "an episode index: must be at most 2^63 - 1"),
+    (lambda: ev.simulate(_REF, episodes="12", steps=2), "episodes must be a count or a sequence"),
+    (lambda: ev.simulate(_REF, episodes=[1.9], steps=2), "an episode index must be a whole number"),
+    (lambda: ev.simulate(_REF, seed=0.7, episodes=1, steps=2), "seed must be a whole number"),
+    (lambda: ev.simulate(_REF, steps=float("nan"), episodes=1), "steps must be a whole number"),
+    (lambda: ev.check(_REF, timeout=float("inf")), "timeout: must be a positive finite number of seconds"),
+    (lambda: ev.check(_REF, timeout="5"), "timeout must be a number"),
+    (lambda: ev.bounds(_REF, timeout=-1), "timeout: must be a positive finite number of seconds"),
+])
+def test_the_api_refuses_what_the_command_line_refuses(call: Any, said: str) -> None:
+    """docs/api.md: where the command would exit 2, a call raises UsageError, before any work (the bounds are the
+    options' own, encapverify.commands._args); numpy integers are taken as integers."""
+    with pytest.raises(UsageError, match=re.escape(said)):
+        call()
+
+
+def test_the_report_api_refuses_its_options_before_writing(tmp_path: Path) -> None:
+    for kw, said in ((dict(simulate=0), "simulate: expected at least 1 episode"),
+                     (dict(falsify=float("nan")), "falsify: must be a positive finite number of seconds")):
+        with pytest.raises(UsageError, match=re.escape(said)):
+            ev.report(_REF, tmp_path / "r.md", **kw)
+    assert list(tmp_path.iterdir()) == []
+    sim = ev.simulate(_REF, episodes=np.int64(1), steps=np.int64(2), seed=np.int64(3), kernel="numpy")
+    assert sim.summary["episodes"] == 1
