@@ -86,6 +86,8 @@ def load(path: str | os.PathLike[str]) -> Params:
     """
     from encapverify import params
 
+    if not isinstance(path, str | os.PathLike) or not isinstance(os.fspath(path), str):
+        raise UsageError(f"path must be a str or a path, got {path!r}")
     return params.load(os.fspath(path))
 
 
@@ -93,6 +95,8 @@ def loads(text: str, path: str = "<string>") -> Params:
     """The parameters of TOML text; ``path`` names it in messages."""
     from encapverify import params
 
+    if not isinstance(text, str) or not isinstance(path, str):
+        raise UsageError(f"loads takes the TOML text and its name as str, got {type(text).__name__} and {type(path).__name__}")
     return params.loads(text, path)
 
 

@@ -379,7 +379,7 @@ def run(name: str, base: Params, *, runs: int | None = None, steps: int | None =
     all_runs = tuple(r for rs in per_point for r in rs)
     maker = _COMPARE[name]
     columns, title, paper, comparison, kind, notes, extra = maker(pts, table, all_runs, steps)
-    notes = (*notes, f"{runs} runs per data point from one initial state (seed {seed}); the paper ran {PAPER_RUNS[name]}.")
+    notes = (*notes, f"{runs} run{'s' if runs != 1 else ''} per data point from one initial state (seed {seed}); the paper ran {PAPER_RUNS[name]}.")
     return ExperimentResult(name, title, paper, all_runs, tuple(table), columns, comparison, notes, steps, runs, seconds,
                             kind, extra)
 

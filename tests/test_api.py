@@ -251,6 +251,9 @@ _REF = str(Path(__file__).resolve().parent.parent / "examples" / "reference.toml
     (lambda: ev.check(_REF, timeout=float("inf")), "timeout: must be a positive finite number of seconds"),
     (lambda: ev.check(_REF, timeout="5"), "timeout must be a number"),
     (lambda: ev.bounds(_REF, timeout=-1), "timeout: must be a positive finite number of seconds"),
+    (lambda: ev.loads(None), "loads takes the TOML text and its name as str, got NoneType"),
+    (lambda: ev.loads(b"name = 'x'"), "got bytes"),
+    (lambda: ev.load(_REF.encode()), "path must be a str or a path"),
 ])
 def test_the_api_refuses_what_the_command_line_refuses(call: Any, said: str) -> None:
     """docs/api.md: where the command would exit 2, a call raises UsageError, before any work (the bounds are the

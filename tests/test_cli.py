@@ -427,3 +427,11 @@ def test_options_that_say_nothing_are_bad_usage(argv: tuple[str, ...], said: str
     --brief with another format (ignored before) are bad usage."""
     code, out, err = run(*argv)
     assert code == 2 and said in err, (code, out, err)
+
+
+def test_prove_does_not_call_undecided_obligations_as_recorded() -> None:
+    """With too short a time limit the summary says nothing was decided, not that all is as recorded."""
+    code, out, _ = run("prove", "--obligation", "v5.annulus.exact", "--timeout", "0.001")
+    assert code == 3 and out.splitlines()[-1] == "1 obligation: 0 proved, 0 refuted, 1 unknown; none decided within the time limit"
+    code, out, _ = run("prove", "--obligation", "live.ring", "--obligation", "eq12.corner")
+    assert code == 0 and out.splitlines()[-1].endswith("0 unknown; all as recorded in proofs/status.json")

@@ -126,8 +126,13 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         _text(results, expected, out)
         counts = {s: sum(r.status == s for r in results) for s in ("proved", "refuted", "unknown")}
         where = str(folder / "status.json") if folder is not None else "the built-in record"
-        verdict = ("all as recorded in " + where) if not changed else f"{len(changed)} changed from {where}"
-        out.write(f"{len(results)} obligations: {counts['proved']} proved, {counts['refuted']} refuted, "
+        if changed:
+            verdict = f"{len(changed)} changed from {where}"
+        elif len(unknown_) == len(results):
+            verdict = "none decided within the time limit"
+        else:
+            verdict = f"{'every decided one' if unknown_ else 'all'} as recorded in {where}"
+        out.write(f"{len(results)} obligation{'s' if len(results) != 1 else ''}: {counts['proved']} proved, {counts['refuted']} refuted, "
                   f"{counts['unknown']} unknown; {verdict}\n")
     for i in stale:
         err.write(f"note: {folder}/{i}.smt2 differs from the generator; regenerate with "
