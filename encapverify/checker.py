@@ -1479,43 +1479,38 @@ class _Context:
         cid = f"corrected.liveness.ring.{t.name}"
         decl = premise(cid)
         n, rs, E = self.p.swarm.count, self.robot.r_safe, t.r_encap
-        env = self.env(rs, E)
-
-        def fits(k: int, radius: Fraction = E, spacing: Fraction = rs) -> bool:
-            """Whether ``k`` robots fit evenly spaced ``spacing`` apart on the circle of ``radius`` (exactly)."""
-            if k <= 1:
-                return True
-            at = env if (radius, spacing) == (E, rs) else self.env(spacing, radius)
-            d = exact.decide(("sym", "cos_n"), decl.rel, decl.tree(), at.with_values(cos_n=exact.cos_of(Fraction(2, k))),
-                             timeout=self.timeout, budget=self.z3)
-            return d.verdict == Verdict.HOLDS
-
         room = ring_room(rs, E)
-        most = largest_count(fits, room)
         room_text = f"{room:.5f}" if room is not None else "1"
         if n <= 1:
             return CheckResult(cid, decl.paper, Verdict.HOLDS, None, "one robot: it always fits on the circle", None, "exact")
-        chord = 2 * math.sin(math.pi / n)         # the spacing of n robots on a unit circle
-        wider = math.ceil(float(rs) / chord * 10**5 - 1)
-        wider = next(q for q in range(wider, wider + 4) if fits(n, Fraction(q, 10**5)))
-        closer = math.floor(float(E) * chord * 10**5 + 1)
-        closer = next(q for q in range(closer, closer - 4, -1) if fits(n, E, Fraction(q, 10**5)))
-        env = env.with_values(cos_n=exact.cos_of(Fraction(2, n)))
-        need = sum(o.required for o in self.p.targets)
-        fewer = (f", or use at most {most} robot{'s' if most > 1 else ''} (swarm.count)" if most >= need else
-                 f"; fewer robots will not do, the targets need {need}")
+
+        def fits(k: int, radius: Fraction = E, spacing: Fraction = rs) -> bool:
+            """Whether ``k`` robots fit evenly spaced ``spacing`` apart on the circle of ``radius`` (exactly)."""
+            return self.fits_on_circle(cid, self.env(spacing, radius), k)
+
+        def repair() -> str:
+            most = largest_count(fits, room)
+            chord = 2 * math.sin(math.pi / n)         # the spacing of n robots on a unit circle
+            wider = math.ceil(float(rs) / chord * 10**5 - 1)
+            wider = next(q for q in range(wider, wider + 4) if fits(n, Fraction(q, 10**5)))
+            closer = math.floor(float(E) * chord * 10**5 + 1)
+            closer = next(q for q in range(closer, closer - 4, -1) if fits(n, E, Fraction(q, 10**5)))
+            need = sum(o.required for o in self.p.targets)
+            fewer = (f", or use at most {most} robot{'s' if most > 1 else ''} (swarm.count)" if most >= need else
+                     f"; fewer robots will not do, the targets need {need}")
+            return (f"target {t.name}: the circle of radius r_encap = {fmt(E)} about it has room for {most} of the swarm's {n} "
+                    f"robots r_r^safe apart; started evenly spaced on a wider circle about it, they can stay out of its annulus "
+                    f"for good (shown for deterministic rules in a disk centred on a lone target, a choice elsewhere: "
+                    f"docs/theory.md R5); raise r_encap to at least {fmt(Fraction(wider, 10**5))} (r_r^safe / (2 sin(pi/{n})), "
+                    f"rounded up), or lower robot.r_safe to at most {fmt(Fraction(closer, 10**5))} (2 r_encap "
+                    f"sin(pi/{n}), rounded down){fewer}")
+
         return self.decide(
-            cid, ("sym", "cos_n"), decl.tree(), env,
+            cid, ("sym", "cos_n"), decl.tree(), self.env(rs, E).with_values(cos_n=exact.cos_of(Fraction(2, n))),
             lambda ok: (f"the n = {n} robots {'fit' if ok else 'do not fit'} evenly spaced on the circle of radius r_g^encap = "
                         f"{fmt(E)} about target {t.name}, neighbours r_r^safe = {fmt(rs)} apart (room for {room_text}: "
                         f"cos(2 pi/{n}) {decl.shown(ok)} 1 - (r_r^safe)^2/(2 (r_g^encap)^2))"),
-            lambda: (f"target {t.name}: the circle of radius r_encap = {fmt(E)} about it has room for {most} of the swarm's {n} "
-                     f"robots r_r^safe apart; started evenly spaced on a wider circle about it, they can stay out of its annulus "
-                     f"for good (shown for deterministic rules in a disk centred on a lone target, a choice elsewhere: "
-                     f"docs/theory.md R5); raise r_encap to at least {fmt(Fraction(wider, 10**5))} (r_r^safe / (2 sin(pi/{n})), "
-                     f"rounded up), or lower robot.r_safe to at most {fmt(Fraction(closer, 10**5))} (2 r_encap "
-                     f"sin(pi/{n}), rounded down){fewer}"),
-            [("n", str(n)), ("ring", room_text)],
+            repair, [("n", str(n)), ("ring", room_text)],
             margin=lambda m: None if room is None else _agree(room - n, m))
 
     def corridor(self) -> CheckResult:
@@ -1635,15 +1630,17 @@ class _Context:
     def largest_required(self, t: Target) -> int:
         """The largest ``n_g`` with ``n_g <= n_0``, decided exactly. Eq. 18."""
         env = self.env(t.r_safe, t.r_encap)
-        decl = premise("liveness.capacity")
+        return largest_count(lambda n: self.fits_on_circle("liveness.capacity", env, n), self.n0(t))
 
-        def fits(n: int) -> bool:
-            if n == 1:
-                return True
-            e = env.with_values(cos_n=exact.cos_of(Fraction(2, n)))
-            return exact.decide(("sym", "cos_n"), decl.rel, decl.tree(), e, timeout=self.timeout, budget=self.z3).verdict == Verdict.HOLDS
-
-        return largest_count(fits, self.n0(t))
+    def fits_on_circle(self, check_id: str, env: exact.Env, k: int) -> bool:
+        """Whether ``k`` robots meet premise ``check_id`` (Eq. 18's capacity or R5's ring: ``cos(2 pi / k) REL`` its
+        bound), decided exactly in ``env``; one robot always does."""
+        if k <= 1:
+            return True
+        decl = premise(check_id)
+        d = exact.decide(("sym", "cos_n"), decl.rel, decl.tree(), env.with_values(cos_n=exact.cos_of(Fraction(2, k))),
+                         timeout=self.timeout, budget=self.z3)
+        return d.verdict == Verdict.HOLDS
 
     def r_encap_for_capacity(self, t: Target) -> str:
         """Smallest r_g^encap with n_g <= n_0: (beta_r + r_r) / (2 sin(pi/n_g)), rounded up."""
