@@ -39,41 +39,41 @@ LEMMAS = ("safety", "deadlock", "liveness")
 
 
 def _option(name: str, value: Any, parse: Any, kind: type) -> Any:
-    """``value`` as the command line's option ``--NAME`` takes it: of ``kind`` (``int``: any integer, numpy's
-    included, never a bool; ``float``: any real number), and within the bounds of the option's parser
-    ``parse`` (:mod:`encapverify.commands._args`, where each bound is declared once), else :class:`UsageError`."""
+    """``value`` as the command line's option ``--NAME`` takes it, or ``None`` for ``None``: of ``kind`` (``int``:
+    any integer, numpy's included, never a bool; ``float``: any real number; ``str``), and within the bounds of the
+    option's parser ``parse`` (:mod:`encapverify.commands._args`, where each bound is declared once), else
+    :class:`UsageError`; the parsed value (a numpy integer as an ``int``)."""
     import argparse
     import numbers
 
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral if kind is int else numbers.Real):
-        raise UsageError(f"{name} must be {'a whole number' if kind is int else 'a number'}, got {value!r}")
-    text = str(int(value)) if isinstance(value, numbers.Integral) else str(float(value))
+    if value is None:
+        return None
+    want = {int: numbers.Integral, float: numbers.Real, str: str}[kind]
+    if isinstance(value, bool) or not isinstance(value, want):
+        raise UsageError(f"{name} must be {({int: 'a whole number', float: 'a number', str: 'a string'})[kind]}, got {value!r}")
     try:
-        return parse(text)
+        return parse(value if kind is str else str(int(value)) if kind is int else str(float(value)))
     except argparse.ArgumentTypeError as exc:
         raise UsageError(f"{name}: {exc}") from None
 
 
-def _options(**given: tuple[Any, Any, type]) -> None:
-    """:func:`_option` for every ``name=(value, parse, kind)`` whose value is not ``None``."""
-    for name, (value, parse, kind) in given.items():
-        if value is not None:
-            _option(name, value, parse, kind)
-
-
-def _episodes(episodes: Any) -> None:
-    """A count of episodes, or a sequence of episode indices (0 to 2^63 - 1), as ``--episodes`` and ``--first``."""
+def _episodes(episodes: Any) -> Any:
+    """A count of episodes, or a sequence of episode indices (0 to 2^63 - 1), as ``--episodes`` and ``--first``
+    take them; ``None`` stays ``None``."""
     from encapverify.commands import _args
 
-    if episodes is None:
-        return
-    if isinstance(episodes, (str, bytes)) or not isinstance(episodes, Sequence) and not hasattr(episodes, "__index__"):
+    if isinstance(episodes, str | bytes):
         raise UsageError(f"episodes must be a count or a sequence of episode indices, got {episodes!r}")
-    if hasattr(episodes, "__index__") and not isinstance(episodes, Sequence):
-        _option("episodes", episodes, _args.count, int)
-        return
-    for k in episodes:
-        _option("an episode index", k, _args.seed, int)
+    if isinstance(episodes, Sequence):
+        return [_option("an episode index", k, _args.seed, int) for k in episodes]
+    return _option("episodes", episodes, _args.count, int)
+
+
+def _kernel(kernel: str | None) -> str | None:
+    """The simulator path ``kernel`` names (``None`` for ``auto``), as ``--kernel`` takes it."""
+    if kernel not in (None, "auto", "numba", "numpy"):
+        raise UsageError(f"kernel must be numba, numpy or auto, got {kernel!r}")
+    return None if kernel == "auto" else kernel
 
 
 def load(path: str | os.PathLike[str]) -> Params:
@@ -151,7 +151,7 @@ def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: b
         raise UsageError(f"theory must be one of {', '.join(THEORIES)}, got {theory!r}")
     from encapverify.commands import _args
 
-    _option("timeout", timeout, _args.seconds, float)
+    timeout = _option("timeout", timeout, _args.seconds, float)
     if conclusions is not None:
         from encapverify.theory import resolve
 
@@ -213,7 +213,7 @@ def bounds(source: Any, *, timeout: float = 10.0) -> Bounds:
     from encapverify.commands import _args
     from encapverify.quantities import quantities
 
-    _option("timeout", timeout, _args.seconds, float)
+    timeout = _option("timeout", timeout, _args.seconds, float)
     prm = _params(source)
     return Bounds(prm.path, tuple(quantities(prm, timeout=timeout)))
 
@@ -279,14 +279,10 @@ def simulate(source: Any, *, episodes: int | Sequence[int] | None = None, steps:
     from encapverify.commands import _args
     from encapverify.sim import engine
 
-    if kernel not in (None, "auto", "numba", "numpy"):
-        raise UsageError(f"kernel must be numba, numpy or auto, got {kernel!r}")
-    _episodes(episodes)
-    _options(steps=(steps, _args.count, int), seed=(seed, _args.seed, int))
+    kernel = _kernel(kernel)
+    episodes, steps, seed = _episodes(episodes), _option("steps", steps, _args.count, int), _option("seed", seed, _args.seed, int)
     prm = _controlled(_params(source), controller)
-    episodes = episodes if episodes is None or isinstance(episodes, Sequence) else int(episodes)
-    steps, seed = (None if v is None else int(v) for v in (steps, seed))
-    res = engine.simulate(prm, episodes, steps, seed, trace=trace, kernel=None if kernel == "auto" else kernel)
+    res = engine.simulate(prm, episodes, steps, seed, trace=trace, kernel=kernel)
     return Simulation(res, covered_by_theorem(prm))
 
 
@@ -331,20 +327,12 @@ def falsify(source: Any, *, lemma: str = "all", examples: int | None = 20, budge
     from encapverify.commands import _args
     from encapverify.falsifier import campaign
 
-    if kernel not in (None, "auto", "numba", "numpy"):
-        raise UsageError(f"kernel must be numba, numpy or auto, got {kernel!r}")
-    _options(examples=(examples, _args.count, int), budget=(budget, _args.seconds, float), seed=(seed, _args.seed, int),
-             shards=(shards, _args.count, int), episodes=(episodes, _args.count, int), steps=(steps, _args.count, int),
-             workers=(workers, _args.workers, int))
-    if scheduler is not None:
-        if not isinstance(scheduler, str):
-            raise UsageError(f"scheduler must be an address PROTOCOL://HOST:PORT, got {scheduler!r}")
-        import argparse
-
-        try:
-            _args.scheduler(scheduler)
-        except argparse.ArgumentTypeError as exc:
-            raise UsageError(f"scheduler: {exc}") from None
+    _kernel(kernel)
+    examples, budget, seed = (_option("examples", examples, _args.count, int), _option("budget", budget, _args.seconds, float),
+                              _option("seed", seed, _args.seed, int))
+    shards, episodes, steps = (_option("shards", shards, _args.count, int), _option("episodes", episodes, _args.count, int),
+                               _option("steps", steps, _args.count, int))
+    workers, scheduler = _option("workers", workers, _args.workers, int), _option("scheduler", scheduler, _args.scheduler, str)
     base = _controlled(_params(source), controller)
     config = falsify_config(base, lemma=lemma, examples=examples, budget=budget, seed=seed, shards=shards,
                             episodes=episodes, steps=steps, explore=explore, fixed=fixed, schedules=schedules,
@@ -435,8 +423,8 @@ def report(source: str | os.PathLike[str], out: str | os.PathLike[str], *, simul
     from encapverify.commands import _args
     from encapverify.reporting import Options, write
 
-    _options(simulate=(simulate, _args.count_of("episode", "episodes"), int), falsify=(falsify, _args.seconds, float),
-             timeout=(timeout, _args.seconds, float))
+    simulate, falsify = _option("simulate", simulate, _args.count_of("episode", "episodes"), int), _option("falsify", falsify, _args.seconds, float)
+    timeout = _option("timeout", timeout, _args.seconds, float)
     dest = Path(out)
     opts = Options(simulate=simulate, falsify=falsify, timeout=timeout,
                               command=f"encapverify.reporting({os.fspath(source)!r}, {os.fspath(out)!r})")
