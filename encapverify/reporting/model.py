@@ -944,16 +944,15 @@ def falsify_summary(params: Params, budget: float) -> tuple[FalsifySummary | Non
     falsify = importlib.import_module("encapverify.falsifier")
     from encapverify.api import falsify_config
     from encapverify.errors import UsageError
+    from encapverify.falsifier.monitors import PAPER, deadlock_too_short
 
     try:   # the campaign `encapverify falsify FILE --budget B` runs: the file's seed, its theory's premises
         config = falsify_config(params, examples=None, budget=budget)
     except UsageError as exc:
         return None, f"Falsification not run: {exc}"
     camp = falsify.campaign(params, config)
-    from encapverify.falsifier.monitors import PAPER, deadlock_too_short
-
-    left_out = tuple((f"{name} ({PAPER[name]})", deadlock_too_short(config.space.steps))
-                     for name in ("deadlock",) if name not in config.lemmas)
+    # falsify_config leaves deadlock out of runs shorter than a stall, and only then
+    left_out = () if "deadlock" in config.lemmas else ((f"deadlock ({PAPER['deadlock']})", deadlock_too_short(config.space.steps)),)
     lemmas = []
     for name, summ in camp.lemmas.items():
         bm = summ.best_margin
