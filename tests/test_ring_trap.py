@@ -13,6 +13,7 @@ import pytest
 
 from encapverify import params as P
 from encapverify.sim import simulate
+from encapverify.sim.result import Trace
 from tests.conftest import EXAMPLES
 
 N, RADIUS = 14, 3.0
@@ -98,18 +99,12 @@ def test_a_ring_in_a_disk_about_its_target_stays_symmetric_and_out_of_the_annulu
     """live.ring's block orbit on the simulator: in ``examples/corrected-disk.toml`` (the target at the disk's
     centre) the ring of 14 stays mapped onto itself by the rotation by 2 pi/14 about the target, to rounding, at
     every step of both presets and both paths, and so never reaches the annulus."""
-    rows = [[RADIUS * math.cos(2 * math.pi * i / N), RADIUS * math.sin(2 * math.pi * i / N),
-             math.degrees(2 * math.pi * i / N + math.pi) % 360] for i in range(N)]
-    text = (EXAMPLES / "corrected-disk.toml").read_text().replace("count = 10 ", f"count = {N}\n#", 1)
-    prm = P.loads(text.replace('preset = "corrected"', f'preset = "{preset}"', 1), "ring-disk.toml")
-    assert prm.targets[0].center == (0, 0) and prm.environment.shape == "disk"
     steps = 150 if kernel == "numpy" else 1500
-    tr = simulate(prm, [0], steps, seed=5, initial=np.array(rows), trace=True, kernel=kernel).trace
-    assert tr is not None and (tr.encapsulated_at < 0).all()
+    prm, tr = _disk_ring_trace(N, f'preset = "{preset}"', 5, steps, kernel)
+    assert prm.targets[0].center == (0, 0) and prm.environment.shape == "disk"
+    assert (tr.encapsulated_at < 0).all()
     pos, hd, w = tr.positions, tr.headings, 2 * math.pi / N
-    turned = np.stack([math.cos(w) * pos[..., 0] - math.sin(w) * pos[..., 1],
-                       math.sin(w) * pos[..., 0] + math.cos(w) * pos[..., 1]], -1)
-    assert np.abs(turned - np.roll(pos, -1, axis=2)).max() < 1e-11          # robot i turned is robot i + 1
+    assert _turn_error(pos, N) < 1e-11          # robot i turned is robot i + 1
     assert np.abs((hd + w - np.roll(hd, -1, axis=2) + math.pi) % (2 * math.pi) - math.pi).max() < 1e-11
     moved = np.hypot(*(pos[0, 1:] - pos[0, :-1]).transpose(2, 0, 1))
     assert moved.max() > 0.06                                                 # the ring moves: not a standstill
@@ -139,20 +134,32 @@ def test_the_ring_premise_counts_the_whole_swarm_at_every_target() -> None:
             offer = f"use at most {math.floor(room)} robots" if math.floor(room) >= need else f"the targets need {need}"
             assert offer in (got.repair or ""), (name, got.repair)
 
-def _disk_ring(count: int, extra: str, seed: int, steps: int = 600) -> tuple[np.ndarray, np.ndarray, float]:
+def _disk_ring_trace(count: int, controller: str, seed: int, steps: int, kernel: str | None = None) -> tuple[P.Params, Trace]:
     """``count`` robots evenly spaced at radius 3 about the target of ``examples/corrected-disk.toml`` (the disk's
-    centre), facing it, ``extra`` added to ``[controller]``: the trace's positions, its encapsulation steps and the
-    largest distance between robot ``i`` turned by ``2 pi / count`` and robot ``i + 1``."""
+    centre), facing it, with ``controller`` for its ``[controller]`` preset line: the file and the trace of
+    episode 0."""
     rows = [[RADIUS * math.cos(2 * math.pi * i / count), RADIUS * math.sin(2 * math.pi * i / count),
              math.degrees(2 * math.pi * i / count + math.pi) % 360] for i in range(count)]
     text = (EXAMPLES / "corrected-disk.toml").read_text().replace("count = 10 ", f"count = {count}\n#", 1)
-    prm = P.loads(text.replace('preset = "corrected"', 'preset = "corrected"\n' + extra, 1), "ring-disk.toml")
-    tr = simulate(prm, [0], steps, seed=seed, initial=np.array(rows), trace=True).trace
+    prm = P.loads(text.replace('preset = "corrected"', controller, 1), "ring-disk.toml")
+    tr = simulate(prm, [0], steps, seed=seed, initial=np.array(rows), trace=True, kernel=kernel).trace
     assert tr is not None
-    pos, w = tr.positions, 2 * math.pi / count
+    return prm, tr
+
+
+def _turn_error(pos: np.ndarray, count: int) -> float:
+    """The largest distance between robot ``i`` turned by ``2 pi / count`` about the origin and robot ``i + 1``."""
+    w = 2 * math.pi / count
     turned = np.stack([math.cos(w) * pos[..., 0] - math.sin(w) * pos[..., 1],
                        math.sin(w) * pos[..., 0] + math.cos(w) * pos[..., 1]], -1)
-    return pos, tr.encapsulated_at, float(np.abs(turned - np.roll(pos, -1, axis=2)).max())
+    return float(np.abs(turned - np.roll(pos, -1, axis=2)).max())
+
+
+def _disk_ring(count: int, extra: str, seed: int, steps: int = 600) -> tuple[np.ndarray, np.ndarray, float]:
+    """:func:`_disk_ring_trace` of the corrected preset with ``extra`` added to ``[controller]``: the positions, the
+    encapsulation steps and :func:`_turn_error`."""
+    _, tr = _disk_ring_trace(count, 'preset = "corrected"\n' + extra, seed, steps)
+    return tr.positions, tr.encapsulated_at, _turn_error(tr.positions, count)
 
 
 @pytest.mark.parametrize("count", [12, 13])
