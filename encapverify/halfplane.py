@@ -66,6 +66,10 @@ WORK_BUDGET = 200_000
 COVER_SLACK = Fraction(1, 10**9)
 """A box is covered when ``dist^2 (1 + COVER_SLACK) < m^2``: room for the simulator's absolute
 tolerance of about ``3e-12`` (``Setup.cert_tol``) in deciding which points are in ``F``."""
+FLOAT_ROOM = 1e-9
+"""Relative room a float test leaves for its rounding (at most about ``1e-15`` of the lengths squared
+it adds) before it decides a comparison the exact arithmetic would decide the same way: the float
+tests only spare exact work, and never change an answer or the work counted against the budget."""
 GRID_SLACK = Fraction(1, 2**40)
 """Taken off the margin ``e`` (units of ``pi``): the fall-back's headings are computed in floats,
 so one at the very end of T7's arc may lie ``1e-16`` outside it."""
@@ -307,6 +311,12 @@ class Problem:
             fr = float(rho)
             if fr * fr + float(self.a2) - 2 * fr * float(a) * math.cos(math.pi * float(nearest)) > 1.01 * float(m_lo) + 1e-9:
                 continue
+            # a float test of the exact one below, with room for every float error: when it passes,
+            # so does the exact test, and the exact arithmetic is spared
+            far = _circ_range(th_lo - om_hi - step, th_hi - om_lo - step)[1]
+            fd = fr * fr + float(self.a2) - 2 * fr * float(a) * math.cos(math.pi * float(far))
+            if (fd + FLOAT_ROOM * (fr * fr + float(self.a2))) * (1 + float(COVER_SLACK)) < float(m_lo) * (1 - FLOAT_ROOM):
+                return True
             c_lo, _ = cos_range(th_lo - om_hi - step, th_hi - om_lo - step)
             dist2 = rho * rho + self.a2 - 2 * rho * a * c_lo
             if dist2 * (1 + COVER_SLACK) < m_lo:
@@ -331,9 +341,20 @@ class Problem:
             if not rho * rho - 4 * d * rho * ct.lo + 4 * d * d < self.rho_d2:
                 continue
             self.work += self.dsg.p
-            if all(self._dist2_lo(omega, theta, rho, b) >= self.m2(omega + b, omega + b)[1] for b in self.dsg.sensors):
+            # the sensors nearest in bearing first: the likeliest to cover the point, which ends the test
+            sensors = sorted(self.dsg.sensors, key=lambda b: _circ(theta - omega - b))
+            if all(not self._covers_float(omega, theta, rho, b) and
+                   self._dist2_lo(omega, theta, rho, b) >= self.m2(omega + b, omega + b)[1] for b in sensors):
                 return rho
         return None
+
+    def _covers_float(self, omega: Fraction, theta: Fraction, rho: Fraction, bearing: Fraction) -> bool:
+        """Whether the point is proved within ``m`` of the sensor (so the exact test of
+        :meth:`uncovered_at` fails for it) by floats with room for every float error."""
+        m_hi = self.m2(omega + bearing, omega + bearing)[1]
+        fr, fa2 = float(rho), float(self.a2)
+        fd = fr * fr + fa2 - 2 * fr * float(self.dsg.r_r) * math.cos(math.pi * float(_circ(theta - omega - bearing)))
+        return fd + FLOAT_ROOM * (fr * fr + fa2) < float(m_hi) * (1 - FLOAT_ROOM)
 
     def _dist2_lo(self, omega: Fraction, theta: Fraction, rho: Fraction, bearing: Fraction) -> Fraction:
         c = cos_pi(theta - omega - bearing, PREC)

@@ -246,3 +246,27 @@ def test_the_decisions_constants_are_the_simulators() -> None:
 
     assert float(H.CERT_MARGIN) == setup.CERT_MARGIN
     assert H.LEVELS == setup.CERT_LEVELS and H.GRID == setup.FALLBACK_HEADINGS
+
+
+def _decision_and_work(dsg: H.Design) -> tuple[H.Decision, int]:
+    problem = H.Problem(dsg)
+    return problem.decide(), problem.work
+
+
+@pytest.mark.parametrize(("beta", "p", "n"), [("1.38", 8, 24), ("1.38", 8, 25), ("1.05", 7, 24), ("1.7", 8, 24)])
+def test_the_float_tests_change_no_decision_and_no_work(monkeypatch: pytest.MonkeyPatch, beta: str, p: int, n: int) -> None:
+    """FLOAT_ROOM = 1 makes every float test inconclusive, so the search runs on exact arithmetic alone:
+    the verdict, the boxes, the uncovered point and the work counted against the budget are the same."""
+    dsg = _dsg(beta, p, n)
+    fast = _decision_and_work(dsg)
+    monkeypatch.setattr(H, "FLOAT_ROOM", 1.0)
+    assert _decision_and_work(dsg) == fast
+
+
+def test_a_float_test_without_room_for_its_errors_would_change_decisions(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The comparison above has power: float tests that claim more than they prove (a negative room)
+    cover a point the exact search leaves uncovered."""
+    dsg = _dsg("1.38", 8, 25)
+    assert H.Problem(dsg).decide().verdict == Verdict.VIOLATED
+    monkeypatch.setattr(H, "FLOAT_ROOM", -0.2)
+    assert _decision_and_work(dsg)[0].verdict != Verdict.VIOLATED
