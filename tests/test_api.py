@@ -262,6 +262,15 @@ def test_the_api_refuses_what_the_command_line_refuses(call: Any, said: str) -> 
         call()
 
 
+def test_the_api_refuses_an_unreachable_scheduler_as_the_command_line_does(monkeypatch: pytest.MonkeyPatch) -> None:
+    from encapverify import cluster
+
+    monkeypatch.setattr(cluster, "SCHEDULER_TIMEOUT", 1)
+    with pytest.raises(UsageError, match=re.escape("--scheduler tcp://127.0.0.1:1: cannot connect to a Dask scheduler "
+                                                   "there within 1 s")):
+        ev.falsify(_REF, scheduler="tcp://127.0.0.1:1", examples=1, steps=5)
+
+
 def test_the_report_api_refuses_its_options_before_writing(tmp_path: Path) -> None:
     for kw, said in ((dict(simulate=0), "simulate: expected at least 1 episode"),
                      (dict(falsify=float("nan")), "falsify: must be a positive finite number of seconds")):

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from encapverify import params, synth, tomlwrite
+from encapverify import cluster, params, synth, tomlwrite
 from encapverify.checker import check_params
 from encapverify.cli import main
 from encapverify.commands import _args
@@ -185,7 +185,7 @@ def test_a_scheduler_that_is_not_an_address_is_bad_usage(command: list[str], cap
 
 
 def test_an_unreachable_scheduler_is_refused_quickly(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(_args, "SCHEDULER_TIMEOUT", 1)
+    monkeypatch.setattr(cluster, "SCHEDULER_TIMEOUT", 1)
     t0 = time.perf_counter()
     code, _, err = run("experiment", "noise", str(REF), "--runs", "1", "--steps", "5", "--out", str(tmp_path / "exp"),
                        "--scheduler", "tcp://127.0.0.1:1")

@@ -9,7 +9,7 @@ import re
 from collections.abc import Callable, Iterator
 from typing import Any, TextIO
 
-from encapverify.errors import UsageError
+from encapverify import cluster
 
 CONTROLLER_WARNING = ("controller options differ from the corrected preset: "
                       "the corrected theory's theorem does not cover this run")
@@ -136,8 +136,6 @@ def seconds(text: str) -> float:
 WORKERS_PER_CORE = 8
 """``--workers`` takes 1 to this many worker processes per core (one per core is the useful most;
 each process costs its memory)."""
-SCHEDULER_TIMEOUT = 5
-"""Seconds ``--scheduler`` waits to connect before it refuses the address."""
 _SCHEDULER = re.compile(r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9][A-Za-z0-9.\-_]*):([0-9]{1,5})")
 
 
@@ -178,19 +176,7 @@ def add_cluster(p: argparse.ArgumentParser, what: str) -> None:
                    help=f"run {what} on a local Dask cluster of N worker processes (1 to {WORKERS_PER_CORE} per core)")
     g.add_argument("--scheduler", type=scheduler, metavar="ADDRESS",
                    help=f"run {what} on an existing Dask scheduler, e.g. tcp://host:8786 "
-                        f"(refused when it does not answer within {SCHEDULER_TIMEOUT} s)")
-
-
-def connect(address: str) -> Any:
-    """A Dask client of the scheduler at ``address``, or a :class:`UsageError` when it cannot be
-    reached within :data:`SCHEDULER_TIMEOUT` seconds."""
-    from distributed import Client
-
-    try:
-        return Client(address, timeout=f"{SCHEDULER_TIMEOUT}s")
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise UsageError(f"--scheduler {address}: cannot connect to a Dask scheduler there within {SCHEDULER_TIMEOUT} s "
-                         f"({exc}); start one (dask scheduler) or give the address it prints") from None
+                        f"(refused when it does not answer within {cluster.SCHEDULER_TIMEOUT} s)")
 
 
 @contextlib.contextmanager
@@ -201,12 +187,11 @@ def dask_client(args: argparse.Namespace) -> Iterator[Any]:
         yield None
         return
     if args.scheduler:
-        with connect(args.scheduler) as client:
+        with cluster.connect(args.scheduler) as client:
             yield client
         return
-    from distributed import Client, LocalCluster
-
-    with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, Client(cluster) as client:
+    local, client = cluster.local(args.workers)
+    with local, client:
         yield client
 
 

@@ -20,8 +20,8 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
+from encapverify import cluster, theory
 from encapverify import params as params_mod
-from encapverify import theory
 from encapverify.errors import UsageError
 from encapverify.falsifier import counterexample as cx
 from encapverify.falsifier import monitors
@@ -437,12 +437,11 @@ def run_shard(base_text: str, base_path: str, lemma: str, shard: int, config: Co
 
 
 def _client(workers: int | None, scheduler: str | None) -> Any:
-    from dask.distributed import Client, LocalCluster
-
+    """A client of ``scheduler`` (:class:`UsageError` when it does not answer), or of a local cluster of
+    ``workers`` processes, which closing the client's ``cluster`` closes."""
     if scheduler:
-        return Client(scheduler, timeout="5s")
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
-    return Client(cluster)
+        return cluster.connect(scheduler)
+    return cluster.local(workers or 1)[1]
 
 
 def _summaries(config: Config, shards: Sequence[ShardResult]) -> dict[str, LemmaSummary]:
@@ -529,10 +528,10 @@ def campaign(base: Params, config: Config, *, workers: int | None = None, schedu
                     progress(r)
     finally:
         if client is not None and owned:
-            cluster = getattr(client, "cluster", None)
+            local = getattr(client, "cluster", None)
             client.close()
-            if cluster is not None and scheduler is None:
-                cluster.close()
+            if local is not None and scheduler is None:
+                local.close()
     results.sort(key=lambda s: (LEMMAS.index(s.lemma), s.shard))
     return Campaign(base.path, base.name, not failing, failing, config, _summaries(config, results), tuple(results),
                     time.time() - t0, slots, base.noise.level > 0)
