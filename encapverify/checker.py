@@ -358,6 +358,24 @@ def ring_room(spacing: Fraction, radius: Fraction) -> float | None:
     return None if half > 1 else math.pi / math.asin(float(half))
 
 
+def ring_slack(spacing: Fraction, radius: Fraction, k: int) -> float:
+    """``room - k`` with :func:`ring_room`'s ``room`` (defined: ``spacing <= 2 radius``), to double precision even
+    where the two nearly cancel (the room is computed to 30 digits beyond ``k``'s, more while the difference stays
+    below that). Its sign is the exact decision's except at a tie, where :func:`_agree` takes over."""
+    import mpmath
+
+    half = Fraction(spacing) / (2 * Fraction(radius))
+    if half > 1:
+        raise ValueError(f"no ring: spacing {spacing} is more than twice the radius {radius}")
+    digits = len(str(k)) + 30
+    for dps in (digits, 2 * digits, 4 * digits):
+        with mpmath.workdps(dps):
+            diff = mpmath.pi / mpmath.asin(mpmath.mpf(half.numerator) / half.denominator) - k
+            if diff != 0 and mpmath.log10(abs(diff)) > len(str(k)) + 20 - dps:
+                break
+    return float(diff)
+
+
 def largest_count(fits: Callable[[int], bool], guess: float | None) -> int:
     """The largest ``k >= 1`` with ``fits(k)``, for a ``fits`` that holds up to some count and fails beyond, searched
     from ``guess`` (exact decisions, one per count passed)."""
@@ -942,7 +960,8 @@ class _Context:
             lambda: (f"target {t.name}: required = {t.required} robots do not fit on the inner circle of the annulus (n_0 there = {n_text}); "
                      f"lower required or beta_r + r_r, or raise r_safe (docs/audit.md, obligation eq18.inner)"),
             [("required", str(t.required)), ("n0_inner", n_text)],
-            margin=lambda m: None if n_in is None else _agree(n_in - t.required, m))
+            margin=lambda m: None if n_in is None else _agree(ring_slack(self.robot.beta + self.robot.radius, t.r_safe,
+                                                                         t.required), m))
 
     # -- the corrected theory (docs/theory.md) -----------------------------------------
 
@@ -1511,7 +1530,7 @@ class _Context:
                         f"{fmt(E)} about target {t.name}, neighbours r_r^safe = {fmt(rs)} apart (room for {room_text}: "
                         f"cos(2 pi/{n}) {decl.shown(ok)} 1 - (r_r^safe)^2/(2 (r_g^encap)^2))"),
             repair, [("n", str(n)), ("ring", room_text)],
-            margin=lambda m: None if room is None else _agree(room - n, m))
+            margin=lambda m: None if room is None else _agree(ring_slack(rs, E, n), m))
 
     def corridor(self) -> CheckResult:
         """R1: no straight chain of ``k <= n`` robots at contact that never moves: none across two

@@ -210,3 +210,34 @@ def test_the_room_on_a_wide_circle_keeps_its_digits() -> None:
         assert verdict == Verdict.HOLDS or f"or use at most {last} robots" in (got.repair or "")
     beta_r, r_r = Fraction(str(prm.robot.beta)), Fraction(str(prm.robot.radius))
     assert res.derived.n0["t1"] == pytest.approx(math.pi / math.asin(float((beta_r + r_r) / 200000)), rel=1e-13)
+
+
+def _room_minus(spacing: str, radius: str, k: int) -> float:
+    """``2 pi / acos(1 - s^2 / (2 R^2)) - k`` at 120 digits: the form ring_slack does not compute."""
+    import mpmath
+
+    with mpmath.workdps(120):
+        s, r = mpmath.mpf(spacing), mpmath.mpf(radius)
+        return float(2 * mpmath.pi / mpmath.acos(1 - s * s / (2 * r * r)) - k)
+
+
+@pytest.mark.parametrize(("radius", "count", "holds"), [("188701.34208", 912035, False),
+                                                          ("188701.34208", 912034, True),
+                                                          ("2.2", 10, True)])
+def test_the_ring_margin_keeps_its_digits_at_a_near_tie(radius: str, count: int, holds: bool) -> None:
+    """At r_encap = 188701.34208 the room is 912034.99999983...: doubles get ``room - 912035`` right to three digits
+    only (-1.6904e-07 against -1.6895e-07); the margin is the difference to double precision, with the verdict's sign."""
+    from fractions import Fraction
+
+    from encapverify.checker import check_params, ring_slack
+    from encapverify.verdict import Verdict
+
+    text = ring_text().replace("r_encap = 2.2 ", f"r_encap = {radius} ", 1)
+    prm = P.loads(text.replace(f"count = {N}\n", f"count = {count}\n", 1).replace("initial = [", "# initial = [", 1), "tie.toml")
+    got = next(c for c in check_params(prm, theory="corrected").corrected if c.id == "corrected.liveness.ring.t1")
+    want = _room_minus("1.3", radius, count)
+    assert got.verdict == (Verdict.HOLDS if holds else Verdict.VIOLATED) and got.margin == pytest.approx(want, rel=1e-12)
+    assert (want > 0) == holds
+    assert ring_slack(Fraction(1), Fraction(1, 2), 2) == 0.0    # the exact tie: two robots on a circle of diameter s
+    with pytest.raises(ValueError, match="more than twice the radius"):
+        ring_slack(Fraction(3), Fraction(1), 2)
