@@ -131,10 +131,11 @@ SUGGEST_CHECKS_PER_SECOND = 100
 count, not the clock, so the same file and time limit give the same suggestions."""
 
 
-SYNTH_CHECKS_PER_SECOND = 1000
-""":func:`synthesize` decides at most this many files per second of ``timeout`` (which also limits each
-check): a count, not the clock, so the same file and time limit give the same result, and a search over
-several free keys, whose checks multiply, still ends."""
+SYNTH_CHECKS = 10_000
+""":func:`synthesize` decides at most this many files unless told otherwise (``synth --checks``): a count,
+not the clock, so the same file and limit give the same result, and a search over several free keys, whose
+checks multiply, still ends. The count, not ``timeout`` (a limit on each check's solver), bounds how long
+the search runs: about the count times the time of one check."""
 
 
 class OutOfChecks(Exception):
@@ -142,14 +143,13 @@ class OutOfChecks(Exception):
 
 
 class SearchStopped(Exception):
-    """:func:`synthesize` used up its checks (:data:`SYNTH_CHECKS_PER_SECOND` per second of ``timeout``)
-    before it decided the optimum."""
+    """:func:`synthesize` used up its checks (``checks``, :data:`SYNTH_CHECKS` by default) before it
+    decided the optimum."""
 
-    def __init__(self, checks: int, timeout: float):
+    def __init__(self, checks: int):
         self.checks = checks
-        super().__init__(f"stopped after deciding {checks} files ({SYNTH_CHECKS_PER_SECOND} per second of "
-                         f"--timeout {timeout:g}) without deciding the optimum: raise --timeout, or free fewer keys "
-                         "(each free key multiplies the checks the others need)")
+        super().__init__(f"stopped after deciding {checks} files (--checks {checks}) without deciding the optimum: "
+                         "raise --checks, or free fewer keys (each free key multiplies the checks the others need)")
 
 
 class Oracle:
@@ -420,15 +420,18 @@ def _inner(oracle: Oracle, keys: list[Key], p: Params) -> Params | None:
 
 
 def synthesize(params: Params, free: list[str], objective: str, sense: str, *,
-               timeout: float = 10.0, rel: Fraction = Fraction(1, 10**12), theory: str = "paper") -> SynthResult:
+               timeout: float = 10.0, rel: Fraction = Fraction(1, 10**12), theory: str = "paper",
+               checks: int = SYNTH_CHECKS) -> SynthResult:
     """Optimise ``objective`` (one of ``free``) under every premise of ``theory`` (``paper`` or
-    ``corrected``, whose open links no parameter can close). :class:`SearchStopped` when that takes more
-    than ``SYNTH_CHECKS_PER_SECOND * timeout`` checks."""
-    oracle = Oracle(timeout, theory, max_calls=max(1, int(SYNTH_CHECKS_PER_SECOND * timeout)))
+    ``corrected``, whose open links no parameter can close), each check's solver limited to ``timeout``
+    seconds. :class:`SearchStopped` when that takes more than ``checks`` checks."""
+    if isinstance(checks, bool) or not isinstance(checks, int) or checks < 1:
+        raise UsageError(f"checks: expected a whole number of at least 1, got {checks!r}")
+    oracle = Oracle(timeout, theory, max_calls=checks)
     try:
         return _synthesize(oracle, params, free, objective, sense, rel)
     except OutOfChecks as exc:
-        raise SearchStopped(exc.args[0], timeout) from None
+        raise SearchStopped(exc.args[0]) from None
 
 
 def _synthesize(oracle: Oracle, params: Params, free: list[str], objective: str, sense: str, rel: Fraction) -> SynthResult:

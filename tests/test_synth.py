@@ -14,6 +14,7 @@ import pytest
 from encapverify import synth
 from encapverify.checker import check_params
 from encapverify.cli import main
+from encapverify.errors import UsageError
 from encapverify.params import load, loads
 from encapverify.verdict import Verdict
 
@@ -232,19 +233,30 @@ def test_suggest_decides_a_number_of_variants_set_by_the_time_limit() -> None:
 
 
 def test_the_search_is_bounded_by_its_checks_and_stops_with_exit_3(tmp_path):
-    """Each free key multiplies the checks the others need; the search decides at most
-    ``SYNTH_CHECKS_PER_SECOND`` files per second of ``--timeout`` (a count: the same limit gives the same
-    outcome) and then stops with exit 3, writing nothing. The API raises ``SearchStopped``."""
+    """Each free key multiplies the checks the others need; the search decides at most ``--checks`` files
+    (a count: the same limit gives the same outcome, and ``--timeout``, each check's solver limit, leaves it
+    alone) and then stops with exit 3, writing nothing. The API raises ``SearchStopped``."""
     ref = load(REF)
-    limit = int(synth.SYNTH_CHECKS_PER_SECOND * 0.05)
+    limit = 50
     with pytest.raises(synth.SearchStopped) as info:
-        synth.synthesize(ref, ["robot.d_max", "target_defaults.r_encap"], "robot.d_max", "maximize", timeout=0.05)
+        synth.synthesize(ref, ["robot.d_max", "target_defaults.r_encap"], "robot.d_max", "maximize", checks=limit)
     assert info.value.checks == limit
-    one = synth.synthesize(ref, ["robot.d_max"], "robot.d_max", "maximize", timeout=0.05)   # 39 checks: within 50
+    one = synth.synthesize(ref, ["robot.d_max"], "robot.d_max", "maximize", checks=limit)   # 39 checks: within 50
     assert one.evaluations <= limit and one.optimum == synth.synthesize(ref, ["robot.d_max"], "robot.d_max", "maximize").optimum
+    assert synth.synthesize(ref, ["robot.d_max"], "robot.d_max", "maximize", checks=limit, timeout=0.05).optimum == one.optimum
+    with pytest.raises(synth.SearchStopped):
+        synth.synthesize(ref, ["robot.d_max"], "robot.d_max", "maximize", checks=one.evaluations - 1)
     out_file = tmp_path / "out.toml"
     err = io.StringIO()
     rc = main(["synth", str(REF), "--free", "robot.d_max,target_defaults.r_encap", "--maximize", "robot.d_max",
-               "--timeout", "0.05", "-o", str(out_file)], io.StringIO(), err)
-    assert rc == 3 and f"stopped after deciding {limit} files" in err.getvalue() and "raise --timeout" in err.getvalue()
+               "--checks", str(limit), "-o", str(out_file)], io.StringIO(), err)
+    assert rc == 3 and f"stopped after deciding {limit} files (--checks {limit})" in err.getvalue()
+    assert "raise --checks" in err.getvalue()
     assert not out_file.exists()
+    for bad in ("0", "1.5", "many"):
+        err = io.StringIO()
+        assert main(["synth", str(REF), "--free", "robot.d_max", "--maximize", "robot.d_max", "--checks", bad],
+                    io.StringIO(), err) == 2
+        assert "argument --checks" in err.getvalue()
+    with pytest.raises(UsageError, match="checks: expected a whole number of at least 1"):
+        synth.synthesize(ref, ["robot.d_max"], "robot.d_max", "maximize", checks=0)

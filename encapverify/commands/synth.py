@@ -2,7 +2,7 @@
 (docs/interface.md section 7; Lemmas V.2, V.3, V.5).
 
 Exit status: 0 a file was synthesised (every check holds in it); 2 bad input; 3 the search used up its
-checks (``SYNTH_CHECKS_PER_SECOND`` per second of ``--timeout``) before deciding the optimum.
+checks (``--checks``, ``SYNTH_CHECKS`` by default) before deciding the optimum.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from typing import Any, TextIO
 
 from encapverify.commands import _args
 from encapverify.errors import UsageError
-from encapverify.synth import SYNTH_CHECKS_PER_SECOND
+from encapverify.synth import SYNTH_CHECKS
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -27,8 +27,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--output", metavar="OUT.toml", help="write the synthesised parameter file here")
     parser.add_argument("--format", choices=("text", "json"), default="text")
     parser.add_argument("--timeout", type=_args.seconds, default=10.0,
-                        help=f"solver time limit per check, seconds; the search decides at most "
-                             f"{SYNTH_CHECKS_PER_SECOND} files per second of it (exit 3 beyond)")
+                        help="solver time limit per check, seconds (it does not bound the search: --checks does)")
+    parser.add_argument("--checks", type=_args.count_of("check", "checks"), default=SYNTH_CHECKS, metavar="N",
+                        help=f"decide at most N files (default {SYNTH_CHECKS}; exit 3 beyond): the search runs for "
+                             "about N times the time of one check")
     parser.add_argument("--theory", choices=("paper", "corrected"), default="paper",
                         help="the premises to meet: the paper's (default) or the corrected theory's (docs/theory.md; "
                              "its open links, which no parameter closes, are left out)")
@@ -81,7 +83,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     sense = "maximize" if args.maximize else "minimize"
     objective = args.maximize or args.minimize
     try:
-        res = synth.synthesize(prm, free, objective, sense, timeout=args.timeout, theory=args.theory)
+        res = synth.synthesize(prm, free, objective, sense, timeout=args.timeout, theory=args.theory, checks=args.checks)
     except synth.SearchStopped as exc:
         err.write(f"encapverify synth: {exc}\n")
         return 3
