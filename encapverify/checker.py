@@ -17,7 +17,7 @@ from typing import Any
 
 from encapverify import exact, geometry, premises, readings
 from encapverify._formulas import FORMULAS
-from encapverify.exact import CosPi, Interval, Tree, Value
+from encapverify.exact import CosPi, Tree, Value
 from encapverify.params import Environment, Params, SignalLaw, Target, fmt
 from encapverify.premises import PREMISES, SENSOR_GAP_DEG, WORDS, holds, premise
 from encapverify.verdict import Verdict
@@ -384,6 +384,17 @@ def largest_count(fits: Callable[[int], bool], guess: float | None) -> int:
         k -= 1
     while fits(k + 1):
         k += 1
+    return k
+
+
+def least_count(fits: Callable[[int], bool], guess: float) -> int:
+    """The smallest ``k >= 1`` with ``fits(k)``, for a ``fits`` that fails up to some count and holds beyond, searched
+    from ``guess`` (exact decisions, one per count passed): a bound rounded up to a grid, ``k`` grid steps."""
+    k = max(1, math.ceil(guess))
+    while not fits(k):
+        k += 1
+    while k > 1 and fits(k - 1):
+        k -= 1
     return k
 
 
@@ -896,7 +907,7 @@ class _Context:
         n0s = "undefined (beta_r + r_r > 2 r_g^encap: one robot fits)" if n0 is None else f"{n0:.5f}"
         L = r.beta + r.radius
         if t.required == 1:
-            return self.simple(cid, True, None if n0 is None else n0 - 1,
+            return self.simple(cid, True, None if n0 is None else ring_slack(L, t.r_encap, 1),
                                f"n_g = 1 {decl.rel} n_0 = {n0s}: one robot always fits", None)
         env = self.env(t.r_safe, t.r_encap).with_values(cos_n=exact.cos_of(Fraction(2, t.required)))
 
@@ -911,9 +922,9 @@ class _Context:
                     f"or r_encap = {fmt(t.r_encap)} must be {decl.shown(True, reverse=True)} {rmin} = (beta_r + r_r)/(2 sin(pi/n_g)), "
                     f"or beta_r + r_r = {fmt(L)} smaller")
 
-        d = self.decide(cid, ("sym", "cos_n"), decl.tree(), env, message, repair,
-                        [("required", str(t.required)), ("n0", n0s)])
-        return replace(d, margin=None if n0 is None else n0 - t.required)
+        return self.decide(cid, ("sym", "cos_n"), decl.tree(), env, message, repair,
+                           [("required", str(t.required)), ("n0", n0s)],
+                           margin=lambda m: None if n0 is None else _agree(ring_slack(L, t.r_encap, t.required), m))
 
     def annulus(self, t: Target) -> CheckResult:
         cid = f"liveness.annulus.{t.name}"
@@ -1510,10 +1521,8 @@ class _Context:
         def repair() -> str:
             most = largest_count(fits, room)
             chord = 2 * math.sin(math.pi / n)         # the spacing of n robots on a unit circle
-            wider = math.ceil(float(rs) / chord * 10**5 - 1)
-            wider = next(q for q in range(wider, wider + 4) if fits(n, Fraction(q, 10**5)))
-            closer = math.floor(float(E) * chord * 10**5 + 1)
-            closer = next(q for q in range(closer, closer - 4, -1) if fits(n, E, Fraction(q, 10**5)))
+            wider = least_count(lambda q: fits(n, Fraction(q, 10**5)), float(rs) / chord * 10**5)
+            closer = largest_count(lambda q: fits(n, E, Fraction(q, 10**5)), float(E) * chord * 10**5)
             need = sum(o.required for o in self.p.targets)
             fewer = (f", or use at most {most} robot{'s' if most > 1 else ''} (swarm.count)" if most >= need else
                      f"; fewer robots will not do, the targets need {need}")
@@ -1662,14 +1671,13 @@ class _Context:
         return d.verdict == Verdict.HOLDS
 
     def r_encap_for_capacity(self, t: Target) -> str:
-        """Smallest r_g^encap with n_g <= n_0: (beta_r + r_r) / (2 sin(pi/n_g)), rounded up."""
+        """Smallest r_g^encap with five decimals for which Eq. 18's ``n_g <= n_0`` holds, decided exactly at each
+        candidate: ``(beta_r + r_r) / (2 sin(pi/n_g))`` rounded up, or that value itself at a tie."""
         L = self.robot.beta + self.robot.radius
         n = t.required
-        # sin(pi/n) = cos(pi/2 - pi/n) = cos((n - 2) pi / (2 n))
-        s = exact.cos_pi(Fraction(n - 2, 2 * n), 96)
-        hi = Interval.point(L, 96) / (Interval.point(2, 96) * s)
-        v = Fraction(math.ceil(hi.hi * 10**5), 10**5)
-        return format(float(v), ".5f")
+        guess = float(L) / (2 * math.sin(math.pi / n)) * 10**5
+        q = least_count(lambda q: self.fits_on_circle("liveness.capacity", self.env(t.r_safe, Fraction(q, 10**5)), n), guess)
+        return format(q / 10**5, ".5f")
 
     def derived(self) -> Derived:
         p, r = self.p, self.robot

@@ -374,3 +374,22 @@ def test_the_ring_premise_counts_the_room_and_repairs_to_values_that_hold(
     for key, at, off in (("r_encap", repair, -step), ("r_rs", spacing, step)):
         assert _verdict(Tie(cid, {**values, key: at}, key, +1)).verdict == Verdict.HOLDS, (key, at)
         assert _verdict(Tie(cid, {**values, key: format(Decimal(at) + off, "f")}, key, +1)).verdict == Verdict.VIOLATED, key
+
+
+@pytest.mark.parametrize("values", [{"n_g": "6", "r_encap": "1.4"},     # the tie r_encap = beta_r + r_r = 1.5 itself
+                                    {"n_g": "7", "r_encap": "1.5"}, {"n_g": "9", "r_encap": "1.5"},
+                                    {"n_g": "5", "r_encap": "1.2", "beta_r": "1.37"}])
+def test_the_capacity_repair_names_the_least_radius_that_holds(values: dict[str, str]) -> None:
+    """``liveness.capacity``'s repair names the least r_encap of five decimals at which Eq. 18 holds, decided exactly:
+    it holds there and 10^-5 below it does not (at n_g = 6 the bound is the decimal beta_r + r_r itself)."""
+    cid = "liveness.capacity.t1"
+    got = _verdict(Tie(cid, values, "r_encap", +1))
+    assert got.verdict == Verdict.VIOLATED and got.repair is not None
+    at = re.search(r"must be >= ([0-9.]+) = \(beta_r \+ r_r\)", got.repair)
+    assert at is not None, got.repair
+    radius = Decimal(at.group(1))
+    assert _verdict(Tie(cid, {**values, "r_encap": format(radius, "f")}, "r_encap", +1)).verdict == Verdict.HOLDS
+    below = format(radius - Decimal("0.00001"), "f")
+    assert _verdict(Tie(cid, {**values, "r_encap": below}, "r_encap", +1)).verdict == Verdict.VIOLATED
+    if values["n_g"] == "6":
+        assert at.group(1) == "1.50000"
