@@ -360,20 +360,30 @@ def ring_room(spacing: Fraction, radius: Fraction) -> float | None:
 
 def ring_slack(spacing: Fraction, radius: Fraction, k: int) -> float:
     """``room - k`` with :func:`ring_room`'s ``room`` (defined: ``spacing <= 2 radius``), to double precision even
-    where the two nearly cancel (the room is computed to 30 digits beyond ``k``'s, more while the difference stays
-    below that). Its sign is the exact decision's except at a tie, where :func:`_agree` takes over."""
+    where the two nearly cancel: computed as ``(pi - k asin(h)) / asin(h)``, ``h = spacing / (2 radius)``, with
+    ``asin`` evaluated where it is well conditioned, from 30 digits beyond ``k``'s and at twice the digits while the
+    difference is not known to 20 (up to about 1000). Its sign is the exact decision's except at a tie (0 here),
+    where :func:`_agree` takes over."""
     import mpmath
 
     half = Fraction(spacing) / (2 * Fraction(radius))
     if half > 1:
         raise ValueError(f"no ring: spacing {spacing} is more than twice the radius {radius}")
-    digits = len(str(k)) + 30
-    for dps in (digits, 2 * digits, 4 * digits):
+
+    def mp(x: Fraction) -> Any:
+        return mpmath.mpf(x.numerator) / x.denominator
+
+    dps = len(str(k)) + 30
+    while True:
         with mpmath.workdps(dps):
-            diff = mpmath.pi / mpmath.asin(mpmath.mpf(half.numerator) / half.denominator) - k
-            if diff != 0 and mpmath.log10(abs(diff)) > len(str(k)) + 20 - dps:
-                break
-    return float(diff)
+            # asin(h) for h near 1 from 1 - h, exact: asin(h) = pi/2 - 2 asin(sqrt((1 - h)/2)), whose
+            # argument is at most 1/2, so asin is well conditioned wherever it is evaluated
+            angle = mpmath.asin(mp(half)) if half <= Fraction(1, 2) else \
+                mpmath.pi / 2 - 2 * mpmath.asin(mpmath.sqrt(mp((1 - half) / 2)))
+            diff = (mpmath.pi - k * angle) / angle
+            if diff == 0 or mpmath.log10(abs(diff)) > len(str(k)) + 20 - dps or dps > 1000:
+                return float(diff)
+        dps *= 2
 
 
 def largest_count(fits: Callable[[int], bool], guess: float | None) -> int:
@@ -1447,12 +1457,13 @@ class _Context:
         method = "exact (branch and bound over rational intervals)"
         sensors: int | tuple[Fraction, ...] = r.p if r.symmetric else tuple(r.sensor_angles_deg)
         dsg = halfplane.design(r.radius, r.r_safe, r.beta, r.d_max, sensors, m if random else min(m, halfplane.MAX_ROBOTS), margin)
+        budget = max(1, int(halfplane.WORK_PER_SECOND * self.timeout))
         hull = (f"n = {n} robots" if m == n else
                 f"n = {n} robots, whose hull has at most m = {m} vertices in this arena (its perimeter over r_r^safe)")
 
         def fewer(more: str) -> str:
             """The repair: the largest swarm below ``m`` for which the premise holds."""
-            most = halfplane.largest_swarm(dsg, below=m, margin=margin)
+            most = halfplane.largest_swarm(dsg, budget, below=m, margin=margin)
             return (f"lower swarm.count to {most} or fewer{more}" if most is not None else
                     "no swarm size meets it for this robot: change robot.beta, robot.sensors or robot.d_max") + f" (docs/theory.md {theorem})"
 
@@ -1461,7 +1472,7 @@ class _Context:
                                f"{hull}: T7 needs at most {halfplane.MAX_ROBOTS} hull vertices (the widest exterior angle "
                                f"of the hull, at least 2 pi / m, must hold a heading of the fall-back's {halfplane.GRID} "
                                "with room on both sides)", fewer(", or make the arena smaller"), method)
-        res = halfplane.decide(dsg)
+        res = halfplane.decide(dsg, budget)
         e_deg = float(dsg.e) * 180
         head = f"with {hull} (e = {e_deg:.4g} degrees), "
         values = [("n", str(n)), ("m", str(m)), ("e_deg", f"{e_deg:.17g}"), ("boxes", str(res.boxes))]

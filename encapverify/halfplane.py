@@ -61,15 +61,22 @@ LEVELS = 8
 """``SafeStep`` tries ``cap m / 8``, ``m = 8 .. 1``: HP asks for the shortest, ``d_max / 8``."""
 CERT_MARGIN = Fraction(1, 10**9)
 """The simulator's relative margin on the certificate's threshold (``encapverify.sim.setup``)."""
-WORK_BUDGET = 200_000
-"""Sensor-box comparisons before the search gives up with ``unknown`` (up to about 30 s)."""
+WORK_PER_SECOND = 20_000
+"""Sensor-box comparisons allowed per second of the checker's time limit (``check --timeout``), a count, not
+the clock, as z3's resource count is."""
+WORK_BUDGET = 10 * WORK_PER_SECOND
+"""Sensor-box comparisons before the search gives up with ``unknown``, at the default ``--timeout`` of 10 s
+(up to about 30 s of work on a 2-core machine)."""
 COVER_SLACK = Fraction(1, 10**9)
 """A box is covered when ``dist^2 (1 + COVER_SLACK) < m^2``: room for the simulator's absolute
 tolerance of about ``3e-12`` (``Setup.cert_tol``) in deciding which points are in ``F``."""
 FLOAT_ROOM = 1e-9
 """Relative room a float test leaves for its rounding (at most about ``1e-15`` of the lengths squared
 it adds) before it decides a comparison the exact arithmetic would decide the same way: the float
-tests only spare exact work, and never change an answer or the work counted against the budget."""
+tests only spare exact work, and never change an answer or the work counted against the budget.
+They are used only for designs whose lengths lie within :data:`FLOAT_RANGE` of 1, where no square
+of a length is subnormal or overflows."""
+FLOAT_RANGE = 1e100
 GRID_SLACK = Fraction(1, 2**40)
 """Taken off the margin ``e`` (units of ``pi``): the fall-back's headings are computed in floats,
 so one at the very end of T7's arc may lie ``1e-16`` outside it."""
@@ -190,6 +197,8 @@ class Problem:
         self.reach_all = g <= -1                    # lambda = pi
         self.reach_none = g >= 1                    # no such point: every sensor is silent
         self.lam_lo, self.lam_hi = self._acos_bounds(g)
+        self.floats = all(1 / FLOAT_RANGE <= float(x) <= FLOAT_RANGE for x in (a, r, b, d, self.R))
+        """Whether the float tests may be used (:data:`FLOAT_ROOM`)."""
 
     @staticmethod
     def _acos_bounds(g: Fraction) -> tuple[Fraction, Fraction]:
@@ -315,7 +324,7 @@ class Problem:
             # so does the exact test, and the exact arithmetic is spared
             far = _circ_range(th_lo - om_hi - step, th_hi - om_lo - step)[1]
             fd = fr * fr + float(self.a2) - 2 * fr * float(a) * math.cos(math.pi * float(far))
-            if (fd + FLOAT_ROOM * (fr * fr + float(self.a2))) * (1 + float(COVER_SLACK)) < float(m_lo) * (1 - FLOAT_ROOM):
+            if self.floats and (fd + FLOAT_ROOM * (fr * fr + float(self.a2))) * (1 + float(COVER_SLACK)) < float(m_lo) * (1 - FLOAT_ROOM):
                 return True
             c_lo, _ = cos_range(th_lo - om_hi - step, th_hi - om_lo - step)
             dist2 = rho * rho + self.a2 - 2 * rho * a * c_lo
@@ -351,6 +360,8 @@ class Problem:
     def _covers_float(self, omega: Fraction, theta: Fraction, rho: Fraction, bearing: Fraction) -> bool:
         """Whether the point is proved within ``m`` of the sensor (so the exact test of
         :meth:`uncovered_at` fails for it) by floats with room for every float error."""
+        if not self.floats:
+            return False
         m_hi = self.m2(omega + bearing, omega + bearing)[1]
         fr, fa2 = float(rho), float(self.a2)
         fd = fr * fr + fa2 - 2 * fr * float(self.dsg.r_r) * math.cos(math.pi * float(_circ(theta - omega - bearing)))

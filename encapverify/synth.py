@@ -13,6 +13,7 @@ or not a finite decimal, is written just inside, with as few decimals as keep ev
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
@@ -427,6 +428,8 @@ def synthesize(params: Params, free: list[str], objective: str, sense: str, *,
     seconds. :class:`SearchStopped` when that takes more than ``checks`` checks."""
     if isinstance(checks, bool) or not isinstance(checks, int) or checks < 1:
         raise UsageError(f"checks: expected a whole number of at least 1, got {checks!r}")
+    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not (math.isfinite(timeout) and timeout > 0):
+        raise UsageError(f"timeout: must be a positive finite number of seconds, got {timeout!r}")
     oracle = Oracle(timeout, theory, max_calls=checks)
     try:
         return _synthesize(oracle, params, free, objective, sense, rel)

@@ -270,3 +270,26 @@ def test_a_float_test_without_room_for_its_errors_would_change_decisions(monkeyp
     assert H.Problem(dsg).decide().verdict == Verdict.VIOLATED
     monkeypatch.setattr(H, "FLOAT_ROOM", -0.2)
     assert _decision_and_work(dsg)[0].verdict != Verdict.VIOLATED
+
+
+@pytest.mark.parametrize("scale", [Fraction(1, 10**161), Fraction(10**150)])
+def test_far_from_unit_lengths_the_search_keeps_to_exact_arithmetic(scale: Fraction) -> None:
+    """The condition does not depend on the unit of length, so a design scaled by 10^-161 (where squares of lengths
+    are subnormal doubles, and a float test would claim a cover the exact test refutes) or by 10^150 is decided as
+    at scale 1, with the same boxes."""
+    dsg = _dsg("1.38", 8, 25)
+    big = H.design(HALF * scale, SAFE * scale, Fraction("1.38") * scale, DMAX * scale, 8, 25)
+    assert not H.Problem(big).floats and H.Problem(dsg).floats
+    got, want = H.Problem(big).decide(), H.Problem(dsg).decide()
+    assert got.verdict == want.verdict == Verdict.VIOLATED
+    assert (got.boxes, got.omega, got.theta) == (want.boxes, want.omega, want.theta)
+
+
+def test_the_search_budget_follows_the_checkers_time_limit() -> None:
+    """Every solver's work is a count derived from --timeout (docs/interface.md, "Time, work and memory bounds"):
+    the half-plane search gets 20,000 comparisons per second of it, so a tiny limit leaves it unknown."""
+    prm = P.load(CORRECTED)
+    quick = {c.id: c for c in check_params(prm, timeout=0.001).corrected}
+    full = {c.id: c for c in check_params(prm).corrected}
+    for cid in ("corrected.deadlock.halfplane", "corrected.deadlock.halfplane_random"):
+        assert full[cid].verdict == Verdict.HOLDS and quick[cid].verdict == Verdict.UNKNOWN, cid

@@ -213,10 +213,10 @@ def test_the_room_on_a_wide_circle_keeps_its_digits() -> None:
 
 
 def _room_minus(spacing: str, radius: str, k: int) -> float:
-    """``2 pi / acos(1 - s^2 / (2 R^2)) - k`` at 120 digits: the form ring_slack does not compute."""
+    """``2 pi / acos(1 - s^2 / (2 R^2)) - k`` at 400 digits: the form ring_slack does not compute."""
     import mpmath
 
-    with mpmath.workdps(120):
+    with mpmath.workdps(400):
         s, r = mpmath.mpf(spacing), mpmath.mpf(radius)
         return float(2 * mpmath.pi / mpmath.acos(1 - s * s / (2 * r * r)) - k)
 
@@ -241,3 +241,16 @@ def test_the_ring_margin_keeps_its_digits_at_a_near_tie(radius: str, count: int,
     assert ring_slack(Fraction(1), Fraction(1, 2), 2) == 0.0    # the exact tie: two robots on a circle of diameter s
     with pytest.raises(ValueError, match="more than twice the radius"):
         ring_slack(Fraction(3), Fraction(1), 2)
+
+
+@pytest.mark.parametrize(("spacing", "radius", "k"), [
+    ("4.4", "2.2" + "0" * 61 + "37", 2),     # two robots just inside a diameter: asin near 1 is ill conditioned
+    ("4.4", "2.2000000000000000001", 2), ("1.3", "188701.34208", 912035), ("1.3", "188701.34208", 912034),
+    ("0.000000000001", "1000000000000", 6283185307179586476925286), ("1", "1.0000000000000000000001", 6),
+    ("1.3", "2.2", 10), ("2.5", "2.2", 3)])
+def test_ring_slack_is_the_room_minus_the_count_to_double_precision(spacing: str, radius: str, k: int) -> None:
+    from fractions import Fraction
+
+    from encapverify.checker import ring_slack
+
+    assert ring_slack(Fraction(spacing), Fraction(radius), k) == pytest.approx(_room_minus(spacing, radius, k), rel=1e-14)

@@ -427,3 +427,25 @@ def test_prove_jobs_is_bounded() -> None:
         err = io.StringIO()
         assert main(["prove", "--obligation", "eq13.infeasible", "--jobs", jobs], io.StringIO(), err) == 2
         assert f"must be from 1 to {max_workers()}" in err.getvalue()
+
+
+def test_a_local_cluster_whose_client_fails_to_start_is_closed(monkeypatch: pytest.MonkeyPatch) -> None:
+    import distributed
+
+    closed = []
+
+    class Cluster:
+        def __init__(self, **kwargs: object) -> None:
+            pass
+
+        def close(self) -> None:
+            closed.append(True)
+
+    def no_client(_cluster: object) -> None:
+        raise OSError("the client could not start")
+
+    monkeypatch.setattr(distributed, "LocalCluster", Cluster)
+    monkeypatch.setattr(distributed, "Client", no_client)
+    with pytest.raises(OSError, match="could not start"):
+        cluster.local(1)
+    assert closed == [True]

@@ -260,3 +260,6 @@ def test_the_search_is_bounded_by_its_checks_and_stops_with_exit_3(tmp_path):
         assert "argument --checks" in err.getvalue()
     with pytest.raises(UsageError, match="checks: expected a whole number of at least 1"):
         synth.synthesize(ref, ["robot.d_max"], "robot.d_max", "maximize", checks=0)
+    for timeout in (0, -1, math.nan, math.inf, "5", True):
+        with pytest.raises(UsageError, match="timeout: must be a positive finite number of seconds"):
+            synth.synthesize(ref, ["robot.d_max"], "robot.d_max", "maximize", timeout=timeout)

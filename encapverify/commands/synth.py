@@ -27,7 +27,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--output", metavar="OUT.toml", help="write the synthesised parameter file here")
     parser.add_argument("--format", choices=("text", "json"), default="text")
     parser.add_argument("--timeout", type=_args.seconds, default=10.0,
-                        help="solver time limit per check, seconds (it does not bound the search: --checks does)")
+                        help="the work limit of each check, in seconds, as check --timeout: counts derived from it bound z3 and the half-plane search (it does not bound the search: --checks does)")
     parser.add_argument("--checks", type=_args.count_of("check", "checks"), default=SYNTH_CHECKS, metavar="N",
                         help=f"decide at most N files (default {SYNTH_CHECKS}; exit 3 beyond): the search runs for "
                              "about N times the time of one check")
