@@ -7,6 +7,7 @@ Pure: no printing, no files.
 
 from __future__ import annotations
 
+import threading
 from typing import Any
 
 from encapverify.errors import UsageError
@@ -16,15 +17,40 @@ SCHEDULER_TIMEOUT = 5
 
 
 def connect(address: str) -> Any:
-    """A Dask client of the scheduler at ``address``, or a :class:`UsageError` when it cannot be
-    reached within :data:`SCHEDULER_TIMEOUT` seconds."""
+    """A Dask client of the scheduler at ``address``, or a :class:`UsageError` when none answers there within
+    :data:`SCHEDULER_TIMEOUT` seconds (and a second more for the handshake). Whatever goes wrong is a refusal:
+    a closed port, and also a server that is not Dask's (an HTTP server's reply, read as a Dask frame, asks for
+    exabytes, or the handshake waits for good). The attempt runs in a daemon thread, so one that never ends is
+    left behind without holding up the caller or the interpreter's exit; a client that arrives after the
+    refusal is closed."""
     from distributed import Client
 
-    try:
-        return Client(address, timeout=f"{SCHEDULER_TIMEOUT}s")
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise UsageError(f"--scheduler {address}: cannot connect to a Dask scheduler there within {SCHEDULER_TIMEOUT} s "
-                         f"({exc}); start one (dask scheduler) or give the address it prints") from None
+    lock = threading.Lock()
+    box: dict[str, Any] = {}
+
+    def attempt() -> None:
+        try:
+            client = Client(address, timeout=f"{SCHEDULER_TIMEOUT}s")
+        except BaseException as exc:  # any failure refuses the address
+            box["error"] = exc
+            return
+        with lock:
+            box["client"] = client
+            late = "refused" in box
+        if late:
+            client.close()
+
+    worker = threading.Thread(target=attempt, name="encapverify-connect", daemon=True)
+    worker.start()
+    worker.join(SCHEDULER_TIMEOUT + 1)
+    with lock:
+        if "client" in box:
+            return box["client"]
+        box["refused"] = True
+    exc = box.get("error")
+    why = "no answer" if exc is None else f"{type(exc).__name__}: {exc}"[:300]
+    raise UsageError(f"--scheduler {address}: cannot connect to a Dask scheduler there within {SCHEDULER_TIMEOUT} s "
+                     f"({why}); start one (dask scheduler) or give the address it prints")
 
 
 def local(workers: int) -> tuple[Any, Any]:

@@ -18,6 +18,7 @@ from encapverify import cluster, params, synth, tomlwrite
 from encapverify.checker import check_params
 from encapverify.cli import main
 from encapverify.commands import _args
+from encapverify.errors import UsageError
 from encapverify.falsifier import counterexample as cx
 from encapverify.falsifier import replay
 from encapverify.params import fmt
@@ -449,3 +450,44 @@ def test_a_local_cluster_whose_client_fails_to_start_is_closed(monkeypatch: pyte
     with pytest.raises(OSError, match="could not start"):
         cluster.local(1)
     assert closed == [True]
+
+
+@pytest.mark.parametrize("reply", [b"", b"HTTP/1.1 426 Upgrade Required\r\nserver: not-dask\r\n\r\n"])
+def test_a_server_that_is_not_a_dask_scheduler_is_refused_in_bounded_time(monkeypatch: pytest.MonkeyPatch,
+                                                                          reply: bytes) -> None:
+    """A port that accepts but never speaks Dask (silent, or an HTTP server's reply, which read as a Dask frame asks
+    for exabytes) is refused like a closed port, from the command line and from the API, within the timeout and a
+    second."""
+    import socket
+    import threading
+
+    from encapverify import api
+
+    listener = socket.create_server(("127.0.0.1", 0))
+    port = listener.getsockname()[1]
+    held: list[socket.socket] = []
+
+    def serve() -> None:
+        while True:
+            try:
+                conn, _ = listener.accept()
+            except OSError:
+                return
+            held.append(conn)
+            if reply:
+                conn.sendall(reply)
+
+    threading.Thread(target=serve, daemon=True).start()
+    monkeypatch.setattr(cluster, "SCHEDULER_TIMEOUT", 1)
+    try:
+        address = f"tcp://127.0.0.1:{port}"
+        t0 = time.perf_counter()
+        code, _, err = run("simulate", str(REF), "--episodes", "1", "--steps", "5", "--scheduler", address)
+        assert code == 2 and f"--scheduler {address}: cannot connect to a Dask scheduler there within 1 s" in err
+        with pytest.raises(UsageError, match="cannot connect to a Dask scheduler there"):
+            api.falsify(str(REF), scheduler=address, examples=1, steps=5)
+        assert time.perf_counter() - t0 < 10
+    finally:
+        listener.close()
+        for conn in held:
+            conn.close()
