@@ -20,7 +20,7 @@ from fractions import Fraction
 from typing import Any
 
 from encapverify.errors import UsageError
-from encapverify.params import NUMBER_RANGE, Params, fmt
+from encapverify.params import MAX_ROBOTS, NUMBER_RANGE, Params, fmt
 from encapverify.verdict import Verdict
 
 # --------------------------------------------------------------------------------------
@@ -83,7 +83,7 @@ def key(params: Params, path: str) -> Key:
                              "so their count cannot change without new positions; remove swarm.initial to search it")
         return Key(path, True, lambda p: Fraction(p.swarm.count),
                    lambda p, v: dataclasses.replace(p, swarm=dataclasses.replace(p.swarm, count=int(v))),
-                   Fraction(1), Fraction(100_000))
+                   Fraction(1), Fraction(MAX_ROBOTS))
     if parts[0] == "environment" and len(parts) == 2 and parts[1] in ENV_KEYS:
         f = parts[1]
         if getattr(params.environment, f) is None:
@@ -97,14 +97,14 @@ def key(params: Params, path: str) -> Key:
         if len(vals) > 1:
             raise UsageError(f"{path}: the targets differ in {f}; name one with targets.<name>.{f}")
         return Key(path, f == "required", lambda p: Fraction(getattr(p.targets[0], f)), _target_setter(None, f),
-                   Fraction(1) if f == "required" else Fraction(0), Fraction(100_000) if f == "required" else None)
+                   Fraction(1) if f == "required" else Fraction(0), Fraction(MAX_ROBOTS) if f == "required" else None)
     if parts[0] == "targets" and len(parts) == 3 and parts[2] in TARGET_KEYS:
         name, f = parts[1], parts[2]
         idx = next((i for i, t in enumerate(params.targets) if t.name == name), None)
         if idx is None:
             raise UsageError(f"{path}: no target named {name!r}; targets: " + ", ".join(t.name for t in params.targets))
         return Key(path, f == "required", lambda p: Fraction(getattr(p.targets[idx], f)), _target_setter(name, f),
-                   Fraction(1) if f == "required" else Fraction(0), Fraction(100_000) if f == "required" else None)
+                   Fraction(1) if f == "required" else Fraction(0), Fraction(MAX_ROBOTS) if f == "required" else None)
     raise bad
 
 

@@ -263,3 +263,16 @@ def test_the_search_is_bounded_by_its_checks_and_stops_with_exit_3(tmp_path):
     for timeout in (0, -1, math.nan, math.inf, "5", True):
         with pytest.raises(UsageError, match="timeout: must be a positive finite number of seconds"):
             synth.synthesize(ref, ["robot.d_max"], "robot.d_max", "maximize", timeout=timeout)
+
+
+def test_counts_are_searched_up_to_the_files_own_limit() -> None:
+    """swarm.count and required reach the parser's MAX_ROBOTS (10^6): a file of 100,001 robots minimises to the 6
+    robots problem.robot_count needs, and maximising stops at 10^6, which no paper premise binds."""
+    from encapverify.params import MAX_ROBOTS
+
+    text = REF.read_text().replace("count = 10 ", "count = 100001 ", 1).replace("width = 20.0", "width = 2000.0", 1)
+    prm = loads(text.replace("height = 20.0", "height = 2000.0", 1), "big.toml")
+    least = synth.synthesize(prm, ["swarm.count"], "swarm.count", "minimize")
+    assert least.value == 6 and least.binding == ("problem.robot_count",)
+    for key in ("swarm.count", "target_defaults.required"):
+        assert synth.key(prm, key).maximum == MAX_ROBOTS
