@@ -18,6 +18,7 @@ holds (7/100) < ((-1/2)*sqrt((-2*cos(pi/8)*(1/2)*(13/10) + (1/2)^2 + (13/10)^2))
 
 from __future__ import annotations
 
+import argparse
 import os
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -43,7 +44,6 @@ def _option(name: str, value: Any, parse: Any, kind: type) -> Any:
     any integer, numpy's included, never a bool; ``float``: any real number; ``str``), and within the bounds of the
     option's parser ``parse`` (:mod:`encapverify.commands._args`, where each bound is declared once), else
     :class:`UsageError`; the parsed value (a numpy integer as an ``int``)."""
-    import argparse
     import numbers
 
     if value is None:
@@ -55,6 +55,24 @@ def _option(name: str, value: Any, parse: Any, kind: type) -> Any:
         return parse(value if kind is str else str(int(value)) if kind is int else str(float(value)))
     except argparse.ArgumentTypeError as exc:
         raise UsageError(f"{name}: {exc}") from None
+
+
+def _flag(name: str, value: Any) -> bool:
+    """``value`` as a switch of the command line takes it: ``True`` or ``False`` (numpy's included), else
+    :class:`UsageError` (a string such as ``"no"`` would otherwise count as true)."""
+    import sys
+
+    np = sys.modules.get("numpy")   # a numpy bool needs numpy loaded already: a check does not load it
+    if not (isinstance(value, bool) or np is not None and isinstance(value, np.bool_)):
+        raise UsageError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def _names(name: str, value: Any) -> tuple[str, ...]:
+    """A sequence of names (not one string, whose characters would be read as names), else :class:`UsageError`."""
+    if isinstance(value, str | bytes) or not isinstance(value, Iterable):
+        raise UsageError(f"{name} must be a sequence of names, got {value!r}")
+    return tuple(value)
 
 
 def _episodes(episodes: Any) -> Any:
@@ -134,7 +152,7 @@ def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: b
     """Decide every premise of ``source`` exactly: ``encapverify check`` for one file.
 
     ``theory`` selects which theory's verdict is ``.verdict`` (both are in ``.verdicts``);
-    ``timeout`` bounds each solver call in seconds; ``audit`` counts the audit's corrected
+    ``timeout`` sets the solvers' work bounds as ``check --timeout`` does; ``audit`` counts the audit's corrected
     premises towards the paper's verdict; ``conclusions`` (with ``theory="corrected"``, as
     ``check --conclusions``) lets the corrected verdict cover only those theorems, e.g.
     ``["safety"]`` (:func:`encapverify.checker.scoped`).
@@ -151,15 +169,13 @@ def check(source: Any, *, theory: str = "paper", timeout: float = 10.0, audit: b
         raise UsageError(f"theory must be one of {', '.join(THEORIES)}, got {theory!r}")
     from encapverify.commands import _args
 
-    timeout = _option("timeout", timeout, _args.seconds, float)
+    timeout, audit = _option("timeout", timeout, _args.seconds, float), _flag("audit", audit)
     if conclusions is not None:
         from encapverify.theory import resolve
 
         if theory != "corrected":
             raise UsageError("conclusions scopes the corrected theory's verdict; give theory='corrected' with it")
-        if isinstance(conclusions, str) or not isinstance(conclusions, Iterable):
-            raise UsageError(f"conclusions must be a sequence of names, got {conclusions!r}")
-        conclusions = tuple(conclusions)
+        conclusions = _names("conclusions", conclusions)
         try:
             resolve(conclusions)
         except ValueError as exc:
@@ -281,6 +297,7 @@ def simulate(source: Any, *, episodes: int | Sequence[int] | None = None, steps:
 
     kernel = _kernel(kernel)
     episodes, steps, seed = _episodes(episodes), _option("steps", steps, _args.count, int), _option("seed", seed, _args.seed, int)
+    trace = _flag("trace", trace)
     prm = _controlled(_params(source), controller)
     res = engine.simulate(prm, episodes, steps, seed, trace=trace, kernel=kernel)
     return Simulation(res, covered_by_theorem(prm))
@@ -333,6 +350,14 @@ def falsify(source: Any, *, lemma: str = "all", examples: int | None = 20, budge
     shards, episodes, steps = (_option("shards", shards, _args.count, int), _option("episodes", episodes, _args.count, int),
                                _option("steps", steps, _args.count, int))
     workers, scheduler = _option("workers", workers, _args.workers, int), _option("scheduler", scheduler, _args.scheduler, str)
+    explore, fixed, schedules = _flag("explore", explore), _flag("fixed", fixed), _flag("schedules", schedules)
+    names = _names("kinds", kinds)
+    if not all(isinstance(k, str) and "," not in k for k in names):
+        raise UsageError(f"kinds must be a sequence of names, got {kinds!r}")
+    try:
+        kinds = _args.safety_kinds(",".join(names))
+    except argparse.ArgumentTypeError as exc:
+        raise UsageError(f"kinds: {exc}") from None
     base = _controlled(_params(source), controller)
     config = falsify_config(base, lemma=lemma, examples=examples, budget=budget, seed=seed, shards=shards,
                             episodes=episodes, steps=steps, explore=explore, fixed=fixed, schedules=schedules,

@@ -1464,8 +1464,14 @@ class _Context:
         def fewer(more: str) -> str:
             """The repair: the largest swarm below ``m`` for which the premise holds."""
             most = halfplane.largest_swarm(dsg, budget, below=m, margin=margin)
-            return (f"lower swarm.count to {most} or fewer{more}" if most is not None else
-                    "no swarm size meets it for this robot: change robot.beta, robot.sensors or robot.d_max") + f" (docs/theory.md {theorem})"
+            if most.n is not None:
+                fix = f"lower swarm.count to {most.n} or fewer{more}"
+            elif most.undecided:
+                fix = ("no swarm size was shown to meet it within the search's budget (--timeout): change robot.beta, "
+                       "robot.sensors or robot.d_max, or raise --timeout")
+            else:
+                fix = "no swarm size meets it for this robot: change robot.beta, robot.sensors or robot.d_max"
+            return fix + f" (docs/theory.md {theorem})"
 
         if not random and m > halfplane.MAX_ROBOTS:
             return self.simple(cid, False, None,

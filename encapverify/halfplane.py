@@ -112,6 +112,8 @@ class Decision:
     omega: Fraction | None = None
     theta: Fraction | None = None
     rho: Fraction | None = None
+    work: int = 0
+    """The sensor-box comparisons the search made (counted against its budget)."""
 
 
 def margin_for(n: int) -> Fraction:
@@ -389,7 +391,7 @@ class Problem:
         self.work = 0
         while queue:
             if self.work > budget:
-                return Decision(Verdict.UNKNOWN, boxes)
+                return Decision(Verdict.UNKNOWN, boxes, work=self.work)
             om_lo, om_hi, th_lo, th_hi = queue.popleft()
             boxes += 1
             if self.covered(om_lo, om_hi, th_lo, th_hi):
@@ -397,13 +399,13 @@ class Problem:
             om_mid, th_mid = (om_lo + om_hi) / 2, (th_lo + th_hi) / 2
             rho = self.uncovered_at(om_mid, th_mid)
             if rho is not None:
-                return Decision(Verdict.VIOLATED, boxes, om_mid, th_mid, rho)
+                return Decision(Verdict.VIOLATED, boxes, om_mid, th_mid, rho, self.work)
             # split the wider side, the orientation counted at twice its width (it moves every sensor)
             if (om_hi - om_lo) * 2 >= th_hi - th_lo:
                 queue += [(om_lo, om_mid, th_lo, th_hi), (om_mid, om_hi, th_lo, th_hi)]
             else:
                 queue += [(om_lo, om_hi, th_lo, th_mid), (om_lo, om_hi, th_mid, th_hi)]
-        return Decision(Verdict.HOLDS, boxes)
+        return Decision(Verdict.HOLDS, boxes, work=self.work)
 
 
 @functools.lru_cache(maxsize=256)
@@ -412,23 +414,44 @@ def decide(dsg: Design, budget: int = WORK_BUDGET) -> Decision:
     return Problem(dsg).decide(budget)
 
 
+@dataclass(frozen=True)
+class Largest:
+    """What :func:`largest_swarm` found: ``n``, the largest swarm size shown to meet the condition (None: none
+    shown), and ``undecided``, whether some size's search ran out of the budget, so that a larger size (with
+    ``n`` None, any size) may meet it too."""
+
+    n: int | None
+    undecided: bool
+
+
 def largest_swarm(dsg: Design, budget: int = WORK_BUDGET, below: int = MAX_ROBOTS + 1,
-                  margin: Callable[[int], Fraction] = margin_for) -> int | None:
+                  margin: Callable[[int], Fraction] = margin_for) -> Largest:
     """The largest ``n < below`` for which ``margin(n)`` is positive (``n <= 63`` for :func:`margin_for`)
     and the condition holds with ``e = margin(n)`` (it only gets harder as ``n`` grows, since ``e``
-    shrinks and ``Q_e`` grows), or None when it holds for none; a search that stops on ``unknown``
-    counts as failing. A swarm size already known to fail is a ``below``."""
+    shrinks and ``Q_e`` grows), searched by bisection. The searches share ``budget`` comparisons; a size
+    whose search runs out of it counts as failing and makes the answer ``undecided``. A swarm size already
+    known to fail is a ``below``."""
+    left, undecided = budget, False
 
     def holds(n: int) -> bool:
-        return margin(n) > 0 and decide(replace(dsg, e=margin(n)), budget).verdict == Verdict.HOLDS
+        nonlocal left, undecided
+        if margin(n) <= 0:
+            return False
+        if left <= 0:
+            undecided = True
+            return False
+        d = decide(replace(dsg, e=margin(n)), left)
+        left -= d.work
+        undecided |= d.verdict == Verdict.UNKNOWN
+        return d.verdict == Verdict.HOLDS
 
     lo, hi = 1, below - 1  # it holds at lo; the answer lies in lo .. hi
     if not holds(1):
-        return None
+        return Largest(None, undecided)
     while lo < hi:
         mid = (lo + hi + 1) // 2
         if holds(mid):
             lo = mid
         else:
             hi = mid - 1
-    return lo
+    return Largest(lo, undecided)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
@@ -130,6 +131,10 @@ def numeric_keys(params: Params) -> list[str]:
 SUGGEST_CHECKS_PER_SECOND = 100
 """:func:`suggest` decides at most this many variants of the file per second of ``timeout``: a
 count, not the clock, so the same file and time limit give the same suggestions."""
+SUGGEST_CLOCK_SLACK = 2.0
+"""Seconds beyond ``SUGGEST_CHECKS_PER_SECOND * timeout^2`` after which :func:`suggest` decides no new
+variant: a backstop for files whose every check outlasts its time limit (the count stops the others
+first, the same way on every run)."""
 
 
 SYNTH_CHECKS = 10_000
@@ -161,13 +166,16 @@ class Oracle:
     parameters, and ``corrected.model`` (the controller and noise the theorems are about) is no
     number, so no parameter change can be asked of them and they are left out."""
 
-    def __init__(self, timeout: float = 10.0, theory: str = "paper", max_calls: int | None = None):
+    def __init__(self, timeout: float = 10.0, theory: str = "paper", max_calls: int | None = None,
+                 deadline: float | None = None):
         self.timeout = timeout
         self.theory = theory
         self.cache: dict[Any, Any] = {}
         self.calls = 0
         self.max_calls = max_calls
         """At most this many files decided (:class:`OutOfChecks` beyond), or no bound."""
+        self.deadline = deadline
+        """No new file is decided after this ``time.monotonic()`` (:class:`OutOfChecks`), or no bound."""
 
     def _checks(self, res: Any) -> list[Any]:
         if self.theory == "paper":
@@ -182,7 +190,8 @@ class Oracle:
 
         k = _fingerprint(p)
         if k not in self.cache:
-            if self.max_calls is not None and self.calls >= self.max_calls:
+            if self.max_calls is not None and self.calls >= self.max_calls or \
+                    self.deadline is not None and time.monotonic() > self.deadline:
                 raise OutOfChecks(self.calls)
             self.calls += 1
             try:
@@ -589,9 +598,12 @@ def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = N
     """For a violated file: each single parameter's smallest change that makes every check of
     ``theory`` hold (nearest feasible value, with as few decimals as keep it feasible), nearest first."""
     limit = max(1, int(SUGGEST_CHECKS_PER_SECOND * timeout))
+    start = time.monotonic()
     oracle = Oracle(timeout, theory, max_calls=limit + 1)   # the file itself, then the variants
     if oracle.holds(params):
         return []
+    # the clock bounds the variants too, since one check's work can outlast its time limit
+    oracle.deadline = start + SUGGEST_CHECKS_PER_SECOND * timeout * timeout + SUGGEST_CLOCK_SLACK
     failing = oracle.failing(params)
     out: list[Suggestion] = []
     try:
@@ -601,9 +613,12 @@ def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = N
         stopped = True
     out.sort(key=lambda s: abs(s.suggested - s.current) / max(abs(s.current), Fraction(1, 10**9)))
     if stopped:
+        decided = oracle.calls - 1
+        why = (f"the work a time limit of {timeout:g} s allows them, {SUGGEST_CHECKS_PER_SECOND} per second" if decided >= limit
+               else f"when their clock bound of {SUGGEST_CHECKS_PER_SECOND} x {timeout:g}^2 + {SUGGEST_CLOCK_SLACK:g} s ran out")
         out.append(Suggestion("", Fraction(0), Fraction(0),
-                              f"(suggestions stopped after deciding {limit} variants of the file, the work a time limit "
-                              f"of {timeout:g} s allows them, {SUGGEST_CHECKS_PER_SECOND} per second; raise --timeout for the rest)"))
+                              f"(suggestions stopped after deciding {decided} variant{'s' if decided != 1 else ''} of the "
+                              f"file, {why}; raise --timeout for the rest)"))
     return out
 
 

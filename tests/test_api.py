@@ -242,6 +242,13 @@ _REF = str(Path(__file__).resolve().parent.parent / "examples" / "reference.toml
     (lambda: ev.falsify(_REF, steps=0), "steps: must be at least 1"),
     (lambda: ev.falsify(_REF, examples=1.5), "examples must be a whole number"),
     (lambda: ev.falsify(_REF, scheduler="nope"), "scheduler: expected a Dask scheduler address"),
+    (lambda: ev.falsify(_REF, kinds="robot", examples=1), "kinds must be a sequence of names, got 'robot'"),
+    (lambda: ev.falsify(_REF, kinds=["robots"], examples=1), "kinds: 'robots': choose one or more of robot, target, boundary"),
+    (lambda: ev.falsify(_REF, kinds=[], examples=1), "kinds: "),
+    (lambda: ev.falsify(_REF, explore="yes", examples=1), "explore must be True or False, got 'yes'"),
+    (lambda: ev.check(_REF, audit="no"), "audit must be True or False, got 'no'"),
+    (lambda: ev.check(_REF, audit=1), "audit must be True or False, got 1"),
+    (lambda: ev.simulate(_REF, episodes=1, steps=2, trace="no"), "trace must be True or False"),
     (lambda: ev.simulate(_REF, seed=2**64, episodes=1, steps=2), "seed: must be at most 2^63 - 1"),
     (lambda: ev.simulate(_REF, episodes=[2**70], steps=2), "an episode index: must be at most 2^63 - 1"),
     (lambda: ev.simulate(_REF, episodes="12", steps=2), "episodes must be a count or a sequence"),
@@ -277,5 +284,5 @@ def test_the_report_api_refuses_its_options_before_writing(tmp_path: Path) -> No
         with pytest.raises(UsageError, match=re.escape(said)):
             ev.report(_REF, tmp_path / "r.md", **kw)
     assert list(tmp_path.iterdir()) == []
-    sim = ev.simulate(_REF, episodes=np.int64(1), steps=np.int64(2), seed=np.int64(3), kernel="numpy")
+    sim = ev.simulate(_REF, episodes=np.int64(1), steps=np.int64(2), seed=np.int64(3), kernel="numpy", trace=np.True_)
     assert sim.summary["episodes"] == 1

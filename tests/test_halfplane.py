@@ -5,6 +5,7 @@ the simulator's own certificate on crowds behind the line, and against a deliber
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from fractions import Fraction
 from pathlib import Path
 
@@ -109,7 +110,7 @@ def test_the_margin_shrinks_with_the_swarm_and_the_largest_swarm_is_where_it_sto
     assert H.margin_for(10) == Fraction(1, 10) - Fraction(1, 64) - H.GRID_SLACK
     assert H.margin_for(1) == H.margin_for(2) and H.margin_for(64) < 0 < H.margin_for(63)
     dsg = _dsg("1.38", 8, 10)
-    assert H.largest_swarm(dsg) == 24
+    assert H.largest_swarm(dsg) == H.Largest(24, False)
     assert H.decide(_dsg("1.38", 8, 24)).verdict == Verdict.HOLDS
     assert H.decide(_dsg("1.38", 8, 25)).verdict == Verdict.VIOLATED
     with pytest.raises(ValueError, match="at most 63 hull vertices"):
@@ -293,3 +294,18 @@ def test_the_search_budget_follows_the_checkers_time_limit() -> None:
     full = {c.id: c for c in check_params(prm).corrected}
     for cid in ("corrected.deadlock.halfplane", "corrected.deadlock.halfplane_random"):
         assert full[cid].verdict == Verdict.HOLDS and quick[cid].verdict == Verdict.UNKNOWN, cid
+
+
+def test_the_largest_swarm_search_shares_one_budget_and_says_when_it_ran_out() -> None:
+    """The bisection's searches share the budget: with too little for the first size nothing is shown, and the
+    answer says so (undecided) rather than that no size meets the condition; with room for some sizes, the size
+    it names is one shown to hold."""
+    dsg = _dsg("1.38", 8, 10)
+    assert H.largest_swarm(dsg, budget=1) == H.Largest(None, True)
+    full = H.largest_swarm(dsg)
+    assert full == H.Largest(24, False)
+    some = H.largest_swarm(dsg, budget=1000)    # n = 1 and 2 take 8 comparisons each, 10 takes 284, 24 takes 1087
+    assert some.undecided and some.n is not None and some.n <= 24
+    assert H.decide(replace(dsg, e=H.margin_for(some.n))).verdict == Verdict.HOLDS
+    none = H.largest_swarm(_dsg("1.38", 8, 10), below=2, margin=lambda n: Fraction(-1))
+    assert none == H.Largest(None, False)

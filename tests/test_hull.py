@@ -552,6 +552,6 @@ def test_the_random_half_plane_premise_covers_swarms_past_the_grid() -> None:
     assert _verdict(big, "corrected.deadlock.halfplane") == Verdict.VIOLATED
     assert _verdict(big, "corrected.deadlock.halfplane_random") == Verdict.HOLDS
     d = H.design(Fraction(1, 2), Fraction(13, 10), Fraction(138, 100), Fraction(7, 100), 8, 1)
-    assert H.largest_swarm(d) == 24
-    assert H.largest_swarm(d, below=100, margin=H.margin_random) == 38
+    assert H.largest_swarm(d) == H.Largest(24, False)
+    assert H.largest_swarm(d, below=100, margin=H.margin_random) == H.Largest(38, False)
     assert H.margin_random(64) > 0 >= H.margin_for(64) and all(H.margin_random(k) >= H.margin_for(k) for k in range(1, 64))

@@ -276,3 +276,14 @@ def test_counts_are_searched_up_to_the_files_own_limit() -> None:
     assert least.value == 6 and least.binding == ("problem.robot_count",)
     for key in ("swarm.count", "target_defaults.required"):
         assert synth.key(prm, key).maximum == MAX_ROBOTS
+
+
+def test_suggest_starts_no_variant_once_its_clock_bound_has_run_out(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A backstop for files whose every check outlasts its limit: past 100 x timeout^2 + 2 s no variant is
+    started (here the bound is made to have run out before the first), and the note says which bound stopped it."""
+    from encapverify import params
+
+    monkeypatch.setattr(synth, "SUGGEST_CLOCK_SLACK", -10**6)
+    got = synth.suggest(params.load(REF.parent / "broken" / "liveness-annulus.toml"), timeout=1)
+    assert [s.key for s in got] == [""]
+    assert "stopped after deciding 0 variants of the file, when their clock bound of 100 x 1^2 + -1e+06 s ran out" in got[0].text()

@@ -44,9 +44,9 @@ def configure(p: argparse.ArgumentParser) -> None:
                           "whole theory's verdict (default: the whole theory)")
     p.add_argument("--suggest", action="store_true",
                    help="for a violated file, the smallest change of each single parameter that makes every check hold; "
-                        "it decides at most 100 variants of the file per second of --timeout, each within --timeout (a "
-                        "count, so the same file gives the same suggestions; a file whose every variant is slow to "
-                        "decide can take up to 100 times --timeout squared)")
+                        "it decides at most 100 variants of the file per second of --timeout (a count, so the same "
+                        "file gives the same suggestions), and starts none after 100 times --timeout squared plus 2 "
+                        "seconds")
     p.add_argument("--evidence", type=_args.count_of("episode", "episodes"), metavar="EPISODES",
                    help="also simulate EPISODES quick episodes of each file (its own steps and seed) and print the success "
                         "rate with its 95 %% interval and the median time beside the verdicts; never changes the exit status")
