@@ -221,21 +221,30 @@ def env_for(params: Params, r_s: Fraction, R: Fraction | None = None) -> dict[st
     return env
 
 
+def _decimals(value: float, digits: int) -> int:
+    """``digits``, or for a bound so small that ``digits`` decimals would show fewer than three of its
+    significant digits (below ``10^(2 - digits)``), the decimals that show ``digits`` of them."""
+    if value == 0 or not math.isfinite(value) or abs(value) >= 10.0 ** (2 - digits):
+        return digits
+    return digits - 1 - math.floor(math.log10(abs(value)))
+
+
 def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, digits: int = 5) -> str:
-    """A bound to ``digits`` decimals, rounded to nearest (an exact tie of a rational bound
-    upwards), as users read it.
+    """A bound to ``digits`` decimals (more for a bound below ``10^(2 - digits)``: :func:`_decimals`),
+    rounded to nearest (an exact tie of a rational bound upwards), as users read it.
 
     Where the rounded decimal falls on the infeasible side of the exact bound, the text adds
     the nearest decimal on the feasible side: ``"0.45116 (0.45115 holds)"``. ``direction`` is
     ``"upper"`` for a bound the parameter must stay below and ``"lower"`` for one it must
     exceed. An exact rational bound is printed exactly.
     """
-    scale = 10**digits
     ev = env if isinstance(env, exact.Env) else exact.Env(env)
     values = ev.values
     if _is_rational(tree, values):
         # no roots, no cosines: the bound is a fraction, and the decimal is placed exactly
         q = exact.evaluate_rational(tree, values)
+        digits = _decimals(float(q), digits)
+        scale = 10**digits
         if (q * scale).denominator == 1:
             return fmt(q)
         n = math.floor(q * scale + Fraction(1, 2))  # to nearest, a tie upwards
@@ -247,6 +256,8 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
         except (exact.DomainError, OverflowError, ValueError):
             iv = exact.evaluate(tree, values, 96)
             lo_f, hi_f = float(iv.lo), float(iv.hi)
+        digits = _decimals((lo_f + hi_f) / 2, digits)
+        scale = 10**digits
         n = round((lo_f + hi_f) / 2 * scale)
         # which side of the exact bound the decimal n / scale lies on, decided in floats when
         # the enclosure is clear of it, exactly otherwise

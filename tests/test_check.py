@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from decimal import Decimal
+from typing import Any
 
 import mpmath
 import pytest
@@ -276,3 +277,18 @@ def test_a_target_outside_the_environment_is_told_so() -> None:
     assert g.repair is not None and "inside the environment" in g.repair
     near = check_params(params.loads(text.replace("center = [10.0, 10.0]", "center = [19.0, 10.0]"), "near.toml"))
     assert "is not inside the environment" in near.by_id("model.geometry").message
+
+
+@pytest.mark.parametrize(("tree", "direction", "shown"), [
+    (("rat", 1, 3 * 10**12), "upper", "0.00000000000033333"),
+    (("rat", 1, 3 * 10**12), "lower", "0.00000000000033333 (0.00000000000033334 holds)"),
+    (("sqrt", ("rat", 2, 10**24)), "upper", "0.0000000000014142"),
+    (("sqrt", ("rat", 2, 10**24)), "lower", "0.0000000000014142 (0.0000000000014143 holds)"),
+    (("rat", 1, 3000), "lower", "0.00033333 (0.00033334 holds)"),
+    (("rat", 1, 300), "upper", "0.00333"), (("rat", 7, 100), "upper", "0.07"), (("rat", 1, 10**12), "upper", "1e-12")])
+def test_a_small_bound_keeps_five_significant_digits(tree: Any, direction: str, shown: str) -> None:
+    """Five decimals would show a bound below 10^-3 with fewer than three significant digits (1e-12 models read
+    "must be < 0.00000"): it gets the decimals that show five, and the feasible neighbour at that precision."""
+    from encapverify.checker import bound_text
+
+    assert bound_text(tree, {}, direction) == shown
