@@ -69,10 +69,14 @@ def _flag(name: str, value: Any) -> bool:
 
 
 def _names(name: str, value: Any) -> tuple[str, ...]:
-    """A sequence of names (not one string, whose characters would be read as names), else :class:`UsageError`."""
+    """A sequence of names (strings; not one string, whose characters would be read as names), else
+    :class:`UsageError`."""
     if isinstance(value, str | bytes) or not isinstance(value, Iterable):
         raise UsageError(f"{name} must be a sequence of names, got {value!r}")
-    return tuple(value)
+    names = tuple(value)
+    if not all(isinstance(n, str) for n in names):
+        raise UsageError(f"{name} must be a sequence of names (strings), got {value!r}")
+    return names
 
 
 def _episodes(episodes: Any) -> Any:
@@ -352,7 +356,7 @@ def falsify(source: Any, *, lemma: str = "all", examples: int | None = 20, budge
     workers, scheduler = _option("workers", workers, _args.workers, int), _option("scheduler", scheduler, _args.scheduler, str)
     explore, fixed, schedules = _flag("explore", explore), _flag("fixed", fixed), _flag("schedules", schedules)
     names = _names("kinds", kinds)
-    if not all(isinstance(k, str) and "," not in k for k in names):
+    if any("," in k for k in names):
         raise UsageError(f"kinds must be a sequence of names, got {kinds!r}")
     try:
         kinds = _args.safety_kinds(",".join(names))
@@ -419,9 +423,7 @@ def _attacked_names(conclusions: Sequence[str] | None, lemmas: tuple[str, ...], 
 
     if conclusions is None:
         return (), lemmas
-    if isinstance(conclusions, str) or not isinstance(conclusions, Iterable):
-        raise UsageError(f"conclusions must be a sequence of names, got {conclusions!r}")
-    names = tuple(dict.fromkeys(conclusions))
+    names = tuple(dict.fromkeys(_names("conclusions", conclusions)))
     if not names:
         raise UsageError("conclusions is empty; name at least one theorem, or leave it out to attack every conclusion")
     if not corrected:

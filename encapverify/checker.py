@@ -229,6 +229,17 @@ def _decimals(value: float, digits: int) -> int:
     return digits - 1 - math.floor(math.log10(abs(value)))
 
 
+def _fixed(n: int, digits: int) -> str:
+    """``n / 10^digits`` as a decimal with ``digits`` decimals, exactly (a double would round a large one)."""
+    whole, frac = divmod(abs(n), 10**digits)
+    return ("-" if n < 0 else "") + f"{whole}." + f"{frac:0{digits}d}"
+
+
+def _shown(x: float, digits: int = 5) -> str:
+    """A float for display with ``digits`` decimals, or more for a small one (:func:`_decimals`)."""
+    return format(x, f".{_decimals(x, digits)}f")
+
+
 def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, digits: int = 5) -> str:
     """A bound to ``digits`` decimals (more for a bound below ``10^(2 - digits)``: :func:`_decimals`),
     rounded to nearest (an exact tie of a rational bound upwards), as users read it.
@@ -258,25 +269,38 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
             lo_f, hi_f = float(iv.lo), float(iv.hi)
         digits = _decimals((lo_f + hi_f) / 2, digits)
         scale = 10**digits
-        n = round((lo_f + hi_f) / 2 * scale)
+        exact_iv: exact.Interval | None = None
+
+        def enclosure() -> exact.Interval:
+            nonlocal exact_iv
+            if exact_iv is None:
+                exact_iv = exact.evaluate(tree, values, 160)
+            return exact_iv
+
+        if abs(lo_f + hi_f) / 2 * scale < 2.0**50:
+            n = round((lo_f + hi_f) / 2 * scale)
+        else:   # beyond a double's integers: the decimal is placed from the exact enclosure
+            iv = enclosure()
+            n = math.floor((iv.lo + iv.hi) / 2 * scale + Fraction(1, 2))
         # which side of the exact bound the decimal n / scale lies on, decided in floats when
         # the enclosure is clear of it, exactly otherwise
         x = n / scale
         gap = 4 * (abs(x) + 1) * 2.0**-52
-        if x - gap > hi_f:
+        if exact_iv is None and x - gap > hi_f:
             above, below = True, False
-        elif x + gap < lo_f:
+        elif exact_iv is None and x + gap < lo_f:
             above, below = False, True
         else:
-            iv = exact.evaluate(tree, values, 160)
+            iv = enclosure()
             above, below = Fraction(n, scale) >= iv.lo, Fraction(n, scale) <= iv.hi
-            lo_f, hi_f = float(iv.lo), float(iv.hi)
-        safe_upper, safe_lower = math.ceil(lo_f * scale - 1e-9) - 1, math.floor(hi_f * scale + 1e-9) + 1
-    text = format(n / scale, f".{digits}f")
+        # the nearest decimal on the feasible side, from the exact enclosure (needed only for the note)
+        safe_upper = math.ceil(enclosure().lo * scale) - 1 if direction == "upper" and above else 0
+        safe_lower = math.floor(enclosure().hi * scale) + 1 if direction == "lower" and below else 0
+    text = _fixed(n, digits)
     if direction == "upper" and above:
-        return f"{text} ({format(safe_upper / scale, f'.{digits}f')} holds)"
+        return f"{text} ({_fixed(safe_upper, digits)} holds)"
     if direction == "lower" and below:
-        return f"{text} ({format(safe_lower / scale, f'.{digits}f')} holds)"
+        return f"{text} ({_fixed(safe_lower, digits)} holds)"
     return text
 
 
@@ -1221,7 +1245,7 @@ class _Context:
         bt = bound_text(tree, env, "lower", 7)
         return self.decide(
             cid, lhs, tree, env,
-            lambda ok: (f"beta_e (1 - 10^-6) + r_r {cos_text(self.p)} = {_fl(lhs, env):.7f} {decl.shown(ok)} r_e^safe + d_max + "
+            lambda ok: (f"beta_e (1 - 10^-6) + r_r {cos_text(self.p)} = {_shown(_fl(lhs, env), 7)} {decl.shown(ok)} r_e^safe + d_max + "
                         f"10^-6 (r_e^safe + r_r) = {bound_value(bt)}: "
                         + ("a robot reading no boundary can step d_max any way" if ok else
                            "even a robot reading no boundary may find no boundary-certified step")),
@@ -1312,9 +1336,9 @@ class _Context:
         bt = bound_text(tree, env, "lower")
         return self.decide(
             cid, lhs, tree, env,
-            lambda ok: (f"r_r {cos_text(self.p)} + {name} (1 - 10^-6) = {_fl(lhs, env):.7f} {decl.shown(ok)} "
+            lambda ok: (f"r_r {cos_text(self.p)} + {name} (1 - 10^-6) = {_shown(_fl(lhs, env), 7)} {decl.shown(ok)} "
                         f"r_e^safe + d_max + 10^-6 (r_e^safe + r_r) = {bound_text(tree, env, 'lower', 7)} ({name} = "
-                        f"{_fl(reach, env):.5f}): " + ("a robot below the boundary threshold can step d_max any way" if ok else
+                        f"{_shown(_fl(reach, env))}): " + ("a robot below the boundary threshold can step d_max any way" if ok else
                                                       "a robot below the boundary threshold may find no boundary-certified step")),
             lambda: (f"raise environment.beta or robot.radius, or lower environment.r_safe or d_max, until r_r {cos_text(self.p)} + "
                      f"{name} (1 - 10^-6) exceeds {bound_value(bt)} (docs/theory.md T8, obligation wall.below)"),
@@ -1348,7 +1372,7 @@ class _Context:
         bt = bound_text(("sqrt", tree), env, "lower", 7)
         return self.decide(
             cid, lhs, tree, env,
-            lambda ok: (f"{name} (1 - 10^-6) = {_fl(('sqrt', lhs), env):.7f} {decl.shown(ok)} sqrt(T^2 + r_r^2 - 2 r_r T "
+            lambda ok: (f"{name} (1 - 10^-6) = {_shown(_fl(('sqrt', lhs), env), 7)} {decl.shown(ok)} sqrt(T^2 + r_r^2 - 2 r_r T "
                         f"{cos_text(self.p)}) = {bound_value(bt)} (T = (1 + 10^-6) max r_g^safe + d_max): "
                         + ("a robot below the target threshold can step d_max any way" if ok else
                            "a robot below the target threshold may find no target-certified step")),
@@ -1476,7 +1500,9 @@ class _Context:
             """The repair: the largest swarm below ``m`` for which the premise holds."""
             most = halfplane.largest_swarm(dsg, budget, below=m, margin=margin)
             if most.n is not None:
-                fix = f"lower swarm.count to {most.n} or fewer{more}"
+                fix = f"lower swarm.count to {most.n} or fewer{more}" + (
+                    "; larger sizes were not all decided within the search's budget: raise --timeout to try them"
+                    if most.undecided else "")
             elif most.undecided:
                 fix = ("no swarm size was shown to meet it within the search's budget (--timeout): change robot.beta, "
                        "robot.sensors or robot.d_max, or raise --timeout")
@@ -1549,16 +1575,20 @@ class _Context:
         def repair() -> str:
             most = largest_count(fits, room)
             chord = 2 * math.sin(math.pi / n)         # the spacing of n robots on a unit circle
-            wider = least_count(lambda q: fits(n, Fraction(q, 10**5)), float(rs) / chord * 10**5)
-            closer = largest_count(lambda q: fits(n, E, Fraction(q, 10**5)), float(E) * chord * 10**5)
+            # on a grid of five decimals, or of five significant digits for a small value (_decimals)
+            d_wide, d_close = _decimals(float(rs) / chord, 5), _decimals(float(E) * chord, 5)
+            wider = Fraction(least_count(lambda q: fits(n, Fraction(q, 10**d_wide)), float(rs) / chord * 10**d_wide),
+                             10**d_wide)
+            closer = Fraction(largest_count(lambda q: fits(n, E, Fraction(q, 10**d_close)), float(E) * chord * 10**d_close),
+                              10**d_close)
             need = sum(o.required for o in self.p.targets)
             fewer = (f", or use at most {most} robot{'s' if most > 1 else ''} (swarm.count)" if most >= need else
                      f"; fewer robots will not do, the targets need {need}")
             return (f"target {t.name}: the circle of radius r_encap = {fmt(E)} about it has room for {most} of the swarm's {n} "
                     f"robots r_r^safe apart; started evenly spaced on a wider circle about it, they can stay out of its annulus "
                     f"for good (shown for deterministic rules in a disk centred on a lone target, a choice elsewhere: "
-                    f"docs/theory.md R5); raise r_encap to at least {fmt(Fraction(wider, 10**5))} (r_r^safe / (2 sin(pi/{n})), "
-                    f"rounded up), or lower robot.r_safe to at most {fmt(Fraction(closer, 10**5))} (2 r_encap "
+                    f"docs/theory.md R5); raise r_encap to at least {fmt(wider)} (r_r^safe / (2 sin(pi/{n})), "
+                    f"rounded up), or lower robot.r_safe to at most {fmt(closer)} (2 r_encap "
                     f"sin(pi/{n}), rounded down){fewer}")
 
         return self.decide(
@@ -1699,13 +1729,15 @@ class _Context:
         return d.verdict == Verdict.HOLDS
 
     def r_encap_for_capacity(self, t: Target) -> str:
-        """Smallest r_g^encap with five decimals for which Eq. 18's ``n_g <= n_0`` holds, decided exactly at each
+        """Smallest r_g^encap with five decimals (five significant digits if small) for which Eq. 18's ``n_g <= n_0`` holds, decided exactly at each
         candidate: ``(beta_r + r_r) / (2 sin(pi/n_g))`` rounded up, or that value itself at a tie."""
         L = self.robot.beta + self.robot.radius
         n = t.required
-        guess = float(L) / (2 * math.sin(math.pi / n)) * 10**5
-        q = least_count(lambda q: self.fits_on_circle("liveness.capacity", self.env(t.r_safe, Fraction(q, 10**5)), n), guess)
-        return format(q / 10**5, ".5f")
+        guess = float(L) / (2 * math.sin(math.pi / n))
+        d = _decimals(guess, 5)   # five decimals, or five significant digits for a small radius
+        q = least_count(lambda q: self.fits_on_circle("liveness.capacity", self.env(t.r_safe, Fraction(q, 10**d)), n),
+                        guess * 10**d)
+        return _fixed(q, d)
 
     def derived(self) -> Derived:
         p, r = self.p, self.robot

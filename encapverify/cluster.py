@@ -22,7 +22,8 @@ def connect(address: str) -> Any:
     a closed port, and also a server that is not Dask's (an HTTP server's reply, read as a Dask frame, asks for
     exabytes, or the handshake waits for good). The attempt runs in a daemon thread, so one that never ends is
     left behind without holding up the caller or the interpreter's exit; a client that arrives after the
-    refusal is closed."""
+    refusal (or after the caller was interrupted) is closed. The client is not made dask's default (every
+    caller passes it on explicitly), so a late one cannot change dask's configuration for later clients."""
     from distributed import Client
 
     lock = threading.Lock()
@@ -30,7 +31,7 @@ def connect(address: str) -> Any:
 
     def attempt() -> None:
         try:
-            client = Client(address, timeout=f"{SCHEDULER_TIMEOUT}s")
+            client = Client(address, timeout=f"{SCHEDULER_TIMEOUT}s", set_as_default=False)
         except BaseException as exc:  # any failure refuses the address
             box["error"] = exc
             return
@@ -42,7 +43,15 @@ def connect(address: str) -> Any:
 
     worker = threading.Thread(target=attempt, name="encapverify-connect", daemon=True)
     worker.start()
-    worker.join(SCHEDULER_TIMEOUT + 1)
+    try:
+        worker.join(SCHEDULER_TIMEOUT + 1)
+    except BaseException:  # interrupted: the attempt's client, now or when it arrives, is closed
+        with lock:
+            box["refused"] = True
+            arrived = box.get("client")
+        if arrived is not None:
+            arrived.close()
+        raise
     with lock:
         if "client" in box:
             return box["client"]

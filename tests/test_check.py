@@ -285,10 +285,57 @@ def test_a_target_outside_the_environment_is_told_so() -> None:
     (("sqrt", ("rat", 2, 10**24)), "upper", "0.0000000000014142"),
     (("sqrt", ("rat", 2, 10**24)), "lower", "0.0000000000014142 (0.0000000000014143 holds)"),
     (("rat", 1, 3000), "lower", "0.00033333 (0.00033334 holds)"),
-    (("rat", 1, 300), "upper", "0.00333"), (("rat", 7, 100), "upper", "0.07"), (("rat", 1, 10**12), "upper", "1e-12")])
+    (("rat", 1, 300), "upper", "0.00333"), (("rat", 7, 100), "upper", "0.07"), (("rat", 1, 10**12), "upper", "1e-12"),
+    # beyond a double's integers at five decimals, the decimal and its neighbour are placed exactly
+    (("rat", 366362002154437609, 5000000), "upper", "73272400430.88752"),
+    (("rat", 366362002154437609, 5000000), "lower", "73272400430.88752 (73272400430.88753 holds)"),
+    (("sqrt", ("rat", 2 * 10**22, 1)), "lower", "141421356237.30950 (141421356237.30951 holds)"),
+    (("rat", -1, 3 * 10**12), "upper", "-0.00000000000033333 (-0.00000000000033334 holds)")])
 def test_a_small_bound_keeps_five_significant_digits(tree: Any, direction: str, shown: str) -> None:
     """Five decimals would show a bound below 10^-3 with fewer than three significant digits (1e-12 models read
-    "must be < 0.00000"): it gets the decimals that show five, and the feasible neighbour at that precision."""
+    "must be < 0.00000"): it gets the decimals that show five, and the feasible neighbour at that precision; a bound
+    of 7e10 is printed from its exact value, not a double's (which read 73272400430.88753, above the bound)."""
     from encapverify.checker import bound_text
 
     assert bound_text(tree, {}, direction) == shown
+
+
+def _scaled_reference(factor: str, required: int) -> str:
+    """examples/reference.toml with every length times ``factor`` and ``required`` robots per target."""
+    text = (EXAMPLES / "reference.toml").read_text()
+    for key, value in (("radius = 0.5 ", "0.5"), ("d_max = 0.07 ", "0.07"), ("r_safe = 1.3 ", "1.3"), ("beta = 1.38 ", "1.38"),
+                       ("width = 20.0", "20"), ("height = 20.0", "20"), ("r_safe = 1.0 ", "1"), ("beta = 2.0 ", "2"),
+                       ("radius = 1.0 ", "1"), ("r_safe = 2.0 ", "2"), ("r_encap = 2.14 ", "2.14"), ("beta = 8.0 ", "8"),
+                       ("center = [10.0, 10.0]", "10")):
+        scaled = format(Decimal(value) * Decimal(factor), "f")
+        new = f"center = [{scaled}, {scaled}]" if key.startswith("center") else key.split("=")[0] + f"= {scaled} "
+        assert key in text, key
+        text = text.replace(key, new, 1)
+    return text.replace("required = 6 ", f"required = {required} ", 1)
+
+
+def test_a_small_designs_capacity_repair_names_a_radius_of_five_significant_digits_that_holds() -> None:
+    """At 10^-10 times the reference's lengths the least r_encap for n_g = 8 is 2.4564e-10: named on a grid of five
+    significant digits (a grid of 10^-5 named 0.00001, 40,000 times too large), holding exactly, one step below not."""
+    import re
+
+    def capacity(text: str) -> Any:
+        return check_params(params.loads(text, "small.toml")).by_id("liveness.capacity.t1")
+
+    text = _scaled_reference("1e-10", 8)
+    got = capacity(text)
+    assert got.verdict == Verdict.VIOLATED
+    at = re.search(r"must be >= ([0-9.]+) = \(beta_r", got.repair or "")
+    assert at is not None and at.group(1) == "0.00000000024564", got.repair
+    step = Decimal(1).scaleb(-len(at.group(1).split(".")[1]))
+    for radius, verdict in ((Decimal(at.group(1)), Verdict.HOLDS), (Decimal(at.group(1)) - step, Verdict.VIOLATED)):
+        moved = text.replace("r_encap = 0.000000000214 ", f"r_encap = {format(radius, 'f')} ", 1)
+        assert moved != text and capacity(moved).verdict == verdict, radius
+
+
+def test_a_small_designs_messages_show_their_numbers() -> None:
+    """The corrected threshold premises print their sides with seven significant digits at 10^-10 scale, not
+    "0.0000000 > 0.0000000001070002" (a true inequality read as a false one)."""
+    res = check_params(params.loads(_scaled_reference("1e-10", 6), "small.toml"))
+    got = next(c for c in res.corrected if c.id == "corrected.boundary.below_threshold")
+    assert "= 0.0000000001103009 > " in got.message and "0.0000000 " not in got.message, got.message

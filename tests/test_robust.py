@@ -491,3 +491,29 @@ def test_a_server_that_is_not_a_dask_scheduler_is_refused_in_bounded_time(monkey
         listener.close()
         for conn in held:
             conn.close()
+
+
+def test_a_client_that_arrives_after_the_refusal_is_closed_and_none_is_made_the_default(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    import distributed
+
+    made: list[dict[str, object]] = []
+    closed: list[bool] = []
+
+    class Slow:
+        def __init__(self, address: str, **kwargs: object) -> None:
+            made.append(kwargs)
+            time.sleep(1.5)
+
+        def close(self) -> None:
+            closed.append(True)
+
+    monkeypatch.setattr(distributed, "Client", Slow)
+    monkeypatch.setattr(cluster, "SCHEDULER_TIMEOUT", 0)
+    with pytest.raises(UsageError, match="within 0 s \\(no answer\\)"):
+        cluster.connect("tcp://127.0.0.1:1")
+    for _ in range(50):
+        if closed:
+            break
+        time.sleep(0.1)
+    assert closed == [True] and made[0]["set_as_default"] is False
