@@ -324,10 +324,11 @@ class Problem:
                 continue
             # a float test of the exact one below, with room for every float error: when it passes,
             # so does the exact test, and the exact arithmetic is spared
-            far = _circ_range(th_lo - om_hi - step, th_hi - om_lo - step)[1]
-            fd = fr * fr + float(self.a2) - 2 * fr * float(a) * math.cos(math.pi * float(far))
-            if self.floats and (fd + FLOAT_ROOM * (fr * fr + float(self.a2))) * (1 + float(COVER_SLACK)) < float(m_lo) * (1 - FLOAT_ROOM):
-                return True
+            if self.floats:
+                far = _circ_range(th_lo - om_hi - step, th_hi - om_lo - step)[1]
+                fd = fr * fr + float(self.a2) - 2 * fr * float(a) * math.cos(math.pi * float(far))
+                if (fd + FLOAT_ROOM * (fr * fr + float(self.a2))) * (1 + float(COVER_SLACK)) < float(m_lo) * (1 - FLOAT_ROOM):
+                    return True
             c_lo, _ = cos_range(th_lo - om_hi - step, th_hi - om_lo - step)
             dist2 = rho * rho + self.a2 - 2 * rho * a * c_lo
             if dist2 * (1 + COVER_SLACK) < m_lo:

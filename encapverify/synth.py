@@ -166,15 +166,14 @@ class Oracle:
     parameters, and ``corrected.model`` (the controller and noise the theorems are about) is no
     number, so no parameter change can be asked of them and they are left out."""
 
-    def __init__(self, timeout: float = 10.0, theory: str = "paper", max_calls: int | None = None,
-                 deadline: float | None = None):
+    def __init__(self, timeout: float = 10.0, theory: str = "paper", max_calls: int | None = None):
         self.timeout = timeout
         self.theory = theory
         self.cache: dict[Any, Any] = {}
         self.calls = 0
         self.max_calls = max_calls
         """At most this many files decided (:class:`OutOfChecks` beyond), or no bound."""
-        self.deadline = deadline
+        self.deadline: float | None = None
         """No new file is decided after this ``time.monotonic()`` (:class:`OutOfChecks`), or no bound."""
 
     def _checks(self, res: Any) -> list[Any]:
