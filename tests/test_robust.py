@@ -517,3 +517,32 @@ def test_a_client_that_arrives_after_the_refusal_is_closed_and_none_is_made_the_
             break
         time.sleep(0.1)
     assert closed == [True] and made[0]["set_as_default"] is False
+
+
+def test_an_interrupted_connect_closes_the_client_that_arrives_after_it(monkeypatch: pytest.MonkeyPatch) -> None:
+    import threading
+
+    import distributed
+
+    closed: list[bool] = []
+
+    class Slow:
+        def __init__(self, address: str, **kwargs: object) -> None:
+            time.sleep(0.5)
+
+        def close(self) -> None:
+            closed.append(True)
+
+    class Interrupted(threading.Thread):
+        def join(self, timeout: float | None = None) -> None:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(distributed, "Client", Slow)
+    monkeypatch.setattr(cluster.threading, "Thread", Interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        cluster.connect("tcp://127.0.0.1:1")
+    for _ in range(50):
+        if closed:
+            break
+        time.sleep(0.1)
+    assert closed == [True]
