@@ -236,8 +236,12 @@ def _fixed(n: int, digits: int) -> str:
 
 
 def _shown(x: float, digits: int = 5) -> str:
-    """A float for display with ``digits`` decimals, or more for a small one (:func:`_decimals`)."""
-    return format(x, f".{_decimals(x, digits)}f")
+    """A float for display with ``digits`` decimals, more for a small one (:func:`_decimals`), and no more than
+    the 15 significant digits a double holds for a large one."""
+    places = _decimals(x, digits)
+    if math.isfinite(x) and abs(x) >= 1:
+        places = max(0, min(places, 15 - len(str(int(abs(x))))))
+    return format(x, f".{places}f")
 
 
 def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, digits: int = 5) -> str:
@@ -267,8 +271,6 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
         except (exact.DomainError, OverflowError, ValueError):
             iv = exact.evaluate(tree, values, 96)
             lo_f, hi_f = float(iv.lo), float(iv.hi)
-        digits = _decimals((lo_f + hi_f) / 2, digits)
-        scale = 10**digits
         exact_iv: exact.Interval | None = None
 
         def enclosure() -> exact.Interval:
@@ -277,9 +279,17 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
                 exact_iv = exact.evaluate(tree, values, 160)
             return exact_iv
 
-        if abs(lo_f + hi_f) / 2 * scale < 2.0**50:
-            n = round((lo_f + hi_f) / 2 * scale)
-        else:   # beyond a double's integers: the decimal is placed from the exact enclosure
+        mid = (lo_f + hi_f) / 2
+        if _decimals(mid, digits) != digits:   # small, or float noise about an exact 0: the exact value decides
+            iv = enclosure()
+            mid = 0.0 if iv.lo <= 0 <= iv.hi else float((iv.lo + iv.hi) / 2)   # an enclosure of 0: five decimals
+        digits = _decimals(mid, digits)
+        scale = 10**digits
+        where = mid * scale
+        slack = (hi_f - lo_f) * scale + 16 * abs(where) * 2.0**-52 + 1e-9   # how far the float position may be off
+        if exact_iv is None and abs(where) < 2.0**50 and abs(where - math.floor(where) - 0.5) > slack:
+            n = round(where)
+        else:   # beyond a double's integers, or near a half-way point: placed from the exact enclosure
             iv = enclosure()
             n = math.floor((iv.lo + iv.hi) / 2 * scale + Fraction(1, 2))
         # which side of the exact bound the decimal n / scale lies on, decided in floats when

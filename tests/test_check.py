@@ -290,14 +290,29 @@ def test_a_target_outside_the_environment_is_told_so() -> None:
     (("rat", 366362002154437609, 5000000), "upper", "73272400430.88752"),
     (("rat", 366362002154437609, 5000000), "lower", "73272400430.88752 (73272400430.88753 holds)"),
     (("sqrt", ("rat", 2 * 10**22, 1)), "lower", "141421356237.30950 (141421356237.30951 holds)"),
-    (("rat", -1, 3 * 10**12), "upper", "-0.00000000000033333 (-0.00000000000033334 holds)")])
+    (("rat", -1, 3 * 10**12), "upper", "-0.00000000000033333 (-0.00000000000033334 holds)"),
+    # near a half-way point the float position cannot tell the nearest decimal: sqrt(N) = 1196755983.527825024...
+    (("sqrt", ("rat", 1432224884109651800, 1)), "upper", "1196755983.52783 (1196755983.52782 holds)"),
+    (("sqrt", ("rat", 706176504636351371, 1)), "upper", "840343087.45675"),          # .456754993
+    # an exact 0 whose float evaluation is noise: five decimals, not the noise's
+    (("sqrt", ("add", ("sym", "a"), ("mul", ("rat", -1, 1), ("sym", "a")))), "lower", "0.00000 (0.00001 holds)")])
 def test_a_small_bound_keeps_five_significant_digits(tree: Any, direction: str, shown: str) -> None:
     """Five decimals would show a bound below 10^-3 with fewer than three significant digits (1e-12 models read
     "must be < 0.00000"): it gets the decimals that show five, and the feasible neighbour at that precision; a bound
     of 7e10 is printed from its exact value, not a double's (which read 73272400430.88753, above the bound)."""
+    from fractions import Fraction
+
     from encapverify.checker import bound_text
 
-    assert bound_text(tree, {}, direction) == shown
+    assert bound_text(tree, {"a": Fraction(7, 3)}, direction) == shown
+
+
+def test_a_displayed_number_shows_no_more_digits_than_a_double_holds() -> None:
+    from encapverify.checker import _shown
+
+    assert _shown(246193776625.5643378, 7) == "246193776625.564"      # 15 significant digits, not 19
+    assert _shown(1234.5678912345, 7) == "1234.5678912" and _shown(0.5, 7) == "0.5000000"
+    assert _shown(1e-10, 7) == "0.0000000001000000"
 
 
 def _scaled_reference(factor: str, required: int) -> str:
