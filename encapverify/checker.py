@@ -1469,7 +1469,9 @@ class _Context:
         decl, tree, bt = declared_bound(cid, env)
         quantity: Tree = ("mul", ("sym", "r_r"), ("sym", "c"),
                           ("add", ("rat", 1, 1), ("mul", ("rat", -2, 1), ("sqrt", ("add", ("rat", 1, 1), ("mul", ("rat", -1, 1), ("pow", ("sym", "c"), 2)))))))
-        q = _fl(quantity, env)
+        # from an exact enclosure: at alpha = 30 degrees the value is exactly 0, and doubles read noise (-1.2e-16)
+        q_iv = exact.evaluate(quantity, env.values, 160)
+        q = 0.0 if q_iv.lo <= 0 <= q_iv.hi else float((q_iv.lo + q_iv.hi) / 2)
         return self.decide(
             cid, quantity, tree, env,
             lambda ok: (f"r_r cos(alpha) (1 - 2 sin(alpha)) = {q:.6g} {decl.shown(ok)} 10^-3 r_r^safe = {bound_value(bt)} "

@@ -354,3 +354,11 @@ def test_a_small_designs_messages_show_their_numbers() -> None:
     res = check_params(params.loads(_scaled_reference("1e-10", 6), "small.toml"))
     got = next(c for c in res.corrected if c.id == "corrected.boundary.below_threshold")
     assert "= 0.0000000001103009 > " in got.message and "0.0000000 " not in got.message, got.message
+
+
+def test_the_sensor_margin_at_30_degrees_reads_exactly_0() -> None:
+    """At p = 6 (alpha = 30 degrees) r_r cos(alpha) (1 - 2 sin(alpha)) is exactly 0; doubles read -1.20185e-16."""
+    text = (EXAMPLES / "corrected.toml").read_text().replace("sensors = 8 ", "sensors = 6 ", 1)
+    got = next(c for c in check_params(params.loads(text, "p6.toml")).corrected if c.id == "corrected.deadlock.sensor_margin")
+    assert got.verdict == Verdict.VIOLATED and "(1 - 2 sin(alpha)) = 0 < 10^-3 r_r^safe" in got.message
+    assert dict(got.values)["sensor_margin"] == "0"
