@@ -281,8 +281,7 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
 
         mid = (lo_f + hi_f) / 2
         if _decimals(mid, digits) != digits:   # small, or float noise about an exact 0: the exact value decides
-            iv = enclosure()
-            mid = 0.0 if iv.lo <= 0 <= iv.hi else float((iv.lo + iv.hi) / 2)   # an enclosure of 0: five decimals
+            mid = _point(enclosure())
         digits = _decimals(mid, digits)
         scale = 10**digits
         where = mid * scale
@@ -453,12 +452,21 @@ def least_count(fits: Callable[[int], bool], guess: float) -> int:
     return k
 
 
+def _point(iv: exact.Interval) -> float:
+    """The value shown for an exact enclosure: 0 when it holds 0 (an exact 0 reads as noise in doubles), else
+    its midpoint."""
+    return 0.0 if iv.lo <= 0 <= iv.hi else float((iv.lo + iv.hi) / 2)
+
+
 def _fl(tree: Tree, env: dict[str, Value] | exact.Env) -> float:
-    """Float value of a formula for display; ``nan`` outside its domain or range."""
+    """Float value of a formula for display; ``nan`` outside its domain or range. Where the float enclosure
+    holds 0, it cannot tell an exact 0 from a tiny value, and a 160-bit enclosure decides (:func:`_point`)."""
     ev = env if isinstance(env, exact.Env) else exact.Env(env)
     try:
         lo, hi = ev.fast(tree)
-        return (lo + hi) / 2
+        if not lo <= 0 <= hi:
+            return (lo + hi) / 2
+        return _point(exact.evaluate(tree, ev.values, 160))
     except (exact.DomainError, OverflowError, ValueError, ZeroDivisionError):
         pass
     try:
@@ -1469,9 +1477,7 @@ class _Context:
         decl, tree, bt = declared_bound(cid, env)
         quantity: Tree = ("mul", ("sym", "r_r"), ("sym", "c"),
                           ("add", ("rat", 1, 1), ("mul", ("rat", -2, 1), ("sqrt", ("add", ("rat", 1, 1), ("mul", ("rat", -1, 1), ("pow", ("sym", "c"), 2)))))))
-        # from an exact enclosure: at alpha = 30 degrees the value is exactly 0, and doubles read noise (-1.2e-16)
-        q_iv = exact.evaluate(quantity, env.values, 160)
-        q = 0.0 if q_iv.lo <= 0 <= q_iv.hi else float((q_iv.lo + q_iv.hi) / 2)
+        q = _fl(quantity, env)   # exactly 0 at alpha = 30 degrees
         return self.decide(
             cid, quantity, tree, env,
             lambda ok: (f"r_r cos(alpha) (1 - 2 sin(alpha)) = {q:.6g} {decl.shown(ok)} 10^-3 r_r^safe = {bound_value(bt)} "
