@@ -430,6 +430,12 @@ def ring_slack(spacing: Fraction, radius: Fraction, k: int) -> float:
         dps *= 2
 
 
+def room_margin(spacing: Fraction, radius: Fraction, k: int) -> Callable[[float | None], float | None]:
+    """The margin a decision of ``k`` robots on a circle reports (its ``margin`` argument): the room minus ``k``
+    (:func:`ring_slack`, agreeing with the exact decision's sign), or None where one robot fits."""
+    return lambda m: None if spacing > 2 * radius else _agree(ring_slack(spacing, radius, k), m)
+
+
 def largest_count(fits: Callable[[int], bool], guess: float | None) -> int:
     """The largest ``k >= 1`` with ``fits(k)``, for a ``fits`` that holds up to some count and fails beyond, searched
     from ``guess`` (exact decisions, one per count passed)."""
@@ -450,6 +456,15 @@ def least_count(fits: Callable[[int], bool], guess: float) -> int:
     while k > 1 and fits(k - 1):
         k -= 1
     return k
+
+
+def grid_edge(fits: Callable[[Fraction], bool], guess: float, least: bool) -> tuple[int, int]:
+    """The least (``least``) or greatest value that ``fits`` on a grid of five decimals, or of five significant
+    digits for a small ``guess`` (:func:`_decimals`), searched exactly from the float ``guess``: ``(q, d)`` for
+    the value ``q / 10^d``."""
+    d = _decimals(guess, 5)
+    search = least_count if least else largest_count
+    return search(lambda q: fits(Fraction(q, 10**d)), guess * 10**d), d
 
 
 def _point(iv: exact.Interval) -> float:
@@ -986,8 +1001,7 @@ class _Context:
                     f"or beta_r + r_r = {fmt(L)} smaller")
 
         return self.decide(cid, ("sym", "cos_n"), decl.tree(), env, message, repair,
-                           [("required", str(t.required)), ("n0", n0s)],
-                           margin=lambda m: None if n0 is None else _agree(ring_slack(L, t.r_encap, t.required), m))
+                           [("required", str(t.required)), ("n0", n0s)], margin=room_margin(L, t.r_encap, t.required))
 
     def annulus(self, t: Target) -> CheckResult:
         cid = f"liveness.annulus.{t.name}"
@@ -1034,8 +1048,7 @@ class _Context:
             lambda: (f"target {t.name}: required = {t.required} robots do not fit on the inner circle of the annulus (n_0 there = {n_text}); "
                      f"lower required or beta_r + r_r, or raise r_safe (docs/audit.md, obligation eq18.inner)"),
             [("required", str(t.required)), ("n0_inner", n_text)],
-            margin=lambda m: None if n_in is None else _agree(ring_slack(self.robot.beta + self.robot.radius, t.r_safe,
-                                                                         t.required), m))
+            margin=room_margin(self.robot.beta + self.robot.radius, t.r_safe, t.required))
 
     # -- the corrected theory (docs/theory.md) -----------------------------------------
 
@@ -1593,12 +1606,9 @@ class _Context:
         def repair() -> str:
             most = largest_count(fits, room)
             chord = 2 * math.sin(math.pi / n)         # the spacing of n robots on a unit circle
-            # on a grid of five decimals, or of five significant digits for a small value (_decimals)
-            d_wide, d_close = _decimals(float(rs) / chord, 5), _decimals(float(E) * chord, 5)
-            wider = Fraction(least_count(lambda q: fits(n, Fraction(q, 10**d_wide)), float(rs) / chord * 10**d_wide),
-                             10**d_wide)
-            closer = Fraction(largest_count(lambda q: fits(n, E, Fraction(q, 10**d_close)), float(E) * chord * 10**d_close),
-                              10**d_close)
+            q_wide, d_wide = grid_edge(lambda radius: fits(n, radius), float(rs) / chord, least=True)
+            q_close, d_close = grid_edge(lambda spacing: fits(n, E, spacing), float(E) * chord, least=False)
+            wider, closer = Fraction(q_wide, 10**d_wide), Fraction(q_close, 10**d_close)
             need = sum(o.required for o in self.p.targets)
             fewer = (f", or use at most {most} robot{'s' if most > 1 else ''} (swarm.count)" if most >= need else
                      f"; fewer robots will not do, the targets need {need}")
@@ -1615,7 +1625,7 @@ class _Context:
                         f"{fmt(E)} about target {t.name}, neighbours r_r^safe = {fmt(rs)} apart (room for {room_text}: "
                         f"cos(2 pi/{n}) {decl.shown(ok)} 1 - (r_r^safe)^2/(2 (r_g^encap)^2))"),
             repair, [("n", str(n)), ("ring", room_text)],
-            margin=lambda m: None if room is None else _agree(ring_slack(rs, E, n), m))
+            margin=room_margin(rs, E, n))
 
     def corridor(self) -> CheckResult:
         """R1: no straight chain of ``k <= n`` robots at contact that never moves: none across two
@@ -1751,10 +1761,8 @@ class _Context:
         candidate: ``(beta_r + r_r) / (2 sin(pi/n_g))`` rounded up, or that value itself at a tie."""
         L = self.robot.beta + self.robot.radius
         n = t.required
-        guess = float(L) / (2 * math.sin(math.pi / n))
-        d = _decimals(guess, 5)   # five decimals, or five significant digits for a small radius
-        q = least_count(lambda q: self.fits_on_circle("liveness.capacity", self.env(t.r_safe, Fraction(q, 10**d)), n),
-                        guess * 10**d)
+        q, d = grid_edge(lambda radius: self.fits_on_circle("liveness.capacity", self.env(t.r_safe, radius), n),
+                         float(L) / (2 * math.sin(math.pi / n)), least=True)
         return _fixed(q, d)
 
     def derived(self) -> Derived:
