@@ -318,16 +318,15 @@ class Problem:
                 continue
             # a float estimate first, with the most favourable angle: a sensor whose estimate misses
             # by far cannot pass the exact test below, which only skipping it spares
-            nearest, _ = _circ_range(th_lo - om_hi - step, th_hi - om_lo - step)
+            nearest, far = _circ_range(th_lo - om_hi - step, th_hi - om_lo - step)
             fr = float(rho)
-            if fr * fr + float(self.a2) - 2 * fr * float(a) * math.cos(math.pi * float(nearest)) > 1.01 * float(m_lo) + 1e-9:
+            if self._dist2_float(fr, nearest) > 1.01 * float(m_lo) + 1e-9:
                 continue
             # a float test of the exact one below, with room for every float error: when it passes,
             # so does the exact test, and the exact arithmetic is spared
             if self.floats:
-                far = _circ_range(th_lo - om_hi - step, th_hi - om_lo - step)[1]
-                fd = fr * fr + float(self.a2) - 2 * fr * float(a) * math.cos(math.pi * float(far))
-                if (fd + FLOAT_ROOM * (fr * fr + float(self.a2))) * (1 + float(COVER_SLACK)) < float(m_lo) * (1 - FLOAT_ROOM):
+                room = FLOAT_ROOM * (fr * fr + float(self.a2))
+                if (self._dist2_float(fr, far) + room) * (1 + float(COVER_SLACK)) < float(m_lo) * (1 - FLOAT_ROOM):
                     return True
             c_lo, _ = cos_range(th_lo - om_hi - step, th_hi - om_lo - step)
             dist2 = rho * rho + self.a2 - 2 * rho * a * c_lo
@@ -366,9 +365,14 @@ class Problem:
         if not self.floats:
             return False
         m_hi = self.m2(omega + bearing, omega + bearing)[1]
-        fr, fa2 = float(rho), float(self.a2)
-        fd = fr * fr + fa2 - 2 * fr * float(self.dsg.r_r) * math.cos(math.pi * float(_circ(theta - omega - bearing)))
-        return fd + FLOAT_ROOM * (fr * fr + fa2) < float(m_hi) * (1 - FLOAT_ROOM)
+        fr = float(rho)
+        room = FLOAT_ROOM * (fr * fr + float(self.a2))
+        return self._dist2_float(fr, _circ(theta - omega - bearing)) + room < float(m_hi) * (1 - FLOAT_ROOM)
+
+    def _dist2_float(self, rho: float, angle: Fraction) -> float:
+        """The squared distance, in floats, from a sensor to a point ``rho`` from the centre at ``angle`` (units of
+        ``pi``) from the sensor's bearing."""
+        return rho * rho + float(self.a2) - 2 * rho * float(self.dsg.r_r) * math.cos(math.pi * float(angle))
 
     def _dist2_lo(self, omega: Fraction, theta: Fraction, rho: Fraction, bearing: Fraction) -> Fraction:
         c = cos_pi(theta - omega - bearing, PREC)
