@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from encapverify.errors import UsageError
+from encapverify.theory import SAFETY_KINDS
 
 if TYPE_CHECKING:
     import numpy as np
@@ -339,7 +340,7 @@ class Falsification:
 def falsify(source: Any, *, lemma: str = "all", examples: int | None = 20, budget: float | None = None,
             seed: int | None = None, shards: int = 4, episodes: int = 2, steps: int | None = None,
             explore: bool = False, fixed: bool = False, schedules: bool = False,
-            kinds: Sequence[str] = ("robot", "target", "boundary"), controller: str | None = None,
+            kinds: Sequence[str] = SAFETY_KINDS, controller: str | None = None,
             kernel: str | None = None, workers: int | None = None, scheduler: str | None = None,
             conclusions: Sequence[str] | None = None) -> Falsification:
     """Search the simulator for runs that break Lemmas V.2, V.3 and V.5 (``encapverify falsify``);
@@ -372,7 +373,7 @@ def falsify(source: Any, *, lemma: str = "all", examples: int | None = 20, budge
 def falsify_config(base: Params, *, lemma: str = "all", examples: int | None = 20, budget: float | None = None,
                    seed: int | None = None, shards: int = 4, episodes: int = 2, steps: int | None = None,
                    explore: bool = False, fixed: bool = False, schedules: bool = False,
-                   kinds: Sequence[str] = ("robot", "target", "boundary"), kernel: str | None = None,
+                   kinds: Sequence[str] = SAFETY_KINDS, kernel: str | None = None,
                    conclusions: Sequence[str] | None = None) -> Any:
     """The campaign settings (:class:`encapverify.falsifier.Config`) that :func:`falsify` and
     ``encapverify falsify`` run for ``base``, refused (:class:`UsageError`) when they contradict

@@ -21,6 +21,9 @@ from encapverify.premises import OPEN_PREFIX
 
 THEORIES = ("paper", "corrected")
 
+SAFETY_KINDS = ("robot", "target", "boundary")
+"""The source kinds whose clearance Lemma V.2 promises (T1, T4, T3); a campaign may attack a subset."""
+
 
 @dataclass(frozen=True)
 class Conclusion:

@@ -80,7 +80,7 @@ def step_checked_names(text: str) -> tuple[str, ...]:
 def safety_kinds(text: str) -> tuple[str, ...]:
     """``falsify --kind``: comma-separated clearances of ``SAFETY_KINDS``, none empty, each once (a repeat
     adds nothing, as with ``--conclusions``)."""
-    from encapverify.falsifier.monitors import SAFETY_KINDS
+    from encapverify.theory import SAFETY_KINDS
 
     def known(names: tuple[str, ...]) -> None:
         bad = [n for n in names if n not in SAFETY_KINDS]

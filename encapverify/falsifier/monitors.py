@@ -20,6 +20,7 @@ import numpy as np
 from encapverify import geometry, theory
 from encapverify.params import Params, fmt
 from encapverify.sim.setup import COLLISION_TOLERANCE, scheduled
+from encapverify.theory import SAFETY_KINDS
 
 if TYPE_CHECKING:
     from encapverify.sim.result import Trace
@@ -118,10 +119,6 @@ def _boundary_clearance(params: Params, xy: np.ndarray) -> np.ndarray:
 
 def _exact_point(xy: np.ndarray) -> tuple[Fraction, Fraction]:
     return Fraction(float(xy[0])), Fraction(float(xy[1]))
-
-
-SAFETY_KINDS = ("robot", "target", "boundary")
-"""The source kinds whose clearance Lemma V.2 promises; a campaign may attack a subset."""
 
 
 def safety(params: Params, positions: np.ndarray, end: int, enc_at: np.ndarray, episode: int = 0,
