@@ -232,6 +232,20 @@ def _ok(oracle: Oracle, k: Key, p: Params, v: Fraction) -> bool:
     return q is not None and oracle.holds(q)
 
 
+def _size(*values: Fraction) -> Fraction:
+    """The scale that tolerances and steps are relative to: the largest ``|value|``, or 1 when
+    every value is 0. Relative throughout, so a design written at any scale is searched alike."""
+    return max((abs(v) for v in values), default=Fraction(0)) or Fraction(1)
+
+
+def _places(tol: Fraction) -> int:
+    """The fewest decimal places whose unit is at most ``tol`` (negative: whole tens, hundreds, ...)."""
+    n = 1 - len(str(tol.numerator // tol.denominator)) if tol >= 1 else 0
+    while Fraction(10) ** -n > tol:
+        n += 1
+    return n
+
+
 def _bisect(oracle: Oracle, k: Key, p: Params, good: Fraction, bad: Fraction, rel: Fraction) -> tuple[Fraction, Fraction]:
     """Shrink [good, bad] (either order) keeping ``good`` feasible and ``bad`` infeasible."""
     if k.integer:
@@ -244,7 +258,7 @@ def _bisect(oracle: Oracle, k: Key, p: Params, good: Fraction, bad: Fraction, re
             else:
                 bad = mid
         return good, bad
-    scale = max(abs(good), abs(bad), Fraction(1, 10**6))
+    scale = _size(good, bad)
     while abs(bad - good) > rel * scale:
         mid = (good + bad) / 2
         if _ok(oracle, k, p, mid):
@@ -476,7 +490,7 @@ def _synthesize(oracle: Oracle, params: Params, free: list[str], objective: str,
     good = k.get(start)
     good_p = start
     bad: Fraction | None = None
-    step = Fraction(1) if k.integer else max(abs(good), Fraction(1, 10**3)) / 8
+    step = Fraction(1) if k.integer else _size(good) / 8
     top = NUMBER_RANGE[1] if k.maximum is None else min(k.maximum, NUMBER_RANGE[1])
     # a positive length or strength shrinks at most to the smallest number a parameter file takes
     bottom = max(k.minimum, NUMBER_RANGE[0]) if not k.integer and k.minimum >= 0 else None
@@ -501,7 +515,7 @@ def _synthesize(oracle: Oracle, params: Params, free: list[str], objective: str,
         return SynthResult(objective, sense, good_p, good, f"unbounded ({how} {fmt(good)}{edge})", float(good),
                            None, (), "", tuple((x.path, x.get(good_p)) for x in keys), True, oracle.calls)
     # bisection between good and bad
-    scale = max(abs(good), Fraction(1, 10**6))
+    scale = _size(good)
     while (abs(bad - good) > 1) if k.integer else (abs(bad - good) > rel * scale):
         mid = Fraction((good + bad) // 2) if k.integer else (good + bad) / 2
         if k.integer and mid in (good, bad):
@@ -551,8 +565,8 @@ def _just_inside(oracle: Oracle, k: Key, p: Params, root: Any, direction: int) -
     exact = sp.N(root, 60)
     approx = Fraction(str(exact))
     # just inside: within 1e-9 of the optimum (relative to its size), then as few decimals as that allows
-    tol = max(abs(approx), Fraction(1)) / 10**9
-    first = next(n for n in range(0, 40) if Fraction(1, 10**n) <= tol)
+    tol = _size(approx) / 10**9
+    first = _places(tol)
     for places in range(first, first + 30):
         v = round_inside(approx, places, "down" if direction > 0 else "up")
         if (v - approx) * direction >= 0:  # rounding hit the optimum itself: step inside
@@ -610,7 +624,7 @@ def suggest(params: Params, *, timeout: float = 10.0, keys: list[str] | None = N
         stopped = False
     except OutOfChecks:
         stopped = True
-    out.sort(key=lambda s: abs(s.suggested - s.current) / max(abs(s.current), Fraction(1, 10**9)))
+    out.sort(key=lambda s: abs(s.suggested - s.current) / _size(s.current))
     if stopped:
         decided = oracle.calls - 1
         why = (f"the work a time limit of {timeout:g} s allows them, {SUGGEST_CHECKS_PER_SECOND} per second" if decided >= limit
@@ -678,8 +692,8 @@ def _nice(oracle: Oracle, k: Key, p: Params, inside: Fraction, outside: Fraction
     direction = 1 if inside > outside else -1  # from the boundary into the feasible side
     first = 0
     if rel is not None:
-        tol = rel * max(abs(inside), Fraction(1, 10**6))
-        first = next(n for n in range(0, 40) if Fraction(1, 10**n) <= tol)
+        tol = rel * _size(inside)
+        first = _places(tol)
     for places in range(first, first + 15):
         v = round_inside(inside, places, "up" if direction > 0 else "down")
         if (v - outside) * direction > 0 and _ok(oracle, k, p, v):

@@ -31,8 +31,9 @@ def decimal_text(x: Fraction | int | Decimal) -> str:
 
 
 def round_inside(x: Fraction, places: int, direction: str) -> Fraction:
-    """``x`` rounded to ``places`` decimals towards ``"down"`` or ``"up"``."""
-    scale = 10**places
+    """``x`` rounded to ``places`` decimals towards ``"down"`` or ``"up"`` (``places < 0``: to whole
+    tens, hundreds, ...)."""
+    scale = Fraction(10) ** places
     q = x * scale
     n = q.numerator // q.denominator
     if direction == "up" and n != q:

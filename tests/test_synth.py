@@ -287,3 +287,54 @@ def test_suggest_starts_no_variant_once_its_clock_bound_has_run_out(monkeypatch:
     got = synth.suggest(params.load(REF.parent / "broken" / "liveness-annulus.toml"), timeout=1)
     assert [s.key for s in got] == [""]
     assert "stopped after deciding 0 variants of the file, when their clock bound of 100 x 1^2 + -1e+06 s ran out" in got[0].text()
+
+
+class _Above(synth.Oracle):
+    """Holds exactly when one key is at least ``bound``: a premise with an irrational limit,
+    placed at any scale without the rest of a design."""
+
+    def __init__(self, path: str, bound: Fraction) -> None:
+        super().__init__()
+        self.path, self.bound = path, bound
+
+    def holds(self, p) -> bool:
+        self.calls += 1
+        return synth.key(p, self.path).get(p) >= self.bound
+
+    def failing(self, p) -> list[str]:
+        return [] if self.holds(p) else ["above"]
+
+
+@pytest.mark.parametrize("scale", [Fraction(1), Fraction(1, 10**10), Fraction(10**10)])
+def test_suggest_and_synth_search_alike_at_every_scale(ref, scale) -> None:
+    """The searches' tolerances and first steps are relative to the values searched: a design
+    written in other units gets the same digits. At ``10^-10`` the suggestion read ``3e-10`` for a
+    limit of ``2.19e-10`` (absolute floors of ``10^-6`` and ``10^-3``), and suggestions below
+    ``10^-9`` were ordered by absolute change."""
+    import sympy as sp
+
+    path = "target_defaults.r_encap"
+    k = synth.key(ref, path)
+    p = k.set(ref, Fraction(214, 100) * scale)
+    limit = sp.sqrt(sp.Rational(24, 5)) * sp.Rational(scale.numerator, scale.denominator)   # 2.19089...
+    bound = Fraction(str(sp.N(limit, 40)))
+    oracle = _Above(path, bound)
+    inside, outside = synth.nearest_feasible(oracle, k, p, 1)
+    assert inside >= bound > outside and inside - outside <= Fraction(1, 10**9) * inside
+    out: list[synth.Suggestion] = []
+    synth._suggest_keys(oracle, p, [path], ["above"], "paper", out)
+    assert [s.suggested / scale for s in out] == [Fraction(21909, 10**4)]
+    best, _ = synth._just_inside(oracle, k, p, limit, -1)
+    assert best >= bound and (best - bound) / bound <= Fraction(1, 10**9)
+    assert best / scale == synth._just_inside(_Above(path, bound / scale), k, k.set(ref, Fraction(214, 100)),
+                                              limit / sp.Rational(scale.numerator, scale.denominator), -1)[0]
+    near = synth.Suggestion("a", scale, scale * Fraction(11, 10), "")
+    far = synth.Suggestion("b", 1000 * scale, 1000 * scale * Fraction(2), "")
+    assert sorted([far, near], key=lambda s: abs(s.suggested - s.current) / synth._size(s.current)) == [near, far]
+
+
+def test_places_is_the_coarsest_decimal_unit_within_a_tolerance() -> None:
+    for tol, n in [(Fraction(219, 100) * 10**6, -6), (Fraction(1), 0), (Fraction(99, 100), 1), (Fraction(1, 10**16), 16),
+                   (Fraction(10**8), -8), (Fraction(10**8 - 1), -7)]:
+        assert synth._places(tol) == n
+        assert Fraction(10) ** -n <= tol < Fraction(10) ** (1 - n)
