@@ -77,7 +77,7 @@ class LatticePoints(Sequence[tuple[Fraction, Fraction]]):
 def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: int) -> tuple[LatticePoints, int, bool] | None:
     """Up to ``need`` lattice points in the safe region, each checked exactly, how many points
     pass the float screen in all (an estimate of the room, for the margin only), and whether the
-    lattice was clipped to a window of :data:`MAX_CANDIDATES` points at the region's lower left
+    lattice was clipped to a window of :data:`MAX_CANDIDATES` points about the region's centre
     (a room too large to screen whole: the room counted is then a lower bound).
 
     Exact arithmetic is done in integers: every length involved is a multiple of ``1/D``."""
@@ -102,14 +102,23 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
         XMAX, YMAX = max(I(v[0]) for v in corners), max(I(v[1]) for v in corners)
     ny = (YMAX - YMIN - 2 * RE) // H + 1 if YMAX - YMIN >= 2 * RE else 0
     nx = (XMAX - XMIN - 2 * RE) // (2 * S2) + 1 if XMAX - XMIN >= 2 * RE else 0
+    X0, Y0 = XMIN + RE, YMIN + RE
+    i0 = j0 = 0
     clipped = nx * ny > MAX_CANDIDATES
-    if clipped:   # a window of the lattice suffices for a witness; the points are checked exactly all the same
-        nx = min(nx, math.isqrt(MAX_CANDIDATES))
-        ny = min(ny, MAX_CANDIDATES // nx)
+    if clipped:
+        # a window of the lattice suffices for a witness (its points are checked exactly all the
+        # same), centred on a point of the region: the centre of a rectangle or a disk, the mean
+        # of a convex polygon's vertices (a window at the bounding box's corner misses a large disk)
+        wx = min(nx, max(math.isqrt(MAX_CANDIDATES), MAX_CANDIDATES // ny))
+        wy = min(ny, MAX_CANDIDATES // wx)
+        PX = sum(I(v[0]) for v in corners) // len(corners) if env.shape == "polygon" else (XMIN + XMAX) // 2
+        PY = sum(I(v[1]) for v in corners) // len(corners) if env.shape == "polygon" else (YMIN + YMAX) // 2
+        i0 = min(max(0, (PX - X0) // (2 * S2) - wx // 2), nx - wx)
+        j0 = min(max(0, (PY - Y0) // H - wy // 2), ny - wy)
+        nx, ny = wx, wy
     per_test = (len(corners) if env.shape == "polygon" else 1) + len(params.targets)
     if (ny + min(need, nx * ny)) * per_test > MAX_LATTICE_WORK:
         return None
-    X0, Y0 = XMIN + RE, YMIN + RE
     # correctly rounded, as float() of the fractions would be
     fs, fh, fr, fx0, fy0 = 2 * S2 / D, H / D, RE / D, X0 / D, Y0 / D
     exact_targets = [(I(t.center[0]), I(t.center[1]), I(t.r_safe) ** 2) for t in params.targets]
@@ -130,14 +139,14 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
     screened = 0
     row_span = _row_screen(env, fr)
     floats = [(cx / D, cy / D, float(t.r_safe) ** 2 * (1 - 1e-12)) for (cx, cy, _), t in zip(exact_targets, params.targets, strict=True)]
-    for j in range(ny):
+    for j in range(j0, j0 + ny):
         fy = fy0 + j * fh
         span = row_span(fy)
         if span is None:
             continue
         o = 0.5 if shifted and j % 2 else 0.0
-        first = max(0, math.ceil((span[0] - fx0) / fs - o))
-        last = min(nx - 1, math.floor((span[1] - fx0) / fs - o))
+        first = max(i0, math.ceil((span[0] - fx0) / fs - o))
+        last = min(i0 + nx - 1, math.floor((span[1] - fx0) / fs - o))
         if first > last:
             continue
         cuts = []

@@ -118,3 +118,53 @@ def test_a_room_too_large_to_screen_whole_is_placed_in_a_window(side: str) -> No
         assert geometry.clearance_at_least(p.environment, a, p.environment.r_safe)
         assert all(geometry.dist2(a, t.center) >= t.r_safe**2 for t in p.targets)
         assert all(geometry.dist2(a, b) >= s * s for b in pts[k + 1:])
+
+
+def _witness_is_exact(p: params.Params, pts) -> None:
+    """Every point of a witness at least ``r_e^safe`` from the boundary and ``r_g^safe`` from every
+    target, and (for a sample of ``pts``) every pair at least ``beta_r + r_r`` apart, exactly."""
+    s = p.robot.beta + p.robot.radius
+    step = max(1, len(pts) // 400)
+    sample = list(pts)[::step]
+    for k, a in enumerate(sample):
+        assert geometry.clearance_at_least(p.environment, a, p.environment.r_safe)
+        assert all(geometry.dist2(a, t.center) >= t.r_safe**2 for t in p.targets)
+        assert all(geometry.dist2(a, b) >= s * s for b in sample[k + 1:])
+
+
+@pytest.mark.parametrize("shape,size", [("disk", "9062"), ("disk", "100000000"), ("polygon", "10000"), ("polygon", "1000000000")])
+def test_a_large_disk_or_polygon_is_placed_in_a_window_about_its_centre(shape: str, size: str) -> None:
+    """A window at the bounding box's corner lies outside a large disk or diamond: Lemma V.3 (1)
+    was unknown from a disk radius of 9062 on at the reference's spacing ("enlarge the environment"),
+    and synth's largest disk stopped there. The window is centred on the region."""
+    from tests.conftest import EXAMPLES
+
+    text = (EXAMPLES / "reference.toml").read_text()
+    old = 'shape = "rectangle"                # corner at (0, 0)\nwidth = 20.0\nheight = 20.0'
+    assert old in text and "center = [10.0, 10.0]" in text
+    env = (f'shape = "disk"\nradius = {size}' if shape == "disk"
+           else f'shape = "polygon"\nvertices = [[0, -{size}], [{size}, 0], [0, {size}], [-{size}, 0]]')
+    p = params.loads(text.replace(old, env).replace("center = [10.0, 10.0]", "center = [0.0, 0.0]"), "big.toml")
+    got = placement.place(p)
+    assert got.verdict == Verdict.HOLDS and "room for at least" in got.message, got
+    assert len(got.points) >= p.swarm.count
+    _witness_is_exact(p, got.points)
+
+
+def test_a_long_thin_room_gets_a_window_as_long_as_it_needs() -> None:
+    """A room of 10^8 x 3.5 has one or two lattice rows: a square window of MAX_CANDIDATES points
+    gave it 1,414 columns, and 100,000 robots were unknown; the window now takes the columns the
+    rows leave room for."""
+    from tests.conftest import EXAMPLES
+
+    text = (EXAMPLES / "reference.toml").read_text()
+    for old, new in [("width = 20.0\nheight = 20.0", "width = 100000000.0\nheight = 3.5"), ("center = [10.0, 10.0]", "center = [10.0, 1.75]"),
+                     ("count = 10 ", "count = 100000 "), ("r_safe = 2.0 ", "r_safe = 0.76 "), ("radius = 1.0 ", "radius = 0.2 "),
+                     ("r_encap = 2.14", "r_encap = 0.9")]:
+        assert old in text
+        text = text.replace(old, new)
+    p = params.loads(text, "thin.toml")
+    got = placement.place(p)
+    assert got.verdict == Verdict.HOLDS, got
+    assert len(got.points) == p.swarm.count
+    _witness_is_exact(p, got.points)
