@@ -15,7 +15,7 @@ for what is not proved.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from encapverify.premises import OPEN_PREFIX
 
@@ -34,7 +34,12 @@ class Conclusion:
     what: str
     links: tuple[str, ...]
     premises: tuple[str, ...]
+    """Its premises: those it declares and, in :data:`CONCLUSIONS`, those of every conclusion in
+    ``rests_on`` (added by :func:`_composed`)."""
     open: str = ""
+    rests_on: tuple[str, ...] = ()
+    """The conclusions (declared before it) whose theorems its proved part is: an open conclusion
+    asks their premises too, since a file that fails one is outside that part of its chain."""
 
 
 EVERY_CONCLUSION = ("corrected.model", "corrected.signal.float_reach", "corrected.arena.float_extent")
@@ -46,7 +51,16 @@ SAFE_STATE = (*EVERY_CONCLUSION, "model.geometry", "assumption3.monotone.robot",
 liveness start from: a state in which every clearance holds."""
 
 
-CONCLUSIONS: tuple[Conclusion, ...] = (
+def _composed(conclusions: tuple[Conclusion, ...]) -> tuple[Conclusion, ...]:
+    """``conclusions`` with each one's premises joined by those of the conclusions it rests on."""
+    done: dict[str, Conclusion] = {}
+    for c in conclusions:
+        inherited = (p for r in c.rests_on for p in done[r].premises)
+        done[c.id] = replace(c, premises=tuple(dict.fromkeys((*c.premises, *inherited))))
+    return tuple(done.values())
+
+
+CONCLUSIONS: tuple[Conclusion, ...] = _composed((
     Conclusion(
         "robot_safety",
         "every pair of robots stays at least r_r^safe apart at every step, synchronous or asynchronous "
@@ -181,6 +195,7 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "static-avoidance branch), where points of F that no robot occupies but the readings do not rule out can "
              "block every heading of every robot, as in the falsifier's jams of four to six robots with p = 3 sensors (designs outside "
              "corrected.deadlock.sensors, docs/theory.md Evidence)",
+        rests_on=("robot_safety", "boundary_safety", "target_safety", "pair_deadlock", "hull_motion", "attract_motion"),
     ),
     Conclusion(
         "target_approach",
@@ -285,8 +300,9 @@ CONCLUSIONS: tuple[Conclusion, ...] = (
              "it (docs/theory.md R3), and robots reading the boundary at or above its threshold leave it at other "
              "decisions too; these rest on deadlock freedom, "
              "proved only in part (see deadlock)",
+        rests_on=("target_approach", "target_search", "quiet_search", "annulus_keep", "crowd_approach", "deadlock"),
     ),
-)
+))
 
 
 def open_conclusions() -> tuple[Conclusion, ...]:

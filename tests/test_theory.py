@@ -814,3 +814,29 @@ def test_r4_a_target_in_the_corner_has_room_for_five_robots_only() -> None:
     assert sim.trace is not None
     d = np.hypot(sim.trace.positions[..., 0] - 2.2, sim.trace.positions[..., 1] - 2.2)
     assert ((d > 2.0) & (d <= 2.2)).sum(axis=-1).max() <= 5 and (sim.trace.encapsulated_at < 0).all()
+
+
+def test_an_open_conclusion_asks_the_premises_of_the_theorems_it_rests_on(tmp_path) -> None:
+    """``deadlock`` and ``liveness`` compose proved theorems (T6, T13, T14; T9 to T12, T15 and
+    deadlock): each asks every premise those ask, so a file outside one of them is ``violated``
+    under ``--conclusions deadlock``, not ``unknown`` (it was, for a failing
+    ``corrected.certificate.free_step``, which T6's link ``cert.free_step`` needs)."""
+    by = {c.id: c for c in theory.CONCLUSIONS}
+    order = [c.id for c in theory.CONCLUSIONS]
+    assert by["deadlock"].rests_on and by["liveness"].rests_on
+    for c in theory.CONCLUSIONS:
+        for r in c.rests_on:
+            assert order.index(r) < order.index(c.id), (c.id, r)
+            assert set(by[r].premises) <= set(c.premises), (c.id, r, set(by[r].premises) - set(c.premises))
+    assert "deadlock" in by["liveness"].rests_on and "corrected.certificate.free_step" in by["deadlock"].premises
+    text = (EXAMPLES / "corrected.toml").read_text()
+    assert "\nbeta = 1.38 " in text
+    f = tmp_path / "deaf.toml"
+    f.write_text(text.replace("\nbeta = 1.38 ", "\nbeta = 1.0 ", 1))
+    from encapverify.checker import scoped
+
+    res = check_params(P.load(f), theory="corrected")
+    assert next(x for x in res.corrected if x.id == "corrected.certificate.free_step").verdict == Verdict.VIOLATED
+    for name in ("deadlock", "liveness"):
+        assert scoped(res, [name]).scope_verdict == Verdict.VIOLATED, name
+    assert scoped(check_params(P.load(CORRECTED), theory="corrected"), ["deadlock"]).scope_verdict == Verdict.UNKNOWN
