@@ -351,6 +351,13 @@ def bound_value(text: str) -> str:
     return text.split(" ", 1)[0]
 
 
+def feasible_value(text: str) -> str:
+    """The number of a :func:`bound_text` that meets the bound: the rounded one, or the note's
+    nearest decimal on the feasible side when the rounded one does not (for "to X or less")."""
+    note = safe_note(text)
+    return note[2:].split(" ", 1)[0] if note else bound_value(text)
+
+
 def _unshrunk_root(tree: Tree) -> Tree:
     """``sqrt(B) / (1 - FLOAT_ALLOWANCE)``: the ``beta`` at which ``(beta (1 - FLOAT_ALLOWANCE))^2 = B``."""
     a = premises.FLOAT_ALLOWANCE
@@ -1464,7 +1471,7 @@ class _Context:
             if exact.decide(tree, ">", ("rat", 0, 1), env, timeout=self.timeout, budget=self.z3).verdict != Verdict.HOLDS:
                 return (f"no step size meets it with these sensors (r_r cos(2 alpha) / 2 = {bound_value(bt)} is not positive): "
                         + self._more_sensors())
-            return f"lower robot.d_max to {bound_value(bt)} or less, or add sensors (docs/theory.md T6, obligation dead.pair{safe_note(bt)})"
+            return f"lower robot.d_max to {feasible_value(bt)} or less, or add sensors (docs/theory.md T6, obligation dead.pair)"
 
         return self.decide(cid, ("sym", "d_max"), tree, env, message, repair,
                            [("d_max", fmt(r.d_max)), ("d_max_pair", bound_value(bt))])
@@ -1480,7 +1487,7 @@ class _Context:
             lambda ok: (f"d_max = {fmt(r.d_max)} {decl.shown(ok)} 10^-3 r_r^safe = {bound_value(bt)}: "
                         + ("the full step clears the certificate's 1e-9 float margin at contact" if ok else
                            "T6 is not proved for steps this short, where the certificate's 1e-9 float margin can refuse every step")),
-            lambda: f"raise robot.d_max to {bound_value(bt)} or more (docs/theory.md T6, obligation dead.pair)",
+            lambda: f"raise robot.d_max to {feasible_value(bt)} or more (docs/theory.md T6, obligation dead.pair)",
             [("d_max", fmt(r.d_max)), ("d_max_floor", bound_value(bt))])
 
     def pair_sensor_margin(self) -> CheckResult:

@@ -362,3 +362,29 @@ def test_the_sensor_margin_at_30_degrees_reads_exactly_0() -> None:
     got = next(c for c in check_params(params.loads(text, "p6.toml")).corrected if c.id == "corrected.deadlock.sensor_margin")
     assert got.verdict == Verdict.VIOLATED and "(1 - 2 sin(alpha)) = 0 < 10^-3 r_r^safe" in got.message
     assert dict(got.values)["sensor_margin"] == "0"
+
+
+@pytest.mark.parametrize("value", ["0.5", "0.001"])
+def test_a_to_x_or_less_repair_names_a_value_that_holds(value: str) -> None:
+    """``corrected.deadlock.step``'s repair says "lower robot.d_max to X or less": X must itself hold.
+    Its bound r_r cos(2 alpha) / 2 = sqrt(2) / 8 = 0.176776... rounds up to 0.17678, which fails
+    (the repair named it); applied, the value it names now holds, and so does every value below,
+    while one unit above it does not. The step floor's "to X or more" is checked the same way."""
+    import re
+
+    text = (EXAMPLES / "broken" / "deadlock-d-max.toml").read_text()
+    assert "\nd_max = 0.5 " in text
+    cid = {"0.5": "corrected.deadlock.step", "0.001": "corrected.deadlock.step_floor"}[value]
+
+    def step(d: str) -> Any:
+        res = check_params(params.loads(text.replace("\nd_max = 0.5 ", f"\nd_max = {d} ", 1), "d.toml"))
+        return next(c for c in res.corrected if c.id == cid)
+
+    got = step(value)
+    assert got.verdict == Verdict.VIOLATED
+    named = re.search(r"d_max to ([0-9.]+) or (less|more)", got.repair or "")
+    assert named is not None, got.repair
+    x, unit = Decimal(named.group(1)), Decimal(1).scaleb(-len(named.group(1).split(".")[1]))
+    away = unit if named.group(2) == "less" else -unit
+    assert step(str(x)).verdict == Verdict.HOLDS, (x, got.repair)
+    assert step(str(x + away)).verdict == Verdict.VIOLATED, x
