@@ -1619,12 +1619,16 @@ class _Context:
             need = sum(o.required for o in self.p.targets)
             fewer = (f", or use at most {most} robot{'s' if most > 1 else ''} (swarm.count)" if most >= need else
                      f"; fewer robots will not do, the targets need {need}")
+            floor = 2 * self.robot.radius   # model.geometry: r_r^safe >= 2 r_r
+            closer_text = (f", or lower robot.r_safe to at most {fmt(closer)} (2 r_encap sin(pi/{n}), rounded down)"
+                           if closer >= floor else
+                           f" (lowering robot.r_safe will not do: 2 r_encap sin(pi/{n}) = {fmt(closer)} is below "
+                           f"2 r_r = {fmt(floor)}, which model.geometry asks of it)")
             return (f"target {t.name}: the circle of radius r_encap = {fmt(E)} about it has room for {most} of the swarm's {n} "
                     f"robots r_r^safe apart; started evenly spaced on a wider circle about it, they can stay out of its annulus "
                     f"for good (shown for deterministic rules in a disk centred on a lone target, a choice elsewhere: "
                     f"docs/theory.md R5); raise r_encap to at least {fmt(wider)} (r_r^safe / (2 sin(pi/{n})), "
-                    f"rounded up), or lower robot.r_safe to at most {fmt(closer)} (2 r_encap "
-                    f"sin(pi/{n}), rounded down){fewer}")
+                    f"rounded up){closer_text}{fewer}")
 
         return self.decide(
             cid, ("sym", "cos_n"), decl.tree(), self.env(rs, E).with_values(cos_n=exact.cos_of(Fraction(2, n))),

@@ -393,3 +393,24 @@ def test_the_capacity_repair_names_the_least_radius_that_holds(values: dict[str,
     assert _verdict(Tie(cid, {**values, "r_encap": below}, "r_encap", +1)).verdict == Verdict.VIOLATED
     if values["n_g"] == "6":
         assert at.group(1) == "1.50000"
+
+
+def test_the_ring_repair_offers_no_spacing_that_model_geometry_refuses() -> None:
+    """In ``examples/three-targets.toml`` 20 robots fit on no circle of radius 2.14 r_r^safe = 1.3 apart;
+    the spacing that would fit them, 2 r_encap sin(pi/20) = 0.66953, is below 2 r_r = 1, which
+    ``model.geometry`` asks of r_r^safe. The repair named it all the same ("or lower robot.r_safe to at
+    most 0.66953"), and applied it broke the geometry; it now says why that change will not do, and
+    the radius it names holds."""
+    text = (EXAMPLES / "three-targets.toml").read_text()
+    got = next(c for c in check_params(params.loads(text, "t.toml"), theory="corrected").corrected
+               if c.id == "corrected.liveness.ring.t1")
+    assert got.verdict == Verdict.VIOLATED and got.repair is not None
+    assert "lower robot.r_safe to at most" not in got.repair
+    assert "lowering robot.r_safe will not do: 2 r_encap sin(pi/20) = 0.66953 is below 2 r_r = 1" in got.repair
+    wider = re.search(r"raise r_encap to at least ([0-9.]+) ", got.repair)
+    assert wider is not None and wider.group(1) == "4.1551"
+    moved = text.replace("r_encap = 2.14", f"r_encap = {wider.group(1)}")
+    assert moved != text
+    res = check_params(params.loads(moved, "t.toml"), theory="corrected")
+    assert res.by_id("model.geometry").verdict == Verdict.HOLDS
+    assert next(c for c in res.corrected if c.id == "corrected.liveness.ring.t1").verdict == Verdict.HOLDS
