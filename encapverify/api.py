@@ -109,9 +109,7 @@ def load(path: str | os.PathLike[str]) -> Params:
     """
     from encapverify import params
 
-    if not isinstance(path, str | os.PathLike) or not isinstance(os.fspath(path), str):
-        raise UsageError(f"path must be a str or a path, got {path!r}")
-    return params.load(os.fspath(path))
+    return params.load(_path("path", path))
 
 
 def loads(text: str, path: str = "<string>") -> Params:
@@ -130,7 +128,14 @@ def _params(source: Any) -> Params:
         return source
     if isinstance(source, str | os.PathLike):
         return load(source)
-    raise TypeError(f"expected a parameter file's path or Params, got {type(source).__name__}")
+    raise UsageError(f"expected a parameter file's path or Params, got {type(source).__name__}")
+
+
+def _path(name: str, value: Any) -> str:
+    """``value`` as a path string, or :class:`UsageError` naming ``name``."""
+    if not isinstance(value, str | os.PathLike) or not isinstance(os.fspath(value), str):
+        raise UsageError(f"{name} must be a str or a path, got {value!r}")
+    return os.fspath(value)
 
 
 def _controlled(params: Params, controller: str | None) -> Params:
@@ -453,7 +458,7 @@ def report(source: str | os.PathLike[str], out: str | os.PathLike[str], *, simul
 
     simulate, falsify = _option("simulate", simulate, _args.count_of("episode", "episodes"), int), _option("falsify", falsify, _args.seconds, float)
     timeout = _option("timeout", timeout, _args.seconds, float)
-    dest = Path(out)
+    src, dest = _path("source", source), _path("out", out)
     opts = Options(simulate=simulate, falsify=falsify, timeout=timeout,
-                              command=f"encapverify.reporting({os.fspath(source)!r}, {os.fspath(out)!r})")
-    return write(os.fspath(source), dest, opts, prepare=lambda prm: _controlled(prm, controller))
+                              command=f"encapverify.reporting({src!r}, {dest!r})")
+    return write(src, Path(dest), opts, prepare=lambda prm: _controlled(prm, controller))

@@ -17,6 +17,7 @@ from typing import Any
 
 from encapverify import exact, geometry, premises, readings
 from encapverify._formulas import FORMULAS
+from encapverify.errors import UsageError
 from encapverify.exact import CosPi, Tree, Value
 from encapverify.params import Environment, Params, SignalLaw, Target, fmt
 from encapverify.premises import PREMISES, SENSOR_GAP_DEG, WORDS, holds, premise
@@ -155,7 +156,12 @@ class FileResult:
         return file_html(self)
 
     def theory_verdict(self, theory: str) -> Verdict | None:
-        """The verdict under ``theory`` (``paper`` or ``corrected``)."""
+        """The verdict under ``theory`` (``paper`` or ``corrected``; ``None`` for a file that could
+        not be checked). Another name is refused (:class:`UsageError`)."""
+        from encapverify.theory import THEORIES
+
+        if theory not in THEORIES:
+            raise UsageError(f"theory must be one of {', '.join(THEORIES)}, got {theory!r}")
         return dict(self.verdicts).get(theory)
 
     def by_id(self, check_id: str) -> CheckResult:

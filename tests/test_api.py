@@ -52,8 +52,15 @@ def test_check_accepts_loaded_params_and_selects_the_theory() -> None:
     assert paper.verdicts == corrected.verdicts
     with pytest.raises(ev.UsageError, match="theory must be one of paper, corrected"):
         ev.check(prm, theory="mine")
-    with pytest.raises(TypeError, match="path or Params"):
-        ev.check(42)
+    for bad in (42, None, b"reference.toml", [str(REF)]):
+        with pytest.raises(ev.UsageError, match="path or Params"):
+            ev.check(bad)
+    with pytest.raises(ev.UsageError, match="path or Params"):
+        ev.bounds(42)
+    with pytest.raises(ev.UsageError, match="out must be a str or a path, got None"):
+        ev.report(REF, None)
+    with pytest.raises(ev.UsageError, match="theory must be one of paper, corrected"):
+        paper.theory_verdict("bogus")
 
 
 def test_check_scopes_the_corrected_verdict_as_the_command_line_does() -> None:
