@@ -20,6 +20,7 @@ from encapverify._formulas import FORMULAS
 from encapverify.errors import UsageError
 from encapverify.exact import CosPi, Tree, Value
 from encapverify.params import Environment, Params, SignalLaw, Target, fmt
+from encapverify.params import decimal_places as params_decimal_places
 from encapverify.premises import PREMISES, SENSOR_GAP_DEG, WORDS, holds, premise
 from encapverify.verdict import Verdict
 
@@ -241,6 +242,20 @@ def _fixed(n: int, digits: int) -> str:
     return ("-" if n < 0 else "") + f"{whole}." + f"{frac:0{digits}d}"
 
 
+def closer_text(d2: Fraction, limit: Fraction) -> str:
+    """The distance ``sqrt(d2)``, below ``limit``, for a message: exactly when it is rational, else
+    with the fewest significant digits (five at least) that keep it visibly below ``limit``
+    ("1.2999999999 apart, closer than 1.3", not "1.3 apart")."""
+    a, b = math.isqrt(d2.numerator), math.isqrt(d2.denominator)
+    if a * a == d2.numerator and b * b == d2.denominator:
+        return fmt(Fraction(a, b))
+    for digits in range(5, 18):
+        text = f"{math.sqrt(float(d2)):.{digits}g}"
+        if Fraction(text) < limit:
+            break
+    return text
+
+
 def _shown(x: float, digits: int = 5) -> str:
     """A float for display with ``digits`` decimals, more for a small one (:func:`_decimals`), and no more than
     the 15 significant digits a double holds for a large one."""
@@ -264,10 +279,10 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
     if _is_rational(tree, values):
         # no roots, no cosines: the bound is a fraction, and the decimal is placed exactly
         q = exact.evaluate_rational(tree, values)
+        if params_decimal_places(q.denominator) is not None:   # a terminating decimal: printed exactly
+            return fmt(q)
         digits = _decimals(float(q), digits)
         scale = 10**digits
-        if (q * scale).denominator == 1:
-            return fmt(q)
         n = math.floor(q * scale + Fraction(1, 2))  # to nearest, a tie upwards
         above, below = Fraction(n, scale) >= q, Fraction(n, scale) <= q
         safe_upper, safe_lower = math.ceil(q * scale) - 1, math.floor(q * scale) + 1
@@ -921,9 +936,9 @@ class _Context:
                 d2 = geometry.dist2(a, t.center)
                 margin = min(margin, math.sqrt(float(d2)) - float(t.r_safe))
                 if d2 < t.r_safe**2:
-                    bad.append(f"robot {i} is {math.sqrt(float(d2)):.5g} from target {t.name}, closer than r_g^safe = {fmt(t.r_safe)}")
+                    bad.append(f"robot {i} is {closer_text(d2, t.r_safe)} from target {t.name}, closer than r_g^safe = {fmt(t.r_safe)}")
             for j, d2 in pairs_of.get(i, ()):
-                bad.append(f"robots {i} and {j} are {math.sqrt(float(d2)):.5g} apart, closer than r_r^safe = {fmt(r.r_safe)}")
+                bad.append(f"robots {i} and {j} are {closer_text(d2, r.r_safe)} apart, closer than r_r^safe = {fmt(r.r_safe)}")
         m = None if margin == math.inf else margin
         if not complete and not bad:
             return self.simple(cid, False, m, "not decided: more than 200,000 pairs of robots lie within r_r^safe "

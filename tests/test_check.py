@@ -286,9 +286,13 @@ def test_a_target_outside_the_environment_is_told_so() -> None:
     (("sqrt", ("rat", 2, 10**24)), "lower", "0.0000000000014142 (0.0000000000014143 holds)"),
     (("rat", 1, 3000), "lower", "0.00033333 (0.00033334 holds)"),
     (("rat", 1, 300), "upper", "0.00333"), (("rat", 7, 100), "upper", "0.07"), (("rat", 1, 10**12), "upper", "1e-12"),
+    (("rat", 2140000000000000000000000002, 10**27), "lower", "2.140000000000000000000000002"),
+    # a rational bound whose decimal terminates is printed exactly, every digit kept
+    (("rat", 366362002154437609, 5000000), "upper", "73272400430.8875218"),
+    (("rat", 366362002154437609, 5000000), "lower", "73272400430.8875218"),
     # beyond a double's integers at five decimals, the decimal and its neighbour are placed exactly
-    (("rat", 366362002154437609, 5000000), "upper", "73272400430.88752"),
-    (("rat", 366362002154437609, 5000000), "lower", "73272400430.88752 (73272400430.88753 holds)"),
+    (("rat", 3 * 366362002154437609 + 1, 15000000), "upper", "73272400430.88752"),
+    (("rat", 3 * 366362002154437609 + 1, 15000000), "lower", "73272400430.88752 (73272400430.88753 holds)"),
     (("sqrt", ("rat", 2 * 10**22, 1)), "lower", "141421356237.30950 (141421356237.30951 holds)"),
     (("rat", -1, 3 * 10**12), "upper", "-0.00000000000033333 (-0.00000000000033334 holds)"),
     # near a half-way point the float position cannot tell the nearest decimal: sqrt(N) = 1196755983.527825024...
@@ -299,7 +303,9 @@ def test_a_target_outside_the_environment_is_told_so() -> None:
 def test_a_small_bound_keeps_five_significant_digits(tree: Any, direction: str, shown: str) -> None:
     """Five decimals would show a bound below 10^-3 with fewer than three significant digits (1e-12 models read
     "must be < 0.00000"): it gets the decimals that show five, and the feasible neighbour at that precision; a bound
-    of 7e10 is printed from its exact value, not a double's (which read 73272400430.88753, above the bound)."""
+    of 7e10 is printed from its exact value, not a double's (which read 73272400430.88753, above the bound); a
+    rational bound whose decimal terminates is printed exactly (r_g^safe + 2 d_max read 2.14000 for
+    2.140000000000000000000000002)."""
     from fractions import Fraction
 
     from encapverify.checker import bound_text
@@ -388,3 +394,25 @@ def test_a_to_x_or_less_repair_names_a_value_that_holds(value: str) -> None:
     away = unit if named.group(2) == "less" else -unit
     assert step(str(x)).verdict == Verdict.HOLDS, (x, got.repair)
     assert step(str(x + away)).verdict == Verdict.VIOLATED, x
+
+
+@pytest.mark.parametrize("second,shown", [("[2.0, 3.2999999999, 0.0]", "1.2999999999"),      # rational: exactly
+                                          ("[3.0, 3.0, 0.0]", "1.4142"),                      # sqrt(2): five digits
+                                          ("[2.919238815542512, 2.9192388155425, 0.0]", None)])
+def test_an_initial_clearance_message_shows_a_distance_below_the_bound(second: str, shown: str | None) -> None:
+    """Two robots 1.2999999999 apart read "1.3 apart, closer than r_r^safe = 1.3": a distance is
+    shown exactly when it is rational, else with as many digits as keep it visibly below the bound
+    (the third pair is 1.29999999999999 apart), and its decimal must read as less than r_r^safe."""
+    import re
+
+    text = (EXAMPLES / "reference.toml").read_text().replace(
+        "count = 10 ", f"count = 2\ninitial = [[2.0, 2.0, 0.0], {second}]\n#", 1)
+    r_safe = {"[3.0, 3.0, 0.0]": "1.5"}.get(second, "1.3")
+    text = text.replace("r_safe = 1.3 ", f"r_safe = {r_safe} ", 1)
+    c = check_params(params.loads(text, "close.toml")).by_id("safety.initial_clearance")
+    assert c.verdict == Verdict.VIOLATED
+    got = re.search(r"robots 0 and 1 are ([0-9.e-]+) apart, closer than r_r\^safe = ([0-9.]+)", c.message)
+    assert got is not None, c.message
+    assert Decimal(got.group(1)) < Decimal(got.group(2)), c.message
+    if shown is not None:
+        assert got.group(1) == shown, c.message
