@@ -68,10 +68,22 @@ def test_every_obligation_redecided_from_its_file_alone():
 
 @pytest.mark.parametrize("ob", [o for o in proofs.OBLIGATIONS if o.wrong is not None], ids=lambda o: o.id)
 def test_wrong_variant_is_refuted(ob):
+    """Every block of a wrong variant is refuted, not only one: each nudges its own step."""
     text = proofs.script([f"{ob.id} wrong variant"], ob.wrong())
-    status, cx, _blocks, detail = proofs.decide_text(text, timeout=60)
+    status, cx, blocks, detail = proofs.decide_text(text, timeout=60)
     assert status == "refuted", detail
     assert cx
+    assert [(b.label, b.status) for b in blocks if b.status != "refuted"] == []
+
+
+@pytest.mark.parametrize("ob", [o for o in proofs.OBLIGATIONS if o.expected == "proved" and len(o.build()) > 1],
+                         ids=lambda o: o.id)
+def test_every_block_of_a_proved_claim_has_a_wrong_variant(ob):
+    """A proved obligation of several blocks has a wrong variant for each block (by label), so that no
+    link of a chain that names a block (eq8.step.worst's edge, annulus.keep's avoid) goes untested:
+    before, eq8.step.worst's nudged only its step block, and dead.pair's one block of eleven."""
+    wrong = {b.label for b in ob.wrong()}
+    assert [b.label for b in ob.build() if b.label not in wrong] == []
 
 
 def test_every_proved_claim_has_a_wrong_variant_and_every_refuted_one_a_witness():

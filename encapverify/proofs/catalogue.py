@@ -61,7 +61,15 @@ from encapverify.proofs.paper_claims import (
     _v5_annulus,
     _zero_unseen,
 )
-from encapverify.proofs.terms import Block, script
+from encapverify.proofs.terms import Block, dropped, nudged, only, script
+
+_DEAD_PAIR_LINKS = (
+    ("angle", "|omega| <= alpha"), ("bearing", "cd, sd = cos, sin of tau - omega (block angle)"),
+    ("farther", "D = |q| >= r_r^safe"), ("distances", "omega: w = -q / |q|"),
+    ("cover-behind", "the premise corrected.deadlock.step"), ("cover-slack", "x = R (cx, sx) outside"),
+    ("cover-product", "x outside D(0, r_r^safe"), ("cover-far", "block cover-slack"),
+    ("cover-lean", "C = e . w (block bearing)"), ("cover", "block cover-bearing"))
+"""dead.pair's blocks other than cover-bearing, each with the hypothesis its wrong variant drops."""
 
 CATEGORIES: dict[str, str] = {
     "stated": "the paper states it (a lemma, an equation, a sentence presented as a result)",
@@ -317,7 +325,9 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "phi^k + a2 of the wedge. Block edge: in the heading's frame, every direction of the wedge has "
         "cos(gamma_g) at least the smaller edge cosine; block step: that bound keeps Eq. 8.",
         lambda: _eq8_step(worst_case=True),
-        lambda: _eq8_step(worst_case=True, nudge=True), "d <= (2 + eps) d_g cos(...)",
+        lambda: [*only(_eq8_step(worst_case=True, nudge=True), "step"),
+                 *nudged(lambda nudge: _eq8_step(True, nudge), "edge")],
+        "d <= (2 + eps) d_g cos(...) (block step); block edge without w . (e1 + e2) >= 0, which admits the opposite arc",
     ),
     Obligation(
         "eq12.avoidance", "Eq. 12 (with Eq. 11)",
@@ -330,7 +340,8 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "cos(theta - psi) <= 0; block eq11: then Eq. 11 holds for every d, D >= 0 (the paper's own "
         "two steps).",
         lambda: _eq12(),
-        lambda: _eq12(nudge=True), "the obstacle may lie an angle t beyond the wedge",
+        lambda: [*only(_eq12(nudge=True), "cos"), *dropped(_eq12(), "eq11", "k = cos(gamma_o) <= 0")],
+        "the obstacle may lie an angle t beyond the wedge (block cos); block eq11 without block cos's cos(gamma_o) <= 0",
     ),
     Obligation(
         "eq12.maximal", "Eq. 12",
@@ -391,7 +402,8 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "delta = alpha gives t = ts. So ts is the exact (attained) supremum; Eq. 10's distance exceeds "
         "it (the root is 1-Lipschitz in D).",
         lambda: _eq10_point(tight=True),
-        lambda: _eq10_point(tight=True, nudge=True)[:1], "ts - eps",
+        lambda: [*_eq10_point(tight=True, nudge=True)[:1], *dropped(_eq10_point(tight=True), "attained", "the extreme configuration")],
+        "ts - eps (block bound); block attained without its extreme configuration",
     ),
     Obligation(
         "eq10.line", "Eq. 10 for the boundary, Lemma V.2 (1)",
@@ -413,7 +425,8 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "Block bound: h <= r_e^safe + d_max - r_r cos(alpha); block attained: equality at "
         "H = r_e^safe + d_max, delta = alpha.",
         lambda: _eq10_line(tight=True),
-        lambda: _eq10_line(tight=True, nudge=True)[:1], "minus eps",
+        lambda: [*_eq10_line(tight=True, nudge=True)[:1], *dropped(_eq10_line(tight=True), "attained", "the extreme configuration")],
+        "minus eps (block bound); block attained without its extreme configuration",
     ),
     Obligation(
         "v2.influence_rsafe", "Lemma V.2 (proof): 'Condition (1) ensures ... at least r_s^safe'",
@@ -442,7 +455,8 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "in the frame of c_{T+1} with A_l on the x axis, every S at least L from A_l is at least K "
         "from c_{T+1}.",
         lambda: _eq13_triangle(),
-        lambda: _eq13_triangle(nudge=True), "asks for K + eps",
+        lambda: [*only(_eq13_triangle(nudge=True), "triangle"), *dropped(_eq13_triangle(), "cosine-rule", "m = Eq. 13's root")],
+        "asks for K + eps (block triangle); block cosine-rule without m being Eq. 13's root",
     ),
     Obligation(
         "eq14.solution_set", "Eq. 14",
@@ -570,7 +584,8 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "suffices; block attained: at D = r_s + 2 d_max, delta = alpha the nearest sensor is exactly "
         "gt away.",
         lambda: _zero_unseen(tight=True),
-        lambda: _zero_unseen(tight=True, nudge=True)[:1], "gt - eps",
+        lambda: [*_zero_unseen(tight=True, nudge=True)[:1], *dropped(_zero_unseen(tight=True), "attained", "the extreme configuration")],
+        "gt - eps (block bound); block attained without its extreme configuration",
     ),
     Obligation(
         "eq16.substitution", "Eqs. 15, 16, 17 with Eq. 10",
@@ -667,7 +682,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "hypothesis): a stronger statement than for the one algebraic number, and one nlsat decides "
         "in milliseconds where the degree-32 polynomial of p = 64 would stall it.",
         lambda: _eq17_family(),
-        lambda: _eq17_family(nudge=True, ps=(3, 8, 64)), "the exact bound is at most the paper's",
+        lambda: _eq17_family(nudge=True), "the exact bound is at most the paper's (every p)",
     ),
     Obligation(
         "v3.upper", "Lemma V.3 (2) upper bound",
@@ -687,7 +702,8 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "attained: two robots r_r^safe apart, the direction away from robot 2 in the middle of the "
         "largest gap: every sensor is within U, so for beta_r > U none is outside.",
         lambda: _v3_upper(tight=True),
-        lambda: _v3_upper(tight=True, nudge=True)[:1], "U + eps",
+        lambda: [*_v3_upper(tight=True, nudge=True)[:1], *dropped(_v3_upper(tight=True), "attained", "the robots are r_r^safe apart")],
+        "U + eps (block bound); block attained without the robots r_r^safe apart",
     ),
     Obligation(
         "eq18.outer", "Eq. 18, Lemma V.5 (1)",
@@ -758,7 +774,9 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "with a sensor pointing at the target triggers, and a step of d_max straight out reaches the "
         "bound exactly.",
         lambda: _v5_annulus(exact=True),
-        lambda: _v5_annulus(exact=True, nudge=True)[:1], "the bound minus eps",
+        lambda: [*_v5_annulus(exact=True, nudge=True)[:1],
+                 *dropped(_v5_annulus(exact=True), "attained", "a sensor points at the target from D")],
+        "the bound minus eps (block bound); block attained without its extreme configuration",
     ),
     Obligation(
         "cert.step", "worst-case robot certificate (docs/algorithm.md section 15)",
@@ -769,7 +787,9 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "r_r^safe + d_max from the other's centre at step t, then the centres at t + 1 are at least "
         "r_r^safe apart. Four blocks: both move (synchronous), only i, only j (asynchronous), neither.",
         lambda: _cert_step(),
-        lambda: _cert_step(nudge=True), "certifies against r_r^safe instead of r_r^safe + d_max",
+        lambda: [*_cert_step(nudge=True), *nudged(_cert_step, "only-i-moves", "only-j-moves", "neither-moves")],
+        "certifies against r_r^safe instead of r_r^safe + d_max (both move); drops the mover's certificate (one moves) "
+        "or the invariant that the pair starts r_r^safe apart (neither moves)",
     ),
     Obligation(
         "cert.arc", "corrected controller (docs/theory.md T1)",
@@ -849,7 +869,9 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "and (D^2 + r_r^safe^2) / (2 D) >= r_r^safe. Four blocks: both move (synchronous), only i, only j "
         "(asynchronous), neither.",
         lambda: _cert_reciprocal(),
-        lambda: _cert_reciprocal(nudge=True), "lets each robot take half the slack (|x - c - s| >= sqrt(rs^2 + |s|^2))",
+        lambda: [*_cert_reciprocal(nudge=True), *nudged(_cert_reciprocal, "only-i-moves", "only-j-moves", "neither-moves")],
+        "lets each robot take half the slack (|x - c - s| >= sqrt(rs^2 + |s|^2)) (both move); drops the mover's "
+        "certificate (one moves) or the invariant that the pair starts r_r^safe apart (neither moves)",
     ),
     Obligation(
         "cert.reciprocal.contact", "corrected controller (docs/theory.md T5)",
@@ -886,7 +908,10 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "the inversion's error (premise corrected.signal.float_reach). So F meets no point of the widened disk: the step "
         "is certified, in exact arithmetic and with the simulator's margins.",
         lambda: _dead_pair(),
-        lambda: _dead_pair(nudge=True), "the sensor margin at 0 in place of 10^-3 r_r^safe (alpha up to 30 degrees, no room for the floats)",
+        lambda: [*only(_dead_pair(nudge=True), "cover-bearing"),
+                 *(blk for label, hint in _DEAD_PAIR_LINKS for blk in dropped(_dead_pair(), label, hint))],
+        "the sensor margin at 0 in place of 10^-3 r_r^safe (alpha up to 30 degrees, no room for the floats; block "
+        "cover-bearing); every other block without the step it chains from (_DEAD_PAIR_LINKS)",
     ),
     Obligation(
         "target.free_step", "corrected controller (docs/theory.md T6)",
@@ -984,8 +1009,9 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "(eq8.step.worst, block edge), a step of d along the heading has D^2 - |c + s - g|^2 >= d (2 d_g cos(w) - "
         "d) (block decrease). Together: a decrease of at least 2 r_r d_max cos(alpha)^2.",
         lambda: _approach_progress(),
-        lambda: _approach_progress(nudge=True),
-        "takes any heading whose attraction cap is d_max, not the centre, and drops D >= d_g",
+        lambda: [*_approach_progress(nudge=True), *nudged(_approach_progress, "root", "estimate")],
+        "takes any heading whose attraction cap is d_max, not the centre, and drops D >= d_g (blocks cap, decrease); "
+        "takes either root of Eq. 10 (block root) and sin(alpha_k) unbounded by sin(alpha) (block estimate)",
     ),
     Obligation(
         "walk.progress", "corrected controller (docs/theory.md T10)",
@@ -999,7 +1025,9 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "60 degrees, the sensor nearest the target's direction in angle is closer than beta_g to it, so the robot "
         "hears the target (block hear).",
         lambda: _walk_progress(),
-        lambda: _walk_progress(nudge=True), "lets the heading deviate up to 90 degrees and alpha exceed 60 degrees",
+        lambda: [*only(_walk_progress(nudge=True), "approach", "hear"), *nudged(_walk_progress, "reach")],
+        "lets the heading deviate up to 90 degrees and alpha exceed 60 degrees (blocks approach, hear); drops "
+        "r_g^safe >= r_r (block reach)",
     ),
     Obligation(
         "live.room", "corrected controller (docs/theory.md R4)",
@@ -1012,8 +1040,8 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "1 - s^2 / (2 R2^2) when R2 - R1 <= s^2 / R2 (block separation). Where those bearings form one arc (a / R1 "
         "< 1 / sqrt(2)), n robots need n - 1 such gaps within it (docs/theory.md R4 counts them for its file).",
         lambda: _live_room(),
-        lambda: _live_room(nudge=True),
-        "drops the narrow-annulus condition R2 - R1 <= s^2 / R2",
+        lambda: [*_live_room(nudge=True), *nudged(_live_room, "span")],
+        "drops the narrow-annulus condition R2 - R1 <= s^2 / R2 (block separation) and puts a centre within r_g^safe (block span)",
     ),
     Obligation(
         "live.ring", "corrected controller (docs/theory.md R5)",
@@ -1033,9 +1061,9 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "And k >= 2 robots evenly spaced at radius R, neighbours at least s = r_r^safe apart (2 R^2 (1 - c) >= s^2, c = "
         "cos(2 pi/k)), all stand beyond E = r_g^encap when c > 1 - s^2 / (2 E^2) (block spacing).",
         lambda: _live_ring(),
-        lambda: _live_ring(nudge=True),
+        lambda: [*_live_ring(nudge=True), *nudged(_live_ring, "spacing")],
         "takes a mirror instead of a rotation: it reverses the order of the sensors, so the mirror image of a robot does "
-        "not read what the robot reads",
+        "not read what the robot reads (blocks distance, step); drops the ring's spacing r_r^safe (block spacing)",
     ),
     Obligation(
         "annulus.keep", "corrected controller (docs/theory.md T12)",
@@ -1048,8 +1076,9 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "most d_max in any direction leaves |c + s - g| <= E when E >= r_r + 2 d_max + f(r_g^safe) "
         "(audit.liveness.annulus; block avoid).",
         lambda: _annulus_keep(),
-        lambda: _annulus_keep(nudge=True),
-        "also admits the fall-back: a step of at most d_max along any heading from anywhere in the annulus",
+        lambda: [*_annulus_keep(nudge=True), *nudged(_annulus_keep, "avoid")],
+        "also admits the fall-back: a step of at most d_max along any heading from anywhere in the annulus (block "
+        "attract); r_g^encap one d_max short of audit.liveness.annulus (block avoid)",
     ),
     Obligation(
         "hp.nearest", "corrected controller (docs/theory.md T7)",
@@ -1073,7 +1102,7 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "beta_r^2) / (2 r_r^safe r_r). Every robot the sensor hears therefore lies in the annular sector of radii "
         "r_r^safe .. r_r + beta_r over the bearings of Q_e within lambda of u.",
         lambda: _hp_window(),
-        lambda: _hp_window(nudge=True), "measures lambda at the sensor's reach r_r + beta_r",
+        lambda: _hp_window(nudge=True), "lets the heard robot lie anywhere outside the body (rho > r_r), not only beyond r_r^safe",
     ),
     Obligation(
         "hp.sector", "corrected controller (docs/theory.md T7)",
@@ -1143,7 +1172,8 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "Block edges bounds (q - c) . v = l1 v . u1 + l2 v . u2 by -sin(e) (l1 + l2), block triangle bounds "
         "|q - c| by l1 + l2, and block chain joins the two.",
         lambda: _hp_behind(),
-        lambda: _hp_behind(nudge=True), "asks only v . u2 <= 0 of the second edge",
+        lambda: [*only(_hp_behind(nudge=True), "edges"), *nudged(_hp_behind, "triangle", "chain")],
+        "asks only v . u2 <= 0 of the second edge (block edges); drops c12 <= 1 (block triangle) and sin(e) >= 0 (block chain)",
     ),
 )
 

@@ -15,26 +15,36 @@ _WHO_MOVES = {(True, True): "both-move", (True, False): "only-i-moves", (False, 
 """The four cases of a step of robots i and j (whether each moves), by block label."""
 
 
-def _whoever_moves(pair: Callable[[bool, bool, bool], Block], nudge: bool) -> list[Block]:
-    """A pair-separation claim in all four cases; its wrong variant needs only the first (both move)."""
+def _whoever_moves(pair: Callable[[bool, bool, bool | str], Block], nudge: bool | str) -> list[Block]:
+    """A pair-separation claim in all four cases. Its wrong variant (``nudge=True``) nudges the rule
+    in the first case (both move); ``nudge=<a case's label>`` builds that case alone with the moving
+    robots' certificates dropped (with neither moving, the invariant that the pair starts r_r^safe apart)."""
     cases = list(_WHO_MOVES)
-    return [pair(i, j, nudge) for i, j in (cases[:1] if nudge else cases)]
+    if nudge is True:
+        return [pair(*cases[0], True)]
+    if nudge:
+        return [pair(i, j, "uncertified") for i, j in cases if _WHO_MOVES[(i, j)] == nudge]
+    return [pair(i, j, False) for i, j in cases]
 
 
-def _cert_pair(moves_i: bool, moves_j: bool, nudge: bool = False) -> Block:
+def _cert_pair(moves_i: bool, moves_j: bool, nudge: bool | str = False) -> Block:
     """One case of a step of two robots i and j under the certificate, in the frame with j's centre
-    at step t at the origin and i's centre at step t + 1 on the positive x axis (a rotation)."""
+    at step t at the origin and i's centre at step t + 1 on the positive x axis (a rotation).
+    ``nudge``: True certifies against r_r^safe alone; ``"uncertified"`` drops the movers'
+    certificates (with neither moving, the invariant)."""
     b = Block(label=_WHO_MOVES[(moves_i, moves_j)])
     rs, dm, X, u, v = b.reals("rs dm X u v")
     b.assume(And(rs > 0, dm > 0, X >= 0), "rs = r_r^safe > 0, dm = d_max > 0; i's next centre is (X, 0), j's centre at t is (0, 0)")
-    rho = rs if nudge else rs + dm  # the wrong variant certifies against r_r^safe alone
+    rho = rs if nudge is True else rs + dm  # the wrong variant certifies against r_r^safe alone
+    keep = nudge != "uncertified"
     if moves_i:
-        b.assume(X >= rho, "i moves: the certificate puts its next centre at least r_r^safe + d_max from j's centre at t")
-    else:
+        if keep:
+            b.assume(X >= rho, "i moves: the certificate puts its next centre at least r_r^safe + d_max from j's centre at t")
+    elif keep or moves_j:
         b.assume(X >= rs, "i stays (d = 0, always certified); the pair was at least r_r^safe apart at t")
     if moves_j:
         b.assume(u * u + v * v <= dm * dm, "j moves at most d_max (Eq. 1) to (u, v)")
-        if not moves_i:
+        if not moves_i and keep:
             b.assume((X - u) * (X - u) + v * v >= rho * rho,
                      "j's certificate: (u, v) at least r_r^safe + d_max from i's centre at t, which i keeps")
     else:
@@ -43,7 +53,7 @@ def _cert_pair(moves_i: bool, moves_j: bool, nudge: bool = False) -> Block:
     return b
 
 
-def _cert_step(nudge: bool = False) -> list[Block]:
+def _cert_step(nudge: bool | str = False) -> list[Block]:
     return _whoever_moves(_cert_pair, nudge)
 
 
@@ -104,36 +114,37 @@ def _wall_free(nudge: bool = False) -> list[Block]:
     return [b]
 
 
-def _cert_reciprocal_pair(moves_i: bool, moves_j: bool, nudge: bool) -> Block:
+def _cert_reciprocal_pair(moves_i: bool, moves_j: bool, nudge: bool | str) -> Block:
     b = Block(label=_WHO_MOVES[(moves_i, moves_j)])
     rs, D, a, bb, u, v = b.reals("rs D a b u v")
-    b.assume(And(rs > 0, D >= rs),
+    keep = nudge != "uncertified"   # that wrong variant drops the movers' certificates (with neither moving, the invariant)
+    b.assume(And(rs > 0, D >= rs) if keep or moves_i or moves_j else And(rs > 0, D >= 0),
              "rs = r_r^safe > 0; i's centre at t is (0, 0), j's is (D, 0), at least r_r^safe apart (the invariant)")
     # the wrong variant certifies |x - s| >= sqrt(rs^2 + |s|^2), i.e. s . x <= (|x|^2 - rs^2) / 2: each robot
     # takes half the slack instead of a quarter
-    k, w = (1, 1) if nudge else (4, 2)
+    k, w = (1, 1) if nudge is True else (4, 2)
 
     def certified(x: Any, y: Any, p: Any, q: Any) -> Any:
         # the step (p, q) of a robot whose neighbour's centre, a point of its F, is (x, y) from it
         return (x - w * p) ** 2 + (y - w * q) ** 2 >= rs * rs + k * (p * p + q * q)
 
-    if moves_i:
+    if moves_i and keep:
         b.assume(certified(D, num(0), a, bb),
                  "i steps by (a, b): its certificate puts j's centre, a point of F_i (v1.reading and the invariant), at "
                  "least sqrt(rs^2 + 4 |s_i|^2) from c_i + 2 s_i")
-    else:
+    elif not moves_i:
         b.assume(And(eq(a, 0), eq(bb, 0)), "i stays (d = 0, always certified)")
-    if moves_j:
+    if moves_j and keep:
         b.assume(certified(-D, num(0), u, v),
                  "j steps by (u, v): its certificate puts i's centre, a point of F_j, at least sqrt(rs^2 + 4 |s_j|^2) "
                  "from c_j + 2 s_j")
-    else:
+    elif not moves_j:
         b.assume(And(eq(u, 0), eq(v, 0)), "j stays (d = 0)")
     b.claim((D + u - a) * (D + u - a) + (v - bb) * (v - bb) >= rs * rs)
     return b
 
 
-def _cert_reciprocal(nudge: bool = False) -> list[Block]:
+def _cert_reciprocal(nudge: bool | str = False) -> list[Block]:
     return _whoever_moves(_cert_reciprocal_pair, nudge)
 
 
@@ -369,11 +380,13 @@ def _hp_window(nudge: bool = False) -> list[Block]:
     b = Block(label="window")
     r, rs, rho, beta, c = b.reals("r rs rho beta c")
     b.assume(And(r > 0, rs > r, beta > 0), "r = r_r, rs = r_r^safe > r_r, beta = beta_r")
-    b.assume(rho >= rs, "q at distance rho >= r_r^safe from the centre")
+    if nudge:
+        b.assume(rho > r, "the wrong variant: q anywhere outside the robot's body, rho > r_r, not only beyond r_r^safe")
+    else:
+        b.assume(rho >= rs, "q at distance rho >= r_r^safe from the centre")
     b.assume(And(c >= -1, c <= 1), "c = cos of the angle between q and u")
     b.assume(rho * rho + r * r - 2 * rho * r * c < beta * beta, "|q - r_r u| < beta_r: the sensor hears q")
-    reach = rs if not nudge else r + beta  # the wrong variant measures lambda at the sensor's reach
-    b.claim(2 * reach * r * c > reach * reach + r * r - beta * beta)
+    b.claim(2 * rs * r * c > rs * rs + r * r - beta * beta)
     return [b]
 
 
@@ -391,7 +404,7 @@ def _hp_sector(nudge: bool = False) -> list[Block]:
     return [b]
 
 
-def _hp_behind(nudge: bool = False) -> list[Block]:
+def _hp_behind(nudge: bool | str = False) -> list[Block]:
     """docs/theory.md T7, step 2: at a hull vertex whose edges leave along u1 and u2, a direction v
     at least e beyond the perpendicular to both edges has every robot q at least e behind it. With
     q - c = l1 u1 + l2 u2: block edges bounds (q - c) . v by -sin(e) (l1 + l2), block triangle bounds
@@ -401,7 +414,7 @@ def _hp_behind(nudge: bool = False) -> list[Block]:
     edges.assume(And(l1 >= 0, l2 >= 0), "q - c = l1 u1 + l2 u2: the hull lies in the cone of its two edges at c")
     edges.assume(And(s >= 0, s <= 1), "s = sin(e)")
     edges.assume(a1 <= -s, "a1 = v . u1 <= -sin(e): v is at least e beyond the perpendicular to edge 1")
-    if not nudge:
+    if nudge is not True:
         edges.assume(a2 <= -s, "a2 = v . u2 <= -sin(e): the same for edge 2")
     else:
         edges.assume(a2 <= 0, "the wrong variant asks only v . u2 <= 0 of edge 2")
@@ -409,13 +422,18 @@ def _hp_behind(nudge: bool = False) -> list[Block]:
 
     tri = Block(label="triangle")
     l1, l2, c12, n = tri.reals("l1 l2 c12 n")
-    tri.assume(And(l1 >= 0, l2 >= 0, c12 >= -1, c12 <= 1), "c12 = u1 . u2")
+    if nudge == "triangle":
+        tri.assume(And(l1 >= 0, l2 >= 0, c12 >= -1), "the wrong variant: c12 = u1 . u2 without c12 <= 1")
+    else:
+        tri.assume(And(l1 >= 0, l2 >= 0, c12 >= -1, c12 <= 1), "c12 = u1 . u2")
     tri.assume(And(n >= 0, eq(n * n, l1 * l1 + l2 * l2 + 2 * l1 * l2 * c12)), "n = |l1 u1 + l2 u2| = |q - c|")
     tri.claim(n <= l1 + l2)
 
     chain = Block(label="chain")
     P, L, n, s = chain.reals("P L n s")
-    chain.assume(And(s >= 0, P <= -s * L, n <= L), "P = (q - c) . v <= -sin(e) L (block edges), n = |q - c| <= L (block triangle)")
+    chain.assume(And(s >= 0, P <= -s * L, n <= L) if nudge != "chain" else And(P <= -s * L, n <= L),
+                 "P = (q - c) . v <= -sin(e) L (block edges), n = |q - c| <= L (block triangle)" if nudge != "chain" else
+                 "the wrong variant: as block chain, without s = sin(e) >= 0")
     chain.claim(P <= -s * n)
     return [edges, tri, chain]
 
@@ -539,7 +557,7 @@ def _target_below(nudge: bool = False) -> list[Block]:
     return [b]
 
 
-def _approach_progress(nudge: bool = False) -> list[Block]:
+def _approach_progress(nudge: bool | str = False) -> list[Block]:
     """docs/theory.md T9: a robot below the target threshold that steps ``d_max`` along the centre of
     ``Theta_g^att`` brings its squared distance to the target down by at least
     ``kappa = 2 r_r d_max cos(alpha)^2``. Blocks root and estimate: below the threshold the strongest
@@ -551,15 +569,18 @@ def _approach_progress(nudge: bool = False) -> list[Block]:
     ``D^2 - |c + s - g|^2 >= d (2 d_g cos(worst) - d)``. The wrong variant takes any heading whose
     attraction cap is ``d_max`` instead of the centre, and drops ``D >= d_g``."""
     out = []
-    if not nudge:
+    if nudge is not True:
         b = Block(label="root")
         r, R, c, s_, f = b.reals("r R c s f")
         b.assume(And(r > 0, R > 0, s_ >= 0, eq(c * c + s_ * s_, 1)), "r = r_r, R = r_g^safe, (c, s) = (cos alpha, sin alpha)")
-        b.assume(And(f >= 0, eq(f * f, R * R + r * r - 2 * r * R * c)), "f = f(r_g^safe), Eq. 10's root: l_g = d_max + f")
+        b.assume(And(f >= 0, eq(f * f, R * R + r * r - 2 * r * R * c)) if nudge != "root" else eq(f * f, R * R + r * r - 2 * r * R * c),
+                 "f = f(r_g^safe), Eq. 10's root: l_g = d_max + f" if nudge != "root" else "the wrong variant: either root")
         b.claim(f >= r * s_)
         b1 = Block(label="estimate")
         r, d, s_, sk, f, dk, G = b1.reals("r d s sk f dk G")
-        b1.assume(And(r > 0, d > 0, sk >= 0, s_ >= sk), "r = r_r, d = d_max, sk = sin(alpha_k) <= s = sin(alpha), alpha_k <= alpha <= pi/2")
+        b1.assume(And(r > 0, d > 0, sk >= 0, s_ >= sk) if nudge != "estimate" else And(r > 0, d > 0, sk >= 0, s_ >= 0),
+                  "r = r_r, d = d_max, sk = sin(alpha_k) <= s = sin(alpha), alpha_k <= alpha <= pi/2" if nudge != "estimate" else
+                  "the wrong variant: sk = sin(alpha_k) not bounded by s = sin(alpha)")
         b1.assume(f >= r * s_, "f = f(r_g^safe) >= r_r sin(alpha) (block root)")
         b1.assume(dk >= d + f, "below the threshold: the strongest sensor reads less than B_g(l_g), so it is farther than "
                                "l_g = d_max + f (Assumption 3, one target heard)")
@@ -573,7 +594,7 @@ def _approach_progress(nudge: bool = False) -> list[Block]:
               "ck = cos(alpha_k) >= c")
     b2.assume(G >= d, "Eq. 6's root G >= d_max (block estimate); d_g = r_r ck + G")
     dg = r * ck + G
-    if nudge:
+    if nudge is True:
         b2.assume(And(m >= 0, m <= 1, 2 * m * dg >= d),
                   "the wrong variant takes any heading whose attraction cap is d_max (2 d_g cos(worst) >= d_max), not the centre")
     else:
@@ -584,13 +605,13 @@ def _approach_progress(nudge: bool = False) -> list[Block]:
     b3.assume(And(dg3 >= 0, D >= 0, d3 >= 0, m3 >= 0, k >= m3, k <= 1),
               "d_g >= 0, D = the distance to the target, d = the step, k = cos(gamma) of the true target direction >= "
               "m = cos(worst) (eq8.step.worst, block edge)")
-    if not nudge:
+    if nudge is not True:
         b3.assume(D >= dg3, "D >= d_g: Eq. 6 never overestimates a target outside the robot (v1.estimate.outside)")
     b3.claim(D * D - (D * D - 2 * d3 * D * k + d3 * d3) >= d3 * (2 * dg3 * m3 - d3))
     return [*out, b2, b3]
 
 
-def _annulus_keep(nudge: bool = False) -> list[Block]:
+def _annulus_keep(nudge: bool | str = False) -> list[Block]:
     """docs/theory.md T12: a robot in the annulus ``A_g`` (``D <= r_g^encap``) that hears ``g`` alone and
     reads the boundary below its threshold is still within ``r_g^encap`` after a decision that is not
     a fall-back, whatever robots it hears (their certificate only shortens a step). Block attract: on
@@ -601,10 +622,10 @@ def _annulus_keep(nudge: bool = False) -> list[Block]:
     ``d_max`` in any direction stays within ``r_r + 2 d_max + f(r_g^safe) <= r_g^encap``
     (``audit.liveness.annulus``, v5.annulus.exact). The wrong variant also admits the fall-back: a step
     of at most ``d_max`` in any direction from anywhere in the annulus."""
-    b = Block(label="fall-back" if nudge else "attract")
+    b = Block(label="attract")
     D, E, dg, d, k, m = b.reals("D E dg d k m")
     b.assume(And(D > 0, D <= E), "D = the distance to g, positive and in the annulus: D <= E = r_g^encap")
-    if nudge:
+    if nudge is True:
         dm = b.real("dm")
         b.assume(And(dm > 0, k >= -1, k <= 1, d >= 0, d <= dm),
                  "the wrong variant: the fall-back's step, at most d_max = dm along any heading (k = cos(gamma))")
@@ -615,19 +636,22 @@ def _annulus_keep(nudge: bool = False) -> list[Block]:
         b.assume(And(d >= 0, d <= 2 * dg * m),
                  "0 <= d <= 2 d_g cos(worst): the attraction cap, which the certificates' SafeStep only shortens")
     b.claim(D * D - 2 * d * D * k + d * d <= E * E)
-    if nudge:
+    if nudge is True:
         return [b]
     b2 = Block(label="avoid")
     D, E, r, dm, f, d, k = b2.reals("D E r dm f d k")
     b2.assume(And(r > 0, dm > 0, f >= 0, D >= 0), "r = r_r, dm = d_max, f = f(r_g^safe) (Eq. 10's root)")
     b2.assume(D <= r + dm + f, "the threshold fires: some sensor is within l_g = d_max + f of g, so D <= r_r + l_g")
-    b2.assume(E >= r + 2 * dm + f, "audit.liveness.annulus: r_g^encap >= r_r + 2 d_max + f(r_g^safe) (v5.annulus.exact)")
+    if nudge == "avoid":
+        b2.assume(E >= r + dm + f, "the wrong variant: r_g^encap >= r_r + d_max + f(r_g^safe), one d_max short")
+    else:
+        b2.assume(E >= r + 2 * dm + f, "audit.liveness.annulus: r_g^encap >= r_r + 2 d_max + f(r_g^safe) (v5.annulus.exact)")
     b2.assume(And(d >= 0, d <= dm, k >= -1, k <= 1), "a step of at most d_max along any heading (k = cos(gamma))")
     b2.claim(D * D - 2 * d * D * k + d * d <= E * E)
     return [b, b2]
 
 
-def _live_room(nudge: bool = False) -> list[Block]:
+def _live_room(nudge: bool | str = False) -> list[Block]:
     """docs/theory.md R4: where the boundary's band cuts into an annulus, the annulus holds few robots.
     With the target at the origin and the inset arena's two walls at ``x = -a`` and ``y = -a``: block
     span, every robot centre more than ``R1 = r_g^safe`` from the target has its direction ``u`` with
@@ -636,11 +660,12 @@ def _live_room(nudge: bool = False) -> list[Block]:
     R2^2)``, when the annulus is narrow, ``R2 - R1 <= s^2 / R2``. The wrong variant drops that
     condition: in a wide annulus two robots at different radii can stand on nearly one bearing."""
     out = []
-    if not nudge:
+    if nudge is not True:
         b = Block(label="span")
         ux, uy, rho, a, R1 = b.reals("ux uy rho a R1")
-        b.assume(And(eq(ux * ux + uy * uy, 1), R1 > 0, rho > R1, a >= 0),
-                 "u = the direction of a robot centre at distance rho > R1 = r_g^safe from the target; a >= 0")
+        b.assume(And(eq(ux * ux + uy * uy, 1), R1 > 0, rho > R1 if nudge != "span" else rho > 0, a >= 0),
+                 "u = the direction of a robot centre at distance rho > R1 = r_g^safe from the target; a >= 0" if nudge != "span" else
+                 "the wrong variant: the centre at any distance rho > 0, inside r_g^safe too")
         b.assume(And(rho * ux >= -a, rho * uy >= -a), "the centre is in the inset arena: x >= -a, y >= -a")
         b.claim(And(R1 * ux >= -a, R1 * uy >= -a))
         out.append(b)
@@ -649,7 +674,7 @@ def _live_room(nudge: bool = False) -> list[Block]:
     b2.assume(And(k >= -1, k <= 1), "k = u . v, the cosine of the angle between the directions of two robot centres")
     b2.assume(And(R1 > 0, R2 > R1, s_ > 0, p > R1, p <= R2, q > R1, q <= R2, p <= q),
               "their distances p <= q to the target lie in the annulus (R1, R2], R1 = r_g^safe, R2 = r_g^encap; s = r_r^safe")
-    if not nudge:
+    if nudge is not True:
         b2.assume((R2 - R1) * R2 <= s_ * s_, "a narrow annulus: R2 - R1 <= s^2 / R2")
     b2.assume(p * p + q * q - 2 * p * q * k >= s_ * s_,
               "the two centres are at least r_r^safe apart (T1's invariant): |p u - q v|^2 = p^2 + q^2 - 2 p q k")
@@ -657,7 +682,7 @@ def _live_room(nudge: bool = False) -> list[Block]:
     return [*out, b2]
 
 
-def _live_ring(nudge: bool = False) -> list[Block]:
+def _live_ring(nudge: bool | str = False) -> list[Block]:
     """docs/theory.md R5: a state that a rotation about the target maps onto itself stays so under any
     deterministic controller, and a ring of ``k`` robots that does not fit in the annulus never enters it.
 
@@ -681,7 +706,7 @@ def _live_ring(nudge: bool = False) -> list[Block]:
         hx, hy = blk.unit("hx", "hy", "(hx, hy): robot A's heading; A's centre is (ax, ay)")
 
         def image(px: Any, py: Any) -> tuple[Any, Any]:
-            return (w * px + v * py, v * px - w * py) if nudge else turn(w, v, px, py)
+            return (w * px + v * py, v * px - w * py) if nudge is True else turn(w, v, px, py)
 
         return image, (ax, ay, hx, hy, *image(ax, ay), *image(hx, hy))
 
@@ -705,18 +730,19 @@ def _live_ring(nudge: bool = False) -> list[Block]:
     ix, iy = image(ax + D(za) * nax, ay + D(za) * nay)
     jx, jy = image(nax, nay)
     b2.claim(And(eq(bx + D(zb) * nbx, ix), eq(by + D(zb) * nby, iy), eq(nbx, jx), eq(nby, jy)))
-    if nudge:
+    if nudge is True:
         return [b, b2]
     b3 = Block(label="spacing")
     R, c, s_, E = b3.reals("R c s E")
     b3.assume(And(R > 0, s_ > 0, E > 0, c >= -1, c < 1), "R: the ring's radius; s = r_r^safe; E = r_g^encap; c = cos(2 pi / k), k >= 2")
-    b3.assume(2 * R * R * (1 - c) >= s_ * s_, "neighbours on the ring, 2 R sin(pi / k) apart, keep r_r^safe (T1's invariant)")
+    if nudge != "spacing":
+        b3.assume(2 * R * R * (1 - c) >= s_ * s_, "neighbours on the ring, 2 R sin(pi / k) apart, keep r_r^safe (T1's invariant)")
     b3.assume(2 * E * E * c > 2 * E * E - s_ * s_, "the premise fails: c > 1 - s^2 / (2 E^2)")
     b3.claim(R > E)
     return [b, b2, b3]
 
 
-def _walk_progress(nudge: bool = False) -> list[Block]:
+def _walk_progress(nudge: bool | str = False) -> list[Block]:
     """docs/theory.md T10: a robot alone and deep inside the arena walks: its random heading is
     uniform, and its step is ``d_max``. Block reach: ``corrected.target.free_step`` (with
     ``r_g^safe >= r_r``) gives ``beta_g > d_max``. Block approach: a step of ``d_max`` within 60
@@ -727,14 +753,16 @@ def _walk_progress(nudge: bool = False) -> list[Block]:
     heading deviate up to 90 degrees and alpha exceed 60 degrees."""
     b = Block(label="reach")
     r, R, d, c, beta = b.reals("r R d c beta")
-    b.assume(And(r > 0, R >= r, d > 0, c <= 1, beta > 0), "r = r_r, R = the largest r_g^safe >= r_r (model.geometry), d = d_max, c = cos(alpha)")
+    b.assume(And(r > 0, R >= r if nudge != "reach" else R >= 0, d > 0, c <= 1, beta > 0),
+             "r = r_r, R = the largest r_g^safe >= r_r (model.geometry), d = d_max, c = cos(alpha)" if nudge != "reach" else
+             "the wrong variant: R = r_g^safe >= 0, not >= r_r")
     b.assume(beta * beta > (R + d) * (R + d) + r * r - 2 * r * (R + d) * c,
              "corrected.target.free_step: beta_g^2 > T^2 + r_r^2 - 2 r_r T cos(alpha), T = R + d_max")
     b.claim(beta > d)
     b2 = Block(label="approach")
     D, beta2, d2, k = b2.reals("D beta d k")
     b2.assume(And(d2 > 0, beta2 > d2, D >= beta2), "d = d_max < beta = beta_g (block reach), D = the distance to the target >= beta_g")
-    if nudge:
+    if nudge is True:
         b2.assume(And(k >= 0, k <= 1), "the wrong variant: the heading within 90 degrees of the target's direction, k = cos >= 0")
     else:
         b2.assume(And(k * 2 >= 1, k <= 1), "the heading within 60 degrees of the target's direction: k = cos >= 1/2")
@@ -742,7 +770,7 @@ def _walk_progress(nudge: bool = False) -> list[Block]:
     b3 = Block(label="hear")
     r3, R3, D3, beta3, c3, ct = b3.reals("r R D beta c ct")
     b3.assume(And(r3 > 0, R3 >= r3, D3 >= R3, D3 < beta3), "r = r_r, D = the distance to the target, r_g^safe = R >= r_r (T4, model.geometry), D < beta_g")
-    if nudge:
+    if nudge is True:
         b3.assume(And(c3 >= 0, ct >= c3, ct <= 1), "the wrong variant: alpha up to 90 degrees, cos(tau) >= cos(alpha) >= 0")
     else:
         b3.assume(And(c3 * 2 >= 1, ct >= c3, ct <= 1),

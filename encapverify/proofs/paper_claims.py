@@ -243,7 +243,7 @@ def _eq12_corner(obtuse: bool = False, nudge: bool = False) -> list[Block]:
     return [b]
 
 
-def _eq8_step(worst_case: bool = True, nudge: bool = False) -> list[Block]:
+def _eq8_step(worst_case: bool = True, nudge: bool | str = False) -> list[Block]:
     if not worst_case:
         b = Block()
         c1, s1, c2, s2 = _half_gaps(b)
@@ -262,14 +262,18 @@ def _eq8_step(worst_case: bool = True, nudge: bool = False) -> list[Block]:
     b.assume(And(p1 >= 0, p2 >= 0, q1 <= q2),
              "theta in Theta_g^att: both edges within pi/2 of the heading, e1 clockwise of e2 (eq9.attraction, eq9.maximal)")
     w = b.unit("wx", "wy", "w = the target's direction")
-    b.assume(_in_arc((p1, q1), (p2, q2), w), "w in the wedge")
+    if nudge == "edge":   # the arc's first two conditions alone also hold on the opposite arc
+        b.assume(And(p1 * w[1] - q1 * w[0] >= 0, w[0] * q2 - w[1] * p2 >= 0),
+                 "the wrong variant: w counter-clockwise of e1 and clockwise of e2, without w . (e1 + e2) >= 0")
+    else:
+        b.assume(_in_arc((p1, q1), (p2, q2), w), "w in the wedge")
     b.claim(Or(w[0] >= p1, w[0] >= p2))
     b2 = Block(label="step")
     k, m, D, dg, d = b2.reals("k m D dg d")
     b2.assume(And(m >= 0, k >= m), "k = cos(gamma_g) >= m = the smaller edge cosine >= 0 (block edge)")
     b2.assume(And(dg >= 0, dg <= D), "d_g = the estimate of ||c_g - c_r||, never above it (Lemma V.1)")
-    kk = 2 + b2.real("eps") if nudge else num(2)
-    if nudge:
+    kk = 2 + b2.real("eps") if nudge is True else num(2)
+    if nudge is True:
         b2.assume(Term("eps") > 0, "the wrong variant allows (2 + eps) d_g m")
     b2.assume(And(d >= 0, d <= kk * dg * m), "0 <= d <= 2 d_g m: the worst case over the wedge")
     b2.claim(d * d - 2 * d * D * k <= 0)

@@ -211,3 +211,29 @@ def script(header: Iterable[str], blocks: list[Block]) -> str:
             parts.append("(reset)\n")
         parts.append(b.text())
     return "".join(parts)
+
+
+def nudged(build: Callable[..., list[Block]], *labels: str) -> list[Block]:
+    """The blocks ``labels`` of an obligation, each as ``build(nudge=label)`` builds it: wrong
+    with that block's own step nudged, so that every block of a proved claim has a wrong variant
+    z3 refutes, not only the block its main wrong variant nudges."""
+    out = [b for label in labels for b in build(nudge=label) if b.label == label]
+    assert [b.label for b in out] == list(labels), (labels, [b.label for b in out])
+    return out
+
+
+def only(blocks: list[Block], *labels: str) -> list[Block]:
+    """The blocks of ``blocks`` labelled one of ``labels``: a wrong variant's nudged blocks without
+    the unchanged ones its builder returns beside them."""
+    return [b for b in blocks if b.label in labels]
+
+
+def dropped(blocks: list[Block], label: str, hint: str) -> list[Block]:
+    """Block ``label`` of ``blocks`` without the one hypothesis whose reason starts with ``hint``:
+    a wrong variant showing that the block's claim needs that step (z3 refutes it)."""
+    block = next(b for b in blocks if b.label == label)
+    hits = [i for i, (_t, why) in enumerate(block.hyps) if why.startswith(hint)]
+    assert len(hits) == 1, (label, hint, hits)
+    wrong = Block(label=label, logic=block.logic, decls=list(block.decls), funs=list(block.funs),
+                  hyps=[h for i, h in enumerate(block.hyps) if i != hits[0]], claim_term=block.claim_term)
+    return [wrong]
