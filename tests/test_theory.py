@@ -840,3 +840,27 @@ def test_an_open_conclusion_asks_the_premises_of_the_theorems_it_rests_on(tmp_pa
     for name in ("deadlock", "liveness"):
         assert scoped(res, [name]).scope_verdict == Verdict.VIOLATED, name
     assert scoped(check_params(P.load(CORRECTED), theory="corrected"), ["deadlock"]).scope_verdict == Verdict.UNKNOWN
+
+
+def test_every_link_is_named_in_its_own_theorems_section() -> None:
+    """A conclusion's links appear in the section of docs/theory.md its text cites (``docs/theory.md T7``),
+    not only somewhere in the page: T7, T8, T13 and T14 declared ``v1.reading`` and ``cert.arc``, T9
+    ``wall.chord`` and T15 ``cert.arc`` without naming them in their proofs."""
+    import re
+
+    text = (proofs.default_dir().parent / "docs" / "theory.md").read_text()
+    heads = list(re.finditer(r"^### (T\d+)\. ", text, re.M))
+    sections = {}
+    for m in heads:
+        end = text.find("\n### ", m.end())
+        sections[m.group(1)] = text[m.start(): end if end >= 0 else len(text)]
+    checked = 0
+    for c in theory.CONCLUSIONS:
+        cited = re.findall(r"docs/theory\.md (T\d+)", c.what)
+        if not cited:
+            assert c.open, c.id   # the open conclusions' links are named in "Open links"
+            continue
+        body = "".join(sections[t] for t in cited)
+        assert [link for link in c.links if f"`{link}`" not in body] == [], c.id
+        checked += 1
+    assert checked >= 14
