@@ -119,6 +119,18 @@ def test_every_format_reports_both_verdicts(fmt: str) -> None:
         assert "audit.liveness.annulus.t1" in out
 
 
+def test_an_audit_verdict_says_what_it_counts() -> None:
+    """With --audit the file's verdict counts the audit's corrected premises, so it can be violated while
+    the paper's premises hold: the theory line says so first, naming the audit premises that decide it
+    (it read "violated (18 holds, 1 violated)" then "holds under the paper's premises")."""
+    code, out = run("check", str(REFERENCE), "--audit", "--brief")
+    assert code == 1
+    line = out.splitlines()[1].strip()
+    assert line.startswith("violated with --audit's corrected premises (audit.liveness.annulus.t1); holds under the paper's premises")
+    code, out = run("check", str(REFERENCE), "--brief")
+    assert code == 0 and "--audit" not in out.splitlines()[1]
+
+
 def _grid_run(k: int, rule: str, steps: int):
     import numpy as np
 
