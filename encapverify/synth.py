@@ -238,6 +238,23 @@ def _size(*values: Fraction) -> Fraction:
     return max((abs(v) for v in values), default=Fraction(0)) or Fraction(1)
 
 
+def _shortest_decimal(good: Fraction, bad: Fraction) -> Fraction:
+    """The decimal with the fewest places from ``good`` (included) towards ``bad`` (excluded), the
+    one nearest ``bad`` among those: where a search's bracket closes, the value a user would write."""
+    n = _places(_size(good, bad)) - 2   # a unit above both: no multiple of it lies between them but 0
+    while True:
+        n += 1
+        unit = Fraction(10) ** -n
+        if good < bad:
+            cand = math.ceil(bad / unit) * unit - unit      # the largest multiple of unit below bad
+            if cand >= good:
+                return cand
+        else:
+            cand = math.floor(bad / unit) * unit + unit       # the smallest multiple of unit above bad
+            if cand <= good:
+                return cand
+
+
 def _places(tol: Fraction) -> int:
     """The fewest decimal places whose unit is at most ``tol`` (negative: whole tens, hundreds, ...)."""
     n = 1 - len(str(tol.numerator // tol.denominator)) if tol >= 1 else 0
@@ -535,6 +552,12 @@ def _synthesize(oracle: Oracle, params: Params, free: list[str], objective: str,
     exact = _exact_boundary(good_p, k, good, bad, failing, free)
     if exact is None:
         lo, hi = sorted((good, bad))
+        # the decimal with the fewest places between the two ends (the bad end excluded), when it holds:
+        # a model.geometry width of 12.14 was written 12.140000000008512870408594608306884765625
+        short = _shortest_decimal(good, bad)
+        q = feasible(short) if short != good else None
+        if q is not None:
+            good, good_p = short, q
         return SynthResult(objective, sense, good_p, good, f"in [{fmt(lo)}, {fmt(hi)}] (no closed form for the binding premise)",
                            float(good), None, tuple(failing), "", tuple((x.path, x.get(good_p)) for x in keys), False, oracle.calls)
     root, cond = exact

@@ -338,3 +338,24 @@ def test_places_is_the_coarsest_decimal_unit_within_a_tolerance() -> None:
                    (Fraction(10**8), -8), (Fraction(10**8 - 1), -7)]:
         assert synth._places(tol) == n
         assert Fraction(10) ** -n <= tol < Fraction(10) ** (1 - n)
+
+
+def test_an_optimum_without_a_closed_form_is_written_as_the_shortest_decimal_that_holds(ref) -> None:
+    """model.geometry has no closed form, so the least width of the reference's room is bracketed by bisection;
+    the value written is the decimal with the fewest places in the bracket that holds, 12.14 (the target's
+    annulus, 2.14 about x = 10, must lie inside), not the bracket's end 12.140000000008512870408594608306884765625."""
+    res = synth.synthesize(ref, ["environment.width"], "environment.width", "minimize", timeout=1.0)
+    assert res.value == Fraction(1214, 100) and res.attained is None and "no closed form" in res.optimum
+    assert holds(res.params)
+    k = synth.key(ref, "environment.width")
+    assert not holds(k.set(res.params, res.value - Fraction(1, 10**6)))
+
+
+@pytest.mark.parametrize("good,bad,short", [("12.1400000000085", "12.1399999999994", "12.14"), ("12.2", "12.13", "12.2"),
+                                            ("2.18991642838502", "2.18991642838510", "2.18991642838509"), ("-5", "-7", "-6"),
+                                            ("3", "3.000000000001", "3"), ("0.000000000001", "0.000000000002", "0.000000000001")])
+def test_the_shortest_decimal_of_a_bracket(good: str, bad: str, short: str) -> None:
+    g, b = Fraction(good), Fraction(bad)
+    got = synth._shortest_decimal(g, b)
+    assert got == Fraction(short)
+    assert min(g, b) <= got <= max(g, b) and got != b
