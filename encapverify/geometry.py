@@ -87,10 +87,13 @@ def polygon_repair(vertices: tuple[Point, ...]) -> str:
     reverse a clockwise list, else list a convex polygon counter-clockwise."""
     n = len(vertices)
     if n >= 3:
+        vs, _ = scaled(vertices)
+        if all(_turn(vs, i)[0] == 0 for i in range(n)):   # repeated vertices of a triangle included
+            return ("the vertices of environment.vertices all lie on one line, so they enclose no area: list the "
+                    "vertices of a convex polygon counter-clockwise, three of them not on one line")
         i = _repeated(vertices)
         if i is not None:
             return f"remove vertex {(i + 1) % n} of environment.vertices: it repeats vertex {i}"
-        vs, _ = scaled(vertices)
         for i in range(n):
             if _turn(vs, i) == (0, True):
                 return (f"remove vertex {i} of environment.vertices: it lies on the segment from vertex {(i - 1) % n} "

@@ -279,6 +279,10 @@ def _polygon(reference_text: str, vertices: str) -> str:
                                   f'shape = "polygon"\nvertices = {vertices}')
 
 
+_NO_AREA = ("the vertices of environment.vertices all lie on one line, so they enclose no area: list the "
+            "vertices of a convex polygon counter-clockwise, three of them not on one line")
+
+
 @pytest.mark.parametrize(("vertices", "repair", "fixed"), [
     ("[[0.0, 0.0], [10.0, 0.0], [20.0, 0.0], [20.0, 20.0], [0.0, 20.0]]",
      "remove vertex 1 of environment.vertices: it lies on the segment from vertex 0 to vertex 2, so the polygon is the same without it",
@@ -289,7 +293,11 @@ def _polygon(reference_text: str, vertices: str) -> str:
      "remove vertex 0 of environment.vertices: it repeats vertex 4", "[[20.0, 0.0], [20.0, 20.0], [0.0, 20.0], [0.0, 0.0]]"),
     ("[[0.0, 0.0], [20.0, 0.0], [10.0, 10.0], [20.0, 20.0], [0.0, 20.0]]",
      "list the vertices of a convex polygon counter-clockwise", None),
-], ids=["collinear", "repeated", "closed", "concave"])
+    # no vertex to remove: what is left would be refused too (it was "remove vertex 1", then "has 2 entries")
+    ("[[0.0, 0.0], [20.0, 0.0], [40.0, 0.0]]", _NO_AREA, None),
+    ("[[0.0, 0.0], [20.0, 0.0], [20.0, 0.0]]", _NO_AREA, None),
+    ("[[0.0, 0.0], [10.0, 0.0], [20.0, 0.0], [30.0, 0.0]]", _NO_AREA, None),
+], ids=["collinear", "repeated", "closed", "concave", "flat", "flat-repeated", "flat-four"])
 def test_a_polygon_repair_names_the_vertex_to_remove(reference_text: str, vertices: str, repair: str, fixed: str | None) -> None:
     """A vertex on the segment between its neighbours, or one repeating its predecessor, is named in the
     repair, and the list without it holds; a concave list gets the general repair."""
