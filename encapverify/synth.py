@@ -241,6 +241,8 @@ def _size(*values: Fraction) -> Fraction:
 def _shortest_decimal(good: Fraction, bad: Fraction) -> Fraction:
     """The decimal with the fewest places from ``good`` (included) towards ``bad`` (excluded), the
     one nearest ``bad`` among those: where a search's bracket closes, the value a user would write."""
+    if good == bad:
+        return good
     n = _places(_size(good, bad)) - 2   # a unit above both: no multiple of it lies between them but 0
     while True:
         n += 1
@@ -511,7 +513,8 @@ def _synthesize(oracle: Oracle, params: Params, free: list[str], objective: str,
     top = NUMBER_RANGE[1] if k.maximum is None else min(k.maximum, NUMBER_RANGE[1])
     # a positive length or strength shrinks at most to the smallest number a parameter file takes
     bottom = max(k.minimum, NUMBER_RANGE[0]) if not k.integer and k.minimum >= 0 else None
-    for _ in range(60):
+    # doubling from a step relative to the start reaches the largest number a file takes from the smallest
+    for _ in range(math.ceil(math.log2(NUMBER_RANGE[1] / NUMBER_RANGE[0])) + 8):
         cand = good + direction * step
         if direction > 0 and cand > top:
             cand = top  # the largest number a parameter file takes
@@ -593,7 +596,7 @@ def _just_inside(oracle: Oracle, k: Key, p: Params, root: Any, direction: int) -
     for places in range(first, first + 30):
         v = round_inside(approx, places, "down" if direction > 0 else "up")
         if (v - approx) * direction >= 0:  # rounding hit the optimum itself: step inside
-            v -= direction * Fraction(1, 10**places)
+            v -= direction * Fraction(10) ** -places
         q = _valid(k, p, v)
         if q is not None and oracle.holds(q):
             return v, q

@@ -359,3 +359,38 @@ def test_the_shortest_decimal_of_a_bracket(good: str, bad: str, short: str) -> N
     got = synth._shortest_decimal(g, b)
     assert got == Fraction(short)
     assert min(g, b) <= got <= max(g, b) and got != b
+
+
+class _AtMost(_Above):
+    """Holds exactly when the key is at most ``bound`` (strictly below it when ``strict``)."""
+
+    def __init__(self, path: str, bound: Fraction, strict: bool = False) -> None:
+        super().__init__(path, bound)
+        self.strict = strict
+
+    def holds(self, p) -> bool:
+        self.calls += 1
+        v = synth.key(p, self.path).get(p)
+        return v < self.bound if self.strict else v <= self.bound
+
+
+def test_a_search_from_the_smallest_number_a_file_takes_reaches_a_far_optimum(ref) -> None:
+    """The first step is relative to the start, so from 1e-12 the doubling must reach 10^12: 60 doublings
+    reached 1.4e5 and reported a bound of 7e5 as unbounded."""
+    path = "target_defaults.r_encap"
+    k = synth.key(ref, path)
+    start = k.set(ref, Fraction(1, 10**12))
+    res = synth._synthesize(_AtMost(path, Fraction(7 * 10**5)), start, [path], path, "maximize", Fraction(1, 10**9))
+    assert not res.unbounded and res.value == Fraction(7 * 10**5), res.optimum
+
+
+def test_just_inside_a_large_strict_optimum_steps_by_a_whole_unit(ref) -> None:
+    """At 1.55e10 the tolerance rounds to tens; a value that rounds onto a strict optimum steps inside by 10
+    (Fraction(1, 10**-1) raised TypeError, an internal error of synth)."""
+    import sympy as sp
+
+    path = "robot.beta"
+    k = synth.key(ref, path)
+    bound = Fraction(155 * 10**8)
+    best, q = synth._just_inside(_AtMost(path, bound, strict=True), k, ref, sp.Integer(155 * 10**8), 1)
+    assert best == bound - 10 and k.get(q) == best
