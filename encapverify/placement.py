@@ -77,8 +77,8 @@ class LatticePoints(Sequence[tuple[Fraction, Fraction]]):
 def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: int) -> tuple[LatticePoints, int, bool] | None:
     """Up to ``need`` lattice points in the safe region, each checked exactly, how many points
     pass the float screen in all (an estimate of the room, for the margin only), and whether the
-    lattice was clipped to a window of :data:`MAX_CANDIDATES` points about the region's centre
-    (a room too large to screen whole: the room counted is then a lower bound).
+    lattice was clipped to windows of :data:`MAX_CANDIDATES` points (a room too large to screen
+    whole: the room counted, the best window's, is then a lower bound).
 
     Exact arithmetic is done in integers: every length involved is a multiple of ``1/D``."""
     env = params.environment
@@ -103,22 +103,23 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
     ny = (YMAX - YMIN - 2 * RE) // H + 1 if YMAX - YMIN >= 2 * RE else 0
     nx = (XMAX - XMIN - 2 * RE) // (2 * S2) + 1 if XMAX - XMIN >= 2 * RE else 0
     X0, Y0 = XMIN + RE, YMIN + RE
-    i0 = j0 = 0
     clipped = nx * ny > MAX_CANDIDATES
+    windows = [(0, 0, nx, ny)]
     if clipped:
-        # a window of the lattice suffices for a witness (its points are checked exactly all the
-        # same), centred on a point of the region: the centre of a rectangle or a disk, the mean
-        # of a convex polygon's vertices (a window at the bounding box's corner misses a large disk)
+        # a window of the lattice suffices for a witness (its points are checked exactly all the same);
+        # windows about a point of the region first (the centre of a rectangle or a disk, a polygon's
+        # centroid), then half-way from it to each corner of the bounding box, then at its lower left:
+        # a window at the corner alone misses a large disk, one at the centre a large target there
         wx = min(nx, max(math.isqrt(MAX_CANDIDATES), MAX_CANDIDATES // ny))
         wy = min(ny, MAX_CANDIDATES // wx)
-        PX = sum(I(v[0]) for v in corners) // len(corners) if env.shape == "polygon" else (XMIN + XMAX) // 2
-        PY = sum(I(v[1]) for v in corners) // len(corners) if env.shape == "polygon" else (YMIN + YMAX) // 2
-        i0 = min(max(0, (PX - X0) // (2 * S2) - wx // 2), nx - wx)
-        j0 = min(max(0, (PY - Y0) // H - wy // 2), ny - wy)
-        nx, ny = wx, wy
+        PX, PY = _centre(env.shape, corners, I, (XMIN, YMIN, XMAX, YMAX))
+
+        def about(X: int, Y: int) -> tuple[int, int, int, int]:
+            return (min(max(0, (X - X0) // (2 * S2) - wx // 2), nx - wx), min(max(0, (Y - Y0) // H - wy // 2), ny - wy), wx, wy)
+
+        windows = list(dict.fromkeys([about(PX, PY), *(about((PX + cx) // 2, (PY + cy) // 2) for cx in (XMIN, XMAX)
+                                                        for cy in (YMIN, YMAX)), (0, 0, wx, wy)]))
     per_test = (len(corners) if env.shape == "polygon" else 1) + len(params.targets)
-    if (ny + min(need, nx * ny)) * per_test > MAX_LATTICE_WORK:
-        return None
     # correctly rounded, as float() of the fractions would be
     fs, fh, fr, fx0, fy0 = 2 * S2 / D, H / D, RE / D, X0 / D, Y0 / D
     exact_targets = [(I(t.center[0]), I(t.center[1]), I(t.r_safe) ** 2) for t in params.targets]
@@ -133,41 +134,73 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
         def inside(X: int, Y: int) -> bool:
             return geometry.clearance_at_least(env, (Fraction(X, D), Fraction(Y, D)), r_e)
 
-    # a float screen row by row: the safe region cuts each row to an interval of columns and
-    # each target removes an open interval from it; only the points that pass are tested exactly
-    out: list[tuple[int, int]] = []
-    screened = 0
     row_span = _row_screen(env, fr)
     floats = [(cx / D, cy / D, float(t.r_safe) ** 2 * (1 - 1e-12)) for (cx, cy, _), t in zip(exact_targets, params.targets, strict=True)]
-    for j in range(j0, j0 + ny):
-        fy = fy0 + j * fh
-        span = row_span(fy)
-        if span is None:
-            continue
-        o = 0.5 if shifted and j % 2 else 0.0
-        first = max(i0, math.ceil((span[0] - fx0) / fs - o))
-        last = min(i0 + nx - 1, math.floor((span[1] - fx0) / fs - o))
-        if first > last:
-            continue
-        cuts = []
-        for cx, cy, r2 in floats:
-            dy2 = (fy - cy) ** 2
-            if dy2 < r2:
-                w = math.sqrt(r2 - dy2)
-                a = math.floor((cx - w - fx0) / fs - o) + 1
-                b = math.ceil((cx + w - fx0) / fs - o) - 1
-                if a <= b and b >= first and a <= last:
-                    cuts.append((max(a, first), min(b, last)))
-        runs = _subtract(first, last, cuts)
-        screened += sum(b - a + 1 for a, b in runs)
-        for a, b in runs:
-            for i in range(a, b + 1):
-                if len(out) >= need:
-                    break
-                X, Y = X0 + (2 * i + (1 if o else 0)) * S2, Y0 + j * H
-                if inside(X, Y) and all((X - cx) ** 2 + (Y - cy) ** 2 >= r2 for cx, cy, r2 in exact_targets):
-                    out.append((X, Y))
-    return LatticePoints(out, D), screened, clipped
+
+    def scan(i0: int, j0: int, wx: int, wy: int) -> tuple[list[tuple[int, int]], int]:
+        """Up to ``need`` points of the window's columns ``i0 ..`` and rows ``j0 ..``, and how many pass
+        the float screen: the safe region cuts each row to an interval of columns and each target
+        removes an open interval from it; only the points that pass are tested exactly."""
+        out: list[tuple[int, int]] = []
+        screened = 0
+        for j in range(j0, j0 + wy):
+            fy = fy0 + j * fh
+            span = row_span(fy)
+            if span is None:
+                continue
+            o = 0.5 if shifted and j % 2 else 0.0
+            first = max(i0, math.ceil((span[0] - fx0) / fs - o))
+            last = min(i0 + wx - 1, math.floor((span[1] - fx0) / fs - o))
+            if first > last:
+                continue
+            cuts = []
+            for cx, cy, r2 in floats:
+                dy2 = (fy - cy) ** 2
+                if dy2 < r2:
+                    w = math.sqrt(r2 - dy2)
+                    a = math.floor((cx - w - fx0) / fs - o) + 1
+                    b = math.ceil((cx + w - fx0) / fs - o) - 1
+                    if a <= b and b >= first and a <= last:
+                        cuts.append((max(a, first), min(b, last)))
+            runs = _subtract(first, last, cuts)
+            screened += sum(b - a + 1 for a, b in runs)
+            for a, b in runs:
+                for i in range(a, b + 1):
+                    if len(out) >= need:
+                        break
+                    X, Y = X0 + (2 * i + (1 if o else 0)) * S2, Y0 + j * H
+                    if inside(X, Y) and all((X - cx) ** 2 + (Y - cy) ** 2 >= r2 for cx, cy, r2 in exact_targets):
+                        out.append((X, Y))
+        return out, screened
+
+    best: tuple[list[tuple[int, int]], int] | None = None
+    work = 0
+    for window in windows:
+        work += (window[3] + min(need, window[2] * window[3])) * per_test
+        if work > MAX_LATTICE_WORK:
+            break
+        got = scan(*window)
+        if best is None or len(got[0]) > len(best[0]):
+            best = got
+        if len(got[0]) >= need:
+            break
+    if best is None:
+        return None
+    return LatticePoints(best[0], D), best[1], clipped
+
+
+def _centre(shape: str, corners: Sequence[tuple[Fraction, Fraction]], units: Callable[[Fraction], int],
+            box: tuple[int, int, int, int]) -> tuple[int, int]:
+    """A point inside the region, in the lattice's integer units: a convex polygon's centroid (its
+    area's, which a cluster of vertices does not pull aside), else the bounding box's centre."""
+    if shape != "polygon":
+        return (box[0] + box[2]) // 2, (box[1] + box[3]) // 2
+    vs = [(units(x), units(y)) for x, y in corners]
+    cross = [vs[k][0] * vs[(k + 1) % len(vs)][1] - vs[(k + 1) % len(vs)][0] * vs[k][1] for k in range(len(vs))]
+    area6 = 3 * sum(cross)
+    cx = sum((vs[k][0] + vs[(k + 1) % len(vs)][0]) * cross[k] for k in range(len(vs)))
+    cy = sum((vs[k][1] + vs[(k + 1) % len(vs)][1]) * cross[k] for k in range(len(vs)))
+    return cx // area6, cy // area6
 
 
 def _subtract(first: int, last: int, cuts: list[tuple[int, int]]) -> list[tuple[int, int]]:

@@ -168,3 +168,29 @@ def test_a_long_thin_room_gets_a_window_as_long_as_it_needs() -> None:
     assert got.verdict == Verdict.HOLDS, got
     assert len(got.points) == p.swarm.count
     _witness_is_exact(p, got.points)
+
+
+def test_a_window_about_the_centre_that_a_target_fills_gives_way_to_the_next() -> None:
+    """A 3000 x 3000 room whose target at the centre keeps r_g^safe = 1900: the window about the centre lies
+    inside the target's disk and places nobody (the check was unknown there), so the next windows, half-way to
+    the corners, are searched."""
+    from tests.conftest import EXAMPLES
+
+    text = (EXAMPLES / "reference.toml").read_text()
+    for old, new in [("width = 20.0\nheight = 20.0", "width = 3000.0\nheight = 3000.0"), ("center = [10.0, 10.0]", "center = [1500.0, 1500.0]"),
+                     ("r_safe = 2.0 ", "r_safe = 1900.0 "), ("r_encap = 2.14", "r_encap = 1901.0")]:
+        assert old in text
+        text = text.replace(old, new)
+    p = params.loads(text, "held.toml")
+    got = placement.place(p)
+    assert got.verdict == Verdict.HOLDS, got
+    _witness_is_exact(p, got.points)
+
+
+def test_the_centre_of_a_polygon_is_its_areas_centroid() -> None:
+    """A thin triangle with 400 extra vertices on a tiny arc at its tip: the vertices' mean lies at the tip,
+    where a window finds little room; the area's centroid is a third of the way from the base's midpoint."""
+    tip = [(F(10**6) + F(k, 10**4), F(k * k, 10**8)) for k in range(400)]
+    corners = [(F(0), F(0)), *tip, (F(0), F(1000))]
+    cx, cy = placement._centre("polygon", corners, lambda q: int(q * 10**8), (0, 0, 0, 0))
+    assert abs(F(cx, 10**8) - F(10**6, 3)) < 1 and abs(F(cy, 10**8) - F(1000, 3)) < 1
