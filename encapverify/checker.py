@@ -249,11 +249,18 @@ def closer_text(d2: Fraction, limit: Fraction) -> str:
     a, b = math.isqrt(d2.numerator), math.isqrt(d2.denominator)
     if a * a == d2.numerator and b * b == d2.denominator:
         return fmt(Fraction(a, b))
-    for digits in range(5, 18):
-        text = f"{math.sqrt(float(d2)):.{digits}g}"
+    import decimal
+
+    for digits in (*range(5, 18), 25, 40, 60, 100, 200):
+        with decimal.localcontext() as ctx:
+            ctx.prec = digits
+            text = str((decimal.Decimal(d2.numerator) / decimal.Decimal(d2.denominator)).sqrt())
+        if "." in text and "E" not in text:
+            text = text.rstrip("0").rstrip(".")
+        text = text.replace("E", "e")
         if Fraction(text) < limit:
-            break
-    return text
+            return text
+    return f"less than {fmt(limit)} by under 10^-200 of it"
 
 
 def _shown(x: float, digits: int = 5) -> str:
@@ -1641,7 +1648,7 @@ class _Context:
             fewer = (f", or use at most {most} robot{'s' if most > 1 else ''} (swarm.count)" if most >= need else
                      f"; fewer robots will not do, the targets need {need}")
             floor = 2 * self.robot.radius   # model.geometry: r_r^safe >= 2 r_r
-            closer_text = (f", or lower robot.r_safe to at most {fmt(closer)} (2 r_encap sin(pi/{n}), rounded down)"
+            spacing_text = (f", or lower robot.r_safe to at most {fmt(closer)} (2 r_encap sin(pi/{n}), rounded down)"
                            if closer >= floor else
                            f" (lowering robot.r_safe will not do: 2 r_encap sin(pi/{n}) = {fmt(closer)} is below "
                            f"2 r_r = {fmt(floor)}, which model.geometry asks of it)")
@@ -1649,7 +1656,7 @@ class _Context:
                     f"robots r_r^safe apart; started evenly spaced on a wider circle about it, they can stay out of its annulus "
                     f"for good (shown for deterministic rules in a disk centred on a lone target, a choice elsewhere: "
                     f"docs/theory.md R5); raise r_encap to at least {fmt(wider)} (r_r^safe / (2 sin(pi/{n})), "
-                    f"rounded up){closer_text}{fewer}")
+                    f"rounded up){spacing_text}{fewer}")
 
         return self.decide(
             cid, ("sym", "cos_n"), decl.tree(), self.env(rs, E).with_values(cos_n=exact.cos_of(Fraction(2, n))),

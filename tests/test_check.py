@@ -398,7 +398,9 @@ def test_a_to_x_or_less_repair_names_a_value_that_holds(value: str) -> None:
 
 @pytest.mark.parametrize("second,shown", [("[2.0, 3.2999999999, 0.0]", "1.2999999999"),      # rational: exactly
                                           ("[3.0, 3.0, 0.0]", "1.4142"),                      # sqrt(2): five digits
-                                          ("[2.919238815542512, 2.9192388155425, 0.0]", None)])
+                                          ("[2.919238815542512, 2.9192388155425, 0.0]", None),
+                                          # beyond a double's digits: 1.29999999999999999999... apart
+                                          ("[3.29999999999999999999, 2.000000000001, 0.0]", "1.29999999999999999999")])
 def test_an_initial_clearance_message_shows_a_distance_below_the_bound(second: str, shown: str | None) -> None:
     """Two robots 1.2999999999 apart read "1.3 apart, closer than r_r^safe = 1.3": a distance is
     shown exactly when it is rational, else with as many digits as keep it visibly below the bound
