@@ -131,6 +131,23 @@ def test_an_audit_verdict_says_what_it_counts() -> None:
     assert code == 0 and "--audit" not in out.splitlines()[1]
 
 
+def test_an_audit_verdict_names_only_the_audit_checks_worse_than_the_papers() -> None:
+    """With the paper's premises unknown, an audit check that holds does not decide the verdict and is not
+    named (every audit check that was not unknown was listed)."""
+    import dataclasses
+
+    from encapverify.commands.check import theory_line
+
+    res = check_params(P.load(REFERENCE), audit=True)
+    held = next(c for c in res.audit if c.verdict == Verdict.HOLDS)
+    broke = next(c for c in res.audit if c.verdict == Verdict.VIOLATED)
+    fake = dataclasses.replace(res, verdict=Verdict.VIOLATED, audit=(held, broke),
+                               verdicts=(("paper", Verdict.UNKNOWN), ("corrected", Verdict.VIOLATED)))
+    line = theory_line(fake)
+    assert line.startswith(f"violated with --audit's corrected premises ({broke.id}); unknown under the paper's premises"), line
+    assert held.id not in line.split(";")[0]
+
+
 def _grid_run(k: int, rule: str, steps: int):
     import numpy as np
 
