@@ -88,7 +88,8 @@ def polygon_repair(vertices: tuple[Point, ...]) -> str:
     n = len(vertices)
     if n >= 3:
         vs, _ = scaled(vertices)
-        if all(_turn(vs, i)[0] == 0 for i in range(n)):   # repeated vertices of a triangle included
+        distinct = [v for k, v in enumerate(vs) if v != vs[k - 1]] or vs[:1]   # repeats dropped, as the repair below would
+        if len(distinct) < 3 or all(_turn(distinct, i)[0] == 0 for i in range(len(distinct))):
             return ("the vertices of environment.vertices all lie on one line, so they enclose no area: list the "
                     "vertices of a convex polygon counter-clockwise, three of them not on one line")
         i = _repeated(vertices)

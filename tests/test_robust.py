@@ -297,7 +297,10 @@ _NO_AREA = ("the vertices of environment.vertices all lie on one line, so they e
     ("[[0.0, 0.0], [20.0, 0.0], [40.0, 0.0]]", _NO_AREA, None),
     ("[[0.0, 0.0], [20.0, 0.0], [20.0, 0.0]]", _NO_AREA, None),
     ("[[0.0, 0.0], [10.0, 0.0], [20.0, 0.0], [30.0, 0.0]]", _NO_AREA, None),
-], ids=["collinear", "repeated", "closed", "concave", "flat", "flat-repeated", "flat-four"])
+    # every vertex doubled: every turn is 0, but the polygon has area, and the repeats are what to remove
+    ("[[0.0, 0.0], [0.0, 0.0], [20.0, 0.0], [20.0, 0.0], [0.0, 20.0], [0.0, 20.0]]",
+     "remove vertex 1 of environment.vertices: it repeats vertex 0", None),
+], ids=["collinear", "repeated", "closed", "concave", "flat", "flat-repeated", "flat-four", "doubled"])
 def test_a_polygon_repair_names_the_vertex_to_remove(reference_text: str, vertices: str, repair: str, fixed: str | None) -> None:
     """A vertex on the segment between its neighbours, or one repeating its predecessor, is named in the
     repair, and the list without it holds; a concave list gets the general repair."""
