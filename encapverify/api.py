@@ -127,7 +127,9 @@ def _params(source: Any) -> Params:
     if isinstance(source, Params):
         return source
     if isinstance(source, str | os.PathLike):
-        return load(source)
+        from encapverify import params
+
+        return params.load(_path("source", source))
     raise UsageError(f"expected a parameter file's path or Params, got {type(source).__name__}")
 
 

@@ -45,6 +45,13 @@ def test_check_equals_the_command_line_json() -> None:
     assert [mine] == cli["files"]
 
 
+class _BytesPath:
+    """A path-like object whose path is bytes, which the API takes only as text."""
+
+    def __fspath__(self) -> bytes:
+        return b"reference.toml"
+
+
 def test_check_accepts_loaded_params_and_selects_the_theory() -> None:
     prm = ev.load(REF)
     paper, corrected = ev.check(prm), ev.check(prm, theory="corrected")
@@ -57,6 +64,8 @@ def test_check_accepts_loaded_params_and_selects_the_theory() -> None:
             ev.check(bad)
     with pytest.raises(ev.UsageError, match="path or Params"):
         ev.bounds(42)
+    with pytest.raises(ev.UsageError, match="source must be a str or a path"):
+        ev.check(_BytesPath())
     with pytest.raises(ev.UsageError, match="out must be a str or a path, got None"):
         ev.report(REF, None)
     with pytest.raises(ev.UsageError, match="theory must be one of paper, corrected"):
