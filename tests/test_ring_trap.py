@@ -60,8 +60,10 @@ def test_the_ring_meets_every_premise_liveness_declares_but_the_ring_premise_and
     assert found.values == (("n", "14"), ("ring", f"{room:.5f}")) and math.floor(room) == 10
     assert found.margin == pytest.approx(room - 14)
     assert found.repair is not None and "has room for 10 of the swarm's 14 robots" in found.repair
-    assert ("raise r_encap to at least 2.92108 (r_r^safe / (2 sin(pi/14)), rounded up), or lower robot.r_safe to at most "
-            "0.97909 (2 r_encap sin(pi/14), rounded down), or use at most 10 robots (swarm.count)") in found.repair
+    # the spacing that would fit 14, 2 r_encap sin(pi/14) = 0.97909, is below 2 r_r = 1 (model.geometry): not offered
+    assert ("raise r_encap to at least 2.92108 (r_r^safe / (2 sin(pi/14)), rounded up) (lowering robot.r_safe will not do: "
+            "2 r_encap sin(pi/14) = 0.97909 is below 2 r_r = 1, which model.geometry asks of it), or use at most 10 robots "
+            "(swarm.count)") in found.repair
     for r_encap, verdict in (("2.92107", Verdict.VIOLATED), ("2.92108", Verdict.HOLDS)):
         moved = P.loads(ring_text().replace("r_encap = 2.2 ", f"r_encap = {r_encap} ", 1), "ring.toml")
         assert next(c for c in check_params(moved, theory="corrected").corrected
