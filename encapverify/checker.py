@@ -8,6 +8,7 @@ ties and near-ties; ``unknown`` never becomes ``holds``.
 
 from __future__ import annotations
 
+import decimal
 import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -19,8 +20,7 @@ from encapverify import exact, geometry, premises, readings
 from encapverify._formulas import FORMULAS
 from encapverify.errors import UsageError
 from encapverify.exact import CosPi, Tree, Value
-from encapverify.params import Environment, Params, SignalLaw, Target, fmt
-from encapverify.params import decimal_places as params_decimal_places
+from encapverify.params import Environment, Params, SignalLaw, Target, decimal_places, fmt
 from encapverify.premises import PREMISES, SENSOR_GAP_DEG, WORDS, holds, premise
 from encapverify.verdict import Verdict
 
@@ -249,8 +249,6 @@ def closer_text(d2: Fraction, limit: Fraction) -> str:
     a, b = math.isqrt(d2.numerator), math.isqrt(d2.denominator)
     if a * a == d2.numerator and b * b == d2.denominator:
         return fmt(Fraction(a, b))
-    import decimal
-
     for digits in (*range(5, 18), 25, 40, 60, 100, 200):
         with decimal.localcontext() as ctx:
             ctx.prec = digits
@@ -279,14 +277,14 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
     Where the rounded decimal falls on the infeasible side of the exact bound, the text adds
     the nearest decimal on the feasible side: ``"0.45116 (0.45115 holds)"``. ``direction`` is
     ``"upper"`` for a bound the parameter must stay below and ``"lower"`` for one it must
-    exceed. An exact rational bound is printed exactly.
+    exceed. A rational bound whose decimal terminates is printed exactly, every digit kept.
     """
     ev = env if isinstance(env, exact.Env) else exact.Env(env)
     values = ev.values
     if _is_rational(tree, values):
         # no roots, no cosines: the bound is a fraction, and the decimal is placed exactly
         q = exact.evaluate_rational(tree, values)
-        if params_decimal_places(q.denominator) is not None:   # a terminating decimal: printed exactly
+        if decimal_places(q.denominator) is not None:   # a terminating decimal: printed exactly
             return fmt(q)
         digits = _decimals(float(q), digits)
         scale = 10**digits

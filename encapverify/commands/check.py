@@ -829,10 +829,12 @@ def theory_line(r: Any) -> str:
                                          f"open links {', '.join(opened)}" if opened else "") if x)
             why = f": {why}" if why else ""
         parts.append(f"{v} under {names[name]}{why}")
+    from encapverify.verdict import Verdict
+
     paper = dict(r.verdicts).get("paper")
     if r.theory == "paper" and paper is not None and r.verdict != paper:
         # --audit counts the audit's premises towards the verdict, which the paper's alone do not decide
-        off = [c.id for c in r.audit if max(c.verdict, paper) != paper]   # the audit checks worse than the paper's verdict
+        off = [c.id for c in r.audit if Verdict.worst((c.verdict, paper)) != paper]   # the audit checks worse than the paper's verdict
         parts.insert(0, f"{r.verdict} with --audit's corrected premises ({', '.join(map(str, off))})")
     return "; ".join(parts)
 
