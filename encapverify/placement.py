@@ -33,10 +33,12 @@ HEX_ROW = Fraction(866026, 1000000)
 assert HEX_ROW * HEX_ROW >= Fraction(3, 4)
 
 MAX_CANDIDATES = 2_000_000
+MAX_WINDOWS = 6
+"""The most windows of :data:`MAX_CANDIDATES` points a room too large to screen whole is searched in."""
 MAX_LATTICE_WORK = 40_000_000
-"""The most edge and target tests a lattice search may make (rows times edges and targets, and
-robots placed times the same): a polygon of many vertices with a large swarm is decided by the
-area bound alone, in bounded time."""
+"""The most edge and target tests a lattice search may make, over all its windows (rows times edges
+and targets, and points tested exactly times the same): a polygon of many vertices with a large
+swarm is decided by the area bound alone, in bounded time."""
 
 
 @dataclass(frozen=True)
@@ -104,22 +106,13 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
     nx = (XMAX - XMIN - 2 * RE) // (2 * S2) + 1 if XMAX - XMIN >= 2 * RE else 0
     X0, Y0 = XMIN + RE, YMIN + RE
     clipped = nx * ny > MAX_CANDIDATES
-    windows = [(0, 0, nx, ny)]
-    if clipped:
-        # a window of the lattice suffices for a witness (its points are checked exactly all the same);
-        # windows about a point of the region first (the centre of a rectangle or a disk, a polygon's
-        # centroid), then half-way from it to each corner of the bounding box, then at its lower left:
-        # a window at the corner alone misses a large disk, one at the centre a large target there
+    wx, wy = nx, ny
+    if clipped:   # a window of the lattice suffices for a witness: its points are checked exactly all the same
         wx = min(nx, max(math.isqrt(MAX_CANDIDATES), MAX_CANDIDATES // ny))
         wy = min(ny, MAX_CANDIDATES // wx)
-        PX, PY = _centre(env.shape, corners, I, (XMIN, YMIN, XMAX, YMAX))
-
-        def about(X: int, Y: int) -> tuple[int, int, int, int]:
-            return (min(max(0, (X - X0) // (2 * S2) - wx // 2), nx - wx), min(max(0, (Y - Y0) // H - wy // 2), ny - wy), wx, wy)
-
-        windows = list(dict.fromkeys([about(PX, PY), *(about((PX + cx) // 2, (PY + cy) // 2) for cx in (XMIN, XMAX)
-                                                        for cy in (YMIN, YMAX)), (0, 0, wx, wy)]))
     per_test = (len(corners) if env.shape == "polygon" else 1) + len(params.targets)
+    if (wy + min(need, wx * wy)) * per_test > MAX_LATTICE_WORK:
+        return None
     # correctly rounded, as float() of the fractions would be
     fs, fh, fr, fx0, fy0 = 2 * S2 / D, H / D, RE / D, X0 / D, Y0 / D
     exact_targets = [(I(t.center[0]), I(t.center[1]), I(t.r_safe) ** 2) for t in params.targets]
@@ -137,13 +130,17 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
     row_span = _row_screen(env, fr)
     floats = [(cx / D, cy / D, float(t.r_safe) ** 2 * (1 - 1e-12)) for (cx, cy, _), t in zip(exact_targets, params.targets, strict=True)]
 
-    def scan(i0: int, j0: int, wx: int, wy: int) -> tuple[list[tuple[int, int]], int]:
-        """Up to ``need`` points of the window's columns ``i0 ..`` and rows ``j0 ..``, and how many pass
-        the float screen: the safe region cuts each row to an interval of columns and each target
-        removes an open interval from it; only the points that pass are tested exactly."""
+    def scan(i0: int, j0: int, budget: int, exact: bool = True) -> tuple[list[tuple[int, int]], int, int]:
+        """Up to ``need`` points of the window's columns ``i0 ..`` and rows ``j0 ..``, how many pass the
+        float screen, and the work done (rows and exact tests, times ``per_test``), within ``budget``:
+        the safe region cuts each row to an interval of columns and each target removes an open interval
+        from it; only the points that pass are tested exactly, and none when ``exact`` is false."""
         out: list[tuple[int, int]] = []
-        screened = 0
+        screened = used = 0
         for j in range(j0, j0 + wy):
+            if used > budget:
+                break
+            used += per_test
             fy = fy0 + j * fh
             span = row_span(fy)
             if span is None:
@@ -164,26 +161,57 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
                         cuts.append((max(a, first), min(b, last)))
             runs = _subtract(first, last, cuts)
             screened += sum(b - a + 1 for a, b in runs)
-            for a, b in runs:
+            for a, b in runs if exact else ():
                 for i in range(a, b + 1):
-                    if len(out) >= need:
+                    if len(out) >= need or used > budget:
                         break
+                    used += per_test
                     X, Y = X0 + (2 * i + (1 if o else 0)) * S2, Y0 + j * H
                     if inside(X, Y) and all((X - cx) ** 2 + (Y - cy) ** 2 >= r2 for cx, cy, r2 in exact_targets):
                         out.append((X, Y))
-        return out, screened
+        return out, screened, used
 
-    best: tuple[list[tuple[int, int]], int] | None = None
+    def free(x: float, y: float) -> bool:
+        """Whether the point passes the float screens: inside the safe region, outside every target's disk."""
+        span = row_span(y)
+        return span is not None and span[0] <= x <= span[1] and all((x - cx) ** 2 + (y - cy) ** 2 >= r2 for cx, cy, r2 in floats)
+
+    windows = [(0, 0)]
+    if clipped:
+        # windows about points of the region that a target leaves free: its centre (a polygon's area
+        # centroid), then points from there towards the bounding box's corners and edges, then the
+        # box's lower left. A window at the corner alone misses a large disk; one at the centre, a
+        # large target there.
+        PX, PY = _centre(env.shape, corners, I, (XMIN, YMIN, XMAX, YMAX))
+        towards = [(bx, by) for bx in (XMIN, (XMIN + XMAX) // 2, XMAX) for by in (YMIN, (YMIN + YMAX) // 2, YMAX)]
+        points = [(PX, PY), *((PX + (bx - PX) * f // 16, PY + (by - PY) * f // 16) for f in (4, 8, 12, 14, 15)
+                              for bx, by in towards if (bx, by) != (PX, PY))]
+        windows = [(min(max(0, (X - X0) // (2 * S2) - wx // 2), nx - wx), min(max(0, (Y - Y0) // H - wy // 2), ny - wy))
+                   for X, Y in points if free(X / D, Y / D)]
+        windows = list(dict.fromkeys(windows))[:MAX_WINDOWS - 1] + [(0, 0)]
     work = 0
-    for window in windows:
-        work += (window[3] + min(need, window[2] * window[3])) * per_test
-        if work > MAX_LATTICE_WORK:
+    best: tuple[list[tuple[int, int]], int] | None = None
+    short: list[tuple[int, tuple[int, int]]] = []   # windows whose float room is below the swarm: tested exactly last
+    for k, at in enumerate(dict.fromkeys(windows)):
+        if work + wy * per_test > MAX_LATTICE_WORK:
             break
-        got = scan(*window)
-        if best is None or len(got[0]) > len(best[0]):
-            best = got
-        if len(got[0]) >= need:
+        if k:   # a later window's float room first: one that cannot hold the swarm is not tested exactly now
+            _, room, used = scan(*at, MAX_LATTICE_WORK - work, exact=False)
+            work += used
+            if room < need:
+                short.append((room, at))
+                continue
+        out, screened, used = scan(*at, MAX_LATTICE_WORK - work)
+        work += used
+        if best is None or len(out) > len(best[0]):
+            best = out, screened
+        if len(out) >= need:
             break
+    if short and (best is None or len(best[0]) < need) and work + wy * per_test <= MAX_LATTICE_WORK:
+        # none holds the swarm: the roomiest window, tested exactly, for how many it places
+        out, screened, used = scan(*max(short)[1], MAX_LATTICE_WORK - work)
+        if best is None or len(out) > len(best[0]):
+            best = out, screened
     if best is None:
         return None
     return LatticePoints(best[0], D), best[1], clipped

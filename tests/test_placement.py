@@ -194,3 +194,21 @@ def test_the_centre_of_a_polygon_is_its_areas_centroid() -> None:
     corners = [(F(0), F(0)), *tip, (F(0), F(1000))]
     cx, cy = placement._centre("polygon", corners, lambda q: int(q * 10**8), (0, 0, 0, 0))
     assert abs(F(cx, 10**8) - F(10**6, 3)) < 1 and abs(F(cy, 10**8) - F(1000, 3)) < 1
+
+
+def test_a_large_target_at_a_large_disks_centre_leaves_the_annulus_to_search() -> None:
+    """A disk of radius 10^8 with a target at its centre keeping r_g^safe = 9 10^7: the windows about the centre
+    and half-way to the box lie inside the target's disk, and the box's corner outside the arena; a window
+    nearer the rim holds the swarm (the check was unknown, advising to enlarge the environment)."""
+    from tests.conftest import EXAMPLES
+
+    text = (EXAMPLES / "reference.toml").read_text()
+    for old, new in [('shape = "rectangle"                # corner at (0, 0)\nwidth = 20.0\nheight = 20.0', 'shape = "disk"\nradius = 100000000'),
+                     ("center = [10.0, 10.0]", "center = [0.0, 0.0]"), ("r_safe = 2.0 ", "r_safe = 90000000.0 "),
+                     ("r_encap = 2.14", "r_encap = 90000001.0")]:
+        assert old in text
+        text = text.replace(old, new)
+    p = params.loads(text, "rim.toml")
+    got = placement.place(p)
+    assert got.verdict == Verdict.HOLDS, got
+    _witness_is_exact(p, got.points)
