@@ -8,7 +8,6 @@ ties and near-ties; ``unknown`` never becomes ``holds``.
 
 from __future__ import annotations
 
-import decimal
 import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -244,21 +243,34 @@ def _fixed(n: int, digits: int) -> str:
 
 def closer_text(d2: Fraction, limit: Fraction) -> str:
     """The distance ``sqrt(d2)``, below ``limit``, for a message: exactly when it is rational, else
-    with the fewest significant digits (five at least) that keep it visibly below ``limit``
-    ("1.2999999999 apart, closer than 1.3", not "1.3 apart")."""
+    correctly rounded to the fewest significant digits (five at least) that keep it visibly below
+    ``limit`` ("1.2999999999 apart, closer than 1.3", not "1.3 apart")."""
     a, b = math.isqrt(d2.numerator), math.isqrt(d2.denominator)
     if a * a == d2.numerator and b * b == d2.denominator:
         return fmt(Fraction(a, b))
     for digits in (*range(5, 18), 25, 40, 60, 100, 200):
-        with decimal.localcontext() as ctx:
-            ctx.prec = digits
-            text = str((decimal.Decimal(d2.numerator) / decimal.Decimal(d2.denominator)).sqrt())
-        if "." in text and "E" not in text:
-            text = text.rstrip("0").rstrip(".")
-        text = text.replace("E", "e")
-        if Fraction(text) < limit:
-            return text
-    return f"less than {fmt(limit)} by under 10^-200 of it"
+        shown = _sqrt_rounded(d2, digits)
+        if shown < limit:
+            return fmt(shown)
+    return f"just under {fmt(limit)} (nearer it than 1 part in 10^199)"
+
+
+def _sqrt_rounded(q: Fraction, digits: int) -> Fraction:
+    """``sqrt(q)`` (``q > 0``) rounded to nearest at ``digits`` significant digits, exactly: the floor of
+    ``sqrt(q) 10^k`` is ``isqrt(floor(q 10^(2k)))``, and the half-way test is done in rationals."""
+    k = digits - 1 - math.floor(math.log10(q) / 2)   # a first guess at the scale, corrected below
+    while True:
+        scaled = q * Fraction(10) ** (2 * k)
+        m = math.isqrt(scaled.numerator // scaled.denominator)
+        if m >= 10**digits:
+            k -= 1
+        elif m < 10 ** (digits - 1):
+            k += 1
+        else:
+            break
+    if Fraction(2 * m + 1, 2) ** 2 <= scaled:   # at or past half-way: round up (a tie cannot occur, sqrt(q) is irrational)
+        m += 1
+    return Fraction(m) / Fraction(10) ** k
 
 
 def _shown(x: float, digits: int = 5) -> str:

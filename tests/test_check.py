@@ -400,7 +400,9 @@ def test_a_to_x_or_less_repair_names_a_value_that_holds(value: str) -> None:
                                           ("[3.0, 3.0, 0.0]", "1.4142"),                      # sqrt(2): five digits
                                           ("[2.919238815542512, 2.9192388155425, 0.0]", None),
                                           # beyond a double's digits: 1.29999999999999999999... apart
-                                          ("[3.29999999999999999999, 2.000000000001, 0.0]", "1.29999999999999999999")])
+                                          ("[3.29999999999999999999, 2.000000000001, 0.0]", "1.29999999999999999999"),
+                                          # 1.12724084... rounds to 1.1272 (a quotient rounded before its root read 1.1273)
+                                          ("[3.076, 2.336, 0.0]", "1.1272")])
 def test_an_initial_clearance_message_shows_a_distance_below_the_bound(second: str, shown: str | None) -> None:
     """Two robots 1.2999999999 apart read "1.3 apart, closer than r_r^safe = 1.3": a distance is
     shown exactly when it is rational, else with as many digits as keep it visibly below the bound
@@ -418,3 +420,20 @@ def test_an_initial_clearance_message_shows_a_distance_below_the_bound(second: s
     assert Decimal(got.group(1)) < Decimal(got.group(2)), c.message
     if shown is not None:
         assert got.group(1) == shown, c.message
+
+
+def test_a_square_root_is_rounded_once_to_its_digits() -> None:
+    """``_sqrt_rounded`` against mpmath at 80 digits, for 2,000 random rationals and 5 to 40 digits."""
+    import random
+    from fractions import Fraction
+
+    from encapverify.checker import _sqrt_rounded
+
+    rng = random.Random(3)
+    with mpmath.workdps(80):
+        for _ in range(2000):
+            q = Fraction(rng.randint(1, 10**15), rng.randint(1, 10**15)) * Fraction(10) ** rng.randint(-30, 30)
+            digits = rng.choice((5, 6, 9, 17, 40))
+            root = mpmath.sqrt(mpmath.mpf(q.numerator) / q.denominator)
+            want = Fraction(mpmath.nstr(root, digits, strip_zeros=False, min_fixed=-mpmath.inf, max_fixed=mpmath.inf))
+            assert _sqrt_rounded(q, digits) == want, (q, digits)
