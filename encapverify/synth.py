@@ -152,9 +152,9 @@ class SearchStopped(Exception):
     """:func:`synthesize` used up its checks (``checks``, :data:`SYNTH_CHECKS` by default) before it
     decided the optimum."""
 
-    def __init__(self, checks: int):
+    def __init__(self, checks: int, why: str = ""):
         self.checks = checks
-        super().__init__(f"stopped after deciding {checks} files (--checks {checks}) without deciding the optimum: "
+        super().__init__(why or f"stopped after deciding {checks} files (--checks {checks}) without deciding the optimum: "
                          "raise --checks, or free fewer keys (each free key multiplies the checks the others need)")
 
 
@@ -202,6 +202,11 @@ class Oracle:
     def holds(self, p: Params) -> bool:
         res = self.result(p)
         return not isinstance(res, Exception) and all(c.verdict == Verdict.HOLDS for c in self._checks(res))
+
+    def violated(self, p: Params) -> bool:
+        """Whether some check of ``p`` is violated (or could not be evaluated), not merely unknown."""
+        res = self.result(p)
+        return isinstance(res, Exception) or any(c.verdict == Verdict.VIOLATED for c in self._checks(res))
 
     def failing(self, p: Params) -> list[str]:
         res = self.result(p)
@@ -549,6 +554,11 @@ def _synthesize(oracle: Oracle, params: Params, free: list[str], objective: str,
             good, good_p = mid, q
     bad_p = k.set(good_p, bad)
     failing = oracle.failing(bad_p) if _valid(k, good_p, bad) is not None else [f"{objective} out of range"]
+    if _valid(k, good_p, bad) is not None and not oracle.violated(bad_p):
+        # beyond the last value found, the checks that do not hold are unknown, not violated: no optimum is decided
+        raise SearchStopped(oracle.calls, f"every check holds at {objective} = {fmt(good)}, but at {fmt(bad)} "
+                            f"{', '.join(failing)} {'is' if len(failing) == 1 else 'are'} unknown, not violated, so the "
+                            "optimum is not decided (an unknown is not taken for a violation)")
     if k.integer:
         return SynthResult(objective, sense, good_p, good, fmt(good), float(good), True, tuple(failing),
                            "", tuple((x.path, x.get(good_p)) for x in keys), False, oracle.calls)

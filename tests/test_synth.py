@@ -394,3 +394,19 @@ def test_just_inside_a_large_strict_optimum_steps_by_a_whole_unit(ref) -> None:
     bound = Fraction(155 * 10**8)
     best, q = synth._just_inside(_AtMost(path, bound, strict=True), k, ref, sp.Integer(155 * 10**8), 1)
     assert best == bound - 10 and k.get(q) == best
+
+
+def test_an_unknown_beyond_the_last_value_that_holds_is_not_an_optimum(ref) -> None:
+    """The reference's lattice places 116 robots and Lemma V.3 (1) is unknown at 117 (neither the lattice nor the
+    area bound decides it): the search stops with exit 3 saying so, where it reported "optimum 116 (attained)"."""
+    from encapverify.checker import check_params as check
+
+    k = synth.key(ref, "swarm.count")
+    assert check(k.set(ref, Fraction(116))).by_id("deadlock.placement").verdict == Verdict.HOLDS
+    assert check(k.set(ref, Fraction(117))).by_id("deadlock.placement").verdict == Verdict.UNKNOWN
+    with pytest.raises(synth.SearchStopped, match="every check holds at swarm.count = 116, but at 117 "
+                                                  "deadlock.placement is unknown, not violated"):
+        synth.synthesize(ref, ["swarm.count"], "swarm.count", "maximize", timeout=1.0)
+    out, err = io.StringIO(), io.StringIO()
+    assert main(["synth", str(REF), "--free", "swarm.count", "--maximize", "swarm.count", "--timeout", "1"], out, err) == 3
+    assert out.getvalue() == "" and "unknown, not violated" in err.getvalue()
