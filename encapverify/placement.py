@@ -326,10 +326,12 @@ def place(params: Params) -> Placement:
             return Placement(Verdict.UNKNOWN, f"not decided: environment.vertices: {why} (see model.geometry)",
                              "fix environment.vertices first (see model.geometry)", "not decided (ill-formed environment)", None)
     best: Sequence[tuple[Fraction, Fraction]] = ()
+    searched = False
     for row, shifted in ((HEX_ROW, True), (Fraction(1), False)):
         found = _lattice(params, s, row, shifted, n)
         if found is None:
             continue
+        searched = True
         pts, room, clipped = found
         if len(pts) >= n:
             kind = "hexagonal" if shifted else "square"
@@ -345,6 +347,8 @@ def place(params: Params) -> Placement:
                          f"at most {most} points fit pairwise >= beta_r + r_r = {fmt(s)} apart in the safe region (Oler's inequality), fewer than n = {n}",
                          f"swarm.count = {n} must be <= {most}, or enlarge the environment, or lower beta_r + r_r = {fmt(s)}",
                          "area bound (Oler's inequality)", float(bound.hi) - n)
+    tried = (f"a lattice placed {len(best)} of {n} robots" if searched else
+             f"no lattice was searched (placing {n} robots would take more than {MAX_LATTICE_WORK:,} boundary and target tests)")
     return Placement(Verdict.UNKNOWN,
-                     f"a lattice placed {len(best)} of {n} robots and the area bound allows up to {float(bound.hi):.1f}: undecided",
+                     f"{tried} and the area bound allows up to {float(bound.hi):.1f}: undecided",
                      "give swarm.initial with a placement, or enlarge the environment", "lattice and area bound", None)

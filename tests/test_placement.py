@@ -212,3 +212,24 @@ def test_a_large_target_at_a_large_disks_centre_leaves_the_annulus_to_search() -
     got = placement.place(p)
     assert got.verdict == Verdict.HOLDS, got
     _witness_is_exact(p, got.points)
+
+
+def test_a_lattice_search_past_the_work_bound_is_said_to_be_skipped() -> None:
+    """45,000 robots in a 1000-vertex polygon would take more than MAX_LATTICE_WORK edge tests, so no lattice is
+    searched and the area bound does not decide: the message said "a lattice placed 0 of 45000 robots"."""
+    import math
+
+    from tests.conftest import EXAMPLES
+
+    vs = ", ".join(f"[{round(1000 * math.cos(2 * math.pi * k / 1000), 9)}, {round(1000 * math.sin(2 * math.pi * k / 1000), 9)}]"
+                   for k in range(1000))
+    text = (EXAMPLES / "reference.toml").read_text()
+    for old, new in [('shape = "rectangle"                # corner at (0, 0)\nwidth = 20.0\nheight = 20.0',
+                      f'shape = "polygon"\nvertices = [{vs}]'), ("center = [10.0, 10.0]", "center = [0.0, 0.0]"),
+                     ("count = 10 ", "count = 45000 ")]:
+        assert old in text
+        text = text.replace(old, new)
+    got = placement.place(params.loads(text, "many.toml"))
+    assert got.verdict == Verdict.UNKNOWN
+    assert got.message.startswith("no lattice was searched (placing 45000 robots would take more than 40,000,000 "
+                                  "boundary and target tests) and the area bound allows up to "), got.message
