@@ -120,6 +120,21 @@ def test_a_room_too_large_to_screen_whole_is_placed_in_a_window(side: str) -> No
         assert all(geometry.dist2(a, b) >= s * s for b in pts[k + 1:])
 
 
+def _reference(name: str, edits: list[tuple[str, str]]) -> params.Params:
+    """``examples/reference.toml`` with each ``(old, new)`` of ``edits`` replaced, every ``old`` present."""
+    from tests.conftest import EXAMPLES
+
+    text = (EXAMPLES / "reference.toml").read_text()
+    for old, new in edits:
+        assert old in text, old
+        text = text.replace(old, new)
+    return params.loads(text, name)
+
+
+_RECTANGLE = 'shape = "rectangle"                # corner at (0, 0)\nwidth = 20.0\nheight = 20.0'
+"""The reference's room, as its file writes it."""
+
+
 def _witness_is_exact(p: params.Params, pts) -> None:
     """Every point of a witness at least ``r_e^safe`` from the boundary and ``r_g^safe`` from every
     target, and (for a sample of ``pts``) every pair at least ``beta_r + r_r`` apart, exactly."""
@@ -137,14 +152,9 @@ def test_a_large_disk_or_polygon_is_placed_in_a_window_about_its_centre(shape: s
     """A window at the bounding box's corner lies outside a large disk or diamond: Lemma V.3 (1)
     was unknown from a disk radius of 9062 on at the reference's spacing ("enlarge the environment"),
     and synth's largest disk stopped there. The window is centred on the region."""
-    from tests.conftest import EXAMPLES
-
-    text = (EXAMPLES / "reference.toml").read_text()
-    old = 'shape = "rectangle"                # corner at (0, 0)\nwidth = 20.0\nheight = 20.0'
-    assert old in text and "center = [10.0, 10.0]" in text
     env = (f'shape = "disk"\nradius = {size}' if shape == "disk"
            else f'shape = "polygon"\nvertices = [[0, -{size}], [{size}, 0], [0, {size}], [-{size}, 0]]')
-    p = params.loads(text.replace(old, env).replace("center = [10.0, 10.0]", "center = [0.0, 0.0]"), "big.toml")
+    p = _reference("big.toml", [(_RECTANGLE, env), ("center = [10.0, 10.0]", "center = [0.0, 0.0]")])
     got = placement.place(p)
     assert got.verdict == Verdict.HOLDS and "room for at least" in got.message, got
     assert len(got.points) >= p.swarm.count
@@ -155,15 +165,9 @@ def test_a_long_thin_room_gets_a_window_as_long_as_it_needs() -> None:
     """A room of 10^8 x 3.5 has one or two lattice rows: a square window of MAX_CANDIDATES points
     gave it 1,414 columns, and 100,000 robots were unknown; the window now takes the columns the
     rows leave room for."""
-    from tests.conftest import EXAMPLES
-
-    text = (EXAMPLES / "reference.toml").read_text()
-    for old, new in [("width = 20.0\nheight = 20.0", "width = 100000000.0\nheight = 3.5"), ("center = [10.0, 10.0]", "center = [10.0, 1.75]"),
-                     ("count = 10 ", "count = 100000 "), ("r_safe = 2.0 ", "r_safe = 0.76 "), ("radius = 1.0 ", "radius = 0.2 "),
-                     ("r_encap = 2.14", "r_encap = 0.9")]:
-        assert old in text
-        text = text.replace(old, new)
-    p = params.loads(text, "thin.toml")
+    p = _reference("thin.toml", [("width = 20.0\nheight = 20.0", "width = 100000000.0\nheight = 3.5"),
+                                 ("center = [10.0, 10.0]", "center = [10.0, 1.75]"), ("count = 10 ", "count = 100000 "),
+                                 ("r_safe = 2.0 ", "r_safe = 0.76 "), ("radius = 1.0 ", "radius = 0.2 "), ("r_encap = 2.14", "r_encap = 0.9")])
     got = placement.place(p)
     assert got.verdict == Verdict.HOLDS, got
     assert len(got.points) == p.swarm.count
@@ -174,14 +178,9 @@ def test_a_window_about_the_centre_that_a_target_fills_gives_way_to_the_next() -
     """A 3000 x 3000 room whose target at the centre keeps r_g^safe = 1900: the window about the centre lies
     inside the target's disk and places nobody (the check was unknown there), so the next windows, half-way to
     the corners, are searched."""
-    from tests.conftest import EXAMPLES
-
-    text = (EXAMPLES / "reference.toml").read_text()
-    for old, new in [("width = 20.0\nheight = 20.0", "width = 3000.0\nheight = 3000.0"), ("center = [10.0, 10.0]", "center = [1500.0, 1500.0]"),
-                     ("r_safe = 2.0 ", "r_safe = 1900.0 "), ("r_encap = 2.14", "r_encap = 1901.0")]:
-        assert old in text
-        text = text.replace(old, new)
-    p = params.loads(text, "held.toml")
+    p = _reference("held.toml", [("width = 20.0\nheight = 20.0", "width = 3000.0\nheight = 3000.0"),
+                                 ("center = [10.0, 10.0]", "center = [1500.0, 1500.0]"), ("r_safe = 2.0 ", "r_safe = 1900.0 "),
+                                 ("r_encap = 2.14", "r_encap = 1901.0")])
     got = placement.place(p)
     assert got.verdict == Verdict.HOLDS, got
     _witness_is_exact(p, got.points)
@@ -200,15 +199,8 @@ def test_a_large_target_at_a_large_disks_centre_leaves_the_annulus_to_search() -
     """A disk of radius 10^8 with a target at its centre keeping r_g^safe = 9 10^7: the windows about the centre
     and half-way to the box lie inside the target's disk, and the box's corner outside the arena; a window
     nearer the rim holds the swarm (the check was unknown, advising to enlarge the environment)."""
-    from tests.conftest import EXAMPLES
-
-    text = (EXAMPLES / "reference.toml").read_text()
-    for old, new in [('shape = "rectangle"                # corner at (0, 0)\nwidth = 20.0\nheight = 20.0', 'shape = "disk"\nradius = 100000000'),
-                     ("center = [10.0, 10.0]", "center = [0.0, 0.0]"), ("r_safe = 2.0 ", "r_safe = 90000000.0 "),
-                     ("r_encap = 2.14", "r_encap = 90000001.0")]:
-        assert old in text
-        text = text.replace(old, new)
-    p = params.loads(text, "rim.toml")
+    p = _reference("rim.toml", [(_RECTANGLE, 'shape = "disk"\nradius = 100000000'), ("center = [10.0, 10.0]", "center = [0.0, 0.0]"),
+                                ("r_safe = 2.0 ", "r_safe = 90000000.0 "), ("r_encap = 2.14", "r_encap = 90000001.0")])
     got = placement.place(p)
     assert got.verdict == Verdict.HOLDS, got
     _witness_is_exact(p, got.points)
@@ -217,19 +209,10 @@ def test_a_large_target_at_a_large_disks_centre_leaves_the_annulus_to_search() -
 def test_a_lattice_search_past_the_work_bound_is_said_to_be_skipped() -> None:
     """45,000 robots in a 1000-vertex polygon would take more than MAX_LATTICE_WORK edge tests, so no lattice is
     searched and the area bound does not decide: the message said "a lattice placed 0 of 45000 robots"."""
-    import math
-
-    from tests.conftest import EXAMPLES
-
     vs = ", ".join(f"[{round(1000 * math.cos(2 * math.pi * k / 1000), 9)}, {round(1000 * math.sin(2 * math.pi * k / 1000), 9)}]"
                    for k in range(1000))
-    text = (EXAMPLES / "reference.toml").read_text()
-    for old, new in [('shape = "rectangle"                # corner at (0, 0)\nwidth = 20.0\nheight = 20.0',
-                      f'shape = "polygon"\nvertices = [{vs}]'), ("center = [10.0, 10.0]", "center = [0.0, 0.0]"),
-                     ("count = 10 ", "count = 45000 ")]:
-        assert old in text
-        text = text.replace(old, new)
-    got = placement.place(params.loads(text, "many.toml"))
+    got = placement.place(_reference("many.toml", [(_RECTANGLE, f'shape = "polygon"\nvertices = [{vs}]'),
+                                                   ("center = [10.0, 10.0]", "center = [0.0, 0.0]"), ("count = 10 ", "count = 45000 ")]))
     assert got.verdict == Verdict.UNKNOWN
     assert got.message.startswith("no lattice was searched (placing 45000 robots would take more than 40,000,000 "
                                   "boundary and target tests) and the area bound allows up to "), got.message
