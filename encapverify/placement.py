@@ -186,13 +186,13 @@ def _lattice(params: Params, s: Fraction, row: Fraction, shifted: bool, need: in
         towards = [(bx, by) for bx in (XMIN, (XMIN + XMAX) // 2, XMAX) for by in (YMIN, (YMIN + YMAX) // 2, YMAX)]
         points = [(PX, PY), *((PX + (bx - PX) * f // 16, PY + (by - PY) * f // 16) for f in (4, 8, 12, 14, 15)
                               for bx, by in towards if (bx, by) != (PX, PY))]
-        windows = [(min(max(0, (X - X0) // (2 * S2) - wx // 2), nx - wx), min(max(0, (Y - Y0) // H - wy // 2), ny - wy))
-                   for X, Y in points if free(X / D, Y / D)]
-        windows = list(dict.fromkeys(windows))[:MAX_WINDOWS - 1] + [(0, 0)]
+        about = dict.fromkeys((min(max(0, (X - X0) // (2 * S2) - wx // 2), nx - wx), min(max(0, (Y - Y0) // H - wy // 2), ny - wy))
+                              for X, Y in points if free(X / D, Y / D))
+        windows = list(dict.fromkeys([*list(about)[:MAX_WINDOWS - 1], (0, 0)]))
     work = 0
     best: tuple[list[tuple[int, int]], int] | None = None
     short: list[tuple[int, tuple[int, int]]] = []   # windows whose float room is below the swarm: tested exactly last
-    for k, at in enumerate(dict.fromkeys(windows)):
+    for k, at in enumerate(windows):
         if work + wy * per_test > MAX_LATTICE_WORK:
             break
         if k:   # a later window's float room first: one that cannot hold the swarm is not tested exactly now
