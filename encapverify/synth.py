@@ -553,8 +553,9 @@ def _synthesize(oracle: Oracle, params: Params, free: list[str], objective: str,
         else:
             good, good_p = mid, q
     bad_p = k.set(good_p, bad)
-    failing = oracle.failing(bad_p) if _valid(k, good_p, bad) is not None else [f"{objective} out of range"]
-    if _valid(k, good_p, bad) is not None and not oracle.violated(bad_p):
+    in_range = _valid(k, good_p, bad) is not None
+    failing = oracle.failing(bad_p) if in_range else [f"{objective} out of range"]
+    if in_range and not oracle.violated(bad_p):
         # beyond the last value found, the checks that do not hold are unknown, not violated: no optimum is decided
         raise SearchStopped(oracle.calls, f"every check holds at {objective} = {fmt(good)}, but at {fmt(bad)} "
                             f"{', '.join(failing)} {'is' if len(failing) == 1 else 'are'} unknown, not violated, so the "
