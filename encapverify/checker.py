@@ -33,6 +33,22 @@ _NOT_WORDS = {">": "does not exceed", ">=": "is below", "<": "is not below", "<=
 
 
 @dataclass(frozen=True)
+class Compared:
+    """What a check decided by comparing two formulas compared: ``quantity <rel> bound`` over
+    ``values`` (the file's exact values of the trees' symbols). ``synth`` reads the closed form
+    of a binding premise from it."""
+
+    quantity: Tree
+    rel: str
+    bound: Tree
+    values: Mapping[str, Value]
+
+    def text(self) -> str:
+        """The relation in plain notation with the values in it."""
+        return f"{exact_text(self.quantity, self.values)} {self.rel} {exact_text(self.bound, self.values)}"
+
+
+@dataclass(frozen=True)
 class CheckResult:
     """The verdict on one premise, with its margin and, when violated, the repair."""
 
@@ -48,6 +64,9 @@ class CheckResult:
     exact: str | None = None
     """The compared relation in closed form with this file's exact values in it
     (``quantity <relation> bound``), for a check decided by comparing two formulas."""
+    compared: Compared | None = field(default=None, compare=False, repr=False)
+    """What a check decided by comparing two formulas compared (its ``exact``), or for
+    ``model.geometry`` the one of its comparisons that fails, or when all hold the nearest to failing."""
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"id": self.id, "paper": self.paper, "verdict": str(self.verdict),
@@ -756,9 +775,9 @@ class _Context:
         if d.verdict == Verdict.UNKNOWN:
             msg += f" (undecided: {d.method})"
         m = d.margin if margin is None else margin(d.margin)
-        vals = env.values if isinstance(env, exact.Env) else env
-        closed = f"{exact_text(quantity, vals)} {decl.rel} {exact_text(bound, vals)}"
-        return CheckResult(check_id, paper, d.verdict, m, msg, rep, d.method, tuple(values), exact=closed)
+        compared = Compared(quantity, decl.rel, bound, env.values if isinstance(env, exact.Env) else env)
+        return CheckResult(check_id, paper, d.verdict, m, msg, rep, d.method, tuple(values), exact=compared.text(),
+                           compared=compared)
 
     def simple(self, check_id: str, ok: bool, margin: float | None, message: str, repair: str | None,
                method: str = "exact (rational arithmetic)", witness: Any = None, verdict: Verdict | None = None) -> CheckResult:
@@ -776,25 +795,40 @@ class _Context:
         env = p.environment
         problems: list[str] = []
         fixes: list[str] = []
+        compared: list[Compared | None] = []  # what each problem compared (None: no single comparison)
+        slacks: list[tuple[Fraction, Compared]] = []  # every comparison that holds, with its slack
+
+        def need(quantity: Tree, rel: str, bound: Tree, values: dict[str, Value], problem: str, fix: str) -> None:
+            c = Compared(quantity, rel, bound, values)
+            q, b = exact.evaluate_rational(quantity, values), exact.evaluate_rational(bound, values)
+            if holds(q, rel, b):
+                slacks.append((q - b, c))
+            else:
+                problems.append(problem)
+                fixes.append(fix)
+                compared.append(c)
+
         if env.shape == "polygon":
             why = geometry.polygon_problem(env.vertices)
             if why:
                 problems.append(f"environment.vertices: {why}")
                 fixes.append(geometry.polygon_repair(env.vertices))
-        if r.r_safe < 2 * r.radius:
-            problems.append(f"robot.r_safe = {fmt(r.r_safe)} < 2 r_r = {fmt(2 * r.radius)}")
-            fixes.append(f"robot.r_safe = {fmt(r.r_safe)} must be >= 2 r_r = {fmt(2 * r.radius)}")
-        if env.r_safe < r.radius:
-            problems.append(f"environment.r_safe = {fmt(env.r_safe)} < r_r = {fmt(r.radius)}")
-            fixes.append(f"environment.r_safe = {fmt(env.r_safe)} must be >= r_r = {fmt(r.radius)}")
+                compared.append(None)
+        twice: Tree = ("mul", ("rat", 2, 1), ("sym", "r_r"))
+        need(("sym", "r_s"), ">=", twice, {"r_s": r.r_safe, "r_r": r.radius},
+             f"robot.r_safe = {fmt(r.r_safe)} < 2 r_r = {fmt(2 * r.radius)}",
+             f"robot.r_safe = {fmt(r.r_safe)} must be >= 2 r_r = {fmt(2 * r.radius)}")
+        need(("sym", "r_s"), ">=", ("sym", "r_r"), {"r_s": env.r_safe, "r_r": r.radius},
+             f"environment.r_safe = {fmt(env.r_safe)} < r_r = {fmt(r.radius)}",
+             f"environment.r_safe = {fmt(env.r_safe)} must be >= r_r = {fmt(r.radius)}")
         polygon_ok = not (env.shape == "polygon" and problems and problems[0].startswith("environment.vertices"))
         for t in p.targets:
-            if t.r_safe < t.radius + r.radius:
-                problems.append(f"target {t.name}: r_safe = {fmt(t.r_safe)} < r_g + r_r = {fmt(t.radius + r.radius)}")
-                fixes.append(f"target {t.name}: r_safe = {fmt(t.r_safe)} must be >= r_g + r_r = {fmt(t.radius + r.radius)}")
-            if t.r_encap <= t.r_safe:
-                problems.append(f"target {t.name}: r_encap = {fmt(t.r_encap)} <= r_safe = {fmt(t.r_safe)} (the annulus is empty)")
-                fixes.append(f"target {t.name}: r_encap must be > r_safe = {fmt(t.r_safe)}")
+            need(("sym", "r_s"), ">=", ("add", ("sym", "r_g"), ("sym", "r_r")), {"r_s": t.r_safe, "r_g": t.radius, "r_r": r.radius},
+                 f"target {t.name}: r_safe = {fmt(t.r_safe)} < r_g + r_r = {fmt(t.radius + r.radius)}",
+                 f"target {t.name}: r_safe = {fmt(t.r_safe)} must be >= r_g + r_r = {fmt(t.radius + r.radius)}")
+            need(("sym", "R"), ">", ("sym", "r_s"), {"R": t.r_encap, "r_s": t.r_safe},
+                 f"target {t.name}: r_encap = {fmt(t.r_encap)} <= r_safe = {fmt(t.r_safe)} (the annulus is empty)",
+                 f"target {t.name}: r_encap must be > r_safe = {fmt(t.r_safe)}")
             if polygon_ok and not geometry.clearance_at_least(env, t.center, t.r_encap):
                 at = f"({fmt(t.center[0])}, {fmt(t.center[1])})"
                 if not geometry.clearance_at_least(env, t.center, Fraction(0)):
@@ -804,11 +838,15 @@ class _Context:
                 else:
                     problems.append(f"target {t.name} at {at}: its annulus (radius r_encap = {fmt(t.r_encap)}) is not inside the environment")
                     fixes.append(f"move target {t.name} at least r_encap = {fmt(t.r_encap)} from the boundary")
+                compared.append(None)
         if problems:
-            return self.simple("model.geometry", False, None, "; ".join(problems), "; ".join(fixes))
+            return replace(self.simple("model.geometry", False, None, "; ".join(problems), "; ".join(fixes)),
+                           compared=compared[0] if len(compared) == 1 else None)
         shape = {"rectangle": "rectangle", "disk": "disk", "polygon": f"convex polygon with {len(env.vertices)} vertices"}[env.shape]
-        return self.simple("model.geometry", True, None,
-                           f"{shape}; every annulus inside; r_r^safe >= 2 r_r, r_g^safe >= r_g + r_r, r_e^safe >= r_r", None)
+        # the comparison nearest to failing (every one is a quantity at least or above its bound)
+        return replace(self.simple("model.geometry", True, None,
+                                   f"{shape}; every annulus inside; r_r^safe >= 2 r_r, r_g^safe >= r_g + r_r, r_e^safe >= r_r", None),
+                       compared=min(slacks, key=lambda s: s[0])[1])
 
     def target_separation(self) -> CheckResult:
         ts, rr = self.p.targets, self.robot.radius

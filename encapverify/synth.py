@@ -5,8 +5,9 @@ The search is exact bisection on the checker (:func:`encapverify.checker.check_p
 decides every premise exactly): rational midpoints bracket the optimum between a value where
 every check holds and one where some check fails. The checks that fail just past the bracket
 bind; when a binding premise depends on the objective alone (the other free keys held at their
-chosen values), its condition is solved exactly (sympy) for the closed-form optimum, and the
-condition's strictness says whether the optimum is attained. A supremum that is not attained,
+chosen values), its condition, read from what its check compared (the premise's declared trees,
+:class:`encapverify.checker.Compared`), is solved exactly (sympy) for the closed-form optimum, and
+the condition's strictness says whether the optimum is attained. A supremum that is not attained,
 or not a finite decimal, is written just inside, with as few decimals as keep every check true.
 """
 
@@ -208,6 +209,11 @@ class Oracle:
         res = self.result(p)
         return isinstance(res, Exception) or any(c.verdict == Verdict.VIOLATED for c in self._checks(res))
 
+    def checked(self, p: Params) -> dict[str, Any]:
+        """The checks of ``p`` by id (none when the checker could not evaluate it)."""
+        res = self.result(p)
+        return {} if isinstance(res, Exception) else {c.id: c for c in self._checks(res)}
+
     def failing(self, p: Params) -> list[str]:
         res = self.result(p)
         if isinstance(res, Exception):
@@ -334,7 +340,7 @@ def nearest_feasible(oracle: Oracle, k: Key, p: Params, direction: int, rel: Fra
 
 @dataclass(frozen=True)
 class Condition:
-    """``slack >= 0`` (or ``> 0`` when strict) for one premise, as a sympy expression."""
+    """``slack >= 0`` (or ``> 0`` when strict) for one premise, as a sympy expression in ``x``."""
 
     check: str
     strict: bool
@@ -342,72 +348,67 @@ class Condition:
     text: str
 
 
-def conditions(params: Params, sym: dict[str, Any]) -> list[Condition]:
-    """The exact conditions behind the checks whose bounds are closed forms (docs/interface.md section 2),
-    with the free keys replaced by the sympy symbols in ``sym`` (path -> symbol)."""
+def _sympy_value(v: Any) -> Any:
     import sympy as sp
 
-    def q(path: str, value: Any) -> Any:
-        if path in sym:
-            return sym[path]
-        f = Fraction(value)
-        return sp.Rational(f.numerator, f.denominator)
+    from encapverify.exact import CosPi
 
-    rob = params.robot
-    r, rs, dm, beta = (q("robot.radius", rob.radius), q("robot.r_safe", rob.r_safe),
-                       q("robot.d_max", rob.d_max), q("robot.beta", rob.beta))
-    if "robot.sensors" in sym:
-        c = sp.cos(sp.pi / sym["robot.sensors"])
-    else:
-        c = sp.cos(sp.pi * q("", rob.half_max_gap_deg()) / 180)
+    if isinstance(v, CosPi):
+        return sp.cos(sp.pi * sp.Rational(v.q.numerator, v.q.denominator))
+    f = Fraction(v)
+    return sp.Rational(f.numerator, f.denominator)
 
-    def g(x: Any) -> Any:
-        return sp.sqrt(x * x + r * r - 2 * r * x * c)
 
-    e = params.environment
-    re_, be = q("environment.r_safe", e.r_safe), q("environment.beta", e.beta)
-    out = [
-        Condition("deadlock.d_max", True, (rs + r * c - g(rs)) / 2 - dm, "Eq. 17"),
-        Condition("deadlock.beta_r_lower", True, beta - 2 * dm - g(rs), "beta_r > B_r^-1(I_r^safe) + d_max"),
-        Condition("deadlock.beta_r_upper", True, rs + r * c - beta, "beta_r < r_r^safe + r_r cos(pi/p)"),
-        Condition("safety.influence.robot", True, beta - dm - g(rs), "beta_r >= B_r^-1(I_r^safe)"),
-        Condition("safety.influence.boundary", True, be - dm - g(re_), "beta_e >= B_e^-1(I_e^safe)"),
-        Condition("model.geometry", False, rs - 2 * r, "r_r^safe >= 2 r_r"),
-        Condition("model.geometry", False, re_ - r, "r_e^safe >= r_r"),
-    ]
-    for t in params.targets:
-        def tq(f: str, value: Any, t: Any = t) -> Any:
-            for path in (f"targets.{t.name}.{f}", f"target_defaults.{f}"):
-                if path in sym:
-                    return sym[path]
-            return q("", value)
+def binding_conditions(oracle: Oracle, k: Key, good_p: Params, bad: Fraction) -> list[Condition]:
+    """The conditions, in ``x`` for ``k``, of the checks that fail with ``k`` at ``bad`` and hold at
+    ``good_p``, read from what each check compared (:class:`encapverify.checker.Compared`): the
+    premise's own quantity and bound trees. A check qualifies when it compared the same trees at both
+    points and every symbol whose value moved is ``k`` itself at both (so the condition depends on
+    ``k`` alone); a symbol that is a function of ``k`` (``cos(pi/p)`` of the sensor count) leaves the
+    check without a closed form."""
+    import sympy as sp
 
-        rgs, R, bg, rg = tq("r_safe", t.r_safe), tq("r_encap", t.r_encap), tq("beta", t.beta), tq("radius", t.radius)
-        out.append(Condition(f"liveness.annulus.{t.name}", False, R - rgs - 2 * dm, "r_g^encap >= r_g^safe + 2 d_max"))
-        out.append(Condition("safety.influence.target", True, bg - dm - g(rgs), f"beta_g >= B_g^-1(I_g^safe) ({t.name})"))
-        out.append(Condition("model.geometry", False, rgs - rg - r, f"r_g^safe >= r_g + r_r ({t.name})"))
-        ng = tq("required", t.required)
-        if not isinstance(ng, sp.Symbol) and ng >= 2:
-            ell = beta + r
-            out.append(Condition(f"liveness.capacity.{t.name}", False,
-                                 1 - ell * ell / (2 * R * R) - sp.cos(2 * sp.pi / ng), "n_g <= n_0 (Eq. 18)"))
+    from encapverify.derivations import sympy_from_tree
+    from encapverify.premises import premise
+
+    bad_p = k.set(good_p, bad)
+    at_good, at_bad = oracle.checked(good_p), oracle.checked(bad_p)
+    good = k.get(good_p)
+    x, named = sp.Symbol("x", positive=True), sp.Symbol(k.path)
+    out = []
+    for cid, res in at_bad.items():
+        before = at_good.get(cid)
+        if res.verdict == Verdict.HOLDS or before is None or before.verdict != Verdict.HOLDS:
+            continue
+        cb, cg = res.compared, before.compared
+        if cb is None or cg is None or (cb.quantity, cb.rel, cb.bound) != (cg.quantity, cg.rel, cg.bound):
+            continue
+        moved = {s for s in cb.values if cb.values[s] != cg.values.get(s)}
+        if not moved or any(cb.values[s] != bad or cg.values[s] != good for s in moved):
+            continue
+
+        def side(tree: Any, var: Any, cb: Any = cb, moved: set[str] = moved) -> Any:
+            return sympy_from_tree(tree, {s: var if s in moved else _sympy_value(v) for s, v in cb.values.items()})
+
+        quantity, bound = side(cb.quantity, x), side(cb.bound, x)
+        slack = quantity - bound if cb.rel in (">", ">=") else bound - quantity
+        text = f"{premise(cid).paper}: {sp.sstr(side(cb.quantity, named))} {cb.rel} {sp.sstr(side(cb.bound, named))}"
+        out.append(Condition(cid, cb.rel in ("<", ">"), slack, text))
     return out
 
 
-def _exact_boundary(params: Params, k: Key, inside: Fraction, outside: Fraction, failing: list[str],
-                    free: list[str]) -> tuple[Any, Condition] | None:
-    """The exact value in [inside, outside] where a binding premise that depends on ``k`` alone
-    turns false, with that premise; None when no closed form applies."""
+def _exact_boundary(oracle: Oracle, k: Key, good_p: Params, bad: Fraction) -> tuple[Any, Condition] | None:
+    """The exact value between ``k``'s value in ``good_p`` (where every check holds) and ``bad``
+    (where some fail) at which a binding premise that depends on ``k`` alone turns false, with that
+    premise (:func:`binding_conditions`); None when no closed form applies."""
     import sympy as sp
 
     from encapverify.proofs import sign
 
     x = sp.Symbol("x", positive=True)
-    lo, hi = sorted((inside, outside))
+    lo, hi = sorted((k.get(good_p), bad))
     lo_s, hi_s = sp.Rational(lo.numerator, lo.denominator), sp.Rational(hi.numerator, hi.denominator)
-    for cond in conditions(params, {k.path: x}):
-        if not any(f == cond.check or f.startswith(cond.check + ".") for f in failing):
-            continue
+    for cond in binding_conditions(oracle, k, good_p, bad):
         if x not in cond.slack.free_symbols:
             continue
         try:
@@ -563,7 +564,7 @@ def _synthesize(oracle: Oracle, params: Params, free: list[str], objective: str,
     if k.integer:
         return SynthResult(objective, sense, good_p, good, fmt(good), float(good), True, tuple(failing),
                            "", tuple((x.path, x.get(good_p)) for x in keys), False, oracle.calls)
-    exact = _exact_boundary(good_p, k, good, bad, failing, free)
+    exact = _exact_boundary(oracle, k, good_p, bad)
     if exact is None:
         lo, hi = sorted((good, bad))
         # the decimal with the fewest places between the two ends (the bad end excluded), when it holds:
@@ -694,7 +695,7 @@ def _suggest_keys(oracle: Oracle, params: Params, paths: list[str], failing: lis
             v, outside, q = best
             limit = ""
             if not k.integer:
-                exact = _exact_boundary(q, k, v, outside, oracle.failing(k.set(q, outside)), [path])
+                exact = _exact_boundary(oracle, k, q, outside)
                 if exact is not None:
                     root, cond = exact
                     import sympy as sp

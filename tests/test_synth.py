@@ -341,7 +341,8 @@ def test_places_is_the_coarsest_decimal_unit_within_a_tolerance() -> None:
 
 
 def test_an_optimum_without_a_closed_form_is_written_as_the_shortest_decimal_that_holds(ref) -> None:
-    """model.geometry has no closed form, so the least width of the reference's room is bracketed by bisection;
+    """model.geometry's annulus-inside condition has no closed form (no single comparison records it), so the
+    least width of the reference's room is bracketed by bisection;
     the value written is the decimal with the fewest places in the bracket that holds, 12.14 (the target's
     annulus, 2.14 about x = 10, must lie inside), not the bracket's end 12.140000000008512870408594608306884765625."""
     res = synth.synthesize(ref, ["environment.width"], "environment.width", "minimize", timeout=1.0)
@@ -410,3 +411,63 @@ def test_an_unknown_beyond_the_last_value_that_holds_is_not_an_optimum(ref) -> N
     out, err = io.StringIO(), io.StringIO()
     assert main(["synth", str(REF), "--free", "swarm.count", "--maximize", "swarm.count", "--timeout", "1"], out, err) == 3
     assert out.getvalue() == "" and "unknown, not violated" in err.getvalue()
+
+
+def test_a_corrected_premise_binds_with_its_closed_form() -> None:
+    """The closed form is read from what the binding check compared (its premise's declared trees), so the
+    corrected and audit premises have one too. Under the corrected theory the least r_g^encap of
+    examples/corrected.toml is the audit's Lemma V.5 (2) bound r_r + 2 d_max + sqrt(r_gs^2 + r_r^2 - 2 r_r r_gs
+    cos(pi/8)), computed here independently; it was only bracketed ("no closed form for the binding premise")."""
+    cor = load(ROOT / "examples" / "corrected.toml")
+    path = "target_defaults.r_encap"
+    res = synth.synthesize(cor, [path], path, "minimize", theory="corrected")
+    expect = 0.5 + 2 * 0.07 + g(2.0)
+    assert res.binding == ("audit.liveness.annulus.t1",) and "no closed form" not in res.optimum
+    assert res.optimum_float == pytest.approx(expect, abs=1e-14)
+    assert res.attained is False and "Lemma V.5 (2)" in res.condition and path in res.condition
+    oracle = synth.Oracle(theory="corrected")
+    k = synth.key(cor, path)
+    assert oracle.holds(res.params) and 0 < float(res.value) - expect < 1e-8
+    assert not oracle.holds(k.set(res.params, Fraction(math.floor(expect * 10**12), 10**12)))
+
+
+def test_a_geometry_comparison_binds_with_its_closed_form(ref) -> None:
+    """model.geometry's comparisons are recorded too: the largest r_r of the reference is r_r^safe / 2 = 13/20."""
+    res = synth.synthesize(ref, ["robot.radius"], "robot.radius", "maximize")
+    assert res.value == Fraction(13, 20) and res.attained is True and res.binding == ("model.geometry",)
+    assert "2*robot.radius" in res.condition
+    k = synth.key(ref, "robot.radius")
+    assert holds(res.params) and not holds(k.set(res.params, res.value + Fraction(1, 10**9)))
+
+
+class _Compares(synth.Oracle):
+    """One check, deadlock.beta_r_lower, that compares ``beta_r >= 3/2`` with ``beta_r`` the key's value times
+    ``scale`` (1: the key itself; 2: a function of it), and compares ``other`` in place of 3/2 beyond ``switch``."""
+
+    def __init__(self, scale: Fraction, switch: Fraction | None = None) -> None:
+        super().__init__()
+        self.scale, self.switch = scale, switch
+
+    def checked(self, p):
+        from encapverify.checker import CheckResult, Compared
+
+        v = synth.key(p, "robot.beta").get(p) * self.scale
+        bound = ("rat", 3, 2) if self.switch is None or v >= self.switch else ("rat", 7, 5)
+        ok = v >= Fraction(3, 2)
+        c = Compared(("sym", "beta_r"), ">=", bound, {"beta_r": v})
+        return {"deadlock.beta_r_lower": CheckResult("deadlock.beta_r_lower", "", Verdict.HOLDS if ok else Verdict.VIOLATED,
+                                                     None, "", compared=c)}
+
+
+def test_a_closed_form_needs_the_key_itself_in_the_same_comparison(ref) -> None:
+    """The closed form is taken only when every symbol the key moves is the key at both ends of the bracket, in
+    the same trees: a symbol that is twice the key, or a check that compares another bound past the bracket,
+    gives none (the optimum is then bracketed), where the key itself gives 3/2 exactly."""
+    import sympy as sp
+
+    k = synth.key(ref, "robot.beta")
+    good = k.set(ref, Fraction(151, 100))
+    root, cond = synth._exact_boundary(_Compares(Fraction(1)), k, good, Fraction(149, 100))
+    assert root == sp.Rational(3, 2) and cond.check == "deadlock.beta_r_lower" and not cond.strict
+    assert synth._exact_boundary(_Compares(Fraction(2)), k, k.set(ref, Fraction(76, 100)), Fraction(74, 100)) is None
+    assert synth.binding_conditions(_Compares(Fraction(1), switch=Fraction(3, 2)), k, good, Fraction(149, 100)) == []
