@@ -64,9 +64,10 @@ class CheckResult:
     exact: str | None = None
     """The compared relation in closed form with this file's exact values in it
     (``quantity <relation> bound``), for a check decided by comparing two formulas."""
-    compared: Compared | None = field(default=None, compare=False, repr=False)
-    """What a check decided by comparing two formulas compared (its ``exact``), or for
-    ``model.geometry`` the one of its comparisons that fails, or when all hold the nearest to failing."""
+    compared: tuple[Compared, ...] = field(default=(), compare=False, repr=False)
+    """Every comparison of two formulas the check made: one for a check decided by comparing two
+    formulas (its ``exact``), each of ``model.geometry``'s comparisons of lengths, each target's for
+    a check combined over targets; none for a premise decided by its own code."""
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"id": self.id, "paper": self.paper, "verdict": str(self.verdict),
@@ -359,6 +360,11 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
         else:
             iv = enclosure()
             above, below = Fraction(n, scale) >= iv.lo, Fraction(n, scale) <= iv.hi
+            s = _exact_sign(tree, values, Fraction(n, scale)) if above and below else None
+            if s == 0:  # the decimal is the bound: a rational bound reached through roots is printed exactly
+                return fmt(Fraction(n, scale))
+            if s is not None:
+                above, below = s > 0, s < 0
         # the nearest decimal on the feasible side, from the exact enclosure (needed only for the note)
         safe_upper = math.ceil(enclosure().lo * scale) - 1 if direction == "upper" and above else 0
         safe_lower = math.floor(enclosure().hi * scale) + 1 if direction == "lower" and below else 0
@@ -368,6 +374,21 @@ def bound_text(tree: Tree, env: dict[str, Value] | exact.Env, direction: str, di
     if direction == "lower" and below:
         return f"{text} ({_fixed(safe_lower, digits)} holds)"
     return text
+
+
+def _exact_sign(tree: Tree, values: Mapping[str, Value], x: Fraction) -> int | None:
+    """The exact sign of ``x - tree`` over ``values`` (sympy: an algebraic number's minimal
+    polynomial), or None when sympy cannot decide it (both sides are then kept possible)."""
+    import sympy as sp
+
+    from encapverify.derivations import sympy_from_tree, sympy_value
+    from encapverify.proofs import EvalError, sign
+
+    value = sympy_from_tree(tree, {k: sympy_value(v) for k, v in values.items()})
+    try:
+        return sign(sp.Rational(x.numerator, x.denominator) - value)
+    except EvalError:  # pragma: no cover - sympy found no minimal polynomial
+        return None
 
 
 def declared_bound(check_id: str, env: exact.Env) -> tuple[premises.Premise, Tree, str]:
@@ -777,7 +798,7 @@ class _Context:
         m = d.margin if margin is None else margin(d.margin)
         compared = Compared(quantity, decl.rel, bound, env.values if isinstance(env, exact.Env) else env)
         return CheckResult(check_id, paper, d.verdict, m, msg, rep, d.method, tuple(values), exact=compared.text(),
-                           compared=compared)
+                           compared=(compared,))
 
     def simple(self, check_id: str, ok: bool, margin: float | None, message: str, repair: str | None,
                method: str = "exact (rational arithmetic)", witness: Any = None, verdict: Verdict | None = None) -> CheckResult:
@@ -795,25 +816,19 @@ class _Context:
         env = p.environment
         problems: list[str] = []
         fixes: list[str] = []
-        compared: list[Compared | None] = []  # what each problem compared (None: no single comparison)
-        slacks: list[tuple[Fraction, Compared]] = []  # every comparison that holds, with its slack
+        compared: list[Compared] = []  # every comparison of lengths, holding or not
 
         def need(quantity: Tree, rel: str, bound: Tree, values: dict[str, Value], problem: str, fix: str) -> None:
-            c = Compared(quantity, rel, bound, values)
-            q, b = exact.evaluate_rational(quantity, values), exact.evaluate_rational(bound, values)
-            if holds(q, rel, b):
-                slacks.append((q - b, c))
-            else:
+            compared.append(Compared(quantity, rel, bound, values))
+            if not holds(exact.evaluate_rational(quantity, values), rel, exact.evaluate_rational(bound, values)):
                 problems.append(problem)
                 fixes.append(fix)
-                compared.append(c)
 
         if env.shape == "polygon":
             why = geometry.polygon_problem(env.vertices)
             if why:
                 problems.append(f"environment.vertices: {why}")
                 fixes.append(geometry.polygon_repair(env.vertices))
-                compared.append(None)
         twice: Tree = ("mul", ("rat", 2, 1), ("sym", "r_r"))
         need(("sym", "r_s"), ">=", twice, {"r_s": r.r_safe, "r_r": r.radius},
              f"robot.r_safe = {fmt(r.r_safe)} < 2 r_r = {fmt(2 * r.radius)}",
@@ -838,15 +853,13 @@ class _Context:
                 else:
                     problems.append(f"target {t.name} at {at}: its annulus (radius r_encap = {fmt(t.r_encap)}) is not inside the environment")
                     fixes.append(f"move target {t.name} at least r_encap = {fmt(t.r_encap)} from the boundary")
-                compared.append(None)
         if problems:
             return replace(self.simple("model.geometry", False, None, "; ".join(problems), "; ".join(fixes)),
-                           compared=compared[0] if len(compared) == 1 else None)
+                           compared=tuple(compared))
         shape = {"rectangle": "rectangle", "disk": "disk", "polygon": f"convex polygon with {len(env.vertices)} vertices"}[env.shape]
-        # the comparison nearest to failing (every one is a quantity at least or above its bound)
         return replace(self.simple("model.geometry", True, None,
                                    f"{shape}; every annulus inside; r_r^safe >= 2 r_r, r_g^safe >= r_g + r_r, r_e^safe >= r_r", None),
-                       compared=min(slacks, key=lambda s: s[0])[1])
+                       compared=tuple(compared))
 
     def target_separation(self) -> CheckResult:
         ts, rr = self.p.targets, self.robot.radius
@@ -1925,4 +1938,5 @@ def _combine(cid: str, results: list[CheckResult]) -> CheckResult:
     margins = [c.margin for c in results if c.margin is not None]
     repairs = [c.repair for c in results if c.repair]
     return CheckResult(cid, worst.paper, worst.verdict, min(margins) if margins else None,
-                       "; ".join(c.message for c in results), "; ".join(repairs) or None, worst.method, worst.values)
+                       "; ".join(c.message for c in results), "; ".join(repairs) or None, worst.method, worst.values,
+                       compared=tuple(c for r in results for c in r.compared))

@@ -1120,6 +1120,15 @@ def tree_from_sympy(expr: Any) -> tuple:
     raise ValueError(f"{e} ({type(e).__name__}) has no form in the formula cache")
 
 
+def sympy_value(v: Any) -> Any:
+    """An exact value of :mod:`encapverify.exact` (a rational, or ``cos(q pi)``) as a sympy number."""
+    from encapverify.exact import CosPi
+
+    if isinstance(v, CosPi):
+        return sp.cos(sp.pi * sp.Rational(v.q.numerator, v.q.denominator))
+    return sp.Rational(v.numerator, v.denominator)
+
+
 def sympy_from_tree(tree: tuple, values: Mapping[str, Any] | None = None) -> Any:
     """Convert a cache tree back to sympy, with the derivations' symbols (and their assumptions).
 

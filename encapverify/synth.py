@@ -348,28 +348,18 @@ class Condition:
     text: str
 
 
-def _sympy_value(v: Any) -> Any:
-    import sympy as sp
-
-    from encapverify.exact import CosPi
-
-    if isinstance(v, CosPi):
-        return sp.cos(sp.pi * sp.Rational(v.q.numerator, v.q.denominator))
-    f = Fraction(v)
-    return sp.Rational(f.numerator, f.denominator)
-
-
 def binding_conditions(oracle: Oracle, k: Key, good_p: Params, bad: Fraction) -> list[Condition]:
-    """The conditions, in ``x`` for ``k``, of the checks that fail with ``k`` at ``bad`` and hold at
-    ``good_p``, read from what each check compared (:class:`encapverify.checker.Compared`): the
-    premise's own quantity and bound trees. A check qualifies when it compared the same trees at both
-    points and every symbol whose value moved is ``k`` itself at both (so the condition depends on
-    ``k`` alone); a symbol that is a function of ``k`` (``cos(pi/p)`` of the sensor count) leaves the
-    check without a closed form."""
+    """The conditions, in ``x`` for ``k``, of the comparisons that hold with ``k`` as in ``good_p`` and
+    fail with ``k`` at ``bad``, read from what the checks failing at ``bad`` compared
+    (:class:`encapverify.checker.Compared`: the premises' declared trees). A comparison qualifies when
+    the check made it, in the same trees, at both ends and every symbol whose value moved is ``k``
+    itself at both (so it depends on ``k`` alone); a symbol that is a function of ``k`` (``cos(pi/p)``
+    of the sensor count) leaves it without a closed form. Holding and failing are decided exactly."""
     import sympy as sp
 
-    from encapverify.derivations import sympy_from_tree
-    from encapverify.premises import premise
+    from encapverify.derivations import sympy_from_tree, sympy_value
+    from encapverify.premises import holds, premise
+    from encapverify.proofs import sign
 
     bad_p = k.set(good_p, bad)
     at_good, at_bad = oracle.checked(good_p), oracle.checked(bad_p)
@@ -378,22 +368,26 @@ def binding_conditions(oracle: Oracle, k: Key, good_p: Params, bad: Fraction) ->
     out = []
     for cid, res in at_bad.items():
         before = at_good.get(cid)
-        if res.verdict == Verdict.HOLDS or before is None or before.verdict != Verdict.HOLDS:
+        if res.verdict == Verdict.HOLDS or before is None or len(before.compared) != len(res.compared):
             continue
-        cb, cg = res.compared, before.compared
-        if cb is None or cg is None or (cb.quantity, cb.rel, cb.bound) != (cg.quantity, cg.rel, cg.bound):
-            continue
-        moved = {s for s in cb.values if cb.values[s] != cg.values.get(s)}
-        if not moved or any(cb.values[s] != bad or cg.values[s] != good for s in moved):
-            continue
+        for cb, cg in zip(res.compared, before.compared, strict=True):
+            if (cb.quantity, cb.rel, cb.bound) != (cg.quantity, cg.rel, cg.bound) or cb.values.keys() != cg.values.keys():
+                continue
+            moved = {s for s in cb.values if cb.values[s] != cg.values[s]}
+            if not moved or any(cb.values[s] != bad or cg.values[s] != good for s in moved):
+                continue
 
-        def side(tree: Any, var: Any, cb: Any = cb, moved: set[str] = moved) -> Any:
-            return sympy_from_tree(tree, {s: var if s in moved else _sympy_value(v) for s, v in cb.values.items()})
+            def side(tree: Any, var: Any, cb: Any = cb, moved: set[str] = moved) -> Any:
+                return sympy_from_tree(tree, {s: var if s in moved else sympy_value(v) for s, v in cb.values.items()})
 
-        quantity, bound = side(cb.quantity, x), side(cb.bound, x)
-        slack = quantity - bound if cb.rel in (">", ">=") else bound - quantity
-        text = f"{premise(cid).paper}: {sp.sstr(side(cb.quantity, named))} {cb.rel} {sp.sstr(side(cb.bound, named))}"
-        out.append(Condition(cid, cb.rel in ("<", ">"), slack, text))
+            quantity, bound = side(cb.quantity, x), side(cb.bound, x)
+            slack = quantity - bound if cb.rel in (">", ">=") else bound - quantity
+            at = {e: sign(slack.subs(x, sp.Rational(e.numerator, e.denominator))) for e in (good, bad)}
+            strict = cb.rel in ("<", ">")
+            if not (holds(at[good], ">" if strict else ">=", 0) and not holds(at[bad], ">" if strict else ">=", 0)):
+                continue  # the comparison does not turn false across the bracket
+            text = f"{premise(cid).paper}: {sp.sstr(side(cb.quantity, named))} {cb.rel} {sp.sstr(side(cb.bound, named))}"
+            out.append(Condition(cid, strict, slack, text))
     return out
 
 

@@ -298,8 +298,18 @@ def test_a_target_outside_the_environment_is_told_so() -> None:
     # near a half-way point the float position cannot tell the nearest decimal: sqrt(N) = 1196755983.527825024...
     (("sqrt", ("rat", 1432224884109651800, 1)), "upper", "1196755983.52783 (1196755983.52782 holds)"),
     (("sqrt", ("rat", 706176504636351371, 1)), "upper", "840343087.45675"),          # .456754993
-    # an exact 0 whose float evaluation is noise: five decimals, not the noise's
-    (("sqrt", ("add", ("sym", "a"), ("mul", ("rat", -1, 1), ("sym", "a")))), "lower", "0.00000 (0.00001 holds)")])
+    # an exact 0 whose float evaluation is noise: the exact value, not the noise's, as a rational 0 is printed
+    (("sqrt", ("add", ("sym", "a"), ("mul", ("rat", -1, 1), ("sym", "a")))), "lower", "0"),
+    # a rational bound reached through roots is printed exactly too, with no feasible-side note (which read
+    # "0.50000 (0.49999 holds)" for sqrt(1/4), though 0.5 meets a bound of at most 1/2)
+    (("sqrt", ("rat", 1, 4)), "upper", "0.5"), (("sqrt", ("rat", 1, 4)), "lower", "0.5"),
+    (("add", ("sqrt", ("add", ("rat", 3, 1), ("mul", ("rat", 2, 1), ("sqrt", ("rat", 2, 1))))),
+      ("mul", ("rat", -1, 1), ("sqrt", ("rat", 2, 1)))), "upper", "1"),
+    # within 10^-70 of a decimal, beyond the 160-bit enclosure, the side is decided exactly
+    (("sqrt", ("add", ("rat", 1, 4), ("rat", 1, 10**70))), "upper", "0.50000"),
+    (("sqrt", ("add", ("rat", 1, 4), ("rat", 1, 10**70))), "lower", "0.50000 (0.50001 holds)"),
+    (("sqrt", ("add", ("rat", 1, 4), ("rat", -1, 10**70))), "upper", "0.50000 (0.49999 holds)"),
+    (("sqrt", ("add", ("rat", 1, 4), ("rat", -1, 10**70))), "lower", "0.50000")])
 def test_a_small_bound_keeps_five_significant_digits(tree: Any, direction: str, shown: str) -> None:
     """Five decimals would show a bound below 10^-3 with fewer than three significant digits (1e-12 models read
     "must be < 0.00000"): it gets the decimals that show five, and the feasible neighbour at that precision; a bound

@@ -15,7 +15,7 @@ from encapverify import synth
 from encapverify.checker import check_params
 from encapverify.cli import main
 from encapverify.errors import UsageError
-from encapverify.params import load, loads
+from encapverify.params import fmt, load, loads
 from encapverify.verdict import Verdict
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -456,7 +456,7 @@ class _Compares(synth.Oracle):
         ok = v >= Fraction(3, 2)
         c = Compared(("sym", "beta_r"), ">=", bound, {"beta_r": v})
         return {"deadlock.beta_r_lower": CheckResult("deadlock.beta_r_lower", "", Verdict.HOLDS if ok else Verdict.VIOLATED,
-                                                     None, "", compared=c)}
+                                                     None, "", compared=(c,))}
 
 
 def test_a_closed_form_needs_the_key_itself_in_the_same_comparison(ref) -> None:
@@ -471,3 +471,25 @@ def test_a_closed_form_needs_the_key_itself_in_the_same_comparison(ref) -> None:
     assert root == sp.Rational(3, 2) and cond.check == "deadlock.beta_r_lower" and not cond.strict
     assert synth._exact_boundary(_Compares(Fraction(2)), k, k.set(ref, Fraction(76, 100)), Fraction(74, 100)) is None
     assert synth.binding_conditions(_Compares(Fraction(1), switch=Fraction(3, 2)), k, good, Fraction(149, 100)) == []
+
+
+def test_a_check_combined_over_targets_keeps_each_targets_comparison() -> None:
+    """safety.influence.target of examples/three-targets.toml is combined over its three targets: the least
+    beta_g is still the closed form beta_g > d_max + sqrt(r_gs^2 + r_r^2 - 2 r_r r_gs cos(pi/8)) (computed here),
+    not a bracket written with 39 digits."""
+    three = load(ROOT / "examples" / "three-targets.toml")
+    res = synth.synthesize(three, ["target_defaults.beta"], "target_defaults.beta", "minimize", timeout=1.0)
+    assert res.binding == ("safety.influence.target",) and "no closed form" not in res.optimum
+    assert res.optimum_float == pytest.approx(0.07 + g(2.0), abs=1e-14) and res.attained is False
+    assert len(fmt(res.value)) <= 12
+
+
+def test_a_comparison_at_a_tie_does_not_hide_the_binding_one(ref) -> None:
+    """With r_e^safe = r_r (a tie that holds), the least r_r^safe is still 2 r_r = 1 and the least r_g^safe still
+    r_g + r_r = 3/2: the comparison taken is the one that turns false across the bracket, decided exactly, not the
+    one nearest to failing at the good end."""
+    tie = loads(REF.read_text().replace("r_safe = 1.0 ", "r_safe = 0.5 "), "tie.toml")
+    assert tie.environment.r_safe == tie.robot.radius and holds(tie)
+    for path, best in (("robot.r_safe", Fraction(1)), ("target_defaults.r_safe", Fraction(3, 2))):
+        res = synth.synthesize(tie, [path], path, "minimize", timeout=1.0)
+        assert (res.value, res.attained, res.binding) == (best, True, ("model.geometry",)), res.optimum
