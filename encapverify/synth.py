@@ -325,12 +325,46 @@ def nearest_feasible(oracle: Oracle, k: Key, p: Params, direction: int, rel: Fra
     (+1 up, -1 down): ``(inside, outside)`` bracketing it, or None when nothing is found."""
     v = k.get(p)
     last_bad = v
+    last_failing = set(oracle.failing(p))
     for cand in _outward(k, v, direction):
-        if _valid(k, p, cand) is None:
+        q = _valid(k, p, cand)
+        if q is None:
             return None
-        if _ok(oracle, k, p, cand):
+        if oracle.holds(q):
             return _bisect(oracle, k, p, cand, last_bad, rel)
-        last_bad = cand
+        failing = set(oracle.failing(q))
+        if last_failing and failing and not last_failing & failing:
+            band = _band(oracle, k, p, (last_bad, last_failing), (cand, failing), rel)
+            if band is not None:
+                return band
+        last_bad, last_failing = cand, failing
+    return None
+
+
+def _band(oracle: Oracle, k: Key, p: Params, near: tuple[Fraction, set[str]], far: tuple[Fraction, set[str]],
+          rel: Fraction) -> tuple[Fraction, Fraction] | None:
+    """A feasible band between two values that fail disjoint sets of checks (``(value, failing)``
+    each), where a geometric step can jump over it: bisection keeps the end whose checks a midpoint
+    fails, and gives up when a midpoint fails checks of both ends or others (the failures overlap).
+    ``(inside, outside)`` bracketing the band's boundary nearer ``near``, as :func:`nearest_feasible`."""
+    (a, fa), (b, fb) = near, far
+    scale = _size(a, b)
+    while abs(b - a) > (1 if k.integer else rel * scale):
+        mid = Fraction((a + b) // 2) if k.integer else (a + b) / 2
+        if mid in (a, b):
+            return None
+        q = _valid(k, p, mid)
+        if q is None:
+            return None
+        if oracle.holds(q):
+            return _bisect(oracle, k, p, mid, a, rel)
+        fm = set(oracle.failing(q))
+        if fm <= fa and not fm & fb:
+            a = mid
+        elif fm <= fb and not fm & fa:
+            b = mid
+        else:
+            return None
     return None
 
 

@@ -493,3 +493,50 @@ def test_a_comparison_at_a_tie_does_not_hide_the_binding_one(ref) -> None:
     for path, best in (("robot.r_safe", Fraction(1)), ("target_defaults.r_safe", Fraction(3, 2))):
         res = synth.synthesize(tie, [path], path, "minimize", timeout=1.0)
         assert (res.value, res.attained, res.binding) == (best, True, ("model.geometry",)), res.optimum
+
+
+def _band_file() -> str:
+    """examples/broken/safety-initial-clearance.toml with robot 1 at [4.1, 3.0]: r_r^safe may lie in [1, 1.1] only
+    (model.geometry below, the initial clearance of 1.1 above)."""
+    text = (ROOT / "examples" / "broken" / "safety-initial-clearance.toml").read_text()
+    assert "[4.0, 3.0, 90.0]" in text
+    return text.replace("[4.0, 3.0, 90.0]", "[4.1, 3.0, 90.0]")
+
+
+def test_a_narrow_feasible_band_between_two_failures_is_found() -> None:
+    """Stepping down from 1.3, the search passed from 1.1336 (the initial clearance fails) to 0.967 (model.geometry
+    fails) and said no value of robot.r_safe near 1.3 makes every check hold; the two values fail disjoint
+    checks, so the band between them is searched."""
+    p = loads(_band_file(), "band.toml")
+    k = synth.key(p, "robot.r_safe")
+    inside, outside = synth.nearest_feasible(synth.Oracle(timeout=1.0), k, p, -1, rel=Fraction(1, 1000))
+    assert Fraction(1) <= inside <= Fraction(11, 10) < outside and outside - inside < Fraction(2, 1000)
+    (s,) = synth.suggest(p, timeout=1.0, keys=["robot.r_safe"])
+    assert Fraction(1) <= s.suggested <= Fraction(11, 10) and holds(k.set(p, s.suggested))
+    assert not holds(k.set(p, Fraction(11, 10) + Fraction(1, 10**9)))
+
+
+class _Fails(synth.Oracle):
+    """Checks ``a`` below ``lo`` and ``b`` above ``hi`` (``robot.r_safe``): every check holds in between when ``lo <=
+    hi``; when ``lo > hi`` the two failures overlap and nothing holds."""
+
+    def __init__(self, lo: Fraction, hi: Fraction) -> None:
+        super().__init__()
+        self.lo, self.hi = lo, hi
+
+    def failing(self, p) -> list[str]:
+        v = synth.key(p, "robot.r_safe").get(p)
+        return [name for name, bad in (("a", v < self.lo), ("b", v > self.hi)) if bad]
+
+    def holds(self, p) -> bool:
+        return not self.failing(p)
+
+
+def test_a_band_is_searched_only_between_disjoint_failures(ref) -> None:
+    """A band of width 10^-6 between the geometric steps is found; with the failures overlapping there is none, and
+    the search says so rather than reporting one."""
+    k = synth.key(ref, "robot.r_safe")
+    p = k.set(ref, Fraction(13, 10))
+    inside, outside = synth.nearest_feasible(_Fails(Fraction(1), Fraction(1) + Fraction(1, 10**6)), k, p, -1)
+    assert Fraction(1) <= inside <= Fraction(1) + Fraction(1, 10**6) < outside
+    assert synth.nearest_feasible(_Fails(Fraction(1) + Fraction(1, 10**6), Fraction(1)), k, p, -1) is None
