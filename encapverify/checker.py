@@ -67,7 +67,8 @@ class CheckResult:
     compared: tuple[Compared, ...] = field(default=(), compare=False, repr=False)
     """Every comparison of two formulas the check made: one for a check decided by comparing two
     formulas (its ``exact``), each of ``model.geometry``'s comparisons of lengths, each target's for
-    a check combined over targets; none for a premise decided by its own code."""
+    a check combined over targets, the nearest pair's and each target's nearest robot's for
+    ``safety.initial_clearance``; none for a premise decided by its own code."""
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"id": self.id, "paper": self.paper, "verdict": str(self.verdict),
@@ -1008,14 +1009,22 @@ class _Context:
             for j, d2 in pairs_of.get(i, ()):
                 bad.append(f"robots {i} and {j} are {closer_text(d2, r.r_safe)} apart, closer than r_r^safe = {fmt(r.r_safe)}")
         m = None if margin == math.inf else margin
+        # the nearest pair's comparison and each target's nearest robot's (squared distances, exactly)
+        square: Tree = ("pow", ("sym", "r_s"), 2)
+        compared = [] if nearest is None else [Compared(("sym", "d2"), ">=", square, {"d2": nearest, "r_s": r.r_safe})]
+        if pts:
+            compared += [Compared(("sym", "d2"), ">=", square, {"d2": min(geometry.dist2(a, t.center) for a in pts),
+                                                                "r_s": t.r_safe}) for t in self.p.targets]
         if not complete and not bad:
             return self.simple(cid, False, m, "not decided: more than 200,000 pairs of robots lie within r_r^safe "
                                f"= {fmt(r.r_safe)} of each other to be compared", "spread the robots of swarm.initial out",
                                "not decided (too many close pairs)", verdict=Verdict.UNKNOWN)
         if bad:
             shown = bad[:5] + ([f"and {len(bad) - 5} more"] if len(bad) > 5 else [])
-            return self.simple(cid, False, m, "; ".join(shown), "move the listed robots in swarm.initial: " + "; ".join(shown))
-        return self.simple(cid, True, m, f"all {len(pts)} initial positions keep r_s^safe from every source", None)
+            return replace(self.simple(cid, False, m, "; ".join(shown), "move the listed robots in swarm.initial: " + "; ".join(shown)),
+                           compared=tuple(compared))
+        return replace(self.simple(cid, True, m, f"all {len(pts)} initial positions keep r_s^safe from every source", None),
+                       compared=tuple(compared))
 
     # -- Lemma V.3 --------------------------------------------------------------------
 

@@ -506,13 +506,14 @@ def _band_file() -> str:
 def test_a_narrow_feasible_band_between_two_failures_is_found() -> None:
     """Stepping down from 1.3, the search passed from 1.1336 (the initial clearance fails) to 0.967 (model.geometry
     fails) and said no value of robot.r_safe near 1.3 makes every check hold; the two values fail disjoint
-    checks, so the band between them is searched."""
+    checks, so the band between them is searched. Robots 0 and 1 are 1.1 apart: the largest r_r^safe is 11/10."""
     p = loads(_band_file(), "band.toml")
     k = synth.key(p, "robot.r_safe")
     inside, outside = synth.nearest_feasible(synth.Oracle(timeout=1.0), k, p, -1, rel=Fraction(1, 1000))
     assert Fraction(1) <= inside <= Fraction(11, 10) < outside and outside - inside < Fraction(2, 1000)
+    # the initial clearance records its nearest pair's comparison, so the limit is exact and, a tie holding, taken
     (s,) = synth.suggest(p, timeout=1.0, keys=["robot.r_safe"])
-    assert Fraction(1) <= s.suggested <= Fraction(11, 10) and holds(k.set(p, s.suggested))
+    assert s.suggested == Fraction(11, 10) and "the limit is 11/10" in s.note and holds(k.set(p, s.suggested))
     assert not holds(k.set(p, Fraction(11, 10) + Fraction(1, 10**9)))
 
 
