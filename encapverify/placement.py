@@ -9,7 +9,9 @@ Decided constructively or by an area bound:
 - a refutation: Oler's inequality for points at mutual distance ``>= s`` in a compact convex
   set ``K``: ``N <= 2 A(K) / (sqrt(3) s^2) + P(K) / (2 s) + 1``, with ``K`` the region of
   centres at least ``r_e^safe`` from the boundary (or, for a polygon, the polygon itself, whose
-  area and perimeter bound those of ``K``), evaluated with rigorous intervals.
+  area and perimeter bound those of ``K``), evaluated with rigorous intervals; where that allows
+  ``n``, the area of ``K + s/2`` outside the targets' exclusion disks over that of one disk of
+  radius ``s/2`` (:func:`outside_targets_bound`), which counts the room a target takes.
 
 When neither decides, the verdict is unknown.
 """
@@ -314,6 +316,46 @@ def oler_bound(params: Params, s: Fraction, prec: int = 96) -> Interval:
     return P(2) * area / (sqrt3 * P(s * s)) + perim / P(2 * s) + P(1)
 
 
+def outside_targets_bound(params: Params, s: Fraction, prec: int = 96) -> Interval:
+    """Upper bound on how many points ``s`` apart fit in the safe region, from area alone with the
+    targets' exclusion disks taken out. The disks of radius ``s / 2`` about the points are disjoint,
+    lie in ``K + s / 2`` (``K`` as for :func:`oler_bound`; area by Steiner's formula) and miss the
+    disk ``D(t, r_g^safe - s / 2)`` of every target ``t``. The target disks taken out are those inside
+    ``K`` and apart from the ones taken before them (decided exactly), so their areas add up."""
+    env = params.environment
+    half = s / 2
+    P = lambda x: Interval.point(x, prec)  # noqa: E731
+    pi = exact.pi_interval(prec)
+    if env.shape == "rectangle":
+        assert env.width is not None and env.height is not None
+        w, h = env.width - 2 * env.r_safe, env.height - 2 * env.r_safe
+        if w < 0 or h < 0:
+            return P(0)
+        area, inset = P(w * h) + P(2 * (w + h) * half) + pi * P(half * half), env.r_safe
+    elif env.shape == "disk":
+        assert env.radius is not None
+        rad = env.radius - env.r_safe
+        if rad < 0:
+            return P(0)
+        area, inset = pi * P((rad + half) ** 2), env.r_safe
+    else:
+        vs = env.vertices
+        perim = P(0)
+        for i in range(len(vs)):
+            perim = perim + P(geometry.dist2(vs[i], vs[(i + 1) % len(vs)])).sqrt()
+        area, inset = P(geometry.polygon_area(vs)) + perim * P(half) + pi * P(half * half), Fraction(0)
+    taken: list[tuple[tuple[Fraction, Fraction], Fraction]] = []
+    for t in params.targets:
+        rho = t.r_safe - half
+        if rho <= 0 or not geometry.clearance_at_least(env, t.center, rho + inset):
+            continue
+        if any(geometry.dist2(t.center, c) < (rho + r) ** 2 for c, r in taken):
+            continue
+        taken.append((t.center, rho))
+        area = area - pi * P(rho * rho)
+    return area / (pi * P(half * half))
+
+
 def place(params: Params) -> Placement:
     """Decide Lemma V.3 (1) for ``params``."""
     n = params.swarm.count
@@ -340,13 +382,17 @@ def place(params: Params) -> Placement:
                              None, f"constructive ({kind} lattice witness)", float(room - n), pts)
         if len(pts) > len(best):
             best = pts
-    bound = oler_bound(params, s)
+    bound, how = oler_bound(params, s), "Oler's inequality"
+    if bound.hi >= n:  # Oler's inequality ignores the targets: a room they cover much of may still be refuted
+        outside = outside_targets_bound(params, s)
+        if outside.hi < bound.hi:
+            bound, how = outside, "the area outside the targets' exclusion disks"
     if bound.hi < n:
         most = math.floor(bound.hi)
         return Placement(Verdict.VIOLATED,
-                         f"at most {most} points fit pairwise >= beta_r + r_r = {fmt(s)} apart in the safe region (Oler's inequality), fewer than n = {n}",
+                         f"at most {most} points fit pairwise >= beta_r + r_r = {fmt(s)} apart in the safe region ({how}), fewer than n = {n}",
                          f"swarm.count = {n} must be <= {most}, or enlarge the environment, or lower beta_r + r_r = {fmt(s)}",
-                         "area bound (Oler's inequality)", float(bound.hi) - n)
+                         f"area bound ({how})", float(bound.hi) - n)
     tried = (f"a lattice placed {len(best)} of {n} robots" if searched else
              f"no lattice was searched (placing {n} robots would take more than {MAX_LATTICE_WORK:,} boundary and target tests)")
     return Placement(Verdict.UNKNOWN,

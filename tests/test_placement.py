@@ -216,3 +216,59 @@ def test_a_lattice_search_past_the_work_bound_is_said_to_be_skipped() -> None:
     assert got.verdict == Verdict.UNKNOWN
     assert got.message.startswith("no lattice was searched (placing 45000 robots would take more than 40,000,000 "
                                   "boundary and target tests) and the area bound allows up to "), got.message
+
+
+@given(st.sampled_from(["rectangle", "disk", "polygon"]), st.decimals("6", "30", places=1).map(str), _NUM,
+       st.decimals("0.6", "4", places=2).map(str),
+       st.lists(st.tuples(st.decimals("3", "20", places=1).map(str), st.decimals("3", "20", places=1).map(str),
+                          st.decimals("0.5", "9", places=2).map(str)), min_size=1, max_size=3),
+       st.booleans())
+def test_the_bound_outside_the_targets_is_never_below_a_placement(shape: str, size: str, r_e: str, beta: str,
+                                                                  targets: list, shifted: bool) -> None:
+    """Every lattice placement has at most as many points as the area bound outside the targets' exclusion disks
+    allows (large targets included, which that bound takes out); the witness's exactness is tested above."""
+    if shape == "disk":  # centred at the origin
+        targets = [(str(Decimal(x) / 4), str(Decimal(y) / 4), r) for x, y, r in targets]
+    p = params.loads(_text(shape, size, r_e, beta, targets), "lattice.toml")
+    s = p.robot.beta + p.robot.radius
+    found = placement._lattice(p, s, placement.HEX_ROW if shifted else F(1), shifted, 10**6)
+    assert found is not None
+    pts, _, _ = found
+    assert len(pts) <= placement.outside_targets_bound(p, s).hi
+
+
+def test_a_room_a_target_covers_is_refuted_by_the_area_outside_it() -> None:
+    """A 2000 x 2000 room whose centred target has r_g^safe = 998 cannot hold 10^6 robots 1.88 apart: Oler's inequality
+    (which ignores the target) allows 1.3 10^6, the area of K + s/2 outside D(t, r_g^safe - s/2) over pi (s/2)^2
+    (computed here in floats) allows 315,706; it was unknown."""
+    text = _text("rectangle", "2000", "1.0", "1.38", [("1000", "1000", "998")]).replace("count = 10", "count = 1000000")
+    p = params.loads(text, "room.toml")
+    s = p.robot.beta + p.robot.radius
+    half, w = float(s) / 2, 1998.0
+    expect = (w * w + 4 * w * half + math.pi * half**2 - math.pi * (998 - half) ** 2) / (math.pi * half**2)
+    bound = placement.outside_targets_bound(p, s)
+    assert float(bound.hi) == pytest.approx(expect, rel=1e-12) and float(bound.hi - bound.lo) < 1e-9
+    assert float(placement.oler_bound(p, s).lo) > 10**6
+    res = placement.place(p)
+    assert res.verdict == Verdict.VIOLATED and "at most 315706 points" in res.message
+    assert "outside the targets' exclusion disks" in res.method
+    # a target partly outside K, or two that overlap, is not taken out (their areas would not add up)
+    near_wall = params.loads(text.replace("center = [1000, 1000]", "center = [500, 1000]").replace("r_safe = 998", "r_safe = 600"),
+                             "wall.toml")
+    whole = (w * w + 4 * w * half + math.pi * half**2) / (math.pi * half**2)
+    assert float(placement.outside_targets_bound(near_wall, s).hi) == pytest.approx(whole, rel=1e-12)
+    two = params.loads(_text("rectangle", "2000", "1.0", "1.38", [("1000", "1000", "998"), ("1000", "1500", "400")]), "two.toml")
+    assert float(placement.outside_targets_bound(two, s).hi) == pytest.approx(expect, rel=1e-12)
+
+
+def test_the_bound_outside_the_targets_allows_a_ring_about_a_target() -> None:
+    """A disk of radius 20 with r_e^safe = 1 and a centred target of r_g^safe = 19 leaves one circle, of radius 19,
+    to the robots: floor(pi / asin(s / 38)) = 63 of them fit on it 1.88 apart, evenly spaced. The bound, 8 * 19 / s
+    = 80.9, allows them; taking out D(t, r_g^safe) instead of D(t, r_g^safe - s/2), whose disks of radius s/2 the
+    ring's robots reach into, would allow 4 * 19 / s + 1 = 41.4."""
+    p = params.loads(_text("disk", "20", "1.0", "1.38", [("0", "0", "19")]), "ring.toml")
+    s = p.robot.beta + p.robot.radius
+    ring = math.floor(math.pi / math.asin(float(s) / 38))
+    assert ring == 63
+    bound = placement.outside_targets_bound(p, s)
+    assert float(bound.hi) == pytest.approx(8 * 19 / float(s), rel=1e-12) and ring <= bound.hi
