@@ -845,6 +845,7 @@ class _Context:
             need(("sym", "R"), ">", ("sym", "r_s"), {"R": t.r_encap, "r_s": t.r_safe},
                  f"target {t.name}: r_encap = {fmt(t.r_encap)} <= r_safe = {fmt(t.r_safe)} (the annulus is empty)",
                  f"target {t.name}: r_encap must be > r_safe = {fmt(t.r_safe)}")
+            compared.extend(_annulus_inside(env, t))
             if polygon_ok and not geometry.clearance_at_least(env, t.center, t.r_encap):
                 at = f"({fmt(t.center[0])}, {fmt(t.center[1])})"
                 if not geometry.clearance_at_least(env, t.center, Fraction(0)):
@@ -1937,6 +1938,26 @@ def _law_value(kind: str, law: SignalLaw, beta: Fraction, x: float) -> float | N
         return readings.reading(law, float(beta), x)
     except (ValueError, ArithmeticError):
         return None
+
+
+def _annulus_inside(env: Environment, t: Target) -> list[Compared]:
+    """``model.geometry``'s comparisons that keep ``t``'s annulus inside a rectangle (each side) or a
+    disk (centred at the origin), as :func:`encapverify.geometry.clearance_at_least` decides them;
+    none for a polygon, whose edges' distances are not compared as formulas."""
+    R: Tree = ("sym", "R")
+    if env.shape == "rectangle":
+        assert env.width is not None and env.height is not None
+        out = []
+        for z, side in ((t.center[0], env.width), (t.center[1], env.height)):
+            out.append(Compared(("sym", "z"), ">=", R, {"z": z, "R": t.r_encap}))
+            out.append(Compared(("sym", "side"), ">=", ("add", ("sym", "z"), R), {"side": side, "z": z, "R": t.r_encap}))
+        return out
+    if env.shape == "disk":
+        assert env.radius is not None
+        room: Tree = ("add", ("sym", "E"), ("mul", ("rat", -1, 1), R))
+        values: dict[str, Value] = {"E": env.radius, "R": t.r_encap, "r2": t.center[0] ** 2 + t.center[1] ** 2}
+        return [Compared(room, ">=", ("rat", 0, 1), values), Compared(("pow", room, 2), ">=", ("sym", "r2"), values)]
+    return []
 
 
 def _combine(cid: str, results: list[CheckResult]) -> CheckResult:

@@ -340,16 +340,26 @@ def test_places_is_the_coarsest_decimal_unit_within_a_tolerance() -> None:
         assert Fraction(10) ** -n <= tol < Fraction(10) ** (1 - n)
 
 
-def test_an_optimum_without_a_closed_form_is_written_as_the_shortest_decimal_that_holds(ref) -> None:
-    """model.geometry's annulus-inside condition has no closed form (no single comparison records it), so the
-    least width of the reference's room is bracketed by bisection;
-    the value written is the decimal with the fewest places in the bracket that holds, 12.14 (the target's
-    annulus, 2.14 about x = 10, must lie inside), not the bracket's end 12.140000000008512870408594608306884765625."""
+def test_an_optimum_without_a_closed_form_is_written_as_the_shortest_decimal_that_holds() -> None:
+    """A polygon's annulus-inside condition is decided by its own code (no comparison of formulas records it), so
+    the largest r_g^encap of examples/sharp-corner.toml is bracketed by bisection; the value written is the decimal
+    with the fewest places in the bracket that holds, 4.79, not the bracket's end 4.789999999996143742464482784271240234375."""
+    sharp = load(ROOT / "examples" / "sharp-corner.toml")
+    path = "target_defaults.r_encap"
+    res = synth.synthesize(sharp, [path], path, "maximize", timeout=1.0)
+    assert res.value == Fraction(479, 100) and res.attained is None and "no closed form" in res.optimum
+    assert res.binding == ("model.geometry",) and holds(res.params)
+    assert not holds(synth.key(sharp, path).set(res.params, res.value + Fraction(1, 10**6)))
+
+
+def test_a_rectangles_annulus_inside_binds_with_its_closed_form(ref) -> None:
+    """model.geometry records the comparisons that keep an annulus inside a rectangle: the least width of the
+    reference's room is x + r_g^encap = 10 + 2.14 = 607/50, attained (it was bracketed, and written 12.14 from the
+    bracket, before)."""
     res = synth.synthesize(ref, ["environment.width"], "environment.width", "minimize", timeout=1.0)
-    assert res.value == Fraction(1214, 100) and res.attained is None and "no closed form" in res.optimum
-    assert holds(res.params)
-    k = synth.key(ref, "environment.width")
-    assert not holds(k.set(res.params, res.value - Fraction(1, 10**6)))
+    assert (res.value, res.attained, res.binding) == (Fraction(607, 50), True, ("model.geometry",))
+    assert "environment.width >= 607/50" in res.condition and holds(res.params)
+    assert not holds(synth.key(ref, "environment.width").set(res.params, res.value - Fraction(1, 10**9)))
 
 
 @pytest.mark.parametrize("good,bad,short", [("12.1400000000085", "12.1399999999994", "12.14"), ("12.2", "12.13", "12.2"),
@@ -541,3 +551,16 @@ def test_a_band_is_searched_only_between_disjoint_failures(ref) -> None:
     inside, outside = synth.nearest_feasible(_Fails(Fraction(1), Fraction(1) + Fraction(1, 10**6)), k, p, -1)
     assert Fraction(1) <= inside <= Fraction(1) + Fraction(1, 10**6) < outside
     assert synth.nearest_feasible(_Fails(Fraction(1) + Fraction(1, 10**6), Fraction(1)), k, p, -1) is None
+
+
+def test_a_disks_annulus_inside_binds_with_its_closed_form() -> None:
+    """In a disk centred at the origin the annulus of a target at (3, 4) is inside while radius - r_g^encap >= 5: the
+    least radius is 5 + 2.14 = 357/50, attained."""
+    text = REF.read_text().replace('shape = "rectangle"                # corner at (0, 0)\nwidth = 20.0\nheight = 20.0',
+                                   'shape = "disk"\nradius = 20.0')
+    text = text.replace("center = [10.0, 10.0]", "center = [3.0, 4.0]").replace("count = 10 ", "count = 6 ")
+    disk = loads(text, "disk.toml")
+    assert disk.environment.shape == "disk" and disk.swarm.count == 6 and holds(disk)
+    res = synth.synthesize(disk, ["environment.radius"], "environment.radius", "minimize", timeout=1.0)
+    assert (res.value, res.attained, res.binding) == (Fraction(357, 50), True, ("model.geometry",)), res.optimum
+    assert not holds(synth.key(disk, "environment.radius").set(res.params, res.value - Fraction(1, 10**9)))
