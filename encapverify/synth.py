@@ -341,6 +341,10 @@ def nearest_feasible(oracle: Oracle, k: Key, p: Params, direction: int, rel: Fra
     return None
 
 
+BAND_RESOLUTION = Fraction(1, 10**6)
+"""The narrowest feasible band, relative to the values, that :func:`_band` looks for."""
+
+
 def _band(oracle: Oracle, k: Key, p: Params, near: tuple[Fraction, set[str]], far: tuple[Fraction, set[str]],
           rel: Fraction) -> tuple[Fraction, Fraction] | None:
     """A feasible band between two values that fail disjoint sets of checks (``(value, failing)``
@@ -349,7 +353,9 @@ def _band(oracle: Oracle, k: Key, p: Params, near: tuple[Fraction, set[str]], fa
     ``(inside, outside)`` bracketing the band's boundary nearer ``near``, as :func:`nearest_feasible`."""
     (a, fa), (b, fb) = near, far
     scale = _size(a, b)
-    while abs(b - a) > (1 if k.integer else rel * scale):
+    # a band narrower than 10^-6 of the values is not looked for: where there is none, the search costs
+    # its bisection's checks (the nearest boundary itself is bracketed to ``rel`` once a band is found)
+    while abs(b - a) > (1 if k.integer else max(rel, BAND_RESOLUTION) * scale):
         mid = Fraction((a + b) // 2) if k.integer else (a + b) / 2
         if mid in (a, b):
             return None
@@ -427,16 +433,24 @@ def binding_conditions(oracle: Oracle, k: Key, good_p: Params, bad: Fraction) ->
 
 def _exact_boundary(oracle: Oracle, k: Key, good_p: Params, bad: Fraction) -> tuple[Any, Condition] | None:
     """The exact value between ``k``'s value in ``good_p`` (where every check holds) and ``bad``
-    (where some fail) at which a binding premise that depends on ``k`` alone turns false, with that
-    premise (:func:`binding_conditions`); None when no closed form applies."""
+    (where some fail) at which the first binding premise that depends on ``k`` alone turns false,
+    with that premise (:func:`binding_conditions`): of every root in the bracket, the one nearest
+    ``good_p``. None when no closed form applies, and when a check failing at ``bad`` has no
+    comparison that turns false across the bracket (it may turn false first, where no formula says)."""
     import sympy as sp
 
     from encapverify.proofs import sign
 
     x = sp.Symbol("x", positive=True)
-    lo, hi = sorted((k.get(good_p), bad))
+    good = k.get(good_p)
+    lo, hi = sorted((good, bad))
     lo_s, hi_s = sp.Rational(lo.numerator, lo.denominator), sp.Rational(hi.numerator, hi.denominator)
-    for cond in binding_conditions(oracle, k, good_p, bad):
+    conditions = binding_conditions(oracle, k, good_p, bad)
+    failing = {c for c, r in oracle.checked(k.set(good_p, bad)).items() if r.verdict != Verdict.HOLDS}
+    if not conditions or failing - {c.check for c in conditions}:
+        return None
+    found: list[tuple[Any, Condition]] = []
+    for cond in conditions:
         if x not in cond.slack.free_symbols:
             continue
         try:
@@ -448,8 +462,15 @@ def _exact_boundary(oracle: Oracle, k: Key, good_p: Params, bad: Fraction) -> tu
             if not root.is_real:
                 continue
             if sign(root - lo_s) >= 0 and sign(hi_s - root) >= 0 and sign(cond.slack.subs(x, root)) == 0:
-                return sp.radsimp(root), cond
-    return None
+                found.append((sp.radsimp(root), cond))
+    if not found:
+        return None
+    g = sp.Rational(good.numerator, good.denominator)
+    nearest = found[0]
+    for cand in found[1:]:
+        if sign(abs(cand[0] - g) - abs(nearest[0] - g)) < 0:
+            nearest = cand
+    return nearest
 
 
 # --------------------------------------------------------------------------------------
@@ -592,28 +613,32 @@ def _synthesize(oracle: Oracle, params: Params, free: list[str], objective: str,
     if k.integer:
         return SynthResult(objective, sense, good_p, good, fmt(good), float(good), True, tuple(failing),
                            "", tuple((x.path, x.get(good_p)) for x in keys), False, oracle.calls)
-    exact = _exact_boundary(oracle, k, good_p, bad)
-    if exact is None:
+
+    def bracketed() -> SynthResult:
         lo, hi = sorted((good, bad))
         # the decimal with the fewest places between the two ends (the bad end excluded), when it holds:
-        # a model.geometry width of 12.14 was written 12.140000000008512870408594608306884765625
+        # a polygon's largest r_g^encap of 4.79 was written 4.789999999996143742464482784271240234375
         short = _shortest_decimal(good, bad)
         q = feasible(short) if short != good else None
-        if q is not None:
-            good, good_p = short, q
-        return SynthResult(objective, sense, good_p, good, f"in [{fmt(lo)}, {fmt(hi)}] (no closed form for the binding premise)",
-                           float(good), None, tuple(failing), "", tuple((x.path, x.get(good_p)) for x in keys), False, oracle.calls)
+        value, at = (short, q) if q is not None else (good, good_p)
+        return SynthResult(objective, sense, at, value, f"in [{fmt(lo)}, {fmt(hi)}] (no closed form for the binding premise)",
+                           float(value), None, tuple(failing), "", tuple((x.path, x.get(at)) for x in keys), False, oracle.calls)
+
+    exact = _exact_boundary(oracle, k, good_p, bad)
+    if exact is None:
+        return bracketed()
     root, cond = exact
     import sympy as sp
 
-    rational = root.is_Rational
-    attained = (not cond.strict) and bool(rational)
+    attained = (not cond.strict) and bool(root.is_Rational)
     best = good
     if attained:
         fr = Fraction(int(root.p), int(root.q))
         q = _valid(k, good_p, fr)
         if q is not None and _writable(fr) and oracle.holds(q):
             best, good_p = fr, q
+        elif q is not None and _writable(fr):
+            return bracketed()  # the premise's own condition holds there, yet a check fails: the root is not the optimum
         else:
             attained = False
     if not attained:
@@ -728,7 +753,7 @@ def _suggest_keys(oracle: Oracle, params: Params, paths: list[str], failing: lis
                     root, cond = exact
                     import sympy as sp
 
-                    limit = (f"; the limit is {sp.sstr(root)} = {float(sp.N(root, 20)):.8g}"
+                    limit = (f"; the limit is {sp.sstr(root)} = {float_text(float(sp.N(root, 30)))}"
                              f" ({'excluded' if cond.strict else 'allowed'}, {cond.text})")
                     if not cond.strict and root.is_Rational:
                         fr = Fraction(int(root.p), int(root.q))
@@ -737,6 +762,13 @@ def _suggest_keys(oracle: Oracle, params: Params, paths: list[str], failing: lis
             verb = "raise" if v > cur else "lower"
             out.append(Suggestion(path, cur, v, f"{verb} {path} from {fmt(cur)} to {fmt(v)}{limit}; "
                                   f"then {holds_phrase(params, theory)}, fixing {', '.join(failing)}"))
+
+
+def float_text(x: float) -> str:
+    """A double with every digit it holds (the shortest text that reads back as it), ``2`` for ``2.0``:
+    a limit of 1.9999999999999 read "= 2" at eight digits."""
+    r = repr(x)
+    return r[:-2] if r.endswith(".0") else r
 
 
 def _writable(x: Fraction) -> bool:

@@ -454,9 +454,9 @@ class _Compares(synth.Oracle):
     """One check, deadlock.beta_r_lower, that compares ``beta_r >= 3/2`` with ``beta_r`` the key's value times
     ``scale`` (1: the key itself; 2: a function of it), and compares ``other`` in place of 3/2 beyond ``switch``."""
 
-    def __init__(self, scale: Fraction, switch: Fraction | None = None) -> None:
+    def __init__(self, scale: Fraction, switch: Fraction | None = None, other: bool = False) -> None:
         super().__init__()
-        self.scale, self.switch = scale, switch
+        self.scale, self.switch, self.other = scale, switch, other
 
     def checked(self, p):
         from encapverify.checker import CheckResult, Compared
@@ -465,8 +465,11 @@ class _Compares(synth.Oracle):
         bound = ("rat", 3, 2) if self.switch is None or v >= self.switch else ("rat", 7, 5)
         ok = v >= Fraction(3, 2)
         c = Compared(("sym", "beta_r"), ">=", bound, {"beta_r": v})
-        return {"deadlock.beta_r_lower": CheckResult("deadlock.beta_r_lower", "", Verdict.HOLDS if ok else Verdict.VIOLATED,
-                                                     None, "", compared=(c,))}
+        out = {"deadlock.beta_r_lower": CheckResult("deadlock.beta_r_lower", "", Verdict.HOLDS if ok else Verdict.VIOLATED,
+                                                    None, "", compared=(c,))}
+        if self.other:  # a check decided by its own code that fails with it
+            out["deadlock.placement"] = CheckResult("deadlock.placement", "", out["deadlock.beta_r_lower"].verdict, None, "")
+        return out
 
 
 def test_a_closed_form_needs_the_key_itself_in_the_same_comparison(ref) -> None:
@@ -481,6 +484,8 @@ def test_a_closed_form_needs_the_key_itself_in_the_same_comparison(ref) -> None:
     assert root == sp.Rational(3, 2) and cond.check == "deadlock.beta_r_lower" and not cond.strict
     assert synth._exact_boundary(_Compares(Fraction(2)), k, k.set(ref, Fraction(76, 100)), Fraction(74, 100)) is None
     assert synth.binding_conditions(_Compares(Fraction(1), switch=Fraction(3, 2)), k, good, Fraction(149, 100)) == []
+    # a check failing with it that no comparison records may turn false first: no closed form
+    assert synth._exact_boundary(_Compares(Fraction(1), other=True), k, good, Fraction(149, 100)) is None
 
 
 def test_a_check_combined_over_targets_keeps_each_targets_comparison() -> None:
@@ -564,3 +569,53 @@ def test_a_disks_annulus_inside_binds_with_its_closed_form() -> None:
     res = synth.synthesize(disk, ["environment.radius"], "environment.radius", "minimize", timeout=1.0)
     assert (res.value, res.attained, res.binding) == (Fraction(357, 50), True, ("model.geometry",)), res.optimum
     assert not holds(synth.key(disk, "environment.radius").set(res.params, res.value - Fraction(1, 10**9)))
+
+
+_TWO_TARGETS = """
+[robot]
+radius = 0.5
+sensors = 8
+d_max = 0.07
+r_safe = 1.3
+beta = 1.38
+signal = { law = "inverse_square", strength = 1.0 }
+[swarm]
+count = 10
+initial = [[3.0, 3.0, 0.0], [4.5, 3.0, 90.0], [3.0, 6.0, 0.0], [6.0, 6.0, 0.0], [3.0, 17.0, 0.0], [6.0, 17.0, 45.0],
+           [17.0, 3.0, 0.0], [17.0, 6.0, 0.0], [12.0, 10.0, 0.0], [31.9999999999999, 10.0, 180.0]]
+[environment]
+shape = "rectangle"
+width = 40.0
+height = 40.0
+r_safe = 1.0
+beta = 2.0
+signal = { law = "inverse_square" }
+[target_defaults]
+radius = 1.0
+r_safe = 2.05
+r_encap = 2.5
+beta = 8.0
+required = 4
+signal = { law = "inverse_square" }
+[[targets]]
+name = "t1"
+center = [10.0, 10.0]
+[[targets]]
+name = "t2"
+center = [30.0, 10.0]
+"""
+
+
+def test_of_two_comparisons_that_turn_false_in_one_bracket_the_nearer_binds() -> None:
+    """Robot 8 is 2 from target t1 and robot 9 is 1.9999999999999 from t2: both comparisons of the initial clearance
+    turn false within the final bracket, and t1's, listed first, gave the optimum 2 ("a supremum, not attained"),
+    where 2 fails; the root nearest the feasible end is 19999999999999/10^13, attained."""
+    p = loads(_TWO_TARGETS, "two.toml")
+    path = "target_defaults.r_safe"
+    res = synth.synthesize(p, [path], path, "maximize", timeout=1.0)
+    best = Fraction(19999999999999, 10**13)
+    assert (res.value, res.attained) == (best, True), res.optimum
+    k = synth.key(p, path)
+    assert holds(res.params) and not holds(k.set(p, best + Fraction(1, 10**20))) and not holds(k.set(p, Fraction(2)))
+    (s,) = synth.suggest(p, timeout=1.0, keys=[path])
+    assert s.suggested == best and "the limit is 19999999999999/10000000000000 = 1.9999999999999 (allowed" in s.note

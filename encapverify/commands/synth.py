@@ -111,7 +111,7 @@ def run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         bound = "a supremum" if sense == "maximize" else "an infimum"
         state = ("attained" if res.attained else f"{bound}, not attained" if res.attained is False
                  else "bracketed")
-        out.write(f"{sense} {objective}: optimum {res.optimum} = {res.optimum_float:.10g} ({state})\n")
+        out.write(f"{sense} {objective}: optimum {res.optimum} = {synth.float_text(res.optimum_float)} ({state})\n")
         out.write(f"binding: {', '.join(res.binding) or '-'}" + (f" ({res.condition})" if res.condition else "") + "\n")
     out.write("free keys in the file: " + ", ".join(f"{k} = {fmt(v)}" for k, v in res.free_values) + "\n")
     if args.output:
