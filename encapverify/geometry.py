@@ -159,6 +159,11 @@ def clearance_at_least(env: Environment, point: Point, r: Fraction) -> bool:
         room = env.radius - r
         return room >= 0 and x * x + y * y <= room * room
     D, edges = polygon_edges(env.vertices)
+    if len(edges) >= SCREEN_EDGES:
+        near = _screen(env.vertices, point, r)
+        if near is None:
+            return False
+        edges = tuple(edges[i] for i in near)
     # in integers: the point is (X, Y) / (q D), the edge a -> a + e is (A, B) + (EX, EY), over D
     q = math.lcm(x.denominator, y.denominator)
     X, Y = x.numerator * (q // x.denominator) * D, y.numerator * (q // y.denominator) * D
@@ -172,6 +177,40 @@ def clearance_at_least(env: Environment, point: Point, r: Fraction) -> bool:
         if c * c < scale * L2:
             return False
     return True
+
+
+SCREEN_EDGES = 32
+"""A polygon with at least this many edges is screened in doubles before the exact test (:func:`_screen`)."""
+SCREEN_TOLERANCE = 1e-12
+"""The screen's allowance, relative to the magnitudes it combines: far above a double's rounding
+(a few parts in 10^16 of them), so an edge it decides is decided as exactly."""
+
+
+@_by_identity
+def _edge_floats(vertices: tuple[Point, ...]) -> tuple[Any, ...]:
+    """Each edge ``a -> b`` of the polygon as doubles (numpy arrays): ``a``, ``b - a`` and ``|b - a|``."""
+    import numpy as np
+
+    a = np.array([(float(x), float(y)) for x, y in vertices])
+    e = np.roll(a, -1, axis=0) - a
+    return a[:, 0], a[:, 1], e[:, 0], e[:, 1], np.hypot(e[:, 0], e[:, 1])
+
+
+def _screen(vertices: tuple[Point, ...], point: Point, r: Fraction) -> list[int] | None:
+    """The edges of a convex polygon whose line ``point`` may lie within ``r`` of (the rest it
+    clears by more than the screen's allowance), or None when it lies nearer than ``r`` to one,
+    or outside, by more than the allowance. Signed distances in doubles, each with an allowance of
+    :data:`SCREEN_TOLERANCE` times the magnitudes it is computed from."""
+    import numpy as np
+
+    ax, ay, ex, ey, length = _edge_floats(vertices)
+    x, y, rf = float(point[0]), float(point[1]), float(r)
+    dist = (ex * (y - ay) - ey * (x - ax)) / length
+    allow = SCREEN_TOLERANCE * ((np.abs(ex) * (abs(y) + np.abs(ay)) + np.abs(ey) * (abs(x) + np.abs(ax))) / length + abs(rf)) + 1e-300
+    slack = dist - rf
+    if bool(np.any(slack < -allow)):
+        return None
+    return [int(i) for i in np.flatnonzero(slack <= allow)]
 
 
 def keeps_clear(env: Environment, centres: Iterable[Point], q: Point, r_e: Fraction, r_s: Fraction,
