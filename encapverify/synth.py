@@ -759,6 +759,8 @@ def _suggest_keys(oracle: Oracle, params: Params, paths: list[str], failing: lis
                         fr = Fraction(int(root.p), int(root.q))
                         if _writable(fr) and _ok(oracle, k, params, fr):
                             v = fr
+                        elif _valid(k, params, fr) is not None and _writable(fr):
+                            limit = ""  # its condition allows it, yet a check fails there: it is not the limit
             verb = "raise" if v > cur else "lower"
             out.append(Suggestion(path, cur, v, f"{verb} {path} from {fmt(cur)} to {fmt(v)}{limit}; "
                                   f"then {holds_phrase(params, theory)}, fixing {', '.join(failing)}"))

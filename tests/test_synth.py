@@ -454,6 +454,8 @@ class _Compares(synth.Oracle):
     """One check, deadlock.beta_r_lower, that compares ``beta_r >= 3/2`` with ``beta_r`` the key's value times
     ``scale`` (1: the key itself; 2: a function of it), and compares ``other`` in place of 3/2 beyond ``switch``."""
 
+    limit = Fraction(3, 2)
+
     def __init__(self, scale: Fraction, switch: Fraction | None = None, other: bool = False) -> None:
         super().__init__()
         self.scale, self.switch, self.other = scale, switch, other
@@ -462,8 +464,9 @@ class _Compares(synth.Oracle):
         from encapverify.checker import CheckResult, Compared
 
         v = synth.key(p, "robot.beta").get(p) * self.scale
-        bound = ("rat", 3, 2) if self.switch is None or v >= self.switch else ("rat", 7, 5)
-        ok = v >= Fraction(3, 2)
+        lim = self.limit
+        bound = ("rat", lim.numerator, lim.denominator) if self.switch is None or v >= self.switch else ("rat", 7, 5)
+        ok = v >= lim
         c = Compared(("sym", "beta_r"), ">=", bound, {"beta_r": v})
         out = {"deadlock.beta_r_lower": CheckResult("deadlock.beta_r_lower", "", Verdict.HOLDS if ok else Verdict.VIOLATED,
                                                     None, "", compared=(c,))}
@@ -619,3 +622,32 @@ def test_of_two_comparisons_that_turn_false_in_one_bracket_the_nearer_binds() ->
     assert holds(res.params) and not holds(k.set(p, best + Fraction(1, 10**20))) and not holds(k.set(p, Fraction(2)))
     (s,) = synth.suggest(p, timeout=1.0, keys=[path])
     assert s.suggested == best and "the limit is 19999999999999/10000000000000 = 1.9999999999999 (allowed" in s.note
+
+
+class _Excludes(_Compares):
+    """The comparison says ``beta_r >= 1.4013`` while the checks hold only above it: a limit that its condition allows
+    but a check refuses (a check without a comparison failing exactly there). 1.4013 is no bisection midpoint."""
+
+    limit = Fraction(14013, 10000)
+
+    def holds(self, p) -> bool:
+        return synth.key(p, "robot.beta").get(p) > self.limit
+
+    def failing(self, p) -> list[str]:
+        return [] if self.holds(p) else ["deadlock.beta_r_lower"]
+
+    def violated(self, p) -> bool:
+        return not self.holds(p)
+
+
+def test_a_rational_limit_that_a_check_refuses_is_not_given(ref) -> None:
+    """Where the condition allows its rational root but the checks fail there, the root is not the optimum: synth
+    brackets it and --suggest names no limit (both named it, as allowed or as a supremum not attained)."""
+    k = synth.key(ref, "robot.beta")
+    p = k.set(ref, Fraction(2))
+    res = synth._synthesize(_Excludes(Fraction(1)), p, ["robot.beta"], "robot.beta", "minimize", Fraction(1, 10**9))
+    assert res.attained is None and "no closed form" in res.optimum and res.value > Fraction(14013, 10000)
+    out: list[synth.Suggestion] = []
+    synth._suggest_keys(_Excludes(Fraction(1)), k.set(ref, Fraction(1)), ["robot.beta"], ["deadlock.beta_r_lower"], "paper", out)
+    (s,) = out
+    assert s.suggested > Fraction(14013, 10000) and "the limit" not in s.note
