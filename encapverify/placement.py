@@ -344,14 +344,18 @@ def outside_targets_bound(params: Params, s: Fraction, prec: int = 96) -> Interv
         for i in range(len(vs)):
             perim = perim + P(geometry.dist2(vs[i], vs[(i + 1) % len(vs)])).sqrt()
         area, inset = P(geometry.polygon_area(vs)) + perim * P(half) + pi * P(half * half), Fraction(0)
-    taken: list[tuple[tuple[Fraction, Fraction], Fraction]] = []
+    # the disks taken so far, by cells of the largest diameter: a disk can meet only those in its cell's neighbours
+    cell = 2 * max((t.r_safe - half for t in params.targets), default=Fraction(0))
+    taken: dict[tuple[int, int], list[tuple[tuple[Fraction, Fraction], Fraction]]] = {}
     for t in params.targets:
         rho = t.r_safe - half
         if rho <= 0 or not geometry.clearance_at_least(env, t.center, rho + inset):
             continue
-        if any(geometry.dist2(t.center, c) < (rho + r) ** 2 for c, r in taken):
+        i, j = math.floor(t.center[0] / cell), math.floor(t.center[1] / cell)
+        near = (d for a in (i - 1, i, i + 1) for b in (j - 1, j, j + 1) for d in taken.get((a, b), ()))
+        if any(geometry.dist2(t.center, c) < (rho + r) ** 2 for c, r in near):
             continue
-        taken.append((t.center, rho))
+        taken.setdefault((i, j), []).append((t.center, rho))
         area = area - pi * P(rho * rho)
     return area / (pi * P(half * half))
 

@@ -272,3 +272,34 @@ def test_the_bound_outside_the_targets_allows_a_ring_about_a_target() -> None:
     assert ring == 63
     bound = placement.outside_targets_bound(p, s)
     assert float(bound.hi) == pytest.approx(8 * 19 / float(s), rel=1e-12) and ring <= bound.hi
+
+
+def _greedy_reference(p: params.Params, s: F) -> float:
+    """outside_targets_bound in floats with the quadratic greedy: each target inside K is taken out when its disk
+    misses every one taken before it."""
+    env, half = p.environment, float(s) / 2
+    w, h = float(env.width) - 2 * float(env.r_safe), float(env.height) - 2 * float(env.r_safe)
+    area, taken = w * h + 2 * (w + h) * half + math.pi * half**2, []
+    for t in p.targets:
+        rho = float(t.r_safe) - half
+        x, y = float(t.center[0]), float(t.center[1])
+        lo, hi_x, hi_y = float(env.r_safe) + rho, float(env.width) - float(env.r_safe) - rho, float(env.height) - float(env.r_safe) - rho
+        if rho <= 0 or not (lo <= x <= hi_x and lo <= y <= hi_y):
+            continue
+        if any((x - a) ** 2 + (y - b) ** 2 < (rho + r) ** 2 for a, b, r in taken):
+            continue
+        taken.append((x, y, rho))
+        area -= math.pi * rho**2
+    return area / (math.pi * half**2)
+
+
+@given(st.one_of(st.lists(st.tuples(st.integers(0, 400), st.integers(0, 400), st.integers(1, 40)), min_size=1, max_size=300),
+                 # one radius, crowded: many pairs between one and two radii apart, in cells two apart
+                 st.integers(5, 20).flatmap(lambda r: st.lists(st.tuples(st.integers(100, 200), st.integers(100, 200), st.just(r)),
+                                                               min_size=2, max_size=60))))
+def test_the_targets_taken_out_are_those_a_quadratic_greedy_takes(targets: list) -> None:
+    """The bound finds overlapping disks through a grid of cells (2000 targets took 15.9 s with the quadratic scan,
+    0.1 s with the grid): it takes out the same disks as the quadratic greedy, here recomputed in floats."""
+    p = params.loads(_text("rectangle", "400", "1.0", "1.38", [(str(x), str(y), str(r)) for x, y, r in targets]), "t.toml")
+    s = p.robot.beta + p.robot.radius
+    assert float(placement.outside_targets_bound(p, s).hi) == pytest.approx(_greedy_reference(p, s), rel=1e-9)
