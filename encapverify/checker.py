@@ -1956,7 +1956,7 @@ def _annulus_inside(env: Environment, t: Target) -> list[Compared]:
         assert env.radius is not None
         room: Tree = ("add", ("sym", "E"), ("mul", ("rat", -1, 1), R))
         values: dict[str, Value] = {"E": env.radius, "R": t.r_encap, "r2": t.center[0] ** 2 + t.center[1] ** 2}
-        return [Compared(room, ">=", ("rat", 0, 1), values), Compared(("pow", room, 2), ">=", ("sym", "r2"), values)]
+        return [Compared(room, ">=", ("sqrt", ("sym", "r2")), values)]
     return []
 
 
