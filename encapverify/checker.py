@@ -68,7 +68,8 @@ class CheckResult:
     """Every comparison of two formulas the check made: one for a check decided by comparing two
     formulas (its ``exact``), each of ``model.geometry``'s comparisons of lengths, each target's for
     a check combined over targets, the nearest pair's and each target's nearest robot's for
-    ``safety.initial_clearance``; none for a premise decided by its own code."""
+    ``safety.initial_clearance``, a rectangle's or a disk's clearance for ``corrected.liveness.room``;
+    none for a premise decided by its own code."""
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"id": self.id, "paper": self.paper, "verdict": str(self.verdict),
@@ -845,7 +846,7 @@ class _Context:
             need(("sym", "R"), ">", ("sym", "r_s"), {"R": t.r_encap, "r_s": t.r_safe},
                  f"target {t.name}: r_encap = {fmt(t.r_encap)} <= r_safe = {fmt(t.r_safe)} (the annulus is empty)",
                  f"target {t.name}: r_encap must be > r_safe = {fmt(t.r_safe)}")
-            compared.extend(_annulus_inside(env, t))
+            compared.extend(_clearance_compared(env, t.center, ("sym", "R"), {"R": t.r_encap}))
             if polygon_ok and not geometry.clearance_at_least(env, t.center, t.r_encap):
                 at = f"({fmt(t.center[0])}, {fmt(t.center[1])})"
                 if not geometry.clearance_at_least(env, t.center, Fraction(0)):
@@ -1684,13 +1685,15 @@ class _Context:
         need = t.r_encap + env.r_safe
         ok = geometry.clearance_at_least(env, t.center, need)
         at = f"({fmt(t.center[0])}, {fmt(t.center[1])})"
-        return self.simple(
+        compared = _clearance_compared(env, t.center, ("add", ("sym", "R"), ("sym", "r_e")), {"R": t.r_encap, "r_e": env.r_safe})
+        return replace(self.simple(
             cid, ok, None,
             f"target {t.name} at {at} is {'at least' if ok else 'less than'} r_g^encap + r_e^safe = {fmt(need)} from the "
             "boundary: " + ("every point of its annulus is a place a robot centre may stand" if ok else
                             "the band r_e^safe wide along the boundary, where no robot centre may stand, cuts into its "
                             "annulus, which may then hold fewer than n_g robots"),
-            f"move target {t.name} at least r_encap + r_e^safe = {fmt(need)} from the boundary (docs/theory.md R4)")
+            f"move target {t.name} at least r_encap + r_e^safe = {fmt(need)} from the boundary (docs/theory.md R4)"),
+            compared=tuple(compared))
 
     def liveness_ring(self, t: Target) -> CheckResult:
         """R5: the swarm's ``n`` robots fit evenly spaced on the circle of radius ``r_g^encap`` about ``t``,
@@ -1940,23 +1943,24 @@ def _law_value(kind: str, law: SignalLaw, beta: Fraction, x: float) -> float | N
         return None
 
 
-def _annulus_inside(env: Environment, t: Target) -> list[Compared]:
-    """``model.geometry``'s comparisons that keep ``t``'s annulus inside a rectangle (each side) or a
-    disk (centred at the origin), as :func:`encapverify.geometry.clearance_at_least` decides them;
-    none for a polygon, whose edges' distances are not compared as formulas."""
-    R: Tree = ("sym", "R")
+def _clearance_compared(env: Environment, centre: tuple[Fraction, Fraction], reach: Tree,
+                        values: dict[str, Value]) -> list[Compared]:
+    """The comparisons that keep the disk of radius ``reach`` (a tree over ``values``) about ``centre``
+    inside a rectangle (each side) or a disk (centred at the origin), as
+    :func:`encapverify.geometry.clearance_at_least` decides them; none for a polygon, whose edges'
+    distances are not compared as formulas."""
     if env.shape == "rectangle":
         assert env.width is not None and env.height is not None
         out = []
-        for z, side in ((t.center[0], env.width), (t.center[1], env.height)):
-            out.append(Compared(("sym", "z"), ">=", R, {"z": z, "R": t.r_encap}))
-            out.append(Compared(("sym", "side"), ">=", ("add", ("sym", "z"), R), {"side": side, "z": z, "R": t.r_encap}))
+        for z, side in ((centre[0], env.width), (centre[1], env.height)):
+            out.append(Compared(("sym", "z"), ">=", reach, {**values, "z": z}))
+            out.append(Compared(("sym", "side"), ">=", ("add", ("sym", "z"), reach), {**values, "side": side, "z": z}))
         return out
     if env.shape == "disk":
         assert env.radius is not None
-        room: Tree = ("add", ("sym", "E"), ("mul", ("rat", -1, 1), R))
-        values: dict[str, Value] = {"E": env.radius, "R": t.r_encap, "r2": t.center[0] ** 2 + t.center[1] ** 2}
-        return [Compared(room, ">=", ("sqrt", ("sym", "r2")), values)]
+        room: Tree = ("add", ("sym", "E"), ("mul", ("rat", -1, 1), reach))
+        return [Compared(room, ">=", ("sqrt", ("sym", "c2")),
+                         {**values, "E": env.radius, "c2": centre[0] ** 2 + centre[1] ** 2})]
     return []
 
 

@@ -651,3 +651,14 @@ def test_a_rational_limit_that_a_check_refuses_is_not_given(ref) -> None:
     synth._suggest_keys(_Excludes(Fraction(1)), k.set(ref, Fraction(1)), ["robot.beta"], ["deadlock.beta_r_lower"], "paper", out)
     (s,) = out
     assert s.suggested > Fraction(14013, 10000) and "the limit" not in s.note
+
+
+def test_the_room_premise_binds_with_its_closed_form() -> None:
+    """corrected.liveness.room (R4) records the clearance it compares: under the corrected theory the largest r_g^encap
+    of examples/corrected.toml, whose target is 10 from every wall with r_e^safe = 1, is 9, attained (it was bracketed)."""
+    cor = load(ROOT / "examples" / "corrected.toml")
+    path = "target_defaults.r_encap"
+    res = synth.synthesize(cor, [path], path, "maximize", timeout=1.0, theory="corrected")
+    assert (res.value, res.attained, res.binding) == (Fraction(9), True, ("corrected.liveness.room.t1",)), res.optimum
+    oracle = synth.Oracle(theory="corrected")
+    assert oracle.holds(res.params) and not oracle.holds(synth.key(cor, path).set(res.params, Fraction(9) + Fraction(1, 10**9)))
