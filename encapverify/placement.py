@@ -288,6 +288,14 @@ def _row_screen(env: Environment, r: float) -> Callable[[float], tuple[float, fl
     return polygon
 
 
+def _perimeter(vs: tuple[tuple[Fraction, Fraction], ...], prec: int) -> Interval:
+    """A polygon's perimeter, enclosed in rational intervals."""
+    perim = Interval.point(0, prec)
+    for i in range(len(vs)):
+        perim = perim + Interval.point(geometry.dist2(vs[i], vs[(i + 1) % len(vs)]), prec).sqrt()
+    return perim
+
+
 def oler_bound(params: Params, s: Fraction, prec: int = 96) -> Interval:
     """Upper bound on how many points ``s`` apart fit in the safe region (Oler's inequality)."""
     env = params.environment
@@ -308,10 +316,7 @@ def oler_bound(params: Params, s: Fraction, prec: int = 96) -> Interval:
         area, perim = pi * P(rad * rad), pi * P(2 * rad)
     else:
         vs = env.vertices
-        area = P(geometry.polygon_area(vs))
-        perim = P(0)
-        for i in range(len(vs)):
-            perim = perim + P(geometry.dist2(vs[i], vs[(i + 1) % len(vs)])).sqrt()
+        area, perim = P(geometry.polygon_area(vs)), _perimeter(vs, prec)
     sqrt3 = P(3).sqrt()
     return P(2) * area / (sqrt3 * P(s * s)) + perim / P(2 * s) + P(1)
 
@@ -340,10 +345,7 @@ def outside_targets_bound(params: Params, s: Fraction, prec: int = 96) -> Interv
         area, inset = pi * P((rad + half) ** 2), env.r_safe
     else:
         vs = env.vertices
-        perim = P(0)
-        for i in range(len(vs)):
-            perim = perim + P(geometry.dist2(vs[i], vs[(i + 1) % len(vs)])).sqrt()
-        area, inset = P(geometry.polygon_area(vs)) + perim * P(half) + pi * P(half * half), Fraction(0)
+        area, inset = P(geometry.polygon_area(vs)) + _perimeter(vs, prec) * P(half) + pi * P(half * half), Fraction(0)
     # the disks taken so far, by cells of the largest diameter: a disk can meet only those in its cell's neighbours
     cell = 2 * max((t.r_safe - half for t in params.targets), default=Fraction(0))
     taken: dict[tuple[int, int], list[tuple[tuple[Fraction, Fraction], Fraction]]] = {}
