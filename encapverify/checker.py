@@ -997,14 +997,17 @@ class _Context:
             nearest = geometry.closest_pair2(pts, 2 * r.r_safe)
         if nearest is not None:
             margin = math.sqrt(float(nearest)) - float(r.r_safe)
+        nearest_to = [Fraction(0)] * len(self.p.targets)  # each target's nearest robot, squared
         for i, a in enumerate(pts):
             margin = min(margin, geometry.boundary_distance(env, a) - float(env.r_safe))
             if not geometry.clearance_at_least(env, a, Fraction(0)):
                 bad.append(f"robot {i} at ({fmt(a[0])}, {fmt(a[1])}) is outside the environment")
             elif not geometry.clearance_at_least(env, a, env.r_safe):
                 bad.append(f"robot {i} at ({fmt(a[0])}, {fmt(a[1])}) is closer than r_e^safe = {fmt(env.r_safe)} to the boundary")
-            for t in self.p.targets:
+            for k, t in enumerate(self.p.targets):
                 d2 = geometry.dist2(a, t.center)
+                if i == 0 or d2 < nearest_to[k]:
+                    nearest_to[k] = d2
                 margin = min(margin, math.sqrt(float(d2)) - float(t.r_safe))
                 if d2 < t.r_safe**2:
                     bad.append(f"robot {i} is {closer_text(d2, t.r_safe)} from target {t.name}, closer than r_g^safe = {fmt(t.r_safe)}")
@@ -1015,8 +1018,8 @@ class _Context:
         square: Tree = ("pow", ("sym", "r_s"), 2)
         compared = [] if nearest is None else [Compared(("sym", "d2"), ">=", square, {"d2": nearest, "r_s": r.r_safe})]
         if pts:
-            compared += [Compared(("sym", "d2"), ">=", square, {"d2": min(geometry.dist2(a, t.center) for a in pts),
-                                                                "r_s": t.r_safe}) for t in self.p.targets]
+            compared += [Compared(("sym", "d2"), ">=", square, {"d2": d2, "r_s": t.r_safe})
+                         for t, d2 in zip(self.p.targets, nearest_to, strict=True)]
         if not complete and not bad:
             return self.simple(cid, False, m, "not decided: more than 200,000 pairs of robots lie within r_r^safe "
                                f"= {fmt(r.r_safe)} of each other to be compared", "spread the robots of swarm.initial out",
