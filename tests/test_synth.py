@@ -494,7 +494,7 @@ def test_a_closed_form_needs_the_key_itself_in_the_same_comparison(ref) -> None:
 def test_a_check_combined_over_targets_keeps_each_targets_comparison() -> None:
     """safety.influence.target of examples/three-targets.toml is combined over its three targets: the least
     beta_g is still the closed form beta_g > d_max + sqrt(r_gs^2 + r_r^2 - 2 r_r r_gs cos(pi/8)) (computed here),
-    not a bracket written with 39 digits."""
+    not a bracket."""
     three = load(ROOT / "examples" / "three-targets.toml")
     res = synth.synthesize(three, ["target_defaults.beta"], "target_defaults.beta", "minimize", timeout=1.0)
     assert res.binding == ("safety.influence.target",) and "no closed form" not in res.optimum
