@@ -15,6 +15,19 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 
 
+def edited(example: str, edits: list[tuple[str, str]]) -> str:
+    """``examples/<example>`` with each ``(old, new)`` of ``edits`` replaced, every ``old`` present."""
+    text = (EXAMPLES / example).read_text()
+    for old, new in edits:
+        assert old in text, old
+        text = text.replace(old, new)
+    return text
+
+
+RECTANGLE = 'shape = "rectangle"                # corner at (0, 0)\nwidth = 20.0\nheight = 20.0'
+"""The room of ``examples/reference.toml`` (and the files derived from it), as the file writes it."""
+
+
 def reciprocal_excess(sx: Any, sy: Any, ox: Any, oy: Any, rs: float) -> Any:
     """``s . x - (|x|^2 - r_r^safe^2) / 4`` for a step ``s`` and another robot ``x`` (both relative to
     the mover's centre, arrays broadcast): the reciprocal certificate asks it to be at most 0 for

@@ -11,38 +11,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from encapverify import geometry, params
+from tests.conftest import RECTANGLE, edited
 
 
-def _polygon(n: int, radius: int) -> str:
+def _polygon(n: int, radius: int) -> params.Environment:
+    """The environment of ``examples/reference.toml`` as a regular ``n``-gon of the given radius about the origin."""
     vs = ", ".join(f"[{round(radius * math.cos(2 * math.pi * k / n), 6)}, {round(radius * math.sin(2 * math.pi * k / n), 6)}]"
                    for k in range(n))
-    return f"""
-[robot]
-radius = 0.5
-sensors = 8
-d_max = 0.07
-r_safe = 1.3
-beta = 1.38
-signal = {{ law = "inverse_square" }}
-[swarm]
-count = 2
-[environment]
-shape = "polygon"
-vertices = [{vs}]
-r_safe = 1.0
-beta = 2.0
-signal = {{ law = "inverse_square" }}
-[target_defaults]
-radius = 0.1
-r_safe = 1.0
-r_encap = 2.0
-beta = 1.0
-required = 1
-signal = {{ law = "inverse_square" }}
-[[targets]]
-name = "t"
-center = [0, 0]
-"""
+    return params.loads(edited("reference.toml", [(RECTANGLE, f'shape = "polygon"\nvertices = [{vs}]'),
+                                                  ("center = [10.0, 10.0]", "center = [0.0, 0.0]")]), f"poly{n}.toml").environment
 
 
 def _reference(vertices: tuple[tuple[F, F], ...], point: tuple[F, F], r: F) -> bool:
@@ -56,7 +33,7 @@ def _reference(vertices: tuple[tuple[F, F], ...], point: tuple[F, F], r: F) -> b
     return True
 
 
-_ENVS = {n: params.loads(_polygon(n, 1000), f"poly{n}.toml").environment for n in (6, 31, 32, 200)}
+_ENVS = {n: _polygon(n, 1000) for n in (6, 31, 32, 200)}
 
 
 def _near(vertices: tuple[tuple[F, F], ...], k: int, t: F, depth: F) -> tuple[F, F]:

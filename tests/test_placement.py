@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from encapverify import geometry, params, placement
 from encapverify.verdict import Verdict
+from tests.conftest import RECTANGLE, edited
 
 
 def _text(shape: str, size: str, r_e: str, beta: str, targets: list[tuple[str, str, str]]) -> str:
@@ -122,17 +123,7 @@ def test_a_room_too_large_to_screen_whole_is_placed_in_a_window(side: str) -> No
 
 def _reference(name: str, edits: list[tuple[str, str]]) -> params.Params:
     """``examples/reference.toml`` with each ``(old, new)`` of ``edits`` replaced, every ``old`` present."""
-    from tests.conftest import EXAMPLES
-
-    text = (EXAMPLES / "reference.toml").read_text()
-    for old, new in edits:
-        assert old in text, old
-        text = text.replace(old, new)
-    return params.loads(text, name)
-
-
-_RECTANGLE = 'shape = "rectangle"                # corner at (0, 0)\nwidth = 20.0\nheight = 20.0'
-"""The reference's room, as its file writes it."""
+    return params.loads(edited("reference.toml", edits), name)
 
 
 def _witness_is_exact(p: params.Params, pts) -> None:
@@ -154,7 +145,7 @@ def test_a_large_disk_or_polygon_is_placed_in_a_window_about_its_centre(shape: s
     and synth's largest disk stopped there. The window is centred on the region."""
     env = (f'shape = "disk"\nradius = {size}' if shape == "disk"
            else f'shape = "polygon"\nvertices = [[0, -{size}], [{size}, 0], [0, {size}], [-{size}, 0]]')
-    p = _reference("big.toml", [(_RECTANGLE, env), ("center = [10.0, 10.0]", "center = [0.0, 0.0]")])
+    p = _reference("big.toml", [(RECTANGLE, env), ("center = [10.0, 10.0]", "center = [0.0, 0.0]")])
     got = placement.place(p)
     assert got.verdict == Verdict.HOLDS and "room for at least" in got.message, got
     assert len(got.points) >= p.swarm.count
@@ -199,7 +190,7 @@ def test_a_large_target_at_a_large_disks_centre_leaves_the_annulus_to_search() -
     """A disk of radius 10^8 with a target at its centre keeping r_g^safe = 9 10^7: the windows about the centre
     and half-way to the box lie inside the target's disk, and the box's corner outside the arena; a window
     nearer the rim holds the swarm (the check was unknown, advising to enlarge the environment)."""
-    p = _reference("rim.toml", [(_RECTANGLE, 'shape = "disk"\nradius = 100000000'), ("center = [10.0, 10.0]", "center = [0.0, 0.0]"),
+    p = _reference("rim.toml", [(RECTANGLE, 'shape = "disk"\nradius = 100000000'), ("center = [10.0, 10.0]", "center = [0.0, 0.0]"),
                                 ("r_safe = 2.0 ", "r_safe = 90000000.0 "), ("r_encap = 2.14", "r_encap = 90000001.0")])
     got = placement.place(p)
     assert got.verdict == Verdict.HOLDS, got
@@ -211,7 +202,7 @@ def test_a_lattice_search_past_the_work_bound_is_said_to_be_skipped() -> None:
     searched and the area bound does not decide: the message said "a lattice placed 0 of 45000 robots"."""
     vs = ", ".join(f"[{round(1000 * math.cos(2 * math.pi * k / 1000), 9)}, {round(1000 * math.sin(2 * math.pi * k / 1000), 9)}]"
                    for k in range(1000))
-    got = placement.place(_reference("many.toml", [(_RECTANGLE, f'shape = "polygon"\nvertices = [{vs}]'),
+    got = placement.place(_reference("many.toml", [(RECTANGLE, f'shape = "polygon"\nvertices = [{vs}]'),
                                                    ("center = [10.0, 10.0]", "center = [0.0, 0.0]"), ("count = 10 ", "count = 45000 ")]))
     assert got.verdict == Verdict.UNKNOWN
     assert got.message.startswith("no lattice was searched (placing 45000 robots would take more than 40,000,000 "

@@ -17,6 +17,7 @@ from encapverify.cli import main
 from encapverify.errors import UsageError
 from encapverify.params import fmt, load, loads
 from encapverify.verdict import Verdict
+from tests.conftest import RECTANGLE, edited
 
 ROOT = Path(__file__).resolve().parent.parent
 REF = ROOT / "examples" / "reference.toml"
@@ -506,7 +507,7 @@ def test_a_comparison_at_a_tie_does_not_hide_the_binding_one(ref) -> None:
     """With r_e^safe = r_r (a tie that holds), the least r_r^safe is still 2 r_r = 1 and the least r_g^safe still
     r_g + r_r = 3/2: the comparison taken is the one that turns false across the bracket, decided exactly, not the
     one nearest to failing at the good end."""
-    tie = loads(REF.read_text().replace("r_safe = 1.0 ", "r_safe = 0.5 "), "tie.toml")
+    tie = loads(edited("reference.toml", [("r_safe = 1.0 ", "r_safe = 0.5 ")]), "tie.toml")
     assert tie.environment.r_safe == tie.robot.radius and holds(tie)
     for path, best in (("robot.r_safe", Fraction(1)), ("target_defaults.r_safe", Fraction(3, 2))):
         res = synth.synthesize(tie, [path], path, "minimize", timeout=1.0)
@@ -516,9 +517,7 @@ def test_a_comparison_at_a_tie_does_not_hide_the_binding_one(ref) -> None:
 def _band_file() -> str:
     """examples/broken/safety-initial-clearance.toml with robot 1 at [4.1, 3.0]: r_r^safe may lie in [1, 1.1] only
     (model.geometry below, the initial clearance of 1.1 above)."""
-    text = (ROOT / "examples" / "broken" / "safety-initial-clearance.toml").read_text()
-    assert "[4.0, 3.0, 90.0]" in text
-    return text.replace("[4.0, 3.0, 90.0]", "[4.1, 3.0, 90.0]")
+    return edited("broken/safety-initial-clearance.toml", [("[4.0, 3.0, 90.0]", "[4.1, 3.0, 90.0]")])
 
 
 def test_a_narrow_feasible_band_between_two_failures_is_found() -> None:
@@ -564,56 +563,32 @@ def test_a_band_is_searched_only_between_disjoint_failures(ref) -> None:
 def test_a_disks_annulus_inside_binds_with_its_closed_form() -> None:
     """In a disk centred at the origin the annulus of a target at (3, 4) is inside while radius - r_g^encap >= 5: the
     least radius is 5 + 2.14 = 357/50, attained."""
-    text = REF.read_text().replace('shape = "rectangle"                # corner at (0, 0)\nwidth = 20.0\nheight = 20.0',
-                                   'shape = "disk"\nradius = 20.0')
-    text = text.replace("center = [10.0, 10.0]", "center = [3.0, 4.0]").replace("count = 10 ", "count = 6 ")
-    disk = loads(text, "disk.toml")
+    disk = loads(edited("reference.toml", [(RECTANGLE, 'shape = "disk"\nradius = 20.0'), ("center = [10.0, 10.0]", "center = [3.0, 4.0]"),
+                                           ("count = 10 ", "count = 6 ")]), "disk.toml")
     assert disk.environment.shape == "disk" and disk.swarm.count == 6 and holds(disk)
     res = synth.synthesize(disk, ["environment.radius"], "environment.radius", "minimize", timeout=1.0)
     assert (res.value, res.attained, res.binding) == (Fraction(357, 50), True, ("model.geometry",)), res.optimum
     assert not holds(synth.key(disk, "environment.radius").set(res.params, res.value - Fraction(1, 10**9)))
 
 
-_TWO_TARGETS = """
-[robot]
-radius = 0.5
-sensors = 8
-d_max = 0.07
-r_safe = 1.3
-beta = 1.38
-signal = { law = "inverse_square", strength = 1.0 }
-[swarm]
-count = 10
-initial = [[3.0, 3.0, 0.0], [4.5, 3.0, 90.0], [3.0, 6.0, 0.0], [6.0, 6.0, 0.0], [3.0, 17.0, 0.0], [6.0, 17.0, 45.0],
-           [17.0, 3.0, 0.0], [17.0, 6.0, 0.0], [12.0, 10.0, 0.0], [31.9999999999999, 10.0, 180.0]]
-[environment]
-shape = "rectangle"
-width = 40.0
-height = 40.0
-r_safe = 1.0
-beta = 2.0
-signal = { law = "inverse_square" }
-[target_defaults]
-radius = 1.0
-r_safe = 2.05
-r_encap = 2.5
-beta = 8.0
-required = 4
-signal = { law = "inverse_square" }
-[[targets]]
-name = "t1"
-center = [10.0, 10.0]
-[[targets]]
-name = "t2"
-center = [30.0, 10.0]
-"""
+def _two_targets() -> str:
+    """examples/broken/safety-initial-clearance.toml in a 40 x 40 room with targets t1 at (10, 10) and t2 at (30, 10)
+    (r_g^safe = 2.05, r_encap = 2.5, n_g = 4), robot 8 exactly 2 from t1 and robot 9 1.9999999999999 from t2."""
+    initial = ("initial = [[3.0, 3.0, 0.0], [4.5, 3.0, 90.0], [3.0, 6.0, 0.0], [6.0, 6.0, 0.0], [3.0, 17.0, 0.0], "
+               "[6.0, 17.0, 45.0], [17.0, 3.0, 0.0], [17.0, 6.0, 0.0], [12.0, 10.0, 0.0], [31.9999999999999, 10.0, 180.0]]")
+    text = edited("broken/safety-initial-clearance.toml",
+                  [("width = 20.0", "width = 40.0"), ("height = 20.0", "height = 40.0"), ("r_safe = 2.0 ", "r_safe = 2.05 "),
+                   ("r_encap = 2.14 ", "r_encap = 2.5 "), ("required = 6 ", "required = 4 "),
+                   ("center = [10.0, 10.0]", 'center = [10.0, 10.0]\n\n[[targets]]\nname = "t2"\ncenter = [30.0, 10.0]')])
+    line = next(x for x in text.splitlines() if x.startswith("initial = "))
+    return text.replace(line, initial)
 
 
 def test_of_two_comparisons_that_turn_false_in_one_bracket_the_nearer_binds() -> None:
     """Robot 8 is 2 from target t1 and robot 9 is 1.9999999999999 from t2: both comparisons of the initial clearance
     turn false within the final bracket, and t1's, listed first, gave the optimum 2 ("a supremum, not attained"),
     where 2 fails; the root nearest the feasible end is 19999999999999/10^13, attained."""
-    p = loads(_TWO_TARGETS, "two.toml")
+    p = loads(_two_targets(), "two.toml")
     path = "target_defaults.r_safe"
     res = synth.synthesize(p, [path], path, "maximize", timeout=1.0)
     best = Fraction(19999999999999, 10**13)
