@@ -320,6 +320,13 @@ def _outward(k: Key, v: Fraction, direction: int, steps: int = 21) -> list[Fract
     return out
 
 
+def _failing_at(oracle: Oracle, k: Key, p: Params, v: Fraction) -> set[str] | None:
+    """The checks that do not hold with ``k`` at ``v`` (empty: every check holds), or None when ``v``
+    is out of ``k``'s range."""
+    q = _valid(k, p, v)
+    return None if q is None else set(oracle.failing(q))
+
+
 def nearest_feasible(oracle: Oracle, k: Key, p: Params, direction: int, rel: Fraction = Fraction(1, 10**9)) -> tuple[Fraction, Fraction] | None:
     """The boundary of the feasible set nearest to the current value in ``direction``
     (+1 up, -1 down): ``(inside, outside)`` bracketing it, or None when nothing is found."""
@@ -327,13 +334,12 @@ def nearest_feasible(oracle: Oracle, k: Key, p: Params, direction: int, rel: Fra
     last_bad = v
     last_failing = set(oracle.failing(p))
     for cand in _outward(k, v, direction):
-        q = _valid(k, p, cand)
-        if q is None:
+        failing = _failing_at(oracle, k, p, cand)
+        if failing is None:
             return None
-        if oracle.holds(q):
+        if not failing:
             return _bisect(oracle, k, p, cand, last_bad, rel)
-        failing = set(oracle.failing(q))
-        if last_failing and failing and not last_failing & failing:
+        if last_failing and not last_failing & failing:
             band = _band(oracle, k, p, (last_bad, last_failing), (cand, failing), rel)
             if band is not None:
                 return band
@@ -357,14 +363,11 @@ def _band(oracle: Oracle, k: Key, p: Params, near: tuple[Fraction, set[str]], fa
     # its bisection's checks (the nearest boundary itself is bracketed to ``rel`` once a band is found)
     while abs(b - a) > (1 if k.integer else max(rel, BAND_RESOLUTION) * scale):
         mid = Fraction((a + b) // 2) if k.integer else (a + b) / 2
-        if mid in (a, b):
+        fm = None if mid in (a, b) else _failing_at(oracle, k, p, mid)
+        if fm is None:
             return None
-        q = _valid(k, p, mid)
-        if q is None:
-            return None
-        if oracle.holds(q):
+        if not fm:
             return _bisect(oracle, k, p, mid, a, rel)
-        fm = set(oracle.failing(q))
         if fm <= fa and not fm & fb:
             a = mid
         elif fm <= fb and not fm & fa:
